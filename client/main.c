@@ -1,0 +1,104 @@
+/* main.c - `tsimoa`: the client of the experiment server and the local
+ * commands (fly, design, samples, analyze). Dispatches to client/cmd_*.c. */
+#include "client/commands.h"
+
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+typedef struct {
+    const char *name;
+    int (*fn)(int, char **, const cli_global *);
+    const char *summary;
+} s_command;
+
+static const s_command s_commands[] = {
+    { "fly", cmd_fly, "fly one trajectory locally and print landing and peak loads" },
+    { "design", cmd_design, "list orthogonal arrays, print one, or print a study's rows" },
+    { "samples", cmd_samples, "Monte Carlo sample size from confidence and reliability" },
+    { "analyze", cmd_analyze, "statistics, ANOVA, SN and response tables of a CSV" },
+    { "submit", cmd_submit, "submit a study file to the broker (--wait to follow it)" },
+    { "status", cmd_status, "a study's state and progress (--watch to follow it)" },
+    { "list", cmd_list, "the studies the broker knows" },
+    { "results", cmd_results, "a study's tables (--rows, --csv, --json)" },
+    { "cancel", cmd_cancel, "cancel a study" },
+    { "ping", cmd_ping, "check that the broker answers" },
+    { "plot", cmd_plot, "draw footprint, histogram, main effects, contour or convergence plots" },
+    { "keygen", cmd_keygen, "write a CurveZMQ key pair for the broker, a worker or a client" },
+};
+#define NCOMMANDS (sizeof s_commands / sizeof s_commands[0])
+
+static void s_usage(FILE *f)
+{
+    fprintf(f,
+            "usage: tsimoa [--broker ENDPOINT] [--timeout MS] COMMAND [ARGS...]\n"
+            "\n"
+            "Dispersion studies of the LifeSat entry trajectory (NASA CR-4542) on a\n"
+            "broker and workers, and the same designs and analyses locally.\n"
+            "\n"
+            "commands:\n");
+    for (size_t i = 0; i < NCOMMANDS; i++)
+        fprintf(f, "  %-9s %s\n", s_commands[i].name, s_commands[i].summary);
+    fprintf(f,
+            "\n"
+            "global options:\n"
+            "  --broker ENDPOINT  the broker's client endpoint (default $TSIMOA_BROKER\n"
+            "                     or tcp://127.0.0.1:5555)\n"
+            "  --timeout MS       how long to wait for the broker (default 5000)\n"
+            "  --help, --version\n"
+            "\n"
+            "'tsimoa COMMAND --help' describes a command. Exit status: 0 ok, 1 the\n"
+            "answer is no (a study failed), 2 bad arguments or input, 3 the broker\n"
+            "did not answer, 4 the broker answered with an error.\n");
+}
+
+int main(int argc, char **argv)
+{
+    cli_global g = { .broker = getenv("TSIMOA_BROKER"), .timeout_ms = 5000, .json = 0 };
+    int i = 1;
+    int rc;
+
+    if (!g.broker || !*g.broker)
+        g.broker = "tcp://127.0.0.1:5555";
+    for (; i < argc && argv[i][0] == '-'; i++) {
+        if (strcmp(argv[i], "--help") == 0 || strcmp(argv[i], "-h") == 0) {
+            s_usage(stdout);
+            return TS_EXIT_OK;
+        } else if (strcmp(argv[i], "--version") == 0) {
+            printf("tsimoa %s\n", TSIMOA_VERSION);
+            return TS_EXIT_OK;
+        } else if (strcmp(argv[i], "--broker") == 0 && i + 1 < argc) {
+            g.broker = argv[++i];
+        } else if (strcmp(argv[i], "--timeout") == 0 && i + 1 < argc) {
+            char *end;
+            long ms = strtol(argv[++i], &end, 10);
+            if (*end || ms <= 0 || ms > 3600000) {
+                fprintf(stderr, "tsimoa: --timeout takes milliseconds, 1 to 3600000 (got '%s')\n",
+                        argv[i]);
+                return TS_EXIT_USAGE;
+            }
+            g.timeout_ms = (int)ms;
+        } else if (strcmp(argv[i], "--json") == 0) {
+            g.json = 1;
+        } else {
+            fprintf(stderr, "tsimoa: unknown option '%s' (try 'tsimoa --help')\n", argv[i]);
+            return TS_EXIT_USAGE;
+        }
+    }
+    if (i >= argc) {
+        s_usage(stderr);
+        return TS_EXIT_USAGE;
+    }
+    for (size_t c = 0; c < NCOMMANDS; c++) {
+        if (strcmp(argv[i], s_commands[c].name) == 0) {
+            rc = s_commands[c].fn(argc - i, argv + i, &g);
+            if (fclose(stdout) != 0) {
+                perror("tsimoa: writing output");
+                return TS_EXIT_FAIL;
+            }
+            return rc;
+        }
+    }
+    fprintf(stderr, "tsimoa: unknown command '%s' (try 'tsimoa --help' for the list)\n", argv[i]);
+    return TS_EXIT_USAGE;
+}

@@ -1,0 +1,301 @@
+/* flight.c - the LifeSat entry trajectory; see flight.h and LIFESAT.md
+ * section 2.
+ *
+ * paper: the report's explicit update with peaks at the start of each step,
+ *   p += v dt + a dt^2/2;  v += a dt;  t += dt
+ *   stopping at the first state below the surface, not interpolated.
+ * rk4: classical Runge-Kutta on (p, v) with the same acceleration; the step
+ *   that crosses the surface is re-flown with a shorter step found by
+ *   bisection so that the impact lies on r = R0. */
+#include "worker/flight.h"
+
+#include "core/err.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <string.h>
+
+#define DEG (M_PI / 180.0)
+
+static const char *const s_integrators[] = { "paper", "rk4", NULL };
+
+static const model_param s_params[FL_NPARAMS] = {
+    [FL_LONGITUDE] = { "longitude", "deg", "initial longitude", MODEL_REAL, -106.65, NULL },
+    [FL_LATITUDE] = { "latitude", "deg", "initial (geocentric) latitude", MODEL_REAL, 44.3, NULL },
+    [FL_ALTITUDE] = { "altitude", "m", "entry altitude above R0", MODEL_REAL, 121920.0, NULL },
+    [FL_VELOCITY] = { "velocity", "m/s", "initial inertial speed", MODEL_REAL, 9946.5, NULL },
+    [FL_FLIGHT_PATH] = { "flight_path", "deg", "initial flight path angle (negative = descending)", MODEL_REAL, -5.88, NULL },
+    [FL_AZIMUTH] = { "azimuth", "deg", "initial azimuth (180 = due south)", MODEL_REAL, 180.0, NULL },
+    [FL_POS_X] = { "pos_x", "m", "Cartesian initial position x (instead of the spherical state)", MODEL_REAL, NAN, NULL },
+    [FL_POS_Y] = { "pos_y", "m", "Cartesian initial position y", MODEL_REAL, NAN, NULL },
+    [FL_POS_Z] = { "pos_z", "m", "Cartesian initial position z", MODEL_REAL, NAN, NULL },
+    [FL_VEL_X] = { "vel_x", "m/s", "Cartesian initial velocity x", MODEL_REAL, NAN, NULL },
+    [FL_VEL_Y] = { "vel_y", "m/s", "Cartesian initial velocity y", MODEL_REAL, NAN, NULL },
+    [FL_VEL_Z] = { "vel_z", "m/s", "Cartesian initial velocity z", MODEL_REAL, NAN, NULL },
+    [FL_MASS] = { "mass", "kg", "vehicle mass", MODEL_REAL, 1560.0, NULL },
+    [FL_DENSITY] = { "density", "kg/m^3", "sea-level atmospheric density rho0", MODEL_REAL, 1.2, NULL },
+    [FL_DRAG] = { "drag", "", "drag coefficient Cd", MODEL_REAL, 0.6679, NULL },
+    [FL_REF_AREA] = { "ref_area", "m^2", "vehicle reference area", MODEL_REAL, 3.3, NULL },
+    [FL_SCALE_HEIGHT] = { "scale_height", "m", "atmospheric scale height", MODEL_REAL, 8620.7, NULL },
+    [FL_EARTH_RADIUS] = { "earth_radius", "m", "Earth radius R0", MODEL_REAL, 6370000.0, NULL },
+    [FL_G0] = { "g0", "m/s^2", "surface gravity (mu = g0 R0^2)", MODEL_REAL, 9.81, NULL },
+    [FL_INTEGRATOR] = { "integrator", "", "paper (the report's Euler, 1 s) or rk4", MODEL_CHOICE, FL_PAPER, s_integrators },
+    [FL_DT] = { "dt", "s", "time step", MODEL_REAL, 1.0, NULL },
+    [FL_MAX_TIME] = { "max_time", "s", "give up (status timeout) after this flight time", MODEL_REAL, 3000.0, NULL },
+};
+
+static const model_output s_outputs[FL_NOUTPUTS] = {
+    [FL_OUT_LATITUDE] = { "latitude", "deg", "landing (geocentric) latitude" },
+    [FL_OUT_LONGITUDE] = { "longitude", "deg", "landing longitude" },
+    [FL_OUT_FLIGHT_TIME] = { "flight_time", "s", "time from entry to landing" },
+    [FL_OUT_IMPACT_SPEED] = { "impact_speed", "m/s", "speed at landing" },
+    [FL_OUT_PEAK_ACCEL] = { "peak_accel", "m/s^2", "peak acceleration J1 (gravity included)" },
+    [FL_OUT_PEAK_G] = { "peak_g", "g", "peak acceleration J1 / g0" },
+    [FL_OUT_PEAK_Q] = { "peak_dynamic_pressure", "Pa", "peak dynamic pressure J2" },
+    [FL_OUT_MISS_KM] = { "miss_distance_km", "km", "great-circle distance to the target (33.6, -106.65)" },
+    [FL_OUT_IN_TARGET] = { "in_target_area", "", "1 inside latitude 33.4..33.8 and longitude -106.7..-106.55, else 0" },
+};
+
+static const char *const s_statuses[] = { "landed", "skipped_out", "timeout" };
+
+void flight_initial_state(const double *in, double p[3], double v[3])
+{
+    double phi = in[FL_LONGITUDE] * DEG;
+    double tet = (90.0 - in[FL_LATITUDE]) * DEG;
+    double r = in[FL_EARTH_RADIUS] + in[FL_ALTITUDE];
+    double V = in[FL_VELOCITY];
+    double gam = in[FL_FLIGHT_PATH] * DEG;
+    double az = in[FL_AZIMUTH] * DEG;
+    double u = V * cos(gam) * cos(az);
+    double w = V * cos(gam) * sin(az);
+    double h = V * sin(gam);
+
+    p[0] = r * cos(phi) * sin(tet);
+    p[1] = r * sin(phi) * sin(tet);
+    p[2] = r * cos(tet);
+    v[0] = cos(phi) * (-u * cos(tet) + h * sin(tet)) + w * sin(phi);
+    v[1] = sin(phi) * (-u * cos(tet) + h * sin(tet)) - w * cos(phi);
+    v[2] = u * sin(tet) + h * cos(tet);
+}
+
+int flight_is_cartesian(const double *in)
+{
+    return !isnan(in[FL_POS_X]);
+}
+
+/* The vehicle's constants for one flight. */
+typedef struct {
+    double mu, R0, hs, rho0, k; /* k = Aref Cd / m */
+} s_env;
+
+/* Acceleration at (p, v); also the dynamic pressure q. */
+static void s_accel(const s_env *e, const double p[3], const double v[3],
+                    double a[3], double *q)
+{
+    double r = sqrt(p[0] * p[0] + p[1] * p[1] + p[2] * p[2]);
+    double s = sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
+    double rho = e->rho0 * exp((e->R0 - r) / e->hs);
+    double qq = 0.5 * rho * s * s;
+    double g = e->mu / (r * r * r);
+    double d = s > 0.0 ? qq * e->k / s : 0.0;
+    for (int i = 0; i < 3; i++)
+        a[i] = -g * p[i] - d * v[i];
+    *q = qq;
+}
+
+static double s_norm(const double x[3])
+{
+    return sqrt(x[0] * x[0] + x[1] * x[1] + x[2] * x[2]);
+}
+
+/* One classical RK4 step of length h from (p, v) into (pn, vn). */
+static void s_rk4_step(const s_env *e, const double p[3], const double v[3],
+                       double h, double pn[3], double vn[3])
+{
+    double k1p[3], k1v[3], k2p[3], k2v[3], k3p[3], k3v[3], k4p[3], k4v[3];
+    double tp[3], tv[3], q;
+    int i;
+
+    for (i = 0; i < 3; i++) k1p[i] = v[i];
+    s_accel(e, p, v, k1v, &q);
+    for (i = 0; i < 3; i++) { tp[i] = p[i] + 0.5 * h * k1p[i]; tv[i] = v[i] + 0.5 * h * k1v[i]; }
+    for (i = 0; i < 3; i++) k2p[i] = tv[i];
+    s_accel(e, tp, tv, k2v, &q);
+    for (i = 0; i < 3; i++) { tp[i] = p[i] + 0.5 * h * k2p[i]; tv[i] = v[i] + 0.5 * h * k2v[i]; }
+    for (i = 0; i < 3; i++) k3p[i] = tv[i];
+    s_accel(e, tp, tv, k3v, &q);
+    for (i = 0; i < 3; i++) { tp[i] = p[i] + h * k3p[i]; tv[i] = v[i] + h * k3v[i]; }
+    for (i = 0; i < 3; i++) k4p[i] = tv[i];
+    s_accel(e, tp, tv, k4v, &q);
+    for (i = 0; i < 3; i++) {
+        pn[i] = p[i] + h / 6.0 * (k1p[i] + 2.0 * k2p[i] + 2.0 * k3p[i] + k4p[i]);
+        vn[i] = v[i] + h / 6.0 * (k1v[i] + 2.0 * k2v[i] + 2.0 * k3v[i] + k4v[i]);
+    }
+}
+
+/* Great-circle distance in km on a sphere of radius R (m), haversine. */
+static double s_great_circle_km(double lat1, double lon1, double lat2,
+                                double lon2, double R)
+{
+    double dlat = (lat2 - lat1) * DEG, dlon = (lon2 - lon1) * DEG;
+    double a = sin(dlat / 2) * sin(dlat / 2) +
+               cos(lat1 * DEG) * cos(lat2 * DEG) * sin(dlon / 2) * sin(dlon / 2);
+    return 2.0 * R * asin(fmin(1.0, sqrt(a))) / 1000.0;
+}
+
+static void s_landing(const double *in, const double p[3], const double v[3],
+                      double t, double *out)
+{
+    double r = s_norm(p);
+    double lat = 90.0 - acos(p[2] / r) / DEG;
+    double lon = atan2(p[1], p[0]) / DEG;
+    out[FL_OUT_LATITUDE] = lat;
+    out[FL_OUT_LONGITUDE] = lon;
+    out[FL_OUT_FLIGHT_TIME] = t;
+    out[FL_OUT_IMPACT_SPEED] = s_norm(v);
+    out[FL_OUT_MISS_KM] = s_great_circle_km(lat, lon, FL_TARGET_LAT, FL_TARGET_LON,
+                                            in[FL_EARTH_RADIUS]);
+    out[FL_OUT_IN_TARGET] = (lat >= FL_AREA_LAT_MIN && lat <= FL_AREA_LAT_MAX &&
+                             lon >= FL_AREA_LON_MIN && lon <= FL_AREA_LON_MAX) ? 1.0 : 0.0;
+}
+
+static int s_run(const double *in, double *out)
+{
+    s_env e;
+    double p[3], v[3], a[3], q, t = 0.0, peak_a = 0.0, peak_q = 0.0;
+    double dt = in[FL_DT], tmax = in[FL_MAX_TIME];
+    int rk4 = (int)in[FL_INTEGRATOR] == FL_RK4;
+    int status = FL_TIMEOUT;
+
+    e.R0 = in[FL_EARTH_RADIUS];
+    e.mu = in[FL_G0] * e.R0 * e.R0;
+    e.hs = in[FL_SCALE_HEIGHT];
+    e.rho0 = in[FL_DENSITY];
+    e.k = in[FL_REF_AREA] * in[FL_DRAG] / in[FL_MASS];
+
+    if (flight_is_cartesian(in)) {
+        for (int i = 0; i < 3; i++) {
+            p[i] = in[FL_POS_X + i];
+            v[i] = in[FL_VEL_X + i];
+        }
+    } else {
+        flight_initial_state(in, p, v);
+    }
+    for (int i = 0; i < FL_NOUTPUTS; i++)
+        out[i] = NAN;
+
+    while (t < tmax) {
+        double pn[3], vn[3], rn;
+        s_accel(&e, p, v, a, &q);
+        peak_a = fmax(peak_a, s_norm(a));
+        peak_q = fmax(peak_q, q);
+        if (rk4) {
+            s_rk4_step(&e, p, v, dt, pn, vn);
+        } else {
+            for (int i = 0; i < 3; i++) {
+                pn[i] = p[i] + v[i] * dt + 0.5 * a[i] * dt * dt;
+                vn[i] = v[i] + a[i] * dt;
+            }
+        }
+        rn = s_norm(pn);
+        if (rn < e.R0) {
+            if (rk4) {
+                /* Find h in (0, dt] with r(h) = R0 by bisection. */
+                double lo = 0.0, hi = dt;
+                for (int it = 0; it < 200 && hi - lo > 1e-12 * dt; it++) {
+                    double mid = 0.5 * (lo + hi);
+                    s_rk4_step(&e, p, v, mid, pn, vn);
+                    if (s_norm(pn) < e.R0) hi = mid; else lo = mid;
+                }
+                s_rk4_step(&e, p, v, hi, pn, vn);
+                t += hi;
+            } else {
+                t += dt;
+            }
+            s_landing(in, pn, vn, t, out);
+            status = FL_LANDED;
+            break;
+        }
+        memcpy(p, pn, sizeof p);
+        memcpy(v, vn, sizeof v);
+        t += dt;
+        if (rn > FL_SKIP_RADIUS) {
+            status = FL_SKIPPED_OUT;
+            out[FL_OUT_FLIGHT_TIME] = t;
+            break;
+        }
+    }
+    if (status == FL_TIMEOUT)
+        out[FL_OUT_FLIGHT_TIME] = t;
+    out[FL_OUT_PEAK_ACCEL] = peak_a;
+    out[FL_OUT_PEAK_G] = peak_a / in[FL_G0];
+    out[FL_OUT_PEAK_Q] = peak_q;
+    return status;
+}
+
+static int s_check(const double *in, char *err, size_t errlen)
+{
+    int ncart = 0;
+    for (int i = 0; i < FL_NPARAMS; i++) {
+        if (i >= FL_POS_X && i <= FL_VEL_Z) {
+            ncart += !isnan(in[i]);
+            if (!isnan(in[i]) && !isfinite(in[i]))
+                return ts_err(err, errlen, TS_EINVAL, "%s must be a finite number",
+                              s_params[i].name);
+            continue;
+        }
+        if (!isfinite(in[i]))
+            return ts_err(err, errlen, TS_EINVAL, "%s must be a finite number (got %g)",
+                          s_params[i].name, in[i]);
+    }
+    if (ncart != 0 && ncart != 6)
+        return ts_err(err, errlen, TS_EINVAL,
+                      "a Cartesian initial state needs all six of pos_x, pos_y, pos_z, "
+                      "vel_x, vel_y, vel_z (got %d of them)", ncart);
+#define RANGE(idx, cond, what)                                                  \
+    if (!(cond))                                                                \
+        return ts_err(err, errlen, TS_EINVAL, "%s must be %s (got %g)",        \
+                      s_params[idx].name, what, in[idx])
+    RANGE(FL_MASS, in[FL_MASS] > 0, "> 0 kg");
+    RANGE(FL_DENSITY, in[FL_DENSITY] >= 0, ">= 0 kg/m^3");
+    RANGE(FL_DRAG, in[FL_DRAG] > 0, "> 0");
+    RANGE(FL_REF_AREA, in[FL_REF_AREA] > 0, "> 0 m^2");
+    RANGE(FL_SCALE_HEIGHT, in[FL_SCALE_HEIGHT] > 0, "> 0 m");
+    RANGE(FL_EARTH_RADIUS, in[FL_EARTH_RADIUS] > 0, "> 0 m");
+    RANGE(FL_G0, in[FL_G0] >= 0, ">= 0 m/s^2");
+    RANGE(FL_LATITUDE, fabs(in[FL_LATITUDE]) <= 90, "within -90..90 deg");
+    RANGE(FL_LONGITUDE, fabs(in[FL_LONGITUDE]) <= 360, "within -360..360 deg");
+    RANGE(FL_ALTITUDE, in[FL_ALTITUDE] > 0, "> 0 m (the flight starts above the surface)");
+    RANGE(FL_VELOCITY, in[FL_VELOCITY] > 0, "> 0 m/s");
+    RANGE(FL_FLIGHT_PATH, fabs(in[FL_FLIGHT_PATH]) <= 90, "within -90..90 deg");
+    RANGE(FL_INTEGRATOR, in[FL_INTEGRATOR] == FL_PAPER || in[FL_INTEGRATOR] == FL_RK4,
+          "paper (0) or rk4 (1)");
+    RANGE(FL_DT, in[FL_DT] > 0, "> 0 s");
+    RANGE(FL_MAX_TIME, in[FL_MAX_TIME] > 0, "> 0 s");
+    RANGE(FL_DT, in[FL_MAX_TIME] / in[FL_DT] <= 1e8,
+          "at least max_time / 1e8 (at most 1e8 steps per flight)");
+#undef RANGE
+    if (ncart == 6) {
+        double r = sqrt(in[FL_POS_X] * in[FL_POS_X] + in[FL_POS_Y] * in[FL_POS_Y] +
+                        in[FL_POS_Z] * in[FL_POS_Z]);
+        if (!(r > in[FL_EARTH_RADIUS]))
+            return ts_err(err, errlen, TS_EINVAL,
+                          "the Cartesian initial position must lie above the surface "
+                          "(|pos| = %g m, earth_radius = %g m)", r, in[FL_EARTH_RADIUS]);
+    }
+    return TS_OK;
+}
+
+const model_t flight_model = {
+    .name = "lifesat",
+    .help = "LifeSat entry trajectory (NASA CR-4542 Ch. 3, Appendix A)",
+    .nparams = FL_NPARAMS,
+    .params = s_params,
+    .noutputs = FL_NOUTPUTS,
+    .outputs = s_outputs,
+    .nstatuses = 3,
+    .statuses = s_statuses,
+    .check = s_check,
+    .run = s_run,
+    .run_batch = NULL,
+};

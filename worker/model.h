@@ -1,0 +1,88 @@
+/* model.h - the models a row can name, with their inputs, outputs and the
+ * function that flies one row.
+ *
+ * A model is a constant table: named real inputs with units and defaults,
+ * named real outputs, the names of its outcomes ("landed", "skipped_out",
+ * ...) and a pure run function. A row's inputs are a dense vector of
+ * nparams doubles in the table's order; a missing optional input is NaN.
+ * Everything above this layer (designs, jobs, storage, analysis) works on
+ * names and vectors, never on a particular model. Pure: no I/O, no
+ * mutable globals. */
+#ifndef TS_MODEL_H
+#define TS_MODEL_H
+
+#include <stddef.h>
+
+typedef enum {
+    MODEL_REAL = 0,   /* a real number */
+    MODEL_CHOICE = 1  /* one of choices[]; the value is the choice's index */
+} model_param_kind;
+
+typedef struct {
+    const char *name;   /* "mass" */
+    const char *unit;   /* "kg", "" for none */
+    const char *help;   /* one line */
+    model_param_kind kind;
+    double def;         /* default; NaN = optional, absent unless given */
+    const char *const *choices; /* MODEL_CHOICE only: NULL-terminated */
+} model_param;
+
+typedef struct {
+    const char *name;   /* "peak_accel" */
+    const char *unit;
+    const char *help;
+} model_output;
+
+typedef struct model {
+    const char *name;   /* "lifesat" */
+    const char *help;
+    size_t nparams;
+    const model_param *params;
+    size_t noutputs;
+    const model_output *outputs;
+    size_t nstatuses;
+    const char *const *statuses; /* statuses[0] is the normal outcome */
+
+    /* Check a complete input vector; 0 or TS_EINVAL with a message naming
+     * the input, its valid range and the value given. */
+    int (*check)(const double *in, char *err, size_t errlen);
+
+    /* Fly one row: fill out[noutputs] and return a status index
+     * (0 = normal). A row that does not complete normally (e.g. skips
+     * out) still fills what it can; outputs it cannot give are NaN.
+     * Inputs must have passed check(). */
+    int (*run)(const double *in, double *out);
+
+    /* Fly n rows (in: n x nparams, out: n x noutputs, status: n). Results
+     * are bit-identical to n calls of run(). NULL: model_run_batch loops. */
+    void (*run_batch)(size_t n, const double *in, double *out, int *status);
+} model_t;
+
+/* The registry. model_find returns NULL for an unknown name. */
+const model_t *model_find(const char *name);
+const model_t *model_default(void);          /* lifesat */
+size_t model_count(void);
+const model_t *model_at(size_t i);
+
+/* Index of an input or output by name, or -1. */
+int model_param_index(const model_t *m, const char *name);
+int model_output_index(const model_t *m, const char *name);
+int model_status_index(const model_t *m, const char *name);
+
+/* Fill in[nparams] with the defaults. */
+void model_defaults(const model_t *m, double *in);
+
+/* Parse a value for input p from text (a number, or a choice's name) into
+ * *v; TS_EINVAL with a message if it is malformed or non-finite. Range
+ * checks are check()'s job. */
+int model_parse_value(const model_t *m, int p, const char *text, double *v,
+                      char *err, size_t errlen);
+
+/* Fly n rows through run_batch, or run() in a loop. */
+void model_run_batch(const model_t *m, size_t n, const double *in,
+                     double *out, int *status);
+
+/* A comma-separated list of the model's input names, for messages. */
+void model_param_names(const model_t *m, char *buf, size_t len);
+
+#endif
