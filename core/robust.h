@@ -1,0 +1,77 @@
+/* robust.h - robust-design analysis of an inner x outer study (Sec. 4.4):
+ * control factors on an inner array, each inner row flown over an outer
+ * noise array (or replicated). Per inner row: mean, sigma and SN ratios
+ * (Table 4.12); response tables of level means for the mean, sigma and
+ * each SN with Delta (max - min) and Rank (Table 4.13, Minitab's
+ * convention: Rank 1 is the largest Delta, ties in factor order); ANOVA
+ * of each characteristic over the inner array (Table 4.14); the level
+ * each table recommends (largest SN, smallest sigma, mean closest to the
+ * target when one is given); the additive-model prediction at any level
+ * combination: grand mean + sum over factors of (level mean - grand mean).
+ * Pure: no I/O, no globals. */
+#ifndef TS_ROBUST_H
+#define TS_ROBUST_H
+
+#include <stddef.h>
+#include <cjson/cJSON.h>
+#include "core/anova.h"
+#include "core/sn.h"
+
+typedef struct {
+    size_t nrows;                 /* inner rows */
+    size_t nfactors;
+    const anova_factor *factors;  /* control factors, level[inner row] */
+    const double *const *y;       /* y[row][0..ny[row]): the row's responses over the outer array */
+    const size_t *ny;
+    size_t nsn;
+    const sn_spec *sn;            /* SN ratios to compute, e.g. ntb:33.7, ntb:33.3 */
+    double target;                /* target of the mean for its recommendation; NaN: none */
+    anova_opts anova;             /* pooling for the characteristics' ANOVA */
+} robust_input;
+
+/* One response table: a characteristic's level means per factor. */
+typedef struct {
+    char name[64];               /* "mean", "sd", "SN(ntb 33.7)" */
+    int goal;                    /* +1 larger is better, -1 smaller, 0 closest to target, 2 none */
+    double grand;                /* mean of the characteristic over the inner rows */
+    double *level_mean;          /* nfactors x ANOVA_MAXLEVELS */
+    int *nlevels;                /* nfactors */
+    double *delta;               /* nfactors */
+    int *rank;                   /* nfactors, 1 = largest delta */
+    int *best;                   /* nfactors, recommended level 1..k, 0 if none */
+    anova_result *anova;         /* NULL if it could not be computed (see anova_err) */
+    char anova_err[256];
+    int available;               /* 0 if some row's value is unavailable (then no table) */
+    char why[256];
+} robust_table;
+
+typedef struct {
+    size_t nrows, nfactors, nsn, nchar;
+    char (*factor)[ANOVA_NAMELEN];
+    int *level;                  /* nrows x nfactors */
+    size_t *n;                   /* values per row */
+    double *mean, *sd;           /* per row */
+    double *sn;                  /* nrows x nsn, NaN where unavailable */
+    char (*sn_label)[64];
+    double target;
+    robust_table *tables;        /* nchar = 2 + nsn: mean, sd, each SN */
+} robust_result;
+
+/* TS_EINVAL when the inner design is refused (see anova_compute), a row
+ * has fewer than 2 values, or a value is not finite. An SN that is
+ * unbounded in some row makes that characteristic unavailable, with the
+ * reason, rather than failing the whole analysis. */
+int robust_compute(const robust_input *in, robust_result **out, char *err, size_t errlen);
+void robust_destroy(robust_result **r);
+
+/* Additive prediction of characteristic c (0 mean, 1 sd, 2.. SN) at the
+ * levels[nfactors] (1..k). TS_EINVAL for a level out of range or an
+ * unavailable characteristic. */
+int robust_predict(const robust_result *r, size_t c, const int *levels, double *out,
+                   char *err, size_t errlen);
+
+/* kind "robust": rows (Table 4.12), tables (Table 4.13) with their ANOVA
+ * (Table 4.14), recommended levels and the prediction there. */
+cJSON *robust_json(const robust_result *r, const char *response);
+
+#endif

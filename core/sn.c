@@ -1,0 +1,130 @@
+/* sn.c - see sn.h. Means and variances by two passes about the mean. */
+#include "core/sn.h"
+#include "core/err.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <strings.h>
+
+const char *sn_type_name(sn_type t)
+{
+    switch (t) {
+    case SN_NTB: return "ntb";
+    case SN_NTB1: return "ntb1";
+    case SN_NTB2: return "ntb2";
+    case SN_STB: return "stb";
+    case SN_LTB: return "ltb";
+    }
+    return "?";
+}
+
+int sn_parse(const char *text, sn_spec *out, char *err, size_t errlen)
+{
+    const char *colon = strchr(text, ':');
+    size_t len = colon ? (size_t)(colon - text) : strlen(text);
+
+    memset(out, 0, sizeof *out);
+#define IS(w) (len == strlen(w) && strncasecmp(text, w, len) == 0)
+    if (IS("ntb") || IS("target")) {
+        char *end;
+        if (!colon || !colon[1])
+            return ts_err(err, errlen, TS_EINVAL,
+                          "SN type '%s' needs a target: ntb:TARGET (e.g. ntb:33.7)", text);
+        out->type = SN_NTB;
+        out->target = strtod(colon + 1, &end);
+        if (*end || !isfinite(out->target))
+            return ts_err(err, errlen, TS_EINVAL,
+                          "SN target '%s' is not a finite number (e.g. ntb:33.7)", colon + 1);
+        return TS_OK;
+    }
+    if (colon)
+        return ts_err(err, errlen, TS_EINVAL,
+                      "only the ntb SN type takes a target (got '%s')", text);
+    if (IS("ntb1"))
+        out->type = SN_NTB1;
+    else if (IS("ntb2"))
+        out->type = SN_NTB2;
+    else if (IS("stb") || IS("smaller"))
+        out->type = SN_STB;
+    else if (IS("ltb") || IS("larger"))
+        out->type = SN_LTB;
+    else
+        return ts_err(err, errlen, TS_EINVAL,
+                      "unknown SN type '%s'; use ntb:TARGET, ntb1, ntb2, stb or ltb", text);
+#undef IS
+    return TS_OK;
+}
+
+const char *sn_label(const sn_spec *s, char *buf, size_t len)
+{
+    if (s->type == SN_NTB)
+        snprintf(buf, len, "SN(ntb %g)", s->target);
+    else
+        snprintf(buf, len, "SN(%s)", sn_type_name(s->type));
+    return buf;
+}
+
+static int s_db(double msd, const char *what, double *out, char *err, size_t errlen)
+{
+    if (!(msd > 0) || !isfinite(msd))
+        return ts_err(err, errlen, TS_EINVAL,
+                      "the SN ratio is unbounded: %s is %g", what, msd);
+    *out = -10.0 * log10(msd);
+    return TS_OK;
+}
+
+int sn_compute(const sn_spec *s, const double *y, size_t n, double *out,
+               char *err, size_t errlen)
+{
+    double mean = 0, var = 0, acc = 0;
+    char lab[64];
+
+    if (n < 1 || ((s->type == SN_NTB1 || s->type == SN_NTB2) && n < 2))
+        return ts_err(err, errlen, TS_EINVAL, "%s needs at least %d values (got %zu)",
+                      sn_label(s, lab, sizeof lab),
+                      (s->type == SN_NTB1 || s->type == SN_NTB2) ? 2 : 1, n);
+    for (size_t i = 0; i < n; i++) {
+        if (!isfinite(y[i]))
+            return ts_err(err, errlen, TS_EINVAL, "%s: value %zu is not finite",
+                          sn_label(s, lab, sizeof lab), i + 1);
+        mean += y[i];
+    }
+    mean /= (double)n;
+    switch (s->type) {
+    case SN_NTB:
+        for (size_t i = 0; i < n; i++)
+            acc += (y[i] - s->target) * (y[i] - s->target);
+        return s_db(acc / (double)n, "the mean squared deviation from the target", out, err,
+                    errlen);
+    case SN_NTB1:
+    case SN_NTB2:
+        for (size_t i = 0; i < n; i++)
+            var += (y[i] - mean) * (y[i] - mean);
+        var /= (double)(n - 1);
+        if (s->type == SN_NTB1)
+            return s_db(var, "the variance", out, err, errlen);
+        if (!(var > 0))
+            return ts_err(err, errlen, TS_EINVAL,
+                          "the SN ratio is unbounded: the variance is 0");
+        if (mean == 0)
+            return ts_err(err, errlen, TS_EINVAL,
+                          "the SN ratio is unbounded: the mean is 0 (use ntb1 or ntb:TARGET)");
+        *out = 10.0 * log10(mean * mean / var);
+        return TS_OK;
+    case SN_STB:
+        for (size_t i = 0; i < n; i++)
+            acc += y[i] * y[i];
+        return s_db(acc / (double)n, "the mean square", out, err, errlen);
+    case SN_LTB:
+        for (size_t i = 0; i < n; i++) {
+            if (y[i] == 0)
+                return ts_err(err, errlen, TS_EINVAL,
+                              "larger-the-better SN is unbounded: value %zu is 0", i + 1);
+            acc += 1.0 / (y[i] * y[i]);
+        }
+        return s_db(acc / (double)n, "the mean of 1/y^2", out, err, errlen);
+    }
+    return ts_err(err, errlen, TS_EINVAL, "unknown SN type %d", (int)s->type);
+}

@@ -1,0 +1,114 @@
+/* welch.c - see welch.h. */
+#include "core/welch.h"
+#include "core/err.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <string.h>
+#include <gsl/gsl_cdf.h>
+
+double welch_p_two_sided(double t, double dof)
+{
+    return 2.0 * gsl_cdf_tdist_Q(fabs(t), dof);
+}
+
+static int s_meanvar(const double *x, size_t n, const char *which, double *m, double *v,
+                     char *err, size_t errlen)
+{
+    double s = 0, ss = 0;
+
+    if (n < 2)
+        return ts_err(err, errlen, TS_EINVAL, "sample %s needs at least 2 values (got %zu)",
+                      which, n);
+    for (size_t i = 0; i < n; i++) {
+        if (!isfinite(x[i]))
+            return ts_err(err, errlen, TS_EINVAL, "sample %s: value %zu is not finite", which,
+                          i + 1);
+        s += x[i];
+    }
+    *m = s / (double)n;
+    for (size_t i = 0; i < n; i++)
+        ss += (x[i] - *m) * (x[i] - *m);
+    *v = ss / (double)(n - 1);
+    return TS_OK;
+}
+
+int welch_test(const double *a, size_t na, const double *b, size_t nb,
+               welch_result *r, char *err, size_t errlen)
+{
+    double ma, va, mb, vb;
+    int rc;
+
+    if ((rc = s_meanvar(a, na, "A", &ma, &va, err, errlen)) ||
+        (rc = s_meanvar(b, nb, "B", &mb, &vb, err, errlen)))
+        return rc;
+    return welch_test_summary(ma, va, na, mb, vb, nb, r, err, errlen);
+}
+
+int welch_test_summary(double mean_a, double var_a, size_t na, double mean_b,
+                       double var_b, size_t nb, welch_result *r, char *err, size_t errlen)
+{
+    double qa, qb;
+
+    memset(r, 0, sizeof *r);
+    if (na < 2 || nb < 2)
+        return ts_err(err, errlen, TS_EINVAL,
+                      "Welch's test needs at least 2 values in each sample (got %zu and %zu)", na,
+                      nb);
+    if (!isfinite(mean_a) || !isfinite(mean_b) || !(var_a >= 0) || !(var_b >= 0) ||
+        !isfinite(var_a) || !isfinite(var_b))
+        return ts_err(err, errlen, TS_EINVAL, "Welch's test needs finite means and variances >= 0");
+    if (var_a == 0 && var_b == 0)
+        return ts_err(err, errlen, TS_EINVAL,
+                      "both samples have zero variance: the t statistic is undefined");
+    qa = var_a / (double)na;
+    qb = var_b / (double)nb;
+    r->na = na;
+    r->nb = nb;
+    r->mean_a = mean_a;
+    r->mean_b = mean_b;
+    r->sd_a = sqrt(var_a);
+    r->sd_b = sqrt(var_b);
+    r->se = sqrt(qa + qb);
+    r->t = (mean_a - mean_b) / r->se;
+    r->dof = (qa + qb) * (qa + qb) / (qa * qa / (double)(na - 1) + qb * qb / (double)(nb - 1));
+    r->p = welch_p_two_sided(r->t, r->dof);
+    r->alpha = 0.05;
+    r->significant = r->p < r->alpha;
+    snprintf(r->sentence, sizeof r->sentence,
+             r->significant
+                 ? "The means differ significantly at the 5 %% level (t = %.3f on %.1f degrees of "
+                   "freedom, two-sided p = %.4f): the two samples do not estimate the same value."
+                 : "The difference is not significant at the 5 %% level (t = %.3f on %.1f degrees "
+                   "of freedom, two-sided p = %.4f): the samples are consistent with one value.",
+             r->t, r->dof, r->p);
+    return TS_OK;
+}
+
+cJSON *welch_json(const welch_result *r, const char *name_a, const char *name_b,
+                  const char *response)
+{
+    cJSON *o = cJSON_CreateObject();
+
+    if (!o)
+        return NULL;
+    cJSON_AddStringToObject(o, "kind", "welch");
+    if (response)
+        cJSON_AddStringToObject(o, "response", response);
+    cJSON_AddStringToObject(o, "a", name_a ? name_a : "A");
+    cJSON_AddStringToObject(o, "b", name_b ? name_b : "B");
+    cJSON_AddNumberToObject(o, "n_a", (double)r->na);
+    cJSON_AddNumberToObject(o, "n_b", (double)r->nb);
+    cJSON_AddNumberToObject(o, "mean_a", r->mean_a);
+    cJSON_AddNumberToObject(o, "mean_b", r->mean_b);
+    cJSON_AddNumberToObject(o, "sd_a", r->sd_a);
+    cJSON_AddNumberToObject(o, "sd_b", r->sd_b);
+    cJSON_AddNumberToObject(o, "se", r->se);
+    cJSON_AddNumberToObject(o, "t", r->t);
+    cJSON_AddNumberToObject(o, "dof", r->dof);
+    cJSON_AddNumberToObject(o, "p", r->p);
+    cJSON_AddNumberToObject(o, "alpha", r->alpha);
+    cJSON_AddBoolToObject(o, "significant", r->significant);
+    cJSON_AddStringToObject(o, "sentence", r->sentence);
+    return o;
+}
