@@ -15,7 +15,6 @@
 PENDING(fly)
 PENDING(design)
 PENDING(samples)
-PENDING(analyze)
 PENDING(submit)
 PENDING(status)
 PENDING(list)

@@ -1,0 +1,599 @@
+/* cmd_analyze.c - `tsimoa analyze`: statistics, ANOVA, SN ratios and
+ * robust-design response tables of any CSV of experiment results (one row
+ * per run), like Minitab's Taguchi analysis; and `--compare` for Welch's
+ * t-test between two files. All numbers come from the core library
+ * (core/anova.c, stats.c, sn.c, robust.c, welch.c); the text is
+ * core/tables.c's rendering of the same JSON that --json prints. */
+#include "client/commands.h"
+#include "core/anova.h"
+#include "core/csv.h"
+#include "core/err.h"
+#include "core/robust.h"
+#include "core/sn.h"
+#include "core/stats.h"
+#include "core/tables.h"
+#include "core/welch.h"
+
+#include <errno.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#define MAXF 64
+#define MAXR 256
+#define MAXSN 16
+#define MAXFILE (256L * 1024 * 1024)
+
+static void s_help(FILE *f)
+{
+    fprintf(f,
+            "usage: tsimoa analyze FILE.csv [--factor NAME=COLUMN ...] --response COLUMN[,COLUMN...]\n"
+            "                      [--pool NAME,...|--auto-pool] [--alpha A] [--sn TYPE[:TARGET]]...\n"
+            "                      [--target T] [--json]\n"
+            "       tsimoa analyze --compare FILE_A FILE_B --response COLUMN [--json]\n"
+            "\n"
+            "Reads a CSV with a header line, one row per run, and prints the statistics of\n"
+            "the response, the ANOVA of the factors (Table 4.9 layout), SN ratios and, with\n"
+            "several response columns (one per outer-array run or replicate), the\n"
+            "robust-design tables: per-row mean, sigma and SN (Table 4.12), response tables\n"
+            "with Delta and Rank (Table 4.13) and their ANOVA (Table 4.14).\n"
+            "\n"
+            "  --factor NAME=COLUMN  factor NAME's levels are in CSV column COLUMN (a header\n"
+            "                        name or a 1-based number); codes 1..k, or any values,\n"
+            "                        which are numbered 1..k in ascending order. Columns of\n"
+            "                        the array that carry no factor need not be given: they\n"
+            "                        are part of the error.\n"
+            "  --design NAME         the orthogonal array (needs the designs catalogue; until\n"
+            "                        it is built the factor columns of the CSV are the design)\n"
+            "  --response COLUMN     the response column; several (comma-separated or repeated)\n"
+            "                        make a robust-design (inner x outer) analysis\n"
+            "  --pool NAME,...       pool these factors into the error\n"
+            "  --auto-pool           pool up (Ross 1988): pool the smallest factor while it is\n"
+            "                        not significant at --alpha (default 0.05)\n"
+            "  --sn TYPE[:TARGET]    ntb:TARGET (Eq. 2.4), ntb1, ntb2, stb, ltb; repeatable\n"
+            "  --target T            target of the mean, for its recommended levels\n"
+            "                        (default: the first ntb target)\n"
+            "  --compare A B         Welch's t-test of the response column of two files\n"
+            "  --json                print the JSON the broker would store\n"
+            "\n"
+            "Example: tsimoa analyze conf/examples/table25.csv --factor A=A --factor B=B\n"
+            "         --factor C=C --response y        (Table 2.6)\n");
+}
+
+/* Read a whole file into a new buffer. */
+static char *s_slurp(const char *path, size_t *len, char *err, size_t errlen)
+{
+    FILE *f = fopen(path, "rb");
+    char *buf = NULL;
+    size_t cap = 0, n = 0;
+
+    if (!f) {
+        ts_err(err, errlen, TS_EIO, "cannot open '%s': %s", path, strerror(errno));
+        return NULL;
+    }
+    for (;;) {
+        size_t got;
+        if (n + 65536 + 1 > cap) {
+            size_t nc = cap ? 2 * cap : 65536 * 2;
+            char *nb;
+            if (nc > (size_t)MAXFILE) {
+                ts_err(err, errlen, TS_ELIMIT, "'%s' is larger than %ld MiB", path, MAXFILE >> 20);
+                free(buf);
+                fclose(f);
+                return NULL;
+            }
+            nb = realloc(buf, nc);
+            if (!nb) {
+                ts_err(err, errlen, TS_ENOMEM, "out of memory reading '%s'", path);
+                free(buf);
+                fclose(f);
+                return NULL;
+            }
+            buf = nb;
+            cap = nc;
+        }
+        got = fread(buf + n, 1, 65536, f);
+        n += got;
+        if (got < 65536)
+            break;
+    }
+    if (ferror(f)) {
+        ts_err(err, errlen, TS_EIO, "reading '%s' failed", path);
+        free(buf);
+        fclose(f);
+        return NULL;
+    }
+    fclose(f);
+    buf[n] = '\0';
+    *len = n;
+    return buf;
+}
+
+static csv_t *s_load(const char *path, char *err, size_t errlen)
+{
+    size_t len;
+    char *text = s_slurp(path, &len, err, errlen);
+    csv_t *c = NULL;
+    char sub[TS_ERRLEN];
+
+    if (!text)
+        return NULL;
+    if (csv_parse(text, len, &c, sub, sizeof sub))
+        ts_err(err, errlen, TS_EINVAL, "%s: %s", path, sub);
+    free(text);
+    return c;
+}
+
+/* Level codes of CSV column col: distinct values in ascending order are
+ * numbered 1..k (so codes 1..k stay as they are). */
+static int s_levels(const csv_t *c, int col, const char *path, int *code, double *values,
+                    int *nlev, char *err, size_t errlen)
+{
+    size_t n = csv_nrows(c);
+    double *v = malloc((n ? n : 1) * sizeof *v);
+    char sub[TS_ERRLEN];
+    int k = 0;
+
+    if (!v)
+        return ts_err(err, errlen, TS_ENOMEM, "out of memory");
+    if (csv_column_double(c, (size_t)col, v, sub, sizeof sub)) {
+        free(v);
+        return ts_err(err, errlen, TS_EINVAL, "%s: %s", path, sub);
+    }
+    for (size_t i = 0; i < n; i++) {
+        int found = 0;
+        for (int l = 0; l < k; l++)
+            if (values[l] == v[i])
+                found = 1;
+        if (!found) {
+            if (k == ANOVA_MAXLEVELS) {
+                free(v);
+                return ts_err(err, errlen, TS_EINVAL,
+                              "%s: column '%s' has more than %d distinct values; is it really "
+                              "a factor's levels?",
+                              path, csv_header(c, (size_t)col), ANOVA_MAXLEVELS);
+            }
+            values[k++] = v[i];
+        }
+    }
+    for (int a = 1; a < k; a++)
+        for (int b = a; b > 0 && values[b - 1] > values[b]; b--) {
+            double t = values[b];
+            values[b] = values[b - 1];
+            values[b - 1] = t;
+        }
+    for (size_t i = 0; i < n; i++)
+        for (int l = 0; l < k; l++)
+            if (values[l] == v[i])
+                code[i] = l + 1;
+    *nlev = k;
+    free(v);
+    return TS_OK;
+}
+
+static int s_split_add(const char *list, char **out, int *n, int max, const char *what,
+                       char *err, size_t errlen)
+{
+    const char *p = list;
+
+    while (*p) {
+        const char *q = strchr(p, ',');
+        size_t len = q ? (size_t)(q - p) : strlen(p);
+        if (len == 0)
+            return ts_err(err, errlen, TS_EINVAL, "%s '%s' has an empty name", what, list);
+        if (*n >= max)
+            return ts_err(err, errlen, TS_ELIMIT, "at most %d %s", max, what);
+        out[*n] = strndup(p, len);
+        if (!out[*n])
+            return ts_err(err, errlen, TS_ENOMEM, "out of memory");
+        (*n)++;
+        p = q ? q + 1 : p + len;
+    }
+    return TS_OK;
+}
+
+static int s_compare(const char *fa, const char *fb, const char *resp, int json)
+{
+    char err[2 * TS_ERRLEN];
+    csv_t *ca = NULL, *cb = NULL;
+    double *a = NULL, *b = NULL;
+    welch_result w;
+    cJSON *o = NULL;
+    int rc = TS_EXIT_USAGE, ia, ib;
+
+    if (!(ca = s_load(fa, err, sizeof err)) || !(cb = s_load(fb, err, sizeof err)))
+        goto out;
+    ia = csv_find(ca, resp);
+    ib = csv_find(cb, resp);
+    if (ia < 0 || ib < 0) {
+        snprintf(err, sizeof err, "%s has no column '%s' (give --response a header name)",
+                 ia < 0 ? fa : fb, resp);
+        goto out;
+    }
+    a = malloc((csv_nrows(ca) + 1) * sizeof *a);
+    b = malloc((csv_nrows(cb) + 1) * sizeof *b);
+    if (!a || !b) {
+        snprintf(err, sizeof err, "out of memory");
+        goto out;
+    }
+    {
+        char sub[TS_ERRLEN];
+        if (csv_column_double(ca, (size_t)ia, a, sub, sizeof sub)) {
+            snprintf(err, sizeof err, "%s: %s", fa, sub);
+            goto out;
+        }
+        if (csv_column_double(cb, (size_t)ib, b, sub, sizeof sub)) {
+            snprintf(err, sizeof err, "%s: %s", fb, sub);
+            goto out;
+        }
+    }
+    if (welch_test(a, csv_nrows(ca), b, csv_nrows(cb), &w, err, sizeof err))
+        goto out;
+    o = welch_json(&w, fa, fb, resp);
+    if (!o) {
+        snprintf(err, sizeof err, "out of memory");
+        goto out;
+    }
+    if (json) {
+        char *s = cJSON_Print(o);
+        if (s)
+            printf("%s\n", s);
+        free(s);
+    } else {
+        tables_render(o, stdout);
+    }
+    rc = TS_EXIT_OK;
+out:
+    if (rc)
+        fprintf(stderr, "tsimoa analyze: %s\n", err);
+    cJSON_Delete(o);
+    free(a);
+    free(b);
+    csv_destroy(&ca);
+    csv_destroy(&cb);
+    return rc;
+}
+
+int cmd_analyze(int argc, char **argv, const cli_global *g)
+{
+    const char *file = NULL, *design = NULL, *cmp_a = NULL, *cmp_b = NULL;
+    char *fname[MAXF] = { 0 }, *fcol[MAXF] = { 0 }, *resp[MAXR] = { 0 }, *pool[MAXF] = { 0 };
+    int nfac = 0, nresp = 0, npool = 0, auto_pool = 0, json = g ? g->json : 0, nsn = 0;
+    double alpha = 0.05, target = NAN;
+    sn_spec sn[MAXSN];
+    char err[2 * TS_ERRLEN] = "";
+    int rc = TS_EXIT_USAGE;
+    csv_t *c = NULL;
+    int *codes = NULL;
+    double *y = NULL;
+    cJSON *rep = NULL, *sections;
+    anova_factor fac[MAXF];
+    unsigned char poolflag[MAXF] = { 0 };
+
+    for (int i = 1; i < argc; i++) {
+        const char *a = argv[i];
+        const char *v = i + 1 < argc ? argv[i + 1] : NULL;
+        if (strcmp(a, "--help") == 0 || strcmp(a, "-h") == 0) {
+            s_help(stdout);
+            rc = TS_EXIT_OK;
+            goto out;
+        } else if (strcmp(a, "--json") == 0) {
+            json = 1;
+        } else if (strcmp(a, "--auto-pool") == 0) {
+            auto_pool = 1;
+        } else if (strcmp(a, "--compare") == 0) {
+            if (i + 2 >= argc) {
+                snprintf(err, sizeof err, "--compare takes two files: --compare FILE_A FILE_B");
+                goto out;
+            }
+            cmp_a = argv[++i];
+            cmp_b = argv[++i];
+        } else if (a[0] == '-' && a[1] == '-' && !v) {
+            snprintf(err, sizeof err, "%s needs a value (try 'tsimoa analyze --help')", a);
+            goto out;
+        } else if (strcmp(a, "--design") == 0) {
+            design = argv[++i];
+        } else if (strcmp(a, "--factor") == 0) {
+            const char *eq = strchr(v, '=');
+            if (!eq || eq == v || !eq[1]) {
+                snprintf(err, sizeof err, "--factor takes NAME=COLUMN (e.g. --factor mass=2), got '%s'", v);
+                goto out;
+            }
+            if (nfac >= MAXF) {
+                snprintf(err, sizeof err, "at most %d factors", MAXF);
+                goto out;
+            }
+            fname[nfac] = strndup(v, (size_t)(eq - v));
+            fcol[nfac] = strdup(eq + 1);
+            nfac++;
+            i++;
+        } else if (strcmp(a, "--response") == 0) {
+            if (s_split_add(v, resp, &nresp, MAXR, "response columns", err, sizeof err))
+                goto out;
+            i++;
+        } else if (strcmp(a, "--pool") == 0) {
+            if (s_split_add(v, pool, &npool, MAXF, "pooled factors", err, sizeof err))
+                goto out;
+            i++;
+        } else if (strcmp(a, "--alpha") == 0) {
+            char *end;
+            alpha = strtod(v, &end);
+            if (*end || !(alpha > 0 && alpha < 1)) {
+                snprintf(err, sizeof err, "--alpha takes a significance level in (0, 1), e.g. 0.05 (got '%s')", v);
+                goto out;
+            }
+            i++;
+        } else if (strcmp(a, "--target") == 0) {
+            char *end;
+            target = strtod(v, &end);
+            if (*end || !isfinite(target)) {
+                snprintf(err, sizeof err, "--target takes a finite number (got '%s')", v);
+                goto out;
+            }
+            i++;
+        } else if (strcmp(a, "--sn") == 0) {
+            if (nsn >= MAXSN) {
+                snprintf(err, sizeof err, "at most %d --sn", MAXSN);
+                goto out;
+            }
+            if (sn_parse(v, &sn[nsn], err, sizeof err))
+                goto out;
+            nsn++;
+            i++;
+        } else if (a[0] == '-') {
+            snprintf(err, sizeof err, "unknown option '%s' (try 'tsimoa analyze --help')", a);
+            goto out;
+        } else if (!file) {
+            file = a;
+        } else {
+            snprintf(err, sizeof err, "one CSV file at a time (got '%s' and '%s'); --compare takes two", file, a);
+            goto out;
+        }
+    }
+    if (nresp == 0) {
+        snprintf(err, sizeof err, "--response COLUMN is required (the column of results to analyse)");
+        goto out;
+    }
+    if (cmp_a) {
+        if (file || nfac) {
+            snprintf(err, sizeof err, "--compare takes only the two files and --response");
+            goto out;
+        }
+        if (nresp != 1) {
+            snprintf(err, sizeof err, "--compare takes one response column");
+            goto out;
+        }
+        rc = s_compare(cmp_a, cmp_b, resp[0], json);
+        err[0] = '\0';
+        goto out;
+    }
+    if (!file) {
+        snprintf(err, sizeof err, "no CSV file given (try 'tsimoa analyze --help')");
+        goto out;
+    }
+    if (npool && auto_pool) {
+        snprintf(err, sizeof err, "give either --pool NAME,... or --auto-pool, not both");
+        goto out;
+    }
+    if (design) {
+        snprintf(err, sizeof err,
+                 "--design %s: the array catalogue (core/oa.h) is not built yet; leave out "
+                 "--design and give the factors' level columns with --factor NAME=COLUMN",
+                 design);
+        goto out;
+    }
+    if (!(c = s_load(file, err, sizeof err)))
+        goto out;
+    {
+        size_t n = csv_nrows(c);
+        int rcol[MAXR];
+        anova_opts ao = { poolflag, auto_pool, alpha };
+        double lvals[ANOVA_MAXLEVELS], pct_keep[STATS_NPCT];
+        int nl;
+
+        if (n < 2) {
+            snprintf(err, sizeof err, "%s has %zu data row(s); an analysis needs at least 2", file, n);
+            goto out;
+        }
+        codes = calloc((size_t)(nfac ? nfac : 1) * n, sizeof *codes);
+        y = calloc(n * (size_t)nresp, sizeof *y);
+        rep = cJSON_CreateObject();
+        if (!codes || !y || !rep) {
+            snprintf(err, sizeof err, "out of memory");
+            goto out;
+        }
+        cJSON_AddStringToObject(rep, "kind", "report");
+        cJSON_AddStringToObject(rep, "file", file);
+        sections = cJSON_AddArrayToObject(rep, "sections");
+        for (int r = 0; r < nresp; r++) {
+            char sub[TS_ERRLEN];
+            rcol[r] = csv_find(c, resp[r]);
+            if (rcol[r] < 0) {
+                snprintf(err, sizeof err, "%s has no column '%s' for --response (columns: %s ...)",
+                         file, resp[r], csv_header(c, 0));
+                goto out;
+            }
+            if (csv_column_double(c, (size_t)rcol[r], y + (size_t)r * n, sub, sizeof sub)) {
+                snprintf(err, sizeof err, "%s: %s", file, sub);
+                goto out;
+            }
+        }
+        for (int f = 0; f < nfac; f++) {
+            int col = csv_find(c, fcol[f]);
+            if (col < 0) {
+                snprintf(err, sizeof err,
+                         "factor '%s' is mapped to column '%s', which %s does not have",
+                         fname[f], fcol[f], file);
+                goto out;
+            }
+            for (int r = 0; r < nresp; r++)
+                if (col == rcol[r]) {
+                    snprintf(err, sizeof err, "factor '%s' is mapped to the response column '%s'",
+                             fname[f], fcol[f]);
+                    goto out;
+                }
+            if (s_levels(c, col, file, codes + (size_t)f * n, lvals, &nl, err, sizeof err))
+                goto out;
+            fac[f].name = fname[f];
+            fac[f].level = codes + (size_t)f * n;
+        }
+        for (int p = 0; p < npool; p++) {
+            int found = -1;
+            for (int f = 0; f < nfac; f++)
+                if (strcmp(pool[p], fname[f]) == 0)
+                    found = f;
+            if (found < 0) {
+                snprintf(err, sizeof err, "--pool %s: no factor of that name (give it with --factor)", pool[p]);
+                goto out;
+            }
+            poolflag[found] = 1;
+        }
+        if (!isfinite(target))
+            for (int s = 0; s < nsn; s++)
+                if (sn[s].type == SN_NTB) {
+                    target = sn[s].target;
+                    break;
+                }
+
+        if (nresp == 1) {
+            stats_acc acc;
+            stats_summary sum;
+            double pct[STATS_NPCT], pf[STATS_NPCT], *tmp = malloc(n * sizeof *tmp);
+            if (!tmp) {
+                snprintf(err, sizeof err, "out of memory");
+                goto out;
+            }
+            stats_acc_init(&acc);
+            stats_acc_add_array(&acc, y, n);
+            stats_acc_summary(&acc, &sum);
+            memcpy(tmp, y, n * sizeof *tmp);
+            for (int k = 0; k < STATS_NPCT; k++)
+                pf[k] = stats_pct_levels[k] / 100.0;
+            stats_percentiles(tmp, n, pf, STATS_NPCT, pct, NULL, 0);
+            free(tmp);
+            /* with an ANOVA its description of data carries the percentiles */
+            if (nfac == 0)
+                cJSON_AddItemToArray(sections, stats_summary_json(resp[0], &sum, pct));
+            else
+                memcpy(pct_keep, pct, sizeof pct_keep);
+            for (int s = 0; s < nsn; s++) {
+                cJSON *o = cJSON_CreateObject();
+                char lab[64], sub[TS_ERRLEN];
+                double v;
+                cJSON_AddStringToObject(o, "kind", "sn");
+                cJSON_AddStringToObject(o, "label", sn_label(&sn[s], lab, sizeof lab));
+                cJSON_AddStringToObject(o, "type", sn_type_name(sn[s].type));
+                if (sn[s].type == SN_NTB)
+                    cJSON_AddNumberToObject(o, "target", sn[s].target);
+                cJSON_AddStringToObject(o, "response", resp[0]);
+                cJSON_AddNumberToObject(o, "n", (double)n);
+                if (sn_compute(&sn[s], y, n, &v, sub, sizeof sub) == TS_OK)
+                    cJSON_AddNumberToObject(o, "value", v);
+                else {
+                    cJSON_AddNullToObject(o, "value");
+                    cJSON_AddStringToObject(o, "why", sub);
+                }
+                cJSON_AddItemToArray(sections, o);
+            }
+            if (nfac > 0) {
+                anova_result *ar = NULL;
+                if (anova_compute(y, n, fac, (size_t)nfac, &ao, &ar, err, sizeof err)) {
+                    char sub[TS_ERRLEN];
+                    snprintf(sub, sizeof sub, "%s", err);
+                    snprintf(err, sizeof err, "%s: %s", file, sub);
+                    goto out;
+                }
+                {
+                    cJSON *aj = anova_json(ar, resp[0]);
+                    if (aj)
+                        cJSON_ReplaceItemInObjectCaseSensitive(
+                            aj, "data", stats_summary_json(resp[0], &ar->data, pct_keep));
+                    cJSON_AddItemToArray(sections, aj);
+                }
+                anova_destroy(&ar);
+            }
+        } else {
+            robust_input in;
+            robust_result *rr = NULL;
+            const double **rows = malloc(n * sizeof *rows);
+            size_t *ny = malloc(n * sizeof *ny);
+            double *byrow = malloc(n * (size_t)nresp * sizeof *byrow);
+            char label[256];
+            int ok;
+            if (!rows || !ny || !byrow) {
+                free(rows);
+                free(ny);
+                free(byrow);
+                snprintf(err, sizeof err, "out of memory");
+                goto out;
+            }
+            if (nfac == 0) {
+                free(rows);
+                free(ny);
+                free(byrow);
+                snprintf(err, sizeof err,
+                         "several response columns make a robust-design analysis, which needs "
+                         "the control factors: give them with --factor NAME=COLUMN");
+                goto out;
+            }
+            for (size_t i = 0; i < n; i++) {
+                for (int r = 0; r < nresp; r++)
+                    byrow[i * (size_t)nresp + (size_t)r] = y[(size_t)r * n + i];
+                rows[i] = byrow + i * (size_t)nresp;
+                ny[i] = (size_t)nresp;
+            }
+            memset(&in, 0, sizeof in);
+            in.nrows = n;
+            in.nfactors = (size_t)nfac;
+            in.factors = fac;
+            in.y = rows;
+            in.ny = ny;
+            in.nsn = (size_t)nsn;
+            in.sn = sn;
+            in.target = target;
+            in.anova = ao;
+            ok = robust_compute(&in, &rr, err, sizeof err) == TS_OK;
+            free(rows);
+            free(ny);
+            free(byrow);
+            if (!ok) {
+                char sub[TS_ERRLEN];
+                snprintf(sub, sizeof sub, "%s", err);
+                snprintf(err, sizeof err, "%s: %s", file, sub);
+                goto out;
+            }
+            snprintf(label, sizeof label, "%s .. %s (%d columns)", resp[0], resp[nresp - 1], nresp);
+            cJSON_AddItemToArray(sections, robust_json(rr, label));
+            robust_destroy(&rr);
+        }
+    }
+    if (json) {
+        char *s = cJSON_Print(rep);
+        if (!s) {
+            snprintf(err, sizeof err, "out of memory");
+            goto out;
+        }
+        printf("%s\n", s);
+        free(s);
+    } else if (tables_render(rep, stdout)) {
+        snprintf(err, sizeof err, "writing the tables failed");
+        goto out;
+    }
+    rc = TS_EXIT_OK;
+out:
+    if (rc && err[0])
+        fprintf(stderr, "tsimoa analyze: %s\n", err);
+    for (int i = 0; i < MAXF; i++) {
+        free(fname[i]);
+        free(fcol[i]);
+        free(pool[i]);
+    }
+    for (int i = 0; i < MAXR; i++)
+        free(resp[i]);
+    free(codes);
+    free(y);
+    cJSON_Delete(rep);
+    csv_destroy(&c);
+    return rc;
+}

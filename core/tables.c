@@ -1,0 +1,424 @@
+/* tables.c - see tables.h. Every renderer reads only the cJSON object,
+ * never a C result struct, so the broker's JSON prints the same. */
+#include "core/tables.h"
+#include "core/err.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+/* --- small helpers ----------------------------------------------------- */
+
+static const cJSON *s_get(const cJSON *o, const char *k)
+{
+    return cJSON_GetObjectItemCaseSensitive(o, k);
+}
+
+static double s_d(const cJSON *o, const char *k)
+{
+    const cJSON *v = s_get(o, k);
+    return cJSON_IsNumber(v) ? v->valuedouble : NAN;
+}
+
+static const char *s_s(const cJSON *o, const char *k, const char *def)
+{
+    const cJSON *v = s_get(o, k);
+    return cJSON_IsString(v) && v->valuestring ? v->valuestring : def;
+}
+
+static int s_b(const cJSON *o, const char *k)
+{
+    return cJSON_IsTrue(s_get(o, k));
+}
+
+/* v with printf format fmt into buf, "-" if v is not finite. */
+static const char *s_f(char *buf, size_t len, const char *fmt, double v)
+{
+    if (!isfinite(v))
+        snprintf(buf, len, "-");
+    else
+        snprintf(buf, len, fmt, v);
+    return buf;
+}
+
+static void s_rule(FILE *o, int n, char c)
+{
+    for (int i = 0; i < n; i++)
+        fputc(c, o);
+    fputc('\n', o);
+}
+
+/* --- stats (Table 4.9's description of data) --------------------------- */
+
+static void s_stats(const cJSON *j, FILE *o, const char *indent)
+{
+    char b1[32], b2[32];
+    const cJSON *iv = s_get(j, "intervals"), *e, *pc = s_get(j, "percentiles");
+
+    fprintf(o, "%sDESCRIPTION OF DATA%s%s\n", indent, s_get(j, "name") ? ": " : "",
+            s_s(j, "name", ""));
+    fprintf(o, "%s-------------------\n", indent);
+    fprintf(o, "%sNumber of points:       %14.0f\n", indent, s_d(j, "n"));
+    fprintf(o, "%sMean:                   %14s\n", indent, s_f(b1, sizeof b1, "%.4f", s_d(j, "mean")));
+    fprintf(o, "%sStandard deviation:     %14s\n", indent, s_f(b1, sizeof b1, "%.4f", s_d(j, "sd")));
+    fprintf(o, "%sVariance:               %14s\n", indent, s_f(b1, sizeof b1, "%.4f", s_d(j, "var")));
+    fprintf(o, "%sssTot:                  %14s\n", indent, s_f(b1, sizeof b1, "%.4f", s_d(j, "ss")));
+    fprintf(o, "%sSum:                    %14s\n", indent, s_f(b1, sizeof b1, "%.4f", s_d(j, "sum")));
+    fprintf(o, "%sSum of squares:         %14s\n", indent, s_f(b1, sizeof b1, "%.4f", s_d(j, "sumsq")));
+    fprintf(o, "%sMinimum, maximum:       %14s %s\n", indent, s_f(b1, sizeof b1, "%.4f", s_d(j, "min")),
+            s_f(b2, sizeof b2, "%.4f", s_d(j, "max")));
+    fprintf(o, "%sStd. error of mean:     %14s\n", indent, s_f(b1, sizeof b1, "%.4g", s_d(j, "se_mean")));
+    fprintf(o, "%sStd. error of st.dev.:  %14s\n", indent, s_f(b1, sizeof b1, "%.4g", s_d(j, "se_sd")));
+    cJSON_ArrayForEach(e, iv) {
+        fprintf(o, "%sInterval mean +- %.0f*st.dev.: (%s, %s)\n", indent, s_d(e, "k"),
+                s_f(b1, sizeof b1, "%.4f", s_d(e, "lo")), s_f(b2, sizeof b2, "%.4f", s_d(e, "hi")));
+    }
+    if (cJSON_IsArray(pc)) {
+        fprintf(o, "%sPercentiles:", indent);
+        cJSON_ArrayForEach(e, pc)
+            fprintf(o, "  %g%% %s", s_d(e, "p"), s_f(b1, sizeof b1, "%.4f", s_d(e, "value")));
+        fputc('\n', o);
+    }
+    if (s_d(j, "nonfinite") > 0)
+        fprintf(o, "%s(%.0f non-finite values were left out)\n", indent, s_d(j, "nonfinite"));
+}
+
+/* --- anova (Table 4.9) -------------------------------------------------- */
+
+static void s_anova(const cJSON *j, FILE *o)
+{
+    const cJSON *fa = s_get(j, "factors"), *f, *e = s_get(j, "error"), *t = s_get(j, "total");
+    const cJSON *data = s_get(j, "data"), *notes = s_get(j, "notes");
+    char a[32], b[32], c[32], d[32], g[32], h[32], k[32];
+    int w = 8, width;
+
+    cJSON_ArrayForEach(f, fa) {
+        int l = (int)strlen(s_s(f, "name", ""));
+        if (l + 1 > w)
+            w = l + 1;
+    }
+    width = w + 4 + 12 * 2 + 10 + 12 + 9 + 12 + 9;
+    fprintf(o, "ANOVA for the variation of %s\n\n", s_s(j, "response", "the response"));
+    if (data)
+        s_stats(data, o, "    ");
+    fprintf(o, "\n    ANOVA TABLE\n    -----------\n");
+    fprintf(o, "%-*s %3s %12s %12s %10s %12s %8s %11s %9s\n", w, "Source:", "f", "SS", "V", "F",
+            "SS'", "P", "Confidence", "p");
+    s_rule(o, width, '-');
+    cJSON_ArrayForEach(f, fa) {
+        char name[80];
+        snprintf(name, sizeof name, "%s:", s_s(f, "name", "?"));
+        if (s_b(f, "pooled")) {
+            fprintf(o, "%-*s %3.0f %12s %12s %10s\n", w, name, s_d(f, "dof"),
+                    s_f(a, sizeof a, "%.6g", s_d(f, "ss")), s_f(b, sizeof b, "%.6g", s_d(f, "v")),
+                    "pooled");
+            continue;
+        }
+        fprintf(o, "%-*s %3.0f %12s %12s %10s %12s %7s%% %10s%% %9s%s\n", w, name, s_d(f, "dof"),
+                s_f(a, sizeof a, "%.6g", s_d(f, "ss")), s_f(b, sizeof b, "%.6g", s_d(f, "v")),
+                s_f(c, sizeof c, "%.4g", s_d(f, "f")), s_f(d, sizeof d, "%.6g", s_d(f, "ss_pure")),
+                s_f(g, sizeof g, "%.2f", s_d(f, "pct")),
+                s_f(h, sizeof h, "%.2f", 100.0 * s_d(f, "confidence")),
+                s_f(k, sizeof k, "%.4f", s_d(f, "p")), s_b(f, "significant") ? " *" : "");
+    }
+    if (e) {
+        fprintf(o, "%-*s %3.0f %12s %12s %10s %12s %7s%%\n", w, "Error:", s_d(e, "dof"),
+                s_f(a, sizeof a, "%.6g", s_d(e, "ss")), s_f(b, sizeof b, "%.6g", s_d(e, "v")),
+                cJSON_IsNumber(s_get(e, "v")) ? "1" : "-",
+                s_f(d, sizeof d, "%.6g", s_d(e, "ss_pure")), s_f(g, sizeof g, "%.2f", s_d(e, "pct")));
+    }
+    if (t)
+        fprintf(o, "%-*s %3.0f %12s %12s %10s %12s %7s%%\n", w, "Total:", s_d(t, "dof"),
+                s_f(a, sizeof a, "%.6g", s_d(t, "ss")), "", "", "", "100.00");
+    s_rule(o, width, '-');
+    fprintf(o, "Confidence = P(F' <= F) on (f, f_error) degrees of freedom, as Tables 4.9 and 4.14 print it;\n"
+               "p = 1 - confidence; * significant at %g %%.\n",
+            100.0 * (isfinite(s_d(j, "alpha")) ? s_d(j, "alpha") : 0.05));
+    cJSON_ArrayForEach(f, fa) {
+        if (s_b(f, "pooled"))
+            fprintf(o, "Pooled %s: %s.\n", s_s(f, "name", "?"), s_s(f, "pool_reason", ""));
+    }
+    cJSON_ArrayForEach(f, notes) {
+        if (cJSON_IsString(f))
+            fprintf(o, "Note: %s.\n", f->valuestring);
+    }
+}
+
+/* --- robust (Tables 4.12-4.14) ----------------------------------------- */
+
+static void s_robust(const cJSON *j, FILE *o)
+{
+    const cJSON *fac = s_get(j, "factors"), *sn = s_get(j, "sn"), *rows = s_get(j, "rows");
+    const cJSON *tabs = s_get(j, "tables"), *x, *y;
+    int nf = cJSON_GetArraySize(fac);
+    char b[32];
+
+    fprintf(o, "Robust design: inner rows of %s (Table 4.12)\n\n", s_s(j, "response", "the response"));
+    fprintf(o, "%4s", "Row");
+    cJSON_ArrayForEach(x, fac)
+        fprintf(o, " %6.6s", x->valuestring);
+    fprintf(o, " %5s %12s %10s", "n", "mean", "sigma");
+    cJSON_ArrayForEach(x, sn)
+        fprintf(o, " %14s", x->valuestring);
+    fputc('\n', o);
+    cJSON_ArrayForEach(x, rows) {
+        fprintf(o, "%4.0f", s_d(x, "row"));
+        cJSON_ArrayForEach(y, s_get(x, "levels"))
+            fprintf(o, " %6.0f", y->valuedouble);
+        fprintf(o, " %5.0f %12s", s_d(x, "n"), s_f(b, sizeof b, "%.4f", s_d(x, "mean")));
+        fprintf(o, " %10s", s_f(b, sizeof b, "%.4f", s_d(x, "sd")));
+        cJSON_ArrayForEach(y, s_get(x, "sn"))
+            fprintf(o, " %14s", s_f(b, sizeof b, "%.2f", cJSON_IsNumber(y) ? y->valuedouble : NAN));
+        fputc('\n', o);
+    }
+    cJSON_ArrayForEach(x, tabs) {
+        const cJSON *tf = s_get(x, "factors"), *f;
+        int maxl = 0;
+        const char *goal = s_s(x, "goal", "none");
+        fprintf(o, "\nResponse table for %s (level means, Table 4.13; goal: %s%s)\n",
+                s_s(x, "characteristic", "?"),
+                strcmp(goal, "target") == 0 ? "closest to the target"
+                : strcmp(goal, "larger") == 0 ? "larger is better"
+                : strcmp(goal, "smaller") == 0 ? "smaller is better" : "none",
+                "");
+        if (!s_b(x, "available")) {
+            fprintf(o, "  unavailable: %s\n", s_s(x, "why", "?"));
+            continue;
+        }
+        fprintf(o, "%-7s", "Level");
+        cJSON_ArrayForEach(f, tf) {
+            int l = cJSON_GetArraySize(s_get(f, "level_means"));
+            fprintf(o, " %12.12s", s_s(f, "name", "?"));
+            if (l > maxl)
+                maxl = l;
+        }
+        fputc('\n', o);
+        for (int l = 0; l < maxl; l++) {
+            fprintf(o, "%-7d", l + 1);
+            cJSON_ArrayForEach(f, tf) {
+                const cJSON *lm = cJSON_GetArrayItem(s_get(f, "level_means"), l);
+                if (lm)
+                    fprintf(o, " %12s", s_f(b, sizeof b, "%.4f", lm->valuedouble));
+                else
+                    fprintf(o, " %12s", "");
+            }
+            fputc('\n', o);
+        }
+        fprintf(o, "%-7s", "Delta");
+        cJSON_ArrayForEach(f, tf)
+            fprintf(o, " %12s", s_f(b, sizeof b, "%.4f", s_d(f, "delta")));
+        fprintf(o, "\n%-7s", "Rank");
+        cJSON_ArrayForEach(f, tf)
+            fprintf(o, " %12.0f", s_d(f, "rank"));
+        fprintf(o, "\n%-7s", "Best");
+        cJSON_ArrayForEach(f, tf)
+            fprintf(o, " %12s", s_f(b, sizeof b, "%.0f", s_d(f, "best")));
+        fputc('\n', o);
+        if (cJSON_IsNumber(s_get(x, "predicted_at_recommended"))) {
+            fprintf(o, "Recommended levels:");
+            cJSON_ArrayForEach(f, tf)
+                fprintf(o, " %s%s", s_s(f, "name", "?"), s_f(b, sizeof b, "%.0f", s_d(f, "best")));
+            fprintf(o, "; additive-model prediction there: %.4f\n",
+                    s_d(x, "predicted_at_recommended"));
+        }
+        if (s_get(x, "anova")) {
+            fputc('\n', o);
+            s_anova(s_get(x, "anova"), o);
+        }
+    }
+    (void)nf;
+}
+
+/* --- the rest ------------------------------------------------------------ */
+
+static void s_welch(const cJSON *j, FILE *o)
+{
+    fprintf(o, "Welch's t-test of %s: %s against %s\n", s_s(j, "response", "the response"),
+            s_s(j, "a", "A"), s_s(j, "b", "B"));
+    fprintf(o, "  %-24s %5s %12s %12s\n", "sample", "n", "mean", "sd");
+    fprintf(o, "  %-24.24s %5.0f %12.6g %12.6g\n", s_s(j, "a", "A"), s_d(j, "n_a"), s_d(j, "mean_a"),
+            s_d(j, "sd_a"));
+    fprintf(o, "  %-24.24s %5.0f %12.6g %12.6g\n", s_s(j, "b", "B"), s_d(j, "n_b"), s_d(j, "mean_b"),
+            s_d(j, "sd_b"));
+    fprintf(o, "  difference %.6g, standard error %.6g\n", s_d(j, "mean_a") - s_d(j, "mean_b"),
+            s_d(j, "se"));
+    fprintf(o, "  t = %.4f, dof = %.2f, two-sided p = %.4g\n", s_d(j, "t"), s_d(j, "dof"), s_d(j, "p"));
+    fprintf(o, "%s\n", s_s(j, "sentence", ""));
+}
+
+static void s_footprint(const cJSON *j, FILE *o)
+{
+    const cJSON *e = s_get(j, "ellipse_3sigma"), *cv = s_get(j, "cov_km2");
+    char b[32];
+
+    fprintf(o, "Landing footprint (%.0f points; km east and north of the target %.4f, %.4f deg)\n",
+            s_d(j, "n"), s_d(j, "target_lat"), s_d(j, "target_lon"));
+    fprintf(o, "  mean east %.3f km, north %.3f km\n", s_d(j, "mean_east_km"), s_d(j, "mean_north_km"));
+    fprintf(o, "  sd east %.3f km, north %.3f km, correlation %s\n", s_d(j, "sd_east_km"),
+            s_d(j, "sd_north_km"), s_f(b, sizeof b, "%.4f", s_d(j, "corr")));
+    if (cJSON_GetArraySize(cv) == 2) {
+        const cJSON *r0 = cJSON_GetArrayItem(cv, 0), *r1 = cJSON_GetArrayItem(cv, 1);
+        fprintf(o, "  covariance (km^2): [%.5g %.5g; %.5g %.5g]\n",
+                cJSON_GetArrayItem(r0, 0)->valuedouble, cJSON_GetArrayItem(r0, 1)->valuedouble,
+                cJSON_GetArrayItem(r1, 0)->valuedouble, cJSON_GetArrayItem(r1, 1)->valuedouble);
+    }
+    if (e)
+        fprintf(o, "  3-sigma ellipse: semi-axes %.3f x %.3f km, major axis %.1f deg from east "
+                   "(holds %.2f %% of a bivariate normal)\n",
+                s_d(e, "a_km"), s_d(e, "b_km"), s_d(e, "angle_deg"), 100 * s_d(e, "coverage"));
+    if (s_get(j, "miss")) {
+        const cJSON *m = s_get(j, "miss");
+        fprintf(o, "  miss distance: mean %.3f km, sd %.3f km, min %.3f, max %.3f\n", s_d(m, "mean"),
+                s_d(m, "sd"), s_d(m, "min"), s_d(m, "max"));
+    }
+}
+
+static void s_reliability(const cJSON *j, FILE *o)
+{
+    const cJSON *a = s_get(j, "area");
+
+    fprintf(o, "Landing-area reliability");
+    if (a)
+        fprintf(o, " (latitude %g .. %g deg, longitude %g .. %g deg)", s_d(a, "lat_min"),
+                s_d(a, "lat_max"), s_d(a, "lon_min"), s_d(a, "lon_max"));
+    fprintf(o, "\n  %.0f of %.0f inside: %.4f %%, two-sided %.0f %% Clopper-Pearson interval "
+               "[%.4f %%, %.4f %%]\n",
+            s_d(j, "inside"), s_d(j, "n"), 100 * s_d(j, "fraction"), 100 * s_d(j, "conf"),
+            100 * s_d(j, "lo"), 100 * s_d(j, "hi"));
+    fprintf(o, "  requirement %.2f %%: %s\n", 100 * s_d(j, "required"),
+            s_b(j, "demonstrated") ? "met (the whole interval is above it)"
+            : s_b(j, "point_meets") ? "met by the fraction, but not demonstrated at this confidence"
+                                    : "not met");
+}
+
+static void s_oat(const cJSON *j, FILE *o)
+{
+    const cJSON *f;
+
+    fprintf(o, "One-factor-at-a-time contributions to %s (Table 4.8)\n",
+            s_s(j, "response", "the response"));
+    fprintf(o, "  %-24s %8s %14s %9s\n", "Parameter", "n", "SS_T", "% contr.");
+    cJSON_ArrayForEach(f, s_get(j, "factors"))
+        fprintf(o, "  %-24.24s %8.0f %14.6g %8.2f%%\n", s_s(f, "name", "?"), s_d(f, "n"),
+                s_d(f, "ss_t"), s_d(f, "pct"));
+    fprintf(o, "  %-24s %8s %14.6g %8.2f%%\n", "Sum", "", s_d(j, "sum_ss_t"), 100.0);
+    if (cJSON_IsNumber(s_get(j, "all_at_once_ss_t")))
+        fprintf(o, "  All factors at once: SS_T = %.6g (n = %.0f)\n  %s\n",
+                s_d(j, "all_at_once_ss_t"), s_d(j, "all_at_once_n"), s_s(j, "remark", ""));
+}
+
+static void s_sobol(const cJSON *j, FILE *o)
+{
+    const cJSON *f;
+    char a[32], b[32], c[32], d[32], e[32], g[32];
+
+    fprintf(o, "Sobol indices of %s (N = %.0f, V = %.6g; %s; %.0f %% bootstrap intervals over %.0f resamples)\n",
+            s_s(j, "response", "the response"), s_d(j, "n"), s_d(j, "var"),
+            s_s(j, "estimators", ""), 100 * s_d(j, "conf"), s_d(j, "nboot"));
+    fprintf(o, "  %-24s %9s %21s %9s %21s\n", "Factor", "S1", "interval", "ST", "interval");
+    cJSON_ArrayForEach(f, s_get(j, "factors")) {
+        fprintf(o, "  %-24.24s %9s [%9s, %9s] %9s [%9s, %9s]\n", s_s(f, "name", "?"),
+                s_f(a, sizeof a, "%.4f", s_d(f, "s1")), s_f(b, sizeof b, "%.4f", s_d(f, "s1_lo")),
+                s_f(c, sizeof c, "%.4f", s_d(f, "s1_hi")), s_f(d, sizeof d, "%.4f", s_d(f, "st")),
+                s_f(e, sizeof e, "%.4f", s_d(f, "st_lo")), s_f(g, sizeof g, "%.4f", s_d(f, "st_hi")));
+    }
+    fprintf(o, "  sum of S1: %s\n", s_f(a, sizeof a, "%.4f", s_d(j, "sum_s1")));
+}
+
+static void s_taylor(const cJSON *j, FILE *o)
+{
+    const cJSON *f;
+    char a[32];
+
+    fprintf(o, "First-order Taylor variance of %s (Eq. 2.9): nominal %.6g, variance %.6g, sigma %.6g\n",
+            s_s(j, "response", "the response"), s_d(j, "y0"), s_d(j, "var"), s_d(j, "sd"));
+    fprintf(o, "  %-24s %14s %14s %9s\n", "Factor", "dF/dx", "(dF/dx s)^2", "share");
+    cJSON_ArrayForEach(f, s_get(j, "factors"))
+        fprintf(o, "  %-24.24s %14.6g %14.6g %8s%%\n", s_s(f, "name", "?"), s_d(f, "deriv"),
+                s_d(f, "contrib"), s_f(a, sizeof a, "%.2f", s_d(f, "pct")));
+    if (s_get(j, "note"))
+        fprintf(o, "  Note: %s.\n", s_s(j, "note", ""));
+}
+
+static void s_sn(const cJSON *j, FILE *o)
+{
+    char b[32];
+
+    fprintf(o, "%s of %s over %.0f values: %s dB\n", s_s(j, "label", "SN"),
+            s_s(j, "response", "the response"), s_d(j, "n"), s_f(b, sizeof b, "%.4f", s_d(j, "value")));
+    if (s_get(j, "why"))
+        fprintf(o, "  unavailable: %s\n", s_s(j, "why", ""));
+}
+
+static int s_render(const cJSON *j, FILE *o, int depth)
+{
+    const char *k = s_s(j, "kind", "");
+
+    if (strcmp(k, "stats") == 0)
+        s_stats(j, o, "");
+    else if (strcmp(k, "anova") == 0)
+        s_anova(j, o);
+    else if (strcmp(k, "robust") == 0)
+        s_robust(j, o);
+    else if (strcmp(k, "welch") == 0)
+        s_welch(j, o);
+    else if (strcmp(k, "footprint") == 0)
+        s_footprint(j, o);
+    else if (strcmp(k, "reliability") == 0)
+        s_reliability(j, o);
+    else if (strcmp(k, "oat") == 0)
+        s_oat(j, o);
+    else if (strcmp(k, "sobol") == 0)
+        s_sobol(j, o);
+    else if (strcmp(k, "taylor") == 0)
+        s_taylor(j, o);
+    else if (strcmp(k, "sn") == 0)
+        s_sn(j, o);
+    else if (strcmp(k, "report") == 0 && depth < 4) {
+        const cJSON *s, *notes = s_get(j, "notes");
+        int first = 1;
+        if (s_get(j, "title"))
+            fprintf(o, "%s\n", s_s(j, "title", ""));
+        cJSON_ArrayForEach(s, s_get(j, "sections")) {
+            if (!first || s_get(j, "title"))
+                fputc('\n', o);
+            first = 0;
+            if (s_render(s, o, depth + 1))
+                fprintf(o, "(a section of unknown kind '%s')\n", s_s(s, "kind", "?"));
+        }
+        cJSON_ArrayForEach(s, notes)
+            if (cJSON_IsString(s))
+                fprintf(o, "Note: %s\n", s->valuestring);
+    } else
+        return TS_EINVAL;
+    return TS_OK;
+}
+
+int tables_render(const cJSON *obj, FILE *out)
+{
+    int rc;
+
+    if (!obj || !out)
+        return TS_EINVAL;
+    rc = s_render(obj, out, 0);
+    if (rc)
+        return rc;
+    return ferror(out) ? TS_EIO : TS_OK;
+}
+
+char *tables_render_string(const cJSON *obj)
+{
+    char *buf = NULL;
+    size_t len = 0;
+    FILE *f = open_memstream(&buf, &len);
+    int rc;
+
+    if (!f)
+        return NULL;
+    rc = tables_render(obj, f);
+    if (fclose(f) != 0 || rc) {
+        free(buf);
+        return NULL;
+    }
+    return buf;
+}
