@@ -1,0 +1,375 @@
+/* test_anova.c - ANOVA against Table 2.5/2.6, an independent long-double
+ * computation on random data (with and without an offset of 1e6), pooling,
+ * zero error dof and every refusal. */
+#include <stdarg.h>
+#include <stddef.h>
+#include <setjmp.h>
+#include <cmocka.h>
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <gsl/gsl_rng.h>
+#include <gsl/gsl_sf_gamma.h>
+
+#include "core/anova.h"
+#include "core/err.h"
+#include "core/tables.h"
+
+#define CLOSE(a, b, tol) assert_true(fabs((a) - (b)) <= (tol))
+#define REL(a, b, tol) assert_true(fabs((a) - (b)) <= (tol) * fabs(b) + 1e-300)
+
+/* Table 2.5: L8 columns 1-3 (Table 2.4) and y. */
+static const int T25_A[8] = { 1, 1, 1, 1, 2, 2, 2, 2 };
+static const int T25_B[8] = { 1, 1, 2, 2, 1, 1, 2, 2 };
+static const int T25_C[8] = { 1, 1, 2, 2, 2, 2, 1, 1 };
+static const double T25_Y[8] = { 7, 4, 8, 10, 3, 5, 9, 5 };
+
+static anova_result *s_t25(const anova_opts *o)
+{
+    anova_factor f[3] = { { "A", T25_A }, { "B", T25_B }, { "C", T25_C } };
+    anova_result *r = NULL;
+    char err[TS_ERRLEN];
+    assert_int_equal(anova_compute(T25_Y, 8, f, 3, o, &r, err, sizeof err), TS_OK);
+    return r;
+}
+
+static void table26_is_reproduced_to_every_printed_digit(void **state)
+{
+    anova_result *r = s_t25(NULL);
+    char buf[32];
+    (void)state;
+    CLOSE(r->t_ss, 43.875, 1e-12);
+    assert_int_equal(r->t_dof, 7);
+    CLOSE(r->rows[0].ss, 6.125, 1e-12);
+    CLOSE(r->rows[1].ss, 21.125, 1e-12);
+    CLOSE(r->rows[2].ss, 0.125, 1e-12);
+    CLOSE(r->e_ss, 16.5, 1e-12);
+    assert_int_equal(r->e_dof, 4);
+    CLOSE(r->e_v, 4.125, 1e-12);
+    for (int a = 0; a < 3; a++)
+        assert_int_equal(r->rows[a].dof, 1);
+    snprintf(buf, sizeof buf, "%.3f", r->rows[0].f);
+    assert_string_equal(buf, "1.485");
+    snprintf(buf, sizeof buf, "%.3f", r->rows[1].f);
+    assert_string_equal(buf, "5.121");
+    snprintf(buf, sizeof buf, "%.3f", r->rows[2].f);
+    assert_string_equal(buf, "0.030");
+    CLOSE(r->rows[0].ss_pure, 2.0, 1e-12);
+    CLOSE(r->rows[1].ss_pure, 17.0, 1e-12);
+    snprintf(buf, sizeof buf, "%.2f", r->rows[0].pct);
+    assert_string_equal(buf, "4.56");
+    snprintf(buf, sizeof buf, "%.2f", r->rows[1].pct);
+    assert_string_equal(buf, "38.75");
+    /* C's SS' would be negative: shown as 0 %, not significant */
+    assert_true(r->rows[2].ss_pure == 0 && r->rows[2].pct == 0 && !r->rows[2].significant);
+    /* the confidence the report should have printed for B: 91.4 %, not >= 97.5 % */
+    CLOSE(r->rows[1].conf, 0.9136, 5e-5);
+    CLOSE(r->rows[1].p, 1 - r->rows[1].conf, 1e-15);
+    assert_false(r->rows[1].significant);
+    anova_destroy(&r);
+    assert_null(r);
+}
+
+static void table26_text_table_prints_the_report_digits(void **state)
+{
+    anova_result *r = s_t25(NULL);
+    cJSON *j = anova_json(r, "y");
+    char *t = tables_render_string(j);
+    (void)state;
+    assert_non_null(t);
+    assert_non_null(strstr(t, "6.125"));
+    assert_non_null(strstr(t, "21.125"));
+    assert_non_null(strstr(t, "16.5"));
+    assert_non_null(strstr(t, "4.125"));
+    assert_non_null(strstr(t, "5.121"));
+    assert_non_null(strstr(t, "1.485"));
+    assert_non_null(strstr(t, "4.56%"));
+    assert_non_null(strstr(t, "38.75%"));
+    assert_non_null(strstr(t, "43.875"));
+    free(t);
+    cJSON_Delete(j);
+    anova_destroy(&r);
+}
+
+/* Independent reference: level sums and CF-free two-pass sums in long double. */
+typedef struct {
+    long double ss[4], sse, sst, f[4], p[4];
+    int dof[4], edof;
+} ref_t;
+
+static void s_reference(const double *y, size_t n, const int *const *lv, const int *nl, int nf,
+                        ref_t *out)
+{
+    long double mean = 0, sst = 0, sum_ss = 0;
+    int dof = 0;
+    memset(out, 0, sizeof *out);
+    for (size_t i = 0; i < n; i++)
+        mean += y[i];
+    mean /= n;
+    for (size_t i = 0; i < n; i++)
+        sst += (y[i] - mean) * (y[i] - mean);
+    for (int a = 0; a < nf; a++) {
+        long double s[8] = { 0 };
+        size_t c[8] = { 0 };
+        for (size_t i = 0; i < n; i++) {
+            s[lv[a][i] - 1] += y[i];
+            c[lv[a][i] - 1]++;
+        }
+        for (int l = 0; l < nl[a]; l++) {
+            long double m = s[l] / c[l] - mean;
+            out->ss[a] += c[l] * m * m;
+        }
+        out->dof[a] = nl[a] - 1;
+        dof += nl[a] - 1;
+        sum_ss += out->ss[a];
+    }
+    out->sst = sst;
+    out->sse = sst - sum_ss;
+    out->edof = (int)n - 1 - dof;
+    for (int a = 0; a < nf; a++) {
+        long double F = (out->ss[a] / out->dof[a]) / (out->sse / out->edof);
+        out->f[a] = F;
+        /* Q_F(F; d1, d2) = I_{d2/(d2 + d1 F)}(d2/2, d1/2), a different GSL route */
+        out->p[a] = gsl_sf_beta_inc(out->edof / 2.0, out->dof[a] / 2.0,
+                                    (double)(out->edof / (out->edof + out->dof[a] * F)));
+    }
+}
+
+static void s_random_case(double offset, unsigned long seed)
+{
+    /* full factorial 2 x 3 x 4, replicated twice: orthogonal, 48 runs */
+    enum { N = 48 };
+    static int A[N], B[N], C[N];
+    double y[N];
+    const int *lv[3] = { A, B, C };
+    int nl[3] = { 2, 3, 4 };
+    anova_factor f[3] = { { "A", A }, { "B", B }, { "C", C } };
+    gsl_rng *g = gsl_rng_alloc(gsl_rng_mt19937);
+    anova_result *r = NULL;
+    ref_t ref;
+    char err[TS_ERRLEN];
+    size_t i = 0;
+
+    gsl_rng_set(g, seed);
+    for (int rep = 0; rep < 2; rep++)
+        for (int a = 1; a <= 2; a++)
+            for (int b = 1; b <= 3; b++)
+                for (int c = 1; c <= 4; c++, i++) {
+                    A[i] = a;
+                    B[i] = b;
+                    C[i] = c;
+                    y[i] = offset + 0.3 * a - 0.2 * b + 0.1 * c * c + gsl_rng_uniform(g);
+                }
+    gsl_rng_free(g);
+    s_reference(y, N, lv, nl, 3, &ref);
+    assert_int_equal(anova_compute(y, N, f, 3, NULL, &r, err, sizeof err), TS_OK);
+    REL(r->t_ss, (double)ref.sst, 1e-9);
+    REL(r->e_ss, (double)ref.sse, 1e-9);
+    assert_int_equal(r->e_dof, ref.edof);
+    for (int a = 0; a < 3; a++) {
+        REL(r->rows[a].ss, (double)ref.ss[a], 1e-9);
+        REL(r->rows[a].f, (double)ref.f[a], 1e-9);
+        REL(r->rows[a].p, (double)ref.p[a], 1e-9);
+        assert_int_equal(r->rows[a].dof, ref.dof[a]);
+    }
+    anova_destroy(&r);
+}
+
+static void random_data_agrees_with_long_double_reference(void **state)
+{
+    (void)state;
+    for (unsigned long s = 1; s <= 5; s++)
+        s_random_case(0.0, s);
+}
+
+static void random_data_with_offset_1e6_agrees_too(void **state)
+{
+    (void)state;
+    for (unsigned long s = 1; s <= 5; s++)
+        s_random_case(1e6, s);
+}
+
+static void zero_error_dof_gives_unavailable_not_inf(void **state)
+{
+    /* L4: three factors on its three columns leave no error dof */
+    static const int a[4] = { 1, 1, 2, 2 }, b[4] = { 1, 2, 1, 2 }, c[4] = { 1, 2, 2, 1 };
+    const double y[4] = { 1, 3, 4, 9 };
+    anova_factor f[3] = { { "A", a }, { "B", b }, { "C", c } };
+    anova_result *r = NULL;
+    cJSON *j, *fa;
+    char *t;
+    (void)state;
+    assert_int_equal(anova_compute(y, 4, f, 3, NULL, &r, NULL, 0), TS_OK);
+    assert_int_equal(r->e_dof, 0);
+    CLOSE(r->e_ss, 0, 1e-12);
+    assert_true(isnan(r->e_v));
+    for (int k = 0; k < 3; k++) {
+        assert_false(r->rows[k].f_avail);
+        assert_false(r->rows[k].significant);
+        CLOSE(r->rows[k].ss_pure, r->rows[k].ss, 1e-12);
+    }
+    j = anova_json(r, "y");
+    fa = cJSON_GetObjectItem(j, "factors");
+    assert_true(cJSON_IsNull(cJSON_GetObjectItem(cJSON_GetArrayItem(fa, 0), "f")));
+    assert_true(cJSON_IsNull(cJSON_GetObjectItem(cJSON_GetArrayItem(fa, 0), "confidence")));
+    t = cJSON_PrintUnformatted(j);
+    assert_null(strstr(t, "inf"));
+    assert_null(strstr(t, "nan"));
+    free(t);
+    t = tables_render_string(j);
+    assert_null(strstr(t, "inf"));
+    assert_null(strstr(t, "nan"));
+    assert_non_null(strstr(t, "no degrees of freedom"));
+    free(t);
+    cJSON_Delete(j);
+    anova_destroy(&r);
+}
+
+static void pooling_by_list_moves_ss_into_error(void **state)
+{
+    unsigned char pool[3] = { 0, 0, 1 };
+    anova_opts o = { pool, 0, 0.05 };
+    anova_result *r = s_t25(&o);
+    (void)state;
+    assert_int_equal(r->rows[2].pooled, 1);
+    assert_int_equal(r->e_dof, 5);
+    CLOSE(r->e_ss, 16.625, 1e-12);
+    CLOSE(r->e_v, 3.325, 1e-12);
+    CLOSE(r->rows[1].f, 21.125 / 3.325, 1e-12);
+    assert_string_equal(r->rows[2].reason, "pooled as asked");
+    anova_destroy(&r);
+}
+
+static void auto_pooling_pools_up_with_reasons(void **state)
+{
+    anova_opts o = { NULL, 1, 0.10 };
+    anova_result *r = s_t25(&o);
+    (void)state;
+    /* C then A are pooled (not significant at 10 %), B (p = 0.056) stays */
+    assert_int_equal(r->rows[2].pooled, 2);
+    assert_int_equal(r->rows[0].pooled, 2);
+    assert_int_equal(r->rows[1].pooled, 0);
+    assert_non_null(strstr(r->rows[2].reason, "not significant"));
+    assert_int_equal(r->e_dof, 6);
+    CLOSE(r->e_ss, 22.75, 1e-12);
+    assert_true(r->rows[1].significant);
+    anova_destroy(&r);
+}
+
+static void auto_pooling_creates_an_error_when_there_is_none(void **state)
+{
+    static const int a[4] = { 1, 1, 2, 2 }, b[4] = { 1, 2, 1, 2 }, c[4] = { 1, 2, 2, 1 };
+    const double y[4] = { 1, 3, 4, 9.5 };
+    anova_factor f[3] = { { "A", a }, { "B", b }, { "C", c } };
+    anova_opts o = { NULL, 1, 0.05 };
+    anova_result *r = NULL;
+    (void)state;
+    assert_int_equal(anova_compute(y, 4, f, 3, &o, &r, NULL, 0), TS_OK);
+    assert_int_equal(r->rows[2].pooled, 2);
+    assert_non_null(strstr(r->rows[2].reason, "no degrees of freedom"));
+    assert_true(r->e_dof >= 1);
+    anova_destroy(&r);
+}
+
+static void s_refuse(const double *y, size_t n, const anova_factor *f, size_t nf, const char *msg)
+{
+    anova_result *r = NULL;
+    char err[TS_ERRLEN] = "";
+    assert_int_equal(anova_compute(y, n, f, nf, NULL, &r, err, sizeof err), TS_EINVAL);
+    assert_null(r);
+    if (!strstr(err, msg))
+        fail_msg("expected '%s' in '%s'", msg, err);
+}
+
+static void refusals_name_the_problem(void **state)
+{
+    static const int unbal[8] = { 1, 1, 1, 2, 2, 2, 2, 2 };
+    static const int gap[8] = { 1, 1, 1, 1, 3, 3, 3, 3 };
+    static const int zero[8] = { 0, 1, 1, 1, 2, 2, 2, 2 };
+    static const int one[8] = { 1, 1, 1, 1, 1, 1, 1, 1 };
+    static const int nonorth[8] = { 1, 1, 1, 2, 1, 2, 2, 2 };
+    const double bad[8] = { 7, 4, NAN, 10, 3, 5, 9, 5 };
+    anova_factor f[2] = { { "A", T25_A }, { "X", unbal } };
+    (void)state;
+    s_refuse(T25_Y, 8, f, 2, "not balanced");
+    f[1].level = gap;
+    s_refuse(T25_Y, 8, f, 2, "level 2 never occurs");
+    f[1].level = zero;
+    s_refuse(T25_Y, 8, f, 2, "run 1: level 0");
+    f[1].level = one;
+    s_refuse(T25_Y, 8, f, 2, "only one level");
+    f[1].level = nonorth;
+    /* balanced (4 and 4) but not orthogonal to A */
+    {
+        static const int x2[8] = { 1, 1, 1, 2, 2, 2, 2, 1 };
+        f[1].level = x2;
+        s_refuse(T25_Y, 8, f, 2, "not orthogonal");
+    }
+    f[1].level = T25_A;
+    f[1].name = "A";
+    s_refuse(T25_Y, 8, f, 2, "given twice");
+    f[1].name = "X";
+    s_refuse(bad, 8, f, 1, "run 3");
+    s_refuse(T25_Y, 1, f, 1, "at least 2 runs");
+    {
+        /* more dof than the runs give: 4 runs, one 4-level factor + a 2-level one */
+        static const int four[4] = { 1, 2, 3, 4 }, two[4] = { 1, 2, 1, 2 };
+        anova_factor g[2] = { { "P", four }, { "Q", two } };
+        s_refuse(T25_Y, 4, g, 2, "degrees of freedom");
+    }
+}
+
+static void table414_from_the_row_means_of_table412(void **state)
+{
+    /* L9 columns 1-3 as the report uses them (Sec. 4.4: velocity, column 2,
+     * is on level 1 in experiments 1, 4 and 7) */
+    static const int A[9] = { 1, 1, 1, 2, 2, 2, 3, 3, 3 };
+    static const int B[9] = { 1, 2, 3, 1, 2, 3, 1, 2, 3 };
+    static const int C[9] = { 1, 2, 3, 2, 3, 1, 3, 1, 2 };
+    const double m[9] = { 33.572, 33.692, 33.817, 33.755, 33.870, 33.092, 33.933, 33.178, 33.311 };
+    anova_factor f[3] = { { "mass", A }, { "velocity", B }, { "gamma", C } };
+    anova_result *r = NULL;
+    (void)state;
+    assert_int_equal(anova_compute(m, 9, f, 3, NULL, &r, NULL, 0), TS_OK);
+    /* Table 4.14 was computed in single precision as sum y^2 - CF (sum y^2 is
+     * 10149, so float rounding is ~1e-3): its SS agree to 1e-3 and its
+     * shares (9.14 22.90 67.46 %) to 0.2 points, and its error term 0.0010
+     * is that rounding; in double the error is 0.000266, as the
+     * independent long-double computation says. */
+    {
+        const int *lv[3] = { A, B, C };
+        int nl[3] = { 3, 3, 3 };
+        ref_t ref;
+        s_reference(m, 9, lv, nl, 3, &ref);
+        REL(r->e_ss, (double)ref.sse, 1e-9);
+        CLOSE(r->e_ss, 0.000266, 1e-6);
+    }
+    CLOSE(r->t_ss, 0.7803, 1e-3);
+    CLOSE(r->rows[0].ss, 0.0723, 1e-3);
+    CLOSE(r->rows[1].ss, 0.1797, 1e-3);
+    CLOSE(r->rows[2].ss, 0.5273, 1e-3);
+    CLOSE(r->rows[0].pct, 9.14, 0.2);
+    CLOSE(r->rows[1].pct, 22.90, 0.2);
+    CLOSE(r->rows[2].pct, 67.46, 0.2);
+    CLOSE(r->mean, 33.58, 5e-4);
+    anova_destroy(&r);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(table26_is_reproduced_to_every_printed_digit),
+        cmocka_unit_test(table26_text_table_prints_the_report_digits),
+        cmocka_unit_test(random_data_agrees_with_long_double_reference),
+        cmocka_unit_test(random_data_with_offset_1e6_agrees_too),
+        cmocka_unit_test(zero_error_dof_gives_unavailable_not_inf),
+        cmocka_unit_test(pooling_by_list_moves_ss_into_error),
+        cmocka_unit_test(auto_pooling_pools_up_with_reasons),
+        cmocka_unit_test(auto_pooling_creates_an_error_when_there_is_none),
+        cmocka_unit_test(refusals_name_the_problem),
+        cmocka_unit_test(table414_from_the_row_means_of_table412),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}

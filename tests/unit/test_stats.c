@@ -1,0 +1,234 @@
+/* test_stats.c - Welford accumulators, merging, percentiles, the report's
+ * biased variance, footprint and Clopper-Pearson reliability. */
+#include <stdarg.h>
+#include <stddef.h>
+#include <setjmp.h>
+#include <cmocka.h>
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+#include <gsl/gsl_rng.h>
+#include <gsl/gsl_randist.h>
+
+#include "core/err.h"
+#include "core/stats.h"
+#include "core/tables.h"
+
+#define CLOSE(a, b, tol) assert_true(fabs((a) - (b)) <= (tol))
+#define REL(a, b, tol) assert_true(fabs((a) - (b)) <= (tol) * fabs(b))
+
+static void welford_matches_two_pass_long_double_on_a_million_values(void **state)
+{
+    enum { N = 1000000 };
+    double *x = malloc(N * sizeof *x);
+    gsl_rng *g = gsl_rng_alloc(gsl_rng_mt19937);
+    long double m = 0, ss = 0;
+    stats_acc a, p[4];
+    stats_summary s;
+    (void)state;
+    gsl_rng_set(g, 7);
+    for (size_t i = 0; i < N; i++)
+        x[i] = 1e6 + gsl_ran_gaussian(g, 0.25);
+    for (size_t i = 0; i < N; i++)
+        m += x[i];
+    m /= N;
+    for (size_t i = 0; i < N; i++)
+        ss += (x[i] - m) * (x[i] - m);
+    stats_acc_init(&a);
+    for (int k = 0; k < 4; k++)
+        stats_acc_init(&p[k]);
+    for (size_t i = 0; i < N; i++) {
+        stats_acc_add(&a, x[i]);
+        stats_acc_add(&p[i % 4], x[i]); /* four interleaved partial streams */
+    }
+    stats_acc_summary(&a, &s);
+    assert_int_equal(s.n, N);
+    REL(s.mean, (double)m, 1e-13);
+    REL(s.var, (double)(ss / (N - 1)), 1e-9);
+    stats_acc_merge(&p[0], &p[1]);
+    stats_acc_merge(&p[2], &p[3]);
+    stats_acc_merge(&p[0], &p[2]);
+    REL(p[0].m2, (double)ss, 1e-9);
+    REL(p[0].mean, (double)m, 1e-13);
+    assert_true(p[0].min == a.min && p[0].max == a.max);
+    CLOSE(s.se_mean, s.sd / 1000.0, 1e-15);
+    CLOSE(s.se_sd, s.sd / sqrt(2.0 * (N - 1)), 1e-15);
+    CLOSE(s.hi[2] - s.mean, 3 * s.sd, 1e-9);
+    free(x);
+    gsl_rng_free(g);
+}
+
+static void nonfinite_values_are_counted_not_added(void **state)
+{
+    stats_acc a;
+    stats_summary s;
+    (void)state;
+    stats_acc_init(&a);
+    stats_acc_add(&a, 1);
+    stats_acc_add(&a, NAN);
+    stats_acc_add(&a, INFINITY);
+    stats_acc_add(&a, 3);
+    stats_acc_summary(&a, &s);
+    assert_int_equal(s.n, 2);
+    assert_int_equal(s.nonfinite, 2);
+    CLOSE(s.mean, 2, 0);
+    CLOSE(s.var, 2, 1e-15);
+    /* one value: no sd, reported as null */
+    stats_acc_init(&a);
+    stats_acc_add(&a, 5);
+    stats_acc_summary(&a, &s);
+    assert_true(isnan(s.sd));
+    {
+        cJSON *j = stats_summary_json("x", &s, NULL);
+        assert_true(cJSON_IsNull(cJSON_GetObjectItem(j, "sd")));
+        cJSON_Delete(j);
+    }
+}
+
+static void report_running_variance_is_biased_low(void **state)
+{
+    /* E[VAR_report] = sigma^2 (1 - (H_n - 1)/(n - 1)) since each term
+     * (x_k - M_k)^2 has expectation sigma^2 (k - 1)/k: at n = 27 sigma is
+     * 5.7 % low, at n = 1000 0.3 % low. */
+    enum { N = 27, REPS = 20000 };
+    double x[N], h = 0, sum_b = 0, sum_c = 0;
+    gsl_rng *g = gsl_rng_alloc(gsl_rng_mt19937);
+    (void)state;
+    gsl_rng_set(g, 3);
+    for (int k = 1; k <= N; k++)
+        h += 1.0 / k;
+    for (int r = 0; r < REPS; r++) {
+        stats_acc a;
+        stats_summary s;
+        for (int i = 0; i < N; i++)
+            x[i] = 33.6 + gsl_ran_gaussian(g, 0.22);
+        stats_acc_init(&a);
+        stats_acc_add_array(&a, x, N);
+        stats_acc_summary(&a, &s);
+        sum_b += stats_report_biased_var(x, N);
+        sum_c += s.var;
+    }
+    CLOSE(sum_b / sum_c, 1 - (h - 1) / (N - 1), 0.005);
+    assert_true(sum_b / sum_c < 0.9);
+    gsl_rng_free(g);
+}
+
+static void percentiles_from_sorted_data(void **state)
+{
+    double x[5] = { 5, 1, 4, 2, 3 }, out[3];
+    const double p[3] = { 0.0, 0.5, 0.25 };
+    char err[TS_ERRLEN];
+    (void)state;
+    assert_int_equal(stats_percentiles(x, 5, p, 3, out, err, sizeof err), TS_OK);
+    CLOSE(out[0], 1, 0);
+    CLOSE(out[1], 3, 0);
+    CLOSE(out[2], 2, 0);
+    {
+        const double unsorted[3] = { 3, 1, 2 }, bad[1] = { 1.5 };
+        assert_int_equal(stats_percentiles_sorted(unsorted, 3, p, 1, out, err, sizeof err), TS_EINVAL);
+        assert_non_null(strstr(err, "ascending"));
+        assert_int_equal(stats_percentiles_sorted(x, 5, bad, 1, out, err, sizeof err), TS_EINVAL);
+        assert_non_null(strstr(err, "[0, 1]"));
+        assert_int_equal(stats_percentiles_sorted(x, 0, p, 1, out, err, sizeof err), TS_EINVAL);
+    }
+}
+
+static void clopper_pearson_known_values(void **state)
+{
+    double lo, hi;
+    char err[TS_ERRLEN];
+    (void)state;
+    /* 0 failures in 1109 flights: failure fraction at most 1 - 0.025^(1/1109) */
+    assert_int_equal(stats_clopper_pearson(0, 1109, 0.95, &lo, &hi, err, sizeof err), TS_OK);
+    CLOSE(lo, 0, 0);
+    CLOSE(hi, 1 - pow(0.025, 1.0 / 1109), 1e-10);
+    CLOSE(hi, 0.0033, 5e-5);
+    assert_int_equal(stats_clopper_pearson(5, 10, 0.95, &lo, &hi, err, sizeof err), TS_OK);
+    CLOSE(lo, 0.187086, 1e-6);
+    CLOSE(hi, 0.812914, 1e-6);
+    assert_int_equal(stats_clopper_pearson(0, 10, 0.95, &lo, &hi, err, sizeof err), TS_OK);
+    CLOSE(hi, 0.308497, 1e-6);
+    assert_int_equal(stats_clopper_pearson(10, 10, 0.95, &lo, &hi, err, sizeof err), TS_OK);
+    CLOSE(hi, 1, 0);
+    CLOSE(lo, 1 - 0.308497, 1e-6);
+    assert_int_equal(stats_clopper_pearson(3, 2, 0.95, &lo, &hi, err, sizeof err), TS_EINVAL);
+    assert_non_null(strstr(err, "cannot exceed"));
+    assert_int_equal(stats_clopper_pearson(0, 0, 0.95, &lo, &hi, err, sizeof err), TS_EINVAL);
+    assert_int_equal(stats_clopper_pearson(1, 2, 1.5, &lo, &hi, err, sizeof err), TS_EINVAL);
+    assert_non_null(strstr(err, "(0, 1)"));
+}
+
+static void reliability_of_1109_clean_landings(void **state)
+{
+    stats_reliability r;
+    cJSON *j;
+    char *t;
+    (void)state;
+    assert_int_equal(stats_reliability_compute(1109, 1109, 0.95, 0.9973, &r, NULL, 0), TS_OK);
+    assert_true(r.point_meets);
+    /* two-sided 95 %: the lower bound 0.99668 is below 99.73 %, so not demonstrated */
+    assert_false(r.demonstrated);
+    CLOSE(r.lo, pow(0.025, 1.0 / 1109), 1e-10);
+    assert_true(stats_area_contains(&stats_lifesat_area, 33.6, -106.65));
+    assert_false(stats_area_contains(&stats_lifesat_area, 33.9, -106.65));
+    assert_false(stats_area_contains(&stats_lifesat_area, 33.6, -106.5));
+    j = stats_reliability_json(&r, &stats_lifesat_area);
+    t = tables_render_string(j);
+    assert_non_null(strstr(t, "not demonstrated"));
+    free(t);
+    cJSON_Delete(j);
+    assert_int_equal(stats_reliability_compute(1, 1, 0.95, 0, &r, NULL, 0), TS_EINVAL);
+}
+
+static void footprint_in_km_with_ellipse(void **state)
+{
+    stats_foot f, g;
+    stats_foot_summary s;
+    const double km_per_deg = STATS_R0_M / 1000.0 * M_PI / 180.0;
+    char err[TS_ERRLEN];
+    (void)state;
+    stats_foot_init(&f, 33.6, -106.65);
+    stats_foot_init(&g, 33.6, -106.65);
+    /* four points 0.1 deg north/south of the target, none east-west */
+    stats_foot_add(&f, 33.7, -106.65);
+    stats_foot_add(&f, 33.5, -106.65);
+    stats_foot_add(&g, 33.7, -106.65);
+    stats_foot_add(&g, 33.5, -106.65);
+    stats_foot_add(&g, NAN, -106.65);
+    assert_int_equal(stats_foot_merge(&f, &g, err, sizeof err), TS_OK);
+    assert_int_equal(stats_foot_summarize(&f, &s, err, sizeof err), TS_OK);
+    assert_int_equal(s.n, 4);
+    CLOSE(s.mean_north_km, 0, 1e-9);
+    CLOSE(s.mean_east_km, 0, 1e-12);
+    CLOSE(s.cov[1][1], 4 * pow(0.1 * km_per_deg, 2) / 3, 1e-9);
+    CLOSE(s.ell_a_km, 3 * sqrt(s.cov[1][1]), 1e-9);
+    CLOSE(s.ell_b_km, 0, 1e-9);
+    CLOSE(fabs(s.ell_angle_deg), 90, 1e-9);
+    CLOSE(s.miss.mean, 0.1 * km_per_deg, 1e-9);
+    CLOSE(s.ell_coverage, 1 - exp(-4.5), 1e-15);
+    /* east offset scaled by cos(latitude) */
+    stats_foot_init(&g, 33.6, -106.65);
+    stats_foot_add(&g, 33.6, -106.55);
+    stats_foot_add(&g, 33.6, -106.75);
+    assert_int_equal(stats_foot_summarize(&g, &s, err, sizeof err), TS_OK);
+    CLOSE(s.miss.mean, 0.1 * km_per_deg * cos(33.6 * M_PI / 180), 1e-9);
+    stats_foot_init(&g, 0, 0);
+    assert_int_equal(stats_foot_merge(&f, &g, err, sizeof err), TS_EINVAL);
+    assert_int_equal(stats_foot_summarize(&g, &s, err, sizeof err), TS_EINVAL);
+    assert_non_null(strstr(err, "at least 2"));
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(welford_matches_two_pass_long_double_on_a_million_values),
+        cmocka_unit_test(nonfinite_values_are_counted_not_added),
+        cmocka_unit_test(report_running_variance_is_biased_low),
+        cmocka_unit_test(percentiles_from_sorted_data),
+        cmocka_unit_test(clopper_pearson_known_values),
+        cmocka_unit_test(reliability_of_1109_clean_landings),
+        cmocka_unit_test(footprint_in_km_with_ellipse),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
