@@ -1,0 +1,91 @@
+/* test_sn.c - SN ratios against hand-computed values, and refusals. */
+#include <stdarg.h>
+#include <stddef.h>
+#include <setjmp.h>
+#include <cmocka.h>
+
+#include <math.h>
+#include <string.h>
+
+#include "core/err.h"
+#include "core/sn.h"
+
+#define CLOSE(a, b, tol) assert_true(fabs((a) - (b)) <= (tol))
+
+static double s_sn(const char *spec, const double *y, size_t n)
+{
+    sn_spec s;
+    double v;
+    char err[TS_ERRLEN];
+    assert_int_equal(sn_parse(spec, &s, err, sizeof err), TS_OK);
+    assert_int_equal(sn_compute(&s, y, n, &v, err, sizeof err), TS_OK);
+    return v;
+}
+
+static void sn_formulas_match_hand_values(void **state)
+{
+    const double y[3] = { 1, 2, 3 };
+    (void)state;
+    /* ntb, target 2: MSD = (1 + 0 + 1)/3, -10 log10(2/3) = 1.760913 */
+    CLOSE(s_sn("ntb:2", y, 3), 1.7609126, 1e-6);
+    CLOSE(s_sn("target:2", y, 3), 1.7609126, 1e-6);
+    /* ntb1: s^2 = 1 -> 0 dB */
+    CLOSE(s_sn("ntb1", y, 3), 0.0, 1e-12);
+    /* ntb2: 10 log10(4/1) = 6.020600 */
+    CLOSE(s_sn("ntb2", y, 3), 6.0205999, 1e-6);
+    /* stb: mean y^2 = 14/3 -> -6.690068 */
+    CLOSE(s_sn("stb", y, 3), -6.6900678, 1e-6);
+    /* ltb: mean 1/y^2 = (1 + 1/4 + 1/9)/3 = 49/108 -> 3.432277 */
+    CLOSE(s_sn("ltb", y, 3), 3.4322768, 1e-6);
+    CLOSE(s_sn("larger", y, 3), 3.4322768, 1e-6);
+    CLOSE(s_sn("smaller", y, 3), -6.6900678, 1e-6);
+}
+
+static void ntb_of_table412_row1_from_mean_and_sigma(void **state)
+{
+    /* Eq. 2.4 from three values with mean 33.572 and sample sigma 0.219:
+     * MSD = (2/3) 0.219^2 + (33.572 - 33.7)^2 */
+    const double y[3] = { 33.572 - 0.219, 33.572, 33.572 + 0.219 };
+    double msd = 2.0 / 3.0 * 0.219 * 0.219 + 0.128 * 0.128;
+    (void)state;
+    CLOSE(s_sn("ntb:33.7", y, 3), -10 * log10(msd), 1e-9);
+}
+
+static void sn_refusals(void **state)
+{
+    sn_spec s;
+    double v;
+    const double same[2] = { 5, 5 }, zero[2] = { 0, 1 }, bad[2] = { 1, NAN };
+    char err[TS_ERRLEN];
+    (void)state;
+    assert_int_equal(sn_parse("ntb", &s, err, sizeof err), TS_EINVAL);
+    assert_non_null(strstr(err, "needs a target"));
+    assert_int_equal(sn_parse("ntb:abc", &s, err, sizeof err), TS_EINVAL);
+    assert_non_null(strstr(err, "not a finite number"));
+    assert_int_equal(sn_parse("stb:3", &s, err, sizeof err), TS_EINVAL);
+    assert_non_null(strstr(err, "only the ntb"));
+    assert_int_equal(sn_parse("best", &s, err, sizeof err), TS_EINVAL);
+    assert_non_null(strstr(err, "ntb:TARGET, ntb1, ntb2, stb or ltb"));
+    sn_parse("ntb1", &s, err, sizeof err);
+    assert_int_equal(sn_compute(&s, same, 2, &v, err, sizeof err), TS_EINVAL);
+    assert_non_null(strstr(err, "unbounded"));
+    assert_int_equal(sn_compute(&s, same, 1, &v, err, sizeof err), TS_EINVAL);
+    assert_non_null(strstr(err, "at least 2"));
+    sn_parse("ntb:5", &s, err, sizeof err);
+    assert_int_equal(sn_compute(&s, same, 2, &v, err, sizeof err), TS_EINVAL);
+    sn_parse("ltb", &s, err, sizeof err);
+    assert_int_equal(sn_compute(&s, zero, 2, &v, err, sizeof err), TS_EINVAL);
+    assert_non_null(strstr(err, "value 1 is 0"));
+    assert_int_equal(sn_compute(&s, bad, 2, &v, err, sizeof err), TS_EINVAL);
+    assert_non_null(strstr(err, "not finite"));
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(sn_formulas_match_hand_values),
+        cmocka_unit_test(ntb_of_table412_row1_from_mean_and_sigma),
+        cmocka_unit_test(sn_refusals),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
