@@ -1,0 +1,214 @@
+/* test_robust.c - inner x outer analysis against Tables 4.12-4.13 (rows
+ * built to have Table 4.12's mean and sigma), Delta and Rank, recommended
+ * levels, the additive prediction and refusals. */
+#include <stdarg.h>
+#include <stddef.h>
+#include <setjmp.h>
+#include <cmocka.h>
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "core/err.h"
+#include "core/robust.h"
+#include "core/tables.h"
+
+#define CLOSE(a, b, tol) assert_true(fabs((a) - (b)) <= (tol))
+
+/* L9 columns 1-3 as Sec. 4.4 uses them (velocity on level 1 in rows 1, 4, 7) */
+static const int A[9] = { 1, 1, 1, 2, 2, 2, 3, 3, 3 };
+static const int B[9] = { 1, 2, 3, 1, 2, 3, 1, 2, 3 };
+static const int C[9] = { 1, 2, 3, 2, 3, 1, 3, 1, 2 };
+static const double MEAN[9] = { 33.572, 33.692, 33.817, 33.755, 33.870, 33.092, 33.933, 33.178, 33.311 };
+static const double SD[9] = { 0.219, 0.215, 0.211, 0.209, 0.205, 0.246, 0.200, 0.237, 0.232 };
+
+static robust_result *s_table412(int nsn, sn_spec *sn)
+{
+    static double y[9][3];
+    static const double *rows[9];
+    static size_t ny[9];
+    anova_factor f[3] = { { "mass", A }, { "velocity", B }, { "gamma", C } };
+    robust_input in;
+    robust_result *r = NULL;
+    char err[TS_ERRLEN];
+
+    for (int i = 0; i < 9; i++) {
+        y[i][0] = MEAN[i] - SD[i];
+        y[i][1] = MEAN[i];
+        y[i][2] = MEAN[i] + SD[i];
+        rows[i] = y[i];
+        ny[i] = 3;
+    }
+    memset(&in, 0, sizeof in);
+    in.nrows = 9;
+    in.nfactors = 3;
+    in.factors = f;
+    in.y = rows;
+    in.ny = ny;
+    in.nsn = (size_t)nsn;
+    in.sn = sn;
+    in.target = 33.7;
+    assert_int_equal(robust_compute(&in, &r, err, sizeof err), TS_OK);
+    return r;
+}
+
+static void table413_level_means_delta_rank(void **state)
+{
+    sn_spec sn[2] = { { SN_NTB, 33.7 }, { SN_NTB, 33.3 } };
+    robust_result *r = s_table412(2, sn);
+    const robust_table *m = &r->tables[0], *s = &r->tables[1];
+    static const double lm[3][3] = { { 33.694, 33.572, 33.474 },
+                                     { 33.753, 33.58, 33.407 },
+                                     { 33.281, 33.586, 33.873 } };
+    static const double ls[3][3] = { { 0.215, 0.220, 0.223 },
+                                     { 0.209, 0.219, 0.230 },
+                                     { 0.234, 0.219, 0.205 } };
+    (void)state;
+    for (int i = 0; i < 9; i++) {
+        CLOSE(r->mean[i], MEAN[i], 1e-12);
+        CLOSE(r->sd[i], SD[i], 1e-12);
+    }
+    assert_true(m->available && s->available);
+    for (int a = 0; a < 3; a++)
+        for (int l = 0; l < 3; l++) {
+            CLOSE(m->level_mean[a * ANOVA_MAXLEVELS + l], lm[a][l], 6e-4);
+            CLOSE(s->level_mean[a * ANOVA_MAXLEVELS + l], ls[a][l], 6e-4);
+        }
+    /* Delta of the mean: 0.2197, 0.3467, 0.5927 -> ranks 3, 2, 1 */
+    CLOSE(m->delta[0], (33.572 + 33.692 + 33.817 - 33.933 - 33.178 - 33.311) / 3, 1e-9);
+    assert_int_equal(m->rank[0], 3);
+    assert_int_equal(m->rank[1], 2);
+    assert_int_equal(m->rank[2], 1);
+    /* sigma: C largest (0.0287), then B (0.0203), then A (0.008) */
+    assert_int_equal(s->rank[2], 1);
+    assert_int_equal(s->rank[1], 2);
+    assert_int_equal(s->rank[0], 3);
+    /* recommended: mean closest to 33.7 at A1 B1 C2, smallest sigma at A1 B1 C3
+     * (Sec. 4.4), largest SN(33.7) at A1 B1 and SN(33.3) at A3 B3 C1 (Sec. 4.4) */
+    assert_int_equal(m->best[0], 1);
+    assert_int_equal(m->best[1], 1);
+    assert_int_equal(m->best[2], 2);
+    assert_int_equal(s->best[0], 1);
+    assert_int_equal(s->best[1], 1);
+    assert_int_equal(s->best[2], 3);
+    assert_int_equal(r->tables[2].best[0], 1);
+    assert_int_equal(r->tables[2].best[1], 1);
+    /* (C2 and C3 are 0.2 dB apart in Table 4.13; with three-point rows C2 wins) */
+    assert_int_equal(r->tables[3].best[0], 3);
+    assert_int_equal(r->tables[3].best[1], 3);
+    assert_int_equal(r->tables[3].best[2], 1);
+    /* every characteristic has its ANOVA (Table 4.14 for the mean) */
+    assert_non_null(m->anova);
+    CLOSE(m->anova->rows[2].pct, 67.46, 0.2);
+    robust_destroy(&r);
+    assert_null(r);
+}
+
+static void sn_column_is_sn_of_each_row(void **state)
+{
+    sn_spec sn[1] = { { SN_NTB, 33.7 } };
+    robust_result *r = s_table412(1, sn);
+    (void)state;
+    for (int i = 0; i < 9; i++) {
+        double y[3] = { MEAN[i] - SD[i], MEAN[i], MEAN[i] + SD[i] }, v;
+        assert_int_equal(sn_compute(&sn[0], y, 3, &v, NULL, 0), TS_OK);
+        CLOSE(r->sn[i], v, 1e-12);
+    }
+    robust_destroy(&r);
+}
+
+static void additive_prediction_at_a3_b1_c3(void **state)
+{
+    robust_result *r = s_table412(0, NULL);
+    int lv[3] = { 3, 1, 3 }, bad[3] = { 4, 1, 1 };
+    double p, g = 0;
+    char err[TS_ERRLEN];
+    (void)state;
+    for (int i = 0; i < 9; i++)
+        g += MEAN[i] / 9;
+    assert_int_equal(robust_predict(r, 0, lv, &p, err, sizeof err), TS_OK);
+    CLOSE(p, g + ((33.933 + 33.178 + 33.311) / 3 - g) + ((33.572 + 33.755 + 33.933) / 3 - g) +
+                 ((33.817 + 33.870 + 33.933) / 3 - g), 1e-9);
+    assert_int_equal(robust_predict(r, 0, bad, &p, err, sizeof err), TS_EINVAL);
+    assert_non_null(strstr(err, "levels 1..3"));
+    assert_int_equal(robust_predict(r, 9, lv, &p, err, sizeof err), TS_EINVAL);
+    robust_destroy(&r);
+}
+
+static void json_and_text_tables(void **state)
+{
+    sn_spec sn[1] = { { SN_NTB, 33.7 } };
+    robust_result *r = s_table412(1, sn);
+    cJSON *j = robust_json(r, "latitude");
+    char *t = tables_render_string(j);
+    (void)state;
+    assert_non_null(t);
+    assert_non_null(strstr(t, "Delta"));
+    assert_non_null(strstr(t, "Rank"));
+    assert_non_null(strstr(t, "33.6937"));
+    assert_non_null(strstr(t, "SN(ntb 33.7)"));
+    free(t);
+    cJSON_Delete(j);
+    robust_destroy(&r);
+}
+
+static void ties_in_delta_rank_in_factor_order(void **state)
+{
+    static const int a[4] = { 1, 1, 2, 2 }, b[4] = { 1, 2, 1, 2 };
+    static const double y0[2] = { 0, 2 }, y1[2] = { 1, 3 }, y2[2] = { 1, 3 }, y3[2] = { 2, 4 };
+    const double *rows[4] = { y0, y1, y2, y3 };
+    size_t ny[4] = { 2, 2, 2, 2 };
+    anova_factor f[2] = { { "P", a }, { "Q", b } };
+    robust_input in = { 4, 2, f, rows, ny, 0, NULL, NAN, { NULL, 0, 0 } };
+    robust_result *r = NULL;
+    (void)state;
+    assert_int_equal(robust_compute(&in, &r, NULL, 0), TS_OK);
+    CLOSE(r->tables[0].delta[0], 1, 1e-12);
+    CLOSE(r->tables[0].delta[1], 1, 1e-12);
+    assert_int_equal(r->tables[0].rank[0], 1);
+    assert_int_equal(r->tables[0].rank[1], 2);
+    /* no target: the mean has no recommendation */
+    assert_int_equal(r->tables[0].best[0], 0);
+    /* sigma is equal in every row: its ANOVA has SS 0 but the table exists */
+    assert_true(r->tables[1].available);
+    robust_destroy(&r);
+}
+
+static void robust_refusals(void **state)
+{
+    static const int a[4] = { 1, 1, 2, 2 }, unb[4] = { 1, 1, 1, 2 };
+    static const double y0[2] = { 0, 2 }, y1[1] = { 1 }, y2[2] = { 1, NAN };
+    const double *rows[4] = { y0, y0, y0, y0 };
+    size_t ny[4] = { 2, 2, 2, 2 };
+    anova_factor f[1] = { { "P", unb } };
+    robust_input in = { 4, 1, f, rows, ny, 0, NULL, NAN, { NULL, 0, 0 } };
+    robust_result *r = NULL;
+    char err[TS_ERRLEN];
+    (void)state;
+    assert_int_equal(robust_compute(&in, &r, err, sizeof err), TS_EINVAL);
+    assert_non_null(strstr(err, "not balanced"));
+    f[0].level = a;
+    rows[1] = y1;
+    ny[1] = 1;
+    assert_int_equal(robust_compute(&in, &r, err, sizeof err), TS_EINVAL);
+    assert_non_null(strstr(err, "inner row 2 has 1 value"));
+    rows[1] = y2;
+    ny[1] = 2;
+    assert_int_equal(robust_compute(&in, &r, err, sizeof err), TS_EINVAL);
+    assert_non_null(strstr(err, "not finite"));
+    assert_null(r);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(table413_level_means_delta_rank),
+        cmocka_unit_test(sn_column_is_sn_of_each_row),
+        cmocka_unit_test(additive_prediction_at_a3_b1_c3),
+        cmocka_unit_test(json_and_text_tables),
+        cmocka_unit_test(ties_in_delta_rank_in_factor_order),
+        cmocka_unit_test(robust_refusals),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}

@@ -1,0 +1,160 @@
+/* test_sensitivity.c - Sobol indices of the Ishigami function against
+ * their analytic values, bootstrap intervals, the Taylor variance (and its
+ * failure at a minimum, Sec. 2.2.3) and Table 4.8's one-at-a-time shares. */
+#include <stdarg.h>
+#include <stddef.h>
+#include <setjmp.h>
+#include <cmocka.h>
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+#include <gsl/gsl_rng.h>
+
+#include "core/err.h"
+#include "core/sensitivity.h"
+#include "core/tables.h"
+
+#define CLOSE(a, b, tol) assert_true(fabs((a) - (b)) <= (tol))
+
+static double s_ishigami(const double *x)
+{
+    return sin(x[0]) + 7.0 * sin(x[1]) * sin(x[1]) + 0.1 * pow(x[2], 4) * sin(x[0]);
+}
+
+static void sobol_indices_of_ishigami(void **state)
+{
+    enum { N = 20000, K = 3 };
+    double *a = malloc(N * K * sizeof *a), *b = malloc(N * K * sizeof *b);
+    double *yA = malloc(N * sizeof *yA), *yB = malloc(N * sizeof *yB), *yAB = malloc(N * K * sizeof *yAB);
+    const double s1[K] = { 0.3139, 0.4424, 0.0 }, st[K] = { 0.5576, 0.4424, 0.2437 };
+    const char *names[K] = { "x1", "x2", "x3" };
+    gsl_rng *g = gsl_rng_alloc(gsl_rng_mt19937);
+    sens_sobol *s = NULL;
+    char err[TS_ERRLEN];
+    cJSON *j;
+    char *t;
+    (void)state;
+    gsl_rng_set(g, 11);
+    for (int i = 0; i < N * K; i++) {
+        a[i] = -M_PI + 2 * M_PI * gsl_rng_uniform(g);
+        b[i] = -M_PI + 2 * M_PI * gsl_rng_uniform(g);
+    }
+    for (int r = 0; r < N; r++) {
+        yA[r] = s_ishigami(a + r * K);
+        yB[r] = s_ishigami(b + r * K);
+        for (int i = 0; i < K; i++) {
+            double x[K];
+            memcpy(x, a + r * K, sizeof x);
+            x[i] = b[r * K + i];
+            yAB[i * N + r] = s_ishigami(x);
+        }
+    }
+    assert_int_equal(sens_sobol_compute(yA, yB, yAB, N, K, 200, 5, 0.95, &s, err, sizeof err), TS_OK);
+    for (int i = 0; i < K; i++) {
+        CLOSE(s->s1[i], s1[i], 0.03);
+        CLOSE(s->st[i], st[i], 0.03);
+        assert_true(s->s1_lo[i] <= s->s1[i] && s->s1[i] <= s->s1_hi[i]);
+        assert_true(s->st_lo[i] <= s->st[i] && s->st[i] <= s->st_hi[i]);
+        assert_true(s->st_hi[i] - s->st_lo[i] < 0.1);
+    }
+    j = sens_sobol_json(s, names, "y");
+    t = tables_render_string(j);
+    assert_non_null(strstr(t, "Sobol indices of y"));
+    free(t);
+    cJSON_Delete(j);
+    sens_sobol_destroy(&s);
+    assert_null(s);
+    /* refusals */
+    for (int r = 0; r < N; r++)
+        yA[r] = yB[r] = yAB[r] = yAB[N + r] = yAB[2 * N + r] = 1.0;
+    assert_int_equal(sens_sobol_compute(yA, yB, yAB, N, K, 0, 5, 0.95, &s, err, sizeof err), TS_EINVAL);
+    assert_non_null(strstr(err, "V = 0"));
+    yAB[N + 7] = NAN;
+    assert_int_equal(sens_sobol_compute(yA, yB, yAB, N, K, 0, 5, 0.95, &s, err, sizeof err), TS_EINVAL);
+    assert_non_null(strstr(err, "mixed row 8 of factor 2"));
+    assert_int_equal(sens_sobol_compute(yA, yB, yAB, 1, K, 0, 5, 0.95, &s, err, sizeof err), TS_EINVAL);
+    gsl_rng_free(g);
+    free(a);
+    free(b);
+    free(yA);
+    free(yB);
+    free(yAB);
+}
+
+static void taylor_variance_linear_and_at_a_minimum(void **state)
+{
+    /* F = 3 x1 - 2 x2, sigmas 1 and 2: var = 9 + 16 = 25 */
+    const double yp[2] = { 3 * 0.1, -2 * 0.1 }, ym[2] = { -3 * 0.1, 2 * 0.1 };
+    const double h[2] = { 0.1, 0.1 }, sg[2] = { 1, 2 };
+    const char *names[2] = { "x1", "x2" };
+    sens_taylor *t = NULL;
+    cJSON *j;
+    char err[TS_ERRLEN];
+    (void)state;
+    assert_int_equal(sens_taylor_compute(0, yp, ym, h, sg, 2, &t, err, sizeof err), TS_OK);
+    CLOSE(t->var, 25, 1e-12);
+    CLOSE(t->pct[0], 36, 1e-9);
+    sens_taylor_destroy(&t);
+    /* F = x1^2 + x2^2 at 0 (Sec. 2.2.3): every derivative is 0, so is the variance */
+    {
+        const double q[2] = { 0.01, 0.01 };
+        assert_int_equal(sens_taylor_compute(0, q, q, h, sg, 2, &t, err, sizeof err), TS_OK);
+        CLOSE(t->var, 0, 0);
+        j = sens_taylor_json(t, names, "F");
+        assert_non_null(cJSON_GetObjectItem(j, "note"));
+        cJSON_Delete(j);
+        sens_taylor_destroy(&t);
+    }
+    {
+        const double hz[2] = { 0, 0.1 };
+        assert_int_equal(sens_taylor_compute(0, yp, ym, hz, sg, 2, &t, err, sizeof err), TS_EINVAL);
+        assert_non_null(strstr(err, "step must be > 0"));
+    }
+}
+
+static void table48_one_at_a_time_shares(void **state)
+{
+    /* Table 4.8's SS_T (1000 flights each) and the all-at-once 48.66. The
+     * report divides by 61.825, which its listed rows do not add up to
+     * (they give 55.309); shares here are of the listed sum. */
+    const char *names[8] = { "velocity", "latitude", "mass", "drag", "density", "altitude", "gamma", "other" };
+    const double ss[8] = { 13.975, 3.366, 2.773, 0.814, 27.901, 2.902, 2.765, 0.813 };
+    stats_acc acc[8], all;
+    cJSON *j, *f;
+    char *t, err[TS_ERRLEN];
+    double sum = 0;
+    (void)state;
+    for (int i = 0; i < 8; i++) {
+        stats_acc_init(&acc[i]);
+        acc[i].n = 1000;
+        acc[i].m2 = ss[i];
+        sum += ss[i];
+    }
+    stats_acc_init(&all);
+    all.n = 1000;
+    all.m2 = 48.66;
+    j = sens_oat_json(names, acc, 8, &all, "latitude", err, sizeof err);
+    assert_non_null(j);
+    CLOSE(cJSON_GetObjectItem(j, "sum_ss_t")->valuedouble, 55.309, 1e-9);
+    f = cJSON_GetArrayItem(cJSON_GetObjectItem(j, "factors"), 4);
+    CLOSE(cJSON_GetObjectItem(f, "pct")->valuedouble, 100 * 27.901 / sum, 1e-9);
+    assert_non_null(strstr(cJSON_GetObjectItem(j, "remark")->valuestring, "more than"));
+    t = tables_render_string(j);
+    assert_non_null(strstr(t, "density"));
+    free(t);
+    cJSON_Delete(j);
+    acc[3].n = 1;
+    assert_null(sens_oat_json(names, acc, 8, &all, "latitude", err, sizeof err));
+    assert_non_null(strstr(err, "'drag'"));
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(sobol_indices_of_ishigami),
+        cmocka_unit_test(taylor_variance_linear_and_at_a_minimum),
+        cmocka_unit_test(table48_one_at_a_time_shares),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
