@@ -289,7 +289,10 @@ int cmd_analyze(int argc, char **argv, const cli_global *g)
             }
             cmp_a = argv[++i];
             cmp_b = argv[++i];
-        } else if (a[0] == '-' && a[1] == '-' && !v) {
+        } else if (!v && (strcmp(a, "--design") == 0 || strcmp(a, "--factor") == 0 ||
+                          strcmp(a, "--response") == 0 || strcmp(a, "--pool") == 0 ||
+                          strcmp(a, "--alpha") == 0 || strcmp(a, "--target") == 0 ||
+                          strcmp(a, "--sn") == 0)) {
             snprintf(err, sizeof err, "%s needs a value (try 'tsimoa analyze --help')", a);
             goto out;
         } else if (strcmp(a, "--design") == 0) {
@@ -410,8 +413,13 @@ int cmd_analyze(int argc, char **argv, const cli_global *g)
             char sub[TS_ERRLEN];
             rcol[r] = csv_find(c, resp[r]);
             if (rcol[r] < 0) {
-                snprintf(err, sizeof err, "%s has no column '%s' for --response (columns: %s ...)",
-                         file, resp[r], csv_header(c, 0));
+                char cols[256] = "";
+                for (size_t k = 0; k < csv_ncols(c) && strlen(cols) < 200; k++) {
+                    strncat(cols, k ? ", " : "", sizeof cols - strlen(cols) - 1);
+                    strncat(cols, csv_header(c, k), sizeof cols - strlen(cols) - 1);
+                }
+                snprintf(err, sizeof err, "%s has no column '%s' for --response (it has: %s)",
+                         file, resp[r], cols);
                 goto out;
             }
             if (csv_column_double(c, (size_t)rcol[r], y + (size_t)r * n, sub, sizeof sub)) {

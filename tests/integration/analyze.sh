@@ -1,0 +1,72 @@
+#!/bin/sh
+# tsimoa analyze: Table 2.6 from conf/examples/table25.csv, the Table 4.6
+# Welch test, JSON output, and every refusal with its message and exit 2.
+set -u
+B="$TSIMOA_BIN/tsimoa"
+T=conf/examples/table25.csv
+tmp=$(mktemp -d "${TMPDIR:-/tmp}/tsimoa-analyze.XXXXXX")
+trap 'rm -rf "$tmp"' EXIT
+n=0
+ok() { n=$((n + 1)); echo "ok $n - $1"; }
+no() { n=$((n + 1)); echo "not ok $n - $1"; }
+check() { if eval "$2"; then ok "$1"; else no "$1"; fi; }
+
+"$B" analyze $T --factor A=A --factor B=B --factor C=C --response y >"$tmp/out" 2>&1
+rc=$?
+check "table 2.6 exits 0" '[ $rc -eq 0 ]'
+for pat in '^A: .* 1 .* 6\.125 .* 6\.125 .* 1\.485 .* 2 .* 4\.56%' \
+           '^B: .* 21\.125 .* 5\.121 .* 17 .* 38\.75%' \
+           '^C: .* 0\.125 .* 0\.0303 .* 0 .* 0\.00%' \
+           '^Error: .* 4 .* 16\.5 .* 4\.125' \
+           '^Total: .* 7 .* 43\.875'; do
+    check "table 2.6 row /$pat/" 'grep -Eq "$pat" "$tmp/out"'
+done
+
+"$B" analyze $T --factor A=A --factor B=B --factor C=C --response y --json >"$tmp/json" 2>&1
+check "--json prints the report object" 'grep -q "\"kind\":[[:space:]]*\"anova\"" "$tmp/json" && grep -q "\"ss\":[[:space:]]*21.125" "$tmp/json"'
+"$B" --json analyze $T --factor A=A --response y >"$tmp/json2" 2>&1
+check "global --json works too" 'grep -q "\"kind\":[[:space:]]*\"report\"" "$tmp/json2"'
+
+"$B" analyze --compare conf/examples/table46_mc.csv conf/examples/table46_oa.csv --response sigma >"$tmp/w" 2>&1
+check "Table 4.6 sigmas differ significantly" 'grep -q "differ significantly at the 5 % level" "$tmp/w"'
+
+"$B" analyze $T --factor A=A --factor B=B --factor C=C --response y --auto-pool --alpha 0.1 >"$tmp/p" 2>&1
+check "auto-pool says what it pooled and why" 'grep -q "^Pooled C: pooling up" "$tmp/p" && grep -q "^Pooled A: pooling up" "$tmp/p"'
+"$B" analyze $T --factor A=A --factor B=B --factor C=C --response y --pool C >"$tmp/p2" 2>&1
+check "--pool C pools C" 'grep -q "^Pooled C: pooled as asked" "$tmp/p2" && grep -Eq "^Error: .* 5 .* 16\.625" "$tmp/p2"'
+
+# robust: two response columns per row
+printf 'A,B,y1,y2\n1,1,1,1.2\n1,2,2,2.4\n2,1,3,3.1\n2,2,4,4.5\n' >"$tmp/rob.csv"
+"$B" analyze "$tmp/rob.csv" --factor A=A --factor B=B --response y1,y2 --sn ntb:2 >"$tmp/r" 2>&1
+check "two response columns give the robust tables" 'grep -q "Response table for mean" "$tmp/r" && grep -q "Delta" "$tmp/r" && grep -q "SN(ntb 2)" "$tmp/r"'
+
+refuse() {
+    # refuse NAME EXPECTED-MESSAGE ARGS...
+    name=$1; msg=$2; shift 2
+    "$B" analyze "$@" >"$tmp/o" 2>"$tmp/e"
+    rc=$?
+    if [ $rc -eq 2 ] && grep -qF -- "$msg" "$tmp/e"; then ok "refuses $name"; else
+        no "refuses $name (rc $rc: $(cat "$tmp/e"))"; fi
+}
+sed 's/^3,1,2,2,8$/3,1,2,2,x8/' $T >"$tmp/nonnum.csv"
+refuse "a non-numeric value" "line 5, column 'y': 'x8' is not a number" "$tmp/nonnum.csv" --factor A=A --response y
+sed 's/^3,1,2,2,8$/3,1,2,2,inf/' $T >"$tmp/inf.csv"
+refuse "a non-finite value" "line 5, column 'y': 'inf' is not a finite number" "$tmp/inf.csv" --factor A=A --response y
+refuse "a factor mapped to a missing column" "factor 'C' is mapped to column 'Q', which" $T --factor C=Q --response y
+refuse "a missing response column" "has no column 'nope' for --response" $T --response nope
+sed 's/^3,1,2,2,8$/3,1,1,2,8/' $T >"$tmp/lev.csv"
+refuse "levels inconsistent with an orthogonal column" "factor 'B' is not balanced" "$tmp/lev.csv" --factor A=A --factor B=B --response y
+head -n 8 $T >"$tmp/short.csv"
+refuse "too few rows for the design" "factor 'A' is not balanced" "$tmp/short.csv" --factor A=A --factor B=B --response y
+printf 'A,B,y\n1,1,1\n1,1,2\n2,2,3\n2,2,4\n' >"$tmp/nonorth.csv"
+refuse "non-orthogonal factors" "are not orthogonal" "$tmp/nonorth.csv" --factor A=A --factor B=B --response y
+refuse "--pool with --auto-pool" "either --pool NAME,... or --auto-pool" $T --factor A=A --response y --pool A --auto-pool
+refuse "--pool of an unknown factor" "--pool Z: no factor of that name" $T --factor A=A --response y --pool Z
+refuse "a bad --sn" "unknown SN type 'best'" $T --response y --sn best
+refuse "a bad --factor" "--factor takes NAME=COLUMN" $T --factor A --response y
+refuse "no --response" "--response COLUMN is required" $T
+refuse "a missing file" "cannot open" "$tmp/none.csv" --response y
+refuse "an unknown option" "unknown option '--frob'" $T --response y --frob
+"$B" analyze --help >"$tmp/h" 2>&1
+check "--help exits 0 on stdout" '[ $? -eq 0 ] && grep -q "usage: tsimoa analyze" "$tmp/h"'
+echo "1..$n"

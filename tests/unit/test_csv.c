@@ -1,0 +1,83 @@
+/* test_csv.c - the CSV reader: headers, quotes, comments, and errors that
+ * name the line and the column. */
+#include <stdarg.h>
+#include <stddef.h>
+#include <setjmp.h>
+#include <cmocka.h>
+
+#include <math.h>
+#include <string.h>
+
+#include "core/csv.h"
+#include "core/err.h"
+
+static void parses_header_rows_quotes_and_comments(void **state)
+{
+    const char *t = "# a comment\nrun, A ,\"B, quoted\",y\n\n1,1,2,7.5\r\n2,2,\"1\",-3e2\n# end\n3,1,1,4";
+    csv_t *c = NULL;
+    double y[3];
+    char err[TS_ERRLEN];
+    (void)state;
+    assert_int_equal(csv_parse(t, strlen(t), &c, err, sizeof err), TS_OK);
+    assert_int_equal(csv_ncols(c), 4);
+    assert_int_equal(csv_nrows(c), 3);
+    assert_string_equal(csv_header(c, 1), "A");
+    assert_string_equal(csv_header(c, 2), "B, quoted");
+    assert_int_equal(csv_find(c, "a"), 1);
+    assert_int_equal(csv_find(c, "4"), 3);
+    assert_int_equal(csv_find(c, "9"), -1);
+    assert_int_equal(csv_find(c, "nope"), -1);
+    assert_int_equal(csv_line(c, 0), 4);
+    assert_int_equal(csv_line(c, 2), 7);
+    assert_int_equal(csv_column_double(c, 3, y, err, sizeof err), TS_OK);
+    assert_true(y[0] == 7.5 && y[1] == -300 && y[2] == 4);
+    assert_string_equal(csv_cell(c, 1, 2), "1");
+    csv_destroy(&c);
+    assert_null(c);
+}
+
+static void s_bad_parse(const char *t, const char *msg)
+{
+    csv_t *c = NULL;
+    char err[TS_ERRLEN] = "";
+    assert_int_equal(csv_parse(t, strlen(t), &c, err, sizeof err), TS_EINVAL);
+    assert_null(c);
+    if (!strstr(err, msg))
+        fail_msg("expected '%s' in '%s'", msg, err);
+}
+
+static void s_bad_value(const char *t, const char *msg)
+{
+    csv_t *c = NULL;
+    double y[8];
+    char err[TS_ERRLEN] = "";
+    assert_int_equal(csv_parse(t, strlen(t), &c, err, sizeof err), TS_OK);
+    assert_int_equal(csv_column_double(c, 1, y, err, sizeof err), TS_EINVAL);
+    if (!strstr(err, msg))
+        fail_msg("expected '%s' in '%s'", msg, err);
+    csv_destroy(&c);
+}
+
+static void refusals_name_line_and_column(void **state)
+{
+    (void)state;
+    s_bad_parse("", "empty");
+    s_bad_parse("# only a comment\n", "empty");
+    s_bad_parse("a,b\n1,2\n3\n", "line 3 has 1 fields but the header has 2");
+    s_bad_parse("a,a\n1,2\n", "'a' appears twice");
+    s_bad_parse("a,,c\n", "header column 2 has no name");
+    s_bad_parse("a,b\n1,\"2\n", "line 2: a quoted field is not closed");
+    s_bad_value("a,y\n1,2\n2,abc\n", "line 3, column 'y': 'abc' is not a number");
+    s_bad_value("a,y\n1,2\n2,inf\n", "line 3, column 'y': 'inf' is not a finite number");
+    s_bad_value("a,y\n1,nan\n", "line 2, column 'y': 'nan' is not a finite number");
+    s_bad_value("a,y\n1,\n", "line 2, column 'y': the cell is empty");
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(parses_header_rows_quotes_and_comments),
+        cmocka_unit_test(refusals_name_line_and_column),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
