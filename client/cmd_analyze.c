@@ -61,6 +61,22 @@ static void s_help(FILE *f)
             "         --factor C=C --response y        (Table 2.6)\n");
 }
 
+/* Turn the message in err into "prefix: message", in place. */
+static void s_prefix(char *err, size_t len, const char *prefix)
+{
+    size_t pl = strlen(prefix) + 2, el = strlen(err);
+
+    if (pl + 1 >= len)
+        return;
+    if (pl + el + 1 > len)
+        el = len - pl - 1;
+    memmove(err + pl, err, el);
+    err[pl + el] = '\0';
+    memcpy(err, prefix, pl - 2);
+    err[pl - 2] = ':';
+    err[pl - 1] = ' ';
+}
+
 /* Read a whole file into a new buffer. */
 static char *s_slurp(const char *path, size_t *len, char *err, size_t errlen)
 {
@@ -507,9 +523,7 @@ int cmd_analyze(int argc, char **argv, const cli_global *g)
             if (nfac > 0) {
                 anova_result *ar = NULL;
                 if (anova_compute(y, n, fac, (size_t)nfac, &ao, &ar, err, sizeof err)) {
-                    char sub[TS_ERRLEN];
-                    snprintf(sub, sizeof sub, "%s", err);
-                    snprintf(err, sizeof err, "%s: %s", file, sub);
+                    s_prefix(err, sizeof err, file);
                     goto out;
                 }
                 {
@@ -566,9 +580,7 @@ int cmd_analyze(int argc, char **argv, const cli_global *g)
             free(ny);
             free(byrow);
             if (!ok) {
-                char sub[TS_ERRLEN];
-                snprintf(sub, sizeof sub, "%s", err);
-                snprintf(err, sizeof err, "%s: %s", file, sub);
+                s_prefix(err, sizeof err, file);
                 goto out;
             }
             snprintf(label, sizeof label, "%s .. %s (%d columns)", resp[0], resp[nresp - 1], nresp);
