@@ -377,8 +377,18 @@ static int s_render(const cJSON *j, FILE *o, int depth)
     else if (strcmp(k, "report") == 0 && depth < 4) {
         const cJSON *s, *notes = s_get(j, "notes");
         int first = 1;
+        const cJSON *counts = s_get(j, "counts");
         if (s_get(j, "title"))
             fprintf(o, "%s\n", s_s(j, "title", ""));
+        if (counts) {
+            const cJSON *st;
+            fprintf(o, "Rows: %.0f, with a result: %.0f", s_d(counts, "rows"),
+                    s_d(counts, "with_result"));
+            cJSON_ArrayForEach(st, s_get(counts, "statuses"))
+                if (cJSON_IsNumber(st))
+                    fprintf(o, "; %s %.0f", st->string, st->valuedouble);
+            fputc('\n', o);
+        }
         cJSON_ArrayForEach(s, s_get(j, "sections")) {
             if (!first || s_get(j, "title"))
                 fputc('\n', o);

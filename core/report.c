@@ -1,0 +1,814 @@
+/* report.c - see report.h. Built only when core/study.h (the designs
+ * branch) is in the tree; report_text always. */
+#include "core/report.h"
+#include "core/tables.h"
+
+char *report_text(const cJSON *rep)
+{
+    return tables_render_string(rep);
+}
+
+#ifdef TS_REPORT_HAVE_STUDY
+
+#include "core/anova.h"
+#include "core/err.h"
+#include "core/robust.h"
+#include "core/sensitivity.h"
+#include "core/sn.h"
+#include "core/stats.h"
+#include "core/welch.h"
+
+#include <math.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <gsl/gsl_sort.h>
+
+#define BATCH 4096
+#define MAX_PCT_ROWS 20000000ULL
+#define SOBOL_NBOOT 200
+/* The report's target (Sec. 1): 33.6 deg, -106.65 deg. */
+#define LIFESAT_TARGET_LAT 33.6
+#define LIFESAT_TARGET_LON -106.65
+#define LIFESAT_REQUIRED 0.9973
+
+struct report_acc {
+    const study_t *s;
+    const model_t *m;
+    size_t nresp;
+    int *ridx;
+    stats_acc *acc;
+    uint64_t n;
+    uint64_t *status_n;   /* nstatuses + 1 (the last: out-of-range status) */
+    int foot;             /* LifeSat: footprint and landing area */
+    int lat, lon;
+    stats_foot fp;
+    uint64_t inside;
+};
+
+report_acc *report_acc_new(const study_t *s, char *err, size_t errlen)
+{
+    report_acc *a = calloc(1, sizeof *a);
+    const model_t *m = study_model(s);
+
+    if (!a)
+        goto nomem;
+    a->s = s;
+    a->m = m;
+    a->nresp = study_nresponses(s);
+    a->ridx = calloc(a->nresp + 1, sizeof *a->ridx);
+    a->acc = calloc(a->nresp + 1, sizeof *a->acc);
+    a->status_n = calloc(m->nstatuses + 1, sizeof *a->status_n);
+    if (!a->ridx || !a->acc || !a->status_n)
+        goto nomem;
+    for (size_t i = 0; i < a->nresp; i++) {
+        a->ridx[i] = study_response_index(s, i);
+        stats_acc_init(&a->acc[i]);
+    }
+    a->lat = model_output_index(m, "latitude");
+    a->lon = model_output_index(m, "longitude");
+    a->foot = strcmp(m->name, "lifesat") == 0 && a->lat >= 0 && a->lon >= 0;
+    stats_foot_init(&a->fp, LIFESAT_TARGET_LAT, LIFESAT_TARGET_LON);
+    return a;
+nomem:
+    report_acc_destroy(&a);
+    ts_err(err, errlen, TS_ENOMEM, "out of memory for the study's accumulators");
+    return NULL;
+}
+
+void report_acc_destroy(report_acc **ap)
+{
+    if (!ap || !*ap)
+        return;
+    free((*ap)->ridx);
+    free((*ap)->acc);
+    free((*ap)->status_n);
+    free(*ap);
+    *ap = NULL;
+}
+
+void report_acc_add(report_acc *a, const double *out, int status)
+{
+    size_t st = (status >= 0 && (size_t)status < a->m->nstatuses) ? (size_t)status : a->m->nstatuses;
+
+    a->n++;
+    a->status_n[st]++;
+    for (size_t i = 0; i < a->nresp; i++)
+        if (a->ridx[i] >= 0)
+            stats_acc_add(&a->acc[i], out[a->ridx[i]]);
+    if (a->foot) {
+        double la = out[a->lat], lo = out[a->lon];
+        stats_foot_add(&a->fp, la, lo);
+        if (status == 0 && isfinite(la) && isfinite(lo) &&
+            stats_area_contains(&stats_lifesat_area, la, lo))
+            a->inside++;
+    }
+}
+
+int report_acc_merge(report_acc *a, const report_acc *b, char *err, size_t errlen)
+{
+    if (a->s != b->s)
+        return ts_err(err, errlen, TS_EINVAL, "accumulators of different studies cannot be merged");
+    a->n += b->n;
+    for (size_t k = 0; k <= a->m->nstatuses; k++)
+        a->status_n[k] += b->status_n[k];
+    for (size_t i = 0; i < a->nresp; i++)
+        stats_acc_merge(&a->acc[i], &b->acc[i]);
+    a->inside += b->inside;
+    return a->foot ? stats_foot_merge(&a->fp, &b->fp, err, errlen) : TS_OK;
+}
+
+uint64_t report_acc_count(const report_acc *a)
+{
+    return a->n;
+}
+
+/* --- helpers -------------------------------------------------------------- */
+
+static void s_note(cJSON *rep, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
+static void s_note(cJSON *rep, const char *fmt, ...)
+{
+    char buf[768];
+    va_list ap;
+    cJSON *notes = cJSON_GetObjectItemCaseSensitive(rep, "notes");
+
+    va_start(ap, fmt);
+    vsnprintf(buf, sizeof buf, fmt, ap);
+    va_end(ap);
+    if (!notes)
+        notes = cJSON_AddArrayToObject(rep, "notes");
+    cJSON_AddItemToArray(notes, cJSON_CreateString(buf));
+}
+
+/* Rows first .. first+n-1 into new arrays out[n * nout], status[n]. */
+static int s_fetch(report_rows_fn rows, void *ctx, size_t nout, uint64_t first, uint64_t n,
+                   double **outp, int **statusp, char *err, size_t errlen)
+{
+    double *out = malloc((size_t)(n ? n : 1) * nout * sizeof *out);
+    int *status = malloc((size_t)(n ? n : 1) * sizeof *status);
+    int rc;
+
+    *outp = NULL;
+    *statusp = NULL;
+    if (!out || !status) {
+        free(out);
+        free(status);
+        return ts_err(err, errlen, TS_ENOMEM, "out of memory reading %llu result rows",
+                      (unsigned long long)n);
+    }
+    for (uint64_t r = 0; r < n; r += BATCH) {
+        size_t k = (size_t)(n - r < BATCH ? n - r : BATCH);
+        rc = rows(ctx, first + r, k, out + (size_t)r * nout, status + r);
+        if (rc) {
+            free(out);
+            free(status);
+            return ts_err(err, errlen, rc, "reading result rows %llu..%llu failed",
+                          (unsigned long long)(first + r), (unsigned long long)(first + r + k - 1));
+        }
+    }
+    *outp = out;
+    *statusp = status;
+    return TS_OK;
+}
+
+static const char *s_status_name(const model_t *m, int st)
+{
+    if (st < 0)
+        return "no result";
+    if ((size_t)st < m->nstatuses)
+        return m->statuses[st];
+    return "unknown status";
+}
+
+static void s_pool_flags(const study_analysis *an, const study_factor *f, size_t nf,
+                         unsigned char *flags, cJSON *rep, int warn)
+{
+    memset(flags, 0, nf ? nf : 1);
+    for (size_t p = 0; an && p < an->npool; p++) {
+        int found = 0;
+        for (size_t k = 0; k < nf; k++)
+            if (strcmp(an->pool[p], f[k].name) == 0) {
+                flags[k] = 1;
+                found = 1;
+            }
+        if (!found && warn)
+            s_note(rep, "pool: '%s' is not a factor of this design; it was not pooled", an->pool[p]);
+    }
+}
+
+static int s_sn_from_study(const study_sn *in, sn_spec *out)
+{
+    switch (in->type) {
+    case STUDY_SN_NOMINAL: out->type = SN_NTB; out->target = in->target; return 1;
+    case STUDY_SN_NOMINAL_VAR: out->type = SN_NTB2; out->target = NAN; return 1;
+    case STUDY_SN_SMALLER: out->type = SN_STB; out->target = NAN; return 1;
+    case STUDY_SN_LARGER: out->type = SN_LTB; out->target = NAN; return 1;
+    }
+    return 0;
+}
+
+/* --- sections by kind ---------------------------------------------------- */
+
+static void s_section_oa(const study_t *s, const double *out, const int *status, cJSON *sec,
+                         cJSON *rep)
+{
+    const study_design *d = study_get_design(s);
+    const study_analysis *an = study_get_analysis(s);
+    const model_t *m = study_model(s);
+    size_t nf = d->nfactors, nout = m->noutputs, N = (size_t)d->runs;
+    int *lv = calloc(nf * N + 1, sizeof *lv);
+    double *y = calloc(N + 1, sizeof *y);
+    anova_factor *fac = calloc(nf + 1, sizeof *fac);
+    unsigned char *pool = calloc(nf + 1, 1);
+    anova_opts o;
+
+    if (!lv || !y || !fac || !pool) {
+        s_note(rep, "out of memory: no ANOVA");
+        goto out;
+    }
+    for (size_t f = 0; f < nf; f++) {
+        for (size_t r = 0; r < N; r++)
+            lv[f * N + r] = d->cells[r * (size_t)d->ncols + (size_t)d->factors[f].column] + 1;
+        fac[f].name = d->factors[f].name;
+        fac[f].level = lv + f * N;
+    }
+    s_pool_flags(an, d->factors, nf, pool, rep, 1);
+    o.pool = pool;
+    o.auto_pool = an ? an->pool_auto : 0;
+    o.alpha = (an && isfinite(an->pool_alpha) && an->pool_alpha > 0) ? an->pool_alpha : 0.05;
+    for (size_t i = 0; i < study_nresponses(s); i++) {
+        const char *name = study_response(s, i);
+        int idx = study_response_index(s, i), bad = -1;
+        anova_result *ar = NULL;
+        char err[TS_ERRLEN];
+        if (an && an->anova && an->anova_response[0] && strcmp(an->anova_response, name) != 0)
+            continue;
+        for (size_t r = 0; r < N; r++) {
+            y[r] = out[r * nout + (size_t)idx];
+            if (!isfinite(y[r]) && bad < 0)
+                bad = (int)r;
+        }
+        if (bad >= 0) {
+            s_note(rep, "ANOVA of %s is unavailable: row %d has no value (%s)", name, bad,
+                   s_status_name(m, status[bad]));
+            continue;
+        }
+        if (anova_compute(y, N, fac, nf, &o, &ar, err, sizeof err)) {
+            s_note(rep, "ANOVA of %s is unavailable: %s", name, err);
+            continue;
+        }
+        cJSON_AddItemToArray(sec, anova_json(ar, name));
+        anova_destroy(&ar);
+    }
+out:
+    free(lv);
+    free(y);
+    free(fac);
+    free(pool);
+}
+
+static void s_section_robust(const study_t *s, const double *out, cJSON *sec, cJSON *rep)
+{
+    const study_design *inner = study_get_inner(s);
+    const study_analysis *an = study_get_analysis(s);
+    const model_t *m = study_model(s);
+    size_t ni = (size_t)study_n_inner(s), no = (size_t)study_n_outer(s), nf = inner->nfactors;
+    size_t nout = m->noutputs;
+    int *lv = calloc(nf * ni + 1, sizeof *lv), *tmp = calloc(nf + 1, sizeof *tmp);
+    double *vals = calloc(ni * no + 1, sizeof *vals);
+    const double **rows = calloc(ni + 1, sizeof *rows);
+    size_t *ny = calloc(ni + 1, sizeof *ny);
+    anova_factor *fac = calloc(nf + 1, sizeof *fac);
+    unsigned char *pool = calloc(nf + 1, 1);
+
+    if (!lv || !tmp || !vals || !rows || !ny || !fac || !pool) {
+        s_note(rep, "out of memory: no robust tables");
+        goto out;
+    }
+    for (size_t i = 0; i < ni; i++) {
+        study_row_inner_levels(s, i, tmp, NULL, 0);
+        for (size_t f = 0; f < nf; f++)
+            lv[f * ni + i] = tmp[f] + 1;
+    }
+    for (size_t f = 0; f < nf; f++) {
+        fac[f].name = inner->factors[f].name;
+        fac[f].level = lv + f * ni;
+    }
+    s_pool_flags(an, inner->factors, nf, pool, rep, 0);
+    for (size_t i = 0; i < study_nresponses(s); i++) {
+        const char *name = study_response(s, i);
+        int idx = study_response_index(s, i), wanted = 0, any = 0;
+        sn_spec sn[8];
+        size_t nsn = 0, dropped = 0;
+        double target = NAN;
+        robust_input in;
+        robust_result *rr = NULL;
+        char err[TS_ERRLEN];
+
+        for (size_t k = 0; an && k < an->nsn; k++) {
+            any = 1;
+            if (!an->sn[k].response[0] || strcmp(an->sn[k].response, name) == 0) {
+                wanted = 1;
+                if (s_sn_from_study(&an->sn[k], &sn[nsn]))
+                    nsn++;
+                if (!isfinite(target) && an->sn[k].type == STUDY_SN_NOMINAL)
+                    target = an->sn[k].target;
+            }
+        }
+        if (an && an->anova && an->anova_response[0]) {
+            any = 1;
+            if (strcmp(an->anova_response, name) == 0)
+                wanted = 1;
+        }
+        if (any && !wanted)
+            continue;
+        if (an && an->adjust_response[0] && strcmp(an->adjust_response, name) == 0 &&
+            isfinite(an->adjust_target))
+            target = an->adjust_target;
+        for (size_t r = 0; r < ni; r++) {
+            size_t k = 0;
+            for (size_t j = 0; j < no; j++) {
+                double v = out[(r * no + j) * nout + (size_t)idx];
+                if (isfinite(v))
+                    vals[r * no + k++] = v;
+                else
+                    dropped++;
+            }
+            rows[r] = vals + r * no;
+            ny[r] = k;
+        }
+        if (dropped)
+            s_note(rep, "robust tables of %s: %zu outer flights without a value were left out",
+                   name, dropped);
+        memset(&in, 0, sizeof in);
+        in.nrows = ni;
+        in.nfactors = nf;
+        in.factors = fac;
+        in.y = rows;
+        in.ny = ny;
+        in.nsn = nsn;
+        in.sn = sn;
+        in.target = target;
+        in.anova.pool = pool;
+        in.anova.auto_pool = an ? an->pool_auto : 0;
+        in.anova.alpha = (an && isfinite(an->pool_alpha) && an->pool_alpha > 0) ? an->pool_alpha : 0.05;
+        if (robust_compute(&in, &rr, err, sizeof err)) {
+            s_note(rep, "robust tables of %s are unavailable: %s", name, err);
+            continue;
+        }
+        cJSON_AddItemToArray(sec, robust_json(rr, name));
+        robust_destroy(&rr);
+    }
+out:
+    free(lv);
+    free(tmp);
+    free(vals);
+    free(rows);
+    free(ny);
+    free(fac);
+    free(pool);
+}
+
+static void s_section_taylor(const study_t *s, const double *out, cJSON *sec, cJSON *rep)
+{
+    const study_design *d = study_get_design(s);
+    const model_t *m = study_model(s);
+    size_t k = d->nfactors, nout = m->noutputs;
+    double *yp = calloc(k + 1, sizeof *yp), *ym = calloc(k + 1, sizeof *ym);
+    double *h = calloc(k + 1, sizeof *h), *sg = calloc(k + 1, sizeof *sg);
+    const char **names = calloc(k + 1, sizeof *names);
+
+    if (!yp || !ym || !h || !sg || !names) {
+        s_note(rep, "out of memory: no Taylor estimate");
+        goto out;
+    }
+    for (size_t f = 0; f < k; f++) {
+        const study_factor *x = &d->factors[f];
+        names[f] = x->name;
+        h[f] = study_taylor_step(s, f);
+        sg[f] = x->dist == STUDY_DIST_NORMAL ? x->spread
+                : x->dist == STUDY_DIST_UNIFORM ? x->spread / sqrt(3.0) : NAN;
+    }
+    for (size_t i = 0; i < study_nresponses(s); i++) {
+        const char *name = study_response(s, i);
+        size_t idx = (size_t)study_response_index(s, i);
+        sens_taylor *t = NULL;
+        char err[TS_ERRLEN];
+        for (size_t f = 0; f < k; f++) {
+            yp[f] = out[(2 * f + 1) * nout + idx];
+            ym[f] = out[(2 * f + 2) * nout + idx];
+        }
+        if (sens_taylor_compute(out[idx], yp, ym, h, sg, k, &t, err, sizeof err)) {
+            s_note(rep, "Taylor estimate of %s is unavailable: %s", name, err);
+            continue;
+        }
+        cJSON_AddItemToArray(sec, sens_taylor_json(t, names, name));
+        sens_taylor_destroy(&t);
+    }
+out:
+    free(yp);
+    free(ym);
+    free(h);
+    free(sg);
+    free(names);
+}
+
+static void s_section_sobol(const study_t *s, const double *out, cJSON *sec, cJSON *rep)
+{
+    const study_design *d = study_get_design(s);
+    const model_t *m = study_model(s);
+    size_t k = d->nfactors, nout = m->noutputs, N = (size_t)study_sobol_n(s);
+    double *yA = calloc(N + 1, sizeof *yA), *yB = calloc(N + 1, sizeof *yB);
+    double *yAB = calloc(N * k + 1, sizeof *yAB);
+    const char **names = calloc(k + 1, sizeof *names);
+
+    if (!yA || !yB || !yAB || !names) {
+        s_note(rep, "out of memory: no Sobol indices");
+        goto out;
+    }
+    for (size_t f = 0; f < k; f++)
+        names[f] = d->factors[f].name;
+    for (size_t i = 0; i < study_nresponses(s); i++) {
+        const char *name = study_response(s, i);
+        size_t idx = (size_t)study_response_index(s, i);
+        sens_sobol *so = NULL;
+        char err[TS_ERRLEN];
+        for (size_t j = 0; j < N; j++) {
+            yA[j] = out[j * nout + idx];
+            yB[j] = out[(N + j) * nout + idx];
+            for (size_t f = 0; f < k; f++)
+                yAB[f * N + j] = out[((2 + f) * N + j) * nout + idx];
+        }
+        if (sens_sobol_compute(yA, yB, yAB, N, k, SOBOL_NBOOT, (unsigned long)d->seed, 0.95, &so,
+                               err, sizeof err)) {
+            s_note(rep, "Sobol indices of %s are unavailable: %s", name, err);
+            continue;
+        }
+        cJSON_AddItemToArray(sec, sens_sobol_json(so, names, name));
+        sens_sobol_destroy(&so);
+    }
+out:
+    free(yA);
+    free(yB);
+    free(yAB);
+    free(names);
+}
+
+/* --- the report ------------------------------------------------------------ */
+
+static cJSON *s_report_new(const study_t *s)
+{
+    cJSON *rep = cJSON_CreateObject();
+    char title[256];
+
+    if (!rep)
+        return NULL;
+    cJSON_AddStringToObject(rep, "kind", "report");
+    cJSON_AddStringToObject(rep, "study", study_name(s));
+    cJSON_AddStringToObject(rep, "study_kind", study_kind_name(study_get_kind(s)));
+    cJSON_AddStringToObject(rep, "model", study_model(s)->name);
+    snprintf(title, sizeof title, "Study %s (%s, model %s)", study_name(s),
+             study_kind_name(study_get_kind(s)), study_model(s)->name);
+    cJSON_AddStringToObject(rep, "title", title);
+    cJSON_AddArrayToObject(rep, "sections");
+    return rep;
+}
+
+int report_build(const study_t *s, const report_acc *acc_in, report_rows_fn rows, void *ctx,
+                 cJSON **out, char *err, size_t errlen)
+{
+    study_kind kind = study_get_kind(s);
+    const model_t *m = study_model(s);
+    uint64_t nrows = study_nrows(s);
+    int sampled = kind == STUDY_MC || kind == STUDY_LHS || kind == STUDY_QMC;
+    int design = kind == STUDY_OA || kind == STUDY_ROBUST || kind == STUDY_TAYLOR || kind == STUDY_SOBOL;
+    report_acc *own = NULL;
+    const report_acc *acc = acc_in;
+    double *all = NULL;
+    int *status = NULL;
+    cJSON *rep = NULL, *sec, *counts, *st;
+    int rc;
+
+    *out = NULL;
+    if (kind == STUDY_CAMPAIGN)
+        return ts_err(err, errlen, TS_EINVAL,
+                      "study '%s' is a campaign: its report is report_campaign over its children",
+                      study_name(s));
+    if (!rows && (design || !acc))
+        return ts_err(err, errlen, TS_EINVAL,
+                      "the report of study '%s' (kind %s) needs its result rows", study_name(s),
+                      study_kind_name(kind));
+    rep = s_report_new(s);
+    if (!rep)
+        return ts_err(err, errlen, TS_ENOMEM, "out of memory");
+    sec = cJSON_GetObjectItemCaseSensitive(rep, "sections");
+
+    if (design) {
+        rc = s_fetch(rows, ctx, m->noutputs, 0, nrows, &all, &status, err, errlen);
+        if (rc)
+            goto fail;
+    }
+    if (!acc) {
+        if (!(own = report_acc_new(s, err, errlen))) {
+            rc = TS_ENOMEM;
+            goto fail;
+        }
+        if (all) {
+            for (uint64_t r = 0; r < nrows; r++)
+                if (status[r] >= 0)
+                    report_acc_add(own, all + r * m->noutputs, status[r]);
+        } else {
+            for (uint64_t r = 0; r < nrows; r += BATCH) {
+                double *o;
+                int *stb;
+                uint64_t k = nrows - r < BATCH ? nrows - r : BATCH;
+                rc = s_fetch(rows, ctx, m->noutputs, r, k, &o, &stb, err, errlen);
+                if (rc)
+                    goto fail;
+                for (uint64_t j = 0; j < k; j++)
+                    if (stb[j] >= 0)
+                        report_acc_add(own, o + j * m->noutputs, stb[j]);
+                free(o);
+                free(stb);
+            }
+        }
+        acc = own;
+    }
+
+    counts = cJSON_AddObjectToObject(rep, "counts");
+    cJSON_AddNumberToObject(counts, "rows", (double)nrows);
+    cJSON_AddNumberToObject(counts, "with_result", (double)acc->n);
+    st = cJSON_AddObjectToObject(counts, "statuses");
+    for (size_t k = 0; k < m->nstatuses; k++)
+        cJSON_AddNumberToObject(st, m->statuses[k], (double)acc->status_n[k]);
+    if (acc->status_n[m->nstatuses])
+        cJSON_AddNumberToObject(st, "unknown", (double)acc->status_n[m->nstatuses]);
+    if (acc->n < nrows)
+        s_note(rep, "%llu of %llu rows have no result", (unsigned long long)(nrows - acc->n),
+               (unsigned long long)nrows);
+
+    /* statistics per response */
+    for (size_t i = 0; i < acc->nresp; i++) {
+        stats_summary sum;
+        double pct[STATS_NPCT], *p = NULL;
+        stats_acc_summary(&acc->acc[i], &sum);
+        if (sampled && rows && nrows <= MAX_PCT_ROWS && sum.n > 0) {
+            double *v = malloc((size_t)nrows * sizeof *v);
+            size_t nv = 0;
+            if (v) {
+                for (uint64_t r = 0; r < nrows; r += BATCH) {
+                    double *o;
+                    int *stb;
+                    uint64_t k = nrows - r < BATCH ? nrows - r : BATCH;
+                    rc = s_fetch(rows, ctx, m->noutputs, r, k, &o, &stb, err, errlen);
+                    if (rc) {
+                        free(v);
+                        goto fail;
+                    }
+                    for (uint64_t j = 0; j < k; j++) {
+                        double x = o[j * m->noutputs + (size_t)acc->ridx[i]];
+                        if (stb[j] >= 0 && isfinite(x))
+                            v[nv++] = x;
+                    }
+                    free(o);
+                    free(stb);
+                }
+                if (nv > 0) {
+                    double pf[STATS_NPCT];
+                    for (int k = 0; k < STATS_NPCT; k++)
+                        pf[k] = stats_pct_levels[k] / 100.0;
+                    gsl_sort(v, 1, nv);
+                    if (stats_percentiles_sorted(v, nv, pf, STATS_NPCT, pct, NULL, 0) == TS_OK)
+                        p = pct;
+                }
+                free(v);
+            }
+        }
+        cJSON_AddItemToArray(sec, stats_summary_json(study_response(s, i), &sum, p));
+    }
+
+    if (sampled && acc->foot) {
+        stats_foot_summary fs;
+        stats_reliability rel;
+        char e2[TS_ERRLEN];
+        if (stats_foot_summarize(&acc->fp, &fs, e2, sizeof e2) == TS_OK)
+            cJSON_AddItemToArray(sec, stats_foot_json(&acc->fp, &fs));
+        else
+            s_note(rep, "no footprint: %s", e2);
+        if (acc->n > 0 &&
+            stats_reliability_compute((size_t)acc->inside, (size_t)acc->n, 0.95, LIFESAT_REQUIRED,
+                                      &rel, e2, sizeof e2) == TS_OK)
+            cJSON_AddItemToArray(sec, stats_reliability_json(&rel, &stats_lifesat_area));
+    }
+
+    switch (kind) {
+    case STUDY_OA: s_section_oa(s, all, status, sec, rep); break;
+    case STUDY_ROBUST: s_section_robust(s, all, sec, rep); break;
+    case STUDY_TAYLOR: s_section_taylor(s, all, sec, rep); break;
+    case STUDY_SOBOL: s_section_sobol(s, all, sec, rep); break;
+    default: break;
+    }
+    if (design) {
+        uint64_t missing = 0;
+        for (uint64_t r = 0; r < nrows; r++)
+            if (status[r] < 0)
+                missing++;
+        if (missing && kind != STUDY_OA)
+            s_note(rep, "%llu design rows have no result; the analyses above treat them as missing",
+                   (unsigned long long)missing);
+    }
+    free(all);
+    free(status);
+    report_acc_destroy(&own);
+    *out = rep;
+    return TS_OK;
+fail:
+    free(all);
+    free(status);
+    report_acc_destroy(&own);
+    cJSON_Delete(rep);
+    return rc;
+}
+
+/* --- campaigns --------------------------------------------------------------- */
+
+/* The "stats" section of response name in a child report. */
+static const cJSON *s_child_stats(const cJSON *child, const char *name)
+{
+    const cJSON *x;
+
+    cJSON_ArrayForEach(x, cJSON_GetObjectItemCaseSensitive(child, "sections")) {
+        const cJSON *k = cJSON_GetObjectItemCaseSensitive(x, "kind");
+        const cJSON *n = cJSON_GetObjectItemCaseSensitive(x, "name");
+        if (cJSON_IsString(k) && strcmp(k->valuestring, "stats") == 0 && cJSON_IsString(n) &&
+            strcmp(n->valuestring, name) == 0)
+            return x;
+    }
+    return NULL;
+}
+
+static double s_num(const cJSON *o, const char *k)
+{
+    const cJSON *v = cJSON_GetObjectItemCaseSensitive(o, k);
+    return cJSON_IsNumber(v) ? v->valuedouble : NAN;
+}
+
+/* Parse child i; NULL on failure. */
+static study_t *s_child(const study_t *s, size_t i)
+{
+    char *text = NULL;
+    study_t *c = NULL;
+
+    if (study_child_spec(s, i, &text, NULL, 0))
+        return NULL;
+    if (study_parse(text, strlen(text), NULL, &c, NULL, 0))
+        c = NULL;
+    free(text);
+    return c;
+}
+
+static void s_campaign_compare(const study_t *s, const cJSON *const *child, size_t nchild,
+                               cJSON *sec, cJSON *rep)
+{
+    const study_compare *c = study_get_compare(s);
+    size_t n = study_nchildren(s);
+    double *a = calloc(n + 1, sizeof *a), *b = calloc(n + 1, sizeof *b);
+    size_t na = 0, nb = 0, missing = 0;
+    int sigma = strcmp(c->statistic, "sigma") == 0;
+    welch_result w;
+    char err[TS_ERRLEN], label[STUDY_NAME_MAX + 16];
+
+    if (!a || !b) {
+        s_note(rep, "out of memory: no comparison");
+        goto out;
+    }
+    for (size_t i = 0; i < n; i++) {
+        const char *g = study_child_group(s, i);
+        const cJSON *st = i < nchild && child[i] ? s_child_stats(child[i], c->response) : NULL;
+        double v = st ? s_num(st, sigma ? "sd" : "mean") : NAN;
+        if (!g)
+            continue;
+        if (!isfinite(v)) {
+            if (strcmp(g, c->group_a) == 0 || strcmp(g, c->group_b) == 0)
+                missing++;
+            continue;
+        }
+        if (strcmp(g, c->group_a) == 0)
+            a[na++] = v;
+        else if (strcmp(g, c->group_b) == 0)
+            b[nb++] = v;
+    }
+    if (missing)
+        s_note(rep, "comparison: %zu children have no %s of %s and were left out", missing,
+               c->statistic, c->response);
+    snprintf(label, sizeof label, "%s of %s", c->statistic, c->response);
+    if (welch_test(a, na, b, nb, &w, err, sizeof err)) {
+        s_note(rep, "comparison %s: %s", label, err);
+        goto out;
+    }
+    cJSON_AddItemToArray(sec, welch_json(&w, c->group_a, c->group_b, label));
+out:
+    free(a);
+    free(b);
+}
+
+static void s_campaign_oat(const study_t *s, const cJSON *const *child, size_t nchild,
+                           cJSON *sec, cJSON *rep)
+{
+    size_t n = study_nchildren(s);
+    char (*done)[STUDY_NAME_MAX] = calloc(n + 1, sizeof *done);
+    size_t ndone = 0;
+
+    if (!done)
+        return;
+    for (size_t i = 0; i < n; i++) {
+        const char *g = study_child_group(s, i);
+        size_t members = 0, ok = 1, seen = 0;
+        stats_acc *acc = calloc(n + 1, sizeof *acc);
+        const char **names = calloc(n + 1, sizeof *names);
+        char (*fname)[STUDY_NAME_MAX] = calloc(n + 1, sizeof *fname);
+        char resp[STUDY_NAME_MAX] = "";
+        if (!g || !acc || !names || !fname) {
+            free(acc);
+            free(names);
+            free(fname);
+            continue;
+        }
+        for (size_t k = 0; k < ndone; k++)
+            if (strcmp(done[k], g) == 0)
+                seen = 1;
+        if (seen) {
+            free(acc);
+            free(names);
+            free(fname);
+            continue;
+        }
+        snprintf(done[ndone++], STUDY_NAME_MAX, "%s", g);
+        for (size_t j = 0; j < n && ok; j++) {
+            const char *gj = study_child_group(s, j);
+            study_t *c;
+            const study_design *d;
+            const cJSON *st;
+            if (!gj || strcmp(gj, g) != 0)
+                continue;
+            c = s_child(s, j);
+            d = c ? study_get_design(c) : NULL;
+            if (!c || !d || d->nfactors != 1 || study_nresponses(c) < 1) {
+                ok = 0;
+                study_destroy(&c);
+                break;
+            }
+            if (!resp[0])
+                snprintf(resp, sizeof resp, "%s", study_response(c, 0));
+            snprintf(fname[members], STUDY_NAME_MAX, "%s", d->factors[0].name);
+            names[members] = fname[members];
+            st = j < nchild && child[j] ? s_child_stats(child[j], resp) : NULL;
+            stats_acc_init(&acc[members]);
+            if (st) {
+                acc[members].n = s_num(st, "n");
+                acc[members].mean = s_num(st, "mean");
+                acc[members].m2 = s_num(st, "ss");
+            }
+            if (!st || !isfinite(acc[members].m2))
+                ok = 0;
+            members++;
+            study_destroy(&c);
+        }
+        if (ok && members >= 2) {
+            char err[TS_ERRLEN];
+            cJSON *o = sens_oat_json(names, acc, members, NULL, resp, err, sizeof err);
+            if (o)
+                cJSON_AddItemToArray(sec, o);
+            else
+                s_note(rep, "one-at-a-time shares of group %s: %s", g, err);
+        }
+        free(acc);
+        free(names);
+        free(fname);
+    }
+    free(done);
+}
+
+int report_campaign(const study_t *s, const cJSON *const *child, size_t nchild, cJSON **out,
+                    char *err, size_t errlen)
+{
+    cJSON *rep, *sec;
+
+    *out = NULL;
+    if (study_get_kind(s) != STUDY_CAMPAIGN)
+        return ts_err(err, errlen, TS_EINVAL,
+                      "study '%s' is not a campaign: its report is report_build", study_name(s));
+    rep = s_report_new(s);
+    if (!rep)
+        return ts_err(err, errlen, TS_ENOMEM, "out of memory");
+    sec = cJSON_GetObjectItemCaseSensitive(rep, "sections");
+    cJSON_AddNumberToObject(rep, "children", (double)study_nchildren(s));
+    if (study_get_compare(s))
+        s_campaign_compare(s, child, nchild, sec, rep);
+    s_campaign_oat(s, child, nchild, sec, rep);
+    *out = rep;
+    return TS_OK;
+}
+
+#endif /* TS_REPORT_HAVE_STUDY */

@@ -1,0 +1,88 @@
+/* report.h - the study report: the one call the broker makes when a study
+ * finishes, turning the parsed study (core/study.h) and its result rows
+ * into the study's tables as one cJSON object (kind "report", rendered by
+ * core/tables.c), and the comparison tables of a campaign from its
+ * children's reports. Pure: no I/O, no globals.
+ *
+ * Two parts, so the broker never holds a million rows:
+ *  - report_acc: streaming accumulators the broker keeps while results
+ *    arrive (per response Welford statistics, status counts, landing
+ *    footprint and landing-area count for the LifeSat model); partial
+ *    accumulators merge;
+ *  - report_build: at the end, the design-matrix analyses read the rows
+ *    they need through a batch callback (OA and robust studies are a few
+ *    hundred rows, Taylor 2k+1, Sobol N(k+2)); sampled studies read their
+ *    response values once for the percentiles.
+ *
+ * What a report holds, by kind (the sections, in order):
+ *   every kind    "stats" per response (percentiles for mc, lhs, qmc)
+ *   mc, lhs, qmc  "footprint" and "reliability" (LifeSat model)
+ *   oa            "anova" of analysis.anova.response (pooling as asked), or
+ *                 of every response when no ANOVA response is named
+ *   robust        "robust" per response named by the SN list or the ANOVA
+ *                 (Tables 4.12-4.14; the mean's target is the adjustment
+ *                 target, else the first SN target of that response)
+ *   taylor        "taylor" per response (Eq. 2.9)
+ *   sobol         "sobol" per response (bootstrap: 200 resamples, the study seed)
+ *   campaign      report_campaign: "welch" for compare, "oat" for a group
+ *                 whose children each disperse one factor (Table 4.8)
+ * A section that cannot be computed (a failed row in an OA, a constant
+ * response) becomes a note in "notes" naming the reason, not a failure. */
+#ifndef TS_REPORT_H
+#define TS_REPORT_H
+
+#if defined(__has_include)
+#if __has_include("core/study.h")
+#define TS_REPORT_HAVE_STUDY 1
+#endif
+#endif
+
+#ifdef TS_REPORT_HAVE_STUDY
+
+#include <stddef.h>
+#include <stdint.h>
+#include <cjson/cJSON.h>
+#include "core/study.h"
+
+typedef struct report_acc report_acc;
+
+/* Accumulators for study s (which must outlive them). NULL on allocation
+ * failure, with a message. */
+report_acc *report_acc_new(const study_t *s, char *err, size_t errlen);
+void report_acc_destroy(report_acc **a);
+/* One finished row: out[model noutputs] (NaN where the model gave none),
+ * status its model status index (0 = normal). Each row once, any order.
+ * Can't fail. */
+void report_acc_add(report_acc *a, const double *out, int status);
+/* a += b; both from the same study, else TS_EINVAL. */
+int report_acc_merge(report_acc *a, const report_acc *b, char *err, size_t errlen);
+/* Rows added so far. */
+uint64_t report_acc_count(const report_acc *a);
+
+/* Row source: fill out[n * noutputs] and status[n] for rows first ..
+ * first + n - 1 (status -1: the row has no result). Return 0 or a
+ * negative TS_E* code. */
+typedef int (*report_rows_fn)(void *ctx, uint64_t first, size_t n, double *out, int *status);
+
+/* The report of a finished (non-campaign) study. acc may be NULL: the
+ * statistics are then computed from the rows; rows may be NULL for kinds
+ * that need none (single, mc, lhs, qmc: then without percentiles). On
+ * success *out is a new cJSON object the caller deletes. TS_EINVAL for a
+ * campaign (use report_campaign), or when rows are needed and not given;
+ * errors from the row source are passed on. */
+int report_build(const study_t *s, const report_acc *acc, report_rows_fn rows, void *ctx,
+                 cJSON **out, char *err, size_t errlen);
+
+/* The report of a campaign from its children's reports (child[i] is the
+ * report of study_child_spec(s, i), NULL if that child did not finish). */
+int report_campaign(const study_t *s, const cJSON *const *child, size_t nchild, cJSON **out,
+                    char *err, size_t errlen);
+
+#endif /* TS_REPORT_HAVE_STUDY */
+
+/* The text tables of a report (or any analysis object): a new string the
+ * caller frees, NULL on failure. Same as tables_render_string. */
+#include <cjson/cJSON.h>
+char *report_text(const cJSON *rep);
+
+#endif
