@@ -460,6 +460,7 @@ out:
 static cJSON *s_report_new(const study_t *s)
 {
     cJSON *rep = cJSON_CreateObject();
+    const model_t *m = study_model(s);
     char title[256];
 
     if (!rep)
@@ -467,9 +468,14 @@ static cJSON *s_report_new(const study_t *s)
     cJSON_AddStringToObject(rep, "kind", "report");
     cJSON_AddStringToObject(rep, "study", study_name(s));
     cJSON_AddStringToObject(rep, "study_kind", study_kind_name(study_get_kind(s)));
-    cJSON_AddStringToObject(rep, "model", study_model(s)->name);
-    snprintf(title, sizeof title, "Study %s (%s, model %s)", study_name(s),
-             study_kind_name(study_get_kind(s)), study_model(s)->name);
+    if (m) {
+        cJSON_AddStringToObject(rep, "model", m->name);
+        snprintf(title, sizeof title, "Study %s (%s, model %s)", study_name(s),
+                 study_kind_name(study_get_kind(s)), m->name);
+    } else {
+        snprintf(title, sizeof title, "Study %s (%s)", study_name(s),
+                 study_kind_name(study_get_kind(s)));
+    }
     cJSON_AddStringToObject(rep, "title", title);
     cJSON_AddArrayToObject(rep, "sections");
     return rep;
@@ -677,7 +683,7 @@ static void s_campaign_compare(const study_t *s, const cJSON *const *child, size
     size_t na = 0, nb = 0, missing = 0;
     int sigma = strcmp(c->statistic, "sigma") == 0;
     welch_result w;
-    char err[TS_ERRLEN], label[STUDY_NAME_MAX + 16];
+    char err[TS_ERRLEN], label[2 * STUDY_NAME_MAX + 16];
 
     if (!a || !b) {
         s_note(rep, "out of memory: no comparison");

@@ -119,7 +119,8 @@ static void s_anova(const cJSON *j, FILE *o)
                 s_f(c, sizeof c, "%.4g", s_d(f, "f")), s_f(d, sizeof d, "%.6g", s_d(f, "ss_pure")),
                 s_f(g, sizeof g, "%.2f", s_d(f, "pct")),
                 s_f(h, sizeof h, "%.2f", 100.0 * s_d(f, "confidence")),
-                s_f(k, sizeof k, "%.4f", s_d(f, "p")), s_b(f, "significant") ? " *" : "");
+                s_f(k, sizeof k, s_d(f, "p") >= 1e-4 ? "%.4f" : "%.2e", s_d(f, "p")),
+                s_b(f, "significant") ? " *" : "");
     }
     if (e) {
         fprintf(o, "%-*s %3.0f %12s %12s %10s %12s %7s%%\n", w, "Error:", s_d(e, "dof"),

@@ -1,0 +1,302 @@
+/* test_report.c - the broker's study report: studies parsed by
+ * core/study.h, rows flown in-process, report_build per kind, streaming
+ * accumulators against rows, campaigns from child reports. Needs the
+ * designs catalogue (core/study.h); without it the suite reports that it
+ * has nothing to run. */
+#include <stdarg.h>
+#include <stddef.h>
+#include <setjmp.h>
+#include <cmocka.h>
+
+#include <stdio.h>
+#include "core/report.h"
+
+#ifndef TS_REPORT_HAVE_STUDY
+int main(void)
+{
+    printf("1..0 # SKIP core/study.h (the designs catalogue) is not in the tree\n");
+    return 0;
+}
+#else
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "core/anova.h"
+#include "core/err.h"
+#include "core/tables.h"
+
+#define CLOSE(a, b, tol) assert_true(fabs((a) - (b)) <= (tol))
+
+typedef struct {
+    const study_t *s;
+    int fail_at;     /* row that has no result, or -1 */
+} fly_ctx;
+
+/* The row source: fly the rows in-process. */
+static int s_fly(void *vctx, uint64_t first, size_t n, double *out, int *status)
+{
+    fly_ctx *c = vctx;
+    const model_t *m = study_model(c->s);
+    double *in = malloc(n * m->nparams * sizeof *in);
+    if (!in)
+        return TS_ENOMEM;
+    if (study_rows(c->s, first, n, in, NULL, 0)) {
+        free(in);
+        return TS_EINVAL;
+    }
+    for (size_t k = 0; k < n; k++) {
+        status[k] = m->run(in + k * m->nparams, out + k * m->noutputs);
+        if (c->fail_at >= 0 && first + k == (uint64_t)c->fail_at) {
+            status[k] = -1;
+            for (size_t j = 0; j < m->noutputs; j++)
+                out[k * m->noutputs + j] = NAN;
+        }
+    }
+    free(in);
+    return TS_OK;
+}
+
+static study_t *s_parse(const char *json)
+{
+    study_t *s = NULL;
+    char err[TS_ERRLEN];
+    if (study_parse(json, strlen(json), NULL, &s, err, sizeof err))
+        fail_msg("study_parse: %s", err);
+    return s;
+}
+
+static const cJSON *s_section(const cJSON *rep, const char *kind, int nth)
+{
+    const cJSON *x;
+    cJSON_ArrayForEach(x, cJSON_GetObjectItem(rep, "sections")) {
+        const cJSON *k = cJSON_GetObjectItem(x, "kind");
+        if (cJSON_IsString(k) && strcmp(k->valuestring, kind) == 0 && nth-- == 0)
+            return x;
+    }
+    return NULL;
+}
+
+#define X6 "[{\"name\":\"x1\",\"dist\":\"normal\",\"sigma\":1},{\"name\":\"x2\",\"dist\":\"normal\",\"sigma\":1}," \
+           "{\"name\":\"x3\",\"dist\":\"normal\",\"sigma\":1},{\"name\":\"x4\",\"dist\":\"normal\",\"sigma\":1}," \
+           "{\"name\":\"x5\",\"dist\":\"normal\",\"sigma\":1},{\"name\":\"x6\",\"dist\":\"normal\",\"sigma\":1}]"
+
+static void oa_report_has_stats_and_the_anova_of_the_rows(void **state)
+{
+    study_t *s = s_parse("{\"name\":\"fx-oa\",\"kind\":\"oa\",\"model\":\"sumsq6\",\"factors\":" X6
+                         ",\"design\":{\"array\":\"L27\"},\"responses\":[\"f\"]}");
+    fly_ctx c = { s, -1 };
+    cJSON *rep = NULL;
+    const cJSON *st, *an;
+    char err[TS_ERRLEN], *text;
+    (void)state;
+    assert_int_equal(report_build(s, NULL, s_fly, &c, &rep, err, sizeof err), TS_OK);
+    st = s_section(rep, "stats", 0);
+    assert_non_null(st);
+    CLOSE(cJSON_GetObjectItem(st, "mean")->valuedouble, 6.0, 1e-12); /* Sec. 2.4.2: exactly 6 */
+    an = s_section(rep, "anova", 0);
+    assert_non_null(an);
+    assert_int_equal(cJSON_GetArraySize(cJSON_GetObjectItem(an, "factors")), 6);
+    /* 27 runs, six 3-level factors: 12 dof, 14 left for the error (the unassigned columns) */
+    CLOSE(cJSON_GetObjectItem(cJSON_GetObjectItem(an, "error"), "dof")->valuedouble, 14, 0);
+    text = tables_render_string(rep);
+    assert_non_null(strstr(text, "Study fx-oa (oa, model sumsq6)"));
+    assert_non_null(strstr(text, "ANOVA for the variation of f"));
+    free(text);
+    cJSON_Delete(rep);
+    /* a row without a result: the ANOVA becomes a note */
+    c.fail_at = 4;
+    assert_int_equal(report_build(s, NULL, s_fly, &c, &rep, err, sizeof err), TS_OK);
+    assert_null(s_section(rep, "anova", 0));
+    text = cJSON_PrintUnformatted(cJSON_GetObjectItem(rep, "notes"));
+    assert_non_null(strstr(text, "row 4 has no value"));
+    free(text);
+    cJSON_Delete(rep);
+    /* design kinds need rows */
+    assert_int_equal(report_build(s, NULL, NULL, NULL, &rep, err, sizeof err), TS_EINVAL);
+    assert_non_null(strstr(err, "needs its result rows"));
+    study_destroy(&s);
+}
+
+static void streaming_accumulators_equal_the_rows(void **state)
+{
+    study_t *s = s_parse("{\"name\":\"mc\",\"kind\":\"mc\",\"model\":\"lifesat\","
+                         "\"nominal\":{\"latitude\":44.2,\"velocity\":9946.5,\"flight_path\":-5.88},"
+                         "\"factors\":[{\"name\":\"density\",\"dist\":\"normal\",\"three_sigma_pct\":30}],"
+                         "\"design\":{\"samples\":60,\"seed\":3},\"responses\":[\"latitude\",\"longitude\"]}");
+    fly_ctx c = { s, -1 };
+    const model_t *m = study_model(s);
+    report_acc *a = report_acc_new(s, NULL, 0), *b = report_acc_new(s, NULL, 0);
+    double *out = malloc(60 * m->noutputs * sizeof *out);
+    int status[60];
+    cJSON *r1 = NULL, *r2 = NULL;
+    const cJSON *s1, *s2, *fp, *rel;
+    char err[TS_ERRLEN];
+    (void)state;
+    assert_int_equal(s_fly(&c, 0, 60, out, status), TS_OK);
+    for (int i = 0; i < 60; i++)
+        report_acc_add(i % 2 ? a : b, out + i * m->noutputs, status[i]);
+    assert_int_equal(report_acc_merge(a, b, err, sizeof err), TS_OK);
+    assert_int_equal(report_acc_count(a), 60);
+    assert_int_equal(report_build(s, a, s_fly, &c, &r1, err, sizeof err), TS_OK);
+    assert_int_equal(report_build(s, NULL, s_fly, &c, &r2, err, sizeof err), TS_OK);
+    s1 = s_section(r1, "stats", 0);
+    s2 = s_section(r2, "stats", 0);
+    CLOSE(cJSON_GetObjectItem(s1, "mean")->valuedouble, cJSON_GetObjectItem(s2, "mean")->valuedouble, 1e-12);
+    CLOSE(cJSON_GetObjectItem(s1, "sd")->valuedouble, cJSON_GetObjectItem(s2, "sd")->valuedouble, 1e-12);
+    assert_non_null(cJSON_GetObjectItem(s1, "percentiles"));
+    fp = s_section(r1, "footprint", 0);
+    rel = s_section(r1, "reliability", 0);
+    assert_non_null(fp);
+    assert_non_null(rel);
+    CLOSE(cJSON_GetObjectItem(rel, "n")->valuedouble, 60, 0);
+    /* without rows a sampled study still reports, without percentiles */
+    cJSON_Delete(r2);
+    assert_int_equal(report_build(s, a, NULL, NULL, &r2, err, sizeof err), TS_OK);
+    assert_null(cJSON_GetObjectItem(s_section(r2, "stats", 0), "percentiles"));
+    cJSON_Delete(r1);
+    cJSON_Delete(r2);
+    free(out);
+    report_acc_destroy(&a);
+    report_acc_destroy(&b);
+    assert_null(a);
+    study_destroy(&s);
+}
+
+static void taylor_report_shows_the_failure_at_a_minimum(void **state)
+{
+    study_t *s = s_parse("{\"name\":\"fx-taylor\",\"kind\":\"taylor\",\"model\":\"sumsq6\",\"factors\":" X6
+                         ",\"design\":{\"step\":1.0},\"responses\":[\"f\"]}");
+    fly_ctx c = { s, -1 };
+    cJSON *rep = NULL;
+    const cJSON *t;
+    (void)state;
+    assert_int_equal(report_build(s, NULL, s_fly, &c, &rep, NULL, 0), TS_OK);
+    t = s_section(rep, "taylor", 0);
+    assert_non_null(t);
+    CLOSE(cJSON_GetObjectItem(t, "var")->valuedouble, 0, 1e-12);
+    assert_non_null(cJSON_GetObjectItem(t, "note"));
+    cJSON_Delete(rep);
+    study_destroy(&s);
+}
+
+static void sobol_report_of_the_sum_of_squares(void **state)
+{
+    study_t *s = s_parse("{\"name\":\"fx-sobol\",\"kind\":\"sobol\",\"model\":\"sumsq6\",\"factors\":" X6
+                         ",\"design\":{\"samples\":2000,\"seed\":2},\"responses\":[\"f\"]}");
+    fly_ctx c = { s, -1 };
+    cJSON *rep = NULL;
+    const cJSON *so, *f;
+    char err[TS_ERRLEN];
+    (void)state;
+    assert_int_equal(report_build(s, NULL, s_fly, &c, &rep, err, sizeof err), TS_OK);
+    so = s_section(rep, "sobol", 0);
+    assert_non_null(so);
+    /* additive and symmetric: every S1 = ST = 1/6 */
+    cJSON_ArrayForEach(f, cJSON_GetObjectItem(so, "factors")) {
+        CLOSE(cJSON_GetObjectItem(f, "s1")->valuedouble, 1.0 / 6, 0.05);
+        CLOSE(cJSON_GetObjectItem(f, "st")->valuedouble, 1.0 / 6, 0.05);
+    }
+    cJSON_Delete(rep);
+    study_destroy(&s);
+}
+
+static void robust_report_has_the_response_tables(void **state)
+{
+    study_t *s = s_parse(
+        "{\"name\":\"rob\",\"kind\":\"robust\",\"model\":\"sumsq6\","
+        "\"inner\":{\"array\":\"L9\",\"columns\":[1,2,3],\"factors\":["
+        "{\"name\":\"x1\",\"levels\":[0,1,2]},{\"name\":\"x2\",\"levels\":[0,1,2]},{\"name\":\"x3\",\"levels\":[0,1,2]}]},"
+        "\"factors\":[{\"name\":\"x4\",\"dist\":\"normal\",\"sigma\":1},{\"name\":\"x5\",\"dist\":\"normal\",\"sigma\":1}],"
+        "\"design\":{\"array\":\"L9\"},\"responses\":[\"f\"],"
+        "\"analysis\":{\"sn\":[{\"type\":\"nominal\",\"target\":3,\"response\":\"f\"},"
+        "{\"type\":\"smaller\",\"response\":\"f\"}]}}");
+    fly_ctx c = { s, -1 };
+    cJSON *rep = NULL;
+    const cJSON *rb, *t;
+    char err[TS_ERRLEN], *text;
+    (void)state;
+    assert_int_equal(report_build(s, NULL, s_fly, &c, &rep, err, sizeof err), TS_OK);
+    rb = s_section(rep, "robust", 0);
+    assert_non_null(rb);
+    assert_int_equal(cJSON_GetArraySize(cJSON_GetObjectItem(rb, "rows")), 9);
+    assert_int_equal(cJSON_GetArraySize(cJSON_GetObjectItem(rb, "tables")), 4);
+    /* smaller-the-better recommends level 1 (x = 0) of every factor */
+    t = cJSON_GetArrayItem(cJSON_GetObjectItem(rb, "tables"), 3);
+    for (int k = 0; k < 3; k++)
+        CLOSE(cJSON_GetArrayItem(cJSON_GetObjectItem(t, "recommended"), k)->valuedouble, 1, 0);
+    text = tables_render_string(rep);
+    assert_non_null(strstr(text, "Response table for SN(stb)"));
+    free(text);
+    cJSON_Delete(rep);
+    study_destroy(&s);
+}
+
+static cJSON *s_fake_child(const char *resp, double mean, double sd, double ss)
+{
+    cJSON *r = cJSON_CreateObject(), *sec = cJSON_AddArrayToObject(r, "sections"), *st = cJSON_CreateObject();
+    cJSON_AddStringToObject(r, "kind", "report");
+    cJSON_AddStringToObject(st, "kind", "stats");
+    cJSON_AddStringToObject(st, "name", resp);
+    cJSON_AddNumberToObject(st, "n", 1000);
+    cJSON_AddNumberToObject(st, "mean", mean);
+    cJSON_AddNumberToObject(st, "sd", sd);
+    cJSON_AddNumberToObject(st, "ss", ss);
+    cJSON_AddItemToArray(sec, st);
+    return r;
+}
+
+#define MC1(n, f) "{\"name\":\"" n "\",\"kind\":\"mc\",\"model\":\"sumsq6\",\"factors\":[{\"name\":\"" f \
+                  "\",\"dist\":\"normal\",\"sigma\":1}],\"design\":{\"samples\":10,\"seed\":1},\"responses\":[\"f\"]}"
+
+static void campaign_compare_and_one_at_a_time(void **state)
+{
+    study_t *s = s_parse("{\"name\":\"camp\",\"kind\":\"campaign\",\"groups\":["
+                         "{\"name\":\"a\",\"studies\":[" MC1("a1", "x1") "," MC1("a2", "x2") "," MC1("a3", "x3") "]},"
+                         "{\"name\":\"b\",\"studies\":[" MC1("b1", "x1") "," MC1("b2", "x2") "," MC1("b3", "x3") "]}],"
+                         "\"compare\":{\"test\":\"welch\",\"statistic\":\"sigma\",\"response\":\"f\",\"groups\":[\"a\",\"b\"]}}");
+    const double sd[6] = { 0.642, 0.678, 0.698, 0.641, 0.633, 0.619 };
+    cJSON *child[6], *rep = NULL;
+    const cJSON *w, *oat;
+    char err[TS_ERRLEN];
+    (void)state;
+    assert_int_equal(study_nchildren(s), 6);
+    for (int i = 0; i < 6; i++)
+        child[i] = s_fake_child("f", 33.6, sd[i], 10.0 * (i + 1));
+    assert_int_equal(report_campaign(s, (const cJSON *const *)child, 6, &rep, err, sizeof err), TS_OK);
+    w = s_section(rep, "welch", 0);
+    assert_non_null(w);
+    CLOSE(cJSON_GetObjectItem(w, "mean_a")->valuedouble, (0.642 + 0.678 + 0.698) / 3, 1e-12);
+    CLOSE(cJSON_GetObjectItem(w, "mean_b")->valuedouble, (0.641 + 0.633 + 0.619) / 3, 1e-12);
+    /* each group's children disperse one factor each: Table 4.8 shares */
+    oat = s_section(rep, "oat", 0);
+    assert_non_null(oat);
+    CLOSE(cJSON_GetObjectItem(oat, "sum_ss_t")->valuedouble, 60, 1e-12);
+    cJSON_Delete(rep);
+    /* a child without a report is left out, with a note */
+    cJSON_Delete(child[0]);
+    child[0] = NULL;
+    assert_int_equal(report_campaign(s, (const cJSON *const *)child, 6, &rep, err, sizeof err), TS_OK);
+    assert_non_null(cJSON_GetObjectItem(rep, "notes"));
+    cJSON_Delete(rep);
+    for (int i = 1; i < 6; i++)
+        cJSON_Delete(child[i]);
+    assert_int_equal(report_build(s, NULL, NULL, NULL, &rep, err, sizeof err), TS_EINVAL);
+    assert_non_null(strstr(err, "campaign"));
+    study_destroy(&s);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(oa_report_has_stats_and_the_anova_of_the_rows),
+        cmocka_unit_test(streaming_accumulators_equal_the_rows),
+        cmocka_unit_test(taylor_report_shows_the_failure_at_a_minimum),
+        cmocka_unit_test(sobol_report_of_the_sum_of_squares),
+        cmocka_unit_test(robust_report_has_the_response_tables),
+        cmocka_unit_test(campaign_compare_and_one_at_a_time),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
+#endif
