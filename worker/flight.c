@@ -1,13 +1,16 @@
 /* flight.c - the LifeSat entry trajectory; see flight.h and LIFESAT.md
  * section 2.
  *
- * paper: the report's explicit update with peaks at the start of each step,
- *   p += v dt + a dt^2/2;  v += a dt;  t += dt
- *   stopping at the first state below the surface, not interpolated.
+ * paper: the report's explicit update (Appendix A, SPACEFLIGHT's main
+ *   loop; the arithmetic is in flight_kernel.h, shared with the batch
+ *   kernel), p += a dt^2/2 + v dt; v += a dt, peaks taken at the start of
+ *   each step, stopping at the first state with r <= R0 (not interpolated)
+ *   or r >= 7e6 m (skipped out, the code's "landing on Pluto").
  * rk4: classical Runge-Kutta on (p, v) with the same acceleration; the step
- *   that crosses the surface is re-flown with a shorter step found by
+ *   that reaches the surface is re-flown with a shorter step found by
  *   bisection so that the impact lies on r = R0. */
 #include "worker/flight.h"
+#include "worker/flight_kernel.h"
 
 #include "core/err.h"
 
@@ -83,52 +86,44 @@ int flight_is_cartesian(const double *in)
     return !isnan(in[FL_POS_X]);
 }
 
-/* The vehicle's constants for one flight. */
-typedef struct {
-    double mu, R0, hs, rho0, k; /* k = Aref Cd / m */
-} s_env;
-
-/* Acceleration at (p, v); also the dynamic pressure q. */
-static void s_accel(const s_env *e, const double p[3], const double v[3],
+/* Acceleration at (p, v) and the dynamic pressure q, with the paper
+ * step's formulas (flight_kernel.h), for the rk4 integrator. */
+static void s_accel(const fk_env *e, const double p[3], const double v[3],
                     double a[3], double *q)
 {
-    double r = sqrt(p[0] * p[0] + p[1] * p[1] + p[2] * p[2]);
-    double s = sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
-    double rho = e->rho0 * exp((e->R0 - r) / e->hs);
-    double qq = 0.5 * rho * s * s;
-    double g = e->mu / (r * r * r);
-    double d = s > 0.0 ? qq * e->k / s : 0.0;
+    double r = sqrt((p[0] * p[0] + p[1] * p[1]) + p[2] * p[2]);
+    double s2 = (v[0] * v[0] + v[1] * v[1]) + v[2] * v[2];
+    double s = sqrt(s2);
+    double hr = 0.5 * (e->rho0 * fk_exp((e->R0 - r) / e->hs));
+    double g = e->mu / ((r * r) * r);
+    double d = (hr * e->k) * s;
     for (int i = 0; i < 3; i++)
-        a[i] = -g * p[i] - d * v[i];
-    *q = qq;
+        a[i] = -(g * p[i] + d * v[i]);
+    *q = hr * s2;
 }
 
 static double s_norm(const double x[3])
 {
-    return sqrt(x[0] * x[0] + x[1] * x[1] + x[2] * x[2]);
+    return sqrt((x[0] * x[0] + x[1] * x[1]) + x[2] * x[2]);
 }
 
 /* One classical RK4 step of length h from (p, v) into (pn, vn). */
-static void s_rk4_step(const s_env *e, const double p[3], const double v[3],
+static void s_rk4_step(const fk_env *e, const double p[3], const double v[3],
                        double h, double pn[3], double vn[3])
 {
-    double k1p[3], k1v[3], k2p[3], k2v[3], k3p[3], k3v[3], k4p[3], k4v[3];
-    double tp[3], tv[3], q;
+    double k1v[3], k2p[3], k2v[3], k3p[3], k3v[3], k4p[3], k4v[3];
+    double tp[3], q;
     int i;
 
-    for (i = 0; i < 3; i++) k1p[i] = v[i];
     s_accel(e, p, v, k1v, &q);
-    for (i = 0; i < 3; i++) { tp[i] = p[i] + 0.5 * h * k1p[i]; tv[i] = v[i] + 0.5 * h * k1v[i]; }
-    for (i = 0; i < 3; i++) k2p[i] = tv[i];
-    s_accel(e, tp, tv, k2v, &q);
-    for (i = 0; i < 3; i++) { tp[i] = p[i] + 0.5 * h * k2p[i]; tv[i] = v[i] + 0.5 * h * k2v[i]; }
-    for (i = 0; i < 3; i++) k3p[i] = tv[i];
-    s_accel(e, tp, tv, k3v, &q);
-    for (i = 0; i < 3; i++) { tp[i] = p[i] + h * k3p[i]; tv[i] = v[i] + h * k3v[i]; }
-    for (i = 0; i < 3; i++) k4p[i] = tv[i];
-    s_accel(e, tp, tv, k4v, &q);
+    for (i = 0; i < 3; i++) { tp[i] = p[i] + 0.5 * h * v[i]; k2p[i] = v[i] + 0.5 * h * k1v[i]; }
+    s_accel(e, tp, k2p, k2v, &q);
+    for (i = 0; i < 3; i++) { tp[i] = p[i] + 0.5 * h * k2p[i]; k3p[i] = v[i] + 0.5 * h * k2v[i]; }
+    s_accel(e, tp, k3p, k3v, &q);
+    for (i = 0; i < 3; i++) { tp[i] = p[i] + h * k3p[i]; k4p[i] = v[i] + h * k3v[i]; }
+    s_accel(e, tp, k4p, k4v, &q);
     for (i = 0; i < 3; i++) {
-        pn[i] = p[i] + h / 6.0 * (k1p[i] + 2.0 * k2p[i] + 2.0 * k3p[i] + k4p[i]);
+        pn[i] = p[i] + h / 6.0 * (v[i] + 2.0 * k2p[i] + 2.0 * k3p[i] + k4p[i]);
         vn[i] = v[i] + h / 6.0 * (k1v[i] + 2.0 * k2v[i] + 2.0 * k3v[i] + k4v[i]);
     }
 }
@@ -143,94 +138,139 @@ static double s_great_circle_km(double lat1, double lon1, double lat2,
     return 2.0 * R * asin(fmin(1.0, sqrt(a))) / 1000.0;
 }
 
-static void s_landing(const double *in, const double p[3], const double v[3],
-                      double t, double *out)
+/* The landing outputs from the state p (|p| = r) and the speed given.
+ * Latitude 90 - acos(z/r), longitude atan2(y, x) (POLAR). */
+static void s_landing(const double *in, const double p[3], double r,
+                      double speed, double *out)
 {
-    double r = s_norm(p);
     double lat = 90.0 - acos(p[2] / r) / DEG;
     double lon = atan2(p[1], p[0]) / DEG;
     out[FL_OUT_LATITUDE] = lat;
     out[FL_OUT_LONGITUDE] = lon;
-    out[FL_OUT_FLIGHT_TIME] = t;
-    out[FL_OUT_IMPACT_SPEED] = s_norm(v);
+    out[FL_OUT_IMPACT_SPEED] = speed;
     out[FL_OUT_MISS_KM] = s_great_circle_km(lat, lon, FL_TARGET_LAT, FL_TARGET_LON,
                                             in[FL_EARTH_RADIUS]);
     out[FL_OUT_IN_TARGET] = (lat >= FL_AREA_LAT_MIN && lat <= FL_AREA_LAT_MAX &&
                              lon >= FL_AREA_LON_MIN && lon <= FL_AREA_LON_MAX) ? 1.0 : 0.0;
 }
 
-static int s_run(const double *in, double *out)
+void fk_init(const double *in, fk_env *e, fk_state *st)
 {
-    s_env e;
-    double p[3], v[3], a[3], q, t = 0.0, peak_a = 0.0, peak_q = 0.0;
-    double dt = in[FL_DT], tmax = in[FL_MAX_TIME];
-    int rk4 = (int)in[FL_INTEGRATOR] == FL_RK4;
-    int status = FL_TIMEOUT;
-
-    e.R0 = in[FL_EARTH_RADIUS];
-    e.mu = in[FL_G0] * e.R0 * e.R0;
-    e.hs = in[FL_SCALE_HEIGHT];
-    e.rho0 = in[FL_DENSITY];
-    e.k = in[FL_REF_AREA] * in[FL_DRAG] / in[FL_MASS];
-
+    e->R0 = in[FL_EARTH_RADIUS];
+    e->mu = in[FL_G0] * e->R0 * e->R0;
+    e->hs = in[FL_SCALE_HEIGHT];
+    e->rho0 = in[FL_DENSITY];
+    e->k = in[FL_REF_AREA] * in[FL_DRAG] / in[FL_MASS];
+    e->dt = in[FL_DT];
+    e->dt2 = e->dt * e->dt;
+    e->tmax = in[FL_MAX_TIME];
     if (flight_is_cartesian(in)) {
         for (int i = 0; i < 3; i++) {
-            p[i] = in[FL_POS_X + i];
-            v[i] = in[FL_VEL_X + i];
+            st->p[i] = in[FL_POS_X + i];
+            st->v[i] = in[FL_VEL_X + i];
         }
     } else {
-        flight_initial_state(in, p, v);
+        flight_initial_state(in, st->p, st->v);
     }
+    st->r = s_norm(st->p);
+    st->s = NAN;
+    st->n = 0.0;
+    st->peak_a2 = 0.0;
+    st->peak_q = 0.0;
+}
+
+static void s_outputs_nan(double *out)
+{
     for (int i = 0; i < FL_NOUTPUTS; i++)
         out[i] = NAN;
+}
 
-    while (t < tmax) {
+void fk_finish(const double *in, const fk_env *e, const fk_state *st,
+               int status, double *out)
+{
+    double peak_a = sqrt(st->peak_a2);
+
+    s_outputs_nan(out);
+    /* The report's code has no impact speed output; its flight log pairs
+     * the landing state with SPEED, the speed at the start of the last
+     * step, and so do we (Table 3.7's "Velocity"). */
+    if (status == FL_LANDED)
+        s_landing(in, st->p, st->r, st->s, out);
+    out[FL_OUT_FLIGHT_TIME] = st->n * e->dt;
+    out[FL_OUT_PEAK_ACCEL] = peak_a;
+    out[FL_OUT_PEAK_G] = peak_a / in[FL_G0];
+    out[FL_OUT_PEAK_Q] = st->peak_q;
+}
+
+static int s_run_paper(const double *in, double *out)
+{
+    fk_env e;
+    fk_state st;
+    int rc;
+
+    fk_init(in, &e, &st);
+    while ((rc = fk_step(&e, &st)) == 0)
+        ;
+    fk_finish(in, &e, &st, rc - 1, out);
+    return rc - 1;
+}
+
+/* rk4: classical Runge-Kutta with step dt, peaks at the start of each
+ * step, the step that reaches r <= R0 re-flown with the length found by
+ * bisection so that the impact lies on r = R0 (to 1e-12 dt). */
+static int s_run_rk4(const double *in, double *out)
+{
+    fk_env e;
+    fk_state st;
+    double a[3], q, t = 0.0, peak_a = 0.0, peak_q = 0.0;
+    int status = FL_TIMEOUT;
+
+    fk_init(in, &e, &st);
+    s_outputs_nan(out);
+    for (double n = 1.0;; n += 1.0) {
         double pn[3], vn[3], rn;
-        s_accel(&e, p, v, a, &q);
+        s_accel(&e, st.p, st.v, a, &q);
         peak_a = fmax(peak_a, s_norm(a));
         peak_q = fmax(peak_q, q);
-        if (rk4) {
-            s_rk4_step(&e, p, v, dt, pn, vn);
-        } else {
-            for (int i = 0; i < 3; i++) {
-                pn[i] = p[i] + v[i] * dt + 0.5 * a[i] * dt * dt;
-                vn[i] = v[i] + a[i] * dt;
-            }
-        }
+        s_rk4_step(&e, st.p, st.v, e.dt, pn, vn);
         rn = s_norm(pn);
-        if (rn < e.R0) {
-            if (rk4) {
-                /* Find h in (0, dt] with r(h) = R0 by bisection. */
-                double lo = 0.0, hi = dt;
-                for (int it = 0; it < 200 && hi - lo > 1e-12 * dt; it++) {
-                    double mid = 0.5 * (lo + hi);
-                    s_rk4_step(&e, p, v, mid, pn, vn);
-                    if (s_norm(pn) < e.R0) hi = mid; else lo = mid;
-                }
-                s_rk4_step(&e, p, v, hi, pn, vn);
-                t += hi;
-            } else {
-                t += dt;
+        if (rn >= FL_SKIP_RADIUS) {
+            t = n * e.dt;
+            status = FL_SKIPPED_OUT;
+            break;
+        }
+        if (rn <= e.R0) {
+            double lo = 0.0, hi = e.dt;
+            for (int it = 0; it < 200 && hi - lo > 1e-12 * e.dt; it++) {
+                double mid = 0.5 * (lo + hi);
+                s_rk4_step(&e, st.p, st.v, mid, pn, vn);
+                if (s_norm(pn) <= e.R0) hi = mid; else lo = mid;
             }
-            s_landing(in, pn, vn, t, out);
+            s_rk4_step(&e, st.p, st.v, hi, pn, vn);
+            t = (n - 1.0) * e.dt + hi;
+            s_landing(in, pn, s_norm(pn), s_norm(vn), out);
             status = FL_LANDED;
             break;
         }
-        memcpy(p, pn, sizeof p);
-        memcpy(v, vn, sizeof v);
-        t += dt;
-        if (rn > FL_SKIP_RADIUS) {
-            status = FL_SKIPPED_OUT;
-            out[FL_OUT_FLIGHT_TIME] = t;
+        memcpy(st.p, pn, sizeof pn);
+        memcpy(st.v, vn, sizeof vn);
+        if (n * e.dt >= e.tmax) {
+            t = n * e.dt;
             break;
         }
     }
-    if (status == FL_TIMEOUT)
-        out[FL_OUT_FLIGHT_TIME] = t;
+    out[FL_OUT_FLIGHT_TIME] = t;
     out[FL_OUT_PEAK_ACCEL] = peak_a;
     out[FL_OUT_PEAK_G] = peak_a / in[FL_G0];
     out[FL_OUT_PEAK_Q] = peak_q;
     return status;
+}
+
+static int s_run(const double *in, double *out)
+{
+    if ((int)in[FL_INTEGRATOR] == FL_RK4)
+        return s_run_rk4(in, out);
+    return s_run_paper(in, out);
 }
 
 static int s_check(const double *in, char *err, size_t errlen)
@@ -261,7 +301,8 @@ static int s_check(const double *in, char *err, size_t errlen)
     RANGE(FL_DRAG, in[FL_DRAG] > 0, "> 0");
     RANGE(FL_REF_AREA, in[FL_REF_AREA] > 0, "> 0 m^2");
     RANGE(FL_SCALE_HEIGHT, in[FL_SCALE_HEIGHT] > 0, "> 0 m");
-    RANGE(FL_EARTH_RADIUS, in[FL_EARTH_RADIUS] > 0, "> 0 m");
+    RANGE(FL_EARTH_RADIUS, in[FL_EARTH_RADIUS] > 0 && in[FL_EARTH_RADIUS] < FL_SKIP_RADIUS,
+          "> 0 m and below the skip-out radius 7e6 m");
     RANGE(FL_G0, in[FL_G0] >= 0, ">= 0 m/s^2");
     RANGE(FL_LATITUDE, fabs(in[FL_LATITUDE]) <= 90, "within -90..90 deg");
     RANGE(FL_LONGITUDE, fabs(in[FL_LONGITUDE]) <= 360, "within -360..360 deg");
@@ -297,5 +338,5 @@ const model_t flight_model = {
     .statuses = s_statuses,
     .check = s_check,
     .run = s_run,
-    .run_batch = NULL,
+    .run_batch = flight_run_batch,
 };

@@ -49,6 +49,19 @@ extern const model_t flight_model;
  * and velocity v[3] (m/s), origin at the Earth's centre. */
 void flight_initial_state(const double *in, double p[3], double v[3]);
 
+/* Fly n checked rows (in: n x FL_NPARAMS, out: n x FL_NOUTPUTS, status:
+ * n), bit-identical to n calls of flight_model.run(): the model's
+ * run_batch. Paper rows go through the lockstep AVX2 kernel when the CPU
+ * has AVX2 (flight_batch.c), everything else through run(). */
+void flight_run_batch(size_t n, const double *in, double *out, int *status);
+
+/* The same through run() one row at a time (the reference for tests and
+ * benchmarks). */
+void flight_run_batch_scalar(size_t n, const double *in, double *out, int *status);
+
+/* Which kernel flight_run_batch uses on this machine, for reports. */
+const char *flight_batch_kernel(void);
+
 /* True when the row gives the Cartesian initial state (pos_x is set). */
 int flight_is_cartesian(const double *in);
 
