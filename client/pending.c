@@ -12,7 +12,6 @@
         return TS_EXIT_FAIL;                                                   \
     }
 
-PENDING(fly)
 PENDING(design)
 PENDING(samples)
 PENDING(analyze)
