@@ -210,7 +210,8 @@ static void s_print_table(const model_t *m, const double *in, const double *out,
         if (isnan(out[i]))
             printf("  %-22s %14s\n", m->outputs[i].name, "-");
         else
-            printf("  %-22s %14.6f %s\n", m->outputs[i].name, out[i], m->outputs[i].unit);
+            printf("  %-22s %14.6f%s%s\n", m->outputs[i].name, out[i],
+                   m->outputs[i].unit[0] ? " " : "", m->outputs[i].unit);
     }
 }
 

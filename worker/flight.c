@@ -51,7 +51,7 @@ static const model_output s_outputs[FL_NOUTPUTS] = {
     [FL_OUT_LATITUDE] = { "latitude", "deg", "landing (geocentric) latitude" },
     [FL_OUT_LONGITUDE] = { "longitude", "deg", "landing longitude" },
     [FL_OUT_FLIGHT_TIME] = { "flight_time", "s", "time from entry to landing" },
-    [FL_OUT_IMPACT_SPEED] = { "impact_speed", "m/s", "speed at landing" },
+    [FL_OUT_IMPACT_SPEED] = { "impact_speed", "m/s", "speed at landing (paper: at the start of the landing step, as the report's flight log; rk4: at r = R0)" },
     [FL_OUT_PEAK_ACCEL] = { "peak_accel", "m/s^2", "peak acceleration J1 (gravity included)" },
     [FL_OUT_PEAK_G] = { "peak_g", "g", "peak acceleration J1 / g0" },
     [FL_OUT_PEAK_Q] = { "peak_dynamic_pressure", "Pa", "peak dynamic pressure J2" },

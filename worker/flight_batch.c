@@ -28,9 +28,13 @@ void flight_run_batch_scalar(size_t n, const double *in, double *out, int *statu
 #include <immintrin.h>
 
 #define FB_W 4        /* doubles per AVX2 register */
+#ifndef FB_G
 #define FB_G 4        /* registers of flights advanced per step */
+#endif
 #define FB_LANES (FB_W * FB_G)
 #define FB_IDLE SIZE_MAX
+#define FB_STR2(x) #x
+#define FB_STR(x) FB_STR2(x)
 
 /* The lanes: the state and constants of FB_LANES flights. */
 typedef struct {
@@ -239,7 +243,7 @@ void flight_run_batch(size_t n, const double *in, double *out, int *status)
 
 const char *flight_batch_kernel(void)
 {
-    return s_have_avx2() ? "avx2 (4 lanes x 4 registers)" : "scalar";
+    return s_have_avx2() ? "avx2, " FB_STR(FB_W) " lanes x " FB_STR(FB_G) " registers" : "scalar";
 }
 
 #else
