@@ -198,15 +198,21 @@ __attribute__((target("avx2"))) static void s_run_batch_avx2(size_t n, const dou
     fk_state ds;
     double dflt[FL_NPARAMS];
     size_t next = 0;
-    int active = 0;
+    int active = 0, gactive[FB_G] = { 0 };
 
     model_defaults(&flight_model, dflt);
     fk_init(dflt, &de, &ds);
-    for (int l = 0; l < FB_LANES; l++)
-        active += s_lane_refill(&L, l, &next, n, in, out, status, &de, &ds);
+    for (int l = 0; l < FB_LANES; l++) {
+        int got = s_lane_refill(&L, l, &next, n, in, out, status, &de, &ds);
+        gactive[l / FB_W] += got;
+        active += got;
+    }
     while (active > 0) {
         for (int g = 0; g < FB_G; g++) {
-            int mask = s_step4(&L, g * FB_W);
+            int mask;
+            if (gactive[g] == 0)
+                continue; /* only dummies left in this register */
+            mask = s_step4(&L, g * FB_W);
             while (mask) {
                 int l = g * FB_W + __builtin_ctz((unsigned)mask);
                 mask &= mask - 1;
@@ -214,11 +220,14 @@ __attribute__((target("avx2"))) static void s_run_batch_avx2(size_t n, const dou
                     size_t i = L.row[l];
                     fk_env e;
                     fk_state st;
+                    int got;
                     s_lane_get(&L, l, &e, &st);
                     status[i] = fk_done(&e, &st) - 1;
                     fk_finish(in + i * FL_NPARAMS, &e, &st, status[i],
                               out + i * FL_NOUTPUTS);
-                    active -= 1 - s_lane_refill(&L, l, &next, n, in, out, status, &de, &ds);
+                    got = s_lane_refill(&L, l, &next, n, in, out, status, &de, &ds);
+                    gactive[g] -= 1 - got;
+                    active -= 1 - got;
                 } else {
                     s_lane_load(&L, l, &de, &ds, FB_IDLE);
                 }
