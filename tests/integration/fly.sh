@@ -79,6 +79,11 @@ rc=$?
 check "a flight past max_time reports timeout and exits 0" \
     sh -c "[ $rc -eq 0 ] && jq -e '.status == \"timeout\" and .flight_time == 50' '$tmp/tmo.json' >/dev/null"
 
+# The global --json and the --set=NAME=VALUE form.
+"$tsimoa" --json fly --set=mass=1660 >"$tmp/g.json"
+check "tsimoa --json fly --set=mass=1660 flies the heavier vehicle (shorter, farther south)" \
+    sh -c "jq -e --slurpfile n '$tmp/nom.json' '.inputs.mass == 1660 and .flight_time < \$n[0].flight_time and .latitude < \$n[0].latitude' '$tmp/g.json' >/dev/null"
+
 # The second model.
 "$tsimoa" fly --model sumsq6 --set x1=1 --set x2=2 --set x6=-3 --json >"$tmp/sq.json"
 check "--model sumsq6 flies F = 1 + 4 + 9" jq_true "$tmp/sq.json" '.f == 14 and .status == "ok" and .model == "sumsq6"'
