@@ -14,6 +14,13 @@
 #include "core/tables.h"
 #include "core/welch.h"
 
+#if defined(__has_include)
+#if __has_include("core/oa.h")
+#include "core/oa.h"
+#define TS_HAVE_OA 1
+#endif
+#endif
+
 #include <errno.h>
 #include <math.h>
 #include <stdio.h>
@@ -28,7 +35,8 @@
 static void s_help(FILE *f)
 {
     fprintf(f,
-            "usage: tsimoa analyze FILE.csv [--factor NAME=COLUMN ...] --response COLUMN[,COLUMN...]\n"
+            "usage: tsimoa analyze FILE.csv [--design NAME] [--factor NAME=COLUMN ...]\n"
+            "                      --response COLUMN[,COLUMN...]\n"
             "                      [--pool NAME,...|--auto-pool] [--alpha A] [--sn TYPE[:TARGET]]...\n"
             "                      [--target T] [--json]\n"
             "       tsimoa analyze --compare FILE_A FILE_B --response COLUMN [--json]\n"
@@ -44,8 +52,10 @@ static void s_help(FILE *f)
             "                        which are numbered 1..k in ascending order. Columns of\n"
             "                        the array that carry no factor need not be given: they\n"
             "                        are part of the error.\n"
-            "  --design NAME         the orthogonal array (needs the designs catalogue; until\n"
-            "                        it is built the factor columns of the CSV are the design)\n"
+            "  --design NAME         the orthogonal array (tsimoa design --list): then COLUMN in\n"
+            "                        --factor is the array's column number, the CSV has one row\n"
+            "                        per run (in order, or numbered by a 'run' column), and a\n"
+            "                        CSV column named like a factor must match the array\n"
             "  --response COLUMN     the response column; several (comma-separated or repeated)\n"
             "                        make a robust-design (inner x outer) analysis\n"
             "  --pool NAME,...       pool these factors into the error\n"
@@ -208,6 +218,121 @@ static int s_split_add(const char *list, char **out, int *n, int max, const char
     }
     return TS_OK;
 }
+
+#ifdef TS_HAVE_OA
+/* --design: factor f sits on array column fcol[f] (1-based); the CSV has
+ * one row per run, in the array's order or numbered by a "run" column; a
+ * CSV column named like a factor must hold that array column's levels.
+ * Fills codes[f * n + run] from the array and puts y (nresp columns of n)
+ * in run order. */
+static int s_design(const char *design, const csv_t *c, const char *file, int nfac,
+                    char **fname, char **fcol, int *codes, double *y, int nresp, char *err,
+                    size_t errlen)
+{
+    oa_t *a = NULL;
+    size_t n = csv_nrows(c);
+    size_t *perm = NULL, *line_of = NULL;
+    double *tmp = NULL, lvals[ANOVA_MAXLEVELS];
+    int *csvc = NULL, used[OA_MAX_COLS + 1] = { 0 };
+    char sub[TS_ERRLEN];
+    int rc, runcol;
+
+    if ((rc = oa_new(design, &a, sub, sizeof sub)))
+        return ts_err(err, errlen, TS_EINVAL, "--design %s: %s", design, sub);
+    if (n != (size_t)a->runs) {
+        rc = ts_err(err, errlen, TS_EINVAL,
+                    "%s has %zu data rows but %s has %d runs: give one row per run, in the "
+                    "array's order or numbered by a run column",
+                    file, n, a->name, a->runs);
+        goto out;
+    }
+    perm = calloc(n, sizeof *perm);
+    line_of = calloc(n, sizeof *line_of);
+    tmp = calloc(n, sizeof *tmp);
+    csvc = calloc(n, sizeof *csvc);
+    if (!perm || !line_of || !tmp || !csvc) {
+        rc = ts_err(err, errlen, TS_ENOMEM, "out of memory");
+        goto out;
+    }
+    for (size_t i = 0; i < n; i++)
+        perm[i] = i;
+    runcol = csv_find(c, "run");
+    if (runcol >= 0) {
+        if ((rc = csv_column_double(c, (size_t)runcol, tmp, sub, sizeof sub))) {
+            rc = ts_err(err, errlen, TS_EINVAL, "%s: %s", file, sub);
+            goto out;
+        }
+        for (size_t i = 0; i < n; i++) {
+            double r = tmp[i];
+            size_t k;
+            if (r != floor(r) || r < 1 || r > a->runs) {
+                rc = ts_err(err, errlen, TS_EINVAL,
+                            "%s: line %zu, column '%s': %g is not a run of %s (1..%d)", file,
+                            csv_line(c, i), csv_header(c, (size_t)runcol), r, a->name, a->runs);
+                goto out;
+            }
+            k = (size_t)r - 1;
+            if (line_of[k]) {
+                rc = ts_err(err, errlen, TS_EINVAL,
+                            "%s: line %zu, column '%s': run %zu appears twice (also on line %zu)",
+                            file, csv_line(c, i), csv_header(c, (size_t)runcol), k + 1, line_of[k]);
+                goto out;
+            }
+            line_of[k] = csv_line(c, i);
+            perm[k] = i;
+        }
+    }
+    for (int r = 0; r < nresp; r++) {
+        for (size_t i = 0; i < n; i++)
+            tmp[i] = y[(size_t)r * n + perm[i]];
+        memcpy(y + (size_t)r * n, tmp, n * sizeof *tmp);
+    }
+    for (int f = 0; f < nfac; f++) {
+        char *end;
+        long k = strtol(fcol[f], &end, 10);
+        int named, nl;
+        if (*end || end == fcol[f] || k < 1 || k > a->ncols) {
+            rc = ts_err(err, errlen, TS_EINVAL,
+                        "factor '%s' is mapped to column '%s', but %s has columns 1..%d (with "
+                        "--design, COLUMN is the array's column number)",
+                        fname[f], fcol[f], a->name, a->ncols);
+            goto out;
+        }
+        if (used[k]) {
+            rc = ts_err(err, errlen, TS_EINVAL,
+                        "factors '%s' and '%s' are both on column %ld of %s; give each its own column",
+                        fname[used[k] - 1], fname[f], k, a->name);
+            goto out;
+        }
+        used[k] = f + 1;
+        for (size_t i = 0; i < n; i++)
+            codes[(size_t)f * n + i] = oa_at(a, (int)i, (int)k - 1) + 1;
+        named = csv_find(c, fname[f]);
+        if (named < 0 || strspn(fname[f], "0123456789") == strlen(fname[f]))
+            continue;
+        if ((rc = s_levels(c, named, file, csvc, lvals, &nl, err, errlen)))
+            goto out;
+        for (size_t i = 0; i < n; i++) {
+            if (csvc[perm[i]] != codes[(size_t)f * n + i]) {
+                rc = ts_err(err, errlen, TS_EINVAL,
+                            "%s: line %zu, column '%s': level %d, but column %ld of %s has level "
+                            "%d in run %zu; the factor's levels must follow its array column",
+                            file, csv_line(c, perm[i]), csv_header(c, (size_t)named),
+                            csvc[perm[i]], k, a->name, codes[(size_t)f * n + i], i + 1);
+                goto out;
+            }
+        }
+    }
+    rc = TS_OK;
+out:
+    free(perm);
+    free(line_of);
+    free(tmp);
+    free(csvc);
+    oa_destroy(&a);
+    return rc;
+}
+#endif
 
 static int s_compare(const char *fa, const char *fb, const char *resp, int json)
 {
@@ -395,6 +520,7 @@ int cmd_analyze(int argc, char **argv, const cli_global *g)
         snprintf(err, sizeof err, "give either --pool NAME,... or --auto-pool, not both");
         goto out;
     }
+#ifndef TS_HAVE_OA
     if (design) {
         snprintf(err, sizeof err,
                  "--design %s: the array catalogue (core/oa.h) is not built yet; leave out "
@@ -402,6 +528,7 @@ int cmd_analyze(int argc, char **argv, const cli_global *g)
                  design);
         goto out;
     }
+#endif
     if (!(c = s_load(file, err, sizeof err)))
         goto out;
     {
@@ -443,7 +570,17 @@ int cmd_analyze(int argc, char **argv, const cli_global *g)
                 goto out;
             }
         }
-        for (int f = 0; f < nfac; f++) {
+#ifdef TS_HAVE_OA
+        if (design) {
+            if (s_design(design, c, file, nfac, fname, fcol, codes, y, nresp, err, sizeof err))
+                goto out;
+            for (int f = 0; f < nfac; f++) {
+                fac[f].name = fname[f];
+                fac[f].level = codes + (size_t)f * n;
+            }
+        }
+#endif
+        for (int f = 0; f < nfac && !design; f++) {
             int col = csv_find(c, fcol[f]);
             if (col < 0) {
                 snprintf(err, sizeof err,

@@ -114,11 +114,15 @@ static void s_anova(const cJSON *j, FILE *o)
                     "pooled");
             continue;
         }
-        fprintf(o, "%-*s %3.0f %12s %12s %10s %12s %7s%% %10s%% %9s%s\n", w, name, s_d(f, "dof"),
+        if (isfinite(s_d(f, "confidence")))
+            snprintf(h, sizeof h, "%.2f%%", 100.0 * s_d(f, "confidence"));
+        else
+            snprintf(h, sizeof h, "-");
+        fprintf(o, "%-*s %3.0f %12s %12s %10s %12s %7s%% %11s %9s%s\n", w, name, s_d(f, "dof"),
                 s_f(a, sizeof a, "%.6g", s_d(f, "ss")), s_f(b, sizeof b, "%.6g", s_d(f, "v")),
                 s_f(c, sizeof c, "%.4g", s_d(f, "f")), s_f(d, sizeof d, "%.6g", s_d(f, "ss_pure")),
                 s_f(g, sizeof g, "%.2f", s_d(f, "pct")),
-                s_f(h, sizeof h, "%.2f", 100.0 * s_d(f, "confidence")),
+                h,
                 s_f(k, sizeof k, s_d(f, "p") >= 1e-4 ? "%.4f" : "%.2e", s_d(f, "p")),
                 s_b(f, "significant") ? " *" : "");
     }
