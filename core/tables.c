@@ -159,17 +159,26 @@ static void s_robust(const cJSON *j, FILE *o)
     char b[32];
 
     fprintf(o, "Robust design: inner rows of %s (Table 4.12)\n\n", s_s(j, "response", "the response"));
+    int fw[64], fi = 0;
     fprintf(o, "%4s", "Row");
-    cJSON_ArrayForEach(x, fac)
-        fprintf(o, " %6.6s", x->valuestring);
+    cJSON_ArrayForEach(x, fac) {
+        int l = cJSON_IsString(x) ? (int)strlen(x->valuestring) : 1;
+        if (fi < 64)
+            fw[fi++] = l < 6 ? 6 : l > 16 ? 16 : l;
+        fprintf(o, " %*.*s", fi <= 64 ? fw[fi - 1] : 6, fi <= 64 ? fw[fi - 1] : 6,
+                cJSON_IsString(x) ? x->valuestring : "?");
+    }
     fprintf(o, " %5s %12s %10s", "n", "mean", "sigma");
     cJSON_ArrayForEach(x, sn)
         fprintf(o, " %14s", x->valuestring);
     fputc('\n', o);
     cJSON_ArrayForEach(x, rows) {
+        int li = 0;
         fprintf(o, "%4.0f", s_d(x, "row"));
-        cJSON_ArrayForEach(y, s_get(x, "levels"))
-            fprintf(o, " %6.0f", y->valuedouble);
+        cJSON_ArrayForEach(y, s_get(x, "levels")) {
+            fprintf(o, " %*.0f", li < fi ? fw[li] : 6, y->valuedouble);
+            li++;
+        }
         fprintf(o, " %5.0f %12s", s_d(x, "n"), s_f(b, sizeof b, "%.4f", s_d(x, "mean")));
         fprintf(o, " %10s", s_f(b, sizeof b, "%.4f", s_d(x, "sd")));
         cJSON_ArrayForEach(y, s_get(x, "sn"))
