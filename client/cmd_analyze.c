@@ -30,6 +30,7 @@
 #define MAXF 64
 #define MAXR 256
 #define MAXSN 16
+#define MAXPRED 16
 #define MAXFILE (256L * 1024 * 1024)
 
 static void s_help(FILE *f)
@@ -38,7 +39,7 @@ static void s_help(FILE *f)
             "usage: tsimoa analyze FILE.csv [--design NAME] [--factor NAME=COLUMN ...]\n"
             "                      --response COLUMN[,COLUMN...]\n"
             "                      [--pool NAME,...|--auto-pool] [--alpha A] [--sn TYPE[:TARGET]]...\n"
-            "                      [--target T] [--json]\n"
+            "                      [--target T] [--predict L1,L2,...] [--json]\n"
             "       tsimoa analyze --compare FILE_A FILE_B --response COLUMN [--json]\n"
             "\n"
             "Reads a CSV with a header line, one row per run, and prints the statistics of\n"
@@ -62,6 +63,8 @@ static void s_help(FILE *f)
             "  --auto-pool           pool up (Ross 1988): pool the smallest factor while it is\n"
             "                        not significant at --alpha (default 0.05)\n"
             "  --sn TYPE[:TARGET]    ntb:TARGET (Eq. 2.4), ntb1, ntb2, stb, ltb; repeatable\n"
+            "  --predict L1,L2,...   robust: the additive-model prediction at these levels (one\n"
+            "                        per factor, in --factor order); repeatable\n"
             "  --target T            target of the mean, for its recommended levels\n"
             "                        (default: the first ntb target)\n"
             "  --compare A B         Welch's t-test of the response column of two files\n"
@@ -195,6 +198,28 @@ static int s_levels(const csv_t *c, int col, const char *path, int *code, double
                 code[i] = l + 1;
     *nlev = k;
     free(v);
+    return TS_OK;
+}
+
+/* "3,1,3": one 1-based level per factor, in the order of --factor. */
+static int s_parse_levels(const char *text, int nfac, int *lv, char *err, size_t errlen)
+{
+    const char *p = text;
+    int k = 0;
+
+    while (*p) {
+        char *end;
+        long v = strtol(p, &end, 10);
+        if (end == p || (*end && *end != ',') || v < 1 || v > ANOVA_MAXLEVELS)
+            return ts_err(err, errlen, TS_EINVAL,
+                          "'%s' must list one level code (1, 2, ...) per factor, e.g. 3,1,3", text);
+        if (k >= nfac)
+            return ts_err(err, errlen, TS_EINVAL, "'%s' has more levels than the %d factors", text, nfac);
+        lv[k++] = (int)v;
+        p = *end ? end + 1 : end;
+    }
+    if (k != nfac)
+        return ts_err(err, errlen, TS_EINVAL, "'%s' gives %d levels for %d factors", text, k, nfac);
     return TS_OK;
 }
 
@@ -403,6 +428,8 @@ int cmd_analyze(int argc, char **argv, const cli_global *g)
     int nfac = 0, nresp = 0, npool = 0, auto_pool = 0, json = g ? g->json : 0, nsn = 0;
     double alpha = 0.05, target = NAN;
     sn_spec sn[MAXSN];
+    const char *pred[MAXPRED];
+    int npred = 0;
     char err[2 * TS_ERRLEN] = "";
     int rc = TS_EXIT_USAGE;
     csv_t *c = NULL;
@@ -433,7 +460,7 @@ int cmd_analyze(int argc, char **argv, const cli_global *g)
         } else if (!v && (strcmp(a, "--design") == 0 || strcmp(a, "--factor") == 0 ||
                           strcmp(a, "--response") == 0 || strcmp(a, "--pool") == 0 ||
                           strcmp(a, "--alpha") == 0 || strcmp(a, "--target") == 0 ||
-                          strcmp(a, "--sn") == 0)) {
+                          strcmp(a, "--sn") == 0 || strcmp(a, "--predict") == 0)) {
             snprintf(err, sizeof err, "%s needs a value (try 'tsimoa analyze --help')", a);
             goto out;
         } else if (strcmp(a, "--design") == 0) {
@@ -475,6 +502,13 @@ int cmd_analyze(int argc, char **argv, const cli_global *g)
                 snprintf(err, sizeof err, "--target takes a finite number (got '%s')", v);
                 goto out;
             }
+            i++;
+        } else if (strcmp(a, "--predict") == 0) {
+            if (npred >= MAXPRED) {
+                snprintf(err, sizeof err, "at most %d --predict", MAXPRED);
+                goto out;
+            }
+            pred[npred++] = v;
             i++;
         } else if (strcmp(a, "--sn") == 0) {
             if (nsn >= MAXSN) {
@@ -721,7 +755,22 @@ int cmd_analyze(int argc, char **argv, const cli_global *g)
                 goto out;
             }
             snprintf(label, sizeof label, "%s .. %s (%d columns)", resp[0], resp[nresp - 1], nresp);
-            cJSON_AddItemToArray(sections, robust_json(rr, label));
+            {
+                cJSON *rj = robust_json(rr, label);
+                for (int k = 0; k < npred; k++) {
+                    int lv[MAXF];
+                    cJSON *pj;
+                    if (s_parse_levels(pred[k], nfac, lv, err, sizeof err) ||
+                        !(pj = robust_prediction_json(rr, lv, err, sizeof err))) {
+                        s_prefix(err, sizeof err, "--predict");
+                        cJSON_Delete(rj);
+                        robust_destroy(&rr);
+                        goto out;
+                    }
+                    robust_json_add_prediction(rj, pj);
+                }
+                cJSON_AddItemToArray(sections, rj);
+            }
             robust_destroy(&rr);
         }
     }

@@ -1,6 +1,7 @@
 /* report.c - see report.h. Built only when core/study.h (the designs
  * branch) is in the tree; report_text always. */
 #include "core/report.h"
+#include "core/report_int.h"
 #include "core/tables.h"
 
 char *report_text(const cJSON *rep)
@@ -126,8 +127,7 @@ uint64_t report_acc_count(const report_acc *a)
 
 /* --- helpers -------------------------------------------------------------- */
 
-static void s_note(cJSON *rep, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
-static void s_note(cJSON *rep, const char *fmt, ...)
+void report_int_note(cJSON *rep, const char *fmt, ...)
 {
     char buf[768];
     va_list ap;
@@ -193,7 +193,7 @@ static void s_pool_flags(const study_analysis *an, const study_factor *f, size_t
                 found = 1;
             }
         if (!found && warn)
-            s_note(rep, "pool: '%s' is not a factor of this design; it was not pooled", an->pool[p]);
+            report_int_note(rep, "pool: '%s' is not a factor of this design; it was not pooled", an->pool[p]);
     }
 }
 
@@ -224,7 +224,7 @@ static void s_section_oa(const study_t *s, const double *out, const int *status,
     anova_opts o;
 
     if (!lv || !y || !fac || !pool) {
-        s_note(rep, "out of memory: no ANOVA");
+        report_int_note(rep, "out of memory: no ANOVA");
         goto out;
     }
     for (size_t f = 0; f < nf; f++) {
@@ -250,12 +250,12 @@ static void s_section_oa(const study_t *s, const double *out, const int *status,
                 bad = (int)r;
         }
         if (bad >= 0) {
-            s_note(rep, "ANOVA of %s is unavailable: row %d has no value (%s)", name, bad,
+            report_int_note(rep, "ANOVA of %s is unavailable: row %d has no value (%s)", name, bad,
                    s_status_name(m, status[bad]));
             continue;
         }
         if (anova_compute(y, N, fac, nf, &o, &ar, err, sizeof err)) {
-            s_note(rep, "ANOVA of %s is unavailable: %s", name, err);
+            report_int_note(rep, "ANOVA of %s is unavailable: %s", name, err);
             continue;
         }
         cJSON_AddItemToArray(sec, anova_json(ar, name));
@@ -283,7 +283,7 @@ static void s_section_robust(const study_t *s, const double *out, cJSON *sec, cJ
     unsigned char *pool = calloc(nf + 1, 1);
 
     if (!lv || !tmp || !vals || !rows || !ny || !fac || !pool) {
-        s_note(rep, "out of memory: no robust tables");
+        report_int_note(rep, "out of memory: no robust tables");
         goto out;
     }
     for (size_t i = 0; i < ni; i++) {
@@ -339,7 +339,7 @@ static void s_section_robust(const study_t *s, const double *out, cJSON *sec, cJ
             ny[r] = k;
         }
         if (dropped)
-            s_note(rep, "robust tables of %s: %zu outer flights without a value were left out",
+            report_int_note(rep, "robust tables of %s: %zu outer flights without a value were left out",
                    name, dropped);
         memset(&in, 0, sizeof in);
         in.nrows = ni;
@@ -354,10 +354,26 @@ static void s_section_robust(const study_t *s, const double *out, cJSON *sec, cJ
         in.anova.auto_pool = an ? an->pool_auto : 0;
         in.anova.alpha = (an && isfinite(an->pool_alpha) && an->pool_alpha > 0) ? an->pool_alpha : 0.05;
         if (robust_compute(&in, &rr, err, sizeof err)) {
-            s_note(rep, "robust tables of %s are unavailable: %s", name, err);
+            report_int_note(rep, "robust tables of %s are unavailable: %s", name, err);
             continue;
         }
-        cJSON_AddItemToArray(sec, robust_json(rr, name));
+        {
+            cJSON *rj = robust_json(rr, name);
+            /* the additive prediction at each verification point (Sec. 4.4) */
+            for (size_t v = 0; an && rj && v < an->nverify; v++) {
+                cJSON *pj = robust_prediction_json(rr, an->verify_levels[v], err, sizeof err);
+                if (!pj) {
+                    report_int_note(rep, "verification %zu: %s", v + 1, err);
+                    continue;
+                }
+                if (an->verify_nover[v])
+                    cJSON_AddStringToObject(pj, "note",
+                                            "the verification run also moves nominal inputs, "
+                                            "which the additive model does not see");
+                robust_json_add_prediction(rj, pj);
+            }
+            cJSON_AddItemToArray(sec, rj);
+        }
         robust_destroy(&rr);
     }
 out:
@@ -380,7 +396,7 @@ static void s_section_taylor(const study_t *s, const double *out, cJSON *sec, cJ
     const char **names = calloc(k + 1, sizeof *names);
 
     if (!yp || !ym || !h || !sg || !names) {
-        s_note(rep, "out of memory: no Taylor estimate");
+        report_int_note(rep, "out of memory: no Taylor estimate");
         goto out;
     }
     for (size_t f = 0; f < k; f++) {
@@ -400,7 +416,7 @@ static void s_section_taylor(const study_t *s, const double *out, cJSON *sec, cJ
             ym[f] = out[(2 * f + 2) * nout + idx];
         }
         if (sens_taylor_compute(out[idx], yp, ym, h, sg, k, &t, err, sizeof err)) {
-            s_note(rep, "Taylor estimate of %s is unavailable: %s", name, err);
+            report_int_note(rep, "Taylor estimate of %s is unavailable: %s", name, err);
             continue;
         }
         cJSON_AddItemToArray(sec, sens_taylor_json(t, names, name));
@@ -424,7 +440,7 @@ static void s_section_sobol(const study_t *s, const double *out, cJSON *sec, cJS
     const char **names = calloc(k + 1, sizeof *names);
 
     if (!yA || !yB || !yAB || !names) {
-        s_note(rep, "out of memory: no Sobol indices");
+        report_int_note(rep, "out of memory: no Sobol indices");
         goto out;
     }
     for (size_t f = 0; f < k; f++)
@@ -442,7 +458,7 @@ static void s_section_sobol(const study_t *s, const double *out, cJSON *sec, cJS
         }
         if (sens_sobol_compute(yA, yB, yAB, N, k, SOBOL_NBOOT, (unsigned long)d->seed, 0.95, &so,
                                err, sizeof err)) {
-            s_note(rep, "Sobol indices of %s are unavailable: %s", name, err);
+            report_int_note(rep, "Sobol indices of %s are unavailable: %s", name, err);
             continue;
         }
         cJSON_AddItemToArray(sec, sens_sobol_json(so, names, name));
@@ -457,7 +473,7 @@ out:
 
 /* --- the report ------------------------------------------------------------ */
 
-static cJSON *s_report_new(const study_t *s)
+cJSON *report_int_new(const study_t *s)
 {
     cJSON *rep = cJSON_CreateObject();
     const model_t *m = study_model(s);
@@ -505,7 +521,7 @@ int report_build(const study_t *s, const report_acc *acc_in, report_rows_fn rows
         return ts_err(err, errlen, TS_EINVAL,
                       "the report of study '%s' (kind %s) needs its result rows", study_name(s),
                       study_kind_name(kind));
-    rep = s_report_new(s);
+    rep = report_int_new(s);
     if (!rep)
         return ts_err(err, errlen, TS_ENOMEM, "out of memory");
     sec = cJSON_GetObjectItemCaseSensitive(rep, "sections");
@@ -551,7 +567,7 @@ int report_build(const study_t *s, const report_acc *acc_in, report_rows_fn rows
     if (acc->status_n[m->nstatuses])
         cJSON_AddNumberToObject(st, "unknown", (double)acc->status_n[m->nstatuses]);
     if (acc->n < nrows)
-        s_note(rep, "%llu of %llu rows have no result", (unsigned long long)(nrows - acc->n),
+        report_int_note(rep, "%llu of %llu rows have no result", (unsigned long long)(nrows - acc->n),
                (unsigned long long)nrows);
 
     /* statistics per response */
@@ -601,7 +617,7 @@ int report_build(const study_t *s, const report_acc *acc_in, report_rows_fn rows
         if (stats_foot_summarize(&acc->fp, &fs, e2, sizeof e2) == TS_OK)
             cJSON_AddItemToArray(sec, stats_foot_json(&acc->fp, &fs));
         else
-            s_note(rep, "no footprint: %s", e2);
+            report_int_note(rep, "no footprint: %s", e2);
         if (acc->n > 0 &&
             stats_reliability_compute((size_t)acc->inside, (size_t)acc->n, 0.95, LIFESAT_REQUIRED,
                                       &rel, e2, sizeof e2) == TS_OK)
@@ -621,7 +637,7 @@ int report_build(const study_t *s, const report_acc *acc_in, report_rows_fn rows
             if (status[r] < 0)
                 missing++;
         if (missing && kind != STUDY_OA)
-            s_note(rep, "%llu design rows have no result; the analyses above treat them as missing",
+            report_int_note(rep, "%llu design rows have no result; the analyses above treat them as missing",
                    (unsigned long long)missing);
     }
     free(all);
@@ -635,186 +651,6 @@ fail:
     report_acc_destroy(&own);
     cJSON_Delete(rep);
     return rc;
-}
-
-/* --- campaigns --------------------------------------------------------------- */
-
-/* The "stats" section of response name in a child report. */
-static const cJSON *s_child_stats(const cJSON *child, const char *name)
-{
-    const cJSON *x;
-
-    cJSON_ArrayForEach(x, cJSON_GetObjectItemCaseSensitive(child, "sections")) {
-        const cJSON *k = cJSON_GetObjectItemCaseSensitive(x, "kind");
-        const cJSON *n = cJSON_GetObjectItemCaseSensitive(x, "name");
-        if (cJSON_IsString(k) && strcmp(k->valuestring, "stats") == 0 && cJSON_IsString(n) &&
-            strcmp(n->valuestring, name) == 0)
-            return x;
-    }
-    return NULL;
-}
-
-static double s_num(const cJSON *o, const char *k)
-{
-    const cJSON *v = cJSON_GetObjectItemCaseSensitive(o, k);
-    return cJSON_IsNumber(v) ? v->valuedouble : NAN;
-}
-
-/* Parse child i; NULL on failure. */
-static study_t *s_child(const study_t *s, size_t i)
-{
-    char *text = NULL;
-    study_t *c = NULL;
-
-    if (study_child_spec(s, i, &text, NULL, 0))
-        return NULL;
-    if (study_parse(text, strlen(text), NULL, &c, NULL, 0))
-        c = NULL;
-    free(text);
-    return c;
-}
-
-static void s_campaign_compare(const study_t *s, const cJSON *const *child, size_t nchild,
-                               cJSON *sec, cJSON *rep)
-{
-    const study_compare *c = study_get_compare(s);
-    size_t n = study_nchildren(s);
-    double *a = calloc(n + 1, sizeof *a), *b = calloc(n + 1, sizeof *b);
-    size_t na = 0, nb = 0, missing = 0;
-    int sigma = strcmp(c->statistic, "sigma") == 0;
-    welch_result w;
-    char err[TS_ERRLEN], label[2 * STUDY_NAME_MAX + 16];
-
-    if (!a || !b) {
-        s_note(rep, "out of memory: no comparison");
-        goto out;
-    }
-    for (size_t i = 0; i < n; i++) {
-        const char *g = study_child_group(s, i);
-        const cJSON *st = i < nchild && child[i] ? s_child_stats(child[i], c->response) : NULL;
-        double v = st ? s_num(st, sigma ? "sd" : "mean") : NAN;
-        if (!g)
-            continue;
-        if (!isfinite(v)) {
-            if (strcmp(g, c->group_a) == 0 || strcmp(g, c->group_b) == 0)
-                missing++;
-            continue;
-        }
-        if (strcmp(g, c->group_a) == 0)
-            a[na++] = v;
-        else if (strcmp(g, c->group_b) == 0)
-            b[nb++] = v;
-    }
-    if (missing)
-        s_note(rep, "comparison: %zu children have no %s of %s and were left out", missing,
-               c->statistic, c->response);
-    snprintf(label, sizeof label, "%s of %s", c->statistic, c->response);
-    if (welch_test(a, na, b, nb, &w, err, sizeof err)) {
-        s_note(rep, "comparison %s: %s", label, err);
-        goto out;
-    }
-    cJSON_AddItemToArray(sec, welch_json(&w, c->group_a, c->group_b, label));
-out:
-    free(a);
-    free(b);
-}
-
-static void s_campaign_oat(const study_t *s, const cJSON *const *child, size_t nchild,
-                           cJSON *sec, cJSON *rep)
-{
-    size_t n = study_nchildren(s);
-    char (*done)[STUDY_NAME_MAX] = calloc(n + 1, sizeof *done);
-    size_t ndone = 0;
-
-    if (!done)
-        return;
-    for (size_t i = 0; i < n; i++) {
-        const char *g = study_child_group(s, i);
-        size_t members = 0, ok = 1, seen = 0;
-        stats_acc *acc = calloc(n + 1, sizeof *acc);
-        const char **names = calloc(n + 1, sizeof *names);
-        char (*fname)[STUDY_NAME_MAX] = calloc(n + 1, sizeof *fname);
-        char resp[STUDY_NAME_MAX] = "";
-        if (!g || !acc || !names || !fname) {
-            free(acc);
-            free(names);
-            free(fname);
-            continue;
-        }
-        for (size_t k = 0; k < ndone; k++)
-            if (strcmp(done[k], g) == 0)
-                seen = 1;
-        if (seen) {
-            free(acc);
-            free(names);
-            free(fname);
-            continue;
-        }
-        snprintf(done[ndone++], STUDY_NAME_MAX, "%s", g);
-        for (size_t j = 0; j < n && ok; j++) {
-            const char *gj = study_child_group(s, j);
-            study_t *c;
-            const study_design *d;
-            const cJSON *st;
-            if (!gj || strcmp(gj, g) != 0)
-                continue;
-            c = s_child(s, j);
-            d = c ? study_get_design(c) : NULL;
-            if (!c || !d || d->nfactors != 1 || study_nresponses(c) < 1) {
-                ok = 0;
-                study_destroy(&c);
-                break;
-            }
-            if (!resp[0])
-                snprintf(resp, sizeof resp, "%s", study_response(c, 0));
-            snprintf(fname[members], STUDY_NAME_MAX, "%s", d->factors[0].name);
-            names[members] = fname[members];
-            st = j < nchild && child[j] ? s_child_stats(child[j], resp) : NULL;
-            stats_acc_init(&acc[members]);
-            if (st) {
-                acc[members].n = s_num(st, "n");
-                acc[members].mean = s_num(st, "mean");
-                acc[members].m2 = s_num(st, "ss");
-            }
-            if (!st || !isfinite(acc[members].m2))
-                ok = 0;
-            members++;
-            study_destroy(&c);
-        }
-        if (ok && members >= 2) {
-            char err[TS_ERRLEN];
-            cJSON *o = sens_oat_json(names, acc, members, NULL, resp, err, sizeof err);
-            if (o)
-                cJSON_AddItemToArray(sec, o);
-            else
-                s_note(rep, "one-at-a-time shares of group %s: %s", g, err);
-        }
-        free(acc);
-        free(names);
-        free(fname);
-    }
-    free(done);
-}
-
-int report_campaign(const study_t *s, const cJSON *const *child, size_t nchild, cJSON **out,
-                    char *err, size_t errlen)
-{
-    cJSON *rep, *sec;
-
-    *out = NULL;
-    if (study_get_kind(s) != STUDY_CAMPAIGN)
-        return ts_err(err, errlen, TS_EINVAL,
-                      "study '%s' is not a campaign: its report is report_build", study_name(s));
-    rep = s_report_new(s);
-    if (!rep)
-        return ts_err(err, errlen, TS_ENOMEM, "out of memory");
-    sec = cJSON_GetObjectItemCaseSensitive(rep, "sections");
-    cJSON_AddNumberToObject(rep, "children", (double)study_nchildren(s));
-    if (study_get_compare(s))
-        s_campaign_compare(s, child, nchild, sec, rep);
-    s_campaign_oat(s, child, nchild, sec, rep);
-    *out = rep;
-    return TS_OK;
 }
 
 #endif /* TS_REPORT_HAVE_STUDY */

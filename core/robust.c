@@ -332,3 +332,43 @@ cJSON *robust_json(const robust_result *r, const char *response)
     }
     return o;
 }
+
+cJSON *robust_prediction_json(const robust_result *r, const int *levels, char *err, size_t errlen)
+{
+    cJSON *o, *lv, *vals;
+
+    for (size_t a = 0; a < r->nfactors; a++)
+        if (levels[a] < 1 || levels[a] > r->tables[0].nlevels[a]) {
+            ts_err(err, errlen, TS_EINVAL, "factor '%s' has levels 1..%d (got %d)", r->factor[a],
+                   r->tables[0].nlevels[a], levels[a]);
+            return NULL;
+        }
+    o = cJSON_CreateObject();
+    if (!o) {
+        ts_err(err, errlen, TS_ENOMEM, "out of memory");
+        return NULL;
+    }
+    lv = cJSON_AddArrayToObject(o, "levels");
+    for (size_t a = 0; a < r->nfactors; a++)
+        cJSON_AddItemToArray(lv, cJSON_CreateNumber(levels[a]));
+    vals = cJSON_AddObjectToObject(o, "values");
+    for (size_t c = 0; c < r->nchar; c++) {
+        double p;
+        if (robust_predict(r, c, levels, &p, NULL, 0) == TS_OK)
+            cJSON_AddNumberToObject(vals, r->tables[c].name, p);
+        else
+            cJSON_AddNullToObject(vals, r->tables[c].name);
+    }
+    return o;
+}
+
+void robust_json_add_prediction(cJSON *o, cJSON *p)
+{
+    cJSON *arr = cJSON_GetObjectItemCaseSensitive(o, "predictions");
+
+    if (!p)
+        return;
+    if (!arr)
+        arr = cJSON_AddArrayToObject(o, "predictions");
+    cJSON_AddItemToArray(arr, p);
+}

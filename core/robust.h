@@ -70,6 +70,15 @@ void robust_destroy(robust_result **r);
 int robust_predict(const robust_result *r, size_t c, const int *levels, double *out,
                    char *err, size_t errlen);
 
+/* The additive prediction of every characteristic at levels[nfactors]
+ * (1-based): {"levels": [...], "values": {"mean": .., "sd": .., "SN(..)": ..}}
+ * (null for an unavailable characteristic). NULL, with a message, for a
+ * level out of range. Attach it to robust_json's "predictions" array
+ * with robust_json_add_prediction. */
+cJSON *robust_prediction_json(const robust_result *r, const int *levels, char *err, size_t errlen);
+/* Append prediction p (taken over) to robust object o's "predictions". */
+void robust_json_add_prediction(cJSON *o, cJSON *p);
+
 /* kind "robust": rows (Table 4.12), tables (Table 4.13) with their ANOVA
  * (Table 4.14), recommended levels and the prediction there. */
 cJSON *robust_json(const robust_result *r, const char *response);

@@ -240,6 +240,21 @@ static void s_robust(const cJSON *j, FILE *o)
             s_anova(s_get(x, "anova"), o);
         }
     }
+    cJSON_ArrayForEach(x, s_get(j, "predictions")) {
+        const cJSON *lv = s_get(x, "levels"), *v;
+        int k = 0;
+        fprintf(o, "\nAdditive-model prediction at");
+        cJSON_ArrayForEach(v, lv) {
+            const cJSON *fn = cJSON_GetArrayItem(fac, k++);
+            fprintf(o, " %s%.0f", cJSON_IsString(fn) ? fn->valuestring : "?", v->valuedouble);
+        }
+        fputc(':', o);
+        cJSON_ArrayForEach(v, s_get(x, "values"))
+            fprintf(o, " %s %s;", v->string, s_f(b, sizeof b, "%.4f", cJSON_IsNumber(v) ? v->valuedouble : NAN));
+        fputc('\n', o);
+        if (s_get(x, "note"))
+            fprintf(o, "  (%s)\n", s_s(x, "note", ""));
+    }
     (void)nf;
 }
 

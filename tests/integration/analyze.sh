@@ -38,6 +38,8 @@ check "--pool C pools C" 'grep -q "^Pooled C: pooled as asked" "$tmp/p2" && grep
 # robust: two response columns per row
 printf 'A,B,y1,y2\n1,1,1,1.2\n1,2,2,2.4\n2,1,3,3.1\n2,2,4,4.5\n' >"$tmp/rob.csv"
 "$B" analyze "$tmp/rob.csv" --factor A=A --factor B=B --response y1,y2 --sn ntb:2 >"$tmp/r" 2>&1
+"$B" analyze "$tmp/rob.csv" --factor A=A --factor B=B --response y1,y2 --predict 2,1 >"$tmp/r2" 2>&1
+check "--predict gives the additive prediction" 'grep -q "^Additive-model prediction at A2 B1: mean 3.0750; sd 0.1061;" "$tmp/r2"'
 check "two response columns give the robust tables" 'grep -q "Response table for mean" "$tmp/r" && grep -q "Delta" "$tmp/r" && grep -q "SN(ntb 2)" "$tmp/r"'
 
 refuse() {
@@ -67,6 +69,10 @@ refuse "a bad --factor" "--factor takes NAME=COLUMN" $T --factor A --response y
 refuse "no --response" "--response COLUMN is required" $T
 refuse "a missing file" "cannot open" "$tmp/none.csv" --response y
 refuse "an unknown option" "unknown option '--frob'" $T --response y --frob
+refuse "a --predict level out of range" "--predict: factor 'A' has levels 1..2 (got 3)" "$tmp/rob.csv" --factor A=A --factor B=B --response y1,y2 --predict 3,1
+refuse "a --predict with too few levels" "gives 1 levels for 2 factors" "$tmp/rob.csv" --factor A=A --factor B=B --response y1,y2 --predict 1
+refuse "several responses without factors" "needs the control factors" "$tmp/rob.csv" --response y1,y2
+
 # --design: with the catalogue, COLUMN is the array column and the CSV is checked against it
 "$B" analyze $T --design L8 --factor A=1 --factor B=2 --factor C=3 --response y >"$tmp/d" 2>"$tmp/de"
 if grep -q "not built yet" "$tmp/de"; then

@@ -122,17 +122,31 @@ static void additive_prediction_at_a3_b1_c3(void **state)
 {
     robust_result *r = s_table412(0, NULL);
     int lv[3] = { 3, 1, 3 }, bad[3] = { 4, 1, 1 };
-    double p, g = 0;
+    double p, p0, g = 0;
     char err[TS_ERRLEN];
     (void)state;
     for (int i = 0; i < 9; i++)
         g += MEAN[i] / 9;
     assert_int_equal(robust_predict(r, 0, lv, &p, err, sizeof err), TS_OK);
+    p0 = p;
     CLOSE(p, g + ((33.933 + 33.178 + 33.311) / 3 - g) + ((33.572 + 33.755 + 33.933) / 3 - g) +
                  ((33.817 + 33.870 + 33.933) / 3 - g), 1e-9);
     assert_int_equal(robust_predict(r, 0, bad, &p, err, sizeof err), TS_EINVAL);
     assert_non_null(strstr(err, "levels 1..3"));
     assert_int_equal(robust_predict(r, 9, lv, &p, err, sizeof err), TS_EINVAL);
+    {
+        cJSON *j = robust_json(r, "latitude"), *pj = robust_prediction_json(r, lv, err, sizeof err);
+        char *t;
+        assert_non_null(pj);
+        CLOSE(cJSON_GetObjectItem(cJSON_GetObjectItem(pj, "values"), "mean")->valuedouble, p0, 1e-12);
+        robust_json_add_prediction(j, pj);
+        t = tables_render_string(j);
+        assert_non_null(strstr(t, "Additive-model prediction at mass3 velocity1 gamma3: mean"));
+        free(t);
+        cJSON_Delete(j);
+        assert_null(robust_prediction_json(r, bad, err, sizeof err));
+        assert_non_null(strstr(err, "levels 1..3 (got 4)"));
+    }
     robust_destroy(&r);
 }
 
