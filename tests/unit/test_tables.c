@@ -1,0 +1,95 @@
+/* test_tables.c - the text renderer works from JSON alone: unknown kinds
+ * are refused, nulls print as "-", reports nest sections and notes, and
+ * every kind the library produces renders. */
+#include <stdarg.h>
+#include <stddef.h>
+#include <setjmp.h>
+#include <cmocka.h>
+
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "core/err.h"
+#include "core/stats.h"
+#include "core/tables.h"
+
+static void unknown_kind_is_refused_and_writes_nothing(void **state)
+{
+    cJSON *j = cJSON_Parse("{\"kind\":\"frobnicate\"}");
+    char *buf = NULL;
+    size_t len = 0;
+    FILE *f = open_memstream(&buf, &len);
+    (void)state;
+    assert_int_equal(tables_render(j, f), TS_EINVAL);
+    fclose(f);
+    assert_int_equal(len, 0);
+    free(buf);
+    assert_null(tables_render_string(j));
+    assert_int_equal(tables_render(NULL, stdout), TS_EINVAL);
+    cJSON_Delete(j);
+}
+
+static void a_report_from_the_wire_renders_with_nulls_as_dashes(void **state)
+{
+    /* what the broker would send: hand-written JSON, no C structs behind it */
+    const char *wire =
+        "{\"kind\":\"report\",\"title\":\"Study x\",\"counts\":{\"rows\":3,\"with_result\":3,"
+        "\"statuses\":{\"landed\":3}},\"sections\":["
+        "{\"kind\":\"stats\",\"name\":\"latitude\",\"n\":1,\"mean\":33.6,\"sd\":null,\"var\":null,"
+        "\"min\":33.6,\"max\":33.6,\"sum\":33.6,\"sumsq\":1128.96,\"ss\":0,\"se_mean\":null,\"se_sd\":null,"
+        "\"intervals\":[{\"k\":1,\"lo\":null,\"hi\":null}]},"
+        "{\"kind\":\"reliability\",\"n\":1109,\"inside\":1109,\"fraction\":1,\"conf\":0.95,"
+        "\"lo\":0.99668,\"hi\":1,\"required\":0.9973,\"point_meets\":true,\"demonstrated\":false},"
+        "{\"kind\":\"sn\",\"label\":\"SN(ntb 33.7)\",\"response\":\"latitude\",\"n\":3,\"value\":null,"
+        "\"why\":\"the SN ratio is unbounded\"}],"
+        "\"notes\":[\"2 rows have no result\"]}";
+    cJSON *j = cJSON_Parse(wire);
+    char *t;
+    (void)state;
+    assert_non_null(j);
+    t = tables_render_string(j);
+    assert_non_null(t);
+    assert_non_null(strstr(t, "Study x"));
+    assert_non_null(strstr(t, "Rows: 3, with a result: 3; landed 3"));
+    assert_non_null(strstr(t, "Standard deviation:                  -"));
+    assert_non_null(strstr(t, "Interval mean +- 1*st.dev.: (-, -)"));
+    assert_non_null(strstr(t, "1109 of 1109 inside"));
+    assert_non_null(strstr(t, "met by the fraction, but not demonstrated"));
+    assert_non_null(strstr(t, "unavailable: the SN ratio is unbounded"));
+    assert_non_null(strstr(t, "Note: 2 rows have no result"));
+    assert_null(strstr(t, "nan"));
+    free(t);
+    cJSON_Delete(j);
+}
+
+static void footprint_json_renders(void **state)
+{
+    stats_foot f;
+    stats_foot_summary s;
+    cJSON *j;
+    char *t;
+    (void)state;
+    stats_foot_init(&f, 33.6, -106.65);
+    stats_foot_add(&f, 33.7, -106.60);
+    stats_foot_add(&f, 33.5, -106.70);
+    stats_foot_add(&f, 33.62, -106.64);
+    assert_int_equal(stats_foot_summarize(&f, &s, NULL, 0), TS_OK);
+    j = stats_foot_json(&f, &s);
+    t = tables_render_string(j);
+    assert_non_null(strstr(t, "Landing footprint (3 points"));
+    assert_non_null(strstr(t, "3-sigma ellipse"));
+    assert_non_null(strstr(t, "miss distance"));
+    free(t);
+    cJSON_Delete(j);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(unknown_kind_is_refused_and_writes_nothing),
+        cmocka_unit_test(a_report_from_the_wire_renders_with_nulls_as_dashes),
+        cmocka_unit_test(footprint_json_renders),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
