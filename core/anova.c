@@ -66,28 +66,35 @@ static int s_check_design(size_t n, const anova_factor *f, size_t nf, int *nlev,
     for (size_t a = 0; a < nf; a++) {
         for (size_t b = a + 1; b < nf; b++) {
             size_t *pair = calloc((size_t)nlev[a] * (size_t)nlev[b], sizeof *pair);
-            int bad = 0;
+            int bp = 0, bq = 0;
             if (!pair)
                 return ts_err(err, errlen, TS_ENOMEM, "out of memory checking the design");
             for (size_t i = 0; i < n; i++)
                 pair[(size_t)(f[a].level[i] - 1) * (size_t)nlev[b] + (size_t)(f[b].level[i] - 1)]++;
-            for (int p = 0; p < nlev[a] && !bad; p++)
-                for (int q = 0; q < nlev[b] && !bad; q++)
+            for (int p = 0; p < nlev[a] && !bp; p++)
+                for (int q = 0; q < nlev[b] && !bp; q++)
                     if (pair[(size_t)p * (size_t)nlev[b] + (size_t)q] * (size_t)nlev[a] *
-                            (size_t)nlev[b] != n)
-                        bad = 1 + p * 1000 + q;
+                            (size_t)nlev[b] != n) {
+                        bp = p + 1;
+                        bq = q + 1;
+                    }
             free(pair);
-            if (bad) {
-                int p = (bad - 1) / 1000 + 1, q = (bad - 1) % 1000 + 1;
+            if (bp)
                 return ts_err(err, errlen, TS_EINVAL,
                               "factors '%s' and '%s' are not orthogonal: the level pair (%d, %d) "
                               "does not occur %zu times; put them on different columns of an "
                               "orthogonal array",
-                              f[a].name, f[b].name, p, q, n / ((size_t)nlev[a] * (size_t)nlev[b]));
-            }
+                              f[a].name, f[b].name, bp, bq, n / ((size_t)nlev[a] * (size_t)nlev[b]));
         }
     }
     return TS_OK;
+}
+
+double anova_confidence(double f, int dof, int e_dof)
+{
+    if (!(f >= 0) || !isfinite(f) || dof <= 0 || e_dof <= 0)
+        return NAN;
+    return gsl_cdf_fdist_P(f, dof, e_dof);
 }
 
 /* F column of factor row against an error of (e_ss, e_dof). */

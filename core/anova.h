@@ -91,6 +91,10 @@ int anova_compute(const double *y, size_t n, const anova_factor *f, size_t nf,
 
 void anova_destroy(anova_result **r);
 
+/* The confidence column: P(F' <= f) on (dof, e_dof) degrees of freedom
+ * (gsl_cdf_fdist_P); NaN when it is unavailable (e_dof <= 0, f not finite). */
+double anova_confidence(double f, int dof, int e_dof);
+
 /* Index of a factor by name, or -1. */
 int anova_find(const anova_result *r, const char *name);
 

@@ -357,6 +357,18 @@ static void table414_from_the_row_means_of_table412(void **state)
     anova_destroy(&r);
 }
 
+static void confidence_is_the_f_probability_the_tables_print(void **state)
+{
+    (void)state;
+    /* Table 4.9: F 6.6 on (2, 12) -> 98.83 %; Table 4.14: F 74 on (2, 2) -> 98.67 %;
+     * Table 2.6: F 5.121 on (1, 4) -> 91.36 %, not the ">= 97.5 %" it claims */
+    CLOSE(anova_confidence(6.6, 2, 12), 0.9883, 5e-5);
+    CLOSE(anova_confidence(74, 2, 2), 0.9867, 5e-5);
+    CLOSE(anova_confidence(5.121, 1, 4), 0.9136, 5e-5);
+    assert_true(isnan(anova_confidence(5, 1, 0)));
+    assert_true(isnan(anova_confidence(INFINITY, 1, 4)));
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -370,6 +382,7 @@ int main(void)
         cmocka_unit_test(auto_pooling_creates_an_error_when_there_is_none),
         cmocka_unit_test(refusals_name_the_problem),
         cmocka_unit_test(table414_from_the_row_means_of_table412),
+        cmocka_unit_test(confidence_is_the_f_probability_the_tables_print),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -6,6 +6,7 @@
 #include <cmocka.h>
 
 #include <math.h>
+#include <stdlib.h>
 #include <string.h>
 
 #include "core/csv.h"
@@ -73,11 +74,39 @@ static void refusals_name_line_and_column(void **state)
     s_bad_value("a,y\n1,\n", "line 2, column 'y': the cell is empty");
 }
 
+static void random_bytes_never_crash_the_reader(void **state)
+{
+    /* bytes drawn from a small alphabet of CSV-significant characters */
+    static const char alpha[] = "a1,\"\n\r #.-e\t";
+    unsigned long x = 12345;
+    char buf[200];
+    (void)state;
+    for (int k = 0; k < 3000; k++) {
+        size_t n = (size_t)(k % 199) + 1;
+        csv_t *c = NULL;
+        int rc;
+        for (size_t i = 0; i < n; i++) {
+            x = x * 6364136223846793005UL + 1442695040888963407UL;
+            buf[i] = alpha[(x >> 33) % (sizeof alpha - 1)];
+        }
+        rc = csv_parse(buf, n, &c, NULL, 0);
+        assert_true(rc == TS_OK || rc == TS_EINVAL);
+        if (rc == TS_OK) {
+            double *v = malloc((csv_nrows(c) + 1) * sizeof *v);
+            for (size_t col = 0; col < csv_ncols(c); col++)
+                (void)csv_column_double(c, col, v, NULL, 0);
+            free(v);
+        }
+        csv_destroy(&c);
+    }
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(parses_header_rows_quotes_and_comments),
         cmocka_unit_test(refusals_name_line_and_column),
+        cmocka_unit_test(random_bytes_never_crash_the_reader),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
