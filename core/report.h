@@ -25,7 +25,9 @@
  *   taylor        "taylor" per response (Eq. 2.9)
  *   sobol         "sobol" per response (bootstrap: 200 resamples, the study seed)
  *   campaign      report_campaign: "welch" for compare, "oat" for a group
- *                 whose children each disperse one factor (Table 4.8)
+ *                 whose children each disperse one factor (Table 4.8), with
+ *                 the all-at-once SS_T of a child of another group that
+ *                 disperses several factors, if there is one
  * A section that cannot be computed (a failed row in an OA, a constant
  * response) becomes a note in "notes" naming the reason, not a failure. */
 #ifndef TS_REPORT_H

@@ -163,7 +163,31 @@ static void s_campaign_oat(const study_t *s, const cJSON *const *child, size_t n
         }
         if (ok && members >= 2) {
             char err[TS_ERRLEN];
-            cJSON *o = sens_oat_json(names, acc, members, NULL, resp, err, sizeof err);
+            stats_acc all;
+            int have_all = 0;
+            cJSON *o;
+            /* the all-at-once run: a child of another group dispersing more
+             * than one factor, with the same response */
+            for (size_t j = 0; j < n && !have_all; j++) {
+                const char *gj = study_child_group(s, j);
+                study_t *c;
+                const study_design *d;
+                const cJSON *st;
+                if (!gj || strcmp(gj, g) == 0 || j >= nchild || !child[j])
+                    continue;
+                c = s_child(s, j);
+                d = c ? study_get_design(c) : NULL;
+                st = s_child_stats(child[j], resp);
+                if (d && d->nfactors > 1 && st && isfinite(s_num(st, "ss"))) {
+                    stats_acc_init(&all);
+                    all.n = s_num(st, "n");
+                    all.mean = s_num(st, "mean");
+                    all.m2 = s_num(st, "ss");
+                    have_all = 1;
+                }
+                study_destroy(&c);
+            }
+            o = sens_oat_json(names, acc, members, have_all ? &all : NULL, resp, err, sizeof err);
             if (o)
                 cJSON_AddItemToArray(sec, o);
             else

@@ -274,6 +274,31 @@ static void campaign_compare_and_one_at_a_time(void **state)
     assert_non_null(oat);
     CLOSE(cJSON_GetObjectItem(oat, "sum_ss_t")->valuedouble, 60, 1e-12);
     cJSON_Delete(rep);
+    study_destroy(&s);
+    /* an all-at-once child in another group: the remark of Sec. 4.3.1 */
+    s = s_parse("{\"name\":\"oat\",\"kind\":\"campaign\",\"groups\":["
+                "{\"name\":\"oat\",\"studies\":[" MC1("o1", "x1") "," MC1("o2", "x2") "]},"
+                "{\"name\":\"all\",\"studies\":[{\"name\":\"all\",\"kind\":\"mc\",\"model\":\"sumsq6\","
+                "\"factors\":[{\"name\":\"x1\",\"dist\":\"normal\",\"sigma\":1},"
+                "{\"name\":\"x2\",\"dist\":\"normal\",\"sigma\":1}],"
+                "\"design\":{\"samples\":10,\"seed\":1},\"responses\":[\"f\"]}]}]}");
+    {
+        cJSON *ch[3] = { s_fake_child("f", 1, 1, 30), s_fake_child("f", 1, 1, 31.825),
+                         s_fake_child("f", 2, 1, 48.66) };
+        assert_int_equal(report_campaign(s, (const cJSON *const *)ch, 3, &rep, err, sizeof err), TS_OK);
+        oat = s_section(rep, "oat", 0);
+        assert_non_null(oat);
+        CLOSE(cJSON_GetObjectItem(oat, "all_at_once_ss_t")->valuedouble, 48.66, 1e-12);
+        assert_non_null(strstr(cJSON_GetObjectItem(oat, "remark")->valuestring, "more than"));
+        cJSON_Delete(rep);
+        for (int i = 0; i < 3; i++)
+            cJSON_Delete(ch[i]);
+    }
+    study_destroy(&s);
+    s = s_parse("{\"name\":\"camp\",\"kind\":\"campaign\",\"groups\":["
+                "{\"name\":\"a\",\"studies\":[" MC1("a1", "x1") "," MC1("a2", "x2") "," MC1("a3", "x3") "]},"
+                "{\"name\":\"b\",\"studies\":[" MC1("b1", "x1") "," MC1("b2", "x2") "," MC1("b3", "x3") "]}],"
+                "\"compare\":{\"test\":\"welch\",\"statistic\":\"sigma\",\"response\":\"f\",\"groups\":[\"a\",\"b\"]}}");
     /* a child without a report is left out, with a note */
     cJSON_Delete(child[0]);
     child[0] = NULL;
