@@ -125,6 +125,39 @@ uint64_t report_acc_count(const report_acc *a)
     return a->n;
 }
 
+static void s_counts(cJSON *rep, const report_acc *acc, uint64_t nrows)
+{
+    const model_t *m = acc->m;
+    cJSON *counts = cJSON_AddObjectToObject(rep, "counts"), *st;
+
+    cJSON_AddNumberToObject(counts, "rows", (double)nrows);
+    cJSON_AddNumberToObject(counts, "with_result", (double)acc->n);
+    st = cJSON_AddObjectToObject(counts, "statuses");
+    for (size_t k = 0; k < m->nstatuses; k++)
+        cJSON_AddNumberToObject(st, m->statuses[k], (double)acc->status_n[k]);
+    if (acc->status_n[m->nstatuses])
+        cJSON_AddNumberToObject(st, "unknown", (double)acc->status_n[m->nstatuses]);
+}
+
+cJSON *report_acc_json(const report_acc *a)
+{
+    cJSON *rep = report_int_new(a->s), *sec;
+    stats_foot_summary fs;
+
+    if (!rep)
+        return NULL;
+    sec = cJSON_GetObjectItemCaseSensitive(rep, "sections");
+    s_counts(rep, a, study_nrows(a->s));
+    for (size_t i = 0; i < a->nresp; i++) {
+        stats_summary sum;
+        stats_acc_summary(&a->acc[i], &sum);
+        cJSON_AddItemToArray(sec, stats_summary_json(study_response(a->s, i), &sum, NULL));
+    }
+    if (a->foot && stats_foot_summarize(&a->fp, &fs, NULL, 0) == TS_OK)
+        cJSON_AddItemToArray(sec, stats_foot_json(&a->fp, &fs));
+    return rep;
+}
+
 /* --- helpers -------------------------------------------------------------- */
 
 void report_int_note(cJSON *rep, const char *fmt, ...)
@@ -509,7 +542,7 @@ int report_build(const study_t *s, const report_acc *acc_in, report_rows_fn rows
     const report_acc *acc = acc_in;
     double *all = NULL;
     int *status = NULL;
-    cJSON *rep = NULL, *sec, *counts, *st;
+    cJSON *rep = NULL, *sec;
     int rc;
 
     *out = NULL;
@@ -558,14 +591,7 @@ int report_build(const study_t *s, const report_acc *acc_in, report_rows_fn rows
         acc = own;
     }
 
-    counts = cJSON_AddObjectToObject(rep, "counts");
-    cJSON_AddNumberToObject(counts, "rows", (double)nrows);
-    cJSON_AddNumberToObject(counts, "with_result", (double)acc->n);
-    st = cJSON_AddObjectToObject(counts, "statuses");
-    for (size_t k = 0; k < m->nstatuses; k++)
-        cJSON_AddNumberToObject(st, m->statuses[k], (double)acc->status_n[k]);
-    if (acc->status_n[m->nstatuses])
-        cJSON_AddNumberToObject(st, "unknown", (double)acc->status_n[m->nstatuses]);
+    s_counts(rep, acc, nrows);
     if (acc->n < nrows)
         report_int_note(rep, "%llu of %llu rows have no result", (unsigned long long)(nrows - acc->n),
                (unsigned long long)nrows);

@@ -60,6 +60,11 @@ void report_acc_add(report_acc *a, const double *out, int status);
 int report_acc_merge(report_acc *a, const report_acc *b, char *err, size_t errlen);
 /* Rows added so far. */
 uint64_t report_acc_count(const report_acc *a);
+/* The running statistics as a report object (kind "report": counts and a
+ * "stats" section per response, plus the footprint once it has 2
+ * points), e.g. for a status query while the study runs. NULL on
+ * allocation failure. */
+cJSON *report_acc_json(const report_acc *a);
 
 /* Row source: fill out[n * noutputs] and status[n] for rows first ..
  * first + n - 1 (status -1: the row has no result). Return 0 or a

@@ -139,6 +139,13 @@ static void streaming_accumulators_equal_the_rows(void **state)
         report_acc_add(i % 2 ? a : b, out + i * m->noutputs, status[i]);
     assert_int_equal(report_acc_merge(a, b, err, sizeof err), TS_OK);
     assert_int_equal(report_acc_count(a), 60);
+    {
+        cJSON *live = report_acc_json(a);
+        assert_non_null(s_section(live, "stats", 1));
+        assert_non_null(s_section(live, "footprint", 0));
+        CLOSE(cJSON_GetObjectItem(cJSON_GetObjectItem(live, "counts"), "with_result")->valuedouble, 60, 0);
+        cJSON_Delete(live);
+    }
     assert_int_equal(report_build(s, a, s_fly, &c, &r1, err, sizeof err), TS_OK);
     assert_int_equal(report_build(s, NULL, s_fly, &c, &r2, err, sizeof err), TS_OK);
     s1 = s_section(r1, "stats", 0);
