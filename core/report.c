@@ -563,6 +563,11 @@ int report_build(const study_t *s, const report_acc *acc_in, report_rows_fn rows
         rc = s_fetch(rows, ctx, m->noutputs, 0, nrows, &all, &status, err, errlen);
         if (rc)
             goto fail;
+        /* a row without a result has no outputs, whatever the buffer holds */
+        for (uint64_t r = 0; r < nrows; r++)
+            if (status[r] < 0)
+                for (size_t j = 0; j < m->noutputs; j++)
+                    all[r * m->noutputs + j] = NAN;
     }
     if (!acc) {
         if (!(own = report_acc_new(s, err, errlen))) {
