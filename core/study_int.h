@@ -1,0 +1,76 @@
+/* study_int.h - the inside of a study_t, shared by study.c (parse and
+ * validate), study_rows.c (row generation) and study_child.c (campaign and
+ * robust child specs). Not for use outside core/study*.c. */
+#ifndef TS_STUDY_INT_H
+#define TS_STUDY_INT_H
+
+#include "core/oa.h"
+#include "core/study.h"
+
+#include <cjson/cJSON.h>
+#include <gsl/gsl_qrng.h>
+
+#define STUDY_MAX_RESPONSES 32
+
+/* One design with the storage behind study_design's pointers. */
+typedef struct {
+    study_design d;          /* the public view */
+    oa_t *oa;                /* OA kinds, else NULL */
+    study_factor *factors;   /* nfactors */
+    int *col_factor;         /* oa->ncols */
+} s_design;
+
+/* The quasi-random cursor: the generator and the index of the point it
+ * will return next (kinds qmc and sobol with quasi-random points). */
+typedef struct {
+    gsl_qrng *q;
+    uint64_t next;
+    unsigned dim;
+} s_cursor;
+
+/* A campaign child: its group and its spec text. */
+typedef struct {
+    int group;
+    char *text;
+} s_child;
+
+struct study {
+    char name[STUDY_NAME_MAX];
+    study_kind kind;
+    const model_t *model;
+    study_frame frame;
+    double *nominal;         /* nparams */
+    s_design design;         /* the (outer) design */
+    s_design inner;          /* robust only */
+    int has_inner;
+    size_t nresp;
+    char resp[STUDY_MAX_RESPONSES][STUDY_NAME_MAX];
+    int resp_idx[STUDY_MAX_RESPONSES];
+    study_analysis analysis;
+    char *text;              /* the spec as given, NUL-terminated */
+    size_t textlen;
+    char *canon;             /* cJSON_PrintUnformatted(root) */
+    cJSON *root;             /* the parsed spec */
+    uint64_t nrows;
+    /* robust: inner level values replacing outer means, precomputed:
+     * rvals[(inner * nout + f) * STUDY_MAX_LEVELS + level] */
+    double *rvals;
+    int *outer_ctrl;         /* outer factor -> inner factor with its param, or -1 */
+    /* taylor */
+    double *steps;           /* nfactors */
+    /* campaign */
+    size_t nchildren;
+    s_child *children;
+    size_t ngroups;
+    char (*groups)[STUDY_NAME_MAX];
+    study_compare compare;
+    int has_compare;
+    /* qmc / sobol */
+    s_cursor *cur;
+};
+
+int study_rows_qmc_init(study_t *s, char *err, size_t errlen);
+int study_child_build_campaign(study_t *s, const cJSON *root, const study_limits *lim,
+                               char *err, size_t errlen);
+
+#endif
