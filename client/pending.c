@@ -13,8 +13,6 @@
     }
 
 PENDING(fly)
-PENDING(design)
-PENDING(samples)
 PENDING(analyze)
 PENDING(submit)
 PENDING(status)
