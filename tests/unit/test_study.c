@@ -1,0 +1,427 @@
+/* test_study.c - study specs: every conf/studies file parses; every
+ * refusal names the field and the fix; accessors, campaigns, robust
+ * children. Run from the repository root (make check does). */
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <cmocka.h>
+
+#include "core/err.h"
+#include "core/study.h"
+#include "tests/unit/near.h"
+#include "worker/flight.h"
+
+#include <dirent.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+static char *s_slurp(const char *path, size_t *len)
+{
+    FILE *f = fopen(path, "rb");
+    char *buf;
+    long n;
+    if (!f)
+        return NULL;
+    fseek(f, 0, SEEK_END);
+    n = ftell(f);
+    fseek(f, 0, SEEK_SET);
+    buf = malloc((size_t)n + 1);
+    if (fread(buf, 1, (size_t)n, f) != (size_t)n)
+        n = 0;
+    buf[n] = '\0';
+    fclose(f);
+    *len = (size_t)n;
+    return buf;
+}
+
+static study_t *s_load(const char *file)
+{
+    char path[512], err[TS_ERRLEN];
+    size_t len = 0;
+    char *text;
+    study_t *s = NULL;
+    snprintf(path, sizeof path, "conf/studies/%s", file);
+    text = s_slurp(path, &len);
+    if (!text)
+        fail_msg("cannot read %s (run the tests from the repository root)", path);
+    if (study_parse(text, len, NULL, &s, err, sizeof err))
+        fail_msg("%s: %s", path, err);
+    free(text);
+    return s;
+}
+
+static study_t *s_parse_ok(const char *json)
+{
+    study_t *s = NULL;
+    char err[TS_ERRLEN];
+    if (study_parse(json, strlen(json), NULL, &s, err, sizeof err))
+        fail_msg("spec refused: %s\n%s", err, json);
+    return s;
+}
+
+static void every_conf_study_parses(void **state)
+{
+    (void)state;
+    DIR *d = opendir("conf/studies");
+    struct dirent *e;
+    int n = 0;
+    if (!d)
+        fail_msg("conf/studies not found (run the tests from the repository root)");
+    while ((e = readdir(d))) {
+        size_t l = strlen(e->d_name);
+        study_t *s;
+        if (l < 6 || strcmp(e->d_name + l - 5, ".json") != 0)
+            continue;
+        s = s_load(e->d_name);
+        assert_true(study_nrows(s) > 0 || study_nchildren(s) > 0);
+        for (size_t i = 0; i < study_nchildren(s); i++) {
+            char *txt = NULL;
+            study_t *c = NULL;
+            assert_int_equal(study_child_spec(s, i, &txt, NULL, 0), TS_OK);
+            assert_int_equal(study_parse(txt, strlen(txt), NULL, &c, NULL, 0), TS_OK);
+            study_destroy(&c);
+            free(txt);
+        }
+        study_destroy(&s);
+        assert_null(s);
+        n++;
+    }
+    closedir(d);
+    assert_true(n >= 15);
+}
+
+/* A minimal valid spec to break one field at a time. */
+#define OA_HEAD "{\"name\":\"t\",\"kind\":\"oa\",\"model\":\"lifesat\","
+#define MC_HEAD "{\"name\":\"t\",\"kind\":\"mc\",\"model\":\"lifesat\","
+
+typedef struct {
+    const char *spec;
+    int code;
+    const char *msg; /* a substring of the message */
+} s_bad;
+
+static const s_bad s_bads[] = {
+    { "{\"name\":\"t\",\"kind\":\"optimise\"}", TS_EINVAL,
+      "kind: unknown kind 'optimise' (known: single, oa, mc, lhs, qmc, taylor, sobol, robust, campaign)" },
+    { OA_HEAD "\"factors\":[{\"name\":\"mass\",\"dist\":\"uniform\",\"tolerance_pct\":5}],\"design\":{\"array\":\"L7\"}}",
+      TS_EINVAL, "design.array: unknown array 'L7' (known: L4, L8" },
+    { OA_HEAD "\"factors\":[{\"name\":\"mass\",\"dist\":\"uniform\",\"tolerance_pct\":5},"
+              "{\"name\":\"density\",\"dist\":\"normal\",\"sigma_pct\":10},"
+              "{\"name\":\"drag\",\"dist\":\"normal\",\"sigma_pct\":1},"
+              "{\"name\":\"velocity\",\"dist\":\"normal\",\"sigma_pct\":1},"
+              "{\"name\":\"altitude\",\"dist\":\"normal\",\"sigma\":250}],\"design\":{\"array\":\"L9\"}}",
+      TS_EINVAL, "design: 5 factors need 3-level columns but L9 has 4 (use a larger array, e.g. L18" },
+    { OA_HEAD "\"factors\":[{\"name\":\"mass\",\"dist\":\"normal\",\"sigma\":0}]}", TS_EINVAL,
+      "factors[0].sigma must be a finite number > 0 (got 0)" },
+    { OA_HEAD "\"factors\":[{\"name\":\"mass\",\"dist\":\"normal\",\"sigma\":-5}]}", TS_EINVAL,
+      "factors[0].sigma must be a finite number > 0 (got -5)" },
+    { OA_HEAD "\"factors\":[{\"name\":\"mass\",\"dist\":\"normal\",\"sigma\":1e999}]}", TS_EINVAL,
+      "factors[0].sigma must be a finite number" },
+    { OA_HEAD "\"factors\":[{\"name\":\"mass\",\"dist\":\"uniform\",\"tolerance\":0}]}", TS_EINVAL,
+      "factors[0].tolerance must be a finite number > 0 (got 0)" },
+    { OA_HEAD "\"factors\":[{\"name\":\"mass\",\"dist\":\"uniform\",\"tolerance_pct\":-1}]}", TS_EINVAL,
+      "factors[0].tolerance_pct must be a finite number > 0 (got -1)" },
+    { OA_HEAD "\"factors\":[{\"name\":\"masss\",\"dist\":\"uniform\",\"tolerance\":1}]}", TS_EINVAL,
+      "factors[0].name: 'masss' is not an input of model lifesat (inputs: longitude, latitude" },
+    { OA_HEAD "\"factors\":[{\"name\":\"mass\",\"dist\":\"uniform\",\"tolerance\":1},"
+              "{\"name\":\"mass\",\"dist\":\"normal\",\"sigma\":1}]}", TS_EINVAL,
+      "factors[1].name: 'mass' appears twice (also factors[0])" },
+    { OA_HEAD "\"factors\":[{\"name\":\"mass\",\"dist\":\"uniform\",\"tolerance\":1,\"nlevels\":4}],"
+              "\"design\":{\"array\":\"L27\"}}", TS_EINVAL,
+      "factors[0]: 4 levels, but L27 has no 4-level columns (its columns: L27(3^13)" },
+    { OA_HEAD "\"factors\":[{\"name\":\"mass\",\"levels\":[1,2,3,4,5,6,7]}]}", TS_EINVAL,
+      "factors[0]: 7 levels, but the catalogue's arrays have 2, 3, 4 or 5-level columns" },
+    { MC_HEAD "\"factors\":[{\"name\":\"mass\",\"dist\":\"uniform\",\"tolerance\":1}],\"design\":{\"samples\":0}}",
+      TS_EINVAL, "design.samples must be >= 1 (got 0)" },
+    { MC_HEAD "\"factors\":[{\"name\":\"mass\",\"dist\":\"uniform\",\"tolerance\":1}],\"design\":{\"samples\":20000000}}",
+      TS_ELIMIT, "the study has 20000000 rows, more than the limit 10000000" },
+    { MC_HEAD "\"factors\":[{\"name\":\"mass\",\"dist\":\"uniform\",\"tolerance\":1}],\"design\":{\"samples\":10,\"sed\":1}}",
+      TS_EINVAL, "design.sed: unknown field (known fields: samples, seed, points)" },
+    { MC_HEAD "\"factors\":[{\"name\":\"mass\",\"levels\":[1,2]}],\"design\":{\"samples\":10}}",
+      TS_EINVAL, "factors[0].levels: explicit levels need an orthogonal-array kind" },
+    { MC_HEAD "\"factors\":[{\"name\":\"mass\",\"dist\":\"normal\",\"sigma\":1,\"tolerance\":2}],\"design\":{\"samples\":10}}",
+      TS_EINVAL, "factors[0]: tolerance belongs to dist uniform" },
+    { MC_HEAD "\"factors\":[{\"name\":\"mass\",\"dist\":\"normal\"}],\"design\":{\"samples\":10}}",
+      TS_EINVAL, "factors[0]: a normal factor needs exactly one of sigma, sigma_pct, three_sigma_pct (got 0)" },
+    { MC_HEAD "\"factors\":[{\"name\":\"mass\",\"dist\":\"gauss\",\"sigma\":1}],\"design\":{\"samples\":10}}",
+      TS_EINVAL, "factors[0].dist: unknown distribution 'gauss' (known: normal, uniform, or give levels)" },
+    { MC_HEAD "\"factors\":[{\"name\":\"pos_x\",\"dist\":\"normal\",\"sigma\":1}],\"design\":{\"samples\":10}}",
+      TS_EINVAL, "factors[0].name: 'pos_x' is a Cartesian component; set \"frame\": \"cartesian\"" },
+    { "{\"name\":\"t\",\"kind\":\"mc\",\"model\":\"sumsq6\",\"frame\":\"cartesian\","
+      "\"factors\":[{\"name\":\"x1\",\"dist\":\"normal\",\"sigma\":1}],\"design\":{\"samples\":10}}",
+      TS_EINVAL, "frame: 'cartesian' needs model lifesat" },
+    { "{\"name\":\"t\",\"kind\":\"single\",\"model\":\"lifesat\",\"nominal\":{\"mas\":3}}", TS_EINVAL,
+      "nominal.mas: 'mas' is not an input of model lifesat" },
+    { "{\"name\":\"t\",\"kind\":\"single\",\"model\":\"lifesat\",\"nominal\":{\"integrator\":\"euler\"}}",
+      TS_EINVAL, "nominal.integrator: " },
+    { "{\"name\":\"t\",\"kind\":\"single\",\"model\":\"lifesat\",\"nominal\":{\"mass\":-3}}", TS_EINVAL,
+      "nominal: " },
+    { "{\"name\":\"t\",\"kind\":\"single\",\"model\":\"apollo\"}", TS_EINVAL,
+      "model: unknown model 'apollo' (known: lifesat, sumsq6)" },
+    { "{\"name\":\"t\",\"kind\":\"single\",\"responses\":[\"lat\"]}", TS_EINVAL,
+      "responses[0]: 'lat' is not an output of model lifesat (outputs: latitude" },
+    { "{\"name\":\"t\",\"kind\":\"single\"} x", TS_EINVAL, "trailing bytes" },
+    { "{\"name\":\"t\",\"kind\":", TS_EINVAL, "not valid JSON" },
+    { "[1,2]", TS_EINVAL, "the spec must be a JSON object" },
+    { "{\"kind\":\"single\"}", TS_EINVAL, "name is missing" },
+    { "{\"name\":\"t\",\"kind\":\"single\",\"sample\":3}", TS_EINVAL, "sample: unknown field (known fields: name, kind" },
+    { OA_HEAD "\"factors\":[{\"name\":\"mass\",\"dist\":\"uniform\",\"tolerance\":1}],"
+              "\"design\":{\"array\":\"L9\",\"columns\":[1,2]}}", TS_EINVAL,
+      "design.columns must be an array of 1 column numbers (1 to 4), one per factor" },
+    { OA_HEAD "\"factors\":[{\"name\":\"mass\",\"dist\":\"uniform\",\"tolerance\":1},"
+              "{\"name\":\"drag\",\"dist\":\"uniform\",\"tolerance\":0.01}],"
+              "\"design\":{\"array\":\"L9\",\"columns\":[2,2]}}", TS_EINVAL,
+      "design.columns[1]: column 2 is already used by factors[0]" },
+    { OA_HEAD "\"factors\":[{\"name\":\"mass\",\"dist\":\"uniform\",\"tolerance\":1}],"
+              "\"design\":{\"array\":\"L18\",\"columns\":[1]}}", TS_EINVAL,
+      "design.columns[0]: column 1 of L18 has 2 levels but factors[0] (mass) has 3" },
+    { OA_HEAD "\"factors\":[{\"name\":\"mass\",\"dist\":\"uniform\",\"tolerance\":1}],"
+              "\"design\":{\"array\":\"L9\",\"columns\":[1],\"rotation\":2}}", TS_EINVAL,
+      "design: give columns or rotation, not both" },
+    { OA_HEAD "\"factors\":[{\"name\":\"mass\",\"dist\":\"uniform\",\"tolerance\":1}],"
+              "\"analysis\":{\"anova\":{\"pool\":[\"drag\"]}}}", TS_EINVAL,
+      "analysis.anova.pool[0] must name one of the study's factors" },
+    { MC_HEAD "\"factors\":[{\"name\":\"mass\",\"dist\":\"uniform\",\"tolerance\":1}],\"design\":{\"samples\":10},"
+              "\"analysis\":{\"anova\":{}}}", TS_EINVAL,
+      "analysis.anova: ANOVA needs an orthogonal-array kind (oa, robust), not mc" },
+    { OA_HEAD "\"factors\":[{\"name\":\"mass\",\"dist\":\"uniform\",\"tolerance\":1}],"
+              "\"analysis\":{\"sn\":[{\"type\":\"nominal\"}]}}", TS_EINVAL,
+      "analysis.sn[0].target is missing" },
+    { OA_HEAD "\"factors\":[{\"name\":\"mass\",\"dist\":\"uniform\",\"tolerance\":1}],"
+              "\"analysis\":{\"verify\":[]}}", TS_EINVAL,
+      "analysis.verify: verification runs belong to kind robust" },
+    { "{\"name\":\"t\",\"kind\":\"robust\",\"factors\":[{\"name\":\"mass\",\"dist\":\"uniform\",\"tolerance_pct\":5}]}",
+      TS_EINVAL, "inner is missing" },
+    { "{\"name\":\"c\",\"kind\":\"campaign\",\"groups\":[{\"name\":\"a\",\"studies\":[{\"name\":\"x\",\"kind\":\"single\"}]}],"
+      "\"compare\":{\"response\":\"latitude\",\"groups\":[\"a\",\"b\"]}}", TS_EINVAL,
+      "compare.groups[1] must name one of the groups" },
+    { "{\"name\":\"c\",\"kind\":\"campaign\",\"groups\":[{\"name\":\"a\",\"studies\":[{\"name\":\"x\",\"kind\":\"campaign\","
+      "\"groups\":[{\"name\":\"b\",\"studies\":[{\"name\":\"y\",\"kind\":\"single\"}]}]}]}]}", TS_EINVAL,
+      "groups[0].studies[0]: a campaign cannot contain campaigns" },
+    { "{\"name\":\"c\",\"kind\":\"campaign\",\"groups\":[{\"name\":\"a\",\"base\":{\"name\":\"x\",\"kind\":\"mc\","
+      "\"factors\":[{\"name\":\"mass\",\"dist\":\"uniform\",\"tolerance\":1}],\"design\":{\"samples\":0}},"
+      "\"repeat\":{\"seeds\":[1,2]}}]}", TS_EINVAL,
+      "groups[0].repeat.seeds[0]: design.samples must be >= 1 (got 0)" },
+    { "{\"name\":\"t\",\"kind\":\"qmc\",\"model\":\"sumsq6\",\"factors\":[{\"name\":\"x1\",\"dist\":\"normal\",\"sigma\":1}],"
+      "\"design\":{\"samples\":10,\"points\":\"random\"}}", TS_EINVAL,
+      "design.points: kind qmc needs sobol, halton or reversehalton" },
+    { "{\"name\":\"t\",\"kind\":\"taylor\",\"model\":\"sumsq6\",\"factors\":[{\"name\":\"x1\",\"dist\":\"normal\",\"sigma\":1}],"
+      "\"design\":{\"step\":0}}", TS_EINVAL, "design.step must be a finite number > 0" },
+    { "{\"name\":\"t\",\"kind\":\"oa\",\"model\":\"sumsq6\",\"factors\":[{\"name\":\"x1\",\"dist\":\"normal\",\"sigma_pct\":5}]}",
+      TS_EINVAL, "factors[0].sigma_pct: the mean is 0, so a % dispersion is 0; give sigma" },
+};
+
+static void bad_specs_are_refused_with_the_field_and_the_fix(void **state)
+{
+    (void)state;
+    for (size_t i = 0; i < sizeof s_bads / sizeof s_bads[0]; i++) {
+        study_t *s = (study_t *)1;
+        char err[TS_ERRLEN] = "";
+        int rc = study_parse(s_bads[i].spec, strlen(s_bads[i].spec), NULL, &s, err, sizeof err);
+        if (rc != s_bads[i].code || !strstr(err, s_bads[i].msg))
+            fail_msg("case %zu: got %d '%s', want %d '%s'", i, rc, err, s_bads[i].code, s_bads[i].msg);
+        assert_null(s);
+    }
+}
+
+static void the_row_limit_is_the_callers(void **state)
+{
+    (void)state;
+    const char *spec = MC_HEAD "\"factors\":[{\"name\":\"mass\",\"dist\":\"uniform\",\"tolerance\":1}],"
+                               "\"design\":{\"samples\":101}}";
+    study_limits lim;
+    study_t *s = NULL;
+    char err[TS_ERRLEN];
+    study_limits_default(&lim);
+    assert_int_equal(lim.max_rows, 10000000ULL);
+    lim.max_rows = 100;
+    assert_int_equal(study_parse(spec, strlen(spec), &lim, &s, err, sizeof err), TS_ELIMIT);
+    assert_non_null(strstr(err, "the study has 101 rows, more than the limit 100"));
+    lim.max_rows = 101;
+    assert_int_equal(study_parse(spec, strlen(spec), &lim, &s, err, sizeof err), TS_OK);
+    assert_int_equal(study_nrows(s), 101);
+    study_destroy(&s);
+}
+
+static void sec43_has_the_data_file_column_map(void **state)
+{
+    (void)state;
+    static const char *const names[9] = { "density", "mass", "drag", "velocity", "flight_path",
+                                          "altitude", "latitude", "azimuth", "longitude" };
+    study_t *s = s_load("sec43_anova.json");
+    const study_design *d = study_get_design(s);
+    const study_analysis *a = study_get_analysis(s);
+    assert_int_equal(study_get_kind(s), STUDY_OA);
+    assert_string_equal(d->array, "L27");
+    assert_int_equal(d->nfactors, 9);
+    for (int f = 0; f < 9; f++) {
+        assert_string_equal(d->factors[f].name, names[f]);
+        assert_int_equal(d->factors[f].column, f);
+        assert_int_equal(d->col_factor[f], f);
+    }
+    for (int c = 9; c < 13; c++)
+        assert_int_equal(d->col_factor[c], -1);
+    assert_true(a->anova);
+    assert_string_equal(a->anova_response, "latitude");
+    assert_int_equal(a->npool, 2);
+    assert_string_equal(a->pool[0], "azimuth");
+    study_destroy(&s);
+}
+
+static void cartesian_frame_takes_means_from_the_spherical_state(void **state)
+{
+    (void)state;
+    study_t *s = s_load("sec41_oa1.json");
+    const double *nom = study_nominal(s);
+    double p[3], v[3];
+    flight_initial_state(nom, p, v);
+    assert_int_equal(study_get_frame(s), STUDY_FRAME_CARTESIAN);
+    for (int i = 0; i < 3; i++) {
+        assert_near(nom[FL_POS_X + i], p[i], 1e-6);
+        assert_near(nom[FL_VEL_X + i], v[i], 1e-9);
+    }
+    /* Table 4.2's means after the transformation */
+    assert_near(nom[FL_POS_X] / 1000, -1360.4, 0.05);
+    assert_near(nom[FL_POS_Y] / 1000, -4548.8, 0.05);
+    assert_near(nom[FL_POS_Z] / 1000, 4427.5, 0.05);
+    /* the report printed single-precision values to 0.1 */
+    assert_near(nom[FL_VEL_X], -1559.1, 0.1);
+    assert_near(nom[FL_VEL_Y], -5213.2, 0.1);
+    assert_near(nom[FL_VEL_Z], -7168.8, 0.1);
+    study_destroy(&s);
+}
+
+static void the_spec_text_is_kept(void **state)
+{
+    (void)state;
+    const char *spec = "{\"name\":\"keep\",\"kind\":\"single\",\"model\":\"sumsq6\"}  \n";
+    study_t *s = s_parse_ok(spec);
+    size_t len;
+    assert_string_equal(study_spec_text(s, &len), spec);
+    assert_int_equal(len, strlen(spec));
+    assert_string_equal(study_spec_canonical(s), "{\"name\":\"keep\",\"kind\":\"single\",\"model\":\"sumsq6\"}");
+    assert_string_equal(study_name(s), "keep");
+    assert_int_equal(study_nresponses(s), 1);
+    assert_string_equal(study_response(s, 0), "f");
+    study_destroy(&s);
+}
+
+static void sec42_campaign_has_ten_seeds_ten_rotations_and_a_welch_test(void **state)
+{
+    (void)state;
+    study_t *s = s_load("sec42_compare.json");
+    const study_compare *c = study_get_compare(s);
+    assert_int_equal(study_get_kind(s), STUDY_CAMPAIGN);
+    assert_int_equal(study_nrows(s), 0);
+    assert_int_equal(study_nchildren(s), 20);
+    assert_non_null(c);
+    assert_string_equal(c->test, "welch");
+    assert_string_equal(c->statistic, "sigma");
+    assert_string_equal(c->group_a, "mc");
+    assert_string_equal(c->group_b, "oa");
+    for (size_t i = 0; i < 20; i++) {
+        char *txt = NULL;
+        study_t *ch = NULL;
+        assert_int_equal(study_child_spec(s, i, &txt, NULL, 0), TS_OK);
+        assert_int_equal(study_parse(txt, strlen(txt), NULL, &ch, NULL, 0), TS_OK);
+        if (i < 10) {
+            assert_string_equal(study_child_group(s, i), "mc");
+            assert_int_equal(study_get_design(ch)->seed, i + 1);
+            assert_int_equal(study_nrows(ch), 1000);
+        } else {
+            assert_string_equal(study_child_group(s, i), "oa");
+            assert_int_equal(study_get_design(ch)->rotation, (int)i - 9);
+            assert_int_equal(study_nrows(ch), 27);
+        }
+        study_destroy(&ch);
+        free(txt);
+    }
+    {
+        char *txt = NULL;
+        char err[TS_ERRLEN];
+        assert_int_equal(study_child_spec(s, 20, &txt, err, sizeof err), TS_EINVAL);
+        assert_null(txt);
+    }
+    study_destroy(&s);
+}
+
+static void robust_verification_runs_are_oa_studies_at_the_point(void **state)
+{
+    (void)state;
+    study_t *s = s_load("sec44_robust.json");
+    const study_analysis *a = study_get_analysis(s);
+    char *txt = NULL;
+    study_t *v = NULL;
+    int lv[3] = { 1, 1, 3 };
+    const char *names[1] = { "latitude" };
+    double vals[1] = { 43.78 };
+    assert_int_equal(study_nrows(s), 243);
+    assert_int_equal(study_n_inner(s), 9);
+    assert_int_equal(study_n_outer(s), 27);
+    assert_int_equal(a->nverify, 3);
+    assert_int_equal(a->nsn, 3);
+    assert_near(a->sn[1].target, 33.5, 0);
+    assert_string_equal(a->adjust_factor, "latitude");
+    assert_int_equal(study_verify_spec(s, 0, &txt, NULL, 0), TS_OK);
+    assert_int_equal(study_parse(txt, strlen(txt), NULL, &v, NULL, 0), TS_OK);
+    assert_int_equal(study_get_kind(v), STUDY_OA);
+    assert_int_equal(study_nrows(v), 27);
+    assert_near(study_nominal(v)[FL_MASS], 1660, 0);       /* A3 */
+    assert_near(study_nominal(v)[FL_VELOCITY], 9846.5, 0); /* B1 */
+    assert_near(study_nominal(v)[FL_FLIGHT_PATH], -5.98, 0); /* C3 */
+    assert_near(study_nominal(v)[FL_LATITUDE], 43.967, 0);
+    /* the mass dispersion follows the point: 5 % of 1660 */
+    assert_near(study_get_design(v)->factors[1].spread, 83.0, 1e-9);
+    study_destroy(&v);
+    free(txt);
+    assert_int_equal(study_robust_point_spec(s, lv, 1, names, vals, &txt, NULL, 0), TS_OK);
+    assert_int_equal(study_parse(txt, strlen(txt), NULL, &v, NULL, 0), TS_OK);
+    assert_near(study_nominal(v)[FL_MASS], 1460, 0);
+    assert_near(study_nominal(v)[FL_LATITUDE], 43.78, 0);
+    study_destroy(&v);
+    free(txt);
+    study_destroy(&s);
+}
+
+static void automatic_array_choice_and_rotation(void **state)
+{
+    (void)state;
+    study_t *s = s_parse_ok("{\"name\":\"a\",\"kind\":\"oa\",\"model\":\"sumsq6\",\"factors\":["
+                            "{\"name\":\"x1\",\"dist\":\"normal\",\"sigma\":1,\"nlevels\":2},"
+                            "{\"name\":\"x2\",\"dist\":\"normal\",\"sigma\":1},"
+                            "{\"name\":\"x3\",\"dist\":\"normal\",\"sigma\":1}],\"design\":{\"array\":\"auto\"}}");
+    const study_design *d = study_get_design(s);
+    assert_string_equal(d->array, "L18");
+    assert_int_equal(d->factors[0].column, 0);  /* the only 2-level column */
+    assert_int_equal(d->factors[1].column, 6);  /* the last two 3-level columns */
+    assert_int_equal(d->factors[2].column, 7);
+    assert_near(d->factors[0].levels[0], -1.0, 1e-15);
+    study_destroy(&s);
+    s = s_parse_ok("{\"name\":\"r\",\"kind\":\"oa\",\"model\":\"sumsq6\",\"factors\":["
+                   "{\"name\":\"x1\",\"dist\":\"normal\",\"sigma\":1},"
+                   "{\"name\":\"x2\",\"dist\":\"normal\",\"sigma\":1}],\"design\":{\"array\":\"L9\",\"rotation\":2}}");
+    d = study_get_design(s);
+    assert_int_equal(d->factors[0].column, 3); /* default 3,4 (1-based), shifted by one: 4, 1 */
+    assert_int_equal(d->factors[1].column, 0);
+    assert_int_equal(d->col_factor[1], -1);
+    study_destroy(&s);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(every_conf_study_parses),
+        cmocka_unit_test(bad_specs_are_refused_with_the_field_and_the_fix),
+        cmocka_unit_test(the_row_limit_is_the_callers),
+        cmocka_unit_test(sec43_has_the_data_file_column_map),
+        cmocka_unit_test(cartesian_frame_takes_means_from_the_spherical_state),
+        cmocka_unit_test(the_spec_text_is_kept),
+        cmocka_unit_test(sec42_campaign_has_ten_seeds_ten_rotations_and_a_welch_test),
+        cmocka_unit_test(robust_verification_runs_are_oa_studies_at_the_point),
+        cmocka_unit_test(automatic_array_choice_and_rotation),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
