@@ -1,0 +1,55 @@
+#!/bin/sh
+# design.sh - `tsimoa design` and `tsimoa samples` from the shell: the
+# report's 1109, the catalogue, arrays as JSON, study rows, refusals with
+# exit status 2. Run from the repository root with TSIMOA_BIN set.
+set -u
+bin=${TSIMOA_BIN:-build/rel/bin}
+n=0
+ok() { n=$((n + 1)); echo "ok $n - $1"; }
+no() { n=$((n + 1)); echo "not ok $n - $1"; }
+check() { if eval "$2"; then ok "$1"; else no "$1"; fi; }
+tmp=$(mktemp -d "${TMPDIR:-/tmp}/tsimoa-design.XXXXXX")
+trap 'rm -rf "$tmp"' EXIT
+
+out=$("$bin/tsimoa" samples --confidence 0.95 --reliability 0.9973)
+check "samples --confidence 0.95 --reliability 0.9973 gives 1109" '[ "${out%% *}" = 1109 ]'
+out=$("$bin/tsimoa" samples --confidence 0.95 --reliability 0.9973 --json)
+check "samples --json" 'echo "$out" | grep -q "\"samples\":1109"'
+out=$("$bin/tsimoa" samples --samples 1109 --reliability 0.9973)
+check "samples --samples 1109 --reliability 0.9973 gives confidence 0.950131" 'echo "$out" | grep -q "^confidence 0.950131"'
+out=$("$bin/tsimoa" samples --samples 1109 --confidence 0.95)
+check "samples --samples 1109 --confidence 0.95 gives reliability 0.997302" 'echo "$out" | grep -q "^reliability 0.997302"'
+"$bin/tsimoa" samples --confidence 1.5 --reliability 0.9 2>"$tmp/err"; rc=$?
+check "samples refuses a confidence of 1.5 with status 2" '[ $rc -eq 2 ] && grep -q "strictly between 0 and 1" "$tmp/err"'
+"$bin/tsimoa" samples --confidence 0.9 2>"$tmp/err"; rc=$?
+check "samples with one value says to give two" '[ $rc -eq 2 ] && grep -q "give two of" "$tmp/err"'
+"$bin/tsimoa" samples --help >"$tmp/out"; rc=$?
+check "samples --help to stdout, status 0" '[ $rc -eq 0 ] && grep -q "usage: tsimoa samples" "$tmp/out"'
+
+"$bin/tsimoa" design --list >"$tmp/list"; rc=$?
+check "design --list lists 18 arrays" '[ $rc -eq 0 ] && [ $(grep -c "^L" "$tmp/list") -eq 18 ]'
+check "design --list shows L36(2^3 3^13)" 'grep -q "L36(2^3 3^13)" "$tmp/list"'
+out=$("$bin/tsimoa" design L27 --json)
+check "design L27 --json" 'echo "$out" | grep -q "\"runs\":27,\"columns\":13" && echo "$out" | grep -q "\[3,3,3,3,3,3,3,3,3,3,3,3,3\]"'
+out=$("$bin/tsimoa" design L8 --csv | sed -n 2p)
+check "design L8 --csv first run" '[ "$out" = "1,1,1,1,1,1,1,1" ]'
+"$bin/tsimoa" design L7 2>"$tmp/err"; rc=$?
+check "design L7 is refused with the list, status 2" '[ $rc -eq 2 ] && grep -q "unknown array .L7. (known: L4" "$tmp/err"'
+
+lines=$("$bin/tsimoa" design --study conf/studies/sec41_oa1.json --csv | wc -l)
+check "design --study sec41_oa1 --csv prints 27 rows" '[ "$lines" -eq 28 ]'
+out=$("$bin/tsimoa" design --study conf/studies/sec43_anova.json)
+check "design --study shows the column map" 'echo "$out" | grep -q "density=1 mass=2 drag=3 velocity=4 flight_path=5 altitude=6 latitude=7 azimuth=8 longitude=9; unassigned: 10 11 12 13"'
+"$bin/tsimoa" design --study conf/studies/sec42_compare.json --json >"$tmp/c.json"; rc=$?
+check "design --study of a campaign lists its 20 children" '[ $rc -eq 0 ] && [ $(grep -o "\"group\"" "$tmp/c.json" | wc -l) -eq 20 ]'
+all=0
+for f in conf/studies/*.json; do
+    "$bin/tsimoa" design --study "$f" --count 3 >/dev/null 2>"$tmp/err" || { all=1; cat "$tmp/err"; }
+done
+check "design --study accepts every conf/studies file" '[ $all -eq 0 ]'
+printf '{"name":"bad","kind":"mc","factors":[{"name":"mass","dist":"normal","sigma":-1}],"design":{"samples":10}}' >"$tmp/bad.json"
+"$bin/tsimoa" design --study "$tmp/bad.json" 2>"$tmp/err"; rc=$?
+check "design --study refuses sigma -1 naming the field" '[ $rc -eq 2 ] && grep -q "factors\[0\].sigma must be a finite number > 0 (got -1)" "$tmp/err"'
+"$bin/tsimoa" design --study "$tmp/none.json" 2>"$tmp/err"; rc=$?
+check "design --study of a missing file, status 2" '[ $rc -eq 2 ] && grep -q "cannot open" "$tmp/err"'
+echo "1..$n"
