@@ -410,6 +410,43 @@ static void automatic_array_choice_and_rotation(void **state)
     study_destroy(&s);
 }
 
+/* Every prefix and many one-byte corruptions of real specs are refused
+ * or accepted cleanly: never a crash (run under SAN=1 too). */
+static void truncated_and_corrupted_specs_never_crash(void **state)
+{
+    (void)state;
+    static const char *const files[] = { "conf/studies/sec44_robust.json", "conf/studies/sec42_compare.json" };
+    static const char junk[] = "{}[]\",:0-1e9 x\\";
+    for (size_t k = 0; k < 2; k++) {
+        size_t len = 0;
+        char *text = s_slurp(files[k], &len);
+        char err[TS_ERRLEN];
+        unsigned seed = 1;
+        assert_non_null(text);
+        for (size_t n = 0; n < len; n += (k ? 7 : 1)) {
+            study_t *s = NULL;
+            int rc = study_parse(text, n, NULL, &s, err, sizeof err);
+            assert_true(rc != TS_OK || s != NULL);
+            study_destroy(&s);
+        }
+        for (int t = 0; t < 500; t++) {
+            char *c = malloc(len);
+            study_t *s = NULL;
+            memcpy(c, text, len);
+            seed = seed * 1103515245u + 12345u;
+            c[(seed >> 8) % len] = junk[(seed >> 20) % (sizeof junk - 1)];
+            if (study_parse(c, len, NULL, &s, err, sizeof err) == TS_OK && study_nrows(s) > 0) {
+                double *row = malloc(sizeof(double) * study_model(s)->nparams);
+                assert_int_equal(study_rows(s, study_nrows(s) - 1, 1, row, err, sizeof err), TS_OK);
+                free(row);
+            }
+            study_destroy(&s);
+            free(c);
+        }
+        free(text);
+    }
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -422,6 +459,7 @@ int main(void)
         cmocka_unit_test(sec42_campaign_has_ten_seeds_ten_rotations_and_a_welch_test),
         cmocka_unit_test(robust_verification_runs_are_oa_studies_at_the_point),
         cmocka_unit_test(automatic_array_choice_and_rotation),
+        cmocka_unit_test(truncated_and_corrupted_specs_never_crash),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
