@@ -270,10 +270,12 @@ static int s_study(const char *path, int fmt, unsigned long long first, long lon
     if (fmt == FMT_TEXT) {
         const study_design *in = study_get_inner(s);
         s_summary(s);
+        if (in)
+            printf("(outer levels at the nominal; a control factor's noise is centred on each "
+                   "inner row's value)\n");
         printf("\n%8s", "row");
         if (in)
-            for (size_t f = 0; f < in->nfactors; f++)
-                printf(" %14s", in->factors[f].name);
+            printf(" %5s %5s", "inner", "outer");
         for (size_t f = 0; f < d->nfactors; f++)
             printf(" %14s", d->factors[f].name);
         printf("\n");
@@ -299,8 +301,8 @@ static int s_study(const char *path, int fmt, unsigned long long first, long lon
             const study_design *in = study_get_inner(s);
             printf("%8llu", (unsigned long long)i);
             if (in)
-                for (size_t f = 0; f < in->nfactors; f++)
-                    printf(" %14.8g", row[in->factors[f].param]);
+                printf(" %5llu %5llu", (unsigned long long)(i / study_n_outer(s) + 1),
+                       (unsigned long long)(i % study_n_outer(s) + 1));
             for (size_t f = 0; f < d->nfactors; f++)
                 printf(" %14.8g", row[d->factors[f].param]);
             printf("\n");
