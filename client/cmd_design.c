@@ -186,8 +186,12 @@ static void s_summary(const study_t *s)
             }
         }
     }
-    if (d->samples)
+    if (d->samples && d->points == STUDY_POINTS_RANDOM)
         printf("samples %llu, seed %llu\n", (unsigned long long)d->samples, (unsigned long long)d->seed);
+    else if (d->samples)
+        printf("samples %llu, %s points\n", (unsigned long long)d->samples,
+               d->points == STUDY_POINTS_SOBOL ? "sobol" : d->points == STUDY_POINTS_HALTON ? "halton"
+                                                                                          : "reversehalton");
 }
 
 static int s_campaign(const study_t *s, int fmt)
