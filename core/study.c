@@ -1,10 +1,13 @@
-/* study.c - parse and validate a study spec (docs/STUDY.md); see study.h.
+/* study.c - parse and validate a study spec (docs/STUDY.md): the top
+ * level (name, kind, model, nominal, frame, responses), robust inner
+ * arrays, row counts and limits, and the accessors; see study.h.
  *
  * The parser walks the JSON once, refusing unknown keys (so typos are
- * caught) and naming every bad field by its JSON path. Kinds are a table:
- * a new kind adds a row to s_kinds and a case in s_parse_design and
- * study_rows (study_rows.c). Campaign and robust child specs are built in
- * study_child.c. */
+ * caught) and naming every bad field by its JSON path. Factors and designs
+ * are parsed in study_design.c, the analysis block in study_analysis.c,
+ * campaign and robust child specs built in study_child.c, rows made in
+ * study_rows.c. Kinds are a table: a new kind adds a name to s_kinds, a
+ * case in s_parse_root and s_count_rows, and one in study_rows. */
 #include "core/study.h"
 
 #include "core/err.h"
@@ -46,476 +49,6 @@ void study_limits_default(study_limits *lim)
 
 #define EINV(...) ts_err(err, errlen, TS_EINVAL, __VA_ARGS__)
 
-/* Refuse keys of obj not in the NULL-terminated list. Keys starting with
- * "x-" and "comment" are free for notes. */
-static int s_known_keys(const cJSON *obj, const char *path, const char *const *keys,
-                        char *err, size_t errlen)
-{
-    const cJSON *it;
-    cJSON_ArrayForEach(it, obj) {
-        int ok = 0;
-        char list[512] = "";
-        if (!it->string)
-            continue;
-        if (strncmp(it->string, "x-", 2) == 0 || strcmp(it->string, "comment") == 0)
-            continue;
-        for (size_t i = 0; keys[i]; i++)
-            if (strcmp(it->string, keys[i]) == 0)
-                ok = 1;
-        if (ok)
-            continue;
-        for (size_t i = 0; keys[i]; i++) {
-            size_t l = strlen(list);
-            snprintf(list + l, sizeof list - l, "%s%s", i ? ", " : "", keys[i]);
-        }
-        return EINV("%s%s%s: unknown field (known fields: %s)", path, *path ? "." : "",
-                    it->string, list);
-    }
-    return TS_OK;
-}
-
-/* Fetch a finite number; *v untouched when absent and !required. */
-static int s_number(const cJSON *obj, const char *key, const char *path, int required,
-                    double *v, int *present, char *err, size_t errlen)
-{
-    const cJSON *it = cJSON_GetObjectItemCaseSensitive(obj, key);
-    if (present)
-        *present = it != NULL;
-    if (!it) {
-        if (required)
-            return EINV("%s.%s is missing (give a number)", path, key);
-        return TS_OK;
-    }
-    if (!cJSON_IsNumber(it) || !isfinite(it->valuedouble))
-        return EINV("%s.%s must be a finite number", path, key);
-    *v = it->valuedouble;
-    return TS_OK;
-}
-
-static int s_string(const cJSON *obj, const char *key, const char *path, int required,
-                    const char **v, char *err, size_t errlen)
-{
-    const cJSON *it = cJSON_GetObjectItemCaseSensitive(obj, key);
-    if (!it) {
-        if (required)
-            return EINV("%s%s%s is missing (give a string)", path, *path ? "." : "", key);
-        return TS_OK;
-    }
-    if (!cJSON_IsString(it) || !it->valuestring)
-        return EINV("%s%s%s must be a string", path, *path ? "." : "", key);
-    *v = it->valuestring;
-    return TS_OK;
-}
-
-/* An integer in [lo, hi]. */
-static int s_integer(const cJSON *obj, const char *key, const char *path, int required,
-                     double lo, double hi, double *v, int *present, char *err, size_t errlen)
-{
-    int rc = s_number(obj, key, path, required, v, present, err, errlen);
-    const cJSON *it = cJSON_GetObjectItemCaseSensitive(obj, key);
-    if (rc || !it)
-        return rc;
-    if (*v != floor(*v) || *v < lo || *v > hi)
-        return EINV("%s.%s must be an integer from %.0f to %.0f (got %g)", path, key, lo, hi, *v);
-    return TS_OK;
-}
-
-static int s_copy_name(char *dst, const char *src, const char *path, char *err, size_t errlen)
-{
-    if (!src[0] || strlen(src) >= STUDY_NAME_MAX)
-        return EINV("%s must be 1 to %d characters", path, STUDY_NAME_MAX - 1);
-    snprintf(dst, STUDY_NAME_MAX, "%s", src);
-    return TS_OK;
-}
-
-/* ---- factors ---- */
-
-static int s_is_cartesian_param(const model_t *m, int p)
-{
-    return m == &flight_model && p >= FL_POS_X && p <= FL_VEL_Z;
-}
-
-/* Parse factors[i] (path "factors[i]" or "inner.factors[i]"). oa: 1 when
- * the kind uses levels. */
-static int s_parse_factor(const study_t *s, const cJSON *f, const char *path, int oa,
-                          study_factor *out, char *err, size_t errlen)
-{
-    static const char *const keys[] = { "name", "dist", "mean", "sigma", "sigma_pct",
-                                        "three_sigma_pct", "tolerance", "tolerance_pct",
-                                        "levels", "nlevels", NULL };
-    const char *name = NULL, *dist = NULL;
-    const cJSON *lv;
-    int rc, have_mean = 0, np = 0;
-    double mean = NAN;
-    char names[1024];
-
-    memset(out, 0, sizeof *out);
-    out->column = -1;
-    if (!cJSON_IsObject(f))
-        return EINV("%s must be an object with name and dist", path);
-    if ((rc = s_known_keys(f, path, keys, err, errlen)) ||
-        (rc = s_string(f, "name", path, 1, &name, err, errlen)) ||
-        (rc = s_string(f, "dist", path, 0, &dist, err, errlen)))
-        return rc;
-    out->param = model_param_index(s->model, name);
-    if (out->param < 0) {
-        model_param_names(s->model, names, sizeof names);
-        return EINV("%s.name: '%s' is not an input of model %s (inputs: %s)", path, name,
-                    s->model->name, names);
-    }
-    if (s->model->params[out->param].kind != MODEL_REAL)
-        return EINV("%s.name: '%s' is a choice, not a number, and cannot be dispersed", path, name);
-    if (s_is_cartesian_param(s->model, out->param) && s->frame != STUDY_FRAME_CARTESIAN)
-        return EINV("%s.name: '%s' is a Cartesian component; set \"frame\": \"cartesian\"", path, name);
-    if (!s_is_cartesian_param(s->model, out->param) && s->frame == STUDY_FRAME_CARTESIAN &&
-        s->model == &flight_model && out->param <= FL_AZIMUTH)
-        return EINV("%s.name: '%s' is part of the spherical state, which the cartesian frame "
-                    "replaces; disperse pos_x..vel_z or use \"frame\": \"spherical\"", path, name);
-    snprintf(out->name, sizeof out->name, "%s", name);
-    if ((rc = s_number(f, "mean", path, 0, &mean, &have_mean, err, errlen)))
-        return rc;
-    if (!have_mean)
-        mean = s->nominal[out->param];
-    if (!isfinite(mean))
-        return EINV("%s.mean: input '%s' has no nominal value; give mean", path, name);
-    out->mean = mean;
-
-    lv = cJSON_GetObjectItemCaseSensitive(f, "levels");
-    if (lv) {
-        int n = cJSON_GetArraySize(lv), i = 0;
-        const cJSON *x;
-        if (dist && strcmp(dist, "levels") != 0)
-            return EINV("%s: give either dist \"%s\" with its spread or explicit levels, not both", path, dist);
-        if (!oa)
-            return EINV("%s.levels: explicit levels need an orthogonal-array kind (oa, robust); "
-                        "give dist normal or uniform", path);
-        if (!cJSON_IsArray(lv) || n < 2 || n > STUDY_MAX_LEVELS)
-            return EINV("%s.levels must be an array of 2 to %d numbers", path, STUDY_MAX_LEVELS);
-        cJSON_ArrayForEach(x, lv) {
-            if (!cJSON_IsNumber(x) || !isfinite(x->valuedouble))
-                return EINV("%s.levels[%d] must be a finite number", path, i);
-            out->levels[i++] = x->valuedouble;
-        }
-        out->dist = STUDY_DIST_LEVELS;
-        out->nlevels = n;
-        if (!have_mean)
-            out->mean = (n % 2) ? out->levels[n / 2] : 0.5 * (out->levels[n / 2 - 1] + out->levels[n / 2]);
-        if (cJSON_GetObjectItemCaseSensitive(f, "nlevels"))
-            return EINV("%s.nlevels: the level count is that of levels; drop nlevels", path);
-        return TS_OK;
-    }
-    if (!dist)
-        return EINV("%s.dist is missing (give \"normal\" or \"uniform\", or explicit levels)", path);
-    if (strcmp(dist, "normal") == 0) {
-        int a, b, c;
-        double sg = 0, sp = 0, tp = 0;
-        out->dist = STUDY_DIST_NORMAL;
-        if ((rc = s_number(f, "sigma", path, 0, &sg, &a, err, errlen)) ||
-            (rc = s_number(f, "sigma_pct", path, 0, &sp, &b, err, errlen)) ||
-            (rc = s_number(f, "three_sigma_pct", path, 0, &tp, &c, err, errlen)))
-            return rc;
-        np = a + b + c;
-        if (np != 1)
-            return EINV("%s: a normal factor needs exactly one of sigma, sigma_pct, three_sigma_pct "
-                        "(got %d)", path, np);
-        if (cJSON_GetObjectItemCaseSensitive(f, "tolerance") ||
-            cJSON_GetObjectItemCaseSensitive(f, "tolerance_pct"))
-            return EINV("%s: tolerance belongs to dist uniform; a normal factor takes sigma", path);
-        if (a) {
-            if (!(sg > 0))
-                return EINV("%s.sigma must be a finite number > 0 (got %g)", path, sg);
-            out->spread = sg;
-        } else {
-            const char *k = b ? "sigma_pct" : "three_sigma_pct";
-            double pct = b ? sp : tp / 3.0;
-            if (!(pct > 0))
-                return EINV("%s.%s must be a finite number > 0 (got %g)", path, k, b ? sp : tp);
-            if (out->mean == 0.0)
-                return EINV("%s.%s: the mean is 0, so a %% dispersion is 0; give sigma", path, k);
-            out->spread_rel = pct / 100.0;
-            out->spread = out->spread_rel * fabs(out->mean);
-            out->relative = 1;
-        }
-    } else if (strcmp(dist, "uniform") == 0) {
-        int a, b;
-        double t = 0, tp = 0;
-        out->dist = STUDY_DIST_UNIFORM;
-        if ((rc = s_number(f, "tolerance", path, 0, &t, &a, err, errlen)) ||
-            (rc = s_number(f, "tolerance_pct", path, 0, &tp, &b, err, errlen)))
-            return rc;
-        if (a + b != 1)
-            return EINV("%s: a uniform factor needs exactly one of tolerance, tolerance_pct", path);
-        if (cJSON_GetObjectItemCaseSensitive(f, "sigma") ||
-            cJSON_GetObjectItemCaseSensitive(f, "sigma_pct") ||
-            cJSON_GetObjectItemCaseSensitive(f, "three_sigma_pct"))
-            return EINV("%s: sigma belongs to dist normal; a uniform factor takes tolerance", path);
-        if (a) {
-            if (!(t > 0))
-                return EINV("%s.tolerance must be a finite number > 0 (got %g)", path, t);
-            out->spread = t;
-        } else {
-            if (!(tp > 0))
-                return EINV("%s.tolerance_pct must be a finite number > 0 (got %g)", path, tp);
-            if (out->mean == 0.0)
-                return EINV("%s.tolerance_pct: the mean is 0, so a %% tolerance is 0; give tolerance", path);
-            out->spread_rel = tp / 100.0;
-            out->spread = out->spread_rel * fabs(out->mean);
-            out->relative = 1;
-        }
-    } else {
-        return EINV("%s.dist: unknown distribution '%s' (known: normal, uniform, or give levels)",
-                    path, dist);
-    }
-    if (oa) {
-        double n = 0;
-        int have = 0;
-        if ((rc = s_integer(f, "nlevels", path, 0, 2, STUDY_MAX_LEVELS, &n, &have, err, errlen)))
-            return rc;
-        out->nlevels = have ? (int)n : 0; /* 0: decided with the array */
-    } else if (cJSON_GetObjectItemCaseSensitive(f, "nlevels")) {
-        return EINV("%s.nlevels: levels are for orthogonal-array kinds (oa, robust)", path);
-    }
-    return TS_OK;
-}
-
-/* Compute level values for a normal or uniform factor with n levels. */
-static int s_factor_levels(study_factor *f, int n, const char *path, char *err, size_t errlen)
-{
-    int rc;
-    char msg[256];
-    if (f->dist == STUDY_DIST_LEVELS)
-        return TS_OK;
-    f->nlevels = n;
-    rc = f->dist == STUDY_DIST_NORMAL
-             ? levels_normal(f->mean, f->spread, n, f->levels, msg, sizeof msg)
-             : levels_uniform(f->mean, f->spread, n, f->levels, msg, sizeof msg);
-    if (rc)
-        return EINV("%s: %s", path, msg);
-    return TS_OK;
-}
-
-static int s_parse_factors(study_t *s, const cJSON *arr, const char *path, int oa,
-                           s_design *d, char *err, size_t errlen)
-{
-    int n, i = 0, rc;
-    const cJSON *f;
-    char p[96];
-
-    if (!arr)
-        return EINV("%s is missing (give an array of factors: name, dist and spread)", path);
-    n = cJSON_GetArraySize(arr);
-    if (!cJSON_IsArray(arr) || n < 1)
-        return EINV("%s must be a non-empty array of factors", path);
-    if (n > STUDY_MAX_FACTORS)
-        return EINV("%s: %d factors, more than the limit %d", path, n, STUDY_MAX_FACTORS);
-    d->factors = calloc((size_t)n, sizeof *d->factors);
-    if (!d->factors)
-        return ts_err(err, errlen, TS_ENOMEM, "out of memory");
-    cJSON_ArrayForEach(f, arr) {
-        snprintf(p, sizeof p, "%s[%d]", path, i);
-        if ((rc = s_parse_factor(s, f, p, oa, &d->factors[i], err, errlen)))
-            return rc;
-        for (int j = 0; j < i; j++)
-            if (d->factors[j].param == d->factors[i].param)
-                return EINV("%s.name: '%s' appears twice (also %s[%d]); give each input once",
-                            p, d->factors[i].name, path, j);
-        i++;
-    }
-    d->d.nfactors = (size_t)n;
-    d->d.factors = d->factors;
-    return TS_OK;
-}
-
-/* ---- designs ---- */
-
-static int s_level_ok(const oa_info *e, int L)
-{
-    return L >= 2 && L <= 5 && e->ncols_by_level[L] > 0;
-}
-
-/* Choose the array, settle each factor's level count, assign columns. */
-static int s_parse_oa_design(study_t *s, const cJSON *des, const char *path,
-                             const char *fpath, s_design *d, char *err, size_t errlen)
-{
-    static const char *const keys[] = { "array", "columns", "rotation", NULL };
-    const char *arr = "auto";
-    const oa_info *e = NULL;
-    const cJSON *cols = NULL;
-    int need[6] = { 0 }, rc, have_rot = 0;
-    double rot = 1;
-    char msg[TS_ERRLEN], p[96];
-
-    (void)s;
-    if (des) {
-        if (!cJSON_IsObject(des))
-            return EINV("%s must be an object (array, columns or rotation)", path);
-        if ((rc = s_known_keys(des, path, keys, err, errlen)) ||
-            (rc = s_string(des, "array", path, 0, &arr, err, errlen)) ||
-            (rc = s_integer(des, "rotation", path, 0, 1, 1000, &rot, &have_rot, err, errlen)))
-            return rc;
-        cols = cJSON_GetObjectItemCaseSensitive(des, "columns");
-        if (cols && have_rot)
-            return EINV("%s: give columns or rotation, not both", path);
-    }
-    if (strcmp(arr, "auto") != 0) {
-        e = oa_catalogue_find(arr);
-        if (!e)
-            return EINV("%s.array: unknown array '%s' (known: %s, or \"auto\")", path, arr,
-                        oa_catalogue_names());
-    }
-    /* level counts */
-    for (size_t i = 0; i < d->d.nfactors; i++) {
-        study_factor *f = &d->factors[i];
-        int L = f->nlevels;
-        snprintf(p, sizeof p, "%s[%zu]", fpath, i);
-        if (L == 0) {
-            L = 3;
-            if (e && !s_level_ok(e, 3))
-                for (int k = 2; k <= 5; k++)
-                    if (e->ncols_by_level[k] > 0) {
-                        L = k;
-                        break;
-                    }
-        }
-        if (L > 5)
-            return EINV("%s: %d levels, but the catalogue's arrays have 2, 3, 4 or 5-level columns", p, L);
-        if (e && !s_level_ok(e, L))
-            return EINV("%s: %d levels, but %s has no %d-level columns (its columns: %s; "
-                        "use \"array\": \"auto\" or change nlevels)", p, L, e->name, L, e->display);
-        if (f->dist == STUDY_DIST_LEVELS && f->nlevels != L)
-            return EINV("%s: internal level count mismatch", p);
-        if ((rc = s_factor_levels(f, L, p, err, errlen)))
-            return rc;
-        need[L]++;
-    }
-    if (!e) {
-        e = oa_choose(need);
-        if (!e)
-            return EINV("%s.array: no catalogue array has %d 2-level, %d 3-level, %d 4-level and "
-                        "%d 5-level columns; use fewer factors", path, need[2], need[3], need[4], need[5]);
-    }
-    for (int L = 2; L <= 5; L++)
-        if (need[L] > e->ncols_by_level[L]) {
-            const oa_info *big = oa_choose(need);
-            return EINV("%s: %d factors need %d-level columns but %s has %d (use a larger array%s%s, "
-                        "or \"array\": \"auto\")", path, need[L], L, e->name, e->ncols_by_level[L],
-                        big ? ", e.g. " : "", big ? big->name : "");
-        }
-    if ((rc = oa_new(e->name, &d->oa, msg, sizeof msg)))
-        return ts_err(err, errlen, rc, "%s.array: %s", path, msg);
-    d->col_factor = malloc(sizeof(int) * (size_t)d->oa->ncols);
-    if (!d->col_factor)
-        return ts_err(err, errlen, TS_ENOMEM, "out of memory");
-    for (int c = 0; c < d->oa->ncols; c++)
-        d->col_factor[c] = -1;
-    if (cols) {
-        int n = cJSON_GetArraySize(cols), i = 0;
-        const cJSON *x;
-        if (!cJSON_IsArray(cols) || (size_t)n != d->d.nfactors)
-            return EINV("%s.columns must be an array of %zu column numbers (1 to %d), one per factor",
-                        path, d->d.nfactors, d->oa->ncols);
-        cJSON_ArrayForEach(x, cols) {
-            int c;
-            if (!cJSON_IsNumber(x) || x->valuedouble != floor(x->valuedouble) ||
-                x->valuedouble < 1 || x->valuedouble > d->oa->ncols)
-                return EINV("%s.columns[%d] must be a column number from 1 to %d", path, i, d->oa->ncols);
-            c = (int)x->valuedouble - 1;
-            if (d->col_factor[c] >= 0)
-                return EINV("%s.columns[%d]: column %d is already used by %s[%d]", path, i, c + 1,
-                            fpath, d->col_factor[c]);
-            if (d->oa->col_levels[c] != d->factors[i].nlevels)
-                return EINV("%s.columns[%d]: column %d of %s has %d levels but %s[%d] (%s) has %d",
-                            path, i, c + 1, d->oa->name, d->oa->col_levels[c], fpath, i,
-                            d->factors[i].name, d->factors[i].nlevels);
-            d->col_factor[c] = i;
-            d->factors[i].column = c;
-            i++;
-        }
-        d->d.rotation = 0;
-    } else {
-        /* by level: the last n columns of that level, rotated by rot - 1 */
-        for (int L = 2; L <= 5; L++) {
-            int cl[OA_MAX_COLS], m = oa_columns_with_levels(d->oa, L, cl), j = 0;
-            for (size_t i = 0; i < d->d.nfactors; i++) {
-                if (d->factors[i].nlevels != L)
-                    continue;
-                int c = cl[((m - need[L]) + j + ((int)rot - 1)) % m];
-                d->col_factor[c] = (int)i;
-                d->factors[i].column = c;
-                j++;
-            }
-        }
-        d->d.rotation = (int)rot;
-    }
-    snprintf(d->d.array, sizeof d->d.array, "%s", d->oa->name);
-    d->d.runs = d->oa->runs;
-    d->d.ncols = d->oa->ncols;
-    d->d.col_levels = d->oa->col_levels;
-    d->d.cells = d->oa->cells;
-    d->d.col_factor = d->col_factor;
-    return TS_OK;
-}
-
-static int s_parse_points(const cJSON *des, const char *path, int def, int *points,
-                          char *err, size_t errlen)
-{
-    const char *pt = NULL;
-    int rc = s_string(des, "points", path, 0, &pt, err, errlen);
-    if (rc)
-        return rc;
-    *points = def;
-    if (!pt)
-        return TS_OK;
-    if (strcmp(pt, "random") == 0)
-        *points = STUDY_POINTS_RANDOM;
-    else if (strcmp(pt, "sobol") == 0)
-        *points = STUDY_POINTS_SOBOL;
-    else if (strcmp(pt, "halton") == 0)
-        *points = STUDY_POINTS_HALTON;
-    else if (strcmp(pt, "reversehalton") == 0)
-        *points = STUDY_POINTS_REVERSEHALTON;
-    else
-        return EINV("%s.points: unknown point set '%s' (known: random, sobol, halton, reversehalton)",
-                    path, pt);
-    return TS_OK;
-}
-
-static int s_parse_sampled_design(study_t *s, const cJSON *des, s_design *d, char *err,
-                                  size_t errlen)
-{
-    static const char *const keys[] = { "samples", "seed", "points", NULL };
-    double n = 0, seed = 1;
-    int rc, have;
-    if (!des)
-        return EINV("design is missing (give samples and seed, e.g. {\"samples\": 1000, \"seed\": 1})");
-    if (!cJSON_IsObject(des))
-        return EINV("design must be an object with samples and seed");
-    if ((rc = s_known_keys(des, "design", keys, err, errlen)))
-        return rc;
-    if ((rc = s_number(des, "samples", "design", 1, &n, &have, err, errlen)))
-        return rc;
-    if (n < 1)
-        return EINV("design.samples must be >= 1 (got %g)", n);
-    if ((rc = s_integer(des, "samples", "design", 1, 1, 9007199254740992.0, &n, &have, err, errlen)) ||
-        (rc = s_integer(des, "seed", "design", 0, 0, 9007199254740992.0, &seed, &have, err, errlen)))
-        return rc;
-    d->d.samples = (uint64_t)n;
-    d->d.seed = (uint64_t)seed;
-    if (s->kind == STUDY_QMC || s->kind == STUDY_SOBOL) {
-        if ((rc = s_parse_points(des, "design", s->kind == STUDY_QMC ? STUDY_POINTS_SOBOL
-                                                                     : STUDY_POINTS_RANDOM,
-                                 &d->d.points, err, errlen)))
-            return rc;
-        if (s->kind == STUDY_QMC && d->d.points == STUDY_POINTS_RANDOM)
-            return EINV("design.points: kind qmc needs sobol, halton or reversehalton "
-                        "(for random points use kind mc)");
-    } else if (cJSON_GetObjectItemCaseSensitive(des, "points")) {
-        return EINV("design.points: only kinds qmc and sobol take points");
-    }
-    return TS_OK;
-}
-
-/* Total rows, refusing overflow and the limit. */
 static int s_count_rows(study_t *s, const study_limits *lim, char *err, size_t errlen)
 {
     const study_design *d = &s->design.d;
@@ -574,7 +107,7 @@ static int s_parse_nominal(study_t *s, const cJSON *nom, char *err, size_t errle
 static int s_parse_frame(study_t *s, const cJSON *root, char *err, size_t errlen)
 {
     const char *fr = "spherical";
-    int rc = s_string(root, "frame", "", 0, &fr, err, errlen);
+    int rc = study_json_string(root, "frame", "", 0, &fr, err, errlen);
     if (rc)
         return rc;
     if (strcmp(fr, "spherical") == 0) {
@@ -598,21 +131,6 @@ static int s_parse_frame(study_t *s, const cJSON *root, char *err, size_t errlen
     return TS_OK;
 }
 
-static int s_output(const study_t *s, const char *name, const char *path, char *err, size_t errlen)
-{
-    int o = model_output_index(s->model, name);
-    if (o < 0) {
-        char list[512] = "";
-        for (size_t i = 0; i < s->model->noutputs; i++) {
-            size_t l = strlen(list);
-            snprintf(list + l, sizeof list - l, "%s%s", i ? ", " : "", s->model->outputs[i].name);
-        }
-        return EINV("%s: '%s' is not an output of model %s (outputs: %s)", path, name,
-                    s->model->name, list);
-    }
-    return o;
-}
-
 static int s_parse_responses(study_t *s, const cJSON *r, char *err, size_t errlen)
 {
     const cJSON *x;
@@ -633,7 +151,7 @@ static int s_parse_responses(study_t *s, const cJSON *r, char *err, size_t errle
         snprintf(p, sizeof p, "responses[%d]", i);
         if (!cJSON_IsString(x))
             return EINV("%s must be a string (an output name)", p);
-        if ((o = s_output(s, x->valuestring, p, err, errlen)) < 0)
+        if ((o = study_json_output(s, x->valuestring, p, err, errlen)) < 0)
             return o;
         for (int j = 0; j < i; j++)
             if (s->resp_idx[j] == o)
@@ -643,190 +161,6 @@ static int s_parse_responses(study_t *s, const cJSON *r, char *err, size_t errle
         i++;
     }
     s->nresp = (size_t)i;
-    return TS_OK;
-}
-
-static int s_factor_named(const s_design *d, const char *name)
-{
-    for (size_t i = 0; i < d->d.nfactors; i++)
-        if (strcmp(d->factors[i].name, name) == 0)
-            return (int)i;
-    return -1;
-}
-
-static int s_parse_sn(study_t *s, const cJSON *sn, char *err, size_t errlen)
-{
-    const cJSON *x;
-    int i = 0, rc;
-    char p[64];
-    study_analysis *a = &s->analysis;
-    if (!cJSON_IsArray(sn) || cJSON_GetArraySize(sn) > 8)
-        return EINV("analysis.sn must be an array of up to 8 SN ratios {type, target, response}");
-    cJSON_ArrayForEach(x, sn) {
-        static const char *const keys[] = { "type", "target", "response", NULL };
-        const char *type = NULL, *resp = NULL;
-        study_sn *o = &a->sn[i];
-        int have;
-        snprintf(p, sizeof p, "analysis.sn[%d]", i);
-        if (!cJSON_IsObject(x))
-            return EINV("%s must be an object {type, target, response}", p);
-        if ((rc = s_known_keys(x, p, keys, err, errlen)) ||
-            (rc = s_string(x, "type", p, 1, &type, err, errlen)) ||
-            (rc = s_string(x, "response", p, 0, &resp, err, errlen)))
-            return rc;
-        if (strcmp(type, "nominal") == 0) o->type = STUDY_SN_NOMINAL;
-        else if (strcmp(type, "mean_var") == 0) o->type = STUDY_SN_NOMINAL_VAR;
-        else if (strcmp(type, "smaller") == 0) o->type = STUDY_SN_SMALLER;
-        else if (strcmp(type, "larger") == 0) o->type = STUDY_SN_LARGER;
-        else
-            return EINV("%s.type: unknown SN type '%s' (known: nominal, mean_var, smaller, larger)", p, type);
-        o->target = NAN;
-        if ((rc = s_number(x, "target", p, o->type == STUDY_SN_NOMINAL, &o->target, &have, err, errlen)))
-            return rc;
-        if (have && o->type != STUDY_SN_NOMINAL)
-            return EINV("%s.target: only type nominal takes a target", p);
-        if (!resp)
-            resp = s->nresp ? s->resp[0] : s->model->outputs[0].name;
-        if ((rc = s_output(s, resp, p, err, errlen)) < 0)
-            return rc;
-        snprintf(o->response, STUDY_NAME_MAX, "%s", resp);
-        i++;
-    }
-    a->nsn = (size_t)i;
-    return TS_OK;
-}
-
-static int s_parse_analysis(study_t *s, const cJSON *an, char *err, size_t errlen)
-{
-    static const char *const keys[] = { "anova", "sn", "verify", "adjust", NULL };
-    study_analysis *a = &s->analysis;
-    const cJSON *x;
-    int rc;
-    a->pool_alpha = NAN;
-    a->adjust_target = NAN;
-    if (!an)
-        return TS_OK;
-    if (!cJSON_IsObject(an))
-        return EINV("analysis must be an object (anova, sn, verify, adjust)");
-    if ((rc = s_known_keys(an, "analysis", keys, err, errlen)))
-        return rc;
-    const s_design *fd = s->has_inner ? &s->inner : &s->design;
-    if ((x = cJSON_GetObjectItemCaseSensitive(an, "anova"))) {
-        static const char *const ak[] = { "response", "pool", "alpha", NULL };
-        const char *resp = NULL;
-        const cJSON *pool;
-        if (s->kind != STUDY_OA && s->kind != STUDY_ROBUST)
-            return EINV("analysis.anova: ANOVA needs an orthogonal-array kind (oa, robust), not %s",
-                        s_kinds[s->kind]);
-        if (!cJSON_IsObject(x))
-            return EINV("analysis.anova must be an object {response, pool, alpha}");
-        if ((rc = s_known_keys(x, "analysis.anova", ak, err, errlen)) ||
-            (rc = s_string(x, "response", "analysis.anova", 0, &resp, err, errlen)))
-            return rc;
-        if (!resp)
-            resp = s->resp[0];
-        if ((rc = s_output(s, resp, "analysis.anova.response", err, errlen)) < 0)
-            return rc;
-        a->anova = 1;
-        snprintf(a->anova_response, STUDY_NAME_MAX, "%s", resp);
-        pool = cJSON_GetObjectItemCaseSensitive(x, "pool");
-        if (cJSON_IsString(pool) && strcmp(pool->valuestring, "auto") == 0) {
-            a->pool_auto = 1;
-            a->pool_alpha = 0.1;
-            if ((rc = s_number(x, "alpha", "analysis.anova", 0, &a->pool_alpha, NULL, err, errlen)))
-                return rc;
-            if (!(a->pool_alpha > 0 && a->pool_alpha < 1))
-                return EINV("analysis.anova.alpha must be in (0, 1), e.g. 0.1 (got %g)", a->pool_alpha);
-        } else if (pool) {
-            const cJSON *y;
-            int i = 0;
-            if (!cJSON_IsArray(pool) || cJSON_GetArraySize(pool) > STUDY_MAX_FACTORS)
-                return EINV("analysis.anova.pool must be \"auto\" or an array of factor names");
-            if (cJSON_GetObjectItemCaseSensitive(x, "alpha"))
-                return EINV("analysis.anova.alpha goes with \"pool\": \"auto\"");
-            cJSON_ArrayForEach(y, pool) {
-                if (!cJSON_IsString(y) || s_factor_named(fd, y->valuestring) < 0)
-                    return EINV("analysis.anova.pool[%d] must name one of the study's factors", i);
-                snprintf(a->pool[i++], STUDY_NAME_MAX, "%s", y->valuestring);
-            }
-            a->npool = (size_t)i;
-        }
-    }
-    if ((x = cJSON_GetObjectItemCaseSensitive(an, "sn")) && (rc = s_parse_sn(s, x, err, errlen)))
-        return rc;
-    if ((x = cJSON_GetObjectItemCaseSensitive(an, "verify"))) {
-        const cJSON *v;
-        int i = 0;
-        if (s->kind != STUDY_ROBUST)
-            return EINV("analysis.verify: verification runs belong to kind robust");
-        if (!cJSON_IsArray(x) || cJSON_GetArraySize(x) > 8)
-            return EINV("analysis.verify must be an array of up to 8 {levels, nominal}");
-        cJSON_ArrayForEach(v, x) {
-            static const char *const vk[] = { "levels", "nominal", NULL };
-            const cJSON *lv = cJSON_GetObjectItemCaseSensitive(v, "levels"), *y;
-            const cJSON *nom = cJSON_GetObjectItemCaseSensitive(v, "nominal");
-            char p[64];
-            int j = 0;
-            snprintf(p, sizeof p, "analysis.verify[%d]", i);
-            if (!cJSON_IsObject(v))
-                return EINV("%s must be an object {levels, nominal}", p);
-            if ((rc = s_known_keys(v, p, vk, err, errlen)))
-                return rc;
-            if (!cJSON_IsArray(lv) || (size_t)cJSON_GetArraySize(lv) != s->inner.d.nfactors)
-                return EINV("%s.levels must be an array of %zu levels (1-based), one per inner factor",
-                            p, s->inner.d.nfactors);
-            cJSON_ArrayForEach(y, lv) {
-                int L = s->inner.factors[j].nlevels;
-                if (!cJSON_IsNumber(y) || y->valuedouble != floor(y->valuedouble) ||
-                    y->valuedouble < 1 || y->valuedouble > L)
-                    return EINV("%s.levels[%d] must be a level from 1 to %d of %s", p, j, L,
-                                s->inner.factors[j].name);
-                a->verify_levels[i][j++] = (int)y->valuedouble;
-            }
-            if (nom) {
-                int k = 0;
-                if (!cJSON_IsObject(nom) || cJSON_GetArraySize(nom) > 4)
-                    return EINV("%s.nominal must be an object of up to 4 inputs, e.g. {\"latitude\": 43.967}", p);
-                cJSON_ArrayForEach(y, nom) {
-                    int pi = model_param_index(s->model, y->string);
-                    if (pi < 0 || s->model->params[pi].kind != MODEL_REAL)
-                        return EINV("%s.nominal.%s: not a numeric input of model %s", p, y->string,
-                                    s->model->name);
-                    if (!cJSON_IsNumber(y) || !isfinite(y->valuedouble))
-                        return EINV("%s.nominal.%s must be a finite number", p, y->string);
-                    snprintf(a->verify_over_name[i][k], STUDY_NAME_MAX, "%s", y->string);
-                    a->verify_over_value[i][k++] = y->valuedouble;
-                }
-                a->verify_nover[i] = (size_t)k;
-            }
-            i++;
-        }
-        a->nverify = (size_t)i;
-    }
-    if ((x = cJSON_GetObjectItemCaseSensitive(an, "adjust"))) {
-        static const char *const jk[] = { "factor", "response", "target", NULL };
-        const char *fac = NULL, *resp = NULL;
-        int pi;
-        if (s->kind != STUDY_ROBUST)
-            return EINV("analysis.adjust: the adjustment factor belongs to kind robust");
-        if (!cJSON_IsObject(x))
-            return EINV("analysis.adjust must be an object {factor, response, target}");
-        if ((rc = s_known_keys(x, "analysis.adjust", jk, err, errlen)) ||
-            (rc = s_string(x, "factor", "analysis.adjust", 1, &fac, err, errlen)) ||
-            (rc = s_string(x, "response", "analysis.adjust", 0, &resp, err, errlen)) ||
-            (rc = s_number(x, "target", "analysis.adjust", 1, &a->adjust_target, NULL, err, errlen)))
-            return rc;
-        pi = model_param_index(s->model, fac);
-        if (pi < 0 || s->model->params[pi].kind != MODEL_REAL)
-            return EINV("analysis.adjust.factor: '%s' is not a numeric input of model %s", fac,
-                        s->model->name);
-        if (!resp)
-            resp = s->resp[0];
-        if ((rc = s_output(s, resp, "analysis.adjust.response", err, errlen)) < 0)
-            return rc;
-        snprintf(a->adjust_factor, STUDY_NAME_MAX, "%s", fac);
-        snprintf(a->adjust_response, STUDY_NAME_MAX, "%s", resp);
-    }
     return TS_OK;
 }
 
@@ -842,9 +176,9 @@ static int s_parse_robust(study_t *s, const cJSON *root, char *err, size_t errle
     if (!cJSON_IsObject(in))
         return EINV("inner is missing (kind robust needs inner: {array, columns, factors} "
                     "with the control factors' levels)");
-    if ((rc = s_known_keys(in, "inner", keys, err, errlen)))
+    if ((rc = study_json_keys(in, "inner", keys, err, errlen)))
         return rc;
-    if ((rc = s_parse_factors(s, cJSON_GetObjectItemCaseSensitive(in, "factors"), "inner.factors",
+    if ((rc = study_parse_factors(s, cJSON_GetObjectItemCaseSensitive(in, "factors"), "inner.factors",
                               1, &s->inner, err, errlen)))
         return rc;
     /* the inner design block is inner itself minus factors */
@@ -852,7 +186,7 @@ static int s_parse_robust(study_t *s, const cJSON *root, char *err, size_t errle
     if (!des)
         return ts_err(err, errlen, TS_ENOMEM, "out of memory");
     cJSON_DeleteItemFromObjectCaseSensitive(des, "factors");
-    rc = s_parse_oa_design(s, des, "inner", "inner.factors", &s->inner, err, errlen);
+    rc = study_parse_oa_design(s, des, "inner", "inner.factors", &s->inner, err, errlen);
     cJSON_Delete(des);
     if (rc)
         return rc;
@@ -906,10 +240,10 @@ static int s_parse_root(study_t *s, const cJSON *root, const study_limits *lim, 
 
     if (!cJSON_IsObject(root))
         return EINV("the spec must be a JSON object with name, kind, model, factors and design");
-    if ((rc = s_known_keys(root, "", keys, err, errlen)) ||
-        (rc = s_string(root, "name", "", 1, &name, err, errlen)) ||
-        (rc = s_copy_name(s->name, name, "name", err, errlen)) ||
-        (rc = s_string(root, "kind", "", 1, &kind, err, errlen)))
+    if ((rc = study_json_keys(root, "", keys, err, errlen)) ||
+        (rc = study_json_string(root, "name", "", 1, &name, err, errlen)) ||
+        (rc = study_json_name(s->name, name, "name", err, errlen)) ||
+        (rc = study_json_string(root, "kind", "", 1, &kind, err, errlen)))
         return rc;
     for (k = 0; k < STUDY_NKINDS; k++)
         if (s_kinds[k] && strcmp(kind, s_kinds[k]) == 0)
@@ -919,13 +253,13 @@ static int s_parse_root(study_t *s, const cJSON *root, const study_limits *lim, 
     s->kind = (study_kind)k;
     if (s->kind == STUDY_CAMPAIGN) {
         static const char *const ck[] = { "name", "kind", "groups", "compare", "description", NULL };
-        if ((rc = s_known_keys(root, "", ck, err, errlen)))
+        if ((rc = study_json_keys(root, "", ck, err, errlen)))
             return rc;
         return study_child_build_campaign(s, root, lim, err, errlen);
     }
     if (cJSON_GetObjectItemCaseSensitive(root, "groups") || cJSON_GetObjectItemCaseSensitive(root, "compare"))
         return EINV("groups and compare belong to kind campaign");
-    if ((rc = s_string(root, "model", "", 0, &model, err, errlen)))
+    if ((rc = study_json_string(root, "model", "", 0, &model, err, errlen)))
         return rc;
     s->model = model_find(model);
     if (!s->model) {
@@ -961,8 +295,8 @@ static int s_parse_root(study_t *s, const cJSON *root, const study_limits *lim, 
         break;
     case STUDY_OA:
     case STUDY_ROBUST:
-        if ((rc = s_parse_factors(s, factors, "factors", 1, &s->design, err, errlen)) ||
-            (rc = s_parse_oa_design(s, design, "design", "factors", &s->design, err, errlen)))
+        if ((rc = study_parse_factors(s, factors, "factors", 1, &s->design, err, errlen)) ||
+            (rc = study_parse_oa_design(s, design, "design", "factors", &s->design, err, errlen)))
             return rc;
         if (s->kind == STUDY_ROBUST && (rc = s_parse_robust(s, root, err, errlen)))
             return rc;
@@ -971,19 +305,19 @@ static int s_parse_root(study_t *s, const cJSON *root, const study_limits *lim, 
     case STUDY_LHS:
     case STUDY_QMC:
     case STUDY_SOBOL:
-        if ((rc = s_parse_factors(s, factors, "factors", 0, &s->design, err, errlen)) ||
-            (rc = s_parse_sampled_design(s, design, &s->design, err, errlen)))
+        if ((rc = study_parse_factors(s, factors, "factors", 0, &s->design, err, errlen)) ||
+            (rc = study_parse_sampled_design(s, design, &s->design, err, errlen)))
             return rc;
         break;
     case STUDY_TAYLOR: {
         static const char *const tk[] = { "step", NULL };
         double step = 1.0;
         int have;
-        if ((rc = s_parse_factors(s, factors, "factors", 0, &s->design, err, errlen)))
+        if ((rc = study_parse_factors(s, factors, "factors", 0, &s->design, err, errlen)))
             return rc;
         if (design && (!cJSON_IsObject(design) ||
-                       (rc = s_known_keys(design, "design", tk, err, errlen)) ||
-                       (rc = s_number(design, "step", "design", 0, &step, &have, err, errlen))))
+                       (rc = study_json_keys(design, "design", tk, err, errlen)) ||
+                       (rc = study_json_number(design, "step", "design", 0, &step, &have, err, errlen))))
             return rc ? rc : EINV("design must be an object {step}");
         if (!(step > 0))
             return EINV("design.step must be a finite number > 0, in sigmas (got %g)", step);
@@ -1001,7 +335,7 @@ static int s_parse_root(study_t *s, const cJSON *root, const study_limits *lim, 
     default:
         return EINV("kind: '%s' is not handled by this build", kind);
     }
-    if ((rc = s_parse_analysis(s, cJSON_GetObjectItemCaseSensitive(root, "analysis"), err, errlen)) ||
+    if ((rc = study_parse_analysis(s, cJSON_GetObjectItemCaseSensitive(root, "analysis"), err, errlen)) ||
         (rc = s_count_rows(s, lim, err, errlen)))
         return rc;
     if ((s->kind == STUDY_QMC || (s->kind == STUDY_SOBOL && s->design.d.points != STUDY_POINTS_RANDOM)) &&

@@ -1,6 +1,8 @@
 /* study_int.h - the inside of a study_t, shared by study.c (parse and
- * validate), study_rows.c (row generation) and study_child.c (campaign and
- * robust child specs). Not for use outside core/study*.c. */
+ * validate the top level), study_json.c, study_design.c and
+ * study_analysis.c (the parts of the spec), study_rows.c (row generation)
+ * and study_child.c (campaign and robust child specs). Not for use outside
+ * core/study*.c. */
 #ifndef TS_STUDY_INT_H
 #define TS_STUDY_INT_H
 
@@ -70,6 +72,34 @@ struct study {
 };
 
 int study_rows_qmc_init(study_t *s, char *err, size_t errlen);
+
+/* study_json.c: typed fields of obj at JSON path `path`; an absent
+ * optional field leaves *v untouched (and *present 0). */
+int study_json_keys(const cJSON *obj, const char *path, const char *const *keys, char *err,
+                    size_t errlen);
+int study_json_number(const cJSON *obj, const char *key, const char *path, int required,
+                      double *v, int *present, char *err, size_t errlen);
+int study_json_string(const cJSON *obj, const char *key, const char *path, int required,
+                      const char **v, char *err, size_t errlen);
+int study_json_integer(const cJSON *obj, const char *key, const char *path, int required,
+                       double lo, double hi, double *v, int *present, char *err, size_t errlen);
+int study_json_name(char *dst, const char *src, const char *path, char *err, size_t errlen);
+/* The model output index of name, or a negative TS_E* code with a message. */
+int study_json_output(const study_t *s, const char *name, const char *path, char *err,
+                      size_t errlen);
+/* Index of the factor called name in d, or -1. */
+int study_factor_named(const s_design *d, const char *name);
+
+/* study_design.c */
+int study_parse_factors(study_t *s, const cJSON *arr, const char *path, int oa, s_design *d,
+                        char *err, size_t errlen);
+int study_parse_oa_design(study_t *s, const cJSON *des, const char *path, const char *fpath,
+                          s_design *d, char *err, size_t errlen);
+int study_parse_sampled_design(study_t *s, const cJSON *des, s_design *d, char *err,
+                               size_t errlen);
+
+/* study_analysis.c */
+int study_parse_analysis(study_t *s, const cJSON *an, char *err, size_t errlen);
 int study_child_build_campaign(study_t *s, const cJSON *root, const study_limits *lim,
                                char *err, size_t errlen);
 

@@ -1,0 +1,190 @@
+/* study_analysis.c - parse a spec's analysis block: ANOVA response and
+ * pooling, SN ratios, robust verification runs and the adjustment factor;
+ * see docs/STUDY.md. */
+#include "core/study.h"
+
+#include "core/err.h"
+#include "core/study_int.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#define EINV(...) ts_err(err, errlen, TS_EINVAL, __VA_ARGS__)
+
+static int s_parse_sn(study_t *s, const cJSON *sn, char *err, size_t errlen)
+{
+    const cJSON *x;
+    int i = 0, rc;
+    char p[64];
+    study_analysis *a = &s->analysis;
+    if (!cJSON_IsArray(sn) || cJSON_GetArraySize(sn) > 8)
+        return EINV("analysis.sn must be an array of up to 8 SN ratios {type, target, response}");
+    cJSON_ArrayForEach(x, sn) {
+        static const char *const keys[] = { "type", "target", "response", NULL };
+        const char *type = NULL, *resp = NULL;
+        study_sn *o = &a->sn[i];
+        int have;
+        snprintf(p, sizeof p, "analysis.sn[%d]", i);
+        if (!cJSON_IsObject(x))
+            return EINV("%s must be an object {type, target, response}", p);
+        if ((rc = study_json_keys(x, p, keys, err, errlen)) ||
+            (rc = study_json_string(x, "type", p, 1, &type, err, errlen)) ||
+            (rc = study_json_string(x, "response", p, 0, &resp, err, errlen)))
+            return rc;
+        if (strcmp(type, "nominal") == 0) o->type = STUDY_SN_NOMINAL;
+        else if (strcmp(type, "mean_var") == 0) o->type = STUDY_SN_NOMINAL_VAR;
+        else if (strcmp(type, "smaller") == 0) o->type = STUDY_SN_SMALLER;
+        else if (strcmp(type, "larger") == 0) o->type = STUDY_SN_LARGER;
+        else
+            return EINV("%s.type: unknown SN type '%s' (known: nominal, mean_var, smaller, larger)", p, type);
+        o->target = NAN;
+        if ((rc = study_json_number(x, "target", p, o->type == STUDY_SN_NOMINAL, &o->target, &have, err, errlen)))
+            return rc;
+        if (have && o->type != STUDY_SN_NOMINAL)
+            return EINV("%s.target: only type nominal takes a target", p);
+        if (!resp)
+            resp = s->nresp ? s->resp[0] : s->model->outputs[0].name;
+        if ((rc = study_json_output(s, resp, p, err, errlen)) < 0)
+            return rc;
+        snprintf(o->response, STUDY_NAME_MAX, "%s", resp);
+        i++;
+    }
+    a->nsn = (size_t)i;
+    return TS_OK;
+}
+
+int study_parse_analysis(study_t *s, const cJSON *an, char *err, size_t errlen)
+{
+    static const char *const keys[] = { "anova", "sn", "verify", "adjust", NULL };
+    study_analysis *a = &s->analysis;
+    const cJSON *x;
+    int rc;
+    a->pool_alpha = NAN;
+    a->adjust_target = NAN;
+    if (!an)
+        return TS_OK;
+    if (!cJSON_IsObject(an))
+        return EINV("analysis must be an object (anova, sn, verify, adjust)");
+    if ((rc = study_json_keys(an, "analysis", keys, err, errlen)))
+        return rc;
+    const s_design *fd = s->has_inner ? &s->inner : &s->design;
+    if ((x = cJSON_GetObjectItemCaseSensitive(an, "anova"))) {
+        static const char *const ak[] = { "response", "pool", "alpha", NULL };
+        const char *resp = NULL;
+        const cJSON *pool;
+        if (s->kind != STUDY_OA && s->kind != STUDY_ROBUST)
+            return EINV("analysis.anova: ANOVA needs an orthogonal-array kind (oa, robust), not %s",
+                        study_kind_name(s->kind));
+        if (!cJSON_IsObject(x))
+            return EINV("analysis.anova must be an object {response, pool, alpha}");
+        if ((rc = study_json_keys(x, "analysis.anova", ak, err, errlen)) ||
+            (rc = study_json_string(x, "response", "analysis.anova", 0, &resp, err, errlen)))
+            return rc;
+        if (!resp)
+            resp = s->resp[0];
+        if ((rc = study_json_output(s, resp, "analysis.anova.response", err, errlen)) < 0)
+            return rc;
+        a->anova = 1;
+        snprintf(a->anova_response, STUDY_NAME_MAX, "%s", resp);
+        pool = cJSON_GetObjectItemCaseSensitive(x, "pool");
+        if (cJSON_IsString(pool) && strcmp(pool->valuestring, "auto") == 0) {
+            a->pool_auto = 1;
+            a->pool_alpha = 0.1;
+            if ((rc = study_json_number(x, "alpha", "analysis.anova", 0, &a->pool_alpha, NULL, err, errlen)))
+                return rc;
+            if (!(a->pool_alpha > 0 && a->pool_alpha < 1))
+                return EINV("analysis.anova.alpha must be in (0, 1), e.g. 0.1 (got %g)", a->pool_alpha);
+        } else if (pool) {
+            const cJSON *y;
+            int i = 0;
+            if (!cJSON_IsArray(pool) || cJSON_GetArraySize(pool) > STUDY_MAX_FACTORS)
+                return EINV("analysis.anova.pool must be \"auto\" or an array of factor names");
+            if (cJSON_GetObjectItemCaseSensitive(x, "alpha"))
+                return EINV("analysis.anova.alpha goes with \"pool\": \"auto\"");
+            cJSON_ArrayForEach(y, pool) {
+                if (!cJSON_IsString(y) || study_factor_named(fd, y->valuestring) < 0)
+                    return EINV("analysis.anova.pool[%d] must name one of the study's factors", i);
+                snprintf(a->pool[i++], STUDY_NAME_MAX, "%s", y->valuestring);
+            }
+            a->npool = (size_t)i;
+        }
+    }
+    if ((x = cJSON_GetObjectItemCaseSensitive(an, "sn")) && (rc = s_parse_sn(s, x, err, errlen)))
+        return rc;
+    if ((x = cJSON_GetObjectItemCaseSensitive(an, "verify"))) {
+        const cJSON *v;
+        int i = 0;
+        if (s->kind != STUDY_ROBUST)
+            return EINV("analysis.verify: verification runs belong to kind robust");
+        if (!cJSON_IsArray(x) || cJSON_GetArraySize(x) > 8)
+            return EINV("analysis.verify must be an array of up to 8 {levels, nominal}");
+        cJSON_ArrayForEach(v, x) {
+            static const char *const vk[] = { "levels", "nominal", NULL };
+            const cJSON *lv = cJSON_GetObjectItemCaseSensitive(v, "levels"), *y;
+            const cJSON *nom = cJSON_GetObjectItemCaseSensitive(v, "nominal");
+            char p[64];
+            int j = 0;
+            snprintf(p, sizeof p, "analysis.verify[%d]", i);
+            if (!cJSON_IsObject(v))
+                return EINV("%s must be an object {levels, nominal}", p);
+            if ((rc = study_json_keys(v, p, vk, err, errlen)))
+                return rc;
+            if (!cJSON_IsArray(lv) || (size_t)cJSON_GetArraySize(lv) != s->inner.d.nfactors)
+                return EINV("%s.levels must be an array of %zu levels (1-based), one per inner factor",
+                            p, s->inner.d.nfactors);
+            cJSON_ArrayForEach(y, lv) {
+                int L = s->inner.factors[j].nlevels;
+                if (!cJSON_IsNumber(y) || y->valuedouble != floor(y->valuedouble) ||
+                    y->valuedouble < 1 || y->valuedouble > L)
+                    return EINV("%s.levels[%d] must be a level from 1 to %d of %s", p, j, L,
+                                s->inner.factors[j].name);
+                a->verify_levels[i][j++] = (int)y->valuedouble;
+            }
+            if (nom) {
+                int k = 0;
+                if (!cJSON_IsObject(nom) || cJSON_GetArraySize(nom) > 4)
+                    return EINV("%s.nominal must be an object of up to 4 inputs, e.g. {\"latitude\": 43.967}", p);
+                cJSON_ArrayForEach(y, nom) {
+                    int pi = model_param_index(s->model, y->string);
+                    if (pi < 0 || s->model->params[pi].kind != MODEL_REAL)
+                        return EINV("%s.nominal.%s: not a numeric input of model %s", p, y->string,
+                                    s->model->name);
+                    if (!cJSON_IsNumber(y) || !isfinite(y->valuedouble))
+                        return EINV("%s.nominal.%s must be a finite number", p, y->string);
+                    snprintf(a->verify_over_name[i][k], STUDY_NAME_MAX, "%s", y->string);
+                    a->verify_over_value[i][k++] = y->valuedouble;
+                }
+                a->verify_nover[i] = (size_t)k;
+            }
+            i++;
+        }
+        a->nverify = (size_t)i;
+    }
+    if ((x = cJSON_GetObjectItemCaseSensitive(an, "adjust"))) {
+        static const char *const jk[] = { "factor", "response", "target", NULL };
+        const char *fac = NULL, *resp = NULL;
+        int pi;
+        if (s->kind != STUDY_ROBUST)
+            return EINV("analysis.adjust: the adjustment factor belongs to kind robust");
+        if (!cJSON_IsObject(x))
+            return EINV("analysis.adjust must be an object {factor, response, target}");
+        if ((rc = study_json_keys(x, "analysis.adjust", jk, err, errlen)) ||
+            (rc = study_json_string(x, "factor", "analysis.adjust", 1, &fac, err, errlen)) ||
+            (rc = study_json_string(x, "response", "analysis.adjust", 0, &resp, err, errlen)) ||
+            (rc = study_json_number(x, "target", "analysis.adjust", 1, &a->adjust_target, NULL, err, errlen)))
+            return rc;
+        pi = model_param_index(s->model, fac);
+        if (pi < 0 || s->model->params[pi].kind != MODEL_REAL)
+            return EINV("analysis.adjust.factor: '%s' is not a numeric input of model %s", fac,
+                        s->model->name);
+        if (!resp)
+            resp = s->resp[0];
+        if ((rc = study_json_output(s, resp, "analysis.adjust.response", err, errlen)) < 0)
+            return rc;
+        snprintf(a->adjust_factor, STUDY_NAME_MAX, "%s", fac);
+        snprintf(a->adjust_response, STUDY_NAME_MAX, "%s", resp);
+    }
+    return TS_OK;
+}

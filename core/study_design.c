@@ -1,0 +1,405 @@
+/* study_design.c - parse a spec's factors (distributions, spreads, level
+ * values) and designs (array choice, level counts, column assignment by
+ * default, list or rotation; sample plans); see docs/STUDY.md. */
+#include "core/study.h"
+
+#include "core/err.h"
+#include "core/levels.h"
+#include "core/study_int.h"
+#include "worker/flight.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#define EINV(...) ts_err(err, errlen, TS_EINVAL, __VA_ARGS__)
+
+/* ---- factors ---- */
+
+static int s_is_cartesian_param(const model_t *m, int p)
+{
+    return m == &flight_model && p >= FL_POS_X && p <= FL_VEL_Z;
+}
+
+/* Parse factors[i] (path "factors[i]" or "inner.factors[i]"). oa: 1 when
+ * the kind uses levels. */
+static int s_parse_factor(const study_t *s, const cJSON *f, const char *path, int oa,
+                          study_factor *out, char *err, size_t errlen)
+{
+    static const char *const keys[] = { "name", "dist", "mean", "sigma", "sigma_pct",
+                                        "three_sigma_pct", "tolerance", "tolerance_pct",
+                                        "levels", "nlevels", NULL };
+    const char *name = NULL, *dist = NULL;
+    const cJSON *lv;
+    int rc, have_mean = 0, np = 0;
+    double mean = NAN;
+    char names[1024];
+
+    memset(out, 0, sizeof *out);
+    out->column = -1;
+    if (!cJSON_IsObject(f))
+        return EINV("%s must be an object with name and dist", path);
+    if ((rc = study_json_keys(f, path, keys, err, errlen)) ||
+        (rc = study_json_string(f, "name", path, 1, &name, err, errlen)) ||
+        (rc = study_json_string(f, "dist", path, 0, &dist, err, errlen)))
+        return rc;
+    out->param = model_param_index(s->model, name);
+    if (out->param < 0) {
+        model_param_names(s->model, names, sizeof names);
+        return EINV("%s.name: '%s' is not an input of model %s (inputs: %s)", path, name,
+                    s->model->name, names);
+    }
+    if (s->model->params[out->param].kind != MODEL_REAL)
+        return EINV("%s.name: '%s' is a choice, not a number, and cannot be dispersed", path, name);
+    if (s_is_cartesian_param(s->model, out->param) && s->frame != STUDY_FRAME_CARTESIAN)
+        return EINV("%s.name: '%s' is a Cartesian component; set \"frame\": \"cartesian\"", path, name);
+    if (!s_is_cartesian_param(s->model, out->param) && s->frame == STUDY_FRAME_CARTESIAN &&
+        s->model == &flight_model && out->param <= FL_AZIMUTH)
+        return EINV("%s.name: '%s' is part of the spherical state, which the cartesian frame "
+                    "replaces; disperse pos_x..vel_z or use \"frame\": \"spherical\"", path, name);
+    snprintf(out->name, sizeof out->name, "%s", name);
+    if ((rc = study_json_number(f, "mean", path, 0, &mean, &have_mean, err, errlen)))
+        return rc;
+    if (!have_mean)
+        mean = s->nominal[out->param];
+    if (!isfinite(mean))
+        return EINV("%s.mean: input '%s' has no nominal value; give mean", path, name);
+    out->mean = mean;
+
+    lv = cJSON_GetObjectItemCaseSensitive(f, "levels");
+    if (lv) {
+        int n = cJSON_GetArraySize(lv), i = 0;
+        const cJSON *x;
+        if (dist && strcmp(dist, "levels") != 0)
+            return EINV("%s: give either dist \"%s\" with its spread or explicit levels, not both", path, dist);
+        if (!oa)
+            return EINV("%s.levels: explicit levels need an orthogonal-array kind (oa, robust); "
+                        "give dist normal or uniform", path);
+        if (!cJSON_IsArray(lv) || n < 2 || n > STUDY_MAX_LEVELS)
+            return EINV("%s.levels must be an array of 2 to %d numbers", path, STUDY_MAX_LEVELS);
+        cJSON_ArrayForEach(x, lv) {
+            if (!cJSON_IsNumber(x) || !isfinite(x->valuedouble))
+                return EINV("%s.levels[%d] must be a finite number", path, i);
+            out->levels[i++] = x->valuedouble;
+        }
+        out->dist = STUDY_DIST_LEVELS;
+        out->nlevels = n;
+        if (!have_mean)
+            out->mean = (n % 2) ? out->levels[n / 2] : 0.5 * (out->levels[n / 2 - 1] + out->levels[n / 2]);
+        if (cJSON_GetObjectItemCaseSensitive(f, "nlevels"))
+            return EINV("%s.nlevels: the level count is that of levels; drop nlevels", path);
+        return TS_OK;
+    }
+    if (!dist)
+        return EINV("%s.dist is missing (give \"normal\" or \"uniform\", or explicit levels)", path);
+    if (strcmp(dist, "normal") == 0) {
+        int a, b, c;
+        double sg = 0, sp = 0, tp = 0;
+        out->dist = STUDY_DIST_NORMAL;
+        if ((rc = study_json_number(f, "sigma", path, 0, &sg, &a, err, errlen)) ||
+            (rc = study_json_number(f, "sigma_pct", path, 0, &sp, &b, err, errlen)) ||
+            (rc = study_json_number(f, "three_sigma_pct", path, 0, &tp, &c, err, errlen)))
+            return rc;
+        np = a + b + c;
+        if (np != 1)
+            return EINV("%s: a normal factor needs exactly one of sigma, sigma_pct, three_sigma_pct "
+                        "(got %d)", path, np);
+        if (cJSON_GetObjectItemCaseSensitive(f, "tolerance") ||
+            cJSON_GetObjectItemCaseSensitive(f, "tolerance_pct"))
+            return EINV("%s: tolerance belongs to dist uniform; a normal factor takes sigma", path);
+        if (a) {
+            if (!(sg > 0))
+                return EINV("%s.sigma must be a finite number > 0 (got %g)", path, sg);
+            out->spread = sg;
+        } else {
+            const char *k = b ? "sigma_pct" : "three_sigma_pct";
+            double pct = b ? sp : tp / 3.0;
+            if (!(pct > 0))
+                return EINV("%s.%s must be a finite number > 0 (got %g)", path, k, b ? sp : tp);
+            if (out->mean == 0.0)
+                return EINV("%s.%s: the mean is 0, so a %% dispersion is 0; give sigma", path, k);
+            out->spread_rel = pct / 100.0;
+            out->spread = out->spread_rel * fabs(out->mean);
+            out->relative = 1;
+        }
+    } else if (strcmp(dist, "uniform") == 0) {
+        int a, b;
+        double t = 0, tp = 0;
+        out->dist = STUDY_DIST_UNIFORM;
+        if ((rc = study_json_number(f, "tolerance", path, 0, &t, &a, err, errlen)) ||
+            (rc = study_json_number(f, "tolerance_pct", path, 0, &tp, &b, err, errlen)))
+            return rc;
+        if (a + b != 1)
+            return EINV("%s: a uniform factor needs exactly one of tolerance, tolerance_pct", path);
+        if (cJSON_GetObjectItemCaseSensitive(f, "sigma") ||
+            cJSON_GetObjectItemCaseSensitive(f, "sigma_pct") ||
+            cJSON_GetObjectItemCaseSensitive(f, "three_sigma_pct"))
+            return EINV("%s: sigma belongs to dist normal; a uniform factor takes tolerance", path);
+        if (a) {
+            if (!(t > 0))
+                return EINV("%s.tolerance must be a finite number > 0 (got %g)", path, t);
+            out->spread = t;
+        } else {
+            if (!(tp > 0))
+                return EINV("%s.tolerance_pct must be a finite number > 0 (got %g)", path, tp);
+            if (out->mean == 0.0)
+                return EINV("%s.tolerance_pct: the mean is 0, so a %% tolerance is 0; give tolerance", path);
+            out->spread_rel = tp / 100.0;
+            out->spread = out->spread_rel * fabs(out->mean);
+            out->relative = 1;
+        }
+    } else {
+        return EINV("%s.dist: unknown distribution '%s' (known: normal, uniform, or give levels)",
+                    path, dist);
+    }
+    if (oa) {
+        double n = 0;
+        int have = 0;
+        if ((rc = study_json_integer(f, "nlevels", path, 0, 2, STUDY_MAX_LEVELS, &n, &have, err, errlen)))
+            return rc;
+        out->nlevels = have ? (int)n : 0; /* 0: decided with the array */
+    } else if (cJSON_GetObjectItemCaseSensitive(f, "nlevels")) {
+        return EINV("%s.nlevels: levels are for orthogonal-array kinds (oa, robust)", path);
+    }
+    return TS_OK;
+}
+
+/* Compute level values for a normal or uniform factor with n levels. */
+static int s_factor_levels(study_factor *f, int n, const char *path, char *err, size_t errlen)
+{
+    int rc;
+    char msg[256];
+    if (f->dist == STUDY_DIST_LEVELS)
+        return TS_OK;
+    f->nlevels = n;
+    rc = f->dist == STUDY_DIST_NORMAL
+             ? levels_normal(f->mean, f->spread, n, f->levels, msg, sizeof msg)
+             : levels_uniform(f->mean, f->spread, n, f->levels, msg, sizeof msg);
+    if (rc)
+        return EINV("%s: %s", path, msg);
+    return TS_OK;
+}
+
+int study_parse_factors(study_t *s, const cJSON *arr, const char *path, int oa,
+                           s_design *d, char *err, size_t errlen)
+{
+    int n, i = 0, rc;
+    const cJSON *f;
+    char p[96];
+
+    if (!arr)
+        return EINV("%s is missing (give an array of factors: name, dist and spread)", path);
+    n = cJSON_GetArraySize(arr);
+    if (!cJSON_IsArray(arr) || n < 1)
+        return EINV("%s must be a non-empty array of factors", path);
+    if (n > STUDY_MAX_FACTORS)
+        return EINV("%s: %d factors, more than the limit %d", path, n, STUDY_MAX_FACTORS);
+    d->factors = calloc((size_t)n, sizeof *d->factors);
+    if (!d->factors)
+        return ts_err(err, errlen, TS_ENOMEM, "out of memory");
+    cJSON_ArrayForEach(f, arr) {
+        snprintf(p, sizeof p, "%s[%d]", path, i);
+        if ((rc = s_parse_factor(s, f, p, oa, &d->factors[i], err, errlen)))
+            return rc;
+        for (int j = 0; j < i; j++)
+            if (d->factors[j].param == d->factors[i].param)
+                return EINV("%s.name: '%s' appears twice (also %s[%d]); give each input once",
+                            p, d->factors[i].name, path, j);
+        i++;
+    }
+    d->d.nfactors = (size_t)n;
+    d->d.factors = d->factors;
+    return TS_OK;
+}
+
+/* ---- designs ---- */
+
+static int s_level_ok(const oa_info *e, int L)
+{
+    return L >= 2 && L <= 5 && e->ncols_by_level[L] > 0;
+}
+
+/* Choose the array, settle each factor's level count, assign columns. */
+int study_parse_oa_design(study_t *s, const cJSON *des, const char *path,
+                             const char *fpath, s_design *d, char *err, size_t errlen)
+{
+    static const char *const keys[] = { "array", "columns", "rotation", NULL };
+    const char *arr = "auto";
+    const oa_info *e = NULL;
+    const cJSON *cols = NULL;
+    int need[6] = { 0 }, rc, have_rot = 0;
+    double rot = 1;
+    char msg[TS_ERRLEN], p[96];
+
+    (void)s;
+    if (des) {
+        if (!cJSON_IsObject(des))
+            return EINV("%s must be an object (array, columns or rotation)", path);
+        if ((rc = study_json_keys(des, path, keys, err, errlen)) ||
+            (rc = study_json_string(des, "array", path, 0, &arr, err, errlen)) ||
+            (rc = study_json_integer(des, "rotation", path, 0, 1, 1000, &rot, &have_rot, err, errlen)))
+            return rc;
+        cols = cJSON_GetObjectItemCaseSensitive(des, "columns");
+        if (cols && have_rot)
+            return EINV("%s: give columns or rotation, not both", path);
+    }
+    if (strcmp(arr, "auto") != 0) {
+        e = oa_catalogue_find(arr);
+        if (!e)
+            return EINV("%s.array: unknown array '%s' (known: %s, or \"auto\")", path, arr,
+                        oa_catalogue_names());
+    }
+    /* level counts */
+    for (size_t i = 0; i < d->d.nfactors; i++) {
+        study_factor *f = &d->factors[i];
+        int L = f->nlevels;
+        snprintf(p, sizeof p, "%s[%zu]", fpath, i);
+        if (L == 0) {
+            L = 3;
+            if (e && !s_level_ok(e, 3))
+                for (int k = 2; k <= 5; k++)
+                    if (e->ncols_by_level[k] > 0) {
+                        L = k;
+                        break;
+                    }
+        }
+        if (L > 5)
+            return EINV("%s: %d levels, but the catalogue's arrays have 2, 3, 4 or 5-level columns", p, L);
+        if (e && !s_level_ok(e, L))
+            return EINV("%s: %d levels, but %s has no %d-level columns (its columns: %s; "
+                        "use \"array\": \"auto\" or change nlevels)", p, L, e->name, L, e->display);
+        if (f->dist == STUDY_DIST_LEVELS && f->nlevels != L)
+            return EINV("%s: internal level count mismatch", p);
+        if ((rc = s_factor_levels(f, L, p, err, errlen)))
+            return rc;
+        need[L]++;
+    }
+    if (!e) {
+        e = oa_choose(need);
+        if (!e)
+            return EINV("%s.array: no catalogue array has %d 2-level, %d 3-level, %d 4-level and "
+                        "%d 5-level columns; use fewer factors", path, need[2], need[3], need[4], need[5]);
+    }
+    for (int L = 2; L <= 5; L++)
+        if (need[L] > e->ncols_by_level[L]) {
+            const oa_info *big = oa_choose(need);
+            return EINV("%s: %d factors need %d-level columns but %s has %d (use a larger array%s%s, "
+                        "or \"array\": \"auto\")", path, need[L], L, e->name, e->ncols_by_level[L],
+                        big ? ", e.g. " : "", big ? big->name : "");
+        }
+    if ((rc = oa_new(e->name, &d->oa, msg, sizeof msg)))
+        return ts_err(err, errlen, rc, "%s.array: %s", path, msg);
+    d->col_factor = malloc(sizeof(int) * (size_t)d->oa->ncols);
+    if (!d->col_factor)
+        return ts_err(err, errlen, TS_ENOMEM, "out of memory");
+    for (int c = 0; c < d->oa->ncols; c++)
+        d->col_factor[c] = -1;
+    if (cols) {
+        int n = cJSON_GetArraySize(cols), i = 0;
+        const cJSON *x;
+        if (!cJSON_IsArray(cols) || (size_t)n != d->d.nfactors)
+            return EINV("%s.columns must be an array of %zu column numbers (1 to %d), one per factor",
+                        path, d->d.nfactors, d->oa->ncols);
+        cJSON_ArrayForEach(x, cols) {
+            int c;
+            if (!cJSON_IsNumber(x) || x->valuedouble != floor(x->valuedouble) ||
+                x->valuedouble < 1 || x->valuedouble > d->oa->ncols)
+                return EINV("%s.columns[%d] must be a column number from 1 to %d", path, i, d->oa->ncols);
+            c = (int)x->valuedouble - 1;
+            if (d->col_factor[c] >= 0)
+                return EINV("%s.columns[%d]: column %d is already used by %s[%d]", path, i, c + 1,
+                            fpath, d->col_factor[c]);
+            if (d->oa->col_levels[c] != d->factors[i].nlevels)
+                return EINV("%s.columns[%d]: column %d of %s has %d levels but %s[%d] (%s) has %d",
+                            path, i, c + 1, d->oa->name, d->oa->col_levels[c], fpath, i,
+                            d->factors[i].name, d->factors[i].nlevels);
+            d->col_factor[c] = i;
+            d->factors[i].column = c;
+            i++;
+        }
+        d->d.rotation = 0;
+    } else {
+        /* by level: the last n columns of that level, rotated by rot - 1 */
+        for (int L = 2; L <= 5; L++) {
+            int cl[OA_MAX_COLS], m = oa_columns_with_levels(d->oa, L, cl), j = 0;
+            for (size_t i = 0; i < d->d.nfactors; i++) {
+                if (d->factors[i].nlevels != L)
+                    continue;
+                int c = cl[((m - need[L]) + j + ((int)rot - 1)) % m];
+                d->col_factor[c] = (int)i;
+                d->factors[i].column = c;
+                j++;
+            }
+        }
+        d->d.rotation = (int)rot;
+    }
+    snprintf(d->d.array, sizeof d->d.array, "%s", d->oa->name);
+    d->d.runs = d->oa->runs;
+    d->d.ncols = d->oa->ncols;
+    d->d.col_levels = d->oa->col_levels;
+    d->d.cells = d->oa->cells;
+    d->d.col_factor = d->col_factor;
+    return TS_OK;
+}
+
+static int s_parse_points(const cJSON *des, const char *path, int def, int *points,
+                          char *err, size_t errlen)
+{
+    const char *pt = NULL;
+    int rc = study_json_string(des, "points", path, 0, &pt, err, errlen);
+    if (rc)
+        return rc;
+    *points = def;
+    if (!pt)
+        return TS_OK;
+    if (strcmp(pt, "random") == 0)
+        *points = STUDY_POINTS_RANDOM;
+    else if (strcmp(pt, "sobol") == 0)
+        *points = STUDY_POINTS_SOBOL;
+    else if (strcmp(pt, "halton") == 0)
+        *points = STUDY_POINTS_HALTON;
+    else if (strcmp(pt, "reversehalton") == 0)
+        *points = STUDY_POINTS_REVERSEHALTON;
+    else
+        return EINV("%s.points: unknown point set '%s' (known: random, sobol, halton, reversehalton)",
+                    path, pt);
+    return TS_OK;
+}
+
+int study_parse_sampled_design(study_t *s, const cJSON *des, s_design *d, char *err,
+                                  size_t errlen)
+{
+    static const char *const keys[] = { "samples", "seed", "points", NULL };
+    double n = 0, seed = 1;
+    int rc, have;
+    if (!des)
+        return EINV("design is missing (give samples and seed, e.g. {\"samples\": 1000, \"seed\": 1})");
+    if (!cJSON_IsObject(des))
+        return EINV("design must be an object with samples and seed");
+    if ((rc = study_json_keys(des, "design", keys, err, errlen)))
+        return rc;
+    if ((rc = study_json_number(des, "samples", "design", 1, &n, &have, err, errlen)))
+        return rc;
+    if (n < 1)
+        return EINV("design.samples must be >= 1 (got %g)", n);
+    if ((rc = study_json_integer(des, "samples", "design", 1, 1, 9007199254740992.0, &n, &have, err, errlen)) ||
+        (rc = study_json_integer(des, "seed", "design", 0, 0, 9007199254740992.0, &seed, &have, err, errlen)))
+        return rc;
+    d->d.samples = (uint64_t)n;
+    d->d.seed = (uint64_t)seed;
+    if (s->kind == STUDY_QMC || s->kind == STUDY_SOBOL) {
+        if ((rc = s_parse_points(des, "design", s->kind == STUDY_QMC ? STUDY_POINTS_SOBOL
+                                                                     : STUDY_POINTS_RANDOM,
+                                 &d->d.points, err, errlen)))
+            return rc;
+        if (s->kind == STUDY_QMC && d->d.points == STUDY_POINTS_RANDOM)
+            return EINV("design.points: kind qmc needs sobol, halton or reversehalton "
+                        "(for random points use kind mc)");
+    } else if (cJSON_GetObjectItemCaseSensitive(des, "points")) {
+        return EINV("design.points: only kinds qmc and sobol take points");
+    }
+    return TS_OK;
+}
+
+/* Total rows, refusing overflow and the limit. */

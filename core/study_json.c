@@ -1,0 +1,118 @@
+/* study_json.c - the spec parser's JSON helpers: typed field access that
+ * names the JSON path in every error, the unknown-field check, output and
+ * factor lookups; see study_int.h. */
+#include "core/study.h"
+
+#include "core/err.h"
+#include "core/study_int.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#define EINV(...) ts_err(err, errlen, TS_EINVAL, __VA_ARGS__)
+
+/* Refuse keys of obj not in the NULL-terminated list. Keys starting with
+ * "x-" and "comment" are free for notes. */
+int study_json_keys(const cJSON *obj, const char *path, const char *const *keys,
+                        char *err, size_t errlen)
+{
+    const cJSON *it;
+    cJSON_ArrayForEach(it, obj) {
+        int ok = 0;
+        char list[512] = "";
+        if (!it->string)
+            continue;
+        if (strncmp(it->string, "x-", 2) == 0 || strcmp(it->string, "comment") == 0)
+            continue;
+        for (size_t i = 0; keys[i]; i++)
+            if (strcmp(it->string, keys[i]) == 0)
+                ok = 1;
+        if (ok)
+            continue;
+        for (size_t i = 0; keys[i]; i++) {
+            size_t l = strlen(list);
+            snprintf(list + l, sizeof list - l, "%s%s", i ? ", " : "", keys[i]);
+        }
+        return EINV("%s%s%s: unknown field (known fields: %s)", path, *path ? "." : "",
+                    it->string, list);
+    }
+    return TS_OK;
+}
+
+/* Fetch a finite number; *v untouched when absent and !required. */
+int study_json_number(const cJSON *obj, const char *key, const char *path, int required,
+                    double *v, int *present, char *err, size_t errlen)
+{
+    const cJSON *it = cJSON_GetObjectItemCaseSensitive(obj, key);
+    if (present)
+        *present = it != NULL;
+    if (!it) {
+        if (required)
+            return EINV("%s.%s is missing (give a number)", path, key);
+        return TS_OK;
+    }
+    if (!cJSON_IsNumber(it) || !isfinite(it->valuedouble))
+        return EINV("%s.%s must be a finite number", path, key);
+    *v = it->valuedouble;
+    return TS_OK;
+}
+
+int study_json_string(const cJSON *obj, const char *key, const char *path, int required,
+                    const char **v, char *err, size_t errlen)
+{
+    const cJSON *it = cJSON_GetObjectItemCaseSensitive(obj, key);
+    if (!it) {
+        if (required)
+            return EINV("%s%s%s is missing (give a string)", path, *path ? "." : "", key);
+        return TS_OK;
+    }
+    if (!cJSON_IsString(it) || !it->valuestring)
+        return EINV("%s%s%s must be a string", path, *path ? "." : "", key);
+    *v = it->valuestring;
+    return TS_OK;
+}
+
+/* An integer in [lo, hi]. */
+int study_json_integer(const cJSON *obj, const char *key, const char *path, int required,
+                     double lo, double hi, double *v, int *present, char *err, size_t errlen)
+{
+    int rc = study_json_number(obj, key, path, required, v, present, err, errlen);
+    const cJSON *it = cJSON_GetObjectItemCaseSensitive(obj, key);
+    if (rc || !it)
+        return rc;
+    if (*v != floor(*v) || *v < lo || *v > hi)
+        return EINV("%s.%s must be an integer from %.0f to %.0f (got %g)", path, key, lo, hi, *v);
+    return TS_OK;
+}
+
+int study_json_name(char *dst, const char *src, const char *path, char *err, size_t errlen)
+{
+    if (!src[0] || strlen(src) >= STUDY_NAME_MAX)
+        return EINV("%s must be 1 to %d characters", path, STUDY_NAME_MAX - 1);
+    snprintf(dst, STUDY_NAME_MAX, "%s", src);
+    return TS_OK;
+}
+int study_json_output(const study_t *s, const char *name, const char *path, char *err, size_t errlen)
+{
+    int o = model_output_index(s->model, name);
+    if (o < 0) {
+        char list[512] = "";
+        for (size_t i = 0; i < s->model->noutputs; i++) {
+            size_t l = strlen(list);
+            snprintf(list + l, sizeof list - l, "%s%s", i ? ", " : "", s->model->outputs[i].name);
+        }
+        return EINV("%s: '%s' is not an output of model %s (outputs: %s)", path, name,
+                    s->model->name, list);
+    }
+    return o;
+}
+
+int study_factor_named(const s_design *d, const char *name)
+{
+    for (size_t i = 0; i < d->d.nfactors; i++)
+        if (strcmp(d->factors[i].name, name) == 0)
+            return (int)i;
+    return -1;
+}
