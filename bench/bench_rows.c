@@ -64,9 +64,12 @@ int main(void)
     double mc = s_rate("{\"name\":\"mc\",\"kind\":\"mc\"," FACTORS ",\"design\":{\"samples\":1000000,\"seed\":1}}", &sink);
     double lhs = s_rate("{\"name\":\"lhs\",\"kind\":\"lhs\"," FACTORS ",\"design\":{\"samples\":1000000,\"seed\":1}}", &sink);
     double qmc = s_rate("{\"name\":\"qmc\",\"kind\":\"qmc\"," FACTORS ",\"design\":{\"samples\":1000000,\"points\":\"sobol\"}}", &sink);
+    printf("# bench_rows: 1 000 000-row studies of the nine Table 4.7 factors (LifeSat, 22 inputs a row), "
+           "generated in chunks of 1000, one core\n");
     printf("rows generated: %.0f rows/s\n", mc);
-    printf("mc 1000000 rows (9 factors, chunks of 1000): %.0f rows/s\n", mc);
-    printf("lhs 1000000 rows: %.0f rows/s\n", lhs);
-    printf("qmc sobol 1000000 rows: %.0f rows/s\n", qmc);
+    printf("mc row generation: %.0f rows/s (target >= 1000000 rows/s, %s)\n", mc,
+           mc >= 1e6 ? "met" : "missed");
+    printf("lhs row generation: %.0f rows/s (reference, no target)\n", lhs);
+    printf("qmc sobol row generation: %.0f rows/s (reference, no target)\n", qmc);
     return sink == 12345.678 ? 1 : 0;
 }
