@@ -75,6 +75,21 @@ static void every_conf_study_parses(void **state)
         study_t *s;
         if (l < 6 || strcmp(e->d_name + l - 5, ".json") != 0)
             continue;
+        {
+            /* explore and optimize specs are parsed by the optimize issue's
+             * core/optspec.c until study_parse learns those kinds */
+            char path[512], *text;
+            size_t len = 0;
+            snprintf(path, sizeof path, "conf/studies/%s", e->d_name);
+            text = s_slurp(path, &len);
+            assert_non_null(text);
+            if (strstr(text, "\"kind\": \"explore\"") || strstr(text, "\"kind\": \"optimize\"") ||
+                strstr(text, "\"kind\":\"explore\"") || strstr(text, "\"kind\":\"optimize\"")) {
+                free(text);
+                continue;
+            }
+            free(text);
+        }
         s = s_load(e->d_name);
         assert_true(study_nrows(s) > 0 || study_nchildren(s) > 0);
         for (size_t i = 0; i < study_nchildren(s); i++) {
