@@ -157,7 +157,10 @@ int study_parse(const char *json, size_t len, const study_limits *lim,
 /* Free a study; accepts NULL and sets *s = NULL. */
 void study_destroy(study_t **s);
 
-/* Accessors. Pointers stay valid until study_destroy. */
+/* Accessors. Pointers stay valid until study_destroy. A campaign has no
+ * model, nominal vector or design of its own: study_model and
+ * study_nominal return NULL, study_get_design an empty design (nfactors
+ * 0), study_nrows 0; its children are ordinary studies. */
 const char *study_name(const study_t *s);
 study_kind study_get_kind(const study_t *s);
 const model_t *study_model(const study_t *s);
