@@ -68,26 +68,26 @@ double sample_sd(int dist, double spread)
     return dist == SAMPLE_NORMAL ? spread : spread / sqrt(3.0);
 }
 
-/* Feistel network on 2h bits, 6 rounds (round function: the splitmix64
- * finalizer of the half, the key and the round), cycle-walked into [0, n). */
+/* Feistel network on 2h bits (the smallest even width holding n - 1), 4
+ * rounds (Luby and Rackoff 1988; round function: the splitmix64 finalizer
+ * of the half, the key and the round), cycle-walked into [0, n). */
 uint64_t sample_perm(uint64_t i, uint64_t n, uint64_t key)
 {
-    int h = 1;
+    int bits, h;
     uint64_t mask, x = i;
     if (n <= 1)
         return 0;
-    while (h < 32 && ((uint64_t)1 << (2 * h)) < n)
-        h++;
+    bits = 64 - __builtin_clzll(n - 1);
+    h = (bits + 1) / 2;
     mask = ((uint64_t)1 << h) - 1;
     do {
         uint64_t L = x >> h, R = x & mask;
-        for (int round = 0; round < 6; round++) {
+        for (int round = 0; round < 4; round++) {
             uint64_t z = R * 0x9e3779b97f4a7c15ULL + key + (uint64_t)round * 0xd1b54a32d192ed03ULL;
-            uint64_t f;
+            uint64_t t;
             z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
             z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
-            f = (z ^ (z >> 31)) & mask;
-            uint64_t t = L ^ f;
+            t = L ^ ((z ^ (z >> 31)) & mask);
             L = R;
             R = t;
         }

@@ -10,7 +10,7 @@
  * allocation). Normal draws: gsl_ran_gaussian_ziggurat; uniform:
  * gsl_rng_uniform. Latin hypercube (McKay, Beckman and Conover 1979):
  * factor j's stratum of row i is pi_j(i), a pseudo-random permutation of
- * 0..N-1 keyed by (s, j) (a Feistel network with cycle walking, so no
+ * 0..N-1 keyed by (s, j) (a 4-round Feistel network with cycle walking, so no
  * N-sized table is stored), jittered uniformly inside the stratum.
  * Sample size (the report's Sec. 1, success-run theorem):
  * n = ceil(ln(1 - C) / ln R). Pure: no I/O, no globals. */

@@ -91,6 +91,7 @@ int study_rows(const study_t *s, uint64_t first, size_t n, double *in, char *err
     size_t np = s->model ? s->model->nparams : 0, k = d->d.nfactors;
     gsl_rng *r = NULL;
     double u[2 * STUDY_MAX_FACTORS];
+    uint64_t key[STUDY_MAX_FACTORS];
 
     if (s->kind == STUDY_CAMPAIGN)
         return EINV("study '%s' is a campaign: it has no rows, only children", s->name);
@@ -100,6 +101,8 @@ int study_rows(const study_t *s, uint64_t first, size_t n, double *in, char *err
                     (unsigned long long)s->nrows);
     if (n == 0)
         return TS_OK;
+    for (size_t f = 0; s->kind == STUDY_LHS && f < k; f++)
+        key[f] = sample_hash2(d->d.seed, 0x4c4853ULL + f);
     if (s->kind == STUDY_MC || s->kind == STUDY_LHS ||
         (s->kind == STUDY_SOBOL && d->d.points == STUDY_POINTS_RANDOM)) {
         r = sample_rng_new();
@@ -131,7 +134,7 @@ int study_rows(const study_t *s, uint64_t first, size_t n, double *in, char *err
             sample_rng_seed_row(r, d->d.seed, i);
             for (size_t f = 0; f < k; f++) {
                 const study_factor *x = &d->factors[f];
-                uint64_t st = sample_perm(i, N, sample_hash2(d->d.seed, 0x4c4853ULL + f));
+                uint64_t st = sample_perm(i, N, key[f]);
                 double v = ((double)st + gsl_rng_uniform_pos(r)) / (double)N;
                 row[x->param] = sample_quantile(s_sdist(x), x->mean, x->spread, v);
             }
