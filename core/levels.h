@@ -5,8 +5,9 @@
  *   whose mean and variance equal the distribution's: mean + z_j sigma,
  *   z_j = (j - (n+1)/2) sqrt(12 / (n^2 - 1)), j = 1..n. For n = 3 this is
  *   the report's mean -+ sqrt(3/2) sigma, for n = 2 mean -+ sigma
- *   (Taguchi 1987; D'Errico and Zaino 1988, Technometrics 30(4); for
- *   n >= 4 the same moment-matching rule).
+ *   (Taguchi 1987, whose equal-weight levels match the first two moments,
+ *   as D'Errico and Zaino 1988, Technometrics 30(4), point out); for
+ *   n >= 4 tsimoa's own generalisation of that property.
  * uniform(mean, tol), n levels: equally spaced from mean - tol to
  *   mean + tol (the report's rule for n = 3: mean - tol, mean, mean + tol;
  *   n = 2: mean -+ tol).
