@@ -15,7 +15,7 @@
  *    residues mod 11, plus a constant row.
  *  - L18: Taguchi's published table (data).
  *  - L36, L36_3, L50, L54: the "difference scheme" construction (Bose and
- *    Bush 1952; Hedayat, Sloane and Stufken 1999, Sec. 6.3): a difference
+ *    Bush 1952; Hedayat, Sloane and Stufken 1999, Ch. 6): a difference
  *    scheme D(R, C; q) gives the C columns D[r][j] + s over the rows (r, s),
  *    s in Z_q; any columns that depend on r alone, forming an orthogonal
  *    array on the R values of r, are orthogonal to all of those. The
