@@ -139,7 +139,6 @@ int analyze_levels(const csv_t *c, int col, const char *path, int *code, double 
     return TS_OK;
 }
 
-#ifdef TS_HAVE_OA
 /* --design: factor f sits on array column fcol[f] (1-based); the CSV has
  * one row per run, in the array's order or numbered by a "run" column; a
  * CSV column named like a factor must hold that array column's levels.
@@ -252,5 +251,4 @@ out:
     oa_destroy(&a);
     return rc;
 }
-#endif
 

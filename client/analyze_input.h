@@ -8,12 +8,7 @@
 #include <stddef.h>
 #include "core/csv.h"
 
-#if defined(__has_include)
-#if __has_include("core/oa.h")
 #include "core/oa.h"
-#define TS_HAVE_OA 1
-#endif
-#endif
 
 /* Turn the message in err into "prefix: message", in place. */
 void analyze_prefix(char *err, size_t len, const char *prefix);
@@ -29,13 +24,11 @@ csv_t *analyze_load(const char *path, char *err, size_t errlen);
 int analyze_levels(const csv_t *c, int col, const char *path, int *code, double *values,
                    int *nlev, char *err, size_t errlen);
 
-#ifdef TS_HAVE_OA
 /* --design: factor f sits on array column fcol[f] (1-based). Fills
  * codes[f * n + run] from the array, puts y (nresp columns of n) in run
  * order, and checks the row count, the run column and any CSV column
  * named like a factor. */
 int analyze_design(const char *design, const csv_t *c, const char *file, int nfac, char **fname,
                    char **fcol, int *codes, double *y, int nresp, char *err, size_t errlen);
-#endif
 
 #endif

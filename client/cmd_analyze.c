@@ -305,15 +305,6 @@ int cmd_analyze(int argc, char **argv, const cli_global *g)
         snprintf(err, sizeof err, "give either --pool NAME,... or --auto-pool, not both");
         goto out;
     }
-#ifndef TS_HAVE_OA
-    if (design) {
-        snprintf(err, sizeof err,
-                 "--design %s: the array catalogue (core/oa.h) is not built yet; leave out "
-                 "--design and give the factors' level columns with --factor NAME=COLUMN",
-                 design);
-        goto out;
-    }
-#endif
     if (!(c = analyze_load(file, err, sizeof err)))
         goto out;
     {
@@ -355,7 +346,6 @@ int cmd_analyze(int argc, char **argv, const cli_global *g)
                 goto out;
             }
         }
-#ifdef TS_HAVE_OA
         if (design) {
             if (analyze_design(design, c, file, nfac, fname, fcol, codes, y, nresp, err, sizeof err))
                 goto out;
@@ -364,7 +354,6 @@ int cmd_analyze(int argc, char **argv, const cli_global *g)
                 fac[f].level = codes + (size_t)f * n;
             }
         }
-#endif
         for (int f = 0; f < nfac && !design; f++) {
             int col = csv_find(c, fcol[f]);
             if (col < 0) {

@@ -1,5 +1,4 @@
-/* report.c - see report.h. Built only when core/study.h (the designs
- * branch) is in the tree; report_text always. */
+/* report.c - see report.h. */
 #include "core/report.h"
 #include "core/report_int.h"
 #include "core/tables.h"
@@ -8,8 +7,6 @@ char *report_text(const cJSON *rep)
 {
     return tables_render_string(rep);
 }
-
-#ifdef TS_REPORT_HAVE_STUDY
 
 #include "core/anova.h"
 #include "core/err.h"
@@ -684,4 +681,3 @@ fail:
     return rc;
 }
 
-#endif /* TS_REPORT_HAVE_STUDY */

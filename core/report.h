@@ -33,14 +33,6 @@
 #ifndef TS_REPORT_H
 #define TS_REPORT_H
 
-#if defined(__has_include)
-#if __has_include("core/study.h")
-#define TS_REPORT_HAVE_STUDY 1
-#endif
-#endif
-
-#ifdef TS_REPORT_HAVE_STUDY
-
 #include <stddef.h>
 #include <stdint.h>
 #include <cjson/cJSON.h>
@@ -85,11 +77,8 @@ int report_build(const study_t *s, const report_acc *acc, report_rows_fn rows, v
 int report_campaign(const study_t *s, const cJSON *const *child, size_t nchild, cJSON **out,
                     char *err, size_t errlen);
 
-#endif /* TS_REPORT_HAVE_STUDY */
-
 /* The text tables of a report (or any analysis object): a new string the
  * caller frees, NULL on failure. Same as tables_render_string. */
-#include <cjson/cJSON.h>
 char *report_text(const cJSON *rep);
 
 #endif

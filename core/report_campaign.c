@@ -4,8 +4,6 @@
  * one factor (Table 4.8). See report.h. */
 #include "core/report.h"
 
-#ifdef TS_REPORT_HAVE_STUDY
-
 #include "core/err.h"
 #include "core/report_int.h"
 #include "core/sensitivity.h"
@@ -221,4 +219,3 @@ int report_campaign(const study_t *s, const cJSON *const *child, size_t nchild, 
     return TS_OK;
 }
 
-#endif /* TS_REPORT_HAVE_STUDY */

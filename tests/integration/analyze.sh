@@ -73,25 +73,21 @@ refuse "a --predict level out of range" "--predict: factor 'A' has levels 1..2 (
 refuse "a --predict with too few levels" "gives 1 levels for 2 factors" "$tmp/rob.csv" --factor A=A --factor B=B --response y1,y2 --predict 1
 refuse "several responses without factors" "needs the control factors" "$tmp/rob.csv" --response y1,y2
 
-# --design: with the catalogue, COLUMN is the array column and the CSV is checked against it
-"$B" analyze $T --design L8 --factor A=1 --factor B=2 --factor C=3 --response y >"$tmp/d" 2>"$tmp/de"
-if grep -q "not built yet" "$tmp/de"; then
-    ok "--design is refused with a clear message until the array catalogue is built"
-else
-    check "--design L8 reproduces table 2.6" 'grep -Eq "^B: .* 21\.125 .* 5\.121 .* 38\.75%" "$tmp/d"'
-    (head -n 2 $T; tail -n +3 $T | sort -r) >"$tmp/rev.csv"
-    "$B" analyze "$tmp/rev.csv" --design L8 --factor A=1 --factor B=2 --factor C=3 --response y >"$tmp/d2" 2>&1
-    check "--design orders rows by the run column" 'grep -Eq "^B: .* 21\.125 .* 5\.121" "$tmp/d2"'
-    refuse "levels inconsistent with the array column" "line 7, column 'B': level 1, but column 3 of L8 has level 2 in run 5" $T --design L8 --factor A=1 --factor B=3 --response y
-    refuse "the wrong row count for the array" "has 8 data rows but L9 has 9 runs" $T --design L9 --factor A=1 --response y
-    refuse "a factor on a column the array lacks" "factor 'A' is mapped to column '9', but L8 has columns 1..7" $T --design L8 --factor A=9 --response y
-    refuse "two factors on one column" "are both on column 1 of L8" $T --design L8 --factor A=1 --factor Z=1 --response y
-    refuse "an unknown array" "unknown array 'L99'" $T --design L99 --factor A=1 --response y
-    sed 's/^8,/7,/' $T >"$tmp/dup.csv"
-    refuse "a run given twice" "run 7 appears twice (also on line 9)" "$tmp/dup.csv" --design L8 --factor A=1 --response y
-    "$B" analyze $T --design L8 --factor A=1 --factor B=2 --factor C=3 --factor D=4 --factor E=5 --factor F=6 --factor G=7 --response y >"$tmp/d3" 2>&1
-    check "a saturated L8 reports F as unavailable, not inf or nan" 'grep -q "no degrees of freedom are left" "$tmp/d3" && ! grep -Eqi "inf|nan" "$tmp/d3"'
-fi
+# --design: COLUMN is the array column and the CSV is checked against the array
+"$B" analyze $T --design L8 --factor A=1 --factor B=2 --factor C=3 --response y >"$tmp/d" 2>&1
+check "--design L8 reproduces table 2.6" 'grep -Eq "^B: .* 21\.125 .* 5\.121 .* 38\.75%" "$tmp/d"'
+(head -n 2 $T; tail -n +3 $T | sort -r) >"$tmp/rev.csv"
+"$B" analyze "$tmp/rev.csv" --design L8 --factor A=1 --factor B=2 --factor C=3 --response y >"$tmp/d2" 2>&1
+check "--design orders rows by the run column" 'grep -Eq "^B: .* 21\.125 .* 5\.121" "$tmp/d2"'
+refuse "levels inconsistent with the array column" "line 7, column 'B': level 1, but column 3 of L8 has level 2 in run 5" $T --design L8 --factor A=1 --factor B=3 --response y
+refuse "the wrong row count for the array" "has 8 data rows but L9 has 9 runs" $T --design L9 --factor A=1 --response y
+refuse "a factor on a column the array lacks" "factor 'A' is mapped to column '9', but L8 has columns 1..7" $T --design L8 --factor A=9 --response y
+refuse "two factors on one column" "are both on column 1 of L8" $T --design L8 --factor A=1 --factor Z=1 --response y
+refuse "an unknown array" "unknown array 'L99'" $T --design L99 --factor A=1 --response y
+sed 's/^8,/7,/' $T >"$tmp/dup.csv"
+refuse "a run given twice" "run 7 appears twice (also on line 9)" "$tmp/dup.csv" --design L8 --factor A=1 --response y
+"$B" analyze $T --design L8 --factor A=1 --factor B=2 --factor C=3 --factor D=4 --factor E=5 --factor F=6 --factor G=7 --response y >"$tmp/d3" 2>&1
+check "a saturated L8 reports F as unavailable, not inf or nan" 'grep -q "no degrees of freedom are left" "$tmp/d3" && ! grep -Eqi "inf|nan" "$tmp/d3"'
 "$B" analyze --help >"$tmp/h" 2>&1
 check "--help exits 0 on stdout" '[ $? -eq 0 ] && grep -q "usage: tsimoa analyze" "$tmp/h"'
 echo "1..$n"

@@ -1,30 +1,19 @@
 /* test_report.c - the broker's study report: studies parsed by
  * core/study.h, rows flown in-process, report_build per kind, streaming
- * accumulators against rows, campaigns from child reports. Needs the
- * designs catalogue (core/study.h); without it the suite reports that it
- * has nothing to run. */
+ * accumulators against rows, campaigns from child reports. */
 #include <stdarg.h>
 #include <stddef.h>
 #include <setjmp.h>
 #include <cmocka.h>
 
-#include <stdio.h>
-#include "core/report.h"
-
-#ifndef TS_REPORT_HAVE_STUDY
-int main(void)
-{
-    printf("1..0 # SKIP core/study.h (the designs catalogue) is not in the tree\n");
-    return 0;
-}
-#else
-
 #include <math.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
 #include "core/anova.h"
 #include "core/err.h"
+#include "core/report.h"
 #include "core/tables.h"
 
 #define CLOSE(a, b, tol) assert_true(fabs((a) - (b)) <= (tol))
@@ -331,4 +320,3 @@ int main(void)
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
-#endif
