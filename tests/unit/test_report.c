@@ -308,6 +308,96 @@ static void campaign_compare_and_one_at_a_time(void **state)
     study_destroy(&s);
 }
 
+static study_t *s_load(const char *path)
+{
+    FILE *f = fopen(path, "rb");
+    static char buf[1 << 16];
+    size_t n;
+    study_t *s = NULL;
+    char err[TS_ERRLEN];
+    if (!f)
+        fail_msg("cannot open %s (run from the top of the tree)", path);
+    n = fread(buf, 1, sizeof buf, f);
+    fclose(f);
+    if (study_parse(buf, n, NULL, &s, err, sizeof err))
+        fail_msg("%s: %s", path, err);
+    return s;
+}
+
+static void sec43_study_reproduces_table49_shares(void **state)
+{
+    /* Table 4.9: density 49.14, mass 9.00, drag 1.31, velocity 24.80,
+     * flight path 3.82, altitude 4.10, latitude 4.80 %; azimuth and
+     * longitude pooled. Within 3 points (issue 5), error SS far below the
+     * report's single-precision 0.0195. */
+    static const char *names[7] = { "density", "mass", "drag", "velocity", "flight_path", "altitude", "latitude" };
+    static const double pct[7] = { 49.14, 9.00, 1.31, 24.80, 3.82, 4.10, 4.80 };
+    study_t *s = s_load("conf/studies/sec43_anova.json");
+    fly_ctx c = { s, -1 };
+    cJSON *rep = NULL;
+    const cJSON *an, *f;
+    char err[TS_ERRLEN];
+    (void)state;
+    assert_int_equal(report_build(s, NULL, s_fly, &c, &rep, err, sizeof err), TS_OK);
+    an = s_section(rep, "anova", 0);
+    assert_non_null(an);
+    assert_string_equal(cJSON_GetObjectItem(an, "response")->valuestring, "latitude");
+    cJSON_ArrayForEach(f, cJSON_GetObjectItem(an, "factors")) {
+        const char *n = cJSON_GetObjectItem(f, "name")->valuestring;
+        int found = 0;
+        for (int k = 0; k < 7; k++)
+            if (strcmp(n, names[k]) == 0) {
+                CLOSE(cJSON_GetObjectItem(f, "pct")->valuedouble, pct[k], 3.0);
+                found = 1;
+            }
+        if (!found)
+            assert_true(cJSON_IsTrue(cJSON_GetObjectItem(f, "pooled")));
+    }
+    assert_true(cJSON_GetObjectItem(cJSON_GetObjectItem(an, "error"), "ss")->valuedouble < 0.001);
+    CLOSE(cJSON_GetObjectItem(cJSON_GetObjectItem(an, "data"), "mean")->valuedouble, 33.5919, 0.01);
+    cJSON_Delete(rep);
+    study_destroy(&s);
+}
+
+static void sec44_study_reproduces_tables_412_413(void **state)
+{
+    static const double mean[9] = { 33.572, 33.692, 33.817, 33.755, 33.870, 33.092, 33.933, 33.178, 33.311 };
+    static const double sn1[9] = { 11.78, 13.16, 12.23, 13.14, 11.37, 3.63, 10.19, 4.80, 6.83 };
+    static const double sn3[9] = { 9.07, 6.94, 5.04, 5.98, 4.32, 9.73, 3.55, 11.33, 12.49 };
+    static const double lm1[3][3] = { { 12.39, 9.38, 7.27 }, { 11.70, 9.78, 7.57 }, { 6.74, 11.05, 11.26 } };
+    study_t *s = s_load("conf/studies/sec44_robust.json");
+    fly_ctx c = { s, -1 };
+    cJSON *rep = NULL;
+    const cJSON *rb, *row, *t, *f;
+    char err[TS_ERRLEN];
+    int i = 0, a = 0;
+    (void)state;
+    assert_int_equal(report_build(s, NULL, s_fly, &c, &rep, err, sizeof err), TS_OK);
+    rb = s_section(rep, "robust", 0);
+    assert_non_null(rb);
+    assert_string_equal(cJSON_GetObjectItem(rb, "response")->valuestring, "latitude");
+    cJSON_ArrayForEach(row, cJSON_GetObjectItem(rb, "rows")) {
+        const cJSON *sn = cJSON_GetObjectItem(row, "sn");
+        CLOSE(cJSON_GetObjectItem(row, "mean")->valuedouble, mean[i], 0.005);
+        CLOSE(cJSON_GetArrayItem(sn, 0)->valuedouble, sn1[i], 0.2);
+        CLOSE(cJSON_GetArrayItem(sn, 2)->valuedouble, sn3[i], 0.2);
+        i++;
+    }
+    assert_int_equal(i, 9);
+    /* Table 4.13, level means of SN(T1) */
+    t = cJSON_GetArrayItem(cJSON_GetObjectItem(rb, "tables"), 2);
+    assert_string_equal(cJSON_GetObjectItem(t, "characteristic")->valuestring, "SN(ntb 33.7)");
+    cJSON_ArrayForEach(f, cJSON_GetObjectItem(t, "factors")) {
+        for (int l = 0; l < 3; l++)
+            CLOSE(cJSON_GetArrayItem(cJSON_GetObjectItem(f, "level_means"), l)->valuedouble, lm1[a][l], 0.1);
+        a++;
+    }
+    /* the three verification points of the study carry predictions */
+    assert_int_equal(cJSON_GetArraySize(cJSON_GetObjectItem(rb, "predictions")), 3);
+    cJSON_Delete(rep);
+    study_destroy(&s);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -317,6 +407,8 @@ int main(void)
         cmocka_unit_test(sobol_report_of_the_sum_of_squares),
         cmocka_unit_test(robust_report_has_the_response_tables),
         cmocka_unit_test(campaign_compare_and_one_at_a_time),
+        cmocka_unit_test(sec43_study_reproduces_table49_shares),
+        cmocka_unit_test(sec44_study_reproduces_tables_412_413),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
