@@ -1,0 +1,214 @@
+/* outer.c - outer-array evaluation of a design point; see outer.h.
+ *
+ * The L27 is built here with the report's recursion (Appendix A
+ * CREATE_ORT_ARRAY, LIFESAT.md section 4) so that this evaluator stands on
+ * its own; it is checked against the standard L9 and for strength 2 in
+ * tests/unit/test_outer.c. */
+#include "core/outer.h"
+
+#include "core/err.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+/* Table 4.7 and the flightsim.dat columns (Appendix A): 3-sigma values in
+ * the data file are divided by 3; longitude, latitude and altitude spreads
+ * are absolute sigmas; mass is uniform +-5 %. */
+const outer_noise outer_table47[9] = {
+    { "density", OUTER_NORMAL, 0.10, 1, 1 },
+    { "mass", OUTER_UNIFORM, 0.05, 1, 2 },
+    { "drag", OUTER_NORMAL, 0.05 / 3.0, 1, 3 },
+    { "velocity", OUTER_NORMAL, 0.02 / 3.0, 1, 4 },
+    { "flight_path", OUTER_NORMAL, 0.0075 / 3.0, 1, 5 },
+    { "altitude", OUTER_NORMAL, 250.0, 0, 6 },
+    { "latitude", OUTER_NORMAL, 0.05, 0, 7 },
+    { "azimuth", OUTER_NORMAL, 0.01 / 3.0, 1, 8 },
+    { "longitude", OUTER_NORMAL, 0.1, 0, 9 },
+};
+
+static const int s_ls1[3][3] = { { 1, 2, 3 }, { 2, 3, 1 }, { 3, 1, 2 } };
+static const int s_ls2[3][3] = { { 1, 3, 2 }, { 2, 1, 3 }, { 3, 2, 1 } };
+
+void outer_l27(int l27[27][13])
+{
+    int a[27][13];
+    int rows = 3, cols = 1;
+    for (int r = 0; r < 3; r++) a[r][0] = r + 1;
+    while (rows < 27) {
+        int b[27][13];
+        for (int blk = 0; blk < 3; blk++) {
+            for (int r = 0; r < rows; r++) {
+                int *nr = b[blk * rows + r];
+                nr[0] = blk + 1;
+                for (int c = 0; c < cols; c++) {
+                    int o = a[r][c] - 1;
+                    for (int k = 0; k < 3; k++)
+                        nr[1 + 3 * c + k] = blk == 0 ? o + 1 : blk == 1 ? s_ls1[o][k] : s_ls2[o][k];
+                }
+            }
+        }
+        rows *= 3;
+        cols = 3 * cols + 1;
+        memcpy(a, b, sizeof a);
+    }
+    memcpy(l27, a, sizeof a);
+}
+
+int outer_check(const outer_spec *s, char *err, size_t errlen)
+{
+    if (!s || !s->model)
+        return ts_err(err, errlen, TS_EINVAL, "outer-array spec has no model");
+    const model_t *m = s->model;
+    if (m->nparams > OUTER_MAX_INPUTS)
+        return ts_err(err, errlen, TS_ELIMIT, "model %s has more than %d inputs", m->name, OUTER_MAX_INPUTS);
+    if (s->nnoise > OUTER_MAX_NOISE)
+        return ts_err(err, errlen, TS_EINVAL, "at most %d noise factors fit an L27 (got %zu)",
+                      OUTER_MAX_NOISE, s->nnoise);
+    for (size_t i = 0; i < s->nbase; i++)
+        if (model_param_index(m, s->base_names[i]) < 0)
+            return ts_err(err, errlen, TS_ENOTFOUND, "model %s has no input '%s'", m->name, s->base_names[i]);
+    for (size_t i = 0; i < s->nvars; i++)
+        if (model_param_index(m, s->var_names[i]) < 0)
+            return ts_err(err, errlen, TS_ENOTFOUND, "model %s has no input '%s' (a design variable)",
+                          m->name, s->var_names[i]);
+    unsigned used = 0;
+    for (size_t i = 0; i < s->nnoise; i++) {
+        const outer_noise *n = &s->noise[i];
+        if (model_param_index(m, n->name) < 0)
+            return ts_err(err, errlen, TS_ENOTFOUND, "model %s has no input '%s' (a noise factor)", m->name, n->name);
+        if (n->column < 1 || n->column > (int)s->nnoise || (used & (1u << n->column)))
+            return ts_err(err, errlen, TS_EINVAL,
+                          "noise factor %s has column %d; give each factor its own column 1..%zu",
+                          n->name, n->column, s->nnoise);
+        used |= 1u << n->column;
+        if (!(n->spread >= 0) || isinf(n->spread))
+            return ts_err(err, errlen, TS_EINVAL, "noise factor %s has spread %g; give a finite value >= 0",
+                          n->name, n->spread);
+    }
+    for (size_t i = 0; i < s->nresp; i++) {
+        if (model_output_index(m, s->resp[i].output) < 0)
+            return ts_err(err, errlen, TS_ENOTFOUND, "model %s has no output '%s'", m->name, s->resp[i].output);
+        if ((int)s->resp[i].stat < 0 || s->resp[i].stat > OUTER_MAX)
+            return ts_err(err, errlen, TS_EINVAL, "response %zu has an unknown statistic", i);
+    }
+    return TS_OK;
+}
+
+int outer_rows(const outer_spec *s, const double *x, double *rows, char *err, size_t errlen)
+{
+    int rc = outer_check(s, err, errlen);
+    if (rc) return rc;
+    const model_t *m = s->model;
+    double mean[OUTER_MAX_INPUTS];
+    model_defaults(m, mean);
+    for (size_t i = 0; i < s->nbase; i++)
+        mean[model_param_index(m, s->base_names[i])] = s->base_values[i];
+    for (size_t i = 0; i < s->nvars; i++) {
+        if (!isfinite(x[i]))
+            return ts_err(err, errlen, TS_EINVAL, "design variable %s is not finite", s->var_names[i]);
+        mean[model_param_index(m, s->var_names[i])] = x[i];
+    }
+    int l27[27][13];
+    outer_l27(l27);
+    int first = 13 - (int)s->nnoise; /* factors use the last nnoise columns */
+    for (int r = 0; r < OUTER_ROWS; r++) {
+        double *row = rows + (size_t)r * m->nparams;
+        memcpy(row, mean, m->nparams * sizeof *row);
+        for (size_t i = 0; i < s->nnoise; i++) {
+            const outer_noise *n = &s->noise[i];
+            int p = model_param_index(m, n->name);
+            double mu = mean[p];
+            double sp = n->relative ? n->spread * fabs(mu) : n->spread;
+            double half = n->dist == OUTER_NORMAL ? sqrt(1.5) * sp : sp;
+            int lev = l27[r][first + n->column - 1];
+            row[p] = mu + (lev - 2) * half;
+        }
+        if (m->check && (rc = m->check(row, err, errlen)) != 0) return rc;
+    }
+    return TS_OK;
+}
+
+double outer_stat_of(outer_stat st, const double *y, size_t n, double target)
+{
+    if (n == 0) return NAN;
+    double sum = 0, lo = INFINITY, hi = -INFINITY;
+    for (size_t i = 0; i < n; i++) {
+        if (isnan(y[i])) return NAN;
+        sum += y[i];
+        if (y[i] < lo) lo = y[i];
+        if (y[i] > hi) hi = y[i];
+    }
+    double mean = sum / (double)n;
+    switch (st) {
+    case OUTER_MEAN: return mean;
+    case OUTER_MIN: return lo;
+    case OUTER_MAX: return hi;
+    case OUTER_SIGMA: {
+        if (n < 2) return NAN;
+        double ss = 0;
+        for (size_t i = 0; i < n; i++) ss += (y[i] - mean) * (y[i] - mean);
+        return sqrt(ss / (double)(n - 1));
+    }
+    case OUTER_SIGMA_PAPER: {
+        /* Appendix A: VAR = (VAR (n-2) + (x - MEAN_n)^2) / (n-1), with the
+         * running mean MEAN_n that includes x. */
+        if (n < 2) return NAN;
+        double m = y[0], var = 0;
+        for (size_t k = 2; k <= n; k++) {
+            m += (y[k - 1] - m) / (double)k;
+            var = (var * (double)(k - 2) + (y[k - 1] - m) * (y[k - 1] - m)) / (double)(k - 1);
+        }
+        return sqrt(var);
+    }
+    case OUTER_SN: {
+        double msd = 0;
+        for (size_t i = 0; i < n; i++) msd += (y[i] - target) * (y[i] - target);
+        msd /= (double)n;
+        return msd > 0 ? -10.0 * log10(msd) : INFINITY;
+    }
+    }
+    return NAN;
+}
+
+static const char *const s_stat_names[] = { "mean", "sigma", "sigma_paper", "sn", "min", "max" };
+
+const char *outer_stat_name(outer_stat st)
+{
+    return (int)st >= 0 && st <= OUTER_MAX ? s_stat_names[st] : "?";
+}
+
+int outer_stat_parse(const char *name)
+{
+    for (int i = 0; i <= OUTER_MAX; i++)
+        if (name && strcmp(name, s_stat_names[i]) == 0) return i;
+    return -1;
+}
+
+int outer_eval(const outer_spec *s, const double *x, double *resp, char *err, size_t errlen)
+{
+    int rc = outer_check(s, err, errlen);
+    if (rc) return rc;
+    const model_t *m = s->model;
+    double *rows = malloc((size_t)OUTER_ROWS * m->nparams * sizeof *rows);
+    double *out = malloc((size_t)OUTER_ROWS * m->noutputs * sizeof *out);
+    int status[OUTER_ROWS];
+    if (!rows || !out) {
+        rc = ts_err(err, errlen, TS_ENOMEM, "out of memory for the outer array");
+        goto done;
+    }
+    rc = outer_rows(s, x, rows, err, errlen);
+    if (rc) goto done;
+    model_run_batch(m, OUTER_ROWS, rows, out, status);
+    for (size_t k = 0; k < s->nresp; k++) {
+        int o = model_output_index(m, s->resp[k].output);
+        double y[OUTER_ROWS];
+        for (int r = 0; r < OUTER_ROWS; r++)
+            y[r] = status[r] == 0 ? out[(size_t)r * m->noutputs + o] : NAN;
+        resp[k] = outer_stat_of(s->resp[k].stat, y, OUTER_ROWS, s->resp[k].target);
+    }
+done:
+    free(rows);
+    free(out);
+    return rc;
+}
