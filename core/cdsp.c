@@ -352,6 +352,47 @@ static void s_jacobian(const cdsp_problem *p, const cdsp_history *h, const long 
     }
 }
 
+/* The first merit level where a and b differ (beyond ftol), else the
+ * first level of b that is not zero, else the last. */
+static size_t s_decisive(const double *a, const double *b, size_t len, double ftol)
+{
+    for (size_t l = 0; l < len; l++) {
+        double tol = ftol * (1.0 + fmax(fabs(a[l]), fabs(b[l])));
+        if (fabs(a[l] - b[l]) > tol) return l;
+    }
+    for (size_t l = 0; l < len; l++)
+        if (b[l] > ftol) return l;
+    return len - 1;
+}
+
+/* Gradient (scaled units) of merit level lv (0 = violation, l >= 1 = z_l)
+ * at responses r with Jacobian Ju. */
+static void s_level_grad(const cdsp_problem *p, const double *r, const double *Ju, size_t lv, double *g)
+{
+    size_t n = p->nvars;
+    for (size_t j = 0; j < n; j++) g[j] = 0;
+    if (lv == 0) {
+        for (size_t k = 0; k < p->ncons; k++) {
+            const cdsp_con *c = &p->cons[k];
+            if (!c->enforce) continue;
+            double s = s_cscale(c), v = r[c->resp] / s;
+            double sg = v > c->hi ? 1.0 : v < c->lo ? -1.0 : 0.0;
+            for (size_t j = 0; j < n; j++) g[j] += sg * Ju[c->resp * n + j] / s;
+        }
+        return;
+    }
+    const cdsp_level *L = &p->levels[lv - 1];
+    for (size_t t = 0; t < L->nterms; t++) {
+        const cdsp_term *tm = &L->terms[t];
+        const cdsp_goal *q = &p->goals[tm->goal];
+        double s = s_gscale(q), d = (r[q->resp] - q->target) / s;   /* d+ - d- */
+        double sg = 0;
+        if (d > 0 && (tm->which & CDSP_DPLUS)) sg = 1.0;
+        if (d < 0 && (tm->which & CDSP_DMINUS)) sg = -1.0;
+        for (size_t j = 0; j < n; j++) g[j] += tm->weight * sg * Ju[q->resp * n + j] / s;
+    }
+}
+
 static int s_replay(s_ctx *c, char *err, size_t errlen)
 {
     const cdsp_problem *p = c->p;
@@ -373,12 +414,9 @@ static int s_replay(s_ctx *c, char *err, size_t errlen)
         return TS_OK;
     }
     if ((rc = s_trial(c, 0, 1, xk, Mk, 0))) return rc;
-    double delta[CDSP_MAX_VARS], uprev[CDSP_MAX_VARS];
-    for (size_t j = 0; j < n; j++) {
-        delta[j] = c->o.delta0;
-        uprev[j] = 0;
-    }
-    int iter = 0;
+    double delta[CDSP_MAX_VARS];
+    for (size_t j = 0; j < n; j++) delta[j] = c->o.delta0;
+    int iter = 0, restart_iter = -1;
     for (;;) {
         if (iter >= c->o.max_iter) {
             res->reason = CDSP_DONE_ITER;
@@ -387,8 +425,15 @@ static int s_replay(s_ctx *c, char *err, size_t errlen)
         double dmax = 0;
         for (size_t j = 0; j < n; j++) dmax = fmax(dmax, delta[j]);
         if (dmax < c->o.delta_min) {
-            res->reason = CDSP_DONE_DELTA;
-            return TS_OK;
+            /* Restart the boxes once per run of progress: a zig-zag along
+             * a curved ridge shrinks them long before the optimum. */
+            if (iter == restart_iter) {
+                res->reason = CDSP_DONE_DELTA;
+                return TS_OK;
+            }
+            restart_iter = iter;
+            for (size_t j = 0; j < n; j++) delta[j] = c->o.delta0;
+            continue;
         }
         s_jacobian(p, c->h, rows, xk, Ju);
         rc = s_lgp(p, xk, rk, Ju, delta, u, err, errlen);
@@ -406,15 +451,29 @@ static int s_replay(s_ctx *c, char *err, size_t errlen)
         if (s_lookup(c, xc, crows, &rc)) return rc;
         const double *rc_ = c->h->r + (size_t)crows[0] * m;
         int ok = s_merit(p, rc_, Mc, NULL);
-        if (ok && s_better(Mc, Mk, len, c->o.ftol)) {
+        int better = ok && s_better(Mc, Mk, len, c->o.ftol);
+        /* Move limits per variable (in the manner of Rprop): the level
+         * that decided between x_k and x_c is differentiated at both; a
+         * variable whose derivative changes sign overshot and halves its
+         * box. An accepted step doubles the box of a variable that ran
+         * into it; a rejected one with no such sign change (above
+         * delta_min) halves all. */
+        int flip[CDSP_MAX_VARS] = { 0 };
+        if (ok) {
+            double Jc[CDSP_MAX_RESP * CDSP_MAX_VARS], gk[CDSP_MAX_VARS], gc[CDSP_MAX_VARS];
+            size_t lv = s_decisive(Mc, Mk, len, c->o.ftol);
+            s_jacobian(p, c->h, crows, xc, Jc);
+            s_level_grad(p, rk, Ju, lv, gk);
+            s_level_grad(p, rc_, Jc, lv, gc);
+            for (size_t j = 0; j < n; j++)
+                flip[j] = gk[j] * gc[j] < 0;
+        }
+        if (better) {
             iter++;
             if ((rc = s_trial(c, iter, 1, xc, Mc, dmax))) return rc;
-            /* Adaptive move limits: a variable whose step reverses halves
-             * its box, one that ran into its box doubles it. */
             for (size_t j = 0; j < n; j++) {
-                if (u[j] * uprev[j] < 0) delta[j] *= 0.5;
+                if (flip[j]) delta[j] *= 0.5;
                 else if (fabs(u[j]) >= delta[j] * (1 - 1e-9)) delta[j] = fmin(2 * delta[j], 1.0);
-                uprev[j] = u[j];
             }
             memcpy(xk, xc, n * sizeof *xk);
             memcpy(rows, crows, sizeof rows);
@@ -425,7 +484,16 @@ static int s_replay(s_ctx *c, char *err, size_t errlen)
             res->iterations = iter;
         } else {
             if ((rc = s_trial(c, iter, 0, xc, ok ? Mc : NULL, dmax))) return rc;
-            for (size_t j = 0; j < n; j++) delta[j] *= 0.5;
+            /* Each rejection halves at least one box that is still above
+             * delta_min, so rejections cannot repeat forever. */
+            int shrunk = 0;
+            for (size_t j = 0; j < n; j++)
+                if (flip[j] && delta[j] >= c->o.delta_min) {
+                    delta[j] *= 0.5;
+                    shrunk++;
+                }
+            if (!shrunk)
+                for (size_t j = 0; j < n; j++) delta[j] *= 0.5;
         }
     }
 }
