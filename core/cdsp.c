@@ -34,6 +34,7 @@ static cdsp_options s_options(const cdsp_options *in)
     if (!(o.xtol > 0)) o.xtol = 1e-4;
     if (!(o.ftol > 0)) o.ftol = 1e-6;
     if (o.max_iter <= 0) o.max_iter = 50;
+    if (!(o.ctol > 0)) o.ctol = 1e-4;
     return o;
 }
 
@@ -106,16 +107,42 @@ static double s_step_of(const cdsp_var *v)
     return v->h > 0 ? v->h : 0.01 * (v->hi - v->lo);
 }
 
-/* The base point and its difference points: n + 1 rows of pts. */
+/* Points per batch: the base point and one (forward) or two (central)
+ * difference points per variable. */
+static size_t s_batch_size(const cdsp_problem *p)
+{
+    return 1 + (p->opt.central ? 2 : 1) * p->nvars;
+}
+
+/* Offsets of variable j's difference points at x, in units of h:
+ * forward +1 (-1 past the upper bound); central +1, -1, or at a bound the
+ * one-sided second-order pair -1, -2 / +1, +2. */
+static void s_offsets(const cdsp_problem *p, const double *x, size_t j, double off[2])
+{
+    const cdsp_var *v = &p->vars[j];
+    double h = s_step_of(v);
+    if (!p->opt.central) {
+        off[0] = x[j] + h <= v->hi ? 1.0 : -1.0;
+        off[1] = 0;
+        return;
+    }
+    if (x[j] + h > v->hi) { off[0] = -1; off[1] = -2; }
+    else if (x[j] - h < v->lo) { off[0] = 1; off[1] = 2; }
+    else { off[0] = 1; off[1] = -1; }
+}
+
 static void s_batch(const cdsp_problem *p, const double *x, double *pts)
 {
-    size_t n = p->nvars;
+    size_t n = p->nvars, k = 1, per = p->opt.central ? 2 : 1;
     memcpy(pts, x, n * sizeof *pts);
     for (size_t j = 0; j < n; j++) {
-        double *q = pts + (j + 1) * n;
-        memcpy(q, x, n * sizeof *q);
-        double hj = s_step_of(&p->vars[j]);
-        q[j] = x[j] + hj <= p->vars[j].hi ? x[j] + hj : x[j] - hj;
+        double off[2], h = s_step_of(&p->vars[j]);
+        s_offsets(p, x, j, off);
+        for (size_t e = 0; e < per; e++, k++) {
+            double *q = pts + k * n;
+            memcpy(q, x, n * sizeof *q);
+            q[j] = x[j] + off[e] * h;
+        }
     }
 }
 
@@ -152,11 +179,11 @@ static int s_need(s_ctx *c, const double *x)
  * need[]; returns 1 if any is missing. */
 static int s_lookup(s_ctx *c, const double *x, long *rows, int *rc)
 {
-    double pts[(CDSP_MAX_VARS + 1) * CDSP_MAX_VARS];
-    size_t n = c->p->nvars;
+    double pts[(2 * CDSP_MAX_VARS + 1) * CDSP_MAX_VARS];
+    size_t n = c->p->nvars, nb = s_batch_size(c->p);
     int missing = 0;
     s_batch(c->p, x, pts);
-    for (size_t i = 0; i <= n; i++) {
+    for (size_t i = 0; i < nb; i++) {
         rows[i] = s_find(c, pts + i * n);
         if (rows[i] < 0) {
             missing = 1;
@@ -168,7 +195,7 @@ static int s_lookup(s_ctx *c, const double *x, long *rows, int *rc)
 
 /* True merit at responses r: M[0] = violation, M[1..L] = z. Also fills
  * the per-goal deviations and constraint values when out is set. */
-static int s_merit(const cdsp_problem *p, const double *r, double *M, cdsp_result *out)
+static int s_merit(const cdsp_problem *p, double ctol, const double *r, double *M, cdsp_result *out)
 {
     double dm[CDSP_MAX_RESP], dp[CDSP_MAX_RESP];
     for (size_t i = 0; i < p->nresp; i++)
@@ -181,7 +208,7 @@ static int s_merit(const cdsp_problem *p, const double *r, double *M, cdsp_resul
         if (c->enforce) viol += e;
         if (out) {
             out->con[k] = v;
-            out->violated[k] = e > CDSP_VIOL_TOL;
+            out->violated[k] = e > ctol;
         }
     }
     for (size_t g = 0; g < p->ngoals; g++) {
@@ -190,7 +217,7 @@ static int s_merit(const cdsp_problem *p, const double *r, double *M, cdsp_resul
         dm[g] = d > 0 ? d : 0;
         dp[g] = d < 0 ? -d : 0;
     }
-    M[0] = viol;
+    M[0] = viol > ctol ? viol - ctol : 0.0;
     for (size_t l = 0; l < p->nlevels; l++) {
         double z = 0;
         for (size_t t = 0; t < p->levels[l].nterms; t++) {
@@ -224,7 +251,7 @@ static int s_better(const double *a, const double *b, size_t len, double ftol)
 /* Solve the linearised LGP at xk in the trust box delta; u[] gets the
  * scaled step (x = xk + u (hi - lo)). */
 static int s_lgp(const cdsp_problem *p, const double *xk, const double *rk, const double *Ju,
-                 const double *delta, double *u, char *err, size_t errlen)
+                 const double *delta, const double *shift, double *u, char *err, size_t errlen)
 {
     size_t n = p->nvars, G = p->ngoals, C = 0, L = p->nlevels;
     for (size_t k = 0; k < p->ncons; k++) C += p->cons[k].enforce != 0;
@@ -258,7 +285,7 @@ static int s_lgp(const cdsp_problem *p, const double *xk, const double *rk, cons
     for (size_t k = 0; k < p->ncons; k++) {
         const cdsp_con *q = &p->cons[k];
         if (!q->enforce) continue;
-        double s = s_cscale(q), v = rk[q->resp] / s;
+        double s = s_cscale(q), v = (rk[q->resp] + (shift ? shift[k] : 0.0)) / s;
         for (size_t j = 0; j < n; j++) ca[c * n + j] = Ju[q->resp * n + j] / s;
         clo[c] = q->lo - v;
         chi[c] = q->hi - v;
@@ -335,18 +362,29 @@ static int s_trial(s_ctx *c, int iter, int accepted, const double *x, const doub
     return TS_OK;
 }
 
-/* Jacobian in scaled units from the batch rows; NaN differences count 0. */
+/* Jacobian in scaled units from the batch rows (s_batch's order); NaN
+ * differences count 0. */
 static void s_jacobian(const cdsp_problem *p, const cdsp_history *h, const long *rows,
                        const double *xk, double *Ju)
 {
     size_t n = p->nvars, m = p->nresp;
     const double *r0 = h->r + (size_t)rows[0] * m;
     for (size_t j = 0; j < n; j++) {
-        const double *xj = h->x + (size_t)rows[j + 1] * n;
-        const double *rj = h->r + (size_t)rows[j + 1] * m;
-        double dx = xj[j] - xk[j], range = p->vars[j].hi - p->vars[j].lo;
+        double off[2], range = p->vars[j].hi - p->vars[j].lo, hj = s_step_of(&p->vars[j]);
+        s_offsets(p, xk, j, off);
+        const double *r1, *r2 = NULL;
+        if (p->opt.central) {
+            r1 = h->r + (size_t)rows[1 + 2 * j] * m;
+            r2 = h->r + (size_t)rows[2 + 2 * j] * m;
+        } else
+            r1 = h->r + (size_t)rows[1 + j] * m;
         for (size_t i = 0; i < m; i++) {
-            double d = (rj[i] - r0[i]) / dx * range;
+            double d;
+            if (!p->opt.central) d = (r1[i] - r0[i]) / (off[0] * hj);
+            else if (off[1] == -off[0]) d = (r1[i] - r2[i]) / (2 * hj);
+            else /* one-sided, second order: (-3 f0 + 4 f1 - f2) / (2 h s) */
+                d = (-3 * r0[i] + 4 * r1[i] - r2[i]) / (2 * hj * off[0]);
+            d *= range;
             Ju[i * n + j] = isfinite(d) ? d : 0.0;
         }
     }
@@ -401,7 +439,7 @@ static int s_replay(s_ctx *c, char *err, size_t errlen)
     double xk[CDSP_MAX_VARS], xc[CDSP_MAX_VARS], u[CDSP_MAX_VARS];
     double Mk[CDSP_MAX_LEVELS + 1], Mc[CDSP_MAX_LEVELS + 1];
     double Ju[CDSP_MAX_RESP * CDSP_MAX_VARS];
-    long rows[CDSP_MAX_VARS + 1], crows[CDSP_MAX_VARS + 1];
+    long rows[2 * CDSP_MAX_VARS + 1], crows[2 * CDSP_MAX_VARS + 1];
     int rc = TS_OK;
 
     for (size_t j = 0; j < n; j++)
@@ -409,7 +447,7 @@ static int s_replay(s_ctx *c, char *err, size_t errlen)
     memcpy(res->x, xk, n * sizeof *xk);
     if (s_lookup(c, xk, rows, &rc)) return rc;
     const double *rk = c->h->r + (size_t)rows[0] * m;
-    if (!s_merit(p, rk, Mk, res)) {
+    if (!s_merit(p, c->o.ctol, rk, Mk, res)) {
         res->reason = CDSP_FAILED;
         return TS_OK;
     }
@@ -436,7 +474,7 @@ static int s_replay(s_ctx *c, char *err, size_t errlen)
             continue;
         }
         s_jacobian(p, c->h, rows, xk, Ju);
-        rc = s_lgp(p, xk, rk, Ju, delta, u, err, errlen);
+        rc = s_lgp(p, xk, rk, Ju, delta, NULL, u, err, errlen);
         if (rc) return rc;
         double step = 0;
         for (size_t j = 0; j < n; j++) {
@@ -450,8 +488,39 @@ static int s_replay(s_ctx *c, char *err, size_t errlen)
         }
         if (s_lookup(c, xc, crows, &rc)) return rc;
         const double *rc_ = c->h->r + (size_t)crows[0] * m;
-        int ok = s_merit(p, rc_, Mc, NULL);
+        int ok = s_merit(p, c->o.ctol, rc_, Mc, NULL);
         int better = ok && s_better(Mc, Mk, len, c->o.ftol);
+        if (ok && !better && s_decisive(Mc, Mk, len, c->o.ftol) == 0) {
+            /* Second-order correction: the candidate broke an enforced
+             * constraint by its curvature. Shift each constraint by what
+             * the linear model missed at x_c and solve once more. */
+            double shift[CDSP_MAX_RESP], us[CDSP_MAX_VARS], xs[CDSP_MAX_VARS], Ms[CDSP_MAX_LEVELS + 1];
+            long srows[2 * CDSP_MAX_VARS + 1];
+            for (size_t k = 0; k < p->ncons; k++) {
+                size_t q = p->cons[k].resp;
+                double pred = rk[q];
+                for (size_t j = 0; j < n; j++) pred += Ju[q * n + j] * u[j];
+                shift[k] = rc_[q] - pred;
+            }
+            rc = s_lgp(p, xk, rk, Ju, delta, shift, us, err, errlen);
+            if (rc) return rc;
+            for (size_t j = 0; j < n; j++) {
+                double range = p->vars[j].hi - p->vars[j].lo;
+                xs[j] = fmin(fmax(xk[j] + us[j] * range, p->vars[j].lo), p->vars[j].hi);
+            }
+            if (memcmp(xs, xc, n * sizeof *xs) != 0) {
+                if ((rc = s_trial(c, iter, 0, xc, Mc, dmax))) return rc;
+                if (s_lookup(c, xs, srows, &rc)) return rc;
+                const double *rs = c->h->r + (size_t)srows[0] * m;
+                memcpy(xc, xs, n * sizeof *xs);
+                memcpy(u, us, n * sizeof *us);
+                memcpy(crows, srows, sizeof srows);
+                rc_ = rs;
+                ok = s_merit(p, c->o.ctol, rs, Ms, NULL);
+                if (ok) memcpy(Mc, Ms, len * sizeof *Ms);
+                better = ok && s_better(Mc, Mk, len, c->o.ftol);
+            }
+        }
         /* Move limits per variable (in the manner of Rprop): the level
          * that decided between x_k and x_c is differentiated at both; a
          * variable whose derivative changes sign overshot and halves its
@@ -480,7 +549,7 @@ static int s_replay(s_ctx *c, char *err, size_t errlen)
             memcpy(Mk, Mc, len * sizeof *Mk);
             rk = rc_;
             memcpy(res->x, xk, n * sizeof *xk);
-            s_merit(p, rk, Mk, res);
+            s_merit(p, c->o.ctol, rk, Mk, res);
             res->iterations = iter;
         } else {
             if ((rc = s_trial(c, iter, 0, xc, ok ? Mc : NULL, dmax))) return rc;

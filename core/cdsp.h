@@ -10,24 +10,28 @@
  * Z = [z_1 .. z_L], z_l a weighted sum of d-/d+ of some goals.
  *
  * Method (an ALP-style sequential linear programme, Mistree et al. 1992):
- *  1. At the iterate x_k evaluate r(x_k) and the forward differences
- *     r(x_k + h_j e_j) (backward when x_k + h_j passes the upper bound):
- *     n + 1 points, one batch, flown in parallel.
+ *  1. At the iterate x_k evaluate r(x_k) and its differences: forward
+ *     r(x_k + h_j e_j) (backward past the upper bound), n + 1 points, or
+ *     with opt.central r(x_k +- h_j e_j) (one-sided second order at a
+ *     bound), 2n + 1 points; one batch, flown in parallel.
  *  2. Linearise goals and constraints; solve the lexicographic LGP
  *     (goalprog.h) in the trust box |x - x_k| <= delta (hi - lo), inside
  *     the bounds. Enforced constraints are hard rows of the LGP; when they
  *     cannot hold in the box their violation becomes priority 0.
  *  3. Evaluate the candidate x_c together with its difference points (the
  *     next iteration's batch). Compare the true merit
- *     M = [violation of enforced constraints, z_1, ..., z_L]
+ *     M = [violation of enforced constraints beyond ctol, z_1, ..., z_L]
  *     lexicographically (levels within ftol (1 + |z|) count as equal): if
  *     M(x_c) < M(x_k) accept (x_{k+1} = x_c; delta doubles when the step
  *     reached the trust box), else halve delta and re-solve at x_k.
  *  4. Stop (cdsp_reason) when the LGP step is below xtol (scaled by the
  *     range), delta falls below delta_min, or after max_iter accepted
  *     iterations.
- * A constraint with enforce = 0 is only monitored: evaluated, reported and
- * flagged when violated, as the report's scenario 3 result is.
+ * Violations up to ctol count as none (so steps along a curved constraint
+ * boundary, whose tangent steps leave it slightly, are accepted) and a
+ * constraint is flagged violated past ctol. A constraint with enforce = 0
+ * is only monitored: evaluated, reported and flagged when violated, as the
+ * report's scenario 3 result is.
  *
  * Resumable: cdsp_step(problem, history) replays the method from the start
  * point over the history of evaluated points (exact double equality of x,
@@ -43,7 +47,6 @@
 #define CDSP_MAX_VARS 32
 #define CDSP_MAX_RESP 64
 #define CDSP_MAX_LEVELS 16
-#define CDSP_VIOL_TOL 1e-6  /* a constraint is flagged past this (scaled units) */
 
 typedef struct {
     const char *name;  /* model input, e.g. "velocity" */
@@ -86,6 +89,8 @@ typedef struct {
     double xtol;       /* stop when the LGP step is below this, scaled (1e-4) */
     double ftol;       /* relative tolerance of the merit comparison (1e-9) */
     int max_iter;      /* accepted iterations (50) */
+    int central;       /* 1: central differences (2n + 1 points a batch) */
+    double ctol;       /* constraint tolerance, scaled units (1e-4) */
 } cdsp_options;
 
 typedef struct {
