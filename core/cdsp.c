@@ -431,6 +431,16 @@ static void s_level_grad(const cdsp_problem *p, const double *r, const double *J
     }
 }
 
+/* x_k + u (hi - lo), inside the bounds, with the LP's round-off at a
+ * bound (GLPK's feasibility tolerance) snapped onto it. */
+static double s_move(const cdsp_var *v, double xk, double u)
+{
+    double range = v->hi - v->lo, x = xk + u * range;
+    if (x >= v->hi - 1e-6 * range) return v->hi;
+    if (x <= v->lo + 1e-6 * range) return v->lo;
+    return x;
+}
+
 static int s_replay(s_ctx *c, char *err, size_t errlen)
 {
     const cdsp_problem *p = c->p;
@@ -479,8 +489,7 @@ static int s_replay(s_ctx *c, char *err, size_t errlen)
         double step = 0;
         for (size_t j = 0; j < n; j++) {
             step = fmax(step, fabs(u[j]));
-            double range = p->vars[j].hi - p->vars[j].lo;
-            xc[j] = fmin(fmax(xk[j] + u[j] * range, p->vars[j].lo), p->vars[j].hi);
+            xc[j] = s_move(&p->vars[j], xk[j], u[j]);
         }
         if (step < c->o.xtol) {
             res->reason = CDSP_DONE_STEP;
@@ -505,8 +514,7 @@ static int s_replay(s_ctx *c, char *err, size_t errlen)
             rc = s_lgp(p, xk, rk, Ju, delta, shift, us, err, errlen);
             if (rc) return rc;
             for (size_t j = 0; j < n; j++) {
-                double range = p->vars[j].hi - p->vars[j].lo;
-                xs[j] = fmin(fmax(xk[j] + us[j] * range, p->vars[j].lo), p->vars[j].hi);
+                xs[j] = s_move(&p->vars[j], xk[j], us[j]);
             }
             if (memcmp(xs, xc, n * sizeof *xs) != 0) {
                 if ((rc = s_trial(c, iter, 0, xc, Mc, dmax))) return rc;
