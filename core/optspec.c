@@ -114,7 +114,8 @@ static int s_noise(optspec_t *s, const cJSON *root, char *err, size_t errlen)
         o->relative = p != NULL;
         o->spread = a ? a->valuedouble : p->valuedouble / 100.0;
         double col;
-        if ((rc = s_num(f, "column", (double)(i + 1), &col, o->name, err, errlen))) return rc;
+        /* Default: the last n columns in factor order (the report's rule). */
+        if ((rc = s_num(f, "column", (double)(13 - n + i + 1), &col, o->name, err, errlen))) return rc;
         o->column = (int)col;
         i++;
     }

@@ -14,7 +14,13 @@
 
 /* Table 4.7 and the flightsim.dat columns (Appendix A): 3-sigma values in
  * the data file are divided by 3; longitude, latitude and altitude spreads
- * are absolute sigmas; mass is uniform +-5 %. */
+ * are absolute sigmas; mass is uniform +-5 %. The data file's column
+ * numbers are taken as L27 columns 1..9 (as conf/studies/sec43_anova.json
+ * of the designs library does): that reproduces the report's Chapter 5
+ * sigmas (its running recursion) within 0.5 % - 0.2155 at the scenario 1
+ * design of Table 5.3 (report 0.215), 0.1941 at scenario 3 (0.193), 0.378
+ * at scenario 4 (0.376) - where the last nine columns (5..13) give 1.5 %
+ * less. */
 const outer_noise outer_table47[9] = {
     { "density", OUTER_NORMAL, 0.10, 1, 1 },
     { "mass", OUTER_UNIFORM, 0.05, 1, 2 },
@@ -77,10 +83,10 @@ int outer_check(const outer_spec *s, char *err, size_t errlen)
         const outer_noise *n = &s->noise[i];
         if (model_param_index(m, n->name) < 0)
             return ts_err(err, errlen, TS_ENOTFOUND, "model %s has no input '%s' (a noise factor)", m->name, n->name);
-        if (n->column < 1 || n->column > (int)s->nnoise || (used & (1u << n->column)))
+        if (n->column < 1 || n->column > 13 || (used & (1u << n->column)))
             return ts_err(err, errlen, TS_EINVAL,
-                          "noise factor %s has column %d; give each factor its own column 1..%zu",
-                          n->name, n->column, s->nnoise);
+                          "noise factor %s has column %d; give each factor its own L27 column 1..13",
+                          n->name, n->column);
         used |= 1u << n->column;
         if (!(n->spread >= 0) || isinf(n->spread))
             return ts_err(err, errlen, TS_EINVAL, "noise factor %s has spread %g; give a finite value >= 0",
@@ -111,7 +117,6 @@ int outer_rows(const outer_spec *s, const double *x, double *rows, char *err, si
     }
     int l27[27][13];
     outer_l27(l27);
-    int first = 13 - (int)s->nnoise; /* factors use the last nnoise columns */
     for (int r = 0; r < OUTER_ROWS; r++) {
         double *row = rows + (size_t)r * m->nparams;
         memcpy(row, mean, m->nparams * sizeof *row);
@@ -121,7 +126,7 @@ int outer_rows(const outer_spec *s, const double *x, double *rows, char *err, si
             double mu = mean[p];
             double sp = n->relative ? n->spread * fabs(mu) : n->spread;
             double half = n->dist == OUTER_NORMAL ? sqrt(1.5) * sp : sp;
-            int lev = l27[r][first + n->column - 1];
+            int lev = l27[r][n->column - 1];
             row[p] = mu + (lev - 2) * half;
         }
         if (m->check && (rc = m->check(row, err, errlen)) != 0) return rc;

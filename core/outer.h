@@ -30,7 +30,7 @@ typedef struct {
     outer_dist dist;
     double spread;      /* sigma (normal) or tolerance (uniform) */
     int relative;       /* 1: spread is a fraction of |mean| */
-    int column;         /* 1-based among the last nfactors columns of L27 */
+    int column;         /* 1-based column of the L27 (1..13), one factor each */
 } outer_noise;
 
 typedef enum {
