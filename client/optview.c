@@ -178,7 +178,7 @@ int optview_contour_gnuplot(FILE *script, const optspec_t *spec, size_t n, const
             pl->factors[fy].lo, pl->factors[fy].hi);
     fprintf(script,
             "set key off\nset palette rgb 33,13,10\nset pm3d map interpolate 4,4\n"
-            "set contour base\nset cntrparam levels 10\n"
+            "set contour base\nset cntrparam levels 10\nset cntrlabel onecolor\n"
             "splot $grid using 1:2:3 with pm3d notitle, $grid using 1:2:3 with lines nosurface lc 'black' notitle\n");
     return TS_OK;
 }
