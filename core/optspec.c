@@ -7,6 +7,7 @@
 
 #include <cjson/cJSON.h>
 #include <math.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -460,4 +461,206 @@ int optspec_eval(void *ctx, const double *x, double *r, char *err, size_t errlen
 {
     const optspec_t *s = ctx;
     return outer_eval(&s->outer, x, r, err, errlen);
+}
+
+/* A number that parses back to the same double (cJSON's printer may drop
+ * the last digits). */
+static cJSON *s_add_exact(cJSON *obj, const char *key, double v)
+{
+    char cell[40];
+    snprintf(cell, sizeof cell, "%.17g", v);
+    return cJSON_AddRawToObject(obj, key, cell);
+}
+
+int optspec_point_spec(const optspec_t *s, const double *x, const char *name, char **json,
+                       char *err, size_t errlen)
+{
+    *json = NULL;
+    const outer_spec *o = &s->outer;
+    cJSON *root = cJSON_CreateObject(), *nom = NULL, *fs = NULL, *cols = NULL, *rs = NULL;
+    int rc = TS_OK;
+    if (!root) goto nomem;
+    if (!cJSON_AddStringToObject(root, "name", name && name[0] ? name : "point")
+        || !cJSON_AddStringToObject(root, "kind", "oa")
+        || !cJSON_AddStringToObject(root, "model", o->model->name))
+        goto nomem;
+    if (!(nom = cJSON_AddObjectToObject(root, "nominal"))) goto nomem;
+    for (size_t i = 0; i < o->nbase; i++) {
+        int skip = 0;
+        for (size_t j = 0; j < o->nvars; j++) skip |= strcmp(o->base_names[i], o->var_names[j]) == 0;
+        if (skip) continue;
+        int p = model_param_index(o->model, o->base_names[i]);
+        const model_param *mp = &o->model->params[p];
+        if (mp->kind == MODEL_CHOICE) {
+            if (!cJSON_AddStringToObject(nom, o->base_names[i], mp->choices[(int)o->base_values[i]])) goto nomem;
+        } else if (!s_add_exact(nom, o->base_names[i], o->base_values[i]))
+            goto nomem;
+    }
+    for (size_t j = 0; j < o->nvars; j++) {
+        if (!isfinite(x[j])) {
+            rc = ts_err(err, errlen, TS_EINVAL, "variable %s is not finite", o->var_names[j]);
+            goto done;
+        }
+        if (!s_add_exact(nom, o->var_names[j], x[j])) goto nomem;
+    }
+    if (!cJSON_AddStringToObject(root, "frame", "spherical")) goto nomem;
+    if (!(fs = cJSON_AddArrayToObject(root, "factors"))) goto nomem;
+    for (size_t i = 0; i < o->nnoise; i++) {
+        const outer_noise *n = &o->noise[i];
+        cJSON *f = cJSON_CreateObject();
+        if (!f || !cJSON_AddItemToArray(fs, f)) {
+            cJSON_Delete(f);
+            goto nomem;
+        }
+        const char *key = n->dist == OUTER_NORMAL ? (n->relative ? "sigma_pct" : "sigma")
+                                                  : (n->relative ? "tolerance_pct" : "tolerance");
+        if (!cJSON_AddStringToObject(f, "name", n->name)
+            || !cJSON_AddStringToObject(f, "dist", n->dist == OUTER_NORMAL ? "normal" : "uniform")
+            || !s_add_exact(f, key, n->relative ? 100.0 * n->spread : n->spread))
+            goto nomem;
+    }
+    cJSON *des = cJSON_AddObjectToObject(root, "design");
+    if (!des || !cJSON_AddStringToObject(des, "array", "L27") || !(cols = cJSON_AddArrayToObject(des, "columns")))
+        goto nomem;
+    for (size_t i = 0; i < o->nnoise; i++) {
+        cJSON *c = cJSON_CreateNumber(o->noise[i].column);
+        if (!c || !cJSON_AddItemToArray(cols, c)) {
+            cJSON_Delete(c);
+            goto nomem;
+        }
+    }
+    if (!(rs = cJSON_AddArrayToObject(root, "responses"))) goto nomem;
+    for (size_t k = 0; k < o->nresp; k++) {
+        int seen = 0;
+        for (size_t q = 0; q < k; q++) seen |= strcmp(o->resp[q].output, o->resp[k].output) == 0;
+        if (seen) continue;
+        cJSON *t = cJSON_CreateString(o->resp[k].output);
+        if (!t || !cJSON_AddItemToArray(rs, t)) {
+            cJSON_Delete(t);
+            goto nomem;
+        }
+    }
+    *json = cJSON_PrintUnformatted(root);
+    if (!*json) goto nomem;
+    goto done;
+nomem:
+    rc = ts_err(err, errlen, TS_ENOMEM, "out of memory writing a point's spec");
+done:
+    cJSON_Delete(root);
+    return rc;
+}
+
+/* cJSON prints a double with 15 digits when that is within a relative
+ * epsilon of it, which is not always the same double; the history is
+ * written by hand with 17 significant digits, which is. */
+typedef struct {
+    char *buf;
+    size_t len, cap;
+} s_text;
+
+static int s_put_str(s_text *t, const char *s)
+{
+    size_t k = strlen(s);
+    if (t->len + k + 1 > t->cap) {
+        size_t cap = 2 * (t->cap + k + 64);
+        char *nb = realloc(t->buf, cap);
+        if (!nb) return TS_ENOMEM;
+        t->buf = nb;
+        t->cap = cap;
+    }
+    memcpy(t->buf + t->len, s, k + 1);
+    t->len += k;
+    return TS_OK;
+}
+
+static int s_put_num(s_text *t, double v)
+{
+    char cell[40];
+    if (isfinite(v)) snprintf(cell, sizeof cell, "%.17g", v);
+    else snprintf(cell, sizeof cell, "null");
+    return s_put_str(t, cell);
+}
+
+static int s_matrix(s_text *t, const char *key, const double *a, size_t n, size_t w)
+{
+    int rc = s_put_str(t, "\"");
+    rc |= s_put_str(t, key);
+    rc |= s_put_str(t, "\":[");
+    for (size_t i = 0; i < n && !rc; i++) {
+        rc |= s_put_str(t, i ? ",[" : "[");
+        for (size_t j = 0; j < w && !rc; j++) {
+            if (j) rc |= s_put_str(t, ",");
+            rc |= s_put_num(t, a[i * w + j]);
+        }
+        rc |= s_put_str(t, "]");
+    }
+    rc |= s_put_str(t, "]");
+    return rc ? TS_ENOMEM : TS_OK;
+}
+
+int optspec_history_write(const cdsp_history *h, size_t nvars, size_t nresp, char **json,
+                          char *err, size_t errlen)
+{
+    *json = NULL;
+    s_text t = { NULL, 0, 0 };
+    int rc = s_put_str(&t, "{");
+    if (!rc) rc = s_matrix(&t, "x", h->x, h->n, nvars);
+    if (!rc) rc = s_put_str(&t, ",");
+    if (!rc) rc = s_matrix(&t, "r", h->r, h->n, nresp);
+    if (!rc) rc = s_put_str(&t, "}");
+    if (rc) {
+        free(t.buf);
+        return ts_err(err, errlen, TS_ENOMEM, "out of memory writing the history");
+    }
+    *json = t.buf;
+    return TS_OK;
+}
+
+static int s_read_matrix(const cJSON *m, size_t n, size_t w, double *a, const char *what, char *err, size_t errlen)
+{
+    if (!cJSON_IsArray(m) || (size_t)cJSON_GetArraySize(m) != n)
+        return ts_err(err, errlen, TS_EINVAL, "history: \"%s\" must be an array of %zu rows", what, n);
+    size_t i = 0;
+    const cJSON *row;
+    cJSON_ArrayForEach(row, m) {
+        if (!cJSON_IsArray(row) || (size_t)cJSON_GetArraySize(row) != w)
+            return ts_err(err, errlen, TS_EINVAL, "history: %s row %zu must have %zu numbers", what, i, w);
+        size_t j = 0;
+        const cJSON *c;
+        cJSON_ArrayForEach(c, row) {
+            if (cJSON_IsNull(c)) a[i * w + j] = NAN;
+            else if (cJSON_IsNumber(c)) a[i * w + j] = c->valuedouble;
+            else return ts_err(err, errlen, TS_EINVAL, "history: %s row %zu has a non-number", what, i);
+            j++;
+        }
+        i++;
+    }
+    return TS_OK;
+}
+
+int optspec_history_read(const char *json, size_t len, size_t nvars, size_t nresp, double **x,
+                         double **r, size_t *n, char *err, size_t errlen)
+{
+    *x = *r = NULL;
+    *n = 0;
+    cJSON *root = cJSON_ParseWithLength(json, len);
+    if (!root) return ts_err(err, errlen, TS_EINVAL, "history: not JSON");
+    const cJSON *jx = cJSON_GetObjectItemCaseSensitive(root, "x");
+    const cJSON *jr = cJSON_GetObjectItemCaseSensitive(root, "r");
+    size_t rows = cJSON_IsArray(jx) ? (size_t)cJSON_GetArraySize(jx) : 0;
+    double *ax = malloc((rows ? rows : 1) * (nvars ? nvars : 1) * sizeof *ax);
+    double *ar = malloc((rows ? rows : 1) * (nresp ? nresp : 1) * sizeof *ar);
+    int rc = !ax || !ar ? ts_err(err, errlen, TS_ENOMEM, "out of memory reading the history") : TS_OK;
+    if (!rc) rc = s_read_matrix(jx, rows, nvars, ax, "x", err, errlen);
+    if (!rc) rc = s_read_matrix(jr, rows, nresp, ar, "r", err, errlen);
+    cJSON_Delete(root);
+    if (rc) {
+        free(ax);
+        free(ar);
+        return rc;
+    }
+    *x = ax;
+    *r = ar;
+    *n = rows;
+    return TS_OK;
 }

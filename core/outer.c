@@ -190,6 +190,26 @@ int outer_stat_parse(const char *name)
     return -1;
 }
 
+int outer_reduce(const outer_spec *s, size_t nrows, const double *out, const int *status,
+                 double *resp, char *err, size_t errlen)
+{
+    int rc = outer_check(s, err, errlen);
+    if (rc) return rc;
+    if (nrows == 0 || nrows > OUTER_MAX_REDUCE)
+        return ts_err(err, errlen, TS_EINVAL, "cannot reduce %zu rows (1..%d)", nrows, OUTER_MAX_REDUCE);
+    const model_t *m = s->model;
+    double *y = malloc(nrows * sizeof *y);
+    if (!y) return ts_err(err, errlen, TS_ENOMEM, "out of memory reducing rows");
+    for (size_t k = 0; k < s->nresp; k++) {
+        int o = model_output_index(m, s->resp[k].output);
+        for (size_t r = 0; r < nrows; r++)
+            y[r] = !status || status[r] == 0 ? out[r * m->noutputs + (size_t)o] : NAN;
+        resp[k] = outer_stat_of(s->resp[k].stat, y, nrows, s->resp[k].target);
+    }
+    free(y);
+    return TS_OK;
+}
+
 int outer_eval(const outer_spec *s, const double *x, double *resp, char *err, size_t errlen)
 {
     int rc = outer_check(s, err, errlen);
@@ -205,13 +225,7 @@ int outer_eval(const outer_spec *s, const double *x, double *resp, char *err, si
     rc = outer_rows(s, x, rows, err, errlen);
     if (rc) goto done;
     model_run_batch(m, OUTER_ROWS, rows, out, status);
-    for (size_t k = 0; k < s->nresp; k++) {
-        int o = model_output_index(m, s->resp[k].output);
-        double y[OUTER_ROWS];
-        for (int r = 0; r < OUTER_ROWS; r++)
-            y[r] = status[r] == 0 ? out[(size_t)r * m->noutputs + o] : NAN;
-        resp[k] = outer_stat_of(s->resp[k].stat, y, OUTER_ROWS, s->resp[k].target);
-    }
+    rc = outer_reduce(s, OUTER_ROWS, out, status, resp, err, errlen);
 done:
     free(rows);
     free(out);

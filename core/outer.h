@@ -77,6 +77,13 @@ int outer_rows(const outer_spec *s, const double *x, double *rows,
 int outer_eval(const outer_spec *s, const double *x, double *resp,
                char *err, size_t errlen);
 
+/* The responses from flown rows: out (nrows x model->noutputs) with each
+ * row's status (NULL: all normal) in row order, as a broker has them from
+ * a child study. A row with a non-zero status counts as NaN. */
+#define OUTER_MAX_REDUCE 10000000
+int outer_reduce(const outer_spec *s, size_t nrows, const double *out, const int *status,
+                 double *resp, char *err, size_t errlen);
+
 /* Reduce n values to a statistic (target for OUTER_SN). NaN if any is. */
 double outer_stat_of(outer_stat st, const double *y, size_t n, double target);
 
