@@ -12,8 +12,6 @@
         return TS_EXIT_FAIL;                                                   \
     }
 
-PENDING(design)
-PENDING(samples)
 PENDING(analyze)
 PENDING(submit)
 PENDING(status)
