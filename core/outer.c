@@ -1,12 +1,14 @@
 /* outer.c - outer-array evaluation of a design point; see outer.h.
  *
- * The L27 is built here with the report's recursion (Appendix A
- * CREATE_ORT_ARRAY, LIFESAT.md section 4) so that this evaluator stands on
- * its own; it is checked against the standard L9 and for strength 2 in
- * tests/unit/test_outer.c. */
+ * The L27 comes from the designs library's catalogue (core/oa.h, the
+ * report's recursion) and the level values from core/levels.h, so a point
+ * flies exactly the rows of the "oa" child study optspec_point_spec()
+ * writes for it (tests/unit/test_optspec.c checks that bit for bit). */
 #include "core/outer.h"
 
 #include "core/err.h"
+#include "core/levels.h"
+#include "core/oa.h"
 
 #include <math.h>
 #include <stdlib.h>
@@ -33,32 +35,17 @@ const outer_noise outer_table47[9] = {
     { "longitude", OUTER_NORMAL, 0.1, 0, 9 },
 };
 
-static const int s_ls1[3][3] = { { 1, 2, 3 }, { 2, 3, 1 }, { 3, 1, 2 } };
-static const int s_ls2[3][3] = { { 1, 3, 2 }, { 2, 1, 3 }, { 3, 2, 1 } };
-
 void outer_l27(int l27[27][13])
 {
-    int a[27][13];
-    int rows = 3, cols = 1;
-    for (int r = 0; r < 3; r++) a[r][0] = r + 1;
-    while (rows < 27) {
-        int b[27][13];
-        for (int blk = 0; blk < 3; blk++) {
-            for (int r = 0; r < rows; r++) {
-                int *nr = b[blk * rows + r];
-                nr[0] = blk + 1;
-                for (int c = 0; c < cols; c++) {
-                    int o = a[r][c] - 1;
-                    for (int k = 0; k < 3; k++)
-                        nr[1 + 3 * c + k] = blk == 0 ? o + 1 : blk == 1 ? s_ls1[o][k] : s_ls2[o][k];
-                }
-            }
-        }
-        rows *= 3;
-        cols = 3 * cols + 1;
-        memcpy(a, b, sizeof a);
+    oa_t *a = NULL;
+    /* L27 is a fixed catalogue array: oa_new can only fail out of memory. */
+    if (oa_new("L27", &a, NULL, 0) != 0) {
+        memset(l27, 0, 27 * sizeof l27[0]);
+        return;
     }
-    memcpy(l27, a, sizeof a);
+    for (int r = 0; r < 27; r++)
+        for (int c = 0; c < 13; c++) l27[r][c] = oa_at(a, r, c) + 1;
+    oa_destroy(&a);
 }
 
 int outer_check(const outer_spec *s, char *err, size_t errlen)
@@ -88,8 +75,8 @@ int outer_check(const outer_spec *s, char *err, size_t errlen)
                           "noise factor %s has column %d; give each factor its own L27 column 1..13",
                           n->name, n->column);
         used |= 1u << n->column;
-        if (!(n->spread >= 0) || isinf(n->spread))
-            return ts_err(err, errlen, TS_EINVAL, "noise factor %s has spread %g; give a finite value >= 0",
+        if (!(n->spread > 0) || isinf(n->spread))
+            return ts_err(err, errlen, TS_EINVAL, "noise factor %s has spread %g; give a finite value > 0",
                           n->name, n->spread);
     }
     for (size_t i = 0; i < s->nresp; i++) {
@@ -125,9 +112,11 @@ int outer_rows(const outer_spec *s, const double *x, double *rows, char *err, si
             int p = model_param_index(m, n->name);
             double mu = mean[p];
             double sp = n->relative ? n->spread * fabs(mu) : n->spread;
-            double half = n->dist == OUTER_NORMAL ? sqrt(1.5) * sp : sp;
-            int lev = l27[r][n->column - 1];
-            row[p] = mu + (lev - 2) * half;
+            double lv[3];
+            int lrc = n->dist == OUTER_NORMAL ? levels_normal(mu, sp, 3, lv, err, errlen)
+                                              : levels_uniform(mu, sp, 3, lv, err, errlen);
+            if (lrc) return lrc;
+            row[p] = lv[l27[r][n->column - 1] - 1];
         }
         if (m->check && (rc = m->check(row, err, errlen)) != 0) return rc;
     }
