@@ -42,6 +42,30 @@ struct optspec {
     explore_factor factors[EXPLORE_MAX_FACTORS];
 };
 
+/* Unknown fields are refused (typos are caught); keys starting with "x-"
+ * and "comment", "description", "note" are free. */
+static int s_keys(const cJSON *obj, const char *const *known, const char *where, char *err, size_t errlen)
+{
+    const cJSON *it;
+    cJSON_ArrayForEach(it, obj) {
+        const char *k = it->string;
+        if (!k || strncmp(k, "x-", 2) == 0 || strcmp(k, "comment") == 0 || strcmp(k, "description") == 0
+            || strcmp(k, "note") == 0)
+            continue;
+        int ok = 0;
+        for (size_t i = 0; known[i]; i++) ok |= strcmp(k, known[i]) == 0;
+        if (!ok) {
+            char list[256] = "";
+            for (size_t i = 0; known[i]; i++) {
+                size_t l = strlen(list);
+                snprintf(list + l, sizeof list - l, "%s%s", i ? ", " : "", known[i]);
+            }
+            return ts_err(err, errlen, TS_EINVAL, "%s: unknown field '%s' (known: %s)", where, k, list);
+        }
+    }
+    return TS_OK;
+}
+
 static int s_copy(char *dst, const cJSON *item, const char *what, char *err, size_t errlen)
 {
     if (!cJSON_IsString(item) || !item->valuestring[0])
@@ -96,7 +120,11 @@ static int s_noise(optspec_t *s, const cJSON *root, char *err, size_t errlen)
     size_t i = 0;
     const cJSON *f;
     cJSON_ArrayForEach(f, nz) {
-        int rc = s_copy(s->noise_name[i], cJSON_GetObjectItemCaseSensitive(f, "name"), "noise factor name", err, errlen);
+        static const char *const nk[] = { "name", "dist", "sigma", "sigma_pct", "tolerance", "tolerance_pct",
+                                          "column", NULL };
+        int rc = s_keys(f, nk, "noise", err, errlen);
+        if (rc) return rc;
+        rc = s_copy(s->noise_name[i], cJSON_GetObjectItemCaseSensitive(f, "name"), "noise factor name", err, errlen);
         if (rc) return rc;
         outer_noise *o = &s->noise[i];
         o->name = s->noise_name[i];
@@ -135,7 +163,10 @@ static int s_responses(optspec_t *s, const cJSON *root, char *err, size_t errlen
         return ts_err(err, errlen, TS_ELIMIT, "at most %d responses", CDSP_MAX_RESP);
     const cJSON *r;
     cJSON_ArrayForEach(r, rs) {
-        int rc = s_copy(s->resp_name[i], cJSON_GetObjectItemCaseSensitive(r, "name"), "response name", err, errlen);
+        static const char *const rk[] = { "name", "output", "stat", "target", NULL };
+        int rc = s_keys(r, rk, "responses", err, errlen);
+        if (rc) return rc;
+        rc = s_copy(s->resp_name[i], cJSON_GetObjectItemCaseSensitive(r, "name"), "response name", err, errlen);
         if (rc) return rc;
         if (s_find_name(s->resp_name, i, s->resp_name[i]) >= 0)
             return ts_err(err, errlen, TS_EINVAL, "response %s is given twice", s->resp_name[i]);
@@ -229,6 +260,8 @@ static int s_optimize(optspec_t *s, const cJSON *root, char *err, size_t errlen)
     size_t i = 0;
     const cJSON *v;
     cJSON_ArrayForEach(v, vs) {
+        static const char *const vk[] = { "name", "lo", "hi", "start", "step", NULL };
+        if ((rc = s_keys(v, vk, "variables", err, errlen))) return rc;
         if ((rc = s_copy(s->var_name[i], cJSON_GetObjectItemCaseSensitive(v, "name"), "variable name", err, errlen)))
             return rc;
         cdsp_var *x = &s->vars[i];
@@ -250,6 +283,8 @@ static int s_optimize(optspec_t *s, const cJSON *root, char *err, size_t errlen)
     i = 0;
     const cJSON *g;
     cJSON_ArrayForEach(g, gs) {
+        static const char *const gk[] = { "name", "response", "target", "scale", NULL };
+        if ((rc = s_keys(g, gk, "goals", err, errlen))) return rc;
         if ((rc = s_copy(s->goal_name[i], cJSON_GetObjectItemCaseSensitive(g, "name"), "goal name", err, errlen)))
             return rc;
         if (s_find_name(s->goal_name, i, s->goal_name[i]) >= 0)
@@ -274,6 +309,8 @@ static int s_optimize(optspec_t *s, const cJSON *root, char *err, size_t errlen)
             return ts_err(err, errlen, TS_EINVAL, "\"constraints\" must be an array of {name, response, scale, min|max[, enforce]}");
         const cJSON *c;
         cJSON_ArrayForEach(c, cs) {
+            static const char *const ck[] = { "name", "response", "scale", "min", "max", "enforce", NULL };
+            if ((rc = s_keys(c, ck, "constraints", err, errlen))) return rc;
             if ((rc = s_copy(s->con_name[i], cJSON_GetObjectItemCaseSensitive(c, "name"), "constraint name", err, errlen)))
                 return rc;
             const cJSON *rn = cJSON_GetObjectItemCaseSensitive(c, "response");
@@ -331,6 +368,12 @@ static int s_optimize(optspec_t *s, const cJSON *root, char *err, size_t errlen)
     const cJSON *op = cJSON_GetObjectItemCaseSensitive(root, "options");
     if (op) {
         if (!cJSON_IsObject(op)) return ts_err(err, errlen, TS_EINVAL, "\"options\" must be an object");
+        static const char *const ok[] = { "delta0", "delta_min", "xtol", "ftol", "max_iter", "central", "ctol", NULL };
+        if ((rc = s_keys(op, ok, "options", err, errlen))) return rc;
+        const cJSON *ce = cJSON_GetObjectItemCaseSensitive(op, "central");
+        if (ce && !cJSON_IsBool(ce)) return ts_err(err, errlen, TS_EINVAL, "options: central must be true or false");
+        s->cdsp.opt.central = ce && cJSON_IsTrue(ce);
+        if ((rc = s_num(op, "ctol", 0, &s->cdsp.opt.ctol, "options", err, errlen))) return rc;
         double mi;
         if ((rc = s_num(op, "delta0", 0, &s->cdsp.opt.delta0, "options", err, errlen))) return rc;
         if ((rc = s_num(op, "delta_min", 0, &s->cdsp.opt.delta_min, "options", err, errlen))) return rc;
@@ -358,6 +401,8 @@ static int s_explore(optspec_t *s, const cJSON *root, char *err, size_t errlen)
     size_t i = 0;
     const cJSON *f;
     cJSON_ArrayForEach(f, fs) {
+        static const char *const fk[] = { "name", "lo", "hi", "count", NULL };
+        if ((rc = s_keys(f, fk, "factors", err, errlen))) return rc;
         if ((rc = s_copy(s->var_name[i], cJSON_GetObjectItemCaseSensitive(f, "name"), "factor name", err, errlen)))
             return rc;
         explore_factor *x = &s->factors[i];
@@ -409,6 +454,11 @@ int optspec_parse(const char *json, size_t len, optspec_t **out, char *err, size
         rc = ts_err(err, errlen, TS_EINVAL, "\"kind\" must be \"optimize\" or \"explore\"");
         goto done;
     }
+    static const char *const okeys[] = { "name", "kind", "model", "nominal", "noise", "responses", "variables",
+                                         "goals", "constraints", "priorities", "options", NULL };
+    static const char *const ekeys[] = { "name", "kind", "model", "nominal", "noise", "responses", "factors",
+                                         "method", "points", "seed", NULL };
+    if ((rc = s_keys(root, s->kind == OPTSPEC_OPTIMIZE ? okeys : ekeys, "the spec", err, errlen))) goto done;
     const cJSON *nm = cJSON_GetObjectItemCaseSensitive(root, "name");
     if (nm && (rc = s_copy(s->name, nm, "\"name\"", err, errlen))) goto done;
     const cJSON *mo = cJSON_GetObjectItemCaseSensitive(root, "model");

@@ -11,6 +11,7 @@
 #include "core/study.h"
 
 #include "core/err.h"
+#include "core/optspec.h"
 #include "core/levels.h"
 #include "core/sample.h"
 #include "core/study_int.h"
@@ -25,7 +26,7 @@ static const char *const s_kinds[STUDY_NKINDS] = {
     [STUDY_SINGLE] = "single", [STUDY_OA] = "oa", [STUDY_MC] = "mc",
     [STUDY_LHS] = "lhs", [STUDY_QMC] = "qmc", [STUDY_TAYLOR] = "taylor",
     [STUDY_SOBOL] = "sobol", [STUDY_ROBUST] = "robust",
-    [STUDY_CAMPAIGN] = "campaign",
+    [STUDY_CAMPAIGN] = "campaign", [STUDY_EXPLORE] = "explore", [STUDY_OPTIMIZE] = "optimize",
 };
 
 const char *study_kind_name(study_kind k)
@@ -35,7 +36,7 @@ const char *study_kind_name(study_kind k)
 
 const char *study_kind_list(void)
 {
-    return "single, oa, mc, lhs, qmc, taylor, sobol, robust, campaign";
+    return "single, oa, mc, lhs, qmc, taylor, sobol, robust, campaign, explore, optimize";
 }
 
 void study_limits_default(study_limits *lim)
@@ -226,6 +227,25 @@ static int s_parse_robust(study_t *s, const cJSON *root, char *err, size_t errle
     return TS_OK;
 }
 
+/* explore / optimize: the fields are core/optspec.c's (docs/STUDY.md,
+ * "Explore and optimize"); it validates them. The study has no rows and
+ * no fixed children: the broker's driver picks the points. */
+static int s_parse_optspec(study_t *s, const cJSON *root, char *err, size_t errlen)
+{
+    optspec_t *o = NULL;
+    int rc = optspec_parse(s->text, s->textlen, &o, err, errlen);
+    if (rc)
+        return rc;
+    s->model = optspec_outer(o)->model;
+    optspec_destroy(&o);
+    s->nominal = malloc(sizeof(double) * s->model->nparams);
+    if (!s->nominal)
+        return ts_err(err, errlen, TS_ENOMEM, "out of memory");
+    model_defaults(s->model, s->nominal);
+    (void)root;
+    return TS_OK;
+}
+
 /* ---- the whole spec ---- */
 
 static int s_parse_root(study_t *s, const cJSON *root, const study_limits *lim, char *err,
@@ -240,7 +260,11 @@ static int s_parse_root(study_t *s, const cJSON *root, const study_limits *lim, 
 
     if (!cJSON_IsObject(root))
         return EINV("the spec must be a JSON object with name, kind, model, factors and design");
-    if ((rc = study_json_keys(root, "", keys, err, errlen)) ||
+    /* explore and optimize have their own fields, checked by optspec. */
+    const cJSON *kj = cJSON_GetObjectItemCaseSensitive(root, "kind");
+    int opt = cJSON_IsString(kj) && (strcmp(kj->valuestring, "explore") == 0 ||
+                                     strcmp(kj->valuestring, "optimize") == 0);
+    if ((!opt && (rc = study_json_keys(root, "", keys, err, errlen))) ||
         (rc = study_json_string(root, "name", "", 1, &name, err, errlen)) ||
         (rc = study_json_name(s->name, name, "name", err, errlen)) ||
         (rc = study_json_string(root, "kind", "", 1, &kind, err, errlen)))
@@ -251,6 +275,8 @@ static int s_parse_root(study_t *s, const cJSON *root, const study_limits *lim, 
     if (k == STUDY_NKINDS)
         return EINV("kind: unknown kind '%s' (known: %s)", kind, study_kind_list());
     s->kind = (study_kind)k;
+    if (s->kind == STUDY_EXPLORE || s->kind == STUDY_OPTIMIZE)
+        return s_parse_optspec(s, root, err, errlen);
     if (s->kind == STUDY_CAMPAIGN) {
         static const char *const ck[] = { "name", "kind", "groups", "compare", "description", NULL };
         if ((rc = study_json_keys(root, "", ck, err, errlen)))

@@ -47,7 +47,9 @@ typedef enum {
     STUDY_SOBOL,      /* Saltelli design: A, B and k mixed blocks, N (k + 2) rows */
     STUDY_ROBUST,     /* inner array of control factors x outer array of noise */
     STUDY_CAMPAIGN,   /* no rows: children (repeats, comparisons, verification) */
-    STUDY_NKINDS      /* later kinds (explore, optimize) are added before this */
+    STUDY_EXPLORE,    /* no rows: one outer-array child per point (core/optspec.h) */
+    STUDY_OPTIMIZE,   /* no rows: compromise DSP, children chosen as it goes (core/cdsp.h) */
+    STUDY_NKINDS
 } study_kind;
 
 /* "oa", "mc", ... ; NULL for an out-of-range kind. */

@@ -195,6 +195,7 @@ static void bad_specs_should_name_the_field(void **state)
     static const struct { const char *json, *want; } cases[] = {
         { "[]", "JSON object" },
         { "{\"kind\":\"fly\"}", "kind" },
+        { "{\"kind\":\"explore\",\"factor\":[]}", "unknown field 'factor'" },
         { "{\"kind\":\"explore\",\"model\":\"nope\"}", "model" },
         { "{\"kind\":\"explore\",\"responses\":[{\"name\":\"a\",\"output\":\"latitude\",\"stat\":\"median\"}]}", "stat" },
         { "{\"kind\":\"explore\",\"nominal\":{\"speed\":1},\"responses\":[]}", "speed" },

@@ -129,12 +129,51 @@ static void history_should_round_trip_exactly(void **state)
     free(js);
 }
 
+#ifdef HAVE_STUDY
+/* study_parse knows the kinds explore and optimize, validating them with
+ * optspec: no rows, the model, optspec's messages. */
+static void study_parse_should_accept_explore_and_optimize(void **state)
+{
+    (void)state;
+    static const char *const files[] = { "conf/studies/cdsp-scenario1-start1.json",
+                                         "conf/studies/explore-velocity-flightpath.json" };
+    for (int i = 0; i < 2; i++) {
+        FILE *f = fopen(files[i], "rb");
+        assert_non_null(f);
+        char *buf = malloc(1 << 20);
+        size_t len = fread(buf, 1, (1 << 20) - 1, f);
+        fclose(f);
+        study_t *st;
+        char err[TS_ERRLEN];
+        int rc = study_parse(buf, len, NULL, &st, err, sizeof err);
+        if (rc) fprintf(stderr, "%s: %s\n", files[i], err);
+        assert_int_equal(rc, 0);
+        assert_int_equal(study_get_kind(st), i == 0 ? STUDY_OPTIMIZE : STUDY_EXPLORE);
+        assert_string_equal(study_kind_name(study_get_kind(st)), i == 0 ? "optimize" : "explore");
+        assert_int_equal((int)study_nrows(st), 0);
+        assert_int_equal((int)study_nchildren(st), 0);
+        assert_string_equal(study_model(st)->name, "lifesat");
+        study_destroy(&st);
+        free(buf);
+    }
+    const char *bad = "{\"name\":\"b\",\"kind\":\"optimize\",\"responses\":[]}";
+    study_t *st = NULL;
+    char err[TS_ERRLEN] = "";
+    assert_int_equal(study_parse(bad, strlen(bad), NULL, &st, err, sizeof err), TS_EINVAL);
+    assert_null(st);
+    assert_non_null(strstr(err, "responses"));
+}
+#endif
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(point_spec_should_be_an_l27_oa_study_at_the_point),
         cmocka_unit_test(reduce_of_flown_rows_should_equal_eval),
         cmocka_unit_test(history_should_round_trip_exactly),
+#ifdef HAVE_STUDY
+        cmocka_unit_test(study_parse_should_accept_explore_and_optimize),
+#endif
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

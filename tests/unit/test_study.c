@@ -120,7 +120,7 @@ typedef struct {
 
 static const s_bad s_bads[] = {
     { "{\"name\":\"t\",\"kind\":\"optimise\"}", TS_EINVAL,
-      "kind: unknown kind 'optimise' (known: single, oa, mc, lhs, qmc, taylor, sobol, robust, campaign)" },
+      "kind: unknown kind 'optimise' (known: single, oa, mc, lhs, qmc, taylor, sobol, robust, campaign, explore, optimize)" },
     { OA_HEAD "\"factors\":[{\"name\":\"mass\",\"dist\":\"uniform\",\"tolerance_pct\":5}],\"design\":{\"array\":\"L7\"}}",
       TS_EINVAL, "design.array: unknown array 'L7' (known: L4, L8" },
     { OA_HEAD "\"factors\":[{\"name\":\"mass\",\"dist\":\"uniform\",\"tolerance_pct\":5},"
