@@ -13,6 +13,7 @@
  * Specs are read from conf/studies/ (run from the repository root). */
 #include "client/optview.h"
 #include "core/err.h"
+#include "core/optjson.h"
 #include "core/optspec.h"
 
 #include <math.h>
@@ -129,90 +130,82 @@ static int s_figures(void)
 
 static int s_table(int st)
 {
-    optspec_t *s[4];
-    cdsp_result *r[4];
+    cJSON *t[4];
     const char *labels[4] = { "Scenario 1", "Scenario 2", "Scenario 3", "Scenario 4" };
     for (int sc = 0; sc < 4; sc++) {
         char path[96];
         snprintf(path, sizeof path, "conf/studies/cdsp-scenario%d-start%d.json", sc + 1, st);
-        s[sc] = s_load(path);
-        r[sc] = s_solve(s[sc], path);
+        optspec_t *s = s_load(path);
+        cdsp_result *r = s_solve(s, path);
+        t[sc] = optjson_cdsp(s, r, path);
+        cdsp_result_destroy(&r);
+        optspec_destroy(&s);
     }
     printf("Table 5.%d - results with starting point %d (sigma: sample n-1; sigma_paper: the report's recursion)\n",
            2 + st, st);
-    optview_table(stdout, 4, (const optspec_t *const *)s, (const cdsp_result *const *)r, labels);
-    for (int sc = 0; sc < 4; sc++) {
-        cdsp_result_destroy(&r[sc]);
-        optspec_destroy(&s[sc]);
-    }
-    return 0;
+    int rc = optview_table(stdout, 4, (const cJSON *const *)t, labels);
+    for (int sc = 0; sc < 4; sc++) cJSON_Delete(t[sc]);
+    return rc;
 }
 
 static int s_contour(const char *path, const char *resp, const char *fx, const char *fy, const char *out)
 {
     optspec_t *s = s_load(path);
-    const explore_plan *p = optspec_explore(s);
-    if (!p) {
+    double *x, *r;
+    size_t n;
+    if (s_explore(s, &x, &r, &n)) {
         fprintf(stderr, "bench_cdsp: %s is not an exploration\n", path);
         return 2;
     }
-    size_t ri = (size_t)-1, xi = (size_t)-1, yi = (size_t)-1;
-    for (size_t i = 0; i < optspec_outer(s)->nresp; i++)
-        if (strcmp(optspec_response_name(s, i), resp) == 0) ri = i;
-    for (size_t j = 0; j < p->nfactors; j++) {
-        if (strcmp(p->factors[j].name, fx) == 0) xi = j;
-        if (strcmp(p->factors[j].name, fy) == 0) yi = j;
-    }
-    double *x, *r;
-    size_t n;
-    s_explore(s, &x, &r, &n);
+    cJSON *t = optjson_explore(s, n, x, r, path);
     char tmp[] = "/tmp/bench_cdsp.XXXXXX";
     int fd = mkstemp(tmp);
     FILE *f = fd >= 0 ? fdopen(fd, "w") : NULL;
-    if (!f) return 1;
+    if (!f || !t) return 1;
     fprintf(f, "set terminal pngcairo size 800,600\nset output '%s'\n", out);
     char err[TS_ERRLEN];
-    int rc = optview_contour_gnuplot(f, s, n, x, r, ri, xi, yi, NULL, err, sizeof err);
+    int rc = optview_contour_gnuplot(f, t, resp, fx, fy, NULL, err, sizeof err);
     fclose(f);
-    if (rc) {
-        fprintf(stderr, "bench_cdsp: %s\n", err);
-        remove(tmp);
-        return 2;
-    }
-    rc = s_gnuplot(out, tmp);
+    if (rc) fprintf(stderr, "bench_cdsp: %s\n", err);
+    else rc = s_gnuplot(out, tmp);
     remove(tmp);
+    cJSON_Delete(t);
     free(x);
     free(r);
     optspec_destroy(&s);
-    return rc;
+    return rc ? 2 : 0;
 }
 
 static int s_convergence(const char *out, int n, char **paths)
 {
+    cJSON **t = calloc((size_t)n, sizeof *t);
+    const char **labels = calloc((size_t)n, sizeof *labels);
     optspec_t **s = calloc((size_t)n, sizeof *s);
-    cdsp_result **r = calloc((size_t)n, sizeof *r);
     for (int i = 0; i < n; i++) {
         s[i] = s_load(paths[i]);
-        r[i] = s_solve(s[i], paths[i]);
+        cdsp_result *r = s_solve(s[i], paths[i]);
+        t[i] = optjson_cdsp(s[i], r, paths[i]);
+        labels[i] = optspec_name(s[i]);
+        cdsp_result_destroy(&r);
     }
     char tmp[] = "/tmp/bench_cdsp.XXXXXX";
     int fd = mkstemp(tmp);
     FILE *f = fd >= 0 ? fdopen(fd, "w") : NULL;
     if (!f) return 1;
     fprintf(f, "set terminal pngcairo size 1200,800\nset output '%s'\n", out);
-    const char **labels = calloc((size_t)n, sizeof *labels);
-    for (int i = 0; i < n; i++) labels[i] = optspec_name(s[i]);
-    optview_convergence_gnuplot(f, (size_t)n, (const optspec_t *const *)s, (const cdsp_result *const *)r, labels);
-    free(labels);
+    char err[TS_ERRLEN];
+    int rc = optview_convergence_gnuplot(f, (size_t)n, (const cJSON *const *)t, labels, err, sizeof err);
     fclose(f);
-    int rc = s_gnuplot(out, tmp);
+    if (rc) fprintf(stderr, "bench_cdsp: %s\n", err);
+    else rc = s_gnuplot(out, tmp);
     remove(tmp);
     for (int i = 0; i < n; i++) {
-        cdsp_result_destroy(&r[i]);
+        cJSON_Delete(t[i]);
         optspec_destroy(&s[i]);
     }
+    free(t);
     free(s);
-    free(r);
+    free(labels);
     return rc;
 }
 
@@ -224,10 +217,12 @@ int main(int argc, char **argv)
     if (argc == 3 && strcmp(argv[1], "--history") == 0) {
         optspec_t *s = s_load(argv[2]);
         cdsp_result *r = s_solve(s, argv[2]);
-        optview_history(stdout, s, r);
+        cJSON *t = optjson_cdsp(s, r, argv[2]);
+        int rc = optview_history(stdout, t);
+        cJSON_Delete(t);
         cdsp_result_destroy(&r);
         optspec_destroy(&s);
-        return 0;
+        return rc;
     }
     if (argc == 7 && strcmp(argv[1], "--contour") == 0)
         return s_contour(argv[2], argv[3], argv[4], argv[5], argv[6]);

@@ -1,8 +1,9 @@
-/* optview.c - tables and gnuplot bodies for optimize/explore answers; see
- * optview.h. */
+/* optview.c - tables and gnuplot bodies of optimize/explore answers from
+ * their JSON form; see optview.h and core/optjson.h. */
 #include "client/optview.h"
 
 #include "core/err.h"
+#include "core/optjson.h"
 
 #include <math.h>
 #include <stdlib.h>
@@ -10,172 +11,287 @@
 
 #define S_COLW 12
 
-static void s_row(FILE *out, const char *name, size_t n, const double *v, const int *flag,
-                  const char *fmt)
+static const cJSON *s_get(const cJSON *o, const char *k)
 {
-    fprintf(out, "%-24s", name);
-    for (size_t i = 0; i < n; i++) {
-        char cell[64];
-        if (isnan(v[i])) snprintf(cell, sizeof cell, "-");
-        else snprintf(cell, sizeof cell, fmt, v[i]);
-        if (flag && flag[i]) strncat(cell, "*", sizeof cell - strlen(cell) - 1);
-        fprintf(out, " %*s", S_COLW, cell);
-    }
-    fputc('\n', out);
+    return cJSON_GetObjectItemCaseSensitive(o, k);
 }
 
-static const char *s_which(int w)
+static double s_numof(const cJSON *o, const char *k)
 {
-    return w == CDSP_DMINUS ? "-" : w == CDSP_DPLUS ? "+" : "-+";
+    const cJSON *v = s_get(o, k);
+    return cJSON_IsNumber(v) ? v->valuedouble : NAN;
 }
 
-void optview_table(FILE *out, size_t n, const optspec_t *const *specs,
-                   const cdsp_result *const *res, const char *const *labels)
+static const char *s_strof(const cJSON *o, const char *k)
 {
-    if (n == 0) return;
-    const cdsp_problem *p0 = optspec_cdsp(specs[0]);
-    double *v = calloc(n, sizeof *v);
-    int *flag = calloc(n, sizeof *flag);
-    if (!v || !flag) {
-        free(v);
-        free(flag);
-        return;
+    const cJSON *v = s_get(o, k);
+    return cJSON_IsString(v) ? v->valuestring : "";
+}
+
+static double s_at(const cJSON *arr, int i)
+{
+    const cJSON *v = cJSON_GetArrayItem(arr, i);
+    return cJSON_IsNumber(v) ? v->valuedouble : NAN;
+}
+
+static void s_cell(FILE *out, double v, const char *fmt, int flag)
+{
+    char cell[64];
+    if (isnan(v)) snprintf(cell, sizeof cell, "-");
+    else snprintf(cell, sizeof cell, fmt, v);
+    if (flag) strncat(cell, "*", sizeof cell - strlen(cell) - 1);
+    fprintf(out, " %*s", S_COLW, cell);
+}
+
+/* Row `name` of array `key` (objects with "name"), field `field`. */
+static double s_named(const cJSON *ans, const char *key, const char *name, const char *field)
+{
+    const cJSON *it;
+    cJSON_ArrayForEach(it, s_get(ans, key))
+        if (strcmp(s_strof(it, "name"), name) == 0) return s_numof(it, field);
+    return NAN;
+}
+
+static int s_named_flag(const cJSON *ans, const char *key, const char *name, const char *field)
+{
+    const cJSON *it;
+    cJSON_ArrayForEach(it, s_get(ans, key))
+        if (strcmp(s_strof(it, "name"), name) == 0) return cJSON_IsTrue(s_get(it, field));
+    return 0;
+}
+
+int optview_table(FILE *out, size_t n, const cJSON *const *answers, const char *const *labels)
+{
+    const cJSON **a = calloc(n ? n : 1, sizeof *a);
+    if (!a) return TS_ENOMEM;
+    for (size_t i = 0; i < n; i++)
+        if (!(a[i] = optjson_item(answers[i], "cdsp"))) {
+            free(a);
+            return TS_EINVAL;
+        }
+    if (n == 0) {
+        free(a);
+        return TS_EINVAL;
     }
-    fprintf(out, "%-24s", "");
-    for (size_t i = 0; i < n; i++) fprintf(out, " %*s", S_COLW, labels[i]);
+    fprintf(out, "%-26s", "");
+    for (size_t i = 0; i < n; i++) fprintf(out, " %*s", S_COLW, labels ? labels[i] : "");
     fputc('\n', out);
-    for (size_t j = 0; j < p0->nvars; j++) {
-        for (size_t i = 0; i < n; i++) v[i] = res[i]->x[j];
-        s_row(out, p0->vars[j].name, n, v, NULL, fabs(p0->vars[j].hi) >= 100 ? "%.1f" : "%.3f");
+    const cJSON *it;
+    cJSON_ArrayForEach(it, s_get(a[0], "variables")) {
+        const char *nm = s_strof(it, "name");
+        fprintf(out, "%-26s", nm);
+        for (size_t i = 0; i < n; i++)
+            s_cell(out, s_named(a[i], "variables", nm, "value"), fabs(s_numof(it, "hi")) >= 100 ? "%.1f" : "%.3f", 0);
+        fputc('\n', out);
     }
-    for (size_t k = 0; k < p0->nresp; k++) {
-        for (size_t i = 0; i < n; i++) v[i] = res[i]->r[k];
-        s_row(out, optspec_response_name(specs[0], k), n, v, NULL, "%.4f");
+    cJSON_ArrayForEach(it, s_get(a[0], "responses")) {
+        const char *nm = s_strof(it, "name");
+        fprintf(out, "%-26s", nm);
+        for (size_t i = 0; i < n; i++) s_cell(out, s_named(a[i], "responses", nm, "value"), "%.4f", 0);
+        fputc('\n', out);
     }
-    for (size_t g = 0; g < p0->ngoals; g++) {
-        char name[80];
-        const cdsp_goal *q = &p0->goals[g];
-        double sc = q->scale > 0 ? q->scale : q->target != 0 ? fabs(q->target) : 1.0;
-        snprintf(name, sizeof name, "goal %s (%g/%g)", q->name, q->target, sc);
-        for (size_t i = 0; i < n; i++) v[i] = res[i]->r[q->resp] / sc;
-        s_row(out, name, n, v, NULL, "%.4f");
-        snprintf(name, sizeof name, "  d-");
-        for (size_t i = 0; i < n; i++) v[i] = res[i]->dm[g];
-        s_row(out, name, n, v, NULL, "%.4f");
-        snprintf(name, sizeof name, "  d+");
-        for (size_t i = 0; i < n; i++) v[i] = res[i]->dp[g];
-        s_row(out, name, n, v, NULL, "%.4f");
+    cJSON_ArrayForEach(it, s_get(a[0], "goals")) {
+        const char *nm = s_strof(it, "name");
+        char head[80];
+        snprintf(head, sizeof head, "goal %s (%g/%g)", nm, s_numof(it, "target"), s_numof(it, "scale"));
+        static const char *const f[3] = { "achievement", "d_minus", "d_plus" };
+        static const char *const h[3] = { NULL, "  d-", "  d+" };
+        for (int k = 0; k < 3; k++) {
+            fprintf(out, "%-26s", k ? h[k] : head);
+            for (size_t i = 0; i < n; i++) s_cell(out, s_named(a[i], "goals", nm, f[k]), "%.4f", 0);
+            fputc('\n', out);
+        }
     }
     int any = 0;
-    for (size_t c = 0; c < p0->ncons; c++) {
-        char name[80];
-        const cdsp_con *k = &p0->cons[c];
-        snprintf(name, sizeof name, "constraint %s", k->name);
+    cJSON_ArrayForEach(it, s_get(a[0], "constraints")) {
+        const char *nm = s_strof(it, "name");
+        char head[80];
+        snprintf(head, sizeof head, "constraint %s%s", nm, cJSON_IsTrue(s_get(it, "enforced")) ? "" : " (monitored)");
+        fprintf(out, "%-26s", head);
         for (size_t i = 0; i < n; i++) {
-            v[i] = res[i]->con[c];
-            flag[i] = res[i]->violated[c];
-            any |= flag[i];
+            int v = s_named_flag(a[i], "constraints", nm, "violated");
+            any |= v;
+            s_cell(out, s_named(a[i], "constraints", nm, "value"), "%.4f", v);
         }
-        s_row(out, name, n, v, flag, "%.4f");
-        memset(flag, 0, n * sizeof *flag);
+        fputc('\n', out);
     }
-    size_t maxl = 0;
+    int maxl = 0;
     for (size_t i = 0; i < n; i++) {
-        size_t L = optspec_cdsp(specs[i])->nlevels;
+        int L = cJSON_GetArraySize(s_get(a[i], "z"));
         if (L > maxl) maxl = L;
     }
-    for (size_t l = 0; l < maxl; l++) {
-        char name[32];
-        snprintf(name, sizeof name, "Z priority %zu", l + 1);
-        for (size_t i = 0; i < n; i++)
-            v[i] = l < optspec_cdsp(specs[i])->nlevels ? res[i]->z[l] : NAN;
-        s_row(out, name, n, v, NULL, "%.5f");
+    for (int l = 0; l < maxl; l++) {
+        char head[32];
+        snprintf(head, sizeof head, "Z priority %d", l + 1);
+        fprintf(out, "%-26s", head);
+        for (size_t i = 0; i < n; i++) s_cell(out, s_at(s_get(a[i], "z"), l), "%.5f", 0);
+        fputc('\n', out);
     }
-    fprintf(out, "%-24s", "  levels");
-    for (size_t i = 0; i < n; i++) {
-        const cdsp_problem *p = optspec_cdsp(specs[i]);
-        char cell[128] = "";
-        for (size_t l = 0; l < p->nlevels; l++) {
-            const cdsp_term *t = &p->levels[l].terms[0];
-            char w[40];
-            snprintf(w, sizeof w, "%s%s%s", l ? "," : "", p->goals[t->goal].name,
-                     t->which == CDSP_DBOTH ? "" : s_which(t->which));
-            strncat(cell, w, sizeof cell - strlen(cell) - 1);
+    for (int l = 0; l < maxl; l++) {
+        char head[32];
+        snprintf(head, sizeof head, "  goals at priority %d", l + 1);
+        fprintf(out, "%-26s", head);
+        for (size_t i = 0; i < n; i++) {
+            char cell[64] = "";
+            const cJSON *g, *lv = cJSON_GetArrayItem(s_get(a[i], "levels"), l);
+            cJSON_ArrayForEach(g, lv) {
+                if (cell[0]) strncat(cell, "+", sizeof cell - strlen(cell) - 1);
+                strncat(cell, cJSON_IsString(g) ? g->valuestring : "?", sizeof cell - strlen(cell) - 1);
+            }
+            fprintf(out, " %*s", S_COLW, cell[0] ? cell : "-");
         }
-        fprintf(out, " %*s", S_COLW, cell);
+        fputc('\n', out);
     }
-    fputc('\n', out);
-    for (size_t i = 0; i < n; i++) v[i] = res[i]->iterations;
-    s_row(out, "iterations", n, v, NULL, "%.0f");
-    for (size_t i = 0; i < n; i++) v[i] = (double)res[i]->evaluations;
-    s_row(out, "evaluations (L27 each)", n, v, NULL, "%.0f");
-    fprintf(out, "%-24s", "stopped");
+    static const char *const cnt[2] = { "iterations", "evaluations" };
+    static const char *const cnth[2] = { "iterations", "evaluations (L27 each)" };
+    for (int k = 0; k < 2; k++) {
+        fprintf(out, "%-26s", cnth[k]);
+        for (size_t i = 0; i < n; i++) s_cell(out, s_numof(a[i], cnt[k]), "%.0f", 0);
+        fputc('\n', out);
+    }
+    fprintf(out, "%-26s", "stopped");
     for (size_t i = 0; i < n; i++) {
-        const char *r = res[i]->reason == CDSP_DONE_STEP ? "step" : res[i]->reason == CDSP_DONE_DELTA ? "box"
-                        : res[i]->reason == CDSP_DONE_ITER ? "iterations" : cdsp_reason_name(res[i]->reason);
-        fprintf(out, " %*s", S_COLW, r);
+        const char *r = s_strof(a[i], "stopped");
+        fprintf(out, " %*s", S_COLW,
+                strncmp(r, "step", 4) == 0 ? "step" : strncmp(r, "trust", 5) == 0 ? "box"
+                : strncmp(r, "iteration", 9) == 0 ? "iterations" : r);
     }
     fputc('\n', out);
     if (any) fprintf(out, "* constraint violated (beyond the tolerance)\n");
-    free(v);
-    free(flag);
+    free(a);
+    return TS_OK;
 }
 
-void optview_history(FILE *out, const optspec_t *spec, const cdsp_result *res)
+int optview_history(FILE *out, const cJSON *answer)
 {
-    const cdsp_problem *p = optspec_cdsp(spec);
+    const cJSON *a = optjson_item(answer, "cdsp");
+    if (!a) return TS_EINVAL;
+    const cJSON *it, *vars = s_get(a, "variables");
+    int nv = cJSON_GetArraySize(vars), L = cJSON_GetArraySize(s_get(a, "z"));
     fprintf(out, "%5s %4s", "iter", "acc");
-    for (size_t j = 0; j < p->nvars; j++) fprintf(out, " %12s", p->vars[j].name);
-    for (size_t l = 0; l < p->nlevels; l++) fprintf(out, "  Z%-9zu", l + 1);
+    cJSON_ArrayForEach(it, vars) fprintf(out, " %12s", s_strof(it, "name"));
+    for (int l = 0; l < L; l++) fprintf(out, "  Z%-9d", l + 1);
     fprintf(out, " %10s %8s\n", "violation", "box");
-    for (size_t t = 0; t < res->ntrials; t++) {
-        const cdsp_trial *tr = &res->trials[t];
-        fprintf(out, "%5d %4s", tr->iter, tr->accepted ? "yes" : "no");
-        for (size_t j = 0; j < p->nvars; j++) fprintf(out, " %12.4f", tr->x[j]);
-        for (size_t l = 0; l < p->nlevels; l++) fprintf(out, " %11.6f", tr->z[l]);
-        fprintf(out, " %10.3g %8.4g\n", tr->violation, tr->delta);
+    cJSON_ArrayForEach(it, s_get(a, "history")) {
+        fprintf(out, "%5.0f %4s", s_numof(it, "iter"), cJSON_IsTrue(s_get(it, "accepted")) ? "yes" : "no");
+        for (int j = 0; j < nv; j++) fprintf(out, " %12.4f", s_at(s_get(it, "x"), j));
+        for (int l = 0; l < L; l++) fprintf(out, " %11.6f", s_at(s_get(it, "z"), l));
+        fprintf(out, " %10.3g %8.4g\n", s_numof(it, "violation"), s_numof(it, "delta"));
+    }
+    return TS_OK;
+}
+
+int optview_points(FILE *out, const cJSON *answer)
+{
+    const cJSON *a = optjson_item(answer, "explore");
+    if (!a) return TS_EINVAL;
+    const cJSON *it, *fs = s_get(a, "factors"), *rs = s_get(a, "responses");
+    int nf = cJSON_GetArraySize(fs), nr = cJSON_GetArraySize(rs);
+    fprintf(out, "%6s", "point");
+    cJSON_ArrayForEach(it, fs) fprintf(out, " %12s", s_strof(it, "name"));
+    cJSON_ArrayForEach(it, rs) fprintf(out, " %14s", cJSON_IsString(it) ? it->valuestring : "?");
+    fputc('\n', out);
+    int i = 0;
+    cJSON_ArrayForEach(it, s_get(a, "points")) {
+        fprintf(out, "%6d", ++i);
+        for (int j = 0; j < nf; j++) fprintf(out, " %12.4f", s_at(s_get(it, "x"), j));
+        for (int k = 0; k < nr; k++) fprintf(out, " %14.5f", s_at(s_get(it, "r"), k));
+        fputc('\n', out);
+    }
+    return TS_OK;
+}
+
+int optview_render(FILE *out, const cJSON *tables)
+{
+    const cJSON *c = optjson_item(tables, "cdsp");
+    if (c) {
+        const char *title = s_strof(tables, "title");
+        fprintf(out, "Compromise DSP %s: design variables, goals (achievement, d-, d+), constraints, "
+                     "deviation function\n", title);
+        const cJSON *one[1] = { c };
+        const char *lab[1] = { "answer" };
+        optview_table(out, 1, one, lab);
+        fprintf(out, "\nIteration history (every trial; accepted ones are the iterates)\n");
+        return optview_history(out, c);
+    }
+    const cJSON *e = optjson_item(tables, "explore");
+    if (e) {
+        fprintf(out, "Exploration %s: %d points\n", s_strof(tables, "title"),
+                cJSON_GetArraySize(s_get(e, "points")));
+        return optview_points(out, e);
+    }
+    return TS_EINVAL;
+}
+
+static int s_index(const cJSON *arr, const char *name, int objects)
+{
+    int i = 0;
+    const cJSON *it;
+    cJSON_ArrayForEach(it, arr) {
+        const char *n = objects ? s_strof(it, "name") : (cJSON_IsString(it) ? it->valuestring : "");
+        if (strcmp(n, name) == 0) return i;
+        i++;
+    }
+    return -1;
+}
+
+static void s_names(const cJSON *arr, int objects, char *buf, size_t len)
+{
+    buf[0] = 0;
+    const cJSON *it;
+    cJSON_ArrayForEach(it, arr) {
+        size_t l = strlen(buf);
+        snprintf(buf + l, len - l, "%s%s", l ? ", " : "",
+                 objects ? s_strof(it, "name") : (cJSON_IsString(it) ? it->valuestring : "?"));
     }
 }
 
-int optview_contour_gnuplot(FILE *script, const optspec_t *spec, size_t n, const double *x,
-                            const double *r, size_t resp, size_t fx, size_t fy, const char *title,
-                            char *err, size_t errlen)
+int optview_contour_gnuplot(FILE *script, const cJSON *answer, const char *resp, const char *fx,
+                            const char *fy, const char *title, char *err, size_t errlen)
 {
-    const explore_plan *pl = optspec_explore(spec);
-    if (!pl || pl->method != EXPLORE_GRID)
+    const cJSON *a = optjson_item(answer, "explore");
+    if (!a)
+        return ts_err(err, errlen, TS_EINVAL, "contours need an exploration (a study of kind explore)");
+    const cJSON *fs = s_get(a, "factors"), *rs = s_get(a, "responses"), *pts = s_get(a, "points");
+    char names[512];
+    int ix = s_index(fs, fx ? fx : "", 1), iy = s_index(fs, fy ? fy : "", 1), ir = s_index(rs, resp ? resp : "", 0);
+    if (ix < 0 || iy < 0 || ix == iy) {
+        s_names(fs, 1, names, sizeof names);
+        return ts_err(err, errlen, TS_EINVAL, "--x and --y must name two different factors of the exploration (%s)", names);
+    }
+    if (ir < 0) {
+        s_names(rs, 0, names, sizeof names);
+        return ts_err(err, errlen, TS_EINVAL, "the exploration has no response '%s' (it has: %s)", resp ? resp : "", names);
+    }
+    if (strcmp(s_strof(a, "method"), "grid") != 0)
         return ts_err(err, errlen, TS_EINVAL, "contours need an exploration on a grid (\"method\": \"grid\")");
-    if (fx >= pl->nfactors || fy >= pl->nfactors || fx == fy)
-        return ts_err(err, errlen, TS_EINVAL, "--x and --y must name two different factors of the exploration");
-    if (resp >= optspec_outer(spec)->nresp)
-        return ts_err(err, errlen, TS_EINVAL, "no such response");
-    for (size_t j = 0; j < pl->nfactors; j++)
-        if (j != fx && j != fy && pl->factors[j].count != 1)
+    int nf = cJSON_GetArraySize(fs);
+    for (int j = 0; j < nf; j++) {
+        const cJSON *f = cJSON_GetArrayItem(fs, j);
+        if (j != ix && j != iy && s_numof(f, "count") != 1)
             return ts_err(err, errlen, TS_EINVAL, "factor %s varies too; contours need it fixed (count 1)",
-                          pl->factors[j].name);
-    if (n != explore_count(pl))
-        return ts_err(err, errlen, TS_EINVAL, "the exploration has %zu of %zu points", n, explore_count(pl));
-    size_t m = optspec_outer(spec)->nresp, k = pl->nfactors;
-    int nx = pl->factors[fx].count, ny = pl->factors[fy].count;
+                          s_strof(f, "name"));
+    }
+    const cJSON *f1 = cJSON_GetArrayItem(fs, ix), *f2 = cJSON_GetArrayItem(fs, iy);
+    int nx = (int)s_numof(f1, "count"), ny = (int)s_numof(f2, "count");
+    if (nx < 2 || ny < 2 || cJSON_GetArraySize(pts) != nx * ny)
+        return ts_err(err, errlen, TS_EINVAL, "the exploration has %d points, not a %d x %d grid",
+                      cJSON_GetArraySize(pts), nx, ny);
+    /* Grid order: the first factor slowest. Scan lines along the later of
+     * the two factors, one block per value of the earlier one. */
     fprintf(script, "$grid << EOD\n");
-    /* Scan lines along y, one block per x value (pm3d's layout). */
-    for (int ix = 0; ix < nx; ix++) {
-        for (int iy = 0; iy < ny; iy++) {
-            for (size_t i = 0; i < n; i++) {
-                double vx = pl->factors[fx].lo + (nx > 1 ? (pl->factors[fx].hi - pl->factors[fx].lo) * ix / (nx - 1) : 0);
-                double vy = pl->factors[fy].lo + (ny > 1 ? (pl->factors[fy].hi - pl->factors[fy].lo) * iy / (ny - 1) : 0);
-                if (fabs(x[i * k + fx] - vx) <= 1e-9 * (1 + fabs(vx)) && fabs(x[i * k + fy] - vy) <= 1e-9 * (1 + fabs(vy))) {
-                    fprintf(script, "%.10g %.10g %.10g\n", x[i * k + fx], x[i * k + fy], r[i * m + resp]);
-                    break;
-                }
-            }
-        }
-        fprintf(script, "\n");
+    int i = 0, per = ix < iy ? ny : nx;
+    const cJSON *p;
+    cJSON_ArrayForEach(p, pts) {
+        fprintf(script, "%.10g %.10g %.10g\n", s_at(s_get(p, "x"), ix), s_at(s_get(p, "x"), iy),
+                s_at(s_get(p, "r"), ir));
+        if (++i % per == 0) fprintf(script, "\n");
     }
     fprintf(script, "EOD\n");
-    fprintf(script, "set termoption noenhanced\nset title '%s'\n", title ? title : optspec_response_name(spec, resp));
-    fprintf(script, "set xlabel '%s'\nset ylabel '%s'\n", pl->factors[fx].name, pl->factors[fy].name);
-    fprintf(script, "set xrange [%g:%g]\nset yrange [%g:%g]\n", pl->factors[fx].lo, pl->factors[fx].hi,
-            pl->factors[fy].lo, pl->factors[fy].hi);
+    fprintf(script, "set termoption noenhanced\nset title '%s'\n", title ? title : resp);
+    fprintf(script, "set xlabel '%s'\nset ylabel '%s'\n", fx, fy);
+    fprintf(script, "set xrange [%g:%g]\nset yrange [%g:%g]\n", s_numof(f1, "lo"), s_numof(f1, "hi"),
+            s_numof(f2, "lo"), s_numof(f2, "hi"));
     fprintf(script,
             "set key off\nset palette rgb 33,13,10\nset pm3d map interpolate 4,4\n"
             "set contour base\nset cntrparam levels 10\nset cntrlabel onecolor\n"
@@ -183,42 +299,60 @@ int optview_contour_gnuplot(FILE *script, const optspec_t *spec, size_t n, const
     return TS_OK;
 }
 
-void optview_convergence_gnuplot(FILE *script, size_t n, const optspec_t *const *specs,
-                                 const cdsp_result *const *res, const char *const *labels)
+int optview_convergence_gnuplot(FILE *script, size_t n, const cJSON *const *answers,
+                                const char *const *labels, char *err, size_t errlen)
 {
-    if (n == 0) return;
-    const cdsp_problem *p0 = optspec_cdsp(specs[0]);
-    size_t L = 0;
+    const cJSON **a = calloc(n ? n : 1, sizeof *a);
+    if (!a) return ts_err(err, errlen, TS_ENOMEM, "out of memory");
     for (size_t i = 0; i < n; i++)
-        if (optspec_cdsp(specs[i])->nlevels > L) L = optspec_cdsp(specs[i])->nlevels;
+        if (!(a[i] = optjson_item(answers[i], "cdsp"))) {
+            free(a);
+            return ts_err(err, errlen, TS_EINVAL, "convergence plots need a compromise DSP (a study of kind optimize)");
+        }
+    if (n == 0) {
+        free(a);
+        return ts_err(err, errlen, TS_EINVAL, "no answers to plot");
+    }
+    int L = 0;
     for (size_t i = 0; i < n; i++) {
-        const cdsp_problem *p = optspec_cdsp(specs[i]);
+        int l = cJSON_GetArraySize(s_get(a[i], "z"));
+        if (l > L) L = l;
+    }
+    const cJSON *vars = s_get(a[0], "variables");
+    int nv = cJSON_GetArraySize(vars);
+    for (size_t i = 0; i < n; i++) {
         fprintf(script, "$run%zu << EOD\n", i);
-        for (size_t t = 0; t < res[i]->ntrials; t++) {
-            const cdsp_trial *tr = &res[i]->trials[t];
-            if (!tr->accepted) continue;
-            fprintf(script, "%d", tr->iter);
-            for (size_t l = 0; l < L; l++) fprintf(script, " %.10g", l < p->nlevels ? tr->z[l] : NAN);
-            for (size_t j = 0; j < p->nvars; j++) fprintf(script, " %.10g", tr->x[j]);
+        const cJSON *h;
+        cJSON_ArrayForEach(h, s_get(a[i], "history")) {
+            if (!cJSON_IsTrue(s_get(h, "accepted"))) continue;
+            fprintf(script, "%.0f", s_numof(h, "iter"));
+            for (int l = 0; l < L; l++) {
+                double z = s_at(s_get(h, "z"), l);
+                if (isnan(z)) fprintf(script, " NaN");
+                else fprintf(script, " %.10g", z);
+            }
+            for (int j = 0; j < nv; j++) fprintf(script, " %.10g", s_at(s_get(h, "x"), j));
             fprintf(script, "\n");
         }
         fprintf(script, "EOD\n");
     }
-    size_t panels = L + p0->nvars;
-    int cols = panels > 4 ? 3 : 2, rows = (int)((panels + (size_t)cols - 1) / (size_t)cols);
+    int panels = L + nv, cols = panels > 4 ? 3 : 2, rows = (panels + cols - 1) / cols;
     fprintf(script, "set termoption noenhanced\nset multiplot layout %d,%d title 'Convergence'\n", rows, cols);
     fprintf(script, "set xlabel 'iteration'\nset key top right font ',8'\nset grid\n");
-    for (size_t c = 0; c < panels; c++) {
-        if (c < L) fprintf(script, "set title 'deviation function, priority %zu'\nset yrange [*:*]\n", c + 1);
+    for (int c = 0; c < panels; c++) {
+        if (c < L) fprintf(script, "set title 'deviation function, priority %d'\nset yrange [*:*]\n", c + 1);
         else {
-            const cdsp_var *v = &p0->vars[c - L];
-            fprintf(script, "set title '%s'\nset yrange [%g:%g]\n", v->name, v->lo, v->hi);
+            const cJSON *v = cJSON_GetArrayItem(vars, c - L);
+            fprintf(script, "set title '%s'\nset yrange [%g:%g]\n", s_strof(v, "name"), s_numof(v, "lo"),
+                    s_numof(v, "hi"));
         }
         fprintf(script, "plot ");
         for (size_t i = 0; i < n; i++)
-            fprintf(script, "%s$run%zu using 1:%zu with linespoints title '%s'", i ? ", " : "", i, c + 2,
-                    labels[i]);
+            fprintf(script, "%s$run%zu using 1:%d with linespoints title '%s'", i ? ", " : "", i, c + 2,
+                    labels ? labels[i] : "");
         fprintf(script, "\n");
     }
     fprintf(script, "unset multiplot\n");
+    free(a);
+    return TS_OK;
 }
