@@ -15,18 +15,27 @@
  *     with opt.central r(x_k +- h_j e_j) (one-sided second order at a
  *     bound), 2n + 1 points; one batch, flown in parallel.
  *  2. Linearise goals and constraints; solve the lexicographic LGP
- *     (goalprog.h) in the trust box |x - x_k| <= delta (hi - lo), inside
- *     the bounds. Enforced constraints are hard rows of the LGP; when they
- *     cannot hold in the box their violation becomes priority 0.
+ *     (goalprog.h) in the trust box |x_j - x_k,j| <= delta_j (hi_j - lo_j),
+ *     inside the bounds (one box per variable, delta0 to start). Enforced
+ *     constraints are hard rows of the LGP; when they cannot hold in the
+ *     box their violation becomes priority 0.
  *  3. Evaluate the candidate x_c together with its difference points (the
  *     next iteration's batch). Compare the true merit
  *     M = [violation of enforced constraints beyond ctol, z_1, ..., z_L]
- *     lexicographically (levels within ftol (1 + |z|) count as equal): if
- *     M(x_c) < M(x_k) accept (x_{k+1} = x_c; delta doubles when the step
- *     reached the trust box), else halve delta and re-solve at x_k.
+ *     lexicographically (levels within ftol (1 + |z|) count as equal):
+ *     x_c is accepted when M(x_c) < M(x_k). A candidate rejected for an
+ *     enforced constraint gets one second-order correction (the LGP again
+ *     with each constraint shifted by what the linear model missed at
+ *     x_c). Boxes adapt per variable, in the manner of Rprop: the merit
+ *     level that decided is differentiated at x_k and x_c; a variable
+ *     whose derivative changed sign halves its box, one whose accepted
+ *     step ran into its box doubles it (at most 1); a rejection with no
+ *     such variable (above delta_min) halves every box.
  *  4. Stop (cdsp_reason) when the LGP step is below xtol (scaled by the
- *     range), delta falls below delta_min, or after max_iter accepted
- *     iterations.
+ *     range), when every box is below delta_min a second time without an
+ *     accepted step in between (the boxes are reset to delta0 once after
+ *     progress: a zig-zag along a curved ridge shrinks them early), or
+ *     after max_iter accepted iterations.
  * Violations up to ctol count as none (so steps along a curved constraint
  * boundary, whose tangent steps leave it slightly, are accepted) and a
  * constraint is flagged violated past ctol. A constraint with enforce = 0
