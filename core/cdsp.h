@@ -96,7 +96,7 @@ typedef struct {
     double delta0;     /* initial trust box, fraction of each range (0.25) */
     double delta_min;  /* stop below this (1e-4) */
     double xtol;       /* stop when the LGP step is below this, scaled (1e-4) */
-    double ftol;       /* relative tolerance of the merit comparison (1e-9) */
+    double ftol;       /* relative tolerance of the merit comparison (1e-6) */
     int max_iter;      /* accepted iterations (50) */
     int central;       /* 1: central differences (2n + 1 points a batch) */
     double ctol;       /* constraint tolerance, scaled units (1e-4) */
@@ -137,7 +137,7 @@ typedef struct {
     double x[CDSP_MAX_VARS];
     double z[CDSP_MAX_LEVELS];
     double violation;     /* enforced constraints */
-    double delta;         /* trust box used to find this point */
+    double delta;         /* largest box (fraction of a range) used to find it */
 } cdsp_trial;
 
 typedef struct {
