@@ -90,7 +90,13 @@ void sens_sobol_destroy(sens_sobol **sp)
     *sp = NULL;
 }
 
-/* Indices from the rows idx[0..n) (a bootstrap resample or the identity). */
+/* Indices from the rows idx[0..n) (a bootstrap resample or the identity).
+ * The first-order sum uses yB - m, m the mean of yA and yB over the same
+ * rows: Saltelli's (b) on centred outputs. Uncentred, the term
+ * c (1/N) sum (yAB_i - yA) that a constant c adds has expectation 0 but a
+ * standard deviation of order c sqrt(2 V ST_i / N) / V, which for the
+ * latitude (c ~ 33.6 deg, V ~ 0.05) swamped the index (S1 of the density
+ * -17.5 with N = 1000). Centred, every index is invariant under y + c. */
 static void s_sobol_est(const double *yA, const double *yB, const double *yAB, size_t n,
                         size_t k, const size_t *idx, double *s1, double *st, double *vout)
 {
@@ -111,7 +117,7 @@ static void s_sobol_est(const double *yA, const double *yB, const double *yAB, s
         double a = 0, b = 0;
         for (size_t j = 0; j < n; j++) {
             size_t r = idx ? idx[j] : j;
-            a += yB[r] * (yi[r] - yA[r]);
+            a += (yB[r] - m) * (yi[r] - yA[r]);
             b += (yA[r] - yi[r]) * (yA[r] - yi[r]);
         }
         s1[i] = v > 0 ? a / (double)n / v : NAN;
@@ -240,7 +246,7 @@ cJSON *sens_sobol_json(const sens_sobol *s, const char *const *names, const char
     cJSON_AddNumberToObject(o, "var", s->var);
     cJSON_AddNumberToObject(o, "conf", s->conf);
     cJSON_AddNumberToObject(o, "nboot", (double)s->nboot);
-    cJSON_AddStringToObject(o, "estimators", "first order: Saltelli 2010 (b); total: Jansen 1999 (f)");
+    cJSON_AddStringToObject(o, "estimators", "first order: Saltelli 2010 (b), centred; total: Jansen 1999 (f)");
     fa = cJSON_AddArrayToObject(o, "factors");
     for (size_t i = 0; i < s->k; i++) {
         cJSON *j = cJSON_CreateObject();

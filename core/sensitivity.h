@@ -8,9 +8,13 @@
  *    A and B (N rows each) and for each factor i the matrix AB_i (A with
  *    column i taken from B). Estimators of Saltelli et al. 2010 (Comput.
  *    Phys. Commun. 181, 259-270, Table 2): first order (b)
- *    S_i = (1/N) sum yB (yAB_i - yA) / V, total (f, Jansen 1999)
- *    ST_i = (1/2N) sum (yA - yAB_i)^2 / V, V the variance of yA and yB
- *    together; percentile bootstrap confidence intervals over the N rows;
+ *    S_i = (1/N) sum (yB - m) (yAB_i - yA) / V, total (f, Jansen 1999)
+ *    ST_i = (1/2N) sum (yA - yAB_i)^2 / V, m and V the mean and variance
+ *    of yA and yB together; percentile bootstrap confidence intervals over
+ *    the N rows. The first-order form is centred (yB - m, not yB) so that
+ *    every index is unchanged when a constant is added to the response:
+ *    the uncentred form's sampling error grows with the mean (a landing
+ *    latitude of ~33.6 deg gave S1 = -17.5 at N = 1000);
  *  - the first-order Taylor variance (Eq. 2.9) from central differences:
  *    var = sum (dF/dx_i)^2 sigma_i^2, dF/dx_i = (F(x+h_i) - F(x-h_i))/(2 h_i).
  * Pure: no I/O, no globals (the bootstrap's generator is local, seeded). */

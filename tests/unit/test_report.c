@@ -359,6 +359,59 @@ static void sec43_study_reproduces_table49_shares(void **state)
     study_destroy(&s);
 }
 
+static void sec43_sobol_indices_rank_like_table49(void **state)
+{
+    /* N = 1000 over the nine Table 4.7 factors: first-order indices in
+     * [0, 1] up to sampling error, adding up to at most ~1, ranked density,
+     * velocity, mass first as the ANOVA shares; the last four (latitude,
+     * altitude, flight path 0.04-0.05 each, drag ~0.015) above azimuth and
+     * longitude. Before the first-order sum was centred, the density's S1
+     * was -17.5 here. */
+    study_t *s = s_load("conf/studies/sec43_sobol.json");
+    fly_ctx c = { s, -1 };
+    cJSON *rep = NULL;
+    const cJSON *so, *f;
+    double s1[16] = { 0 }, sum = 0;
+    const char *nm[16];
+    char err[TS_ERRLEN];
+    int k = 0;
+    (void)state;
+    assert_int_equal(report_build(s, NULL, s_fly, &c, &rep, err, sizeof err), TS_OK);
+    so = s_section(rep, "sobol", 0);
+    assert_non_null(so);
+    cJSON_ArrayForEach(f, cJSON_GetObjectItem(so, "factors")) {
+        assert_true(k < 16);
+        nm[k] = cJSON_GetObjectItem(f, "name")->valuestring;
+        s1[k] = cJSON_GetObjectItem(f, "s1")->valuedouble;
+        assert_true(s1[k] > -0.02 && s1[k] < 1.0);
+        /* the interval is narrow and brackets the estimate */
+        assert_true(cJSON_GetObjectItem(f, "s1_hi")->valuedouble - cJSON_GetObjectItem(f, "s1_lo")->valuedouble < 0.2);
+        sum += s1[k++];
+    }
+    assert_int_equal(k, 9);
+    CLOSE(cJSON_GetObjectItem(so, "sum_s1")->valuedouble, sum, 1e-12);
+    assert_true(sum > 0.85 && sum < 1.05);
+    {
+        static const char *order[3] = { "density", "velocity", "mass" };
+        int used[16] = { 0 };
+        for (int r = 0; r < 3; r++) {
+            int best = -1;
+            for (int i = 0; i < k; i++)
+                if (!used[i] && (best < 0 || s1[i] > s1[best]))
+                    best = i;
+            assert_string_equal(nm[best], order[r]);
+            used[best] = 1;
+        }
+        for (int i = 0; i < k; i++)
+            if (strcmp(nm[i], "azimuth") == 0 || strcmp(nm[i], "longitude") == 0)
+                assert_true(fabs(s1[i]) < 0.005);
+            else if (!used[i])
+                assert_true(s1[i] > 0.005 && s1[i] < 0.08);
+    }
+    cJSON_Delete(rep);
+    study_destroy(&s);
+}
+
 static void sec44_study_reproduces_tables_412_413(void **state)
 {
     static const double mean[9] = { 33.572, 33.692, 33.817, 33.755, 33.870, 33.092, 33.933, 33.178, 33.311 };
@@ -408,6 +461,7 @@ int main(void)
         cmocka_unit_test(robust_report_has_the_response_tables),
         cmocka_unit_test(campaign_compare_and_one_at_a_time),
         cmocka_unit_test(sec43_study_reproduces_table49_shares),
+        cmocka_unit_test(sec43_sobol_indices_rank_like_table49),
         cmocka_unit_test(sec44_study_reproduces_tables_412_413),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);

@@ -1,5 +1,5 @@
 /* test_sensitivity.c - Sobol indices of the Ishigami function against
- * their analytic values, bootstrap intervals, the Taylor variance (and its
+ * their analytic values (also with 1000 added), bootstrap intervals, the Taylor variance (and its
  * failure at a minimum, Sec. 2.2.3) and Table 4.8's one-at-a-time shares. */
 #include <stdarg.h>
 #include <stddef.h>
@@ -82,6 +82,73 @@ static void sobol_indices_of_ishigami(void **state)
     free(yAB);
 }
 
+/* Sobol indices are properties of the variance: a constant added to the
+ * response (the landing latitude sits at ~33.6 deg, its sigma at 0.2)
+ * must not move them. Ishigami + 1000 at N = 2000: the uncentred
+ * first-order estimator gave errors of order 1000 sqrt(2 V ST / N) / V ~ 6. */
+static void sobol_indices_do_not_depend_on_an_offset(void **state)
+{
+    enum { N = 2000, K = 3 };
+    double *a = malloc(N * K * sizeof *a), *b = malloc(N * K * sizeof *b);
+    double *y[2][3];
+    const double s1[K] = { 0.3139, 0.4424, 0.0 }, st[K] = { 0.5576, 0.4424, 0.2437 };
+    gsl_rng *g = gsl_rng_alloc(gsl_rng_mt19937);
+    sens_sobol *s[2] = { NULL, NULL };
+    char err[TS_ERRLEN];
+    (void)state;
+    gsl_rng_set(g, 29);
+    for (int i = 0; i < N * K; i++) {
+        a[i] = -M_PI + 2 * M_PI * gsl_rng_uniform(g);
+        b[i] = -M_PI + 2 * M_PI * gsl_rng_uniform(g);
+    }
+    for (int v = 0; v < 2; v++) {
+        double c = v ? 1000.0 : 0.0;
+        y[v][0] = malloc(N * sizeof(double));
+        y[v][1] = malloc(N * sizeof(double));
+        y[v][2] = malloc(N * K * sizeof(double));
+        for (int r = 0; r < N; r++) {
+            y[v][0][r] = c + s_ishigami(a + r * K);
+            y[v][1][r] = c + s_ishigami(b + r * K);
+            for (int i = 0; i < K; i++) {
+                double x[K];
+                memcpy(x, a + r * K, sizeof x);
+                x[i] = b[r * K + i];
+                y[v][2][i * N + r] = c + s_ishigami(x);
+            }
+        }
+        assert_int_equal(sens_sobol_compute(y[v][0], y[v][1], y[v][2], N, K, 200, 5, 0.95, &s[v],
+                                            err, sizeof err),
+                         TS_OK);
+    }
+    for (int i = 0; i < K; i++) {
+        /* the same indices and intervals, to rounding */
+        CLOSE(s[1]->s1[i], s[0]->s1[i], 1e-9);
+        CLOSE(s[1]->st[i], s[0]->st[i], 1e-9);
+        CLOSE(s[1]->s1_lo[i], s[0]->s1_lo[i], 1e-9);
+        CLOSE(s[1]->s1_hi[i], s[0]->s1_hi[i], 1e-9);
+        /* and the analytic values within the sampling error: inside the
+         * bootstrap interval widened by half its width, intervals narrow */
+        for (int v = 0; v < 2; v++) {
+            double w1 = s[v]->s1_hi[i] - s[v]->s1_lo[i], wt = s[v]->st_hi[i] - s[v]->st_lo[i];
+            assert_true(w1 < 0.2 && wt < 0.2);
+            assert_true(s1[i] >= s[v]->s1_lo[i] - w1 / 2 && s1[i] <= s[v]->s1_hi[i] + w1 / 2);
+            assert_true(st[i] >= s[v]->st_lo[i] - wt / 2 && st[i] <= s[v]->st_hi[i] + wt / 2);
+        }
+    }
+    for (int v = 0; v < 2; v++) {
+        double sum = 0;
+        for (int i = 0; i < K; i++)
+            sum += s[v]->s1[i];
+        CLOSE(sum, s1[0] + s1[1] + s1[2], 0.1);
+        sens_sobol_destroy(&s[v]);
+        for (int k = 0; k < 3; k++)
+            free(y[v][k]);
+    }
+    gsl_rng_free(g);
+    free(a);
+    free(b);
+}
+
 static void taylor_variance_linear_and_at_a_minimum(void **state)
 {
     /* F = 3 x1 - 2 x2, sigmas 1 and 2: var = 9 + 16 = 25 */
@@ -153,6 +220,7 @@ int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(sobol_indices_of_ishigami),
+        cmocka_unit_test(sobol_indices_do_not_depend_on_an_offset),
         cmocka_unit_test(taylor_variance_linear_and_at_a_minimum),
         cmocka_unit_test(table48_one_at_a_time_shares),
     };
