@@ -24,7 +24,10 @@
  *                 target, else the first SN target of that response)
  *   taylor        "taylor" per response (Eq. 2.9)
  *   sobol         "sobol" per response (bootstrap: 200 resamples, the study seed)
- *   campaign      report_campaign: "welch" for compare, "oat" for a group
+ *   campaign      report_campaign: "repeats" per group (each child's n,
+ *                 mean and sigma of every response, the group's average,
+ *                 spread and standard error of those: Table 4.6's layout),
+ *                 "welch" for compare, "oat" for a group
  *                 whose children each disperse one factor (Table 4.8), with
  *                 the all-at-once SS_T of a child of another group that
  *                 disperses several factors, if there is one

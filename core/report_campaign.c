@@ -1,6 +1,7 @@
 /* report_campaign.c - the report of a campaign from its children's
- * reports: the Welch test its "compare" asks for (Sec. 4.2, Table 4.6)
- * and the one-at-a-time shares of a group whose children each disperse
+ * reports: per group the table of its runs (each child's n, mean and
+ * sigma, their average and spread: Table 4.6's layout), the Welch test
+ * its "compare" asks for (Sec. 4.2, Table 4.6) and the one-at-a-time shares of a group whose children each disperse
  * one factor (Table 4.8). See report.h. */
 #include "core/report.h"
 
@@ -198,6 +199,175 @@ static void s_campaign_oat(const study_t *s, const cJSON *const *child, size_t n
     free(done);
 }
 
+/* The statistic (mean or sd) of k values: average, standard deviation
+ * across them (n - 1; what Table 4.6 calls the standard error, after
+ * Sokal and Rohlf: the spread of one run's estimate) and the standard error
+ * of the average (that over sqrt(k)). */
+static cJSON *s_spread(const double *v, size_t k)
+{
+    cJSON *o = cJSON_CreateObject();
+    stats_acc a;
+    stats_summary sum;
+
+    if (!o)
+        return NULL;
+    stats_acc_init(&a);
+    for (size_t i = 0; i < k; i++)
+        if (isfinite(v[i]))
+            stats_acc_add(&a, v[i]);
+    stats_acc_summary(&a, &sum);
+    cJSON_AddNumberToObject(o, "runs", a.n);
+    if (a.n >= 1)
+        cJSON_AddNumberToObject(o, "average", sum.mean);
+    else
+        cJSON_AddNullToObject(o, "average");
+    if (a.n >= 2) {
+        cJSON_AddNumberToObject(o, "sd", sum.sd);
+        cJSON_AddNumberToObject(o, "se", sum.sd / sqrt(a.n));
+    } else {
+        cJSON_AddNullToObject(o, "sd");
+        cJSON_AddNullToObject(o, "se");
+    }
+    return o;
+}
+
+static void s_add_num(cJSON *o, const char *k, double v)
+{
+    if (isfinite(v))
+        cJSON_AddNumberToObject(o, k, v);
+    else
+        cJSON_AddNullToObject(o, k);
+}
+
+/* One "repeats" section per group: each child's n, mean and sigma of every
+ * response its report has statistics of, and the group's average, spread
+ * and standard error of those means and sigmas (Table 4.6's layout, also
+ * for plain repeats such as the six seeds of Figures 2.4-2.6). */
+static void s_campaign_repeats(const study_t *s, const cJSON *const *child, size_t nchild,
+                               cJSON *sec, cJSON *rep)
+{
+    size_t n = study_nchildren(s), ndone = 0;
+    char (*done)[STUDY_NAME_MAX] = calloc(n + 1, sizeof *done);
+    size_t *member = calloc(n + 1, sizeof *member);
+    double *mv = calloc(n + 1, sizeof *mv), *sv = calloc(n + 1, sizeof *sv);
+
+    if (!done || !member || !mv || !sv) {
+        report_int_note(rep, "out of memory: no table of the runs");
+        goto out;
+    }
+    for (size_t i = 0; i < n; i++) {
+        const char *g = study_child_group(s, i);
+        size_t nm = 0, seen = 0, missing = 0;
+        cJSON *o, *resp, *ch, *summ;
+        if (!g)
+            continue;
+        for (size_t k = 0; k < ndone; k++)
+            if (strcmp(done[k], g) == 0)
+                seen = 1;
+        if (seen)
+            continue;
+        snprintf(done[ndone++], STUDY_NAME_MAX, "%s", g);
+        for (size_t j = i; j < n; j++) {
+            const char *gj = study_child_group(s, j);
+            if (gj && strcmp(gj, g) == 0)
+                member[nm++] = j;
+        }
+        o = cJSON_CreateObject();
+        if (!o)
+            break;
+        cJSON_AddStringToObject(o, "kind", "repeats");
+        cJSON_AddStringToObject(o, "group", g);
+        cJSON_AddNumberToObject(o, "count", (double)nm);
+        resp = cJSON_AddArrayToObject(o, "responses");
+        /* the responses: every stats section of the members, in order */
+        for (size_t m = 0; m < nm; m++) {
+            size_t j = member[m];
+            const cJSON *x;
+            if (j >= nchild || !child[j]) {
+                missing++;
+                continue;
+            }
+            cJSON_ArrayForEach(x, cJSON_GetObjectItemCaseSensitive(child[j], "sections")) {
+                const cJSON *k = cJSON_GetObjectItemCaseSensitive(x, "kind");
+                const cJSON *nmj = cJSON_GetObjectItemCaseSensitive(x, "name");
+                const cJSON *r;
+                int have = 0;
+                if (!cJSON_IsString(k) || strcmp(k->valuestring, "stats") != 0 ||
+                    !cJSON_IsString(nmj))
+                    continue;
+                cJSON_ArrayForEach(r, resp)
+                    if (strcmp(r->valuestring, nmj->valuestring) == 0)
+                        have = 1;
+                if (!have)
+                    cJSON_AddItemToArray(resp, cJSON_CreateString(nmj->valuestring));
+            }
+        }
+        ch = cJSON_AddArrayToObject(o, "children");
+        for (size_t m = 0; m < nm; m++) {
+            size_t j = member[m];
+            cJSON *c = cJSON_CreateObject(), *vals;
+            const cJSON *r, *nmc = j < nchild && child[j]
+                                        ? cJSON_GetObjectItemCaseSensitive(child[j], "study")
+                                        : NULL;
+            study_t *cs = NULL;
+            if (!c)
+                break;
+            if (cJSON_IsString(nmc)) {
+                cJSON_AddStringToObject(c, "name", nmc->valuestring);
+            } else if ((cs = s_child(s, j)) != NULL) {
+                cJSON_AddStringToObject(c, "name", study_name(cs));
+                study_destroy(&cs);
+            } else {
+                char nm2[32];
+                snprintf(nm2, sizeof nm2, "child %zu", j + 1);
+                cJSON_AddStringToObject(c, "name", nm2);
+            }
+            cJSON_AddNumberToObject(c, "child", (double)j);
+            cJSON_AddBoolToObject(c, "finished", j < nchild && child[j] != NULL);
+            vals = cJSON_AddArrayToObject(c, "values");
+            cJSON_ArrayForEach(r, resp) {
+                const cJSON *st = j < nchild && child[j] ? s_child_stats(child[j], r->valuestring)
+                                                         : NULL;
+                cJSON *v = cJSON_CreateObject();
+                cJSON_AddStringToObject(v, "response", r->valuestring);
+                s_add_num(v, "n", st ? s_num(st, "n") : NAN);
+                s_add_num(v, "mean", st ? s_num(st, "mean") : NAN);
+                s_add_num(v, "sd", st ? s_num(st, "sd") : NAN);
+                cJSON_AddItemToArray(vals, v);
+            }
+            cJSON_AddItemToArray(ch, c);
+        }
+        summ = cJSON_AddArrayToObject(o, "summary");
+        {
+            const cJSON *r;
+            cJSON_ArrayForEach(r, resp) {
+                cJSON *v = cJSON_CreateObject();
+                for (size_t m = 0; m < nm; m++) {
+                    size_t j = member[m];
+                    const cJSON *st = j < nchild && child[j]
+                                          ? s_child_stats(child[j], r->valuestring)
+                                          : NULL;
+                    mv[m] = st ? s_num(st, "mean") : NAN;
+                    sv[m] = st ? s_num(st, "sd") : NAN;
+                }
+                cJSON_AddStringToObject(v, "response", r->valuestring);
+                cJSON_AddItemToObject(v, "mean", s_spread(mv, nm));
+                cJSON_AddItemToObject(v, "sd", s_spread(sv, nm));
+                cJSON_AddItemToArray(summ, v);
+            }
+        }
+        if (missing)
+            report_int_note(rep, "group %s: %zu of %zu runs have no report and are left out of "
+                                 "its averages", g, missing, nm);
+        cJSON_AddItemToArray(sec, o);
+    }
+out:
+    free(done);
+    free(member);
+    free(mv);
+    free(sv);
+}
+
 int report_campaign(const study_t *s, const cJSON *const *child, size_t nchild, cJSON **out,
                     char *err, size_t errlen)
 {
@@ -212,6 +382,7 @@ int report_campaign(const study_t *s, const cJSON *const *child, size_t nchild, 
         return ts_err(err, errlen, TS_ENOMEM, "out of memory");
     sec = cJSON_GetObjectItemCaseSensitive(rep, "sections");
     cJSON_AddNumberToObject(rep, "children", (double)study_nchildren(s));
+    s_campaign_repeats(s, child, nchild, sec, rep);
     if (study_get_compare(s))
         s_campaign_compare(s, child, nchild, sec, rep);
     s_campaign_oat(s, child, nchild, sec, rep);

@@ -275,6 +275,52 @@ static void s_welch(const cJSON *j, FILE *o)
     fprintf(o, "%s\n", s_s(j, "sentence", ""));
 }
 
+/* A group of runs (Table 4.6): per response, each run's n, mean and sigma,
+ * then the average, the spread across runs (Table 4.6's "standard error")
+ * and the standard error of the average. */
+static void s_repeats(const cJSON *j, FILE *o)
+{
+    const cJSON *r, *c, *sm;
+    char a[32], b[32], d[32];
+    int ri = 0;
+
+    fprintf(o, "Runs of group %s (%.0f runs)\n", s_s(j, "group", "?"), s_d(j, "count"));
+    cJSON_ArrayForEach(r, s_get(j, "responses")) {
+        const cJSON *sum = cJSON_GetArrayItem(s_get(j, "summary"), ri);
+        const char *name = cJSON_IsString(r) ? r->valuestring : "?";
+        int w = (int)strlen("Standard error (sd of runs)");
+        cJSON_ArrayForEach(c, s_get(j, "children")) {
+            int l = (int)strlen(s_s(c, "name", ""));
+            if (l > w)
+                w = l;
+        }
+        if (ri > 0)
+            fputc('\n', o);
+        fprintf(o, "  %-*s %8s %16s %16s\n", w, "run", "n", "mean", "sigma");
+        fprintf(o, "  %-*s %8s %16.16s %16.16s\n", w, "", "", name, name);
+        cJSON_ArrayForEach(c, s_get(j, "children")) {
+            const cJSON *v = cJSON_GetArrayItem(s_get(c, "values"), ri);
+            fprintf(o, "  %-*s %8s %16s %16s\n", w, s_s(c, "name", "?"),
+                    s_f(a, sizeof a, "%.0f", s_d(v, "n")), s_f(b, sizeof b, "%.6g", s_d(v, "mean")),
+                    s_f(d, sizeof d, "%.6g", s_d(v, "sd")));
+        }
+        sm = s_get(sum, "mean");
+        {
+            const cJSON *ss = s_get(sum, "sd");
+            fprintf(o, "  %-*s %8s %16s %16s\n", w, "Average", "",
+                    s_f(b, sizeof b, "%.6g", s_d(sm, "average")),
+                    s_f(d, sizeof d, "%.6g", s_d(ss, "average")));
+            fprintf(o, "  %-*s %8s %16s %16s\n", w, "Standard error (sd of runs)", "",
+                    s_f(b, sizeof b, "%.4g", s_d(sm, "sd")), s_f(d, sizeof d, "%.4g", s_d(ss, "sd")));
+            fprintf(o, "  %-*s %8s %16s %16s\n", w, "Std. error of the average", "",
+                    s_f(b, sizeof b, "%.4g", s_d(sm, "se")), s_f(d, sizeof d, "%.4g", s_d(ss, "se")));
+        }
+        ri++;
+    }
+    fprintf(o, "  (standard error as in Table 4.6: the standard deviation of the runs' values, "
+               "n - 1; the error of their average is that over sqrt(runs))\n");
+}
+
 static void s_footprint(const cJSON *j, FILE *o)
 {
     const cJSON *e = s_get(j, "ellipse_3sigma"), *cv = s_get(j, "cov_km2");
@@ -391,6 +437,8 @@ static int s_render(const cJSON *j, FILE *o, int depth)
         s_robust(j, o);
     else if (strcmp(k, "welch") == 0)
         s_welch(j, o);
+    else if (strcmp(k, "repeats") == 0)
+        s_repeats(j, o);
     else if (strcmp(k, "footprint") == 0)
         s_footprint(j, o);
     else if (strcmp(k, "reliability") == 0)

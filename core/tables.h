@@ -1,6 +1,6 @@
 /* tables.h - text tables of the analysis results in the report's layout,
  * rendered from their cJSON form, so the client prints exactly what the
- * broker sends (kind "stats", "anova", "robust", "welch", "footprint",
+ * broker sends (kind "stats", "anova", "robust", "welch", "repeats", "footprint",
  * "reliability", "oat", "sobol", "taylor", "sn", and "report", a titled
  * list of those). ANOVA follows Table 4.9 (description of data, then
  * Source / f / SS / V / F / SS' / P / confidence, with p added);

@@ -263,6 +263,12 @@ static void campaign_compare_and_one_at_a_time(void **state)
     assert_int_equal(report_campaign(s, (const cJSON *const *)child, 6, &rep, err, sizeof err), TS_OK);
     w = s_section(rep, "welch", 0);
     assert_non_null(w);
+    /* besides the test, each group's table of runs */
+    assert_string_equal(cJSON_GetObjectItem(s_section(rep, "repeats", 0), "group")->valuestring, "a");
+    assert_string_equal(cJSON_GetObjectItem(s_section(rep, "repeats", 1), "group")->valuestring, "b");
+    CLOSE(cJSON_GetObjectItem(cJSON_GetObjectItem(cJSON_GetArrayItem(cJSON_GetObjectItem(
+              s_section(rep, "repeats", 1), "summary"), 0), "sd"), "average")->valuedouble,
+          (0.641 + 0.633 + 0.619) / 3, 1e-12);
     CLOSE(cJSON_GetObjectItem(w, "mean_a")->valuedouble, (0.642 + 0.678 + 0.698) / 3, 1e-12);
     CLOSE(cJSON_GetObjectItem(w, "mean_b")->valuedouble, (0.641 + 0.633 + 0.619) / 3, 1e-12);
     /* each group's children disperse one factor each: Table 4.8 shares */
@@ -300,6 +306,15 @@ static void campaign_compare_and_one_at_a_time(void **state)
     child[0] = NULL;
     assert_int_equal(report_campaign(s, (const cJSON *const *)child, 6, &rep, err, sizeof err), TS_OK);
     assert_non_null(cJSON_GetObjectItem(rep, "notes"));
+    {
+        /* the missing run is listed as unfinished, and left out of the average */
+        const cJSON *rp = s_section(rep, "repeats", 0), *c0;
+        c0 = cJSON_GetArrayItem(cJSON_GetObjectItem(rp, "children"), 0);
+        assert_string_equal(cJSON_GetObjectItem(c0, "name")->valuestring, "a1");
+        assert_true(cJSON_IsFalse(cJSON_GetObjectItem(c0, "finished")));
+        CLOSE(cJSON_GetObjectItem(cJSON_GetObjectItem(cJSON_GetArrayItem(cJSON_GetObjectItem(rp, "summary"), 0),
+                                                      "sd"), "runs")->valuedouble, 2, 0);
+    }
     cJSON_Delete(rep);
     for (int i = 1; i < 6; i++)
         cJSON_Delete(child[i]);
@@ -322,6 +337,86 @@ static study_t *s_load(const char *path)
     if (study_parse(buf, n, NULL, &s, err, sizeof err))
         fail_msg("%s: %s", path, err);
     return s;
+}
+
+/* A campaign's children flown in process, then report_campaign. */
+static cJSON *s_campaign_report(const study_t *s)
+{
+    size_t n = study_nchildren(s);
+    cJSON **ch = calloc(n, sizeof *ch), *rep = NULL;
+    char err[TS_ERRLEN];
+    for (size_t i = 0; i < n; i++) {
+        char *t = NULL;
+        study_t *c = NULL;
+        fly_ctx fc;
+        if (study_child_spec(s, i, &t, err, sizeof err) || study_parse(t, strlen(t), NULL, &c, err, sizeof err))
+            fail_msg("child %zu: %s", i, err);
+        fc.s = c;
+        fc.fail_at = -1;
+        if (report_build(c, NULL, s_fly, &fc, &ch[i], err, sizeof err))
+            fail_msg("child %zu: %s", i, err);
+        free(t);
+        study_destroy(&c);
+    }
+    if (report_campaign(s, (const cJSON *const *)ch, n, &rep, err, sizeof err))
+        fail_msg("report_campaign: %s", err);
+    for (size_t i = 0; i < n; i++)
+        cJSON_Delete(ch[i]);
+    free(ch);
+    return rep;
+}
+
+static void fx_mc_campaign_tabulates_its_runs(void **state)
+{
+    /* Figures 2.4-2.6: six MC runs of F(x) (seeds 1..6); the report once
+     * printed nothing but its title. Now Table 4.6's layout: each run's n,
+     * mean and sigma, the average and its standard error. */
+    study_t *s = s_load("conf/studies/fx_mc.json");
+    cJSON *rep = s_campaign_report(s);
+    const cJSON *rp, *c, *sm;
+    double m[6], sd[6], am = 0, asd = 0, v = 0;
+    int k = 0;
+    char *text;
+    (void)state;
+    rp = s_section(rep, "repeats", 0);
+    assert_non_null(rp);
+    assert_null(s_section(rep, "repeats", 1));
+    assert_string_equal(cJSON_GetObjectItem(rp, "group")->valuestring, "mc");
+    assert_string_equal(cJSON_GetArrayItem(cJSON_GetObjectItem(rp, "responses"), 0)->valuestring, "f");
+    cJSON_ArrayForEach(c, cJSON_GetObjectItem(rp, "children")) {
+        const cJSON *val = cJSON_GetArrayItem(cJSON_GetObjectItem(c, "values"), 0);
+        char want[32];
+        assert_true(k < 6);
+        snprintf(want, sizeof want, "fx-mc-seed%d", k + 1);
+        assert_string_equal(cJSON_GetObjectItem(c, "name")->valuestring, want);
+        CLOSE(cJSON_GetObjectItem(val, "n")->valuedouble, 1000, 0);
+        m[k] = cJSON_GetObjectItem(val, "mean")->valuedouble;
+        sd[k] = cJSON_GetObjectItem(val, "sd")->valuedouble;
+        /* each run near the analytic 6 and sqrt(12) (5 standard errors) */
+        CLOSE(m[k], 6.0, 5 * sqrt(12.0 / 1000));
+        CLOSE(sd[k], sqrt(12.0), 0.3);
+        am += m[k] / 6;
+        asd += sd[k] / 6;
+        k++;
+    }
+    assert_int_equal(k, 6);
+    for (int i = 0; i < 6; i++)
+        v += (m[i] - am) * (m[i] - am) / 5;
+    sm = cJSON_GetObjectItem(cJSON_GetArrayItem(cJSON_GetObjectItem(rp, "summary"), 0), "mean");
+    CLOSE(cJSON_GetObjectItem(sm, "average")->valuedouble, am, 1e-12);
+    CLOSE(cJSON_GetObjectItem(sm, "sd")->valuedouble, sqrt(v), 1e-12);
+    CLOSE(cJSON_GetObjectItem(sm, "se")->valuedouble, sqrt(v / 6), 1e-12);
+    CLOSE(cJSON_GetObjectItem(cJSON_GetObjectItem(cJSON_GetArrayItem(cJSON_GetObjectItem(rp, "summary"), 0), "sd"),
+                              "average")->valuedouble, asd, 1e-12);
+    text = report_text(rep);
+    assert_non_null(text);
+    assert_non_null(strstr(text, "Runs of group mc (6 runs)"));
+    assert_non_null(strstr(text, "fx-mc-seed6"));
+    assert_non_null(strstr(text, "Average"));
+    assert_non_null(strstr(text, "Standard error (sd of runs)"));
+    free(text);
+    cJSON_Delete(rep);
+    study_destroy(&s);
 }
 
 static void sec43_study_reproduces_table49_shares(void **state)
@@ -460,6 +555,7 @@ int main(void)
         cmocka_unit_test(sobol_report_of_the_sum_of_squares),
         cmocka_unit_test(robust_report_has_the_response_tables),
         cmocka_unit_test(campaign_compare_and_one_at_a_time),
+        cmocka_unit_test(fx_mc_campaign_tabulates_its_runs),
         cmocka_unit_test(sec43_study_reproduces_table49_shares),
         cmocka_unit_test(sec43_sobol_indices_rank_like_table49),
         cmocka_unit_test(sec44_study_reproduces_tables_412_413),
