@@ -41,6 +41,38 @@ static const char *s_f(char *buf, size_t len, const char *fmt, double v)
     return buf;
 }
 
+/* Digits after the decimal point in v's %.6g form; -1 if that form is
+ * exponential (or v is not finite). */
+static int s_decimals(double v)
+{
+    char buf[40];
+    const char *dot;
+
+    if (!isfinite(v))
+        return -1;
+    snprintf(buf, sizeof buf, "%.6g", v);
+    if (strchr(buf, 'e'))
+        return -1;
+    dot = strchr(buf, '.');
+    return dot ? (int)strlen(dot + 1) : 0;
+}
+
+/* The pure sum of squares SS' at the precision of its row's SS: as many
+ * decimals as the SS or SS' shows at 6 significant digits, whichever is
+ * more (Table 2.6: SS 6.125 -> SS' 2.000, not 2). */
+static const char *s_ss_pure(char *buf, size_t len, double ss, double ssp)
+{
+    int a = s_decimals(ss), b = s_decimals(ssp);
+
+    if (!isfinite(ssp))
+        return s_f(buf, len, "%.6g", ssp);
+    if (a < 0 || b < 0)
+        snprintf(buf, len, "%.6g", ssp);
+    else
+        snprintf(buf, len, "%.*f", a > b ? a : b, ssp);
+    return buf;
+}
+
 static void s_rule(FILE *o, int n, char c)
 {
     for (int i = 0; i < n; i++)
@@ -120,17 +152,19 @@ static void s_anova(const cJSON *j, FILE *o)
             snprintf(h, sizeof h, "-");
         fprintf(o, "%-*s %3.0f %12s %12s %10s %12s %7s%% %11s %9s%s\n", w, name, s_d(f, "dof"),
                 s_f(a, sizeof a, "%.6g", s_d(f, "ss")), s_f(b, sizeof b, "%.6g", s_d(f, "v")),
-                s_f(c, sizeof c, "%.4g", s_d(f, "f")), s_f(d, sizeof d, "%.6g", s_d(f, "ss_pure")),
+                s_f(c, sizeof c, "%.4g", s_d(f, "f")),
+                s_ss_pure(d, sizeof d, s_d(f, "ss"), s_d(f, "ss_pure")),
                 s_f(g, sizeof g, "%.2f", s_d(f, "pct")),
                 h,
                 s_f(k, sizeof k, s_d(f, "p") >= 1e-4 ? "%.4f" : "%.2e", s_d(f, "p")),
                 s_b(f, "significant") ? " *" : "");
     }
     if (e) {
+        /* the error row has no F (Table 2.6 prints the trivial 1; left blank) */
         fprintf(o, "%-*s %3.0f %12s %12s %10s %12s %7s%%\n", w, "Error:", s_d(e, "dof"),
-                s_f(a, sizeof a, "%.6g", s_d(e, "ss")), s_f(b, sizeof b, "%.6g", s_d(e, "v")),
-                cJSON_IsNumber(s_get(e, "v")) ? "1" : "-",
-                s_f(d, sizeof d, "%.6g", s_d(e, "ss_pure")), s_f(g, sizeof g, "%.2f", s_d(e, "pct")));
+                s_f(a, sizeof a, "%.6g", s_d(e, "ss")), s_f(b, sizeof b, "%.6g", s_d(e, "v")), "",
+                s_ss_pure(d, sizeof d, s_d(e, "ss"), s_d(e, "ss_pure")),
+                s_f(g, sizeof g, "%.2f", s_d(e, "pct")));
     }
     if (t)
         fprintf(o, "%-*s %3.0f %12s %12s %10s %12s %7s%%\n", w, "Total:", s_d(t, "dof"),

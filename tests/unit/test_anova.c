@@ -88,6 +88,29 @@ static void table26_text_table_prints_the_report_digits(void **state)
     assert_non_null(strstr(t, "4.56%"));
     assert_non_null(strstr(t, "38.75%"));
     assert_non_null(strstr(t, "43.875"));
+    /* row by row: SS' at SS's precision (2.000, 17.000, not 2 and 17),
+     * the error row without an F */
+    {
+        static const char *want[4][8] = {
+            { "\nA:", "1", "6.125", "6.125", "1.485", "2.000", "4.56%", "71.00%" },
+            { "\nB:", "1", "21.125", "21.125", "5.121", "17.000", "38.75%", "91.36%" },
+            { "\nC:", "1", "0.125", "0.125", "0.0303", "0.000", "0.00%", "12.97%" },
+            { "\nError:", "4", "16.5", "4.125", "24.875", "56.70%", NULL, NULL },
+        };
+        for (int k = 0; k < 4; k++) {
+            const char *line = strstr(t, want[k][0]);
+            char buf[256], *tok, *save = NULL;
+            int n = 0;
+            assert_non_null(line);
+            line++;
+            snprintf(buf, sizeof buf, "%.*s", (int)strcspn(line, "\n"), line);
+            for (tok = strtok_r(buf, " ", &save); tok && n < 8; tok = strtok_r(NULL, " ", &save), n++) {
+                assert_non_null(want[k][n]);
+                assert_string_equal(tok, want[k][n] + (n == 0));
+            }
+            assert_true(n == 8 || want[k][n] == NULL);
+        }
+    }
     free(t);
     cJSON_Delete(j);
     anova_destroy(&r);
