@@ -328,6 +328,27 @@ int stats_area_contains(const stats_area *a, double lat_deg, double lon_deg)
            lon_deg <= a->lon_max;
 }
 
+/* The q quantile of the Beta(a, b) distribution by bisection on GSL's
+ * CDF. Not gsl_cdf_beta_Pinv: its Newton refinement fails to converge for
+ * many ordinary cases (k = 2027 of n = 10 000 at 97.5 %), and GSL's default
+ * error handler then aborts the process. The CDF is monotone, so halving
+ * [0, 1] until the bracket stops shrinking is exact to the last bit. */
+static double s_beta_quantile(double q, double a, double b)
+{
+    double lo = 0.0, hi = 1.0;
+
+    for (int i = 0; i < 200; i++) {
+        double mid = 0.5 * (lo + hi);
+        if (mid <= lo || mid >= hi)
+            break;
+        if (gsl_cdf_beta_P(mid, a, b) < q)
+            lo = mid;
+        else
+            hi = mid;
+    }
+    return 0.5 * (lo + hi);
+}
+
 int stats_clopper_pearson(size_t k, size_t n, double conf, double *lo, double *hi,
                           char *err, size_t errlen)
 {
@@ -341,8 +362,8 @@ int stats_clopper_pearson(size_t k, size_t n, double conf, double *lo, double *h
     if (!(conf > 0 && conf < 1))
         return ts_err(err, errlen, TS_EINVAL, "confidence must be in (0, 1) (got %g)", conf);
     alpha = 1.0 - conf;
-    *lo = k == 0 ? 0.0 : gsl_cdf_beta_Pinv(alpha / 2, (double)k, (double)(n - k + 1));
-    *hi = k == n ? 1.0 : gsl_cdf_beta_Pinv(1 - alpha / 2, (double)(k + 1), (double)(n - k));
+    *lo = k == 0 ? 0.0 : s_beta_quantile(alpha / 2, (double)k, (double)(n - k + 1));
+    *hi = k == n ? 1.0 : s_beta_quantile(1 - alpha / 2, (double)(k + 1), (double)(n - k));
     return TS_OK;
 }
 

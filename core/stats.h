@@ -122,7 +122,8 @@ extern const stats_area stats_lifesat_area;
 int stats_area_contains(const stats_area *a, double lat_deg, double lon_deg);
 
 /* Two-sided Clopper-Pearson interval for k successes in n trials at
- * confidence conf (0.95) from GSL's beta quantiles:
+ * confidence conf (0.95) from beta quantiles (bisection on GSL's beta
+ * CDF; gsl_cdf_beta_Pinv aborts the process on some n = 10 000 cases):
  * lo = B^-1(alpha/2; k, n-k+1) (0 if k = 0), hi = B^-1(1-alpha/2; k+1, n-k)
  * (1 if k = n). TS_EINVAL if n == 0, k > n or conf not in (0, 1). */
 int stats_clopper_pearson(size_t k, size_t n, double conf, double *lo, double *hi,

@@ -8,6 +8,7 @@
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
+#include <gsl/gsl_cdf.h>
 #include <gsl/gsl_rng.h>
 #include <gsl/gsl_randist.h>
 
@@ -152,6 +153,27 @@ static void clopper_pearson_known_values(void **state)
     assert_int_equal(stats_clopper_pearson(10, 10, 0.95, &lo, &hi, err, sizeof err), TS_OK);
     CLOSE(hi, 1, 0);
     CLOSE(lo, 1 - 0.308497, 1e-6);
+    /* large n: every count of 10 000 (GSL's beta inverse aborted the
+     * process at k = 2027), and a million; the bounds are the defining
+     * beta quantiles, ordered, around k/n */
+    {
+        static const size_t ns[2] = { 10000, 1000000 };
+        for (int t = 0; t < 2; t++) {
+            size_t n = ns[t], step = t ? 997 : 1;
+            double plo = -1, phi = -1;
+            for (size_t k = 1; k < n; k += step) {
+                assert_int_equal(stats_clopper_pearson(k, n, 0.95, &lo, &hi, err, sizeof err), TS_OK);
+                assert_true(lo < (double)k / n && (double)k / n < hi);
+                assert_true(lo > plo && hi > phi);
+                plo = lo;
+                phi = hi;
+                if (k % 1013 == 0 || k == 2027) {
+                    CLOSE(gsl_cdf_beta_P(lo, (double)k, (double)(n - k + 1)), 0.025, 1e-9);
+                    CLOSE(gsl_cdf_beta_P(hi, (double)(k + 1), (double)(n - k)), 0.975, 1e-9);
+                }
+            }
+        }
+    }
     assert_int_equal(stats_clopper_pearson(3, 2, 0.95, &lo, &hi, err, sizeof err), TS_EINVAL);
     assert_non_null(strstr(err, "cannot exceed"));
     assert_int_equal(stats_clopper_pearson(0, 0, 0.95, &lo, &hi, err, sizeof err), TS_EINVAL);
