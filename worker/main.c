@@ -1,19 +1,48 @@
-/* main.c - `tsimoa-worker`: a worker host: forks N flying children. */
+/* main.c - `tsimoa-worker`: a worker host. Reads the configuration, then
+ * forks N children (before any ZeroMQ context exists) that take jobs from
+ * the broker, fly their rows and send the results back; the parent
+ * supervises them (worker/supervisor.h, worker/worker.h). */
+#include "core/err.h"
+#include "worker/supervisor.h"
+#include "worker/worker.h"
+#include "worker/worker_conf.h"
+
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 
 static void s_usage(FILE *f)
 {
     fprintf(f,
-            "usage: tsimoa-worker --broker tcp://HOST:PORT [-n N] [--config FILE]\n"
-            "                     \n"
+            "usage: tsimoa-worker [--broker tcp://HOST:PORT] [-n N] [--config FILE]\n"
+            "                     [--set KEY=VALUE]... [--help] [--version]\n"
             "\n"
             "Forks N children that take jobs from the broker, fly their rows and send the\n"
-            "results back.\n");
+            "results back. The parent restarts a child that dies; SIGTERM or SIGINT lets\n"
+            "every child finish its current job and exit.\n"
+            "\n"
+            "  --broker ENDPOINT  the broker's worker endpoint (default tcp://127.0.0.1:5556,\n"
+            "                     or 'broker' in the configuration)\n"
+            "  -n N               number of children (default 1, or 'children')\n"
+            "  --config FILE      key = value settings (see conf/worker.conf)\n"
+            "  --set KEY=VALUE    override one setting, e.g. --set heartbeat_ms=1000\n"
+            "  -v, -q             more or less logging\n"
+            "\n"
+            "Settings: broker, children, capacity, max_rows, heartbeat_ms, liveness,\n"
+            "reconnect_min_ms, reconnect_max_ms, restart_max, restart_window_s,\n"
+            "stop_timeout_s, max_msg_bytes, log_level. See tsimoa-worker(8).\n");
 }
 
 int main(int argc, char **argv)
 {
+    worker_conf conf;
+    char err[TS_ERRLEN];
+    const char *config = NULL;
+    int verbose = 0;
+
+    worker_conf_defaults(&conf);
+    /* first pass: --help, --version, --config (the file comes before the
+     * other options, whatever their order) */
     for (int i = 1; i < argc; i++) {
         if (strcmp(argv[i], "--help") == 0 || strcmp(argv[i], "-h") == 0) {
             s_usage(stdout);
@@ -23,7 +52,74 @@ int main(int argc, char **argv)
             printf("tsimoa-worker %s\n", TSIMOA_VERSION);
             return 0;
         }
+        if (strcmp(argv[i], "--config") == 0) {
+            if (i + 1 >= argc) {
+                fprintf(stderr, "tsimoa-worker: --config takes a file (e.g. --config conf/worker.conf)\n");
+                return 2;
+            }
+            config = argv[++i];
+        }
     }
-    fprintf(stderr, "tsimoa-worker: not built yet\n");
-    return 1;
+    if (config && worker_conf_load(&conf, config, err, sizeof err) != TS_OK) {
+        fprintf(stderr, "tsimoa-worker: %s\n", err);
+        return 2;
+    }
+    for (int i = 1; i < argc; i++) {
+        const char *a = argv[i];
+        int rc = TS_OK;
+        if (strcmp(a, "--config") == 0) {
+            i++;
+        } else if (strcmp(a, "--broker") == 0 || strcmp(a, "-n") == 0) {
+            if (i + 1 >= argc) {
+                fprintf(stderr, "tsimoa-worker: %s takes a value (try --help)\n", a);
+                return 2;
+            }
+            rc = worker_conf_set(&conf, a[1] == 'n' ? "children" : "broker", argv[++i], err,
+                                 sizeof err);
+        } else if (strcmp(a, "--set") == 0) {
+            char kv[512];
+            char *eq;
+            if (i + 1 >= argc || strlen(argv[i + 1]) >= sizeof kv ||
+                !(eq = strchr(strcpy(kv, argv[i + 1]), '='))) {
+                fprintf(stderr, "tsimoa-worker: --set takes KEY=VALUE (e.g. --set liveness=3)\n");
+                return 2;
+            }
+            i++;
+            *eq = '\0';
+            rc = worker_conf_set(&conf, kv, eq + 1, err, sizeof err);
+        } else if (strcmp(a, "-v") == 0) {
+            verbose++;
+        } else if (strcmp(a, "-q") == 0) {
+            verbose--;
+        } else {
+            fprintf(stderr, "tsimoa-worker: unknown option '%s' (try 'tsimoa-worker --help')\n", a);
+            return 2;
+        }
+        if (rc != TS_OK) {
+            fprintf(stderr, "tsimoa-worker: %s\n", err);
+            return 2;
+        }
+    }
+    conf.log_level += verbose;
+    if (conf.log_level < 0)
+        conf.log_level = 0;
+    if (conf.log_level > 3)
+        conf.log_level = 3;
+    if (worker_conf_check(&conf, err, sizeof err) != TS_OK) {
+        fprintf(stderr, "tsimoa-worker: %s\n", err);
+        return 2;
+    }
+    supervisor_opts so = {
+        .children = conf.children,
+        .restart_max = conf.restart_max,
+        .restart_window_s = conf.restart_window_s,
+        .stop_timeout_s = conf.stop_timeout_s,
+        .log_level = conf.log_level,
+    };
+    int rc = supervisor_run(&so, worker_child_main, &conf, err, sizeof err);
+    if (rc < 0) {
+        fprintf(stderr, "tsimoa-worker: %s\n", err);
+        return 1;
+    }
+    return rc;
 }

@@ -1,0 +1,67 @@
+/* cmd_list.c - `tsimoa list`: every study the broker knows, one line each. */
+#include "client/commands.h"
+#include "client/rpc.h"
+#include "client/rpc_json.h"
+#include "core/err.h"
+
+#include <stdio.h>
+#include <string.h>
+
+static void s_usage(FILE *f)
+{
+    fprintf(f, "usage: tsimoa [--broker ENDPOINT] list [--json]\n"
+               "\n"
+               "Lists the studies in the broker's store: id, state, rows done/total,\n"
+               "failed rows, kind, model and name.\n");
+}
+
+int cmd_list(int argc, char **argv, const cli_global *g)
+{
+    int json = g->json;
+    char err[TS_ERRLEN];
+
+    for (int i = 1; i < argc; i++) {
+        if (strcmp(argv[i], "--json") == 0) {
+            json = 1;
+        } else if (strcmp(argv[i], "--help") == 0 || strcmp(argv[i], "-h") == 0) {
+            s_usage(stdout);
+            return TS_EXIT_OK;
+        } else {
+            fprintf(stderr, "tsimoa list: unknown argument '%s' (try 'tsimoa list --help')\n",
+                    argv[i]);
+            return TS_EXIT_USAGE;
+        }
+    }
+    rpc_t *r = rpc_new(g->broker, g->timeout_ms, err, sizeof err);
+    if (!r) {
+        fprintf(stderr, "tsimoa list: %s\n", err);
+        return TS_EXIT_USAGE;
+    }
+    proto_msg req, rep;
+    proto_msg_init(&req, PROTO_LIST);
+    int rc = rpc_request(r, &req, PROTO_STUDIES, &rep);
+    if (rc == TS_EXIT_OK && json) {
+        cJSON *a = cJSON_CreateArray();
+        for (size_t i = 0; a && i < rep.nstudies; i++)
+            cJSON_AddItemToArray(a, rpc_json_study(&rep.studies[i]));
+        rc = rpc_json_print(a);
+    } else if (rc == TS_EXIT_OK) {
+        printf("%6s  %-9s  %17s  %6s  %-7s  %-7s  %s\n", "id", "state", "rows done/total",
+               "failed", "kind", "model", "name");
+        for (size_t i = 0; i < rep.nstudies; i++) {
+            const proto_study *s = &rep.studies[i];
+            char rows[48];
+            snprintf(rows, sizeof rows, "%llu/%llu", (unsigned long long)s->rows_done,
+                     (unsigned long long)s->rows_total);
+            printf("%6llu  %-9s  %17s  %6llu  %-7s  %-7s  %s\n", (unsigned long long)s->id,
+                   proto_state_name(s->state), rows, (unsigned long long)s->rows_failed, s->kind,
+                   s->model, s->name);
+        }
+        if (rep.nstudies == 0)
+            printf("(no studies yet: tsimoa submit conf/studies/FILE.json)\n");
+    }
+    proto_msg_clear(&req);
+    proto_msg_clear(&rep);
+    rpc_destroy(&r);
+    return rc;
+}

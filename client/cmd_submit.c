@@ -1,0 +1,169 @@
+/* cmd_submit.c - `tsimoa submit STUDY.json [--wait]`: send a study spec to
+ * the broker, which stores it before it answers with the study's id;
+ * --wait follows it to the end with a progress bar (plain lines when
+ * stdout is not a terminal). */
+#include "client/commands.h"
+#include "client/rpc.h"
+#include "client/rpc_json.h"
+#include "client/rpc_watch.h"
+#include "core/err.h"
+
+#include <errno.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+#define SPEC_MAX_BYTES (PROTO_DEF_MSG_BYTES)
+
+static void s_usage(FILE *f)
+{
+    fprintf(f, "usage: tsimoa [--broker ENDPOINT] submit STUDY.json [--wait] [--json]\n"
+               "\n"
+               "Submits the study file (docs/STUDY.md; the report's studies are in\n"
+               "conf/studies/) and prints its id. --wait follows it until it ends and\n"
+               "exits 0 if it is done, 1 if it failed or was cancelled. '-' reads stdin.\n");
+}
+
+/* Read the whole file (at most max bytes) into a NUL-terminated buffer. */
+static char *s_slurp(const char *path, size_t max, size_t *len, char *err, size_t errlen)
+{
+    FILE *f = strcmp(path, "-") == 0 ? stdin : fopen(path, "rb");
+    char *buf = NULL;
+    size_t n = 0, cap = 0;
+
+    if (!f) {
+        ts_err(err, errlen, TS_EIO, "cannot read %s: %s", path, strerror(errno));
+        return NULL;
+    }
+    for (;;) {
+        if (n + 4096 + 1 > cap) {
+            cap = cap ? cap * 2 : 65536;
+            char *p = realloc(buf, cap);
+            if (!p) {
+                ts_err(err, errlen, TS_ENOMEM, "out of memory reading %s", path);
+                free(buf);
+                buf = NULL;
+                break;
+            }
+            buf = p;
+        }
+        size_t got = fread(buf + n, 1, cap - n - 1, f);
+        n += got;
+        if (n > max) {
+            ts_err(err, errlen, TS_ELIMIT, "%s is larger than %zu bytes", path, max);
+            free(buf);
+            buf = NULL;
+            break;
+        }
+        if (got == 0) {
+            if (ferror(f)) {
+                ts_err(err, errlen, TS_EIO, "reading %s failed", path);
+                free(buf);
+                buf = NULL;
+            }
+            break;
+        }
+    }
+    if (f != stdin)
+        fclose(f);
+    if (buf) {
+        buf[n] = '\0';
+        *len = n;
+    }
+    return buf;
+}
+
+int cmd_submit(int argc, char **argv, const cli_global *g)
+{
+    const char *path = NULL;
+    int wait = 0, json = g->json;
+    char err[TS_ERRLEN];
+
+    for (int i = 1; i < argc; i++) {
+        if (strcmp(argv[i], "--wait") == 0) {
+            wait = 1;
+        } else if (strcmp(argv[i], "--json") == 0) {
+            json = 1;
+        } else if (strcmp(argv[i], "--help") == 0 || strcmp(argv[i], "-h") == 0) {
+            s_usage(stdout);
+            return TS_EXIT_OK;
+        } else if (argv[i][0] == '-' && argv[i][1]) {
+            fprintf(stderr, "tsimoa submit: unknown option '%s' (try 'tsimoa submit --help')\n",
+                    argv[i]);
+            return TS_EXIT_USAGE;
+        } else if (!path) {
+            path = argv[i];
+        } else {
+            fprintf(stderr, "tsimoa submit: one study file at a time (got '%s' and '%s')\n", path,
+                    argv[i]);
+            return TS_EXIT_USAGE;
+        }
+    }
+    if (!path) {
+        fprintf(stderr, "tsimoa submit: give a study file (e.g. tsimoa submit "
+                        "conf/studies/nominal.json)\n");
+        return TS_EXIT_USAGE;
+    }
+    size_t len = 0;
+    char *text = s_slurp(path, SPEC_MAX_BYTES, &len, err, sizeof err);
+    if (!text) {
+        fprintf(stderr, "tsimoa submit: %s\n", err);
+        return TS_EXIT_USAGE;
+    }
+    const char *end = NULL;
+    cJSON *spec = cJSON_ParseWithLengthOpts(text, len, &end, 0);
+    if (!spec || !cJSON_IsObject(spec)) {
+        size_t line = 1;
+        const char *at = end ? end : cJSON_GetErrorPtr();
+        for (const char *p = text; at && p < at && *p; p++)
+            line += *p == '\n';
+        fprintf(stderr, "tsimoa submit: %s is not a JSON object (%s near line %zu)\n", path,
+                spec ? "a study is an object {...}" : "syntax error", line);
+        cJSON_Delete(spec);
+        free(text);
+        return TS_EXIT_USAGE;
+    }
+    free(text);
+
+    rpc_t *r = rpc_new(g->broker, g->timeout_ms, err, sizeof err);
+    if (!r) {
+        fprintf(stderr, "tsimoa submit: %s\n", err);
+        cJSON_Delete(spec);
+        return TS_EXIT_USAGE;
+    }
+    proto_msg req, rep;
+    proto_msg_init(&req, PROTO_SUBMIT);
+    req.spec = spec; /* owned by req now */
+    int rc = rpc_request(r, &req, PROTO_SUBMITTED, &rep);
+    proto_msg_clear(&req);
+    if (rc == TS_EXIT_OK) {
+        uint64_t id = rep.study;
+        char ids[21];
+        proto_id_format(id, ids);
+        if (json && !wait) {
+            cJSON *o = cJSON_CreateObject();
+            if (o) {
+                cJSON_AddStringToObject(o, "study", ids);
+                cJSON_AddStringToObject(o, "file", path);
+            }
+            rc = rpc_json_print(o);
+        } else if (!json) {
+            printf("submitted %s as study %s\n", path, ids);
+            fflush(stdout);
+        }
+        if (wait) {
+            proto_study fin;
+            rc = rpc_watch(r, id, json, &fin);
+            /* plain mode has printed the last state already */
+            if (!json && isatty(STDOUT_FILENO) && (rc == TS_EXIT_OK || rc == TS_EXIT_FAIL)) {
+                char line[1024];
+                rpc_format_state(&fin, line, sizeof line);
+                puts(line);
+            }
+        }
+    }
+    proto_msg_clear(&rep);
+    rpc_destroy(&r);
+    return rc;
+}

@@ -1,0 +1,279 @@
+/* rpc.c - see rpc.h. */
+#include "client/rpc.h"
+
+#include "client/commands.h"
+#include "core/err.h"
+
+#include <errno.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+#include <unistd.h>
+#include <zmq.h>
+
+struct rpc {
+    void *ctx;
+    void *sock;
+    int timeout_ms;
+    unsigned long seq;
+    proto_limits limits;
+    char endpoint[256];
+};
+
+static long long s_ms(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (long long)ts.tv_sec * 1000 + ts.tv_nsec / 1000000;
+}
+
+rpc_t *rpc_new(const char *endpoint, int timeout_ms, char *err, size_t errlen)
+{
+    rpc_t *r;
+    int linger = 0;
+    int64_t maxmsg = PROTO_MAX_MSG_BYTES;
+
+    if (!endpoint || !strstr(endpoint, "://") || strlen(endpoint) >= sizeof r->endpoint) {
+        ts_err(err, errlen, TS_EINVAL,
+               "'%s' is not a broker endpoint (use --broker tcp://HOST:PORT)",
+               endpoint ? endpoint : "");
+        return NULL;
+    }
+    r = calloc(1, sizeof *r);
+    if (!r) {
+        ts_err(err, errlen, TS_ENOMEM, "out of memory");
+        return NULL;
+    }
+    snprintf(r->endpoint, sizeof r->endpoint, "%s", endpoint);
+    r->timeout_ms = timeout_ms;
+    r->seq = (unsigned long)getpid() << 16;
+    proto_limits_default(&r->limits);
+    r->limits.max_msg = PROTO_MAX_MSG_BYTES;
+    r->ctx = zmq_ctx_new();
+    if (r->ctx)
+        r->sock = zmq_socket(r->ctx, ZMQ_DEALER);
+    if (!r->sock) {
+        ts_err(err, errlen, TS_EIO, "ZeroMQ: %s", zmq_strerror(errno));
+        rpc_destroy(&r);
+        return NULL;
+    }
+    zmq_setsockopt(r->sock, ZMQ_LINGER, &linger, sizeof linger);
+    zmq_setsockopt(r->sock, ZMQ_MAXMSGSIZE, &maxmsg, sizeof maxmsg);
+    if (zmq_connect(r->sock, endpoint) != 0) {
+        ts_err(err, errlen, TS_EINVAL, "cannot use broker endpoint '%s': %s (use tcp://HOST:PORT)",
+               endpoint, zmq_strerror(errno));
+        rpc_destroy(&r);
+        return NULL;
+    }
+    return r;
+}
+
+void rpc_destroy(rpc_t **rp)
+{
+    if (!rp || !*rp)
+        return;
+    rpc_t *r = *rp;
+    if (r->sock)
+        zmq_close(r->sock);
+    if (r->ctx)
+        zmq_ctx_term(r->ctx);
+    free(r);
+    *rp = NULL;
+}
+
+const char *rpc_endpoint(const rpc_t *r) { return r->endpoint; }
+
+int rpc_call(rpc_t *r, proto_msg *req, proto_msg *reply, char *err, size_t errlen)
+{
+    char *buf = NULL;
+    size_t len = 0;
+    int rc;
+
+    proto_msg_init(reply, PROTO_NONE);
+    snprintf(req->req, sizeof req->req, "%lx", ++r->seq);
+    rc = proto_encode(req, &buf, &len, err, errlen);
+    if (rc != TS_OK)
+        return rc;
+    long long deadline = s_ms() + r->timeout_ms;
+    for (;;) {
+        int timeout = (int)(deadline - s_ms());
+        if (timeout < 0)
+            timeout = 0;
+        zmq_setsockopt(r->sock, ZMQ_SNDTIMEO, &timeout, sizeof timeout);
+        if (zmq_send(r->sock, buf, len, 0) >= 0)
+            break;
+        if (errno == EINTR && s_ms() < deadline)
+            continue;
+        free(buf);
+        return ts_err(err, errlen, TS_EIO,
+                      "the broker at %s did not take the request within %d ms (is tsimoa-broker "
+                      "running there? see --broker and --timeout)",
+                      r->endpoint, r->timeout_ms);
+    }
+    free(buf);
+    for (;;) {
+        long long left = deadline - s_ms();
+        zmq_pollitem_t item = { r->sock, 0, ZMQ_POLLIN, 0 };
+        if (left < 0)
+            left = 0;
+        rc = zmq_poll(&item, 1, (long)left);
+        if (rc < 0 && errno == EINTR)
+            continue;
+        if (rc <= 0)
+            return ts_err(err, errlen, TS_EIO,
+                          "the broker at %s did not answer within %d ms (is tsimoa-broker running "
+                          "there? see --broker and --timeout)",
+                          r->endpoint, r->timeout_ms);
+        /* the body is the last frame (a REQ-style empty delimiter may come first) */
+        zmq_msg_t frame;
+        zmq_msg_init(&frame);
+        if (zmq_msg_recv(&frame, r->sock, ZMQ_DONTWAIT) < 0) {
+            zmq_msg_close(&frame);
+            continue;
+        }
+        while (zmq_msg_more(&frame)) {
+            zmq_msg_close(&frame);
+            zmq_msg_init(&frame);
+            if (zmq_msg_recv(&frame, r->sock, 0) < 0)
+                break;
+        }
+        proto_msg_clear(reply);
+        rc = proto_decode(zmq_msg_data(&frame), zmq_msg_size(&frame), PROTO_FROM_BROKER,
+                          &r->limits, reply, err, errlen);
+        zmq_msg_close(&frame);
+        if (rc != TS_OK) {
+            if (reply->req[0] && strcmp(reply->req, req->req) != 0) {
+                proto_msg_clear(reply);
+                continue; /* a stale reply we cannot read anyway */
+            }
+            return rc;
+        }
+        if (strcmp(reply->req, req->req) != 0) {
+            proto_msg_clear(reply);
+            continue; /* the late reply to an earlier request */
+        }
+        return TS_OK;
+    }
+}
+
+int rpc_request(rpc_t *r, proto_msg *req, proto_type want, proto_msg *reply)
+{
+    char err[TS_ERRLEN];
+    int rc = rpc_call(r, req, reply, err, sizeof err);
+
+    if (rc == TS_EIO) {
+        fprintf(stderr, "tsimoa: %s\n", err);
+        return TS_EXIT_UNREACHABLE;
+    }
+    if (rc != TS_OK) {
+        fprintf(stderr, "tsimoa: the broker's reply could not be read: %s\n", err);
+        return TS_EXIT_REMOTE;
+    }
+    if (reply->type == want)
+        return TS_EXIT_OK;
+    if (reply->type == PROTO_ERROR) {
+        fprintf(stderr, "tsimoa: the broker refused the %s request: %s%s%s%s\n",
+                proto_type_name(req->type), reply->message, reply->code[0] ? " (" : "",
+                reply->code, reply->code[0] ? ")" : "");
+        return TS_EXIT_REMOTE;
+    }
+    if (reply->type == PROTO_UNKNOWN) {
+        fprintf(stderr, "tsimoa: the broker has no study %llu (see 'tsimoa list')\n",
+                (unsigned long long)(reply->study ? reply->study : req->study));
+        return TS_EXIT_FAIL;
+    }
+    fprintf(stderr, "tsimoa: the broker answered '%s' to a %s request\n",
+            proto_type_name(reply->type), proto_type_name(req->type));
+    return TS_EXIT_REMOTE;
+}
+
+/* Append src's rows to dst (same columns). */
+static int s_rows_append(proto_rows *dst, proto_rows *src)
+{
+    proto_rows all;
+    size_t n = dst->n + src->n;
+    int with_status = dst->status || src->status;
+
+    if (dst->n == 0) {
+        proto_rows_clear(dst);
+        *dst = *src;
+        memset(src, 0, sizeof *src);
+        return TS_OK;
+    }
+    if (src->n == 0)
+        return TS_OK;
+    if (dst->nin != src->nin || dst->nout != src->nout)
+        return TS_EINVAL;
+    if (proto_rows_alloc(&all, n, dst->nin, dst->nout, with_status) != TS_OK)
+        return TS_ENOMEM;
+    memcpy(all.row, dst->row, dst->n * sizeof *all.row);
+    memcpy(all.row + dst->n, src->row, src->n * sizeof *all.row);
+    if (dst->nin) {
+        memcpy(all.in, dst->in, dst->n * dst->nin * sizeof *all.in);
+        memcpy(all.in + dst->n * dst->nin, src->in, src->n * src->nin * sizeof *all.in);
+    }
+    if (dst->nout) {
+        memcpy(all.out, dst->out, dst->n * dst->nout * sizeof *all.out);
+        memcpy(all.out + dst->n * dst->nout, src->out, src->n * src->nout * sizeof *all.out);
+    }
+    /* move names and statuses (pointers) instead of copying them */
+    for (size_t j = 0; j < dst->nin; j++) {
+        all.in_names[j] = dst->in_names[j];
+        dst->in_names[j] = NULL;
+    }
+    for (size_t j = 0; j < dst->nout; j++) {
+        all.out_names[j] = dst->out_names[j];
+        dst->out_names[j] = NULL;
+    }
+    if (with_status) {
+        for (size_t i = 0; i < dst->n && dst->status; i++) {
+            all.status[i] = dst->status[i];
+            all.reason[i] = dst->reason[i];
+            dst->status[i] = dst->reason[i] = NULL;
+        }
+        for (size_t i = 0; i < src->n && src->status; i++) {
+            all.status[dst->n + i] = src->status[i];
+            all.reason[dst->n + i] = src->reason[i];
+            src->status[i] = src->reason[i] = NULL;
+        }
+    }
+    proto_rows_clear(dst);
+    *dst = all;
+    return TS_OK;
+}
+
+int rpc_results(rpc_t *r, uint64_t study, int want_rows, proto_msg *reply)
+{
+    proto_msg req, page;
+    int rc;
+
+    proto_msg_init(&req, PROTO_RESULTS);
+    req.study = study;
+    req.want_rows = want_rows;
+    rc = rpc_request(r, &req, PROTO_TABLES, reply);
+    while (rc == TS_EXIT_OK && want_rows && reply->next != 0) {
+        req.offset = reply->next;
+        rc = rpc_request(r, &req, PROTO_TABLES, &page);
+        if (rc == TS_EXIT_OK) {
+            if (s_rows_append(&reply->rows, &page.rows) != TS_OK) {
+                fprintf(stderr, "tsimoa: the broker's pages of rows do not fit together\n");
+                rc = TS_EXIT_REMOTE;
+            }
+            reply->next = page.next;
+        }
+        proto_msg_clear(&page);
+    }
+    proto_msg_clear(&req);
+    return rc;
+}
+
+int rpc_parse_id(const char *cmd, const char *text, uint64_t *id)
+{
+    if (proto_id_parse(text, id) != TS_OK) {
+        fprintf(stderr, "tsimoa %s: '%s' is not a study id (a number from 'tsimoa list')\n", cmd,
+                text);
+        return TS_EXIT_USAGE;
+    }
+    return TS_EXIT_OK;
+}

@@ -1,0 +1,525 @@
+/* worker.c - one worker child; see worker.h.
+ *
+ * The life of a child (Paranoid Pirate, ZeroMQ guide ch. 4):
+ *
+ *   connect --ready--> serving --(no message for interval x liveness)-->
+ *   lost: close the socket, sleep back-off (reconnect_min doubling to
+ *   reconnect_max), connect again with a new socket and a new ready.
+ *   Any message from the broker resets the back-off. A disconnect from the
+ *   broker is handled like a lost broker (reconnect), since a broker that
+ *   stops cleanly will usually come back.
+ *   SIGTERM / SIGINT: stop taking jobs; a job in hand is finished and its
+ *   result sent; then disconnect and exit 0.
+ *
+ * A job is flown in chunks of CHUNK_ROWS through model_run_batch so that a
+ * long job still sends heartbeats on time. */
+#include "worker/worker.h"
+
+#include "core/err.h"
+#include "proto/proto.h"
+#include "worker/model.h"
+#include "worker/worker_log.h"
+
+#include <errno.h>
+#include <math.h>
+#include <signal.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+#include <unistd.h>
+#include <zmq.h>
+
+#define CHUNK_ROWS 4096
+#define STOP_LINGER_MS 2000
+
+static volatile sig_atomic_t s_stop;
+
+static void s_on_signal(int sig)
+{
+    (void)sig;
+    s_stop = 1;
+}
+
+typedef struct {
+    const worker_conf *c;
+    int slot;
+    void *ctx;
+    void *sock;
+    proto_limits limits;
+    int interval_ms;
+    int liveness;
+    int64_t last_recv;     /* ms: last message from the broker */
+    int64_t last_send;     /* ms: last message to the broker */
+    /* buffers kept between jobs; they only grow */
+    size_t cap_rows, cap_in, cap_out;
+    double *in;            /* n x nparams, valid rows compacted */
+    double *out;           /* n x noutputs */
+    int *status;           /* n */
+    size_t *valid;         /* index of each compacted row in the job */
+    unsigned char *bad;    /* n: row failed check() */
+    int colmap[PROTO_MAX_COLS];
+    uint64_t jobs, rows;
+} s_worker;
+
+#define LOG(w, level, ...) worker_log((w)->c->log_level, (level), __VA_ARGS__)
+
+static int64_t s_ms(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (int64_t)ts.tv_sec * 1000 + ts.tv_nsec / 1000000;
+}
+
+/* Send one encoded message; 0 or -1 (the broker is not taking messages). */
+static int s_send(s_worker *w, const proto_msg *m)
+{
+    char *buf = NULL;
+    size_t len = 0;
+    char err[TS_ERRLEN];
+    int rc = proto_encode(m, &buf, &len, err, sizeof err);
+    if (rc != TS_OK) {
+        LOG(w, WLOG_ERROR, "cannot encode %s: %s", proto_type_name(m->type), err);
+        return -1;
+    }
+    for (;;) {
+        if (zmq_send(w->sock, buf, len, 0) >= 0)
+            break;
+        if (errno == EINTR)
+            continue;
+        LOG(w, WLOG_WARN, "sending %s failed: %s", proto_type_name(m->type), zmq_strerror(errno));
+        free(buf);
+        return -1;
+    }
+    free(buf);
+    w->last_send = s_ms();
+    return 0;
+}
+
+static int s_send_simple(s_worker *w, proto_type t, const char *message)
+{
+    proto_msg m;
+    proto_msg_init(&m, t);
+    if (message)
+        snprintf(m.message, sizeof m.message, "%s", message);
+    int rc = s_send(w, &m);
+    proto_msg_clear(&m);
+    return rc;
+}
+
+static int s_send_ready(s_worker *w)
+{
+    proto_msg m;
+    char *names[16];
+    size_t nm = model_count() < 16 ? model_count() : 16;
+
+    proto_msg_init(&m, PROTO_READY);
+    m.capacity = (uint32_t)w->c->capacity;
+    m.max_rows = (uint32_t)w->c->max_rows;
+    for (size_t i = 0; i < nm; i++)
+        names[i] = (char *)model_at(i)->name;
+    m.nmodels = nm;
+    m.models = names;
+    int rc = s_send(w, &m);
+    m.models = NULL; /* not ours to free */
+    m.nmodels = 0;
+    proto_msg_clear(&m);
+    return rc;
+}
+
+static void s_close(s_worker *w, int linger_ms)
+{
+    if (!w->sock)
+        return;
+    zmq_setsockopt(w->sock, ZMQ_LINGER, &linger_ms, sizeof linger_ms);
+    zmq_close(w->sock);
+    w->sock = NULL;
+}
+
+static int s_open(s_worker *w)
+{
+    int hwm = 1000;
+    int64_t maxmsg = (int64_t)w->limits.max_msg;
+    int sndtimeo = w->interval_ms * w->liveness;
+    int linger = 0;
+
+    w->sock = zmq_socket(w->ctx, ZMQ_DEALER);
+    if (!w->sock) {
+        LOG(w, WLOG_ERROR, "cannot make a DEALER socket: %s", zmq_strerror(errno));
+        return -1;
+    }
+    zmq_setsockopt(w->sock, ZMQ_MAXMSGSIZE, &maxmsg, sizeof maxmsg);
+    zmq_setsockopt(w->sock, ZMQ_SNDHWM, &hwm, sizeof hwm);
+    zmq_setsockopt(w->sock, ZMQ_RCVHWM, &hwm, sizeof hwm);
+    zmq_setsockopt(w->sock, ZMQ_SNDTIMEO, &sndtimeo, sizeof sndtimeo);
+    zmq_setsockopt(w->sock, ZMQ_LINGER, &linger, sizeof linger);
+    if (zmq_connect(w->sock, w->c->broker) != 0) {
+        LOG(w, WLOG_ERROR, "cannot connect to %s: %s (check --broker)", w->c->broker,
+            zmq_strerror(errno));
+        s_close(w, 0);
+        return -1;
+    }
+    w->last_recv = w->last_send = s_ms();
+    return 0;
+}
+
+/* Make the buffers hold n rows of nin inputs and nout outputs. */
+static int s_reserve(s_worker *w, size_t n, size_t nin, size_t nout)
+{
+    if (n > w->cap_rows) {
+        int *st = realloc(w->status, n * sizeof *st);
+        if (st)
+            w->status = st;
+        size_t *v = realloc(w->valid, n * sizeof *v);
+        if (v)
+            w->valid = v;
+        unsigned char *b = realloc(w->bad, n);
+        if (b)
+            w->bad = b;
+        if (!st || !v || !b)
+            return TS_ENOMEM;
+        w->cap_rows = n;
+    }
+    if (n * nin > w->cap_in) {
+        double *p = realloc(w->in, n * nin * sizeof *p);
+        if (!p)
+            return TS_ENOMEM;
+        w->in = p;
+        w->cap_in = n * nin;
+    }
+    if (n * nout > w->cap_out) {
+        double *p = realloc(w->out, n * nout * sizeof *p);
+        if (!p)
+            return TS_ENOMEM;
+        w->out = p;
+        w->cap_out = n * nout;
+    }
+    return TS_OK;
+}
+
+static void s_heartbeat_if_due(s_worker *w)
+{
+    if (s_ms() - w->last_send >= w->interval_ms)
+        s_send_simple(w, PROTO_HEARTBEAT, NULL);
+}
+
+/* Every row of the job fails with the same reason (no such model, an
+ * input this model does not have, out of memory). */
+static int s_fail_all(s_worker *w, const proto_msg *job, proto_msg *res, const char *status,
+                      const char *reason)
+{
+    const proto_rows *jr = &job->rows;
+    if (proto_rows_alloc(&res->rows, jr->n, 0, 0, 1) != TS_OK)
+        return TS_ENOMEM;
+    for (size_t i = 0; i < jr->n; i++) {
+        res->rows.row[i] = jr->row[i];
+        if (proto_rows_set_failure(&res->rows, i, status, reason) != TS_OK)
+            return TS_ENOMEM;
+    }
+    LOG(w, WLOG_WARN, "job %llu: all %zu rows fail: %s", (unsigned long long)job->job, jr->n,
+        reason);
+    return TS_OK;
+}
+
+/* Row i's failure from its status index st (check() failures are handled
+ * by the caller). */
+static int s_set_status(proto_rows *r, size_t i, const model_t *m, int st)
+{
+    char reason[PROTO_MAX_REASON];
+    const char *sname = (st > 0 && (size_t)st < m->nstatuses) ? m->statuses[st] : "failed";
+    snprintf(reason, sizeof reason, "the %s model reported '%s'", m->name, sname);
+    return proto_rows_set_failure(r, i, sname, reason);
+}
+
+/* Fly a job into res (a PROTO_RESULT already initialised).
+ *
+ * Fast path (the usual case): the job's columns are the model's inputs in
+ * the model's order and every row passes check(): the job's input block is
+ * flown as it is, straight into the result's output block. Otherwise rows
+ * are rebuilt over the model's defaults and the valid ones compacted into
+ * the worker's buffers. */
+static int s_fly(s_worker *w, const proto_msg *job, proto_msg *res)
+{
+    const proto_rows *jr = &job->rows;
+    const model_t *m = model_find(job->model);
+    char reason[PROTO_MAX_REASON];
+    size_t n = jr->n, np, no, nvalid = 0;
+    int identity;
+
+    res->study = job->study;
+    res->job = job->job;
+    if (!m) {
+        snprintf(reason, sizeof reason, "this worker has no model '%.63s'", job->model);
+        return s_fail_all(w, job, res, "invalid_input", reason);
+    }
+    np = m->nparams;
+    no = m->noutputs;
+    if (jr->nin > PROTO_MAX_COLS || np > PROTO_MAX_COLS)
+        return s_fail_all(w, job, res, "invalid_input", "too many input columns");
+    identity = jr->nin == np;
+    for (size_t j = 0; j < jr->nin; j++) {
+        w->colmap[j] = model_param_index(m, jr->in_names[j]);
+        if (w->colmap[j] < 0) {
+            char names[512];
+            model_param_names(m, names, sizeof names);
+            snprintf(reason, sizeof reason, "model %.63s has no input '%.63s' (it has: %.300s)",
+                     m->name, jr->in_names[j], names);
+            return s_fail_all(w, job, res, "invalid_input", reason);
+        }
+        identity = identity && w->colmap[j] == (int)j;
+    }
+    if (s_reserve(w, n, identity ? 0 : np, identity ? 0 : no) != TS_OK)
+        return s_fail_all(w, job, res, "invalid_input", "worker out of memory for this job");
+    if (proto_rows_alloc(&res->rows, n, 0, no, 0) != TS_OK)
+        return TS_ENOMEM;
+    for (size_t j = 0; j < no; j++)
+        if (proto_rows_set_out_name(&res->rows, j, m->outputs[j].name) != TS_OK)
+            return TS_ENOMEM;
+    memcpy(res->rows.row, jr->row, n * sizeof *jr->row);
+
+    int all_valid = identity;
+    for (size_t i = 0; all_valid && i < n; i++)
+        all_valid = m->check(jr->in + i * np, NULL, 0) == TS_OK;
+
+    if (all_valid) {
+        for (size_t k = 0; k < n; k += CHUNK_ROWS) {
+            size_t c = n - k < CHUNK_ROWS ? n - k : CHUNK_ROWS;
+            model_run_batch(m, c, jr->in + k * np, res->rows.out + k * no, w->status + k);
+            s_heartbeat_if_due(w);
+        }
+        for (size_t i = 0; i < n; i++)
+            if (w->status[i] != 0 && s_set_status(&res->rows, i, m, w->status[i]) != TS_OK)
+                return TS_ENOMEM;
+        w->jobs++;
+        w->rows += n;
+        return TS_OK;
+    }
+
+    if (s_reserve(w, n, np, no) != TS_OK)
+        return TS_ENOMEM;
+    for (size_t i = 0; i < n; i++) {
+        double *x = w->in + nvalid * np;
+        model_defaults(m, x);
+        for (size_t j = 0; j < jr->nin; j++)
+            x[w->colmap[j]] = jr->in[i * jr->nin + j];
+        w->bad[i] = m->check(x, NULL, 0) != TS_OK;
+        if (!w->bad[i])
+            w->valid[nvalid++] = i;
+    }
+    for (size_t k = 0; k < nvalid; k += CHUNK_ROWS) {
+        size_t c = nvalid - k < CHUNK_ROWS ? nvalid - k : CHUNK_ROWS;
+        model_run_batch(m, c, w->in + k * np, w->out + k * no, w->status + k);
+        s_heartbeat_if_due(w);
+    }
+    /* scatter back in job order; rows that failed check() get NaN outputs */
+    for (size_t i = 0, k = 0; i < n; i++) {
+        double *dst = res->rows.out + i * no;
+        if (w->bad[i]) {
+            char msg[TS_ERRLEN];
+            double tmp[PROTO_MAX_COLS]; /* row i again, for check()'s message */
+            model_defaults(m, tmp);
+            for (size_t j = 0; j < jr->nin; j++)
+                tmp[w->colmap[j]] = jr->in[i * jr->nin + j];
+            m->check(tmp, msg, sizeof msg);
+            for (size_t j = 0; j < no; j++)
+                dst[j] = NAN;
+            if (proto_rows_set_failure(&res->rows, i, "invalid_input", msg) != TS_OK)
+                return TS_ENOMEM;
+            continue;
+        }
+        memcpy(dst, w->out + k * no, no * sizeof *dst);
+        if (w->status[k] != 0 && s_set_status(&res->rows, i, m, w->status[k]) != TS_OK)
+            return TS_ENOMEM;
+        k++;
+    }
+    w->jobs++;
+    w->rows += n;
+    return TS_OK;
+}
+
+static void s_handle_job(s_worker *w, const proto_msg *job)
+{
+    proto_msg res;
+    int64_t t0 = s_ms();
+
+    proto_msg_init(&res, PROTO_RESULT);
+    if (s_fly(w, job, &res) != TS_OK) {
+        /* could not even build the result: send nothing; the lease runs
+         * out and the broker re-queues the rows */
+        LOG(w, WLOG_ERROR, "job %llu: out of memory building the result",
+            (unsigned long long)job->job);
+    } else {
+        s_send(w, &res);
+        LOG(w, WLOG_DEBUG, "job %llu study %llu: %zu rows in %lld ms",
+            (unsigned long long)job->job, (unsigned long long)job->study, job->rows.n,
+            (long long)(s_ms() - t0));
+    }
+    proto_msg_clear(&res);
+}
+
+/* Receive every waiting message. Returns 1 if the broker said disconnect. */
+static int s_drain(s_worker *w)
+{
+    while (!s_stop) { /* after a stop signal, queued jobs are left to the broker */
+        zmq_msg_t frame;
+        zmq_msg_init(&frame);
+        int rc = zmq_msg_recv(&frame, w->sock, ZMQ_DONTWAIT);
+        if (rc < 0) {
+            zmq_msg_close(&frame);
+            return 0; /* EAGAIN, EINTR: nothing more now */
+        }
+        int more = zmq_msg_more(&frame);
+        if (more) {
+            /* a body is one frame: drop this message whole */
+            while (more) {
+                zmq_msg_close(&frame);
+                zmq_msg_init(&frame);
+                if (zmq_msg_recv(&frame, w->sock, 0) < 0)
+                    break;
+                more = zmq_msg_more(&frame);
+            }
+            zmq_msg_close(&frame);
+            LOG(w, WLOG_WARN, "dropped a message of more than one frame from the broker");
+            continue;
+        }
+        w->last_recv = s_ms();
+        proto_msg m;
+        char err[TS_ERRLEN];
+        rc = proto_decode(zmq_msg_data(&frame), zmq_msg_size(&frame), PROTO_FROM_BROKER,
+                          &w->limits, &m, err, sizeof err);
+        zmq_msg_close(&frame);
+        if (rc != TS_OK) {
+            LOG(w, WLOG_WARN, "dropped a malformed message from the broker: %s", err);
+            proto_msg_clear(&m);
+            continue;
+        }
+        int quit = 0;
+        switch (m.type) {
+        case PROTO_JOB:
+            s_handle_job(w, &m);
+            break;
+        case PROTO_HEARTBEAT:
+            if (m.interval_ms >= 100 && m.interval_ms <= 60000)
+                w->interval_ms = (int)m.interval_ms;
+            if (m.liveness >= 1 && m.liveness <= 100)
+                w->liveness = (int)m.liveness;
+            break;
+        case PROTO_DISCONNECT:
+            LOG(w, WLOG_INFO, "broker said disconnect%s%s", m.message[0] ? ": " : "", m.message);
+            quit = 1;
+            break;
+        default:
+            LOG(w, WLOG_WARN, "ignored a '%s' message from the broker", proto_type_name(m.type));
+            break;
+        }
+        proto_msg_clear(&m);
+        if (quit)
+            return 1;
+    }
+    return 0;
+}
+
+/* Sleep ms, waking early on a stop signal. */
+static void s_nap(int ms)
+{
+    int64_t until = s_ms() + ms;
+    while (!s_stop) {
+        int64_t left = until - s_ms();
+        if (left <= 0)
+            break;
+        struct timespec ts = { (time_t)(left / 1000), (long)(left % 1000) * 1000000L };
+        nanosleep(&ts, NULL);
+    }
+}
+
+int worker_child_run(const worker_conf *c, int slot)
+{
+    s_worker w;
+    struct sigaction sa;
+    int backoff = c->reconnect_min_ms;
+
+    memset(&w, 0, sizeof w);
+    w.c = c;
+    w.slot = slot;
+    w.interval_ms = c->heartbeat_ms;
+    w.liveness = c->liveness;
+    proto_limits_default(&w.limits);
+    w.limits.max_msg = (size_t)c->max_msg_bytes < PROTO_MAX_MSG_BYTES ? (size_t)c->max_msg_bytes
+                                                                       : PROTO_MAX_MSG_BYTES;
+    memset(&sa, 0, sizeof sa);
+    sa.sa_handler = s_on_signal; /* no SA_RESTART: zmq_poll returns EINTR */
+    sigemptyset(&sa.sa_mask);
+    sigaction(SIGTERM, &sa, NULL);
+    sigaction(SIGINT, &sa, NULL);
+    sa.sa_handler = SIG_IGN;
+    sigaction(SIGPIPE, &sa, NULL);
+
+    w.ctx = zmq_ctx_new();
+    if (!w.ctx) {
+        LOG(&w, WLOG_ERROR, "cannot make a ZeroMQ context: %s", zmq_strerror(errno));
+        return 1;
+    }
+    LOG(&w, WLOG_INFO, "worker %d connecting to %s", slot, c->broker);
+    while (!s_stop) {
+        if (s_open(&w) != 0) {
+            zmq_ctx_term(w.ctx);
+            return 1;
+        }
+        s_send_ready(&w);
+        int lost = 0;
+        while (!s_stop) {
+            int64_t now = s_ms();
+            int64_t next_hb = w.last_send + w.interval_ms;
+            long timeout = (long)(next_hb - now);
+            if (timeout < 0)
+                timeout = 0;
+            zmq_pollitem_t item = { w.sock, 0, ZMQ_POLLIN, 0 };
+            int rc = zmq_poll(&item, 1, timeout);
+            if (rc < 0 && errno != EINTR) {
+                LOG(&w, WLOG_ERROR, "zmq_poll: %s", zmq_strerror(errno));
+                lost = 1;
+                break;
+            }
+            if (rc > 0 && (item.revents & ZMQ_POLLIN)) {
+                if (s_drain(&w)) {
+                    lost = 1;
+                    break;
+                }
+                backoff = c->reconnect_min_ms;
+            }
+            now = s_ms();
+            if (now - w.last_recv > (int64_t)w.interval_ms * w.liveness) {
+                LOG(&w, WLOG_WARN, "no word from the broker at %s for %lld ms: reconnecting in %d ms",
+                    c->broker, (long long)(now - w.last_recv), backoff);
+                lost = 1;
+                break;
+            }
+            if (now - w.last_send >= w.interval_ms)
+                s_send_simple(&w, PROTO_HEARTBEAT, NULL);
+        }
+        if (!lost)
+            break;
+        s_close(&w, 0);
+        s_nap(backoff);
+        backoff = backoff * 2 > c->reconnect_max_ms ? c->reconnect_max_ms : backoff * 2;
+    }
+    if (w.sock) {
+        s_send_simple(&w, PROTO_DISCONNECT, "worker stopping");
+        s_close(&w, STOP_LINGER_MS);
+    }
+    zmq_ctx_term(w.ctx);
+    LOG(&w, WLOG_INFO, "worker %d stopped after %llu jobs, %llu rows", slot,
+        (unsigned long long)w.jobs, (unsigned long long)w.rows);
+    free(w.in);
+    free(w.out);
+    free(w.status);
+    free(w.valid);
+    free(w.bad);
+    return 0;
+}
+
+int worker_child_main(int slot, void *arg)
+{
+    return worker_child_run((const worker_conf *)arg, slot);
+}
