@@ -1,0 +1,528 @@
+/* test_proto.c - every message type round-trips through proto_encode /
+ * proto_decode, row data bit for bit, and every class of malformed input
+ * is rejected with a message naming what is wrong. */
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <cmocka.h>
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "core/err.h"
+#include "proto/b64.h"
+#include "proto/proto.h"
+
+static int s_from_of(proto_type t)
+{
+    switch (t) {
+    case PROTO_SUBMIT: case PROTO_STATUS: case PROTO_LIST: case PROTO_RESULTS:
+    case PROTO_CANCEL: case PROTO_PING:
+        return PROTO_FROM_CLIENT;
+    case PROTO_READY: case PROTO_RESULT:
+        return PROTO_FROM_WORKER;
+    case PROTO_HEARTBEAT: case PROTO_DISCONNECT:
+        return PROTO_FROM_WORKER;
+    default:
+        return PROTO_FROM_BROKER;
+    }
+}
+
+/* Encode m, decode it again into *back; assert both succeed. */
+static void s_roundtrip(const proto_msg *m, proto_msg *back)
+{
+    char *buf = NULL, err[TS_ERRLEN] = "";
+    size_t len = 0;
+    int rc = proto_encode(m, &buf, &len, err, sizeof err);
+    if (rc)
+        fprintf(stderr, "encode: %s\n", err);
+    assert_int_equal(rc, 0);
+    rc = proto_decode(buf, len, s_from_of(m->type), NULL, back, err, sizeof err);
+    if (rc)
+        fprintf(stderr, "decode: %s\n%.*s\n", err, (int)len, buf);
+    assert_int_equal(rc, 0);
+    assert_int_equal(back->type, m->type);
+    assert_string_equal(back->req, m->req);
+    free(buf);
+}
+
+/* Decode text and expect failure with a message containing want. */
+static void s_reject(const char *text, int from, const char *want)
+{
+    proto_msg m;
+    char err[TS_ERRLEN] = "";
+    int rc = proto_decode(text, strlen(text), from, NULL, &m, err, sizeof err);
+    if (rc == 0 || !strstr(err, want))
+        fprintf(stderr, "input: %s\nrc %d, message: \"%s\", wanted \"%s\"\n", text, rc,
+                err, want);
+    assert_true(rc < 0);
+    assert_non_null(strstr(err, want));
+    assert_int_equal(m.type, PROTO_NONE);
+    proto_msg_clear(&m);
+}
+
+static void simple_requests_should_round_trip(void **state)
+{
+    (void)state;
+    proto_type ts[] = {PROTO_STATUS, PROTO_CANCEL, PROTO_LIST, PROTO_PING,
+                       PROTO_SUBMITTED, PROTO_UNKNOWN};
+    for (size_t i = 0; i < sizeof ts / sizeof ts[0]; i++) {
+        proto_msg m, b;
+        proto_msg_init(&m, ts[i]);
+        m.study = UINT64_MAX; /* ids beyond 2^53 survive as strings */
+        strcpy(m.req, "tag-7");
+        s_roundtrip(&m, &b);
+        if (ts[i] != PROTO_LIST && ts[i] != PROTO_PING)
+            assert_true(b.study == UINT64_MAX);
+        proto_msg_clear(&b);
+    }
+}
+
+static void submit_should_carry_the_spec(void **state)
+{
+    (void)state;
+    proto_msg m, b;
+    proto_msg_init(&m, PROTO_SUBMIT);
+    m.spec = cJSON_Parse("{\"name\":\"x\",\"kind\":\"mc\",\"samples\":1000,\"f\":[1.5,2]}");
+    s_roundtrip(&m, &b);
+    assert_true(cJSON_Compare(m.spec, b.spec, 1));
+    proto_msg_clear(&m);
+    proto_msg_clear(&b);
+}
+
+static void results_request_should_round_trip(void **state)
+{
+    (void)state;
+    proto_msg m, b;
+    proto_msg_init(&m, PROTO_RESULTS);
+    m.study = 3;
+    m.want_rows = 1;
+    m.offset = 1000;
+    m.limit = 500;
+    s_roundtrip(&m, &b);
+    assert_int_equal(b.study, 3);
+    assert_int_equal(b.want_rows, 1);
+    assert_int_equal(b.offset, 1000);
+    assert_int_equal(b.limit, 500);
+    proto_msg_clear(&b);
+}
+
+static void s_info(proto_study *s, uint64_t id)
+{
+    memset(s, 0, sizeof *s);
+    s->id = id;
+    s->parent = id > 1 ? 1 : 0;
+    snprintf(s->name, sizeof s->name, "study %llu", (unsigned long long)id);
+    strcpy(s->kind, "mc");
+    strcpy(s->model, "lifesat");
+    s->state = PROTO_RUNNING;
+    s->rows_total = 1000;
+    s->rows_done = 400;
+    s->rows_failed = 2;
+    s->rate = 12345.678;
+    s->elapsed = 0.03125;
+    s->eta = -1;
+    s->children = 0;
+    strcpy(s->message, "");
+}
+
+static void s_info_equal(const proto_study *a, const proto_study *b)
+{
+    assert_true(a->id == b->id && a->parent == b->parent);
+    assert_string_equal(a->name, b->name);
+    assert_string_equal(a->kind, b->kind);
+    assert_string_equal(a->model, b->model);
+    assert_int_equal(a->state, b->state);
+    assert_true(a->rows_total == b->rows_total && a->rows_done == b->rows_done &&
+                a->rows_failed == b->rows_failed);
+    assert_true(a->rate == b->rate && a->elapsed == b->elapsed && a->eta == b->eta);
+    assert_string_equal(a->message, b->message);
+}
+
+static void replies_should_round_trip(void **state)
+{
+    (void)state;
+    proto_msg m, b;
+    proto_type ts[] = {PROTO_STATE, PROTO_CANCELLED};
+    for (int i = 0; i < 2; i++) {
+        proto_msg_init(&m, ts[i]);
+        s_info(&m.info, 9);
+        strcpy(m.info.message, "cancelled by a client");
+        s_roundtrip(&m, &b);
+        s_info_equal(&m.info, &b.info);
+        proto_msg_clear(&b);
+    }
+    proto_msg_init(&m, PROTO_STUDIES);
+    proto_study st[3];
+    for (int i = 0; i < 3; i++)
+        s_info(&st[i], (uint64_t)i + 1);
+    m.studies = st;
+    m.nstudies = 3;
+    s_roundtrip(&m, &b);
+    assert_int_equal(b.nstudies, 3);
+    for (int i = 0; i < 3; i++)
+        s_info_equal(&st[i], &b.studies[i]);
+    proto_msg_clear(&b);
+
+    proto_msg_init(&m, PROTO_PONG);
+    strcpy(m.version, "0.1.0");
+    m.workers = 2;
+    m.nstudies_total = 17;
+    s_roundtrip(&m, &b);
+    assert_string_equal(b.version, "0.1.0");
+    assert_int_equal(b.workers, 2);
+    assert_int_equal(b.nstudies_total, 17);
+    proto_msg_clear(&b);
+
+    proto_msg_init(&m, PROTO_ERROR);
+    strcpy(m.code, "invalid");
+    strcpy(m.message, "field \"spec\" is missing");
+    s_roundtrip(&m, &b);
+    assert_string_equal(b.code, "invalid");
+    assert_string_equal(b.message, m.message);
+    proto_msg_clear(&b);
+}
+
+static void worker_control_should_round_trip(void **state)
+{
+    (void)state;
+    proto_msg m, b;
+    proto_msg_init(&m, PROTO_READY);
+    m.capacity = 2;
+    m.max_rows = 5000;
+    char *models[] = {"lifesat", "sumsq6"};
+    m.models = models;
+    m.nmodels = 2;
+    s_roundtrip(&m, &b);
+    assert_int_equal(b.capacity, 2);
+    assert_int_equal(b.max_rows, 5000);
+    assert_int_equal(b.nmodels, 2);
+    assert_string_equal(b.models[1], "sumsq6");
+    proto_msg_clear(&b);
+
+    proto_msg_init(&m, PROTO_HEARTBEAT);
+    m.interval_ms = 2500;
+    m.liveness = 3;
+    s_roundtrip(&m, &b);
+    assert_int_equal(b.interval_ms, 2500);
+    assert_int_equal(b.liveness, 3);
+    proto_msg_clear(&b);
+
+    proto_msg_init(&m, PROTO_DISCONNECT);
+    strcpy(m.message, "broker stopping");
+    s_roundtrip(&m, &b);
+    assert_string_equal(b.message, "broker stopping");
+    proto_msg_clear(&b);
+}
+
+/* Awkward doubles: every bit must survive. */
+static double s_awkward(size_t i, size_t j)
+{
+    double v[] = {0.1, -0.0, 5e-324, 1.7976931348623157e308, 33.59, -106.65,
+                  1.0 / 3.0, NAN};
+    return v[(i * 3 + j) % 8] + (j == 2 ? (double)i : 0);
+}
+
+static void job_and_result_should_round_trip_bit_for_bit(void **state)
+{
+    (void)state;
+    const size_t n = 7, nin = 5, nout = 3;
+    proto_msg m, b;
+    proto_msg_init(&m, PROTO_JOB);
+    m.job = 77;
+    m.study = 5;
+    strcpy(m.model, "lifesat");
+    assert_int_equal(proto_rows_alloc(&m.rows, n, nin, 0, 0), 0);
+    uint64_t rows[] = {0, 1, 2, 10, 11, 40, 1000000};
+    const char *names[] = {"mass", "drag", "latitude", "velocity", "integrator"};
+    for (size_t j = 0; j < nin; j++)
+        proto_rows_set_in_name(&m.rows, j, names[j]);
+    for (size_t i = 0; i < n; i++) {
+        m.rows.row[i] = rows[i];
+        for (size_t j = 0; j < nin; j++)
+            /* columns 0, 3 and 4 constant: only 1 and 2 vary */
+            m.rows.in[i * nin + j] = (j == 0) ? 1560.0 : (j == 3 || j == 4) ? NAN
+                                                                          : s_awkward(i, j);
+    }
+    s_roundtrip(&m, &b);
+    assert_int_equal(b.job, 77);
+    assert_int_equal(b.study, 5);
+    assert_string_equal(b.model, "lifesat");
+    assert_int_equal(b.rows.n, n);
+    assert_int_equal(b.rows.nin, nin);
+    assert_memory_equal(b.rows.row, rows, sizeof rows);
+    assert_memory_equal(b.rows.in, m.rows.in, n * nin * sizeof(double));
+    for (size_t j = 0; j < nin; j++)
+        assert_string_equal(b.rows.in_names[j], names[j]);
+    proto_msg_clear(&m);
+    proto_msg_clear(&b);
+
+    proto_msg_init(&m, PROTO_RESULT);
+    m.job = 77;
+    m.study = 5;
+    assert_int_equal(proto_rows_alloc(&m.rows, n, 0, nout, 0), 0);
+    for (size_t j = 0; j < nout; j++)
+        proto_rows_set_out_name(&m.rows, j, names[j]);
+    for (size_t i = 0; i < n; i++) {
+        m.rows.row[i] = rows[i];
+        for (size_t j = 0; j < nout; j++)
+            m.rows.out[i * nout + j] = s_awkward(i + 1, j);
+    }
+    proto_rows_set_failure(&m.rows, 3, "skipped_out", "radius above 7000 km at t = 12 s");
+    s_roundtrip(&m, &b);
+    assert_memory_equal(b.rows.out, m.rows.out, n * nout * sizeof(double));
+    assert_non_null(b.rows.status);
+    assert_null(b.rows.status[0]);
+    assert_string_equal(b.rows.status[3], "skipped_out");
+    assert_string_equal(b.rows.reason[3], "radius above 7000 km at t = 12 s");
+    proto_msg_clear(&m);
+    proto_msg_clear(&b);
+}
+
+static void tables_should_round_trip_with_rows(void **state)
+{
+    (void)state;
+    proto_msg m, b;
+    proto_msg_init(&m, PROTO_TABLES);
+    s_info(&m.info, 4);
+    m.info.state = PROTO_DONE;
+    m.tables = cJSON_Parse("{\"stats\":{\"latitude\":{\"mean\":33.59,\"sd\":0.227}}}");
+    m.want_rows = 1;
+    m.next = 2;
+    assert_int_equal(proto_rows_alloc(&m.rows, 2, 2, 1, 0), 0);
+    proto_rows_set_in_name(&m.rows, 0, "a");
+    proto_rows_set_in_name(&m.rows, 1, "b");
+    proto_rows_set_out_name(&m.rows, 0, "y");
+    m.rows.row[0] = 0;
+    m.rows.row[1] = 1;
+    double in[] = {1, 2, 1, 3}, out[] = {0.5, NAN};
+    memcpy(m.rows.in, in, sizeof in);
+    memcpy(m.rows.out, out, sizeof out);
+    proto_rows_set_failure(&m.rows, 1, "timeout", "");
+    s_roundtrip(&m, &b);
+    assert_true(cJSON_Compare(m.tables, b.tables, 1));
+    assert_int_equal(b.next, 2);
+    assert_memory_equal(b.rows.in, in, sizeof in);
+    assert_memory_equal(b.rows.out, out, sizeof out);
+    assert_string_equal(b.rows.status[1], "timeout");
+    proto_msg_clear(&m);
+    proto_msg_clear(&b);
+}
+
+static void malformed_json_should_be_rejected(void **state)
+{
+    (void)state;
+    int c = PROTO_FROM_CLIENT;
+    s_reject("{\"v\":1,\"type\":\"ping\"", c, "not valid JSON");
+    s_reject("", c, "empty message");
+    s_reject("{\"v\":1,\"type\":\"ping\"} x", c, "trailing bytes");
+    s_reject("{\"v\":1,\"type\":\"ping\"}{}", c, "trailing bytes");
+    s_reject("[1,2]", c, "must be a JSON object");
+    s_reject("{\"v\":1,\"type\":\"status\",\"study\":NaN}", c, "not valid JSON");
+    s_reject("{\"v\":1,\"type\":\"ping\",\"x\":1e999}", c, "non-finite");
+    s_reject("{\"v\":1,\"type\":\"submit\",\"spec\":{\"a\":[1,-1e400]}}", c, "non-finite");
+    /* a frame with an embedded NUL is trailing garbage, not the end */
+    proto_msg m;
+    char err[TS_ERRLEN];
+    const char nul[] = "{\"v\":1,\"type\":\"ping\"}\0junk";
+    assert_true(proto_decode(nul, sizeof nul - 1, c, NULL, &m, err, sizeof err) < 0);
+    assert_non_null(strstr(err, "trailing"));
+    /* deep nesting: cJSON's limit, no crash */
+    char deep[5000];
+    size_t k = 0;
+    k += (size_t)sprintf(deep, "{\"v\":1,\"type\":\"submit\",\"spec\":");
+    for (int i = 0; i < 2000; i++)
+        deep[k++] = '[';
+    deep[k] = '\0';
+    s_reject(deep, c, "not valid JSON");
+}
+
+static void bad_envelopes_should_be_rejected(void **state)
+{
+    (void)state;
+    int c = PROTO_FROM_CLIENT, w = PROTO_FROM_WORKER;
+    s_reject("{\"type\":\"ping\"}", c, "missing field \"v\"");
+    s_reject("{\"v\":2,\"type\":\"ping\"}", c, "version");
+    s_reject("{\"v\":\"1\",\"type\":\"ping\"}", c, "version");
+    s_reject("{\"v\":1}", c, "\"type\"");
+    s_reject("{\"v\":1,\"type\":7}", c, "\"type\"");
+    s_reject("{\"v\":1,\"type\":\"launch\"}", c, "unknown message type \"launch\"");
+    s_reject("{\"v\":1,\"type\":\"ready\",\"capacity\":1}", c, "not accepted on this socket");
+    s_reject("{\"v\":1,\"type\":\"submit\",\"spec\":{}}", w, "not accepted on this socket");
+    s_reject("{\"v\":1,\"type\":\"ping\",\"extra\":1}", c, "unknown field \"extra\"");
+    s_reject("{\"v\":1,\"type\":\"ping\",\"v\":1}", c, "duplicate field \"v\"");
+    s_reject("{\"v\":1,\"type\":\"ping\",\"req\":5}", c, "\"req\"");
+}
+
+static void bad_fields_should_be_rejected(void **state)
+{
+    (void)state;
+    int c = PROTO_FROM_CLIENT, w = PROTO_FROM_WORKER;
+    s_reject("{\"v\":1,\"type\":\"status\"}", c, "missing field \"study\"");
+    s_reject("{\"v\":1,\"type\":\"status\",\"study\":5}", c, "decimal id in a string");
+    s_reject("{\"v\":1,\"type\":\"status\",\"study\":\"05\"}", c, "not an id");
+    s_reject("{\"v\":1,\"type\":\"status\",\"study\":\"0\"}", c, "not an id");
+    s_reject("{\"v\":1,\"type\":\"status\",\"study\":\"18446744073709551616\"}", c, "not an id");
+    s_reject("{\"v\":1,\"type\":\"status\",\"study\":\"-1\"}", c, "not an id");
+    s_reject("{\"v\":1,\"type\":\"submit\"}", c, "\"spec\"");
+    s_reject("{\"v\":1,\"type\":\"submit\",\"spec\":[1]}", c, "\"spec\"");
+    s_reject("{\"v\":1,\"type\":\"results\",\"study\":\"1\",\"rows\":1}", c, "true or false");
+    s_reject("{\"v\":1,\"type\":\"results\",\"study\":\"1\",\"offset\":-1}", c, "\"offset\"");
+    s_reject("{\"v\":1,\"type\":\"results\",\"study\":\"1\",\"limit\":1.5}", c, "\"limit\"");
+    s_reject("{\"v\":1,\"type\":\"ready\"}", w, "missing field \"capacity\"");
+    s_reject("{\"v\":1,\"type\":\"ready\",\"capacity\":0}", w, "capacity");
+    s_reject("{\"v\":1,\"type\":\"ready\",\"capacity\":1,\"models\":[\"a b\"]}", w, "models[0]");
+    s_reject("{\"v\":1,\"type\":\"heartbeat\",\"liveness\":\"3\"}", w, "\"liveness\"");
+}
+
+static const char *s_res_head = "{\"v\":1,\"type\":\"result\",\"job\":\"1\",\"study\":\"1\",";
+
+static void s_reject_result(const char *rows, const char *want)
+{
+    char buf[2048];
+    snprintf(buf, sizeof buf, "%s\"rows\":%s}", s_res_head, rows);
+    s_reject(buf, PROTO_FROM_WORKER, want);
+}
+
+static void bad_row_blocks_should_be_rejected(void **state)
+{
+    (void)state;
+    /* one row, one output 1.0 = AAAAAAAA8D8= */
+    const char *one = "\"out\":{\"names\":[\"y\"],\"data\":\"AAAAAAAA8D8=\"}";
+    char b[512];
+    snprintf(b, sizeof b, "{\"n\":1,\"ranges\":[[0,1]],%s}", one);
+    {
+        char buf[2048];
+        proto_msg m;
+        char err[TS_ERRLEN];
+        snprintf(buf, sizeof buf, "%s\"rows\":%s}", s_res_head, b);
+        assert_int_equal(proto_decode(buf, strlen(buf), PROTO_FROM_WORKER, NULL, &m, err,
+                                      sizeof err), 0);
+        assert_true(m.rows.out[0] == 1.0);
+        proto_msg_clear(&m);
+    }
+    s_reject_result("{\"n\":1,\"ranges\":[[0,1]]}", "rows.out");
+    s_reject_result("[]", "must be an object");
+    snprintf(b, sizeof b, "{\"n\":2,\"ranges\":[[0,1]],%s}", one);
+    s_reject_result(b, "rows.ranges hold 1 rows but rows.n = 2");
+    snprintf(b, sizeof b, "{\"n\":2,\"ranges\":[[5,1],[3,1]],%s}", one);
+    s_reject_result(b, "increasing and disjoint");
+    snprintf(b, sizeof b, "{\"n\":1,\"ranges\":[[-1,1]],%s}", one);
+    s_reject_result(b, "out of range");
+    snprintf(b, sizeof b, "{\"n\":1,\"ranges\":[[0,1,2]],%s}", one);
+    s_reject_result(b, "[first, count]");
+    snprintf(b, sizeof b, "{\"n\":1e9,\"ranges\":[[0,1]],%s}", one);
+    s_reject_result(b, "exceeds the limit");
+    s_reject_result("{\"n\":1,\"ranges\":[[0,1]],\"out\":{\"names\":[\"y\"],\"data\":\"AAAA\"}}",
+                    "rows.out.data");
+    s_reject_result("{\"n\":1,\"ranges\":[[0,1]],\"out\":{\"names\":[\"y\"],\"data\":\"AAAAAAA!8D8=\"}}",
+                    "not base64");
+    /* +Inf = 000000000000F07F */
+    s_reject_result("{\"n\":1,\"ranges\":[[0,1]],\"out\":{\"names\":[\"y\"],\"data\":\"AAAAAAAA8H8=\"}}",
+                    "infinity");
+    s_reject_result("{\"n\":1,\"ranges\":[[0,1]],\"out\":{\"names\":[\"y\",\"y\"],\"data\":\"\"}}",
+                    "twice");
+    snprintf(b, sizeof b, "{\"n\":1,\"ranges\":[[0,1]],%s,\"fail\":[{\"i\":1,\"status\":\"x\"}]}", one);
+    s_reject_result(b, "\"i\"");
+    snprintf(b, sizeof b, "{\"n\":1,\"ranges\":[[0,1]],%s,\"fail\":[{\"i\":0}]}", one);
+    s_reject_result(b, "\"status\"");
+    snprintf(b, sizeof b, "{\"n\":1,\"ranges\":[[0,1]],%s,\"extra\":0}", one);
+    s_reject_result(b, "unknown field \"extra\" in rows");
+}
+
+static void oversized_messages_should_be_rejected(void **state)
+{
+    (void)state;
+    proto_limits l;
+    proto_limits_default(&l);
+    l.max_msg = 64;
+    char buf[200];
+    snprintf(buf, sizeof buf, "{\"v\":1,\"type\":\"submit\",\"spec\":{\"name\":\"%080d\"}}", 0);
+    proto_msg m;
+    char err[TS_ERRLEN];
+    assert_int_equal(proto_decode(buf, strlen(buf), PROTO_FROM_CLIENT, &l, &m, err, sizeof err),
+                     TS_ELIMIT);
+    assert_non_null(strstr(err, "exceeds the limit"));
+    /* a job announcing 4 million rows x 256 identical inputs from a few bytes */
+    l.max_msg = 1 << 20;
+    l.max_rows = 10000000;
+    char *big = malloc(100000);
+    size_t k = (size_t)sprintf(big, "{\"v\":1,\"type\":\"job\",\"job\":\"1\",\"study\":\"1\","
+                                    "\"model\":\"m\",\"rows\":{\"n\":4000000,\"ranges\":[[0,4000000]],"
+                                    "\"in\":{\"names\":[");
+    for (int j = 0; j < 256; j++)
+        k += (size_t)sprintf(big + k, "%s\"c%d\"", j ? "," : "", j);
+    k += (size_t)sprintf(big + k, "],\"nominal\":\"\",\"vary\":[],\"data\":\"\"}}}");
+    int rc = proto_decode(big, k, PROTO_FROM_BROKER, &l, &m, err, sizeof err);
+    assert_true(rc < 0);
+    free(big);
+    proto_msg_clear(&m);
+}
+
+static void encoder_should_refuse_what_decoder_refuses(void **state)
+{
+    (void)state;
+    proto_msg m;
+    char *buf;
+    size_t len;
+    char err[TS_ERRLEN];
+    proto_msg_init(&m, PROTO_STATUS);
+    assert_int_equal(proto_encode(&m, &buf, &len, err, sizeof err), TS_EINVAL); /* no id */
+    proto_msg_init(&m, PROTO_RESULT);
+    m.job = m.study = 1;
+    proto_rows_alloc(&m.rows, 2, 0, 1, 0);
+    proto_rows_set_out_name(&m.rows, 0, "y");
+    m.rows.row[0] = 5;
+    m.rows.row[1] = 5; /* not increasing */
+    assert_int_equal(proto_encode(&m, &buf, &len, err, sizeof err), TS_EINVAL);
+    m.rows.row[1] = 6;
+    m.rows.out[1] = INFINITY;
+    assert_int_equal(proto_encode(&m, &buf, &len, err, sizeof err), TS_EINVAL);
+    proto_msg_clear(&m);
+    proto_msg_init(&m, PROTO_STATE);
+    s_info(&m.info, 1);
+    m.info.rate = NAN; /* reported as 0, never as a non-finite number */
+    assert_int_equal(proto_encode(&m, &buf, &len, err, sizeof err), 0);
+    assert_null(strstr(buf, "nan"));
+    free(buf);
+}
+
+static void base64_should_be_canonical(void **state)
+{
+    (void)state;
+    unsigned char out[16];
+    char enc[32];
+    assert_int_equal(b64_encode("ab", 2, enc), 4);
+    assert_string_equal(enc, "YWI=");
+    assert_int_equal(b64_decode("YWI=", 4, out, sizeof out), 2);
+    assert_int_equal(b64_decode("YWJ=", 4, out, sizeof out), -1); /* stray bits */
+    assert_int_equal(b64_decode("YW=I", 4, out, sizeof out), -1);
+    assert_int_equal(b64_decode("YWI", 3, out, sizeof out), -1);
+    assert_int_equal(b64_decode("YWI=YWI=", 8, out, sizeof out), -1); /* pad inside */
+    assert_int_equal(b64_decode("", 0, out, sizeof out), 0);
+    assert_int_equal(proto_id_parse("18446744073709551615", &(uint64_t){0}), 0);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(simple_requests_should_round_trip),
+        cmocka_unit_test(submit_should_carry_the_spec),
+        cmocka_unit_test(results_request_should_round_trip),
+        cmocka_unit_test(replies_should_round_trip),
+        cmocka_unit_test(worker_control_should_round_trip),
+        cmocka_unit_test(job_and_result_should_round_trip_bit_for_bit),
+        cmocka_unit_test(tables_should_round_trip_with_rows),
+        cmocka_unit_test(malformed_json_should_be_rejected),
+        cmocka_unit_test(bad_envelopes_should_be_rejected),
+        cmocka_unit_test(bad_fields_should_be_rejected),
+        cmocka_unit_test(bad_row_blocks_should_be_rejected),
+        cmocka_unit_test(oversized_messages_should_be_rejected),
+        cmocka_unit_test(encoder_should_refuse_what_decoder_refuses),
+        cmocka_unit_test(base64_should_be_canonical),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
