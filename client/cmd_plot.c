@@ -1,0 +1,253 @@
+/* cmd_plot.c - `tsimoa plot ID --footprint | --histogram RESPONSE |
+ * --main-effects RESPONSE -o FILE.png|.svg`: fetch a study's rows from the
+ * broker and draw them with gnuplot (client/plot.h).
+ *
+ * Each kind is one entry of s_kinds: a flag, whether it takes an argument,
+ * and a function from the study's rows to a figure. More kinds (contour,
+ * convergence) are added there. */
+#include "client/commands.h"
+#include "client/plot.h"
+#include "client/rpc.h"
+#include "core/err.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#define MAX_LEVELS 9
+
+typedef int (*s_draw_fn)(const proto_msg *res, const char *arg, const char *out,
+                         const char *title, int bins, char *err, size_t errlen);
+
+static int s_out_column(const proto_rows *r, const char *name, char *err, size_t errlen)
+{
+    for (size_t j = 0; j < r->nout; j++)
+        if (strcmp(r->out_names[j], name) == 0)
+            return (int)j;
+    char names[1024] = "";
+    size_t len = 0;
+    for (size_t j = 0; j < r->nout && len + 2 < sizeof names; j++)
+        len += (size_t)snprintf(names + len, sizeof names - len, "%s%s", j ? ", " : "",
+                                r->out_names[j]);
+    ts_err(err, errlen, TS_EINVAL, "the study has no output '%s' (it has: %s)", name,
+           r->nout ? names : "no outputs stored yet");
+    return -1;
+}
+
+/* Column j of the outputs, NaN for failed rows, in a new array. */
+static double *s_column(const proto_rows *r, int j)
+{
+    double *x = malloc((r->n ? r->n : 1) * sizeof *x);
+    for (size_t i = 0; x && i < r->n; i++)
+        x[i] = (r->status && r->status[i]) ? NAN : r->out[i * r->nout + (size_t)j];
+    return x;
+}
+
+static int s_footprint(const proto_msg *res, const char *arg, const char *out, const char *title,
+                       int bins, char *err, size_t errlen)
+{
+    (void)arg;
+    (void)bins;
+    const proto_rows *r = &res->rows;
+    int jl = s_out_column(r, "latitude", err, errlen);
+    if (jl < 0)
+        return TS_EINVAL;
+    int jo = s_out_column(r, "longitude", err, errlen);
+    if (jo < 0)
+        return TS_EINVAL;
+    double *lat = s_column(r, jl), *lon = s_column(r, jo);
+    plot_area a;
+    plot_area_default(&a);
+    int rc = (lat && lon) ? plot_footprint(out, title, lat, lon, r->n, &a, err, errlen)
+                          : ts_err(err, errlen, TS_ENOMEM, "out of memory");
+    free(lat);
+    free(lon);
+    return rc;
+}
+
+static int s_histogram(const proto_msg *res, const char *arg, const char *out, const char *title,
+                       int bins, char *err, size_t errlen)
+{
+    const proto_rows *r = &res->rows;
+    int j = s_out_column(r, arg, err, errlen);
+    if (j < 0)
+        return TS_EINVAL;
+    double *x = s_column(r, j);
+    if (!x)
+        return ts_err(err, errlen, TS_ENOMEM, "out of memory");
+    int rc = plot_histogram(out, title, arg, x, r->n, bins, err, errlen);
+    free(x);
+    return rc;
+}
+
+static int s_main_effects(const proto_msg *res, const char *arg, const char *out,
+                          const char *title, int bins, char *err, size_t errlen)
+{
+    (void)bins;
+    const proto_rows *r = &res->rows;
+    int j = s_out_column(r, arg, err, errlen);
+    if (j < 0)
+        return TS_EINVAL;
+    if (r->nin == 0)
+        return ts_err(err, errlen, TS_EINVAL, "the broker sent no inputs with the rows");
+    double *y = s_column(r, j);
+    plot_factor *fac = calloc(r->nin, sizeof *fac);
+    double *lev = calloc(r->nin * MAX_LEVELS * 2, sizeof *lev);
+    size_t nf = 0;
+    double gsum = 0;
+    size_t gn = 0;
+    int rc;
+
+    if (!y || !fac || !lev) {
+        rc = ts_err(err, errlen, TS_ENOMEM, "out of memory");
+        goto done;
+    }
+    for (size_t i = 0; i < r->n; i++)
+        if (isfinite(y[i])) {
+            gsum += y[i];
+            gn++;
+        }
+    for (size_t c = 0; c < r->nin; c++) {
+        double *levels = lev + nf * MAX_LEVELS * 2, *means = levels + MAX_LEVELS;
+        int nl = plot_level_means(r->in + c, r->nin, y, 1, r->n, MAX_LEVELS, levels, means);
+        if (nl <= 0)
+            continue; /* constant, absent, or continuous (not a factor) */
+        fac[nf].name = r->in_names[c];
+        fac[nf].nlevels = (size_t)nl;
+        fac[nf].level = levels;
+        fac[nf].mean = means;
+        nf++;
+    }
+    if (gn == 0) {
+        rc = ts_err(err, errlen, TS_EINVAL, "no row of the study has a value of %s", arg);
+        goto done;
+    }
+    rc = plot_main_effects(out, title, arg, fac, nf, gsum / (double)gn, err, errlen);
+done:
+    free(y);
+    free(fac);
+    free(lev);
+    return rc;
+}
+
+typedef struct {
+    const char *flag;
+    int takes_arg;
+    s_draw_fn fn;
+    const char *help;
+} s_kind;
+
+static const s_kind s_kinds[] = {
+    { "--footprint", 0, s_footprint, "landing points, the impact area and the target" },
+    { "--histogram", 1, s_histogram, "RESPONSE: a histogram of an output with its mean" },
+    { "--main-effects", 1, s_main_effects, "RESPONSE: level means of every factor" },
+};
+#define NKINDS (sizeof s_kinds / sizeof s_kinds[0])
+
+static void s_usage(FILE *f)
+{
+    fprintf(f, "usage: tsimoa [--broker ENDPOINT] plot ID KIND -o FILE.png|FILE.svg\n"
+               "                  [--title TEXT] [--bins N]\n"
+               "\nKINDS:\n");
+    for (size_t k = 0; k < NKINDS; k++)
+        fprintf(f, "  %-16s %s\n", s_kinds[k].flag, s_kinds[k].help);
+    fprintf(f, "\nDraws the study's stored rows with gnuplot (pngcairo for .png, svg for\n"
+               "  .svg). RESPONSE is an output name such as latitude, peak_g or\n"
+               "  peak_dynamic_pressure. Main effects take every input that has 2 to %d\n"
+               "  distinct values in the study (its factors). Failed rows are left out.\n",
+            MAX_LEVELS);
+}
+
+int cmd_plot(int argc, char **argv, const cli_global *g)
+{
+    const char *idtext = NULL, *out = NULL, *title = NULL, *arg = NULL;
+    const s_kind *kind = NULL;
+    int bins = 0;
+    char err[TS_ERRLEN];
+    uint64_t id;
+
+    for (int i = 1; i < argc; i++) {
+        const char *a = argv[i];
+        int matched = 0;
+        if (strcmp(a, "--help") == 0 || strcmp(a, "-h") == 0) {
+            s_usage(stdout);
+            return TS_EXIT_OK;
+        }
+        for (size_t k = 0; k < NKINDS; k++) {
+            if (strcmp(a, s_kinds[k].flag) != 0)
+                continue;
+            matched = 1;
+            if (kind) {
+                fprintf(stderr, "tsimoa plot: one kind of plot at a time (%s and %s)\n",
+                        kind->flag, a);
+                return TS_EXIT_USAGE;
+            }
+            kind = &s_kinds[k];
+            if (kind->takes_arg) {
+                if (i + 1 >= argc || argv[i + 1][0] == '-') {
+                    fprintf(stderr, "tsimoa plot: %s takes a response (e.g. %s latitude)\n", a, a);
+                    return TS_EXIT_USAGE;
+                }
+                arg = argv[++i];
+            }
+        }
+        if (matched)
+            continue;
+        if ((strcmp(a, "-o") == 0 || strcmp(a, "--title") == 0 || strcmp(a, "--bins") == 0) &&
+            i + 1 < argc) {
+            const char *v = argv[++i];
+            if (a[1] == 'o')
+                out = v;
+            else if (a[2] == 't')
+                title = v;
+            else {
+                char *end;
+                long b = strtol(v, &end, 10);
+                if (*end || b < 1 || b > 1000) {
+                    fprintf(stderr, "tsimoa plot: --bins takes 1 to 1000 (got '%s')\n", v);
+                    return TS_EXIT_USAGE;
+                }
+                bins = (int)b;
+            }
+        } else if (a[0] == '-') {
+            fprintf(stderr, "tsimoa plot: unknown option '%s' (try 'tsimoa plot --help')\n", a);
+            return TS_EXIT_USAGE;
+        } else if (!idtext) {
+            idtext = a;
+        } else {
+            fprintf(stderr, "tsimoa plot: unexpected argument '%s'\n", a);
+            return TS_EXIT_USAGE;
+        }
+    }
+    if (!idtext || !kind || !out) {
+        fprintf(stderr, "tsimoa plot: give a study id, a kind and -o FILE (e.g. tsimoa plot 3 "
+                        "--footprint -o footprint.png)\n");
+        return TS_EXIT_USAGE;
+    }
+    int rc = rpc_parse_id("plot", idtext, &id);
+    if (rc != TS_EXIT_OK)
+        return rc;
+    rpc_t *r = rpc_new(g->broker, g->timeout_ms, err, sizeof err);
+    if (!r) {
+        fprintf(stderr, "tsimoa plot: %s\n", err);
+        return TS_EXIT_USAGE;
+    }
+    proto_msg res;
+    rc = rpc_results(r, id, 1, &res);
+    rpc_destroy(&r);
+    if (rc == TS_EXIT_OK) {
+        char deftitle[256];
+        snprintf(deftitle, sizeof deftitle, "study %llu %.200s", (unsigned long long)id,
+                 res.info.name);
+        int prc = kind->fn(&res, arg, out, title ? title : deftitle, bins, err, sizeof err);
+        if (prc != TS_OK) {
+            fprintf(stderr, "tsimoa plot: %s\n", err);
+            rc = prc == TS_EIO ? TS_EXIT_FAIL : TS_EXIT_USAGE;
+        } else {
+            printf("wrote %s\n", out);
+        }
+    }
+    proto_msg_clear(&res);
+    return rc;
+}

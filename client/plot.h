@@ -1,0 +1,91 @@
+/* plot.h - figures drawn with gnuplot (PNG through pngcairo, else png;
+ * SVG through svg), from numbers in memory: the landing footprint with the
+ * target and the impact area, histograms, main-effects plots.
+ *
+ * Two layers. The figure layer (plot_new .. plot_finish) writes a gnuplot
+ * script with the terminal chosen by the output's extension and inline
+ * data blocks into a temporary file, runs gnuplot on it, checks that the
+ * output is a non-empty file and removes the script: new plot kinds
+ * (contour, convergence) are written on it. The kinds below are built on
+ * that layer. Failures return TS_EINVAL (bad arguments: extension, empty
+ * data), TS_EIO (gnuplot missing or failed) with a message. */
+#ifndef TS_PLOT_H
+#define TS_PLOT_H
+
+#include <stddef.h>
+#include <stdio.h>
+
+typedef struct plot plot_t;
+
+/* Start a figure that will be written to path (.png or .svg), width x
+ * height pixels (0: 800 x 600). NULL with a message on failure. */
+plot_t *plot_new(const char *path, int width, int height, char *err, size_t errlen);
+
+/* The script being written (after the terminal and output lines). */
+FILE *plot_script(plot_t *p);
+
+/* Write s as a gnuplot single-quoted string literal ('' for a quote). */
+void plot_quote(plot_t *p, const char *s);
+
+/* Open and close an inline data block "$name << EOD" ... "EOD"; write rows
+ * with fprintf(plot_script(p), ...) in between (a blank line separates
+ * data sets within a block). */
+void plot_block_begin(plot_t *p, const char *name);
+void plot_block_end(plot_t *p);
+
+/* Run gnuplot on the script and free p (*p = NULL, also on failure).
+ * Returns 0 when the output file exists and is not empty. */
+int plot_finish(plot_t **p, char *err, size_t errlen);
+
+/* Free p without drawing. NULL ok. */
+void plot_abort(plot_t **p);
+
+/* The gnuplot program to run: $TSIMOA_GNUPLOT or "gnuplot". */
+const char *plot_gnuplot(void);
+
+/* --- plot kinds ---------------------------------------------------- */
+
+/* The impact area and target drawn on a footprint. */
+typedef struct {
+    double lat_min, lat_max, lon_min, lon_max;
+    double target_lat, target_lon;
+} plot_area;
+
+/* The report's area (latitude 33.4..33.8, longitude -106.7..-106.55) and
+ * target (33.6, -106.65). */
+void plot_area_default(plot_area *a);
+
+/* Landing points (lon[i], lat[i], degrees; NaN skipped), the area
+ * rectangle, the target point; the title gets n and the share inside. */
+int plot_footprint(const char *path, const char *title, const double *lat, const double *lon,
+                   size_t n, const plot_area *area, char *err, size_t errlen);
+
+/* A histogram of x[n] (NaN skipped) with bins bins (0: Sturges' rule
+ * ceil(log2 n) + 1) and the mean marked; xlabel names the response and
+ * unit. */
+int plot_histogram(const char *path, const char *title, const char *xlabel, const double *x,
+                   size_t n, int bins, char *err, size_t errlen);
+
+/* One factor's level means for a main-effects plot. */
+typedef struct {
+    const char *name;      /* "mass" */
+    size_t nlevels;
+    const double *level;   /* nlevels level values (for the tic labels) */
+    const double *mean;    /* nlevels means of the response */
+} plot_factor;
+
+/* Main effects: each factor's level means joined by lines, factors side by
+ * side, the grand mean as a dashed line. */
+int plot_main_effects(const char *path, const char *title, const char *response,
+                      const plot_factor *f, size_t nf, double grand_mean, char *err,
+                      size_t errlen);
+
+/* Level means of response y[n] for a factor column x[n] (stride xs between
+ * consecutive rows' values): the distinct values of x, sorted, at most
+ * maxlev of them; levels[] and means[] get them. Returns the number of
+ * levels, 0 if x is constant or NaN, or -1 if it has more than maxlev
+ * distinct values (a continuous input, not a factor). NaN y are skipped. */
+int plot_level_means(const double *x, size_t xs, const double *y, size_t ys, size_t n,
+                     size_t maxlev, double *levels, double *means);
+
+#endif
