@@ -1,0 +1,251 @@
+/* test_worker.c - worker/worker.c against a stand-in broker: a forked
+ * child (no ZeroMQ context before the fork) announces itself, flies a job
+ * bit-identically to model_run_batch in this process, reports a row that
+ * fails check() as invalid_input, and stops cleanly on SIGTERM with a
+ * disconnect. Also worker_conf parsing. */
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <cmocka.h>
+
+#include "core/err.h"
+#include "proto/proto.h"
+#include "worker/flight.h"
+#include "worker/worker.h"
+#include "worker/worker_conf.h"
+
+#include <math.h>
+#include <signal.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/wait.h>
+#include <unistd.h>
+#include <zmq.h>
+
+/* Receive one message on the ROUTER (identity + body) within 5 s. */
+static int s_recv(void *router, zmq_msg_t *id, proto_msg *m)
+{
+    zmq_pollitem_t it = { router, 0, ZMQ_POLLIN, 0 };
+    if (zmq_poll(&it, 1, 5000) <= 0)
+        return -1;
+    zmq_msg_t body;
+    zmq_msg_init(id);
+    zmq_msg_init(&body);
+    if (zmq_msg_recv(id, router, 0) < 0 || !zmq_msg_more(id) || zmq_msg_recv(&body, router, 0) < 0)
+        return -1;
+    char err[TS_ERRLEN];
+    int rc = proto_decode(zmq_msg_data(&body), zmq_msg_size(&body), PROTO_FROM_WORKER, NULL, m,
+                          err, sizeof err);
+    if (rc != TS_OK)
+        fprintf(stderr, "decode: %s\n", err);
+    zmq_msg_close(&body);
+    return rc;
+}
+
+static void s_send(void *router, zmq_msg_t *id, const proto_msg *m)
+{
+    char *buf;
+    size_t len;
+    char err[TS_ERRLEN];
+    assert_int_equal(proto_encode(m, &buf, &len, err, sizeof err), TS_OK);
+    zmq_msg_t idc;
+    zmq_msg_init(&idc);
+    zmq_msg_copy(&idc, id);
+    assert_true(zmq_msg_send(&idc, router, ZMQ_SNDMORE) >= 0);
+    assert_true(zmq_send(router, buf, len, 0) >= 0);
+    free(buf);
+}
+
+/* Next message that is not a heartbeat. */
+static int s_recv_skip_hb(void *router, zmq_msg_t *id, proto_msg *m)
+{
+    for (;;) {
+        int rc = s_recv(router, id, m);
+        if (rc != 0 || m->type != PROTO_HEARTBEAT)
+            return rc;
+        proto_msg_clear(m);
+        zmq_msg_close(id);
+    }
+}
+
+static void worker_should_fly_a_job_like_the_model_and_stop_on_sigterm(void **state)
+{
+    (void)state;
+    char ep[128];
+    snprintf(ep, sizeof ep, "ipc://%s/tsimoa-test-worker-%d", getenv("TMPDIR") ? getenv("TMPDIR") : "/tmp",
+             (int)getpid());
+    worker_conf c;
+    worker_conf_defaults(&c);
+    snprintf(c.broker, sizeof c.broker, "%s", ep);
+    c.log_level = 1;
+    c.capacity = 2;
+
+    pid_t pid = fork(); /* before any context, as the supervisor does */
+    assert_true(pid >= 0);
+    if (pid == 0)
+        _exit(worker_child_run(&c, 0));
+
+    void *ctx = zmq_ctx_new();
+    void *router = zmq_socket(ctx, ZMQ_ROUTER);
+    assert_int_equal(zmq_bind(router, ep), 0);
+
+    zmq_msg_t id;
+    proto_msg m;
+    assert_int_equal(s_recv_skip_hb(router, &id, &m), 0);
+    assert_int_equal(m.type, PROTO_READY);
+    assert_int_equal(m.capacity, 2);
+    proto_msg_clear(&m);
+
+    /* a 1000-row job of dispersed LifeSat rows, row 500 out of range */
+    const model_t *mod = &flight_model;
+    enum { N = 1000 };
+    proto_msg job;
+    proto_msg_init(&job, PROTO_JOB);
+    job.study = 7;
+    job.job = 42;
+    snprintf(job.model, sizeof job.model, "lifesat");
+    assert_int_equal(proto_rows_alloc(&job.rows, N, mod->nparams, 0, 0), TS_OK);
+    for (size_t j = 0; j < mod->nparams; j++)
+        assert_int_equal(proto_rows_set_in_name(&job.rows, j, mod->params[j].name), TS_OK);
+    for (size_t i = 0; i < N; i++) {
+        double *x = job.rows.in + i * mod->nparams;
+        job.rows.row[i] = 100 + 2 * i;
+        model_defaults(mod, x);
+        x[FL_MASS] *= 1.0 + 0.05 * sin((double)i);
+        x[FL_FLIGHT_PATH] += 0.1 * cos((double)i * 0.7);
+    }
+    double *expect = malloc(N * mod->noutputs * sizeof *expect);
+    int *est = malloc(N * sizeof *est);
+    model_run_batch(mod, N, job.rows.in, expect, est);
+    job.rows.in[500 * mod->nparams + FL_MASS] = -1.0; /* fails check() */
+    s_send(router, &id, &job);
+    zmq_msg_close(&id);
+
+    assert_int_equal(s_recv_skip_hb(router, &id, &m), 0);
+    assert_int_equal(m.type, PROTO_RESULT);
+    assert_true(m.job == 42 && m.study == 7);
+    assert_int_equal(m.rows.n, N);
+    assert_int_equal(m.rows.nout, mod->noutputs);
+    for (size_t j = 0; j < mod->noutputs; j++)
+        assert_string_equal(m.rows.out_names[j], mod->outputs[j].name);
+    for (size_t i = 0; i < N; i++) {
+        assert_int_equal(m.rows.row[i], 100 + 2 * i);
+        const char *st = m.rows.status ? m.rows.status[i] : NULL;
+        if (i == 500) {
+            assert_non_null(st);
+            assert_string_equal(st, "invalid_input");
+            assert_non_null(strstr(m.rows.reason[i], "mass"));
+            continue;
+        }
+        if (est[i] == 0)
+            assert_null(st);
+        else
+            assert_string_equal(st, mod->statuses[est[i]]);
+        /* bit-identical */
+        assert_memory_equal(m.rows.out + i * mod->noutputs, expect + i * mod->noutputs,
+                            mod->noutputs * sizeof(double));
+    }
+    proto_msg_clear(&m);
+    proto_msg_clear(&job);
+    free(expect);
+    free(est);
+
+    /* SIGTERM: disconnect, exit 0 */
+    kill(pid, SIGTERM);
+    assert_int_equal(s_recv_skip_hb(router, &id, &m), 0);
+    assert_int_equal(m.type, PROTO_DISCONNECT);
+    proto_msg_clear(&m);
+    zmq_msg_close(&id);
+    int status;
+    assert_int_equal(waitpid(pid, &status, 0), pid);
+    assert_true(WIFEXITED(status));
+    assert_int_equal(WEXITSTATUS(status), 0);
+    zmq_close(router);
+    zmq_ctx_term(ctx);
+}
+
+static void worker_should_reconnect_with_a_new_ready_after_a_disconnect(void **state)
+{
+    (void)state;
+    char ep[128];
+    snprintf(ep, sizeof ep, "ipc://%s/tsimoa-test-worker2-%d", getenv("TMPDIR") ? getenv("TMPDIR") : "/tmp",
+             (int)getpid());
+    worker_conf c;
+    worker_conf_defaults(&c);
+    snprintf(c.broker, sizeof c.broker, "%s", ep);
+    c.log_level = 0;
+    c.reconnect_min_ms = 50;
+    pid_t pid = fork();
+    assert_true(pid >= 0);
+    if (pid == 0)
+        _exit(worker_child_run(&c, 0));
+    void *ctx = zmq_ctx_new();
+    void *router = zmq_socket(ctx, ZMQ_ROUTER);
+    assert_int_equal(zmq_bind(router, ep), 0);
+    zmq_msg_t id;
+    proto_msg m;
+    assert_int_equal(s_recv_skip_hb(router, &id, &m), 0);
+    assert_int_equal(m.type, PROTO_READY);
+    proto_msg_clear(&m);
+    proto_msg d;
+    proto_msg_init(&d, PROTO_DISCONNECT);
+    s_send(router, &id, &d);
+    zmq_msg_close(&id);
+    assert_int_equal(s_recv_skip_hb(router, &id, &m), 0);
+    assert_int_equal(m.type, PROTO_READY);
+    proto_msg_clear(&m);
+    zmq_msg_close(&id);
+    kill(pid, SIGTERM);
+    int status;
+    assert_int_equal(waitpid(pid, &status, 0), pid);
+    assert_true(WIFEXITED(status) && WEXITSTATUS(status) == 0);
+    zmq_close(router);
+    zmq_ctx_term(ctx);
+}
+
+static void conf_should_read_keys_and_name_bad_ones(void **state)
+{
+    (void)state;
+    char path[256], err[TS_ERRLEN];
+    worker_conf c;
+    snprintf(path, sizeof path, "%s/tsimoa-test-wconf-%d", getenv("TMPDIR") ? getenv("TMPDIR") : "/tmp",
+             (int)getpid());
+    FILE *f = fopen(path, "w");
+    assert_non_null(f);
+    fprintf(f, "# comment\n\nbroker = tcp://10.0.0.1:6000  # trailing\nchildren=3\nheartbeat_ms = 1000\n"
+               "log_level = debug\n");
+    fclose(f);
+    worker_conf_defaults(&c);
+    assert_int_equal(worker_conf_load(&c, path, err, sizeof err), TS_OK);
+    assert_string_equal(c.broker, "tcp://10.0.0.1:6000");
+    assert_int_equal(c.children, 3);
+    assert_int_equal(c.heartbeat_ms, 1000);
+    assert_int_equal(c.liveness, 3);
+    assert_int_equal(c.log_level, 3);
+    f = fopen(path, "w");
+    fprintf(f, "children = 2\nliveness = zero\n");
+    fclose(f);
+    assert_int_equal(worker_conf_load(&c, path, err, sizeof err), TS_EINVAL);
+    assert_non_null(strstr(err, ":2:"));
+    assert_non_null(strstr(err, "liveness"));
+    assert_int_equal(worker_conf_set(&c, "colour", "blue", err, sizeof err), TS_ENOTFOUND);
+    assert_non_null(strstr(err, "heartbeat_ms"));
+    assert_int_equal(worker_conf_set(&c, "broker", "localhost", err, sizeof err), TS_EINVAL);
+    c.reconnect_min_ms = 5000;
+    c.reconnect_max_ms = 1000;
+    assert_int_equal(worker_conf_check(&c, err, sizeof err), TS_EINVAL);
+    unlink(path);
+    assert_int_equal(worker_conf_load(&c, path, err, sizeof err), TS_EIO);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(conf_should_read_keys_and_name_bad_ones),
+        cmocka_unit_test(worker_should_fly_a_job_like_the_model_and_stop_on_sigterm),
+        cmocka_unit_test(worker_should_reconnect_with_a_new_ready_after_a_disconnect),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
