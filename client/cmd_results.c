@@ -1,0 +1,209 @@
+/* cmd_results.c - `tsimoa results ID [--rows] [--csv] [--json]`: a study's
+ * tables (statistics, footprint and reliability, ANOVA, SN and robust
+ * tables, in the report's layout through core/tables.h) and, with --rows,
+ * every row with its number, inputs and outputs or failure. */
+#include "client/commands.h"
+#include "client/rpc.h"
+#include "client/rpc_json.h"
+#include "client/rpc_watch.h"
+#include "core/err.h"
+
+#if defined(__has_include)
+#if __has_include("core/tables.h")
+#include "core/tables.h"
+#define HAVE_TABLES 1
+#endif
+#endif
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+static void s_usage(FILE *f)
+{
+    fprintf(f, "usage: tsimoa [--broker ENDPOINT] results ID [--rows] [--csv] [--json]\n"
+               "\n"
+               "Prints the study's state and the tables the broker computed when it\n"
+               "finished: statistics, footprint and landing-area reliability, ANOVA, SN\n"
+               "and robust-design tables, in the report's layout.\n"
+               "  --rows  also every row: its number, the inputs that vary between rows,\n"
+               "          and its outputs or its failure\n"
+               "  --csv   the rows as CSV (every input and output, full precision;\n"
+               "          implies --rows, no tables)\n"
+               "  --json  {\"study\": ..., \"tables\": ..., \"rows\": [...]} on stdout\n");
+}
+
+static void s_tables_text(const cJSON *t)
+{
+    if (!t) {
+        printf("(no tables: the study has not finished, or its analysis asked for none)\n");
+        return;
+    }
+#ifdef HAVE_TABLES
+    if (tables_render(t, stdout) == TS_OK)
+        return;
+#endif
+    char *s = cJSON_Print(t);
+    if (s) {
+        puts(s);
+        free(s);
+    }
+}
+
+/* Inputs that take more than one value across the rows (NaN = NaN). */
+static int s_varies(const proto_rows *r, size_t j)
+{
+    for (size_t i = 1; i < r->n; i++) {
+        double a = r->in[j], b = r->in[i * r->nin + j];
+        if (!(a == b || (isnan(a) && isnan(b))))
+            return 1;
+    }
+    return 0;
+}
+
+static void s_rows_text(const proto_rows *r)
+{
+    unsigned char *show = calloc(r->nin ? r->nin : 1, 1);
+    if (!show)
+        return;
+    printf("\n%zu rows\n%8s  %-12s", r->n, "row", "status");
+    for (size_t j = 0; j < r->nin; j++)
+        if ((show[j] = (unsigned char)s_varies(r, j)))
+            printf(" %13.13s", r->in_names[j]);
+    for (size_t j = 0; j < r->nout; j++)
+        printf(" %13.13s", r->out_names[j]);
+    printf("\n");
+    for (size_t i = 0; i < r->n; i++) {
+        const char *st = r->status ? r->status[i] : NULL;
+        printf("%8llu  %-12.12s", (unsigned long long)r->row[i], st ? st : "ok");
+        for (size_t j = 0; j < r->nin; j++)
+            if (show[j])
+                printf(" %13.7g", r->in[i * r->nin + j]);
+        for (size_t j = 0; j < r->nout; j++) {
+            double y = r->out[i * r->nout + j];
+            if (isnan(y))
+                printf(" %13s", "-");
+            else
+                printf(" %13.7g", y);
+        }
+        if (st && r->reason && r->reason[i] && r->reason[i][0])
+            printf("  %s", r->reason[i]);
+        printf("\n");
+    }
+    free(show);
+}
+
+static void s_csv_field(const char *s)
+{
+    if (!strpbrk(s, ",\"\n\r")) {
+        fputs(s, stdout);
+        return;
+    }
+    putchar('"');
+    for (; *s; s++) {
+        if (*s == '"')
+            putchar('"');
+        putchar(*s);
+    }
+    putchar('"');
+}
+
+static void s_rows_csv(const proto_rows *r)
+{
+    printf("row,status,reason");
+    for (size_t j = 0; j < r->nin; j++) {
+        putchar(',');
+        s_csv_field(r->in_names[j]);
+    }
+    for (size_t j = 0; j < r->nout; j++) {
+        putchar(',');
+        s_csv_field(r->out_names[j]);
+    }
+    putchar('\n');
+    for (size_t i = 0; i < r->n; i++) {
+        const char *st = r->status ? r->status[i] : NULL;
+        printf("%llu,%s,", (unsigned long long)r->row[i], st ? st : "ok");
+        if (st && r->reason && r->reason[i])
+            s_csv_field(r->reason[i]);
+        for (size_t j = 0; j < r->nin; j++) {
+            double x = r->in[i * r->nin + j];
+            isnan(x) ? printf(",") : printf(",%.17g", x);
+        }
+        for (size_t j = 0; j < r->nout; j++) {
+            double y = r->out[i * r->nout + j];
+            isnan(y) ? printf(",") : printf(",%.17g", y);
+        }
+        putchar('\n');
+    }
+}
+
+int cmd_results(int argc, char **argv, const cli_global *g)
+{
+    const char *idtext = NULL;
+    int rows = 0, csv = 0, json = g->json;
+    char err[TS_ERRLEN];
+    uint64_t id;
+
+    for (int i = 1; i < argc; i++) {
+        if (strcmp(argv[i], "--rows") == 0) {
+            rows = 1;
+        } else if (strcmp(argv[i], "--csv") == 0) {
+            csv = rows = 1;
+        } else if (strcmp(argv[i], "--json") == 0) {
+            json = 1;
+        } else if (strcmp(argv[i], "--help") == 0 || strcmp(argv[i], "-h") == 0) {
+            s_usage(stdout);
+            return TS_EXIT_OK;
+        } else if (argv[i][0] == '-' || idtext) {
+            fprintf(stderr, "tsimoa results: unexpected argument '%s' (try 'tsimoa results --help')\n",
+                    argv[i]);
+            return TS_EXIT_USAGE;
+        } else {
+            idtext = argv[i];
+        }
+    }
+    if (!idtext) {
+        fprintf(stderr, "tsimoa results: give a study id (see 'tsimoa list')\n");
+        return TS_EXIT_USAGE;
+    }
+    if (csv && json) {
+        fprintf(stderr, "tsimoa results: --csv or --json, not both\n");
+        return TS_EXIT_USAGE;
+    }
+    int rc = rpc_parse_id("results", idtext, &id);
+    if (rc != TS_EXIT_OK)
+        return rc;
+    rpc_t *r = rpc_new(g->broker, g->timeout_ms, err, sizeof err);
+    if (!r) {
+        fprintf(stderr, "tsimoa results: %s\n", err);
+        return TS_EXIT_USAGE;
+    }
+    proto_msg res;
+    rc = rpc_results(r, id, rows, &res);
+    rpc_destroy(&r);
+    if (rc == TS_EXIT_OK) {
+        if (json) {
+            cJSON *o = cJSON_CreateObject();
+            if (o) {
+                cJSON_AddItemToObject(o, "study", rpc_json_study(&res.info));
+                cJSON_AddItemToObject(o, "tables", res.tables ? cJSON_Duplicate(res.tables, 1)
+                                                              : cJSON_CreateNull());
+                if (rows)
+                    cJSON_AddItemToObject(o, "rows", rpc_json_rows(&res.rows));
+            }
+            rc = rpc_json_print(o);
+        } else if (csv) {
+            s_rows_csv(&res.rows);
+        } else {
+            char line[1024];
+            rpc_format_state(&res.info, line, sizeof line);
+            printf("%s\n\n", line);
+            s_tables_text(res.tables);
+            if (rows)
+                s_rows_text(&res.rows);
+        }
+    }
+    proto_msg_clear(&res);
+    return rc;
+}
