@@ -1,0 +1,38 @@
+#!/bin/sh
+# client_unreachable.sh - a broker that is not there: every server command
+# gives a clear message after --timeout and exits 3; bad arguments exit 2.
+. "$(dirname "$0")/worker_lib.inc"
+
+# a loopback port nobody listens on (port 1, tcpmux, is never served here)
+nobody=tcp://127.0.0.1:1
+for cmd in "ping" "list" "status 1" "results 1" "cancel 1"; do
+    # shellcheck disable=SC2086
+    "$TSIMOA_BIN/tsimoa" --broker "$nobody" --timeout 300 $cmd >"$T_DIR/out" 2>"$T_DIR/err"
+    rc=$?
+    if [ $rc -eq 3 ] && grep -q "did not answer within 300 ms" "$T_DIR/err"; then
+        t_ok "'$cmd' without a broker exits 3 with the message"
+    else
+        t_fail "'$cmd' without a broker: exit $rc, stderr: $(cat "$T_DIR/err")"
+    fi
+done
+echo '{"name": "x"}' >"$T_DIR/s.json"
+"$TSIMOA_BIN/tsimoa" --broker "$nobody" --timeout 300 submit "$T_DIR/s.json" 2>"$T_DIR/err"
+rc=$?
+t_check "submit without a broker exits 3 (got $rc)" [ $rc -eq 3 ]
+t_check "the message names the endpoint and the fix" grep -q "tcp://127.0.0.1:1.*--broker" "$T_DIR/err"
+
+"$TSIMOA_BIN/tsimoa" --broker "$nobody" status x7 2>"$T_DIR/err"
+rc=$?
+t_check "a malformed id exits 2 (got $rc)" [ $rc -eq 2 ]
+echo '{"name": ' >"$T_DIR/bad.json"
+"$TSIMOA_BIN/tsimoa" --broker "$nobody" submit "$T_DIR/bad.json" 2>"$T_DIR/err"
+rc=$?
+t_check "a malformed study file exits 2 before any network (got $rc)" [ $rc -eq 2 ]
+t_check "the message says where" grep -q "line" "$T_DIR/err"
+"$TSIMOA_BIN/tsimoa" --broker "$nobody" plot 1 --footprint 2>"$T_DIR/err"
+rc=$?
+t_check "plot without -o exits 2 (got $rc)" [ $rc -eq 2 ]
+"$TSIMOA_BIN/tsimoa" status --help >"$T_DIR/out"
+rc=$?
+t_check "status --help exits 0 on stdout" [ $rc -eq 0 -a -s "$T_DIR/out" ]
+t_done

@@ -1,0 +1,95 @@
+# worker_lib.inc - shell helpers for the worker_*.sh and client_*.sh tests
+# (sourced, not run): TAP output, a temp dir removed on exit, a broker on
+# free loopback ports (ZeroMQ wildcard ports + --endpoints-file) and worker
+# hosts, every process started here stopped by the EXIT trap.
+# Needs TSIMOA_BIN (scripts/run-tests sets it).
+
+: "${TSIMOA_BIN:?set TSIMOA_BIN to the directory of the built programs}"
+: "${TSIMOA_MODE:=short}"
+T_N=0
+T_FAILED=0
+T_PIDS=""
+T_DIR=$(mktemp -d "${TMPDIR:-/tmp}/tsimoa-it.XXXXXX")
+
+t_ok() { T_N=$((T_N + 1)); echo "ok $T_N - $*"; }
+t_fail() { T_N=$((T_N + 1)); T_FAILED=$((T_FAILED + 1)); echo "not ok $T_N - $*"; }
+# t_check DESCRIPTION COMMAND...: ok if the command succeeds
+t_check() {
+    d=$1; shift
+    if "$@"; then t_ok "$d"; else t_fail "$d"; fi
+}
+t_diag() { echo "# $*"; }
+
+t_cleanup() {
+    for p in $T_PIDS; do kill -TERM "$p" 2>/dev/null; done
+    for p in $T_PIDS; do
+        i=0
+        while kill -0 "$p" 2>/dev/null && [ $i -lt 100 ]; do sleep 0.1; i=$((i + 1)); done
+        kill -KILL "$p" 2>/dev/null
+    done
+    if [ "$T_FAILED" -gt 0 ]; then
+        for f in "$T_DIR"/*.log; do
+            [ -f "$f" ] || continue
+            echo "# --- $(basename "$f") (last lines)"
+            tail -n 15 "$f" | sed 's/^/# /'
+        done
+    fi
+    rm -rf "$T_DIR"
+}
+trap t_cleanup EXIT
+trap 'exit 130' INT TERM
+
+# t_start_broker NAME [ARGS...]: start a broker with a fresh store in
+# T_DIR/NAME.db on free loopback ports; sets T_CLIENTS, T_WORKERS, T_BROKER_PID.
+t_start_broker() {
+    name=$1; shift
+    rm -f "$T_DIR/$name.endpoints"
+    "$TSIMOA_BIN/tsimoa-broker" --clients 'tcp://127.0.0.1:*' --workers 'tcp://127.0.0.1:*' \
+        --db "$T_DIR/$name.db" --endpoints-file "$T_DIR/$name.endpoints" "$@" \
+        >>"$T_DIR/$name-broker.log" 2>&1 &
+    T_BROKER_PID=$!
+    T_PIDS="$T_PIDS $T_BROKER_PID"
+    i=0
+    while [ ! -s "$T_DIR/$name.endpoints" ] && [ $i -lt 100 ]; do
+        kill -0 "$T_BROKER_PID" 2>/dev/null || break
+        sleep 0.05; i=$((i + 1))
+    done
+    T_CLIENTS=$(sed -n 's/^clients=//p' "$T_DIR/$name.endpoints" 2>/dev/null)
+    T_WORKERS=$(sed -n 's/^workers=//p' "$T_DIR/$name.endpoints" 2>/dev/null)
+    [ -n "$T_CLIENTS" ] && [ -n "$T_WORKERS" ]
+}
+
+# t_start_workers NAME N [ARGS...]: a worker host with N children; sets T_WORKER_PID.
+t_start_workers() {
+    name=$1; n=$2; shift 2
+    "$TSIMOA_BIN/tsimoa-worker" --broker "$T_WORKERS" -n "$n" "$@" >>"$T_DIR/$name-worker.log" 2>&1 &
+    T_WORKER_PID=$!
+    T_PIDS="$T_PIDS $T_WORKER_PID"
+}
+
+# t_stop PID: SIGTERM, wait up to 10 s; returns the exit status (or 124).
+t_stop() {
+    kill -TERM "$1" 2>/dev/null
+    i=0
+    while kill -0 "$1" 2>/dev/null && [ $i -lt 100 ]; do sleep 0.1; i=$((i + 1)); done
+    if kill -0 "$1" 2>/dev/null; then kill -KILL "$1"; wait "$1" 2>/dev/null; return 124; fi
+    wait "$1" 2>/dev/null
+}
+
+# the client against the current broker
+t_client() { "$TSIMOA_BIN/tsimoa" --broker "$T_CLIENTS" --timeout 10000 "$@"; }
+
+# t_submit FILE: submit and print the id
+t_submit() { t_client --json submit "$1" | sed -n 's/.*"study":[[:space:]]*"\([0-9]*\)".*/\1/p'; }
+
+# t_wait ID: wait until the study ends (status --watch, plain lines)
+t_wait() { t_client status "$1" --watch >"$T_DIR/watch-$1.log" 2>&1; }
+
+# t_rows_sorted ID FILE: the study's rows as CSV without the header, sorted
+t_rows_sorted() { t_client results "$1" --csv | tail -n +2 | sort -t, -k1,1n >"$2"; }
+
+t_done() {
+    [ "$T_N" -gt 0 ] || t_fail "no test ran"
+    echo "1..$T_N"
+    [ "$T_FAILED" -eq 0 ]
+}
