@@ -52,6 +52,7 @@ typedef struct {
     int liveness;
     int64_t last_recv;     /* ms: last message from the broker */
     int64_t last_send;     /* ms: last message to the broker */
+    int heard;             /* a message came on this connection */
     /* buffers kept between jobs; they only grow */
     size_t cap_rows, cap_in, cap_out;
     double *in;            /* n x nparams, valid rows compacted */
@@ -161,6 +162,7 @@ static int s_open(s_worker *w)
         return -1;
     }
     w->last_recv = w->last_send = s_ms();
+    w->heard = 0;
     return 0;
 }
 
@@ -384,6 +386,7 @@ static int s_drain(s_worker *w)
             continue;
         }
         w->last_recv = s_ms();
+        w->heard = 1;
         proto_msg m;
         char err[TS_ERRLEN];
         rc = proto_decode(zmq_msg_data(&frame), zmq_msg_size(&frame), PROTO_FROM_BROKER,
@@ -505,8 +508,10 @@ int worker_child_run(const worker_conf *c, int slot)
         backoff = backoff * 2 > c->reconnect_max_ms ? c->reconnect_max_ms : backoff * 2;
     }
     if (w.sock) {
-        s_send_simple(&w, PROTO_DISCONNECT, "worker stopping");
-        s_close(&w, STOP_LINGER_MS);
+        /* a broker that never answered gets no farewell to wait for */
+        if (w.heard)
+            s_send_simple(&w, PROTO_DISCONNECT, "worker stopping");
+        s_close(&w, w.heard ? STOP_LINGER_MS : 0);
     }
     zmq_ctx_term(w.ctx);
     LOG(&w, WLOG_INFO, "worker %d stopped after %llu jobs, %llu rows", slot,

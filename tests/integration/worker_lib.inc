@@ -93,3 +93,18 @@ t_done() {
     echo "1..$T_N"
     [ "$T_FAILED" -eq 0 ]
 }
+
+# t_children PID: the pids of PID's children, one a line, ascending (from /proc)
+t_children() {
+    for s in /proc/[0-9]*/stat; do
+        { read -r pid _ _ ppid _ <"$s"; } 2>/dev/null || continue
+        [ "$ppid" = "$1" ] && echo "$pid"
+    done | sort -n
+}
+
+# t_wait_children PID N: wait up to 10 s until PID has N children
+t_wait_children() {
+    i=0
+    while [ "$(t_children "$1" | wc -l)" -ne "$2" ] && [ $i -lt 100 ]; do sleep 0.1; i=$((i + 1)); done
+    [ "$(t_children "$1" | wc -l)" -eq "$2" ]
+}

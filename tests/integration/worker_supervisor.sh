@@ -1,0 +1,54 @@
+#!/bin/sh
+# worker_supervisor.sh - tsimoa-worker's parent without a broker: it forks
+# N children, restarts one killed with SIGKILL, limits the restart rate,
+# and stops on SIGTERM (children exit, status 0) and on SIGINT.
+. "$(dirname "$0")/worker_lib.inc"
+
+T_WORKERS=tcp://127.0.0.1:1 # nobody there: children keep trying to reach it
+t_start_workers sup 3 --set restart_max=2 --set restart_window_s=30 -v
+parent=$T_WORKER_PID
+t_check "the parent forks 3 children" t_wait_children "$parent" 3
+victim=$(t_children "$parent" | head -n 1)
+kill -KILL "$victim"
+t_check "a child killed with SIGKILL is replaced" t_wait_children "$parent" 3
+if t_children "$parent" | grep -qx "$victim"; then
+    t_fail "the replacement has a new pid"
+else
+    t_ok "the replacement has a new pid"
+fi
+t_check "the parent logged the death" grep -q "killed by signal 9" "$T_DIR/sup-worker.log"
+
+# another slot (the oldest pid is an original child, not the replacement)
+# has its own restart budget
+victim2=$(t_children "$parent" | head -n 1)
+kill -KILL "$victim2"
+t_check "another slot is restarted too" t_wait_children "$parent" 3
+
+t_stop "$parent"
+rc=$?
+t_check "SIGTERM: the parent exits 0 (got $rc)" [ $rc -eq 0 ]
+t_check "no child is left behind" [ -z "$(t_children "$parent")" ]
+t_check "the parent logged the stop" grep -q "Terminated: stopping 3 workers" "$T_DIR/sup-worker.log"
+
+# a crashing slot is rate-limited: restart_max=1 means no restart within
+# the window after the first death
+t_start_workers rate 1 --set restart_max=1 --set restart_window_s=60
+parent=$T_WORKER_PID
+t_wait_children "$parent" 1
+kill -KILL "$(t_children "$parent")"
+sleep 0.5
+t_check "past restart_max the next restart waits for the window" [ -z "$(t_children "$parent")" ]
+t_check "the delay is logged" grep -q "next in" "$T_DIR/rate-worker.log"
+kill -INT "$parent"
+i=0
+while kill -0 "$parent" 2>/dev/null && [ $i -lt 100 ]; do sleep 0.1; i=$((i + 1)); done
+t_check "SIGINT stops a parent that waits for a restart" [ $i -lt 100 ]
+
+"$TSIMOA_BIN/tsimoa-worker" -n 0 2>"$T_DIR/err"
+rc=$?
+t_check "-n 0 is refused with exit 2 (got $rc)" [ $rc -eq 2 ]
+t_check "the message names the key" grep -q "children" "$T_DIR/err"
+"$TSIMOA_BIN/tsimoa-worker" --config /nonexistent.conf 2>"$T_DIR/err"
+rc=$?
+t_check "a missing config file exits 2 (got $rc)" [ $rc -eq 2 ]
+t_done
