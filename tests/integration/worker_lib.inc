@@ -108,3 +108,70 @@ t_wait_children() {
     while [ "$(t_children "$1" | wc -l)" -ne "$2" ] && [ $i -lt 100 ]; do sleep 0.1; i=$((i + 1)); done
     [ "$(t_children "$1" | wc -l)" -eq "$2" ]
 }
+
+# t_spec_mc FILE NAME SAMPLES SEED [DT]: a LifeSat Monte Carlo study of the
+# Table 4.7 dispersions (Sec. 4.3); DT < 1 makes each flight slower.
+t_spec_mc() {
+    cat >"$1" <<SPEC
+{
+  "name": "$2",
+  "kind": "mc",
+  "model": "lifesat",
+  "nominal": { "velocity": 9946.5, "longitude": -106.65, "latitude": 44.2, "altitude": 121920,
+               "flight_path": -5.88, "azimuth": 180, "mass": 1560, "density": 1.2, "drag": 0.6679,
+               "integrator": "paper", "dt": ${5:-1} },
+  "frame": "spherical",
+  "factors": [
+    { "name": "density", "dist": "normal", "three_sigma_pct": 30 },
+    { "name": "mass", "dist": "uniform", "tolerance_pct": 5 },
+    { "name": "drag", "dist": "normal", "three_sigma_pct": 5 },
+    { "name": "velocity", "dist": "normal", "three_sigma_pct": 2 },
+    { "name": "flight_path", "dist": "normal", "three_sigma_pct": 0.75 },
+    { "name": "altitude", "dist": "normal", "sigma": 250 },
+    { "name": "latitude", "dist": "normal", "sigma": 0.05 },
+    { "name": "azimuth", "dist": "normal", "three_sigma_pct": 1 },
+    { "name": "longitude", "dist": "normal", "sigma": 0.1 }
+  ],
+  "design": { "samples": $3, "seed": $4 },
+  "responses": ["latitude", "longitude", "peak_accel", "peak_dynamic_pressure"]
+}
+SPEC
+}
+
+# t_spec_l27 FILE NAME: the Sec. 4.3 L27 study with its ANOVA of latitude
+t_spec_l27() {
+    cat >"$1" <<SPEC
+{
+  "name": "$2",
+  "kind": "oa",
+  "model": "lifesat",
+  "nominal": { "velocity": 9946.5, "longitude": -106.65, "latitude": 44.2, "altitude": 121920,
+               "flight_path": -5.88, "azimuth": 180, "mass": 1560, "density": 1.2, "drag": 0.6679,
+               "integrator": "paper" },
+  "frame": "spherical",
+  "factors": [
+    { "name": "density", "dist": "normal", "three_sigma_pct": 30 },
+    { "name": "mass", "dist": "uniform", "tolerance_pct": 5 },
+    { "name": "drag", "dist": "normal", "three_sigma_pct": 5 },
+    { "name": "velocity", "dist": "normal", "three_sigma_pct": 2 },
+    { "name": "flight_path", "dist": "normal", "three_sigma_pct": 0.75 },
+    { "name": "altitude", "dist": "normal", "sigma": 250 },
+    { "name": "latitude", "dist": "normal", "sigma": 0.05 },
+    { "name": "azimuth", "dist": "normal", "three_sigma_pct": 1 },
+    { "name": "longitude", "dist": "normal", "sigma": 0.1 }
+  ],
+  "design": { "array": "L27", "columns": [1, 2, 3, 4, 5, 6, 7, 8, 9] },
+  "responses": ["latitude", "longitude", "peak_accel", "peak_dynamic_pressure"],
+  "analysis": { "anova": { "response": "latitude", "pool": ["azimuth", "longitude"] } }
+}
+SPEC
+}
+
+# t_field ID FIELD: a number from `status ID --json` (rows_done, rows_total, ...)
+t_field() {
+    t_client --json status "$1" | sed -n "s/.*\"$2\":[[:space:]]*\\([0-9.e+-]*\\).*/\\1/p" | head -n 1
+}
+# t_state ID: the study's state word
+t_state() {
+    t_client --json status "$1" | sed -n 's/.*"state":[[:space:]]*"\([a-z]*\)".*/\1/p' | head -n 1
+}

@@ -1,0 +1,59 @@
+#!/bin/sh
+# client_commands.sh - the client's server commands against a real broker
+# and workers: ping, submit --wait, status, list, results (text, --rows,
+# --csv, --json), cancel, unknown ids, a study the broker refuses.
+. "$(dirname "$0")/worker_lib.inc"
+
+t_start_broker cm
+t_check "the broker is up" [ -n "$T_CLIENTS" ]
+t_start_workers cm 2
+t_client ping >"$T_DIR/out"
+t_check "ping answers (exit $?)" grep -q "pong from" "$T_DIR/out"
+
+t_spec_l27 "$T_DIR/l27.json" it-cmd-l27
+t_client submit "$T_DIR/l27.json" --wait >"$T_DIR/out" 2>&1
+rc=$?
+t_check "submit --wait exits 0 when the study is done (got $rc)" [ $rc -eq 0 ]
+t_check "submit prints the id" grep -q "as study [0-9]" "$T_DIR/out"
+t_check "plain progress lines (not a terminal)" grep -q "done 27/27 rows" "$T_DIR/out"
+id=$(sed -n 's/.* as study \([0-9]*\).*/\1/p' "$T_DIR/out")
+
+t_client status "$id" >"$T_DIR/out"
+t_check "status shows done 27/27" grep -q "done 27/27 rows (0 failed)" "$T_DIR/out"
+t_client list >"$T_DIR/out"
+t_check "list shows the study" grep -q "it-cmd-l27" "$T_DIR/out"
+t_client results "$id" >"$T_DIR/out"
+t_check "results exits 0 with the state line" grep -q "study $id it-cmd-l27: done" "$T_DIR/out"
+t_client results "$id" --rows >"$T_DIR/out"
+t_check "results --rows lists 27 rows" [ "$(grep -c '^ *[0-9]\+  ok ' "$T_DIR/out")" -eq 27 ]
+t_client results "$id" --csv >"$T_DIR/csv"
+t_check "results --csv: a header and 27 rows" [ "$(wc -l <"$T_DIR/csv")" -eq 28 ]
+t_check "the CSV names inputs and outputs" grep -q "^row,status,reason,.*mass.*,latitude" "$T_DIR/csv"
+t_client results "$id" --rows --json >"$T_DIR/json"
+t_check "results --json has 27 rows with inputs and outputs" \
+    [ "$(grep -c '"inputs"' "$T_DIR/json")" -eq 27 -a "$(grep -c '"outputs"' "$T_DIR/json")" -eq 27 ]
+
+# a long study to cancel
+t_spec_mc "$T_DIR/big.json" it-cmd-cancel 200000 5 0.05
+big=$(t_submit "$T_DIR/big.json")
+t_client cancel "$big" >"$T_DIR/out"
+rc=$?
+t_check "cancel exits 0 (got $rc)" [ $rc -eq 0 ]
+t_check "the study is cancelled" [ "$(t_state "$big")" = cancelled ]
+t_client status "$big" --watch >/dev/null
+rc=$?
+t_check "status --watch of a cancelled study exits 1 (got $rc)" [ $rc -eq 1 ]
+
+t_client status 987654 2>"$T_DIR/err"
+rc=$?
+t_check "an unknown id exits 1 (got $rc)" [ $rc -eq 1 ]
+t_check "... and says so" grep -q "has no study 987654" "$T_DIR/err"
+t_client --json status 987654 >"$T_DIR/out" 2>/dev/null
+t_check "... as 'unknown' in JSON" grep -q '"state": *"unknown"' "$T_DIR/out"
+
+echo '{"name": "bad", "kind": "mc", "model": "lifesat", "design": {"samples": 0, "seed": 1}}' >"$T_DIR/bad.json"
+t_client submit "$T_DIR/bad.json" 2>"$T_DIR/err"
+rc=$?
+t_check "a study the broker refuses exits 4 (got $rc)" [ $rc -eq 4 ]
+t_check "... with the broker's message" grep -q "refused the submit request" "$T_DIR/err"
+t_done

@@ -1,0 +1,46 @@
+#!/bin/sh
+# client_plot.sh - `tsimoa plot` on a finished L27 study: footprint,
+# histogram and main effects give non-empty PNG and SVG files; bad
+# requests get a message and exit 2 (unknown response) or 1 (unknown id).
+. "$(dirname "$0")/worker_lib.inc"
+
+t_start_broker pl
+t_check "the broker is up" [ -n "$T_CLIENTS" ]
+t_start_workers pl 2
+t_spec_l27 "$T_DIR/l27.json" it-plot-l27
+id=$(t_submit "$T_DIR/l27.json")
+t_wait "$id"
+t_check "the L27 study is done" [ "$(t_state "$id")" = done ]
+
+png_ok() { [ -s "$1" ] && [ "$(head -c 4 "$1" | od -An -c | tr -d ' ')" = '211PNG' ]; }
+svg_ok() { [ -s "$1" ] && grep -q '<svg' "$1"; }
+
+t_client plot "$id" --footprint -o "$T_DIR/fp.png" >/dev/null
+t_check "footprint PNG (exit $?)" png_ok "$T_DIR/fp.png"
+t_client plot "$id" --footprint -o "$T_DIR/fp.svg" >/dev/null
+t_check "footprint SVG" svg_ok "$T_DIR/fp.svg"
+t_check "the footprint shows the impact area" grep -q "impact area" "$T_DIR/fp.svg"
+t_client plot "$id" --histogram latitude -o "$T_DIR/h.png" >/dev/null
+t_check "histogram PNG" png_ok "$T_DIR/h.png"
+t_client plot "$id" --histogram peak_accel --bins 5 -o "$T_DIR/h.svg" >/dev/null
+t_check "histogram SVG with --bins" svg_ok "$T_DIR/h.svg"
+t_client plot "$id" --main-effects latitude -o "$T_DIR/me.png" >/dev/null
+t_check "main-effects PNG" png_ok "$T_DIR/me.png"
+t_client plot "$id" --main-effects latitude -o "$T_DIR/me.svg" >/dev/null
+t_check "main-effects SVG" svg_ok "$T_DIR/me.svg"
+t_check "the main effects name the nine factors" \
+    [ "$(grep -o 'density=\|mass=\|drag=\|velocity=\|flight_path=\|altitude=\|latitude=\|azimuth=\|longitude=' "$T_DIR/me.svg" | sort -u | wc -l)" -eq 9 ]
+ls "${TMPDIR:-/tmp}"/tsimoa-plot.* >/dev/null 2>&1
+t_check "no gnuplot script is left in TMPDIR" [ $? -ne 0 ]
+
+t_client plot "$id" --histogram nonesuch -o "$T_DIR/x.png" 2>"$T_DIR/err"
+rc=$?
+t_check "an unknown response exits 2 (got $rc)" [ $rc -eq 2 ]
+t_check "the message lists the outputs" grep -q "peak_accel" "$T_DIR/err"
+t_client plot 987654 --footprint -o "$T_DIR/x.png" 2>"$T_DIR/err"
+rc=$?
+t_check "an unknown study exits 1 (got $rc)" [ $rc -eq 1 ]
+t_client plot "$id" --footprint -o "$T_DIR/x.jpg" 2>"$T_DIR/err"
+rc=$?
+t_check "an unknown format exits 2 (got $rc)" [ $rc -eq 2 ]
+t_done
