@@ -1,4 +1,10 @@
 /* main.c - `tsimoa-broker`: the experiment server's entry point. */
+#include "core/err.h"
+#include "server/broker.h"
+#include "server/conf.h"
+#include "server/slog.h"
+
+#include <signal.h>
 #include <stdio.h>
 #include <string.h>
 
@@ -6,14 +12,38 @@ static void s_usage(FILE *f)
 {
     fprintf(f,
             "usage: tsimoa-broker [--config FILE] [--clients ENDPOINT] [--workers ENDPOINT]\n"
-            "                     [--db PATH]\n"
+            "                     [--db PATH] [--endpoints-file PATH] [--log-level LEVEL]\n"
+            "                     [--set KEY=VALUE]...\n"
             "\n"
             "Stores studies, hands their rows as jobs to workers, stores every result and\n"
-            "analyses finished studies.\n");
+            "analyses finished studies.\n"
+            "\n"
+            "  --config FILE          key = value settings (conf/broker.conf documents them)\n"
+            "  --clients ENDPOINT     client socket (default tcp://127.0.0.1:5555;\n"
+            "                         'tcp://127.0.0.1:*' picks a free port)\n"
+            "  --workers ENDPOINT     worker socket (default tcp://127.0.0.1:5556)\n"
+            "  --db PATH              the store (default var/tsimoa.db or\n"
+            "                         $XDG_STATE_HOME/tsimoa/tsimoa.db)\n"
+            "  --endpoints-file PATH  write clients=... and workers=... there once bound\n"
+            "  --log-level LEVEL      error, warn, info (default) or debug\n"
+            "  --set KEY=VALUE        any configuration key\n"
+            "\n"
+            "SIGTERM or SIGINT stops it cleanly: results committed, workers told to\n"
+            "disconnect. Unfinished studies resume at the next start on the same store.\n");
+}
+
+static void s_on_signal(int sig)
+{
+    (void)sig;
+    broker_request_stop();
 }
 
 int main(int argc, char **argv)
 {
+    broker_conf c;
+    broker_conf_defaults(&c);
+    char err[TS_ERRLEN];
+    /* the config file first, then the overrides, whatever their order */
     for (int i = 1; i < argc; i++) {
         if (strcmp(argv[i], "--help") == 0 || strcmp(argv[i], "-h") == 0) {
             s_usage(stdout);
@@ -23,7 +53,81 @@ int main(int argc, char **argv)
             printf("tsimoa-broker %s\n", TSIMOA_VERSION);
             return 0;
         }
+        if (strcmp(argv[i], "--config") == 0) {
+            if (i + 1 >= argc) {
+                fprintf(stderr, "tsimoa-broker: --config takes a file (e.g. --config "
+                                "conf/broker.conf)\n");
+                return 2;
+            }
+            if (broker_conf_load(&c, argv[++i], err, sizeof err)) {
+                fprintf(stderr, "tsimoa-broker: %s\n", err);
+                return 2;
+            }
+        }
     }
-    fprintf(stderr, "tsimoa-broker: not built yet\n");
-    return 1;
+    static const struct {
+        const char *flag, *key;
+    } map[] = {{"--clients", "clients"}, {"--workers", "workers"}, {"--db", "db"},
+               {"--endpoints-file", "endpoints_file"}, {"--log-level", "log_level"}};
+    for (int i = 1; i < argc; i++) {
+        if (strcmp(argv[i], "--config") == 0) {
+            i++;
+            continue;
+        }
+        int done = 0;
+        for (size_t k = 0; k < sizeof map / sizeof map[0] && !done; k++) {
+            if (strcmp(argv[i], map[k].flag) != 0)
+                continue;
+            if (i + 1 >= argc) {
+                fprintf(stderr, "tsimoa-broker: %s takes a value (see --help)\n", argv[i]);
+                return 2;
+            }
+            if (broker_conf_set(&c, map[k].key, argv[++i], err, sizeof err)) {
+                fprintf(stderr, "tsimoa-broker: %s: %s\n", map[k].flag, err);
+                return 2;
+            }
+            done = 1;
+        }
+        if (done)
+            continue;
+        if (strcmp(argv[i], "--set") == 0 && i + 1 < argc) {
+            char kv[1024];
+            snprintf(kv, sizeof kv, "%s", argv[++i]);
+            char *eq = strchr(kv, '=');
+            if (!eq) {
+                fprintf(stderr, "tsimoa-broker: --set takes KEY=VALUE (e.g. --set "
+                                "heartbeat_ms=500)\n");
+                return 2;
+            }
+            *eq = '\0';
+            if (broker_conf_set(&c, kv, eq + 1, err, sizeof err)) {
+                fprintf(stderr, "tsimoa-broker: --set: %s\n", err);
+                return 2;
+            }
+            continue;
+        }
+        fprintf(stderr, "tsimoa-broker: unknown argument \"%s\" (see tsimoa-broker --help)\n",
+                argv[i]);
+        return 2;
+    }
+    if (broker_conf_check(&c, err, sizeof err)) {
+        fprintf(stderr, "tsimoa-broker: %s\n", err);
+        return 2;
+    }
+    struct sigaction sa;
+    memset(&sa, 0, sizeof sa);
+    sa.sa_handler = s_on_signal;
+    sigemptyset(&sa.sa_mask);
+    sigaction(SIGTERM, &sa, NULL);
+    sigaction(SIGINT, &sa, NULL);
+    signal(SIGPIPE, SIG_IGN);
+    broker_t *b = broker_new(&c, err, sizeof err);
+    if (!b) {
+        slog(SLOG_ERROR, "%s", err);
+        return 1;
+    }
+    int rc = broker_run(b);
+    broker_destroy(&b);
+    slog(SLOG_INFO, "stopped");
+    return rc == 0 ? 0 : 1;
 }

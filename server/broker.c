@@ -1,0 +1,551 @@
+/* broker.c - tsimoa's experiment server: one thread, one zmq_poll loop,
+ * ROUTER sockets for clients and workers, the SQLite store.
+ *
+ * Life of a study (rec.state; stored at every commit):
+ *
+ *     submit --> QUEUED --first job sent--> RUNNING --all rows have an
+ *                  |                           |       outcome--> DONE
+ *                  |                           |--store/spec error--> FAILED
+ *                  +------- cancel ------------+--> CANCELLED
+ *
+ *   (none)    -> queued     bstudy_submit      stored and committed before
+ *                                              the client gets its id
+ *   queued    -> running    s_dispatch_one     (bwork.c) first job sent
+ *   running   -> done       bstudy_check_done -> bstudy_finish: tables
+ *                           stored; a composite parent instead asks its
+ *                           driver (driver.h), which spawns children and
+ *                           finishes it later through bstudy_finish
+ *   any active -> failed    bstudy_fail (store error, unparsable spec on
+ *                           resume, driver error)
+ *   any active -> cancelled bstudy_cancel (client `cancel`, parent ended)
+ *   restart: queued/running studies are resumed by bstudy_load_all from
+ *   the rows already stored; nothing stored is flown again.
+ *
+ * Life of a job (a batch of rows of one study, bwork.c):
+ *
+ *     PENDING --dispatch--> DISPATCHED --result--> DONE (rows recorded)
+ *     (rows in the study's   (lease: the worker's   |
+ *      cursor or re-queue)    heartbeat x liveness,  +--worker lost, job
+ *        ^                    and job_timeout_ms)    |  timeout, rows left
+ *        +-------------------- RE-QUEUED <-----------+  out of a result
+ *
+ *   pending    -> dispatched  s_dispatch_one (bstudy_take picks re-queued
+ *                             rows first, then fresh ones, in adaptive
+ *                             batches of ~job_ms of the worker's work)
+ *   dispatched -> done        s_on_result -> bstudy_record for each row:
+ *                             stored once per (study, row); duplicates and
+ *                             late results after a re-queue are ignored
+ *   dispatched -> re-queued   s_job_requeue (from s_worker_remove or
+ *                             bwork_tick); a row lost max_attempts times
+ *                             is recorded as failed ("lost")
+ *
+ * Invariants: (1) a row has at most one stored outcome; (2) the done bitmap
+ * of an active study equals the rows stored for it plus those recorded in
+ * the open batch; (3) a client is answered `submitted` only after the
+ * study is committed; (4) nothing read from a socket is trusted before
+ * proto_decode has validated it. */
+#include "server/broker_int.h"
+
+#include "core/err.h"
+#include "server/slog.h"
+
+#include <errno.h>
+#include <inttypes.h>
+#include <signal.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+#include <unistd.h>
+#include <zmq.h>
+
+static volatile sig_atomic_t s_stop;
+
+void broker_request_stop(void)
+{
+    s_stop = 1;
+}
+
+double broker_now(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + ts.tv_nsec * 1e-9;
+}
+
+double broker_wall(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_REALTIME, &ts);
+    return (double)ts.tv_sec + ts.tv_nsec * 1e-9;
+}
+
+const char *broker_clients_endpoint(const broker_t *b)
+{
+    return b->clients_ep;
+}
+
+const char *broker_workers_endpoint(const broker_t *b)
+{
+    return b->workers_ep;
+}
+
+/* ---- sockets -------------------------------------------------------- */
+
+static int s_loopback(const char *ep)
+{
+    if (strncmp(ep, "ipc://", 6) == 0 || strncmp(ep, "inproc://", 9) == 0)
+        return 1;
+    const char *h = strstr(ep, "://");
+    h = h ? h + 3 : ep;
+    return strncmp(h, "127.", 4) == 0 || strncmp(h, "localhost:", 10) == 0 ||
+           strncmp(h, "[::1]:", 6) == 0 || strncmp(h, "lo:", 3) == 0;
+}
+
+static void *s_router(broker_t *b, const char *ep, char *bound, size_t blen, const char *what,
+                      char *err, size_t errlen)
+{
+    void *s = zmq_socket(b->ctx, ZMQ_ROUTER);
+    if (!s) {
+        ts_err(err, errlen, TS_EIO, "cannot create the %s socket: %s", what,
+               zmq_strerror(errno));
+        return NULL;
+    }
+    int one = 1, hwm = b->conf.hwm, linger = b->conf.linger_ms;
+    /* frames between max_msg and twice that get an error reply; larger
+     * ones make ZeroMQ drop the connection before reading them */
+    int64_t maxmsg = (int64_t)b->conf.max_msg_bytes * 2;
+    if (maxmsg > (int64_t)PROTO_MAX_MSG_BYTES)
+        maxmsg = PROTO_MAX_MSG_BYTES;
+    zmq_setsockopt(s, ZMQ_ROUTER_MANDATORY, &one, sizeof one);
+    zmq_setsockopt(s, ZMQ_SNDHWM, &hwm, sizeof hwm);
+    zmq_setsockopt(s, ZMQ_RCVHWM, &hwm, sizeof hwm);
+    zmq_setsockopt(s, ZMQ_LINGER, &linger, sizeof linger);
+    zmq_setsockopt(s, ZMQ_MAXMSGSIZE, &maxmsg, sizeof maxmsg);
+    if (zmq_bind(s, ep) != 0) {
+        ts_err(err, errlen, TS_EIO,
+               "cannot bind the %s socket to %s: %s (is another broker running? choose "
+               "another endpoint with --%s)", what, ep, zmq_strerror(errno), what);
+        zmq_close(s);
+        return NULL;
+    }
+    size_t len = blen;
+    if (zmq_getsockopt(s, ZMQ_LAST_ENDPOINT, bound, &len) != 0)
+        snprintf(bound, blen, "%s", ep);
+    if (!s_loopback(bound))
+        slog(SLOG_WARN, "%s endpoint %s is reachable from other hosts (configured so)", what,
+             bound);
+    slog(SLOG_INFO, "%s endpoint %s", what, bound);
+    return s;
+}
+
+static int s_write_endpoints(broker_t *b, char *err, size_t errlen)
+{
+    const char *path = b->conf.endpoints_file;
+    if (!path[0])
+        return TS_OK;
+    char tmp[CONF_STR_MAX + 16];
+    snprintf(tmp, sizeof tmp, "%s.tmp", path);
+    FILE *f = fopen(tmp, "w");
+    if (!f)
+        return ts_err(err, errlen, TS_EIO, "cannot write %s: %s", tmp, strerror(errno));
+    fprintf(f, "clients=%s\nworkers=%s\n", b->clients_ep, b->workers_ep);
+    if (fclose(f) != 0 || rename(tmp, path) != 0)
+        return ts_err(err, errlen, TS_EIO, "cannot write %s: %s", path, strerror(errno));
+    return TS_OK;
+}
+
+broker_t *broker_new(const broker_conf *conf, char *err, size_t errlen)
+{
+    broker_t *b = calloc(1, sizeof *b);
+    if (!b) {
+        ts_err(err, errlen, TS_ENOMEM, "out of memory");
+        return NULL;
+    }
+    b->conf = *conf;
+    slog_set_level(conf->log_level);
+    b->lim.max_msg = conf->max_msg_bytes;
+    b->lim.max_rows = conf->max_rows_per_job;
+    char db[CONF_STR_MAX];
+    if (conf->db[0])
+        snprintf(db, sizeof db, "%s", conf->db);
+    else if (broker_conf_default_db(db, sizeof db, err, errlen))
+        goto fail;
+    b->store = store_open(db, err, errlen);
+    if (!b->store)
+        goto fail;
+    slog(SLOG_INFO, "store %s (rows from %s)", db, plan_backend());
+    if (bstudy_load_all(b, err, errlen))
+        goto fail;
+    b->ctx = zmq_ctx_new();
+    if (!b->ctx) {
+        ts_err(err, errlen, TS_EIO, "cannot create a ZeroMQ context");
+        goto fail;
+    }
+    b->clients = s_router(b, conf->clients, b->clients_ep, sizeof b->clients_ep, "clients",
+                          err, errlen);
+    if (!b->clients)
+        goto fail;
+    b->workers = s_router(b, conf->workers, b->workers_ep, sizeof b->workers_ep, "workers",
+                          err, errlen);
+    if (!b->workers)
+        goto fail;
+    if (s_write_endpoints(b, err, errlen))
+        goto fail;
+    b->last_commit = b->last_hb = broker_now();
+    return b;
+fail:
+    broker_destroy(&b);
+    return NULL;
+}
+
+void broker_destroy(broker_t **bp)
+{
+    if (!bp || !*bp)
+        return;
+    broker_t *b = *bp;
+    if (b->store)
+        bstudy_commit(b);
+    if (b->clients)
+        zmq_close(b->clients);
+    if (b->workers)
+        zmq_close(b->workers);
+    if (b->ctx)
+        zmq_ctx_term(b->ctx);
+    bwork_free_all(b);
+    bstudy_free_all(b);
+    store_close(&b->store);
+    free(b->inbuf);
+    free(b);
+    *bp = NULL;
+}
+
+/* ---- client requests ------------------------------------------------ */
+
+static const char *s_code(int rc)
+{
+    switch (rc) {
+    case TS_EINVAL: return "invalid";
+    case TS_ELIMIT: return "limit";
+    case TS_EIO: return "io";
+    case TS_ENOTFOUND: return "unknown";
+    default: return "internal";
+    }
+}
+
+static void s_reply(broker_t *b, const unsigned char *id, size_t idlen, int empty, proto_msg *m)
+{
+    char *buf;
+    size_t len;
+    char err[TS_ERRLEN];
+    int rc = proto_encode(m, &buf, &len, err, sizeof err);
+    if (rc) {
+        slog(SLOG_ERROR, "encoding a %s reply: %s", proto_type_name(m->type), err);
+        if (proto_encode_error(m->req, "internal", err, &buf, &len))
+            return;
+    }
+    if (broker_send(b->clients, id, idlen, empty, buf, len) < 0)
+        slog(SLOG_DEBUG, "reply to a client dropped: %s", zmq_strerror(errno));
+    free(buf);
+}
+
+static void s_reply_error(broker_t *b, const unsigned char *id, size_t idlen, int empty,
+                          const char *req, const char *code, const char *msg)
+{
+    char *buf;
+    size_t len;
+    if (proto_encode_error(req, code, msg, &buf, &len) == 0) {
+        broker_send(b->clients, id, idlen, empty, buf, len);
+        free(buf);
+    }
+}
+
+typedef struct {
+    proto_rows *r;
+    size_t k;
+    uint64_t last;
+    size_t cap;
+} s_page_ctx;
+
+static int s_page_row(void *ud, uint64_t row, const char *status, const char *reason,
+                      const double *out, size_t nout)
+{
+    s_page_ctx *c = ud;
+    if (c->k >= c->cap)
+        return 1;
+    proto_rows *r = c->r;
+    size_t i = c->k++;
+    r->row[i] = row;
+    for (size_t j = 0; j < r->nout; j++)
+        r->out[i * r->nout + j] = j < nout ? out[j] : 0;
+    if (status)
+        proto_rows_set_failure(r, i, status, reason);
+    c->last = row;
+    return 0;
+}
+
+/* A page of stored rows with their regenerated inputs. */
+static int s_rows_page(broker_t *b, bstudy *s, uint64_t offset, uint64_t limit, proto_msg *m,
+                       char *err, size_t errlen)
+{
+    if (!s->plan) {
+        plan_limits pl = {b->conf.max_rows_per_study, b->conf.max_msg_bytes};
+        int rc = plan_parse(s->rec.spec, strlen(s->rec.spec), &pl, &s->plan, err, errlen);
+        if (rc)
+            return rc;
+        s->model = plan_model(s->plan);
+    }
+    const model_t *md = s->model;
+    size_t per_row = md->nparams + md->noutputs;
+    uint64_t cap = PROTO_MAX_CELLS / (per_row ? per_row : 1);
+    uint64_t bytes_cap = b->conf.max_msg_bytes / (per_row * 8 * 4 / 3 + 64);
+    if (cap > bytes_cap)
+        cap = bytes_cap;
+    if (cap > b->conf.max_rows_per_job)
+        cap = b->conf.max_rows_per_job;
+    if (limit == 0 || limit > cap)
+        limit = cap ? cap : 1;
+    if (store_pending(b->store))
+        bstudy_commit(b);
+    uint64_t done = 0, failed = 0;
+    store_results_count(b->store, s->rec.id, &done, &failed, NULL, 0);
+    size_t n = (size_t)(done < limit ? done : limit);
+    int rc = proto_rows_alloc(&m->rows, n, md->nparams, md->noutputs, 1);
+    if (rc)
+        return ts_err(err, errlen, rc, "out of memory");
+    for (size_t j = 0; j < md->nparams; j++)
+        proto_rows_set_in_name(&m->rows, j, md->params[j].name);
+    for (size_t j = 0; j < md->noutputs; j++)
+        proto_rows_set_out_name(&m->rows, j, md->outputs[j].name);
+    s_page_ctx c = {&m->rows, 0, 0, n};
+    long long got = store_results_scan(b->store, s->rec.id, offset, n + 1, s_page_row, &c, err,
+                                       errlen);
+    if (got < 0)
+        return (int)got;
+    m->rows.n = c.k;
+    m->next = (uint64_t)got > c.k ? c.last + 1 : 0;
+    for (size_t i = 0; i < c.k; i++)
+        if ((rc = plan_rows(s->plan, m->rows.row[i], 1, m->rows.in + i * md->nparams, err,
+                            errlen)))
+            return rc;
+    m->want_rows = 1;
+    return TS_OK;
+}
+
+static void s_on_client(broker_t *b, const unsigned char *id, size_t idlen, int empty,
+                        const void *body, size_t len)
+{
+    proto_msg m, r;
+    char err[TS_ERRLEN];
+    int rc = proto_decode(body, len, PROTO_FROM_CLIENT, &b->lim, &m, err, sizeof err);
+    if (rc) {
+        slog(SLOG_INFO, "rejected a client message (%zu bytes): %s", len, err);
+        s_reply_error(b, id, idlen, empty, m.req, s_code(rc), err);
+        proto_msg_clear(&m);
+        return;
+    }
+    proto_msg_init(&r, PROTO_NONE);
+    memcpy(r.req, m.req, sizeof r.req);
+    bstudy *s = NULL;
+    if (m.type == PROTO_STATUS || m.type == PROTO_RESULTS || m.type == PROTO_CANCEL) {
+        s = bstudy_find(b, m.study);
+        if (!s) {
+            r.type = PROTO_UNKNOWN;
+            r.study = m.study;
+            snprintf(r.message, sizeof r.message, "no study %" PRIu64 " on this broker",
+                     m.study);
+            s_reply(b, id, idlen, empty, &r);
+            proto_msg_clear(&m);
+            return;
+        }
+    }
+    switch (m.type) {
+    case PROTO_SUBMIT: {
+        char *spec = cJSON_PrintUnformatted(m.spec);
+        bstudy *ns = NULL;
+        rc = spec ? bstudy_submit(b, spec, strlen(spec), 0, -1, NULL, &ns, err, sizeof err)
+                  : ts_err(err, sizeof err, TS_ENOMEM, "out of memory");
+        free(spec);
+        if (rc) {
+            s_reply_error(b, id, idlen, empty, m.req, s_code(rc), err);
+            break;
+        }
+        r.type = PROTO_SUBMITTED;
+        r.study = ns->rec.id;
+        s_reply(b, id, idlen, empty, &r);
+        break;
+    }
+    case PROTO_STATUS:
+        r.type = PROTO_STATE;
+        bstudy_info(b, s, &r.info);
+        s_reply(b, id, idlen, empty, &r);
+        break;
+    case PROTO_LIST: {
+        size_t n = 0;
+        for (bstudy *x = b->studies; x; x = x->next)
+            n++;
+        r.type = PROTO_STUDIES;
+        r.studies = calloc(n ? n : 1, sizeof *r.studies);
+        if (!r.studies) {
+            s_reply_error(b, id, idlen, empty, m.req, "internal", "out of memory");
+            break;
+        }
+        for (bstudy *x = b->studies; x; x = x->next)
+            bstudy_info(b, x, &r.studies[r.nstudies++]);
+        s_reply(b, id, idlen, empty, &r);
+        break;
+    }
+    case PROTO_RESULTS:
+        r.type = PROTO_TABLES;
+        bstudy_info(b, s, &r.info);
+        if (s->rec.state == PROTO_DONE)
+            r.tables = bstudy_tables(b, s);
+        if (m.want_rows && s->rec.rows_total > 0 &&
+            (rc = s_rows_page(b, s, m.offset, m.limit, &r, err, sizeof err))) {
+            s_reply_error(b, id, idlen, empty, m.req, s_code(rc), err);
+            break;
+        }
+        s_reply(b, id, idlen, empty, &r);
+        break;
+    case PROTO_CANCEL:
+        bstudy_cancel(b, s, "cancelled by a client");
+        r.type = PROTO_CANCELLED;
+        bstudy_info(b, s, &r.info);
+        s_reply(b, id, idlen, empty, &r);
+        break;
+    case PROTO_PING:
+        r.type = PROTO_PONG;
+        snprintf(r.version, sizeof r.version, "%s", TSIMOA_VERSION);
+        r.workers = b->nworkers;
+        for (bstudy *x = b->studies; x; x = x->next)
+            r.nstudies_total++;
+        s_reply(b, id, idlen, empty, &r);
+        break;
+    default:
+        s_reply_error(b, id, idlen, empty, m.req, "invalid", "unexpected message type");
+        break;
+    }
+    proto_msg_clear(&r);
+    proto_msg_clear(&m);
+}
+
+/* ---- the loop ------------------------------------------------------- */
+
+/* Read one multipart message: [identity][(empty)][body]. Returns 1 with
+ * the frames in parts[], 0 if none is waiting, -1 on error. A message with
+ * too many frames is read completely and flagged in *bad. */
+static int s_recv(void *sock, zmq_msg_t *parts, int *nparts, int *bad)
+{
+    *nparts = 0;
+    *bad = 0;
+    int more = 1;
+    while (more) {
+        zmq_msg_t m;
+        zmq_msg_init(&m);
+        if (zmq_msg_recv(&m, sock, *nparts == 0 ? ZMQ_DONTWAIT : 0) < 0) {
+            zmq_msg_close(&m);
+            if (*nparts == 0)
+                return errno == EAGAIN || errno == EINTR ? 0 : -1;
+            return -1;
+        }
+        more = zmq_msg_more(&m);
+        if (*nparts < PROTO_MAX_FRAMES)
+            parts[(*nparts)++] = m;
+        else {
+            *bad = 1;
+            zmq_msg_close(&m);
+        }
+    }
+    return 1;
+}
+
+static void s_close_parts(zmq_msg_t *parts, int n)
+{
+    for (int i = 0; i < n; i++)
+        zmq_msg_close(&parts[i]);
+}
+
+/* Drain up to max messages from one socket. Returns how many were read. */
+static int s_drain(broker_t *b, void *sock, int from_workers, int max)
+{
+    int count = 0;
+    while (count < max && !s_stop) {
+        zmq_msg_t parts[PROTO_MAX_FRAMES];
+        int n = 0, bad = 0;
+        int rc = s_recv(sock, parts, &n, &bad);
+        if (rc <= 0)
+            break;
+        count++;
+        const unsigned char *id = zmq_msg_data(&parts[0]);
+        size_t idlen = zmq_msg_size(&parts[0]);
+        int empty = n == 3 && zmq_msg_size(&parts[1]) == 0;
+        if (n < 2 || bad || (n == 3 && !empty) || idlen == 0 || idlen > 255) {
+            char msg[128];
+            snprintf(msg, sizeof msg,
+                     "expected one frame (or an empty delimiter and one frame), got %s",
+                     bad ? "more than that" : n < 2 ? "none" : "two non-empty frames");
+            slog(SLOG_INFO, "rejected a %s message: %s", from_workers ? "worker" : "client",
+                 msg);
+            if (!from_workers && idlen > 0 && idlen <= 255)
+                s_reply_error(b, id, idlen, empty, "", "invalid", msg);
+            s_close_parts(parts, n);
+            continue;
+        }
+        zmq_msg_t *body = &parts[n - 1];
+        if (from_workers)
+            bwork_on_message(b, id, idlen, zmq_msg_data(body), zmq_msg_size(body));
+        else
+            s_on_client(b, id, idlen, empty, zmq_msg_data(body), zmq_msg_size(body));
+        s_close_parts(parts, n);
+    }
+    return count;
+}
+
+int broker_run(broker_t *b)
+{
+    zmq_pollitem_t items[2] = {{b->clients, 0, ZMQ_POLLIN, 0}, {b->workers, 0, ZMQ_POLLIN, 0}};
+    int rc = TS_OK;
+    slog(SLOG_INFO, "serving (heartbeat %d ms x %d, batches %zu..%zu rows aiming at %d ms)",
+         b->conf.heartbeat_ms, b->conf.liveness, b->conf.min_rows_per_job,
+         b->conf.max_rows_per_job, b->conf.job_ms);
+    while (!s_stop) {
+        double now = broker_now();
+        double wait = b->conf.heartbeat_ms / 4000.0;
+        if (store_pending(b->store)) {
+            double due = b->last_commit + b->conf.commit_ms / 1000.0 - now;
+            if (due < wait)
+                wait = due;
+        }
+        long timeout = wait <= 0 ? 0 : (long)(wait * 1000) + 1;
+        int n = zmq_poll(items, 2, timeout);
+        if (n < 0) {
+            if (errno == EINTR)
+                continue;
+            slog(SLOG_ERROR, "zmq_poll: %s", zmq_strerror(errno));
+            rc = TS_EIO;
+            break;
+        }
+        /* workers first: results free capacity; a bounded number of each
+         * so neither side can starve the other */
+        int got = 1;
+        for (int round = 0; got && round < 8 && !s_stop; round++) {
+            got = s_drain(b, b->workers, 1, 64);
+            got += s_drain(b, b->clients, 0, 64);
+            bwork_dispatch(b);
+            if (store_pending(b->store) &&
+                broker_now() - b->last_commit >= b->conf.commit_ms / 1000.0)
+                bstudy_commit(b);
+        }
+        bwork_tick(b);
+        bwork_dispatch(b);
+        now = broker_now();
+        if (now - b->last_commit >= b->conf.commit_ms / 1000.0 &&
+            (store_pending(b->store) || now - b->last_commit >= 1.0))
+            bstudy_commit(b);
+    }
+    slog(SLOG_INFO, "stopping: committing and telling %zu workers to disconnect",
+         b->nworkers);
+    bstudy_commit(b);
+    bwork_disconnect_all(b, "broker stopping");
+    return rc;
+}

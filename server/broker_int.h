@@ -1,0 +1,131 @@
+/* broker_int.h - the broker's internal state, shared by broker.c (loop,
+ * sockets, client requests), bwork.c (workers, jobs, leases, results),
+ * bstudy.c (studies: queue, recording, finishing, resume) and the
+ * composite-study drivers (driver.h). Not for use outside server/. */
+#ifndef TS_BROKER_INT_H
+#define TS_BROKER_INT_H
+
+#include "proto/proto.h"
+#include "server/agg.h"
+#include "server/broker.h"
+#include "server/conf.h"
+#include "server/plan.h"
+#include "server/store.h"
+
+#include <stddef.h>
+#include <stdint.h>
+
+struct driver_ops;
+
+/* A row waiting to be flown again, and how often it was lost already. */
+typedef struct {
+    uint64_t row;
+    uint32_t attempts;
+} brow;
+
+typedef struct bstudy {
+    store_study rec;          /* the stored record (rec.spec owned) */
+    plan_t *plan;             /* parsed spec while active, else NULL */
+    const model_t *model;
+    uint8_t *bits;            /* done bitmap while active */
+    uint64_t cursor;          /* rows below it were dispatched once */
+    brow *rq;                 /* re-queued rows */
+    size_t nrq, caprq;
+    uint64_t inflight;        /* rows out in jobs */
+    uint64_t uncommitted;     /* rows recorded since the last commit */
+    agg_t agg;
+    double run_t0;            /* monotonic s when this process began running it */
+    uint64_t run_done0;       /* rows_done then */
+    int dirty;                /* rec changed since last written */
+    const struct driver_ops *driver; /* composite kinds, else NULL */
+    struct bstudy *next;
+} bstudy;
+
+typedef struct bjob {
+    uint64_t id;
+    bstudy *study;
+    struct bworker *w;
+    size_t n;
+    uint64_t *rows;           /* increasing */
+    uint32_t *attempts;       /* per row: times lost before */
+    double sent, deadline;    /* monotonic s */
+    struct bjob *next;
+} bjob;
+
+typedef struct bworker {
+    unsigned char id[256];
+    size_t idlen;
+    uint32_t capacity, max_rows;
+    size_t njobs;
+    double last_seen, last_sent;
+    double rate;              /* rows/s estimate, 0 = unknown */
+    double busy_until;        /* when its queued work should end (for rate) */
+    size_t nmodels;
+    const model_t *models[16];
+    struct bworker *next;
+} bworker;
+
+struct broker {
+    broker_conf conf;
+    void *ctx, *clients, *workers;
+    char clients_ep[512], workers_ep[512];
+    store_t *store;
+    proto_limits lim;
+    bstudy *studies, *studies_tail; /* all, oldest first */
+    bstudy *rr;               /* round-robin position */
+    bjob *jobs;
+    bworker *workers_list;
+    uint64_t next_job;
+    size_t nworkers;
+    double last_commit, last_hb, last_sweep;
+    double *inbuf;            /* scratch for rows' inputs */
+    size_t inbuf_cap;
+    uint64_t rows_recorded;   /* this session, for the log */
+};
+
+/* monotonic seconds and wall-clock Unix seconds */
+double broker_now(void);
+double broker_wall(void);
+
+/* bstudy.c */
+bstudy *bstudy_find(broker_t *b, uint64_t id);
+int bstudy_submit(broker_t *b, const char *spec, size_t len, uint64_t parent,
+                  int64_t child_index, const char *group, bstudy **out, char *err,
+                  size_t errlen);
+int bstudy_load_all(broker_t *b, char *err, size_t errlen);
+int bstudy_active(const bstudy *s);     /* queued or running */
+int bstudy_has_work(const bstudy *s);   /* rows left to hand out */
+/* Take up to max rows to fly (re-queued first); rows[] increasing. */
+size_t bstudy_take(bstudy *s, size_t max, uint64_t *rows, uint32_t *attempts);
+/* Record one row's outcome; 1 new, 0 duplicate/ignored, <0 store error. */
+int bstudy_record(broker_t *b, bstudy *s, uint64_t row, const char *status,
+                  const char *reason, const double *out);
+/* Put rows back (a lost job); rows lost max_attempts times fail. */
+void bstudy_requeue(broker_t *b, bstudy *s, uint64_t row, uint32_t attempts);
+/* Done when every row has an outcome: finish (analysis) or hand to the driver. */
+void bstudy_check_done(broker_t *b, bstudy *s);
+void bstudy_fail(broker_t *b, bstudy *s, const char *fmt, ...)
+    __attribute__((format(printf, 3, 4)));
+int bstudy_cancel(broker_t *b, bstudy *s, const char *why);
+void bstudy_info(broker_t *b, const bstudy *s, proto_study *info);
+/* Write dirty records and commit; studies with uncommitted rows fail if
+ * the commit fails. */
+void bstudy_commit(broker_t *b);
+/* Tables of a finished study as cJSON (new; NULL if none). */
+cJSON *bstudy_tables(broker_t *b, const bstudy *s);
+/* Finish with these tables (taken) and wake the parent's driver. */
+void bstudy_finish(broker_t *b, bstudy *s, cJSON *tables);
+void bstudy_free_all(broker_t *b);
+
+/* bwork.c */
+void bwork_on_message(broker_t *b, const unsigned char *id, size_t idlen,
+                      const void *body, size_t len);
+void bwork_dispatch(broker_t *b);
+void bwork_tick(broker_t *b);          /* heartbeats, lost workers, job leases */
+void bwork_disconnect_all(broker_t *b, const char *why);
+void bwork_free_all(broker_t *b);
+/* Send [id][body] on a ROUTER socket; 0, or -1 (peer gone / HWM). */
+int broker_send(void *sock, const unsigned char *id, size_t idlen, int empty,
+                const char *body, size_t len);
+
+#endif

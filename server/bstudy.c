@@ -1,0 +1,540 @@
+/* bstudy.c - studies inside the broker: submit, resume, the row queue,
+ * idempotent recording, finishing and failing. The transitions are listed
+ * in broker.c's state diagram. */
+#include "server/broker_int.h"
+
+#include "core/err.h"
+#include "server/driver.h"
+#include "server/slog.h"
+
+#include <inttypes.h>
+#include <math.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#define BIT(s, r) ((s)->bits[(r) >> 3] & (1u << ((r) & 7)))
+#define SETBIT(s, r) ((s)->bits[(r) >> 3] |= (uint8_t)(1u << ((r) & 7)))
+
+bstudy *bstudy_find(broker_t *b, uint64_t id)
+{
+    for (bstudy *s = b->studies; s; s = s->next)
+        if (s->rec.id == id)
+            return s;
+    return NULL;
+}
+
+int bstudy_active(const bstudy *s)
+{
+    return s->rec.state == PROTO_QUEUED || s->rec.state == PROTO_RUNNING;
+}
+
+int bstudy_has_work(const bstudy *s)
+{
+    return bstudy_active(s) && s->bits && (s->nrq > 0 || s->cursor < s->rec.rows_total);
+}
+
+static void s_release(bstudy *s)
+{
+    free(s->bits);
+    s->bits = NULL;
+    free(s->rq);
+    s->rq = NULL;
+    s->nrq = s->caprq = 0;
+}
+
+static void s_append(broker_t *b, bstudy *s)
+{
+    if (b->studies_tail)
+        b->studies_tail->next = s;
+    else
+        b->studies = s;
+    b->studies_tail = s;
+}
+
+static void s_free(bstudy *s)
+{
+    s_release(s);
+    plan_destroy(&s->plan);
+    free(s->rec.spec);
+    free(s->rec.driver);
+    free(s);
+}
+
+void bstudy_free_all(broker_t *b)
+{
+    for (bstudy *s = b->studies, *n; s; s = n) {
+        n = s->next;
+        s_free(s);
+    }
+    b->studies = b->studies_tail = b->rr = NULL;
+}
+
+/* Allocate the active state (bitmap, statistics) of a parsed study. */
+static int s_activate(bstudy *s)
+{
+    uint64_t n = s->rec.rows_total;
+    s->bits = calloc((size_t)(n / 8 + 1), 1);
+    if (!s->bits)
+        return TS_ENOMEM;
+    s->cursor = 0;
+    agg_init(&s->agg, s->model ? s->model->noutputs : 0);
+    return TS_OK;
+}
+
+static const plan_limits *s_plan_limits(broker_t *b, plan_limits *l)
+{
+    l->max_rows = b->conf.max_rows_per_study;
+    l->max_spec_bytes = b->conf.max_msg_bytes;
+    return l;
+}
+
+static size_t s_active_top(broker_t *b)
+{
+    size_t n = 0;
+    for (bstudy *s = b->studies; s; s = s->next)
+        n += bstudy_active(s) && s->rec.parent == 0;
+    return n;
+}
+
+int bstudy_submit(broker_t *b, const char *spec, size_t len, uint64_t parent,
+                  int64_t child_index, const char *group, bstudy **out, char *err,
+                  size_t errlen)
+{
+    *out = NULL;
+    if (parent == 0 && s_active_top(b) >= b->conf.max_studies_queued)
+        return ts_err(err, errlen, TS_ELIMIT,
+                      "%zu studies are queued or running, the limit (max_studies_queued); "
+                      "wait for some to finish or cancel one", b->conf.max_studies_queued);
+    plan_limits pl;
+    plan_t *p = NULL;
+    int rc = plan_parse(spec, len, s_plan_limits(b, &pl), &p, err, errlen);
+    if (rc)
+        return rc;
+    if (plan_nrows(p) > b->conf.max_rows_per_study) {
+        rc = ts_err(err, errlen, TS_ELIMIT,
+                    "the study has %" PRIu64 " rows; this broker takes at most %" PRIu64
+                    " (max_rows_per_study)", plan_nrows(p), b->conf.max_rows_per_study);
+        plan_destroy(&p);
+        return rc;
+    }
+    bstudy *s = calloc(1, sizeof *s);
+    if (!s) {
+        plan_destroy(&p);
+        return ts_err(err, errlen, TS_ENOMEM, "out of memory");
+    }
+    s->plan = p;
+    s->model = plan_model(p);
+    s->driver = driver_find(plan_kind(p));
+    store_study *r = &s->rec;
+    r->parent = parent;
+    snprintf(r->name, sizeof r->name, "%s", plan_name(p));
+    snprintf(r->kind, sizeof r->kind, "%s", plan_kind(p));
+    snprintf(r->model, sizeof r->model, "%s", s->model ? s->model->name : "");
+    snprintf(r->group, sizeof r->group, "%s", group ? group : "");
+    r->child_index = child_index;
+    r->state = PROTO_QUEUED;
+    r->rows_total = plan_nrows(p);
+    r->submitted = broker_wall();
+    r->spec = malloc(len + 1);
+    if (!r->spec || s_activate(s)) {
+        s_free(s);
+        return ts_err(err, errlen, TS_ENOMEM, "out of memory");
+    }
+    memcpy(r->spec, spec, len);
+    r->spec[len] = '\0';
+    /* flush the batch first so a commit failure cannot be blamed on this study */
+    bstudy_commit(b);
+    rc = store_study_add(b->store, r, err, errlen);
+    if (rc) {
+        s_free(s);
+        return rc;
+    }
+    s_append(b, s);
+    slog(SLOG_INFO, "study %" PRIu64 " \"%s\" (%s, %s, %" PRIu64 " rows%s) queued", r->id,
+         r->name, r->kind, r->model, r->rows_total, parent ? ", child" : "");
+    *out = s;
+    if (s->driver && r->rows_total == 0) {
+        char e2[TS_ERRLEN];
+        r->state = PROTO_RUNNING;
+        r->started = broker_wall();
+        s->run_t0 = broker_now();
+        s->dirty = 1;
+        if (s->driver->start(b, s, e2, sizeof e2))
+            bstudy_fail(b, s, "%s", e2);
+    } else if (r->rows_total == 0)
+        bstudy_finish(b, s, NULL);
+    return TS_OK;
+}
+
+/* ---- resume --------------------------------------------------------- */
+
+typedef struct {
+    broker_t *b;
+    bstudy *s;
+} s_scan_ctx;
+
+static int s_scan_row(void *ud, uint64_t row, const char *status, const char *reason,
+                      const double *out, size_t nout)
+{
+    (void)reason;
+    bstudy *s = ((s_scan_ctx *)ud)->s;
+    if (row >= s->rec.rows_total || BIT(s, row))
+        return 0;
+    SETBIT(s, row);
+    s->rec.rows_done++;
+    if (status)
+        s->rec.rows_failed++;
+    if (nout >= s->agg.nout)
+        agg_add(&s->agg, status, out);
+    return 0;
+}
+
+static int s_load_one(void *ud, store_study *st)
+{
+    broker_t *b = ud;
+    bstudy *s = calloc(1, sizeof *s);
+    if (!s) {
+        free(st->spec);
+        free(st->driver);
+        return 1;
+    }
+    s->rec = *st;
+    s_append(b, s);
+    return 0;
+}
+
+int bstudy_load_all(broker_t *b, char *err, size_t errlen)
+{
+    int rc = store_studies_load(b->store, s_load_one, b, err, errlen);
+    if (rc)
+        return rc;
+    size_t resumed = 0;
+    for (bstudy *s = b->studies; s; s = s->next) {
+        if (!bstudy_active(s))
+            continue;
+        char e2[TS_ERRLEN];
+        plan_limits pl;
+        if (plan_parse(s->rec.spec, strlen(s->rec.spec), s_plan_limits(b, &pl), &s->plan, e2,
+                       sizeof e2)) {
+            s->driver = NULL;
+            bstudy_fail(b, s, "cannot resume: the stored spec no longer parses: %s", e2);
+            continue;
+        }
+        s->model = plan_model(s->plan);
+        s->driver = driver_find(plan_kind(s->plan));
+        if (plan_nrows(s->plan) != s->rec.rows_total || s_activate(s)) {
+            bstudy_fail(b, s, "cannot resume: the spec now gives %" PRIu64
+                        " rows, the store says %" PRIu64, plan_nrows(s->plan),
+                        s->rec.rows_total);
+            continue;
+        }
+        s->rec.rows_done = s->rec.rows_failed = 0;
+        s_scan_ctx c = {b, s};
+        long long n = store_results_scan(b->store, s->rec.id, 0, 0, s_scan_row, &c, e2,
+                                         sizeof e2);
+        if (n < 0) {
+            bstudy_fail(b, s, "cannot resume: %s", e2);
+            continue;
+        }
+        s->run_t0 = broker_now();
+        s->run_done0 = s->rec.rows_done;
+        s->dirty = 1;
+        resumed++;
+        slog(SLOG_INFO, "study %" PRIu64 " \"%s\" resumed: %" PRIu64 " of %" PRIu64
+             " rows stored", s->rec.id, s->rec.name, s->rec.rows_done, s->rec.rows_total);
+    }
+    /* studies whose rows were all stored before the crash, and parents */
+    for (bstudy *s = b->studies; s; s = s->next) {
+        if (!bstudy_active(s))
+            continue;
+        if (s->rec.rows_total > 0 && s->rec.rows_done == s->rec.rows_total)
+            bstudy_check_done(b, s);
+        else if (s->driver && s->rec.rows_total == 0) {
+            char e2[TS_ERRLEN];
+            if (s->driver->start(b, s, e2, sizeof e2) ||
+                s->driver->on_child_done(b, s, NULL, e2, sizeof e2))
+                bstudy_fail(b, s, "%s", e2);
+        }
+    }
+    if (resumed)
+        slog(SLOG_INFO, "%zu unfinished studies resumed", resumed);
+    bstudy_commit(b);
+    return TS_OK;
+}
+
+/* ---- the row queue --------------------------------------------------- */
+
+static int s_cmp_row(const void *a, const void *b)
+{
+    const uint64_t *x = a, *y = b;
+    return *x < *y ? -1 : *x > *y;
+}
+
+size_t bstudy_take(bstudy *s, size_t max, uint64_t *rows, uint32_t *attempts)
+{
+    size_t k = 0;
+    int sorted = 1;
+    while (k < max && s->nrq > 0) {
+        brow r = s->rq[--s->nrq];
+        if (BIT(s, r.row))
+            continue;
+        if (k && r.row < rows[k - 1])
+            sorted = 0;
+        rows[k] = r.row;
+        attempts[k++] = r.attempts;
+    }
+    if (!sorted) {
+        /* sort (row, attempts) pairs by row: pack attempts next to the row */
+        uint64_t(*pairs)[2] = malloc(k * sizeof *pairs);
+        if (pairs) {
+            for (size_t i = 0; i < k; i++) {
+                pairs[i][0] = rows[i];
+                pairs[i][1] = attempts[i];
+            }
+            qsort(pairs, k, sizeof *pairs, s_cmp_row);
+            for (size_t i = 0; i < k; i++) {
+                rows[i] = pairs[i][0];
+                attempts[i] = (uint32_t)pairs[i][1];
+            }
+            free(pairs);
+        } else
+            qsort(rows, k, sizeof *rows, s_cmp_row), memset(attempts, 0, k * sizeof *attempts);
+    }
+    /* fresh rows only when no re-queued ones were taken, so rows stay increasing */
+    if (k == 0) {
+        while (k < max && s->cursor < s->rec.rows_total) {
+            uint64_t r = s->cursor++;
+            if (BIT(s, r))
+                continue;
+            rows[k] = r;
+            attempts[k++] = 0;
+        }
+    }
+    s->inflight += k;
+    return k;
+}
+
+int bstudy_record(broker_t *b, bstudy *s, uint64_t row, const char *status,
+                  const char *reason, const double *out)
+{
+    if (!bstudy_active(s) || !s->bits || row >= s->rec.rows_total || BIT(s, row))
+        return 0;
+    char err[TS_ERRLEN];
+    int rc = store_result_put(b->store, s->rec.id, row, status, reason, out,
+                              s->model ? s->model->noutputs : 0, err, sizeof err);
+    if (rc < 0) {
+        bstudy_fail(b, s, "%s", err);
+        return rc;
+    }
+    SETBIT(s, row);
+    if (rc == 0)
+        return 0;
+    s->rec.rows_done++;
+    if (status)
+        s->rec.rows_failed++;
+    agg_add(&s->agg, status, out);
+    s->uncommitted++;
+    s->dirty = 1;
+    b->rows_recorded++;
+    return 1;
+}
+
+void bstudy_requeue(broker_t *b, bstudy *s, uint64_t row, uint32_t attempts)
+{
+    if (!bstudy_active(s) || !s->bits || row >= s->rec.rows_total || BIT(s, row))
+        return;
+    if (attempts >= (uint32_t)b->conf.max_attempts) {
+        char why[128];
+        snprintf(why, sizeof why,
+                 "lost %u times (worker died or timed out while flying this row)", attempts);
+        double nan_out[AGG_MAX_OUT];
+        for (size_t j = 0; j < AGG_MAX_OUT; j++)
+            nan_out[j] = NAN;
+        bstudy_record(b, s, row, "lost", why, nan_out);
+        return;
+    }
+    if (s->nrq == s->caprq) {
+        size_t cap = s->caprq ? s->caprq * 2 : 1024;
+        brow *n = realloc(s->rq, cap * sizeof *n);
+        if (!n) {
+            bstudy_fail(b, s, "out of memory re-queueing rows");
+            return;
+        }
+        s->rq = n;
+        s->caprq = cap;
+    }
+    s->rq[s->nrq].row = row;
+    s->rq[s->nrq++].attempts = attempts;
+}
+
+/* ---- ends of a study's life ----------------------------------------- */
+
+static void s_wake_parent(broker_t *b, bstudy *s)
+{
+    if (!s->rec.parent)
+        return;
+    bstudy *p = bstudy_find(b, s->rec.parent);
+    if (!p || !bstudy_active(p) || !p->driver)
+        return;
+    char e2[TS_ERRLEN];
+    if (p->driver->on_child_done(b, p, s, e2, sizeof e2))
+        bstudy_fail(b, p, "%s", e2);
+}
+
+void bstudy_finish(broker_t *b, bstudy *s, cJSON *tables)
+{
+    if (!bstudy_active(s)) {
+        cJSON_Delete(tables);
+        return;
+    }
+    char err[TS_ERRLEN];
+    if (!tables && s->model) {
+        int idx[AGG_MAX_OUT];
+        size_t ni = s->plan ? plan_responses(s->plan, idx, AGG_MAX_OUT) : 0;
+        const char *names[AGG_MAX_OUT];
+        for (size_t j = 0; j < s->model->noutputs && j < AGG_MAX_OUT; j++)
+            names[j] = s->model->outputs[j].name;
+        tables = agg_tables(&s->agg, s->rec.name, names, idx, ni, s->rec.rows_total);
+    }
+    if (tables) {
+        char *txt = cJSON_PrintUnformatted(tables);
+        cJSON_Delete(tables);
+        if (!txt || store_analysis_put(b->store, s->rec.id, txt, err, sizeof err)) {
+            free(txt);
+            bstudy_fail(b, s, "storing the analysis failed: %s", txt ? err : "out of memory");
+            return;
+        }
+        free(txt);
+    }
+    s->rec.state = PROTO_DONE;
+    s->rec.finished = broker_wall();
+    s->rec.message[0] = '\0';
+    s->dirty = 1;
+    s_release(s);
+    bstudy_commit(b);
+    slog(SLOG_INFO, "study %" PRIu64 " \"%s\" done: %" PRIu64 " rows, %" PRIu64 " failed",
+         s->rec.id, s->rec.name, s->rec.rows_done, s->rec.rows_failed);
+    s_wake_parent(b, s);
+}
+
+void bstudy_check_done(broker_t *b, bstudy *s)
+{
+    if (!bstudy_active(s) || s->rec.rows_total == 0 || s->rec.rows_done < s->rec.rows_total)
+        return;
+    if (s->driver) {
+        char e2[TS_ERRLEN];
+        s_release(s);
+        if (s->driver->start(b, s, e2, sizeof e2))
+            bstudy_fail(b, s, "%s", e2);
+        return;
+    }
+    bstudy_finish(b, s, NULL);
+}
+
+void bstudy_fail(broker_t *b, bstudy *s, const char *fmt, ...)
+{
+    if (!bstudy_active(s))
+        return;
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(s->rec.message, sizeof s->rec.message, fmt, ap);
+    va_end(ap);
+    s->rec.state = PROTO_FAILED;
+    s->rec.finished = broker_wall();
+    s->dirty = 1;
+    s_release(s);
+    slog(SLOG_WARN, "study %" PRIu64 " \"%s\" failed: %s", s->rec.id, s->rec.name,
+         s->rec.message);
+    for (bstudy *c = b->studies; c; c = c->next)
+        if (c->rec.parent == s->rec.id && bstudy_active(c))
+            bstudy_cancel(b, c, "its parent study failed");
+    s_wake_parent(b, s);
+}
+
+int bstudy_cancel(broker_t *b, bstudy *s, const char *why)
+{
+    if (!bstudy_active(s))
+        return 0;
+    s->rec.state = PROTO_CANCELLED;
+    s->rec.finished = broker_wall();
+    snprintf(s->rec.message, sizeof s->rec.message, "%s", why);
+    s->dirty = 1;
+    s_release(s);
+    slog(SLOG_INFO, "study %" PRIu64 " \"%s\" cancelled: %s", s->rec.id, s->rec.name, why);
+    for (bstudy *c = b->studies; c; c = c->next)
+        if (c->rec.parent == s->rec.id && bstudy_active(c))
+            bstudy_cancel(b, c, "its parent study was cancelled");
+    s_wake_parent(b, s);
+    return 1;
+}
+
+void bstudy_info(broker_t *b, const bstudy *s, proto_study *in)
+{
+    (void)b;
+    memset(in, 0, sizeof *in);
+    in->id = s->rec.id;
+    in->parent = s->rec.parent;
+    snprintf(in->name, sizeof in->name, "%s", s->rec.name);
+    snprintf(in->kind, sizeof in->kind, "%s", s->rec.kind);
+    snprintf(in->model, sizeof in->model, "%s", s->rec.model);
+    snprintf(in->message, sizeof in->message, "%s", s->rec.message);
+    in->state = (proto_state)s->rec.state;
+    in->rows_total = s->rec.rows_total;
+    in->rows_done = s->rec.rows_done;
+    in->rows_failed = s->rec.rows_failed;
+    double now = broker_now();
+    in->eta = -1;
+    if (s->rec.started > 0) {
+        double end = s->rec.finished > 0 ? s->rec.finished : broker_wall();
+        in->elapsed = end - s->rec.started;
+        if (in->elapsed < 0)
+            in->elapsed = 0;
+    }
+    if (bstudy_active(s) && s->run_t0 > 0 && now > s->run_t0) {
+        in->rate = (double)(s->rec.rows_done - s->run_done0) / (now - s->run_t0);
+        if (in->rate > 0)
+            in->eta = (double)(s->rec.rows_total - s->rec.rows_done) / in->rate;
+    } else if (in->elapsed > 0)
+        in->rate = (double)s->rec.rows_done / in->elapsed;
+    if (s->rec.state == PROTO_DONE)
+        in->eta = 0;
+    for (bstudy *c = b->studies; c; c = c->next)
+        in->children += c->rec.parent == s->rec.id;
+}
+
+void bstudy_commit(broker_t *b)
+{
+    char err[TS_ERRLEN];
+    int rc = TS_OK;
+    for (bstudy *s = b->studies; s && rc == TS_OK; s = s->next)
+        if (s->dirty)
+            rc = store_study_update(b->store, &s->rec, err, sizeof err);
+    if (rc == TS_OK)
+        rc = store_commit(b->store, err, sizeof err);
+    b->last_commit = broker_now();
+    if (rc == TS_OK) {
+        for (bstudy *s = b->studies; s; s = s->next)
+            s->dirty = 0, s->uncommitted = 0;
+        return;
+    }
+    slog(SLOG_ERROR, "%s", err);
+    store_commit(b->store, NULL, 0); /* roll back what is left */
+    for (bstudy *s = b->studies; s; s = s->next)
+        if (s->uncommitted) {
+            s->uncommitted = 0;
+            bstudy_fail(b, s, "the store failed while recording its results: %s", err);
+        }
+}
+
+cJSON *bstudy_tables(broker_t *b, const bstudy *s)
+{
+    int rc = 0;
+    char *t = store_analysis_get(b->store, s->rec.id, &rc, NULL, 0);
+    if (!t)
+        return NULL;
+    cJSON *j = cJSON_Parse(t);
+    free(t);
+    return j;
+}

@@ -1,0 +1,532 @@
+/* bwork.c - the worker side of the broker: workers (ready, heartbeats,
+ * loss), jobs (dispatch in adaptive batches, leases, results) in the
+ * spirit of the ZeroMQ guide's Paranoid Pirate. See broker.c for the
+ * states. */
+#include "server/broker_int.h"
+
+#include "core/err.h"
+#include "server/slog.h"
+
+#include <errno.h>
+#include <inttypes.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <zmq.h>
+
+static void s_free_buf(void *data, void *hint)
+{
+    (void)hint;
+    free(data);
+}
+
+/* Send [id][(empty)][body]; the body buffer is handed to ZeroMQ (no copy)
+ * when own is set, else copied. */
+static int s_send(void *sock, const unsigned char *id, size_t idlen, int empty, char *body,
+                  size_t len, int own)
+{
+    if (zmq_send(sock, id, idlen, ZMQ_SNDMORE | ZMQ_DONTWAIT) < 0) {
+        if (own)
+            free(body);
+        return -1;
+    }
+    if (empty && zmq_send(sock, "", 0, ZMQ_SNDMORE | ZMQ_DONTWAIT) < 0) {
+        if (own)
+            free(body);
+        return -1;
+    }
+    int rc;
+    if (own) {
+        zmq_msg_t m;
+        if (zmq_msg_init_data(&m, body, len, s_free_buf, NULL) != 0) {
+            free(body);
+            return -1;
+        }
+        rc = zmq_msg_send(&m, sock, ZMQ_DONTWAIT);
+        if (rc < 0)
+            zmq_msg_close(&m);
+    } else
+        rc = zmq_send(sock, body, len, ZMQ_DONTWAIT);
+    return rc < 0 ? -1 : 0;
+}
+
+int broker_send(void *sock, const unsigned char *id, size_t idlen, int empty,
+                const char *body, size_t len)
+{
+    return s_send(sock, id, idlen, empty, (char *)body, len, 0);
+}
+
+static void s_idstr(const bworker *w, char *buf, size_t len)
+{
+    size_t k = 0;
+    for (size_t i = 0; i < w->idlen && k + 3 < len; i++)
+        k += (size_t)snprintf(buf + k, len - k, "%02x", w->id[i]);
+    buf[k] = '\0';
+}
+
+static bworker *s_find(broker_t *b, const unsigned char *id, size_t idlen)
+{
+    for (bworker *w = b->workers_list; w; w = w->next)
+        if (w->idlen == idlen && memcmp(w->id, id, idlen) == 0)
+            return w;
+    return NULL;
+}
+
+/* Encode and send a control message to one worker. */
+static int s_send_msg(broker_t *b, const unsigned char *id, size_t idlen, proto_msg *m)
+{
+    char *buf;
+    size_t len;
+    char err[TS_ERRLEN];
+    if (proto_encode(m, &buf, &len, err, sizeof err)) {
+        slog(SLOG_ERROR, "encoding a %s: %s", proto_type_name(m->type), err);
+        return -1;
+    }
+    return s_send(b->workers, id, idlen, 0, buf, len, 1);
+}
+
+static void s_send_disconnect(broker_t *b, const unsigned char *id, size_t idlen,
+                              const char *why)
+{
+    proto_msg m;
+    proto_msg_init(&m, PROTO_DISCONNECT);
+    snprintf(m.message, sizeof m.message, "%s", why);
+    s_send_msg(b, id, idlen, &m);
+}
+
+/* ---- jobs ----------------------------------------------------------- */
+
+static void s_job_unlink(broker_t *b, bjob *j)
+{
+    for (bjob **p = &b->jobs; *p; p = &(*p)->next)
+        if (*p == j) {
+            *p = j->next;
+            break;
+        }
+    if (j->w && j->w->njobs)
+        j->w->njobs--;
+    if (j->study->inflight >= j->n)
+        j->study->inflight -= j->n;
+    else
+        j->study->inflight = 0;
+}
+
+static void s_job_free(bjob *j)
+{
+    free(j->rows);
+    free(j->attempts);
+    free(j);
+}
+
+/* A job whose lease ended (worker lost, timeout): its rows that have no
+ * outcome go back to the queue, one attempt more. Transition
+ * dispatched -> re-queued. */
+static void s_job_requeue(broker_t *b, bjob *j, const char *why)
+{
+    s_job_unlink(b, j);
+    size_t back = 0;
+    for (size_t i = 0; i < j->n; i++) {
+        bstudy_requeue(b, j->study, j->rows[i], j->attempts[i] + 1);
+        back++;
+    }
+    slog(SLOG_WARN, "job %" PRIu64 " (study %" PRIu64 ", %zu rows) re-queued: %s", j->id,
+         j->study->rec.id, back, why);
+    bstudy_check_done(b, j->study);
+    s_job_free(j);
+}
+
+/* ---- workers -------------------------------------------------------- */
+
+static void s_worker_remove(broker_t *b, bworker *w, const char *why)
+{
+    char ids[64];
+    s_idstr(w, ids, sizeof ids);
+    for (bjob *j = b->jobs, *n; j; j = n) {
+        n = j->next;
+        if (j->w == w)
+            s_job_requeue(b, j, why);
+    }
+    for (bworker **p = &b->workers_list; *p; p = &(*p)->next)
+        if (*p == w) {
+            *p = w->next;
+            break;
+        }
+    b->nworkers--;
+    slog(SLOG_INFO, "worker %s removed: %s (%zu workers left)", ids, why, b->nworkers);
+    free(w);
+}
+
+static void s_on_ready(broker_t *b, bworker *w, const unsigned char *id, size_t idlen,
+                       const proto_msg *m)
+{
+    if (w)
+        s_worker_remove(b, w, "announced itself again (it restarted)");
+    w = calloc(1, sizeof *w);
+    if (!w)
+        return;
+    memcpy(w->id, id, idlen);
+    w->idlen = idlen;
+    w->capacity = m->capacity;
+    w->max_rows = m->max_rows;
+    for (size_t i = 0; i < m->nmodels && w->nmodels < 16; i++) {
+        const model_t *md = model_find(m->models[i]);
+        if (md)
+            w->models[w->nmodels++] = md;
+    }
+    w->last_seen = broker_now();
+    w->next = b->workers_list;
+    b->workers_list = w;
+    b->nworkers++;
+    char ids[64];
+    s_idstr(w, ids, sizeof ids);
+    slog(SLOG_INFO, "worker %s ready: capacity %u%s (%zu workers)", ids, w->capacity,
+         m->nmodels && !w->nmodels ? ", but no model this broker knows" : "", b->nworkers);
+    proto_msg hb;
+    proto_msg_init(&hb, PROTO_HEARTBEAT);
+    hb.interval_ms = (uint32_t)b->conf.heartbeat_ms;
+    hb.liveness = (uint32_t)b->conf.liveness;
+    if (s_send_msg(b, id, idlen, &hb) == 0)
+        w->last_sent = broker_now();
+}
+
+static int s_outputs_match(const bstudy *s, const proto_rows *r, char *err, size_t errlen)
+{
+    const model_t *md = s->model;
+    if (!md || r->nout != md->noutputs)
+        return ts_err(err, errlen, TS_EINVAL, "result has %zu outputs, model %s has %zu",
+                      r->nout, md ? md->name : "?", md ? md->noutputs : 0);
+    for (size_t j = 0; j < r->nout; j++)
+        if (strcmp(r->out_names[j], md->outputs[j].name) != 0)
+            return ts_err(err, errlen, TS_EINVAL,
+                          "result output %zu is \"%s\", model %s's is \"%s\"", j,
+                          r->out_names[j], md->name, md->outputs[j].name);
+    for (size_t i = 0; i < r->n; i++)
+        if (r->row[i] >= s->rec.rows_total)
+            return ts_err(err, errlen, TS_EINVAL,
+                          "result row %" PRIu64 " is beyond the study's %" PRIu64 " rows",
+                          r->row[i], s->rec.rows_total);
+    return TS_OK;
+}
+
+/* Results arrive: record each new row once; transition dispatched -> done
+ * (or, for rows the result left out, -> re-queued). Returns -1 if the
+ * message is malformed for this study (the caller drops the worker). */
+static int s_on_result(broker_t *b, bworker *w, const proto_msg *m, char *err, size_t errlen)
+{
+    bjob *j = NULL;
+    for (bjob *x = b->jobs; x; x = x->next)
+        if (x->id == m->job) {
+            j = x;
+            break;
+        }
+    bstudy *s = bstudy_find(b, m->study);
+    if (!s) {
+        ts_err(err, errlen, TS_EINVAL, "result for study %" PRIu64 ", which does not exist",
+               m->study);
+        return -1;
+    }
+    if (j && j->study != s) {
+        ts_err(err, errlen, TS_EINVAL, "result names study %" PRIu64 " but job %" PRIu64
+               " is study %" PRIu64 "'s", m->study, m->job, j->study->rec.id);
+        return -1;
+    }
+    if (bstudy_active(s) && s->bits) {
+        if (s_outputs_match(s, &m->rows, err, errlen))
+            return -1;
+        const proto_rows *r = &m->rows;
+        for (size_t i = 0; i < r->n; i++) {
+            const char *st = r->status ? r->status[i] : NULL;
+            if (bstudy_record(b, s, r->row[i], st, st && r->reason ? r->reason[i] : NULL,
+                              r->out + i * r->nout) < 0)
+                break;
+        }
+    }
+    if (j && j->w == w) {
+        double now = broker_now();
+        double since = j->sent > w->busy_until ? j->sent : w->busy_until;
+        if (now > since && m->rows.n > 0) {
+            double rate = (double)m->rows.n / (now - since);
+            w->rate = w->rate > 0 ? 0.5 * w->rate + 0.5 * rate : rate;
+        }
+        w->busy_until = now;
+        s_job_unlink(b, j);
+        /* rows the worker did not return go back */
+        size_t k = 0;
+        for (size_t i = 0; i < j->n; i++) {
+            while (k < m->rows.n && m->rows.row[k] < j->rows[i])
+                k++;
+            if (k >= m->rows.n || m->rows.row[k] != j->rows[i])
+                bstudy_requeue(b, s, j->rows[i], j->attempts[i]);
+        }
+        s_job_free(j);
+    }
+    bstudy_check_done(b, s);
+    return 0;
+}
+
+void bwork_on_message(broker_t *b, const unsigned char *id, size_t idlen, const void *body,
+                      size_t len)
+{
+    proto_msg m;
+    char err[TS_ERRLEN];
+    bworker *w = s_find(b, id, idlen);
+    int rc = proto_decode(body, len, PROTO_FROM_WORKER, &b->lim, &m, err, sizeof err);
+    if (rc) {
+        char ids[64] = "?";
+        if (w)
+            s_idstr(w, ids, sizeof ids);
+        slog(SLOG_WARN, "malformed message from worker %s (%zu bytes): %s", ids, len, err);
+        if (w)
+            s_worker_remove(b, w, "sent a malformed message");
+        s_send_disconnect(b, id, idlen, err);
+        proto_msg_clear(&m);
+        return;
+    }
+    if (w)
+        w->last_seen = broker_now();
+    switch (m.type) {
+    case PROTO_READY:
+        s_on_ready(b, w, id, idlen, &m);
+        break;
+    case PROTO_HEARTBEAT:
+        if (!w)
+            s_send_disconnect(b, id, idlen, "unknown worker: send ready first");
+        break;
+    case PROTO_RESULT:
+        if (s_on_result(b, w, &m, err, sizeof err)) {
+            slog(SLOG_WARN, "bad result from a worker: %s", err);
+            if (w)
+                s_worker_remove(b, w, "sent a bad result");
+            s_send_disconnect(b, id, idlen, err);
+        } else if (!w)
+            s_send_disconnect(b, id, idlen, "unknown worker: send ready first");
+        break;
+    case PROTO_DISCONNECT:
+        if (w)
+            s_worker_remove(b, w, m.message[0] ? m.message : "it disconnected");
+        break;
+    default:
+        break;
+    }
+    proto_msg_clear(&m);
+}
+
+/* ---- dispatch ------------------------------------------------------- */
+
+static int s_serves(const bworker *w, const bstudy *s)
+{
+    if (w->nmodels == 0)
+        return 1;
+    for (size_t i = 0; i < w->nmodels; i++)
+        if (w->models[i] == s->model)
+            return 1;
+    return 0;
+}
+
+static size_t s_batch(broker_t *b, const bworker *w)
+{
+    size_t n = b->conf.first_rows_per_job;
+    if (w->rate > 0) {
+        double x = w->rate * b->conf.job_ms / 1000.0;
+        n = x < 1 ? 1 : x > 1e9 ? (size_t)1e9 : (size_t)x;
+    }
+    if (n < b->conf.min_rows_per_job)
+        n = b->conf.min_rows_per_job;
+    if (n > b->conf.max_rows_per_job)
+        n = b->conf.max_rows_per_job;
+    if (w->max_rows && n > w->max_rows)
+        n = w->max_rows;
+    return n;
+}
+
+/* Next study with work for w, round robin (studies served fairly). */
+static bstudy *s_pick(broker_t *b, const bworker *w)
+{
+    bstudy *start = b->rr && b->rr->next ? b->rr->next : b->studies;
+    bstudy *s = start;
+    if (!s)
+        return NULL;
+    do {
+        if (bstudy_has_work(s) && s->plan && s->model && s_serves(w, s)) {
+            b->rr = s;
+            return s;
+        }
+        s = s->next ? s->next : b->studies;
+    } while (s != start);
+    return NULL;
+}
+
+/* Hand one job to w; transition pending -> dispatched. 1 sent, 0 nothing
+ * to send, -1 the worker is gone. */
+static int s_dispatch_one(broker_t *b, bworker *w)
+{
+    bstudy *s = s_pick(b, w);
+    if (!s)
+        return 0;
+    size_t max = s_batch(b, w);
+    uint64_t rem = s->rec.rows_total - s->rec.rows_done;
+    if (rem > 0 && rem < max)
+        max = (size_t)rem;
+    bjob *j = calloc(1, sizeof *j);
+    if (!j)
+        return 0;
+    j->rows = malloc(max * sizeof *j->rows);
+    j->attempts = malloc(max * sizeof *j->attempts);
+    if (!j->rows || !j->attempts) {
+        s_job_free(j);
+        return 0;
+    }
+    j->n = bstudy_take(s, max, j->rows, j->attempts);
+    j->study = s;
+    if (j->n == 0) {
+        s_job_free(j);
+        return 0;
+    }
+    const model_t *md = s->model;
+    size_t np = md->nparams;
+    proto_msg m;
+    proto_msg_init(&m, PROTO_JOB);
+    char err[TS_ERRLEN];
+    int rc = proto_rows_alloc(&m.rows, j->n, np, 0, 0);
+    for (size_t k = 0; rc == 0 && k < np; k++)
+        rc = proto_rows_set_in_name(&m.rows, k, md->params[k].name);
+    if (rc == 0) {
+        memcpy(m.rows.row, j->rows, j->n * sizeof *j->rows);
+        /* generate inputs run by run of consecutive rows */
+        for (size_t i = 0; i < j->n && rc == 0;) {
+            size_t k = i + 1;
+            while (k < j->n && j->rows[k] == j->rows[k - 1] + 1)
+                k++;
+            rc = plan_rows(s->plan, j->rows[i], k - i, m.rows.in + i * np, err, sizeof err);
+            i = k;
+        }
+        if (rc)
+            bstudy_fail(b, s, "generating rows failed: %s", err);
+    }
+    j->id = ++b->next_job;
+    m.job = j->id;
+    m.study = s->rec.id;
+    snprintf(m.model, sizeof m.model, "%s", md->name);
+    char *buf = NULL;
+    size_t len = 0;
+    if (rc == 0 && (rc = proto_encode(&m, &buf, &len, err, sizeof err)))
+        bstudy_fail(b, s, "encoding a job failed: %s", err);
+    proto_msg_clear(&m);
+    if (rc) {
+        s->inflight = s->inflight >= j->n ? s->inflight - j->n : 0;
+        s_job_free(j);
+        return 0;
+    }
+    j->w = w;
+    j->sent = broker_now();
+    j->deadline = j->sent + b->conf.job_timeout_ms / 1000.0;
+    j->next = b->jobs;
+    b->jobs = j;
+    w->njobs++;
+    if (s->rec.state == PROTO_QUEUED) {
+        /* transition queued -> running */
+        s->rec.state = PROTO_RUNNING;
+        if (s->rec.started <= 0)
+            s->rec.started = broker_wall();
+        s->run_t0 = broker_now();
+        s->run_done0 = s->rec.rows_done;
+        s->dirty = 1;
+        slog(SLOG_INFO, "study %" PRIu64 " \"%s\" running", s->rec.id, s->rec.name);
+    }
+    if (s_send(b->workers, w->id, w->idlen, 0, buf, len, 1) < 0) {
+        int e = errno;
+        s_worker_remove(b, w, e == EHOSTUNREACH ? "gone (job could not be sent)"
+                                                : "not accepting jobs (send failed)");
+        return -1;
+    }
+    w->last_sent = j->sent;
+    slog(SLOG_DEBUG, "job %" PRIu64 ": study %" PRIu64 ", %zu rows from %" PRIu64 " (%zu bytes)",
+         j->id, s->rec.id, j->n, j->rows[0], len);
+    return 1;
+}
+
+void bwork_dispatch(broker_t *b)
+{
+    int progress = 1;
+    while (progress) {
+        progress = 0;
+        for (bworker *w = b->workers_list, *n; w; w = n) {
+            n = w->next;
+            if (w->njobs >= w->capacity)
+                continue;
+            int r = s_dispatch_one(b, w);
+            if (r > 0)
+                progress = 1;
+        }
+    }
+}
+
+/* ---- time ----------------------------------------------------------- */
+
+void bwork_tick(broker_t *b)
+{
+    double now = broker_now();
+    double hb = b->conf.heartbeat_ms / 1000.0;
+    double dead = hb * b->conf.liveness;
+    for (bworker *w = b->workers_list, *n; w; w = n) {
+        n = w->next;
+        if (now - w->last_seen > dead) {
+            char why[96];
+            snprintf(why, sizeof why, "silent for %.1f s (heartbeat %d ms x liveness %d)",
+                     now - w->last_seen, b->conf.heartbeat_ms, b->conf.liveness);
+            s_send_disconnect(b, w->id, w->idlen, "lost: no heartbeat");
+            s_worker_remove(b, w, why);
+            continue;
+        }
+        if (now - w->last_sent >= hb) {
+            proto_msg m;
+            proto_msg_init(&m, PROTO_HEARTBEAT);
+            m.interval_ms = (uint32_t)b->conf.heartbeat_ms;
+            m.liveness = (uint32_t)b->conf.liveness;
+            if (s_send_msg(b, w->id, w->idlen, &m) < 0 && errno == EHOSTUNREACH) {
+                s_worker_remove(b, w, "gone (heartbeat could not be sent)");
+                continue;
+            }
+            w->last_sent = now;
+        }
+    }
+    for (bjob *j = b->jobs, *n; j; j = n) {
+        n = j->next;
+        if (now > j->deadline) {
+            char why[96];
+            snprintf(why, sizeof why, "no result within job_timeout_ms = %d",
+                     b->conf.job_timeout_ms);
+            s_job_requeue(b, j, why);
+        }
+    }
+    /* jobs of studies no longer active (cancelled, failed) are forgotten */
+    for (bjob *j = b->jobs, *n; j; j = n) {
+        n = j->next;
+        if (!bstudy_active(j->study)) {
+            s_job_unlink(b, j);
+            s_job_free(j);
+        }
+    }
+}
+
+void bwork_disconnect_all(broker_t *b, const char *why)
+{
+    for (bworker *w = b->workers_list; w; w = w->next)
+        s_send_disconnect(b, w->id, w->idlen, why);
+}
+
+void bwork_free_all(broker_t *b)
+{
+    for (bjob *j = b->jobs, *n; j; j = n) {
+        n = j->next;
+        s_job_free(j);
+    }
+    b->jobs = NULL;
+    for (bworker *w = b->workers_list, *n; w; w = n) {
+        n = w->next;
+        free(w);
+    }
+    b->workers_list = NULL;
+    b->nworkers = 0;
+}

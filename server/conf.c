@@ -1,0 +1,208 @@
+/* conf.c - see conf.h. */
+#include "server/conf.h"
+
+#include "core/err.h"
+#include "proto/proto.h"
+#include "server/slog.h"
+
+#include <errno.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+
+void broker_conf_defaults(broker_conf *c)
+{
+    memset(c, 0, sizeof *c);
+    strcpy(c->clients, "tcp://127.0.0.1:5555");
+    strcpy(c->workers, "tcp://127.0.0.1:5556");
+    c->log_level = SLOG_INFO;
+    c->heartbeat_ms = PROTO_DEF_HEARTBEAT_MS;
+    c->liveness = PROTO_DEF_LIVENESS;
+    c->max_msg_bytes = PROTO_DEF_MSG_BYTES;
+    c->max_rows_per_study = 10000000;
+    c->max_studies_queued = 1000;
+    c->max_rows_per_job = PROTO_DEF_ROWS_PER_MSG;
+    c->min_rows_per_job = 1;
+    c->first_rows_per_job = 1000;
+    c->job_ms = 100;
+    c->job_timeout_ms = 60000;
+    c->max_attempts = 3;
+    c->commit_ms = 100;
+    c->hwm = 1000;
+    c->linger_ms = 1000;
+}
+
+static int s_int(const char *key, const char *v, long long lo, long long hi, long long *out,
+                 char *err, size_t errlen)
+{
+    char *end;
+    errno = 0;
+    long long x = strtoll(v, &end, 10);
+    if (errno || end == v || *end || x < lo || x > hi)
+        return ts_err(err, errlen, TS_EINVAL,
+                      "%s takes an integer in %lld..%lld (got \"%s\")", key, lo, hi, v);
+    *out = x;
+    return TS_OK;
+}
+
+static int s_str(char *dst, const char *key, const char *v, char *err, size_t errlen)
+{
+    if (strlen(v) >= CONF_STR_MAX)
+        return ts_err(err, errlen, TS_EINVAL, "%s is too long (at most %d bytes)", key,
+                      CONF_STR_MAX - 1);
+    strcpy(dst, v);
+    return TS_OK;
+}
+
+#define KEYS "clients, workers, db, endpoints_file, log_level, heartbeat_ms, liveness, " \
+             "max_msg_bytes, max_rows_per_study, max_studies_queued, max_rows_per_job, "  \
+             "min_rows_per_job, first_rows_per_job, job_ms, job_timeout_ms, "             \
+             "max_attempts, commit_ms, hwm, linger_ms"
+
+int broker_conf_set(broker_conf *c, const char *key, const char *v, char *err,
+                    size_t errlen)
+{
+    long long x = 0;
+    int rc;
+    if (strcmp(key, "clients") == 0)
+        return s_str(c->clients, key, v, err, errlen);
+    if (strcmp(key, "workers") == 0)
+        return s_str(c->workers, key, v, err, errlen);
+    if (strcmp(key, "db") == 0)
+        return s_str(c->db, key, v, err, errlen);
+    if (strcmp(key, "endpoints_file") == 0)
+        return s_str(c->endpoints_file, key, v, err, errlen);
+    if (strcmp(key, "log_level") == 0) {
+        int l = slog_level_from_name(v);
+        if (l < 0)
+            return ts_err(err, errlen, TS_EINVAL,
+                          "log_level takes error, warn, info or debug (got \"%s\")", v);
+        c->log_level = l;
+        return TS_OK;
+    }
+    struct {
+        const char *k;
+        long long lo, hi;
+    } ints[] = {
+        {"heartbeat_ms", 10, 3600000},    {"liveness", 1, 1000},
+        {"max_msg_bytes", 4096, PROTO_MAX_MSG_BYTES},
+        {"max_rows_per_study", 1, (long long)1 << 40},
+        {"max_studies_queued", 1, 1000000}, {"max_rows_per_job", 1, 10000000},
+        {"min_rows_per_job", 1, 10000000},  {"first_rows_per_job", 1, 10000000},
+        {"job_ms", 1, 3600000},             {"job_timeout_ms", 100, 86400000},
+        {"max_attempts", 1, 100},           {"commit_ms", 0, 60000},
+        {"hwm", 10, 1000000},               {"linger_ms", 0, 60000},
+    };
+    for (size_t i = 0; i < sizeof ints / sizeof ints[0]; i++) {
+        if (strcmp(key, ints[i].k) != 0)
+            continue;
+        if ((rc = s_int(key, v, ints[i].lo, ints[i].hi, &x, err, errlen)))
+            return rc;
+        switch (i) {
+        case 0: c->heartbeat_ms = (int)x; break;
+        case 1: c->liveness = (int)x; break;
+        case 2: c->max_msg_bytes = (size_t)x; break;
+        case 3: c->max_rows_per_study = (uint64_t)x; break;
+        case 4: c->max_studies_queued = (size_t)x; break;
+        case 5: c->max_rows_per_job = (size_t)x; break;
+        case 6: c->min_rows_per_job = (size_t)x; break;
+        case 7: c->first_rows_per_job = (size_t)x; break;
+        case 8: c->job_ms = (int)x; break;
+        case 9: c->job_timeout_ms = (int)x; break;
+        case 10: c->max_attempts = (int)x; break;
+        case 11: c->commit_ms = (int)x; break;
+        case 12: c->hwm = (int)x; break;
+        case 13: c->linger_ms = (int)x; break;
+        }
+        return TS_OK;
+    }
+    return ts_err(err, errlen, TS_ENOTFOUND, "unknown key \"%s\" (known: " KEYS ")", key);
+}
+
+static char *s_trim(char *s)
+{
+    while (*s == ' ' || *s == '\t')
+        s++;
+    size_t n = strlen(s);
+    while (n && (s[n - 1] == ' ' || s[n - 1] == '\t' || s[n - 1] == '\n' || s[n - 1] == '\r'))
+        s[--n] = '\0';
+    return s;
+}
+
+int broker_conf_load(broker_conf *c, const char *path, char *err, size_t errlen)
+{
+    FILE *f = fopen(path, "r");
+    if (!f)
+        return ts_err(err, errlen, TS_EIO, "cannot read %s: %s", path, strerror(errno));
+    char line[2048];
+    int no = 0, rc = TS_OK;
+    while (rc == TS_OK && fgets(line, sizeof line, f)) {
+        no++;
+        char *hash = strchr(line, '#');
+        if (hash)
+            *hash = '\0';
+        char *s = s_trim(line);
+        if (!*s)
+            continue;
+        char *eq = strchr(s, '=');
+        if (!eq) {
+            rc = ts_err(err, errlen, TS_EINVAL, "%s:%d: expected key = value", path, no);
+            break;
+        }
+        *eq = '\0';
+        char *k = s_trim(s), *v = s_trim(eq + 1);
+        char e2[TS_ERRLEN];
+        rc = broker_conf_set(c, k, v, e2, sizeof e2);
+        if (rc)
+            ts_err(err, errlen, rc, "%s:%d: %s", path, no, e2);
+    }
+    fclose(f);
+    return rc;
+}
+
+int broker_conf_check(const broker_conf *c, char *err, size_t errlen)
+{
+    if (c->min_rows_per_job > c->max_rows_per_job)
+        return ts_err(err, errlen, TS_EINVAL,
+                      "min_rows_per_job (%zu) must not exceed max_rows_per_job (%zu)",
+                      c->min_rows_per_job, c->max_rows_per_job);
+    if (c->first_rows_per_job < c->min_rows_per_job ||
+        c->first_rows_per_job > c->max_rows_per_job)
+        return ts_err(err, errlen, TS_EINVAL,
+                      "first_rows_per_job (%zu) must lie in min_rows_per_job..max_rows_per_job",
+                      c->first_rows_per_job);
+    if (!strstr(c->clients, "://") || !strstr(c->workers, "://"))
+        return ts_err(err, errlen, TS_EINVAL,
+                      "clients and workers must be ZeroMQ endpoints such as tcp://127.0.0.1:5555");
+    if (strcmp(c->clients, c->workers) == 0 && !strchr(c->clients, '*'))
+        return ts_err(err, errlen, TS_EINVAL, "clients and workers must be different endpoints");
+    return TS_OK;
+}
+
+static int s_mkdirs(char *path)
+{
+    for (char *p = path + 1; *p; p++) {
+        if (*p != '/')
+            continue;
+        *p = '\0';
+        int rc = mkdir(path, 0755);
+        *p = '/';
+        if (rc && errno != EEXIST)
+            return -1;
+    }
+    return 0;
+}
+
+int broker_conf_default_db(char *path, size_t len, char *err, size_t errlen)
+{
+    const char *x = getenv("XDG_STATE_HOME");
+    int n = x && *x ? snprintf(path, len, "%s/tsimoa/tsimoa.db", x)
+                    : snprintf(path, len, "var/tsimoa.db");
+    if (n < 0 || (size_t)n >= len)
+        return ts_err(err, errlen, TS_EINVAL, "store path too long");
+    if (s_mkdirs(path))
+        return ts_err(err, errlen, TS_EIO, "cannot create the directory of %s: %s", path,
+                      strerror(errno));
+    return TS_OK;
+}

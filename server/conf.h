@@ -1,0 +1,58 @@
+/* conf.h - the broker's settings: defaults, conf/broker.conf (documented
+ * `key = value` lines) and command-line overrides, each validated with a
+ * message naming the key and what it takes. */
+#ifndef TS_SERVER_CONF_H
+#define TS_SERVER_CONF_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#define CONF_STR_MAX 512
+
+typedef struct {
+    char clients[CONF_STR_MAX];   /* client ROUTER endpoint */
+    char workers[CONF_STR_MAX];   /* worker ROUTER endpoint */
+    char db[CONF_STR_MAX];        /* store path; "" = default (conf_default_db) */
+    char endpoints_file[CONF_STR_MAX]; /* write the bound endpoints here; "" = no */
+    int log_level;                /* SLOG_* */
+    int heartbeat_ms;             /* interval both ways */
+    int liveness;                 /* missed intervals before a worker is lost */
+    size_t max_msg_bytes;         /* frame size cap (ZMQ_MAXMSGSIZE too) */
+    uint64_t max_rows_per_study;
+    size_t max_studies_queued;    /* studies queued or running at once */
+    size_t max_rows_per_job;      /* also rows per results page */
+    size_t min_rows_per_job;      /* adaptive batches never go below */
+    size_t first_rows_per_job;    /* batch before a worker's speed is known */
+    int job_ms;                   /* adaptive batches aim at this much work */
+    int job_timeout_ms;           /* a job not answered by then is re-queued */
+    int max_attempts;             /* times a row is re-queued before it fails */
+    int commit_ms;                /* store: results committed at least this often */
+    int hwm;                      /* ZMQ send/receive high-water marks (messages) */
+    int linger_ms;                /* on stop: how long unsent messages may wait */
+} broker_conf;
+
+/* Defaults: tcp://127.0.0.1:5555 and :5556, heartbeat 1000 ms x 3, 16 MiB
+ * messages, 10^7 rows per study, 1000 studies queued, 100 000 rows per
+ * job, adaptive batches 1..100000 aiming at 100 ms, first batch 1000, job
+ * timeout 60 s, 3 attempts, commit every 100 ms, HWM 1000, linger 1000 ms,
+ * log level info. Can't fail. */
+void broker_conf_defaults(broker_conf *c);
+
+/* Set one key. TS_EINVAL (bad value) or TS_ENOTFOUND (unknown key, the
+ * message lists the known ones). */
+int broker_conf_set(broker_conf *c, const char *key, const char *value,
+                    char *err, size_t errlen);
+
+/* Read a key = value file ('#' comments). TS_EIO if unreadable; errors
+ * carry file:line. */
+int broker_conf_load(broker_conf *c, const char *path, char *err, size_t errlen);
+
+/* Cross-checks (min <= first <= max rows per job, ...). */
+int broker_conf_check(const broker_conf *c, char *err, size_t errlen);
+
+/* The default store path: $XDG_STATE_HOME/tsimoa/tsimoa.db when
+ * XDG_STATE_HOME is set, else var/tsimoa.db under the working directory.
+ * Creates the directory. TS_EIO if it cannot. */
+int broker_conf_default_db(char *path, size_t len, char *err, size_t errlen);
+
+#endif

@@ -1,0 +1,468 @@
+/* store.c - see store.h.
+ *
+ * Schema (version 1):
+ *   meta(key PRIMARY KEY, value)              "schema" = 1
+ *   studies(id INTEGER PRIMARY KEY AUTOINCREMENT, parent, name, kind, model,
+ *           state, rows_total, rows_done, rows_failed, submitted, started,
+ *           finished, message, grp, child_index, spec NOT NULL, driver)
+ *   results(study, row, status, reason, out BLOB, PRIMARY KEY(study, row))
+ *           WITHOUT ROWID: one outcome per (study, row); out holds the
+ *           outputs as little-endian IEEE doubles, bit for bit
+ *   analyses(study PRIMARY KEY, tables, created)
+ * A row's inputs are not stored: they are a pure function of the stored
+ * spec and the row number (core/study.h), regenerated when asked for. */
+#include "server/store.h"
+
+#include "core/err.h"
+
+#include <sqlite3.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+struct store {
+    sqlite3 *db;
+    sqlite3_stmt *put, *upd, *add, *apt;
+    int in_txn;
+    size_t pending;
+    store_fault_fn fault;
+    void *fault_ud;
+};
+
+static const char *s_schema =
+    "CREATE TABLE IF NOT EXISTS meta(key TEXT PRIMARY KEY, value TEXT);"
+    "CREATE TABLE IF NOT EXISTS studies(id INTEGER PRIMARY KEY AUTOINCREMENT,"
+    " parent INTEGER NOT NULL DEFAULT 0, name TEXT, kind TEXT, model TEXT,"
+    " state INTEGER NOT NULL, rows_total INTEGER, rows_done INTEGER, rows_failed INTEGER,"
+    " submitted REAL, started REAL, finished REAL, message TEXT, grp TEXT,"
+    " child_index INTEGER, spec TEXT NOT NULL, driver TEXT);"
+    "CREATE TABLE IF NOT EXISTS results(study INTEGER NOT NULL, row INTEGER NOT NULL,"
+    " status TEXT, reason TEXT, out BLOB, PRIMARY KEY(study, row)) WITHOUT ROWID;"
+    "CREATE TABLE IF NOT EXISTS analyses(study INTEGER PRIMARY KEY, tables TEXT, created REAL);"
+    "INSERT OR IGNORE INTO meta VALUES('schema', '1');";
+
+/* ---- the seam ------------------------------------------------------- */
+
+static int s_fault(store_t *s, const char *op)
+{
+    return s->fault ? s->fault(s->fault_ud, op) : SQLITE_OK;
+}
+
+static int s_exec(store_t *s, const char *op, const char *sql)
+{
+    int rc = s_fault(s, op);
+    if (rc != SQLITE_OK)
+        return rc;
+    return sqlite3_exec(s->db, sql, NULL, NULL, NULL);
+}
+
+static int s_step(store_t *s, const char *op, sqlite3_stmt *st)
+{
+    int rc = s_fault(s, op);
+    if (rc != SQLITE_OK) {
+        sqlite3_reset(st);
+        return rc;
+    }
+    rc = sqlite3_step(st);
+    return rc;
+}
+
+static int s_dberr(store_t *s, int rc, const char *what, char *err, size_t errlen)
+{
+    const char *m = (s->db && sqlite3_errcode(s->db) == rc) ? sqlite3_errmsg(s->db)
+                                                           : sqlite3_errstr(rc);
+    return ts_err(err, errlen, TS_EIO, "store: %s failed: %s", what, m);
+}
+
+/* ---- open / close ---------------------------------------------------- */
+
+void store_set_fault(store_t *s, store_fault_fn fn, void *ud)
+{
+    s->fault = fn;
+    s->fault_ud = ud;
+}
+
+store_t *store_open(const char *path, char *err, size_t errlen)
+{
+    store_t *s = calloc(1, sizeof *s);
+    if (!s) {
+        ts_err(err, errlen, TS_ENOMEM, "out of memory");
+        return NULL;
+    }
+    int rc = sqlite3_open_v2(path, &s->db, SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE, NULL);
+    if (rc != SQLITE_OK) {
+        ts_err(err, errlen, TS_EIO, "cannot open the store %s: %s", path,
+               s->db ? sqlite3_errmsg(s->db) : sqlite3_errstr(rc));
+        goto fail;
+    }
+    sqlite3_busy_timeout(s->db, 2000);
+    char *msg = NULL;
+    rc = sqlite3_exec(s->db,
+                      "PRAGMA journal_mode=WAL; PRAGMA synchronous=NORMAL;"
+                      "PRAGMA foreign_keys=OFF; PRAGMA cache_size=-8000;",
+                      NULL, NULL, &msg);
+    if (rc == SQLITE_OK)
+        rc = sqlite3_exec(s->db, s_schema, NULL, NULL, &msg);
+    if (rc != SQLITE_OK) {
+        ts_err(err, errlen, TS_EIO, "%s is not a usable tsimoa store: %s", path,
+               msg ? msg : sqlite3_errstr(rc));
+        sqlite3_free(msg);
+        goto fail;
+    }
+    sqlite3_stmt *q = NULL;
+    if (sqlite3_prepare_v2(s->db, "SELECT value FROM meta WHERE key='schema'", -1, &q, NULL) ==
+            SQLITE_OK &&
+        sqlite3_step(q) == SQLITE_ROW) {
+        const char *v = (const char *)sqlite3_column_text(q, 0);
+        if (!v || strcmp(v, "1") != 0) {
+            ts_err(err, errlen, TS_EIO,
+                   "%s has store schema %s; this broker reads schema 1 (use a newer broker "
+                   "or another --db)", path, v ? v : "?");
+            sqlite3_finalize(q);
+            goto fail;
+        }
+    }
+    sqlite3_finalize(q);
+    if (sqlite3_prepare_v2(s->db,
+                           "INSERT OR IGNORE INTO results(study,row,status,reason,out) "
+                           "VALUES(?,?,?,?,?)", -1, &s->put, NULL) != SQLITE_OK ||
+        sqlite3_prepare_v2(s->db,
+                           "UPDATE studies SET state=?, rows_total=?, rows_done=?, "
+                           "rows_failed=?, started=?, finished=?, message=?, driver=? "
+                           "WHERE id=?", -1, &s->upd, NULL) != SQLITE_OK ||
+        sqlite3_prepare_v2(s->db,
+                           "INSERT INTO studies(parent,name,kind,model,state,rows_total,"
+                           "rows_done,rows_failed,submitted,started,finished,message,grp,"
+                           "child_index,spec,driver) VALUES(?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?)",
+                           -1, &s->add, NULL) != SQLITE_OK ||
+        sqlite3_prepare_v2(s->db,
+                           "INSERT OR REPLACE INTO analyses(study,tables,created) VALUES(?,?,?)",
+                           -1, &s->apt, NULL) != SQLITE_OK) {
+        ts_err(err, errlen, TS_EIO, "store %s: %s", path, sqlite3_errmsg(s->db));
+        goto fail;
+    }
+    return s;
+fail:
+    store_close(&s);
+    return NULL;
+}
+
+void store_close(store_t **sp)
+{
+    if (!sp || !*sp)
+        return;
+    store_t *s = *sp;
+    if (s->in_txn && s->db)
+        store_commit(s, NULL, 0);
+    sqlite3_finalize(s->put);
+    sqlite3_finalize(s->upd);
+    sqlite3_finalize(s->add);
+    sqlite3_finalize(s->apt);
+    if (s->db)
+        sqlite3_close(s->db);
+    free(s);
+    *sp = NULL;
+}
+
+/* ---- transactions ---------------------------------------------------- */
+
+static int s_begin(store_t *s, char *err, size_t errlen)
+{
+    if (s->in_txn)
+        return TS_OK;
+    int rc = s_exec(s, "begin", "BEGIN");
+    if (rc != SQLITE_OK)
+        return s_dberr(s, rc, "begin", err, errlen);
+    s->in_txn = 1;
+    return TS_OK;
+}
+
+int store_commit(store_t *s, char *err, size_t errlen)
+{
+    if (!s->in_txn)
+        return TS_OK;
+    int rc = s_exec(s, "commit", "COMMIT");
+    if (rc != SQLITE_OK) {
+        int r2 = s_dberr(s, rc, "commit", err, errlen);
+        sqlite3_exec(s->db, "ROLLBACK", NULL, NULL, NULL);
+        s->in_txn = 0;
+        s->pending = 0;
+        return r2;
+    }
+    s->in_txn = 0;
+    s->pending = 0;
+    return TS_OK;
+}
+
+size_t store_pending(const store_t *s)
+{
+    return s->pending;
+}
+
+/* ---- studies -------------------------------------------------------- */
+
+static void s_bind_text(sqlite3_stmt *q, int i, const char *t)
+{
+    if (t)
+        sqlite3_bind_text(q, i, t, -1, SQLITE_TRANSIENT);
+    else
+        sqlite3_bind_null(q, i);
+}
+
+int store_study_add(store_t *s, store_study *st, char *err, size_t errlen)
+{
+    if (!st->spec)
+        return ts_err(err, errlen, TS_EINVAL, "store: a study needs its spec");
+    int rc = s_begin(s, err, errlen);
+    if (rc)
+        return rc;
+    sqlite3_stmt *q = s->add;
+    sqlite3_reset(q);
+    sqlite3_bind_int64(q, 1, (sqlite3_int64)st->parent);
+    s_bind_text(q, 2, st->name);
+    s_bind_text(q, 3, st->kind);
+    s_bind_text(q, 4, st->model);
+    sqlite3_bind_int(q, 5, st->state);
+    sqlite3_bind_int64(q, 6, (sqlite3_int64)st->rows_total);
+    sqlite3_bind_int64(q, 7, (sqlite3_int64)st->rows_done);
+    sqlite3_bind_int64(q, 8, (sqlite3_int64)st->rows_failed);
+    sqlite3_bind_double(q, 9, st->submitted);
+    sqlite3_bind_double(q, 10, st->started);
+    sqlite3_bind_double(q, 11, st->finished);
+    s_bind_text(q, 12, st->message);
+    s_bind_text(q, 13, st->group);
+    sqlite3_bind_int64(q, 14, st->child_index);
+    s_bind_text(q, 15, st->spec);
+    s_bind_text(q, 16, st->driver);
+    int r = s_step(s, "study_add", q);
+    sqlite3_reset(q);
+    if (r != SQLITE_DONE) {
+        int e = s_dberr(s, r, "storing the study", err, errlen);
+        sqlite3_exec(s->db, "ROLLBACK", NULL, NULL, NULL);
+        s->in_txn = 0;
+        s->pending = 0;
+        return e;
+    }
+    st->id = (uint64_t)sqlite3_last_insert_rowid(s->db);
+    return store_commit(s, err, errlen);
+}
+
+int store_study_update(store_t *s, const store_study *st, char *err, size_t errlen)
+{
+    int rc = s_begin(s, err, errlen);
+    if (rc)
+        return rc;
+    sqlite3_stmt *q = s->upd;
+    sqlite3_reset(q);
+    sqlite3_bind_int(q, 1, st->state);
+    sqlite3_bind_int64(q, 2, (sqlite3_int64)st->rows_total);
+    sqlite3_bind_int64(q, 3, (sqlite3_int64)st->rows_done);
+    sqlite3_bind_int64(q, 4, (sqlite3_int64)st->rows_failed);
+    sqlite3_bind_double(q, 5, st->started);
+    sqlite3_bind_double(q, 6, st->finished);
+    s_bind_text(q, 7, st->message);
+    s_bind_text(q, 8, st->driver);
+    sqlite3_bind_int64(q, 9, (sqlite3_int64)st->id);
+    int r = s_step(s, "study_update", q);
+    sqlite3_reset(q);
+    if (r != SQLITE_DONE)
+        return s_dberr(s, r, "updating a study", err, errlen);
+    return TS_OK;
+}
+
+static void s_copy(char *dst, size_t cap, const unsigned char *src)
+{
+    snprintf(dst, cap, "%s", src ? (const char *)src : "");
+}
+
+int store_studies_load(store_t *s, int (*cb)(void *ud, store_study *st), void *ud,
+                       char *err, size_t errlen)
+{
+    sqlite3_stmt *q = NULL;
+    if (sqlite3_prepare_v2(s->db,
+                           "SELECT id,parent,name,kind,model,state,rows_total,rows_done,"
+                           "rows_failed,submitted,started,finished,message,grp,child_index,"
+                           "spec,driver FROM studies ORDER BY id", -1, &q, NULL) != SQLITE_OK)
+        return ts_err(err, errlen, TS_EIO, "store: %s", sqlite3_errmsg(s->db));
+    int r, rc = TS_OK;
+    while ((r = s_step(s, "studies_load", q)) == SQLITE_ROW) {
+        store_study st;
+        memset(&st, 0, sizeof st);
+        st.id = (uint64_t)sqlite3_column_int64(q, 0);
+        st.parent = (uint64_t)sqlite3_column_int64(q, 1);
+        s_copy(st.name, sizeof st.name, sqlite3_column_text(q, 2));
+        s_copy(st.kind, sizeof st.kind, sqlite3_column_text(q, 3));
+        s_copy(st.model, sizeof st.model, sqlite3_column_text(q, 4));
+        st.state = sqlite3_column_int(q, 5);
+        st.rows_total = (uint64_t)sqlite3_column_int64(q, 6);
+        st.rows_done = (uint64_t)sqlite3_column_int64(q, 7);
+        st.rows_failed = (uint64_t)sqlite3_column_int64(q, 8);
+        st.submitted = sqlite3_column_double(q, 9);
+        st.started = sqlite3_column_double(q, 10);
+        st.finished = sqlite3_column_double(q, 11);
+        s_copy(st.message, sizeof st.message, sqlite3_column_text(q, 12));
+        s_copy(st.group, sizeof st.group, sqlite3_column_text(q, 13));
+        st.child_index = sqlite3_column_int64(q, 14);
+        const unsigned char *sp = sqlite3_column_text(q, 15);
+        const unsigned char *dr = sqlite3_column_text(q, 16);
+        st.spec = strdup(sp ? (const char *)sp : "");
+        st.driver = dr ? strdup((const char *)dr) : NULL;
+        if (!st.spec || (dr && !st.driver)) {
+            free(st.spec);
+            free(st.driver);
+            rc = ts_err(err, errlen, TS_ENOMEM, "out of memory loading studies");
+            break;
+        }
+        if (cb(ud, &st))
+            break;
+    }
+    if (rc == TS_OK && r != SQLITE_ROW && r != SQLITE_DONE)
+        rc = s_dberr(s, r, "loading studies", err, errlen);
+    sqlite3_finalize(q);
+    return rc;
+}
+
+/* ---- results -------------------------------------------------------- */
+
+int store_result_put(store_t *s, uint64_t study, uint64_t row, const char *status,
+                     const char *reason, const double *out, size_t nout, char *err,
+                     size_t errlen)
+{
+    int rc = s_begin(s, err, errlen);
+    if (rc)
+        return rc;
+    sqlite3_stmt *q = s->put;
+    sqlite3_bind_int64(q, 1, (sqlite3_int64)study);
+    sqlite3_bind_int64(q, 2, (sqlite3_int64)row);
+    s_bind_text(q, 3, status);
+    s_bind_text(q, 4, status ? (reason ? reason : "") : NULL);
+    /* x86 and every little-endian host store the doubles as they are */
+    sqlite3_bind_blob(q, 5, out, (int)(nout * sizeof(double)), SQLITE_STATIC);
+    int r = s_step(s, "result_put", q);
+    sqlite3_reset(q);
+    sqlite3_clear_bindings(q);
+    if (r != SQLITE_DONE)
+        return s_dberr(s, r, "storing a result", err, errlen);
+    int changed = sqlite3_changes(s->db) > 0;
+    s->pending += (size_t)changed;
+    return changed;
+}
+
+long long store_results_scan(store_t *s, uint64_t study, uint64_t from, uint64_t limit,
+                             store_row_fn cb, void *ud, char *err, size_t errlen)
+{
+    sqlite3_stmt *q = NULL;
+    if (sqlite3_prepare_v2(s->db,
+                           "SELECT row,status,reason,out FROM results WHERE study=? AND row>=? "
+                           "ORDER BY row LIMIT ?", -1, &q, NULL) != SQLITE_OK)
+        return ts_err(err, errlen, TS_EIO, "store: %s", sqlite3_errmsg(s->db));
+    sqlite3_bind_int64(q, 1, (sqlite3_int64)study);
+    sqlite3_bind_int64(q, 2, (sqlite3_int64)from);
+    sqlite3_bind_int64(q, 3, limit ? (sqlite3_int64)limit : -1);
+    long long n = 0;
+    int r;
+    double buf[256];
+    while ((r = s_step(s, "results_scan", q)) == SQLITE_ROW) {
+        int bytes = sqlite3_column_bytes(q, 3);
+        const void *blob = sqlite3_column_blob(q, 3);
+        size_t nout = (size_t)bytes / sizeof(double);
+        if (nout > 256)
+            nout = 256;
+        if (blob)
+            memcpy(buf, blob, nout * sizeof(double));
+        n++;
+        if (cb && cb(ud, (uint64_t)sqlite3_column_int64(q, 0),
+                     (const char *)sqlite3_column_text(q, 1),
+                     (const char *)sqlite3_column_text(q, 2), buf, nout))
+            break;
+    }
+    long long rc = n;
+    if (r != SQLITE_ROW && r != SQLITE_DONE)
+        rc = s_dberr(s, r, "reading results", err, errlen);
+    sqlite3_finalize(q);
+    return rc;
+}
+
+int store_results_count(store_t *s, uint64_t study, uint64_t *done, uint64_t *failed,
+                        char *err, size_t errlen)
+{
+    sqlite3_stmt *q = NULL;
+    if (sqlite3_prepare_v2(s->db,
+                           "SELECT count(*), count(status) FROM results WHERE study=?", -1, &q,
+                           NULL) != SQLITE_OK)
+        return ts_err(err, errlen, TS_EIO, "store: %s", sqlite3_errmsg(s->db));
+    sqlite3_bind_int64(q, 1, (sqlite3_int64)study);
+    int r = s_step(s, "results_count", q), rc = TS_OK;
+    if (r == SQLITE_ROW) {
+        *done = (uint64_t)sqlite3_column_int64(q, 0);
+        *failed = (uint64_t)sqlite3_column_int64(q, 1);
+    } else
+        rc = s_dberr(s, r, "counting results", err, errlen);
+    sqlite3_finalize(q);
+    return rc;
+}
+
+/* ---- analyses ------------------------------------------------------- */
+
+int store_analysis_put(store_t *s, uint64_t study, const char *json, char *err, size_t errlen)
+{
+    int rc = s_begin(s, err, errlen);
+    if (rc)
+        return rc;
+    sqlite3_stmt *q = s->apt;
+    sqlite3_reset(q);
+    sqlite3_bind_int64(q, 1, (sqlite3_int64)study);
+    s_bind_text(q, 2, json);
+    sqlite3_bind_double(q, 3, (double)time(NULL));
+    int r = s_step(s, "analysis_put", q);
+    sqlite3_reset(q);
+    if (r != SQLITE_DONE)
+        return s_dberr(s, r, "storing an analysis", err, errlen);
+    return TS_OK;
+}
+
+char *store_analysis_get(store_t *s, uint64_t study, int *rcp, char *err, size_t errlen)
+{
+    sqlite3_stmt *q = NULL;
+    char *out = NULL;
+    int rc = TS_OK;
+    if (sqlite3_prepare_v2(s->db, "SELECT tables FROM analyses WHERE study=?", -1, &q, NULL) !=
+        SQLITE_OK) {
+        rc = ts_err(err, errlen, TS_EIO, "store: %s", sqlite3_errmsg(s->db));
+    } else {
+        sqlite3_bind_int64(q, 1, (sqlite3_int64)study);
+        int r = s_step(s, "analysis_get", q);
+        if (r == SQLITE_ROW) {
+            const unsigned char *t = sqlite3_column_text(q, 0);
+            out = strdup(t ? (const char *)t : "{}");
+            if (!out)
+                rc = ts_err(err, errlen, TS_ENOMEM, "out of memory");
+        } else if (r == SQLITE_DONE)
+            rc = ts_err(err, errlen, TS_ENOTFOUND, "no analysis for study %llu",
+                        (unsigned long long)study);
+        else
+            rc = s_dberr(s, r, "reading an analysis", err, errlen);
+    }
+    sqlite3_finalize(q);
+    if (rcp)
+        *rcp = rc;
+    return out;
+}
+
+int store_check(store_t *s, char *err, size_t errlen)
+{
+    sqlite3_stmt *q = NULL;
+    int rc = TS_OK;
+    if (sqlite3_prepare_v2(s->db, "PRAGMA integrity_check", -1, &q, NULL) != SQLITE_OK)
+        return ts_err(err, errlen, TS_EIO, "store: %s", sqlite3_errmsg(s->db));
+    if (sqlite3_step(q) == SQLITE_ROW) {
+        const char *v = (const char *)sqlite3_column_text(q, 0);
+        if (!v || strcmp(v, "ok") != 0)
+            rc = ts_err(err, errlen, TS_EIO, "store integrity check: %s", v ? v : "?");
+    } else
+        rc = ts_err(err, errlen, TS_EIO, "store integrity check failed: %s",
+                    sqlite3_errmsg(s->db));
+    sqlite3_finalize(q);
+    return rc;
+}

@@ -1,0 +1,94 @@
+/* store.h - the broker's SQLite store: studies with their specs, one row
+ * per (study, row) outcome, analyses. WAL mode; results are written in
+ * batched transactions that the broker commits every commit_ms, so a
+ * kill -9 loses at most the last uncommitted batch (those rows are simply
+ * flown again) and never leaves a half-written row. A study is committed
+ * before its submit is answered.
+ *
+ * Every SQLite call that touches the database goes through one seam
+ * (s_step / s_exec in store.c) that first asks an optional fault hook:
+ * tests inject I/O errors and full disks there (issue 6). */
+#ifndef TS_STORE_H
+#define TS_STORE_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+typedef struct store store_t;
+
+typedef struct {
+    uint64_t id;            /* assigned by store_study_add */
+    uint64_t parent;        /* 0: top-level */
+    char name[128];
+    char kind[32];
+    char model[64];
+    int state;              /* proto_state */
+    uint64_t rows_total, rows_done, rows_failed;
+    double submitted, started, finished; /* Unix time, 0 = not yet */
+    char message[512];
+    char group[128];        /* campaign child: its group */
+    int64_t child_index;    /* campaign child: its index, -1 for none */
+    char *spec;             /* the spec text (owned, malloc'd) */
+    char *driver;           /* composite driver state JSON (owned) or NULL */
+} store_study;
+
+/* Open (creating if needed) the store at path. NULL on failure with a
+ * message (cannot open, not a tsimoa store, schema too new). */
+store_t *store_open(const char *path, char *err, size_t errlen);
+/* Commit what is pending and close; accepts NULL, sets *s = NULL. */
+void store_close(store_t **s);
+
+/* The fault seam: fn(ud, op) is called before each statement ("begin",
+ * "commit", "study_add", "study_update", "result_put", "analysis_put",
+ * ...); a non-zero return is taken as that SQLite error code (e.g.
+ * SQLITE_IOERR, SQLITE_FULL) and the statement is not run. NULL removes. */
+typedef int (*store_fault_fn)(void *ud, const char *op);
+void store_set_fault(store_t *s, store_fault_fn fn, void *ud);
+
+/* Insert a study (st->spec required) and commit (with whatever batch is
+ * open). Sets st->id. TS_EIO on failure. */
+int store_study_add(store_t *s, store_study *st, char *err, size_t errlen);
+/* Update state, counts, times, message and driver state (in the open
+ * batch; committed by store_commit). TS_EIO on failure. */
+int store_study_update(store_t *s, const store_study *st, char *err, size_t errlen);
+
+/* Record one row's outcome in the open batch. status NULL = normal;
+ * out[nout] the outputs (NaN kept). Returns 1 if stored, 0 if the row was
+ * already stored (the duplicate is ignored), TS_EIO on failure. */
+int store_result_put(store_t *s, uint64_t study, uint64_t row, const char *status,
+                     const char *reason, const double *out, size_t nout,
+                     char *err, size_t errlen);
+
+/* Commit the open batch (no-op if none). TS_EIO on failure: the batch is
+ * rolled back and those rows are not stored. */
+int store_commit(store_t *s, char *err, size_t errlen);
+/* Rows written since the last commit. */
+size_t store_pending(const store_t *s);
+
+/* Call cb for every study, oldest first; st is the callback's to keep
+ * (free spec and driver, or take them). A non-zero cb return stops. */
+int store_studies_load(store_t *s, int (*cb)(void *ud, store_study *st), void *ud,
+                       char *err, size_t errlen);
+
+/* Call cb for each stored row of study with row >= from, ascending, at
+ * most limit rows (0 = all). out is valid during the call only. Returns
+ * the number of rows visited or a negative code. */
+typedef int (*store_row_fn)(void *ud, uint64_t row, const char *status, const char *reason,
+                            const double *out, size_t nout);
+long long store_results_scan(store_t *s, uint64_t study, uint64_t from, uint64_t limit,
+                             store_row_fn cb, void *ud, char *err, size_t errlen);
+
+/* Counts of stored rows for a study (all, failed). */
+int store_results_count(store_t *s, uint64_t study, uint64_t *done, uint64_t *failed,
+                        char *err, size_t errlen);
+
+
+/* Analysis tables (JSON text) of a study: put replaces (in the batch);
+ * get returns a malloc'd copy or NULL with TS_ENOTFOUND in *rc. */
+int store_analysis_put(store_t *s, uint64_t study, const char *json, char *err, size_t errlen);
+char *store_analysis_get(store_t *s, uint64_t study, int *rc, char *err, size_t errlen);
+
+/* PRAGMA integrity_check == "ok"? 0 or TS_EIO with the first problem. */
+int store_check(store_t *s, char *err, size_t errlen);
+
+#endif
