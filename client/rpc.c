@@ -188,12 +188,22 @@ int rpc_request(rpc_t *r, proto_msg *req, proto_type want, proto_msg *reply)
     return TS_EXIT_REMOTE;
 }
 
-/* Append src's rows to dst (same columns). */
+/* Grow *p (n elements of size sz) to m elements; 0 or -1. */
+static int s_grow(void **p, size_t m, size_t sz)
+{
+    void *q = realloc(*p, (m ? m : 1) * sz);
+    if (!q)
+        return -1;
+    *p = q;
+    return 0;
+}
+
+/* Append src's rows to dst (same columns): dst's arrays grow in place
+ * (realloc, large blocks are remapped rather than copied); src's strings
+ * move over. */
 static int s_rows_append(proto_rows *dst, proto_rows *src)
 {
-    proto_rows all;
-    size_t n = dst->n + src->n;
-    int with_status = dst->status || src->status;
+    size_t n0 = dst->n, n = dst->n + src->n;
 
     if (dst->n == 0) {
         proto_rows_clear(dst);
@@ -205,41 +215,36 @@ static int s_rows_append(proto_rows *dst, proto_rows *src)
         return TS_OK;
     if (dst->nin != src->nin || dst->nout != src->nout)
         return TS_EINVAL;
-    if (proto_rows_alloc(&all, n, dst->nin, dst->nout, with_status) != TS_OK)
+    if (s_grow((void **)&dst->row, n, sizeof *dst->row) ||
+        (dst->nin && s_grow((void **)&dst->in, n * dst->nin, sizeof *dst->in)) ||
+        (dst->nout && s_grow((void **)&dst->out, n * dst->nout, sizeof *dst->out)))
         return TS_ENOMEM;
-    memcpy(all.row, dst->row, dst->n * sizeof *all.row);
-    memcpy(all.row + dst->n, src->row, src->n * sizeof *all.row);
-    if (dst->nin) {
-        memcpy(all.in, dst->in, dst->n * dst->nin * sizeof *all.in);
-        memcpy(all.in + dst->n * dst->nin, src->in, src->n * src->nin * sizeof *all.in);
+    int had = dst->status != NULL;
+    if ((had || src->status) &&
+        (s_grow((void **)&dst->status, n, sizeof *dst->status) ||
+         s_grow((void **)&dst->reason, n, sizeof *dst->reason)))
+        return TS_ENOMEM;
+    if (dst->status && !had) { /* the earlier pages had no failures */
+        memset(dst->status, 0, n0 * sizeof *dst->status);
+        memset(dst->reason, 0, n0 * sizeof *dst->reason);
     }
-    if (dst->nout) {
-        memcpy(all.out, dst->out, dst->n * dst->nout * sizeof *all.out);
-        memcpy(all.out + dst->n * dst->nout, src->out, src->n * src->nout * sizeof *all.out);
+    if (dst->status && !src->status) {
+        memset(dst->status + n0, 0, src->n * sizeof *dst->status);
+        memset(dst->reason + n0, 0, src->n * sizeof *dst->reason);
     }
-    /* move names and statuses (pointers) instead of copying them */
-    for (size_t j = 0; j < dst->nin; j++) {
-        all.in_names[j] = dst->in_names[j];
-        dst->in_names[j] = NULL;
-    }
-    for (size_t j = 0; j < dst->nout; j++) {
-        all.out_names[j] = dst->out_names[j];
-        dst->out_names[j] = NULL;
-    }
-    if (with_status) {
-        for (size_t i = 0; i < dst->n && dst->status; i++) {
-            all.status[i] = dst->status[i];
-            all.reason[i] = dst->reason[i];
-            dst->status[i] = dst->reason[i] = NULL;
-        }
-        for (size_t i = 0; i < src->n && src->status; i++) {
-            all.status[dst->n + i] = src->status[i];
-            all.reason[dst->n + i] = src->reason[i];
+    memcpy(dst->row + n0, src->row, src->n * sizeof *dst->row);
+    if (dst->nin)
+        memcpy(dst->in + n0 * dst->nin, src->in, src->n * src->nin * sizeof *dst->in);
+    if (dst->nout)
+        memcpy(dst->out + n0 * dst->nout, src->out, src->n * src->nout * sizeof *dst->out);
+    if (src->status) {
+        for (size_t i = 0; i < src->n; i++) {
+            dst->status[n0 + i] = src->status[i];
+            dst->reason[n0 + i] = src->reason[i];
             src->status[i] = src->reason[i] = NULL;
         }
     }
-    proto_rows_clear(dst);
-    *dst = all;
+    dst->n = n;
     return TS_OK;
 }
 
