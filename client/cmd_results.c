@@ -29,8 +29,8 @@ static void s_usage(FILE *f)
                "and robust-design tables, in the report's layout.\n"
                "  --rows  also every row: its number, the inputs that vary between rows,\n"
                "          and its outputs or its failure\n"
-               "  --csv   the rows as CSV (every input and output, full precision;\n"
-               "          implies --rows, no tables)\n"
+               "  --csv   the rows as CSV: row, status, reason, every input (in.NAME),\n"
+               "          every output (NAME), full precision; implies --rows, no tables\n"
                "  --json  {\"study\": ..., \"tables\": ..., \"rows\": [...]} on stdout\n");
 }
 
@@ -69,8 +69,11 @@ static void s_rows_text(const proto_rows *r)
         return;
     printf("\n%zu rows\n%8s  %-12s", r->n, "row", "status");
     for (size_t j = 0; j < r->nin; j++)
-        if ((show[j] = (unsigned char)s_varies(r, j)))
-            printf(" %13.13s", r->in_names[j]);
+        if ((show[j] = (unsigned char)s_varies(r, j))) {
+            char h[80];
+            snprintf(h, sizeof h, "in.%.64s", r->in_names[j]);
+            printf(" %13.13s", h);
+        }
     for (size_t j = 0; j < r->nout; j++)
         printf(" %13.13s", r->out_names[j]);
     printf("\n");
@@ -113,8 +116,10 @@ static void s_rows_csv(const proto_rows *r)
 {
     printf("row,status,reason");
     for (size_t j = 0; j < r->nin; j++) {
+        char h[80];
+        snprintf(h, sizeof h, "in.%.64s", r->in_names[j]);
         putchar(',');
-        s_csv_field(r->in_names[j]);
+        s_csv_field(h);
     }
     for (size_t j = 0; j < r->nout; j++) {
         putchar(',');

@@ -218,7 +218,7 @@ int plot_footprint(const char *path, const char *title, const double *lat, const
     fprintf(f, "\nset xlabel 'longitude (deg)'\nset ylabel 'latitude (deg)'\n");
     fprintf(f, "set xrange [%.17g:%.17g]\nset yrange [%.17g:%.17g]\n", xmin - mx, xmax + mx,
             ymin - my, ymax + my);
-    fprintf(f, "set format x '%%.2f'\nset format y '%%.2f'\nset key top right box opaque\n");
+    fprintf(f, "set format x '%%.2f'\nset format y '%%.2f'\nset key below\n");
     plot_block_begin(p, "pts");
     for (size_t i = 0; i < n; i++)
         if (isfinite(lat[i]) && isfinite(lon[i]))
