@@ -1,0 +1,270 @@
+/* test_store.c - the SQLite store: a row's outcome is stored once and a
+ * duplicate ignored, everything committed survives a reopen, an open batch
+ * that is never committed leaves nothing behind, outputs come back bit for
+ * bit, and an injected I/O error is reported, not crashed on. */
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <cmocka.h>
+
+#include <math.h>
+#include <sqlite3.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+#include "core/err.h"
+#include "server/store.h"
+
+static char s_path[256];
+
+static int s_setup(void **state)
+{
+    (void)state;
+    snprintf(s_path, sizeof s_path, "/tmp/tsimoa-test-store-%d.db", (int)getpid());
+    unlink(s_path);
+    return 0;
+}
+
+static int s_teardown(void **state)
+{
+    (void)state;
+    char p[300];
+    unlink(s_path);
+    snprintf(p, sizeof p, "%s-wal", s_path);
+    unlink(p);
+    snprintf(p, sizeof p, "%s-shm", s_path);
+    unlink(p);
+    return 0;
+}
+
+static uint64_t s_add(store_t *s, const char *name, uint64_t rows)
+{
+    store_study st;
+    memset(&st, 0, sizeof st);
+    snprintf(st.name, sizeof st.name, "%s", name);
+    strcpy(st.kind, "mc");
+    strcpy(st.model, "sumsq6");
+    st.rows_total = rows;
+    st.child_index = -1;
+    st.spec = "{\"name\":\"x\"}";
+    char err[TS_ERRLEN];
+    assert_int_equal(store_study_add(s, &st, err, sizeof err), 0);
+    assert_true(st.id > 0);
+    return st.id;
+}
+
+typedef struct {
+    uint64_t rows[16];
+    double out[16][2];
+    char status[16][32];
+    size_t n;
+} s_seen;
+
+static int s_collect(void *ud, uint64_t row, const char *status, const char *reason,
+                     const double *out, size_t nout)
+{
+    (void)reason;
+    s_seen *c = ud;
+    assert_int_equal(nout, 2);
+    c->rows[c->n] = row;
+    memcpy(c->out[c->n], out, 2 * sizeof(double));
+    snprintf(c->status[c->n], sizeof c->status[0], "%s", status ? status : "");
+    c->n++;
+    return 0;
+}
+
+static void a_row_should_be_stored_once(void **state)
+{
+    (void)state;
+    char err[TS_ERRLEN];
+    store_t *s = store_open(s_path, err, sizeof err);
+    assert_non_null(s);
+    uint64_t id = s_add(s, "a", 10);
+    double o1[2] = {1.5, -0.0}, o2[2] = {99, 99};
+    assert_int_equal(store_result_put(s, id, 3, NULL, NULL, o1, 2, err, sizeof err), 1);
+    /* a late duplicate, even with other numbers, is ignored */
+    assert_int_equal(store_result_put(s, id, 3, NULL, NULL, o2, 2, err, sizeof err), 0);
+    assert_int_equal(store_commit(s, err, sizeof err), 0);
+    assert_int_equal(store_result_put(s, id, 3, "timeout", "x", o2, 2, err, sizeof err), 0);
+    s_seen c = {0};
+    assert_int_equal(store_results_scan(s, id, 0, 0, s_collect, &c, err, sizeof err), 1);
+    assert_memory_equal(c.out[0], o1, sizeof o1);
+    assert_string_equal(c.status[0], "");
+    store_close(&s);
+    assert_null(s);
+}
+
+static void committed_rows_should_survive_a_reopen(void **state)
+{
+    (void)state;
+    char err[TS_ERRLEN];
+    store_t *s = store_open(s_path, err, sizeof err);
+    uint64_t id = s_add(s, "b", 5);
+    double nanout[2] = {NAN, 5e-324};
+    for (uint64_t r = 0; r < 3; r++) {
+        double o[2] = {(double)r / 3.0, 1.0 / 7.0};
+        assert_int_equal(store_result_put(s, id, r, NULL, NULL, o, 2, err, sizeof err), 1);
+    }
+    assert_int_equal(store_result_put(s, id, 4, "skipped_out", "radius", nanout, 2, err,
+                                      sizeof err), 1);
+    assert_int_equal(store_pending(s), 4);
+    assert_int_equal(store_commit(s, err, sizeof err), 0);
+    store_close(&s);
+
+    s = store_open(s_path, err, sizeof err);
+    assert_non_null(s);
+    uint64_t done = 0, failed = 0;
+    assert_int_equal(store_results_count(s, id, &done, &failed, err, sizeof err), 0);
+    assert_int_equal(done, 4);
+    assert_int_equal(failed, 1);
+    s_seen c = {0};
+    assert_int_equal(store_results_scan(s, id, 1, 2, s_collect, &c, err, sizeof err), 2);
+    assert_int_equal(c.rows[0], 1);
+    assert_int_equal(c.rows[1], 2);
+    assert_true(c.out[0][0] == 1.0 / 3.0 && c.out[1][1] == 1.0 / 7.0);
+    c.n = 0;
+    store_results_scan(s, id, 4, 0, s_collect, &c, err, sizeof err);
+    assert_string_equal(c.status[0], "skipped_out");
+    assert_true(isnan(c.out[0][0]));
+    assert_memory_equal(&c.out[0][1], &nanout[1], sizeof(double));
+    store_close(&s);
+}
+
+static void an_uncommitted_batch_should_leave_nothing(void **state)
+{
+    (void)state;
+    char err[TS_ERRLEN];
+    store_t *s = store_open(s_path, err, sizeof err);
+    uint64_t id = s_add(s, "c", 5);
+    double o[2] = {1, 2};
+    assert_int_equal(store_result_put(s, id, 0, NULL, NULL, o, 2, err, sizeof err), 1);
+    assert_int_equal(store_commit(s, err, sizeof err), 0);
+    assert_int_equal(store_result_put(s, id, 1, NULL, NULL, o, 2, err, sizeof err), 1);
+    /* simulate kill -9: a second connection sees only the committed row, and
+     * the open transaction dies with its connection */
+    sqlite3 *db2;
+    assert_int_equal(sqlite3_open(s_path, &db2), SQLITE_OK);
+    sqlite3_stmt *q;
+    sqlite3_prepare_v2(db2, "SELECT count(*) FROM results WHERE study=?", -1, &q, NULL);
+    sqlite3_bind_int64(q, 1, (sqlite3_int64)id);
+    assert_int_equal(sqlite3_step(q), SQLITE_ROW);
+    assert_int_equal(sqlite3_column_int(q, 0), 1);
+    sqlite3_finalize(q);
+    sqlite3_close(db2);
+    store_close(&s); /* close commits, like a clean stop */
+}
+
+typedef struct {
+    const char *op;
+    int code;
+} s_fault_plan;
+
+static int s_fault(void *ud, const char *op)
+{
+    s_fault_plan *p = ud;
+    return strcmp(op, p->op) == 0 ? p->code : SQLITE_OK;
+}
+
+static void injected_io_errors_should_be_reported(void **state)
+{
+    (void)state;
+    char err[TS_ERRLEN] = "";
+    store_t *s = store_open(s_path, err, sizeof err);
+    uint64_t id = s_add(s, "d", 5);
+    s_fault_plan p = {"result_put", SQLITE_FULL};
+    store_set_fault(s, s_fault, &p);
+    double o[2] = {1, 2};
+    assert_int_equal(store_result_put(s, id, 0, NULL, NULL, o, 2, err, sizeof err), TS_EIO);
+    assert_non_null(strstr(err, "full"));
+    p.op = "commit";
+    p.code = SQLITE_IOERR;
+    assert_int_equal(store_result_put(s, id, 1, NULL, NULL, o, 2, err, sizeof err), 1);
+    assert_int_equal(store_commit(s, err, sizeof err), TS_EIO);
+    store_set_fault(s, NULL, NULL);
+    /* the failed batch was rolled back: row 1 is not there, the store works */
+    uint64_t done = 9, failed = 9;
+    assert_int_equal(store_results_count(s, id, &done, &failed, err, sizeof err), 0);
+    assert_int_equal(done, 0);
+    assert_int_equal(store_result_put(s, id, 1, NULL, NULL, o, 2, err, sizeof err), 1);
+    assert_int_equal(store_commit(s, err, sizeof err), 0);
+    p.op = "study_add";
+    store_set_fault(s, s_fault, &p);
+    store_study st;
+    memset(&st, 0, sizeof st);
+    st.spec = "{}";
+    assert_int_equal(store_study_add(s, &st, err, sizeof err), TS_EIO);
+    store_set_fault(s, NULL, NULL);
+    assert_int_equal(store_check(s, err, sizeof err), 0);
+    store_close(&s);
+}
+
+static int s_count_studies(void *ud, store_study *st)
+{
+    (*(int *)ud)++;
+    free(st->spec);
+    free(st->driver);
+    return 0;
+}
+
+static void studies_and_analyses_should_round_trip(void **state)
+{
+    (void)state;
+    char err[TS_ERRLEN];
+    store_t *s = store_open(s_path, err, sizeof err);
+    uint64_t a = s_add(s, "e", 1), b = s_add(s, "f", 1);
+    assert_true(b > a);
+    store_study st;
+    memset(&st, 0, sizeof st);
+    st.id = a;
+    st.state = 2;
+    st.rows_total = 1;
+    st.rows_done = 1;
+    strcpy(st.message, "ok");
+    st.driver = "{\"stage\":2}";
+    assert_int_equal(store_study_update(s, &st, err, sizeof err), 0);
+    assert_int_equal(store_analysis_put(s, a, "{\"kind\":\"report\"}", err, sizeof err), 0);
+    assert_int_equal(store_commit(s, err, sizeof err), 0);
+    store_close(&s);
+    s = store_open(s_path, err, sizeof err);
+    int n = 0;
+    assert_int_equal(store_studies_load(s, s_count_studies, &n, err, sizeof err), 0);
+    assert_int_equal(n, 2);
+    int rc = 0;
+    char *t = store_analysis_get(s, a, &rc, err, sizeof err);
+    assert_string_equal(t, "{\"kind\":\"report\"}");
+    free(t);
+    assert_null(store_analysis_get(s, b, &rc, err, sizeof err));
+    assert_int_equal(rc, TS_ENOTFOUND);
+    store_close(&s);
+}
+
+static void a_foreign_file_should_be_refused(void **state)
+{
+    (void)state;
+    FILE *f = fopen(s_path, "w");
+    fputs("this is not a database, just text long enough to be looked at............", f);
+    fclose(f);
+    char err[TS_ERRLEN] = "";
+    assert_null(store_open(s_path, err, sizeof err));
+    assert_true(strlen(err) > 0);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test_setup_teardown(a_row_should_be_stored_once, s_setup, s_teardown),
+        cmocka_unit_test_setup_teardown(committed_rows_should_survive_a_reopen, s_setup,
+                                        s_teardown),
+        cmocka_unit_test_setup_teardown(an_uncommitted_batch_should_leave_nothing, s_setup,
+                                        s_teardown),
+        cmocka_unit_test_setup_teardown(injected_io_errors_should_be_reported, s_setup,
+                                        s_teardown),
+        cmocka_unit_test_setup_teardown(studies_and_analyses_should_round_trip, s_setup,
+                                        s_teardown),
+        cmocka_unit_test_setup_teardown(a_foreign_file_should_be_refused, s_setup, s_teardown),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
