@@ -49,7 +49,7 @@ rc=$?
 t_check "an unknown id exits 1 (got $rc)" [ $rc -eq 1 ]
 t_check "... and says so" grep -q "has no study 987654" "$T_DIR/err"
 t_client --json status 987654 >"$T_DIR/out" 2>/dev/null
-t_check "... as 'unknown' in JSON" grep -q '"state": *"unknown"' "$T_DIR/out"
+t_check "... as 'unknown' in JSON" grep -q '"state":[[:space:]]*"unknown"' "$T_DIR/out"
 
 echo '{"name": "bad", "kind": "mc", "model": "lifesat", "design": {"samples": 0, "seed": 1}}' >"$T_DIR/bad.json"
 t_client submit "$T_DIR/bad.json" 2>"$T_DIR/err"

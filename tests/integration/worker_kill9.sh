@@ -8,9 +8,9 @@ n=4000
 [ "$TSIMOA_MODE" = long ] && n=20000
 t_start_broker k9 --set heartbeat_ms=250
 t_check "the broker is up" [ -n "$T_CLIENTS" ]
-# dt 0.02 s: each flight takes 50 steps per second of flight, so the study
+# dt 0.1 s: each flight takes ten steps per second of flight, so the study
 # runs for seconds and the kill lands mid-study
-t_spec_mc "$T_DIR/mc.json" it-kill9 "$n" 99 0.02
+t_spec_mc "$T_DIR/mc.json" it-kill9 "$n" 99 0.1
 t_start_workers k9 2 --set max_rows=100
 parent=$T_WORKER_PID
 t_wait_children "$parent" 2

@@ -15,17 +15,17 @@ t_ok() { T_N=$((T_N + 1)); echo "ok $T_N - $*"; }
 t_fail() { T_N=$((T_N + 1)); T_FAILED=$((T_FAILED + 1)); echo "not ok $T_N - $*"; }
 # t_check DESCRIPTION COMMAND...: ok if the command succeeds
 t_check() {
-    d=$1; shift
-    if "$@"; then t_ok "$d"; else t_fail "$d"; fi
+    _td=$1; shift
+    if "$@"; then t_ok "$_td"; else t_fail "$_td"; fi
 }
 t_diag() { echo "# $*"; }
 
 t_cleanup() {
-    for p in $T_PIDS; do kill -TERM "$p" 2>/dev/null; done
-    for p in $T_PIDS; do
-        i=0
-        while kill -0 "$p" 2>/dev/null && [ $i -lt 100 ]; do sleep 0.1; i=$((i + 1)); done
-        kill -KILL "$p" 2>/dev/null
+    for _tp in $T_PIDS; do kill -TERM "$_tp" 2>/dev/null; done
+    for _tp in $T_PIDS; do
+        _ti=0
+        while kill -0 "$_tp" 2>/dev/null && [ $_ti -lt 100 ]; do sleep 0.1; _ti=$((_ti + 1)); done
+        kill -KILL "$_tp" 2>/dev/null
     done
     if [ "$T_FAILED" -gt 0 ]; then
         for f in "$T_DIR"/*.log; do
@@ -42,27 +42,27 @@ trap 'exit 130' INT TERM
 # t_start_broker NAME [ARGS...]: start a broker with a fresh store in
 # T_DIR/NAME.db on free loopback ports; sets T_CLIENTS, T_WORKERS, T_BROKER_PID.
 t_start_broker() {
-    name=$1; shift
-    rm -f "$T_DIR/$name.endpoints"
+    _tname=$1; shift
+    rm -f "$T_DIR/$_tname.endpoints"
     "$TSIMOA_BIN/tsimoa-broker" --clients 'tcp://127.0.0.1:*' --workers 'tcp://127.0.0.1:*' \
-        --db "$T_DIR/$name.db" --endpoints-file "$T_DIR/$name.endpoints" "$@" \
-        >>"$T_DIR/$name-broker.log" 2>&1 &
+        --db "$T_DIR/$_tname.db" --endpoints-file "$T_DIR/$_tname.endpoints" "$@" \
+        >>"$T_DIR/$_tname-broker.log" 2>&1 &
     T_BROKER_PID=$!
     T_PIDS="$T_PIDS $T_BROKER_PID"
-    i=0
-    while [ ! -s "$T_DIR/$name.endpoints" ] && [ $i -lt 100 ]; do
+    _ti=0
+    while [ ! -s "$T_DIR/$_tname.endpoints" ] && [ $_ti -lt 100 ]; do
         kill -0 "$T_BROKER_PID" 2>/dev/null || break
-        sleep 0.05; i=$((i + 1))
+        sleep 0.05; _ti=$((_ti + 1))
     done
-    T_CLIENTS=$(sed -n 's/^clients=//p' "$T_DIR/$name.endpoints" 2>/dev/null)
-    T_WORKERS=$(sed -n 's/^workers=//p' "$T_DIR/$name.endpoints" 2>/dev/null)
+    T_CLIENTS=$(sed -n 's/^clients=//p' "$T_DIR/$_tname.endpoints" 2>/dev/null)
+    T_WORKERS=$(sed -n 's/^workers=//p' "$T_DIR/$_tname.endpoints" 2>/dev/null)
     [ -n "$T_CLIENTS" ] && [ -n "$T_WORKERS" ]
 }
 
 # t_start_workers NAME N [ARGS...]: a worker host with N children; sets T_WORKER_PID.
 t_start_workers() {
-    name=$1; n=$2; shift 2
-    "$TSIMOA_BIN/tsimoa-worker" --broker "$T_WORKERS" -n "$n" "$@" >>"$T_DIR/$name-worker.log" 2>&1 &
+    _tname=$1; _tn=$2; shift 2
+    "$TSIMOA_BIN/tsimoa-worker" --broker "$T_WORKERS" -n "$_tn" "$@" >>"$T_DIR/$_tname-worker.log" 2>&1 &
     T_WORKER_PID=$!
     T_PIDS="$T_PIDS $T_WORKER_PID"
 }
@@ -70,8 +70,8 @@ t_start_workers() {
 # t_stop PID: SIGTERM, wait up to 10 s; returns the exit status (or 124).
 t_stop() {
     kill -TERM "$1" 2>/dev/null
-    i=0
-    while kill -0 "$1" 2>/dev/null && [ $i -lt 100 ]; do sleep 0.1; i=$((i + 1)); done
+    _ti=0
+    while kill -0 "$1" 2>/dev/null && [ $_ti -lt 100 ]; do sleep 0.1; _ti=$((_ti + 1)); done
     if kill -0 "$1" 2>/dev/null; then kill -KILL "$1"; wait "$1" 2>/dev/null; return 124; fi
     wait "$1" 2>/dev/null
 }
@@ -96,16 +96,16 @@ t_done() {
 
 # t_children PID: the pids of PID's children, one a line, ascending (from /proc)
 t_children() {
-    for s in /proc/[0-9]*/stat; do
-        { read -r pid _ _ ppid _ <"$s"; } 2>/dev/null || continue
-        [ "$ppid" = "$1" ] && echo "$pid"
+    for _ts in /proc/[0-9]*/stat; do
+        { read -r _tpid _ _ _tppid _ <"$_ts"; } 2>/dev/null || continue
+        [ "$_tppid" = "$1" ] && echo "$_tpid"
     done | sort -n
 }
 
 # t_wait_children PID N: wait up to 10 s until PID has N children
 t_wait_children() {
-    i=0
-    while [ "$(t_children "$1" | wc -l)" -ne "$2" ] && [ $i -lt 100 ]; do sleep 0.1; i=$((i + 1)); done
+    _ti=0
+    while [ "$(t_children "$1" | wc -l)" -ne "$2" ] && [ $_ti -lt 100 ]; do sleep 0.1; _ti=$((_ti + 1)); done
     [ "$(t_children "$1" | wc -l)" -eq "$2" ]
 }
 
