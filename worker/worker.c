@@ -343,7 +343,7 @@ static int s_fly(s_worker *w, const proto_msg *job, proto_msg *res)
 static void s_handle_job(s_worker *w, const proto_msg *job)
 {
     proto_msg res;
-    int64_t t0 = s_ms();
+    int64_t t0 = s_ms(), t1;
 
     proto_msg_init(&res, PROTO_RESULT);
     if (s_fly(w, job, &res) != TS_OK) {
@@ -352,10 +352,11 @@ static void s_handle_job(s_worker *w, const proto_msg *job)
         LOG(w, WLOG_ERROR, "job %llu: out of memory building the result",
             (unsigned long long)job->job);
     } else {
+        t1 = s_ms();
         s_send(w, &res);
-        LOG(w, WLOG_DEBUG, "job %llu study %llu: %zu rows in %lld ms",
+        LOG(w, WLOG_DEBUG, "job %llu study %llu: %zu rows flown in %lld ms, sent in %lld ms",
             (unsigned long long)job->job, (unsigned long long)job->study, job->rows.n,
-            (long long)(s_ms() - t0));
+            (long long)(t1 - t0), (long long)(s_ms() - t1));
     }
     proto_msg_clear(&res);
 }
@@ -389,6 +390,7 @@ static int s_drain(s_worker *w)
         w->heard = 1;
         proto_msg m;
         char err[TS_ERRLEN];
+        int64_t td = s_ms();
         rc = proto_decode(zmq_msg_data(&frame), zmq_msg_size(&frame), PROTO_FROM_BROKER,
                           &w->limits, &m, err, sizeof err);
         zmq_msg_close(&frame);
@@ -400,6 +402,8 @@ static int s_drain(s_worker *w)
         int quit = 0;
         switch (m.type) {
         case PROTO_JOB:
+            LOG(w, WLOG_DEBUG, "job %llu: %zu rows decoded in %lld ms", (unsigned long long)m.job,
+                m.rows.n, (long long)(s_ms() - td));
             s_handle_job(w, &m);
             break;
         case PROTO_HEARTBEAT:
