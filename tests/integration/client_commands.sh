@@ -17,6 +17,7 @@ t_check "submit --wait exits 0 when the study is done (got $rc)" [ $rc -eq 0 ]
 t_check "submit prints the id" grep -q "as study [0-9]" "$T_DIR/out"
 t_check "plain progress lines (not a terminal)" grep -q "done 27/27 rows" "$T_DIR/out"
 id=$(sed -n 's/.* as study \([0-9]*\).*/\1/p' "$T_DIR/out")
+t_need "$id" "the L27 study is accepted (see the broker log)"
 
 t_client status "$id" >"$T_DIR/out"
 t_check "status shows done 27/27" grep -q "done 27/27 rows (0 failed)" "$T_DIR/out"
@@ -36,6 +37,7 @@ t_check "results --json has 27 rows with inputs and outputs" \
 # a long study to cancel
 t_spec_mc "$T_DIR/big.json" it-cmd-cancel 200000 5 0.05
 big=$(t_submit "$T_DIR/big.json")
+t_need "$big" "the long study is accepted"
 t_client cancel "$big" >"$T_DIR/out"
 rc=$?
 t_check "cancel exits 0 (got $rc)" [ $rc -eq 0 ]

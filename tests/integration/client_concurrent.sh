@@ -31,6 +31,7 @@ for k in 1 2 3; do
     eval "wait \$pid$k"
 done
 for k in 1 2 3; do
+    t_need "$(cat "$T_DIR/id$k")" "client $k got a study id (see the broker log)"
     read -r st polls <"$T_DIR/end$k"
     t_check "client $k: its study $(cat "$T_DIR/id$k") ends done after $polls polls (got '$st')" [ "$st" = done ]
     t_check "client $k: 3000 rows" [ "$(cat "$T_DIR/n$k")" -eq 3000 ]

@@ -9,6 +9,7 @@ t_check "the broker is up" [ -n "$T_CLIENTS" ]
 t_start_workers pl 2
 t_spec_l27 "$T_DIR/l27.json" it-plot-l27
 id=$(t_submit "$T_DIR/l27.json")
+t_need "$id" "the L27 study is accepted (see the broker log)"
 t_wait "$id"
 t_check "the L27 study is done" [ "$(t_state "$id")" = done ]
 

@@ -10,7 +10,8 @@ t_spec_mc "$T_DIR/mc.json" it-mc1109 1109 4242
 
 t_start_workers one 1
 id1=$(t_submit "$T_DIR/mc.json")
-t_check "submit answers with a study id ($id1)" [ -n "$id1" ]
+t_need "$id1" "submit answers with a study id (see the broker log)"
+t_ok "submit answers with a study id ($id1)"
 t_wait "$id1"
 t_check "one worker: the study is done" [ "$(t_state "$id1")" = done ]
 t_stop "$T_WORKER_PID"

@@ -15,7 +15,8 @@ t_start_workers k9 2 --set max_rows=100
 parent=$T_WORKER_PID
 t_wait_children "$parent" 2
 id=$(t_submit "$T_DIR/mc.json")
-t_check "submitted ($id)" [ -n "$id" ]
+t_need "$id" "submitted (see the broker log)"
+t_ok "submitted ($id)"
 i=0
 while [ "$(t_field "$id" rows_done)" = 0 ] && [ $i -lt 200 ]; do sleep 0.05; i=$((i + 1)); done
 victim=$(t_children "$parent" | head -n 1)

@@ -175,3 +175,12 @@ t_field() {
 t_state() {
     t_client --json status "$1" | sed -n 's/.*"state":[[:space:]]*"\([a-z]*\)".*/\1/p' | head -n 1
 }
+
+# t_need VALUE WHAT: stop the test here (one failure) if VALUE is empty,
+# so one refused submit does not cascade into a page of failures
+t_need() {
+    [ -n "$1" ] && return 0
+    t_fail "$2"
+    t_done
+    exit 1
+}
