@@ -4,7 +4,8 @@
 # row numbers, each once, same inputs, same outputs to the last bit.
 . "$(dirname "$0")/worker_lib.inc"
 
-t_start_broker id || { t_fail "the broker starts and writes its endpoints file"; t_done; exit 1; }
+# pages of at most 400 rows: the results of 1109 rows come in three pages
+t_start_broker id --set max_rows_per_job=400 --set first_rows_per_job=400 || { t_fail "the broker starts and writes its endpoints file"; t_done; exit 1; }
 t_ok "the broker starts and writes its endpoints file"
 t_spec_mc "$T_DIR/mc.json" it-mc1109 1109 4242
 
