@@ -1096,6 +1096,8 @@ static int s_encode_rows(cJSON *root, const proto_rows *r, int need, char *err,
 static int s_encode_info(cJSON *o, const proto_study *s)
 {
     char b[21];
+    if ((unsigned)s->state >= PROTO_NSTATES)
+        return TS_EINVAL;
     proto_id_format(s->id, b);
     if (!cJSON_AddStringToObject(o, "study", b))
         return TS_ENOMEM;

@@ -457,7 +457,7 @@ int bstudy_cancel(broker_t *b, bstudy *s, const char *why)
 {
     if (!bstudy_active(s))
         return 0;
-    s->rec.state = PROTO_CANCELLED;
+    s->rec.state = PROTO_CANCELLED_STATE;
     s->rec.finished = broker_wall();
     snprintf(s->rec.message, sizeof s->rec.message, "%s", why);
     s->dirty = 1;

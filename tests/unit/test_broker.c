@@ -1,0 +1,484 @@
+/* test_broker.c - the broker as a black box on real sockets: it runs in a
+ * forked child on loopback ports it picks itself (endpoints file); this
+ * process plays clients and hand-driven workers. Pins down: unknown ids
+ * answer "unknown"; malformed, oversized and mis-framed client messages get
+ * an error saying what was wrong while a study keeps running; results are
+ * recorded once (duplicates and late results ignored); a malformed or
+ * silent worker loses its jobs to another; cancel; limits. */
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <cmocka.h>
+
+#include <math.h>
+#include <signal.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/wait.h>
+#include <time.h>
+#include <unistd.h>
+#include <zmq.h>
+
+#include "core/err.h"
+#include "proto/proto.h"
+#include "server/broker.h"
+#include "server/conf.h"
+#include "worker/model.h"
+
+static pid_t s_pid;
+static void *s_ctx;
+static char s_cep[256], s_wep[256], s_dir[128];
+
+static void s_broker_child(void)
+{
+    broker_conf c;
+    broker_conf_defaults(&c);
+    broker_conf_set(&c, "clients", "tcp://127.0.0.1:*", NULL, 0);
+    broker_conf_set(&c, "workers", "tcp://127.0.0.1:*", NULL, 0);
+    char p[256];
+    snprintf(p, sizeof p, "%s/t.db", s_dir);
+    broker_conf_set(&c, "db", p, NULL, 0);
+    snprintf(p, sizeof p, "%s/ep", s_dir);
+    broker_conf_set(&c, "endpoints_file", p, NULL, 0);
+    broker_conf_set(&c, "heartbeat_ms", "100", NULL, 0);
+    broker_conf_set(&c, "liveness", "3", NULL, 0);
+    broker_conf_set(&c, "first_rows_per_job", "10", NULL, 0);
+    broker_conf_set(&c, "max_rows_per_job", "10", NULL, 0);
+    broker_conf_set(&c, "max_msg_bytes", "65536", NULL, 0);
+    broker_conf_set(&c, "max_rows_per_study", "100000", NULL, 0);
+    broker_conf_set(&c, "log_level", "error", NULL, 0);
+    struct sigaction sa;
+    memset(&sa, 0, sizeof sa);
+    sa.sa_handler = (void (*)(int))broker_request_stop;
+    sigaction(SIGTERM, &sa, NULL);
+    char err[TS_ERRLEN];
+    broker_t *b = broker_new(&c, err, sizeof err);
+    if (!b) {
+        fprintf(stderr, "broker_new: %s\n", err);
+        _exit(1);
+    }
+    int rc = broker_run(b);
+    broker_destroy(&b);
+    _exit(rc == 0 ? 0 : 1);
+}
+
+static int s_setup(void **state)
+{
+    (void)state;
+    snprintf(s_dir, sizeof s_dir, "/tmp/tsimoa-test-broker-%d", (int)getpid());
+    char cmd[300];
+    snprintf(cmd, sizeof cmd, "rm -rf %s && mkdir -p %s", s_dir, s_dir);
+    if (system(cmd) != 0)
+        return -1;
+    s_pid = fork();
+    if (s_pid < 0)
+        return -1;
+    if (s_pid == 0)
+        s_broker_child();
+    char ep[256];
+    snprintf(ep, sizeof ep, "%s/ep", s_dir);
+    for (int i = 0; i < 500; i++) {
+        FILE *f = fopen(ep, "r");
+        if (f) {
+            int ok = fscanf(f, "clients=%255s\nworkers=%255s", s_cep, s_wep) == 2;
+            fclose(f);
+            if (ok)
+                break;
+        }
+        usleep(10000);
+    }
+    if (!s_cep[0])
+        return -1;
+    s_ctx = zmq_ctx_new();
+    return 0;
+}
+
+static int s_teardown(void **state)
+{
+    (void)state;
+    zmq_ctx_term(s_ctx);
+    kill(s_pid, SIGTERM);
+    int st = 0;
+    waitpid(s_pid, &st, 0);
+    char cmd[300];
+    snprintf(cmd, sizeof cmd, "rm -rf %s", s_dir);
+    if (system(cmd) != 0)
+        return -1;
+    return WIFEXITED(st) && WEXITSTATUS(st) == 0 ? 0 : -1;
+}
+
+static void *s_dealer(const char *ep)
+{
+    void *s = zmq_socket(s_ctx, ZMQ_DEALER);
+    int linger = 0, tmo = 3000;
+    zmq_setsockopt(s, ZMQ_LINGER, &linger, sizeof linger);
+    zmq_setsockopt(s, ZMQ_RCVTIMEO, &tmo, sizeof tmo);
+    assert_int_equal(zmq_connect(s, ep), 0);
+    return s;
+}
+
+/* Send raw bytes, receive and decode one reply (from the broker). */
+static void s_raw(void *s, const void *buf, size_t len, proto_msg *r)
+{
+    assert_true(zmq_send(s, buf, len, 0) >= 0);
+    zmq_msg_t m;
+    zmq_msg_init(&m);
+    assert_true(zmq_msg_recv(&m, s, 0) >= 0);
+    char err[TS_ERRLEN];
+    int rc = proto_decode(zmq_msg_data(&m), zmq_msg_size(&m), PROTO_FROM_BROKER, NULL, r, err,
+                          sizeof err);
+    if (rc)
+        fprintf(stderr, "reply did not decode: %s\n", err);
+    assert_int_equal(rc, 0);
+    zmq_msg_close(&m);
+}
+
+static void s_text(void *s, const char *t, proto_msg *r)
+{
+    s_raw(s, t, strlen(t), r);
+}
+
+static void s_expect_error(void *s, const char *t, const char *want)
+{
+    proto_msg r;
+    s_text(s, t, &r);
+    if (r.type != PROTO_ERROR || !strstr(r.message, want))
+        fprintf(stderr, "sent %s\ngot %s \"%s\", wanted error with \"%s\"\n", t,
+                proto_type_name(r.type), r.message, want);
+    assert_int_equal(r.type, PROTO_ERROR);
+    assert_non_null(strstr(r.message, want));
+    proto_msg_clear(&r);
+}
+
+static void s_send_msg(void *s, proto_msg *m)
+{
+    char *buf, err[TS_ERRLEN];
+    size_t len;
+    assert_int_equal(proto_encode(m, &buf, &len, err, sizeof err), 0);
+    assert_true(zmq_send(s, buf, len, 0) >= 0);
+    free(buf);
+}
+
+/* Receive from the broker on a worker socket, skipping heartbeats. Returns
+ * 0 and the message, or -1 on timeout. */
+static int s_worker_recv(void *s, proto_msg *m, int skip_hb)
+{
+    for (;;) {
+        zmq_msg_t z;
+        zmq_msg_init(&z);
+        if (zmq_msg_recv(&z, s, 0) < 0) {
+            zmq_msg_close(&z);
+            return -1;
+        }
+        char err[TS_ERRLEN];
+        int rc = proto_decode(zmq_msg_data(&z), zmq_msg_size(&z), PROTO_FROM_BROKER, NULL, m,
+                              err, sizeof err);
+        zmq_msg_close(&z);
+        assert_int_equal(rc, 0);
+        if (skip_hb && m->type == PROTO_HEARTBEAT) {
+            /* a live worker answers heartbeats */
+            proto_msg_clear(m);
+            proto_msg hb;
+            proto_msg_init(&hb, PROTO_HEARTBEAT);
+            s_send_msg(s, &hb);
+            continue;
+        }
+        return 0;
+    }
+}
+
+static uint64_t s_submit(void *c, const char *spec)
+{
+    char buf[2048];
+    snprintf(buf, sizeof buf, "{\"v\":1,\"type\":\"submit\",\"req\":\"s\",\"spec\":%s}", spec);
+    proto_msg r;
+    s_text(c, buf, &r);
+    if (r.type != PROTO_SUBMITTED)
+        fprintf(stderr, "submit: %s %s\n", proto_type_name(r.type), r.message);
+    assert_int_equal(r.type, PROTO_SUBMITTED);
+    assert_string_equal(r.req, "s");
+    uint64_t id = r.study;
+    proto_msg_clear(&r);
+    return id;
+}
+
+static proto_study s_status(void *c, uint64_t id)
+{
+    char buf[128];
+    snprintf(buf, sizeof buf, "{\"v\":1,\"type\":\"status\",\"study\":\"%llu\"}",
+             (unsigned long long)id);
+    proto_msg r;
+    s_text(c, buf, &r);
+    assert_int_equal(r.type, PROTO_STATE);
+    proto_study st = r.info;
+    proto_msg_clear(&r);
+    return st;
+}
+
+static void *s_worker(uint32_t capacity)
+{
+    void *w = s_dealer(s_wep);
+    proto_msg m;
+    proto_msg_init(&m, PROTO_READY);
+    m.capacity = capacity;
+    s_send_msg(w, &m);
+    return w;
+}
+
+/* Fly a job with the real model and answer it (optionally twice). */
+static void s_answer(void *w, const proto_msg *job, int twice)
+{
+    const model_t *md = model_find(job->model);
+    assert_non_null(md);
+    assert_int_equal(job->rows.nin, md->nparams);
+    proto_msg r;
+    proto_msg_init(&r, PROTO_RESULT);
+    r.job = job->job;
+    r.study = job->study;
+    size_t n = job->rows.n;
+    assert_int_equal(proto_rows_alloc(&r.rows, n, 0, md->noutputs, 0), 0);
+    memcpy(r.rows.row, job->rows.row, n * sizeof(uint64_t));
+    for (size_t j = 0; j < md->noutputs; j++)
+        proto_rows_set_out_name(&r.rows, j, md->outputs[j].name);
+    int *st = calloc(n, sizeof *st);
+    model_run_batch(md, n, job->rows.in, r.rows.out, st);
+    free(st);
+    s_send_msg(w, &r);
+    if (twice)
+        s_send_msg(w, &r);
+    proto_msg_clear(&r);
+}
+
+static const char *s_spec50 =
+    "{\"name\":\"t50\",\"kind\":\"mc\",\"model\":\"sumsq6\",\"samples\":50,\"seed\":5,"
+    "\"factors\":[{\"name\":\"x1\",\"mean\":1,\"sigma\":1},{\"name\":\"x2\",\"sigma\":2}]}";
+
+static void ping_and_unknown_ids_should_be_answered(void **state)
+{
+    (void)state;
+    void *c = s_dealer(s_cep);
+    proto_msg r;
+    s_text(c, "{\"v\":1,\"type\":\"ping\",\"req\":\"p1\"}", &r);
+    assert_int_equal(r.type, PROTO_PONG);
+    assert_string_equal(r.req, "p1");
+    proto_msg_clear(&r);
+    const char *reqs[] = {"status", "results", "cancel"};
+    for (int i = 0; i < 3; i++) {
+        char buf[128];
+        snprintf(buf, sizeof buf, "{\"v\":1,\"type\":\"%s\",\"study\":\"987654321\"}", reqs[i]);
+        s_text(c, buf, &r);
+        assert_int_equal(r.type, PROTO_UNKNOWN);
+        assert_true(r.study == 987654321);
+        proto_msg_clear(&r);
+    }
+    zmq_close(c);
+}
+
+static void bad_client_messages_should_get_errors_while_a_study_runs(void **state)
+{
+    (void)state;
+    void *c = s_dealer(s_cep);
+    uint64_t id = s_submit(c, s_spec50);
+    void *w = s_worker(1);
+    proto_msg job;
+    assert_int_equal(s_worker_recv(w, &job, 1), 0);
+    assert_int_equal(job.type, PROTO_JOB);
+    /* the study is running with a job out; now the garbage */
+    s_expect_error(c, "{\"v\":1,\"type\":\"status\",\"study\":\"1\"", "not valid JSON");
+    s_expect_error(c, "{\"v\":1,\"type\":\"status\",\"study\":1}", "decimal id in a string");
+    s_expect_error(c, "{\"v\":1,\"type\":\"launch\"}", "unknown message type");
+    s_expect_error(c, "{\"v\":7,\"type\":\"ping\"}", "version");
+    s_expect_error(c, "{\"v\":1,\"type\":\"ping\",\"x\":1e999}", "non-finite");
+    s_expect_error(c, "{\"v\":1,\"type\":\"ping\"} trailing", "trailing bytes");
+    s_expect_error(c, "{\"v\":1,\"type\":\"ready\",\"capacity\":1}", "not accepted");
+    s_expect_error(c, "{\"v\":1,\"type\":\"submit\",\"spec\":{\"kind\":\"mc\",\"model\":\"sumsq6\","
+                      "\"samples\":1000000}}", "1..100000");
+    s_expect_error(c, "{\"v\":1,\"type\":\"submit\",\"spec\":{\"kind\":\"nope\"}}", "kind");
+    /* oversized: over max_msg_bytes (64 KiB) but under the 128 KiB socket cap */
+    size_t big = 100000;
+    char *b = malloc(big);
+    memset(b, ' ', big);
+    memcpy(b, "{\"v\":1,\"type\":\"ping\"}", 21);
+    proto_msg r;
+    s_raw(c, b, big, &r);
+    assert_int_equal(r.type, PROTO_ERROR);
+    assert_string_equal(r.code, "limit");
+    assert_non_null(strstr(r.message, "exceeds the limit"));
+    proto_msg_clear(&r);
+    free(b);
+    /* two frames from a DEALER: [x][body] looks like a non-empty delimiter */
+    zmq_send(c, "x", 1, ZMQ_SNDMORE);
+    s_text(c, "{\"v\":1,\"type\":\"ping\"}", &r);
+    assert_int_equal(r.type, PROTO_ERROR);
+    assert_non_null(strstr(r.message, "frame"));
+    proto_msg_clear(&r);
+    /* the study is unaffected: finish it */
+    s_answer(w, &job, 0);
+    proto_msg_clear(&job);
+    while (s_status(c, id).state != PROTO_DONE) {
+        assert_int_equal(s_worker_recv(w, &job, 1), 0);
+        s_answer(w, &job, 1); /* every result twice: duplicates are ignored */
+        proto_msg_clear(&job);
+    }
+    proto_study st = s_status(c, id);
+    assert_int_equal(st.rows_done, 50);
+    assert_int_equal(st.rows_total, 50);
+    assert_int_equal(st.rows_failed, 0);
+    zmq_close(w);
+    zmq_close(c);
+}
+
+static void results_should_hold_each_row_once_with_its_inputs(void **state)
+{
+    (void)state;
+    void *c = s_dealer(s_cep);
+    uint64_t id = s_submit(c, s_spec50);
+    void *w = s_worker(2);
+    proto_msg job;
+    while (s_status(c, id).state != PROTO_DONE) {
+        assert_int_equal(s_worker_recv(w, &job, 1), 0);
+        s_answer(w, &job, 0);
+        proto_msg_clear(&job);
+    }
+    /* pages of 20 rows via offset/next */
+    uint64_t offset = 0, seen = 0;
+    const model_t *md = model_find("sumsq6");
+    for (;;) {
+        char buf[160];
+        snprintf(buf, sizeof buf,
+                 "{\"v\":1,\"type\":\"results\",\"study\":\"%llu\",\"rows\":true,\"offset\":%llu,"
+                 "\"limit\":20}", (unsigned long long)id, (unsigned long long)offset);
+        proto_msg r;
+        s_text(c, buf, &r);
+        assert_int_equal(r.type, PROTO_TABLES);
+        assert_non_null(r.tables);
+        assert_int_equal(r.rows.nin, md->nparams);
+        for (size_t i = 0; i < r.rows.n; i++) {
+            assert_int_equal(r.rows.row[i], seen);
+            double out;
+            int stt = md->run(r.rows.in + i * md->nparams, &out);
+            assert_int_equal(stt, 0);
+            assert_memory_equal(&out, &r.rows.out[i], sizeof out); /* bit for bit */
+            seen++;
+        }
+        offset = r.next;
+        proto_msg_clear(&r);
+        if (!offset)
+            break;
+    }
+    assert_int_equal(seen, 50);
+    zmq_close(w);
+    zmq_close(c);
+}
+
+static void a_malformed_worker_should_lose_its_job_to_another(void **state)
+{
+    (void)state;
+    void *c = s_dealer(s_cep);
+    uint64_t id = s_submit(c, s_spec50);
+    void *w1 = s_worker(1);
+    proto_msg j1, m;
+    assert_int_equal(s_worker_recv(w1, &j1, 1), 0);
+    const char *junk = "{\"v\":1,\"type\":\"result\",\"job\":\"1\"";
+    zmq_send(w1, junk, strlen(junk), 0);
+    assert_int_equal(s_worker_recv(w1, &m, 1), 0);
+    assert_int_equal(m.type, PROTO_DISCONNECT);
+    proto_msg_clear(&m);
+    void *w2 = s_worker(1);
+    proto_msg j2;
+    assert_int_equal(s_worker_recv(w2, &j2, 1), 0);
+    /* the same rows, re-queued */
+    assert_int_equal(j2.rows.n, j1.rows.n);
+    assert_memory_equal(j2.rows.row, j1.rows.row, j1.rows.n * sizeof(uint64_t));
+    assert_memory_equal(j2.rows.in, j1.rows.in, j1.rows.n * j1.rows.nin * sizeof(double));
+    s_answer(w2, &j2, 0);
+    proto_msg_clear(&j2);
+    while (s_status(c, id).state != PROTO_DONE) {
+        assert_int_equal(s_worker_recv(w2, &j2, 1), 0);
+        s_answer(w2, &j2, 0);
+        proto_msg_clear(&j2);
+    }
+    proto_msg_clear(&j1);
+    zmq_close(w1);
+    zmq_close(w2);
+    zmq_close(c);
+}
+
+static void a_silent_worker_should_lose_its_lease_and_late_results_be_ignored(void **state)
+{
+    (void)state;
+    void *c = s_dealer(s_cep);
+    uint64_t id = s_submit(c, s_spec50);
+    void *w1 = s_worker(1);
+    proto_msg j1;
+    assert_int_equal(s_worker_recv(w1, &j1, 1), 0);
+    /* w1 says nothing for > 3 x 100 ms; w2 gets the same rows */
+    void *w2 = s_worker(1);
+    proto_msg j2;
+    int got = 0;
+    for (int k = 0; k < 50 && !got; k++) {
+        assert_int_equal(s_worker_recv(w2, &j2, 1), 0);
+        assert_int_equal(j2.type, PROTO_JOB);
+        if (j2.rows.row[0] == j1.rows.row[0])
+            got = 1;
+        else {
+            s_answer(w2, &j2, 0);
+            proto_msg_clear(&j2);
+        }
+    }
+    assert_true(got);
+    s_answer(w2, &j2, 0);
+    proto_msg_clear(&j2);
+    /* the late result from w1: ignored as a duplicate; w1 told to re-announce */
+    s_answer(w1, &j1, 0);
+    proto_msg m;
+    assert_int_equal(s_worker_recv(w1, &m, 1), 0);
+    assert_int_equal(m.type, PROTO_DISCONNECT);
+    proto_msg_clear(&m);
+    while (s_status(c, id).state != PROTO_DONE) {
+        assert_int_equal(s_worker_recv(w2, &j2, 1), 0);
+        s_answer(w2, &j2, 0);
+        proto_msg_clear(&j2);
+    }
+    assert_int_equal(s_status(c, id).rows_done, 50);
+    proto_msg_clear(&j1);
+    zmq_close(w1);
+    zmq_close(w2);
+    zmq_close(c);
+}
+
+static void cancel_should_stop_a_study(void **state)
+{
+    (void)state;
+    void *c = s_dealer(s_cep);
+    uint64_t id = s_submit(c, s_spec50);
+    char buf[128];
+    snprintf(buf, sizeof buf, "{\"v\":1,\"type\":\"cancel\",\"study\":\"%llu\"}",
+             (unsigned long long)id);
+    proto_msg r;
+    s_text(c, buf, &r);
+    assert_int_equal(r.type, PROTO_CANCELLED);
+    assert_int_equal(r.info.state, PROTO_CANCELLED_STATE);
+    proto_msg_clear(&r);
+    assert_int_equal(s_status(c, id).state, PROTO_CANCELLED_STATE);
+    s_text(c, "{\"v\":1,\"type\":\"list\"}", &r);
+    assert_int_equal(r.type, PROTO_STUDIES);
+    assert_true(r.nstudies >= 1);
+    proto_msg_clear(&r);
+    zmq_close(c);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(ping_and_unknown_ids_should_be_answered),
+        cmocka_unit_test(bad_client_messages_should_get_errors_while_a_study_runs),
+        cmocka_unit_test(results_should_hold_each_row_once_with_its_inputs),
+        cmocka_unit_test(a_malformed_worker_should_lose_its_job_to_another),
+        cmocka_unit_test(a_silent_worker_should_lose_its_lease_and_late_results_be_ignored),
+        cmocka_unit_test(cancel_should_stop_a_study),
+    };
+    return cmocka_run_group_tests(tests, s_setup, s_teardown);
+}
