@@ -12,7 +12,5 @@
         return TS_EXIT_FAIL;                                                   \
     }
 
-PENDING(design)
-PENDING(samples)
 PENDING(analyze)
 PENDING(keygen)
