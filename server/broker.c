@@ -174,7 +174,7 @@ broker_t *broker_new(const broker_conf *conf, char *err, size_t errlen)
     b->store = store_open(db, err, errlen);
     if (!b->store)
         goto fail;
-    slog(SLOG_INFO, "store %s (rows from %s)", db, plan_backend());
+    slog(SLOG_INFO, "store %s", db);
     if (bstudy_load_all(b, err, errlen))
         goto fail;
     b->ctx = zmq_ctx_new();

@@ -7,13 +7,9 @@
 #include <stdlib.h>
 #include <string.h>
 
-#if __has_include("core/study.h")
-extern const driver_ops drv_campaign_ops;
-extern const driver_ops drv_robust_ops;
+extern const driver_ops drv_campaign_ops; /* drv_campaign.c */
+extern const driver_ops drv_robust_ops;   /* drv_robust.c */
 static const driver_ops *const s_drivers[] = {&drv_campaign_ops, &drv_robust_ops, NULL};
-#else
-static const driver_ops *const s_drivers[] = {NULL};
-#endif
 
 const driver_ops *driver_find(const char *kind)
 {

@@ -2,10 +2,8 @@
  * count and rows (each a full model input vector, a pure function of the
  * spec and the row number), and for composite kinds its children.
  *
- * This is a thin adapter over the designs library (core/study.h). Until
- * that library is in the tree the adapter parses a documented interim
- * subset itself (kinds "single" and "mc" with normal or uniform factors),
- * chosen at compile time by __has_include; plan_backend() says which. */
+ * A thin adapter over the designs library (core/study.h), so the broker
+ * core depends on these few calls only. */
 #ifndef TS_PLAN_H
 #define TS_PLAN_H
 
@@ -27,9 +25,6 @@ int plan_parse(const char *spec, size_t len, const plan_limits *lim, plan_t **ou
                char *err, size_t errlen);
 void plan_destroy(plan_t **p);
 
-/* "core/study.h" or "interim". */
-const char *plan_backend(void);
-
 const char *plan_name(const plan_t *p);
 const char *plan_kind(const plan_t *p);
 const model_t *plan_model(const plan_t *p);
@@ -44,7 +39,7 @@ int plan_rows(const plan_t *p, uint64_t first, size_t n, double *in, char *err,
  * analyse; all outputs when it names none. Returns the count. */
 size_t plan_responses(const plan_t *p, int *idx, size_t cap);
 
-/* The underlying core/study.h study (NULL with the interim backend). */
+/* The underlying core/study.h study_t (for drivers). */
 const void *plan_study(const plan_t *p);
 
 #endif

@@ -252,8 +252,8 @@ static void s_answer(void *w, const proto_msg *job, int twice)
 }
 
 static const char *s_spec50 =
-    "{\"name\":\"t50\",\"kind\":\"mc\",\"model\":\"sumsq6\",\"samples\":50,\"seed\":5,"
-    "\"factors\":[{\"name\":\"x1\",\"mean\":1,\"sigma\":1},{\"name\":\"x2\",\"sigma\":2}]}";
+    "{\"name\":\"t50\",\"kind\":\"mc\",\"model\":\"sumsq6\",\"design\":{\"samples\":50,\"seed\":5},"
+    "\"factors\":[{\"name\":\"x1\",\"dist\":\"normal\",\"mean\":1,\"sigma\":1},{\"name\":\"x2\",\"dist\":\"normal\",\"sigma\":2}]}";
 
 static void ping_and_unknown_ids_should_be_answered(void **state)
 {
@@ -293,9 +293,10 @@ static void bad_client_messages_should_get_errors_while_a_study_runs(void **stat
     s_expect_error(c, "{\"v\":1,\"type\":\"ping\",\"x\":1e999}", "non-finite");
     s_expect_error(c, "{\"v\":1,\"type\":\"ping\"} trailing", "trailing bytes");
     s_expect_error(c, "{\"v\":1,\"type\":\"ready\",\"capacity\":1}", "not accepted");
-    s_expect_error(c, "{\"v\":1,\"type\":\"submit\",\"spec\":{\"kind\":\"mc\",\"model\":\"sumsq6\","
-                      "\"samples\":1000000}}", "1..100000");
-    s_expect_error(c, "{\"v\":1,\"type\":\"submit\",\"spec\":{\"kind\":\"nope\"}}", "kind");
+    s_expect_error(c, "{\"v\":1,\"type\":\"submit\",\"spec\":{\"name\":\"big\",\"kind\":\"mc\","
+                      "\"model\":\"sumsq6\",\"design\":{\"samples\":1000000},\"factors\":[{\"name\":"
+                      "\"x1\",\"dist\":\"normal\",\"sigma\":1}]}}", "100000");
+    s_expect_error(c, "{\"v\":1,\"type\":\"submit\",\"spec\":{\"name\":\"n\",\"kind\":\"nope\"}}", "kind");
     /* oversized: over max_msg_bytes (64 KiB) but under the 128 KiB socket cap */
     size_t big = 100000;
     char *b = malloc(big);
