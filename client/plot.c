@@ -96,11 +96,11 @@ plot_t *plot_new(const char *path, int width, int height, char *err, size_t errl
         height = 600;
     }
     if (png && s_has_pngcairo())
-        fprintf(p->f, "set terminal pngcairo size %d,%d enhanced font 'sans,10'\n", width, height);
+        fprintf(p->f, "set terminal pngcairo size %d,%d noenhanced font 'sans,10'\n", width, height);
     else if (png)
-        fprintf(p->f, "set terminal png size %d,%d\n", width, height);
+        fprintf(p->f, "set terminal png size %d,%d noenhanced\n", width, height);
     else
-        fprintf(p->f, "set terminal svg size %d,%d enhanced font 'sans,10' background '#ffffff'\n",
+        fprintf(p->f, "set terminal svg size %d,%d noenhanced font 'sans,10' background '#ffffff'\n",
                 width, height);
     fprintf(p->f, "set output ");
     plot_quote(p, path);
@@ -341,7 +341,7 @@ int plot_main_effects(const char *path, const char *title, const char *response,
     plot_quote(p, t);
     fprintf(f, "\nset ylabel ");
     plot_quote(p, response);
-    fprintf(f, "\nset key top right\nset xtics rotate by -45 font ',8'\nset bmargin 6\n");
+    fprintf(f, "\nset key below\nset xtics rotate by -45 font ',8'\nset bmargin 8\n");
     /* x positions: factor k's levels at k*(L+1) + 1 .. L */
     double x = 0;
     size_t maxl = 0;
