@@ -232,12 +232,12 @@ int plot_footprint(const char *path, const char *title, const double *lat, const
             area->lat_min, area->lon_max, area->lat_min, area->lon_max, area->lat_max,
             area->lon_min, area->lat_max, area->lon_min, area->lat_min);
     plot_block_end(p);
-    fprintf(f, "plot $pts using 1:2 with points pt 7 ps 0.5 lc rgb '#1f5fbf' title 'landing points', \\\n"
+    fprintf(f, "plot $pts using 1:2 with points pt 7 ps %.2f lc rgb '#1f5fbf' title 'landing points', \\\n"
                "     $area using 1:2 with lines lw 2 lc rgb '#cc0000' title "
                "'impact area (lat %.2f..%.2f, lon %.2f..%.2f)', \\\n"
                "     $tgt using 1:2 with points pt 3 ps 3 lw 2 lc rgb '#000000' title "
                "'target (%.2f, %.2f)'\n",
-            area->lat_min, area->lat_max, area->lon_min, area->lon_max, area->target_lat,
+            used > 2000 ? 0.25 : 0.5, area->lat_min, area->lat_max, area->lon_min, area->lon_max, area->target_lat,
             area->target_lon);
     return plot_finish(&p, err, errlen);
 }

@@ -48,6 +48,9 @@ void rpc_format_state(const proto_study *s, char *buf, size_t len)
                      (unsigned long long)s->rows_failed, s->rate, el);
     if (n > 0 && (size_t)n < len && s->state == PROTO_RUNNING)
         n += snprintf(buf + n, len - (size_t)n, ", ETA %s", eta);
+    if (n > 0 && (size_t)n < len && s->children)
+        n += snprintf(buf + n, len - (size_t)n, ", %llu child stud%s",
+                      (unsigned long long)s->children, s->children == 1 ? "y" : "ies");
     if (n > 0 && (size_t)n < len && s->message[0])
         snprintf(buf + n, len - (size_t)n, " (%s)", s->message);
 }
