@@ -58,7 +58,9 @@ void rpc_format_state(const proto_study *s, char *buf, size_t len)
 static void s_bar(const proto_study *s)
 {
     char eta[32], name[24];
-    double frac = s->rows_total ? (double)s->rows_done / (double)s->rows_total : 0;
+    int ended = s->state == PROTO_DONE || s->state == PROTO_FAILED ||
+                s->state == PROTO_CANCELLED_STATE;
+    double frac = s->rows_total ? (double)s->rows_done / (double)s->rows_total : (ended ? 1 : 0);
     int fill = (int)(frac * BAR_WIDTH + 0.5);
     char bar[BAR_WIDTH + 1];
 
