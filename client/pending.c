@@ -12,5 +12,4 @@
         return TS_EXIT_FAIL;                                                   \
     }
 
-PENDING(analyze)
 PENDING(keygen)
