@@ -272,7 +272,7 @@ static int s_fly(s_worker *w, const proto_msg *job, proto_msg *res)
         identity = identity && w->colmap[j] == (int)j;
     }
     if (s_reserve(w, n, identity ? 0 : np, identity ? 0 : no) != TS_OK)
-        return s_fail_all(w, job, res, "invalid_input", "worker out of memory for this job");
+        return TS_ENOMEM; /* no result: the lease runs out and the rows are re-queued */
     if (proto_rows_alloc(&res->rows, n, 0, no, 0) != TS_OK)
         return TS_ENOMEM;
     for (size_t j = 0; j < no; j++)
