@@ -112,8 +112,34 @@ static void s_csv_field(const char *s)
     putchar('"');
 }
 
+/* One CSV number: empty for NaN, else %.17g (exact). Columns that repeat
+ * their previous row's value (the nominal inputs) reuse its text. */
+typedef struct {
+    double last;
+    int have;
+    char text[32];
+} s_cell;
+
+static void s_csv_number(s_cell *c, double x)
+{
+    putchar(',');
+    if (isnan(x))
+        return;
+    if (!c->have || memcmp(&c->last, &x, sizeof x) != 0) {
+        snprintf(c->text, sizeof c->text, "%.17g", x);
+        c->last = x;
+        c->have = 1;
+    }
+    fputs(c->text, stdout);
+}
+
 static void s_rows_csv(const proto_rows *r)
 {
+    s_cell *cell = calloc(r->nin + r->nout + 1, sizeof *cell);
+    if (!cell) {
+        fprintf(stderr, "tsimoa results: out of memory\n");
+        return;
+    }
     printf("row,status,reason");
     for (size_t j = 0; j < r->nin; j++) {
         char h[80];
@@ -131,16 +157,13 @@ static void s_rows_csv(const proto_rows *r)
         printf("%llu,%s,", (unsigned long long)r->row[i], st ? st : "ok");
         if (st && r->reason && r->reason[i])
             s_csv_field(r->reason[i]);
-        for (size_t j = 0; j < r->nin; j++) {
-            double x = r->in[i * r->nin + j];
-            isnan(x) ? printf(",") : printf(",%.17g", x);
-        }
-        for (size_t j = 0; j < r->nout; j++) {
-            double y = r->out[i * r->nout + j];
-            isnan(y) ? printf(",") : printf(",%.17g", y);
-        }
+        for (size_t j = 0; j < r->nin; j++)
+            s_csv_number(&cell[j], r->in[i * r->nin + j]);
+        for (size_t j = 0; j < r->nout; j++)
+            s_csv_number(&cell[r->nin + j], r->out[i * r->nout + j]);
         putchar('\n');
     }
+    free(cell);
 }
 
 int cmd_results(int argc, char **argv, const cli_global *g)
