@@ -97,7 +97,14 @@ int bstudy_active(const bstudy *s);     /* queued or running */
 int bstudy_has_work(const bstudy *s);   /* rows left to hand out */
 /* Take up to max rows to fly (re-queued first); rows[] increasing. */
 size_t bstudy_take(bstudy *s, size_t max, uint64_t *rows, uint32_t *attempts);
-/* Record one row's outcome; 1 new, 0 duplicate/ignored, <0 store error. */
+/* Record the outcomes of rows[n] (increasing; out n x nout; status and
+ * reason NULL or n entries, NULL = normal): rows already stored are
+ * skipped, each run of new consecutive rows is one store chunk. Returns
+ * the number of new rows, or <0 on a store error (the study fails). */
+int bstudy_record_block(broker_t *b, bstudy *s, const uint64_t *rows, size_t n,
+                        char *const *status, char *const *reason, const double *out,
+                        size_t nout);
+/* One row; 1 new, 0 duplicate/ignored, <0 store error. */
 int bstudy_record(broker_t *b, bstudy *s, uint64_t row, const char *status,
                   const char *reason, const double *out);
 /* Put rows back (a lost job); rows lost max_attempts times fail. */

@@ -316,29 +316,57 @@ size_t bstudy_take(bstudy *s, size_t max, uint64_t *rows, uint32_t *attempts)
     return k;
 }
 
+int bstudy_record_block(broker_t *b, bstudy *s, const uint64_t *rows, size_t n,
+                        char *const *status, char *const *reason, const double *out,
+                        size_t nout)
+{
+    if (!bstudy_active(s) || !s->bits)
+        return 0;
+    char err[TS_ERRLEN];
+    int stored = 0;
+    for (size_t i = 0; i < n;) {
+        uint64_t r = rows[i];
+        if (r >= s->rec.rows_total || BIT(s, r)) {
+            i++;
+            continue;
+        }
+        /* a run of consecutive rows, none stored yet: one chunk */
+        size_t k = i + 1;
+        while (k < n && rows[k] == rows[k - 1] + 1 && rows[k] < s->rec.rows_total &&
+               !BIT(s, rows[k]))
+            k++;
+        int rc = store_results_put(b->store, s->rec.id, r, k - i, out + i * nout, nout, err,
+                                   sizeof err);
+        for (size_t j = i; rc >= 0 && j < k; j++)
+            if (status && status[j])
+                rc = store_failure_put(b->store, s->rec.id, rows[j], status[j],
+                                       reason ? reason[j] : NULL, err, sizeof err);
+        if (rc < 0) {
+            bstudy_fail(b, s, "%s", err);
+            return rc;
+        }
+        for (size_t j = i; j < k; j++) {
+            SETBIT(s, rows[j]);
+            const char *st = status ? status[j] : NULL;
+            s->rec.rows_done++;
+            if (st)
+                s->rec.rows_failed++;
+            agg_add(&s->agg, st, out + j * nout);
+        }
+        s->uncommitted += k - i;
+        b->rows_recorded += k - i;
+        stored += (int)(k - i);
+        s->dirty = 1;
+        i = k;
+    }
+    return stored;
+}
+
 int bstudy_record(broker_t *b, bstudy *s, uint64_t row, const char *status,
                   const char *reason, const double *out)
 {
-    if (!bstudy_active(s) || !s->bits || row >= s->rec.rows_total || BIT(s, row))
-        return 0;
-    char err[TS_ERRLEN];
-    int rc = store_result_put(b->store, s->rec.id, row, status, reason, out,
-                              s->model ? s->model->noutputs : 0, err, sizeof err);
-    if (rc < 0) {
-        bstudy_fail(b, s, "%s", err);
-        return rc;
-    }
-    SETBIT(s, row);
-    if (rc == 0)
-        return 0;
-    s->rec.rows_done++;
-    if (status)
-        s->rec.rows_failed++;
-    agg_add(&s->agg, status, out);
-    s->uncommitted++;
-    s->dirty = 1;
-    b->rows_recorded++;
-    return 1;
+    char *st[1] = {(char *)status}, *why[1] = {(char *)reason};
+    return bstudy_record_block(b, s, &row, 1, st, why, out, s->model ? s->model->noutputs : 0);
 }
 
 void bstudy_requeue(broker_t *b, bstudy *s, uint64_t row, uint32_t attempts)

@@ -235,12 +235,7 @@ static int s_on_result(broker_t *b, bworker *w, const proto_msg *m, char *err, s
         if (s_outputs_match(s, &m->rows, err, errlen))
             return -1;
         const proto_rows *r = &m->rows;
-        for (size_t i = 0; i < r->n; i++) {
-            const char *st = r->status ? r->status[i] : NULL;
-            if (bstudy_record(b, s, r->row[i], st, st && r->reason ? r->reason[i] : NULL,
-                              r->out + i * r->nout) < 0)
-                break;
-        }
+        bstudy_record_block(b, s, r->row, r->n, r->status, r->reason, r->out, r->nout);
     }
     if (j && j->w == w) {
         double now = broker_now();

@@ -22,10 +22,10 @@ void broker_conf_defaults(broker_conf *c)
     c->max_msg_bytes = PROTO_DEF_MSG_BYTES;
     c->max_rows_per_study = 10000000;
     c->max_studies_queued = 1000;
-    c->max_rows_per_job = PROTO_DEF_ROWS_PER_MSG;
+    c->max_rows_per_job = 20000;
     c->min_rows_per_job = 1;
     c->first_rows_per_job = 1000;
-    c->job_ms = 100;
+    c->job_ms = 25;
     c->job_timeout_ms = 60000;
     c->max_attempts = 3;
     c->commit_ms = 100;

@@ -32,8 +32,8 @@ typedef struct {
 } broker_conf;
 
 /* Defaults: tcp://127.0.0.1:5555 and :5556, heartbeat 1000 ms x 3, 16 MiB
- * messages, 10^7 rows per study, 1000 studies queued, 100 000 rows per
- * job, adaptive batches 1..100000 aiming at 100 ms, first batch 1000, job
+ * messages, 10^7 rows per study, 1000 studies queued, 20 000 rows per
+ * job, adaptive batches 1..20000 aiming at 25 ms, first batch 1000, job
  * timeout 60 s, 3 attempts, commit every 100 ms, HWM 1000, linger 1000 ms,
  * log level info. Can't fail. */
 void broker_conf_defaults(broker_conf *c);

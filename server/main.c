@@ -4,6 +4,7 @@
 #include "server/conf.h"
 #include "server/slog.h"
 
+#include <malloc.h>
 #include <signal.h>
 #include <stdio.h>
 #include <string.h>
@@ -114,6 +115,10 @@ int main(int argc, char **argv)
         fprintf(stderr, "tsimoa-broker: %s\n", err);
         return 2;
     }
+    /* job and result buffers of a few MB come and go all the time: keep
+     * them in the heap instead of an mmap (and page faults) per message */
+    mallopt(M_MMAP_THRESHOLD, 8 << 20);
+    mallopt(M_TRIM_THRESHOLD, 16 << 20);
     struct sigaction sa;
     memset(&sa, 0, sizeof sa);
     sa.sa_handler = s_on_signal;

@@ -5,9 +5,14 @@
  *   studies(id INTEGER PRIMARY KEY AUTOINCREMENT, parent, name, kind, model,
  *           state, rows_total, rows_done, rows_failed, submitted, started,
  *           finished, message, grp, child_index, spec NOT NULL, driver)
- *   results(study, row, status, reason, out BLOB, PRIMARY KEY(study, row))
- *           WITHOUT ROWID: one outcome per (study, row); out holds the
- *           outputs as little-endian IEEE doubles, bit for bit
+ *   results(study, first, n, nout, out BLOB, PRIMARY KEY(study, first))
+ *           WITHOUT ROWID: a chunk of n consecutive rows from `first`;
+ *           out holds n x nout outputs as little-endian IEEE doubles, bit
+ *           for bit; chunks of a study never overlap (the broker stores a
+ *           row only if its done bitmap says it has no outcome yet)
+ *   failures(study, row, status, reason, PRIMARY KEY(study, row)): rows
+ *           whose flight failed (their outputs, NaN where none, are in
+ *           their chunk)
  *   analyses(study PRIMARY KEY, tables, created)
  * A row's inputs are not stored: they are a pure function of the stored
  * spec and the row number (core/study.h), regenerated when asked for. */
@@ -23,7 +28,7 @@
 
 struct store {
     sqlite3 *db;
-    sqlite3_stmt *put, *upd, *add, *apt;
+    sqlite3_stmt *put, *fput, *upd, *add, *apt;
     int in_txn;
     size_t pending;
     store_fault_fn fault;
@@ -37,8 +42,11 @@ static const char *s_schema =
     " state INTEGER NOT NULL, rows_total INTEGER, rows_done INTEGER, rows_failed INTEGER,"
     " submitted REAL, started REAL, finished REAL, message TEXT, grp TEXT,"
     " child_index INTEGER, spec TEXT NOT NULL, driver TEXT);"
-    "CREATE TABLE IF NOT EXISTS results(study INTEGER NOT NULL, row INTEGER NOT NULL,"
-    " status TEXT, reason TEXT, out BLOB, PRIMARY KEY(study, row)) WITHOUT ROWID;"
+    "CREATE TABLE IF NOT EXISTS results(study INTEGER NOT NULL, first INTEGER NOT NULL,"
+    " n INTEGER NOT NULL, nout INTEGER NOT NULL, out BLOB NOT NULL,"
+    " PRIMARY KEY(study, first)) WITHOUT ROWID;"
+    "CREATE TABLE IF NOT EXISTS failures(study INTEGER NOT NULL, row INTEGER NOT NULL,"
+    " status TEXT NOT NULL, reason TEXT, PRIMARY KEY(study, row)) WITHOUT ROWID;"
     "CREATE TABLE IF NOT EXISTS analyses(study INTEGER PRIMARY KEY, tables TEXT, created REAL);"
     "INSERT OR IGNORE INTO meta VALUES('schema', '1');";
 
@@ -90,7 +98,7 @@ store_t *store_open(const char *path, char *err, size_t errlen)
         ts_err(err, errlen, TS_ENOMEM, "out of memory");
         return NULL;
     }
-    int rc = sqlite3_open_v2(path, &s->db, SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE, NULL);
+    int rc = sqlite3_open_v2(path, &s->db, SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE | SQLITE_OPEN_NOMUTEX, NULL);
     if (rc != SQLITE_OK) {
         ts_err(err, errlen, TS_EIO, "cannot open the store %s: %s", path,
                s->db ? sqlite3_errmsg(s->db) : sqlite3_errstr(rc));
@@ -125,8 +133,11 @@ store_t *store_open(const char *path, char *err, size_t errlen)
     }
     sqlite3_finalize(q);
     if (sqlite3_prepare_v2(s->db,
-                           "INSERT OR IGNORE INTO results(study,row,status,reason,out) "
+                           "INSERT OR IGNORE INTO results(study,first,n,nout,out) "
                            "VALUES(?,?,?,?,?)", -1, &s->put, NULL) != SQLITE_OK ||
+        sqlite3_prepare_v2(s->db,
+                           "INSERT OR REPLACE INTO failures(study,row,status,reason) "
+                           "VALUES(?,?,?,?)", -1, &s->fput, NULL) != SQLITE_OK ||
         sqlite3_prepare_v2(s->db,
                            "UPDATE studies SET state=?, rows_total=?, rows_done=?, "
                            "rows_failed=?, started=?, finished=?, message=?, driver=? "
@@ -156,6 +167,7 @@ void store_close(store_t **sp)
     if (s->in_txn && s->db)
         store_commit(s, NULL, 0);
     sqlite3_finalize(s->put);
+    sqlite3_finalize(s->fput);
     sqlite3_finalize(s->upd);
     sqlite3_finalize(s->add);
     sqlite3_finalize(s->apt);
@@ -325,62 +337,123 @@ int store_studies_load(store_t *s, int (*cb)(void *ud, store_study *st), void *u
 
 /* ---- results -------------------------------------------------------- */
 
-int store_result_put(store_t *s, uint64_t study, uint64_t row, const char *status,
-                     const char *reason, const double *out, size_t nout, char *err,
-                     size_t errlen)
+int store_results_put(store_t *s, uint64_t study, uint64_t first, size_t n,
+                      const double *out, size_t nout, char *err, size_t errlen)
 {
+    if (n == 0 || n * nout > (size_t)INT32_MAX / sizeof(double))
+        return ts_err(err, errlen, TS_EINVAL, "store: bad chunk of %zu rows", n);
     int rc = s_begin(s, err, errlen);
     if (rc)
         return rc;
     sqlite3_stmt *q = s->put;
     sqlite3_bind_int64(q, 1, (sqlite3_int64)study);
-    sqlite3_bind_int64(q, 2, (sqlite3_int64)row);
-    s_bind_text(q, 3, status);
-    s_bind_text(q, 4, status ? (reason ? reason : "") : NULL);
+    sqlite3_bind_int64(q, 2, (sqlite3_int64)first);
+    sqlite3_bind_int64(q, 3, (sqlite3_int64)n);
+    sqlite3_bind_int64(q, 4, (sqlite3_int64)nout);
     /* x86 and every little-endian host store the doubles as they are */
-    sqlite3_bind_blob(q, 5, out, (int)(nout * sizeof(double)), SQLITE_STATIC);
+    sqlite3_bind_blob(q, 5, out, (int)(n * nout * sizeof(double)), SQLITE_STATIC);
     int r = s_step(s, "result_put", q);
     sqlite3_reset(q);
     sqlite3_clear_bindings(q);
     if (r != SQLITE_DONE)
-        return s_dberr(s, r, "storing a result", err, errlen);
+        return s_dberr(s, r, "storing results", err, errlen);
     int changed = sqlite3_changes(s->db) > 0;
-    s->pending += (size_t)changed;
+    s->pending += changed ? n : 0;
     return changed;
+}
+
+int store_failure_put(store_t *s, uint64_t study, uint64_t row, const char *status,
+                      const char *reason, char *err, size_t errlen)
+{
+    int rc = s_begin(s, err, errlen);
+    if (rc)
+        return rc;
+    sqlite3_stmt *q = s->fput;
+    sqlite3_bind_int64(q, 1, (sqlite3_int64)study);
+    sqlite3_bind_int64(q, 2, (sqlite3_int64)row);
+    s_bind_text(q, 3, status ? status : "failed");
+    s_bind_text(q, 4, reason ? reason : "");
+    int r = s_step(s, "failure_put", q);
+    sqlite3_reset(q);
+    if (r != SQLITE_DONE)
+        return s_dberr(s, r, "storing a failure", err, errlen);
+    return TS_OK;
+}
+
+int store_result_put(store_t *s, uint64_t study, uint64_t row, const char *status,
+                     const char *reason, const double *out, size_t nout, char *err,
+                     size_t errlen)
+{
+    int rc = store_results_put(s, study, row, 1, out, nout, err, errlen);
+    if (rc == 1 && status) {
+        int r2 = store_failure_put(s, study, row, status, reason, err, errlen);
+        if (r2)
+            return r2;
+    }
+    return rc;
 }
 
 long long store_results_scan(store_t *s, uint64_t study, uint64_t from, uint64_t limit,
                              store_row_fn cb, void *ud, char *err, size_t errlen)
 {
-    sqlite3_stmt *q = NULL;
+    sqlite3_stmt *q = NULL, *f = NULL;
     if (sqlite3_prepare_v2(s->db,
-                           "SELECT row,status,reason,out FROM results WHERE study=? AND row>=? "
-                           "ORDER BY row LIMIT ?", -1, &q, NULL) != SQLITE_OK)
+                           "SELECT first,n,nout,out FROM results WHERE study=?1 AND first >= "
+                           "(SELECT coalesce(max(first), 0) FROM results WHERE study=?1 AND "
+                           "first <= ?2) ORDER BY first", -1, &q, NULL) != SQLITE_OK ||
+        sqlite3_prepare_v2(s->db,
+                           "SELECT row,status,reason FROM failures WHERE study=? AND row>=? "
+                           "ORDER BY row", -1, &f, NULL) != SQLITE_OK) {
+        sqlite3_finalize(q);
         return ts_err(err, errlen, TS_EIO, "store: %s", sqlite3_errmsg(s->db));
+    }
     sqlite3_bind_int64(q, 1, (sqlite3_int64)study);
     sqlite3_bind_int64(q, 2, (sqlite3_int64)from);
-    sqlite3_bind_int64(q, 3, limit ? (sqlite3_int64)limit : -1);
+    sqlite3_bind_int64(f, 1, (sqlite3_int64)study);
+    sqlite3_bind_int64(f, 2, (sqlite3_int64)from);
+    /* the failures cursor runs alongside the chunks */
+    int fr = s_step(s, "results_scan", f);
     long long n = 0;
-    int r;
+    int r, stop = 0;
     double buf[256];
-    while ((r = s_step(s, "results_scan", q)) == SQLITE_ROW) {
-        int bytes = sqlite3_column_bytes(q, 3);
-        const void *blob = sqlite3_column_blob(q, 3);
-        size_t nout = (size_t)bytes / sizeof(double);
-        if (nout > 256)
-            nout = 256;
-        if (blob)
-            memcpy(buf, blob, nout * sizeof(double));
-        n++;
-        if (cb && cb(ud, (uint64_t)sqlite3_column_int64(q, 0),
-                     (const char *)sqlite3_column_text(q, 1),
-                     (const char *)sqlite3_column_text(q, 2), buf, nout))
+    while (!stop && (r = s_step(s, "results_scan", q)) == SQLITE_ROW) {
+        uint64_t first = (uint64_t)sqlite3_column_int64(q, 0);
+        uint64_t cnt = (uint64_t)sqlite3_column_int64(q, 1);
+        size_t nout = (size_t)sqlite3_column_int64(q, 2);
+        const unsigned char *blob = sqlite3_column_blob(q, 3);
+        size_t bytes = (size_t)sqlite3_column_bytes(q, 3);
+        if (nout > 256 || bytes != cnt * nout * sizeof(double)) {
+            r = SQLITE_CORRUPT;
             break;
+        }
+        for (uint64_t i = 0; i < cnt; i++) {
+            uint64_t row = first + i;
+            if (row < from)
+                continue;
+            if (limit && (uint64_t)n >= limit) {
+                stop = 1;
+                break;
+            }
+            while (fr == SQLITE_ROW && (uint64_t)sqlite3_column_int64(f, 0) < row)
+                fr = s_step(s, "results_scan", f);
+            const char *st = NULL, *why = NULL;
+            if (fr == SQLITE_ROW && (uint64_t)sqlite3_column_int64(f, 0) == row) {
+                st = (const char *)sqlite3_column_text(f, 1);
+                why = (const char *)sqlite3_column_text(f, 2);
+            }
+            memcpy(buf, blob + i * nout * sizeof(double), nout * sizeof(double));
+            n++;
+            if (cb && cb(ud, row, st, why, buf, nout)) {
+                stop = 1;
+                break;
+            }
+        }
     }
     long long rc = n;
-    if (r != SQLITE_ROW && r != SQLITE_DONE)
+    if (!stop && r != SQLITE_ROW && r != SQLITE_DONE)
         rc = s_dberr(s, r, "reading results", err, errlen);
     sqlite3_finalize(q);
+    sqlite3_finalize(f);
     return rc;
 }
 
@@ -389,7 +462,8 @@ int store_results_count(store_t *s, uint64_t study, uint64_t *done, uint64_t *fa
 {
     sqlite3_stmt *q = NULL;
     if (sqlite3_prepare_v2(s->db,
-                           "SELECT count(*), count(status) FROM results WHERE study=?", -1, &q,
+                           "SELECT (SELECT coalesce(sum(n), 0) FROM results WHERE study=?1),"
+                           " (SELECT count(*) FROM failures WHERE study=?1)", -1, &q,
                            NULL) != SQLITE_OK)
         return ts_err(err, errlen, TS_EIO, "store: %s", sqlite3_errmsg(s->db));
     sqlite3_bind_int64(q, 1, (sqlite3_int64)study);

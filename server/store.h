@@ -3,7 +3,9 @@
  * batched transactions that the broker commits every commit_ms, so a
  * kill -9 loses at most the last uncommitted batch (those rows are simply
  * flown again) and never leaves a half-written row. A study is committed
- * before its submit is answered.
+ * before its submit is answered. Outputs are stored in chunks of
+ * consecutive rows (one SQLite row per chunk, not per row: at 10^6 rows
+ * per study the per-row statement cost would dominate the broker).
  *
  * Every SQLite call that touches the database goes through one seam
  * (s_step / s_exec in store.c) that first asks an optional fault hook:
@@ -52,9 +54,18 @@ int store_study_add(store_t *s, store_study *st, char *err, size_t errlen);
  * batch; committed by store_commit). TS_EIO on failure. */
 int store_study_update(store_t *s, const store_study *st, char *err, size_t errlen);
 
-/* Record one row's outcome in the open batch. status NULL = normal;
- * out[nout] the outputs (NaN kept). Returns 1 if stored, 0 if the row was
- * already stored (the duplicate is ignored), TS_EIO on failure. */
+/* Record the outputs of rows first .. first+n-1 (consecutive) as one
+ * chunk in the open batch: out[n * nout], NaN kept. The caller (the
+ * broker's done bitmap) guarantees none of them is stored yet; a chunk
+ * starting at a stored chunk's first row is refused as a duplicate.
+ * Returns 1 if stored, 0 if it was a duplicate, TS_EIO on failure. */
+int store_results_put(store_t *s, uint64_t study, uint64_t first, size_t n,
+                      const double *out, size_t nout, char *err, size_t errlen);
+/* Mark a stored row as failed with the model's status and a reason. */
+int store_failure_put(store_t *s, uint64_t study, uint64_t row, const char *status,
+                      const char *reason, char *err, size_t errlen);
+/* One row: store_results_put with n = 1, plus store_failure_put when
+ * status is not NULL. Returns like store_results_put. */
 int store_result_put(store_t *s, uint64_t study, uint64_t row, const char *status,
                      const char *reason, const double *out, size_t nout,
                      char *err, size_t errlen);

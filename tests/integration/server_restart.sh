@@ -34,6 +34,12 @@ wait_done() {
     return 1
 }
 dbq() { sqlite3 "$T_DIR/r.db" "$1"; }
+# every row of a study with its inputs, status and outputs (full precision)
+dump() { t_client results "$1" --csv >"$T_DIR/rows-$1.txt"; }
+# rows stored for a study (chunks of consecutive rows)
+nstored() { dbq "select coalesce(sum(n), 0) from results where study=$1"; }
+# chunks of a study overlapping another chunk (must be 0)
+overlaps() { dbq "select count(*) from results a join results b on a.study = b.study and a.first < b.first and b.first < a.first + a.n where a.study=$1"; }
 
 t_check "broker starts on free ports and writes the endpoints file" t_start_broker r \
     --set heartbeat_ms=250 --set commit_ms=50
@@ -45,7 +51,7 @@ before=$(wait_rows "$id" $((rows / 10)))
 kill -KILL "$T_BROKER_PID"; wait "$T_BROKER_PID" 2>/dev/null
 t_diag "broker killed with SIGKILL at about $before of $rows rows"
 t_check "the kill came mid-study" test "$before" -lt "$rows"
-stored=$(dbq "select count(*) from results where study=$id")
+stored=$(nstored "$id")
 t_check "rows were stored before the crash ($stored)" test "$stored" -gt 0
 t_check "the store is consistent after kill -9" test "$(dbq 'pragma integrity_check')" = ok
 
@@ -55,14 +61,16 @@ t_check "the restarted broker resumes the study from the $stored stored rows" \
     grep -q "study $id .* resumed: $stored of $rows rows stored" "$T_DIR/r-broker.log"
 t_check "the study completes after the restart" wait_done "$id"
 t_check "every row is stored exactly once" \
-    test "$(dbq "select count(*), count(distinct row), min(row), max(row) from results where study=$id")" = "$rows|$rows|0|$((rows - 1))"
+    test "$(nstored "$id")|$(overlaps "$id")|$(dbq "select min(first), max(first + n) from results where study=$id")" = "$rows|0|0|$rows"
 t_check "status counts every row" sh -c "'$TSIMOA_BIN/tsimoa' --broker '$cl' status $id | grep -q ' $rows/$rows rows'"
 
 # the same spec undisturbed: identical rows, bit for bit
 id2=$(t_client submit "$spec" | sed -n 's/.* as study \([0-9]*\).*/\1/p')
 t_check "the undisturbed run completes" wait_done "$id2"
-d=$(dbq "select count(*) from results a join results b on a.row = b.row where a.study=$id and b.study=$id2 and a.out is b.out and a.status is b.status")
-t_check "the interrupted run's rows equal the undisturbed run's ($d of $rows)" test "$d" = "$rows"
+dump "$id"; dump "$id2"
+t_check "the interrupted run's rows equal the undisturbed run's, bit for bit" \
+    cmp -s "$T_DIR/rows-$id.txt" "$T_DIR/rows-$id2.txt"
+t_check "and there are $rows of them" test "$(wc -l <"$T_DIR/rows-$id.txt")" -eq $((rows + 1))
 
 # SIGTERM mid-study: clean stop, the study resumes afterwards
 id3=$(t_client submit "$spec" | sed -n 's/.* as study \([0-9]*\).*/\1/p')
@@ -73,6 +81,7 @@ t_check "it told the workers to disconnect" grep -q "telling [0-9]* workers to d
 t_check "the store is consistent after SIGTERM" test "$(dbq 'pragma integrity_check')" = ok
 t_start_broker r --clients "$cl" --workers "$wk" --set heartbeat_ms=250
 t_check "after SIGTERM the study resumes and completes" wait_done "$id3"
-d=$(dbq "select count(*) from results a join results b on a.row = b.row where a.study=$id3 and b.study=$id2 and a.out is b.out")
-t_check "and its rows equal the undisturbed run's ($d of $rows)" test "$d" = "$rows"
+dump "$id3"
+t_check "and its rows equal the undisturbed run's, bit for bit" \
+    cmp -s "$T_DIR/rows-$id3.txt" "$T_DIR/rows-$id2.txt"
 [ "$T_FAILED" -eq 0 ]

@@ -201,6 +201,35 @@ static void injected_io_errors_should_be_reported(void **state)
     store_close(&s);
 }
 
+static void chunks_should_read_back_row_by_row(void **state)
+{
+    (void)state;
+    char err[TS_ERRLEN];
+    store_t *s = store_open(s_path, err, sizeof err);
+    uint64_t id = s_add(s, "g", 100);
+    double out[10][2];
+    for (int i = 0; i < 10; i++)
+        out[i][0] = i + 0.25, out[i][1] = -i;
+    /* rows 10..14 and 20..24 as two chunks, row 12 failed */
+    assert_int_equal(store_results_put(s, id, 10, 5, &out[0][0], 2, err, sizeof err), 1);
+    assert_int_equal(store_results_put(s, id, 20, 5, &out[5][0], 2, err, sizeof err), 1);
+    assert_int_equal(store_results_put(s, id, 20, 5, &out[5][0], 2, err, sizeof err), 0);
+    assert_int_equal(store_failure_put(s, id, 12, "timeout", "3000 s", err, sizeof err), 0);
+    assert_int_equal(store_commit(s, err, sizeof err), 0);
+    s_seen c = {0};
+    assert_int_equal(store_results_scan(s, id, 12, 4, s_collect, &c, err, sizeof err), 4);
+    uint64_t want[] = {12, 13, 14, 20};
+    assert_memory_equal(c.rows, want, sizeof want);
+    assert_string_equal(c.status[0], "timeout");
+    assert_string_equal(c.status[1], "");
+    assert_true(c.out[0][0] == 2.25 && c.out[3][0] == 5.25);
+    uint64_t done = 0, failed = 0;
+    store_results_count(s, id, &done, &failed, err, sizeof err);
+    assert_int_equal(done, 10);
+    assert_int_equal(failed, 1);
+    store_close(&s);
+}
+
 static int s_count_studies(void *ud, store_study *st)
 {
     (*(int *)ud)++;
@@ -264,6 +293,7 @@ int main(void)
                                         s_teardown),
         cmocka_unit_test_setup_teardown(studies_and_analyses_should_round_trip, s_setup,
                                         s_teardown),
+        cmocka_unit_test_setup_teardown(chunks_should_read_back_row_by_row, s_setup, s_teardown),
         cmocka_unit_test_setup_teardown(a_foreign_file_should_be_refused, s_setup, s_teardown),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
