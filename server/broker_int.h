@@ -6,7 +6,6 @@
 #define TS_BROKER_INT_H
 
 #include "proto/proto.h"
-#include "server/agg.h"
 #include "server/broker.h"
 #include "server/conf.h"
 #include "server/plan.h"
@@ -33,7 +32,7 @@ typedef struct bstudy {
     size_t nrq, caprq;
     uint64_t inflight;        /* rows out in jobs */
     uint64_t uncommitted;     /* rows recorded since the last commit */
-    agg_t agg;
+    struct report_acc *racc;  /* streaming statistics (core/report.h) */
     double run_t0;            /* monotonic s when this process began running it */
     uint64_t run_done0;       /* rows_done then */
     int dirty;                /* rec changed since last written */
@@ -120,7 +119,11 @@ void bstudy_info(broker_t *b, const bstudy *s, proto_study *info);
 void bstudy_commit(broker_t *b);
 /* Tables of a finished study as cJSON (new; NULL if none). */
 cJSON *bstudy_tables(broker_t *b, const bstudy *s);
-/* Finish with these tables (taken) and wake the parent's driver. */
+/* The analysis library's report of a study whose rows are all stored
+ * (core/report.h report_build, rows read back from the store). */
+int bstudy_report(broker_t *b, bstudy *s, cJSON **out, char *err, size_t errlen);
+/* Finish with these tables (taken; NULL: bstudy_report's) and wake the
+ * parent's driver. */
 void bstudy_finish(broker_t *b, bstudy *s, cJSON *tables);
 void bstudy_free_all(broker_t *b);
 

@@ -4,6 +4,8 @@
 #include "server/broker_int.h"
 
 #include "core/err.h"
+#include "core/report.h"
+#include "core/study.h"
 #include "server/driver.h"
 #include "server/slog.h"
 
@@ -37,6 +39,7 @@ int bstudy_has_work(const bstudy *s)
 
 static void s_release(bstudy *s)
 {
+    report_acc_destroy(&s->racc);
     free(s->bits);
     s->bits = NULL;
     free(s->rq);
@@ -56,6 +59,7 @@ static void s_append(broker_t *b, bstudy *s)
 static void s_free(bstudy *s)
 {
     s_release(s);
+    report_acc_destroy(&s->racc);
     plan_destroy(&s->plan);
     free(s->rec.spec);
     free(s->rec.driver);
@@ -79,7 +83,12 @@ static int s_activate(bstudy *s)
     if (!s->bits)
         return TS_ENOMEM;
     s->cursor = 0;
-    agg_init(&s->agg, s->model ? s->model->noutputs : 0);
+    report_acc_destroy(&s->racc);
+    if (s->plan && study_get_kind(plan_study(s->plan)) != STUDY_CAMPAIGN) {
+        s->racc = report_acc_new(plan_study(s->plan), NULL, 0);
+        if (!s->racc)
+            return TS_ENOMEM;
+    }
     return TS_OK;
 }
 
@@ -168,6 +177,16 @@ int bstudy_submit(broker_t *b, const char *spec, size_t len, uint64_t parent,
     return TS_OK;
 }
 
+/* The model status index of a stored status name (unknown ones, such as
+ * "lost" or "invalid_input", count as the report's "unknown"). */
+static int s_status_index(const bstudy *s, const char *status)
+{
+    if (!status)
+        return 0;
+    int k = s->model ? model_status_index(s->model, status) : -1;
+    return k > 0 ? k : (int)(s->model ? s->model->nstatuses : 1);
+}
+
 /* ---- resume --------------------------------------------------------- */
 
 typedef struct {
@@ -186,8 +205,8 @@ static int s_scan_row(void *ud, uint64_t row, const char *status, const char *re
     s->rec.rows_done++;
     if (status)
         s->rec.rows_failed++;
-    if (nout >= s->agg.nout)
-        agg_add(&s->agg, status, out);
+    if (s->racc && s->model && nout >= s->model->noutputs)
+        report_acc_add(s->racc, out, s_status_index(s, status));
     return 0;
 }
 
@@ -351,7 +370,8 @@ int bstudy_record_block(broker_t *b, bstudy *s, const uint64_t *rows, size_t n,
             s->rec.rows_done++;
             if (st)
                 s->rec.rows_failed++;
-            agg_add(&s->agg, st, out + j * nout);
+            if (s->racc)
+                report_acc_add(s->racc, out + j * nout, s_status_index(s, st));
         }
         s->uncommitted += k - i;
         b->rows_recorded += k - i;
@@ -377,8 +397,8 @@ void bstudy_requeue(broker_t *b, bstudy *s, uint64_t row, uint32_t attempts)
         char why[128];
         snprintf(why, sizeof why,
                  "lost %u times (worker died or timed out while flying this row)", attempts);
-        double nan_out[AGG_MAX_OUT];
-        for (size_t j = 0; j < AGG_MAX_OUT; j++)
+        double nan_out[PROTO_MAX_COLS];
+        for (size_t j = 0; j < PROTO_MAX_COLS; j++)
             nan_out[j] = NAN;
         bstudy_record(b, s, row, "lost", why, nan_out);
         return;
@@ -395,6 +415,58 @@ void bstudy_requeue(broker_t *b, bstudy *s, uint64_t row, uint32_t attempts)
     }
     s->rq[s->nrq].row = row;
     s->rq[s->nrq++].attempts = attempts;
+}
+
+/* ---- the report ------------------------------------------------------ */
+
+typedef struct {
+    broker_t *b;
+    bstudy *s;
+    uint64_t first;
+    size_t n, nout;
+    double *out;
+    int *status;
+} s_rows_ctx;
+
+static int s_rows_row(void *ud, uint64_t row, const char *status, const char *reason,
+                      const double *out, size_t nout)
+{
+    (void)reason;
+    s_rows_ctx *c = ud;
+    if (row < c->first || row >= c->first + c->n)
+        return 1;
+    size_t i = (size_t)(row - c->first);
+    memcpy(c->out + i * c->nout, out, (nout < c->nout ? nout : c->nout) * sizeof *out);
+    c->status[i] = s_status_index(c->s, status);
+    return 0;
+}
+
+/* report_rows_fn: rows first .. first+n-1 from the store. */
+static int s_rows_fn(void *ctx, uint64_t first, size_t n, double *out, int *status)
+{
+    s_rows_ctx *c = ctx;
+    c->first = first;
+    c->n = n;
+    c->out = out;
+    c->status = status;
+    for (size_t i = 0; i < n; i++)
+        status[i] = -1;
+    for (size_t i = 0; i < n * c->nout; i++)
+        out[i] = NAN;
+    long long got = store_results_scan(c->b->store, c->s->rec.id, first, n, s_rows_row, c,
+                                       NULL, 0);
+    return got < 0 ? (int)got : 0;
+}
+
+int bstudy_report(broker_t *b, bstudy *s, cJSON **out, char *err, size_t errlen)
+{
+    *out = NULL;
+    if (!s->plan || !s->model)
+        return ts_err(err, errlen, TS_EINVAL, "study %" PRIu64 " has no parsed spec", s->rec.id);
+    if (store_pending(b->store))
+        bstudy_commit(b);
+    s_rows_ctx c = {b, s, 0, 0, s->model->noutputs, NULL, NULL};
+    return report_build(plan_study(s->plan), s->racc, s_rows_fn, &c, out, err, errlen);
 }
 
 /* ---- ends of a study's life ----------------------------------------- */
@@ -418,13 +490,9 @@ void bstudy_finish(broker_t *b, bstudy *s, cJSON *tables)
         return;
     }
     char err[TS_ERRLEN];
-    if (!tables && s->model) {
-        int idx[AGG_MAX_OUT];
-        size_t ni = s->plan ? plan_responses(s->plan, idx, AGG_MAX_OUT) : 0;
-        const char *names[AGG_MAX_OUT];
-        for (size_t j = 0; j < s->model->noutputs && j < AGG_MAX_OUT; j++)
-            names[j] = s->model->outputs[j].name;
-        tables = agg_tables(&s->agg, s->rec.name, names, idx, ni, s->rec.rows_total);
+    if (!tables && s->plan && bstudy_report(b, s, &tables, err, sizeof err)) {
+        bstudy_fail(b, s, "the analysis failed: %s", err);
+        return;
     }
     if (tables) {
         char *txt = cJSON_PrintUnformatted(tables);

@@ -24,146 +24,6 @@
 #include <stdlib.h>
 #include <string.h>
 
-#define R_MAX_RESP 8
-
-typedef struct {
-    double n, mean, m2, sumsq, suminv2;
-} s_acc;
-
-typedef struct {
-    const study_t *s;
-    uint64_t n_outer, n_inner;
-    size_t nresp;
-    int resp[R_MAX_RESP];
-    s_acc *acc; /* n_inner x nresp */
-} s_ctx;
-
-static int s_row(void *ud, uint64_t row, const char *status, const char *reason,
-                 const double *out, size_t nout)
-{
-    (void)reason;
-    s_ctx *c = ud;
-    if (status || c->n_outer == 0)
-        return 0;
-    uint64_t inner = row / c->n_outer;
-    if (inner >= c->n_inner)
-        return 0;
-    for (size_t k = 0; k < c->nresp; k++) {
-        if ((size_t)c->resp[k] >= nout)
-            continue;
-        double y = out[c->resp[k]];
-        if (!isfinite(y))
-            continue;
-        s_acc *a = &c->acc[inner * c->nresp + k];
-        a->n += 1;
-        double d = y - a->mean;
-        a->mean += d / a->n;
-        a->m2 += d * (y - a->mean);
-        a->sumsq += y * y;
-        a->suminv2 += y != 0 ? 1 / (y * y) : INFINITY;
-    }
-    return 0;
-}
-
-static double s_sn(const s_acc *a, const study_sn *sn)
-{
-    if (a->n < 1)
-        return NAN;
-    switch (sn->type) {
-    case STUDY_SN_NOMINAL:
-        return -10 * log10(a->m2 / a->n + (a->mean - sn->target) * (a->mean - sn->target));
-    case STUDY_SN_NOMINAL_VAR:
-        return a->n >= 2 ? 10 * log10(a->mean * a->mean / (a->m2 / (a->n - 1))) : NAN;
-    case STUDY_SN_SMALLER:
-        return -10 * log10(a->sumsq / a->n);
-    case STUDY_SN_LARGER:
-        return -10 * log10(a->suminv2 / a->n);
-    }
-    return NAN;
-}
-
-/* The robust tables from the stored rows. */
-static cJSON *s_tables(broker_t *b, bstudy *p, char *err, size_t errlen)
-{
-    s_ctx c;
-    memset(&c, 0, sizeof c);
-    c.s = plan_study(p->plan);
-    c.n_inner = study_n_inner(c.s);
-    c.n_outer = study_n_outer(c.s);
-    const model_t *md = study_model(c.s);
-    const study_analysis *an = study_get_analysis(c.s);
-    c.nresp = plan_responses(p->plan, c.resp, R_MAX_RESP);
-    c.acc = calloc(c.n_inner * c.nresp + 1, sizeof *c.acc);
-    if (!c.acc) {
-        ts_err(err, errlen, TS_ENOMEM, "out of memory");
-        return NULL;
-    }
-    bstudy_commit(b);
-    if (store_results_scan(b->store, p->rec.id, 0, 0, s_row, &c, err, errlen) < 0) {
-        free(c.acc);
-        return NULL;
-    }
-    const study_design *inner = study_get_inner(c.s);
-    cJSON *o = cJSON_CreateObject();
-    cJSON_AddStringToObject(o, "kind", "robust");
-    cJSON *fac = cJSON_AddArrayToObject(o, "factors");
-    for (size_t f = 0; inner && f < inner->nfactors; f++)
-        cJSON_AddItemToArray(fac, cJSON_CreateString(inner->factors[f].name));
-    cJSON *rows = cJSON_AddArrayToObject(o, "rows");
-    int lev[STUDY_MAX_FACTORS];
-    for (uint64_t i = 0; i < c.n_inner; i++) {
-        cJSON *r = cJSON_CreateObject();
-        cJSON_AddItemToArray(rows, r);
-        cJSON_AddNumberToObject(r, "inner", (double)i + 1);
-        cJSON *lv = cJSON_AddArrayToObject(r, "levels");
-        if (study_row_inner_levels(c.s, i, lev, NULL, 0) == 0)
-            for (size_t f = 0; inner && f < inner->nfactors; f++)
-                cJSON_AddItemToArray(lv, cJSON_CreateNumber(lev[f] + 1));
-        for (size_t k = 0; k < c.nresp; k++) {
-            const s_acc *a = &c.acc[i * c.nresp + k];
-            cJSON *rj = cJSON_AddObjectToObject(r, md->outputs[c.resp[k]].name);
-            cJSON_AddNumberToObject(rj, "n", a->n);
-            drv_add_num(rj, "mean", a->n >= 1 ? a->mean : NAN);
-            drv_add_num(rj, "sd", a->n >= 2 ? sqrt(a->m2 / (a->n - 1)) : NAN);
-            cJSON *sn = cJSON_AddArrayToObject(rj, "sn");
-            for (size_t q = 0; an && q < an->nsn; q++)
-                if (strcmp(an->sn[q].response, md->outputs[c.resp[k]].name) == 0) {
-                    cJSON *e = cJSON_CreateObject();
-                    cJSON_AddNumberToObject(e, "type", an->sn[q].type);
-                    drv_add_num(e, "target", an->sn[q].target);
-                    drv_add_num(e, "sn", s_sn(a, &an->sn[q]));
-                    cJSON_AddItemToArray(sn, e);
-                }
-        }
-    }
-    /* response table: mean over inner rows at each level of each factor */
-    cJSON *resp = cJSON_AddArrayToObject(o, "response_table");
-    for (size_t k = 0; inner && k < c.nresp; k++)
-        for (size_t f = 0; f < inner->nfactors; f++) {
-            int nl = inner->factors[f].nlevels > 0 ? inner->factors[f].nlevels : 3;
-            if (nl > STUDY_MAX_LEVELS)
-                nl = STUDY_MAX_LEVELS;
-            double sum[STUDY_MAX_LEVELS] = {0}, cnt[STUDY_MAX_LEVELS] = {0};
-            for (uint64_t i = 0; i < c.n_inner; i++)
-                if (study_row_inner_levels(c.s, i, lev, NULL, 0) == 0 && lev[f] >= 0 &&
-                    lev[f] < nl && c.acc[i * c.nresp + k].n > 0) {
-                    sum[lev[f]] += c.acc[i * c.nresp + k].mean;
-                    cnt[lev[f]] += 1;
-                }
-            cJSON *e = cJSON_CreateObject();
-            cJSON_AddItemToArray(resp, e);
-            cJSON_AddStringToObject(e, "response", md->outputs[c.resp[k]].name);
-            cJSON_AddStringToObject(e, "factor", inner->factors[f].name);
-            cJSON *m = cJSON_AddArrayToObject(e, "level_means");
-            for (int l = 0; l < nl; l++) {
-                double v = cnt[l] > 0 ? sum[l] / cnt[l] : NAN;
-                cJSON_AddItemToArray(m, isfinite(v) ? cJSON_CreateNumber(v) : cJSON_CreateNull());
-            }
-        }
-    free(c.acc);
-    return o;
-}
-
 static int s_nverify(const study_t *s)
 {
     const study_analysis *an = study_get_analysis(s);
@@ -257,27 +117,25 @@ static int s_on_child_done(broker_t *b, bstudy *p, bstudy *child, char *err, siz
     }
     if (adjust && n == (size_t)nv)
         return s_spawn_adjusted(b, p, kids[0], err, errlen);
-    cJSON *t = drv_report(p->rec.name, "robust design: inner x outer, verification, adjustment");
-    cJSON *items = t ? cJSON_GetObjectItem(t, "items") : NULL;
-    cJSON *rt = s_tables(b, p, err, errlen);
-    if (!items || !rt) {
-        cJSON_Delete(t);
-        cJSON_Delete(rt);
-        return err && err[0] ? TS_EIO : TS_ENOMEM;
-    }
-    cJSON_AddItemToArray(items, rt);
-    for (size_t i = 0; i < n && i < 16; i++) {
-        cJSON *e = cJSON_CreateObject();
-        char id[21];
-        proto_id_format(kids[i]->rec.id, id);
-        cJSON_AddStringToObject(e, "kind", "child");
-        cJSON_AddStringToObject(e, "study", id);
-        cJSON_AddStringToObject(e, "name", kids[i]->rec.name);
-        cJSON_AddStringToObject(e, "group", kids[i]->rec.group);
+    /* the library's report of the robust rows, with each child's report
+     * appended as a titled section */
+    cJSON *t = NULL;
+    int rc = bstudy_report(b, p, &t, err, errlen);
+    if (rc)
+        return rc;
+    cJSON *sec = cJSON_GetObjectItemCaseSensitive(t, "sections");
+    if (!sec)
+        sec = cJSON_AddArrayToObject(t, "sections");
+    for (size_t i = 0; sec && i < n && i < 16; i++) {
         cJSON *ct = bstudy_tables(b, kids[i]);
-        if (ct)
-            cJSON_AddItemToObject(e, "tables", ct);
-        cJSON_AddItemToArray(items, e);
+        if (!ct)
+            continue;
+        char title[512];
+        snprintf(title, sizeof title, "%s run: %s (study %llu)", kids[i]->rec.group,
+                 kids[i]->rec.name, (unsigned long long)kids[i]->rec.id);
+        cJSON_DeleteItemFromObjectCaseSensitive(ct, "title");
+        cJSON_AddStringToObject(ct, "title", title);
+        cJSON_AddItemToArray(sec, ct);
     }
     bstudy_finish(b, p, t);
     return TS_OK;

@@ -4,29 +4,6 @@
 #include <math.h>
 #include <string.h>
 
-cJSON *drv_report(const char *title, const char *source)
-{
-    cJSON *r = cJSON_CreateObject();
-    if (!r)
-        return NULL;
-    cJSON_AddStringToObject(r, "kind", "report");
-    cJSON_AddStringToObject(r, "title", title ? title : "");
-    cJSON_AddStringToObject(r, "source", source ? source : "");
-    if (!cJSON_AddArrayToObject(r, "items")) {
-        cJSON_Delete(r);
-        return NULL;
-    }
-    return r;
-}
-
-void drv_add_num(cJSON *o, const char *key, double x)
-{
-    if (isfinite(x))
-        cJSON_AddNumberToObject(o, key, x);
-    else
-        cJSON_AddNullToObject(o, key);
-}
-
 static double s_find(const cJSON *j, const char *response, const char *what, int depth)
 {
     if (!j || depth > 8)

@@ -1,17 +1,12 @@
-/* drv_util.h - small helpers shared by the composite-study drivers:
- * building report tables and reading statistics back from a child's. */
+/* drv_util.h - helpers shared by the composite-study drivers: reading a
+ * statistic back from a child's report. */
 #ifndef TS_DRV_UTIL_H
 #define TS_DRV_UTIL_H
 
 #include <cjson/cJSON.h>
 
-/* {"kind": "report", "title": title, "source": source, "items": []}; NULL
- * if out of memory. */
-cJSON *drv_report(const char *title, const char *source);
-/* Add a number, or null when x is not finite. */
-void drv_add_num(cJSON *o, const char *key, double x);
-/* From a study's tables (agg_tables' layout, or any "stats" item with a
- * "name"), the field what ("mean", "sd") of the response; NaN if absent. */
+/* From a study's report, the field what ("mean", "sd") of the "stats"
+ * section named response; NaN if absent. */
 double drv_stat(const cJSON *tables, const char *response, const char *what);
 
 #endif
