@@ -419,43 +419,70 @@ void bstudy_requeue(broker_t *b, bstudy *s, uint64_t row, uint32_t attempts)
 
 /* ---- the report ------------------------------------------------------ */
 
+/* Row source for report_build: reads whole chunks and keeps the last one,
+ * since the report asks for consecutive batches; failures come from a
+ * scan of the (few) failed rows in the batch range. */
 typedef struct {
     broker_t *b;
     bstudy *s;
-    uint64_t first;
-    size_t n, nout;
-    double *out;
-    int *status;
+    size_t nout;
+    uint64_t cfirst, cn;      /* cached chunk */
+    size_t cnout;
+    double *cout;
+    int *status;              /* current batch */
+    uint64_t first, n;
 } s_rows_ctx;
 
-static int s_rows_row(void *ud, uint64_t row, const char *status, const char *reason,
+static int s_fail_row(void *ud, uint64_t row, const char *status, const char *reason,
                       const double *out, size_t nout)
 {
-    (void)reason;
+    (void)reason, (void)out, (void)nout;
     s_rows_ctx *c = ud;
     if (row < c->first || row >= c->first + c->n)
         return 1;
-    size_t i = (size_t)(row - c->first);
-    memcpy(c->out + i * c->nout, out, (nout < c->nout ? nout : c->nout) * sizeof *out);
-    c->status[i] = s_status_index(c->s, status);
+    if (status)
+        c->status[row - c->first] = s_status_index(c->s, status);
     return 0;
 }
 
-/* report_rows_fn: rows first .. first+n-1 from the store. */
 static int s_rows_fn(void *ctx, uint64_t first, size_t n, double *out, int *status)
 {
     s_rows_ctx *c = ctx;
-    c->first = first;
-    c->n = n;
-    c->out = out;
-    c->status = status;
     for (size_t i = 0; i < n; i++)
         status[i] = -1;
     for (size_t i = 0; i < n * c->nout; i++)
         out[i] = NAN;
-    long long got = store_results_scan(c->b->store, c->s->rec.id, first, n, s_rows_row, c,
-                                       NULL, 0);
-    return got < 0 ? (int)got : 0;
+    int any_failed = c->s->rec.rows_failed > 0;
+    for (size_t i = 0; i < n;) {
+        uint64_t row = first + i;
+        if (!c->cout || row < c->cfirst || row >= c->cfirst + c->cn) {
+            free(c->cout);
+            c->cout = NULL;
+            int rc = store_chunk_at(c->b->store, c->s->rec.id, row, &c->cfirst, &c->cn,
+                                    &c->cnout, &c->cout, NULL, 0);
+            if (rc == TS_ENOTFOUND || (rc == 0 && row >= c->cfirst + c->cn)) {
+                i++; /* no result for this row */
+                continue;
+            }
+            if (rc)
+                return rc;
+        }
+        size_t k = (size_t)(row - c->cfirst), m = c->nout < c->cnout ? c->nout : c->cnout;
+        for (; i < n && k < c->cn; i++, k++) {
+            memcpy(out + i * c->nout, c->cout + k * c->cnout, m * sizeof *out);
+            status[i] = 0;
+        }
+    }
+    if (any_failed) {
+        c->status = status;
+        c->first = first;
+        c->n = n;
+        long long got = store_results_scan(c->b->store, c->s->rec.id, first, n, s_fail_row, c,
+                                           NULL, 0);
+        if (got < 0)
+            return (int)got;
+    }
+    return 0;
 }
 
 int bstudy_report(broker_t *b, bstudy *s, cJSON **out, char *err, size_t errlen)
@@ -465,8 +492,14 @@ int bstudy_report(broker_t *b, bstudy *s, cJSON **out, char *err, size_t errlen)
         return ts_err(err, errlen, TS_EINVAL, "study %" PRIu64 " has no parsed spec", s->rec.id);
     if (store_pending(b->store))
         bstudy_commit(b);
-    s_rows_ctx c = {b, s, 0, 0, s->model->noutputs, NULL, NULL};
-    return report_build(plan_study(s->plan), s->racc, s_rows_fn, &c, out, err, errlen);
+    s_rows_ctx c;
+    memset(&c, 0, sizeof c);
+    c.b = b;
+    c.s = s;
+    c.nout = s->model->noutputs;
+    int rc = report_build(plan_study(s->plan), s->racc, s_rows_fn, &c, out, err, errlen);
+    free(c.cout);
+    return rc;
 }
 
 /* ---- ends of a study's life ----------------------------------------- */

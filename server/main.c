@@ -4,6 +4,7 @@
 #include "server/conf.h"
 #include "server/slog.h"
 
+#include <gsl/gsl_errno.h>
 #include <malloc.h>
 #include <signal.h>
 #include <stdio.h>
@@ -115,6 +116,9 @@ int main(int argc, char **argv)
         fprintf(stderr, "tsimoa-broker: %s\n", err);
         return 2;
     }
+    /* GSL's default handler aborts: a numerical failure in an analysis
+     * must become that study's error, not the broker's death */
+    gsl_set_error_handler_off();
     /* job and result buffers of a few MB come and go all the time: keep
      * them in the heap instead of an mmap (and page faults) per message */
     mallopt(M_MMAP_THRESHOLD, 8 << 20);

@@ -457,6 +457,38 @@ long long store_results_scan(store_t *s, uint64_t study, uint64_t from, uint64_t
     return rc;
 }
 
+int store_chunk_at(store_t *s, uint64_t study, uint64_t row, uint64_t *first, uint64_t *n,
+                   size_t *nout, double **out, char *err, size_t errlen)
+{
+    sqlite3_stmt *q = NULL;
+    *out = NULL;
+    if (sqlite3_prepare_v2(s->db,
+                           "SELECT first,n,nout,out FROM results WHERE study=? AND first<=? "
+                           "ORDER BY first DESC LIMIT 1", -1, &q, NULL) != SQLITE_OK)
+        return ts_err(err, errlen, TS_EIO, "store: %s", sqlite3_errmsg(s->db));
+    sqlite3_bind_int64(q, 1, (sqlite3_int64)study);
+    sqlite3_bind_int64(q, 2, (sqlite3_int64)row);
+    int r = s_step(s, "chunk_at", q), rc = TS_OK;
+    if (r == SQLITE_ROW) {
+        *first = (uint64_t)sqlite3_column_int64(q, 0);
+        *n = (uint64_t)sqlite3_column_int64(q, 1);
+        *nout = (size_t)sqlite3_column_int64(q, 2);
+        size_t bytes = (size_t)sqlite3_column_bytes(q, 3);
+        if (bytes != *n * *nout * sizeof(double))
+            rc = ts_err(err, errlen, TS_EIO, "store: chunk at row %llu is damaged",
+                        (unsigned long long)*first);
+        else if (!(*out = malloc(bytes ? bytes : 1)))
+            rc = ts_err(err, errlen, TS_ENOMEM, "out of memory");
+        else
+            memcpy(*out, sqlite3_column_blob(q, 3), bytes);
+    } else if (r == SQLITE_DONE)
+        rc = TS_ENOTFOUND;
+    else
+        rc = s_dberr(s, r, "reading results", err, errlen);
+    sqlite3_finalize(q);
+    return rc;
+}
+
 int store_results_count(store_t *s, uint64_t study, uint64_t *done, uint64_t *failed,
                         char *err, size_t errlen)
 {

@@ -89,6 +89,12 @@ typedef int (*store_row_fn)(void *ud, uint64_t row, const char *status, const ch
 long long store_results_scan(store_t *s, uint64_t study, uint64_t from, uint64_t limit,
                              store_row_fn cb, void *ud, char *err, size_t errlen);
 
+/* The chunk holding row (the stored chunk with the largest first <= row):
+ * *first, *n, *nout and a malloc'd copy of its n x nout outputs in *out
+ * (the caller frees). TS_ENOTFOUND if none starts at or before row. */
+int store_chunk_at(store_t *s, uint64_t study, uint64_t row, uint64_t *first, uint64_t *n,
+                   size_t *nout, double **out, char *err, size_t errlen);
+
 /* Counts of stored rows for a study (all, failed). */
 int store_results_count(store_t *s, uint64_t study, uint64_t *done, uint64_t *failed,
                         char *err, size_t errlen);
