@@ -148,7 +148,7 @@ typedef struct {
     size_t nstudies;        /* studies */
     proto_study *studies;
 
-    char code[32];          /* error: "invalid", "limit", "io", "busy", ... */
+    char code[32];          /* error: "invalid", "limit", "io", "internal" */
     char message[PROTO_MAX_REASON]; /* error, disconnect: what happened */
 
     char version[32];       /* pong: broker's program version */
