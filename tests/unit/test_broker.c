@@ -191,10 +191,12 @@ static int s_worker_recv(void *s, proto_msg *m, int skip_hb)
 
 static uint64_t s_submit(void *c, const char *spec)
 {
-    char buf[2048];
-    snprintf(buf, sizeof buf, "{\"v\":1,\"type\":\"submit\",\"req\":\"s\",\"spec\":%s}", spec);
+    size_t cap = strlen(spec) + 64;
+    char *buf = malloc(cap);
+    snprintf(buf, cap, "{\"v\":1,\"type\":\"submit\",\"req\":\"s\",\"spec\":%s}", spec);
     proto_msg r;
     s_text(c, buf, &r);
+    free(buf);
     if (r.type != PROTO_SUBMITTED)
         fprintf(stderr, "submit: %s %s\n", proto_type_name(r.type), r.message);
     assert_int_equal(r.type, PROTO_SUBMITTED);
@@ -471,6 +473,101 @@ static void cancel_should_stop_a_study(void **state)
     zmq_close(c);
 }
 
+/* Serve jobs with a worker until study id is no longer queued/running. */
+static proto_study s_serve_until_done(void *c, void *w, uint64_t id)
+{
+    proto_study st = s_status(c, id);
+    while (st.state == PROTO_QUEUED || st.state == PROTO_RUNNING) {
+        proto_msg job;
+        if (s_worker_recv(w, &job, 1) == 0) {
+            if (job.type == PROTO_JOB)
+                s_answer(w, &job, 0);
+            proto_msg_clear(&job);
+        }
+        st = s_status(c, id);
+    }
+    return st;
+}
+
+static char *s_slurp(const char *path)
+{
+    FILE *f = fopen(path, "r");
+    if (!f)
+        return NULL;
+    char *buf = malloc(1 << 16);
+    size_t n = fread(buf, 1, (1 << 16) - 1, f);
+    buf[n] = '\0';
+    fclose(f);
+    return buf;
+}
+
+static void a_campaign_should_run_its_children_and_compare_them(void **state)
+{
+    (void)state;
+    void *c = s_dealer(s_cep);
+    const char *spec =
+        "{\"name\":\"camp\",\"kind\":\"campaign\",\"groups\":["
+        "{\"name\":\"a\",\"base\":{\"name\":\"a\",\"kind\":\"mc\",\"model\":\"sumsq6\","
+        "\"factors\":[{\"name\":\"x1\",\"dist\":\"normal\",\"sigma\":1}],\"design\":{\"samples\":30}},"
+        "\"repeat\":{\"seeds\":[1,2,3]}},"
+        "{\"name\":\"b\",\"base\":{\"name\":\"b\",\"kind\":\"mc\",\"model\":\"sumsq6\","
+        "\"factors\":[{\"name\":\"x1\",\"dist\":\"normal\",\"sigma\":2}],\"design\":{\"samples\":30}},"
+        "\"repeat\":{\"seeds\":[4,5,6]}}],"
+        "\"compare\":{\"test\":\"welch\",\"statistic\":\"sigma\",\"response\":\"f\","
+        "\"groups\":[\"a\",\"b\"]}}";
+    uint64_t id = s_submit(c, spec);
+    void *w = s_worker(2);
+    proto_study st = s_serve_until_done(c, w, id);
+    if (st.state != PROTO_DONE)
+        fprintf(stderr, "campaign ended %s: %s\n", proto_state_name(st.state), st.message);
+    assert_int_equal(st.state, PROTO_DONE);
+    assert_int_equal(st.children, 6);
+    char buf[128];
+    snprintf(buf, sizeof buf, "{\"v\":1,\"type\":\"results\",\"study\":\"%llu\"}",
+             (unsigned long long)id);
+    proto_msg r;
+    s_text(c, buf, &r);
+    assert_int_equal(r.type, PROTO_TABLES);
+    assert_non_null(r.tables);
+    char *txt = cJSON_PrintUnformatted(r.tables);
+    assert_non_null(strstr(txt, "\"welch\""));
+    free(txt);
+    proto_msg_clear(&r);
+    zmq_close(w);
+    zmq_close(c);
+}
+
+static void a_robust_study_should_verify_and_adjust(void **state)
+{
+    (void)state;
+    char *spec = s_slurp("conf/studies/sec44_robust.json");
+    if (!spec)
+        skip();
+    void *c = s_dealer(s_cep);
+    uint64_t id = s_submit(c, spec);
+    free(spec);
+    void *w = s_worker(2);
+    proto_study st = s_serve_until_done(c, w, id);
+    if (st.state != PROTO_DONE)
+        fprintf(stderr, "robust ended %s: %s\n", proto_state_name(st.state), st.message);
+    assert_int_equal(st.state, PROTO_DONE);
+    assert_int_equal(st.rows_done, 243);
+    assert_int_equal(st.children, 4); /* three verification runs and the adjusted run */
+    char buf[128];
+    snprintf(buf, sizeof buf, "{\"v\":1,\"type\":\"results\",\"study\":\"%llu\"}",
+             (unsigned long long)id);
+    proto_msg r;
+    s_text(c, buf, &r);
+    assert_int_equal(r.type, PROTO_TABLES);
+    char *txt = cJSON_PrintUnformatted(r.tables);
+    assert_non_null(strstr(txt, "\"robust\""));
+    assert_non_null(strstr(txt, "adjusted run"));
+    free(txt);
+    proto_msg_clear(&r);
+    zmq_close(w);
+    zmq_close(c);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -480,6 +577,8 @@ int main(void)
         cmocka_unit_test(a_malformed_worker_should_lose_its_job_to_another),
         cmocka_unit_test(a_silent_worker_should_lose_its_lease_and_late_results_be_ignored),
         cmocka_unit_test(cancel_should_stop_a_study),
+        cmocka_unit_test(a_campaign_should_run_its_children_and_compare_them),
+        cmocka_unit_test(a_robust_study_should_verify_and_adjust),
     };
     return cmocka_run_group_tests(tests, s_setup, s_teardown);
 }
