@@ -175,7 +175,9 @@ int broker_conf_check(const broker_conf *c, char *err, size_t errlen)
     if (!strstr(c->clients, "://") || !strstr(c->workers, "://"))
         return ts_err(err, errlen, TS_EINVAL,
                       "clients and workers must be ZeroMQ endpoints such as tcp://127.0.0.1:5555");
-    if (strcmp(c->clients, c->workers) == 0 && !strchr(c->clients, '*'))
+    size_t n = strlen(c->clients);
+    int wildcard = strchr(c->clients, '*') || (n >= 2 && strcmp(c->clients + n - 2, ":0") == 0);
+    if (strcmp(c->clients, c->workers) == 0 && !wildcard)
         return ts_err(err, errlen, TS_EINVAL, "clients and workers must be different endpoints");
     return TS_OK;
 }
