@@ -552,6 +552,8 @@ void bstudy_check_done(broker_t *b, bstudy *s)
 {
     if (!bstudy_active(s) || s->rec.rows_total == 0 || s->rec.rows_done < s->rec.rows_total)
         return;
+    slog(SLOG_INFO, "study %" PRIu64 " \"%s\": all %" PRIu64 " rows stored, analysing",
+         s->rec.id, s->rec.name, s->rec.rows_total);
     if (s->driver) {
         char e2[TS_ERRLEN];
         s_release(s);
