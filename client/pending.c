@@ -13,11 +13,4 @@
     }
 
 PENDING(analyze)
-PENDING(submit)
-PENDING(status)
-PENDING(list)
-PENDING(results)
-PENDING(cancel)
-PENDING(ping)
-PENDING(plot)
 PENDING(keygen)
