@@ -9,7 +9,10 @@
 
 extern const driver_ops drv_campaign_ops; /* drv_campaign.c */
 extern const driver_ops drv_robust_ops;   /* drv_robust.c */
-static const driver_ops *const s_drivers[] = {&drv_campaign_ops, &drv_robust_ops, NULL};
+extern const driver_ops drv_explore_ops;  /* drv_optimize.c */
+extern const driver_ops drv_optimize_ops; /* drv_optimize.c */
+static const driver_ops *const s_drivers[] = {&drv_campaign_ops, &drv_robust_ops, &drv_explore_ops,
+                                              &drv_optimize_ops, NULL};
 
 const driver_ops *driver_find(const char *kind)
 {
