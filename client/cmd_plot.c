@@ -6,6 +6,7 @@
  * and a function from the study's rows to a figure. More kinds (contour,
  * convergence) are added there. */
 #include "client/commands.h"
+#include "client/optview.h"
 #include "client/plot.h"
 #include "client/rpc.h"
 #include "core/err.h"
@@ -19,6 +20,9 @@
 
 typedef int (*s_draw_fn)(const proto_msg *res, const char *arg, const char *out,
                          const char *title, int bins, char *err, size_t errlen);
+
+/* --x and --y of --contour */
+static const char *s_xfactor, *s_yfactor;
 
 static int s_out_column(const proto_rows *r, const char *name, char *err, size_t errlen)
 {
@@ -131,6 +135,48 @@ done:
     return rc;
 }
 
+/* Contours of an exploration (Figs. 5.3-5.4): RESPONSE is one of the
+ * exploration's responses (e.g. sigma_latitude, sn_latitude). */
+static int s_contour(const proto_msg *res, const char *arg, const char *out, const char *title,
+                     int bins, char *err, size_t errlen)
+{
+    (void)bins;
+    if (!s_xfactor || !s_yfactor)
+        return ts_err(err, errlen, TS_EINVAL, "--contour needs --x FACTOR and --y FACTOR "
+                                              "(e.g. --x velocity --y flight_path)");
+    plot_t *p = plot_new(out, 0, 0, err, errlen);
+    if (!p)
+        return TS_EINVAL;
+    char t[300];
+    snprintf(t, sizeof t, "%s: %s", title, arg);
+    int rc = optview_contour_gnuplot(plot_script(p), res->tables, arg, s_xfactor, s_yfactor, t, err,
+                                     errlen);
+    if (rc) {
+        plot_abort(&p);
+        return rc;
+    }
+    return plot_finish(&p, err, errlen);
+}
+
+/* Convergence of a compromise DSP (Figs. 5.5-5.6). */
+static int s_convergence(const proto_msg *res, const char *arg, const char *out, const char *title,
+                         int bins, char *err, size_t errlen)
+{
+    (void)arg;
+    (void)bins;
+    plot_t *p = plot_new(out, 1200, 800, err, errlen);
+    if (!p)
+        return TS_EINVAL;
+    const cJSON *one[1] = { res->tables };
+    const char *lab[1] = { title };
+    int rc = optview_convergence_gnuplot(plot_script(p), 1, one, lab, err, errlen);
+    if (rc) {
+        plot_abort(&p);
+        return rc;
+    }
+    return plot_finish(&p, err, errlen);
+}
+
 typedef struct {
     const char *flag;
     int takes_arg;
@@ -142,6 +188,8 @@ static const s_kind s_kinds[] = {
     { "--footprint", 0, s_footprint, "landing points, the impact area and the target" },
     { "--histogram", 1, s_histogram, "RESPONSE: a histogram of an output with its mean" },
     { "--main-effects", 1, s_main_effects, "RESPONSE: level means of every factor" },
+    { "--contour", 1, s_contour, "RESPONSE_STAT --x FACTOR --y FACTOR: filled contours of an exploration" },
+    { "--convergence", 0, s_convergence, "deviation function per priority and variables per iteration (optimize)" },
 };
 #define NKINDS (sizeof s_kinds / sizeof s_kinds[0])
 
@@ -194,6 +242,13 @@ int cmd_plot(int argc, char **argv, const cli_global *g)
         }
         if (matched)
             continue;
+        if ((strcmp(a, "--x") == 0 || strcmp(a, "--y") == 0) && i + 1 < argc) {
+            if (a[2] == 'x')
+                s_xfactor = argv[++i];
+            else
+                s_yfactor = argv[++i];
+            continue;
+        }
         if ((strcmp(a, "-o") == 0 || strcmp(a, "--title") == 0 || strcmp(a, "--bins") == 0) &&
             i + 1 < argc) {
             const char *v = argv[++i];

@@ -3,6 +3,7 @@
  * tables, in the report's layout through core/tables.h) and, with --rows,
  * every row with its number, inputs and outputs or failure. */
 #include "client/commands.h"
+#include "client/optview.h"
 #include "client/rpc.h"
 #include "client/rpc_json.h"
 #include "client/rpc_watch.h"
@@ -40,6 +41,9 @@ static void s_tables_text(const cJSON *t)
         printf("(no tables: the study has not finished, or its analysis asked for none)\n");
         return;
     }
+    /* explore / optimize answers: the Table 5.3 layout (client/optview.h) */
+    if (optview_render(stdout, t) == TS_OK)
+        return;
 #ifdef HAVE_TABLES
     if (tables_render(t, stdout) == TS_OK)
         return;

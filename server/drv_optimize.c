@@ -19,8 +19,8 @@
 
 #include "core/cdsp.h"
 #include "core/err.h"
+#include "core/optjson.h"
 #include "core/optspec.h"
-#include "server/drv_util.h"
 
 #include <math.h>
 #include <stdio.h>
@@ -175,85 +175,6 @@ static int s_history(broker_t *b, bstudy *p, const optspec_t *o, bstudy **kids, 
 
 /* ---- optimize ------------------------------------------------------- */
 
-static cJSON *s_num_array(const double *v, size_t n)
-{
-    cJSON *a = cJSON_CreateArray();
-    for (size_t i = 0; a && i < n; i++)
-        cJSON_AddItemToArray(a, isfinite(v[i]) ? cJSON_CreateNumber(v[i]) : cJSON_CreateNull());
-    return a;
-}
-
-/* The answer as tables: {"kind": "report", "items": [{"kind": "cdsp", ...}]}. */
-static cJSON *s_cdsp_tables(const bstudy *p, const optspec_t *o, const cdsp_result *res)
-{
-    const cdsp_problem *pr = optspec_cdsp(o);
-    cJSON *t = drv_report(p->rec.name, "compromise DSP (Fig. 5.2), sequential lexicographic LGP");
-    cJSON *items = t ? cJSON_GetObjectItem(t, "items") : NULL;
-    cJSON *c = cJSON_CreateObject();
-    if (!items || !c) {
-        cJSON_Delete(t);
-        cJSON_Delete(c);
-        return NULL;
-    }
-    cJSON_AddItemToArray(items, c);
-    cJSON_AddStringToObject(c, "kind", "cdsp");
-    cJSON_AddStringToObject(c, "stopped", cdsp_reason_name(res->reason));
-    cJSON_AddNumberToObject(c, "iterations", res->iterations);
-    cJSON_AddNumberToObject(c, "evaluations", (double)res->evaluations);
-    cJSON *vars = cJSON_AddArrayToObject(c, "variables");
-    for (size_t j = 0; j < pr->nvars; j++) {
-        cJSON *v = cJSON_CreateObject();
-        cJSON_AddItemToArray(vars, v);
-        cJSON_AddStringToObject(v, "name", pr->vars[j].name);
-        drv_add_num(v, "value", res->x[j]);
-        drv_add_num(v, "lo", pr->vars[j].lo);
-        drv_add_num(v, "hi", pr->vars[j].hi);
-        drv_add_num(v, "start", pr->vars[j].start);
-    }
-    cJSON *rs = cJSON_AddArrayToObject(c, "responses");
-    for (size_t k = 0; k < pr->nresp; k++) {
-        cJSON *v = cJSON_CreateObject();
-        cJSON_AddItemToArray(rs, v);
-        cJSON_AddStringToObject(v, "name", optspec_response_name(o, k));
-        drv_add_num(v, "value", res->r[k]);
-    }
-    cJSON *gs = cJSON_AddArrayToObject(c, "goals");
-    for (size_t g = 0; g < pr->ngoals; g++) {
-        const cdsp_goal *q = &pr->goals[g];
-        double sc = q->scale > 0 ? q->scale : q->target != 0 ? fabs(q->target) : 1.0;
-        cJSON *v = cJSON_CreateObject();
-        cJSON_AddItemToArray(gs, v);
-        cJSON_AddStringToObject(v, "name", q->name);
-        drv_add_num(v, "target", q->target);
-        drv_add_num(v, "achievement", res->r[q->resp] / sc);
-        drv_add_num(v, "d_minus", res->dm[g]);
-        drv_add_num(v, "d_plus", res->dp[g]);
-    }
-    cJSON *cs = cJSON_AddArrayToObject(c, "constraints");
-    for (size_t k = 0; k < pr->ncons; k++) {
-        cJSON *v = cJSON_CreateObject();
-        cJSON_AddItemToArray(cs, v);
-        cJSON_AddStringToObject(v, "name", pr->cons[k].name);
-        drv_add_num(v, "value", res->con[k]);
-        cJSON_AddBoolToObject(v, "enforced", pr->cons[k].enforce);
-        cJSON_AddBoolToObject(v, "violated", res->violated[k]);
-    }
-    cJSON_AddItemToObject(c, "z", s_num_array(res->z, pr->nlevels));
-    cJSON *hist = cJSON_AddArrayToObject(c, "history");
-    for (size_t i = 0; i < res->ntrials; i++) {
-        const cdsp_trial *tr = &res->trials[i];
-        cJSON *v = cJSON_CreateObject();
-        cJSON_AddItemToArray(hist, v);
-        cJSON_AddNumberToObject(v, "iter", tr->iter);
-        cJSON_AddBoolToObject(v, "accepted", tr->accepted);
-        cJSON_AddItemToObject(v, "x", s_num_array(tr->x, pr->nvars));
-        cJSON_AddItemToObject(v, "z", s_num_array(tr->z, pr->nlevels));
-        drv_add_num(v, "violation", tr->violation);
-        drv_add_num(v, "delta", tr->delta);
-    }
-    return t;
-}
-
 static int s_opt_step(broker_t *b, bstudy *p, bstudy *child, char *err, size_t errlen)
 {
     (void)child;
@@ -292,7 +213,7 @@ static int s_opt_step(broker_t *b, bstudy *p, bstudy *child, char *err, size_t e
         rc = ts_err(err, errlen, TS_EMODEL, "the starting point has responses that are not finite");
         goto done;
     }
-    cJSON *t = s_cdsp_tables(p, o, res);
+    cJSON *t = optjson_cdsp(o, res, p->rec.name);
     if (!t) {
         rc = ts_err(err, errlen, TS_ENOMEM, "out of memory");
         goto done;
@@ -346,29 +267,10 @@ static int s_exp_step(broker_t *b, bstudy *p, bstudy *child, char *err, size_t e
     }
     if ((rc = s_history(b, p, o, kids, n, x, r, err, errlen)))
         goto done;
-    cJSON *t = drv_report(p->rec.name, "design-space exploration (XPLORE, Figs. 5.3-5.4)");
-    cJSON *items = t ? cJSON_GetObjectItem(t, "items") : NULL;
-    cJSON *e = cJSON_CreateObject();
-    if (!items || !e) {
-        cJSON_Delete(t);
-        cJSON_Delete(e);
+    cJSON *t = optjson_explore(o, n, x, r, p->rec.name);
+    if (!t) {
         rc = ts_err(err, errlen, TS_ENOMEM, "out of memory");
         goto done;
-    }
-    cJSON_AddItemToArray(items, e);
-    cJSON_AddStringToObject(e, "kind", "explore");
-    cJSON *fn = cJSON_AddArrayToObject(e, "factors");
-    for (size_t j = 0; j < nv; j++)
-        cJSON_AddItemToArray(fn, cJSON_CreateString(pl->factors[j].name));
-    cJSON *rn = cJSON_AddArrayToObject(e, "responses");
-    for (size_t k = 0; k < nr; k++)
-        cJSON_AddItemToArray(rn, cJSON_CreateString(optspec_response_name(o, k)));
-    cJSON *pts = cJSON_AddArrayToObject(e, "points");
-    for (size_t i = 0; i < n; i++) {
-        cJSON *q = cJSON_CreateObject();
-        cJSON_AddItemToArray(pts, q);
-        cJSON_AddItemToObject(q, "x", s_num_array(x + i * nv, nv));
-        cJSON_AddItemToObject(q, "r", s_num_array(r + i * nr, nr));
     }
     bstudy_finish(b, p, t);
 done:
