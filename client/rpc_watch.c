@@ -48,6 +48,9 @@ void rpc_format_state(const proto_study *s, char *buf, size_t len)
                      (unsigned long long)s->rows_failed, s->rate, el);
     if (n > 0 && (size_t)n < len && s->state == PROTO_RUNNING)
         n += snprintf(buf + n, len - (size_t)n, ", ETA %s", eta);
+    if (n > 0 && (size_t)n < len && s->children)
+        n += snprintf(buf + n, len - (size_t)n, ", %llu child stud%s",
+                      (unsigned long long)s->children, s->children == 1 ? "y" : "ies");
     if (n > 0 && (size_t)n < len && s->message[0])
         snprintf(buf + n, len - (size_t)n, " (%s)", s->message);
 }
@@ -55,7 +58,9 @@ void rpc_format_state(const proto_study *s, char *buf, size_t len)
 static void s_bar(const proto_study *s)
 {
     char eta[32], name[24];
-    double frac = s->rows_total ? (double)s->rows_done / (double)s->rows_total : 0;
+    int ended = s->state == PROTO_DONE || s->state == PROTO_FAILED ||
+                s->state == PROTO_CANCELLED_STATE;
+    double frac = s->rows_total ? (double)s->rows_done / (double)s->rows_total : (ended ? 1 : 0);
     int fill = (int)(frac * BAR_WIDTH + 0.5);
     char bar[BAR_WIDTH + 1];
 
