@@ -49,6 +49,9 @@ BENCH_BIN := $(BENCH_SRC:bench/%.c=$(BUILD)/bench/%)
 
 .PHONY: all tests check check-long demo bench install clean deps links
 
+# keep the test and bench objects (make would delete them as intermediates)
+.SECONDARY:
+
 all: $(PROGS) links
 
 # bin/ always points at the last build's programs, so README commands work.
