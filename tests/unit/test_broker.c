@@ -161,8 +161,11 @@ static void s_send_msg(void *s, proto_msg *m)
     free(buf);
 }
 
-/* Receive from the broker on a worker socket, skipping heartbeats. Returns
- * 0 and the message, or -1 on timeout. */
+/* Receive from the broker on a worker socket, answering heartbeats: with
+ * skip_hb 1 until a message that is not a heartbeat arrives, with skip_hb 2
+ * returning -1 after one heartbeat (the broker heartbeats an idle worker
+ * forever, so a loop that waits for a study to end must not wait for a
+ * job). Returns 0 and the message, or -1 on timeout. */
 static int s_worker_recv(void *s, proto_msg *m, int skip_hb)
 {
     for (;;) {
@@ -183,6 +186,8 @@ static int s_worker_recv(void *s, proto_msg *m, int skip_hb)
             proto_msg hb;
             proto_msg_init(&hb, PROTO_HEARTBEAT);
             s_send_msg(s, &hb);
+            if (skip_hb == 2)
+                return -1; /* let the caller look at the study between heartbeats */
             continue;
         }
         return 0;
@@ -479,7 +484,7 @@ static proto_study s_serve_until_done(void *c, void *w, uint64_t id)
     proto_study st = s_status(c, id);
     while (st.state == PROTO_QUEUED || st.state == PROTO_RUNNING) {
         proto_msg job;
-        if (s_worker_recv(w, &job, 1) == 0) {
+        if (s_worker_recv(w, &job, 2) == 0) {
             if (job.type == PROTO_JOB)
                 s_answer(w, &job, 0);
             proto_msg_clear(&job);
