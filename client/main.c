@@ -2,6 +2,7 @@
  * commands (fly, design, samples, analyze). Dispatches to client/cmd_*.c. */
 #include "client/commands.h"
 
+#include <gsl/gsl_errno.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -58,6 +59,9 @@ int main(int argc, char **argv)
     int i = 1;
     int rc;
 
+    /* a GSL failure in a local analysis must come back as a code, never
+     * abort the client */
+    gsl_set_error_handler_off();
     if (!g.broker || !*g.broker)
         g.broker = "tcp://127.0.0.1:5555";
     for (; i < argc && argv[i][0] == '-'; i++) {

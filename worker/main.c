@@ -7,6 +7,7 @@
 #include "worker/worker.h"
 #include "worker/worker_conf.h"
 
+#include <gsl/gsl_errno.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -40,6 +41,8 @@ int main(int argc, char **argv)
     const char *config = NULL;
     int verbose = 0;
 
+    /* a GSL failure must come back as a code, never abort a worker */
+    gsl_set_error_handler_off();
     worker_conf_defaults(&conf);
     /* first pass: --help, --version, --config (the file comes before the
      * other options, whatever their order) */
