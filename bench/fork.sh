@@ -27,6 +27,10 @@ treps=${BENCH_REPS_TSIMOA:-20}
 rows=1109
 spec="$B_DIR/mc1109.json"
 b_spec_mc "$spec" bench-mc1109 $rows 7
+if ! b_have_server; then
+    echo "tsimoa vs fork-per-row 1109 rows: n/a x (the broker is not built; target >= 200 x, missed)"
+    exit 0
+fi
 names="density mass drag velocity flight_path altitude latitude azimuth longitude"
 
 # --- the rows: "name value" pairs, one row a line, in $B_DIR/rows.txt
@@ -101,10 +105,6 @@ fmed=$1 fmin=$2 fmax=$3
 b_info "fork-per-row 1109 rows" "$(printf %.3f "$fmed")" s "range $(printf %.3f "$fmin")..$(printf %.3f "$fmax"); $(printf %.0f "$(b_calc "$rows / $fmed")") rows/s; reference, no target"
 
 # --- tsimoa: the same study through broker + two workers
-if ! b_have_server; then
-    echo "tsimoa vs fork-per-row 1109 rows: n/a x (the broker is not built; target >= 200 x, missed)"
-    exit 0
-fi
 b_start_broker fork || b_die "the broker did not start"
 b_start_workers 2 || b_die "the workers did not connect"
 "$B_TOOL" run "$B_CLIENTS" "$spec" --reps "$treps" --warmup 2 --poll-us 200 >"$B_DIR/ts.log" ||

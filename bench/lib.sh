@@ -16,11 +16,11 @@ B_TOOL="$TSIMOA_BUILD/bench/tool_client"
 B_SPECS=$(cd "$(dirname "$0")" && pwd)/specs
 
 b_cleanup() {
-    for p in $B_PIDS; do kill -TERM "$p" 2>/dev/null; done
-    for p in $B_PIDS; do
-        i=0
-        while kill -0 "$p" 2>/dev/null && [ $i -lt 100 ]; do sleep 0.1; i=$((i + 1)); done
-        kill -KILL "$p" 2>/dev/null
+    for _bp in $B_PIDS; do kill -TERM "$_bp" 2>/dev/null; done
+    for _bp in $B_PIDS; do
+        _bi=0
+        while kill -0 "$_bp" 2>/dev/null && [ $_bi -lt 100 ]; do sleep 0.1; _bi=$((_bi + 1)); done
+        kill -KILL "$_bp" 2>/dev/null
     done
     rm -rf "$B_DIR"
 }
@@ -34,33 +34,34 @@ b_die() { echo "# $(basename "$0" .sh): $*" >&2; exit 1; }
 # b_have_server: the broker and worker programs exist and the bench tool
 # was built (make bench); else explain and return 1.
 b_have_server() {
-    for p in "$TSIMOA_BIN/tsimoa-broker" "$TSIMOA_BIN/tsimoa-worker" "$B_TOOL"; do
-        [ -x "$p" ] || { b_note "missing $p (make bench builds it)"; return 1; }
+    for _bp in "$TSIMOA_BIN/tsimoa-broker" "$TSIMOA_BIN/tsimoa-worker" "$B_TOOL"; do
+        [ -x "$_bp" ] || { b_note "missing $_bp (make bench builds it)"; return 1; }
     done
     "$TSIMOA_BIN/tsimoa-broker" --help 2>&1 | grep -q -- --endpoints-file ||
         { b_note "this tsimoa-broker has no --endpoints-file"; return 1; }
 }
 
 # b_start_broker NAME [ARGS...]: a broker with a fresh store B_DIR/NAME.db
-# on free loopback ports; sets B_CLIENTS, B_WORKERS, B_BROKER_PID.
+# on free loopback ports; sets B_CLIENTS, B_WORKERS, B_BROKER_PID, B_DB.
+# (Helpers here use variables prefixed _b or B_ only.)
 b_start_broker() {
-    name=$1; shift
-    rm -f "$B_DIR/$name.endpoints" "$B_DIR/$name.db" "$B_DIR/$name.db-wal" "$B_DIR/$name.db-shm"
+    _bn=$1; shift
+    rm -f "$B_DIR/$_bn.endpoints" "$B_DIR/$_bn.db" "$B_DIR/$_bn.db-wal" "$B_DIR/$_bn.db-shm"
     "$TSIMOA_BIN/tsimoa-broker" --clients 'tcp://127.0.0.1:*' --workers 'tcp://127.0.0.1:*' \
-        --db "$B_DIR/$name.db" --endpoints-file "$B_DIR/$name.endpoints" "$@" \
-        >>"$B_DIR/$name-broker.log" 2>&1 &
+        --db "$B_DIR/$_bn.db" --endpoints-file "$B_DIR/$_bn.endpoints" "$@" \
+        >>"$B_DIR/$_bn-broker.log" 2>&1 &
     B_BROKER_PID=$!
     B_PIDS="$B_PIDS $B_BROKER_PID"
-    i=0
-    while [ ! -s "$B_DIR/$name.endpoints" ] && [ $i -lt 200 ]; do
+    _bi=0
+    while [ ! -s "$B_DIR/$_bn.endpoints" ] && [ $_bi -lt 200 ]; do
         kill -0 "$B_BROKER_PID" 2>/dev/null || break
-        sleep 0.05; i=$((i + 1))
+        sleep 0.05; _bi=$((_bi + 1))
     done
-    B_CLIENTS=$(sed -n 's/^clients=//p' "$B_DIR/$name.endpoints" 2>/dev/null)
-    B_WORKERS=$(sed -n 's/^workers=//p' "$B_DIR/$name.endpoints" 2>/dev/null)
-    B_DB="$B_DIR/$name.db"
+    B_CLIENTS=$(sed -n 's/^clients=//p' "$B_DIR/$_bn.endpoints" 2>/dev/null)
+    B_WORKERS=$(sed -n 's/^workers=//p' "$B_DIR/$_bn.endpoints" 2>/dev/null)
+    B_DB="$B_DIR/$_bn.db"
     if [ -z "$B_CLIENTS" ] || [ -z "$B_WORKERS" ]; then
-        tail -n 5 "$B_DIR/$name-broker.log" | sed 's/^/# broker: /'
+        tail -n 5 "$B_DIR/$_bn-broker.log" | sed 's/^/# broker: /'
         return 1
     fi
 }
@@ -69,26 +70,26 @@ b_start_broker() {
 # current broker; sets B_WORKER_PID. Waits until the broker's ping counts
 # N more workers (up to 10 s).
 b_start_workers() {
-    n=$1; shift
-    before=$("$B_TOOL" workers "$B_CLIENTS" 2>/dev/null || echo 0)
-    "$TSIMOA_BIN/tsimoa-worker" --broker "$B_WORKERS" -n "$n" "$@" >>"$B_DIR/worker.log" 2>&1 &
+    _bn=$1; shift
+    _bb=$("$B_TOOL" workers "$B_CLIENTS" 2>/dev/null || echo 0)
+    "$TSIMOA_BIN/tsimoa-worker" --broker "$B_WORKERS" -n "$_bn" "$@" >>"$B_DIR/worker.log" 2>&1 &
     B_WORKER_PID=$!
     B_PIDS="$B_PIDS $B_WORKER_PID"
-    i=0
-    while [ $i -lt 200 ]; do
-        w=$("$B_TOOL" workers "$B_CLIENTS" 2>/dev/null || echo 0)
-        [ "$w" -ge $((before + n)) ] && return 0
-        sleep 0.05; i=$((i + 1))
+    _bi=0
+    while [ $_bi -lt 200 ]; do
+        _bw=$("$B_TOOL" workers "$B_CLIENTS" 2>/dev/null || echo 0)
+        [ "$_bw" -ge $((_bb + _bn)) ] && return 0
+        sleep 0.05; _bi=$((_bi + 1))
     done
-    b_note "only $w workers connected after 10 s"
+    b_note "only $_bw workers connected after 10 s"
     return 1
 }
 
 # b_stop PID: SIGTERM, wait up to 10 s (then SIGKILL); drops it from B_PIDS.
 b_stop() {
     kill -TERM "$1" 2>/dev/null
-    i=0
-    while kill -0 "$1" 2>/dev/null && [ $i -lt 100 ]; do sleep 0.1; i=$((i + 1)); done
+    _bi=0
+    while kill -0 "$1" 2>/dev/null && [ $_bi -lt 100 ]; do sleep 0.1; _bi=$((_bi + 1)); done
     kill -KILL "$1" 2>/dev/null
     wait "$1" 2>/dev/null
     B_PIDS=$(echo " $B_PIDS " | sed "s/ $1 / /")
@@ -143,10 +144,8 @@ b_verdict() {
 # b_figure NAME VALUE UNIT LO HI OP WANT [FMT]: one figure line with its
 # range and target (FMT for the numbers, default %.4g).
 b_figure() {
-    fmt=${8:-%.4g}
-    v=$(printf "$fmt" "$2"); lo=$(printf "$fmt" "$4"); hi=$(printf "$fmt" "$5")
-    w=$(printf "%.6g" "$7")
-    echo "$1: $v $3 (range $lo..$hi; target $6 $w $3, $(b_verdict "$2" "$6" "$7"))"
+    _bf=${8:-%.4g}
+    echo "$1: $(printf "$_bf" "$2") $3 (range $(printf "$_bf" "$4")..$(printf "$_bf" "$5"); target $6 $(printf %.6g "$7") $3, $(b_verdict "$2" "$6" "$7"))"
 }
 
 # b_info NAME VALUE UNIT [COMMENT]: a figure without a target.
@@ -156,3 +155,14 @@ b_info() { echo "$1: $2 $3 (${4:-reference, no target})"; }
 b_now() { date +%s.%N; }
 # b_calc EXPR: the value of an awk arithmetic expression (%.9g)
 b_calc() { awk "BEGIN { printf \"%.9g\n\", $1 }"; }
+
+# b_cpu PID: CPU seconds (user + system) used so far by PID
+b_cpu() {
+    cat "/proc/$1/stat" 2>/dev/null | awk -v t="$(getconf CLK_TCK)" \
+        '{ sub(/^.*\) /, ""); s += $12 + $13 } END { printf "%.3f\n", s / t }'
+}
+# b_cpu_children PID: CPU seconds used so far by PID's live children together
+b_cpu_children() {
+    cat /proc/[0-9]*/stat 2>/dev/null | awk -v p="$1" -v t="$(getconf CLK_TCK)" \
+        '{ sub(/^.*\) /, ""); if ($2 == p) s += $12 + $13 } END { printf "%.3f\n", s / t }'
+}
