@@ -1,0 +1,262 @@
+/* bench_wire.c - what one row costs on its way through the server, piece
+ * by piece, in process (no sockets): the parts of the end-to-end figure
+ * that are not flying.
+ *
+ * Workload: jobs of NJOB LifeSat rows (all 22 inputs, 9 of them varying,
+ * as the broker sends a Monte Carlo job) and their results (9 outputs).
+ * Timed per row, median of REPS rounds after a warm-up:
+ *   job encode      broker: proto_encode of the job (base64 of the varying
+ *                   columns)
+ *   job decode      worker: proto_decode back to the dense n x 22 array
+ *   result encode   worker: proto_encode of the n x 9 outputs
+ *   result decode   broker: proto_decode of the result
+ *   store put       broker: one INSERT per row into a table shaped like the
+ *                   store's results (study, row, status, reason, out BLOB;
+ *                   WITHOUT ROWID), WAL, synchronous=NORMAL, one commit per
+ *                   job; with the default (serialized) SQLite connection and
+ *                   with SQLITE_OPEN_NOMUTEX (the broker has one thread)
+ * and the batch kernel's own cost per row on the same rows for scale.
+ * Needs proto/proto.h (the server); without it prints a note and exits 0.
+ * Environment: BENCH_REPS (default 5). */
+#if defined(__has_include)
+#if __has_include("proto/proto.h")
+#define WIRE_PROTO 1
+#endif
+#endif
+
+#include <stdio.h>
+
+#ifndef WIRE_PROTO
+int main(void)
+{
+    printf("# bench_wire: proto/proto.h is not in this tree (the server); nothing measured\n");
+    return 0;
+}
+#else
+
+#include "proto/proto.h"
+#include "worker/flight.h"
+#include "worker/model.h"
+
+#include <math.h>
+#include <sqlite3.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+#include <unistd.h>
+
+#define NJOB 20000
+
+static double s_now(void)
+{
+    struct timespec t;
+    clock_gettime(CLOCK_MONOTONIC, &t);
+    return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
+}
+
+static double s_uniform(unsigned long long *x)
+{
+    *x = *x * 6364136223846793005ULL + 1442695040888963407ULL;
+    return (double)(*x >> 11) * 0x1p-53;
+}
+
+static int s_cmp(const void *a, const void *b)
+{
+    double x = *(const double *)a, y = *(const double *)b;
+    return x < y ? -1 : x > y;
+}
+
+static double s_median(double *x, int n)
+{
+    qsort(x, (size_t)n, sizeof *x, s_cmp);
+    return n % 2 ? x[n / 2] : 0.5 * (x[n / 2 - 1] + x[n / 2]);
+}
+
+/* The Sec. 4.3 dispersions: nine inputs vary. */
+static void s_rows(const model_t *m, double *in)
+{
+    static const int vary[] = {FL_DENSITY, FL_MASS,     FL_DRAG,    FL_VELOCITY, FL_FLIGHT_PATH,
+                               FL_ALTITUDE, FL_LATITUDE, FL_AZIMUTH, FL_LONGITUDE};
+    unsigned long long seed = 4242;
+    for (size_t i = 0; i < NJOB; i++) {
+        double *r = in + i * m->nparams;
+        model_defaults(m, r);
+        r[FL_LATITUDE] = 44.2;
+        r[FL_VELOCITY] = 9946.5;
+        r[FL_FLIGHT_PATH] = -5.88;
+        for (size_t k = 0; k < sizeof vary / sizeof *vary; k++)
+            r[vary[k]] *= 1 + 0.01 * (2 * s_uniform(&seed) - 1);
+    }
+}
+
+static int s_store_run(const char *path, int flags, const double *out, size_t nout, double *secs)
+{
+    sqlite3 *db = NULL;
+    sqlite3_stmt *q = NULL;
+    int rc;
+    unlink(path);
+    rc = sqlite3_open_v2(path, &db, SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE | flags, NULL);
+    if (rc == SQLITE_OK)
+        rc = sqlite3_exec(db,
+                          "PRAGMA journal_mode=WAL; PRAGMA synchronous=NORMAL; "
+                          "PRAGMA cache_size=-8000;"
+                          "CREATE TABLE results(study INTEGER NOT NULL, row INTEGER NOT NULL,"
+                          " status TEXT, reason TEXT, out BLOB, PRIMARY KEY(study, row))"
+                          " WITHOUT ROWID;",
+                          NULL, NULL, NULL);
+    if (rc == SQLITE_OK)
+        rc = sqlite3_prepare_v2(db,
+                                "INSERT OR IGNORE INTO results(study,row,status,reason,out) "
+                                "VALUES(?,?,?,?,?)",
+                                -1, &q, NULL);
+    if (rc != SQLITE_OK) {
+        fprintf(stderr, "bench_wire: sqlite: %s\n", db ? sqlite3_errmsg(db) : "open");
+        sqlite3_close(db);
+        return -1;
+    }
+    double t0 = s_now();
+    /* 5 jobs' worth of rows, one transaction per job, as the broker does */
+    for (int j = 0; j < 5; j++) {
+        sqlite3_exec(db, "BEGIN", NULL, NULL, NULL);
+        for (size_t i = 0; i < NJOB; i++) {
+            sqlite3_bind_int64(q, 1, 1);
+            sqlite3_bind_int64(q, 2, (sqlite3_int64)(j * NJOB + i));
+            sqlite3_bind_null(q, 3);
+            sqlite3_bind_null(q, 4);
+            sqlite3_bind_blob(q, 5, out + i * nout, (int)(nout * sizeof *out), SQLITE_STATIC);
+            if (sqlite3_step(q) != SQLITE_DONE)
+                rc = -1;
+            sqlite3_reset(q);
+            sqlite3_clear_bindings(q);
+        }
+        sqlite3_exec(db, "COMMIT", NULL, NULL, NULL);
+    }
+    *secs = (s_now() - t0) / 5;
+    sqlite3_finalize(q);
+    sqlite3_close(db);
+    unlink(path);
+    {
+        char p2[600];
+        snprintf(p2, sizeof p2, "%s-wal", path);
+        unlink(p2);
+        snprintf(p2, sizeof p2, "%s-shm", path);
+        unlink(p2);
+    }
+    return rc == SQLITE_OK ? 0 : -1;
+}
+
+int main(void)
+{
+    int reps = getenv("BENCH_REPS") ? atoi(getenv("BENCH_REPS")) : 5;
+    const model_t *m = model_find("lifesat");
+    size_t np = m->nparams, no = m->noutputs;
+    double *in = malloc(NJOB * np * sizeof *in), *out = malloc(NJOB * no * sizeof *out);
+    int *st = malloc(NJOB * sizeof *st);
+    enum { JE, JD, RE, RD, SP, SN, FLY, NT };
+    static const char *const what[NT] = {
+        "job encode (broker)", "job decode (worker)", "result encode (worker)",
+        "result decode (broker)", "store put, serialized connection (broker)",
+        "store put, SQLITE_OPEN_NOMUTEX (broker)", "batch kernel (worker)"};
+    double *t[NT];
+    size_t jlen = 0, rlen = 0;
+    char err[512], path[512];
+    int bad = 0;
+    if (reps < 1 || reps > 100)
+        reps = 5;
+    for (int k = 0; k < NT; k++)
+        t[k] = calloc((size_t)reps, sizeof **t);
+    snprintf(path, sizeof path, "%s/tsimoa-bench-wire.%ld.db",
+             getenv("TMPDIR") ? getenv("TMPDIR") : "/tmp", (long)getpid());
+    s_rows(m, in);
+    model_run_batch(m, NJOB, in, out, st);
+
+    for (int r = -1; r < reps && !bad; r++) {
+        proto_msg job, dj, res, dr;
+        char *jb = NULL, *rb = NULL;
+        double t0, t1, t2, t3, t4, t5, ts, tn;
+        proto_msg_init(&job, PROTO_JOB);
+        job.job = 1;
+        job.study = 1;
+        snprintf(job.model, sizeof job.model, "lifesat");
+        bad |= proto_rows_alloc(&job.rows, NJOB, np, 0, 0) != 0;
+        for (size_t j = 0; !bad && j < np; j++)
+            bad |= proto_rows_set_in_name(&job.rows, j, m->params[j].name) != 0;
+        for (size_t i = 0; !bad && i < NJOB; i++)
+            job.rows.row[i] = 1000 + i;
+        if (!bad)
+            memcpy(job.rows.in, in, NJOB * np * sizeof *in);
+        t0 = s_now();
+        bad |= proto_encode(&job, &jb, &jlen, err, sizeof err) != 0;
+        t1 = s_now();
+        bad |= proto_decode(jb, jlen, PROTO_FROM_BROKER, NULL, &dj, err, sizeof err) != 0;
+        t2 = s_now();
+        bad |= !bad && memcmp(dj.rows.in, in, NJOB * np * sizeof *in) != 0;
+        model_run_batch(m, NJOB, dj.rows.in, out, st);
+        t3 = s_now();
+        proto_msg_init(&res, PROTO_RESULT);
+        res.job = 1;
+        res.study = 1;
+        bad |= proto_rows_alloc(&res.rows, NJOB, 0, no, 0) != 0;
+        for (size_t j = 0; !bad && j < no; j++)
+            bad |= proto_rows_set_out_name(&res.rows, j, m->outputs[j].name) != 0;
+        if (!bad) {
+            memcpy(res.rows.row, job.rows.row, NJOB * sizeof *job.rows.row);
+            memcpy(res.rows.out, out, NJOB * no * sizeof *out);
+        }
+        t4 = s_now();
+        bad |= proto_encode(&res, &rb, &rlen, err, sizeof err) != 0;
+        t5 = s_now();
+        bad |= proto_decode(rb, rlen, PROTO_FROM_WORKER, NULL, &dr, err, sizeof err) != 0;
+        double t6 = s_now();
+        bad |= !bad && memcmp(dr.rows.out, out, NJOB * no * sizeof *out) != 0;
+        bad |= s_store_run(path, 0, out, no, &ts) != 0;
+        bad |= s_store_run(path, SQLITE_OPEN_NOMUTEX, out, no, &tn) != 0;
+        if (bad)
+            fprintf(stderr, "bench_wire: %s\n", err);
+        if (r >= 0) {
+            t[JE][r] = t1 - t0;
+            t[JD][r] = t2 - t1;
+            t[FLY][r] = t3 - t2;
+            t[RE][r] = t5 - t4;
+            t[RD][r] = t6 - t5;
+            t[SP][r] = ts;
+            t[SN][r] = tn;
+        }
+        free(jb);
+        free(rb);
+        proto_msg_clear(&job);
+        proto_msg_clear(&dj);
+        proto_msg_clear(&res);
+        proto_msg_clear(&dr);
+    }
+    if (bad)
+        return 1;
+    printf("# bench_wire: jobs of %d LifeSat rows (22 inputs, 9 varying; 9 outputs): job %zu "
+           "bytes (%.1f B/row), result %zu bytes (%.1f B/row); %d rounds after a warm-up, "
+           "median per row; round trips checked bit for bit\n",
+           NJOB, jlen, (double)jlen / NJOB, rlen, (double)rlen / NJOB, reps);
+    double sum_b = 0, sum_w = 0;
+    for (int k = 0; k < NT; k++) {
+        double lo = t[k][0], hi = t[k][0], med;
+        for (int r = 1; r < reps; r++) {
+            lo = t[k][r] < lo ? t[k][r] : lo;
+            hi = t[k][r] > hi ? t[k][r] : hi;
+        }
+        med = s_median(t[k], reps);
+        printf("wire %s: %.3f us/row (range %.3f..%.3f; reference, no target)\n", what[k],
+               1e6 * med / NJOB, 1e6 * lo / NJOB, 1e6 * hi / NJOB);
+        if (k == JE || k == RD || k == SP)
+            sum_b += 1e6 * med / NJOB;
+        if (k == JD || k == RE)
+            sum_w += 1e6 * med / NJOB;
+    }
+    printf("wire codec + store per row: broker %.3f us, worker %.3f us (reference, no target)\n",
+           sum_b, sum_w);
+    for (int k = 0; k < NT; k++)
+        free(t[k]);
+    free(in);
+    free(out);
+    free(st);
+    return 0;
+}
+#endif
