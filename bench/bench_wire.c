@@ -16,6 +16,8 @@
  *                   job; with the default (serialized) SQLite connection and
  *                   with SQLITE_OPEN_NOMUTEX (the broker has one thread)
  * and the batch kernel's own cost per row on the same rows for scale.
+ * Everything twice: first with the C library's default heap, then after
+ * heap_keep_large() (core/heap.h), which the broker and workers call.
  * Needs proto/proto.h (the server); without it prints a note and exits 0.
  * Environment: BENCH_REPS (default 5). */
 #if defined(__has_include)
@@ -34,6 +36,7 @@ int main(void)
 }
 #else
 
+#include "core/heap.h"
 #include "proto/proto.h"
 #include "worker/flight.h"
 #include "worker/model.h"
@@ -145,6 +148,29 @@ static int s_store_run(const char *path, int flags, const double *out, size_t no
     return rc == SQLITE_OK ? 0 : -1;
 }
 
+enum { JE, JD, RE, RD, SP, SN, FLY, NT };
+
+static void s_report(const char *heap, double *const *t, const char *const *what, int reps)
+{
+    double sum_b = 0, sum_w = 0;
+    for (int k = 0; k < NT; k++) {
+        double lo = t[k][0], hi = t[k][0], med;
+        for (int r = 1; r < reps; r++) {
+            lo = t[k][r] < lo ? t[k][r] : lo;
+            hi = t[k][r] > hi ? t[k][r] : hi;
+        }
+        med = s_median(t[k], reps);
+        printf("wire %s, %s: %.3f us/row (range %.3f..%.3f; reference, no target)\n", what[k],
+               heap, 1e6 * med / NJOB, 1e6 * lo / NJOB, 1e6 * hi / NJOB);
+        if (k == JE || k == RD || k == SN)
+            sum_b += 1e6 * med / NJOB;
+        if (k == JD || k == RE)
+            sum_w += 1e6 * med / NJOB;
+    }
+    printf("wire codec (+ NOMUTEX store) per row, %s: broker %.3f us, worker %.3f us "
+           "(reference, no target)\n", heap, sum_b, sum_w);
+}
+
 int main(void)
 {
     int reps = getenv("BENCH_REPS") ? atoi(getenv("BENCH_REPS")) : 5;
@@ -152,7 +178,6 @@ int main(void)
     size_t np = m->nparams, no = m->noutputs;
     double *in = malloc(NJOB * np * sizeof *in), *out = malloc(NJOB * no * sizeof *out);
     int *st = malloc(NJOB * sizeof *st);
-    enum { JE, JD, RE, RD, SP, SN, FLY, NT };
     static const char *const what[NT] = {
         "job encode (broker)", "job decode (worker)", "result encode (worker)",
         "result decode (broker)", "store put, serialized connection (broker)",
@@ -170,6 +195,13 @@ int main(void)
     s_rows(m, in);
     model_run_batch(m, NJOB, in, out, st);
 
+    /* phase 0: the C library's default heap; phase 1: after
+     * heap_keep_large() (core/heap.h), as the broker and workers run */
+    for (int phase = 0; phase < 2 && !bad; phase++) {
+    if (phase == 1 && heap_keep_large() != 0) {
+        fprintf(stderr, "bench_wire: heap_keep_large refused\n");
+        return 1;
+    }
     for (int r = -1; r < reps && !bad; r++) {
         proto_msg job, dj, res, dr;
         char *jb = NULL, *rb = NULL;
@@ -231,27 +263,13 @@ int main(void)
     }
     if (bad)
         return 1;
-    printf("# bench_wire: jobs of %d LifeSat rows (22 inputs, 9 varying; 9 outputs): job %zu "
-           "bytes (%.1f B/row), result %zu bytes (%.1f B/row); %d rounds after a warm-up, "
-           "median per row; round trips checked bit for bit\n",
-           NJOB, jlen, (double)jlen / NJOB, rlen, (double)rlen / NJOB, reps);
-    double sum_b = 0, sum_w = 0;
-    for (int k = 0; k < NT; k++) {
-        double lo = t[k][0], hi = t[k][0], med;
-        for (int r = 1; r < reps; r++) {
-            lo = t[k][r] < lo ? t[k][r] : lo;
-            hi = t[k][r] > hi ? t[k][r] : hi;
-        }
-        med = s_median(t[k], reps);
-        printf("wire %s: %.3f us/row (range %.3f..%.3f; reference, no target)\n", what[k],
-               1e6 * med / NJOB, 1e6 * lo / NJOB, 1e6 * hi / NJOB);
-        if (k == JE || k == RD || k == SP)
-            sum_b += 1e6 * med / NJOB;
-        if (k == JD || k == RE)
-            sum_w += 1e6 * med / NJOB;
+    if (phase == 0)
+        printf("# bench_wire: jobs of %d LifeSat rows (22 inputs, 9 varying; 9 outputs): job %zu "
+               "bytes (%.1f B/row), result %zu bytes (%.1f B/row); %d rounds after a warm-up, "
+               "median per row; round trips checked bit for bit\n",
+               NJOB, jlen, (double)jlen / NJOB, rlen, (double)rlen / NJOB, reps);
+    s_report(phase ? "kept heap (heap_keep_large)" : "default heap", t, what, reps);
     }
-    printf("wire codec + store per row: broker %.3f us, worker %.3f us (reference, no target)\n",
-           sum_b, sum_w);
     for (int k = 0; k < NT; k++)
         free(t[k]);
     free(in);
