@@ -54,10 +54,13 @@ while [ $r -lt "$reps" ]; do
     "$B_TOOL" run "$B_CLIENTS" "$warm" --reps 0 --warmup 1 --poll-us 2000 >/dev/null ||
         b_die "the warm-up study failed"
     cb0=$(b_cpu "$B_BROKER_PID"); cw0=$(b_cpu_children "$B_WORKER_PID")
+    set -- $(b_sys_cpu); sb0=$1 st0=$2
     "$B_TOOL" run "$B_CLIENTS" "$spec" --reps 1 --warmup 0 --poll-us 2000 --timeout 600 \
         >"$B_DIR/e2e$r.log" || { cat "$B_DIR/e2e$r.log" >&2; b_die "the 1M-row study failed"; }
     rss=$(b_peak_rss "$B_BROKER_PID")
     cb=$(b_calc "$(b_cpu "$B_BROKER_PID") - $cb0"); cw=$(b_calc "$(b_cpu_children "$B_WORKER_PID") - $cw0")
+    set -- $(b_sys_cpu)
+    others=$(b_calc "100 * ($1 - $sb0 - $cb - $cw) / ($2 - $st0)")
     id=$(awk '$1 == "rep" { print $4 }' "$B_DIR/e2e$r.log")
     secs=$(awk '$1 == "rep" { print $6 }' "$B_DIR/e2e$r.log")
     b_stop_all
@@ -66,7 +69,7 @@ while [ $r -lt "$reps" ]; do
     echo "$secs" >>"$B_DIR/e2e.secs"
     echo "$rss" >>"$B_DIR/e2e.rss"
     echo "$cb $cw" >>"$B_DIR/e2e.cpu"
-    b_note "e2e run $r: $secs s, $(b_calc "$rows / $secs" | xargs printf %.0f) rows/s, $stored rows stored, broker peak RSS $rss kB, CPU: broker $cb s, workers $cw s"
+    b_note "e2e run $r: $secs s, $(b_calc "$rows / $secs" | xargs printf %.0f) rows/s, $stored rows stored, broker peak RSS $rss kB, CPU: broker $cb s, workers $cw s; other processes used $(printf %.0f "$others") % of the machine meanwhile"
     rm -f "$B_DB" "$B_DB-wal" "$B_DB-shm"
     r=$((r + 1))
 done

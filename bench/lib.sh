@@ -43,12 +43,14 @@ b_have_server() {
 
 # b_start_broker NAME [ARGS...]: a broker with a fresh store B_DIR/NAME.db
 # on free loopback ports; sets B_CLIENTS, B_WORKERS, B_BROKER_PID, B_DB.
-# (Helpers here use variables prefixed _b or B_ only.)
+# BENCH_BROKER_ARGS (e.g. "--set job_ms=50") is added to every broker's
+# arguments, for experiments. (Helpers here use variables prefixed _b or
+# B_ only.)
 b_start_broker() {
     _bn=$1; shift
     rm -f "$B_DIR/$_bn.endpoints" "$B_DIR/$_bn.db" "$B_DIR/$_bn.db-wal" "$B_DIR/$_bn.db-shm"
     "$TSIMOA_BIN/tsimoa-broker" --clients 'tcp://127.0.0.1:*' --workers 'tcp://127.0.0.1:*' \
-        --db "$B_DIR/$_bn.db" --endpoints-file "$B_DIR/$_bn.endpoints" "$@" \
+        --db "$B_DIR/$_bn.db" --endpoints-file "$B_DIR/$_bn.endpoints" ${BENCH_BROKER_ARGS:-} "$@" \
         >>"$B_DIR/$_bn-broker.log" 2>&1 &
     B_BROKER_PID=$!
     B_PIDS="$B_PIDS $B_BROKER_PID"
@@ -165,4 +167,11 @@ b_cpu() {
 b_cpu_children() {
     cat /proc/[0-9]*/stat 2>/dev/null | awk -v p="$1" -v t="$(getconf CLK_TCK)" \
         '{ sub(/^.*\) /, ""); if ($2 == p) s += $12 + $13 } END { printf "%.3f\n", s / t }'
+}
+# b_sys_cpu: machine-wide busy and total CPU seconds so far ("BUSY TOTAL",
+# from /proc/stat; busy = user + nice + system + irq + softirq + steal)
+b_sys_cpu() {
+    awk -v t="$(getconf CLK_TCK)" '$1 == "cpu" {
+        busy = $2 + $3 + $4 + $7 + $8 + $9; tot = busy + $5 + $6
+        printf "%.3f %.3f\n", busy / t, tot / t; exit }' /proc/stat
 }
