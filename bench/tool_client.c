@@ -4,13 +4,16 @@
  *   tool_client workers EP
  *       ping the broker's client endpoint EP, print its connected workers
  *   tool_client run EP SPEC.json [--reps N] [--warmup W] [--poll-us U]
- *                                [--timeout S]
+ *                                [--timeout S] [--need KIND]
  *       submit SPEC W + N times, one after another; each time measure the
  *       wall time from sending `submit` to the first `results` reply whose
  *       study is done and carries its analysis tables (stored and
  *       analysed), polling `results` every U microseconds (default 200).
+ *       With --need KIND the tables must also hold an object with "kind":
+ *       KIND (e.g. anova) somewhere; `need` says whether they did.
  *       One line per submission:
  *           warmup|rep I study ID secs S state STATE rows R failed F tables 0|1
+ *           need 0|1
  *   tool_client kernel SPEC.json [--reps N] [--rows M] [--chunk C]
  *       in process, no broker: generate the study's first M rows (default
  *       all) with study_rows and fly them with model_run_batch in chunks of
@@ -183,14 +186,31 @@ static void s_sleep_us(long us)
         ;
 }
 
+/* Does j hold (at any depth) an object whose "kind" is kind? */
+static int s_has_kind(const cJSON *j, const char *kind)
+{
+    if (!j)
+        return 0;
+    if (cJSON_IsObject(j)) {
+        const cJSON *k = cJSON_GetObjectItemCaseSensitive(j, "kind");
+        if (cJSON_IsString(k) && strcmp(k->valuestring, kind) == 0)
+            return 1;
+    }
+    for (const cJSON *c = j->child; c; c = c->next)
+        if (s_has_kind(c, kind))
+            return 1;
+    return 0;
+}
+
 /* One submission: submit, then poll results until done with tables (or
  * an end state). Prints its line; returns 0 if the study is done. */
-static int s_one(client *c, const cJSON *spec, const char *label, int i, long poll_us)
+static int s_one(client *c, const cJSON *spec, const char *label, int i, long poll_us,
+                 const char *need)
 {
     proto_msg m, r;
     double t0 = s_now(), t1;
     uint64_t id;
-    int rc = -1, tables = 0;
+    int rc = -1, tables = 0, has = 0;
     proto_study info;
     memset(&info, 0, sizeof info);
 
@@ -223,6 +243,7 @@ static int s_one(client *c, const cJSON *spec, const char *label, int i, long po
         }
         info = r.info;
         tables = r.tables != NULL;
+        has = need && s_has_kind(r.tables, need);
         proto_msg_clear(&r);
         if ((info.state == PROTO_DONE && tables) || info.state == PROTO_FAILED ||
             info.state == PROTO_CANCELLED_STATE) {
@@ -238,9 +259,9 @@ static int s_one(client *c, const cJSON *spec, const char *label, int i, long po
             s_sleep_us(poll_us);
     }
     t1 = s_now();
-    printf("%s %d study %llu secs %.6f state %s rows %llu failed %llu tables %d\n", label, i,
-           (unsigned long long)id, t1 - t0, proto_state_name(info.state),
-           (unsigned long long)info.rows_done, (unsigned long long)info.rows_failed, tables);
+    printf("%s %d study %llu secs %.6f state %s rows %llu failed %llu tables %d need %d\n",
+           label, i, (unsigned long long)id, t1 - t0, proto_state_name(info.state),
+           (unsigned long long)info.rows_done, (unsigned long long)info.rows_failed, tables, has);
     fflush(stdout);
     return rc;
 }
@@ -268,10 +289,14 @@ static int s_run(const char *ep, const char *path, int argc, char **argv)
 {
     long reps = s_opt(argc, argv, "--reps", 5), warm = s_opt(argc, argv, "--warmup", 1);
     long poll_us = s_opt(argc, argv, "--poll-us", 200);
+    const char *need = NULL;
     client c = {0};
     cJSON *spec = s_spec(path);
     int bad = 0;
     c.timeout = (double)s_opt(argc, argv, "--timeout", 120);
+    for (int i = 0; i + 1 < argc; i++)
+        if (strcmp(argv[i], "--need") == 0)
+            need = argv[i + 1];
     if (!spec)
         return 2;
     if (s_connect(&c, ep) != 0) {
@@ -281,7 +306,7 @@ static int s_run(const char *ep, const char *path, int argc, char **argv)
     }
     for (long i = 0; i < warm + reps && bad == 0; i++)
         bad = s_one(&c, spec, i < warm ? "warmup" : "rep", (int)(i < warm ? i : i - warm),
-                    poll_us) != 0;
+                    poll_us, need) != 0;
     cJSON_Delete(spec);
     s_close(&c);
     return bad;
@@ -358,7 +383,7 @@ int main(int argc, char **argv)
     if (argc >= 3 && strcmp(argv[1], "kernel") == 0)
         return s_kernel(argv[2], argc - 3, argv + 3);
     fprintf(stderr, "usage: tool_client workers EP | run EP SPEC [--reps N] [--warmup W] "
-                    "[--poll-us U] [--timeout S] | kernel SPEC [--reps N] [--rows M] "
+                    "[--poll-us U] [--timeout S] [--need KIND] | kernel SPEC [--reps N] [--rows M] "
                     "[--chunk C]\n");
     return 2;
 }
