@@ -78,7 +78,7 @@ med=$1 lo=$2 hi=$3
 b_figure "e2e 1M rows time" "$med" s "$lo" "$hi" "<=" 7 %.2f
 b_figure "e2e 1M rows rate" "$(b_calc "$rows / $med")" rows/s "$(b_calc "$rows / $hi")" \
     "$(b_calc "$rows / $lo")" ">=" 150000 %.0f
-b_info "e2e rate / (2 x in-process batch kernel)" "$(printf %.3f "$(b_calc "$rows / $med / (2 * $krate)")")" "" \
+b_info "e2e rate / (2 x in-process batch kernel)" "$(printf %.3f "$(b_calc "$rows / $med / (2 * $krate)")")" x \
     "range $(printf %.3f "$(b_calc "$rows / $hi / (2 * $kmax)")")..$(printf %.3f "$(b_calc "$rows / $lo / (2 * $kmin)")"); the two cores' ceiling is 1.0 (the broker shares them)"
 if [ "$stored_all" = 1 ]; then
     echo "e2e every row stored: yes (every run: $rows of $rows rows in the store; target yes, met)"
