@@ -12,7 +12,6 @@
         return TS_EXIT_FAIL;                                                   \
     }
 
-PENDING(analyze)
 PENDING(submit)
 PENDING(status)
 PENDING(list)
