@@ -14,7 +14,9 @@
  *                   store's results (study, row, status, reason, out BLOB;
  *                   WITHOUT ROWID), WAL, synchronous=NORMAL, one commit per
  *                   job; with the default (serialized) SQLite connection and
- *                   with SQLITE_OPEN_NOMUTEX (the broker has one thread)
+ *                   with SQLITE_OPEN_NOMUTEX (the broker has one thread);
+ *                   and, for comparison, one INSERT per job of the whole
+ *                   n x 9 output block (a layout the store could adopt)
  * and the batch kernel's own cost per row on the same rows for scale.
  * Everything twice: first with the C library's default heap, then after
  * heap_keep_large() (core/heap.h), which the broker and workers call.
@@ -92,7 +94,10 @@ static void s_rows(const model_t *m, double *in)
     }
 }
 
-static int s_store_run(const char *path, int flags, const double *out, size_t nout, double *secs)
+/* per_job 0: one INSERT per row, as store_result_put; 1: one INSERT per
+ * job of the whole n x nout block (the proposed layout, BENCHMARKS.md) */
+static int s_store_run(const char *path, int flags, int per_job, const double *out, size_t nout,
+                       double *secs)
 {
     sqlite3 *db = NULL;
     sqlite3_stmt *q = NULL;
@@ -105,12 +110,17 @@ static int s_store_run(const char *path, int flags, const double *out, size_t no
                           "PRAGMA cache_size=-8000;"
                           "CREATE TABLE results(study INTEGER NOT NULL, row INTEGER NOT NULL,"
                           " status TEXT, reason TEXT, out BLOB, PRIMARY KEY(study, row))"
+                          " WITHOUT ROWID;"
+                          "CREATE TABLE blocks(study INTEGER NOT NULL, first INTEGER NOT NULL,"
+                          " n INTEGER NOT NULL, out BLOB, PRIMARY KEY(study, first))"
                           " WITHOUT ROWID;",
                           NULL, NULL, NULL);
     if (rc == SQLITE_OK)
         rc = sqlite3_prepare_v2(db,
-                                "INSERT OR IGNORE INTO results(study,row,status,reason,out) "
-                                "VALUES(?,?,?,?,?)",
+                                per_job ? "INSERT OR IGNORE INTO blocks(study,first,n,out) "
+                                          "VALUES(?,?,?,?)"
+                                        : "INSERT OR IGNORE INTO results(study,row,status,"
+                                          "reason,out) VALUES(?,?,?,?,?)",
                                 -1, &q, NULL);
     if (rc != SQLITE_OK) {
         fprintf(stderr, "bench_wire: sqlite: %s\n", db ? sqlite3_errmsg(db) : "open");
@@ -121,7 +131,16 @@ static int s_store_run(const char *path, int flags, const double *out, size_t no
     /* 5 jobs' worth of rows, one transaction per job, as the broker does */
     for (int j = 0; j < 5; j++) {
         sqlite3_exec(db, "BEGIN", NULL, NULL, NULL);
-        for (size_t i = 0; i < NJOB; i++) {
+        if (per_job) {
+            sqlite3_bind_int64(q, 1, 1);
+            sqlite3_bind_int64(q, 2, (sqlite3_int64)j * NJOB);
+            sqlite3_bind_int64(q, 3, NJOB);
+            sqlite3_bind_blob(q, 4, out, (int)(NJOB * nout * sizeof *out), SQLITE_STATIC);
+            if (sqlite3_step(q) != SQLITE_DONE)
+                rc = -1;
+            sqlite3_reset(q);
+        }
+        for (size_t i = 0; !per_job && i < NJOB; i++) {
             sqlite3_bind_int64(q, 1, 1);
             sqlite3_bind_int64(q, 2, (sqlite3_int64)(j * NJOB + i));
             sqlite3_bind_null(q, 3);
@@ -148,7 +167,7 @@ static int s_store_run(const char *path, int flags, const double *out, size_t no
     return rc == SQLITE_OK ? 0 : -1;
 }
 
-enum { JE, JD, RE, RD, SP, SN, FLY, NT };
+enum { JE, JD, RE, RD, SP, SN, SB, FLY, NT };
 
 static void s_report(const char *heap, double *const *t, const char *const *what, int reps)
 {
@@ -181,7 +200,8 @@ int main(void)
     static const char *const what[NT] = {
         "job encode (broker)", "job decode (worker)", "result encode (worker)",
         "result decode (broker)", "store put, serialized connection (broker)",
-        "store put, SQLITE_OPEN_NOMUTEX (broker)", "batch kernel (worker)"};
+        "store put, SQLITE_OPEN_NOMUTEX (broker)",
+        "store put, one blob per job (proposed layout)", "batch kernel (worker)"};
     double *t[NT];
     size_t jlen = 0, rlen = 0;
     char err[512], path[512];
@@ -205,7 +225,7 @@ int main(void)
     for (int r = -1; r < reps && !bad; r++) {
         proto_msg job, dj, res, dr;
         char *jb = NULL, *rb = NULL;
-        double t0, t1, t2, t3, t4, t5, ts, tn;
+        double t0, t1, t2, t3, t4, t5, ts, tn, tb;
         proto_msg_init(&job, PROTO_JOB);
         job.job = 1;
         job.study = 1;
@@ -241,8 +261,9 @@ int main(void)
         bad |= proto_decode(rb, rlen, PROTO_FROM_WORKER, NULL, &dr, err, sizeof err) != 0;
         double t6 = s_now();
         bad |= !bad && memcmp(dr.rows.out, out, NJOB * no * sizeof *out) != 0;
-        bad |= s_store_run(path, 0, out, no, &ts) != 0;
-        bad |= s_store_run(path, SQLITE_OPEN_NOMUTEX, out, no, &tn) != 0;
+        bad |= s_store_run(path, 0, 0, out, no, &ts) != 0;
+        bad |= s_store_run(path, SQLITE_OPEN_NOMUTEX, 0, out, no, &tn) != 0;
+        bad |= s_store_run(path, 0, 1, out, no, &tb) != 0;
         if (bad)
             fprintf(stderr, "bench_wire: %s\n", err);
         if (r >= 0) {
@@ -253,6 +274,7 @@ int main(void)
             t[RD][r] = t6 - t5;
             t[SP][r] = ts;
             t[SN][r] = tn;
+            t[SB][r] = tb;
         }
         free(jb);
         free(rb);
