@@ -219,8 +219,9 @@ int main(void)
      * heap_keep_large() (core/heap.h), as the broker and workers run */
     for (int phase = 0; phase < 2 && !bad; phase++) {
     if (phase == 1 && heap_keep_large() != 0) {
-        fprintf(stderr, "bench_wire: heap_keep_large refused\n");
-        return 1;
+        /* e.g. under AddressSanitizer, whose allocator ignores mallopt */
+        printf("# bench_wire: the C library refused heap_keep_large(); no kept-heap figures\n");
+        break;
     }
     for (int r = -1; r < reps && !bad; r++) {
         proto_msg job, dj, res, dr;
@@ -284,7 +285,7 @@ int main(void)
         proto_msg_clear(&dr);
     }
     if (bad)
-        return 1;
+        break;
     if (phase == 0)
         printf("# bench_wire: jobs of %d LifeSat rows (22 inputs, 9 varying; 9 outputs): job %zu "
                "bytes (%.1f B/row), result %zu bytes (%.1f B/row); %d rounds after a warm-up, "
@@ -297,6 +298,6 @@ int main(void)
     free(in);
     free(out);
     free(st);
-    return 0;
+    return bad ? 1 : 0;
 }
 #endif
