@@ -109,13 +109,16 @@ b_peak_rss() { sed -n 's/^VmHWM:[[:space:]]*\([0-9]*\) kB/\1/p' "/proc/$1/status
 # b_rss PID: the current resident set (VmRSS) in kB.
 b_rss() { sed -n 's/^VmRSS:[[:space:]]*\([0-9]*\) kB/\1/p' "/proc/$1/status" 2>/dev/null; }
 
-# b_stored_rows DB STUDY: rows of STUDY in the store (sqlite3 CLI if
-# present, else the tool's count from the broker's status).
+# b_stored_rows DB STUDY: rows of STUDY in the store, read with the
+# sqlite3 CLI ("?" without it). Schema 1 kept one row per result; the
+# chunked layout (results(study, first, n, nout, out)) keeps n consecutive
+# rows per entry, failed ones included.
 b_stored_rows() {
-    if command -v sqlite3 >/dev/null 2>&1; then
-        sqlite3 -readonly "$1" "SELECT count(*) FROM results WHERE study=$2;" 2>/dev/null
+    command -v sqlite3 >/dev/null 2>&1 || { echo "?"; return; }
+    if sqlite3 -readonly "$1" "PRAGMA table_info(results);" 2>/dev/null | grep -q '|first|'; then
+        sqlite3 -readonly "$1" "SELECT coalesce(sum(n), 0) FROM results WHERE study=$2;" 2>/dev/null
     else
-        echo "?"
+        sqlite3 -readonly "$1" "SELECT count(*) FROM results WHERE study=$2;" 2>/dev/null
     fi
 }
 

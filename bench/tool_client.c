@@ -13,7 +13,9 @@
  *       KIND (e.g. anova) somewhere; `need` says whether they did.
  *       One line per submission:
  *           warmup|rep I study ID secs S state STATE rows R failed F tables 0|1
- *           need 0|1
+ *           need 0|1 stored S2
+ *       where S2 is the time at which the first reply counted every row
+ *       stored (rows_done == rows_total), so S - S2 is about the analysis.
  *   tool_client kernel SPEC.json [--reps N] [--rows M] [--chunk C]
  *       in process, no broker: generate the study's first M rows (default
  *       all) with study_rows and fly them with model_run_batch in chunks of
@@ -208,7 +210,7 @@ static int s_one(client *c, const cJSON *spec, const char *label, int i, long po
                  const char *need)
 {
     proto_msg m, r;
-    double t0 = s_now(), t1;
+    double t0 = s_now(), t1, tstored = -1;
     uint64_t id;
     int rc = -1, tables = 0, has = 0;
     proto_study info;
@@ -242,6 +244,8 @@ static int s_one(client *c, const cJSON *spec, const char *label, int i, long po
             break;
         }
         info = r.info;
+        if (tstored < 0 && info.rows_total > 0 && info.rows_done >= info.rows_total)
+            tstored = s_now();
         tables = r.tables != NULL;
         has = need && s_has_kind(r.tables, need);
         proto_msg_clear(&r);
@@ -259,9 +263,11 @@ static int s_one(client *c, const cJSON *spec, const char *label, int i, long po
             s_sleep_us(poll_us);
     }
     t1 = s_now();
-    printf("%s %d study %llu secs %.6f state %s rows %llu failed %llu tables %d need %d\n",
+    printf("%s %d study %llu secs %.6f state %s rows %llu failed %llu tables %d need %d "
+           "stored %.6f\n",
            label, i, (unsigned long long)id, t1 - t0, proto_state_name(info.state),
-           (unsigned long long)info.rows_done, (unsigned long long)info.rows_failed, tables, has);
+           (unsigned long long)info.rows_done, (unsigned long long)info.rows_failed, tables, has,
+           tstored < 0 ? t1 - t0 : tstored - t0);
     fflush(stdout);
     return rc;
 }
