@@ -46,7 +46,7 @@ b_info "e2e in-process batch kernel ($kfrom)" "$(printf %.0f "$krate")" rows/s \
     "range $(printf %.0f "$kmin")..$(printf %.0f "$kmax"); row generation alone $(printf %.0f "$grate") rows/s; reference"
 
 # --- the runs
-: >"$B_DIR/e2e.secs"; : >"$B_DIR/e2e.ana"; : >"$B_DIR/e2e.rss"; : >"$B_DIR/e2e.cpu"; stored_all=1
+: >"$B_DIR/e2e.secs"; : >"$B_DIR/e2e.rss"; : >"$B_DIR/e2e.cpu"; stored_all=1
 r=0
 while [ $r -lt "$reps" ]; do
     b_start_broker "e2e$r" || b_die "the broker did not start"
@@ -63,15 +63,13 @@ while [ $r -lt "$reps" ]; do
     others=$(b_calc "100 * ($1 - $sb0 - $cb - $cw) / ($2 - $st0)")
     id=$(awk '$1 == "rep" { print $4 }' "$B_DIR/e2e$r.log")
     secs=$(awk '$1 == "rep" { print $6 }' "$B_DIR/e2e$r.log")
-    flown=$(awk '$1 == "rep" { print $18 }' "$B_DIR/e2e$r.log")
     b_stop_all
     stored=$(b_stored_rows "$B_DB" "$id")
     [ "$stored" = "$rows" ] || stored_all=0
     echo "$secs" >>"$B_DIR/e2e.secs"
-    b_calc "$secs - $flown" >>"$B_DIR/e2e.ana"
     echo "$rss" >>"$B_DIR/e2e.rss"
     echo "$cb $cw" >>"$B_DIR/e2e.cpu"
-    b_note "e2e run $r: $secs s ($flown s until every row was stored, then the analysis), $(b_calc "$rows / $secs" | xargs printf %.0f) rows/s, $stored rows stored, broker peak RSS $rss kB, CPU: broker $cb s, workers $cw s; other processes used $(printf %.0f "$others") % of the machine meanwhile"
+    b_note "e2e run $r: $secs s, $(b_calc "$rows / $secs" | xargs printf %.0f) rows/s, $stored rows stored, broker peak RSS $rss kB, CPU: broker $cb s, workers $cw s; other processes used $(printf %.0f "$others") % of the machine meanwhile"
     rm -f "$B_DB" "$B_DB-wal" "$B_DB-shm"
     r=$((r + 1))
 done
@@ -99,6 +97,3 @@ b_info "e2e CPU per row: broker / workers" "$(printf %.2f "$cpub") / $(printf %.
 b_info "e2e CPU-bound time (broker + workers CPU / 2 cores)" \
     "$(printf %.2f "$(b_calc "($cpub + $1) * $rows / 1e6 / 2")")" s \
     "what a run would take on two otherwise idle cores if nothing waited; reference"
-set -- $(b_stats "$B_DIR/e2e.ana")
-b_info "e2e analysis after the last row was stored" "$(printf %.2f "$1")" s \
-    "range $(printf %.2f "$2")..$(printf %.2f "$3"); the broker's analysis of the finished study, within the e2e time; reference"
