@@ -12,11 +12,4 @@
         return TS_EXIT_FAIL;                                                   \
     }
 
-PENDING(submit)
-PENDING(status)
-PENDING(list)
-PENDING(results)
-PENDING(cancel)
-PENDING(ping)
-PENDING(plot)
 PENDING(keygen)
