@@ -20,23 +20,8 @@
  * and the batch kernel's own cost per row on the same rows for scale.
  * Everything twice: first with the C library's default heap, then after
  * heap_keep_large() (core/heap.h), which the broker and workers call.
- * Needs proto/proto.h (the server); without it prints a note and exits 0.
  * Environment: BENCH_REPS (default 5). */
-#if defined(__has_include)
-#if __has_include("proto/proto.h")
-#define WIRE_PROTO 1
-#endif
-#endif
-
 #include <stdio.h>
-
-#ifndef WIRE_PROTO
-int main(void)
-{
-    printf("# bench_wire: proto/proto.h is not in this tree (the server); nothing measured\n");
-    return 0;
-}
-#else
 
 #include "core/heap.h"
 #include "proto/proto.h"
@@ -300,4 +285,3 @@ int main(void)
     free(st);
     return bad ? 1 : 0;
 }
-#endif

@@ -24,36 +24,14 @@
  *       C rows (default 4096), one warm-up then N rounds:
  *           kernel rows M gen_s S fly_s S
  *
- * It speaks the protocol through proto/proto.h like every client. Until
- * the server (proto/) is in the tree the tool builds but refuses to run,
- * and `kernel` needs the study library (core/study.h), so `make bench`
- * works at every stage of the tree. */
-#if defined(__has_include)
-#if __has_include("proto/proto.h")
-#define TOOL_PROTO 1
-#endif
-#if __has_include("core/study.h")
-#define TOOL_STUDY 1
-#endif
-#endif
-
+ * It speaks the protocol through proto/proto.h like every client. */
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
-#ifndef TOOL_PROTO
-int main(void)
-{
-    fprintf(stderr, "tool_client: built without proto/proto.h (the server); nothing to do\n");
-    return 2;
-}
-#else
-
 #include "core/err.h"
-#include "proto/proto.h"
-#ifdef TOOL_STUDY
 #include "core/study.h"
-#endif
+#include "proto/proto.h"
 #include "worker/model.h"
 
 #include <errno.h>
@@ -320,14 +298,6 @@ static int s_run(const char *ep, const char *path, int argc, char **argv)
     return bad;
 }
 
-#ifndef TOOL_STUDY
-static int s_kernel(const char *path, int argc, char **argv)
-{
-    (void)path; (void)argc; (void)argv;
-    fprintf(stderr, "tool_client: kernel needs core/study.h (the designs library)\n");
-    return 2;
-}
-#else
 static int s_kernel(const char *path, int argc, char **argv)
 {
     long reps = s_opt(argc, argv, "--reps", 3);
@@ -380,7 +350,6 @@ static int s_kernel(const char *path, int argc, char **argv)
     study_destroy(&st);
     return 0;
 }
-#endif
 
 int main(int argc, char **argv)
 {
@@ -395,4 +364,3 @@ int main(int argc, char **argv)
                     "[--chunk C]\n");
     return 2;
 }
-#endif

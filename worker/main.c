@@ -3,6 +3,7 @@
  * the broker, fly their rows and send the results back; the parent
  * supervises them (worker/supervisor.h, worker/worker.h). */
 #include "core/err.h"
+#include "core/heap.h"
 #include "worker/supervisor.h"
 #include "worker/worker.h"
 #include "worker/worker_conf.h"
@@ -40,6 +41,10 @@ int main(int argc, char **argv)
     const char *config = NULL;
     int verbose = 0;
 
+    /* job and result buffers of megabytes come and go per job: keep them
+     * in the heap, not an mmap and its page faults per job (core/heap.h);
+     * set before the children are forked, which inherit it */
+    heap_keep_large();
     worker_conf_defaults(&conf);
     /* first pass: --help, --version, --config (the file comes before the
      * other options, whatever their order) */
