@@ -497,7 +497,11 @@ int bstudy_report(broker_t *b, bstudy *s, cJSON **out, char *err, size_t errlen)
     c.b = b;
     c.s = s;
     c.nout = s->model->noutputs;
-    int rc = report_build(plan_study(s->plan), s->racc, s_rows_fn, &c, out, err, errlen);
+    /* The running accumulator (s->racc) adds rows in the order results
+     * arrive, so its last digits depend on scheduling; the stored tables
+     * are recomputed from the rows in row order, so the same study gives
+     * the same tables bit for bit however it was flown. */
+    int rc = report_build(plan_study(s->plan), NULL, s_rows_fn, &c, out, err, errlen);
     free(c.cout);
     return rc;
 }
