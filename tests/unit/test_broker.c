@@ -477,11 +477,18 @@ static void cancel_should_stop_a_study(void **state)
 static proto_study s_serve_until_done(void *c, void *w, uint64_t id)
 {
     proto_study st = s_status(c, id);
-    while (st.state == PROTO_QUEUED || st.state == PROTO_RUNNING) {
+    for (int k = 0; k < 2000 && (st.state == PROTO_QUEUED || st.state == PROTO_RUNNING); k++) {
         proto_msg job;
         if (s_worker_recv(w, &job, 1) == 0) {
             if (job.type == PROTO_JOB)
                 s_answer(w, &job, 0);
+            else if (job.type == PROTO_DISCONNECT) {
+                /* dropped (a slow machine missed a heartbeat): announce again */
+                proto_msg m;
+                proto_msg_init(&m, PROTO_READY);
+                m.capacity = 2;
+                s_send_msg(w, &m);
+            }
             proto_msg_clear(&job);
         }
         st = s_status(c, id);
