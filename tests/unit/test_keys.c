@@ -1,0 +1,217 @@
+/* test_keys.c - key files, allow-lists and loopback endpoints (core/keys.h,
+ * core/curve.h). */
+#include "core/curve.h"
+#include "core/err.h"
+#include "core/keys.h"
+
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <cmocka.h>
+
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <unistd.h>
+#include <zmq.h>
+
+static char s_dir[256];
+
+static int s_setup(void **state)
+{
+    (void)state;
+    snprintf(s_dir, sizeof s_dir, "%s/tsimoa-keys.XXXXXX", getenv("TMPDIR") ? getenv("TMPDIR") : "/tmp");
+    return mkdtemp(s_dir) ? 0 : -1;
+}
+
+static int s_teardown(void **state)
+{
+    char cmd[512];
+    (void)state;
+    snprintf(cmd, sizeof cmd, "rm -rf '%s'", s_dir);
+    return system(cmd) == 0 ? 0 : -1;
+}
+
+static void s_write(const char *path, const char *text, mode_t mode)
+{
+    FILE *f = fopen(path, "w");
+    assert_non_null(f);
+    fputs(text, f);
+    fclose(f);
+    assert_int_equal(chmod(path, mode), 0);
+}
+
+static void keygen_should_write_secret_0600_and_public_0644(void **state)
+{
+    char err[TS_ERRLEN], kp_path[4096], pp_path[4096], pub[KEYS_Z85_SIZE];
+    keys_pair kp, back;
+    struct stat st;
+    mode_t old = umask(0);
+    (void)state;
+
+    assert_int_equal(keys_make_pair(&kp, err, sizeof err), 0);
+    assert_int_equal(keys_write_pair(&kp, s_dir, "w1", 0, kp_path, pp_path, sizeof kp_path, err,
+                                     sizeof err), 0);
+    umask(old);
+    assert_int_equal(stat(kp_path, &st), 0);
+    assert_int_equal(st.st_mode & 0777, 0600);
+    assert_int_equal(stat(pp_path, &st), 0);
+    assert_int_equal(st.st_mode & 0777, 0644);
+    assert_int_equal(keys_load_secret(kp_path, &back, err, sizeof err), 0);
+    assert_string_equal(back.public_key, kp.public_key);
+    assert_string_equal(back.secret_key, kp.secret_key);
+    assert_int_equal(keys_load_public(pp_path, pub, err, sizeof err), 0);
+    assert_string_equal(pub, kp.public_key);
+    /* a .pub is no secret key */
+    assert_int_equal(keys_load_secret(pp_path, &back, err, sizeof err), TS_EINVAL);
+    /* never replaced without force */
+    assert_int_equal(keys_write_pair(&kp, s_dir, "w1", 0, NULL, NULL, 0, err, sizeof err),
+                     TS_EINVAL);
+    assert_non_null(strstr(err, "--force"));
+    assert_int_equal(keys_write_pair(&kp, s_dir, "../evil", 0, NULL, NULL, 0, err, sizeof err),
+                     TS_EINVAL);
+}
+
+static void secret_load_should_refuse_group_or_world_readable_files(void **state)
+{
+    char err[TS_ERRLEN], path[512];
+    keys_pair kp, back;
+    (void)state;
+
+    assert_int_equal(keys_make_pair(&kp, err, sizeof err), 0);
+    assert_int_equal(keys_write_pair(&kp, s_dir, "b", 0, path, NULL, sizeof path, err, sizeof err), 0);
+    assert_int_equal(chmod(path, 0644), 0);
+    assert_int_equal(keys_load_secret(path, &back, err, sizeof err), TS_EINVAL);
+    assert_non_null(strstr(err, "chmod 600"));
+    assert_int_equal(chmod(path, 0640), 0);
+    assert_int_equal(keys_load_secret(path, &back, err, sizeof err), TS_EINVAL);
+    assert_int_equal(chmod(path, 0400), 0);
+    assert_int_equal(keys_load_secret(path, &back, err, sizeof err), 0);
+    /* the public key of a readable .key file may still be loaded */
+    assert_int_equal(chmod(path, 0644), 0);
+    assert_int_equal(keys_load_public(path, back.public_key, err, sizeof err), 0);
+    assert_string_equal(back.public_key, kp.public_key);
+    assert_int_equal(keys_load_secret("/nonexistent/x.key", &back, err, sizeof err), TS_ENOTFOUND);
+    assert_int_equal(keys_load_secret(s_dir, &back, err, sizeof err), TS_EINVAL); /* a directory */
+}
+
+static void parse_should_reject_mismatched_and_malformed_keys(void **state)
+{
+    char err[TS_ERRLEN], text[512];
+    keys_pair a, b, kp;
+    (void)state;
+
+    assert_int_equal(keys_make_pair(&a, err, sizeof err), 0);
+    assert_int_equal(keys_make_pair(&b, err, sizeof err), 0);
+    snprintf(text, sizeof text, "public-key = %s\nsecret-key = %s\n", a.public_key, b.secret_key);
+    assert_int_equal(keys_parse(text, strlen(text), &kp, err, sizeof err), TS_EINVAL);
+    assert_non_null(strstr(err, "does not belong"));
+    /* a secret key alone: the public one is derived */
+    snprintf(text, sizeof text, "# c\n\n  secret-key=%s  \r\n", a.secret_key);
+    assert_int_equal(keys_parse(text, strlen(text), &kp, err, sizeof err), 0);
+    assert_string_equal(kp.public_key, a.public_key);
+    assert_int_equal(keys_parse("public-key = short\n", 19, &kp, err, sizeof err), TS_EINVAL);
+    assert_non_null(strstr(err, "line 1"));
+    assert_int_equal(keys_parse("hello\n", 6, &kp, err, sizeof err), TS_EINVAL);
+    assert_int_equal(keys_parse("", 0, &kp, err, sizeof err), TS_EINVAL);
+    /* not NUL-terminated: the length is what counts */
+    snprintf(text, sizeof text, "public-key = %sXYZ", a.public_key);
+    assert_int_equal(keys_parse(text, strlen(text) - 3, &kp, err, sizeof err), 0);
+    assert_int_equal(keys_parse(text, strlen(text), &kp, err, sizeof err), TS_EINVAL);
+    /* "%%%%%" is 84*(85^4+...) > 2^32: not a valid Z85 group */
+    assert_int_equal(keys_z85_valid("#####00000000000000000000000000000000000", 40), 0);
+    assert_int_equal(keys_z85_valid(a.public_key, 40), 1);
+    assert_int_equal(keys_z85_valid(a.public_key, 39), 0);
+}
+
+static void allow_list_should_hold_exactly_its_keys(void **state)
+{
+    char err[TS_ERRLEN], text[1024];
+    unsigned char bin[32];
+    keys_pair a, b, c;
+    keys_allow *al = NULL;
+    (void)state;
+
+    assert_int_equal(keys_make_pair(&a, err, sizeof err), 0);
+    assert_int_equal(keys_make_pair(&b, err, sizeof err), 0);
+    assert_int_equal(keys_make_pair(&c, err, sizeof err), 0);
+    snprintf(text, sizeof text, "# workers\npublic-key = %s\n%s worker-2 on host x\n\n", a.public_key,
+             b.public_key);
+    assert_int_equal(keys_allow_parse(text, strlen(text), &al, err, sizeof err), 0);
+    assert_int_equal(keys_allow_count(al), 2);
+    assert_non_null(zmq_z85_decode(bin, a.public_key));
+    assert_true(keys_allow_has(al, bin));
+    assert_non_null(zmq_z85_decode(bin, b.public_key));
+    assert_true(keys_allow_has(al, bin));
+    assert_non_null(zmq_z85_decode(bin, c.public_key));
+    assert_false(keys_allow_has(al, bin));
+    assert_false(keys_allow_has(NULL, bin));
+    keys_allow_destroy(&al);
+    assert_null(al);
+    keys_allow_destroy(&al);
+    assert_int_equal(keys_allow_parse("# none\n", 7, &al, err, sizeof err), 0);
+    assert_int_equal(keys_allow_count(al), 0);
+    keys_allow_destroy(&al);
+    snprintf(text, sizeof text, "%s\nnot-a-key\n", a.public_key);
+    assert_int_equal(keys_allow_parse(text, strlen(text), &al, err, sizeof err), TS_EINVAL);
+    assert_null(al);
+    assert_non_null(strstr(err, "line 2"));
+}
+
+static void allow_load_should_read_concatenated_pub_files(void **state)
+{
+    char err[TS_ERRLEN], p1[4096], p2[4096], list[512], cmd[12000];
+    keys_pair a, b;
+    keys_allow *al = NULL;
+    unsigned char bin[32];
+    (void)state;
+
+    assert_int_equal(keys_make_pair(&a, err, sizeof err), 0);
+    assert_int_equal(keys_make_pair(&b, err, sizeof err), 0);
+    assert_int_equal(keys_write_pair(&a, s_dir, "ca", 0, NULL, p1, sizeof p1, err, sizeof err), 0);
+    assert_int_equal(keys_write_pair(&b, s_dir, "cb", 0, NULL, p2, sizeof p2, err, sizeof err), 0);
+    snprintf(list, sizeof list, "%s/clients.allow", s_dir);
+    snprintf(cmd, sizeof cmd, "cat '%s' '%s' > '%s'", p1, p2, list);
+    assert_int_equal(system(cmd), 0);
+    assert_int_equal(keys_allow_load(list, &al, err, sizeof err), 0);
+    assert_int_equal(keys_allow_count(al), 2);
+    assert_non_null(zmq_z85_decode(bin, b.public_key));
+    assert_true(keys_allow_has(al, bin));
+    keys_allow_destroy(&al);
+    s_write(list, "garbage\n", 0644);
+    assert_int_equal(keys_allow_load(list, &al, err, sizeof err), TS_EINVAL);
+    assert_non_null(strstr(err, list));
+}
+
+static void loopback_should_be_told_from_other_endpoints(void **state)
+{
+    (void)state;
+    assert_true(curve_endpoint_is_loopback("tcp://127.0.0.1:5555"));
+    assert_true(curve_endpoint_is_loopback("tcp://127.0.0.1:*"));
+    assert_true(curve_endpoint_is_loopback("tcp://localhost:5556"));
+    assert_true(curve_endpoint_is_loopback("tcp://[::1]:5556"));
+    assert_true(curve_endpoint_is_loopback("ipc:///tmp/x"));
+    assert_true(curve_endpoint_is_loopback("inproc://x"));
+    assert_false(curve_endpoint_is_loopback("tcp://*:5555"));
+    assert_false(curve_endpoint_is_loopback("tcp://0.0.0.0:5555"));
+    assert_false(curve_endpoint_is_loopback("tcp://10.0.0.1:5555"));
+    assert_false(curve_endpoint_is_loopback("tcp://eth0:5555"));
+    assert_false(curve_endpoint_is_loopback("tcp://127.0.0.1.example.com:5555"));
+    assert_false(curve_endpoint_is_loopback("tcp://[::]:5555"));
+    assert_false(curve_endpoint_is_loopback(NULL));
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(keygen_should_write_secret_0600_and_public_0644),
+        cmocka_unit_test(secret_load_should_refuse_group_or_world_readable_files),
+        cmocka_unit_test(parse_should_reject_mismatched_and_malformed_keys),
+        cmocka_unit_test(allow_list_should_hold_exactly_its_keys),
+        cmocka_unit_test(allow_load_should_read_concatenated_pub_files),
+        cmocka_unit_test(loopback_should_be_told_from_other_endpoints),
+    };
+    return cmocka_run_group_tests(tests, s_setup, s_teardown);
+}
