@@ -46,8 +46,32 @@ UNIT_SRC := $(wildcard tests/unit/test_*.c)
 UNIT_BIN := $(UNIT_SRC:tests/unit/%.c=$(BUILD)/tests/%)
 BENCH_SRC := $(wildcard bench/*.c)
 BENCH_BIN := $(BENCH_SRC:bench/%.c=$(BUILD)/bench/%)
+# Test tools (tests/tools/*.c: the hostile-message generator, the status
+# load client), built with the tests once the protocol module exists.
+TOOL_SRC := $(if $(wildcard proto/proto.h),$(wildcard tests/tools/*.c))
+TOOL_BIN := $(TOOL_SRC:tests/tools/%.c=$(BUILD)/tests/tools/%)
 
-.PHONY: all tests check check-long demo bench install clean deps links
+# libFuzzer harnesses fuzz/fuzz_NAME.c (clang, always ASan+UBSan,
+# whatever SAN says) into build/fuzz/: the library is compiled again with coverage
+# instrumentation. A harness whose module is not in the tree yet is left
+# out. `make check` builds them and runs each a few seconds
+# (tests/integration/fuzz_short.sh); `make fuzz` runs the long campaign
+# (FUZZ_RUNS executions each); `make fuzz-merge` adds the inputs found
+# that reach new code to the corpus kept in the tree (fuzz/corpus/NAME).
+FUZZ_CC   ?= clang
+FUZZ_DIR  := build/fuzz
+FUZZ_RUNS ?= 10000000
+FUZZ_SAN  := -fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer
+FUZZ_CFLAGS := -O1 -g -std=c11 -Wall -Wextra -D_GNU_SOURCE -I. $(PKG_CFLAGS) $(FUZZ_SAN) \
+	-fsanitize=fuzzer-no-link -DTSIMOA_VERSION='"$(VERSION)"' -MMD -MP
+FUZZ_SRC  := fuzz/fuzz_keys.c $(if $(wildcard proto/proto.h),fuzz/fuzz_proto.c) \
+	$(if $(wildcard core/study.h),fuzz/fuzz_study.c)
+FUZZ_BIN  := $(FUZZ_SRC:fuzz/%.c=$(FUZZ_DIR)/%)
+FUZZ_LIB_OBJ := $(LIB_SRC:%.c=$(FUZZ_DIR)/%.o)
+HAVE_FUZZ := $(shell command -v $(FUZZ_CC) >/dev/null 2>&1 && \
+	ls /usr/lib/llvm-*/lib/clang/*/lib/linux/libclang_rt.fuzzer-x86_64.a >/dev/null 2>&1 && echo 1)
+
+.PHONY: all tests check check-long demo bench install clean deps links fuzz fuzz-build fuzz-merge
 
 all: $(PROGS) links
 
@@ -56,7 +80,7 @@ links: $(PROGS)
 	@mkdir -p bin
 	@for p in $(PROGS); do ln -sf ../$$p bin/$$(basename $$p); done
 
-tests: $(UNIT_BIN) $(PROGS)
+tests: $(UNIT_BIN) $(PROGS) $(TOOL_BIN) $(if $(HAVE_FUZZ),$(FUZZ_BIN))
 
 $(BUILD)/%.o: %.c
 	@mkdir -p $(dir $@)
@@ -80,9 +104,34 @@ $(BUILD)/tests/%: $(BUILD)/tests/unit/%.o $(LIB)
 	@mkdir -p $(dir $@)
 	$(CC) $(LDFLAGS) $^ $(LDLIBS) $(TEST_LIBS) -o $@
 
+$(BUILD)/tests/tools/%: $(BUILD)/tests/tools/%.o $(LIB)
+	@mkdir -p $(dir $@)
+	$(CC) $(LDFLAGS) $^ $(LDLIBS) -o $@
+
 $(BUILD)/bench/%: $(BUILD)/bench/%.o $(LIB)
 	@mkdir -p $(dir $@)
 	$(CC) $(LDFLAGS) $^ $(LDLIBS) -o $@
+
+$(FUZZ_DIR)/%.o: %.c
+	@mkdir -p $(dir $@)
+	$(FUZZ_CC) $(FUZZ_CFLAGS) -c $< -o $@
+
+$(FUZZ_DIR)/libtsimoa.a: $(FUZZ_LIB_OBJ)
+	rm -f $@ && ar rcs $@ $^
+
+$(FUZZ_DIR)/fuzz_%: $(FUZZ_DIR)/fuzz/fuzz_%.o $(FUZZ_DIR)/libtsimoa.a
+	$(FUZZ_CC) $(FUZZ_SAN) -fsanitize=fuzzer $^ $(PKG_LIBS) -lglpk -lm -o $@
+
+fuzz-build: $(FUZZ_BIN)
+
+.SECONDARY: $(FUZZ_SRC:%.c=$(FUZZ_DIR)/%.o) $(TOOL_SRC:%.c=$(BUILD)/%.o)
+
+fuzz: deps
+	@$(MAKE) --no-print-directory fuzz-build
+	@FUZZ_RUNS=$(FUZZ_RUNS) scripts/fuzz $(FUZZ_DIR) long
+
+fuzz-merge: fuzz-build
+	@scripts/fuzz $(FUZZ_DIR) merge
 
 deps:
 	@scripts/install-deps
@@ -116,3 +165,4 @@ clean:
 
 -include $(LIB_OBJ:.o=.d) $(BUILD)/client/main.d $(BUILD)/server/main.d $(BUILD)/worker/main.d
 -include $(UNIT_SRC:tests/unit/%.c=$(BUILD)/tests/unit/%.d) $(BENCH_SRC:bench/%.c=$(BUILD)/bench/%.d)
+-include $(FUZZ_LIB_OBJ:.o=.d) $(FUZZ_SRC:%.c=$(FUZZ_DIR)/%.d) $(TOOL_SRC:%.c=$(BUILD)/%.d)

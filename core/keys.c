@@ -365,13 +365,21 @@ int keys_allow_parse(const char *text, size_t len, keys_allow **out, char *err, 
         s_trim(&ls, &le);
         if (ls == le || *ls == '#')
             continue;
-        if (!s_field(ls, le, "public-key", &v))
-            v = ls;
+        /* a bare key first: Z85 has '-' and '=', so "public-key=..." may
+         * itself be a 40-character key */
+        v = ls;
         ve = v;
         while (ve < le && !s_is_space(*ve))
             ve++;
-        if (!keys_z85_valid(v, (size_t)(ve - v)))
-            goto bad;
+        if (!keys_z85_valid(v, (size_t)(ve - v))) {
+            if (!s_field(ls, le, "public-key", &v))
+                goto bad;
+            ve = v;
+            while (ve < le && !s_is_space(*ve))
+                ve++;
+            if (!keys_z85_valid(v, (size_t)(ve - v)))
+                goto bad;
+        }
         if (a->n == KEYS_ALLOW_MAX) {
             keys_allow_destroy(&a);
             return ts_err(err, errlen, TS_ELIMIT, "more than %d keys on the allow-list",
