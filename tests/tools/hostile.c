@@ -754,7 +754,7 @@ static int s_fire_client(void *ctx, const char *ep, s_set *sets, size_t nt, int 
             }
             double t0 = s_now();
             zmq_send(d2, b.p, b.len, 0);
-            int r = s_recv_reply(d2, timeout_ms * 5);
+            int r = s_recv_reply(d2, timeout_ms);
             all.sent++;
             if (r == PROTO_ERROR)
                 all.errors++;

@@ -1,0 +1,45 @@
+#!/bin/sh
+# fault_stuck.sh - a worker child that stops answering but keeps its
+# connection (SIGSTOP) loses its lease: the study completes on the others
+# and, once it resumes (SIGCONT), its late results are ignored as
+# duplicates. A client that disappears mid-request (SIGKILL while waiting
+# for results) does not block the broker.
+. tests/integration/reliability_lib.inc
+r_need_server
+rows=3000; dt=0.01
+[ "$TSIMOA_MODE" = long ] && { rows=30000; dt=0.01; }
+r_spec "$R_DIR/stuck.json" stuck "$rows" 31 "$dt"
+r_check "undisturbed reference run completes" r_reference ref "$R_DIR/stuck.json" 300
+
+r_start_broker stuck || r_fail "broker starts"
+r_start_workers stuck 2
+id=$(r_submit "$R_DIR/stuck.json")
+# wait until rows are flowing, then freeze one child
+i=0
+while [ "$(r_field "$id" rows_done)" = 0 ] && [ $i -lt 100 ]; do sleep 0.1; i=$((i + 1)); done
+set -- $(r_children "$R_WORKER_PID")
+frozen=$1
+kill -STOP "$frozen"
+r_diag "worker child $frozen stopped (SIGSTOP) at $(r_field "$id" rows_done) rows done"
+# clients that vanish mid-request: results of a running study, killed at once
+for k in 1 2 3 4 5 6 7 8 9 10; do
+    r_client results "$id" --csv >/dev/null 2>&1 &
+    cp=$!
+    sleep 0.02
+    kill -KILL "$cp" 2>/dev/null
+    wait "$cp" 2>/dev/null
+done
+r_check "the broker answers after 10 clients vanished mid-request" r_client ping
+st=$(r_wait "$id" 300)
+r_check "the study completes while one child is stuck (state $st)" [ "$st" = done ]
+kill -CONT "$frozen"
+sleep 2
+r_rows "$id" "$R_DIR/stuck.csv"
+stats=$(r_row_stats "$R_DIR/stuck.csv")
+r_diag "rows: $stats (expected $rows)"
+r_check "every row once after the stuck child resumed ($stats)" \
+    [ "$stats" = "rows $rows distinct $rows duplicates 0" ]
+r_check "rows identical to the undisturbed run" cmp -s "$R_DIR/ref.csv" "$R_DIR/stuck.csv"
+r_stop "$R_WORKER_PID"
+r_stop "$R_BROKER_PID"
+[ "$R_FAILED" -eq 0 ]

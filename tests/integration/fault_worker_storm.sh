@@ -1,0 +1,48 @@
+#!/bin/sh
+# fault_worker_storm.sh - kill -9 a random worker child every 200 ms during
+# a Monte Carlo study (the supervisor restarts it): the study completes,
+# every row is stored exactly once, the rows are identical to an
+# undisturbed run, the store passes PRAGMA integrity_check.
+# Short: 3000 rows; long (TSIMOA_MODE=long): 200 000 rows.
+. tests/integration/reliability_lib.inc
+r_need_server
+rows=3000; dt=0.01; limit=120
+[ "$TSIMOA_MODE" = long ] && { rows=200000; dt=0.05; limit=1800; }
+r_spec "$R_DIR/storm.json" storm "$rows" 11 "$dt"
+
+r_check "undisturbed reference run of $rows rows completes" \
+    r_reference ref "$R_DIR/storm.json" "$limit"
+
+r_start_broker storm || r_fail "broker starts"
+r_start_workers storm 3
+id=$(r_submit "$R_DIR/storm.json")
+[ -n "$id" ] || r_fail "storm study submitted"
+kills=0
+t0=$(date +%s)
+while :; do
+    case "$(r_state "$id")" in done | failed | cancelled) break ;; esac
+    [ $(($(date +%s) - t0)) -gt "$limit" ] && break
+    set -- $(r_children "$R_WORKER_PID")
+    if [ $# -gt 0 ]; then
+        k=$(($(od -An -N2 -tu2 /dev/urandom | tr -d ' ') % $# + 1))
+        eval victim=\${$k}
+        kill -KILL "$victim" 2>/dev/null && kills=$((kills + 1))
+    fi
+    sleep 0.2
+done
+st=$(r_state "$id")
+r_diag "kill storm: $kills worker children killed with SIGKILL, study $id $st after $(($(date +%s) - t0)) s"
+r_check "storm study completes (state $st after $kills kills)" [ "$st" = done ]
+r_check "at least one worker child was killed mid-study ($kills)" [ "$kills" -ge 1 ]
+r_rows "$id" "$R_DIR/storm.csv"
+stats=$(r_row_stats "$R_DIR/storm.csv")
+r_diag "storm rows: $stats (expected $rows)"
+r_check "every row stored exactly once ($stats)" [ "$stats" = "rows $rows distinct $rows duplicates 0" ]
+r_check "rows identical to the undisturbed run" cmp -s "$R_DIR/ref.csv" "$R_DIR/storm.csv"
+sleep 1
+set -- $(r_children "$R_WORKER_PID")
+r_check "the supervisor restarted its children ($# of 3 alive)" [ $# -eq 3 ]
+r_stop "$R_WORKER_PID"
+r_stop "$R_BROKER_PID"
+r_check "store integrity_check ok" [ "$(r_integrity "$R_DIR/storm.db")" = ok ]
+[ "$R_FAILED" -eq 0 ]
