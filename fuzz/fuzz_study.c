@@ -22,11 +22,11 @@ static void s_check_rows(const study_t *s)
     double *in;
     size_t np;
 
-    if (!mdl)
-        abort();
-    np = mdl->nparams;
     if (n == 0)
-        return;
+        return; /* campaigns have no rows (and no model of their own) */
+    if (!mdl)
+        abort(); /* rows without a model to fly them */
+    np = mdl->nparams;
     in = malloc(4 * np * sizeof *in + 1);
     if (!in)
         return;
