@@ -7,17 +7,17 @@
 # Short: 3 kills; long (TSIMOA_MODE=long): 20 kills.
 . tests/integration/reliability_lib.inc
 r_need_server
-rows=4000; dt=0.01; nkill=3; limit=180
-[ "$TSIMOA_MODE" = long ] && { rows=40000; dt=0.02; nkill=20; limit=1800; }
+rows=5000; dt=0.002; nkill=3; limit=180
+[ "$TSIMOA_MODE" = long ] && { rows=40000; dt=0.002; nkill=20; limit=1800; }
 r_spec "$R_DIR/crash.json" crash "$rows" 12 "$dt"
 r_spec "$R_DIR/small.json" small 200 13 1
 
-r_check "undisturbed reference run completes" r_reference ref "$R_DIR/crash.json" "$limit"
+r_must "undisturbed reference run completes" r_reference ref "$R_DIR/crash.json" "$limit"
 
-r_start_broker crash || r_fail "broker starts"
+r_must "broker starts" r_start_broker crash
 r_start_workers crash 2
 id=$(r_submit "$R_DIR/crash.json")
-[ -n "$id" ] || r_fail "study submitted"
+r_must "study submitted (id $id)" [ -n "$id" ]
 ids="$id"
 k=0
 while [ "$k" -lt "$nkill" ]; do

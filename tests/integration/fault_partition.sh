@@ -24,10 +24,10 @@ ip link add "$host_if" type veth peer name "$ns_if" &&
     ip netns exec "$ns" ip link set lo up ||
     r_skip_all "cannot make a veth pair into a network namespace here"
 
-rows=4000; dt=0.005
+rows=4000; dt=0.002
 [ "$TSIMOA_MODE" = long ] && rows=20000
 r_spec "$R_DIR/part.json" part "$rows" 41 "$dt"
-r_check "undisturbed reference run completes" r_reference ref "$R_DIR/part.json" 300
+r_must "undisturbed reference run completes" r_reference ref "$R_DIR/part.json" 300
 
 # the worker endpoint on the test's veth address (an explicit, logged
 # non-loopback bind); clients stay on loopback
@@ -69,7 +69,7 @@ r_check "study completes ($st)" [ "$st" = done ]
 back=0
 i=0
 while [ $i -lt 150 ]; do
-    w=$(r_client --json ping 2>/dev/null | tr -d ' \n' | sed -n 's/.*"workers":\([0-9]*\).*/\1/p')
+    w=$(r_client --json ping 2>/dev/null | tr -d ' \t\n' | sed -n 's/.*"workers":\([0-9]*\).*/\1/p')
     [ "${w:-0}" -ge 2 ] && { back=1; break; }
     sleep 0.2; i=$((i + 1))
 done

@@ -27,9 +27,9 @@ R_WORKERS=$(sed -n 's/^workers=//p' "$ep" 2>/dev/null)
 [ -n "$R_CLIENTS" ] || { r_fail "broker starts on a 1 MiB tmpfs"; exit 1; }
 r_start_workers disk 2
 id=$(r_submit "$R_DIR/fill.json")
-r_check "study of $rows rows submitted on the small disk (id $id)" [ -n "$id" ]
+r_must "study of $rows rows submitted on the small disk (id $id)" [ -n "$id" ]
 st=$(r_wait "$id" 120)
-msg=$(r_client --json status "$id" 2>/dev/null | tr -d '\n' | sed -n 's/.*"message": *"\([^"]*\)".*/\1/p')
+msg=$(r_client --json status "$id" 2>/dev/null | tr -d '\t\n' | sed -n 's/.*"message": *"\([^"]*\)".*/\1/p')
 r_diag "study $id: $st, message: $msg"
 r_check "broker alive after the disk filled up" kill -0 "$R_BROKER_PID"
 r_check "the study is marked failed with the reason (state $st)" \

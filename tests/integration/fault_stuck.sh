@@ -6,12 +6,12 @@
 # for results) does not block the broker.
 . tests/integration/reliability_lib.inc
 r_need_server
-rows=3000; dt=0.01
-[ "$TSIMOA_MODE" = long ] && { rows=30000; dt=0.01; }
+rows=5000; dt=0.002
+[ "$TSIMOA_MODE" = long ] && { rows=30000; dt=0.002; }
 r_spec "$R_DIR/stuck.json" stuck "$rows" 31 "$dt"
-r_check "undisturbed reference run completes" r_reference ref "$R_DIR/stuck.json" 300
+r_must "undisturbed reference run completes" r_reference ref "$R_DIR/stuck.json" 300
 
-r_start_broker stuck || r_fail "broker starts"
+r_must "broker starts" r_start_broker stuck
 r_start_workers stuck 2
 id=$(r_submit "$R_DIR/stuck.json")
 # wait until rows are flowing, then freeze one child

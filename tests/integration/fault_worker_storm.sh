@@ -6,17 +6,17 @@
 # Short: 3000 rows; long (TSIMOA_MODE=long): 200 000 rows.
 . tests/integration/reliability_lib.inc
 r_need_server
-rows=3000; dt=0.01; limit=120
-[ "$TSIMOA_MODE" = long ] && { rows=200000; dt=0.05; limit=1800; }
+rows=5000; dt=0.002; limit=120
+[ "$TSIMOA_MODE" = long ] && { rows=200000; dt=0.005; limit=1800; }
 r_spec "$R_DIR/storm.json" storm "$rows" 11 "$dt"
 
-r_check "undisturbed reference run of $rows rows completes" \
+r_must "undisturbed reference run of $rows rows completes" \
     r_reference ref "$R_DIR/storm.json" "$limit"
 
-r_start_broker storm || r_fail "broker starts"
+r_must "broker starts" r_start_broker storm
 r_start_workers storm 3
 id=$(r_submit "$R_DIR/storm.json")
-[ -n "$id" ] || r_fail "storm study submitted"
+r_must "storm study submitted (id $id)" [ -n "$id" ]
 kills=0
 t0=$(date +%s)
 while :; do

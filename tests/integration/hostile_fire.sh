@@ -10,12 +10,12 @@
 r_need_server
 hostile=$R_TOOLS/hostile
 [ -x "$hostile" ] || r_skip_all "tests/tools/hostile not built (needs proto/proto.h)"
-rows=3000; cper=10000; wper=2000; big=""
-[ "$TSIMOA_MODE" = long ] && { rows=20000; cper=20000; wper=10000; big=--big; }
-r_spec "$R_DIR/victim.json" victim "$rows" 51 0.01
-r_check "undisturbed reference run completes" r_reference ref "$R_DIR/victim.json" 300
+rows=8000; cper=10000; wper=2000; big=""
+[ "$TSIMOA_MODE" = long ] && { rows=50000; cper=20000; wper=10000; big=--big; }
+r_spec "$R_DIR/victim.json" victim "$rows" 51 0.002
+r_must "undisturbed reference run completes" r_reference ref "$R_DIR/victim.json" 300
 
-r_start_broker hostile || r_fail "broker starts"
+r_must "broker starts" r_start_broker hostile
 r_start_workers hostile 2
 id=$(r_submit "$R_DIR/victim.json")
 rss0=$(r_rss "$R_BROKER_PID")

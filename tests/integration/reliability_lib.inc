@@ -21,6 +21,12 @@ r_check() {
     if "$@"; then r_ok "$d"; else r_fail "$d"; fi
 }
 r_diag() { echo "# $*"; }
+# r_must DESCRIPTION COMMAND...: like r_check, but the test stops on failure
+# (nothing after it can be judged).
+r_must() {
+    d=$1; shift
+    if "$@"; then r_ok "$d"; else r_fail "$d"; exit 1; fi
+}
 # r_skip_all REASON: the whole test cannot run here
 r_skip_all() { r_skip "$*"; exit 0; }
 
@@ -143,11 +149,11 @@ r_submit() {
 
 # r_state ID: the study's state (queued, running, done, ...), "" if no answer.
 r_state() {
-    r_client --json status "$1" 2>/dev/null | tr -d ' \n' | sed -n 's/.*"state":"\([a-z]*\)".*/\1/p'
+    r_client --json status "$1" 2>/dev/null | tr -d ' \t\n' | sed -n 's/.*"state":"\([a-z]*\)".*/\1/p'
 }
 # r_field ID FIELD: a numeric field of the study's status.
 r_field() {
-    r_client --json status "$1" 2>/dev/null | tr -d ' \n' | sed -n "s/.*\"$2\":\([0-9.e+-]*\).*/\1/p"
+    r_client --json status "$1" 2>/dev/null | tr -d ' \t\n' | sed -n "s/.*\"$2\":\([0-9.e+-]*\).*/\1/p"
 }
 
 # r_wait ID SECONDS: wait until the study is done, failed or cancelled;

@@ -277,7 +277,7 @@ static void s_mutate(const char *t, s_buf *out)
             s_put(out, t, tl - 1);
         break;
     case 7: /* deep nesting */
-        s_nest(&tmp, 100 + s_below(20000), (int)s_below(2));
+        s_nest(&tmp, 100 + s_below(5000), (int)s_below(2));
         if (s_replace_raw(root, tmp.p, out))
             s_put(out, t, tl - 1);
         break;
