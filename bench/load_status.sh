@@ -18,24 +18,23 @@ nc=${LOAD_CLIENTS:-100}
 hz=${LOAD_HZ:-100}
 r_spec "$R_DIR/load.json" load "$rows" 61 0.02
 
-now_ms() { date +%s%3N; }
 run_study() { # NAME WITH_LOAD -> prints rows/s
     r_start_broker "$1" >/dev/null || return 1
     r_start_workers "$1" 2
     sleep 0.5
     id=$(r_submit "$R_DIR/load.json")
-    t0=$(now_ms)
     if [ "$2" = 1 ]; then
         "$load" --endpoint "$R_CLIENTS" --study "$id" --clients "$nc" --hz "$hz" --seconds 3600 \
             >"$R_DIR/load.out" 2>&1 &
         lp=$!
     fi
     st=$(r_wait "$id" 3600)
-    t1=$(now_ms)
-    [ "$2" = 1 ] && { kill -INT "$lp" 2>/dev/null; kill "$lp" 2>/dev/null; wait "$lp" 2>/dev/null; }
+    el=$(r_field "$id" elapsed)
+    [ "$2" = 1 ] && { kill "$lp" 2>/dev/null; wait "$lp" 2>/dev/null; }
     r_stop "$R_WORKER_PID"; r_stop "$R_BROKER_PID"
     [ "$st" = done ] || return 1
-    echo "$rows $t0 $t1" | awk '{ printf "%.0f\n", $1 / (($3 - $2) / 1000.0) }'
+    # the broker's own running time of the study (first job to last row)
+    echo "$rows ${el:-0}" | awk '{ printf "%.0f\n", ($2 > 0) ? $1 / $2 : 0 }'
 }
 base=$(run_study quiet 0) || { echo "# load_status: the undisturbed study did not complete"; exit 1; }
 # the load for a fixed time while a study runs, measured separately

@@ -137,6 +137,28 @@ int main(int argc, char **argv)
             zmq_msg_close(&msg);
         }
     }
+    /* drain: requests still in flight at the end get up to 2 s */
+    for (double until = s_now() + 2.0; s_now() < until;) {
+        int pending = 0;
+        for (int i = 0; i < nc; i++)
+            pending += sent_at[i] > 0;
+        if (!pending || zmq_poll(it, nc, 10) < 0)
+            break;
+        double now = s_now();
+        for (int i = 0; i < nc; i++) {
+            if (!(it[i].revents & ZMQ_POLLIN))
+                continue;
+            zmq_msg_t msg;
+            zmq_msg_init(&msg);
+            while (zmq_msg_recv(&msg, s[i], ZMQ_DONTWAIT) >= 0) {
+                replies++;
+                if (sent_at[i] > 0 && nlat < cap)
+                    lat[nlat++] = (now - sent_at[i]) * 1000.0;
+                sent_at[i] = 0;
+            }
+            zmq_msg_close(&msg);
+        }
+    }
     for (int i = 0; i < nc; i++)
         if (sent_at[i] > 0)
             lost++;
