@@ -1,0 +1,37 @@
+#!/bin/sh
+# limits.sh - the configured limits (broker.conf: max_rows_per_study,
+# max_studies_queued, max_msg_bytes) are enforced with a clear error that
+# names the limit, and the broker keeps serving afterwards.
+. tests/integration/reliability_lib.inc
+r_need_server
+r_must "broker starts with small limits" r_start_broker lim --set max_rows_per_study=1000 \
+    --set max_studies_queued=2 --set max_msg_bytes=65536
+r_spec "$R_DIR/big.json" big 5000 1 1
+r_client submit "$R_DIR/big.json" >"$R_DIR/big.out" 2>&1
+rc=$?
+r_diag "5000 rows over max_rows_per_study=1000: exit $rc: $(head -n 1 "$R_DIR/big.out")"
+r_check "a study over max_rows_per_study is refused by the broker (exit 4)" [ $rc -eq 4 ]
+r_check "... with a message naming the limit" grep -qi "max_rows_per_study\|rows" "$R_DIR/big.out"
+# a spec larger than max_msg_bytes: padded description
+{ printf '{"name":"pad","description":"'; head -c 100000 /dev/zero | tr '\0' x; printf '",'
+  tail -c +2 "$R_DIR/big.json" | sed 's/"samples": 5000/"samples": 10/'; } >"$R_DIR/pad.json"
+r_client submit "$R_DIR/pad.json" >"$R_DIR/pad.out" 2>&1
+rc=$?
+r_diag "a 100 kB spec over max_msg_bytes=65536: exit $rc: $(head -n 1 "$R_DIR/pad.out")"
+r_check "a message over max_msg_bytes gets an error or is refused by the client, not a hang (exit $rc)" \
+    sh -c "[ $rc -eq 4 ] || [ $rc -eq 2 ]"
+# no workers: studies stay queued; the third is over max_studies_queued=2
+r_spec "$R_DIR/q.json" q 10 2 1
+a=$(r_submit "$R_DIR/q.json"); b=$(r_submit "$R_DIR/q.json")
+r_client submit "$R_DIR/q.json" >"$R_DIR/q3.out" 2>&1
+rc=$?
+r_diag "third queued study: exit $rc: $(head -n 1 "$R_DIR/q3.out")"
+r_check "two studies queued ($a, $b), the third refused (exit 4)" \
+    sh -c "[ -n '$a' ] && [ -n '$b' ] && [ $rc -eq 4 ]"
+r_check "the broker keeps serving" r_client ping
+r_start_workers lim 1
+sa=$(r_wait "$a" 60); sb=$(r_wait "$b" 60)
+r_check "both queued studies complete ($sa, $sb)" sh -c "[ '$sa' = done ] && [ '$sb' = done ]"
+r_stop "$R_WORKER_PID"
+r_stop "$R_BROKER_PID"
+[ "$R_FAILED" -eq 0 ]
