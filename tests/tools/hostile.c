@@ -17,8 +17,8 @@
  * unknown factors, sigma < 0, unknown kinds and models, more factors than
  * an array has columns. Worker frames also include forged results: well
  * formed results for jobs the broker never gave this peer, which must be
- * ignored. --big adds a 100 MB frame, a 50 MB spec and frames with too many
- * parts.
+ * ignored. Both sides also send messages of too many frames (5 parts);
+ * --big adds a 100 MB frame and a 50 MB spec.
  *
  * fire (client side) waits for each reply (a window of 32 in flight) and
  * prints per type: sent, error replies, other replies, missing replies;
@@ -705,7 +705,7 @@ static int s_fire_client(void *ctx, const char *ep, s_set *sets, size_t nt, int 
         all.other += ty.other;
         all.missing += ty.missing;
     }
-    if (big) {
+    {
         /* too many frames: answered */
         for (int k = 0; k < 10; k++) {
             const char *p = "{\"v\":1,\"type\":\"ping\"}";
@@ -722,6 +722,8 @@ static int s_fire_client(void *ctx, const char *ep, s_set *sets, size_t nt, int 
             printf("hostile client 5-frame message: %s\n",
                    r == PROTO_ERROR ? "error reply" : r < 0 ? "no reply" : "other reply");
         }
+    }
+    if (big) {
         /* a 50 MB spec and a 100 MB frame: an error, or dropped with the
          * connection when over max_msg_bytes */
         for (int k = 0; k < 2; k++) {
@@ -799,20 +801,24 @@ static int s_fire_worker(void *ctx, const char *ep, s_set *sets, size_t nt, int 
         printf("hostile worker %-10s sent %zu\n", sets[t].type, sets[t].n);
         zmq_close(d);
     }
-    if (big) {
+    {
         void *d = s_dealer(ctx, ep);
         const char *p = "{\"v\":1,\"type\":\"heartbeat\"}";
-        for (int i = 0; i < 5; i++)
-            zmq_send(d, p, strlen(p), i < 4 ? ZMQ_SNDMORE : 0);
-        size_t sz = 100u << 20;
-        char *pad = malloc(sz);
-        memset(pad, '{', sz);
-        zmq_send(d, pad, sz, 0);
-        free(pad);
-        sent += 2;
+        for (int k = 0; k < 10; k++)
+            for (int i = 0; i < 5; i++)
+                zmq_send(d, p, strlen(p), i < 4 ? ZMQ_SNDMORE : 0);
+        sent += 10;
+        if (big) {
+            size_t sz = 100u << 20;
+            char *pad = malloc(sz);
+            memset(pad, '{', sz);
+            zmq_send(d, pad, sz, 0);
+            free(pad);
+            sent++;
+        }
         s_recv_reply(d, 1000);
         zmq_close(d);
-        printf("hostile worker 5-frame message and 100 MB frame sent\n");
+        printf("hostile worker 10 5-frame messages%s sent\n", big ? " and a 100 MB frame" : "");
     }
     printf("hostile worker total sent %zu; came back:", sent);
     for (int t = 1; t < PROTO_NTYPES; t++)
