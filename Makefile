@@ -47,8 +47,8 @@ UNIT_BIN := $(UNIT_SRC:tests/unit/%.c=$(BUILD)/tests/%)
 BENCH_SRC := $(wildcard bench/*.c)
 BENCH_BIN := $(BENCH_SRC:bench/%.c=$(BUILD)/bench/%)
 # Test tools (tests/tools/*.c: the hostile-message generator, the status
-# load client), built with the tests once the protocol module exists.
-TOOL_SRC := $(if $(wildcard proto/proto.h),$(wildcard tests/tools/*.c))
+# load client), built with the tests once the protocol and study modules exist.
+TOOL_SRC := $(if $(wildcard proto/proto.h),$(if $(wildcard core/study.h),$(wildcard tests/tools/*.c)))
 TOOL_BIN := $(TOOL_SRC:tests/tools/%.c=$(BUILD)/tests/tools/%)
 
 # libFuzzer harnesses fuzz/fuzz_NAME.c (clang, always ASan+UBSan,

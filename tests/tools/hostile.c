@@ -15,7 +15,8 @@
  * it happens to accept are regenerated). Submits also carry absurd studies
  * built from a valid spec (--spec): 10^12 rows, 0 or negative samples,
  * unknown factors, sigma < 0, unknown kinds and models, more factors than
- * an array has columns. Worker frames also include forged results: well
+ * an array has columns (each checked with study_parse, which must refuse
+ * it; those it accepts are regenerated). Worker frames also include forged results: well
  * formed results for jobs the broker never gave this peer, which must be
  * ignored. Both sides also send messages of too many frames (5 parts);
  * --big adds a 100 MB frame and a 50 MB spec.
@@ -27,6 +28,7 @@
  * does: counted as "dropped"). Worker side: nothing is expected back but a
  * disconnect or heartbeat; it prints what came back. */
 #include "core/err.h"
+#include "core/study.h"
 #include "proto/proto.h"
 
 #include <cjson/cJSON.h>
@@ -510,6 +512,24 @@ static void s_forged(s_buf *out)
     }
 }
 
+/* Does the study parser accept the spec of this submit frame? */
+static int s_study_accepts(const char *frame, size_t len)
+{
+    cJSON *m = cJSON_ParseWithLength(frame, len), *sp;
+    char err[TS_ERRLEN], *txt;
+    study_t *st = NULL;
+    int ok = 0;
+
+    sp = m ? cJSON_GetObjectItemCaseSensitive(m, "spec") : NULL;
+    txt = sp ? cJSON_PrintUnformatted(sp) : NULL;
+    if (txt && study_parse(txt, strlen(txt), NULL, &st, err, sizeof err) == 0)
+        ok = 1;
+    study_destroy(&st);
+    cJSON_free(txt);
+    cJSON_Delete(m);
+    return ok;
+}
+
 /* ---- the corpus --------------------------------------------------------- */
 
 typedef struct {
@@ -582,7 +602,13 @@ static size_t s_build(int client, size_t per_type, const cJSON *spec, s_set **se
             proto_msg m;
             int rc;
             if (client && t == 0 && spec && s_below(3) == 0) {
-                s_absurd(spec, &b); /* passes the protocol; the study parser refuses it */
+                /* passes the protocol; the study parser (default limits) must
+                 * refuse it, or it is regenerated */
+                s_absurd(spec, &b);
+                if (s_study_accepts(b.p, b.len)) {
+                    sets[t].regenerated++;
+                    continue;
+                }
                 s_add(&sets[t], b.p, b.len);
                 continue;
             }
