@@ -1,17 +1,16 @@
 #!/bin/sh
 # hostile_fire.sh - the hostile-message corpus (tests/tools/hostile.c) fired
-# at a running broker while a study runs: at least 10 000 frames for every
-# message type from a client and from a worker (short mode: 10 000 client
-# frames and 2 000 worker frames per type; long mode adds the 50 MB spec,
-# the 100 MB frames and 5-frame messages). Every client frame gets an error
+# at a running broker while a study runs: 10 000 frames for every message
+# type from a client and from a worker, and 5-frame messages (long mode:
+# 20 000 each, plus a 50 MB spec and 100 MB frames). Every client frame gets an error
 # reply, the broker never crashes, its VmRSS stays bounded, and the study
 # running meanwhile gives rows identical to an undisturbed run.
 . tests/integration/reliability_lib.inc
 r_need_server
 hostile=$R_TOOLS/hostile
 [ -x "$hostile" ] || r_skip_all "tests/tools/hostile not built (needs proto/proto.h)"
-rows=8000; cper=10000; wper=2000; big=""
-[ "$TSIMOA_MODE" = long ] && { rows=50000; cper=20000; wper=10000; big=--big; }
+rows=8000; cper=10000; wper=10000; big=""
+[ "$TSIMOA_MODE" = long ] && { rows=50000; cper=20000; wper=20000; big=--big; }
 r_spec "$R_DIR/victim.json" victim "$rows" 51 0.002
 r_must "undisturbed reference run completes" r_reference ref "$R_DIR/victim.json" 300
 
