@@ -41,6 +41,8 @@ while [ ! -s "$ep" ] && kill -0 $R_BROKER_PID 2>/dev/null && [ $i -lt 200 ]; do 
 R_CLIENTS=$(sed -n 's/^clients=//p' "$ep")
 R_WORKERS=$(sed -n 's/^workers=//p' "$ep")
 [ -n "$R_WORKERS" ] || { r_fail "broker binds its worker endpoint on $sub.1"; exit 1; }
+r_check "the broker logs at start that $R_WORKERS is not loopback-only" \
+    grep -qiE "other hosts|not loopback|beyond loopback" "$R_DIR/part-broker.log"
 ip netns exec "$ns" "$TSIMOA_BIN/tsimoa-worker" --broker "$R_WORKERS" -n 1 \
     >>"$R_DIR/part-nsworker.log" 2>&1 &
 nsw=$!
