@@ -36,9 +36,11 @@ kill -CONT "$frozen"
 sleep 2
 r_rows "$id" "$R_DIR/stuck.csv"
 stats=$(r_row_stats "$R_DIR/stuck.csv")
-r_diag "rows: $stats (expected $rows)"
+r_diag "rows: $stats (expected $rows); $(r_status_counts "$R_DIR/stuck.csv")"
 r_check "every row once after the stuck child resumed ($stats)" \
     [ "$stats" = "rows $rows distinct $rows duplicates 0" ]
+r_check "no row given up on as lost ($(r_status_counts "$R_DIR/stuck.csv"))" \
+    sh -c "! cut -d, -f2 '$R_DIR/stuck.csv' | grep -qx lost"
 r_check "rows identical to the undisturbed run" cmp -s "$R_DIR/ref.csv" "$R_DIR/stuck.csv"
 r_stop "$R_WORKER_PID"
 r_stop "$R_BROKER_PID"

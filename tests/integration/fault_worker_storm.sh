@@ -36,8 +36,10 @@ r_check "storm study completes (state $st after $kills kills)" [ "$st" = done ]
 r_check "at least one worker child was killed mid-study ($kills)" [ "$kills" -ge 1 ]
 r_rows "$id" "$R_DIR/storm.csv"
 stats=$(r_row_stats "$R_DIR/storm.csv")
-r_diag "storm rows: $stats (expected $rows)"
+r_diag "storm rows: $stats (expected $rows); $(r_status_counts "$R_DIR/storm.csv")"
 r_check "every row stored exactly once ($stats)" [ "$stats" = "rows $rows distinct $rows duplicates 0" ]
+r_check "no row given up on as lost ($(r_status_counts "$R_DIR/storm.csv"))" \
+    sh -c "! cut -d, -f2 '$R_DIR/storm.csv' | grep -qx lost"
 r_check "rows identical to the undisturbed run" cmp -s "$R_DIR/ref.csv" "$R_DIR/storm.csv"
 sleep 1
 set -- $(r_children "$R_WORKER_PID")

@@ -204,5 +204,13 @@ r_reference() {
     r_rows "$id" "$R_DIR/$1.csv"
     r_stop $wp
     r_stop $bp
-    [ "$st" = done ]
+    r_diag "undisturbed run: $st, $(r_status_counts "$R_DIR/$1.csv")"
+    # rows the broker gave up on ("lost") in an undisturbed run make it no
+    # reference: that is a failure of its own
+    [ "$st" = done ] && ! cut -d, -f2 "$R_DIR/$1.csv" | grep -qx lost
+}
+
+# r_status_counts FILE: "ok N, lost N, ..." of a CSV from r_rows.
+r_status_counts() {
+    tail -n +2 "$1" | cut -d, -f2 | sort | uniq -c | awk '{ printf "%s%s %d", (NR > 1) ? ", " : "", $2, $1 }'
 }
