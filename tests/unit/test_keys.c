@@ -203,6 +203,29 @@ static void loopback_should_be_told_from_other_endpoints(void **state)
     assert_false(curve_endpoint_is_loopback(NULL));
 }
 
+static void client_files_should_need_both_or_neither(void **state)
+{
+    char err[TS_ERRLEN], kp_path[4096], pp_path[4096];
+    keys_pair kp;
+    void *ctx = zmq_ctx_new(), *d = zmq_socket(ctx, ZMQ_DEALER);
+    (void)state;
+
+    assert_int_equal(curve_setup_client_files(d, NULL, "", err, sizeof err), 0);
+    assert_int_equal(keys_make_pair(&kp, err, sizeof err), 0);
+    assert_int_equal(keys_write_pair(&kp, s_dir, "peer", 0, kp_path, pp_path, sizeof kp_path, err,
+                                     sizeof err), 0);
+    assert_int_equal(curve_setup_client_files(d, kp_path, NULL, err, sizeof err), TS_EINVAL);
+    assert_non_null(strstr(err, "broker's public key"));
+    assert_int_equal(curve_setup_client_files(d, NULL, pp_path, err, sizeof err), TS_EINVAL);
+    assert_non_null(strstr(err, "keygen"));
+    assert_int_equal(curve_setup_client_files(d, kp_path, pp_path, err, sizeof err), 0);
+    assert_int_equal(chmod(kp_path, 0604), 0);
+    assert_int_equal(curve_setup_client_files(d, kp_path, pp_path, err, sizeof err), TS_EINVAL);
+    assert_non_null(strstr(err, "chmod 600"));
+    zmq_close(d);
+    zmq_ctx_term(ctx);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -212,6 +235,7 @@ int main(void)
         cmocka_unit_test(allow_list_should_hold_exactly_its_keys),
         cmocka_unit_test(allow_load_should_read_concatenated_pub_files),
         cmocka_unit_test(loopback_should_be_told_from_other_endpoints),
+        cmocka_unit_test(client_files_should_need_both_or_neither),
     };
     return cmocka_run_group_tests(tests, s_setup, s_teardown);
 }
