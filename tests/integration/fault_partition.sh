@@ -25,7 +25,8 @@ ip link add "$host_if" type veth peer name "$ns_if" &&
     r_skip_all "cannot make a veth pair into a network namespace here"
 
 rows=4000; dt=0.002
-[ "$TSIMOA_MODE" = long ] && rows=20000
+# long mode: the same (the check that the cut-off rows were re-queued needs
+# the rest of the study to fit in the 10 s cut)
 r_spec "$R_DIR/part.json" part "$rows" 41 "$dt"
 r_must "undisturbed reference run completes" r_reference ref "$R_DIR/part.json" 300
 
