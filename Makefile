@@ -73,6 +73,9 @@ HAVE_FUZZ := $(shell command -v $(FUZZ_CC) >/dev/null 2>&1 && \
 
 .PHONY: all tests check check-long demo bench install clean deps links fuzz fuzz-build fuzz-merge
 
+# keep the test and bench objects (make would delete them as intermediates)
+.SECONDARY:
+
 all: $(PROGS) links
 
 # bin/ always points at the last build's programs, so README commands work.

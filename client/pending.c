@@ -12,10 +12,3 @@
         return TS_EXIT_FAIL;                                                   \
     }
 
-PENDING(submit)
-PENDING(status)
-PENDING(list)
-PENDING(results)
-PENDING(cancel)
-PENDING(ping)
-PENDING(plot)
