@@ -1,5 +1,6 @@
 /* rpc.c - see rpc.h. */
 #include "client/rpc.h"
+#include "core/curve.h"
 
 #include "client/commands.h"
 #include "core/err.h"
@@ -60,6 +61,12 @@ rpc_t *rpc_new(const char *endpoint, int timeout_ms, char *err, size_t errlen)
     }
     zmq_setsockopt(r->sock, ZMQ_LINGER, &linger, sizeof linger);
     zmq_setsockopt(r->sock, ZMQ_MAXMSGSIZE, &maxmsg, sizeof maxmsg);
+    /* CURVE: key file paths from the environment (never the keys themselves) */
+    if (curve_setup_client_files(r->sock, getenv("TSIMOA_KEY"), getenv("TSIMOA_BROKER_KEY"), err,
+                                 errlen) != 0) {
+        rpc_destroy(&r);
+        return NULL;
+    }
     if (zmq_connect(r->sock, endpoint) != 0) {
         ts_err(err, errlen, TS_EINVAL, "cannot use broker endpoint '%s': %s (use tcp://HOST:PORT)",
                endpoint, zmq_strerror(errno));
@@ -150,6 +157,10 @@ int rpc_call(rpc_t *r, proto_msg *req, proto_msg *reply, char *err, size_t errle
             return rc;
         }
         if (strcmp(reply->req, req->req) != 0) {
+            /* an untagged error answers this request: the broker could not
+             * read our tag (a frame over its limit, unparsable JSON) */
+            if (reply->type == PROTO_ERROR && !reply->req[0])
+                return TS_OK;
             proto_msg_clear(reply);
             continue; /* the late reply to an earlier request */
         }

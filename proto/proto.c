@@ -819,6 +819,8 @@ static int s_decode_body(const cJSON *root, int from, const proto_limits *l,
     case PROTO_ERROR:
         if ((rc = s_get_str(root, "code", 1, m->code, sizeof m->code, err, errlen)))
             return rc;
+        if (!m->code[0]) /* as the encoder: an error names its code (issue 6 fuzzing) */
+            return ts_err(err, errlen, TS_EINVAL, "field \"code\" of an error must not be empty");
         return s_get_str(root, "message", 1, m->message, sizeof m->message, err, errlen);
     case PROTO_READY:
         if ((rc = s_get_uint(root, "capacity", 1, 1024, &u, err, errlen)))

@@ -48,6 +48,7 @@
 
 #include "core/err.h"
 #include "server/slog.h"
+#include "core/curve.h"
 
 #include <errno.h>
 #include <inttypes.h>
@@ -102,6 +103,12 @@ static int s_loopback(const char *ep)
            strncmp(h, "[::1]:", 6) == 0 || strncmp(h, "lo:", 3) == 0;
 }
 
+static void s_zap_log(void *arg, int accepted, const char *msg)
+{
+    (void)arg;
+    slog(accepted ? SLOG_DEBUG : SLOG_WARN, "%s", msg);
+}
+
 static void *s_router(broker_t *b, const char *ep, char *bound, size_t blen, const char *what,
                       char *err, size_t errlen)
 {
@@ -122,6 +129,13 @@ static void *s_router(broker_t *b, const char *ep, char *bound, size_t blen, con
     zmq_setsockopt(s, ZMQ_RCVHWM, &hwm, sizeof hwm);
     zmq_setsockopt(s, ZMQ_LINGER, &linger, sizeof linger);
     zmq_setsockopt(s, ZMQ_MAXMSGSIZE, &maxmsg, sizeof maxmsg);
+    if (b->zap && curve_setup_server(s, &b->curve_keys,
+                                     strcmp(what, "workers") == 0 ? CURVE_DOMAIN_WORKERS
+                                                                  : CURVE_DOMAIN_CLIENTS,
+                                     err, errlen)) {
+        zmq_close(s);
+        return NULL;
+    }
     if (zmq_bind(s, ep) != 0) {
         ts_err(err, errlen, TS_EIO,
                "cannot bind the %s socket to %s: %s (is another broker running? choose "
@@ -182,6 +196,24 @@ broker_t *broker_new(const broker_conf *conf, char *err, size_t errlen)
         ts_err(err, errlen, TS_EIO, "cannot create a ZeroMQ context");
         goto fail;
     }
+    if (conf->curve_secret_key[0]) {
+        /* the ZAP handler first: libzmq lets every key in while none is bound */
+        if (keys_load_secret(conf->curve_secret_key, &b->curve_keys, err, errlen))
+            goto fail;
+        b->zap = zap_new_files(b->ctx, conf->curve_allow_workers, conf->curve_allow_clients,
+                               err, errlen);
+        if (!b->zap)
+            goto fail;
+        zap_set_log(b->zap, s_zap_log, NULL);
+        slog(SLOG_INFO, "CURVE on: public key %s; allow-lists: workers %s, clients %s",
+             b->curve_keys.public_key,
+             conf->curve_allow_workers[0] ? conf->curve_allow_workers : "(none)",
+             conf->curve_allow_clients[0] ? conf->curve_allow_clients : "(none)");
+    } else if (conf->curve_allow_workers[0] || conf->curve_allow_clients[0]) {
+        ts_err(err, errlen, TS_EINVAL,
+               "allow-lists need the broker's own key: set curve_secret_key (tsimoa keygen broker)");
+        goto fail;
+    }
     b->clients = s_router(b, conf->clients, b->clients_ep, sizeof b->clients_ep, "clients",
                           err, errlen);
     if (!b->clients)
@@ -210,6 +242,8 @@ void broker_destroy(broker_t **bp)
         zmq_close(b->clients);
     if (b->workers)
         zmq_close(b->workers);
+    zap_destroy(&b->zap);
+    memset(&b->curve_keys, 0, sizeof b->curve_keys);
     if (b->ctx)
         zmq_ctx_term(b->ctx);
     bwork_free_all(b);
@@ -503,7 +537,9 @@ static int s_drain(broker_t *b, void *sock, int from_workers, int max)
 
 int broker_run(broker_t *b)
 {
-    zmq_pollitem_t items[2] = {{b->clients, 0, ZMQ_POLLIN, 0}, {b->workers, 0, ZMQ_POLLIN, 0}};
+    zmq_pollitem_t items[3] = {{b->clients, 0, ZMQ_POLLIN, 0}, {b->workers, 0, ZMQ_POLLIN, 0},
+                               {b->zap ? zap_socket(b->zap) : NULL, 0, ZMQ_POLLIN, 0}};
+    int nitems = b->zap ? 3 : 2;
     int rc = TS_OK;
     slog(SLOG_INFO, "serving (heartbeat %d ms x %d, batches %zu..%zu rows aiming at %d ms)",
          b->conf.heartbeat_ms, b->conf.liveness, b->conf.min_rows_per_job,
@@ -517,7 +553,7 @@ int broker_run(broker_t *b)
                 wait = due;
         }
         long timeout = wait <= 0 ? 0 : (long)(wait * 1000) + 1;
-        int n = zmq_poll(items, 2, timeout);
+        int n = zmq_poll(items, nitems, timeout);
         if (n < 0) {
             if (errno == EINTR)
                 continue;
@@ -525,6 +561,8 @@ int broker_run(broker_t *b)
             rc = TS_EIO;
             break;
         }
+        if (b->zap && (items[2].revents & ZMQ_POLLIN) && zap_handle(b->zap) < 0)
+            slog(SLOG_ERROR, "ZAP handler: %s", zmq_strerror(errno));
         /* workers first: results free capacity; a bounded number of each
          * so neither side can starve the other */
         int got = 1;

@@ -8,6 +8,8 @@
 #include "proto/proto.h"
 #include "server/broker.h"
 #include "server/conf.h"
+#include "server/zap.h"
+#include "core/keys.h"
 #include "server/plan.h"
 #include "server/store.h"
 
@@ -80,6 +82,8 @@ struct broker {
     double *inbuf;            /* scratch for rows' inputs */
     size_t inbuf_cap;
     uint64_t rows_recorded;   /* this session, for the log */
+    zap_t *zap;               /* CURVE: the ZAP handler, NULL = plain sockets */
+    keys_pair curve_keys;     /* CURVE: the broker's key pair */
 };
 
 /* monotonic seconds and wall-clock Unix seconds */

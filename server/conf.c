@@ -58,7 +58,8 @@ static int s_str(char *dst, const char *key, const char *v, char *err, size_t er
 #define KEYS "clients, workers, db, endpoints_file, log_level, heartbeat_ms, liveness, " \
              "max_msg_bytes, max_rows_per_study, max_studies_queued, max_rows_per_job, "  \
              "min_rows_per_job, first_rows_per_job, job_ms, job_timeout_ms, "             \
-             "max_attempts, commit_ms, hwm, linger_ms"
+             "max_attempts, commit_ms, hwm, linger_ms, curve_secret_key, "                  \
+             "curve_allow_workers, curve_allow_clients"
 
 int broker_conf_set(broker_conf *c, const char *key, const char *v, char *err,
                     size_t errlen)
@@ -73,6 +74,12 @@ int broker_conf_set(broker_conf *c, const char *key, const char *v, char *err,
         return s_str(c->db, key, v, err, errlen);
     if (strcmp(key, "endpoints_file") == 0)
         return s_str(c->endpoints_file, key, v, err, errlen);
+    if (strcmp(key, "curve_secret_key") == 0)
+        return s_str(c->curve_secret_key, key, v, err, errlen);
+    if (strcmp(key, "curve_allow_workers") == 0)
+        return s_str(c->curve_allow_workers, key, v, err, errlen);
+    if (strcmp(key, "curve_allow_clients") == 0)
+        return s_str(c->curve_allow_clients, key, v, err, errlen);
     if (strcmp(key, "log_level") == 0) {
         int l = slog_level_from_name(v);
         if (l < 0)

@@ -29,6 +29,9 @@ typedef struct {
     int commit_ms;                /* store: results committed at least this often */
     int hwm;                      /* ZMQ send/receive high-water marks (messages) */
     int linger_ms;                /* on stop: how long unsent messages may wait */
+    char curve_secret_key[CONF_STR_MAX];    /* CURVE: the broker's .key file; "" = plain */
+    char curve_allow_workers[CONF_STR_MAX]; /* CURVE: allowed worker public keys */
+    char curve_allow_clients[CONF_STR_MAX]; /* CURVE: allowed client public keys */
 } broker_conf;
 
 /* Defaults: tcp://127.0.0.1:5555 and :5556, heartbeat 1000 ms x 3, 16 MiB

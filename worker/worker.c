@@ -14,6 +14,7 @@
  * A job is flown in chunks of CHUNK_ROWS through model_run_batch so that a
  * long job still sends heartbeats on time. */
 #include "worker/worker.h"
+#include "core/curve.h"
 
 #include "core/err.h"
 #include "proto/proto.h"
@@ -155,6 +156,15 @@ static int s_open(s_worker *w)
     zmq_setsockopt(w->sock, ZMQ_RCVHWM, &hwm, sizeof hwm);
     zmq_setsockopt(w->sock, ZMQ_SNDTIMEO, &sndtimeo, sizeof sndtimeo);
     zmq_setsockopt(w->sock, ZMQ_LINGER, &linger, sizeof linger);
+    {
+        char cerr[TS_ERRLEN];
+        if (curve_setup_client_files(w->sock, w->c->curve_secret_key, w->c->curve_broker_key,
+                                     cerr, sizeof cerr) != 0) {
+            LOG(w, WLOG_ERROR, "CURVE: %s", cerr);
+            s_close(w, 0);
+            return -1;
+        }
+    }
     if (zmq_connect(w->sock, w->c->broker) != 0) {
         LOG(w, WLOG_ERROR, "cannot connect to %s: %s (check --broker)", w->c->broker,
             zmq_strerror(errno));

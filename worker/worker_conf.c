@@ -85,6 +85,13 @@ int worker_conf_set(worker_conf *c, const char *key, const char *value,
         snprintf(c->broker, sizeof c->broker, "%s", value);
         return TS_OK;
     }
+    if (strcmp(key, "curve_secret_key") == 0 || strcmp(key, "curve_broker_key") == 0) {
+        char *dst = key[6] == 's' ? c->curve_secret_key : c->curve_broker_key;
+        if (strlen(value) >= sizeof c->curve_secret_key)
+            return ts_err(err, errlen, TS_EINVAL, "%s: path too long", key);
+        snprintf(dst, sizeof c->curve_secret_key, "%s", value);
+        return TS_OK;
+    }
     if (strcmp(key, "max_msg_bytes") == 0) {
         rc = s_int(key, value, 4096, 1L << 30, &v, err, errlen);
         if (rc == TS_OK)

@@ -13,6 +13,8 @@
 
 typedef struct {
     char broker[WORKER_ENDPOINT_MAX]; /* broker's worker endpoint, tcp://HOST:PORT */
+    char curve_secret_key[WORKER_ENDPOINT_MAX]; /* CURVE: this host's .key file; "" = plain */
+    char curve_broker_key[WORKER_ENDPOINT_MAX]; /* CURVE: the broker's .pub file */
     int children;          /* forked worker processes (-n) */
     int capacity;          /* jobs a child accepts at once (announced in ready) */
     int max_rows;          /* rows per job it asks for (0: the broker's choice) */
