@@ -9,9 +9,9 @@
 r_need_server
 hostile=$R_TOOLS/hostile
 [ -x "$hostile" ] || r_skip_all "tests/tools/hostile not built (needs proto/proto.h)"
-rows=8000; cper=10000; wper=10000; big=""
-[ "$TSIMOA_MODE" = long ] && { rows=50000; cper=20000; wper=20000; big=--big; }
-r_spec "$R_DIR/victim.json" victim "$rows" 51 0.002
+rows=40000; cper=10000; wper=10000; big=""
+[ "$TSIMOA_MODE" = long ] && { rows=100000; cper=20000; wper=20000; big=--big; }
+r_spec "$R_DIR/victim.json" victim "$rows" 51 0.01
 r_must "undisturbed reference run completes" r_reference ref "$R_DIR/victim.json" 300
 
 r_must "broker starts" r_start_broker hostile
@@ -42,8 +42,15 @@ r_check "its rows are identical to an undisturbed run (forged results ignored)" 
 rss1=$(r_rss "$R_BROKER_PID")
 peak=$(cat "$R_DIR/peak" 2>/dev/null || echo 0)
 r_diag "broker VmRSS: start $rss0 kB, peak $peak kB, end $rss1 kB"
-r_check "broker memory bounded: peak VmRSS $peak kB < 512 MiB" [ "$peak" -lt 524288 ]
-r_check "no growth left behind: end VmRSS $rss1 kB < start + 64 MiB" [ "$rss1" -lt $((rss0 + 65536)) ]
+if grep -q __asan_init "$TSIMOA_BIN/tsimoa-broker" 2>/dev/null; then
+    # AddressSanitizer keeps freed memory in quarantine and adds shadow
+    # memory: VmRSS says nothing about the broker's own use there
+    r_skip "broker memory bounded: not judged under ASan (peak $peak kB)"
+    r_skip "no growth left behind: not judged under ASan (end $rss1 kB)"
+else
+    r_check "broker memory bounded: peak VmRSS $peak kB < 512 MiB" [ "$peak" -lt 524288 ]
+    r_check "no growth left behind: end VmRSS $rss1 kB < start + 64 MiB" [ "$rss1" -lt $((rss0 + 65536)) ]
+fi
 kill "$mon" 2>/dev/null
 r_stop "$R_WORKER_PID"
 r_stop "$R_BROKER_PID"
