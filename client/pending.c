@@ -12,4 +12,3 @@
         return TS_EXIT_FAIL;                                                   \
     }
 
-PENDING(keygen)
