@@ -296,13 +296,21 @@ size_t bstudy_take(bstudy *s, size_t max, uint64_t *rows, uint32_t *attempts)
     size_t k = 0;
     int sorted = 1;
     while (k < max && s->nrq > 0) {
-        brow r = s->rq[--s->nrq];
-        if (BIT(s, r.row))
+        brow r = s->rq[s->nrq - 1];
+        if (BIT(s, r.row)) {
+            s->nrq--;
             continue;
+        }
+        /* a suspect (lost before, see s_job_requeue) flies alone */
+        if (r.attempts > 0 && k > 0)
+            break;
+        s->nrq--;
         if (k && r.row < rows[k - 1])
             sorted = 0;
         rows[k] = r.row;
         attempts[k++] = r.attempts;
+        if (r.attempts > 0)
+            break;
     }
     if (!sorted) {
         /* sort (row, attempts) pairs by row: pack attempts next to the row */

@@ -120,14 +120,19 @@ static void s_job_free(bjob *j)
 }
 
 /* A job whose lease ended (worker lost, timeout): its rows that have no
- * outcome go back to the queue, one attempt more. Transition
- * dispatched -> re-queued. */
+ * outcome go back to the queue. Transition dispatched -> re-queued.
+ * Isolation: a worker killed from outside loses whole jobs, so losing a
+ * job of many rows says nothing about any one row. Such rows come back
+ * as suspects (attempts 1) that are flown one per job; only a row lost
+ * while flying alone is charged an attempt, and only a row lost alone
+ * max_attempts times is recorded as failed ("lost"). */
 static void s_job_requeue(broker_t *b, bjob *j, const char *why)
 {
     s_job_unlink(b, j);
     size_t back = 0;
     for (size_t i = 0; i < j->n; i++) {
-        bstudy_requeue(b, j->study, j->rows[i], j->attempts[i] + 1);
+        uint32_t a = j->n == 1 ? j->attempts[i] + 1 : (j->attempts[i] ? j->attempts[i] : 1);
+        bstudy_requeue(b, j->study, j->rows[i], a);
         back++;
     }
     slog(SLOG_WARN, "job %" PRIu64 " (study %" PRIu64 ", %zu rows) re-queued: %s", j->id,
