@@ -11,8 +11,11 @@
  *   SIGTERM / SIGINT: stop taking jobs; a job in hand is finished and its
  *   result sent; then disconnect and exit 0.
  *
- * A job is flown in chunks of CHUNK_ROWS through model_run_batch so that a
- * long job still sends heartbeats on time. */
+ * A job is flown in chunks through model_run_batch so that a long job still
+ * sends heartbeats on time: the chunk is sized by time, not rows (about an
+ * eighth of the heartbeat interval of work, from the last chunk's speed,
+ * between CHUNK_MIN and CHUNK_MAX rows), so a slow model or a loaded
+ * machine does not starve the heartbeats. */
 #include "worker/worker.h"
 #include "core/curve.h"
 
@@ -32,7 +35,8 @@
 #include <unistd.h>
 #include <zmq.h>
 
-#define CHUNK_ROWS 4096
+#define CHUNK_MIN 16
+#define CHUNK_MAX 4096
 #define STOP_LINGER_MS 2000
 
 static volatile sig_atomic_t s_stop;
@@ -63,6 +67,7 @@ typedef struct {
     unsigned char *bad;    /* n: row failed check() */
     int colmap[PROTO_MAX_COLS];
     uint64_t jobs, rows;
+    size_t chunk;          /* rows per model_run_batch call, adapted by time */
 } s_worker;
 
 #define LOG(w, level, ...) worker_log((w)->c->log_level, (level), __VA_ARGS__)
@@ -72,6 +77,36 @@ static int64_t s_ms(void)
     struct timespec ts;
     clock_gettime(CLOCK_MONOTONIC, &ts);
     return (int64_t)ts.tv_sec * 1000 + ts.tv_nsec / 1000000;
+}
+
+static double s_sec(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + ts.tv_nsec * 1e-9;
+}
+
+/* Fly n rows in time-sized chunks, heartbeating between them. */
+static void s_heartbeat_if_due(s_worker *w);
+static void s_fly_chunked(s_worker *w, const model_t *m, size_t n, const double *in,
+                          double *out, int *status)
+{
+    size_t np = m->nparams, no = m->noutputs;
+    double target = w->interval_ms / 8000.0; /* s of work per chunk */
+    if (w->chunk < CHUNK_MIN || w->chunk > CHUNK_MAX)
+        w->chunk = 256;
+    for (size_t k = 0; k < n;) {
+        size_t c = n - k < w->chunk ? n - k : w->chunk;
+        double t0 = s_sec();
+        model_run_batch(m, c, in + k * np, out + k * no, status + k);
+        double dt = s_sec() - t0;
+        k += c;
+        s_heartbeat_if_due(w);
+        if (c == w->chunk) {
+            double want = dt > 0 ? (double)c * target / dt : (double)CHUNK_MAX;
+            w->chunk = want < CHUNK_MIN ? CHUNK_MIN : want > CHUNK_MAX ? CHUNK_MAX : (size_t)want;
+        }
+    }
 }
 
 /* Send one encoded message; 0 or -1 (the broker is not taking messages). */
@@ -295,11 +330,7 @@ static int s_fly(s_worker *w, const proto_msg *job, proto_msg *res)
         all_valid = m->check(jr->in + i * np, NULL, 0) == TS_OK;
 
     if (all_valid) {
-        for (size_t k = 0; k < n; k += CHUNK_ROWS) {
-            size_t c = n - k < CHUNK_ROWS ? n - k : CHUNK_ROWS;
-            model_run_batch(m, c, jr->in + k * np, res->rows.out + k * no, w->status + k);
-            s_heartbeat_if_due(w);
-        }
+        s_fly_chunked(w, m, n, jr->in, res->rows.out, w->status);
         for (size_t i = 0; i < n; i++)
             if (w->status[i] != 0 && s_set_status(&res->rows, i, m, w->status[i]) != TS_OK)
                 return TS_ENOMEM;
@@ -319,11 +350,7 @@ static int s_fly(s_worker *w, const proto_msg *job, proto_msg *res)
         if (!w->bad[i])
             w->valid[nvalid++] = i;
     }
-    for (size_t k = 0; k < nvalid; k += CHUNK_ROWS) {
-        size_t c = nvalid - k < CHUNK_ROWS ? nvalid - k : CHUNK_ROWS;
-        model_run_batch(m, c, w->in + k * np, w->out + k * no, w->status + k);
-        s_heartbeat_if_due(w);
-    }
+    s_fly_chunked(w, m, nvalid, w->in, w->out, w->status);
     /* scatter back in job order; rows that failed check() get NaN outputs */
     for (size_t i = 0, k = 0; i < n; i++) {
         double *dst = res->rows.out + i * no;
