@@ -27,7 +27,7 @@ void broker_conf_defaults(broker_conf *c)
     c->first_rows_per_job = 1000;
     c->job_ms = 25;
     c->job_timeout_ms = 60000;
-    c->max_attempts = 3;
+    c->max_attempts = 10;
     c->commit_ms = 100;
     c->hwm = 1000;
     c->linger_ms = 1000;

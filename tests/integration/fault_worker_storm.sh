@@ -41,7 +41,13 @@ r_check "every row stored exactly once ($stats)" [ "$stats" = "rows $rows distin
 r_check "no row given up on as lost ($(r_status_counts "$R_DIR/storm.csv"))" \
     sh -c "! cut -d, -f2 '$R_DIR/storm.csv' | grep -qx lost"
 r_check "rows identical to the undisturbed run" cmp -s "$R_DIR/ref.csv" "$R_DIR/storm.csv"
-sleep 1
+# the supervisor rate-limits restarts (10 in 10 s, then it waits out the
+# window): give it the window to bring every child back
+for _ in $(seq 1 24); do
+    set -- $(r_children "$R_WORKER_PID")
+    [ $# -eq 3 ] && break
+    sleep 0.5
+done
 set -- $(r_children "$R_WORKER_PID")
 r_check "the supervisor restarted its children ($# of 3 alive)" [ $# -eq 3 ]
 r_stop "$R_WORKER_PID"
