@@ -110,7 +110,16 @@ int bstudy_record_block(broker_t *b, bstudy *s, const uint64_t *rows, size_t n,
 /* One row; 1 new, 0 duplicate/ignored, <0 store error. */
 int bstudy_record(broker_t *b, bstudy *s, uint64_t row, const char *status,
                   const char *reason, const double *out);
-/* Put rows back (a lost job); rows lost max_attempts times fail. */
+/* A row's attempts word: the low byte is its isolation level (0 fresh; a
+ * row of a lost job comes back one level up, and rows of level L fly in
+ * jobs of at most ATTEMPT_JOB_ROWS(L) rows: 64, 16, 4, then 1), the rest
+ * counts the times it was lost while flying alone. */
+#define ATTEMPT_LEVEL(a) ((a) & 0xffu)
+#define ATTEMPT_CHARGED(a) ((a) >> 8)
+#define ATTEMPT_MAKE(level, charged) (((uint32_t)(charged) << 8) | ((level) & 0xffu))
+#define ATTEMPT_JOB_ROWS(level) ((level) >= 4 ? 1u : 64u >> (2 * ((level) - 1)))
+
+/* Put rows back (a lost job); rows lost alone max_attempts times fail. */
 void bstudy_requeue(broker_t *b, bstudy *s, uint64_t row, uint32_t attempts);
 /* Done when every row has an outcome: finish (analysis) or hand to the driver. */
 void bstudy_check_done(broker_t *b, bstudy *s);

@@ -301,16 +301,14 @@ size_t bstudy_take(bstudy *s, size_t max, uint64_t *rows, uint32_t *attempts)
             s->nrq--;
             continue;
         }
-        /* a suspect (lost before, see s_job_requeue) flies alone */
-        if (r.attempts > 0 && k > 0)
-            break;
+        /* rows of a lost job fly in smaller jobs (see s_job_requeue) */
+        if (k == 0 && ATTEMPT_LEVEL(r.attempts) > 0 && ATTEMPT_JOB_ROWS(ATTEMPT_LEVEL(r.attempts)) < max)
+            max = ATTEMPT_JOB_ROWS(ATTEMPT_LEVEL(r.attempts));
         s->nrq--;
         if (k && r.row < rows[k - 1])
             sorted = 0;
         rows[k] = r.row;
         attempts[k++] = r.attempts;
-        if (r.attempts > 0)
-            break;
     }
     if (!sorted) {
         /* sort (row, attempts) pairs by row: pack attempts next to the row */
@@ -401,10 +399,11 @@ void bstudy_requeue(broker_t *b, bstudy *s, uint64_t row, uint32_t attempts)
 {
     if (!bstudy_active(s) || !s->bits || row >= s->rec.rows_total || BIT(s, row))
         return;
-    if (attempts >= (uint32_t)b->conf.max_attempts) {
+    if (ATTEMPT_CHARGED(attempts) >= (uint32_t)b->conf.max_attempts) {
         char why[128];
         snprintf(why, sizeof why,
-                 "lost %u times (worker died or timed out while flying this row)", attempts);
+                 "lost %u times flying alone (its worker died or timed out each time)",
+                 ATTEMPT_CHARGED(attempts));
         double nan_out[PROTO_MAX_COLS];
         for (size_t j = 0; j < PROTO_MAX_COLS; j++)
             nan_out[j] = NAN;

@@ -122,16 +122,19 @@ static void s_job_free(bjob *j)
 /* A job whose lease ended (worker lost, timeout): its rows that have no
  * outcome go back to the queue. Transition dispatched -> re-queued.
  * Isolation: a worker killed from outside loses whole jobs, so losing a
- * job of many rows says nothing about any one row. Such rows come back
- * as suspects (attempts 1) that are flown one per job; only a row lost
- * while flying alone is charged an attempt, and only a row lost alone
- * max_attempts times is recorded as failed ("lost"). */
+ * job of many rows says nothing about any one row. Such rows come back one
+ * isolation level up and fly in smaller jobs (64, 16, 4, then 1 row:
+ * broker_int.h ATTEMPT_*); only a row lost while flying alone is charged,
+ * and only a row lost alone max_attempts times is recorded as failed
+ * ("lost"): a row that kills its worker every time is found in a few
+ * rounds, a worker killed from outside costs no row its result. */
 static void s_job_requeue(broker_t *b, bjob *j, const char *why)
 {
     s_job_unlink(b, j);
     size_t back = 0;
     for (size_t i = 0; i < j->n; i++) {
-        uint32_t a = j->n == 1 ? j->attempts[i] + 1 : (j->attempts[i] ? j->attempts[i] : 1);
+        uint32_t lv = ATTEMPT_LEVEL(j->attempts[i]), ch = ATTEMPT_CHARGED(j->attempts[i]);
+        uint32_t a = ATTEMPT_MAKE(lv < 4 ? lv + 1 : 4, j->n == 1 ? ch + 1 : ch);
         bstudy_requeue(b, j->study, j->rows[i], a);
         back++;
     }
