@@ -23,9 +23,9 @@ check "the secret key is not printed" sh -c "! grep -q secret-key '$d/out'"
 "$tg" keygen --dir "$d" broker >/dev/null 2>"$d/err"
 check "an existing pair is not replaced (exit 2)" [ $? -eq 2 ]
 check "... and the message names --force" grep -q -- --force "$d/err"
-check "the old key is still there" grep -qF "$pub" "$d/broker.pub"
+check "the old key is still there" grep -qF -- "$pub" "$d/broker.pub"
 "$tg" keygen --dir "$d" --force broker >/dev/null 2>&1
-check "--force replaces it" sh -c "! grep -qF '$pub' '$d/broker.pub'"
+check "--force replaces it" sh -c "! grep -qF -- '$pub' '$d/broker.pub'"
 check "--json prints the public key" sh -c "'$tg' --json keygen --dir '$d' w1 | grep -q '\"public_key\"'"
 "$tg" keygen --dir "$d" ../evil >/dev/null 2>&1
 check "a name with a path is refused (exit 2)" [ $? -eq 2 ]
