@@ -162,6 +162,8 @@ install: all
 	install -m 755 $(PROGS) $(DESTDIR)$(PREFIX)/bin/
 	for m in docs/man/*.1; do [ -f "$$m" ] && install -m 644 "$$m" $(DESTDIR)$(PREFIX)/share/man/man1/ || true; done
 	for m in docs/man/*.8; do [ -f "$$m" ] && install -m 644 "$$m" $(DESTDIR)$(PREFIX)/share/man/man8/ || true; done
+	install -d $(DESTDIR)$(PREFIX)/lib/systemd/system
+	for u in conf/systemd/*.service; do [ -f "$$u" ] && sed 's|/usr/local/|$(PREFIX)/|g' "$$u" >$(DESTDIR)$(PREFIX)/lib/systemd/system/$$(basename "$$u") || true; done
 
 clean:
 	rm -rf build bin
