@@ -131,7 +131,7 @@ fuzz-build: $(FUZZ_BIN)
 
 fuzz: deps
 	@$(MAKE) --no-print-directory fuzz-build
-	@FUZZ_RUNS=$(FUZZ_RUNS) scripts/fuzz $(FUZZ_DIR) long
+	@FUZZ_RUNS=$(FUZZ_RUNS) FUZZ_ONLY=$(FUZZ_ONLY) scripts/fuzz $(FUZZ_DIR) long
 
 fuzz-merge: fuzz-build
 	@scripts/fuzz $(FUZZ_DIR) merge
