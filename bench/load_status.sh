@@ -1,10 +1,17 @@
 #!/bin/sh
 # load_status.sh - 100 clients polling a study's status at 100 Hz while the
-# study runs: the study's throughput with and without the load, and the
-# status latency percentiles (tests/tools/statusload). Run by scripts/bench
-# (TSIMOA_BIN, TSIMOA_BUILD set); figures one a line:
+# study runs: the study's throughput with and without the load, the status
+# latency percentiles (tests/tools/statusload), and where the CPU goes.
+# Run by scripts/bench (TSIMOA_BIN, TSIMOA_BUILD set); figures one a line:
 #   figure: value unit (target ..., met|missed)
-# Env: LOAD_ROWS (default 20000), LOAD_CLIENTS (100), LOAD_HZ (100).
+# Everything runs on this machine: the clients take CPU from the workers as
+# much as the broker does, so the bench also gives the CPU per status reply
+# of the broker and of the clients. Two worker settings are measured: the
+# children at the supervisor's priority (nice 0, the default) and at nice 10
+# (the setting for a host shared with the broker, conf/worker.conf).
+# Env: LOAD_ROWS (default 100000), LOAD_CLIENTS (100), LOAD_HZ (100),
+# LOAD_SECONDS (10, the latency run), LOAD_NICE ("0 10": worker settings),
+# LOAD_BROKER_ARGS (extra tsimoa-broker flags).
 set -u
 : "${TSIMOA_BIN:?run through scripts/bench}"
 : "${TSIMOA_BUILD:=$(cd "$TSIMOA_BIN/.." && pwd)}"
@@ -13,14 +20,21 @@ export TSIMOA_TOOLS TSIMOA_MODE=short
 . tests/integration/reliability_lib.inc
 load=$TSIMOA_TOOLS/statusload
 [ -x "$load" ] || { echo "# load_status: $load not built (make tests)"; exit 1; }
-rows=${LOAD_ROWS:-20000}
+rows=${LOAD_ROWS:-100000}
 nc=${LOAD_CLIENTS:-100}
 hz=${LOAD_HZ:-100}
+secs=${LOAD_SECONDS:-10}
 r_spec "$R_DIR/load.json" load "$rows" 61 0.02
+# the latency run's study must outlast the run
+r_spec "$R_DIR/long.json" long "$((rows * 4))" 62 0.02
 
-run_study() { # NAME WITH_LOAD -> prints rows/s
-    r_start_broker "$1" >/dev/null || return 1
-    r_start_workers "$1" 2
+cpu() { awk '{ sub(/^.*\) /, ""); print $12 + $13 }' "/proc/$1/stat" 2>/dev/null || echo 0; }
+tck=$(getconf CLK_TCK)
+
+run_study() { # NAME WITH_LOAD NICE -> prints rows/s
+    # shellcheck disable=SC2086
+    r_start_broker "$1" ${LOAD_BROKER_ARGS:-} >/dev/null || return 1
+    r_start_workers "$1" 2 --set nice="$3"
     sleep 0.5
     id=$(r_submit "$R_DIR/load.json")
     if [ "$2" = 1 ]; then
@@ -36,23 +50,46 @@ run_study() { # NAME WITH_LOAD -> prints rows/s
     # the broker's own running time of the study (first job to last row)
     echo "$rows ${el:-0}" | awk '{ printf "%.0f\n", ($2 > 0) ? $1 / $2 : 0 }'
 }
-base=$(run_study quiet 0) || { echo "# load_status: the undisturbed study did not complete"; exit 1; }
-# the load for a fixed time while a study runs, measured separately
-loaded=$(run_study loaded 1) || { echo "# load_status: the loaded study did not complete"; exit 1; }
-r_start_broker lat >/dev/null && r_start_workers lat 2
-id=$(r_submit "$R_DIR/load.json")
-"$load" --endpoint "$R_CLIENTS" --study "$id" --clients "$nc" --hz "$hz" --seconds 10 >"$R_DIR/lat.out" 2>&1
-r_stop "$R_WORKER_PID"; r_stop "$R_BROKER_PID"
-sed 's/^/# /' "$R_DIR/lat.out"
-drop=$(echo "$base $loaded" | awk '{ printf "%.1f", 100 * (1 - $2 / $1) }')
-p99=$(sed -n 's/.* p99 \([0-9.]*\) .*/\1/p' "$R_DIR/lat.out")
-p50=$(sed -n 's/.* p50 \([0-9.]*\) .*/\1/p' "$R_DIR/lat.out")
-rate=$(sed -n 's/.* rate \([0-9]*\)\/s.*/\1/p' "$R_DIR/lat.out")
-lost=$(sed -n 's/.* lost \([0-9]*\) .*/\1/p' "$R_DIR/lat.out")
+
+latency_run() { # NICE: status latency and CPU while a study runs
+    # shellcheck disable=SC2086
+    r_start_broker "lat$1" ${LOAD_BROKER_ARGS:-} >/dev/null && r_start_workers "lat$1" 2 --set nice="$1"
+    id=$(r_submit "$R_DIR/long.json")
+    while [ "$(r_field "$id" rows_done)" = 0 ]; do sleep 0.1; done
+    b0=$(cpu "$R_BROKER_PID"); w0=0
+    for k in $(r_children "$R_WORKER_PID"); do w0=$((w0 + $(cpu "$k"))); done
+    "$load" --endpoint "$R_CLIENTS" --study "$id" --clients "$nc" --hz "$hz" --seconds "$secs" \
+        >"$R_DIR/lat.out" 2>&1
+    b1=$(cpu "$R_BROKER_PID"); w1=0
+    for k in $(r_children "$R_WORKER_PID"); do w1=$((w1 + $(cpu "$k"))); done
+    r_stop "$R_WORKER_PID"; r_stop "$R_BROKER_PID"
+    sed 's/^/# /' "$R_DIR/lat.out"
+    echo "$((b1 - b0)) $((w1 - w0))" >"$R_DIR/lat.cpu"
+}
+
 verdict() { awk -v x="$1" -v t="$2" 'BEGIN { print (x + 0 < t + 0) ? "met" : "missed" }'; }
-echo "study throughput, no status load: $base rows/s (reference, $rows-row LifeSat MC, 2 workers)"
-echo "study throughput, $nc clients x $hz Hz status: $loaded rows/s (reference)"
-echo "throughput drop under status load: $drop % (target < 20 %, $(verdict "$drop" 20))"
-echo "status replies: $rate /s ($nc clients x $hz Hz asked; lost $lost; reference)"
-echo "status latency p50: $p50 ms (reference)"
-echo "status latency p99: $p99 ms (target < 10 ms, $(verdict "$p99" 10))"
+for ni in ${LOAD_NICE:-0 10}; do
+    base=$(run_study "quiet$ni" 0 "$ni") ||
+        { echo "# load_status: the undisturbed study did not complete (nice $ni)"; exit 1; }
+    loaded=$(run_study "loaded$ni" 1 "$ni") ||
+        { echo "# load_status: the loaded study did not complete (nice $ni)"; exit 1; }
+    latency_run "$ni"
+    drop=$(echo "$base $loaded" | awk '{ printf "%.1f", 100 * (1 - $2 / $1) }')
+    p99=$(sed -n 's/.* p99 \([0-9.]*\) .*/\1/p' "$R_DIR/lat.out")
+    p50=$(sed -n 's/.* p50 \([0-9.]*\) .*/\1/p' "$R_DIR/lat.out")
+    replies=$(sed -n 's/.* replies \([0-9]*\) .*/\1/p' "$R_DIR/lat.out")
+    lost=$(sed -n 's/.* lost \([0-9]*\) .*/\1/p' "$R_DIR/lat.out")
+    lcpu=$(sed -n 's/^statusload cpu_s //p' "$R_DIR/lat.out")
+    read -r bt wt <"$R_DIR/lat.cpu"
+    w="workers at nice $ni"
+    echo "study throughput, $w, no status load: $base rows/s (reference, $rows-row LifeSat MC, 2 workers)"
+    echo "study throughput, $w, $nc clients x $hz Hz status: $loaded rows/s (reference)"
+    echo "throughput drop under status load, $w: $drop % (target < 20 %, $(verdict "$drop" 20))"
+    echo "status replies, $w: $replies in $secs s ($nc clients x $hz Hz asked; lost $lost; reference)"
+    echo "status latency p50, $w: $p50 ms (reference)"
+    echo "status latency p99, $w: $p99 ms (target < 10 ms, $(verdict "$p99" 10))"
+    echo "$bt $tck $lcpu $wt $replies $secs" | awk -v w="$w" '{
+        b = $1 / $2; l = $3; k = $4 / $2; n = ($5 > 0) ? $5 : 1
+        printf "CPU per status reply, %s: broker %.1f us, clients %.1f us (reference)\n", w, 1e6 * b / n, 1e6 * l / n
+        printf "CPU shares, %s: broker %.2f, clients %.2f, workers %.2f of 2 cores over %d s (reference)\n", w, b / $6, l / $6, k / $6, $6 }'
+done

@@ -567,5 +567,12 @@ int worker_child_run(const worker_conf *c, int slot)
 
 int worker_child_main(int slot, void *arg)
 {
-    return worker_child_run((const worker_conf *)arg, slot);
+    const worker_conf *c = arg;
+    /* a lower priority for the flying, not for the supervisor: a broker or
+     * clients on the same host answer promptly however busy the children */
+    errno = 0;
+    if (c->nice > 0 && nice(c->nice) == -1 && errno != 0)
+        worker_log(c->log_level, WLOG_WARN, "child %d: nice(%d) failed: %s", slot, c->nice,
+                   strerror(errno));
+    return worker_child_run(c, slot);
 }

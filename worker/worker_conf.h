@@ -25,6 +25,7 @@ typedef struct {
     int restart_max;       /* child restarts per slot within restart_window_s ... */
     int restart_window_s;  /* ... before the next restart is delayed */
     int stop_timeout_s;    /* on SIGTERM: how long children may finish */
+    int nice;              /* children add this to their niceness (0: none) */
     long max_msg_bytes;    /* largest frame accepted (ZMQ_MAXMSGSIZE) */
     int log_level;         /* 0 error, 1 warn, 2 info, 3 debug */
 } worker_conf;

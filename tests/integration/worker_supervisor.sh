@@ -44,6 +44,22 @@ i=0
 while kill -0 "$parent" 2>/dev/null && [ $i -lt 100 ]; do sleep 0.1; i=$((i + 1)); done
 t_check "SIGINT stops a parent that waits for a restart" [ $i -lt 100 ]
 
+# nice: the children run at the niceness asked for, the parent at its own
+t_start_workers nice 2 --set nice=7
+parent=$T_WORKER_PID
+t_wait_children "$parent" 2
+sleep 0.3 # the children renice themselves first thing
+ni() { awk '{ sub(/^.*\) /, ""); print $17 }' "/proc/$1/stat"; } # field 19 of stat
+base=$(ni "$parent")
+kids=""
+for k in $(t_children "$parent"); do kids="$kids $(($(ni "$k") - base))"; done
+t_check "nice=7: both children 7 steps nicer than the parent (got$kids)" [ "$kids" = " 7 7" ]
+t_stop "$parent"
+"$TSIMOA_BIN/tsimoa-worker" --set nice=20 2>"$T_DIR/err"
+rc=$?
+t_check "nice=20 is refused with exit 2 (got $rc)" [ $rc -eq 2 ]
+t_check "the message gives the range" grep -q "nice takes a whole number from 0 to 19" "$T_DIR/err"
+
 "$TSIMOA_BIN/tsimoa-worker" -n 0 2>"$T_DIR/err"
 rc=$?
 t_check "-n 0 is refused with exit 2 (got $rc)" [ $rc -eq 2 ]

@@ -1,20 +1,23 @@
 /* statusload.c - status-polling load: C client sockets (DEALER) each asking
  * the broker for one study's status at R Hz for S seconds, in one process
- * and one zmq_poll loop; prints the request count and the latency
+ * and one loop turning every 1 ms; prints the request count and the latency
  * percentiles (bench/load_status.sh).
  *
  *   statusload --endpoint EP --study ID [--clients 100] [--hz 100] [--seconds 10]
  *
  * Output, one figure a line:
  *   statusload requests N replies N errors N lost N
- *   statusload latency_ms p50 X p90 X p99 X max X */
+ *   statusload latency_ms p50 X p90 X p99 X max X
+ *   statusload cpu_s X (this process, all its threads: user + system) */
 #include "core/err.h"
 #include "proto/proto.h"
 
 #include <errno.h>
+#include <poll.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/resource.h>
 #include <time.h>
 #include <zmq.h>
 
@@ -24,6 +27,8 @@ static double s_now(void)
     clock_gettime(CLOCK_MONOTONIC, &ts);
     return (double)ts.tv_sec + ts.tv_nsec * 1e-9;
 }
+
+#define TICK_NS 1000000L /* 1 ms between turns */
 
 static int s_cmp(const void *a, const void *b)
 {
@@ -68,12 +73,12 @@ int main(int argc, char **argv)
     double *sent_at = calloc((size_t)nc, sizeof *sent_at), *next = calloc((size_t)nc, sizeof *next);
     size_t cap = (size_t)(nc * hz * secs * 1.2) + 16, nlat = 0;
     double *lat = malloc(cap * sizeof *lat);
-    zmq_pollitem_t *it = calloc((size_t)nc, sizeof *it);
+    struct pollfd *pfd = calloc((size_t)nc, sizeof *pfd);
     unsigned long requests = 0, replies = 0, errors = 0, lost = 0;
     double period = 1.0 / hz, t0, end;
     int linger = 0;
 
-    if (!s || !sent_at || !next || !lat || !it)
+    if (!s || !sent_at || !next || !lat || !pfd)
         return 1;
     for (int i = 0; i < nc; i++) {
         s[i] = zmq_socket(ctx, ZMQ_DEALER);
@@ -82,43 +87,37 @@ int main(int argc, char **argv)
             fprintf(stderr, "statusload: connect %s: %s\n", ep, zmq_strerror(errno));
             return 2;
         }
-        it[i] = (zmq_pollitem_t){ s[i], 0, ZMQ_POLLIN, 0 };
+        size_t fl = sizeof pfd[i].fd;
+        zmq_getsockopt(s[i], ZMQ_FD, &pfd[i].fd, &fl);
+        pfd[i].events = POLLIN;
     }
     t0 = s_now();
     end = t0 + secs;
     for (int i = 0; i < nc; i++)
         next[i] = t0 + period * i / nc; /* spread the clients over one period */
-    for (;;) {
-        double now = s_now(), wake = end;
-        if (now >= end)
-            break;
-        for (int i = 0; i < nc; i++) {
-            if (sent_at[i] == 0 && now >= next[i]) {
-                if (zmq_send(s[i], req, reqlen, ZMQ_DONTWAIT) == (int)reqlen) {
-                    sent_at[i] = now;
-                    requests++;
-                }
-                next[i] += period;
-                if (next[i] < now)
-                    next[i] = now + period; /* a client behind schedule skips, it does not burst */
-            } else if (sent_at[i] > 0 && now - sent_at[i] > 2.0) {
-                lost++; /* no answer in 2 s: counted lost, the client goes on */
-                sent_at[i] = 0;
-            }
-            if (sent_at[i] == 0 && next[i] < wake)
-                wake = next[i];
+    /* One turn per tick: take every reply waiting, then send every request
+     * due. Sleeping to the next tick (not zmq_poll over 100 sockets, which
+     * costs a system call per socket) keeps the tool's own CPU small, since
+     * it shares the cores with the study it measures; each socket's ZMQ_FD,
+ * polled in one system call, says which sockets to read. A reply is timed when
+     * the turn after its arrival sees it, so latencies are over-stated by up
+     * to one tick, never under-stated. */
+    struct timespec tick;
+    clock_gettime(CLOCK_MONOTONIC, &tick);
+    for (int draining = 0;;) {
+        double now = s_now();
+        if (!draining && now >= end) {
+            draining = 1; /* requests in flight at the end get up to 2 s */
+            end = now + 2.0;
         }
-        int ms = (int)((wake - now) * 1000);
-        if (ms < 0)
-            ms = 0;
-        if (ms > 5)
-            ms = 5;
-        if (zmq_poll(it, nc, ms) < 0 && errno != EINTR)
+        int pending = 0;
+        if (poll(pfd, (nfds_t)nc, 0) < 0 && errno != EINTR)
             break;
-        now = s_now();
         for (int i = 0; i < nc; i++) {
-            if (!(it[i].revents & ZMQ_POLLIN))
-                continue;
+            /* a socket is read when its ZMQ_FD says something came, or as a
+             * fall-back when its answer is 20 ms late */
+            if (!(pfd[i].revents & POLLIN) && !(sent_at[i] > 0 && now - sent_at[i] > 0.02))
+                goto send;
             zmq_msg_t msg;
             zmq_msg_init(&msg);
             while (zmq_msg_recv(&msg, s[i], ZMQ_DONTWAIT) >= 0) {
@@ -135,29 +134,34 @@ int main(int argc, char **argv)
                 sent_at[i] = 0;
             }
             zmq_msg_close(&msg);
-        }
-    }
-    /* drain: requests still in flight at the end get up to 2 s */
-    for (double until = s_now() + 2.0; s_now() < until;) {
-        int pending = 0;
-        for (int i = 0; i < nc; i++)
-            pending += sent_at[i] > 0;
-        if (!pending || zmq_poll(it, nc, 10) < 0)
-            break;
-        double now = s_now();
-        for (int i = 0; i < nc; i++) {
-            if (!(it[i].revents & ZMQ_POLLIN))
-                continue;
-            zmq_msg_t msg;
-            zmq_msg_init(&msg);
-            while (zmq_msg_recv(&msg, s[i], ZMQ_DONTWAIT) >= 0) {
-                replies++;
-                if (sent_at[i] > 0 && nlat < cap)
-                    lat[nlat++] = (now - sent_at[i]) * 1000.0;
+        send:
+            if (sent_at[i] > 0 && now - sent_at[i] > 2.0) {
+                lost++; /* no answer in 2 s: counted lost, the client goes on */
                 sent_at[i] = 0;
             }
-            zmq_msg_close(&msg);
+            if (!draining && sent_at[i] == 0 && now >= next[i]) {
+                if (zmq_send(s[i], req, reqlen, ZMQ_DONTWAIT) == (int)reqlen) {
+                    sent_at[i] = now;
+                    requests++;
+                }
+                next[i] += period;
+                if (next[i] < now)
+                    next[i] = now + period; /* a client behind schedule skips, it does not burst */
+            }
+            pending += sent_at[i] > 0;
         }
+        if (draining && (!pending || now >= end))
+            break;
+        tick.tv_nsec += TICK_NS;
+        if (tick.tv_nsec >= 1000000000L) {
+            tick.tv_sec++;
+            tick.tv_nsec -= 1000000000L;
+        }
+        if (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &tick, NULL) != 0 && errno != EINTR)
+            break;
+        now = s_now();
+        if (now > (double)tick.tv_sec + tick.tv_nsec * 1e-9 + 0.01) /* far behind: no catch-up burst */
+            clock_gettime(CLOCK_MONOTONIC, &tick);
     }
     for (int i = 0; i < nc; i++)
         if (sent_at[i] > 0)
@@ -168,6 +172,10 @@ int main(int argc, char **argv)
            replies, errors, lost, (double)replies / secs);
     printf("statusload latency_ms p50 %.3f p90 %.3f p99 %.3f max %.3f\n", PCT(0.5), PCT(0.9),
            PCT(0.99), nlat ? lat[nlat - 1] : 0.0);
+    struct rusage ru;
+    getrusage(RUSAGE_SELF, &ru);
+    printf("statusload cpu_s %.3f\n", (double)ru.ru_utime.tv_sec + ru.ru_utime.tv_usec * 1e-6 +
+                                            (double)ru.ru_stime.tv_sec + ru.ru_stime.tv_usec * 1e-6);
     for (int i = 0; i < nc; i++)
         zmq_close(s[i]);
     zmq_ctx_term(ctx);
@@ -176,6 +184,6 @@ int main(int argc, char **argv)
     free(sent_at);
     free(next);
     free(lat);
-    free(it);
+    free(pfd);
     return errors || lost ? 1 : 0;
 }
