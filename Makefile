@@ -50,6 +50,10 @@ BENCH_BIN := $(BENCH_SRC:bench/%.c=$(BUILD)/bench/%)
 # load client), built with the tests once the protocol and study modules exist.
 TOOL_SRC := $(if $(wildcard proto/proto.h),$(if $(wildcard core/study.h),$(wildcard tests/tools/*.c)))
 TOOL_BIN := $(TOOL_SRC:tests/tools/%.c=$(BUILD)/tests/tools/%)
+# LD_PRELOAD shims for fault tests (tests/preload/*.c: failing disk writes),
+# plain shared objects without sanitizers whatever SAN says.
+PRELOAD_SRC := $(wildcard tests/preload/*.c)
+PRELOAD_BIN := $(PRELOAD_SRC:tests/preload/%.c=$(BUILD)/tests/preload/%.so)
 
 # libFuzzer harnesses fuzz/fuzz_NAME.c (clang, always ASan+UBSan,
 # whatever SAN says) into build/fuzz/: the library is compiled again with coverage
@@ -83,7 +87,7 @@ links: $(PROGS)
 	@mkdir -p bin
 	@for p in $(PROGS); do ln -sf ../$$p bin/$$(basename $$p); done
 
-tests: $(UNIT_BIN) $(PROGS) $(TOOL_BIN) $(if $(HAVE_FUZZ),$(FUZZ_BIN))
+tests: $(UNIT_BIN) $(PROGS) $(TOOL_BIN) $(PRELOAD_BIN) $(if $(HAVE_FUZZ),$(FUZZ_BIN))
 
 $(BUILD)/%.o: %.c
 	@mkdir -p $(dir $@)
@@ -110,6 +114,10 @@ $(BUILD)/tests/%: $(BUILD)/tests/unit/%.o $(LIB)
 $(BUILD)/tests/tools/%: $(BUILD)/tests/tools/%.o $(LIB)
 	@mkdir -p $(dir $@)
 	$(CC) $(LDFLAGS) $^ $(LDLIBS) -o $@
+
+$(BUILD)/tests/preload/%.so: tests/preload/%.c
+	@mkdir -p $(dir $@)
+	$(CC) -std=c11 -Wall -Wextra -Werror -D_GNU_SOURCE -O2 -fPIC -shared $< -ldl -o $@
 
 $(BUILD)/bench/%: $(BUILD)/bench/%.o $(LIB)
 	@mkdir -p $(dir $@)

@@ -80,7 +80,10 @@ r_start_broker() {
         c='tcp://127.0.0.1:*'; w='tcp://127.0.0.1:*'
     fi
     rm -f "$ep"
-    "$TSIMOA_BIN/tsimoa-broker" --clients "$c" --workers "$w" --db "$R_DIR/$name.db" \
+    # R_BROKER_PRELOAD: a shim (tests/preload) loaded into the broker only
+    ${R_BROKER_PRELOAD:+env LD_PRELOAD="$R_BROKER_PRELOAD" \
+        ASAN_OPTIONS="${ASAN_OPTIONS:+$ASAN_OPTIONS:}verify_asan_link_order=0"} \
+        "$TSIMOA_BIN/tsimoa-broker" --clients "$c" --workers "$w" --db "$R_DIR/$name.db" \
         --endpoints-file "$ep" "$@" >>"$R_DIR/$name-broker.log" 2>&1 &
     R_BROKER_PID=$!
     R_PIDS="$R_PIDS $R_BROKER_PID"
