@@ -1,11 +1,9 @@
 /* cmd_list.c - `tsimoa list`: every study the broker knows, one line each. */
-#include "client/commands.h"
-#include "client/rpc.h"
+#include "client/cli_args.h"
 #include "client/rpc_json.h"
 #include "core/err.h"
 
 #include <stdio.h>
-#include <string.h>
 
 static void s_usage(FILE *f)
 {
@@ -17,29 +15,18 @@ static void s_usage(FILE *f)
 
 int cmd_list(int argc, char **argv, const cli_global *g)
 {
-    int json = g->json;
-    char err[TS_ERRLEN];
-
-    for (int i = 1; i < argc; i++) {
-        if (strcmp(argv[i], "--json") == 0) {
-            json = 1;
-        } else if (strcmp(argv[i], "--help") == 0 || strcmp(argv[i], "-h") == 0) {
-            s_usage(stdout);
-            return TS_EXIT_OK;
-        } else {
-            fprintf(stderr, "tsimoa list: unknown argument '%s' (try 'tsimoa list --help')\n",
-                    argv[i]);
-            return TS_EXIT_USAGE;
-        }
-    }
-    rpc_t *r = rpc_new(g->broker, g->timeout_ms, err, sizeof err);
-    if (!r) {
-        fprintf(stderr, "tsimoa list: %s\n", err);
+    static const char *const flags[] = { "--json", NULL };
+    int set[1] = { 0 };
+    int rc = cli_args(argc, argv, "list", s_usage, flags, set, NULL);
+    if (rc >= 0)
+        return rc;
+    int json = g->json || set[0];
+    rpc_t *r = cli_connect("list", g);
+    if (!r)
         return TS_EXIT_USAGE;
-    }
     proto_msg req, rep;
     proto_msg_init(&req, PROTO_LIST);
-    int rc = rpc_request(r, &req, PROTO_STUDIES, &rep);
+    rc = rpc_request(r, &req, PROTO_STUDIES, &rep);
     if (rc == TS_EXIT_OK && json) {
         cJSON *a = cJSON_CreateArray();
         for (size_t i = 0; a && i < rep.nstudies; i++)

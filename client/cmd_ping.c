@@ -1,12 +1,10 @@
 /* cmd_ping.c - `tsimoa ping`: check that the broker answers, and show its
  * version, connected workers and stored studies. */
-#include "client/commands.h"
-#include "client/rpc.h"
+#include "client/cli_args.h"
 #include "client/rpc_json.h"
 #include "core/err.h"
 
 #include <stdio.h>
-#include <string.h>
 #include <time.h>
 
 static void s_usage(FILE *f)
@@ -19,31 +17,20 @@ static void s_usage(FILE *f)
 
 int cmd_ping(int argc, char **argv, const cli_global *g)
 {
-    int json = g->json;
-    char err[TS_ERRLEN];
+    static const char *const flags[] = { "--json", NULL };
+    int set[1] = { 0 };
     struct timespec t0, t1;
-
-    for (int i = 1; i < argc; i++) {
-        if (strcmp(argv[i], "--json") == 0) {
-            json = 1;
-        } else if (strcmp(argv[i], "--help") == 0 || strcmp(argv[i], "-h") == 0) {
-            s_usage(stdout);
-            return TS_EXIT_OK;
-        } else {
-            fprintf(stderr, "tsimoa ping: unknown argument '%s' (try 'tsimoa ping --help')\n",
-                    argv[i]);
-            return TS_EXIT_USAGE;
-        }
-    }
-    rpc_t *r = rpc_new(g->broker, g->timeout_ms, err, sizeof err);
-    if (!r) {
-        fprintf(stderr, "tsimoa ping: %s\n", err);
+    int rc = cli_args(argc, argv, "ping", s_usage, flags, set, NULL);
+    if (rc >= 0)
+        return rc;
+    int json = g->json || set[0];
+    rpc_t *r = cli_connect("ping", g);
+    if (!r)
         return TS_EXIT_USAGE;
-    }
     proto_msg req, rep;
     proto_msg_init(&req, PROTO_PING);
     clock_gettime(CLOCK_MONOTONIC, &t0);
-    int rc = rpc_request(r, &req, PROTO_PONG, &rep);
+    rc = rpc_request(r, &req, PROTO_PONG, &rep);
     clock_gettime(CLOCK_MONOTONIC, &t1);
     if (rc == TS_EXIT_OK) {
         double ms = (double)(t1.tv_sec - t0.tv_sec) * 1e3 + (double)(t1.tv_nsec - t0.tv_nsec) / 1e6;

@@ -1,14 +1,12 @@
 /* cmd_status.c - `tsimoa status ID [--watch]`: a study's state and
  * progress (rows done / failed / total, rate, elapsed, ETA); --watch
  * follows it until it ends. */
-#include "client/commands.h"
-#include "client/rpc.h"
+#include "client/cli_args.h"
 #include "client/rpc_json.h"
 #include "client/rpc_watch.h"
 #include "core/err.h"
 
 #include <stdio.h>
-#include <string.h>
 
 static void s_usage(FILE *f)
 {
@@ -23,42 +21,19 @@ static void s_usage(FILE *f)
 
 int cmd_status(int argc, char **argv, const cli_global *g)
 {
+    static const char *const flags[] = { "--watch", "--json", NULL };
+    int set[2] = { 0, 0 };
     const char *idtext = NULL;
-    int watch = 0, json = g->json;
-    char err[TS_ERRLEN];
     uint64_t id;
-
-    for (int i = 1; i < argc; i++) {
-        if (strcmp(argv[i], "--watch") == 0) {
-            watch = 1;
-        } else if (strcmp(argv[i], "--json") == 0) {
-            json = 1;
-        } else if (strcmp(argv[i], "--help") == 0 || strcmp(argv[i], "-h") == 0) {
-            s_usage(stdout);
-            return TS_EXIT_OK;
-        } else if (argv[i][0] == '-') {
-            fprintf(stderr, "tsimoa status: unknown option '%s' (try 'tsimoa status --help')\n",
-                    argv[i]);
-            return TS_EXIT_USAGE;
-        } else if (!idtext) {
-            idtext = argv[i];
-        } else {
-            fprintf(stderr, "tsimoa status: one study id at a time\n");
-            return TS_EXIT_USAGE;
-        }
-    }
-    if (!idtext) {
-        fprintf(stderr, "tsimoa status: give a study id (see 'tsimoa list')\n");
-        return TS_EXIT_USAGE;
-    }
-    int rc = rpc_parse_id("status", idtext, &id);
-    if (rc != TS_EXIT_OK)
+    int rc = cli_args(argc, argv, "status", s_usage, flags, set, &idtext);
+    if (rc >= 0)
         return rc;
-    rpc_t *r = rpc_new(g->broker, g->timeout_ms, err, sizeof err);
-    if (!r) {
-        fprintf(stderr, "tsimoa status: %s\n", err);
+    int watch = set[0], json = g->json || set[1];
+    if ((rc = rpc_parse_id("status", idtext, &id)) != TS_EXIT_OK)
+        return rc;
+    rpc_t *r = cli_connect("status", g);
+    if (!r)
         return TS_EXIT_USAGE;
-    }
     if (watch) {
         rc = rpc_watch(r, id, json, NULL);
     } else {
@@ -67,13 +42,7 @@ int cmd_status(int argc, char **argv, const cli_global *g)
         req.study = id;
         rc = rpc_request(r, &req, PROTO_STATE, &rep);
         if (rc == TS_EXIT_OK) {
-            if (json) {
-                rc = rpc_json_print(rpc_json_study(&rep.info));
-            } else {
-                char line[1024];
-                rpc_format_state(&rep.info, line, sizeof line);
-                puts(line);
-            }
+            rc = cli_print_study(&rep.info, json);
         } else if (rc == TS_EXIT_FAIL && rep.type == PROTO_UNKNOWN && json) {
             cJSON *o = cJSON_CreateObject();
             if (o) {
