@@ -29,7 +29,7 @@ r_start_workers disk 2
 id=$(r_submit "$R_DIR/fill.json")
 r_must "study of $rows rows submitted on the small disk (id $id)" [ -n "$id" ]
 st=$(r_wait "$id" 120)
-msg=$(r_client --json status "$id" 2>/dev/null | tr -d '\t\n' | sed -n 's/.*"message": *"\([^"]*\)".*/\1/p')
+msg=$(r_message "$id")
 r_diag "study $id: $st, message: $msg"
 r_check "broker alive after the disk filled up" kill -0 "$R_BROKER_PID"
 r_check "the study is marked failed with the reason (state $st)" \

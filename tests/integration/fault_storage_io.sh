@@ -33,7 +33,7 @@ while [ "$(r_field "$b" rows_done)" = 0 ] && [ $i -lt 200 ]; do sleep 0.1; i=$((
 touch "$FAILIO_FLAG"
 r_diag "disk failing (EIO) from $(r_field "$b" rows_done) of $rows rows done"
 st=$(r_wait "$b" 60)
-msg=$(r_client --json status "$b" 2>/dev/null | tr -d '\t\n' | sed -n 's/.*"message": *"\([^"]*\)".*/\1/p')
+msg=$(r_message "$b")
 r_diag "study $b: $st, message: $msg"
 r_check "broker alive with the disk failing" kill -0 "$R_BROKER_PID"
 r_check "the study being recorded is marked failed with the reason" \

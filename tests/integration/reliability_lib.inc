@@ -154,6 +154,10 @@ r_submit() {
 r_state() {
     r_client --json status "$1" 2>/dev/null | tr -d ' \t\n' | sed -n 's/.*"state":"\([a-z]*\)".*/\1/p'
 }
+# r_message ID: the study's status message ("" if none or no answer).
+r_message() {
+    r_client --json status "$1" 2>/dev/null | tr -d '\t\n' | sed -n 's/.*"message": *"\([^"]*\)".*/\1/p'
+}
 # r_field ID FIELD: a numeric field of the study's status.
 r_field() {
     r_client --json status "$1" 2>/dev/null | tr -d ' \t\n' | sed -n "s/.*\"$2\":\([0-9.e+-]*\).*/\1/p"
