@@ -66,7 +66,7 @@ static int s_count_rows(study_t *s, const study_limits *lim, char *err, size_t e
     if (n > (long double)lim->max_rows)
         return ts_err(err, errlen, TS_ELIMIT,
                       "the study has %.0Lf rows, more than the limit %llu (lower design.samples, "
-                      "or raise max_rows in the broker's configuration)",
+                      "or raise max_rows_per_study in the broker's configuration)",
                       n, (unsigned long long)lim->max_rows);
     s->nrows = (uint64_t)n;
     return TS_OK;
