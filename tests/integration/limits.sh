@@ -1,7 +1,8 @@
 #!/bin/sh
 # limits.sh - the configured limits (broker.conf: max_rows_per_study,
 # max_studies_queued, max_msg_bytes) are enforced with a clear error that
-# names the limit, and the broker keeps serving afterwards.
+# names the limit, and the broker keeps serving afterwards; max_rows_per_job
+# caps every job.
 . tests/integration/reliability_lib.inc
 r_need_server
 r_must "broker starts with small limits" r_start_broker lim --set max_rows_per_study=1000 \
@@ -32,6 +33,25 @@ r_check "the broker keeps serving" r_client ping
 r_start_workers lim 1
 sa=$(r_wait "$a" 60); sb=$(r_wait "$b" 60)
 r_check "both queued studies complete ($sa, $sb)" sh -c "[ '$sa' = done ] && [ '$sb' = done ]"
+r_stop "$R_WORKER_PID"
+r_stop "$R_BROKER_PID"
+
+# max_rows_per_job: no job is larger, even for a worker
+# that asks for more
+r_must "broker starts with max_rows_per_job=50" r_start_broker job --set max_rows_per_job=50 \
+    --set min_rows_per_job=1 --set first_rows_per_job=50 --log-level debug
+r_start_workers job 2 --set max_rows=1000
+r_spec "$R_DIR/jobs.json" jobs 1000 3 1
+id=$(r_submit "$R_DIR/jobs.json")
+st=$(r_wait "$id" 60)
+sizes=$(sed -n 's/.*job [0-9]*: study [0-9]*, \([0-9]*\) rows from.*/\1/p' "$R_DIR/job-broker.log" | sort -n | uniq -c | tr -s ' \n' ' ')
+r_diag "job sizes (count size): $sizes"
+biggest=$(sed -n 's/.*job [0-9]*: study [0-9]*, \([0-9]*\) rows from.*/\1/p' "$R_DIR/job-broker.log" | sort -n | tail -n 1)
+r_check "the study completes ($st) in jobs of at most 50 rows (largest ${biggest:-none})" \
+    sh -c "[ '$st' = done ] && [ -n '$biggest' ] && [ '$biggest' -le 50 ]"
+r_rows "$id" "$R_DIR/jobs.csv"
+r_check "all its 1000 rows come back, each once ($(r_row_stats "$R_DIR/jobs.csv"))" \
+    [ "$(r_row_stats "$R_DIR/jobs.csv")" = "rows 1000 distinct 1000 duplicates 0" ]
 r_stop "$R_WORKER_PID"
 r_stop "$R_BROKER_PID"
 [ "$R_FAILED" -eq 0 ]
