@@ -258,6 +258,18 @@ static void s_answer(void *w, const proto_msg *job, int twice)
     proto_msg_clear(&r);
 }
 
+/* Answer w's jobs until the broker says study id is done (each result
+ * sent twice when twice is set). */
+static void s_fly_until_done(void *c, uint64_t id, void *w, int twice)
+{
+    proto_msg job;
+    while (s_status(c, id).state != PROTO_DONE) {
+        assert_int_equal(s_worker_recv(w, &job, 1), 0);
+        s_answer(w, &job, twice);
+        proto_msg_clear(&job);
+    }
+}
+
 static const char *s_spec50 =
     "{\"name\":\"t50\",\"kind\":\"mc\",\"model\":\"sumsq6\",\"design\":{\"samples\":50,\"seed\":5},"
     "\"factors\":[{\"name\":\"x1\",\"dist\":\"normal\",\"mean\":1,\"sigma\":1},{\"name\":\"x2\",\"dist\":\"normal\",\"sigma\":2}]}";
@@ -325,11 +337,7 @@ static void bad_client_messages_should_get_errors_while_a_study_runs(void **stat
     /* the study is unaffected: finish it */
     s_answer(w, &job, 0);
     proto_msg_clear(&job);
-    while (s_status(c, id).state != PROTO_DONE) {
-        assert_int_equal(s_worker_recv(w, &job, 1), 0);
-        s_answer(w, &job, 1); /* every result twice: duplicates are ignored */
-        proto_msg_clear(&job);
-    }
+    s_fly_until_done(c, id, w, 1); /* every result twice: duplicates are ignored */
     proto_study st = s_status(c, id);
     assert_int_equal(st.rows_done, 50);
     assert_int_equal(st.rows_total, 50);
@@ -344,12 +352,7 @@ static void results_should_hold_each_row_once_with_its_inputs(void **state)
     void *c = s_dealer(s_cep);
     uint64_t id = s_submit(c, s_spec50);
     void *w = s_worker(2);
-    proto_msg job;
-    while (s_status(c, id).state != PROTO_DONE) {
-        assert_int_equal(s_worker_recv(w, &job, 1), 0);
-        s_answer(w, &job, 0);
-        proto_msg_clear(&job);
-    }
+    s_fly_until_done(c, id, w, 0);
     /* pages of 20 rows via offset/next */
     uint64_t offset = 0, seen = 0;
     const model_t *md = model_find("sumsq6");
@@ -403,11 +406,7 @@ static void a_malformed_worker_should_lose_its_job_to_another(void **state)
     assert_memory_equal(j2.rows.in, j1.rows.in, j1.rows.n * j1.rows.nin * sizeof(double));
     s_answer(w2, &j2, 0);
     proto_msg_clear(&j2);
-    while (s_status(c, id).state != PROTO_DONE) {
-        assert_int_equal(s_worker_recv(w2, &j2, 1), 0);
-        s_answer(w2, &j2, 0);
-        proto_msg_clear(&j2);
-    }
+    s_fly_until_done(c, id, w2, 0);
     proto_msg_clear(&j1);
     zmq_close(w1);
     zmq_close(w2);
@@ -445,11 +444,7 @@ static void a_silent_worker_should_lose_its_lease_and_late_results_be_ignored(vo
     assert_int_equal(s_worker_recv(w1, &m, 1), 0);
     assert_int_equal(m.type, PROTO_DISCONNECT);
     proto_msg_clear(&m);
-    while (s_status(c, id).state != PROTO_DONE) {
-        assert_int_equal(s_worker_recv(w2, &j2, 1), 0);
-        s_answer(w2, &j2, 0);
-        proto_msg_clear(&j2);
-    }
+    s_fly_until_done(c, id, w2, 0);
     assert_int_equal(s_status(c, id).rows_done, 50);
     proto_msg_clear(&j1);
     zmq_close(w1);
