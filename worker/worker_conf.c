@@ -24,6 +24,7 @@ void worker_conf_defaults(worker_conf *c)
     c->restart_max = 10;
     c->restart_window_s = 10;
     c->stop_timeout_s = 30;
+    c->nice = 10;
     c->max_msg_bytes = 64L << 20;
     c->log_level = 2;
 }

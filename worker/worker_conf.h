@@ -25,14 +25,15 @@ typedef struct {
     int restart_max;       /* child restarts per slot within restart_window_s ... */
     int restart_window_s;  /* ... before the next restart is delayed */
     int stop_timeout_s;    /* on SIGTERM: how long children may finish */
-    int nice;              /* children add this to their niceness (0: none) */
+    int nice;              /* children add this to their niceness (default 10) */
     long max_msg_bytes;    /* largest frame accepted (ZMQ_MAXMSGSIZE) */
     int log_level;         /* 0 error, 1 warn, 2 info, 3 debug */
 } worker_conf;
 
 /* Fill c with the defaults (broker tcp://127.0.0.1:5556, 1 child, capacity
  * 2, heartbeat 2500 ms, liveness 3, back-off 1000..32000 ms, 10 restarts per
- * 10 s, stop timeout 30 s, 64 MiB frames, log level info). Can't fail. */
+ * 10 s, stop timeout 30 s, children at nice +10, 64 MiB frames, log level
+ * info). Can't fail. */
 void worker_conf_defaults(worker_conf *c);
 
 /* Set one key from text. TS_EINVAL with a message naming the key, what it

@@ -55,6 +55,14 @@ kids=""
 for k in $(t_children "$parent"); do kids="$kids $(($(ni "$k") - base))"; done
 t_check "nice=7: both children 7 steps nicer than the parent (got$kids)" [ "$kids" = " 7 7" ]
 t_stop "$parent"
+t_start_workers nicedef 1
+parent=$T_WORKER_PID
+t_wait_children "$parent" 1
+sleep 0.3
+k=$(t_children "$parent")
+t_check "by default the children are 10 steps nicer (got $(($(ni "$k") - $(ni "$parent"))))" \
+    [ $(($(ni "$k") - $(ni "$parent"))) -eq 10 ]
+t_stop "$parent"
 "$TSIMOA_BIN/tsimoa-worker" --set nice=20 2>"$T_DIR/err"
 rc=$?
 t_check "nice=20 is refused with exit 2 (got $rc)" [ $rc -eq 2 ]
