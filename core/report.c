@@ -25,120 +25,10 @@ char *report_text(const cJSON *rep)
 #include <gsl/gsl_sort.h>
 
 #define BATCH 4096
-#define MAX_PCT_ROWS 20000000ULL
 #define SOBOL_NBOOT 200
 
-struct report_acc {
-    const study_t *s;
-    const model_t *m;
-    size_t nresp;
-    int *ridx;
-    stats_acc *acc;
-    uint64_t n;
-    uint64_t *status_n;   /* nstatuses + 1 (the last: out-of-range status) */
-    int foot;             /* LifeSat: landing footprint about the target */
-    int lat, lon;
-    stats_foot fp;
-    report_req req;       /* requirements (the landing area by default) and targets */
-};
-
-/* The footprint's origin: the study's latitude and longitude targets
- * (lifesat's default: the report's target point). */
-static void s_foot_target(const study_t *s, double *lat, double *lon)
+void report_int_counts(cJSON *rep, const model_t *m, const report_part *acc, uint64_t nrows)
 {
-    const study_requirements *r = study_get_requirements(s);
-    *lat = NAN;
-    *lon = NAN;
-    for (size_t k = 0; k < r->ntargets; k++) {
-        if (strcmp(r->target[k].output, "latitude") == 0)
-            *lat = r->target[k].value;
-        else if (strcmp(r->target[k].output, "longitude") == 0)
-            *lon = r->target[k].value;
-    }
-}
-
-report_acc *report_acc_new(const study_t *s, char *err, size_t errlen)
-{
-    report_acc *a = calloc(1, sizeof *a);
-    const model_t *m = study_model(s);
-
-    if (!a)
-        goto nomem;
-    a->s = s;
-    a->m = m;
-    a->nresp = study_nresponses(s);
-    a->ridx = calloc(a->nresp + 1, sizeof *a->ridx);
-    a->acc = calloc(a->nresp + 1, sizeof *a->acc);
-    a->status_n = calloc(m->nstatuses + 1, sizeof *a->status_n);
-    if (!a->ridx || !a->acc || !a->status_n)
-        goto nomem;
-    for (size_t i = 0; i < a->nresp; i++) {
-        a->ridx[i] = study_response_index(s, i);
-        stats_acc_init(&a->acc[i]);
-    }
-    a->lat = model_output_index(m, "latitude");
-    a->lon = model_output_index(m, "longitude");
-    {
-        double tlat, tlon;
-        s_foot_target(s, &tlat, &tlon);
-        a->foot = strcmp(m->name, "lifesat") == 0 && a->lat >= 0 && a->lon >= 0 &&
-                  isfinite(tlat) && isfinite(tlon);
-        stats_foot_init(&a->fp, a->foot ? tlat : 0, a->foot ? tlon : 0);
-    }
-    report_req_init(&a->req, study_get_requirements(s));
-    return a;
-nomem:
-    report_acc_destroy(&a);
-    ts_err(err, errlen, TS_ENOMEM, "out of memory for the study's accumulators");
-    return NULL;
-}
-
-void report_acc_destroy(report_acc **ap)
-{
-    if (!ap || !*ap)
-        return;
-    free((*ap)->ridx);
-    free((*ap)->acc);
-    free((*ap)->status_n);
-    free(*ap);
-    *ap = NULL;
-}
-
-void report_acc_add(report_acc *a, const double *out, int status)
-{
-    size_t st = (status >= 0 && (size_t)status < a->m->nstatuses) ? (size_t)status : a->m->nstatuses;
-
-    a->n++;
-    a->status_n[st]++;
-    for (size_t i = 0; i < a->nresp; i++)
-        if (a->ridx[i] >= 0)
-            stats_acc_add(&a->acc[i], out[a->ridx[i]]);
-    if (a->foot)
-        stats_foot_add(&a->fp, out[a->lat], out[a->lon]);
-    report_req_add(&a->req, out, status);
-}
-
-int report_acc_merge(report_acc *a, const report_acc *b, char *err, size_t errlen)
-{
-    if (a->s != b->s)
-        return ts_err(err, errlen, TS_EINVAL, "accumulators of different studies cannot be merged");
-    a->n += b->n;
-    for (size_t k = 0; k <= a->m->nstatuses; k++)
-        a->status_n[k] += b->status_n[k];
-    for (size_t i = 0; i < a->nresp; i++)
-        stats_acc_merge(&a->acc[i], &b->acc[i]);
-    report_req_merge(&a->req, &b->req);
-    return a->foot ? stats_foot_merge(&a->fp, &b->fp, err, errlen) : TS_OK;
-}
-
-uint64_t report_acc_count(const report_acc *a)
-{
-    return a->n;
-}
-
-static void s_counts(cJSON *rep, const report_acc *acc, uint64_t nrows)
-{
-    const model_t *m = acc->m;
     cJSON *counts = cJSON_AddObjectToObject(rep, "counts"), *st;
 
     cJSON_AddNumberToObject(counts, "rows", (double)nrows);
@@ -148,25 +38,6 @@ static void s_counts(cJSON *rep, const report_acc *acc, uint64_t nrows)
         cJSON_AddNumberToObject(st, m->statuses[k], (double)acc->status_n[k]);
     if (acc->status_n[m->nstatuses])
         cJSON_AddNumberToObject(st, "unknown", (double)acc->status_n[m->nstatuses]);
-}
-
-cJSON *report_acc_json(const report_acc *a)
-{
-    cJSON *rep = report_int_new(a->s), *sec;
-    stats_foot_summary fs;
-
-    if (!rep)
-        return NULL;
-    sec = cJSON_GetObjectItemCaseSensitive(rep, "sections");
-    s_counts(rep, a, study_nrows(a->s));
-    for (size_t i = 0; i < a->nresp; i++) {
-        stats_summary sum;
-        stats_acc_summary(&a->acc[i], &sum);
-        cJSON_AddItemToArray(sec, stats_summary_json(study_response(a->s, i), &sum, NULL));
-    }
-    if (a->foot && stats_foot_summarize(&a->fp, &fs, NULL, 0) == TS_OK)
-        cJSON_AddItemToArray(sec, stats_foot_json(&a->fp, &fs));
-    return rep;
 }
 
 /* --- helpers -------------------------------------------------------------- */
@@ -583,7 +454,40 @@ cJSON *report_int_new(const study_t *s)
     return rep;
 }
 
-int report_build(const study_t *s, const report_acc *acc_in, report_rows_fn rows, void *ctx,
+/* The accumulators of the rows read back in row order (the same blocks
+ * the broker fills as rows arrive: the same bits). */
+static int s_readback(const study_t *s, report_rows_fn rows, void *ctx, const double *all,
+                      const int *allst, report_acc **accp, char *err, size_t errlen)
+{
+    const model_t *m = study_model(s);
+    uint64_t nrows = study_nrows(s);
+    report_acc *acc = report_acc_new(s, err, errlen);
+    int rc = acc ? TS_OK : TS_ENOMEM;
+
+    *accp = NULL;
+    if (rc == TS_OK && all)
+        rc = report_acc_add_rows(acc, 0, (size_t)nrows, all, m->noutputs, allst);
+    for (uint64_t r = 0; rc == TS_OK && !all && r < nrows; r += BATCH) {
+        double *o;
+        int *stb;
+        uint64_t k = nrows - r < BATCH ? nrows - r : BATCH;
+        if ((rc = s_fetch(rows, ctx, m->noutputs, r, k, &o, &stb, err, errlen)))
+            break;
+        rc = report_acc_add_rows(acc, r, (size_t)k, o, m->noutputs, stb);
+        free(o);
+        free(stb);
+    }
+    if (rc && acc && report_acc_failed(acc))
+        rc = ts_err(err, errlen, TS_ENOMEM, "out of memory for the study's accumulators");
+    if (rc) {
+        report_acc_destroy(&acc);
+        return rc;
+    }
+    *accp = acc;
+    return TS_OK;
+}
+
+int report_build(const study_t *s, report_acc *acc_in, report_rows_fn rows, void *ctx,
                  cJSON **out, char *err, size_t errlen)
 {
     study_kind kind = study_get_kind(s);
@@ -591,10 +495,11 @@ int report_build(const study_t *s, const report_acc *acc_in, report_rows_fn rows
     uint64_t nrows = study_nrows(s);
     int sampled = kind == STUDY_MC || kind == STUDY_LHS || kind == STUDY_QMC;
     int design = kind == STUDY_OA || kind == STUDY_ROBUST || kind == STUDY_TAYLOR || kind == STUDY_SOBOL;
-    report_acc *own = NULL;
-    const report_acc *acc = acc_in;
-    double *all = NULL;
-    int *status = NULL;
+    report_acc *own = NULL, *acc = acc_in;
+    const report_part *tot;
+    report_layout lay;
+    double *all = NULL, *pct = NULL;
+    int *status = NULL, *have = NULL;
     cJSON *rep = NULL, *sec;
     int rc;
 
@@ -623,88 +528,51 @@ int report_build(const study_t *s, const report_acc *acc_in, report_rows_fn rows
                     all[r * m->noutputs + j] = NAN;
     }
     if (!acc) {
-        if (!(own = report_acc_new(s, err, errlen))) {
-            rc = TS_ENOMEM;
+        if ((rc = s_readback(s, rows, ctx, all, status, &own, err, errlen)))
             goto fail;
-        }
-        if (all) {
-            for (uint64_t r = 0; r < nrows; r++)
-                if (status[r] >= 0)
-                    report_acc_add(own, all + r * m->noutputs, status[r]);
-        } else {
-            for (uint64_t r = 0; r < nrows; r += BATCH) {
-                double *o;
-                int *stb;
-                uint64_t k = nrows - r < BATCH ? nrows - r : BATCH;
-                rc = s_fetch(rows, ctx, m->noutputs, r, k, &o, &stb, err, errlen);
-                if (rc)
-                    goto fail;
-                for (uint64_t j = 0; j < k; j++)
-                    if (stb[j] >= 0)
-                        report_acc_add(own, o + j * m->noutputs, stb[j]);
-                free(o);
-                free(stb);
-            }
-        }
         acc = own;
     }
-
-    s_counts(rep, acc, nrows);
-    if (acc->n < nrows)
-        report_int_note(rep, "%llu of %llu rows have no result", (unsigned long long)(nrows - acc->n),
-               (unsigned long long)nrows);
-
-    /* statistics per response */
-    for (size_t i = 0; i < acc->nresp; i++) {
-        stats_summary sum;
-        double pct[STATS_NPCT], *p = NULL;
-        stats_acc_summary(&acc->acc[i], &sum);
-        if (sampled && rows && nrows <= MAX_PCT_ROWS && sum.n > 0) {
-            double *v = malloc((size_t)nrows * sizeof *v);
-            size_t nv = 0;
-            if (v) {
-                for (uint64_t r = 0; r < nrows; r += BATCH) {
-                    double *o;
-                    int *stb;
-                    uint64_t k = nrows - r < BATCH ? nrows - r : BATCH;
-                    rc = s_fetch(rows, ctx, m->noutputs, r, k, &o, &stb, err, errlen);
-                    if (rc) {
-                        free(v);
-                        goto fail;
-                    }
-                    for (uint64_t j = 0; j < k; j++) {
-                        double x = o[j * m->noutputs + (size_t)acc->ridx[i]];
-                        if (stb[j] >= 0 && isfinite(x))
-                            v[nv++] = x;
-                    }
-                    free(o);
-                    free(stb);
-                }
-                if (nv > 0) {
-                    double pf[STATS_NPCT];
-                    for (int k = 0; k < STATS_NPCT; k++)
-                        pf[k] = stats_pct_levels[k] / 100.0;
-                    /* selection, not a sort: the same values bit for bit
-                     * (core/select.h), a third of the broker's CPU less */
-                    if (select_percentiles(v, nv, pf, STATS_NPCT, pct, NULL, 0) == TS_OK)
-                        p = pct;
-                }
-                free(v);
-            }
-        }
-        cJSON_AddItemToArray(sec, stats_summary_json(study_response(s, i), &sum, p));
+    if (!(tot = report_acc_total(acc, &lay))) {
+        rc = ts_err(err, errlen, TS_ENOMEM, "out of memory for the study's accumulators");
+        goto fail;
     }
 
-    if (sampled && acc->foot) {
+    report_int_counts(rep, m, tot, nrows);
+    if (tot->n < nrows)
+        report_int_note(rep, "%llu of %llu rows have no result", (unsigned long long)(nrows - tot->n),
+               (unsigned long long)nrows);
+
+    /* statistics per response, percentiles by exact selection */
+    pct = calloc(lay.nresp * STATS_NPCT + 1, sizeof *pct);
+    have = calloc(lay.nresp + 1, sizeof *have);
+    if (!pct || !have) {
+        rc = ts_err(err, errlen, TS_ENOMEM, "out of memory");
+        goto fail;
+    }
+    if (sampled && rows) {
+        double pf[STATS_NPCT];
+        for (int k = 0; k < STATS_NPCT; k++)
+            pf[k] = stats_pct_levels[k] / 100.0;
+        if ((rc = report_acc_percentiles(acc, rows, ctx, pf, STATS_NPCT, pct, have, err, errlen)))
+            goto fail;
+    }
+    for (size_t i = 0; i < lay.nresp; i++) {
+        stats_summary sum;
+        stats_acc_summary(&tot->acc[i], &sum);
+        cJSON_AddItemToArray(sec, stats_summary_json(study_response(s, i), &sum,
+                                                     have[i] && sum.n > 0 ? pct + i * STATS_NPCT : NULL));
+    }
+
+    if (sampled && lay.foot) {
         stats_foot_summary fs;
         char e2[TS_ERRLEN];
-        if (stats_foot_summarize(&acc->fp, &fs, e2, sizeof e2) == TS_OK)
-            cJSON_AddItemToArray(sec, stats_foot_json(&acc->fp, &fs));
+        if (stats_foot_summarize(&tot->fp, &fs, e2, sizeof e2) == TS_OK)
+            cJSON_AddItemToArray(sec, stats_foot_json(&tot->fp, &fs));
         else
             report_int_note(rep, "no footprint: %s", e2);
     }
     if (sampled)
-        report_req_sections(&acc->req, m, sec, rep);
+        report_req_sections(&tot->req, m, sec, rep);
 
     if (sampled)
         report_int_sampled(s, rows, ctx, sec, rep);
@@ -724,16 +592,15 @@ int report_build(const study_t *s, const report_acc *acc_in, report_rows_fn rows
             report_int_note(rep, "%llu design rows have no result; the analyses above treat them as missing",
                    (unsigned long long)missing);
     }
-    free(all);
-    free(status);
-    report_acc_destroy(&own);
+    rc = TS_OK;
     *out = rep;
-    return TS_OK;
+    rep = NULL;
 fail:
     free(all);
     free(status);
+    free(pct);
+    free(have);
     report_acc_destroy(&own);
     cJSON_Delete(rep);
     return rc;
 }
-

@@ -6,14 +6,14 @@
  *
  * Two parts, so the broker never holds a million rows:
  *  - report_acc: streaming accumulators the broker keeps while results
- *    arrive (per response Welford statistics, status counts, the landing
- *    footprint for the LifeSat model, rows meeting the study's
- *    requirements, misses from its targets); partial
- *    accumulators merge;
+ *    arrive, in any order (per response Welford statistics, status
+ *    counts, the landing footprint for the LifeSat model, rows meeting
+ *    the study's requirements, misses from its targets, histograms for
+ *    the percentiles), giving the same bits whatever the order;
  *  - report_build: at the end, the design-matrix analyses read the rows
  *    they need through a batch callback (OA and robust studies are a few
  *    hundred rows, Taylor 2k+1, Sobol N(k+2)); sampled studies read their
- *    response values once for the percentiles.
+ *    rows in one sequential pass for the exact percentiles.
  *
  * What a report holds, by kind (the sections, in order):
  *   every kind    "stats" per response (percentiles for mc, lhs, qmc)
@@ -51,18 +51,25 @@ typedef struct report_acc report_acc;
  * failure, with a message. */
 report_acc *report_acc_new(const study_t *s, char *err, size_t errlen);
 void report_acc_destroy(report_acc **a);
-/* One finished row: out[model noutputs] (NaN where the model gave none),
- * status its model status index (0 = normal). Each row once, any order.
- * Can't fail. */
-void report_acc_add(report_acc *a, const double *out, int status);
-/* a += b; both from the same study, else TS_EINVAL. */
-int report_acc_merge(report_acc *a, const report_acc *b, char *err, size_t errlen);
-/* Rows added so far. */
+/* Rows first .. first+n-1: their outputs out[i * nout + j] (nout >= the
+ * model's outputs; NaN where the model gave none) and status[i] their
+ * model status index (0 = normal, < 0: the row has no result; status NULL:
+ * all normal). Rows may come in any order and in any pieces: the tables
+ * are the same bits (rows are kept in fixed blocks of row numbers, each
+ * added in row order, the blocks merged in block order; see
+ * report_acc.c). A row given again is ignored. TS_EINVAL if nout is too
+ * small or the report was built; TS_ENOMEM (the accumulators are then
+ * unusable, report_acc_failed). */
+int report_acc_add_rows(report_acc *a, uint64_t first, size_t n, const double *out, size_t nout,
+                        const int *status);
+/* Rows given so far (with or without a result). */
 uint64_t report_acc_count(const report_acc *a);
+/* An allocation failed: the accumulators lost rows. */
+int report_acc_failed(const report_acc *a);
 /* The running statistics as a report object (kind "report": counts and a
  * "stats" section per response, plus the footprint once it has 2
- * points), e.g. for a status query while the study runs. NULL on
- * allocation failure. */
+ * points) of the rows of the blocks complete so far, e.g. for a status
+ * query while the study runs. NULL on allocation failure. */
 cJSON *report_acc_json(const report_acc *a);
 
 /* Row source: fill out[n * noutputs] and status[n] for rows first ..
@@ -71,12 +78,15 @@ cJSON *report_acc_json(const report_acc *a);
 typedef int (*report_rows_fn)(void *ctx, uint64_t first, size_t n, double *out, int *status);
 
 /* The report of a finished (non-campaign) study. acc may be NULL: the
- * statistics are then computed from the rows; rows may be NULL for kinds
- * that need none (single, mc, lhs, qmc: then without percentiles). On
- * success *out is a new cJSON object the caller deletes. TS_EINVAL for a
- * campaign (use report_campaign), or when rows are needed and not given;
- * errors from the row source are passed on. */
-int report_build(const study_t *s, const report_acc *acc, report_rows_fn rows, void *ctx,
+ * statistics are then computed from the rows, read in row order (the
+ * same bits as accumulators fed in any order); rows may be NULL for kinds
+ * that need none (single, mc, lhs, qmc: then without percentiles). The
+ * percentiles of a sampled study take one sequential pass over the rows
+ * (exact: see report_acc.c). acc takes no rows afterwards. On success
+ * *out is a new cJSON object the caller deletes. TS_EINVAL for a campaign
+ * (use report_campaign), or when rows are needed and not given; errors
+ * from the row source are passed on. */
+int report_build(const study_t *s, report_acc *acc, report_rows_fn rows, void *ctx,
                  cJSON **out, char *err, size_t errlen);
 
 /* The report of a campaign from its children's reports (child[i] is the

@@ -26,6 +26,40 @@ void report_req_merge(report_req *q, const report_req *b);
  * section (when the spec gave targets) into sec; problems as notes. */
 void report_req_sections(const report_req *q, const model_t *m, cJSON *sec, cJSON *rep);
 
+/* report_acc.c: the accumulators of a span of rows, added in row order
+ * (one allocation: the arrays follow the struct). */
+typedef struct {
+    uint64_t n;            /* rows with a result */
+    uint64_t *status_n;    /* nstatuses + 1 (the last: out-of-range status) */
+    stats_acc *acc;        /* per response */
+    stats_foot fp;         /* LifeSat: landing footprint about the target */
+    report_req req;        /* requirements (the landing area by default) and targets */
+} report_part;
+
+/* What report.c reads of a finished accumulator (report_acc_total). */
+typedef struct {
+    const study_t *s;
+    const model_t *m;
+    size_t nresp;
+    const int *ridx;       /* output index of each response (-1: none) */
+    int foot;              /* the footprint is kept */
+} report_layout;
+
+/* Merge every block into the total (in block order) and give it; the
+ * accumulator takes no more rows afterwards. NULL if out of memory. */
+const report_part *report_acc_total(report_acc *a, report_layout *lay);
+/* Percentiles of every response at the fractions p[np] into
+ * out[i * np + j], have[i] = 1 where response i has them: exact, the values
+ * select_percentiles gives over the response's finite values of rows with
+ * a result, found from the histograms kept while rows arrived and one
+ * sequential pass over the rows (more only where a histogram bucket holds
+ * more than RACC_CAP values). Only sampled kinds keep histograms (have[]
+ * all 0 otherwise). Errors of the row source are passed on. */
+int report_acc_percentiles(report_acc *a, report_rows_fn rows, void *ctx, const double *p,
+                           size_t np, double *out, int *have, char *err, size_t errlen);
+
+/* The "counts" object of a report from a part. */
+void report_int_counts(cJSON *rep, const model_t *m, const report_part *acc, uint64_t nrows);
 /* A new report object: kind, study, study_kind, model, title, sections. */
 cJSON *report_int_new(const study_t *s);
 /* Append a formatted note to rep's "notes". */

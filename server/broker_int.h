@@ -36,6 +36,8 @@ typedef struct bstudy {
     uint64_t inflight;        /* rows out in jobs */
     uint64_t uncommitted;     /* rows recorded since the last commit */
     struct report_acc *racc;  /* streaming statistics (core/report.h) */
+    int *stbuf;               /* scratch: status indices of a run of rows */
+    size_t stbuf_cap;
     double run_t0;            /* monotonic s when this process began running it */
     uint64_t run_done0;       /* rows_done then */
     int dirty;                /* rec changed since last written */

@@ -41,6 +41,9 @@ int bstudy_has_work(const bstudy *s)
 static void s_release(bstudy *s)
 {
     report_acc_destroy(&s->racc);
+    free(s->stbuf);
+    s->stbuf = NULL;
+    s->stbuf_cap = 0;
     free(s->bits);
     s->bits = NULL;
     free(s->rq);
@@ -233,8 +236,10 @@ static int s_scan_row(void *ud, uint64_t row, const char *status, const char *re
     s->rec.rows_done++;
     if (status)
         s->rec.rows_failed++;
-    if (s->racc && s->model && nout >= s->model->noutputs)
-        report_acc_add(s->racc, out, s_status_index(s, status));
+    if (s->racc && s->model && nout >= s->model->noutputs) {
+        int st = s_status_index(s, status);
+        report_acc_add_rows(s->racc, row, 1, out, nout, &st);
+    }
     return 0;
 }
 
@@ -397,6 +402,19 @@ size_t bstudy_take(bstudy *s, size_t max, uint64_t *rows, uint32_t *attempts)
     return k;
 }
 
+/* Scratch for the status indices of a run of rows (NULL if out of memory). */
+static int *s_status_buf(bstudy *s, size_t n)
+{
+    if (n > s->stbuf_cap) {
+        int *p = realloc(s->stbuf, n * sizeof *p);
+        if (!p)
+            return NULL;
+        s->stbuf = p;
+        s->stbuf_cap = n;
+    }
+    return s->stbuf;
+}
+
 int bstudy_record_block(broker_t *b, bstudy *s, const uint64_t *rows, size_t n,
                         char *const *status, char *const *reason, const double *out,
                         size_t nout)
@@ -426,15 +444,20 @@ int bstudy_record_block(broker_t *b, bstudy *s, const uint64_t *rows, size_t n,
             bstudy_fail(b, s, "%s", err);
             return rc;
         }
+        int *sti = s->racc && status ? s_status_buf(s, k - i) : NULL;
         for (size_t j = i; j < k; j++) {
             SETBIT(s, rows[j]);
             const char *st = status ? status[j] : NULL;
             s->rec.rows_done++;
             if (st)
                 s->rec.rows_failed++;
-            if (s->racc)
-                report_acc_add(s->racc, out + j * nout, s_status_index(s, st));
+            if (sti)
+                sti[j - i] = s_status_index(s, st);
         }
+        /* the streaming analysis: the same bits in any arrival order */
+        if (s->racc && ((status && !sti) ||
+                        report_acc_add_rows(s->racc, r, k - i, out + i * nout, nout, sti)))
+            report_acc_destroy(&s->racc); /* the end reads the rows back instead */
         s->uncommitted += k - i;
         b->rows_recorded += k - i;
         stored += (int)(k - i);
@@ -581,11 +604,13 @@ int bstudy_report(broker_t *b, bstudy *s, cJSON **out, char *err, size_t errlen)
     c.b = b;
     c.s = s;
     c.nout = s->model->noutputs;
-    /* The running accumulator (s->racc) adds rows in the order results
-     * arrive, so its last digits depend on scheduling; the stored tables
-     * are recomputed from the rows in row order, so the same study gives
-     * the same tables bit for bit however it was flown. */
-    int rc = report_build(plan_study(s->plan), NULL, s_rows_fn, &c, out, err, errlen);
+    /* The streaming accumulators (s->racc, taken) give the same bits as
+     * the rows read back in row order, however the study was flown; the
+     * rows are read once more for the exact percentiles. */
+    report_acc *acc = s->racc;
+    s->racc = NULL;
+    int rc = report_build(plan_study(s->plan), acc, s_rows_fn, &c, out, err, errlen);
+    report_acc_destroy(&acc);
     free(c.cout);
     return rc;
 }

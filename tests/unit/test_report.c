@@ -124,10 +124,12 @@ static void streaming_accumulators_equal_the_rows(void **state)
     char err[TS_ERRLEN];
     (void)state;
     assert_int_equal(s_fly(&c, 0, 60, out, status), TS_OK);
-    for (int i = 0; i < 60; i++)
-        report_acc_add(i % 2 ? a : b, out + i * m->noutputs, status[i]);
-    assert_int_equal(report_acc_merge(a, b, err, sizeof err), TS_OK);
+    /* a gets the rows backwards, one at a time; b (unused) none */
+    for (int i = 59; i >= 0; i--)
+        assert_int_equal(report_acc_add_rows(a, (uint64_t)i, 1, out + i * m->noutputs, m->noutputs,
+                                             &status[i]), TS_OK);
     assert_int_equal(report_acc_count(a), 60);
+    assert_int_equal(report_acc_count(b), 0);
     {
         cJSON *live = report_acc_json(a);
         assert_non_null(s_section(live, "stats", 1));

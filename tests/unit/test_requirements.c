@@ -283,10 +283,11 @@ static void lifesat_defaults_and_a_moved_box(void **state)
 
     /* the streaming accumulator agrees with the rows */
     s = s_parse(spec);
-    report_acc *a = report_acc_new(s, NULL, 0), *b = report_acc_new(s, NULL, 0);
+    report_acc *a = report_acc_new(s, NULL, 0), *b = NULL;
+    for (size_t i = 0; i < n; i += 3) /* rows 0, 3, 6, ... first, then the others */
+        assert_int_equal(report_acc_add_rows(a, i, 1, out + i * m->noutputs, m->noutputs, &st[i]), TS_OK);
     for (size_t i = 0; i < n; i++)
-        report_acc_add(i % 3 ? a : b, out + i * m->noutputs, st[i]);
-    assert_int_equal(report_acc_merge(a, b, err, sizeof err), TS_OK);
+        assert_int_equal(report_acc_add_rows(a, i, 1, out + i * m->noutputs, m->noutputs, &st[i]), TS_OK);
     assert_int_equal(report_build(s, a, NULL, NULL, &rep, err, sizeof err), TS_OK);
     assert_near(s_num(s_section(rep, "reliability"), "inside"), (double)k, 0);
     cJSON_Delete(rep);

@@ -1,0 +1,718 @@
+/* report_acc.c - the study report's accumulators (core/report.h), fed as
+ * rows arrive, in any order, giving the same bits whatever the order.
+ *
+ * How the order stops mattering. The rows of a study are cut into fixed
+ * blocks of RACC_BLOCK consecutive row numbers. A block's statistics
+ * (Welford per response, counts, footprint, requirements: a report_part)
+ * are always computed from its rows in row order: a block that arrives
+ * whole in one call (the usual case: a job is a run of consecutive rows)
+ * is added at once, a block that arrives in pieces is kept (its outputs
+ * and statuses) until its last row comes and then added in row order. The
+ * parts are merged into the total in block order (Chan, Golub and LeVeque's
+ * pairwise update): block k as soon as blocks 0..k-1 are in, the rest at
+ * the end. The readback path (report_build without accumulators) feeds the
+ * same blocks from the stored rows, so both give one result bit for bit.
+ * Memory: the open blocks (a few per job in flight) and the finished parts
+ * not yet mergeable (a pointer per block, a part each; a few KB).
+ *
+ * Percentiles (mc, lhs, qmc) are exact order statistics, without keeping
+ * the values: per response a histogram of RACC_NB buckets over the value's
+ * order-preserving 64-bit key (sign-flipped IEEE bits), each bucket a
+ * range of 2^shift consecutive keys, shift the smallest that spans the
+ * keys seen so far (so the final histogram depends only on the set of
+ * values). At the end the bucket holding each wanted rank is known with
+ * the count below it; one pass over the rows gathers that bucket's values
+ * (at most RACC_CAP; a fuller bucket is split by a finer histogram over
+ * another pass) and a sort of those gives the rank's value. The
+ * interpolation is GSL's gsl_stats_quantile_from_sorted_data (Hyndman-Fan
+ * type 7), so the percentiles are select_percentiles' (core/select.h)
+ * over all the values, bit for bit. */
+#include "core/report.h"
+#include "core/report_int.h"
+
+#include "base/err.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+#include <gsl/gsl_sort.h>
+
+#define RACC_BLOCK 4096u     /* rows per block */
+#define RACC_NB 4096u        /* histogram buckets */
+#define RACC_CAP 65536u      /* values gathered for one rank at most */
+#define RACC_PASS_ROWS 16384 /* rows read per call in a pass */
+
+typedef struct rblock {      /* a block arriving in pieces */
+    uint64_t b;              /* block number */
+    size_t filled;
+    uint8_t *have;           /* RACC_BLOCK flags */
+    double *out;             /* RACC_BLOCK x nout */
+    int *status;             /* RACC_BLOCK */
+    struct rblock *next;
+} rblock;
+
+typedef struct {
+    uint64_t n;              /* finite values */
+    uint64_t minkey, maxkey;
+    unsigned shift;
+    uint64_t base;           /* minkey >> shift */
+    uint32_t *count;         /* RACC_NB */
+} rhist;
+
+struct report_acc {
+    const study_t *s;
+    const model_t *m;
+    size_t nresp, nout;
+    int *ridx;
+    int foot, lat, lon;
+    double tlat, tlon;
+    uint64_t nrows, nblocks, frontier, rows_in;
+    report_part *total;      /* blocks below frontier */
+    report_part **part;      /* finished blocks at or above frontier */
+    rblock *open;
+    rhist *hist;             /* per response (sampled kinds), else NULL */
+    int finished, broken;
+};
+
+/* ---- parts ------------------------------------------------------------ */
+
+static report_part *s_part_new(const report_acc *a)
+{
+    size_t nst = a->m->nstatuses + 1;
+    report_part *p = calloc(1, sizeof *p + nst * sizeof *p->status_n +
+                                   (a->nresp + 1) * sizeof *p->acc);
+    if (!p)
+        return NULL;
+    p->status_n = (uint64_t *)(p + 1);
+    p->acc = (stats_acc *)(p->status_n + nst);
+    for (size_t i = 0; i < a->nresp; i++)
+        stats_acc_init(&p->acc[i]);
+    stats_foot_init(&p->fp, a->foot ? a->tlat : 0, a->foot ? a->tlon : 0);
+    report_req_init(&p->req, study_get_requirements(a->s));
+    return p;
+}
+
+static void s_part_add(const report_acc *a, report_part *p, const double *out, int status)
+{
+    size_t st = (status >= 0 && (size_t)status < a->m->nstatuses) ? (size_t)status
+                                                                    : a->m->nstatuses;
+    p->n++;
+    p->status_n[st]++;
+    for (size_t i = 0; i < a->nresp; i++)
+        if (a->ridx[i] >= 0)
+            stats_acc_add(&p->acc[i], out[a->ridx[i]]);
+    if (a->foot)
+        stats_foot_add(&p->fp, out[a->lat], out[a->lon]);
+    report_req_add(&p->req, out, status);
+}
+
+static void s_part_merge(const report_acc *a, report_part *p, const report_part *q)
+{
+    p->n += q->n;
+    for (size_t k = 0; k <= a->m->nstatuses; k++)
+        p->status_n[k] += q->status_n[k];
+    for (size_t i = 0; i < a->nresp; i++)
+        stats_acc_merge(&p->acc[i], &q->acc[i]);
+    report_req_merge(&p->req, &q->req);
+    if (a->foot)
+        stats_foot_merge(&p->fp, &q->fp, NULL, 0); /* same target: cannot fail */
+}
+
+/* ---- histograms ------------------------------------------------------- */
+
+static uint64_t s_key(double x)
+{
+    uint64_t u;
+    memcpy(&u, &x, sizeof u);
+    return (u >> 63) ? ~u : u | (1ULL << 63);
+}
+
+static double s_unkey(uint64_t k)
+{
+    uint64_t u = (k >> 63) ? k & ~(1ULL << 63) : ~k;
+    double x;
+    memcpy(&x, &u, sizeof x);
+    return x;
+}
+
+static void s_hist_add(rhist *h, double x)
+{
+    if (!isfinite(x))
+        return;
+    uint64_t k = s_key(x);
+    if (h->n == 0) {
+        h->minkey = h->maxkey = h->base = k;
+        h->shift = 0;
+        memset(h->count, 0, RACC_NB * sizeof *h->count);
+    }
+    if (k < h->minkey || k > h->maxkey) {
+        uint64_t lo = k < h->minkey ? k : h->minkey, hi = k > h->maxkey ? k : h->maxkey;
+        unsigned s = h->shift;
+        while ((hi >> s) - (lo >> s) >= RACC_NB)
+            s++;
+        if (s != h->shift) { /* coarser buckets: old bucket j goes to (base + j) >> ds */
+            unsigned ds = s - h->shift;
+            uint64_t nbase = lo >> s;
+            uint32_t tmp[RACC_NB];
+            memset(tmp, 0, sizeof tmp);
+            for (size_t j = 0; j < RACC_NB; j++)
+                if (h->count[j])
+                    tmp[((h->base + j) >> ds) - nbase] += h->count[j];
+            memcpy(h->count, tmp, sizeof tmp);
+            h->shift = s;
+            h->base = nbase;
+        } else if ((lo >> s) < h->base) { /* a new minimum: slide the buckets up */
+            uint64_t d = h->base - (lo >> s);
+            memmove(h->count + d, h->count, (RACC_NB - d) * sizeof *h->count);
+            memset(h->count, 0, d * sizeof *h->count);
+            h->base = lo >> s;
+        }
+        h->minkey = lo;
+        h->maxkey = hi;
+    }
+    h->count[(k >> h->shift) - h->base]++;
+    h->n++;
+}
+
+/* ---- the accumulator -------------------------------------------------- */
+
+/* The footprint's origin: the study's latitude and longitude targets
+ * (lifesat's default: the report's target point). */
+static void s_foot_target(const study_t *s, double *lat, double *lon)
+{
+    const study_requirements *r = study_get_requirements(s);
+    *lat = NAN;
+    *lon = NAN;
+    for (size_t k = 0; k < r->ntargets; k++) {
+        if (strcmp(r->target[k].output, "latitude") == 0)
+            *lat = r->target[k].value;
+        else if (strcmp(r->target[k].output, "longitude") == 0)
+            *lon = r->target[k].value;
+    }
+}
+
+report_acc *report_acc_new(const study_t *s, char *err, size_t errlen)
+{
+    report_acc *a = calloc(1, sizeof *a);
+    const model_t *m = study_model(s);
+    study_kind kind = study_get_kind(s);
+
+    if (!a)
+        goto nomem;
+    a->s = s;
+    a->m = m;
+    a->nout = m->noutputs;
+    a->nresp = study_nresponses(s);
+    a->nrows = study_nrows(s);
+    a->nblocks = (a->nrows + RACC_BLOCK - 1) / RACC_BLOCK;
+    a->ridx = calloc(a->nresp + 1, sizeof *a->ridx);
+    a->part = calloc(a->nblocks + 1, sizeof *a->part);
+    if (!a->ridx || !a->part)
+        goto nomem;
+    for (size_t i = 0; i < a->nresp; i++)
+        a->ridx[i] = study_response_index(s, i);
+    a->lat = model_output_index(m, "latitude");
+    a->lon = model_output_index(m, "longitude");
+    s_foot_target(s, &a->tlat, &a->tlon);
+    a->foot = strcmp(m->name, "lifesat") == 0 && a->lat >= 0 && a->lon >= 0 &&
+              isfinite(a->tlat) && isfinite(a->tlon);
+    if (!(a->total = s_part_new(a)))
+        goto nomem;
+    if (kind == STUDY_MC || kind == STUDY_LHS || kind == STUDY_QMC) {
+        a->hist = calloc(a->nresp + 1, sizeof *a->hist);
+        if (!a->hist)
+            goto nomem;
+        for (size_t i = 0; i < a->nresp; i++)
+            if (!(a->hist[i].count = calloc(RACC_NB, sizeof *a->hist[i].count)))
+                goto nomem;
+    }
+    return a;
+nomem:
+    report_acc_destroy(&a);
+    ts_err(err, errlen, TS_ENOMEM, "out of memory for the study's accumulators");
+    return NULL;
+}
+
+static void s_block_free(rblock *o)
+{
+    if (!o)
+        return;
+    free(o->have);
+    free(o->out);
+    free(o->status);
+    free(o);
+}
+
+void report_acc_destroy(report_acc **ap)
+{
+    if (!ap || !*ap)
+        return;
+    report_acc *a = *ap;
+    for (uint64_t b = 0; a->part && b < a->nblocks; b++)
+        free(a->part[b]);
+    for (rblock *o = a->open, *n; o; o = n) {
+        n = o->next;
+        s_block_free(o);
+    }
+    for (size_t i = 0; a->hist && i < a->nresp; i++)
+        free(a->hist[i].count);
+    free(a->hist);
+    free(a->part);
+    free(a->total);
+    free(a->ridx);
+    free(a);
+    *ap = NULL;
+}
+
+static uint64_t s_block_rows(const report_acc *a, uint64_t b)
+{
+    uint64_t lo = b * RACC_BLOCK, hi = lo + RACC_BLOCK;
+    return (hi > a->nrows ? a->nrows : hi) - lo;
+}
+
+static void s_advance(report_acc *a)
+{
+    while (a->frontier < a->nblocks && a->part[a->frontier]) {
+        s_part_merge(a, a->total, a->part[a->frontier]);
+        free(a->part[a->frontier]);
+        a->part[a->frontier++] = NULL;
+    }
+}
+
+/* The rows of an open block, in row order, into a new part. */
+static report_part *s_block_part(const report_acc *a, const rblock *o)
+{
+    report_part *p = s_part_new(a);
+    if (!p)
+        return NULL;
+    for (size_t r = 0; r < RACC_BLOCK; r++)
+        if (o->have[r] && o->status[r] >= 0)
+            s_part_add(a, p, o->out + r * a->nout, o->status[r]);
+    return p;
+}
+
+static rblock *s_open(report_acc *a, uint64_t b)
+{
+    for (rblock *o = a->open; o; o = o->next)
+        if (o->b == b)
+            return o;
+    rblock *o = calloc(1, sizeof *o);
+    if (!o)
+        return NULL;
+    o->b = b;
+    o->have = calloc(RACC_BLOCK, 1);
+    o->out = malloc(RACC_BLOCK * (a->nout ? a->nout : 1) * sizeof *o->out);
+    o->status = malloc(RACC_BLOCK * sizeof *o->status);
+    if (!o->have || !o->out || !o->status) {
+        s_block_free(o);
+        return NULL;
+    }
+    o->next = a->open;
+    a->open = o;
+    return o;
+}
+
+static void s_unlink(report_acc *a, rblock *o)
+{
+    for (rblock **pp = &a->open; *pp; pp = &(*pp)->next)
+        if (*pp == o) {
+            *pp = o->next;
+            return;
+        }
+}
+
+static void s_hist_row(report_acc *a, const double *out, int status)
+{
+    if (!a->hist || status < 0)
+        return;
+    for (size_t i = 0; i < a->nresp; i++)
+        if (a->ridx[i] >= 0)
+            s_hist_add(&a->hist[i], out[a->ridx[i]]);
+}
+
+int report_acc_add_rows(report_acc *a, uint64_t first, size_t n, const double *out, size_t nout,
+                        const int *status)
+{
+    if (a->broken)
+        return TS_ENOMEM;
+    if (a->finished || nout < a->nout)
+        return TS_EINVAL;
+    for (size_t i = 0; i < n;) {
+        uint64_t row = first + i;
+        if (row >= a->nrows)
+            break;
+        uint64_t b = row / RACC_BLOCK, lo = b * RACC_BLOCK, nb = s_block_rows(a, b);
+        size_t span = (size_t)(lo + nb - row) < n - i ? (size_t)(lo + nb - row) : n - i;
+        if (b < a->frontier || a->part[b]) { /* a finished block: rows seen before */
+            i += span;
+            continue;
+        }
+        rblock *o = NULL;
+        for (rblock *x = a->open; x; x = x->next)
+            if (x->b == b)
+                o = x;
+        if (!o && row == lo && span == nb) { /* the whole block in row order */
+            report_part *p = s_part_new(a);
+            if (!p)
+                return a->broken = 1, TS_ENOMEM;
+            for (size_t r = 0; r < span; r++) {
+                int st = status ? status[i + r] : 0;
+                const double *y = out + (i + r) * nout;
+                if (st >= 0)
+                    s_part_add(a, p, y, st);
+                s_hist_row(a, y, st);
+            }
+            a->rows_in += span;
+            a->part[b] = p;
+            s_advance(a);
+            i += span;
+            continue;
+        }
+        if (!o && !(o = s_open(a, b)))
+            return a->broken = 1, TS_ENOMEM;
+        for (size_t r = 0; r < span; r++) {
+            size_t k = (size_t)(row - lo) + r;
+            if (o->have[k])
+                continue;
+            int st = status ? status[i + r] : 0;
+            const double *y = out + (i + r) * nout;
+            o->have[k] = 1;
+            o->status[k] = st;
+            memcpy(o->out + k * a->nout, y, a->nout * sizeof *y);
+            o->filled++;
+            a->rows_in++;
+            s_hist_row(a, y, st);
+        }
+        if (o->filled == nb) {
+            report_part *p = s_block_part(a, o);
+            if (!p)
+                return a->broken = 1, TS_ENOMEM;
+            s_unlink(a, o);
+            s_block_free(o);
+            a->part[b] = p;
+            s_advance(a);
+        }
+        i += span;
+    }
+    return TS_OK;
+}
+
+uint64_t report_acc_count(const report_acc *a)
+{
+    return a->rows_in;
+}
+
+int report_acc_failed(const report_acc *a)
+{
+    return a->broken;
+}
+
+/* Merge what is left in block order: finished parts and open blocks. */
+static int s_finish(report_acc *a)
+{
+    if (a->finished)
+        return TS_OK;
+    for (uint64_t b = a->frontier; b < a->nblocks; b++) {
+        report_part *p = a->part[b];
+        if (!p) {
+            rblock *o = NULL;
+            for (rblock *x = a->open; x; x = x->next)
+                if (x->b == b)
+                    o = x;
+            if (!o)
+                continue;
+            if (!(p = s_block_part(a, o)))
+                return a->broken = 1, TS_ENOMEM;
+            s_unlink(a, o);
+            s_block_free(o);
+        }
+        s_part_merge(a, a->total, p);
+        free(p);
+        a->part[b] = NULL;
+    }
+    a->frontier = a->nblocks;
+    a->finished = 1;
+    return TS_OK;
+}
+
+const report_part *report_acc_total(report_acc *a, report_layout *lay)
+{
+    if (a->broken || s_finish(a))
+        return NULL;
+    lay->s = a->s;
+    lay->m = a->m;
+    lay->nresp = a->nresp;
+    lay->ridx = a->ridx;
+    lay->foot = a->foot;
+    return a->total;
+}
+
+/* The running statistics: the total so far and the finished blocks above
+ * it, merged into a copy (rows of blocks still arriving are left out). */
+cJSON *report_acc_json(const report_acc *a)
+{
+    report_part *p = s_part_new(a);
+    cJSON *rep = p ? report_int_new(a->s) : NULL, *sec;
+    stats_foot_summary fs;
+
+    if (!rep) {
+        free(p);
+        return NULL;
+    }
+    s_part_merge(a, p, a->total);
+    for (uint64_t b = a->frontier; b < a->nblocks; b++)
+        if (a->part[b])
+            s_part_merge(a, p, a->part[b]);
+    sec = cJSON_GetObjectItemCaseSensitive(rep, "sections");
+    report_int_counts(rep, a->m, p, a->nrows);
+    for (size_t i = 0; i < a->nresp; i++) {
+        stats_summary sum;
+        stats_acc_summary(&p->acc[i], &sum);
+        cJSON_AddItemToArray(sec, stats_summary_json(study_response(a->s, i), &sum, NULL));
+    }
+    if (a->foot && stats_foot_summarize(&p->fp, &fs, NULL, 0) == TS_OK)
+        cJSON_AddItemToArray(sec, stats_foot_json(&p->fp, &fs));
+    free(p);
+    return rep;
+}
+
+/* ---- exact percentiles ------------------------------------------------ */
+
+#define RACC_MAXT (2 * STATS_NPCT)
+
+typedef struct {             /* a range of keys holding wanted ranks */
+    size_t resp;
+    uint64_t klo, khi;       /* keys klo .. khi (inclusive) */
+    uint64_t c;              /* values in it */
+    size_t nt;
+    uint64_t t[RACC_MAXT];   /* wanted ranks within it (0-based) */
+    size_t slot[RACC_MAXT];  /* where each rank's value goes */
+    int done;
+    unsigned sub;            /* refining: bucket = (key - klo) >> sub */
+    double *vals;            /* gathering: c values */
+    uint64_t got;
+    uint32_t *count;         /* refining: RACC_NB */
+} rrange;
+
+/* Bucket j of counts[nb] holding rank r: j and the count below it. */
+static size_t s_bucket(const uint32_t *count, uint64_t r, uint64_t *below)
+{
+    size_t j = 0;
+    *below = 0;
+    while (j + 1 < RACC_NB && *below + count[j] <= r)
+        *below += count[j++];
+    return j;
+}
+
+static int s_add_rank(rrange *rg, size_t *nrg, size_t cap, size_t resp, uint64_t klo,
+                      uint64_t khi, uint64_t c, uint64_t t, size_t slot)
+{
+    rrange *x = NULL;
+    for (size_t k = 0; k < *nrg && !x; k++)
+        if (!rg[k].done && rg[k].resp == resp && rg[k].klo == klo && rg[k].khi == khi)
+            x = &rg[k];
+    if (!x) {
+        if (*nrg >= cap)
+            return TS_ELIMIT;
+        x = &rg[(*nrg)++];
+        memset(x, 0, sizeof *x);
+        x->resp = resp;
+        x->klo = klo;
+        x->khi = khi;
+        x->c = c;
+    }
+    if (x->nt >= RACC_MAXT)
+        return TS_ELIMIT;
+    x->t[x->nt] = t;
+    x->slot[x->nt++] = slot;
+    return TS_OK;
+}
+
+/* Get ready for a pass: gather a small range, split a large one; a range
+ * of one key is one value. */
+static int s_prepare(rrange *x, double *slotv)
+{
+    if (x->klo == x->khi) {
+        for (size_t q = 0; q < x->nt; q++)
+            slotv[x->slot[q]] = s_unkey(x->klo);
+        x->done = 1;
+        return TS_OK;
+    }
+    if (x->c <= RACC_CAP) {
+        x->vals = malloc((size_t)(x->c ? x->c : 1) * sizeof *x->vals);
+        x->got = 0;
+        return x->vals ? TS_OK : TS_ENOMEM;
+    }
+    unsigned s = 0;
+    while (((x->khi - x->klo) >> s) >= RACC_NB)
+        s++;
+    x->sub = s;
+    x->count = calloc(RACC_NB, sizeof *x->count);
+    return x->count ? TS_OK : TS_ENOMEM;
+}
+
+/* After a pass: the ranks' values from the gathered ones, or each rank's
+ * finer bucket as a new range. */
+static int s_settle(rrange *rg, size_t *nrg, size_t cap, size_t k, double *slotv)
+{
+    rrange *x = &rg[k];
+    if (x->vals) {
+        int ok = x->got == x->c; /* else the rows changed under the histogram */
+        if (ok) {
+            gsl_sort(x->vals, 1, (size_t)x->c);
+            for (size_t q = 0; q < x->nt; q++)
+                slotv[x->slot[q]] = x->vals[x->t[q]];
+        }
+        free(x->vals);
+        x->vals = NULL;
+        x->done = 1;
+        return ok ? TS_OK : TS_EIO;
+    }
+    rrange old = *x;
+    uint64_t total = 0;
+    x->done = 1;
+    x->count = NULL;
+    for (size_t j = 0; j < RACC_NB; j++)
+        total += old.count[j];
+    int rc = total == old.c ? TS_OK : TS_EIO;
+    for (size_t q = 0; rc == TS_OK && q < old.nt; q++) {
+        uint64_t below;
+        size_t j = s_bucket(old.count, old.t[q], &below);
+        uint64_t lo = old.klo + ((uint64_t)j << old.sub);
+        uint64_t hi = lo + ((1ULL << old.sub) - 1);
+        if (hi > old.khi || hi < lo)
+            hi = old.khi;
+        rc = s_add_rank(rg, nrg, cap, old.resp, lo, hi, old.count[j], old.t[q] - below,
+                        old.slot[q]);
+    }
+    free(old.count);
+    return rc;
+}
+
+/* One pass over the rows: every open range gathers or counts. */
+static int s_pass(report_acc *a, rrange *rg, size_t nrg, report_rows_fn rows, void *ctx)
+{
+    size_t nout = a->nout ? a->nout : 1;
+    double *out = malloc((size_t)RACC_PASS_ROWS * nout * sizeof *out);
+    int *st = malloc(RACC_PASS_ROWS * sizeof *st);
+    int rc = out && st ? TS_OK : TS_ENOMEM;
+    for (uint64_t r = 0; rc == TS_OK && r < a->nrows; r += RACC_PASS_ROWS) {
+        size_t n = (size_t)(a->nrows - r < RACC_PASS_ROWS ? a->nrows - r : RACC_PASS_ROWS);
+        if ((rc = rows(ctx, r, n, out, st)))
+            break;
+        for (size_t k = 0; k < nrg; k++) {
+            rrange *x = &rg[k];
+            if (x->done)
+                continue;
+            int idx = a->ridx[x->resp];
+            for (size_t j = 0; j < n; j++) {
+                double v = out[j * nout + (size_t)idx];
+                if (st[j] < 0 || !isfinite(v))
+                    continue;
+                uint64_t key = s_key(v);
+                if (key < x->klo || key > x->khi)
+                    continue;
+                if (x->vals) {
+                    if (x->got < x->c)
+                        x->vals[x->got] = v;
+                    x->got++;
+                } else
+                    x->count[(key - x->klo) >> x->sub]++;
+            }
+        }
+    }
+    free(out);
+    free(st);
+    return rc;
+}
+
+int report_acc_percentiles(report_acc *a, report_rows_fn rows, void *ctx, const double *p,
+                           size_t np, double *out, int *have, char *err, size_t errlen)
+{
+    size_t nslot = 0, cap = 4 * a->nresp * RACC_MAXT + 4, nrg = 0;
+    int rc = TS_OK;
+    for (size_t i = 0; i < a->nresp; i++)
+        have[i] = 0;
+    if (!a->hist || !rows || np > STATS_NPCT)
+        return TS_OK;
+    rrange *rg = calloc(cap, sizeof *rg);
+    double *slotv = calloc(a->nresp * RACC_MAXT + 1, sizeof *slotv);
+    if (!rg || !slotv) {
+        rc = ts_err(err, errlen, TS_ENOMEM, "out of memory for the percentiles");
+        goto out;
+    }
+    /* the ranks GSL's quantile reads: lhs and lhs + 1 of each fraction */
+    for (size_t i = 0; i < a->nresp && rc == TS_OK; i++) {
+        const rhist *h = &a->hist[i];
+        if (a->ridx[i] < 0 || h->n == 0)
+            continue;
+        for (size_t j = 0; j < np && rc == TS_OK; j++) {
+            const double index = p[j] * (double)(h->n - 1);
+            uint64_t lhs = (uint64_t)(size_t)(int)index; /* as GSL */
+            for (uint64_t r = lhs; r <= lhs + 1 && r < h->n && rc == TS_OK; r++) {
+                uint64_t below;
+                size_t b = s_bucket(h->count, r, &below);
+                uint64_t klo = (h->base + b) << h->shift;
+                uint64_t khi = klo + ((1ULL << h->shift) - 1);
+                rc = s_add_rank(rg, &nrg, cap, i, klo, khi, h->count[b], r - below, nslot);
+                nslot++;
+            }
+        }
+    }
+    /* passes until every range is gathered: one, unless a bucket is full */
+    for (int pass = 0; rc == TS_OK; pass++) {
+        size_t open = 0;
+        for (size_t k = 0; k < nrg && rc == TS_OK; k++)
+            if (!rg[k].done && (rc = s_prepare(&rg[k], slotv)) == TS_OK && !rg[k].done)
+                open++;
+        if (rc || open == 0)
+            break;
+        if (pass > 8) {
+            rc = TS_EIO;
+            break;
+        }
+        if ((rc = s_pass(a, rg, nrg, rows, ctx)))
+            break;
+        size_t n0 = nrg;
+        for (size_t k = 0; k < n0 && rc == TS_OK; k++)
+            if (!rg[k].done)
+                rc = s_settle(rg, &nrg, cap, k, slotv);
+    }
+    if (rc == TS_EIO)
+        rc = ts_err(err, errlen, TS_EIO,
+                    "the stored rows do not match the values counted while they arrived");
+    else if (rc == TS_ELIMIT)
+        rc = ts_err(err, errlen, TS_ELIMIT, "too many percentile ranges");
+    else if (rc == TS_ENOMEM)
+        rc = ts_err(err, errlen, TS_ENOMEM, "out of memory for the percentiles");
+    else if (rc)
+        rc = ts_err(err, errlen, rc, "reading the result rows for the percentiles failed");
+    if (rc)
+        goto out;
+    /* gsl_stats_quantile_from_sorted_data's interpolation, rank by rank */
+    nslot = 0;
+    for (size_t i = 0; i < a->nresp; i++) {
+        const rhist *h = &a->hist[i];
+        if (a->ridx[i] < 0 || h->n == 0)
+            continue;
+        for (size_t j = 0; j < np; j++) {
+            const double index = p[j] * (double)(h->n - 1);
+            const size_t lhs = (size_t)(int)index;
+            const double delta = index - (double)lhs;
+            double lo = slotv[nslot++];
+            if (lhs == h->n - 1)
+                out[i * np + j] = lo;
+            else
+                out[i * np + j] = (1 - delta) * lo + delta * slotv[nslot++];
+        }
+        have[i] = 1;
+    }
+out:
+    for (size_t k = 0; rg && k < nrg; k++) {
+        free(rg[k].vals);
+        free(rg[k].count);
+    }
+    free(rg);
+    free(slotv);
+    return rc;
+}
