@@ -1,7 +1,7 @@
 # tsimoa build. `make` builds bin/; `make check` installs what is missing,
 # builds and runs every test; `make demo` is the main job; see README.md.
 #
-# Layout: every .c under base/ model/ core/ proto/ worker/ server/ client/ goes into one
+# Layout: every .c under base/ model/ num/ core/ proto/ worker/ server/ client/ goes into one
 # static library, except the three program entry points (*/main.c). Unit
 # tests are tests/unit/test_*.c, one cmocka binary each; integration tests
 # are tests/integration/*.sh, run against the built programs.
@@ -49,7 +49,7 @@ MODEL_DIR := $(PREFIX)/share/tsimoa/models
 CFLAGS  += -DTSIMOA_MODEL_DIR='"$(MODEL_DIR)"'
 
 MAINS   := client/main.c server/main.c worker/main.c
-LIB_SRC := $(filter-out $(MAINS),$(wildcard base/*.c model/*.c core/*.c proto/*.c worker/*.c server/*.c client/*.c))
+LIB_SRC := $(filter-out $(MAINS),$(wildcard base/*.c model/*.c num/*.c core/*.c proto/*.c worker/*.c server/*.c client/*.c))
 LIB_OBJ := $(LIB_SRC:%.c=$(BUILD)/%.o)
 LIB     := $(BUILD)/libtsimoa.a
 
@@ -141,7 +141,7 @@ $(BUILD)/tests/preload/%.so: tests/preload/%.c
 	@mkdir -p $(dir $@)
 	$(CC) -std=c11 -Wall -Wextra -Werror -D_GNU_SOURCE -O2 -fPIC -shared $< -ldl -o $@
 
-# The difference schemes core/oa.c keeps as data (core/oa_ds.inc), found by
+# The difference schemes num/oa.c keeps as data (num/oa_ds.inc), found by
 # an exhaustive search: `make diffschemes` regenerates the file (a few
 # seconds); tests/integration/diffschemes.sh checks it equals the output.
 $(DS_GEN): scripts/find-diffscheme.c
@@ -154,7 +154,7 @@ layers:
 	@scripts/check-layers .
 
 diffschemes: $(DS_GEN)
-	scripts/diffschemes $(DS_GEN) >core/oa_ds.inc.tmp && mv core/oa_ds.inc.tmp core/oa_ds.inc
+	scripts/diffschemes $(DS_GEN) >num/oa_ds.inc.tmp && mv num/oa_ds.inc.tmp num/oa_ds.inc
 
 $(BUILD)/bench/%: $(BUILD)/bench/%.o $(LIB)
 	@mkdir -p $(dir $@)

@@ -19,11 +19,11 @@
  *                   n x 9 output block (a layout the store could adopt)
  * and the batch kernel's own cost per row on the same rows for scale.
  * Everything twice: first with the C library's default heap, then after
- * heap_keep_large() (core/heap.h), which the broker and workers call.
+ * heap_keep_large() (num/heap.h), which the broker and workers call.
  * Environment: BENCH_REPS (default 5). */
 #include <stdio.h>
 
-#include "core/heap.h"
+#include "num/heap.h"
 #include "proto/proto.h"
 #include "model/flight.h"
 #include "model/model.h"
@@ -201,7 +201,7 @@ int main(void)
     model_run_batch(m, NJOB, in, out, st);
 
     /* phase 0: the C library's default heap; phase 1: after
-     * heap_keep_large() (core/heap.h), as the broker and workers run */
+     * heap_keep_large() (num/heap.h), as the broker and workers run */
     for (int phase = 0; phase < 2 && !bad; phase++) {
     if (phase == 1 && heap_keep_large() != 0) {
         /* e.g. under AddressSanitizer, whose allocator ignores mallopt */

@@ -1,7 +1,7 @@
 /* analyze_input.c - reading the CSV of `tsimoa analyze` and checking it
  * against a design; see analyze_input.h. */
 #include "client/analyze_input.h"
-#include "core/anova.h"
+#include "num/anova.h"
 #include "base/err.h"
 
 #include <errno.h>

@@ -8,7 +8,7 @@
 #include <stddef.h>
 #include "core/csv.h"
 
-#include "core/oa.h"
+#include "num/oa.h"
 
 /* Turn the message in err into "prefix: message", in place. */
 void analyze_prefix(char *err, size_t len, const char *prefix);

@@ -2,18 +2,18 @@
  * robust-design response tables of any CSV of experiment results (one row
  * per run), like Minitab's Taguchi analysis; and `--compare` for Welch's
  * t-test between two files. All numbers come from the core library
- * (core/anova.c, stats.c, sn.c, robust.c, welch.c); the text is
+ * (num/anova.c, stats.c, sn.c, robust.c, welch.c); the text is
  * core/tables.c's rendering of the same JSON that --json prints. */
 #include "client/analyze_input.h"
 #include "client/commands.h"
-#include "core/anova.h"
+#include "num/anova.h"
 #include "core/csv.h"
 #include "base/err.h"
-#include "core/robust.h"
-#include "core/sn.h"
-#include "core/stats.h"
+#include "num/robust.h"
+#include "num/sn.h"
+#include "num/stats.h"
 #include "core/tables.h"
-#include "core/welch.h"
+#include "num/welch.h"
 
 #include <errno.h>
 #include <math.h>

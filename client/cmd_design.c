@@ -1,10 +1,10 @@
 /* cmd_design.c - `tsimoa design`: list the orthogonal-array catalogue,
- * print one array, or print the rows a study file would fly (core/oa.h,
+ * print one array, or print the rows a study file would fly (num/oa.h,
  * core/study.h). */
 #include "client/commands.h"
 
 #include "base/err.h"
-#include "core/oa.h"
+#include "num/oa.h"
 #include "core/study.h"
 
 #include <cjson/cJSON.h>

@@ -1,10 +1,10 @@
 /* cmd_samples.c - `tsimoa samples`: the success-run sample size
  * n = ceil(ln(1 - C) / ln R) (the report's 1109 for C = 0.95,
- * R = 0.9973) and its inverses; see core/sample.h. */
+ * R = 0.9973) and its inverses; see num/sample.h. */
 #include "client/commands.h"
 
 #include "base/err.h"
-#include "core/sample.h"
+#include "num/sample.h"
 
 #include <math.h>
 #include <stdio.h>

@@ -5,7 +5,7 @@
 #include "base/err.h"
 #include "client/commands.h"
 #include "client/rpc_json.h"
-#include "core/heap.h"
+#include "num/heap.h"
 
 #include <math.h>
 #include <stdlib.h>
@@ -318,7 +318,7 @@ int export_csv(rpc_t *r, uint64_t study, const export_opts *o, FILE *f)
     static char obuf[1 << 20];
 
     setvbuf(f, obuf, _IOFBF, sizeof obuf);
-    heap_keep_large(); /* pages of megabytes, freed and taken again (core/heap.h) */
+    heap_keep_large(); /* pages of megabytes, freed and taken again (num/heap.h) */
     if (o->varying && (rc = export_varying(r, study, &vary, &nin)) != TS_EXIT_OK)
         return rc;
     s_csv_ctx c = {.f = f, .o = o, .vary = vary};
@@ -442,7 +442,7 @@ int export_json(rpc_t *r, uint64_t study, const export_opts *o, FILE *f)
     static char obuf[1 << 20];
 
     setvbuf(f, obuf, _IOFBF, sizeof obuf);
-    heap_keep_large(); /* pages of megabytes, freed and taken again (core/heap.h) */
+    heap_keep_large(); /* pages of megabytes, freed and taken again (num/heap.h) */
     if (o->varying && (rc = export_varying(r, study, &vary, &nin)) != TS_EXIT_OK)
         return rc;
     s_json_ctx c = {.f = f, .o = o, .vary = vary};

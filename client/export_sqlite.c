@@ -22,7 +22,7 @@
 
 #include "base/err.h"
 #include "client/commands.h"
-#include "core/heap.h"
+#include "num/heap.h"
 
 #include <math.h>
 #include <sqlite3.h>
@@ -263,7 +263,7 @@ static int s_tree(sqlite3 *db, rpc_t *r, uint64_t study, const export_opts *o, i
 int export_sqlite(rpc_t *r, uint64_t study, const export_opts *o, const char *path)
 {
     sqlite3 *db = NULL;
-    heap_keep_large(); /* pages of megabytes, freed and taken again (core/heap.h) */
+    heap_keep_large(); /* pages of megabytes, freed and taken again (num/heap.h) */
     if (sqlite3_open_v2(path, &db, SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE, NULL) !=
         SQLITE_OK) {
         fprintf(stderr, "tsimoa export: cannot open %s: %s (check the path and its directory)\n",

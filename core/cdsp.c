@@ -10,7 +10,7 @@
 #include "core/cdsp.h"
 
 #include "base/err.h"
-#include "core/goalprog.h"
+#include "num/goalprog.h"
 
 #include <math.h>
 #include <stdlib.h>

@@ -1,14 +1,14 @@
 /* outer.c - outer-array evaluation of a design point; see outer.h.
  *
- * The L27 comes from the designs library's catalogue (core/oa.h, the
- * report's recursion) and the level values from core/levels.h, so a point
+ * The L27 comes from the designs library's catalogue (num/oa.h, the
+ * report's recursion) and the level values from num/levels.h, so a point
  * flies exactly the rows of the "oa" child study optspec_point_spec()
  * writes for it (tests/unit/test_optspec.c checks that bit for bit). */
 #include "core/outer.h"
 
 #include "base/err.h"
-#include "core/levels.h"
-#include "core/oa.h"
+#include "num/levels.h"
+#include "num/oa.h"
 
 #include <math.h>
 #include <stdlib.h>

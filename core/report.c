@@ -8,14 +8,14 @@ char *report_text(const cJSON *rep)
     return tables_render_string(rep);
 }
 
-#include "core/anova.h"
+#include "num/anova.h"
 #include "base/err.h"
-#include "core/robust.h"
-#include "core/sensitivity.h"
-#include "core/sn.h"
-#include "core/select.h"
-#include "core/stats.h"
-#include "core/welch.h"
+#include "num/robust.h"
+#include "num/sensitivity.h"
+#include "num/sn.h"
+#include "num/select.h"
+#include "num/stats.h"
+#include "num/welch.h"
 
 #include <math.h>
 #include <stdarg.h>
@@ -685,7 +685,7 @@ int report_build(const study_t *s, const report_acc *acc_in, report_rows_fn rows
                     for (int k = 0; k < STATS_NPCT; k++)
                         pf[k] = stats_pct_levels[k] / 100.0;
                     /* selection, not a sort: the same values bit for bit
-                     * (core/select.h), a third of the broker's CPU less */
+                     * (num/select.h), a third of the broker's CPU less */
                     if (select_percentiles(v, nv, pf, STATS_NPCT, pct, NULL, 0) == TS_OK)
                         p = pct;
                 }

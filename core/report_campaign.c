@@ -7,9 +7,9 @@
 
 #include "base/err.h"
 #include "core/report_int.h"
-#include "core/sensitivity.h"
-#include "core/stats.h"
-#include "core/welch.h"
+#include "num/sensitivity.h"
+#include "num/stats.h"
+#include "num/welch.h"
 
 #include <math.h>
 #include <stdio.h>

@@ -4,7 +4,7 @@
 #define TS_REPORT_INT_H
 
 #include "core/report.h"
-#include "core/stats.h"
+#include "num/stats.h"
 
 /* report_req.c: the study's requirements while rows arrive: rows meeting
  * every bound, rows meeting each bound, and the miss from each target

@@ -1,14 +1,14 @@
 /* report_sampled.c - the report sections of sampled studies (mc, lhs, qmc)
  * that need the inputs beside the outputs: the sample correlations of the
  * requested correlated pairs ("input_correlations") and the input-output
- * sensitivity of every response ("sensitivity", core/corrsens.h). The
+ * sensitivity of every response ("sensitivity", num/corrsens.h). The
  * inputs are made again from the spec (study_rows: a row is a pure
  * function of the spec and its number); rows without a result, or without
  * a finite value of a response, are left out of that response's figures. */
 #include "core/report_int.h"
 
 #include "base/err.h"
-#include "core/corrsens.h"
+#include "num/corrsens.h"
 
 #include <gsl/gsl_statistics_double.h>
 #include <math.h>

@@ -12,8 +12,8 @@
 
 #include "base/err.h"
 #include "core/optspec.h"
-#include "core/levels.h"
-#include "core/sample.h"
+#include "num/levels.h"
+#include "num/sample.h"
 #include "core/study_int.h"
 #include "model/edl.h"
 #include "model/flight.h"

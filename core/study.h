@@ -13,7 +13,7 @@
 #ifndef TS_STUDY_H
 #define TS_STUDY_H
 
-#include "core/dist.h"
+#include "num/dist.h"
 #include "model/model.h"
 
 #include <stddef.h>
@@ -65,7 +65,7 @@ typedef enum {
     STUDY_DIST_NORMAL = 0,  /* mean, sigma */
     STUDY_DIST_UNIFORM = 1, /* mean +- tolerance */
     STUDY_DIST_LEVELS = 2,  /* explicit level values (OA designs only) */
-    STUDY_DIST_LAW = 3      /* any other law of core/dist.h, in `law` */
+    STUDY_DIST_LAW = 3      /* any other law of num/dist.h, in `law` */
 } study_dist;
 
 /* One dispersed factor, as parsed and resolved. */
@@ -87,7 +87,7 @@ typedef struct {
     double weights[STUDY_MAX_LEVELS]; /* the probability of each level: 1/n for
                             normal, uniform and explicit levels (the report's
                             equal-weight rules), the Gauss weights for other
-                            laws (core/dist.h) */
+                            laws (num/dist.h) */
     int column;          /* 0-based OA column it sits on, -1 for none */
 } study_factor;
 

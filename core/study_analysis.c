@@ -4,8 +4,8 @@
 #include "core/study.h"
 
 #include "base/err.h"
-#include "core/anova.h"
-#include "core/oa.h"
+#include "num/anova.h"
+#include "num/oa.h"
 #include "core/study_int.h"
 
 #include <math.h>

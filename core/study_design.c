@@ -4,7 +4,7 @@
 #include "core/study.h"
 
 #include "base/err.h"
-#include "core/levels.h"
+#include "num/levels.h"
 #include "core/study_int.h"
 #include "model/edl.h"
 #include "model/flight.h"

@@ -6,7 +6,7 @@
 #ifndef TS_STUDY_INT_H
 #define TS_STUDY_INT_H
 
-#include "core/oa.h"
+#include "num/oa.h"
 #include "core/study.h"
 
 #include <cjson/cJSON.h>
@@ -109,7 +109,7 @@ int study_json_output(const study_t *s, const char *name, const char *path, char
 int study_factor_named(const s_design *d, const char *name);
 
 /* study_design.c; study_factor_levels fills f's levels and weights for n
- * levels (normal and uniform: core/levels.h; other laws: Gauss, core/dist.h). */
+ * levels (normal and uniform: num/levels.h; other laws: Gauss, num/dist.h). */
 int study_factor_levels(study_factor *f, int n, char *err, size_t errlen);
 int study_parse_factors(study_t *s, const cJSON *arr, const char *path, int oa, s_design *d,
                         char *err, size_t errlen);

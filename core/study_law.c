@@ -1,7 +1,7 @@
 /* study_law.c - a factor's law other than normal and uniform (truncated
  * normal bounds, lognormal, triangular, beta, gamma, Weibull, exponential,
  * Gumbel, discrete, histogram): which fields each takes, reading them into
- * a dist_t (core/dist.h) and checking it; see docs/STUDY.md, "Factors". */
+ * a dist_t (num/dist.h) and checking it; see docs/STUDY.md, "Factors". */
 #include "core/study.h"
 
 #include "base/err.h"

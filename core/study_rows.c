@@ -19,7 +19,7 @@
 #include "core/study.h"
 
 #include "base/err.h"
-#include "core/sample.h"
+#include "num/sample.h"
 #include "core/study_int.h"
 
 #include <gsl/gsl_cdf.h>

@@ -1,6 +1,6 @@
 /* tables_more.c - text tables of the sections added beside the report's:
  * "weighted_mean" (an OA's probability-weighted mean), "sensitivity"
- * (sampled input-output measures, core/corrsens.h) and
+ * (sampled input-output measures, num/corrsens.h) and
  * "input_correlations" (requested against sample); see tables_int.h. */
 #include "core/tables_int.h"
 

@@ -1,5 +1,5 @@
-/* find-diffscheme.c - regenerates the difference schemes that core/oa.c
- * keeps as data (core/oa_ds.inc), by exhaustive backtracking.
+/* find-diffscheme.c - regenerates the difference schemes that num/oa.c
+ * keeps as data (num/oa_ds.inc), by exhaustive backtracking.
  *
  *   find-diffscheme R C Q NAME   prints D(R, C; Q) as a C array NAME
  *
@@ -10,7 +10,7 @@
  * takes as candidates every other balanced column with a leading zero in
  * ascending base-Q order, and returns the first scheme a depth-first search
  * finds, so the output is a pure function of (R, C, Q). `make diffschemes`
- * writes core/oa_ds.inc with it; tests/integration/diffschemes.sh checks
+ * writes num/oa_ds.inc with it; tests/integration/diffschemes.sh checks
  * that the stored file is what it prints. D(10,10;5) takes a few seconds. */
 #include <stdio.h>
 #include <stdlib.h>

@@ -4,7 +4,7 @@
  * supervises them (worker/supervisor.h, worker/worker.h). */
 #include "base/err.h"
 #include "proto/curve.h"
-#include "core/heap.h"
+#include "num/heap.h"
 #include "model/registry.h"
 #include "worker/supervisor.h"
 #include "worker/worker.h"
@@ -52,7 +52,7 @@ int main(int argc, char **argv)
     /* a GSL failure must come back as a code, never abort a worker */
     gsl_set_error_handler_off();
     /* job and result buffers of megabytes come and go per job: keep them
-     * in the heap, not an mmap and its page faults per job (core/heap.h);
+     * in the heap, not an mmap and its page faults per job (num/heap.h);
      * set before the children are forked, which inherit it */
     heap_keep_large();
     worker_conf_defaults(&conf);

@@ -1,6 +1,6 @@
 #!/bin/sh
-# diffschemes.sh - the difference schemes core/oa.c keeps as data
-# (core/oa_ds.inc) are what their generator finds: `make diffschemes`
+# diffschemes.sh - the difference schemes num/oa.c keeps as data
+# (num/oa_ds.inc) are what their generator finds: `make diffschemes`
 # would write the same bytes. Also: each printed scheme is a difference
 # scheme (every pair of columns has each difference equally often), and
 # the generator refuses bad arguments. Run from the repository root with
@@ -21,8 +21,8 @@ if [ ! -x "$gen" ]; then
 fi
 scripts/diffschemes "$gen" >"$tmp/oa_ds.inc"; rc=$?
 check "scripts/diffschemes runs the generator (status 0)" '[ $rc -eq 0 ]'
-check "core/oa_ds.inc equals the generator's output byte for byte" 'cmp -s "$tmp/oa_ds.inc" core/oa_ds.inc'
-cmp "$tmp/oa_ds.inc" core/oa_ds.inc >/dev/null 2>&1 || diff "$tmp/oa_ds.inc" core/oa_ds.inc | sed 's/^/# /' | head -20
+check "num/oa_ds.inc equals the generator's output byte for byte" 'cmp -s "$tmp/oa_ds.inc" num/oa_ds.inc'
+cmp "$tmp/oa_ds.inc" num/oa_ds.inc >/dev/null 2>&1 || diff "$tmp/oa_ds.inc" num/oa_ds.inc | sed 's/^/# /' | head -20
 
 # every pair of columns of every scheme: each difference mod Q r/Q times
 balanced() { # NAME Q

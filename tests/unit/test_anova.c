@@ -13,7 +13,7 @@
 #include <gsl/gsl_rng.h>
 #include <gsl/gsl_sf_gamma.h>
 
-#include "core/anova.h"
+#include "num/anova.h"
 #include "base/err.h"
 #include "core/tables.h"
 

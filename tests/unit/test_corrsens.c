@@ -12,7 +12,7 @@
 #include <cmocka.h>
 
 #include "base/err.h"
-#include "core/corrsens.h"
+#include "num/corrsens.h"
 #include "tests/unit/near.h"
 
 #include <math.h>

@@ -9,8 +9,8 @@
 #include <cmocka.h>
 
 #include "base/err.h"
-#include "core/dist.h"
-#include "core/sample.h"
+#include "num/dist.h"
+#include "num/sample.h"
 #include "tests/unit/near.h"
 
 #include <math.h>

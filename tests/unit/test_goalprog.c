@@ -6,7 +6,7 @@
 #include <cmocka.h>
 
 #include "base/err.h"
-#include "core/goalprog.h"
+#include "num/goalprog.h"
 
 #include <math.h>
 #include <string.h>

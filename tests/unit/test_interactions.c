@@ -17,7 +17,7 @@
 #include <cmocka.h>
 
 #include "base/err.h"
-#include "core/anova.h"
+#include "num/anova.h"
 #include "core/report.h"
 #include "core/study.h"
 #include "core/tables.h"

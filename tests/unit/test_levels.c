@@ -7,7 +7,7 @@
 #include <cmocka.h>
 
 #include "base/err.h"
-#include "core/levels.h"
+#include "num/levels.h"
 #include "tests/unit/near.h"
 
 #include <math.h>

@@ -8,7 +8,7 @@
 #include <cmocka.h>
 
 #include "base/err.h"
-#include "core/oa.h"
+#include "num/oa.h"
 
 #include <string.h>
 

@@ -11,7 +11,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "core/anova.h"
+#include "num/anova.h"
 #include "base/err.h"
 #include "core/report.h"
 #include "core/tables.h"

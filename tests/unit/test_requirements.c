@@ -17,7 +17,7 @@
 
 #include "base/err.h"
 #include "core/report.h"
-#include "core/stats.h"
+#include "num/stats.h"
 #include "core/tables.h"
 
 typedef struct {

@@ -12,7 +12,7 @@
 #include <string.h>
 
 #include "base/err.h"
-#include "core/robust.h"
+#include "num/robust.h"
 #include "core/tables.h"
 
 #define CLOSE(a, b, tol) assert_true(fabs((a) - (b)) <= (tol))

@@ -7,7 +7,7 @@
 #include <cmocka.h>
 
 #include "base/err.h"
-#include "core/sample.h"
+#include "num/sample.h"
 #include "tests/unit/near.h"
 
 #include <math.h>

@@ -13,8 +13,8 @@
 #include <gsl/gsl_rng.h>
 
 #include "base/err.h"
-#include "core/select.h"
-#include "core/stats.h"
+#include "num/select.h"
+#include "num/stats.h"
 
 enum { KIND_UNIFORM, KIND_TIES, KIND_SORTED, KIND_REVERSED, KIND_CONST, KIND_ORGAN, NKIND };
 

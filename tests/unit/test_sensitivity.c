@@ -12,7 +12,7 @@
 #include <gsl/gsl_rng.h>
 
 #include "base/err.h"
-#include "core/sensitivity.h"
+#include "num/sensitivity.h"
 #include "core/tables.h"
 
 #define CLOSE(a, b, tol) assert_true(fabs((a) - (b)) <= (tol))

@@ -8,7 +8,7 @@
 #include <string.h>
 
 #include "base/err.h"
-#include "core/sn.h"
+#include "num/sn.h"
 
 #define CLOSE(a, b, tol) assert_true(fabs((a) - (b)) <= (tol))
 

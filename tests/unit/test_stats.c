@@ -13,7 +13,7 @@
 #include <gsl/gsl_randist.h>
 
 #include "base/err.h"
-#include "core/stats.h"
+#include "num/stats.h"
 #include "core/tables.h"
 
 #define CLOSE(a, b, tol) assert_true(fabs((a) - (b)) <= (tol))

@@ -9,7 +9,7 @@
 #include <cmocka.h>
 
 #include "base/err.h"
-#include "core/dist.h"
+#include "num/dist.h"
 #include "core/report.h"
 #include "core/study.h"
 #include "core/tables.h"

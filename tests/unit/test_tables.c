@@ -11,7 +11,7 @@
 #include <string.h>
 
 #include "base/err.h"
-#include "core/stats.h"
+#include "num/stats.h"
 #include "core/tables.h"
 
 static void unknown_kind_is_refused_and_writes_nothing(void **state)

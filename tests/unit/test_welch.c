@@ -11,7 +11,7 @@
 
 #include "base/err.h"
 #include "core/tables.h"
-#include "core/welch.h"
+#include "num/welch.h"
 
 #define CLOSE(a, b, tol) assert_true(fabs((a) - (b)) <= (tol))
 

@@ -23,7 +23,7 @@
 
 #include <stddef.h>
 #include <cjson/cJSON.h>
-#include "core/stats.h"
+#include "num/stats.h"
 
 /* One-at-a-time shares. per_factor[nf]: each factor's accumulator (its SS_T
  * is m2); all: the all-at-once run, or NULL. TS_EINVAL if a run has fewer

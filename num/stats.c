@@ -1,5 +1,5 @@
 /* stats.c - see stats.h. */
-#include "core/stats.h"
+#include "num/stats.h"
 #include "base/err.h"
 
 #include <math.h>

@@ -1,5 +1,5 @@
 /* sample.c - see sample.h. */
-#include "core/sample.h"
+#include "num/sample.h"
 
 #include "base/err.h"
 

@@ -1,5 +1,5 @@
 /* dist.c - see dist.h. */
-#include "core/dist.h"
+#include "num/dist.h"
 
 #include "base/err.h"
 

@@ -28,7 +28,7 @@
  *                 inside it (the CDF is piecewise linear).
  *
  * Array levels for a factor that is neither normal nor uniform (those keep
- * the report's rules, core/levels.h): the n-point Gauss quadrature of the
+ * the report's rules, num/levels.h): the n-point Gauss quadrature of the
  * distribution, n the column's level count (2..5): the nodes are the roots
  * of the degree-n orthogonal polynomial of the distribution, found from
  * its first 2n moments (m_{j+n} + c_{n-1} m_{j+n-1} + ... + c_0 m_j = 0,

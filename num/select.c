@@ -1,5 +1,5 @@
 /* select.c - exact percentiles by selection (select.h). */
-#include "core/select.h"
+#include "num/select.h"
 
 #include "base/err.h"
 

@@ -1,5 +1,5 @@
 /* welch.c - see welch.h. */
-#include "core/welch.h"
+#include "num/welch.h"
 #include "base/err.h"
 
 #include <math.h>

@@ -1,5 +1,5 @@
 /* heap.c - keep large message buffers in the process heap (heap.h). */
-#include "core/heap.h"
+#include "num/heap.h"
 
 #include "base/err.h"
 

@@ -1,5 +1,5 @@
 /* levels.c - see levels.h. */
-#include "core/levels.h"
+#include "num/levels.h"
 
 #include "base/err.h"
 

@@ -9,7 +9,7 @@
  * sort of the remaining range if partitioning degenerates) and then calls
  * GSL's gsl_stats_quantile_from_sorted_data on the partially ordered array,
  * which reads only those two positions. The result is therefore exactly
- * what gsl_sort + stats_percentiles_sorted (core/stats.h) give, bit for
+ * what gsl_sort + stats_percentiles_sorted (num/stats.h) give, bit for
  * bit, for any finite data; the one freedom either method has is which of
  * -0.0 and +0.0 lands at a position when both are present (they compare
  * equal). Pure, no allocation. */

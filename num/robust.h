@@ -14,8 +14,8 @@
 
 #include <stddef.h>
 #include <cjson/cJSON.h>
-#include "core/anova.h"
-#include "core/sn.h"
+#include "num/anova.h"
+#include "num/sn.h"
 
 typedef struct {
     size_t nrows;                 /* inner rows */

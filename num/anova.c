@@ -5,7 +5,7 @@
  * effects e_fl = mean of d over level l; SS_f = sum_l n_l e_fl^2; residuals
  * r_i = d_i - sum_f e_f,level(i), SS_e = sum r_i^2; then pooling and the
  * F, SS' and P columns. */
-#include "core/anova.h"
+#include "num/anova.h"
 #include "base/err.h"
 
 #include <math.h>

@@ -1,5 +1,5 @@
 /* sn.c - see sn.h. Means and variances by two passes about the mean. */
-#include "core/sn.h"
+#include "num/sn.h"
 #include "base/err.h"
 
 #include <math.h>

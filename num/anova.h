@@ -29,7 +29,7 @@
 
 #include <stddef.h>
 #include <cjson/cJSON.h>
-#include "core/stats.h"
+#include "num/stats.h"
 
 #define ANOVA_MAXLEVELS 64
 #define ANOVA_DEFAULT_ALPHA 0.05 /* significance and pooling level of studies and tsimoa analyze */

@@ -1,5 +1,5 @@
 /* sensitivity.c - see sensitivity.h. */
-#include "core/sensitivity.h"
+#include "num/sensitivity.h"
 #include "base/err.h"
 
 #include <math.h>

@@ -1,7 +1,7 @@
 /* robust.c - see robust.h. The level means of every characteristic come
  * from anova_compute (which also checks the inner design), so the
  * response tables and the ANOVA of Table 4.14 cannot disagree. */
-#include "core/robust.h"
+#include "num/robust.h"
 #include "base/err.h"
 
 #include <gsl/gsl_cdf.h>

@@ -4,7 +4,7 @@
  * d+ (ngoals); rows: the goal equations, the hard constraints, then one
  * row per solved level (z_l <= z_l* + tol). Each level re-optimises from
  * the previous basis (a warm start), so a level costs a few pivots. */
-#include "core/goalprog.h"
+#include "num/goalprog.h"
 
 #include "base/err.h"
 

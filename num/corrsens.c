@@ -1,5 +1,5 @@
 /* corrsens.c - see corrsens.h. */
-#include "core/corrsens.h"
+#include "num/corrsens.h"
 
 #include "base/err.h"
 
