@@ -8,14 +8,13 @@ char *report_text(const cJSON *rep)
     return tables_render_string(rep);
 }
 
-#include "core/anova.h"
+#include "num/anova.h"
 #include "base/err.h"
-#include "core/robust.h"
-#include "core/sensitivity.h"
-#include "core/sn.h"
-#include "core/select.h"
-#include "core/stats.h"
-#include "core/welch.h"
+#include "num/robust.h"
+#include "num/sensitivity.h"
+#include "num/sn.h"
+#include "num/stats.h"
+#include "num/welch.h"
 
 #include <math.h>
 #include <stdarg.h>

@@ -25,7 +25,7 @@
  * (at most RACC_CAP; a fuller bucket is split by a finer histogram over
  * another pass) and a sort of those gives the rank's value. The
  * interpolation is GSL's gsl_stats_quantile_from_sorted_data (Hyndman-Fan
- * type 7), so the percentiles are select_percentiles' (core/select.h)
+ * type 7), so the percentiles are select_percentiles' (num/select.h)
  * over all the values, bit for bit. */
 #include "core/report.h"
 #include "core/report_int.h"

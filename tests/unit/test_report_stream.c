@@ -15,8 +15,8 @@
 
 #include "base/err.h"
 #include "core/report.h"
-#include "core/select.h"
-#include "core/stats.h"
+#include "num/select.h"
+#include "num/stats.h"
 
 typedef struct {
     const double *out;   /* every row's outputs */
