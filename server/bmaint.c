@@ -36,8 +36,12 @@ static int s_parsed(broker_t *b, bstudy *s, char *err, size_t errlen)
     return TS_OK;
 }
 
-int bmaint_analyze(broker_t *b, bstudy *s, char *err, size_t errlen)
+int bmaint_analyze(broker_t *b, bstudy *s, const bclient *client, char *err, size_t errlen)
 {
+    if (s->analysing)
+        return ts_err(err, errlen, TS_EINVAL,
+                      "study %" PRIu64 " is being analysed already; its tables come when that "
+                      "ends", s->rec.id);
     if (bstudy_active(s))
         return ts_err(err, errlen, TS_EINVAL,
                       "study %" PRIu64 " is still %s: its tables come when it ends (or "
@@ -53,6 +57,9 @@ int bmaint_analyze(broker_t *b, bstudy *s, char *err, size_t errlen)
     int rc = s_parsed(b, s, err, errlen);
     if (rc)
         return rc;
+    /* off the loop when the analysis thread runs: it answers the client */
+    if (banalysis_analyze(b, s, client) == TS_OK)
+        return 1;
     cJSON *t = NULL;
     if ((rc = bstudy_report(b, s, &t, err, errlen)))
         return rc;
@@ -132,6 +139,10 @@ int bmaint_delete(broker_t *b, bstudy *s, char *err, size_t errlen)
                       "study %" PRIu64 " is part of composite study %" PRIu64
                       "; delete that one to remove them together",
                       s->rec.id, s->rec.parent);
+    if (s->analysing)
+        return ts_err(err, errlen, TS_EINVAL,
+                      "study %" PRIu64 " is being analysed (tsimoa analyze-study); delete it "
+                      "when that has answered", s->rec.id);
     const bstudy *busy = s_active_below(b, s, 0);
     if (busy)
         return ts_err(err, errlen, TS_EINVAL,

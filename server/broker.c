@@ -272,6 +272,7 @@ void broker_destroy(broker_t **bp)
     if (!bp || !*bp)
         return;
     broker_t *b = *bp;
+    banalysis_stop(b); /* before the studies and the store it reads */
     if (b->store)
         bstudy_commit(b);
     if (b->clients)
@@ -328,6 +329,16 @@ static void s_reply_error(broker_t *b, const unsigned char *id, size_t idlen, in
     size_t len;
     if (proto_encode_error(req, code, msg, &buf, &len) == 0)
         bqueue_send(b->bq, b->clients, id, idlen, empty, buf, len);
+}
+
+void broker_reply(broker_t *b, const bclient *c, proto_msg *m)
+{
+    s_reply(b, c->id, c->idlen, c->empty, m);
+}
+
+void broker_reply_error(broker_t *b, const bclient *c, const char *code, const char *msg)
+{
+    s_reply_error(b, c->id, c->idlen, c->empty, c->req, code, msg);
 }
 
 typedef struct {
@@ -541,8 +552,15 @@ static void s_on_client(broker_t *b, const unsigned char *id, size_t idlen, int 
         s_reply(b, id, idlen, empty, &r);
         break;
     }
-    case PROTO_ANALYZE:
-        if ((rc = bmaint_analyze(b, s, err, sizeof err))) {
+    case PROTO_ANALYZE: {
+        bclient who;
+        memcpy(who.id, id, idlen);
+        who.idlen = idlen;
+        who.empty = empty;
+        memcpy(who.req, m.req, sizeof who.req);
+        if ((rc = bmaint_analyze(b, s, &who, err, sizeof err)) == 1)
+            break; /* the analysis thread answers */
+        if (rc) {
             s_reply_error(b, id, idlen, empty, m.req, s_code(rc), err);
             break;
         }
@@ -550,6 +568,7 @@ static void s_on_client(broker_t *b, const unsigned char *id, size_t idlen, int 
         bstudy_info(b, s, &r.info);
         s_reply(b, id, idlen, empty, &r);
         break;
+    }
     case PROTO_PING:
         r.type = PROTO_PONG;
         snprintf(r.version, sizeof r.version, "%s", TSIMOA_VERSION);
@@ -654,9 +673,18 @@ static int s_drain(broker_t *b, void *sock, int from_workers, int max)
 
 int broker_run(broker_t *b)
 {
-    zmq_pollitem_t items[3] = {{b->clients, 0, ZMQ_POLLIN, 0}, {b->workers, 0, ZMQ_POLLIN, 0},
-                               {b->zap ? zap_socket(b->zap) : NULL, 0, ZMQ_POLLIN, 0}};
-    int nitems = b->zap ? 3 : 2;
+    char err[TS_ERRLEN];
+    if (!b->an && banalysis_start(b, err, sizeof err))
+        slog(SLOG_WARN, "%s: studies are analysed on the loop", err);
+    /* the analysis thread's pipe: finished tables */
+    zmq_pollitem_t items[4] = {{b->clients, 0, ZMQ_POLLIN, 0}, {b->workers, 0, ZMQ_POLLIN, 0}};
+    int nitems = 2, izap = -1;
+    if (banalysis_fd(b) >= 0)
+        items[nitems++] = (zmq_pollitem_t){NULL, banalysis_fd(b), ZMQ_POLLIN, 0};
+    if (b->zap) {
+        izap = nitems;
+        items[nitems++] = (zmq_pollitem_t){zap_socket(b->zap), 0, ZMQ_POLLIN, 0};
+    }
     int rc = TS_OK, reclaim_due = b->nreclaim > 0;
     slog(SLOG_INFO, "serving (heartbeat %d ms x %d, batches %zu..%zu rows aiming at %d ms)",
          b->conf.heartbeat_ms, b->conf.liveness, b->conf.min_rows_per_job,
@@ -684,7 +712,7 @@ int broker_run(broker_t *b)
             rc = TS_EIO;
             break;
         }
-        if (b->zap && (items[2].revents & ZMQ_POLLIN) && zap_handle(b->zap) < 0)
+        if (izap >= 0 && (items[izap].revents & ZMQ_POLLIN) && zap_handle(b->zap) < 0)
             slog(SLOG_ERROR, "ZAP handler: %s", zmq_strerror(errno));
         /* workers first: results free capacity; a bounded number of each
          * so neither side can starve the other */
@@ -697,6 +725,7 @@ int broker_run(broker_t *b)
                 broker_now() - b->last_commit >= b->conf.commit_ms / 1000.0)
                 bstudy_commit(b);
         }
+        banalysis_collect(b);
         bwork_tick(b);
         bwork_dispatch(b);
         /* a deleted study's rows: one slice a turn, the next turn soon */

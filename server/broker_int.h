@@ -41,6 +41,7 @@ typedef struct bstudy {
     double run_t0;            /* monotonic s when this process began running it */
     uint64_t run_done0;       /* rows_done then */
     int dirty;                /* rec changed since last written */
+    int analysing;            /* its tables are being made (banalysis.c) */
     const struct driver_ops *driver; /* composite kinds, else NULL */
     struct bstudy *next;
 } bstudy;
@@ -99,6 +100,16 @@ typedef struct bpeer {
 } bpeer;
 #define BPEER_MAX 256         /* strangers remembered (oldest forgotten) */
 
+/* A client to answer later (server/banalysis.c). */
+typedef struct {
+    unsigned char id[256];
+    size_t idlen;
+    int empty;
+    char req[PROTO_MAX_REQ + 1];
+} bclient;
+
+typedef struct banalysis banalysis;
+
 struct broker {
     broker_conf conf;
     void *ctx, *clients, *workers;
@@ -124,11 +135,30 @@ struct broker {
     uint64_t *reclaim;        /* deleted studies whose rows are still stored */
     size_t nreclaim, capreclaim;
     int vacuum;               /* free pages to hand back */
+    banalysis *an;            /* the analysis thread (banalysis.c), NULL: none */
 };
 
 /* monotonic seconds and wall-clock Unix seconds */
 double broker_now(void);
 double broker_wall(void);
+
+/* broker.c: answer a client (queued per client, server/bqueue.h) */
+void broker_reply(broker_t *b, const bclient *c, proto_msg *m);
+void broker_reply_error(broker_t *b, const bclient *c, const char *code, const char *msg);
+
+/* banalysis.c: tables made off the loop, on a thread with its own store
+ * connection. start: at the start of broker_run (without it, analyses run
+ * on the loop); fd: poll it, then collect, which stores finished tables
+ * (bstudy_done), fails studies whose analysis failed and answers clients;
+ * stop: joins the thread (an analysis in hand is dropped). finish and
+ * analyze hand a study over (its plan and accumulators go with it; it is
+ * marked analysing) or return non-zero when there is no thread. */
+int banalysis_start(broker_t *b, char *err, size_t errlen);
+int banalysis_fd(const broker_t *b);
+void banalysis_collect(broker_t *b);
+void banalysis_stop(broker_t *b);
+int banalysis_finish(broker_t *b, bstudy *s);
+int banalysis_analyze(broker_t *b, bstudy *s, const bclient *client);
 
 /* bstudy.c */
 bstudy *bstudy_find(broker_t *b, uint64_t id);
@@ -179,9 +209,13 @@ int bstudy_tables_read(broker_t *b, const bstudy *s, cJSON **out, char *err, siz
 /* The analysis library's report of a study whose rows are all stored
  * (core/report.h report_build, rows read back from the store). */
 int bstudy_report(broker_t *b, bstudy *s, cJSON **out, char *err, size_t errlen);
-/* Finish with these tables (taken; NULL: bstudy_report's) and wake the
+/* Finish with these tables (taken; NULL: the analysis library's, made
+ * on the analysis thread when there is one, else here) and wake the
  * parent's driver. */
 void bstudy_finish(broker_t *b, bstudy *s, cJSON *tables);
+/* Done: store tables (JSON text; NULL: none), mark done, commit, wake the
+ * parent (what bstudy_finish ends with). */
+void bstudy_done(broker_t *b, bstudy *s, const char *tables);
 /* Free the parsed specs of studies that ended (a finished study needs
  * only its record and stored rows; a request that needs its spec parses
  * it again). Called from the loop, where no driver is on the stack. */
@@ -192,7 +226,9 @@ void bstudy_remove(broker_t *b, bstudy *s);
 
 /* bmaint.c: ended studies - analysed from their stored rows, deleted with
  * their rows, and the space handed back a slice at a time. */
-int bmaint_analyze(broker_t *b, bstudy *s, char *err, size_t errlen);
+/* analyze: TS_OK with the client answered now, 1 when the analysis thread
+ * answers it later, or an error (nothing answered). */
+int bmaint_analyze(broker_t *b, bstudy *s, const bclient *client, char *err, size_t errlen);
 int bmaint_delete(broker_t *b, bstudy *s, char *err, size_t errlen);
 /* One slice of reclaiming (a few chunks, a few pages); 1 if more is left. */
 int bmaint_step(broker_t *b);

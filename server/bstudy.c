@@ -636,19 +636,36 @@ void bstudy_finish(broker_t *b, bstudy *s, cJSON *tables)
         return;
     }
     char err[TS_ERRLEN];
-    if (!tables && s->plan && bstudy_report(b, s, &tables, err, sizeof err)) {
-        bstudy_fail(b, s, "the analysis failed: %s", err);
-        return;
-    }
-    if (tables) {
-        char *txt = cJSON_PrintUnformatted(tables);
-        cJSON_Delete(tables);
-        if (!txt || store_analysis_put(b->store, s->rec.id, txt, err, sizeof err)) {
-            free(txt);
-            bstudy_fail(b, s, "storing the analysis failed: %s", txt ? err : "out of memory");
+    if (!tables && s->plan) {
+        /* off the loop when the thread runs: banalysis_collect ends it */
+        if (banalysis_finish(b, s) == TS_OK)
+            return;
+        if (bstudy_report(b, s, &tables, err, sizeof err)) {
+            bstudy_fail(b, s, "the analysis failed: %s", err);
             return;
         }
-        free(txt);
+    }
+    char *txt = NULL;
+    if (tables) {
+        txt = cJSON_PrintUnformatted(tables);
+        cJSON_Delete(tables);
+        if (!txt) {
+            bstudy_fail(b, s, "storing the analysis failed: out of memory");
+            return;
+        }
+    }
+    bstudy_done(b, s, txt);
+    free(txt);
+}
+
+void bstudy_done(broker_t *b, bstudy *s, const char *tables)
+{
+    char err[TS_ERRLEN];
+    if (!bstudy_active(s))
+        return;
+    if (tables && store_analysis_put(b->store, s->rec.id, tables, err, sizeof err)) {
+        bstudy_fail(b, s, "storing the analysis failed: %s", err);
+        return;
     }
     s->rec.state = PROTO_DONE;
     s->rec.finished = broker_wall();
@@ -663,7 +680,8 @@ void bstudy_finish(broker_t *b, bstudy *s, cJSON *tables)
 
 void bstudy_check_done(broker_t *b, bstudy *s)
 {
-    if (!bstudy_active(s) || s->rec.rows_total == 0 || s->rec.rows_done < s->rec.rows_total)
+    if (!bstudy_active(s) || s->analysing || s->rec.rows_total == 0 ||
+        s->rec.rows_done < s->rec.rows_total)
         return;
     slog(SLOG_INFO, "study %" PRIu64 " \"%s\": all %" PRIu64 " rows stored, analysing",
          s->rec.id, s->rec.name, s->rec.rows_total);
@@ -744,6 +762,9 @@ void bstudy_info(broker_t *b, const bstudy *s, proto_study *in)
     snprintf(in->kind, sizeof in->kind, "%s", s->rec.kind);
     snprintf(in->model, sizeof in->model, "%s", s->rec.model);
     snprintf(in->message, sizeof in->message, "%s", s->rec.message);
+    if (!in->message[0] && s->analysing && bstudy_active(s))
+        snprintf(in->message, sizeof in->message, "analysing its %" PRIu64 " rows",
+                 s->rec.rows_done);
     if (!in->message[0])
         s_waiting(b, s, in->message, sizeof in->message);
     in->state = (proto_state)s->rec.state;

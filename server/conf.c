@@ -67,7 +67,7 @@ static int s_str(char *dst, const char *key, const char *v, char *err, size_t er
              "max_attempts, commit_ms, hwm, linger_ms, curve_secret_key, "                  \
              "curve_allow_workers, curve_allow_clients, model_path, max_refused_results, " \
              "quarantine_after, quarantine_ms, max_queued_bytes_per_client, "               \
-             "max_queued_bytes, store_group"
+             "max_queued_bytes, store_group, analysis_throttle_us"
 
 int broker_conf_set(broker_conf *c, const char *key, const char *v, char *err,
                     size_t errlen)
@@ -121,6 +121,7 @@ int broker_conf_set(broker_conf *c, const char *key, const char *v, char *err,
         {"quarantine_ms", 0, 86400000},
         {"max_queued_bytes_per_client", 1 << 20, (long long)1 << 40},
         {"max_queued_bytes", 1 << 20, (long long)1 << 40},
+        {"analysis_throttle_us", 0, 1000000},
     };
     for (size_t i = 0; i < sizeof ints / sizeof ints[0]; i++) {
         if (strcmp(key, ints[i].k) != 0)
@@ -147,6 +148,7 @@ int broker_conf_set(broker_conf *c, const char *key, const char *v, char *err,
         case 16: c->quarantine_ms = (int)x; break;
         case 17: c->max_queued_bytes_per_client = (size_t)x; break;
         case 18: c->max_queued_bytes = (size_t)x; break;
+        case 19: c->analysis_throttle_us = (int)x; break;
         }
         return TS_OK;
     }

@@ -27,6 +27,7 @@ typedef struct {
     int job_timeout_ms;           /* a job not answered by then is re-queued */
     int max_attempts;             /* times a row is re-queued before it fails */
     int commit_ms;                /* store: results committed at least this often */
+    int analysis_throttle_us;     /* tests: the analysis thread sleeps this long per read */
     int hwm;                      /* ZMQ send/receive high-water marks (messages) */
     int linger_ms;                /* on stop: how long unsent messages may wait */
     int max_refused_results;      /* refused results before a peer is dropped */

@@ -4,10 +4,16 @@
  * percentiles (bench/load_status.sh).
  *
  *   statusload --endpoint EP --study ID [--clients 100] [--hz 100] [--seconds 10]
+ *              [--slow-ms MS] [--until-done AFTER_S]
+ *
+ * --until-done: stop AFTER_S seconds after a reply says the study ended
+ * (done, failed, cancelled), or at --seconds, whichever comes first.
  *
  * Output, one figure a line:
  *   statusload requests N replies N errors N lost N
  *   statusload latency_ms p50 X p90 X p99 X max X
+ *   statusload slow N (replies over MS ms, with --slow-ms; lost ones count)
+ *   statusload ended_after_s X (with --until-done: when the end was seen)
  *   statusload cpu_s X (this process, all its threads: user + system) */
 #include "base/err.h"
 #include "proto/proto.h"
@@ -41,7 +47,7 @@ int main(int argc, char **argv)
     const char *ep = NULL;
     uint64_t study = 1;
     int nc = 100, hz = 100;
-    double secs = 10;
+    double secs = 10, slow_ms = -1, after = -1, ended_at = -1;
     char err[TS_ERRLEN], *req = NULL;
     size_t reqlen = 0;
 
@@ -56,9 +62,14 @@ int main(int argc, char **argv)
             hz = atoi(argv[i + 1]);
         else if (!strcmp(argv[i], "--seconds"))
             secs = atof(argv[i + 1]);
+        else if (!strcmp(argv[i], "--slow-ms"))
+            slow_ms = atof(argv[i + 1]);
+        else if (!strcmp(argv[i], "--until-done"))
+            after = atof(argv[i + 1]);
     }
     if (!ep || nc < 1 || nc > 10000 || hz < 1 || hz > 10000 || !(secs > 0)) {
-        fprintf(stderr, "usage: statusload --endpoint EP --study ID [--clients N] [--hz R] [--seconds S]\n");
+        fprintf(stderr, "usage: statusload --endpoint EP --study ID [--clients N] [--hz R] "
+                        "[--seconds S] [--slow-ms MS] [--until-done AFTER_S]\n");
         return 2;
     }
     proto_msg m;
@@ -74,7 +85,7 @@ int main(int argc, char **argv)
     size_t cap = (size_t)(nc * hz * secs * 1.2) + 16, nlat = 0;
     double *lat = malloc(cap * sizeof *lat);
     struct pollfd *pfd = calloc((size_t)nc, sizeof *pfd);
-    unsigned long requests = 0, replies = 0, errors = 0, lost = 0;
+    unsigned long requests = 0, replies = 0, errors = 0, lost = 0, slow = 0;
     double period = 1.0 / hz, t0, end;
     int linger = 0;
 
@@ -127,10 +138,18 @@ int main(int argc, char **argv)
                 if (proto_decode(zmq_msg_data(&msg), zmq_msg_size(&msg), PROTO_FROM_BROKER, NULL,
                                  &r, err, sizeof err) != 0 || r.type != PROTO_STATE)
                     errors++;
+                else if (after >= 0 && ended_at < 0 && r.info.state != PROTO_QUEUED &&
+                         r.info.state != PROTO_RUNNING) {
+                    ended_at = now;
+                    if (now + after < end)
+                        end = now + after;
+                }
                 proto_msg_clear(&r);
                 replies++;
                 if (sent_at[i] > 0 && nlat < cap)
                     lat[nlat++] = (now - sent_at[i]) * 1000.0;
+                if (sent_at[i] > 0 && slow_ms >= 0 && (now - sent_at[i]) * 1000.0 > slow_ms)
+                    slow++;
                 sent_at[i] = 0;
             }
             zmq_msg_close(&msg);
@@ -168,10 +187,15 @@ int main(int argc, char **argv)
             lost++;
     qsort(lat, nlat, sizeof *lat, s_cmp);
 #define PCT(p) (nlat ? lat[(size_t)((p) * (double)(nlat - 1))] : 0.0)
+    double ran = s_now() - t0;
     printf("statusload requests %lu replies %lu errors %lu lost %lu rate %.0f/s\n", requests,
-           replies, errors, lost, (double)replies / secs);
+           replies, errors, lost, (double)replies / (ran < secs ? ran : secs));
     printf("statusload latency_ms p50 %.3f p90 %.3f p99 %.3f max %.3f\n", PCT(0.5), PCT(0.9),
            PCT(0.99), nlat ? lat[nlat - 1] : 0.0);
+    if (slow_ms >= 0)
+        printf("statusload slow %lu (over %.1f ms, lost ones included)\n", slow + lost, slow_ms);
+    if (after >= 0)
+        printf("statusload ended_after_s %.3f\n", ended_at < 0 ? -1.0 : ended_at - t0);
     struct rusage ru;
     getrusage(RUSAGE_SELF, &ru);
     printf("statusload cpu_s %.3f\n", (double)ru.ru_utime.tv_sec + ru.ru_utime.tv_usec * 1e-6 +

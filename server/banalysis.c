@@ -1,0 +1,371 @@
+/* banalysis.c - the analysis of finished studies off the broker's loop
+ * (broker_int.h): one thread with its own SQLite connection (WAL lets it
+ * read while the loop writes) builds the tables (core/report.h) of a
+ * study whose rows are all stored, or of an ended study a client asked to
+ * analyse, and hands the tables back as JSON text; the loop polls the read
+ * end of a pipe and stores them (banalysis_collect), so no analysis holds
+ * the loop, whatever the study's size.
+ *
+ * Ownership. A job takes the study's parsed spec (s->plan) and its
+ * streaming accumulators (s->racc) with it: the loop never touches them
+ * while the thread works (a request that needs the spec meanwhile parses
+ * it again), and gets the plan back with the result; the thread never
+ * parses or frees a plan. The study stays running (status says
+ * "analysing") until its tables are stored; cancelled or deleted
+ * meanwhile, its tables are dropped. At a stop the job in hand stops at
+ * its next read and is dropped: the study is resumed and analysed again at
+ * the next start (its rows are all stored).
+ *
+ * analysis_throttle_us (broker.conf, for tests) makes the thread sleep
+ * that long before each read of rows, so a test can make an analysis last
+ * as long as it needs by construction. */
+#include "server/broker_int.h"
+
+#include "base/err.h"
+#include "core/report.h"
+#include "server/bqueue.h"
+#include "server/slog.h"
+
+#include <errno.h>
+#include <fcntl.h>
+#include <inttypes.h>
+#include <math.h>
+#include <pthread.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+#include <unistd.h>
+
+enum { AJ_FINISH, AJ_ANALYZE };
+
+typedef struct ajob {
+    int kind;
+    uint64_t study;
+    uint64_t rows_done;
+    plan_t *plan;             /* the study's, taken; given back */
+    report_acc *acc;          /* taken; NULL: the rows are read back */
+    const model_t *model;
+    bclient client;           /* AJ_ANALYZE: who asked */
+    char *tables;             /* result: JSON text */
+    int rc;
+    char err[TS_ERRLEN];
+    double t0, t1;            /* monotonic s: handed over, done */
+    struct ajob *next;
+} ajob;
+
+struct banalysis {
+    pthread_t th;
+    pthread_mutex_t mu;
+    pthread_cond_t cv;
+    ajob *todo, *done;        /* FIFO lists */
+    int stop;                 /* under mu */
+    int pipefd[2];
+    char path[CONF_STR_MAX];
+    int throttle_us;
+    store_t *reader;          /* the thread's connection */
+};
+
+/* ---- the thread ------------------------------------------------------- */
+
+typedef struct {
+    banalysis *a;
+    ajob *j;
+    size_t nout;
+    double *out;
+    int *status;
+    uint64_t first, n;
+} s_rows_ctx;
+
+static int s_stopping(banalysis *a)
+{
+    pthread_mutex_lock(&a->mu);
+    int s = a->stop;
+    pthread_mutex_unlock(&a->mu);
+    return s;
+}
+
+static int s_row(void *ud, uint64_t row, const char *status, const char *reason,
+                 const double *out, size_t nout)
+{
+    (void)reason;
+    s_rows_ctx *c = ud;
+    if (row < c->first || row >= c->first + c->n)
+        return 1;
+    size_t i = (size_t)(row - c->first), m = nout < c->nout ? nout : c->nout;
+    memcpy(c->out + i * c->nout, out, m * sizeof *out);
+    int k = status ? model_status_index(c->j->model, status) : 0;
+    c->status[i] = !status ? 0 : k > 0 ? k : (int)c->j->model->nstatuses;
+    return 0;
+}
+
+/* report_rows_fn over the thread's connection: one range scan a call. */
+static int s_rows(void *ctx, uint64_t first, size_t n, double *out, int *status)
+{
+    s_rows_ctx *c = ctx;
+    if (s_stopping(c->a))
+        return TS_EIO;
+    if (c->a->throttle_us > 0) {
+        struct timespec ts = {c->a->throttle_us / 1000000, (c->a->throttle_us % 1000000) * 1000L};
+        nanosleep(&ts, NULL);
+    }
+    for (size_t i = 0; i < n; i++)
+        status[i] = -1;
+    for (size_t i = 0; i < n * c->nout; i++)
+        out[i] = NAN;
+    c->out = out;
+    c->status = status;
+    c->first = first;
+    c->n = n;
+    long long got = store_results_scan(c->a->reader, c->j->study, first, n, s_row, c, NULL, 0);
+    return got < 0 ? (int)got : 0;
+}
+
+static void s_run(banalysis *a, ajob *j)
+{
+    if (!a->reader && !(a->reader = store_open(a->path, j->err, sizeof j->err))) {
+        j->rc = TS_EIO;
+        return;
+    }
+    s_rows_ctx c = {a, j, j->model->noutputs, NULL, NULL, 0, 0};
+    cJSON *t = NULL;
+    j->rc = report_build(plan_study(j->plan), j->acc, s_rows, &c, &t, j->err, sizeof j->err);
+    report_acc_destroy(&j->acc);
+    if (j->rc == TS_OK) {
+        j->tables = cJSON_PrintUnformatted(t);
+        if (!j->tables)
+            j->rc = ts_err(j->err, sizeof j->err, TS_ENOMEM, "out of memory");
+    }
+    cJSON_Delete(t);
+}
+
+static void s_push(ajob **list, ajob *j)
+{
+    j->next = NULL;
+    while (*list)
+        list = &(*list)->next;
+    *list = j;
+}
+
+static void *s_main(void *arg)
+{
+    banalysis *a = arg;
+    pthread_mutex_lock(&a->mu);
+    for (;;) {
+        while (!a->todo && !a->stop)
+            pthread_cond_wait(&a->cv, &a->mu);
+        if (a->stop)
+            break;
+        ajob *j = a->todo;
+        a->todo = j->next;
+        pthread_mutex_unlock(&a->mu);
+        s_run(a, j);
+        j->t1 = broker_now();
+        pthread_mutex_lock(&a->mu);
+        s_push(&a->done, j);
+        pthread_mutex_unlock(&a->mu);
+        ssize_t w;
+        do
+            w = write(a->pipefd[1], "", 1);
+        while (w < 0 && errno == EINTR); /* a full pipe already wakes the loop */
+        pthread_mutex_lock(&a->mu);
+    }
+    pthread_mutex_unlock(&a->mu);
+    store_close(&a->reader);
+    return NULL;
+}
+
+/* ---- the loop's side -------------------------------------------------- */
+
+int banalysis_start(broker_t *b, char *err, size_t errlen)
+{
+    banalysis *a = calloc(1, sizeof *a);
+    if (!a)
+        return ts_err(err, errlen, TS_ENOMEM, "out of memory");
+    a->pipefd[0] = a->pipefd[1] = -1;
+    if (b->conf.db[0])
+        snprintf(a->path, sizeof a->path, "%s", b->conf.db);
+    else if (broker_conf_default_db(a->path, sizeof a->path, err, errlen)) {
+        free(a);
+        return TS_EIO;
+    }
+    a->throttle_us = b->conf.analysis_throttle_us;
+    if (pipe2(a->pipefd, O_NONBLOCK | O_CLOEXEC) != 0) {
+        free(a);
+        return ts_err(err, errlen, TS_EIO, "cannot make the analysis pipe: %s", strerror(errno));
+    }
+    pthread_mutex_init(&a->mu, NULL);
+    pthread_cond_init(&a->cv, NULL);
+    int rc = pthread_create(&a->th, NULL, s_main, a);
+    if (rc != 0) {
+        close(a->pipefd[0]);
+        close(a->pipefd[1]);
+        pthread_mutex_destroy(&a->mu);
+        pthread_cond_destroy(&a->cv);
+        free(a);
+        return ts_err(err, errlen, TS_EIO, "cannot start the analysis thread: %s", strerror(rc));
+    }
+    b->an = a;
+    return TS_OK;
+}
+
+int banalysis_fd(const broker_t *b)
+{
+    return b->an ? b->an->pipefd[0] : -1;
+}
+
+static void s_job_free(ajob *j)
+{
+    plan_destroy(&j->plan);
+    report_acc_destroy(&j->acc);
+    free(j->tables);
+    free(j);
+}
+
+void banalysis_stop(broker_t *b)
+{
+    banalysis *a = b->an;
+    if (!a)
+        return;
+    pthread_mutex_lock(&a->mu);
+    a->stop = 1;
+    pthread_cond_signal(&a->cv);
+    pthread_mutex_unlock(&a->mu);
+    pthread_join(a->th, NULL);
+    for (ajob *l = a->todo; l;) {
+        ajob *n = l->next;
+        s_job_free(l);
+        l = n;
+    }
+    for (ajob *l = a->done; l;) {
+        ajob *n = l->next;
+        s_job_free(l);
+        l = n;
+    }
+    close(a->pipefd[0]);
+    close(a->pipefd[1]);
+    pthread_mutex_destroy(&a->mu);
+    pthread_cond_destroy(&a->cv);
+    free(a);
+    b->an = NULL;
+}
+
+/* Hand s to the thread: its plan and accumulators go with the job. */
+static int s_submit(broker_t *b, bstudy *s, int kind, const bclient *client)
+{
+    banalysis *a = b->an;
+    double t0 = broker_now();
+    if (!a || !s->plan || !s->model)
+        return TS_EINVAL;
+    ajob *j = calloc(1, sizeof *j);
+    if (!j)
+        return TS_ENOMEM;
+    /* the thread reads what is committed */
+    if (store_pending(b->store))
+        bstudy_commit(b);
+    j->kind = kind;
+    j->study = s->rec.id;
+    j->rows_done = s->rec.rows_done;
+    j->plan = s->plan;
+    j->model = s->model;
+    j->acc = kind == AJ_FINISH ? s->racc : NULL;
+    if (client)
+        j->client = *client;
+    j->t0 = t0;
+    s->plan = NULL;
+    if (kind == AJ_FINISH)
+        s->racc = NULL;
+    s->analysing = 1;
+    pthread_mutex_lock(&a->mu);
+    s_push(&a->todo, j);
+    pthread_cond_signal(&a->cv);
+    pthread_mutex_unlock(&a->mu);
+    return TS_OK;
+}
+
+int banalysis_finish(broker_t *b, bstudy *s)
+{
+    return s_submit(b, s, AJ_FINISH, NULL);
+}
+
+int banalysis_analyze(broker_t *b, bstudy *s, const bclient *client)
+{
+    return s_submit(b, s, AJ_ANALYZE, client);
+}
+
+static void s_answer(broker_t *b, ajob *j, bstudy *s)
+{
+    if (j->rc || !s) {
+        char msg[TS_ERRLEN + 64];
+        if (!s)
+            snprintf(msg, sizeof msg, "study %" PRIu64 " was deleted while it was analysed",
+                     j->study);
+        else
+            snprintf(msg, sizeof msg, "%s", j->err);
+        broker_reply_error(b, &j->client, j->rc == TS_EINVAL ? "invalid" : "io", msg);
+        return;
+    }
+    proto_msg r;
+    proto_msg_init(&r, PROTO_STATE);
+    memcpy(r.req, j->client.req, sizeof r.req);
+    bstudy_info(b, s, &r.info);
+    broker_reply(b, &j->client, &r);
+    proto_msg_clear(&r);
+}
+
+static void s_collected(broker_t *b, ajob *j)
+{
+    bstudy *s = bstudy_find(b, j->study);
+    char err[TS_ERRLEN];
+    if (s) {
+        s->analysing = 0;
+        if (!s->plan) { /* the plan comes back */
+            s->plan = j->plan;
+            j->plan = NULL;
+        }
+    }
+    double took = j->t1 - j->t0;
+    if (j->kind == AJ_ANALYZE) {
+        if (s && j->rc == TS_OK) {
+            j->rc = store_analysis_put(b->store, s->rec.id, j->tables, err, sizeof err);
+            if (j->rc)
+                snprintf(j->err, sizeof j->err, "%s", err);
+            else {
+                bstudy_commit(b);
+                slog(SLOG_INFO, "study %" PRIu64 " \"%s\" (%s) analysed from its %" PRIu64
+                     " stored rows in %.3f s", s->rec.id, s->rec.name,
+                     proto_state_name(s->rec.state), j->rows_done, took);
+            }
+        }
+        s_answer(b, j, s);
+        return;
+    }
+    if (!s || !bstudy_active(s))
+        return; /* cancelled or deleted meanwhile: its tables are not wanted */
+    if (j->rc) {
+        bstudy_fail(b, s, "the analysis failed: %s", j->err);
+        return;
+    }
+    slog(SLOG_INFO, "study %" PRIu64 " \"%s\": tables ready %.3f s after its last row",
+         s->rec.id, s->rec.name, took);
+    bstudy_done(b, s, j->tables);
+}
+
+void banalysis_collect(broker_t *b)
+{
+    banalysis *a = b->an;
+    if (!a)
+        return;
+    char buf[64];
+    while (read(a->pipefd[0], buf, sizeof buf) > 0)
+        ;
+    pthread_mutex_lock(&a->mu);
+    ajob *l = a->done;
+    a->done = NULL;
+    pthread_mutex_unlock(&a->mu);
+    while (l) {
+        ajob *n = l->next;
+        s_collected(b, l);
+        s_job_free(l);
+        l = n;
+    }
+}
