@@ -22,7 +22,7 @@
 
 /* chunks deleted and pages handed back per loop turn: a few ms each */
 #define RECLAIM_CHUNKS 16
-#define VACUUM_PAGES 512
+#define VACUUM_PAGES 64 /* 2 MiB of 32 KiB pages */
 
 static int s_parsed(broker_t *b, bstudy *s, char *err, size_t errlen)
 {
@@ -150,6 +150,8 @@ int bmaint_delete(broker_t *b, bstudy *s, char *err, size_t errlen)
 int bmaint_step(broker_t *b)
 {
     char err[TS_ERRLEN];
+    if (store_health(b->store, err, sizeof err))
+        slog(SLOG_WARN, "%s", err);
     while (b->nreclaim > 0) {
         uint64_t id = b->reclaim[0];
         long long n = store_reclaim(b->store, id, RECLAIM_CHUNKS, err, sizeof err);
@@ -185,6 +187,11 @@ void bmaint_resume(broker_t *b)
     uint64_t ids[64];
     size_t n = 0;
     char err[TS_ERRLEN];
+    store_stats st;
+    store_get_stats(b->store, &st);
+    if (st.upgraded_from)
+        slog(SLOG_INFO, "store upgraded from schema %d to 2 (results keyed by a small index "
+             "of their own)", st.upgraded_from);
     if (store_orphans(b->store, ids, 64, &n, err, sizeof err)) {
         slog(SLOG_WARN, "%s", err);
         return;

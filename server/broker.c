@@ -699,11 +699,9 @@ int broker_run(broker_t *b)
         }
         bwork_tick(b);
         bwork_dispatch(b);
-        /* a deleted study's rows: one slice a turn, the next turn soon */
-        if ((b->nreclaim || b->vacuum) && bmaint_step(b))
-            reclaim_due = 1;
-        else
-            reclaim_due = 0;
+        /* a deleted study's rows: one slice a turn, the next turn soon;
+         * a checkpoint failure logged */
+        reclaim_due = bmaint_step(b);
         bstudy_release_plans(b);
         now = broker_now();
         if (now - b->last_commit >= b->conf.commit_ms / 1000.0 &&

@@ -1,15 +1,26 @@
-/* store.h - the broker's SQLite store: studies with their specs, one row
- * per (study, row) outcome, analyses. WAL mode; results are written in
- * batched transactions that the broker commits every commit_ms, so a
- * kill -9 loses at most the last uncommitted batch (those rows are simply
- * flown again) and never leaves a half-written row. A study is committed
- * before its submit is answered. Outputs are stored in chunks of
+/* store.h - the broker's SQLite store: studies with their specs, the
+ * outputs of their rows, analyses. Outputs are stored in chunks of
  * consecutive rows (one SQLite row per chunk, not per row: at 10^6 rows
  * per study the per-row statement cost would dominate the broker).
  *
- * Every SQLite call that touches the database goes through one seam
- * (s_step / s_exec in store.c) that first asks an optional fault hook:
- * tests inject I/O errors and full disks there. */
+ * Durability. WAL mode, synchronous=NORMAL. Results are written in
+ * batches (one transaction) that the broker commits every commit_ms; a
+ * commit writes the log but does not sync it. A checkpointer thread
+ * (store_ckpt.c) syncs the log and copies it into the database at most
+ * STORE_CKPT_SECONDS (1 s) after a commit, off the broker's loop.
+ *   - kill -9 (any crash of the process): every committed batch is kept
+ *     (the log is in the OS's page cache); the open batch is lost and its
+ *     rows are flown again on restart. Never a half-written row.
+ *   - power cut or OS crash: in addition, batches committed since the
+ *     last checkpoint (about the last second) may be lost, and so may a
+ *     state change or a delete of that second; the store stays
+ *     consistent (SQLite's log checksums) and those rows are flown again.
+ *   - a submitted study is on the disk before its submit is answered
+ *     (store_study_add syncs the log).
+ *
+ * Every SQLite call that touches the database on the broker's connection
+ * goes through one seam (s_step / s_exec in store.c) that first asks an
+ * optional fault hook: tests inject I/O errors and full disks there. */
 #ifndef TS_STORE_H
 #define TS_STORE_H
 
@@ -64,6 +75,14 @@ void store_unlock(int fd);
  * computed again from the kept rows. Commits. *repaired: rows dropped (0
  * for a sound store). TS_EIO on failure. */
 int store_repair_overlaps(store_t *s, uint64_t *repaired, char *err, size_t errlen);
+
+/* A second connection that only reads (for a thread of its own: one
+ * connection, one thread). It sees what the broker's connection has
+ * committed; store_results_scan, store_scan_results, store_chunk_at,
+ * store_chunk_next, store_results_count, store_analysis_get and
+ * store_studies_load work on it; writes fail with TS_EINVAL. Closed by
+ * store_close. NULL on failure with a message. */
+store_t *store_open_reader(const char *path, char *err, size_t errlen);
 
 /* Commit what is pending and close; accepts NULL, sets *s = NULL. */
 void store_close(store_t **s);
@@ -128,6 +147,22 @@ int store_chunk_at(store_t *s, uint64_t study, uint64_t row, uint64_t *first, ui
 int store_chunk_next(store_t *s, uint64_t study, uint64_t row, uint64_t *next, char *err,
                      size_t errlen);
 
+/* One sequential pass over a study's results: cb gets every stored
+ * chunk holding rows >= from (the first may start before from), in row
+ * order: rows first .. first+n-1, their outputs out[n * nout] (aligned
+ * doubles, valid during the call) and the failed ones among them,
+ * ascending by row (status and reason valid during the call). A
+ * non-zero cb return stops. Returns the rows of the chunks visited, or a
+ * negative code (a damaged chunk is TS_EIO naming its row). */
+typedef struct {
+    uint64_t row;
+    const char *status, *reason;
+} store_fail;
+typedef int (*store_chunk_fn)(void *ud, uint64_t first, size_t n, const double *out,
+                              size_t nout, const store_fail *fails, size_t nfails);
+long long store_scan_results(store_t *s, uint64_t study, uint64_t from, store_chunk_fn cb,
+                             void *ud, char *err, size_t errlen);
+
 /* Counts of stored rows for a study (all, failed). */
 int store_results_count(store_t *s, uint64_t study, uint64_t *done, uint64_t *failed,
                         char *err, size_t errlen);
@@ -159,6 +194,26 @@ int store_study_note_put(store_t *s, uint64_t study, const char *name, const cha
                          char *err, size_t errlen);
 int store_study_note_get(store_t *s, uint64_t study, const char *name, char *buf, size_t len,
                          char *err, size_t errlen);
+
+/* What the store's steps took, since it was opened: commits of the
+ * broker's connection's batches, the commits of new studies (synced:
+ * they wait for the disk), and the checkpoints
+ * of the checkpointer thread (log frames copied into the database, the
+ * log's largest size in pages). upgraded_from: the schema a store was upgraded
+ * from when it was opened (0: none). */
+typedef struct {
+    uint64_t commits, commit_rows;
+    double commit_max_ms, commit_total_ms;
+    uint64_t synced;
+    double synced_max_ms;
+    uint64_t checkpoints, ckpt_pages, wal_pages_max, ckpt_errors;
+    double ckpt_max_ms, ckpt_total_ms;
+    int upgraded_from;
+} store_stats;
+void store_get_stats(store_t *s, store_stats *st);
+/* A checkpoint failure not reported yet: TS_EIO with its message (once
+ * per failure), else 0. The checkpointer keeps trying. */
+int store_health(store_t *s, char *err, size_t errlen);
 
 /* PRAGMA integrity_check == "ok"? 0 or TS_EIO with the first problem. */
 int store_check(store_t *s, char *err, size_t errlen);

@@ -123,14 +123,14 @@ static void a_deleted_study_leaves_the_store_in_slices(void **state)
 
     /* the free pages go back a slice at a time until none is left */
     long long left, steps = 0, first = -1;
-    while ((left = store_vacuum_step(s, 64, err, sizeof err)) > 0) {
+    while ((left = store_vacuum_step(s, 8, err, sizeof err)) > 0) {
         if (first < 0)
             first = left;
         steps++;
         assert_true(steps < 1000);
     }
     assert_int_equal(left, 0);
-    assert_true(steps >= 3); /* ~330 free pages, 64 a step */
+    assert_true(steps >= 3); /* 1.3 MB of free pages (40 of 32 KiB), 8 a step */
     assert_int_equal(store_commit(s, err, sizeof err), 0);
     assert_int_equal(store_check(s, err, sizeof err), 0);
     assert_int_equal(s_count(s, b), 20000);
