@@ -24,25 +24,9 @@ static const char *const s_onoff[] = { "off", "on", NULL };
 static const char *const s_winds[] = { "off", "constant", "profile", NULL };
 
 static const model_param s_params[EDL_NPARAMS] = {
-    [FL_LONGITUDE] = { "longitude", "deg", "initial longitude", MODEL_REAL, -106.65, NULL, 0, 0 },
-    [FL_LATITUDE] = { "latitude", "deg", "initial (geocentric) latitude", MODEL_REAL, 44.3, NULL, 0, 0 },
-    [FL_ALTITUDE] = { "altitude", "m", "entry altitude above R0", MODEL_REAL, 121920.0, NULL, 0, 0 },
-    [FL_VELOCITY] = { "velocity", "m/s", "initial inertial speed", MODEL_REAL, 9946.5, NULL, 0, 0 },
-    [FL_FLIGHT_PATH] = { "flight_path", "deg", "initial flight path angle (negative = descending)", MODEL_REAL, -5.88, NULL, 0, 0 },
-    [FL_AZIMUTH] = { "azimuth", "deg", "initial azimuth (180 = due south)", MODEL_REAL, 180.0, NULL, 0, 0 },
-    [FL_POS_X] = { "pos_x", "m", "Cartesian initial position x (instead of the spherical state)", MODEL_REAL, NAN, NULL, 0, 0 },
-    [FL_POS_Y] = { "pos_y", "m", "Cartesian initial position y", MODEL_REAL, NAN, NULL, 0, 0 },
-    [FL_POS_Z] = { "pos_z", "m", "Cartesian initial position z", MODEL_REAL, NAN, NULL, 0, 0 },
-    [FL_VEL_X] = { "vel_x", "m/s", "Cartesian initial (inertial) velocity x", MODEL_REAL, NAN, NULL, 0, 0 },
-    [FL_VEL_Y] = { "vel_y", "m/s", "Cartesian initial velocity y", MODEL_REAL, NAN, NULL, 0, 0 },
-    [FL_VEL_Z] = { "vel_z", "m/s", "Cartesian initial velocity z", MODEL_REAL, NAN, NULL, 0, 0 },
-    [FL_MASS] = { "mass", "kg", "vehicle mass", MODEL_REAL, 1560.0, NULL, 0, 0 },
-    [FL_DENSITY] = { "density", "kg/m^3", "sea-level density (us76: the profile is scaled by density / 1.225)", MODEL_REAL, 1.2, NULL, 0, 0 },
-    [FL_DRAG] = { "drag", "", "vehicle drag coefficient Cd", MODEL_REAL, 0.6679, NULL, 0, 0 },
-    [FL_REF_AREA] = { "ref_area", "m^2", "vehicle reference area", MODEL_REAL, 3.3, NULL, 0, 0 },
-    [FL_SCALE_HEIGHT] = { "scale_height", "m", "scale height of the exponential atmosphere", MODEL_REAL, 8620.7, NULL, 0, 0 },
-    [FL_EARTH_RADIUS] = { "earth_radius", "m", "Earth radius R0", MODEL_REAL, 6370000.0, NULL, 0, 0 },
-    [FL_G0] = { "g0", "m/s^2", "surface gravity (mu = g0 R0^2)", MODEL_REAL, 9.81, NULL, 0, 0 },
+    FL_SHARED_PARAMS("Cartesian initial (inertial) velocity x",
+                     "sea-level density (us76: the profile is scaled by density / 1.225)",
+                     "vehicle drag coefficient Cd", "scale height of the exponential atmosphere"),
     [EDL_DT] = { "dt", "s", "rk4 time step", MODEL_REAL, 0.25, NULL, 0, 0 },
     [EDL_MAX_TIME] = { "max_time", "s", "give up (status timeout) after this flight time", MODEL_REAL, 5000.0, NULL, 0, 0 },
     [EDL_ATMOSPHERE] = { "atmosphere", "", "exponential (the report's) or us76 (1976 US Standard Atmosphere)", MODEL_CHOICE, EDL_ATM_US76, s_atm, 0, 0 },
@@ -434,42 +418,12 @@ static void s_run_batch(size_t n, const double *in, double *out, int *status)
 
 static int s_check(const double *in, char *err, size_t errlen)
 {
-    int ncart = 0;
-    for (int i = 0; i < EDL_NPARAMS; i++) {
-        if (i >= FL_POS_X && i <= FL_VEL_Z) {
-            ncart += !isnan(in[i]);
-            if (!isnan(in[i]) && !isfinite(in[i]))
-                return ts_err(err, errlen, TS_EINVAL, "%s must be a finite number",
-                              s_params[i].name);
-            continue;
-        }
-        if (!isfinite(in[i]))
-            return ts_err(err, errlen, TS_EINVAL, "%s must be a finite number (got %g)",
-                          s_params[i].name, in[i]);
-    }
-    if (ncart != 0 && ncart != 6)
-        return ts_err(err, errlen, TS_EINVAL,
-                      "a Cartesian initial state needs all six of pos_x, pos_y, pos_z, "
-                      "vel_x, vel_y, vel_z (got %d of them)", ncart);
-#define RANGE(idx, cond, what)                                                  \
-    if (!(cond))                                                                \
-        return ts_err(err, errlen, TS_EINVAL, "%s must be %s (got %g)",        \
-                      s_params[idx].name, what, in[idx])
+    int rc = flight_check_shared(in, s_params, EDL_NPARAMS, err, errlen);
+    if (rc != TS_OK)
+        return rc;
+#define RANGE(idx, cond, what) FL_RANGE(s_params, in, err, errlen, idx, cond, what)
 #define CHOICE(idx, n) RANGE(idx, in[idx] >= 0 && in[idx] < (n) && in[idx] == floor(in[idx]), \
                              "one of its choices (see tsimoa fly --model lifesat_edl --help)")
-    RANGE(FL_MASS, in[FL_MASS] > 0, "> 0 kg");
-    RANGE(FL_DENSITY, in[FL_DENSITY] >= 0, ">= 0 kg/m^3");
-    RANGE(FL_DRAG, in[FL_DRAG] > 0, "> 0");
-    RANGE(FL_REF_AREA, in[FL_REF_AREA] > 0, "> 0 m^2");
-    RANGE(FL_SCALE_HEIGHT, in[FL_SCALE_HEIGHT] > 0, "> 0 m");
-    RANGE(FL_EARTH_RADIUS, in[FL_EARTH_RADIUS] > 0 && in[FL_EARTH_RADIUS] < FL_SKIP_RADIUS,
-          "> 0 m and below the skip-out radius 7e6 m");
-    RANGE(FL_G0, in[FL_G0] >= 0, ">= 0 m/s^2");
-    RANGE(FL_LATITUDE, fabs(in[FL_LATITUDE]) <= 90, "within -90..90 deg");
-    RANGE(FL_LONGITUDE, fabs(in[FL_LONGITUDE]) <= 360, "within -360..360 deg");
-    RANGE(FL_ALTITUDE, in[FL_ALTITUDE] > 0, "> 0 m (the flight starts above the surface)");
-    RANGE(FL_VELOCITY, in[FL_VELOCITY] > 0, "> 0 m/s");
-    RANGE(FL_FLIGHT_PATH, fabs(in[FL_FLIGHT_PATH]) <= 90, "within -90..90 deg");
     RANGE(EDL_DT, in[EDL_DT] > 0, "> 0 s");
     RANGE(EDL_MAX_TIME, in[EDL_MAX_TIME] > 0, "> 0 s");
     RANGE(EDL_DT, in[EDL_MAX_TIME] / in[EDL_DT] <= 1e8,
@@ -490,14 +444,6 @@ static int s_check(const double *in, char *err, size_t errlen)
     RANGE(EDL_OMEGA, fabs(in[EDL_OMEGA]) <= 1e-3, "within -1e-3..1e-3 rad/s");
 #undef CHOICE
 #undef RANGE
-    if (ncart == 6) {
-        double r = sqrt(in[FL_POS_X] * in[FL_POS_X] + in[FL_POS_Y] * in[FL_POS_Y] +
-                        in[FL_POS_Z] * in[FL_POS_Z]);
-        if (!(r > in[FL_EARTH_RADIUS]))
-            return ts_err(err, errlen, TS_EINVAL,
-                          "the Cartesian initial position must lie above the surface "
-                          "(|pos| = %g m, earth_radius = %g m)", r, in[FL_EARTH_RADIUS]);
-    }
     return TS_OK;
 }
 

@@ -23,25 +23,8 @@
 static const char *const s_integrators[] = { "paper", "rk4", NULL };
 
 static const model_param s_params[FL_NPARAMS] = {
-    [FL_LONGITUDE] = { "longitude", "deg", "initial longitude", MODEL_REAL, -106.65, NULL, 0, 0 },
-    [FL_LATITUDE] = { "latitude", "deg", "initial (geocentric) latitude", MODEL_REAL, 44.3, NULL, 0, 0 },
-    [FL_ALTITUDE] = { "altitude", "m", "entry altitude above R0", MODEL_REAL, 121920.0, NULL, 0, 0 },
-    [FL_VELOCITY] = { "velocity", "m/s", "initial inertial speed", MODEL_REAL, 9946.5, NULL, 0, 0 },
-    [FL_FLIGHT_PATH] = { "flight_path", "deg", "initial flight path angle (negative = descending)", MODEL_REAL, -5.88, NULL, 0, 0 },
-    [FL_AZIMUTH] = { "azimuth", "deg", "initial azimuth (180 = due south)", MODEL_REAL, 180.0, NULL, 0, 0 },
-    [FL_POS_X] = { "pos_x", "m", "Cartesian initial position x (instead of the spherical state)", MODEL_REAL, NAN, NULL, 0, 0 },
-    [FL_POS_Y] = { "pos_y", "m", "Cartesian initial position y", MODEL_REAL, NAN, NULL, 0, 0 },
-    [FL_POS_Z] = { "pos_z", "m", "Cartesian initial position z", MODEL_REAL, NAN, NULL, 0, 0 },
-    [FL_VEL_X] = { "vel_x", "m/s", "Cartesian initial velocity x", MODEL_REAL, NAN, NULL, 0, 0 },
-    [FL_VEL_Y] = { "vel_y", "m/s", "Cartesian initial velocity y", MODEL_REAL, NAN, NULL, 0, 0 },
-    [FL_VEL_Z] = { "vel_z", "m/s", "Cartesian initial velocity z", MODEL_REAL, NAN, NULL, 0, 0 },
-    [FL_MASS] = { "mass", "kg", "vehicle mass", MODEL_REAL, 1560.0, NULL, 0, 0 },
-    [FL_DENSITY] = { "density", "kg/m^3", "sea-level atmospheric density rho0", MODEL_REAL, 1.2, NULL, 0, 0 },
-    [FL_DRAG] = { "drag", "", "drag coefficient Cd", MODEL_REAL, 0.6679, NULL, 0, 0 },
-    [FL_REF_AREA] = { "ref_area", "m^2", "vehicle reference area", MODEL_REAL, 3.3, NULL, 0, 0 },
-    [FL_SCALE_HEIGHT] = { "scale_height", "m", "atmospheric scale height", MODEL_REAL, 8620.7, NULL, 0, 0 },
-    [FL_EARTH_RADIUS] = { "earth_radius", "m", "Earth radius R0", MODEL_REAL, 6370000.0, NULL, 0, 0 },
-    [FL_G0] = { "g0", "m/s^2", "surface gravity (mu = g0 R0^2)", MODEL_REAL, 9.81, NULL, 0, 0 },
+    FL_SHARED_PARAMS("Cartesian initial velocity x", "sea-level atmospheric density rho0",
+                     "drag coefficient Cd", "atmospheric scale height"),
     [FL_INTEGRATOR] = { "integrator", "", "paper (the report's Euler, 1 s) or rk4", MODEL_CHOICE, FL_PAPER, s_integrators, 0, 0 },
     [FL_DT] = { "dt", "s", "time step", MODEL_REAL, 1.0, NULL, 0, 0 },
     [FL_MAX_TIME] = { "max_time", "s", "give up (status timeout) after this flight time", MODEL_REAL, 3000.0, NULL, 0, 0 },
@@ -273,29 +256,27 @@ static int s_run(const double *in, double *out)
     return s_run_paper(in, out);
 }
 
-static int s_check(const double *in, char *err, size_t errlen)
+int flight_check_shared(const double *in, const model_param *params, int nparams,
+                        char *err, size_t errlen)
 {
     int ncart = 0;
-    for (int i = 0; i < FL_NPARAMS; i++) {
+    for (int i = 0; i < nparams; i++) {
         if (i >= FL_POS_X && i <= FL_VEL_Z) {
             ncart += !isnan(in[i]);
             if (!isnan(in[i]) && !isfinite(in[i]))
                 return ts_err(err, errlen, TS_EINVAL, "%s must be a finite number",
-                              s_params[i].name);
+                              params[i].name);
             continue;
         }
         if (!isfinite(in[i]))
             return ts_err(err, errlen, TS_EINVAL, "%s must be a finite number (got %g)",
-                          s_params[i].name, in[i]);
+                          params[i].name, in[i]);
     }
     if (ncart != 0 && ncart != 6)
         return ts_err(err, errlen, TS_EINVAL,
                       "a Cartesian initial state needs all six of pos_x, pos_y, pos_z, "
                       "vel_x, vel_y, vel_z (got %d of them)", ncart);
-#define RANGE(idx, cond, what)                                                  \
-    if (!(cond))                                                                \
-        return ts_err(err, errlen, TS_EINVAL, "%s must be %s (got %g)",        \
-                      s_params[idx].name, what, in[idx])
+#define RANGE(idx, cond, what) FL_RANGE(params, in, err, errlen, idx, cond, what)
     RANGE(FL_MASS, in[FL_MASS] > 0, "> 0 kg");
     RANGE(FL_DENSITY, in[FL_DENSITY] >= 0, ">= 0 kg/m^3");
     RANGE(FL_DRAG, in[FL_DRAG] > 0, "> 0");
@@ -309,12 +290,6 @@ static int s_check(const double *in, char *err, size_t errlen)
     RANGE(FL_ALTITUDE, in[FL_ALTITUDE] > 0, "> 0 m (the flight starts above the surface)");
     RANGE(FL_VELOCITY, in[FL_VELOCITY] > 0, "> 0 m/s");
     RANGE(FL_FLIGHT_PATH, fabs(in[FL_FLIGHT_PATH]) <= 90, "within -90..90 deg");
-    RANGE(FL_INTEGRATOR, in[FL_INTEGRATOR] == FL_PAPER || in[FL_INTEGRATOR] == FL_RK4,
-          "paper (0) or rk4 (1)");
-    RANGE(FL_DT, in[FL_DT] > 0, "> 0 s");
-    RANGE(FL_MAX_TIME, in[FL_MAX_TIME] > 0, "> 0 s");
-    RANGE(FL_DT, in[FL_MAX_TIME] / in[FL_DT] <= 1e8,
-          "at least max_time / 1e8 (at most 1e8 steps per flight)");
 #undef RANGE
     if (ncart == 6) {
         double r = sqrt(in[FL_POS_X] * in[FL_POS_X] + in[FL_POS_Y] * in[FL_POS_Y] +
@@ -324,6 +299,22 @@ static int s_check(const double *in, char *err, size_t errlen)
                           "the Cartesian initial position must lie above the surface "
                           "(|pos| = %g m, earth_radius = %g m)", r, in[FL_EARTH_RADIUS]);
     }
+    return TS_OK;
+}
+
+static int s_check(const double *in, char *err, size_t errlen)
+{
+    int rc = flight_check_shared(in, s_params, FL_NPARAMS, err, errlen);
+    if (rc != TS_OK)
+        return rc;
+#define RANGE(idx, cond, what) FL_RANGE(s_params, in, err, errlen, idx, cond, what)
+    RANGE(FL_INTEGRATOR, in[FL_INTEGRATOR] == FL_PAPER || in[FL_INTEGRATOR] == FL_RK4,
+          "paper (0) or rk4 (1)");
+    RANGE(FL_DT, in[FL_DT] > 0, "> 0 s");
+    RANGE(FL_MAX_TIME, in[FL_MAX_TIME] > 0, "> 0 s");
+    RANGE(FL_DT, in[FL_MAX_TIME] / in[FL_DT] <= 1e8,
+          "at least max_time / 1e8 (at most 1e8 steps per flight)");
+#undef RANGE
     return TS_OK;
 }
 

@@ -9,6 +9,9 @@
 
 #include "model/model.h"
 
+#include <math.h>
+#include <stddef.h>
+
 /* Input indices into a lifesat row (model.h: dense vector of doubles). */
 enum {
     FL_LONGITUDE, FL_LATITUDE, FL_ALTITUDE, FL_VELOCITY, FL_FLIGHT_PATH,
@@ -41,6 +44,49 @@ enum { FL_PAPER = 0, FL_RK4 = 1 };
 #define FL_AREA_LON_MIN (-106.7)
 #define FL_AREA_LON_MAX (-106.55)
 #define FL_SKIP_RADIUS 7.0e6 /* m: above this the vehicle has skipped out */
+
+/* The input table entries 0 .. FL_G0 (model_param designated
+ * initializers), the state and vehicle both LifeSat models share
+ * (lifesat here, lifesat_edl in model/edl.c): same names, units, defaults
+ * and indices. The four descriptions the models word differently are the
+ * arguments (each model's table, and so its digest, stays as it was). */
+#define FL_SHARED_PARAMS(VEL_X_HELP, DENSITY_HELP, DRAG_HELP, SCALE_HEIGHT_HELP) \
+    [FL_LONGITUDE] = { "longitude", "deg", "initial longitude", MODEL_REAL, -106.65, NULL, 0, 0 }, \
+    [FL_LATITUDE] = { "latitude", "deg", "initial (geocentric) latitude", MODEL_REAL, 44.3, NULL, 0, 0 }, \
+    [FL_ALTITUDE] = { "altitude", "m", "entry altitude above R0", MODEL_REAL, 121920.0, NULL, 0, 0 }, \
+    [FL_VELOCITY] = { "velocity", "m/s", "initial inertial speed", MODEL_REAL, 9946.5, NULL, 0, 0 }, \
+    [FL_FLIGHT_PATH] = { "flight_path", "deg", "initial flight path angle (negative = descending)", MODEL_REAL, -5.88, NULL, 0, 0 }, \
+    [FL_AZIMUTH] = { "azimuth", "deg", "initial azimuth (180 = due south)", MODEL_REAL, 180.0, NULL, 0, 0 }, \
+    [FL_POS_X] = { "pos_x", "m", "Cartesian initial position x (instead of the spherical state)", MODEL_REAL, NAN, NULL, 0, 0 }, \
+    [FL_POS_Y] = { "pos_y", "m", "Cartesian initial position y", MODEL_REAL, NAN, NULL, 0, 0 }, \
+    [FL_POS_Z] = { "pos_z", "m", "Cartesian initial position z", MODEL_REAL, NAN, NULL, 0, 0 }, \
+    [FL_VEL_X] = { "vel_x", "m/s", VEL_X_HELP, MODEL_REAL, NAN, NULL, 0, 0 }, \
+    [FL_VEL_Y] = { "vel_y", "m/s", "Cartesian initial velocity y", MODEL_REAL, NAN, NULL, 0, 0 }, \
+    [FL_VEL_Z] = { "vel_z", "m/s", "Cartesian initial velocity z", MODEL_REAL, NAN, NULL, 0, 0 }, \
+    [FL_MASS] = { "mass", "kg", "vehicle mass", MODEL_REAL, 1560.0, NULL, 0, 0 }, \
+    [FL_DENSITY] = { "density", "kg/m^3", DENSITY_HELP, MODEL_REAL, 1.2, NULL, 0, 0 }, \
+    [FL_DRAG] = { "drag", "", DRAG_HELP, MODEL_REAL, 0.6679, NULL, 0, 0 }, \
+    [FL_REF_AREA] = { "ref_area", "m^2", "vehicle reference area", MODEL_REAL, 3.3, NULL, 0, 0 }, \
+    [FL_SCALE_HEIGHT] = { "scale_height", "m", SCALE_HEIGHT_HELP, MODEL_REAL, 8620.7, NULL, 0, 0 }, \
+    [FL_EARTH_RADIUS] = { "earth_radius", "m", "Earth radius R0", MODEL_REAL, 6370000.0, NULL, 0, 0 }, \
+    [FL_G0] = { "g0", "m/s^2", "surface gravity (mu = g0 R0^2)", MODEL_REAL, 9.81, NULL, 0, 0 }
+
+/* The checks of the shared inputs for a row of a model whose table
+ * (params, nparams entries) starts with FL_SHARED_PARAMS: every input but
+ * an unset Cartesian component is finite, the Cartesian state is all six
+ * or none and lies above the surface, and the shared inputs are in range.
+ * TS_OK, or TS_EINVAL with a message naming the input. */
+int flight_check_shared(const double *in, const model_param *params, int nparams,
+                        char *err, size_t errlen);
+
+/* One range check of a model's check function: return TS_EINVAL with
+ * "NAME must be WHAT (got VALUE)" unless cond holds. */
+#define FL_RANGE(params, in, err, errlen, idx, cond, what)                    \
+    do {                                                                      \
+        if (!(cond))                                                          \
+            return ts_err(err, errlen, TS_EINVAL, "%s must be %s (got %g)",   \
+                          (params)[idx].name, what, (in)[idx]);               \
+    } while (0)
 
 extern const model_t flight_model;
 
