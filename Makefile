@@ -61,7 +61,8 @@ PLUGIN_SRC := $(wildcard conf/models/*.c)
 PLUGINS := $(PLUGIN_SRC:%.c=%.so)
 UNIT_SRC := $(wildcard tests/unit/test_*.c)
 UNIT_BIN := $(UNIT_SRC:tests/unit/%.c=$(BUILD)/tests/%)
-BENCH_SRC := $(wildcard bench/*.c)
+# bench/bench_util.c is the programs' shared helpers, linked into each
+BENCH_SRC := $(filter-out bench/bench_util.c,$(wildcard bench/*.c))
 BENCH_BIN := $(BENCH_SRC:bench/%.c=$(BUILD)/bench/%)
 # Test tools (tests/tools/*.c: the hostile-message generator, the status
 # load client), built with the tests once the protocol and study modules exist.
@@ -156,7 +157,7 @@ layers:
 diffschemes: $(DS_GEN)
 	scripts/diffschemes $(DS_GEN) >num/oa_ds.inc.tmp && mv num/oa_ds.inc.tmp num/oa_ds.inc
 
-$(BUILD)/bench/%: $(BUILD)/bench/%.o $(LIB)
+$(BUILD)/bench/%: $(BUILD)/bench/%.o $(BUILD)/bench/bench_util.o $(LIB)
 	@mkdir -p $(dir $@)
 	$(CC) $(LDFLAGS) $^ $(LDLIBS) -o $@
 
@@ -245,5 +246,5 @@ clean:
 	rm -rf build bin $(PLUGINS)
 
 -include $(LIB_OBJ:.o=.d) $(BUILD)/client/main.d $(BUILD)/server/main.d $(BUILD)/worker/main.d
--include $(UNIT_SRC:tests/unit/%.c=$(BUILD)/tests/unit/%.d) $(BENCH_SRC:bench/%.c=$(BUILD)/bench/%.d)
+-include $(UNIT_SRC:tests/unit/%.c=$(BUILD)/tests/unit/%.d) $(BENCH_SRC:bench/%.c=$(BUILD)/bench/%.d) $(BUILD)/bench/bench_util.d
 -include $(FUZZ_LIB_OBJ:.o=.d) $(FUZZ_SRC:%.c=$(FUZZ_DIR)/%.d) $(TOOL_SRC:%.c=$(BUILD)/%.d)

@@ -11,6 +11,7 @@
  *   bench_cdsp --convergence OUT.png SPEC...
  *
  * Specs are read from conf/studies/ (run from the repository root). */
+#include "bench/bench_util.h"
 #include "client/optview.h"
 #include "base/err.h"
 #include "core/optjson.h"
@@ -20,14 +21,6 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <time.h>
-
-static double s_now(void)
-{
-    struct timespec t;
-    clock_gettime(CLOCK_MONOTONIC, &t);
-    return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
-}
 
 static optspec_t *s_load(const char *path)
 {
@@ -102,9 +95,9 @@ static int s_figures(void)
         optspec_t *s = s_load(ex[i].path);
         double *x, *r;
         size_t n;
-        double t0 = s_now();
+        double t0 = bench_now();
         s_explore(s, &x, &r, &n);
-        double dt = s_now() - t0;
+        double dt = bench_now() - t0;
         printf("%s: %.3f s (%zu flights; report ~10 min; target < 600 s, %s)\n", ex[i].label, dt,
                n * 27, dt < 600 ? "met" : "missed");
         free(x);
@@ -116,9 +109,9 @@ static int s_figures(void)
             char path[96];
             snprintf(path, sizeof path, "conf/studies/cdsp-scenario%d-start%d.json", sc, st);
             optspec_t *s = s_load(path);
-            double t0 = s_now();
+            double t0 = bench_now();
             cdsp_result *r = s_solve(s, path);
-            double dt = s_now() - t0;
+            double dt = bench_now() - t0;
             printf("cdsp scenario %d start %d solve: %.3f s (%d iterations, %zu evaluations, %zu flights; "
                    "report 3-5 min; target < 300 s, %s)\n",
                    sc, st, dt, r->iterations, r->evaluations, r->evaluations * 27, dt < 300 ? "met" : "missed");

@@ -8,34 +8,15 @@
  * 10 m/s from 270 deg, Earth rotation, US76; rk4 at dt 0.25 s with located
  * events). One warm-up round, then BENCH_REPS (default 5) rounds; medians
  * and ranges. Output lines "figure: value unit (...)" for scripts/bench. */
+#include "bench/bench_util.h"
 #include "model/edl.h"
 #include "model/flight.h"
 #include "model/model.h"
 
 #include <stdio.h>
 #include <stdlib.h>
-#include <time.h>
 
 #define NROWS 2000
-
-static double s_now(void)
-{
-    struct timespec t;
-    clock_gettime(CLOCK_MONOTONIC, &t);
-    return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
-}
-
-static double s_uniform(unsigned long long *x)
-{
-    *x = *x * 6364136223846793005ULL + 1442695040888963407ULL;
-    return (double)(*x >> 11) * 0x1p-53;
-}
-
-static int s_cmp(const void *a, const void *b)
-{
-    double x = *(const double *)a, y = *(const double *)b;
-    return x < y ? -1 : x > y;
-}
 
 /* Fill rows of model m (stride np) with the dispersed Sec. 4.3 nominal. */
 static void s_rows(const model_t *m, size_t np, double *in)
@@ -45,17 +26,16 @@ static void s_rows(const model_t *m, size_t np, double *in)
         double *r = in + i * np;
         model_defaults(m, r);
         r[FL_LATITUDE] = 44.2;
-        r[FL_MASS] = 1560.0 * (1 + 0.05 * (2 * s_uniform(&seed) - 1));
-        r[FL_DENSITY] = 1.2 * (1 + 0.3 * (2 * s_uniform(&seed) - 1));
-        r[FL_VELOCITY] = 9946.5 * (1 + 0.02 * (2 * s_uniform(&seed) - 1));
-        r[FL_FLIGHT_PATH] = -5.88 * (1 + 0.02 * (2 * s_uniform(&seed) - 1));
+        r[FL_MASS] = 1560.0 * (1 + 0.05 * (2 * bench_uniform(&seed) - 1));
+        r[FL_DENSITY] = 1.2 * (1 + 0.3 * (2 * bench_uniform(&seed) - 1));
+        r[FL_VELOCITY] = 9946.5 * (1 + 0.02 * (2 * bench_uniform(&seed) - 1));
+        r[FL_FLIGHT_PATH] = -5.88 * (1 + 0.02 * (2 * bench_uniform(&seed) - 1));
     }
 }
 
 static void s_report(const char *name, double *secs, int reps)
 {
-    qsort(secs, (size_t)reps, sizeof *secs, s_cmp);
-    double med = reps % 2 ? secs[reps / 2] : 0.5 * (secs[reps / 2 - 1] + secs[reps / 2]);
+    double med = bench_median(secs, reps, NULL, NULL);
     printf("%s: %.0f flights/s (%.1f us/flight, range %.1f..%.1f us; reference, no target)\n",
            name, NROWS / med, 1e6 * med / NROWS, 1e6 * secs[0] / NROWS,
            1e6 * secs[reps - 1] / NROWS);
@@ -63,9 +43,7 @@ static void s_report(const char *name, double *secs, int reps)
 
 int main(void)
 {
-    int reps = getenv("BENCH_REPS") ? atoi(getenv("BENCH_REPS")) : 5;
-    if (reps < 1 || reps > 1000)
-        reps = 5;
+    int reps = bench_reps(5, 1000);
     double *pin = malloc(NROWS * FL_NPARAMS * sizeof *pin);
     double *rin = malloc(NROWS * FL_NPARAMS * sizeof *rin);
     double *ein = malloc(NROWS * EDL_NPARAMS * sizeof *ein);
@@ -90,13 +68,13 @@ int main(void)
     }
     double steps = 0;
     for (int r = -1; r < reps; r++) {
-        double t0 = s_now(), t1, t2, t3;
+        double t0 = bench_now(), t1, t2, t3;
         model_run_batch(&flight_model, NROWS, pin, out, st);
-        t1 = s_now();
+        t1 = bench_now();
         model_run_batch(&flight_model, NROWS, rin, out, st);
-        t2 = s_now();
+        t2 = bench_now();
         model_run_batch(&edl_model, NROWS, ein, out, st);
-        t3 = s_now();
+        t3 = bench_now();
         if (r < 0) {
             for (size_t i = 0; i < NROWS; i++)
                 steps += out[i * EDL_NOUTPUTS + EDL_OUT_FLIGHT_TIME] / ein[EDL_DT];

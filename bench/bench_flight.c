@@ -13,6 +13,7 @@
  * are printed. The batch results are compared with the scalar ones
  * (memcmp). Output: "figure: value unit (target ..., met|missed)" lines,
  * read by scripts/bench. Environment: BENCH_REPS (default 7). */
+#include "bench/bench_util.h"
 #include "model/flight.h"
 #include "model/model.h"
 
@@ -20,24 +21,8 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <time.h>
 
 #define NROWS 20000
-
-static double s_now(void)
-{
-    struct timespec t;
-    clock_gettime(CLOCK_MONOTONIC, &t);
-    return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
-}
-
-/* A small deterministic generator (the workload must not depend on a
- * library's RNG version). */
-static double s_uniform(unsigned long long *x)
-{
-    *x = *x * 6364136223846793005ULL + 1442695040888963407ULL;
-    return (double)(*x >> 11) * 0x1p-53;
-}
 
 static void s_rows(double *in)
 {
@@ -45,12 +30,12 @@ static void s_rows(double *in)
     for (size_t i = 0; i < NROWS; i++) {
         double *r = in + i * FL_NPARAMS;
         model_defaults(&flight_model, r);
-        r[FL_LATITUDE] = 43.0 + 1.3 * (2 * s_uniform(&seed) - 1);
-        r[FL_VELOCITY] = 9000.0 * (1 + 0.02 * (2 * s_uniform(&seed) - 1));
-        r[FL_FLIGHT_PATH] = -5.8 * (1 + 0.02 * (2 * s_uniform(&seed) - 1));
-        r[FL_MASS] = 1560.0 * (1 + 0.05 * (2 * s_uniform(&seed) - 1));
-        r[FL_DENSITY] = 1.2 * (1 + 0.3 * (2 * s_uniform(&seed) - 1));
-        r[FL_DRAG] = 0.6679 * (1 + 0.05 * (2 * s_uniform(&seed) - 1));
+        r[FL_LATITUDE] = 43.0 + 1.3 * (2 * bench_uniform(&seed) - 1);
+        r[FL_VELOCITY] = 9000.0 * (1 + 0.02 * (2 * bench_uniform(&seed) - 1));
+        r[FL_FLIGHT_PATH] = -5.8 * (1 + 0.02 * (2 * bench_uniform(&seed) - 1));
+        r[FL_MASS] = 1560.0 * (1 + 0.05 * (2 * bench_uniform(&seed) - 1));
+        r[FL_DENSITY] = 1.2 * (1 + 0.3 * (2 * bench_uniform(&seed) - 1));
+        r[FL_DRAG] = 0.6679 * (1 + 0.05 * (2 * bench_uniform(&seed) - 1));
     }
 }
 
@@ -90,35 +75,13 @@ static void s_plain(size_t n, const double *in, double *out)
     }
 }
 
-static int s_cmp(const void *a, const void *b)
-{
-    double x = *(const double *)a, y = *(const double *)b;
-    return x < y ? -1 : x > y;
-}
-
-static double s_median(double *x, int n)
-{
-    qsort(x, (size_t)n, sizeof *x, s_cmp);
-    return n % 2 ? x[n / 2] : 0.5 * (x[n / 2 - 1] + x[n / 2]);
-}
-
-static void s_minmax(const double *x, int n, double *lo, double *hi)
-{
-    *lo = *hi = x[0];
-    for (int i = 1; i < n; i++) {
-        *lo = x[i] < *lo ? x[i] : *lo;
-        *hi = x[i] > *hi ? x[i] : *hi;
-    }
-}
-
 /* "name: F flights/s (U us/flight, range [a..b] us; ...)" from per-round
  * seconds. */
 static double s_report_rate(const char *name, double *secs, int reps, const char *target,
                             double want)
 {
     double lo, hi, med, rate;
-    s_minmax(secs, reps, &lo, &hi);
-    med = s_median(secs, reps);
+    med = bench_median(secs, reps, &lo, &hi);
     rate = NROWS / med;
     printf("%s: %.0f flights/s (%.2f us/flight, range %.2f..%.2f us", name, rate,
            1e6 * med / NROWS, 1e6 * lo / NROWS, 1e6 * hi / NROWS);
@@ -132,15 +95,14 @@ static double s_report_rate(const char *name, double *secs, int reps, const char
 static void s_report_ratio(const char *name, double *ratios, int reps, double want)
 {
     double lo, hi, med;
-    s_minmax(ratios, reps, &lo, &hi);
-    med = s_median(ratios, reps);
+    med = bench_median(ratios, reps, &lo, &hi);
     printf("%s: %.2f x (range %.2f..%.2f; target >= %.2f x, %s)\n", name, med, lo, hi, want,
            med >= want ? "met" : "missed");
 }
 
 int main(void)
 {
-    int reps = getenv("BENCH_REPS") ? atoi(getenv("BENCH_REPS")) : 7;
+    int reps = bench_reps(7, 1000);
     double *in = malloc(NROWS * FL_NPARAMS * sizeof *in);
     double *plain = malloc(NROWS * 4 * sizeof *plain);
     double *a = malloc(NROWS * FL_NOUTPUTS * sizeof *a);
@@ -150,8 +112,6 @@ int main(void)
     int identical = 1;
     double steps = 0;
 
-    if (reps < 1 || reps > 1000)
-        reps = 7;
     tp = calloc((size_t)reps, sizeof *tp);
     ts = calloc((size_t)reps, sizeof *ts);
     tb = calloc((size_t)reps, sizeof *tb);
@@ -163,13 +123,13 @@ int main(void)
     }
     s_rows(in);
     for (int r = -1; r < reps; r++) { /* r = -1: warm-up */
-        double t0 = s_now(), t1, t2, t3;
+        double t0 = bench_now(), t1, t2, t3;
         s_plain(NROWS, in, plain);
-        t1 = s_now();
+        t1 = bench_now();
         flight_run_batch_scalar(NROWS, in, a, sa);
-        t2 = s_now();
+        t2 = bench_now();
         flight_run_batch(NROWS, in, b, sb);
-        t3 = s_now();
+        t3 = bench_now();
         identical &= memcmp(a, b, NROWS * FL_NOUTPUTS * sizeof *a) == 0 &&
                      memcmp(sa, sb, NROWS * sizeof *sa) == 0;
         if (r < 0)
@@ -188,8 +148,7 @@ int main(void)
     s_report_rate("flight plain loop", tp, reps, NULL, 0);
     {
         /* the scalar kernel's target is relative: within 10 % of the loop */
-        double lo, hi, med = NROWS / s_median(ts, reps);
-        s_minmax(ts, reps, &lo, &hi);
+        double lo, hi, med = NROWS / bench_median(ts, reps, &lo, &hi);
         printf("flight scalar kernel: %.0f flights/s (%.2f us/flight, range %.2f..%.2f us)\n",
                med, 1e6 / med, 1e6 * lo / NROWS, 1e6 * hi / NROWS);
     }

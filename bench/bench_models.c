@@ -25,6 +25,7 @@
  * missed)" lines for scripts/bench. Environment: BENCH_REPS, and
  * BENCH_PLUGIN (the plug-in's manifest, default conf/models/borehole.json
  * from the source tree). */
+#include "bench/bench_util.h"
 #include "base/err.h"
 #include "model/manifest.h"
 #include "model/model.h"
@@ -36,7 +37,6 @@
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
-#include <time.h>
 #include <unistd.h>
 
 #define BATCH 1000
@@ -45,33 +45,6 @@
 #define PLUGIN_ROWS 200000
 #define PLUGIN_PASSES 20
 #define MAXREPS 50
-
-static double s_now(void)
-{
-    struct timespec t;
-    clock_gettime(CLOCK_MONOTONIC, &t);
-    return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
-}
-
-static double s_uniform(unsigned long long *x)
-{
-    *x = *x * 6364136223846793005ULL + 1442695040888963407ULL;
-    return (double)(*x >> 11) * 0x1p-53;
-}
-
-static int s_cmp(const void *a, const void *b)
-{
-    double x = *(const double *)a, y = *(const double *)b;
-    return x < y ? -1 : x > y;
-}
-
-static double s_median(double *v, int n, double *lo, double *hi)
-{
-    qsort(v, (size_t)n, sizeof *v, s_cmp);
-    *lo = v[0];
-    *hi = v[n - 1];
-    return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
 
 /* ---- the borehole function, built in (the plug-in's twin) ----
  * Water flow through a borehole (Harper and Gupta 1983; Morris, Mitchell
@@ -141,7 +114,7 @@ static double s_fly(model_runner *r, const model_t *m, size_t rows, const double
 {
     static int status[BATCH];
     static char reason[BATCH * MODEL_REASON_MAX];
-    double t0 = s_now();
+    double t0 = bench_now();
     *bad = 0;
     for (size_t i = 0; i < rows; i += BATCH) {
         size_t n = rows - i < BATCH ? rows - i : BATCH;
@@ -153,13 +126,13 @@ static double s_fly(model_runner *r, const model_t *m, size_t rows, const double
                 (*bad)++;
             }
     }
-    return s_now() - t0;
+    return bench_now() - t0;
 }
 
 static void s_figure(const char *name, double *v, int n, const char *unit, const char *cmp,
                      double want)
 {
-    double lo, hi, med = s_median(v, n, &lo, &hi);
+    double lo, hi, med = bench_median(v, n, &lo, &hi);
     int met = strcmp(cmp, ">=") == 0 ? med >= want : med <= want;
     printf("%s: %.4g %s (range %.4g..%.4g; ", name, med, unit, lo, hi);
     if (cmp[0])
@@ -170,9 +143,7 @@ static void s_figure(const char *name, double *v, int n, const char *unit, const
 
 int main(void)
 {
-    int reps = getenv("BENCH_REPS") ? atoi(getenv("BENCH_REPS")) : 5;
-    if (reps < 1 || reps > MAXREPS)
-        reps = 5;
+    int reps = bench_reps(5, MAXREPS);
     snprintf(s_dir, sizeof s_dir, "%s/bench_models.XXXXXX",
              getenv("TMPDIR") && getenv("TMPDIR")[0] == '/' ? getenv("TMPDIR") : "/tmp");
     if (!mkdtemp(s_dir)) {
@@ -191,7 +162,7 @@ int main(void)
     }
     unsigned long long seed = 20261217;
     for (size_t i = 0; i < LINES_ROWS; i++)
-        in[i] = 2 * s_uniform(&seed) - 1;
+        in[i] = 2 * bench_uniform(&seed) - 1;
 
     const char *io = "\"inputs\": [{\"name\": \"x\", \"default\": 0}], "
                      "\"outputs\": [{\"name\": \"y\"}], ";
@@ -257,7 +228,7 @@ int main(void)
     for (size_t i = 0; i < PLUGIN_ROWS; i++)
         for (size_t j = 0; j < 8; j++) {
             const model_param *p = &s_bh_in[j];
-            bin[i * 8 + j] = p->min + (p->max - p->min) * s_uniform(&seed);
+            bin[i * 8 + j] = p->min + (p->max - p->min) * bench_uniform(&seed);
         }
     for (int k = -1; k < reps; k++) {
         double tb = 0, tp = 0;
@@ -304,7 +275,7 @@ int main(void)
         /* all rounds' time together: a burst of load on this shared
          * machine lands on one pass of one of the two, and weighs less */
         double lo, hi;
-        s_median(rr, reps, &lo, &hi);
+        bench_median(rr, reps, &lo, &hi);
         printf("plug-in / built-in time per row: %.3f x (all rounds; per round %.3f..%.3f; "
                "target <= 1.05 x, %s)\n", sp / sb, lo, hi, sp / sb <= 1.05 ? "met" : "missed");
         s_figure("plug-in / built-in, back-to-back pairs", pr, npr, "x", "", 0);

@@ -3,13 +3,13 @@
  * 22 inputs per row), generated in chunks of 1000 as the broker does;
  * also LHS, the robust L9 x L27 and a Sobol-point QMC study. Prints
  * "rows generated: N rows/s" for the MC study first. */
+#include "bench/bench_util.h"
 #include "base/err.h"
 #include "core/study.h"
 
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <time.h>
 
 #define FACTORS                                                                        \
     "\"factors\":[{\"name\":\"density\",\"dist\":\"normal\",\"three_sigma_pct\":30},"  \
@@ -21,13 +21,6 @@
     "{\"name\":\"latitude\",\"dist\":\"normal\",\"sigma\":0.05},"                      \
     "{\"name\":\"azimuth\",\"dist\":\"normal\",\"three_sigma_pct\":1},"                \
     "{\"name\":\"longitude\",\"dist\":\"normal\",\"sigma\":0.1}]"
-
-static double s_now(void)
-{
-    struct timespec t;
-    clock_gettime(CLOCK_MONOTONIC, &t);
-    return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
-}
 
 static double s_rate(const char *spec, double *sink)
 {
@@ -43,7 +36,7 @@ static double s_rate(const char *spec, double *sink)
     n = study_nrows(s);
     np = study_model(s)->nparams;
     in = malloc(sizeof(double) * np * chunk);
-    t0 = s_now();
+    t0 = bench_now();
     for (uint64_t first = 0; first < n; first += chunk) {
         size_t m = (size_t)(n - first < chunk ? n - first : chunk);
         if (study_rows(s, first, m, in, err, sizeof err)) {
@@ -52,7 +45,7 @@ static double s_rate(const char *spec, double *sink)
         }
         *sink += in[0];
     }
-    t = s_now() - t0;
+    t = bench_now() - t0;
     free(in);
     study_destroy(&s);
     return (double)n / t;
