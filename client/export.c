@@ -7,6 +7,7 @@
 #include "client/rpc_json.h"
 #include "num/heap.h"
 
+#include <errno.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -199,10 +200,10 @@ int export_varying(rpc_t *r, uint64_t study, unsigned char **vary, size_t *nin)
     return rc;
 }
 
-/* ---- CSV ------------------------------------------------------------ */
+/* ---- one writer for both formats ------------------------------------ */
 
 /* A column's last text: nominal inputs repeat on every row, their text is
- * reused instead of formatted again. */
+ * reused instead of formatted again (CSV). */
 typedef struct {
     double last;
     int have;
@@ -210,17 +211,86 @@ typedef struct {
     char text[DTOA_BUFSIZE];
 } s_cell;
 
+typedef struct s_writer s_writer;
+
+/* What a format adds to the shared page loop: its header once the columns
+ * are known (from the first page), each row, and its closing text after
+ * the last page when every page went well. */
 typedef struct {
+    const char *what; /* "CSV", "JSON": for messages */
+    int (*start)(s_writer *w, const proto_msg *first);
+    int (*row)(s_writer *w, const proto_rows *r, size_t i);
+    void (*finish)(s_writer *w);
+} s_format;
+
+struct s_writer {
+    const s_format *fmt;
     FILE *f;
     const export_opts *o;
     const unsigned char *vary;
     export_col *cols;
     size_t ncols;
-    s_cell *cell;
-    char *line;
-    size_t cap;
+    size_t nrows;
+    int opened;
     int state;
-} s_csv_ctx;
+    s_cell *cell; /* CSV: per column */
+    char *line;   /* CSV: one line */
+    size_t cap;
+};
+
+static int s_page(void *ud, const proto_msg *m, int first)
+{
+    s_writer *w = ud;
+    char err[TS_ERRLEN];
+    int rc;
+
+    if (first) {
+        w->state = m->info.state;
+        if (export_columns(&m->rows, w->o, w->vary, &w->cols, &w->ncols, err, sizeof err) != TS_OK) {
+            fprintf(stderr, "tsimoa results: %s\n", err);
+            return TS_EXIT_USAGE;
+        }
+        if ((rc = w->fmt->start(w, m)) != TS_EXIT_OK)
+            return rc;
+        w->opened = 1;
+    }
+    for (size_t i = 0; i < m->rows.n; i++)
+        if ((rc = w->fmt->row(w, &m->rows, i)) != TS_EXIT_OK)
+            return rc;
+    return TS_EXIT_OK;
+}
+
+static int s_export(rpc_t *r, uint64_t study, const export_opts *o, FILE *f, const s_format *fmt)
+{
+    unsigned char *vary = NULL;
+    size_t nin = 0;
+    int rc;
+    static char obuf[1 << 20];
+
+    setvbuf(f, obuf, _IOFBF, sizeof obuf);
+    heap_keep_large(); /* pages of megabytes, freed and taken again (num/heap.h) */
+    if (o->varying && (rc = export_varying(r, study, &vary, &nin)) != TS_EXIT_OK)
+        return rc;
+    s_writer w = {.fmt = fmt, .f = f, .o = o, .vary = vary};
+    rc = rpc_results_each(r, study, s_page, &w);
+    /* a page that failed half-way leaves the document open: a reader
+     * sees it is cut short, and the exit status says why */
+    if (w.opened && rc == TS_EXIT_OK && fmt->finish)
+        fmt->finish(&w);
+    if (fflush(f) != 0 && rc == TS_EXIT_OK) {
+        fprintf(stderr, "tsimoa results: writing the %s: %s\n", fmt->what, strerror(errno));
+        rc = TS_EXIT_FAIL;
+    }
+    if (rc == TS_EXIT_OK && (w.state == PROTO_FAILED || w.state == PROTO_CANCELLED_STATE))
+        rc = TS_EXIT_FAIL; /* as `results`: the rows it stored, and the answer is no */
+    free(w.cols);
+    free(w.cell);
+    free(w.line);
+    free(vary);
+    return rc;
+}
+
+/* ---- CSV ------------------------------------------------------------ */
 
 static size_t s_csv_text(char *p, const char *s) /* a quoted field when needed */
 {
@@ -240,100 +310,74 @@ static size_t s_csv_text(char *p, const char *s) /* a quoted field when needed *
     return n;
 }
 
-static int s_csv_page(void *ud, const proto_msg *m, int first)
+static int s_csv_start(s_writer *c, const proto_msg *first)
 {
-    s_csv_ctx *c = ud;
-    const proto_rows *r = &m->rows;
-    char err[TS_ERRLEN];
-
-    if (first) {
-        c->state = m->info.state;
-        if (export_columns(r, c->o, c->vary, &c->cols, &c->ncols, err, sizeof err) != TS_OK) {
-            fprintf(stderr, "tsimoa results: %s\n", err);
-            return TS_EXIT_USAGE;
-        }
-        c->cell = calloc(c->ncols ? c->ncols : 1, sizeof *c->cell);
-        /* a line: every number at most DTOA_BUFSIZE, a reason quoted at most twice its size */
-        c->cap = c->ncols * (DTOA_BUFSIZE + 1) + 2 * PROTO_MAX_REASON + 2 * 80 * c->ncols + 64;
-        c->line = malloc(c->cap);
-        if (!c->cell || !c->line) {
-            fprintf(stderr, "tsimoa results: out of memory\n");
-            return TS_EXIT_FAIL;
-        }
-        size_t o = 0;
-        for (size_t k = 0; k < c->ncols; k++) {
-            if (k)
-                c->line[o++] = ',';
-            o += s_csv_text(c->line + o, c->cols[k].name);
-        }
-        c->line[o++] = '\n';
-        fwrite(c->line, 1, o, c->f);
+    (void)first;
+    c->cell = calloc(c->ncols ? c->ncols : 1, sizeof *c->cell);
+    /* a line: every number at most DTOA_BUFSIZE, a reason quoted at most twice its size */
+    c->cap = c->ncols * (DTOA_BUFSIZE + 1) + 2 * PROTO_MAX_REASON + 2 * 80 * c->ncols + 64;
+    c->line = malloc(c->cap);
+    if (!c->cell || !c->line) {
+        fprintf(stderr, "tsimoa results: out of memory\n");
+        return TS_EXIT_FAIL;
     }
-    for (size_t i = 0; i < r->n; i++) {
-        const char *st = r->status ? r->status[i] : NULL;
-        size_t o = 0;
-        for (size_t k = 0; k < c->ncols; k++) {
-            const export_col *col = &c->cols[k];
-            if (k)
-                c->line[o++] = ',';
-            switch (col->kind) {
-            case EXPORT_ROW:
-                o += (size_t)sprintf(c->line + o, "%llu", (unsigned long long)r->row[i]);
-                break;
-            case EXPORT_STATUS:
-                o += s_csv_text(c->line + o, st ? st : "ok");
-                break;
-            case EXPORT_REASON:
-                if (st && r->reason && r->reason[i])
-                    o += s_csv_text(c->line + o, r->reason[i]);
-                break;
-            default: {
-                double x = col->kind == EXPORT_IN ? r->in[i * r->nin + col->j]
-                                                  : r->out[i * r->nout + col->j];
-                s_cell *ce = &c->cell[k];
-                if (!ce->have || memcmp(&ce->last, &x, sizeof x) != 0) {
-                    ce->len = export_number(x, ce->text, 0);
-                    ce->last = x;
-                    ce->have = 1;
-                }
-                memcpy(c->line + o, ce->text, ce->len);
-                o += ce->len;
+    size_t o = 0;
+    for (size_t k = 0; k < c->ncols; k++) {
+        if (k)
+            c->line[o++] = ',';
+        o += s_csv_text(c->line + o, c->cols[k].name);
+    }
+    c->line[o++] = '\n';
+    fwrite(c->line, 1, o, c->f);
+    return TS_EXIT_OK;
+}
+
+static int s_csv_row(s_writer *c, const proto_rows *r, size_t i)
+{
+    const char *st = r->status ? r->status[i] : NULL;
+    size_t o = 0;
+    for (size_t k = 0; k < c->ncols; k++) {
+        const export_col *col = &c->cols[k];
+        if (k)
+            c->line[o++] = ',';
+        switch (col->kind) {
+        case EXPORT_ROW:
+            o += (size_t)sprintf(c->line + o, "%llu", (unsigned long long)r->row[i]);
+            break;
+        case EXPORT_STATUS:
+            o += s_csv_text(c->line + o, st ? st : "ok");
+            break;
+        case EXPORT_REASON:
+            if (st && r->reason && r->reason[i])
+                o += s_csv_text(c->line + o, r->reason[i]);
+            break;
+        default: {
+            double x = col->kind == EXPORT_IN ? r->in[i * r->nin + col->j]
+                                              : r->out[i * r->nout + col->j];
+            s_cell *ce = &c->cell[k];
+            if (!ce->have || memcmp(&ce->last, &x, sizeof x) != 0) {
+                ce->len = export_number(x, ce->text, 0);
+                ce->last = x;
+                ce->have = 1;
             }
-            }
+            memcpy(c->line + o, ce->text, ce->len);
+            o += ce->len;
         }
-        c->line[o++] = '\n';
-        if (fwrite(c->line, 1, o, c->f) != o) {
-            perror("tsimoa results: writing the CSV");
-            return TS_EXIT_FAIL;
         }
+    }
+    c->line[o++] = '\n';
+    if (fwrite(c->line, 1, o, c->f) != o) {
+        perror("tsimoa results: writing the CSV");
+        return TS_EXIT_FAIL;
     }
     return TS_EXIT_OK;
 }
 
+static const s_format s_csv = { "CSV", s_csv_start, s_csv_row, NULL };
+
 int export_csv(rpc_t *r, uint64_t study, const export_opts *o, FILE *f)
 {
-    unsigned char *vary = NULL;
-    size_t nin = 0;
-    int rc = TS_EXIT_OK;
-    static char obuf[1 << 20];
-
-    setvbuf(f, obuf, _IOFBF, sizeof obuf);
-    heap_keep_large(); /* pages of megabytes, freed and taken again (num/heap.h) */
-    if (o->varying && (rc = export_varying(r, study, &vary, &nin)) != TS_EXIT_OK)
-        return rc;
-    s_csv_ctx c = {.f = f, .o = o, .vary = vary};
-    rc = rpc_results_each(r, study, s_csv_page, &c);
-    if (fflush(f) != 0 && rc == TS_EXIT_OK) {
-        perror("tsimoa results: writing the CSV");
-        rc = TS_EXIT_FAIL;
-    }
-    if (rc == TS_EXIT_OK && (c.state == PROTO_FAILED || c.state == PROTO_CANCELLED_STATE))
-        rc = TS_EXIT_FAIL; /* as `results`: the rows it stored, and the answer is no */
-    free(c.cols);
-    free(c.cell);
-    free(c.line);
-    free(vary);
-    return rc;
+    return s_export(r, study, o, f, &s_csv);
 }
 
 /* ---- JSON ----------------------------------------------------------- */
@@ -355,18 +399,7 @@ static void s_json_str(FILE *f, const char *s)
     putc('"', f);
 }
 
-typedef struct {
-    FILE *f;
-    const export_opts *o;
-    const unsigned char *vary;
-    export_col *cols;
-    size_t ncols;
-    size_t nrows;
-    int opened;
-    int state;
-} s_json_ctx;
-
-static void s_json_members(s_json_ctx *c, const proto_rows *r, size_t i, int kind,
+static void s_json_members(s_writer *c, const proto_rows *r, size_t i, int kind,
                            const char *key)
 {
     char num[DTOA_BUFSIZE];
@@ -391,73 +424,48 @@ static void s_json_members(s_json_ctx *c, const proto_rows *r, size_t i, int kin
         putc('}', c->f);
 }
 
-static int s_json_page(void *ud, const proto_msg *m, int first)
+static int s_json_start(s_writer *c, const proto_msg *m)
 {
-    s_json_ctx *c = ud;
-    const proto_rows *r = &m->rows;
-    char err[TS_ERRLEN];
-
-    if (first) {
-        c->state = m->info.state;
-        if (export_columns(r, c->o, c->vary, &c->cols, &c->ncols, err, sizeof err) != TS_OK) {
-            fprintf(stderr, "tsimoa results: %s\n", err);
-            return TS_EXIT_USAGE;
-        }
-        cJSON *st = rpc_json_study(&m->info);
-        char *sj = st ? cJSON_PrintUnformatted(st) : NULL;
-        char *tj = m->tables ? cJSON_PrintUnformatted(m->tables) : NULL;
-        cJSON_Delete(st);
-        if (!sj || (m->tables && !tj)) {
-            free(sj);
-            free(tj);
-            fprintf(stderr, "tsimoa: out of memory building the JSON output\n");
-            return TS_EXIT_FAIL;
-        }
-        fprintf(c->f, "{\n\"study\": %s,\n\"tables\": %s,\n\"rows\": [", sj, tj ? tj : "null");
+    cJSON *st = rpc_json_study(&m->info);
+    char *sj = st ? cJSON_PrintUnformatted(st) : NULL;
+    char *tj = m->tables ? cJSON_PrintUnformatted(m->tables) : NULL;
+    cJSON_Delete(st);
+    if (!sj || (m->tables && !tj)) {
         free(sj);
         free(tj);
-        c->opened = 1;
+        fprintf(stderr, "tsimoa: out of memory building the JSON output\n");
+        return TS_EXIT_FAIL;
     }
-    for (size_t i = 0; i < r->n; i++) {
-        const char *st = r->status ? r->status[i] : NULL;
-        fprintf(c->f, "%s\n{\"row\": %llu, \"status\": ", c->nrows++ ? "," : "",
-                (unsigned long long)r->row[i]);
-        s_json_str(c->f, st ? st : "ok");
-        if (st && r->reason && r->reason[i]) {
-            fputs(", \"reason\": ", c->f);
-            s_json_str(c->f, r->reason[i]);
-        }
-        s_json_members(c, r, i, EXPORT_IN, "inputs");
-        s_json_members(c, r, i, EXPORT_OUT, "outputs");
-        putc('}', c->f);
-    }
+    fprintf(c->f, "{\n\"study\": %s,\n\"tables\": %s,\n\"rows\": [", sj, tj ? tj : "null");
+    free(sj);
+    free(tj);
     return TS_EXIT_OK;
 }
 
+static int s_json_row(s_writer *c, const proto_rows *r, size_t i)
+{
+    const char *st = r->status ? r->status[i] : NULL;
+    fprintf(c->f, "%s\n{\"row\": %llu, \"status\": ", c->nrows++ ? "," : "",
+            (unsigned long long)r->row[i]);
+    s_json_str(c->f, st ? st : "ok");
+    if (st && r->reason && r->reason[i]) {
+        fputs(", \"reason\": ", c->f);
+        s_json_str(c->f, r->reason[i]);
+    }
+    s_json_members(c, r, i, EXPORT_IN, "inputs");
+    s_json_members(c, r, i, EXPORT_OUT, "outputs");
+    putc('}', c->f);
+    return TS_EXIT_OK;
+}
+
+static void s_json_finish(s_writer *c)
+{
+    fputs("\n]\n}\n", c->f);
+}
+
+static const s_format s_json = { "JSON", s_json_start, s_json_row, s_json_finish };
+
 int export_json(rpc_t *r, uint64_t study, const export_opts *o, FILE *f)
 {
-    unsigned char *vary = NULL;
-    size_t nin = 0;
-    int rc;
-    static char obuf[1 << 20];
-
-    setvbuf(f, obuf, _IOFBF, sizeof obuf);
-    heap_keep_large(); /* pages of megabytes, freed and taken again (num/heap.h) */
-    if (o->varying && (rc = export_varying(r, study, &vary, &nin)) != TS_EXIT_OK)
-        return rc;
-    s_json_ctx c = {.f = f, .o = o, .vary = vary};
-    rc = rpc_results_each(r, study, s_json_page, &c);
-    /* a page that failed half-way leaves the document open: a reader
-     * sees it is cut short, and the exit status says why */
-    if (c.opened && rc == TS_EXIT_OK)
-        fputs("\n]\n}\n", f);
-    if (fflush(f) != 0 && rc == TS_EXIT_OK) {
-        perror("tsimoa results: writing the JSON");
-        rc = TS_EXIT_FAIL;
-    }
-    if (rc == TS_EXIT_OK && (c.state == PROTO_FAILED || c.state == PROTO_CANCELLED_STATE))
-        rc = TS_EXIT_FAIL;
-    free(c.cols);
-    free(vary);
-    return rc;
+    return s_export(r, study, o, f, &s_json);
 }
