@@ -252,6 +252,29 @@ static int s_sn_from_study(const study_sn *in, sn_spec *out)
     return 0;
 }
 
+/* The interactions of an (inner) array as ANOVA rows over their columns
+ * (Taguchi's tables, study.h): fac[q] with levels in lv[2 q N ..], names
+ * "A x B" in iname[q]. */
+static void s_inter_factors(const study_design *d, const study_analysis *an, int *lv,
+                            anova_factor *fac, char (*iname)[2 * STUDY_NAME_MAX + 4])
+{
+    size_t N = (size_t)d->runs;
+    for (size_t q = 0; an && q < an->ninter; q++) {
+        int *l1 = lv + 2 * q * N, *l2 = l1 + N;
+        snprintf(iname[q], sizeof iname[q], "%s x %s", d->factors[an->inter_factor[q][0]].name,
+                 d->factors[an->inter_factor[q][1]].name);
+        for (size_t r = 0; r < N; r++) {
+            l1[r] = d->cells[r * (size_t)d->ncols + (size_t)an->inter_col[q][0]] + 1;
+            if (an->inter_ncols[q] > 1)
+                l2[r] = d->cells[r * (size_t)d->ncols + (size_t)an->inter_col[q][1]] + 1;
+        }
+        fac[q].name = iname[q];
+        fac[q].level = l1;
+        fac[q].level2 = an->inter_ncols[q] > 1 ? l2 : NULL;
+        fac[q].interaction = 1;
+    }
+}
+
 /* --- sections by kind ---------------------------------------------------- */
 
 static void s_section_oa(const study_t *s, const double *out, const int *status, cJSON *sec,
@@ -279,21 +302,7 @@ static void s_section_oa(const study_t *s, const double *out, const int *status,
         fac[f].name = d->factors[f].name;
         fac[f].level = lv + f * N;
     }
-    /* interactions: a row over their columns (Taguchi's tables, study.h) */
-    for (size_t q = 0; q < ni; q++) {
-        int *l1 = lv + (nf + 2 * q) * N, *l2 = l1 + N;
-        snprintf(iname[q], sizeof iname[q], "%s x %s", d->factors[an->inter_factor[q][0]].name,
-                 d->factors[an->inter_factor[q][1]].name);
-        for (size_t r = 0; r < N; r++) {
-            l1[r] = d->cells[r * (size_t)d->ncols + (size_t)an->inter_col[q][0]] + 1;
-            if (an->inter_ncols[q] > 1)
-                l2[r] = d->cells[r * (size_t)d->ncols + (size_t)an->inter_col[q][1]] + 1;
-        }
-        fac[nf + q].name = iname[q];
-        fac[nf + q].level = l1;
-        fac[nf + q].level2 = an->inter_ncols[q] > 1 ? l2 : NULL;
-        fac[nf + q].interaction = 1;
-    }
+    s_inter_factors(d, an, lv + nf * N, fac + nf, iname);
     s_pool_flags(an, d->factors, nf, pool, rep, 1);
     o.pool = pool;
     o.auto_pool = an ? an->pool_auto : 0;
@@ -347,21 +356,64 @@ out:
     free(iname);
 }
 
+/* A robust study's probability-weighted mean of response idx at each
+ * inner row: the outer rows weighed by the noise levels' weights. */
+static void s_robust_weighted(const study_t *s, const double *out, int idx, const char *name,
+                              cJSON *sec, cJSON *rep)
+{
+    size_t ni = (size_t)study_n_inner(s), no = (size_t)study_n_outer(s);
+    size_t nout = study_model(s)->noutputs;
+    double *y = calloc(no + 1, sizeof *y);
+    cJSON *w = cJSON_CreateObject(), *rows = w ? cJSON_AddArrayToObject(w, "rows") : NULL;
+    char err[TS_ERRLEN];
+    if (!y || !rows) {
+        report_int_note(rep, "out of memory: no weighted mean of %s", name);
+        goto out;
+    }
+    cJSON_AddStringToObject(w, "kind", "weighted_mean");
+    cJSON_AddStringToObject(w, "response", name);
+    cJSON_AddNumberToObject(w, "runs", (double)no);
+    for (size_t r = 0; r < ni; r++) {
+        double wm, plain = 0;
+        cJSON *o;
+        for (size_t j = 0; j < no; j++) {
+            y[j] = out[(r * no + j) * nout + (size_t)idx];
+            plain += y[j] / (double)no;
+        }
+        if (study_weighted_mean(s, y, &wm, err, sizeof err) != TS_OK) {
+            report_int_note(rep, "weighted mean of %s at inner row %zu is unavailable: %s", name,
+                            r + 1, err);
+            goto out;
+        }
+        o = cJSON_CreateObject();
+        cJSON_AddNumberToObject(o, "row", (double)(r + 1));
+        cJSON_AddNumberToObject(o, "mean", wm);
+        cJSON_AddNumberToObject(o, "unweighted_mean", plain);
+        cJSON_AddItemToArray(rows, o);
+    }
+    cJSON_AddItemToArray(sec, w);
+    w = NULL;
+out:
+    cJSON_Delete(w);
+    free(y);
+}
+
 static void s_section_robust(const study_t *s, const double *out, cJSON *sec, cJSON *rep)
 {
     const study_design *inner = study_get_inner(s);
     const study_analysis *an = study_get_analysis(s);
     const model_t *m = study_model(s);
     size_t ni = (size_t)study_n_inner(s), no = (size_t)study_n_outer(s), nf = inner->nfactors;
-    size_t nout = m->noutputs;
-    int *lv = calloc(nf * ni + 1, sizeof *lv), *tmp = calloc(nf + 1, sizeof *tmp);
+    size_t nout = m->noutputs, nx = an ? an->ninter : 0;
+    int *lv = calloc((nf + 2 * nx) * ni + 1, sizeof *lv), *tmp = calloc(nf + 1, sizeof *tmp);
     double *vals = calloc(ni * no + 1, sizeof *vals);
     const double **rows = calloc(ni + 1, sizeof *rows);
     size_t *ny = calloc(ni + 1, sizeof *ny);
-    anova_factor *fac = calloc(nf + 1, sizeof *fac);
-    unsigned char *pool = calloc(nf + 1, 1);
+    anova_factor *fac = calloc(nf + nx + 1, sizeof *fac);
+    unsigned char *pool = calloc(nf + nx + 1, 1);
+    char (*iname)[2 * STUDY_NAME_MAX + 4] = calloc(nx + 1, sizeof *iname);
 
-    if (!lv || !tmp || !vals || !rows || !ny || !fac || !pool) {
+    if (!lv || !tmp || !vals || !rows || !ny || !fac || !pool || !iname) {
         report_int_note(rep, "out of memory: no robust tables");
         goto out;
     }
@@ -374,6 +426,7 @@ static void s_section_robust(const study_t *s, const double *out, cJSON *sec, cJ
         fac[f].name = inner->factors[f].name;
         fac[f].level = lv + f * ni;
     }
+    s_inter_factors(inner, an, lv + nf * ni, fac + nf, iname);
     s_pool_flags(an, inner->factors, nf, pool, rep, 0);
     for (size_t i = 0; i < study_nresponses(s); i++) {
         const char *name = study_response(s, i);
@@ -420,6 +473,8 @@ static void s_section_robust(const study_t *s, const double *out, cJSON *sec, cJ
         if (dropped)
             report_int_note(rep, "robust tables of %s: %zu outer flights without a value were left out",
                    name, dropped);
+        if (an && an->weighted_mean)
+            s_robust_weighted(s, out, idx, name, sec, rep);
         memset(&in, 0, sizeof in);
         in.nrows = ni;
         in.nfactors = nf;
@@ -429,6 +484,8 @@ static void s_section_robust(const study_t *s, const double *out, cJSON *sec, cJ
         in.nsn = nsn;
         in.sn = sn;
         in.target = target;
+        in.ninter = nx;
+        in.inter = fac + nf;
         in.anova.pool = pool;
         in.anova.auto_pool = an ? an->pool_auto : 0;
         in.anova.alpha = (an && isfinite(an->pool_alpha) && an->pool_alpha > 0) ? an->pool_alpha : 0.05;
@@ -471,6 +528,7 @@ out:
     free(ny);
     free(fac);
     free(pool);
+    free(iname);
 }
 
 static void s_section_taylor(const study_t *s, const double *out, cJSON *sec, cJSON *rep)

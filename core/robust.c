@@ -43,8 +43,8 @@ void robust_destroy(robust_result **rp)
 }
 
 /* Fill table t from the characteristic's values v[nrows]. */
-static int s_table(robust_result *r, const robust_input *in, robust_table *t, const double *v,
-                   char *err, size_t errlen)
+static int s_table(robust_result *r, const robust_input *in, const anova_factor *afac,
+                   robust_table *t, const double *v, char *err, size_t errlen)
 {
     size_t nf = r->nfactors;
     int rc;
@@ -62,7 +62,7 @@ static int s_table(robust_result *r, const robust_input *in, robust_table *t, co
             return TS_OK;
         }
     }
-    rc = anova_compute(v, r->nrows, in->factors, nf, &in->anova, &t->anova, t->anova_err,
+    rc = anova_compute(v, r->nrows, afac, nf + in->ninter, &in->anova, &t->anova, t->anova_err,
                        sizeof t->anova_err);
     if (rc) {
         /* the design was checked with the means; a failure here is the data */
@@ -112,6 +112,7 @@ int robust_compute(const robust_input *in, robust_result **out, char *err, size_
 {
     robust_result *r;
     double *v = NULL;
+    anova_factor *afac = NULL;
     int rc = TS_ENOMEM;
     size_t nr = in->nrows, nf = in->nfactors;
 
@@ -135,14 +136,19 @@ int robust_compute(const robust_input *in, robust_result **out, char *err, size_
     r->sn = calloc(nr * (in->nsn + 1), sizeof *r->sn);
     r->sn_label = calloc(in->nsn + 1, sizeof *r->sn_label);
     r->tables = calloc(r->nchar, sizeof *r->tables);
+    /* the ANOVA's rows: the factors, then the interactions */
+    afac = calloc(nf + in->ninter, sizeof *afac);
     v = calloc(nr, sizeof *v);
     if (!r->factor || !r->level || !r->n || !r->mean || !r->sd || !r->sn || !r->sn_label ||
-        !r->tables || !v) {
+        !r->tables || !afac || !v) {
         rc = ts_err(err, errlen, TS_ENOMEM, "out of memory in the robust analysis");
         goto fail;
     }
     for (size_t a = 0; a < nf; a++)
         snprintf(r->factor[a], sizeof r->factor[a], "%s", in->factors[a].name ? in->factors[a].name : "");
+    memcpy(afac, in->factors, nf * sizeof *afac);
+    if (in->ninter)
+        memcpy(afac + nf, in->inter, in->ninter * sizeof *afac);
     for (size_t s = 0; s < in->nsn; s++)
         sn_label(&in->sn[s], r->sn_label[s], sizeof r->sn_label[s]);
 
@@ -183,7 +189,7 @@ int robust_compute(const robust_input *in, robust_result **out, char *err, size_
     /* the design check, with the row means */
     {
         anova_result *probe = NULL;
-        rc = anova_compute(r->mean, nr, in->factors, nf, &in->anova, &probe, err, errlen);
+        rc = anova_compute(r->mean, nr, afac, nf + in->ninter, &in->anova, &probe, err, errlen);
         anova_destroy(&probe);
         if (rc)
             goto fail;
@@ -205,7 +211,7 @@ int robust_compute(const robust_input *in, robust_result **out, char *err, size_
             for (size_t i = 0; i < nr; i++)
                 v[i] = r->sn[i * in->nsn + s];
         }
-        rc = s_table(r, in, t, v, err, errlen);
+        rc = s_table(r, in, afac, t, v, err, errlen);
         if (rc)
             goto fail;
         if (!t->available && !t->why[0])
@@ -214,10 +220,12 @@ int robust_compute(const robust_input *in, robust_result **out, char *err, size_
                      t->name);
     }
     free(v);
+    free(afac);
     *out = r;
     return TS_OK;
 fail:
     free(v);
+    free(afac);
     robust_destroy(&r);
     return rc;
 }

@@ -8,6 +8,10 @@
  * each table recommends (largest SN, smallest sigma, mean closest to the
  * target when one is given); the additive-model prediction at any level
  * combination: grand mean + sum over factors of (level mean - grand mean).
+ * Interactions of control factors (on the inner array's interaction
+ * columns) are rows of each ANOVA, after the factors; the response tables
+ * and the prediction stay the main-effects model (their error is what the
+ * factors and interactions leave).
  * Pure: no I/O, no globals. */
 #ifndef TS_ROBUST_H
 #define TS_ROBUST_H
@@ -27,6 +31,9 @@ typedef struct {
     const sn_spec *sn;            /* SN ratios to compute, e.g. ntb:33.7, ntb:33.3 */
     double target;                /* target of the mean for its recommendation; NaN: none */
     anova_opts anova;             /* pooling for the characteristics' ANOVA */
+    size_t ninter;                /* interactions of control factors (anova_factor with */
+    const anova_factor *inter;    /* interaction set): rows of each ANOVA after the factors,
+                                     not in the response tables or the prediction */
 } robust_input;
 
 /* One response table: a characteristic's level means per factor. */
@@ -57,7 +64,8 @@ typedef struct {
     robust_table *tables;        /* nchar = 2 + nsn: mean, sd, each SN */
 } robust_result;
 
-/* TS_EINVAL when the inner design is refused (see anova_compute), a row
+/* TS_EINVAL when the inner design is refused (see anova_compute: an
+ * interaction's columns must be orthogonal to the factors), a row
  * has fewer than 2 values, or a value is not finite. An SN that is
  * unbounded in some row makes that characteristic unavailable, with the
  * reason, rather than failing the whole analysis. */

@@ -137,10 +137,10 @@ typedef struct {
     char pool[STUDY_MAX_FACTORS][STUDY_NAME_MAX];
     size_t nsn;
     study_sn sn[8];
-    int weighted_mean;                  /* oa: report the level-weighted mean */
-    /* oa: two-factor interactions, each on the columns Taguchi's
-     * interaction tables give it (1 column on a 2-level array, 2 on a
-     * 3-level one; 0-based) */
+    int weighted_mean;                  /* oa, robust: report the level-weighted mean */
+    /* oa, robust (control factors on the inner array): two-factor
+     * interactions, each on the columns Taguchi's interaction tables give
+     * it (1 column on a 2-level array, 2 on a 3-level one; 0-based) */
     size_t ninter;
     int inter_factor[STUDY_MAX_INTER][2];
     int inter_col[STUDY_MAX_INTER][2];
@@ -253,7 +253,9 @@ int study_rows(const study_t *s, uint64_t first, size_t n, double *in,
 int study_row_levels(const study_t *s, uint64_t row, int *levels,
                      char *err, size_t errlen);
 /* OA kind: the mean of y[runs] (one value per array row) weighed by the
- * probabilities of the factors' levels (study_factor.weights):
+ * probabilities of the factors' levels (study_factor.weights); robust
+ * kind: y[n_outer] are one inner row's values over the outer array, and
+ * the weights are the noise factors':
  *   sum_f sum_l w_fl ybar_fl - (k - 1) ybar,
  * ybar_fl the mean of the rows where factor f is at level l, ybar the
  * grand mean, k the number of factors. On a balanced array of strength 2

@@ -77,12 +77,14 @@ static int s_is_function(const oa_t *oa, int a, int b, int c)
 static int s_parse_interactions(study_t *s, const cJSON *x, char *err, size_t errlen)
 {
     study_analysis *a = &s->analysis;
-    const s_design *d = &s->design;
+    /* a robust study's interactions are its control factors', on the inner array */
+    const s_design *d = s->kind == STUDY_ROBUST ? &s->inner : &s->design;
+    const char *cols = s->kind == STUDY_ROBUST ? "inner.columns" : "design.columns";
     const cJSON *it;
     int i = 0;
-    if (s->kind != STUDY_OA)
-        return EINV("analysis.interactions: interactions belong to kind oa (its array's "
-                    "interaction columns), not %s", study_kind_name(s->kind));
+    if (s->kind != STUDY_OA && s->kind != STUDY_ROBUST)
+        return EINV("analysis.interactions: interactions belong to the array kinds oa and "
+                    "robust (their array's interaction columns), not %s", study_kind_name(s->kind));
     if (!cJSON_IsArray(x) || cJSON_GetArraySize(x) > STUDY_MAX_INTER)
         return EINV("analysis.interactions must be an array of up to %d pairs of factor names, "
                     "e.g. [[\"mass\", \"drag\"]]", STUDY_MAX_INTER);
@@ -95,7 +97,8 @@ static int s_parse_interactions(study_t *s, const cJSON *x, char *err, size_t er
         for (int j = 0; j < 2; j++) {
             const cJSON *nm = cJSON_GetArrayItem(it, j);
             if (!cJSON_IsString(nm) || (f[j] = study_factor_named(d, nm->valuestring)) < 0)
-                return EINV("%s[%d] must name one of the study's factors", p, j);
+                return EINV("%s[%d] must name one of the study's %sfactors", p, j,
+                            s->kind == STUDY_ROBUST ? "control (inner) " : "");
             col[j] = d->factors[f[j]].column;
         }
         if (f[0] == f[1])
@@ -124,10 +127,10 @@ static int s_parse_interactions(study_t *s, const cJSON *x, char *err, size_t er
             if (g >= 0)
                 return EINV("%s: %s x %s falls on column %d of %s (columns %d x %d -> %s), "
                             "which carries factor %s: the two would be confounded; move %s to "
-                            "another column (design.columns) or drop the interaction",
+                            "another column (%s) or drop the interaction",
                             p, d->factors[f[0]].name, d->factors[f[1]].name, c2[k] + 1,
                             d->oa->name, col[0] + 1, col[1] + 1, cl, d->factors[g].name,
-                            d->factors[g].name);
+                            d->factors[g].name, cols);
             for (size_t q = 0; q < a->ninter; q++)
                 for (int m = 0; m < a->inter_ncols[q]; m++)
                     if (a->inter_col[q][m] == c2[k])
@@ -172,9 +175,11 @@ int study_parse_analysis(study_t *s, const cJSON *an, char *err, size_t errlen)
     if ((x = cJSON_GetObjectItemCaseSensitive(an, "weighted_mean"))) {
         if (!cJSON_IsBool(x))
             return EINV("analysis.weighted_mean must be true or false");
-        if (cJSON_IsTrue(x) && s->kind != STUDY_OA)
-            return EINV("analysis.weighted_mean: the probability-weighted mean needs kind oa "
-                        "(its levels' weights), not %s", study_kind_name(s->kind));
+        if (cJSON_IsTrue(x) && s->kind != STUDY_OA && s->kind != STUDY_ROBUST)
+            return EINV("analysis.weighted_mean: the probability-weighted mean needs an array "
+                        "kind, oa or robust (its levels' weights), not %s; a sampled study's "
+                        "plain mean is already weighed by the inputs' laws",
+                        study_kind_name(s->kind));
         a->weighted_mean = cJSON_IsTrue(x);
     }
     if ((x = cJSON_GetObjectItemCaseSensitive(an, "anova"))) {

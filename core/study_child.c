@@ -350,9 +350,15 @@ static int s_point_spec(const study_t *s, const char *suffix, const int *levels,
     if ((x = cJSON_GetObjectItemCaseSensitive(root, "responses")))
         cJSON_AddItemToObject(c, "responses", cJSON_Duplicate(x, 1));
     x = cJSON_GetObjectItemCaseSensitive(root, "analysis");
-    if (x && cJSON_GetObjectItemCaseSensitive(x, "sn")) {
+    /* the point's run keeps the SN ratios and the weighted mean (over the
+     * same outer array); the inner array's interactions have no columns there */
+    if (x && (cJSON_GetObjectItemCaseSensitive(x, "sn") ||
+              cJSON_IsTrue(cJSON_GetObjectItemCaseSensitive(x, "weighted_mean")))) {
         an = cJSON_CreateObject();
-        cJSON_AddItemToObject(an, "sn", cJSON_Duplicate(cJSON_GetObjectItemCaseSensitive(x, "sn"), 1));
+        if (cJSON_GetObjectItemCaseSensitive(x, "sn"))
+            cJSON_AddItemToObject(an, "sn", cJSON_Duplicate(cJSON_GetObjectItemCaseSensitive(x, "sn"), 1));
+        if (cJSON_IsTrue(cJSON_GetObjectItemCaseSensitive(x, "weighted_mean")))
+            cJSON_AddTrueToObject(an, "weighted_mean");
         cJSON_AddItemToObject(c, "analysis", an);
     }
     text = cJSON_PrintUnformatted(c);

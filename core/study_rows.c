@@ -240,8 +240,8 @@ int study_weighted_mean(const study_t *s, const double *y, double *mean, char *e
     const s_design *d = &s->design;
     int N = d->d.runs;
     double grand = 0, m;
-    if (s->kind != STUDY_OA)
-        return EINV("study '%s' (kind %s): the weighted mean needs kind oa", s->name,
+    if (s->kind != STUDY_OA && s->kind != STUDY_ROBUST)
+        return EINV("study '%s' (kind %s): the weighted mean needs kind oa or robust", s->name,
                     study_kind_name(s->kind));
     for (int r = 0; r < N; r++) {
         if (!isfinite(y[r]))

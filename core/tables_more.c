@@ -1,5 +1,6 @@
 /* tables_more.c - text tables of the sections added beside the report's:
- * "weighted_mean" (an OA's probability-weighted mean), "sensitivity"
+ * "weighted_mean" (an OA's probability-weighted mean, or a robust study's
+ * at each inner row), "sensitivity"
  * (sampled input-output measures, core/corrsens.h) and
  * "input_correlations" (requested against sample); see tables_int.h. */
 #include "core/tables_int.h"
@@ -29,6 +30,17 @@ static const char *s_s(const cJSON *o, const char *k, const char *def)
 
 static void s_weighted(const cJSON *j, FILE *o)
 {
+    const cJSON *r, *rows = s_get(j, "rows");
+    if (rows) { /* robust: one weighted mean per inner row, over the outer array */
+        fprintf(o, "Probability-weighted mean of %s at each inner row (over %.0f outer runs, "
+                   "weighed by the noise levels' probabilities)\n", s_s(j, "response", "the response"),
+                s_d(j, "runs"));
+        fprintf(o, "  %5s %16s %16s\n", "Row", "weighted", "unweighted");
+        cJSON_ArrayForEach(r, rows)
+            fprintf(o, "  %5.0f %16.10g %16.10g\n", s_d(r, "row"), s_d(r, "mean"),
+                    s_d(r, "unweighted_mean"));
+        return;
+    }
     fprintf(o, "Probability-weighted mean of %s over %.0f runs: %.10g (unweighted %.10g)\n",
             s_s(j, "response", "the response"), s_d(j, "runs"), s_d(j, "mean"),
             s_d(j, "unweighted_mean"));

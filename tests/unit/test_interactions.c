@@ -109,6 +109,63 @@ static void l8_a_b_axb_is_the_hand_table(void **state)
     study_destroy(&s);
 }
 
+/* A robust study: control factors x1, x2 on columns 1, 2 of the inner
+ * L8, their interaction on column 3; each inner row flown over an outer
+ * L4 (noise x3) as the hand table's y -+ 1, so the row means are the hand
+ * table's y and the mean's ANOVA in the robust tables is the hand table. */
+#define ROBUST_AB "{\"name\":\"r\",\"kind\":\"robust\",\"model\":\"sumsq6\"," \
+    "\"inner\":{\"array\":\"L8\",\"columns\":[1,2],\"factors\":[" \
+    "{\"name\":\"x1\",\"levels\":[0,1]},{\"name\":\"x2\",\"levels\":[0,1]}]}," \
+    "\"factors\":[{\"name\":\"x3\",\"levels\":[-1,1]}],\"design\":{\"array\":\"L4\"}," \
+    "\"analysis\":{\"interactions\":[[\"x1\",\"x2\"]]}}"
+
+static int s_fly_robust(void *ctx, uint64_t first, size_t n, double *out, int *status)
+{
+    (void)ctx;
+    for (size_t k = 0; k < n; k++) {
+        uint64_t i = first + k;
+        out[k] = s_y[i / 4] + ((i % 4) < 2 ? -1 : 1);
+        status[k] = 0;
+    }
+    return TS_OK;
+}
+
+static void robust_inner_interaction_is_the_hand_table(void **state)
+{
+    (void)state;
+    study_t *s = NULL;
+    char err[TS_ERRLEN], *txt;
+    cJSON *rep = NULL;
+    const cJSON *x, *rb = NULL, *an, *r;
+    if (study_parse(ROBUST_AB, strlen(ROBUST_AB), NULL, &s, err, sizeof err))
+        fail_msg("%s", err);
+    assert_int_equal(study_get_analysis(s)->ninter, 1);
+    assert_int_equal(study_get_analysis(s)->inter_col[0][0], 2);
+    assert_int_equal(report_build(s, NULL, s_fly_robust, NULL, &rep, err, sizeof err), TS_OK);
+    cJSON_ArrayForEach(x, cJSON_GetObjectItem(rep, "sections"))
+        if (strcmp(cJSON_GetObjectItem(x, "kind")->valuestring, "robust") == 0)
+            rb = x;
+    assert_non_null(rb);
+    x = cJSON_GetArrayItem(cJSON_GetObjectItem(rb, "tables"), 0);
+    assert_string_equal(cJSON_GetObjectItem(x, "characteristic")->valuestring, "mean");
+    assert_int_equal(cJSON_GetArraySize(cJSON_GetObjectItem(x, "factors")), 2);
+    an = cJSON_GetObjectItem(x, "anova");
+    assert_near(s_num(s_row(an, "x1"), "ss"), 24.5, 1e-12);
+    assert_near(s_num(s_row(an, "x2"), "ss"), 0.5, 1e-12);
+    r = s_row(an, "x1 x x2");
+    assert_true(cJSON_IsTrue(cJSON_GetObjectItem(r, "interaction")));
+    assert_near(s_num(r, "ss"), 40.5, 1e-12);
+    assert_near(s_num(r, "f"), 20.25, 1e-12);
+    assert_near(s_num(cJSON_GetObjectItem(an, "error"), "ss"), 8, 1e-12);
+    assert_near(s_num(cJSON_GetObjectItem(an, "error"), "dof"), 4, 0);
+    txt = tables_render_string(rep);
+    assert_non_null(txt);
+    assert_non_null(strstr(txt, "x1 x x2"));
+    free(txt);
+    cJSON_Delete(rep);
+    study_destroy(&s);
+}
+
 static void l27_interaction_takes_columns_3_and_4(void **state)
 {
     (void)state;
@@ -158,7 +215,22 @@ static void confounded_requests_are_refused(void **state)
         { "{\"name\":\"i\",\"kind\":\"mc\",\"model\":\"sumsq6\",\"factors\":[{\"name\":\"x1\",\"dist\":\"normal\",\"sigma\":1},"
           "{\"name\":\"x2\",\"dist\":\"normal\",\"sigma\":1}],"
           "\"design\":{\"samples\":10},\"analysis\":{\"interactions\":[[\"x1\",\"x2\"]]}}",
-          "analysis.interactions: interactions belong to kind oa" },
+          "analysis.interactions: interactions belong to the array kinds oa and robust" },
+        /* robust: the interaction column carries a control factor */
+        { "{\"name\":\"r\",\"kind\":\"robust\",\"model\":\"sumsq6\","
+          "\"inner\":{\"array\":\"L8\",\"columns\":[1,2,3],\"factors\":["
+          "{\"name\":\"x1\",\"levels\":[0,1]},{\"name\":\"x2\",\"levels\":[0,1]},{\"name\":\"x4\",\"levels\":[0,1]}]},"
+          "\"factors\":[{\"name\":\"x3\",\"levels\":[-1,1]}],\"design\":{\"array\":\"L4\"},"
+          "\"analysis\":{\"interactions\":[[\"x1\",\"x2\"]]}}",
+          "falls on column 3 of L8 (columns 1 x 2 -> 3), which carries factor x4: the two would be "
+          "confounded; move x4 to another column (inner.columns)" },
+        /* robust: the noise factors have no interaction columns of their own here */
+        { "{\"name\":\"r\",\"kind\":\"robust\",\"model\":\"sumsq6\","
+          "\"inner\":{\"array\":\"L8\",\"columns\":[1,2],\"factors\":["
+          "{\"name\":\"x1\",\"levels\":[0,1]},{\"name\":\"x2\",\"levels\":[0,1]}]},"
+          "\"factors\":[{\"name\":\"x3\",\"levels\":[-1,1]}],\"design\":{\"array\":\"L4\"},"
+          "\"analysis\":{\"interactions\":[[\"x1\",\"x3\"]]}}",
+          "analysis.interactions[0][1] must name one of the study's control (inner) factors" },
     };
     for (size_t i = 0; i < sizeof bad / sizeof bad[0]; i++) {
         study_t *s = NULL;
@@ -186,6 +258,7 @@ int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(l8_a_b_axb_is_the_hand_table),
+        cmocka_unit_test(robust_inner_interaction_is_the_hand_table),
         cmocka_unit_test(l27_interaction_takes_columns_3_and_4),
         cmocka_unit_test(confounded_requests_are_refused),
         cmocka_unit_test(auto_pooling_defaults_to_the_analyze_alpha),

@@ -175,7 +175,7 @@ static void ties_in_delta_rank_in_factor_order(void **state)
     const double *rows[4] = { y0, y1, y2, y3 };
     size_t ny[4] = { 2, 2, 2, 2 };
     anova_factor f[2] = { { "P", a, NULL, 0 }, { "Q", b, NULL, 0 } };
-    robust_input in = { 4, 2, f, rows, ny, 0, NULL, NAN, { NULL, 0, 0 } };
+    robust_input in = { 4, 2, f, rows, ny, 0, NULL, NAN, { NULL, 0, 0 }, 0, NULL };
     robust_result *r = NULL;
     (void)state;
     assert_int_equal(robust_compute(&in, &r, NULL, 0), TS_OK);
@@ -202,7 +202,7 @@ static void prediction_interval_and_negative_sigma(void **state)
     const double *rows[4] = { y0, y1, y2, y3 };
     size_t ny[4] = { 2, 2, 2, 2 };
     anova_factor f[2] = { { "P", a, NULL, 0 }, { "Q", b, NULL, 0 } };
-    robust_input in = { 4, 2, f, rows, ny, 0, NULL, NAN, { NULL, 0, 0 } };
+    robust_input in = { 4, 2, f, rows, ny, 0, NULL, NAN, { NULL, 0, 0 }, 0, NULL };
     robust_result *r = NULL;
     int lv[2] = { 1, 1 };
     double p, h, cf;
@@ -225,6 +225,64 @@ static void prediction_interval_and_negative_sigma(void **state)
     robust_destroy(&r);
 }
 
+/* Control factors P, Q on columns 1, 2 of an L8 and their interaction on
+ * column 3, each inner row flown twice (mean +- 1, so sigma is sqrt 2 in
+ * every row) with row means 10 12 15 17 20 18 14 16: the mean's ANOVA is
+ * the hand table (column sums P 54 | 68, Q 60 | 62, column 3 52 | 70):
+ * SS_P = 24.5, SS_Q = 0.5, SS_PxQ = 40.5 on 1 dof each, error 8 on 4 dof
+ * (Ve = 2). The response tables and the prediction stay main effects. */
+static void inner_interaction_is_a_row_of_each_anova(void **state)
+{
+    static const int p[8] = { 1, 1, 1, 1, 2, 2, 2, 2 }, q[8] = { 1, 1, 2, 2, 1, 1, 2, 2 },
+                     c3[8] = { 1, 1, 2, 2, 2, 2, 1, 1 };
+    static const double m[8] = { 10, 12, 15, 17, 20, 18, 14, 16 };
+    double y[8][2];
+    const double *rows[8];
+    size_t ny[8];
+    anova_factor f[2] = { { "P", p, NULL, 0 }, { "Q", q, NULL, 0 } };
+    anova_factor x[1] = { { "P x Q", c3, NULL, 1 } };
+    robust_input in = { 8, 2, f, rows, ny, 0, NULL, NAN, { NULL, 0, 0 }, 1, x };
+    robust_result *r = NULL;
+    const anova_result *a;
+    int lv[2] = { 2, 1 };
+    double pr;
+    (void)state;
+    for (int i = 0; i < 8; i++) {
+        y[i][0] = m[i] - 1;
+        y[i][1] = m[i] + 1;
+        rows[i] = y[i];
+        ny[i] = 2;
+    }
+    assert_int_equal(robust_compute(&in, &r, NULL, 0), TS_OK);
+    a = r->tables[0].anova;
+    assert_int_equal((int)a->nfactors, 3);
+    assert_string_equal(a->rows[2].name, "P x Q");
+    assert_true(a->rows[2].interaction);
+    CLOSE(a->rows[0].ss, 24.5, 1e-12);
+    CLOSE(a->rows[1].ss, 0.5, 1e-12);
+    CLOSE(a->rows[2].ss, 40.5, 1e-12);
+    assert_int_equal(a->rows[2].dof, 1);
+    CLOSE(a->rows[2].f, 20.25, 1e-12);
+    assert_int_equal(a->e_dof, 4);
+    CLOSE(a->e_ss, 8, 1e-12);
+    CLOSE(a->e_v, 2, 1e-12);
+    /* the response table has the two factors only; the prediction is additive */
+    CLOSE(r->tables[0].delta[0], 68.0 / 4 - 54.0 / 4, 1e-12);
+    assert_int_equal(r->tables[0].rank[0], 1);
+    assert_int_equal(robust_predict(r, 0, lv, &pr, NULL, 0), TS_OK);
+    CLOSE(pr, 15.25 + (17 - 15.25) + (15 - 15.25), 1e-12);
+    robust_destroy(&r);
+    /* an interaction column that is not orthogonal to the factors is refused */
+    {
+        static const int bad[8] = { 1, 1, 1, 1, 2, 2, 2, 2 };
+        anova_factor xb[1] = { { "P x Q", bad, NULL, 1 } };
+        char err[TS_ERRLEN];
+        in.inter = xb;
+        assert_int_equal(robust_compute(&in, &r, err, sizeof err), TS_EINVAL);
+        assert_null(r);
+    }
+}
+
 static void robust_refusals(void **state)
 {
     static const int a[4] = { 1, 1, 2, 2 }, unb[4] = { 1, 1, 1, 2 };
@@ -232,7 +290,7 @@ static void robust_refusals(void **state)
     const double *rows[4] = { y0, y0, y0, y0 };
     size_t ny[4] = { 2, 2, 2, 2 };
     anova_factor f[1] = { { "P", unb, NULL, 0 } };
-    robust_input in = { 4, 1, f, rows, ny, 0, NULL, NAN, { NULL, 0, 0 } };
+    robust_input in = { 4, 1, f, rows, ny, 0, NULL, NAN, { NULL, 0, 0 }, 0, NULL };
     robust_result *r = NULL;
     char err[TS_ERRLEN];
     (void)state;
@@ -254,6 +312,7 @@ int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(table413_level_means_delta_rank),
+        cmocka_unit_test(inner_interaction_is_a_row_of_each_anova),
         cmocka_unit_test(sn_column_is_sn_of_each_row),
         cmocka_unit_test(additive_prediction_at_a3_b1_c3),
         cmocka_unit_test(json_and_text_tables),

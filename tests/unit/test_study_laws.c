@@ -235,7 +235,82 @@ static void the_report_shows_the_weighted_mean(void **state)
     const char *bad = "{\"name\":\"m\",\"kind\":\"mc\",\"model\":\"sumsq6\",\"factors\":" LAWS6
                       ",\"design\":{\"samples\":10},\"analysis\":{\"weighted_mean\":true}}";
     assert_int_equal(study_parse(bad, strlen(bad), NULL, &s, err, sizeof err), TS_EINVAL);
-    assert_non_null(strstr(err, "analysis.weighted_mean: the probability-weighted mean needs kind oa"));
+    assert_non_null(strstr(err, "analysis.weighted_mean: the probability-weighted mean needs an array "
+                                "kind, oa or robust"));
+}
+
+/* x2..x6 of LAWS6 as the noise of a robust study */
+#define NOISE5 "[{\"name\":\"x2\",\"dist\":\"gamma\",\"shape\":3,\"scale\":0.5}," \
+    "{\"name\":\"x3\",\"dist\":\"weibull\",\"shape\":1.5,\"scale\":2}," \
+    "{\"name\":\"x4\",\"dist\":\"beta\",\"alpha\":2,\"beta\":5,\"lo\":-1,\"hi\":3}," \
+    "{\"name\":\"x5\",\"dist\":\"triangular\",\"lo\":0,\"mode\":1,\"hi\":4}," \
+    "{\"name\":\"x6\",\"dist\":\"histogram\",\"edges\":[0,1,2,5],\"counts\":[2,5,1]}]"
+
+static int s_fly_many(void *ctx, uint64_t first, size_t n, double *out, int *status)
+{
+    const study_t *s = ctx;
+    double in[6];
+    for (size_t k = 0; k < n; k++) {
+        if (study_rows(s, first + k, 1, in, NULL, 0))
+            return TS_EINVAL;
+        out[k] = s_f(in);
+        status[k] = 0;
+    }
+    return TS_OK;
+}
+
+/* A robust study (control x1 on an L9, skewed noise x2..x6 on an L27):
+ * at each inner row the weighted mean over the outer array is exactly
+ * x1^2 + sum E[x_f^2] (the 3-point rule integrates x^2 and f is additive),
+ * the plain mean of the 27 outer rows is not. */
+static void robust_weighted_mean_is_exact_at_each_inner_row(void **state)
+{
+    (void)state;
+    study_t *s = s_parse("{\"name\":\"r\",\"kind\":\"robust\",\"model\":\"sumsq6\","
+                         "\"inner\":{\"array\":\"L9\",\"columns\":[1],\"factors\":["
+                         "{\"name\":\"x1\",\"levels\":[0,1,2]}]},\"factors\":" NOISE5 ","
+                         "\"design\":{\"array\":\"L27\"},\"analysis\":{\"weighted_mean\":true}}");
+    const study_design *o = study_get_design(s), *in = study_get_inner(s);
+    cJSON *rep = NULL;
+    const cJSON *x, *wm = NULL, *r;
+    char err[TS_ERRLEN], *txt;
+    double e2 = 0;
+    int i = 0;
+    for (size_t f = 0; f < o->nfactors; f++)
+        e2 += o->factors[f].spread * o->factors[f].spread + o->factors[f].mean * o->factors[f].mean;
+    assert_int_equal(report_build(s, NULL, s_fly_many, s, &rep, err, sizeof err), TS_OK);
+    cJSON_ArrayForEach(x, cJSON_GetObjectItem(rep, "sections"))
+        if (strcmp(cJSON_GetObjectItem(x, "kind")->valuestring, "weighted_mean") == 0)
+            wm = x;
+    assert_non_null(wm);
+    assert_int_equal(cJSON_GetArraySize(cJSON_GetObjectItem(wm, "rows")), 9);
+    cJSON_ArrayForEach(r, cJSON_GetObjectItem(wm, "rows")) {
+        int lv;
+        double x1, exact, got = cJSON_GetObjectItem(r, "mean")->valuedouble;
+        study_row_inner_levels(s, (uint64_t)i, &lv, NULL, 0);
+        x1 = in->factors[0].levels[lv];
+        exact = x1 * x1 + e2;
+        assert_near(got, exact, 1e-6 * exact);
+        assert_true(fabs(cJSON_GetObjectItem(r, "unweighted_mean")->valuedouble - exact) > 0.1 * exact);
+        i++;
+    }
+    txt = tables_render_string(rep);
+    assert_non_null(txt);
+    assert_non_null(strstr(txt, "Probability-weighted mean of f at each inner row"));
+    free(txt);
+    cJSON_Delete(rep);
+    /* a verification point's run (an oa study of the outer array) keeps it */
+    {
+        int lv[1] = { 2 };
+        study_t *v = NULL;
+        txt = NULL;
+        assert_int_equal(study_robust_point_spec(s, lv, 0, NULL, NULL, &txt, NULL, 0), TS_OK);
+        assert_int_equal(study_parse(txt, strlen(txt), NULL, &v, NULL, 0), TS_OK);
+        assert_true(study_get_analysis(v)->weighted_mean);
+        study_destroy(&v);
+        free(txt);
+    }
+    study_destroy(&s);
 }
 
 int main(void)
@@ -247,6 +322,7 @@ int main(void)
         cmocka_unit_test(oa_levels_are_gauss_points_with_weights),
         cmocka_unit_test(weighted_mean_matches_a_large_monte_carlo_run),
         cmocka_unit_test(the_report_shows_the_weighted_mean),
+        cmocka_unit_test(robust_weighted_mean_is_exact_at_each_inner_row),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
