@@ -8,6 +8,7 @@
 #include "client/commands.h"
 #include "client/optview.h"
 #include "client/plot.h"
+#include "client/plot_effects.h"
 #include "client/plot_stats.h"
 #include "client/rpc.h"
 #include "base/err.h"
@@ -199,12 +200,20 @@ static int s_histogram(const proto_msg *res, const char *arg, const char *arg2, 
     return rc;
 }
 
+/* Main effects: a robust study's mean, sigma and SN ratios over the
+ * inner array (its report's response tables); an array study's factors
+ * in the study's order with level codes and values (its report's ANOVA)
+ * and the response's level means from the rows; any other study's inputs
+ * that take 2 to MAX_LEVELS values. */
 static int s_main_effects(const proto_msg *res, const char *arg, const char *arg2, const char *out,
                           const char *title, int bins, char *err, size_t errlen)
 {
     (void)arg2;
     (void)bins;
     const proto_rows *r = &res->rows;
+    int found = 0, rc = plot_effects_robust(res->tables, arg, out, title, &found, err, errlen);
+    if (found)
+        return rc;
     int j = s_out_column(r, arg, err, errlen);
     if (j < 0)
         return TS_EINVAL;
@@ -216,7 +225,6 @@ static int s_main_effects(const proto_msg *res, const char *arg, const char *arg
     size_t nf = 0;
     double gsum = 0;
     size_t gn = 0;
-    int rc;
 
     if (!y || !fac || !lev) {
         rc = ts_err(err, errlen, TS_ENOMEM, "out of memory");
@@ -227,17 +235,22 @@ static int s_main_effects(const proto_msg *res, const char *arg, const char *arg
             gsum += y[i];
             gn++;
         }
-    for (size_t c = 0; c < r->nin; c++) {
-        double *levels = lev + nf * MAX_LEVELS * 2, *means = levels + MAX_LEVELS;
+    nf = plot_effects_design(res->tables, r, y, fac, lev, lev + r->nin * MAX_LEVELS, r->nin,
+                             MAX_LEVELS);
+    for (size_t c = 0; nf == 0 && c < r->nin; c++) {
+        double *levels = lev + c * MAX_LEVELS * 2, *means = levels + MAX_LEVELS;
         int nl = plot_level_means(r->in + c, r->nin, y, 1, r->n, MAX_LEVELS, levels, means);
         if (nl <= 0)
             continue; /* constant, absent, or continuous (not a factor) */
-        fac[nf].name = r->in_names[c];
-        fac[nf].nlevels = (size_t)nl;
-        fac[nf].level = levels;
-        fac[nf].mean = means;
-        nf++;
+        fac[c].name = r->in_names[c];
+        fac[c].nlevels = (size_t)nl;
+        fac[c].level = levels;
+        fac[c].mean = means;
     }
+    if (nf == 0) /* the fallback filled fac[c] for factor columns c: close the gaps */
+        for (size_t c = 0; c < r->nin; c++)
+            if (fac[c].nlevels)
+                fac[nf++] = fac[c];
     if (gn == 0) {
         rc = ts_err(err, errlen, TS_EINVAL, "no row of the study has a value of %s", arg);
         goto done;
@@ -464,7 +477,7 @@ static const s_kind s_kinds[] = {
     { "--footprint", 0, s_footprint, "landing points, the study's impact area and target" },
     { "--scatter", 2, s_scatter, "X Y: two outputs of any model, with the study's requirements and targets" },
     { "--histogram", 1, s_histogram, "RESPONSE: a histogram of an output with its mean" },
-    { "--main-effects", 1, s_main_effects, "RESPONSE: level means of every factor" },
+    { "--main-effects", 1, s_main_effects, "RESPONSE: level means of every factor (robust: of the mean, sigma and each SN ratio)" },
     { "--contour", 1, s_contour, "RESPONSE_STAT --x FACTOR --y FACTOR: filled contours of an exploration" },
     { "--convergence", 0, s_convergence, "deviation function per priority and variables per iteration (optimize)" },
     { "--pareto", 1, s_pareto, "RESPONSE: Pareto chart of the ANOVA contributions (oa)" },

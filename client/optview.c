@@ -292,10 +292,15 @@ int optview_contour_gnuplot(FILE *script, const cJSON *answer, const char *resp,
     fprintf(script, "set xlabel '%s'\nset ylabel '%s'\n", fx, fy);
     fprintf(script, "set xrange [%g:%g]\nset yrange [%g:%g]\n", s_numof(f1, "lo"), s_numof(f1, "hi"),
             s_numof(f2, "lo"), s_numof(f2, "hi"));
+    /* the contour lines carry their level as boxed labels (gnuplot's
+     * cntrlabel: the 5th point of each line, then every 20th) */
     fprintf(script,
             "set key off\nset palette rgb 33,13,10\nset pm3d map interpolate 4,4\n"
-            "set contour base\nset cntrparam levels 10\nset cntrlabel onecolor\n"
-            "splot $grid using 1:2:3 with pm3d notitle, $grid using 1:2:3 with lines nosurface lc 'black' notitle\n");
+            "set contour base\nset cntrparam levels 10\n"
+            "set cntrlabel onecolor format '%%.4g' font ',8' start 5 interval 20\n"
+            "splot $grid using 1:2:3 with pm3d notitle, "
+            "$grid using 1:2:3 with lines nosurface lc 'black' notitle, "
+            "$grid using 1:2:3 with labels boxed nosurface notitle\n");
     return TS_OK;
 }
 

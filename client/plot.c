@@ -425,50 +425,88 @@ int plot_histogram(const char *path, const char *title, const char *xlabel, cons
     return plot_finish(&p, err, errlen);
 }
 
-int plot_main_effects(const char *path, const char *title, const char *response,
-                      const plot_factor *fac, size_t nf, double grand_mean, char *err,
-                      size_t errlen)
+/* Write one panel's data block and plot command. */
+static void s_effects_panel(plot_t *p, FILE *f, const plot_effects_panel *pn, size_t k, size_t maxl)
 {
-    if (nf == 0)
+    char name[16];
+    snprintf(name, sizeof name, "me%zu", k);
+    plot_block_begin(p, name);
+    for (size_t a = 0; a < pn->nf; a++) {
+        const plot_factor *x = &pn->fac[a];
+        for (size_t l = 0; l < x->nlevels; l++) {
+            double pos = (double)(a * (maxl + 1) + l + 1);
+            /* a data-file string: double quotes, none inside */
+            if (isfinite(x->mean[l]))
+                fprintf(f, "%g %.17g", pos, x->mean[l]);
+            else
+                fprintf(f, "%g NaN", pos);
+            if (x->coded)
+                fprintf(f, " \"%s %zu: %.6g\"\n", x->name, l + 1, x->level[l]);
+            else
+                fprintf(f, " \"%s=%.6g\"\n", x->name, x->level[l]);
+        }
+        fprintf(f, "\n");
+    }
+    plot_block_end(p);
+    fprintf(f, "set ylabel ");
+    plot_quote(p, pn->ylabel);
+    fprintf(f, "\nplot $%s using 1:2:xtic(3) with linespoints pt 7 lw 2 lc rgb '#1f5fbf' title 'level mean', \\\n"
+               "     %.17g with lines dt 2 lw 1 lc rgb '#cc0000' title 'grand mean %.6g'\n",
+            name, pn->grand, pn->grand);
+}
+
+int plot_main_effects_panels(const char *path, const char *title, const plot_effects_panel *pn,
+                             size_t np, char *err, size_t errlen)
+{
+    size_t nf = 0, maxl = 0;
+    for (size_t k = 0; k < np; k++) {
+        if (pn[k].nf > nf)
+            nf = pn[k].nf;
+        for (size_t a = 0; a < pn[k].nf; a++)
+            if (pn[k].fac[a].nlevels > maxl)
+                maxl = pn[k].fac[a].nlevels;
+    }
+    if (np == 0 || nf == 0)
         return ts_err(err, errlen, TS_EINVAL,
                       "no factors to draw (main effects need a study whose inputs take a few "
                       "levels, such as an orthogonal array)");
+    if (np > 16)
+        return ts_err(err, errlen, TS_EINVAL, "at most 16 panels of main effects (got %zu)", np);
     int width = 160 + 110 * (int)nf;
     if (width < 700)
         width = 700;
     if (width > 3000)
         width = 3000;
-    plot_t *p = plot_new(path, width, 500, err, errlen);
+    plot_t *p = plot_new(path, width, 500 + 320 * ((int)np - 1), err, errlen);
     if (!p)
         return TS_EINVAL;
     FILE *f = plot_script(p);
-    char t[512];
-    snprintf(t, sizeof t, "%s: main effects on %s (level means)", title, response);
-    fprintf(f, "set title ");
-    plot_quote(p, t);
-    fprintf(f, "\nset ylabel ");
-    plot_quote(p, response);
-    fprintf(f, "\nset key below\nset xtics rotate by -45 font ',8'\nset bmargin 8\n");
-    /* x positions: factor k's levels at k*(L+1) + 1 .. L */
-    double x = 0;
-    size_t maxl = 0;
-    for (size_t k = 0; k < nf; k++)
-        if (fac[k].nlevels > maxl)
-            maxl = fac[k].nlevels;
-    plot_block_begin(p, "me");
-    for (size_t k = 0; k < nf; k++) {
-        for (size_t l = 0; l < fac[k].nlevels; l++) {
-            x = (double)(k * (maxl + 1) + l + 1);
-            fprintf(f, "%g %.17g \"%s=%.6g\"\n", x, fac[k].mean[l], fac[k].name, fac[k].level[l]);
-        }
+    fprintf(f, "set key below\nset xtics rotate by -45 font ',8'\nset bmargin 8\n"
+               "set xrange [0:%g]\n", (double)(nf * (maxl + 1)));
+    if (np > 1) {
+        fprintf(f, "set multiplot layout %zu,1 title ", np);
+        plot_quote(p, title);
+        fprintf(f, "\n");
+    } else {
+        fprintf(f, "set title ");
+        plot_quote(p, title);
         fprintf(f, "\n");
     }
-    plot_block_end(p);
-    fprintf(f, "set xrange [0:%g]\n", (double)(nf * (maxl + 1)));
-    fprintf(f, "plot $me using 1:2:xtic(3) with linespoints pt 7 lw 2 lc rgb '#1f5fbf' title 'level mean', \\\n"
-               "     %.17g with lines dt 2 lw 1 lc rgb '#cc0000' title 'grand mean %.6g'\n",
-            grand_mean, grand_mean);
+    for (size_t k = 0; k < np; k++)
+        s_effects_panel(p, f, &pn[k], k, maxl);
+    if (np > 1)
+        fprintf(f, "unset multiplot\n");
     return plot_finish(&p, err, errlen);
+}
+
+int plot_main_effects(const char *path, const char *title, const char *response,
+                      const plot_factor *fac, size_t nf, double grand_mean, char *err,
+                      size_t errlen)
+{
+    char t[512];
+    plot_effects_panel pn = { response, fac, nf, grand_mean };
+    snprintf(t, sizeof t, "%s: main effects on %s (level means)", title, response);
+    return plot_main_effects_panels(path, t, &pn, 1, err, errlen);
 }
 
 static int s_cmp(const void *a, const void *b)

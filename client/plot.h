@@ -89,13 +89,31 @@ typedef struct {
     size_t nlevels;
     const double *level;   /* nlevels level values (for the tic labels) */
     const double *mean;    /* nlevels means of the response */
+    int coded;             /* 1: level[l] is the value of level code l + 1 (tics
+                              "mass 1: 1460"); 0: distinct values (tics "mass=1460") */
 } plot_factor;
 
 /* Main effects: each factor's level means joined by lines, factors side by
- * side, the grand mean as a dashed line. */
+ * side in the order given, the grand mean as a dashed line. 160 + 110
+ * pixels a factor wide (700 to 3000), 500 high. */
 int plot_main_effects(const char *path, const char *title, const char *response,
                       const plot_factor *f, size_t nf, double grand_mean, char *err,
                       size_t errlen);
+
+/* One panel of a main-effects figure: a characteristic (the mean of a
+ * response, its sigma, an SN ratio) with its level means per factor. */
+typedef struct {
+    const char *ylabel;    /* "mean of latitude", "SN(ntb 33.7)" */
+    const plot_factor *fac;
+    size_t nf;
+    double grand;
+} plot_effects_panel;
+
+/* Panels stacked top to bottom, one per characteristic (Minitab's main
+ * effects for means and for SN ratios), same width as plot_main_effects
+ * and 500 + 320 pixels for each panel after the first. */
+int plot_main_effects_panels(const char *path, const char *title, const plot_effects_panel *p,
+                             size_t np, char *err, size_t errlen);
 
 /* Level means of response y[n] for a factor column x[n] (stride xs between
  * consecutive rows' values): the distinct values of x, sorted, at most

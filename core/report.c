@@ -145,6 +145,24 @@ static void s_inter_factors(const study_design *d, const study_analysis *an, int
     }
 }
 
+/* Each factor row of ANOVA object aj gets its level values, level 1
+ * first ("level_values"), so plots and tables can show them beside the codes. */
+static void s_factor_levels(cJSON *aj, const study_design *d)
+{
+    cJSON *f;
+    cJSON_ArrayForEach(f, cJSON_GetObjectItemCaseSensitive(aj, "factors")) {
+        const cJSON *nm = cJSON_GetObjectItemCaseSensitive(f, "name");
+        for (size_t k = 0; cJSON_IsString(nm) && k < d->nfactors; k++)
+            if (strcmp(nm->valuestring, d->factors[k].name) == 0 &&
+                !cJSON_GetObjectItemCaseSensitive(f, "interaction")) {
+                cJSON *lv = cJSON_AddArrayToObject(f, "level_values");
+                for (int l = 0; lv && l < d->factors[k].nlevels; l++)
+                    cJSON_AddItemToArray(lv, cJSON_CreateNumber(d->factors[k].levels[l]));
+                break;
+            }
+    }
+}
+
 /* --- sections by kind ---------------------------------------------------- */
 
 static void s_section_oa(const study_t *s, const double *out, const int *status, cJSON *sec,
@@ -215,7 +233,11 @@ static void s_section_oa(const study_t *s, const double *out, const int *status,
             report_int_note(rep, "ANOVA of %s is unavailable: %s", name, err);
             continue;
         }
-        cJSON_AddItemToArray(sec, anova_json(ar, name));
+        {
+            cJSON *aj = anova_json(ar, name);
+            s_factor_levels(aj, d);
+            cJSON_AddItemToArray(sec, aj);
+        }
         anova_destroy(&ar);
     }
 out:

@@ -1,6 +1,8 @@
 #!/bin/sh
 # client_plot.sh - `tsimoa plot` on a finished L27 study: footprint,
-# histogram and main effects give non-empty PNG and SVG files; bad
+# histogram and main effects give non-empty PNG and SVG files (main effects
+# in the study's factor order with level codes and values, and a robust
+# study's mean, sigma and SN ratios, one panel each); bad
 # requests get a message and exit 2 (unknown response) or 1 (unknown id).
 . "$(dirname "$0")/worker_lib.inc"
 
@@ -38,8 +40,13 @@ t_client plot "$id" --main-effects latitude -o "$T_DIR/me.png" >/dev/null
 t_check "main-effects PNG" png_ok "$T_DIR/me.png"
 t_client plot "$id" --main-effects latitude -o "$T_DIR/me.svg" >/dev/null
 t_check "main-effects SVG" svg_ok "$T_DIR/me.svg"
-t_check "the main effects name the nine factors" \
-    [ "$(grep -o 'density=\|mass=\|drag=\|velocity=\|flight_path=\|altitude=\|latitude=\|azimuth=\|longitude=' "$T_DIR/me.svg" | sort -u | wc -l)" -eq 9 ]
+# the factors in the study's order, each level as "code: value" (mass is
+# uniform +-5 % of 1560: 1482, 1560, 1638)
+order=$(grep -o '[a-z_]* 1: ' "$T_DIR/me.svg" | sed 's/ 1: //' | awk '!seen[$0]++' | tr '\n' ' ')
+t_check "the main effects show the nine factors in the study's order (got: $order)" \
+    [ "$order" = "density mass drag velocity flight_path altitude latitude azimuth longitude " ]
+t_check "the main effects give each level's code and value" \
+    sh -c "grep -q 'mass 1: 1482<' '$T_DIR/me.svg' && grep -q 'mass 3: 1638<' '$T_DIR/me.svg'"
 # a real PNG of the expected size: the IHDR width and height (bytes 16..23)
 png_size() { od -An -tu1 -j16 -N8 "$1" | awk '{ printf "%dx%d", $1*16777216+$2*65536+$3*256+$4, $5*16777216+$6*65536+$7*256+$8 }'; }
 pdf_ok() { [ -s "$1" ] && [ "$(head -c 4 "$1")" = '%PDF' ]; }
@@ -63,6 +70,22 @@ t_check "interaction plot as PDF (pdfcairo)" pdf_ok "$T_DIR/ia.pdf"
 t_client plot "$id" --interaction latitude -o "$T_DIR/x.png" 2>"$T_DIR/err"
 rc=$?
 t_check "an interaction without --x/--y exits 2 (got $rc)" [ $rc -eq 2 ]
+# a robust study: main effects of the mean, sigma and each of its three SN
+# ratios over the inner array, one panel each (700 x (500 + 4 x 320))
+rid=$(t_submit conf/studies/sec44_robust.json)
+t_need "$rid" "the robust study is accepted"
+t_wait "$rid"
+t_check "the robust study is done" [ "$(t_state "$rid")" = done ]
+t_client plot "$rid" --main-effects latitude -o "$T_DIR/rme.png" >/dev/null
+t_check "robust main effects: a PNG of 700x1780 (got $(png_size "$T_DIR/rme.png" 2>/dev/null))" \
+    [ "$(png_size "$T_DIR/rme.png" 2>/dev/null)" = 700x1780 ]
+t_client plot "$rid" --main-effects latitude -o "$T_DIR/rme.svg" >/dev/null
+t_check "robust main effects have the SN ratios' panels" \
+    sh -c "grep -q 'SN(ntb 33.7) of latitude (dB)' '$T_DIR/rme.svg' && grep -q 'SN(ntb 33.3) of latitude (dB)' '$T_DIR/rme.svg' && grep -q 'sigma of latitude' '$T_DIR/rme.svg'"
+t_check "robust main effects give the control factors' codes and values (flight_path 1 is -5.78)" \
+    grep -q 'flight_path 1: -5.78<' "$T_DIR/rme.svg"
+t_client plot "$rid" --main-effects latitude -o "$T_DIR/rme.pdf" >/dev/null
+t_check "robust main effects as PDF" pdf_ok "$T_DIR/rme.pdf"
 ls "$TMPDIR"/tsimoa-plot.* >/dev/null 2>&1
 t_check "no gnuplot script is left in TMPDIR" [ $? -ne 0 ]
 

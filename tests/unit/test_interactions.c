@@ -81,6 +81,9 @@ static void l8_a_b_axb_is_the_hand_table(void **state)
     r = s_row(an, "x1");
     assert_near(s_num(r, "ss"), 24.5, 1e-12);
     assert_near(s_num(r, "f"), 12.25, 1e-12);
+    /* each factor's level values by code, for plots */
+    assert_int_equal(cJSON_GetArraySize(cJSON_GetObjectItem(r, "level_values")), 2);
+    assert_near(cJSON_GetArrayItem(cJSON_GetObjectItem(r, "level_values"), 1)->valuedouble, 1, 0);
     assert_near(s_num(r, "ss_pure"), 22.5, 1e-12);
     assert_near(s_num(r, "pct"), 100 * 22.5 / 73.5, 1e-10);
     assert_near(s_num(r, "p"), gsl_cdf_fdist_Q(12.25, 1, 4), 1e-12);
@@ -90,6 +93,7 @@ static void l8_a_b_axb_is_the_hand_table(void **state)
     assert_near(s_num(r, "pct"), 0, 0);
     r = s_row(an, "x1 x x2");
     assert_true(cJSON_IsTrue(cJSON_GetObjectItem(r, "interaction")));
+    assert_null(cJSON_GetObjectItem(r, "level_values"));
     assert_near(s_num(r, "dof"), 1, 0);
     assert_near(s_num(r, "ss"), 40.5, 1e-12);
     assert_near(s_num(r, "f"), 20.25, 1e-12);

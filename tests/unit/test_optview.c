@@ -9,6 +9,7 @@
 #include <cmocka.h>
 
 #include "client/optview.h"
+#include "client/plot.h"
 #include "base/err.h"
 #include "core/optjson.h"
 #include "core/optspec.h"
@@ -16,6 +17,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 static optspec_t *s_load(const char *path)
 {
@@ -119,6 +121,97 @@ static void contour_body_should_hold_the_grid_in_scan_lines(void **state)
     optspec_destroy(&s);
 }
 
+/* The number of labels of font size 8 (the contour levels' boxed labels;
+ * tics and titles are 10) in an SVG file, and the text of the first. */
+static int s_svg_labels(const char *path, char *first, size_t n)
+{
+    FILE *f = fopen(path, "r");
+    char line[4096];
+    int count = 0, in8 = 0;
+    assert_non_null(f);
+    first[0] = 0;
+    while (fgets(line, sizeof line, f)) {
+        if (strstr(line, "<g ") && strstr(line, "font-size=\"8.00\""))
+            in8 = 1;
+        else if (strstr(line, "</g>"))
+            in8 = 0;
+        char *t = strstr(line, "<text");
+        if (in8 && t && (t = strchr(t, '>'))) {
+            if (!count++) {
+                size_t k = 0;
+                for (t++; *t && *t != '<' && k + 1 < n; t++)
+                    first[k++] = *t;
+                first[k] = 0;
+            }
+        }
+    }
+    fclose(f);
+    return count;
+}
+
+/* PNG width x height from the IHDR chunk */
+static void s_png_size(const char *path, unsigned *w, unsigned *h)
+{
+    unsigned char b[24];
+    FILE *f = fopen(path, "rb");
+    assert_non_null(f);
+    assert_int_equal(fread(b, 1, 24, f), 24);
+    fclose(f);
+    assert_memory_equal(b, "\x89PNG", 4);
+    *w = (unsigned)b[16] << 24 | (unsigned)b[17] << 16 | (unsigned)b[18] << 8 | b[19];
+    *h = (unsigned)b[20] << 24 | (unsigned)b[21] << 16 | (unsigned)b[22] << 8 | b[23];
+}
+
+/* Fig. 5.3 drawn for real: a PNG of 800 x 600 and an SVG whose contour
+ * lines carry their levels as labels (values of sigma_latitude). */
+static void contour_plot_should_label_its_levels(void **state)
+{
+    (void)state;
+    optspec_t *s = s_load("conf/studies/explore-velocity-flightpath.json");
+    const explore_plan *p = optspec_explore(s);
+    size_t n = explore_count(p), m = optspec_outer(s)->nresp;
+    double *x = malloc(n * 2 * sizeof *x), *r = malloc(n * m * sizeof *r), lo = 1e300, hi = -1e300, v;
+    assert_int_equal(explore_run(p, m, optspec_eval, s, x, r, NULL, 0), 0);
+    cJSON *t = optjson_explore(s, n, x, r, "fig53");
+    char dir[256], path[300], err[TS_ERRLEN], first[64], *end;
+    unsigned w, h;
+    snprintf(dir, sizeof dir, "%s/tsimoa-test-contour.XXXXXX", getenv("TMPDIR") ? getenv("TMPDIR") : "/tmp");
+    assert_non_null(mkdtemp(dir));
+    for (size_t i = 0; i < n; i++) { /* sigma_latitude is response 1 */
+        lo = r[i * m + 1] < lo ? r[i * m + 1] : lo;
+        hi = r[i * m + 1] > hi ? r[i * m + 1] : hi;
+    }
+    static const char *const ext[2] = { "svg", "png" };
+    for (int k = 0; k < 2; k++) {
+        snprintf(path, sizeof path, "%s/c.%s", dir, ext[k]);
+        plot_t *pl = plot_new(path, 0, 0, err, sizeof err);
+        assert_non_null(pl);
+        assert_int_equal(optview_contour_gnuplot(plot_script(pl), t, "sigma_latitude", "velocity",
+                                                 "flight_path", "fig53", err, sizeof err), 0);
+        if (plot_finish(&pl, err, sizeof err))
+            fail_msg("%s", err);
+    }
+    snprintf(path, sizeof path, "%s/c.svg", dir);
+    assert_true(s_svg_labels(path, first, sizeof first) >= 5);
+    v = strtod(first, &end);
+    if (end == first || !(v > lo && v < hi))
+        fail_msg("the first contour label '%s' is not a level of sigma_latitude in (%g, %g)", first, lo, hi);
+    snprintf(path, sizeof path, "%s/c.png", dir);
+    s_png_size(path, &w, &h);
+    assert_int_equal(w, 800);
+    assert_int_equal(h, 600);
+    if (!getenv("TSIMOA_KEEP")) {
+        unlink(path);
+        snprintf(path, sizeof path, "%s/c.svg", dir);
+        unlink(path);
+        rmdir(dir);
+    }
+    cJSON_Delete(t);
+    free(x);
+    free(r);
+    optspec_destroy(&s);
+}
+
 static void convergence_body_should_have_a_panel_per_level_and_variable(void **state)
 {
     (void)state;
@@ -151,6 +244,7 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(table_should_show_goals_constraints_and_the_violation),
         cmocka_unit_test(contour_body_should_hold_the_grid_in_scan_lines),
+        cmocka_unit_test(contour_plot_should_label_its_levels),
         cmocka_unit_test(convergence_body_should_have_a_panel_per_level_and_variable),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);

@@ -7,6 +7,7 @@
 #include <cmocka.h>
 
 #include "client/plot.h"
+#include "client/plot_effects.h"
 #include "base/err.h"
 #include "model/flight.h"
 
@@ -139,8 +140,8 @@ static void histogram_and_main_effects_should_write_files(void **state)
                      TS_OK);
     assert_true(s_size(path) > 1000);
     plot_factor f[2] = {
-        { "mass", (size_t)plot_level_means(mass, 1, lat, 1, N, 9, lev[0], mean[0]), lev[0], mean[0] },
-        { "density", (size_t)plot_level_means(dens, 1, lat, 1, N, 9, lev[1], mean[1]), lev[1], mean[1] },
+        { "mass", (size_t)plot_level_means(mass, 1, lat, 1, N, 9, lev[0], mean[0]), lev[0], mean[0], 0 },
+        { "density", (size_t)plot_level_means(dens, 1, lat, 1, N, 9, lev[1], mean[1]), lev[1], mean[1], 0 },
     };
     assert_int_equal((int)f[0].nlevels, 3);
     assert_int_equal((int)f[1].nlevels, 3);
@@ -150,6 +151,122 @@ static void histogram_and_main_effects_should_write_files(void **state)
     assert_int_equal(plot_main_effects(path, "test", "latitude", f, 2, 33.6, err, sizeof err),
                      TS_OK);
     assert_true(s_size(path) > 1000);
+}
+
+/* PNG width x height from the IHDR chunk, or 0 x 0 */
+static void s_png_size(const char *path, unsigned *w, unsigned *h)
+{
+    unsigned char b[24] = { 0 };
+    FILE *f = fopen(path, "rb");
+    *w = *h = 0;
+    if (!f)
+        return;
+    if (fread(b, 1, 24, f) == 24 && memcmp(b, "\x89PNG", 4) == 0) {
+        *w = (unsigned)b[16] << 24 | (unsigned)b[17] << 16 | (unsigned)b[18] << 8 | b[19];
+        *h = (unsigned)b[20] << 24 | (unsigned)b[21] << 16 | (unsigned)b[22] << 8 | b[23];
+    }
+    fclose(f);
+}
+
+static char *s_slurp(const char *path)
+{
+    FILE *f = fopen(path, "rb");
+    long n;
+    char *t;
+    assert_non_null(f);
+    fseek(f, 0, SEEK_END);
+    n = ftell(f);
+    rewind(f);
+    t = malloc((size_t)n + 1);
+    assert_non_null(t);
+    assert_int_equal(fread(t, 1, (size_t)n, f), (size_t)n);
+    t[n] = 0;
+    fclose(f);
+    return t;
+}
+
+/* A robust report's section (two control factors, flight_path's levels
+ * in descending order as Sec. 4.4 gives them, the mean, sigma and one SN
+ * ratio): one panel per characteristic, tics "code: value" in the study's
+ * order, a PNG of 700 x (500 + 2 x 320) and the same as SVG and PDF. */
+static void robust_main_effects_have_a_panel_per_characteristic(void **state)
+{
+    (void)state;
+    static const char *rep =
+        "{\"sections\":[{\"kind\":\"robust\",\"response\":\"latitude\",\"factors\":[\"mass\",\"flight_path\"],"
+        "\"factor_levels\":[[1460,1560,1660],[-5.78,-5.88,-5.98]],\"tables\":["
+        "{\"characteristic\":\"mean\",\"available\":true,\"grand\":33.58,\"factors\":["
+        "{\"name\":\"mass\",\"level_means\":[33.69,33.57,33.47]},{\"name\":\"flight_path\",\"level_means\":[33.28,33.59,33.87]}]},"
+        "{\"characteristic\":\"sd\",\"available\":true,\"grand\":0.22,\"factors\":["
+        "{\"name\":\"mass\",\"level_means\":[0.21,0.22,0.23]},{\"name\":\"flight_path\",\"level_means\":[0.25,0.22,0.19]}]},"
+        "{\"characteristic\":\"SN(ntb 33.7)\",\"available\":true,\"grand\":10.5,\"factors\":["
+        "{\"name\":\"mass\",\"level_means\":[12.1,10.2,9.2]},{\"name\":\"flight_path\",\"level_means\":[6.5,10.8,14.2]}]},"
+        "{\"characteristic\":\"SN(ntb 33.5)\",\"available\":false,\"why\":\"unbounded\"}]}]}";
+    cJSON *t = cJSON_Parse(rep);
+    char path[300], err[TS_ERRLEN], *svg;
+    unsigned w, h;
+    int found = 0;
+    assert_non_null(t);
+    snprintf(path, sizeof path, "%s/rme.png", s_dir);
+    assert_int_equal(plot_effects_robust(t, "latitude", path, "test", &found, err, sizeof err), TS_OK);
+    assert_true(found);
+    s_png_size(path, &w, &h);
+    assert_int_equal(w, 700);
+    assert_int_equal(h, 500 + 2 * 320);
+    snprintf(path, sizeof path, "%s/rme.svg", s_dir);
+    assert_int_equal(plot_effects_robust(t, "latitude", path, "test", &found, err, sizeof err), TS_OK);
+    svg = s_slurp(path);
+    assert_non_null(strstr(svg, "mean of latitude"));
+    assert_non_null(strstr(svg, "sigma of latitude"));
+    assert_non_null(strstr(svg, "SN(ntb 33.7) of latitude (dB)"));
+    assert_null(strstr(svg, "SN(ntb 33.5)"));           /* unavailable: no panel */
+    assert_non_null(strstr(svg, "flight_path 1: -5.78")); /* code order, not value order */
+    assert_non_null(strstr(svg, "flight_path 3: -5.98"));
+    assert_true(strstr(svg, "mass 1: 1460") < strstr(svg, "flight_path 1: -5.78"));
+    free(svg);
+    snprintf(path, sizeof path, "%s/rme.pdf", s_dir);
+    assert_int_equal(plot_effects_robust(t, "latitude", path, "test", &found, err, sizeof err), TS_OK);
+    assert_true(s_starts_with(path, "%PDF", 4));
+    /* another response: no robust section, nothing drawn */
+    assert_int_equal(plot_effects_robust(t, "longitude", path, "test", &found, err, sizeof err), TS_OK);
+    assert_false(found);
+    cJSON_Delete(t);
+}
+
+/* An array study's factors from its ANOVA's "level_values", in the study's
+ * order (velocity before mass, unlike the rows' inputs), level means
+ * by code from the rows. */
+static void design_factors_come_in_study_order_with_codes(void **state)
+{
+    (void)state;
+    static const char *rep =
+        "{\"sections\":[{\"kind\":\"stats\"},{\"kind\":\"anova\",\"response\":\"y\",\"factors\":["
+        "{\"name\":\"velocity\",\"level_values\":[3,1]},{\"name\":\"mass\",\"level_values\":[10,20]},"
+        "{\"name\":\"velocity x mass\",\"interaction\":true}]}]}";
+    char *in_names[3] = { "mass", "other", "velocity" }, *out_names[1] = { "y" };
+    double in[4 * 3] = { 10, 0, 3, 10, 0, 1, 20, 0, 3, 20, 0, 1 }, y[4] = { 1, 2, 5, NAN };
+    proto_rows r = { 0 };
+    plot_factor fac[3];
+    double lev[3 * 9], mean[3 * 9];
+    cJSON *t = cJSON_Parse(rep);
+    r.n = 4;
+    r.nin = 3;
+    r.in_names = in_names;
+    r.in = in;
+    r.nout = 1;
+    r.out_names = out_names;
+    assert_int_equal(plot_effects_design(t, &r, y, fac, lev, mean, 3, 9), 2);
+    assert_string_equal(fac[0].name, "velocity");
+    assert_true(fac[0].coded && fac[0].nlevels == 2);
+    assert_true(fac[0].level[0] == 3 && fac[0].level[1] == 1);
+    assert_true(fac[0].mean[0] == 3 && fac[0].mean[1] == 2);   /* (1 + 5) / 2, then 2 */
+    assert_string_equal(fac[1].name, "mass");
+    assert_true(fac[1].mean[0] == 1.5 && fac[1].mean[1] == 5); /* the NaN row left out */
+    cJSON_Delete(t);
+    /* no ANOVA with levels: none */
+    t = cJSON_Parse("{\"sections\":[{\"kind\":\"anova\",\"factors\":[{\"name\":\"mass\"}]}]}");
+    assert_int_equal(plot_effects_design(t, &r, y, fac, lev, mean, 3, 9), 0);
+    cJSON_Delete(t);
 }
 
 static void plot_should_refuse_unknown_formats_and_empty_data(void **state)
@@ -187,6 +304,8 @@ int main(void)
         cmocka_unit_test(level_means_should_refuse_continuous_and_constant_columns),
         cmocka_unit_test(footprint_should_write_a_png_and_an_svg),
         cmocka_unit_test(histogram_and_main_effects_should_write_files),
+        cmocka_unit_test(robust_main_effects_have_a_panel_per_characteristic),
+        cmocka_unit_test(design_factors_come_in_study_order_with_codes),
         cmocka_unit_test(plot_should_refuse_unknown_formats_and_empty_data),
         cmocka_unit_test(plot_should_report_a_missing_gnuplot),
     };
