@@ -51,10 +51,11 @@ t_check "the main effects give each level's code and value" \
 png_size() { od -An -tu1 -j16 -N8 "$1" | awk '{ printf "%dx%d", $1*16777216+$2*65536+$3*256+$4, $5*16777216+$6*65536+$7*256+$8 }'; }
 pdf_ok() { [ -s "$1" ] && [ "$(head -c 4 "$1")" = '%PDF' ]; }
 # (the footprint is 800 x 700; main effects 160 + 110 pixels a factor wide, 500 high)
-for k in footprint histogram main-effects pareto residuals interaction; do
+for k in footprint scatter histogram main-effects pareto residuals interaction; do
     size=800x600
     case $k in
     footprint) a="" size=800x700 ;; interaction) a="latitude --x mass --y density" ;;
+    scatter) a="peak_accel latitude" size=800x700 ;;
     main-effects) a=latitude size=1150x500 ;; *) a=latitude ;;
     esac
     t_client plot "$id" --$k $a -o "$T_DIR/k-$k.png" >/dev/null

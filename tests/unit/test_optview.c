@@ -227,6 +227,25 @@ static void convergence_body_should_have_a_panel_per_level_and_variable(void **s
     assert_non_null(strstr(text, "$run1 << EOD"));
     assert_non_null(strstr(text, "'start 2'"));
     free(text);
+    {
+        /* drawn for real, as tsimoa plot --convergence does: 1200 x 800 */
+        char dir[256], path[300];
+        unsigned w, h;
+        snprintf(dir, sizeof dir, "%s/tsimoa-test-conv.XXXXXX", getenv("TMPDIR") ? getenv("TMPDIR") : "/tmp");
+        assert_non_null(mkdtemp(dir));
+        snprintf(path, sizeof path, "%s/conv.png", dir);
+        plot_t *pl = plot_new(path, 1200, 800, err, sizeof err);
+        assert_non_null(pl);
+        assert_int_equal(optview_convergence_gnuplot(plot_script(pl), 1, (const cJSON *const *)a, lab, err,
+                                                     sizeof err), 0);
+        if (plot_finish(&pl, err, sizeof err))
+            fail_msg("%s", err);
+        s_png_size(path, &w, &h);
+        assert_int_equal(w, 1200);
+        assert_int_equal(h, 800);
+        unlink(path);
+        rmdir(dir);
+    }
     f = open_memstream(&text, &len);
     cJSON *bad = cJSON_Parse("{\"kind\":\"report\",\"items\":[]}");
     const cJSON *b1[1] = { bad };

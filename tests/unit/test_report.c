@@ -544,6 +544,18 @@ static void sec44_study_reproduces_tables_412_413(void **state)
     }
     /* the three verification points of the study carry predictions */
     assert_int_equal(cJSON_GetArraySize(cJSON_GetObjectItem(rb, "predictions")), 3);
+    {
+        /* the response tables give each level's value under its code, and
+         * every prediction its interval */
+        char *text = tables_render_string(rep);
+        assert_non_null(strstr(text, "  value       (1460)     (9846.5)      (-5.78)\n"));
+        assert_non_null(strstr(text, "  value       (1660)    (10046.5)      (-5.98)\n"));
+        assert_non_null(strstr(text, "Recommended levels: mass1 velocity1 flight_path2; additive-model "
+                                     "prediction there: 33.87"));
+        assert_non_null(strstr(text, " (95 % confidence)\n"));
+        assert_non_null(strstr(text, "(+- the 95 % confidence interval of each prediction)"));
+        free(text);
+    }
     cJSON_Delete(rep);
     study_destroy(&s);
 }

@@ -222,6 +222,20 @@ static void prediction_interval_and_negative_sigma(void **state)
                            "the additive model predicts a negative sigma (-0.2125)"));
     CLOSE(cJSON_GetObjectItem(cJSON_GetObjectItem(cJSON_GetObjectItem(j, "ci"), "sd"), "half_width")->valuedouble, h, 1e-12);
     cJSON_Delete(j);
+    /* the text tables say it: sigma's recommended levels are (1, 1) */
+    {
+        cJSON *rj = robust_json(r, "y");
+        char *t, want[128];
+        robust_json_add_prediction(rj, robust_prediction_json(r, lv, NULL, 0));
+        t = tables_render_string(rj);
+        assert_non_null(t);
+        snprintf(want, sizeof want, "additive-model prediction there: -0.2125 +- %.4f (95 %% confidence)", h);
+        assert_non_null(strstr(t, want));
+        assert_non_null(strstr(t, "\nWarning: the additive model predicts a negative sigma (-0.2125)"));
+        assert_non_null(strstr(t, "  Warning: the additive model predicts a negative sigma (-0.2125)"));
+        free(t);
+        cJSON_Delete(rj);
+    }
     robust_destroy(&r);
 }
 
