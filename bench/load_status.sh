@@ -9,9 +9,15 @@
 # of the broker and of the clients. Two worker settings are measured: the
 # children at the supervisor's priority (nice 0, the default) and at nice 10
 # (the setting for a host shared with the broker, conf/worker.conf).
+# First, one client asks the status every 50 ms through the whole of a large
+# study (LOAD_BIG_ROWS rows of the sumsq6 model, default 10^7) from submit to
+# one second after it is done, its analysis included: p99 and max latency,
+# requests lost, how long the tables took after the last row (the broker's
+# log) and the broker's peak RSS.
 # Env: LOAD_ROWS (default 100000), LOAD_CLIENTS (100), LOAD_HZ (100),
 # LOAD_SECONDS (10, the latency run), LOAD_NICE ("0 10": worker settings),
-# LOAD_BROKER_ARGS (extra tsimoa-broker flags).
+# LOAD_BROKER_ARGS (extra tsimoa-broker flags), LOAD_BIG_ROWS (10000000; 0
+# skips the large study).
 set -u
 : "${TSIMOA_BIN:?run through scripts/bench}"
 : "${TSIMOA_BUILD:=$(cd "$TSIMOA_BIN/.." && pwd)}"
@@ -68,6 +74,38 @@ latency_run() { # NICE: status latency and CPU while a study runs
 }
 
 verdict() { awk -v x="$1" -v t="$2" 'BEGIN { print (x + 0 < t + 0) ? "met" : "missed" }'; }
+verdict_le() { awk -v x="$1" -v t="$2" 'BEGIN { print (x != "" && x + 0 <= t + 0) ? "met" : "missed" }'; }
+
+big=${LOAD_BIG_ROWS:-10000000}
+if [ "$big" -gt 0 ]; then
+    cat >"$R_DIR/big.json" <<SPEC
+{"name": "big", "kind": "mc", "model": "sumsq6",
+ "factors": [{"name": "x1", "dist": "normal", "sigma": 1}, {"name": "x2", "dist": "normal", "sigma": 1},
+             {"name": "x3", "dist": "normal", "sigma": 1}, {"name": "x4", "dist": "normal", "sigma": 1},
+             {"name": "x5", "dist": "normal", "sigma": 1}, {"name": "x6", "dist": "normal", "sigma": 1}],
+ "design": {"samples": $big, "seed": 63}}
+SPEC
+    # shellcheck disable=SC2086
+    r_start_broker whole ${LOAD_BROKER_ARGS:-} >/dev/null && r_start_workers whole 2
+    sleep 0.5
+    id=$(r_submit "$R_DIR/big.json")
+    "$load" --endpoint "$R_CLIENTS" --study "$id" --clients 1 --hz 20 --seconds 3600 \
+        --until-done 1 --slow-ms 100 >"$R_DIR/whole.out" 2>&1
+    st=$(r_state "$id")
+    rss=$(sed -n 's/^VmHWM:[[:space:]]*\([0-9]*\) kB/\1/p' "/proc/$R_BROKER_PID/status")
+    r_stop "$R_WORKER_PID"; r_stop "$R_BROKER_PID"
+    sed 's/^/# /' "$R_DIR/whole.out"
+    p99=$(sed -n 's/.* p99 \([0-9.]*\) .*/\1/p' "$R_DIR/whole.out")
+    mx=$(sed -n 's/.* max \([0-9.]*\).*/\1/p' "$R_DIR/whole.out")
+    lost=$(sed -n 's/.* lost \([0-9]*\) .*/\1/p' "$R_DIR/whole.out")
+    replies=$(sed -n 's/.* replies \([0-9]*\) .*/\1/p' "$R_DIR/whole.out")
+    ready=$(sed -n 's/.*tables ready \([0-9.]*\) s after its last row.*/\1/p' "$R_DIR/whole-broker.log" | tail -n 1)
+    [ "$lost" = 0 ] || mx=lost
+    echo "status every 50 ms through a $big-row study, p99: $p99 ms ($replies replies, study $st; target <= 10 ms, $(verdict_le "$p99" 10))"
+    echo "status every 50 ms through a $big-row study, max: $mx ms (lost $lost; target <= 100 ms, $(verdict_le "$mx" 100))"
+    echo "tables of a $big-row study after its last row: ${ready:-?} s (target <= 1 s, $(verdict_le "${ready:-}" 1))"
+    echo "broker peak RSS, $big-row study: $(awk -v k="${rss:-0}" 'BEGIN { printf "%.1f", k / 1024 }') MB (target <= 128 MB, $(verdict_le "$(awk -v k="${rss:-0}" 'BEGIN { print k / 1024 }')" 128))"
+fi
 for ni in ${LOAD_NICE:-0 10}; do
     base=$(run_study "quiet$ni" 0 "$ni") ||
         { echo "# load_status: the undisturbed study did not complete (nice $ni)"; exit 1; }

@@ -16,6 +16,9 @@
  * its next read and is dropped: the study is resumed and analysed again at
  * the next start (its rows are all stored).
  *
+ * The thread runs 10 nice steps below the loop: when both want a core,
+ * the loop (clients, workers' heartbeats) goes first.
+ *
  * analysis_throttle_us (broker.conf, for tests) makes the thread sleep
  * that long before each read of rows, so a test can make an analysis last
  * as long as it needs by construction. */
@@ -33,6 +36,8 @@
 #include <pthread.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/resource.h>
+#include <sys/syscall.h>
 #include <time.h>
 #include <unistd.h>
 
@@ -149,6 +154,13 @@ static void s_push(ajob **list, ajob *j)
 static void *s_main(void *arg)
 {
     banalysis *a = arg;
+    /* batch work: 10 steps nicer than the loop (Linux nice is per thread),
+     * so the loop is scheduled first when both want a core */
+    id_t tid = (id_t)syscall(SYS_gettid);
+    errno = 0;
+    int nice0 = getpriority(PRIO_PROCESS, tid);
+    if (errno == 0)
+        setpriority(PRIO_PROCESS, tid, nice0 + 10 > 19 ? 19 : nice0 + 10);
     pthread_mutex_lock(&a->mu);
     for (;;) {
         while (!a->todo && !a->stop)

@@ -273,13 +273,17 @@ static void s_answer(void *w, const proto_msg *job, int twice)
 }
 
 /* Answer w's jobs until the broker says study id is done (each result
- * sent twice when twice is set). */
+ * sent twice when twice is set). After the last row the study stays
+ * running while its tables are made (on the analysis thread): a heartbeat
+ * sends the loop back to look at the study again. */
 static void s_fly_until_done(void *c, uint64_t id, void *w, int twice)
 {
     proto_msg job;
     while (s_status(c, id).state != PROTO_DONE) {
-        assert_int_equal(s_worker_recv(w, &job, 1), 0);
-        s_answer(w, &job, twice);
+        if (s_worker_recv(w, &job, 2) != 0)
+            continue;
+        if (job.type == PROTO_JOB)
+            s_answer(w, &job, twice);
         proto_msg_clear(&job);
     }
 }
