@@ -160,7 +160,19 @@ void banalysis_stop(broker_t *b);
 int banalysis_finish(broker_t *b, bstudy *s);
 int banalysis_analyze(broker_t *b, bstudy *s, const bclient *client);
 
-/* bstudy.c */
+/* bstudy.c, brecord.c, bresume.c, breport.c */
+/* the done bitmap of an active study */
+#define BSTUDY_BIT(s, r) ((s)->bits[(r) >> 3] & (1u << ((r) & 7)))
+#define BSTUDY_SETBIT(s, r) ((s)->bits[(r) >> 3] |= (uint8_t)(1u << ((r) & 7)))
+/* shared by the four: the active state (bitmap, accumulators) allocated
+ * and released, a study appended to the list, the spec limits, and the
+ * model status index of a stored status name (unknown ones count as the
+ * report's "unknown") */
+int bstudy_activate(bstudy *s);
+void bstudy_release(bstudy *s);
+void bstudy_append(broker_t *b, bstudy *s);
+const plan_limits *bstudy_plan_limits(broker_t *b, plan_limits *l);
+int bstudy_status_index(const bstudy *s, const char *status);
 bstudy *bstudy_find(broker_t *b, uint64_t id);
 int bstudy_submit(broker_t *b, const char *spec, size_t len, uint64_t parent,
                   int64_t child_index, const char *group, bstudy **out, char *err,
