@@ -1,5 +1,7 @@
 /* broker.c - tsimoa's experiment server: one thread, one zmq_poll loop,
- * ROUTER sockets for clients and workers, the SQLite store.
+ * ROUTER sockets for clients, workers and local administration (their
+ * connections counted and capped: server/bconn.h), the SQLite store.
+ * Client requests are answered in bclient.c, workers served in bwork.c.
  *
  * Life of a study (rec.state; stored at every commit):
  *
@@ -47,6 +49,7 @@
 #include "server/broker_int.h"
 
 #include "base/err.h"
+#include "server/bconn.h"
 #include "server/bqueue.h"
 #include "server/endpoint.h"
 #include "server/slog.h"
@@ -59,6 +62,9 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/resource.h>
+#include <sys/stat.h>
+#include <sys/un.h>
 #include <time.h>
 #include <unistd.h>
 #include <zmq.h>
@@ -101,6 +107,9 @@ const char *broker_workers_endpoint(const broker_t *b)
 
 /* ---- sockets -------------------------------------------------------- */
 
+#define S_STR(x) #x
+#define S_XSTR(x) S_STR(x)
+
 static int s_loopback(const char *ep)
 {
     if (strncmp(ep, "ipc://", 6) == 0 || strncmp(ep, "inproc://", 9) == 0)
@@ -117,9 +126,16 @@ static void s_zap_log(void *arg, int accepted, const char *msg)
     slog(accepted ? SLOG_DEBUG : SLOG_WARN, "%s", msg);
 }
 
-static void *s_router(broker_t *b, const char *ep, char *bound, size_t blen, const char *what,
+/* A ROUTER socket for endpoint which (BCONN_*), its connections watched
+ * from before the bind. The admin endpoint's socket file is made 0600:
+ * only the broker's user (and root) may connect. */
+static void *s_router(broker_t *b, int which, const char *ep, char *bound, size_t blen,
                       char *err, size_t errlen)
 {
+    static const char *const names[BCONN_N] = {"clients", "workers", "admin"};
+    static const char *const keys[BCONN_N] = {"max_client_connections",
+                                              "max_worker_connections", NULL};
+    const char *what = names[which];
     void *s = zmq_socket(b->ctx, ZMQ_ROUTER);
     if (!s) {
         ts_err(err, errlen, TS_EIO, "cannot create the %s socket: %s", what,
@@ -138,23 +154,43 @@ static void *s_router(broker_t *b, const char *ep, char *bound, size_t blen, con
     zmq_setsockopt(s, ZMQ_LINGER, &linger, sizeof linger);
     zmq_setsockopt(s, ZMQ_MAXMSGSIZE, &maxmsg, sizeof maxmsg);
     if (b->zap && curve_setup_server(s, &b->curve_keys,
-                                     strcmp(what, "workers") == 0 ? CURVE_DOMAIN_WORKERS
-                                                                  : CURVE_DOMAIN_CLIENTS,
+                                     which == BCONN_WORKERS ? CURVE_DOMAIN_WORKERS
+                                                            : CURVE_DOMAIN_CLIENTS,
                                      err, errlen)) {
         zmq_close(s);
         return NULL;
     }
-    if (endpoint_bind(s, ep, what, bound, blen, err, errlen) != TS_OK) {
+    size_t cap = b->cap[which];
+    if (bconn_watch(b->conns, which, s, what, ep, keys[which], cap, err, errlen)) {
         zmq_close(s);
         return NULL;
     }
+    mode_t old = which == BCONN_ADMIN ? umask(077) : 0;
+    int rc = endpoint_bind(s, ep, what, bound, blen, err, errlen);
+    if (which == BCONN_ADMIN)
+        umask(old);
+    if (rc == TS_OK && which == BCONN_ADMIN && strncmp(bound, "ipc://", 6) == 0 &&
+        chmod(bound + 6, 0600) != 0)
+        rc = ts_err(err, errlen, TS_EIO, "cannot make the admin socket %s private: %s", bound + 6,
+                    strerror(errno));
+    if (rc != TS_OK) {
+        bconn_unwatch(b->conns, which);
+        zmq_close(s);
+        return NULL;
+    }
+    bconn_set_endpoint(b->conns, which, bound);
     if (!s_loopback(bound))
         slog(SLOG_WARN, "%s endpoint %s is reachable from other hosts (configured so); %s", what,
              bound,
              b->zap ? "CURVE is on: only keys on its allow-list get in"
                     : "CURVE is off: any peer that reaches it is served (set curve_secret_key "
                       "and the allow-lists to let in only known keys)");
-    slog(SLOG_INFO, "%s endpoint %s", what, bound);
+    if (which == BCONN_ADMIN)
+        slog(SLOG_INFO, "admin endpoint %s (local administration: at most %zu connections, "
+             "never counted against max_client_connections; socket file mode 0600)", bound, cap);
+    else
+        slog(SLOG_INFO, "%s endpoint %s (at most %zu connections, %s)", what, bound, cap,
+             keys[which]);
     return s;
 }
 
@@ -174,6 +210,8 @@ static int s_write_endpoints(broker_t *b, char *err, size_t errlen)
         return ts_err(err, errlen, TS_EIO, "cannot write %s: %s", tmp, strerror(errno));
     }
     fprintf(f, "clients=%s\nworkers=%s\n", b->clients_ep, b->workers_ep);
+    if (b->admin)
+        fprintf(f, "admin=%s\n", b->admin_ep);
     if (fclose(f) != 0)
         return ts_err(err, errlen, TS_EIO, "cannot write %s: %s", tmp, strerror(errno));
     if (store_set_mode(tmp, b->conf.store_group, err, errlen))
@@ -195,6 +233,17 @@ broker_t *broker_new(const broker_conf *conf, char *err, size_t errlen)
     slog_set_level(conf->log_level);
     b->lim.max_msg = conf->max_msg_bytes;
     b->lim.max_rows = conf->max_rows_per_job;
+    /* connection caps under the descriptor limit (main.c raised it) */
+    int want_admin = strcmp(conf->admin, "none") != 0;
+    struct rlimit rl;
+    size_t nofile = 1024;
+    if (getrlimit(RLIMIT_NOFILE, &rl) == 0)
+        nofile = rl.rlim_cur == RLIM_INFINITY || rl.rlim_cur > (rlim_t)1 << 30
+                     ? (size_t)1 << 30 : (size_t)rl.rlim_cur;
+    if (bconn_caps(nofile, conf->max_client_connections, conf->max_worker_connections,
+                   want_admin, &b->cap[BCONN_CLIENTS], &b->cap[BCONN_WORKERS], err, errlen))
+        goto fail;
+    b->cap[BCONN_ADMIN] = BCONN_ADMIN_MAX;
     char db[CONF_STR_MAX];
     if (conf->db[0])
         snprintf(db, sizeof db, "%s", conf->db);
@@ -227,11 +276,19 @@ broker_t *broker_new(const broker_conf *conf, char *err, size_t errlen)
         ts_err(err, errlen, TS_ENOMEM, "out of memory");
         goto fail;
     }
+    b->bq_admin = bqueue_new(conf->max_queued_bytes_per_client, conf->max_queued_bytes);
+    if (!b->bq_admin) {
+        ts_err(err, errlen, TS_ENOMEM, "out of memory");
+        goto fail;
+    }
     b->ctx = zmq_ctx_new();
-    if (!b->ctx) {
+    b->conns = b->ctx ? bconn_new(b->ctx) : NULL;
+    if (!b->conns) {
         ts_err(err, errlen, TS_EIO, "cannot create a ZeroMQ context");
         goto fail;
     }
+    /* ZeroMQ's own socket limit (1023 by default) is no connection limit;
+     * our sockets are few */
     if (conf->curve_secret_key[0]) {
         /* the ZAP handler first: libzmq lets every key in while none is bound */
         if (keys_load_secret(conf->curve_secret_key, &b->curve_keys, err, errlen))
@@ -250,14 +307,30 @@ broker_t *broker_new(const broker_conf *conf, char *err, size_t errlen)
                "allow-lists need the broker's own key: set curve_secret_key (tsimoa keygen broker)");
         goto fail;
     }
-    b->clients = s_router(b, conf->clients, b->clients_ep, sizeof b->clients_ep, "clients",
+    b->clients = s_router(b, BCONN_CLIENTS, conf->clients, b->clients_ep, sizeof b->clients_ep,
                           err, errlen);
     if (!b->clients)
         goto fail;
-    b->workers = s_router(b, conf->workers, b->workers_ep, sizeof b->workers_ep, "workers",
+    b->workers = s_router(b, BCONN_WORKERS, conf->workers, b->workers_ep, sizeof b->workers_ep,
                           err, errlen);
     if (!b->workers)
         goto fail;
+    if (want_admin) {
+        char aep[CONF_STR_MAX + 16];
+        snprintf(aep, sizeof aep, conf->admin[0] ? "%s" : "ipc://%s.admin",
+                 conf->admin[0] ? conf->admin : db);
+        if (!conf->admin[0] && strlen(aep) - 6 >= sizeof(((struct sockaddr_un *)0)->sun_path))
+            slog(SLOG_WARN, "no admin endpoint: the path %s is too long for a socket (at most "
+                 "%zu bytes); set admin = ipc://SHORTER_PATH", aep + 6,
+                 sizeof(((struct sockaddr_un *)0)->sun_path) - 1);
+        else if (!(b->admin = s_router(b, BCONN_ADMIN, aep, b->admin_ep, sizeof b->admin_ep, err,
+                                       errlen)))
+            goto fail;
+    }
+    slog(SLOG_INFO, "connections: descriptor limit %zu; clients at most %zu, workers at most "
+         "%zu%s", nofile, b->cap[BCONN_CLIENTS], b->cap[BCONN_WORKERS],
+         b->admin ? ", admin " S_XSTR(BCONN_ADMIN_MAX) ", the rest kept for the store"
+                 : ", the rest kept for the store");
     if (s_write_endpoints(b, err, errlen))
         goto fail;
     b->last_commit = b->last_hb = broker_now();
@@ -274,6 +347,9 @@ void broker_destroy(broker_t **bp)
     broker_t *b = *bp;
     if (b->store)
         bstudy_commit(b);
+    bconn_destroy(&b->conns); /* the monitors, before their sockets */
+    if (b->admin)
+        zmq_close(b->admin);
     if (b->clients)
         zmq_close(b->clients);
     if (b->workers)
@@ -283,6 +359,7 @@ void broker_destroy(broker_t **bp)
     if (b->ctx)
         zmq_ctx_term(b->ctx);
     bqueue_destroy(&b->bq); /* after the context: no reply is left to call back */
+    bqueue_destroy(&b->bq_admin);
     bwork_free_all(b);
     bstudy_free_all(b);
     store_close(&b->store);
@@ -291,279 +368,6 @@ void broker_destroy(broker_t **bp)
     free(b->reclaim);
     free(b);
     *bp = NULL;
-}
-
-/* ---- client requests ------------------------------------------------ */
-
-static const char *s_code(int rc)
-{
-    switch (rc) {
-    case TS_EINVAL: return "invalid";
-    case TS_ELIMIT: return "limit";
-    case TS_EIO: return "io";
-    case TS_ENOTFOUND: return "unknown";
-    default: return "internal";
-    }
-}
-
-static void s_reply(broker_t *b, const unsigned char *id, size_t idlen, int empty, proto_msg *m)
-{
-    char *buf;
-    size_t len;
-    char err[TS_ERRLEN];
-    int rc = proto_encode(m, &buf, &len, err, sizeof err);
-    if (rc) {
-        slog(SLOG_ERROR, "encoding a %s reply: %s", proto_type_name(m->type), err);
-        if (proto_encode_error(m->req, "internal", err, &buf, &len))
-            return;
-    }
-    if (bqueue_send(b->bq, b->clients, id, idlen, empty, buf, len) < 0)
-        slog(SLOG_DEBUG, "reply to a client dropped: %s", zmq_strerror(errno));
-}
-
-static void s_reply_error(broker_t *b, const unsigned char *id, size_t idlen, int empty,
-                          const char *req, const char *code, const char *msg)
-{
-    char *buf;
-    size_t len;
-    if (proto_encode_error(req, code, msg, &buf, &len) == 0)
-        bqueue_send(b->bq, b->clients, id, idlen, empty, buf, len);
-}
-
-typedef struct {
-    proto_rows *r;
-    size_t k;
-    uint64_t last;
-    size_t cap;
-} s_page_ctx;
-
-static int s_page_row(void *ud, uint64_t row, const char *status, const char *reason,
-                      const double *out, size_t nout)
-{
-    s_page_ctx *c = ud;
-    if (c->k >= c->cap)
-        return 1;
-    proto_rows *r = c->r;
-    size_t i = c->k++;
-    r->row[i] = row;
-    for (size_t j = 0; j < r->nout; j++)
-        r->out[i * r->nout + j] = j < nout ? out[j] : 0;
-    if (status)
-        proto_rows_set_failure(r, i, status, reason);
-    c->last = row;
-    return 0;
-}
-
-/* Rows per `results` page at most: reading, regenerating the inputs and
- * encoding a page is one step of the loop, kept to a few milliseconds so
- * that workers and other clients are answered between pages. */
-#define BROKER_PAGE_ROWS 4096
-
-/* A page of stored rows with their regenerated inputs. */
-static int s_rows_page(broker_t *b, bstudy *s, uint64_t offset, uint64_t limit, proto_msg *m,
-                       char *err, size_t errlen)
-{
-    if (!s->plan) {
-        plan_limits pl = {b->conf.max_rows_per_study, b->conf.max_msg_bytes};
-        int rc = plan_parse(s->rec.spec, strlen(s->rec.spec), &pl, &s->plan, err, errlen);
-        if (rc)
-            return rc;
-        s->model = plan_model(s->plan);
-    }
-    const model_t *md = s->model;
-    size_t per_row = md->nparams + md->noutputs;
-    uint64_t cap = PROTO_MAX_CELLS / (per_row ? per_row : 1);
-    uint64_t bytes_cap = b->conf.max_msg_bytes / (per_row * 8 * 4 / 3 + 64);
-    if (cap > bytes_cap)
-        cap = bytes_cap;
-    if (cap > b->conf.max_rows_per_job)
-        cap = b->conf.max_rows_per_job;
-    /* a page is one step of the loop: ~1 us a row here, so a few ms */
-    if (cap > BROKER_PAGE_ROWS)
-        cap = BROKER_PAGE_ROWS;
-    if (limit == 0 || limit > cap)
-        limit = cap ? cap : 1;
-    if (store_pending(b->store))
-        bstudy_commit(b);
-    /* the page's size from the study's own count, not a count of the
-     * store (that would read every chunk on every page: quadratic) */
-    uint64_t done = s->rec.rows_done;
-    size_t n = (size_t)(done < limit ? done : limit);
-    int rc = proto_rows_alloc(&m->rows, n, md->nparams, md->noutputs, 1);
-    if (rc)
-        return ts_err(err, errlen, rc, "out of memory");
-    for (size_t j = 0; j < md->nparams; j++)
-        proto_rows_set_in_name(&m->rows, j, md->params[j].name);
-    for (size_t j = 0; j < md->noutputs; j++)
-        proto_rows_set_out_name(&m->rows, j, md->outputs[j].name);
-    s_page_ctx c = {&m->rows, 0, 0, n};
-    long long got = n == 0 ? 0
-                           : store_results_scan(b->store, s->rec.id, offset, n + 1, s_page_row,
-                                                &c, err, errlen);
-    if (got < 0)
-        return (int)got;
-    m->rows.n = c.k;
-    m->next = (uint64_t)got > c.k ? c.last + 1 : 0;
-    /* inputs regenerated a run of consecutive rows at a time */
-    for (size_t i = 0; i < c.k;) {
-        size_t k = i + 1;
-        while (k < c.k && m->rows.row[k] == m->rows.row[k - 1] + 1)
-            k++;
-        if ((rc = plan_rows(s->plan, m->rows.row[i], k - i, m->rows.in + i * md->nparams, err,
-                            errlen)))
-            return rc;
-        i = k;
-    }
-    m->want_rows = 1;
-    return TS_OK;
-}
-
-static void s_on_client(broker_t *b, const unsigned char *id, size_t idlen, int empty,
-                        const void *body, size_t len, const bauth_conn *conn)
-{
-    proto_msg m, r;
-    char err[TS_ERRLEN];
-    int first;
-    if (bqueue_over(b->bq, id, idlen, &first)) {
-        /* it does not read: drop it, and with its connection what is queued */
-        if (first) {
-            char ids[64] = "";
-            for (size_t i = 0, k = 0; i < idlen && k + 3 < sizeof ids; i++)
-                k += (size_t)snprintf(ids + k, sizeof ids - k, "%02x", id[i]);
-            slog(SLOG_WARN, "client %s does not read its replies (%zu bytes queued for it, "
-                 "max_queued_bytes_per_client %zu): its requests are dropped and its "
-                 "connection shut down", ids, bqueue_client(b->bq, id, idlen),
-                 bqueue_per_client(b->bq));
-        }
-        bauth_cut(conn);
-        return;
-    }
-    int rc = proto_decode(body, len, PROTO_FROM_CLIENT, &b->lim, &m, err, sizeof err);
-    if (rc) {
-        slog(SLOG_INFO, "rejected a client message (%zu bytes): %s", len, err);
-        s_reply_error(b, id, idlen, empty, m.req, s_code(rc), err);
-        proto_msg_clear(&m);
-        return;
-    }
-    if (m.type == PROTO_RESULTS && m.want_rows && bqueue_total(b->bq) > bqueue_all(b->bq)) {
-        snprintf(err, sizeof err, "the broker holds %zu bytes of replies its clients have not "
-                 "read yet (max_queued_bytes %zu); ask again in a moment",
-                 bqueue_total(b->bq), bqueue_all(b->bq));
-        s_reply_error(b, id, idlen, empty, m.req, "limit", err);
-        proto_msg_clear(&m);
-        return;
-    }
-    proto_msg_init(&r, PROTO_NONE);
-    memcpy(r.req, m.req, sizeof r.req);
-    bstudy *s = NULL;
-    if (m.type == PROTO_STATUS || m.type == PROTO_RESULTS || m.type == PROTO_CANCEL ||
-        m.type == PROTO_DELETE || m.type == PROTO_ANALYZE) {
-        s = bstudy_find(b, m.study);
-        if (!s) {
-            r.type = PROTO_UNKNOWN;
-            r.study = m.study;
-            snprintf(r.message, sizeof r.message, "no study %" PRIu64 " on this broker",
-                     m.study);
-            s_reply(b, id, idlen, empty, &r);
-            proto_msg_clear(&m);
-            return;
-        }
-    }
-    switch (m.type) {
-    case PROTO_SUBMIT: {
-        char *spec = cJSON_PrintUnformatted(m.spec);
-        bstudy *ns = NULL;
-        rc = spec ? bstudy_submit(b, spec, strlen(spec), 0, -1, NULL, &ns, err, sizeof err)
-                  : ts_err(err, sizeof err, TS_ENOMEM, "out of memory");
-        free(spec);
-        if (rc) {
-            s_reply_error(b, id, idlen, empty, m.req, s_code(rc), err);
-            break;
-        }
-        r.type = PROTO_SUBMITTED;
-        r.study = ns->rec.id;
-        s_reply(b, id, idlen, empty, &r);
-        break;
-    }
-    case PROTO_STATUS:
-        r.type = PROTO_STATE;
-        bstudy_info(b, s, &r.info);
-        s_reply(b, id, idlen, empty, &r);
-        break;
-    case PROTO_LIST: {
-        size_t n = 0;
-        for (bstudy *x = b->studies; x; x = x->next)
-            n++;
-        r.type = PROTO_STUDIES;
-        r.studies = calloc(n ? n : 1, sizeof *r.studies);
-        if (!r.studies) {
-            s_reply_error(b, id, idlen, empty, m.req, "internal", "out of memory");
-            break;
-        }
-        for (bstudy *x = b->studies; x; x = x->next)
-            bstudy_info(b, x, &r.studies[r.nstudies++]);
-        s_reply(b, id, idlen, empty, &r);
-        break;
-    }
-    case PROTO_RESULTS:
-        r.type = PROTO_TABLES;
-        bstudy_info(b, s, &r.info);
-        /* tables that cannot be read are an error, not "not finished";
-         * a rows request still gets the rows (nothing stored is lost).
-         * Done, or ended and analysed since (tsimoa analyze-study). */
-        if (!bstudy_active(s) &&
-            (rc = bstudy_tables_read(b, s, &r.tables, err, sizeof err)) && !m.want_rows) {
-            slog(SLOG_ERROR, "%s", err);
-            s_reply_error(b, id, idlen, empty, m.req, s_code(rc), err);
-            break;
-        }
-        if (m.want_rows && s->rec.rows_total > 0 &&
-            (rc = s_rows_page(b, s, m.offset, m.limit, &r, err, sizeof err))) {
-            s_reply_error(b, id, idlen, empty, m.req, s_code(rc), err);
-            break;
-        }
-        s_reply(b, id, idlen, empty, &r);
-        break;
-    case PROTO_CANCEL:
-        bstudy_cancel(b, s, "cancelled by a client");
-        r.type = PROTO_CANCELLED;
-        bstudy_info(b, s, &r.info);
-        s_reply(b, id, idlen, empty, &r);
-        break;
-    case PROTO_DELETE: {
-        uint64_t sid = s->rec.id;
-        if ((rc = bmaint_delete(b, s, err, sizeof err))) {
-            s_reply_error(b, id, idlen, empty, m.req, s_code(rc), err);
-            break;
-        }
-        r.type = PROTO_DELETED;
-        r.study = sid;
-        s_reply(b, id, idlen, empty, &r);
-        break;
-    }
-    case PROTO_ANALYZE:
-        if ((rc = bmaint_analyze(b, s, err, sizeof err))) {
-            s_reply_error(b, id, idlen, empty, m.req, s_code(rc), err);
-            break;
-        }
-        r.type = PROTO_STATE;
-        bstudy_info(b, s, &r.info);
-        s_reply(b, id, idlen, empty, &r);
-        break;
-    case PROTO_PING:
-        r.type = PROTO_PONG;
-        snprintf(r.version, sizeof r.version, "%s", TSIMOA_VERSION);
-        r.workers = b->nworkers;
-        for (bstudy *x = b->studies; x; x = x->next)
-            r.nstudies_total++;
-        s_reply(b, id, idlen, empty, &r);
-        break;
-    default:
-        s_reply_error(b, id, idlen, empty, m.req, "invalid", "unexpected message type");
-        break;
-    }
-    proto_msg_clear(&r);
-    proto_msg_clear(&m);
 }
 
 /* ---- the loop ------------------------------------------------------- */
@@ -602,10 +406,15 @@ static void s_close_parts(zmq_msg_t *parts, int n)
         zmq_msg_close(&parts[i]);
 }
 
-/* Drain up to max messages from one socket. Returns how many were read. */
-static int s_drain(broker_t *b, void *sock, int from_workers, int max)
+/* Drain up to max messages from the socket of endpoint which (BCONN_*).
+ * Returns how many were read. A message that came on a connection the
+ * endpoint had no room for is dropped unread. */
+static int s_drain(broker_t *b, int which, int max)
 {
-    int count = 0;
+    int count = 0, from_workers = which == BCONN_WORKERS;
+    void *sock = which == BCONN_WORKERS ? b->workers : which == BCONN_ADMIN ? b->admin : b->clients;
+    b->reply_sock = which == BCONN_ADMIN ? b->admin : b->clients;
+    b->reply_bq = which == BCONN_ADMIN ? b->bq_admin : b->bq;
     while (count < max && !s_stop) {
         zmq_msg_t parts[PROTO_MAX_FRAMES];
         int n = 0, bad = 0;
@@ -613,6 +422,10 @@ static int s_drain(broker_t *b, void *sock, int from_workers, int max)
         if (rc <= 0)
             break;
         count++;
+        if (!bconn_admitted(b->conns, which, zmq_msg_get(&parts[n - 1], ZMQ_SRCFD), broker_now())) {
+            s_close_parts(parts, n);
+            continue;
+        }
         const unsigned char *id = zmq_msg_data(&parts[0]);
         size_t idlen = zmq_msg_size(&parts[0]);
         int empty = n == 3 && zmq_msg_size(&parts[1]) == 0;
@@ -624,7 +437,7 @@ static int s_drain(broker_t *b, void *sock, int from_workers, int max)
             slog(SLOG_INFO, "rejected a %s message: %s", from_workers ? "worker" : "client",
                  msg);
             if (!from_workers && idlen > 0 && idlen <= 255)
-                s_reply_error(b, id, idlen, empty, "", "invalid", msg);
+                bclient_reply_error(b, id, idlen, empty, "", "invalid", msg);
             s_close_parts(parts, n);
             continue;
         }
@@ -646,7 +459,8 @@ static int s_drain(broker_t *b, void *sock, int from_workers, int max)
         if (from_workers)
             bwork_on_message(b, id, idlen, zmq_msg_data(body), zmq_msg_size(body), key, &conn);
         else
-            s_on_client(b, id, idlen, empty, zmq_msg_data(body), zmq_msg_size(body), &conn);
+            bclient_on_message(b, id, idlen, empty, zmq_msg_data(body), zmq_msg_size(body),
+                               &conn);
         s_close_parts(parts, n);
     }
     return count;
@@ -654,9 +468,23 @@ static int s_drain(broker_t *b, void *sock, int from_workers, int max)
 
 int broker_run(broker_t *b)
 {
-    zmq_pollitem_t items[3] = {{b->clients, 0, ZMQ_POLLIN, 0}, {b->workers, 0, ZMQ_POLLIN, 0},
-                               {b->zap ? zap_socket(b->zap) : NULL, 0, ZMQ_POLLIN, 0}};
-    int nitems = b->zap ? 3 : 2;
+    /* clients, workers, then the connection monitors, the admin socket and
+     * the ZAP handler when there are */
+    zmq_pollitem_t items[4 + BCONN_N] = {{b->clients, 0, ZMQ_POLLIN, 0},
+                                         {b->workers, 0, ZMQ_POLLIN, 0}};
+    int nitems = 2, i_admin = -1, i_zap = -1;
+    void *mons[BCONN_N];
+    size_t nmons = bconn_sockets(b->conns, mons, BCONN_N);
+    for (size_t i = 0; i < nmons; i++)
+        items[nitems++] = (zmq_pollitem_t){mons[i], 0, ZMQ_POLLIN, 0};
+    if (b->admin) {
+        i_admin = nitems;
+        items[nitems++] = (zmq_pollitem_t){b->admin, 0, ZMQ_POLLIN, 0};
+    }
+    if (b->zap) {
+        i_zap = nitems;
+        items[nitems++] = (zmq_pollitem_t){zap_socket(b->zap), 0, ZMQ_POLLIN, 0};
+    }
     int rc = TS_OK, reclaim_due = b->nreclaim > 0;
     slog(SLOG_INFO, "serving (heartbeat %d ms x %d, batches %zu..%zu rows aiming at %d ms)",
          b->conf.heartbeat_ms, b->conf.liveness, b->conf.min_rows_per_job,
@@ -684,20 +512,26 @@ int broker_run(broker_t *b)
             rc = TS_EIO;
             break;
         }
-        if (b->zap && (items[2].revents & ZMQ_POLLIN) && zap_handle(b->zap) < 0)
+        if (i_zap >= 0 && (items[i_zap].revents & ZMQ_POLLIN) && zap_handle(b->zap) < 0)
             slog(SLOG_ERROR, "ZAP handler: %s", zmq_strerror(errno));
+        /* connections first: one past its endpoint's cap is cut before it
+         * can be served */
+        bconn_handle(b->conns, broker_now());
+        if (i_admin >= 0 && (items[i_admin].revents & ZMQ_POLLIN))
+            s_drain(b, BCONN_ADMIN, 16);
         /* workers first: results free capacity; a bounded number of each
          * so neither side can starve the other */
         int got = 1;
         for (int round = 0; got && round < 8 && !s_stop; round++) {
-            got = s_drain(b, b->workers, 1, 64);
-            got += s_drain(b, b->clients, 0, 64);
+            got = s_drain(b, BCONN_WORKERS, 64);
+            got += s_drain(b, BCONN_CLIENTS, 64);
             bwork_dispatch(b);
             if (store_pending(b->store) &&
                 broker_now() - b->last_commit >= b->conf.commit_ms / 1000.0)
                 bstudy_commit(b);
         }
         bwork_tick(b);
+        bconn_tick(b->conns, broker_now());
         bwork_dispatch(b);
         /* a deleted study's rows: one slice a turn, the next turn soon */
         if ((b->nreclaim || b->vacuum) && bmaint_step(b))

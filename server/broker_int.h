@@ -100,7 +100,13 @@ typedef struct bpeer {
 struct broker {
     broker_conf conf;
     void *ctx, *clients, *workers;
-    char clients_ep[512], workers_ep[512];
+    void *admin;              /* local administration (ipc://), or NULL */
+    char clients_ep[512], workers_ep[512], admin_ep[512];
+    struct bconn *conns;      /* connections per endpoint, their caps (server/bconn.h) */
+    size_t cap[3];            /* the caps: clients, workers, admin (BCONN_*) */
+    void *reply_sock;         /* the client-side socket (clients or admin) being served */
+    struct bqueue *reply_bq;  /* and its replies' accounting */
+    struct bqueue *bq_admin;  /* replies queued for admin clients */
     store_t *store;
     int lock_fd;              /* store_lock: one broker per store */
     proto_limits lim;
@@ -196,6 +202,14 @@ int bmaint_delete(broker_t *b, bstudy *s, char *err, size_t errlen);
 int bmaint_step(broker_t *b);
 /* At start: the rows of studies deleted before a stop are reclaimed too. */
 void bmaint_resume(broker_t *b);
+
+/* bclient.c: a request from the clients or admin socket (b->reply_sock),
+ * conn: its connection; an error reply (req: the request's tag, "" if
+ * unknown; code: invalid, limit, io, unknown, internal). */
+void bclient_on_message(broker_t *b, const unsigned char *id, size_t idlen, int empty,
+                        const void *body, size_t len, const bauth_conn *conn);
+void bclient_reply_error(broker_t *b, const unsigned char *id, size_t idlen, int empty,
+                         const char *req, const char *code, const char *msg);
 
 /* bwork.c */
 /* A message from the worker socket; key: the CURVE key it came with

@@ -61,13 +61,14 @@ static int s_str(char *dst, const char *key, const char *v, char *err, size_t er
     return TS_OK;
 }
 
-#define KEYS "clients, workers, db, endpoints_file, log_level, heartbeat_ms, liveness, " \
+#define KEYS "clients, workers, admin, db, endpoints_file, log_level, heartbeat_ms, liveness, " \
              "max_msg_bytes, max_rows_per_study, max_studies_queued, max_rows_per_job, "  \
              "min_rows_per_job, first_rows_per_job, job_ms, job_timeout_ms, "             \
              "max_attempts, commit_ms, hwm, linger_ms, curve_secret_key, "                  \
              "curve_allow_workers, curve_allow_clients, model_path, max_refused_results, " \
              "quarantine_after, quarantine_ms, max_queued_bytes_per_client, "               \
-             "max_queued_bytes, store_group"
+             "max_queued_bytes, store_group, max_client_connections, "                     \
+             "max_worker_connections"
 
 int broker_conf_set(broker_conf *c, const char *key, const char *v, char *err,
                     size_t errlen)
@@ -78,6 +79,8 @@ int broker_conf_set(broker_conf *c, const char *key, const char *v, char *err,
         return s_str(c->clients, key, v, err, errlen);
     if (strcmp(key, "workers") == 0)
         return s_str(c->workers, key, v, err, errlen);
+    if (strcmp(key, "admin") == 0)
+        return s_str(c->admin, key, v, err, errlen);
     if (strcmp(key, "db") == 0)
         return s_str(c->db, key, v, err, errlen);
     if (strcmp(key, "endpoints_file") == 0)
@@ -121,6 +124,7 @@ int broker_conf_set(broker_conf *c, const char *key, const char *v, char *err,
         {"quarantine_ms", 0, 86400000},
         {"max_queued_bytes_per_client", 1 << 20, (long long)1 << 40},
         {"max_queued_bytes", 1 << 20, (long long)1 << 40},
+        {"max_client_connections", 0, 100000000}, {"max_worker_connections", 0, 100000000},
     };
     for (size_t i = 0; i < sizeof ints / sizeof ints[0]; i++) {
         if (strcmp(key, ints[i].k) != 0)
@@ -147,6 +151,8 @@ int broker_conf_set(broker_conf *c, const char *key, const char *v, char *err,
         case 16: c->quarantine_ms = (int)x; break;
         case 17: c->max_queued_bytes_per_client = (size_t)x; break;
         case 18: c->max_queued_bytes = (size_t)x; break;
+        case 19: c->max_client_connections = (size_t)x; break;
+        case 20: c->max_worker_connections = (size_t)x; break;
         }
         return TS_OK;
     }
@@ -222,6 +228,12 @@ int broker_conf_check(const broker_conf *c, char *err, size_t errlen)
     int wildcard = strchr(c->clients, '*') || (n >= 2 && strcmp(c->clients + n - 2, ":0") == 0);
     if (strcmp(c->clients, c->workers) == 0 && !wildcard)
         return ts_err(err, errlen, TS_EINVAL, "clients and workers must be different endpoints");
+    if (c->admin[0] && strcmp(c->admin, "none") != 0 &&
+        (strncmp(c->admin, "ipc://", 6) != 0 || !c->admin[6]))
+        return ts_err(err, errlen, TS_EINVAL,
+                      "admin must be an ipc:// endpoint (a socket file only the broker's user may "
+                      "use, e.g. ipc:///var/lib/tsimoa/admin.sock), empty for STORE.admin beside "
+                      "the store, or none (got \"%s\")", c->admin);
     return TS_OK;
 }
 

@@ -12,6 +12,10 @@
 typedef struct {
     char clients[CONF_STR_MAX];   /* client ROUTER endpoint */
     char workers[CONF_STR_MAX];   /* worker ROUTER endpoint */
+    char admin[CONF_STR_MAX];     /* local administration: ipc://PATH; "" = beside
+                                     the store (STORE.admin), "none" = no such endpoint */
+    size_t max_client_connections; /* per endpoint; 0 = from the descriptor limit */
+    size_t max_worker_connections;
     char db[CONF_STR_MAX];        /* store path; "" = default (conf_default_db) */
     char endpoints_file[CONF_STR_MAX]; /* write the bound endpoints here; "" = no */
     int log_level;                /* SLOG_* */
@@ -46,7 +50,8 @@ typedef struct {
  * job, adaptive batches 1..20000 aiming at 25 ms, first batch 1000, job
  * timeout 60 s, 10 attempts, commit every 100 ms, HWM 1000, linger 1000 ms,
  * 3 refused results, quarantine after 2 timeouts in a row for 60 s, log
- * level info. Can't fail. */
+ * level info, connection caps from the descriptor limit, the admin
+ * endpoint beside the store. Can't fail. */
 void broker_conf_defaults(broker_conf *c);
 
 /* Set one key. TS_EINVAL (bad value) or TS_ENOTFOUND (unknown key, the

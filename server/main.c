@@ -16,7 +16,8 @@ static void s_usage(FILE *f)
 {
     fprintf(f,
             "usage: tsimoa-broker [--config FILE] [--clients ENDPOINT] [--workers ENDPOINT]\n"
-            "                     [--db PATH] [--endpoints-file PATH] [--log-level LEVEL]\n"
+            "                     [--admin ENDPOINT] [--db PATH] [--endpoints-file PATH]\n"
+            "                     [--log-level LEVEL]\n"
             "                     [--model-path DIR[:DIR...]] [--set KEY=VALUE]...\n"
             "\n"
             "Stores studies, hands their rows as jobs to workers, stores every result and\n"
@@ -26,10 +27,13 @@ static void s_usage(FILE *f)
             "  --clients ENDPOINT     client socket (default tcp://127.0.0.1:5555;\n"
             "                         'tcp://127.0.0.1:*' picks a free port)\n"
             "  --workers ENDPOINT     worker socket (default tcp://127.0.0.1:5556)\n"
+            "  --admin ENDPOINT       local administration socket, ipc://PATH, never full\n"
+            "                         (default ipc://STORE.admin beside the store; none: off)\n"
             "  --db PATH              the store (default $STATE_DIRECTORY/tsimoa.db under\n"
             "                         systemd, else $XDG_STATE_HOME/tsimoa/tsimoa.db, else\n"
             "                         ~/.local/state/tsimoa/tsimoa.db)\n"
-            "  --endpoints-file PATH  write clients=... and workers=... there once bound\n"
+            "  --endpoints-file PATH  write clients=..., workers=... and admin=... there once\n"
+            "                         bound\n"
             "  --log-level LEVEL      error, warn, info (default) or debug\n"
             "  --model-path PATH      directories of model manifests NAME.json ('model_path';\n"
             "                         default $TSIMOA_MODEL_PATH, else\n"
@@ -78,7 +82,8 @@ int main(int argc, char **argv)
     }
     static const struct {
         const char *flag, *key;
-    } map[] = {{"--clients", "clients"}, {"--workers", "workers"}, {"--db", "db"},
+    } map[] = {{"--clients", "clients"}, {"--workers", "workers"}, {"--admin", "admin"},
+               {"--db", "db"},
                {"--endpoints-file", "endpoints_file"}, {"--log-level", "log_level"},
                {"--model-path", "model_path"}};
     for (int i = 1; i < argc; i++) {
