@@ -172,6 +172,28 @@ out:
     return rc;
 }
 
+/* The values of a factor column's level codes 1..nl, appended to arr as
+ * one array: numbers as numbered (values[]), text levels as written (the
+ * first cell of each code). */
+static void s_level_values(const csv_t *c, int col, const int *code, size_t n,
+                           const double *values, int nl, cJSON *arr)
+{
+    cJSON *a = cJSON_CreateArray();
+    const char *first = n ? csv_cell(c, 0, (size_t)col) : NULL;
+    char *end = NULL;
+    int text = first && (strtod(first, &end), end == first || *end);
+    for (int l = 0; a && l < nl; l++) {
+        size_t r = 0;
+        while (text && r < n && code[r] != l + 1)
+            r++;
+        if (text && r < n)
+            cJSON_AddItemToArray(a, cJSON_CreateString(csv_cell(c, r, (size_t)col)));
+        else
+            cJSON_AddItemToArray(a, cJSON_CreateNumber(values[l]));
+    }
+    cJSON_AddItemToArray(arr, a);
+}
+
 int cmd_analyze(int argc, char **argv, const cli_global *g)
 {
     const char *file = NULL, *design = NULL, *cmp_a = NULL, *cmp_b = NULL;
@@ -313,6 +335,7 @@ int cmd_analyze(int argc, char **argv, const cli_global *g)
         anova_opts ao = { poolflag, auto_pool, alpha };
         double lvals[ANOVA_MAXLEVELS], pct_keep[STATS_NPCT];
         int nl;
+        cJSON *flv = NULL; /* each factor's level values (numbers or text), code 1 first */
 
         if (n < 2) {
             snprintf(err, sizeof err, "%s has %zu data row(s); an analysis needs at least 2", file, n);
@@ -370,6 +393,9 @@ int cmd_analyze(int argc, char **argv, const cli_global *g)
                 }
             if (analyze_levels(c, col, file, codes + (size_t)f * n, lvals, &nl, err, sizeof err))
                 goto out;
+            if (f == 0)
+                flv = cJSON_AddArrayToObject(rep, "x-factor-levels");
+            s_level_values(c, col, codes + (size_t)f * n, n, lvals, nl, flv);
             fac[f].name = fname[f];
             fac[f].level = codes + (size_t)f * n;
         }
@@ -497,6 +523,9 @@ int cmd_analyze(int argc, char **argv, const cli_global *g)
             snprintf(label, sizeof label, "%s .. %s (%d columns)", resp[0], resp[nresp - 1], nresp);
             {
                 cJSON *rj = robust_json(rr, label);
+                /* the factors' values under their codes in the response tables */
+                if (rj && flv)
+                    cJSON_AddItemToObject(rj, "factor_levels", cJSON_Duplicate(flv, 1));
                 for (int k = 0; k < npred; k++) {
                     int lv[MAXF];
                     cJSON *pj;
@@ -514,6 +543,7 @@ int cmd_analyze(int argc, char **argv, const cli_global *g)
             robust_destroy(&rr);
         }
     }
+    cJSON_DeleteItemFromObjectCaseSensitive(rep, "x-factor-levels"); /* scratch, held by rep */
     if (json) {
         char *s = cJSON_Print(rep);
         if (!s) {

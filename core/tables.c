@@ -42,6 +42,13 @@ static const char *s_f(char *buf, size_t len, const char *fmt, double v)
     return buf;
 }
 
+/* "(text)" into buf, cut to fit a 12-character column. */
+static const char *s_paren(char *buf, size_t len, const char *text)
+{
+    snprintf(buf, len, "(%.10s)", text);
+    return buf;
+}
+
 /* Digits after the decimal point in v's %.6g form; -1 if that form is
  * exponential (or v is not finite). */
 static int s_decimals(double v)
@@ -262,6 +269,8 @@ static void s_robust(const cJSON *j, FILE *o)
                     const cJSON *v = cJSON_GetArrayItem(cJSON_GetArrayItem(s_get(j, "factor_levels"), fi2++), l);
                     if (cJSON_IsNumber(v))
                         fprintf(o, " %12s", s_f(b, sizeof b, "(%.6g)", v->valuedouble));
+                    else if (cJSON_IsString(v) && v->valuestring) /* a text level */
+                        fprintf(o, " %12s", s_paren(b, sizeof b, v->valuestring));
                     else
                         fprintf(o, " %12s", "");
                 }

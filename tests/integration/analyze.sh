@@ -42,6 +42,12 @@ printf 'A,B,y1,y2\n1,1,1,1.2\n1,2,2,2.4\n2,1,3,3.1\n2,2,4,4.5\n' >"$tmp/rob.csv"
 # row means 1.1 2.2 3.05 4.25: residuals +-0.025, Ve = 0.0025 on 1 dof, n_eff = 4/3:
 # +- sqrt(F(0.95; 1, 1) 0.0025 / (4/3)) = sqrt(161.4476 x 0.001875) = 0.5502
 check "--predict gives the additive prediction and its interval" 'grep -q "^Additive-model prediction at A2 B1: mean 3.0750 +- 0.5502; sd 0.1061 +- " "$tmp/r2"'
+# the response tables give each level's value under its code: numbers, and
+# text levels as written (low first: the order of appearance)
+printf 'A,B,y1,y2\nlow,1460,1,1.2\nlow,1660,2,2.4\nhigh,1460,3,3.1\nhigh,1660,4,4.5\n' >"$tmp/robt.csv"
+"$B" analyze "$tmp/robt.csv" --factor A=A --factor B=B --response y1,y2 >"$tmp/rt" 2>&1
+check "robust response tables show the levels' values beside their codes" \
+    'grep -Eq "^  value +\(low\) +\(1460\)$" "$tmp/rt" && grep -Eq "^  value +\(high\) +\(1660\)$" "$tmp/rt"'
 check "two response columns give the robust tables" 'grep -q "Response table for mean" "$tmp/r" && grep -q "Delta" "$tmp/r" && grep -q "SN(ntb 2)" "$tmp/r"'
 
 refuse() {
