@@ -7,7 +7,9 @@
  * rows (one job's result) put into the open batch, a commit every 20 000
  * rows (commit_ms = 100). Figures:
  *   - the longest commit and its 99th percentile (each one holds the
- *     broker's loop: target <= 10 ms), the longest chunk put;
+ *     broker's loop: target <= 10 ms), the longest chunk put; then the
+ *     same rows as fast as the store takes them, committed whenever the
+ *     batch is full (store_batch_full: 4 MiB), the longest commit;
  *   - the checkpointer thread's checkpoints (off the loop: reference);
  *   - store bytes per row against the outputs' 72 bytes;
  *   - the one-pass read of the study (store_scan_results), rows/s;
@@ -117,7 +119,7 @@ static int s_write(const char *path, uint64_t rows, size_t chunk, size_t batch, 
     }
     uint64_t id = s_study(s, rows);
     double *out = malloc(chunk * NOUT * sizeof *out);
-    size_t cap = (size_t)(rows / batch) + 2;
+    size_t cap = (size_t)(rows / (batch ? batch : 1000)) + 2;
     *ct = malloc(cap * sizeof **ct);
     *nct = 0;
     *put_max = 0;
@@ -137,7 +139,8 @@ static int s_write(const char *path, uint64_t rows, size_t chunk, size_t batch, 
         double d = (s_now() - a) * 1e3;
         if (d > *put_max)
             *put_max = d;
-        if ((r + n) % batch == 0 || r + n == rows) {
+        if (batch ? (r + n) % batch == 0 || r + n == rows
+                  : store_batch_full(s) || r + n == rows) {
             a = s_now();
             if (store_commit(s, err, sizeof err)) {
                 fprintf(stderr, "bench_store: %s\n", err);
@@ -145,8 +148,9 @@ static int s_write(const char *path, uint64_t rows, size_t chunk, size_t batch, 
             }
             if (*nct < cap)
                 (*ct)[(*nct)++] = (s_now() - a) * 1e3;
-            /* the rows of the next batch arrive at RATE rows/s */
-            double due = t0 + (double)(r + n) / RATE, now = s_now();
+            /* the rows of the next batch arrive at RATE rows/s (batch 0:
+             * as fast as they can be put, committed in full batches) */
+            double due = batch ? t0 + (double)(r + n) / RATE : 0, now = s_now();
             if (due > now) {
                 struct timespec ts = {(time_t)(due - now), 0};
                 ts.tv_nsec = (long)((due - now - (double)ts.tv_sec) * 1e9);
@@ -246,6 +250,21 @@ int main(void)
     printf("store process peak RSS writing and reading %llu rows: %.1f MB (after writing %.1f "
            "MB; target <= 64 MB, %s)\n", (unsigned long long)rows, hwm_all / 1024.0,
            hwm_write / 1024.0, hwm_all / 1024.0 <= 64 ? "met" : "missed");
+
+    /* rows as fast as the store takes them (a broker fed by many workers):
+     * commits of full batches */
+    s_rm(path);
+    double *ct3 = NULL, pm3, w3;
+    size_t n3;
+    if (s_write(path, rows, CHUNK, 0, &ct3, &n3, &pm3, &w3))
+        return 1;
+    qsort(ct3, n3, sizeof *ct3, s_cmp);
+    double fmax = n3 ? ct3[n3 - 1] : 0;
+    printf("store longest commit of a full batch (4 MiB) at %llu rows written as fast as "
+           "they can be: %.2f ms (median %.2f ms, %zu commits, %.0f rows/s; target <= 10 ms, "
+           "%s)\n", (unsigned long long)rows, fmax, n3 ? ct3[n3 / 2] : 0, n3,
+           (double)rows / w3, fmax <= 10 ? "met" : "missed");
+    free(ct3);
 
     double big = s_reopen(path);
     printf("store reopen and overlap check, %llu rows in chunks of %d: %.1f ms (target <= "

@@ -694,7 +694,8 @@ int broker_run(broker_t *b)
             got += s_drain(b, b->clients, 0, 64);
             bwork_dispatch(b);
             if (store_pending(b->store) &&
-                broker_now() - b->last_commit >= b->conf.commit_ms / 1000.0)
+                (broker_now() - b->last_commit >= b->conf.commit_ms / 1000.0 ||
+                 store_batch_full(b->store)))
                 bstudy_commit(b);
         }
         bwork_tick(b);

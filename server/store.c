@@ -342,6 +342,7 @@ void store_int_rollback(store_t *s)
     sqlite3_exec(s->db, "ROLLBACK", NULL, NULL, NULL);
     s->in_txn = 0;
     s->pending = 0;
+    s->batch_bytes = 0;
 }
 
 /* ---- transactions ---------------------------------------------------- */
@@ -379,7 +380,7 @@ static int s_commit(store_t *s, int sync, char *err, size_t errlen)
         s->st.synced++;
         if (ms > s->st.synced_max_ms)
             s->st.synced_max_ms = ms;
-        s->pending = 0;
+        s->pending = s->batch_bytes = 0;
         return TS_OK;
     }
     s->st.commits++;
@@ -387,7 +388,7 @@ static int s_commit(store_t *s, int sync, char *err, size_t errlen)
     if (ms > s->st.commit_max_ms)
         s->st.commit_max_ms = ms;
     s->st.commit_rows += s->pending;
-    s->pending = 0;
+    s->pending = s->batch_bytes = 0;
     return TS_OK;
 }
 
@@ -399,6 +400,11 @@ int store_commit(store_t *s, char *err, size_t errlen)
 size_t store_pending(const store_t *s)
 {
     return s->pending;
+}
+
+int store_batch_full(const store_t *s)
+{
+    return s->in_txn && s->batch_bytes >= STORE_BATCH_BYTES;
 }
 
 /* ---- studies -------------------------------------------------------- */

@@ -26,6 +26,7 @@
 #define STORE_CKPT_BYTES (4 << 20)
 #define STORE_CKPT_SECONDS 1.0
 #define STORE_MAX_OUTPUTS 65536
+#define STORE_BATCH_BYTES (4u << 20)
 
 typedef struct store_ckpt store_ckpt;
 
@@ -35,6 +36,7 @@ struct store {
     sqlite3_stmt *put, *fput, *upd, *add, *apt;
     int in_txn;
     size_t pending;
+    size_t batch_bytes;     /* outputs' bytes in the open batch */
     double txn_t0;          /* when the open batch began (monotonic s) */
     store_fault_fn fault;
     void *fault_ud;

@@ -46,6 +46,8 @@ int store_results_put(store_t *s, uint64_t study, uint64_t first, size_t n,
     if (r != SQLITE_DONE)
         return store_int_dberr(s, r, "storing results", err, errlen);
     int changed = sqlite3_changes(s->db) > 0;
+    if (changed)
+        s->batch_bytes += n * nout * sizeof(double);
     s->pending += changed ? n : 0;
     return changed;
 }
