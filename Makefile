@@ -1,7 +1,7 @@
 # tsimoa build. `make` builds bin/; `make check` installs what is missing,
 # builds and runs every test; `make demo` is the main job; see README.md.
 #
-# Layout: every .c under base/ model/ core/ proto/ worker/ server/ client/ goes into one
+# Layout: every .c under base/ model/ num/ core/ proto/ worker/ server/ client/ goes into one
 # static library, except the three program entry points (*/main.c). Unit
 # tests are tests/unit/test_*.c, one cmocka binary each; integration tests
 # are tests/integration/*.sh, run against the built programs.
@@ -49,7 +49,7 @@ MODEL_DIR := $(PREFIX)/share/tsimoa/models
 CFLAGS  += -DTSIMOA_MODEL_DIR='"$(MODEL_DIR)"'
 
 MAINS   := client/main.c server/main.c worker/main.c
-LIB_SRC := $(filter-out $(MAINS),$(wildcard base/*.c model/*.c core/*.c proto/*.c worker/*.c server/*.c client/*.c))
+LIB_SRC := $(filter-out $(MAINS),$(wildcard base/*.c model/*.c num/*.c core/*.c proto/*.c worker/*.c server/*.c client/*.c))
 LIB_OBJ := $(LIB_SRC:%.c=$(BUILD)/%.o)
 LIB     := $(BUILD)/libtsimoa.a
 
@@ -61,7 +61,8 @@ PLUGIN_SRC := $(wildcard conf/models/*.c)
 PLUGINS := $(PLUGIN_SRC:%.c=%.so)
 UNIT_SRC := $(wildcard tests/unit/test_*.c)
 UNIT_BIN := $(UNIT_SRC:tests/unit/%.c=$(BUILD)/tests/%)
-BENCH_SRC := $(wildcard bench/*.c)
+# bench/bench_util.c is the programs' shared helpers, linked into each
+BENCH_SRC := $(filter-out bench/bench_util.c,$(wildcard bench/*.c))
 BENCH_BIN := $(BENCH_SRC:bench/%.c=$(BUILD)/bench/%)
 # Test tools (tests/tools/*.c: the hostile-message generator, the status
 # load client), built with the tests once the protocol and study modules exist.
@@ -141,7 +142,7 @@ $(BUILD)/tests/preload/%.so: tests/preload/%.c
 	@mkdir -p $(dir $@)
 	$(CC) -std=c11 -Wall -Wextra -Werror -D_GNU_SOURCE -O2 -fPIC -shared $< -ldl -o $@
 
-# The difference schemes core/oa.c keeps as data (core/oa_ds.inc), found by
+# The difference schemes num/oa.c keeps as data (num/oa_ds.inc), found by
 # an exhaustive search: `make diffschemes` regenerates the file (a few
 # seconds); tests/integration/diffschemes.sh checks it equals the output.
 $(DS_GEN): scripts/find-diffscheme.c
@@ -154,9 +155,9 @@ layers:
 	@scripts/check-layers .
 
 diffschemes: $(DS_GEN)
-	scripts/diffschemes $(DS_GEN) >core/oa_ds.inc.tmp && mv core/oa_ds.inc.tmp core/oa_ds.inc
+	scripts/diffschemes $(DS_GEN) >num/oa_ds.inc.tmp && mv num/oa_ds.inc.tmp num/oa_ds.inc
 
-$(BUILD)/bench/%: $(BUILD)/bench/%.o $(LIB)
+$(BUILD)/bench/%: $(BUILD)/bench/%.o $(BUILD)/bench/bench_util.o $(LIB)
 	@mkdir -p $(dir $@)
 	$(CC) $(LDFLAGS) $^ $(LDLIBS) -o $@
 
@@ -245,5 +246,5 @@ clean:
 	rm -rf build bin $(PLUGINS)
 
 -include $(LIB_OBJ:.o=.d) $(BUILD)/client/main.d $(BUILD)/server/main.d $(BUILD)/worker/main.d
--include $(UNIT_SRC:tests/unit/%.c=$(BUILD)/tests/unit/%.d) $(BENCH_SRC:bench/%.c=$(BUILD)/bench/%.d)
+-include $(UNIT_SRC:tests/unit/%.c=$(BUILD)/tests/unit/%.d) $(BENCH_SRC:bench/%.c=$(BUILD)/bench/%.d) $(BUILD)/bench/bench_util.d
 -include $(FUZZ_LIB_OBJ:.o=.d) $(FUZZ_SRC:%.c=$(FUZZ_DIR)/%.d) $(TOOL_SRC:%.c=$(BUILD)/%.d)

@@ -527,17 +527,16 @@ int broker_run(broker_t *b)
             got += s_drain(b, BCONN_CLIENTS, 64);
             bwork_dispatch(b);
             if (store_pending(b->store) &&
-                broker_now() - b->last_commit >= b->conf.commit_ms / 1000.0)
+                (broker_now() - b->last_commit >= b->conf.commit_ms / 1000.0 ||
+                 store_batch_full(b->store)))
                 bstudy_commit(b);
         }
         bwork_tick(b);
         bconn_tick(b->conns, broker_now());
         bwork_dispatch(b);
-        /* a deleted study's rows: one slice a turn, the next turn soon */
-        if ((b->nreclaim || b->vacuum) && bmaint_step(b))
-            reclaim_due = 1;
-        else
-            reclaim_due = 0;
+        /* a deleted study's rows: one slice a turn, the next turn soon;
+         * a checkpoint failure logged */
+        reclaim_due = bmaint_step(b);
         bstudy_release_plans(b);
         now = broker_now();
         if (now - b->last_commit >= b->conf.commit_ms / 1000.0 &&
