@@ -434,6 +434,7 @@ static int s_interaction(const proto_msg *res, const char *arg, const char *arg2
     if (ca < 0 || cb < 0)
         return ts_err(err, errlen, TS_EINVAL, "the study has no input '%s'", ca < 0 ? s_xfactor : s_yfactor);
     double *y = s_column(r, j), la[MAX_LEVELS * 2], lb[MAX_LEVELS * 2], sum[MAX_LEVELS * MAX_LEVELS] = { 0 };
+    double lv[MAX_LEVELS];
     double m[MAX_LEVELS * MAX_LEVELS];
     size_t cnt[MAX_LEVELS * MAX_LEVELS] = { 0 };
     int na, nb;
@@ -447,16 +448,19 @@ static int s_interaction(const proto_msg *res, const char *arg, const char *arg2
         return ts_err(err, errlen, TS_EINVAL, "%s and %s must each take 2 to %d values in the study",
                       s_xfactor, s_yfactor, MAX_LEVELS);
     }
+    /* an array study's levels in code order (its report's ANOVA), so the
+     * tics' codes are the study's; else the distinct values, sorted */
+    if ((int)plot_effects_levels(res->tables, s_xfactor, lv, MAX_LEVELS) == na)
+        memcpy(la, lv, (size_t)na * sizeof *la);
+    if ((int)plot_effects_levels(res->tables, s_yfactor, lv, MAX_LEVELS) == nb)
+        memcpy(lb, lv, (size_t)nb * sizeof *lb);
     for (size_t i = 0; i < r->n; i++) {
-        int a = 0, b = 0;
-        if (!isfinite(y[i]))
+        size_t a = plot_effects_code(la, (size_t)na, r->in[i * r->nin + (size_t)ca]);
+        size_t b = plot_effects_code(lb, (size_t)nb, r->in[i * r->nin + (size_t)cb]);
+        if (!isfinite(y[i]) || a == (size_t)na || b == (size_t)nb)
             continue;
-        while (a < na && la[a] != r->in[i * r->nin + (size_t)ca])
-            a++;
-        while (b < nb && lb[b] != r->in[i * r->nin + (size_t)cb])
-            b++;
-        sum[a * nb + b] += y[i];
-        cnt[a * nb + b]++;
+        sum[a * (size_t)nb + b] += y[i];
+        cnt[a * (size_t)nb + b]++;
     }
     for (int k = 0; k < na * nb; k++)
         m[k] = cnt[k] ? sum[k] / (double)cnt[k] : NAN;

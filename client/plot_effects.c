@@ -110,6 +110,41 @@ out:
     return rc;
 }
 
+size_t plot_effects_code(const double *lev, size_t nl, double v)
+{
+    size_t best = nl;
+    double bd = INFINITY;
+    for (size_t l = 0; l < nl; l++) {
+        double d = fabs(v - lev[l]);
+        if (d < bd) {
+            bd = d;
+            best = l;
+        }
+    }
+    return best < nl && bd <= 1e-9 * (fabs(v) + 1e-300) ? best : nl;
+}
+
+size_t plot_effects_levels(const cJSON *tables, const char *name, double *lev, size_t maxl)
+{
+    const cJSON *x, *f;
+    cJSON_ArrayForEach(x, s_get(tables, "sections")) {
+        const cJSON *k = s_get(x, "kind");
+        if (!cJSON_IsString(k) || strcmp(k->valuestring, "anova") != 0)
+            continue;
+        cJSON_ArrayForEach(f, s_get(x, "factors")) {
+            const cJSON *nm = s_get(f, "name"), *lv = s_get(f, "level_values");
+            size_t nl = (size_t)cJSON_GetArraySize(lv);
+            if (!cJSON_IsString(nm) || strcmp(nm->valuestring, name) != 0 || !cJSON_IsArray(lv) ||
+                nl < 2 || nl > maxl)
+                continue;
+            for (size_t l = 0; l < nl; l++)
+                lev[l] = s_num(cJSON_GetArrayItem(lv, (int)l));
+            return nl;
+        }
+    }
+    return 0;
+}
+
 size_t plot_effects_design(const cJSON *tables, const proto_rows *r, const double *y,
                            plot_factor *fac, double *lev, double *mean, size_t maxf,
                            size_t maxl)
@@ -139,24 +174,13 @@ size_t plot_effects_design(const cJSON *tables, const proto_rows *r, const doubl
         for (size_t l = 0; l < nl; l++)
             lev[nf * maxl + l] = s_num(cJSON_GetArrayItem(lv, (int)l));
         for (size_t i = 0; i < r->n; i++) {
-            double v = r->in[i * r->nin + c];
-            size_t best = nl;
-            double bd = INFINITY;
-            if (!isfinite(y[i]))
+            /* the level this value is (stored tables print numbers to 15
+             * digits, so the match allows for the last ones) */
+            size_t l = plot_effects_code(lev + nf * maxl, nl, r->in[i * r->nin + c]);
+            if (!isfinite(y[i]) || l == nl)
                 continue;
-            /* the level this value is (the JSON numbers round-trip; allow
-             * for a printed last digit all the same) */
-            for (size_t l = 0; l < nl; l++) {
-                double d = fabs(v - lev[nf * maxl + l]);
-                if (d < bd) {
-                    bd = d;
-                    best = l;
-                }
-            }
-            if (best < nl && bd <= 1e-9 * (fabs(v) + 1e-300)) {
-                sum[best] += y[i];
-                cnt[best]++;
-            }
+            sum[l] += y[i];
+            cnt[l]++;
         }
         for (size_t l = 0; l < nl; l++)
             mean[nf * maxl + l] = cnt[l] ? sum[l] / (double)cnt[l] : NAN;

@@ -31,4 +31,13 @@ size_t plot_effects_design(const cJSON *tables, const proto_rows *r, const doubl
                            plot_factor *fac, double *lev, double *mean, size_t maxf,
                            size_t maxl);
 
+/* The level values of factor `name`, code 1 first, from the first ANOVA
+ * section of `tables` that has them: the number of levels (at most maxl),
+ * 0 when the report does not give them. */
+size_t plot_effects_levels(const cJSON *tables, const char *name, double *lev, size_t maxl);
+
+/* The index of the level in lev[nl] that v is (within 1e-9 relative, as
+ * printed numbers read back), or nl for none. */
+size_t plot_effects_code(const double *lev, size_t nl, double v);
+
 #endif

@@ -68,6 +68,9 @@ t_client plot "$id" --residuals latitude -o "$T_DIR/re.svg" >/dev/null
 t_check "the residuals' plot names its reference line" grep -q "through the quartiles" "$T_DIR/re.svg"
 t_client plot "$id" --interaction latitude --x mass --y density -o "$T_DIR/ia.pdf" >/dev/null
 t_check "interaction plot as PDF (pdfcairo)" pdf_ok "$T_DIR/ia.pdf"
+t_client plot "$id" --interaction latitude --x mass --y density -o "$T_DIR/ia.svg" >/dev/null
+t_check "the interaction plot's tics and lines give the levels' codes and values" \
+    sh -c "grep -q '>1: 1482<' '$T_DIR/ia.svg' && grep -q '>3: 1638<' '$T_DIR/ia.svg' && grep -q 'density 1: 1.05303' '$T_DIR/ia.svg'"
 t_client plot "$id" --interaction latitude -o "$T_DIR/x.png" 2>"$T_DIR/err"
 rc=$?
 t_check "an interaction without --x/--y exits 2 (got $rc)" [ $rc -eq 2 ]

@@ -262,6 +262,18 @@ static void design_factors_come_in_study_order_with_codes(void **state)
     assert_true(fac[0].mean[0] == 3 && fac[0].mean[1] == 2);   /* (1 + 5) / 2, then 2 */
     assert_string_equal(fac[1].name, "mass");
     assert_true(fac[1].mean[0] == 1.5 && fac[1].mean[1] == 5); /* the NaN row left out */
+    /* one factor's levels in code order, and the code of a value read back
+     * from 15 printed digits */
+    assert_int_equal(plot_effects_levels(t, "velocity", lev, 9), 2);
+    assert_true(lev[0] == 3 && lev[1] == 1);
+    assert_int_equal(plot_effects_levels(t, "other", lev, 9), 0);
+    assert_int_equal(plot_effects_levels(t, "velocity", lev, 1), 0);
+    {
+        const double l3[3] = { 1.0530306154330094, 1.2, 1.3469693845669906 };
+        assert_int_equal(plot_effects_code(l3, 3, 1.05303061543301), 0);
+        assert_int_equal(plot_effects_code(l3, 3, 1.3469693845669906), 2);
+        assert_int_equal(plot_effects_code(l3, 3, 1.25), 3); /* none */
+    }
     cJSON_Delete(t);
     /* no ANOVA with levels: none */
     t = cJSON_Parse("{\"sections\":[{\"kind\":\"anova\",\"factors\":[{\"name\":\"mass\"}]}]}");
