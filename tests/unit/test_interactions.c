@@ -62,28 +62,18 @@ static double s_num(const cJSON *o, const char *k)
     return v->valuedouble;
 }
 
-static void l8_a_b_axb_is_the_hand_table(void **state)
+/* The ANOVA object an of report rep is the hand table (see the top of
+ * the file), and the text tables show the interaction. */
+static void s_hand_table(const cJSON *an, const cJSON *rep)
 {
-    (void)state;
-    study_t *s = NULL;
-    char err[TS_ERRLEN], *txt;
-    cJSON *rep = NULL;
-    const cJSON *an = NULL, *x, *r;
-    assert_int_equal(study_parse(L8AB, strlen(L8AB), NULL, &s, err, sizeof err), TS_OK);
-    assert_int_equal(study_get_analysis(s)->ninter, 1);
-    assert_int_equal(study_get_analysis(s)->inter_col[0][0], 2); /* column 3 */
-    assert_int_equal(study_get_analysis(s)->inter_ncols[0], 1);
-    assert_int_equal(report_build(s, NULL, s_fly, NULL, &rep, err, sizeof err), TS_OK);
-    cJSON_ArrayForEach(x, cJSON_GetObjectItem(rep, "sections"))
-        if (strcmp(cJSON_GetObjectItem(x, "kind")->valuestring, "anova") == 0)
-            an = x;
-    assert_non_null(an);
+    const cJSON *r, *x;
+    char *txt = tables_render_string(rep);
+    assert_non_null(txt);
+    assert_non_null(strstr(txt, "x1 x x2"));
+    free(txt);
     r = s_row(an, "x1");
     assert_near(s_num(r, "ss"), 24.5, 1e-12);
     assert_near(s_num(r, "f"), 12.25, 1e-12);
-    /* each factor's level values by code, for plots */
-    assert_int_equal(cJSON_GetArraySize(cJSON_GetObjectItem(r, "level_values")), 2);
-    assert_near(cJSON_GetArrayItem(cJSON_GetObjectItem(r, "level_values"), 1)->valuedouble, 1, 0);
     assert_near(s_num(r, "ss_pure"), 22.5, 1e-12);
     assert_near(s_num(r, "pct"), 100 * 22.5 / 73.5, 1e-10);
     assert_near(s_num(r, "p"), gsl_cdf_fdist_Q(12.25, 1, 4), 1e-12);
@@ -93,7 +83,6 @@ static void l8_a_b_axb_is_the_hand_table(void **state)
     assert_near(s_num(r, "pct"), 0, 0);
     r = s_row(an, "x1 x x2");
     assert_true(cJSON_IsTrue(cJSON_GetObjectItem(r, "interaction")));
-    assert_null(cJSON_GetObjectItem(r, "level_values"));
     assert_near(s_num(r, "dof"), 1, 0);
     assert_near(s_num(r, "ss"), 40.5, 1e-12);
     assert_near(s_num(r, "f"), 20.25, 1e-12);
@@ -105,10 +94,30 @@ static void l8_a_b_axb_is_the_hand_table(void **state)
     assert_near(s_num(x, "v"), 2, 1e-12);
     assert_near(s_num(x, "pct"), 100 * 12.5 / 73.5, 1e-10);
     assert_near(s_num(cJSON_GetObjectItem(an, "total"), "ss"), 73.5, 1e-12);
-    txt = tables_render_string(rep);
-    assert_non_null(txt);
-    assert_non_null(strstr(txt, "x1 x x2"));
-    free(txt);
+}
+
+static void l8_a_b_axb_is_the_hand_table(void **state)
+{
+    (void)state;
+    study_t *s = NULL;
+    char err[TS_ERRLEN];
+    cJSON *rep = NULL;
+    const cJSON *an = NULL, *x, *r;
+    assert_int_equal(study_parse(L8AB, strlen(L8AB), NULL, &s, err, sizeof err), TS_OK);
+    assert_int_equal(study_get_analysis(s)->ninter, 1);
+    assert_int_equal(study_get_analysis(s)->inter_col[0][0], 2); /* column 3 */
+    assert_int_equal(study_get_analysis(s)->inter_ncols[0], 1);
+    assert_int_equal(report_build(s, NULL, s_fly, NULL, &rep, err, sizeof err), TS_OK);
+    cJSON_ArrayForEach(x, cJSON_GetObjectItem(rep, "sections"))
+        if (strcmp(cJSON_GetObjectItem(x, "kind")->valuestring, "anova") == 0)
+            an = x;
+    assert_non_null(an);
+    s_hand_table(an, rep);
+    /* each factor's level values by code, for plots; none for the interaction */
+    r = s_row(an, "x1");
+    assert_int_equal(cJSON_GetArraySize(cJSON_GetObjectItem(r, "level_values")), 2);
+    assert_near(cJSON_GetArrayItem(cJSON_GetObjectItem(r, "level_values"), 1)->valuedouble, 1, 0);
+    assert_null(cJSON_GetObjectItem(s_row(an, "x1 x x2"), "level_values"));
     cJSON_Delete(rep);
     study_destroy(&s);
 }
@@ -138,9 +147,9 @@ static void robust_inner_interaction_is_the_hand_table(void **state)
 {
     (void)state;
     study_t *s = NULL;
-    char err[TS_ERRLEN], *txt;
+    char err[TS_ERRLEN];
     cJSON *rep = NULL;
-    const cJSON *x, *rb = NULL, *an, *r;
+    const cJSON *x, *rb = NULL, *an;
     if (study_parse(ROBUST_AB, strlen(ROBUST_AB), NULL, &s, err, sizeof err))
         fail_msg("%s", err);
     assert_int_equal(study_get_analysis(s)->ninter, 1);
@@ -154,18 +163,7 @@ static void robust_inner_interaction_is_the_hand_table(void **state)
     assert_string_equal(cJSON_GetObjectItem(x, "characteristic")->valuestring, "mean");
     assert_int_equal(cJSON_GetArraySize(cJSON_GetObjectItem(x, "factors")), 2);
     an = cJSON_GetObjectItem(x, "anova");
-    assert_near(s_num(s_row(an, "x1"), "ss"), 24.5, 1e-12);
-    assert_near(s_num(s_row(an, "x2"), "ss"), 0.5, 1e-12);
-    r = s_row(an, "x1 x x2");
-    assert_true(cJSON_IsTrue(cJSON_GetObjectItem(r, "interaction")));
-    assert_near(s_num(r, "ss"), 40.5, 1e-12);
-    assert_near(s_num(r, "f"), 20.25, 1e-12);
-    assert_near(s_num(cJSON_GetObjectItem(an, "error"), "ss"), 8, 1e-12);
-    assert_near(s_num(cJSON_GetObjectItem(an, "error"), "dof"), 4, 0);
-    txt = tables_render_string(rep);
-    assert_non_null(txt);
-    assert_non_null(strstr(txt, "x1 x x2"));
-    free(txt);
+    s_hand_table(an, rep);
     cJSON_Delete(rep);
     study_destroy(&s);
 }
