@@ -106,6 +106,8 @@ typedef struct {
     size_t idlen;
     int empty;
     char req[PROTO_MAX_REQ + 1];
+    void *sock;               /* the socket it asked on */
+    struct bqueue *bq;        /* and that socket's reply queue */
 } bclient;
 
 typedef struct banalysis banalysis;
@@ -113,7 +115,13 @@ typedef struct banalysis banalysis;
 struct broker {
     broker_conf conf;
     void *ctx, *clients, *workers;
-    char clients_ep[512], workers_ep[512];
+    void *admin;              /* local administration (ipc://), or NULL */
+    char clients_ep[512], workers_ep[512], admin_ep[512];
+    struct bconn *conns;      /* connections per endpoint, their caps (server/bconn.h) */
+    size_t cap[3];            /* the caps: clients, workers, admin (BCONN_*) */
+    void *reply_sock;         /* the client-side socket (clients or admin) being served */
+    struct bqueue *reply_bq;  /* and its replies' accounting */
+    struct bqueue *bq_admin;  /* replies queued for admin clients */
     store_t *store;
     int lock_fd;              /* store_lock: one broker per store */
     proto_limits lim;
@@ -142,7 +150,7 @@ struct broker {
 double broker_now(void);
 double broker_wall(void);
 
-/* broker.c: answer a client (queued per client, server/bqueue.h) */
+/* bclient.c: answer a client later (queued per client, server/bqueue.h) */
 void broker_reply(broker_t *b, const bclient *c, proto_msg *m);
 void broker_reply_error(broker_t *b, const bclient *c, const char *code, const char *msg);
 
@@ -246,6 +254,14 @@ int bmaint_delete(broker_t *b, bstudy *s, char *err, size_t errlen);
 int bmaint_step(broker_t *b);
 /* At start: the rows of studies deleted before a stop are reclaimed too. */
 void bmaint_resume(broker_t *b);
+
+/* bclient.c: a request from the clients or admin socket (b->reply_sock),
+ * conn: its connection; an error reply (req: the request's tag, "" if
+ * unknown; code: invalid, limit, io, unknown, internal). */
+void bclient_on_message(broker_t *b, const unsigned char *id, size_t idlen, int empty,
+                        const void *body, size_t len, const bauth_conn *conn);
+void bclient_reply_error(broker_t *b, const unsigned char *id, size_t idlen, int empty,
+                         const char *req, const char *code, const char *msg);
 
 /* bwork.c */
 /* A message from the worker socket; key: the CURVE key it came with
