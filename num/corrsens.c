@@ -8,23 +8,71 @@
 #include <gsl/gsl_sort.h>
 #include <gsl/gsl_statistics_double.h>
 #include <math.h>
+#include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
 
 #define EINV(...) ts_err(err, errlen, TS_EINVAL, __VA_ARGS__)
 
+/* The order of x by an LSD radix sort of the values' order-preserving keys
+ * (sign-flipped IEEE bits; -0 and +0 end up next to each other), 11 bits a
+ * pass, passes where every key has the same digit skipped: linear in n,
+ * where a comparison sort of a strided column was most of the report's
+ * time at 10^6 rows. */
+typedef struct {
+    uint64_t key;
+    size_t i;
+} s_kv;
+
+static s_kv *s_order(const double *x, size_t stride, size_t n)
+{
+    s_kv *a = malloc((n ? n : 1) * sizeof *a), *b = malloc((n ? n : 1) * sizeof *b);
+    size_t *cnt = malloc(2048 * sizeof *cnt);
+    if (!a || !b || !cnt) {
+        free(a);
+        free(b);
+        free(cnt);
+        return NULL;
+    }
+    for (size_t i = 0; i < n; i++) {
+        uint64_t u;
+        memcpy(&u, &x[i * stride], sizeof u);
+        a[i].key = (u >> 63) ? ~u : u | (1ULL << 63);
+        a[i].i = i;
+    }
+    for (unsigned sh = 0; sh < 64; sh += 11) {
+        memset(cnt, 0, 2048 * sizeof *cnt);
+        for (size_t i = 0; i < n; i++)
+            cnt[(a[i].key >> sh) & 2047]++;
+        if (n && cnt[(a[0].key >> sh) & 2047] == n)
+            continue; /* one digit for all: nothing moves */
+        for (size_t d = 0, sum = 0; d < 2048; d++) {
+            size_t c = cnt[d];
+            cnt[d] = sum;
+            sum += c;
+        }
+        for (size_t i = 0; i < n; i++)
+            b[cnt[(a[i].key >> sh) & 2047]++] = a[i];
+        s_kv *t = a;
+        a = b;
+        b = t;
+    }
+    free(b);
+    free(cnt);
+    return a;
+}
+
 int corrsens_ranks(const double *x, size_t stride, size_t n, double *r)
 {
-    size_t *p = malloc(n * sizeof *p);
+    s_kv *p = s_order(x, stride, n);
     if (!p)
         return TS_ENOMEM;
-    gsl_sort_index(p, x, stride, n);
     for (size_t i = 0; i < n;) {
         size_t j = i;
-        while (j + 1 < n && x[p[j + 1] * stride] == x[p[i] * stride])
+        while (j + 1 < n && x[p[j + 1].i * stride] == x[p[i].i * stride])
             j++;
         for (size_t t = i; t <= j; t++)
-            r[p[t]] = 0.5 * (double)(i + j) + 1.0;
+            r[p[t].i] = 0.5 * (double)(i + j) + 1.0;
         i = j + 1;
     }
     free(p);
@@ -146,7 +194,9 @@ int corrsens_compute(const double *x, const double *y, size_t n, size_t k, corrs
     }
     for (size_t j = 0; j < k; j++) {
         c->pearson[j] = gsl_stats_correlation(z + j, m, z + k, m, n);
-        c->spearman[j] = gsl_stats_spearman(z + j, m, z + k, m, n, work);
+        /* Spearman's rho: Pearson's r of the ranks (average ranks for
+         * ties, as gsl_stats_spearman), from the ranks made once above */
+        c->spearman[j] = gsl_stats_correlation(zr + j, m, zr + k, m, n);
     }
     s_corr(z, n, m, C);
     c->have_partial = n > k + 1 && s_partials(C, k, c->partial, c->src, &c->r2);
