@@ -1,5 +1,6 @@
-/* cmd_plot.c - `tsimoa plot ID --footprint | --scatter X Y | --histogram
- * RESPONSE | --main-effects RESPONSE -o FILE.png|.svg`: fetch a study's rows from the
+/* cmd_plot.c - `tsimoa plot ID KIND -o FILE.png|.svg|.pdf` (footprint,
+ * scatter, histogram, main effects, contour, convergence, Pareto,
+ * residuals, interaction): fetch a study's rows and report from the
  * broker and draw them with gnuplot (client/plot.h).
  *
  * Each kind is one entry of s_kinds: a flag, whether it takes an argument,
@@ -499,8 +500,10 @@ static void s_usage(FILE *f)
         fprintf(f, "  %-16s %s\n", s_kinds[k].flag, s_kinds[k].help);
     fprintf(f, "\nDraws the study's stored rows with gnuplot (pngcairo for .png, svg for\n"
                "  .svg, pdfcairo for .pdf). RESPONSE is an output name such as latitude, peak_g or\n"
-               "  peak_dynamic_pressure. Main effects take every input that has 2 to %d\n"
-               "  distinct values in the study (its factors). Failed rows are left out.\n"
+               "  peak_dynamic_pressure. Main effects show an oa study's factors in the\n"
+               "  study's order with each level's code and value, a robust study's mean,\n"
+               "  sigma and SN ratios over its control factors (a panel each), any other\n"
+               "  study's inputs with 2 to %d distinct values. Failed rows are left out.\n"
                "  The footprint and scatter plots draw the study's own requirements\n"
                "  (\"requirements\") and targets (\"target\") from its report; a lifesat\n"
                "  study without them shows the report's impact area and target.\n",
