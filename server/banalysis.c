@@ -127,7 +127,7 @@ static int s_rows(void *ctx, uint64_t first, size_t n, double *out, int *status)
 
 static void s_run(banalysis *a, ajob *j)
 {
-    if (!a->reader && !(a->reader = store_open(a->path, j->err, sizeof j->err))) {
+    if (!a->reader && !(a->reader = store_open_reader(a->path, j->err, sizeof j->err))) {
         j->rc = TS_EIO;
         return;
     }
