@@ -43,6 +43,29 @@ static void s_reply(broker_t *b, const unsigned char *id, size_t idlen, int empt
         slog(SLOG_DEBUG, "reply to a client dropped: %s", zmq_strerror(errno));
 }
 
+/* A reply to a client that asked earlier, on the socket it asked on. */
+void broker_reply(broker_t *b, const bclient *c, proto_msg *m)
+{
+    void *sock = b->reply_sock;
+    struct bqueue *bq = b->reply_bq;
+    b->reply_sock = c->sock;
+    b->reply_bq = c->bq;
+    s_reply(b, c->id, c->idlen, c->empty, m);
+    b->reply_sock = sock;
+    b->reply_bq = bq;
+}
+
+void broker_reply_error(broker_t *b, const bclient *c, const char *code, const char *msg)
+{
+    void *sock = b->reply_sock;
+    struct bqueue *bq = b->reply_bq;
+    b->reply_sock = c->sock;
+    b->reply_bq = c->bq;
+    bclient_reply_error(b, c->id, c->idlen, c->empty, c->req, code, msg);
+    b->reply_sock = sock;
+    b->reply_bq = bq;
+}
+
 void bclient_reply_error(broker_t *b, const unsigned char *id, size_t idlen, int empty,
                          const char *req, const char *code, const char *msg)
 {
@@ -264,8 +287,17 @@ void bclient_on_message(broker_t *b, const unsigned char *id, size_t idlen, int 
         s_reply(b, id, idlen, empty, &r);
         break;
     }
-    case PROTO_ANALYZE:
-        if ((rc = bmaint_analyze(b, s, err, sizeof err))) {
+    case PROTO_ANALYZE: {
+        bclient who;
+        memcpy(who.id, id, idlen);
+        who.idlen = idlen;
+        who.empty = empty;
+        memcpy(who.req, m.req, sizeof who.req);
+        who.sock = b->reply_sock;
+        who.bq = b->reply_bq;
+        if ((rc = bmaint_analyze(b, s, &who, err, sizeof err)) == 1)
+            break; /* the analysis thread's result is answered by banalysis_collect */
+        if (rc) {
             bclient_reply_error(b, id, idlen, empty, m.req, s_code(rc), err);
             break;
         }
@@ -273,6 +305,7 @@ void bclient_on_message(broker_t *b, const unsigned char *id, size_t idlen, int 
         bstudy_info(b, s, &r.info);
         s_reply(b, id, idlen, empty, &r);
         break;
+    }
     case PROTO_PING:
         r.type = PROTO_PONG;
         snprintf(r.version, sizeof r.version, "%s", TSIMOA_VERSION);

@@ -345,6 +345,7 @@ void broker_destroy(broker_t **bp)
     if (!bp || !*bp)
         return;
     broker_t *b = *bp;
+    banalysis_stop(b); /* before the studies and the store it reads */
     if (b->store)
         bstudy_commit(b);
     bconn_destroy(&b->conns); /* the monitors, before their sockets */
@@ -468,11 +469,17 @@ static int s_drain(broker_t *b, int which, int max)
 
 int broker_run(broker_t *b)
 {
-    /* clients, workers, then the connection monitors, the admin socket and
-     * the ZAP handler when there are */
-    zmq_pollitem_t items[4 + BCONN_N] = {{b->clients, 0, ZMQ_POLLIN, 0},
+    /* clients, workers, then the analysis thread's pipe, the connection
+     * monitors, the admin socket and the ZAP handler when there are */
+    char err[TS_ERRLEN];
+    if (!b->an && banalysis_start(b, err, sizeof err))
+        slog(SLOG_WARN, "%s: studies are analysed on the loop", err);
+    zmq_pollitem_t items[5 + BCONN_N] = {{b->clients, 0, ZMQ_POLLIN, 0},
                                          {b->workers, 0, ZMQ_POLLIN, 0}};
     int nitems = 2, i_admin = -1, i_zap = -1;
+    /* the analysis thread's pipe: finished tables */
+    if (banalysis_fd(b) >= 0)
+        items[nitems++] = (zmq_pollitem_t){NULL, banalysis_fd(b), ZMQ_POLLIN, 0};
     void *mons[BCONN_N];
     size_t nmons = bconn_sockets(b->conns, mons, BCONN_N);
     for (size_t i = 0; i < nmons; i++)
@@ -531,6 +538,7 @@ int broker_run(broker_t *b)
                  store_batch_full(b->store)))
                 bstudy_commit(b);
         }
+        banalysis_collect(b);
         bwork_tick(b);
         bconn_tick(b->conns, broker_now());
         bwork_dispatch(b);
