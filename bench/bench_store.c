@@ -21,6 +21,7 @@
 #include <stdio.h>
 
 #include "base/err.h"
+#include "bench/bench_util.h"
 #include "server/store.h"
 
 #include <stdint.h>
@@ -34,13 +35,6 @@
 #define CHUNK 2000
 #define BATCH 20000
 #define RATE 200000.0 /* rows/s */
-
-static double s_now(void)
-{
-    struct timespec t;
-    clock_gettime(CLOCK_MONOTONIC, &t);
-    return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
-}
 
 static int s_cmp(const void *a, const void *b)
 {
@@ -124,33 +118,31 @@ static int s_write(const char *path, uint64_t rows, size_t chunk, size_t batch, 
     *nct = 0;
     *put_max = 0;
     unsigned long long x = 88172645463325252ULL;
-    double t0 = s_now();
+    double t0 = bench_now();
     for (uint64_t r = 0; r < rows; r += chunk) {
         size_t n = rows - r < chunk ? (size_t)(rows - r) : chunk;
-        for (size_t i = 0; i < n * NOUT; i++) {
-            x ^= x << 13, x ^= x >> 7, x ^= x << 17;
-            out[i] = (double)(x >> 11) * 0x1p-53;
-        }
-        double a = s_now();
+        for (size_t i = 0; i < n * NOUT; i++)
+            out[i] = bench_uniform(&x);
+        double a = bench_now();
         if (store_results_put(s, id, r, n, out, NOUT, err, sizeof err) != 1) {
             fprintf(stderr, "bench_store: %s\n", err);
             return 1;
         }
-        double d = (s_now() - a) * 1e3;
+        double d = (bench_now() - a) * 1e3;
         if (d > *put_max)
             *put_max = d;
         if (batch ? (r + n) % batch == 0 || r + n == rows
                   : store_batch_full(s) || r + n == rows) {
-            a = s_now();
+            a = bench_now();
             if (store_commit(s, err, sizeof err)) {
                 fprintf(stderr, "bench_store: %s\n", err);
                 return 1;
             }
             if (*nct < cap)
-                (*ct)[(*nct)++] = (s_now() - a) * 1e3;
+                (*ct)[(*nct)++] = (bench_now() - a) * 1e3;
             /* the rows of the next batch arrive at RATE rows/s (batch 0:
              * as fast as they can be put, committed in full batches) */
-            double due = batch ? t0 + (double)(r + n) / RATE : 0, now = s_now();
+            double due = batch ? t0 + (double)(r + n) / RATE : 0, now = bench_now();
             if (due > now) {
                 struct timespec ts = {(time_t)(due - now), 0};
                 ts.tv_nsec = (long)((due - now - (double)ts.tv_sec) * 1e9);
@@ -158,7 +150,7 @@ static int s_write(const char *path, uint64_t rows, size_t chunk, size_t batch, 
             }
         }
     }
-    *wall = s_now() - t0;
+    *wall = bench_now() - t0;
     store_stats st;
     store_get_stats(s, &st);
     printf("store checkpoints while writing %llu rows: %llu, %llu pages copied, longest %.2f ms, "
@@ -176,14 +168,14 @@ static int s_write(const char *path, uint64_t rows, size_t chunk, size_t batch, 
 static double s_reopen(const char *path)
 {
     char err[TS_ERRLEN];
-    double t0 = s_now();
+    double t0 = bench_now();
     store_t *s = store_open(path, err, sizeof err);
     uint64_t dropped = 0;
     if (!s || store_repair_overlaps(s, &dropped, err, sizeof err)) {
         fprintf(stderr, "bench_store: %s\n", err);
         exit(1);
     }
-    double ms = (s_now() - t0) * 1e3;
+    double ms = (bench_now() - t0) * 1e3;
     store_close(&s);
     return ms;
 }
@@ -235,9 +227,9 @@ int main(void)
         return 1;
     }
     s_scan c = {0, 0};
-    double t0 = s_now();
+    double t0 = bench_now();
     long long got = store_scan_results(s, 1, 0, s_scan_chunk, &c, err, sizeof err);
-    double dt = s_now() - t0;
+    double dt = bench_now() - t0;
     if (got != (long long)rows) {
         fprintf(stderr, "bench_store: scan read %lld of %llu rows: %s\n", got,
                 (unsigned long long)rows, err);

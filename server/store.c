@@ -8,14 +8,16 @@
  *   studies(id INTEGER PRIMARY KEY AUTOINCREMENT, parent, name, kind, model,
  *           state, rows_total, rows_done, rows_failed, submitted, started,
  *           finished, message, grp, child_index, spec NOT NULL, driver)
- *   results(study, first, n, nout, out BLOB, UNIQUE(study, first)): a
+ *   results(study, first, n, nout, out BLOB, UNIQUE(study, first);
+ *           index results_span(study, first, n)): a
  *           chunk of n consecutive rows from `first`; out holds n x nout
  *           outputs as little-endian IEEE doubles, bit for bit; chunks of a
  *           study never overlap (the broker stores a row only if its done
  *           bitmap says it has no outcome yet). A rowid table: its chunks
  *           lie in the file in the order they were written and the key
  *           (study, first) is a small index of its own, so a look-up never
- *           reads an outputs blob
+ *           reads an outputs blob; results_span gives the chunks' spans
+ *           without reading the table
  *   failures(study, row, status, reason, PRIMARY KEY(study, row)): rows
  *           whose flight failed (their outputs, NaN where none, are in
  *           their chunk)
@@ -177,22 +179,33 @@ static int s_prepare_writes(store_t *s, const char *path, char *err, size_t errl
     return TS_OK;
 }
 
-store_t *store_open(const char *path, char *err, size_t errlen)
+/* a store with its connection opened with flags (NULL with a message) */
+static store_t *s_connect(const char *path, int flags, char *err, size_t errlen)
 {
     store_t *s = calloc(1, sizeof *s);
     if (!s) {
         ts_err(err, errlen, TS_ENOMEM, "out of memory");
         return NULL;
     }
-    int rc = sqlite3_open_v2(path, &s->db, SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE | SQLITE_OPEN_NOMUTEX, NULL);
+    s->reader = !(flags & SQLITE_OPEN_READWRITE);
+    int rc = sqlite3_open_v2(path, &s->db, flags | SQLITE_OPEN_NOMUTEX, NULL);
     if (rc != SQLITE_OK) {
-        ts_err(err, errlen, TS_EIO, "cannot open the store %s: %s", path,
-               s->db ? sqlite3_errmsg(s->db) : sqlite3_errstr(rc));
-        goto fail;
+        ts_err(err, errlen, TS_EIO, "cannot open the store %s%s: %s", path,
+               s->reader ? " to read" : "", s->db ? sqlite3_errmsg(s->db) : sqlite3_errstr(rc));
+        store_close(&s);
+        return NULL;
     }
     sqlite3_busy_timeout(s->db, 2000);
+    return s;
+}
+
+store_t *store_open(const char *path, char *err, size_t errlen)
+{
+    store_t *s = s_connect(path, SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE, err, errlen);
+    if (!s)
+        return NULL;
     char *msg = NULL;
-    rc = sqlite3_exec(s->db,
+    int rc = sqlite3_exec(s->db,
                       /* page_size and auto_vacuum only take on a new file:
                        * big pages make a study's chunks a few large reads;
                        * a deleted study's pages can be handed back to the
@@ -230,6 +243,15 @@ store_t *store_open(const char *path, char *err, size_t errlen)
     }
     if (v == 1 && s_upgrade(s, path, err, errlen))
         goto fail;
+    /* the chunks' spans alone: the overlap check and the counts read this
+     * small index, not the table's pages (built once on an older store) */
+    if ((rc = sqlite3_exec(s->db, "CREATE INDEX IF NOT EXISTS results_span ON results(study, "
+                           "first, n)", NULL, NULL, &msg)) != SQLITE_OK) {
+        ts_err(err, errlen, TS_EIO, "store %s: indexing the results failed: %s", path,
+               msg ? msg : sqlite3_errstr(rc));
+        sqlite3_free(msg);
+        goto fail;
+    }
     if (s_prepare_writes(s, path, err, errlen))
         goto fail;
     if (!(s->ck = store_ckpt_start(path, err, errlen)))
@@ -243,20 +265,10 @@ fail:
 
 store_t *store_open_reader(const char *path, char *err, size_t errlen)
 {
-    store_t *s = calloc(1, sizeof *s);
-    if (!s) {
-        ts_err(err, errlen, TS_ENOMEM, "out of memory");
+    store_t *s = s_connect(path, SQLITE_OPEN_READONLY, err, errlen);
+    if (!s)
         return NULL;
-    }
-    s->reader = 1;
-    int rc = sqlite3_open_v2(path, &s->db, SQLITE_OPEN_READONLY | SQLITE_OPEN_NOMUTEX, NULL);
-    if (rc != SQLITE_OK) {
-        ts_err(err, errlen, TS_EIO, "cannot open the store %s to read: %s", path,
-               s->db ? sqlite3_errmsg(s->db) : sqlite3_errstr(rc));
-        goto fail;
-    }
-    sqlite3_busy_timeout(s->db, 2000);
-    rc = sqlite3_exec(s->db, "PRAGMA query_only=1; PRAGMA mmap_size=0; PRAGMA cache_size="
+    int rc = sqlite3_exec(s->db, "PRAGMA query_only=1; PRAGMA mmap_size=0; PRAGMA cache_size="
                       STORE_CACHE_KIB_S ";",
                       NULL, NULL, NULL);
     if (rc != SQLITE_OK || s_schema_of(s, path, err, errlen) <= 0) {
@@ -361,9 +373,8 @@ static int s_begin(store_t *s, char *err, size_t errlen)
     return TS_OK;
 }
 
-/* COMMIT, timed (sync: a commit that syncs the log, not counted with
- * the batches) */
-static int s_commit(store_t *s, int sync, char *err, size_t errlen)
+/* COMMIT, timed */
+int store_commit(store_t *s, char *err, size_t errlen)
 {
     if (!s->in_txn)
         return TS_OK;
@@ -376,13 +387,6 @@ static int s_commit(store_t *s, int sync, char *err, size_t errlen)
     }
     double ms = (store_int_now() - t0) * 1e3;
     s->in_txn = 0;
-    if (sync) {
-        s->st.synced++;
-        if (ms > s->st.synced_max_ms)
-            s->st.synced_max_ms = ms;
-        s->pending = s->batch_bytes = 0;
-        return TS_OK;
-    }
     s->st.commits++;
     s->st.commit_total_ms += ms;
     if (ms > s->st.commit_max_ms)
@@ -390,11 +394,6 @@ static int s_commit(store_t *s, int sync, char *err, size_t errlen)
     s->st.commit_rows += s->pending;
     s->pending = s->batch_bytes = 0;
     return TS_OK;
-}
-
-int store_commit(store_t *s, char *err, size_t errlen)
-{
-    return s_commit(s, 0, err, errlen);
 }
 
 size_t store_pending(const store_t *s)
@@ -421,15 +420,7 @@ int store_study_add(store_t *s, store_study *st, char *err, size_t errlen)
 {
     if (!st->spec)
         return ts_err(err, errlen, TS_EINVAL, "store: a study needs its spec");
-    /* a submit is answered only once its study is on the disk: the open
-     * batch is committed as usual, then the study in a transaction of its
-     * own whose commit syncs the log (synchronous takes effect at BEGIN) */
-    int rc = s->in_txn ? s_commit(s, 0, err, errlen) : TS_OK;
-    if (rc)
-        return rc;
-    if (!s->reader)
-        sqlite3_exec(s->db, "PRAGMA synchronous=FULL", NULL, NULL, NULL);
-    rc = s_begin(s, err, errlen);
+    int rc = s_begin(s, err, errlen);
     if (rc)
         return rc;
     sqlite3_stmt *q = s->add;
@@ -455,13 +446,10 @@ int store_study_add(store_t *s, store_study *st, char *err, size_t errlen)
     if (r != SQLITE_DONE) {
         int e = s_dberr(s, r, "storing the study", err, errlen);
         store_int_rollback(s);
-        sqlite3_exec(s->db, "PRAGMA synchronous=NORMAL", NULL, NULL, NULL);
         return e;
     }
     st->id = (uint64_t)sqlite3_last_insert_rowid(s->db);
-    rc = s_commit(s, 1, err, errlen);
-    sqlite3_exec(s->db, "PRAGMA synchronous=NORMAL", NULL, NULL, NULL);
-    return rc;
+    return store_commit(s, err, errlen);
 }
 
 int store_study_update(store_t *s, const store_study *st, char *err, size_t errlen)

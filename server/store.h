@@ -11,12 +11,11 @@
  *   - kill -9 (any crash of the process): every committed batch is kept
  *     (the log is in the OS's page cache); the open batch is lost and its
  *     rows are flown again on restart. Never a half-written row.
- *   - power cut or OS crash: in addition, batches committed since the
- *     last checkpoint (about the last second) may be lost, and so may a
- *     state change or a delete of that second; the store stays
- *     consistent (SQLite's log checksums) and those rows are flown again.
- *   - a submitted study is on the disk before its submit is answered
- *     (store_study_add syncs the log).
+ *   - power cut or OS crash: in addition, what was committed since the
+ *     last checkpoint (about the last second) may be lost: results (flown
+ *     again), a state change, a delete, and a study submitted in that
+ *     second (its client was told it was submitted). The store stays
+ *     consistent (SQLite's log checksums). No commit waits for the disk.
  *
  * Every SQLite call that touches the database on the broker's connection
  * goes through one seam (s_step / s_exec in store.c) that first asks an
@@ -200,16 +199,13 @@ int store_study_note_get(store_t *s, uint64_t study, const char *name, char *buf
                          char *err, size_t errlen);
 
 /* What the store's steps took, since it was opened: commits of the
- * broker's connection's batches, the commits of new studies (synced:
- * they wait for the disk), and the checkpoints
+ * broker's connection, and the checkpoints
  * of the checkpointer thread (log frames copied into the database, the
  * log's largest size in pages). upgraded_from: the schema a store was upgraded
  * from when it was opened (0: none). */
 typedef struct {
     uint64_t commits, commit_rows;
     double commit_max_ms, commit_total_ms;
-    uint64_t synced;
-    double synced_max_ms;
     uint64_t checkpoints, ckpt_pages, wal_pages_max, ckpt_errors;
     double ckpt_max_ms, ckpt_total_ms;
     int upgraded_from;

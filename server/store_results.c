@@ -318,8 +318,8 @@ typedef struct {
     int state;
 } s_chunk;
 
-/* one pass over every chunk's key in key order (the index and the
- * table's leaf pages, never a blob): the chunks that reach into rows an
+/* one pass over every chunk's span in key order (the index results_span
+ * alone, never the table): the chunks that reach into rows an
  * earlier chunk holds, or past the study's end, with the rows to keep:
  * those no other chunk holds (after the sound rows before it, before the
  * next chunk's first row, within the study) */
@@ -330,7 +330,7 @@ static int s_find_bad(store_t *s, s_chunk **out, size_t *nout, char *err, size_t
     *out = NULL;
     *nout = 0;
     if (sqlite3_prepare_v2(db,
-                           "SELECT r.study, r.first, r.n, r.nout, s.rows_total, s.state "
+                           "SELECT r.study, r.first, r.n, s.rows_total, s.state "
                            "FROM studies s JOIN results r ON r.study = s.id "
                            "ORDER BY r.study, r.first", -1, &q, NULL) != SQLITE_OK)
         return ts_err(err, errlen, TS_EIO, "store: %s", sqlite3_errmsg(db));
@@ -346,9 +346,8 @@ static int s_find_bad(store_t *s, s_chunk **out, size_t *nout, char *err, size_t
             c.study = (uint64_t)sqlite3_column_int64(q, 0);
             c.first = (uint64_t)sqlite3_column_int64(q, 1);
             c.n = (uint64_t)sqlite3_column_int64(q, 2);
-            c.nout = (uint64_t)sqlite3_column_int64(q, 3);
-            c.total = (uint64_t)sqlite3_column_int64(q, 4);
-            c.state = sqlite3_column_int(q, 5);
+            c.total = (uint64_t)sqlite3_column_int64(q, 3);
+            c.state = sqlite3_column_int(q, 4);
         }
         /* judge prev, now that the chunk after it is known */
         if (have) {
@@ -392,7 +391,7 @@ static int s_find_bad(store_t *s, s_chunk **out, size_t *nout, char *err, size_t
 }
 
 /* replace chunk c by the rows it keeps (none: deleted) */
-static int s_trim(store_t *s, const s_chunk *c, sqlite3_stmt *g, sqlite3_stmt *d,
+static int s_trim(store_t *s, s_chunk *c, sqlite3_stmt *g, sqlite3_stmt *d,
                   sqlite3_stmt *ins, char *err, size_t errlen)
 {
     double *keep = NULL;
@@ -401,13 +400,14 @@ static int s_trim(store_t *s, const s_chunk *c, sqlite3_stmt *g, sqlite3_stmt *d
     sqlite3_bind_int64(g, 1, (sqlite3_int64)c->study);
     sqlite3_bind_int64(g, 2, (sqlite3_int64)c->first);
     if (c->hi > c->lo && sqlite3_step(g) == SQLITE_ROW &&
-        (size_t)sqlite3_column_bytes(g, 0) == c->n * c->nout * sizeof(double)) {
+        (c->nout = (uint64_t)sqlite3_column_int64(g, 0)) > 0 &&
+        (size_t)sqlite3_column_bytes(g, 1) == c->n * c->nout * sizeof(double)) {
         bytes = (size_t)((c->hi - c->lo) * c->nout * sizeof(double));
         keep = malloc(bytes ? bytes : 1);
         if (!keep)
             rc = ts_err(err, errlen, TS_ENOMEM, "out of memory");
         else
-            memcpy(keep, (const char *)sqlite3_column_blob(g, 0) +
+            memcpy(keep, (const char *)sqlite3_column_blob(g, 1) +
                              (c->lo - c->first) * c->nout * sizeof(double), bytes);
     }
     sqlite3_reset(g);
@@ -444,7 +444,7 @@ int store_repair_overlaps(store_t *s, uint64_t *repaired, char *err, size_t errl
     sqlite3_stmt *g = NULL, *d = NULL, *ins = NULL;
     rc = store_int_begin(s, err, errlen);
     if (rc == TS_OK &&
-        (sqlite3_prepare_v2(db, "SELECT out FROM results WHERE study=? AND first=?", -1, &g,
+        (sqlite3_prepare_v2(db, "SELECT nout, out FROM results WHERE study=? AND first=?", -1, &g,
                             NULL) != SQLITE_OK ||
          sqlite3_prepare_v2(db, "DELETE FROM results WHERE study=? AND first=?", -1, &d,
                             NULL) != SQLITE_OK ||
