@@ -4,7 +4,15 @@
  * answer "unknown"; malformed, oversized and mis-framed client messages get
  * an error saying what was wrong while a study keeps running; results are
  * recorded once (duplicates and late results ignored); a malformed or
- * silent worker loses its jobs to another; cancel; limits. */
+ * silent worker loses its jobs to another; cancel; limits.
+ *
+ * Nothing here races the machine: the hand-driven workers are dropped only
+ * after 5 s of silence (heartbeat 100 ms x liveness 50), far beyond any
+ * pause of a loaded test process, and the one test that wants a silent
+ * worker waits for the broker to act. A wait that never ends fails the
+ * test (s_worker_recv gives up after 60 s) instead of hanging it, and
+ * teardown closes the sockets a failed test left open, so zmq_ctx_term
+ * cannot block. */
 #include <setjmp.h>
 #include <stdarg.h>
 #include <stddef.h>
@@ -32,6 +40,19 @@ static pid_t s_pid;
 static void *s_ctx;
 static char s_cep[256], s_wep[256], s_dir[128];
 
+/* Every socket a test opens, so teardown can close what a failed test
+ * (cmocka leaves a test at its first failed assertion) left open. */
+#define S_MAX_SOCKS 64
+static void *s_socks[S_MAX_SOCKS];
+
+static void s_close(void *s)
+{
+    for (int i = 0; i < S_MAX_SOCKS; i++)
+        if (s_socks[i] == s)
+            s_socks[i] = NULL;
+    zmq_close(s);
+}
+
 static void s_broker_child(void)
 {
     broker_conf c;
@@ -44,7 +65,7 @@ static void s_broker_child(void)
     snprintf(p, sizeof p, "%s/ep", s_dir);
     broker_conf_set(&c, "endpoints_file", p, NULL, 0);
     broker_conf_set(&c, "heartbeat_ms", "100", NULL, 0);
-    broker_conf_set(&c, "liveness", "3", NULL, 0);
+    broker_conf_set(&c, "liveness", "50", NULL, 0);
     broker_conf_set(&c, "first_rows_per_job", "10", NULL, 0);
     broker_conf_set(&c, "max_rows_per_job", "10", NULL, 0);
     broker_conf_set(&c, "max_msg_bytes", "65536", NULL, 0);
@@ -99,6 +120,9 @@ static int s_setup(void **state)
 static int s_teardown(void **state)
 {
     (void)state;
+    for (int i = 0; i < S_MAX_SOCKS; i++)
+        if (s_socks[i])
+            s_close(s_socks[i]);
     zmq_ctx_term(s_ctx);
     kill(s_pid, SIGTERM);
     int st = 0;
@@ -113,6 +137,11 @@ static int s_teardown(void **state)
 static void *s_dealer(const char *ep)
 {
     void *s = zmq_socket(s_ctx, ZMQ_DEALER);
+    for (int i = 0; i < S_MAX_SOCKS; i++)
+        if (!s_socks[i]) {
+            s_socks[i] = s;
+            break;
+        }
     int linger = 0, tmo = 3000;
     zmq_setsockopt(s, ZMQ_LINGER, &linger, sizeof linger);
     zmq_setsockopt(s, ZMQ_RCVTIMEO, &tmo, sizeof tmo);
@@ -169,7 +198,9 @@ static void s_send_msg(void *s, proto_msg *m)
  * job). Returns 0 and the message, or -1 on timeout. */
 static int s_worker_recv(void *s, proto_msg *m, int skip_hb)
 {
-    for (;;) {
+    /* at most 600 heartbeats (a minute at 100 ms) before the message that
+     * is not one: a job that never comes fails the test, never hangs it */
+    for (int beats = 0; beats < 600; beats++) {
         zmq_msg_t z;
         zmq_msg_init(&z);
         if (zmq_msg_recv(&z, s, 0) < 0) {
@@ -193,6 +224,8 @@ static int s_worker_recv(void *s, proto_msg *m, int skip_hb)
         }
         return 0;
     }
+    fprintf(stderr, "s_worker_recv: only heartbeats for a minute\n");
+    return -1;
 }
 
 static uint64_t s_submit(void *c, const char *spec)
@@ -306,7 +339,7 @@ static void ping_and_unknown_ids_should_be_answered(void **state)
         assert_true(r.study == 987654321);
         proto_msg_clear(&r);
     }
-    zmq_close(c);
+    s_close(c);
 }
 
 static void bad_client_messages_should_get_errors_while_a_study_runs(void **state)
@@ -356,8 +389,8 @@ static void bad_client_messages_should_get_errors_while_a_study_runs(void **stat
     assert_int_equal(st.rows_done, 50);
     assert_int_equal(st.rows_total, 50);
     assert_int_equal(st.rows_failed, 0);
-    zmq_close(w);
-    zmq_close(c);
+    s_close(w);
+    s_close(c);
 }
 
 static void results_should_hold_each_row_once_with_its_inputs(void **state)
@@ -394,8 +427,8 @@ static void results_should_hold_each_row_once_with_its_inputs(void **state)
             break;
     }
     assert_int_equal(seen, 50);
-    zmq_close(w);
-    zmq_close(c);
+    s_close(w);
+    s_close(c);
 }
 
 static void a_malformed_worker_should_lose_its_job_to_another(void **state)
@@ -422,9 +455,9 @@ static void a_malformed_worker_should_lose_its_job_to_another(void **state)
     proto_msg_clear(&j2);
     s_fly_until_done(c, id, w2, 0);
     proto_msg_clear(&j1);
-    zmq_close(w1);
-    zmq_close(w2);
-    zmq_close(c);
+    s_close(w1);
+    s_close(w2);
+    s_close(c);
 }
 
 static void a_silent_worker_should_lose_its_lease_and_late_results_be_ignored(void **state)
@@ -435,7 +468,7 @@ static void a_silent_worker_should_lose_its_lease_and_late_results_be_ignored(vo
     void *w1 = s_worker(1);
     proto_msg j1;
     assert_int_equal(s_worker_recv(w1, &j1, 1), 0);
-    /* w1 says nothing for > 3 x 100 ms; w2 gets the same rows */
+    /* w1 says nothing for > 50 x 100 ms; w2 gets the same rows */
     void *w2 = s_worker(1);
     proto_msg j2;
     int got = 0;
@@ -461,9 +494,9 @@ static void a_silent_worker_should_lose_its_lease_and_late_results_be_ignored(vo
     s_fly_until_done(c, id, w2, 0);
     assert_int_equal(s_status(c, id).rows_done, 50);
     proto_msg_clear(&j1);
-    zmq_close(w1);
-    zmq_close(w2);
-    zmq_close(c);
+    s_close(w1);
+    s_close(w2);
+    s_close(c);
 }
 
 static void cancel_should_stop_a_study(void **state)
@@ -484,7 +517,7 @@ static void cancel_should_stop_a_study(void **state)
     assert_int_equal(r.type, PROTO_STUDIES);
     assert_true(r.nstudies >= 1);
     proto_msg_clear(&r);
-    zmq_close(c);
+    s_close(c);
 }
 
 /* Serve jobs with a worker until study id is no longer queued/running. */
@@ -551,8 +584,8 @@ static void a_campaign_should_run_its_children_and_compare_them(void **state)
     assert_non_null(strstr(txt, "\"welch\""));
     free(txt);
     proto_msg_clear(&r);
-    zmq_close(w);
-    zmq_close(c);
+    s_close(w);
+    s_close(c);
 }
 
 static void a_robust_study_should_verify_and_adjust(void **state)
@@ -582,8 +615,8 @@ static void a_robust_study_should_verify_and_adjust(void **state)
     assert_non_null(strstr(txt, "adjusted run"));
     free(txt);
     proto_msg_clear(&r);
-    zmq_close(w);
-    zmq_close(c);
+    s_close(w);
+    s_close(c);
 }
 
 int main(void)
