@@ -68,7 +68,7 @@ static int s_str(char *dst, const char *key, const char *v, char *err, size_t er
              "curve_allow_workers, curve_allow_clients, model_path, max_refused_results, " \
              "quarantine_after, quarantine_ms, max_queued_bytes_per_client, "               \
              "max_queued_bytes, store_group, max_client_connections, "                     \
-             "max_worker_connections"
+             "max_worker_connections, analysis_throttle_us"
 
 int broker_conf_set(broker_conf *c, const char *key, const char *v, char *err,
                     size_t errlen)
@@ -125,6 +125,7 @@ int broker_conf_set(broker_conf *c, const char *key, const char *v, char *err,
         {"max_queued_bytes_per_client", 1 << 20, (long long)1 << 40},
         {"max_queued_bytes", 1 << 20, (long long)1 << 40},
         {"max_client_connections", 0, 100000000}, {"max_worker_connections", 0, 100000000},
+        {"analysis_throttle_us", 0, 1000000},
     };
     for (size_t i = 0; i < sizeof ints / sizeof ints[0]; i++) {
         if (strcmp(key, ints[i].k) != 0)
@@ -153,6 +154,7 @@ int broker_conf_set(broker_conf *c, const char *key, const char *v, char *err,
         case 18: c->max_queued_bytes = (size_t)x; break;
         case 19: c->max_client_connections = (size_t)x; break;
         case 20: c->max_worker_connections = (size_t)x; break;
+        case 21: c->analysis_throttle_us = (int)x; break;
         }
         return TS_OK;
     }
