@@ -97,8 +97,14 @@ static int s_parse_interactions(study_t *s, const cJSON *x, char *err, size_t er
         for (int j = 0; j < 2; j++) {
             const cJSON *nm = cJSON_GetArrayItem(it, j);
             if (!cJSON_IsString(nm) || (f[j] = study_factor_named(d, nm->valuestring)) < 0)
-                return EINV("%s[%d] must name one of the study's %sfactors", p, j,
-                            s->kind == STUDY_ROBUST ? "control (inner) " : "");
+            {
+                if (s->kind == STUDY_ROBUST)
+                    return EINV("%s[%d] must name one of the study's control (inner) factors: "
+                                "each inner row averages over the noise factors, so no ANOVA "
+                                "sees their interactions (study them in an oa study of the "
+                                "outer array)", p, j);
+                return EINV("%s[%d] must name one of the study's factors", p, j);
+            }
             col[j] = d->factors[f[j]].column;
         }
         if (f[0] == f[1])
