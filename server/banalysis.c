@@ -264,9 +264,13 @@ void banalysis_stop(broker_t *b)
 /* Hand s to the thread: its plan and accumulators go with the job. */
 static int s_submit(broker_t *b, bstudy *s, int kind, const bclient *client)
 {
-    banalysis *a = b->an;
     double t0 = broker_now();
-    if (!a || !s->plan || !s->model)
+    /* started here when a study finishes before the loop runs (a resumed
+     * study whose rows were all stored) */
+    if (!b->an && banalysis_start(b, NULL, 0))
+        return TS_EIO;
+    banalysis *a = b->an;
+    if (!s->plan || !s->model)
         return TS_EINVAL;
     ajob *j = calloc(1, sizeof *j);
     if (!j)

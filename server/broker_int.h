@@ -160,7 +160,8 @@ void broker_reply_error(broker_t *b, const bclient *c, const char *code, const c
  * (bstudy_done), fails studies whose analysis failed and answers clients;
  * stop: joins the thread (an analysis in hand is dropped). finish and
  * analyze hand a study over (its plan and accumulators go with it; it is
- * marked analysing) or return non-zero when there is no thread. */
+ * marked analysing), starting the thread if it is not running yet, or
+ * return non-zero when it cannot run. */
 int banalysis_start(broker_t *b, char *err, size_t errlen);
 int banalysis_fd(const broker_t *b);
 void banalysis_collect(broker_t *b);

@@ -11,6 +11,8 @@
 #     status polled every 20 ms meanwhile, every answer within 100 ms and
 #     none lost, the study still analysing when the polling ends, no worker
 #     reconnects and none is dropped; its tables equal the readback ones.
+#  3. a broker stopped while it analyses: after the restart the study is
+#     analysed again and gets the same tables as in 1.
 # ANALYSIS_ROWS overrides the large study's rows (default 1000000).
 set -u
 : "${TSIMOA_BIN:?set TSIMOA_BIN}"
@@ -100,5 +102,21 @@ r_must "broker restarts on the store" r_start_broker two
 R_TIMEOUT=600000 r_client analyze-study "$idb" >/dev/null 2>&1
 tables "$idb" "$R_DIR/tb2"
 r_check "10^6-row tables streamed = tables from the rows read back" ev '[ -s "$R_DIR/tb" ] && cmp -s "$R_DIR/tb" "$R_DIR/tb2"'
+r_stop "$R_BROKER_PID"
+
+# --- 3. stopped while analysing, analysed again at the next start ----------
+r_must "broker starts (analysis slowed)" r_start_broker three --set analysis_throttle_us=200000
+r_start_workers three 2
+wait_workers 2 || r_fail "two workers connect"
+id3=$(r_submit "$R_DIR/mid.json")
+i=0
+while ! r_message "$id3" | grep -q analysing && [ $i -lt 6000 ]; do sleep 0.05; i=$((i + 1)); done
+r_check "the study is being analysed when the broker is stopped" ev 'r_message "$id3" | grep -q analysing'
+r_stop "$R_WORKER_PID"
+r_stop "$R_BROKER_PID"
+r_must "broker restarts on the store" r_start_broker three
+r_check "the study is analysed again and done" ev '[ "$(r_wait "$id3" 300)" = done ]'
+tables "$id3" "$R_DIR/t3"
+r_check "its tables equal those of the same study before" ev '[ -s "$R_DIR/t3" ] && cmp -s "$R_DIR/t1" "$R_DIR/t3"'
 r_stop "$R_BROKER_PID"
 [ "$R_FAILED" -eq 0 ]
