@@ -18,6 +18,7 @@ typedef struct {
     model_source src;
     model_param *params;
     model_output *outputs;
+    double *out_range;        /* 2 per output, when one declares a range */
     char **statuses;
 } s_model;
 
@@ -61,6 +62,7 @@ void manifest_free(model_t *mp)
     free(sm->src.files);
     free(sm->params);
     free(sm->outputs);
+    free(sm->out_range);
     free(sm->statuses);
     free((char *)sm->m.name);
     free((char *)sm->m.help);
@@ -263,7 +265,7 @@ static int s_inputs(s_model *sm, const cJSON *a, char *err, size_t errlen)
 
 static int s_outputs(s_model *sm, const cJSON *a, char *err, size_t errlen)
 {
-    static const char *const known[] = { "name", "unit", "help", NULL };
+    static const char *const known[] = { "name", "unit", "help", "range", NULL };
     size_t n;
     if (!cJSON_IsArray(a) || (n = (size_t)cJSON_GetArraySize(a)) == 0)
         return BAD("'outputs' must be a non-empty array of {\"name\": ...}");
@@ -293,9 +295,27 @@ static int s_outputs(s_model *sm, const cJSON *a, char *err, size_t errlen)
         model_output *o = &sm->outputs[i];
         if (!(o->name = s_dup(name)) || !(o->unit = s_dup(unit)) || !(o->help = s_dup(help)))
             return TS_ENOMEM;
+        /* "range": [lo, hi], what the model can produce: a row flown
+         * normally with a value outside it is recorded as failed */
+        const cJSON *r = cJSON_GetObjectItemCaseSensitive(e, "range");
+        if (r) {
+            const cJSON *lo = cJSON_GetArrayItem(r, 0), *hi = cJSON_GetArrayItem(r, 1);
+            if (!cJSON_IsArray(r) || cJSON_GetArraySize(r) != 2 || !cJSON_IsNumber(lo) ||
+                !cJSON_IsNumber(hi) || !isfinite(lo->valuedouble) || !isfinite(hi->valuedouble))
+                return BAD("%s: 'range' must be [lo, hi], two finite numbers (the values output "
+                           "'%s' can take), e.g. \"range\": [0, 1]", where, name);
+            if (!(lo->valuedouble < hi->valuedouble))
+                return BAD("%s: 'range' [%.17g, %.17g] of output '%s' is empty: lo must be below "
+                           "hi", where, lo->valuedouble, hi->valuedouble, name);
+            if (!sm->out_range && !(sm->out_range = calloc(2 * n, sizeof *sm->out_range)))
+                return TS_ENOMEM;
+            sm->out_range[2 * i] = lo->valuedouble;
+            sm->out_range[2 * i + 1] = hi->valuedouble;
+        }
         sm->m.noutputs = i + 1;
     }
     sm->m.outputs = sm->outputs;
+    sm->m.out_range = sm->out_range;
     return TS_OK;
 }
 

@@ -95,6 +95,27 @@ int model_check(const model_t *m, const double *in, char *err, size_t errlen)
     return TS_OK;
 }
 
+int model_output_invalid(const model_t *m, size_t j, double v, char *why, size_t len)
+{
+    const model_output *o = j < m->noutputs ? &m->outputs[j] : NULL;
+    const char *name = o ? o->name : "?";
+    if (!isfinite(v)) {
+        if (why)
+            snprintf(why, len, "output %s is %g although the model reported a normal flight",
+                     name, v);
+        return 1;
+    }
+    const double *r = o && m->out_range ? &m->out_range[2 * j] : NULL;
+    if (r && r[0] < r[1] && !(v >= r[0] && v <= r[1])) {
+        if (why)
+            snprintf(why, len, "output %s is %.17g, outside the range [%.17g, %.17g]%s%s the "
+                     "model declares", name, v, r[0], r[1], o->unit && o->unit[0] ? " " : "",
+                     o->unit ? o->unit : "");
+        return 1;
+    }
+    return 0;
+}
+
 void model_run_batch(const model_t *m, size_t n, const double *in,
                      double *out, int *status)
 {

@@ -48,6 +48,10 @@ typedef struct model {
     const model_param *params;
     size_t noutputs;
     const model_output *outputs;
+    /* The values each output can take: out_range[2j] .. out_range[2j+1]
+     * for output j when the first is below the second (a manifest's
+     * "range"; equal: any finite value). NULL: no output declares one. */
+    const double *out_range;
     size_t nstatuses;
     const char *const *statuses; /* statuses[0] is the normal outcome */
 
@@ -100,6 +104,11 @@ int model_parse_value(const model_t *m, int p, const char *text, double *v,
  * check() when the model has one. 0 or TS_EINVAL with a message naming
  * the input, its range and the value. */
 int model_check(const model_t *m, const double *in, char *err, size_t errlen);
+
+/* Can output j of a row the model says flew normally be v? 0 if so; 1 if
+ * v is NaN or infinite, or outside the output's declared range, with why
+ * (may be NULL) naming the output, the value and the range. */
+int model_output_invalid(const model_t *m, size_t j, double v, char *why, size_t len);
 
 /* Fly n rows in this process through run_batch, or run() in a loop. A
  * model without run() (flown by an external program: model/runner.h)

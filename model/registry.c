@@ -283,11 +283,17 @@ cJSON *model_manifest_json(const model_t *m)
             ok = cJSON_AddNumberToObject(e, "min", p->min) && cJSON_AddNumberToObject(e, "max", p->max);
     }
     ok = ok && (a = cJSON_AddArrayToObject(j, "outputs"));
-    for (size_t i = 0; ok && i < m->noutputs; i++)
+    for (size_t i = 0; ok && i < m->noutputs; i++) {
+        const model_output *o = &m->outputs[i];
+        cJSON *r;
         ok = (e = cJSON_CreateObject()) && cJSON_AddItemToArray(a, e) &&
-             cJSON_AddStringToObject(e, "name", m->outputs[i].name) &&
-             cJSON_AddStringToObject(e, "unit", m->outputs[i].unit ? m->outputs[i].unit : "") &&
-             cJSON_AddStringToObject(e, "help", m->outputs[i].help ? m->outputs[i].help : "");
+             cJSON_AddStringToObject(e, "name", o->name) &&
+             cJSON_AddStringToObject(e, "unit", o->unit ? o->unit : "") &&
+             cJSON_AddStringToObject(e, "help", o->help ? o->help : "");
+        if (ok && m->out_range && m->out_range[2 * i] < m->out_range[2 * i + 1])
+            ok = (r = cJSON_CreateDoubleArray(&m->out_range[2 * i], 2)) &&
+                 cJSON_AddItemToObject(e, "range", r);
+    }
     ok = ok && (a = cJSON_AddArrayToObject(j, "statuses"));
     for (size_t i = 0; ok && i < m->nstatuses; i++)
         ok = cJSON_AddItemToArray(a, cJSON_CreateString(m->statuses[i]));

@@ -376,8 +376,10 @@ static int s_rows_of_job(const bjob *j, const proto_rows *r, uint64_t *bad)
 }
 
 /* Record a leased result. A row the model says flew normally must have
- * finite outputs: one with a NaN is recorded as failed ("invalid_output",
- * with the output named), not as ok. */
+ * outputs the model can produce (finite, within each output's declared
+ * range: model_output_invalid): one without is recorded as failed
+ * ("invalid_output", with the output, the value and the range), not as ok.
+ * The outputs are in the model's order (s_outputs_match). */
 static void s_record_checked(broker_t *b, bstudy *s, const proto_rows *r)
 {
     size_t nbad = 0;
@@ -385,7 +387,7 @@ static void s_record_checked(broker_t *b, bstudy *s, const proto_rows *r)
         if (r->status && r->status[i])
             continue;
         for (size_t j = 0; j < r->nout; j++)
-            if (!isfinite(r->out[i * r->nout + j])) {
+            if (model_output_invalid(s->model, j, r->out[i * r->nout + j], NULL, 0)) {
                 nbad++;
                 break;
             }
@@ -395,7 +397,7 @@ static void s_record_checked(broker_t *b, bstudy *s, const proto_rows *r)
         return;
     }
     char **st = calloc(r->n, sizeof *st), **why = calloc(r->n, sizeof *why);
-    char (*txt)[160] = calloc(nbad, sizeof *txt);
+    char (*txt)[224] = calloc(nbad, sizeof *txt);
     if (!st || !why || !txt) {
         free(st), free(why), free(txt);
         bstudy_fail(b, s, "out of memory recording a result");
@@ -409,10 +411,8 @@ static void s_record_checked(broker_t *b, bstudy *s, const proto_rows *r)
         if (st[i])
             continue;
         for (size_t j = 0; j < r->nout; j++)
-            if (!isfinite(r->out[i * r->nout + j])) {
-                snprintf(txt[t], sizeof txt[t],
-                         "output %s is %g although the model reported a normal flight",
-                         r->out_names[j], r->out[i * r->nout + j]);
+            if (model_output_invalid(s->model, j, r->out[i * r->nout + j], txt[t],
+                                     sizeof txt[t])) {
                 st[i] = invalid;
                 why[i] = txt[t++];
                 break;

@@ -133,6 +133,46 @@ static void bad_manifests_are_left_out_with_the_file_and_the_fix(void **state)
     assert_int_equal(model_count(), 4); /* three built-ins and good */
 }
 
+static void output_ranges_are_read_checked_and_written_back(void **state)
+{
+    (void)state;
+    char err[TS_ERRLEN], why[256];
+    s_lines("ranged", "{\"name\": \"p\", \"unit\": \"m\", \"range\": [0, 1]}, {\"name\": \"q\"}",
+            "repr(a) + ' ' + repr(b)", "");
+    s_write("badrange.json", "{ \"name\": \"badrange\", \"inputs\": [{\"name\": \"x\", \"default\": 0}],"
+                             " \"outputs\": [{\"name\": \"y\", \"range\": [1]}], \"run\": {\"protocol\":"
+                             " \"lines\", \"command\": [\"awk\", \"1\"]} }");
+    s_write("emptyrange.json", "{ \"name\": \"emptyrange\", \"inputs\": [{\"name\": \"x\", \"default\": 0}],"
+                               " \"outputs\": [{\"name\": \"y\", \"range\": [2, 1]}], \"run\": {\"protocol\":"
+                               " \"lines\", \"command\": [\"awk\", \"1\"]} }");
+    assert_int_equal(model_registry_load(s_dir, err, sizeof err), TS_OK);
+    assert_true(s_problem_has("badrange.json", "outputs[0]: 'range' must be [lo, hi], two finite numbers"));
+    assert_true(s_problem_has("emptyrange.json", "'range' [2, 1] of output 'y' is empty"));
+    const model_t *m = model_find("ranged");
+    assert_non_null(m);
+    assert_non_null(m->out_range);
+    assert_true(m->out_range[0] == 0 && m->out_range[1] == 1);
+    assert_true(m->out_range[2] == 0 && m->out_range[3] == 0);
+    /* inside, at the ends: possible; outside, NaN: not, with the reason */
+    assert_int_equal(model_output_invalid(m, 0, 0.5, why, sizeof why), 0);
+    assert_int_equal(model_output_invalid(m, 0, 0, why, sizeof why), 0);
+    assert_int_equal(model_output_invalid(m, 0, 1, why, sizeof why), 0);
+    assert_int_equal(model_output_invalid(m, 0, 1.5, why, sizeof why), 1);
+    assert_non_null(strstr(why, "output p is 1.5, outside the range [0, 1] m the model declares"));
+    assert_int_equal(model_output_invalid(m, 0, -1e-300, why, sizeof why), 1);
+    assert_int_equal(model_output_invalid(m, 1, NAN, why, sizeof why), 1);
+    assert_non_null(strstr(why, "output q is nan although the model reported a normal flight"));
+    /* no range: any finite value */
+    assert_int_equal(model_output_invalid(m, 1, -1e300, why, sizeof why), 0);
+    /* written back with the manifest */
+    cJSON *j = model_manifest_json(m);
+    cJSON *r = cJSON_GetObjectItem(cJSON_GetArrayItem(cJSON_GetObjectItem(j, "outputs"), 0), "range");
+    assert_true(cJSON_IsArray(r) && cJSON_GetArraySize(r) == 2);
+    assert_true(cJSON_GetArrayItem(r, 1)->valuedouble == 1);
+    assert_null(cJSON_GetObjectItem(cJSON_GetArrayItem(cJSON_GetObjectItem(j, "outputs"), 1), "range"));
+    cJSON_Delete(j);
+}
+
 static void a_second_directory_duplicate_is_a_problem_unless_identical(void **state)
 {
     (void)state;
@@ -362,6 +402,7 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(model_path_precedence),
         cmocka_unit_test_setup_teardown(bad_manifests_are_left_out_with_the_file_and_the_fix, s_setup, s_teardown),
+        cmocka_unit_test_setup_teardown(output_ranges_are_read_checked_and_written_back, s_setup, s_teardown),
         cmocka_unit_test_setup_teardown(a_second_directory_duplicate_is_a_problem_unless_identical, s_setup, s_teardown),
         cmocka_unit_test_setup_teardown(digests_tell_versions_apart, s_setup, s_teardown),
         cmocka_unit_test_setup_teardown(check_applies_bounds, s_setup, s_teardown),
