@@ -9,7 +9,7 @@
  *   - the longest commit and its 99th percentile (each one holds the
  *     broker's loop: target <= 10 ms), the longest chunk put; then the
  *     same rows as fast as the store takes them, committed whenever the
- *     batch is full (store_batch_full: 4 MiB), the longest commit;
+ *     batch is full (store_batch_full: 2 MiB), the longest commit;
  *   - the checkpointer thread's checkpoints (off the loop: reference);
  *   - store bytes per row against the outputs' 72 bytes;
  *   - the one-pass read of the study (store_scan_results), rows/s;
@@ -252,7 +252,7 @@ int main(void)
         return 1;
     qsort(ct3, n3, sizeof *ct3, s_cmp);
     double fmax = n3 ? ct3[n3 - 1] : 0;
-    printf("store longest commit of a full batch (4 MiB) at %llu rows written as fast as "
+    printf("store longest commit of a full batch (2 MiB) at %llu rows written as fast as "
            "they can be: %.2f ms (median %.2f ms, %zu commits, %.0f rows/s; target <= 10 ms, "
            "%s)\n", (unsigned long long)rows, fmax, n3 ? ct3[n3 / 2] : 0, n3,
            (double)rows / w3, fmax <= 10 ? "met" : "missed");

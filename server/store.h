@@ -121,7 +121,7 @@ int store_result_put(store_t *s, uint64_t study, uint64_t row, const char *statu
 int store_commit(store_t *s, char *err, size_t errlen);
 /* Rows written since the last commit. */
 size_t store_pending(const store_t *s);
-/* The open batch holds STORE_BATCH_BYTES (4 MiB) of outputs or more:
+/* The open batch holds STORE_BATCH_BYTES (2 MiB) of outputs or more:
  * commit it now, whatever commit_ms says, so that no commit writes more
  * than that (a few ms) however fast the rows come. */
 int store_batch_full(const store_t *s);

@@ -26,7 +26,7 @@
 #define STORE_CKPT_BYTES (4 << 20)
 #define STORE_CKPT_SECONDS 1.0
 #define STORE_MAX_OUTPUTS 65536
-#define STORE_BATCH_BYTES (4u << 20)
+#define STORE_BATCH_BYTES (2u << 20)
 
 typedef struct store_ckpt store_ckpt;
 
