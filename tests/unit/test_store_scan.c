@@ -4,8 +4,8 @@
  * store (results WITHOUT ROWID) is upgraded at open with every row kept,
  * overlapping chunks are repaired in one pass keeping the first outcome
  * of every row, the checkpointer thread copies the log into the database
- * (not the commits), and a process that dies without closing keeps every
- * committed batch. */
+ * (not the commits), a batch is full at 2 MiB of outputs, and a process
+ * that dies without closing keeps every committed batch. */
 #include <setjmp.h>
 #include <stdarg.h>
 #include <stddef.h>
@@ -382,6 +382,28 @@ static void the_checkpointer_should_copy_the_log_not_the_commits(void **state)
     store_close(&s);
 }
 
+static void a_batch_should_be_full_at_2_mib_of_outputs(void **state)
+{
+    (void)state;
+    char err[TS_ERRLEN] = "";
+    store_t *s = store_open(s_path, err, sizeof err);
+    uint64_t id = s_add(s, 1000000);
+    assert_false(store_batch_full(s));
+    /* chunks of 16 384 rows x 2 outputs = 256 KiB: full at the 8th */
+    for (int k = 0; k < 8; k++) {
+        assert_false(store_batch_full(s));
+        s_put(s, id, (uint64_t)k * 16384, 16384);
+    }
+    assert_true(store_batch_full(s));
+    /* a duplicate adds nothing; a commit empties the batch */
+    assert_int_equal(store_commit(s, err, sizeof err), 0);
+    assert_false(store_batch_full(s));
+    double o[2] = {0, 0};
+    assert_int_equal(store_results_put(s, id, 0, 1, o, 2, err, sizeof err), 0);
+    assert_false(store_batch_full(s));
+    store_close(&s);
+}
+
 static void a_process_killed_without_closing_should_keep_its_commits(void **state)
 {
     (void)state;
@@ -434,6 +456,8 @@ int main(void)
             overlapping_chunks_should_be_repaired_keeping_first_outcomes, s_setup, s_teardown),
         cmocka_unit_test_setup_teardown(the_checkpointer_should_copy_the_log_not_the_commits,
                                         s_setup, s_teardown),
+        cmocka_unit_test_setup_teardown(a_batch_should_be_full_at_2_mib_of_outputs, s_setup,
+                                        s_teardown),
         cmocka_unit_test_setup_teardown(
             a_process_killed_without_closing_should_keep_its_commits, s_setup, s_teardown),
     };
