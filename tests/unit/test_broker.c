@@ -312,11 +312,18 @@ static void s_answer(void *w, const proto_msg *job, int twice)
 static void s_fly_until_done(void *c, uint64_t id, void *w, int twice)
 {
     proto_msg job;
+    struct timespec t0, t;
+    clock_gettime(CLOCK_MONOTONIC, &t0);
     while (s_status(c, id).state != PROTO_DONE) {
+        clock_gettime(CLOCK_MONOTONIC, &t);
+        if (t.tv_sec - t0.tv_sec > 120)
+            fail_msg("study %llu not done after two minutes", (unsigned long long)id);
         if (s_worker_recv(w, &job, 2) != 0)
             continue;
         if (job.type == PROTO_JOB)
             s_answer(w, &job, twice);
+        else if (job.type == PROTO_DISCONNECT)
+            s_ready(w, 1); /* dropped (a machine paused past liveness): announce again */
         proto_msg_clear(&job);
     }
 }
