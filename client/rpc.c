@@ -23,13 +23,13 @@ struct rpc {
     char endpoint[256];
     int curve;             /* this client uses CURVE (TSIMOA_KEY, TSIMOA_BROKER_KEY) */
     /* what the monitor saw */
-    int connected, handshakes, failed_auth, failed_proto, failed_other;
+    int connected, handshakes, failed_auth, failed_proto, failed_other, disconnected;
     unsigned auth_status, proto_error;
 };
 
 #define MON_EVENTS (ZMQ_EVENT_CONNECTED | ZMQ_EVENT_HANDSHAKE_SUCCEEDED |              \
                     ZMQ_EVENT_HANDSHAKE_FAILED_AUTH | ZMQ_EVENT_HANDSHAKE_FAILED_PROTOCOL | \
-                    ZMQ_EVENT_HANDSHAKE_FAILED_NO_DETAIL)
+                    ZMQ_EVENT_HANDSHAKE_FAILED_NO_DETAIL | ZMQ_EVENT_DISCONNECTED)
 
 /* Read every waiting monitor event (two frames: 16-bit event, 32-bit value;
  * the endpoint) into r's counters. */
@@ -63,6 +63,7 @@ static void s_mon_drain(rpc_t *r)
         case ZMQ_EVENT_HANDSHAKE_FAILED_AUTH: r->failed_auth++; r->auth_status = val; break;
         case ZMQ_EVENT_HANDSHAKE_FAILED_PROTOCOL: r->failed_proto++; r->proto_error = val; break;
         case ZMQ_EVENT_HANDSHAKE_FAILED_NO_DETAIL: r->failed_other++; break;
+        case ZMQ_EVENT_DISCONNECTED: r->disconnected++; break;
         default: break;
         }
     }
@@ -89,6 +90,15 @@ static int s_unanswered(rpc_t *r, const char *what, char *err, size_t errlen)
                                  "(this client's .key file, on its curve_allow_clients list) and "
                                  "TSIMOA_BROKER_KEY (the broker's .pub file)",
                       r->endpoint);
+    /* connected and closed again and again: a broker at its connection cap */
+    if (r->disconnected >= 2 && r->connected >= 2 && !r->failed_proto &&
+        !(r->curve && r->failed_other))
+        return ts_err(err, errlen, TS_EIO,
+                      "the broker at %s took the connection and closed it again, %d times, "
+                      "without answering within %d ms: its endpoint may be full (the broker "
+                      "logs \"endpoint ... is full\"; see max_client_connections); on the "
+                      "broker's host its admin endpoint (ipc://STORE.admin) still answers",
+                      r->endpoint, r->disconnected, r->timeout_ms);
     if (r->curve && (r->failed_proto || r->failed_other))
         return ts_err(err, errlen, TS_EIO,
                       "the CURVE handshake with the broker at %s failed: is TSIMOA_BROKER_KEY "

@@ -95,9 +95,12 @@ r_idle "$R_CLIENTS" 25 idle-caps
 r_check "the 21st connection is refused with a log line naming the endpoint and the cap" \
     r_wait_log "$log" "clients endpoint $R_CLIENTS is full: 20 connections (max_client_connections 20)"
 grep 'endpoint.*is full' "$log" | head -n 2 | sed 's/^/# /'
-R_TIMEOUT=1500 r_client ping >"$R_DIR/full-ping.out" 2>&1
+R_TIMEOUT=3000 r_client ping >"$R_DIR/full-ping.out" 2>&1
 rc=$?
+sed 's/^/# /' "$R_DIR/full-ping.out"
 r_check "a new client gets no answer on the full clients endpoint (exit $rc)" [ "$rc" -eq 3 ]
+r_check "and is told the endpoint may be full, and of the admin endpoint" \
+    grep -q "closed it again, [0-9]* times.*may be full.*admin endpoint" "$R_DIR/full-ping.out"
 r_check "the admin endpoint answers ping" "$TSIMOA_BIN/tsimoa" --broker "$admin" --timeout 10000 ping
 "$TSIMOA_BIN/tsimoa" --broker "$admin" --timeout 10000 status "$id" >"$R_DIR/admin-status.out" 2>&1
 rc=$?
