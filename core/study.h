@@ -240,6 +240,13 @@ const char *study_spec_text(const study_t *s, size_t *len);
 /* The spec re-printed compactly by cJSON (NUL-terminated, owned by s). */
 const char *study_spec_canonical(const study_t *s);
 
+/* The row generator's build: "tsimoa VERSION gsl VERSION glibc VERSION".
+ * Rows are bit-identical between processes whose generators are equal
+ * (the same code and the same GSL and C libraries; a worker generates the
+ * rows of its jobs itself, and the broker gives jobs only to workers with
+ * its own generator). A static string. */
+const char *study_generator(void);
+
 /* Rows. study_nrows is 0 for campaigns. */
 uint64_t study_nrows(const study_t *s);
 /* Fill in[n * nparams] with rows first .. first+n-1 (each the nominal

@@ -22,12 +22,28 @@
 #include "core/sample.h"
 #include "core/study_int.h"
 
+#include <gnu/libc-version.h>
 #include <gsl/gsl_cdf.h>
 #include <gsl/gsl_randist.h>
+#include <gsl/gsl_version.h>
 #include <math.h>
+#include <stdio.h>
 #include <string.h>
 
+#ifndef TSIMOA_VERSION
+#define TSIMOA_VERSION "0.0.0"
+#endif
+
 #define EINV(...) ts_err(err, errlen, TS_EINVAL, __VA_ARGS__)
+
+const char *study_generator(void)
+{
+    static char g[128];
+    if (!g[0])
+        snprintf(g, sizeof g, "tsimoa %s gsl %s glibc %s", TSIMOA_VERSION, gsl_version,
+                 gnu_get_libc_version());
+    return g;
+}
 
 int study_rows_qmc_init(study_t *s, char *err, size_t errlen)
 {

@@ -2,17 +2,24 @@
  * the clients exchange, its fields, the protocol version and the limits;
  * encode, decode and validate. Nothing else builds or parses protocol JSON.
  *
- * A message is one ZeroMQ frame holding one JSON object with the protocol
- * version "v" and the message "type" (docs/PROTOCOL.md gives every field).
- * The broker's ROUTER sockets see [identity, (empty,) body]; DEALER peers
- * send just [body] (a REQ peer's empty delimiter is accepted and echoed).
+ * A message is a JSON header frame holding one object with the protocol
+ * version "v" and the message "type" (docs/PROTOCOL.md gives every field);
+ * a result adds one data frame of little-endian IEEE-754 doubles and
+ * status bytes (proto_encode_msg / proto_decode_msg). The broker's ROUTER
+ * sockets see [identity, (empty,) header (, data)]; DEALER peers send just
+ * [header (, data)] (a REQ peer's empty delimiter is accepted and echoed).
  * The worker side follows the ZeroMQ guide's Paranoid Pirate / Majordomo
- * (RFC 7) pattern: ready, job, result, heartbeat both ways, disconnect.
+ * (RFC 7) pattern: ready, job, result, reject, heartbeat both ways,
+ * disconnect.
  *
- * Row data is compact and exact: row numbers as ranges, inputs and outputs
- * as base64 of little-endian IEEE-754 doubles, column names once per
- * message, inputs as one nominal vector plus only the columns that vary.
- * Decoding restores every double bit for bit.
+ * Jobs carry row numbers (as ranges) and the digest of the study's spec,
+ * not inputs: rows are a pure function of (spec, row number), and a worker
+ * generates them itself with the broker's code (core/study.h). The spec
+ * text rides along on the first job of that digest to a worker. Results
+ * carry the outputs in the data frame. Results pages for clients keep the
+ * JSON row block (base64 of little-endian doubles, column names once,
+ * inputs as one nominal vector plus the columns that vary). Every double
+ * arrives bit for bit.
  *
  * Ownership: proto_decode fills a proto_msg that the caller releases with
  * proto_msg_clear; proto_encode returns a malloc'd buffer the caller frees.
@@ -27,12 +34,15 @@
 
 #include <cjson/cJSON.h>
 
-/* Version 2: ready.models carries each model's name and digest (version 1
- * had names only). A peer accepts its own version only. */
-#define PROTO_VERSION 2
+/* Version 3: jobs as spec digest + row ranges (the spec sent once per
+ * worker), results as a JSON header + a binary data frame, reject, and
+ * ready.generator. Version 2 had inputs in every job and base64 results;
+ * version 1 model names without digests. A peer accepts its own version
+ * only. */
+#define PROTO_VERSION 3
 
 /* Hard ceilings (configuration may lower, never raise them). */
-#define PROTO_MAX_FRAMES 3            /* identity, optional empty, body */
+#define PROTO_MAX_FRAMES 4            /* identity, optional empty, header, data (results) */
 #define PROTO_MAX_MSG_BYTES (64u << 20) /* 64 MiB: ceiling for max_msg */
 #define PROTO_MAX_COLS 256            /* inputs or outputs per row */
 #define PROTO_MAX_NAME 64             /* column, model, status name bytes */
@@ -41,7 +51,11 @@
 #define PROTO_MAX_ROW ((uint64_t)1 << 53) /* row numbers are < 2^53 */
 #define PROTO_MAX_CELLS 4000000       /* rows x inputs (or outputs) per message */
 #define PROTO_MAX_MODELS 64           /* models one worker announces */
-#define PROTO_DIGEST_HEX 64           /* a model digest: SHA-256 as lower-case hex */
+#define PROTO_DIGEST_HEX 64           /* a model or spec digest: SHA-256 as lower-case hex */
+#define PROTO_MAX_GENERATOR 128       /* ready.generator bytes */
+#define PROTO_MAX_STATUSES 255        /* distinct failure statuses in one result */
+#define PROTO_SPEC_CACHE 8            /* parsed specs a worker keeps (the broker
+                                         sends a spec again once it may be gone) */
 
 /* Defaults (conf/broker.conf). */
 #define PROTO_DEF_MSG_BYTES (16u << 20) /* 16 MiB */
@@ -69,8 +83,8 @@ typedef enum {
     PROTO_UNKNOWN,    /* study: the broker has never seen this id */
     /* worker <-> broker */
     PROTO_READY,      /* worker -> broker: capacity, models */
-    PROTO_JOB,        /* broker -> worker: job, study, model, rows + inputs */
-    PROTO_RESULT,     /* worker -> broker: job, study, rows + outputs/failures */
+    PROTO_JOB,        /* broker -> worker: job, study, digest, rows (ranges), [spec] */
+    PROTO_RESULT,     /* worker -> broker: job, study, rows + outputs/failures (data frame) */
     PROTO_HEARTBEAT,  /* both ways; broker's carries interval and liveness */
     PROTO_DISCONNECT, /* both ways: reason */
     /* client -> broker, added in version 2 */
@@ -78,6 +92,8 @@ typedef enum {
     PROTO_ANALYZE,    /* study -> state (tables stored) | unknown | error */
     /* broker -> client, added in version 2 */
     PROTO_DELETED,    /* study: removed with its rows (and its children) */
+    /* worker -> broker, added in version 3 */
+    PROTO_REJECT,     /* job, study, code, message: the job cannot be flown here */
     PROTO_NTYPES
 } proto_type;
 
@@ -142,8 +158,11 @@ typedef struct {
     char req[PROTO_MAX_REQ + 1]; /* optional request tag, echoed in the reply */
 
     uint64_t study;         /* status results cancel submitted unknown job result */
-    uint64_t job;           /* job result */
-    char model[PROTO_MAX_NAME]; /* job: the model's name */
+    uint64_t job;           /* job result reject */
+    char digest[PROTO_DIGEST_HEX + 1]; /* job: SHA-256 of the study's spec text */
+    char *spec_text;        /* job: the spec text (owned, NUL-terminated), or NULL
+                               when the worker has it already */
+    size_t spec_len;
 
     cJSON *spec;            /* submit: the study spec (owned) */
     cJSON *tables;          /* tables: the analysis tables (owned; may be NULL) */
@@ -156,6 +175,9 @@ typedef struct {
     uint32_t max_rows;      /* ready: rows per job it wants (0 = broker's choice) */
     size_t nmodels;         /* ready: models the worker flies (<= PROTO_MAX_MODELS) */
     proto_model *models;    /* owned: proto_msg_clear frees it */
+    char generator[PROTO_MAX_GENERATOR + 1]; /* ready: the row generator's build
+                               (core/study.h study_generator): rows are
+                               bit-identical only between equal builds */
 
     uint32_t interval_ms;   /* heartbeat from broker: interval (0 = absent) */
     uint32_t liveness;      /* heartbeat from broker: liveness (0 = absent) */
@@ -165,8 +187,10 @@ typedef struct {
     size_t nstudies;        /* studies */
     proto_study *studies;
 
-    char code[32];          /* error: "invalid", "limit", "io", "internal" */
-    char message[PROTO_MAX_REASON]; /* error, disconnect: what happened */
+    char code[32];          /* error: "invalid", "limit", "io", "internal";
+                               reject: "unknown_spec", "bad_spec", "bad_rows",
+                               "no_model" */
+    char message[PROTO_MAX_REASON]; /* error, disconnect, reject: what happened */
 
     char version[32];       /* pong: broker's program version */
     uint64_t workers;       /* pong: connected workers */
@@ -187,22 +211,37 @@ void proto_msg_init(proto_msg *m, proto_type type);
 /* Free everything a message owns and zero it; m may be NULL. */
 void proto_msg_clear(proto_msg *m);
 
-/* Decode one frame of len bytes (not NUL-terminated) into *m (which is
- * initialised here; clear it afterwards even on failure). from is the
- * PROTO_FROM_* of the expected sender: a type that sender may not send is
- * rejected. l may be NULL for the defaults. Returns 0, TS_EINVAL (bad
- * JSON, version, type, field) or TS_ELIMIT (too big), with a message that
- * names the field; if the frame was valid JSON with a "req" tag, m->req
- * holds it so the error reply can echo it. */
+/* Decode a message: the header frame hdr of hlen bytes (not
+ * NUL-terminated) and, when ndata is 1, the data frame data of dlen bytes
+ * (ndata > 1: too many frames). *m is initialised here; clear it
+ * afterwards even on failure. from is the PROTO_FROM_* of the expected
+ * sender: a type that sender may not send is rejected. A result must have
+ * exactly one data frame of exactly the size its header announces; every
+ * other type none. l may be NULL for the defaults. Returns 0, TS_EINVAL
+ * (bad JSON, version, type, field, frame) or TS_ELIMIT (too big), with a
+ * message that names the field; if the header was valid JSON with a "req"
+ * tag, m->req holds it so the error reply can echo it. */
+int proto_decode_msg(const void *hdr, size_t hlen, const void *data, size_t dlen, int ndata,
+                     int from, const proto_limits *l, proto_msg *m, char *err, size_t errlen);
+/* One frame: proto_decode_msg without a data frame. */
 int proto_decode(const void *buf, size_t len, int from, const proto_limits *l,
                  proto_msg *m, char *err, size_t errlen);
 
-/* Encode *m into a malloc'd buffer (*out, *outlen; not NUL-terminated,
- * though a NUL follows for convenience). Validates like the decoder (so a
- * sender cannot emit what a receiver would refuse). Returns 0, TS_EINVAL,
- * TS_ENOMEM. */
+/* Encode *m: the header into a malloc'd buffer (*hdr, *hlen; not
+ * NUL-terminated, though a NUL follows for convenience) and, for a
+ * result, the data frame into another (*data, *dlen; NULL and 0 for other
+ * types; data may be NULL only for types without one). Validates like the
+ * decoder (so a sender cannot emit what a receiver would refuse). Returns
+ * 0, TS_EINVAL, TS_ENOMEM; nothing allocated on failure. */
+int proto_encode_msg(const proto_msg *m, char **hdr, size_t *hlen, void **data, size_t *dlen,
+                     char *err, size_t errlen);
+/* One frame: every type but result (TS_EINVAL for a result). */
 int proto_encode(const proto_msg *m, char **out, size_t *outlen,
                  char *err, size_t errlen);
+
+/* The digest a job names its spec by: SHA-256 of the spec text's len
+ * bytes, as PROTO_DIGEST_HEX lower-case hex digits. */
+void proto_spec_digest(const char *text, size_t len, char hex[PROTO_DIGEST_HEX + 1]);
 
 /* Rows: allocate n rows with nin inputs and nout outputs (names NULL,
  * numbers zero, status NULL); with_status allocates status/reason arrays.

@@ -1,7 +1,9 @@
-/* proto_encode.c - proto_encode and proto_encode_error (see proto.h): the
- * same shapes proto_decode reads, built with cJSON, refusing what the
- * decoder would refuse. Row data goes out as base64 of little-endian
- * doubles, one nominal input vector plus the varying columns. */
+/* proto_encode.c - proto_encode_msg, proto_encode and proto_encode_error
+ * (see proto.h): the same shapes proto_decode_msg reads, built with cJSON,
+ * refusing what the decoder would refuse. A results page's row data goes
+ * out as base64 of little-endian doubles, one nominal input vector plus
+ * the varying columns; a job as row ranges; a result's outputs and status
+ * bytes as the binary data frame. */
 #include "proto/proto.h"
 
 #include "base/err.h"
@@ -66,29 +68,18 @@ static int s_add_b64(cJSON *o, const char *k, const double *x, size_t n)
     return s_add(o, k, v);
 }
 
-static int s_encode_rows(cJSON *root, const proto_rows *r, int need, char *err,
-                         size_t errlen)
+/* "rows": {"n", "ranges"} of r into root; *o is that object. */
+static int s_encode_ranges(cJSON *root, const proto_rows *r, cJSON **o, char *err,
+                           size_t errlen)
 {
-    if (r->n == 0 && (need & 3))
-        return ts_err(err, errlen, TS_EINVAL, "a job or result needs at least one row");
-    if (r->n * r->nin > PROTO_MAX_CELLS || r->n * r->nout > PROTO_MAX_CELLS)
-        return ts_err(err, errlen, TS_ELIMIT,
-                      "too many values in one message (%zu rows; at most %d values "
-                      "per block)", r->n, PROTO_MAX_CELLS);
-    if ((need & 1) && (r->nin == 0 || !r->in))
-        return ts_err(err, errlen, TS_EINVAL, "a job needs the rows' inputs");
-    if ((need & 2) && (r->nout == 0 || !r->out))
-        return ts_err(err, errlen, TS_EINVAL, "a result needs the rows' outputs");
-    if (r->nin > PROTO_MAX_COLS || r->nout > PROTO_MAX_COLS)
-        return ts_err(err, errlen, TS_ELIMIT, "more than %d columns", PROTO_MAX_COLS);
-    cJSON *o = cJSON_CreateObject();
-    if (!o || !cJSON_AddItemToObject(root, "rows", o)) {
-        cJSON_Delete(o);
+    *o = cJSON_CreateObject();
+    if (!*o || !cJSON_AddItemToObject(root, "rows", *o)) {
+        cJSON_Delete(*o);
         return TS_ENOMEM;
     }
-    if (!cJSON_AddNumberToObject(o, "n", (double)r->n))
+    if (!cJSON_AddNumberToObject(*o, "n", (double)r->n))
         return TS_ENOMEM;
-    cJSON *ranges = cJSON_AddArrayToObject(o, "ranges");
+    cJSON *ranges = cJSON_AddArrayToObject(*o, "ranges");
     if (!ranges)
         return TS_ENOMEM;
     for (size_t i = 0; i < r->n;) {
@@ -104,7 +95,112 @@ static int s_encode_rows(cJSON *root, const proto_rows *r, int need, char *err,
             return TS_ENOMEM;
         i = k;
     }
+    return TS_OK;
+}
+
+/* A result: rows, out names, statuses and reasons into root; the outputs
+ * and status bytes into a new data frame (*data, *dlen). */
+static int s_encode_result(cJSON *root, const proto_rows *r, void **data, size_t *dlen,
+                           char *err, size_t errlen)
+{
+    const char *st[PROTO_MAX_STATUSES];
+    size_t nst = 0, nd = r->n * r->nout;
+    cJSON *o;
     int rc;
+    if (r->n == 0)
+        return ts_err(err, errlen, TS_EINVAL, "a result needs at least one row");
+    if (r->nout == 0 || !r->out)
+        return ts_err(err, errlen, TS_EINVAL, "a result needs the rows' outputs");
+    if (r->nout > PROTO_MAX_COLS || nd > PROTO_MAX_CELLS)
+        return ts_err(err, errlen, TS_ELIMIT,
+                      "too many values in one result (%zu rows x %zu outputs; at most %d "
+                      "columns and %d values)", r->n, r->nout, PROTO_MAX_COLS, PROTO_MAX_CELLS);
+    if (!proto_int_doubles_ok(r->out, nd))
+        return ts_err(err, errlen, TS_EINVAL, "an output is infinite");
+    if ((rc = s_encode_ranges(root, r, &o, err, errlen)) ||
+        (rc = s_add_names(root, "out", r->out_names, r->nout, "output names", err, errlen)))
+        return rc;
+    unsigned char *d = malloc(nd * 8 + r->n + 1);
+    if (!d)
+        return TS_ENOMEM;
+    memcpy(d, r->out, nd * 8); /* little-endian hosts; checked at build time below */
+    unsigned char *sb = d + nd * 8;
+    cJSON *sa = NULL, *wa = NULL;
+    for (size_t i = 0; i < r->n && rc == TS_OK; i++) {
+        const char *s = r->status ? r->status[i] : NULL;
+        size_t k = 0;
+        sb[i] = 0;
+        if (!s)
+            continue;
+        if (!proto_int_name_ok(s)) {
+            rc = ts_err(err, errlen, TS_EINVAL, "row %zu's status \"%.64s\" is not a valid name",
+                        i, s);
+            break;
+        }
+        while (k < nst && strcmp(st[k], s) != 0)
+            k++;
+        if (k == nst) {
+            if (nst == PROTO_MAX_STATUSES) {
+                rc = ts_err(err, errlen, TS_ELIMIT, "more than %d distinct statuses in one result",
+                            PROTO_MAX_STATUSES);
+                break;
+            }
+            st[nst++] = s;
+            if ((!sa && !(sa = cJSON_AddArrayToObject(root, "statuses"))) ||
+                !cJSON_AddItemToArray(sa, cJSON_CreateString(s))) {
+                rc = TS_ENOMEM;
+                break;
+            }
+        }
+        sb[i] = (unsigned char)(k + 1);
+        const char *why = r->reason ? r->reason[i] : NULL;
+        if (why && *why) {
+            char txt[PROTO_MAX_REASON];
+            snprintf(txt, sizeof txt, "%s", why);
+            cJSON *e = cJSON_CreateArray();
+            if (!e || (!wa && !(wa = cJSON_AddArrayToObject(root, "reasons"))) ||
+                !cJSON_AddItemToArray(wa, e)) {
+                cJSON_Delete(e);
+                rc = TS_ENOMEM;
+                break;
+            }
+            if (!cJSON_AddItemToArray(e, cJSON_CreateNumber((double)i)) ||
+                !cJSON_AddItemToArray(e, cJSON_CreateString(txt)))
+                rc = TS_ENOMEM;
+        }
+    }
+    if (rc) {
+        free(d);
+        return rc;
+    }
+    *data = d;
+    *dlen = nd * 8 + (nst ? r->n : 0);
+    return TS_OK;
+}
+
+#if !defined(__BYTE_ORDER__) || __BYTE_ORDER__ != __ORDER_LITTLE_ENDIAN__
+#error "the result's data frame is written as the host's doubles: a little-endian host is needed"
+#endif
+
+static int s_encode_rows(cJSON *root, const proto_rows *r, int need, char *err,
+                         size_t errlen)
+{
+    if (r->n == 0 && (need & 3))
+        return ts_err(err, errlen, TS_EINVAL, "a job or result needs at least one row");
+    if (r->n * r->nin > PROTO_MAX_CELLS || r->n * r->nout > PROTO_MAX_CELLS)
+        return ts_err(err, errlen, TS_ELIMIT,
+                      "too many values in one message (%zu rows; at most %d values "
+                      "per block)", r->n, PROTO_MAX_CELLS);
+    if ((need & 1) && (r->nin == 0 || !r->in))
+        return ts_err(err, errlen, TS_EINVAL, "a job needs the rows' inputs");
+    if ((need & 2) && (r->nout == 0 || !r->out))
+        return ts_err(err, errlen, TS_EINVAL, "a result needs the rows' outputs");
+    if (r->nin > PROTO_MAX_COLS || r->nout > PROTO_MAX_COLS)
+        return ts_err(err, errlen, TS_ELIMIT, "more than %d columns", PROTO_MAX_COLS);
+    cJSON *o = NULL;
+    int rc = s_encode_ranges(root, r, &o, err, errlen);
+    if (rc)
+        return rc;
     if (r->nin && r->in) {
         if (!proto_int_doubles_ok(r->in, r->n * r->nin))
             return ts_err(err, errlen, TS_EINVAL, "an input is infinite");
@@ -220,7 +316,8 @@ static int s_check_str(const char *s, size_t cap, const char *what, char *err,
     return TS_OK;
 }
 
-static int s_encode_body(cJSON *root, const proto_msg *m, char *err, size_t errlen)
+static int s_encode_body(cJSON *root, const proto_msg *m, void **data, size_t *dlen, char *err,
+                         size_t errlen)
 {
     int rc;
     cJSON *o;
@@ -308,8 +405,11 @@ static int s_encode_body(cJSON *root, const proto_msg *m, char *err, size_t errl
     case PROTO_READY:
         if (m->capacity < 1 || m->capacity > 1024)
             return ts_err(err, errlen, TS_EINVAL, "capacity must be 1..1024");
+        if (!m->generator[0] || strnlen(m->generator, sizeof m->generator) >= sizeof m->generator)
+            return ts_err(err, errlen, TS_EINVAL, "a ready needs the row generator's build");
         if (!cJSON_AddNumberToObject(root, "capacity", m->capacity) ||
-            (m->max_rows && !cJSON_AddNumberToObject(root, "max_rows", m->max_rows)))
+            (m->max_rows && !cJSON_AddNumberToObject(root, "max_rows", m->max_rows)) ||
+            !cJSON_AddStringToObject(root, "generator", m->generator))
             return TS_ENOMEM;
         if (m->nmodels > PROTO_MAX_MODELS)
             return ts_err(err, errlen, TS_EINVAL, "at most %d models", PROTO_MAX_MODELS);
@@ -342,19 +442,42 @@ static int s_encode_body(cJSON *root, const proto_msg *m, char *err, size_t errl
         return TS_OK;
     case PROTO_JOB:
     case PROTO_RESULT:
+    case PROTO_REJECT:
         if (m->job == 0 || m->study == 0)
             return ts_err(err, errlen, TS_EINVAL, "a %s needs job and study ids",
                           proto_type_name(m->type));
         if ((rc = s_add(root, "job", s_id(m->job))) ||
             (rc = s_add(root, "study", s_id(m->study))))
             return rc;
-        if (m->type == PROTO_JOB) {
-            if (!proto_int_name_ok(m->model))
-                return ts_err(err, errlen, TS_EINVAL, "a job needs a model name");
-            if (!cJSON_AddStringToObject(root, "model", m->model))
+        if (m->type == PROTO_RESULT)
+            return s_encode_result(root, &m->rows, data, dlen, err, errlen);
+        if (m->type == PROTO_REJECT) {
+            if (!proto_int_name_ok(m->code))
+                return ts_err(err, errlen, TS_EINVAL, "a reject needs a code");
+            if (!cJSON_AddStringToObject(root, "code", m->code) ||
+                (m->message[0] && !cJSON_AddStringToObject(root, "message", m->message)))
+                return TS_ENOMEM;
+            return TS_OK;
+        }
+        if (!proto_digest_ok(m->digest))
+            return ts_err(err, errlen, TS_EINVAL, "a job needs its spec's digest");
+        if (!cJSON_AddStringToObject(root, "digest", m->digest))
+            return TS_ENOMEM;
+        if (m->spec_text) {
+            char hex[PROTO_DIGEST_HEX + 1];
+            size_t sl = strlen(m->spec_text);
+            proto_spec_digest(m->spec_text, sl, hex);
+            if (sl == 0 || strcmp(hex, m->digest) != 0)
+                return ts_err(err, errlen, TS_EINVAL, "a job's spec does not match its digest");
+            if (!cJSON_AddStringToObject(root, "spec", m->spec_text))
                 return TS_ENOMEM;
         }
-        return s_encode_rows(root, &m->rows, m->type == PROTO_JOB ? 1 : 2, err, errlen);
+        if (m->rows.n == 0)
+            return ts_err(err, errlen, TS_EINVAL, "a job needs at least one row");
+        {
+            cJSON *o;
+            return s_encode_ranges(root, &m->rows, &o, err, errlen);
+        }
     case PROTO_HEARTBEAT:
         if ((m->interval_ms && !cJSON_AddNumberToObject(root, "interval_ms", m->interval_ms)) ||
             (m->liveness && !cJSON_AddNumberToObject(root, "liveness", m->liveness)))
@@ -369,13 +492,22 @@ static int s_encode_body(cJSON *root, const proto_msg *m, char *err, size_t errl
     }
 }
 
-int proto_encode(const proto_msg *m, char **out, size_t *outlen, char *err,
-                 size_t errlen)
+int proto_encode_msg(const proto_msg *m, char **out, size_t *outlen, void **data, size_t *dlen,
+                     char *err, size_t errlen)
 {
+    void *dd = NULL;
+    size_t dl = 0;
     *out = NULL;
     *outlen = 0;
+    if (data)
+        *data = NULL;
+    if (dlen)
+        *dlen = 0;
     if (m->type <= PROTO_NONE || m->type >= PROTO_NTYPES)
         return ts_err(err, errlen, TS_EINVAL, "cannot encode message type %d", (int)m->type);
+    if (m->type == PROTO_RESULT && (!data || !dlen))
+        return ts_err(err, errlen, TS_EINVAL,
+                      "a result travels as a header and a data frame (proto_encode_msg)");
     int rc = s_check_str(m->req, sizeof m->req, "req", err, errlen);
     if (rc)
         return rc;
@@ -387,7 +519,7 @@ int proto_encode(const proto_msg *m, char **out, size_t *outlen, char *err,
         (m->req[0] && !cJSON_AddStringToObject(root, "req", m->req)))
         rc = TS_ENOMEM;
     if (rc == TS_OK)
-        rc = s_encode_body(root, m, err, errlen);
+        rc = s_encode_body(root, m, &dd, &dl, err, errlen);
     const char *where = NULL;
     if (rc == TS_OK && !proto_int_all_finite(root->child, &where))
         rc = ts_err(err, errlen, TS_EINVAL, "field \"%.64s\" holds a non-finite number",
@@ -405,7 +537,20 @@ int proto_encode(const proto_msg *m, char **out, size_t *outlen, char *err,
     if (rc == TS_ENOMEM)
         ts_err(err, errlen, TS_ENOMEM, "out of memory encoding a %s message",
                proto_type_name(m->type));
-    return rc;
+    if (rc) {
+        free(dd);
+        return rc;
+    }
+    if (data) {
+        *data = dd;
+        *dlen = dl;
+    }
+    return TS_OK;
+}
+
+int proto_encode(const proto_msg *m, char **out, size_t *outlen, char *err, size_t errlen)
+{
+    return proto_encode_msg(m, out, outlen, NULL, NULL, err, errlen);
 }
 
 int proto_encode_error(const char *req, const char *code, const char *message,

@@ -568,9 +568,9 @@ static void s_on_client(broker_t *b, const unsigned char *id, size_t idlen, int 
 
 /* ---- the loop ------------------------------------------------------- */
 
-/* Read one multipart message: [identity][(empty)][body]. Returns 1 with
- * the frames in parts[], 0 if none is waiting, -1 on error. A message with
- * too many frames is read completely and flagged in *bad. */
+/* Read one multipart message: [identity][(empty)][header](, [data]).
+ * Returns 1 with the frames in parts[], 0 if none is waiting, -1 on error.
+ * A message with too many frames is read completely and flagged in *bad. */
 static int s_recv(void *sock, zmq_msg_t *parts, int *nparts, int *bad)
 {
     *nparts = 0;
@@ -615,12 +615,21 @@ static int s_drain(broker_t *b, void *sock, int from_workers, int max)
         count++;
         const unsigned char *id = zmq_msg_data(&parts[0]);
         size_t idlen = zmq_msg_size(&parts[0]);
-        int empty = n == 3 && zmq_msg_size(&parts[1]) == 0;
-        if (n < 2 || bad || (n == 3 && !empty) || idlen == 0 || idlen > 255) {
+        /* after the identity: an optional empty delimiter, the header and,
+         * from a worker, data frames (a result has one; proto_decode_msg
+         * judges the count) */
+        int empty = n >= 3 && zmq_msg_size(&parts[1]) == 0;
+        int ndata = n - 2 - empty;
+        if (n < 2 || bad || ndata < 0 || (!from_workers && ndata > 0) || idlen == 0 ||
+            idlen > 255) {
             char msg[128];
             snprintf(msg, sizeof msg,
                      "expected one frame (or an empty delimiter and one frame), got %s",
-                     bad ? "more than that" : n < 2 ? "none" : "two non-empty frames");
+                     bad ? "more than that" : n < 2 || ndata < 0 ? "none" : "two non-empty frames");
+            if (from_workers)
+                snprintf(msg, sizeof msg,
+                         "expected a header frame and at most one data frame, got %s",
+                         bad ? "more than that" : "none");
             slog(SLOG_INFO, "rejected a %s message: %s", from_workers ? "worker" : "client",
                  msg);
             if (!from_workers && idlen > 0 && idlen <= 255)
@@ -628,7 +637,8 @@ static int s_drain(broker_t *b, void *sock, int from_workers, int max)
             s_close_parts(parts, n);
             continue;
         }
-        zmq_msg_t *body = &parts[n - 1];
+        zmq_msg_t *body = &parts[1 + empty];
+        zmq_msg_t *data = ndata > 0 ? &parts[2 + empty] : NULL;
         bauth_conn conn;
         bauth_conn_from_fd(&conn, zmq_msg_get(body, ZMQ_SRCFD));
         const char *key = b->zap ? zmq_msg_gets(body, "User-Id") : NULL;
@@ -644,7 +654,9 @@ static int s_drain(broker_t *b, void *sock, int from_workers, int max)
             continue;
         }
         if (from_workers)
-            bwork_on_message(b, id, idlen, zmq_msg_data(body), zmq_msg_size(body), key, &conn);
+            bwork_on_message(b, id, idlen, zmq_msg_data(body), zmq_msg_size(body),
+                             data ? zmq_msg_data(data) : NULL, data ? zmq_msg_size(data) : 0,
+                             ndata, key, &conn);
         else
             s_on_client(b, id, idlen, empty, zmq_msg_data(body), zmq_msg_size(body), &conn);
         s_close_parts(parts, n);

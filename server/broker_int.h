@@ -40,6 +40,8 @@ typedef struct bstudy {
     uint64_t run_done0;       /* rows_done then */
     int dirty;                /* rec changed since last written */
     const struct driver_ops *driver; /* composite kinds, else NULL */
+    char spec_digest[PROTO_DIGEST_HEX + 1]; /* SHA-256 of rec.spec, jobs name it
+                                 (bjob.c computes it at the first job) */
     struct bstudy *next;
 } bstudy;
 
@@ -51,6 +53,7 @@ typedef struct bjob {
     uint64_t *rows;           /* increasing */
     uint32_t *attempts;       /* per row: times lost before */
     double sent, deadline;    /* monotonic s */
+    int with_spec;            /* the job carried its study's spec text */
     struct bjob *next;
 } bjob;
 
@@ -58,6 +61,7 @@ typedef struct bjob {
  * a late result for one of them is ignored quietly, not held against the
  * peer. */
 #define BPEER_RECENT 32
+#define BWORKER_EXCLUDED 16   /* studies a worker rejected, remembered */
 
 typedef struct bworker {
     unsigned char id[256];
@@ -80,6 +84,14 @@ typedef struct bworker {
     size_t nother;            /* models it announced with another digest (refused) */
     char other[PROTO_MAX_MODELS][PROTO_MAX_NAME + 1];
     char other_digest[PROTO_MAX_MODELS][PROTO_DIGEST_HEX + 1];
+    /* the specs this worker keeps, as far as the broker knows: those sent
+     * with its jobs, least recently used dropped first - as the worker
+     * does (proto.h PROTO_SPEC_CACHE) */
+    char spec[PROTO_SPEC_CACHE][PROTO_DIGEST_HEX + 1];
+    uint64_t spec_used[PROTO_SPEC_CACHE], spec_clock;
+    /* studies it rejected (cannot fly): it gets no more of their jobs */
+    uint64_t excluded[BWORKER_EXCLUDED];
+    size_t nexcluded;
     struct bworker *next;
 } bworker;
 
@@ -197,11 +209,14 @@ int bmaint_step(broker_t *b);
 /* At start: the rows of studies deleted before a stop are reclaimed too. */
 void bmaint_resume(broker_t *b);
 
-/* bwork.c */
-/* A message from the worker socket; key: the CURVE key it came with
- * (NULL with CURVE off), conn: its connection. */
+/* bwork.c (its jobs: bjob.c) */
+/* A message from the worker socket: the header frame body[len] and ndata
+ * frames after it (a result has one, data[dlen]; proto_decode_msg refuses
+ * any other count); key: the CURVE key it came with (NULL with CURVE
+ * off), conn: its connection. */
 void bwork_on_message(broker_t *b, const unsigned char *id, size_t idlen,
-                      const void *body, size_t len, const char *key, const bauth_conn *conn);
+                      const void *body, size_t len, const void *data, size_t dlen, int ndata,
+                      const char *key, const bauth_conn *conn);
 /* Cut off every worker whose key is no longer on the workers' allow-list
  * (connection shut down, jobs re-queued uncharged). */
 void bwork_revoke(broker_t *b);

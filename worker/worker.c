@@ -11,6 +11,13 @@
  *   SIGTERM / SIGINT: stop taking jobs; a job in hand is finished and its
  *   result sent; then disconnect and exit 0.
  *
+ * A job names its study's spec by digest and its rows by number (protocol
+ * version 3): the spec comes with the first job of that digest and is kept
+ * parsed (worker/wjob.h); the inputs are generated here with the broker's
+ * code, then flown. A job that cannot be flown at all (a spec that does
+ * not parse, an unknown digest, rows past the study) is answered with a
+ * reject naming why; the broker gives its rows to another worker.
+ *
  * A job is flown in chunks through model_run_batch so that a long job still
  * sends heartbeats on time: the chunk is sized by time, not rows (about an
  * eighth of the heartbeat interval of work, from the last chunk's speed,
@@ -25,6 +32,7 @@
 #include "model/model.h"
 #include "model/registry.h"
 #include "model/runner.h"
+#include "worker/wjob.h"
 #include "worker/worker_log.h"
 
 #include <errno.h>
@@ -63,13 +71,14 @@ typedef struct {
     int64_t last_send;     /* ms: last message to the broker */
     int heard;             /* a message came on this connection */
     /* buffers kept between jobs; they only grow */
-    size_t cap_rows, cap_in, cap_out;
+    size_t cap_rows, cap_in, cap_out, cap_gen;
+    double *gen;           /* n x nparams: the job's rows as generated */
     double *in;            /* n x nparams, valid rows compacted */
     double *out;           /* n x noutputs */
     int *status;           /* n */
     size_t *valid;         /* index of each compacted row in the job */
     unsigned char *bad;    /* n: row failed check() */
-    int colmap[PROTO_MAX_COLS];
+    wspecs *specs;         /* the specs the broker sent, parsed */
     uint64_t jobs, rows;
     size_t chunk;          /* rows per model_run_batch call, adapted by time */
     char *reason;          /* CHUNK_MAX x MODEL_REASON_MAX: failed rows' reasons */
@@ -170,27 +179,35 @@ static int s_fly_chunked(s_worker *w, const model_t *m, size_t n, const double *
     return TS_OK;
 }
 
-/* Send one encoded message; 0 or -1 (the broker is not taking messages). */
+/* Send one encoded message (a result as its header and data frame); 0 or
+ * -1 (the broker is not taking messages). */
 static int s_send(s_worker *w, const proto_msg *m)
 {
     char *buf = NULL;
-    size_t len = 0;
+    void *data = NULL;
+    size_t len = 0, dlen = 0;
     char err[TS_ERRLEN];
-    int rc = proto_encode(m, &buf, &len, err, sizeof err);
+    int rc = proto_encode_msg(m, &buf, &len, &data, &dlen, err, sizeof err);
     if (rc != TS_OK) {
         LOG(w, WLOG_ERROR, "cannot encode %s: %s", proto_type_name(m->type), err);
         return -1;
     }
-    for (;;) {
-        if (zmq_send(w->sock, buf, len, 0) >= 0)
-            break;
+    int more = m->type == PROTO_RESULT;
+    for (int part = 0; part < 1 + more;) {
+        if (zmq_send(w->sock, part ? data : buf, part ? dlen : len,
+                     part == 0 && more ? ZMQ_SNDMORE : 0) >= 0) {
+            part++;
+            continue;
+        }
         if (errno == EINTR)
             continue;
         LOG(w, WLOG_WARN, "sending %s failed: %s", proto_type_name(m->type), zmq_strerror(errno));
         free(buf);
+        free(data);
         return -1;
     }
     free(buf);
+    free(data);
     w->last_send = s_ms();
     return 0;
 }
@@ -206,8 +223,9 @@ static int s_send_simple(s_worker *w, proto_type t, const char *message)
     return rc;
 }
 
-/* ready: every model of the registry with its digest (protocol version
- * 2), so the broker sends only jobs of the same version of a model. */
+/* ready: every model of the registry with its digest, so the broker sends
+ * only jobs of the same version of a model, and the row generator's build,
+ * so it sends jobs only if this worker generates the rows it would. */
 static int s_send_ready(s_worker *w)
 {
     proto_msg m;
@@ -217,6 +235,7 @@ static int s_send_ready(s_worker *w)
     proto_msg_init(&m, PROTO_READY);
     m.capacity = (uint32_t)w->c->capacity;
     m.max_rows = (uint32_t)w->c->max_rows;
+    snprintf(m.generator, sizeof m.generator, "%s", study_generator());
     for (size_t i = 0; i < nm; i++) {
         snprintf(models[i].name, sizeof models[i].name, "%s", model_at(i)->name);
         snprintf(models[i].digest, sizeof models[i].digest, "%s", model_digest(model_at(i)));
@@ -303,6 +322,13 @@ static int s_reserve(s_worker *w, size_t n, size_t nin, size_t nout)
             return TS_ENOMEM;
         w->cap_rows = n;
     }
+    if (n * nin > w->cap_gen) {
+        double *p = realloc(w->gen, n * nin * sizeof *p);
+        if (!p)
+            return TS_ENOMEM;
+        w->gen = p;
+        w->cap_gen = n * nin;
+    }
     if (n * nin > w->cap_in) {
         double *p = realloc(w->in, n * nin * sizeof *p);
         if (!p)
@@ -332,24 +358,6 @@ static void s_heartbeat_if_due(s_worker *w)
         s_send_simple(w, PROTO_HEARTBEAT, NULL);
 }
 
-/* Every row of the job fails with the same reason (no such model, an
- * input this model does not have, out of memory). */
-static int s_fail_all(s_worker *w, const proto_msg *job, proto_msg *res, const char *status,
-                      const char *reason)
-{
-    const proto_rows *jr = &job->rows;
-    if (proto_rows_alloc(&res->rows, jr->n, 0, 0, 1) != TS_OK)
-        return TS_ENOMEM;
-    for (size_t i = 0; i < jr->n; i++) {
-        res->rows.row[i] = jr->row[i];
-        if (proto_rows_set_failure(&res->rows, i, status, reason) != TS_OK)
-            return TS_ENOMEM;
-    }
-    LOG(w, WLOG_WARN, "job %llu: all %zu rows fail: %s", (unsigned long long)job->job, jr->n,
-        reason);
-    return TS_OK;
-}
-
 /* Row i's failure from its status index st (check() failures are handled
  * by the caller). */
 static int s_set_status(proto_rows *r, size_t i, const model_t *m, int st)
@@ -360,45 +368,40 @@ static int s_set_status(proto_rows *r, size_t i, const model_t *m, int st)
     return proto_rows_set_failure(r, i, sname, reason);
 }
 
-/* Fly a job into res (a PROTO_RESULT already initialised).
+/* Fly a job into res (a PROTO_RESULT already initialised): its rows
+ * generated from the spec (wjob_inputs), each checked (model_check: a row
+ * the design made invalid is recorded as invalid_input), flown.
  *
- * Fast path (the usual case): the job's columns are the model's inputs in
- * the model's order and every row passes check(): the job's input block is
- * flown as it is, straight into the result's output block. Otherwise rows
- * are rebuilt over the model's defaults and the valid ones compacted into
- * the worker's buffers. */
+ * Fast path (the usual case): every row passes check(), and the generated
+ * block is flown as it is, straight into the result's output block.
+ * Otherwise the valid rows are compacted into the worker's buffers.
+ * Returns TS_OK, TS_EINVAL (the job cannot be flown here: res->code and
+ * res->message say why, for a reject) or TS_ENOMEM. */
 static int s_fly(s_worker *w, const proto_msg *job, proto_msg *res)
 {
     const proto_rows *jr = &job->rows;
-    const model_t *m = model_find(job->model);
-    char reason[PROTO_MAX_REASON];
+    study_t *st = NULL;
+    char err[TS_ERRLEN];
     size_t n = jr->n, np, no, nvalid = 0;
-    int identity;
 
     res->study = job->study;
     res->job = job->job;
-    if (!m) {
-        snprintf(reason, sizeof reason, "this worker has no model '%.63s'", job->model);
-        return s_fail_all(w, job, res, "invalid_input", reason);
-    }
+    if (!w->specs && !(w->specs = wspecs_new()))
+        return TS_ENOMEM;
+    if (wspecs_get(w->specs, job, &st, res->code, sizeof res->code, res->message,
+                   sizeof res->message) != TS_OK)
+        return TS_EINVAL;
+    const model_t *m = study_model(st);
     np = m->nparams;
     no = m->noutputs;
-    if (jr->nin > PROTO_MAX_COLS || np > PROTO_MAX_COLS)
-        return s_fail_all(w, job, res, "invalid_input", "too many input columns");
-    identity = jr->nin == np;
-    for (size_t j = 0; j < jr->nin; j++) {
-        w->colmap[j] = model_param_index(m, jr->in_names[j]);
-        if (w->colmap[j] < 0) {
-            char names[512];
-            model_param_names(m, names, sizeof names);
-            snprintf(reason, sizeof reason, "model %.63s has no input '%.63s' (it has: %.300s)",
-                     m->name, jr->in_names[j], names);
-            return s_fail_all(w, job, res, "invalid_input", reason);
-        }
-        identity = identity && w->colmap[j] == (int)j;
-    }
-    if (s_reserve(w, n, identity ? 0 : np, identity ? 0 : no) != TS_OK)
+    if (s_reserve(w, n, np, no) != TS_OK)
         return TS_ENOMEM; /* no result: the lease runs out and the rows are re-queued */
+    if (wjob_inputs(st, jr->row, n, w->gen, err, sizeof err) != TS_OK) {
+        snprintf(res->code, sizeof res->code, "bad_rows");
+        snprintf(res->message, sizeof res->message, "job %llu of study %llu: %.400s",
+                 (unsigned long long)job->job, (unsigned long long)job->study, err);
+        return TS_EINVAL;
+    }
     if (proto_rows_alloc(&res->rows, n, 0, no, 0) != TS_OK)
         return TS_ENOMEM;
     for (size_t j = 0; j < no; j++)
@@ -406,12 +409,12 @@ static int s_fly(s_worker *w, const proto_msg *job, proto_msg *res)
             return TS_ENOMEM;
     memcpy(res->rows.row, jr->row, n * sizeof *jr->row);
 
-    int all_valid = identity;
+    int all_valid = 1;
     for (size_t i = 0; all_valid && i < n; i++)
-        all_valid = model_check(m, jr->in + i * np, NULL, 0) == TS_OK;
+        all_valid = model_check(m, w->gen + i * np, NULL, 0) == TS_OK;
 
     if (all_valid) {
-        if (s_fly_chunked(w, m, n, jr->in, res->rows.out, w->status, NULL, &res->rows) != TS_OK)
+        if (s_fly_chunked(w, m, n, w->gen, res->rows.out, w->status, NULL, &res->rows) != TS_OK)
             return TS_ENOMEM;
         for (size_t i = 0; i < n; i++)
             if (w->status[i] > 0 && s_set_status(&res->rows, i, m, w->status[i]) != TS_OK)
@@ -421,16 +424,12 @@ static int s_fly(s_worker *w, const proto_msg *job, proto_msg *res)
         return TS_OK;
     }
 
-    if (s_reserve(w, n, np, no) != TS_OK)
-        return TS_ENOMEM;
     for (size_t i = 0; i < n; i++) {
-        double *x = w->in + nvalid * np;
-        model_defaults(m, x);
-        for (size_t j = 0; j < jr->nin; j++)
-            x[w->colmap[j]] = jr->in[i * jr->nin + j];
-        w->bad[i] = model_check(m, x, NULL, 0) != TS_OK;
-        if (!w->bad[i])
+        w->bad[i] = model_check(m, w->gen + i * np, NULL, 0) != TS_OK;
+        if (!w->bad[i]) {
+            memcpy(w->in + nvalid * np, w->gen + i * np, np * sizeof *w->in);
             w->valid[nvalid++] = i;
+        }
     }
     if (s_fly_chunked(w, m, nvalid, w->in, w->out, w->status, w->valid, &res->rows) != TS_OK)
         return TS_ENOMEM;
@@ -439,11 +438,7 @@ static int s_fly(s_worker *w, const proto_msg *job, proto_msg *res)
         double *dst = res->rows.out + i * no;
         if (w->bad[i]) {
             char msg[TS_ERRLEN];
-            double tmp[PROTO_MAX_COLS]; /* row i again, for check()'s message */
-            model_defaults(m, tmp);
-            for (size_t j = 0; j < jr->nin; j++)
-                tmp[w->colmap[j]] = jr->in[i * jr->nin + j];
-            model_check(m, tmp, msg, sizeof msg);
+            model_check(m, w->gen + i * np, msg, sizeof msg);
             for (size_t j = 0; j < no; j++)
                 dst[j] = NAN;
             if (proto_rows_set_failure(&res->rows, i, "invalid_input", msg) != TS_OK)
@@ -466,7 +461,20 @@ static void s_handle_job(s_worker *w, const proto_msg *job)
     int64_t t0 = s_ms(), t1;
 
     proto_msg_init(&res, PROTO_RESULT);
-    if (s_fly(w, job, &res) != TS_OK) {
+    int rc = s_fly(w, job, &res);
+    if (rc == TS_EINVAL) {
+        /* this job cannot be flown here: say so, the broker re-queues it */
+        proto_msg rej;
+        proto_msg_init(&rej, PROTO_REJECT);
+        rej.job = job->job;
+        rej.study = job->study;
+        snprintf(rej.code, sizeof rej.code, "%s", res.code);
+        snprintf(rej.message, sizeof rej.message, "%s", res.message);
+        LOG(w, WLOG_WARN, "job %llu rejected (%s): %s", (unsigned long long)job->job, rej.code,
+            rej.message);
+        s_send(w, &rej);
+        proto_msg_clear(&rej);
+    } else if (rc != TS_OK) {
         /* could not even build the result: send nothing; the lease runs
          * out and the broker re-queues the rows */
         LOG(w, WLOG_ERROR, "job %llu: out of memory building the result",
@@ -515,8 +523,14 @@ static int s_drain(s_worker *w)
                           &w->limits, &m, err, sizeof err);
         zmq_msg_close(&frame);
         if (rc != TS_OK) {
-            LOG(w, WLOG_WARN, "dropped a malformed message from the broker: %s", err);
             proto_msg_clear(&m);
+            if (strncmp(err, "protocol version mismatch", 25) == 0) {
+                /* another tsimoa version: nothing it sends can be used */
+                LOG(w, WLOG_ERROR, "the broker at %s speaks another protocol: %s", w->c->broker,
+                    err);
+                return 1;
+            }
+            LOG(w, WLOG_WARN, "dropped a malformed message from the broker: %s", err);
             continue;
         }
         int quit = 0;
@@ -644,6 +658,8 @@ int worker_child_run(const worker_conf *c, int slot)
     for (size_t i = 0; i < w.nrunners; i++)
         model_runner_free(w.runner[i]);
     free(w.reason);
+    wspecs_free(&w.specs);
+    free(w.gen);
     free(w.in);
     free(w.out);
     free(w.status);

@@ -27,6 +27,8 @@
 #include "server/conf.h"
 #include "model/model.h"
 #include "model/registry.h"
+#include "core/study.h"
+#include "worker/wjob.h"
 
 static pid_t s_pid;
 static void *s_ctx;
@@ -156,10 +158,14 @@ static void s_expect_error(void *s, const char *t, const char *want)
 static void s_send_msg(void *s, proto_msg *m)
 {
     char *buf, err[TS_ERRLEN];
-    size_t len;
-    assert_int_equal(proto_encode(m, &buf, &len, err, sizeof err), 0);
-    assert_true(zmq_send(s, buf, len, 0) >= 0);
+    void *data;
+    size_t len, dlen;
+    assert_int_equal(proto_encode_msg(m, &buf, &len, &data, &dlen, err, sizeof err), 0);
+    assert_true(zmq_send(s, buf, len, data ? ZMQ_SNDMORE : 0) >= 0);
+    if (data)
+        assert_true(zmq_send(s, data, dlen, 0) >= 0);
     free(buf);
+    free(data);
 }
 
 /* Receive from the broker on a worker socket, answering heartbeats: with
@@ -199,7 +205,7 @@ static uint64_t s_submit(void *c, const char *spec)
 {
     size_t cap = strlen(spec) + 64;
     char *buf = malloc(cap);
-    snprintf(buf, cap, "{\"v\":2,\"type\":\"submit\",\"req\":\"s\",\"spec\":%s}", spec);
+    snprintf(buf, cap, "{\"v\":3,\"type\":\"submit\",\"req\":\"s\",\"spec\":%s}", spec);
     proto_msg r;
     s_text(c, buf, &r);
     free(buf);
@@ -215,7 +221,7 @@ static uint64_t s_submit(void *c, const char *spec)
 static proto_study s_status(void *c, uint64_t id)
 {
     char buf[128];
-    snprintf(buf, sizeof buf, "{\"v\":2,\"type\":\"status\",\"study\":\"%llu\"}",
+    snprintf(buf, sizeof buf, "{\"v\":3,\"type\":\"status\",\"study\":\"%llu\"}",
              (unsigned long long)id);
     proto_msg r;
     s_text(c, buf, &r);
@@ -238,6 +244,7 @@ static void s_ready(void *w, uint32_t capacity)
         m.nmodels = i + 1;
     }
     m.models = models;
+    snprintf(m.generator, sizeof m.generator, "%s", study_generator());
     s_send_msg(w, &m);
 }
 
@@ -248,12 +255,33 @@ static void *s_worker(uint32_t capacity)
     return w;
 }
 
+/* The specs the hand-driven workers were sent (shared: a digest names one
+ * spec whoever got it). */
+static wspecs *s_specs;
+
+/* A job's inputs (malloc'd, n x nparams) as a worker generates them. */
+static double *s_job_inputs(const proto_msg *job, const model_t **md)
+{
+    study_t *st = NULL;
+    char code[32], msg[512];
+    if (!s_specs)
+        s_specs = wspecs_new();
+    int rc = wspecs_get(s_specs, job, &st, code, sizeof code, msg, sizeof msg);
+    if (rc)
+        fprintf(stderr, "job %llu: %s: %s\n", (unsigned long long)job->job, code, msg);
+    assert_int_equal(rc, 0);
+    *md = study_model(st);
+    double *in = malloc(job->rows.n * (*md)->nparams * sizeof *in);
+    assert_non_null(in);
+    assert_int_equal(wjob_inputs(st, job->rows.row, job->rows.n, in, msg, sizeof msg), 0);
+    return in;
+}
+
 /* Fly a job with the real model and answer it (optionally twice). */
 static void s_answer(void *w, const proto_msg *job, int twice)
 {
-    const model_t *md = model_find(job->model);
-    assert_non_null(md);
-    assert_int_equal(job->rows.nin, md->nparams);
+    const model_t *md = NULL;
+    double *in = s_job_inputs(job, &md);
     proto_msg r;
     proto_msg_init(&r, PROTO_RESULT);
     r.job = job->job;
@@ -264,8 +292,9 @@ static void s_answer(void *w, const proto_msg *job, int twice)
     for (size_t j = 0; j < md->noutputs; j++)
         proto_rows_set_out_name(&r.rows, j, md->outputs[j].name);
     int *st = calloc(n, sizeof *st);
-    model_run_batch(md, n, job->rows.in, r.rows.out, st);
+    model_run_batch(md, n, in, r.rows.out, st);
     free(st);
+    free(in);
     s_send_msg(w, &r);
     if (twice)
         s_send_msg(w, &r);
@@ -293,14 +322,14 @@ static void ping_and_unknown_ids_should_be_answered(void **state)
     (void)state;
     void *c = s_dealer(s_cep);
     proto_msg r;
-    s_text(c, "{\"v\":2,\"type\":\"ping\",\"req\":\"p1\"}", &r);
+    s_text(c, "{\"v\":3,\"type\":\"ping\",\"req\":\"p1\"}", &r);
     assert_int_equal(r.type, PROTO_PONG);
     assert_string_equal(r.req, "p1");
     proto_msg_clear(&r);
     const char *reqs[] = {"status", "results", "cancel"};
     for (int i = 0; i < 3; i++) {
         char buf[128];
-        snprintf(buf, sizeof buf, "{\"v\":2,\"type\":\"%s\",\"study\":\"987654321\"}", reqs[i]);
+        snprintf(buf, sizeof buf, "{\"v\":3,\"type\":\"%s\",\"study\":\"987654321\"}", reqs[i]);
         s_text(c, buf, &r);
         assert_int_equal(r.type, PROTO_UNKNOWN);
         assert_true(r.study == 987654321);
@@ -319,22 +348,22 @@ static void bad_client_messages_should_get_errors_while_a_study_runs(void **stat
     assert_int_equal(s_worker_recv(w, &job, 1), 0);
     assert_int_equal(job.type, PROTO_JOB);
     /* the study is running with a job out; now the garbage */
-    s_expect_error(c, "{\"v\":2,\"type\":\"status\",\"study\":\"1\"", "not valid JSON");
-    s_expect_error(c, "{\"v\":2,\"type\":\"status\",\"study\":1}", "decimal id in a string");
-    s_expect_error(c, "{\"v\":2,\"type\":\"launch\"}", "unknown message type");
+    s_expect_error(c, "{\"v\":3,\"type\":\"status\",\"study\":\"1\"", "not valid JSON");
+    s_expect_error(c, "{\"v\":3,\"type\":\"status\",\"study\":1}", "decimal id in a string");
+    s_expect_error(c, "{\"v\":3,\"type\":\"launch\"}", "unknown message type");
     s_expect_error(c, "{\"v\":7,\"type\":\"ping\"}", "version");
-    s_expect_error(c, "{\"v\":2,\"type\":\"ping\",\"x\":1e999}", "non-finite");
-    s_expect_error(c, "{\"v\":2,\"type\":\"ping\"} trailing", "trailing bytes");
-    s_expect_error(c, "{\"v\":2,\"type\":\"ready\",\"capacity\":1}", "not accepted");
-    s_expect_error(c, "{\"v\":2,\"type\":\"submit\",\"spec\":{\"name\":\"big\",\"kind\":\"mc\","
+    s_expect_error(c, "{\"v\":3,\"type\":\"ping\",\"x\":1e999}", "non-finite");
+    s_expect_error(c, "{\"v\":3,\"type\":\"ping\"} trailing", "trailing bytes");
+    s_expect_error(c, "{\"v\":3,\"type\":\"ready\",\"capacity\":1}", "not accepted");
+    s_expect_error(c, "{\"v\":3,\"type\":\"submit\",\"spec\":{\"name\":\"big\",\"kind\":\"mc\","
                       "\"model\":\"sumsq6\",\"design\":{\"samples\":1000000},\"factors\":[{\"name\":"
                       "\"x1\",\"dist\":\"normal\",\"sigma\":1}]}}", "100000");
-    s_expect_error(c, "{\"v\":2,\"type\":\"submit\",\"spec\":{\"name\":\"n\",\"kind\":\"nope\"}}", "kind");
+    s_expect_error(c, "{\"v\":3,\"type\":\"submit\",\"spec\":{\"name\":\"n\",\"kind\":\"nope\"}}", "kind");
     /* oversized: over max_msg_bytes (64 KiB) but under the 128 KiB socket cap */
     size_t big = 100000;
     char *b = malloc(big);
     memset(b, ' ', big);
-    memcpy(b, "{\"v\":2,\"type\":\"ping\"}", 21);
+    memcpy(b, "{\"v\":3,\"type\":\"ping\"}", 21);
     proto_msg r;
     s_raw(c, b, big, &r);
     assert_int_equal(r.type, PROTO_ERROR);
@@ -344,7 +373,7 @@ static void bad_client_messages_should_get_errors_while_a_study_runs(void **stat
     free(b);
     /* two frames from a DEALER: [x][body] looks like a non-empty delimiter */
     zmq_send(c, "x", 1, ZMQ_SNDMORE);
-    s_text(c, "{\"v\":2,\"type\":\"ping\"}", &r);
+    s_text(c, "{\"v\":3,\"type\":\"ping\"}", &r);
     assert_int_equal(r.type, PROTO_ERROR);
     assert_non_null(strstr(r.message, "frame"));
     proto_msg_clear(&r);
@@ -373,7 +402,7 @@ static void results_should_hold_each_row_once_with_its_inputs(void **state)
     for (;;) {
         char buf[160];
         snprintf(buf, sizeof buf,
-                 "{\"v\":2,\"type\":\"results\",\"study\":\"%llu\",\"rows\":true,\"offset\":%llu,"
+                 "{\"v\":3,\"type\":\"results\",\"study\":\"%llu\",\"rows\":true,\"offset\":%llu,"
                  "\"limit\":20}", (unsigned long long)id, (unsigned long long)offset);
         proto_msg r;
         s_text(c, buf, &r);
@@ -406,7 +435,7 @@ static void a_malformed_worker_should_lose_its_job_to_another(void **state)
     void *w1 = s_worker(1);
     proto_msg j1, m;
     assert_int_equal(s_worker_recv(w1, &j1, 1), 0);
-    const char *junk = "{\"v\":2,\"type\":\"result\",\"job\":\"1\"";
+    const char *junk = "{\"v\":3,\"type\":\"result\",\"job\":\"1\"";
     zmq_send(w1, junk, strlen(junk), 0);
     assert_int_equal(s_worker_recv(w1, &m, 1), 0);
     assert_int_equal(m.type, PROTO_DISCONNECT);
@@ -417,7 +446,8 @@ static void a_malformed_worker_should_lose_its_job_to_another(void **state)
     /* the same rows, re-queued */
     assert_int_equal(j2.rows.n, j1.rows.n);
     assert_memory_equal(j2.rows.row, j1.rows.row, j1.rows.n * sizeof(uint64_t));
-    assert_memory_equal(j2.rows.in, j1.rows.in, j1.rows.n * j1.rows.nin * sizeof(double));
+    assert_string_equal(j2.digest, j1.digest);
+    assert_non_null(j2.spec_text); /* a new worker is sent the spec */
     s_answer(w2, &j2, 0);
     proto_msg_clear(&j2);
     s_fly_until_done(c, id, w2, 0);
@@ -472,7 +502,7 @@ static void cancel_should_stop_a_study(void **state)
     void *c = s_dealer(s_cep);
     uint64_t id = s_submit(c, s_spec50);
     char buf[128];
-    snprintf(buf, sizeof buf, "{\"v\":2,\"type\":\"cancel\",\"study\":\"%llu\"}",
+    snprintf(buf, sizeof buf, "{\"v\":3,\"type\":\"cancel\",\"study\":\"%llu\"}",
              (unsigned long long)id);
     proto_msg r;
     s_text(c, buf, &r);
@@ -480,7 +510,7 @@ static void cancel_should_stop_a_study(void **state)
     assert_int_equal(r.info.state, PROTO_CANCELLED_STATE);
     proto_msg_clear(&r);
     assert_int_equal(s_status(c, id).state, PROTO_CANCELLED_STATE);
-    s_text(c, "{\"v\":2,\"type\":\"list\"}", &r);
+    s_text(c, "{\"v\":3,\"type\":\"list\"}", &r);
     assert_int_equal(r.type, PROTO_STUDIES);
     assert_true(r.nstudies >= 1);
     proto_msg_clear(&r);
@@ -541,7 +571,7 @@ static void a_campaign_should_run_its_children_and_compare_them(void **state)
     assert_int_equal(st.state, PROTO_DONE);
     assert_int_equal(st.children, 6);
     char buf[128];
-    snprintf(buf, sizeof buf, "{\"v\":2,\"type\":\"results\",\"study\":\"%llu\"}",
+    snprintf(buf, sizeof buf, "{\"v\":3,\"type\":\"results\",\"study\":\"%llu\"}",
              (unsigned long long)id);
     proto_msg r;
     s_text(c, buf, &r);
@@ -572,7 +602,7 @@ static void a_robust_study_should_verify_and_adjust(void **state)
     assert_int_equal(st.rows_done, 243);
     assert_int_equal(st.children, 4); /* three verification runs and the adjusted run */
     char buf[128];
-    snprintf(buf, sizeof buf, "{\"v\":2,\"type\":\"results\",\"study\":\"%llu\"}",
+    snprintf(buf, sizeof buf, "{\"v\":3,\"type\":\"results\",\"study\":\"%llu\"}",
              (unsigned long long)id);
     proto_msg r;
     s_text(c, buf, &r);

@@ -1,6 +1,8 @@
-/* test_proto.c - every message type round-trips through proto_encode /
- * proto_decode, row data bit for bit, and every class of malformed input
- * is rejected with a message naming what is wrong. */
+/* test_proto.c - every message type round-trips through proto_encode_msg
+ * / proto_decode_msg, row data bit for bit, and every class of malformed
+ * input is rejected with a message naming what is wrong. The frames of
+ * version 3 (jobs as row ranges, the result's data frame, reject) in
+ * detail: test_proto_frames.c. */
 #include <setjmp.h>
 #include <stdarg.h>
 #include <stddef.h>
@@ -22,7 +24,7 @@ static int s_from_of(proto_type t)
     case PROTO_SUBMIT: case PROTO_STATUS: case PROTO_LIST: case PROTO_RESULTS:
     case PROTO_CANCEL: case PROTO_PING:
         return PROTO_FROM_CLIENT;
-    case PROTO_READY: case PROTO_RESULT:
+    case PROTO_READY: case PROTO_RESULT: case PROTO_REJECT:
         return PROTO_FROM_WORKER;
     case PROTO_HEARTBEAT: case PROTO_DISCONNECT:
         return PROTO_FROM_WORKER;
@@ -35,12 +37,16 @@ static int s_from_of(proto_type t)
 static void s_roundtrip(const proto_msg *m, proto_msg *back)
 {
     char *buf = NULL, err[TS_ERRLEN] = "";
-    size_t len = 0;
-    int rc = proto_encode(m, &buf, &len, err, sizeof err);
+    void *data = NULL;
+    size_t len = 0, dlen = 0;
+    int rc = proto_encode_msg(m, &buf, &len, &data, &dlen, err, sizeof err);
     if (rc)
         fprintf(stderr, "encode: %s\n", err);
     assert_int_equal(rc, 0);
-    rc = proto_decode(buf, len, s_from_of(m->type), NULL, back, err, sizeof err);
+    assert_int_equal(data != NULL, m->type == PROTO_RESULT);
+    rc = proto_decode_msg(buf, len, data, dlen, data != NULL, s_from_of(m->type), NULL, back,
+                          err, sizeof err);
+    free(data);
     if (rc)
         fprintf(stderr, "decode: %s\n%.*s\n", err, (int)len, buf);
     assert_int_equal(rc, 0);
@@ -199,6 +205,7 @@ static void worker_control_should_round_trip(void **state)
     };
     m.models = models;
     m.nmodels = 2;
+    strcpy(m.generator, "tsimoa 0.1.0 gsl 2.7.1 glibc 2.36");
     char *buf = NULL;
     size_t len = 0;
     char err[256];
@@ -211,10 +218,12 @@ static void worker_control_should_round_trip(void **state)
     assert_int_equal(b.nmodels, 2);
     assert_string_equal(b.models[1].name, "sumsq6");
     assert_string_equal(b.models[1].digest, models[1].digest);
+    assert_string_equal(b.generator, m.generator);
     proto_msg_clear(&b);
     /* the encoder refuses what a receiver would */
     proto_msg_init(&m, PROTO_READY);
     m.capacity = 1;
+    strcpy(m.generator, "g");
     m.models = models;
     m.nmodels = 2;
     models[1].digest[3] = 'X';
@@ -251,34 +260,27 @@ static double s_awkward(size_t i, size_t j)
 static void job_and_result_should_round_trip_bit_for_bit(void **state)
 {
     (void)state;
-    const size_t n = 7, nin = 5, nout = 3;
+    const size_t n = 7, nout = 3;
+    const char *spec = "{\"name\":\"t\",\"kind\":\"mc\",\"model\":\"sumsq6\"}";
     proto_msg m, b;
     proto_msg_init(&m, PROTO_JOB);
     m.job = 77;
     m.study = 5;
-    strcpy(m.model, "lifesat");
-    assert_int_equal(proto_rows_alloc(&m.rows, n, nin, 0, 0), 0);
+    m.spec_text = strdup(spec);
+    proto_spec_digest(spec, strlen(spec), m.digest);
+    assert_int_equal(proto_rows_alloc(&m.rows, n, 0, 0, 0), 0);
     uint64_t rows[] = {0, 1, 2, 10, 11, 40, 1000000};
-    const char *names[] = {"mass", "drag", "latitude", "velocity", "integrator"};
-    for (size_t j = 0; j < nin; j++)
-        proto_rows_set_in_name(&m.rows, j, names[j]);
-    for (size_t i = 0; i < n; i++) {
-        m.rows.row[i] = rows[i];
-        for (size_t j = 0; j < nin; j++)
-            /* columns 0, 3 and 4 constant: only 1 and 2 vary */
-            m.rows.in[i * nin + j] = (j == 0) ? 1560.0 : (j == 3 || j == 4) ? NAN
-                                                                          : s_awkward(i, j);
-    }
+    const char *names[] = {"mass", "drag", "latitude"};
+    memcpy(m.rows.row, rows, sizeof rows);
     s_roundtrip(&m, &b);
     assert_int_equal(b.job, 77);
     assert_int_equal(b.study, 5);
-    assert_string_equal(b.model, "lifesat");
+    assert_string_equal(b.digest, m.digest);
+    assert_string_equal(b.spec_text, spec);
+    assert_int_equal(b.spec_len, strlen(spec));
     assert_int_equal(b.rows.n, n);
-    assert_int_equal(b.rows.nin, nin);
+    assert_int_equal(b.rows.nin, 0);
     assert_memory_equal(b.rows.row, rows, sizeof rows);
-    assert_memory_equal(b.rows.in, m.rows.in, n * nin * sizeof(double));
-    for (size_t j = 0; j < nin; j++)
-        assert_string_equal(b.rows.in_names[j], names[j]);
     proto_msg_clear(&m);
     proto_msg_clear(&b);
 
@@ -338,24 +340,24 @@ static void malformed_json_should_be_rejected(void **state)
 {
     (void)state;
     int c = PROTO_FROM_CLIENT;
-    s_reject("{\"v\":2,\"type\":\"ping\"", c, "not valid JSON");
+    s_reject("{\"v\":3,\"type\":\"ping\"", c, "not valid JSON");
     s_reject("", c, "empty message");
-    s_reject("{\"v\":2,\"type\":\"ping\"} x", c, "trailing bytes");
-    s_reject("{\"v\":2,\"type\":\"ping\"}{}", c, "trailing bytes");
+    s_reject("{\"v\":3,\"type\":\"ping\"} x", c, "trailing bytes");
+    s_reject("{\"v\":3,\"type\":\"ping\"}{}", c, "trailing bytes");
     s_reject("[1,2]", c, "must be a JSON object");
-    s_reject("{\"v\":2,\"type\":\"status\",\"study\":NaN}", c, "not valid JSON");
-    s_reject("{\"v\":2,\"type\":\"ping\",\"x\":1e999}", c, "non-finite");
-    s_reject("{\"v\":2,\"type\":\"submit\",\"spec\":{\"a\":[1,-1e400]}}", c, "non-finite");
+    s_reject("{\"v\":3,\"type\":\"status\",\"study\":NaN}", c, "not valid JSON");
+    s_reject("{\"v\":3,\"type\":\"ping\",\"x\":1e999}", c, "non-finite");
+    s_reject("{\"v\":3,\"type\":\"submit\",\"spec\":{\"a\":[1,-1e400]}}", c, "non-finite");
     /* a frame with an embedded NUL is trailing garbage, not the end */
     proto_msg m;
     char err[TS_ERRLEN];
-    const char nul[] = "{\"v\":2,\"type\":\"ping\"}\0junk";
+    const char nul[] = "{\"v\":3,\"type\":\"ping\"}\0junk";
     assert_true(proto_decode(nul, sizeof nul - 1, c, NULL, &m, err, sizeof err) < 0);
     assert_non_null(strstr(err, "trailing"));
     /* deep nesting: cJSON's limit, no crash */
     char deep[5000];
     size_t k = 0;
-    k += (size_t)sprintf(deep, "{\"v\":2,\"type\":\"submit\",\"spec\":");
+    k += (size_t)sprintf(deep, "{\"v\":3,\"type\":\"submit\",\"spec\":");
     for (int i = 0; i < 2000; i++)
         deep[k++] = '[';
     deep[k] = '\0';
@@ -367,64 +369,70 @@ static void bad_envelopes_should_be_rejected(void **state)
     (void)state;
     int c = PROTO_FROM_CLIENT, w = PROTO_FROM_WORKER;
     s_reject("{\"type\":\"ping\"}", c, "missing field \"v\"");
-    /* version 2 only: a version-1 peer (ready with bare model names) is refused */
+    /* version 3 only: version-1 and version-2 peers are refused */
     s_reject("{\"v\":1,\"type\":\"ping\"}", c, "protocol version mismatch: got \"v\": 1");
-    s_reject("{\"v\":3,\"type\":\"ping\"}", c, "this peer speaks \"v\": 2");
+    s_reject("{\"v\":2,\"type\":\"ping\"}", c, "this peer speaks \"v\": 3");
+    s_reject("{\"v\":2,\"type\":\"ping\"}", c, "version 2 sent inputs in every job");
+    s_reject("{\"v\":4,\"type\":\"ping\"}", c, "protocol version mismatch: got \"v\": 4");
     s_reject("{\"v\":\"2\",\"type\":\"ping\"}", c, "version must be a number");
-    s_reject("{\"v\":2}", c, "\"type\"");
-    s_reject("{\"v\":2,\"type\":7}", c, "\"type\"");
-    s_reject("{\"v\":2,\"type\":\"launch\"}", c, "unknown message type \"launch\"");
-    s_reject("{\"v\":2,\"type\":\"ready\",\"capacity\":1}", c, "not accepted on this socket");
-    s_reject("{\"v\":2,\"type\":\"submit\",\"spec\":{}}", w, "not accepted on this socket");
-    s_reject("{\"v\":2,\"type\":\"ping\",\"extra\":1}", c, "unknown field \"extra\"");
-    s_reject("{\"v\":2,\"type\":\"ping\",\"v\":2}", c, "duplicate field \"v\"");
-    s_reject("{\"v\":2,\"type\":\"ping\",\"req\":5}", c, "\"req\"");
+    s_reject("{\"v\":3}", c, "\"type\"");
+    s_reject("{\"v\":3,\"type\":7}", c, "\"type\"");
+    s_reject("{\"v\":3,\"type\":\"launch\"}", c, "unknown message type \"launch\"");
+    s_reject("{\"v\":3,\"type\":\"ready\",\"capacity\":1}", c, "not accepted on this socket");
+    s_reject("{\"v\":3,\"type\":\"submit\",\"spec\":{}}", w, "not accepted on this socket");
+    s_reject("{\"v\":3,\"type\":\"ping\",\"extra\":1}", c, "unknown field \"extra\"");
+    s_reject("{\"v\":3,\"type\":\"ping\",\"v\":3}", c, "duplicate field \"v\"");
+    s_reject("{\"v\":3,\"type\":\"ping\",\"req\":5}", c, "\"req\"");
 }
 
 static void bad_fields_should_be_rejected(void **state)
 {
     (void)state;
     int c = PROTO_FROM_CLIENT, w = PROTO_FROM_WORKER;
-    s_reject("{\"v\":2,\"type\":\"status\"}", c, "missing field \"study\"");
-    s_reject("{\"v\":2,\"type\":\"status\",\"study\":5}", c, "decimal id in a string");
-    s_reject("{\"v\":2,\"type\":\"status\",\"study\":\"05\"}", c, "not an id");
-    s_reject("{\"v\":2,\"type\":\"status\",\"study\":\"0\"}", c, "not an id");
-    s_reject("{\"v\":2,\"type\":\"status\",\"study\":\"18446744073709551616\"}", c, "not an id");
-    s_reject("{\"v\":2,\"type\":\"status\",\"study\":\"-1\"}", c, "not an id");
-    s_reject("{\"v\":2,\"type\":\"submit\"}", c, "\"spec\"");
-    s_reject("{\"v\":2,\"type\":\"submit\",\"spec\":[1]}", c, "\"spec\"");
-    s_reject("{\"v\":2,\"type\":\"results\",\"study\":\"1\",\"rows\":1}", c, "true or false");
-    s_reject("{\"v\":2,\"type\":\"results\",\"study\":\"1\",\"offset\":-1}", c, "\"offset\"");
-    s_reject("{\"v\":2,\"type\":\"results\",\"study\":\"1\",\"limit\":1.5}", c, "\"limit\"");
-    s_reject("{\"v\":2,\"type\":\"ready\"}", w, "missing field \"capacity\"");
-    s_reject("{\"v\":2,\"type\":\"ready\",\"capacity\":0}", w, "capacity");
-    s_reject("{\"v\":2,\"type\":\"ready\",\"capacity\":1,\"models\":[\"lifesat\"]}", w,
+    s_reject("{\"v\":3,\"type\":\"status\"}", c, "missing field \"study\"");
+    s_reject("{\"v\":3,\"type\":\"status\",\"study\":5}", c, "decimal id in a string");
+    s_reject("{\"v\":3,\"type\":\"status\",\"study\":\"05\"}", c, "not an id");
+    s_reject("{\"v\":3,\"type\":\"status\",\"study\":\"0\"}", c, "not an id");
+    s_reject("{\"v\":3,\"type\":\"status\",\"study\":\"18446744073709551616\"}", c, "not an id");
+    s_reject("{\"v\":3,\"type\":\"status\",\"study\":\"-1\"}", c, "not an id");
+    s_reject("{\"v\":3,\"type\":\"submit\"}", c, "\"spec\"");
+    s_reject("{\"v\":3,\"type\":\"submit\",\"spec\":[1]}", c, "\"spec\"");
+    s_reject("{\"v\":3,\"type\":\"results\",\"study\":\"1\",\"rows\":1}", c, "true or false");
+    s_reject("{\"v\":3,\"type\":\"results\",\"study\":\"1\",\"offset\":-1}", c, "\"offset\"");
+    s_reject("{\"v\":3,\"type\":\"results\",\"study\":\"1\",\"limit\":1.5}", c, "\"limit\"");
+    s_reject("{\"v\":3,\"type\":\"ready\"}", w, "missing field \"capacity\"");
+    s_reject("{\"v\":3,\"type\":\"ready\",\"capacity\":0}", w, "capacity");
+    s_reject("{\"v\":3,\"type\":\"ready\",\"generator\":\"g\",\"capacity\":1,\"models\":[\"lifesat\"]}", w,
              "models[0] must be an object {\"name\", \"digest\"}");
-    s_reject("{\"v\":2,\"type\":\"ready\",\"capacity\":1,\"models\":[{\"name\":\"a b\",\"digest\":\"0123456789abcdef0123456789abcdef0123456789abcdef0123456789abcdef\"}]}", w,
+    s_reject("{\"v\":3,\"type\":\"ready\",\"generator\":\"g\",\"capacity\":1,\"models\":[{\"name\":\"a b\",\"digest\":\"0123456789abcdef0123456789abcdef0123456789abcdef0123456789abcdef\"}]}", w,
              "models[0].name");
-    s_reject("{\"v\":2,\"type\":\"ready\",\"capacity\":1,\"models\":[{\"name\":\"a\"}]}", w,
+    s_reject("{\"v\":3,\"type\":\"ready\",\"generator\":\"g\",\"capacity\":1,\"models\":[{\"name\":\"a\"}]}", w,
              "models[0].digest must be 64 lower-case hex digits");
-    s_reject("{\"v\":2,\"type\":\"ready\",\"capacity\":1,\"models\":[{\"name\":\"a\",\"digest\":\"ABC\"}]}",
+    s_reject("{\"v\":3,\"type\":\"ready\",\"generator\":\"g\",\"capacity\":1,\"models\":[{\"name\":\"a\",\"digest\":\"ABC\"}]}",
              w, "models[0].digest");
-    s_reject("{\"v\":2,\"type\":\"ready\",\"capacity\":1,\"models\":[{\"name\":\"a\",\"digest\":\"0G23456789abcdef0123456789abcdef0123456789abcdef0123456789abcdef\"}]}",
+    s_reject("{\"v\":3,\"type\":\"ready\",\"generator\":\"g\",\"capacity\":1,\"models\":[{\"name\":\"a\",\"digest\":\"0G23456789abcdef0123456789abcdef0123456789abcdef0123456789abcdef\"}]}",
              w, "models[0].digest");
-    s_reject("{\"v\":2,\"type\":\"ready\",\"capacity\":1,\"models\":[{\"name\":\"a\",\"digest\":\"0123456789abcdef0123456789abcdef0123456789abcdef0123456789abcdef\",\"x\":1}]}",
+    s_reject("{\"v\":3,\"type\":\"ready\",\"generator\":\"g\",\"capacity\":1,\"models\":[{\"name\":\"a\",\"digest\":\"0123456789abcdef0123456789abcdef0123456789abcdef0123456789abcdef\",\"x\":1}]}",
              w, "unknown field \"x\" in models[0]");
-    s_reject("{\"v\":2,\"type\":\"ready\",\"capacity\":1,\"models\":[{\"name\":\"a\",\"digest\":\"0123456789abcdef0123456789abcdef0123456789abcdef0123456789abcdef\",\"name\":\"b\"}]}",
+    s_reject("{\"v\":3,\"type\":\"ready\",\"generator\":\"g\",\"capacity\":1,\"models\":[{\"name\":\"a\",\"digest\":\"0123456789abcdef0123456789abcdef0123456789abcdef0123456789abcdef\",\"name\":\"b\"}]}",
              w, "duplicate field \"name\"");
-    s_reject("{\"v\":2,\"type\":\"ready\",\"capacity\":1,\"models\":[{\"name\":\"a\",\"digest\":\"0123456789abcdef0123456789abcdef0123456789abcdef0123456789abcdef\"},{\"name\":\"a\",\"digest\":\"0123456789abcdef0123456789abcdef0123456789abcdef0123456789abcdef\"}]}",
+    s_reject("{\"v\":3,\"type\":\"ready\",\"generator\":\"g\",\"capacity\":1,\"models\":[{\"name\":\"a\",\"digest\":\"0123456789abcdef0123456789abcdef0123456789abcdef0123456789abcdef\"},{\"name\":\"a\",\"digest\":\"0123456789abcdef0123456789abcdef0123456789abcdef0123456789abcdef\"}]}",
              w, "models has \"a\" twice");
-    s_reject("{\"v\":2,\"type\":\"ready\",\"capacity\":1,\"models\":{}}", w, "models must be an array");
-    s_reject("{\"v\":2,\"type\":\"heartbeat\",\"liveness\":\"3\"}", w, "\"liveness\"");
+    s_reject("{\"v\":3,\"type\":\"ready\",\"generator\":\"g\",\"capacity\":1,\"models\":{}}", w, "models must be an array");
+    s_reject("{\"v\":3,\"type\":\"heartbeat\",\"liveness\":\"3\"}", w, "\"liveness\"");
+    s_reject("{\"v\":3,\"type\":\"ready\",\"capacity\":1}", w, "missing field \"generator\"");
+    s_reject("{\"v\":3,\"type\":\"ready\",\"capacity\":1,\"generator\":\"\"}", w, "generator");
 }
 
-static const char *s_res_head = "{\"v\":2,\"type\":\"result\",\"job\":\"1\",\"study\":\"1\",";
+/* a results page: the row block of version 2, kept for clients */
+static const char *s_res_head =
+    "{\"v\":3,\"type\":\"tables\",\"info\":{\"study\":\"1\",\"state\":\"done\"},";
 
 static void s_reject_result(const char *rows, const char *want)
 {
     char buf[2048];
     snprintf(buf, sizeof buf, "%s\"rows\":%s}", s_res_head, rows);
-    s_reject(buf, PROTO_FROM_WORKER, want);
+    s_reject(buf, PROTO_FROM_BROKER, want);
 }
 
 static void bad_row_blocks_should_be_rejected(void **state)
@@ -439,12 +447,11 @@ static void bad_row_blocks_should_be_rejected(void **state)
         proto_msg m;
         char err[TS_ERRLEN];
         snprintf(buf, sizeof buf, "%s\"rows\":%s}", s_res_head, b);
-        assert_int_equal(proto_decode(buf, strlen(buf), PROTO_FROM_WORKER, NULL, &m, err,
+        assert_int_equal(proto_decode(buf, strlen(buf), PROTO_FROM_BROKER, NULL, &m, err,
                                       sizeof err), 0);
         assert_true(m.rows.out[0] == 1.0);
         proto_msg_clear(&m);
     }
-    s_reject_result("{\"n\":1,\"ranges\":[[0,1]]}", "rows.out");
     s_reject_result("[]", "must be an object");
     snprintf(b, sizeof b, "{\"n\":2,\"ranges\":[[0,1]],%s}", one);
     s_reject_result(b, "rows.ranges hold 1 rows but rows.n = 2");
@@ -480,7 +487,7 @@ static void oversized_messages_should_be_rejected(void **state)
     proto_limits_default(&l);
     l.max_msg = 64;
     char buf[200];
-    snprintf(buf, sizeof buf, "{\"v\":2,\"type\":\"submit\",\"spec\":{\"name\":\"%080d\"}}", 0);
+    snprintf(buf, sizeof buf, "{\"v\":3,\"type\":\"submit\",\"spec\":{\"name\":\"%080d\"}}", 0);
     proto_msg m;
     char err[TS_ERRLEN];
     assert_int_equal(proto_decode(buf, strlen(buf), PROTO_FROM_CLIENT, &l, &m, err, sizeof err),
@@ -490,14 +497,14 @@ static void oversized_messages_should_be_rejected(void **state)
     l.max_msg = 1 << 20;
     l.max_rows = 10000000;
     char *big = malloc(100000);
-    size_t k = (size_t)sprintf(big, "{\"v\":2,\"type\":\"job\",\"job\":\"1\",\"study\":\"1\","
-                                    "\"model\":\"m\",\"rows\":{\"n\":4000000,\"ranges\":[[0,4000000]],"
-                                    "\"in\":{\"names\":[");
+    size_t k = (size_t)sprintf(big, "%s\"rows\":{\"n\":4000000,\"ranges\":[[0,4000000]],"
+                                    "\"in\":{\"names\":[", s_res_head);
     for (int j = 0; j < 256; j++)
         k += (size_t)sprintf(big + k, "%s\"c%d\"", j ? "," : "", j);
     k += (size_t)sprintf(big + k, "],\"nominal\":\"\",\"vary\":[],\"data\":\"\"}}}");
     int rc = proto_decode(big, k, PROTO_FROM_BROKER, &l, &m, err, sizeof err);
     assert_true(rc < 0);
+    assert_non_null(strstr(err, "exceeds the limit"));
     free(big);
     proto_msg_clear(&m);
 }
@@ -517,10 +524,16 @@ static void encoder_should_refuse_what_decoder_refuses(void **state)
     proto_rows_set_out_name(&m.rows, 0, "y");
     m.rows.row[0] = 5;
     m.rows.row[1] = 5; /* not increasing */
-    assert_int_equal(proto_encode(&m, &buf, &len, err, sizeof err), TS_EINVAL);
+    void *data;
+    size_t dlen;
+    assert_int_equal(proto_encode_msg(&m, &buf, &len, &data, &dlen, err, sizeof err), TS_EINVAL);
     m.rows.row[1] = 6;
     m.rows.out[1] = INFINITY;
+    assert_int_equal(proto_encode_msg(&m, &buf, &len, &data, &dlen, err, sizeof err), TS_EINVAL);
+    m.rows.out[1] = 1;
+    /* a result has a data frame: the one-frame encoder refuses it */
     assert_int_equal(proto_encode(&m, &buf, &len, err, sizeof err), TS_EINVAL);
+    assert_non_null(strstr(err, "data frame"));
     proto_msg_clear(&m);
     proto_msg_init(&m, PROTO_STATE);
     s_info(&m.info, 1);

@@ -1,8 +1,12 @@
 /* test_worker.c - worker/worker.c against a stand-in broker: a forked
- * child (no ZeroMQ context before the fork) announces itself, flies a job
- * bit-identically to model_run_batch in this process, reports a row that
- * fails check() as invalid_input, and stops cleanly on SIGTERM with a
- * disconnect. Also worker_conf parsing. */
+ * child (no ZeroMQ context before the fork) announces itself with the row
+ * generator, generates a job's rows from the spec sent with it and flies
+ * them bit-identically to study_rows + model_run_batch in this process,
+ * reports a row that fails check() as invalid_input, flies a second job of
+ * the kept spec, rejects jobs it cannot fly (an unknown digest, a spec
+ * that does not parse, rows past the study) with the reason, reconnects
+ * when the broker speaks protocol version 2, and stops cleanly on SIGTERM
+ * with a disconnect. Also worker_conf parsing. */
 #include <setjmp.h>
 #include <stdarg.h>
 #include <stddef.h>
@@ -10,6 +14,7 @@
 #include <cmocka.h>
 
 #include "base/err.h"
+#include "core/study.h"
 #include "proto/proto.h"
 #include "model/flight.h"
 #include "worker/worker.h"
@@ -31,17 +36,25 @@ static int s_recv(void *router, zmq_msg_t *id, proto_msg *m)
     zmq_pollitem_t it = { router, 0, ZMQ_POLLIN, 0 };
     if (zmq_poll(&it, 1, 5000) <= 0)
         return -1;
-    zmq_msg_t body;
+    zmq_msg_t body, data;
     zmq_msg_init(id);
     zmq_msg_init(&body);
+    zmq_msg_init(&data);
     if (zmq_msg_recv(id, router, 0) < 0 || !zmq_msg_more(id) || zmq_msg_recv(&body, router, 0) < 0)
         return -1;
+    int nd = 0;
+    if (zmq_msg_more(&body)) {
+        if (zmq_msg_recv(&data, router, 0) < 0 || zmq_msg_more(&data))
+            return -1;
+        nd = 1;
+    }
     char err[TS_ERRLEN];
-    int rc = proto_decode(zmq_msg_data(&body), zmq_msg_size(&body), PROTO_FROM_WORKER, NULL, m,
-                          err, sizeof err);
+    int rc = proto_decode_msg(zmq_msg_data(&body), zmq_msg_size(&body), zmq_msg_data(&data),
+                              zmq_msg_size(&data), nd, PROTO_FROM_WORKER, NULL, m, err, sizeof err);
     if (rc != TS_OK)
         fprintf(stderr, "decode: %s\n", err);
     zmq_msg_close(&body);
+    zmq_msg_close(&data);
     return rc;
 }
 
@@ -82,6 +95,7 @@ static void worker_should_fly_a_job_like_the_model_and_stop_on_sigterm(void **st
     snprintf(c.broker, sizeof c.broker, "%s", ep);
     c.log_level = 1;
     c.capacity = 2;
+    c.reconnect_min_ms = 50;
 
     pid_t pid = fork(); /* before any context, as the supervisor does */
     assert_true(pid >= 0);
@@ -99,28 +113,34 @@ static void worker_should_fly_a_job_like_the_model_and_stop_on_sigterm(void **st
     assert_int_equal(m.capacity, 2);
     proto_msg_clear(&m);
 
-    /* a 1000-row job of dispersed LifeSat rows, row 500 out of range */
+    assert_string_equal(m.generator, study_generator());
+    proto_msg_clear(&m);
+
+    /* a 1000-row job of a LifeSat MC whose mass sigma makes some rows
+     * negative: those fail check() */
+    const char *spec = "{\"name\":\"w\",\"kind\":\"mc\",\"model\":\"lifesat\",\"factors\":["
+                       "{\"name\":\"mass\",\"dist\":\"normal\",\"sigma\":1000},"
+                       "{\"name\":\"flight_path\",\"dist\":\"normal\",\"sigma\":0.1}],"
+                       "\"design\":{\"samples\":3000,\"seed\":7}}";
     const model_t *mod = &flight_model;
     enum { N = 1000 };
+    study_t *st = NULL;
+    assert_int_equal(study_parse(spec, strlen(spec), NULL, &st, NULL, 0), TS_OK);
     proto_msg job;
     proto_msg_init(&job, PROTO_JOB);
     job.study = 7;
     job.job = 42;
-    snprintf(job.model, sizeof job.model, "lifesat");
-    assert_int_equal(proto_rows_alloc(&job.rows, N, mod->nparams, 0, 0), TS_OK);
-    for (size_t j = 0; j < mod->nparams; j++)
-        assert_int_equal(proto_rows_set_in_name(&job.rows, j, mod->params[j].name), TS_OK);
+    job.spec_text = strdup(spec);
+    proto_spec_digest(spec, strlen(spec), job.digest);
+    assert_int_equal(proto_rows_alloc(&job.rows, N, 0, 0, 0), TS_OK);
+    double *in = malloc(N * mod->nparams * sizeof *in);
     for (size_t i = 0; i < N; i++) {
-        double *x = job.rows.in + i * mod->nparams;
         job.rows.row[i] = 100 + 2 * i;
-        model_defaults(mod, x);
-        x[FL_MASS] *= 1.0 + 0.05 * sin((double)i);
-        x[FL_FLIGHT_PATH] += 0.1 * cos((double)i * 0.7);
+        assert_int_equal(study_rows(st, job.rows.row[i], 1, in + i * mod->nparams, NULL, 0), 0);
     }
     double *expect = malloc(N * mod->noutputs * sizeof *expect);
     int *est = malloc(N * sizeof *est);
-    model_run_batch(mod, N, job.rows.in, expect, est);
-    job.rows.in[500 * mod->nparams + FL_MASS] = -1.0; /* fails check() */
+    model_run_batch(mod, N, in, expect, est);
     s_send(router, &id, &job);
     zmq_msg_close(&id);
 
@@ -131,23 +151,88 @@ static void worker_should_fly_a_job_like_the_model_and_stop_on_sigterm(void **st
     assert_int_equal(m.rows.nout, mod->noutputs);
     for (size_t j = 0; j < mod->noutputs; j++)
         assert_string_equal(m.rows.out_names[j], mod->outputs[j].name);
+    int invalid = 0;
     for (size_t i = 0; i < N; i++) {
         assert_int_equal(m.rows.row[i], 100 + 2 * i);
-        const char *st = m.rows.status ? m.rows.status[i] : NULL;
-        if (i == 500) {
-            assert_non_null(st);
-            assert_string_equal(st, "invalid_input");
+        const char *rst = m.rows.status ? m.rows.status[i] : NULL;
+        if (model_check(mod, in + i * mod->nparams, NULL, 0) != TS_OK) {
+            assert_non_null(rst);
+            assert_string_equal(rst, "invalid_input");
             assert_non_null(strstr(m.rows.reason[i], "mass"));
+            invalid++;
             continue;
         }
         if (est[i] == 0)
-            assert_null(st);
+            assert_null(rst);
         else
-            assert_string_equal(st, mod->statuses[est[i]]);
+            assert_string_equal(rst, mod->statuses[est[i]]);
         /* bit-identical */
         assert_memory_equal(m.rows.out + i * mod->noutputs, expect + i * mod->noutputs,
                             mod->noutputs * sizeof(double));
     }
+    assert_true(invalid > 10 && invalid < 200); /* P(mass < 0) = 6 % */
+    proto_msg_clear(&m);
+
+    /* the next job of that study comes without the spec: the kept one */
+    free(job.spec_text);
+    job.spec_text = NULL;
+    job.job = 43;
+    job.rows.n = 3;
+    job.rows.row[0] = 0, job.rows.row[1] = 1, job.rows.row[2] = 2999;
+    s_send(router, &id, &job);
+    zmq_msg_close(&id);
+    assert_int_equal(s_recv_skip_hb(router, &id, &m), 0);
+    assert_int_equal(m.type, PROTO_RESULT);
+    assert_true(m.job == 43 && m.rows.n == 3 && m.rows.row[2] == 2999);
+    proto_msg_clear(&m);
+
+    /* jobs it cannot fly are rejected with the reason */
+    struct {
+        const char *spec, *digest_of, *code, *why;
+    } bad[] = {
+        { NULL, "{\"another\":1}", "unknown_spec", "does not keep" },
+        { "{\"name\":\"b\",\"kind\":\"mc\",\"model\":\"no_such_model\"}", NULL, "bad_spec",
+          "no_such_model" },
+        { "{\"name\":\"c\",\"kind\":\"mc\",\"model\":\"lifesat\",\"design\":{\"samples\":0}}",
+          NULL, "bad_spec", "samples" },
+        { NULL, spec, "bad_rows", "past the study's 3000 rows" },
+    };
+    for (size_t k = 0; k < sizeof bad / sizeof bad[0]; k++) {
+        const char *txt = bad[k].spec ? bad[k].spec : bad[k].digest_of;
+        job.job = 50 + k;
+        job.spec_text = bad[k].spec ? strdup(bad[k].spec) : NULL;
+        proto_spec_digest(txt, strlen(txt), job.digest);
+        job.rows.n = 1;
+        job.rows.row[0] = bad[k].spec ? 0 : 3000;
+        s_send(router, &id, &job);
+        zmq_msg_close(&id);
+        free(job.spec_text);
+        job.spec_text = NULL;
+        assert_int_equal(s_recv_skip_hb(router, &id, &m), 0);
+        if (m.type != PROTO_REJECT || strcmp(m.code, bad[k].code) || !strstr(m.message, bad[k].why))
+            fprintf(stderr, "case %zu: %s %s: %s\n", k, proto_type_name(m.type), m.code,
+                    m.message);
+        assert_int_equal(m.type, PROTO_REJECT);
+        assert_true(m.job == 50 + k && m.study == 7);
+        assert_string_equal(m.code, bad[k].code);
+        assert_non_null(strstr(m.message, bad[k].why));
+        proto_msg_clear(&m);
+    }
+    /* a version-2 broker: the worker says why and connects again */
+    const char *v2 = "{\"v\":2,\"type\":\"heartbeat\"}";
+    assert_true(zmq_msg_send(&id, router, ZMQ_SNDMORE) >= 0);
+    assert_true(zmq_send(router, v2, strlen(v2), 0) >= 0);
+    zmq_msg_close(&id);
+    assert_int_equal(s_recv_skip_hb(router, &id, &m), 0);
+    assert_int_equal(m.type, PROTO_READY);
+    proto_msg_clear(&m);
+    /* heard on the new connection, so it says goodbye there */
+    proto_msg hb;
+    proto_msg_init(&hb, PROTO_HEARTBEAT);
+    s_send(router, &id, &hb);
+    zmq_msg_close(&id);
+    free(in);
+    study_destroy(&st);
     proto_msg_clear(&m);
     proto_msg_clear(&job);
     free(expect);
@@ -235,20 +320,19 @@ static void worker_should_throttle_rows_and_heartbeat_meanwhile(void **state)
     assert_int_equal(m.type, PROTO_READY);
     proto_msg_clear(&m);
 
-    const model_t *mod = &flight_model;
     enum { N = 40 }; /* 40 x 25 ms: at least 1 s */
+    const char *spec = "{\"name\":\"t\",\"kind\":\"mc\",\"model\":\"lifesat\",\"design\":"
+                       "{\"samples\":40,\"seed\":1},\"factors\":[{\"name\":\"mass\",\"dist\":"
+                       "\"normal\",\"sigma\":1}]}";
     proto_msg job;
     proto_msg_init(&job, PROTO_JOB);
     job.study = 3;
     job.job = 9;
-    snprintf(job.model, sizeof job.model, "lifesat");
-    assert_int_equal(proto_rows_alloc(&job.rows, N, mod->nparams, 0, 0), TS_OK);
-    for (size_t j = 0; j < mod->nparams; j++)
-        assert_int_equal(proto_rows_set_in_name(&job.rows, j, mod->params[j].name), TS_OK);
-    for (size_t i = 0; i < N; i++) {
+    job.spec_text = strdup(spec);
+    proto_spec_digest(spec, strlen(spec), job.digest);
+    assert_int_equal(proto_rows_alloc(&job.rows, N, 0, 0, 0), TS_OK);
+    for (size_t i = 0; i < N; i++)
         job.rows.row[i] = i;
-        model_defaults(mod, job.rows.in + i * mod->nparams);
-    }
     struct timespec t0, t1;
     clock_gettime(CLOCK_MONOTONIC, &t0);
     s_send(router, &id, &job);

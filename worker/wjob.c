@@ -1,0 +1,134 @@
+/* wjob.c - see wjob.h. */
+#include "worker/wjob.h"
+
+#include "base/err.h"
+
+#include <inttypes.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+typedef struct {
+    char digest[PROTO_DIGEST_HEX + 1];
+    study_t *st;
+    uint64_t used;          /* stamp of the last job that used it */
+} s_entry;
+
+struct wspecs {
+    s_entry e[PROTO_SPEC_CACHE];
+    uint64_t clock;
+};
+
+wspecs *wspecs_new(void)
+{
+    return calloc(1, sizeof(wspecs));
+}
+
+void wspecs_free(wspecs **c)
+{
+    if (!c || !*c)
+        return;
+    for (size_t i = 0; i < PROTO_SPEC_CACHE; i++)
+        study_destroy(&(*c)->e[i].st);
+    free(*c);
+    *c = NULL;
+}
+
+size_t wspecs_count(const wspecs *c)
+{
+    size_t n = 0;
+    for (size_t i = 0; i < PROTO_SPEC_CACHE; i++)
+        n += c->e[i].st != NULL;
+    return n;
+}
+
+static s_entry *s_find(wspecs *c, const char *digest)
+{
+    for (size_t i = 0; i < PROTO_SPEC_CACHE; i++)
+        if (c->e[i].st && strcmp(c->e[i].digest, digest) == 0)
+            return &c->e[i];
+    return NULL;
+}
+
+/* The slot for a new spec: the one with this digest, an empty one, or the
+ * least recently used. */
+static s_entry *s_slot(wspecs *c, const char *digest)
+{
+    s_entry *x = s_find(c, digest);
+    if (x)
+        return x;
+    for (size_t i = 0; i < PROTO_SPEC_CACHE; i++)
+        if (!c->e[i].st)
+            return &c->e[i];
+    x = &c->e[0];
+    for (size_t i = 1; i < PROTO_SPEC_CACHE; i++)
+        if (c->e[i].used < x->used)
+            x = &c->e[i];
+    return x;
+}
+
+int wspecs_get(wspecs *c, const proto_msg *job, study_t **out, char *code, size_t codelen,
+               char *msg, size_t msglen)
+{
+    *out = NULL;
+    s_entry *x;
+    if (job->spec_text) {
+        study_limits lim;
+        study_limits_default(&lim);
+        /* the broker's limits were checked where the study was submitted;
+         * a worker refuses only what it cannot generate */
+        lim.max_rows = PROTO_MAX_ROW;
+        lim.max_spec_bytes = PROTO_MAX_MSG_BYTES;
+        lim.max_children = (size_t)1 << 20;
+        study_t *st = NULL;
+        char err[TS_ERRLEN];
+        if (study_parse(job->spec_text, job->spec_len, &lim, &st, err, sizeof err) != TS_OK) {
+            snprintf(code, codelen, "bad_spec");
+            snprintf(msg, msglen,
+                     "the spec of study %" PRIu64 " does not parse on this worker: %.380s "
+                     "(run the broker's tsimoa version here)",
+                     job->study, err);
+            return TS_EINVAL;
+        }
+        x = s_slot(c, job->digest);
+        study_destroy(&x->st);
+        x->st = st;
+        snprintf(x->digest, sizeof x->digest, "%s", job->digest);
+    } else if (!(x = s_find(c, job->digest))) {
+        snprintf(code, codelen, "unknown_spec");
+        snprintf(msg, msglen,
+                 "job %" PRIu64 " of study %" PRIu64 " names spec %.16s..., which this worker "
+                 "does not keep (the broker sends it again)",
+                 job->job, job->study, job->digest);
+        return TS_EINVAL;
+    }
+    x->used = ++c->clock;
+    if (study_nrows(x->st) == 0 || !study_model(x->st)) {
+        snprintf(code, codelen, "bad_rows");
+        snprintf(msg, msglen, "study %" PRIu64 " (kind %s) has no rows of its own to fly",
+                 job->study, study_kind_name(study_get_kind(x->st)));
+        return TS_EINVAL;
+    }
+    *out = x->st;
+    return TS_OK;
+}
+
+int wjob_inputs(const study_t *st, const uint64_t *rows, size_t n, double *in, char *err,
+                size_t errlen)
+{
+    size_t np = study_model(st)->nparams;
+    uint64_t nr = study_nrows(st);
+    for (size_t i = 0; i < n;) {
+        size_t k = i + 1;
+        while (k < n && rows[k] == rows[k - 1] + 1)
+            k++;
+        if (rows[k - 1] >= nr)
+            return ts_err(err, errlen, TS_EINVAL,
+                          "row %" PRIu64 " is past the study's %" PRIu64 " rows", rows[k - 1], nr);
+        int rc = study_rows(st, rows[i], k - i, in + i * np, err, errlen);
+        if (rc)
+            return rc;
+        i = k;
+    }
+    return TS_OK;
+}
