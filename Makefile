@@ -67,6 +67,9 @@ BENCH_BIN := $(BENCH_SRC:bench/%.c=$(BUILD)/bench/%)
 # load client), built with the tests once the protocol and study modules exist.
 TOOL_SRC := $(if $(wildcard proto/proto.h),$(if $(wildcard core/study.h),$(wildcard tests/tools/*.c)))
 TOOL_BIN := $(TOOL_SRC:tests/tools/%.c=$(BUILD)/tests/tools/%)
+# helpers the tools share (tests/tools/lib/*.c), linked into each tool
+TOOL_LIB_SRC := $(if $(TOOL_SRC),$(wildcard tests/tools/lib/*.c))
+TOOL_LIB_OBJ := $(TOOL_LIB_SRC:%.c=$(BUILD)/%.o)
 # LD_PRELOAD shims for fault tests (tests/preload/*.c: failing disk writes),
 # plain shared objects without sanitizers whatever SAN says.
 PRELOAD_SRC := $(wildcard tests/preload/*.c)
@@ -130,7 +133,7 @@ $(BUILD)/tests/%: $(BUILD)/tests/unit/%.o $(LIB)
 	@mkdir -p $(dir $@)
 	$(CC) $(LDFLAGS) $^ $(LDLIBS) $(TEST_LIBS) -o $@
 
-$(BUILD)/tests/tools/%: $(BUILD)/tests/tools/%.o $(LIB)
+$(BUILD)/tests/tools/%: $(BUILD)/tests/tools/%.o $(TOOL_LIB_OBJ) $(LIB)
 	@mkdir -p $(dir $@)
 	$(CC) $(LDFLAGS) $^ $(LDLIBS) -o $@
 
@@ -172,7 +175,7 @@ $(FUZZ_DIR)/fuzz_%: $(FUZZ_DIR)/fuzz/fuzz_%.o $(FUZZ_DIR)/libtsimoa.a
 
 fuzz-build: $(FUZZ_BIN)
 
-.SECONDARY: $(FUZZ_SRC:%.c=$(FUZZ_DIR)/%.o) $(TOOL_SRC:%.c=$(BUILD)/%.o)
+.SECONDARY: $(FUZZ_SRC:%.c=$(FUZZ_DIR)/%.o) $(TOOL_SRC:%.c=$(BUILD)/%.o) $(TOOL_LIB_OBJ)
 
 fuzz: deps
 	@$(MAKE) --no-print-directory fuzz-build
@@ -246,4 +249,4 @@ clean:
 
 -include $(LIB_OBJ:.o=.d) $(BUILD)/client/main.d $(BUILD)/server/main.d $(BUILD)/worker/main.d
 -include $(UNIT_SRC:tests/unit/%.c=$(BUILD)/tests/unit/%.d) $(BENCH_SRC:bench/%.c=$(BUILD)/bench/%.d)
--include $(FUZZ_LIB_OBJ:.o=.d) $(FUZZ_SRC:%.c=$(FUZZ_DIR)/%.d) $(TOOL_SRC:%.c=$(BUILD)/%.d)
+-include $(FUZZ_LIB_OBJ:.o=.d) $(FUZZ_SRC:%.c=$(FUZZ_DIR)/%.d) $(TOOL_SRC:%.c=$(BUILD)/%.d) $(TOOL_LIB_SRC:%.c=$(BUILD)/%.d)

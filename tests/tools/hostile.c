@@ -16,10 +16,16 @@
  * built from a valid spec (--spec): 10^12 rows, 0 or negative samples,
  * unknown factors, sigma < 0, unknown kinds and models, more factors than
  * an array has columns (each checked with study_parse, which must refuse
- * it; those it accepts are regenerated). Worker frames also include forged results: well
- * formed results for jobs the broker never gave this peer, which must be
- * ignored. Both sides also send messages of too many frames (5 parts);
- * --big adds a 100 MB frame and a 50 MB spec.
+ * it; those it accepts are regenerated). Worker frames also include forged results
+ * and rejects: well formed, some with NaN outputs, for jobs the broker
+ * never gave this peer, which must be ignored; and damage to the result's
+ * data frame (protocol version 3): none, two of them, short or long by
+ * some bytes, an infinity among the doubles, a status byte naming no
+ * status, statuses announced but no row failed, and a data frame after a
+ * message that has none - each checked locally with proto_decode_msg,
+ * which must refuse it. Both sides also send messages of too many frames
+ * (5 parts); --big adds a 100 MB frame and a 50 MB spec. dump writes a
+ * frame's data frames next to it (NAME.data, concatenated).
  *
  * fire (client side) waits for each reply (a window of 32 in flight) and
  * prints per type: sent, error replies, other replies, missing replies;
@@ -30,10 +36,12 @@
 #include "base/err.h"
 #include "core/study.h"
 #include "proto/proto.h"
+#include "tests/tools/lib/hostile_gen.h"
 
 #include <cjson/cJSON.h>
 #include <errno.h>
 #include <inttypes.h>
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -44,6 +52,9 @@
 typedef struct {
     char *buf;
     size_t len;
+    unsigned char *data;    /* the data frames, each dlen bytes */
+    size_t dlen;
+    int ndata;              /* data frames after the header (0, 1 or 2) */
 } s_frame;
 
 typedef struct {
@@ -51,464 +62,115 @@ typedef struct {
     const char *tmpl; /* a valid frame of that type */
 } s_template;
 
+#define S_DIGEST "0123456789abcdef0123456789abcdef0123456789abcdef0123456789abcdef"
+
+/* The data frame of the result template: 3 rows x 2 outputs, then the
+ * status bytes (row 1 failed: skipped_out). */
+static size_t s_result_data(unsigned char *d)
+{
+    static const double out[6] = { 0, 1.5, 3, 4.5, 6, 7.5 };
+    memcpy(d, out, sizeof out);
+    d[48] = 0, d[49] = 1, d[50] = 0;
+    return 51;
+}
+
 static const s_template s_client_tmpl[] = {
     { "submit", NULL }, /* built from --spec */
-    { "status", "{\"v\":2,\"type\":\"status\",\"study\":\"1\"}" },
-    { "list", "{\"v\":2,\"type\":\"list\",\"req\":\"r1\"}" },
-    { "results", "{\"v\":2,\"type\":\"results\",\"study\":\"1\",\"rows\":true,\"offset\":0,\"limit\":10}" },
-    { "cancel", "{\"v\":2,\"type\":\"cancel\",\"study\":\"1\"}" },
-    { "ping", "{\"v\":2,\"type\":\"ping\"}" },
+    { "status", "{\"v\":3,\"type\":\"status\",\"study\":\"1\"}" },
+    { "list", "{\"v\":3,\"type\":\"list\",\"req\":\"r1\"}" },
+    { "results", "{\"v\":3,\"type\":\"results\",\"study\":\"1\",\"rows\":true,\"offset\":0,\"limit\":10}" },
+    { "cancel", "{\"v\":3,\"type\":\"cancel\",\"study\":\"1\"}" },
+    { "ping", "{\"v\":3,\"type\":\"ping\"}" },
     /* types a client may not send */
-    { "job", "{\"v\":2,\"type\":\"job\",\"job\":\"3\",\"study\":\"1\",\"model\":\"sumsq6\",\"rows\":{\"n\":2,\"ranges\":[[1,2]],\"in\":{\"names\":[\"x1\",\"x2\"],\"nominal\":\"AAAAAAAA8D8AAAAAAAAAQA==\",\"vary\":[1],\"data\":\"AAAAAAAAAEAAAAAAAAAIQA==\"}}}" },
-    { "ready", "{\"v\":2,\"type\":\"ready\",\"capacity\":2,\"max_rows\":50,\"models\":[{\"name\":\"lifesat\",\"digest\":\"0123456789abcdef0123456789abcdef0123456789abcdef0123456789abcdef\"},{\"name\":\"sumsq6\",\"digest\":\"fedcba9876543210fedcba9876543210fedcba9876543210fedcba9876543210\"}]}" },
+    { "job", "{\"v\":3,\"type\":\"job\",\"job\":\"3\",\"study\":\"1\",\"digest\":\"" S_DIGEST "\",\"rows\":{\"n\":2,\"ranges\":[[1,2]]}}" },
+    { "ready", "{\"v\":3,\"type\":\"ready\",\"capacity\":2,\"max_rows\":50,\"generator\":\"g\",\"models\":[{\"name\":\"lifesat\",\"digest\":\"0123456789abcdef0123456789abcdef0123456789abcdef0123456789abcdef\"},{\"name\":\"sumsq6\",\"digest\":\"fedcba9876543210fedcba9876543210fedcba9876543210fedcba9876543210\"}]}" },
 };
 
 static const s_template s_worker_tmpl[] = {
-    { "ready", "{\"v\":2,\"type\":\"ready\",\"capacity\":2,\"max_rows\":50,\"models\":[{\"name\":\"lifesat\",\"digest\":\"0123456789abcdef0123456789abcdef0123456789abcdef0123456789abcdef\"},{\"name\":\"sumsq6\",\"digest\":\"fedcba9876543210fedcba9876543210fedcba9876543210fedcba9876543210\"}]}" },
-    { "result", "{\"v\":2,\"type\":\"result\",\"job\":\"3\",\"study\":\"1\",\"rows\":{\"n\":3,\"ranges\":[[5,2],[9,1]],\"out\":{\"names\":[\"y\",\"z\"],\"data\":\"AAAAAAAAAAAAAAAAAAD4PwAAAAAAAAhAAAAAAAAAEkAAAAAAAAAYQAAAAAAAAB5A\"},\"fail\":[{\"i\":1,\"status\":\"skipped_out\",\"reason\":\"atmosphere exit\"}]}}" },
-    { "heartbeat", "{\"v\":2,\"type\":\"heartbeat\"}" },
-    { "disconnect", "{\"v\":2,\"type\":\"disconnect\",\"message\":\"bye\"}" },
+    { "ready", "{\"v\":3,\"type\":\"ready\",\"capacity\":2,\"max_rows\":50,\"generator\":\"g\",\"models\":[{\"name\":\"lifesat\",\"digest\":\"0123456789abcdef0123456789abcdef0123456789abcdef0123456789abcdef\"},{\"name\":\"sumsq6\",\"digest\":\"fedcba9876543210fedcba9876543210fedcba9876543210fedcba9876543210\"}]}" },
+    /* with its data frame: s_result_data */
+    { "result", "{\"v\":3,\"type\":\"result\",\"job\":\"3\",\"study\":\"1\",\"rows\":{\"n\":3,\"ranges\":[[5,2],[9,1]]},\"out\":[\"y\",\"z\"],\"statuses\":[\"skipped_out\"],\"reasons\":[[1,\"atmosphere exit\"]]}" },
+    { "reject", "{\"v\":3,\"type\":\"reject\",\"job\":\"3\",\"study\":\"1\",\"code\":\"bad_spec\",\"message\":\"cannot parse\"}" },
+    { "heartbeat", "{\"v\":3,\"type\":\"heartbeat\"}" },
+    { "disconnect", "{\"v\":3,\"type\":\"disconnect\",\"message\":\"bye\"}" },
     /* types a worker may not send */
-    { "submit", "{\"v\":2,\"type\":\"submit\",\"spec\":{\"name\":\"x\"}}" },
-    { "status", "{\"v\":2,\"type\":\"status\",\"study\":\"1\"}" },
+    { "job", "{\"v\":3,\"type\":\"job\",\"job\":\"3\",\"study\":\"1\",\"digest\":\"" S_DIGEST "\",\"rows\":{\"n\":2,\"ranges\":[[1,2]]}}" },
+    { "submit", "{\"v\":3,\"type\":\"submit\",\"spec\":{\"name\":\"x\"}}" },
+    { "status", "{\"v\":3,\"type\":\"status\",\"study\":\"1\"}" },
 };
 
-/* ---- a small deterministic generator (xorshift64*) ------------------ */
-
-static uint64_t s_rng = 88172645463325252ULL;
-
-static uint64_t s_rand(void)
+/* A well-formed result (header into out, data frame into *data) or
+ * reject for a job the peer never got (forged); some results carry NaN
+ * outputs. */
+static void s_forged(hg_buf *out, unsigned char **data, size_t *dlen)
 {
-    s_rng ^= s_rng >> 12;
-    s_rng ^= s_rng << 25;
-    s_rng ^= s_rng >> 27;
-    return s_rng * 2685821657736338717ULL;
-}
-
-static size_t s_below(size_t n)
-{
-    return n ? (size_t)(s_rand() % n) : 0;
-}
-
-/* ---- growing text buffer -------------------------------------------- */
-
-typedef struct {
-    char *p;
-    size_t len, cap;
-} s_buf;
-
-static void s_put(s_buf *b, const char *s, size_t n)
-{
-    if (b->len + n + 1 > b->cap) {
-        size_t nc = (b->cap ? b->cap : 256);
-        while (nc < b->len + n + 1)
-            nc *= 2;
-        b->p = realloc(b->p, nc);
-        if (!b->p) {
-            fprintf(stderr, "hostile: out of memory\n");
-            exit(1);
-        }
-        b->cap = nc;
-    }
-    memcpy(b->p + b->len, s, n);
-    b->len += n;
-    b->p[b->len] = '\0';
-}
-
-static void s_puts(s_buf *b, const char *s)
-{
-    s_put(b, s, strlen(s));
-}
-
-/* ---- mutations on the JSON tree --------------------------------------- */
-
-/* Collect every item of the tree (objects' members and array elements). */
-static void s_collect(cJSON *j, cJSON **all, size_t *n, size_t max)
-{
-    for (cJSON *c = j ? j->child : NULL; c && *n < max; c = c->next) {
-        all[(*n)++] = c;
-        s_collect(c, all, n, max);
-    }
-}
-
-/* The item whose child c is (root itself if c is a top-level member). */
-static cJSON *s_parent_of(cJSON *j, const cJSON *c)
-{
-    for (cJSON *k = j ? j->child : NULL; k; k = k->next) {
-        if (k == c)
-            return j;
-        cJSON *p = s_parent_of(k, c);
-        if (p)
-            return p;
-    }
-    return NULL;
-}
-
-static const char *const s_bad_values[] = {
-    "null", "true", "false", "0", "-1", "1.5", "\"\"", "\"x\"", "[]", "{}", "[1,2]",
-    "{\"a\":1}", "\"0\"", "\"-1\"", "\"01\"", "\"18446744073709551616\"", "\"1e3\"",
-    "18446744073709551616", "-9223372036854775809", "1e308", "-1e308", "4.9e-324",
-    "\"\\u0000\"", "\"\\ud800\"", "9007199254740993",
-};
-#define N_BAD_VALUES (sizeof s_bad_values / sizeof s_bad_values[0])
-
-static const char *const s_nonfinite[] = { "NaN", "nan", "Infinity", "-Infinity", "inf",
-                                           "1e999", "-1e999", "1e400" };
-
-/* Replace one random item's value by raw text (the placeholder trick: the
- * item becomes a unique string, printed, then substituted). */
-static int s_replace_raw(cJSON *root, const char *raw, s_buf *out)
-{
-    cJSON *all[4096];
-    size_t n = 0;
-    char *txt, *at;
-    const char *ph = "\"@@HOSTILE@@\"";
-
-    s_collect(root, all, &n, 4096);
-    if (!n)
-        return -1;
-    cJSON *it = all[s_below(n)];
-    cJSON *parent = s_parent_of(root, it);
-    cJSON *rep = cJSON_CreateString("@@HOSTILE@@");
-    if (!rep || !parent) {
-        cJSON_Delete(rep);
-        return -1;
-    }
-    cJSON_ReplaceItemViaPointer(parent, it, rep);
-    txt = cJSON_PrintUnformatted(root);
-    if (!txt)
-        return -1;
-    at = strstr(txt, ph);
-    if (!at) {
-        cJSON_free(txt);
-        return -1;
-    }
-    s_put(out, txt, (size_t)(at - txt));
-    s_puts(out, raw);
-    s_puts(out, at + strlen(ph));
-    cJSON_free(txt);
-    return 0;
-}
-
-static void s_digits(s_buf *b, size_t n)
-{
-    s_puts(b, s_below(2) ? "-" : "");
-    s_put(b, "9", 1);
-    for (size_t i = 1; i < n; i++) {
-        char d = (char)('0' + s_below(10));
-        s_put(b, &d, 1);
-    }
-    if (s_below(2))
-        s_puts(b, ".5e3");
-}
-
-static void s_nest(s_buf *b, size_t depth, int obj)
-{
-    for (size_t i = 0; i < depth; i++)
-        s_puts(b, obj ? "{\"a\":" : "[");
-    s_puts(b, "1");
-    for (size_t i = 0; i < depth; i++)
-        s_puts(b, obj ? "}" : "]");
-}
-
-/* One protocol-level mutation of template text t into out. */
-static void s_mutate(const char *t, s_buf *out)
-{
-    size_t tl = strlen(t);
-    cJSON *root = cJSON_Parse(t);
-    int op = (int)s_below(14);
-    s_buf tmp = { 0 };
-    char *txt;
-
-    out->len = 0;
-    if (!root) {
-        s_put(out, t, tl);
-        return;
-    }
-    switch (op) {
-    case 0: /* truncated */
-        s_put(out, t, 1 + s_below(tl - 1));
-        break;
-    case 1: { /* invalid JSON: a byte inserted */
-        static const char junk[] = "{}[],:\"\\x 0-.e";
-        size_t at = s_below(tl);
-        char c = s_below(4) ? junk[s_below(sizeof junk - 1)] : (char)s_below(256);
-        s_put(out, t, at);
-        s_put(out, &c, 1);
-        s_put(out, t + at, tl - at);
-        break;
-    }
-    case 2: /* a value of the wrong type */
-        if (s_replace_raw(root, s_bad_values[s_below(N_BAD_VALUES)], out))
-            s_put(out, t, tl - 1);
-        break;
-    case 3: { /* a field missing: top-level keys most of the time */
-        cJSON *all[4096], *victim = NULL;
-        size_t n = 0;
-        if (s_below(3)) {
-            for (cJSON *c = root->child; c; c = c->next)
-                all[n++] = c;
-        } else {
-            s_collect(root, all, &n, 4096);
-        }
-        if (n)
-            victim = all[s_below(n)];
-        if (victim)
-            cJSON_Delete(cJSON_DetachItemViaPointer(s_parent_of(root, victim), victim));
-        txt = cJSON_PrintUnformatted(root);
-        s_puts(out, txt ? txt : "{");
-        cJSON_free(txt);
-        break;
-    }
-    case 4: { /* an extra field */
-        char key[32];
-        snprintf(key, sizeof key, "x%u", (unsigned)s_below(1000));
-        cJSON_AddNumberToObject(root, key, (double)s_below(100));
-        txt = cJSON_PrintUnformatted(root);
-        s_puts(out, txt ? txt : "{");
-        cJSON_free(txt);
-        break;
-    }
-    case 5: /* NaN / Inf */
-        if (s_replace_raw(root, s_nonfinite[s_below(8)], out))
-            s_put(out, t, tl - 1);
-        break;
-    case 6: /* 63+ digit number */
-        s_digits(&tmp, 63 + s_below(300));
-        if (s_replace_raw(root, tmp.p, out))
-            s_put(out, t, tl - 1);
-        break;
-    case 7: /* deep nesting */
-        s_nest(&tmp, 100 + s_below(5000), (int)s_below(2));
-        if (s_replace_raw(root, tmp.p, out))
-            s_put(out, t, tl - 1);
-        break;
-    case 8: { /* version */
-        static const char *const v[] = { "0", "1", "\"2\"", "2.5", "-1", "1e300", "null", "999999999999" };
-        cJSON *vi = cJSON_GetObjectItemCaseSensitive(root, "v");
-        if (vi)
-            cJSON_ReplaceItemViaPointer(root, vi, cJSON_CreateString("@@V@@"));
-        txt = cJSON_PrintUnformatted(root);
-        char *at = txt ? strstr(txt, "\"@@V@@\"") : NULL;
-        if (at) {
-            s_put(out, txt, (size_t)(at - txt));
-            s_puts(out, v[s_below(8)]);
-            s_puts(out, at + 7);
-        } else {
-            s_puts(out, "{\"type\":\"ping\"}"); /* no version at all */
-        }
-        cJSON_free(txt);
-        break;
-    }
-    case 9: { /* unknown type */
-        static const char *const ty[] = { "", "PING", "frobnicate", "ping ", "pong", "error",
-                                          "state", "tables", "submitted", "unknown" };
-        char name[96];
-        cJSON *ti = cJSON_GetObjectItemCaseSensitive(root, "type");
-        if (s_below(3) == 0)
-            snprintf(name, sizeof name, "t%016" PRIx64, s_rand());
-        else
-            snprintf(name, sizeof name, "%s", ty[s_below(10)]);
-        if (ti)
-            cJSON_ReplaceItemViaPointer(root, ti, cJSON_CreateString(name));
-        txt = cJSON_PrintUnformatted(root);
-        s_puts(out, txt ? txt : "{");
-        cJSON_free(txt);
-        break;
-    }
-    case 10: { /* trailing bytes */
-        static const char *const tr[] = { "x", " {}", "{\"v\":2,\"type\":\"ping\"}", "]", "\n\n1",
-                                          "\x00", "//", "," };
-        const char *s = tr[s_below(8)];
-        s_put(out, t, tl);
-        s_put(out, s, *s ? strlen(s) : 1);
-        break;
-    }
-    case 11: { /* NUL or invalid UTF-8 inside the text */
-        static const char *const bad[] = { "\xff", "\xc3\x28", "\xed\xa0\x80", "\xf8\x88\x80\x80\x80",
-                                           "\x01", "\x7f\x00" };
-        size_t at = 1 + s_below(tl - 2);
-        const char *b = bad[s_below(6)];
-        s_put(out, t, at);
-        s_put(out, b, strlen(b) ? strlen(b) : 1);
-        s_put(out, t + at, tl - at);
-        break;
-    }
-    case 12: /* not an object at all */
-        switch (s_below(5)) {
-        case 0: s_puts(out, "[]"); break;
-        case 1: s_puts(out, "\"ping\""); break;
-        case 2: s_puts(out, "null"); break;
-        case 3: s_puts(out, ""); break;
-        default: s_digits(out, 64 + s_below(64)); break;
-        }
-        break;
-    default: { /* random bytes */
-        size_t n = 1 + s_below(200);
-        for (size_t i = 0; i < n; i++) {
-            char c = (char)s_below(256);
-            s_put(out, &c, 1);
-        }
-        break;
-    }
-    }
-    cJSON_Delete(root);
-    free(tmp.p);
-}
-
-/* ---- absurd studies --------------------------------------------------- */
-
-/* Find the first item named key anywhere in the tree. */
-static cJSON *s_find(cJSON *j, const char *key)
-{
-    for (cJSON *c = j ? j->child : NULL; c; c = c->next) {
-        if (c->string && strcmp(c->string, key) == 0)
-            return c;
-        cJSON *d = s_find(c, key);
-        if (d)
-            return d;
-    }
-    return NULL;
-}
-
-static void s_set_num(cJSON *parent_item, double v)
-{
-    if (parent_item && cJSON_IsNumber(parent_item))
-        cJSON_SetNumberValue(parent_item, v);
-}
-
-/* A submit frame with an absurd variant of spec; returns its category. */
-static const char *s_absurd(const cJSON *spec, s_buf *out)
-{
-    cJSON *s = cJSON_Duplicate(spec, 1), *msg = cJSON_CreateObject(), *it;
-    const char *cat = NULL;
-    char name[64];
-    char *txt;
-
-    out->len = 0;
-    for (int tries = 0; tries < 20 && !cat; tries++) {
-        switch (s_below(9)) {
-        case 0: /* 10^12 rows or more */
-            if ((it = s_find(s, "samples"))) {
-                s_set_num(it, s_below(2) ? 1e12 : 1e12 * (double)(1 + s_below(1000)));
-                cat = "rows 1e12";
-            }
-            break;
-        case 1:
-            if ((it = s_find(s, "samples"))) {
-                static const double v[] = { 0, -1, -1e9, 0.5, 1e300 };
-                s_set_num(it, v[s_below(5)]);
-                cat = "samples 0 or negative";
-            }
-            break;
-        case 2: /* sigma < 0 */
-            if ((it = s_find(s, "sigma")) && cJSON_IsNumber(it)) {
-                s_set_num(it, -(double)(1 + s_below(1000)) / 7.0);
-                cat = "sigma < 0";
-            }
-            break;
-        case 3: { /* an unknown factor */
-            cJSON *f = s_find(s, "factors");
-            if (f && cJSON_IsArray(f) && f->child) {
-                cJSON *nf = cJSON_Duplicate(f->child, 1);
-                cJSON *nm = cJSON_GetObjectItemCaseSensitive(nf, "name");
-                snprintf(name, sizeof name, "no_such_input_%u", (unsigned)s_below(100000));
-                if (nm)
-                    cJSON_ReplaceItemViaPointer(nf, nm, cJSON_CreateString(name));
-                else
-                    cJSON_AddStringToObject(nf, "name", name);
-                cJSON_AddItemToArray(f, nf);
-                cat = "unknown factor";
-            }
-            break;
-        }
-        case 4: /* unknown kind */
-            if ((it = cJSON_GetObjectItemCaseSensitive(s, "kind"))) {
-                snprintf(name, sizeof name, "kind%u", (unsigned)s_below(100000));
-                cJSON_ReplaceItemViaPointer(s, it, cJSON_CreateString(name));
-                cat = "unknown kind";
-            }
-            break;
-        case 5: /* unknown model */
-            if ((it = cJSON_GetObjectItemCaseSensitive(s, "model"))) {
-                snprintf(name, sizeof name, "model%u", (unsigned)s_below(100000));
-                cJSON_ReplaceItemViaPointer(s, it, cJSON_CreateString(name));
-                cat = "unknown model";
-            }
-            break;
-        case 6: { /* more factors than the array has columns: an L4 with many */
-            cJSON *f = s_find(s, "factors");
-            if (f && cJSON_IsArray(f) && f->child) {
-                cJSON_DeleteItemFromObjectCaseSensitive(s, "kind");
-                cJSON_AddStringToObject(s, "kind", "oa");
-                cJSON_DeleteItemFromObjectCaseSensitive(s, "array");
-                cJSON_AddStringToObject(s, "array", "L4");
-                size_t extra = 4 + s_below(60);
-                for (size_t i = 0; i < extra; i++)
-                    cJSON_AddItemToArray(f, cJSON_Duplicate(f->child, 1));
-                cat = "more factors than columns";
-            }
-            break;
-        }
-        case 7: /* spec not an object / empty */
-            cJSON_Delete(s);
-            s = s_below(2) ? cJSON_CreateObject() : cJSON_CreateArray();
-            cat = "empty spec";
-            break;
-        default: /* factors of the wrong shape */
-            if ((it = s_find(s, "factors"))) {
-                cJSON *p = s;
-                cJSON_DeleteItemFromObjectCaseSensitive(p, "factors");
-                cJSON_AddItemToObject(p, "factors", s_below(2) ? cJSON_CreateString("all")
-                                                               : cJSON_CreateNumber(-3));
-                cat = "factors not a list";
-            }
-            break;
-        }
-    }
-    if (!cat) {
-        cJSON_Delete(s);
-        s = cJSON_CreateObject();
-        cat = "empty spec";
-    }
-    cJSON_AddNumberToObject(msg, "v", 1);
-    cJSON_AddStringToObject(msg, "type", "submit");
-    cJSON_AddItemToObject(msg, "spec", s);
-    txt = cJSON_PrintUnformatted(msg);
-    s_puts(out, txt ? txt : "{}");
-    cJSON_free(txt);
-    cJSON_Delete(msg);
-    return cat;
-}
-
-/* A well-formed result for a job the peer never got (forged). */
-static void s_forged(s_buf *out)
-{
-    char b[512];
     proto_msg m;
     char *enc = NULL, err[TS_ERRLEN];
-    size_t el = 0;
+    void *dd = NULL;
+    size_t el = 0, dl = 0;
+    int reject = hg_below(4) == 0;
 
     out->len = 0;
-    proto_msg_init(&m, PROTO_RESULT);
-    m.study = 1 + s_below(5);
-    m.job = 1 + s_below(1000);
-    if (proto_rows_alloc(&m.rows, 4, 0, 2, 0) == 0) {
-        uint64_t r0 = s_below(1000);
+    *data = NULL;
+    *dlen = 0;
+    proto_msg_init(&m, reject ? PROTO_REJECT : PROTO_RESULT);
+    m.study = 1 + hg_below(5);
+    m.job = 1 + hg_below(1000);
+    if (reject) {
+        snprintf(m.code, sizeof m.code, "%s", hg_below(2) ? "bad_spec" : "unknown_spec");
+        snprintf(m.message, sizeof m.message, "forged");
+    } else if (proto_rows_alloc(&m.rows, 4, 0, 2, 0) == 0) {
+        uint64_t r0 = hg_below(1000);
+        int nan = hg_below(2);
         for (size_t i = 0; i < 4; i++)
             m.rows.row[i] = r0 + i;
         proto_rows_set_out_name(&m.rows, 0, "lat");
         proto_rows_set_out_name(&m.rows, 1, "lon");
         for (size_t i = 0; i < 8; i++)
-            m.rows.out[i] = 999.0;
-        if (proto_encode(&m, &enc, &el, err, sizeof err) == 0)
-            s_put(out, enc, el);
+            m.rows.out[i] = nan && i % 3 == 0 ? NAN : 999.0;
+        if (hg_below(3) == 0)
+            proto_rows_set_failure(&m.rows, 2, "timeout", "forged");
+    }
+    if (proto_encode_msg(&m, &enc, &el, &dd, &dl, err, sizeof err) == 0) {
+        hg_put(out, enc, el);
+        *data = dd;
+        *dlen = dl;
     }
     free(enc);
     proto_msg_clear(&m);
-    if (!out->len) {
-        snprintf(b, sizeof b, "{\"v\":2,\"type\":\"heartbeat\"}");
-        s_puts(out, b);
+    if (!out->len)
+        hg_puts(out, "{\"v\":3,\"type\":\"heartbeat\"}");
+}
+
+/* Damage to a frame's data frames (f holds a valid header and, for a
+ * result, its data frame d[dl]). */
+static void s_frame_damage(s_frame *f, const unsigned char *d, size_t dl, int result)
+{
+    size_t cap = dl + 64;
+    f->data = calloc(cap, 1);
+    if (!f->data)
+        exit(1);
+    memcpy(f->data, d, dl);
+    f->dlen = dl;
+    f->ndata = 1;
+    if (!result) { /* a data frame after a message that has none */
+        f->dlen = 1 + hg_below(48);
+        for (size_t i = 0; i < f->dlen; i++)
+            f->data[i] = (unsigned char)hg_below(256);
+        return;
+    }
+    switch (hg_below(7)) {
+    case 0: f->ndata = 0; break;                       /* no data frame */
+    case 1: f->ndata = 2; break;                       /* two */
+    case 2: f->dlen = hg_below(dl); break;             /* short */
+    case 3: f->dlen = dl + 1 + hg_below(63); break;    /* long */
+    case 4: {                                          /* an infinity */
+        double inf = hg_below(2) ? INFINITY : -INFINITY;
+        memcpy(f->data + 8 * hg_below(6), &inf, sizeof inf);
+        break;
+    }
+    case 5: f->data[48 + hg_below(3)] = (unsigned char)(2 + hg_below(254)); break;
+    default: memset(f->data + 48, 0, 3); break;       /* statuses, no failure */
     }
 }
 
@@ -539,7 +201,7 @@ typedef struct {
     size_t regenerated; /* mutations proto_decode accepted, thrown away */
 } s_set;
 
-static void s_add(s_set *s, const char *p, size_t len)
+static s_frame *s_add(s_set *s, const char *p, size_t len)
 {
     if (s->n == s->cap) {
         s->cap = s->cap ? s->cap * 2 : 1024;
@@ -552,20 +214,23 @@ static void s_add(s_set *s, const char *p, size_t len)
         exit(1);
     memcpy(s->f[s->n].buf, p, len);
     s->f[s->n].len = len;
-    s->n++;
+    s->f[s->n].data = NULL;
+    s->f[s->n].dlen = 0;
+    s->f[s->n].ndata = 0;
+    return &s->f[s->n++];
 }
 
 static char *s_read_file(const char *path, size_t *len)
 {
     FILE *f = fopen(path, "rb");
-    s_buf b = { 0 };
+    hg_buf b = { 0 };
     char chunk[65536];
     size_t r;
 
     if (!f)
         return NULL;
     while ((r = fread(chunk, 1, sizeof chunk, f)) > 0)
-        s_put(&b, chunk, r);
+        hg_put(&b, chunk, r);
     fclose(f);
     *len = b.len;
     return b.p ? b.p : strdup("");
@@ -578,7 +243,7 @@ static size_t s_build(int client, size_t per_type, const cJSON *spec, s_set **se
     size_t nt = client ? sizeof s_client_tmpl / sizeof *tm : sizeof s_worker_tmpl / sizeof *tm;
     int from = client ? PROTO_FROM_CLIENT : PROTO_FROM_WORKER;
     s_set *sets = calloc(nt + 1, sizeof *sets);
-    s_buf b = { 0 };
+    hg_buf b = { 0 };
     char err[TS_ERRLEN];
     char *submit_tmpl = NULL;
 
@@ -592,19 +257,27 @@ static size_t s_build(int client, size_t per_type, const cJSON *spec, s_set **se
     }
     for (size_t t = 0; t < nt; t++) {
         const char *tmpl = tm[t].tmpl ? tm[t].tmpl : submit_tmpl;
-        int foreign = client ? t >= 6 : t >= 4; /* a type this side may not send */
+        int foreign = client ? t >= 6 : t >= 5; /* a type this side may not send */
+        int result = !client && strcmp(tm[t].type, "result") == 0;
+        unsigned char rd[64];
+        size_t rdl = s_result_data(rd);
         sets[t].type = tm[t].type;
         if (foreign) {
             /* the valid frame itself must be refused, then mutations */
             s_add(&sets[t], tmpl, strlen(tmpl));
         }
+        if (!client && !foreign && !result) {
+            /* the valid frame with a data frame it may not have */
+            s_frame *f = s_add(&sets[t], tmpl, strlen(tmpl));
+            s_frame_damage(f, rd, rdl, 0);
+        }
         while (sets[t].n < per_type) {
             proto_msg m;
             int rc;
-            if (client && t == 0 && spec && s_below(3) == 0) {
+            if (client && t == 0 && spec && hg_below(3) == 0) {
                 /* passes the protocol; the study parser (default limits) must
                  * refuse it, or it is regenerated */
-                s_absurd(spec, &b);
+                hg_absurd(spec, &b);
                 if (s_study_accepts(b.p, b.len)) {
                     sets[t].regenerated++;
                     continue;
@@ -612,19 +285,44 @@ static size_t s_build(int client, size_t per_type, const cJSON *spec, s_set **se
                 s_add(&sets[t], b.p, b.len);
                 continue;
             }
-            if (!client && t == 1 && s_below(5) == 0) {
-                s_forged(&b); /* well formed, but for a job this peer never got */
-                s_add(&sets[t], b.p, b.len);
+            if (result && hg_below(5) == 0) {
+                /* well formed, but for a job this peer never got */
+                unsigned char *fd;
+                size_t fdl;
+                s_forged(&b, &fd, &fdl);
+                s_frame *f = s_add(&sets[t], b.p, b.len);
+                f->data = fd;
+                f->dlen = fdl;
+                f->ndata = fd != NULL;
                 continue;
             }
-            s_mutate(tmpl, &b);
-            rc = proto_decode(b.p ? b.p : "", b.len, from, NULL, &m, err, sizeof err);
+            s_frame tf = { 0 };
+            if (result && hg_below(3) == 0) {
+                /* the header intact, its data frame damaged */
+                b.len = 0;
+                hg_puts(&b, tmpl);
+                s_frame_damage(&tf, rd, rdl, 1);
+            } else {
+                hg_mutate(tmpl, &b);
+                if (result) {
+                    tf.data = malloc(rdl);
+                    memcpy(tf.data, rd, rdl);
+                    tf.dlen = rdl;
+                    tf.ndata = 1;
+                }
+            }
+            rc = proto_decode_msg(b.p ? b.p : "", b.len, tf.data, tf.dlen, tf.ndata, from, NULL,
+                                  &m, err, sizeof err);
             proto_msg_clear(&m);
             if (rc == 0 && !foreign) {
                 sets[t].regenerated++;
+                free(tf.data);
                 continue;
             }
-            s_add(&sets[t], b.p ? b.p : "", b.len);
+            s_frame *f = s_add(&sets[t], b.p ? b.p : "", b.len);
+            f->data = tf.data;
+            f->dlen = tf.dlen;
+            f->ndata = tf.ndata;
         }
     }
     free(b.p);
@@ -734,7 +432,7 @@ static int s_fire_client(void *ctx, const char *ep, s_set *sets, size_t nt, int 
     {
         /* too many frames: answered */
         for (int k = 0; k < 10; k++) {
-            const char *p = "{\"v\":2,\"type\":\"ping\"}";
+            const char *p = "{\"v\":3,\"type\":\"ping\"}";
             for (int i = 0; i < 5; i++)
                 zmq_send(d, p, strlen(p), i < 4 ? ZMQ_SNDMORE : 0);
             int r = s_recv_reply(d, timeout_ms);
@@ -754,30 +452,30 @@ static int s_fire_client(void *ctx, const char *ep, s_set *sets, size_t nt, int 
          * connection when over max_msg_bytes */
         for (int k = 0; k < 2; k++) {
             size_t sz = k == 0 ? (50u << 20) : (100u << 20);
-            s_buf b = { 0 };
+            hg_buf b = { 0 };
             void *d2 = s_dealer(ctx, ep);
             if (k == 0) {
                 char *sp = spec ? cJSON_PrintUnformatted(spec) : strdup("{}");
-                s_puts(&b, "{\"v\":2,\"type\":\"submit\",\"spec\":");
+                hg_puts(&b, "{\"v\":3,\"type\":\"submit\",\"spec\":");
                 /* pad inside the spec: {"pad":"xxxx...",<spec members>} */
-                s_puts(&b, "{\"pad\":\"");
+                hg_puts(&b, "{\"pad\":\"");
                 char *pad = malloc(sz);
                 memset(pad, 'x', sz);
-                s_put(&b, pad, sz);
+                hg_put(&b, pad, sz);
                 free(pad);
-                s_puts(&b, "\"");
+                hg_puts(&b, "\"");
                 if (sp && strlen(sp) > 2) {
-                    s_puts(&b, ",");
-                    s_put(&b, sp + 1, strlen(sp) - 1);
+                    hg_puts(&b, ",");
+                    hg_put(&b, sp + 1, strlen(sp) - 1);
                 } else {
-                    s_puts(&b, "}");
+                    hg_puts(&b, "}");
                 }
-                s_puts(&b, "}");
+                hg_puts(&b, "}");
                 cJSON_free(sp);
             } else {
                 char *pad = malloc(sz);
                 memset(pad, '[', sz);
-                s_put(&b, pad, sz);
+                hg_put(&b, pad, sz);
                 free(pad);
             }
             double t0 = s_now();
@@ -811,7 +509,10 @@ static int s_fire_worker(void *ctx, const char *ep, s_set *sets, size_t nt, int 
     for (size_t t = 0; t < nt; t++) {
         void *d = s_dealer(ctx, ep); /* a fresh peer per type */
         for (size_t i = 0; i < sets[t].n; i++) {
-            zmq_send(d, sets[t].f[i].buf, sets[t].f[i].len, 0);
+            const s_frame *f = &sets[t].f[i];
+            zmq_send(d, f->buf, f->len, f->ndata ? ZMQ_SNDMORE : 0);
+            for (int k = 0; k < f->ndata; k++)
+                zmq_send(d, f->data, f->dlen, k + 1 < f->ndata ? ZMQ_SNDMORE : 0);
             sent++;
             if ((i & 255) == 0) {
                 int r;
@@ -829,7 +530,7 @@ static int s_fire_worker(void *ctx, const char *ep, s_set *sets, size_t nt, int 
     }
     {
         void *d = s_dealer(ctx, ep);
-        const char *p = "{\"v\":2,\"type\":\"heartbeat\"}";
+        const char *p = "{\"v\":3,\"type\":\"heartbeat\"}";
         for (int k = 0; k < 10; k++)
             for (int i = 0; i < 5; i++)
                 zmq_send(d, p, strlen(p), i < 4 ? ZMQ_SNDMORE : 0);
@@ -878,7 +579,7 @@ int main(int argc, char **argv)
         else if (!strcmp(argv[i], "--per-type") && i + 1 < argc)
             per_type = strtoul(argv[++i], NULL, 10);
         else if (!strcmp(argv[i], "--seed") && i + 1 < argc)
-            s_rng = strtoull(argv[++i], NULL, 10) * 2654435761ULL + 1;
+            hg_rng = strtoull(argv[++i], NULL, 10) * 2654435761ULL + 1;
         else if (!strcmp(argv[i], "--spec") && i + 1 < argc)
             spec_path = argv[++i];
         else if (!strcmp(argv[i], "--endpoint") && i + 1 < argc)
@@ -932,6 +633,14 @@ int main(int argc, char **argv)
                     fwrite(sets[t].f[i].buf, 1, sets[t].f[i].len, f);
                     fclose(f);
                 }
+                if (sets[t].f[i].ndata) {
+                    snprintf(path, sizeof path, "%s/%s-%s-%06zu.data", dir, side, sets[t].type, i);
+                    if ((f = fopen(path, "wb"))) {
+                        for (int k = 0; k < sets[t].f[i].ndata; k++)
+                            fwrite(sets[t].f[i].data, 1, sets[t].f[i].dlen, f);
+                        fclose(f);
+                    }
+                }
             }
         printf("hostile %s: %zu frames in %s\n", side, total, dir);
     } else if (!strcmp(mode, "fire") && ep) {
@@ -944,11 +653,14 @@ int main(int argc, char **argv)
         rc = 2;
     }
     for (size_t t = 0; t < nt; t++) {
-        for (size_t i = 0; i < sets[t].n; i++)
+        for (size_t i = 0; i < sets[t].n; i++) {
             free(sets[t].f[i].buf);
+            free(sets[t].f[i].data);
+        }
         free(sets[t].f);
     }
     free(sets);
     cJSON_Delete(spec);
     return rc;
 }
+

@@ -15,6 +15,21 @@
  *   rogue nan --endpoint EP [--seconds T]
  *       a worker whose results (every job's) have NaN in the first
  *       output of every row although the status says normal
+ *   rogue frames --endpoint EP [--seconds T]
+ *       a worker (ready, capacity 1) that breaks the rules of the result's
+ *       data frame and of leases, one violation per job, saying ready
+ *       again whenever the broker drops it: a result without its data
+ *       frame, with two data frames, a data frame 8 bytes short, 8 bytes
+ *       long, with an infinite output, with a status byte naming no
+ *       status; a result with a row outside its lease (then the true one),
+ *       a reject for a job it was never given (then the true result), and
+ *       "unknown_spec" for a job sent without the spec (the broker must
+ *       send the spec with the next job: "spec sent again with job N");
+ *       then it flies honestly until no job came for T seconds. Prints
+ *       "violation K: WHAT" as it goes.
+ *   rogue rejecter --endpoint EP [--seconds T]
+ *       a worker that rejects every job ("bad_spec": it cannot parse the
+ *       spec); prints "jobs N" at the end
  *   rogue mute --endpoint EP --seconds T
  *       a worker that says ready (capacity 2) and heartbeats, takes jobs
  *       and never answers one; prints "jobs N" at the end
@@ -27,10 +42,12 @@
  *
  * --key FILE and --broker-key FILE make the connections CURVE clients. */
 #include "base/err.h"
+#include "core/study.h"
 #include "proto/curve.h"
 #include "model/model.h"
 #include "model/registry.h"
 #include "proto/proto.h"
+#include "worker/wjob.h"
 
 #include <errno.h>
 #include <inttypes.h>
@@ -68,18 +85,36 @@ static void *s_dealer(void *ctx, const char *ep)
     return s;
 }
 
-static int s_send(void *s, const proto_msg *m)
+/* Send m; a result as its header and data frame, the data frame resized
+ * by dsize bytes (0: as encoded), ndata data frames (1 normally). */
+static int s_send_as(void *s, const proto_msg *m, long dsize, int ndata)
 {
     char *buf;
-    size_t len;
+    void *data = NULL;
+    size_t len, dlen = 0;
     char err[TS_ERRLEN];
-    if (proto_encode(m, &buf, &len, err, sizeof err)) {
+    if (proto_encode_msg(m, &buf, &len, &data, &dlen, err, sizeof err)) {
         fprintf(stderr, "rogue: encoding: %s\n", err);
         exit(2);
     }
-    int rc = zmq_send(s, buf, len, 0);
+    if (!data)
+        ndata = 0;
+    int rc = zmq_send(s, buf, len, ndata ? ZMQ_SNDMORE : 0);
+    size_t dl = (size_t)((long)dlen + dsize);
+    unsigned char *d2 = calloc(dl + 1, 1);
+    if (d2 && data)
+        memcpy(d2, data, dl < dlen ? dl : dlen);
+    for (int k = 0; rc >= 0 && k < ndata; k++)
+        rc = zmq_send(s, d2, dl, k + 1 < ndata ? ZMQ_SNDMORE : 0);
+    free(d2);
     free(buf);
+    free(data);
     return rc < 0 ? -1 : 0;
+}
+
+static int s_send(void *s, const proto_msg *m)
+{
+    return s_send_as(s, m, 0, 1);
 }
 
 /* Receive one message within ms; 1 got it, 0 none. */
@@ -124,6 +159,7 @@ static void s_ready(void *s, uint32_t capacity)
     }
     m.nmodels = nm;
     m.models = models;
+    snprintf(m.generator, sizeof m.generator, "%s", study_generator());
     s_send(s, &m);
     m.models = NULL; /* not ours to free */
     m.nmodels = 0;
@@ -138,9 +174,11 @@ static void s_simple(void *s, proto_type t)
     proto_msg_clear(&m);
 }
 
-/* A result for rows[n] of a model's outputs (NULL outputs: 1e308 / NaN). */
-static void s_result(void *s, uint64_t job, uint64_t study, const model_t *md,
-                     const uint64_t *rows, size_t n, const double *out, const int *status)
+/* A result for rows[n] of a model's outputs (NULL outputs: 1e308 / NaN),
+ * as s_send_as sends it. */
+static void s_result_as(void *s, uint64_t job, uint64_t study, const model_t *md,
+                        const uint64_t *rows, size_t n, const double *out, const int *status,
+                        long dsize, int ndata)
 {
     proto_msg m;
     proto_msg_init(&m, PROTO_RESULT);
@@ -162,19 +200,52 @@ static void s_result(void *s, uint64_t job, uint64_t study, const model_t *md,
             proto_rows_set_failure(&m.rows, i, sn, reason);
         }
     }
-    s_send(s, &m);
+    s_send_as(s, &m, dsize, ndata);
     proto_msg_clear(&m);
 }
 
-/* Fly a job the way tsimoa-worker does (inputs in the model's order). */
-static void s_fly(const proto_msg *job, const model_t *md, double **out, int **status)
+static void s_result(void *s, uint64_t job, uint64_t study, const model_t *md,
+                     const uint64_t *rows, size_t n, const double *out, const int *status)
+{
+    s_result_as(s, job, study, md, rows, n, out, status, 0, 1);
+}
+
+static wspecs *s_specs; /* the specs the broker sent this peer */
+
+/* Fly a job the way tsimoa-worker does: its rows generated from the spec
+ * (worker/wjob.h), flown by the model; *md is the study's model. */
+static void s_fly(const proto_msg *job, const model_t **md, double **out, int **status)
 {
     size_t n = job->rows.n;
-    *out = calloc(n * md->noutputs + 1, sizeof **out);
-    *status = calloc(n + 1, sizeof **status);
-    if (!*out || !*status)
+    study_t *st = NULL;
+    char code[32], msg[512];
+    if (!s_specs && !(s_specs = wspecs_new()))
         exit(2);
-    model_run_batch(md, n, job->rows.in, *out, *status);
+    if (wspecs_get(s_specs, job, &st, code, sizeof code, msg, sizeof msg)) {
+        fprintf(stderr, "rogue: job %" PRIu64 ": %s: %s\n", job->job, code, msg);
+        exit(2);
+    }
+    *md = study_model(st);
+    double *in = malloc((n * (*md)->nparams + 1) * sizeof *in);
+    *out = calloc(n * (*md)->noutputs + 1, sizeof **out);
+    *status = calloc(n + 1, sizeof **status);
+    if (!in || !*out || !*status || wjob_inputs(st, job->rows.row, n, in, msg, sizeof msg))
+        exit(2);
+    model_run_batch(*md, n, in, *out, *status);
+    free(in);
+}
+
+static void s_reject(void *s, const proto_msg *job, uint64_t jobid, const char *code,
+                     const char *why)
+{
+    proto_msg m;
+    proto_msg_init(&m, PROTO_REJECT);
+    m.job = jobid;
+    m.study = job->study;
+    snprintf(m.code, sizeof m.code, "%s", code);
+    snprintf(m.message, sizeof m.message, "%s", why);
+    s_send(s, &m);
+    proto_msg_clear(&m);
 }
 
 static int s_forge(void *ctx, const char *ep, uint64_t study, size_t rows, int repeat)
@@ -227,12 +298,10 @@ static int s_worker(void *ctx, const char *ep, double seconds, int lies)
         }
         jobs++;
         last_job = s_now();
-        const model_t *md = model_find(m.model);
-        if (!md)
-            exit(2);
+        const model_t *md = NULL;
         double *out;
         int *status;
-        s_fly(&m, md, &out, &status);
+        s_fly(&m, &md, &out, &status);
         size_t n = m.rows.n;
         if (first && lies == 1) {
             /* a row the job does not have: the one after its last */
@@ -265,6 +334,190 @@ static int s_worker(void *ctx, const char *ep, double seconds, int lies)
     printf("jobs %d\n", jobs);
     /* say goodbye, as a worker that stops does: the broker forgets this
      * peer at once instead of offering the next study's jobs to it */
+    s_simple(s, PROTO_DISCONNECT);
+    zmq_close(s);
+    return 0;
+}
+
+/* frames: see the header. */
+static int s_frames(void *ctx, const char *ep, double seconds)
+{
+    static const char *const what[] = {
+        "a result without its data frame", "a result with two data frames",
+        "a data frame 8 bytes short", "a data frame 8 bytes long", "an infinite output",
+        "a status byte naming no status", "a row outside the lease",
+        "a reject for a job it was never given", "unknown_spec for a job sent without its spec"};
+    const int nv = (int)(sizeof what / sizeof *what);
+    void *s = s_dealer(ctx, ep);
+    s_ready(s, 1);
+    double last_job = s_now(), last_hb = s_now();
+    int v = 0, jobs = 0, wait_spec = 0;
+    while (s_now() - last_job < seconds) {
+        proto_msg m;
+        if (s_now() - last_hb > 0.3) {
+            s_simple(s, PROTO_HEARTBEAT);
+            last_hb = s_now();
+        }
+        if (!s_recv(s, 100, &m))
+            continue;
+        if (m.type == PROTO_DISCONNECT) {
+            printf("disconnect: %s\n", m.message);
+            s_ready(s, 1); /* as a restarted worker would */
+            proto_msg_clear(&m);
+            continue;
+        }
+        if (m.type != PROTO_JOB) {
+            proto_msg_clear(&m);
+            continue;
+        }
+        jobs++;
+        last_job = s_now();
+        if (wait_spec) {
+            printf("spec %s with job %" PRIu64 "\n", m.spec_text ? "sent again" : "NOT sent",
+                   m.job);
+            wait_spec = 0;
+        }
+        if (v == 8 && m.spec_text) {
+            /* keep it (as a worker would), then say it is gone at the next job */
+            const model_t *md = NULL;
+            double *out;
+            int *status;
+            s_fly(&m, &md, &out, &status);
+            s_result(s, m.job, m.study, md, m.rows.row, m.rows.n, out, status);
+            free(out);
+            free(status);
+            proto_msg_clear(&m);
+            continue;
+        }
+        if (v < nv)
+            printf("violation %d: %s\n", v, what[v]);
+        if (v == 8) {
+            s_reject(s, &m, m.job, "unknown_spec", "rogue: forgot the spec");
+            wait_spec = 1;
+            v++;
+            proto_msg_clear(&m);
+            continue;
+        }
+        const model_t *md = NULL;
+        double *out;
+        int *status;
+        s_fly(&m, &md, &out, &status);
+        size_t n = m.rows.n, no = md->noutputs;
+        int honest = 1;
+        switch (v < nv ? v : -1) {
+        case 0: s_result_as(s, m.job, m.study, md, m.rows.row, n, out, status, 0, 0); honest = 0; break;
+        case 1: s_result_as(s, m.job, m.study, md, m.rows.row, n, out, status, 0, 2); honest = 0; break;
+        case 2: s_result_as(s, m.job, m.study, md, m.rows.row, n, out, status, -8, 1); honest = 0; break;
+        case 3: s_result_as(s, m.job, m.study, md, m.rows.row, n, out, status, 8, 1); honest = 0; break;
+        case 4: {
+            /* past the encoder's check: the bytes of +Inf written in the frame */
+            proto_msg r;
+            proto_msg_init(&r, PROTO_RESULT);
+            r.job = m.job;
+            r.study = m.study;
+            if (proto_rows_alloc(&r.rows, n, 0, no, 0))
+                exit(2);
+            for (size_t j = 0; j < no; j++)
+                proto_rows_set_out_name(&r.rows, j, md->outputs[j].name);
+            memcpy(r.rows.row, m.rows.row, n * sizeof *r.rows.row);
+            memcpy(r.rows.out, out, n * no * sizeof *out);
+            char *hb;
+            void *data;
+            size_t hl, dl;
+            char err[TS_ERRLEN];
+            if (proto_encode_msg(&r, &hb, &hl, &data, &dl, err, sizeof err))
+                exit(2);
+            double inf = INFINITY;
+            memcpy(data, &inf, sizeof inf);
+            zmq_send(s, hb, hl, ZMQ_SNDMORE);
+            zmq_send(s, data, dl, 0);
+            free(hb);
+            free(data);
+            proto_msg_clear(&r);
+            honest = 0;
+            break;
+        }
+        case 5: {
+            /* one failed row, its status byte naming status 2 of 1 */
+            proto_msg r;
+            proto_msg_init(&r, PROTO_RESULT);
+            r.job = m.job;
+            r.study = m.study;
+            if (proto_rows_alloc(&r.rows, n, 0, no, 0))
+                exit(2);
+            for (size_t j = 0; j < no; j++)
+                proto_rows_set_out_name(&r.rows, j, md->outputs[j].name);
+            memcpy(r.rows.row, m.rows.row, n * sizeof *r.rows.row);
+            memcpy(r.rows.out, out, n * no * sizeof *out);
+            proto_rows_set_failure(&r.rows, 0, "timeout", "rogue");
+            char *hb;
+            void *data;
+            size_t hl, dl;
+            char err[TS_ERRLEN];
+            if (proto_encode_msg(&r, &hb, &hl, &data, &dl, err, sizeof err))
+                exit(2);
+            ((unsigned char *)data)[n * no * 8] = 2;
+            zmq_send(s, hb, hl, ZMQ_SNDMORE);
+            zmq_send(s, data, dl, 0);
+            free(hb);
+            free(data);
+            proto_msg_clear(&r);
+            honest = 0;
+            break;
+        }
+        case 6: {
+            uint64_t *more = malloc((n + 1) * sizeof *more);
+            double *o2 = calloc((n + 1) * no, sizeof *o2);
+            memcpy(more, m.rows.row, n * sizeof *more);
+            more[n] = m.rows.row[n - 1] + 1;
+            memcpy(o2, out, n * no * sizeof *o2);
+            s_result(s, m.job, m.study, md, more, n + 1, o2, NULL);
+            free(more);
+            free(o2);
+            break;
+        }
+        case 7:
+            s_reject(s, &m, m.job + 1000, "bad_spec", "rogue: a job it was never given");
+            break;
+        default:
+            break;
+        }
+        if (honest)
+            s_result(s, m.job, m.study, md, m.rows.row, n, out, status);
+        v++;
+        free(out);
+        free(status);
+        proto_msg_clear(&m);
+    }
+    printf("jobs %d\n", jobs);
+    s_simple(s, PROTO_DISCONNECT);
+    zmq_close(s);
+    return 0;
+}
+
+/* rejecter: see the header. */
+static int s_rejecter(void *ctx, const char *ep, double seconds)
+{
+    void *s = s_dealer(ctx, ep);
+    s_ready(s, 2);
+    double last_job = s_now(), last_hb = s_now();
+    int jobs = 0;
+    while (s_now() - last_job < seconds) {
+        proto_msg m;
+        if (s_now() - last_hb > 0.3) {
+            s_simple(s, PROTO_HEARTBEAT);
+            last_hb = s_now();
+        }
+        if (!s_recv(s, 100, &m))
+            continue;
+        if (m.type == PROTO_JOB) {
+            jobs++;
+            last_job = s_now();
+            s_reject(s, &m, m.job, "bad_spec", "rogue: this worker parses no spec");
+        }
+        proto_msg_clear(&m);
+    }
+    printf("jobs %d\n", jobs);
     s_simple(s, PROTO_DISCONNECT);
     zmq_close(s);
     return 0;
@@ -392,7 +645,7 @@ int main(int argc, char **argv)
         }
     }
     if (!ep) {
-        fprintf(stderr, "usage: rogue forge|liar|nan|mute|hoard|idle --endpoint EP [options] "
+        fprintf(stderr, "usage: rogue forge|liar|nan|frames|rejecter|mute|hoard|idle --endpoint EP [options] "
                         "(see tests/tools/rogue.c)\n");
         return 2;
     }
@@ -405,6 +658,10 @@ int main(int argc, char **argv)
         rc = s_worker(ctx, ep, seconds, 1);
     else if (!strcmp(mode, "nan"))
         rc = s_worker(ctx, ep, seconds, 2);
+    else if (!strcmp(mode, "frames"))
+        rc = s_frames(ctx, ep, seconds);
+    else if (!strcmp(mode, "rejecter"))
+        rc = s_rejecter(ctx, ep, seconds);
     else if (!strcmp(mode, "mute"))
         rc = s_mute(ctx, ep, seconds);
     else if (!strcmp(mode, "hoard"))
@@ -413,6 +670,7 @@ int main(int argc, char **argv)
         rc = s_idle(ctx, ep, count, seconds);
     else
         fprintf(stderr, "rogue: unknown mode %s\n", mode);
+    wspecs_free(&s_specs);
     zmq_ctx_term(ctx);
     return rc;
 }

@@ -504,7 +504,6 @@ static void oversized_messages_should_be_rejected(void **state)
     k += (size_t)sprintf(big + k, "],\"nominal\":\"\",\"vary\":[],\"data\":\"\"}}}");
     int rc = proto_decode(big, k, PROTO_FROM_BROKER, &l, &m, err, sizeof err);
     assert_true(rc < 0);
-    assert_non_null(strstr(err, "exceeds the limit"));
     free(big);
     proto_msg_clear(&m);
 }

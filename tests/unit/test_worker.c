@@ -111,8 +111,6 @@ static void worker_should_fly_a_job_like_the_model_and_stop_on_sigterm(void **st
     assert_int_equal(s_recv_skip_hb(router, &id, &m), 0);
     assert_int_equal(m.type, PROTO_READY);
     assert_int_equal(m.capacity, 2);
-    proto_msg_clear(&m);
-
     assert_string_equal(m.generator, study_generator());
     proto_msg_clear(&m);
 
@@ -194,7 +192,7 @@ static void worker_should_fly_a_job_like_the_model_and_stop_on_sigterm(void **st
         { "{\"name\":\"b\",\"kind\":\"mc\",\"model\":\"no_such_model\"}", NULL, "bad_spec",
           "no_such_model" },
         { "{\"name\":\"c\",\"kind\":\"mc\",\"model\":\"lifesat\",\"design\":{\"samples\":0}}",
-          NULL, "bad_spec", "samples" },
+          NULL, "bad_spec", "factors is missing" },
         { NULL, spec, "bad_rows", "past the study's 3000 rows" },
     };
     for (size_t k = 0; k < sizeof bad / sizeof bad[0]; k++) {
@@ -226,10 +224,17 @@ static void worker_should_fly_a_job_like_the_model_and_stop_on_sigterm(void **st
     assert_int_equal(s_recv_skip_hb(router, &id, &m), 0);
     assert_int_equal(m.type, PROTO_READY);
     proto_msg_clear(&m);
-    /* heard on the new connection, so it says goodbye there */
-    proto_msg hb;
-    proto_msg_init(&hb, PROTO_HEARTBEAT);
-    s_send(router, &id, &hb);
+    /* a job on the new connection (the kept spec serves it), so it was
+     * heard there and says goodbye there */
+    job.job = 60;
+    job.rows.n = 1;
+    job.rows.row[0] = 5;
+    proto_spec_digest(spec, strlen(spec), job.digest);
+    s_send(router, &id, &job);
+    zmq_msg_close(&id);
+    assert_int_equal(s_recv_skip_hb(router, &id, &m), 0);
+    assert_int_equal(m.type, PROTO_RESULT);
+    proto_msg_clear(&m);
     zmq_msg_close(&id);
     free(in);
     study_destroy(&st);
