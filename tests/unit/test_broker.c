@@ -4,7 +4,9 @@
  * answer "unknown"; malformed, oversized and mis-framed client messages get
  * an error saying what was wrong while a study keeps running; results are
  * recorded once (duplicates and late results ignored); a malformed or
- * silent worker loses its jobs to another; cancel; limits. */
+ * silent worker loses its jobs to another, and so does one that rejects
+ * a job; a spec goes with a worker's first job of it (and again when the
+ * worker says it lost it); cancel; limits. */
 #include <setjmp.h>
 #include <stdarg.h>
 #include <stddef.h>
@@ -496,6 +498,73 @@ static void a_silent_worker_should_lose_its_lease_and_late_results_be_ignored(vo
     zmq_close(c);
 }
 
+static void s_send_reject(void *w, const proto_msg *job, const char *code)
+{
+    proto_msg r;
+    proto_msg_init(&r, PROTO_REJECT);
+    r.job = job->job;
+    r.study = job->study;
+    snprintf(r.code, sizeof r.code, "%s", code);
+    snprintf(r.message, sizeof r.message, "test: %s", code);
+    s_send_msg(w, &r);
+    proto_msg_clear(&r);
+}
+
+/* A worker that cannot fly a study (it rejects its job) gets no more of
+ * its jobs; the rows go to another worker unharmed. A worker that says it
+ * no longer keeps a spec gets it again with the next job. */
+static void a_rejected_job_should_go_to_another_worker_unharmed(void **state)
+{
+    (void)state;
+    void *c = s_dealer(s_cep);
+    uint64_t id = s_submit(c, s_spec50);
+    void *w1 = s_worker(1);
+    proto_msg j1, m;
+    assert_int_equal(s_worker_recv(w1, &j1, 1), 0);
+    assert_int_equal(j1.type, PROTO_JOB);
+    assert_non_null(j1.spec_text); /* the first job of a spec to a worker carries it */
+    s_send_reject(w1, &j1, "bad_spec");
+    /* no more jobs of that study for w1: the next messages are heartbeats */
+    for (int k = 0; k < 3; k++)
+        assert_int_equal(s_worker_recv(w1, &m, 2), -1);
+    assert_int_equal(s_status(c, id).rows_done, 0);
+    zmq_close(w1);
+    void *w2 = s_worker(1);
+    s_fly_until_done(c, id, w2, 0);
+    proto_study st = s_status(c, id);
+    assert_int_equal(st.rows_done, 50);
+    assert_int_equal(st.rows_failed, 0);
+    proto_msg_clear(&j1);
+
+    /* another study: "unknown_spec" for a job sent without the spec
+     * brings the spec with the next job */
+    zmq_close(w2);
+    w1 = s_worker(1);
+    uint64_t id2 = s_submit(c, "{\"name\":\"t20\",\"kind\":\"mc\",\"model\":\"sumsq6\","
+                                "\"design\":{\"samples\":40,\"seed\":6},\"factors\":[{\"name\":"
+                                "\"x1\",\"dist\":\"normal\",\"sigma\":1}]}");
+    assert_int_equal(s_worker_recv(w1, &j1, 1), 0);
+    assert_int_equal(j1.type, PROTO_JOB);
+    assert_true(j1.study == id2 && j1.spec_text);
+    s_answer(w1, &j1, 0);
+    proto_msg_clear(&j1);
+    assert_int_equal(s_worker_recv(w1, &j1, 1), 0);
+    assert_true(j1.study == id2 && !j1.spec_text);
+    s_send_reject(w1, &j1, "unknown_spec");
+    proto_msg_clear(&j1);
+    assert_int_equal(s_worker_recv(w1, &j1, 1), 0);
+    assert_int_equal(j1.type, PROTO_JOB);
+    assert_true(j1.study == id2 && j1.spec_text);
+    s_answer(w1, &j1, 0);
+    proto_msg_clear(&j1);
+    s_fly_until_done(c, id2, w1, 0);
+    st = s_status(c, id2);
+    assert_int_equal(st.rows_done, 40);
+    assert_int_equal(st.rows_failed, 0);
+    zmq_close(w1);
+    zmq_close(c);
+}
+
 static void cancel_should_stop_a_study(void **state)
 {
     (void)state;
@@ -624,6 +693,7 @@ int main(void)
         cmocka_unit_test(results_should_hold_each_row_once_with_its_inputs),
         cmocka_unit_test(a_malformed_worker_should_lose_its_job_to_another),
         cmocka_unit_test(a_silent_worker_should_lose_its_lease_and_late_results_be_ignored),
+        cmocka_unit_test(a_rejected_job_should_go_to_another_worker_unharmed),
         cmocka_unit_test(cancel_should_stop_a_study),
         cmocka_unit_test(a_campaign_should_run_its_children_and_compare_them),
         cmocka_unit_test(a_robust_study_should_verify_and_adjust),
