@@ -499,7 +499,7 @@ static int s_frames(void *ctx, const char *ep, double seconds)
 static int s_rejecter(void *ctx, const char *ep, double seconds)
 {
     void *s = s_dealer(ctx, ep);
-    s_ready(s, 2);
+    s_ready(s, 1);
     double last_job = s_now(), last_hb = s_now();
     int jobs = 0;
     while (s_now() - last_job < seconds) {
