@@ -1,5 +1,6 @@
-/* cmd_plot.c - `tsimoa plot ID --footprint | --scatter X Y | --histogram
- * RESPONSE | --main-effects RESPONSE -o FILE.png|.svg`: fetch a study's rows from the
+/* cmd_plot.c - `tsimoa plot ID KIND -o FILE.png|.svg|.pdf` (footprint,
+ * scatter, histogram, main effects, contour, convergence, Pareto,
+ * residuals, interaction): fetch a study's rows and report from the
  * broker and draw them with gnuplot (client/plot.h).
  *
  * Each kind is one entry of s_kinds: a flag, whether it takes an argument,
@@ -8,6 +9,7 @@
 #include "client/commands.h"
 #include "client/optview.h"
 #include "client/plot.h"
+#include "client/plot_effects.h"
 #include "client/plot_stats.h"
 #include "client/rpc.h"
 #include "base/err.h"
@@ -199,12 +201,20 @@ static int s_histogram(const proto_msg *res, const char *arg, const char *arg2, 
     return rc;
 }
 
+/* Main effects: a robust study's mean, sigma and SN ratios over the
+ * inner array (its report's response tables); an array study's factors
+ * in the study's order with level codes and values (its report's ANOVA)
+ * and the response's level means from the rows; any other study's inputs
+ * that take 2 to MAX_LEVELS values. */
 static int s_main_effects(const proto_msg *res, const char *arg, const char *arg2, const char *out,
                           const char *title, int bins, char *err, size_t errlen)
 {
     (void)arg2;
     (void)bins;
     const proto_rows *r = &res->rows;
+    int found = 0, rc = plot_effects_robust(res->tables, arg, out, title, &found, err, errlen);
+    if (found)
+        return rc;
     int j = s_out_column(r, arg, err, errlen);
     if (j < 0)
         return TS_EINVAL;
@@ -216,7 +226,6 @@ static int s_main_effects(const proto_msg *res, const char *arg, const char *arg
     size_t nf = 0;
     double gsum = 0;
     size_t gn = 0;
-    int rc;
 
     if (!y || !fac || !lev) {
         rc = ts_err(err, errlen, TS_ENOMEM, "out of memory");
@@ -227,17 +236,22 @@ static int s_main_effects(const proto_msg *res, const char *arg, const char *arg
             gsum += y[i];
             gn++;
         }
-    for (size_t c = 0; c < r->nin; c++) {
-        double *levels = lev + nf * MAX_LEVELS * 2, *means = levels + MAX_LEVELS;
+    nf = plot_effects_design(res->tables, r, y, fac, lev, lev + r->nin * MAX_LEVELS, r->nin,
+                             MAX_LEVELS);
+    for (size_t c = 0; nf == 0 && c < r->nin; c++) {
+        double *levels = lev + c * MAX_LEVELS * 2, *means = levels + MAX_LEVELS;
         int nl = plot_level_means(r->in + c, r->nin, y, 1, r->n, MAX_LEVELS, levels, means);
         if (nl <= 0)
             continue; /* constant, absent, or continuous (not a factor) */
-        fac[nf].name = r->in_names[c];
-        fac[nf].nlevels = (size_t)nl;
-        fac[nf].level = levels;
-        fac[nf].mean = means;
-        nf++;
+        fac[c].name = r->in_names[c];
+        fac[c].nlevels = (size_t)nl;
+        fac[c].level = levels;
+        fac[c].mean = means;
     }
+    if (nf == 0) /* the fallback filled fac[c] for factor columns c: close the gaps */
+        for (size_t c = 0; c < r->nin; c++)
+            if (fac[c].nlevels)
+                fac[nf++] = fac[c];
     if (gn == 0) {
         rc = ts_err(err, errlen, TS_EINVAL, "no row of the study has a value of %s", arg);
         goto done;
@@ -421,6 +435,7 @@ static int s_interaction(const proto_msg *res, const char *arg, const char *arg2
     if (ca < 0 || cb < 0)
         return ts_err(err, errlen, TS_EINVAL, "the study has no input '%s'", ca < 0 ? s_xfactor : s_yfactor);
     double *y = s_column(r, j), la[MAX_LEVELS * 2], lb[MAX_LEVELS * 2], sum[MAX_LEVELS * MAX_LEVELS] = { 0 };
+    double lv[MAX_LEVELS];
     double m[MAX_LEVELS * MAX_LEVELS];
     size_t cnt[MAX_LEVELS * MAX_LEVELS] = { 0 };
     int na, nb;
@@ -434,16 +449,19 @@ static int s_interaction(const proto_msg *res, const char *arg, const char *arg2
         return ts_err(err, errlen, TS_EINVAL, "%s and %s must each take 2 to %d values in the study",
                       s_xfactor, s_yfactor, MAX_LEVELS);
     }
+    /* an array study's levels in code order (its report's ANOVA), so the
+     * tics' codes are the study's; else the distinct values, sorted */
+    if ((int)plot_effects_levels(res->tables, s_xfactor, lv, MAX_LEVELS) == na)
+        memcpy(la, lv, (size_t)na * sizeof *la);
+    if ((int)plot_effects_levels(res->tables, s_yfactor, lv, MAX_LEVELS) == nb)
+        memcpy(lb, lv, (size_t)nb * sizeof *lb);
     for (size_t i = 0; i < r->n; i++) {
-        int a = 0, b = 0;
-        if (!isfinite(y[i]))
+        size_t a = plot_effects_code(la, (size_t)na, r->in[i * r->nin + (size_t)ca]);
+        size_t b = plot_effects_code(lb, (size_t)nb, r->in[i * r->nin + (size_t)cb]);
+        if (!isfinite(y[i]) || a == (size_t)na || b == (size_t)nb)
             continue;
-        while (a < na && la[a] != r->in[i * r->nin + (size_t)ca])
-            a++;
-        while (b < nb && lb[b] != r->in[i * r->nin + (size_t)cb])
-            b++;
-        sum[a * nb + b] += y[i];
-        cnt[a * nb + b]++;
+        sum[a * (size_t)nb + b] += y[i];
+        cnt[a * (size_t)nb + b]++;
     }
     for (int k = 0; k < na * nb; k++)
         m[k] = cnt[k] ? sum[k] / (double)cnt[k] : NAN;
@@ -464,7 +482,7 @@ static const s_kind s_kinds[] = {
     { "--footprint", 0, s_footprint, "landing points, the study's impact area and target" },
     { "--scatter", 2, s_scatter, "X Y: two outputs of any model, with the study's requirements and targets" },
     { "--histogram", 1, s_histogram, "RESPONSE: a histogram of an output with its mean" },
-    { "--main-effects", 1, s_main_effects, "RESPONSE: level means of every factor" },
+    { "--main-effects", 1, s_main_effects, "RESPONSE: level means of every factor (robust: of the mean, sigma and each SN ratio)" },
     { "--contour", 1, s_contour, "RESPONSE_STAT --x FACTOR --y FACTOR: filled contours of an exploration" },
     { "--convergence", 0, s_convergence, "deviation function per priority and variables per iteration (optimize)" },
     { "--pareto", 1, s_pareto, "RESPONSE: Pareto chart of the ANOVA contributions (oa)" },
@@ -482,8 +500,10 @@ static void s_usage(FILE *f)
         fprintf(f, "  %-16s %s\n", s_kinds[k].flag, s_kinds[k].help);
     fprintf(f, "\nDraws the study's stored rows with gnuplot (pngcairo for .png, svg for\n"
                "  .svg, pdfcairo for .pdf). RESPONSE is an output name such as latitude, peak_g or\n"
-               "  peak_dynamic_pressure. Main effects take every input that has 2 to %d\n"
-               "  distinct values in the study (its factors). Failed rows are left out.\n"
+               "  peak_dynamic_pressure. Main effects show an oa study's factors in the\n"
+               "  study's order with each level's code and value, a robust study's mean,\n"
+               "  sigma and SN ratios over its control factors (a panel each), any other\n"
+               "  study's inputs with 2 to %d distinct values. Failed rows are left out.\n"
                "  The footprint and scatter plots draw the study's own requirements\n"
                "  (\"requirements\") and targets (\"target\") from its report; a lifesat\n"
                "  study without them shows the report's impact area and target.\n",
