@@ -2,14 +2,18 @@
  * by piece, in process (no sockets): the parts of the end-to-end figure
  * that are not flying.
  *
- * Workload: jobs of NJOB LifeSat rows (all 22 inputs, 9 of them varying,
- * as the broker sends a Monte Carlo job) and their results (9 outputs).
- * Timed per row, median of REPS rounds after a warm-up:
- *   job encode      broker: proto_encode of the job (base64 of the varying
- *                   columns)
- *   job decode      worker: proto_decode back to the dense n x 22 array
- *   result encode   worker: proto_encode of the n x 9 outputs
- *   result decode   broker: proto_decode of the result
+ * Workload: jobs of NJOB rows of a LifeSat Monte Carlo study (the Sec. 4.3
+ * dispersions, bench/specs/mc.json.in: 22 inputs, 9 of them dispersed) and
+ * their results (9 outputs), in protocol version 3. Timed per row,
+ * median of REPS rounds after a warm-up:
+ *   job encode      broker: proto_encode of the job (row ranges and the
+ *                   spec's digest; the spec itself goes once per worker)
+ *   job decode      worker: proto_decode of it, and the rows generated from
+ *                   the kept spec (worker/wjob.h: study_rows), the dense
+ *                   n x 22 array the model flies
+ *   result encode   worker: proto_encode_msg of the n x 9 outputs (the
+ *                   header and the binary data frame)
+ *   result decode   broker: proto_decode_msg of the result
  *   store put       broker: one INSERT per row into a table shaped like the
  *                   store's results (study, row, status, reason, out BLOB;
  *                   WITHOUT ROWID), WAL, synchronous=NORMAL, one commit per
@@ -24,7 +28,9 @@
 #include <stdio.h>
 
 #include "num/heap.h"
+#include "core/study.h"
 #include "proto/proto.h"
+#include "worker/wjob.h"
 #include "model/flight.h"
 #include "model/model.h"
 
@@ -44,12 +50,6 @@ static double s_now(void)
     return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
 }
 
-static double s_uniform(unsigned long long *x)
-{
-    *x = *x * 6364136223846793005ULL + 1442695040888963407ULL;
-    return (double)(*x >> 11) * 0x1p-53;
-}
-
 static int s_cmp(const void *a, const void *b)
 {
     double x = *(const double *)a, y = *(const double *)b;
@@ -62,22 +62,22 @@ static double s_median(double *x, int n)
     return n % 2 ? x[n / 2] : 0.5 * (x[n / 2 - 1] + x[n / 2]);
 }
 
-/* The Sec. 4.3 dispersions: nine inputs vary. */
-static void s_rows(const model_t *m, double *in)
-{
-    static const int vary[] = {FL_DENSITY, FL_MASS,     FL_DRAG,    FL_VELOCITY, FL_FLIGHT_PATH,
-                               FL_ALTITUDE, FL_LATITUDE, FL_AZIMUTH, FL_LONGITUDE};
-    unsigned long long seed = 4242;
-    for (size_t i = 0; i < NJOB; i++) {
-        double *r = in + i * m->nparams;
-        model_defaults(m, r);
-        r[FL_LATITUDE] = 44.2;
-        r[FL_VELOCITY] = 9946.5;
-        r[FL_FLIGHT_PATH] = -5.88;
-        for (size_t k = 0; k < sizeof vary / sizeof *vary; k++)
-            r[vary[k]] *= 1 + 0.01 * (2 * s_uniform(&seed) - 1);
-    }
-}
+/* The Sec. 4.3 Monte Carlo (bench/specs/mc.json.in): nine inputs vary. */
+static const char s_spec[] =
+    "{\"name\":\"bench-wire\",\"kind\":\"mc\",\"model\":\"lifesat\",\"nominal\":{"
+    "\"velocity\":9946.5,\"longitude\":-106.65,\"latitude\":44.2,\"altitude\":121920,"
+    "\"flight_path\":-5.88,\"azimuth\":180,\"mass\":1560,\"density\":1.2,\"drag\":0.6679,"
+    "\"integrator\":\"paper\"},\"frame\":\"spherical\",\"factors\":["
+    "{\"name\":\"density\",\"dist\":\"normal\",\"three_sigma_pct\":30},"
+    "{\"name\":\"mass\",\"dist\":\"uniform\",\"tolerance_pct\":5},"
+    "{\"name\":\"drag\",\"dist\":\"normal\",\"three_sigma_pct\":5},"
+    "{\"name\":\"velocity\",\"dist\":\"normal\",\"three_sigma_pct\":2},"
+    "{\"name\":\"flight_path\",\"dist\":\"normal\",\"three_sigma_pct\":0.75},"
+    "{\"name\":\"altitude\",\"dist\":\"normal\",\"sigma\":250},"
+    "{\"name\":\"latitude\",\"dist\":\"normal\",\"sigma\":0.05},"
+    "{\"name\":\"azimuth\",\"dist\":\"normal\",\"three_sigma_pct\":1},"
+    "{\"name\":\"longitude\",\"dist\":\"normal\",\"sigma\":0.1}],"
+    "\"design\":{\"samples\":1000000,\"seed\":11}}";
 
 /* per_job 0: one INSERT per row, as store_result_put; 1: one INSERT per
  * job of the whole n x nout block (the proposed layout, BENCHMARKS.md) */
@@ -183,7 +183,7 @@ int main(void)
     double *in = malloc(NJOB * np * sizeof *in), *out = malloc(NJOB * no * sizeof *out);
     int *st = malloc(NJOB * sizeof *st);
     static const char *const what[NT] = {
-        "job encode (broker)", "job decode (worker)", "result encode (worker)",
+        "job encode (broker)", "job decode + row generation (worker)", "result encode (worker)",
         "result decode (broker)", "store put, serialized connection (broker)",
         "store put, SQLITE_OPEN_NOMUTEX (broker)",
         "store put, one blob per job (proposed layout)", "batch kernel (worker)"};
@@ -197,8 +197,33 @@ int main(void)
         t[k] = calloc((size_t)reps, sizeof **t);
     snprintf(path, sizeof path, "%s/tsimoa-bench-wire.%ld.db",
              getenv("TMPDIR") ? getenv("TMPDIR") : "/tmp", (long)getpid());
-    s_rows(m, in);
+    study_t *sp = NULL;
+    wspecs *cache = wspecs_new();
+    char digest[PROTO_DIGEST_HEX + 1];
+    proto_spec_digest(s_spec, strlen(s_spec), digest);
+    if (!cache || study_parse(s_spec, strlen(s_spec), NULL, &sp, err, sizeof err) != 0 ||
+        study_rows(sp, 1000, NJOB, in, err, sizeof err) != 0) {
+        fprintf(stderr, "bench_wire: the study: %s\n", err);
+        return 1;
+    }
     model_run_batch(m, NJOB, in, out, st);
+    double *gen = malloc(NJOB * np * sizeof *gen);
+    /* the worker keeps the spec (sent with its first job): prime the cache */
+    {
+        proto_msg j0;
+        study_t *kept = NULL;
+        char code[32];
+        proto_msg_init(&j0, PROTO_JOB);
+        j0.job = j0.study = 1;
+        snprintf(j0.digest, sizeof j0.digest, "%s", digest);
+        j0.spec_text = strdup(s_spec);
+        j0.spec_len = strlen(s_spec);
+        if (wspecs_get(cache, &j0, &kept, code, sizeof code, err, sizeof err) != 0) {
+            fprintf(stderr, "bench_wire: %s\n", err);
+            return 1;
+        }
+        proto_msg_clear(&j0);
+    }
 
     /* phase 0: the C library's default heap; phase 1: after
      * heap_keep_large() (num/heap.h), as the broker and workers run */
@@ -210,26 +235,27 @@ int main(void)
     }
     for (int r = -1; r < reps && !bad; r++) {
         proto_msg job, dj, res, dr;
-        char *jb = NULL, *rb = NULL;
+        char *jb = NULL, *rb = NULL, code[32];
+        void *rd = NULL;
+        size_t rdl = 0;
+        study_t *kept = NULL;
         double t0, t1, t2, t3, t4, t5, ts, tn, tb;
         proto_msg_init(&job, PROTO_JOB);
         job.job = 1;
         job.study = 1;
-        snprintf(job.model, sizeof job.model, "lifesat");
-        bad |= proto_rows_alloc(&job.rows, NJOB, np, 0, 0) != 0;
-        for (size_t j = 0; !bad && j < np; j++)
-            bad |= proto_rows_set_in_name(&job.rows, j, m->params[j].name) != 0;
+        snprintf(job.digest, sizeof job.digest, "%s", digest);
+        bad |= proto_rows_alloc(&job.rows, NJOB, 0, 0, 0) != 0;
         for (size_t i = 0; !bad && i < NJOB; i++)
             job.rows.row[i] = 1000 + i;
-        if (!bad)
-            memcpy(job.rows.in, in, NJOB * np * sizeof *in);
         t0 = s_now();
         bad |= proto_encode(&job, &jb, &jlen, err, sizeof err) != 0;
         t1 = s_now();
         bad |= proto_decode(jb, jlen, PROTO_FROM_BROKER, NULL, &dj, err, sizeof err) != 0;
+        bad |= !bad && wspecs_get(cache, &dj, &kept, code, sizeof code, err, sizeof err) != 0;
+        bad |= !bad && wjob_inputs(kept, dj.rows.row, dj.rows.n, gen, err, sizeof err) != 0;
         t2 = s_now();
-        bad |= !bad && memcmp(dj.rows.in, in, NJOB * np * sizeof *in) != 0;
-        model_run_batch(m, NJOB, dj.rows.in, out, st);
+        bad |= !bad && memcmp(gen, in, NJOB * np * sizeof *in) != 0;
+        model_run_batch(m, NJOB, gen, out, st);
         t3 = s_now();
         proto_msg_init(&res, PROTO_RESULT);
         res.job = 1;
@@ -242,10 +268,13 @@ int main(void)
             memcpy(res.rows.out, out, NJOB * no * sizeof *out);
         }
         t4 = s_now();
-        bad |= proto_encode(&res, &rb, &rlen, err, sizeof err) != 0;
+        bad |= proto_encode_msg(&res, &rb, &rlen, &rd, &rdl, err, sizeof err) != 0;
         t5 = s_now();
-        bad |= proto_decode(rb, rlen, PROTO_FROM_WORKER, NULL, &dr, err, sizeof err) != 0;
+        bad |= proto_decode_msg(rb, rlen, rd, rdl, 1, PROTO_FROM_WORKER, NULL, &dr, err,
+                                sizeof err) != 0;
         double t6 = s_now();
+        rlen += rdl;
+        free(rd);
         bad |= !bad && memcmp(dr.rows.out, out, NJOB * no * sizeof *out) != 0;
         bad |= s_store_run(path, 0, 0, out, no, &ts) != 0;
         bad |= s_store_run(path, SQLITE_OPEN_NOMUTEX, 0, out, no, &tn) != 0;
@@ -272,16 +301,21 @@ int main(void)
     if (bad)
         break;
     if (phase == 0)
-        printf("# bench_wire: jobs of %d LifeSat rows (22 inputs, 9 varying; 9 outputs): job %zu "
-               "bytes (%.1f B/row), result %zu bytes (%.1f B/row); %d rounds after a warm-up, "
-               "median per row; round trips checked bit for bit\n",
-               NJOB, jlen, (double)jlen / NJOB, rlen, (double)rlen / NJOB, reps);
+        printf("# bench_wire: protocol version %d, jobs of %d LifeSat MC rows (22 inputs, 9 "
+               "dispersed; 9 outputs): job %zu bytes (%.2f B/row; the spec, %zu bytes, once per "
+               "worker), result %zu bytes with its data frame (%.1f B/row); %d rounds after a "
+               "warm-up, median per row; generated rows and round trips checked bit for bit\n",
+               PROTO_VERSION,
+               NJOB, jlen, (double)jlen / NJOB, strlen(s_spec), rlen, (double)rlen / NJOB, reps);
     s_report(phase ? "kept heap (heap_keep_large)" : "default heap", t, what, reps);
     }
     for (int k = 0; k < NT; k++)
         free(t[k]);
     free(in);
+    free(gen);
     free(out);
     free(st);
+    wspecs_free(&cache);
+    study_destroy(&sp);
     return bad ? 1 : 0;
 }
