@@ -6,7 +6,15 @@
  * recorded once (duplicates and late results ignored); a malformed or
  * silent worker loses its jobs to another, and so does one that rejects
  * a job; a spec goes with a worker's first job of it (and again when the
- * worker says it lost it); cancel; limits. */
+ * worker says it lost it); cancel; limits.
+ *
+ * Nothing here races the machine: the hand-driven workers are dropped only
+ * after 5 s of silence (heartbeat 100 ms x liveness 50), far beyond any
+ * pause of a loaded test process, and the one test that wants a silent
+ * worker waits for the broker to act. A wait that never ends fails the
+ * test (s_worker_recv gives up after 60 s) instead of hanging it, and
+ * teardown closes the sockets a failed test left open, so zmq_ctx_term
+ * cannot block. */
 #include <setjmp.h>
 #include <stdarg.h>
 #include <stddef.h>
@@ -36,6 +44,19 @@ static pid_t s_pid;
 static void *s_ctx;
 static char s_cep[256], s_wep[256], s_dir[128];
 
+/* Every socket a test opens, so teardown can close what a failed test
+ * (cmocka leaves a test at its first failed assertion) left open. */
+#define S_MAX_SOCKS 64
+static void *s_socks[S_MAX_SOCKS];
+
+static void s_close(void *s)
+{
+    for (int i = 0; i < S_MAX_SOCKS; i++)
+        if (s_socks[i] == s)
+            s_socks[i] = NULL;
+    zmq_close(s);
+}
+
 static void s_broker_child(void)
 {
     broker_conf c;
@@ -48,7 +69,7 @@ static void s_broker_child(void)
     snprintf(p, sizeof p, "%s/ep", s_dir);
     broker_conf_set(&c, "endpoints_file", p, NULL, 0);
     broker_conf_set(&c, "heartbeat_ms", "100", NULL, 0);
-    broker_conf_set(&c, "liveness", "3", NULL, 0);
+    broker_conf_set(&c, "liveness", "50", NULL, 0);
     broker_conf_set(&c, "first_rows_per_job", "10", NULL, 0);
     broker_conf_set(&c, "max_rows_per_job", "10", NULL, 0);
     broker_conf_set(&c, "max_msg_bytes", "65536", NULL, 0);
@@ -103,6 +124,9 @@ static int s_setup(void **state)
 static int s_teardown(void **state)
 {
     (void)state;
+    for (int i = 0; i < S_MAX_SOCKS; i++)
+        if (s_socks[i])
+            s_close(s_socks[i]);
     zmq_ctx_term(s_ctx);
     kill(s_pid, SIGTERM);
     int st = 0;
@@ -117,6 +141,11 @@ static int s_teardown(void **state)
 static void *s_dealer(const char *ep)
 {
     void *s = zmq_socket(s_ctx, ZMQ_DEALER);
+    for (int i = 0; i < S_MAX_SOCKS; i++)
+        if (!s_socks[i]) {
+            s_socks[i] = s;
+            break;
+        }
     int linger = 0, tmo = 3000;
     zmq_setsockopt(s, ZMQ_LINGER, &linger, sizeof linger);
     zmq_setsockopt(s, ZMQ_RCVTIMEO, &tmo, sizeof tmo);
@@ -177,7 +206,9 @@ static void s_send_msg(void *s, proto_msg *m)
  * job). Returns 0 and the message, or -1 on timeout. */
 static int s_worker_recv(void *s, proto_msg *m, int skip_hb)
 {
-    for (;;) {
+    /* at most 600 heartbeats (a minute at 100 ms) before the message that
+     * is not one: a job that never comes fails the test, never hangs it */
+    for (int beats = 0; beats < 600; beats++) {
         zmq_msg_t z;
         zmq_msg_init(&z);
         if (zmq_msg_recv(&z, s, 0) < 0) {
@@ -201,6 +232,8 @@ static int s_worker_recv(void *s, proto_msg *m, int skip_hb)
         }
         return 0;
     }
+    fprintf(stderr, "s_worker_recv: only heartbeats for a minute\n");
+    return -1;
 }
 
 static uint64_t s_submit(void *c, const char *spec)
@@ -341,7 +374,7 @@ static void ping_and_unknown_ids_should_be_answered(void **state)
         assert_true(r.study == 987654321);
         proto_msg_clear(&r);
     }
-    zmq_close(c);
+    s_close(c);
 }
 
 static void bad_client_messages_should_get_errors_while_a_study_runs(void **state)
@@ -391,8 +424,8 @@ static void bad_client_messages_should_get_errors_while_a_study_runs(void **stat
     assert_int_equal(st.rows_done, 50);
     assert_int_equal(st.rows_total, 50);
     assert_int_equal(st.rows_failed, 0);
-    zmq_close(w);
-    zmq_close(c);
+    s_close(w);
+    s_close(c);
 }
 
 static void results_should_hold_each_row_once_with_its_inputs(void **state)
@@ -429,8 +462,8 @@ static void results_should_hold_each_row_once_with_its_inputs(void **state)
             break;
     }
     assert_int_equal(seen, 50);
-    zmq_close(w);
-    zmq_close(c);
+    s_close(w);
+    s_close(c);
 }
 
 static void a_malformed_worker_should_lose_its_job_to_another(void **state)
@@ -458,9 +491,9 @@ static void a_malformed_worker_should_lose_its_job_to_another(void **state)
     proto_msg_clear(&j2);
     s_fly_until_done(c, id, w2, 0);
     proto_msg_clear(&j1);
-    zmq_close(w1);
-    zmq_close(w2);
-    zmq_close(c);
+    s_close(w1);
+    s_close(w2);
+    s_close(c);
 }
 
 static void a_silent_worker_should_lose_its_lease_and_late_results_be_ignored(void **state)
@@ -471,7 +504,7 @@ static void a_silent_worker_should_lose_its_lease_and_late_results_be_ignored(vo
     void *w1 = s_worker(1);
     proto_msg j1;
     assert_int_equal(s_worker_recv(w1, &j1, 1), 0);
-    /* w1 says nothing for > 3 x 100 ms; w2 gets the same rows */
+    /* w1 says nothing for > 50 x 100 ms; w2 gets the same rows */
     void *w2 = s_worker(1);
     proto_msg j2;
     int got = 0;
@@ -497,9 +530,9 @@ static void a_silent_worker_should_lose_its_lease_and_late_results_be_ignored(vo
     s_fly_until_done(c, id, w2, 0);
     assert_int_equal(s_status(c, id).rows_done, 50);
     proto_msg_clear(&j1);
-    zmq_close(w1);
-    zmq_close(w2);
-    zmq_close(c);
+    s_close(w1);
+    s_close(w2);
+    s_close(c);
 }
 
 static void s_send_reject(void *w, const proto_msg *job, const char *code)
@@ -532,7 +565,7 @@ static void a_rejected_job_should_go_to_another_worker_unharmed(void **state)
     for (int k = 0; k < 3; k++)
         assert_int_equal(s_worker_recv(w1, &m, 2), -1);
     assert_int_equal(s_status(c, id).rows_done, 0);
-    zmq_close(w1);
+    s_close(w1);
     void *w2 = s_worker(1);
     s_fly_until_done(c, id, w2, 0);
     proto_study st = s_status(c, id);
@@ -542,7 +575,7 @@ static void a_rejected_job_should_go_to_another_worker_unharmed(void **state)
 
     /* another study: "unknown_spec" for a job sent without the spec
      * brings the spec with the next job */
-    zmq_close(w2);
+    s_close(w2);
     w1 = s_worker(1);
     uint64_t id2 = s_submit(c, "{\"name\":\"t20\",\"kind\":\"mc\",\"model\":\"sumsq6\","
                                 "\"design\":{\"samples\":40,\"seed\":6},\"factors\":[{\"name\":"
@@ -565,8 +598,8 @@ static void a_rejected_job_should_go_to_another_worker_unharmed(void **state)
     st = s_status(c, id2);
     assert_int_equal(st.rows_done, 40);
     assert_int_equal(st.rows_failed, 0);
-    zmq_close(w1);
-    zmq_close(c);
+    s_close(w1);
+    s_close(c);
 }
 
 static void cancel_should_stop_a_study(void **state)
@@ -587,7 +620,7 @@ static void cancel_should_stop_a_study(void **state)
     assert_int_equal(r.type, PROTO_STUDIES);
     assert_true(r.nstudies >= 1);
     proto_msg_clear(&r);
-    zmq_close(c);
+    s_close(c);
 }
 
 /* Serve jobs with a worker until study id is no longer queued/running. */
@@ -654,8 +687,8 @@ static void a_campaign_should_run_its_children_and_compare_them(void **state)
     assert_non_null(strstr(txt, "\"welch\""));
     free(txt);
     proto_msg_clear(&r);
-    zmq_close(w);
-    zmq_close(c);
+    s_close(w);
+    s_close(c);
 }
 
 static void a_robust_study_should_verify_and_adjust(void **state)
@@ -685,8 +718,8 @@ static void a_robust_study_should_verify_and_adjust(void **state)
     assert_non_null(strstr(txt, "adjusted run"));
     free(txt);
     proto_msg_clear(&r);
-    zmq_close(w);
-    zmq_close(c);
+    s_close(w);
+    s_close(c);
 }
 
 int main(void)
