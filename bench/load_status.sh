@@ -15,7 +15,8 @@
 # requests lost, how long the tables took after the last row (the broker's
 # log) and the broker's peak RSS.
 # Env: LOAD_ROWS (default 100000), LOAD_CLIENTS (100), LOAD_HZ (100),
-# LOAD_SECONDS (10, the latency run), LOAD_NICE ("0 10": worker settings),
+# LOAD_SECONDS (10, the latency run), LOAD_NICE ("0 10": worker settings; empty:
+# the large study alone),
 # LOAD_BROKER_ARGS (extra tsimoa-broker flags), LOAD_BIG_ROWS (10000000; 0
 # skips the large study).
 set -u
@@ -106,7 +107,7 @@ SPEC
     echo "tables of a $big-row study after its last row: ${ready:-?} s (target <= 1 s, $(verdict_le "${ready:-}" 1))"
     echo "broker peak RSS, $big-row study: $(awk -v k="${rss:-0}" 'BEGIN { printf "%.1f", k / 1024 }') MB (target <= 128 MB, $(verdict_le "$(awk -v k="${rss:-0}" 'BEGIN { print k / 1024 }')" 128))"
 fi
-for ni in ${LOAD_NICE:-0 10}; do
+for ni in ${LOAD_NICE-0 10}; do
     base=$(run_study "quiet$ni" 0 "$ni") ||
         { echo "# load_status: the undisturbed study did not complete (nice $ni)"; exit 1; }
     loaded=$(run_study "loaded$ni" 1 "$ni") ||
