@@ -219,7 +219,7 @@ install: $(PROGS)
 	for f in conf/models/*; do case "$$f" in *.c) ;; *.json) install -m 644 "$$f" $(DESTDIR)$(MODEL_DIR)/ ;; *) install -m 755 "$$f" $(DESTDIR)$(MODEL_DIR)/ ;; esac; done
 	install -d $(DESTDIR)$(DATADIR)/studies $(DESTDIR)$(DATADIR)/examples $(DESTDIR)$(DATADIR)/docs
 	install -m 644 conf/studies/*.json $(DESTDIR)$(DATADIR)/studies/
-	install -m 644 conf/examples/*.csv $(DESTDIR)$(DATADIR)/examples/
+	install -m 644 conf/examples/*.csv conf/examples/*.json $(DESTDIR)$(DATADIR)/examples/
 	install -m 644 README.md BENCHMARKS.md docs/*.md $(DESTDIR)$(DATADIR)/docs/
 	install -d $(DESTDIR)$(SYSCONFDIR)/tsimoa
 	for c in broker worker; do t=$(DESTDIR)$(SYSCONFDIR)/tsimoa/$$c.conf; \

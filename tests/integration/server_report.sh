@@ -64,6 +64,14 @@ order=$(sort -k2,2gr "$T_DIR/anova" | awk '{print $1}' | tr '\n' ' ')
 t_check "factors in Table 4.9's order ($order)" \
     [ "$order" = "density velocity mass latitude altitude flight_path drag " ]
 
+# the README's interaction example: density x velocity on columns 3 and 4
+id=$(t_submit conf/examples/interactions_l27.json)
+t_wait "$id"
+t_client --json results "$id" | jq -r '.tables | .. | objects | select(.kind? == "anova") | .factors[] |
+    select(.name == "density x velocity") | "\(.dof) \(.pct)"' >"$T_DIR/inter"
+t_check "the interaction example has a density x velocity row of 4 degrees of freedom ($(cat "$T_DIR/inter"))" \
+    [ "$(cut -d' ' -f1 "$T_DIR/inter")" = 4 ]
+
 id=$(t_submit conf/studies/sec44_robust.json)
 t_wait "$id"
 t_client --json results "$id" | jq -r '[.tables | .. | objects | select(.kind? == "robust" and .response? == "latitude")][0] |
