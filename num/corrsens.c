@@ -24,19 +24,17 @@ typedef struct {
     size_t i;
 } s_kv;
 
-static s_kv *s_order(const double *x, size_t stride, size_t n)
+/* Sorts the keys of x's column into a (b and cnt[2048] are scratch; a
+ * and b hold n each) and returns the buffer that holds the order. -0 is
+ * keyed as +0, so equal keys are exactly equal values. */
+static s_kv *s_order(const double *x, size_t stride, size_t n, s_kv *a, s_kv *b, size_t *cnt)
 {
-    s_kv *a = malloc((n ? n : 1) * sizeof *a), *b = malloc((n ? n : 1) * sizeof *b);
-    size_t *cnt = malloc(2048 * sizeof *cnt);
-    if (!a || !b || !cnt) {
-        free(a);
-        free(b);
-        free(cnt);
-        return NULL;
-    }
     for (size_t i = 0; i < n; i++) {
+        double v = x[i * stride];
         uint64_t u;
-        memcpy(&u, &x[i * stride], sizeof u);
+        if (v == 0.0)
+            v = 0.0;
+        memcpy(&u, &v, sizeof u);
         a[i].key = (u >> 63) ? ~u : u | (1ULL << 63);
         a[i].i = i;
     }
@@ -57,35 +55,71 @@ static s_kv *s_order(const double *x, size_t stride, size_t n)
         a = b;
         b = t;
     }
-    free(b);
-    free(cnt);
     return a;
 }
 
-int corrsens_ranks(const double *x, size_t stride, size_t n, double *r)
+/* ranks of one column with the scratch buffers given (ties by the keys,
+ * which are equal exactly when the values are) */
+static void s_ranks(const double *x, size_t stride, size_t n, double *r, s_kv *a, s_kv *b,
+                    size_t *cnt)
 {
-    s_kv *p = s_order(x, stride, n);
-    if (!p)
-        return TS_ENOMEM;
+    s_kv *p = s_order(x, stride, n, a, b, cnt);
     for (size_t i = 0; i < n;) {
         size_t j = i;
-        while (j + 1 < n && x[p[j + 1].i * stride] == x[p[i].i * stride])
+        while (j + 1 < n && p[j + 1].key == p[i].key)
             j++;
         for (size_t t = i; t <= j; t++)
             r[p[t].i] = 0.5 * (double)(i + j) + 1.0;
         i = j + 1;
     }
-    free(p);
-    return TS_OK;
 }
 
-/* the correlation matrix C[(k+1)^2] of the columns of z[n x (k+1)] */
-static void s_corr(const double *z, size_t n, size_t m, double *C)
+int corrsens_ranks(const double *x, size_t stride, size_t n, double *r)
 {
+    s_kv *a = malloc((n ? n : 1) * sizeof *a), *b = malloc((n ? n : 1) * sizeof *b);
+    size_t *cnt = malloc(2048 * sizeof *cnt);
+    if (a && b && cnt)
+        s_ranks(x, stride, n, r, a, b, cnt);
+    int rc = a && b && cnt ? TS_OK : TS_ENOMEM;
+    free(a);
+    free(b);
+    free(cnt);
+    return rc;
+}
+
+/* the correlation matrix C[m^2] of the columns of z[n x m]: two passes
+ * over the rows (the means, then the centred cross-products of every pair
+ * of columns at once), reading z in order. Pair by pair through
+ * gsl_stats_correlation this made m (m + 1) / 2 strided passes over all of
+ * z, most of a 10^6-row report's time; the centred two-pass sums are as
+ * accurate as its running ones. */
+static int s_corr(const double *z, size_t n, size_t m, double *C)
+{
+    double *mean = calloc(m, sizeof *mean), *S = calloc(m * m, sizeof *S), *d = malloc(m * sizeof *d);
+    if (!mean || !S || !d) {
+        free(mean);
+        free(S);
+        free(d);
+        return TS_ENOMEM;
+    }
+    for (size_t i = 0; i < n; i++)
+        for (size_t a = 0; a < m; a++)
+            mean[a] += (z[i * m + a] - mean[a]) / (double)(i + 1);
+    for (size_t i = 0; i < n; i++) {
+        for (size_t a = 0; a < m; a++)
+            d[a] = z[i * m + a] - mean[a];
+        for (size_t a = 0; a < m; a++)
+            for (size_t b = 0; b <= a; b++)
+                S[a * m + b] += d[a] * d[b];
+    }
     for (size_t a = 0; a < m; a++)
         for (size_t b = 0; b <= a; b++)
             C[a * m + b] = C[b * m + a] =
-                a == b ? 1.0 : gsl_stats_correlation(z + a, m, z + b, m, n);
+                a == b ? 1.0 : S[a * m + b] / sqrt(S[a * m + a] * S[b * m + b]);
+    free(mean);
+    free(S);
+    free(d);
+    return TS_OK;
 }
 
 /* partial correlations and SRCs from C (m = k + 1, y last); 0 if singular */
@@ -149,6 +183,8 @@ int corrsens_compute(const double *x, const double *y, size_t n, size_t k, corrs
     size_t m = k + 1;
     corrsens *c = NULL;
     double *z = NULL, *zr = NULL, *C = NULL, *work = NULL;
+    s_kv *ka = NULL, *kb = NULL;
+    size_t *cnt = NULL;
     int rc = TS_OK;
     *out = NULL;
     if (n < 3 || k < 1)
@@ -183,12 +219,14 @@ int corrsens_compute(const double *x, const double *y, size_t n, size_t k, corrs
         memcpy(z + i * m, x + i * k, k * sizeof *z);
         z[i * m + k] = y[i];
     }
+    if (!(ka = malloc(n * sizeof *ka)) || !(kb = malloc(n * sizeof *kb)) ||
+        !(cnt = malloc(2048 * sizeof *cnt))) {
+        rc = ts_err(err, errlen, TS_ENOMEM, "out of memory");
+        goto out;
+    }
     for (size_t a = 0; a < m; a++) {
         double *col = work;
-        if (corrsens_ranks(z + a, m, n, col)) {
-            rc = ts_err(err, errlen, TS_ENOMEM, "out of memory");
-            goto out;
-        }
+        s_ranks(z + a, m, n, col, ka, kb, cnt);
         for (size_t i = 0; i < n; i++)
             zr[i * m + a] = col[i];
     }
@@ -198,14 +236,20 @@ int corrsens_compute(const double *x, const double *y, size_t n, size_t k, corrs
          * ties, as gsl_stats_spearman), from the ranks made once above */
         c->spearman[j] = gsl_stats_correlation(zr + j, m, zr + k, m, n);
     }
-    s_corr(z, n, m, C);
+    if (s_corr(z, n, m, C)) {
+        rc = ts_err(err, errlen, TS_ENOMEM, "out of memory");
+        goto out;
+    }
     c->have_partial = n > k + 1 && s_partials(C, k, c->partial, c->src, &c->r2);
     if (!c->have_partial) {
         for (size_t j = 0; j < k; j++)
             c->partial[j] = c->src[j] = NAN;
         c->r2 = NAN;
     }
-    s_corr(zr, n, m, C);
+    if (s_corr(zr, n, m, C)) {
+        rc = ts_err(err, errlen, TS_ENOMEM, "out of memory");
+        goto out;
+    }
     if (!(n > k + 1 && s_partials(C, k, c->partial_rank, NULL, &c->r2_rank))) {
         for (size_t j = 0; j < k; j++)
             c->partial_rank[j] = NAN;
@@ -216,6 +260,9 @@ out:
     free(zr);
     free(C);
     free(work);
+    free(ka);
+    free(kb);
+    free(cnt);
     if (rc)
         corrsens_destroy(&c);
     *out = c;

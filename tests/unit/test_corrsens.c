@@ -63,6 +63,15 @@ static void ties_share_their_mean_rank(void **state)
     assert_near(r[1], 2, 0);
     assert_near(r[3], 3, 0);
     assert_near(r[5], 1, 0);
+    /* -0 and +0 are one value (a tie), negatives below them, a strided column */
+    double y[12] = { 0.0, 9, -0.0, 9, 1, 9, 1, 9, -2, 9, -1e-300, 9 }, q[6];
+    assert_int_equal(corrsens_ranks(y, 2, 6, q), TS_OK);
+    assert_near(q[0], 3.5, 0);
+    assert_near(q[1], 3.5, 0);
+    assert_near(q[2], 5.5, 0);
+    assert_near(q[3], 5.5, 0);
+    assert_near(q[4], 1, 0);
+    assert_near(q[5], 2, 0);
 }
 
 static void collinear_inputs_give_no_partials(void **state)
