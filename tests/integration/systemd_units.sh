@@ -29,11 +29,12 @@ u_key() { sed -n "s/^$2=//p" "$1" | tail -n 1; }
 # u_paths UNIT: every absolute path named by its Exec*= lines
 u_paths() { sed -n 's/^Exec[A-Za-z]*=//p' "$1" | tr ' ' '\n' | grep '^/'; }
 
+# the programs under test: build/san with SAN=1, else build/rel (the
+# Makefile's own build directories, so its dependencies hold)
 san=
 case "$TSIMOA_BIN" in */build/san/bin) san=SAN=1 ;; esac
-build=$(cd "$TSIMOA_BIN/.." && pwd)
 prefix=$R_DIR/usr
-make -s install $san BUILDDIR="$build" PREFIX="$prefix" >"$R_DIR/install.log" 2>&1
+make -s install $san PREFIX="$prefix" >"$R_DIR/install.log" 2>&1
 rc=$?
 units=$prefix/lib/systemd/system
 r_must "make install PREFIX=$prefix puts both units in PREFIX/lib/systemd/system (exit $rc)" \
@@ -119,7 +120,8 @@ prlimit --nofile="$wnofile:$wnofile" env -i PATH=/usr/bin:/bin \
 wpid=$!
 R_PIDS="$R_PIDS $wpid"
 i=0
-until r_client ping 2>/dev/null | grep -q ' 2 workers' || [ $i -ge 600 ]; do sleep 0.1; i=$((i + 1)); done
+until R_TIMEOUT=2000 r_client ping 2>/dev/null | grep -q ' 2 workers' || [ $i -ge 300 ] ||
+    ! kill -0 $MAINPID 2>/dev/null; do sleep 0.1; i=$((i + 1)); done
 r_check "tsimoa-worker@2's ExecStart forks two children that connect" r_client ping
 r_check "the broker is still running after the reload" kill -0 $MAINPID
 r_check "the admin socket answers, as it would under the unit" \
