@@ -255,9 +255,9 @@ static int s_inputs(s_model *sm, const cJSON *a, char *err, size_t errlen)
         p->min = lo;
         p->max = hi;
         p->choices = NULL;
+        sm->m.nparams = i + 1; /* manifest_free frees what the next line takes */
         if (!(p->name = s_dup(name)) || !(p->unit = s_dup(unit)) || !(p->help = s_dup(help)))
             return TS_ENOMEM;
-        sm->m.nparams = i + 1;
     }
     sm->m.params = sm->params;
     return TS_OK;
@@ -293,6 +293,7 @@ static int s_outputs(s_model *sm, const cJSON *a, char *err, size_t errlen)
             if (strcmp(sm->outputs[k].name, name) == 0)
                 return BAD("%s: output '%s' is already outputs[%zu]: rename one", where, name, k);
         model_output *o = &sm->outputs[i];
+        sm->m.noutputs = i + 1; /* from here manifest_free frees this output's strings */
         if (!(o->name = s_dup(name)) || !(o->unit = s_dup(unit)) || !(o->help = s_dup(help)))
             return TS_ENOMEM;
         /* "range": [lo, hi], what the model can produce: a row flown
@@ -312,7 +313,6 @@ static int s_outputs(s_model *sm, const cJSON *a, char *err, size_t errlen)
             sm->out_range[2 * i] = lo->valuedouble;
             sm->out_range[2 * i + 1] = hi->valuedouble;
         }
-        sm->m.noutputs = i + 1;
     }
     sm->m.outputs = sm->outputs;
     sm->m.out_range = sm->out_range;
