@@ -82,16 +82,20 @@ t_check "the one-node Slurm cluster is up ($(sinfo -h -o '%P %D %t' 2>/dev/null)
 
 t_start_broker slurm || { t_fail "the broker starts"; t_done; exit 1; }
 t_ok "the broker starts"
+# two CPUs for the job, or the one a single-CPU machine has (a job asking
+# for more CPUs than the node has would wait for ever)
+cpus=2
+[ "$(nproc)" -ge 2 ] || cpus=1
 job=$(TSIMOA_BROKER=$T_WORKERS TSIMOA_WORKER=$TSIMOA_BIN/tsimoa-worker \
-    sbatch --parsable --export=ALL -c 2 -o "$T_DIR/slurm-job.log" conf/slurm/tsimoa-workers.sbatch -v)
+    sbatch --parsable --export=ALL -c $cpus -o "$T_DIR/slurm-job.log" conf/slurm/tsimoa-workers.sbatch -v)
 t_check "sbatch accepts the script (job $job)" test -n "$job"
-# the job's worker announces its two children: ping reports them (up to 60 s)
+# the job's worker announces one child per CPU: ping reports them (up to 60 s)
 i=0
-until [ "$(t_client --json ping 2>/dev/null | sed -n 's/.*"workers":[[:space:]]*\([0-9]*\).*/\1/p')" = 2 ] || [ $i -ge 600 ]; do
+until [ "$(t_client --json ping 2>/dev/null | sed -n 's/.*"workers":[[:space:]]*\([0-9]*\).*/\1/p')" = $cpus ] || [ $i -ge 600 ]; do
     sleep 0.1; i=$((i + 1))
 done
-if t_client --json ping | grep -q '"workers":[[:space:]]*2'; then
-    t_ok "the batch job's worker connects to the broker with one child per CPU Slurm gave it (sbatch -c 2)"
+if t_client --json ping | grep -q "\"workers\":[[:space:]]*$cpus"; then
+    t_ok "the batch job's worker connects to the broker with one child per CPU Slurm gave it (sbatch -c $cpus)"
 else
     t_fail "the batch job's worker connects to the broker"
     sed "s/^/# job: /" "$T_DIR/slurm-job.log" 2>/dev/null | tail -n 20
