@@ -31,6 +31,7 @@
 #include "core/report_int.h"
 
 #include "base/err.h"
+#include "num/select.h"
 
 #include <math.h>
 #include <stdlib.h>
@@ -120,26 +121,11 @@ static void s_part_merge(const report_acc *a, report_part *p, const report_part 
 
 /* ---- histograms ------------------------------------------------------- */
 
-static uint64_t s_key(double x)
-{
-    uint64_t u;
-    memcpy(&u, &x, sizeof u);
-    return (u >> 63) ? ~u : u | (1ULL << 63);
-}
-
-static double s_unkey(uint64_t k)
-{
-    uint64_t u = (k >> 63) ? k & ~(1ULL << 63) : ~k;
-    double x;
-    memcpy(&x, &u, sizeof x);
-    return x;
-}
-
 static void s_hist_add(rhist *h, double x)
 {
     if (!isfinite(x))
         return;
-    uint64_t k = s_key(x);
+    uint64_t k = select_key(x);
     if (h->n == 0) {
         h->minkey = h->maxkey = h->base = k;
         h->shift = 0;
@@ -534,7 +520,7 @@ static int s_prepare(rrange *x, double *slotv)
 {
     if (x->klo == x->khi) {
         for (size_t q = 0; q < x->nt; q++)
-            slotv[x->slot[q]] = s_unkey(x->klo);
+            slotv[x->slot[q]] = select_unkey(x->klo);
         x->done = 1;
         return TS_OK;
     }
@@ -609,7 +595,7 @@ static int s_pass(report_acc *a, rrange *rg, size_t nrg, report_rows_fn rows, vo
                 double v = out[j * nout + (size_t)idx];
                 if (st[j] < 0 || !isfinite(v))
                     continue;
-                uint64_t key = s_key(v);
+                uint64_t key = select_key(v);
                 if (key < x->klo || key > x->khi)
                     continue;
                 if (x->vals) {

@@ -2,6 +2,7 @@
 #include "num/corrsens.h"
 
 #include "base/err.h"
+#include "num/select.h"
 
 #include <gsl/gsl_errno.h>
 #include <gsl/gsl_linalg.h>
@@ -31,11 +32,7 @@ static s_kv *s_order(const double *x, size_t stride, size_t n, s_kv *a, s_kv *b,
 {
     for (size_t i = 0; i < n; i++) {
         double v = x[i * stride];
-        uint64_t u;
-        if (v == 0.0)
-            v = 0.0;
-        memcpy(&u, &v, sizeof u);
-        a[i].key = (u >> 63) ? ~u : u | (1ULL << 63);
+        a[i].key = select_key(v == 0.0 ? 0.0 : v);
         a[i].i = i;
     }
     for (unsigned sh = 0; sh < 64; sh += 11) {
@@ -205,7 +202,7 @@ int corrsens_compute(const double *x, const double *y, size_t n, size_t k, corrs
     z = malloc(n * m * sizeof *z);
     zr = malloc(n * m * sizeof *zr);
     C = malloc(m * m * sizeof *C);
-    work = malloc(2 * n * sizeof *work);
+    work = malloc(n * sizeof *work);
     if (!c || !z || !zr || !C || !work ||
         !(c->pearson = calloc(k, sizeof(double))) || !(c->spearman = calloc(k, sizeof(double))) ||
         !(c->partial = calloc(k, sizeof(double))) || !(c->partial_rank = calloc(k, sizeof(double))) ||

@@ -17,6 +17,27 @@
 #define TS_SELECT_H
 
 #include <stddef.h>
+#include <stdint.h>
+#include <string.h>
+
+/* The order-preserving key of a double: unsigned keys compare as the
+ * values do (the sign bit flipped for positives, every bit for negatives;
+ * -0 sorts just below +0), for radix sorts and key histograms. */
+static inline uint64_t select_key(double x)
+{
+    uint64_t u;
+    memcpy(&u, &x, sizeof u);
+    return (u >> 63) ? ~u : u | (1ULL << 63);
+}
+
+/* The double whose key select_key() gave. */
+static inline double select_unkey(uint64_t k)
+{
+    uint64_t u = (k >> 63) ? k & ~(1ULL << 63) : ~k;
+    double x;
+    memcpy(&x, &u, sizeof x);
+    return x;
+}
 
 /* Percentiles of x[0..n) (finite values; x is reordered, not sorted) at
  * the fractions p[0..np) in [0, 1] (any order) into out[np]. TS_EINVAL if
