@@ -65,8 +65,7 @@ cJSON *report_int_new(const study_t *s);
 /* Append a formatted note to rep's "notes". */
 void report_int_note(cJSON *rep, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
 /* report_sampled.c: the input correlations and sensitivity sections of an
- * mc, lhs or qmc study (read through rows; nothing when rows is NULL or the
- * study has more than REPORT_SAMPLED_MAX input and output values). */
-#define REPORT_SAMPLED_MAX 50000000.0
+ * mc, lhs or qmc study over its first study_sensitivity_rows rows (read
+ * through rows; nothing when rows is NULL). */
 void report_int_sampled(const study_t *s, report_rows_fn rows, void *ctx, cJSON *sec, cJSON *rep);
 #endif

@@ -1,51 +1,83 @@
 /* report_sampled.c - the report sections of sampled studies (mc, lhs, qmc)
  * that need the inputs beside the outputs: the sample correlations of the
  * requested correlated pairs ("input_correlations") and the input-output
- * sensitivity of every response ("sensitivity", num/corrsens.h). The
- * inputs are made again from the spec (study_rows: a row is a pure
- * function of the spec and its number); rows without a result, or without
- * a finite value of a response, are left out of that response's figures. */
+ * sensitivity of every response ("sensitivity", num/corrsens.h).
+ *
+ * Both are computed on the study's first N rows, N =
+ * study_sensitivity_rows (analysis.sensitivity_rows; the rows of a
+ * sampled study are exchangeable, so the leading rows are a random sample
+ * of it). Those rows are read once, in row order, into one column per
+ * factor and per response (nothing else of the outputs is kept): 8 bytes
+ * a value plus 24 bytes a row of rank scratch. The inputs are made again
+ * from the spec (study_rows: a row is a pure function of the spec and its
+ * number). Rows without a result, or without a finite value of a
+ * response, are left out of that response's figures. When every response
+ * has the same rows (the usual case) each factor is ranked once for all
+ * responses, in place (corrsens_compute_cols); a response whose rows
+ * differ gets its own copy of its rows' factors. */
 #include "core/report_int.h"
 
+#include "base/bigbuf.h"
 #include "base/err.h"
 #include "num/corrsens.h"
 
 #include <gsl/gsl_statistics_double.h>
 #include <math.h>
+#include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
 
 #define CHUNK 4096
 
-/* inputs x[n * k] (factor order) and outputs out[n * nout], status[n] */
-static int s_load(const study_t *s, report_rows_fn rows, void *ctx, size_t n, double *x,
-                  double *out, int *status, char *err, size_t errlen)
+/* The first n rows by columns: factor f's values into col[f][r],
+ * response i's into col[k + i][r] (NaN when the row has no result or no
+ * finite value). */
+static int s_load(const study_t *s, report_rows_fn rows, void *ctx, size_t n, double *const *col,
+                  char *err, size_t errlen)
 {
     const study_design *d = study_get_design(s);
     const model_t *m = study_model(s);
-    size_t k = d->nfactors, np = m->nparams, nout = m->noutputs;
-    double *in = malloc(CHUNK * np * sizeof *in);
-    int rc = TS_OK;
-    if (!in)
-        return ts_err(err, errlen, TS_ENOMEM, "out of memory");
+    size_t k = d->nfactors, np = m->nparams, nout = m->noutputs, nr = study_nresponses(s);
+    double *in = malloc(CHUNK * np * sizeof *in), *out = malloc(CHUNK * (nout ? nout : 1) * sizeof *out);
+    int *status = malloc(CHUNK * sizeof *status), rc = TS_OK;
+    if (!in || !out || !status) {
+        rc = ts_err(err, errlen, TS_ENOMEM, "out of memory");
+        goto done;
+    }
     for (size_t r = 0; r < n && rc == TS_OK; r += CHUNK) {
         size_t c = n - r < CHUNK ? n - r : CHUNK;
         if ((rc = study_rows(s, r, c, in, err, errlen)))
             break;
-        for (size_t i = 0; i < c; i++)
-            for (size_t f = 0; f < k; f++)
-                x[(r + i) * k + f] = in[i * np + (size_t)d->factors[f].param];
-        if (rows(ctx, r, c, out + r * nout, status + r))
+        if (rows(ctx, r, c, out, status)) {
             rc = ts_err(err, errlen, TS_EIO, "the result rows %zu.. cannot be read", r);
+            break;
+        }
+        for (size_t f = 0; f < k; f++) {
+            double *x = col[f] + r;
+            size_t p = (size_t)d->factors[f].param;
+            for (size_t i = 0; i < c; i++)
+                x[i] = in[i * np + p];
+        }
+        for (size_t j = 0; j < nr; j++) {
+            int idx = study_response_index(s, j);
+            double *y = col[k + j] + r;
+            for (size_t i = 0; i < c; i++) {
+                double v = idx >= 0 && status[i] >= 0 ? out[i * nout + (size_t)idx] : NAN;
+                y[i] = isfinite(v) ? v : NAN;
+            }
+        }
     }
+done:
     free(in);
+    free(out);
+    free(status);
     return rc;
 }
 
-static void s_input_corr(const study_t *s, const double *x, size_t n, cJSON *sec, cJSON *rep)
+static void s_input_corr(const study_t *s, double *const *col, size_t n, uint64_t nrows, cJSON *sec,
+                         cJSON *rep)
 {
     const study_design *d = study_get_design(s);
-    size_t k = d->nfactors;
     double *work = malloc(2 * n * sizeof *work);
     cJSON *o = cJSON_CreateObject(), *ps = o ? cJSON_AddArrayToObject(o, "pairs") : NULL;
     if (!work || !ps) {
@@ -56,6 +88,7 @@ static void s_input_corr(const study_t *s, const double *x, size_t n, cJSON *sec
     }
     cJSON_AddStringToObject(o, "kind", "input_correlations");
     cJSON_AddNumberToObject(o, "n", (double)n);
+    cJSON_AddNumberToObject(o, "rows_of", (double)nrows);
     cJSON_AddStringToObject(o, "method", study_get_kind(s) == STUDY_LHS ? "iman-conover" : "gaussian copula");
     for (size_t i = 0; i < study_ncorrelations(s); i++) {
         int a, b;
@@ -66,71 +99,166 @@ static void s_input_corr(const study_t *s, const double *x, size_t n, cJSON *sec
         cJSON_AddStringToObject(p, "a", d->factors[a].name);
         cJSON_AddStringToObject(p, "b", d->factors[b].name);
         cJSON_AddNumberToObject(p, "r", r);
-        cJSON_AddNumberToObject(p, "pearson", gsl_stats_correlation(x + a, k, x + b, k, n));
-        cJSON_AddNumberToObject(p, "spearman", gsl_stats_spearman(x + a, k, x + b, k, n, work));
+        cJSON_AddNumberToObject(p, "pearson", gsl_stats_correlation(col[a], 1, col[b], 1, n));
+        cJSON_AddNumberToObject(p, "spearman", gsl_stats_spearman(col[a], 1, col[b], 1, n, work));
         cJSON_AddItemToArray(ps, p);
     }
     cJSON_AddItemToArray(sec, o);
     free(work);
 }
 
+/* A response whose rows differ from the others': its rows' factors and
+ * values copied into z[(k + 1) * n] and analysed alone. */
+static int s_alone(double *const *col, size_t n, size_t k, size_t y, double *z, double **zc,
+                   corrsens **out, char *why, size_t whylen)
+{
+    size_t nn = 0;
+    char err[TS_ERRLEN];
+    for (size_t r = 0; r < n; r++)
+        if (!isnan(col[y][r]))
+            nn++;
+    for (size_t a = 0; a <= k; a++)
+        zc[a] = z + a * nn;
+    for (size_t r = 0, w = 0; r < n; r++) {
+        if (isnan(col[y][r]))
+            continue;
+        for (size_t f = 0; f < k; f++)
+            zc[f][w] = col[f][r];
+        zc[k][w++] = col[y][r];
+    }
+    int rc = corrsens_compute_cols(zc, nn, k, 1, out, why, whylen, err, sizeof err);
+    if (rc)
+        snprintf(why, whylen, "%s", err);
+    return rc == TS_ENOMEM ? rc : TS_OK;
+}
+
 void report_int_sampled(const study_t *s, report_rows_fn rows, void *ctx, cJSON *sec, cJSON *rep)
 {
     const study_design *d = study_get_design(s);
-    const model_t *m = study_model(s);
-    size_t n = (size_t)study_nrows(s), k = d->nfactors, nout = m->noutputs;
-    double *x = NULL, *out = NULL, *xs = NULL, *ys = NULL;
-    int *status = NULL;
+    uint64_t nrows = study_nrows(s);
+    size_t n = (size_t)study_sensitivity_rows(s), k = d->nfactors, nr = study_nresponses(s);
+    size_t m = k + nr, nfast = 0, ncommon = 0, nalone = 0;
+    double *z = NULL, **col = NULL, **zc = NULL, *za = NULL;
+    size_t *cnt = NULL;
+    corrsens **res = NULL;
+    char *why = NULL, err[TS_ERRLEN];
     const char **names = NULL;
-    char err[TS_ERRLEN];
 
     if (!rows || k == 0 || n < 3)
         return;
-    if ((double)n * (double)(k + nout) > REPORT_SAMPLED_MAX) {
-        report_int_note(rep, "no sensitivity: %zu rows x %zu values is more than the report reads "
-                        "(%.0f)", n, k + nout, (double)REPORT_SAMPLED_MAX);
-        return;
-    }
-    x = malloc(n * k * sizeof *x);
-    out = malloc(n * nout * sizeof *out);
-    status = malloc(n * sizeof *status);
-    xs = malloc(n * k * sizeof *xs);
-    ys = malloc(n * sizeof *ys);
-    names = malloc(k * sizeof *names);
-    if (!x || !out || !status || !xs || !ys || !names) {
-        report_int_note(rep, "out of memory: no sensitivity");
+    if (n > SIZE_MAX / sizeof *z / m ||
+        !(z = bigbuf_alloc(n * m * sizeof *z)) || !(col = malloc(m * sizeof *col)) ||
+        !(zc = malloc(m * sizeof *zc)) || !(cnt = calloc(nr + 1, sizeof *cnt)) ||
+        !(res = calloc(nr + 1, sizeof *res)) || !(why = calloc(nr + 1, TS_ERRLEN)) ||
+        !(names = malloc(k * sizeof *names))) {
+        report_int_note(rep, "no sensitivity: no memory for %zu rows x %zu values (lower "
+                        "analysis.sensitivity_rows)", n, m);
         goto out;
     }
-    if (s_load(s, rows, ctx, n, x, out, status, err, sizeof err)) {
+    for (size_t a = 0; a < m; a++)
+        col[a] = z + a * n;
+    for (size_t f = 0; f < k; f++)
+        names[f] = d->factors[f].name;
+    if (s_load(s, rows, ctx, n, col, err, sizeof err)) {
         report_int_note(rep, "no sensitivity: %s", err);
         goto out;
     }
+    if (n < nrows)
+        report_int_note(rep, "sensitivity%s over the first %zu of %llu rows (analysis.sensitivity_rows; "
+                        "the rows of a sampled study are exchangeable, so they are a random sample)",
+                        study_ncorrelations(s) > 0 ? " and input correlations" : "", n,
+                        (unsigned long long)nrows);
     if (study_ncorrelations(s) > 0)
-        s_input_corr(s, x, n, sec, rep);
-    for (size_t f = 0; f < k; f++)
-        names[f] = d->factors[f].name;
-    for (size_t i = 0; i < study_nresponses(s); i++) {
-        size_t idx = (size_t)study_response_index(s, i), nn = 0;
-        corrsens *c = NULL;
-        for (size_t r = 0; r < n; r++) {
-            double y = out[r * nout + idx];
-            if (status[r] < 0 || !isfinite(y))
-                continue;
-            memcpy(xs + nn * k, x + r * k, k * sizeof *xs);
-            ys[nn++] = y;
+        s_input_corr(s, col, n, nrows, sec, rep);
+
+    /* the rows of each response, and those every response has */
+    for (size_t r = 0; r < n; r++) {
+        int all = 1;
+        for (size_t j = 0; j < nr; j++) {
+            int ok = !isnan(col[k + j][r]);
+            cnt[j] += (size_t)ok;
+            all &= ok;
         }
-        if (corrsens_compute(xs, ys, nn, k, &c, err, sizeof err)) {
-            report_int_note(rep, "sensitivity of %s is unavailable: %s", study_response(s, i), err);
+        ncommon += (size_t)all;
+    }
+    for (size_t j = 0; j < nr; j++) {
+        if (cnt[j] == ncommon)
+            nfast++;
+        else if (cnt[j] > nalone)
+            nalone = cnt[j];
+    }
+    /* responses with rows of their own first, while the factors are whole */
+    if (nalone && !(za = bigbuf_alloc(nalone * (k + 1) * sizeof *za))) {
+        report_int_note(rep, "no sensitivity: no memory for %zu rows x %zu values", nalone, k + 1);
+        goto out;
+    }
+    for (size_t j = 0; j < nr; j++)
+        if (cnt[j] != ncommon && s_alone(col, n, k, k + j, za, zc, &res[j], why + j * TS_ERRLEN, TS_ERRLEN)) {
+            report_int_note(rep, "out of memory: no sensitivity");
+            goto out;
+        }
+    free(za);
+    za = NULL;
+    if (nfast) {
+        /* the shared rows, in place, then all those responses at once */
+        size_t w = 0, f0 = 0, t = 0;
+        while (cnt[f0] != ncommon)
+            f0++;
+        if (ncommon < n)
+            for (size_t r = 0; r < n; r++) {
+                if (isnan(col[k + f0][r]))
+                    continue;
+                for (size_t a = 0; a < m; a++)
+                    col[a][w] = col[a][r];
+                w++;
+            }
+        for (size_t a = 0; a < k; a++)
+            zc[t++] = col[a];
+        for (size_t j = 0; j < nr; j++)
+            if (cnt[j] == ncommon)
+                zc[t++] = col[k + j];
+        corrsens **fr = calloc(nfast, sizeof *fr);
+        char *fw = calloc(nfast, TS_ERRLEN);
+        int rc = fr && fw ? corrsens_compute_cols(zc, ncommon, k, nfast, fr, fw, TS_ERRLEN, err, sizeof err)
+                          : TS_ENOMEM;
+        for (size_t j = 0, q = 0; j < nr && rc != TS_ENOMEM; j++) {
+            if (cnt[j] != ncommon)
+                continue;
+            if (rc)
+                snprintf(why + j * TS_ERRLEN, TS_ERRLEN, "%s", err);
+            else if (!(res[j] = fr[q]))
+                snprintf(why + j * TS_ERRLEN, TS_ERRLEN, "%s", fw + q * TS_ERRLEN);
+            q++;
+        }
+        free(fr);
+        free(fw);
+        if (rc == TS_ENOMEM) {
+            report_int_note(rep, "out of memory: no sensitivity");
+            goto out;
+        }
+    }
+    for (size_t j = 0; j < nr; j++) {
+        cJSON *o;
+        if (!res[j]) {
+            report_int_note(rep, "sensitivity of %s is unavailable: %s", study_response(s, j),
+                            why + j * TS_ERRLEN);
             continue;
         }
-        cJSON_AddItemToArray(sec, corrsens_json(c, names, study_response(s, i)));
-        corrsens_destroy(&c);
+        if ((o = corrsens_json(res[j], names, study_response(s, j)))) {
+            cJSON_AddNumberToObject(o, "rows_read", (double)n);
+            cJSON_AddNumberToObject(o, "rows_of", (double)nrows);
+            cJSON_AddItemToArray(sec, o);
+        }
     }
 out:
-    free(x);
-    free(out);
-    free(status);
-    free(xs);
-    free(ys);
+    for (size_t j = 0; res && j < nr; j++)
+        corrsens_destroy(&res[j]);
+    free(z);
+    free(col);
+    free(zc);
+    free(za);
+    free(cnt);
+    free(res);
+    free(why);
     free(names);
 }

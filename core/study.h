@@ -156,7 +156,19 @@ typedef struct {
     char adjust_factor[STUDY_NAME_MAX];  /* "" for none */
     char adjust_response[STUDY_NAME_MAX];
     double adjust_target;
+    /* mc, lhs, qmc: the sensitivity and input-correlation sections are
+     * computed on the study's first rows, at most this many (0: the
+     * default, STUDY_SENS_ROWS_DEFAULT; UINT64_MAX: every row, from
+     * "sensitivity_rows": 0 or "all") */
+    uint64_t sensitivity_rows;
 } study_analysis;
+
+/* The default of analysis.sensitivity_rows: a 10^6-row study uses every
+ * row, a larger one its first 10^6 (their sample is a random one: the
+ * rows of a sampled study are exchangeable). */
+#define STUDY_SENS_ROWS_DEFAULT 1000000u
+/* The rows the sensitivity section of s reads: min(rows, the limit). */
+uint64_t study_sensitivity_rows(const study_t *s);
 
 /* Requirements on the outputs (top-level "requirements", "reliability",
  * "confidence" and "target"; sampled kinds mc, lhs, qmc). A row meets the

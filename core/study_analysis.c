@@ -9,6 +9,7 @@
 #include "core/study_int.h"
 
 #include <math.h>
+#include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -159,10 +160,36 @@ static int s_parse_interactions(study_t *s, const cJSON *x, char *err, size_t er
     return TS_OK;
 }
 
+/* analysis.sensitivity_rows: a row count (>= 3), or 0 or "all" for every row */
+static int s_parse_sens_rows(study_t *s, const cJSON *x, char *err, size_t errlen)
+{
+    const double most = 4294967295.0; /* the ranks' row numbers are 32 bits */
+    if (s->kind != STUDY_MC && s->kind != STUDY_LHS && s->kind != STUDY_QMC)
+        return EINV("analysis.sensitivity_rows: the sensitivity section belongs to the sampled "
+                    "kinds mc, lhs and qmc, not %s; remove the key", study_kind_name(s->kind));
+    if (cJSON_IsString(x) && strcmp(x->valuestring, "all") == 0) {
+        s->analysis.sensitivity_rows = UINT64_MAX;
+        return TS_OK;
+    }
+    if (!cJSON_IsNumber(x) || x->valuedouble != floor(x->valuedouble) ||
+        (x->valuedouble != 0 && x->valuedouble < 3) || x->valuedouble > most)
+        return EINV("analysis.sensitivity_rows must be a number of rows from 3 to %.0f, or 0 or "
+                    "\"all\" for every row (default %u)", most, STUDY_SENS_ROWS_DEFAULT);
+    s->analysis.sensitivity_rows = x->valuedouble == 0 ? UINT64_MAX : (uint64_t)x->valuedouble;
+    return TS_OK;
+}
+
+uint64_t study_sensitivity_rows(const study_t *s)
+{
+    uint64_t lim = s->analysis.sensitivity_rows ? s->analysis.sensitivity_rows : STUDY_SENS_ROWS_DEFAULT;
+    uint64_t n = study_nrows(s);
+    return n < lim ? n : lim;
+}
+
 int study_parse_analysis(study_t *s, const cJSON *an, char *err, size_t errlen)
 {
     static const char *const keys[] = { "anova", "sn", "verify", "adjust", "weighted_mean",
-                                        "interactions", NULL };
+                                        "interactions", "sensitivity_rows", NULL };
     study_analysis *a = &s->analysis;
     const cJSON *x;
     int rc;
@@ -171,12 +198,15 @@ int study_parse_analysis(study_t *s, const cJSON *an, char *err, size_t errlen)
     if (!an)
         return TS_OK;
     if (!cJSON_IsObject(an))
-        return EINV("analysis must be an object (anova, sn, verify, adjust)");
+        return EINV("analysis must be an object (anova, sn, verify, adjust, sensitivity_rows)");
     if ((rc = study_json_keys(an, "analysis", keys, err, errlen)))
         return rc;
     const s_design *fd = s->has_inner ? &s->inner : &s->design;
     if ((x = cJSON_GetObjectItemCaseSensitive(an, "interactions")) &&
         (rc = s_parse_interactions(s, x, err, errlen)))
+        return rc;
+    if ((x = cJSON_GetObjectItemCaseSensitive(an, "sensitivity_rows")) &&
+        (rc = s_parse_sens_rows(s, x, err, errlen)))
         return rc;
     if ((x = cJSON_GetObjectItemCaseSensitive(an, "weighted_mean"))) {
         if (!cJSON_IsBool(x))

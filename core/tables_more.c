@@ -60,8 +60,11 @@ static void s_sensitivity(const cJSON *j, FILE *o)
 {
     const cJSON *f;
     char a[5][24], r2[24], r2r[24];
-    fprintf(o, "Sensitivity of %s over %.0f rows (R^2 of the linear fit %s, of the rank fit %s)\n",
-            s_s(j, "response", "the response"), s_d(j, "n"), s_f4(r2, sizeof r2, s_d(j, "r2")),
+    char part[96] = "";
+    if (s_d(j, "rows_read") < s_d(j, "rows_of")) /* analysis.sensitivity_rows */
+        snprintf(part, sizeof part, " of the first %.0f of %.0f", s_d(j, "rows_read"), s_d(j, "rows_of"));
+    fprintf(o, "Sensitivity of %s over %.0f rows%s (R^2 of the linear fit %s, of the rank fit %s)\n",
+            s_s(j, "response", "the response"), s_d(j, "n"), part, s_f4(r2, sizeof r2, s_d(j, "r2")),
             s_f4(r2r, sizeof r2r, s_d(j, "r2_rank")));
     fprintf(o, "  %-24s %9s %9s %9s %9s %9s\n", "Factor", "Pearson", "Spearman", "Partial",
             "PRCC", "SRC");

@@ -1,6 +1,7 @@
 /* corrsens.c - see corrsens.h. */
 #include "num/corrsens.h"
 
+#include "base/bigbuf.h"
 #include "base/err.h"
 #include "num/select.h"
 
@@ -15,112 +16,257 @@
 
 #define EINV(...) ts_err(err, errlen, TS_EINVAL, __VA_ARGS__)
 
-/* The order of x by an LSD radix sort of the values' order-preserving keys
- * (sign-flipped IEEE bits; -0 and +0 end up next to each other), 11 bits a
- * pass, passes where every key has the same digit skipped: linear in n,
- * where a comparison sort of a strided column was most of the report's
- * time at 10^6 rows. */
-typedef struct {
-    uint64_t key;
-    size_t i;
-} s_kv;
+/* Ranks by an LSD radix sort of the values' order-preserving keys
+ * (select_key; -0 keyed as +0, so equal keys are exactly equal values):
+ * linear in n, where a comparison sort of a strided column was most of
+ * the report's time at 10^6 rows. The sort moves one 64-bit word a row,
+ * 32 bits of the key over the row number (n < 2^32): the 32 bits after
+ * those every key of the column shares (a narrow range such as a mass of
+ * 1560 kg +- 5 % shares its sign, exponent and leading mantissa bits),
+ * three passes of 11, 11 and 10 bits, their histograms from one read,
+ * passes where every row has the same digit skipped. Rows whose keys agree
+ * on those bits (close neighbours, or ties) are then put in order by the
+ * key's remaining bits, run by run: an insertion sort for short runs,
+ * qsort for longer ones, the same radix sort for the longest (ties of a
+ * discrete input, whose passes are then skipped). 16 bytes of scratch a
+ * row. */
+#define RADIX 2048
+#define SHORT_RUN 24
+#define LONG_RUN 4096
 
-/* Sorts the keys of x's column into a (b and cnt[2048] are scratch; a
- * and b hold n each) and returns the buffer that holds the order. -0 is
- * keyed as +0, so equal keys are exactly equal values. */
-static s_kv *s_order(const double *x, size_t stride, size_t n, s_kv *a, s_kv *b, size_t *cnt)
+struct corrsens_scratch {
+    size_t cap;
+    uint64_t *a, *b;
+    size_t cnt[3][RADIX];
+};
+
+static void s_scratch_free(struct corrsens_scratch *w)
 {
-    for (size_t i = 0; i < n; i++) {
-        double v = x[i * stride];
-        a[i].key = select_key(v == 0.0 ? 0.0 : v);
-        a[i].i = i;
+    if (!w)
+        return;
+    free(w->a);
+    free(w->b);
+    free(w);
+}
+
+static struct corrsens_scratch *s_scratch_new(size_t n)
+{
+    struct corrsens_scratch *w = calloc(1, sizeof *w);
+    size_t c = n ? n : 1;
+    if (!w)
+        return NULL;
+    w->cap = n;
+    w->a = bigbuf_alloc(c * sizeof *w->a);
+    w->b = bigbuf_alloc(c * sizeof *w->b);
+    if (!w->a || !w->b) {
+        s_scratch_free(w);
+        return NULL;
     }
-    for (unsigned sh = 0; sh < 64; sh += 11) {
-        memset(cnt, 0, 2048 * sizeof *cnt);
-        for (size_t i = 0; i < n; i++)
-            cnt[(a[i].key >> sh) & 2047]++;
-        if (n && cnt[(a[0].key >> sh) & 2047] == n)
+    return w;
+}
+
+static inline uint64_t s_key(double v)
+{
+    return select_key(v == 0.0 ? 0.0 : v);
+}
+
+/* Stable sort of a[0..n) by the high 32 bits (b: scratch of n); returns
+ * the buffer that holds the order. */
+static uint64_t *s_sort_hi(uint64_t *a, uint64_t *b, size_t n, size_t (*cnt)[RADIX])
+{
+    static const unsigned sh[3] = { 32, 43, 54 };
+    memset(cnt, 0, 3 * sizeof *cnt);
+    for (size_t i = 0; i < n; i++) {
+        uint64_t v = a[i];
+        cnt[0][(v >> 32) & (RADIX - 1)]++;
+        cnt[1][(v >> 43) & (RADIX - 1)]++;
+        cnt[2][v >> 54]++;
+    }
+    for (unsigned p = 0; p < 3 && n; p++) {
+        size_t *c = cnt[p];
+        if (c[(a[0] >> sh[p]) & (RADIX - 1)] == n)
             continue; /* one digit for all: nothing moves */
-        for (size_t d = 0, sum = 0; d < 2048; d++) {
-            size_t c = cnt[d];
-            cnt[d] = sum;
-            sum += c;
+        for (size_t d = 0, sum = 0; d < RADIX; d++) {
+            size_t t = c[d];
+            c[d] = sum;
+            sum += t;
         }
         for (size_t i = 0; i < n; i++)
-            b[cnt[(a[i].key >> sh) & 2047]++] = a[i];
-        s_kv *t = a;
+            b[c[(a[i] >> sh[p]) & (RADIX - 1)]++] = a[i];
+        uint64_t *t = a;
         a = b;
         b = t;
     }
     return a;
 }
 
-/* ranks of one column with the scratch buffers given (ties by the keys,
- * which are equal exactly when the values are) */
-static void s_ranks(const double *x, size_t stride, size_t n, double *r, s_kv *a, s_kv *b,
-                    size_t *cnt)
+/* Midranks of x[i * stride], i < n (n <= w->cap, n < 2^32), into r[i]; r
+ * may be x itself when stride is 1 (a value is read before its rank is
+ * written, and never after). */
+static int s_cmp_u64(const void *a, const void *b)
 {
-    s_kv *p = s_order(x, stride, n, a, b, cnt);
-    for (size_t i = 0; i < n;) {
-        size_t j = i;
-        while (j + 1 < n && p[j + 1].key == p[i].key)
-            j++;
-        for (size_t t = i; t <= j; t++)
-            r[p[t].i] = 0.5 * (double)(i + j) + 1.0;
-        i = j + 1;
+    uint64_t u = *(const uint64_t *)a, v = *(const uint64_t *)b;
+    return (u > v) - (u < v);
+}
+
+static void s_ranks(const double *x, size_t stride, size_t n, double *r, struct corrsens_scratch *w)
+{
+    uint64_t *a = w->a, *b = w->b, *p, *q, lo = UINT64_MAX, hi = 0;
+    unsigned c = 0;
+    /* the bits every key shares lead; the 32 after them are sorted on */
+    for (size_t i = 0; i < n; i++) {
+        uint64_t k = s_key(x[i * stride]);
+        lo = k < lo ? k : lo;
+        hi = k > hi ? k : hi;
+    }
+    if (n && lo != hi)
+        while (c < 32 && !(((lo ^ hi) << c) >> 63))
+            c++;
+    for (size_t i = 0; i < n; i++)
+        a[i] = (((s_key(x[i * stride]) << c) >> 32) << 32) | (uint64_t)i;
+    p = s_sort_hi(a, b, n, w->cnt);
+    q = p == a ? b : a; /* free now */
+    for (size_t s = 0; s < n;) {
+        size_t e = s + 1;
+        while (e < n && (p[e] >> 32) == (p[s] >> 32))
+            e++;
+        if (e - s == 1) {
+            r[p[s] & 0xffffffffu] = (double)s + 1.0;
+            s = e;
+            continue;
+        }
+        /* the run s..e by the key's bits after those, into q[s..e) as
+         * (those bits, row) */
+        uint64_t *o = q + s;
+        size_t L = e - s;
+        for (size_t t = 0; t < L; t++) {
+            uint64_t row = p[s + t] & 0xffffffffu;
+            o[t] = ((s_key(x[row * stride]) << c) << 32) | row;
+        }
+        if (L <= SHORT_RUN) {
+            for (size_t t = 1; t < L; t++) {
+                uint64_t v = o[t];
+                size_t u = t;
+                for (; u > 0 && (o[u - 1] >> 32) > (v >> 32); u--)
+                    o[u] = o[u - 1];
+                o[u] = v;
+            }
+        } else if (L <= LONG_RUN) {
+            qsort(o, L, sizeof *o, s_cmp_u64);
+        } else {
+            o = s_sort_hi(o, p + s, L, w->cnt);
+        }
+        for (size_t i = 0; i < L;) {
+            size_t j = i;
+            while (j + 1 < L && (o[j + 1] >> 32) == (o[i] >> 32))
+                j++;
+            double rank = (double)s + 0.5 * (double)(i + j) + 1.0;
+            for (size_t t = i; t <= j; t++)
+                r[o[t] & 0xffffffffu] = rank;
+            i = j + 1;
+        }
+        s = e;
     }
 }
 
 int corrsens_ranks(const double *x, size_t stride, size_t n, double *r)
 {
-    s_kv *a = malloc((n ? n : 1) * sizeof *a), *b = malloc((n ? n : 1) * sizeof *b);
-    size_t *cnt = malloc(2048 * sizeof *cnt);
-    if (a && b && cnt)
-        s_ranks(x, stride, n, r, a, b, cnt);
-    int rc = a && b && cnt ? TS_OK : TS_ENOMEM;
-    free(a);
-    free(b);
-    free(cnt);
-    return rc;
-}
-
-/* the correlation matrix C[m^2] of the columns of z[n x m]: two passes
- * over the rows (the means, then the centred cross-products of every pair
- * of columns at once), reading z in order. Pair by pair through
- * gsl_stats_correlation this made m (m + 1) / 2 strided passes over all of
- * z, most of a 10^6-row report's time; the centred two-pass sums are as
- * accurate as its running ones. */
-static int s_corr(const double *z, size_t n, size_t m, double *C)
-{
-    double *mean = calloc(m, sizeof *mean), *S = calloc(m * m, sizeof *S), *d = malloc(m * sizeof *d);
-    if (!mean || !S || !d) {
-        free(mean);
-        free(S);
-        free(d);
+    struct corrsens_scratch *w;
+    if (n > UINT32_MAX || !(w = s_scratch_new(n)))
         return TS_ENOMEM;
-    }
-    for (size_t i = 0; i < n; i++)
-        for (size_t a = 0; a < m; a++)
-            mean[a] += (z[i * m + a] - mean[a]) / (double)(i + 1);
-    for (size_t i = 0; i < n; i++) {
-        for (size_t a = 0; a < m; a++)
-            d[a] = z[i * m + a] - mean[a];
-        for (size_t a = 0; a < m; a++)
-            for (size_t b = 0; b <= a; b++)
-                S[a * m + b] += d[a] * d[b];
-    }
-    for (size_t a = 0; a < m; a++)
-        for (size_t b = 0; b <= a; b++)
-            C[a * m + b] = C[b * m + a] =
-                a == b ? 1.0 : S[a * m + b] / sqrt(S[a * m + a] * S[b * m + b]);
-    free(mean);
-    free(S);
-    free(d);
+    s_ranks(x, stride, n, r, w);
+    s_scratch_free(w);
     return TS_OK;
 }
 
-/* partial correlations and SRCs from C (m = k + 1, y last); 0 if singular */
-static int s_partials(const double *C, size_t k, double *partial, double *src, double *r2)
+/* Sums of many terms: blocks of BLOCK rows summed plainly, the blocks'
+ * sums added with Neumaier's compensation; the error is that of a
+ * BLOCK-term sum (a plain sum of 10^6 rank products lost 4e-12 of
+ * Spearman's rho, gsl_stats_correlation's running means about 1e-16). */
+#define BLOCK 256
+
+typedef struct {
+    double s, c;
+} s_ksum;
+
+static void s_kadd(s_ksum *k, double v)
+{
+    double t = k->s + v;
+    k->c += fabs(k->s) >= fabs(v) ? (k->s - t) + v : (v - t) + k->s;
+    k->s = t;
+}
+
+/* The correlation matrix C[m^2] of the columns col[0..m) of n rows: two
+ * passes over the rows (the means, then the centred cross-products of
+ * every pair at once; pairs of two responses, a >= k and b >= k, a != b,
+ * are left out and set to NaN: nothing reads them), reading the columns in
+ * step. Pair by pair through gsl_stats_correlation this made m (m + 1) / 2
+ * strided passes, most of a 10^6-row report's time. zero[a] = 1 when
+ * column a is constant (its row and column of C are then NaN). */
+static int s_corr(double *const *col, size_t n, size_t m, size_t k, double *C, size_t *zero)
+{
+    double *mean = calloc(m, sizeof *mean), *B = calloc(m * m, sizeof *B), *d = malloc(m * sizeof *d);
+    s_ksum *S = calloc(m * m, sizeof *S);
+    if (!mean || !B || !d || !S) {
+        free(mean);
+        free(B);
+        free(d);
+        free(S);
+        return TS_ENOMEM;
+    }
+    for (size_t a = 0; a < m; a++) {
+        const double *c = col[a];
+        s_ksum t = { 0, 0 };
+        for (size_t i = 0; i < n; i += BLOCK) {
+            size_t e = n - i < BLOCK ? n : i + BLOCK;
+            double b = 0;
+            for (size_t r = i; r < e; r++)
+                b += c[r];
+            s_kadd(&t, b);
+        }
+        mean[a] = (t.s + t.c) / (double)n;
+    }
+    for (size_t i = 0; i < n; i += BLOCK) {
+        size_t e = n - i < BLOCK ? n : i + BLOCK;
+        memset(B, 0, m * m * sizeof *B);
+        for (size_t r = i; r < e; r++) {
+            for (size_t a = 0; a < m; a++)
+                d[a] = col[a][r] - mean[a];
+            for (size_t a = 0; a < k; a++)
+                for (size_t b = 0; b <= a; b++)
+                    B[a * m + b] += d[a] * d[b];
+            for (size_t a = k; a < m; a++) {
+                for (size_t b = 0; b < k; b++)
+                    B[a * m + b] += d[a] * d[b];
+                B[a * m + a] += d[a] * d[a];
+            }
+        }
+        for (size_t a = 0; a < m; a++)
+            for (size_t b = 0; b <= a; b++)
+                s_kadd(&S[a * m + b], B[a * m + b]);
+    }
+    for (size_t a = 0; a < m; a++)
+        for (size_t b = 0; b <= a; b++)
+            B[a * m + b] = S[a * m + b].s + S[a * m + b].c;
+    for (size_t a = 0; a < m; a++)
+        zero[a] = B[a * m + a] == 0.0;
+    for (size_t a = 0; a < m; a++)
+        for (size_t b = 0; b <= a; b++)
+            C[a * m + b] = C[b * m + a] = a >= k && b >= k && a != b ? NAN
+                                          : a == b ? 1.0
+                                                   : B[a * m + b] / sqrt(B[a * m + a] * B[b * m + b]);
+    free(mean);
+    free(B);
+    free(d);
+    free(S);
+    return TS_OK;
+}
+
+/* partial correlations and SRCs from the correlation matrix of the k
+ * factors and one response, C[a * ld + b] (a, b < k) and C[a * ld + y]
+ * (y the response's column); 0 if singular */
+static int s_partials(const double *C, size_t ld, size_t y, size_t k, double *partial, double *src,
+                      double *r2)
 {
     size_t m = k + 1;
     int ok = 1, sgn;
@@ -134,8 +280,10 @@ static int s_partials(const double *C, size_t k, double *partial, double *src, d
         goto out;
     }
     for (size_t a = 0; a < m; a++)
-        for (size_t b = 0; b < m; b++)
-            gsl_matrix_set(A, a, b, C[a * m + b]);
+        for (size_t b = 0; b < m; b++) {
+            size_t ca = a < k ? a : y, cb = b < k ? b : y;
+            gsl_matrix_set(A, a, b, C[ca * ld + cb]);
+        }
     if (gsl_linalg_LU_decomp(A, pm, &sgn) || fabs(gsl_linalg_LU_det(A, sgn)) < 1e-13 ||
         gsl_linalg_LU_invert(A, pm, P)) {
         ok = 0;
@@ -145,9 +293,9 @@ static int s_partials(const double *C, size_t k, double *partial, double *src, d
         partial[j] = -gsl_matrix_get(P, j, k) / sqrt(gsl_matrix_get(P, j, j) * gsl_matrix_get(P, k, k));
     if (src) {
         for (size_t a = 0; a < k; a++) {
-            gsl_vector_set(rxy, a, C[a * m + k]);
+            gsl_vector_set(rxy, a, C[a * ld + y]);
             for (size_t b = 0; b < k; b++)
-                gsl_matrix_set(Rxx, a, b, C[a * m + b]);
+                gsl_matrix_set(Rxx, a, b, C[a * ld + b]);
         }
         if (gsl_linalg_LU_decomp(Rxx, pk, &sgn) || gsl_linalg_LU_solve(Rxx, pk, rxy, beta)) {
             ok = 0;
@@ -156,7 +304,7 @@ static int s_partials(const double *C, size_t k, double *partial, double *src, d
         *r2 = 0;
         for (size_t j = 0; j < k; j++) {
             src[j] = gsl_vector_get(beta, j);
-            *r2 += src[j] * C[j * m + k];
+            *r2 += src[j] * C[j * ld + y];
         }
     } else {
         /* R^2 = 1 - 1 / P_yy */
@@ -174,95 +322,148 @@ out:
     return ok;
 }
 
+static corrsens *s_new(size_t n, size_t k)
+{
+    corrsens *c = calloc(1, sizeof *c);
+    if (!c || !(c->pearson = calloc(k, sizeof(double))) || !(c->spearman = calloc(k, sizeof(double))) ||
+        !(c->partial = calloc(k, sizeof(double))) || !(c->partial_rank = calloc(k, sizeof(double))) ||
+        !(c->src = calloc(k, sizeof(double)))) {
+        corrsens_destroy(&c);
+        return NULL;
+    }
+    c->n = n;
+    c->k = k;
+    return c;
+}
+
+int corrsens_compute_cols(double *const *col, size_t n, size_t k, size_t ny, corrsens **out,
+                          char *why, size_t whylen, char *err, size_t errlen)
+{
+    size_t m = k + ny, *zero = NULL;
+    double *C = NULL, *Cr = NULL;
+    struct corrsens_scratch *w = NULL;
+    int rc = TS_OK, *bad = NULL;
+    for (size_t i = 0; i < ny; i++) {
+        out[i] = NULL;
+        if (why && whylen)
+            why[i * whylen] = '\0';
+    }
+    if (n < 3 || k < 1)
+        return EINV("sensitivity needs at least 3 rows and 1 factor (got %zu rows, %zu factors)", n, k);
+    if (n > UINT32_MAX)
+        return EINV("sensitivity is computed over at most %u rows (got %zu)", (unsigned)UINT32_MAX, n);
+    for (size_t j = 0; j < k; j++)
+        for (size_t i = 0; i < n; i++)
+            if (!isfinite(col[j][i]))
+                return EINV("row %zu has no finite value of factor %zu", i, j + 1);
+    C = malloc(m * m * sizeof *C);
+    Cr = malloc(m * m * sizeof *Cr);
+    zero = malloc(m * sizeof *zero);
+    bad = calloc(ny ? ny : 1, sizeof *bad);
+    if (!C || !Cr || !zero || !bad || !(w = s_scratch_new(n))) {
+        rc = ts_err(err, errlen, TS_ENOMEM, "out of memory");
+        goto out;
+    }
+    for (size_t y = 0; y < ny; y++)
+        for (size_t i = 0; i < n; i++)
+            if (!isfinite(col[k + y][i])) {
+                if (why && whylen)
+                    snprintf(why + y * whylen, whylen, "row %zu has no finite response", i);
+                bad[y] = 1;
+                break;
+            }
+    if (s_corr(col, n, m, k, C, zero)) {
+        rc = ts_err(err, errlen, TS_ENOMEM, "out of memory");
+        goto out;
+    }
+    for (size_t j = 0; j < k; j++)
+        if (zero[j]) {
+            rc = EINV("factor %zu is constant over the %zu rows", j + 1, n);
+            goto out;
+        }
+    for (size_t y = 0; y < ny; y++)
+        if (!bad[y] && zero[k + y]) {
+            if (why && whylen)
+                snprintf(why + y * whylen, whylen, "the response is constant over the %zu rows", n);
+            bad[y] = 1;
+        }
+    /* the ranks replace the values (NaN of a refused response rank
+     * anywhere: its figures are not made) */
+    for (size_t a = 0; a < m; a++)
+        s_ranks(col[a], 1, n, col[a], w);
+    if (s_corr(col, n, m, k, Cr, zero)) {
+        rc = ts_err(err, errlen, TS_ENOMEM, "out of memory");
+        goto out;
+    }
+    for (size_t y = 0; y < ny; y++) {
+        size_t cy = k + y;
+        corrsens *c;
+        if (bad[y])
+            continue;
+        if (!(c = s_new(n, k))) {
+            rc = ts_err(err, errlen, TS_ENOMEM, "out of memory");
+            goto out;
+        }
+        out[y] = c;
+        for (size_t j = 0; j < k; j++) {
+            c->pearson[j] = C[j * m + cy];
+            /* Spearman's rho: Pearson's r of the midranks (average ranks
+             * for ties, as gsl_stats_spearman) */
+            c->spearman[j] = Cr[j * m + cy];
+        }
+        c->have_partial = n > k + 1 && s_partials(C, m, cy, k, c->partial, c->src, &c->r2);
+        if (!c->have_partial) {
+            for (size_t j = 0; j < k; j++)
+                c->partial[j] = c->src[j] = NAN;
+            c->r2 = NAN;
+        }
+        if (!(n > k + 1 && s_partials(Cr, m, cy, k, c->partial_rank, NULL, &c->r2_rank))) {
+            for (size_t j = 0; j < k; j++)
+                c->partial_rank[j] = NAN;
+            c->r2_rank = NAN;
+        }
+    }
+out:
+    if (rc)
+        for (size_t y = 0; y < ny; y++)
+            corrsens_destroy(&out[y]);
+    free(C);
+    free(Cr);
+    free(zero);
+    free(bad);
+    s_scratch_free(w);
+    return rc;
+}
+
 int corrsens_compute(const double *x, const double *y, size_t n, size_t k, corrsens **out,
                      char *err, size_t errlen)
 {
     size_t m = k + 1;
-    corrsens *c = NULL;
-    double *z = NULL, *zr = NULL, *C = NULL, *work = NULL;
-    s_kv *ka = NULL, *kb = NULL;
-    size_t *cnt = NULL;
-    int rc = TS_OK;
+    double *z = NULL, **col = NULL;
+    char why[TS_ERRLEN];
+    int rc;
     *out = NULL;
     if (n < 3 || k < 1)
         return EINV("sensitivity needs at least 3 rows and 1 factor (got %zu rows, %zu factors)", n, k);
-    for (size_t i = 0; i < n; i++) {
-        if (!isfinite(y[i]))
-            return EINV("row %zu has no finite response", i);
-        for (size_t j = 0; j < k; j++)
-            if (!isfinite(x[i * k + j]))
-                return EINV("row %zu has no finite value of factor %zu", i, j + 1);
-    }
-    if (gsl_stats_variance(y, 1, n) == 0.0)
-        return EINV("the response is constant over the %zu rows", n);
-    for (size_t j = 0; j < k; j++)
-        if (gsl_stats_variance(x + j, k, n) == 0.0)
-            return EINV("factor %zu is constant over the %zu rows", j + 1, n);
-    c = calloc(1, sizeof *c);
     z = malloc(n * m * sizeof *z);
-    zr = malloc(n * m * sizeof *zr);
-    C = malloc(m * m * sizeof *C);
-    work = malloc(n * sizeof *work);
-    if (!c || !z || !zr || !C || !work ||
-        !(c->pearson = calloc(k, sizeof(double))) || !(c->spearman = calloc(k, sizeof(double))) ||
-        !(c->partial = calloc(k, sizeof(double))) || !(c->partial_rank = calloc(k, sizeof(double))) ||
-        !(c->src = calloc(k, sizeof(double)))) {
-        rc = ts_err(err, errlen, TS_ENOMEM, "out of memory");
-        goto out;
+    col = malloc(m * sizeof *col);
+    if (!z || !col) {
+        free(z);
+        free(col);
+        return ts_err(err, errlen, TS_ENOMEM, "out of memory");
     }
-    c->n = n;
-    c->k = k;
+    for (size_t a = 0; a < m; a++)
+        col[a] = z + a * n;
     for (size_t i = 0; i < n; i++) {
-        memcpy(z + i * m, x + i * k, k * sizeof *z);
-        z[i * m + k] = y[i];
-    }
-    if (!(ka = malloc(n * sizeof *ka)) || !(kb = malloc(n * sizeof *kb)) ||
-        !(cnt = malloc(2048 * sizeof *cnt))) {
-        rc = ts_err(err, errlen, TS_ENOMEM, "out of memory");
-        goto out;
-    }
-    for (size_t a = 0; a < m; a++) {
-        double *col = work;
-        s_ranks(z + a, m, n, col, ka, kb, cnt);
-        for (size_t i = 0; i < n; i++)
-            zr[i * m + a] = col[i];
-    }
-    for (size_t j = 0; j < k; j++) {
-        c->pearson[j] = gsl_stats_correlation(z + j, m, z + k, m, n);
-        /* Spearman's rho: Pearson's r of the ranks (average ranks for
-         * ties, as gsl_stats_spearman), from the ranks made once above */
-        c->spearman[j] = gsl_stats_correlation(zr + j, m, zr + k, m, n);
-    }
-    if (s_corr(z, n, m, C)) {
-        rc = ts_err(err, errlen, TS_ENOMEM, "out of memory");
-        goto out;
-    }
-    c->have_partial = n > k + 1 && s_partials(C, k, c->partial, c->src, &c->r2);
-    if (!c->have_partial) {
         for (size_t j = 0; j < k; j++)
-            c->partial[j] = c->src[j] = NAN;
-        c->r2 = NAN;
+            col[j][i] = x[i * k + j];
+        col[k][i] = y[i];
     }
-    if (s_corr(zr, n, m, C)) {
-        rc = ts_err(err, errlen, TS_ENOMEM, "out of memory");
-        goto out;
-    }
-    if (!(n > k + 1 && s_partials(C, k, c->partial_rank, NULL, &c->r2_rank))) {
-        for (size_t j = 0; j < k; j++)
-            c->partial_rank[j] = NAN;
-        c->r2_rank = NAN;
-    }
-out:
+    rc = corrsens_compute_cols(col, n, k, 1, out, why, sizeof why, err, errlen);
+    if (rc == TS_OK && !*out)
+        rc = EINV("%s", why);
     free(z);
-    free(zr);
-    free(C);
-    free(work);
-    free(ka);
-    free(kb);
-    free(cnt);
-    if (rc)
-        corrsens_destroy(&c);
-    *out = c;
+    free(col);
     return rc;
 }
 

@@ -32,6 +32,19 @@ typedef struct {
  * a value is not finite, or y or a factor is constant. */
 int corrsens_compute(const double *x, const double *y, size_t n, size_t k, corrsens **out,
                      char *err, size_t errlen);
+/* Several responses against the same factors over the same n rows, from
+ * columns (the fast path of a report: each factor ranked once, one
+ * correlation matrix of values and one of ranks for all responses):
+ * col[j], j < k, the factors, col[k + i], i < ny, the responses, n values
+ * each. The columns are overwritten by their midranks. out[i] gets
+ * response i's measures, or NULL when it has none (a value not finite,
+ * constant over the rows): why[i * whylen] then says why (why may be
+ * NULL). Returns TS_EINVAL (err) when no response can have any (n < 3 or
+ * n >= 2^32, k < 1, a factor not finite or constant), TS_ENOMEM. Values
+ * as corrsens_compute gives for each response alone, to rounding (the
+ * same sums, in the same order). Scratch: 24 bytes a row. */
+int corrsens_compute_cols(double *const *col, size_t n, size_t k, size_t ny, corrsens **out,
+                          char *why, size_t whylen, char *err, size_t errlen);
 void corrsens_destroy(corrsens **c);
 /* {"kind": "sensitivity", "response", "n", "r2", "r2_rank",
  *  "factors": [{name, pearson, spearman, partial, partial_rank, src}]} */

@@ -91,12 +91,200 @@ static void collinear_inputs_give_no_partials(void **state)
     assert_int_equal(corrsens_compute(X, Y, 2, 2, &c, err, sizeof err), TS_EINVAL);
 }
 
+/* midranks by a comparison sort, the reference for the radix ranks */
+typedef struct {
+    double v;
+    size_t i;
+} s_vi;
+
+static int s_cmp_vi(const void *a, const void *b)
+{
+    double u = ((const s_vi *)a)->v, v = ((const s_vi *)b)->v;
+    return (u > v) - (u < v); /* -0 == +0 */
+}
+
+static void s_ref_ranks(const double *x, size_t n, double *r)
+{
+    s_vi *p = malloc(n * sizeof *p);
+    assert_non_null(p);
+    for (size_t i = 0; i < n; i++)
+        p[i] = (s_vi){ x[i], i };
+    qsort(p, n, sizeof *p, s_cmp_vi);
+    for (size_t i = 0; i < n;) {
+        size_t j = i;
+        while (j + 1 < n && p[j + 1].v == p[i].v)
+            j++;
+        for (size_t t = i; t <= j; t++)
+            r[p[t].i] = 0.5 * (double)(i + j) + 1.0;
+        i = j + 1;
+    }
+    free(p);
+}
+
+/* a deterministic uniform in (0, 1) and a normal (Box-Muller) */
+static uint64_t s_rng = 88172645463325252ULL;
+static double s_unif(void)
+{
+    s_rng ^= s_rng << 13;
+    s_rng ^= s_rng >> 7;
+    s_rng ^= s_rng << 17;
+    return ((double)(s_rng >> 11) + 0.5) / 9007199254740992.0;
+}
+static double s_norm(void)
+{
+    return sqrt(-2 * log(s_unif())) * cos(6.283185307179586 * s_unif());
+}
+
+/* every kind of column the radix ranks meet: spread normals, a narrow
+ * range (the keys share their leading bits), values rounded to a grid
+ * (runs of neighbours for the insertion sort and qsort), a discrete input
+ * (runs longer than the radix threshold), signed zeros, a constant */
+static void radix_ranks_equal_a_sort(void **state)
+{
+    (void)state;
+    enum { N = 30000, KINDS = 7 };
+    double *x = malloc(N * sizeof *x), *r = malloc(N * sizeof *r), *q = malloc(N * sizeof *q);
+    assert_true(x && r && q);
+    for (int kind = 0; kind < KINDS; kind++) {
+        for (size_t i = 0; i < N; i++) {
+            double z = s_norm();
+            switch (kind) {
+            case 0: x[i] = z * 1e3; break;
+            case 1: x[i] = 1560.0 * (1 + 0.05 * (2 * s_unif() - 1)); break;
+            case 2: x[i] = 121920.0 + round(250.0 * z); break;
+            case 3: x[i] = round(z * 100) / 100; break;
+            case 4: x[i] = (double)(int)(5 * s_unif()); break;
+            case 5: x[i] = i % 3 == 0 ? 0.0 : i % 3 == 1 ? -0.0 : z; break;
+            default: x[i] = 2.5; break;
+            }
+        }
+        s_ref_ranks(x, N, q);
+        assert_int_equal(corrsens_ranks(x, 1, N, r), TS_OK);
+        for (size_t i = 0; i < N; i++)
+            if (r[i] != q[i])
+                fail_msg("kind %d row %zu: rank %g, the sort says %g", kind, i, r[i], q[i]);
+    }
+    free(x);
+    free(r);
+    free(q);
+}
+
+/* Spearman's rho and the PRCC at 7 x 10^5 rows against exact sums of the
+ * integer (doubled) midranks: past ~5 x 10^5 rows the sums of the centred
+ * rank products pass 2^53, and one plain sum of them lost ~1e-12 here
+ * (4e-12 at 10^6 rows) */
+static void rank_figures_are_exact_at_many_rows(void **state)
+{
+    (void)state;
+    enum { N = 700000, K = 3, M = K + 1 };
+    double *x = malloc(N * K * sizeof *x), *y = malloc(N * sizeof *y), *rk = malloc(N * M * sizeof *rk);
+    long double C[M][M], R[M][2 * M];
+    corrsens *c = NULL;
+    assert_true(x && y && rk);
+    for (size_t i = 0; i < N; i++) {
+        for (size_t j = 0; j < K; j++)
+            x[i * K + j] = s_norm() + (j ? 0.5 * x[i * K] : 0);
+        y[i] = x[i * K] - 2 * x[i * K + 1] * x[i * K + 1] + 0.3 * x[i * K + 2] + s_norm();
+    }
+    assert_int_equal(corrsens_compute(x, y, N, K, &c, NULL, 0), TS_OK);
+    for (size_t a = 0; a < M; a++)
+        assert_int_equal(corrsens_ranks(a < K ? x + a : y, a < K ? K : 1, N, rk + a * N), TS_OK);
+    for (size_t a = 0; a < M; a++)
+        for (size_t b = 0; b <= a; b++) {
+            __int128 t = 0;
+            for (size_t i = 0; i < N; i++)
+                t += (__int128)((long long)(2 * rk[a * N + i]) - (N + 1)) *
+                     ((long long)(2 * rk[b * N + i]) - (N + 1));
+            C[a][b] = C[b][a] = (long double)t;
+        }
+    for (size_t a = 0; a < M; a++)
+        for (size_t b = 0; b < M; b++) {
+            R[a][b] = C[a][b] / sqrtl(C[a][a] * C[b][b]);
+            R[a][M + b] = a == b;
+        }
+    for (size_t j = 0; j < K; j++)
+        assert_near(c->spearman[j], (double)R[j][K], 2e-15);
+    for (size_t p = 0; p < M; p++) { /* Gauss-Jordan: R's right half becomes the inverse */
+        long double d = R[p][p];
+        for (size_t b = 0; b < 2 * M; b++)
+            R[p][b] /= d;
+        for (size_t a = 0; a < M; a++)
+            if (a != p) {
+                long double f = R[a][p];
+                for (size_t b = 0; b < 2 * M; b++)
+                    R[a][b] -= f * R[p][b];
+            }
+    }
+    for (size_t j = 0; j < K; j++)
+        assert_near(c->partial_rank[j], (double)(-R[j][M + K] / sqrtl(R[j][M + j] * R[K][M + K])), 2e-15);
+    corrsens_destroy(&c);
+    free(x);
+    free(y);
+    free(rk);
+}
+
+/* corrsens_compute_cols: several responses at once give what each gives
+ * alone; a constant one is refused alone, a constant factor refuses all */
+static void many_responses_at_once(void **state)
+{
+    (void)state;
+    enum { N = 5000, K = 3, NY = 3 };
+    double *z = malloc(N * (K + NY) * sizeof *z), *x = malloc(N * K * sizeof *x), *y = malloc(N * NY * sizeof *y);
+    double *col[K + NY];
+    corrsens *out[NY], *one = NULL;
+    char why[NY][TS_ERRLEN], err[TS_ERRLEN];
+    assert_true(z && x && y);
+    for (size_t i = 0; i < N; i++) {
+        for (size_t j = 0; j < K; j++)
+            x[i * K + j] = round(10 * s_norm()) / 10; /* ties */
+        y[0 * N + i] = x[i * K] + 2 * x[i * K + 1] + s_norm();
+        y[1 * N + i] = 4.0;
+        y[2 * N + i] = exp(x[i * K + 2]) - x[i * K];
+    }
+    for (size_t a = 0; a < K + NY; a++) {
+        col[a] = z + a * N;
+        for (size_t i = 0; i < N; i++)
+            col[a][i] = a < K ? x[i * K + a] : y[(a - K) * N + i];
+    }
+    assert_int_equal(corrsens_compute_cols(col, N, K, NY, out, why[0], TS_ERRLEN, err, sizeof err), TS_OK);
+    assert_null(out[1]);
+    assert_non_null(strstr(why[1], "the response is constant"));
+    for (size_t r = 0; r < NY; r += 2) {
+        assert_non_null(out[r]);
+        assert_int_equal(corrsens_compute(x, y + r * N, N, K, &one, err, sizeof err), TS_OK);
+        assert_int_equal(out[r]->n, N);
+        assert_near(out[r]->r2, one->r2, 1e-15);
+        assert_near(out[r]->r2_rank, one->r2_rank, 1e-15);
+        for (size_t j = 0; j < K; j++) {
+            assert_near(out[r]->pearson[j], one->pearson[j], 1e-15);
+            assert_near(out[r]->spearman[j], one->spearman[j], 1e-15);
+            assert_near(out[r]->partial[j], one->partial[j], 1e-15);
+            assert_near(out[r]->partial_rank[j], one->partial_rank[j], 1e-15);
+            assert_near(out[r]->src[j], one->src[j], 1e-15);
+        }
+        corrsens_destroy(&one);
+        corrsens_destroy(&out[r]);
+    }
+    for (size_t i = 0; i < N; i++)
+        col[1][i] = 3.0;
+    assert_int_equal(corrsens_compute_cols(col, N, K, NY, out, NULL, 0, err, sizeof err), TS_EINVAL);
+    assert_non_null(strstr(err, "factor 2 is constant"));
+    for (size_t r = 0; r < NY; r++)
+        assert_null(out[r]);
+    free(z);
+    free(x);
+    free(y);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(the_hand_regression),
         cmocka_unit_test(ties_share_their_mean_rank),
         cmocka_unit_test(collinear_inputs_give_no_partials),
+        cmocka_unit_test(radix_ranks_equal_a_sort),
+        cmocka_unit_test(rank_figures_are_exact_at_many_rows),
+        cmocka_unit_test(many_responses_at_once),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
