@@ -7,6 +7,7 @@
 
 #include "base/err.h"
 #include "server/bqueue.h"
+#include "server/bstatus.h"
 #include "server/slog.h"
 
 #include <cjson/cJSON.h>
@@ -15,6 +16,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <time.h>
 #include <zmq.h>
 
 static const char *s_code(int rc)
@@ -164,7 +166,7 @@ static int s_rows_page(broker_t *b, bstudy *s, uint64_t offset, uint64_t limit, 
 }
 
 void bclient_on_message(broker_t *b, const unsigned char *id, size_t idlen, int empty,
-                       const void *body, size_t len, const bauth_conn *conn)
+                       const void *body, size_t len, int fd)
 {
     proto_msg m, r;
     char err[TS_ERRLEN];
@@ -180,7 +182,11 @@ void bclient_on_message(broker_t *b, const unsigned char *id, size_t idlen, int 
                  "connection shut down", ids, bqueue_client(b->reply_bq, id, idlen),
                  bqueue_per_client(b->reply_bq));
         }
-        bauth_cut(conn);
+        /* its address read only now: a getpeername per request costs as
+         * much as the rest of a status reply */
+        bauth_conn conn;
+        bauth_conn_from_fd(&conn, fd);
+        bauth_cut(&conn);
         return;
     }
     int rc = proto_decode(body, len, PROTO_FROM_CLIENT, &b->lim, &m, err, sizeof err);
@@ -199,6 +205,7 @@ void bclient_on_message(broker_t *b, const unsigned char *id, size_t idlen, int 
         proto_msg_clear(&m);
         return;
     }
+    b->step_detail = proto_type_name(m.type); /* the loop's step timer names it */
     proto_msg_init(&r, PROTO_NONE);
     memcpy(r.req, m.req, sizeof r.req);
     bstudy *s = NULL;
@@ -231,11 +238,23 @@ void bclient_on_message(broker_t *b, const unsigned char *id, size_t idlen, int 
         s_reply(b, id, idlen, empty, &r);
         break;
     }
-    case PROTO_STATUS:
-        r.type = PROTO_STATE;
-        bstudy_info(b, s, &r.info);
-        s_reply(b, id, idlen, empty, &r);
+    case PROTO_STATUS: {
+        /* the study's reply rendered once for every client asking within
+         * a few ms (server/bstatus.h) */
+        char *buf;
+        size_t blen;
+        if (b->conf.status_delay_us > 0) { /* tests: a slow step by construction */
+            struct timespec ts = {b->conf.status_delay_us / 1000000,
+                                  (b->conf.status_delay_us % 1000000) * 1000L};
+            nanosleep(&ts, NULL);
+        }
+        if ((rc = bstatus_reply(b->status, b, s, m.req, &buf, &blen, err, sizeof err))) {
+            slog(SLOG_ERROR, "encoding a state reply: %s", err);
+            bclient_reply_error(b, id, idlen, empty, m.req, "internal", err);
+        } else if (bqueue_send(b->reply_bq, b->reply_sock, id, idlen, empty, buf, blen) < 0)
+            slog(SLOG_DEBUG, "reply to a client dropped: %s", zmq_strerror(errno));
         break;
+    }
     case PROTO_LIST: {
         size_t n = 0;
         for (bstudy *x = b->studies; x; x = x->next)

@@ -50,7 +50,9 @@
 
 #include "base/err.h"
 #include "server/bconn.h"
+#include "server/bloop.h"
 #include "server/bqueue.h"
+#include "server/bstatus.h"
 #include "server/endpoint.h"
 #include "server/slog.h"
 #include "proto/curve.h"
@@ -281,6 +283,12 @@ broker_t *broker_new(const broker_conf *conf, char *err, size_t errlen)
         ts_err(err, errlen, TS_ENOMEM, "out of memory");
         goto fail;
     }
+    b->status = bstatus_new();
+    b->loop = bloop_new(conf->slow_step_ms / 1000.0);
+    if (!b->status || !b->loop) {
+        ts_err(err, errlen, TS_ENOMEM, "out of memory");
+        goto fail;
+    }
     b->ctx = zmq_ctx_new();
     b->conns = b->ctx ? bconn_new(b->ctx) : NULL;
     if (!b->conns) {
@@ -361,6 +369,8 @@ void broker_destroy(broker_t **bp)
         zmq_ctx_term(b->ctx);
     bqueue_destroy(&b->bq); /* after the context: no reply is left to call back */
     bqueue_destroy(&b->bq_admin);
+    bstatus_destroy(&b->status);
+    bloop_destroy(&b->loop);
     bwork_free_all(b);
     bstudy_free_all(b);
     store_close(&b->store);
@@ -416,13 +426,17 @@ static int s_drain(broker_t *b, int which, int max)
     void *sock = which == BCONN_WORKERS ? b->workers : which == BCONN_ADMIN ? b->admin : b->clients;
     b->reply_sock = which == BCONN_ADMIN ? b->admin : b->clients;
     b->reply_bq = which == BCONN_ADMIN ? b->bq_admin : b->bq;
-    while (count < max && !s_stop) {
+    static const char *const what[BCONN_N] = {"client request", "worker message",
+                                              "admin request"};
+    double t0 = broker_now();
+    for (; count < max && !s_stop; t0 = bloop_end(b->loop, what[which], b->step_detail, t0)) {
         zmq_msg_t parts[PROTO_MAX_FRAMES];
         int n = 0, bad = 0;
         int rc = s_recv(sock, parts, &n, &bad);
         if (rc <= 0)
             break;
         count++;
+        b->step_detail = NULL;
         if (!bconn_admitted(b->conns, which, zmq_msg_get(&parts[n - 1], ZMQ_SRCFD), broker_now())) {
             s_close_parts(parts, n);
             continue;
@@ -453,8 +467,12 @@ static int s_drain(broker_t *b, int which, int max)
         }
         zmq_msg_t *body = &parts[1 + empty];
         zmq_msg_t *data = ndata > 0 ? &parts[2 + empty] : NULL;
-        bauth_conn conn;
-        bauth_conn_from_fd(&conn, zmq_msg_get(body, ZMQ_SRCFD));
+        /* a worker's connection is kept (to cut it off later); a client's
+         * address is read only when it is cut off */
+        bauth_conn conn = {0};
+        int fd = zmq_msg_get(body, ZMQ_SRCFD);
+        if (from_workers)
+            bauth_conn_from_fd(&conn, fd);
         const char *key = b->zap ? zmq_msg_gets(body, "User-Id") : NULL;
         if (b->zap && !bauth_allowed(b, from_workers, key)) {
             /* connected before its key was removed (SIGHUP): cut off */
@@ -462,8 +480,10 @@ static int s_drain(broker_t *b, int which, int max)
                  from_workers ? "worker" : "client", key ? key : "(none)");
             if (from_workers)
                 bwork_refuse_key(b, id, idlen, &conn);
-            else
+            else {
+                bauth_conn_from_fd(&conn, fd);
                 bauth_cut(&conn);
+            }
             s_close_parts(parts, n);
             continue;
         }
@@ -473,7 +493,7 @@ static int s_drain(broker_t *b, int which, int max)
                              ndata, key, &conn);
         else
             bclient_on_message(b, id, idlen, empty, zmq_msg_data(body), zmq_msg_size(body),
-                               &conn);
+                               fd);
         s_close_parts(parts, n);
     }
     return count;
@@ -531,11 +551,18 @@ int broker_run(broker_t *b)
             rc = TS_EIO;
             break;
         }
-        if (i_zap >= 0 && (items[i_zap].revents & ZMQ_POLLIN) && zap_handle(b->zap) < 0)
-            slog(SLOG_ERROR, "ZAP handler: %s", zmq_strerror(errno));
+        /* each step timed (server/bloop.h): one over slow_step_ms is logged */
+        bloop_t *lp = b->loop;
+        double turn = broker_now(), t = turn;
+        if (i_zap >= 0 && (items[i_zap].revents & ZMQ_POLLIN)) {
+            if (zap_handle(b->zap) < 0)
+                slog(SLOG_ERROR, "ZAP handler: %s", zmq_strerror(errno));
+            t = bloop_end(lp, "CURVE authentication", NULL, t);
+        }
         /* connections first: one past its endpoint's cap is cut before it
          * can be served */
-        bconn_handle(b->conns, broker_now());
+        bconn_handle(b->conns, t);
+        t = bloop_end(lp, "connection events", NULL, t);
         if (i_admin >= 0 && (items[i_admin].revents & ZMQ_POLLIN))
             s_drain(b, BCONN_ADMIN, 16);
         /* workers first: results free capacity; a bounded number of each
@@ -544,24 +571,37 @@ int broker_run(broker_t *b)
         for (int round = 0; got && round < 8 && !s_stop; round++) {
             got = s_drain(b, BCONN_WORKERS, 64);
             got += s_drain(b, BCONN_CLIENTS, 64);
+            t = broker_now();
             bwork_dispatch(b);
+            t = bloop_end(lp, "dispatching jobs", NULL, t);
             if (store_pending(b->store) &&
-                (broker_now() - b->last_commit >= b->conf.commit_ms / 1000.0 ||
-                 store_batch_full(b->store)))
+                (t - b->last_commit >= b->conf.commit_ms / 1000.0 ||
+                 store_batch_full(b->store))) {
                 bstudy_commit(b);
+                t = bloop_end(lp, "commit", NULL, t);
+            }
         }
         banalysis_collect(b);
+        t = bloop_end(lp, "storing finished tables", NULL, t);
         bwork_tick(b);
-        bconn_tick(b->conns, broker_now());
+        t = bloop_end(lp, "heartbeats and leases", NULL, t);
+        bconn_tick(b->conns, t);
         bwork_dispatch(b);
+        t = bloop_end(lp, "dispatching jobs", NULL, t);
         /* a deleted study's rows: one slice a turn, the next turn soon;
          * a checkpoint failure logged */
         reclaim_due = bmaint_step(b);
+        t = bloop_end(lp, "reclaiming space", NULL, t);
         bstudy_release_plans(b);
-        now = broker_now();
+        now = bloop_end(lp, "releasing parsed specs", NULL, t);
         if (now - b->last_commit >= b->conf.commit_ms / 1000.0 &&
-            (store_pending(b->store) || now - b->last_commit >= 1.0))
+            (store_pending(b->store) || now - b->last_commit >= 1.0)) {
             bstudy_commit(b);
+            now = bloop_end(lp, "commit", NULL, now);
+        }
+        /* the turn as a whole: many quick steps can hold the loop too */
+        bloop_end(lp, "loop turn", NULL, turn);
+        bloop_tick(lp, now);
     }
     bstudy_release_plans(b);
     size_t studies = 0;
@@ -571,5 +611,6 @@ int broker_run(broker_t *b)
          "%zu parsed specs held)", b->nworkers, studies, plan_live());
     bstudy_commit(b);
     bwork_disconnect_all(b, "broker stopping");
+    bloop_summary(b->loop);
     return rc;
 }

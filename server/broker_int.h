@@ -156,6 +156,9 @@ struct broker {
     size_t nreclaim, capreclaim;
     int vacuum;               /* free pages to hand back */
     banalysis *an;            /* the analysis thread (banalysis.c), NULL: none */
+    struct bstatus *status;   /* status replies rendered once (server/bstatus.h) */
+    struct bloop *loop;       /* the loop's step timer (server/bloop.h) */
+    const char *step_detail;  /* what the message being handled asked (static), or NULL */
 };
 
 /* monotonic seconds and wall-clock Unix seconds */
@@ -269,10 +272,11 @@ int bmaint_step(broker_t *b);
 void bmaint_resume(broker_t *b);
 
 /* bclient.c: a request from the clients or admin socket (b->reply_sock),
- * conn: its connection; an error reply (req: the request's tag, "" if
- * unknown; code: invalid, limit, io, unknown, internal). */
+ * fd: its connection's descriptor (ZMQ_SRCFD, taken as a bauth_conn only
+ * to cut it off); an error reply (req: the request's tag, "" if unknown;
+ * code: invalid, limit, io, unknown, internal). */
 void bclient_on_message(broker_t *b, const unsigned char *id, size_t idlen, int empty,
-                        const void *body, size_t len, const bauth_conn *conn);
+                        const void *body, size_t len, int fd);
 void bclient_reply_error(broker_t *b, const unsigned char *id, size_t idlen, int empty,
                          const char *req, const char *code, const char *msg);
 

@@ -30,6 +30,7 @@ void broker_conf_defaults(broker_conf *c)
     c->job_timeout_ms = 60000;
     c->max_attempts = 10;
     c->commit_ms = 100;
+    c->slow_step_ms = 10;
     c->hwm = 1000;
     c->linger_ms = 1000;
     c->max_refused_results = 3;
@@ -68,7 +69,8 @@ static int s_str(char *dst, const char *key, const char *v, char *err, size_t er
              "curve_allow_workers, curve_allow_clients, model_path, max_refused_results, " \
              "quarantine_after, quarantine_ms, max_queued_bytes_per_client, "               \
              "max_queued_bytes, store_group, max_client_connections, "                     \
-             "max_worker_connections, analysis_throttle_us"
+             "max_worker_connections, analysis_throttle_us, slow_step_ms, "           \
+             "status_delay_us"
 
 int broker_conf_set(broker_conf *c, const char *key, const char *v, char *err,
                     size_t errlen)
@@ -126,6 +128,7 @@ int broker_conf_set(broker_conf *c, const char *key, const char *v, char *err,
         {"max_queued_bytes", 1 << 20, (long long)1 << 40},
         {"max_client_connections", 0, 100000000}, {"max_worker_connections", 0, 100000000},
         {"analysis_throttle_us", 0, 1000000},
+        {"slow_step_ms", 1, 60000},          {"status_delay_us", 0, 1000000},
     };
     for (size_t i = 0; i < sizeof ints / sizeof ints[0]; i++) {
         if (strcmp(key, ints[i].k) != 0)
@@ -155,6 +158,8 @@ int broker_conf_set(broker_conf *c, const char *key, const char *v, char *err,
         case 19: c->max_client_connections = (size_t)x; break;
         case 20: c->max_worker_connections = (size_t)x; break;
         case 21: c->analysis_throttle_us = (int)x; break;
+        case 22: c->slow_step_ms = (int)x; break;
+        case 23: c->status_delay_us = (int)x; break;
         }
         return TS_OK;
     }

@@ -32,6 +32,8 @@ typedef struct {
     int max_attempts;             /* times a row is re-queued before it fails */
     int commit_ms;                /* store: results committed at least this often */
     int analysis_throttle_us;     /* tests: the analysis thread sleeps this long per read */
+    int slow_step_ms;             /* a loop step longer than this is counted and logged */
+    int status_delay_us;          /* tests: each status reply sleeps this long on the loop */
     int hwm;                      /* ZMQ send/receive high-water marks (messages) */
     int linger_ms;                /* on stop: how long unsent messages may wait */
     int max_refused_results;      /* refused results before a peer is dropped */
