@@ -74,6 +74,15 @@ latency_run() { # NICE: status latency and CPU while a study runs
     echo "$((b1 - b0)) $((w1 - w0))" >"$R_DIR/lat.cpu"
 }
 
+# slow_steps NAME: the loop steps over slow_step_ms in that run, from the
+# summary the broker logs when it stops ("N (kind: n, ...)", "0" if none)
+slow_steps() {
+    sed -n 's/.* loop: \(.*\): \([0-9]*\) steps over slow_step_ms.* the longest \([0-9.]*\) ms.*/\1 \2 \3/p' \
+        "$R_DIR/$1-broker.log" | awk '{ n = $(NF - 1); t += n; k = $0; sub(/ [0-9]+ [0-9.]+$/, "", k)
+            s = s (s ? ", " : "") k ": " n " (longest " $NF " ms)" }
+            END { printf "%d%s\n", t, t ? " (" s ")" : "" }'
+}
+
 verdict() { awk -v x="$1" -v t="$2" 'BEGIN { print (x + 0 < t + 0) ? "met" : "missed" }'; }
 verdict_le() { awk -v x="$1" -v t="$2" 'BEGIN { print (x != "" && x + 0 <= t + 0) ? "met" : "missed" }'; }
 
@@ -105,6 +114,7 @@ SPEC
     echo "status every 50 ms through a $big-row study, p99: $p99 ms ($replies replies, study $st; target <= 10 ms, $(verdict_le "$p99" 10))"
     echo "status every 50 ms through a $big-row study, max: $mx ms (lost $lost; target <= 100 ms, $(verdict_le "$mx" 100))"
     echo "tables of a $big-row study after its last row: ${ready:-?} s (target <= 1 s, $(verdict_le "${ready:-}" 1))"
+    echo "loop steps over 10 ms through the $big-row study: $(slow_steps whole) (reference)"
     echo "broker peak RSS, $big-row study: $(awk -v k="${rss:-0}" 'BEGIN { printf "%.1f", k / 1024 }') MB (target <= 128 MB, $(verdict_le "$(awk -v k="${rss:-0}" 'BEGIN { print k / 1024 }')" 128))"
 fi
 for ni in ${LOAD_NICE-0 10}; do
@@ -124,6 +134,7 @@ for ni in ${LOAD_NICE-0 10}; do
     echo "study throughput, $w, no status load: $base rows/s (reference, $rows-row LifeSat MC, 2 workers)"
     echo "study throughput, $w, $nc clients x $hz Hz status: $loaded rows/s (reference)"
     echo "throughput drop under status load, $w: $drop % (target < 20 %, $(verdict "$drop" 20))"
+    echo "loop steps over 10 ms, $w, under status load: $(slow_steps "lat$ni") (reference)"
     echo "status replies, $w: $replies in $secs s ($nc clients x $hz Hz asked; lost $lost; reference)"
     echo "status latency p50, $w: $p50 ms (reference)"
     echo "status latency p99, $w: $p99 ms (target < 10 ms, $(verdict "$p99" 10))"

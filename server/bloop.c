@@ -9,6 +9,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 typedef struct {
     const char *what, *detail;
@@ -75,16 +76,19 @@ static void s_slow(bloop_t *l, const char *what, const char *detail, double dt, 
     k->count++;
     if (dt > k->longest)
         k->longest = dt;
-    char name[128];
+    char name[128], more[96] = "";
     s_name(k, name, sizeof name);
     if (now - k->last_log >= BLOOP_LOG_EVERY) {
+        /* the host's load tells a busy loop from one that waited for a core */
+        double la[1] = {-1};
+        if (getloadavg(la, 1) < 1)
+            la[0] = -1;
         if (k->unlogged)
-            slog(SLOG_WARN, "slow loop step: %s held the loop %.1f ms (over slow_step_ms %.0f; "
-                 "%lu more since the last line, the longest %.1f ms)", name, dt * 1e3,
-                 l->slow * 1e3, k->unlogged, k->longest_unlogged * 1e3);
-        else
-            slog(SLOG_WARN, "slow loop step: %s held the loop %.1f ms (over slow_step_ms %.0f)",
-                 name, dt * 1e3, l->slow * 1e3);
+            snprintf(more, sizeof more, "; %lu more since the last line, the longest %.1f ms",
+                     k->unlogged, k->longest_unlogged * 1e3);
+        slog(SLOG_WARN, "slow loop step: %s held the loop %.1f ms (over slow_step_ms %.0f%s; "
+             "load average %.2f on %ld cores)", name, dt * 1e3, l->slow * 1e3, more, la[0],
+             sysconf(_SC_NPROCESSORS_ONLN));
         k->unlogged = 0;
         k->longest_unlogged = 0;
         k->last_log = now;

@@ -417,10 +417,15 @@ static void s_close_parts(zmq_msg_t *parts, int n)
         zmq_msg_close(&parts[i]);
 }
 
-/* Drain up to max messages from the socket of endpoint which (BCONN_*).
- * Returns how many were read. A message that came on a connection the
- * endpoint had no room for is dropped unread. */
-static int s_drain(broker_t *b, int which, int max)
+/* Messages a drain reads even when its turn is over its budget, so that
+ * busy workers never starve clients, nor the other way round. */
+#define DRAIN_MIN 8
+
+/* Drain up to max messages from the socket of endpoint which (BCONN_*),
+ * and past DRAIN_MIN only until the monotonic time deadline. Returns how
+ * many were read. A message that came on a connection the endpoint had no
+ * room for is dropped unread. */
+static int s_drain(broker_t *b, int which, int max, double deadline)
 {
     int count = 0, from_workers = which == BCONN_WORKERS;
     void *sock = which == BCONN_WORKERS ? b->workers : which == BCONN_ADMIN ? b->admin : b->clients;
@@ -429,7 +434,8 @@ static int s_drain(broker_t *b, int which, int max)
     static const char *const what[BCONN_N] = {"client request", "worker message",
                                               "admin request"};
     double t0 = broker_now();
-    for (; count < max && !s_stop; t0 = bloop_end(b->loop, what[which], b->step_detail, t0)) {
+    for (; count < max && (count < DRAIN_MIN || t0 < deadline) && !s_stop;
+         t0 = bloop_end(b->loop, what[which], b->step_detail, t0)) {
         zmq_msg_t parts[PROTO_MAX_FRAMES];
         int n = 0, bad = 0;
         int rc = s_recv(sock, parts, &n, &bad);
@@ -553,7 +559,7 @@ int broker_run(broker_t *b)
         }
         /* each step timed (server/bloop.h): one over slow_step_ms is logged */
         bloop_t *lp = b->loop;
-        double turn = broker_now(), t = turn;
+        double turn = broker_now(), t = turn, budget = b->conf.slow_step_ms / 2000.0;
         if (i_zap >= 0 && (items[i_zap].revents & ZMQ_POLLIN)) {
             if (zap_handle(b->zap) < 0)
                 slog(SLOG_ERROR, "ZAP handler: %s", zmq_strerror(errno));
@@ -564,13 +570,16 @@ int broker_run(broker_t *b)
         bconn_handle(b->conns, t);
         t = bloop_end(lp, "connection events", NULL, t);
         if (i_admin >= 0 && (items[i_admin].revents & ZMQ_POLLIN))
-            s_drain(b, BCONN_ADMIN, 16);
+            s_drain(b, BCONN_ADMIN, 16, turn + budget);
         /* workers first: results free capacity; a bounded number of each
-         * so neither side can starve the other */
+         * so neither side can starve the other, and rounds only while the
+         * turn is within half of slow_step_ms: the rest waits for the next
+         * turn, after the heartbeats, leases and commits of this one */
         int got = 1;
-        for (int round = 0; got && round < 8 && !s_stop; round++) {
-            got = s_drain(b, BCONN_WORKERS, 64);
-            got += s_drain(b, BCONN_CLIENTS, 64);
+        for (int round = 0; got && round < 8 && !s_stop && (round == 0 || t < turn + budget);
+             round++) {
+            got = s_drain(b, BCONN_WORKERS, 64, turn + budget);
+            got += s_drain(b, BCONN_CLIENTS, 64, turn + budget);
             t = broker_now();
             bwork_dispatch(b);
             t = bloop_end(lp, "dispatching jobs", NULL, t);
