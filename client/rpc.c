@@ -273,23 +273,48 @@ static int s_wait(rpc_t *r, const proto_msg *req, long long deadline, proto_msg 
         }
         if (!(items[0].revents & ZMQ_POLLIN))
             continue;
-        /* the body is the last frame (a REQ-style empty delimiter may come first) */
-        zmq_msg_t frame;
-        zmq_msg_init(&frame);
-        if (zmq_msg_recv(&frame, r->sock, ZMQ_DONTWAIT) < 0) {
-            zmq_msg_close(&frame);
+        /* the header and, for a results page, its data frame (a REQ-style
+         * empty delimiter may come first); every frame of the message is
+         * read, extra ones counted and refused by the decoder */
+        zmq_msg_t fr[3];
+        int nf = 0, extra = 0;
+        zmq_msg_init(&fr[0]);
+        if (zmq_msg_recv(&fr[0], r->sock, ZMQ_DONTWAIT) < 0) {
+            zmq_msg_close(&fr[0]);
             continue;
         }
-        while (zmq_msg_more(&frame)) {
-            zmq_msg_close(&frame);
-            zmq_msg_init(&frame);
-            if (zmq_msg_recv(&frame, r->sock, 0) < 0)
+        nf = 1;
+        while (zmq_msg_more(&fr[nf - 1])) {
+            if (nf == 1 && zmq_msg_size(&fr[0]) == 0) {
+                zmq_msg_close(&fr[0]); /* the empty delimiter */
+                nf = 0;
+            } else if (nf == 3) {
+                zmq_msg_close(&fr[2]);
+                nf = 2;
+                extra++;
+            }
+            zmq_msg_init(&fr[nf]);
+            if (zmq_msg_recv(&fr[nf], r->sock, 0) < 0) {
+                zmq_msg_close(&fr[nf]);
                 break;
+            }
+            nf++;
         }
         proto_msg_clear(reply);
-        rc = proto_decode(zmq_msg_data(&frame), zmq_msg_size(&frame), PROTO_FROM_BROKER,
-                          &r->limits, reply, err, errlen);
-        zmq_msg_close(&frame);
+        if (nf == 3) {
+            extra++;
+            zmq_msg_close(&fr[2]);
+            nf = 2;
+        }
+        if (nf == 0)
+            rc = ts_err(err, errlen, TS_EINVAL, "the broker sent a message without a header");
+        else
+            rc = proto_decode_msg(zmq_msg_data(&fr[0]), zmq_msg_size(&fr[0]),
+                                  nf > 1 ? zmq_msg_data(&fr[1]) : NULL,
+                                  nf > 1 ? zmq_msg_size(&fr[1]) : 0, nf - 1 + extra,
+                                  PROTO_FROM_BROKER, &r->limits, reply, err, errlen);
+        for (int k = 0; k < nf; k++)
+            zmq_msg_close(&fr[k]);
         if (rc != TS_OK) {
             if (reply->req[0] && strcmp(reply->req, req->req) != 0) {
                 proto_msg_clear(reply);

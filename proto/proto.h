@@ -4,8 +4,9 @@
  *
  * A message is a JSON header frame holding one object with the protocol
  * version "v" and the message "type" (docs/PROTOCOL.md gives every field);
- * a result adds one data frame of little-endian IEEE-754 doubles and
- * status bytes (proto_encode_msg / proto_decode_msg). The broker's ROUTER
+ * a result and a results page (a `tables` reply with rows) add one data
+ * frame of little-endian IEEE-754 doubles and status bytes
+ * (proto_encode_msg / proto_decode_msg). The broker's ROUTER
  * sockets see [identity, (empty,) header (, data)]; DEALER peers send just
  * [header (, data)] (a REQ peer's empty delimiter is accepted and echoed).
  * The worker side follows the ZeroMQ guide's Paranoid Pirate / Majordomo
@@ -16,10 +17,10 @@
  * not inputs: rows are a pure function of (spec, row number), and a worker
  * generates them itself with the broker's code (core/study.h). The spec
  * text rides along on the first job of that digest to a worker. Results
- * carry the outputs in the data frame. Results pages for clients keep the
- * JSON row block (base64 of little-endian doubles, column names once,
- * inputs as one nominal vector plus the columns that vary). Every double
- * arrives bit for bit.
+ * carry the outputs in the data frame. Results pages for clients carry
+ * the column names once in the header and their numbers in a data frame
+ * too (the nominal inputs, the input columns that vary, the outputs,
+ * status bytes). Every double arrives bit for bit.
  *
  * Ownership: proto_decode fills a proto_msg that the caller releases with
  * proto_msg_clear; proto_encode returns a malloc'd buffer the caller frees.
@@ -34,15 +35,17 @@
 
 #include <cjson/cJSON.h>
 
-/* Version 3: jobs as spec digest + row ranges (the spec sent once per
+/* Version 4: a results page (a `tables` reply with rows) as a JSON header
+ * + a binary data frame, the analysis tables only on the page at offset 0.
+ * Version 3: jobs as spec digest + row ranges (the spec sent once per
  * worker), results as a JSON header + a binary data frame, reject, and
- * ready.generator. Version 2 had inputs in every job and base64 results;
- * version 1 model names without digests. A peer accepts its own version
- * only. */
-#define PROTO_VERSION 3
+ * ready.generator; pages as base64 JSON row blocks. Version 2 had inputs
+ * in every job and base64 results; version 1 model names without
+ * digests. A peer accepts its own version only. */
+#define PROTO_VERSION 4
 
 /* Hard ceilings (configuration may lower, never raise them). */
-#define PROTO_MAX_FRAMES 4            /* identity, optional empty, header, data (results) */
+#define PROTO_MAX_FRAMES 4            /* identity, optional empty, header, data (results, pages) */
 #define PROTO_MAX_MSG_BYTES (64u << 20) /* 64 MiB: ceiling for max_msg */
 #define PROTO_MAX_COLS 256            /* inputs or outputs per row */
 #define PROTO_MAX_NAME 64             /* column, model, status name bytes */
@@ -76,7 +79,7 @@ typedef enum {
     PROTO_SUBMITTED,  /* study: stored, will run */
     PROTO_STATE,      /* info: one study's state and progress */
     PROTO_STUDIES,    /* studies[]: list of info */
-    PROTO_TABLES,     /* info, tables (cJSON), optional rows */
+    PROTO_TABLES,     /* info, tables (cJSON), optional rows (data frame) */
     PROTO_CANCELLED,  /* info after the cancel */
     PROTO_PONG,       /* version, counts */
     PROTO_ERROR,      /* code, message: the request was not accepted */
@@ -215,9 +218,9 @@ void proto_msg_clear(proto_msg *m);
  * NUL-terminated) and, when ndata is 1, the data frame data of dlen bytes
  * (ndata > 1: too many frames). *m is initialised here; clear it
  * afterwards even on failure. from is the PROTO_FROM_* of the expected
- * sender: a type that sender may not send is rejected. A result must have
- * exactly one data frame of exactly the size its header announces; every
- * other type none. l may be NULL for the defaults. Returns 0, TS_EINVAL
+ * sender: a type that sender may not send is rejected. A result and a
+ * results page (tables with rows) must have exactly one data frame of
+ * exactly the size their header announces; every other type none. l may be NULL for the defaults. Returns 0, TS_EINVAL
  * (bad JSON, version, type, field, frame) or TS_ELIMIT (too big), with a
  * message that names the field; if the header was valid JSON with a "req"
  * tag, m->req holds it so the error reply can echo it. */
@@ -235,7 +238,7 @@ int proto_decode(const void *buf, size_t len, int from, const proto_limits *l,
  * 0, TS_EINVAL, TS_ENOMEM; nothing allocated on failure. */
 int proto_encode_msg(const proto_msg *m, char **hdr, size_t *hlen, void **data, size_t *dlen,
                      char *err, size_t errlen);
-/* One frame: every type but result (TS_EINVAL for a result). */
+/* One frame: every type but a result or a results page (TS_EINVAL). */
 int proto_encode(const proto_msg *m, char **out, size_t *outlen,
                  char *err, size_t errlen);
 

@@ -1,7 +1,7 @@
 /* proto_decode.c - proto_decode_msg and proto_decode (see proto.h): the
  * JSON header of every message, strictly (keys, types, ranges, finite
- * numbers, no trailing bytes), and the result's data frame through
- * proto_rows.c. */
+ * numbers, no trailing bytes), and the data frames of a result and of a
+ * results page through proto_rows.c. */
 #include "proto/proto.h"
 
 #include "base/err.h"
@@ -131,10 +131,13 @@ static int s_decode_body(const cJSON *root, const void *data, size_t dlen, int f
                       "protocol version mismatch: got \"v\": %.6g, this peer speaks \"v\": %d%s "
                       "(run the same tsimoa version on broker, workers and clients)",
                       v->valuedouble, PROTO_VERSION,
-                      v->valuedouble == 2 ? "; version 2 sent inputs in every job and "
-                                            "outputs as base64, version 3 sends row ranges "
-                                            "and a binary data frame"
-                                          : "");
+                      v->valuedouble == 2   ? "; version 2 sent inputs in every job and "
+                                              "outputs as base64, version 3 and later send "
+                                              "row ranges and a binary data frame"
+                      : v->valuedouble == 3 ? "; version 3 sent a results page's rows as "
+                                              "base64 in the JSON header, version 4 sends "
+                                              "them in a binary data frame"
+                                            : "");
     if (!t || !cJSON_IsString(t))
         return ts_err(err, errlen, TS_EINVAL, "missing or non-string field \"type\"");
     proto_type ty = proto_type_from_name(t->valuestring);
@@ -227,7 +230,7 @@ static int s_decode_body(const cJSON *root, const void *data, size_t dlen, int f
         j = cJSON_GetObjectItemCaseSensitive(root, "rows");
         if (j) {
             m->want_rows = 1;
-            if ((rc = proto_int_decode_rows(j, l, 0, &m->rows, err, errlen)))
+            if ((rc = proto_int_decode_page(j, data, dlen, l, &m->rows, err, errlen)))
                 return rc;
         }
         return proto_int_get_uint(root, "next", 0, PROTO_MAX_ROW, &m->next, err, errlen);
@@ -383,12 +386,14 @@ int proto_decode_msg(const void *buf, size_t len, const void *data, size_t dlen,
                     "field \"%.64s\" holds a non-finite number (NaN and infinities are "
                     "not allowed)", where);
     if (rc == TS_OK)
-        rc = s_decode_body(root, ndata ? data : NULL, ndata ? dlen : 0, from, l, m, err,
-                           errlen);
-    if (rc == TS_OK && ndata && m->type != PROTO_RESULT)
+        /* an empty data frame is still a frame (a results page without rows) */
+        rc = s_decode_body(root, ndata ? (data ? data : "") : NULL, ndata ? dlen : 0, from, l,
+                           m, err, errlen);
+    if (rc == TS_OK && ndata && m->type != PROTO_RESULT &&
+        !(m->type == PROTO_TABLES && m->want_rows))
         rc = ts_err(err, errlen, TS_EINVAL,
-                    "a \"%s\" message has no data frame (only a result does); got one of "
-                    "%zu bytes", proto_type_name(m->type), dlen);
+                    "a \"%s\" message has no data frame (only a result and a results page "
+                    "with rows do); got one of %zu bytes", proto_type_name(m->type), dlen);
     cJSON_Delete(root);
     if (rc != TS_OK) {
         char req[PROTO_MAX_REQ + 1];

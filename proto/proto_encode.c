@@ -1,13 +1,12 @@
 /* proto_encode.c - proto_encode_msg, proto_encode and proto_encode_error
  * (see proto.h): the same shapes proto_decode_msg reads, built with cJSON,
- * refusing what the decoder would refuse. A results page's row data goes
- * out as base64 of little-endian doubles, one nominal input vector plus
- * the varying columns; a job as row ranges; a result's outputs and status
- * bytes as the binary data frame. */
+ * refusing what the decoder would refuse. A job goes out as row ranges; a
+ * result's outputs and status bytes, and a results page's nominal inputs,
+ * varying input columns, outputs and status bytes, as a binary data frame
+ * of little-endian doubles after the header. */
 #include "proto/proto.h"
 
 #include "base/err.h"
-#include "proto/b64.h"
 #include "proto/proto_int.h"
 
 #include <math.h>
@@ -50,24 +49,6 @@ static int s_add_names(cJSON *o, const char *key, char **names, size_t n,
     return TS_OK;
 }
 
-/* Add a base64 string of n doubles; the text is handed to cJSON. */
-static int s_add_b64(cJSON *o, const char *k, const double *x, size_t n)
-{
-    char *s = b64_encode_doubles(x, n);
-    if (!s)
-        return TS_ENOMEM;
-    cJSON *v = cJSON_CreateRaw("");
-    if (!v) {
-        free(s);
-        return TS_ENOMEM;
-    }
-    /* A string item owning s: avoid a second copy of a large buffer. */
-    cJSON_free(v->valuestring);
-    v->valuestring = s;
-    v->type = cJSON_String;
-    return s_add(o, k, v);
-}
-
 /* "rows": {"n", "ranges"} of r into root; *o is that object. */
 static int s_encode_ranges(cJSON *root, const proto_rows *r, cJSON **o, char *err,
                            size_t errlen)
@@ -98,12 +79,60 @@ static int s_encode_ranges(cJSON *root, const proto_rows *r, cJSON **o, char *er
     return TS_OK;
 }
 
+/* The status bytes of r's rows into sb[0..n) (0 flew normally, k failed
+ * with the k-th entry of "statuses"), and "statuses" and "reasons" into o
+ * when some row failed; *nst the count of distinct statuses. */
+static int s_add_statuses(cJSON *o, const proto_rows *r, unsigned char *sb, size_t *nst,
+                          char *err, size_t errlen)
+{
+    const char *st[PROTO_MAX_STATUSES];
+    cJSON *sa = NULL, *wa = NULL;
+    *nst = 0;
+    for (size_t i = 0; i < r->n; i++) {
+        const char *s = r->status ? r->status[i] : NULL;
+        size_t k = 0;
+        sb[i] = 0;
+        if (!s)
+            continue;
+        if (!proto_int_name_ok(s))
+            return ts_err(err, errlen, TS_EINVAL,
+                          "row %zu's status \"%.64s\" is not a valid name", i, s);
+        while (k < *nst && strcmp(st[k], s) != 0)
+            k++;
+        if (k == *nst) {
+            if (*nst == PROTO_MAX_STATUSES)
+                return ts_err(err, errlen, TS_ELIMIT,
+                              "more than %d distinct statuses in one message",
+                              PROTO_MAX_STATUSES);
+            st[(*nst)++] = s;
+            if ((!sa && !(sa = cJSON_AddArrayToObject(o, "statuses"))) ||
+                !cJSON_AddItemToArray(sa, cJSON_CreateString(s)))
+                return TS_ENOMEM;
+        }
+        sb[i] = (unsigned char)(k + 1);
+        const char *why = r->reason ? r->reason[i] : NULL;
+        if (why && *why) {
+            char txt[PROTO_MAX_REASON];
+            snprintf(txt, sizeof txt, "%s", why);
+            cJSON *e = cJSON_CreateArray();
+            if (!e || (!wa && !(wa = cJSON_AddArrayToObject(o, "reasons"))) ||
+                !cJSON_AddItemToArray(wa, e)) {
+                cJSON_Delete(e);
+                return TS_ENOMEM;
+            }
+            if (!cJSON_AddItemToArray(e, cJSON_CreateNumber((double)i)) ||
+                !cJSON_AddItemToArray(e, cJSON_CreateString(txt)))
+                return TS_ENOMEM;
+        }
+    }
+    return TS_OK;
+}
+
 /* A result: rows, out names, statuses and reasons into root; the outputs
  * and status bytes into a new data frame (*data, *dlen). */
 static int s_encode_result(cJSON *root, const proto_rows *r, void **data, size_t *dlen,
                            char *err, size_t errlen)
 {
-    const char *st[PROTO_MAX_STATUSES];
     size_t nst = 0, nd = r->n * r->nout;
     cJSON *o;
     int rc;
@@ -124,52 +153,7 @@ static int s_encode_result(cJSON *root, const proto_rows *r, void **data, size_t
     if (!d)
         return TS_ENOMEM;
     memcpy(d, r->out, nd * 8); /* little-endian hosts; checked at build time below */
-    unsigned char *sb = d + nd * 8;
-    cJSON *sa = NULL, *wa = NULL;
-    for (size_t i = 0; i < r->n && rc == TS_OK; i++) {
-        const char *s = r->status ? r->status[i] : NULL;
-        size_t k = 0;
-        sb[i] = 0;
-        if (!s)
-            continue;
-        if (!proto_int_name_ok(s)) {
-            rc = ts_err(err, errlen, TS_EINVAL, "row %zu's status \"%.64s\" is not a valid name",
-                        i, s);
-            break;
-        }
-        while (k < nst && strcmp(st[k], s) != 0)
-            k++;
-        if (k == nst) {
-            if (nst == PROTO_MAX_STATUSES) {
-                rc = ts_err(err, errlen, TS_ELIMIT, "more than %d distinct statuses in one result",
-                            PROTO_MAX_STATUSES);
-                break;
-            }
-            st[nst++] = s;
-            if ((!sa && !(sa = cJSON_AddArrayToObject(root, "statuses"))) ||
-                !cJSON_AddItemToArray(sa, cJSON_CreateString(s))) {
-                rc = TS_ENOMEM;
-                break;
-            }
-        }
-        sb[i] = (unsigned char)(k + 1);
-        const char *why = r->reason ? r->reason[i] : NULL;
-        if (why && *why) {
-            char txt[PROTO_MAX_REASON];
-            snprintf(txt, sizeof txt, "%s", why);
-            cJSON *e = cJSON_CreateArray();
-            if (!e || (!wa && !(wa = cJSON_AddArrayToObject(root, "reasons"))) ||
-                !cJSON_AddItemToArray(wa, e)) {
-                cJSON_Delete(e);
-                rc = TS_ENOMEM;
-                break;
-            }
-            if (!cJSON_AddItemToArray(e, cJSON_CreateNumber((double)i)) ||
-                !cJSON_AddItemToArray(e, cJSON_CreateString(txt)))
-                rc = TS_ENOMEM;
-        }
-    }
-    if (rc) {
+    if ((rc = s_add_statuses(root, r, d + nd * 8, &nst, err, errlen))) {
         free(d);
         return rc;
     }
@@ -182,98 +166,66 @@ static int s_encode_result(cJSON *root, const proto_rows *r, void **data, size_t
 #error "the result's data frame is written as the host's doubles: a little-endian host is needed"
 #endif
 
-static int s_encode_rows(cJSON *root, const proto_rows *r, int need, char *err,
-                         size_t errlen)
+/* A results page: the rows object (ranges, column names, the varying
+ * input columns, statuses, reasons) into root, and the data frame (the
+ * nominal inputs, the varying input columns, the outputs, status bytes)
+ * into a new buffer (*data, *dlen). Row 0's inputs are the nominal vector;
+ * a column varies when some row's bits differ from row 0's. */
+static int s_encode_page(cJSON *root, const proto_rows *r, void **data, size_t *dlen,
+                         char *err, size_t errlen)
 {
-    if (r->n == 0 && (need & 3))
-        return ts_err(err, errlen, TS_EINVAL, "a job or result needs at least one row");
+    size_t vidx[PROTO_MAX_COLS], nv = 0;
+    cJSON *o = NULL;
+    int rc;
+    if (r->nin == 0 || r->nout == 0 || (r->n && (!r->in || !r->out)))
+        return ts_err(err, errlen, TS_EINVAL, "a results page needs its inputs and outputs");
+    if (r->nin > PROTO_MAX_COLS || r->nout > PROTO_MAX_COLS)
+        return ts_err(err, errlen, TS_ELIMIT, "more than %d columns", PROTO_MAX_COLS);
     if (r->n * r->nin > PROTO_MAX_CELLS || r->n * r->nout > PROTO_MAX_CELLS)
         return ts_err(err, errlen, TS_ELIMIT,
                       "too many values in one message (%zu rows; at most %d values "
-                      "per block)", r->n, PROTO_MAX_CELLS);
-    if ((need & 1) && (r->nin == 0 || !r->in))
-        return ts_err(err, errlen, TS_EINVAL, "a job needs the rows' inputs");
-    if ((need & 2) && (r->nout == 0 || !r->out))
-        return ts_err(err, errlen, TS_EINVAL, "a result needs the rows' outputs");
-    if (r->nin > PROTO_MAX_COLS || r->nout > PROTO_MAX_COLS)
-        return ts_err(err, errlen, TS_ELIMIT, "more than %d columns", PROTO_MAX_COLS);
-    cJSON *o = NULL;
-    int rc = s_encode_ranges(root, r, &o, err, errlen);
-    if (rc)
+                      "per page)", r->n, PROTO_MAX_CELLS);
+    if (!proto_int_doubles_ok(r->in, r->n * r->nin) ||
+        !proto_int_doubles_ok(r->out, r->n * r->nout))
+        return ts_err(err, errlen, TS_EINVAL, "an input or output is infinite");
+    if ((rc = s_encode_ranges(root, r, &o, err, errlen)) ||
+        (rc = s_add_names(o, "in", r->in_names, r->nin, "input names", err, errlen)) ||
+        (rc = s_add_names(o, "out", r->out_names, r->nout, "output names", err, errlen)))
         return rc;
-    if (r->nin && r->in) {
-        if (!proto_int_doubles_ok(r->in, r->n * r->nin))
-            return ts_err(err, errlen, TS_EINVAL, "an input is infinite");
-        cJSON *in = cJSON_AddObjectToObject(o, "in");
-        if (!in)
-            return TS_ENOMEM;
-        if ((rc = s_add_names(in, "names", r->in_names, r->nin, "input names", err, errlen)))
-            return rc;
-        const double *nom = r->in; /* row 0 is the nominal vector */
-        size_t vidx[PROTO_MAX_COLS], nv = 0;
-        for (size_t j = 0; j < r->nin; j++)
-            for (size_t i = 1; i < r->n; i++)
-                if (memcmp(&r->in[i * r->nin + j], &nom[j], sizeof(double)) != 0) {
-                    vidx[nv++] = j;
-                    break;
-                }
-        if ((rc = s_add_b64(in, "nominal", nom, r->nin)))
-            return rc;
-        double vd[PROTO_MAX_COLS];
-        cJSON *va = cJSON_AddArrayToObject(in, "vary");
+    for (size_t j = 0; j < r->nin && r->n; j++)
+        for (size_t i = 1; i < r->n; i++)
+            if (memcmp(&r->in[i * r->nin + j], &r->in[j], sizeof(double)) != 0) {
+                vidx[nv++] = j;
+                break;
+            }
+    if (nv) {
+        cJSON *va = cJSON_AddArrayToObject(o, "vary");
         if (!va)
             return TS_ENOMEM;
         for (size_t k = 0; k < nv; k++)
             if (!cJSON_AddItemToArray(va, cJSON_CreateNumber((double)vidx[k])))
                 return TS_ENOMEM;
-        double *d = malloc((r->n * nv > 0 ? r->n * nv : 1) * sizeof *d);
-        if (!d)
-            return TS_ENOMEM;
-        for (size_t i = 0; i < r->n; i++) {
-            for (size_t k = 0; k < nv; k++)
-                vd[k] = r->in[i * r->nin + vidx[k]];
-            memcpy(d + i * nv, vd, nv * sizeof *d);
-        }
-        rc = s_add_b64(in, "data", d, r->n * nv);
+    }
+    size_t nomb = r->n ? r->nin * 8 : 0, inb = r->n * nv * 8, outb = r->n * r->nout * 8;
+    unsigned char *d = malloc(nomb + inb + outb + r->n + 1);
+    if (!d)
+        return TS_ENOMEM;
+    unsigned char *p = d;
+    memcpy(p, r->in, nomb); /* little-endian hosts (checked above) */
+    p += nomb;
+    for (size_t i = 0; i < r->n; i++) {
+        const double *row = r->in + i * r->nin;
+        for (size_t k = 0; k < nv; k++, p += 8)
+            memcpy(p, &row[vidx[k]], 8);
+    }
+    memcpy(p, r->out, outb);
+    size_t nst = 0;
+    if ((rc = s_add_statuses(o, r, p + outb, &nst, err, errlen))) {
         free(d);
-        if (rc)
-            return rc;
+        return rc;
     }
-    if (r->nout && r->out) {
-        if (!proto_int_doubles_ok(r->out, r->n * r->nout))
-            return ts_err(err, errlen, TS_EINVAL, "an output is infinite");
-        cJSON *out = cJSON_AddObjectToObject(o, "out");
-        if (!out)
-            return TS_ENOMEM;
-        if ((rc = s_add_names(out, "names", r->out_names, r->nout, "output names", err, errlen)))
-            return rc;
-        if ((rc = s_add_b64(out, "data", r->out, r->n * r->nout)))
-            return rc;
-    }
-    if (r->status) {
-        cJSON *fa = NULL;
-        for (size_t i = 0; i < r->n; i++) {
-            if (!r->status[i])
-                continue;
-            if (!proto_int_name_ok(r->status[i]))
-                return ts_err(err, errlen, TS_EINVAL,
-                              "row %zu's status \"%.64s\" is not a valid name", i,
-                              r->status[i]);
-            if (!fa && !(fa = cJSON_AddArrayToObject(o, "fail")))
-                return TS_ENOMEM;
-            cJSON *e = cJSON_CreateObject();
-            if (!e || !cJSON_AddItemToArray(fa, e)) {
-                cJSON_Delete(e);
-                return TS_ENOMEM;
-            }
-            char why[PROTO_MAX_REASON + 1];
-            snprintf(why, sizeof why, "%s", r->reason && r->reason[i] ? r->reason[i] : "");
-            if (!cJSON_AddNumberToObject(e, "i", (double)i) ||
-                !cJSON_AddStringToObject(e, "status", r->status[i]) ||
-                !cJSON_AddStringToObject(e, "reason", why))
-                return TS_ENOMEM;
-        }
-    }
+    *data = d;
+    *dlen = nomb + inb + outb + (nst ? r->n : 0);
     return TS_OK;
 }
 
@@ -369,7 +321,7 @@ static int s_encode_body(cJSON *root, const proto_msg *m, void **data, size_t *d
             return ts_err(err, errlen, TS_EINVAL, "tables must be an object");
         if (m->tables && !cJSON_AddItemReferenceToObject(root, "tables", m->tables))
             return TS_ENOMEM;
-        if (m->want_rows && (rc = s_encode_rows(root, &m->rows, 0, err, errlen)))
+        if (m->want_rows && (rc = s_encode_page(root, &m->rows, data, dlen, err, errlen)))
             return rc;
         if (m->next && !cJSON_AddNumberToObject(root, "next", (double)m->next))
             return TS_ENOMEM;
@@ -505,9 +457,11 @@ int proto_encode_msg(const proto_msg *m, char **out, size_t *outlen, void **data
         *dlen = 0;
     if (m->type <= PROTO_NONE || m->type >= PROTO_NTYPES)
         return ts_err(err, errlen, TS_EINVAL, "cannot encode message type %d", (int)m->type);
-    if (m->type == PROTO_RESULT && (!data || !dlen))
+    if ((m->type == PROTO_RESULT || (m->type == PROTO_TABLES && m->want_rows)) &&
+        (!data || !dlen))
         return ts_err(err, errlen, TS_EINVAL,
-                      "a result travels as a header and a data frame (proto_encode_msg)");
+                      "a %s travels as a header and a data frame (proto_encode_msg)",
+                      m->type == PROTO_RESULT ? "result" : "results page");
     int rc = s_check_str(m->req, sizeof m->req, "req", err, errlen);
     if (rc)
         return rc;

@@ -1,6 +1,6 @@
 /* proto_int.h - helpers shared by the protocol's files: proto.c (names,
  * messages in memory, field readers), proto_decode.c (messages),
- * proto_rows.c (row numbers, row blocks, the result's data frame) and
+ * proto_rows.c (row numbers, the data frames of results and pages) and
  * proto_encode.c. Not for use outside proto/. */
 #ifndef TS_PROTO_INT_H
 #define TS_PROTO_INT_H
@@ -41,10 +41,6 @@ int proto_int_get_id(const cJSON *o, const char *key, int required, uint64_t *id
 int proto_int_get_names(const cJSON *j, const char *what, size_t maxn, char ***out,
                         size_t *nout, char *err, size_t errlen);
 
-/* proto_rows.c. need: 1 = inputs required, 2 = outputs required (bits);
- * a row block of a results page (names, base64). */
-int proto_int_decode_rows(const cJSON *rj, const proto_limits *l, int need, proto_rows *r,
-                          char *err, size_t errlen);
 /* A job's "rows": {"n", "ranges"} only, into r->n and r->row. */
 int proto_int_decode_job_rows(const cJSON *rj, const proto_limits *l, proto_rows *r,
                               char *err, size_t errlen);
@@ -52,5 +48,9 @@ int proto_int_decode_job_rows(const cJSON *rj, const proto_limits *l, proto_rows
  * from the header, outputs and status bytes from the data frame. */
 int proto_int_decode_result(const cJSON *root, const void *data, size_t dlen,
                             const proto_limits *l, proto_rows *r, char *err, size_t errlen);
+/* A results page: its "rows" object rj (n, ranges, in, vary, out,
+ * statuses, reasons) and its data frame (NULL: none came). */
+int proto_int_decode_page(const cJSON *rj, const void *data, size_t dlen,
+                          const proto_limits *l, proto_rows *r, char *err, size_t errlen);
 
 #endif

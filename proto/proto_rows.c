@@ -1,12 +1,12 @@
 /* proto_rows.c - row numbers and row data on the wire (docs/PROTOCOL.md,
- * "Row blocks" and "The result's data frame"): ranges, the JSON row block
- * of a results page (base64 of little-endian doubles), a job's rows, and a
- * result's header with its binary data frame. Every size is checked
- * against the header before anything is read or allocated by it. */
+ * "Row ranges", "The result's data frame" and "Results pages"): ranges, a
+ * job's rows, a result's header with its binary data frame, and a results
+ * page's header with its binary data frame (nominal inputs, the varying
+ * input columns, outputs, status bytes). Every size is checked against
+ * the header before anything is read or allocated by it. */
 #include "proto/proto.h"
 
 #include "base/err.h"
-#include "proto/b64.h"
 #include "proto/proto_int.h"
 
 #include <inttypes.h>
@@ -57,155 +57,6 @@ static int s_decode_ranges(const cJSON *rj, size_t n, uint64_t *row, char *err,
     return TS_OK;
 }
 
-/* ---- the row block of a results page -------------------------------- */
-
-static int s_decode_in(const cJSON *ij, proto_rows *r, char *err, size_t errlen)
-{
-    int rc = proto_int_check_keys(ij, "rows.in", "names nominal vary data", NULL, err, errlen);
-    if (rc)
-        return rc;
-    rc = proto_int_get_names(cJSON_GetObjectItemCaseSensitive(ij, "names"), "rows.in.names",
-                     PROTO_MAX_COLS, &r->in_names, &r->nin, err, errlen);
-    if (rc)
-        return rc;
-    if (r->nin == 0)
-        return ts_err(err, errlen, TS_EINVAL, "rows.in.names is empty");
-    const cJSON *nom = cJSON_GetObjectItemCaseSensitive(ij, "nominal");
-    const cJSON *vary = cJSON_GetObjectItemCaseSensitive(ij, "vary");
-    const cJSON *data = cJSON_GetObjectItemCaseSensitive(ij, "data");
-    if (!cJSON_IsString(nom) || !cJSON_IsArray(vary) || !cJSON_IsString(data))
-        return ts_err(err, errlen, TS_EINVAL,
-                      "rows.in needs nominal (base64 string), vary (array of column "
-                      "indices) and data (base64 string)");
-    double nomv[PROTO_MAX_COLS];
-    if (b64_decode_doubles(nom->valuestring, strlen(nom->valuestring), nomv, r->nin))
-        return ts_err(err, errlen, TS_EINVAL,
-                      "rows.in.nominal is not base64 of %zu little-endian doubles",
-                      r->nin);
-    if (!proto_int_doubles_ok(nomv, r->nin))
-        return ts_err(err, errlen, TS_EINVAL, "rows.in.nominal holds an infinity");
-    size_t vidx[PROTO_MAX_COLS], nv = 0;
-    for (const cJSON *e = vary->child; e; e = e->next) {
-        if (!cJSON_IsNumber(e) || e->valuedouble != floor(e->valuedouble) ||
-            !(e->valuedouble >= 0) || e->valuedouble >= (double)r->nin ||
-            (nv > 0 && e->valuedouble <= (double)vidx[nv - 1]) || nv >= r->nin)
-            return ts_err(err, errlen, TS_EINVAL,
-                          "rows.in.vary must be increasing column indices in 0..%zu",
-                          r->nin - 1);
-        vidx[nv++] = (size_t)e->valuedouble;
-    }
-    size_t nd = r->n * nv;
-    if (r->n * r->nin > PROTO_MAX_CELLS)
-        return ts_err(err, errlen, TS_ELIMIT,
-                      "rows.n x inputs = %zu values exceeds the limit of %d per message",
-                      r->n * r->nin, PROTO_MAX_CELLS);
-    if (strlen(data->valuestring) != b64_encoded_len(nd * 8))
-        return ts_err(err, errlen, TS_EINVAL,
-                      "rows.in.data has %zu characters; %zu rows x %zu varying columns "
-                      "need %zu", strlen(data->valuestring), r->n, nv,
-                      b64_encoded_len(nd * 8));
-    double *d = malloc((nd > 0 ? nd : 1) * sizeof *d);
-    r->in = malloc(r->n * r->nin * sizeof *r->in);
-    if (!d || !r->in) {
-        free(d);
-        return ts_err(err, errlen, TS_ENOMEM, "out of memory");
-    }
-    if (b64_decode_doubles(data->valuestring, strlen(data->valuestring), d, nd)) {
-        free(d);
-        return ts_err(err, errlen, TS_EINVAL,
-                      "rows.in.data is not base64 of %zu rows x %zu varying columns "
-                      "of little-endian doubles", r->n, nv);
-    }
-    if (!proto_int_doubles_ok(d, nd)) {
-        free(d);
-        return ts_err(err, errlen, TS_EINVAL, "rows.in.data holds an infinity");
-    }
-    for (size_t i = 0; i < r->n; i++) {
-        double *row = r->in + i * r->nin;
-        memcpy(row, nomv, r->nin * sizeof *row);
-        for (size_t k = 0; k < nv; k++)
-            row[vidx[k]] = d[i * nv + k];
-    }
-    free(d);
-    return TS_OK;
-}
-
-static int s_decode_out(const cJSON *oj, proto_rows *r, char *err, size_t errlen)
-{
-    int rc = proto_int_check_keys(oj, "rows.out", "names data", NULL, err, errlen);
-    if (rc)
-        return rc;
-    rc = proto_int_get_names(cJSON_GetObjectItemCaseSensitive(oj, "names"), "rows.out.names",
-                     PROTO_MAX_COLS, &r->out_names, &r->nout, err, errlen);
-    if (rc)
-        return rc;
-    if (r->nout == 0)
-        return ts_err(err, errlen, TS_EINVAL, "rows.out.names is empty");
-    const cJSON *data = cJSON_GetObjectItemCaseSensitive(oj, "data");
-    if (!cJSON_IsString(data))
-        return ts_err(err, errlen, TS_EINVAL, "rows.out.data must be a base64 string");
-    size_t nd = r->n * r->nout;
-    if (nd > PROTO_MAX_CELLS)
-        return ts_err(err, errlen, TS_ELIMIT,
-                      "rows.n x outputs = %zu values exceeds the limit of %d per message",
-                      nd, PROTO_MAX_CELLS);
-    if (strlen(data->valuestring) != b64_encoded_len(nd * 8))
-        return ts_err(err, errlen, TS_EINVAL,
-                      "rows.out.data has %zu characters; %zu rows x %zu outputs need %zu",
-                      strlen(data->valuestring), r->n, r->nout, b64_encoded_len(nd * 8));
-    r->out = malloc(nd * sizeof *r->out);
-    if (!r->out)
-        return ts_err(err, errlen, TS_ENOMEM, "out of memory");
-    if (b64_decode_doubles(data->valuestring, strlen(data->valuestring), r->out, nd))
-        return ts_err(err, errlen, TS_EINVAL,
-                      "rows.out.data is not base64 of %zu rows x %zu outputs of "
-                      "little-endian doubles", r->n, r->nout);
-    if (!proto_int_doubles_ok(r->out, nd))
-        return ts_err(err, errlen, TS_EINVAL, "rows.out.data holds an infinity");
-    return TS_OK;
-}
-
-static int s_decode_fail(const cJSON *fj, proto_rows *r, char *err, size_t errlen)
-{
-    if (!cJSON_IsArray(fj))
-        return ts_err(err, errlen, TS_EINVAL,
-                      "rows.fail must be an array of {i, status, reason}");
-    r->status = calloc(r->n, sizeof *r->status);
-    r->reason = calloc(r->n, sizeof *r->reason);
-    if (!r->status || !r->reason)
-        return ts_err(err, errlen, TS_ENOMEM, "out of memory");
-    long long last = -1;
-    for (const cJSON *e = fj->child; e; e = e->next) {
-        if (!cJSON_IsObject(e))
-            return ts_err(err, errlen, TS_EINVAL,
-                          "rows.fail entries must be objects {i, status, reason}");
-        int rc = proto_int_check_keys(e, "rows.fail[]", "i status reason", NULL, err, errlen);
-        if (rc)
-            return rc;
-        uint64_t i = 0;
-        rc = proto_int_get_uint(e, "i", 1, r->n ? r->n - 1 : 0, &i, err, errlen);
-        if (rc)
-            return rc;
-        if (r->n == 0 || (long long)i <= last)
-            return ts_err(err, errlen, TS_EINVAL,
-                          "rows.fail[].i must be increasing row positions below n = %zu",
-                          r->n);
-        last = (long long)i;
-        char st[PROTO_MAX_NAME + 1] = "", why[PROTO_MAX_REASON + 1] = "";
-        if ((rc = proto_int_get_str(e, "status", 1, st, sizeof st, err, errlen)) ||
-            (rc = proto_int_get_str(e, "reason", 0, why, sizeof why, err, errlen)))
-            return rc;
-        if (!proto_int_name_ok(st))
-            return ts_err(err, errlen, TS_EINVAL,
-                          "rows.fail[].status must be a status name such as \"skipped_out\"");
-        r->status[i] = strdup(st);
-        r->reason[i] = strdup(why);
-        if (!r->status[i] || !r->reason[i])
-            return ts_err(err, errlen, TS_ENOMEM, "out of memory");
-    }
-    return TS_OK;
-}
-
 /* "n" and "ranges" of a rows object into r->n and r->row. */
 static int s_decode_n_ranges(const cJSON *rj, const proto_limits *l, int need_rows,
                              proto_rows *r, char *err, size_t errlen)
@@ -229,39 +80,6 @@ static int s_decode_n_ranges(const cJSON *rj, const proto_limits *l, int need_ro
     return s_decode_ranges(cJSON_GetObjectItemCaseSensitive(rj, "ranges"), r->n, r->row, err,
                            errlen);
 }
-
-int proto_int_decode_rows(const cJSON *rj, const proto_limits *l, int need, proto_rows *r,
-                          char *err, size_t errlen)
-{
-    if (!cJSON_IsObject(rj))
-        return ts_err(err, errlen, TS_EINVAL, "field \"rows\" must be an object");
-    int rc = proto_int_check_keys(rj, "rows", "n ranges in out fail", NULL, err, errlen);
-    if (rc || (rc = s_decode_n_ranges(rj, l, need & 3, r, err, errlen)))
-        return rc;
-    const cJSON *ij = cJSON_GetObjectItemCaseSensitive(rj, "in");
-    const cJSON *oj = cJSON_GetObjectItemCaseSensitive(rj, "out");
-    const cJSON *fj = cJSON_GetObjectItemCaseSensitive(rj, "fail");
-    if ((need & 1) && !ij)
-        return ts_err(err, errlen, TS_EINVAL, "missing field \"rows.in\"");
-    if ((need & 2) && !oj)
-        return ts_err(err, errlen, TS_EINVAL, "missing field \"rows.out\"");
-    if (ij) {
-        if (!cJSON_IsObject(ij))
-            return ts_err(err, errlen, TS_EINVAL, "rows.in must be an object");
-        if ((rc = s_decode_in(ij, r, err, errlen)))
-            return rc;
-    }
-    if (oj) {
-        if (!cJSON_IsObject(oj))
-            return ts_err(err, errlen, TS_EINVAL, "rows.out must be an object");
-        if ((rc = s_decode_out(oj, r, err, errlen)))
-            return rc;
-    }
-    if (fj && (rc = s_decode_fail(fj, r, err, errlen)))
-        return rc;
-    return TS_OK;
-}
-
 
 /* ---- a job's rows ---------------------------------------------------- */
 
@@ -428,4 +246,158 @@ int proto_int_decode_result(const cJSON *root, const void *data, size_t dlen,
             return rc;
     }
     return TS_OK;
+}
+
+/* ---- a results page: header and data frame ---------------------------- */
+
+/* Status bytes sb[0..n) naming st[0..nst) (0 = flew normally) into
+ * r->status and r->reason ("" until reasons say otherwise). */
+static int s_decode_statuses(const unsigned char *sb, char **st, size_t nst, proto_rows *r,
+                             char *err, size_t errlen)
+{
+    r->status = calloc(r->n ? r->n : 1, sizeof *r->status);
+    r->reason = calloc(r->n ? r->n : 1, sizeof *r->reason);
+    if (!r->status || !r->reason)
+        return ts_err(err, errlen, TS_ENOMEM, "out of memory");
+    size_t nfail = 0;
+    for (size_t i = 0; i < r->n; i++) {
+        if (sb[i] == 0)
+            continue;
+        if (sb[i] > nst)
+            return ts_err(err, errlen, TS_EINVAL,
+                          "status byte %u of row position %zu names no entry of "
+                          "\"statuses\" (it has %zu)", sb[i], i, nst);
+        nfail++;
+        if (!(r->status[i] = strdup(st[sb[i] - 1])) || !(r->reason[i] = strdup("")))
+            return ts_err(err, errlen, TS_ENOMEM, "out of memory");
+    }
+    if (nfail == 0)
+        return ts_err(err, errlen, TS_EINVAL,
+                      "field \"statuses\" is given but no status byte names a failure");
+    return TS_OK;
+}
+
+/* "statuses" of a header (NULL: none) into *st, *nst (1..255 names). */
+static int s_get_statuses(const cJSON *sj, const char *what, char ***st, size_t *nst,
+                          char *err, size_t errlen)
+{
+    *st = NULL;
+    *nst = 0;
+    if (!sj)
+        return TS_OK;
+    int rc = proto_int_get_names(sj, what, PROTO_MAX_STATUSES, st, nst, err, errlen);
+    if (rc)
+        return rc;
+    if (*nst == 0)
+        return ts_err(err, errlen, TS_EINVAL,
+                      "field \"%s\" is empty (leave it out when every row flew normally)",
+                      what);
+    return TS_OK;
+}
+
+int proto_int_decode_page(const cJSON *rj, const void *data, size_t dlen,
+                          const proto_limits *l, proto_rows *r, char *err, size_t errlen)
+{
+    char **st = NULL;
+    size_t nst = 0, vidx[PROTO_MAX_COLS], nv = 0;
+    int rc;
+    if (!cJSON_IsObject(rj))
+        return ts_err(err, errlen, TS_EINVAL, "field \"rows\" must be an object");
+    if ((rc = proto_int_check_keys(rj, "a results page's rows",
+                                   "n ranges in vary out statuses reasons", NULL, err,
+                                   errlen)) ||
+        (rc = s_decode_n_ranges(rj, l, 0, r, err, errlen)))
+        return rc;
+    const cJSON *ij = cJSON_GetObjectItemCaseSensitive(rj, "in");
+    const cJSON *vj = cJSON_GetObjectItemCaseSensitive(rj, "vary");
+    const cJSON *oj = cJSON_GetObjectItemCaseSensitive(rj, "out");
+    const cJSON *sj = cJSON_GetObjectItemCaseSensitive(rj, "statuses");
+    const cJSON *wj = cJSON_GetObjectItemCaseSensitive(rj, "reasons");
+    if (!ij || !oj)
+        return ts_err(err, errlen, TS_EINVAL,
+                      "a results page's rows need \"in\" and \"out\" (the column names)");
+    if ((rc = proto_int_get_names(ij, "rows.in", PROTO_MAX_COLS, &r->in_names, &r->nin, err,
+                                  errlen)) ||
+        (rc = proto_int_get_names(oj, "rows.out", PROTO_MAX_COLS, &r->out_names, &r->nout,
+                                  err, errlen)))
+        return rc;
+    if (r->nin == 0 || r->nout == 0)
+        return ts_err(err, errlen, TS_EINVAL, "rows.%s is empty", r->nin ? "out" : "in");
+    if (vj && !cJSON_IsArray(vj))
+        return ts_err(err, errlen, TS_EINVAL,
+                      "rows.vary must be an array of increasing input column indices");
+    for (const cJSON *e = vj ? vj->child : NULL; e; e = e->next) {
+        if (!cJSON_IsNumber(e) || e->valuedouble != floor(e->valuedouble) ||
+            !(e->valuedouble >= 0) || e->valuedouble >= (double)r->nin ||
+            (nv > 0 && e->valuedouble <= (double)vidx[nv - 1]) || nv >= r->nin)
+            return ts_err(err, errlen, TS_EINVAL,
+                          "rows.vary must be increasing input column indices in 0..%zu",
+                          r->nin - 1);
+        vidx[nv++] = (size_t)e->valuedouble;
+    }
+    if (r->n * r->nin > PROTO_MAX_CELLS || r->n * r->nout > PROTO_MAX_CELLS)
+        return ts_err(err, errlen, TS_ELIMIT,
+                      "rows.n x columns = %zu values exceeds the limit of %d per message",
+                      r->n * (r->nin > r->nout ? r->nin : r->nout), PROTO_MAX_CELLS);
+    if (r->n == 0 && (nv || sj || wj))
+        return ts_err(err, errlen, TS_EINVAL,
+                      "a results page without rows has no \"vary\", \"statuses\" or "
+                      "\"reasons\"");
+    if (wj && !sj)
+        return ts_err(err, errlen, TS_EINVAL,
+                      "field \"rows.reasons\" without \"rows.statuses\": no row failed");
+    if ((rc = s_get_statuses(sj, "rows.statuses", &st, &nst, err, errlen)))
+        return rc;
+    size_t nomb = r->n ? r->nin * 8 : 0, inb = r->n * nv * 8, outb = r->n * r->nout * 8;
+    size_t want = nomb + inb + outb + (sj ? r->n : 0);
+    if (!data || dlen != want) {
+        proto_int_free_strv(st, nst);
+        if (!data)
+            return ts_err(err, errlen, TS_EINVAL,
+                          "a results page with rows needs its data frame (%zu bytes)", want);
+        return ts_err(err, errlen, TS_EINVAL,
+                      "the results page's data frame has %zu bytes; %zu inputs x 8 + %zu rows "
+                      "x (%zu varying inputs + %zu outputs) x 8%s need %zu",
+                      dlen, r->n ? r->nin : 0, r->n, nv, r->nout,
+                      sj ? " + one status byte per row" : "", want);
+    }
+    const unsigned char *p = data;
+    r->in = malloc((r->n ? r->n * r->nin : 1) * sizeof *r->in);
+    r->out = malloc((r->n ? r->n * r->nout : 1) * sizeof *r->out);
+    if (!r->in || !r->out) {
+        proto_int_free_strv(st, nst);
+        return ts_err(err, errlen, TS_ENOMEM, "out of memory");
+    }
+    if (r->n) {
+        double nom[PROTO_MAX_COLS], vd[PROTO_MAX_COLS];
+        s_get_le(p, nom, r->nin);
+        if (!proto_int_doubles_ok(nom, r->nin)) {
+            proto_int_free_strv(st, nst);
+            return ts_err(err, errlen, TS_EINVAL,
+                          "the results page's nominal inputs hold an infinity");
+        }
+        const unsigned char *vp = p + nomb;
+        for (size_t i = 0; i < r->n; i++) {
+            double *row = r->in + i * r->nin;
+            memcpy(row, nom, r->nin * sizeof *row);
+            s_get_le(vp + i * nv * 8, vd, nv);
+            for (size_t k = 0; k < nv; k++)
+                row[vidx[k]] = vd[k];
+        }
+        s_get_le(p + nomb + inb, r->out, r->n * r->nout);
+        if (!proto_int_doubles_ok(r->in, r->n * r->nin) ||
+            !proto_int_doubles_ok(r->out, r->n * r->nout)) {
+            proto_int_free_strv(st, nst);
+            return ts_err(err, errlen, TS_EINVAL,
+                          "the results page's data frame holds an infinity (NaN marks a "
+                          "missing value)");
+        }
+    }
+    if (sj) {
+        rc = s_decode_statuses(p + nomb + inb + outb, st, nst, r, err, errlen);
+        proto_int_free_strv(st, nst);
+        if (rc == TS_OK && wj)
+            rc = s_decode_reasons(wj, r, err, errlen);
+    }
+    return rc;
 }

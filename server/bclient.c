@@ -31,15 +31,17 @@ static const char *s_code(int rc)
 static void s_reply(broker_t *b, const unsigned char *id, size_t idlen, int empty, proto_msg *m)
 {
     char *buf;
-    size_t len;
+    void *data = NULL;
+    size_t len, dlen = 0;
     char err[TS_ERRLEN];
-    int rc = proto_encode(m, &buf, &len, err, sizeof err);
+    /* a results page travels as a header and a data frame */
+    int rc = proto_encode_msg(m, &buf, &len, &data, &dlen, err, sizeof err);
     if (rc) {
         slog(SLOG_ERROR, "encoding a %s reply: %s", proto_type_name(m->type), err);
         if (proto_encode_error(m->req, "internal", err, &buf, &len))
             return;
     }
-    if (bqueue_send(b->reply_bq, b->reply_sock, id, idlen, empty, buf, len) < 0)
+    if (bqueue_send_data(b->reply_bq, b->reply_sock, id, idlen, empty, buf, len, data, dlen) < 0)
         slog(SLOG_DEBUG, "reply to a client dropped: %s", zmq_strerror(errno));
 }
 
@@ -118,7 +120,9 @@ static int s_rows_page(broker_t *b, bstudy *s, uint64_t offset, uint64_t limit, 
     const model_t *md = s->model;
     size_t per_row = md->nparams + md->noutputs;
     uint64_t cap = PROTO_MAX_CELLS / (per_row ? per_row : 1);
-    uint64_t bytes_cap = b->conf.max_msg_bytes / (per_row * 8 * 4 / 3 + 64);
+    /* the data frame: 8 bytes a value and a status byte a row, and room
+     * in the header for a failed row's reason */
+    uint64_t bytes_cap = b->conf.max_msg_bytes / (per_row * 8 + 1 + 64);
     if (cap > bytes_cap)
         cap = bytes_cap;
     if (cap > b->conf.max_rows_per_job)
@@ -256,8 +260,9 @@ void bclient_on_message(broker_t *b, const unsigned char *id, size_t idlen, int 
         bstudy_info(b, s, &r.info);
         /* tables that cannot be read are an error, not "not finished";
          * a rows request still gets the rows (nothing stored is lost).
-         * Done, or ended and analysed since (tsimoa analyze-study). */
-        if (!bstudy_active(s) &&
+         * Done, or ended and analysed since (tsimoa analyze-study). Pages
+         * of rows carry them only at offset 0: the client has them then. */
+        if (!bstudy_active(s) && (!m.want_rows || m.offset == 0) &&
             (rc = bstudy_tables_read(b, s, &r.tables, err, sizeof err)) && !m.want_rows) {
             slog(SLOG_ERROR, "%s", err);
             bclient_reply_error(b, id, idlen, empty, m.req, s_code(rc), err);

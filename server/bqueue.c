@@ -114,14 +114,12 @@ static void s_done(void *data, void *hint)
     free(m);
 }
 
-int bqueue_send(bqueue_t *q, void *sock, const unsigned char *id, size_t idlen, int empty,
-                char *buf, size_t len)
+/* Send buf (taken) as one frame of a reply to p, counted until ZeroMQ
+ * has written or dropped it; more: ZMQ_SNDMORE or 0. */
+static int s_send_owned(bqueue_t *q, bqpeer *p, void *sock, char *buf, size_t len, int more)
 {
-    bqpeer *p = s_peer(q, id, idlen, 1);
-    bqmsg *h = p ? malloc(sizeof *h) : NULL;
-    if (!h || zmq_send(sock, id, idlen, ZMQ_SNDMORE | ZMQ_DONTWAIT) < 0 ||
-        (empty && zmq_send(sock, "", 0, ZMQ_SNDMORE | ZMQ_DONTWAIT) < 0)) {
-        free(h);
+    bqmsg *h = malloc(sizeof *h);
+    if (!h) {
         free(buf);
         return -1;
     }
@@ -135,11 +133,34 @@ int bqueue_send(bqueue_t *q, void *sock, const unsigned char *id, size_t idlen, 
         s_done(buf, h);
         return -1;
     }
-    if (zmq_msg_send(&m, sock, ZMQ_DONTWAIT) < 0) {
+    if (zmq_msg_send(&m, sock, more | ZMQ_DONTWAIT) < 0) {
         zmq_msg_close(&m); /* calls s_done */
         return -1;
     }
     return 0;
+}
+
+int bqueue_send_data(bqueue_t *q, void *sock, const unsigned char *id, size_t idlen, int empty,
+                     char *buf, size_t len, char *data, size_t dlen)
+{
+    bqpeer *p = s_peer(q, id, idlen, 1);
+    if (!p || zmq_send(sock, id, idlen, ZMQ_SNDMORE | ZMQ_DONTWAIT) < 0 ||
+        (empty && zmq_send(sock, "", 0, ZMQ_SNDMORE | ZMQ_DONTWAIT) < 0)) {
+        free(buf);
+        free(data);
+        return -1;
+    }
+    if (s_send_owned(q, p, sock, buf, len, data ? ZMQ_SNDMORE : 0) < 0) {
+        free(data);
+        return -1;
+    }
+    return data ? s_send_owned(q, p, sock, data, dlen, 0) : 0;
+}
+
+int bqueue_send(bqueue_t *q, void *sock, const unsigned char *id, size_t idlen, int empty,
+                char *buf, size_t len)
+{
+    return bqueue_send_data(q, sock, id, idlen, empty, buf, len, NULL, 0);
 }
 
 size_t bqueue_client(bqueue_t *q, const unsigned char *id, size_t idlen)

@@ -26,6 +26,10 @@ void bqueue_destroy(bqueue_t **q);
  * 0 sent, -1 not sent (peer gone, its pipe full: buf freed). */
 int bqueue_send(bqueue_t *q, void *sock, const unsigned char *id, size_t idlen, int empty,
                 char *buf, size_t len);
+/* The same with a data frame after buf: [id][(empty)][buf][data], both
+ * taken and counted (data NULL: as bqueue_send). */
+int bqueue_send_data(bqueue_t *q, void *sock, const unsigned char *id, size_t idlen, int empty,
+                     char *buf, size_t len, char *data, size_t dlen);
 
 /* Bytes queued for one client / for all. */
 size_t bqueue_client(bqueue_t *q, const unsigned char *id, size_t idlen);

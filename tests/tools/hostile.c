@@ -76,27 +76,27 @@ static size_t s_result_data(unsigned char *d)
 
 static const s_template s_client_tmpl[] = {
     { "submit", NULL }, /* built from --spec */
-    { "status", "{\"v\":3,\"type\":\"status\",\"study\":\"1\"}" },
-    { "list", "{\"v\":3,\"type\":\"list\",\"req\":\"r1\"}" },
-    { "results", "{\"v\":3,\"type\":\"results\",\"study\":\"1\",\"rows\":true,\"offset\":0,\"limit\":10}" },
-    { "cancel", "{\"v\":3,\"type\":\"cancel\",\"study\":\"1\"}" },
-    { "ping", "{\"v\":3,\"type\":\"ping\"}" },
+    { "status", "{\"v\":4,\"type\":\"status\",\"study\":\"1\"}" },
+    { "list", "{\"v\":4,\"type\":\"list\",\"req\":\"r1\"}" },
+    { "results", "{\"v\":4,\"type\":\"results\",\"study\":\"1\",\"rows\":true,\"offset\":0,\"limit\":10}" },
+    { "cancel", "{\"v\":4,\"type\":\"cancel\",\"study\":\"1\"}" },
+    { "ping", "{\"v\":4,\"type\":\"ping\"}" },
     /* types a client may not send */
-    { "job", "{\"v\":3,\"type\":\"job\",\"job\":\"3\",\"study\":\"1\",\"digest\":\"" S_DIGEST "\",\"rows\":{\"n\":2,\"ranges\":[[1,2]]}}" },
-    { "ready", "{\"v\":3,\"type\":\"ready\",\"capacity\":2,\"max_rows\":50,\"generator\":\"g\",\"models\":[{\"name\":\"lifesat\",\"digest\":\"0123456789abcdef0123456789abcdef0123456789abcdef0123456789abcdef\"},{\"name\":\"sumsq6\",\"digest\":\"fedcba9876543210fedcba9876543210fedcba9876543210fedcba9876543210\"}]}" },
+    { "job", "{\"v\":4,\"type\":\"job\",\"job\":\"3\",\"study\":\"1\",\"digest\":\"" S_DIGEST "\",\"rows\":{\"n\":2,\"ranges\":[[1,2]]}}" },
+    { "ready", "{\"v\":4,\"type\":\"ready\",\"capacity\":2,\"max_rows\":50,\"generator\":\"g\",\"models\":[{\"name\":\"lifesat\",\"digest\":\"0123456789abcdef0123456789abcdef0123456789abcdef0123456789abcdef\"},{\"name\":\"sumsq6\",\"digest\":\"fedcba9876543210fedcba9876543210fedcba9876543210fedcba9876543210\"}]}" },
 };
 
 static const s_template s_worker_tmpl[] = {
-    { "ready", "{\"v\":3,\"type\":\"ready\",\"capacity\":2,\"max_rows\":50,\"generator\":\"g\",\"models\":[{\"name\":\"lifesat\",\"digest\":\"0123456789abcdef0123456789abcdef0123456789abcdef0123456789abcdef\"},{\"name\":\"sumsq6\",\"digest\":\"fedcba9876543210fedcba9876543210fedcba9876543210fedcba9876543210\"}]}" },
+    { "ready", "{\"v\":4,\"type\":\"ready\",\"capacity\":2,\"max_rows\":50,\"generator\":\"g\",\"models\":[{\"name\":\"lifesat\",\"digest\":\"0123456789abcdef0123456789abcdef0123456789abcdef0123456789abcdef\"},{\"name\":\"sumsq6\",\"digest\":\"fedcba9876543210fedcba9876543210fedcba9876543210fedcba9876543210\"}]}" },
     /* with its data frame: s_result_data */
-    { "result", "{\"v\":3,\"type\":\"result\",\"job\":\"3\",\"study\":\"1\",\"rows\":{\"n\":3,\"ranges\":[[5,2],[9,1]]},\"out\":[\"y\",\"z\"],\"statuses\":[\"skipped_out\"],\"reasons\":[[1,\"atmosphere exit\"]]}" },
-    { "reject", "{\"v\":3,\"type\":\"reject\",\"job\":\"3\",\"study\":\"1\",\"code\":\"bad_spec\",\"message\":\"cannot parse\"}" },
-    { "heartbeat", "{\"v\":3,\"type\":\"heartbeat\"}" },
-    { "disconnect", "{\"v\":3,\"type\":\"disconnect\",\"message\":\"bye\"}" },
+    { "result", "{\"v\":4,\"type\":\"result\",\"job\":\"3\",\"study\":\"1\",\"rows\":{\"n\":3,\"ranges\":[[5,2],[9,1]]},\"out\":[\"y\",\"z\"],\"statuses\":[\"skipped_out\"],\"reasons\":[[1,\"atmosphere exit\"]]}" },
+    { "reject", "{\"v\":4,\"type\":\"reject\",\"job\":\"3\",\"study\":\"1\",\"code\":\"bad_spec\",\"message\":\"cannot parse\"}" },
+    { "heartbeat", "{\"v\":4,\"type\":\"heartbeat\"}" },
+    { "disconnect", "{\"v\":4,\"type\":\"disconnect\",\"message\":\"bye\"}" },
     /* types a worker may not send */
-    { "job", "{\"v\":3,\"type\":\"job\",\"job\":\"3\",\"study\":\"1\",\"digest\":\"" S_DIGEST "\",\"rows\":{\"n\":2,\"ranges\":[[1,2]]}}" },
-    { "submit", "{\"v\":3,\"type\":\"submit\",\"spec\":{\"name\":\"x\"}}" },
-    { "status", "{\"v\":3,\"type\":\"status\",\"study\":\"1\"}" },
+    { "job", "{\"v\":4,\"type\":\"job\",\"job\":\"3\",\"study\":\"1\",\"digest\":\"" S_DIGEST "\",\"rows\":{\"n\":2,\"ranges\":[[1,2]]}}" },
+    { "submit", "{\"v\":4,\"type\":\"submit\",\"spec\":{\"name\":\"x\"}}" },
+    { "status", "{\"v\":4,\"type\":\"status\",\"study\":\"1\"}" },
 };
 
 /* A well-formed result (header into out, data frame into *data) or
@@ -139,7 +139,7 @@ static void s_forged(hg_buf *out, unsigned char **data, size_t *dlen)
     free(enc);
     proto_msg_clear(&m);
     if (!out->len)
-        hg_puts(out, "{\"v\":3,\"type\":\"heartbeat\"}");
+        hg_puts(out, "{\"v\":4,\"type\":\"heartbeat\"}");
 }
 
 /* Damage to a frame's data frames (f holds a valid header and, for a
@@ -432,7 +432,7 @@ static int s_fire_client(void *ctx, const char *ep, s_set *sets, size_t nt, int 
     {
         /* too many frames: answered */
         for (int k = 0; k < 10; k++) {
-            const char *p = "{\"v\":3,\"type\":\"ping\"}";
+            const char *p = "{\"v\":4,\"type\":\"ping\"}";
             for (int i = 0; i < 5; i++)
                 zmq_send(d, p, strlen(p), i < 4 ? ZMQ_SNDMORE : 0);
             int r = s_recv_reply(d, timeout_ms);
@@ -456,7 +456,7 @@ static int s_fire_client(void *ctx, const char *ep, s_set *sets, size_t nt, int 
             void *d2 = s_dealer(ctx, ep);
             if (k == 0) {
                 char *sp = spec ? cJSON_PrintUnformatted(spec) : strdup("{}");
-                hg_puts(&b, "{\"v\":3,\"type\":\"submit\",\"spec\":");
+                hg_puts(&b, "{\"v\":4,\"type\":\"submit\",\"spec\":");
                 /* pad inside the spec: {"pad":"xxxx...",<spec members>} */
                 hg_puts(&b, "{\"pad\":\"");
                 char *pad = malloc(sz);
@@ -530,7 +530,7 @@ static int s_fire_worker(void *ctx, const char *ep, s_set *sets, size_t nt, int 
     }
     {
         void *d = s_dealer(ctx, ep);
-        const char *p = "{\"v\":3,\"type\":\"heartbeat\"}";
+        const char *p = "{\"v\":4,\"type\":\"heartbeat\"}";
         for (int k = 0; k < 10; k++)
             for (int i = 0; i < 5; i++)
                 zmq_send(d, p, strlen(p), i < 4 ? ZMQ_SNDMORE : 0);

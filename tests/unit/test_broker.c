@@ -153,20 +153,28 @@ static void *s_dealer(const char *ep)
     return s;
 }
 
-/* Send raw bytes, receive and decode one reply (from the broker). */
+/* Send raw bytes, receive and decode one reply (from the broker): its
+ * header and, for a results page, its data frame. */
 static void s_raw(void *s, const void *buf, size_t len, proto_msg *r)
 {
     assert_true(zmq_send(s, buf, len, 0) >= 0);
-    zmq_msg_t m;
+    zmq_msg_t m, d;
     zmq_msg_init(&m);
+    zmq_msg_init(&d);
     assert_true(zmq_msg_recv(&m, s, 0) >= 0);
+    int nd = zmq_msg_more(&m);
+    if (nd) {
+        assert_true(zmq_msg_recv(&d, s, 0) >= 0);
+        assert_false(zmq_msg_more(&d));
+    }
     char err[TS_ERRLEN];
-    int rc = proto_decode(zmq_msg_data(&m), zmq_msg_size(&m), PROTO_FROM_BROKER, NULL, r, err,
-                          sizeof err);
+    int rc = proto_decode_msg(zmq_msg_data(&m), zmq_msg_size(&m), nd ? zmq_msg_data(&d) : NULL,
+                              zmq_msg_size(&d), nd, PROTO_FROM_BROKER, NULL, r, err, sizeof err);
     if (rc)
         fprintf(stderr, "reply did not decode: %s\n", err);
     assert_int_equal(rc, 0);
     zmq_msg_close(&m);
+    zmq_msg_close(&d);
 }
 
 static void s_text(void *s, const char *t, proto_msg *r)
@@ -240,7 +248,7 @@ static uint64_t s_submit(void *c, const char *spec)
 {
     size_t cap = strlen(spec) + 64;
     char *buf = malloc(cap);
-    snprintf(buf, cap, "{\"v\":3,\"type\":\"submit\",\"req\":\"s\",\"spec\":%s}", spec);
+    snprintf(buf, cap, "{\"v\":4,\"type\":\"submit\",\"req\":\"s\",\"spec\":%s}", spec);
     proto_msg r;
     s_text(c, buf, &r);
     free(buf);
@@ -256,7 +264,7 @@ static uint64_t s_submit(void *c, const char *spec)
 static proto_study s_status(void *c, uint64_t id)
 {
     char buf[128];
-    snprintf(buf, sizeof buf, "{\"v\":3,\"type\":\"status\",\"study\":\"%llu\"}",
+    snprintf(buf, sizeof buf, "{\"v\":4,\"type\":\"status\",\"study\":\"%llu\"}",
              (unsigned long long)id);
     proto_msg r;
     s_text(c, buf, &r);
@@ -368,14 +376,14 @@ static void ping_and_unknown_ids_should_be_answered(void **state)
     (void)state;
     void *c = s_dealer(s_cep);
     proto_msg r;
-    s_text(c, "{\"v\":3,\"type\":\"ping\",\"req\":\"p1\"}", &r);
+    s_text(c, "{\"v\":4,\"type\":\"ping\",\"req\":\"p1\"}", &r);
     assert_int_equal(r.type, PROTO_PONG);
     assert_string_equal(r.req, "p1");
     proto_msg_clear(&r);
     const char *reqs[] = {"status", "results", "cancel"};
     for (int i = 0; i < 3; i++) {
         char buf[128];
-        snprintf(buf, sizeof buf, "{\"v\":3,\"type\":\"%s\",\"study\":\"987654321\"}", reqs[i]);
+        snprintf(buf, sizeof buf, "{\"v\":4,\"type\":\"%s\",\"study\":\"987654321\"}", reqs[i]);
         s_text(c, buf, &r);
         assert_int_equal(r.type, PROTO_UNKNOWN);
         assert_true(r.study == 987654321);
@@ -394,22 +402,22 @@ static void bad_client_messages_should_get_errors_while_a_study_runs(void **stat
     assert_int_equal(s_worker_recv(w, &job, 1), 0);
     assert_int_equal(job.type, PROTO_JOB);
     /* the study is running with a job out; now the garbage */
-    s_expect_error(c, "{\"v\":3,\"type\":\"status\",\"study\":\"1\"", "not valid JSON");
-    s_expect_error(c, "{\"v\":3,\"type\":\"status\",\"study\":1}", "decimal id in a string");
-    s_expect_error(c, "{\"v\":3,\"type\":\"launch\"}", "unknown message type");
+    s_expect_error(c, "{\"v\":4,\"type\":\"status\",\"study\":\"1\"", "not valid JSON");
+    s_expect_error(c, "{\"v\":4,\"type\":\"status\",\"study\":1}", "decimal id in a string");
+    s_expect_error(c, "{\"v\":4,\"type\":\"launch\"}", "unknown message type");
     s_expect_error(c, "{\"v\":7,\"type\":\"ping\"}", "version");
-    s_expect_error(c, "{\"v\":3,\"type\":\"ping\",\"x\":1e999}", "non-finite");
-    s_expect_error(c, "{\"v\":3,\"type\":\"ping\"} trailing", "trailing bytes");
-    s_expect_error(c, "{\"v\":3,\"type\":\"ready\",\"capacity\":1}", "not accepted");
-    s_expect_error(c, "{\"v\":3,\"type\":\"submit\",\"spec\":{\"name\":\"big\",\"kind\":\"mc\","
+    s_expect_error(c, "{\"v\":4,\"type\":\"ping\",\"x\":1e999}", "non-finite");
+    s_expect_error(c, "{\"v\":4,\"type\":\"ping\"} trailing", "trailing bytes");
+    s_expect_error(c, "{\"v\":4,\"type\":\"ready\",\"capacity\":1}", "not accepted");
+    s_expect_error(c, "{\"v\":4,\"type\":\"submit\",\"spec\":{\"name\":\"big\",\"kind\":\"mc\","
                       "\"model\":\"sumsq6\",\"design\":{\"samples\":1000000},\"factors\":[{\"name\":"
                       "\"x1\",\"dist\":\"normal\",\"sigma\":1}]}}", "100000");
-    s_expect_error(c, "{\"v\":3,\"type\":\"submit\",\"spec\":{\"name\":\"n\",\"kind\":\"nope\"}}", "kind");
+    s_expect_error(c, "{\"v\":4,\"type\":\"submit\",\"spec\":{\"name\":\"n\",\"kind\":\"nope\"}}", "kind");
     /* oversized: over max_msg_bytes (64 KiB) but under the 128 KiB socket cap */
     size_t big = 100000;
     char *b = malloc(big);
     memset(b, ' ', big);
-    memcpy(b, "{\"v\":3,\"type\":\"ping\"}", 21);
+    memcpy(b, "{\"v\":4,\"type\":\"ping\"}", 21);
     proto_msg r;
     s_raw(c, b, big, &r);
     assert_int_equal(r.type, PROTO_ERROR);
@@ -419,7 +427,7 @@ static void bad_client_messages_should_get_errors_while_a_study_runs(void **stat
     free(b);
     /* two frames from a DEALER: [x][body] looks like a non-empty delimiter */
     zmq_send(c, "x", 1, ZMQ_SNDMORE);
-    s_text(c, "{\"v\":3,\"type\":\"ping\"}", &r);
+    s_text(c, "{\"v\":4,\"type\":\"ping\"}", &r);
     assert_int_equal(r.type, PROTO_ERROR);
     assert_non_null(strstr(r.message, "frame"));
     proto_msg_clear(&r);
@@ -448,12 +456,15 @@ static void results_should_hold_each_row_once_with_its_inputs(void **state)
     for (;;) {
         char buf[160];
         snprintf(buf, sizeof buf,
-                 "{\"v\":3,\"type\":\"results\",\"study\":\"%llu\",\"rows\":true,\"offset\":%llu,"
+                 "{\"v\":4,\"type\":\"results\",\"study\":\"%llu\",\"rows\":true,\"offset\":%llu,"
                  "\"limit\":20}", (unsigned long long)id, (unsigned long long)offset);
         proto_msg r;
         s_text(c, buf, &r);
         assert_int_equal(r.type, PROTO_TABLES);
-        assert_non_null(r.tables);
+        if (offset == 0) /* the tables ride on the first page only */
+            assert_non_null(r.tables);
+        else
+            assert_null(r.tables);
         assert_int_equal(r.rows.nin, md->nparams);
         for (size_t i = 0; i < r.rows.n; i++) {
             assert_int_equal(r.rows.row[i], seen);
@@ -481,7 +492,7 @@ static void a_malformed_worker_should_lose_its_job_to_another(void **state)
     void *w1 = s_worker(1);
     proto_msg j1, m;
     assert_int_equal(s_worker_recv(w1, &j1, 1), 0);
-    const char *junk = "{\"v\":3,\"type\":\"result\",\"job\":\"1\"";
+    const char *junk = "{\"v\":4,\"type\":\"result\",\"job\":\"1\"";
     zmq_send(w1, junk, strlen(junk), 0);
     assert_int_equal(s_worker_recv(w1, &m, 1), 0);
     assert_int_equal(m.type, PROTO_DISCONNECT);
@@ -615,7 +626,7 @@ static void cancel_should_stop_a_study(void **state)
     void *c = s_dealer(s_cep);
     uint64_t id = s_submit(c, s_spec50);
     char buf[128];
-    snprintf(buf, sizeof buf, "{\"v\":3,\"type\":\"cancel\",\"study\":\"%llu\"}",
+    snprintf(buf, sizeof buf, "{\"v\":4,\"type\":\"cancel\",\"study\":\"%llu\"}",
              (unsigned long long)id);
     proto_msg r;
     s_text(c, buf, &r);
@@ -623,7 +634,7 @@ static void cancel_should_stop_a_study(void **state)
     assert_int_equal(r.info.state, PROTO_CANCELLED_STATE);
     proto_msg_clear(&r);
     assert_int_equal(s_status(c, id).state, PROTO_CANCELLED_STATE);
-    s_text(c, "{\"v\":3,\"type\":\"list\"}", &r);
+    s_text(c, "{\"v\":4,\"type\":\"list\"}", &r);
     assert_int_equal(r.type, PROTO_STUDIES);
     assert_true(r.nstudies >= 1);
     proto_msg_clear(&r);
@@ -684,7 +695,7 @@ static void a_campaign_should_run_its_children_and_compare_them(void **state)
     assert_int_equal(st.state, PROTO_DONE);
     assert_int_equal(st.children, 6);
     char buf[128];
-    snprintf(buf, sizeof buf, "{\"v\":3,\"type\":\"results\",\"study\":\"%llu\"}",
+    snprintf(buf, sizeof buf, "{\"v\":4,\"type\":\"results\",\"study\":\"%llu\"}",
              (unsigned long long)id);
     proto_msg r;
     s_text(c, buf, &r);
@@ -715,7 +726,7 @@ static void a_robust_study_should_verify_and_adjust(void **state)
     assert_int_equal(st.rows_done, 243);
     assert_int_equal(st.children, 4); /* three verification runs and the adjusted run */
     char buf[128];
-    snprintf(buf, sizeof buf, "{\"v\":3,\"type\":\"results\",\"study\":\"%llu\"}",
+    snprintf(buf, sizeof buf, "{\"v\":4,\"type\":\"results\",\"study\":\"%llu\"}",
              (unsigned long long)id);
     proto_msg r;
     s_text(c, buf, &r);

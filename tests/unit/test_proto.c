@@ -43,7 +43,8 @@ static void s_roundtrip(const proto_msg *m, proto_msg *back)
     if (rc)
         fprintf(stderr, "encode: %s\n", err);
     assert_int_equal(rc, 0);
-    assert_int_equal(data != NULL, m->type == PROTO_RESULT);
+    assert_int_equal(data != NULL,
+                     m->type == PROTO_RESULT || (m->type == PROTO_TABLES && m->want_rows));
     rc = proto_decode_msg(buf, len, data, dlen, data != NULL, s_from_of(m->type), NULL, back,
                           err, sizeof err);
     free(data);
@@ -334,30 +335,75 @@ static void tables_should_round_trip_with_rows(void **state)
     assert_string_equal(b.rows.status[1], "timeout");
     proto_msg_clear(&m);
     proto_msg_clear(&b);
+
+    /* every bit of the inputs: a column that varies only by the sign of a
+     * zero, a constant NaN, subnormals and the largest double */
+    proto_msg_init(&m, PROTO_TABLES);
+    s_info(&m.info, 4);
+    m.want_rows = 1;
+    assert_int_equal(proto_rows_alloc(&m.rows, 3, 3, 2, 0), 0);
+    const char *nm[] = {"c0", "c1", "c2"};
+    for (size_t j = 0; j < 3; j++)
+        proto_rows_set_in_name(&m.rows, j, nm[j]);
+    proto_rows_set_out_name(&m.rows, 0, "y");
+    proto_rows_set_out_name(&m.rows, 1, "z");
+    double in3[] = {1, 0.0, NAN, 1, -0.0, NAN, 1, 0.0, NAN};
+    for (size_t i = 0; i < 3; i++) {
+        m.rows.row[i] = 10 + 2 * i;
+        for (size_t j = 0; j < 2; j++)
+            m.rows.out[i * 2 + j] = s_awkward(i, j);
+    }
+    memcpy(m.rows.in, in3, sizeof in3);
+    char *hdr;
+    void *data;
+    size_t hlen, dlen;
+    char err[TS_ERRLEN];
+    assert_int_equal(proto_encode_msg(&m, &hdr, &hlen, &data, &dlen, err, sizeof err), 0);
+    assert_non_null(strstr(hdr, "\"vary\":[1]"));
+    assert_int_equal(dlen, 3 * 8 + 3 * 1 * 8 + 3 * 2 * 8); /* nominal, one varying, outputs */
+    free(hdr);
+    free(data);
+    s_roundtrip(&m, &b);
+    assert_memory_equal(b.rows.in, in3, sizeof in3);
+    assert_memory_equal(b.rows.out, m.rows.out, 6 * sizeof(double));
+    assert_int_equal(b.rows.row[2], 14);
+    assert_null(b.tables);
+    proto_msg_clear(&m);
+    proto_msg_clear(&b);
+    /* a page goes out as two frames only */
+    proto_msg_init(&m, PROTO_TABLES);
+    s_info(&m.info, 4);
+    m.want_rows = 1;
+    assert_int_equal(proto_rows_alloc(&m.rows, 1, 1, 1, 0), 0);
+    proto_rows_set_in_name(&m.rows, 0, "a");
+    proto_rows_set_out_name(&m.rows, 0, "y");
+    assert_int_equal(proto_encode(&m, &hdr, &hlen, err, sizeof err), TS_EINVAL);
+    assert_non_null(strstr(err, "a results page travels as a header and a data frame"));
+    proto_msg_clear(&m);
 }
 
 static void malformed_json_should_be_rejected(void **state)
 {
     (void)state;
     int c = PROTO_FROM_CLIENT;
-    s_reject("{\"v\":3,\"type\":\"ping\"", c, "not valid JSON");
+    s_reject("{\"v\":4,\"type\":\"ping\"", c, "not valid JSON");
     s_reject("", c, "empty message");
-    s_reject("{\"v\":3,\"type\":\"ping\"} x", c, "trailing bytes");
-    s_reject("{\"v\":3,\"type\":\"ping\"}{}", c, "trailing bytes");
+    s_reject("{\"v\":4,\"type\":\"ping\"} x", c, "trailing bytes");
+    s_reject("{\"v\":4,\"type\":\"ping\"}{}", c, "trailing bytes");
     s_reject("[1,2]", c, "must be a JSON object");
-    s_reject("{\"v\":3,\"type\":\"status\",\"study\":NaN}", c, "not valid JSON");
-    s_reject("{\"v\":3,\"type\":\"ping\",\"x\":1e999}", c, "non-finite");
-    s_reject("{\"v\":3,\"type\":\"submit\",\"spec\":{\"a\":[1,-1e400]}}", c, "non-finite");
+    s_reject("{\"v\":4,\"type\":\"status\",\"study\":NaN}", c, "not valid JSON");
+    s_reject("{\"v\":4,\"type\":\"ping\",\"x\":1e999}", c, "non-finite");
+    s_reject("{\"v\":4,\"type\":\"submit\",\"spec\":{\"a\":[1,-1e400]}}", c, "non-finite");
     /* a frame with an embedded NUL is trailing garbage, not the end */
     proto_msg m;
     char err[TS_ERRLEN];
-    const char nul[] = "{\"v\":3,\"type\":\"ping\"}\0junk";
+    const char nul[] = "{\"v\":4,\"type\":\"ping\"}\0junk";
     assert_true(proto_decode(nul, sizeof nul - 1, c, NULL, &m, err, sizeof err) < 0);
     assert_non_null(strstr(err, "trailing"));
     /* deep nesting: cJSON's limit, no crash */
     char deep[5000];
     size_t k = 0;
-    k += (size_t)sprintf(deep, "{\"v\":3,\"type\":\"submit\",\"spec\":");
+    k += (size_t)sprintf(deep, "{\"v\":4,\"type\":\"submit\",\"spec\":");
     for (int i = 0; i < 2000; i++)
         deep[k++] = '[';
     deep[k] = '\0';
@@ -371,113 +417,182 @@ static void bad_envelopes_should_be_rejected(void **state)
     s_reject("{\"type\":\"ping\"}", c, "missing field \"v\"");
     /* version 3 only: version-1 and version-2 peers are refused */
     s_reject("{\"v\":1,\"type\":\"ping\"}", c, "protocol version mismatch: got \"v\": 1");
-    s_reject("{\"v\":2,\"type\":\"ping\"}", c, "this peer speaks \"v\": 3");
+    s_reject("{\"v\":2,\"type\":\"ping\"}", c, "this peer speaks \"v\": 4");
     s_reject("{\"v\":2,\"type\":\"ping\"}", c, "version 2 sent inputs in every job");
-    s_reject("{\"v\":4,\"type\":\"ping\"}", c, "protocol version mismatch: got \"v\": 4");
+    s_reject("{\"v\":5,\"type\":\"ping\"}", c, "protocol version mismatch: got \"v\": 5");
     s_reject("{\"v\":\"2\",\"type\":\"ping\"}", c, "version must be a number");
-    s_reject("{\"v\":3}", c, "\"type\"");
-    s_reject("{\"v\":3,\"type\":7}", c, "\"type\"");
-    s_reject("{\"v\":3,\"type\":\"launch\"}", c, "unknown message type \"launch\"");
-    s_reject("{\"v\":3,\"type\":\"ready\",\"capacity\":1}", c, "not accepted on this socket");
-    s_reject("{\"v\":3,\"type\":\"submit\",\"spec\":{}}", w, "not accepted on this socket");
-    s_reject("{\"v\":3,\"type\":\"ping\",\"extra\":1}", c, "unknown field \"extra\"");
-    s_reject("{\"v\":3,\"type\":\"ping\",\"v\":3}", c, "duplicate field \"v\"");
-    s_reject("{\"v\":3,\"type\":\"ping\",\"req\":5}", c, "\"req\"");
+    s_reject("{\"v\":4}", c, "\"type\"");
+    s_reject("{\"v\":4,\"type\":7}", c, "\"type\"");
+    s_reject("{\"v\":4,\"type\":\"launch\"}", c, "unknown message type \"launch\"");
+    s_reject("{\"v\":4,\"type\":\"ready\",\"capacity\":1}", c, "not accepted on this socket");
+    s_reject("{\"v\":4,\"type\":\"submit\",\"spec\":{}}", w, "not accepted on this socket");
+    s_reject("{\"v\":4,\"type\":\"ping\",\"extra\":1}", c, "unknown field \"extra\"");
+    s_reject("{\"v\":4,\"type\":\"ping\",\"v\":4}", c, "duplicate field \"v\"");
+    s_reject("{\"v\":4,\"type\":\"ping\",\"req\":5}", c, "\"req\"");
 }
 
 static void bad_fields_should_be_rejected(void **state)
 {
     (void)state;
     int c = PROTO_FROM_CLIENT, w = PROTO_FROM_WORKER;
-    s_reject("{\"v\":3,\"type\":\"status\"}", c, "missing field \"study\"");
-    s_reject("{\"v\":3,\"type\":\"status\",\"study\":5}", c, "decimal id in a string");
-    s_reject("{\"v\":3,\"type\":\"status\",\"study\":\"05\"}", c, "not an id");
-    s_reject("{\"v\":3,\"type\":\"status\",\"study\":\"0\"}", c, "not an id");
-    s_reject("{\"v\":3,\"type\":\"status\",\"study\":\"18446744073709551616\"}", c, "not an id");
-    s_reject("{\"v\":3,\"type\":\"status\",\"study\":\"-1\"}", c, "not an id");
-    s_reject("{\"v\":3,\"type\":\"submit\"}", c, "\"spec\"");
-    s_reject("{\"v\":3,\"type\":\"submit\",\"spec\":[1]}", c, "\"spec\"");
-    s_reject("{\"v\":3,\"type\":\"results\",\"study\":\"1\",\"rows\":1}", c, "true or false");
-    s_reject("{\"v\":3,\"type\":\"results\",\"study\":\"1\",\"offset\":-1}", c, "\"offset\"");
-    s_reject("{\"v\":3,\"type\":\"results\",\"study\":\"1\",\"limit\":1.5}", c, "\"limit\"");
-    s_reject("{\"v\":3,\"type\":\"ready\"}", w, "missing field \"capacity\"");
-    s_reject("{\"v\":3,\"type\":\"ready\",\"capacity\":0}", w, "capacity");
-    s_reject("{\"v\":3,\"type\":\"ready\",\"generator\":\"g\",\"capacity\":1,\"models\":[\"lifesat\"]}", w,
+    s_reject("{\"v\":4,\"type\":\"status\"}", c, "missing field \"study\"");
+    s_reject("{\"v\":4,\"type\":\"status\",\"study\":5}", c, "decimal id in a string");
+    s_reject("{\"v\":4,\"type\":\"status\",\"study\":\"05\"}", c, "not an id");
+    s_reject("{\"v\":4,\"type\":\"status\",\"study\":\"0\"}", c, "not an id");
+    s_reject("{\"v\":4,\"type\":\"status\",\"study\":\"18446744073709551616\"}", c, "not an id");
+    s_reject("{\"v\":4,\"type\":\"status\",\"study\":\"-1\"}", c, "not an id");
+    s_reject("{\"v\":4,\"type\":\"submit\"}", c, "\"spec\"");
+    s_reject("{\"v\":4,\"type\":\"submit\",\"spec\":[1]}", c, "\"spec\"");
+    s_reject("{\"v\":4,\"type\":\"results\",\"study\":\"1\",\"rows\":1}", c, "true or false");
+    s_reject("{\"v\":4,\"type\":\"results\",\"study\":\"1\",\"offset\":-1}", c, "\"offset\"");
+    s_reject("{\"v\":4,\"type\":\"results\",\"study\":\"1\",\"limit\":1.5}", c, "\"limit\"");
+    s_reject("{\"v\":4,\"type\":\"ready\"}", w, "missing field \"capacity\"");
+    s_reject("{\"v\":4,\"type\":\"ready\",\"capacity\":0}", w, "capacity");
+    s_reject("{\"v\":4,\"type\":\"ready\",\"generator\":\"g\",\"capacity\":1,\"models\":[\"lifesat\"]}", w,
              "models[0] must be an object {\"name\", \"digest\"}");
-    s_reject("{\"v\":3,\"type\":\"ready\",\"generator\":\"g\",\"capacity\":1,\"models\":[{\"name\":\"a b\",\"digest\":\"0123456789abcdef0123456789abcdef0123456789abcdef0123456789abcdef\"}]}", w,
+    s_reject("{\"v\":4,\"type\":\"ready\",\"generator\":\"g\",\"capacity\":1,\"models\":[{\"name\":\"a b\",\"digest\":\"0123456789abcdef0123456789abcdef0123456789abcdef0123456789abcdef\"}]}", w,
              "models[0].name");
-    s_reject("{\"v\":3,\"type\":\"ready\",\"generator\":\"g\",\"capacity\":1,\"models\":[{\"name\":\"a\"}]}", w,
+    s_reject("{\"v\":4,\"type\":\"ready\",\"generator\":\"g\",\"capacity\":1,\"models\":[{\"name\":\"a\"}]}", w,
              "models[0].digest must be 64 lower-case hex digits");
-    s_reject("{\"v\":3,\"type\":\"ready\",\"generator\":\"g\",\"capacity\":1,\"models\":[{\"name\":\"a\",\"digest\":\"ABC\"}]}",
+    s_reject("{\"v\":4,\"type\":\"ready\",\"generator\":\"g\",\"capacity\":1,\"models\":[{\"name\":\"a\",\"digest\":\"ABC\"}]}",
              w, "models[0].digest");
-    s_reject("{\"v\":3,\"type\":\"ready\",\"generator\":\"g\",\"capacity\":1,\"models\":[{\"name\":\"a\",\"digest\":\"0G23456789abcdef0123456789abcdef0123456789abcdef0123456789abcdef\"}]}",
+    s_reject("{\"v\":4,\"type\":\"ready\",\"generator\":\"g\",\"capacity\":1,\"models\":[{\"name\":\"a\",\"digest\":\"0G23456789abcdef0123456789abcdef0123456789abcdef0123456789abcdef\"}]}",
              w, "models[0].digest");
-    s_reject("{\"v\":3,\"type\":\"ready\",\"generator\":\"g\",\"capacity\":1,\"models\":[{\"name\":\"a\",\"digest\":\"0123456789abcdef0123456789abcdef0123456789abcdef0123456789abcdef\",\"x\":1}]}",
+    s_reject("{\"v\":4,\"type\":\"ready\",\"generator\":\"g\",\"capacity\":1,\"models\":[{\"name\":\"a\",\"digest\":\"0123456789abcdef0123456789abcdef0123456789abcdef0123456789abcdef\",\"x\":1}]}",
              w, "unknown field \"x\" in models[0]");
-    s_reject("{\"v\":3,\"type\":\"ready\",\"generator\":\"g\",\"capacity\":1,\"models\":[{\"name\":\"a\",\"digest\":\"0123456789abcdef0123456789abcdef0123456789abcdef0123456789abcdef\",\"name\":\"b\"}]}",
+    s_reject("{\"v\":4,\"type\":\"ready\",\"generator\":\"g\",\"capacity\":1,\"models\":[{\"name\":\"a\",\"digest\":\"0123456789abcdef0123456789abcdef0123456789abcdef0123456789abcdef\",\"name\":\"b\"}]}",
              w, "duplicate field \"name\"");
-    s_reject("{\"v\":3,\"type\":\"ready\",\"generator\":\"g\",\"capacity\":1,\"models\":[{\"name\":\"a\",\"digest\":\"0123456789abcdef0123456789abcdef0123456789abcdef0123456789abcdef\"},{\"name\":\"a\",\"digest\":\"0123456789abcdef0123456789abcdef0123456789abcdef0123456789abcdef\"}]}",
+    s_reject("{\"v\":4,\"type\":\"ready\",\"generator\":\"g\",\"capacity\":1,\"models\":[{\"name\":\"a\",\"digest\":\"0123456789abcdef0123456789abcdef0123456789abcdef0123456789abcdef\"},{\"name\":\"a\",\"digest\":\"0123456789abcdef0123456789abcdef0123456789abcdef0123456789abcdef\"}]}",
              w, "models has \"a\" twice");
-    s_reject("{\"v\":3,\"type\":\"ready\",\"generator\":\"g\",\"capacity\":1,\"models\":{}}", w, "models must be an array");
-    s_reject("{\"v\":3,\"type\":\"heartbeat\",\"liveness\":\"3\"}", w, "\"liveness\"");
-    s_reject("{\"v\":3,\"type\":\"ready\",\"capacity\":1}", w, "missing field \"generator\"");
-    s_reject("{\"v\":3,\"type\":\"ready\",\"capacity\":1,\"generator\":\"\"}", w, "generator");
+    s_reject("{\"v\":4,\"type\":\"ready\",\"generator\":\"g\",\"capacity\":1,\"models\":{}}", w, "models must be an array");
+    s_reject("{\"v\":4,\"type\":\"heartbeat\",\"liveness\":\"3\"}", w, "\"liveness\"");
+    s_reject("{\"v\":4,\"type\":\"ready\",\"capacity\":1}", w, "missing field \"generator\"");
+    s_reject("{\"v\":4,\"type\":\"ready\",\"capacity\":1,\"generator\":\"\"}", w, "generator");
 }
 
-/* a results page: the row block of version 2, kept for clients */
+/* a results page: the column names in the header, the numbers in the
+ * data frame (nominal inputs, varying input columns, outputs, status bytes) */
 static const char *s_res_head =
-    "{\"v\":3,\"type\":\"tables\",\"info\":{\"study\":\"1\",\"state\":\"done\"},";
+    "{\"v\":4,\"type\":\"tables\",\"info\":{\"study\":\"1\",\"state\":\"done\"},";
 
-static void s_reject_result(const char *rows, const char *want)
+/* decode a page with rows (JSON) and data frame d (NULL: none); 0 or the error */
+static int s_page_decode(const char *rows, const void *d, size_t dlen, proto_msg *m, char *err,
+                         size_t errlen)
 {
     char buf[2048];
     snprintf(buf, sizeof buf, "%s\"rows\":%s}", s_res_head, rows);
-    s_reject(buf, PROTO_FROM_BROKER, want);
+    return proto_decode_msg(buf, strlen(buf), d, dlen, d != NULL, PROTO_FROM_BROKER, NULL, m,
+                            err, errlen);
 }
 
-static void bad_row_blocks_should_be_rejected(void **state)
+static void s_reject_page(const char *rows, const void *d, size_t dlen, const char *want)
+{
+    proto_msg m;
+    char err[TS_ERRLEN] = "";
+    int rc = s_page_decode(rows, d, dlen, &m, err, sizeof err);
+    if (rc == 0 || !strstr(err, want))
+        fprintf(stderr, "rows %s: rc %d, error \"%s\", wanted \"%s\"\n", rows, rc, err, want);
+    assert_true(rc < 0);
+    assert_non_null(strstr(err, want));
+    proto_msg_clear(&m);
+}
+
+static void results_pages_should_match_their_data_frame_exactly(void **state)
 {
     (void)state;
-    /* one row, one output 1.0 = AAAAAAAA8D8= */
-    const char *one = "\"out\":{\"names\":[\"y\"],\"data\":\"AAAAAAAA8D8=\"}";
+    /* one row, inputs a (nominal 2) and b (varies: 3), output y = 1.0 */
+    const double good[] = {2.0, 5.0, 3.0, 1.0};
+    const char *two = "\"in\":[\"a\",\"b\"],\"vary\":[1],\"out\":[\"y\"]";
     char b[512];
-    snprintf(b, sizeof b, "{\"n\":1,\"ranges\":[[0,1]],%s}", one);
-    {
-        char buf[2048];
-        proto_msg m;
-        char err[TS_ERRLEN];
-        snprintf(buf, sizeof buf, "%s\"rows\":%s}", s_res_head, b);
-        assert_int_equal(proto_decode(buf, strlen(buf), PROTO_FROM_BROKER, NULL, &m, err,
-                                      sizeof err), 0);
-        assert_true(m.rows.out[0] == 1.0);
-        proto_msg_clear(&m);
+    proto_msg m;
+    char err[TS_ERRLEN];
+    snprintf(b, sizeof b, "{\"n\":1,\"ranges\":[[7,1]],%s}", two);
+    assert_int_equal(s_page_decode(b, good, sizeof good, &m, err, sizeof err), 0);
+    assert_int_equal(m.rows.n, 1);
+    assert_int_equal(m.rows.row[0], 7);
+    assert_true(m.rows.in[0] == 2.0 && m.rows.in[1] == 3.0 && m.rows.out[0] == 1.0);
+    assert_null(m.rows.status);
+    proto_msg_clear(&m);
+    /* the frame's length must be what the header says, to the byte */
+    s_reject_page(b, good, sizeof good - 8, "the results page's data frame has 24 bytes");
+    s_reject_page(b, good, sizeof good - 1, "need 32");
+    s_reject_page(b, good, sizeof good + 8, "has 40 bytes");
+    s_reject_page(b, NULL, 0, "needs its data frame (32 bytes)");
+    snprintf(b, sizeof b, "{\"n\":2,\"ranges\":[[7,2]],%s}", two);
+    s_reject_page(b, good, sizeof good, "need 48"); /* a second row announced, not sent */
+    /* status bytes: one a row, each naming a status */
+    unsigned char f[33];
+    memcpy(f, good, sizeof good);
+    f[32] = 1;
+    snprintf(b, sizeof b, "{\"n\":1,\"ranges\":[[7,1]],%s,\"statuses\":[\"timeout\"],"
+             "\"reasons\":[[0,\"over 5 s\"]]}", two);
+    assert_int_equal(s_page_decode(b, f, sizeof f, &m, err, sizeof err), 0);
+    assert_string_equal(m.rows.status[0], "timeout");
+    assert_string_equal(m.rows.reason[0], "over 5 s");
+    proto_msg_clear(&m);
+    s_reject_page(b, good, sizeof good, "one status byte per row need 33");
+    f[32] = 2;
+    s_reject_page(b, f, sizeof f, "status byte 2 of row position 0 names no entry");
+    snprintf(b, sizeof b, "{\"n\":2,\"ranges\":[[7,2]],\"in\":[\"a\"],\"out\":[\"y\"],"
+             "\"statuses\":[\"timeout\"],\"reasons\":[[1,\"x\"]]}");
+    const unsigned char f2[8 + 16 + 2] = {[24] = 1, [25] = 0};
+    s_reject_page(b, f2, sizeof f2, "reasons names row position 1, whose status byte");
+    f[32] = 0;
+    snprintf(b, sizeof b, "{\"n\":1,\"ranges\":[[7,1]],%s,\"statuses\":[\"timeout\"]}", two);
+    s_reject_page(b, f, sizeof f, "no status byte names a failure");
+    snprintf(b, sizeof b, "{\"n\":1,\"ranges\":[[7,1]],%s,\"reasons\":[[0,\"x\"]]}", two);
+    s_reject_page(b, good, sizeof good, "without \"rows.statuses\"");
+    /* infinities are refused wherever they are: nominal, varying, output */
+    for (int k = 0; k < 3; k++) {
+        double inf[4];
+        memcpy(inf, good, sizeof inf);
+        inf[k == 0 ? 0 : k == 1 ? 2 : 3] = INFINITY;
+        snprintf(b, sizeof b, "{\"n\":1,\"ranges\":[[7,1]],%s}", two);
+        s_reject_page(b, inf, sizeof inf, "infinity");
     }
-    s_reject_result("[]", "must be an object");
-    snprintf(b, sizeof b, "{\"n\":2,\"ranges\":[[0,1]],%s}", one);
-    s_reject_result(b, "rows.ranges hold 1 rows but rows.n = 2");
-    snprintf(b, sizeof b, "{\"n\":2,\"ranges\":[[5,1],[3,1]],%s}", one);
-    s_reject_result(b, "increasing and disjoint");
-    snprintf(b, sizeof b, "{\"n\":1,\"ranges\":[[-1,1]],%s}", one);
-    s_reject_result(b, "out of range");
-    snprintf(b, sizeof b, "{\"n\":1,\"ranges\":[[0,1,2]],%s}", one);
-    s_reject_result(b, "[first, count]");
-    snprintf(b, sizeof b, "{\"n\":1e9,\"ranges\":[[0,1]],%s}", one);
-    s_reject_result(b, "exceeds the limit");
-    s_reject_result("{\"n\":1,\"ranges\":[[0,1]],\"out\":{\"names\":[\"y\"],\"data\":\"AAAA\"}}",
-                    "rows.out.data");
-    s_reject_result("{\"n\":1,\"ranges\":[[0,1]],\"out\":{\"names\":[\"y\"],\"data\":\"AAAAAAA!8D8=\"}}",
-                    "not base64");
-    /* +Inf = 000000000000F07F */
-    s_reject_result("{\"n\":1,\"ranges\":[[0,1]],\"out\":{\"names\":[\"y\"],\"data\":\"AAAAAAAA8H8=\"}}",
-                    "infinity");
-    s_reject_result("{\"n\":1,\"ranges\":[[0,1]],\"out\":{\"names\":[\"y\",\"y\"],\"data\":\"\"}}",
-                    "twice");
-    snprintf(b, sizeof b, "{\"n\":1,\"ranges\":[[0,1]],%s,\"fail\":[{\"i\":1,\"status\":\"x\"}]}", one);
-    s_reject_result(b, "\"i\"");
-    snprintf(b, sizeof b, "{\"n\":1,\"ranges\":[[0,1]],%s,\"fail\":[{\"i\":0}]}", one);
-    s_reject_result(b, "\"status\"");
-    snprintf(b, sizeof b, "{\"n\":1,\"ranges\":[[0,1]],%s,\"extra\":0}", one);
-    s_reject_result(b, "unknown field \"extra\" in rows");
+    /* the header itself */
+    s_reject_page("[]", good, sizeof good, "must be an object");
+    s_reject_page("{\"n\":1,\"ranges\":[[7,1]],\"in\":[\"a\",\"b\"],\"vary\":[2],\"out\":[\"y\"]}",
+                  good, sizeof good, "rows.vary must be increasing input column indices in 0..1");
+    s_reject_page("{\"n\":1,\"ranges\":[[7,1]],\"in\":[\"a\",\"b\"],\"vary\":[1,1],\"out\":[\"y\"]}",
+                  good, sizeof good, "rows.vary must be increasing");
+    s_reject_page("{\"n\":1,\"ranges\":[[7,1]],\"in\":[\"a\",\"b\"],\"out\":[\"y\",\"y\"]}", good,
+                  24, "twice");
+    s_reject_page("{\"n\":1,\"ranges\":[[7,1]],\"in\":[\"a\",\"b\"]}", good, 24, "need \"in\" and \"out\"");
+    s_reject_page("{\"n\":1,\"ranges\":[[7,1]],\"in\":[],\"out\":[\"y\"]}", good, 8, "rows.in is empty");
+    snprintf(b, sizeof b, "{\"n\":2,\"ranges\":[[5,1],[3,1]],%s}", two);
+    s_reject_page(b, good, sizeof good, "increasing and disjoint");
+    snprintf(b, sizeof b, "{\"n\":1,\"ranges\":[[-1,1]],%s}", two);
+    s_reject_page(b, good, sizeof good, "out of range");
+    snprintf(b, sizeof b, "{\"n\":1e9,\"ranges\":[[0,1]],%s}", two);
+    s_reject_page(b, good, sizeof good, "exceeds the limit");
+    snprintf(b, sizeof b, "{\"n\":1,\"ranges\":[[7,1]],%s,\"extra\":0}", two);
+    s_reject_page(b, good, sizeof good, "unknown field \"extra\"");
+    snprintf(b, sizeof b, "{\"n\":0,\"ranges\":[],%s}", two);
+    s_reject_page(b, good, 0, "without rows has no \"vary\"");
+    /* no rows: an empty data frame, still one */
+    assert_int_equal(s_page_decode("{\"n\":0,\"ranges\":[],\"in\":[\"a\"],\"out\":[\"y\"]}", "", 0,
+                                   &m, err, sizeof err), 0);
+    assert_int_equal(m.rows.n, 0);
+    assert_int_equal(m.rows.nin, 1);
+    proto_msg_clear(&m);
+    /* a data frame after a tables reply without rows, or after a status */
+    char buf[256];
+    snprintf(buf, sizeof buf, "%s\"next\":0}", s_res_head);
+    assert_true(proto_decode_msg(buf, strlen(buf), good, 8, 1, PROTO_FROM_BROKER, NULL, &m, err,
+                                 sizeof err) < 0);
+    assert_non_null(strstr(err, "has no data frame"));
+    proto_msg_clear(&m);
+}
+
+static void version_3_clients_should_be_told_why(void **state)
+{
+    (void)state;
+    s_reject("{\"v\":3,\"type\":\"results\",\"study\":\"1\",\"rows\":true}", PROTO_FROM_CLIENT,
+             "version 3 sent a results page's rows as base64 in the JSON header, version 4 sends "
+             "them in a binary data frame");
+    s_reject("{\"v\":3,\"type\":\"tables\",\"info\":{\"study\":\"1\",\"state\":\"done\"}}",
+             PROTO_FROM_BROKER, "this peer speaks \"v\": 4");
 }
 
 static void oversized_messages_should_be_rejected(void **state)
@@ -487,7 +602,7 @@ static void oversized_messages_should_be_rejected(void **state)
     proto_limits_default(&l);
     l.max_msg = 64;
     char buf[200];
-    snprintf(buf, sizeof buf, "{\"v\":3,\"type\":\"submit\",\"spec\":{\"name\":\"%080d\"}}", 0);
+    snprintf(buf, sizeof buf, "{\"v\":4,\"type\":\"submit\",\"spec\":{\"name\":\"%080d\"}}", 0);
     proto_msg m;
     char err[TS_ERRLEN];
     assert_int_equal(proto_decode(buf, strlen(buf), PROTO_FROM_CLIENT, &l, &m, err, sizeof err),
@@ -498,12 +613,13 @@ static void oversized_messages_should_be_rejected(void **state)
     l.max_rows = 10000000;
     char *big = malloc(100000);
     size_t k = (size_t)sprintf(big, "%s\"rows\":{\"n\":4000000,\"ranges\":[[0,4000000]],"
-                                    "\"in\":{\"names\":[", s_res_head);
+                                    "\"in\":[", s_res_head);
     for (int j = 0; j < 256; j++)
         k += (size_t)sprintf(big + k, "%s\"c%d\"", j ? "," : "", j);
-    k += (size_t)sprintf(big + k, "],\"nominal\":\"\",\"vary\":[],\"data\":\"\"}}}");
-    int rc = proto_decode(big, k, PROTO_FROM_BROKER, &l, &m, err, sizeof err);
-    assert_true(rc < 0);
+    k += (size_t)sprintf(big + k, "],\"out\":[\"y\"]}}");
+    int rc = proto_decode_msg(big, k, "", 0, 1, PROTO_FROM_BROKER, &l, &m, err, sizeof err);
+    assert_int_equal(rc, TS_ELIMIT);
+    assert_non_null(strstr(err, "exceeds the limit of 4000000 per message"));
     free(big);
     proto_msg_clear(&m);
 }
@@ -571,7 +687,8 @@ int main(void)
         cmocka_unit_test(malformed_json_should_be_rejected),
         cmocka_unit_test(bad_envelopes_should_be_rejected),
         cmocka_unit_test(bad_fields_should_be_rejected),
-        cmocka_unit_test(bad_row_blocks_should_be_rejected),
+        cmocka_unit_test(results_pages_should_match_their_data_frame_exactly),
+        cmocka_unit_test(version_3_clients_should_be_told_why),
         cmocka_unit_test(oversized_messages_should_be_rejected),
         cmocka_unit_test(encoder_should_refuse_what_decoder_refuses),
         cmocka_unit_test(base64_should_be_canonical),

@@ -56,7 +56,7 @@ static void a_job_should_carry_ranges_and_its_spec_by_digest(void **state)
     assert_string_equal(abc, "ba7816bf8f01cfea414140de5dae2223b00361a396177a9cb410ff61f20015ad");
 
     snprintf(hdr, sizeof hdr,
-             "{\"v\":3,\"type\":\"job\",\"job\":\"2\",\"study\":\"9\",\"digest\":\"%s\","
+             "{\"v\":4,\"type\":\"job\",\"job\":\"2\",\"study\":\"9\",\"digest\":\"%s\","
              "\"rows\":{\"n\":4,\"ranges\":[[0,2],[10,2]]}}", d);
     assert_int_equal(s_dec(hdr, NULL, 0, 0, PROTO_FROM_BROKER, &m, err), 0);
     assert_null(m.spec_text);
@@ -68,7 +68,7 @@ static void a_job_should_carry_ranges_and_its_spec_by_digest(void **state)
     cJSON *t = cJSON_CreateString(s_spec);
     char *q = cJSON_PrintUnformatted(t);
     snprintf(hdr, sizeof hdr,
-             "{\"v\":3,\"type\":\"job\",\"job\":\"2\",\"study\":\"9\",\"digest\":\"%s\","
+             "{\"v\":4,\"type\":\"job\",\"job\":\"2\",\"study\":\"9\",\"digest\":\"%s\","
              "\"spec\":%s,\"rows\":{\"n\":1,\"ranges\":[[3,1]]}}", d, q);
     assert_int_equal(s_dec(hdr, NULL, 0, 0, PROTO_FROM_BROKER, &m, err), 0);
     assert_string_equal(m.spec_text, s_spec);
@@ -76,43 +76,43 @@ static void a_job_should_carry_ranges_and_its_spec_by_digest(void **state)
     /* a spec that is not the one its digest names */
     d[0] = d[0] == 'a' ? 'b' : 'a';
     snprintf(hdr, sizeof hdr,
-             "{\"v\":3,\"type\":\"job\",\"job\":\"2\",\"study\":\"9\",\"digest\":\"%s\","
+             "{\"v\":4,\"type\":\"job\",\"job\":\"2\",\"study\":\"9\",\"digest\":\"%s\","
              "\"spec\":%s,\"rows\":{\"n\":1,\"ranges\":[[3,1]]}}", d, q);
     s_refused(hdr, NULL, 0, 0, PROTO_FROM_BROKER, "does not match field \"digest\"");
     cJSON_free(q);
     cJSON_Delete(t);
 
-    s_refused("{\"v\":3,\"type\":\"job\",\"job\":\"2\",\"study\":\"9\",\"digest\":\"ABC\","
+    s_refused("{\"v\":4,\"type\":\"job\",\"job\":\"2\",\"study\":\"9\",\"digest\":\"ABC\","
               "\"rows\":{\"n\":1,\"ranges\":[[3,1]]}}", NULL, 0, 0, PROTO_FROM_BROKER,
               "\"digest\" must be 64 lower-case hex digits");
-    s_refused("{\"v\":3,\"type\":\"job\",\"job\":\"2\",\"study\":\"9\",\"rows\":{\"n\":1,"
+    s_refused("{\"v\":4,\"type\":\"job\",\"job\":\"2\",\"study\":\"9\",\"rows\":{\"n\":1,"
               "\"ranges\":[[3,1]]}}", NULL, 0, 0, PROTO_FROM_BROKER, "missing field \"digest\"");
     snprintf(hdr, sizeof hdr,
-             "{\"v\":3,\"type\":\"job\",\"job\":\"2\",\"study\":\"9\",\"digest\":\"%s\","
+             "{\"v\":4,\"type\":\"job\",\"job\":\"2\",\"study\":\"9\",\"digest\":\"%s\","
              "\"spec\":{\"name\":\"x\"},\"rows\":{\"n\":1,\"ranges\":[[3,1]]}}", abc);
     s_refused(hdr, NULL, 0, 0, PROTO_FROM_BROKER, "spec text as a string");
     /* inputs are no longer a job's: a version-2 row block is refused */
     snprintf(hdr, sizeof hdr,
-             "{\"v\":3,\"type\":\"job\",\"job\":\"2\",\"study\":\"9\",\"digest\":\"%s\","
+             "{\"v\":4,\"type\":\"job\",\"job\":\"2\",\"study\":\"9\",\"digest\":\"%s\","
              "\"rows\":{\"n\":1,\"ranges\":[[3,1]],\"in\":{}}}", abc);
     s_refused(hdr, NULL, 0, 0, PROTO_FROM_BROKER, "unknown field \"in\"");
     snprintf(hdr, sizeof hdr,
-             "{\"v\":3,\"type\":\"job\",\"job\":\"2\",\"study\":\"9\",\"digest\":\"%s\","
+             "{\"v\":4,\"type\":\"job\",\"job\":\"2\",\"study\":\"9\",\"digest\":\"%s\","
              "\"model\":\"sumsq6\",\"rows\":{\"n\":1,\"ranges\":[[3,1]]}}", abc);
     s_refused(hdr, NULL, 0, 0, PROTO_FROM_BROKER, "unknown field \"model\"");
     snprintf(hdr, sizeof hdr,
-             "{\"v\":3,\"type\":\"job\",\"job\":\"2\",\"study\":\"9\",\"digest\":\"%s\","
+             "{\"v\":4,\"type\":\"job\",\"job\":\"2\",\"study\":\"9\",\"digest\":\"%s\","
              "\"rows\":{\"n\":0,\"ranges\":[]}}", abc);
     s_refused(hdr, NULL, 0, 0, PROTO_FROM_BROKER, "rows.n must be >= 1");
     /* a job has no data frame */
     snprintf(hdr, sizeof hdr,
-             "{\"v\":3,\"type\":\"job\",\"job\":\"2\",\"study\":\"9\",\"digest\":\"%s\","
+             "{\"v\":4,\"type\":\"job\",\"job\":\"2\",\"study\":\"9\",\"digest\":\"%s\","
              "\"rows\":{\"n\":1,\"ranges\":[[3,1]]}}", abc);
     s_refused(hdr, "x", 1, 1, PROTO_FROM_BROKER, "has no data frame");
 }
 
 /* the result header of the tests: 3 rows, 2 outputs */
-#define RES "{\"v\":3,\"type\":\"result\",\"job\":\"3\",\"study\":\"1\",\"rows\":{\"n\":3," \
+#define RES "{\"v\":4,\"type\":\"result\",\"job\":\"3\",\"study\":\"1\",\"rows\":{\"n\":3," \
             "\"ranges\":[[5,2],[9,1]]},\"out\":[\"y\",\"z\"]"
 
 static void a_result_should_match_its_data_frame_exactly(void **state)
@@ -138,10 +138,10 @@ static void a_result_should_match_its_data_frame_exactly(void **state)
     memcpy(d + 16, &inf, 8);
     s_refused(RES "}", d, 48, 1, PROTO_FROM_WORKER, "infinite output");
     memcpy(d, out, sizeof out);
-    s_refused("{\"v\":3,\"type\":\"result\",\"job\":\"3\",\"study\":\"1\",\"rows\":{\"n\":3,"
+    s_refused("{\"v\":4,\"type\":\"result\",\"job\":\"3\",\"study\":\"1\",\"rows\":{\"n\":3,"
               "\"ranges\":[[5,2],[9,1]]}}", d, 48, 1, PROTO_FROM_WORKER, "missing field \"out\"");
     s_refused(RES ",\"x\":1}", d, 48, 1, PROTO_FROM_WORKER, "unknown field \"x\"");
-    s_refused("{\"v\":3,\"type\":\"result\",\"job\":\"3\",\"study\":\"1\",\"rows\":{\"n\":3,"
+    s_refused("{\"v\":4,\"type\":\"result\",\"job\":\"3\",\"study\":\"1\",\"rows\":{\"n\":3,"
               "\"ranges\":[[5,2],[9,1]],\"out\":{}},\"out\":[\"y\",\"z\"]}", d, 48, 1,
               PROTO_FROM_WORKER, "unknown field \"out\" in a result's rows");
 
@@ -244,11 +244,11 @@ static void a_reject_and_ready_should_round_trip(void **state)
     assert_string_equal(b.message, m.message);
     free(hdr);
     proto_msg_clear(&b);
-    s_refused("{\"v\":3,\"type\":\"reject\",\"job\":\"8\",\"study\":\"3\"}", NULL, 0, 0,
+    s_refused("{\"v\":4,\"type\":\"reject\",\"job\":\"8\",\"study\":\"3\"}", NULL, 0, 0,
               PROTO_FROM_WORKER, "missing field \"code\"");
-    s_refused("{\"v\":3,\"type\":\"reject\",\"job\":\"8\",\"study\":\"3\",\"code\":\"no such\"}",
+    s_refused("{\"v\":4,\"type\":\"reject\",\"job\":\"8\",\"study\":\"3\",\"code\":\"no such\"}",
               NULL, 0, 0, PROTO_FROM_WORKER, "\"code\" of a reject");
-    s_refused("{\"v\":3,\"type\":\"reject\",\"job\":\"8\",\"study\":\"3\",\"code\":\"x\"}", NULL,
+    s_refused("{\"v\":4,\"type\":\"reject\",\"job\":\"8\",\"study\":\"3\",\"code\":\"x\"}", NULL,
               0, 0, PROTO_FROM_BROKER, "not accepted on this socket");
     strcpy(m.code, "");
     assert_int_equal(proto_encode(&m, &hdr, &hl, err, sizeof err), TS_EINVAL);
@@ -259,7 +259,7 @@ static void version_2_peers_should_be_told_why(void **state)
     (void)state;
     /* a version-2 worker's ready and result, a version-2 broker's job */
     s_refused("{\"v\":2,\"type\":\"ready\",\"capacity\":1}", NULL, 0, 0, PROTO_FROM_WORKER,
-              "protocol version mismatch: got \"v\": 2, this peer speaks \"v\": 3; version 2 "
+              "protocol version mismatch: got \"v\": 2, this peer speaks \"v\": 4; version 2 "
               "sent inputs in every job");
     s_refused("{\"v\":2,\"type\":\"result\",\"job\":\"1\",\"study\":\"1\",\"rows\":{\"n\":1,"
               "\"ranges\":[[0,1]],\"out\":{\"names\":[\"y\"],\"data\":\"AAAAAAAA8D8=\"}}}", NULL, 0,
