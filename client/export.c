@@ -211,6 +211,12 @@ typedef struct {
     char text[DTOA_BUFSIZE];
 } s_cell;
 
+/* A JSON member's name as written: "NAME": (escaped). */
+typedef struct {
+    size_t len;
+    char text[6 * PROTO_MAX_NAME + 8];
+} s_name;
+
 typedef struct s_writer s_writer;
 
 /* What a format adds to the shared page loop: its header once the columns
@@ -233,8 +239,9 @@ struct s_writer {
     size_t nrows;
     int opened;
     int state;
-    s_cell *cell; /* CSV: per column */
-    char *line;   /* CSV: one line */
+    s_cell *cell; /* per column: its last number's text */
+    s_name *pre;  /* JSON: per column, its member name "NAME": escaped */
+    char *line;   /* one line (CSV) or row object (JSON) */
     size_t cap;
 };
 
@@ -285,6 +292,7 @@ static int s_export(rpc_t *r, uint64_t study, const export_opts *o, FILE *f, con
         rc = TS_EXIT_FAIL; /* as `results`: the rows it stored, and the answer is no */
     free(w.cols);
     free(w.cell);
+    free(w.pre);
     free(w.line);
     free(vary);
     return rc;
@@ -382,59 +390,94 @@ int export_csv(rpc_t *r, uint64_t study, const export_opts *o, FILE *f)
 
 /* ---- JSON ----------------------------------------------------------- */
 
-static void s_json_str(FILE *f, const char *s)
+/* s as a JSON string into p (quotes, \" \\ and \u00XX escapes); at most
+ * 6 bytes a byte of s plus 2. Returns the length. */
+static size_t s_json_text(char *p, const char *s)
 {
-    putc('"', f);
+    static const char hex[] = "0123456789abcdef";
+    size_t n = 0;
+    p[n++] = '"';
     for (; *s; s++) {
         unsigned char ch = (unsigned char)*s;
         if (ch == '"' || ch == '\\') {
-            putc('\\', f);
-            putc(ch, f);
+            p[n++] = '\\';
+            p[n++] = (char)ch;
         } else if (ch < 0x20) {
-            fprintf(f, "\\u%04x", ch);
+            memcpy(p + n, "\\u00", 4);
+            p[n + 4] = hex[ch >> 4];
+            p[n + 5] = hex[ch & 15];
+            n += 6;
         } else {
-            putc(ch, f);
+            p[n++] = (char)ch;
         }
     }
-    putc('"', f);
+    p[n++] = '"';
+    return n;
 }
 
-static void s_json_members(s_writer *c, const proto_rows *r, size_t i, int kind,
-                           const char *key)
+/* The members of one kind (inputs or outputs) of row i into c->line + o:
+ * ", \"inputs\": {\"NAME\": NUMBER, ...}" (nothing when no column of
+ * that kind is exported). Returns the new length. */
+static size_t s_json_members(s_writer *c, const proto_rows *r, size_t i, int kind,
+                             const char *key, size_t o)
 {
-    char num[DTOA_BUFSIZE];
     int any = 0;
     for (size_t k = 0; k < c->ncols; k++) {
         const export_col *col = &c->cols[k];
         if (col->kind != kind)
             continue;
-        fputs(any ? ", " : ", \"", c->f);
         if (!any) {
-            fputs(key, c->f);
-            fputs("\": {", c->f);
+            o += (size_t)sprintf(c->line + o, ", \"%s\": {", key);
+            any = 1;
+        } else {
+            memcpy(c->line + o, ", ", 2);
+            o += 2;
         }
-        any = 1;
-        const char *nm = kind == EXPORT_IN ? r->in_names[col->j] : r->out_names[col->j];
+        memcpy(c->line + o, c->pre[k].text, c->pre[k].len);
+        o += c->pre[k].len;
         double x = kind == EXPORT_IN ? r->in[i * r->nin + col->j] : r->out[i * r->nout + col->j];
-        s_json_str(c->f, nm);
-        fputs(": ", c->f);
-        fwrite(num, 1, export_number(x, num, 1), c->f);
+        s_cell *ce = &c->cell[k];
+        if (!ce->have || memcmp(&ce->last, &x, sizeof x) != 0) {
+            ce->len = export_number(x, ce->text, 1);
+            ce->last = x;
+            ce->have = 1;
+        }
+        memcpy(c->line + o, ce->text, ce->len);
+        o += ce->len;
     }
     if (any)
-        putc('}', c->f);
+        c->line[o++] = '}';
+    return o;
 }
 
 static int s_json_start(s_writer *c, const proto_msg *m)
 {
+    c->cell = calloc(c->ncols ? c->ncols : 1, sizeof *c->cell);
+    c->pre = calloc(c->ncols ? c->ncols : 1, sizeof *c->pre);
+    /* a line: every member's name escaped (6 bytes a byte at most) and
+     * number, a status and a reason escaped, the keys */
+    c->cap = c->ncols * (sizeof c->pre->text + DTOA_BUFSIZE + 2) + 6 * PROTO_MAX_REASON +
+             6 * PROTO_MAX_NAME + 128;
+    c->line = malloc(c->cap);
     cJSON *st = rpc_json_study(&m->info);
     char *sj = st ? cJSON_PrintUnformatted(st) : NULL;
     char *tj = m->tables ? cJSON_PrintUnformatted(m->tables) : NULL;
     cJSON_Delete(st);
-    if (!sj || (m->tables && !tj)) {
+    if (!c->cell || !c->pre || !c->line || !sj || (m->tables && !tj)) {
         free(sj);
         free(tj);
         fprintf(stderr, "tsimoa: out of memory building the JSON output\n");
         return TS_EXIT_FAIL;
+    }
+    for (size_t k = 0; k < c->ncols; k++) {
+        const export_col *col = &c->cols[k];
+        if (col->kind != EXPORT_IN && col->kind != EXPORT_OUT)
+            continue;
+        const char *nm = col->kind == EXPORT_IN ? m->rows.in_names[col->j]
+                                                : m->rows.out_names[col->j];
+        size_t l = s_json_text(c->pre[k].text, nm);
+        memcpy(c->pre[k].text + l, ": ", 2);
+        c->pre[k].len = l + 2;
     }
     fprintf(c->f, "{\n\"study\": %s,\n\"tables\": %s,\n\"rows\": [", sj, tj ? tj : "null");
     free(sj);
@@ -445,16 +488,23 @@ static int s_json_start(s_writer *c, const proto_msg *m)
 static int s_json_row(s_writer *c, const proto_rows *r, size_t i)
 {
     const char *st = r->status ? r->status[i] : NULL;
-    fprintf(c->f, "%s\n{\"row\": %llu, \"status\": ", c->nrows++ ? "," : "",
-            (unsigned long long)r->row[i]);
-    s_json_str(c->f, st ? st : "ok");
+    size_t o = (size_t)sprintf(c->line, "%s\n{\"row\": %llu, \"status\": ",
+                               c->nrows++ ? "," : "", (unsigned long long)r->row[i]);
+    o += s_json_text(c->line + o, st ? st : "ok");
     if (st && r->reason && r->reason[i]) {
-        fputs(", \"reason\": ", c->f);
-        s_json_str(c->f, r->reason[i]);
+        char why[PROTO_MAX_REASON];
+        snprintf(why, sizeof why, "%s", r->reason[i]); /* as the line's room */
+        memcpy(c->line + o, ", \"reason\": ", 12);
+        o += 12;
+        o += s_json_text(c->line + o, why);
     }
-    s_json_members(c, r, i, EXPORT_IN, "inputs");
-    s_json_members(c, r, i, EXPORT_OUT, "outputs");
-    putc('}', c->f);
+    o = s_json_members(c, r, i, EXPORT_IN, "inputs", o);
+    o = s_json_members(c, r, i, EXPORT_OUT, "outputs", o);
+    c->line[o++] = '}';
+    if (fwrite(c->line, 1, o, c->f) != o) {
+        perror("tsimoa results: writing the JSON");
+        return TS_EXIT_FAIL;
+    }
     return TS_EXIT_OK;
 }
 

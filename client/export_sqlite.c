@@ -264,8 +264,9 @@ int export_sqlite(rpc_t *r, uint64_t study, const export_opts *o, const char *pa
 {
     sqlite3 *db = NULL;
     heap_keep_large(); /* pages of megabytes, freed and taken again (num/heap.h) */
-    if (sqlite3_open_v2(path, &db, SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE, NULL) !=
-        SQLITE_OK) {
+    /* one thread uses the connection: no mutex around every bind and step */
+    int flags = SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE | SQLITE_OPEN_NOMUTEX;
+    if (sqlite3_open_v2(path, &db, flags, NULL) != SQLITE_OK) {
         fprintf(stderr, "tsimoa export: cannot open %s: %s (check the path and its directory)\n",
                 path, db ? sqlite3_errmsg(db) : "out of memory");
         sqlite3_close(db);
