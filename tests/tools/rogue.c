@@ -39,6 +39,14 @@
  *   rogue idle --endpoint EP --count N --seconds T
  *       N idle client connections (one DEALER each, each sends a ping so
  *       the broker sees it), held T seconds
+ *   rogue pages --endpoint EP --out FILE --seconds T
+ *       a broker (a ROUTER bound to EP, tcp://127.0.0.1:* picks a port,
+ *       written to FILE) whose answers to `results` break the results
+ *       page's rules, one violation per request: a data frame 8 bytes
+ *       short, none, two, 8 bytes long, a status byte naming no status,
+ *       a page announcing 4 000 000 rows of 256 inputs; then true pages
+ *       of one row (inputs a, b; output y). Stops after T seconds without
+ *       a request.
  *
  * --key FILE and --broker-key FILE make the connections CURVE clients. */
 #include "base/err.h"
@@ -612,9 +620,106 @@ static int s_idle(void *ctx, const char *ep, int count, double seconds)
     return 0;
 }
 
+/* ---- a broker whose results pages lie ------------------------------------ */
+
+static int s_pages(void *ctx, const char *ep, const char *out, double seconds)
+{
+    void *s = zmq_socket(ctx, ZMQ_ROUTER);
+    int linger = 0, k = 0;
+    char last[256];
+    size_t ll = sizeof last;
+    zmq_setsockopt(s, ZMQ_LINGER, &linger, sizeof linger);
+    if (zmq_bind(s, ep) || zmq_getsockopt(s, ZMQ_LAST_ENDPOINT, last, &ll)) {
+        fprintf(stderr, "rogue: cannot bind %s: %s\n", ep, zmq_strerror(errno));
+        return 2;
+    }
+    FILE *f = out ? fopen(out, "w") : stdout;
+    if (!f)
+        return 2;
+    fprintf(f, "%s\n", last);
+    if (f != stdout)
+        fclose(f);
+    double until = s_now() + seconds;
+    while (s_now() < until) {
+        zmq_pollitem_t it = {s, 0, ZMQ_POLLIN, 0};
+        if (zmq_poll(&it, 1, 100) <= 0)
+            continue;
+        zmq_msg_t id, body;
+        zmq_msg_init(&id);
+        zmq_msg_init(&body);
+        if (zmq_msg_recv(&id, s, 0) < 0 || zmq_msg_recv(&body, s, 0) < 0) {
+            zmq_msg_close(&id);
+            zmq_msg_close(&body);
+            continue;
+        }
+        proto_msg q, r;
+        char err[TS_ERRLEN], *hdr = NULL;
+        void *data = NULL;
+        size_t hlen = 0, dlen = 0;
+        if (proto_decode(zmq_msg_data(&body), zmq_msg_size(&body), PROTO_FROM_CLIENT, NULL, &q,
+                         err, sizeof err) == 0 && q.type == PROTO_RESULTS) {
+            int v = k++; /* the violation of this reply: 0..5, then none */
+            proto_msg_init(&r, PROTO_TABLES);
+            memcpy(r.req, q.req, sizeof r.req);
+            r.info.id = q.study;
+            r.info.state = PROTO_DONE;
+            r.info.rows_total = r.info.rows_done = 1;
+            snprintf(r.info.name, sizeof r.info.name, "lies");
+            r.want_rows = 1;
+            proto_rows_alloc(&r.rows, 1, 2, 1, 1);
+            proto_rows_set_in_name(&r.rows, 0, "a");
+            proto_rows_set_in_name(&r.rows, 1, "b");
+            proto_rows_set_out_name(&r.rows, 0, "y");
+            r.rows.in[0] = 2;
+            r.rows.in[1] = 3;
+            r.rows.out[0] = 0.5;
+            if (v == 4)
+                proto_rows_set_failure(&r.rows, 0, "timeout", "");
+            proto_encode_msg(&r, &hdr, &hlen, &data, &dlen, err, sizeof err);
+            if (v == 4)
+                ((unsigned char *)data)[dlen - 1] = 9;
+            if (v == 5) { /* 4 000 000 rows of 256 inputs announced in a few bytes */
+                free(hdr);
+                hdr = malloc(8192);
+                size_t o = (size_t)snprintf(hdr, 8192, "{\"v\":%d,\"type\":\"tables\",\"req\":"
+                                            "\"%s\",\"info\":{\"study\":\"1\",\"state\":\"done\"},"
+                                            "\"rows\":{\"n\":4000000,\"ranges\":[[0,4000000]],"
+                                            "\"in\":[", PROTO_VERSION, q.req);
+                for (int j = 0; j < 256; j++)
+                    o += (size_t)snprintf(hdr + o, 8192 - o, "%s\"c%d\"", j ? "," : "", j);
+                o += (size_t)snprintf(hdr + o, 8192 - o, "],\"out\":[\"y\"]}}");
+                hlen = o;
+            }
+            size_t sent = v == 0 ? dlen - 8 : v == 3 ? dlen + 8 : dlen;
+            unsigned char *d2 = calloc(1, dlen + 8);
+            memcpy(d2, data, dlen);
+            zmq_send(s, zmq_msg_data(&id), zmq_msg_size(&id), ZMQ_SNDMORE);
+            zmq_send(s, hdr, hlen, v == 1 ? 0 : ZMQ_SNDMORE);
+            if (v == 2)
+                zmq_send(s, d2, sent, ZMQ_SNDMORE);
+            if (v != 1)
+                zmq_send(s, d2, sent, 0);
+            printf("reply %d: %s\n", v, v == 0 ? "a data frame 8 bytes short" : v == 1 ? "no data frame"
+                   : v == 2 ? "two data frames" : v == 3 ? "a data frame 8 bytes long"
+                   : v == 4 ? "a status byte naming no status" : v == 5 ? "4000000 rows announced"
+                   : "a true page");
+            free(d2);
+            free(hdr);
+            free(data);
+            proto_msg_clear(&r);
+            until = s_now() + seconds;
+        }
+        proto_msg_clear(&q);
+        zmq_msg_close(&id);
+        zmq_msg_close(&body);
+    }
+    zmq_close(s);
+    return 0;
+}
+
 int main(int argc, char **argv)
 {
-    const char *mode = argc > 1 ? argv[1] : "", *ep = NULL;
+    const char *mode = argc > 1 ? argv[1] : "", *ep = NULL, *out = NULL;
     uint64_t study = 1;
     size_t rows = 27;
     int repeat = 1, requests = 100, count = 100;
@@ -639,13 +744,16 @@ int main(int argc, char **argv)
             s_key = v;
         else if (!strcmp(k, "--broker-key"))
             s_bkey = v;
+        else if (!strcmp(k, "--out"))
+            out = v;
         else {
             fprintf(stderr, "rogue: unknown option %s\n", k);
             return 2;
         }
     }
     if (!ep) {
-        fprintf(stderr, "usage: rogue forge|liar|nan|frames|rejecter|mute|hoard|idle --endpoint EP [options] "
+        fprintf(stderr, "usage: rogue forge|liar|nan|frames|rejecter|mute|hoard|idle|pages --endpoint EP "
+                        "[options] "
                         "(see tests/tools/rogue.c)\n");
         return 2;
     }
@@ -668,6 +776,8 @@ int main(int argc, char **argv)
         rc = s_hoard(ctx, ep, study, requests, seconds);
     else if (!strcmp(mode, "idle"))
         rc = s_idle(ctx, ep, count, seconds);
+    else if (!strcmp(mode, "pages"))
+        rc = s_pages(ctx, ep, out, seconds);
     else
         fprintf(stderr, "rogue: unknown mode %s\n", mode);
     wspecs_free(&s_specs);
