@@ -198,6 +198,8 @@ typedef struct {
     char version[32];       /* pong: broker's program version */
     uint64_t workers;       /* pong: connected workers */
     uint64_t nstudies_total;/* pong: studies in the store */
+    uint64_t slow_steps;    /* pong: loop steps over slow_step_ms since the start (0: absent) */
+    double slow_step_max_ms;/* pong: the longest loop step, ms (>= 0; 0: absent) */
 } proto_msg;
 
 /* Limits a decoder enforces; proto_limits_default gives the defaults. */

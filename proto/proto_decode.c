@@ -238,8 +238,14 @@ static int s_decode_body(const cJSON *root, const void *data, size_t dlen, int f
         if ((rc = proto_int_get_str(root, "version", 0, m->version, sizeof m->version, err, errlen)) ||
             (rc = proto_int_get_uint(root, "workers", 0, PROTO_MAX_ROW, &m->workers, err, errlen)) ||
             (rc = proto_int_get_uint(root, "studies", 0, PROTO_MAX_ROW, &m->nstudies_total, err,
-                             errlen)))
+                             errlen)) ||
+            (rc = proto_int_get_uint(root, "slow_steps", 0, PROTO_MAX_ROW, &m->slow_steps, err,
+                                     errlen)) ||
+            (rc = proto_int_get_double(root, "slow_step_max_ms", &m->slow_step_max_ms, err,
+                                       errlen)))
             return rc;
+        if (!(m->slow_step_max_ms >= 0))
+            return ts_err(err, errlen, TS_EINVAL, "field \"slow_step_max_ms\" must be >= 0");
         return TS_OK;
     case PROTO_ERROR:
         if ((rc = proto_int_get_str(root, "code", 1, m->code, sizeof m->code, err, errlen)))

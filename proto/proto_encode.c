@@ -344,7 +344,13 @@ static int s_encode_body(cJSON *root, const proto_msg *m, void **data, size_t *d
     case PROTO_PONG:
         if (!cJSON_AddStringToObject(root, "version", m->version) ||
             !cJSON_AddNumberToObject(root, "workers", (double)m->workers) ||
-            !cJSON_AddNumberToObject(root, "studies", (double)m->nstudies_total))
+            !cJSON_AddNumberToObject(root, "studies", (double)m->nstudies_total) ||
+            (m->slow_steps && !cJSON_AddNumberToObject(root, "slow_steps", (double)m->slow_steps)))
+            return TS_ENOMEM;
+        if (!(m->slow_step_max_ms >= 0) || m->slow_steps > PROTO_MAX_ROW)
+            return ts_err(err, errlen, TS_EINVAL, "a pong's slow-step figures are out of range");
+        if (m->slow_step_max_ms > 0 &&
+            !cJSON_AddNumberToObject(root, "slow_step_max_ms", m->slow_step_max_ms))
             return TS_ENOMEM;
         return TS_OK;
     case PROTO_ERROR:

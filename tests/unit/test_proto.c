@@ -182,7 +182,16 @@ static void replies_should_round_trip(void **state)
     assert_string_equal(b.version, "0.1.0");
     assert_int_equal(b.workers, 2);
     assert_int_equal(b.nstudies_total, 17);
+    assert_int_equal(b.slow_steps, 0);
     proto_msg_clear(&b);
+    m.slow_steps = 3; /* the loop's slow steps: optional */
+    m.slow_step_max_ms = 12.25;
+    s_roundtrip(&m, &b);
+    assert_int_equal(b.slow_steps, 3);
+    assert_true(b.slow_step_max_ms == 12.25);
+    proto_msg_clear(&b);
+    s_reject("{\"v\":4,\"type\":\"pong\",\"slow_step_max_ms\":-1}", PROTO_FROM_BROKER,
+             "slow_step_max_ms");
 
     proto_msg_init(&m, PROTO_ERROR);
     strcpy(m.code, "invalid");
