@@ -9,11 +9,13 @@
  *    arrive, in any order (per response Welford statistics, status
  *    counts, the landing footprint for the LifeSat model, rows meeting
  *    the study's requirements, misses from its targets, histograms for
- *    the percentiles), giving the same bits whatever the order;
- *  - report_build: at the end, the design-matrix analyses read the rows
- *    they need through a batch callback (OA and robust studies are a few
- *    hundred rows, Taylor 2k+1, Sobol N(k+2)); sampled studies read their
- *    rows in one sequential pass for the exact percentiles.
+ *    the percentiles, and for the design kinds what their ANOVA, robust,
+ *    Taylor and Sobol tables need: core/report_design.h), giving the
+ *    same bits whatever the order;
+ *  - report_build: at the end, the tables from the accumulators; a design
+ *    study whose every row was given reads no row back; sampled studies
+ *    read their rows in one sequential pass for the exact percentiles
+ *    and the input correlations.
  *
  * What a report holds, by kind (the sections, in order):
  *   every kind    "stats" per response (percentiles for mc, lhs, qmc)
@@ -79,8 +81,10 @@ typedef int (*report_rows_fn)(void *ctx, uint64_t first, size_t n, double *out, 
 
 /* The report of a finished (non-campaign) study. acc may be NULL: the
  * statistics are then computed from the rows, read in row order (the
- * same bits as accumulators fed in any order); rows may be NULL for kinds
- * that need none (single, mc, lhs, qmc: then without percentiles). The
+ * same bits as accumulators fed in any order; so are they when acc of a
+ * design kind has not been given every row). rows may be NULL when acc
+ * is given and the kind needs none (single, oa, robust, taylor, sobol
+ * with every row given; mc, lhs, qmc: then without percentiles). The
  * percentiles of a sampled study take one sequential pass over the rows
  * (exact: see report_acc.c). acc takes no rows afterwards. On success
  * *out is a new cJSON object the caller deletes. TS_EINVAL for a campaign

@@ -31,6 +31,7 @@
 #include "core/report_int.h"
 
 #include "base/err.h"
+#include "core/report_design.h"
 #include "num/select.h"
 
 #include <math.h>
@@ -72,6 +73,7 @@ struct report_acc {
     report_part **part;      /* finished blocks at or above frontier */
     rblock *open;
     rhist *hist;             /* per response (sampled kinds), else NULL */
+    report_design *des;      /* design kinds: what their tables need, else NULL */
     int finished, broken;
 };
 
@@ -204,6 +206,8 @@ report_acc *report_acc_new(const study_t *s, char *err, size_t errlen)
               isfinite(a->tlat) && isfinite(a->tlon);
     if (!(a->total = s_part_new(a)))
         goto nomem;
+    if (report_design_kind(s) && !(a->des = report_design_new(s, NULL, 0)))
+        goto nomem;
     if (kind == STUDY_MC || kind == STUDY_LHS || kind == STUDY_QMC) {
         a->hist = calloc(a->nresp + 1, sizeof *a->hist);
         if (!a->hist)
@@ -243,6 +247,7 @@ void report_acc_destroy(report_acc **ap)
     for (size_t i = 0; a->hist && i < a->nresp; i++)
         free(a->hist[i].count);
     free(a->hist);
+    report_design_destroy(&a->des);
     free(a->part);
     free(a->total);
     free(a->ridx);
@@ -323,6 +328,8 @@ int report_acc_add_rows(report_acc *a, uint64_t first, size_t n, const double *o
         return TS_ENOMEM;
     if (a->finished || nout < a->nout)
         return TS_EINVAL;
+    if (a->des && report_design_add(a->des, first, n, out, nout, status))
+        return a->broken = 1, TS_ENOMEM;
     for (size_t i = 0; i < n;) {
         uint64_t row = first + i;
         if (row >= a->nrows)
@@ -391,6 +398,11 @@ uint64_t report_acc_count(const report_acc *a)
 int report_acc_failed(const report_acc *a)
 {
     return a->broken;
+}
+
+report_design *report_acc_design(report_acc *a)
+{
+    return a->des;
 }
 
 /* Merge what is left in block order: finished parts and open blocks. */

@@ -45,6 +45,9 @@ typedef struct {
     int foot;              /* the footprint is kept */
 } report_layout;
 
+/* The design kinds' accumulator (core/report_design.h) fed with the
+ * rows, NULL for other kinds. */
+struct report_design *report_acc_design(report_acc *a);
 /* Merge every block into the total (in block order) and give it; the
  * accumulator takes no more rows afterwards. NULL if out of memory. */
 const report_part *report_acc_total(report_acc *a, report_layout *lay);

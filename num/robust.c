@@ -108,6 +108,23 @@ static int s_table(robust_result *r, const robust_input *in, const anova_factor 
     return TS_OK;
 }
 
+void robust_row(const double *y, size_t n, const sn_spec *sn, size_t nsn, double *mean,
+                double *sd, double *snv)
+{
+    double m = 0, ss = 0;
+    for (size_t j = 0; j < n; j++)
+        m += y[j];
+    m /= (double)n;
+    for (size_t j = 0; j < n; j++)
+        ss += (y[j] - m) * (y[j] - m);
+    *mean = m;
+    *sd = sqrt(ss / (double)(n - 1));
+    for (size_t s = 0; s < nsn; s++) {
+        double x;
+        snv[s] = sn_compute(&sn[s], y, n, &x, NULL, 0) == TS_OK ? x : NAN;
+    }
+}
+
 int robust_compute(const robust_input *in, robust_result **out, char *err, size_t errlen)
 {
     robust_result *r;
@@ -153,37 +170,30 @@ int robust_compute(const robust_input *in, robust_result **out, char *err, size_
         sn_label(&in->sn[s], r->sn_label[s], sizeof r->sn_label[s]);
 
     for (size_t i = 0; i < nr; i++) {
-        const double *y = in->y[i];
-        size_t n = in->ny[i];
-        double m = 0, ss = 0;
+        size_t n = in->y ? in->ny[i] : in->row_n[i];
         if (n < 2) {
             rc = ts_err(err, errlen, TS_EINVAL,
                         "inner row %zu has %zu value(s); mean and sigma need at least 2", i + 1, n);
             goto fail;
         }
-        for (size_t j = 0; j < n; j++) {
-            if (!isfinite(y[j])) {
-                rc = ts_err(err, errlen, TS_EINVAL, "inner row %zu, value %zu is not finite",
-                            i + 1, j + 1);
-                goto fail;
-            }
-            m += y[j];
-        }
-        m /= (double)n;
-        for (size_t j = 0; j < n; j++)
-            ss += (y[j] - m) * (y[j] - m);
         r->n[i] = n;
-        r->mean[i] = m;
-        r->sd[i] = sqrt(ss / (double)(n - 1));
+        if (in->y) {
+            const double *y = in->y[i];
+            for (size_t j = 0; j < n; j++)
+                if (!isfinite(y[j])) {
+                    rc = ts_err(err, errlen, TS_EINVAL, "inner row %zu, value %zu is not finite",
+                                i + 1, j + 1);
+                    goto fail;
+                }
+            robust_row(y, n, in->sn, in->nsn, &r->mean[i], &r->sd[i], r->sn + i * in->nsn);
+        } else {
+            r->mean[i] = in->row_mean[i];
+            r->sd[i] = in->row_sd[i];
+            if (in->nsn)
+                memcpy(r->sn + i * in->nsn, in->row_sn + i * in->nsn, in->nsn * sizeof *r->sn);
+        }
         for (size_t a = 0; a < nf; a++)
             r->level[i * nf + a] = in->factors[a].level[i];
-        for (size_t s = 0; s < in->nsn; s++) {
-            double x;
-            if (sn_compute(&in->sn[s], y, n, &x, NULL, 0) == TS_OK)
-                r->sn[i * in->nsn + s] = x;
-            else
-                r->sn[i * in->nsn + s] = NAN;
-        }
     }
 
     /* the design check, with the row means */

@@ -34,6 +34,10 @@ typedef struct {
     size_t ninter;                /* interactions of control factors (anova_factor with */
     const anova_factor *inter;    /* interaction set): rows of each ANOVA after the factors,
                                      not in the response tables or the prediction */
+    /* or, with y NULL, each row's values reduced already (robust_row): */
+    const size_t *row_n;          /* values per row */
+    const double *row_mean, *row_sd;
+    const double *row_sn;         /* nrows x nsn */
 } robust_input;
 
 /* One response table: a characteristic's level means per factor. */
@@ -63,6 +67,14 @@ typedef struct {
     double target;
     robust_table *tables;        /* nchar = 2 + nsn: mean, sd, each SN */
 } robust_result;
+
+/* One inner row's characteristics from its n >= 2 finite values y[0..n),
+ * as robust_compute takes them: the mean, sigma (N - 1) and each SN
+ * (NaN where it is unbounded) into snv[nsn]. Lets a caller reduce a row
+ * as soon as its values are in and pass robust_compute the results
+ * (row_n, row_mean, row_sd, row_sn) instead of the values: the same bits. */
+void robust_row(const double *y, size_t n, const sn_spec *sn, size_t nsn, double *mean,
+                double *sd, double *snv);
 
 /* TS_EINVAL when the inner design is refused (see anova_compute: an
  * interaction's columns must be orthogonal to the factors), a row

@@ -175,7 +175,7 @@ static void ties_in_delta_rank_in_factor_order(void **state)
     const double *rows[4] = { y0, y1, y2, y3 };
     size_t ny[4] = { 2, 2, 2, 2 };
     anova_factor f[2] = { { "P", a, NULL, 0 }, { "Q", b, NULL, 0 } };
-    robust_input in = { 4, 2, f, rows, ny, 0, NULL, NAN, { NULL, 0, 0 }, 0, NULL };
+    robust_input in = { 4, 2, f, rows, ny, 0, NULL, NAN, { NULL, 0, 0 }, 0, NULL, NULL, NULL, NULL, NULL };
     robust_result *r = NULL;
     (void)state;
     assert_int_equal(robust_compute(&in, &r, NULL, 0), TS_OK);
@@ -202,7 +202,7 @@ static void prediction_interval_and_negative_sigma(void **state)
     const double *rows[4] = { y0, y1, y2, y3 };
     size_t ny[4] = { 2, 2, 2, 2 };
     anova_factor f[2] = { { "P", a, NULL, 0 }, { "Q", b, NULL, 0 } };
-    robust_input in = { 4, 2, f, rows, ny, 0, NULL, NAN, { NULL, 0, 0 }, 0, NULL };
+    robust_input in = { 4, 2, f, rows, ny, 0, NULL, NAN, { NULL, 0, 0 }, 0, NULL, NULL, NULL, NULL, NULL };
     robust_result *r = NULL;
     int lv[2] = { 1, 1 };
     double p, h, cf;
@@ -255,7 +255,7 @@ static void inner_interaction_is_a_row_of_each_anova(void **state)
     size_t ny[8];
     anova_factor f[2] = { { "P", p, NULL, 0 }, { "Q", q, NULL, 0 } };
     anova_factor x[1] = { { "P x Q", c3, NULL, 1 } };
-    robust_input in = { 8, 2, f, rows, ny, 0, NULL, NAN, { NULL, 0, 0 }, 1, x };
+    robust_input in = { 8, 2, f, rows, ny, 0, NULL, NAN, { NULL, 0, 0 }, 1, x, NULL, NULL, NULL, NULL };
     robust_result *r = NULL;
     const anova_result *a;
     int lv[2] = { 2, 1 };
@@ -304,7 +304,7 @@ static void robust_refusals(void **state)
     const double *rows[4] = { y0, y0, y0, y0 };
     size_t ny[4] = { 2, 2, 2, 2 };
     anova_factor f[1] = { { "P", unb, NULL, 0 } };
-    robust_input in = { 4, 1, f, rows, ny, 0, NULL, NAN, { NULL, 0, 0 }, 0, NULL };
+    robust_input in = { 4, 1, f, rows, ny, 0, NULL, NAN, { NULL, 0, 0 }, 0, NULL, NULL, NULL, NULL, NULL };
     robust_result *r = NULL;
     char err[TS_ERRLEN];
     (void)state;
