@@ -52,6 +52,7 @@ typedef struct ajob {
     const model_t *model;
     bclient client;           /* AJ_ANALYZE: who asked */
     char *tables;             /* result: JSON text */
+    uint64_t rows_read;       /* rows the analysis read back from the store */
     int rc;
     char err[TS_ERRLEN];
     double t0, t1;            /* monotonic s: handed over, done */
@@ -79,6 +80,7 @@ typedef struct {
     double *out;
     int *status;
     uint64_t first, n;
+    uint64_t read;            /* rows asked for so far */
 } s_rows_ctx;
 
 static int s_stopping(banalysis *a)
@@ -121,6 +123,7 @@ static int s_rows(void *ctx, uint64_t first, size_t n, double *out, int *status)
     c->status = status;
     c->first = first;
     c->n = n;
+    c->read += n;
     long long got = store_results_scan(c->a->reader, c->j->study, first, n, s_row, c, NULL, 0);
     return got < 0 ? (int)got : 0;
 }
@@ -131,9 +134,10 @@ static void s_run(banalysis *a, ajob *j)
         j->rc = TS_EIO;
         return;
     }
-    s_rows_ctx c = {a, j, j->model->noutputs, NULL, NULL, 0, 0};
+    s_rows_ctx c = {a, j, j->model->noutputs, NULL, NULL, 0, 0, 0};
     cJSON *t = NULL;
     j->rc = report_build(plan_study(j->plan), j->acc, s_rows, &c, &t, j->err, sizeof j->err);
+    j->rows_read = c.read;
     report_acc_destroy(&j->acc);
     if (j->rc == TS_OK) {
         j->tables = cJSON_PrintUnformatted(t);
@@ -361,8 +365,8 @@ static void s_collected(broker_t *b, ajob *j)
         bstudy_fail(b, s, "the analysis failed: %s", j->err);
         return;
     }
-    slog(SLOG_INFO, "study %" PRIu64 " \"%s\": tables ready %.3f s after its last row",
-         s->rec.id, s->rec.name, took);
+    slog(SLOG_INFO, "study %" PRIu64 " \"%s\": tables ready %.3f s after its last row "
+         "(%" PRIu64 " rows read back)", s->rec.id, s->rec.name, took, j->rows_read);
     bstudy_done(b, s, j->tables);
 }
 

@@ -1,7 +1,9 @@
 /* breport.c - a study's tables inside the broker: the report built from
  * its stored rows on the loop (bstudy_report: composite drivers, and the
  * fallback when the analysis thread is not running; banalysis.c does the
- * rest off the loop) and the stored tables read back. See broker_int.h. */
+ * rest off the loop) and the stored tables read back. A design study
+ * whose every row went to its streaming accumulators (s->racc) reads no
+ * row here (core/report_design.h). See broker_int.h. */
 #include "server/broker_int.h"
 
 #include "base/err.h"
@@ -32,6 +34,7 @@ typedef struct {
     int *status;              /* current batch */
     uint64_t first, n;
     uint64_t gap_lo, gap_hi;  /* rows known to have no result: [lo, hi) */
+    uint64_t read;            /* rows asked for */
 } s_rows_ctx;
 
 static int s_fail_row(void *ud, uint64_t row, const char *status, const char *reason,
@@ -49,6 +52,7 @@ static int s_fail_row(void *ud, uint64_t row, const char *status, const char *re
 static int s_rows_fn(void *ctx, uint64_t first, size_t n, double *out, int *status)
 {
     s_rows_ctx *c = ctx;
+    c->read += n;
     for (size_t i = 0; i < n; i++)
         status[i] = -1;
     for (size_t i = 0; i < n * c->nout; i++)
@@ -125,6 +129,9 @@ int bstudy_report(broker_t *b, bstudy *s, cJSON **out, char *err, size_t errlen)
     s->racc = NULL;
     int rc = report_build(plan_study(s->plan), acc, s_rows_fn, &c, out, err, errlen);
     report_acc_destroy(&acc);
+    if (rc == TS_OK)
+        slog(SLOG_INFO, "study %" PRIu64 " \"%s\": tables built on the loop (%" PRIu64
+             " rows read back)", s->rec.id, s->rec.name, c.read);
     free(c.cout);
     return rc;
 }

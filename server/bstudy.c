@@ -291,7 +291,12 @@ void bstudy_check_done(broker_t *b, bstudy *s)
          s->rec.id, s->rec.name, s->rec.rows_total);
     if (s->driver) {
         char e2[TS_ERRLEN];
+        /* the driver's report (drv_robust) takes the accumulators: its
+         * design tables need no row read back */
+        struct report_acc *acc = s->racc;
+        s->racc = NULL;
         bstudy_release(s);
+        s->racc = acc;
         if (s->driver->start(b, s, e2, sizeof e2))
             bstudy_fail(b, s, "%s", e2);
         return;

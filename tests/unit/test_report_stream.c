@@ -2,7 +2,12 @@
  * (core/report_acc.c): the same tables bit for bit whatever order and
  * pieces the rows arrive in, and from the rows read back; percentiles
  * equal to a selection over every value; the statistics equal a plain
- * row-order Welford pass (the previous implementation) to rounding. */
+ * row-order Welford pass (the previous implementation) to rounding. The
+ * design kinds (oa with interactions and weighted means, robust with
+ * SN ratios, interactions and weighted means, taylor, sobol): the same
+ * tables bit for bit from accumulators fed in several orders, without
+ * reading a row back, as from the rows read back; the robust tables equal
+ * robust_compute over each inner row's values (the previous way). */
 #include <stdarg.h>
 #include <stddef.h>
 #include <setjmp.h>
@@ -15,6 +20,7 @@
 
 #include "base/err.h"
 #include "core/report.h"
+#include "num/robust.h"
 #include "num/select.h"
 #include "num/stats.h"
 
@@ -289,11 +295,198 @@ static void percentiles_are_exact_order_statistics(void **state)
     study_destroy(&s);
 }
 
+#define OA_IX "{\"name\":\"oa\",\"kind\":\"oa\",\"model\":\"sumsq6\",\"factors\":["          \
+    "{\"name\":\"x1\",\"dist\":\"normal\",\"sigma\":1},{\"name\":\"x2\",\"dist\":\"normal\",\"sigma\":1}," \
+    "{\"name\":\"x3\",\"dist\":\"uniform\",\"lo\":-1,\"hi\":2}],"                               \
+    "\"design\":{\"array\":\"L27\",\"columns\":[1,2,5]},"                                         \
+    "\"analysis\":{\"interactions\":[[\"x1\",\"x2\"]],\"weighted_mean\":true}}"
+#define ROB_IX "{\"name\":\"rob\",\"kind\":\"robust\",\"model\":\"sumsq6\","                     \
+    "\"inner\":{\"array\":\"L8\",\"columns\":[1,2],\"factors\":["                                 \
+    "{\"name\":\"x1\",\"levels\":[0,1]},{\"name\":\"x2\",\"levels\":[0,2]}]},"                    \
+    "\"factors\":[{\"name\":\"x3\",\"dist\":\"gamma\",\"shape\":3,\"scale\":0.5},"              \
+    "{\"name\":\"x4\",\"dist\":\"weibull\",\"shape\":1.5,\"scale\":2}],\"design\":{\"array\":\"L9\"}," \
+    "\"analysis\":{\"interactions\":[[\"x1\",\"x2\"]],\"weighted_mean\":true,"                  \
+    "\"sn\":[{\"type\":\"smaller\"},{\"type\":\"nominal\",\"target\":4}]}}"
+#define TAYLOR "{\"name\":\"t\",\"kind\":\"taylor\",\"model\":\"sumsq6\",\"factors\":["           \
+    "{\"name\":\"x1\",\"dist\":\"normal\",\"mean\":1,\"sigma\":0.5},"                           \
+    "{\"name\":\"x2\",\"dist\":\"uniform\",\"lo\":-1,\"hi\":3}]}"
+#define SOBOL "{\"name\":\"so\",\"kind\":\"sobol\",\"model\":\"sumsq6\",\"factors\":["            \
+    "{\"name\":\"x1\",\"dist\":\"normal\",\"sigma\":1},{\"name\":\"x2\",\"dist\":\"uniform\",\"lo\":0,\"hi\":2}]," \
+    "\"design\":{\"samples\":300,\"seed\":3}}"
+
+/* The report from accumulators fed the rows by feed(), with no row source. */
+static cJSON *s_streamed(const study_t *s, const double *out, const int *st, int order)
+{
+    const model_t *m = study_model(s);
+    uint64_t n = study_nrows(s);
+    size_t no = m->noutputs;
+    report_acc *a = report_acc_new(s, NULL, 0);
+    unsigned long seed = 3 + (unsigned long)order;
+    assert_non_null(a);
+    switch (order) {
+    case 0: /* all at once */
+        assert_int_equal(report_acc_add_rows(a, 0, (size_t)n, out, no, st), TS_OK);
+        break;
+    case 1: /* one at a time, last first, each given twice */
+        for (uint64_t r = n; r-- > 0;) {
+            assert_int_equal(report_acc_add_rows(a, r, 1, out + r * no, no, st + r), TS_OK);
+            assert_int_equal(report_acc_add_rows(a, r, 1, out + r * no, no, st + r), TS_OK);
+        }
+        break;
+    default: { /* two workers: jobs of 1..11 rows, odd jobs answered in reverse, then a replay */
+        uint64_t jf[4096], jn[4096];
+        size_t nj = 0;
+        for (uint64_t r = 0; r < n; r += jn[nj++]) {
+            jf[nj] = r;
+            jn[nj] = 1 + s_rand(&seed) % 11;
+            if (r + jn[nj] > n)
+                jn[nj] = n - r;
+        }
+        for (size_t j = 0; j < nj; j += 2)
+            report_acc_add_rows(a, jf[j], (size_t)jn[j], out + jf[j] * no, no, st + jf[j]);
+        for (size_t j = nj; j-- > 0;)
+            if (j % 2)
+                report_acc_add_rows(a, jf[j], (size_t)jn[j], out + jf[j] * no, no, st + jf[j]);
+        report_acc_add_rows(a, 0, (size_t)(n / 2), out, no, st);
+        break;
+    }
+    }
+    assert_int_equal(report_acc_count(a), n);
+    cJSON *rep = NULL;
+    char err[TS_ERRLEN];
+    int rc = report_build(s, a, NULL, NULL, &rep, err, sizeof err); /* no row read back */
+    if (rc)
+        fail_msg("report_build without rows: %d %s", rc, err);
+    report_acc_destroy(&a);
+    return rep;
+}
+
+static const cJSON *s_section(const cJSON *rep, const char *kind, int nth)
+{
+    const cJSON *x;
+    cJSON_ArrayForEach(x, cJSON_GetObjectItem(rep, "sections"))
+        if (strcmp(cJSON_GetObjectItem(x, "kind")->valuestring, kind) == 0 && nth-- == 0)
+            return x;
+    return NULL;
+}
+
+/* Each design kind, with and without failed rows. */
+static void design_kinds_stream_the_same_bits_as_the_rows_read_back(void **state)
+{
+    (void)state;
+    const char *specs[] = {OA_IX, ROB_IX, TAYLOR, SOBOL};
+    const char *want[] = {"anova", "robust", "taylor", "sobol"};
+    for (size_t k = 0; k < 4; k++)
+        for (int broken = 0; broken < 2; broken++) {
+            study_t *s = s_parse(specs[k]);
+            const model_t *m = study_model(s);
+            uint64_t n = study_nrows(s);
+            double *out;
+            int *st;
+            s_fly_all(s, &out, &st);
+            if (broken) { /* a row without a result, a failed row, a NaN output */
+                st[1] = -1;
+                st[3] = 1;
+                out[3 * m->noutputs] = NAN;
+                out[(n - 1) * m->noutputs] = NAN;
+            }
+            mem_rows mr = {out, st, m->noutputs, n};
+            cJSON *back = s_report(s, NULL, &mr);
+            if (!broken)
+                assert_non_null(s_section(back, want[k], 0));
+            for (int order = 0; order < 3; order++) {
+                cJSON *t = s_streamed(s, out, st, order);
+                if (!s_same(t, back))
+                    fail_msg("%s (broken %d), order %d: not the tables read back", want[k], broken,
+                             order);
+                cJSON_Delete(t);
+            }
+            /* a row missing: the accumulators cannot make the tables alone,
+             * and with a row source the rows are read back */
+            report_acc *a = report_acc_new(s, NULL, 0);
+            cJSON *rep = NULL;
+            char err[TS_ERRLEN];
+            report_acc_add_rows(a, 1, (size_t)n - 1, out + m->noutputs, m->noutputs, st + 1);
+            assert_int_equal(report_build(s, a, NULL, NULL, &rep, err, sizeof err), TS_EINVAL);
+            assert_int_equal(report_build(s, a, s_mem, &mr, &rep, err, sizeof err), TS_OK);
+            assert_true(s_same(rep, back));
+            cJSON_Delete(rep);
+            report_acc_destroy(&a);
+            /* and the comparison can fail: one value changed by a little */
+            if (!broken) {
+                double keep = out[(n / 2) * m->noutputs];
+                out[(n / 2) * m->noutputs] = keep + 1e-9 * (1 + fabs(keep));
+                cJSON *t = s_streamed(s, out, st, 2);
+                assert_false(s_same(t, back));
+                cJSON_Delete(t);
+                out[(n / 2) * m->noutputs] = keep;
+            }
+            cJSON_Delete(back);
+            free(out);
+            free(st);
+            study_destroy(&s);
+        }
+}
+
+/* The robust tables from the inner rows reduced as they complete equal
+ * robust_compute over every inner row's values. */
+static void robust_reductions_equal_robust_compute_over_the_values(void **state)
+{
+    (void)state;
+    study_t *s = s_parse(ROB_IX);
+    const model_t *m = study_model(s);
+    size_t ni = (size_t)study_n_inner(s), no = (size_t)study_n_outer(s), nout = m->noutputs;
+    double *out;
+    int *st;
+    s_fly_all(s, &out, &st);
+    cJSON *rep = s_streamed(s, out, st, 2);
+    const cJSON *rb = s_section(rep, "robust", 0);
+    assert_non_null(rb);
+
+    int lv1[8], lv2[8], ix1[8], tmp[2];
+    const double *rows[8];
+    size_t ny[8];
+    double *y = malloc(ni * no * sizeof *y);
+    assert_true(ni == 8);
+    for (size_t i = 0; i < ni; i++) {
+        study_row_inner_levels(s, i, tmp, NULL, 0);
+        lv1[i] = tmp[0] + 1;
+        lv2[i] = tmp[1] + 1;
+        /* the interaction of columns 1 and 2 of an L8 is column 3 */
+        ix1[i] = study_get_inner(s)->cells[i * (size_t)study_get_inner(s)->ncols + 2] + 1;
+        for (size_t j = 0; j < no; j++)
+            y[i * no + j] = out[(i * no + j) * nout];
+        rows[i] = y + i * no;
+        ny[i] = no;
+    }
+    anova_factor f[2] = {{"x1", lv1, NULL, 0}, {"x2", lv2, NULL, 0}};
+    anova_factor x[1] = {{"x1 x x2", ix1, NULL, 1}};
+    sn_spec sn[2] = {{SN_STB, NAN}, {SN_NTB, 4}};
+    unsigned char pool[3] = {0, 0, 0};
+    robust_input in = {ni, 2, f, rows, ny, 2, sn, 4, {pool, 0, 0.05}, 1, x, NULL, NULL, NULL, NULL};
+    robust_result *rr = NULL;
+    char err[TS_ERRLEN];
+    assert_int_equal(robust_compute(&in, &rr, err, sizeof err), TS_OK);
+    cJSON *direct = robust_json(rr, "f");
+    /* the report adds the level values and predictions: compare the rows and tables */
+    assert_true(s_same(cJSON_GetObjectItem(direct, "rows"), cJSON_GetObjectItem(rb, "rows")));
+    assert_true(s_same(cJSON_GetObjectItem(direct, "tables"), cJSON_GetObjectItem(rb, "tables")));
+    cJSON_Delete(direct);
+    robust_destroy(&rr);
+    free(y);
+    cJSON_Delete(rep);
+    free(out);
+    free(st);
+    study_destroy(&s);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(any_order_gives_the_same_bits_as_the_rows_read_back),
         cmocka_unit_test(percentiles_are_exact_order_statistics),
+        cmocka_unit_test(design_kinds_stream_the_same_bits_as_the_rows_read_back),
+        cmocka_unit_test(robust_reductions_equal_robust_compute_over_the_values),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
