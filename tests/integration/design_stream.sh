@@ -5,7 +5,10 @@
 # accumulates as rows arrive, without reading a row back: identical with
 # one worker and with two (jobs of 3 rows, so results arrive interleaved
 # and out of order), and identical to the tables `analyze-study` computes
-# from the rows read back from the store.
+# from the rows read back from the store. Then a broker stopped in the
+# middle of the robust study: after the restart the stored rows go to the
+# accumulators again and the tables are the same, still without a row
+# read back.
 . "$(dirname "$0")/worker_lib.inc"
 
 t_start_broker ds --set max_rows_per_job=3 --set first_rows_per_job=3 ||
@@ -61,4 +64,33 @@ for k in oa rob sobol; do
     t_check "$k: tables streamed = tables from the rows read back" \
         cmp -s "$T_DIR/$k.2" "$T_DIR/$k.back"
 done
+t_stop "$T_BROKER_PID"
+
+# stopped mid-study (the worker throttled: each row sleeps 0.1 s, so after
+# 12 rows at least 6 s of the study are left), resumed on the same store
+# by a new broker and two workers
+t_start_broker rs --set max_rows_per_job=3 --set first_rows_per_job=3 --set commit_ms=50 ||
+    t_fail "the broker starts again"
+t_start_workers rs1 1 --set row_delay_us=100000
+id=$(t_submit "$T_DIR/rob.json")
+t_need "$id" "the robust study is accepted again"
+i=0
+while [ $i -lt 1200 ]; do
+    d=$(t_field "$id" rows_done)
+    [ -n "$d" ] && [ "$d" -ge 12 ] && break
+    sleep 0.05; i=$((i + 1))
+done
+t_stop "$T_WORKER_PID"
+done_before=$(t_field "$id" rows_done)
+t_stop "$T_BROKER_PID"
+t_check "the broker stopped in the middle of the study ($done_before of 72 rows)" \
+    test "$done_before" -ge 12 -a "$done_before" -lt 72
+t_start_broker rs || t_fail "the broker restarts on the store"
+t_start_workers rs2 2
+t_wait "$id"
+t_check "after the restart the study is done" [ "$(t_state "$id")" = done ]
+tables "$id" "$T_DIR/rob.restart"
+t_check "tables after a restart = tables of an undisturbed run" cmp -s "$T_DIR/rob.1" "$T_DIR/rob.restart"
+t_check "the resumed study's tables were made without reading a row back" \
+    grep -q "study $id \".*\": tables .* (0 rows read back)" "$T_DIR/rs-broker.log"
 t_done
