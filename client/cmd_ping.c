@@ -36,11 +36,17 @@ int cmd_ping(int argc, char **argv, const cli_global *g)
         double ms = (double)(t1.tv_sec - t0.tv_sec) * 1e3 + (double)(t1.tv_nsec - t0.tv_nsec) / 1e6;
         if (json)
             rc = rpc_json_print_pong(&rep, ms);
-        else
-            printf("pong from %s: tsimoa-broker %s, %llu worker%s, %llu stud%s, %.2f ms\n",
+        else {
+            printf("pong from %s: tsimoa-broker %s, %llu worker%s, %llu stud%s, %.2f ms",
                    rpc_endpoint(r), rep.version, (unsigned long long)rep.workers,
                    rep.workers == 1 ? "" : "s", (unsigned long long)rep.nstudies_total,
                    rep.nstudies_total == 1 ? "y" : "ies", ms);
+            if (rep.slow_steps) /* the broker's loop held over slow_step_ms */
+                printf("; %llu slow loop step%s since it started, the longest %.1f ms",
+                       (unsigned long long)rep.slow_steps, rep.slow_steps == 1 ? "" : "s",
+                       rep.slow_step_max_ms);
+            printf("\n");
+        }
     }
     proto_msg_clear(&req);
     proto_msg_clear(&rep);

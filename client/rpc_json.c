@@ -100,6 +100,8 @@ int rpc_json_print_pong(const proto_msg *rep, double ms)
         cJSON_AddNumberToObject(o, "workers", (double)rep->workers);
         cJSON_AddNumberToObject(o, "studies", (double)rep->nstudies_total);
         cJSON_AddNumberToObject(o, "ms", ms);
+        cJSON_AddNumberToObject(o, "slow_steps", (double)rep->slow_steps);
+        cJSON_AddNumberToObject(o, "slow_step_max_ms", rep->slow_step_max_ms);
     }
     return rpc_json_print(o);
 }

@@ -6,6 +6,7 @@
 #include "server/broker_int.h"
 
 #include "base/err.h"
+#include "server/bloop.h"
 #include "server/bqueue.h"
 #include "server/bstatus.h"
 #include "server/slog.h"
@@ -336,6 +337,11 @@ void bclient_on_message(broker_t *b, const unsigned char *id, size_t idlen, int 
         r.workers = b->nworkers;
         for (bstudy *x = b->studies; x; x = x->next)
             r.nstudies_total++;
+        { /* the loop's steps over slow_step_ms (server/bloop.h) */
+            double longest = 0;
+            r.slow_steps = bloop_slow(b->loop, NULL, NULL, &longest);
+            r.slow_step_max_ms = longest * 1e3;
+        }
         s_reply(b, id, idlen, empty, &r);
         break;
     default:

@@ -154,7 +154,8 @@ unsigned long bloop_slow(const bloop_t *l, const char *what, const char *detail,
     unsigned long n = 0;
     double m = 0;
     for (size_t i = 0; l && i < l->n; i++)
-        if (!what || (s_eq(l->k[i].what, what) && s_eq(l->k[i].detail, detail))) {
+        if (what ? s_eq(l->k[i].what, what) && s_eq(l->k[i].detail, detail)
+                 : !s_eq(l->k[i].what, BLOOP_TURN)) {
             n += l->k[i].count;
             if (l->k[i].longest > m)
                 m = l->k[i].longest;

@@ -15,6 +15,7 @@
 #include <stddef.h>
 
 #define BLOOP_LOG_EVERY 10.0  /* seconds between two lines of one kind */
+#define BLOOP_TURN "loop turn" /* the kind of a whole turn (all its steps) */
 #define BLOOP_KINDS 48        /* kinds kept (what, detail pairs) */
 
 typedef struct bloop bloop_t;
@@ -37,7 +38,8 @@ void bloop_tick(bloop_t *l, double now);
 void bloop_summary(const bloop_t *l);
 
 /* Steps of kind (what, detail) over the bound since the start and the
- * longest of them in seconds (0, 0 if none); all kinds with what NULL. */
+ * longest of them in seconds (0, 0 if none); with what NULL, all kinds but
+ * BLOOP_TURN (a slow step makes its turn slow too). */
 unsigned long bloop_slow(const bloop_t *l, const char *what, const char *detail,
                          double *longest);
 

@@ -609,7 +609,7 @@ int broker_run(broker_t *b)
             now = bloop_end(lp, "commit", NULL, now);
         }
         /* the turn as a whole: many quick steps can hold the loop too */
-        bloop_end(lp, "loop turn", NULL, turn);
+        bloop_end(lp, BLOOP_TURN, NULL, turn);
         bloop_tick(lp, now);
     }
     bstudy_release_plans(b);

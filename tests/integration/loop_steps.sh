@@ -40,6 +40,15 @@ lines=$(grep -c 'slow loop step: client request status' "$log")
 most=$((2 + 2 * (t1 - t0 + 10) / 10))
 r_check "rate-limited: $lines lines for ${rep:-0} slow steps (at most $most in $((t1 - t0)) s)" \
     ev '[ "$lines" -ge 1 ] && [ "$lines" -le "$most" ] && [ "$lines" -lt "${rep:-0}" ]'
+# the same counts over the wire: tsimoa ping (steps of the loop, the whole
+# turns apart)
+r_client ping >"$R_DIR/ping.out" 2>&1
+r_client --json ping >"$R_DIR/ping.json" 2>&1
+sed 's/^/# /' "$R_DIR/ping.out"
+ps=$(sed -n 's/.*; \([0-9]*\) slow loop steps since it started, the longest \([0-9.]*\) ms.*/\1 \2/p' "$R_DIR/ping.out")
+pj=$(tr -d ' \t\n' <"$R_DIR/ping.json" | sed -n 's/.*"slow_steps":\([0-9]*\).*/\1/p')
+r_check "ping tells the slow steps (${ps:-none}; --json ${pj:-none}), at least the status replies, the longest >= 30 ms" \
+    ev '[ -n "$ps" ] && [ "${ps%% *}" -ge $((rep + 1)) ] && [ "$pj" -ge "${ps%% *}" ] && awk -v m="${ps#* }" "BEGIN { exit !(m >= 30) }"'
 r_stop "$R_BROKER_PID"
 sum=$(grep 'loop: client request status:' "$log" | tail -n 1)
 echo "# $sum"

@@ -39,6 +39,12 @@ static void counts_slow_steps_by_kind(void **state)
     assert_int_equal(bloop_slow(l, "client request", NULL, NULL), 0);
     assert_int_equal(bloop_slow(l, NULL, NULL, &longest), 5);
     assert_true(longest >= 90);
+    /* a whole turn is counted apart: not among the steps */
+    bloop_end(l, BLOOP_TURN, NULL, now - 200);
+    assert_int_equal(bloop_slow(l, NULL, NULL, &longest), 5);
+    assert_true(longest < 120);
+    assert_int_equal(bloop_slow(l, BLOOP_TURN, NULL, &longest), 1);
+    assert_true(longest >= 200);
     bloop_tick(l, broker_now() + 2 * BLOOP_LOG_EVERY); /* the pending counts logged */
     bloop_summary(l);
     bloop_destroy(&l);
