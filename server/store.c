@@ -161,6 +161,11 @@ static int s_prepare_writes(store_t *s, const char *path, char *err, size_t errl
                            "INSERT OR IGNORE INTO results(study,first,n,nout,out) "
                            "VALUES(?,?,?,?,?)", -1, &s->put, NULL) != SQLITE_OK ||
         sqlite3_prepare_v2(s->db,
+                           "INSERT OR IGNORE INTO results(study,first,n,nout,out) "
+                           "VALUES(?,?,?,?,zeroblob(?5))", -1, &s->putz, NULL) != SQLITE_OK ||
+        sqlite3_prepare_v2(s->db, "DELETE FROM results WHERE rowid=?", -1, &s->unput,
+                           NULL) != SQLITE_OK ||
+        sqlite3_prepare_v2(s->db,
                            "INSERT OR REPLACE INTO failures(study,row,status,reason) "
                            "VALUES(?,?,?,?)", -1, &s->fput, NULL) != SQLITE_OK ||
         sqlite3_prepare_v2(s->db,
@@ -294,6 +299,8 @@ void store_close(store_t **sp)
      * left of the log into the database and removes the log */
     store_ckpt_stop(s->ck);
     sqlite3_finalize(s->put);
+    sqlite3_finalize(s->putz);
+    sqlite3_finalize(s->unput);
     sqlite3_finalize(s->fput);
     sqlite3_finalize(s->upd);
     sqlite3_finalize(s->add);

@@ -27,6 +27,13 @@
 #define STORE_CKPT_SECONDS 1.0
 #define STORE_MAX_OUTPUTS 65536
 #define STORE_BATCH_BYTES (2u << 20)
+/* A chunk's outputs up to this size are bound to the INSERT; a larger
+ * chunk is inserted as a zeroblob and its bytes written into the row's
+ * pages (sqlite3_blob_write): SQLite then neither builds a record of the
+ * whole blob in a fresh heap buffer nor copies it twice. */
+#ifndef STORE_BLOB_INPLACE_BYTES
+#define STORE_BLOB_INPLACE_BYTES (64u << 10)
+#endif
 
 typedef struct store_ckpt store_ckpt;
 
@@ -34,6 +41,7 @@ struct store {
     sqlite3 *db;
     int reader;             /* opened by store_open_reader: no writes */
     sqlite3_stmt *put, *fput, *upd, *add, *apt;
+    sqlite3_stmt *putz, *unput; /* a large chunk: zeroblob, then written in place */
     int in_txn;
     size_t pending;
     size_t batch_bytes;     /* outputs' bytes in the open batch */

@@ -25,6 +25,32 @@ static void s_bind_text(sqlite3_stmt *q, int i, const char *t)
 
 /* ---- writing ------------------------------------------------------- */
 
+/* The bytes of the chunk just inserted as a zeroblob, into its row. If
+ * they cannot be written the row is deleted again, so the batch holds no
+ * chunk of zeros; if even that fails the batch is rolled back (a failed
+ * commit loses it the same way). */
+static int s_write_inplace(store_t *s, const double *out, int bytes)
+{
+    sqlite3_int64 rowid = sqlite3_last_insert_rowid(s->db);
+    sqlite3_blob *bl = NULL;
+    int r = store_int_seam(s, "result_write");
+    if (r == SQLITE_OK)
+        r = sqlite3_blob_open(s->db, "main", "results", "out", rowid, 1, &bl);
+    if (r == SQLITE_OK)
+        r = sqlite3_blob_write(bl, out, bytes, 0);
+    int c = bl ? sqlite3_blob_close(bl) : SQLITE_OK;
+    if (r == SQLITE_OK)
+        r = c;
+    if (r == SQLITE_OK)
+        return r;
+    sqlite3_bind_int64(s->unput, 1, rowid);
+    int d = sqlite3_step(s->unput);
+    sqlite3_reset(s->unput);
+    if (d != SQLITE_DONE)
+        store_int_rollback(s);
+    return r;
+}
+
 int store_results_put(store_t *s, uint64_t study, uint64_t first, size_t n,
                       const double *out, size_t nout, char *err, size_t errlen)
 {
@@ -33,19 +59,26 @@ int store_results_put(store_t *s, uint64_t study, uint64_t first, size_t n,
     int rc = store_int_begin(s, err, errlen);
     if (rc)
         return rc;
-    sqlite3_stmt *q = s->put;
+    int bytes = (int)(n * nout * sizeof(double));
+    int inplace = (size_t)bytes > STORE_BLOB_INPLACE_BYTES;
+    sqlite3_stmt *q = inplace ? s->putz : s->put;
     sqlite3_bind_int64(q, 1, (sqlite3_int64)study);
     sqlite3_bind_int64(q, 2, (sqlite3_int64)first);
     sqlite3_bind_int64(q, 3, (sqlite3_int64)n);
     sqlite3_bind_int64(q, 4, (sqlite3_int64)nout);
     /* x86 and every little-endian host store the doubles as they are */
-    sqlite3_bind_blob(q, 5, out, (int)(n * nout * sizeof(double)), SQLITE_STATIC);
+    if (inplace)
+        sqlite3_bind_int(q, 5, bytes);
+    else
+        sqlite3_bind_blob(q, 5, out, bytes, SQLITE_STATIC);
     int r = store_int_step(s, "result_put", q);
     sqlite3_reset(q);
     sqlite3_clear_bindings(q);
     if (r != SQLITE_DONE)
         return store_int_dberr(s, r, "storing results", err, errlen);
     int changed = sqlite3_changes(s->db) > 0;
+    if (changed && inplace && (r = s_write_inplace(s, out, bytes)) != SQLITE_OK)
+        return store_int_dberr(s, r, "storing results", err, errlen);
     if (changed)
         s->batch_bytes += n * nout * sizeof(double);
     s->pending += changed ? n : 0;

@@ -270,6 +270,58 @@ static void studies_and_analyses_should_round_trip(void **state)
     store_close(&s);
 }
 
+/* A chunk larger than STORE_BLOB_INPLACE_BYTES is inserted as a zeroblob
+ * and written in place: it reads back bit for bit, a repeat is ignored,
+ * and a write that fails leaves no chunk of zeros behind in the batch. */
+static void a_large_chunk_should_be_written_in_place(void **state)
+{
+    (void)state;
+    char err[TS_ERRLEN] = "";
+    store_t *s = store_open(s_path, err, sizeof err);
+    assert_non_null(s);
+    uint64_t id = s_add(s, "big", 40000);
+    size_t n = 10000, nout = 4; /* 320 000 bytes */
+    double *o = malloc(n * nout * sizeof *o);
+    assert_non_null(o);
+    for (size_t i = 0; i < n * nout; i++)
+        o[i] = (double)i * 1.25 - 3e5 + (i % 7 ? 0.0 : 1e-300);
+    o[5] = NAN;
+    assert_int_equal(store_results_put(s, id, 0, n, o, nout, err, sizeof err), 1);
+    assert_int_equal(store_results_put(s, id, 0, n, o, nout, err, sizeof err), 0);
+    s_fault_plan p = {"result_write", SQLITE_IOERR};
+    store_set_fault(s, s_fault, &p);
+    assert_int_equal(store_results_put(s, id, n, n, o, nout, err, sizeof err), TS_EIO);
+    store_set_fault(s, NULL, NULL);
+    assert_int_equal(store_results_put(s, id, 2 * n, n, o, nout, err, sizeof err), 1);
+    assert_int_equal(store_commit(s, err, sizeof err), 0);
+    uint64_t done = 0, failed = 9;
+    assert_int_equal(store_results_count(s, id, &done, &failed, err, sizeof err), 0);
+    assert_int_equal(done, 2 * n);
+    for (uint64_t at = 0; at <= 2 * n; at += 2 * n) {
+        uint64_t first = 9, got = 0;
+        size_t gn = 0;
+        double *back = NULL;
+        assert_int_equal(store_chunk_at(s, id, at + 5, &first, &got, &gn, &back, err,
+                                        sizeof err), 0);
+        assert_int_equal(first, at);
+        assert_int_equal(got, n);
+        assert_int_equal(gn, nout);
+        assert_memory_equal(back, o, n * nout * sizeof *o);
+        free(back);
+    }
+    /* the failed chunk's rows are not there: the chunk before them is found */
+    uint64_t first = 9, got = 0;
+    size_t gn = 0;
+    double *back = NULL;
+    assert_int_equal(store_chunk_at(s, id, n + 5, &first, &got, &gn, &back, err, sizeof err),
+                     0);
+    assert_int_equal(first, 0);
+    free(back);
+    assert_int_equal(store_check(s, err, sizeof err), 0);
+    free(o);
+    store_close(&s);
+}
+
 static void a_foreign_file_should_be_refused(void **state)
 {
     (void)state;
@@ -294,6 +346,8 @@ int main(void)
         cmocka_unit_test_setup_teardown(studies_and_analyses_should_round_trip, s_setup,
                                         s_teardown),
         cmocka_unit_test_setup_teardown(chunks_should_read_back_row_by_row, s_setup, s_teardown),
+        cmocka_unit_test_setup_teardown(a_large_chunk_should_be_written_in_place, s_setup,
+                                        s_teardown),
         cmocka_unit_test_setup_teardown(a_foreign_file_should_be_refused, s_setup, s_teardown),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
