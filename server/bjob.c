@@ -11,6 +11,7 @@
 #include "server/slog.h"
 
 #include <errno.h>
+#include <float.h>
 #include <inttypes.h>
 #include <math.h>
 #include <stdio.h>
@@ -138,15 +139,28 @@ static int s_rows_of_job(const bjob *j, const proto_rows *r, uint64_t *bad)
  * The outputs are in the model's order (s_outputs_match). */
 static void s_record_checked(broker_t *b, bstudy *s, const proto_rows *r)
 {
+    /* the bounds each output's value must lie within, once per result:
+     * -DBL_MAX..DBL_MAX (finite) or the declared range (model_output_invalid
+     * says why for the rows that fail; s_outputs_match checked nout) */
+    double lo[PROTO_MAX_COLS], hi[PROTO_MAX_COLS];
+    const double *rg = s->model->out_range;
+    for (size_t j = 0; j < r->nout; j++) {
+        lo[j] = -DBL_MAX;
+        hi[j] = DBL_MAX;
+        if (rg && rg[2 * j] < rg[2 * j + 1]) {
+            lo[j] = fmax(rg[2 * j], -DBL_MAX);
+            hi[j] = fmin(rg[2 * j + 1], DBL_MAX);
+        }
+    }
     size_t nbad = 0;
     for (size_t i = 0; i < r->n; i++) {
         if (r->status && r->status[i])
             continue;
+        const double *o = r->out + i * r->nout;
+        int ok = 1;
         for (size_t j = 0; j < r->nout; j++)
-            if (model_output_invalid(s->model, j, r->out[i * r->nout + j], NULL, 0)) {
-                nbad++;
-                break;
-            }
+            ok &= o[j] >= lo[j] && o[j] <= hi[j]; /* false for NaN */
+        nbad += !ok;
     }
     if (nbad == 0) {
         bstudy_record_block(b, s, r->row, r->n, r->status, r->reason, r->out, r->nout);
