@@ -7,6 +7,7 @@
 
 #include "base/err.h"
 #include "server/bqueue.h"
+#include "server/bstatus.h"
 #include "server/slog.h"
 
 #include <cjson/cJSON.h>
@@ -15,6 +16,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <time.h>
 #include <zmq.h>
 
 static const char *s_code(int rc)
@@ -31,15 +33,17 @@ static const char *s_code(int rc)
 static void s_reply(broker_t *b, const unsigned char *id, size_t idlen, int empty, proto_msg *m)
 {
     char *buf;
-    size_t len;
+    void *data = NULL;
+    size_t len, dlen = 0;
     char err[TS_ERRLEN];
-    int rc = proto_encode(m, &buf, &len, err, sizeof err);
+    /* a results page travels as a header and a data frame */
+    int rc = proto_encode_msg(m, &buf, &len, &data, &dlen, err, sizeof err);
     if (rc) {
         slog(SLOG_ERROR, "encoding a %s reply: %s", proto_type_name(m->type), err);
         if (proto_encode_error(m->req, "internal", err, &buf, &len))
             return;
     }
-    if (bqueue_send(b->reply_bq, b->reply_sock, id, idlen, empty, buf, len) < 0)
+    if (bqueue_send_data(b->reply_bq, b->reply_sock, id, idlen, empty, buf, len, data, dlen) < 0)
         slog(SLOG_DEBUG, "reply to a client dropped: %s", zmq_strerror(errno));
 }
 
@@ -118,7 +122,9 @@ static int s_rows_page(broker_t *b, bstudy *s, uint64_t offset, uint64_t limit, 
     const model_t *md = s->model;
     size_t per_row = md->nparams + md->noutputs;
     uint64_t cap = PROTO_MAX_CELLS / (per_row ? per_row : 1);
-    uint64_t bytes_cap = b->conf.max_msg_bytes / (per_row * 8 * 4 / 3 + 64);
+    /* the data frame: 8 bytes a value and a status byte a row, and room
+     * in the header for a failed row's reason */
+    uint64_t bytes_cap = b->conf.max_msg_bytes / (per_row * 8 + 1 + 64);
     if (cap > bytes_cap)
         cap = bytes_cap;
     if (cap > b->conf.max_rows_per_job)
@@ -164,7 +170,7 @@ static int s_rows_page(broker_t *b, bstudy *s, uint64_t offset, uint64_t limit, 
 }
 
 void bclient_on_message(broker_t *b, const unsigned char *id, size_t idlen, int empty,
-                       const void *body, size_t len, const bauth_conn *conn)
+                       const void *body, size_t len, int fd)
 {
     proto_msg m, r;
     char err[TS_ERRLEN];
@@ -180,7 +186,11 @@ void bclient_on_message(broker_t *b, const unsigned char *id, size_t idlen, int 
                  "connection shut down", ids, bqueue_client(b->reply_bq, id, idlen),
                  bqueue_per_client(b->reply_bq));
         }
-        bauth_cut(conn);
+        /* its address read only now: a getpeername per request costs as
+         * much as the rest of a status reply */
+        bauth_conn conn;
+        bauth_conn_from_fd(&conn, fd);
+        bauth_cut(&conn);
         return;
     }
     int rc = proto_decode(body, len, PROTO_FROM_CLIENT, &b->lim, &m, err, sizeof err);
@@ -199,6 +209,7 @@ void bclient_on_message(broker_t *b, const unsigned char *id, size_t idlen, int 
         proto_msg_clear(&m);
         return;
     }
+    b->step_detail = proto_type_name(m.type); /* the loop's step timer names it */
     proto_msg_init(&r, PROTO_NONE);
     memcpy(r.req, m.req, sizeof r.req);
     bstudy *s = NULL;
@@ -231,11 +242,23 @@ void bclient_on_message(broker_t *b, const unsigned char *id, size_t idlen, int 
         s_reply(b, id, idlen, empty, &r);
         break;
     }
-    case PROTO_STATUS:
-        r.type = PROTO_STATE;
-        bstudy_info(b, s, &r.info);
-        s_reply(b, id, idlen, empty, &r);
+    case PROTO_STATUS: {
+        /* the study's reply rendered once for every client asking within
+         * a few ms (server/bstatus.h) */
+        char *buf;
+        size_t blen;
+        if (b->conf.status_delay_us > 0) { /* tests: a slow step by construction */
+            struct timespec ts = {b->conf.status_delay_us / 1000000,
+                                  (b->conf.status_delay_us % 1000000) * 1000L};
+            nanosleep(&ts, NULL);
+        }
+        if ((rc = bstatus_reply(b->status, b, s, m.req, &buf, &blen, err, sizeof err))) {
+            slog(SLOG_ERROR, "encoding a state reply: %s", err);
+            bclient_reply_error(b, id, idlen, empty, m.req, "internal", err);
+        } else if (bqueue_send(b->reply_bq, b->reply_sock, id, idlen, empty, buf, blen) < 0)
+            slog(SLOG_DEBUG, "reply to a client dropped: %s", zmq_strerror(errno));
         break;
+    }
     case PROTO_LIST: {
         size_t n = 0;
         for (bstudy *x = b->studies; x; x = x->next)
@@ -256,8 +279,9 @@ void bclient_on_message(broker_t *b, const unsigned char *id, size_t idlen, int 
         bstudy_info(b, s, &r.info);
         /* tables that cannot be read are an error, not "not finished";
          * a rows request still gets the rows (nothing stored is lost).
-         * Done, or ended and analysed since (tsimoa analyze-study). */
-        if (!bstudy_active(s) &&
+         * Done, or ended and analysed since (tsimoa analyze-study). Pages
+         * of rows carry them only at offset 0: the client has them then. */
+        if (!bstudy_active(s) && (!m.want_rows || m.offset == 0) &&
             (rc = bstudy_tables_read(b, s, &r.tables, err, sizeof err)) && !m.want_rows) {
             slog(SLOG_ERROR, "%s", err);
             bclient_reply_error(b, id, idlen, empty, m.req, s_code(rc), err);
