@@ -127,11 +127,12 @@ int bstudy_report(broker_t *b, bstudy *s, cJSON **out, char *err, size_t errlen)
      * rows are read once more for the exact percentiles. */
     report_acc *acc = s->racc;
     s->racc = NULL;
+    double t0 = broker_now();
     int rc = report_build(plan_study(s->plan), acc, s_rows_fn, &c, out, err, errlen);
     report_acc_destroy(&acc);
     if (rc == TS_OK)
-        slog(SLOG_INFO, "study %" PRIu64 " \"%s\": tables built on the loop (%" PRIu64
-             " rows read back)", s->rec.id, s->rec.name, c.read);
+        slog(SLOG_INFO, "study %" PRIu64 " \"%s\": tables built on the loop in %.3f s (%" PRIu64
+             " rows read back)", s->rec.id, s->rec.name, broker_now() - t0, c.read);
     free(c.cout);
     return rc;
 }
