@@ -6,8 +6,10 @@
 # and `export --sqlite`; and whether the broker's side is linear in rows:
 # its CPU per exported row for a 10^6-row study against a 10^5-row one.
 # Each client command is timed by a small Python wrapper that also reads
-# the child's peak RSS (getrusage ru_maxrss); output goes to a file in
-# the scratch directory. EXPORT_ROWS (default 1000000), BENCH_REPS (1).
+# the child's peak RSS and CPU time (getrusage: ru_maxrss, ru_utime +
+# ru_stime; CPU times are what to compare on a loaded machine); output
+# goes to a file in the scratch directory. EXPORT_ROWS (default 1000000),
+# BENCH_REPS (1).
 set -u
 . bench/lib.sh
 rows=${EXPORT_ROWS:-1000000}
@@ -20,11 +22,14 @@ b_spec_mc "$B_DIR/small.json" bench-export-small "$small" 32
 cat >"$B_DIR/run.py" <<'PY'
 import resource, subprocess, sys, time
 out = open(sys.argv[1], "w")
+u0 = resource.getrusage(resource.RUSAGE_CHILDREN)  # the interpreter's own start may have children
 t = time.time()
 rc = subprocess.call(sys.argv[2:], stdout=out)
-print("%.3f %d %d" % (time.time() - t, resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss, rc))
+u = resource.getrusage(resource.RUSAGE_CHILDREN)
+cpu = u.ru_utime + u.ru_stime - u0.ru_utime - u0.ru_stime
+print("%.3f %d %d %.3f" % (time.time() - t, u.ru_maxrss, rc, cpu))
 PY
-# timed CMD...: "SECONDS PEAK_RSS_KB RC" of the client command (stdout to B_DIR/out)
+# timed CMD...: "SECONDS PEAK_RSS_KB RC CPU_SECONDS" of the client command (stdout to B_DIR/out)
 timed() { python3 "$B_DIR/run.py" "$B_DIR/out" "$TSIMOA_BIN/tsimoa" --broker "$B_CLIENTS" --timeout 60000 "$@"; }
 
 b_start_broker export || b_die "the broker did not start"
@@ -41,7 +46,7 @@ smallid=$(awk '$1 == "rep" { print $4 }' "$B_DIR/fly2.log")
 b_note "export: $rows-row MC study flown in $fly s by broker + tsimoa-worker -n 2; exports to a file, $reps run(s) each"
 
 : >"$B_DIR/csv.t"; : >"$B_DIR/vary.t"; : >"$B_DIR/json.t"; : >"$B_DIR/json.rss"; : >"$B_DIR/sql.t"
-: >"$B_DIR/cpu.big"; : >"$B_DIR/cpu.small"
+: >"$B_DIR/cpu.big"; : >"$B_DIR/cpu.small"; : >"$B_DIR/ccsv"; : >"$B_DIR/cjson"; : >"$B_DIR/csql"
 r=0
 while [ $r -lt "$reps" ]; do
     c0=$(b_cpu "$B_BROKER_PID")
@@ -52,6 +57,7 @@ while [ $r -lt "$reps" ]; do
     [ "${3:-1}" = 0 ] || b_die "results --csv failed"
     c2=$(b_cpu "$B_BROKER_PID")
     echo "$1" >>"$B_DIR/csv.t"
+    echo "$4" >>"$B_DIR/ccsv"
     lines=$(wc -l <"$B_DIR/out")
     [ "$lines" = $((rows + 1)) ] || b_die "results --csv gave $lines lines, not $((rows + 1))"
     csvbytes=$(wc -c <"$B_DIR/out")
@@ -64,11 +70,13 @@ while [ $r -lt "$reps" ]; do
     [ "${3:-1}" = 0 ] || b_die "results --json --rows failed"
     echo "$1" >>"$B_DIR/json.t"
     echo "$2" >>"$B_DIR/json.rss"
+    echo "$4" >>"$B_DIR/cjson"
     rm -f "$B_DIR/x.db"
     set -- $(timed export "$big" --sqlite "$B_DIR/x.db")
     [ "${3:-1}" = 0 ] || b_die "export --sqlite failed"
     echo "$1" >>"$B_DIR/sql.t"
-    b_note "export run $r: csv $(tail -n 1 "$B_DIR/csv.t") s ($csvbytes bytes), --varying $(tail -n 1 "$B_DIR/vary.t") s, json $(tail -n 1 "$B_DIR/json.t") s (client peak $(tail -n 1 "$B_DIR/json.rss") kB), sqlite $(tail -n 1 "$B_DIR/sql.t") s"
+    echo "$4" >>"$B_DIR/csql"
+    b_note "export run $r: csv $(tail -n 1 "$B_DIR/csv.t") s ($csvbytes bytes; client CPU $(tail -n 1 "$B_DIR/ccsv") s), --varying $(tail -n 1 "$B_DIR/vary.t") s, json $(tail -n 1 "$B_DIR/json.t") s (client peak $(tail -n 1 "$B_DIR/json.rss") kB, CPU $(tail -n 1 "$B_DIR/cjson") s), sqlite $(tail -n 1 "$B_DIR/sql.t") s (CPU $(tail -n 1 "$B_DIR/csql") s)"
     r=$((r + 1))
 done
 set -- $(b_stats "$B_DIR/csv.t"); csv=$1 clo=$2 chi=$3
@@ -83,6 +91,10 @@ set -- $(b_stats "$B_DIR/json.rss")
 b_figure "export results --json --rows client peak RSS" "$(b_calc "$1 / 1024")" MB "$(b_calc "$2 / 1024")" "$(b_calc "$3 / 1024")" "<=" 200 %.1f
 set -- $(b_stats "$B_DIR/sql.t")
 b_info "export --sqlite, $rows rows" "$(printf %.2f "$1")" s
+set -- $(b_stats "$B_DIR/ccsv"); x1=$1
+set -- $(b_stats "$B_DIR/cjson"); x2=$1
+set -- $(b_stats "$B_DIR/csql"); x3=$1
+b_info "export client CPU, csv / json --rows / sqlite, $rows rows" "$(printf '%.2f / %.2f / %.2f' "$x1" "$x2" "$x3")" s
 set -- $(b_stats "$B_DIR/cpu.small"); cs=$1
 set -- $(b_stats "$B_DIR/cpu.big"); cb=$1
 b_info "export broker CPU per row, $small / $rows rows" "$(printf %.2f "$cs") / $(printf %.2f "$cb")" us
