@@ -417,6 +417,26 @@ static void s_close_parts(zmq_msg_t *parts, int n)
         zmq_msg_close(&parts[i]);
 }
 
+/* The type a worker message says it is, for the step timer's log only
+ * (nothing else trusts it; bwork.c decodes the message): proto_encode
+ * writes "type" right after "v". NULL if not one of the worker types. */
+static const char *s_worker_type(const void *body, size_t len)
+{
+    static const char *const types[] = {"result", "heartbeat", "ready", "reject",
+                                        "disconnect"};
+    const char *p = memmem(body, len < 48 ? len : 48, "\"type\":\"", 8);
+    if (!p)
+        return NULL;
+    p += 8;
+    size_t left = len - (size_t)(p - (const char *)body);
+    for (size_t i = 0; i < sizeof types / sizeof *types; i++) {
+        size_t n = strlen(types[i]);
+        if (left > n && memcmp(p, types[i], n) == 0 && p[n] == '"')
+            return types[i];
+    }
+    return NULL;
+}
+
 /* Messages a drain reads even when its turn is over its budget, so that
  * busy workers never starve clients, nor the other way round. */
 #define DRAIN_MIN 8
@@ -493,11 +513,12 @@ static int s_drain(broker_t *b, int which, int max, double deadline)
             s_close_parts(parts, n);
             continue;
         }
-        if (from_workers)
+        if (from_workers) {
+            b->step_detail = s_worker_type(zmq_msg_data(body), zmq_msg_size(body));
             bwork_on_message(b, id, idlen, zmq_msg_data(body), zmq_msg_size(body),
                              data ? zmq_msg_data(data) : NULL, data ? zmq_msg_size(data) : 0,
                              ndata, key, &conn);
-        else
+        } else
             bclient_on_message(b, id, idlen, empty, zmq_msg_data(body), zmq_msg_size(body),
                                fd);
         s_close_parts(parts, n);
