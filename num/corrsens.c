@@ -197,20 +197,20 @@ static void s_kadd(s_ksum *k, double v)
 }
 
 /* The correlation matrix C[m^2] of the columns col[0..m) of n rows: two
- * passes over the rows (the means, then the centred cross-products of
- * every pair at once; pairs of two responses, a >= k and b >= k, a != b,
- * are left out and set to NaN: nothing reads them), reading the columns in
- * step. Pair by pair through gsl_stats_correlation this made m (m + 1) / 2
+ * passes over the rows (the means, then, a block of rows at a time, the
+ * centred block in a scratch and every pair's dot product over it, four
+ * running sums a pair; pairs of two responses, a >= k and b >= k, a != b,
+ * are left out and set to NaN: nothing reads them). Pair by pair through gsl_stats_correlation this made m (m + 1) / 2
  * strided passes, most of a 10^6-row report's time. zero[a] = 1 when
  * column a is constant (its row and column of C are then NaN). */
 static int s_corr(double *const *col, size_t n, size_t m, size_t k, double *C, size_t *zero)
 {
-    double *mean = calloc(m, sizeof *mean), *B = calloc(m * m, sizeof *B), *d = malloc(m * sizeof *d);
+    double *mean = calloc(m, sizeof *mean), *B = calloc(m * m, sizeof *B), *D = malloc(m * BLOCK * sizeof *D);
     s_ksum *S = calloc(m * m, sizeof *S);
-    if (!mean || !B || !d || !S) {
+    if (!mean || !B || !D || !S) {
         free(mean);
         free(B);
-        free(d);
+        free(D);
         free(S);
         return TS_ENOMEM;
     }
@@ -225,25 +225,34 @@ static int s_corr(double *const *col, size_t n, size_t m, size_t k, double *C, s
             s_kadd(&t, b);
         }
         mean[a] = (t.s + t.c) / (double)n;
+        size_t r = 1;
+        while (r < n && c[r] == c[0])
+            r++;
+        if (n && r == n)
+            mean[a] = c[0]; /* a constant column: its sums are exactly 0 */
     }
     for (size_t i = 0; i < n; i += BLOCK) {
-        size_t e = n - i < BLOCK ? n : i + BLOCK;
-        memset(B, 0, m * m * sizeof *B);
-        for (size_t r = i; r < e; r++) {
-            for (size_t a = 0; a < m; a++)
-                d[a] = col[a][r] - mean[a];
-            for (size_t a = 0; a < k; a++)
-                for (size_t b = 0; b <= a; b++)
-                    B[a * m + b] += d[a] * d[b];
-            for (size_t a = k; a < m; a++) {
-                for (size_t b = 0; b < k; b++)
-                    B[a * m + b] += d[a] * d[b];
-                B[a * m + a] += d[a] * d[a];
-            }
-        }
+        size_t L = n - i < BLOCK ? n - i : BLOCK;
         for (size_t a = 0; a < m; a++)
-            for (size_t b = 0; b <= a; b++)
-                s_kadd(&S[a * m + b], B[a * m + b]);
+            for (size_t t = 0; t < L; t++)
+                D[a * BLOCK + t] = col[a][i + t] - mean[a];
+        for (size_t a = 0; a < m; a++)
+            for (size_t b = 0; b <= a; b++) {
+                const double *u = D + a * BLOCK, *v = D + b * BLOCK;
+                double s0 = 0, s1 = 0, s2 = 0, s3 = 0;
+                size_t t = 0;
+                if (a >= k && b >= k && a != b)
+                    continue; /* two responses: not needed */
+                for (; t + 4 <= L; t += 4) {
+                    s0 += u[t] * v[t];
+                    s1 += u[t + 1] * v[t + 1];
+                    s2 += u[t + 2] * v[t + 2];
+                    s3 += u[t + 3] * v[t + 3];
+                }
+                for (; t < L; t++)
+                    s0 += u[t] * v[t];
+                s_kadd(&S[a * m + b], (s0 + s1) + (s2 + s3));
+            }
     }
     for (size_t a = 0; a < m; a++)
         for (size_t b = 0; b <= a; b++)
@@ -257,7 +266,7 @@ static int s_corr(double *const *col, size_t n, size_t m, size_t k, double *C, s
                                                    : B[a * m + b] / sqrt(B[a * m + a] * B[b * m + b]);
     free(mean);
     free(B);
-    free(d);
+    free(D);
     free(S);
     return TS_OK;
 }

@@ -238,7 +238,7 @@ static void many_responses_at_once(void **state)
         for (size_t j = 0; j < K; j++)
             x[i * K + j] = round(10 * s_norm()) / 10; /* ties */
         y[0 * N + i] = x[i * K] + 2 * x[i * K + 1] + s_norm();
-        y[1 * N + i] = 4.0;
+        y[1 * N + i] = 0.1; /* its sum is not 0.1 N */
         y[2 * N + i] = exp(x[i * K + 2]) - x[i * K];
     }
     for (size_t a = 0; a < K + NY; a++) {
