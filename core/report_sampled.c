@@ -146,6 +146,11 @@ void report_int_sampled(const study_t *s, report_rows_fn rows, void *ctx, cJSON 
 
     if (!rows || k == 0 || n < 3)
         return;
+    if (n > UINT32_MAX) { /* "all" of a study past what the ranks number */
+        report_int_note(rep, "no sensitivity: %zu rows is more than it is computed over "
+                        "(4294967295); set analysis.sensitivity_rows", n);
+        return;
+    }
     if (n > SIZE_MAX / sizeof *z / m ||
         !(z = bigbuf_alloc(n * m * sizeof *z)) || !(col = malloc(m * sizeof *col)) ||
         !(zc = malloc(m * sizeof *zc)) || !(cnt = calloc(nr + 1, sizeof *cnt)) ||
