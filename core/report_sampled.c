@@ -4,9 +4,11 @@
  * sensitivity of every response ("sensitivity", num/corrsens.h).
  *
  * Both are computed on the study's first N rows, N =
- * study_sensitivity_rows (analysis.sensitivity_rows; the rows of a
- * sampled study are exchangeable, so the leading rows are a random sample
- * of it). Those rows are read once, in row order, into one column per
+ * study_sensitivity_rows (analysis.sensitivity_rows): the rows of an mc
+ * or lhs study are exchangeable (independent draws; an LHS's strata
+ * permuted at random), so its leading rows are a random sample of it; a
+ * qmc study's are the start of its low-discrepancy sequence, itself such a
+ * sequence. Those rows are read once, in row order, into one column per
  * factor and per response (nothing else of the outputs is kept): 8 bytes
  * a value plus 24 bytes a row of rank scratch. The inputs are made again
  * from the spec (study_rows: a row is a pure function of the spec and its
@@ -170,7 +172,8 @@ void report_int_sampled(const study_t *s, report_rows_fn rows, void *ctx, cJSON 
     }
     if (n < nrows)
         report_int_note(rep, "sensitivity%s over the first %zu of %llu rows (analysis.sensitivity_rows; "
-                        "the rows of a sampled study are exchangeable, so they are a random sample)",
+                        "the first rows of an mc or lhs study are a random sample of it, those of a qmc "
+                        "study the start of its sequence)",
                         study_ncorrelations(s) > 0 ? " and input correlations" : "", n,
                         (unsigned long long)nrows);
     if (study_ncorrelations(s) > 0)

@@ -165,7 +165,7 @@ typedef struct {
 
 /* The default of analysis.sensitivity_rows: a 10^6-row study uses every
  * row, a larger one its first 10^6 (their sample is a random one: the
- * rows of a sampled study are exchangeable). */
+ * first rows of an mc or lhs study are a random sample of it). */
 #define STUDY_SENS_ROWS_DEFAULT 1000000u
 /* The rows the sensitivity section of s reads: min(rows, the limit). */
 uint64_t study_sensitivity_rows(const study_t *s);
