@@ -7,8 +7,9 @@
 #    mc.json.in, seed 15) through a broker and tsimoa-worker -n 2; the
 #    workers' CPU per row over the broker's CPU per row (the broker's
 #    whole process: loop, store, analysis thread), from submit to the
-#    last row stored (the flight phase: what one broker can feed) and to
-#    the tables stored. Target >= 8. BENCH_FANOUT_1E7=1 adds a 10^7-row
+#    last row stored (the flight phase: what one broker can feed; the
+#    broker's CPU then from its own log line "all N rows stored,
+#    analysing (broker CPU X s ...)") and to the tables stored. Target >= 8. BENCH_FANOUT_1E7=1 adds a 10^7-row
 #    run.
 #  - worker CPU per row against the in-process batch kernel on the same
 #    rows (tool_client kernel: study_rows + model_run_batch on one core,
@@ -66,6 +67,13 @@ fan_run() {
     cb=$(b_calc "$(b_cpu "$B_BROKER_PID") - $cb0")
     cw=$(b_calc "$(b_cpu_children "$B_WORKER_PID") - $cw0")
     [ -n "$cbf" ] || { cbf=$cb; fsecs=$secs; cwf=$cw; }
+    # the broker's own CPU time when the last row was stored (its log
+    # line "all N rows stored, analysing (broker CPU X s ...)"): the poll
+    # above sees the last row up to a poll and a client start late, and
+    # would count the analysis thread's CPU meanwhile
+    _lc=$(sed -n "s/.*study $id \".*\": all $3 rows stored, analysing (broker CPU \([0-9.]*\) s.*/\1/p" \
+        "$B_DIR/fan$2-$3-broker.log" | tail -1)
+    [ -n "$_lc" ] && cbf=$(b_calc "$_lc - $cb0")
     b_stop_all
 }
 
@@ -96,12 +104,21 @@ else
     b_note "tool_client kernel failed: $(cat "$B_DIR/kernel.err")"
     echo "fanout worker CPU per row / in-process batch kernel: n/a x (no kernel figure; target <= 1.1, missed)"
 fi
+# --- the broker's CPU per row against the study's size
+b_spec_mc "$B_DIR/mc100k.json" bench-fanout-100k 100000 19
+fan_run "$B_DIR/mc100k.json" 2 100000
+b5=$(b_calc "1e6 * $cbf / 1e5")
+b_info "fanout 10^5 rows: broker CPU per row (flight phase)" "$(printf %.3f "$b5")" us/row \
+    "10^5-row LifeSat MC, last row stored after $(printf %.2f "$fsecs") s; workers $(b_calc "1e6 * $cwf / 1e5" | xargs printf %.3f) us/row; reference"
 if [ "${BENCH_FANOUT_1E7:-0}" = 1 ]; then
     b_spec_mc "$B_DIR/mc10m.json" bench-fanout-10m 10000000 17
     fan_run "$B_DIR/mc10m.json" 2 10000000
-    b_note "fanout: 10^7 rows: last row after $fsecs s, tables after $secs s, CPU broker $cbf s until the last row ($cb s in all), workers $cw s"
+    b7=$(b_calc "1e6 * $cbf / 1e7")
+    b_note "fanout: 10^7 rows: last row after $fsecs s, tables after $secs s, CPU broker $cbf s until the last row ($cb s in all), workers $cwf s until the last row; broker $(printf %.3f "$b7") us/row until the last row"
     b_figure "fanout 10^7 rows: workers CPU / broker CPU (flight phase)" "$(b_calc "$cwf / $cbf")" x \
         "$(b_calc "$cwf / $cbf")" "$(b_calc "$cwf / $cbf")" ">=" 8 %.2f
+    b_figure "fanout broker CPU per row, flight phase, 10^7 / 10^5 rows" "$(b_calc "$b7 / $b5")" x \
+        "$(b_calc "$b7 / $b5")" "$(b_calc "$b7 / $b5")" "<=" 1.2 %.3f
 fi
 
 # --- broker capacity with a null model

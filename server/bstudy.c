@@ -19,6 +19,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/resource.h>
 
 
 bstudy *bstudy_find(broker_t *b, uint64_t id)
@@ -287,8 +288,16 @@ void bstudy_check_done(broker_t *b, bstudy *s)
     if (!bstudy_active(s) || s->analysing || s->rec.rows_total == 0 ||
         s->rec.rows_done < s->rec.rows_total)
         return;
-    slog(SLOG_INFO, "study %" PRIu64 " \"%s\": all %" PRIu64 " rows stored, analysing",
-         s->rec.id, s->rec.name, s->rec.rows_total);
+    /* the broker's CPU time at this moment: what the flight of the rows
+     * cost it, before the analysis (bench/fanout.sh reads it) */
+    struct rusage ru;
+    double cpu = -1;
+    if (getrusage(RUSAGE_SELF, &ru) == 0)
+        cpu = (double)ru.ru_utime.tv_sec + (double)ru.ru_stime.tv_sec +
+              1e-6 * (double)(ru.ru_utime.tv_usec + ru.ru_stime.tv_usec);
+    slog(SLOG_INFO, "study %" PRIu64 " \"%s\": all %" PRIu64 " rows stored, analysing "
+         "(broker CPU %.3f s since it started)", s->rec.id, s->rec.name, s->rec.rows_total,
+         cpu);
     if (s->driver) {
         char e2[TS_ERRLEN];
         /* the driver's report (drv_robust) takes the accumulators: its
