@@ -12,6 +12,8 @@
  * pairwise update): block k as soon as blocks 0..k-1 are in, the rest at
  * the end. The readback path (report_build without accumulators) feeds the
  * same blocks from the stored rows, so both give one result bit for bit.
+ * The design kinds' tables need more than these sums: their rows also go
+ * to a report_design (core/report_design.h), for them only.
  * Memory: the open blocks (a few per job in flight) and the finished parts
  * not yet mergeable (a pointer per block, a part each; a few KB).
  *
