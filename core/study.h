@@ -163,10 +163,12 @@ typedef struct {
     uint64_t sensitivity_rows;
 } study_analysis;
 
-/* The default of analysis.sensitivity_rows: a 10^6-row study uses every
- * row, a larger one its first 10^6 (their sample is a random one: the
- * first rows of an mc or lhs study are a random sample of it). */
-#define STUDY_SENS_ROWS_DEFAULT 1000000u
+/* The default of analysis.sensitivity_rows: a study of up to 200 000 rows
+ * uses every row, a larger one its first 200 000 (the first rows of an mc
+ * or lhs study are a random sample of it). 200 000 rows give a correlation
+ * to about 0.002 (one standard error) and keep the broker's peak memory
+ * within 64 MB for a 10^6-row LifeSat study (9 factors, 4 responses). */
+#define STUDY_SENS_ROWS_DEFAULT 200000u
 /* The rows the sensitivity section of s reads: min(rows, the limit). */
 uint64_t study_sensitivity_rows(const study_t *s);
 
