@@ -24,12 +24,12 @@ big=${ANALYSIS_ROWS:-1000000}
 ev() { eval "$1"; }
 R_TIMEOUT=30000
 
-spec() { # FILE NAME ROWS SEED
+spec() { # FILE NAME ROWS SEED [EXTRA: more top-level keys, from a comma]
     cat >"$1" <<SPEC
 {"name": "$2", "kind": "mc", "model": "sumsq6",
  "factors": [{"name": "x1", "dist": "normal", "sigma": 1}, {"name": "x2", "dist": "normal", "sigma": 1},
              {"name": "x3", "dist": "uniform", "lo": -1, "hi": 2}, {"name": "x4", "dist": "normal", "sigma": 0.5}],
- "design": {"samples": $3, "seed": $4}}
+ "design": {"samples": $3, "seed": $4}${5:-}}
 SPEC
 }
 # tables ID FILE: the stored tables of a study (the "tables" object of
@@ -70,7 +70,10 @@ r_check "tables streamed = tables from the rows read back" ev 'cmp -s "$R_DIR/t2
 r_stop "$R_BROKER_PID"
 
 # --- 2. the loop answers while a large study is analysed -------------------
-spec "$R_DIR/big.json" big "$big" 32
+# its sensitivity section reads every row (not the default first 200 000),
+# so that, with the throttle's 30 ms before each read of 4096 rows, the
+# analysis lasts well past the 4 s of polling below, by construction
+spec "$R_DIR/big.json" big "$big" 32 ', "analysis": {"sensitivity_rows": "all"}'
 r_must "broker starts (analysis throttled)" r_start_broker two --set analysis_throttle_us=30000
 r_start_workers big 2
 wait_workers 2 || r_fail "two workers connect"
