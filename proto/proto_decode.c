@@ -112,6 +112,19 @@ static int s_decode_info(const cJSON *j, proto_study *s, char *err, size_t errle
     return TS_OK;
 }
 
+/* A reply's "info" (a state, cancelled or tables reply): the study it
+ * describes, whose id becomes the message's study. */
+static int s_decode_info_field(const cJSON *root, proto_msg *m, char *err, size_t errlen)
+{
+    const cJSON *j = cJSON_GetObjectItemCaseSensitive(root, "info");
+    if (!j)
+        return ts_err(err, errlen, TS_EINVAL, "missing field \"info\"");
+    int rc = s_decode_info(j, &m->info, err, errlen);
+    if (rc == TS_OK)
+        m->study = m->info.id;
+    return rc;
+}
+
 /* ---- decode --------------------------------------------------------- */
 
 static int s_decode_body(const cJSON *root, const void *data, size_t dlen, int from,
@@ -192,13 +205,7 @@ static int s_decode_body(const cJSON *root, const void *data, size_t dlen, int f
         return TS_OK;
     case PROTO_STATE:
     case PROTO_CANCELLED:
-        j = cJSON_GetObjectItemCaseSensitive(root, "info");
-        if (!j)
-            return ts_err(err, errlen, TS_EINVAL, "missing field \"info\"");
-        if ((rc = s_decode_info(j, &m->info, err, errlen)))
-            return rc;
-        m->study = m->info.id;
-        return TS_OK;
+        return s_decode_info_field(root, m, err, errlen);
     case PROTO_STUDIES: {
         j = cJSON_GetObjectItemCaseSensitive(root, "studies");
         if (!cJSON_IsArray(j))
@@ -215,12 +222,8 @@ static int s_decode_body(const cJSON *root, const void *data, size_t dlen, int f
         return TS_OK;
     }
     case PROTO_TABLES:
-        j = cJSON_GetObjectItemCaseSensitive(root, "info");
-        if (!j)
-            return ts_err(err, errlen, TS_EINVAL, "missing field \"info\"");
-        if ((rc = s_decode_info(j, &m->info, err, errlen)))
+        if ((rc = s_decode_info_field(root, m, err, errlen)))
             return rc;
-        m->study = m->info.id;
         j = cJSON_GetObjectItemCaseSensitive(root, "tables");
         if (j && !cJSON_IsNull(j)) {
             if (!cJSON_IsObject(j))
