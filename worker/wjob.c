@@ -113,6 +113,21 @@ int wspecs_get(wspecs *c, const proto_msg *job, study_t **out, char *code, size_
     return TS_OK;
 }
 
+int wjob_rows_ok(const study_t *st, const uint64_t *rows, size_t n, char *err, size_t errlen)
+{
+    uint64_t nr = study_nrows(st);
+    for (size_t i = 0; i < n;) {
+        size_t k = i + 1;
+        while (k < n && rows[k] == rows[k - 1] + 1)
+            k++;
+        if (rows[k - 1] >= nr)
+            return ts_err(err, errlen, TS_EINVAL,
+                          "row %" PRIu64 " is past the study's %" PRIu64 " rows", rows[k - 1], nr);
+        i = k;
+    }
+    return TS_OK;
+}
+
 int wjob_inputs(const study_t *st, const uint64_t *rows, size_t n, double *in, char *err,
                 size_t errlen)
 {

@@ -33,6 +33,12 @@ size_t wspecs_count(const wspecs *c);
 int wspecs_get(wspecs *c, const proto_msg *job, study_t **out, char *code, size_t codelen,
                char *msg, size_t msglen);
 
+/* TS_OK if every row of rows[n] (increasing, as a job lists them) is one
+ * of study st's; else TS_EINVAL with the message wjob_inputs would give
+ * (checked up front, so that a job is not flown in part and then
+ * rejected). */
+int wjob_rows_ok(const study_t *st, const uint64_t *rows, size_t n, char *err, size_t errlen);
+
 /* The inputs of rows[n] (increasing, as a job lists them) of study st
  * into in[n * nparams] (nparams of st's model), run by run of consecutive
  * rows. TS_EINVAL with a message if a row is past the study's rows. */

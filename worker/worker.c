@@ -70,14 +70,13 @@ typedef struct {
     int64_t last_recv;     /* ms: last message from the broker */
     int64_t last_send;     /* ms: last message to the broker */
     int heard;             /* a message came on this connection */
-    /* buffers kept between jobs; they only grow */
+    /* one chunk's buffers (CHUNK_MAX rows), kept between jobs */
     size_t cap_rows, cap_in, cap_out, cap_gen;
-    double *gen;           /* n x nparams: the job's rows as generated */
-    double *in;            /* n x nparams, valid rows compacted */
-    double *out;           /* n x noutputs */
-    int *status;           /* n */
-    size_t *valid;         /* index of each compacted row in the job */
-    unsigned char *bad;    /* n: row failed check() */
+    double *gen;           /* c x nparams: the chunk's rows as generated */
+    double *in;            /* c x nparams, valid rows compacted */
+    double *out;           /* c x noutputs */
+    int *status;           /* c */
+    unsigned char *bad;    /* c: row failed check() */
     wspecs *specs;         /* the specs the broker sent, parsed */
     uint64_t jobs, rows;
     size_t chunk;          /* rows per model_run_batch call, adapted by time */
@@ -140,47 +139,15 @@ static model_runner *s_runner(s_worker *w, const model_t *m)
     return r;
 }
 
-/* Fly n rows in time-sized chunks, heartbeating between them (and while
- * an external model works: the runner's tick). A row that fails gets its
- * reason in res at row idx[i] (idx NULL: row i) and status MODEL_FAILED.
- * Returns TS_OK or TS_ENOMEM. */
-static int s_fly_chunked(s_worker *w, const model_t *m, size_t n, const double *in,
-                         double *out, int *status, const size_t *idx, proto_rows *res)
+static void s_free_frame(void *data, void *hint)
 {
-    size_t np = m->nparams, no = m->noutputs;
-    double target = w->interval_ms / 8000.0; /* s of work per chunk */
-    model_tick tick = { s_tick, w, w->interval_ms / 4 };
-    model_runner *r = s_runner(w, m);
-    if (!r)
-        return TS_ENOMEM;
-    if (!w->reason && !(w->reason = malloc((size_t)CHUNK_MAX * MODEL_REASON_MAX)))
-        return TS_ENOMEM;
-    if (w->chunk < CHUNK_MIN || w->chunk > CHUNK_MAX)
-        w->chunk = 256;
-    for (size_t k = 0; k < n;) {
-        size_t c = n - k < w->chunk ? n - k : w->chunk;
-        double t0 = s_sec();
-        model_runner_fly(r, c, in + k * np, out + k * no, status + k, w->reason, &tick);
-        if (w->c->row_delay_us > 0)
-            s_throttle(w, c);
-        double dt = s_sec() - t0;
-        for (size_t i = 0; i < c; i++)
-            if (status[k + i] == MODEL_FAILED &&
-                proto_rows_set_failure(res, idx ? idx[k + i] : k + i, "failed",
-                                       w->reason + i * MODEL_REASON_MAX) != TS_OK)
-                return TS_ENOMEM;
-        k += c;
-        s_heartbeat_if_due(w);
-        if (c == w->chunk) {
-            double want = dt > 0 ? (double)c * target / dt : (double)CHUNK_MAX;
-            w->chunk = want < CHUNK_MIN ? CHUNK_MIN : want > CHUNK_MAX ? CHUNK_MAX : (size_t)want;
-        }
-    }
-    return TS_OK;
+    (void)hint;
+    free(data);
 }
 
-/* Send one encoded message (a result as its header and data frame); 0 or
- * -1 (the broker is not taking messages). */
+/* Send one encoded message (a result as its header and data frame; the
+ * data frame is handed to ZeroMQ as it is, not copied); 0 or -1 (the
+ * broker is not taking messages). */
 static int s_send(s_worker *w, const proto_msg *m)
 {
     char *buf = NULL;
@@ -193,9 +160,15 @@ static int s_send(s_worker *w, const proto_msg *m)
         return -1;
     }
     int more = m->type == PROTO_RESULT;
+    zmq_msg_t frame;
+    if (more && zmq_msg_init_data(&frame, data, dlen, s_free_frame, NULL) != 0) {
+        free(buf);
+        free(data);
+        return -1;
+    }
     for (int part = 0; part < 1 + more;) {
-        if (zmq_send(w->sock, part ? data : buf, part ? dlen : len,
-                     part == 0 && more ? ZMQ_SNDMORE : 0) >= 0) {
+        if ((part ? zmq_msg_send(&frame, w->sock, 0)
+                  : zmq_send(w->sock, buf, len, more ? ZMQ_SNDMORE : 0)) >= 0) {
             part++;
             continue;
         }
@@ -203,11 +176,11 @@ static int s_send(s_worker *w, const proto_msg *m)
             continue;
         LOG(w, WLOG_WARN, "sending %s failed: %s", proto_type_name(m->type), zmq_strerror(errno));
         free(buf);
-        free(data);
+        if (more)
+            zmq_msg_close(&frame); /* frees data */
         return -1;
     }
-    free(buf);
-    free(data);
+    free(buf); /* the data frame is ZeroMQ's now */
     w->last_send = s_ms();
     return 0;
 }
@@ -312,13 +285,10 @@ static int s_reserve(s_worker *w, size_t n, size_t nin, size_t nout)
         int *st = realloc(w->status, n * sizeof *st);
         if (st)
             w->status = st;
-        size_t *v = realloc(w->valid, n * sizeof *v);
-        if (v)
-            w->valid = v;
         unsigned char *b = realloc(w->bad, n);
         if (b)
             w->bad = b;
-        if (!st || !v || !b)
+        if (!st || !b)
             return TS_ENOMEM;
         w->cap_rows = n;
     }
@@ -368,21 +338,88 @@ static int s_set_status(proto_rows *r, size_t i, const model_t *m, int st)
     return proto_rows_set_failure(r, i, sname, reason);
 }
 
-/* Fly a job into res (a PROTO_RESULT already initialised): its rows
- * generated from the spec (wjob_inputs), each checked (model_check: a row
- * the design made invalid is recorded as invalid_input), flown.
- *
- * Fast path (the usual case): every row passes check(), and the generated
- * block is flown as it is, straight into the result's output block.
- * Otherwise the valid rows are compacted into the worker's buffers.
- * Returns TS_OK, TS_EINVAL (the job cannot be flown here: res->code and
- * res->message say why, for a reject) or TS_ENOMEM. */
+/* Fly chunk rows [k, k + c) of a job into res: inputs generated into
+ * w->gen (wjob_inputs), each row checked (model_check: a row the design
+ * made invalid is recorded as invalid_input with NaN outputs), flown with
+ * the runner. Fast path (the usual case): every row of the chunk passes
+ * check() and the generated block is flown as it is, straight into the
+ * result's output block; otherwise the valid rows are compacted into the
+ * worker's buffers and scattered back. Returns TS_OK, TS_EINVAL (the rows
+ * cannot be generated: err says why) or TS_ENOMEM. */
+static int s_fly_chunk(s_worker *w, const study_t *st, model_runner *r, const proto_msg *job,
+                       size_t k, size_t c, const model_tick *tick, proto_rows *res, char *err,
+                       size_t errlen)
+{
+    const model_t *m = study_model(st);
+    size_t np = m->nparams, no = m->noutputs, nvalid = 0;
+    double *out = res->out + k * no;
+    if (wjob_inputs(st, job->rows.row + k, c, w->gen, err, errlen) != TS_OK)
+        return TS_EINVAL;
+    for (size_t i = 0; i < c; i++) {
+        w->bad[i] = model_check(m, w->gen + i * np, NULL, 0) != TS_OK;
+        nvalid += !w->bad[i];
+    }
+    if (nvalid == c) {
+        model_runner_fly(r, c, w->gen, out, w->status, w->reason, tick);
+        if (w->c->row_delay_us > 0)
+            s_throttle(w, c);
+        for (size_t i = 0; i < c; i++) {
+            int s = w->status[i];
+            if (s == MODEL_FAILED &&
+                proto_rows_set_failure(res, k + i, "failed", w->reason + i * MODEL_REASON_MAX) != TS_OK)
+                return TS_ENOMEM;
+            if (s > 0 && s_set_status(res, k + i, m, s) != TS_OK)
+                return TS_ENOMEM;
+        }
+        return TS_OK;
+    }
+    nvalid = 0;
+    for (size_t i = 0; i < c; i++)
+        if (!w->bad[i])
+            memcpy(w->in + nvalid++ * np, w->gen + i * np, np * sizeof *w->in);
+    if (nvalid > 0)
+        model_runner_fly(r, nvalid, w->in, w->out, w->status, w->reason, tick);
+    if (w->c->row_delay_us > 0)
+        s_throttle(w, nvalid);
+    /* scatter back in job order; rows that failed check() get NaN outputs */
+    for (size_t i = 0, v = 0; i < c; i++) {
+        double *dst = out + i * no;
+        if (w->bad[i]) {
+            char msg[TS_ERRLEN];
+            model_check(m, w->gen + i * np, msg, sizeof msg);
+            for (size_t j = 0; j < no; j++)
+                dst[j] = NAN;
+            if (proto_rows_set_failure(res, k + i, "invalid_input", msg) != TS_OK)
+                return TS_ENOMEM;
+            continue;
+        }
+        memcpy(dst, w->out + v * no, no * sizeof *dst);
+        int s = w->status[v];
+        if (s == MODEL_FAILED &&
+            proto_rows_set_failure(res, k + i, "failed", w->reason + v * MODEL_REASON_MAX) != TS_OK)
+            return TS_ENOMEM;
+        if (s > 0 && s_set_status(res, k + i, m, s) != TS_OK)
+            return TS_ENOMEM;
+        v++;
+    }
+    return TS_OK;
+}
+
+/* Fly a job into res (a PROTO_RESULT already initialised), chunk by
+ * chunk (s_fly_chunk: generate, check, fly; the chunk's rows stay in the
+ * cache from their generation to their flight). The chunk is sized by
+ * time, not rows (about an eighth of the heartbeat interval of work, from
+ * the last chunk's speed, between CHUNK_MIN and CHUNK_MAX rows), with a
+ * heartbeat between chunks and the runner's tick while an external model
+ * works, so that a slow model or a loaded machine does not starve the
+ * heartbeats. Returns TS_OK, TS_EINVAL (the job cannot be flown here:
+ * res->code and res->message say why, for a reject) or TS_ENOMEM. */
 static int s_fly(s_worker *w, const proto_msg *job, proto_msg *res)
 {
     const proto_rows *jr = &job->rows;
     study_t *st = NULL;
     char err[TS_ERRLEN];
-    size_t n = jr->n, np, no, nvalid = 0;
+    size_t n = jr->n, no;
 
     res->study = job->study;
     res->job = job->job;
@@ -392,16 +429,13 @@ static int s_fly(s_worker *w, const proto_msg *job, proto_msg *res)
                    sizeof res->message) != TS_OK)
         return TS_EINVAL;
     const model_t *m = study_model(st);
-    np = m->nparams;
     no = m->noutputs;
-    if (s_reserve(w, n, np, no) != TS_OK)
+    if (wjob_rows_ok(st, jr->row, n, err, sizeof err) != TS_OK)
+        goto bad_rows;
+    model_runner *r = s_runner(w, m);
+    if (!r || s_reserve(w, CHUNK_MAX, m->nparams, no) != TS_OK ||
+        (!w->reason && !(w->reason = malloc((size_t)CHUNK_MAX * MODEL_REASON_MAX))))
         return TS_ENOMEM; /* no result: the lease runs out and the rows are re-queued */
-    if (wjob_inputs(st, jr->row, n, w->gen, err, sizeof err) != TS_OK) {
-        snprintf(res->code, sizeof res->code, "bad_rows");
-        snprintf(res->message, sizeof res->message, "job %llu of study %llu: %.400s",
-                 (unsigned long long)job->job, (unsigned long long)job->study, err);
-        return TS_EINVAL;
-    }
     if (proto_rows_alloc(&res->rows, n, 0, no, 0) != TS_OK)
         return TS_ENOMEM;
     for (size_t j = 0; j < no; j++)
@@ -409,50 +443,35 @@ static int s_fly(s_worker *w, const proto_msg *job, proto_msg *res)
             return TS_ENOMEM;
     memcpy(res->rows.row, jr->row, n * sizeof *jr->row);
 
-    int all_valid = 1;
-    for (size_t i = 0; all_valid && i < n; i++)
-        all_valid = model_check(m, w->gen + i * np, NULL, 0) == TS_OK;
-
-    if (all_valid) {
-        if (s_fly_chunked(w, m, n, w->gen, res->rows.out, w->status, NULL, &res->rows) != TS_OK)
-            return TS_ENOMEM;
-        for (size_t i = 0; i < n; i++)
-            if (w->status[i] > 0 && s_set_status(&res->rows, i, m, w->status[i]) != TS_OK)
-                return TS_ENOMEM;
-        w->jobs++;
-        w->rows += n;
-        return TS_OK;
-    }
-
-    for (size_t i = 0; i < n; i++) {
-        w->bad[i] = model_check(m, w->gen + i * np, NULL, 0) != TS_OK;
-        if (!w->bad[i]) {
-            memcpy(w->in + nvalid * np, w->gen + i * np, np * sizeof *w->in);
-            w->valid[nvalid++] = i;
+    double target = w->interval_ms / 8000.0; /* s of work per chunk */
+    model_tick tick = { s_tick, w, w->interval_ms / 4 };
+    if (w->chunk < CHUNK_MIN || w->chunk > CHUNK_MAX)
+        w->chunk = 256;
+    for (size_t k = 0; k < n;) {
+        size_t c = n - k < w->chunk ? n - k : w->chunk;
+        double t0 = s_sec();
+        int rc = s_fly_chunk(w, st, r, job, k, c, &tick, &res->rows, err, sizeof err);
+        if (rc == TS_EINVAL)
+            goto bad_rows;
+        if (rc != TS_OK)
+            return rc;
+        double dt = s_sec() - t0;
+        k += c;
+        s_heartbeat_if_due(w);
+        if (c == w->chunk) {
+            double want = dt > 0 ? (double)c * target / dt : (double)CHUNK_MAX;
+            w->chunk = want < CHUNK_MIN ? CHUNK_MIN : want > CHUNK_MAX ? CHUNK_MAX : (size_t)want;
         }
-    }
-    if (s_fly_chunked(w, m, nvalid, w->in, w->out, w->status, w->valid, &res->rows) != TS_OK)
-        return TS_ENOMEM;
-    /* scatter back in job order; rows that failed check() get NaN outputs */
-    for (size_t i = 0, k = 0; i < n; i++) {
-        double *dst = res->rows.out + i * no;
-        if (w->bad[i]) {
-            char msg[TS_ERRLEN];
-            model_check(m, w->gen + i * np, msg, sizeof msg);
-            for (size_t j = 0; j < no; j++)
-                dst[j] = NAN;
-            if (proto_rows_set_failure(&res->rows, i, "invalid_input", msg) != TS_OK)
-                return TS_ENOMEM;
-            continue;
-        }
-        memcpy(dst, w->out + k * no, no * sizeof *dst);
-        if (w->status[k] > 0 && s_set_status(&res->rows, i, m, w->status[k]) != TS_OK)
-            return TS_ENOMEM;
-        k++;
     }
     w->jobs++;
     w->rows += n;
     return TS_OK;
+
+bad_rows:
+    snprintf(res->code, sizeof res->code, "bad_rows");
+    snprintf(res->message, sizeof res->message, "job %llu of study %llu: %.400s",
+             (unsigned long long)job->job, (unsigned long long)job->study, err);
+    return TS_EINVAL;
 }
 
 static void s_handle_job(s_worker *w, const proto_msg *job)
@@ -663,7 +682,6 @@ int worker_child_run(const worker_conf *c, int slot)
     free(w.in);
     free(w.out);
     free(w.status);
-    free(w.valid);
     free(w.bad);
     return 0;
 }
