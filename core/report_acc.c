@@ -45,6 +45,7 @@
 #define RACC_NB 4096u        /* histogram buckets */
 #define RACC_CAP 65536u      /* values gathered for one rank at most */
 #define RACC_PASS_ROWS 16384 /* rows read per call in a pass */
+#define RACC_SPARE 8         /* finished open blocks kept for reuse */
 
 typedef struct rblock {      /* a block arriving in pieces */
     uint64_t b;              /* block number */
@@ -74,6 +75,8 @@ struct report_acc {
     report_part *total;      /* blocks below frontier */
     report_part **part;      /* finished blocks at or above frontier */
     rblock *open;
+    rblock *spare;           /* finished blocks' memory, for the next ones */
+    unsigned nspare;
     rhist *hist;             /* per response (sampled kinds), else NULL */
     report_design *des;      /* design kinds: what their tables need, else NULL */
     int finished, broken;
@@ -97,7 +100,8 @@ static report_part *s_part_new(const report_acc *a)
     return p;
 }
 
-static void s_part_add(const report_acc *a, report_part *p, const double *out, int status)
+static inline void s_part_add(const report_acc *a, report_part *p, const double *out,
+                              int status)
 {
     size_t st = (status >= 0 && (size_t)status < a->m->nstatuses) ? (size_t)status
                                                                     : a->m->nstatuses;
@@ -125,11 +129,9 @@ static void s_part_merge(const report_acc *a, report_part *p, const report_part 
 
 /* ---- histograms ------------------------------------------------------- */
 
-static void s_hist_add(rhist *h, double x)
+/* A key outside [minkey, maxkey] (or the first): widen the histogram. */
+static void s_hist_widen(rhist *h, uint64_t k)
 {
-    if (!isfinite(x))
-        return;
-    uint64_t k = select_key(x);
     if (h->n == 0) {
         h->minkey = h->maxkey = h->base = k;
         h->shift = 0;
@@ -162,6 +164,21 @@ static void s_hist_add(rhist *h, double x)
     }
     h->count[(k >> h->shift) - h->base]++;
     h->n++;
+}
+
+/* Count x; a key within the keys seen so far (nearly every one once a few
+ * hundred rows are in) is one increment. */
+static inline void s_hist_add(rhist *h, double x)
+{
+    if (!isfinite(x))
+        return;
+    uint64_t k = select_key(x);
+    if (h->n && k >= h->minkey && k <= h->maxkey) {
+        h->count[(k >> h->shift) - h->base]++;
+        h->n++;
+        return;
+    }
+    s_hist_widen(h, k);
 }
 
 /* ---- the accumulator -------------------------------------------------- */
@@ -246,6 +263,10 @@ void report_acc_destroy(report_acc **ap)
         n = o->next;
         s_block_free(o);
     }
+    for (rblock *o = a->spare, *n; o; o = n) {
+        n = o->next;
+        s_block_free(o);
+    }
     for (size_t i = 0; a->hist && i < a->nresp; i++)
         free(a->hist[i].count);
     free(a->hist);
@@ -289,7 +310,18 @@ static rblock *s_open(report_acc *a, uint64_t b)
     for (rblock *o = a->open; o; o = o->next)
         if (o->b == b)
             return o;
-    rblock *o = calloc(1, sizeof *o);
+    rblock *o = a->spare;
+    if (o) { /* a finished block's memory: no fresh pages to fault in */
+        a->spare = o->next;
+        a->nspare--;
+        memset(o->have, 0, RACC_BLOCK);
+        o->filled = 0;
+        o->b = b;
+        o->next = a->open;
+        a->open = o;
+        return o;
+    }
+    o = calloc(1, sizeof *o);
     if (!o)
         return NULL;
     o->b = b;
@@ -314,6 +346,19 @@ static void s_unlink(report_acc *a, rblock *o)
         }
 }
 
+/* An open block is done with: unlink it and keep its memory for the next. */
+static void s_retire(report_acc *a, rblock *o)
+{
+    s_unlink(a, o);
+    if (a->nspare >= RACC_SPARE) {
+        s_block_free(o);
+        return;
+    }
+    o->next = a->spare;
+    a->spare = o;
+    a->nspare++;
+}
+
 static void s_hist_row(report_acc *a, const double *out, int status)
 {
     if (!a->hist || status < 0)
@@ -321,6 +366,24 @@ static void s_hist_row(report_acc *a, const double *out, int status)
     for (size_t i = 0; i < a->nresp; i++)
         if (a->ridx[i] >= 0)
             s_hist_add(&a->hist[i], out[a->ridx[i]]);
+}
+
+/* n rows out[r * nout] with statuses st (NULL: all 0) into the histograms,
+ * a response at a time (each histogram sees its values in row order, as
+ * s_hist_row would give them). */
+static void s_hist_rows(report_acc *a, const double *out, size_t nout, const int *st, size_t n)
+{
+    if (!a->hist)
+        return;
+    for (size_t i = 0; i < a->nresp; i++) {
+        if (a->ridx[i] < 0)
+            continue;
+        rhist *h = &a->hist[i];
+        const double *v = out + a->ridx[i];
+        for (size_t r = 0; r < n; r++)
+            if (!st || st[r] >= 0)
+                s_hist_add(h, v[r * nout]);
+    }
 }
 
 int report_acc_add_rows(report_acc *a, uint64_t first, size_t n, const double *out, size_t nout,
@@ -350,13 +413,12 @@ int report_acc_add_rows(report_acc *a, uint64_t first, size_t n, const double *o
             report_part *p = s_part_new(a);
             if (!p)
                 return a->broken = 1, TS_ENOMEM;
-            for (size_t r = 0; r < span; r++) {
-                int st = status ? status[i + r] : 0;
-                const double *y = out + (i + r) * nout;
-                if (st >= 0)
-                    s_part_add(a, p, y, st);
-                s_hist_row(a, y, st);
-            }
+            const double *y = out + i * nout;
+            const int *st = status ? status + i : NULL;
+            for (size_t r = 0; r < span; r++)
+                if (!st || st[r] >= 0)
+                    s_part_add(a, p, y + r * nout, st ? st[r] : 0);
+            s_hist_rows(a, y, nout, st, span);
             a->rows_in += span;
             a->part[b] = p;
             s_advance(a);
@@ -382,8 +444,7 @@ int report_acc_add_rows(report_acc *a, uint64_t first, size_t n, const double *o
             report_part *p = s_block_part(a, o);
             if (!p)
                 return a->broken = 1, TS_ENOMEM;
-            s_unlink(a, o);
-            s_block_free(o);
+            s_retire(a, o);
             a->part[b] = p;
             s_advance(a);
         }
@@ -423,8 +484,7 @@ static int s_finish(report_acc *a)
                 continue;
             if (!(p = s_block_part(a, o)))
                 return a->broken = 1, TS_ENOMEM;
-            s_unlink(a, o);
-            s_block_free(o);
+            s_retire(a, o);
         }
         s_part_merge(a, a->total, p);
         free(p);

@@ -20,28 +20,6 @@ void stats_acc_init(stats_acc *a)
     a->max = -INFINITY;
 }
 
-void stats_acc_add(stats_acc *a, double x)
-{
-    double d;
-
-    if (!isfinite(x)) {
-        a->nonfinite += 1;
-        return;
-    }
-    if (a->n == 0) {
-        a->min = INFINITY;
-        a->max = -INFINITY;
-    }
-    a->n += 1;
-    d = x - a->mean;
-    a->mean += d / a->n;
-    a->m2 += d * (x - a->mean);
-    if (x < a->min)
-        a->min = x;
-    if (x > a->max)
-        a->max = x;
-}
-
 void stats_acc_add_array(stats_acc *a, const double *x, size_t n)
 {
     for (size_t i = 0; i < n; i++)
@@ -203,6 +181,8 @@ void stats_foot_init(stats_foot *f, double target_lat_deg, double target_lon_deg
     memset(f, 0, sizeof *f);
     f->target_lat = target_lat_deg;
     f->target_lon = target_lon_deg;
+    /* the first product of stats_foot_add's x, rounded as there */
+    f->east_km = STATS_R0_M / 1000.0 * cos(target_lat_deg * (M_PI / 180.0));
     stats_acc_init(&f->miss);
 }
 
@@ -213,7 +193,7 @@ void stats_foot_add(stats_foot *f, double lat_deg, double lon_deg)
 
     if (!isfinite(lat_deg) || !isfinite(lon_deg))
         return;
-    x = km * cos(f->target_lat * rad) * (lon_deg - f->target_lon) * rad;
+    x = f->east_km * (lon_deg - f->target_lon) * rad; /* km cos(lat0) dlon, left to right */
     y = km * (lat_deg - f->target_lat) * rad;
     f->n += 1;
     dx = x - f->mx;

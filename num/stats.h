@@ -15,6 +15,7 @@
 #ifndef TS_STATS_H
 #define TS_STATS_H
 
+#include <math.h>
 #include <stddef.h>
 #include <cjson/cJSON.h>
 
@@ -29,8 +30,31 @@ typedef struct {
 
 void stats_acc_init(stats_acc *a);
 /* Add one value. NaN and infinities are not added; they are counted in
- * a->nonfinite so the caller can report them. Can't fail. */
-void stats_acc_add(stats_acc *a, double x);
+ * a->nonfinite so the caller can report them. Can't fail. Inline: the
+ * broker calls it several times per result row (the same operations, in
+ * the same order, wherever it is compiled; the build does not contract
+ * them into fused multiply-adds). */
+static inline void stats_acc_add(stats_acc *a, double x)
+{
+    double d;
+
+    if (!isfinite(x)) {
+        a->nonfinite += 1;
+        return;
+    }
+    if (a->n == 0) {
+        a->min = INFINITY;
+        a->max = -INFINITY;
+    }
+    a->n += 1;
+    d = x - a->mean;
+    a->mean += d / a->n;
+    a->m2 += d * (x - a->mean);
+    if (x < a->min)
+        a->min = x;
+    if (x > a->max)
+        a->max = x;
+}
 /* Add n values x[0..n). */
 void stats_acc_add_array(stats_acc *a, const double *x, size_t n);
 /* a += b (the statistics of the union of both streams). Can't fail. */
@@ -88,8 +112,10 @@ typedef struct {
     double mx, my;                 /* mean east, north (km) */
     double cxx, cyy, cxy;          /* co-moments sum dx^2, dy^2, dx dy */
     stats_acc miss;                /* distance from the target (km) */
+    double east_km;                /* R0 (km) cos(target_lat): set by stats_foot_init */
 } stats_foot;
 
+/* Set the target (and the east scale, computed once, not per point). */
 void stats_foot_init(stats_foot *f, double target_lat_deg, double target_lon_deg);
 /* Add one landing point (degrees); non-finite points are ignored. */
 void stats_foot_add(stats_foot *f, double lat_deg, double lon_deg);

@@ -6,6 +6,7 @@
 #include <cmocka.h>
 
 #include <math.h>
+#include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
 #include <gsl/gsl_cdf.h>
@@ -241,6 +242,48 @@ static void footprint_in_km_with_ellipse(void **state)
     assert_non_null(strstr(err, "at least 2"));
 }
 
+/* The footprint's east scale is computed once per target, not per point:
+ * the same bits as the per-point formula km cos(lat0 rad) dlon rad, left
+ * to right, then Welford's updates and hypot, point by point. */
+static void footprint_bits_equal_the_per_point_formula(void **state)
+{
+    const double rad = M_PI / 180.0, km = STATS_R0_M / 1000.0;
+    const double tlat = 33.6, tlon = -106.65;
+    double n = 0, mx = 0, my = 0, cxx = 0, cyy = 0, cxy = 0;
+    stats_acc miss;
+    stats_foot f;
+    uint64_t u = 88172645463325252ULL;
+    (void)state;
+    stats_acc_init(&miss);
+    stats_foot_init(&f, tlat, tlon);
+    for (int i = 0; i < 20000; i++) {
+        double r[2];
+        for (int k = 0; k < 2; k++) { /* xorshift64: points about the target */
+            u ^= u << 13, u ^= u >> 7, u ^= u << 17;
+            r[k] = (double)(u >> 11) / 9007199254740992.0 - 0.5;
+        }
+        double lat = tlat + 0.3 * r[0], lon = tlon + 0.5 * r[1];
+        double x = km * cos(tlat * rad) * (lon - tlon) * rad, y = km * (lat - tlat) * rad;
+        n += 1;
+        double dx = x - mx, dy = y - my;
+        mx += dx / n;
+        my += dy / n;
+        cxx += dx * (x - mx);
+        cyy += dy * (y - my);
+        cxy += dx * (y - my);
+        stats_acc_add(&miss, hypot(x, y));
+        stats_foot_add(&f, lat, lon);
+    }
+    assert_memory_equal(&f.n, &n, sizeof n);
+    assert_memory_equal(&f.mx, &mx, sizeof mx);
+    assert_memory_equal(&f.my, &my, sizeof my);
+    assert_memory_equal(&f.cxx, &cxx, sizeof cxx);
+    assert_memory_equal(&f.cyy, &cyy, sizeof cyy);
+    assert_memory_equal(&f.cxy, &cxy, sizeof cxy);
+    assert_memory_equal(&f.miss.mean, &miss.mean, sizeof miss.mean);
+    assert_memory_equal(&f.miss.m2, &miss.m2, sizeof miss.m2);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -251,6 +294,7 @@ int main(void)
         cmocka_unit_test(clopper_pearson_known_values),
         cmocka_unit_test(reliability_of_1109_clean_landings),
         cmocka_unit_test(footprint_in_km_with_ellipse),
+        cmocka_unit_test(footprint_bits_equal_the_per_point_formula),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
