@@ -280,279 +280,264 @@ static int s_forge(void *ctx, const char *ep, uint64_t study, size_t rows, int r
     return 0;
 }
 
+/* ---- the worker-like modes ---------------------------------------------- */
+
+/* What a worker-like mode does with a disconnect from the broker. */
+typedef enum {
+    BYE_STOP,  /* print "disconnect: ..." and stop */
+    BYE_READY, /* print it and say ready again, as a restarted worker would */
+    BYE_QUIET, /* say ready again without a word */
+    BYE_IGNORE
+} bye_rule;
+
+/* The loop the worker-like modes share: say ready with capacity `ready`,
+ * heartbeat every hb seconds, wait for messages 100 ms at a time and hand
+ * each job to on_job (which must not clear it), until `seconds` have passed
+ * since the last job (or, with from_start, since the start) or a disconnect
+ * stops it. Returns the jobs received. */
+typedef void (*job_fn)(void *ud, void *s, proto_msg *job);
+static int s_serve(void *s, uint32_t ready, double hb, double seconds, int from_start,
+                   bye_rule bye, job_fn on_job, void *ud)
+{
+    s_ready(s, ready);
+    double last_job = s_now(), last_hb = s_now();
+    int jobs = 0;
+    while (s_now() - last_job < seconds) {
+        proto_msg m;
+        if (s_now() - last_hb > hb) {
+            s_simple(s, PROTO_HEARTBEAT);
+            last_hb = s_now();
+        }
+        if (!s_recv(s, 100, &m))
+            continue;
+        int stop = 0;
+        if (m.type == PROTO_DISCONNECT && bye != BYE_IGNORE) {
+            if (bye != BYE_QUIET)
+                printf("disconnect: %s\n", m.message);
+            if (bye == BYE_STOP)
+                stop = 1;
+            else
+                s_ready(s, ready);
+        } else if (m.type == PROTO_JOB) {
+            jobs++;
+            if (!from_start)
+                last_job = s_now();
+            if (on_job)
+                on_job(ud, s, &m);
+        }
+        proto_msg_clear(&m);
+        if (stop)
+            break;
+    }
+    return jobs;
+}
+
+/* An honest result for a job, flown as tsimoa-worker does. */
+static void s_answer(void *s, const proto_msg *job)
+{
+    const model_t *md = NULL;
+    double *out;
+    int *status;
+    s_fly(job, &md, &out, &status);
+    s_result(s, job->job, job->study, md, job->rows.row, job->rows.n, out, status);
+    free(out);
+    free(status);
+}
+
+/* A result with one row the job does not have: the one after its last. */
+static void s_result_extra_row(void *s, const proto_msg *job, const model_t *md,
+                               const double *out)
+{
+    size_t n = job->rows.n, no = md->noutputs;
+    uint64_t *more = malloc((n + 1) * sizeof *more);
+    double *o2 = calloc((n + 1) * no, sizeof *o2);
+    if (!more || !o2)
+        exit(2);
+    memcpy(more, job->rows.row, n * sizeof *more);
+    more[n] = job->rows.row[n - 1] + 1;
+    memcpy(o2, out, n * no * sizeof *o2);
+    s_result(s, job->job, job->study, md, more, n + 1, o2, NULL);
+    free(more);
+    free(o2);
+}
+
+/* A result for a job whose data frame is patched after encoding, past the
+ * encoder's checks: `len` bytes of `bytes` written at `off` (a negative
+ * off counts from the frame's end). With fail_first, the first row is a
+ * failed "timeout" row. */
+static void s_result_patched(void *s, const proto_msg *job, const model_t *md, const double *out,
+                             int fail_first, long off, const void *bytes, size_t len)
+{
+    size_t n = job->rows.n, no = md->noutputs;
+    proto_msg r;
+    proto_msg_init(&r, PROTO_RESULT);
+    r.job = job->job;
+    r.study = job->study;
+    if (proto_rows_alloc(&r.rows, n, 0, no, 0))
+        exit(2);
+    for (size_t j = 0; j < no; j++)
+        proto_rows_set_out_name(&r.rows, j, md->outputs[j].name);
+    memcpy(r.rows.row, job->rows.row, n * sizeof *r.rows.row);
+    memcpy(r.rows.out, out, n * no * sizeof *out);
+    if (fail_first)
+        proto_rows_set_failure(&r.rows, 0, "timeout", "rogue");
+    char *hb;
+    void *data;
+    size_t hl, dl;
+    char err[TS_ERRLEN];
+    if (proto_encode_msg(&r, &hb, &hl, &data, &dl, err, sizeof err))
+        exit(2);
+    size_t at = off < 0 ? dl - (size_t)-off : (size_t)off;
+    if (at + len > dl)
+        exit(2);
+    memcpy((unsigned char *)data + at, bytes, len);
+    zmq_send(s, hb, hl, ZMQ_SNDMORE);
+    zmq_send(s, data, dl, 0);
+    free(hb);
+    free(data);
+    proto_msg_clear(&r);
+}
+
+/* Say goodbye, as a worker that stops does: the broker forgets this peer at
+ * once instead of offering the next study's jobs to it. */
+static int s_goodbye(void *s, int jobs)
+{
+    printf("jobs %d\n", jobs);
+    s_simple(s, PROTO_DISCONNECT);
+    zmq_close(s);
+    return 0;
+}
+
 /* liar (lies = 1) and nan (lies = 2): see the header. */
+typedef struct {
+    int lies, first;
+} liar;
+
+static void s_liar_job(void *ud, void *s, proto_msg *m)
+{
+    liar *l = ud;
+    const model_t *md = NULL;
+    double *out;
+    int *status;
+    s_fly(m, &md, &out, &status);
+    size_t n = m->rows.n;
+    if (l->first && l->lies == 1) {
+        s_result_extra_row(s, m, md, out);
+        /* the right rows under another study's id */
+        s_result(s, m->job, m->study + 1, md, m->rows.row, n, out, status);
+        /* a job it was never given */
+        s_result(s, m->job + 1000, m->study, md, m->rows.row, n, out, status);
+        printf("lied 3 times about job %" PRIu64 "\n", m->job);
+    }
+    if (l->lies == 2) { /* every job: rows of a re-queued job may come in several */
+        for (size_t i = 0; i < n; i++)
+            if (status[i] == 0)
+                out[i * md->noutputs] = NAN;
+        printf("sent NaN outputs for job %" PRIu64 " (%zu rows)\n", m->job, n);
+    }
+    l->first = 0;
+    s_result(s, m->job, m->study, md, m->rows.row, n, out, status);
+    free(out);
+    free(status);
+}
+
 static int s_worker(void *ctx, const char *ep, double seconds, int lies)
 {
     void *s = s_dealer(ctx, ep);
-    s_ready(s, 1);
-    double last_job = s_now(), last_hb = s_now();
-    int first = 1, jobs = 0;
-    while (s_now() - last_job < seconds) {
-        proto_msg m;
-        if (s_now() - last_hb > 0.5) {
-            s_simple(s, PROTO_HEARTBEAT);
-            last_hb = s_now();
-        }
-        if (!s_recv(s, 100, &m))
-            continue;
-        if (m.type == PROTO_DISCONNECT) {
-            printf("disconnect: %s\n", m.message);
-            proto_msg_clear(&m);
-            break;
-        }
-        if (m.type != PROTO_JOB) {
-            proto_msg_clear(&m);
-            continue;
-        }
-        jobs++;
-        last_job = s_now();
-        const model_t *md = NULL;
-        double *out;
-        int *status;
-        s_fly(&m, &md, &out, &status);
-        size_t n = m.rows.n;
-        if (first && lies == 1) {
-            /* a row the job does not have: the one after its last */
-            uint64_t *more = malloc((n + 1) * sizeof *more);
-            double *o2 = calloc((n + 1) * md->noutputs, sizeof *o2);
-            memcpy(more, m.rows.row, n * sizeof *more);
-            more[n] = m.rows.row[n - 1] + 1;
-            memcpy(o2, out, n * md->noutputs * sizeof *o2);
-            s_result(s, m.job, m.study, md, more, n + 1, o2, NULL);
-            free(more);
-            free(o2);
-            /* the right rows under another study's id */
-            s_result(s, m.job, m.study + 1, md, m.rows.row, n, out, status);
-            /* a job it was never given */
-            s_result(s, m.job + 1000, m.study, md, m.rows.row, n, out, status);
-            printf("lied 3 times about job %" PRIu64 "\n", m.job);
-        }
-        if (lies == 2) { /* every job: rows of a re-queued job may come in several */
-            for (size_t i = 0; i < n; i++)
-                if (status[i] == 0)
-                    out[i * md->noutputs] = NAN;
-            printf("sent NaN outputs for job %" PRIu64 " (%zu rows)\n", m.job, n);
-        }
-        first = 0;
-        s_result(s, m.job, m.study, md, m.rows.row, n, out, status);
-        free(out);
-        free(status);
-        proto_msg_clear(&m);
-    }
-    printf("jobs %d\n", jobs);
-    /* say goodbye, as a worker that stops does: the broker forgets this
-     * peer at once instead of offering the next study's jobs to it */
-    s_simple(s, PROTO_DISCONNECT);
-    zmq_close(s);
-    return 0;
+    liar l = {lies, 1};
+    return s_goodbye(s, s_serve(s, 1, 0.5, seconds, 0, BYE_STOP, s_liar_job, &l));
 }
 
 /* frames: see the header. */
+static const char *const s_violation[] = {
+    "a result without its data frame", "a result with two data frames",
+    "a data frame 8 bytes short", "a data frame 8 bytes long", "an infinite output",
+    "a status byte naming no status", "a row outside the lease",
+    "a reject for a job it was never given", "unknown_spec for a job sent without its spec"};
+#define NVIOLATIONS ((int)(sizeof s_violation / sizeof *s_violation))
+
+typedef struct {
+    int v, wait_spec;
+} framer;
+
+static void s_frames_job(void *ud, void *s, proto_msg *m)
+{
+    framer *f = ud;
+    if (f->wait_spec) {
+        printf("spec %s with job %" PRIu64 "\n", m->spec_text ? "sent again" : "NOT sent", m->job);
+        f->wait_spec = 0;
+    }
+    if (f->v == 8 && m->spec_text) {
+        /* keep it (as a worker would), then say it is gone at the next job */
+        s_answer(s, m);
+        return;
+    }
+    if (f->v < NVIOLATIONS)
+        printf("violation %d: %s\n", f->v, s_violation[f->v]);
+    if (f->v == 8) {
+        s_reject(s, m, m->job, "unknown_spec", "rogue: forgot the spec");
+        f->wait_spec = 1;
+        f->v++;
+        return;
+    }
+    const model_t *md = NULL;
+    double *out;
+    int *status;
+    s_fly(m, &md, &out, &status);
+    size_t n = m->rows.n;
+    const double inf = INFINITY;
+    const unsigned char two = 2;
+    int honest = 1;
+    switch (f->v < NVIOLATIONS ? f->v : -1) {
+    case 0: s_result_as(s, m->job, m->study, md, m->rows.row, n, out, status, 0, 0); honest = 0; break;
+    case 1: s_result_as(s, m->job, m->study, md, m->rows.row, n, out, status, 0, 2); honest = 0; break;
+    case 2: s_result_as(s, m->job, m->study, md, m->rows.row, n, out, status, -8, 1); honest = 0; break;
+    case 3: s_result_as(s, m->job, m->study, md, m->rows.row, n, out, status, 8, 1); honest = 0; break;
+    case 4: /* the bytes of +Inf as the first output */
+        s_result_patched(s, m, md, out, 0, 0, &inf, sizeof inf);
+        honest = 0;
+        break;
+    case 5: /* one failed row, its status byte naming status 2 of 1 */
+        s_result_patched(s, m, md, out, 1, (long)(n * md->noutputs * 8), &two, 1);
+        honest = 0;
+        break;
+    case 6: s_result_extra_row(s, m, md, out); break;
+    case 7: s_reject(s, m, m->job + 1000, "bad_spec", "rogue: a job it was never given"); break;
+    default: break;
+    }
+    if (honest)
+        s_result(s, m->job, m->study, md, m->rows.row, n, out, status);
+    f->v++;
+    free(out);
+    free(status);
+}
+
 static int s_frames(void *ctx, const char *ep, double seconds)
 {
-    static const char *const what[] = {
-        "a result without its data frame", "a result with two data frames",
-        "a data frame 8 bytes short", "a data frame 8 bytes long", "an infinite output",
-        "a status byte naming no status", "a row outside the lease",
-        "a reject for a job it was never given", "unknown_spec for a job sent without its spec"};
-    const int nv = (int)(sizeof what / sizeof *what);
     void *s = s_dealer(ctx, ep);
-    s_ready(s, 1);
-    double last_job = s_now(), last_hb = s_now();
-    int v = 0, jobs = 0, wait_spec = 0;
-    while (s_now() - last_job < seconds) {
-        proto_msg m;
-        if (s_now() - last_hb > 0.3) {
-            s_simple(s, PROTO_HEARTBEAT);
-            last_hb = s_now();
-        }
-        if (!s_recv(s, 100, &m))
-            continue;
-        if (m.type == PROTO_DISCONNECT) {
-            printf("disconnect: %s\n", m.message);
-            s_ready(s, 1); /* as a restarted worker would */
-            proto_msg_clear(&m);
-            continue;
-        }
-        if (m.type != PROTO_JOB) {
-            proto_msg_clear(&m);
-            continue;
-        }
-        jobs++;
-        last_job = s_now();
-        if (wait_spec) {
-            printf("spec %s with job %" PRIu64 "\n", m.spec_text ? "sent again" : "NOT sent",
-                   m.job);
-            wait_spec = 0;
-        }
-        if (v == 8 && m.spec_text) {
-            /* keep it (as a worker would), then say it is gone at the next job */
-            const model_t *md = NULL;
-            double *out;
-            int *status;
-            s_fly(&m, &md, &out, &status);
-            s_result(s, m.job, m.study, md, m.rows.row, m.rows.n, out, status);
-            free(out);
-            free(status);
-            proto_msg_clear(&m);
-            continue;
-        }
-        if (v < nv)
-            printf("violation %d: %s\n", v, what[v]);
-        if (v == 8) {
-            s_reject(s, &m, m.job, "unknown_spec", "rogue: forgot the spec");
-            wait_spec = 1;
-            v++;
-            proto_msg_clear(&m);
-            continue;
-        }
-        const model_t *md = NULL;
-        double *out;
-        int *status;
-        s_fly(&m, &md, &out, &status);
-        size_t n = m.rows.n, no = md->noutputs;
-        int honest = 1;
-        switch (v < nv ? v : -1) {
-        case 0: s_result_as(s, m.job, m.study, md, m.rows.row, n, out, status, 0, 0); honest = 0; break;
-        case 1: s_result_as(s, m.job, m.study, md, m.rows.row, n, out, status, 0, 2); honest = 0; break;
-        case 2: s_result_as(s, m.job, m.study, md, m.rows.row, n, out, status, -8, 1); honest = 0; break;
-        case 3: s_result_as(s, m.job, m.study, md, m.rows.row, n, out, status, 8, 1); honest = 0; break;
-        case 4: {
-            /* past the encoder's check: the bytes of +Inf written in the frame */
-            proto_msg r;
-            proto_msg_init(&r, PROTO_RESULT);
-            r.job = m.job;
-            r.study = m.study;
-            if (proto_rows_alloc(&r.rows, n, 0, no, 0))
-                exit(2);
-            for (size_t j = 0; j < no; j++)
-                proto_rows_set_out_name(&r.rows, j, md->outputs[j].name);
-            memcpy(r.rows.row, m.rows.row, n * sizeof *r.rows.row);
-            memcpy(r.rows.out, out, n * no * sizeof *out);
-            char *hb;
-            void *data;
-            size_t hl, dl;
-            char err[TS_ERRLEN];
-            if (proto_encode_msg(&r, &hb, &hl, &data, &dl, err, sizeof err))
-                exit(2);
-            double inf = INFINITY;
-            memcpy(data, &inf, sizeof inf);
-            zmq_send(s, hb, hl, ZMQ_SNDMORE);
-            zmq_send(s, data, dl, 0);
-            free(hb);
-            free(data);
-            proto_msg_clear(&r);
-            honest = 0;
-            break;
-        }
-        case 5: {
-            /* one failed row, its status byte naming status 2 of 1 */
-            proto_msg r;
-            proto_msg_init(&r, PROTO_RESULT);
-            r.job = m.job;
-            r.study = m.study;
-            if (proto_rows_alloc(&r.rows, n, 0, no, 0))
-                exit(2);
-            for (size_t j = 0; j < no; j++)
-                proto_rows_set_out_name(&r.rows, j, md->outputs[j].name);
-            memcpy(r.rows.row, m.rows.row, n * sizeof *r.rows.row);
-            memcpy(r.rows.out, out, n * no * sizeof *out);
-            proto_rows_set_failure(&r.rows, 0, "timeout", "rogue");
-            char *hb;
-            void *data;
-            size_t hl, dl;
-            char err[TS_ERRLEN];
-            if (proto_encode_msg(&r, &hb, &hl, &data, &dl, err, sizeof err))
-                exit(2);
-            ((unsigned char *)data)[n * no * 8] = 2;
-            zmq_send(s, hb, hl, ZMQ_SNDMORE);
-            zmq_send(s, data, dl, 0);
-            free(hb);
-            free(data);
-            proto_msg_clear(&r);
-            honest = 0;
-            break;
-        }
-        case 6: {
-            uint64_t *more = malloc((n + 1) * sizeof *more);
-            double *o2 = calloc((n + 1) * no, sizeof *o2);
-            memcpy(more, m.rows.row, n * sizeof *more);
-            more[n] = m.rows.row[n - 1] + 1;
-            memcpy(o2, out, n * no * sizeof *o2);
-            s_result(s, m.job, m.study, md, more, n + 1, o2, NULL);
-            free(more);
-            free(o2);
-            break;
-        }
-        case 7:
-            s_reject(s, &m, m.job + 1000, "bad_spec", "rogue: a job it was never given");
-            break;
-        default:
-            break;
-        }
-        if (honest)
-            s_result(s, m.job, m.study, md, m.rows.row, n, out, status);
-        v++;
-        free(out);
-        free(status);
-        proto_msg_clear(&m);
-    }
-    printf("jobs %d\n", jobs);
-    s_simple(s, PROTO_DISCONNECT);
-    zmq_close(s);
-    return 0;
+    framer f = {0, 0};
+    return s_goodbye(s, s_serve(s, 1, 0.3, seconds, 0, BYE_READY, s_frames_job, &f));
 }
 
 /* rejecter: see the header. */
+static void s_reject_job(void *ud, void *s, proto_msg *m)
+{
+    (void)ud;
+    s_reject(s, m, m->job, "bad_spec", "rogue: this worker parses no spec");
+}
+
 static int s_rejecter(void *ctx, const char *ep, double seconds)
 {
     void *s = s_dealer(ctx, ep);
-    s_ready(s, 1);
-    double last_job = s_now(), last_hb = s_now();
-    int jobs = 0;
-    while (s_now() - last_job < seconds) {
-        proto_msg m;
-        if (s_now() - last_hb > 0.3) {
-            s_simple(s, PROTO_HEARTBEAT);
-            last_hb = s_now();
-        }
-        if (!s_recv(s, 100, &m))
-            continue;
-        if (m.type == PROTO_JOB) {
-            jobs++;
-            last_job = s_now();
-            s_reject(s, &m, m.job, "bad_spec", "rogue: this worker parses no spec");
-        }
-        proto_msg_clear(&m);
-    }
-    printf("jobs %d\n", jobs);
-    s_simple(s, PROTO_DISCONNECT);
-    zmq_close(s);
-    return 0;
+    return s_goodbye(s, s_serve(s, 1, 0.3, seconds, 0, BYE_IGNORE, s_reject_job, NULL));
 }
 
+/* mute: see the header (told to go, it says ready again; it never says
+ * goodbye). */
 static int s_mute(void *ctx, const char *ep, double seconds)
 {
     void *s = s_dealer(ctx, ep);
-    s_ready(s, 2);
-    double t0 = s_now(), last_hb = s_now();
-    int jobs = 0;
-    while (s_now() - t0 < seconds) {
-        proto_msg m;
-        if (s_now() - last_hb > 0.3) {
-            s_simple(s, PROTO_HEARTBEAT);
-            last_hb = s_now();
-        }
-        if (!s_recv(s, 100, &m))
-            continue;
-        if (m.type == PROTO_JOB)
-            jobs++;
-        if (m.type == PROTO_DISCONNECT) {
-            /* told to go: say ready again, as a restarted worker would */
-            s_ready(s, 2);
-        }
-        proto_msg_clear(&m);
-    }
+    int jobs = s_serve(s, 2, 0.3, seconds, 1, BYE_QUIET, NULL, NULL);
     printf("jobs %d\n", jobs);
     fflush(stdout);
     zmq_close(s);
