@@ -256,9 +256,35 @@ static int s_run(const double *in, double *out)
     return s_run_paper(in, out);
 }
 
+/* 1 only if flight_check_shared(in, ..., nparams) passes: the same rules
+ * as one expression of the whole row, without a branch per input (every
+ * row of a study is checked before it flies, and nearly all pass); 0
+ * sends the caller to the rules one by one, which name the problem. */
+static int s_shared_ok(const double *in, int nparams)
+{
+    int bad = 0, ncart = 0;
+    for (int i = 0; i < FL_POS_X; i++)
+        bad |= !isfinite(in[i]);
+    for (int i = FL_POS_X; i <= FL_VEL_Z; i++) {
+        ncart += !isnan(in[i]);
+        bad |= isinf(in[i]) != 0;
+    }
+    for (int i = FL_VEL_Z + 1; i < nparams; i++)
+        bad |= !isfinite(in[i]);
+    bad |= (ncart != 0) & (ncart != 6);
+    bad |= !(in[FL_MASS] > 0) | !(in[FL_DENSITY] >= 0) | !(in[FL_DRAG] > 0) |
+           !(in[FL_REF_AREA] > 0) | !(in[FL_SCALE_HEIGHT] > 0) |
+           !((in[FL_EARTH_RADIUS] > 0) & (in[FL_EARTH_RADIUS] < FL_SKIP_RADIUS)) |
+           !(in[FL_G0] >= 0) | !(fabs(in[FL_LATITUDE]) <= 90) | !(fabs(in[FL_LONGITUDE]) <= 360) |
+           !(in[FL_ALTITUDE] > 0) | !(in[FL_VELOCITY] > 0) | !(fabs(in[FL_FLIGHT_PATH]) <= 90);
+    return !bad && ncart == 0; /* a Cartesian state: the rules one by one */
+}
+
 int flight_check_shared(const double *in, const model_param *params, int nparams,
                         char *err, size_t errlen)
 {
+    if (nparams > FL_VEL_Z && s_shared_ok(in, nparams))
+        return TS_OK;
     int ncart = 0;
     for (int i = 0; i < nparams; i++) {
         if (i >= FL_POS_X && i <= FL_VEL_Z) {

@@ -319,6 +319,21 @@ static void check_refuses_meaningless_inputs(void **state)
     s_refused(FL_POS_Y, INFINITY, "pos_y must be a finite number");
     s_refused(FL_EARTH_RADIUS, 8e6, "earth_radius must be > 0 m and below the skip-out radius");
     s_refused(FL_INTEGRATOR, 2.0, "integrator must be paper (0) or rk4 (1)");
+    /* every rule of the shared check, each alone (the whole-row test that
+     * lets the usual valid row through at once must refuse each) */
+    s_refused(FL_REF_AREA, 0.0, "ref_area must be > 0 m^2 (got 0)");
+    s_refused(FL_SCALE_HEIGHT, -1.0, "scale_height must be > 0 m (got -1)");
+    s_refused(FL_EARTH_RADIUS, 0.0, "earth_radius must be > 0 m");
+    s_refused(FL_G0, -9.8, "g0 must be >= 0 m/s^2 (got -9.8)");
+    s_refused(FL_LONGITUDE, 360.5, "longitude must be within -360..360 deg (got 360.5)");
+    s_refused(FL_LONGITUDE, -INFINITY, "longitude must be a finite number");
+    s_refused(FL_ALTITUDE, 0.0, "altitude must be > 0 m");
+    s_refused(FL_VELOCITY, -1.0, "velocity must be > 0 m/s (got -1)");
+    s_refused(FL_FLIGHT_PATH, -90.5, "flight_path must be within -90..90 deg (got -90.5)");
+    s_refused(FL_AZIMUTH, INFINITY, "azimuth must be a finite number");
+    s_refused(FL_DENSITY, NAN, "density must be a finite number");
+    s_refused(FL_MAX_TIME, NAN, "max_time must be a finite number");
+    s_refused(FL_VEL_Z, -INFINITY, "vel_z must be a finite number");
     /* a Cartesian state inside the Earth */
     s_nominal(in);
     for (int i = 0; i < 6; i++)
