@@ -130,6 +130,7 @@ void proto_limits_default(proto_limits *l)
 {
     l->max_msg = PROTO_DEF_MSG_BYTES;
     l->max_rows = PROTO_DEF_ROWS_PER_MSG;
+    l->borrow_data = 0;
 }
 
 void proto_msg_init(proto_msg *m, proto_type type)
@@ -156,7 +157,8 @@ void proto_rows_clear(proto_rows *r)
     proto_int_free_strv(r->in_names, r->nin);
     proto_int_free_strv(r->out_names, r->nout);
     free(r->in);
-    free(r->out);
+    if (!r->out_borrowed)
+        free(r->out);
     proto_int_free_strv(r->status, r->n);
     proto_int_free_strv(r->reason, r->n);
     memset(r, 0, sizeof *r);

@@ -128,6 +128,7 @@ typedef struct {
     double *out;            /* n x nout, or NULL */
     char **status;          /* n entries (NULL = normal), or NULL: all normal */
     char **reason;          /* n entries parallel to status, or NULL */
+    int out_borrowed;       /* out points into the decoded data frame (not freed) */
 } proto_rows;
 
 /* A model a worker announces in ready: its name and the digest of its
@@ -206,6 +207,13 @@ typedef struct {
 typedef struct {
     size_t max_msg;         /* bytes per frame (<= PROTO_MAX_MSG_BYTES) */
     size_t max_rows;        /* rows per job / result / page */
+    /* A result's outputs may be read in place from its data frame (on a
+     * little-endian host, when the frame is aligned for doubles) instead
+     * of copied: m->rows.out then points into the frame, which must
+     * outlive the message and must not change while it is in use. Off by
+     * default; the broker turns it on (it keeps the frame until the
+     * message is handled). */
+    int borrow_data;
 } proto_limits;
 
 void proto_limits_default(proto_limits *l);

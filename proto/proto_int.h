@@ -17,6 +17,9 @@ int proto_int_name_ok(const char *s);
 int proto_int_all_finite(const cJSON *j, const char **where);
 /* No infinity among x[0..n) (NaN is allowed). */
 int proto_int_doubles_ok(const double *x, size_t n);
+/* n little-endian doubles from bytes p (any alignment) into x, byte by
+ * byte: the decoder's path on a big-endian host (a copy on others). */
+void proto_int_get_le_bytes(const unsigned char *p, double *x, size_t n);
 void proto_int_free_strv(char **v, size_t n);
 
 /* The type table: who may send t (PROTO_FROM_*), the keys it may carry

@@ -97,18 +97,30 @@ int proto_int_decode_job_rows(const cJSON *rj, const proto_limits *l, proto_rows
 
 /* ---- a result: header and data frame ---------------------------------- */
 
-/* Little-endian doubles from unaligned bytes. */
-static void s_get_le(const unsigned char *p, double *x, size_t n)
-{
 #if defined(__BYTE_ORDER__) && __BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__
-    memcpy(x, p, n * sizeof *x);
+#define S_LITTLE_ENDIAN 1
 #else
+#define S_LITTLE_ENDIAN 0
+#endif
+
+void proto_int_get_le_bytes(const unsigned char *p, double *x, size_t n)
+{
     for (size_t i = 0; i < n; i++, p += 8) {
         uint64_t u = 0;
         for (int k = 7; k >= 0; k--)
             u = u << 8 | p[k];
         memcpy(&x[i], &u, sizeof u);
     }
+}
+
+/* Little-endian doubles from unaligned bytes: a copy where the host's
+ * doubles are little-endian, else byte by byte. */
+static void s_get_le(const unsigned char *p, double *x, size_t n)
+{
+#if S_LITTLE_ENDIAN
+    memcpy(x, p, n * sizeof *x);
+#else
+    proto_int_get_le_bytes(p, x, n);
 #endif
 }
 
@@ -201,12 +213,20 @@ int proto_int_decode_result(const cJSON *root, const void *data, size_t dlen,
                       data ? dlen : 0, r->n, r->nout, sj ? " + one status byte per row" : "",
                       want);
     }
-    r->out = malloc((nd ? nd : 1) * sizeof *r->out);
-    if (!r->out) {
-        proto_int_free_strv(st, nst);
-        return ts_err(err, errlen, TS_ENOMEM, "out of memory");
+    if (S_LITTLE_ENDIAN && l->borrow_data && nd > 0 &&
+        (uintptr_t)data % _Alignof(double) == 0) {
+        /* the frame's bytes are the doubles: read them where they are (no
+         * copy, no fresh buffer whose pages fault in for every result) */
+        r->out = (double *)(uintptr_t)data;
+        r->out_borrowed = 1;
+    } else {
+        r->out = malloc((nd ? nd : 1) * sizeof *r->out);
+        if (!r->out) {
+            proto_int_free_strv(st, nst);
+            return ts_err(err, errlen, TS_ENOMEM, "out of memory");
+        }
+        s_get_le(data, r->out, nd);
     }
-    s_get_le(data, r->out, nd);
     if (!proto_int_doubles_ok(r->out, nd)) {
         proto_int_free_strv(st, nst);
         return ts_err(err, errlen, TS_EINVAL,

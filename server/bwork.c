@@ -288,7 +288,12 @@ void bwork_on_message(broker_t *b, const unsigned char *id, size_t idlen, const 
                 return; /* dropped: not even decoded */
         }
     }
-    int rc = proto_decode_msg(body, len, data, dlen, ndata, PROTO_FROM_WORKER, &b->lim, &m, err,
+    /* a result's outputs are read in place from its data frame: the frame
+     * outlives m (the caller closes it after this returns), and nothing
+     * below keeps m.rows.out (the store and the accumulators copy) */
+    proto_limits lim = b->lim;
+    lim.borrow_data = 1;
+    int rc = proto_decode_msg(body, len, data, dlen, ndata, PROTO_FROM_WORKER, &lim, &m, err,
                               sizeof err);
     if (rc) {
         char ids[64] = "?";

@@ -19,6 +19,7 @@
 
 #include "base/err.h"
 #include "proto/proto.h"
+#include "proto/proto_int.h"
 
 static const char *s_spec = "{\"name\":\"t\",\"kind\":\"mc\",\"model\":\"sumsq6\"}";
 
@@ -175,6 +176,62 @@ static void a_result_should_match_its_data_frame_exactly(void **state)
     s_refused(RES ",\"statuses\":[\"a b\"]}", d, 51, 1, PROTO_FROM_WORKER, "statuses[0]");
 }
 
+/* With borrow_data a result's outputs are read where they lie in an
+ * aligned data frame (not copied, not freed by proto_msg_clear: ASan
+ * would catch a free of the frame); an unaligned frame, or borrow_data
+ * off, gives a copy. The byte-by-byte path (a big-endian host's) gives
+ * the same bits as the host's doubles for little-endian bytes. */
+static void a_result_may_be_read_in_place_from_its_frame(void **state)
+{
+    (void)state;
+    double out[6] = { 0.1, -0.0, 5e-324, NAN, 1.7976931348623157e308, -106.65 };
+    double *al = malloc(7 * sizeof *al);
+    unsigned char *un = (unsigned char *)al + 1;
+    char err[TS_ERRLEN];
+    proto_msg m;
+    proto_limits l;
+    assert_non_null(al);
+    proto_limits_default(&l);
+    assert_int_equal(l.borrow_data, 0);
+    l.borrow_data = 1;
+    memcpy(al, out, sizeof out);
+    assert_int_equal(proto_decode_msg(RES "}", strlen(RES "}"), al, 48, 1, PROTO_FROM_WORKER, &l,
+                                      &m, err, sizeof err), 0);
+#if defined(__BYTE_ORDER__) && __BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__
+    assert_ptr_equal(m.rows.out, al);
+    assert_int_equal(m.rows.out_borrowed, 1);
+#endif
+    assert_memory_equal(m.rows.out, out, sizeof out);
+    proto_msg_clear(&m);
+    assert_memory_equal(al, out, sizeof out); /* the frame is intact after the clear */
+    memmove(un, al, sizeof out);              /* one byte off: copied */
+    assert_int_equal(proto_decode_msg(RES "}", strlen(RES "}"), un, 48, 1, PROTO_FROM_WORKER, &l,
+                                      &m, err, sizeof err), 0);
+    assert_true((void *)m.rows.out != (void *)un);
+    assert_int_equal(m.rows.out_borrowed, 0);
+    assert_memory_equal(m.rows.out, out, sizeof out);
+    proto_msg_clear(&m);
+    memcpy(al, out, sizeof out);
+    l.borrow_data = 0; /* off: copied */
+    assert_int_equal(proto_decode_msg(RES "}", strlen(RES "}"), al, 48, 1, PROTO_FROM_WORKER, &l,
+                                      &m, err, sizeof err), 0);
+    assert_true(m.rows.out != al);
+    assert_memory_equal(m.rows.out, out, sizeof out);
+    proto_msg_clear(&m);
+    /* little-endian bytes written out by hand, decoded byte by byte */
+    unsigned char le[6 * 8 + 1];
+    for (size_t i = 0; i < 6; i++) {
+        uint64_t u;
+        memcpy(&u, &out[i], 8);
+        for (int k = 0; k < 8; k++)
+            le[1 + 8 * i + k] = (unsigned char)(u >> (8 * k));
+    }
+    double got[6];
+    proto_int_get_le_bytes(le + 1, got, 6);
+    assert_memory_equal(got, out, sizeof out);
+    free(al);
+}
+
 static void a_result_should_round_trip_with_statuses(void **state)
 {
     (void)state;
@@ -273,6 +330,7 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(a_job_should_carry_ranges_and_its_spec_by_digest),
         cmocka_unit_test(a_result_should_match_its_data_frame_exactly),
+        cmocka_unit_test(a_result_may_be_read_in_place_from_its_frame),
         cmocka_unit_test(a_result_should_round_trip_with_statuses),
         cmocka_unit_test(a_reject_and_ready_should_round_trip),
         cmocka_unit_test(version_2_peers_should_be_told_why),
