@@ -9,8 +9,9 @@
 #    whole process: loop, store, analysis thread), from submit to the
 #    last row stored (the flight phase: what one broker can feed; the
 #    broker's CPU then from its own log line "all N rows stored,
-#    analysing (broker CPU X s ...)") and to the tables stored. Target >= 8. BENCH_FANOUT_1E7=1 adds a 10^7-row
-#    run.
+#    analysing (broker CPU X s ...)") and to the tables stored. Target
+#    >= 8. BENCH_FANOUT_1E7=1 adds a 10^7-row run, with the broker's peak
+#    RSS (target <= 128 MB).
 #  - worker CPU per row against the in-process batch kernel on the same
 #    rows (tool_client kernel: study_rows + model_run_batch on one core,
 #    what a worker does per row besides the protocol). Target <= 1.1 x.
@@ -45,7 +46,7 @@ fan_field() {
 
 # fan_run SPEC WORKERS ROWS: sets secs (submit to done), fsecs (submit to
 # the last row stored), cb and cbf (broker CPU s in all and until the last
-# row), cw (workers CPU s)
+# row), cw (workers CPU s), rss (the broker's peak RSS, kB)
 fan_run() {
     b_start_broker "fan$2-$3" || b_die "the broker did not start"
     b_start_workers "$2" || b_die "the workers did not connect"
@@ -74,6 +75,7 @@ fan_run() {
     _lc=$(sed -n "s/.*study $id \".*\": all $3 rows stored, analysing (broker CPU \([0-9.]*\) s.*/\1/p" \
         "$B_DIR/fan$2-$3-broker.log" | tail -1)
     [ -n "$_lc" ] && cbf=$(b_calc "$_lc - $cb0")
+    rss=$(b_peak_rss "$B_BROKER_PID")
     b_stop_all
 }
 
@@ -119,6 +121,8 @@ if [ "${BENCH_FANOUT_1E7:-0}" = 1 ]; then
         "$(b_calc "$cwf / $cbf")" "$(b_calc "$cwf / $cbf")" ">=" 8 %.2f
     b_figure "fanout broker CPU per row, flight phase, 10^7 / 10^5 rows" "$(b_calc "$b7 / $b5")" x \
         "$(b_calc "$b7 / $b5")" "$(b_calc "$b7 / $b5")" "<=" 1.2 %.3f
+    b_figure "fanout 10^7 LifeSat rows: broker peak RSS" "$(b_calc "$rss / 1024")" MB \
+        "$(b_calc "$rss / 1024")" "$(b_calc "$rss / 1024")" "<=" 128 %.1f
 fi
 
 # --- broker capacity with a null model
