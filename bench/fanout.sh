@@ -102,6 +102,18 @@ if ( "$B_TOOL" kernel "$spec" --rows 200000 --reps 3 >"$B_DIR/kernel.log" 2>"$B_
         "CPU time of 4 x 200 000 rows of the same study (study_rows + model_run_batch); wall time $(printf %.3f "$1") us/row median"
     b_figure "fanout worker CPU per row / in-process batch kernel" "$(b_calc "$wrow / $kus")" x \
         "$(b_calc "$wrow / $kus")" "$(b_calc "$wrow / $kus")" "<=" 1.1 %.3f
+    # reference: the kernel as the workers run, two copies at once on the
+    # two cores (each core shared with the other's caches and the
+    # machine's other work, as a worker child's is), not alone
+    if ( "$B_TOOL" kernel "$spec" --rows 200000 --reps 3 >/dev/null 2>&1 &
+         "$B_TOOL" kernel "$spec" --rows 200000 --reps 3 >/dev/null 2>&1; _k2=$?
+         wait $! && [ "$_k2" = 0 ]; _k2=$?; times; exit $_k2 ) >"$B_DIR/times2.log" 2>&1; then
+        k2cpu=$(sed -n 2p "$B_DIR/times2.log" | awk '{ n = split($0, f, " "); s = 0
+            for (i = 1; i <= n; i++) { split(f[i], p, "m"); s += p[1] * 60 + p[2] } print s }')
+        k2us=$(b_calc "1e6 * $k2cpu / (2 * 4 * 200000)")
+        b_info "fanout in-process batch kernel, two copies at once (reference)" "$(printf %.3f "$k2us")" us/row \
+            "CPU per row of two tool_client kernel processes on the same 200 000 rows each at the same time, the two cores busy as with the two worker children; worker CPU per row / this: $(b_calc "$wrow / $k2us" | xargs printf %.3f) x; reference, no target"
+    fi
 else
     b_note "tool_client kernel failed: $(cat "$B_DIR/kernel.err")"
     echo "fanout worker CPU per row / in-process batch kernel: n/a x (no kernel figure; target <= 1.1, missed)"
