@@ -15,6 +15,8 @@
 #  - worker CPU per row against the in-process batch kernel on the same
 #    rows (tool_client kernel: study_rows + model_run_batch on one core,
 #    what a worker does per row besides the protocol). Target <= 1.1 x.
+#    Reference: the kernel as two copies at once on the two cores, as the
+#    two worker children run (does sharing the cores slow the kernel?).
 #  - broker capacity with a null model: a 10^6-row Monte Carlo of sumsq6
 #    (a sum of six squares, nanoseconds a row: the workers answer at once)
 #    with 1, 2 and 4 worker processes; rows/s submit to the last row
