@@ -11,7 +11,10 @@
  *     same rows as fast as the store takes them, committed whenever the
  *     batch is full (store_batch_full: 2 MiB), the longest commit;
  *   - the checkpointer thread's checkpoints (off the loop: reference);
- *   - store bytes per row against the outputs' 72 bytes;
+ *   - the store's CPU per row while writing (this process's CPU, every
+ *     thread, less the bench's own making of the outputs);
+ *   - store bytes per row (the database and its result files) against the
+ *     outputs' 72 bytes;
  *   - the one-pass read of the study (store_scan_results), rows/s;
  *   - reopening: store_open + store_repair_overlaps of a 180 000-row
  *     store in 2 000 chunks of 90 rows (the store of a throttled
@@ -24,9 +27,11 @@
 #include "bench/bench_util.h"
 #include "server/store.h"
 
+#include <dirent.h>
 #include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/resource.h>
 #include <sys/stat.h>
 #include <time.h>
 #include <unistd.h>
@@ -42,9 +47,40 @@ static int s_cmp(const void *a, const void *b)
     return x < y ? -1 : x > y;
 }
 
+/* the bytes of the store's result files (PATH.rows/ID) */
+static long long s_rows_bytes(const char *path)
+{
+    char p[600], f[1200];
+    long long sum = 0;
+    snprintf(p, sizeof p, "%s.rows", path);
+    DIR *d = opendir(p);
+    struct dirent *e;
+    while (d && (e = readdir(d))) {
+        struct stat sb;
+        snprintf(f, sizeof f, "%s/%s", p, e->d_name);
+        if (e->d_name[0] != '.' && stat(f, &sb) == 0 && S_ISREG(sb.st_mode))
+            sum += (long long)sb.st_size;
+    }
+    if (d)
+        closedir(d);
+    return sum;
+}
+
 static void s_rm(const char *path)
 {
     char p[600];
+    snprintf(p, sizeof p, "%s.rows", path);
+    DIR *d = opendir(p);
+    struct dirent *e;
+    while (d && (e = readdir(d))) {
+        char f[900];
+        snprintf(f, sizeof f, "%s/%s", p, e->d_name);
+        if (e->d_name[0] != '.')
+            unlink(f);
+    }
+    if (d)
+        closedir(d);
+    rmdir(p);
     unlink(path);
     snprintf(p, sizeof p, "%s-wal", path);
     unlink(p);
@@ -63,6 +99,22 @@ static long s_hwm_kb(void)
     if (f)
         fclose(f);
     return kb;
+}
+
+/* this process's CPU time, all its threads (the checkpointer too), s */
+static double s_cpu(void)
+{
+    struct rusage ru;
+    getrusage(RUSAGE_SELF, &ru);
+    return (double)ru.ru_utime.tv_sec + ru.ru_utime.tv_usec * 1e-6 +
+           (double)ru.ru_stime.tv_sec + ru.ru_stime.tv_usec * 1e-6;
+}
+
+static double s_thread_cpu(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+    return (double)ts.tv_sec + ts.tv_nsec * 1e-9;
 }
 
 static uint64_t s_study(store_t *s, uint64_t rows)
@@ -118,11 +170,13 @@ static int s_write(const char *path, uint64_t rows, size_t chunk, size_t batch, 
     *nct = 0;
     *put_max = 0;
     unsigned long long x = 88172645463325252ULL;
-    double t0 = bench_now();
+    double t0 = bench_now(), cpu0 = s_cpu(), gen = 0;
     for (uint64_t r = 0; r < rows; r += chunk) {
         size_t n = rows - r < chunk ? (size_t)(rows - r) : chunk;
+        double g0 = s_thread_cpu();
         for (size_t i = 0; i < n * NOUT; i++)
             out[i] = bench_uniform(&x);
+        gen += s_thread_cpu() - g0;
         double a = bench_now();
         if (store_results_put(s, id, r, n, out, NOUT, err, sizeof err) != 1) {
             fprintf(stderr, "bench_store: %s\n", err);
@@ -161,6 +215,11 @@ static int s_write(const char *path, uint64_t rows, size_t chunk, size_t batch, 
            (unsigned long long)st.wal_pages_max);
     free(out);
     store_close(&s);
+    double cpu = s_cpu() - cpu0 - gen;
+    printf("store CPU per row writing %llu rows (chunks of %zu, %s): %.3f us (the loop's "
+           "puts and commits, the checkpointer thread, the close; reference, no target)\n",
+           (unsigned long long)rows, chunk, batch ? "paced" : "full batches",
+           cpu / (double)rows * 1e6);
     return 0;
 }
 
@@ -214,8 +273,9 @@ int main(void)
 
     struct stat sb;
     if (stat(path, &sb) == 0) {
-        double per = (double)sb.st_size / (double)rows;
-        printf("store bytes per row: %.1f B for %d outputs of 8 B = %.3f x (target <= 1.10 x, "
+        double per = (double)(sb.st_size + s_rows_bytes(path)) / (double)rows;
+        printf("store bytes per row: %.1f B (the database and its result files) for %d "
+               "outputs of 8 B = %.3f x (target <= 1.10 x, "
                "%s)\n", per, NOUT, per / (NOUT * 8.0), per / (NOUT * 8.0) <= 1.10 ? "met"
                                                                             : "missed");
     }

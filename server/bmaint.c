@@ -201,8 +201,13 @@ void bmaint_resume(broker_t *b)
     store_stats st;
     store_get_stats(b->store, &st);
     if (st.upgraded_from)
-        slog(SLOG_INFO, "store upgraded from schema %d to 2 (results keyed by a small index "
-             "of their own)", st.upgraded_from);
+        slog(SLOG_INFO, "store upgraded from schema %d to %d (new results' bytes go to a file "
+             "per study beside the store; older chunks are read where they are)",
+             st.upgraded_from, st.schema);
+    if (st.rows_dropped)
+        slog(SLOG_WARN, "store: %" PRIu64 " result chunks whose bytes were missing from their "
+             "files (the machine stopped before they reached the disk) were dropped; their "
+             "rows are flown again", st.rows_dropped);
     if (store_orphans(b->store, ids, 64, &n, err, sizeof err)) {
         slog(SLOG_WARN, "%s", err);
         return;

@@ -3,32 +3,39 @@
  * are in store_results.c, the checkpointer in store_ckpt.c, the lock and
  * the files' modes in store_files.c, deletes in store_del.c.
  *
- * Schema (version 2):
- *   meta(key PRIMARY KEY, value)              "schema" = 2
+ * Schema (version 3):
+ *   meta(key PRIMARY KEY, value)              "schema" = 3
  *   studies(id INTEGER PRIMARY KEY AUTOINCREMENT, parent, name, kind, model,
  *           state, rows_total, rows_done, rows_failed, submitted, started,
  *           finished, message, grp, child_index, spec NOT NULL, driver)
- *   results(study, first, n, nout, out BLOB, UNIQUE(study, first);
- *           index results_span(study, first, n)): a
- *           chunk of n consecutive rows from `first`; out holds n x nout
- *           outputs as little-endian IEEE doubles, bit for bit; chunks of a
- *           study never overlap (the broker stores a row only if its done
- *           bitmap says it has no outcome yet). A rowid table: its chunks
- *           lie in the file in the order they were written and the key
- *           (study, first) is a small index of its own, so a look-up never
- *           reads an outputs blob; results_span gives the chunks' spans
- *           without reading the table
+ *   results(study, first, n, nout, out BLOB, off, bytes, sum,
+ *           UNIQUE(study, first); index results_span(study, first, n)): a
+ *           chunk of n consecutive rows from `first` with n x nout outputs
+ *           as little-endian IEEE doubles, bit for bit. Where they are:
+ *           off NOT NULL - in the study's file PATH.rows/ID at byte off,
+ *           `bytes` long, `sum` their check (store_rows.c); out is empty.
+ *           The broker writes every chunk so: its bytes go to disk once
+ *           (a pwrite on the loop), only this small line goes through the
+ *           log and the checkpoint.
+ *           off NULL - in `out` (chunks of schema 2 stores, and the kept
+ *           part of a chunk store_repair_overlaps trimmed).
+ *           Chunks of a study never overlap (the broker stores a row only
+ *           if its done bitmap says it has no outcome yet); results_span
+ *           gives their spans without reading the table
  *   failures(study, row, status, reason, PRIMARY KEY(study, row)): rows
  *           whose flight failed (their outputs, NaN where none, are in
  *           their chunk)
  *   analyses(study PRIMARY KEY, tables, created)
  *   meta also holds per-study notes under "NAME:ID" (store_study_note_*),
  *           e.g. "digest:12", the digest of the model a study flies
- * Schema 1 had results as a WITHOUT ROWID table keyed by (study, first),
- * the outputs inside the key's b-tree: every key comparison of a look-up
- * or an insert read a neighbour's whole blob from its overflow pages. A
- * schema-1 store is upgraded when it is opened (one copy of the chunks,
- * in key order, in one transaction).
+ * Schema 2 had the outputs of every chunk in `out`: each was written into
+ * the log at commit and copied into the database by the checkpoint. A
+ * schema-2 store is upgraded when it is opened by adding the three columns
+ * (no copy: its chunks stay where they are and are read there). Schema 1
+ * had results as a WITHOUT ROWID table keyed by (study, first), the
+ * outputs inside the key's b-tree: every key comparison of a look-up or an
+ * insert read a neighbour's whole blob; it is upgraded to 2 (one copy of
+ * the chunks, in key order, in one transaction), then to 3.
  * A row's inputs are not stored: they are a pure function of the stored
  * spec and the row number (core/study.h), regenerated when asked for. */
 #include "server/store.h"
@@ -40,11 +47,12 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 #include <time.h>
 
-#define S_SCHEMA 2
+#define S_SCHEMA 3
 
-/* the tables other than results, the same in schemas 1 and 2 */
+/* the tables other than results, the same in schemas 1 to 3 */
 static const char *s_tables =
     "CREATE TABLE IF NOT EXISTS meta(key TEXT PRIMARY KEY, value TEXT);"
     "CREATE TABLE IF NOT EXISTS studies(id INTEGER PRIMARY KEY AUTOINCREMENT,"
@@ -59,6 +67,11 @@ static const char *s_tables =
 #define S_RESULTS_COLS                                                                        \
     "(study INTEGER NOT NULL, first INTEGER NOT NULL, n INTEGER NOT NULL,"                    \
     " nout INTEGER NOT NULL, out BLOB NOT NULL, UNIQUE(study, first))"
+/* schema 3's columns, added to schema 2's table */
+#define S_RESULTS_V3                                                                          \
+    "ALTER TABLE results ADD COLUMN off INTEGER;"                                            \
+    "ALTER TABLE results ADD COLUMN bytes INTEGER;"                                          \
+    "ALTER TABLE results ADD COLUMN sum INTEGER;"
 
 /* ---- the seam ------------------------------------------------------- */
 
@@ -120,51 +133,53 @@ static int s_schema_of(store_t *s, const char *path, char *err, size_t errlen)
     }
     if (sqlite3_step(q) == SQLITE_ROW) {
         const char *t = (const char *)sqlite3_column_text(q, 0);
-        v = t && (strcmp(t, "1") == 0 || strcmp(t, "2") == 0) ? atoi(t) : -2;
+        v = t && (strcmp(t, "1") == 0 || strcmp(t, "2") == 0 || strcmp(t, "3") == 0) ? atoi(t)
+                                                                                   : -2;
         if (v == -2)
             ts_err(err, errlen, TS_EIO,
-                   "%s has store schema %s; this broker reads schemas 1 and 2 (use a newer "
+                   "%s has store schema %s; this broker reads schemas 1 to 3 (use a newer "
                    "broker or another --db)", path, t ? t : "?");
     }
     sqlite3_finalize(q);
     return v < 0 ? -1 : v;
 }
 
-/* schema 1 -> 2: results becomes a rowid table (see the top of the file) */
-static int s_upgrade(store_t *s, const char *path, char *err, size_t errlen)
+/* schema 1 -> 2: results becomes a rowid table; 2 -> 3: the columns of
+ * chunks whose bytes are in the study's file (see the top of the file) */
+static int s_upgrade(store_t *s, const char *path, int from, char *err, size_t errlen)
 {
     char *msg = NULL;
     int rc = sqlite3_exec(s->db,
-                          "BEGIN IMMEDIATE;"
-                          "CREATE TABLE results_v2" S_RESULTS_COLS ";"
-                          "INSERT INTO results_v2(study, first, n, nout, out) SELECT study, "
-                          "first, n, nout, out FROM results ORDER BY study, first;"
-                          "DROP TABLE results;"
-                          "ALTER TABLE results_v2 RENAME TO results;"
-                          "UPDATE meta SET value='2' WHERE key='schema';"
-                          "COMMIT;",
+                          from == 1 ? "BEGIN IMMEDIATE;"
+                                      "CREATE TABLE results_v2" S_RESULTS_COLS ";"
+                                      "INSERT INTO results_v2(study, first, n, nout, out) SELECT "
+                                      "study, first, n, nout, out FROM results ORDER BY study, "
+                                      "first;"
+                                      "DROP TABLE results;"
+                                      "ALTER TABLE results_v2 RENAME TO results;"
+                                      S_RESULTS_V3
+                                      "UPDATE meta SET value='3' WHERE key='schema';"
+                                      "COMMIT;"
+                                    : "BEGIN IMMEDIATE;" S_RESULTS_V3
+                                      "UPDATE meta SET value='3' WHERE key='schema';"
+                                      "COMMIT;",
                           NULL, NULL, &msg);
     if (rc != SQLITE_OK) {
-        ts_err(err, errlen, TS_EIO, "upgrading the store %s from schema 1 to 2 failed: %s "
-               "(the store is unchanged)", path, msg ? msg : sqlite3_errstr(rc));
+        ts_err(err, errlen, TS_EIO, "upgrading the store %s from schema %d to %d failed: %s "
+               "(the store is unchanged)", path, from, S_SCHEMA, msg ? msg : sqlite3_errstr(rc));
         sqlite3_free(msg);
         sqlite3_exec(s->db, "ROLLBACK", NULL, NULL, NULL);
         return TS_EIO;
     }
-    s->st.upgraded_from = 1;
+    s->st.upgraded_from = from;
     return TS_OK;
 }
 
 static int s_prepare_writes(store_t *s, const char *path, char *err, size_t errlen)
 {
     if (sqlite3_prepare_v2(s->db,
-                           "INSERT OR IGNORE INTO results(study,first,n,nout,out) "
-                           "VALUES(?,?,?,?,?)", -1, &s->put, NULL) != SQLITE_OK ||
-        sqlite3_prepare_v2(s->db,
-                           "INSERT OR IGNORE INTO results(study,first,n,nout,out) "
-                           "VALUES(?,?,?,?,zeroblob(?5))", -1, &s->putz, NULL) != SQLITE_OK ||
-        sqlite3_prepare_v2(s->db, "DELETE FROM results WHERE rowid=?", -1, &s->unput,
-                           NULL) != SQLITE_OK ||
+                           "INSERT OR IGNORE INTO results(study,first,n,nout,out,off,bytes,sum) "
+                           "VALUES(?,?,?,?,x'',?,?,?)", -1, &s->put, NULL) != SQLITE_OK ||
         sqlite3_prepare_v2(s->db,
                            "INSERT OR REPLACE INTO failures(study,row,status,reason) "
                            "VALUES(?,?,?,?)", -1, &s->fput, NULL) != SQLITE_OK ||
@@ -193,6 +208,17 @@ static store_t *s_connect(const char *path, int flags, char *err, size_t errlen)
         return NULL;
     }
     s->reader = !(flags & SQLITE_OPEN_READWRITE);
+    s->rd_fd = -1;
+    s->rows_gid = (gid_t)-1;
+    s->rows_mode = 0600;
+    size_t pl = strlen(path);
+    if (!(s->rows_dir = malloc(pl + 6))) {
+        ts_err(err, errlen, TS_ENOMEM, "out of memory");
+        free(s);
+        return NULL;
+    }
+    memcpy(s->rows_dir, path, pl);
+    memcpy(s->rows_dir + pl, ".rows", 6);
     int rc = sqlite3_open_v2(path, &s->db, flags | SQLITE_OPEN_NOMUTEX, NULL);
     if (rc != SQLITE_OK) {
         ts_err(err, errlen, TS_EIO, "cannot open the store %s%s: %s", path,
@@ -237,8 +263,8 @@ store_t *store_open(const char *path, char *err, size_t errlen)
         goto fail;
     if (v == 0) /* a new store */
         rc = sqlite3_exec(s->db,
-                          "CREATE TABLE IF NOT EXISTS results" S_RESULTS_COLS ";"
-                          "INSERT OR IGNORE INTO meta VALUES('schema', '2');",
+                          "CREATE TABLE IF NOT EXISTS results" S_RESULTS_COLS ";" S_RESULTS_V3
+                          "INSERT OR IGNORE INTO meta VALUES('schema', '3');",
                           NULL, NULL, &msg);
     if (rc != SQLITE_OK) {
         ts_err(err, errlen, TS_EIO, "%s is not a usable tsimoa store: %s", path,
@@ -246,7 +272,7 @@ store_t *store_open(const char *path, char *err, size_t errlen)
         sqlite3_free(msg);
         goto fail;
     }
-    if (v == 1 && s_upgrade(s, path, err, errlen))
+    if (v > 0 && v < S_SCHEMA && s_upgrade(s, path, v, err, errlen))
         goto fail;
     /* the chunks' spans alone: the overlap check and the counts read this
      * small index, not the table's pages (built once on an older store) */
@@ -259,6 +285,29 @@ store_t *store_open(const char *path, char *err, size_t errlen)
     }
     if (s_prepare_writes(s, path, err, errlen))
         goto fail;
+    /* the result files: the store's mode and group; held against the
+     * index (what a power cut took from their tails is flown again) */
+    struct stat sb;
+    if (stat(path, &sb) == 0) {
+        s->rows_mode = (sb.st_mode & 040) ? 0640 : 0600;
+        s->rows_gid = (sb.st_mode & 040) ? sb.st_gid : (gid_t)-1;
+    }
+    uint64_t dropped = 0;
+    if ((rc = sqlite3_exec(s->db, "BEGIN IMMEDIATE", NULL, NULL, NULL)) != SQLITE_OK) {
+        ts_err(err, errlen, TS_EIO, "store %s: %s", path, sqlite3_errmsg(s->db));
+        goto fail;
+    }
+    if (store_rows_check(s, &dropped, err, errlen)) {
+        sqlite3_exec(s->db, "ROLLBACK", NULL, NULL, NULL);
+        goto fail;
+    }
+    if ((rc = sqlite3_exec(s->db, "COMMIT", NULL, NULL, NULL)) != SQLITE_OK) {
+        ts_err(err, errlen, TS_EIO, "store %s: %s", path, sqlite3_errmsg(s->db));
+        sqlite3_exec(s->db, "ROLLBACK", NULL, NULL, NULL);
+        goto fail;
+    }
+    s->st.rows_dropped = dropped;
+    s->st.schema = S_SCHEMA;
     if (!(s->ck = store_ckpt_start(path, err, errlen)))
         goto fail;
     sqlite3_wal_hook(s->db, store_ckpt_wal, s->ck);
@@ -295,18 +344,19 @@ void store_close(store_t **sp)
     store_t *s = *sp;
     if (s->in_txn && s->db)
         store_commit(s, NULL, 0);
+    /* the result files reach the disk before the last checkpoint below */
+    store_rows_fsync_all(s);
     /* the thread's connection first: closing the last one copies what is
      * left of the log into the database and removes the log */
     store_ckpt_stop(s->ck);
     sqlite3_finalize(s->put);
-    sqlite3_finalize(s->putz);
-    sqlite3_finalize(s->unput);
     sqlite3_finalize(s->fput);
     sqlite3_finalize(s->upd);
     sqlite3_finalize(s->add);
     sqlite3_finalize(s->apt);
     if (s->db)
         sqlite3_close(s->db);
+    store_rows_close(s);
     free(s);
     *sp = NULL;
 }
@@ -362,6 +412,7 @@ void store_int_rollback(store_t *s)
     s->in_txn = 0;
     s->pending = 0;
     s->batch_bytes = 0;
+    store_rows_rolled_back(s);
 }
 
 /* ---- transactions ---------------------------------------------------- */
@@ -400,6 +451,7 @@ int store_commit(store_t *s, char *err, size_t errlen)
         s->st.commit_max_ms = ms;
     s->st.commit_rows += s->pending;
     s->pending = s->batch_bytes = 0;
+    store_rows_committed(s);
     return TS_OK;
 }
 

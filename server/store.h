@@ -1,25 +1,42 @@
-/* store.h - the broker's SQLite store: studies with their specs, the
- * outputs of their rows, analyses. Outputs are stored in chunks of
- * consecutive rows (one SQLite row per chunk, not per row: at 10^6 rows
- * per study the per-row statement cost would dominate the broker).
+/* store.h - the broker's store: studies with their specs, the outputs of
+ * their rows, analyses, in SQLite at PATH, and the outputs' bytes in one
+ * append-only file per study, PATH.rows/ID. Outputs are stored in chunks
+ * of consecutive rows: one SQLite row per chunk (not per row: at 10^6
+ * rows per study the per-row statement cost would dominate the broker)
+ * that names where its n x nout doubles are in the study's file and holds
+ * a check of them. The bytes are written once, by a pwrite when the chunk
+ * is put; only the small index row goes through SQLite's log and its
+ * checkpoint. Chunks of stores made before (schema 2) keep their bytes
+ * inside SQLite and are read there.
  *
  * Durability. WAL mode, synchronous=NORMAL. Results are written in
  * batches (one transaction) that the broker commits every commit_ms; a
- * commit writes the log but does not sync it. A checkpointer thread
- * (store_ckpt.c) syncs the log and copies it into the database at most
+ * chunk's bytes are in its file before its index row commits; a commit
+ * writes the log but does not sync it. A checkpointer thread
+ * (store_ckpt.c) syncs the result files written since its last checkpoint,
+ * then the log, and copies the log into the database, at most
  * STORE_CKPT_SECONDS (1 s) after a commit, off the broker's loop.
  *   - kill -9 (any crash of the process): every committed batch is kept
- *     (the log is in the OS's page cache); the open batch is lost and its
- *     rows are flown again on restart. Never a half-written row.
+ *     (the log and the files are in the OS's page cache); the open batch
+ *     is lost and its rows are flown again on restart (its bytes, written
+ *     but never indexed, are cut off at the next open). Never a
+ *     half-written row.
  *   - power cut or OS crash: in addition, what was committed since the
  *     last checkpoint (about the last second) may be lost: results (flown
  *     again), a state change, a delete, and a study submitted in that
  *     second (its client was told it was submitted). The store stays
- *     consistent (SQLite's log checksums). No commit waits for the disk.
+ *     consistent (SQLite's log checksums); an index row whose bytes did
+ *     not reach the disk is found at open when its file is short or gone
+ *     (the chunk is dropped and its rows are flown again, a done study
+ *     runs again: store_stats.rows_dropped), or at read when its bytes do
+ *     not match their check (TS_EIO naming the rows: never garbage). No
+ *     commit waits for the disk.
  *
- * Every SQLite call that touches the database on the broker's connection
- * goes through one seam (s_step / s_exec in store.c) that first asks an
- * optional fault hook: tests inject I/O errors and full disks there. */
+ * Every SQLite call that touches the database on the broker's connection,
+ * and every write and read of a result file, goes through one seam (s_step
+ * / s_exec in store.c, "rows_write" / "rows_read" in store_rows.c) that
+ * first asks an optional fault hook: tests inject I/O errors and full disks
+ * there. */
 #ifndef TS_STORE_H
 #define TS_STORE_H
 
@@ -44,8 +61,12 @@ typedef struct {
     char *driver;           /* composite driver state JSON (owned) or NULL */
 } store_study;
 
-/* Open (creating if needed) the store at path. NULL on failure with a
- * message (cannot open, not a tsimoa store, schema too new). */
+/* Open (creating if needed) the store at path (its result files in
+ * PATH.rows/, created 0700, or 0750 when the store is group-readable, the
+ * files with the store's mode and group). An older schema is upgraded
+ * (store_stats.upgraded_from); every study's file is held against its
+ * index (store_stats.rows_dropped, see Durability). NULL on failure with
+ * a message (cannot open, not a tsimoa store, schema too new). */
 store_t *store_open(const char *path, char *err, size_t errlen);
 /* One broker per store: take an exclusive lock on PATH.lock (created 0600
  * beside the store) for the caller's lifetime; the OS drops it when the
@@ -88,8 +109,10 @@ void store_close(store_t **s);
 
 /* The fault seam: fn(ud, op) is called before each statement ("begin",
  * "commit", "study_add", "study_update", "result_put", "analysis_put",
- * ...); a non-zero return is taken as that SQLite error code (e.g.
- * SQLITE_IOERR, SQLITE_FULL) and the statement is not run. NULL removes. */
+ * ...) and each write or read of a result file ("rows_write", whose
+ * failure rolls the open batch back; "rows_read"); a non-zero return is
+ * taken as that SQLite error code (e.g. SQLITE_IOERR, SQLITE_FULL) and the
+ * step is not run. NULL removes. */
 typedef int (*store_fault_fn)(void *ud, const char *op);
 void store_set_fault(store_t *s, store_fault_fn fn, void *ud);
 
@@ -101,10 +124,13 @@ int store_study_add(store_t *s, store_study *st, char *err, size_t errlen);
 int store_study_update(store_t *s, const store_study *st, char *err, size_t errlen);
 
 /* Record the outputs of rows first .. first+n-1 (consecutive) as one
- * chunk in the open batch: out[n * nout], NaN kept. The caller (the
- * broker's done bitmap) guarantees none of them is stored yet; a chunk
- * starting at a stored chunk's first row is refused as a duplicate.
- * Returns 1 if stored, 0 if it was a duplicate, TS_EIO on failure. */
+ * chunk in the open batch: out[n * nout], NaN kept; the bytes are written
+ * to the study's file now, the index row commits with the batch. The
+ * caller (the broker's done bitmap) guarantees none of them is stored yet;
+ * a chunk starting at a stored chunk's first row is refused as a
+ * duplicate. Returns 1 if stored, 0 if it was a duplicate, TS_EIO on
+ * failure (a failed write of the file rolls the whole batch back, with a
+ * message naming the file). */
 int store_results_put(store_t *s, uint64_t study, uint64_t first, size_t n,
                       const double *out, size_t nout, char *err, size_t errlen);
 /* Mark a stored row as failed with the model's status and a reason. */
@@ -183,8 +209,10 @@ char *store_analysis_get(store_t *s, uint64_t study, int *rc, char *err, size_t 
  * left, or a negative code), and store_vacuum_step hands up to `pages`
  * free pages back to the file system (returns the free pages left, 0 when
  * done or when the store has no auto_vacuum: stores are created with
- * auto_vacuum=INCREMENTAL). store_orphans lists up to cap studies whose
- * results outlived their line (a broker stopped mid-reclaim). */
+ * auto_vacuum=INCREMENTAL). The study's result file is removed by the
+ * store_reclaim that finds no chunk left (the one returning 0).
+ * store_orphans lists up to cap studies whose results or result file
+ * outlived their line (a broker stopped mid-reclaim). */
 int store_study_delete(store_t *s, uint64_t id, char *err, size_t errlen);
 long long store_reclaim(store_t *s, uint64_t study, size_t max_chunks, char *err, size_t errlen);
 long long store_vacuum_step(store_t *s, int pages, char *err, size_t errlen);
@@ -209,6 +237,8 @@ typedef struct {
     uint64_t checkpoints, ckpt_pages, wal_pages_max, ckpt_errors;
     double ckpt_max_ms, ckpt_total_ms;
     int upgraded_from;
+    int schema;             /* the schema it has now */
+    uint64_t rows_dropped;  /* index rows dropped at open: their bytes were missing */
 } store_stats;
 void store_get_stats(store_t *s, store_stats *st);
 /* A checkpoint failure not reported yet: TS_EIO with its message (once

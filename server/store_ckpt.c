@@ -13,7 +13,10 @@
  * STORE_CKPT_BYTES (4 MiB), or STORE_CKPT_SECONDS after a commit left pages
  * that are not yet in the database. With synchronous=NORMAL the log is
  * synced before the pages are copied and the database after, so what a
- * power cut can take is bounded by that delay (store.h). */
+ * power cut can take is bounded by that delay (store.h). Before each
+ * checkpoint the thread syncs the result files written since the last one
+ * (store_rows.c), so the chunks whose lines it copies have their bytes on
+ * the disk. */
 #include "server/store_int.h"
 
 #include "base/err.h"
@@ -39,6 +42,9 @@ struct store_ckpt {
     store_stats st;   /* the checkpoint figures */
     char err[256];    /* the last checkpoint error, until reported */
     int err_new;
+    char *rows_dir;   /* the result files (store_rows.c) */
+    uint64_t *sync;   /* studies whose files were written since the last checkpoint */
+    size_t nsync, capsync;
 };
 
 static void s_deadline(struct timespec *ts, double at)
@@ -73,9 +79,17 @@ static void *s_run(void *arg)
             continue;
         }
         c->dirty = 0;
+        /* the result files first: a chunk's line in the database has its
+         * bytes on the disk */
+        uint64_t *ids = c->sync;
+        size_t nids = c->nsync;
+        c->sync = NULL;
+        c->nsync = c->capsync = 0;
         pthread_mutex_unlock(&c->mu);
-        int nlog = 0, ncopied = 0;
         double t0 = store_int_now();
+        store_rows_sync(c->rows_dir, ids, nids);
+        free(ids);
+        int nlog = 0, ncopied = 0;
         int rc = sqlite3_wal_checkpoint_v2(c->db, NULL, SQLITE_CHECKPOINT_PASSIVE, &nlog,
                                            &ncopied);
         double ms = (store_int_now() - t0) * 1e3;
@@ -152,8 +166,12 @@ store_ckpt *store_ckpt_start(const char *path, char *err, size_t errlen)
     pthread_mutex_init(&c->mu, NULL);
     pthread_cond_init(&c->cv, &ca);
     pthread_condattr_destroy(&ca);
-    if (pthread_create(&c->th, NULL, s_run, c) != 0) {
+    size_t pl = strlen(path);
+    if ((c->rows_dir = malloc(pl + 6)))
+        memcpy(c->rows_dir, path, pl), memcpy(c->rows_dir + pl, ".rows", 6);
+    if (!c->rows_dir || pthread_create(&c->th, NULL, s_run, c) != 0) {
         ts_err(err, errlen, TS_EIO, "store %s: cannot start the checkpoint thread", path);
+        free(c->rows_dir);
         pthread_cond_destroy(&c->cv);
         pthread_mutex_destroy(&c->mu);
         sqlite3_close(c->db);
@@ -175,6 +193,8 @@ void store_ckpt_stop(store_ckpt *c)
     pthread_cond_destroy(&c->cv);
     pthread_mutex_destroy(&c->mu);
     sqlite3_close(c->db);
+    free(c->sync);
+    free(c->rows_dir);
     free(c);
 }
 
@@ -192,6 +212,28 @@ int store_ckpt_wal(void *ud, sqlite3 *db, const char *name, int pages)
         pthread_cond_signal(&c->cv);
     pthread_mutex_unlock(&c->mu);
     return SQLITE_OK;
+}
+
+void store_ckpt_note(store_ckpt *c, uint64_t study)
+{
+    pthread_mutex_lock(&c->mu);
+    size_t i = 0;
+    while (i < c->nsync && c->sync[i] != study)
+        i++;
+    if (i == c->nsync) {
+        if (c->nsync == c->capsync) {
+            size_t cap = c->capsync ? 2 * c->capsync : 8;
+            uint64_t *p = realloc(c->sync, cap * sizeof *p);
+            if (p) {
+                c->sync = p;
+                c->capsync = cap;
+            }
+        }
+        /* out of memory: the file is synced at close */
+        if (c->nsync < c->capsync)
+            c->sync[c->nsync++] = study;
+    }
+    pthread_mutex_unlock(&c->mu);
 }
 
 void store_ckpt_stats(store_ckpt *c, store_stats *st)

@@ -9,6 +9,8 @@
  * at a time afterwards (store_reclaim), and the freed pages are handed
  * back to the file system a few at a time (store_vacuum_step: SQLite's
  * incremental vacuum, on stores created with auto_vacuum=INCREMENTAL).
+ * The chunks' bytes (schema 3) are in the study's file, which is removed
+ * when its last chunk is (store_reclaim returning 0).
  * Study ids are never reused (AUTOINCREMENT), so results whose study line
  * is gone are known to be garbage: a broker killed half-way finds them
  * again at start (store_orphans) and goes on. */
@@ -16,7 +18,10 @@
 
 #include "base/err.h"
 
+#include <errno.h>
 #include <stdio.h>
+#include <string.h>
+#include <unistd.h>
 
 static int s_dberr(store_t *s, int rc, const char *what, char *err, size_t errlen)
 {
@@ -80,6 +85,16 @@ long long store_reclaim(store_t *s, uint64_t study, size_t max_chunks, char *err
     if (rc)
         return rc;
     store_int_pending(s, (size_t)n);
+    if (n == 0) {
+        /* no chunk names the study's file any more: the space goes back.
+         * Should the batch that deleted the last chunks be lost, their
+         * index rows find no bytes at the next open and are dropped. */
+        char p[4200];
+        store_rows_forget(s, study);
+        if (store_rows_path(s, study, p, sizeof p) == 0 && unlink(p) != 0 && errno != ENOENT)
+            return ts_err(err, errlen, TS_EIO, "store: cannot remove %s: %s", p,
+                          strerror(errno));
+    }
     return n;
 }
 
@@ -100,6 +115,11 @@ int store_orphans(store_t *s, uint64_t *ids, size_t cap, size_t *n, char *err, s
     sqlite3_finalize(q);
     if (rc != SQLITE_ROW && rc != SQLITE_DONE)
         return s_dberr(s, rc, "looking for deleted studies' rows", err, errlen);
+    /* and result files that neither a study nor a chunk names (a broker
+     * stopped between the last chunk's delete and the file's) */
+    if (store_rows_orphans(s, ids, cap, n))
+        return s_dberr(s, sqlite3_errcode(db), "looking for deleted studies' rows", err,
+                       errlen);
     return TS_OK;
 }
 

@@ -7,6 +7,8 @@
 
 #include "base/err.h"
 
+#include <dirent.h>
+
 #include <errno.h>
 #include <fcntl.h>
 #include <grp.h>
@@ -115,6 +117,34 @@ static int s_gid(const char *group, gid_t *out, char *err, size_t errlen)
     return TS_OK;
 }
 
+/* the result files' directory PATH.rows (if there is one: the store makes
+ * it with the first results) and its files: the store's mode and group,
+ * the directory searchable by whom may read */
+static int s_rows_mode(const char *path, mode_t mode, gid_t gid, char *err, size_t errlen)
+{
+    char dir[4200], f[4500];
+    snprintf(dir, sizeof dir, "%s.rows", path);
+    DIR *d = opendir(dir);
+    if (!d)
+        return TS_OK;
+    mode_t dmode = mode | 0100 | ((mode & 040) ? 010 : 0);
+    int rc = TS_OK;
+    if ((gid != (gid_t)-1 && chown(dir, (uid_t)-1, gid) != 0) || chmod(dir, dmode) != 0)
+        rc = ts_err(err, errlen, TS_EIO, "cannot set the mode of %s to %04o: %s", dir,
+                    (unsigned)dmode, strerror(errno));
+    struct dirent *e;
+    while (rc == TS_OK && (e = readdir(d))) {
+        if (e->d_name[0] == '.')
+            continue;
+        snprintf(f, sizeof f, "%s/%s", dir, e->d_name);
+        if (s_file_mode(f, mode, gid, 0) != 0)
+            rc = ts_err(err, errlen, TS_EIO, "cannot set the mode of %s to %04o: %s", f,
+                        (unsigned)mode, strerror(errno));
+    }
+    closedir(d);
+    return rc;
+}
+
 int store_set_mode(const char *path, const char *group, char *err, size_t errlen)
 {
     gid_t gid;
@@ -171,5 +201,5 @@ int store_prepare(const char *path, const char *group, char *err, size_t errlen)
             return ts_err(err, errlen, TS_EIO, "cannot set the mode of %s to %04o: %s", side,
                           (unsigned)mode, strerror(errno));
     }
-    return TS_OK;
+    return s_rows_mode(path, mode, gid, err, errlen);
 }

@@ -6,12 +6,14 @@
  *                    repair of overlapping chunks
  *   store_ckpt.c     the checkpointer thread
  *   store_files.c    the lock, the files' directory, modes and group
- *   store_del.c      deleting studies and handing the space back */
+ *   store_del.c      deleting studies and handing the space back
+ *   store_rows.c     the result bytes of a study in its file PATH.rows/ID */
 #ifndef TS_STORE_INT_H
 #define TS_STORE_INT_H
 
 #include <sqlite3.h>
 #include <stddef.h>
+#include <sys/types.h>
 
 #include "server/store.h"
 
@@ -27,21 +29,22 @@
 #define STORE_CKPT_SECONDS 1.0
 #define STORE_MAX_OUTPUTS 65536
 #define STORE_BATCH_BYTES (2u << 20)
-/* A chunk's outputs up to this size are bound to the INSERT; a larger
- * chunk is inserted as a zeroblob and its bytes written into the row's
- * pages (sqlite3_blob_write): SQLite then neither builds a record of the
- * whole blob in a fresh heap buffer nor copies it twice. */
-#ifndef STORE_BLOB_INPLACE_BYTES
-#define STORE_BLOB_INPLACE_BYTES (64u << 10)
-#endif
 
 typedef struct store_ckpt store_ckpt;
+
+/* the writer's file of one study's result bytes (store_rows.c) */
+typedef struct {
+    uint64_t study;
+    int fd;
+    uint64_t end;       /* the append point: bytes of this batch's chunks included */
+    uint64_t committed; /* the end of the committed chunks' bytes */
+    int dirty;          /* written in the open batch */
+} store_rowfile;
 
 struct store {
     sqlite3 *db;
     int reader;             /* opened by store_open_reader: no writes */
     sqlite3_stmt *put, *fput, *upd, *add, *apt;
-    sqlite3_stmt *putz, *unput; /* a large chunk: zeroblob, then written in place */
     int in_txn;
     size_t pending;
     size_t batch_bytes;     /* outputs' bytes in the open batch */
@@ -50,6 +53,13 @@ struct store {
     void *fault_ud;
     store_ckpt *ck;         /* the checkpointer thread, NULL for a reader */
     store_stats st;         /* the loop's side: commits */
+    char *rows_dir;         /* PATH.rows: the studies' result files */
+    mode_t rows_mode;       /* the store's mode (0600 or 0640) for them */
+    gid_t rows_gid;         /* and its group ((gid_t)-1: leave it) */
+    store_rowfile *rf;      /* the writer's open files */
+    size_t nrf, caprf;
+    int rd_fd;              /* the file last read (this connection's own), -1 */
+    uint64_t rd_study;
 };
 
 sqlite3 *store_int_db(store_t *s);
@@ -79,5 +89,33 @@ void store_ckpt_stop(store_ckpt *c);
 int store_ckpt_wal(void *ud, sqlite3 *db, const char *name, int pages);
 void store_ckpt_stats(store_ckpt *c, store_stats *st);
 int store_ckpt_error(store_ckpt *c, char *err, size_t errlen);
+/* study's file got bytes in a committed batch: sync it before the next
+ * checkpoint syncs the log */
+void store_ckpt_note(store_ckpt *c, uint64_t study);
+
+/* the result files (store_rows.c): the check of a chunk's bytes; a
+ * study's file name; write bytes at the study's append point (*off: where;
+ * the seam's op "rows_write"); the batch committed or rolled back (the
+ * append points follow); a study's file closed (it is being deleted);
+ * everything closed; a chunk's bytes read back and checked (the seam's op
+ * "rows_read"; TS_EIO naming the rows when missing, short or not matching);
+ * at open, the files held against the index (*dropped: index rows removed
+ * because their bytes are missing); result files without a study line or
+ * a chunk; fdatasync the files of ids in dir */
+int64_t store_rows_sum(const void *p, size_t bytes);
+int store_rows_path(const store_t *s, uint64_t study, char *buf, size_t len);
+int store_rows_write(store_t *s, uint64_t study, const void *buf, size_t bytes, uint64_t *off,
+                     char *err, size_t errlen);
+void store_rows_unwrite(store_t *s, uint64_t study, size_t bytes);
+void store_rows_committed(store_t *s);
+void store_rows_rolled_back(store_t *s);
+void store_rows_forget(store_t *s, uint64_t study);
+void store_rows_close(store_t *s);
+int store_rows_read(store_t *s, uint64_t study, uint64_t first, uint64_t n, uint64_t off,
+                    uint64_t bytes, int64_t sum, void *buf, char *err, size_t errlen);
+int store_rows_check(store_t *s, uint64_t *dropped, char *err, size_t errlen);
+int store_rows_orphans(store_t *s, uint64_t *ids, size_t cap, size_t *n);
+void store_rows_sync(const char *dir, const uint64_t *ids, size_t n);
+void store_rows_fsync_all(store_t *s);
 
 #endif

@@ -25,62 +25,44 @@ static void s_bind_text(sqlite3_stmt *q, int i, const char *t)
 
 /* ---- writing ------------------------------------------------------- */
 
-/* The bytes of the chunk just inserted as a zeroblob, into its row. If
- * they cannot be written the row is deleted again, so the batch holds no
- * chunk of zeros; if even that fails the batch is rolled back (a failed
- * commit loses it the same way). */
-static int s_write_inplace(store_t *s, const double *out, int bytes)
-{
-    sqlite3_int64 rowid = sqlite3_last_insert_rowid(s->db);
-    sqlite3_blob *bl = NULL;
-    int r = store_int_seam(s, "result_write");
-    if (r == SQLITE_OK)
-        r = sqlite3_blob_open(s->db, "main", "results", "out", rowid, 1, &bl);
-    if (r == SQLITE_OK)
-        r = sqlite3_blob_write(bl, out, bytes, 0);
-    int c = bl ? sqlite3_blob_close(bl) : SQLITE_OK;
-    if (r == SQLITE_OK)
-        r = c;
-    if (r == SQLITE_OK)
-        return r;
-    sqlite3_bind_int64(s->unput, 1, rowid);
-    int d = sqlite3_step(s->unput);
-    sqlite3_reset(s->unput);
-    if (d != SQLITE_DONE)
-        store_int_rollback(s);
-    return r;
-}
-
 int store_results_put(store_t *s, uint64_t study, uint64_t first, size_t n,
                       const double *out, size_t nout, char *err, size_t errlen)
 {
-    if (n == 0 || n * nout > (size_t)INT32_MAX / sizeof(double))
+    if (n == 0 || nout == 0 || nout > STORE_MAX_OUTPUTS ||
+        n * nout > (size_t)INT32_MAX / sizeof(double))
         return ts_err(err, errlen, TS_EINVAL, "store: bad chunk of %zu rows", n);
     int rc = store_int_begin(s, err, errlen);
     if (rc)
         return rc;
-    int bytes = (int)(n * nout * sizeof(double));
-    int inplace = (size_t)bytes > STORE_BLOB_INPLACE_BYTES;
-    sqlite3_stmt *q = inplace ? s->putz : s->put;
+    size_t bytes = n * nout * sizeof(double);
+    /* the bytes first, at the study's append point (x86 and every
+     * little-endian host store the doubles as they are); the index row
+     * names them. A failed write rolls the batch back: no index row may
+     * name bytes that are not there. */
+    uint64_t off = 0;
+    if ((rc = store_rows_write(s, study, out, bytes, &off, err, errlen))) {
+        store_int_rollback(s);
+        return rc;
+    }
+    sqlite3_stmt *q = s->put;
     sqlite3_bind_int64(q, 1, (sqlite3_int64)study);
     sqlite3_bind_int64(q, 2, (sqlite3_int64)first);
     sqlite3_bind_int64(q, 3, (sqlite3_int64)n);
     sqlite3_bind_int64(q, 4, (sqlite3_int64)nout);
-    /* x86 and every little-endian host store the doubles as they are */
-    if (inplace)
-        sqlite3_bind_int(q, 5, bytes);
-    else
-        sqlite3_bind_blob(q, 5, out, bytes, SQLITE_STATIC);
+    sqlite3_bind_int64(q, 5, (sqlite3_int64)off);
+    sqlite3_bind_int64(q, 6, (sqlite3_int64)bytes);
+    sqlite3_bind_int64(q, 7, store_rows_sum(out, bytes));
     int r = store_int_step(s, "result_put", q);
     sqlite3_reset(q);
-    sqlite3_clear_bindings(q);
-    if (r != SQLITE_DONE)
+    if (r != SQLITE_DONE) {
+        store_rows_unwrite(s, study, bytes);
         return store_int_dberr(s, r, "storing results", err, errlen);
+    }
     int changed = sqlite3_changes(s->db) > 0;
-    if (changed && inplace && (r = s_write_inplace(s, out, bytes)) != SQLITE_OK)
-        return store_int_dberr(s, r, "storing results", err, errlen);
+    if (!changed) /* a duplicate: its bytes are overwritten by the next chunk */
+        store_rows_unwrite(s, study, bytes);
     if (changed)
-        s->batch_bytes += n * nout * sizeof(double);
+        s->batch_bytes += bytes;
     s->pending += changed ? n : 0;
     return changed;
 }
@@ -166,7 +148,8 @@ long long store_scan_results(store_t *s, uint64_t study, uint64_t from, store_ch
     sqlite3 *db = store_int_db(s);
     sqlite3_stmt *q = NULL, *f = NULL;
     if (sqlite3_prepare_v2(db,
-                           "SELECT first,n,nout,out FROM results WHERE study=?1 AND first >= "
+                           "SELECT first,n,nout,out,off,bytes,sum FROM results WHERE study=?1 "
+                           "AND first >= "
                            "(SELECT coalesce(max(first), 0) FROM results WHERE study=?1 AND "
                            "first <= ?2) ORDER BY first", -1, &q, NULL) != SQLITE_OK ||
         sqlite3_prepare_v2(db,
@@ -189,8 +172,10 @@ long long store_scan_results(store_t *s, uint64_t study, uint64_t from, store_ch
         uint64_t first = (uint64_t)sqlite3_column_int64(q, 0);
         uint64_t n = (uint64_t)sqlite3_column_int64(q, 1);
         uint64_t nout = (uint64_t)sqlite3_column_int64(q, 2);
-        const void *blob = sqlite3_column_blob(q, 3);
-        size_t bytes = (size_t)sqlite3_column_bytes(q, 3);
+        int infile = sqlite3_column_type(q, 4) != SQLITE_NULL;
+        const void *blob = infile ? NULL : sqlite3_column_blob(q, 3);
+        size_t bytes = infile ? (size_t)sqlite3_column_int64(q, 5)
+                              : (size_t)sqlite3_column_bytes(q, 3);
         if (n == 0 || nout == 0 || nout > STORE_MAX_OUTPUTS ||
             bytes != n * nout * sizeof(double)) {
             rc = ts_err(err, errlen, TS_EIO,
@@ -210,7 +195,11 @@ long long store_scan_results(store_t *s, uint64_t study, uint64_t from, store_ch
             buf = p;
             bufcap = bytes;
         }
-        memcpy(buf, blob, bytes);
+        if (!infile)
+            memcpy(buf, blob, bytes);
+        else if ((rc = store_rows_read(s, study, first, n, (uint64_t)sqlite3_column_int64(q, 4),
+                                       bytes, sqlite3_column_int64(q, 6), buf, err, errlen)))
+            break;
         fs.n = fs.used = 0;
         if (fr == -1) {
             sqlite3_bind_int64(f, 2, (sqlite3_int64)first);
@@ -293,8 +282,9 @@ int store_chunk_at(store_t *s, uint64_t study, uint64_t row, uint64_t *first, ui
     sqlite3_stmt *q = NULL;
     *out = NULL;
     if (sqlite3_prepare_v2(s->db,
-                           "SELECT first,n,nout,out FROM results WHERE study=? AND first<=? "
-                           "ORDER BY first DESC LIMIT 1", -1, &q, NULL) != SQLITE_OK)
+                           "SELECT first,n,nout,out,off,bytes,sum FROM results WHERE study=? "
+                           "AND first<=? ORDER BY first DESC LIMIT 1", -1, &q, NULL) !=
+        SQLITE_OK)
         return ts_err(err, errlen, TS_EIO, "store: %s", sqlite3_errmsg(s->db));
     sqlite3_bind_int64(q, 1, (sqlite3_int64)study);
     sqlite3_bind_int64(q, 2, (sqlite3_int64)row);
@@ -303,14 +293,22 @@ int store_chunk_at(store_t *s, uint64_t study, uint64_t row, uint64_t *first, ui
         *first = (uint64_t)sqlite3_column_int64(q, 0);
         *n = (uint64_t)sqlite3_column_int64(q, 1);
         *nout = (size_t)sqlite3_column_int64(q, 2);
-        size_t bytes = (size_t)sqlite3_column_bytes(q, 3);
-        if (bytes != *n * *nout * sizeof(double))
+        int infile = sqlite3_column_type(q, 4) != SQLITE_NULL;
+        size_t bytes = infile ? (size_t)sqlite3_column_int64(q, 5)
+                              : (size_t)sqlite3_column_bytes(q, 3);
+        if (*nout == 0 || *nout > STORE_MAX_OUTPUTS || bytes != *n * *nout * sizeof(double))
             rc = ts_err(err, errlen, TS_EIO, "store: chunk at row %llu is damaged",
                         (unsigned long long)*first);
         else if (!(*out = malloc(bytes ? bytes : 1)))
             rc = ts_err(err, errlen, TS_ENOMEM, "out of memory");
-        else
+        else if (!infile)
             memcpy(*out, sqlite3_column_blob(q, 3), bytes);
+        else if ((rc = store_rows_read(s, study, *first, *n,
+                                       (uint64_t)sqlite3_column_int64(q, 4), bytes,
+                                       sqlite3_column_int64(q, 6), *out, err, errlen))) {
+            free(*out);
+            *out = NULL;
+        }
     } else if (r == SQLITE_DONE)
         rc = TS_ENOTFOUND;
     else
@@ -433,15 +431,27 @@ static int s_trim(store_t *s, s_chunk *c, sqlite3_stmt *g, sqlite3_stmt *d,
     sqlite3_bind_int64(g, 1, (sqlite3_int64)c->study);
     sqlite3_bind_int64(g, 2, (sqlite3_int64)c->first);
     if (c->hi > c->lo && sqlite3_step(g) == SQLITE_ROW &&
-        (c->nout = (uint64_t)sqlite3_column_int64(g, 0)) > 0 &&
-        (size_t)sqlite3_column_bytes(g, 1) == c->n * c->nout * sizeof(double)) {
-        bytes = (size_t)((c->hi - c->lo) * c->nout * sizeof(double));
-        keep = malloc(bytes ? bytes : 1);
-        if (!keep)
-            rc = ts_err(err, errlen, TS_ENOMEM, "out of memory");
-        else
-            memcpy(keep, (const char *)sqlite3_column_blob(g, 1) +
-                             (c->lo - c->first) * c->nout * sizeof(double), bytes);
+        (c->nout = (uint64_t)sqlite3_column_int64(g, 0)) > 0 && c->nout <= STORE_MAX_OUTPUTS) {
+        int infile = sqlite3_column_type(g, 2) != SQLITE_NULL;
+        size_t all = infile ? (size_t)sqlite3_column_int64(g, 3)
+                            : (size_t)sqlite3_column_bytes(g, 1);
+        double *whole = all == c->n * c->nout * sizeof(double) ? malloc(all ? all : 1) : NULL;
+        char e2[TS_ERRLEN];
+        /* the kept rows go into the table (off NULL): a repair is rare */
+        if (whole && (infile ? store_rows_read(s, c->study, c->first, c->n,
+                                               (uint64_t)sqlite3_column_int64(g, 2), all,
+                                               sqlite3_column_int64(g, 4), whole, e2,
+                                               sizeof e2) == TS_OK
+                             : (memcpy(whole, sqlite3_column_blob(g, 1), all), 1))) {
+            bytes = (size_t)((c->hi - c->lo) * c->nout * sizeof(double));
+            keep = malloc(bytes ? bytes : 1);
+            if (!keep)
+                rc = ts_err(err, errlen, TS_ENOMEM, "out of memory");
+            else
+                memcpy(keep, (const char *)whole + (c->lo - c->first) * c->nout *
+                                                         sizeof(double), bytes);
+        }
+        free(whole);
     }
     sqlite3_reset(g);
     sqlite3_bind_int64(d, 1, (sqlite3_int64)c->study);
@@ -477,8 +487,8 @@ int store_repair_overlaps(store_t *s, uint64_t *repaired, char *err, size_t errl
     sqlite3_stmt *g = NULL, *d = NULL, *ins = NULL;
     rc = store_int_begin(s, err, errlen);
     if (rc == TS_OK &&
-        (sqlite3_prepare_v2(db, "SELECT nout, out FROM results WHERE study=? AND first=?", -1, &g,
-                            NULL) != SQLITE_OK ||
+        (sqlite3_prepare_v2(db, "SELECT nout, out, off, bytes, sum FROM results WHERE study=? "
+                            "AND first=?", -1, &g, NULL) != SQLITE_OK ||
          sqlite3_prepare_v2(db, "DELETE FROM results WHERE study=? AND first=?", -1, &d,
                             NULL) != SQLITE_OK ||
          sqlite3_prepare_v2(db, "INSERT INTO results(study,first,n,nout,out) "

@@ -58,9 +58,11 @@ mc=$(t_submit "$T_DIR/mc.json")
 t_need "$mc" "the MC study is accepted"
 t_wait "$mc"
 t_check "the MC study is done" [ "$(t_state "$mc")" = done ]
-pages0=$(sq "PRAGMA page_count")
-# the outputs' bytes in pages: 60000 rows x nout doubles
-want=$(( 60000 * $(sq "SELECT nout FROM results WHERE study=$mc LIMIT 1") * 8 / $(sq 'PRAGMA page_size') * 9 / 10 ))
+# the outputs' bytes, 60000 rows x nout doubles, are in the study's file beside the store
+want=$(( 60000 * $(sq "SELECT nout FROM results WHERE study=$mc LIMIT 1") * 8 ))
+rows_file=$T_DIR/dl.db.rows/$mc
+t_check "the study's outputs are in its file ($(stat -c %s "$rows_file" 2>/dev/null) bytes, want $want)" \
+    [ "$(stat -c %s "$rows_file" 2>/dev/null)" = "$want" ]
 t_check "the store uses incremental auto_vacuum" [ "$(sq 'PRAGMA auto_vacuum')" = 2 ]
 t_client delete "$mc" >"$T_DIR/out"
 rc=$?
@@ -71,9 +73,7 @@ t_check "the deleted study is unknown" [ $? -eq 1 ]
 t_check "list no longer shows it" sh -c '! "$TSIMOA_BIN/tsimoa" --broker "$1" list | grep -q it-del-mc' _ "$T_CLIENTS"
 wait_for "its result chunks are removed from the store" "SELECT count(*) FROM results WHERE study=$mc" 0
 wait_for "the free pages are handed back (freelist empty)" "PRAGMA freelist_count" 0
-pages1=$(sq "PRAGMA page_count")
-t_check "the store shrank by at least 90 % of the study's outputs ($pages0 -> $pages1 pages, want $want fewer)" \
-    [ $((pages0 - pages1)) -ge "$want" ]
+t_check "its file is removed: the space is given back" [ ! -e "$rows_file" ]
 t_check "its line and analysis are gone" \
     [ "$(sq "SELECT (SELECT count(*) FROM studies WHERE id=$mc) + (SELECT count(*) FROM analyses WHERE study=$mc)")" = 0 ]
 t_check "the other study's rows are kept" [ "$(sq "SELECT sum(n) FROM results WHERE study=$slow")" = "$got" ]

@@ -51,10 +51,12 @@ r_stop "$R_BROKER_PID"
 # the study's end
 db=$R_DIR/one.db
 chunks0=$(sqlite3 "$db" "SELECT count(*) FROM results WHERE study=$id")
-sqlite3 "$db" "INSERT INTO results SELECT study, first + 3, n, nout, out FROM results
+# (a chunk's bytes are in the study's file at off, or in out when off is NULL)
+sqlite3 "$db" "INSERT INTO results(study, first, n, nout, out, off, bytes, sum) SELECT study,
+               first + 3, n, nout, out, off, bytes, sum FROM results
                WHERE study=$id AND first=0;
-               INSERT INTO results SELECT study, 298, 5, nout, substr(out, 1, 5 * nout * 8)
-               FROM results WHERE study=$id AND first=0;
+               INSERT INTO results(study, first, n, nout, out) SELECT study, 298, 5, nout,
+               zeroblob(5 * nout * 8) FROM results WHERE study=$id AND first=0;
                UPDATE studies SET rows_done = rows_done + 5 WHERE id=$id;"
 over=$(sqlite3 "$db" "SELECT count(*) FROM results r WHERE study=$id AND EXISTS (SELECT 1
     FROM results p WHERE p.study=r.study AND p.first<r.first AND p.first+p.n>r.first)")

@@ -20,18 +20,19 @@
 
 static char s_path[256];
 
+static int s_teardown(void **state);
 static int s_setup(void **state)
 {
-    (void)state;
     snprintf(s_path, sizeof s_path, "/tmp/tsimoa-test-store-%d.db", (int)getpid());
-    unlink(s_path);
-    return 0;
+    return s_teardown(state);
 }
 
 static int s_teardown(void **state)
 {
     (void)state;
     char p[300];
+    snprintf(p, sizeof p, "rm -rf '%s.rows'", s_path);
+    assert_int_equal(system(p), 0);
     unlink(s_path);
     snprintf(p, sizeof p, "%s-wal", s_path);
     unlink(p);
@@ -270,10 +271,11 @@ static void studies_and_analyses_should_round_trip(void **state)
     store_close(&s);
 }
 
-/* A chunk larger than STORE_BLOB_INPLACE_BYTES is inserted as a zeroblob
- * and written in place: it reads back bit for bit, a repeat is ignored,
- * and a write that fails leaves no chunk of zeros behind in the batch. */
-static void a_large_chunk_should_be_written_in_place(void **state)
+/* A large chunk's bytes go to the study's file: it reads back bit for bit,
+ * a repeat is ignored, and a write that fails (the seam's "rows_write")
+ * rolls the open batch back with a message naming the file: none of its
+ * chunks is kept, and the next batch's bytes take their place. */
+static void a_failed_rows_write_should_roll_the_batch_back(void **state)
 {
     (void)state;
     char err[TS_ERRLEN] = "";
@@ -288,12 +290,22 @@ static void a_large_chunk_should_be_written_in_place(void **state)
     o[5] = NAN;
     assert_int_equal(store_results_put(s, id, 0, n, o, nout, err, sizeof err), 1);
     assert_int_equal(store_results_put(s, id, 0, n, o, nout, err, sizeof err), 0);
-    s_fault_plan p = {"result_write", SQLITE_IOERR};
+    assert_int_equal(store_commit(s, err, sizeof err), 0);
+    /* a batch with one chunk in, the next one's write fails */
+    assert_int_equal(store_results_put(s, id, 3 * n, n, o, nout, err, sizeof err), 1);
+    s_fault_plan p = {"rows_write", SQLITE_FULL};
     store_set_fault(s, s_fault, &p);
     assert_int_equal(store_results_put(s, id, n, n, o, nout, err, sizeof err), TS_EIO);
+    assert_non_null(strstr(err, ".rows/"));
+    assert_non_null(strstr(err, "No space left on device"));
+    assert_non_null(strstr(err, "rolled back"));
+    assert_int_equal(store_pending(s), 0);
     store_set_fault(s, NULL, NULL);
     assert_int_equal(store_results_put(s, id, 2 * n, n, o, nout, err, sizeof err), 1);
     assert_int_equal(store_commit(s, err, sizeof err), 0);
+    store_close(&s);
+    s = store_open(s_path, err, sizeof err);
+    assert_non_null(s);
     uint64_t done = 0, failed = 9;
     assert_int_equal(store_results_count(s, id, &done, &failed, err, sizeof err), 0);
     assert_int_equal(done, 2 * n);
@@ -346,7 +358,7 @@ int main(void)
         cmocka_unit_test_setup_teardown(studies_and_analyses_should_round_trip, s_setup,
                                         s_teardown),
         cmocka_unit_test_setup_teardown(chunks_should_read_back_row_by_row, s_setup, s_teardown),
-        cmocka_unit_test_setup_teardown(a_large_chunk_should_be_written_in_place, s_setup,
+        cmocka_unit_test_setup_teardown(a_failed_rows_write_should_roll_the_batch_back, s_setup,
                                         s_teardown),
         cmocka_unit_test_setup_teardown(a_foreign_file_should_be_refused, s_setup, s_teardown),
     };

@@ -11,6 +11,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include "base/err.h"
@@ -18,18 +19,28 @@
 
 static char s_path[256];
 
+static int s_teardown(void **state);
 static int s_setup(void **state)
 {
-    (void)state;
     snprintf(s_path, sizeof s_path, "/tmp/tsimoa-test-store-del-%d.db", (int)getpid());
-    unlink(s_path);
-    return 0;
+    return s_teardown(state);
+}
+
+/* the size of study id's result file, -1 if there is none */
+static long long s_file_size(uint64_t id)
+{
+    char p[320];
+    struct stat sb;
+    snprintf(p, sizeof p, "%s.rows/%llu", s_path, (unsigned long long)id);
+    return stat(p, &sb) == 0 ? (long long)sb.st_size : -1;
 }
 
 static int s_teardown(void **state)
 {
     (void)state;
     char p[300];
+    snprintf(p, sizeof p, "rm -rf '%s.rows'", s_path);
+    assert_int_equal(system(p), 0);
     unlink(s_path);
     snprintf(p, sizeof p, "%s-wal", s_path);
     unlink(p);
@@ -109,12 +120,18 @@ static void a_deleted_study_leaves_the_store_in_slices(void **state)
     assert_int_equal(store_orphans(s, orphans, 4, &n, err, sizeof err), 0);
     assert_int_equal(n, 1);
     assert_int_equal(orphans[0], a);
+    long long abytes = s_file_size(a), bbytes = s_file_size(b);
+    assert_true(abytes > 0);
+    assert_true(bbytes > 0);
 
     /* the chunks go 16 at a time: 16, 16, 8, then none */
     assert_int_equal(store_reclaim(s, a, 16, err, sizeof err), 16);
     assert_int_equal(store_reclaim(s, a, 16, err, sizeof err), 16);
     assert_int_equal(store_reclaim(s, a, 16, err, sizeof err), 8);
+    assert_true(s_file_size(a) == abytes); /* its file goes with its last chunk */
     assert_int_equal(store_reclaim(s, a, 16, err, sizeof err), 0);
+    assert_int_equal(s_file_size(a), -1);
+    assert_int_equal(s_file_size(b), bbytes);
     assert_int_equal(store_commit(s, err, sizeof err), 0);
     assert_int_equal(s_count(s, a), 0);
     assert_int_equal(s_count(s, b), 20000);
@@ -130,10 +147,40 @@ static void a_deleted_study_leaves_the_store_in_slices(void **state)
         assert_true(steps < 1000);
     }
     assert_int_equal(left, 0);
-    assert_true(steps >= 3); /* 1.3 MB of free pages (40 of 32 KiB), 8 a step */
     assert_int_equal(store_commit(s, err, sizeof err), 0);
     assert_int_equal(store_check(s, err, sizeof err), 0);
     assert_int_equal(s_count(s, b), 20000);
+    store_close(&s);
+}
+
+/* A result file that neither a study line nor a chunk names (a broker
+ * stopped between deleting a study's last chunks and its file) is listed
+ * as an orphan and removed by its reclaim. */
+static void an_orphan_result_file_should_be_removed(void **state)
+{
+    (void)state;
+    char err[TS_ERRLEN] = "";
+    store_t *s = store_open(s_path, err, sizeof err);
+    assert_non_null(s);
+    uint64_t a = s_add(s, 100);
+    assert_int_equal(store_commit(s, err, sizeof err), 0);
+    char p[320];
+    snprintf(p, sizeof p, "%s.rows", s_path);
+    mkdir(p, 0700);
+    snprintf(p, sizeof p, "%s.rows/%llu", s_path, (unsigned long long)(a + 40));
+    FILE *f = fopen(p, "w");
+    assert_non_null(f);
+    fputs("left behind", f);
+    fclose(f);
+    uint64_t orphans[4];
+    size_t n = 0;
+    assert_int_equal(store_orphans(s, orphans, 4, &n, err, sizeof err), 0);
+    assert_int_equal(n, 1);
+    assert_int_equal(orphans[0], a + 40);
+    assert_int_equal(store_reclaim(s, a + 40, 16, err, sizeof err), 0);
+    assert_int_equal(s_file_size(a + 40), -1);
+    assert_int_equal(store_orphans(s, orphans, 4, &n, err, sizeof err), 0);
+    assert_int_equal(n, 0);
     store_close(&s);
 }
 
@@ -164,6 +211,8 @@ int main(void)
         cmocka_unit_test_setup_teardown(a_deleted_study_leaves_the_store_in_slices, s_setup,
                                         s_teardown),
         cmocka_unit_test_setup_teardown(the_next_chunk_skips_a_gap, s_setup, s_teardown),
+        cmocka_unit_test_setup_teardown(an_orphan_result_file_should_be_removed, s_setup,
+                                        s_teardown),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -29,6 +29,8 @@ static char s_path[256];
 static void s_unlink_all(void)
 {
     char p[300];
+    snprintf(p, sizeof p, "rm -rf '%s.rows'", s_path);
+    assert_int_equal(system(p), 0);
     unlink(s_path);
     snprintf(p, sizeof p, "%s-wal", s_path);
     unlink(p);
@@ -166,17 +168,40 @@ static void a_damaged_chunk_should_be_named(void **state)
     s_put(s, id, 10, 10);
     assert_int_equal(store_commit(s, err, sizeof err), 0);
     store_close(&s);
-    sqlite3 *db;
-    assert_int_equal(sqlite3_open(s_path, &db), SQLITE_OK);
-    assert_int_equal(sqlite3_exec(db, "UPDATE results SET out = substr(out, 1, 24) WHERE "
-                                      "first = 10", NULL, NULL, NULL), SQLITE_OK);
-    sqlite3_close(db);
+    /* a flipped bit in the second chunk's bytes (160 .. 319 of the file) */
+    char p[320];
+    snprintf(p, sizeof p, "%s.rows/%llu", s_path, (unsigned long long)id);
+    FILE *f = fopen(p, "r+b");
+    assert_non_null(f);
+    assert_int_equal(fseek(f, 200, SEEK_SET), 0);
+    int ch = fgetc(f);
+    assert_int_equal(fseek(f, 200, SEEK_SET), 0);
+    fputc(ch ^ 0x10, f);
+    fclose(f);
     s = store_open(s_path, err, sizeof err);
     s_chunks c;
     memset(&c, 0, sizeof c);
     assert_int_equal(store_scan_results(s, id, 0, s_chunk, &c, err, sizeof err), TS_EIO);
-    assert_non_null(strstr(err, "chunk at row 10 of study"));
+    assert_non_null(strstr(err, "rows 10..19 of study"));
+    assert_non_null(strstr(err, "do not match their check"));
     assert_int_equal(c.nchunks, 1);
+    uint64_t first = 0, n = 0;
+    size_t nout = 0;
+    double *out = NULL;
+    assert_int_equal(store_chunk_at(s, id, 12, &first, &n, &nout, &out, err, sizeof err),
+                     TS_EIO);
+    assert_null(out);
+    /* a chunk of the table (as schema 2 wrote them) whose blob is short */
+    store_close(&s);
+    sqlite3 *db;
+    assert_int_equal(sqlite3_open(s_path, &db), SQLITE_OK);
+    assert_int_equal(sqlite3_exec(db, "UPDATE results SET out = zeroblob(24), off = NULL WHERE "
+                                      "first = 10", NULL, NULL, NULL), SQLITE_OK);
+    sqlite3_close(db);
+    s = store_open(s_path, err, sizeof err);
+    memset(&c, 0, sizeof c);
+    assert_int_equal(store_scan_results(s, id, 0, s_chunk, &c, err, sizeof err), TS_EIO);
+    assert_non_null(strstr(err, "chunk at row 10 of study"));
     store_close(&s);
 }
 
@@ -209,8 +234,8 @@ static void a_reader_should_see_commits_and_not_write(void **state)
     assert_true(strlen(err) > 0);
 }
 
-/* a store as the broker of schema 1 made it */
-static void s_make_schema1(uint64_t *id)
+/* a store as the broker of schema 1 (v = 1) or 2 made it */
+static void s_make_schema(uint64_t *id, int v)
 {
     sqlite3 *db;
     assert_int_equal(sqlite3_open(s_path, &db), SQLITE_OK);
@@ -222,17 +247,22 @@ static void s_make_schema1(uint64_t *id)
         " state INTEGER NOT NULL, rows_total INTEGER, rows_done INTEGER, rows_failed INTEGER,"
         " submitted REAL, started REAL, finished REAL, message TEXT, grp TEXT,"
         " child_index INTEGER, spec TEXT NOT NULL, driver TEXT);"
-        "CREATE TABLE results(study INTEGER NOT NULL, first INTEGER NOT NULL,"
-        " n INTEGER NOT NULL, nout INTEGER NOT NULL, out BLOB NOT NULL,"
-        " PRIMARY KEY(study, first)) WITHOUT ROWID;"
         "CREATE TABLE failures(study INTEGER NOT NULL, row INTEGER NOT NULL,"
         " status TEXT NOT NULL, reason TEXT, PRIMARY KEY(study, row)) WITHOUT ROWID;"
         "CREATE TABLE analyses(study INTEGER PRIMARY KEY, tables TEXT, created REAL);"
-        "INSERT INTO meta VALUES('schema', '1');"
         "INSERT INTO studies(state, rows_total, rows_done, rows_failed, spec, child_index)"
         " VALUES(1, 3000, 3000, 1, '{}', -1);"
         "INSERT INTO failures VALUES(1, 1500, 'timeout', 'slow');";
     assert_int_equal(sqlite3_exec(db, ddl, NULL, NULL, NULL), SQLITE_OK);
+    assert_int_equal(sqlite3_exec(db, v == 1 ?
+        "CREATE TABLE results(study INTEGER NOT NULL, first INTEGER NOT NULL,"
+        " n INTEGER NOT NULL, nout INTEGER NOT NULL, out BLOB NOT NULL,"
+        " PRIMARY KEY(study, first)) WITHOUT ROWID;"
+        "INSERT INTO meta VALUES('schema', '1');" :
+        "CREATE TABLE results(study INTEGER NOT NULL, first INTEGER NOT NULL,"
+        " n INTEGER NOT NULL, nout INTEGER NOT NULL, out BLOB NOT NULL, UNIQUE(study, first));"
+        "CREATE INDEX results_span ON results(study, first, n);"
+        "INSERT INTO meta VALUES('schema', '2');", NULL, NULL, NULL), SQLITE_OK);
     sqlite3_stmt *q;
     sqlite3_prepare_v2(db, "INSERT INTO results VALUES(1, ?, 1000, 2, ?)", -1, &q, NULL);
     double *o = malloc(1000 * 2 * sizeof *o);
@@ -255,7 +285,7 @@ static void a_schema1_store_should_be_upgraded_with_every_row(void **state)
 {
     (void)state;
     uint64_t id;
-    s_make_schema1(&id);
+    s_make_schema(&id, 1);
     char err[TS_ERRLEN] = "";
     store_t *s = store_open(s_path, err, sizeof err);
     assert_non_null(s);
@@ -279,7 +309,7 @@ static void a_schema1_store_should_be_upgraded_with_every_row(void **state)
     sqlite3_prepare_v2(db, "SELECT (SELECT value FROM meta WHERE key='schema'), (SELECT sql "
                            "FROM sqlite_master WHERE name='results')", -1, &q, NULL);
     assert_int_equal(sqlite3_step(q), SQLITE_ROW);
-    assert_string_equal((const char *)sqlite3_column_text(q, 0), "2");
+    assert_string_equal((const char *)sqlite3_column_text(q, 0), "3");
     assert_null(strstr((const char *)sqlite3_column_text(q, 1), "WITHOUT ROWID"));
     sqlite3_finalize(q);
     sqlite3_close(db);
@@ -288,6 +318,54 @@ static void a_schema1_store_should_be_upgraded_with_every_row(void **state)
     store_get_stats(s, &st);
     assert_int_equal(st.upgraded_from, 0);
     store_close(&s);
+}
+
+/* A schema-2 store (every chunk's outputs in the table) is upgraded
+ * in place: its chunks stay and read as before, new chunks go to the
+ * study's file, and one scan reads both in row order. */
+static void a_schema2_store_should_keep_its_chunks_and_write_new_ones_to_files(void **state)
+{
+    (void)state;
+    uint64_t id;
+    s_make_schema(&id, 2);
+    sqlite3 *db;
+    assert_int_equal(sqlite3_open(s_path, &db), SQLITE_OK);
+    assert_int_equal(sqlite3_exec(db, "DELETE FROM results WHERE first=2000; UPDATE studies "
+                                      "SET rows_done=2000", NULL, NULL, NULL), SQLITE_OK);
+    sqlite3_close(db);
+    char err[TS_ERRLEN] = "";
+    store_t *s = store_open(s_path, err, sizeof err);
+    assert_non_null(s);
+    store_stats st;
+    store_get_stats(s, &st);
+    assert_int_equal(st.upgraded_from, 2);
+    assert_int_equal(st.schema, 3);
+    s_put(s, id, 2000, 1000);
+    assert_int_equal(store_commit(s, err, sizeof err), 0);
+    store_close(&s);
+    s = store_open(s_path, err, sizeof err);
+    store_get_stats(s, &st);
+    assert_int_equal(st.upgraded_from, 0);
+    s_chunks c;
+    memset(&c, 0, sizeof c);
+    assert_int_equal(store_scan_results(s, id, 0, s_chunk, &c, err, sizeof err), 3000);
+    assert_int_equal(c.nchunks, 3);
+    assert_int_equal(c.bad_values, 0);
+    assert_int_equal(c.nfails, 1);
+    uint64_t done = 0, failed = 0;
+    assert_int_equal(store_results_count(s, id, &done, &failed, err, sizeof err), 0);
+    assert_int_equal(done, 3000);
+    assert_int_equal(store_check(s, err, sizeof err), 0);
+    store_close(&s);
+    assert_int_equal(sqlite3_open(s_path, &db), SQLITE_OK);
+    sqlite3_stmt *q;
+    sqlite3_prepare_v2(db, "SELECT sum(off IS NULL), sum(off IS NOT NULL) FROM results", -1,
+                       &q, NULL);
+    assert_int_equal(sqlite3_step(q), SQLITE_ROW);
+    assert_int_equal(sqlite3_column_int(q, 0), 2);
+    assert_int_equal(sqlite3_column_int(q, 1), 1);
+    sqlite3_finalize(q);
+    sqlite3_close(db);
 }
 
 static void overlapping_chunks_should_be_repaired_keeping_first_outcomes(void **state)
@@ -309,7 +387,8 @@ static void overlapping_chunks_should_be_repaired_keeping_first_outcomes(void **
     sqlite3 *db;
     assert_int_equal(sqlite3_open(s_path, &db), SQLITE_OK);
     sqlite3_stmt *q;
-    sqlite3_prepare_v2(db, "INSERT INTO results VALUES(?, ?, ?, 2, ?)", -1, &q, NULL);
+    sqlite3_prepare_v2(db, "INSERT INTO results(study, first, n, nout, out) VALUES(?, ?, ?, 2, "
+                       "?)", -1, &q, NULL);
     uint64_t ch[][2] = {{10, 20}, {40, 30}, {60, 20}, {95, 10}, {90, 5}};
     double o[60];
     for (size_t i = 0; i < 5; i++) {
@@ -367,7 +446,7 @@ static void the_checkpointer_should_copy_the_log_not_the_commits(void **state)
     struct stat sb;
     for (int i = 0; i < 6000; i++) {
         store_get_stats(s, &st);
-        if (stat(s_path, &sb) == 0 && sb.st_size >= 3200000)
+        if (st.checkpoints >= 1 && st.ckpt_pages >= 1)
             break;
         struct timespec ts = {0, 10000000L};
         nanosleep(&ts, NULL);
@@ -377,8 +456,14 @@ static void the_checkpointer_should_copy_the_log_not_the_commits(void **state)
     assert_true(st.checkpoints >= 1 && st.ckpt_pages >= 1);
     assert_int_equal(st.ckpt_errors, 0);
     assert_int_equal(store_health(s, err, sizeof err), 0);
-    /* the database file itself holds them now, not only the log */
-    assert_true(sb.st_size >= 3200000);
+    /* the outputs' bytes are in the study's file, written once; the
+     * database holds their index lines, far smaller */
+    char p[320];
+    snprintf(p, sizeof p, "%s.rows/%llu", s_path, (unsigned long long)id);
+    assert_int_equal(stat(p, &sb), 0);
+    assert_int_equal(sb.st_size, 3200000);
+    assert_int_equal(stat(s_path, &sb), 0);
+    assert_true(sb.st_size < 800000);
     store_close(&s);
 }
 
@@ -439,6 +524,20 @@ static void a_process_killed_without_closing_should_keep_its_commits(void **stat
     assert_int_equal(c.nchunks, 5);
     assert_int_equal(c.bad_values, 0);
     assert_int_equal(store_check(s, err, sizeof err), 0);
+    /* the open batch's bytes, written but never indexed, are cut off */
+    char p[320];
+    struct stat sb;
+    snprintf(p, sizeof p, "%s.rows/%llu", s_path, (unsigned long long)id);
+    assert_int_equal(stat(p, &sb), 0);
+    assert_int_equal(sb.st_size, 50000 * 2 * 8);
+    /* and the rows flown again take their place */
+    s_put(s, id, 50000, 10000);
+    assert_int_equal(store_commit(s, err, sizeof err), 0);
+    store_close(&s);
+    s = store_open(s_path, err, sizeof err);
+    memset(&c, 0, sizeof c);
+    assert_int_equal(store_scan_results(s, id, 0, s_chunk, &c, err, sizeof err), 60000);
+    assert_int_equal(c.bad_values, 0);
     store_close(&s);
 }
 
@@ -452,6 +551,9 @@ int main(void)
                                         s_teardown),
         cmocka_unit_test_setup_teardown(a_schema1_store_should_be_upgraded_with_every_row,
                                         s_setup, s_teardown),
+        cmocka_unit_test_setup_teardown(
+            a_schema2_store_should_keep_its_chunks_and_write_new_ones_to_files, s_setup,
+            s_teardown),
         cmocka_unit_test_setup_teardown(
             overlapping_chunks_should_be_repaired_keeping_first_outcomes, s_setup, s_teardown),
         cmocka_unit_test_setup_teardown(the_checkpointer_should_copy_the_log_not_the_commits,

@@ -1,0 +1,435 @@
+/* store_rows.c - the result bytes of schema-3 chunks (see store.c's
+ * schema): one append-only file per study, PATH.rows/ID, beside the store.
+ * SQLite keeps a chunk's index row (study, first, n, nout, off, bytes,
+ * sum); the n x nout doubles are written once, by the broker's loop, with
+ * a pwrite at the study's end of file, before the index row commits.
+ *
+ *   - the writing connection keeps one descriptor per study it wrote to,
+ *     its append point and the end of its committed chunks; a rolled-back
+ *     batch moves the append point back (the bytes are overwritten);
+ *   - a reader (store_open_reader, another thread) opens the files on its
+ *     own and reads them with pread: no descriptor or offset is shared;
+ *   - at open (store_rows_check) every study's file is held against its
+ *     index: chunks whose bytes are missing or short (a power cut took the
+ *     file's tail but not the log) are dropped with their failures and the
+ *     study's counts recounted, so their rows are flown again; bytes past
+ *     the last indexed chunk (a batch that never committed) are cut off;
+ *   - every chunk's bytes carry a 64-bit check (s_sum); a chunk whose bytes
+ *     do not match is reported as damage naming its rows when it is read,
+ *     never handed on;
+ *   - the checkpointer thread syncs the files written since its last
+ *     checkpoint before it syncs the log (store_rows_sync), so an index
+ *     row that reached the database file has its bytes on the disk. */
+#include "server/store_int.h"
+
+#include "base/err.h"
+
+#include <dirent.h>
+#include <errno.h>
+#include <fcntl.h>
+#include <inttypes.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+/* A cheap check of a chunk's bytes: a multiply-xor chain over its 64-bit
+ * words (a few cycles a word, far below the cost of writing them). It
+ * tells missing bytes (zeros), a stale or shifted tail and flipped bits
+ * apart from the chunk written; it is no cryptographic digest. Kept in
+ * the index as a signed 64-bit integer. */
+int64_t store_rows_sum(const void *p, size_t bytes)
+{
+    const unsigned char *b = p;
+    uint64_t h = 0x9e3779b97f4a7c15ULL ^ (uint64_t)bytes;
+    for (size_t i = 0; i + 8 <= bytes; i += 8) {
+        uint64_t w;
+        memcpy(&w, b + i, 8);
+        h = (h ^ w) * 0x100000001b3ULL;
+        h ^= h >> 29;
+    }
+    return (int64_t)h;
+}
+
+int store_rows_path(const store_t *s, uint64_t study, char *buf, size_t len)
+{
+    int n = snprintf(buf, len, "%s/%" PRIu64, s->rows_dir, study);
+    return n < 0 || (size_t)n >= len ? -1 : 0;
+}
+
+/* the writer's file of study (created on first use), or NULL with errno */
+static store_rowfile *s_file(store_t *s, uint64_t study)
+{
+    for (size_t i = 0; i < s->nrf; i++)
+        if (s->rf[i].study == study)
+            return &s->rf[i];
+    if (s->nrf == s->caprf) {
+        size_t cap = s->caprf ? 2 * s->caprf : 8;
+        store_rowfile *p = realloc(s->rf, cap * sizeof *p);
+        if (!p) {
+            errno = ENOMEM;
+            return NULL;
+        }
+        s->rf = p;
+        s->caprf = cap;
+    }
+    if (mkdir(s->rows_dir, s->rows_mode | 0100 | ((s->rows_mode & 040) ? 010 : 0)) != 0 &&
+        errno != EEXIST)
+        return NULL;
+    char p[4200];
+    if (store_rows_path(s, study, p, sizeof p)) {
+        errno = ENAMETOOLONG;
+        return NULL;
+    }
+    int fd = open(p, O_RDWR | O_CREAT | O_CLOEXEC, s->rows_mode);
+    if (fd < 0)
+        return NULL;
+    struct stat st;
+    if (fstat(fd, &st) != 0) {
+        int e = errno;
+        close(fd);
+        errno = e;
+        return NULL;
+    }
+    if (s->rows_gid != (gid_t)-1 && st.st_gid != s->rows_gid)
+        (void)!fchown(fd, (uid_t)-1, s->rows_gid);
+    /* the file was cut back to its indexed end at open (or is new) */
+    store_rowfile *f = &s->rf[s->nrf++];
+    f->study = study;
+    f->fd = fd;
+    f->end = f->committed = (uint64_t)st.st_size;
+    f->dirty = 0;
+    return f;
+}
+
+int store_rows_write(store_t *s, uint64_t study, const void *buf, size_t bytes, uint64_t *off,
+                     char *err, size_t errlen)
+{
+    char p[4200];
+    store_rows_path(s, study, p, sizeof p);
+    int r = store_int_seam(s, "rows_write");
+    if (r != SQLITE_OK)
+        return ts_err(err, errlen, TS_EIO, "store: writing results to %s failed: %s (the batch "
+                      "is rolled back)", p,
+                      r == SQLITE_FULL ? "No space left on device" : "Input/output error");
+    store_rowfile *f = s_file(s, study);
+    if (!f)
+        return ts_err(err, errlen, TS_EIO, "store: cannot open the results file %s: %s (the "
+                      "batch is rolled back)", p, strerror(errno));
+    const char *b = buf;
+    size_t done = 0;
+    while (done < bytes) {
+        ssize_t w = pwrite(f->fd, b + done, bytes - done, (off_t)(f->end + done));
+        if (w < 0 && errno == EINTR)
+            continue;
+        if (w <= 0)
+            return ts_err(err, errlen, TS_EIO, "store: writing results to %s failed: %s (the "
+                          "batch is rolled back)", p,
+                          w < 0 ? strerror(errno) : "nothing written");
+        done += (size_t)w;
+    }
+    *off = f->end;
+    f->end += bytes;
+    f->dirty = 1;
+    return TS_OK;
+}
+
+void store_rows_unwrite(store_t *s, uint64_t study, size_t bytes)
+{
+    for (size_t i = 0; i < s->nrf; i++)
+        if (s->rf[i].study == study && s->rf[i].end >= s->rf[i].committed + bytes)
+            s->rf[i].end -= bytes;
+}
+
+void store_rows_fsync_all(store_t *s)
+{
+    for (size_t i = 0; i < s->nrf; i++)
+        (void)fdatasync(s->rf[i].fd);
+}
+
+void store_rows_committed(store_t *s)
+{
+    for (size_t i = 0; i < s->nrf; i++) {
+        store_rowfile *f = &s->rf[i];
+        if (f->dirty && s->ck)
+            store_ckpt_note(s->ck, f->study);
+        f->committed = f->end;
+        f->dirty = 0;
+    }
+}
+
+void store_rows_rolled_back(store_t *s)
+{
+    for (size_t i = 0; i < s->nrf; i++) {
+        s->rf[i].end = s->rf[i].committed;
+        s->rf[i].dirty = 0;
+    }
+}
+
+void store_rows_forget(store_t *s, uint64_t study)
+{
+    for (size_t i = 0; i < s->nrf; i++)
+        if (s->rf[i].study == study) {
+            close(s->rf[i].fd);
+            s->rf[i] = s->rf[--s->nrf];
+            break;
+        }
+    if (s->rd_fd >= 0 && s->rd_study == study) {
+        close(s->rd_fd);
+        s->rd_fd = -1;
+    }
+}
+
+void store_rows_close(store_t *s)
+{
+    for (size_t i = 0; i < s->nrf; i++)
+        close(s->rf[i].fd);
+    free(s->rf);
+    s->rf = NULL;
+    s->nrf = s->caprf = 0;
+    if (s->rd_fd >= 0)
+        close(s->rd_fd);
+    s->rd_fd = -1;
+    free(s->rows_dir);
+    s->rows_dir = NULL;
+}
+
+int store_rows_read(store_t *s, uint64_t study, uint64_t first, uint64_t n, uint64_t off,
+                    uint64_t bytes, int64_t sum, void *buf, char *err, size_t errlen)
+{
+    char p[4200];
+    store_rows_path(s, study, p, sizeof p);
+    int r = store_int_seam(s, "rows_read");
+    if (r != SQLITE_OK)
+        return ts_err(err, errlen, TS_EIO, "store: reading results from %s failed: "
+                      "Input/output error", p);
+    if (s->rd_fd < 0 || s->rd_study != study) {
+        if (s->rd_fd >= 0)
+            close(s->rd_fd);
+        s->rd_fd = open(p, O_RDONLY | O_CLOEXEC);
+        s->rd_study = study;
+        if (s->rd_fd < 0)
+            return ts_err(err, errlen, TS_EIO, "store: rows %" PRIu64 "..%" PRIu64 " of study "
+                          "%" PRIu64 " are damaged: their file %s cannot be opened: %s", first,
+                          first + n - 1, study, p, strerror(errno));
+    }
+    size_t done = 0;
+    while (done < bytes) {
+        ssize_t g = pread(s->rd_fd, (char *)buf + done, (size_t)bytes - done,
+                          (off_t)(off + done));
+        if (g < 0 && errno == EINTR)
+            continue;
+        if (g < 0)
+            return ts_err(err, errlen, TS_EIO, "store: reading rows %" PRIu64 "..%" PRIu64
+                          " of study %" PRIu64 " from %s failed: %s", first, first + n - 1,
+                          study, p, strerror(errno));
+        if (g == 0)
+            return ts_err(err, errlen, TS_EIO, "store: rows %" PRIu64 "..%" PRIu64 " of study "
+                          "%" PRIu64 " are damaged: %s ends before their bytes", first,
+                          first + n - 1, study, p);
+        done += (size_t)g;
+    }
+    if (store_rows_sum(buf, (size_t)bytes) != sum)
+        return ts_err(err, errlen, TS_EIO, "store: rows %" PRIu64 "..%" PRIu64 " of study %"
+                      PRIu64 " are damaged: their bytes in %s do not match their check", first,
+                      first + n - 1, study, p);
+    return TS_OK;
+}
+
+/* ---- at open: the files against the index --------------------------- */
+
+/* drop study's chunks whose bytes end past size (their failures with
+ * them); recount it, a done study is running again (its rows are flown
+ * again and its tables computed anew) */
+static int s_drop_short(store_t *s, uint64_t study, uint64_t size, uint64_t *dropped,
+                        char *err, size_t errlen)
+{
+    char sql[3][640];
+    snprintf(sql[0], sizeof sql[0],
+             "DELETE FROM failures WHERE study=%1$" PRIu64 " AND EXISTS (SELECT 1 FROM results r "
+             "WHERE r.study=%1$" PRIu64 " AND r.off IS NOT NULL AND r.off + r.bytes > %2$" PRIu64
+             " AND failures.row >= r.first AND failures.row < r.first + r.n)", study, size);
+    snprintf(sql[1], sizeof sql[1],
+             "DELETE FROM results WHERE study=%1$" PRIu64 " AND off IS NOT NULL AND "
+             "off + bytes > %2$" PRIu64, study, size);
+    snprintf(sql[2], sizeof sql[2],
+             "UPDATE studies SET rows_done=(SELECT coalesce(sum(n),0) FROM results WHERE "
+             "study=%1$" PRIu64 "), rows_failed=(SELECT count(*) FROM failures WHERE study=%1$"
+             PRIu64 "), state=CASE WHEN state=2 THEN 1 ELSE state END, finished=CASE WHEN "
+             "state=2 THEN 0 ELSE finished END WHERE id=%1$" PRIu64 ";"
+             "DELETE FROM analyses WHERE study=%1$" PRIu64 " AND (SELECT state FROM studies "
+             "WHERE id=%1$" PRIu64 ") = 1", study);
+    for (int i = 0; i < 3; i++) {
+        char *msg = NULL;
+        int rc = sqlite3_exec(s->db, sql[i], NULL, NULL, &msg);
+        if (rc != SQLITE_OK) {
+            ts_err(err, errlen, TS_EIO, "store: dropping the rows of study %" PRIu64 " whose "
+                   "bytes are missing failed: %s", study, msg ? msg : sqlite3_errstr(rc));
+            sqlite3_free(msg);
+            return TS_EIO;
+        }
+        if (i == 1)
+            *dropped += (uint64_t)sqlite3_changes(s->db);
+    }
+    return TS_OK;
+}
+
+/* the end of study's indexed bytes, 0 if none; -1 on failure */
+static long long s_indexed_end(store_t *s, uint64_t study)
+{
+    sqlite3_stmt *q = NULL;
+    long long end = -1;
+    if (sqlite3_prepare_v2(s->db, "SELECT coalesce(max(off + bytes), 0) FROM results WHERE "
+                           "study=? AND off IS NOT NULL", -1, &q, NULL) == SQLITE_OK) {
+        sqlite3_bind_int64(q, 1, (sqlite3_int64)study);
+        if (sqlite3_step(q) == SQLITE_ROW)
+            end = sqlite3_column_int64(q, 0);
+    }
+    sqlite3_finalize(q);
+    return end;
+}
+
+/* hold one study's file (size: -1 if there is none) against its index */
+static int s_check_one(store_t *s, uint64_t study, long long size, uint64_t *dropped,
+                       char *err, size_t errlen)
+{
+    long long end = s_indexed_end(s, study);
+    if (end < 0)
+        return ts_err(err, errlen, TS_EIO, "store: reading the results index failed: %s",
+                      sqlite3_errmsg(s->db));
+    long long have = size < 0 ? 0 : size;
+    if (end > have) {
+        int rc = s_drop_short(s, study, (uint64_t)have, dropped, err, errlen);
+        if (rc)
+            return rc;
+        if ((end = s_indexed_end(s, study)) < 0)
+            return ts_err(err, errlen, TS_EIO, "store: reading the results index failed: %s",
+                          sqlite3_errmsg(s->db));
+    }
+    if (size > end) {
+        char p[4200];
+        store_rows_path(s, study, p, sizeof p);
+        if (truncate(p, (off_t)end) != 0)
+            return ts_err(err, errlen, TS_EIO, "store: cannot cut %s back to its %lld indexed "
+                          "bytes: %s", p, end, strerror(errno));
+    }
+    return TS_OK;
+}
+
+int store_rows_check(store_t *s, uint64_t *dropped, char *err, size_t errlen)
+{
+    *dropped = 0;
+    int rc = TS_OK;
+    /* the files there are */
+    DIR *d = opendir(s->rows_dir);
+    uint64_t *seen = NULL;
+    size_t nseen = 0, cap = 0;
+    if (d) {
+        struct dirent *e;
+        while (rc == TS_OK && (e = readdir(d))) {
+            char *end;
+            errno = 0;
+            unsigned long long id = strtoull(e->d_name, &end, 10);
+            if (*end || end == e->d_name || errno || e->d_name[0] == '0')
+                continue;
+            char p[4200];
+            struct stat st;
+            store_rows_path(s, id, p, sizeof p);
+            if (stat(p, &st) != 0 || !S_ISREG(st.st_mode))
+                continue;
+            if (nseen == cap) {
+                cap = cap ? 2 * cap : 16;
+                uint64_t *n2 = realloc(seen, cap * sizeof *n2);
+                if (!n2) {
+                    rc = ts_err(err, errlen, TS_ENOMEM, "out of memory");
+                    break;
+                }
+                seen = n2;
+            }
+            seen[nseen++] = id;
+            rc = s_check_one(s, id, (long long)st.st_size, dropped, err, errlen);
+        }
+        closedir(d);
+    }
+    /* studies whose chunks point into a file that is not there */
+    sqlite3_stmt *q = NULL;
+    if (rc == TS_OK &&
+        sqlite3_prepare_v2(s->db, "SELECT DISTINCT study FROM results WHERE off IS NOT NULL",
+                           -1, &q, NULL) == SQLITE_OK) {
+        uint64_t *gone = NULL;
+        size_t ngone = 0, gcap = 0;
+        while (rc == TS_OK && sqlite3_step(q) == SQLITE_ROW) {
+            uint64_t id = (uint64_t)sqlite3_column_int64(q, 0);
+            size_t i = 0;
+            while (i < nseen && seen[i] != id)
+                i++;
+            if (i < nseen)
+                continue;
+            if (ngone == gcap) {
+                gcap = gcap ? 2 * gcap : 8;
+                uint64_t *g2 = realloc(gone, gcap * sizeof *g2);
+                if (!g2) {
+                    rc = ts_err(err, errlen, TS_ENOMEM, "out of memory");
+                    break;
+                }
+                gone = g2;
+            }
+            gone[ngone++] = id;
+        }
+        sqlite3_finalize(q);
+        for (size_t i = 0; rc == TS_OK && i < ngone; i++)
+            rc = s_check_one(s, gone[i], -1, dropped, err, errlen);
+        free(gone);
+    }
+    free(seen);
+    return rc;
+}
+
+int store_rows_orphans(store_t *s, uint64_t *ids, size_t cap, size_t *n)
+{
+    DIR *d = opendir(s->rows_dir);
+    if (!d)
+        return TS_OK;
+    sqlite3_stmt *q = NULL;
+    if (sqlite3_prepare_v2(s->db, "SELECT (SELECT count(*) FROM studies WHERE id=?1) + "
+                           "(SELECT count(*) FROM results WHERE study=?1)", -1, &q,
+                           NULL) != SQLITE_OK) {
+        closedir(d);
+        return TS_EIO;
+    }
+    struct dirent *e;
+    while (*n < cap && (e = readdir(d))) {
+        char *end;
+        errno = 0;
+        unsigned long long id = strtoull(e->d_name, &end, 10);
+        if (*end || end == e->d_name || errno || e->d_name[0] == '0')
+            continue;
+        sqlite3_bind_int64(q, 1, (sqlite3_int64)id);
+        if (sqlite3_step(q) == SQLITE_ROW && sqlite3_column_int64(q, 0) == 0)
+            ids[(*n)++] = id;
+        sqlite3_reset(q);
+    }
+    sqlite3_finalize(q);
+    closedir(d);
+    return TS_OK;
+}
+
+void store_rows_sync(const char *dir, const uint64_t *ids, size_t n)
+{
+    char p[4200];
+    for (size_t i = 0; i < n; i++) {
+        snprintf(p, sizeof p, "%s/%" PRIu64, dir, ids[i]);
+        int fd = open(p, O_RDONLY | O_CLOEXEC);
+        if (fd >= 0) {
+            (void)fdatasync(fd);
+            close(fd);
+        }
+    }
+    /* the directory too: a new file's name */
+    int fd = n ? open(dir, O_RDONLY | O_DIRECTORY | O_CLOEXEC) : -1;
+    if (fd >= 0) {
+        (void)fsync(fd);
+        close(fd);
+    }
+}

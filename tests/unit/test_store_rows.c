@@ -1,0 +1,270 @@
+/* test_store_rows.c - the result files of the store (PATH.rows/ID): what a
+ * power cut can leave behind is found when the store is opened (a file
+ * whose tail is missing, a file that is gone: those chunks are dropped,
+ * their failures with them, the study recounted and set running again, so
+ * its rows are flown again), a reader on another thread reads the files
+ * on its own descriptors, and the files take the store's mode. */
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <cmocka.h>
+
+#include <pthread.h>
+#include <sqlite3.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include "base/err.h"
+#include "server/store.h"
+
+static char s_path[256];
+
+static int s_teardown(void **state)
+{
+    (void)state;
+    char p[320];
+    snprintf(p, sizeof p, "rm -rf '%s.rows'", s_path);
+    assert_int_equal(system(p), 0);
+    unlink(s_path);
+    snprintf(p, sizeof p, "%s-wal", s_path);
+    unlink(p);
+    snprintf(p, sizeof p, "%s-shm", s_path);
+    unlink(p);
+    return 0;
+}
+
+static int s_setup(void **state)
+{
+    snprintf(s_path, sizeof s_path, "/tmp/tsimoa-test-store-rows-%d.db", (int)getpid());
+    return s_teardown(state);
+}
+
+static void s_rows_path(char *p, size_t len, uint64_t id)
+{
+    snprintf(p, len, "%s.rows/%llu", s_path, (unsigned long long)id);
+}
+
+typedef struct {
+    uint64_t id;
+    int state;
+} s_study_state;
+
+static int s_get_state(void *ud, store_study *st)
+{
+    s_study_state *w = ud;
+    if (st->id == w->id)
+        w->state = st->state;
+    free(st->spec);
+    free(st->driver);
+    return 0;
+}
+
+/* a done study of 400 rows in 4 chunks of 100 x 2 outputs (1600 B each),
+ * row 350 failed */
+static uint64_t s_make(void)
+{
+    char err[TS_ERRLEN] = "";
+    store_t *s = store_open(s_path, err, sizeof err);
+    assert_non_null(s);
+    store_study st;
+    memset(&st, 0, sizeof st);
+    strcpy(st.name, "rows");
+    strcpy(st.kind, "mc");
+    strcpy(st.model, "sumsq6");
+    st.rows_total = 400;
+    st.child_index = -1;
+    st.spec = "{}";
+    assert_int_equal(store_study_add(s, &st, err, sizeof err), 0);
+    double o[200];
+    for (uint64_t first = 0; first < 400; first += 100) {
+        for (int i = 0; i < 200; i++)
+            o[i] = (double)first + i * 0.25;
+        assert_int_equal(store_results_put(s, st.id, first, 100, o, 2, err, sizeof err), 1);
+    }
+    assert_int_equal(store_failure_put(s, st.id, 350, "failed", "x", err, sizeof err), 0);
+    st.state = 2; /* done */
+    st.rows_done = 400;
+    st.rows_failed = 1;
+    assert_int_equal(store_study_update(s, &st, err, sizeof err), 0);
+    assert_int_equal(store_analysis_put(s, st.id, "{}", err, sizeof err), 0);
+    assert_int_equal(store_commit(s, err, sizeof err), 0);
+    store_close(&s);
+    return st.id;
+}
+
+static void s_expect(uint64_t id, uint64_t rows, uint64_t failed, int state, uint64_t dropped)
+{
+    char err[TS_ERRLEN] = "";
+    store_t *s = store_open(s_path, err, sizeof err);
+    assert_non_null(s);
+    store_stats st;
+    store_get_stats(s, &st);
+    assert_int_equal(st.rows_dropped, dropped);
+    uint64_t done = 0, nf = 0;
+    assert_int_equal(store_results_count(s, id, &done, &nf, err, sizeof err), 0);
+    assert_int_equal(done, rows);
+    assert_int_equal(nf, failed);
+    assert_int_equal(store_scan_results(s, id, 0, NULL, NULL, err, sizeof err), (long long)rows);
+    s_study_state w = {id, -1};
+    assert_int_equal(store_studies_load(s, s_get_state, &w, err, sizeof err), 0);
+    assert_int_equal(w.state, state);
+    int rc = 0;
+    char *a = store_analysis_get(s, id, &rc, err, sizeof err);
+    if (state == 2)
+        assert_non_null(a);
+    else
+        assert_int_equal(rc, TS_ENOTFOUND);
+    free(a);
+    store_close(&s);
+}
+
+/* a power cut took the file's last chunk and a half: the chunks whose
+ * bytes are not all there are dropped (and the failure among them); the
+ * study is running again with 200 rows */
+static void a_short_file_should_drop_its_missing_chunks(void **state)
+{
+    (void)state;
+    uint64_t id = s_make();
+    char p[320];
+    s_rows_path(p, sizeof p, id);
+    assert_int_equal(truncate(p, 2 * 1600 + 800), 0);
+    s_expect(id, 200, 0, 1, 2);
+    struct stat sb;
+    assert_int_equal(stat(p, &sb), 0);
+    assert_int_equal(sb.st_size, 2 * 1600); /* the half chunk is cut off */
+    /* a sound store: nothing dropped, the counts stay */
+    s_expect(id, 200, 0, 1, 0);
+}
+
+/* the whole file is gone: every chunk in it is dropped */
+static void a_missing_file_should_drop_its_chunks(void **state)
+{
+    (void)state;
+    uint64_t id = s_make();
+    char p[320];
+    s_rows_path(p, sizeof p, id);
+    assert_int_equal(unlink(p), 0);
+    s_expect(id, 0, 0, 1, 4);
+}
+
+/* bytes in a file with no chunk naming them (a batch never committed)
+ * are cut off; the indexed ones stay */
+static void unindexed_bytes_should_be_cut_off(void **state)
+{
+    (void)state;
+    uint64_t id = s_make();
+    char p[320];
+    s_rows_path(p, sizeof p, id);
+    FILE *f = fopen(p, "ab");
+    assert_non_null(f);
+    fputs("a batch that never committed", f);
+    fclose(f);
+    s_expect(id, 400, 1, 2, 0);
+    struct stat sb;
+    assert_int_equal(stat(p, &sb), 0);
+    assert_int_equal(sb.st_size, 4 * 1600);
+}
+
+typedef struct {
+    store_t *r;
+    uint64_t id;
+    long long rows;
+    double first;
+} s_reader_job;
+
+static int s_first_value(void *ud, uint64_t first, size_t n, const double *out, size_t nout,
+                         const store_fail *fails, size_t nfails)
+{
+    (void)n, (void)nout, (void)fails, (void)nfails;
+    s_reader_job *j = ud;
+    if (first == 0)
+        j->first = out[0];
+    return 0;
+}
+
+static void *s_reader(void *arg)
+{
+    s_reader_job *j = arg;
+    char err[TS_ERRLEN];
+    for (int k = 0; k < 20; k++)
+        j->rows = store_scan_results(j->r, j->id, 0, s_first_value, j, err, sizeof err);
+    return NULL;
+}
+
+/* a reader connection on another thread reads the files with descriptors
+ * of its own while the writer appends */
+static void a_reader_thread_should_read_the_files(void **state)
+{
+    (void)state;
+    uint64_t id = s_make();
+    char err[TS_ERRLEN] = "";
+    store_t *s = store_open(s_path, err, sizeof err);
+    store_t *r = store_open_reader(s_path, err, sizeof err);
+    assert_non_null(r);
+    s_reader_job j = {r, id, -1, -1};
+    pthread_t th;
+    assert_int_equal(pthread_create(&th, NULL, s_reader, &j), 0);
+    double o[200] = {0};
+    for (int k = 0; k < 20; k++) {
+        assert_int_equal(store_results_put(s, id + 1000, (uint64_t)k * 100, 100, o, 2, err,
+                                           sizeof err), 1);
+        assert_int_equal(store_commit(s, err, sizeof err), 0);
+    }
+    pthread_join(th, NULL);
+    assert_int_equal(j.rows, 400);
+    assert_true(j.first == 0.0);
+    store_close(&r);
+    store_close(&s);
+}
+
+/* the files and their directory take the store's mode */
+static void the_files_should_take_the_stores_mode(void **state)
+{
+    (void)state;
+    char err[TS_ERRLEN] = "";
+    assert_int_equal(store_prepare(s_path, NULL, err, sizeof err), 0);
+    uint64_t id = s_make();
+    char p[320];
+    struct stat sb;
+    s_rows_path(p, sizeof p, id);
+    assert_int_equal(stat(p, &sb), 0);
+    assert_int_equal(sb.st_mode & 0777, 0600);
+    snprintf(p, sizeof p, "%s.rows", s_path);
+    assert_int_equal(stat(p, &sb), 0);
+    assert_int_equal(sb.st_mode & 0777, 0700);
+    /* with a group (store_group): the store, the directory and the files
+     * there are set to it; a file made later takes it too */
+    char gid[32];
+    snprintf(gid, sizeof gid, "%u", (unsigned)getgid());
+    assert_int_equal(store_prepare(s_path, gid, err, sizeof err), 0);
+    assert_int_equal(stat(p, &sb), 0);
+    assert_int_equal(sb.st_mode & 0777, 0750);
+    s_rows_path(p, sizeof p, id);
+    assert_int_equal(stat(p, &sb), 0);
+    assert_int_equal(sb.st_mode & 0777, 0640);
+    uint64_t id2 = s_make();
+    s_rows_path(p, sizeof p, id2);
+    assert_int_equal(stat(p, &sb), 0);
+    assert_int_equal(sb.st_mode & 0777, 0640);
+    assert_int_equal(sb.st_gid, getgid());
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test_setup_teardown(a_short_file_should_drop_its_missing_chunks, s_setup,
+                                        s_teardown),
+        cmocka_unit_test_setup_teardown(a_missing_file_should_drop_its_chunks, s_setup,
+                                        s_teardown),
+        cmocka_unit_test_setup_teardown(unindexed_bytes_should_be_cut_off, s_setup, s_teardown),
+        cmocka_unit_test_setup_teardown(a_reader_thread_should_read_the_files, s_setup,
+                                        s_teardown),
+        cmocka_unit_test_setup_teardown(the_files_should_take_the_stores_mode, s_setup,
+                                        s_teardown),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
