@@ -74,8 +74,13 @@ static store_rowfile *s_file(store_t *s, uint64_t study)
         s->rf = p;
         s->caprf = cap;
     }
-    if (mkdir(s->rows_dir, s->rows_mode | 0100 | ((s->rows_mode & 040) ? 010 : 0)) != 0 &&
-        errno != EEXIST)
+    /* the directory and the file get the store's mode whatever the umask */
+    mode_t dmode = s->rows_mode | 0100 | ((s->rows_mode & 040) ? 010 : 0);
+    if (mkdir(s->rows_dir, dmode) == 0) {
+        if (chmod(s->rows_dir, dmode) != 0 ||
+            (s->rows_gid != (gid_t)-1 && chown(s->rows_dir, (uid_t)-1, s->rows_gid) != 0))
+            return NULL;
+    } else if (errno != EEXIST)
         return NULL;
     char p[4200];
     if (store_rows_path(s, study, p, sizeof p)) {
@@ -92,8 +97,14 @@ static store_rowfile *s_file(store_t *s, uint64_t study)
         errno = e;
         return NULL;
     }
-    if (s->rows_gid != (gid_t)-1 && st.st_gid != s->rows_gid)
-        (void)!fchown(fd, (uid_t)-1, s->rows_gid);
+    if ((s->rows_gid != (gid_t)-1 && st.st_gid != s->rows_gid &&
+         fchown(fd, (uid_t)-1, s->rows_gid) != 0) ||
+        ((st.st_mode & 0777) != s->rows_mode && fchmod(fd, s->rows_mode) != 0)) {
+        int e = errno;
+        close(fd);
+        errno = e;
+        return NULL;
+    }
     /* the file was cut back to its indexed end at open (or is new) */
     store_rowfile *f = &s->rf[s->nrf++];
     f->study = study;
