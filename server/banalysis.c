@@ -73,14 +73,24 @@ struct banalysis {
 
 /* ---- the thread ------------------------------------------------------- */
 
+/* The row source (report_rows_fn) reads the store chunk by chunk
+ * (store_scan_results) and keeps the chunk that runs past the rows asked
+ * for: the report asks for consecutive ranges in passes over the study,
+ * so each stored chunk is read once a pass, and a range scan starts where
+ * the last one stopped. */
 typedef struct {
     banalysis *a;
     ajob *j;
     size_t nout;
-    double *out;
+    double *out;              /* the call's: rows first .. first+n-1 */
     int *status;
     uint64_t first, n;
+    uint64_t cfirst, cn;      /* the kept chunk: rows cfirst .. cfirst+cn-1 */
+    double *cout;             /* cn x nout */
+    int *cstatus;             /* cn */
+    size_t ccap;              /* rows cout and cstatus hold */
     uint64_t read;            /* rows asked for so far */
+    int rc;
 } s_rows_ctx;
 
 static int s_stopping(banalysis *a)
@@ -91,21 +101,70 @@ static int s_stopping(banalysis *a)
     return s;
 }
 
-static int s_row(void *ud, uint64_t row, const char *status, const char *reason,
-                 const double *out, size_t nout)
+static int s_status_index(const s_rows_ctx *c, const char *status)
 {
-    (void)reason;
-    s_rows_ctx *c = ud;
-    if (row < c->first || row >= c->first + c->n)
-        return 1;
-    size_t i = (size_t)(row - c->first), m = nout < c->nout ? nout : c->nout;
-    memcpy(c->out + i * c->nout, out, m * sizeof *out);
-    int k = status ? model_status_index(c->j->model, status) : 0;
-    c->status[i] = !status ? 0 : k > 0 ? k : (int)c->j->model->nstatuses;
-    return 0;
+    int k = model_status_index(c->j->model, status);
+    return k > 0 ? k : (int)c->j->model->nstatuses;
 }
 
-/* report_rows_fn over the thread's connection: one range scan a call. */
+/* Rows lo .. hi-1 of a chunk (outputs out[*][nout_in], row 0 = row0,
+ * failures fails[nfails], ascending) into the call's buffers. */
+static void s_take(s_rows_ctx *c, uint64_t row0, const double *out, size_t nout_in,
+                   const store_fail *fails, size_t nfails, uint64_t lo, uint64_t hi)
+{
+    size_t m = nout_in < c->nout ? nout_in : c->nout, k = 0;
+    for (uint64_t r = lo; r < hi; r++) {
+        size_t i = (size_t)(r - c->first);
+        memcpy(c->out + i * c->nout, out + (size_t)(r - row0) * nout_in, m * sizeof *out);
+        while (k < nfails && fails[k].row < r)
+            k++;
+        c->status[i] = k < nfails && fails[k].row == r ? s_status_index(c, fails[k].status) : 0;
+    }
+}
+
+static int s_chunk(void *ud, uint64_t first, size_t n, const double *out, size_t nout,
+                   const store_fail *fails, size_t nfails)
+{
+    s_rows_ctx *c = ud;
+    uint64_t end = c->first + c->n, lo = first > c->first ? first : c->first;
+    uint64_t hi = first + n < end ? first + n : end;
+    if (first >= end)
+        return 1;
+    if (lo < hi)
+        s_take(c, first, out, nout, fails, nfails, lo, hi);
+    if (first + n < end)
+        return 0;
+    /* the chunk reaches the end of the range: keep it for the next call */
+    if (first + n > end) {
+        size_t m = nout < c->nout ? nout : c->nout, k = 0;
+        if (n > c->ccap) {
+            double *o = realloc(c->cout, n * (c->nout ? c->nout : 1) * sizeof *o);
+            if (o)
+                c->cout = o;
+            int *st = o ? realloc(c->cstatus, n * sizeof *st) : NULL;
+            if (st)
+                c->cstatus = st;
+            if (!o || !st) {
+                c->rc = TS_ENOMEM;
+                return 1;
+            }
+            c->ccap = n;
+        }
+        for (size_t i = 0; i < n; i++) {
+            uint64_t r = first + i;
+            for (size_t q = 0; q < c->nout; q++)
+                c->cout[i * c->nout + q] = q < m ? out[i * nout + q] : NAN;
+            while (k < nfails && fails[k].row < r)
+                k++;
+            c->cstatus[i] = k < nfails && fails[k].row == r ? s_status_index(c, fails[k].status) : 0;
+        }
+        c->cfirst = first;
+        c->cn = n;
+    }
+    return 1;
+}
+
+/* report_rows_fn over the thread's connection. */
 static int s_rows(void *ctx, uint64_t first, size_t n, double *out, int *status)
 {
     s_rows_ctx *c = ctx;
@@ -124,8 +183,24 @@ static int s_rows(void *ctx, uint64_t first, size_t n, double *out, int *status)
     c->first = first;
     c->n = n;
     c->read += n;
-    long long got = store_results_scan(c->a->reader, c->j->study, first, n, s_row, c, NULL, 0);
-    return got < 0 ? (int)got : 0;
+    uint64_t from = first, end = first + n;
+    if (c->cn && first < c->cfirst + c->cn && end > c->cfirst) { /* the kept chunk first */
+        uint64_t lo = first > c->cfirst ? first : c->cfirst;
+        uint64_t hi = c->cfirst + c->cn < end ? c->cfirst + c->cn : end;
+        for (uint64_t r = lo; r < hi; r++) {
+            size_t i = (size_t)(r - first), k = (size_t)(r - c->cfirst);
+            memcpy(out + i * c->nout, c->cout + k * c->nout, c->nout * sizeof *out);
+            status[i] = c->cstatus[k];
+        }
+        if (lo == first)
+            from = hi;
+    }
+    if (from >= end)
+        return 0;
+    c->cn = 0;
+    c->rc = 0;
+    long long got = store_scan_results(c->a->reader, c->j->study, from, s_chunk, c, NULL, 0);
+    return got < 0 ? (int)got : c->rc;
 }
 
 static void s_run(banalysis *a, ajob *j)
@@ -134,10 +209,16 @@ static void s_run(banalysis *a, ajob *j)
         j->rc = TS_EIO;
         return;
     }
-    s_rows_ctx c = {a, j, j->model->noutputs, NULL, NULL, 0, 0, 0};
+    s_rows_ctx c;
+    memset(&c, 0, sizeof c);
+    c.a = a;
+    c.j = j;
+    c.nout = j->model->noutputs;
     cJSON *t = NULL;
     j->rc = report_build(plan_study(j->plan), j->acc, s_rows, &c, &t, j->err, sizeof j->err);
     j->rows_read = c.read;
+    free(c.cout);
+    free(c.cstatus);
     report_acc_destroy(&j->acc);
     if (j->rc == TS_OK) {
         j->tables = cJSON_PrintUnformatted(t);
