@@ -50,8 +50,10 @@
 typedef struct rblock {      /* a block arriving in pieces */
     uint64_t b;              /* block number */
     size_t filled;
+    size_t upto;             /* rows 0 .. upto-1 of the block are in p, in row order */
+    report_part *p;          /* the block's part so far */
     uint8_t *have;           /* RACC_BLOCK flags */
-    double *out;             /* RACC_BLOCK x nout */
+    double *out;             /* RACC_BLOCK x nout: rows that came before upto reached them */
     int *status;             /* RACC_BLOCK */
     struct rblock *next;
 } rblock;
@@ -246,6 +248,7 @@ static void s_block_free(rblock *o)
 {
     if (!o)
         return;
+    free(o->p);
     free(o->have);
     free(o->out);
     free(o->status);
@@ -293,16 +296,33 @@ static void s_advance(report_acc *a)
     }
 }
 
-/* The rows of an open block, in row order, into a new part. */
-static report_part *s_block_part(const report_acc *a, const rblock *o)
+/* An open block's part: the rows in it so far, then the kept rows after
+ * them (past any missing one), in row order; the block gives it up. */
+static report_part *s_block_part(const report_acc *a, rblock *o)
 {
-    report_part *p = s_part_new(a);
-    if (!p)
-        return NULL;
-    for (size_t r = 0; r < RACC_BLOCK; r++)
+    report_part *p = o->p;
+    o->p = NULL;
+    for (size_t r = o->upto; r < RACC_BLOCK; r++)
         if (o->have[r] && o->status[r] >= 0)
             s_part_add(a, p, o->out + r * a->nout, o->status[r]);
     return p;
+}
+
+/* Row k of open block o, status st, outputs y: into its part at once when
+ * every row before it is in (a job's rows usually come in order), else
+ * kept until they are. Then the kept rows that follow it. */
+static void s_block_row(const report_acc *a, rblock *o, size_t k, const double *y, int st)
+{
+    if (k != o->upto) {
+        o->status[k] = st;
+        memcpy(o->out + k * a->nout, y, a->nout * sizeof *y);
+        return;
+    }
+    if (st >= 0)
+        s_part_add(a, o->p, y, st);
+    for (o->upto++; o->upto < RACC_BLOCK && o->have[o->upto]; o->upto++)
+        if (o->status[o->upto] >= 0)
+            s_part_add(a, o->p, o->out + o->upto * a->nout, o->status[o->upto]);
 }
 
 static rblock *s_open(report_acc *a, uint64_t b)
@@ -310,20 +330,28 @@ static rblock *s_open(report_acc *a, uint64_t b)
     for (rblock *o = a->open; o; o = o->next)
         if (o->b == b)
             return o;
+    report_part *p = s_part_new(a);
     rblock *o = a->spare;
+    if (!p)
+        return NULL;
     if (o) { /* a finished block's memory: no fresh pages to fault in */
         a->spare = o->next;
         a->nspare--;
         memset(o->have, 0, RACC_BLOCK);
         o->filled = 0;
+        o->upto = 0;
+        o->p = p;
         o->b = b;
         o->next = a->open;
         a->open = o;
         return o;
     }
     o = calloc(1, sizeof *o);
-    if (!o)
+    if (!o) {
+        free(p);
         return NULL;
+    }
+    o->p = p;
     o->b = b;
     o->have = calloc(RACC_BLOCK, 1);
     o->out = malloc(RACC_BLOCK * (a->nout ? a->nout : 1) * sizeof *o->out);
@@ -434,8 +462,7 @@ int report_acc_add_rows(report_acc *a, uint64_t first, size_t n, const double *o
             int st = status ? status[i + r] : 0;
             const double *y = out + (i + r) * nout;
             o->have[k] = 1;
-            o->status[k] = st;
-            memcpy(o->out + k * a->nout, y, a->nout * sizeof *y);
+            s_block_row(a, o, k, y, st);
             o->filled++;
             a->rows_in++;
             s_hist_row(a, y, st);

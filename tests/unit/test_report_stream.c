@@ -480,10 +480,71 @@ static void robust_reductions_equal_robust_compute_over_the_values(void **state)
     study_destroy(&s);
 }
 
+/* Blocks left incomplete (a study cancelled with rows missing): the rows
+ * of a block that came before the rows ahead of them, and those after a
+ * gap, are added in row order at the end, as the rows read back give them
+ * (the missing ones without a result). Pieces in order, in reverse, one
+ * skipped inside a block, rows without a result (status -1) given. */
+static void incomplete_blocks_give_the_bits_of_the_rows_read_back(void **state)
+{
+    (void)state;
+    char spec[1024];
+    snprintf(spec, sizeof spec, MC, 20000);
+    study_t *s = s_parse(spec);
+    const model_t *m = study_model(s);
+    size_t no = m->noutputs;
+    double *out;
+    int *st;
+    s_fly_all(s, &out, &st);
+    st[5000] = -1; /* given, without a result */
+    st[5001] = 1;
+    report_acc *a = report_acc_new(s, NULL, 0);
+    /* block 0: rows 0..99 in order, 100..119 never, 120..4095 in reverse pieces of 500 */
+    report_acc_add_rows(a, 0, 60, out, no, st);
+    report_acc_add_rows(a, 60, 40, out + 60 * no, no, st + 60);
+    for (uint64_t e = 4096; e > 120;) {
+        uint64_t b = e - 120 > 500 ? e - 500 : 120;
+        report_acc_add_rows(a, b, (size_t)(e - b), out + b * no, no, st + b);
+        e = b;
+    }
+    /* block 1: a piece at its end first, then its start: the start is in order,
+     * the rest kept; the row 8000 in between never comes */
+    report_acc_add_rows(a, 7000, 1000, out + 7000 * no, no, st + 7000);
+    report_acc_add_rows(a, 4096, 2904, out + 4096 * no, no, st + 4096);
+    report_acc_add_rows(a, 8001, 191, out + 8001 * no, no, st + 8001);
+    /* blocks 2..4 whole, from one result; block 4's tail missing */
+    report_acc_add_rows(a, 8192, 19000 - 8192, out + 8192 * no, no, st + 8192);
+    for (uint64_t r = 100; r < 120; r++)
+        st[r] = -1;
+    st[8000] = -1;
+    for (uint64_t r = 19000; r < 20000; r++)
+        st[r] = -1;
+    mem_rows mr = {out, st, no, 20000};
+    cJSON *back = s_report(s, NULL, &mr);
+    cJSON *got = s_report(s, a, &mr);
+    assert_true(s_same(got, back));
+    /* and the same rows, each once, in order */
+    report_acc_destroy(&a);
+    a = report_acc_new(s, NULL, 0);
+    for (uint64_t r = 0; r < 20000; r++)
+        if (st[r] >= 0 || r == 5000)
+            report_acc_add_rows(a, r, 1, out + r * no, no, st + r);
+    cJSON *one = s_report(s, a, &mr);
+    assert_true(s_same(one, back));
+    cJSON_Delete(back);
+    cJSON_Delete(got);
+    cJSON_Delete(one);
+    report_acc_destroy(&a);
+    study_destroy(&s);
+    free(out);
+    free(st);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(any_order_gives_the_same_bits_as_the_rows_read_back),
+        cmocka_unit_test(incomplete_blocks_give_the_bits_of_the_rows_read_back),
         cmocka_unit_test(percentiles_are_exact_order_statistics),
         cmocka_unit_test(design_kinds_stream_the_same_bits_as_the_rows_read_back),
         cmocka_unit_test(robust_reductions_equal_robust_compute_over_the_values),
