@@ -152,6 +152,7 @@ int report_build(const study_t *s, report_acc *acc_in, report_rows_fn rows, void
     report_layout lay;
     double *pct = NULL;
     int *have = NULL;
+    report_sampled *sp = NULL;
     cJSON *rep = NULL, *sec;
     int rc;
 
@@ -199,7 +200,10 @@ int report_build(const study_t *s, report_acc *acc_in, report_rows_fn rows, void
         double pf[STATS_NPCT];
         for (int k = 0; k < STATS_NPCT; k++)
             pf[k] = stats_pct_levels[k] / 100.0;
-        if ((rc = report_acc_percentiles(acc, rows, ctx, pf, STATS_NPCT, pct, have, err, errlen)))
+        /* the sensitivity's rows are kept from the percentiles' pass */
+        sp = report_sampled_new(s);
+        if ((rc = report_acc_percentiles(acc, rows, ctx, sp ? report_sampled_tap : NULL, sp, pf,
+                                         STATS_NPCT, pct, have, err, errlen)))
             goto fail;
     }
     for (size_t i = 0; i < lay.nresp; i++) {
@@ -221,13 +225,14 @@ int report_build(const study_t *s, report_acc *acc_in, report_rows_fn rows, void
         report_req_sections(&tot->req, m, sec, rep);
 
     if (sampled)
-        report_int_sampled(s, rows, ctx, sec, rep);
+        report_int_sampled(s, sp, rows, ctx, sec, rep);
     if (design)
         report_design_sections(report_acc_design(acc), sec, rep);
     rc = TS_OK;
     *out = rep;
     rep = NULL;
 fail:
+    report_sampled_destroy(&sp);
     free(pct);
     free(have);
     report_acc_destroy(&own);

@@ -44,7 +44,7 @@
 #define RACC_BLOCK 4096u     /* rows per block */
 #define RACC_NB 4096u        /* histogram buckets */
 #define RACC_CAP 65536u      /* values gathered for one rank at most */
-#define RACC_PASS_ROWS 16384 /* rows read per call in a pass */
+#define RACC_PASS_ROWS 4096  /* rows read per call in a pass */
 #define RACC_SPARE 8         /* finished open blocks kept for reuse */
 
 typedef struct rblock {      /* a block arriving in pieces */
@@ -676,45 +676,59 @@ static int s_settle(rrange *rg, size_t *nrg, size_t cap, size_t k, double *slotv
     return rc;
 }
 
-/* One pass over the rows: every open range gathers or counts. */
-static int s_pass(report_acc *a, rrange *rg, size_t nrg, report_rows_fn rows, void *ctx)
+/* One pass over the rows: every open range gathers or counts (a
+ * response's ranges are disjoint; each value's key is made once), in row
+ * order; tap sees the rows. */
+static int s_pass(report_acc *a, rrange *rg, size_t nrg, report_rows_fn rows, void *ctx,
+                  report_tap_fn tap, void *tctx)
 {
     size_t nout = a->nout ? a->nout : 1;
     double *out = malloc((size_t)RACC_PASS_ROWS * nout * sizeof *out);
     int *st = malloc(RACC_PASS_ROWS * sizeof *st);
-    int rc = out && st ? TS_OK : TS_ENOMEM;
+    size_t *open = malloc((nrg ? nrg : 1) * sizeof *open);
+    int rc = out && st && open ? TS_OK : TS_ENOMEM;
     for (uint64_t r = 0; rc == TS_OK && r < a->nrows; r += RACC_PASS_ROWS) {
         size_t n = (size_t)(a->nrows - r < RACC_PASS_ROWS ? a->nrows - r : RACC_PASS_ROWS);
         if ((rc = rows(ctx, r, n, out, st)))
             break;
-        for (size_t k = 0; k < nrg; k++) {
-            rrange *x = &rg[k];
-            if (x->done)
+        if (tap)
+            tap(tctx, r, n, out, nout, st);
+        for (size_t i = 0; i < a->nresp; i++) {
+            size_t no = 0;
+            for (size_t k = 0; k < nrg; k++)
+                if (!rg[k].done && rg[k].resp == i)
+                    open[no++] = k;
+            if (no == 0)
                 continue;
-            int idx = a->ridx[x->resp];
+            int idx = a->ridx[i];
             for (size_t j = 0; j < n; j++) {
                 double v = out[j * nout + (size_t)idx];
                 if (st[j] < 0 || !isfinite(v))
                     continue;
                 uint64_t key = select_key(v);
-                if (key < x->klo || key > x->khi)
-                    continue;
-                if (x->vals) {
-                    if (x->got < x->c)
-                        x->vals[x->got] = v;
-                    x->got++;
-                } else
-                    x->count[(key - x->klo) >> x->sub]++;
+                for (size_t q = 0; q < no; q++) {
+                    rrange *x = &rg[open[q]];
+                    if (key < x->klo || key > x->khi)
+                        continue;
+                    if (x->vals) {
+                        if (x->got < x->c)
+                            x->vals[x->got] = v;
+                        x->got++;
+                    } else
+                        x->count[(key - x->klo) >> x->sub]++;
+                }
             }
         }
     }
     free(out);
     free(st);
+    free(open);
     return rc;
 }
 
-int report_acc_percentiles(report_acc *a, report_rows_fn rows, void *ctx, const double *p,
-                           size_t np, double *out, int *have, char *err, size_t errlen)
+int report_acc_percentiles(report_acc *a, report_rows_fn rows, void *ctx, report_tap_fn tap,
+                           void *tctx, const double *p, size_t np, double *out, int *have,
+                           char *err, size_t errlen)
 {
     size_t nslot = 0, cap = 4 * a->nresp * RACC_MAXT + 4, nrg = 0;
     int rc = TS_OK;
@@ -758,7 +772,7 @@ int report_acc_percentiles(report_acc *a, report_rows_fn rows, void *ctx, const 
             rc = TS_EIO;
             break;
         }
-        if ((rc = s_pass(a, rg, nrg, rows, ctx)))
+        if ((rc = s_pass(a, rg, nrg, rows, ctx, pass == 0 ? tap : NULL, tctx)))
             break;
         size_t n0 = nrg;
         for (size_t k = 0; k < n0 && rc == TS_OK; k++)

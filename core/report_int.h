@@ -58,8 +58,15 @@ const report_part *report_acc_total(report_acc *a, report_layout *lay);
  * sequential pass over the rows (more only where a histogram bucket holds
  * more than RACC_CAP values). Only sampled kinds keep histograms (have[]
  * all 0 otherwise). Errors of the row source are passed on. */
-int report_acc_percentiles(report_acc *a, report_rows_fn rows, void *ctx, const double *p,
-                           size_t np, double *out, int *have, char *err, size_t errlen);
+/* tap (may be NULL) sees every batch of rows the first pass reads, in
+ * row order (rows first .. first+n-1, outputs out[n * nout], statuses):
+ * report_sampled_tap keeps the sensitivity's rows from it, so they are
+ * not read again. */
+typedef void (*report_tap_fn)(void *tctx, uint64_t first, size_t n, const double *out,
+                              size_t nout, const int *status);
+int report_acc_percentiles(report_acc *a, report_rows_fn rows, void *ctx, report_tap_fn tap,
+                           void *tctx, const double *p, size_t np, double *out, int *have,
+                           char *err, size_t errlen);
 
 /* The "counts" object of a report from a part. */
 void report_int_counts(cJSON *rep, const model_t *m, const report_part *acc, uint64_t nrows);
@@ -69,6 +76,16 @@ cJSON *report_int_new(const study_t *s);
 void report_int_note(cJSON *rep, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
 /* report_sampled.c: the input correlations and sensitivity sections of an
  * mc, lhs or qmc study over its first study_sensitivity_rows rows (read
- * through rows; nothing when rows is NULL). */
-void report_int_sampled(const study_t *s, report_rows_fn rows, void *ctx, cJSON *sec, cJSON *rep);
+ * through rows; nothing when rows is NULL). sp (may be NULL) holds the
+ * columns made beforehand by report_sampled_new, with the responses of
+ * the rows report_sampled_tap was given; the rest are read. */
+typedef struct report_sampled report_sampled;
+/* The columns of the sensitivity's rows, NULL when the study has no
+ * sensitivity or no memory for them (report_int_sampled then says so). */
+report_sampled *report_sampled_new(const study_t *s);
+void report_sampled_tap(void *sp, uint64_t first, size_t n, const double *out, size_t nout,
+                        const int *status);
+void report_sampled_destroy(report_sampled **sp);
+void report_int_sampled(const study_t *s, report_sampled *sp, report_rows_fn rows, void *ctx,
+                        cJSON *sec, cJSON *rep);
 #endif

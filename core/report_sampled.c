@@ -12,7 +12,10 @@
  * factor and per response (nothing else of the outputs is kept): 8 bytes
  * a value plus 24 bytes a row of rank scratch. The inputs are made again
  * from the spec (study_rows: a row is a pure function of the spec and its
- * number). Rows without a result, or without a finite value of a
+ * number). The report's pass over every row for the percentiles
+ * (report_acc_percentiles) hands its rows to report_sampled_tap, which
+ * keeps the responses of the leading N, so they are not read twice. Rows
+ * without a result, or without a finite value of a
  * response, are left out of that response's figures. When every response
  * has the same rows (the usual case) each factor is ranked once for all
  * responses, in place (corrsens_compute_cols); a response whose rows
@@ -31,11 +34,76 @@
 
 #define CHUNK 4096
 
+struct report_sampled {
+    size_t n, k, nr, m;
+    double *z;                /* n x m: the factors' columns, then the responses' */
+    size_t covered;           /* responses of rows 0 .. covered-1 are in */
+    const int *ridx;          /* output index of each response (-1: none) */
+    int *ridx_own;
+};
+
+/* Response j's values of rows first .. first+c-1 (NaN when the row has
+ * no result or no finite value) into y[c]. */
+static void s_resp(double *y, size_t c, int idx, const double *out, size_t nout,
+                   const int *status)
+{
+    for (size_t i = 0; i < c; i++) {
+        double v = idx >= 0 && status[i] >= 0 ? out[i * nout + (size_t)idx] : NAN;
+        y[i] = isfinite(v) ? v : NAN;
+    }
+}
+
+report_sampled *report_sampled_new(const study_t *s)
+{
+    const study_design *d = study_get_design(s);
+    size_t n = (size_t)study_sensitivity_rows(s), k = d->nfactors, nr = study_nresponses(s);
+    size_t m = k + nr;
+    report_sampled *sp;
+    if (k == 0 || n < 3 || n > UINT32_MAX || n > SIZE_MAX / sizeof(double) / m ||
+        !(sp = calloc(1, sizeof *sp)))
+        return NULL;
+    sp->n = n;
+    sp->k = k;
+    sp->nr = nr;
+    sp->m = m;
+    if (!(sp->z = bigbuf_alloc(n * m * sizeof *sp->z)) ||
+        !(sp->ridx_own = calloc(nr + 1, sizeof *sp->ridx_own))) {
+        report_sampled_destroy(&sp);
+        return NULL;
+    }
+    for (size_t j = 0; j < nr; j++)
+        sp->ridx_own[j] = study_response_index(s, j);
+    sp->ridx = sp->ridx_own;
+    return sp;
+}
+
+void report_sampled_tap(void *ud, uint64_t first, size_t n, const double *out, size_t nout,
+                        const int *status)
+{
+    report_sampled *sp = ud;
+    if (first != sp->covered || first >= sp->n)
+        return;
+    size_t c = sp->n - (size_t)first < n ? sp->n - (size_t)first : n;
+    for (size_t j = 0; j < sp->nr; j++)
+        s_resp(sp->z + (sp->k + j) * sp->n + first, c, sp->ridx[j], out, nout, status);
+    sp->covered += c;
+}
+
+void report_sampled_destroy(report_sampled **spp)
+{
+    if (!spp || !*spp)
+        return;
+    free((*spp)->z);
+    free((*spp)->ridx_own);
+    free(*spp);
+    *spp = NULL;
+}
+
 /* The first n rows by columns: factor f's values into col[f][r],
  * response i's into col[k + i][r] (NaN when the row has no result or no
- * finite value). */
-static int s_load(const study_t *s, report_rows_fn rows, void *ctx, size_t n, double *const *col,
-                  char *err, size_t errlen)
+ * finite value); the responses of rows below have are in already. */
+static int s_load(const study_t *s, report_rows_fn rows, void *ctx, size_t n, size_t have,
+                  double *const *col, char *err, size_t errlen)
 {
     const study_design *d = study_get_design(s);
     const model_t *m = study_model(s);
@@ -50,24 +118,20 @@ static int s_load(const study_t *s, report_rows_fn rows, void *ctx, size_t n, do
         size_t c = n - r < CHUNK ? n - r : CHUNK;
         if ((rc = study_rows(s, r, c, in, err, errlen)))
             break;
-        if (rows(ctx, r, c, out, status)) {
-            rc = ts_err(err, errlen, TS_EIO, "the result rows %zu.. cannot be read", r);
-            break;
-        }
         for (size_t f = 0; f < k; f++) {
             double *x = col[f] + r;
             size_t p = (size_t)d->factors[f].param;
             for (size_t i = 0; i < c; i++)
                 x[i] = in[i * np + p];
         }
-        for (size_t j = 0; j < nr; j++) {
-            int idx = study_response_index(s, j);
-            double *y = col[k + j] + r;
-            for (size_t i = 0; i < c; i++) {
-                double v = idx >= 0 && status[i] >= 0 ? out[i * nout + (size_t)idx] : NAN;
-                y[i] = isfinite(v) ? v : NAN;
-            }
+        if (r + c <= have)
+            continue;
+        if (rows(ctx, r, c, out, status)) {
+            rc = ts_err(err, errlen, TS_EIO, "the result rows %zu.. cannot be read", r);
+            break;
         }
+        for (size_t j = 0; j < nr; j++)
+            s_resp(col[k + j] + r, c, study_response_index(s, j), out, nout, status);
     }
 done:
     free(in);
@@ -134,12 +198,13 @@ static int s_alone(double *const *col, size_t n, size_t k, size_t y, double *z, 
     return rc == TS_ENOMEM ? rc : TS_OK;
 }
 
-void report_int_sampled(const study_t *s, report_rows_fn rows, void *ctx, cJSON *sec, cJSON *rep)
+void report_int_sampled(const study_t *s, report_sampled *sp, report_rows_fn rows, void *ctx,
+                        cJSON *sec, cJSON *rep)
 {
     const study_design *d = study_get_design(s);
     uint64_t nrows = study_nrows(s);
     size_t n = (size_t)study_sensitivity_rows(s), k = d->nfactors, nr = study_nresponses(s);
-    size_t m = k + nr, nfast = 0, ncommon = 0, nalone = 0;
+    size_t m = k + nr, nfast = 0, ncommon = 0, nalone = 0, have = 0;
     double *z = NULL, **col = NULL, **zc = NULL, *za = NULL;
     size_t *cnt = NULL;
     corrsens **res = NULL;
@@ -153,8 +218,13 @@ void report_int_sampled(const study_t *s, report_rows_fn rows, void *ctx, cJSON 
                         "(4294967295); set analysis.sensitivity_rows", n);
         return;
     }
+    if (sp && sp->z && sp->n == n && sp->m == m) { /* made beforehand: now ours */
+        z = sp->z;
+        sp->z = NULL;
+        have = sp->covered;
+    }
     if (n > SIZE_MAX / sizeof *z / m ||
-        !(z = bigbuf_alloc(n * m * sizeof *z)) || !(col = malloc(m * sizeof *col)) ||
+        (!z && !(z = bigbuf_alloc(n * m * sizeof *z))) || !(col = malloc(m * sizeof *col)) ||
         !(zc = malloc(m * sizeof *zc)) || !(cnt = calloc(nr + 1, sizeof *cnt)) ||
         !(res = calloc(nr + 1, sizeof *res)) || !(why = calloc(nr + 1, TS_ERRLEN)) ||
         !(names = malloc(k * sizeof *names))) {
@@ -166,7 +236,7 @@ void report_int_sampled(const study_t *s, report_rows_fn rows, void *ctx, cJSON 
         col[a] = z + a * n;
     for (size_t f = 0; f < k; f++)
         names[f] = d->factors[f].name;
-    if (s_load(s, rows, ctx, n, col, err, sizeof err)) {
+    if (s_load(s, rows, ctx, n, have, col, err, sizeof err)) {
         report_int_note(rep, "no sensitivity: %s", err);
         goto out;
     }
