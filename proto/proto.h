@@ -249,6 +249,18 @@ int proto_decode(const void *buf, size_t len, int from, const proto_limits *l,
 int proto_encode_msg(const proto_msg *m, char **hdr, size_t *hlen, void **data, size_t *dlen,
                      char *err, size_t errlen);
 /* One frame: every type but a result or a results page (TS_EINVAL). */
+/* A result encoded without copying its outputs: m->rows.out was made by
+ * proto_result_out_alloc (room for the status bytes after the n x nout
+ * doubles), the status bytes are written there, and the data frame is
+ * the *dlen bytes at m->rows.out (the caller may hand the buffer on, e.g.
+ * to zmq_msg_init_data with free, and set m->rows.out to NULL). The header
+ * into *hdr as proto_encode_msg; the same checks and bytes. */
+int proto_encode_result_inplace(const proto_msg *m, char **hdr, size_t *hlen, size_t *dlen,
+                                char *err, size_t errlen);
+/* A zeroed output block of n x nout doubles with room for a result's n
+ * status bytes after it (proto_encode_result_inplace); free() it, or let
+ * proto_rows_clear. NULL when out of memory or past the limits. */
+double *proto_result_out_alloc(size_t n, size_t nout);
 int proto_encode(const proto_msg *m, char **out, size_t *outlen,
                  char *err, size_t errlen);
 

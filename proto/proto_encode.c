@@ -129,9 +129,10 @@ static int s_add_statuses(cJSON *o, const proto_rows *r, unsigned char *sb, size
 }
 
 /* A result: rows, out names, statuses and reasons into root; the outputs
- * and status bytes into a new data frame (*data, *dlen). */
+ * and status bytes into a new data frame (*data, *dlen), or (inplace) the
+ * status bytes after the outputs in r->out, which is the frame. */
 static int s_encode_result(cJSON *root, const proto_rows *r, void **data, size_t *dlen,
-                           char *err, size_t errlen)
+                           int inplace, char *err, size_t errlen)
 {
     size_t nst = 0, nd = r->n * r->nout;
     cJSON *o;
@@ -149,15 +150,17 @@ static int s_encode_result(cJSON *root, const proto_rows *r, void **data, size_t
     if ((rc = s_encode_ranges(root, r, &o, err, errlen)) ||
         (rc = s_add_names(root, "out", r->out_names, r->nout, "output names", err, errlen)))
         return rc;
-    unsigned char *d = malloc(nd * 8 + r->n + 1);
+    unsigned char *d = inplace ? (unsigned char *)r->out : malloc(nd * 8 + r->n + 1);
     if (!d)
         return TS_ENOMEM;
-    memcpy(d, r->out, nd * 8); /* little-endian hosts; checked at build time below */
+    if (!inplace)
+        memcpy(d, r->out, nd * 8); /* little-endian hosts; checked at build time below */
     if ((rc = s_add_statuses(root, r, d + nd * 8, &nst, err, errlen))) {
-        free(d);
+        if (!inplace)
+            free(d);
         return rc;
     }
-    *data = d;
+    *data = inplace ? NULL : d;
     *dlen = nd * 8 + (nst ? r->n : 0);
     return TS_OK;
 }
@@ -268,7 +271,7 @@ static int s_check_str(const char *s, size_t cap, const char *what, char *err,
     return TS_OK;
 }
 
-static int s_encode_body(cJSON *root, const proto_msg *m, void **data, size_t *dlen, char *err,
+static int s_encode_body(cJSON *root, const proto_msg *m, void **data, size_t *dlen, int inplace, char *err,
                          size_t errlen)
 {
     int rc;
@@ -408,7 +411,7 @@ static int s_encode_body(cJSON *root, const proto_msg *m, void **data, size_t *d
             (rc = s_add(root, "study", s_id(m->study))))
             return rc;
         if (m->type == PROTO_RESULT)
-            return s_encode_result(root, &m->rows, data, dlen, err, errlen);
+            return s_encode_result(root, &m->rows, data, dlen, inplace, err, errlen);
         if (m->type == PROTO_REJECT) {
             if (!proto_int_name_ok(m->code))
                 return ts_err(err, errlen, TS_EINVAL, "a reject needs a code");
@@ -450,8 +453,8 @@ static int s_encode_body(cJSON *root, const proto_msg *m, void **data, size_t *d
     }
 }
 
-int proto_encode_msg(const proto_msg *m, char **out, size_t *outlen, void **data, size_t *dlen,
-                     char *err, size_t errlen)
+static int s_encode_msg(const proto_msg *m, char **out, size_t *outlen, void **data, size_t *dlen,
+                        int inplace, char *err, size_t errlen)
 {
     void *dd = NULL;
     size_t dl = 0;
@@ -479,7 +482,7 @@ int proto_encode_msg(const proto_msg *m, char **out, size_t *outlen, void **data
         (m->req[0] && !cJSON_AddStringToObject(root, "req", m->req)))
         rc = TS_ENOMEM;
     if (rc == TS_OK)
-        rc = s_encode_body(root, m, &dd, &dl, err, errlen);
+        rc = s_encode_body(root, m, &dd, &dl, inplace, err, errlen);
     const char *where = NULL;
     if (rc == TS_OK && !proto_int_all_finite(root->child, &where))
         rc = ts_err(err, errlen, TS_EINVAL, "field \"%.64s\" holds a non-finite number",
@@ -506,6 +509,28 @@ int proto_encode_msg(const proto_msg *m, char **out, size_t *outlen, void **data
         *dlen = dl;
     }
     return TS_OK;
+}
+
+int proto_encode_msg(const proto_msg *m, char **out, size_t *outlen, void **data, size_t *dlen,
+                     char *err, size_t errlen)
+{
+    return s_encode_msg(m, out, outlen, data, dlen, 0, err, errlen);
+}
+
+double *proto_result_out_alloc(size_t n, size_t nout)
+{
+    if (n == 0 || nout == 0 || nout > PROTO_MAX_COLS || n > PROTO_MAX_CELLS)
+        return NULL;
+    return calloc(1, n * nout * sizeof(double) + n + 1);
+}
+
+int proto_encode_result_inplace(const proto_msg *m, char **hdr, size_t *hlen, size_t *dlen,
+                                char *err, size_t errlen)
+{
+    void *none = NULL;
+    if (m->type != PROTO_RESULT)
+        return ts_err(err, errlen, TS_EINVAL, "only a result is encoded in place");
+    return s_encode_msg(m, hdr, hlen, &none, dlen, 1, err, errlen);
 }
 
 int proto_encode(const proto_msg *m, char **out, size_t *outlen, char *err, size_t errlen)

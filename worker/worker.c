@@ -145,21 +145,14 @@ static void s_free_frame(void *data, void *hint)
     free(data);
 }
 
-/* Send one encoded message (a result as its header and data frame; the
- * data frame is handed to ZeroMQ as it is, not copied); 0 or -1 (the
- * broker is not taking messages). */
-static int s_send(s_worker *w, const proto_msg *m)
+/* Send an encoded message: its header (buf, len; freed here) and, when
+ * data is not NULL, a data frame handed to ZeroMQ as it is (not copied;
+ * freed by ZeroMQ once sent). 0 or -1 (the broker is not taking
+ * messages). */
+static int s_send_frames(s_worker *w, proto_type type, char *buf, size_t len, void *data,
+                         size_t dlen)
 {
-    char *buf = NULL;
-    void *data = NULL;
-    size_t len = 0, dlen = 0;
-    char err[TS_ERRLEN];
-    int rc = proto_encode_msg(m, &buf, &len, &data, &dlen, err, sizeof err);
-    if (rc != TS_OK) {
-        LOG(w, WLOG_ERROR, "cannot encode %s: %s", proto_type_name(m->type), err);
-        return -1;
-    }
-    int more = m->type == PROTO_RESULT;
+    int more = data != NULL;
     zmq_msg_t frame;
     if (more && zmq_msg_init_data(&frame, data, dlen, s_free_frame, NULL) != 0) {
         free(buf);
@@ -174,7 +167,7 @@ static int s_send(s_worker *w, const proto_msg *m)
         }
         if (errno == EINTR)
             continue;
-        LOG(w, WLOG_WARN, "sending %s failed: %s", proto_type_name(m->type), zmq_strerror(errno));
+        LOG(w, WLOG_WARN, "sending %s failed: %s", proto_type_name(type), zmq_strerror(errno));
         free(buf);
         if (more)
             zmq_msg_close(&frame); /* frees data */
@@ -183,6 +176,35 @@ static int s_send(s_worker *w, const proto_msg *m)
     free(buf); /* the data frame is ZeroMQ's now */
     w->last_send = s_ms();
     return 0;
+}
+
+/* Send one message without a data frame. */
+static int s_send(s_worker *w, const proto_msg *m)
+{
+    char *buf = NULL;
+    size_t len = 0;
+    char err[TS_ERRLEN];
+    if (proto_encode(m, &buf, &len, err, sizeof err) != TS_OK) {
+        LOG(w, WLOG_ERROR, "cannot encode %s: %s", proto_type_name(m->type), err);
+        return -1;
+    }
+    return s_send_frames(w, m->type, buf, len, NULL, 0);
+}
+
+/* Send a result: its outputs block (made by proto_result_out_alloc) is
+ * the data frame, encoded in place and handed to ZeroMQ. */
+static int s_send_result(s_worker *w, proto_msg *res)
+{
+    char *buf = NULL;
+    size_t len = 0, dlen = 0;
+    char err[TS_ERRLEN];
+    if (proto_encode_result_inplace(res, &buf, &len, &dlen, err, sizeof err) != TS_OK) {
+        LOG(w, WLOG_ERROR, "cannot encode %s: %s", proto_type_name(res->type), err);
+        return -1;
+    }
+    void *data = res->rows.out;
+    res->rows.out = NULL;
+    return s_send_frames(w, res->type, buf, len, data, dlen);
 }
 
 static int s_send_simple(s_worker *w, proto_type t, const char *message)
@@ -436,7 +458,13 @@ static int s_fly(s_worker *w, const proto_msg *job, proto_msg *res)
     if (!r || s_reserve(w, CHUNK_MAX, m->nparams, no) != TS_OK ||
         (!w->reason && !(w->reason = malloc((size_t)CHUNK_MAX * MODEL_REASON_MAX))))
         return TS_ENOMEM; /* no result: the lease runs out and the rows are re-queued */
-    if (proto_rows_alloc(&res->rows, n, 0, no, 0) != TS_OK)
+    /* the outputs block is the result's data frame (s_send_result) */
+    if (proto_rows_alloc(&res->rows, n, 0, 0, 0) != TS_OK)
+        return TS_ENOMEM;
+    res->rows.nout = no;
+    res->rows.out_names = calloc(no, sizeof *res->rows.out_names);
+    res->rows.out = proto_result_out_alloc(n, no);
+    if (!res->rows.out_names || !res->rows.out)
         return TS_ENOMEM;
     for (size_t j = 0; j < no; j++)
         if (proto_rows_set_out_name(&res->rows, j, m->outputs[j].name) != TS_OK)
@@ -500,7 +528,7 @@ static void s_handle_job(s_worker *w, const proto_msg *job)
             (unsigned long long)job->job);
     } else {
         t1 = s_ms();
-        s_send(w, &res);
+        s_send_result(w, &res);
         LOG(w, WLOG_DEBUG, "job %llu study %llu: %zu rows flown in %lld ms, sent in %lld ms",
             (unsigned long long)job->job, (unsigned long long)job->study, job->rows.n,
             (long long)(t1 - t0), (long long)(s_ms() - t1));

@@ -282,6 +282,51 @@ static void a_result_should_round_trip_with_statuses(void **state)
     proto_msg_clear(&m);
 }
 
+/* proto_encode_result_inplace gives the same header and frame bytes as
+ * proto_encode_msg, the frame being the outputs block itself */
+static void a_result_encoded_in_place_should_equal_the_copied_one(void **state)
+{
+    (void)state;
+    proto_msg m;
+    char *hdr, *hdr2, err[TS_ERRLEN];
+    void *data;
+    size_t hl, dl, hl2, dl2;
+    for (int failures = 0; failures < 2; failures++) {
+        proto_msg_init(&m, PROTO_RESULT);
+        m.job = 5;
+        m.study = 3;
+        assert_int_equal(proto_rows_alloc(&m.rows, 200, 0, 0, 0), 0);
+        m.rows.nout = 2;
+        m.rows.out_names = calloc(2, sizeof *m.rows.out_names);
+        m.rows.out = proto_result_out_alloc(200, 2);
+        assert_non_null(m.rows.out);
+        proto_rows_set_out_name(&m.rows, 0, "y");
+        proto_rows_set_out_name(&m.rows, 1, "z");
+        for (size_t i = 0; i < 200; i++) {
+            m.rows.row[i] = 7 + i;
+            m.rows.out[2 * i] = 1.0 / (double)(i + 3);
+            m.rows.out[2 * i + 1] = failures && i % 5 == 0 ? NAN : -(double)i;
+            if (failures && i % 5 == 0)
+                proto_rows_set_failure(&m.rows, i, "timeout", "slow");
+        }
+        assert_int_equal(proto_encode_msg(&m, &hdr, &hl, &data, &dl, err, sizeof err), 0);
+        assert_int_equal(proto_encode_result_inplace(&m, &hdr2, &hl2, &dl2, err, sizeof err), 0);
+        assert_int_equal(hl2, hl);
+        assert_memory_equal(hdr2, hdr, hl);
+        assert_int_equal(dl2, dl);
+        assert_int_equal(dl, 200 * 16 + (failures ? 200 : 0));
+        assert_memory_equal(m.rows.out, data, dl);
+        free(hdr);
+        free(hdr2);
+        free(data);
+        proto_msg_clear(&m);
+    }
+    /* not a result: refused */
+    proto_msg_init(&m, PROTO_HEARTBEAT);
+    assert_int_not_equal(proto_encode_result_inplace(&m, &hdr, &hl, &dl, err, sizeof err), 0);
+    proto_msg_clear(&m);
+}
+
 static void a_reject_and_ready_should_round_trip(void **state)
 {
     (void)state;
@@ -332,6 +377,7 @@ int main(void)
         cmocka_unit_test(a_result_should_match_its_data_frame_exactly),
         cmocka_unit_test(a_result_may_be_read_in_place_from_its_frame),
         cmocka_unit_test(a_result_should_round_trip_with_statuses),
+        cmocka_unit_test(a_result_encoded_in_place_should_equal_the_copied_one),
         cmocka_unit_test(a_reject_and_ready_should_round_trip),
         cmocka_unit_test(version_2_peers_should_be_told_why),
     };
