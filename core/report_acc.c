@@ -455,6 +455,9 @@ int report_acc_add_rows(report_acc *a, uint64_t first, size_t n, const double *o
         }
         if (!o && !(o = s_open(a, b)))
             return a->broken = 1, TS_ENOMEM;
+        /* none of the span's rows seen before (the usual case): the
+         * histograms take them a response at a time */
+        int fresh = memchr(o->have + (row - lo), 1, span) == NULL;
         for (size_t r = 0; r < span; r++) {
             size_t k = (size_t)(row - lo) + r;
             if (o->have[k])
@@ -465,8 +468,11 @@ int report_acc_add_rows(report_acc *a, uint64_t first, size_t n, const double *o
             s_block_row(a, o, k, y, st);
             o->filled++;
             a->rows_in++;
-            s_hist_row(a, y, st);
+            if (!fresh)
+                s_hist_row(a, y, st);
         }
+        if (fresh)
+            s_hist_rows(a, out + i * nout, nout, status ? status + i : NULL, span);
         if (o->filled == nb) {
             report_part *p = s_block_part(a, o);
             if (!p)
