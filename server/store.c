@@ -700,5 +700,5 @@ int store_check(store_t *s, char *err, size_t errlen)
         rc = ts_err(err, errlen, TS_EIO, "store integrity check failed: %s",
                     sqlite3_errmsg(s->db));
     sqlite3_finalize(q);
-    return rc;
+    return rc ? rc : store_rows_verify(s, err, errlen);
 }

@@ -245,7 +245,9 @@ void store_get_stats(store_t *s, store_stats *st);
  * per failure), else 0. The checkpointer keeps trying. */
 int store_health(store_t *s, char *err, size_t errlen);
 
-/* PRAGMA integrity_check == "ok"? 0 or TS_EIO with the first problem. */
+/* PRAGMA integrity_check == "ok", and every chunk's bytes in its study's
+ * file there and matching their check (one read of every file)? 0 or
+ * TS_EIO with the first problem (naming the rows). */
 int store_check(store_t *s, char *err, size_t errlen);
 
 #endif

@@ -117,5 +117,7 @@ int store_rows_check(store_t *s, uint64_t *dropped, char *err, size_t errlen);
 int store_rows_orphans(store_t *s, uint64_t *ids, size_t cap, size_t *n);
 void store_rows_sync(const char *dir, const uint64_t *ids, size_t n);
 void store_rows_fsync_all(store_t *s);
+/* every chunk in a file read back and checked (store_check) */
+int store_rows_verify(store_t *s, char *err, size_t errlen);
 
 #endif

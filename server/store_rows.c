@@ -248,6 +248,46 @@ int store_rows_read(store_t *s, uint64_t study, uint64_t first, uint64_t n, uint
     return TS_OK;
 }
 
+int store_rows_verify(store_t *s, char *err, size_t errlen)
+{
+    sqlite3_stmt *q = NULL;
+    if (sqlite3_prepare_v2(s->db, "SELECT study, first, n, off, bytes, sum FROM results WHERE "
+                           "off IS NOT NULL ORDER BY study, first", -1, &q, NULL) != SQLITE_OK)
+        return ts_err(err, errlen, TS_EIO, "store: %s", sqlite3_errmsg(s->db));
+    void *buf = NULL;
+    size_t cap = 0;
+    int r, rc = TS_OK;
+    while (rc == TS_OK && (r = sqlite3_step(q)) == SQLITE_ROW) {
+        sqlite3_int64 bytes = sqlite3_column_int64(q, 4);
+        if (bytes < 0 || bytes > (sqlite3_int64)INT32_MAX) {
+            rc = ts_err(err, errlen, TS_EIO, "store: the chunk at row %lld of study %lld is "
+                        "damaged (%lld bytes)", sqlite3_column_int64(q, 1),
+                        sqlite3_column_int64(q, 0), bytes);
+            break;
+        }
+        if ((size_t)bytes > cap) {
+            void *p = realloc(buf, (size_t)bytes);
+            if (!p) {
+                rc = ts_err(err, errlen, TS_ENOMEM, "out of memory");
+                break;
+            }
+            buf = p;
+            cap = (size_t)bytes;
+        }
+        rc = store_rows_read(s, (uint64_t)sqlite3_column_int64(q, 0),
+                             (uint64_t)sqlite3_column_int64(q, 1),
+                             (uint64_t)sqlite3_column_int64(q, 2),
+                             (uint64_t)sqlite3_column_int64(q, 3), (uint64_t)bytes,
+                             sqlite3_column_int64(q, 5), buf, err, errlen);
+    }
+    if (rc == TS_OK && r != SQLITE_DONE)
+        rc = ts_err(err, errlen, TS_EIO, "store: reading the results index failed: %s",
+                    sqlite3_errmsg(s->db));
+    sqlite3_finalize(q);
+    free(buf);
+    return rc;
+}
+
 /* ---- at open: the files against the index --------------------------- */
 
 /* drop study's chunks whose bytes end past size (their failures with

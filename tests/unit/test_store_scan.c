@@ -191,6 +191,10 @@ static void a_damaged_chunk_should_be_named(void **state)
     assert_int_equal(store_chunk_at(s, id, 12, &first, &n, &nout, &out, err, sizeof err),
                      TS_EIO);
     assert_null(out);
+    /* the store's check reads every file and names the rows */
+    err[0] = '\0';
+    assert_int_equal(store_check(s, err, sizeof err), TS_EIO);
+    assert_non_null(strstr(err, "rows 10..19 of study"));
     /* a chunk of the table (as schema 2 wrote them) whose blob is short */
     store_close(&s);
     sqlite3 *db;
