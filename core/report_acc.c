@@ -677,8 +677,10 @@ static int s_settle(rrange *rg, size_t *nrg, size_t cap, size_t k, double *slotv
 }
 
 /* One pass over the rows: every open range gathers or counts (a
- * response's ranges are disjoint; each value's key is made once), in row
- * order; tap sees the rows. */
+ * response's ranges are disjoint; each value's key is made once, and only
+ * a value in a histogram bucket holding an open range is compared with
+ * the ranges: every range lies in one bucket), in row order; tap sees the
+ * rows. */
 static int s_pass(report_acc *a, rrange *rg, size_t nrg, report_rows_fn rows, void *ctx,
                   report_tap_fn tap, void *tctx)
 {
@@ -686,7 +688,21 @@ static int s_pass(report_acc *a, rrange *rg, size_t nrg, report_rows_fn rows, vo
     double *out = malloc((size_t)RACC_PASS_ROWS * nout * sizeof *out);
     int *st = malloc(RACC_PASS_ROWS * sizeof *st);
     size_t *open = malloc((nrg ? nrg : 1) * sizeof *open);
-    int rc = out && st && open ? TS_OK : TS_ENOMEM;
+    uint8_t *flag = calloc(a->nresp * RACC_NB + 1, 1);
+    int rc = out && st && open && flag ? TS_OK : TS_ENOMEM;
+    for (size_t k = 0; rc == TS_OK && k < nrg; k++) {
+        const rrange *x = &rg[k];
+        const rhist *h = &a->hist[x->resp];
+        uint64_t lo = x->klo >> h->shift, hi = x->khi >> h->shift;
+        if (x->done)
+            continue;
+        if (lo < h->base)
+            lo = h->base;
+        if (hi > h->base + (RACC_NB - 1))
+            hi = h->base + (RACC_NB - 1);
+        for (uint64_t b = lo; b <= hi; b++)
+            flag[x->resp * RACC_NB + (size_t)(b - h->base)] = 1;
+    }
     for (uint64_t r = 0; rc == TS_OK && r < a->nrows; r += RACC_PASS_ROWS) {
         size_t n = (size_t)(a->nrows - r < RACC_PASS_ROWS ? a->nrows - r : RACC_PASS_ROWS);
         if ((rc = rows(ctx, r, n, out, st)))
@@ -701,11 +717,15 @@ static int s_pass(report_acc *a, rrange *rg, size_t nrg, report_rows_fn rows, vo
             if (no == 0)
                 continue;
             int idx = a->ridx[i];
+            const rhist *h = &a->hist[i];
+            const uint8_t *fl = flag + i * RACC_NB;
             for (size_t j = 0; j < n; j++) {
                 double v = out[j * nout + (size_t)idx];
                 if (st[j] < 0 || !isfinite(v))
                     continue;
-                uint64_t key = select_key(v);
+                uint64_t key = select_key(v), b = (key >> h->shift) - h->base;
+                if (b >= RACC_NB || !fl[b])
+                    continue; /* in no open range */
                 for (size_t q = 0; q < no; q++) {
                     rrange *x = &rg[open[q]];
                     if (key < x->klo || key > x->khi)
@@ -723,6 +743,7 @@ static int s_pass(report_acc *a, rrange *rg, size_t nrg, report_rows_fn rows, vo
     free(out);
     free(st);
     free(open);
+    free(flag);
     return rc;
 }
 
