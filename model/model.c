@@ -95,6 +95,23 @@ int model_check(const model_t *m, const double *in, char *err, size_t errlen)
     return TS_OK;
 }
 
+size_t model_check_rows(const model_t *m, size_t n, const double *in, unsigned char *bad)
+{
+    size_t np = m->nparams, ok = 0;
+    int bounded = m->src != NULL;
+    for (size_t j = 0; !bounded && j < np; j++)
+        bounded = m->params[j].min < m->params[j].max;
+    for (size_t i = 0; i < n; i++) {
+        const double *row = in + i * np;
+        if (bounded)
+            bad[i] = model_check(m, row, NULL, 0) != TS_OK;
+        else
+            bad[i] = m->check && m->check(row, NULL, 0) != 0;
+        ok += !bad[i];
+    }
+    return ok;
+}
+
 int model_output_invalid(const model_t *m, size_t j, double v, char *why, size_t len)
 {
     const model_output *o = j < m->noutputs ? &m->outputs[j] : NULL;

@@ -105,6 +105,13 @@ int model_parse_value(const model_t *m, int p, const char *text, double *v,
  * the input, its range and the value. */
 int model_check(const model_t *m, const double *in, char *err, size_t errlen);
 
+/* model_check of n rows in[n x nparams] at once: bad[i] = 1 for a row
+ * model_check refuses, else 0; returns the rows that pass. The same
+ * verdicts, found faster when the model's inputs declare no bounds (the
+ * per-input loop then has nothing to refuse and only check() runs); ask
+ * model_check for a refused row's message. */
+size_t model_check_rows(const model_t *m, size_t n, const double *in, unsigned char *bad);
+
 /* Can output j of a row the model says flew normally be v? 0 if so; 1 if
  * v is NaN or infinite, or outside the output's declared range, with why
  * (may be NULL) naming the output, the value and the range. */

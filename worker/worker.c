@@ -377,10 +377,7 @@ static int s_fly_chunk(s_worker *w, const study_t *st, model_runner *r, const pr
     double *out = res->out + k * no;
     if (wjob_inputs(st, job->rows.row + k, c, w->gen, err, errlen) != TS_OK)
         return TS_EINVAL;
-    for (size_t i = 0; i < c; i++) {
-        w->bad[i] = model_check(m, w->gen + i * np, NULL, 0) != TS_OK;
-        nvalid += !w->bad[i];
-    }
+    nvalid = model_check_rows(m, c, w->gen, w->bad);
     if (nvalid == c) {
         model_runner_fly(r, c, w->gen, out, w->status, w->reason, tick);
         if (w->c->row_delay_us > 0)

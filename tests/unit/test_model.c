@@ -167,6 +167,43 @@ static void sumsq6_has_the_known_mean_and_sd_under_normal_inputs(void **state)
     gsl_rng_free(rng);
 }
 
+/* model_check_rows gives model_check's verdict on every row: LifeSat
+ * (no declared bounds: check() alone) and a model with bounds */
+static int s_positive(const double *in, char *err, size_t errlen)
+{
+    (void)err, (void)errlen;
+    return in[0] > 0 ? 0 : 1;
+}
+
+static void check_rows_should_give_model_checks_verdicts(void **state)
+{
+    (void)state;
+    enum { N = 64 };
+    const model_t *fl = &flight_model;
+    double *in = malloc(N * fl->nparams * sizeof *in);
+    unsigned char bad[N];
+    for (size_t i = 0; i < N; i++) {
+        model_defaults(fl, in + i * fl->nparams);
+        if (i % 3 == 0)
+            in[i * fl->nparams + (i % fl->nparams)] = i % 2 ? NAN : -1e9;
+    }
+    size_t ok = 0;
+    for (size_t i = 0; i < N; i++)
+        ok += model_check(fl, in + i * fl->nparams, NULL, 0) == TS_OK;
+    assert_true(ok > 0 && ok < N);
+    assert_int_equal(model_check_rows(fl, N, in, bad), ok);
+    for (size_t i = 0; i < N; i++)
+        assert_int_equal(bad[i], model_check(fl, in + i * fl->nparams, NULL, 0) != TS_OK);
+    free(in);
+
+    model_param bp[2] = { { "a", "", "bounded", MODEL_REAL, 0.5, NULL, 0, 1 },
+                          { "b", "", "free", MODEL_REAL, 1.0, NULL, 0, 0 } };
+    model_t bm = { .name = "bounded", .nparams = 2, .params = bp, .check = s_positive };
+    double rows[8] = { 0.5, 1, 2, 1, 0.5, -1, -0.1, 1 };
+    assert_int_equal(model_check_rows(&bm, 4, rows, bad), 2);
+    assert_true(!bad[0] && bad[1] && !bad[2] && bad[3]); /* a out of [0, 1]; check(): a > 0 */
+}
+
 static void run_batch_without_a_batch_entry_loops_over_run(void **state)
 {
     double in[3 * 6], out[3], one[1];
@@ -193,6 +230,7 @@ int main(void)
         cmocka_unit_test(sumsq6_is_the_sum_of_squares),
         cmocka_unit_test(sumsq6_has_the_known_mean_and_sd_under_normal_inputs),
         cmocka_unit_test(run_batch_without_a_batch_entry_loops_over_run),
+        cmocka_unit_test(check_rows_should_give_model_checks_verdicts),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
