@@ -112,14 +112,19 @@ static int s_status_index(const s_rows_ctx *c, const char *status)
 static void s_take(s_rows_ctx *c, uint64_t row0, const double *out, size_t nout_in,
                    const store_fail *fails, size_t nfails, uint64_t lo, uint64_t hi)
 {
-    size_t m = nout_in < c->nout ? nout_in : c->nout, k = 0;
-    for (uint64_t r = lo; r < hi; r++) {
-        size_t i = (size_t)(r - c->first);
-        memcpy(c->out + i * c->nout, out + (size_t)(r - row0) * nout_in, m * sizeof *out);
-        while (k < nfails && fails[k].row < r)
-            k++;
-        c->status[i] = k < nfails && fails[k].row == r ? s_status_index(c, fails[k].status) : 0;
-    }
+    size_t m = nout_in < c->nout ? nout_in : c->nout, k = 0, i0 = (size_t)(lo - c->first);
+    if (nout_in == c->nout) /* the same layout: one copy */
+        memcpy(c->out + i0 * c->nout, out + (size_t)(lo - row0) * nout_in,
+               (size_t)(hi - lo) * nout_in * sizeof *out);
+    else
+        for (uint64_t r = lo; r < hi; r++)
+            memcpy(c->out + (size_t)(r - c->first) * c->nout, out + (size_t)(r - row0) * nout_in,
+                   m * sizeof *out);
+    for (size_t i = i0; i < i0 + (size_t)(hi - lo); i++)
+        c->status[i] = 0;
+    for (; k < nfails; k++) /* ascending */
+        if (fails[k].row >= lo && fails[k].row < hi)
+            c->status[fails[k].row - c->first] = s_status_index(c, fails[k].status);
 }
 
 static int s_chunk(void *ud, uint64_t first, size_t n, const double *out, size_t nout,
@@ -150,14 +155,17 @@ static int s_chunk(void *ud, uint64_t first, size_t n, const double *out, size_t
             }
             c->ccap = n;
         }
-        for (size_t i = 0; i < n; i++) {
-            uint64_t r = first + i;
-            for (size_t q = 0; q < c->nout; q++)
-                c->cout[i * c->nout + q] = q < m ? out[i * nout + q] : NAN;
-            while (k < nfails && fails[k].row < r)
-                k++;
-            c->cstatus[i] = k < nfails && fails[k].row == r ? s_status_index(c, fails[k].status) : 0;
-        }
+        if (nout == c->nout)
+            memcpy(c->cout, out, n * nout * sizeof *out);
+        else
+            for (size_t i = 0; i < n; i++)
+                for (size_t q = 0; q < c->nout; q++)
+                    c->cout[i * c->nout + q] = q < m ? out[i * nout + q] : NAN;
+        for (size_t i = 0; i < n; i++)
+            c->cstatus[i] = 0;
+        for (; k < nfails; k++)
+            if (fails[k].row >= first && fails[k].row < first + n)
+                c->cstatus[fails[k].row - first] = s_status_index(c, fails[k].status);
         c->cfirst = first;
         c->cn = n;
     }
