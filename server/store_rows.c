@@ -368,6 +368,21 @@ static int s_check_one(store_t *s, uint64_t study, long long size, uint64_t *dro
     return TS_OK;
 }
 
+/* Append id to the growing array *v (*n used of *cap). */
+static int s_push_id(uint64_t **v, size_t *n, size_t *cap, uint64_t id, char *err, size_t errlen)
+{
+    if (*n == *cap) {
+        size_t c = *cap ? 2 * *cap : 16;
+        uint64_t *p = realloc(*v, c * sizeof *p);
+        if (!p)
+            return ts_err(err, errlen, TS_ENOMEM, "out of memory");
+        *v = p;
+        *cap = c;
+    }
+    (*v)[(*n)++] = id;
+    return TS_OK;
+}
+
 int store_rows_check(store_t *s, uint64_t *dropped, char *err, size_t errlen)
 {
     *dropped = 0;
@@ -389,16 +404,8 @@ int store_rows_check(store_t *s, uint64_t *dropped, char *err, size_t errlen)
             store_rows_path(s, id, p, sizeof p);
             if (stat(p, &st) != 0 || !S_ISREG(st.st_mode))
                 continue;
-            if (nseen == cap) {
-                cap = cap ? 2 * cap : 16;
-                uint64_t *n2 = realloc(seen, cap * sizeof *n2);
-                if (!n2) {
-                    rc = ts_err(err, errlen, TS_ENOMEM, "out of memory");
-                    break;
-                }
-                seen = n2;
-            }
-            seen[nseen++] = id;
+            if ((rc = s_push_id(&seen, &nseen, &cap, id, err, errlen)))
+                break;
             rc = s_check_one(s, id, (long long)st.st_size, dropped, err, errlen);
         }
         closedir(d);
@@ -417,16 +424,8 @@ int store_rows_check(store_t *s, uint64_t *dropped, char *err, size_t errlen)
                 i++;
             if (i < nseen)
                 continue;
-            if (ngone == gcap) {
-                gcap = gcap ? 2 * gcap : 8;
-                uint64_t *g2 = realloc(gone, gcap * sizeof *g2);
-                if (!g2) {
-                    rc = ts_err(err, errlen, TS_ENOMEM, "out of memory");
-                    break;
-                }
-                gone = g2;
-            }
-            gone[ngone++] = id;
+            if ((rc = s_push_id(&gone, &ngone, &gcap, id, err, errlen)))
+                break;
         }
         sqlite3_finalize(q);
         for (size_t i = 0; rc == TS_OK && i < ngone; i++)

@@ -113,17 +113,28 @@ int wspecs_get(wspecs *c, const proto_msg *job, study_t **out, char *code, size_
     return TS_OK;
 }
 
+/* The end of the run of consecutive row numbers starting at rows[i]; a
+ * run past the study's nr rows is TS_EINVAL naming its last row. */
+static int s_run(const uint64_t *rows, size_t n, size_t i, uint64_t nr, size_t *end, char *err,
+                 size_t errlen)
+{
+    size_t k = i + 1;
+    while (k < n && rows[k] == rows[k - 1] + 1)
+        k++;
+    *end = k;
+    if (rows[k - 1] >= nr)
+        return ts_err(err, errlen, TS_EINVAL, "row %" PRIu64 " is past the study's %" PRIu64 " rows",
+                      rows[k - 1], nr);
+    return TS_OK;
+}
+
 int wjob_rows_ok(const study_t *st, const uint64_t *rows, size_t n, char *err, size_t errlen)
 {
     uint64_t nr = study_nrows(st);
-    for (size_t i = 0; i < n;) {
-        size_t k = i + 1;
-        while (k < n && rows[k] == rows[k - 1] + 1)
-            k++;
-        if (rows[k - 1] >= nr)
-            return ts_err(err, errlen, TS_EINVAL,
-                          "row %" PRIu64 " is past the study's %" PRIu64 " rows", rows[k - 1], nr);
-        i = k;
+    for (size_t i = 0, k; i < n; i = k) {
+        int rc = s_run(rows, n, i, nr, &k, err, errlen);
+        if (rc)
+            return rc;
     }
     return TS_OK;
 }
@@ -133,17 +144,12 @@ int wjob_inputs(const study_t *st, const uint64_t *rows, size_t n, double *in, c
 {
     size_t np = study_model(st)->nparams;
     uint64_t nr = study_nrows(st);
-    for (size_t i = 0; i < n;) {
-        size_t k = i + 1;
-        while (k < n && rows[k] == rows[k - 1] + 1)
-            k++;
-        if (rows[k - 1] >= nr)
-            return ts_err(err, errlen, TS_EINVAL,
-                          "row %" PRIu64 " is past the study's %" PRIu64 " rows", rows[k - 1], nr);
-        int rc = study_rows(st, rows[i], k - i, in + i * np, err, errlen);
+    for (size_t i = 0, k; i < n; i = k) {
+        int rc = s_run(rows, n, i, nr, &k, err, errlen);
+        if (!rc)
+            rc = study_rows(st, rows[i], k - i, in + i * np, err, errlen);
         if (rc)
             return rc;
-        i = k;
     }
     return TS_OK;
 }
