@@ -34,22 +34,39 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
-/* A cheap check of a chunk's bytes: a multiply-xor chain over its 64-bit
- * words (a few cycles a word, far below the cost of writing them). It
- * tells missing bytes (zeros), a stale or shifted tail and flipped bits
- * apart from the chunk written; it is no cryptographic digest. Kept in
- * the index as a signed 64-bit integer. */
+/* A cheap check of a chunk's bytes: four interleaved multiply-xor chains
+ * over its 64-bit words (word i goes to chain i mod 4 of its 32-byte
+ * group; the words past the last whole group to chain 0), folded into one
+ * at the end. Four chains, not one, so that the multiplications overlap:
+ * about a cycle and a half a word, far below the cost of writing them.
+ * Each step is a bijection of its chain's state, so one changed word
+ * always changes the sum; it tells missing bytes (zeros), a stale or
+ * shifted tail and flipped bits apart from the chunk written. No
+ * cryptographic digest. Kept in the index as a signed 64-bit integer. */
+static inline uint64_t s_mix(uint64_t h, uint64_t w)
+{
+    h = (h ^ w) * 0x100000001b3ULL;
+    return h ^ (h >> 29);
+}
+
 int64_t store_rows_sum(const void *p, size_t bytes)
 {
     const unsigned char *b = p;
-    uint64_t h = 0x9e3779b97f4a7c15ULL ^ (uint64_t)bytes;
-    for (size_t i = 0; i + 8 <= bytes; i += 8) {
-        uint64_t w;
-        memcpy(&w, b + i, 8);
-        h = (h ^ w) * 0x100000001b3ULL;
-        h ^= h >> 29;
+    uint64_t h0 = 0x9e3779b97f4a7c15ULL ^ (uint64_t)bytes, h1 = 0xc2b2ae3d27d4eb4fULL,
+             h2 = 0x165667b19e3779f9ULL, h3 = 0x27d4eb2f165667c5ULL, w[4];
+    size_t i = 0;
+    for (; i + 32 <= bytes; i += 32) {
+        memcpy(w, b + i, 32);
+        h0 = s_mix(h0, w[0]);
+        h1 = s_mix(h1, w[1]);
+        h2 = s_mix(h2, w[2]);
+        h3 = s_mix(h3, w[3]);
     }
-    return (int64_t)h;
+    for (; i + 8 <= bytes; i += 8) {
+        memcpy(w, b + i, 8);
+        h0 = s_mix(h0, w[0]);
+    }
+    return (int64_t)s_mix(s_mix(s_mix(h0, h1), h2), h3);
 }
 
 int store_rows_path(const store_t *s, uint64_t study, char *buf, size_t len)

@@ -20,6 +20,7 @@
 
 #include "base/err.h"
 #include "server/store.h"
+#include "server/store_int.h"
 
 static char s_path[256];
 
@@ -253,9 +254,40 @@ static void the_files_should_take_the_stores_mode(void **state)
     assert_int_equal(sb.st_gid, getgid());
 }
 
+/* The chunk check: the same bytes give the same sum; any one flipped bit,
+ * a zeroed tail, two words swapped or a shorter length change it. */
+static void the_check_should_see_every_changed_word(void **state)
+{
+    (void)state;
+    enum { N = 37 }; /* 9 whole 32-byte groups and one word more */
+    double x[N], y[N];
+    for (int i = 0; i < N; i++)
+        x[i] = 1.0 + i / 7.0;
+    int64_t h = store_rows_sum(x, sizeof x);
+    memcpy(y, x, sizeof x);
+    assert_true(store_rows_sum(y, sizeof y) == h);
+    for (int i = 0; i < N; i++)
+        for (int bit = 0; bit < 64; bit += 7) {
+            uint64_t w;
+            memcpy(&w, &x[i], 8);
+            w ^= 1ULL << bit;
+            memcpy(&y[i], &w, 8);
+            assert_true(store_rows_sum(y, sizeof y) != h);
+            y[i] = x[i];
+        }
+    memset(y + N - 8, 0, 8 * sizeof *y);
+    assert_true(store_rows_sum(y, sizeof y) != h);
+    memcpy(y, x, sizeof x);
+    y[3] = x[4];
+    y[4] = x[3];
+    assert_true(store_rows_sum(y, sizeof y) != h);
+    assert_true(store_rows_sum(x, sizeof x - 8) != h);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
+        cmocka_unit_test(the_check_should_see_every_changed_word),
         cmocka_unit_test_setup_teardown(a_short_file_should_drop_its_missing_chunks, s_setup,
                                         s_teardown),
         cmocka_unit_test_setup_teardown(a_missing_file_should_drop_its_chunks, s_setup,
