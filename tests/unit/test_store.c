@@ -17,28 +17,12 @@
 
 #include "base/err.h"
 #include "server/store.h"
+#include "scratch_store.h"
 
-static char s_path[256];
-
-static int s_teardown(void **state);
 static int s_setup(void **state)
 {
-    snprintf(s_path, sizeof s_path, "/tmp/tsimoa-test-store-%d.db", (int)getpid());
+    s_scratch_path("store");
     return s_teardown(state);
-}
-
-static int s_teardown(void **state)
-{
-    (void)state;
-    char p[300];
-    snprintf(p, sizeof p, "rm -rf '%s.rows'", s_path);
-    assert_int_equal(system(p), 0);
-    unlink(s_path);
-    snprintf(p, sizeof p, "%s-wal", s_path);
-    unlink(p);
-    snprintf(p, sizeof p, "%s-shm", s_path);
-    unlink(p);
-    return 0;
 }
 
 static uint64_t s_add(store_t *s, const char *name, uint64_t rows)

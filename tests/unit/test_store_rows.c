@@ -20,27 +20,12 @@
 
 #include "base/err.h"
 #include "server/store.h"
+#include "scratch_store.h"
 #include "server/store_int.h"
-
-static char s_path[256];
-
-static int s_teardown(void **state)
-{
-    (void)state;
-    char p[320];
-    snprintf(p, sizeof p, "rm -rf '%s.rows'", s_path);
-    assert_int_equal(system(p), 0);
-    unlink(s_path);
-    snprintf(p, sizeof p, "%s-wal", s_path);
-    unlink(p);
-    snprintf(p, sizeof p, "%s-shm", s_path);
-    unlink(p);
-    return 0;
-}
 
 static int s_setup(void **state)
 {
-    snprintf(s_path, sizeof s_path, "/tmp/tsimoa-test-store-rows-%d.db", (int)getpid());
+    s_scratch_path("store-rows");
     return s_teardown(state);
 }
 

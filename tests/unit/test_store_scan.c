@@ -23,34 +23,12 @@
 
 #include "base/err.h"
 #include "server/store.h"
-
-static char s_path[256];
-
-static void s_unlink_all(void)
-{
-    char p[300];
-    snprintf(p, sizeof p, "rm -rf '%s.rows'", s_path);
-    assert_int_equal(system(p), 0);
-    unlink(s_path);
-    snprintf(p, sizeof p, "%s-wal", s_path);
-    unlink(p);
-    snprintf(p, sizeof p, "%s-shm", s_path);
-    unlink(p);
-}
+#include "scratch_store.h"
 
 static int s_setup(void **state)
 {
-    (void)state;
-    snprintf(s_path, sizeof s_path, "/tmp/tsimoa-test-store-scan-%d.db", (int)getpid());
-    s_unlink_all();
-    return 0;
-}
-
-static int s_teardown(void **state)
-{
-    (void)state;
-    s_unlink_all();
-    return 0;
+    s_scratch_path("store-scan");
+    return s_teardown(state);
 }
 
 static uint64_t s_add(store_t *s, uint64_t rows)
