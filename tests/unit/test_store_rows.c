@@ -20,7 +20,7 @@
 
 #include "base/err.h"
 #include "server/store.h"
-#include "scratch_store.h"
+#include "tests/unit/scratch_store.h"
 #include "server/store_int.h"
 
 static int s_setup(void **state)
