@@ -515,7 +515,11 @@ void bwork_dispatch(broker_t *b)
         progress = 0;
         for (bworker *w = b->workers_list, *n; w; w = n) {
             n = w->next;
-            if (w->njobs >= w->capacity || (!waive && w->quarantine_until > now))
+            /* a worker whose last job timed out with no result accepted
+             * since gets nothing more while it still holds a job: that
+             * job's answer (or its timeout, then the quarantine) decides */
+            if (w->njobs >= w->capacity || (!waive && w->quarantine_until > now) ||
+                (!waive && w->timeouts > 0 && w->njobs > 0))
                 continue;
             int r = s_dispatch_one(b, w);
             if (r > 0)
