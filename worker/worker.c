@@ -360,6 +360,16 @@ static int s_set_status(proto_rows *r, size_t i, const model_t *m, int st)
     return proto_rows_set_failure(r, i, sname, reason);
 }
 
+/* Row i of res takes the model's verdict on flown row v (w->status[v],
+ * w->reason): failed with its reason, or a status the model names. */
+static int s_row_status(const s_worker *w, proto_rows *res, size_t i, const model_t *m, size_t v)
+{
+    int s = w->status[v];
+    if (s == MODEL_FAILED)
+        return proto_rows_set_failure(res, i, "failed", w->reason + v * MODEL_REASON_MAX);
+    return s > 0 ? s_set_status(res, i, m, s) : TS_OK;
+}
+
 /* Fly chunk rows [k, k + c) of a job into res: inputs generated into
  * w->gen (wjob_inputs), each row checked (model_check: a row the design
  * made invalid is recorded as invalid_input with NaN outputs), flown with
@@ -382,14 +392,9 @@ static int s_fly_chunk(s_worker *w, const study_t *st, model_runner *r, const pr
         model_runner_fly(r, c, w->gen, out, w->status, w->reason, tick);
         if (w->c->row_delay_us > 0)
             s_throttle(w, c);
-        for (size_t i = 0; i < c; i++) {
-            int s = w->status[i];
-            if (s == MODEL_FAILED &&
-                proto_rows_set_failure(res, k + i, "failed", w->reason + i * MODEL_REASON_MAX) != TS_OK)
+        for (size_t i = 0; i < c; i++)
+            if (s_row_status(w, res, k + i, m, i) != TS_OK)
                 return TS_ENOMEM;
-            if (s > 0 && s_set_status(res, k + i, m, s) != TS_OK)
-                return TS_ENOMEM;
-        }
         return TS_OK;
     }
     nvalid = 0;
@@ -413,11 +418,7 @@ static int s_fly_chunk(s_worker *w, const study_t *st, model_runner *r, const pr
             continue;
         }
         memcpy(dst, w->out + v * no, no * sizeof *dst);
-        int s = w->status[v];
-        if (s == MODEL_FAILED &&
-            proto_rows_set_failure(res, k + i, "failed", w->reason + v * MODEL_REASON_MAX) != TS_OK)
-            return TS_ENOMEM;
-        if (s > 0 && s_set_status(res, k + i, m, s) != TS_OK)
+        if (s_row_status(w, res, k + i, m, v) != TS_OK)
             return TS_ENOMEM;
         v++;
     }
