@@ -139,12 +139,15 @@ void bconn_unwatch(bconn_t *c, int which)
             c->st[fd] = 0;
 }
 
-size_t bconn_sockets(const bconn_t *c, void **socks, size_t max)
+size_t bconn_fds(const bconn_t *c, int *fds, size_t max)
 {
     size_t n = 0;
-    for (int i = 0; i < BCONN_N && n < max; i++)
-        if (c->ep[i].mon)
-            socks[n++] = c->ep[i].mon;
+    for (int i = 0; i < BCONN_N && n < max; i++) {
+        int fd = -1;
+        size_t fl = sizeof fd;
+        if (c->ep[i].mon && zmq_getsockopt(c->ep[i].mon, ZMQ_FD, &fd, &fl) == 0 && fd >= 0)
+            fds[n++] = fd;
+    }
     return n;
 }
 
@@ -320,14 +323,17 @@ static void s_disconnected(bconn_t *c, int which, size_t fd)
     }
 }
 
-/* Read up to S_BATCH events of one monitor; returns how many. */
-static size_t s_read(void *mon, s_event *ev)
+/* Read up to S_BATCH events of one monitor; returns how many. *empty is
+ * set when it was read until EAGAIN. */
+static size_t s_read(void *mon, s_event *ev, int *empty)
 {
     size_t n = 0;
+    *empty = 0;
     while (n < S_BATCH) {
         zmq_msg_t a;
         zmq_msg_init(&a);
         if (zmq_msg_recv(&a, mon, ZMQ_DONTWAIT) < 0) {
+            *empty = errno == EAGAIN;
             zmq_msg_close(&a);
             break;
         }
@@ -354,15 +360,17 @@ static size_t s_read(void *mon, s_event *ev)
     return n;
 }
 
-void bconn_handle(bconn_t *c, double now)
+int bconn_handle(bconn_t *c, double now)
 {
     s_event ev[S_BATCH];
+    int all_empty = 1;
     for (int w = 0; w < BCONN_N; w++) {
         if (!c->ep[w].mon)
             continue;
         size_t n;
+        int empty = 0;
         do {
-            n = s_read(c->ep[w].mon, ev);
+            n = s_read(c->ep[w].mon, ev, &empty);
             for (size_t i = 0; i < n; i++) {
                 if (ev[i].event == ZMQ_EVENT_ACCEPTED)
                     s_accepted(c, w, ev, i, n, now);
@@ -370,7 +378,9 @@ void bconn_handle(bconn_t *c, double now)
                     s_disconnected(c, w, ev[i].fd);
             }
         } while (n == S_BATCH);
+        all_empty &= empty;
     }
+    return !all_empty;
 }
 
 int bconn_admitted(bconn_t *c, int which, int fd, double now)

@@ -51,13 +51,18 @@ void bconn_set_endpoint(bconn_t *c, int which, const char *ep);
 /* Stop watching (before the socket is closed: its bind failed). */
 void bconn_unwatch(bconn_t *c, int which);
 
-/* The monitor sockets, for zmq_poll: up to max of them in socks[];
- * returns how many. */
-size_t bconn_sockets(const bconn_t *c, void **socks, size_t max);
+/* The monitor sockets' descriptors (ZMQ_FD), for a plain poll: up to max
+ * of them in fds[]; returns how many. One turns readable when an event
+ * arrives after bconn_handle read its monitor empty (it reads until
+ * EAGAIN, and nothing else reads or writes a monitor), so the loop calls
+ * bconn_handle only then and zmq_poll does not ask each monitor for its
+ * events (a getpid and a poll apiece) twice every turn. */
+size_t bconn_fds(const bconn_t *c, int *fds, size_t max);
 
 /* Read every waiting monitor event: count, cut connections past the caps,
- * log. Never blocks. */
-void bconn_handle(bconn_t *c, double now);
+ * log. Never blocks. Returns 1 if a monitor was not read until EAGAIN (an
+ * error: call again next turn, its descriptor may not turn readable), else 0. */
+int bconn_handle(bconn_t *c, double now);
 
 /* May a message that came on descriptor fd (ZMQ_SRCFD; <0 unknown) of
  * endpoint which be served? 0 only for a connection that was cut. */

@@ -539,10 +539,12 @@ int broker_run(broker_t *b)
     /* the analysis thread's pipe: finished tables */
     if (banalysis_fd(b) >= 0)
         items[nitems++] = (zmq_pollitem_t){NULL, banalysis_fd(b), ZMQ_POLLIN, 0};
-    void *mons[BCONN_N];
-    size_t nmons = bconn_sockets(b->conns, mons, BCONN_N);
+    /* the connection monitors by their descriptors (bconn_fds): read
+     * only when one turned readable, and once at the start */
+    int mons[BCONN_N], i_mon = nitems, mon_due = 1;
+    size_t nmons = bconn_fds(b->conns, mons, BCONN_N);
     for (size_t i = 0; i < nmons; i++)
-        items[nitems++] = (zmq_pollitem_t){mons[i], 0, ZMQ_POLLIN, 0};
+        items[nitems++] = (zmq_pollitem_t){NULL, mons[i], ZMQ_POLLIN, 0};
     if (b->admin) {
         i_admin = nitems;
         items[nitems++] = (zmq_pollitem_t){b->admin, 0, ZMQ_POLLIN, 0};
@@ -588,19 +590,29 @@ int broker_run(broker_t *b)
         }
         /* connections first: one past its endpoint's cap is cut before it
          * can be served */
-        bconn_handle(b->conns, t);
-        t = bloop_end(lp, "connection events", NULL, t);
+        for (size_t i = 0; i < nmons; i++)
+            mon_due |= (items[i_mon + (int)i].revents & ZMQ_POLLIN) != 0;
+        if (mon_due) {
+            mon_due = bconn_handle(b->conns, t);
+            t = bloop_end(lp, "connection events", NULL, t);
+        }
         if (i_admin >= 0 && (items[i_admin].revents & ZMQ_POLLIN))
             s_drain(b, BCONN_ADMIN, 16, turn + budget);
         /* workers first: results free capacity; a bounded number of each
          * so neither side can starve the other, and rounds only while the
          * turn is within half of slow_step_ms: the rest waits for the next
          * turn, after the heartbeats, leases and commits of this one */
+        /* in the first round only the sockets zmq_poll found readable
+         * (it asked each for its events after the wait: a drain of the
+         * other finds nothing, at a getpid and a poll inside libzmq) */
         int got = 1;
         for (int round = 0; got && round < 8 && !s_stop && (round == 0 || t < turn + budget);
              round++) {
-            got = s_drain(b, BCONN_WORKERS, 64, turn + budget);
-            got += s_drain(b, BCONN_CLIENTS, 64, turn + budget);
+            got = 0;
+            if (round || (items[1].revents & ZMQ_POLLIN))
+                got += s_drain(b, BCONN_WORKERS, 64, turn + budget);
+            if (round || (items[0].revents & ZMQ_POLLIN))
+                got += s_drain(b, BCONN_CLIENTS, 64, turn + budget);
             t = broker_now();
             bwork_dispatch(b);
             t = bloop_end(lp, "dispatching jobs", NULL, t);
