@@ -143,7 +143,8 @@ static int s_settle(rrange *rg, size_t *nrg, size_t cap, size_t k, double *slotv
  * response's ranges are disjoint; each value's key is made once, and only
  * a value in a histogram bucket holding an open range is compared with
  * the ranges: every range lies in one bucket), in row order; tap sees the
- * rows. */
+ * rows. The open ranges do not change during a pass: each response's are
+ * listed once, at its start. */
 static int s_pass(report_acc *a, rrange *rg, size_t nrg, report_rows_fn rows, void *ctx,
                   report_tap_fn tap, void *tctx)
 {
@@ -151,8 +152,9 @@ static int s_pass(report_acc *a, rrange *rg, size_t nrg, report_rows_fn rows, vo
     double *out = malloc((size_t)RACC_PASS_ROWS * nout * sizeof *out);
     int *st = malloc(RACC_PASS_ROWS * sizeof *st);
     size_t *open = malloc((nrg ? nrg : 1) * sizeof *open);
+    size_t *o0 = malloc((a->nresp + 1) * sizeof *o0); /* response i's: open[o0[i] .. o0[i+1]-1] */
     uint8_t *flag = calloc(a->nresp * RACC_NB + 1, 1);
-    int rc = out && st && open && flag ? TS_OK : TS_ENOMEM;
+    int rc = out && st && open && o0 && flag ? TS_OK : TS_ENOMEM;
     for (size_t k = 0; rc == TS_OK && k < nrg; k++) {
         const rrange *x = &rg[k];
         const rhist *h = &a->hist[x->resp];
@@ -166,6 +168,13 @@ static int s_pass(report_acc *a, rrange *rg, size_t nrg, report_rows_fn rows, vo
         for (uint64_t b = lo; b <= hi; b++)
             flag[x->resp * RACC_NB + (size_t)(b - h->base)] = 1;
     }
+    for (size_t i = 0, no = 0; rc == TS_OK && i < a->nresp; i++) {
+        o0[i] = no;
+        for (size_t k = 0; k < nrg; k++)
+            if (!rg[k].done && rg[k].resp == i)
+                open[no++] = k;
+        o0[i + 1] = no;
+    }
     for (uint64_t r = 0; rc == TS_OK && r < a->nrows; r += RACC_PASS_ROWS) {
         size_t n = (size_t)(a->nrows - r < RACC_PASS_ROWS ? a->nrows - r : RACC_PASS_ROWS);
         if ((rc = rows(ctx, r, n, out, st)))
@@ -173,24 +182,21 @@ static int s_pass(report_acc *a, rrange *rg, size_t nrg, report_rows_fn rows, vo
         if (tap)
             tap(tctx, r, n, out, nout, st);
         for (size_t i = 0; i < a->nresp; i++) {
-            size_t no = 0;
-            for (size_t k = 0; k < nrg; k++)
-                if (!rg[k].done && rg[k].resp == i)
-                    open[no++] = k;
+            const size_t *op = open + o0[i], no = o0[i + 1] - o0[i];
             if (no == 0)
                 continue;
-            int idx = a->ridx[i];
             const rhist *h = &a->hist[i];
             const uint8_t *fl = flag + i * RACC_NB;
+            const double *col = out + (size_t)a->ridx[i];
+            const unsigned shift = h->shift;
+            const uint64_t base = h->base;
             for (size_t j = 0; j < n; j++) {
-                double v = out[j * nout + (size_t)idx];
-                if (st[j] < 0 || !isfinite(v))
-                    continue;
-                uint64_t key = select_key(v), b = (key >> h->shift) - h->base;
-                if (b >= RACC_NB || !fl[b])
-                    continue; /* in no open range */
+                double v = col[j * nout];
+                uint64_t key = select_key(v), b = (key >> shift) - base;
+                if (b >= RACC_NB || !fl[b] || st[j] < 0 || !isfinite(v))
+                    continue; /* in no open range, or no value */
                 for (size_t q = 0; q < no; q++) {
-                    rrange *x = &rg[open[q]];
+                    rrange *x = &rg[op[q]];
                     if (key < x->klo || key > x->khi)
                         continue;
                     if (x->vals) {
@@ -206,6 +212,7 @@ static int s_pass(report_acc *a, rrange *rg, size_t nrg, report_rows_fn rows, vo
     free(out);
     free(st);
     free(open);
+    free(o0);
     free(flag);
     return rc;
 }

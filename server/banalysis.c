@@ -85,6 +85,7 @@ typedef struct {
     double *out;              /* the call's: rows first .. first+n-1 */
     int *status;
     uint64_t first, n;
+    uint64_t upto;            /* rows first .. upto-1 of the call are written */
     uint64_t cfirst, cn;      /* the kept chunk: rows cfirst .. cfirst+cn-1 */
     double *cout;             /* cn x nout */
     int *cstatus;             /* cn */
@@ -109,22 +110,42 @@ static int s_status_index(const s_rows_ctx *c, const char *status)
 
 /* Rows lo .. hi-1 of a chunk (outputs out[*][nout_in], row 0 = row0,
  * failures fails[nfails], ascending) into the call's buffers. */
+/* Rows c->upto .. to-1 of the call have no stored result: NaN outputs,
+ * status -1. */
+static void s_gap(s_rows_ctx *c, uint64_t to)
+{
+    for (uint64_t r = c->upto; r < to; r++) {
+        size_t i = (size_t)(r - c->first);
+        c->status[i] = -1;
+        for (size_t q = 0; q < c->nout; q++)
+            c->out[i * c->nout + q] = NAN;
+    }
+    if (to > c->upto)
+        c->upto = to;
+}
+
 static void s_take(s_rows_ctx *c, uint64_t row0, const double *out, size_t nout_in,
                    const store_fail *fails, size_t nfails, uint64_t lo, uint64_t hi)
 {
     size_t m = nout_in < c->nout ? nout_in : c->nout, k = 0, i0 = (size_t)(lo - c->first);
+    s_gap(c, lo);
     if (nout_in == c->nout) /* the same layout: one copy */
         memcpy(c->out + i0 * c->nout, out + (size_t)(lo - row0) * nout_in,
                (size_t)(hi - lo) * nout_in * sizeof *out);
     else
-        for (uint64_t r = lo; r < hi; r++)
-            memcpy(c->out + (size_t)(r - c->first) * c->nout, out + (size_t)(r - row0) * nout_in,
-                   m * sizeof *out);
+        for (uint64_t r = lo; r < hi; r++) {
+            double *o = c->out + (size_t)(r - c->first) * c->nout;
+            memcpy(o, out + (size_t)(r - row0) * nout_in, m * sizeof *out);
+            for (size_t q = m; q < c->nout; q++)
+                o[q] = NAN;
+        }
     for (size_t i = i0; i < i0 + (size_t)(hi - lo); i++)
         c->status[i] = 0;
     for (; k < nfails; k++) /* ascending */
         if (fails[k].row >= lo && fails[k].row < hi)
             c->status[fails[k].row - c->first] = s_status_index(c, fails[k].status);
+    if (hi > c->upto)
+        c->upto = hi;
 }
 
 static int s_chunk(void *ud, uint64_t first, size_t n, const double *out, size_t nout,
@@ -182,33 +203,31 @@ static int s_rows(void *ctx, uint64_t first, size_t n, double *out, int *status)
         struct timespec ts = {c->a->throttle_us / 1000000, (c->a->throttle_us % 1000000) * 1000L};
         nanosleep(&ts, NULL);
     }
-    for (size_t i = 0; i < n; i++)
-        status[i] = -1;
-    for (size_t i = 0; i < n * c->nout; i++)
-        out[i] = NAN;
+    /* every row is written once: from the kept chunk or the store, and
+     * the rows without a stored result as a gap (s_gap) */
     c->out = out;
     c->status = status;
     c->first = first;
     c->n = n;
+    c->upto = first;
     c->read += n;
     uint64_t from = first, end = first + n;
-    if (c->cn && first < c->cfirst + c->cn && end > c->cfirst) { /* the kept chunk first */
-        uint64_t lo = first > c->cfirst ? first : c->cfirst;
+    if (c->cn && first >= c->cfirst && first < c->cfirst + c->cn) { /* the kept chunk first */
         uint64_t hi = c->cfirst + c->cn < end ? c->cfirst + c->cn : end;
-        for (uint64_t r = lo; r < hi; r++) {
-            size_t i = (size_t)(r - first), k = (size_t)(r - c->cfirst);
-            memcpy(out + i * c->nout, c->cout + k * c->nout, c->nout * sizeof *out);
-            status[i] = c->cstatus[k];
-        }
-        if (lo == first)
-            from = hi;
+        size_t k = (size_t)(first - c->cfirst);
+        memcpy(out, c->cout + k * c->nout, (size_t)(hi - first) * c->nout * sizeof *out);
+        memcpy(status, c->cstatus + k, (size_t)(hi - first) * sizeof *status);
+        from = c->upto = hi;
     }
     if (from >= end)
         return 0;
     c->cn = 0;
     c->rc = 0;
     long long got = store_scan_results(c->a->reader, c->j->study, from, s_chunk, c, NULL, 0);
-    return got < 0 ? (int)got : c->rc;
+    if (got < 0)
+        return (int)got;
+    s_gap(c, end);
+    return c->rc;
 }
 
 static void s_run(banalysis *a, ajob *j)
