@@ -32,7 +32,13 @@
  *       spec); prints "jobs N" at the end
  *   rogue mute --endpoint EP --seconds T
  *       a worker that says ready (capacity 2) and heartbeats, takes jobs
- *       and never answers one; prints "jobs N" at the end
+ *       and never answers one; prints "job J: N rows from R" as each job
+ *       arrives and "jobs N" at the end
+ *   rogue bystander --endpoint EP --seconds T
+ *       a worker that says ready announcing no model, so it is never given
+ *       a job nor quarantined (while it is connected the broker never
+ *       waives a quarantine), and heartbeats for T seconds; prints "jobs N"
+ *       at the end
  *   rogue hoard --endpoint EP --study S --requests N --seconds T
  *       a client that sends N `results --rows` requests and never reads a
  *       reply, holding the connection T seconds
@@ -68,6 +74,7 @@
 #include <zmq.h>
 
 static const char *s_key, *s_bkey;
+static int s_no_models; /* bystander: ready announces no model */
 
 static double s_now(void)
 {
@@ -158,6 +165,8 @@ static void s_ready(void *s, uint32_t capacity)
     proto_msg m;
     proto_model models[PROTO_MAX_MODELS];
     size_t nm = model_count() < PROTO_MAX_MODELS ? model_count() : PROTO_MAX_MODELS;
+    if (s_no_models)
+        nm = 0;
 
     proto_msg_init(&m, PROTO_READY);
     m.capacity = capacity;
@@ -534,10 +543,29 @@ static int s_rejecter(void *ctx, const char *ep, double seconds)
 
 /* mute: see the header (told to go, it says ready again; it never says
  * goodbye). */
+static void s_mute_job(void *ud, void *s, proto_msg *m)
+{
+    (void)ud, (void)s;
+    printf("job %" PRIu64 ": %zu rows from %" PRIu64 "\n", m->job, m->rows.n,
+           m->rows.n ? m->rows.row[0] : 0);
+}
+
 static int s_mute(void *ctx, const char *ep, double seconds)
 {
     void *s = s_dealer(ctx, ep);
-    int jobs = s_serve(s, 2, 0.3, seconds, 1, BYE_QUIET, NULL, NULL);
+    int jobs = s_serve(s, 2, 0.3, seconds, 1, BYE_QUIET, s_mute_job, NULL);
+    printf("jobs %d\n", jobs);
+    fflush(stdout);
+    zmq_close(s);
+    return 0;
+}
+
+/* bystander: see the header. */
+static int s_bystander(void *ctx, const char *ep, double seconds)
+{
+    void *s = s_dealer(ctx, ep);
+    s_no_models = 1;
+    int jobs = s_serve(s, 1, 0.3, seconds, 1, BYE_QUIET, NULL, NULL);
     printf("jobs %d\n", jobs);
     fflush(stdout);
     zmq_close(s);
@@ -737,7 +765,7 @@ int main(int argc, char **argv)
         }
     }
     if (!ep) {
-        fprintf(stderr, "usage: rogue forge|liar|nan|frames|rejecter|mute|hoard|idle|pages --endpoint EP "
+        fprintf(stderr, "usage: rogue forge|liar|nan|frames|rejecter|mute|bystander|hoard|idle|pages --endpoint EP "
                         "[options] "
                         "(see tests/tools/rogue.c)\n");
         return 2;
@@ -757,6 +785,8 @@ int main(int argc, char **argv)
         rc = s_rejecter(ctx, ep, seconds);
     else if (!strcmp(mode, "mute"))
         rc = s_mute(ctx, ep, seconds);
+    else if (!strcmp(mode, "bystander"))
+        rc = s_bystander(ctx, ep, seconds);
     else if (!strcmp(mode, "hoard"))
         rc = s_hoard(ctx, ep, study, requests, seconds);
     else if (!strcmp(mode, "idle"))
