@@ -196,63 +196,143 @@ static void s_kadd(s_ksum *k, double v)
     k->s = t;
 }
 
+/* Four dot products over L rows, u[p] . v[p] for p < 4, each in four
+ * running sums (rows t = 0, 1, 2, 3 mod 4, the rows past the last multiple
+ * of 4 into the first), added as (s0 + s1) + (s2 + s3): the sums of one
+ * product at a time, four products interleaved so that one pass keeps
+ * sixteen independent sums in flight, two a vector where the compiler has
+ * vectors (GCC, clang: SSE2 on x86-64, the same operations lane by lane
+ * in the same order, so the same bits). */
+#if defined(__GNUC__)
+typedef double s_v2 __attribute__((vector_size(16)));
+
+static inline s_v2 s_ld(const double *p)
+{
+    s_v2 v;
+    memcpy(&v, p, sizeof v);
+    return v;
+}
+
+static void s_dot4(const double *const *u, const double *const *v, size_t L, double *out)
+{
+    s_v2 a0 = { 0, 0 }, b0 = a0, a1 = a0, b1 = a0, a2 = a0, b2 = a0, a3 = a0, b3 = a0;
+    size_t t = 0;
+    for (; t + 4 <= L; t += 4) {
+        a0 += s_ld(u[0] + t) * s_ld(v[0] + t);
+        b0 += s_ld(u[0] + t + 2) * s_ld(v[0] + t + 2);
+        a1 += s_ld(u[1] + t) * s_ld(v[1] + t);
+        b1 += s_ld(u[1] + t + 2) * s_ld(v[1] + t + 2);
+        a2 += s_ld(u[2] + t) * s_ld(v[2] + t);
+        b2 += s_ld(u[2] + t + 2) * s_ld(v[2] + t + 2);
+        a3 += s_ld(u[3] + t) * s_ld(v[3] + t);
+        b3 += s_ld(u[3] + t + 2) * s_ld(v[3] + t + 2);
+    }
+    s_v2 a[4] = { a0, a1, a2, a3 }, b[4] = { b0, b1, b2, b3 };
+    for (int p = 0; p < 4; p++) {
+        double s0 = a[p][0];
+        for (size_t r = t; r < L; r++)
+            s0 += u[p][r] * v[p][r];
+        out[p] = (s0 + a[p][1]) + (b[p][0] + b[p][1]);
+    }
+}
+#else
+static void s_dot4(const double *const *u, const double *const *v, size_t L, double *out)
+{
+    for (int p = 0; p < 4; p++) {
+        const double *x = u[p], *y = v[p];
+        double s0 = 0, s1 = 0, s2 = 0, s3 = 0;
+        size_t t = 0;
+        for (; t + 4 <= L; t += 4) {
+            s0 += x[t] * y[t];
+            s1 += x[t + 1] * y[t + 1];
+            s2 += x[t + 2] * y[t + 2];
+            s3 += x[t + 3] * y[t + 3];
+        }
+        for (; t < L; t++)
+            s0 += x[t] * y[t];
+        out[p] = (s0 + s1) + (s2 + s3);
+    }
+}
+#endif
+
+/* The mean of c[0..n): blocks of BLOCK rows summed plainly (four blocks
+ * at once, each its own sum in row order), the block sums added in order
+ * with compensation; a constant column's mean is its value. */
+static double s_mean(const double *c, size_t n)
+{
+    s_ksum t = { 0, 0 };
+    size_t i = 0, r = 1;
+    for (; i + 4 * BLOCK <= n; i += 4 * BLOCK) {
+        double b0 = 0, b1 = 0, b2 = 0, b3 = 0;
+        for (size_t q = 0; q < BLOCK; q++) {
+            b0 += c[i + q];
+            b1 += c[i + BLOCK + q];
+            b2 += c[i + 2 * BLOCK + q];
+            b3 += c[i + 3 * BLOCK + q];
+        }
+        s_kadd(&t, b0);
+        s_kadd(&t, b1);
+        s_kadd(&t, b2);
+        s_kadd(&t, b3);
+    }
+    for (; i < n; i += BLOCK) {
+        size_t e = n - i < BLOCK ? n : i + BLOCK;
+        double b = 0;
+        for (size_t q = i; q < e; q++)
+            b += c[q];
+        s_kadd(&t, b);
+    }
+    while (r < n && c[r] == c[0])
+        r++;
+    return n && r == n ? c[0] /* a constant column: its sums are exactly 0 */ : (t.s + t.c) / (double)n;
+}
+
 /* The correlation matrix C[m^2] of the columns col[0..m) of n rows: two
  * passes over the rows (the means, then, a block of rows at a time, the
  * centred block in a scratch and every pair's dot product over it, four
- * running sums a pair; pairs of two responses, a >= k and b >= k, a != b,
- * are left out and set to NaN: nothing reads them). Pair by pair through gsl_stats_correlation this made m (m + 1) / 2
- * strided passes, most of a 10^6-row report's time. zero[a] = 1 when
- * column a is constant (its row and column of C are then NaN). */
+ * running sums a pair, four pairs at a time (s_dot4); pairs of two
+ * responses, a >= k and b >= k, a != b, are left out and set to NaN:
+ * nothing reads them). Pair by pair through gsl_stats_correlation this
+ * made m (m + 1) / 2 strided passes, most of a 10^6-row report's time.
+ * zero[a] = 1 when column a is constant (its row and column of C are then
+ * NaN). */
 static int s_corr(double *const *col, size_t n, size_t m, size_t k, double *C, size_t *zero)
 {
+    size_t np = 0, *pa = malloc(m * m * sizeof *pa);
     double *mean = calloc(m, sizeof *mean), *B = calloc(m * m, sizeof *B), *D = malloc(m * BLOCK * sizeof *D);
     s_ksum *S = calloc(m * m, sizeof *S);
-    if (!mean || !B || !D || !S) {
+    if (!mean || !B || !D || !S || !pa) {
         free(mean);
         free(B);
         free(D);
         free(S);
+        free(pa);
         return TS_ENOMEM;
     }
-    for (size_t a = 0; a < m; a++) {
-        const double *c = col[a];
-        s_ksum t = { 0, 0 };
-        for (size_t i = 0; i < n; i += BLOCK) {
-            size_t e = n - i < BLOCK ? n : i + BLOCK;
-            double b = 0;
-            for (size_t r = i; r < e; r++)
-                b += c[r];
-            s_kadd(&t, b);
-        }
-        mean[a] = (t.s + t.c) / (double)n;
-        size_t r = 1;
-        while (r < n && c[r] == c[0])
-            r++;
-        if (n && r == n)
-            mean[a] = c[0]; /* a constant column: its sums are exactly 0 */
-    }
+    for (size_t a = 0; a < m; a++)
+        mean[a] = s_mean(col[a], n);
+    /* the pairs computed, a * m + b with b <= a */
+    for (size_t a = 0; a < m; a++)
+        for (size_t b = 0; b <= a; b++)
+            if (!(a >= k && b >= k && a != b))
+                pa[np++] = a * m + b;
     for (size_t i = 0; i < n; i += BLOCK) {
         size_t L = n - i < BLOCK ? n - i : BLOCK;
         for (size_t a = 0; a < m; a++)
             for (size_t t = 0; t < L; t++)
                 D[a * BLOCK + t] = col[a][i + t] - mean[a];
-        for (size_t a = 0; a < m; a++)
-            for (size_t b = 0; b <= a; b++) {
-                const double *u = D + a * BLOCK, *v = D + b * BLOCK;
-                double s0 = 0, s1 = 0, s2 = 0, s3 = 0;
-                size_t t = 0;
-                if (a >= k && b >= k && a != b)
-                    continue; /* two responses: not needed */
-                for (; t + 4 <= L; t += 4) {
-                    s0 += u[t] * v[t];
-                    s1 += u[t + 1] * v[t + 1];
-                    s2 += u[t + 2] * v[t + 2];
-                    s3 += u[t + 3] * v[t + 3];
-                }
-                for (; t < L; t++)
-                    s0 += u[t] * v[t];
-                s_kadd(&S[a * m + b], (s0 + s1) + (s2 + s3));
+        for (size_t q = 0; q < np; q += 4) {
+            const double *u[4], *v[4];
+            double d[4];
+            for (size_t p = 0; p < 4; p++) {
+                size_t e = pa[q + p < np ? q + p : q]; /* the last group padded with its first */
+                u[p] = D + (e / m) * BLOCK;
+                v[p] = D + (e % m) * BLOCK;
             }
+            s_dot4(u, v, L, d);
+            for (size_t p = 0; p < 4 && q + p < np; p++)
+                s_kadd(&S[pa[q + p]], d[p]);
+        }
     }
     for (size_t a = 0; a < m; a++)
         for (size_t b = 0; b <= a; b++)
@@ -268,6 +348,7 @@ static int s_corr(double *const *col, size_t n, size_t m, size_t k, double *C, s
     free(B);
     free(D);
     free(S);
+    free(pa);
     return TS_OK;
 }
 
