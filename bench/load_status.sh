@@ -7,8 +7,9 @@
 # Everything runs on this machine: the clients take CPU from the workers as
 # much as the broker does, so the bench also gives the CPU per status reply
 # of the broker and of the clients. Two worker settings are measured: the
-# children at the supervisor's priority (nice 0, the default) and at nice 10
-# (the setting for a host shared with the broker, conf/worker.conf).
+# children at the supervisor's priority (nice 0) and at nice 10 (the
+# default, and conf/worker.conf's setting for a host shared with the
+# broker).
 # First, one client asks the status every 50 ms through the whole of a large
 # study (LOAD_BIG_ROWS rows of the sumsq6 model, default 10^7) from submit to
 # one second after it is done, its analysis included: p99 and max latency,
