@@ -37,7 +37,7 @@
 struct corrsens_scratch {
     size_t cap;
     uint64_t *a, *b;
-    size_t cnt[3][RADIX];
+    uint32_t cnt[3][RADIX]; /* n < 2^32 */
 };
 
 static void s_scratch_free(struct corrsens_scratch *w)
@@ -72,7 +72,7 @@ static inline uint64_t s_key(double v)
 
 /* Stable sort of a[0..n) by the high 32 bits (b: scratch of n); returns
  * the buffer that holds the order. */
-static uint64_t *s_sort_hi(uint64_t *a, uint64_t *b, size_t n, size_t (*cnt)[RADIX])
+static uint64_t *s_sort_hi(uint64_t *a, uint64_t *b, size_t n, uint32_t (*cnt)[RADIX])
 {
     static const unsigned sh[3] = { 32, 43, 54 };
     memset(cnt, 0, 3 * sizeof *cnt);
@@ -83,11 +83,11 @@ static uint64_t *s_sort_hi(uint64_t *a, uint64_t *b, size_t n, size_t (*cnt)[RAD
         cnt[2][v >> 54]++;
     }
     for (unsigned p = 0; p < 3 && n; p++) {
-        size_t *c = cnt[p];
+        uint32_t *c = cnt[p];
         if (c[(a[0] >> sh[p]) & (RADIX - 1)] == n)
             continue; /* one digit for all: nothing moves */
-        for (size_t d = 0, sum = 0; d < RADIX; d++) {
-            size_t t = c[d];
+        for (uint32_t d = 0, sum = 0; d < RADIX; d++) {
+            uint32_t t = c[d];
             c[d] = sum;
             sum += t;
         }
