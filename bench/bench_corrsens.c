@@ -10,7 +10,8 @@
  * 0.1 (ties). Columns are copied fresh before each call (the call
  * overwrites them by their ranks); only the call is timed, in CPU time of the process. One warm-up
  * round, then BENCH_REPS (default 5) rounds; medians and ranges. Output
- * lines "figure: value unit (...)" for scripts/bench. */
+ * lines "figure: value unit (...)" for scripts/bench. With the argument
+ * "cols" only the first figure (to profile the section alone). */
 #include "bench/bench_util.h"
 #include "num/corrsens.h"
 
@@ -75,7 +76,7 @@ static void s_line(const char *name, double *t, int reps, double per, const char
            lo / per, hi / per);
 }
 
-int main(void)
+int main(int argc, char **argv)
 {
     int reps = bench_reps(5, 1000);
     size_t big = 1000000;
@@ -113,6 +114,8 @@ int main(void)
             t[r] = t1 - t0;
     }
     s_line("corrsens_cols_200000x13", t, reps, 1e-6 * NROWS, "us/row");
+    if (argc > 1 && !strcmp(argv[1], "cols"))
+        return 0; /* the section alone (for a profile) */
     for (int k = 0; k < 4; k++)
         for (size_t n = NROWS; n <= big; n += big - NROWS) {
             char name[64];

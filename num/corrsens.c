@@ -28,8 +28,10 @@
  * on those bits (close neighbours, or ties) are then put in order by the
  * key's remaining bits, run by run: an insertion sort for short runs,
  * qsort for longer ones, the same radix sort for the longest (ties of a
- * discrete input, whose passes are then skipped). 16 bytes of scratch a
- * row. */
+ * discrete input, whose passes are then skipped); when no key of the
+ * column has bits past the 32 sorted on (small integers, short binary
+ * fractions: discrete levels), such a run is a tie and is ranked without
+ * reading its values again. 16 bytes of scratch a row. */
 #define RADIX 2048
 #define SHORT_RUN 24
 #define LONG_RUN 4096
@@ -111,7 +113,7 @@ static int s_cmp_u64(const void *a, const void *b)
 
 static void s_ranks(const double *x, size_t stride, size_t n, double *r, struct corrsens_scratch *w)
 {
-    uint64_t *a = w->a, *b = w->b, *p, *q, lo = UINT64_MAX, hi = 0;
+    uint64_t *a = w->a, *b = w->b, *p, *q, lo = UINT64_MAX, hi = 0, low = 0;
     unsigned c = 0;
     /* the bits every key shares lead; the 32 after them are sorted on */
     for (size_t i = 0; i < n; i++) {
@@ -122,8 +124,11 @@ static void s_ranks(const double *x, size_t stride, size_t n, double *r, struct 
     if (n && lo != hi)
         while (c < 32 && !(((lo ^ hi) << c) >> 63))
             c++;
-    for (size_t i = 0; i < n; i++)
-        a[i] = (((s_key(x[i * stride]) << c) >> 32) << 32) | (uint64_t)i;
+    for (size_t i = 0; i < n; i++) {
+        uint64_t k = s_key(x[i * stride]) << c;
+        low |= k << 31 << 1; /* the bits not sorted on */
+        a[i] = ((k >> 32) << 32) | (uint64_t)i;
+    }
     p = s_sort_hi(a, b, n, w->cnt);
     q = p == a ? b : a; /* free now */
     for (size_t s = 0; s < n;) {
@@ -132,6 +137,13 @@ static void s_ranks(const double *x, size_t stride, size_t n, double *r, struct 
             e++;
         if (e - s == 1) {
             r[p[s] & 0xffffffffu] = (double)s + 1.0;
+            s = e;
+            continue;
+        }
+        if (!low) { /* no key has bits past those sorted on: a run is a tie */
+            double rank = (double)s + 0.5 * (double)(e - s - 1) + 1.0;
+            for (size_t t = s; t < e; t++)
+                r[p[t] & 0xffffffffu] = rank;
             s = e;
             continue;
         }
