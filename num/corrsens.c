@@ -27,11 +27,11 @@
  * passes where every row has the same digit skipped. Rows whose keys agree
  * on those bits (close neighbours, or ties) are then put in order by the
  * key's remaining bits, run by run: an insertion sort for short runs,
- * qsort for longer ones, the same radix sort for the longest (ties of a
- * discrete input, whose passes are then skipped); when no key of the
- * column has bits past the 32 sorted on (small integers, short binary
- * fractions: discrete levels), such a run is a tie and is ranked without
- * reading its values again. 16 bytes of scratch a row. */
+ * qsort for longer ones, the same radix sort for the longest, none for a
+ * run of one value (a tie). When no key of the column has bits past the
+ * 32 sorted on (small integers, short binary fractions: discrete levels),
+ * every run is a tie, ranked without reading its values again. 16 bytes
+ * of scratch a row. */
 #define RADIX 2048
 #define SHORT_RUN 24
 #define LONG_RUN 4096
@@ -149,13 +149,15 @@ static void s_ranks(const double *x, size_t stride, size_t n, double *r, struct 
         }
         /* the run s..e by the key's bits after those, into q[s..e) as
          * (those bits, row) */
-        uint64_t *o = q + s;
+        uint64_t *o = q + s, same = 1;
         size_t L = e - s;
         for (size_t t = 0; t < L; t++) {
             uint64_t row = p[s + t] & 0xffffffffu;
             o[t] = ((s_key(x[row * stride]) << c) << 32) | row;
+            same &= (o[t] >> 32) == (o[0] >> 32);
         }
-        if (L <= SHORT_RUN) {
+        if (same) { /* one value: a tie, in any order */
+        } else if (L <= SHORT_RUN) {
             for (size_t t = 1; t < L; t++) {
                 uint64_t v = o[t];
                 size_t u = t;
