@@ -47,23 +47,27 @@ static void s_scratch_free(struct corrsens_scratch *w)
     if (!w)
         return;
     free(w->a);
-    free(w->b);
     free(w);
 }
 
+/* The two buffers in one block, of at least 4 MB once they pass 1 MB
+ * (bigbuf_alloc puts blocks from 4 MB in huge pages: two page faults, not
+ * one a 4 KB page, which on a virtual machine cost the section of 200 000
+ * rows more than its sort). */
 static struct corrsens_scratch *s_scratch_new(size_t n)
 {
     struct corrsens_scratch *w = calloc(1, sizeof *w);
-    size_t c = n ? n : 1;
+    size_t c = n ? n : 1, bytes = 2 * c * sizeof *w->a;
     if (!w)
         return NULL;
     w->cap = n;
-    w->a = bigbuf_alloc(c * sizeof *w->a);
-    w->b = bigbuf_alloc(c * sizeof *w->b);
-    if (!w->a || !w->b) {
-        s_scratch_free(w);
+    if (bytes >= ((size_t)1 << 20) && bytes < ((size_t)4 << 20))
+        bytes = (size_t)4 << 20;
+    if (!(w->a = bigbuf_alloc(bytes))) {
+        free(w);
         return NULL;
     }
+    w->b = w->a + c;
     return w;
 }
 
