@@ -40,6 +40,9 @@ r_spec "$R_DIR/gap.json" gap 100 61 1
 id=$(r_submit "$R_DIR/gap.json")
 r_must "study submitted (id $id)" [ -n "$id" ]
 r_must "the mute worker is quarantined" wait_for "$log" "quarantined for 600.0 s" 1
+# its second job was sent a whole job_timeout_ms before: it has it by now, and any
+# third job sent with it
+wait_for "$R_DIR/mute.out" '^job ' 2
 sed 's/^/# mute: /' "$R_DIR/mute.out"
 grep -E "re-queued|quarantined" "$log" | sed 's/^/# broker: /'
 a=$(sed -n '1s/^job \([0-9]*\): 100 rows from 0$/\1/p' "$R_DIR/mute.out")
@@ -48,7 +51,7 @@ r_check "its first job had the study's 100 rows (job ${a:-?})" [ -n "$a" ]
 r_check "timed out, its rows came back as two jobs; it got the first (job ${b:-?}, 64 rows)" \
     [ -n "$b" ]
 held=$(grep -c '^job ' "$R_DIR/mute.out")
-r_check "and, holding that one, not the other ($held jobs, not 3)" [ "$held" -eq 2 ]
+r_check "and, holding that one, not the other (it got $held jobs; 2 expected)" [ "$held" -eq 2 ]
 suspect="job \($a\|$b\) (study $id, [0-9]* rows) re-queued.*the worker is suspect"
 r_check "both went back uncharged (the worker is suspect)" [ "$(grep -c "$suspect" "$log")" -eq 2 ]
 r_check "no other job was re-queued" [ "$(grep -c "re-queued" "$log")" -eq 2 ]
