@@ -27,9 +27,11 @@
  * passes where every row has the same digit skipped. Rows whose keys agree
  * on those bits (close neighbours, or ties) are then put in order by the
  * key's remaining bits, run by run: an insertion sort for short runs,
- * qsort for longer ones, the same radix sort for the longest (ties of a
- * discrete input, whose passes are then skipped). 16 bytes of scratch a
- * row. */
+ * qsort for longer ones, the same radix sort for the longest, none for a
+ * run of one value (a tie). When no key of the column has bits past the
+ * 32 sorted on (small integers, short binary fractions: discrete levels),
+ * every run is a tie, ranked without reading its values again. 16 bytes
+ * of scratch a row. */
 #define RADIX 2048
 #define SHORT_RUN 24
 #define LONG_RUN 4096
@@ -37,7 +39,7 @@
 struct corrsens_scratch {
     size_t cap;
     uint64_t *a, *b;
-    size_t cnt[3][RADIX];
+    uint32_t cnt[3][RADIX]; /* n < 2^32 */
 };
 
 static void s_scratch_free(struct corrsens_scratch *w)
@@ -45,23 +47,27 @@ static void s_scratch_free(struct corrsens_scratch *w)
     if (!w)
         return;
     free(w->a);
-    free(w->b);
     free(w);
 }
 
+/* The two buffers in one block, of at least 4 MB once they pass 1 MB
+ * (bigbuf_alloc puts blocks from 4 MB in huge pages: two page faults, not
+ * one a 4 KB page, which on a virtual machine cost the section of 200 000
+ * rows more than its sort). */
 static struct corrsens_scratch *s_scratch_new(size_t n)
 {
     struct corrsens_scratch *w = calloc(1, sizeof *w);
-    size_t c = n ? n : 1;
+    size_t c = n ? n : 1, bytes = 2 * c * sizeof *w->a;
     if (!w)
         return NULL;
     w->cap = n;
-    w->a = bigbuf_alloc(c * sizeof *w->a);
-    w->b = bigbuf_alloc(c * sizeof *w->b);
-    if (!w->a || !w->b) {
-        s_scratch_free(w);
+    if (bytes >= ((size_t)1 << 20) && bytes < ((size_t)4 << 20))
+        bytes = (size_t)4 << 20;
+    if (!(w->a = bigbuf_alloc(bytes))) {
+        free(w);
         return NULL;
     }
+    w->b = w->a + c;
     return w;
 }
 
@@ -72,7 +78,7 @@ static inline uint64_t s_key(double v)
 
 /* Stable sort of a[0..n) by the high 32 bits (b: scratch of n); returns
  * the buffer that holds the order. */
-static uint64_t *s_sort_hi(uint64_t *a, uint64_t *b, size_t n, size_t (*cnt)[RADIX])
+static uint64_t *s_sort_hi(uint64_t *a, uint64_t *b, size_t n, uint32_t (*cnt)[RADIX])
 {
     static const unsigned sh[3] = { 32, 43, 54 };
     memset(cnt, 0, 3 * sizeof *cnt);
@@ -83,11 +89,11 @@ static uint64_t *s_sort_hi(uint64_t *a, uint64_t *b, size_t n, size_t (*cnt)[RAD
         cnt[2][v >> 54]++;
     }
     for (unsigned p = 0; p < 3 && n; p++) {
-        size_t *c = cnt[p];
+        uint32_t *c = cnt[p];
         if (c[(a[0] >> sh[p]) & (RADIX - 1)] == n)
             continue; /* one digit for all: nothing moves */
-        for (size_t d = 0, sum = 0; d < RADIX; d++) {
-            size_t t = c[d];
+        for (uint32_t d = 0, sum = 0; d < RADIX; d++) {
+            uint32_t t = c[d];
             c[d] = sum;
             sum += t;
         }
@@ -111,7 +117,7 @@ static int s_cmp_u64(const void *a, const void *b)
 
 static void s_ranks(const double *x, size_t stride, size_t n, double *r, struct corrsens_scratch *w)
 {
-    uint64_t *a = w->a, *b = w->b, *p, *q, lo = UINT64_MAX, hi = 0;
+    uint64_t *a = w->a, *b = w->b, *p, *q, lo = UINT64_MAX, hi = 0, low = 0;
     unsigned c = 0;
     /* the bits every key shares lead; the 32 after them are sorted on */
     for (size_t i = 0; i < n; i++) {
@@ -122,8 +128,11 @@ static void s_ranks(const double *x, size_t stride, size_t n, double *r, struct 
     if (n && lo != hi)
         while (c < 32 && !(((lo ^ hi) << c) >> 63))
             c++;
-    for (size_t i = 0; i < n; i++)
-        a[i] = (((s_key(x[i * stride]) << c) >> 32) << 32) | (uint64_t)i;
+    for (size_t i = 0; i < n; i++) {
+        uint64_t k = s_key(x[i * stride]) << c;
+        low |= k << 31 << 1; /* the bits not sorted on */
+        a[i] = ((k >> 32) << 32) | (uint64_t)i;
+    }
     p = s_sort_hi(a, b, n, w->cnt);
     q = p == a ? b : a; /* free now */
     for (size_t s = 0; s < n;) {
@@ -135,15 +144,24 @@ static void s_ranks(const double *x, size_t stride, size_t n, double *r, struct 
             s = e;
             continue;
         }
+        if (!low) { /* no key has bits past those sorted on: a run is a tie */
+            double rank = (double)s + 0.5 * (double)(e - s - 1) + 1.0;
+            for (size_t t = s; t < e; t++)
+                r[p[t] & 0xffffffffu] = rank;
+            s = e;
+            continue;
+        }
         /* the run s..e by the key's bits after those, into q[s..e) as
          * (those bits, row) */
-        uint64_t *o = q + s;
+        uint64_t *o = q + s, same = 1;
         size_t L = e - s;
         for (size_t t = 0; t < L; t++) {
             uint64_t row = p[s + t] & 0xffffffffu;
             o[t] = ((s_key(x[row * stride]) << c) << 32) | row;
+            same &= (o[t] >> 32) == (o[0] >> 32);
         }
-        if (L <= SHORT_RUN) {
+        if (same) { /* one value: a tie, in any order */
+        } else if (L <= SHORT_RUN) {
             for (size_t t = 1; t < L; t++) {
                 uint64_t v = o[t];
                 size_t u = t;
