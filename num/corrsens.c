@@ -78,15 +78,21 @@ static inline uint64_t s_key(double v)
 
 /* Stable sort of a[0..n) by the high 32 bits (b: scratch of n); returns
  * the buffer that holds the order. */
-static uint64_t *s_sort_hi(uint64_t *a, uint64_t *b, size_t n, uint32_t (*cnt)[RADIX])
+static inline void s_count(uint32_t (*cnt)[RADIX], uint64_t v)
+{
+    cnt[0][(v >> 32) & (RADIX - 1)]++;
+    cnt[1][(v >> 43) & (RADIX - 1)]++;
+    cnt[2][v >> 54]++;
+}
+
+/* counted: cnt already holds the digits' histograms (s_count of each) */
+static uint64_t *s_sort_hi(uint64_t *a, uint64_t *b, size_t n, uint32_t (*cnt)[RADIX], int counted)
 {
     static const unsigned sh[3] = { 32, 43, 54 };
-    memset(cnt, 0, 3 * sizeof *cnt);
-    for (size_t i = 0; i < n; i++) {
-        uint64_t v = a[i];
-        cnt[0][(v >> 32) & (RADIX - 1)]++;
-        cnt[1][(v >> 43) & (RADIX - 1)]++;
-        cnt[2][v >> 54]++;
+    if (!counted) {
+        memset(cnt, 0, 3 * sizeof *cnt);
+        for (size_t i = 0; i < n; i++)
+            s_count(cnt, a[i]);
     }
     for (unsigned p = 0; p < 3 && n; p++) {
         uint32_t *c = cnt[p];
@@ -122,18 +128,21 @@ static void s_ranks(const double *x, size_t stride, size_t n, double *r, struct 
     /* the bits every key shares lead; the 32 after them are sorted on */
     for (size_t i = 0; i < n; i++) {
         uint64_t k = s_key(x[i * stride]);
+        a[i] = k;
         lo = k < lo ? k : lo;
         hi = k > hi ? k : hi;
     }
     if (n && lo != hi)
         while (c < 32 && !(((lo ^ hi) << c) >> 63))
             c++;
+    memset(w->cnt, 0, sizeof w->cnt);
     for (size_t i = 0; i < n; i++) {
-        uint64_t k = s_key(x[i * stride]) << c;
+        uint64_t k = a[i] << c;
         low |= k << 31 << 1; /* the bits not sorted on */
         a[i] = ((k >> 32) << 32) | (uint64_t)i;
+        s_count(w->cnt, a[i]);
     }
-    p = s_sort_hi(a, b, n, w->cnt);
+    p = s_sort_hi(a, b, n, w->cnt, 1);
     q = p == a ? b : a; /* free now */
     for (size_t s = 0; s < n;) {
         size_t e = s + 1;
@@ -172,7 +181,7 @@ static void s_ranks(const double *x, size_t stride, size_t n, double *r, struct 
         } else if (L <= LONG_RUN) {
             qsort(o, L, sizeof *o, s_cmp_u64);
         } else {
-            o = s_sort_hi(o, p + s, L, w->cnt);
+            o = s_sort_hi(o, p + s, L, w->cnt, 0);
         }
         for (size_t i = 0; i < L;) {
             size_t j = i;
