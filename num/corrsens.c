@@ -23,7 +23,8 @@
  * 32 bits of the key over the row number (n < 2^32): the 32 bits after
  * those every key of the column shares (a narrow range such as a mass of
  * 1560 kg +- 5 % shares its sign, exponent and leading mantissa bits),
- * three passes of 11, 11 and 10 bits, their histograms from one read,
+ * three passes of 11, 11 and 10 bits, their histograms counted as the
+ * words are written (each key made once),
  * passes where every row has the same digit skipped. Rows whose keys agree
  * on those bits (close neighbours, or ties) are then put in order by the
  * key's remaining bits, run by run: an insertion sort for short runs,
