@@ -23,13 +23,16 @@
  * 32 bits of the key over the row number (n < 2^32): the 32 bits after
  * those every key of the column shares (a narrow range such as a mass of
  * 1560 kg +- 5 % shares its sign, exponent and leading mantissa bits),
- * three passes of 11, 11 and 10 bits, their histograms from one read,
+ * three passes of 11, 11 and 10 bits, their histograms counted as the
+ * words are written (each key made once),
  * passes where every row has the same digit skipped. Rows whose keys agree
  * on those bits (close neighbours, or ties) are then put in order by the
  * key's remaining bits, run by run: an insertion sort for short runs,
- * qsort for longer ones, the same radix sort for the longest (ties of a
- * discrete input, whose passes are then skipped). 16 bytes of scratch a
- * row. */
+ * qsort for longer ones, the same radix sort for the longest, none for a
+ * run of one value (a tie). When no key of the column has bits past the
+ * 32 sorted on (small integers, short binary fractions: discrete levels),
+ * every run is a tie, ranked without reading its values again. 16 bytes
+ * of scratch a row. */
 #define RADIX 2048
 #define SHORT_RUN 24
 #define LONG_RUN 4096
@@ -37,7 +40,7 @@
 struct corrsens_scratch {
     size_t cap;
     uint64_t *a, *b;
-    size_t cnt[3][RADIX];
+    uint32_t cnt[3][RADIX]; /* n < 2^32 */
 };
 
 static void s_scratch_free(struct corrsens_scratch *w)
@@ -45,23 +48,27 @@ static void s_scratch_free(struct corrsens_scratch *w)
     if (!w)
         return;
     free(w->a);
-    free(w->b);
     free(w);
 }
 
+/* The two buffers in one block, of at least 4 MB once they pass 1 MB
+ * (bigbuf_alloc puts blocks from 4 MB in huge pages: two page faults, not
+ * one a 4 KB page, which on a virtual machine cost the section of 200 000
+ * rows more than its sort). */
 static struct corrsens_scratch *s_scratch_new(size_t n)
 {
     struct corrsens_scratch *w = calloc(1, sizeof *w);
-    size_t c = n ? n : 1;
+    size_t c = n ? n : 1, bytes = 2 * c * sizeof *w->a;
     if (!w)
         return NULL;
     w->cap = n;
-    w->a = bigbuf_alloc(c * sizeof *w->a);
-    w->b = bigbuf_alloc(c * sizeof *w->b);
-    if (!w->a || !w->b) {
-        s_scratch_free(w);
+    if (bytes >= ((size_t)1 << 20) && bytes < ((size_t)4 << 20))
+        bytes = (size_t)4 << 20;
+    if (!(w->a = bigbuf_alloc(bytes))) {
+        free(w);
         return NULL;
     }
+    w->b = w->a + c;
     return w;
 }
 
@@ -72,22 +79,28 @@ static inline uint64_t s_key(double v)
 
 /* Stable sort of a[0..n) by the high 32 bits (b: scratch of n); returns
  * the buffer that holds the order. */
-static uint64_t *s_sort_hi(uint64_t *a, uint64_t *b, size_t n, size_t (*cnt)[RADIX])
+static inline void s_count(uint32_t (*cnt)[RADIX], uint64_t v)
+{
+    cnt[0][(v >> 32) & (RADIX - 1)]++;
+    cnt[1][(v >> 43) & (RADIX - 1)]++;
+    cnt[2][v >> 54]++;
+}
+
+/* counted: cnt already holds the digits' histograms (s_count of each) */
+static uint64_t *s_sort_hi(uint64_t *a, uint64_t *b, size_t n, uint32_t (*cnt)[RADIX], int counted)
 {
     static const unsigned sh[3] = { 32, 43, 54 };
-    memset(cnt, 0, 3 * sizeof *cnt);
-    for (size_t i = 0; i < n; i++) {
-        uint64_t v = a[i];
-        cnt[0][(v >> 32) & (RADIX - 1)]++;
-        cnt[1][(v >> 43) & (RADIX - 1)]++;
-        cnt[2][v >> 54]++;
+    if (!counted) {
+        memset(cnt, 0, 3 * sizeof *cnt);
+        for (size_t i = 0; i < n; i++)
+            s_count(cnt, a[i]);
     }
     for (unsigned p = 0; p < 3 && n; p++) {
-        size_t *c = cnt[p];
+        uint32_t *c = cnt[p];
         if (c[(a[0] >> sh[p]) & (RADIX - 1)] == n)
             continue; /* one digit for all: nothing moves */
-        for (size_t d = 0, sum = 0; d < RADIX; d++) {
-            size_t t = c[d];
+        for (uint32_t d = 0, sum = 0; d < RADIX; d++) {
+            uint32_t t = c[d];
             c[d] = sum;
             sum += t;
         }
@@ -111,20 +124,26 @@ static int s_cmp_u64(const void *a, const void *b)
 
 static void s_ranks(const double *x, size_t stride, size_t n, double *r, struct corrsens_scratch *w)
 {
-    uint64_t *a = w->a, *b = w->b, *p, *q, lo = UINT64_MAX, hi = 0;
+    uint64_t *a = w->a, *b = w->b, *p, *q, lo = UINT64_MAX, hi = 0, low = 0;
     unsigned c = 0;
     /* the bits every key shares lead; the 32 after them are sorted on */
     for (size_t i = 0; i < n; i++) {
         uint64_t k = s_key(x[i * stride]);
+        a[i] = k;
         lo = k < lo ? k : lo;
         hi = k > hi ? k : hi;
     }
     if (n && lo != hi)
         while (c < 32 && !(((lo ^ hi) << c) >> 63))
             c++;
-    for (size_t i = 0; i < n; i++)
-        a[i] = (((s_key(x[i * stride]) << c) >> 32) << 32) | (uint64_t)i;
-    p = s_sort_hi(a, b, n, w->cnt);
+    memset(w->cnt, 0, sizeof w->cnt);
+    for (size_t i = 0; i < n; i++) {
+        uint64_t k = a[i] << c;
+        low |= k << 31 << 1; /* the bits not sorted on */
+        a[i] = ((k >> 32) << 32) | (uint64_t)i;
+        s_count(w->cnt, a[i]);
+    }
+    p = s_sort_hi(a, b, n, w->cnt, 1);
     q = p == a ? b : a; /* free now */
     for (size_t s = 0; s < n;) {
         size_t e = s + 1;
@@ -135,15 +154,24 @@ static void s_ranks(const double *x, size_t stride, size_t n, double *r, struct 
             s = e;
             continue;
         }
+        if (!low) { /* no key has bits past those sorted on: a run is a tie */
+            double rank = (double)s + 0.5 * (double)(e - s - 1) + 1.0;
+            for (size_t t = s; t < e; t++)
+                r[p[t] & 0xffffffffu] = rank;
+            s = e;
+            continue;
+        }
         /* the run s..e by the key's bits after those, into q[s..e) as
          * (those bits, row) */
-        uint64_t *o = q + s;
+        uint64_t *o = q + s, same = 1;
         size_t L = e - s;
         for (size_t t = 0; t < L; t++) {
             uint64_t row = p[s + t] & 0xffffffffu;
             o[t] = ((s_key(x[row * stride]) << c) << 32) | row;
+            same &= (o[t] >> 32) == (o[0] >> 32);
         }
-        if (L <= SHORT_RUN) {
+        if (same) { /* one value: a tie, in any order */
+        } else if (L <= SHORT_RUN) {
             for (size_t t = 1; t < L; t++) {
                 uint64_t v = o[t];
                 size_t u = t;
@@ -154,7 +182,7 @@ static void s_ranks(const double *x, size_t stride, size_t n, double *r, struct 
         } else if (L <= LONG_RUN) {
             qsort(o, L, sizeof *o, s_cmp_u64);
         } else {
-            o = s_sort_hi(o, p + s, L, w->cnt);
+            o = s_sort_hi(o, p + s, L, w->cnt, 0);
         }
         for (size_t i = 0; i < L;) {
             size_t j = i;
@@ -196,63 +224,143 @@ static void s_kadd(s_ksum *k, double v)
     k->s = t;
 }
 
+/* Four dot products over L rows, u[p] . v[p] for p < 4, each in four
+ * running sums (rows t = 0, 1, 2, 3 mod 4, the rows past the last multiple
+ * of 4 into the first), added as (s0 + s1) + (s2 + s3): the sums of one
+ * product at a time, four products interleaved so that one pass keeps
+ * sixteen independent sums in flight, two a vector where the compiler has
+ * vectors (GCC, clang: SSE2 on x86-64, the same operations lane by lane
+ * in the same order, so the same bits). */
+#if defined(__GNUC__)
+typedef double s_v2 __attribute__((vector_size(16)));
+
+static inline s_v2 s_ld(const double *p)
+{
+    s_v2 v;
+    memcpy(&v, p, sizeof v);
+    return v;
+}
+
+static void s_dot4(const double *const *u, const double *const *v, size_t L, double *out)
+{
+    s_v2 a0 = { 0, 0 }, b0 = a0, a1 = a0, b1 = a0, a2 = a0, b2 = a0, a3 = a0, b3 = a0;
+    size_t t = 0;
+    for (; t + 4 <= L; t += 4) {
+        a0 += s_ld(u[0] + t) * s_ld(v[0] + t);
+        b0 += s_ld(u[0] + t + 2) * s_ld(v[0] + t + 2);
+        a1 += s_ld(u[1] + t) * s_ld(v[1] + t);
+        b1 += s_ld(u[1] + t + 2) * s_ld(v[1] + t + 2);
+        a2 += s_ld(u[2] + t) * s_ld(v[2] + t);
+        b2 += s_ld(u[2] + t + 2) * s_ld(v[2] + t + 2);
+        a3 += s_ld(u[3] + t) * s_ld(v[3] + t);
+        b3 += s_ld(u[3] + t + 2) * s_ld(v[3] + t + 2);
+    }
+    s_v2 a[4] = { a0, a1, a2, a3 }, b[4] = { b0, b1, b2, b3 };
+    for (int p = 0; p < 4; p++) {
+        double s0 = a[p][0];
+        for (size_t r = t; r < L; r++)
+            s0 += u[p][r] * v[p][r];
+        out[p] = (s0 + a[p][1]) + (b[p][0] + b[p][1]);
+    }
+}
+#else
+static void s_dot4(const double *const *u, const double *const *v, size_t L, double *out)
+{
+    for (int p = 0; p < 4; p++) {
+        const double *x = u[p], *y = v[p];
+        double s0 = 0, s1 = 0, s2 = 0, s3 = 0;
+        size_t t = 0;
+        for (; t + 4 <= L; t += 4) {
+            s0 += x[t] * y[t];
+            s1 += x[t + 1] * y[t + 1];
+            s2 += x[t + 2] * y[t + 2];
+            s3 += x[t + 3] * y[t + 3];
+        }
+        for (; t < L; t++)
+            s0 += x[t] * y[t];
+        out[p] = (s0 + s1) + (s2 + s3);
+    }
+}
+#endif
+
+/* The mean of c[0..n): blocks of BLOCK rows summed plainly (four blocks
+ * at once, each its own sum in row order), the block sums added in order
+ * with compensation; a constant column's mean is its value. */
+static double s_mean(const double *c, size_t n)
+{
+    s_ksum t = { 0, 0 };
+    size_t i = 0, r = 1;
+    for (; i + 4 * BLOCK <= n; i += 4 * BLOCK) {
+        double b0 = 0, b1 = 0, b2 = 0, b3 = 0;
+        for (size_t q = 0; q < BLOCK; q++) {
+            b0 += c[i + q];
+            b1 += c[i + BLOCK + q];
+            b2 += c[i + 2 * BLOCK + q];
+            b3 += c[i + 3 * BLOCK + q];
+        }
+        s_kadd(&t, b0);
+        s_kadd(&t, b1);
+        s_kadd(&t, b2);
+        s_kadd(&t, b3);
+    }
+    for (; i < n; i += BLOCK) {
+        size_t e = n - i < BLOCK ? n : i + BLOCK;
+        double b = 0;
+        for (size_t q = i; q < e; q++)
+            b += c[q];
+        s_kadd(&t, b);
+    }
+    while (r < n && c[r] == c[0])
+        r++;
+    return n && r == n ? c[0] /* a constant column: its sums are exactly 0 */ : (t.s + t.c) / (double)n;
+}
+
 /* The correlation matrix C[m^2] of the columns col[0..m) of n rows: two
  * passes over the rows (the means, then, a block of rows at a time, the
  * centred block in a scratch and every pair's dot product over it, four
- * running sums a pair; pairs of two responses, a >= k and b >= k, a != b,
- * are left out and set to NaN: nothing reads them). Pair by pair through gsl_stats_correlation this made m (m + 1) / 2
- * strided passes, most of a 10^6-row report's time. zero[a] = 1 when
- * column a is constant (its row and column of C are then NaN). */
+ * running sums a pair, four pairs at a time (s_dot4); pairs of two
+ * responses, a >= k and b >= k, a != b, are left out and set to NaN:
+ * nothing reads them). Pair by pair through gsl_stats_correlation this
+ * made m (m + 1) / 2 strided passes, most of a 10^6-row report's time.
+ * zero[a] = 1 when column a is constant (its row and column of C are then
+ * NaN). */
 static int s_corr(double *const *col, size_t n, size_t m, size_t k, double *C, size_t *zero)
 {
+    size_t np = 0, *pa = malloc(m * m * sizeof *pa);
     double *mean = calloc(m, sizeof *mean), *B = calloc(m * m, sizeof *B), *D = malloc(m * BLOCK * sizeof *D);
     s_ksum *S = calloc(m * m, sizeof *S);
-    if (!mean || !B || !D || !S) {
+    if (!mean || !B || !D || !S || !pa) {
         free(mean);
         free(B);
         free(D);
         free(S);
+        free(pa);
         return TS_ENOMEM;
     }
-    for (size_t a = 0; a < m; a++) {
-        const double *c = col[a];
-        s_ksum t = { 0, 0 };
-        for (size_t i = 0; i < n; i += BLOCK) {
-            size_t e = n - i < BLOCK ? n : i + BLOCK;
-            double b = 0;
-            for (size_t r = i; r < e; r++)
-                b += c[r];
-            s_kadd(&t, b);
-        }
-        mean[a] = (t.s + t.c) / (double)n;
-        size_t r = 1;
-        while (r < n && c[r] == c[0])
-            r++;
-        if (n && r == n)
-            mean[a] = c[0]; /* a constant column: its sums are exactly 0 */
-    }
+    for (size_t a = 0; a < m; a++)
+        mean[a] = s_mean(col[a], n);
+    /* the pairs computed, a * m + b with b <= a */
+    for (size_t a = 0; a < m; a++)
+        for (size_t b = 0; b <= a; b++)
+            if (!(a >= k && b >= k && a != b))
+                pa[np++] = a * m + b;
     for (size_t i = 0; i < n; i += BLOCK) {
         size_t L = n - i < BLOCK ? n - i : BLOCK;
         for (size_t a = 0; a < m; a++)
             for (size_t t = 0; t < L; t++)
                 D[a * BLOCK + t] = col[a][i + t] - mean[a];
-        for (size_t a = 0; a < m; a++)
-            for (size_t b = 0; b <= a; b++) {
-                const double *u = D + a * BLOCK, *v = D + b * BLOCK;
-                double s0 = 0, s1 = 0, s2 = 0, s3 = 0;
-                size_t t = 0;
-                if (a >= k && b >= k && a != b)
-                    continue; /* two responses: not needed */
-                for (; t + 4 <= L; t += 4) {
-                    s0 += u[t] * v[t];
-                    s1 += u[t + 1] * v[t + 1];
-                    s2 += u[t + 2] * v[t + 2];
-                    s3 += u[t + 3] * v[t + 3];
-                }
-                for (; t < L; t++)
-                    s0 += u[t] * v[t];
-                s_kadd(&S[a * m + b], (s0 + s1) + (s2 + s3));
+        for (size_t q = 0; q < np; q += 4) {
+            const double *u[4], *v[4];
+            double d[4];
+            for (size_t p = 0; p < 4; p++) {
+                size_t e = pa[q + p < np ? q + p : q]; /* the last group padded with its first */
+                u[p] = D + (e / m) * BLOCK;
+                v[p] = D + (e % m) * BLOCK;
             }
+            s_dot4(u, v, L, d);
+            for (size_t p = 0; p < 4 && q + p < np; p++)
+                s_kadd(&S[pa[q + p]], d[p]);
+        }
     }
     for (size_t a = 0; a < m; a++)
         for (size_t b = 0; b <= a; b++)
@@ -268,6 +376,7 @@ static int s_corr(double *const *col, size_t n, size_t m, size_t k, double *C, s
     free(B);
     free(D);
     free(S);
+    free(pa);
     return TS_OK;
 }
 
