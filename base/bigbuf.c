@@ -11,7 +11,7 @@ void *bigbuf_alloc(size_t bytes)
     void *p;
     if (bytes == 0)
         return NULL;
-    if (bytes < 2 * HUGE_PAGE)
+    if (bytes < HUGE_PAGE / 2)
         return malloc(bytes);
     bytes = (bytes + HUGE_PAGE - 1) / HUGE_PAGE * HUGE_PAGE;
     if (!(p = aligned_alloc(HUGE_PAGE, bytes)))

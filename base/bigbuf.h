@@ -9,7 +9,9 @@
 
 #include <stddef.h>
 
-/* bytes of memory (NULL if out of memory or bytes is 0); free with free() */
+/* bytes of memory (NULL if out of memory or bytes is 0); free with free().
+ * A block from 1 MB (half a huge page) is rounded up to whole 2 MB huge
+ * pages; a smaller one is plain malloc. */
 void *bigbuf_alloc(size_t bytes);
 
 #endif

@@ -51,10 +51,9 @@ static void s_scratch_free(struct corrsens_scratch *w)
     free(w);
 }
 
-/* The two buffers in one block, of at least 4 MB once they pass 1 MB
- * (bigbuf_alloc puts blocks from 4 MB in huge pages: two page faults, not
- * one a 4 KB page, which on a virtual machine cost the section of 200 000
- * rows more than its sort). */
+/* The two buffers in one block, in huge pages once it passes 1 MB
+ * (bigbuf_alloc: two page faults for 200 000 rows, not one a 4 KB page,
+ * which on a virtual machine cost the section more than its sort). */
 static struct corrsens_scratch *s_scratch_new(size_t n)
 {
     struct corrsens_scratch *w = calloc(1, sizeof *w);
@@ -62,8 +61,6 @@ static struct corrsens_scratch *s_scratch_new(size_t n)
     if (!w)
         return NULL;
     w->cap = n;
-    if (bytes >= ((size_t)1 << 20) && bytes < ((size_t)4 << 20))
-        bytes = (size_t)4 << 20;
     if (!(w->a = bigbuf_alloc(bytes))) {
         free(w);
         return NULL;
