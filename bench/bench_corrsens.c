@@ -26,14 +26,6 @@
 #define NY 4
 #define NM (NF + NY)
 
-/* CPU seconds of this process (robust to a loaded machine) */
-static double s_cpu(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
-
 static double s_normal(unsigned long long *s)
 {
     double u = bench_uniform(s), v = bench_uniform(s);
@@ -96,9 +88,9 @@ int main(int argc, char **argv)
     for (int r = -1; r < reps; r++) {
         corrsens *out[NY];
         memcpy(z, z0, NROWS * NM * sizeof *z);
-        double t0 = s_cpu();
+        double t0 = bench_cpu();
         int rc = corrsens_compute_cols(col, NROWS, NF, NY, out, why[0], sizeof why[0], err, sizeof err);
-        double t1 = s_cpu();
+        double t1 = bench_cpu();
         if (rc) {
             fprintf(stderr, "bench_corrsens: %s\n", err);
             return 1;
@@ -122,13 +114,13 @@ int main(int argc, char **argv)
             s_kind(x0, n, k);
             for (int r = -1; r < reps; r++) {
                 memcpy(x, x0, n * sizeof *x);
-                double t0 = s_cpu();
+                double t0 = bench_cpu();
                 if (corrsens_ranks(x, 1, n, x)) {
                     fprintf(stderr, "bench_corrsens: out of memory\n");
                     return 1;
                 }
                 if (r >= 0)
-                    t[r] = s_cpu() - t0;
+                    t[r] = bench_cpu() - t0;
             }
             snprintf(name, sizeof name, "corrsens_ranks_%s_%zu", kinds[k], n);
             s_line(name, t, reps, 1e-9 * (double)n, "ns/value");

@@ -31,7 +31,6 @@
 #include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
-#include <sys/resource.h>
 #include <sys/stat.h>
 #include <time.h>
 #include <unistd.h>
@@ -101,15 +100,6 @@ static long s_hwm_kb(void)
     return kb;
 }
 
-/* this process's CPU time, all its threads (the checkpointer too), s */
-static double s_cpu(void)
-{
-    struct rusage ru;
-    getrusage(RUSAGE_SELF, &ru);
-    return (double)ru.ru_utime.tv_sec + ru.ru_utime.tv_usec * 1e-6 +
-           (double)ru.ru_stime.tv_sec + ru.ru_stime.tv_usec * 1e-6;
-}
-
 static double s_thread_cpu(void)
 {
     struct timespec ts;
@@ -170,7 +160,7 @@ static int s_write(const char *path, uint64_t rows, size_t chunk, size_t batch, 
     *nct = 0;
     *put_max = 0;
     unsigned long long x = 88172645463325252ULL;
-    double t0 = bench_now(), cpu0 = s_cpu(), gen = 0;
+    double t0 = bench_now(), cpu0 = bench_cpu(), gen = 0; /* CPU of all threads, the checkpointer too */
     for (uint64_t r = 0; r < rows; r += chunk) {
         size_t n = rows - r < chunk ? (size_t)(rows - r) : chunk;
         double g0 = s_thread_cpu();
@@ -215,7 +205,7 @@ static int s_write(const char *path, uint64_t rows, size_t chunk, size_t batch, 
            (unsigned long long)st.wal_pages_max);
     free(out);
     store_close(&s);
-    double cpu = s_cpu() - cpu0 - gen;
+    double cpu = bench_cpu() - cpu0 - gen;
     printf("store CPU per row writing %llu rows (chunks of %zu, %s): %.3f us (the loop's "
            "puts and commits, the checkpointer thread, the close; reference, no target)\n",
            (unsigned long long)rows, chunk, batch ? "paced" : "full batches",

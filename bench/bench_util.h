@@ -1,5 +1,5 @@
 /* bench_util.h - what the benchmark programs (bench/bench_*.c) share: a
- * monotonic clock, a small deterministic generator for their workloads (so
+ * monotonic clock and the process's CPU time, a small deterministic generator for their workloads (so
  * a workload never depends on a library's RNG version), the median and
  * range of per-round figures, and the round count from BENCH_REPS. Linked
  * into every bench program by the Makefile; not a program itself. */
@@ -8,6 +8,10 @@
 
 /* Seconds on CLOCK_MONOTONIC. */
 double bench_now(void);
+
+/* CPU seconds of this process, all its threads (CLOCK_PROCESS_CPUTIME_ID:
+ * robust to a loaded machine). */
+double bench_cpu(void);
 
 /* The next uniform draw in [0, 1) of the 64-bit LCG (Knuth's MMIX
  * constants) whose state is *x; the top 53 bits of the state. */
