@@ -206,8 +206,8 @@ void bmaint_resume(broker_t *b)
              st.upgraded_from, st.schema);
     if (st.rows_dropped)
         slog(SLOG_WARN, "store: %" PRIu64 " result chunks whose bytes were missing from their "
-             "files (the machine stopped before they reached the disk) were dropped; their "
-             "rows are flown again", st.rows_dropped);
+             "files or did not match their check (the machine stopped before they reached "
+             "the disk) were dropped; their rows are flown again", st.rows_dropped);
     if (store_orphans(b->store, ids, 64, &n, err, sizeof err)) {
         slog(SLOG_WARN, "%s", err);
         return;

@@ -26,11 +26,13 @@
  *     again), a state change, a delete, and a study submitted in that
  *     second (its client was told it was submitted). The store stays
  *     consistent (SQLite's log checksums); an index row whose bytes did
- *     not reach the disk is found at open when its file is short or gone
- *     (the chunk is dropped and its rows are flown again, a done study
- *     runs again: store_stats.rows_dropped), or at read when its bytes do
- *     not match their check (TS_EIO naming the rows: never garbage). No
- *     commit waits for the disk.
+ *     not reach the disk is found at open when its file is short or gone,
+ *     or when it ends past the file's synced mark (store_rows.c) and its
+ *     bytes do not match their check (the chunk is dropped and its rows
+ *     are flown again, a done study runs again: store_stats.rows_dropped);
+ *     below the mark, at read when its bytes do not match their check
+ *     (TS_EIO naming the rows: never garbage). No commit waits for the
+ *     disk.
  *
  * Every SQLite call that touches the database on the broker's connection,
  * and every write and read of a result file, goes through one seam (s_step
@@ -238,7 +240,8 @@ typedef struct {
     double ckpt_max_ms, ckpt_total_ms;
     int upgraded_from;
     int schema;             /* the schema it has now */
-    uint64_t rows_dropped;  /* index rows dropped at open: their bytes were missing */
+    uint64_t rows_dropped;  /* index rows dropped at open: their bytes were missing, or
+                             * past the file's synced mark and not matching their check */
 } store_stats;
 void store_get_stats(store_t *s, store_stats *st);
 /* A checkpoint failure not reported yet: TS_EIO with its message (once

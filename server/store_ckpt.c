@@ -16,7 +16,9 @@
  * power cut can take is bounded by that delay (store.h). Before each
  * checkpoint the thread syncs the result files written since the last one
  * (store_rows.c), so the chunks whose lines it copies have their bytes on
- * the disk. */
+ * the disk, and marks each file synced up to the end of the chunks
+ * committed before the sync (PATH.rows/ID.synced): at open only the
+ * chunks past that mark are read back and checked. */
 #include "server/store_int.h"
 
 #include "base/err.h"
@@ -44,6 +46,7 @@ struct store_ckpt {
     int err_new;
     char *rows_dir;   /* the result files (store_rows.c) */
     uint64_t *sync;   /* studies whose files were written since the last checkpoint */
+    uint64_t *sync_end; /* and each one's committed end then (its synced mark) */
     size_t nsync, capsync;
 };
 
@@ -81,14 +84,15 @@ static void *s_run(void *arg)
         c->dirty = 0;
         /* the result files first: a chunk's line in the database has its
          * bytes on the disk */
-        uint64_t *ids = c->sync;
+        uint64_t *ids = c->sync, *ends = c->sync_end;
         size_t nids = c->nsync;
-        c->sync = NULL;
+        c->sync = c->sync_end = NULL;
         c->nsync = c->capsync = 0;
         pthread_mutex_unlock(&c->mu);
         double t0 = store_int_now();
-        store_rows_sync(c->rows_dir, ids, nids);
+        store_rows_sync(c->rows_dir, ids, ends, nids);
         free(ids);
+        free(ends);
         int nlog = 0, ncopied = 0;
         int rc = sqlite3_wal_checkpoint_v2(c->db, NULL, SQLITE_CHECKPOINT_PASSIVE, &nlog,
                                            &ncopied);
@@ -194,6 +198,7 @@ void store_ckpt_stop(store_ckpt *c)
     pthread_mutex_destroy(&c->mu);
     sqlite3_close(c->db);
     free(c->sync);
+    free(c->sync_end);
     free(c->rows_dir);
     free(c);
 }
@@ -214,7 +219,7 @@ int store_ckpt_wal(void *ud, sqlite3 *db, const char *name, int pages)
     return SQLITE_OK;
 }
 
-void store_ckpt_note(store_ckpt *c, uint64_t study)
+void store_ckpt_note(store_ckpt *c, uint64_t study, uint64_t end)
 {
     pthread_mutex_lock(&c->mu);
     size_t i = 0;
@@ -224,15 +229,21 @@ void store_ckpt_note(store_ckpt *c, uint64_t study)
         if (c->nsync == c->capsync) {
             size_t cap = c->capsync ? 2 * c->capsync : 8;
             uint64_t *p = realloc(c->sync, cap * sizeof *p);
-            if (p) {
+            if (p)
                 c->sync = p;
+            uint64_t *e = p ? realloc(c->sync_end, cap * sizeof *e) : NULL;
+            if (e) {
+                c->sync_end = e;
                 c->capsync = cap;
             }
         }
-        /* out of memory: the file is synced at close */
-        if (c->nsync < c->capsync)
-            c->sync[c->nsync++] = study;
-    }
+        /* out of memory: the file is synced (and marked) at close */
+        if (c->nsync < c->capsync) {
+            c->sync[c->nsync] = study;
+            c->sync_end[c->nsync++] = end;
+        }
+    } else if (end > c->sync_end[i])
+        c->sync_end[i] = end;
     pthread_mutex_unlock(&c->mu);
 }
 

@@ -91,6 +91,7 @@ long long store_reclaim(store_t *s, uint64_t study, size_t max_chunks, char *err
          * index rows find no bytes at the next open and are dropped. */
         char p[4200];
         store_rows_forget(s, study);
+        store_rows_unmark(s, study);
         if (store_rows_path(s, study, p, sizeof p) == 0 && unlink(p) != 0 && errno != ENOENT)
             return ts_err(err, errlen, TS_EIO, "store: cannot remove %s: %s", p,
                           strerror(errno));

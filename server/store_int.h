@@ -89,9 +89,10 @@ void store_ckpt_stop(store_ckpt *c);
 int store_ckpt_wal(void *ud, sqlite3 *db, const char *name, int pages);
 void store_ckpt_stats(store_ckpt *c, store_stats *st);
 int store_ckpt_error(store_ckpt *c, char *err, size_t errlen);
-/* study's file got bytes in a committed batch: sync it before the next
+/* study's file got bytes in a committed batch, its committed chunks now
+ * ending at end: sync it (and mark it synced to end) before the next
  * checkpoint syncs the log */
-void store_ckpt_note(store_ckpt *c, uint64_t study);
+void store_ckpt_note(store_ckpt *c, uint64_t study, uint64_t end);
 
 /* the result files (store_rows.c): the check of a chunk's bytes; a
  * study's file name; write bytes at the study's append point (*off: where;
@@ -100,8 +101,12 @@ void store_ckpt_note(store_ckpt *c, uint64_t study);
  * everything closed; a chunk's bytes read back and checked (the seam's op
  * "rows_read"; TS_EIO naming the rows when missing, short or not matching);
  * at open, the files held against the index (*dropped: index rows removed
- * because their bytes are missing); result files without a study line or
- * a chunk; fdatasync the files of ids in dir */
+ * because their bytes are missing, or, past the file's synced mark, do not
+ * match their check); result files without a study line or a chunk;
+ * fdatasync the files of ids in dir and mark each synced to ends[i]
+ * (PATH.rows/ID.synced: "END\n", replaced by a rename; the first END bytes
+ * were on the disk when it was written); every writer's file synced and
+ * marked (at close); a study's mark removed (its file is deleted or new) */
 int64_t store_rows_sum(const void *p, size_t bytes);
 int store_rows_path(const store_t *s, uint64_t study, char *buf, size_t len);
 int store_rows_write(store_t *s, uint64_t study, const void *buf, size_t bytes, uint64_t *off,
@@ -110,12 +115,13 @@ void store_rows_unwrite(store_t *s, uint64_t study, size_t bytes);
 void store_rows_committed(store_t *s);
 void store_rows_rolled_back(store_t *s);
 void store_rows_forget(store_t *s, uint64_t study);
+void store_rows_unmark(store_t *s, uint64_t study);
 void store_rows_close(store_t *s);
 int store_rows_read(store_t *s, uint64_t study, uint64_t first, uint64_t n, uint64_t off,
                     uint64_t bytes, int64_t sum, void *buf, char *err, size_t errlen);
 int store_rows_check(store_t *s, uint64_t *dropped, char *err, size_t errlen);
 int store_rows_orphans(store_t *s, uint64_t *ids, size_t cap, size_t *n);
-void store_rows_sync(const char *dir, const uint64_t *ids, size_t n);
+void store_rows_sync(const char *dir, const uint64_t *ids, const uint64_t *ends, size_t n);
 void store_rows_fsync_all(store_t *s);
 /* every chunk in a file read back and checked (store_check) */
 int store_rows_verify(store_t *s, char *err, size_t errlen);

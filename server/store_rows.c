@@ -11,9 +11,11 @@
  *     own and reads them with pread: no descriptor or offset is shared;
  *   - at open (store_rows_check) every study's file is held against its
  *     index: chunks whose bytes are missing or short (a power cut took the
- *     file's tail but not the log) are dropped with their failures and the
- *     study's counts recounted, so their rows are flown again; bytes past
- *     the last indexed chunk (a batch that never committed) are cut off;
+ *     file's tail but not the log), and chunks past the file's synced mark
+ *     (below) whose bytes do not match their check, are dropped with their
+ *     failures and the study's counts recounted, so their rows are flown
+ *     again; bytes past the last indexed chunk (a batch that never
+ *     committed) are cut off;
  *   - every chunk's bytes carry a 64-bit check (s_sum); a chunk whose bytes
  *     do not match is reported as damage naming its rows when it is read,
  *     never handed on;
@@ -75,6 +77,62 @@ int store_rows_path(const store_t *s, uint64_t study, char *buf, size_t len)
     return n < 0 || (size_t)n >= len ? -1 : 0;
 }
 
+/* ---- the synced mark: PATH.rows/ID.synced ----------------------------
+ * "END\n" in decimal: when it was written, the first END bytes of study
+ * ID's file had been synced (fdatasync returned) and were the end of
+ * committed chunks. Written whole to ID.synced.tmp, synced, renamed over
+ * the old mark: a power cut leaves the old mark or the new one, both true.
+ * At open the chunks that end past the mark (the ones a power cut may
+ * have left as zeros or stale bytes in a file of the right length) are
+ * read back and checked; no mark (a store from before the marks, a
+ * study's first second) means every chunk of the file. */
+
+static void s_mark_path(const char *dir, uint64_t study, const char *ext, char *p, size_t len)
+{
+    snprintf(p, len, "%s/%" PRIu64 "%s", dir, study, ext);
+}
+
+static void s_mark(const char *dir, uint64_t study, uint64_t end)
+{
+    char p[4200], t[4200], line[32];
+    s_mark_path(dir, study, ".synced", p, sizeof p);
+    s_mark_path(dir, study, ".synced.tmp", t, sizeof t);
+    int n = snprintf(line, sizeof line, "%" PRIu64 "\n", end);
+    int fd = open(t, O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0600);
+    if (fd < 0)
+        return;
+    int ok = write(fd, line, (size_t)n) == n && fdatasync(fd) == 0;
+    close(fd);
+    if (!ok || rename(t, p) != 0)
+        (void)unlink(t);
+}
+
+/* the study's mark, 0 when there is none or it is not one line of digits */
+static uint64_t s_mark_read(const char *dir, uint64_t study)
+{
+    char p[4200], line[32];
+    s_mark_path(dir, study, ".synced", p, sizeof p);
+    int fd = open(p, O_RDONLY | O_CLOEXEC);
+    if (fd < 0)
+        return 0;
+    ssize_t g = read(fd, line, sizeof line - 1);
+    close(fd);
+    if (g < 2 || line[g - 1] != '\n' || line[0] < '0' || line[0] > '9')
+        return 0;
+    line[g - 1] = 0;
+    char *e;
+    errno = 0;
+    unsigned long long v = strtoull(line, &e, 10);
+    return *e || errno ? 0 : (uint64_t)v;
+}
+
+void store_rows_unmark(store_t *s, uint64_t study)
+{
+    char p[4200];
+    s_mark_path(s->rows_dir, study, ".synced", p, sizeof p);
+    (void)unlink(p);
+}
+
 /* the writer's file of study (created on first use), or NULL with errno */
 static store_rowfile *s_file(store_t *s, uint64_t study)
 {
@@ -122,7 +180,10 @@ static store_rowfile *s_file(store_t *s, uint64_t study)
         errno = e;
         return NULL;
     }
-    /* the file was cut back to its indexed end at open (or is new) */
+    /* the file was cut back to its indexed end at open (or is new: a mark
+     * left by a file deleted meanwhile must not vouch for its bytes) */
+    if (st.st_size == 0)
+        store_rows_unmark(s, study);
     store_rowfile *f = &s->rf[s->nrf++];
     f->study = study;
     f->fd = fd;
@@ -173,7 +234,8 @@ void store_rows_unwrite(store_t *s, uint64_t study, size_t bytes)
 void store_rows_fsync_all(store_t *s)
 {
     for (size_t i = 0; i < s->nrf; i++)
-        (void)fdatasync(s->rf[i].fd);
+        if (fdatasync(s->rf[i].fd) == 0)
+            s_mark(s->rows_dir, s->rf[i].study, s->rf[i].committed);
 }
 
 void store_rows_committed(store_t *s)
@@ -181,7 +243,7 @@ void store_rows_committed(store_t *s)
     for (size_t i = 0; i < s->nrf; i++) {
         store_rowfile *f = &s->rf[i];
         if (f->dirty && s->ck)
-            store_ckpt_note(s->ck, f->study);
+            store_ckpt_note(s->ck, f->study, f->end);
         f->committed = f->end;
         f->dirty = 0;
     }
@@ -307,13 +369,40 @@ int store_rows_verify(store_t *s, char *err, size_t errlen)
 
 /* ---- at open: the files against the index --------------------------- */
 
-/* drop study's chunks whose bytes end past size (their failures with
- * them); recount it, a done study is running again (its rows are flown
- * again and its tables computed anew) */
+/* run one statement of the drops at open (its message names study) */
+static int s_drop_exec(store_t *s, uint64_t study, const char *sql, char *err, size_t errlen)
+{
+    char *msg = NULL;
+    int rc = sqlite3_exec(s->db, sql, NULL, NULL, &msg);
+    if (rc != SQLITE_OK) {
+        ts_err(err, errlen, TS_EIO, "store: dropping the rows of study %" PRIu64 " whose "
+               "bytes are missing or damaged failed: %s", study, msg ? msg : sqlite3_errstr(rc));
+        sqlite3_free(msg);
+        return TS_EIO;
+    }
+    return TS_OK;
+}
+
+/* recount study after some of its chunks were dropped; a done study is
+ * running again (its rows are flown again, its tables computed anew) */
+static int s_recount(store_t *s, uint64_t study, char *err, size_t errlen)
+{
+    char sql[640];
+    snprintf(sql, sizeof sql,
+             "UPDATE studies SET rows_done=(SELECT coalesce(sum(n),0) FROM results WHERE "
+             "study=%1$" PRIu64 "), rows_failed=(SELECT count(*) FROM failures WHERE study=%1$"
+             PRIu64 "), state=CASE WHEN state=2 THEN 1 ELSE state END, finished=CASE WHEN "
+             "state=2 THEN 0 ELSE finished END WHERE id=%1$" PRIu64 ";"
+             "DELETE FROM analyses WHERE study=%1$" PRIu64 " AND (SELECT state FROM studies "
+             "WHERE id=%1$" PRIu64 ") = 1", study);
+    return s_drop_exec(s, study, sql, err, errlen);
+}
+
+/* drop study's chunks whose bytes end past size (their failures with them) */
 static int s_drop_short(store_t *s, uint64_t study, uint64_t size, uint64_t *dropped,
                         char *err, size_t errlen)
 {
-    char sql[3][640];
+    char sql[2][640];
     snprintf(sql[0], sizeof sql[0],
              "DELETE FROM failures WHERE study=%1$" PRIu64 " AND EXISTS (SELECT 1 FROM results r "
              "WHERE r.study=%1$" PRIu64 " AND r.off IS NOT NULL AND r.off + r.bytes > %2$" PRIu64
@@ -321,26 +410,82 @@ static int s_drop_short(store_t *s, uint64_t study, uint64_t size, uint64_t *dro
     snprintf(sql[1], sizeof sql[1],
              "DELETE FROM results WHERE study=%1$" PRIu64 " AND off IS NOT NULL AND "
              "off + bytes > %2$" PRIu64, study, size);
-    snprintf(sql[2], sizeof sql[2],
-             "UPDATE studies SET rows_done=(SELECT coalesce(sum(n),0) FROM results WHERE "
-             "study=%1$" PRIu64 "), rows_failed=(SELECT count(*) FROM failures WHERE study=%1$"
-             PRIu64 "), state=CASE WHEN state=2 THEN 1 ELSE state END, finished=CASE WHEN "
-             "state=2 THEN 0 ELSE finished END WHERE id=%1$" PRIu64 ";"
-             "DELETE FROM analyses WHERE study=%1$" PRIu64 " AND (SELECT state FROM studies "
-             "WHERE id=%1$" PRIu64 ") = 1", study);
-    for (int i = 0; i < 3; i++) {
-        char *msg = NULL;
-        int rc = sqlite3_exec(s->db, sql[i], NULL, NULL, &msg);
-        if (rc != SQLITE_OK) {
-            ts_err(err, errlen, TS_EIO, "store: dropping the rows of study %" PRIu64 " whose "
-                   "bytes are missing failed: %s", study, msg ? msg : sqlite3_errstr(rc));
-            sqlite3_free(msg);
+    for (int i = 0; i < 2; i++) {
+        if (s_drop_exec(s, study, sql[i], err, errlen))
             return TS_EIO;
-        }
         if (i == 1)
             *dropped += (uint64_t)sqlite3_changes(s->db);
     }
-    return TS_OK;
+    return s_recount(s, study, err, errlen);
+}
+
+/* read back study's chunks that end past mark and drop those whose bytes
+ * cannot be read whole or do not match their check (a power cut that left
+ * the file's length but not its bytes), with their failures */
+static int s_drop_damaged(store_t *s, uint64_t study, uint64_t mark, uint64_t *dropped,
+                          char *err, size_t errlen)
+{
+    sqlite3_stmt *q = NULL;
+    if (sqlite3_prepare_v2(s->db, "SELECT first, n, off, bytes, sum FROM results WHERE study=? "
+                           "AND off IS NOT NULL AND off + bytes > ? ORDER BY first", -1, &q,
+                           NULL) != SQLITE_OK)
+        return ts_err(err, errlen, TS_EIO, "store: %s", sqlite3_errmsg(s->db));
+    sqlite3_bind_int64(q, 1, (sqlite3_int64)study);
+    sqlite3_bind_int64(q, 2, (sqlite3_int64)mark);
+    void *buf = NULL;
+    size_t cap = 0, nbad = 0, capbad = 0;
+    uint64_t *bad = NULL; /* first, n of each damaged chunk */
+    int r, rc = TS_OK;
+    char why[256];
+    while (rc == TS_OK && (r = sqlite3_step(q)) == SQLITE_ROW) {
+        sqlite3_int64 first = sqlite3_column_int64(q, 0), n = sqlite3_column_int64(q, 1);
+        sqlite3_int64 bytes = sqlite3_column_int64(q, 3);
+        int ok = bytes >= 0 && bytes <= (sqlite3_int64)INT32_MAX;
+        if (ok && (size_t)bytes > cap) {
+            void *p = realloc(buf, (size_t)bytes);
+            if (!p) {
+                rc = ts_err(err, errlen, TS_ENOMEM, "out of memory");
+                break;
+            }
+            buf = p;
+            cap = (size_t)bytes;
+        }
+        ok = ok && store_rows_read(s, study, (uint64_t)first, (uint64_t)n,
+                                   (uint64_t)sqlite3_column_int64(q, 2), (uint64_t)bytes,
+                                   sqlite3_column_int64(q, 4), buf, why, sizeof why) == TS_OK;
+        if (ok)
+            continue;
+        if (nbad + 2 > capbad) {
+            size_t c = capbad ? 2 * capbad : 16;
+            uint64_t *p = realloc(bad, c * sizeof *p);
+            if (!p) {
+                rc = ts_err(err, errlen, TS_ENOMEM, "out of memory");
+                break;
+            }
+            bad = p;
+            capbad = c;
+        }
+        bad[nbad++] = (uint64_t)first;
+        bad[nbad++] = (uint64_t)n;
+    }
+    if (rc == TS_OK && r != SQLITE_DONE)
+        rc = ts_err(err, errlen, TS_EIO, "store: reading the results index failed: %s",
+                    sqlite3_errmsg(s->db));
+    sqlite3_finalize(q);
+    free(buf);
+    for (size_t i = 0; rc == TS_OK && i < nbad; i += 2) {
+        char sql[400];
+        snprintf(sql, sizeof sql, "DELETE FROM failures WHERE study=%1$" PRIu64 " AND row >= "
+                 "%2$" PRIu64 " AND row < %2$" PRIu64 " + %3$" PRIu64 "; DELETE FROM results "
+                 "WHERE study=%1$" PRIu64 " AND first=%2$" PRIu64, study, bad[i], bad[i + 1]);
+        rc = s_drop_exec(s, study, sql, err, errlen);
+    }
+    if (rc == TS_OK && nbad) {
+        *dropped += nbad / 2;
+        rc = s_recount(s, study, err, errlen);
+    }
+    free(bad);
+    return rc;
 }
 
 /* the end of study's indexed bytes, 0 if none; -1 on failure */
@@ -358,7 +503,10 @@ static long long s_indexed_end(store_t *s, uint64_t study)
     return end;
 }
 
-/* hold one study's file (size: -1 if there is none) against its index */
+/* hold one study's file (size: -1 if there is none) against its index:
+ * chunks past the file's end dropped, chunks past its synced mark read
+ * back and the damaged ones dropped, bytes past the last chunk cut off,
+ * and the mark moved to the end of the chunks kept (after a sync) */
 static int s_check_one(store_t *s, uint64_t study, long long size, uint64_t *dropped,
                        char *err, size_t errlen)
 {
@@ -375,12 +523,38 @@ static int s_check_one(store_t *s, uint64_t study, long long size, uint64_t *dro
             return ts_err(err, errlen, TS_EIO, "store: reading the results index failed: %s",
                           sqlite3_errmsg(s->db));
     }
-    if (size > end) {
-        char p[4200];
-        store_rows_path(s, study, p, sizeof p);
-        if (truncate(p, (off_t)end) != 0)
-            return ts_err(err, errlen, TS_EIO, "store: cannot cut %s back to its %lld indexed "
-                          "bytes: %s", p, end, strerror(errno));
+    if (size < 0) {
+        store_rows_unmark(s, study);
+        return TS_OK;
+    }
+    /* a mark past the index (the log lost its last chunks' lines) still
+     * vouches for the bytes below it */
+    uint64_t mark = s_mark_read(s->rows_dir, study), was = mark;
+    if (mark > (uint64_t)end)
+        mark = (uint64_t)end;
+    if ((uint64_t)end > mark) {
+        int rc = s_drop_damaged(s, study, mark, dropped, err, errlen);
+        if (rc)
+            return rc;
+        if ((end = s_indexed_end(s, study)) < 0)
+            return ts_err(err, errlen, TS_EIO, "store: reading the results index failed: %s",
+                          sqlite3_errmsg(s->db));
+    }
+    char p[4200];
+    store_rows_path(s, study, p, sizeof p);
+    if (size > end && truncate(p, (off_t)end) != 0)
+        return ts_err(err, errlen, TS_EIO, "store: cannot cut %s back to its %lld indexed "
+                      "bytes: %s", p, end, strerror(errno));
+    if (was != (uint64_t)end) {
+        /* every chunk kept was checked or below the mark: on the disk once
+         * synced */
+        int fd = open(p, O_RDONLY | O_CLOEXEC);
+        if (fd >= 0 && fdatasync(fd) == 0 && end > 0)
+            s_mark(s->rows_dir, study, (uint64_t)end);
+        else
+            store_rows_unmark(s, study);
+        if (fd >= 0)
+            close(fd);
     }
     return TS_OK;
 }
@@ -450,6 +624,12 @@ int store_rows_check(store_t *s, uint64_t *dropped, char *err, size_t errlen)
         free(gone);
     }
     free(seen);
+    /* the marks moved above: their renames on the disk */
+    int fd = d ? open(s->rows_dir, O_RDONLY | O_DIRECTORY | O_CLOEXEC) : -1;
+    if (fd >= 0) {
+        (void)fsync(fd);
+        close(fd);
+    }
     return rc;
 }
 
@@ -482,18 +662,20 @@ int store_rows_orphans(store_t *s, uint64_t *ids, size_t cap, size_t *n)
     return TS_OK;
 }
 
-void store_rows_sync(const char *dir, const uint64_t *ids, size_t n)
+void store_rows_sync(const char *dir, const uint64_t *ids, const uint64_t *ends, size_t n)
 {
     char p[4200];
     for (size_t i = 0; i < n; i++) {
         snprintf(p, sizeof p, "%s/%" PRIu64, dir, ids[i]);
         int fd = open(p, O_RDONLY | O_CLOEXEC);
         if (fd >= 0) {
-            (void)fdatasync(fd);
+            int ok = fdatasync(fd) == 0;
             close(fd);
+            if (ok)
+                s_mark(dir, ids[i], ends[i]);
         }
     }
-    /* the directory too: a new file's name */
+    /* the directory too: a new file's name, the marks' renames */
     int fd = n ? open(dir, O_RDONLY | O_DIRECTORY | O_CLOEXEC) : -1;
     if (fd >= 0) {
         (void)fsync(fd);

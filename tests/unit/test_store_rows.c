@@ -2,8 +2,9 @@
  * power cut can leave behind is found when the store is opened (a file
  * whose tail is missing, a file that is gone: those chunks are dropped,
  * their failures with them, the study recounted and set running again, so
- * its rows are flown again), a reader on another thread reads the files
- * on its own descriptors, and the files take the store's mode. */
+ * its rows are flown again; a chunk past the file's synced mark whose bytes
+ * do not match their check, likewise), a reader on another thread reads
+ * the files on its own descriptors, and the files take the store's mode. */
 #include <setjmp.h>
 #include <stdarg.h>
 #include <stddef.h>
@@ -269,6 +270,150 @@ static void the_check_should_see_every_changed_word(void **state)
     assert_true(store_rows_sum(x, sizeof x - 8) != h);
 }
 
+/* ---- the synced mark (PATH.rows/ID.synced) --------------------------- */
+
+static void s_mark_path(char *p, size_t len, uint64_t id)
+{
+    snprintf(p, len, "%s.rows/%llu.synced", s_path, (unsigned long long)id);
+}
+
+/* the mark's value, -1 if there is none */
+static long long s_mark_get(uint64_t id)
+{
+    char p[340];
+    s_mark_path(p, sizeof p, id);
+    FILE *f = fopen(p, "r");
+    long long v = -1;
+    if (f) {
+        if (fscanf(f, "%lld", &v) != 1)
+            v = -2;
+        fclose(f);
+    }
+    return v;
+}
+
+static void s_mark_set(uint64_t id, const char *text)
+{
+    char p[340];
+    s_mark_path(p, sizeof p, id);
+    FILE *f = fopen(p, "w");
+    assert_non_null(f);
+    fputs(text, f);
+    fclose(f);
+}
+
+/* chunk k (of 1600 bytes) of study id's file overwritten with zeros: a
+ * power cut that kept the file's length but not the bytes */
+static void s_zero_chunk(uint64_t id, int k)
+{
+    char p[320], z[1600] = {0};
+    s_rows_path(p, sizeof p, id);
+    FILE *f = fopen(p, "r+b");
+    assert_non_null(f);
+    assert_int_equal(fseek(f, k * 1600L, SEEK_SET), 0);
+    assert_int_equal(fwrite(z, 1, sizeof z, f), sizeof z);
+    fclose(f);
+}
+
+/* a clean close marks every file synced to its end */
+static void a_closed_store_should_mark_its_files_synced(void **state)
+{
+    (void)state;
+    uint64_t id = s_make();
+    assert_int_equal(s_mark_get(id), 4 * 1600);
+}
+
+/* the checkpointer marks a file once it has synced it, the store open */
+static void the_checkpointer_should_mark_what_it_synced(void **state)
+{
+    (void)state;
+    uint64_t id = s_make();
+    char p[340];
+    s_mark_path(p, sizeof p, id);
+    assert_int_equal(unlink(p), 0);
+    char err[TS_ERRLEN] = "";
+    store_t *s = store_open(s_path, err, sizeof err);
+    assert_non_null(s);
+    assert_int_equal(s_mark_get(id), 4 * 1600); /* checked whole at open, then marked */
+    double o[200] = {0};
+    assert_int_equal(store_results_put(s, id + 1, 0, 100, o, 2, err, sizeof err), 1);
+    assert_int_equal(store_commit(s, err, sizeof err), 0);
+    /* the checkpoint comes STORE_CKPT_SECONDS after the commit: wait for
+     * its mark (the event), for at most 60 s */
+    for (int i = 0; i < 600 && s_mark_get(id + 1) != 1600; i++)
+        usleep(100000);
+    assert_int_equal(s_mark_get(id + 1), 1600);
+    store_close(&s);
+}
+
+/* the last chunk zeroed past the mark (after the checkpoint that wrote
+ * the mark): found at open, dropped with its failure, its bytes cut off,
+ * the study running again; the mark follows the kept chunks */
+static void a_zeroed_chunk_past_the_mark_should_be_dropped(void **state)
+{
+    (void)state;
+    uint64_t id = s_make();
+    s_zero_chunk(id, 3);
+    s_mark_set(id, "4800\n");
+    s_expect(id, 300, 0, 1, 1);
+    char p[320];
+    struct stat sb;
+    s_rows_path(p, sizeof p, id);
+    assert_int_equal(stat(p, &sb), 0);
+    assert_int_equal(sb.st_size, 3 * 1600);
+    assert_int_equal(s_mark_get(id), 3 * 1600);
+    s_expect(id, 300, 0, 1, 0);
+}
+
+/* without a mark (a store from before the marks) every chunk is checked:
+ * a zeroed one in the middle is dropped, the others kept */
+static void without_a_mark_every_chunk_should_be_checked(void **state)
+{
+    (void)state;
+    uint64_t id = s_make();
+    char p[340];
+    s_mark_path(p, sizeof p, id);
+    assert_int_equal(unlink(p), 0);
+    s_zero_chunk(id, 1);
+    s_expect(id, 300, 1, 1, 1);
+    assert_int_equal(s_mark_get(id), 4 * 1600);
+    /* a mark that is not a number counts as none */
+    s_zero_chunk(id, 2);
+    s_mark_set(id, "x4800\n");
+    s_expect(id, 200, 1, 1, 1);
+    assert_int_equal(s_mark_get(id), 4 * 1600);
+}
+
+/* below the mark the bytes reached the disk: damage there is not a power
+ * cut's, it is not dropped at open but refused when read, naming rows */
+static void damage_below_the_mark_should_be_an_error_when_read(void **state)
+{
+    (void)state;
+    uint64_t id = s_make();
+    s_zero_chunk(id, 1);
+    char err[TS_ERRLEN] = "";
+    store_t *s = store_open(s_path, err, sizeof err);
+    assert_non_null(s);
+    store_stats st;
+    store_get_stats(s, &st);
+    assert_int_equal(st.rows_dropped, 0);
+    assert_true(store_scan_results(s, id, 0, NULL, NULL, err, sizeof err) < 0);
+    assert_non_null(strstr(err, "rows 100..199"));
+    assert_non_null(strstr(err, "do not match their check"));
+    store_close(&s);
+}
+
+/* a mark past the index (the log lost its last chunks' lines) is lowered
+ * to the index's end; nothing is dropped */
+static void a_mark_past_the_index_should_be_lowered(void **state)
+{
+    (void)state;
+    uint64_t id = s_make();
+    s_mark_set(id, "99999\n");
+    s_expect(id, 400, 1, 2, 0);
+    assert_int_equal(s_mark_get(id), 4 * 1600);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -281,6 +426,18 @@ int main(void)
         cmocka_unit_test_setup_teardown(a_reader_thread_should_read_the_files, s_setup,
                                         s_teardown),
         cmocka_unit_test_setup_teardown(the_files_should_take_the_stores_mode, s_setup,
+                                        s_teardown),
+        cmocka_unit_test_setup_teardown(a_closed_store_should_mark_its_files_synced, s_setup,
+                                        s_teardown),
+        cmocka_unit_test_setup_teardown(the_checkpointer_should_mark_what_it_synced, s_setup,
+                                        s_teardown),
+        cmocka_unit_test_setup_teardown(a_zeroed_chunk_past_the_mark_should_be_dropped, s_setup,
+                                        s_teardown),
+        cmocka_unit_test_setup_teardown(without_a_mark_every_chunk_should_be_checked, s_setup,
+                                        s_teardown),
+        cmocka_unit_test_setup_teardown(damage_below_the_mark_should_be_an_error_when_read,
+                                        s_setup, s_teardown),
+        cmocka_unit_test_setup_teardown(a_mark_past_the_index_should_be_lowered, s_setup,
                                         s_teardown),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
