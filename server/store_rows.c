@@ -588,11 +588,21 @@ int store_rows_check(store_t *s, uint64_t *dropped, char *err, size_t errlen)
             char *end;
             errno = 0;
             unsigned long long id = strtoull(e->d_name, &end, 10);
-            if (*end || end == e->d_name || errno || e->d_name[0] == '0')
+            if (end == e->d_name || errno || e->d_name[0] == '0')
                 continue;
             char p[4200];
             struct stat st;
             store_rows_path(s, id, p, sizeof p);
+            /* a mark's temporary file (a stop between its write and its
+             * rename), a mark whose file is gone (deleted meanwhile) */
+            if (!strcmp(end, ".synced.tmp") ||
+                (!strcmp(end, ".synced") && stat(p, &st) != 0 && errno == ENOENT)) {
+                s_mark_path(s->rows_dir, id, end, p, sizeof p);
+                (void)unlink(p);
+                continue;
+            }
+            if (*end)
+                continue;
             if (stat(p, &st) != 0 || !S_ISREG(st.st_mode))
                 continue;
             if ((rc = s_push_id(&seen, &nseen, &cap, id, err, errlen)))

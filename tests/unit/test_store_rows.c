@@ -315,11 +315,22 @@ static void s_zero_chunk(uint64_t id, int k)
     fclose(f);
 }
 
-/* a clean close marks every file synced to its end */
+/* a clean close marks every file synced to its end; at open a mark's
+ * leftover temporary file and a mark without its file are removed */
 static void a_closed_store_should_mark_its_files_synced(void **state)
 {
     (void)state;
     uint64_t id = s_make();
+    assert_int_equal(s_mark_get(id), 4 * 1600);
+    char p[340];
+    snprintf(p, sizeof p, "%s.rows/%llu.synced.tmp", s_path, (unsigned long long)id);
+    s_mark_set(id + 7, "1600\n");
+    FILE *f = fopen(p, "w");
+    assert_non_null(f);
+    fclose(f);
+    s_expect(id, 400, 1, 2, 0);
+    assert_int_equal(access(p, F_OK), -1);
+    assert_int_equal(s_mark_get(id + 7), -1);
     assert_int_equal(s_mark_get(id), 4 * 1600);
 }
 
