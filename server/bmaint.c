@@ -204,6 +204,10 @@ void bmaint_resume(broker_t *b)
         slog(SLOG_INFO, "store upgraded from schema %d to %d (new results' bytes go to a file "
              "per study beside the store; older chunks are read where they are)",
              st.upgraded_from, st.schema);
+    if (st.chunks_read_back)
+        slog(SLOG_INFO, "store: %" PRIu64 " result chunks (%.2f MB) written after their files "
+             "were last synced were read back and checked", st.chunks_read_back,
+             (double)st.bytes_read_back / 1e6);
     if (st.rows_dropped)
         slog(SLOG_WARN, "store: %" PRIu64 " result chunks whose bytes were missing from their "
              "files or did not match their check (the machine stopped before they reached "

@@ -242,6 +242,8 @@ typedef struct {
     int schema;             /* the schema it has now */
     uint64_t rows_dropped;  /* index rows dropped at open: their bytes were missing, or
                              * past the file's synced mark and not matching their check */
+    uint64_t chunks_read_back, bytes_read_back; /* at open: the chunks past their files'
+                             * synced marks, read back and checked (store_rows.c) */
 } store_stats;
 void store_get_stats(store_t *s, store_stats *st);
 /* A checkpoint failure not reported yet: TS_EIO with its message (once

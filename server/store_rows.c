@@ -450,6 +450,10 @@ static int s_drop_damaged(store_t *s, uint64_t study, uint64_t mark, uint64_t *d
             buf = p;
             cap = (size_t)bytes;
         }
+        if (ok) {
+            s->st.chunks_read_back++;
+            s->st.bytes_read_back += (uint64_t)bytes;
+        }
         ok = ok && store_rows_read(s, study, (uint64_t)first, (uint64_t)n,
                                    (uint64_t)sqlite3_column_int64(q, 2), (uint64_t)bytes,
                                    sqlite3_column_int64(q, 4), buf, why, sizeof why) == TS_OK;
@@ -508,7 +512,7 @@ static long long s_indexed_end(store_t *s, uint64_t study)
  * back and the damaged ones dropped, bytes past the last chunk cut off,
  * and the mark moved to the end of the chunks kept (after a sync) */
 static int s_check_one(store_t *s, uint64_t study, long long size, uint64_t *dropped,
-                       char *err, size_t errlen)
+                       int *marked, char *err, size_t errlen)
 {
     long long end = s_indexed_end(s, study);
     if (end < 0)
@@ -548,6 +552,7 @@ static int s_check_one(store_t *s, uint64_t study, long long size, uint64_t *dro
     if (was != (uint64_t)end) {
         /* every chunk kept was checked or below the mark: on the disk once
          * synced */
+        *marked = 1;
         int fd = open(p, O_RDONLY | O_CLOEXEC);
         if (fd >= 0 && fdatasync(fd) == 0 && end > 0)
             s_mark(s->rows_dir, study, (uint64_t)end);
@@ -577,7 +582,7 @@ static int s_push_id(uint64_t **v, size_t *n, size_t *cap, uint64_t id, char *er
 int store_rows_check(store_t *s, uint64_t *dropped, char *err, size_t errlen)
 {
     *dropped = 0;
-    int rc = TS_OK;
+    int rc = TS_OK, marked = 0;
     /* the files there are */
     DIR *d = opendir(s->rows_dir);
     uint64_t *seen = NULL;
@@ -607,7 +612,7 @@ int store_rows_check(store_t *s, uint64_t *dropped, char *err, size_t errlen)
                 continue;
             if ((rc = s_push_id(&seen, &nseen, &cap, id, err, errlen)))
                 break;
-            rc = s_check_one(s, id, (long long)st.st_size, dropped, err, errlen);
+            rc = s_check_one(s, id, (long long)st.st_size, dropped, &marked, err, errlen);
         }
         closedir(d);
     }
@@ -630,12 +635,12 @@ int store_rows_check(store_t *s, uint64_t *dropped, char *err, size_t errlen)
         }
         sqlite3_finalize(q);
         for (size_t i = 0; rc == TS_OK && i < ngone; i++)
-            rc = s_check_one(s, gone[i], -1, dropped, err, errlen);
+            rc = s_check_one(s, gone[i], -1, dropped, &marked, err, errlen);
         free(gone);
     }
     free(seen);
     /* the marks moved above: their renames on the disk */
-    int fd = d ? open(s->rows_dir, O_RDONLY | O_DIRECTORY | O_CLOEXEC) : -1;
+    int fd = marked ? open(s->rows_dir, O_RDONLY | O_DIRECTORY | O_CLOEXEC) : -1;
     if (fd >= 0) {
         (void)fsync(fd);
         close(fd);

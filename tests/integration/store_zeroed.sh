@@ -44,6 +44,9 @@ t_diag "zeroed rows $first1..$((first1 + n1 - 1)) and $first2..$((first2 + n2 - 
 
 t_start_broker z --clients "$cl" --workers "$wk" --set max_rows_per_job=200 --set first_rows_per_job=100 --set min_rows_per_job=50
 t_need "$T_CLIENTS" "the broker restarts on the same store"
+t_check "it reads back the three chunks past the mark" \
+    grep -q "store: 3 result chunks (0.0[0-9] MB) written after their files were last synced were read back" \
+    "$T_DIR/z-broker.log"
 t_check "it drops the two zeroed chunks at start, saying why" \
     grep -q "store: 2 result chunks whose bytes were missing from their files or did not match their check" \
     "$T_DIR/z-broker.log"
@@ -65,7 +68,8 @@ set -- $(dbq "select off, bytes, first, n from results where study=$id order by 
 zero "$1" "$2"
 t_start_broker z --clients "$cl" --workers "$wk"
 t_need "$T_CLIENTS" "the broker restarts again"
-t_check "nothing is dropped at start" sh -c "! grep -q 'store: 1 result chunks' '$T_DIR/z-broker.log'"
+t_check "nothing is read back or dropped at start" \
+    test "$(grep -c 'were read back\|were dropped' "$T_DIR/z-broker.log")" = 2
 t_check "the study stays done" test "$(t_state "$id")" = done
 t_client results "$id" --csv >"$T_DIR/bad.csv" 2>"$T_DIR/bad.err"; rc=$?
 t_check "reading its rows fails (exit $rc)" test "$rc" -ne 0
