@@ -15,8 +15,7 @@
 #define RACC_BLOCK 4096u     /* rows per block */
 #define RACC_NB 4096u        /* histogram buckets */
 #define RACC_CAP 65536u      /* values gathered for one rank at most */
-#define RACC_PASS_ROWS 4096  /* rows read per call in a pass (a bound the tests' analysis
-                                throttle counts on: it sleeps before each call) */
+#define RACC_PASS_ROWS 4096  /* rows read per call in a pass */
 #define RACC_SPARE 8         /* finished open blocks kept for reuse */
 
 typedef struct rblock {      /* a block arriving in pieces */

@@ -19,9 +19,11 @@
  * The thread runs 10 nice steps below the loop: when both want a core,
  * the loop (clients, workers' heartbeats) goes first.
  *
- * analysis_throttle_us (broker.conf, for tests) makes the thread sleep
- * that long before each read of rows, so a test can make an analysis last
- * as long as it needs by construction. */
+ * analysis_hold (broker.conf, for tests) names a file: each job, its
+ * tables built, waits until that file exists before it hands them back,
+ * so a study stays "analysing" until the test creates the file, by
+ * construction and however fast the analysis; a stop meanwhile drops the
+ * job as it does at a read. */
 #include "server/broker_int.h"
 
 #include "base/err.h"
@@ -55,7 +57,8 @@ typedef struct ajob {
     uint64_t rows_read;       /* rows the analysis read back from the store */
     int rc;
     char err[TS_ERRLEN];
-    double t0, t1;            /* monotonic s: handed over, done */
+    double t0, tb, t1;        /* monotonic s: handed over, tables built, done */
+    int held;                 /* the job waited for analysis_hold's file */
     struct ajob *next;
 } ajob;
 
@@ -67,7 +70,7 @@ struct banalysis {
     int stop;                 /* under mu */
     int pipefd[2];
     char path[CONF_STR_MAX];
-    int throttle_us;
+    char hold[CONF_STR_MAX];  /* analysis_hold: "" = none */
     store_t *reader;          /* the thread's connection */
 };
 
@@ -199,10 +202,6 @@ static int s_rows(void *ctx, uint64_t first, size_t n, double *out, int *status)
     s_rows_ctx *c = ctx;
     if (s_stopping(c->a))
         return TS_EIO;
-    if (c->a->throttle_us > 0) {
-        struct timespec ts = {c->a->throttle_us / 1000000, (c->a->throttle_us % 1000000) * 1000L};
-        nanosleep(&ts, NULL);
-    }
     /* every row is written once: from the kept chunk or the store, and
      * the rows without a stored result as a gap (s_gap) */
     c->out = out;
@@ -230,6 +229,22 @@ static int s_rows(void *ctx, uint64_t first, size_t n, double *out, int *status)
     return c->rc;
 }
 
+/* analysis_hold: wait until the file exists (looked for every 10 ms);
+ * TS_EIO when the broker stops meanwhile. */
+static int s_hold(banalysis *a, ajob *j)
+{
+    const struct timespec ts = {0, 10 * 1000000L};
+    j->held = 1;
+    while (access(a->hold, F_OK) != 0) {
+        if (s_stopping(a))
+            return ts_err(j->err, sizeof j->err, TS_EIO,
+                          "the broker stopped while the tables waited for %s (analysis_hold)",
+                          a->hold);
+        nanosleep(&ts, NULL);
+    }
+    return TS_OK;
+}
+
 static void s_run(banalysis *a, ajob *j)
 {
     if (!a->reader && !(a->reader = store_open_reader(a->path, j->err, sizeof j->err))) {
@@ -253,6 +268,9 @@ static void s_run(banalysis *a, ajob *j)
             j->rc = ts_err(j->err, sizeof j->err, TS_ENOMEM, "out of memory");
     }
     cJSON_Delete(t);
+    j->tb = broker_now();
+    if (j->rc == TS_OK && a->hold[0])
+        j->rc = s_hold(a, j);
 }
 
 static void s_push(ajob **list, ajob *j)
@@ -312,7 +330,10 @@ int banalysis_start(broker_t *b, char *err, size_t errlen)
         free(a);
         return TS_EIO;
     }
-    a->throttle_us = b->conf.analysis_throttle_us;
+    snprintf(a->hold, sizeof a->hold, "%s", b->conf.analysis_hold);
+    if (a->hold[0])
+        slog(SLOG_WARN, "analysis_hold is set (for tests): every analysis waits for the file "
+             "%s before its tables are stored", a->hold);
     if (pipe2(a->pipefd, O_NONBLOCK | O_CLOEXEC) != 0) {
         free(a);
         return ts_err(err, errlen, TS_EIO, "cannot make the analysis pipe: %s", strerror(errno));
@@ -440,6 +461,15 @@ static void s_answer(broker_t *b, ajob *j, bstudy *s)
     proto_msg_clear(&r);
 }
 
+/* What the log adds for a job held by analysis_hold ("" for the rest). */
+static void s_held_note(const ajob *j, char *buf, size_t len)
+{
+    buf[0] = '\0';
+    if (j->held)
+        snprintf(buf, len, "; built in %.3f s, then held %.3f s by analysis_hold", j->tb - j->t0,
+                 j->t1 - j->tb);
+}
+
 static void s_collected(broker_t *b, ajob *j)
 {
     bstudy *s = bstudy_find(b, j->study);
@@ -452,6 +482,8 @@ static void s_collected(broker_t *b, ajob *j)
         }
     }
     double took = j->t1 - j->t0;
+    char held[96];
+    s_held_note(j, held, sizeof held);
     if (j->kind == AJ_ANALYZE) {
         if (s && j->rc == TS_OK) {
             j->rc = store_analysis_put(b->store, s->rec.id, j->tables, err, sizeof err);
@@ -460,8 +492,8 @@ static void s_collected(broker_t *b, ajob *j)
             else {
                 bstudy_commit(b);
                 slog(SLOG_INFO, "study %" PRIu64 " \"%s\" (%s) analysed from its %" PRIu64
-                     " stored rows in %.3f s", s->rec.id, s->rec.name,
-                     proto_state_name(s->rec.state), j->rows_done, took);
+                     " stored rows in %.3f s%s", s->rec.id, s->rec.name,
+                     proto_state_name(s->rec.state), j->rows_done, took, held);
             }
         }
         s_answer(b, j, s);
@@ -474,7 +506,7 @@ static void s_collected(broker_t *b, ajob *j)
         return;
     }
     slog(SLOG_INFO, "study %" PRIu64 " \"%s\": tables ready %.3f s after its last row "
-         "(%" PRIu64 " rows read back)", s->rec.id, s->rec.name, took, j->rows_read);
+         "(%" PRIu64 " rows read back%s)", s->rec.id, s->rec.name, took, j->rows_read, held);
     bstudy_done(b, s, j->tables);
 }
 

@@ -69,7 +69,7 @@ static int s_str(char *dst, const char *key, const char *v, char *err, size_t er
              "curve_allow_workers, curve_allow_clients, model_path, max_refused_results, " \
              "quarantine_after, quarantine_ms, max_queued_bytes_per_client, "               \
              "max_queued_bytes, store_group, max_client_connections, "                     \
-             "max_worker_connections, analysis_throttle_us, slow_step_ms, "           \
+             "max_worker_connections, analysis_hold, slow_step_ms, "                  \
              "status_delay_us"
 
 int broker_conf_set(broker_conf *c, const char *key, const char *v, char *err,
@@ -95,6 +95,8 @@ int broker_conf_set(broker_conf *c, const char *key, const char *v, char *err,
         return s_str(c->curve_allow_clients, key, v, err, errlen);
     if (strcmp(key, "store_group") == 0)
         return s_str(c->store_group, key, v, err, errlen);
+    if (strcmp(key, "analysis_hold") == 0)
+        return s_str(c->analysis_hold, key, v, err, errlen);
     if (strcmp(key, "model_path") == 0) {
         if (strlen(v) >= sizeof c->model_path)
             return ts_err(err, errlen, TS_EINVAL, "model_path: longer than %zu bytes",
@@ -127,7 +129,6 @@ int broker_conf_set(broker_conf *c, const char *key, const char *v, char *err,
         {"max_queued_bytes_per_client", 1 << 20, (long long)1 << 40},
         {"max_queued_bytes", 1 << 20, (long long)1 << 40},
         {"max_client_connections", 0, 100000000}, {"max_worker_connections", 0, 100000000},
-        {"analysis_throttle_us", 0, 1000000},
         {"slow_step_ms", 1, 60000},          {"status_delay_us", 0, 1000000},
     };
     for (size_t i = 0; i < sizeof ints / sizeof ints[0]; i++) {
@@ -157,9 +158,8 @@ int broker_conf_set(broker_conf *c, const char *key, const char *v, char *err,
         case 18: c->max_queued_bytes = (size_t)x; break;
         case 19: c->max_client_connections = (size_t)x; break;
         case 20: c->max_worker_connections = (size_t)x; break;
-        case 21: c->analysis_throttle_us = (int)x; break;
-        case 22: c->slow_step_ms = (int)x; break;
-        case 23: c->status_delay_us = (int)x; break;
+        case 21: c->slow_step_ms = (int)x; break;
+        case 22: c->status_delay_us = (int)x; break;
         }
         return TS_OK;
     }

@@ -31,7 +31,8 @@ typedef struct {
     int job_timeout_ms;           /* a job not answered by then is re-queued */
     int max_attempts;             /* times a row is re-queued before it fails */
     int commit_ms;                /* store: results committed at least this often */
-    int analysis_throttle_us;     /* tests: the analysis thread sleeps this long per read */
+    char analysis_hold[CONF_STR_MAX]; /* tests: each analysis, its tables built, waits until
+                                     this file exists before handing them back; "" = no */
     int slow_step_ms;             /* a loop step longer than this is counted and logged */
     int status_delay_us;          /* tests: each status reply sleeps this long on the loop */
     int hwm;                      /* ZMQ send/receive high-water marks (messages) */

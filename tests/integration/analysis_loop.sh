@@ -5,14 +5,17 @@
 #  1. one MC study (sumsq6) flown by one worker, then by two: the stored
 #     tables (streamed as rows arrived) are identical, and identical to those
 #     `analyze-study` computes from the rows read back from the store;
-#  2. a 10^6-row study whose analysis is made to last ~9 s by construction
-#     (analysis_throttle_us: the analysis thread sleeps 30 ms before each of
-#     its ~300 reads of 4096 or 16384 rows):
-#     status polled every 20 ms meanwhile, every answer within 100 ms and
-#     none lost, the study still analysing when the polling ends, no worker
-#     reconnects and none is dropped; its tables equal the readback ones.
-#  3. a broker stopped while it analyses: after the restart the study is
-#     analysed again and gets the same tables as in 1.
+#  2. a 10^6-row study whose analysis is held by construction until the test
+#     lets it go (analysis_hold: the analysis thread, its tables built,
+#     waits until a file exists, which the test creates once its polling is
+#     over; nothing depends on how fast the analysis is or how it reads):
+#     status polled every 20 ms for 4 s meanwhile, every answer within 100
+#     ms and none lost, the study still analysing when the polling ends, no
+#     worker reconnects and none is dropped; its tables equal the readback
+#     ones.
+#  3. a broker stopped while it analyses (held the same way, never let go):
+#     after the restart the study is analysed again and gets the same
+#     tables as in 1.
 # ANALYSIS_ROWS overrides the large study's rows (default 1000000).
 set -u
 : "${TSIMOA_BIN:?set TSIMOA_BIN}"
@@ -70,23 +73,28 @@ r_check "tables streamed = tables from the rows read back" ev 'cmp -s "$R_DIR/t2
 r_stop "$R_BROKER_PID"
 
 # --- 2. the loop answers while a large study is analysed -------------------
-# its sensitivity section reads every row (not the default first 200 000),
-# so that, with the throttle's 30 ms before each read of 4096 rows, the
-# analysis lasts well past the 4 s of polling below, by construction
+# its sensitivity section takes every row (not the default first 200 000):
+# the analysis's largest work, done on its thread as the polling starts;
+# then its tables wait for $go, created only after the polling and the
+# check that the study was still analysing
 spec "$R_DIR/big.json" big "$big" 32 ', "analysis": {"sensitivity_rows": "all"}'
-r_must "broker starts (analysis throttled)" r_start_broker two --set analysis_throttle_us=30000
+go=$R_DIR/big.go
+r_must "broker starts (analysis held until $go exists)" r_start_broker two --set "analysis_hold=$go"
 r_start_workers big 2
 wait_workers 2 || r_fail "two workers connect"
 idb=$(r_submit "$R_DIR/big.json")
 i=0
+# (no state: the loop did not answer within R_TIMEOUT, e.g. held by the
+# analysis, whose file comes only after the polling: stop waiting)
 while ! r_message "$idb" | grep -q analysing && [ $i -lt 6000 ]; do
-    case "$(r_state "$idb")" in done | failed | cancelled) break ;; esac
+    case "$(r_state "$idb")" in done | failed | cancelled | '') break ;; esac
     sleep 0.05; i=$((i + 1))
 done
 r_check "the large study is being analysed ($(r_message "$idb"))" ev 'r_message "$idb" | grep -q analysing'
 "$load" --endpoint "$R_CLIENTS" --study "$idb" --clients 1 --hz 50 --seconds 4 --slow-ms 100 \
     >"$R_DIR/load.out" 2>&1
 still=$(r_message "$idb")
+: >"$go"
 sed 's/^/# /' "$R_DIR/load.out"
 replies=$(sed -n 's/.* replies \([0-9]*\) .*/\1/p' "$R_DIR/load.out")
 slow=$(sed -n 's/^statusload slow \([0-9]*\).*/\1/p' "$R_DIR/load.out")
@@ -97,10 +105,12 @@ r_check "the large study is done" ev '[ "$(r_wait "$idb" 600)" = done ]'
 tables "$idb" "$R_DIR/tb"
 r_check "no worker reconnected" ev '! grep -q "reconnecting" "$R_DIR/big-worker.log"'
 r_check "no worker was dropped" ev '! grep -q "removed:" "$R_DIR/two-broker.log"'
-r_check "the broker logged how long the tables took" ev 'grep -q "tables ready .* after its last row" "$R_DIR/two-broker.log"'
+r_check "the broker logged how long the tables took, and that they were held" \
+    ev 'grep -q "tables ready .* after its last row (.*then held .* by analysis_hold)" "$R_DIR/two-broker.log"'
+grep -h "tables ready" "$R_DIR/two-broker.log" | sed 's/^/# /'
 r_stop "$R_WORKER_PID"
 r_stop "$R_BROKER_PID"
-# the same store without the throttle: the rows read back give the same tables
+# the same store without the hold: the rows read back give the same tables
 r_must "broker restarts on the store" r_start_broker two
 R_TIMEOUT=600000 r_client analyze-study "$idb" >/dev/null 2>&1
 tables "$idb" "$R_DIR/tb2"
@@ -108,12 +118,16 @@ r_check "10^6-row tables streamed = tables from the rows read back" ev '[ -s "$R
 r_stop "$R_BROKER_PID"
 
 # --- 3. stopped while analysing, analysed again at the next start ----------
-r_must "broker starts (analysis slowed)" r_start_broker three --set analysis_throttle_us=200000
+# the analysis held, its file never created: analysing when stopped, by construction
+r_must "broker starts (analysis held)" r_start_broker three --set "analysis_hold=$R_DIR/three.go"
 r_start_workers three 2
 wait_workers 2 || r_fail "two workers connect"
 id3=$(r_submit "$R_DIR/mid.json")
 i=0
-while ! r_message "$id3" | grep -q analysing && [ $i -lt 6000 ]; do sleep 0.05; i=$((i + 1)); done
+while ! r_message "$id3" | grep -q analysing && [ $i -lt 6000 ]; do
+    case "$(r_state "$id3")" in done | failed | cancelled | '') break ;; esac
+    sleep 0.05; i=$((i + 1))
+done
 r_check "the study is being analysed when the broker is stopped" ev 'r_message "$id3" | grep -q analysing'
 r_stop "$R_WORKER_PID"
 r_stop "$R_BROKER_PID"
