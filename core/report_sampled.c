@@ -93,7 +93,7 @@ void report_sampled_destroy(report_sampled **spp)
 {
     if (!spp || !*spp)
         return;
-    free((*spp)->z);
+    bigbuf_free((*spp)->z);
     free((*spp)->ridx_own);
     free(*spp);
     *spp = NULL;
@@ -275,7 +275,7 @@ void report_int_sampled(const study_t *s, report_sampled *sp, report_rows_fn row
             report_int_note(rep, "out of memory: no sensitivity");
             goto out;
         }
-    free(za);
+    bigbuf_free(za);
     za = NULL;
     if (nfast) {
         /* the shared rows, in place, then all those responses at once */
@@ -331,10 +331,10 @@ void report_int_sampled(const study_t *s, report_sampled *sp, report_rows_fn row
 out:
     for (size_t j = 0; res && j < nr; j++)
         corrsens_destroy(&res[j]);
-    free(z);
+    bigbuf_free(z);
     free(col);
     free(zc);
-    free(za);
+    bigbuf_free(za);
     free(cnt);
     free(res);
     free(why);

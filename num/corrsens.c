@@ -47,7 +47,7 @@ static void s_scratch_free(struct corrsens_scratch *w)
 {
     if (!w)
         return;
-    free(w->a);
+    bigbuf_free(w->a);
     free(w);
 }
 

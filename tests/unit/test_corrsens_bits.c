@@ -42,8 +42,8 @@ static void s_scratch_free(struct corrsens_scratch *w)
 {
     if (!w)
         return;
-    free(w->a);
-    free(w->b);
+    bigbuf_free(w->a);
+    bigbuf_free(w->b);
     free(w);
 }
 
