@@ -14,7 +14,7 @@
  * fault in on a virtual machine whose host backs the guest's pages lazily
  * and takes back the pages the guest frees (free page reporting): there a
  * fresh 20 MB block took ~40 ms to fill, the same block reused 1.3 ms, and
- * every large study's analysis paid again for the ~24 MB of its columns
+ * every large study's analysis paid again for the 26 MB of its columns
  * and rank scratch. The pool holds at most BIGBUF_POOL_CAP bytes in all
  * (64 MB, at most 32 blocks); past that the blocks freed longest ago are
  * given back, and a block larger than the cap is never kept. So an idle
