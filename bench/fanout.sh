@@ -10,8 +10,11 @@
 #    last row stored (the flight phase: what one broker can feed; the
 #    broker's CPU then from its own log line "all N rows stored,
 #    analysing (broker CPU X s ...)") and to the tables stored. Target
-#    >= 8. BENCH_FANOUT_1E7=1 adds a 10^7-row run, with the broker's peak
-#    RSS (target <= 128 MB).
+#    >= 8. A reference: a second 10^6-row study on the same broker 10 s
+#    later (what a broker that has run a large study before does: its
+#    analysis reuses the big buffers, base/bigbuf.h, where the first one
+#    faults in fresh memory). BENCH_FANOUT_1E7=1 adds a 10^7-row run, with
+#    the broker's peak RSS (target <= 128 MB).
 #  - worker CPU per row against the in-process batch kernel on the same
 #    rows (tool_client kernel: study_rows + model_run_batch on one core,
 #    what a worker does per row besides the protocol). Target <= 1.1 x.
@@ -46,24 +49,21 @@ fan_field() {
         tr -d ' \t\n' | sed -n "s/.*\"$2\":\"*\([a-z0-9.e+-]*\).*/\1/p"
 }
 
-# fan_run SPEC WORKERS ROWS: sets secs (submit to done), fsecs (submit to
-# the last row stored), cb and cbf (broker CPU s in all and until the last
-# row), cw (workers CPU s), rss (the broker's peak RSS, kB)
-fan_run() {
-    b_start_broker "fan$2-$3" || b_die "the broker did not start"
-    b_start_workers "$2" || b_die "the workers did not connect"
-    "$B_TOOL" run "$B_CLIENTS" "$warm" --reps 0 --warmup 1 >/dev/null || b_die "the warm-up failed"
+# fan_study SPEC ROWS: one study on the running broker; sets secs (submit
+# to done), fsecs (submit to the last row stored), cb and cbf (broker CPU
+# s in all and until the last row), cw and cwf (workers CPU s)
+fan_study() {
     cb0=$(b_cpu "$B_BROKER_PID"); cw0=$(b_cpu_children "$B_WORKER_PID"); t0=$(b_now)
     id=$("$TSIMOA_BIN/tsimoa" --broker "$B_CLIENTS" submit "$1" </dev/null | sed -n 's/.* as study \([0-9]*\).*/\1/p')
-    [ -n "$id" ] || b_die "the $3-row study was not submitted"
+    [ -n "$id" ] || b_die "the $2-row study was not submitted"
     cbf=""; _fi=0
     while [ $_fi -lt 30000 ]; do
         _st=$(fan_field "$id" state)
-        if [ -z "$cbf" ] && [ "$(fan_field "$id" rows_done)" = "$3" ]; then
+        if [ -z "$cbf" ] && [ "$(fan_field "$id" rows_done)" = "$2" ]; then
             cbf=$(b_calc "$(b_cpu "$B_BROKER_PID") - $cb0"); fsecs=$(b_calc "$(b_now) - $t0")
             cwf=$(b_calc "$(b_cpu_children "$B_WORKER_PID") - $cw0")
         fi
-        case "$_st" in done) break ;; failed | cancelled) b_die "the $3-row study $_st" ;; esac
+        case "$_st" in done) break ;; failed | cancelled) b_die "the $2-row study $_st" ;; esac
         sleep 0.1; _fi=$((_fi + 1))
     done
     secs=$(b_calc "$(b_now) - $t0")
@@ -74,9 +74,30 @@ fan_run() {
     # line "all N rows stored, analysing (broker CPU X s ...)"): the poll
     # above sees the last row up to a poll and a client start late, and
     # would count the analysis thread's CPU meanwhile
-    _lc=$(sed -n "s/.*study $id \".*\": all $3 rows stored, analysing (broker CPU \([0-9.]*\) s.*/\1/p" \
-        "$B_DIR/fan$2-$3-broker.log" | tail -1)
+    _lc=$(sed -n "s/.*study $id \".*\": all $2 rows stored, analysing (broker CPU \([0-9.]*\) s.*/\1/p" \
+        "$B_DIR/$fan_name-broker.log" | tail -1)
     [ -n "$_lc" ] && cbf=$(b_calc "$_lc - $cb0")
+}
+
+# fan_run SPEC WORKERS ROWS [SPEC2]: a fresh broker and WORKERS worker
+# processes, the warm-up, then SPEC (fan_study's figures; rss: the
+# broker's peak RSS, kB). With SPEC2, 10 s later a second study of ROWS
+# rows on the same broker, its figures in secs2, cb2, cw2.
+fan_run() {
+    fan_name="fan$2-$3"
+    b_start_broker "$fan_name" || b_die "the broker did not start"
+    b_start_workers "$2" || b_die "the workers did not connect"
+    "$B_TOOL" run "$B_CLIENTS" "$warm" --reps 0 --warmup 1 >/dev/null || b_die "the warm-up failed"
+    if [ -n "${4:-}" ]; then
+        fan_study "$1" "$3"
+        _s=$secs; _fs=$fsecs; _cb=$cb; _cbf=$cbf; _cw=$cw; _cwf=$cwf
+        sleep 10
+        fan_study "$4" "$3"
+        secs2=$secs; cb2=$cb; cw2=$cw
+        secs=$_s; fsecs=$_fs; cb=$_cb; cbf=$_cbf; cw=$_cw; cwf=$_cwf
+    else
+        fan_study "$1" "$3"
+    fi
     rss=$(b_peak_rss "$B_BROKER_PID")
     b_stop_all
 }
@@ -84,12 +105,16 @@ fan_run() {
 # --- fan-out and the workers' cost per row (LifeSat)
 spec="$B_DIR/mc1m.json"
 b_spec_mc "$spec" bench-fanout-1m 1000000 15
-fan_run "$spec" 2 1000000
+b_spec_mc "$B_DIR/mc1m-2.json" bench-fanout-1m-2 1000000 16
+fan_run "$spec" 2 1000000 "$B_DIR/mc1m-2.json"
 fo6=$(b_calc "$cw / $cb"); fo6f=$(b_calc "$cwf / $cbf")
 wrow=$(b_calc "1e6 * $cw / 1e6")
 b_note "fanout: 10^6-row LifeSat MC, broker + tsimoa-worker -n 2: last row stored after $(printf %.2f "$fsecs") s, tables after $(printf %.2f "$secs") s; CPU per row: workers $(printf %.3f "$wrow") us, broker $(b_calc "1e6 * $cbf / 1e6" | xargs printf %.3f) us until the last row, $(b_calc "1e6 * $cb / 1e6" | xargs printf %.3f) us with the analysis"
 b_figure "fanout 10^6 rows: workers CPU / broker CPU (flight phase)" "$fo6f" x "$fo6f" "$fo6f" ">=" 8 %.2f
 b_figure "fanout 10^6 rows: workers CPU / broker CPU (submit to tables)" "$fo6" x "$fo6" "$fo6" ">=" 8 %.2f
+b_info "fanout 10^6 rows, a second study on the same broker 10 s later: workers CPU / broker CPU (submit to tables)" \
+    "$(b_calc "$cw2 / $cb2" | xargs printf %.2f)" x \
+    "the broker's analysis reuses the big buffers of the first (base/bigbuf.h); tables after $(printf %.2f "$secs2") s; CPU per row: workers $(b_calc "1e6 * $cw2 / 1e6" | xargs printf %.3f) us, broker $(b_calc "1e6 * $cb2 / 1e6" | xargs printf %.3f) us; reference"
 # the kernel's CPU time (times: the children's user and system), not its
 # wall time, which a loaded machine stretches
 if ( "$B_TOOL" kernel "$spec" --rows 200000 --reps 3 >"$B_DIR/kernel.log" 2>"$B_DIR/kernel.err"; times ) \
