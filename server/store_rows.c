@@ -327,6 +327,19 @@ int store_rows_read(store_t *s, uint64_t study, uint64_t first, uint64_t n, uint
     return TS_OK;
 }
 
+/* *buf (*cap bytes) holds at least need bytes */
+static int s_room(void **buf, size_t *cap, size_t need, char *err, size_t errlen)
+{
+    if (need <= *cap)
+        return TS_OK;
+    void *p = realloc(*buf, need);
+    if (!p)
+        return ts_err(err, errlen, TS_ENOMEM, "out of memory");
+    *buf = p;
+    *cap = need;
+    return TS_OK;
+}
+
 int store_rows_verify(store_t *s, char *err, size_t errlen)
 {
     sqlite3_stmt *q = NULL;
@@ -344,15 +357,8 @@ int store_rows_verify(store_t *s, char *err, size_t errlen)
                         sqlite3_column_int64(q, 0), bytes);
             break;
         }
-        if ((size_t)bytes > cap) {
-            void *p = realloc(buf, (size_t)bytes);
-            if (!p) {
-                rc = ts_err(err, errlen, TS_ENOMEM, "out of memory");
-                break;
-            }
-            buf = p;
-            cap = (size_t)bytes;
-        }
+        if ((rc = s_room(&buf, &cap, (size_t)bytes, err, errlen)))
+            break;
         rc = store_rows_read(s, (uint64_t)sqlite3_column_int64(q, 0),
                              (uint64_t)sqlite3_column_int64(q, 1),
                              (uint64_t)sqlite3_column_int64(q, 2),
@@ -441,15 +447,8 @@ static int s_drop_damaged(store_t *s, uint64_t study, uint64_t mark, uint64_t *d
         sqlite3_int64 first = sqlite3_column_int64(q, 0), n = sqlite3_column_int64(q, 1);
         sqlite3_int64 bytes = sqlite3_column_int64(q, 3);
         int ok = bytes >= 0 && bytes <= (sqlite3_int64)INT32_MAX;
-        if (ok && (size_t)bytes > cap) {
-            void *p = realloc(buf, (size_t)bytes);
-            if (!p) {
-                rc = ts_err(err, errlen, TS_ENOMEM, "out of memory");
-                break;
-            }
-            buf = p;
-            cap = (size_t)bytes;
-        }
+        if (ok && (rc = s_room(&buf, &cap, (size_t)bytes, err, errlen)))
+            break;
         if (ok) {
             s->st.chunks_read_back++;
             s->st.bytes_read_back += (uint64_t)bytes;
