@@ -1,8 +1,9 @@
 /* bench_util.h - what the benchmark programs (bench/bench_*.c) share: a
- * monotonic clock and the process's CPU time, a small deterministic generator for their workloads (so
- * a workload never depends on a library's RNG version), the median and
- * range of per-round figures, and the round count from BENCH_REPS. Linked
- * into every bench program by the Makefile; not a program itself. */
+ * monotonic clock and the process's CPU time, a small deterministic
+ * generator for their workloads (so a workload never depends on a
+ * library's RNG version), the median and range of per-round figures, and
+ * the round count from BENCH_REPS. Linked into every bench program by the
+ * Makefile; not a program itself. */
 #ifndef TS_BENCH_UTIL_H
 #define TS_BENCH_UTIL_H
 
