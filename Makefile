@@ -98,7 +98,7 @@ FUZZ_LIB_OBJ := $(LIB_SRC:%.c=$(FUZZ_DIR)/%.o)
 HAVE_FUZZ := $(shell command -v $(FUZZ_CC) >/dev/null 2>&1 && \
 	ls /usr/lib/llvm-*/lib/clang/*/lib/linux/libclang_rt.fuzzer-x86_64.a >/dev/null 2>&1 && echo 1)
 
-.PHONY: all tests check check-long demo bench install clean deps links fuzz fuzz-build fuzz-merge diffschemes layers deb fidelity
+.PHONY: all tests check check-long demo bench install clean deps links fuzz fuzz-build fuzz-merge diffschemes layers check-tests deb fidelity
 
 # keep the test and bench objects (make would delete them as intermediates)
 .SECONDARY:
@@ -156,6 +156,11 @@ $(DS_GEN): scripts/find-diffscheme.c
 # (scripts/check-layers; tests/integration/layers.sh runs it in make check)
 layers:
 	@scripts/check-layers .
+
+# the shell tests' check lines: no && or || left outside a check
+# (scripts/check-tests; tests/integration/check_tests.sh runs it in make check)
+check-tests:
+	@scripts/check-tests
 
 diffschemes: $(DS_GEN)
 	scripts/diffschemes $(DS_GEN) >num/oa_ds.inc.tmp && mv num/oa_ds.inc.tmp num/oa_ds.inc

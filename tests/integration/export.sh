@@ -122,8 +122,9 @@ t_check "--varying without --csv or --json --rows is refused (exit 2)" [ $? -eq 
 t_client export "$id" >/dev/null 2>&1
 t_check "export without --sqlite is refused (exit 2)" [ $? -eq 2 ]
 t_client export "$id" --sqlite "$T_DIR/no/such/dir/x.db" 2>"$T_DIR/err"
-t_check "export to a path that cannot be opened exits 2 with the path" \
-    [ $? -eq 2 ] && grep -q "no/such/dir/x.db" "$T_DIR/err"
+rc=$?
+t_check "export to a path that cannot be opened exits 2 with the path (exit $rc)" \
+    sh -c "[ $rc -eq 2 ] && grep -q 'no/such/dir/x.db' '$T_DIR/err'"
 t_client export 987654 --sqlite "$T_DIR/unknown.db" 2>"$T_DIR/err"
 t_check "export of an unknown study exits 1" [ $? -eq 1 ]
 t_done

@@ -59,8 +59,9 @@ r_check "a submit with the disk failing gets an error answer (exit 4), not a tim
 rm -f "$FAILIO_FLAG"
 r_diag "disk healthy again"
 c=$(r_submit "$R_DIR/small.json")
-r_check "with the disk healthy again a new study completes (id $c)" \
-    [ -n "$c" ] && [ "$(r_wait "$c" 600)" = done ]
+cst=none
+[ -n "$c" ] && cst=$(r_wait "$c" 600)
+r_check "with the disk healthy again a new study completes (id $c, $cst)" [ "$cst" = done ]
 r_rows "$c" "$R_DIR/c.csv"
 r_check "and its rows equal those of the same study before the fault" \
     cmp -s "$R_DIR/a-before.csv" "$R_DIR/c.csv"

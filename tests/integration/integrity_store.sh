@@ -29,7 +29,7 @@ else
     rc=$?
 fi
 sed 's/^/# second broker: /' "$R_DIR/second.out"
-r_check "a second broker on the same store exits non-zero (exit $rc)" [ "$rc" -ne 0 ] && [ "$rc" -ne 127 ]
+r_check "a second broker on the same store exits non-zero (exit $rc)" sh -c "[ $rc -ne 0 ] && [ $rc -ne 127 ]"
 r_check "naming the store and the first broker's pid ($first)" \
     grep -q "store $R_DIR/one.db is in use by tsimoa-broker pid $first" "$R_DIR/second.out"
 r_check "the first broker still serves" r_quiet r_client ping

@@ -85,7 +85,8 @@ t_check "with worker B the study finishes" [ "$(t_state "$tw")" = done ]
 t_check "no row failed" [ "$(t_field "$tw" rows_failed)" = 0 ]
 t_client results "$tw" --csv >"$T_DIR/tw.csv"
 bad=$(awk -F, 'NR > 1 { x1 = $4; x2 = $5; y = $6; if (y != x1 + 2 * x2) n++ } END { print n + 0 }' "$T_DIR/tw.csv")
-t_check "every row is x1 + 2 x2 ($bad differ)" [ "$bad" = 0 ] && [ "$(wc -l <"$T_DIR/tw.csv")" -eq 301 ]
+lines=$(wc -l <"$T_DIR/tw.csv")
+t_check "every row is x1 + 2 x2 ($bad differ), 300 rows ($lines lines)" sh -c "[ '$bad' = 0 ] && [ $lines -eq 301 ]"
 t_check "worker B logged its jobs of the study" grep -q "job [0-9]* study $tw:" "$T_DIR/b-worker.log"
 t_check "worker C flew none of them (it logged no job of it)" sh -c "! grep -q \"job [0-9]* study $tw:\" \"$T_DIR/c-worker.log\""
 

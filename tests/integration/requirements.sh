@@ -111,7 +111,7 @@ fl=$(t_submit "$T_DIR/fail.json")
 t_need "$fl" "the study with failing rows is accepted"
 t_wait "$fl"
 nfail=$(t_field "$fl" rows_failed)
-t_check "some rows failed ($nfail of 400)" [ -n "$nfail" ] && [ "$nfail" -gt 0 ] && [ "$nfail" -lt 400 ]
+t_check "some rows failed ($nfail of 400)" sh -c "[ -n '$nfail' ] && [ '$nfail' -gt 0 ] && [ '$nfail' -lt 400 ]"
 t_client results "$fl" --csv >"$T_DIR/fail.csv"
 t_check "every failed row has its reason in the CSV" \
     [ "$(grep -c '^[0-9]*,invalid_input,mass must be > 0 kg (got -' "$T_DIR/fail.csv")" -eq "$nfail" ]

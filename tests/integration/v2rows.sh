@@ -39,7 +39,7 @@ for p in $ids; do
                   print "line " FNR " field " i ": " $i " vs reference " a[i]; exit } }
         END { if (FNR < nref) print FNR " lines, reference " nref }' "$data/$n.csv" "$R_DIR/$n.csv")
     r_check "$n ($st): the results equal protocol version 2's${diff:+: $diff}" \
-        [ "$st" = done ] && [ -z "$diff" ]
+        sh -c '[ "$1" = done ] && [ -z "$2" ]' sh "$st" "$diff"
 done
 r_stop "$R_WORKER_PID"
 r_stop "$R_BROKER_PID"
