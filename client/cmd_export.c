@@ -23,7 +23,24 @@ static void s_usage(FILE *f)
                "study again replaces its table; a failed export leaves FILE as it was.\n"
                "  --columns NAME,...  only these columns (as in 'results --csv'; row is\n"
                "          always kept: it indexes the table)\n"
-               "  --varying  only the inputs that vary between rows\n");
+               "  --varying  only the inputs that vary between rows\n"
+               "No Parquet: convert the SQLite file (tsimoa(1), export).\n");
+}
+
+/* --parquet: refused, with the two commands that make the file */
+static void s_no_parquet(const char *idtext, const char *file)
+{
+    const char *id = idtext && strspn(idtext, "0123456789") == strlen(idtext) && *idtext ? idtext : "ID";
+    if (!file || file[0] == '-' || strpbrk(file, "'\"\\"))
+        file = "rows.parquet";
+    fprintf(stderr,
+            "tsimoa export: --parquet is not available: tsimoa has no Parquet writer (Debian\n"
+            "packages none). Export to SQLite and convert, for instance with pandas where\n"
+            "pyarrow is installed:\n"
+            "  tsimoa export %s --sqlite study_%s.db\n"
+            "  python3 -c 'import pandas, sqlite3; pandas.read_sql(\"SELECT * FROM study_%s\",\n"
+            "    sqlite3.connect(\"study_%s.db\"), index_col=\"row\").to_parquet(\"%s\")'\n",
+            id, id, id, id, file);
 }
 
 int cmd_export(int argc, char **argv, const cli_global *g)
@@ -48,6 +65,9 @@ int cmd_export(int argc, char **argv, const cli_global *g)
             eo.columns = argv[++i];
         } else if (strcmp(argv[i], "--varying") == 0) {
             eo.varying = 1;
+        } else if (strcmp(argv[i], "--parquet") == 0) {
+            s_no_parquet(idtext, i + 1 < argc ? argv[i + 1] : NULL);
+            return TS_EXIT_USAGE;
         } else if (argv[i][0] == '-' || idtext) {
             fprintf(stderr, "tsimoa export: unexpected argument '%s' (try 'tsimoa export --help')\n",
                     argv[i]);

@@ -121,6 +121,11 @@ t_client results "$id" --varying >/dev/null 2>"$T_DIR/err"
 t_check "--varying without --csv or --json --rows is refused (exit 2)" [ $? -eq 2 ]
 t_client export "$id" >/dev/null 2>&1
 t_check "export without --sqlite is refused (exit 2)" [ $? -eq 2 ]
+t_client export "$id" --parquet "$T_DIR/x.parquet" 2>"$T_DIR/err"
+rc=$?
+t_check "export --parquet is refused (exit $rc), naming --sqlite and a conversion" \
+    sh -c "[ $rc -eq 2 ] && grep -q 'no Parquet writer' '$T_DIR/err' && grep -q 'tsimoa export $id --sqlite study_$id.db' '$T_DIR/err' &&
+           grep -q to_parquet '$T_DIR/err' && [ ! -e '$T_DIR/x.parquet' ]"
 t_client export "$id" --sqlite "$T_DIR/no/such/dir/x.db" 2>"$T_DIR/err"
 rc=$?
 t_check "export to a path that cannot be opened exits 2 with the path (exit $rc)" \
