@@ -64,12 +64,12 @@ r_check "the second worker flew rows of the second study (${rows2:-0} rows)" ev 
 tables "$id1" "$R_DIR/t1"
 tables "$id2" "$R_DIR/t2"
 r_check "the tables hold statistics with percentiles" ev 'grep -q "\"percentiles\"" "$R_DIR/t1"'
-r_check "tables with one worker = tables with two workers" ev 'cmp -s "$R_DIR/t1" "$R_DIR/t2"'
+r_check "tables with one worker = tables with two workers" r_same "$R_DIR/t1" "$R_DIR/t2"
 r_client analyze-study "$id2" >"$R_DIR/an.out" 2>&1
 rc=$?
 r_check "analyze-study reads the rows back (exit $rc)" ev '[ $rc -eq 0 ]'
 tables "$id2" "$R_DIR/t2b"
-r_check "tables streamed = tables from the rows read back" ev 'cmp -s "$R_DIR/t2" "$R_DIR/t2b"'
+r_check "tables streamed = tables from the rows read back" r_same "$R_DIR/t2" "$R_DIR/t2b"
 r_stop "$R_BROKER_PID"
 
 # --- 2. the loop answers while a large study is analysed -------------------

@@ -135,7 +135,7 @@ t_wait "$id3"
 t_check "the same workers then fly the next study to done" [ "$(t_state "$id3")" = done ]
 t_rows_sorted "$id" "$T_DIR/r1"
 t_rows_sorted "$id3" "$T_DIR/r3"
-t_check "and give the same rows to the last digit" cmp -s "$T_DIR/r1" "$T_DIR/r3"
+t_check "and give the same rows to the last digit" t_same "$T_DIR/r1" "$T_DIR/r3"
 t_stop "$T_WORKER_PID"
 t_check "the worker host stops with status 0" [ $? -eq 0 ]
 t_done

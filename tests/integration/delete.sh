@@ -76,7 +76,7 @@ wait_for "the free pages are handed back (freelist empty)" "PRAGMA freelist_coun
 t_check "its file is removed: the space is given back" [ ! -e "$rows_file" ]
 t_check "its line and analysis are gone" \
     [ "$(sq "SELECT (SELECT count(*) FROM studies WHERE id=$mc) + (SELECT count(*) FROM analyses WHERE study=$mc)")" = 0 ]
-t_check "the other study's rows are kept" [ "$(sq "SELECT sum(n) FROM results WHERE study=$slow")" = "$got" ]
+t_check "the other study's rows are kept ($got)" t_eq "$(sq "SELECT sum(n) FROM results WHERE study=$slow")" "$got"
 
 # a composite study: a child alone is refused, the parent takes its children
 camp=$(t_submit conf/studies/sec43_oat.json)

@@ -55,14 +55,14 @@ t_check "the Sobol study has its indices" \
     [ "$(jq '[.sections[] | select(.kind == "sobol")] | length' "$T_DIR/sobol.1")" = 1 ]
 for k in oa rob sobol; do
     eval "id=\$id_${k}_2"
-    t_check "$k: tables with one worker = tables with two workers" cmp -s "$T_DIR/$k.1" "$T_DIR/$k.2"
+    t_check "$k: tables with one worker = tables with two workers" t_same "$T_DIR/$k.1" "$T_DIR/$k.2"
     t_check "$k: the tables were made without reading a row back" \
         grep -q "study $id \".*\": tables .* (0 rows read back)" "$T_DIR/ds-broker.log"
     t_client analyze-study "$id" >"$T_DIR/an-$k.out" 2>&1
     t_check "$k: analyze-study reads the rows back" [ $? -eq 0 ]
     tables "$id" "$T_DIR/$k.back"
     t_check "$k: tables streamed = tables from the rows read back" \
-        cmp -s "$T_DIR/$k.2" "$T_DIR/$k.back"
+        t_same "$T_DIR/$k.2" "$T_DIR/$k.back"
 done
 t_stop "$T_BROKER_PID"
 
@@ -90,7 +90,7 @@ t_start_workers rs2 2
 t_wait "$id"
 t_check "after the restart the study is done" [ "$(t_state "$id")" = done ]
 tables "$id" "$T_DIR/rob.restart"
-t_check "tables after a restart = tables of an undisturbed run" cmp -s "$T_DIR/rob.1" "$T_DIR/rob.restart"
+t_check "tables after a restart = tables of an undisturbed run" t_same "$T_DIR/rob.1" "$T_DIR/rob.restart"
 t_check "the resumed study's tables were made without reading a row back" \
     grep -q "study $id \".*\": tables .* (0 rows read back)" "$T_DIR/rs-broker.log"
 t_done

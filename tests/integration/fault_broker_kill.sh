@@ -59,7 +59,7 @@ r_diag "rows after $k kills: $stats (expected $rows); $(r_status_counts "$R_DIR/
 r_check "nothing lost or duplicated ($stats)" [ "$stats" = "rows $rows distinct $rows duplicates 0" ]
 r_check "no row given up on as lost ($(r_status_counts "$R_DIR/crash.csv"))" \
     sh -c "! cut -d, -f2 '$R_DIR/crash.csv' | grep -qx lost"
-r_check "rows identical to the undisturbed run" cmp -s "$R_DIR/ref.csv" "$R_DIR/crash.csv"
+r_check "rows identical to the undisturbed run" r_same "$R_DIR/ref.csv" "$R_DIR/crash.csv"
 r_stop "$R_WORKER_PID"
 r_stop "$R_BROKER_PID"
 r_check "store integrity_check ok" [ "$(r_integrity "$R_DIR/crash.db")" = ok ]

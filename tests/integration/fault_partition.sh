@@ -82,7 +82,7 @@ r_rows "$id" "$R_DIR/part.csv"
 stats=$(r_row_stats "$R_DIR/part.csv")
 r_check "late results ignored as duplicates: every row once ($stats)" \
     [ "$stats" = "rows $rows distinct $rows duplicates 0" ]
-r_check "rows identical to the undisturbed run" cmp -s "$R_DIR/ref.csv" "$R_DIR/part.csv"
+r_check "rows identical to the undisturbed run" r_same "$R_DIR/ref.csv" "$R_DIR/part.csv"
 r_stop "$nsw"
 r_stop "$R_WORKER_PID"
 r_stop "$R_BROKER_PID"

@@ -50,7 +50,7 @@ r_check "results of the failed study exits 1 (got $rc)" [ $rc -eq 1 ]
 r_check "the broker keeps answering (ping)" r_client ping
 r_check "the study stored before is still done" [ "$(r_state "$a")" = done ]
 r_rows "$a" "$R_DIR/a-during.csv"
-r_check "its rows are served unchanged during the fault" cmp -s "$R_DIR/a-before.csv" "$R_DIR/a-during.csv"
+r_check "its rows are served unchanged during the fault" r_same "$R_DIR/a-before.csv" "$R_DIR/a-during.csv"
 r_client submit "$R_DIR/small.json" >"$R_DIR/submit-fault.out" 2>&1
 rc=$?
 r_diag "submit with the disk failing: exit $rc: $(head -n 1 "$R_DIR/submit-fault.out")"
@@ -64,7 +64,7 @@ cst=none
 r_check "with the disk healthy again a new study completes (id $c, $cst)" [ "$cst" = done ]
 r_rows "$c" "$R_DIR/c.csv"
 r_check "and its rows equal those of the same study before the fault" \
-    cmp -s "$R_DIR/a-before.csv" "$R_DIR/c.csv"
+    r_same "$R_DIR/a-before.csv" "$R_DIR/c.csv"
 
 r_stop "$R_WORKER_PID"
 r_stop "$R_BROKER_PID"
@@ -72,7 +72,7 @@ r_check "what is stored passes integrity_check" [ "$(r_integrity "$R_DIR/io/t.db
 r_start_broker io --db "$R_DIR/io/t.db" || { r_fail "broker restarts on the store"; exit 1; }
 r_check "after a restart the first study is done" [ "$(r_state "$a")" = done ]
 r_rows "$a" "$R_DIR/a-after.csv"
-r_check "with the same rows" cmp -s "$R_DIR/a-before.csv" "$R_DIR/a-after.csv"
+r_check "with the same rows" r_same "$R_DIR/a-before.csv" "$R_DIR/a-after.csv"
 sb=$(r_state "$b")
 r_check "the study hit by the fault is still failed, not resumed half-recorded (state $sb)" \
     [ "$sb" = failed ]

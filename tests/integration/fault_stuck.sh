@@ -54,7 +54,7 @@ r_check "every row once after the stuck child resumed ($stats)" \
     [ "$stats" = "rows $rows distinct $rows duplicates 0" ]
 r_check "no row given up on as lost ($(r_status_counts "$R_DIR/stuck.csv"))" \
     sh -c "! cut -d, -f2 '$R_DIR/stuck.csv' | grep -qx lost"
-r_check "rows identical to the undisturbed run" cmp -s "$R_DIR/ref.csv" "$R_DIR/stuck.csv"
+r_check "rows identical to the undisturbed run" r_same "$R_DIR/ref.csv" "$R_DIR/stuck.csv"
 r_stop "$R_WORKER_PID"
 r_stop "$R_BROKER_PID"
 [ "$R_FAILED" -eq 0 ]

@@ -48,7 +48,7 @@ r_diag "storm rows: $stats (expected $rows); $(r_status_counts "$R_DIR/storm.csv
 r_check "every row stored exactly once ($stats)" [ "$stats" = "rows $rows distinct $rows duplicates 0" ]
 r_check "no row given up on as lost ($(r_status_counts "$R_DIR/storm.csv"))" \
     sh -c "! cut -d, -f2 '$R_DIR/storm.csv' | grep -qx lost"
-r_check "rows identical to the undisturbed run" cmp -s "$R_DIR/ref.csv" "$R_DIR/storm.csv"
+r_check "rows identical to the undisturbed run" r_same "$R_DIR/ref.csv" "$R_DIR/storm.csv"
 # the supervisor rate-limits restarts (10 in 10 s, then it waits out the
 # window): give it the window to bring every child back
 for _ in $(seq 1 120); do

@@ -66,7 +66,7 @@ r_check "the study completes once its workers go on ($st)" [ "$st" = done ]
 r_rows "$id" "$R_DIR/victim.csv"
 r_diag "victim: $(r_status_counts "$R_DIR/victim.csv")"
 r_check "its rows are identical to an undisturbed run (forged results ignored)" \
-    cmp -s "$R_DIR/ref.csv" "$R_DIR/victim.csv"
+    r_same "$R_DIR/ref.csv" "$R_DIR/victim.csv"
 rss1=$(r_rss "$R_BROKER_PID")
 peak=$(cat "$R_DIR/peak" 2>/dev/null || echo 0)
 r_diag "broker VmRSS: start $rss0 kB, peak $peak kB, end $rss1 kB"

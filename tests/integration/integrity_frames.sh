@@ -43,7 +43,7 @@ r_check "\"unknown_spec\": the spec came with the next job" \
 r_check "the study is done ($st) with 60 of 60 rows, none failed" \
     [ "$st/$(r_field "$id" rows_done)/$(r_field "$id" rows_failed)" = done/60/0 ]
 r_rows "$id" "$R_DIR/frames.csv"
-r_check "rows identical to an undisturbed run" cmp -s "$R_DIR/ref.csv" "$R_DIR/frames.csv"
+r_check "rows identical to an undisturbed run" r_same "$R_DIR/ref.csv" "$R_DIR/frames.csv"
 
 # a worker that cannot parse the spec: one job, then the study is not its
 "$rogue" rejecter --endpoint "$R_WORKERS" --seconds 2 >"$R_DIR/rejecter.out" 2>&1 &
@@ -62,7 +62,7 @@ r_check "the rejecting worker got one job of it" grep -qx "jobs 1" "$R_DIR/rejec
 r_check "a real worker flew it: $st, $(r_field "$id2" rows_done) rows, $(r_field "$id2" rows_failed) failed" \
     [ "$st/$(r_field "$id2" rows_done)/$(r_field "$id2" rows_failed)" = done/60/0 ]
 r_rows "$id2" "$R_DIR/rejected.csv"
-r_check "its rows identical to an undisturbed run" cmp -s "$R_DIR/ref.csv" "$R_DIR/rejected.csv"
+r_check "its rows identical to an undisturbed run" r_same "$R_DIR/ref.csv" "$R_DIR/rejected.csv"
 r_stop "$R_WORKER_PID"
 r_stop "$R_BROKER_PID"
 [ "$R_FAILED" -eq 0 ]

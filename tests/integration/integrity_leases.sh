@@ -42,7 +42,7 @@ r_check "its genuine result landed: the study is done ($st)" [ "$st" = done ]
 r_check "27 of 27 rows, none failed" \
     [ "$(r_field "$id" rows_done)/$(r_field "$id" rows_failed)" = 27/0 ]
 r_rows "$id" "$R_DIR/lease.csv"
-r_check "rows identical to an undisturbed run" cmp -s "$R_DIR/ref.csv" "$R_DIR/lease.csv"
+r_check "rows identical to an undisturbed run" r_same "$R_DIR/ref.csv" "$R_DIR/lease.csv"
 
 # NaN outputs on rows whose status is normal
 r_spec "$R_DIR/nan.json" nan 27 28 1

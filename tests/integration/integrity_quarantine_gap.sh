@@ -71,7 +71,7 @@ ref=$(r_submit "$R_DIR/gap.json")
 st=$(r_wait "$ref" 120)
 r_check "a reference run of the same spec completes ($st)" [ "$st" = done ]
 r_rows "$ref" "$R_DIR/ref.csv"
-r_check "rows identical to the reference run" cmp -s "$R_DIR/ref.csv" "$R_DIR/gap.csv"
+r_check "rows identical to the reference run" r_same "$R_DIR/ref.csv" "$R_DIR/gap.csv"
 tables() { r_client --json results "$1" 2>/dev/null | jq -S '.tables' >"$2"; }
 tables "$id" "$R_DIR/gap.tables"
 tables "$ref" "$R_DIR/ref.tables"

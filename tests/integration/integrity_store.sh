@@ -68,7 +68,7 @@ st=$(r_wait "$id" 60)
 r_check "the study is done again after its analysis is redone ($st)" [ "$st" = done ]
 r_check "its rows are served, not an internal error" r_rows "$id" "$R_DIR/after.csv"
 r_check "identical to before the damage (first outcome of each row kept)" \
-    cmp -s "$R_DIR/before.csv" "$R_DIR/after.csv"
+    r_same "$R_DIR/before.csv" "$R_DIR/after.csv"
 r_check "300 rows counted ($(r_field "$id" rows_done))" [ "$(r_field "$id" rows_done)" = 300 ]
 over=$(sqlite3 "$db" "SELECT count(*) FROM results r WHERE study=$id AND EXISTS (SELECT 1
     FROM results p WHERE p.study=r.study AND p.first<r.first AND p.first+p.n>r.first)")

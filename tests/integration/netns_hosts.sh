@@ -98,7 +98,7 @@ bc results "$id" --csv >"$R_DIR/hosts.raw" 2>>"$R_DIR/client.log"
 { head -n 1 "$R_DIR/hosts.raw"; tail -n +2 "$R_DIR/hosts.raw" | sort -t, -k1,1n; } >"$R_DIR/hosts.csv"
 stats=$(r_row_stats "$R_DIR/hosts.csv")
 r_check "every row once ($stats)" [ "$stats" = "rows $rows distinct $rows duplicates 0" ]
-r_check "rows identical to the undisturbed run on loopback" cmp -s "$R_DIR/ref.csv" "$R_DIR/hosts.csv"
+r_check "rows identical to the undisturbed run on loopback" r_same "$R_DIR/ref.csv" "$R_DIR/hosts.csv"
 r_check "a client without a key gets no answer from the broker host" \
     sh -c "! ip netns exec '$nb' env -u TSIMOA_KEY -u TSIMOA_BROKER_KEY '$TSIMOA_BIN/tsimoa' --broker '$R_CLIENTS' --timeout 1500 ping >/dev/null 2>&1"
 echo "1..$R_N"

@@ -114,5 +114,5 @@ t_wait "$kid"
 t_check "the resumed optimisation finishes" [ "$(t_state "$kid")" = done ]
 t_client --json results "$kid" | jq -c '[.. | objects | select(.kind? == "cdsp")][0] | [.variables, .z, .iterations, .evaluations]' >"$T_DIR/resumed.txt"
 t_check "the undisturbed answer has 224 evaluations" grep -q ',224]$' "$T_DIR/ref.txt"
-t_check "it resumes to the same answer as the undisturbed run" cmp -s "$T_DIR/ref.txt" "$T_DIR/resumed.txt"
+t_check "it resumes to the same answer as the undisturbed run" t_same "$T_DIR/ref.txt" "$T_DIR/resumed.txt"
 t_done

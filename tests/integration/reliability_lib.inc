@@ -21,6 +21,9 @@ r_check() {
     if "$@"; then r_ok "$d"; else r_fail "$d"; fi
 }
 r_diag() { echo "# $*"; }
+# r_same A B: A is not empty and B has the same bytes (two outputs that both
+# came out empty, say from a command that failed twice, are not "the same")
+r_same() { [ -s "$1" ] && cmp -s "$1" "$2"; }
 # r_must DESCRIPTION COMMAND...: like r_check, but the test stops on failure
 # (nothing after it can be judged).
 r_must() {

@@ -36,7 +36,7 @@ t_check "the table's title says so" grep -q "Sensitivity of f over 1000 rows of 
 t_client --json results "$id" | jq -c '[.tables | .. | objects | select(.kind? == "sensitivity")]' >"$T_DIR/s1"
 t_client analyze-study "$id" >/dev/null 2>&1
 t_client --json results "$id" | jq -c '[.tables | .. | objects | select(.kind? == "sensitivity")]' >"$T_DIR/s2"
-t_check "analysed again from the stored rows: the same section" cmp -s "$T_DIR/s1" "$T_DIR/s2"
+t_check "analysed again from the stored rows: the same section" t_same "$T_DIR/s1" "$T_DIR/s2"
 
 spec "$T_DIR/all.json" sens-all ''
 id=$(t_submit "$T_DIR/all.json")

@@ -74,7 +74,7 @@ id2=$(t_client submit "$spec" | sed -n 's/.* as study \([0-9]*\).*/\1/p')
 t_check "the undisturbed run completes" wait_done "$id2"
 dump "$id"; dump "$id2"
 t_check "the interrupted run's rows equal the undisturbed run's, bit for bit" \
-    cmp -s "$T_DIR/rows-$id.txt" "$T_DIR/rows-$id2.txt"
+    t_same "$T_DIR/rows-$id.txt" "$T_DIR/rows-$id2.txt"
 t_check "and there are $rows of them" test "$(wc -l <"$T_DIR/rows-$id.txt")" -eq $((rows + 1))
 
 # SIGTERM mid-study: clean stop, the study resumes afterwards
@@ -89,5 +89,5 @@ t_need "$T_CLIENTS" "the broker restarts on the same store after SIGTERM"
 t_check "after SIGTERM the study resumes and completes" wait_done "$id3"
 dump "$id3"
 t_check "and its rows equal the undisturbed run's, bit for bit" \
-    cmp -s "$T_DIR/rows-$id3.txt" "$T_DIR/rows-$id2.txt"
+    t_same "$T_DIR/rows-$id3.txt" "$T_DIR/rows-$id2.txt"
 [ "$T_FAILED" -eq 0 ]

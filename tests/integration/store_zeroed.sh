@@ -26,7 +26,7 @@ t_check "its rows are exported ($(wc -l <"$T_DIR/before.csv") lines)" \
     test "$(wc -l <"$T_DIR/before.csv")" -eq 3001
 t_stop "$T_BROKER_PID"
 t_check "a clean stop marks the file synced to its end" \
-    test "$(cat "$T_DIR/z.db.rows/$id.synced")" = "$(stat -c %s "$T_DIR/z.db.rows/$id")"
+    t_eq "$(cat "$T_DIR/z.db.rows/$id.synced")" "$(stat -c %s "$T_DIR/z.db.rows/$id")"
 
 dbq() { sqlite3 -separator " " "$T_DIR/z.db" "$1"; }
 nchunks=$(dbq "select count(*) from results where study=$id")
@@ -55,13 +55,13 @@ t_check "the study resumes from the rows kept" \
 t_check "the study completes again" t_wait "$id"
 t_check "it is done" test "$(t_state "$id")" = done
 t_client results "$id" --csv >"$T_DIR/after.csv"
-t_check "its rows equal the rows before the damage, bit for bit" cmp -s "$T_DIR/before.csv" "$T_DIR/after.csv"
+t_check "its rows equal the rows before the damage, bit for bit" t_same "$T_DIR/before.csv" "$T_DIR/after.csv"
 t_check "every row is stored once" \
     test "$(dbq "select sum(n), count(distinct first), min(first), max(first + n) from results where study=$id")" = \
     "3000 $(dbq "select count(*) from results where study=$id") 0 3000"
 t_stop "$T_BROKER_PID"
 t_check "the clean stop marks the file to its new end" \
-    test "$(cat "$T_DIR/z.db.rows/$id.synced")" = "$(stat -c %s "$T_DIR/z.db.rows/$id")"
+    t_eq "$(cat "$T_DIR/z.db.rows/$id.synced")" "$(stat -c %s "$T_DIR/z.db.rows/$id")"
 
 # zeros below the mark: kept at start, refused when read
 set -- $(dbq "select off, bytes, first, n from results where study=$id order by off limit 1")

@@ -29,12 +29,12 @@ t_check "1109 rows with one worker" [ "$(wc -l <"$T_DIR/rows1")" -eq 1109 ]
 t_check "1109 rows with two workers" [ "$(wc -l <"$T_DIR/rows2")" -eq 1109 ]
 t_check "every row number once" [ "$(cut -d, -f1 "$T_DIR/rows2" | sort -u | wc -l)" -eq 1109 ]
 t_check "rows identical to the last digit (%.17g) with one and with two workers" \
-    cmp -s "$T_DIR/rows1" "$T_DIR/rows2"
+    t_same "$T_DIR/rows1" "$T_DIR/rows2"
 t_client --json results "$id1" | jq -S '.tables' >"$T_DIR/tables1"
 t_client --json results "$id2" | jq -S '.tables' >"$T_DIR/tables2"
 t_check "the study has tables" [ "$(jq 'length' "$T_DIR/tables1")" -gt 0 ]
 t_check "tables identical to the last digit with one and with two workers" \
-    cmp -s "$T_DIR/tables1" "$T_DIR/tables2"
+    t_same "$T_DIR/tables1" "$T_DIR/tables2"
 nlat=$(awk -F, '$2 == "ok"' "$T_DIR/rows2" | wc -l)
 t_diag "rows that landed: $nlat of 1109"
 t_check "the rows flew (most landed)" [ "$nlat" -gt 1000 ]

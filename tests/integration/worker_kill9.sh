@@ -39,7 +39,7 @@ t_check "the supervisor logged the death" grep -q "killed by signal 9" "$T_DIR/k
 id2=$(t_submit "$T_DIR/mc.json")
 t_wait "$id2"
 t_rows_sorted "$id2" "$T_DIR/rows2"
-t_check "the same rows as an undisturbed run" cmp -s "$T_DIR/rows" "$T_DIR/rows2"
+t_check "the same rows as an undisturbed run" t_same "$T_DIR/rows" "$T_DIR/rows2"
 t_stop "$parent"
 t_check "the worker host stops with status 0" [ $? -eq 0 ]
 t_done

@@ -19,6 +19,11 @@ t_check() {
     if "$@"; then t_ok "$_td"; else t_fail "$_td"; fi
 }
 t_diag() { echo "# $*"; }
+# t_same A B: A is not empty and B has the same bytes (two outputs that both
+# came out empty, say from a command that failed twice, are not "the same")
+t_same() { [ -s "$1" ] && cmp -s "$1" "$2"; }
+# t_eq A B: A is not empty and B is the same text
+t_eq() { [ -n "$1" ] && [ "$1" = "$2" ]; }
 
 # T_KEEP=1 keeps the scratch directory T_DIR (to look at after a failure).
 t_cleanup() {
