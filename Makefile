@@ -157,7 +157,7 @@ $(DS_GEN): scripts/find-diffscheme.c
 layers:
 	@scripts/check-layers .
 
-# the shell tests' check lines: no && or || left outside a check
+# the shell tests' check lines: no && or || left outside a check, no bare cmp -s
 # (scripts/check-tests; tests/integration/check_tests.sh runs it in make check)
 check-tests:
 	@scripts/check-tests
