@@ -117,6 +117,15 @@ int export_columns(const proto_rows *r, const export_opts *o, const unsigned cha
                              : kind == EXPORT_OUT ? r->out_names[j]
                              : kind == EXPORT_ROW ? "row"
                              : kind == EXPORT_STATUS ? "status" : "reason";
+            size_t d = 0;
+            while (d < n && !(c[d].kind == kind && c[d].j == j))
+                d++;
+            if (d < n) { /* a CSV header, a JSON object, a table: names once each */
+                rc = ts_err(err, errlen, TS_EINVAL,
+                            "--columns '%s' names the column %s twice (give each column once)",
+                            o->columns, c[d].name);
+                break;
+            }
             if ((rc = s_add(&c, &n, &cap, kind, j, nm)) != TS_OK)
                 break;
             if (!e)

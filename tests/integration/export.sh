@@ -102,6 +102,14 @@ t_client results "$id" --csv --columns latitude,mass,row >"$T_DIR/cols.csv"
 t_check "--columns picks and orders (an input by its bare name)" \
     [ "$(head -n 1 "$T_DIR/cols.csv")" = "latitude,in.mass,row" ]
 t_check "--columns: the same values as the full CSV" [ "$(cut -d, -f3 "$T_DIR/cols.csv" | tail -n 1)" = "$((n - 1))" ]
+t_client results "$id" --csv --columns mass,row,in.mass >"$T_DIR/twice.csv" 2>"$T_DIR/err"
+rc=$?
+t_check "--columns naming a column twice exits 2 (exit $rc), naming it" \
+    sh -c "[ $rc -eq 2 ] && grep -q 'names the column in.mass twice' '$T_DIR/err'"
+t_client export "$id" --sqlite "$T_DIR/twice.db" --columns latitude,latitude 2>"$T_DIR/err"
+rc=$?
+t_check "the same for export --sqlite (exit $rc)" \
+    sh -c "[ $rc -eq 2 ] && grep -q 'names the column latitude twice' '$T_DIR/err'"
 t_client results "$id" --csv --columns latitude,nope >/dev/null 2>"$T_DIR/err"
 rc=$?
 t_check "--columns with an unknown name exits 2 (got $rc)" [ $rc -eq 2 ]

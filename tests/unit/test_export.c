@@ -80,6 +80,14 @@ static void named_columns(void **state)
     export_opts empty = {"mass,,drag", 0};
     assert_int_equal(export_columns(&r, &empty, NULL, &c, &n, err, sizeof err), TS_EINVAL);
     assert_non_null(strstr(err, "empty name"));
+    /* a column named twice, in two spellings of one input too */
+    export_opts twice = {"latitude,row,latitude", 0}, spelt = {"drag,in.drag", 0};
+    assert_int_equal(export_columns(&r, &twice, NULL, &c, &n, err, sizeof err), TS_EINVAL);
+    assert_non_null(strstr(err, "names the column latitude twice"));
+    assert_null(c);
+    assert_int_equal(export_columns(&r, &spelt, NULL, &c, &n, err, sizeof err), TS_EINVAL);
+    assert_non_null(strstr(err, "names the column in.drag twice"));
+    assert_null(c);
     proto_rows_clear(&r);
 }
 
