@@ -22,6 +22,7 @@ r_check "a fallback" \
     grep -q x "$f" || true
 t_need "$id" "the study" && echo fine
 r_check "rows the same" cmp -s "$a" "$b"
+check "a standalone test's check" grep -q x "$f" && grep -q y "$f"
 T
 cat >"$tmp/good.sh" <<'T'
 # a comment's apostrophe: the broker's log && nothing
@@ -41,9 +42,9 @@ sed 's/^/# /' "$tmp/out2"
 check "a file with such checks fails (status 1)" '[ $rc -eq 1 ]'
 check "&& after the check is named with its file and line" 'grep -q "^$tmp/bad.sh:1: the check ends before && or ||" "$tmp/out2"'
 check "|| on a continuation line counts, named at the line the check starts" 'grep -q "^$tmp/bad.sh:2: " "$tmp/out2"'
-check "t_need too" 'grep -q "^$tmp/bad.sh:4: " "$tmp/out2"'
+check "t_need too, and the standalone tests' check" 'grep -q "^$tmp/bad.sh:4: " "$tmp/out2" && grep -q "^$tmp/bad.sh:6: " "$tmp/out2"'
 check "a bare cmp -s is named with the helper to use" 'grep -q "^$tmp/bad.sh:5: a bare cmp -s calls two empty files equal (t_same / r_same)" "$tmp/out2"'
 check "quoted lists, sh -c, comments, command substitutions pass" '! grep -q "good.sh" "$tmp/out2"'
 check "the summary counts the checks and the findings" \
-    'grep -q "^check-tests: 2 files, 9 checks, 4 findings$" "$tmp/out2"'
+    'grep -q "^check-tests: 2 files, 10 checks, 5 findings$" "$tmp/out2"'
 echo "1..$n"
