@@ -1,9 +1,9 @@
 #!/bin/sh
 # check_tests.sh - the check-line lint (scripts/check-tests, `make
 # check-tests`): the shell tests pass it, and made-up tests with a check
-# whose && or || runs outside the check fail it, naming the file and the
-# line, while the forms that hand the whole list to the check pass. Run
-# from the repository root.
+# whose && or || runs outside the check, or that compares with a bare
+# cmp -s, fail it, naming the file and the line, while the forms that hand
+# the whole list to the check pass. Run from the repository root.
 set -u
 n=0
 ok() { n=$((n + 1)); echo "ok $n - $1"; }
