@@ -45,8 +45,7 @@ struct store_ckpt {
     char err[256];    /* the last checkpoint error, until reported */
     int err_new;
     char *rows_dir;   /* the result files (store_rows.c) */
-    uint64_t *sync;   /* studies whose files were written since the last checkpoint */
-    uint64_t *sync_end; /* and each one's committed end then (its synced mark) */
+    store_tosync *sync; /* files written since the last checkpoint, their ends */
     size_t nsync, capsync;
 };
 
@@ -84,15 +83,14 @@ static void *s_run(void *arg)
         c->dirty = 0;
         /* the result files first: a chunk's line in the database has its
          * bytes on the disk */
-        uint64_t *ids = c->sync, *ends = c->sync_end;
+        store_tosync *ids = c->sync;
         size_t nids = c->nsync;
-        c->sync = c->sync_end = NULL;
+        c->sync = NULL;
         c->nsync = c->capsync = 0;
         pthread_mutex_unlock(&c->mu);
         double t0 = store_int_now();
-        store_rows_sync(c->rows_dir, ids, ends, nids);
+        store_rows_sync(c->rows_dir, ids, nids);
         free(ids);
-        free(ends);
         int nlog = 0, ncopied = 0;
         int rc = sqlite3_wal_checkpoint_v2(c->db, NULL, SQLITE_CHECKPOINT_PASSIVE, &nlog,
                                            &ncopied);
@@ -198,7 +196,6 @@ void store_ckpt_stop(store_ckpt *c)
     pthread_mutex_destroy(&c->mu);
     sqlite3_close(c->db);
     free(c->sync);
-    free(c->sync_end);
     free(c->rows_dir);
     free(c);
 }
@@ -223,27 +220,21 @@ void store_ckpt_note(store_ckpt *c, uint64_t study, uint64_t end)
 {
     pthread_mutex_lock(&c->mu);
     size_t i = 0;
-    while (i < c->nsync && c->sync[i] != study)
+    while (i < c->nsync && c->sync[i].study != study)
         i++;
-    if (i == c->nsync) {
-        if (c->nsync == c->capsync) {
-            size_t cap = c->capsync ? 2 * c->capsync : 8;
-            uint64_t *p = realloc(c->sync, cap * sizeof *p);
-            if (p)
-                c->sync = p;
-            uint64_t *e = p ? realloc(c->sync_end, cap * sizeof *e) : NULL;
-            if (e) {
-                c->sync_end = e;
-                c->capsync = cap;
-            }
+    if (i == c->nsync && c->nsync == c->capsync) {
+        size_t cap = c->capsync ? 2 * c->capsync : 8;
+        store_tosync *p = realloc(c->sync, cap * sizeof *p);
+        if (p) {
+            c->sync = p;
+            c->capsync = cap;
         }
-        /* out of memory: the file is synced (and marked) at close */
-        if (c->nsync < c->capsync) {
-            c->sync[c->nsync] = study;
-            c->sync_end[c->nsync++] = end;
-        }
-    } else if (end > c->sync_end[i])
-        c->sync_end[i] = end;
+    }
+    if (i < c->nsync) {
+        if (end > c->sync[i].end)
+            c->sync[i].end = end;
+    } else if (c->nsync < c->capsync) /* out of memory: synced (and marked) at close */
+        c->sync[c->nsync++] = (store_tosync){study, end};
     pthread_mutex_unlock(&c->mu);
 }
 

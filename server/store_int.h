@@ -93,6 +93,11 @@ int store_ckpt_error(store_ckpt *c, char *err, size_t errlen);
  * ending at end: sync it (and mark it synced to end) before the next
  * checkpoint syncs the log */
 void store_ckpt_note(store_ckpt *c, uint64_t study, uint64_t end);
+/* a study whose file is to be synced, and the end of its committed chunks
+ * (what its mark will say) */
+typedef struct {
+    uint64_t study, end;
+} store_tosync;
 
 /* the result files (store_rows.c): the check of a chunk's bytes; a
  * study's file name; write bytes at the study's append point (*off: where;
@@ -103,7 +108,7 @@ void store_ckpt_note(store_ckpt *c, uint64_t study, uint64_t end);
  * at open, the files held against the index (*dropped: index rows removed
  * because their bytes are missing, or, past the file's synced mark, do not
  * match their check); result files without a study line or a chunk;
- * fdatasync the files of ids in dir and mark each synced to ends[i]
+ * fdatasync the files of v[0..n) in dir and mark each synced to its end
  * (PATH.rows/ID.synced: "END\n", replaced by a rename; the first END bytes
  * were on the disk when it was written); every writer's file synced and
  * marked (at close); a study's mark removed (its file is deleted or new) */
@@ -121,7 +126,7 @@ int store_rows_read(store_t *s, uint64_t study, uint64_t first, uint64_t n, uint
                     uint64_t bytes, int64_t sum, void *buf, char *err, size_t errlen);
 int store_rows_check(store_t *s, uint64_t *dropped, char *err, size_t errlen);
 int store_rows_orphans(store_t *s, uint64_t *ids, size_t cap, size_t *n);
-void store_rows_sync(const char *dir, const uint64_t *ids, const uint64_t *ends, size_t n);
+void store_rows_sync(const char *dir, const store_tosync *v, size_t n);
 void store_rows_fsync_all(store_t *s);
 /* every chunk in a file read back and checked (store_check) */
 int store_rows_verify(store_t *s, char *err, size_t errlen);

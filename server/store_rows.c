@@ -87,7 +87,8 @@ int store_rows_path(const store_t *s, uint64_t study, char *buf, size_t len)
  * read back and checked; no mark (a store from before the marks, a
  * study's first second) means every chunk of the file. */
 
-static void s_mark_path(const char *dir, uint64_t study, const char *ext, char *p, size_t len)
+/* dir/STUDY followed by ext ("" for the result file itself) */
+static void s_dir_path(const char *dir, uint64_t study, const char *ext, char *p, size_t len)
 {
     snprintf(p, len, "%s/%" PRIu64 "%s", dir, study, ext);
 }
@@ -95,8 +96,8 @@ static void s_mark_path(const char *dir, uint64_t study, const char *ext, char *
 static void s_mark(const char *dir, uint64_t study, uint64_t end)
 {
     char p[4200], t[4200], line[32];
-    s_mark_path(dir, study, ".synced", p, sizeof p);
-    s_mark_path(dir, study, ".synced.tmp", t, sizeof t);
+    s_dir_path(dir, study, ".synced", p, sizeof p);
+    s_dir_path(dir, study, ".synced.tmp", t, sizeof t);
     int n = snprintf(line, sizeof line, "%" PRIu64 "\n", end);
     int fd = open(t, O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0600);
     if (fd < 0)
@@ -111,7 +112,7 @@ static void s_mark(const char *dir, uint64_t study, uint64_t end)
 static uint64_t s_mark_read(const char *dir, uint64_t study)
 {
     char p[4200], line[32];
-    s_mark_path(dir, study, ".synced", p, sizeof p);
+    s_dir_path(dir, study, ".synced", p, sizeof p);
     int fd = open(p, O_RDONLY | O_CLOEXEC);
     if (fd < 0)
         return 0;
@@ -129,7 +130,7 @@ static uint64_t s_mark_read(const char *dir, uint64_t study)
 void store_rows_unmark(store_t *s, uint64_t study)
 {
     char p[4200];
-    s_mark_path(s->rows_dir, study, ".synced", p, sizeof p);
+    s_dir_path(s->rows_dir, study, ".synced", p, sizeof p);
     (void)unlink(p);
 }
 
@@ -425,6 +426,21 @@ static int s_drop_short(store_t *s, uint64_t study, uint64_t size, uint64_t *dro
     return s_recount(s, study, err, errlen);
 }
 
+/* Append x to the growing array *v (*n used of *cap). */
+static int s_push(uint64_t **v, size_t *n, size_t *cap, uint64_t x, char *err, size_t errlen)
+{
+    if (*n == *cap) {
+        size_t c = *cap ? 2 * *cap : 16;
+        uint64_t *p = realloc(*v, c * sizeof *p);
+        if (!p)
+            return ts_err(err, errlen, TS_ENOMEM, "out of memory");
+        *v = p;
+        *cap = c;
+    }
+    (*v)[(*n)++] = x;
+    return TS_OK;
+}
+
 /* read back study's chunks that end past mark and drop those whose bytes
  * cannot be read whole or do not match their check (a power cut that left
  * the file's length but not its bytes), with their failures */
@@ -458,18 +474,8 @@ static int s_drop_damaged(store_t *s, uint64_t study, uint64_t mark, uint64_t *d
                                    sqlite3_column_int64(q, 4), buf, why, sizeof why) == TS_OK;
         if (ok)
             continue;
-        if (nbad + 2 > capbad) {
-            size_t c = capbad ? 2 * capbad : 16;
-            uint64_t *p = realloc(bad, c * sizeof *p);
-            if (!p) {
-                rc = ts_err(err, errlen, TS_ENOMEM, "out of memory");
-                break;
-            }
-            bad = p;
-            capbad = c;
-        }
-        bad[nbad++] = (uint64_t)first;
-        bad[nbad++] = (uint64_t)n;
+        if ((rc = s_push(&bad, &nbad, &capbad, (uint64_t)first, err, errlen)) == TS_OK)
+            rc = s_push(&bad, &nbad, &capbad, (uint64_t)n, err, errlen);
     }
     if (rc == TS_OK && r != SQLITE_DONE)
         rc = ts_err(err, errlen, TS_EIO, "store: reading the results index failed: %s",
@@ -563,21 +569,6 @@ static int s_check_one(store_t *s, uint64_t study, long long size, uint64_t *dro
     return TS_OK;
 }
 
-/* Append id to the growing array *v (*n used of *cap). */
-static int s_push_id(uint64_t **v, size_t *n, size_t *cap, uint64_t id, char *err, size_t errlen)
-{
-    if (*n == *cap) {
-        size_t c = *cap ? 2 * *cap : 16;
-        uint64_t *p = realloc(*v, c * sizeof *p);
-        if (!p)
-            return ts_err(err, errlen, TS_ENOMEM, "out of memory");
-        *v = p;
-        *cap = c;
-    }
-    (*v)[(*n)++] = id;
-    return TS_OK;
-}
-
 int store_rows_check(store_t *s, uint64_t *dropped, char *err, size_t errlen)
 {
     *dropped = 0;
@@ -601,7 +592,7 @@ int store_rows_check(store_t *s, uint64_t *dropped, char *err, size_t errlen)
              * rename), a mark whose file is gone (deleted meanwhile) */
             if (!strcmp(end, ".synced.tmp") ||
                 (!strcmp(end, ".synced") && stat(p, &st) != 0 && errno == ENOENT)) {
-                s_mark_path(s->rows_dir, id, end, p, sizeof p);
+                s_dir_path(s->rows_dir, id, end, p, sizeof p);
                 (void)unlink(p);
                 continue;
             }
@@ -609,7 +600,7 @@ int store_rows_check(store_t *s, uint64_t *dropped, char *err, size_t errlen)
                 continue;
             if (stat(p, &st) != 0 || !S_ISREG(st.st_mode))
                 continue;
-            if ((rc = s_push_id(&seen, &nseen, &cap, id, err, errlen)))
+            if ((rc = s_push(&seen, &nseen, &cap, id, err, errlen)))
                 break;
             rc = s_check_one(s, id, (long long)st.st_size, dropped, &marked, err, errlen);
         }
@@ -629,7 +620,7 @@ int store_rows_check(store_t *s, uint64_t *dropped, char *err, size_t errlen)
                 i++;
             if (i < nseen)
                 continue;
-            if ((rc = s_push_id(&gone, &ngone, &gcap, id, err, errlen)))
+            if ((rc = s_push(&gone, &ngone, &gcap, id, err, errlen)))
                 break;
         }
         sqlite3_finalize(q);
@@ -676,17 +667,17 @@ int store_rows_orphans(store_t *s, uint64_t *ids, size_t cap, size_t *n)
     return TS_OK;
 }
 
-void store_rows_sync(const char *dir, const uint64_t *ids, const uint64_t *ends, size_t n)
+void store_rows_sync(const char *dir, const store_tosync *v, size_t n)
 {
     char p[4200];
     for (size_t i = 0; i < n; i++) {
-        snprintf(p, sizeof p, "%s/%" PRIu64, dir, ids[i]);
+        s_dir_path(dir, v[i].study, "", p, sizeof p);
         int fd = open(p, O_RDONLY | O_CLOEXEC);
         if (fd >= 0) {
             int ok = fdatasync(fd) == 0;
             close(fd);
             if (ok)
-                s_mark(dir, ids[i], ends[i]);
+                s_mark(dir, v[i].study, v[i].end);
         }
     }
     /* the directory too: a new file's name, the marks' renames */
