@@ -42,8 +42,9 @@ static void s_usage(FILE *f)
     fprintf(f,
             "usage: tsimoa [--broker ENDPOINT] [--timeout MS] COMMAND [ARGS...]\n"
             "\n"
-            "Dispersion studies of the LifeSat entry trajectory (NASA CR-4542) on a\n"
-            "broker and workers, and the same designs and analyses locally.\n"
+            "Dispersion studies of a simulation (the built-in LifeSat entry trajectory\n"
+            "of NASA CR-4542, or your own model) on a broker and workers, and the same\n"
+            "designs and analyses locally.\n"
             "\n"
             "commands:\n");
     for (size_t i = 0; i < NCOMMANDS; i++)

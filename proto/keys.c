@@ -260,8 +260,22 @@ static int s_write_file(const char *dir, const char *path, const char *text, mod
     if (snprintf(tmp, sizeof tmp, "%s/.tsimoa-key.XXXXXX", dir) >= (int)sizeof tmp)
         return ts_err(err, errlen, TS_EINVAL, "directory name too long: %s", dir);
     fd = mkstemp(tmp);
-    if (fd < 0)
-        return ts_err(err, errlen, TS_EIO, "cannot create a file in %s: %s", dir, strerror(errno));
+    if (fd < 0) {
+        int e = errno;
+        struct stat st;
+        if (stat(dir, &st) != 0)
+            return ts_err(err, errlen, TS_EINVAL,
+                          "cannot create a file in %s: no such directory (make it first: mkdir -m 700 %s)",
+                          dir, dir);
+        if (!S_ISDIR(st.st_mode))
+            return ts_err(err, errlen, TS_EINVAL,
+                          "cannot create a file in %s: not a directory (give --dir a directory)", dir);
+        if (e == EACCES || e == EPERM || e == EROFS || e == ENOENT)
+            return ts_err(err, errlen, TS_EINVAL,
+                          "cannot create a file in %s: %s (give --dir a directory you can write)", dir,
+                          strerror(e));
+        return ts_err(err, errlen, TS_EIO, "cannot create a file in %s: %s", dir, strerror(e));
+    }
     if (fchmod(fd, mode) != 0)
         goto fail;
     while (off < len) {

@@ -29,6 +29,10 @@ check "--force replaces it" sh -c "! grep -qF -- '$pub' '$d/broker.pub'"
 check "--json prints the public key" sh -c "'$tg' --json keygen --dir '$d' w1 | grep -q '\"public_key\"'"
 "$tg" keygen --dir "$d" ../evil >/dev/null 2>&1
 check "a name with a path is refused (exit 2)" [ $? -eq 2 ]
+"$tg" keygen --dir "$d/none" w2 >/dev/null 2>"$d/err"
+st=$?
+check "a directory that does not exist: exit 2, naming it and mkdir" \
+    sh -c "[ $st -eq 2 ] && grep -qF -- '$d/none' '$d/err' && grep -q 'mkdir -m 700' '$d/err'"
 "$tg" keygen >/dev/null 2>&1
 check "no name: exit 2" [ $? -eq 2 ]
 check "--help exits 0 on stdout" sh -c "'$tg' keygen --help | grep -q usage"
