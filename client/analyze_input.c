@@ -66,7 +66,11 @@ static char *s_slurp(const char *path, size_t *len, char *err, size_t errlen)
             break;
     }
     if (ferror(f)) {
-        ts_err(err, errlen, TS_EIO, "reading '%s' failed", path);
+        int e = errno;
+        if (e == EISDIR)
+            ts_err(err, errlen, TS_EIO, "'%s' is a directory: give the CSV file of results", path);
+        else
+            ts_err(err, errlen, TS_EIO, "reading '%s' failed: %s", path, strerror(e));
         free(buf);
         fclose(f);
         return NULL;

@@ -58,7 +58,7 @@ static void s_help(FILE *f)
             "  --sn TYPE[:TARGET]    ntb:TARGET (Eq. 2.4), ntb1, ntb2, stb, ltb; repeatable\n"
             "  --predict L1,L2,...   robust: the additive-model prediction at these levels (one\n"
             "                        per factor, in --factor order); repeatable\n"
-            "  --target T            target of the mean, for its recommended levels\n"
+            "  --target T            robust: target of the mean, for its recommended levels\n"
             "                        (default: the first ntb target)\n"
             "  --compare A B         Welch's t-test of the response column of two files\n"
             "  --json                print the JSON the broker would store\n"
@@ -325,6 +325,17 @@ int cmd_analyze(int argc, char **argv, const cli_global *g)
     }
     if (npool && auto_pool) {
         snprintf(err, sizeof err, "give either --pool NAME,... or --auto-pool, not both");
+        goto out;
+    }
+    if (auto_pool && nfac == 0) {
+        snprintf(err, sizeof err, "--auto-pool pools the factors of an ANOVA: give them with "
+                                  "--factor NAME=COLUMN");
+        goto out;
+    }
+    if (nresp == 1 && (npred || isfinite(target))) {
+        snprintf(err, sizeof err, "%s is for a robust-design analysis: give several response "
+                                  "columns (--response y1,y2,...: one per outer run or replicate)",
+                 npred ? "--predict" : "--target");
         goto out;
     }
     if (!(c = analyze_load(file, err, sizeof err)))

@@ -80,6 +80,10 @@ refuse "an unknown option" "unknown option '--frob'" $T --response y --frob
 refuse "a --predict level out of range" "--predict: factor 'A' has levels 1..2 (got 3)" "$tmp/rob.csv" --factor A=A --factor B=B --response y1,y2 --predict 3,1
 refuse "a --predict with too few levels" "gives 1 levels for 2 factors" "$tmp/rob.csv" --factor A=A --factor B=B --response y1,y2 --predict 1
 refuse "several responses without factors" "needs the control factors" "$tmp/rob.csv" --response y1,y2
+refuse "--predict with one response column" "--predict is for a robust-design analysis" $T --factor A=A --factor B=B --factor C=C --response y --predict 1,1,1
+refuse "--target with one response column" "--target is for a robust-design analysis" $T --factor A=A --response y --target 5
+refuse "--auto-pool without factors" "--auto-pool pools the factors of an ANOVA" $T --response y --auto-pool
+refuse "a directory for the CSV" "is a directory: give the CSV file" "$tmp" --factor A=A --response y
 
 # --design: COLUMN is the array column and the CSV is checked against the array
 "$B" analyze $T --design L8 --factor A=1 --factor B=2 --factor C=3 --response y >"$tmp/d" 2>&1
