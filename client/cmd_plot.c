@@ -553,6 +553,11 @@ int cmd_plot(int argc, char **argv, const cli_global *g)
         }
         if (matched)
             continue;
+        if ((strcmp(a, "--x") == 0 || strcmp(a, "--y") == 0 || strcmp(a, "-o") == 0 ||
+             strcmp(a, "--title") == 0 || strcmp(a, "--bins") == 0) && i + 1 >= argc) {
+            fprintf(stderr, "tsimoa plot: %s needs a value (try 'tsimoa plot --help')\n", a);
+            return TS_EXIT_USAGE;
+        }
         if ((strcmp(a, "--x") == 0 || strcmp(a, "--y") == 0) && i + 1 < argc) {
             if (a[2] == 'x')
                 s_xfactor = argv[++i];
@@ -602,14 +607,23 @@ int cmd_plot(int argc, char **argv, const cli_global *g)
     proto_msg res;
     rc = rpc_results(r, id, 1, &res);
     rpc_destroy(&r);
-    if (rc == TS_EXIT_OK) {
+    if (rc == TS_EXIT_OK && res.info.rows_total > 0 && res.info.rows_done == 0) {
+        /* a queued study, or one cancelled or failed before its first row */
+        char hint[128] = "";
+        if (res.info.state == PROTO_QUEUED || res.info.state == PROTO_RUNNING)
+            snprintf(hint, sizeof hint, " yet (follow it with tsimoa status %llu --watch, then plot)",
+                     (unsigned long long)id);
+        fprintf(stderr, "tsimoa plot: study %llu is %s and has no stored rows to draw%s\n",
+                (unsigned long long)id, proto_state_name(res.info.state), hint);
+        rc = TS_EXIT_USAGE;
+    } else if (rc == TS_EXIT_OK) {
         char deftitle[256];
         snprintf(deftitle, sizeof deftitle, "study %llu %.200s", (unsigned long long)id,
                  res.info.name);
         int prc = kind->fn(&res, arg, arg2, out, title ? title : deftitle, bins, err, sizeof err);
         if (prc != TS_OK) {
             fprintf(stderr, "tsimoa plot: %s\n", err);
-            rc = prc == TS_EIO ? TS_EXIT_FAIL : TS_EXIT_USAGE;
+            rc = TS_EXIT_USAGE; /* a bad request, or gnuplot missing or unable to write FILE */
         } else {
             printf("wrote %s\n", out);
         }

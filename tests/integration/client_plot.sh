@@ -3,11 +3,25 @@
 # histogram and main effects give non-empty PNG and SVG files (main effects
 # in the study's factor order with level codes and values, and a robust
 # study's mean, sigma and SN ratios, one panel each); bad
-# requests get a message and exit 2 (unknown response) or 1 (unknown id).
+# requests get a message and exit 2 (unknown response, a study without rows,
+# no gnuplot, an unwritable FILE) or 1 (unknown id).
 . "$(dirname "$0")/worker_lib.inc"
 
 t_start_broker pl
 t_check "the broker is up" [ -n "$T_CLIENTS" ]
+# before any worker: a queued study, then the same cancelled, have no rows
+t_spec_l27 "$T_DIR/q.json" it-plot-queued
+qid=$(t_submit "$T_DIR/q.json")
+t_need "$qid" "the study to leave queued is accepted"
+t_client plot "$qid" --histogram latitude -o "$T_DIR/q.png" 2>"$T_DIR/err"
+rc=$?
+t_check "a queued study's plot exits 2 and says it is queued (rc $rc: $(cat "$T_DIR/err"))" \
+    sh -c "[ $rc -eq 2 ] && grep -q 'is queued and has no stored rows to draw yet' '$T_DIR/err'"
+t_client cancel "$qid" >/dev/null
+t_client plot "$qid" --main-effects latitude -o "$T_DIR/q.png" 2>"$T_DIR/err"
+rc=$?
+t_check "a study cancelled before its first row: exit 2, named (rc $rc: $(cat "$T_DIR/err"))" \
+    sh -c "[ $rc -eq 2 ] && grep -q 'is cancelled and has no stored rows to draw' '$T_DIR/err'"
 t_start_workers pl 2
 t_spec_l27 "$T_DIR/l27.json" it-plot-l27
 id=$(t_submit "$T_DIR/l27.json")
@@ -103,4 +117,16 @@ t_check "an unknown study exits 1 (got $rc)" [ $rc -eq 1 ]
 t_client plot "$id" --footprint -o "$T_DIR/x.jpg" 2>"$T_DIR/err"
 rc=$?
 t_check "an unknown format exits 2 (got $rc)" [ $rc -eq 2 ]
+t_client plot "$id" --footprint -o 2>"$T_DIR/err"
+rc=$?
+t_check "-o without its file exits 2 and says so (rc $rc: $(cat "$T_DIR/err"))" \
+    sh -c "[ $rc -eq 2 ] && grep -q -- '-o needs a value' '$T_DIR/err'"
+mkdir -p "$T_DIR/dir.png"
+t_client plot "$id" --footprint -o "$T_DIR/dir.png" >/dev/null 2>"$T_DIR/err"
+rc=$?
+t_check "-o naming a directory exits 2, as bad input (got $rc)" [ $rc -eq 2 ]
+TSIMOA_GNUPLOT=$T_DIR/no-gnuplot t_client plot "$id" --footprint -o "$T_DIR/x.png" 2>"$T_DIR/err"
+rc=$?
+t_check "no gnuplot exits 2 and names the fix (rc $rc)" \
+    sh -c "[ $rc -eq 2 ] && grep -q 'apt-get install gnuplot-nox' '$T_DIR/err'"
 t_done
