@@ -326,9 +326,17 @@ static int s_pareto(const proto_msg *res, const char *arg, const char *arg2, con
             strcmp(rr->valuestring, arg) == 0)
             an = x;
     }
-    if (!an)
+    if (!an) {
+        /* the report says why when it could not make that ANOVA */
+        char head[160];
+        snprintf(head, sizeof head, "ANOVA of %s ", arg);
+        cJSON_ArrayForEach(x, cJSON_GetObjectItemCaseSensitive(res->tables, "notes"))
+            if (cJSON_IsString(x) && strncmp(x->valuestring, head, strlen(head)) == 0)
+                return ts_err(err, errlen, TS_EINVAL, "the study's report has no ANOVA of '%s': %s",
+                              arg, x->valuestring);
         return ts_err(err, errlen, TS_EINVAL, "the study's report has no ANOVA of '%s' (an oa "
                       "study analyses every response, or the one analysis.anova names)", arg);
+    }
     cJSON_ArrayForEach(f, cJSON_GetObjectItemCaseSensitive(an, "factors")) {
         if (n + 1 >= sizeof pct / sizeof pct[0] || cJSON_IsTrue(cJSON_GetObjectItemCaseSensitive(f, "pooled")))
             continue;
@@ -463,8 +471,15 @@ static int s_interaction(const proto_msg *res, const char *arg, const char *arg2
         sum[a * (size_t)nb + b] += y[i];
         cnt[a * (size_t)nb + b]++;
     }
-    for (int k = 0; k < na * nb; k++)
+    size_t used = 0;
+    for (int k = 0; k < na * nb; k++) {
         m[k] = cnt[k] ? sum[k] / (double)cnt[k] : NAN;
+        used += cnt[k];
+    }
+    if (used == 0) {
+        free(y);
+        return ts_err(err, errlen, TS_EINVAL, "no row of the study has a value of %s", arg);
+    }
     snprintf(t, sizeof t, "%s: interaction of %s and %s on %s", title, s_xfactor, s_yfactor, arg);
     rc = plot_interaction(out, t, arg, s_xfactor, la, (size_t)na, s_yfactor, lb, (size_t)nb, m, err, errlen);
     free(y);

@@ -117,6 +117,20 @@ t_check "an unknown study exits 1 (got $rc)" [ $rc -eq 1 ]
 t_client plot "$id" --footprint -o "$T_DIR/x.jpg" 2>"$T_DIR/err"
 rc=$?
 t_check "an unknown format exits 2 (got $rc)" [ $rc -eq 2 ]
+# an L27 whose every flight times out: no latitude anywhere, the ANOVA a note
+t_spec_l27 "$T_DIR/tf.json" it-plot-timeouts
+sed -i 's/"integrator": "paper"/"integrator": "paper", "max_time": 10/' "$T_DIR/tf.json"
+fid=$(t_submit "$T_DIR/tf.json")
+t_need "$fid" "the study of timeouts is accepted"
+t_wait "$fid"
+t_client plot "$fid" --interaction latitude --x mass --y density -o "$T_DIR/x.png" >/dev/null 2>"$T_DIR/err"
+rc=$?
+t_check "an interaction plot with no value of the response exits 2 with its own message (rc $rc: $(cat "$T_DIR/err"))" \
+    sh -c "[ $rc -eq 2 ] && grep -q 'no row of the study has a value of latitude' '$T_DIR/err' && ! grep -q gnuplot '$T_DIR/err'"
+t_client plot "$fid" --pareto latitude -o "$T_DIR/x.png" 2>"$T_DIR/err"
+rc=$?
+t_check "a Pareto chart of an ANOVA the report could not make gives its reason (rc $rc: $(cat "$T_DIR/err"))" \
+    sh -c "[ $rc -eq 2 ] && grep -q 'unavailable: row 0 has no value (timeout)' '$T_DIR/err'"
 t_client plot "$id" --footprint -o 2>"$T_DIR/err"
 rc=$?
 t_check "-o without its file exits 2 and says so (rc $rc: $(cat "$T_DIR/err"))" \
