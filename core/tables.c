@@ -131,6 +131,8 @@ static void s_anova(const cJSON *j, FILE *o)
     const cJSON *data = s_get(j, "data"), *notes = s_get(j, "notes");
     char a[32], b[32], c[32], d[32], g[32], h[32], k[32];
     int w = 8, width;
+    /* a constant response: no variation to share out, P is undefined */
+    int const_y = t && s_d(t, "ss") == 0;
 
     cJSON_ArrayForEach(f, fa) {
         int l = (int)strlen(s_s(f, "name", ""));
@@ -158,25 +160,25 @@ static void s_anova(const cJSON *j, FILE *o)
             snprintf(h, sizeof h, "%.2f%%", 100.0 * s_d(f, "confidence"));
         else
             snprintf(h, sizeof h, "-");
-        fprintf(o, "%-*s %3.0f %12s %12s %10s %12s %7s%% %11s %9s%s\n", w, name, s_d(f, "dof"),
+        fprintf(o, "%-*s %3.0f %12s %12s %10s %12s %8s %11s %9s%s\n", w, name, s_d(f, "dof"),
                 s_f(a, sizeof a, "%.6g", s_d(f, "ss")), s_f(b, sizeof b, "%.6g", s_d(f, "v")),
                 s_f(c, sizeof c, "%.4g", s_d(f, "f")),
                 s_ss_pure(d, sizeof d, s_d(f, "ss"), s_d(f, "ss_pure")),
-                s_f(g, sizeof g, "%.2f", s_d(f, "pct")),
+                s_f(g, sizeof g, "%.2f%%", const_y ? NAN : s_d(f, "pct")),
                 h,
                 s_f(k, sizeof k, s_d(f, "p") >= 1e-4 ? "%.4f" : "%.2e", s_d(f, "p")),
                 s_b(f, "significant") ? " *" : "");
     }
     if (e) {
         /* the error row has no F (Table 2.6 prints the trivial 1; left blank) */
-        fprintf(o, "%-*s %3.0f %12s %12s %10s %12s %7s%%\n", w, "Error:", s_d(e, "dof"),
+        fprintf(o, "%-*s %3.0f %12s %12s %10s %12s %8s\n", w, "Error:", s_d(e, "dof"),
                 s_f(a, sizeof a, "%.6g", s_d(e, "ss")), s_f(b, sizeof b, "%.6g", s_d(e, "v")), "",
                 s_ss_pure(d, sizeof d, s_d(e, "ss"), s_d(e, "ss_pure")),
-                s_f(g, sizeof g, "%.2f", s_d(e, "pct")));
+                s_f(g, sizeof g, "%.2f%%", const_y ? NAN : s_d(e, "pct")));
     }
     if (t)
-        fprintf(o, "%-*s %3.0f %12s %12s %10s %12s %7s%%\n", w, "Total:", s_d(t, "dof"),
-                s_f(a, sizeof a, "%.6g", s_d(t, "ss")), "", "", "", "100.00");
+        fprintf(o, "%-*s %3.0f %12s %12s %10s %12s %8s\n", w, "Total:", s_d(t, "dof"),
+                s_f(a, sizeof a, "%.6g", s_d(t, "ss")), "", "", "", const_y ? "-" : "100.00%");
     s_rule(o, width, '-');
     fprintf(o, "Confidence = P(F' <= F) on (f, f_error) degrees of freedom, as Tables 4.9 and 4.14 print it;\n"
                "p = 1 - confidence; * significant at %g %%.\n",

@@ -392,7 +392,9 @@ cJSON *anova_json(const anova_result *r, const char *response)
         cJSON_AddItemToArray(notes, cJSON_CreateString(
             r->e_dof <= 0 ? "no degrees of freedom are left for the error: F and confidence are "
                             "unavailable; pool factors (--pool or --auto-pool) to estimate the error"
-                          : "the error variance is 0: F and confidence are unavailable"));
+                          : r->t_ss == 0 ? "the response is constant (its total SS is 0): F, "
+                                           "confidence and the shares P are unavailable"
+                                         : "the error variance is 0: F and confidence are unavailable"));
     if (any_zero)
         cJSON_AddItemToArray(notes, cJSON_CreateString(
             "a factor whose pure sum of squares SS - f Ve would be negative is shown with 0 %"));

@@ -1,6 +1,6 @@
 /* test_anova.c - ANOVA against Table 2.5/2.6, an independent long-double
  * computation on random data (with and without an offset of 1e6), pooling,
- * zero error dof and every refusal. */
+ * zero error dof, a constant response and every refusal. */
 #include <stdarg.h>
 #include <stddef.h>
 #include <setjmp.h>
@@ -250,6 +250,29 @@ static void zero_error_dof_gives_unavailable_not_inf(void **state)
     anova_destroy(&r);
 }
 
+static void a_constant_response_has_no_shares(void **state)
+{
+    /* every y the same: SS_T = 0, so P (a share of nothing) is "-", not
+     * 0 % for every row beside a total of 100 % */
+    const double y[8] = { 5, 5, 5, 5, 5, 5, 5, 5 };
+    anova_factor f[3] = { { "A", T25_A, NULL, 0 }, { "B", T25_B, NULL, 0 }, { "C", T25_C, NULL, 0 } };
+    anova_result *r = NULL;
+    cJSON *j;
+    char *t;
+    (void)state;
+    assert_int_equal(anova_compute(y, 8, f, 3, NULL, &r, NULL, 0), TS_OK);
+    j = anova_json(r, "y");
+    t = tables_render_string(j);
+    assert_non_null(t);
+    assert_null(strstr(t, "100.00%"));
+    assert_null(strstr(t, "0.00%"));
+    assert_null(strstr(t, "nan"));
+    assert_non_null(strstr(t, "the response is constant (its total SS is 0)"));
+    free(t);
+    cJSON_Delete(j);
+    anova_destroy(&r);
+}
+
 static void pooling_by_list_moves_ss_into_error(void **state)
 {
     unsigned char pool[3] = { 0, 0, 1 };
@@ -400,6 +423,7 @@ int main(void)
         cmocka_unit_test(random_data_agrees_with_long_double_reference),
         cmocka_unit_test(random_data_with_offset_1e6_agrees_too),
         cmocka_unit_test(zero_error_dof_gives_unavailable_not_inf),
+        cmocka_unit_test(a_constant_response_has_no_shares),
         cmocka_unit_test(pooling_by_list_moves_ss_into_error),
         cmocka_unit_test(auto_pooling_pools_up_with_reasons),
         cmocka_unit_test(auto_pooling_creates_an_error_when_there_is_none),
