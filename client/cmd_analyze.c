@@ -145,8 +145,13 @@ static int s_compare(const char *fa, const char *fb, const char *resp, int json)
             goto out;
         }
     }
-    if (welch_test(a, csv_nrows(ca), b, csv_nrows(cb), &w, err, sizeof err))
-        goto out;
+    {
+        char sub[TS_ERRLEN / 2];
+        if (welch_test(a, csv_nrows(ca), b, csv_nrows(cb), &w, sub, sizeof sub)) {
+            snprintf(err, sizeof err, "%s (A: %.350s, B: %.350s)", sub, fa, fb);
+            goto out;
+        }
+    }
     o = welch_json(&w, fa, fb, resp);
     if (!o) {
         snprintf(err, sizeof err, "out of memory");
@@ -224,7 +229,8 @@ int cmd_analyze(int argc, char **argv, const cli_global *g)
         } else if (strcmp(a, "--auto-pool") == 0) {
             auto_pool = 1;
         } else if (strcmp(a, "--compare") == 0) {
-            if (i + 2 >= argc) {
+            if (i + 2 >= argc || strncmp(argv[i + 1], "--", 2) == 0 ||
+                strncmp(argv[i + 2], "--", 2) == 0) {
                 snprintf(err, sizeof err, "--compare takes two files: --compare FILE_A FILE_B");
                 goto out;
             }

@@ -75,13 +75,16 @@ int welch_test_summary(double mean_a, double var_a, size_t na, double mean_b,
     r->p = welch_p_two_sided(r->t, r->dof);
     r->alpha = 0.05;
     r->significant = r->p < r->alpha;
+    /* p below 1e-4 in exponent form (as the ANOVA table's p), never "0.0000" */
+    char ptxt[32];
+    snprintf(ptxt, sizeof ptxt, r->p >= 1e-4 ? "%.4f" : "%.2e", r->p);
     snprintf(r->sentence, sizeof r->sentence,
              r->significant
                  ? "The means differ significantly at the 5 %% level (t = %.3f on %.1f degrees of "
-                   "freedom, two-sided p = %.4f): the two samples do not estimate the same value."
+                   "freedom, two-sided p = %s): the two samples do not estimate the same value."
                  : "The difference is not significant at the 5 %% level (t = %.3f on %.1f degrees "
-                   "of freedom, two-sided p = %.4f): the samples are consistent with one value.",
-             r->t, r->dof, r->p);
+                   "of freedom, two-sided p = %s): the samples are consistent with one value.",
+             r->t, r->dof, ptxt);
     return TS_OK;
 }
 

@@ -81,6 +81,18 @@ static void not_significant_sentence(void **state)
     assert_non_null(strstr(r.sentence, "not significant"));
 }
 
+static void a_tiny_p_is_not_printed_as_zero(void **state)
+{
+    const double a[10] = { 0.642, 0.678, 0.698, 0.654, 0.648, 0.663, 0.672, 0.657, 0.669, 0.660 };
+    const double b[3] = { 0.5, 0.5, 0.51 };
+    welch_result r;
+    (void)state;
+    assert_int_equal(welch_test(a, 10, b, 3, &r, NULL, 0), TS_OK);
+    assert_true(r.p < 1e-4 && r.p > 0);
+    assert_null(strstr(r.sentence, "p = 0.0000"));
+    assert_non_null(strstr(r.sentence, "e-"));
+}
+
 static void welch_refusals(void **state)
 {
     const double a[2] = { 1, 1 }, b[2] = { 2, 2 }, c[2] = { 1, INFINITY };
@@ -102,6 +114,7 @@ int main(void)
         cmocka_unit_test(t_261_on_9_dof_is_significant),
         cmocka_unit_test(table46_sigmas_differ_significantly),
         cmocka_unit_test(not_significant_sentence),
+        cmocka_unit_test(a_tiny_p_is_not_printed_as_zero),
         cmocka_unit_test(welch_refusals),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
