@@ -611,6 +611,10 @@ int cmd_plot(int argc, char **argv, const cli_global *g)
                         "--footprint -o footprint.png)\n");
         return TS_EXIT_USAGE;
     }
+    if (bins && kind->fn != s_histogram) {
+        fprintf(stderr, "tsimoa plot: --bins goes with --histogram (not %s)\n", kind->flag);
+        return TS_EXIT_USAGE;
+    }
     int rc = rpc_parse_id("plot", idtext, &id);
     if (rc != TS_EXIT_OK)
         return rc;

@@ -135,6 +135,10 @@ t_client plot "$id" --footprint -o 2>"$T_DIR/err"
 rc=$?
 t_check "-o without its file exits 2 and says so (rc $rc: $(cat "$T_DIR/err"))" \
     sh -c "[ $rc -eq 2 ] && grep -q -- '-o needs a value' '$T_DIR/err'"
+t_client plot "$id" --footprint --bins 5 -o "$T_DIR/x.png" 2>"$T_DIR/err"
+rc=$?
+t_check "--bins with another kind than --histogram is refused, not ignored (rc $rc)" \
+    sh -c "[ $rc -eq 2 ] && grep -q -- '--bins goes with --histogram' '$T_DIR/err'"
 mkdir -p "$T_DIR/dir.png"
 t_client plot "$id" --footprint -o "$T_DIR/dir.png" >/dev/null 2>"$T_DIR/err"
 rc=$?
