@@ -534,8 +534,8 @@ static void s_taylor(const cJSON *j, FILE *o)
             s_s(j, "response", "the response"), s_d(j, "y0"), s_d(j, "var"), s_d(j, "sd"));
     fprintf(o, "  %-24s %14s %14s %9s\n", "Factor", "dF/dx", "(dF/dx s)^2", "share");
     cJSON_ArrayForEach(f, s_get(j, "factors"))
-        fprintf(o, "  %-24.24s %14.6g %14.6g %8s%%\n", s_s(f, "name", "?"), s_d(f, "deriv"),
-                s_d(f, "contrib"), s_f(a, sizeof a, "%.2f", s_d(f, "pct")));
+        fprintf(o, "  %-24.24s %14.6g %14.6g %9s\n", s_s(f, "name", "?"), s_d(f, "deriv"),
+                s_d(f, "contrib"), s_f(a, sizeof a, "%.2f%%", s_d(f, "pct")));
     if (s_get(j, "note"))
         fprintf(o, "  Note: %s.\n", s_s(j, "note", ""));
 }

@@ -175,6 +175,14 @@ static void taylor_report_shows_the_failure_at_a_minimum(void **state)
     assert_non_null(t);
     CLOSE(cJSON_GetObjectItem(t, "var")->valuedouble, 0, 1e-12);
     assert_non_null(cJSON_GetObjectItem(t, "note"));
+    {
+        /* the shares of a zero variance are "-", not "-%" */
+        char *txt = tables_render_string(t);
+        assert_non_null(txt);
+        assert_null(strstr(txt, "-%"));
+        assert_non_null(strstr(txt, " -\n"));
+        free(txt);
+    }
     cJSON_Delete(rep);
     study_destroy(&s);
 }
