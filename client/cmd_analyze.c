@@ -329,6 +329,14 @@ int cmd_analyze(int argc, char **argv, const cli_global *g)
         snprintf(err, sizeof err, "no CSV file given (try 'tsimoa analyze --help')");
         goto out;
     }
+    for (int f = 0; f < nfac; f++)
+        for (int h = 0; h < f; h++)
+            if (strcmp(fname[f], fname[h]) == 0) {
+                snprintf(err, sizeof err, "factor '%s' is given twice (--factor %s=%s and "
+                         "--factor %s=%s); name each factor once", fname[f], fname[h], fcol[h],
+                         fname[f], fcol[f]);
+                goto out;
+            }
     if (npool && auto_pool) {
         snprintf(err, sizeof err, "give either --pool NAME,... or --auto-pool, not both");
         goto out;

@@ -86,6 +86,7 @@ refuse "--auto-pool without factors" "--auto-pool pools the factors of an ANOVA"
 refuse "--compare with one file" "--compare takes two files" --compare conf/examples/table46_mc.csv --response sigma
 printf 'sigma\n0.5\n' >"$tmp/one.csv"
 refuse "--compare with a one-value sample, naming the files" "sample B needs at least 2 values (got 1) (A: conf/examples/table46_mc.csv, B: $tmp/one.csv)" --compare conf/examples/table46_mc.csv "$tmp/one.csv" --response sigma
+refuse "a factor given twice with --design" "factor 'A' is given twice (--factor A=1 and --factor A=2)" $T --design L8 --factor A=1 --factor A=2 --response y
 refuse "a directory for the CSV" "is a directory: give the CSV file" "$tmp" --factor A=A --response y
 
 # --design: COLUMN is the array column and the CSV is checked against the array
