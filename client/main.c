@@ -109,6 +109,10 @@ int main(int argc, char **argv)
             g.timeout_ms = (int)ms;
         } else if (strcmp(argv[i], "--json") == 0) {
             g.json = 1;
+        } else if (strcmp(argv[i], "--broker") == 0 || strcmp(argv[i], "--timeout") == 0) {
+            fprintf(stderr, "tsimoa: %s needs a value (e.g. %s), then the command\n", argv[i],
+                    argv[i][2] == 'b' ? "--broker tcp://127.0.0.1:5555" : "--timeout 5000");
+            return TS_EXIT_USAGE;
         } else {
             fprintf(stderr, "tsimoa: unknown option '%s' (try 'tsimoa --help')\n", argv[i]);
             return TS_EXIT_USAGE;

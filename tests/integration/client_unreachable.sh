@@ -41,6 +41,14 @@ t_check "the message says where" grep -q "line" "$T_DIR/err"
 "$TSIMOA_BIN/tsimoa" --broker "$nobody" plot 1 --footprint 2>"$T_DIR/err"
 rc=$?
 t_check "plot without -o exits 2 (got $rc)" [ $rc -eq 2 ]
+"$TSIMOA_BIN/tsimoa" --broker 2>"$T_DIR/err"
+rc=$?
+t_check "--broker without its endpoint exits 2 and says so (rc $rc: $(cat "$T_DIR/err"))" \
+    sh -c "[ $rc -eq 2 ] && grep -q -- '--broker needs a value' '$T_DIR/err'"
+"$TSIMOA_BIN/tsimoa" --timeout 2>"$T_DIR/err"
+rc=$?
+t_check "--timeout without its value exits 2 and says so (rc $rc)" \
+    sh -c "[ $rc -eq 2 ] && grep -q -- '--timeout needs a value' '$T_DIR/err'"
 "$TSIMOA_BIN/tsimoa" status --help >"$T_DIR/out"
 rc=$?
 t_check "status --help exits 0 on stdout" [ $rc -eq 0 -a -s "$T_DIR/out" ]
