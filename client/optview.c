@@ -191,13 +191,27 @@ int optview_points(FILE *out, const cJSON *answer)
     cJSON_ArrayForEach(it, fs) fprintf(out, " %12s", s_strof(it, "name"));
     cJSON_ArrayForEach(it, rs) fprintf(out, " %14s", cJSON_IsString(it) ? it->valuestring : "?");
     fputc('\n', out);
-    int i = 0;
+    int i = 0, missing = 0;
     cJSON_ArrayForEach(it, s_get(a, "points")) {
+        int miss = 0;
         fprintf(out, "%6d", ++i);
         for (int j = 0; j < nf; j++) fprintf(out, " %12.4f", s_at(s_get(it, "x"), j));
-        for (int k = 0; k < nr; k++) fprintf(out, " %14.5f", s_at(s_get(it, "r"), k));
+        for (int k = 0; k < nr; k++) {
+            double v = s_at(s_get(it, "r"), k);
+            if (isfinite(v))
+                fprintf(out, " %14.5f", v);
+            else {
+                fprintf(out, " %14s", "-");
+                miss = 1;
+            }
+        }
         fputc('\n', out);
+        missing += miss;
     }
+    if (missing)
+        fprintf(out, "Note: %d of %d points lack a response (\"-\"): the rows of their L27 child "
+                     "studies failed (tsimoa results ID --rows of a child gives the reasons).\n",
+                missing, i);
     return TS_OK;
 }
 
@@ -277,6 +291,12 @@ int optview_contour_gnuplot(FILE *script, const cJSON *answer, const char *resp,
     if (nx < 2 || ny < 2 || cJSON_GetArraySize(pts) != nx * ny)
         return ts_err(err, errlen, TS_EINVAL, "the exploration has %d points, not a %d x %d grid",
                       cJSON_GetArraySize(pts), nx, ny);
+    int have = 0;
+    const cJSON *q;
+    cJSON_ArrayForEach(q, pts) have += isfinite(s_at(s_get(q, "r"), ir)) != 0;
+    if (!have)
+        return ts_err(err, errlen, TS_EINVAL, "no point of the exploration has a value of %s: the "
+                      "rows of its child studies failed", resp);
     /* Grid order: the first factor slowest. Scan lines along the later of
      * the two factors, one block per value of the earlier one. */
     fprintf(script, "$grid << EOD\n");

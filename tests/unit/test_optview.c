@@ -14,6 +14,7 @@
 #include "core/optjson.h"
 #include "core/optspec.h"
 
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -114,6 +115,28 @@ static void contour_body_should_hold_the_grid_in_scan_lines(void **state)
     assert_int_equal(optview_render(f, t), 0);
     fclose(f);
     assert_non_null(strstr(text, "200 points"));
+    assert_null(strstr(text, "lack a response"));
+    free(text);
+    cJSON_Delete(t);
+    /* points whose rows all failed: "-" with a note, never "nan"; no contour
+     * of a response no point has */
+    for (size_t k = 0; k < n * m; k++)
+        if (k % m == 0 || k < 2 * m)
+            r[k] = NAN;
+    t = optjson_explore(s, n, x, r, "fig53");
+    f = open_memstream(&text, &len);
+    assert_int_equal(optview_render(f, t), 0);
+    fclose(f);
+    assert_null(strstr(text, "nan"));
+    assert_non_null(strstr(text, "Note: 200 of 200 points lack a response"));
+    free(text);
+    f = open_memstream(&text, &len);
+    assert_int_equal(optview_contour_gnuplot(f, t, "mean_latitude", "velocity", "flight_path", NULL, err,
+                                             sizeof err), TS_EINVAL);
+    assert_non_null(strstr(err, "no point of the exploration has a value of mean_latitude"));
+    assert_int_equal(optview_contour_gnuplot(f, t, "sigma_latitude", "velocity", "flight_path", NULL, err,
+                                             sizeof err), 0);
+    fclose(f);
     free(text);
     cJSON_Delete(t);
     free(x);
