@@ -626,14 +626,20 @@ int cmd_plot(int argc, char **argv, const cli_global *g)
     proto_msg res;
     rc = rpc_results(r, id, 1, &res);
     rpc_destroy(&r);
-    if (rc == TS_EXIT_OK && res.info.rows_total > 0 && res.info.rows_done == 0) {
-        /* a queued study, or one cancelled or failed before its first row */
-        char hint[128] = "";
+    int norows = res.info.rows_total > 0 && res.info.rows_done == 0;
+    int notables = res.info.rows_total == 0 && !res.tables; /* a composite study's parent */
+    if (rc == TS_EXIT_OK && (norows || notables)) {
+        /* a queued study, or one cancelled or failed before its first row
+         * (or, for a parent, before its tables) */
+        char hint[sizeof res.info.message + 96] = "";
         if (res.info.state == PROTO_QUEUED || res.info.state == PROTO_RUNNING)
             snprintf(hint, sizeof hint, " yet (follow it with tsimoa status %llu --watch, then plot)",
                      (unsigned long long)id);
-        fprintf(stderr, "tsimoa plot: study %llu is %s and has no stored rows to draw%s\n",
-                (unsigned long long)id, proto_state_name(res.info.state), hint);
+        else if (res.info.message[0])
+            snprintf(hint, sizeof hint, " (%s)", res.info.message);
+        fprintf(stderr, "tsimoa plot: study %llu is %s and has no %s to draw%s\n",
+                (unsigned long long)id, proto_state_name(res.info.state),
+                norows ? "stored rows" : "tables", hint);
         rc = TS_EXIT_USAGE;
     } else if (rc == TS_EXIT_OK) {
         char deftitle[256];

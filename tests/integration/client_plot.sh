@@ -131,6 +131,16 @@ t_client plot "$fid" --pareto latitude -o "$T_DIR/x.png" 2>"$T_DIR/err"
 rc=$?
 t_check "a Pareto chart of an ANOVA the report could not make gives its reason (rc $rc: $(cat "$T_DIR/err"))" \
     sh -c "[ $rc -eq 2 ] && grep -q 'unavailable: row 0 has no value (timeout)' '$T_DIR/err'"
+# an optimisation whose starting point's flights all time out fails without tables
+sed 's/"latitude": 44.2/"latitude": 44.2, "max_time": 10/' conf/studies/cdsp-scenario1-start1.json >"$T_DIR/of.json"
+oid=$(t_submit "$T_DIR/of.json")
+t_need "$oid" "the failing optimisation is accepted"
+t_wait "$oid"
+t_check "the optimisation whose flights time out fails" [ "$(t_state "$oid")" = failed ]
+t_client plot "$oid" --convergence -o "$T_DIR/x.png" 2>"$T_DIR/err"
+rc=$?
+t_check "its convergence plot exits 2 naming the state and the broker's reason (rc $rc: $(cat "$T_DIR/err"))" \
+    sh -c "[ $rc -eq 2 ] && grep -q 'is failed and has no tables to draw (the starting point has responses that are not finite)' '$T_DIR/err'"
 t_client plot "$id" --footprint -o 2>"$T_DIR/err"
 rc=$?
 t_check "-o without its file exits 2 and says so (rc $rc: $(cat "$T_DIR/err"))" \
