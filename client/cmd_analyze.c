@@ -58,7 +58,7 @@ static void s_help(FILE *f)
             "  --sn TYPE[:TARGET]    ntb:TARGET (Eq. 2.4), ntb1, ntb2, stb, ltb; repeatable\n"
             "  --predict L1,L2,...   robust: the additive-model prediction at these levels (one\n"
             "                        per factor, in --factor order); repeatable\n"
-            "  --target T            target of the mean, for its recommended levels\n"
+            "  --target T            robust: target of the mean, for its recommended levels\n"
             "                        (default: the first ntb target)\n"
             "  --compare A B         Welch's t-test of the response column of two files\n"
             "  --json                print the JSON the broker would store\n"
@@ -145,8 +145,13 @@ static int s_compare(const char *fa, const char *fb, const char *resp, int json)
             goto out;
         }
     }
-    if (welch_test(a, csv_nrows(ca), b, csv_nrows(cb), &w, err, sizeof err))
-        goto out;
+    {
+        char sub[TS_ERRLEN / 2];
+        if (welch_test(a, csv_nrows(ca), b, csv_nrows(cb), &w, sub, sizeof sub)) {
+            snprintf(err, sizeof err, "%s (A: %.350s, B: %.350s)", sub, fa, fb);
+            goto out;
+        }
+    }
     o = welch_json(&w, fa, fb, resp);
     if (!o) {
         snprintf(err, sizeof err, "out of memory");
@@ -224,7 +229,8 @@ int cmd_analyze(int argc, char **argv, const cli_global *g)
         } else if (strcmp(a, "--auto-pool") == 0) {
             auto_pool = 1;
         } else if (strcmp(a, "--compare") == 0) {
-            if (i + 2 >= argc) {
+            if (i + 2 >= argc || strncmp(argv[i + 1], "--", 2) == 0 ||
+                strncmp(argv[i + 2], "--", 2) == 0) {
                 snprintf(err, sizeof err, "--compare takes two files: --compare FILE_A FILE_B");
                 goto out;
             }
@@ -323,8 +329,27 @@ int cmd_analyze(int argc, char **argv, const cli_global *g)
         snprintf(err, sizeof err, "no CSV file given (try 'tsimoa analyze --help')");
         goto out;
     }
+    for (int f = 0; f < nfac; f++)
+        for (int h = 0; h < f; h++)
+            if (strcmp(fname[f], fname[h]) == 0) {
+                snprintf(err, sizeof err, "factor '%s' is given twice (--factor %s=%s and "
+                         "--factor %s=%s); name each factor once", fname[f], fname[h], fcol[h],
+                         fname[f], fcol[f]);
+                goto out;
+            }
     if (npool && auto_pool) {
         snprintf(err, sizeof err, "give either --pool NAME,... or --auto-pool, not both");
+        goto out;
+    }
+    if (auto_pool && nfac == 0) {
+        snprintf(err, sizeof err, "--auto-pool pools the factors of an ANOVA: give them with "
+                                  "--factor NAME=COLUMN");
+        goto out;
+    }
+    if (nresp == 1 && (npred || isfinite(target))) {
+        snprintf(err, sizeof err, "%s is for a robust-design analysis: give several response "
+                                  "columns (--response y1,y2,...: one per outer run or replicate)",
+                 npred ? "--predict" : "--target");
         goto out;
     }
     if (!(c = analyze_load(file, err, sizeof err)))

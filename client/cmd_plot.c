@@ -326,9 +326,17 @@ static int s_pareto(const proto_msg *res, const char *arg, const char *arg2, con
             strcmp(rr->valuestring, arg) == 0)
             an = x;
     }
-    if (!an)
+    if (!an) {
+        /* the report says why when it could not make that ANOVA */
+        char head[160];
+        snprintf(head, sizeof head, "ANOVA of %s ", arg);
+        cJSON_ArrayForEach(x, cJSON_GetObjectItemCaseSensitive(res->tables, "notes"))
+            if (cJSON_IsString(x) && strncmp(x->valuestring, head, strlen(head)) == 0)
+                return ts_err(err, errlen, TS_EINVAL, "the study's report has no ANOVA of '%s': %s",
+                              arg, x->valuestring);
         return ts_err(err, errlen, TS_EINVAL, "the study's report has no ANOVA of '%s' (an oa "
                       "study analyses every response, or the one analysis.anova names)", arg);
+    }
     cJSON_ArrayForEach(f, cJSON_GetObjectItemCaseSensitive(an, "factors")) {
         if (n + 1 >= sizeof pct / sizeof pct[0] || cJSON_IsTrue(cJSON_GetObjectItemCaseSensitive(f, "pooled")))
             continue;
@@ -463,8 +471,15 @@ static int s_interaction(const proto_msg *res, const char *arg, const char *arg2
         sum[a * (size_t)nb + b] += y[i];
         cnt[a * (size_t)nb + b]++;
     }
-    for (int k = 0; k < na * nb; k++)
+    size_t used = 0;
+    for (int k = 0; k < na * nb; k++) {
         m[k] = cnt[k] ? sum[k] / (double)cnt[k] : NAN;
+        used += cnt[k];
+    }
+    if (used == 0) {
+        free(y);
+        return ts_err(err, errlen, TS_EINVAL, "no row of the study has a value of %s", arg);
+    }
     snprintf(t, sizeof t, "%s: interaction of %s and %s on %s", title, s_xfactor, s_yfactor, arg);
     rc = plot_interaction(out, t, arg, s_xfactor, la, (size_t)na, s_yfactor, lb, (size_t)nb, m, err, errlen);
     free(y);
@@ -553,6 +568,11 @@ int cmd_plot(int argc, char **argv, const cli_global *g)
         }
         if (matched)
             continue;
+        if ((strcmp(a, "--x") == 0 || strcmp(a, "--y") == 0 || strcmp(a, "-o") == 0 ||
+             strcmp(a, "--title") == 0 || strcmp(a, "--bins") == 0) && i + 1 >= argc) {
+            fprintf(stderr, "tsimoa plot: %s needs a value (try 'tsimoa plot --help')\n", a);
+            return TS_EXIT_USAGE;
+        }
         if ((strcmp(a, "--x") == 0 || strcmp(a, "--y") == 0) && i + 1 < argc) {
             if (a[2] == 'x')
                 s_xfactor = argv[++i];
@@ -591,6 +611,10 @@ int cmd_plot(int argc, char **argv, const cli_global *g)
                         "--footprint -o footprint.png)\n");
         return TS_EXIT_USAGE;
     }
+    if (bins && kind->fn != s_histogram) {
+        fprintf(stderr, "tsimoa plot: --bins goes with --histogram (not %s)\n", kind->flag);
+        return TS_EXIT_USAGE;
+    }
     int rc = rpc_parse_id("plot", idtext, &id);
     if (rc != TS_EXIT_OK)
         return rc;
@@ -602,14 +626,29 @@ int cmd_plot(int argc, char **argv, const cli_global *g)
     proto_msg res;
     rc = rpc_results(r, id, 1, &res);
     rpc_destroy(&r);
-    if (rc == TS_EXIT_OK) {
+    int norows = res.info.rows_total > 0 && res.info.rows_done == 0;
+    int notables = res.info.rows_total == 0 && !res.tables; /* a composite study's parent */
+    if (rc == TS_EXIT_OK && (norows || notables)) {
+        /* a queued study, or one cancelled or failed before its first row
+         * (or, for a parent, before its tables) */
+        char hint[sizeof res.info.message + 96] = "";
+        if (res.info.state == PROTO_QUEUED || res.info.state == PROTO_RUNNING)
+            snprintf(hint, sizeof hint, " yet (follow it with tsimoa status %llu --watch, then plot)",
+                     (unsigned long long)id);
+        else if (res.info.message[0])
+            snprintf(hint, sizeof hint, " (%s)", res.info.message);
+        fprintf(stderr, "tsimoa plot: study %llu is %s and has no %s to draw%s\n",
+                (unsigned long long)id, proto_state_name(res.info.state),
+                norows ? "stored rows" : "tables", hint);
+        rc = TS_EXIT_USAGE;
+    } else if (rc == TS_EXIT_OK) {
         char deftitle[256];
         snprintf(deftitle, sizeof deftitle, "study %llu %.200s", (unsigned long long)id,
                  res.info.name);
         int prc = kind->fn(&res, arg, arg2, out, title ? title : deftitle, bins, err, sizeof err);
         if (prc != TS_OK) {
             fprintf(stderr, "tsimoa plot: %s\n", err);
-            rc = prc == TS_EIO ? TS_EXIT_FAIL : TS_EXIT_USAGE;
+            rc = TS_EXIT_USAGE; /* a bad request, or gnuplot missing or unable to write FILE */
         } else {
             printf("wrote %s\n", out);
         }
