@@ -487,6 +487,12 @@ int study_parse_sampled_design(study_t *s, const cJSON *des, s_design *d, char *
         if (s->kind == STUDY_QMC && d->d.points == STUDY_POINTS_RANDOM)
             return EINV("design.points: kind qmc needs sobol, halton or reversehalton "
                         "(for random points use kind mc)");
+        if (have && d->d.points != STUDY_POINTS_RANDOM)
+            return EINV("design.seed: %s points are a fixed sequence that takes no seed (every "
+                        "seed gives the same rows); drop seed, or use random points (kind mc, "
+                        "lhs, or sobol with \"points\": \"random\") for seeded rows",
+                        d->d.points == STUDY_POINTS_SOBOL ? "sobol"
+                        : d->d.points == STUDY_POINTS_HALTON ? "halton" : "reversehalton");
     } else if (cJSON_GetObjectItemCaseSensitive(des, "points")) {
         return EINV("design.points: only kinds qmc and sobol take points");
     }

@@ -95,6 +95,7 @@ int study_rows_qmc_init(study_t *s, char *err, size_t errlen);
  * optional field leaves *v untouched (and *present 0). */
 int study_json_keys(const cJSON *obj, const char *path, const char *const *keys, char *err,
                     size_t errlen);
+int study_json_dupkeys(const cJSON *node, const char *path, char *err, size_t errlen);
 int study_json_number(const cJSON *obj, const char *key, const char *path, int required,
                       double *v, int *present, char *err, size_t errlen);
 int study_json_string(const cJSON *obj, const char *key, const char *path, int required,

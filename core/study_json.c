@@ -41,6 +41,46 @@ int study_json_keys(const cJSON *obj, const char *path, const char *const *keys,
     return TS_OK;
 }
 
+static int s_key_cmp(const void *a, const void *b)
+{
+    return strcmp(*(const char *const *)a, *(const char *const *)b);
+}
+
+/* Refuse a key given twice in any object of the tree: the parser reads the
+ * first and would silently drop the second. */
+int study_json_dupkeys(const cJSON *node, const char *path, char *err, size_t errlen)
+{
+    const cJSON *it;
+    int i = 0, n = cJSON_GetArraySize(node), rc = TS_OK;
+    if (cJSON_IsObject(node) && n > 1) {
+        const char **k = malloc((size_t)n * sizeof *k);
+        if (!k)
+            return ts_err(err, errlen, TS_ENOMEM, "out of memory");
+        cJSON_ArrayForEach(it, node)
+            k[i++] = it->string ? it->string : "";
+        qsort(k, (size_t)n, sizeof *k, s_key_cmp);
+        for (i = 1; i < n && !rc; i++)
+            if (strcmp(k[i - 1], k[i]) == 0)
+                rc = EINV("%s%s%s is given twice: keep one (the second would be ignored)", path,
+                          *path ? "." : "", k[i]);
+        free(k);
+        if (rc)
+            return rc;
+    }
+    i = 0;
+    cJSON_ArrayForEach(it, node) {
+        char sub[256];
+        if (cJSON_IsObject(node))
+            snprintf(sub, sizeof sub, "%s%s%s", path, *path ? "." : "", it->string ? it->string : "");
+        else
+            snprintf(sub, sizeof sub, "%s[%d]", path, i);
+        i++;
+        if ((cJSON_IsObject(it) || cJSON_IsArray(it)) && (rc = study_json_dupkeys(it, sub, err, errlen)))
+            return rc;
+    }
+    return TS_OK;
+}
+
 /* Fetch a finite number; *v untouched when absent and !required. */
 int study_json_number(const cJSON *obj, const char *key, const char *path, int required,
                     double *v, int *present, char *err, size_t errlen)

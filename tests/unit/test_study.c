@@ -261,6 +261,28 @@ static const s_bad s_bads[] = {
       "\"design\":{\"step\":0}}", TS_EINVAL, "design.step must be a finite number > 0" },
     { "{\"name\":\"t\",\"kind\":\"oa\",\"model\":\"sumsq6\",\"factors\":[{\"name\":\"x1\",\"dist\":\"normal\",\"sigma_pct\":5}]}",
       TS_EINVAL, "factors[0].sigma_pct: the mean is 0, so a % dispersion is 0; give sigma" },
+    /* a key given twice: cJSON reads the first, so the second is refused,
+     * not dropped, in any object of the tree */
+    { MC_HEAD "\"factors\":[{\"name\":\"mass\",\"dist\":\"uniform\",\"tolerance\":1}],"
+              "\"design\":{\"samples\":10,\"seed\":3,\"samples\":1000}}", TS_EINVAL,
+      "design.samples is given twice: keep one" },
+    { MC_HEAD "\"factors\":[{\"name\":\"mass\",\"dist\":\"uniform\",\"tolerance\":1,\"tolerance\":9}],"
+              "\"design\":{\"samples\":10}}", TS_EINVAL,
+      "factors[0].tolerance is given twice: keep one" },
+    { "{\"name\":\"c\",\"kind\":\"campaign\",\"groups\":[{\"name\":\"a\",\"studies\":[{\"name\":\"x\","
+      "\"kind\":\"single\",\"nominal\":{\"mass\":1500,\"mass\":1600}}]}]}", TS_EINVAL,
+      "groups[0].studies[0].nominal.mass is given twice: keep one" },
+    /* quasi-random points take no seed: a seed would change nothing */
+    { "{\"name\":\"t\",\"kind\":\"qmc\",\"model\":\"sumsq6\",\"factors\":[{\"name\":\"x1\",\"dist\":\"normal\",\"sigma\":1}],"
+      "\"design\":{\"samples\":10,\"seed\":5}}", TS_EINVAL,
+      "design.seed: sobol points are a fixed sequence that takes no seed" },
+    { "{\"name\":\"t\",\"kind\":\"sobol\",\"model\":\"sumsq6\",\"factors\":[{\"name\":\"x1\",\"dist\":\"normal\",\"sigma\":1}],"
+      "\"design\":{\"samples\":10,\"seed\":5,\"points\":\"halton\"}}", TS_EINVAL,
+      "design.seed: halton points are a fixed sequence that takes no seed" },
+    { "{\"name\":\"c\",\"kind\":\"campaign\",\"groups\":[{\"name\":\"a\",\"base\":{\"name\":\"x\",\"kind\":\"qmc\","
+      "\"model\":\"sumsq6\",\"factors\":[{\"name\":\"x1\",\"dist\":\"normal\",\"sigma\":1}],\"design\":{\"samples\":10}},"
+      "\"repeat\":{\"seeds\":[1,2]}}]}", TS_EINVAL,
+      "groups[0].repeat.seeds[0]: design.seed: sobol points are a fixed sequence" },
 };
 
 static void bad_specs_are_refused_with_the_field_and_the_fix(void **state)
