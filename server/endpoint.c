@@ -9,6 +9,7 @@
 #include <net/if.h>
 #include <netdb.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 #include <sys/socket.h>
 #include <zmq.h>
@@ -107,6 +108,14 @@ int endpoint_bind(void *sock, const char *ep, const char *what, char *bound, siz
     memcpy(host, h, hl);
     host[hl] = '\0';
     snprintf(port, sizeof port, "%s", colon + 1);
+    /* libzmq keeps only the low 16 bits of a larger number: :99999 would
+     * bind :34463 without a word */
+    if (strcmp(port, "*") != 0 &&
+        (strspn(port, "0123456789") != strlen(port) || strtoul(port, NULL, 10) > 65535))
+        return ts_err(err, errlen, TS_EINVAL,
+                      "cannot bind the %s socket to %s: port '%s' is not a number from 1 to 65535 "
+                      "(or '*', which picks a free one; choose another endpoint with --%s)",
+                      what, ep, port, what);
 
     /* an address, a wildcard or an interface name: libzmq binds it as is
      * (IPv6 ones with ZMQ_IPV6 set) */

@@ -56,6 +56,10 @@ t_check "... says so" grep -q "this host has no such address" "$T_DIR/noaddr.err
 broker_fails bad --clients 'tcp://127.0.0.1' --workers 'tcp://127.0.0.1:*'
 t_check "an endpoint without a port: exit 1 (got $rc), saying so" \
     sh -c "[ $rc -eq 1 ] && grep -q 'no port' '$T_DIR/bad.err'"
+# a port past 65535: libzmq would keep its low 16 bits (:99999 binds :34463)
+broker_fails bigport --clients 'tcp://127.0.0.1:99999' --workers 'tcp://127.0.0.1:*'
+t_check "a port past 65535: exit 1 (got $rc), naming the port and the range" \
+    sh -c "[ $rc -eq 1 ] && grep -q \"port '99999' is not a number from 1 to 65535\" '$T_DIR/bigport.err'"
 
 # reachable from other hosts: the warning says whether CURVE is on
 t_start_broker open --clients 'tcp://127.0.0.1:*' --workers 'tcp://0.0.0.0:*'
