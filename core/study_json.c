@@ -129,8 +129,16 @@ int study_json_integer(const cJSON *obj, const char *key, const char *path, int 
 
 int study_json_name(char *dst, const char *src, const char *path, char *err, size_t errlen)
 {
-    if (!src[0] || strlen(src) >= STUDY_NAME_MAX)
-        return EINV("%s must be 1 to %d characters", path, STUDY_NAME_MAX - 1);
+    size_t n = strlen(src);
+    if (!src[0] || n >= STUDY_NAME_MAX)
+        return EINV("%s must be 1 to %d bytes (got %zu; a letter outside ASCII takes 2 to 4 "
+                    "bytes in UTF-8)", path, STUDY_NAME_MAX - 1, n);
+    /* a newline or an escape sequence would break every listing of studies
+     * and reach the terminal of whoever lists them */
+    for (size_t i = 0; i < n; i++)
+        if ((unsigned char)src[i] < 0x20 || src[i] == 0x7f)
+            return EINV("%s holds a control character (byte %zu is 0x%02x): give a name of "
+                        "printable characters", path, i, (unsigned)(unsigned char)src[i]);
     snprintf(dst, STUDY_NAME_MAX, "%s", src);
     return TS_OK;
 }

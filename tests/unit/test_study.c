@@ -272,6 +272,18 @@ static const s_bad s_bads[] = {
     { "{\"name\":\"c\",\"kind\":\"campaign\",\"groups\":[{\"name\":\"a\",\"studies\":[{\"name\":\"x\","
       "\"kind\":\"single\",\"nominal\":{\"mass\":1500,\"mass\":1600}}]}]}", TS_EINVAL,
       "groups[0].studies[0].nominal.mass is given twice: keep one" },
+    /* names: the limit is in bytes, and control characters would reach
+     * the terminal of whoever lists the studies */
+    { "{\"name\":\"a\\nb\\u001b[31m\",\"kind\":\"single\"}", TS_EINVAL,
+      "name holds a control character (byte 1 is 0x0a): give a name of printable characters" },
+    { "{\"name\":\"" "\u00e9\u00e9\u00e9\u00e9\u00e9\u00e9\u00e9\u00e9\u00e9\u00e9"
+      "\u00e9\u00e9\u00e9\u00e9\u00e9\u00e9\u00e9\u00e9\u00e9\u00e9"
+      "\u00e9\u00e9\u00e9\u00e9\u00e9\u00e9\u00e9\u00e9\u00e9\u00e9"
+      "\u00e9\u00e9\u00e9\u00e9\u00e9\u00e9\u00e9\u00e9\u00e9\u00e9"
+      "\u00e9\u00e9\u00e9\u00e9\u00e9\u00e9\u00e9\u00e9\u00e9\u00e9"
+      "\u00e9\u00e9\u00e9\u00e9\u00e9\u00e9\u00e9\u00e9\u00e9\u00e9"
+      "\u00e9\u00e9\u00e9\u00e9\",\"kind\":\"single\"}", TS_EINVAL,
+      "name must be 1 to 127 bytes (got 128; a letter outside ASCII takes 2 to 4 bytes in UTF-8)" },
     /* quasi-random points take no seed: a seed would change nothing */
     { "{\"name\":\"t\",\"kind\":\"qmc\",\"model\":\"sumsq6\",\"factors\":[{\"name\":\"x1\",\"dist\":\"normal\",\"sigma\":1}],"
       "\"design\":{\"samples\":10,\"seed\":5}}", TS_EINVAL,
