@@ -412,7 +412,10 @@ static int s_explore(optspec_t *s, const cJSON *root, char *err, size_t errlen)
         if ((rc = s_num(f, "hi", NAN, &x->hi, x->name, err, errlen))) return rc;
         double cnt;
         if ((rc = s_num(f, "count", s->plan.method == EXPLORE_GRID ? NAN : 1, &cnt, x->name, err, errlen))) return rc;
-        x->count = cnt >= 1 && cnt <= EXPLORE_MAX_POINTS ? (int)cnt : 0;
+        if (cnt != floor(cnt) || cnt < 1 || cnt > EXPLORE_MAX_POINTS)
+            return ts_err(err, errlen, TS_EINVAL, "factor %s: \"count\" must be an integer from 1 "
+                          "to %d (got %g)", x->name, EXPLORE_MAX_POINTS, cnt);
+        x->count = (int)cnt;
         i++;
     }
     s->plan.nfactors = i;
@@ -421,8 +424,13 @@ static int s_explore(optspec_t *s, const cJSON *root, char *err, size_t errlen)
         double pts, seed;
         if ((rc = s_num(root, "points", NAN, &pts, "an lhs exploration", err, errlen))) return rc;
         if ((rc = s_num(root, "seed", 1, &seed, "an lhs exploration", err, errlen))) return rc;
-        if (pts < 1 || pts > EXPLORE_MAX_POINTS || seed < 0)
-            return ts_err(err, errlen, TS_EINVAL, "\"points\" must be 1..%d and \"seed\" >= 0", EXPLORE_MAX_POINTS);
+        /* integers: 2.5 points or seed 1.5 were cut to 2 and 1, and a seed
+         * past 2^64 overflowed its cast */
+        if (pts != floor(pts) || pts < 1 || pts > EXPLORE_MAX_POINTS || seed != floor(seed) ||
+            seed < 0 || seed > 9007199254740991.0)
+            return ts_err(err, errlen, TS_EINVAL, "\"points\" must be an integer from 1 to %d and "
+                          "\"seed\" one from 0 to 9007199254740991 (got points %g, seed %g)",
+                          EXPLORE_MAX_POINTS, pts, seed);
         s->plan.points = (size_t)pts;
         s->plan.seed = (uint64_t)seed;
     }

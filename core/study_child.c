@@ -70,6 +70,10 @@ static int s_add_child(study_t *s, int group, cJSON *spec, const study_limits *l
     return TS_OK;
 }
 
+/* the largest seed or rotation: 2^53 - 1, every integer up to it exact in
+ * a double (a JSON 2^53 + 1 reads as 2^53) */
+#define S_MAX_VALUE 9007199254740991.0
+
 /* The values of repeat.seeds / repeat.rotations: an array of integers or
  * {"from": a, "to": b}. */
 static int s_repeat_values(const cJSON *v, const char *path, double lo, double *vals, int *n,
@@ -80,8 +84,8 @@ static int s_repeat_values(const cJSON *v, const char *path, double lo, double *
         const cJSON *x;
         cJSON_ArrayForEach(x, v) {
             if (!cJSON_IsNumber(x) || x->valuedouble != floor(x->valuedouble) || x->valuedouble < lo ||
-                x->valuedouble > 9007199254740992.0)
-                return EINV("%s[%d] must be an integer >= %.0f", path, *n, lo);
+                x->valuedouble > S_MAX_VALUE)
+                return EINV("%s[%d] must be an integer from %.0f to %.0f", path, *n, lo, S_MAX_VALUE);
             if (*n >= max)
                 return EINV("%s: more than %d values", path, max);
             vals[(*n)++] = x->valuedouble;
@@ -90,12 +94,16 @@ static int s_repeat_values(const cJSON *v, const char *path, double lo, double *
         const cJSON *a = cJSON_GetObjectItemCaseSensitive(v, "from");
         const cJSON *b = cJSON_GetObjectItemCaseSensitive(v, "to");
         if (!cJSON_IsNumber(a) || !cJSON_IsNumber(b) || a->valuedouble != floor(a->valuedouble) ||
-            b->valuedouble != floor(b->valuedouble) || a->valuedouble < lo || b->valuedouble < a->valuedouble)
-            return EINV("%s must be {\"from\": a, \"to\": b} with integers %.0f <= a <= b", path, lo);
+            b->valuedouble != floor(b->valuedouble) || a->valuedouble < lo || b->valuedouble < a->valuedouble ||
+            b->valuedouble > S_MAX_VALUE)
+            return EINV("%s must be {\"from\": a, \"to\": b} with integers %.0f <= a <= b <= %.0f", path,
+                        lo, S_MAX_VALUE);
         if (b->valuedouble - a->valuedouble >= max)
             return EINV("%s: more than %d values", path, max);
-        for (double x = a->valuedouble; x <= b->valuedouble; x++)
-            vals[(*n)++] = x;
+        /* counted, not x++ on a double: past 2^53 x + 1 == x, and the loop
+         * wrote past vals */
+        for (int j = 0; j <= (int)(b->valuedouble - a->valuedouble); j++)
+            vals[(*n)++] = a->valuedouble + j;
     } else {
         return EINV("%s must be an array of integers or {\"from\": a, \"to\": b}", path);
     }

@@ -122,8 +122,15 @@ int study_json_integer(const cJSON *obj, const char *key, const char *path, int 
     const cJSON *it = cJSON_GetObjectItemCaseSensitive(obj, key);
     if (rc || !it)
         return rc;
-    if (*v != floor(*v) || *v < lo || *v > hi)
-        return EINV("%s.%s must be an integer from %.0f to %.0f (got %g)", path, key, lo, hi, *v);
+    if (*v != floor(*v) || *v < lo || *v > hi) {
+        char got[32];
+        /* an integer in full: %g would show 2^53 as 9.0072e+15 */
+        if (*v == floor(*v) && fabs(*v) < 1e18)
+            snprintf(got, sizeof got, "%.0f", *v);
+        else
+            snprintf(got, sizeof got, "%g", *v);
+        return EINV("%s.%s must be an integer from %.0f to %.0f (got %s)", path, key, lo, hi, got);
+    }
     return TS_OK;
 }
 

@@ -272,6 +272,32 @@ static const s_bad s_bads[] = {
     { "{\"name\":\"c\",\"kind\":\"campaign\",\"groups\":[{\"name\":\"a\",\"studies\":[{\"name\":\"x\","
       "\"kind\":\"single\",\"nominal\":{\"mass\":1500,\"mass\":1600}}]}]}", TS_EINVAL,
       "groups[0].studies[0].nominal.mass is given twice: keep one" },
+    /* repeat values past 2^53: x + 1 == x in a double, and the from/to
+     * loop wrote past its 1000 values (a crash) */
+    { "{\"name\":\"c\",\"kind\":\"campaign\",\"groups\":[{\"name\":\"a\",\"base\":{\"name\":\"x\",\"kind\":\"mc\","
+      "\"factors\":[{\"name\":\"mass\",\"dist\":\"uniform\",\"tolerance\":1}],\"design\":{\"samples\":3}},"
+      "\"repeat\":{\"seeds\":{\"from\":9007199254740990,\"to\":9007199254740999}}}]}", TS_EINVAL,
+      "groups[0].repeat.seeds must be {\"from\": a, \"to\": b} with integers 0 <= a <= b <= 9007199254740991" },
+    { "{\"name\":\"c\",\"kind\":\"campaign\",\"groups\":[{\"name\":\"a\",\"base\":{\"name\":\"x\",\"kind\":\"mc\","
+      "\"factors\":[{\"name\":\"mass\",\"dist\":\"uniform\",\"tolerance\":1}],\"design\":{\"samples\":3}},"
+      "\"repeat\":{\"seeds\":{\"from\":1e17,\"to\":1e17}}}]}", TS_EINVAL,
+      "groups[0].repeat.seeds must be {\"from\": a, \"to\": b}" },
+    { "{\"name\":\"c\",\"kind\":\"campaign\",\"groups\":[{\"name\":\"a\",\"base\":{\"name\":\"x\",\"kind\":\"mc\","
+      "\"factors\":[{\"name\":\"mass\",\"dist\":\"uniform\",\"tolerance\":1}],\"design\":{\"samples\":3}},"
+      "\"repeat\":{\"seeds\":[9007199254740993]}}]}", TS_EINVAL,
+      "groups[0].repeat.seeds[0] must be an integer from 0 to 9007199254740991" },
+    /* 2^53 + 1 reads as 2^53: the seed range stops below it */
+    { MC_HEAD "\"factors\":[{\"name\":\"mass\",\"dist\":\"uniform\",\"tolerance\":1}],"
+              "\"design\":{\"samples\":3,\"seed\":9007199254740993}}", TS_EINVAL,
+      "design.seed must be an integer from 0 to 9007199254740991 (got 9007199254740992)" },
+    /* explore: counts, points and seeds are integers, not cut to one */
+    { "{\"name\":\"e\",\"kind\":\"explore\",\"factors\":[{\"name\":\"mass\",\"lo\":1400,\"hi\":1800,\"count\":2.5}],"
+      "\"responses\":[{\"name\":\"m\",\"output\":\"latitude\",\"stat\":\"mean\"}]}", TS_EINVAL,
+      "factor mass: \"count\" must be an integer from 1 to 100000 (got 2.5)" },
+    { "{\"name\":\"e\",\"kind\":\"explore\",\"method\":\"lhs\",\"points\":4,\"seed\":1e30,"
+      "\"factors\":[{\"name\":\"mass\",\"lo\":1400,\"hi\":1800}],"
+      "\"responses\":[{\"name\":\"m\",\"output\":\"latitude\",\"stat\":\"mean\"}]}", TS_EINVAL,
+      "\"points\" must be an integer from 1 to 100000 and \"seed\" one from 0 to 9007199254740991 (got points 4, seed 1e+30)" },
     /* names: the limit is in bytes, and control characters would reach
      * the terminal of whoever lists the studies */
     { "{\"name\":\"a\\nb\\u001b[31m\",\"kind\":\"single\"}", TS_EINVAL,
