@@ -3,6 +3,7 @@
 
 #include "base/conffile.h"
 #include "base/err.h"
+#include "proto/proto.h"
 
 #include <ctype.h>
 #include <errno.h>
@@ -86,6 +87,14 @@ int worker_conf_set(worker_conf *c, const char *key, const char *value,
             return ts_err(err, errlen, TS_EINVAL,
                           "broker takes a ZeroMQ endpoint such as tcp://127.0.0.1:5556 (got '%s')",
                           value);
+        /* libzmq keeps a port's low 16 bits: :99999 would reach :34463 */
+        const char *port = strrchr(value, ':');
+        if (strncmp(value, "tcp://", 6) == 0 && port && port > value + 5 &&
+            strspn(port + 1, "0123456789") == strlen(port + 1) &&
+            (!port[1] || strtoul(port + 1, NULL, 10) > 65535))
+            return ts_err(err, errlen, TS_EINVAL,
+                          "broker: port '%s' is not a number from 1 to 65535 (got '%s')", port + 1,
+                          value);
         snprintf(c->broker, sizeof c->broker, "%s", value);
         return TS_OK;
     }
@@ -104,7 +113,8 @@ int worker_conf_set(worker_conf *c, const char *key, const char *value,
         return TS_OK;
     }
     if (strcmp(key, "max_msg_bytes") == 0) {
-        rc = s_int(key, value, 4096, 1L << 30, &v, err, errlen);
+        /* the protocol's ceiling: more was cut to it without a word */
+        rc = s_int(key, value, 4096, (long)PROTO_MAX_MSG_BYTES, &v, err, errlen);
         if (rc == TS_OK)
             c->max_msg_bytes = v;
         return rc;

@@ -400,6 +400,15 @@ static void conf_should_read_keys_and_name_bad_ones(void **state)
     assert_int_equal(c.row_delay_us, 1500);
     assert_int_equal(worker_conf_set(&c, "row_delay_us", "-1", err, sizeof err), TS_EINVAL);
     assert_non_null(strstr(err, "row_delay_us"));
+    /* past the protocol's 64 MiB: refused, not cut to it */
+    assert_int_equal(worker_conf_set(&c, "max_msg_bytes", "67108864", err, sizeof err), TS_OK);
+    assert_int_equal(worker_conf_set(&c, "max_msg_bytes", "67108865", err, sizeof err), TS_EINVAL);
+    assert_non_null(strstr(err, "max_msg_bytes"));
+    /* a port past 65535 would reach its low 16 bits */
+    assert_int_equal(worker_conf_set(&c, "broker", "tcp://127.0.0.1:99999", err, sizeof err), TS_EINVAL);
+    assert_non_null(strstr(err, "port '99999' is not a number from 1 to 65535"));
+    assert_int_equal(worker_conf_set(&c, "broker", "tcp://[::1]:5556", err, sizeof err), TS_OK);
+    assert_int_equal(worker_conf_set(&c, "broker", "tcp://localhost:*", err, sizeof err), TS_OK);
     c.reconnect_min_ms = 5000;
     c.reconnect_max_ms = 1000;
     assert_int_equal(worker_conf_check(&c, err, sizeof err), TS_EINVAL);
