@@ -128,6 +128,10 @@ static int s_noise(optspec_t *s, const cJSON *root, char *err, size_t errlen)
         if (rc) return rc;
         outer_noise *o = &s->noise[i];
         o->name = s->noise_name[i];
+        for (size_t j = 0; j < i; j++)
+            if (strcmp(s->noise_name[j], o->name) == 0)
+                return ts_err(err, errlen, TS_EINVAL, "noise factor %s is given twice (noise[%zu] and "
+                              "noise[%zu]); give each input once", o->name, j, i);
         const cJSON *d = cJSON_GetObjectItemCaseSensitive(f, "dist");
         const char *ds = cJSON_IsString(d) ? d->valuestring : "normal";
         if (strcmp(ds, "normal") == 0) o->dist = OUTER_NORMAL;
@@ -145,6 +149,9 @@ static int s_noise(optspec_t *s, const cJSON *root, char *err, size_t errlen)
         double col;
         /* Default: the last n columns in factor order (the report's rule). */
         if ((rc = s_num(f, "column", (double)(13 - n + i + 1), &col, o->name, err, errlen))) return rc;
+        if (col != floor(col) || col < 1 || col > 13)
+            return ts_err(err, errlen, TS_EINVAL, "noise factor %s has column %g; give each factor its "
+                          "own L27 column 1..13", o->name, col);
         o->column = (int)col;
         i++;
     }
@@ -380,7 +387,18 @@ static int s_optimize(optspec_t *s, const cJSON *root, char *err, size_t errlen)
         if ((rc = s_num(op, "xtol", 0, &s->cdsp.opt.xtol, "options", err, errlen))) return rc;
         if ((rc = s_num(op, "ftol", 0, &s->cdsp.opt.ftol, "options", err, errlen))) return rc;
         if ((rc = s_num(op, "max_iter", 0, &mi, "options", err, errlen))) return rc;
-        if (mi < 0 || mi > 10000) return ts_err(err, errlen, TS_EINVAL, "options: max_iter must be 0..10000");
+        /* a given 0 or negative tolerance, or 0 iterations, stood for the
+         * default without a word (cdsp.c: 0 is "not given") */
+        static const char *const pos[] = { "ctol", "delta0", "delta_min", "xtol", "ftol" };
+        for (size_t k = 0; k < sizeof pos / sizeof pos[0]; k++) {
+            const cJSON *it = cJSON_GetObjectItemCaseSensitive(op, pos[k]);
+            if (it && !(it->valuedouble > 0))
+                return ts_err(err, errlen, TS_EINVAL, "options: %s must be > 0 (got %g; leave it out "
+                              "for the default)", pos[k], it->valuedouble);
+        }
+        if (cJSON_GetObjectItemCaseSensitive(op, "max_iter") && (mi != floor(mi) || mi < 1 || mi > 10000))
+            return ts_err(err, errlen, TS_EINVAL, "options: max_iter must be an integer from 1 to 10000 "
+                          "(got %g)", mi);
         s->cdsp.opt.max_iter = (int)mi;
     }
     return cdsp_check(&s->cdsp, err, errlen);

@@ -298,6 +298,26 @@ static const s_bad s_bads[] = {
       "\"factors\":[{\"name\":\"mass\",\"lo\":1400,\"hi\":1800}],"
       "\"responses\":[{\"name\":\"m\",\"output\":\"latitude\",\"stat\":\"mean\"}]}", TS_EINVAL,
       "\"points\" must be an integer from 1 to 100000 and \"seed\" one from 0 to 9007199254740991 (got points 4, seed 1e+30)" },
+    /* optimize: a given 0 or negative option, or a cut column, was taken
+     * for something else without a word */
+    { "{\"name\":\"o\",\"kind\":\"optimize\",\"responses\":[{\"name\":\"m\",\"output\":\"latitude\",\"stat\":\"mean\"}],"
+      "\"variables\":[{\"name\":\"mass\",\"lo\":1400,\"hi\":1800,\"start\":1500}],"
+      "\"goals\":[{\"name\":\"g\",\"response\":\"m\",\"target\":33.6}],\"priorities\":[\"g\"],"
+      "\"options\":{\"delta0\":-1}}", TS_EINVAL, "options: delta0 must be > 0 (got -1; leave it out for the default)" },
+    { "{\"name\":\"o\",\"kind\":\"optimize\",\"responses\":[{\"name\":\"m\",\"output\":\"latitude\",\"stat\":\"mean\"}],"
+      "\"variables\":[{\"name\":\"mass\",\"lo\":1400,\"hi\":1800,\"start\":1500}],"
+      "\"goals\":[{\"name\":\"g\",\"response\":\"m\",\"target\":33.6}],\"priorities\":[\"g\"],"
+      "\"options\":{\"max_iter\":2.5}}", TS_EINVAL, "options: max_iter must be an integer from 1 to 10000 (got 2.5)" },
+    { "{\"name\":\"o\",\"kind\":\"optimize\",\"responses\":[{\"name\":\"m\",\"output\":\"latitude\",\"stat\":\"mean\"}],"
+      "\"variables\":[{\"name\":\"mass\",\"lo\":1400,\"hi\":1800,\"start\":1500}],"
+      "\"goals\":[{\"name\":\"g\",\"response\":\"m\",\"target\":33.6}],\"priorities\":[\"g\"],"
+      "\"noise\":[{\"name\":\"drag\",\"sigma\":0.01,\"column\":1.5}]}", TS_EINVAL,
+      "noise factor drag has column 1.5; give each factor its own L27 column 1..13" },
+    { "{\"name\":\"o\",\"kind\":\"optimize\",\"responses\":[{\"name\":\"m\",\"output\":\"latitude\",\"stat\":\"mean\"}],"
+      "\"variables\":[{\"name\":\"mass\",\"lo\":1400,\"hi\":1800,\"start\":1500}],"
+      "\"goals\":[{\"name\":\"g\",\"response\":\"m\",\"target\":33.6}],\"priorities\":[\"g\"],"
+      "\"noise\":[{\"name\":\"drag\",\"sigma\":0.01},{\"name\":\"drag\",\"sigma\":0.02}]}", TS_EINVAL,
+      "noise factor drag is given twice (noise[0] and noise[1]); give each input once" },
     /* names: the limit is in bytes, and control characters would reach
      * the terminal of whoever lists the studies */
     { "{\"name\":\"a\\nb\\u001b[31m\",\"kind\":\"single\"}", TS_EINVAL,
