@@ -299,7 +299,9 @@ static int s_parse_root(study_t *s, const cJSON *root, const study_limits *lim, 
             size_t l = strlen(list);
             snprintf(list + l, sizeof list - l, "%s%s", i ? ", " : "", model_at(i)->name);
         }
-        return EINV("model: unknown model '%s' (known: %s)", model, list);
+        return EINV("model: unknown model '%s' (known: %s; a plug-in model's NAME.json is found "
+                    "on the model path: --model-path DIR, the model_path key or $TSIMOA_MODEL_PATH, "
+                    "docs/MODELS.md)", model, list);
     }
     s->nominal = malloc(sizeof(double) * s->model->nparams);
     if (!s->nominal)

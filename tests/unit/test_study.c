@@ -209,7 +209,8 @@ static const s_bad s_bads[] = {
     { "{\"name\":\"t\",\"kind\":\"single\",\"model\":\"lifesat\",\"nominal\":{\"mass\":-3}}", TS_EINVAL,
       "nominal: " },
     { "{\"name\":\"t\",\"kind\":\"single\",\"model\":\"apollo\"}", TS_EINVAL,
-      "model: unknown model 'apollo' (known: lifesat, sumsq6, lifesat_edl)" },
+      "model: unknown model 'apollo' (known: lifesat, sumsq6, lifesat_edl; a plug-in model's "
+      "NAME.json is found on the model path: --model-path DIR" },
     { "{\"name\":\"t\",\"kind\":\"single\",\"responses\":[\"lat\"]}", TS_EINVAL,
       "responses[0]: 'lat' is not an output of model lifesat (outputs: latitude" },
     { "{\"name\":\"t\",\"kind\":\"single\"} x", TS_EINVAL, "trailing bytes" },
