@@ -70,12 +70,16 @@ int study_json_dupkeys(const cJSON *node, const char *path, char *err, size_t er
     i = 0;
     cJSON_ArrayForEach(it, node) {
         char sub[256];
+        if (!cJSON_IsObject(it) && !cJSON_IsArray(it)) {
+            i++;
+            continue;
+        }
         if (cJSON_IsObject(node))
             snprintf(sub, sizeof sub, "%s%s%s", path, *path ? "." : "", it->string ? it->string : "");
         else
             snprintf(sub, sizeof sub, "%s[%d]", path, i);
         i++;
-        if ((cJSON_IsObject(it) || cJSON_IsArray(it)) && (rc = study_json_dupkeys(it, sub, err, errlen)))
+        if ((rc = study_json_dupkeys(it, sub, err, errlen)))
             return rc;
     }
     return TS_OK;
