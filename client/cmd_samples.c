@@ -3,6 +3,7 @@
  * R = 0.9973) and its inverses; see num/sample.h. */
 #include "client/commands.h"
 
+#include "base/dtoa.h"
 #include "base/err.h"
 #include "num/sample.h"
 
@@ -36,12 +37,19 @@ static int s_prob(const char *opt, const char *v, double *out)
     return 0;
 }
 
+/* the shortest text that reads back as x: 0.95, not %.17g's 0.94999999999999996 */
+static const char *s_num(double x, char *buf)
+{
+    dtoa_shortest(x, buf);
+    return buf;
+}
+
 int cmd_samples(int argc, char **argv, const cli_global *g)
 {
     double C = NAN, R = NAN;
     long long n = -1;
     int json = g->json, have = 0;
-    char err[TS_ERRLEN];
+    char err[TS_ERRLEN], cb[DTOA_BUFSIZE], rb[DTOA_BUFSIZE];
 
     for (int i = 1; i < argc; i++) {
         const char *a = argv[i];
@@ -81,8 +89,8 @@ int cmd_samples(int argc, char **argv, const cli_global *g)
             return TS_EXIT_USAGE;
         }
         if (json)
-            printf("{\"samples\":%llu,\"confidence\":%.17g,\"reliability\":%.17g,\"exact\":%.6f}\n",
-                   (unsigned long long)m, C, R, log1p(-C) / log(R));
+            printf("{\"samples\":%llu,\"confidence\":%s,\"reliability\":%s,\"exact\":%.6f}\n",
+                   (unsigned long long)m, s_num(C, cb), s_num(R, rb), log1p(-C) / log(R));
         else
             printf("%llu samples: n = ceil(ln(1 - %g) / ln(%g)) = ceil(%.4f)\n",
                    (unsigned long long)m, C, R, log1p(-C) / log(R));
@@ -92,7 +100,8 @@ int cmd_samples(int argc, char **argv, const cli_global *g)
             return TS_EXIT_USAGE;
         }
         if (json)
-            printf("{\"samples\":%lld,\"confidence\":%.17g,\"reliability\":%.17g}\n", n, C, R);
+            printf("{\"samples\":%lld,\"confidence\":%s,\"reliability\":%s}\n", n, s_num(C, cb),
+                   s_num(R, rb));
         else
             printf("confidence %.6f: C = 1 - %g^%lld\n", C, R, n);
     } else {
@@ -101,7 +110,8 @@ int cmd_samples(int argc, char **argv, const cli_global *g)
             return TS_EXIT_USAGE;
         }
         if (json)
-            printf("{\"samples\":%lld,\"confidence\":%.17g,\"reliability\":%.17g}\n", n, C, R);
+            printf("{\"samples\":%lld,\"confidence\":%s,\"reliability\":%s}\n", n, s_num(C, cb),
+                   s_num(R, rb));
         else
             printf("reliability %.6f: R = (1 - %g)^(1/%lld)\n", R, C, n);
     }

@@ -15,6 +15,7 @@ out=$("$bin/tsimoa" samples --confidence 0.95 --reliability 0.9973)
 check "samples --confidence 0.95 --reliability 0.9973 gives 1109" '[ "${out%% *}" = 1109 ]'
 out=$("$bin/tsimoa" samples --confidence 0.95 --reliability 0.9973 --json)
 check "samples --json" 'echo "$out" | grep -q "\"samples\":1109"'
+check "samples --json gives the numbers as written (docs/DESIGNS.md)" 'echo "$out" | grep -q "\"confidence\":0.95,\"reliability\":0.9973,"'
 out=$("$bin/tsimoa" samples --samples 1109 --reliability 0.9973)
 check "samples --samples 1109 --reliability 0.9973 gives confidence 0.950131" 'echo "$out" | grep -q "^confidence 0.950131"'
 out=$("$bin/tsimoa" samples --samples 1109 --confidence 0.95)
