@@ -129,6 +129,9 @@ int study_parse_law(const cJSON *f, const char *path, int type, double mean, int
             return rc;
         if (!a && !isfinite(p[1]))
             return EINV("%s.mode is missing and the input has no nominal value; give mode", path);
+        if (!a && p[0] < p[2] && (p[1] < p[0] || p[1] > p[2]))
+            return EINV("%s.mode is missing, and its default, the input's nominal value %g, lies "
+                        "outside [lo, hi] = [%g, %g]; give mode", path, p[1], p[0], p[2]);
         break;
     case DIST_BETA:
         if ((rc = s_num(f, "alpha", path, 1, &p[0], NULL, err, errlen)) ||

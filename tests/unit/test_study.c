@@ -319,6 +319,11 @@ static const s_bad s_bads[] = {
       "\"goals\":[{\"name\":\"g\",\"response\":\"m\",\"target\":33.6}],\"priorities\":[\"g\"],"
       "\"noise\":[{\"name\":\"drag\",\"sigma\":0.01},{\"name\":\"drag\",\"sigma\":0.02}]}", TS_EINVAL,
       "noise factor drag is given twice (noise[0] and noise[1]); give each input once" },
+    /* a triangular mode left out defaults to the nominal value: say so */
+    { MC_HEAD "\"factors\":[{\"name\":\"drag\",\"dist\":\"triangular\",\"lo\":0.9,\"hi\":1.1}],"
+              "\"design\":{\"samples\":3}}", TS_EINVAL,
+      "factors[0].mode is missing, and its default, the input's nominal value 0.6679, lies outside "
+      "[lo, hi] = [0.9, 1.1]; give mode" },
     /* names: the limit is in bytes, and control characters would reach
      * the terminal of whoever lists the studies */
     { "{\"name\":\"a\\nb\\u001b[31m\",\"kind\":\"single\"}", TS_EINVAL,
