@@ -128,6 +128,10 @@ static int s_noise(optspec_t *s, const cJSON *root, char *err, size_t errlen)
         if (rc) return rc;
         outer_noise *o = &s->noise[i];
         o->name = s->noise_name[i];
+        for (size_t j = 0; j < i; j++)
+            if (strcmp(s->noise_name[j], o->name) == 0)
+                return ts_err(err, errlen, TS_EINVAL, "noise factor %s is given twice (noise[%zu] and "
+                              "noise[%zu]); give each input once", o->name, j, i);
         const cJSON *d = cJSON_GetObjectItemCaseSensitive(f, "dist");
         const char *ds = cJSON_IsString(d) ? d->valuestring : "normal";
         if (strcmp(ds, "normal") == 0) o->dist = OUTER_NORMAL;
@@ -145,6 +149,9 @@ static int s_noise(optspec_t *s, const cJSON *root, char *err, size_t errlen)
         double col;
         /* Default: the last n columns in factor order (the report's rule). */
         if ((rc = s_num(f, "column", (double)(13 - n + i + 1), &col, o->name, err, errlen))) return rc;
+        if (col != floor(col) || col < 1 || col > 13)
+            return ts_err(err, errlen, TS_EINVAL, "noise factor %s has column %g; give each factor its "
+                          "own L27 column 1..13", o->name, col);
         o->column = (int)col;
         i++;
     }
@@ -380,7 +387,18 @@ static int s_optimize(optspec_t *s, const cJSON *root, char *err, size_t errlen)
         if ((rc = s_num(op, "xtol", 0, &s->cdsp.opt.xtol, "options", err, errlen))) return rc;
         if ((rc = s_num(op, "ftol", 0, &s->cdsp.opt.ftol, "options", err, errlen))) return rc;
         if ((rc = s_num(op, "max_iter", 0, &mi, "options", err, errlen))) return rc;
-        if (mi < 0 || mi > 10000) return ts_err(err, errlen, TS_EINVAL, "options: max_iter must be 0..10000");
+        /* a given 0 or negative tolerance, or 0 iterations, stood for the
+         * default without a word (cdsp.c: 0 is "not given") */
+        static const char *const pos[] = { "ctol", "delta0", "delta_min", "xtol", "ftol" };
+        for (size_t k = 0; k < sizeof pos / sizeof pos[0]; k++) {
+            const cJSON *it = cJSON_GetObjectItemCaseSensitive(op, pos[k]);
+            if (it && !(it->valuedouble > 0))
+                return ts_err(err, errlen, TS_EINVAL, "options: %s must be > 0 (got %g; leave it out "
+                              "for the default)", pos[k], it->valuedouble);
+        }
+        if (cJSON_GetObjectItemCaseSensitive(op, "max_iter") && (mi != floor(mi) || mi < 1 || mi > 10000))
+            return ts_err(err, errlen, TS_EINVAL, "options: max_iter must be an integer from 1 to 10000 "
+                          "(got %g)", mi);
         s->cdsp.opt.max_iter = (int)mi;
     }
     return cdsp_check(&s->cdsp, err, errlen);
@@ -412,7 +430,10 @@ static int s_explore(optspec_t *s, const cJSON *root, char *err, size_t errlen)
         if ((rc = s_num(f, "hi", NAN, &x->hi, x->name, err, errlen))) return rc;
         double cnt;
         if ((rc = s_num(f, "count", s->plan.method == EXPLORE_GRID ? NAN : 1, &cnt, x->name, err, errlen))) return rc;
-        x->count = cnt >= 1 && cnt <= EXPLORE_MAX_POINTS ? (int)cnt : 0;
+        if (cnt != floor(cnt) || cnt < 1 || cnt > EXPLORE_MAX_POINTS)
+            return ts_err(err, errlen, TS_EINVAL, "factor %s: \"count\" must be an integer from 1 "
+                          "to %d (got %g)", x->name, EXPLORE_MAX_POINTS, cnt);
+        x->count = (int)cnt;
         i++;
     }
     s->plan.nfactors = i;
@@ -421,8 +442,13 @@ static int s_explore(optspec_t *s, const cJSON *root, char *err, size_t errlen)
         double pts, seed;
         if ((rc = s_num(root, "points", NAN, &pts, "an lhs exploration", err, errlen))) return rc;
         if ((rc = s_num(root, "seed", 1, &seed, "an lhs exploration", err, errlen))) return rc;
-        if (pts < 1 || pts > EXPLORE_MAX_POINTS || seed < 0)
-            return ts_err(err, errlen, TS_EINVAL, "\"points\" must be 1..%d and \"seed\" >= 0", EXPLORE_MAX_POINTS);
+        /* integers: 2.5 points or seed 1.5 were cut to 2 and 1, and a seed
+         * past 2^64 overflowed its cast */
+        if (pts != floor(pts) || pts < 1 || pts > EXPLORE_MAX_POINTS || seed != floor(seed) ||
+            seed < 0 || seed > 9007199254740991.0)
+            return ts_err(err, errlen, TS_EINVAL, "\"points\" must be an integer from 1 to %d and "
+                          "\"seed\" one from 0 to 9007199254740991 (got points %g, seed %g)",
+                          EXPLORE_MAX_POINTS, pts, seed);
         s->plan.points = (size_t)pts;
         s->plan.seed = (uint64_t)seed;
     }

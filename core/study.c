@@ -299,7 +299,9 @@ static int s_parse_root(study_t *s, const cJSON *root, const study_limits *lim, 
             size_t l = strlen(list);
             snprintf(list + l, sizeof list - l, "%s%s", i ? ", " : "", model_at(i)->name);
         }
-        return EINV("model: unknown model '%s' (known: %s)", model, list);
+        return EINV("model: unknown model '%s' (known: %s; a plug-in model's NAME.json is found "
+                    "on the model path: --model-path DIR, the model_path key or $TSIMOA_MODEL_PATH, "
+                    "docs/MODELS.md)", model, list);
     }
     s->nominal = malloc(sizeof(double) * s->model->nparams);
     if (!s->nominal)
@@ -421,7 +423,9 @@ int study_parse(const char *json, size_t len, const study_limits *lim, study_t *
         study_destroy(&s);
         return EINV("the spec has trailing bytes after the JSON object (at byte %zu)", off);
     }
-    rc = s_parse_root(s, s->root, lim, err, errlen);
+    rc = study_json_dupkeys(s->root, "", err, errlen);
+    if (rc == TS_OK)
+        rc = s_parse_root(s, s->root, lim, err, errlen);
     if (rc == TS_OK && !(s->canon = cJSON_PrintUnformatted(s->root)))
         rc = ts_err(err, errlen, TS_ENOMEM, "out of memory");
     if (rc) {

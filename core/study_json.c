@@ -41,6 +41,50 @@ int study_json_keys(const cJSON *obj, const char *path, const char *const *keys,
     return TS_OK;
 }
 
+static int s_key_cmp(const void *a, const void *b)
+{
+    return strcmp(*(const char *const *)a, *(const char *const *)b);
+}
+
+/* Refuse a key given twice in any object of the tree: the parser reads the
+ * first and would silently drop the second. */
+int study_json_dupkeys(const cJSON *node, const char *path, char *err, size_t errlen)
+{
+    const cJSON *it;
+    int i = 0, n = cJSON_GetArraySize(node), rc = TS_OK;
+    if (cJSON_IsObject(node) && n > 1) {
+        const char **k = malloc((size_t)n * sizeof *k);
+        if (!k)
+            return ts_err(err, errlen, TS_ENOMEM, "out of memory");
+        cJSON_ArrayForEach(it, node)
+            k[i++] = it->string ? it->string : "";
+        qsort(k, (size_t)n, sizeof *k, s_key_cmp);
+        for (i = 1; i < n && !rc; i++)
+            if (strcmp(k[i - 1], k[i]) == 0)
+                rc = EINV("%s%s%s is given twice: keep one (the second would be ignored)", path,
+                          *path ? "." : "", k[i]);
+        free(k);
+        if (rc)
+            return rc;
+    }
+    i = 0;
+    cJSON_ArrayForEach(it, node) {
+        char sub[256];
+        if (!cJSON_IsObject(it) && !cJSON_IsArray(it)) {
+            i++;
+            continue;
+        }
+        if (cJSON_IsObject(node))
+            snprintf(sub, sizeof sub, "%s%s%s", path, *path ? "." : "", it->string ? it->string : "");
+        else
+            snprintf(sub, sizeof sub, "%s[%d]", path, i);
+        i++;
+        if ((rc = study_json_dupkeys(it, sub, err, errlen)))
+            return rc;
+    }
+    return TS_OK;
+}
+
 /* Fetch a finite number; *v untouched when absent and !required. */
 int study_json_number(const cJSON *obj, const char *key, const char *path, int required,
                     double *v, int *present, char *err, size_t errlen)
@@ -82,15 +126,30 @@ int study_json_integer(const cJSON *obj, const char *key, const char *path, int 
     const cJSON *it = cJSON_GetObjectItemCaseSensitive(obj, key);
     if (rc || !it)
         return rc;
-    if (*v != floor(*v) || *v < lo || *v > hi)
-        return EINV("%s.%s must be an integer from %.0f to %.0f (got %g)", path, key, lo, hi, *v);
+    if (*v != floor(*v) || *v < lo || *v > hi) {
+        char got[32];
+        /* an integer in full: %g would show 2^53 as 9.0072e+15 */
+        if (*v == floor(*v) && fabs(*v) < 1e18)
+            snprintf(got, sizeof got, "%.0f", *v);
+        else
+            snprintf(got, sizeof got, "%g", *v);
+        return EINV("%s.%s must be an integer from %.0f to %.0f (got %s)", path, key, lo, hi, got);
+    }
     return TS_OK;
 }
 
 int study_json_name(char *dst, const char *src, const char *path, char *err, size_t errlen)
 {
-    if (!src[0] || strlen(src) >= STUDY_NAME_MAX)
-        return EINV("%s must be 1 to %d characters", path, STUDY_NAME_MAX - 1);
+    size_t n = strlen(src);
+    if (!src[0] || n >= STUDY_NAME_MAX)
+        return EINV("%s must be 1 to %d bytes (got %zu; a letter outside ASCII takes 2 to 4 "
+                    "bytes in UTF-8)", path, STUDY_NAME_MAX - 1, n);
+    /* a newline or an escape sequence would break every listing of studies
+     * and reach the terminal of whoever lists them */
+    for (size_t i = 0; i < n; i++)
+        if ((unsigned char)src[i] < 0x20 || src[i] == 0x7f)
+            return EINV("%s holds a control character (byte %zu is 0x%02x): give a name of "
+                        "printable characters", path, i, (unsigned)(unsigned char)src[i]);
     snprintf(dst, STUDY_NAME_MAX, "%s", src);
     return TS_OK;
 }

@@ -209,7 +209,8 @@ static const s_bad s_bads[] = {
     { "{\"name\":\"t\",\"kind\":\"single\",\"model\":\"lifesat\",\"nominal\":{\"mass\":-3}}", TS_EINVAL,
       "nominal: " },
     { "{\"name\":\"t\",\"kind\":\"single\",\"model\":\"apollo\"}", TS_EINVAL,
-      "model: unknown model 'apollo' (known: lifesat, sumsq6, lifesat_edl)" },
+      "model: unknown model 'apollo' (known: lifesat, sumsq6, lifesat_edl; a plug-in model's "
+      "NAME.json is found on the model path: --model-path DIR" },
     { "{\"name\":\"t\",\"kind\":\"single\",\"responses\":[\"lat\"]}", TS_EINVAL,
       "responses[0]: 'lat' is not an output of model lifesat (outputs: latitude" },
     { "{\"name\":\"t\",\"kind\":\"single\"} x", TS_EINVAL, "trailing bytes" },
@@ -261,6 +262,91 @@ static const s_bad s_bads[] = {
       "\"design\":{\"step\":0}}", TS_EINVAL, "design.step must be a finite number > 0" },
     { "{\"name\":\"t\",\"kind\":\"oa\",\"model\":\"sumsq6\",\"factors\":[{\"name\":\"x1\",\"dist\":\"normal\",\"sigma_pct\":5}]}",
       TS_EINVAL, "factors[0].sigma_pct: the mean is 0, so a % dispersion is 0; give sigma" },
+    /* a key given twice: cJSON reads the first, so the second is refused,
+     * not dropped, in any object of the tree */
+    { MC_HEAD "\"factors\":[{\"name\":\"mass\",\"dist\":\"uniform\",\"tolerance\":1}],"
+              "\"design\":{\"samples\":10,\"seed\":3,\"samples\":1000}}", TS_EINVAL,
+      "design.samples is given twice: keep one" },
+    { MC_HEAD "\"factors\":[{\"name\":\"mass\",\"dist\":\"uniform\",\"tolerance\":1,\"tolerance\":9}],"
+              "\"design\":{\"samples\":10}}", TS_EINVAL,
+      "factors[0].tolerance is given twice: keep one" },
+    { "{\"name\":\"c\",\"kind\":\"campaign\",\"groups\":[{\"name\":\"a\",\"studies\":[{\"name\":\"x\","
+      "\"kind\":\"single\",\"nominal\":{\"mass\":1500,\"mass\":1600}}]}]}", TS_EINVAL,
+      "groups[0].studies[0].nominal.mass is given twice: keep one" },
+    /* repeat values past 2^53: x + 1 == x in a double, and the from/to
+     * loop wrote past its 1000 values (a crash) */
+    { "{\"name\":\"c\",\"kind\":\"campaign\",\"groups\":[{\"name\":\"a\",\"base\":{\"name\":\"x\",\"kind\":\"mc\","
+      "\"factors\":[{\"name\":\"mass\",\"dist\":\"uniform\",\"tolerance\":1}],\"design\":{\"samples\":3}},"
+      "\"repeat\":{\"seeds\":{\"from\":9007199254740990,\"to\":9007199254740999}}}]}", TS_EINVAL,
+      "groups[0].repeat.seeds must be {\"from\": a, \"to\": b} with integers 0 <= a <= b <= 9007199254740991" },
+    { "{\"name\":\"c\",\"kind\":\"campaign\",\"groups\":[{\"name\":\"a\",\"base\":{\"name\":\"x\",\"kind\":\"mc\","
+      "\"factors\":[{\"name\":\"mass\",\"dist\":\"uniform\",\"tolerance\":1}],\"design\":{\"samples\":3}},"
+      "\"repeat\":{\"seeds\":{\"from\":1e17,\"to\":1e17}}}]}", TS_EINVAL,
+      "groups[0].repeat.seeds must be {\"from\": a, \"to\": b}" },
+    { "{\"name\":\"c\",\"kind\":\"campaign\",\"groups\":[{\"name\":\"a\",\"base\":{\"name\":\"x\",\"kind\":\"mc\","
+      "\"factors\":[{\"name\":\"mass\",\"dist\":\"uniform\",\"tolerance\":1}],\"design\":{\"samples\":3}},"
+      "\"repeat\":{\"seeds\":[9007199254740993]}}]}", TS_EINVAL,
+      "groups[0].repeat.seeds[0] must be an integer from 0 to 9007199254740991" },
+    /* 2^53 + 1 reads as 2^53: the seed range stops below it */
+    { MC_HEAD "\"factors\":[{\"name\":\"mass\",\"dist\":\"uniform\",\"tolerance\":1}],"
+              "\"design\":{\"samples\":3,\"seed\":9007199254740993}}", TS_EINVAL,
+      "design.seed must be an integer from 0 to 9007199254740991 (got 9007199254740992)" },
+    /* explore: counts, points and seeds are integers, not cut to one */
+    { "{\"name\":\"e\",\"kind\":\"explore\",\"factors\":[{\"name\":\"mass\",\"lo\":1400,\"hi\":1800,\"count\":2.5}],"
+      "\"responses\":[{\"name\":\"m\",\"output\":\"latitude\",\"stat\":\"mean\"}]}", TS_EINVAL,
+      "factor mass: \"count\" must be an integer from 1 to 100000 (got 2.5)" },
+    { "{\"name\":\"e\",\"kind\":\"explore\",\"method\":\"lhs\",\"points\":4,\"seed\":1e30,"
+      "\"factors\":[{\"name\":\"mass\",\"lo\":1400,\"hi\":1800}],"
+      "\"responses\":[{\"name\":\"m\",\"output\":\"latitude\",\"stat\":\"mean\"}]}", TS_EINVAL,
+      "\"points\" must be an integer from 1 to 100000 and \"seed\" one from 0 to 9007199254740991 (got points 4, seed 1e+30)" },
+    /* optimize: a given 0 or negative option, or a cut column, was taken
+     * for something else without a word */
+    { "{\"name\":\"o\",\"kind\":\"optimize\",\"responses\":[{\"name\":\"m\",\"output\":\"latitude\",\"stat\":\"mean\"}],"
+      "\"variables\":[{\"name\":\"mass\",\"lo\":1400,\"hi\":1800,\"start\":1500}],"
+      "\"goals\":[{\"name\":\"g\",\"response\":\"m\",\"target\":33.6}],\"priorities\":[\"g\"],"
+      "\"options\":{\"delta0\":-1}}", TS_EINVAL, "options: delta0 must be > 0 (got -1; leave it out for the default)" },
+    { "{\"name\":\"o\",\"kind\":\"optimize\",\"responses\":[{\"name\":\"m\",\"output\":\"latitude\",\"stat\":\"mean\"}],"
+      "\"variables\":[{\"name\":\"mass\",\"lo\":1400,\"hi\":1800,\"start\":1500}],"
+      "\"goals\":[{\"name\":\"g\",\"response\":\"m\",\"target\":33.6}],\"priorities\":[\"g\"],"
+      "\"options\":{\"max_iter\":2.5}}", TS_EINVAL, "options: max_iter must be an integer from 1 to 10000 (got 2.5)" },
+    { "{\"name\":\"o\",\"kind\":\"optimize\",\"responses\":[{\"name\":\"m\",\"output\":\"latitude\",\"stat\":\"mean\"}],"
+      "\"variables\":[{\"name\":\"mass\",\"lo\":1400,\"hi\":1800,\"start\":1500}],"
+      "\"goals\":[{\"name\":\"g\",\"response\":\"m\",\"target\":33.6}],\"priorities\":[\"g\"],"
+      "\"noise\":[{\"name\":\"drag\",\"sigma\":0.01,\"column\":1.5}]}", TS_EINVAL,
+      "noise factor drag has column 1.5; give each factor its own L27 column 1..13" },
+    { "{\"name\":\"o\",\"kind\":\"optimize\",\"responses\":[{\"name\":\"m\",\"output\":\"latitude\",\"stat\":\"mean\"}],"
+      "\"variables\":[{\"name\":\"mass\",\"lo\":1400,\"hi\":1800,\"start\":1500}],"
+      "\"goals\":[{\"name\":\"g\",\"response\":\"m\",\"target\":33.6}],\"priorities\":[\"g\"],"
+      "\"noise\":[{\"name\":\"drag\",\"sigma\":0.01},{\"name\":\"drag\",\"sigma\":0.02}]}", TS_EINVAL,
+      "noise factor drag is given twice (noise[0] and noise[1]); give each input once" },
+    /* a triangular mode left out defaults to the nominal value: say so */
+    { MC_HEAD "\"factors\":[{\"name\":\"drag\",\"dist\":\"triangular\",\"lo\":0.9,\"hi\":1.1}],"
+              "\"design\":{\"samples\":3}}", TS_EINVAL,
+      "factors[0].mode is missing, and its default, the input's nominal value 0.6679, lies outside "
+      "[lo, hi] = [0.9, 1.1]; give mode" },
+    /* names: the limit is in bytes, and control characters would reach
+     * the terminal of whoever lists the studies */
+    { "{\"name\":\"a\\nb\\u001b[31m\",\"kind\":\"single\"}", TS_EINVAL,
+      "name holds a control character (byte 1 is 0x0a): give a name of printable characters" },
+    { "{\"name\":\"" "\u00e9\u00e9\u00e9\u00e9\u00e9\u00e9\u00e9\u00e9\u00e9\u00e9"
+      "\u00e9\u00e9\u00e9\u00e9\u00e9\u00e9\u00e9\u00e9\u00e9\u00e9"
+      "\u00e9\u00e9\u00e9\u00e9\u00e9\u00e9\u00e9\u00e9\u00e9\u00e9"
+      "\u00e9\u00e9\u00e9\u00e9\u00e9\u00e9\u00e9\u00e9\u00e9\u00e9"
+      "\u00e9\u00e9\u00e9\u00e9\u00e9\u00e9\u00e9\u00e9\u00e9\u00e9"
+      "\u00e9\u00e9\u00e9\u00e9\u00e9\u00e9\u00e9\u00e9\u00e9\u00e9"
+      "\u00e9\u00e9\u00e9\u00e9\",\"kind\":\"single\"}", TS_EINVAL,
+      "name must be 1 to 127 bytes (got 128; a letter outside ASCII takes 2 to 4 bytes in UTF-8)" },
+    /* quasi-random points take no seed: a seed would change nothing */
+    { "{\"name\":\"t\",\"kind\":\"qmc\",\"model\":\"sumsq6\",\"factors\":[{\"name\":\"x1\",\"dist\":\"normal\",\"sigma\":1}],"
+      "\"design\":{\"samples\":10,\"seed\":5}}", TS_EINVAL,
+      "design.seed: sobol points are a fixed sequence that takes no seed" },
+    { "{\"name\":\"t\",\"kind\":\"sobol\",\"model\":\"sumsq6\",\"factors\":[{\"name\":\"x1\",\"dist\":\"normal\",\"sigma\":1}],"
+      "\"design\":{\"samples\":10,\"seed\":5,\"points\":\"halton\"}}", TS_EINVAL,
+      "design.seed: halton points are a fixed sequence that takes no seed" },
+    { "{\"name\":\"c\",\"kind\":\"campaign\",\"groups\":[{\"name\":\"a\",\"base\":{\"name\":\"x\",\"kind\":\"qmc\","
+      "\"model\":\"sumsq6\",\"factors\":[{\"name\":\"x1\",\"dist\":\"normal\",\"sigma\":1}],\"design\":{\"samples\":10}},"
+      "\"repeat\":{\"seeds\":[1,2]}}]}", TS_EINVAL,
+      "groups[0].repeat.seeds[0]: design.seed: sobol points are a fixed sequence" },
 };
 
 static void bad_specs_are_refused_with_the_field_and_the_fix(void **state)
