@@ -263,8 +263,14 @@ static int s_study(const char *path, int fmt, unsigned long long first, long lon
     m = study_model(s);
     d = study_get_design(s);
     n = study_nrows(s);
-    if (first > n)
-        first = n;
+    if (first >= n && (first > 0 || n == 0)) {
+        fprintf(stderr,
+                "tsimoa design: --first %llu is past the study's last row (it has %llu rows, "
+                "numbered from 0: give --first 0..%llu)\n",
+                first, (unsigned long long)n, n ? (unsigned long long)(n - 1) : 0ULL);
+        study_destroy(&s);
+        return TS_EXIT_USAGE;
+    }
     end = (count < 0 || (uint64_t)count > n - first) ? n : first + (uint64_t)count;
     row = malloc(sizeof(double) * m->nparams);
     if (!row) {

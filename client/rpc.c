@@ -192,6 +192,14 @@ rpc_t *rpc_new(const char *endpoint, int timeout_ms, char *err, size_t errlen)
             }
         }
     }
+    if (!curve_endpoint_port_ok(endpoint)) {
+        ts_err(err, errlen, TS_EINVAL,
+               "cannot use broker endpoint '%s': its port is not a number from 1 to 65535 (use "
+               "tcp://HOST:PORT, e.g. tcp://127.0.0.1:5555)",
+               endpoint);
+        rpc_destroy(&r);
+        return NULL;
+    }
     if (zmq_connect(r->sock, endpoint) != 0) {
         ts_err(err, errlen, TS_EINVAL, "cannot use broker endpoint '%s': %s (use tcp://HOST:PORT)",
                endpoint, zmq_strerror(errno));

@@ -119,3 +119,25 @@ int curve_endpoint_is_loopback(const char *ep)
     }
     return 0;
 }
+
+int curve_endpoint_port_ok(const char *ep)
+{
+    const char *port;
+    size_t n;
+    unsigned long v = 0;
+
+    if (!ep || strncmp(ep, "tcp://", 6) != 0)
+        return 1;
+    port = strrchr(ep + 6, ':');
+    if (!port)
+        return 0;
+    port++;
+    if (strcmp(port, "*") == 0)
+        return 1;
+    n = strlen(port);
+    if (n == 0 || n > 5 || strspn(port, "0123456789") != n)
+        return 0;
+    for (size_t i = 0; i < n; i++)
+        v = v * 10 + (unsigned long)(port[i] - '0');
+    return v >= 1 && v <= 65535;
+}

@@ -1,5 +1,5 @@
 /* curve.h - configure CurveZMQ security on a ZeroMQ socket (RFC 26), and
- * tell loopback endpoints from the rest.
+ * tell loopback endpoints from the rest and tcp ports that do not fit.
  *
  * Server side (the broker's ROUTER sockets): curve_setup_server() before
  * zmq_bind(), and a ZAP handler (server/zap.h) bound BEFORE that bind: a
@@ -42,5 +42,11 @@ int curve_setup_client_files(void *sock, const char *secret_path, const char *br
  * tcp:// on 127.0.0.0/8, ::1 or localhost), 0 otherwise (a wildcard such as tcp:// then "*:5555",
  * tcp://0.0.0.0:..., an interface name or another address). */
 int curve_endpoint_is_loopback(const char *endpoint);
+
+/* 0 if a tcp:// endpoint's port (after its last ':') is neither '*' nor a
+ * number from 1 to 65535 (libzmq keeps only the low 16 bits of a larger
+ * one: :99999 would be :34463 without a word); 1 otherwise, and for every
+ * other transport. */
+int curve_endpoint_port_ok(const char *endpoint);
 
 #endif

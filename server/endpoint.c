@@ -2,6 +2,7 @@
 #include "server/endpoint.h"
 
 #include "base/err.h"
+#include "proto/curve.h"
 #include "server/slog.h"
 
 #include <arpa/inet.h>
@@ -110,8 +111,7 @@ int endpoint_bind(void *sock, const char *ep, const char *what, char *bound, siz
     snprintf(port, sizeof port, "%s", colon + 1);
     /* libzmq keeps only the low 16 bits of a larger number: :99999 would
      * bind :34463 without a word */
-    if (strcmp(port, "*") != 0 &&
-        (strspn(port, "0123456789") != strlen(port) || strtoul(port, NULL, 10) > 65535))
+    if (!curve_endpoint_port_ok(ep))
         return ts_err(err, errlen, TS_EINVAL,
                       "cannot bind the %s socket to %s: port '%s' is not a number from 1 to 65535 "
                       "(or '*', which picks a free one; choose another endpoint with --%s)",

@@ -3,6 +3,7 @@
 
 #include "base/conffile.h"
 #include "base/err.h"
+#include "proto/curve.h"
 #include "proto/proto.h"
 
 #include <ctype.h>
@@ -88,13 +89,12 @@ int worker_conf_set(worker_conf *c, const char *key, const char *value,
                           "broker takes a ZeroMQ endpoint such as tcp://127.0.0.1:5556 (got '%s')",
                           value);
         /* libzmq keeps a port's low 16 bits: :99999 would reach :34463 */
-        const char *port = strrchr(value, ':');
-        if (strncmp(value, "tcp://", 6) == 0 && port && port > value + 5 &&
-            strspn(port + 1, "0123456789") == strlen(port + 1) &&
-            (!port[1] || strtoul(port + 1, NULL, 10) > 65535))
+        if (!curve_endpoint_port_ok(value)) {
+            const char *port = strrchr(value + 6, ':');
             return ts_err(err, errlen, TS_EINVAL,
-                          "broker: port '%s' is not a number from 1 to 65535 (got '%s')", port + 1,
-                          value);
+                          "broker: port '%s' is not a number from 1 to 65535 (got '%s'; e.g. "
+                          "tcp://127.0.0.1:5556)", port ? port + 1 : "", value);
+        }
         snprintf(c->broker, sizeof c->broker, "%s", value);
         return TS_OK;
     }

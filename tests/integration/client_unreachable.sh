@@ -30,6 +30,10 @@ rc=$?
 t_check "a bad field exits 2 (got $rc)" [ $rc -eq 2 ]
 t_check "... naming the file and the field ($(cat "$T_DIR/err"))" grep -q "neg.json: design.samples" "$T_DIR/err"
 
+"$TSIMOA_BIN/tsimoa" --broker tcp://127.0.0.1:99999 --timeout 300 ping 2>"$T_DIR/err"
+rc=$?
+t_check "a port past 65535 exits 2 (got $rc), not a ping of its low 16 bits (:34463)" [ $rc -eq 2 ]
+t_check "... naming the endpoint and the range" grep -q "tcp://127.0.0.1:99999.*1 to 65535" "$T_DIR/err"
 "$TSIMOA_BIN/tsimoa" --broker "$nobody" status x7 2>"$T_DIR/err"
 rc=$?
 t_check "a malformed id exits 2 (got $rc)" [ $rc -eq 2 ]

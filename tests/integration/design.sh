@@ -54,6 +54,10 @@ check "design --study accepts every conf/studies file (but explore/optimize)" '[
 printf '{"name":"bad","kind":"mc","factors":[{"name":"mass","dist":"normal","sigma":-1}],"design":{"samples":10}}' >"$tmp/bad.json"
 "$bin/tsimoa" design --study "$tmp/bad.json" 2>"$tmp/err"; rc=$?
 check "design --study refuses sigma -1 naming the field" '[ $rc -eq 2 ] && grep -q "factors\[0\].sigma must be a finite number > 0 (got -1)" "$tmp/err"'
+"$bin/tsimoa" design --study conf/studies/sec43_anova.json --first 27 >"$tmp/out" 2>"$tmp/err"; rc=$?
+check "design --first past the last row, status 2 naming the range" '[ $rc -eq 2 ] && [ ! -s "$tmp/out" ] && grep -q "give --first 0..26" "$tmp/err"'
+"$bin/tsimoa" design --study conf/studies/sec43_anova.json --first 26 --csv >"$tmp/out" 2>"$tmp/err"; rc=$?
+check "design --first at the last row prints it" '[ $rc -eq 0 ] && [ $(wc -l <"$tmp/out") -eq 2 ]'
 "$bin/tsimoa" design --study "$tmp/none.json" 2>"$tmp/err"; rc=$?
 check "design --study of a missing file, status 2" '[ $rc -eq 2 ] && grep -q "cannot open" "$tmp/err"'
 echo "1..$n"

@@ -230,6 +230,26 @@ static void loopback_should_be_told_from_other_endpoints(void **state)
     assert_false(curve_endpoint_is_loopback(NULL));
 }
 
+static void tcp_ports_past_16_bits_should_be_refused(void **state)
+{
+    (void)state;
+    assert_true(curve_endpoint_port_ok("tcp://127.0.0.1:5555"));
+    assert_true(curve_endpoint_port_ok("tcp://127.0.0.1:1"));
+    assert_true(curve_endpoint_port_ok("tcp://127.0.0.1:65535"));
+    assert_true(curve_endpoint_port_ok("tcp://127.0.0.1:*"));
+    assert_true(curve_endpoint_port_ok("tcp://[::1]:5556"));
+    assert_true(curve_endpoint_port_ok("tcp://eth0;10.0.0.1:5556"));
+    assert_true(curve_endpoint_port_ok("ipc:///tmp/x:99999"));
+    assert_false(curve_endpoint_port_ok("tcp://127.0.0.1:65536"));
+    assert_false(curve_endpoint_port_ok("tcp://127.0.0.1:99999"));
+    assert_false(curve_endpoint_port_ok("tcp://127.0.0.1:0"));
+    assert_false(curve_endpoint_port_ok("tcp://127.0.0.1:"));
+    assert_false(curve_endpoint_port_ok("tcp://127.0.0.1:55x"));
+    assert_false(curve_endpoint_port_ok("tcp://127.0.0.1:-1"));
+    assert_false(curve_endpoint_port_ok("tcp://127.0.0.1:000005555"));
+    assert_false(curve_endpoint_port_ok("tcp://127.0.0.1"));
+}
+
 static void client_files_should_need_both_or_neither(void **state)
 {
     char err[TS_ERRLEN], kp_path[4096], pp_path[4096];
@@ -263,6 +283,7 @@ int main(void)
         cmocka_unit_test(allow_load_should_read_concatenated_pub_files),
         cmocka_unit_test(allow_load_should_refuse_a_list_group_or_others_can_write),
         cmocka_unit_test(loopback_should_be_told_from_other_endpoints),
+        cmocka_unit_test(tcp_ports_past_16_bits_should_be_refused),
         cmocka_unit_test(client_files_should_need_both_or_neither),
     };
     return cmocka_run_group_tests(tests, s_setup, s_teardown);
