@@ -43,7 +43,8 @@ static int s_pair(study_t *s, int a, int b, double r, const char *path, char *er
     if (a == b)
         return EINV("%s: a factor's correlation with itself is 1; name two factors", path);
     if (!(r > -1.0 && r < 1.0))
-        return EINV("%s.r must be a correlation strictly between -1 and 1 (got %g)", path, r);
+        return EINV("%s%s must be a correlation strictly between -1 and 1 (got %g)", path,
+                    path[strlen(path) - 1] == ']' && strstr(path, ".matrix[") ? "" : ".r", r);
     if (s->corr_set[(size_t)a * k + (size_t)b])
         return EINV("%s: %s and %s are correlated twice; give each pair once", path, na, nb);
     s->corr[(size_t)a * k + (size_t)b] = s->corr[(size_t)b * k + (size_t)a] = r;

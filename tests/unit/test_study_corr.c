@@ -175,6 +175,8 @@ static void bad_correlations_are_refused(void **state)
           "correlations.matrix[1][0]: the matrix must be symmetric (0.4 here, 0.5 at [0][1])" },
         { "{\"factors\":[\"x1\",\"x2\"],\"matrix\":[[2,0.5],[0.5,1]]}", "mc",
           "correlations.matrix[0][0]: the diagonal of a correlation matrix is 1 (got 2)" },
+        { "{\"factors\":[\"x1\",\"x2\"],\"matrix\":[[1,1],[1,1]]}", "mc",
+          "correlations.matrix[1][0] must be a correlation strictly between -1 and 1 (got 1)" },
     };
     for (size_t i = 0; i < sizeof bad / sizeof bad[0]; i++) {
         char spec[2048], err[TS_ERRLEN] = "";
