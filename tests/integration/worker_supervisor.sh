@@ -107,8 +107,14 @@ t_check "a key file that holds no key: exit 2 (got $rc)" [ $rc -eq 2 ]
 t_check "... naming the file" grep -q "bad.key" "$T_DIR/err"
 timeout 120 "$TSIMOA_BIN/tsimoa-worker" -n 2 --broker tcp://127.0.0.1:noport >"$T_DIR/out" 2>"$T_DIR/err"
 rc=$?
+t_check "a tcp port that is not a number: exit 2 before any child (got $rc)" \
+    sh -c "[ $rc -eq 2 ] && grep -q \"port 'noport' is not a number\" '$T_DIR/err' && ! grep -q supervising '$T_DIR/err'"
+# a transport libzmq does not know passes the configuration and fails in
+# every child's zmq_connect
+timeout 120 "$TSIMOA_BIN/tsimoa-worker" -n 2 --broker foo://x >"$T_DIR/out" 2>"$T_DIR/err"
+rc=$?
 t_check "an endpoint no child can connect to: exit 2, no restarts (got $rc)" [ $rc -eq 2 ]
-t_check "... with the child's reason" grep -q "cannot connect to tcp://127.0.0.1:noport" "$T_DIR/err"
+t_check "... with the child's reason" grep -q "cannot connect to foo://x" "$T_DIR/err"
 t_check "... and the supervisor's" grep -q "cannot work with this configuration" "$T_DIR/err"
 t_check "... and no child was restarted" sh -c "! grep -q 'restarting it' '$T_DIR/err'"
 t_done
