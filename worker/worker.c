@@ -361,10 +361,23 @@ static int s_set_status(proto_rows *r, size_t i, const model_t *m, int st)
 }
 
 /* Row i of res takes the model's verdict on flown row v (w->status[v],
- * w->reason): failed with its reason, or a status the model names. */
+ * w->reason): failed with its reason, or a status the model names. A
+ * result cannot carry an infinity (PROTOCOL.md): an infinite output
+ * becomes NaN, and a row flown normally with one is failed as
+ * invalid_output naming the output (as the broker records a NaN one). */
 static int s_row_status(const s_worker *w, proto_rows *res, size_t i, const model_t *m, size_t v)
 {
     int s = w->status[v];
+    double *o = res->out + i * m->noutputs;
+    char why[PROTO_MAX_REASON] = "";
+    for (size_t j = 0; j < m->noutputs; j++)
+        if (isinf(o[j])) {
+            if (s == 0 && !why[0])
+                model_output_invalid(m, j, o[j], why, sizeof why);
+            o[j] = NAN;
+        }
+    if (why[0])
+        return proto_rows_set_failure(res, i, "invalid_output", why);
     if (s == MODEL_FAILED)
         return proto_rows_set_failure(res, i, "failed", w->reason + v * MODEL_REASON_MAX);
     return s > 0 ? s_set_status(res, i, m, s) : TS_OK;

@@ -2,7 +2,8 @@
  * child (no ZeroMQ context before the fork) announces itself with the row
  * generator, generates a job's rows from the spec sent with it and flies
  * them bit-identically to study_rows + model_run_batch in this process,
- * reports a row that fails check() as invalid_input, flies a second job of
+ * reports a row that fails check() as invalid_input and one with an
+ * infinite output as invalid_output, flies a second job of
  * the kept spec, rejects jobs it cannot fly (an unknown digest, a spec
  * that does not parse, rows past the study) with the reason, reconnects
  * when the broker speaks protocol version 2, and stops cleanly on SIGTERM
@@ -182,6 +183,29 @@ static void worker_should_fly_a_job_like_the_model_and_stop_on_sigterm(void **st
     assert_int_equal(s_recv_skip_hb(router, &id, &m), 0);
     assert_int_equal(m.type, PROTO_RESULT);
     assert_true(m.job == 43 && m.rows.n == 3 && m.rows.row[2] == 2999);
+    proto_msg_clear(&m);
+
+    /* an infinite output (sumsq6 at x1 = 1e200), which a result cannot
+     * carry: the job is still answered, the row as invalid_output naming
+     * the output, its value NaN */
+    const char *big = "{\"name\":\"i\",\"kind\":\"single\",\"model\":\"sumsq6\","
+                      "\"nominal\":{\"x1\":1e200}}";
+    job.job = 44;
+    job.spec_text = strdup(big);
+    proto_spec_digest(big, strlen(big), job.digest);
+    job.rows.n = 1;
+    job.rows.row[0] = 0;
+    s_send(router, &id, &job);
+    zmq_msg_close(&id);
+    free(job.spec_text);
+    job.spec_text = NULL;
+    assert_int_equal(s_recv_skip_hb(router, &id, &m), 0);
+    assert_int_equal(m.type, PROTO_RESULT);
+    assert_true(m.job == 44 && m.rows.n == 1 && m.rows.status);
+    assert_string_equal(m.rows.status[0], "invalid_output");
+    assert_string_equal(m.rows.reason[0],
+                        "output f is inf although the model reported a normal flight");
+    assert_true(isnan(m.rows.out[0]));
     proto_msg_clear(&m);
 
     /* jobs it cannot fly are rejected with the reason */
