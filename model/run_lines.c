@@ -11,8 +11,10 @@
  * answers, one line per row in the same order: the outputs in manifest
  * order (a number, nan or inf), optionally followed by a status name from
  * the manifest's statuses; or "error TEXT", which fails that row with
- * TEXT as its reason. An answer with the wrong number of fields or a word
- * that is not a number fails its row and the program goes on. A program
+ * TEXT as its reason. A line with the wrong number of fields, a word that
+ * is not a number or a status the model does not have fails its row and
+ * the program is restarted for the rest (a stray line - a banner, a debug
+ * print - puts every answer after it out of step with its row). A program
  * that exits, writes a line longer than LINE_MAX_BYTES or says nothing for
  * timeout_ms while rows wait fails the row it was answering, is killed
  * and started again for the rest (model_runner_fly). Output that answers
@@ -226,8 +228,10 @@ static size_t s_format(s_state *s, size_t n, const double *in)
 
 #define ROWFAIL(...) snprintf(reason, MODEL_REASON_MAX, __VA_ARGS__)
 
-/* One answer line (NUL-terminated, no newline) for a row. */
-static void s_answer(const model_t *m, char *line, double *out, int *status, char *reason)
+/* One answer line (NUL-terminated, no newline) for a row. Returns 0 for
+ * an answer (outputs and a status, or "error TEXT"), 1 for a line that is
+ * not one: the row fails with the line quoted in its reason. */
+static int s_answer(const model_t *m, char *line, double *out, int *status, char *reason)
 {
     size_t no = m->noutputs, k = 0;
     char *p = line, *save = NULL, *tok, *status_word = NULL;
@@ -244,7 +248,7 @@ static void s_answer(const model_t *m, char *line, double *out, int *status, cha
         while (*p == ' ' || *p == '\t')
             p++;
         ROWFAIL("%s", *p ? p : "the program answered 'error'");
-        return;
+        return 0;
     }
     char copy[96];
     snprintf(copy, sizeof copy, "%s", p);
@@ -272,10 +276,11 @@ static void s_answer(const model_t *m, char *line, double *out, int *status, cha
                 m->nstatuses > 1 ? ", ..." : "");
     } else {
         *status = status_word ? model_status_index(m, status_word) : 0;
-        return;
+        return 0;
     }
     for (size_t j = 0; j < no; j++)
         out[j] = NAN;
+    return 1;
 }
 
 static int s_fly(void *state, size_t n, const double *in, double *out, int *status,
@@ -376,8 +381,17 @@ static int s_fly(void *state, size_t n, const double *in, double *out, int *stat
             while (answered < n &&
                    (nl = memchr(s->rbuf + start, '\n', s->rlen - start)) != NULL) {
                 *nl = '\0';
-                s_answer(m, s->rbuf + start, out + answered * no, status + answered,
-                         reason + answered * MODEL_REASON_MAX);
+                if (s_answer(m, s->rbuf + start, out + answered * no, status + answered,
+                             reason + answered * MODEL_REASON_MAX)) {
+                    /* a line that is not an answer (a banner, a debug
+                     * print) would put the answers after it out of step
+                     * with their rows: the rest go to a fresh program */
+                    char *r = reason + answered * MODEL_REASON_MAX;
+                    size_t rl = strlen(r);
+                    snprintf(r + rl, MODEL_REASON_MAX - rl, "; restarted");
+                    s_stop(s, NULL, 0, 0);
+                    goto fail_row;
+                }
                 answered++;
                 start = (size_t)(nl - s->rbuf) + 1;
             }

@@ -1,9 +1,12 @@
 #!/bin/sh
 # models_faults.sh - models that go wrong, through a real broker and a
 # worker host. A lines program that crashes on some rows, hangs on one
-# (past its timeout_ms) and answers others with the wrong number of fields
-# or an error line: those rows fail with their reasons (results --csv),
-# every other row is exactly what the program computes, nothing is lost,
+# (past its timeout_ms) and answers others with the wrong number of fields,
+# an error line, an infinity or a stray line before the answer: those rows
+# fail with their reasons (results --csv; the infinite one as
+# invalid_output, the stray line restarts the program so that no later row
+# takes a shifted answer), every other row is exactly what the program
+# computes, nothing is lost,
 # and the same worker goes on to fly the next study. Manifests with a
 # syntax error, a duplicate name, a missing command, and a plug-in built
 # for another ABI: each is left out with a message naming the file and the
@@ -29,6 +32,7 @@ import math, os, sys, time
 def y(x):
     return x * x + 1
 
+doomed = False                           # wrote a line that is not an answer
 for line in sys.stdin:
     x = float(line.split()[0])
     k = int(math.floor(x))
@@ -36,9 +40,15 @@ for line in sys.stdin:
         sys.exit(4)                      # dies on this row
     if k % 10 == 5:
         out = "1 2 3"                    # two fields too many
+        doomed = True                    # (the worker restarts this program)
     elif k % 10 == 6:
         out = "error x is %r, too wet" % x
-    elif k % 10 == 8 and not os.path.exists("hung"):
+    elif k % 10 == 7:
+        out = "inf"                      # a normal flight's answer, infinite
+    elif k % 10 == 9:
+        out = "debug: x is %r\n%r" % (x, y(x))  # a stray line, then the answer
+        doomed = True
+    elif k % 10 == 8 and not doomed and not os.path.exists("hung"):
         open("hung", "w").close()        # the first such row only: hangs
         time.sleep(3600)
         out = "0"
@@ -118,7 +128,7 @@ t_check "every row is there, failed rows with their reasons, the rest exact" \
 import csv, math, sys
 rows = list(csv.DictReader(open(sys.argv[1])))
 assert len(rows) == 200 and len({r["row"] for r in rows}) == 200, len(rows)
-count = {"crash": 0, "fields": 0, "error": 0, "hang": 0, "ok": 0}
+count = {"crash": 0, "fields": 0, "error": 0, "inf": 0, "stray": 0, "hang": 0, "ok": 0}
 for r in rows:
     x = float(r["in.x"])
     k = int(math.floor(x))
@@ -132,6 +142,15 @@ for r in rows:
     elif k % 10 == 6:
         assert r["status"] == "failed" and why == "x is %r, too wet" % x and r["y"] == "", r
         count["error"] += 1
+    elif k % 10 == 7:
+        assert r["status"] == "invalid_output" and r["y"] == "" and \
+            why == "output y is inf although the model reported a normal flight", r
+        count["inf"] += 1
+    elif k % 10 == 9:
+        assert r["status"] == "failed" and r["y"] == "" and why.startswith(
+            "the program's answer 'debug: x is %r' has 'debug:' for output y" % x) and \
+            why.endswith("; restarted"), r
+        count["stray"] += 1
     elif r["status"] == "failed":
         assert k % 10 == 8 and "gave no answer for 30000 ms (its timeout_ms)" in why, r
         count["hang"] += 1
