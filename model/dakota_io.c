@@ -320,6 +320,16 @@ int dakota_results_parse(const char *text, size_t len, const char *name,
                               "%zu of %zu; labeled results must follow manifest order)",
                               name, lx.tokline, s_word(&lx, w, sizeof w), fn_names[i],
                               i + 1, nfns);
+            /* unlabeled, a label is not checked - but one naming another
+             * output says the values are not in manifest order */
+            for (size_t k = 0; k < nfns && !labeled; k++)
+                if (k != i && lx.toklen == strlen(fn_names[k]) &&
+                    memcmp(lx.tok, fn_names[k], lx.toklen) == 0)
+                    return ts_err(err, errlen, TS_EINVAL,
+                                  "%s line %d: value %zu of %zu is labelled '%s', but value "
+                                  "%zu is output '%s': values are taken in manifest order, "
+                                  "not by label; write them in that order", name,
+                                  lx.tokline, i + 1, nfns, fn_names[k], i + 1, fn_names[i]);
             have = s_next(&lx);
         } else if (labeled) {
             return ts_err(err, errlen, TS_EINVAL,

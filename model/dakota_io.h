@@ -80,7 +80,9 @@ int dakota_params_write(const char *path, const dakota_params *p,
 /* Parse a results file's text (len bytes, not necessarily NUL-terminated)
  * into out[nfns]. name is the file's name for messages. labeled != 0
  * requires every value's label to equal its function's name (Dakota's
- * "labeled" results); otherwise labels are optional and ignored.
+ * "labeled" results); otherwise labels are optional and not checked,
+ * except that one naming another function (values out of order) is an
+ * error.
  * Returns TS_OK; TS_EMODEL when the driver reported a failure ("fail");
  * TS_EINVAL for a wrong count, a word that is not a number, a wrong
  * label, or a NUL byte - each message names the file and line. */

@@ -230,6 +230,13 @@ static void results_as_drivers_write_them(void **state)
     /* a label beginning with "fail" is still a label */
     assert_int_equal(s_parse("1 failure_prob\n2\n3\n", 3, fns, 0, y, err), TS_OK);
     assert_true(y[0] == 1 && y[2] == 3);
+    /* unlabeled, a label naming another output: the values are out of
+     * manifest order, not taken as they stand */
+    assert_int_equal(s_parse("2 c1\n1 f\n3 c2\n", 3, fns, 0, y, err), TS_EINVAL);
+    assert_non_null(strstr(err, "results.out line 1: value 1 of 3 is labelled 'c1', but value "
+                                "1 is output 'f': values are taken in manifest order"));
+    assert_int_equal(s_parse("1 f\n3\nc2\n2 c1\n", 3, fns, 0, y, err), TS_EINVAL);
+    assert_non_null(strstr(err, "results.out line 3: value 2 of 3 is labelled 'c2'"));
     /* labeled: the labels must be the outputs, in order */
     assert_int_equal(s_parse("1 f\n2 c1\n3 c2\n", 3, fns, 1, y, err), TS_OK);
     assert_int_equal(s_parse("1 f\n2 c2\n3 c1\n", 3, fns, 1, y, err), TS_EINVAL);
