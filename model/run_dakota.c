@@ -253,15 +253,17 @@ static int s_open(const model_t *m, void **state, char *err, size_t errlen)
     if (stat(s->base, &st) != 0 && errno == ENOENT && mkdir(s->base, 0755) != 0 &&
         errno != EEXIST) {
         int e = errno;
-        s_close(s);
-        return ts_err(err, errlen, TS_EIO, "model %s: cannot make its work directory %s: %s",
-                      m->name, s->base, strerror(e));
+        ts_err(err, errlen, TS_EIO, "model %s: cannot make its work directory %s: %s",
+               m->name, s->base, strerror(e));
+        s_close(s); /* after the message: s->base is in s */
+        return TS_EIO;
     }
     if (stat(s->base, &st) != 0 || !S_ISDIR(st.st_mode) || access(s->base, W_OK | X_OK) != 0) {
+        ts_err(err, errlen, TS_EIO,
+               "model %s: %s is not a directory this worker can write (run.workdir)", m->name,
+               s->base);
         s_close(s);
-        return ts_err(err, errlen, TS_EIO,
-                      "model %s: %s is not a directory this worker can write (run.workdir)",
-                      m->name, s->base);
+        return TS_EIO;
     }
     *state = s;
     return TS_OK;

@@ -2,7 +2,8 @@
  * Dakota's files give what they compute, rows run up to the manifest's
  * concurrency at once, and every way a driver can go wrong (FAIL, no
  * results file, garbage, a wrong count, a non-zero exit, a signal, a
- * hang) fails that row alone with its reason and kept work directory.
+ * hang) fails that row alone with its reason and kept work directory; a
+ * work directory that cannot be used is named in every row's reason.
  * The drivers are written by the test into a temporary directory. */
 #include <stdarg.h>
 #include <stddef.h>
@@ -286,6 +287,38 @@ static void bad_settings_name_the_field(void **state)
     }
 }
 
+/* A work directory that cannot be made or is not a directory: every row
+ * fails with a reason naming it. */
+static void unusable_workdirs_are_named(void **state)
+{
+    (void)state;
+    static const char *const wd[][2] = {
+        { "no-such-dir/runs", "cannot make its work directory %s/no-such-dir/runs: No such file" },
+        { "ok.sh", "%s/ok.sh is not a directory this worker can write (run.workdir)" },
+    };
+    s_write("ok.sh", "#!/bin/sh\necho 1 > \"$2\"\n", 1);
+    for (size_t i = 0; i < sizeof wd / sizeof wd[0]; i++) {
+        char json[512], want[256];
+        snprintf(json, sizeof json,
+                 "{\"name\": \"wd\", \"inputs\": [{\"name\": \"x\", \"default\": 0}],"
+                 " \"outputs\": [{\"name\": \"y\"}], \"run\": {\"protocol\": \"dakota\","
+                 " \"command\": [\"./ok.sh\"], \"workdir\": \"%s\"}}", wd[i][0]);
+        model_t *m = s_model("wd", json);
+        double in = 0, out;
+        int status;
+        char reason[MODEL_REASON_MAX];
+        model_runner *r = model_runner_new(m);
+        model_runner_fly(r, 1, &in, &out, &status, reason, NULL);
+        snprintf(want, sizeof want, wd[i][1], s_dir);
+        if (!strstr(reason, want))
+            fprintf(stderr, "# %s\n", reason);
+        assert_int_equal(status, MODEL_FAILED);
+        assert_non_null(strstr(reason, want));
+        model_runner_free(r);
+        manifest_free(m);
+    }
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -294,6 +327,7 @@ int main(void)
         cmocka_unit_test(rows_run_up_to_the_concurrency_at_once),
         cmocka_unit_test(aprepro_and_kept_directories_on_request),
         cmocka_unit_test(bad_settings_name_the_field),
+        cmocka_unit_test(unusable_workdirs_are_named),
     };
     return cmocka_run_group_tests(tests, setup, teardown);
 }
