@@ -90,8 +90,16 @@ int model_check(const model_t *m, const double *in, char *err, size_t errlen)
                           p->name, p->min, p->max, p->unit && p->unit[0] ? " " : "",
                           p->unit ? p->unit : "", in[i]);
     }
-    if (m->check && m->check(in, err, errlen) != 0)
-        return TS_EINVAL; /* a plug-in's check may return any non-zero value */
+    if (err && errlen)
+        err[0] = '\0';
+    if (m->check && m->check(in, err, errlen) != 0) {
+        /* a plug-in's check may return any non-zero value, and may say
+         * nothing */
+        if (err && errlen && !err[0])
+            snprintf(err, errlen, "model %s's check refused this row (it gave no message)",
+                     m->name);
+        return TS_EINVAL;
+    }
     return TS_OK;
 }
 

@@ -168,7 +168,8 @@ static void sumsq6_has_the_known_mean_and_sd_under_normal_inputs(void **state)
 }
 
 /* model_check_rows gives model_check's verdict on every row: LifeSat
- * (no declared bounds: check() alone) and a model with bounds */
+ * (no declared bounds: check() alone) and a model with bounds; a check()
+ * that gives no message gets one */
 static int s_positive(const double *in, char *err, size_t errlen)
 {
     (void)err, (void)errlen;
@@ -202,6 +203,15 @@ static void check_rows_should_give_model_checks_verdicts(void **state)
     double rows[8] = { 0.5, 1, 2, 1, 0.5, -1, -0.1, 1 };
     assert_int_equal(model_check_rows(&bm, 4, rows, bad), 2);
     assert_true(!bad[0] && bad[1] && !bad[2] && bad[3]); /* a out of [0, 1]; check(): a > 0 */
+
+    /* a check that refuses without a message (a plug-in's may): the
+     * message says so, not what was in the buffer before */
+    char err[128];
+    memset(err, '?', sizeof err - 1);
+    err[sizeof err - 1] = '\0';
+    double zero[2] = { 0, 1 };
+    assert_int_equal(model_check(&bm, zero, err, sizeof err), TS_EINVAL);
+    assert_string_equal(err, "model bounded's check refused this row (it gave no message)");
 }
 
 static void run_batch_without_a_batch_entry_loops_over_run(void **state)
