@@ -282,10 +282,12 @@ static void lines_rows_come_back_row_for_row(void **state)
     (void)state;
     char err[TS_ERRLEN];
     /* row 2 fails with the program's reason, row 4 reports status slow,
-     * row 5 answers a word that is not a number, row 6 two fields too many */
+     * row 5 answers a word that is not a number, row 6 two fields too many
+     * (both restart the program); row i has a = 0.1 (i + 1) */
     s_lines("sum", "{\"name\": \"s\"}, {\"name\": \"d\"}",
-            "('error a is %r' % a) if n == 3 else ('%r nan slow' % (a + b)) if n == 5 else "
-            "'1 banana' if n == 6 else '1 2 ok 4' if n == 7 else '%r %r' % (a + b, a - b)", "");
+            "('error a is %r' % a) if round(a * 10) == 3 else ('%r nan slow' % (a + b)) if "
+            "round(a * 10) == 5 else '1 banana' if round(a * 10) == 6 else '1 2 ok 4' if "
+            "round(a * 10) == 7 else '%r %r' % (a + b, a - b)", "");
     assert_int_equal(model_registry_load(s_dir, err, sizeof err), TS_OK);
     assert_int_equal(model_registry_nproblems(), 0);
     const model_t *m = model_find("sum");
@@ -315,10 +317,16 @@ static void lines_rows_come_back_row_for_row(void **state)
     assert_non_null(strstr(reason + 5 * MODEL_REASON_MAX, "'banana' for output d"));
     assert_int_equal(st[6], MODEL_FAILED);
     assert_non_null(strstr(reason + 6 * MODEL_REASON_MAX, "answered 4 fields"));
-    assert_int_equal(model_runner_starts(r), 1);
-    /* the program is kept: a second batch needs no new start */
+    assert_non_null(strstr(reason + 6 * MODEL_REASON_MAX, "; restarted"));
+    /* started, restarted for row 6, stopped after it (the last row) */
+    assert_int_equal(model_runner_starts(r), 2);
+    /* a second batch starts it again; the program is kept: a third batch
+     * needs no new start */
     model_runner_fly(r, 2, in, out, st, reason, NULL);
-    assert_int_equal(model_runner_starts(r), 1);
+    assert_int_equal(model_runner_starts(r), 3);
+    model_runner_fly(r, 2, in, out, st, reason, NULL);
+    assert_true(st[0] == 0 && st[1] == 0 && out[2] == in[2] + in[3]);
+    assert_int_equal(model_runner_starts(r), 3);
     model_runner_free(r);
 }
 
