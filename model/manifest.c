@@ -292,6 +292,9 @@ static int s_outputs(s_model *sm, const cJSON *a, char *err, size_t errlen)
         for (size_t k = 0; k < i; k++)
             if (strcmp(sm->outputs[k].name, name) == 0)
                 return BAD("%s: output '%s' is already outputs[%zu]: rename one", where, name, k);
+        if (strcmp(name, "row") == 0 || strcmp(name, "status") == 0 || strcmp(name, "reason") == 0)
+            return BAD("%s: output name '%s' is taken by a column of every study's results (row, "
+                       "status, reason): rename the output", where, name);
         model_output *o = &sm->outputs[i];
         sm->m.noutputs = i + 1; /* from here manifest_free frees this output's strings */
         if (!(o->name = s_dup(name)) || !(o->unit = s_dup(unit)) || !(o->help = s_dup(help)))

@@ -114,6 +114,9 @@ static void bad_manifests_are_left_out_with_the_file_and_the_fix(void **state)
     s_write("nolib.json", "{ \"name\": \"nolib\", \"inputs\": [{\"name\": \"x\", \"default\": 0}],"
                           " \"outputs\": [{\"name\": \"y\"}], \"run\": {\"protocol\": \"plugin\","
                           " \"library\": \"libnone.so\"} }");
+    s_write("column.json", "{ \"name\": \"column\", \"inputs\": [{\"name\": \"x\", \"default\": 0}],"
+                           " \"outputs\": [{\"name\": \"y\"}, {\"name\": \"status\"}], \"run\": "
+                           "{\"protocol\": \"lines\", \"command\": [\"awk\", \"1\"]} }");
     s_lines("good", "{\"name\": \"s\"}", "repr(a + b)", "");
     assert_int_equal(model_registry_load(s_dir, err, sizeof err), TS_OK);
     assert_non_null(model_find("good"));
@@ -127,7 +130,9 @@ static void bad_manifests_are_left_out_with_the_file_and_the_fix(void **state)
     assert_true(s_problem_has("field.json", "inputs[0]: unknown field 'mn'"));
     assert_true(s_problem_has("bounds.json", "default 5 is outside [0, 1]"));
     assert_true(s_problem_has("nolib.json", "libnone.so does not exist: build the library"));
-    assert_int_equal(model_registry_nproblems(), 9);
+    assert_true(s_problem_has("column.json", "outputs[1]: output name 'status' is taken by a "
+                                             "column of every study's results"));
+    assert_int_equal(model_registry_nproblems(), 10);
     /* the built-ins are still there, first */
     assert_string_equal(model_at(0)->name, "lifesat");
     assert_int_equal(model_count(), 4); /* three built-ins and good */
