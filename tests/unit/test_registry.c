@@ -114,6 +114,9 @@ static void bad_manifests_are_left_out_with_the_file_and_the_fix(void **state)
     s_write("nolib.json", "{ \"name\": \"nolib\", \"inputs\": [{\"name\": \"x\", \"default\": 0}],"
                           " \"outputs\": [{\"name\": \"y\"}], \"run\": {\"protocol\": \"plugin\","
                           " \"library\": \"libnone.so\"} }");
+    s_write("column.json", "{ \"name\": \"column\", \"inputs\": [{\"name\": \"x\", \"default\": 0}],"
+                           " \"outputs\": [{\"name\": \"y\"}, {\"name\": \"status\"}], \"run\": "
+                           "{\"protocol\": \"lines\", \"command\": [\"awk\", \"1\"]} }");
     s_lines("good", "{\"name\": \"s\"}", "repr(a + b)", "");
     assert_int_equal(model_registry_load(s_dir, err, sizeof err), TS_OK);
     assert_non_null(model_find("good"));
@@ -127,7 +130,9 @@ static void bad_manifests_are_left_out_with_the_file_and_the_fix(void **state)
     assert_true(s_problem_has("field.json", "inputs[0]: unknown field 'mn'"));
     assert_true(s_problem_has("bounds.json", "default 5 is outside [0, 1]"));
     assert_true(s_problem_has("nolib.json", "libnone.so does not exist: build the library"));
-    assert_int_equal(model_registry_nproblems(), 9);
+    assert_true(s_problem_has("column.json", "outputs[1]: output name 'status' is taken by a "
+                                             "column of every study's results"));
+    assert_int_equal(model_registry_nproblems(), 10);
     /* the built-ins are still there, first */
     assert_string_equal(model_at(0)->name, "lifesat");
     assert_int_equal(model_count(), 4); /* three built-ins and good */
@@ -282,10 +287,12 @@ static void lines_rows_come_back_row_for_row(void **state)
     (void)state;
     char err[TS_ERRLEN];
     /* row 2 fails with the program's reason, row 4 reports status slow,
-     * row 5 answers a word that is not a number, row 6 two fields too many */
+     * row 5 answers a word that is not a number, row 6 two fields too many
+     * (both restart the program); row i has a = 0.1 (i + 1) */
     s_lines("sum", "{\"name\": \"s\"}, {\"name\": \"d\"}",
-            "('error a is %r' % a) if n == 3 else ('%r nan slow' % (a + b)) if n == 5 else "
-            "'1 banana' if n == 6 else '1 2 ok 4' if n == 7 else '%r %r' % (a + b, a - b)", "");
+            "('error a is %r' % a) if round(a * 10) == 3 else ('%r nan slow' % (a + b)) if "
+            "round(a * 10) == 5 else '1 banana' if round(a * 10) == 6 else '1 2 ok 4' if "
+            "round(a * 10) == 7 else '%r %r' % (a + b, a - b)", "");
     assert_int_equal(model_registry_load(s_dir, err, sizeof err), TS_OK);
     assert_int_equal(model_registry_nproblems(), 0);
     const model_t *m = model_find("sum");
@@ -315,10 +322,16 @@ static void lines_rows_come_back_row_for_row(void **state)
     assert_non_null(strstr(reason + 5 * MODEL_REASON_MAX, "'banana' for output d"));
     assert_int_equal(st[6], MODEL_FAILED);
     assert_non_null(strstr(reason + 6 * MODEL_REASON_MAX, "answered 4 fields"));
-    assert_int_equal(model_runner_starts(r), 1);
-    /* the program is kept: a second batch needs no new start */
+    assert_non_null(strstr(reason + 6 * MODEL_REASON_MAX, "; restarted"));
+    /* started, restarted for row 6, stopped after it (the last row) */
+    assert_int_equal(model_runner_starts(r), 2);
+    /* a second batch starts it again; the program is kept: a third batch
+     * needs no new start */
     model_runner_fly(r, 2, in, out, st, reason, NULL);
-    assert_int_equal(model_runner_starts(r), 1);
+    assert_int_equal(model_runner_starts(r), 3);
+    model_runner_fly(r, 2, in, out, st, reason, NULL);
+    assert_true(st[0] == 0 && st[1] == 0 && out[2] == in[2] + in[3]);
+    assert_int_equal(model_runner_starts(r), 3);
     model_runner_free(r);
 }
 
