@@ -118,7 +118,18 @@ int outer_rows(const outer_spec *s, const double *x, double *rows, char *err, si
             if (lrc) return lrc;
             row[p] = lv[l27[r][n->column - 1] - 1];
         }
-        if (m->check && (rc = m->check(row, err, errlen)) != 0) return rc;
+        if (m->check) {
+            /* a plug-in's check may return any non-zero value, and may say
+             * nothing (as model_check) */
+            if (errlen) err[0] = '\0';
+            if (m->check(row, err, errlen) != 0) {
+                if (errlen && !err[0])
+                    return ts_err(err, errlen, TS_EINVAL,
+                                  "model %s's check refused outer row %d (it gave no message)",
+                                  m->name, r + 1);
+                return TS_EINVAL;
+            }
+        }
     }
     return TS_OK;
 }

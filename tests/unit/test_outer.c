@@ -137,6 +137,31 @@ static void bad_specs_should_name_the_problem(void **state)
     assert_int_equal(outer_check(&u, err, sizeof err), TS_EINVAL);
 }
 
+/* a plug-in's check that refuses a row without a word and with its own
+ * return value */
+static int s_silent_check(const double *in, char *err, size_t errlen)
+{
+    (void)in;
+    (void)err;
+    (void)errlen;
+    return 7;
+}
+
+static void a_silent_check_should_be_named(void **state)
+{
+    (void)state;
+    model_t m = flight_model;
+    m.check = s_silent_check;
+    outer_spec s = { &m, 1, s_base, s_base_v, 9, outer_table47, 3, s_vars, 5, s_resp };
+    double rows[27 * FL_NPARAMS];
+    double x[3] = { 10000, 1500, -6.0 };
+    char err[TS_ERRLEN];
+    memset(err, 'x', sizeof err - 1);
+    err[sizeof err - 1] = '\0';
+    assert_int_equal(outer_rows(&s, x, rows, err, sizeof err), TS_EINVAL);
+    assert_string_equal(err, "model lifesat's check refused outer row 1 (it gave no message)");
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -146,6 +171,7 @@ int main(void)
         cmocka_unit_test(known_designs_should_match_the_report),
         cmocka_unit_test(control_factors_should_keep_their_percent_dispersion),
         cmocka_unit_test(bad_specs_should_name_the_problem),
+        cmocka_unit_test(a_silent_check_should_be_named),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
