@@ -3,6 +3,7 @@
 #include "core/optspec.h"
 
 #include "base/err.h"
+#include "core/study.h"
 #include "model/model.h"
 
 #include <cjson/cJSON.h>
@@ -445,10 +446,10 @@ static int s_explore(optspec_t *s, const cJSON *root, char *err, size_t errlen)
         /* integers: 2.5 points or seed 1.5 were cut to 2 and 1, and a seed
          * past 2^64 overflowed its cast */
         if (pts != floor(pts) || pts < 1 || pts > EXPLORE_MAX_POINTS || seed != floor(seed) ||
-            seed < 0 || seed > 9007199254740991.0)
+            seed < 0 || seed > STUDY_MAX_INTEGER)
             return ts_err(err, errlen, TS_EINVAL, "\"points\" must be an integer from 1 to %d and "
-                          "\"seed\" one from 0 to 9007199254740991 (got points %g, seed %g)",
-                          EXPLORE_MAX_POINTS, pts, seed);
+                          "\"seed\" one from 0 to %.0f (got points %g, seed %g)",
+                          EXPLORE_MAX_POINTS, STUDY_MAX_INTEGER, pts, seed);
         s->plan.points = (size_t)pts;
         s->plan.seed = (uint64_t)seed;
     }

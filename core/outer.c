@@ -11,6 +11,7 @@
 #include "num/oa.h"
 
 #include <math.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -119,16 +120,9 @@ int outer_rows(const outer_spec *s, const double *x, double *rows, char *err, si
             row[p] = lv[l27[r][n->column - 1] - 1];
         }
         if (m->check) {
-            /* a plug-in's check may return any non-zero value, and may say
-             * nothing (as model_check) */
-            if (errlen) err[0] = '\0';
-            if (m->check(row, err, errlen) != 0) {
-                if (errlen && !err[0])
-                    return ts_err(err, errlen, TS_EINVAL,
-                                  "model %s's check refused outer row %d (it gave no message)",
-                                  m->name, r + 1);
-                return TS_EINVAL;
-            }
+            char what[32];
+            snprintf(what, sizeof what, "outer row %d", r + 1);
+            if ((rc = model_own_check(m, row, what, err, errlen)) != 0) return rc;
         }
     }
     return TS_OK;

@@ -34,6 +34,10 @@ typedef struct {
 #define STUDY_MAX_FACTORS 64   /* factors in one design */
 #define STUDY_MAX_LEVELS 16    /* levels of one factor */
 #define STUDY_NAME_MAX 128
+/* 2^53 - 1: the largest seed, sample count or repeat value; every integer
+ * up to it is exact in a JSON number (a double), and 2^53 + 1 would read
+ * as 2^53 */
+#define STUDY_MAX_INTEGER 9007199254740991.0
 #define STUDY_MAX_INTER 16     /* interactions in one ANOVA */
 
 /* Fill lim with the defaults above. */

@@ -70,10 +70,6 @@ static int s_add_child(study_t *s, int group, cJSON *spec, const study_limits *l
     return TS_OK;
 }
 
-/* the largest seed or rotation: 2^53 - 1, every integer up to it exact in
- * a double (a JSON 2^53 + 1 reads as 2^53) */
-#define S_MAX_VALUE 9007199254740991.0
-
 /* The values of repeat.seeds / repeat.rotations: an array of integers or
  * {"from": a, "to": b}. */
 static int s_repeat_values(const cJSON *v, const char *path, double lo, double *vals, int *n,
@@ -84,8 +80,8 @@ static int s_repeat_values(const cJSON *v, const char *path, double lo, double *
         const cJSON *x;
         cJSON_ArrayForEach(x, v) {
             if (!cJSON_IsNumber(x) || x->valuedouble != floor(x->valuedouble) || x->valuedouble < lo ||
-                x->valuedouble > S_MAX_VALUE)
-                return EINV("%s[%d] must be an integer from %.0f to %.0f", path, *n, lo, S_MAX_VALUE);
+                x->valuedouble > STUDY_MAX_INTEGER)
+                return EINV("%s[%d] must be an integer from %.0f to %.0f", path, *n, lo, STUDY_MAX_INTEGER);
             if (*n >= max)
                 return EINV("%s: more than %d values", path, max);
             vals[(*n)++] = x->valuedouble;
@@ -95,9 +91,9 @@ static int s_repeat_values(const cJSON *v, const char *path, double lo, double *
         const cJSON *b = cJSON_GetObjectItemCaseSensitive(v, "to");
         if (!cJSON_IsNumber(a) || !cJSON_IsNumber(b) || a->valuedouble != floor(a->valuedouble) ||
             b->valuedouble != floor(b->valuedouble) || a->valuedouble < lo || b->valuedouble < a->valuedouble ||
-            b->valuedouble > S_MAX_VALUE)
+            b->valuedouble > STUDY_MAX_INTEGER)
             return EINV("%s must be {\"from\": a, \"to\": b} with integers %.0f <= a <= b <= %.0f", path,
-                        lo, S_MAX_VALUE);
+                        lo, STUDY_MAX_INTEGER);
         if (b->valuedouble - a->valuedouble >= max)
             return EINV("%s: more than %d values", path, max);
         /* counted, not x++ on a double: past 2^53 x + 1 == x, and the loop

@@ -474,8 +474,8 @@ int study_parse_sampled_design(study_t *s, const cJSON *des, s_design *d, char *
         return rc;
     if (n < 1)
         return EINV("design.samples must be >= 1 (got %g)", n);
-    if ((rc = study_json_integer(des, "samples", "design", 1, 1, 9007199254740991.0, &n, &have, err, errlen)) ||
-        (rc = study_json_integer(des, "seed", "design", 0, 0, 9007199254740991.0, &seed, &have, err, errlen)))
+    if ((rc = study_json_integer(des, "samples", "design", 1, 1, STUDY_MAX_INTEGER, &n, &have, err, errlen)) ||
+        (rc = study_json_integer(des, "seed", "design", 0, 0, STUDY_MAX_INTEGER, &seed, &have, err, errlen)))
         return rc;
     d->d.samples = (uint64_t)n;
     d->d.seed = (uint64_t)seed;

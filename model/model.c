@@ -90,14 +90,20 @@ int model_check(const model_t *m, const double *in, char *err, size_t errlen)
                           p->name, p->min, p->max, p->unit && p->unit[0] ? " " : "",
                           p->unit ? p->unit : "", in[i]);
     }
+    return model_own_check(m, in, "this row", err, errlen);
+}
+
+int model_own_check(const model_t *m, const double *in, const char *what, char *err,
+                    size_t errlen)
+{
     if (err && errlen)
         err[0] = '\0';
     if (m->check && m->check(in, err, errlen) != 0) {
         /* a plug-in's check may return any non-zero value, and may say
          * nothing */
         if (err && errlen && !err[0])
-            snprintf(err, errlen, "model %s's check refused this row (it gave no message)",
-                     m->name);
+            snprintf(err, errlen, "model %s's check refused %s (it gave no message)", m->name,
+                     what);
         return TS_EINVAL;
     }
     return TS_OK;

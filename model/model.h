@@ -105,6 +105,13 @@ int model_parse_value(const model_t *m, int p, const char *text, double *v,
  * the input, its range and the value. */
 int model_check(const model_t *m, const double *in, char *err, size_t errlen);
 
+/* The model's own check() alone (a plug-in's; TS_OK when it has none):
+ * TS_OK, or TS_EINVAL with check()'s message in err, or "model NAME's
+ * check refused WHAT (it gave no message)" when it wrote none - a
+ * plug-in's check may return any non-zero value and say nothing. */
+int model_own_check(const model_t *m, const double *in, const char *what, char *err,
+                    size_t errlen);
+
 /* model_check of n rows in[n x nparams] at once: bad[i] = 1 for a row
  * model_check refuses, else 0; returns the rows that pass. The same
  * verdicts, found faster when the model's inputs declare no bounds (the
