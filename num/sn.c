@@ -71,7 +71,8 @@ static int s_db(double msd, const char *what, double *out, char *err, size_t err
     if (!(msd > 0) || !isfinite(msd))
         return ts_err(err, errlen, TS_EINVAL,
                       "the SN ratio is unbounded: %s is %g", what, msd);
-    *out = -10.0 * log10(msd);
+    /* An MSD of exactly 1 is 0 dB, not -0 dB (-10 * +0 is -0, printed "-0.0000"). */
+    *out = msd == 1.0 ? 0.0 : -10.0 * log10(msd);
     return TS_OK;
 }
 

@@ -51,6 +51,18 @@ static void ntb_of_table412_row1_from_mean_and_sigma(void **state)
     CLOSE(s_sn("ntb:33.7", y, 3), -10 * log10(msd), 1e-9);
 }
 
+static void sn_of_unit_msd_is_plus_zero(void **state)
+{
+    const double ones[3] = { 1, 1, 1 }, signs[2] = { -1, 1 };
+    (void)state;
+    /* The mean of 1/y^2 (ltb) and of y^2 (stb) is exactly 1: 0 dB with a plus sign,
+     * which printf's %.4f writes as 0.0000 and not -0.0000. */
+    assert_true(s_sn("ltb", ones, 3) == 0.0 && !signbit(s_sn("ltb", ones, 3)));
+    assert_true(s_sn("stb", ones, 3) == 0.0 && !signbit(s_sn("stb", ones, 3)));
+    assert_true(s_sn("stb", signs, 2) == 0.0 && !signbit(s_sn("stb", signs, 2)));
+    assert_true(s_sn("ntb:2", ones, 3) == 0.0 && !signbit(s_sn("ntb:2", ones, 3)));
+}
+
 static void sn_refusals(void **state)
 {
     sn_spec s;
@@ -85,6 +97,7 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(sn_formulas_match_hand_values),
         cmocka_unit_test(ntb_of_table412_row1_from_mean_and_sigma),
+        cmocka_unit_test(sn_of_unit_msd_is_plus_zero),
         cmocka_unit_test(sn_refusals),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
