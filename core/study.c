@@ -423,7 +423,9 @@ int study_parse(const char *json, size_t len, const study_limits *lim, study_t *
         study_destroy(&s);
         return EINV("the spec has trailing bytes after the JSON object (at byte %zu)", off);
     }
-    rc = study_json_dupkeys(s->root, "", err, errlen);
+    rc = study_json_nul(s->text, len, err, errlen);
+    if (rc == TS_OK)
+        rc = study_json_dupkeys(s->root, "", err, errlen);
     if (rc == TS_OK)
         rc = s_parse_root(s, s->root, lim, err, errlen);
     if (rc == TS_OK && !(s->canon = cJSON_PrintUnformatted(s->root)))

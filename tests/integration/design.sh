@@ -54,6 +54,12 @@ check "design --study accepts every conf/studies file (but explore/optimize)" '[
 printf '{"name":"bad","kind":"mc","factors":[{"name":"mass","dist":"normal","sigma":-1}],"design":{"samples":10}}' >"$tmp/bad.json"
 "$bin/tsimoa" design --study "$tmp/bad.json" 2>"$tmp/err"; rc=$?
 check "design --study refuses sigma -1 naming the field" '[ $rc -eq 2 ] && grep -q "factors\[0\].sigma must be a finite number > 0 (got -1)" "$tmp/err"'
+printf '{"name":"ab\\u0000cd","kind":"single"}' >"$tmp/nul.json"
+"$bin/tsimoa" design --study "$tmp/nul.json" 2>"$tmp/err"; rc=$?
+check "design --study refuses a \\u0000 in the name, naming the field" '[ $rc -eq 2 ] && grep -q "name holds .u0000 (a NUL character, byte 11), which tsimoa cannot keep; remove it" "$tmp/err"'
+printf '{"name":"ab\\\\u0000cd","kind":"single"}' >"$tmp/bs.json"
+"$bin/tsimoa" design --study "$tmp/bs.json" >/dev/null 2>"$tmp/err"; rc=$?
+check "design --study keeps an escaped backslash before u0000 as text" '[ $rc -eq 0 ]'
 "$bin/tsimoa" design --study conf/studies/sec43_anova.json --first 27 >"$tmp/out" 2>"$tmp/err"; rc=$?
 check "design --first past the last row, status 2 naming the range" '[ $rc -eq 2 ] && [ ! -s "$tmp/out" ] && grep -q "give --first 0..26" "$tmp/err"'
 "$bin/tsimoa" design --study conf/studies/sec43_anova.json --first 26 --csv >"$tmp/out" 2>"$tmp/err"; rc=$?

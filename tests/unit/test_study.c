@@ -362,6 +362,67 @@ static void bad_specs_are_refused_with_the_field_and_the_fix(void **state)
     }
 }
 
+/* cJSON keeps C strings: a \u0000 escape (or a raw 0 byte) would cut the
+ * string there and the rest would vanish without a word. Every string of
+ * a spec, and every key, is checked; an escaped backslash before u0000 is
+ * text, not a NUL. */
+static void nul_characters_are_refused_naming_the_string(void **state)
+{
+    (void)state;
+    static const s_bad nuls[] = {
+        { "{\"name\":\"ab\\u0000cd\",\"kind\":\"single\"}", TS_EINVAL,
+          "name holds \\u0000 (a NUL character, byte 11), which tsimoa cannot keep; remove it" },
+        { "{\"name\":\"t\",\"kind\":\"single\",\"model\":\"sumsq6\\u0000x\"}", TS_EINVAL,
+          "model holds \\u0000 (a NUL character" },
+        { "{\"name\":\"t\",\"kind\":\"single\",\"description\":\"a\\\\\\u0000\"}", TS_EINVAL,
+          "description holds \\u0000" },
+        { MC_HEAD "\"factors\":[{\"name\":\"mass\",\"dist\":\"uniform\",\"tolerance\":1},"
+                  "{\"name\":\"dr\\u0000ag\",\"dist\":\"uniform\",\"tolerance\":1}],\"design\":{\"samples\":3}}",
+          TS_EINVAL, "factors[1].name holds \\u0000" },
+        { MC_HEAD "\"factors\":[{\"name\":\"mass\",\"dist\":\"uniform\",\"tolerance\":1}],"
+                  "\"responses\":[\"latitude\",\"long\\u0000itude\"],\"design\":{\"samples\":3}}",
+          TS_EINVAL, "responses[1] holds \\u0000" },
+        { "{\"name\":\"t\",\"kind\":\"single\",\"x-\\u0000\":1}", TS_EINVAL,
+          "a key of the top level holds \\u0000" },
+        { MC_HEAD "\"factors\":[{\"name\":\"mass\",\"dist\":\"uniform\",\"tolerance\":1,\"comment\\u0000x\":\"\"}],"
+                  "\"design\":{\"samples\":3}}", TS_EINVAL, "a key of factors[0] holds \\u0000" },
+        { "{\"name\":\"c\",\"kind\":\"campaign\",\"groups\":[{\"name\":\"a\",\"base\":{\"name\":\"x\",\"kind\":\"mc\","
+          "\"factors\":[{\"name\":\"mass\\u0000\",\"dist\":\"uniform\",\"tolerance\":1}],\"design\":{\"samples\":3}},"
+          "\"repeat\":{\"seeds\":[1]}}]}", TS_EINVAL, "groups[0].base.factors[0].name holds \\u0000" },
+        { "{\"name\":\"e\",\"kind\":\"explore\",\"factors\":[{\"name\":\"mass\",\"lo\":1400,\"hi\":1800}],"
+          "\"responses\":[{\"name\":\"m\\u0000\",\"output\":\"latitude\",\"stat\":\"mean\"}]}", TS_EINVAL,
+          "responses[0].name holds \\u0000" },
+    };
+    for (size_t i = 0; i < sizeof nuls / sizeof nuls[0]; i++) {
+        study_t *s = (study_t *)1;
+        char err[TS_ERRLEN] = "";
+        int rc = study_parse(nuls[i].spec, strlen(nuls[i].spec), NULL, &s, err, sizeof err);
+        if (rc != nuls[i].code || !strstr(err, nuls[i].msg))
+            fail_msg("case %zu: got %d '%s', want %d '%s'", i, rc, err, nuls[i].code, nuls[i].msg);
+        assert_null(s);
+    }
+    {
+        /* a raw 0 byte, inside a string or between tokens */
+        static const char raw[] = "{\"name\":\"ab\0cd\",\"kind\":\"single\"}";
+        static const char gap[] = "{\"name\":\"abcd\",\0\"kind\":\"single\"}";
+        study_t *s = (study_t *)1;
+        char err[TS_ERRLEN] = "";
+        assert_int_equal(study_parse(raw, sizeof raw - 1, NULL, &s, err, sizeof err), TS_EINVAL);
+        assert_non_null(strstr(err, "name holds a raw 0 byte (a NUL character, byte 11)"));
+        assert_null(s);
+        assert_int_equal(study_parse(gap, sizeof gap - 1, NULL, &s, err, sizeof err), TS_EINVAL);
+        assert_non_null(strstr(err, "the spec holds a NUL byte (byte 15)"));
+        assert_null(s);
+    }
+    {
+        /* \\u0000 is a backslash then "u0000": kept as written */
+        study_t *s = s_parse_ok("{\"name\":\"ab\\\\u0000cd\",\"kind\":\"single\",\"model\":\"sumsq6\","
+                                "\"description\":\"\\\\\\\\u0000 \\\\\\\"u0000\"}");
+        assert_string_equal(study_name(s), "ab\\u0000cd");
+        study_destroy(&s);
+    }
+}
+
 static void the_row_limit_is_the_callers(void **state)
 {
     (void)state;
@@ -587,6 +648,7 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(every_conf_study_parses),
         cmocka_unit_test(bad_specs_are_refused_with_the_field_and_the_fix),
+        cmocka_unit_test(nul_characters_are_refused_naming_the_string),
         cmocka_unit_test(the_row_limit_is_the_callers),
         cmocka_unit_test(sec43_has_the_data_file_column_map),
         cmocka_unit_test(cartesian_frame_takes_means_from_the_spherical_state),
