@@ -170,7 +170,9 @@ static int s_group(study_t *s, const cJSON *g, int gi, const study_limits *lim, 
             char nm[STUDY_NAME_MAX + 32];
             if (!c)
                 return ts_err(err, errlen, TS_ENOMEM, "out of memory");
-            snprintf(nm, sizeof nm, "%.100s-%s%.0f", bname->valuestring, seeds ? "seed" : "rot", vals[j]);
+            /* the base name cut to 100 bytes, at a character boundary */
+            snprintf(nm, sizeof nm, "%.*s-%s%.0f", study_utf8_cut(bname->valuestring, 100),
+                     bname->valuestring, seeds ? "seed" : "rot", vals[j]);
             s_set(c, "name", cJSON_CreateString(nm));
             des = cJSON_GetObjectItemCaseSensitive(c, "design");
             if (!des) {
@@ -315,7 +317,7 @@ static int s_point_spec(const study_t *s, const char *suffix, const int *levels,
     c = cJSON_CreateObject();
     if (!c)
         return ts_err(err, errlen, TS_ENOMEM, "out of memory");
-    snprintf(nm, sizeof nm, "%.100s-%s", s->name, suffix);
+    snprintf(nm, sizeof nm, "%.*s-%s", study_utf8_cut(s->name, 100), s->name, suffix);
     cJSON_AddStringToObject(c, "name", nm);
     cJSON_AddStringToObject(c, "kind", "oa");
     cJSON_AddStringToObject(c, "model", s->model->name);

@@ -107,6 +107,9 @@ int study_json_string(const cJSON *obj, const char *key, const char *path, int r
 int study_json_integer(const cJSON *obj, const char *key, const char *path, int required,
                        double lo, double hi, double *v, int *present, char *err, size_t errlen);
 int study_json_name(char *dst, const char *src, const char *path, char *err, size_t errlen);
+/* The length of s cut to at most max bytes without splitting a UTF-8
+ * character (for "%.*s"): a cut inside one backs off to its first byte. */
+int study_utf8_cut(const char *s, size_t max);
 /* The model output index of name, or a negative TS_E* code with a message. */
 int study_json_output(const study_t *s, const char *name, const char *path, char *err,
                       size_t errlen);

@@ -245,6 +245,22 @@ int study_json_name(char *dst, const char *src, const char *path, char *err, siz
     snprintf(dst, STUDY_NAME_MAX, "%s", src);
     return TS_OK;
 }
+int study_utf8_cut(const char *s, size_t max)
+{
+    size_t n = strlen(s);
+    if (n <= max)
+        return (int)n;
+    /* s[max] is the first byte left out: while it continues a character
+     * (10xxxxxx), that character started before the cut; a character has
+     * at most 3 continuation bytes (past that s is not UTF-8: cut at max) */
+    n = max;
+    for (int k = 0; k < 3 && n > 0 && ((unsigned char)s[n] & 0xc0) == 0x80; k++)
+        n--;
+    if (((unsigned char)s[n] & 0xc0) == 0x80)
+        n = max;
+    return (int)n;
+}
+
 int study_json_output(const study_t *s, const char *name, const char *path, char *err, size_t errlen)
 {
     int o = model_output_index(s->model, name);

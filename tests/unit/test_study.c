@@ -582,6 +582,78 @@ static void robust_verification_runs_are_oa_studies_at_the_point(void **state)
     study_destroy(&s);
 }
 
+/* n copies of the UTF-8 character ch, after head */
+static void s_repeat(char *dst, size_t cap, const char *head, const char *ch, int n)
+{
+    snprintf(dst, cap, "%s", head);
+    for (int i = 0; i < n; i++)
+        snprintf(dst + strlen(dst), cap - strlen(dst), "%s", ch);
+}
+
+/* The name of a child study and its parent's name cut to 100 bytes: the cut
+ * must not split a character (an invalid UTF-8 name would reach every
+ * listing and every JSON reply). */
+static void s_child_name_is(const char *text, const char *want)
+{
+    study_t *c = s_parse_ok(text);
+    assert_string_equal(study_name(c), want);
+    study_destroy(&c);
+}
+
+static void child_names_are_cut_at_a_character_boundary(void **state)
+{
+    (void)state;
+    /* base names of 122, 121 and 101 bytes, each cut at byte 100 inside a
+     * 4-, 3- and 2-byte character */
+    static const struct { const char *head, *ch; int n, keep; } g[] = {
+        { "ab", "\U0001F600", 30, 24 }, { "a", "\u20ac", 40, 33 }, { "a", "\u00e9", 50, 49 },
+    };
+    char spec[4096], name[160], want[160];
+    study_t *s;
+    snprintf(spec, sizeof spec, "{\"name\":\"c\",\"kind\":\"campaign\",\"groups\":[");
+    for (int k = 0; k < 3; k++) {
+        s_repeat(name, sizeof name, g[k].head, g[k].ch, g[k].n);
+        snprintf(spec + strlen(spec), sizeof spec - strlen(spec),
+                 "%s{\"name\":\"g%d\",\"base\":{\"name\":\"%s\",\"kind\":\"mc\",\"model\":\"sumsq6\","
+                 "\"factors\":[{\"name\":\"x1\",\"dist\":\"normal\",\"sigma\":1}],\"design\":{\"samples\":3}},"
+                 "\"repeat\":{\"seeds\":[7]}}", k ? "," : "", k, name);
+    }
+    snprintf(spec + strlen(spec), sizeof spec - strlen(spec), "]}");
+    s = s_parse_ok(spec);
+    assert_int_equal(study_nchildren(s), 3);
+    for (size_t k = 0; k < 3; k++) {
+        char *txt = NULL;
+        s_repeat(want, sizeof want, g[k].head, g[k].ch, g[k].keep);
+        snprintf(want + strlen(want), sizeof want - strlen(want), "-seed7");
+        assert_int_equal(study_child_spec(s, k, &txt, NULL, 0), TS_OK);
+        s_child_name_is(txt, want);
+        free(txt);
+    }
+    study_destroy(&s);
+    {
+        /* a robust study's verification run: 40 euro signs, 120 bytes, cut
+         * inside the 34th */
+        size_t len = 0;
+        char *text = s_slurp("conf/studies/sec44_robust.json", &len), *at, *buf, *txt = NULL;
+        assert_non_null(text);
+        at = strstr(text, "\"sec44-robust\"");
+        assert_non_null(at);
+        s_repeat(name, sizeof name, "", "\u20ac", 40);
+        buf = malloc(len + sizeof name);
+        snprintf(buf, len + sizeof name, "%.*s\"%s\"%s", (int)(at - text), text, name,
+                 at + strlen("\"sec44-robust\""));
+        s = s_parse_ok(buf);
+        assert_int_equal(study_verify_spec(s, 0, &txt, NULL, 0), TS_OK);
+        s_repeat(want, sizeof want, "", "\u20ac", 33);
+        snprintf(want + strlen(want), sizeof want - strlen(want), "-verify1");
+        s_child_name_is(txt, want);
+        free(txt);
+        study_destroy(&s);
+        free(buf);
+        free(text);
+    }
+}
+
 static void automatic_array_choice_and_rotation(void **state)
 {
     (void)state;
@@ -655,6 +727,7 @@ int main(void)
         cmocka_unit_test(the_spec_text_is_kept),
         cmocka_unit_test(sec42_campaign_has_ten_seeds_ten_rotations_and_a_welch_test),
         cmocka_unit_test(robust_verification_runs_are_oa_studies_at_the_point),
+        cmocka_unit_test(child_names_are_cut_at_a_character_boundary),
         cmocka_unit_test(automatic_array_choice_and_rotation),
         cmocka_unit_test(truncated_and_corrupted_specs_never_crash),
     };
