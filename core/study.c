@@ -252,6 +252,19 @@ static int s_parse_optspec(study_t *s, const cJSON *root, char *err, size_t errl
 
 /* ---- the whole spec ---- */
 
+/* description: free text about the study, of any kind; a number or an
+ * object there is a mistake (a misplaced field), not a description */
+static int s_parse_description(const cJSON *root, char *err, size_t errlen)
+{
+    const cJSON *d = cJSON_GetObjectItemCaseSensitive(root, "description");
+    if (d && !cJSON_IsString(d))
+        return EINV("description must be a string (free text about the study, e.g. \"description\": "
+                    "\"Sec. 4.2, 1000 samples\"), not %s", cJSON_IsNumber(d) ? "a number" :
+                    cJSON_IsObject(d) ? "an object" : cJSON_IsArray(d) ? "an array" :
+                    cJSON_IsBool(d) ? "true or false" : "null");
+    return TS_OK;
+}
+
 static int s_parse_root(study_t *s, const cJSON *root, const study_limits *lim, char *err,
                         size_t errlen)
 {
@@ -271,6 +284,7 @@ static int s_parse_root(study_t *s, const cJSON *root, const study_limits *lim, 
                                      strcmp(kj->valuestring, "optimize") == 0);
     if ((!opt && (rc = study_json_keys(root, "", keys, err, errlen))) ||
         (rc = study_json_string(root, "name", "", 1, &name, err, errlen)) ||
+        (rc = s_parse_description(root, err, errlen)) ||
         (rc = study_json_name(s->name, name, "name", err, errlen)) ||
         (rc = study_json_string(root, "kind", "", 1, &kind, err, errlen)))
         return rc;

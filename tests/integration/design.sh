@@ -60,6 +60,9 @@ check "design --study refuses a \\u0000 in the name, naming the field" '[ $rc -e
 printf '{"name":"ab\\\\u0000cd","kind":"single"}' >"$tmp/bs.json"
 "$bin/tsimoa" design --study "$tmp/bs.json" >/dev/null 2>"$tmp/err"; rc=$?
 check "design --study keeps an escaped backslash before u0000 as text" '[ $rc -eq 0 ]'
+printf '{"name":"d","kind":"single","description":{"text":"x"}}' >"$tmp/desc.json"
+"$bin/tsimoa" design --study "$tmp/desc.json" 2>"$tmp/err"; rc=$?
+check "design --study refuses a description that is not a string" '[ $rc -eq 2 ] && grep -q "description must be a string (free text about the study.*not an object" "$tmp/err"'
 "$bin/tsimoa" design --study conf/studies/sec43_anova.json --first 27 >"$tmp/out" 2>"$tmp/err"; rc=$?
 check "design --first past the last row, status 2 naming the range" '[ $rc -eq 2 ] && [ ! -s "$tmp/out" ] && grep -q "give --first 0..26" "$tmp/err"'
 "$bin/tsimoa" design --study conf/studies/sec43_anova.json --first 26 --csv >"$tmp/out" 2>"$tmp/err"; rc=$?

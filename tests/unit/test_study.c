@@ -336,6 +336,31 @@ static const s_bad s_bads[] = {
       "\u00e9\u00e9\u00e9\u00e9\u00e9\u00e9\u00e9\u00e9\u00e9\u00e9"
       "\u00e9\u00e9\u00e9\u00e9\",\"kind\":\"single\"}", TS_EINVAL,
       "name must be 1 to 127 bytes (got 128; a letter outside ASCII takes 2 to 4 bytes in UTF-8)" },
+    /* description is free text: a number, object or array there was kept
+     * without a word */
+    { "{\"name\":\"t\",\"kind\":\"single\",\"description\":5}", TS_EINVAL,
+      "description must be a string (free text about the study, e.g. \"description\": "
+      "\"Sec. 4.2, 1000 samples\"), not a number" },
+    { "{\"name\":\"c\",\"kind\":\"campaign\",\"description\":{\"text\":\"x\"},\"groups\":[{\"name\":\"a\","
+      "\"base\":{\"name\":\"x\",\"kind\":\"mc\",\"factors\":[{\"name\":\"mass\",\"dist\":\"uniform\",\"tolerance\":1}],"
+      "\"design\":{\"samples\":3}},\"repeat\":{\"seeds\":[1]}}]}", TS_EINVAL,
+      "description must be a string (free text about the study" },
+    { "{\"name\":\"c\",\"kind\":\"campaign\",\"groups\":[{\"name\":\"a\",\"base\":{\"name\":\"x\",\"kind\":\"mc\","
+      "\"description\":true,\"factors\":[{\"name\":\"mass\",\"dist\":\"uniform\",\"tolerance\":1}],"
+      "\"design\":{\"samples\":3}},\"repeat\":{\"seeds\":[1]}}]}", TS_EINVAL,
+      "groups[0].repeat.seeds[0]: description must be a string (free text about the study, e.g. "
+      "\"description\": \"Sec. 4.2, 1000 samples\"), not true or false" },
+    { "{\"name\":\"e\",\"kind\":\"explore\",\"description\":[\"a\",\"b\"],"
+      "\"factors\":[{\"name\":\"mass\",\"lo\":1400,\"hi\":1800}],"
+      "\"responses\":[{\"name\":\"m\",\"output\":\"latitude\",\"stat\":\"mean\"}]}", TS_EINVAL,
+      "), not an array" },
+    { "{\"name\":\"t\",\"kind\":\"single\",\"description\":null}", TS_EINVAL, "), not null" },
+    /* the name is a string too */
+    { "{\"name\":7,\"kind\":\"single\"}", TS_EINVAL, "name must be a string" },
+    { "{\"name\":\"c\",\"kind\":\"campaign\",\"groups\":[{\"name\":3,\"studies\":[]}]}", TS_EINVAL,
+      "groups[0].name must be a non-empty string" },
+    { "{\"name\":\"c\",\"kind\":\"campaign\",\"groups\":[{\"name\":\"a\",\"base\":{\"name\":{},\"kind\":\"mc\"},"
+      "\"repeat\":{\"seeds\":[1]}}]}", TS_EINVAL, "groups[0].base.name must be a string" },
     /* quasi-random points take no seed: a seed would change nothing */
     { "{\"name\":\"t\",\"kind\":\"qmc\",\"model\":\"sumsq6\",\"factors\":[{\"name\":\"x1\",\"dist\":\"normal\",\"sigma\":1}],"
       "\"design\":{\"samples\":10,\"seed\":5}}", TS_EINVAL,
