@@ -336,6 +336,31 @@ static const s_bad s_bads[] = {
       "\u00e9\u00e9\u00e9\u00e9\u00e9\u00e9\u00e9\u00e9\u00e9\u00e9"
       "\u00e9\u00e9\u00e9\u00e9\",\"kind\":\"single\"}", TS_EINVAL,
       "name must be 1 to 127 bytes (got 128; a letter outside ASCII takes 2 to 4 bytes in UTF-8)" },
+    /* description is free text: a number, object or array there was kept
+     * without a word */
+    { "{\"name\":\"t\",\"kind\":\"single\",\"description\":5}", TS_EINVAL,
+      "description must be a string (free text about the study, e.g. \"description\": "
+      "\"Sec. 4.2, 1000 samples\"), not a number" },
+    { "{\"name\":\"c\",\"kind\":\"campaign\",\"description\":{\"text\":\"x\"},\"groups\":[{\"name\":\"a\","
+      "\"base\":{\"name\":\"x\",\"kind\":\"mc\",\"factors\":[{\"name\":\"mass\",\"dist\":\"uniform\",\"tolerance\":1}],"
+      "\"design\":{\"samples\":3}},\"repeat\":{\"seeds\":[1]}}]}", TS_EINVAL,
+      "description must be a string (free text about the study" },
+    { "{\"name\":\"c\",\"kind\":\"campaign\",\"groups\":[{\"name\":\"a\",\"base\":{\"name\":\"x\",\"kind\":\"mc\","
+      "\"description\":true,\"factors\":[{\"name\":\"mass\",\"dist\":\"uniform\",\"tolerance\":1}],"
+      "\"design\":{\"samples\":3}},\"repeat\":{\"seeds\":[1]}}]}", TS_EINVAL,
+      "groups[0].repeat.seeds[0]: description must be a string (free text about the study, e.g. "
+      "\"description\": \"Sec. 4.2, 1000 samples\"), not true or false" },
+    { "{\"name\":\"e\",\"kind\":\"explore\",\"description\":[\"a\",\"b\"],"
+      "\"factors\":[{\"name\":\"mass\",\"lo\":1400,\"hi\":1800}],"
+      "\"responses\":[{\"name\":\"m\",\"output\":\"latitude\",\"stat\":\"mean\"}]}", TS_EINVAL,
+      "), not an array" },
+    { "{\"name\":\"t\",\"kind\":\"single\",\"description\":null}", TS_EINVAL, "), not null" },
+    /* the name is a string too */
+    { "{\"name\":7,\"kind\":\"single\"}", TS_EINVAL, "name must be a string" },
+    { "{\"name\":\"c\",\"kind\":\"campaign\",\"groups\":[{\"name\":3,\"studies\":[]}]}", TS_EINVAL,
+      "groups[0].name must be a non-empty string" },
+    { "{\"name\":\"c\",\"kind\":\"campaign\",\"groups\":[{\"name\":\"a\",\"base\":{\"name\":{},\"kind\":\"mc\"},"
+      "\"repeat\":{\"seeds\":[1]}}]}", TS_EINVAL, "groups[0].base.name must be a string" },
     /* quasi-random points take no seed: a seed would change nothing */
     { "{\"name\":\"t\",\"kind\":\"qmc\",\"model\":\"sumsq6\",\"factors\":[{\"name\":\"x1\",\"dist\":\"normal\",\"sigma\":1}],"
       "\"design\":{\"samples\":10,\"seed\":5}}", TS_EINVAL,
@@ -359,6 +384,67 @@ static void bad_specs_are_refused_with_the_field_and_the_fix(void **state)
         if (rc != s_bads[i].code || !strstr(err, s_bads[i].msg))
             fail_msg("case %zu: got %d '%s', want %d '%s'", i, rc, err, s_bads[i].code, s_bads[i].msg);
         assert_null(s);
+    }
+}
+
+/* cJSON keeps C strings: a \u0000 escape (or a raw 0 byte) would cut the
+ * string there and the rest would vanish without a word. Every string of
+ * a spec, and every key, is checked; an escaped backslash before u0000 is
+ * text, not a NUL. */
+static void nul_characters_are_refused_naming_the_string(void **state)
+{
+    (void)state;
+    static const s_bad nuls[] = {
+        { "{\"name\":\"ab\\u0000cd\",\"kind\":\"single\"}", TS_EINVAL,
+          "name holds \\u0000 (a NUL character, byte 11), which tsimoa cannot keep; remove it" },
+        { "{\"name\":\"t\",\"kind\":\"single\",\"model\":\"sumsq6\\u0000x\"}", TS_EINVAL,
+          "model holds \\u0000 (a NUL character" },
+        { "{\"name\":\"t\",\"kind\":\"single\",\"description\":\"a\\\\\\u0000\"}", TS_EINVAL,
+          "description holds \\u0000" },
+        { MC_HEAD "\"factors\":[{\"name\":\"mass\",\"dist\":\"uniform\",\"tolerance\":1},"
+                  "{\"name\":\"dr\\u0000ag\",\"dist\":\"uniform\",\"tolerance\":1}],\"design\":{\"samples\":3}}",
+          TS_EINVAL, "factors[1].name holds \\u0000" },
+        { MC_HEAD "\"factors\":[{\"name\":\"mass\",\"dist\":\"uniform\",\"tolerance\":1}],"
+                  "\"responses\":[\"latitude\",\"long\\u0000itude\"],\"design\":{\"samples\":3}}",
+          TS_EINVAL, "responses[1] holds \\u0000" },
+        { "{\"name\":\"t\",\"kind\":\"single\",\"x-\\u0000\":1}", TS_EINVAL,
+          "a key of the top level holds \\u0000" },
+        { MC_HEAD "\"factors\":[{\"name\":\"mass\",\"dist\":\"uniform\",\"tolerance\":1,\"comment\\u0000x\":\"\"}],"
+                  "\"design\":{\"samples\":3}}", TS_EINVAL, "a key of factors[0] holds \\u0000" },
+        { "{\"name\":\"c\",\"kind\":\"campaign\",\"groups\":[{\"name\":\"a\",\"base\":{\"name\":\"x\",\"kind\":\"mc\","
+          "\"factors\":[{\"name\":\"mass\\u0000\",\"dist\":\"uniform\",\"tolerance\":1}],\"design\":{\"samples\":3}},"
+          "\"repeat\":{\"seeds\":[1]}}]}", TS_EINVAL, "groups[0].base.factors[0].name holds \\u0000" },
+        { "{\"name\":\"e\",\"kind\":\"explore\",\"factors\":[{\"name\":\"mass\",\"lo\":1400,\"hi\":1800}],"
+          "\"responses\":[{\"name\":\"m\\u0000\",\"output\":\"latitude\",\"stat\":\"mean\"}]}", TS_EINVAL,
+          "responses[0].name holds \\u0000" },
+    };
+    for (size_t i = 0; i < sizeof nuls / sizeof nuls[0]; i++) {
+        study_t *s = (study_t *)1;
+        char err[TS_ERRLEN] = "";
+        int rc = study_parse(nuls[i].spec, strlen(nuls[i].spec), NULL, &s, err, sizeof err);
+        if (rc != nuls[i].code || !strstr(err, nuls[i].msg))
+            fail_msg("case %zu: got %d '%s', want %d '%s'", i, rc, err, nuls[i].code, nuls[i].msg);
+        assert_null(s);
+    }
+    {
+        /* a raw 0 byte, inside a string or between tokens */
+        static const char raw[] = "{\"name\":\"ab\0cd\",\"kind\":\"single\"}";
+        static const char gap[] = "{\"name\":\"abcd\",\0\"kind\":\"single\"}";
+        study_t *s = (study_t *)1;
+        char err[TS_ERRLEN] = "";
+        assert_int_equal(study_parse(raw, sizeof raw - 1, NULL, &s, err, sizeof err), TS_EINVAL);
+        assert_non_null(strstr(err, "name holds a raw 0 byte (a NUL character, byte 11)"));
+        assert_null(s);
+        assert_int_equal(study_parse(gap, sizeof gap - 1, NULL, &s, err, sizeof err), TS_EINVAL);
+        assert_non_null(strstr(err, "the spec holds a NUL byte (byte 15)"));
+        assert_null(s);
+    }
+    {
+        /* \\u0000 is a backslash then "u0000": kept as written */
+        study_t *s = s_parse_ok("{\"name\":\"ab\\\\u0000cd\",\"kind\":\"single\",\"model\":\"sumsq6\","
+                                "\"description\":\"\\\\\\\\u0000 \\\\\\\"u0000\"}");
+        assert_string_equal(study_name(s), "ab\\u0000cd");
+        study_destroy(&s);
     }
 }
 
@@ -521,6 +607,78 @@ static void robust_verification_runs_are_oa_studies_at_the_point(void **state)
     study_destroy(&s);
 }
 
+/* n copies of the UTF-8 character ch, after head */
+static void s_repeat(char *dst, size_t cap, const char *head, const char *ch, int n)
+{
+    snprintf(dst, cap, "%s", head);
+    for (int i = 0; i < n; i++)
+        snprintf(dst + strlen(dst), cap - strlen(dst), "%s", ch);
+}
+
+/* The name of a child study and its parent's name cut to 100 bytes: the cut
+ * must not split a character (an invalid UTF-8 name would reach every
+ * listing and every JSON reply). */
+static void s_child_name_is(const char *text, const char *want)
+{
+    study_t *c = s_parse_ok(text);
+    assert_string_equal(study_name(c), want);
+    study_destroy(&c);
+}
+
+static void child_names_are_cut_at_a_character_boundary(void **state)
+{
+    (void)state;
+    /* base names of 122, 121 and 101 bytes, each cut at byte 100 inside a
+     * 4-, 3- and 2-byte character */
+    static const struct { const char *head, *ch; int n, keep; } g[] = {
+        { "ab", "\U0001F600", 30, 24 }, { "a", "\u20ac", 40, 33 }, { "a", "\u00e9", 50, 49 },
+    };
+    char spec[4096], name[160], want[160];
+    study_t *s;
+    snprintf(spec, sizeof spec, "{\"name\":\"c\",\"kind\":\"campaign\",\"groups\":[");
+    for (int k = 0; k < 3; k++) {
+        s_repeat(name, sizeof name, g[k].head, g[k].ch, g[k].n);
+        snprintf(spec + strlen(spec), sizeof spec - strlen(spec),
+                 "%s{\"name\":\"g%d\",\"base\":{\"name\":\"%s\",\"kind\":\"mc\",\"model\":\"sumsq6\","
+                 "\"factors\":[{\"name\":\"x1\",\"dist\":\"normal\",\"sigma\":1}],\"design\":{\"samples\":3}},"
+                 "\"repeat\":{\"seeds\":[7]}}", k ? "," : "", k, name);
+    }
+    snprintf(spec + strlen(spec), sizeof spec - strlen(spec), "]}");
+    s = s_parse_ok(spec);
+    assert_int_equal(study_nchildren(s), 3);
+    for (size_t k = 0; k < 3; k++) {
+        char *txt = NULL;
+        s_repeat(want, sizeof want, g[k].head, g[k].ch, g[k].keep);
+        snprintf(want + strlen(want), sizeof want - strlen(want), "-seed7");
+        assert_int_equal(study_child_spec(s, k, &txt, NULL, 0), TS_OK);
+        s_child_name_is(txt, want);
+        free(txt);
+    }
+    study_destroy(&s);
+    {
+        /* a robust study's verification run: 40 euro signs, 120 bytes, cut
+         * inside the 34th */
+        size_t len = 0;
+        char *text = s_slurp("conf/studies/sec44_robust.json", &len), *at, *buf, *txt = NULL;
+        assert_non_null(text);
+        at = strstr(text, "\"sec44-robust\"");
+        assert_non_null(at);
+        s_repeat(name, sizeof name, "", "\u20ac", 40);
+        buf = malloc(len + sizeof name);
+        snprintf(buf, len + sizeof name, "%.*s\"%s\"%s", (int)(at - text), text, name,
+                 at + strlen("\"sec44-robust\""));
+        s = s_parse_ok(buf);
+        assert_int_equal(study_verify_spec(s, 0, &txt, NULL, 0), TS_OK);
+        s_repeat(want, sizeof want, "", "\u20ac", 33);
+        snprintf(want + strlen(want), sizeof want - strlen(want), "-verify1");
+        s_child_name_is(txt, want);
+        free(txt);
+        study_destroy(&s);
+        free(buf);
+        free(text);
+    }
+}
+
 static void automatic_array_choice_and_rotation(void **state)
 {
     (void)state;
@@ -587,12 +745,14 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(every_conf_study_parses),
         cmocka_unit_test(bad_specs_are_refused_with_the_field_and_the_fix),
+        cmocka_unit_test(nul_characters_are_refused_naming_the_string),
         cmocka_unit_test(the_row_limit_is_the_callers),
         cmocka_unit_test(sec43_has_the_data_file_column_map),
         cmocka_unit_test(cartesian_frame_takes_means_from_the_spherical_state),
         cmocka_unit_test(the_spec_text_is_kept),
         cmocka_unit_test(sec42_campaign_has_ten_seeds_ten_rotations_and_a_welch_test),
         cmocka_unit_test(robust_verification_runs_are_oa_studies_at_the_point),
+        cmocka_unit_test(child_names_are_cut_at_a_character_boundary),
         cmocka_unit_test(automatic_array_choice_and_rotation),
         cmocka_unit_test(truncated_and_corrupted_specs_never_crash),
     };
