@@ -111,6 +111,7 @@ static int s_repeat_values(const cJSON *v, const char *path, double lo, double *
 static int s_group(study_t *s, const cJSON *g, int gi, const study_limits *lim, char *err, size_t errlen)
 {
     static const char *const gk[] = { "name", "base", "repeat", "studies", NULL };
+    static const char *const rk[] = { "seeds", "rotations", NULL };
     const cJSON *name = cJSON_GetObjectItemCaseSensitive(g, "name");
     const cJSON *base = cJSON_GetObjectItemCaseSensitive(g, "base");
     const cJSON *rep = cJSON_GetObjectItemCaseSensitive(g, "repeat");
@@ -121,13 +122,8 @@ static int s_group(study_t *s, const cJSON *g, int gi, const study_limits *lim, 
     snprintf(p, sizeof p, "groups[%d]", gi);
     if (!cJSON_IsObject(g))
         return EINV("%s must be an object {name, base, repeat} or {name, studies}", p);
-    for (const cJSON *it = g->child; it; it = it->next) {
-        int ok = 0;
-        for (int k = 0; gk[k]; k++)
-            ok |= strcmp(it->string, gk[k]) == 0;
-        if (!ok)
-            return EINV("%s.%s: unknown field (known fields: name, base, repeat, studies)", p, it->string);
-    }
+    if ((rc = study_json_keys(g, p, gk, err, errlen)))
+        return rc;
     if (!cJSON_IsString(name) || !name->valuestring[0] || strlen(name->valuestring) >= STUDY_NAME_MAX)
         return EINV("%s.name must be a non-empty string", p);
     for (int k = 0; k < gi; k++)
@@ -158,7 +154,10 @@ static int s_group(study_t *s, const cJSON *g, int gi, const study_limits *lim, 
         double vals[1000];
         int n;
         char rp[96];
-        if (!!seeds + !!rots != 1 || cJSON_GetArraySize(rep) != 1)
+        snprintf(rp, sizeof rp, "%s.repeat", p);
+        if ((rc = study_json_keys(rep, rp, rk, err, errlen)))
+            return rc;
+        if (!!seeds + !!rots != 1)
             return EINV("%s.repeat must hold exactly one of seeds, rotations", p);
         snprintf(rp, sizeof rp, "%s.repeat.%s", p, seeds ? "seeds" : "rotations");
         if ((rc = s_repeat_values(seeds ? seeds : rots, rp, seeds ? 0 : 1, vals, &n, 1000, err, errlen)))
@@ -225,8 +224,11 @@ int study_child_build_campaign(study_t *s, const cJSON *root, const study_limits
         const cJSON *gs = cJSON_GetObjectItemCaseSensitive(cmp, "groups");
         study_compare *c = &s->compare;
         int found[2] = { -1, -1 };
+        static const char *const ck[] = { "test", "statistic", "response", "groups", NULL };
         if (!cJSON_IsObject(cmp))
             return EINV("compare must be an object {test, statistic, response, groups}");
+        if ((rc = study_json_keys(cmp, "compare", ck, err, errlen)))
+            return rc;
         if (t && (!cJSON_IsString(t) || strcmp(t->valuestring, "welch") != 0))
             return EINV("compare.test: the known test is \"welch\" (Welch's t-test)");
         if (st && (!cJSON_IsString(st) || (strcmp(st->valuestring, "sigma") != 0 &&

@@ -372,6 +372,13 @@ static const s_bad s_bads[] = {
       "\"model\":\"sumsq6\",\"factors\":[{\"name\":\"x1\",\"dist\":\"normal\",\"sigma\":1}],\"design\":{\"samples\":10}},"
       "\"repeat\":{\"seeds\":[1,2]}}]}", TS_EINVAL,
       "groups[0].repeat.seeds[0]: design.seed: sobol points are a fixed sequence" },
+    /* a campaign's compare and repeat objects refuse a misspelt field */
+    { "{\"name\":\"c\",\"kind\":\"campaign\",\"groups\":[{\"name\":\"a\",\"studies\":[{\"name\":\"x\",\"kind\":\"single\"}]}],"
+      "\"compare\":{\"response\":\"latitude\",\"groups\":[\"a\",\"b\"],\"statistc\":\"mean\"}}", TS_EINVAL,
+      "compare.statistc: unknown field (known fields: test, statistic, response, groups)" },
+    { "{\"name\":\"c\",\"kind\":\"campaign\",\"groups\":[{\"name\":\"a\",\"base\":{\"name\":\"x\",\"kind\":\"mc\"},"
+      "\"repeat\":{\"seed\":[1,2]}}]}", TS_EINVAL,
+      "groups[0].repeat.seed: unknown field (known fields: seeds, rotations)" },
 };
 
 static void bad_specs_are_refused_with_the_field_and_the_fix(void **state)
@@ -569,6 +576,25 @@ static void sec42_campaign_has_ten_seeds_ten_rotations_and_a_welch_test(void **s
     study_destroy(&s);
 }
 
+/* comment and x- keys are free in a campaign's groups, repeats and compare too */
+static void campaign_objects_take_notes(void **state)
+{
+    const char *spec =
+        "{\"name\":\"c\",\"kind\":\"campaign\",\"groups\":[{\"name\":\"a\",\"comment\":\"ten seeds\","
+        "\"x-owner\":{\"who\":1},\"base\":{\"name\":\"x\",\"kind\":\"mc\",\"factors\":[{\"name\":\"mass\","
+        "\"dist\":\"uniform\",\"tolerance\":1}],\"design\":{\"samples\":3}},\"repeat\":{\"seeds\":[1,2],"
+        "\"comment\":\"two\"}},{\"name\":\"b\",\"x-n\":2,\"studies\":[{\"name\":\"y\",\"kind\":\"single\"}]}],"
+        "\"compare\":{\"response\":\"latitude\",\"groups\":[\"a\",\"b\"],\"comment\":\"sigma\"}}";
+    study_t *s = NULL;
+    char err[TS_ERRLEN] = "";
+    (void)state;
+    if (study_parse(spec, strlen(spec), NULL, &s, err, sizeof err) != TS_OK)
+        fail_msg("%s", err);
+    assert_int_equal(study_nchildren(s), 3);
+    assert_non_null(study_get_compare(s));
+    study_destroy(&s);
+}
+
 static void robust_verification_runs_are_oa_studies_at_the_point(void **state)
 {
     (void)state;
@@ -751,6 +777,7 @@ int main(void)
         cmocka_unit_test(cartesian_frame_takes_means_from_the_spherical_state),
         cmocka_unit_test(the_spec_text_is_kept),
         cmocka_unit_test(sec42_campaign_has_ten_seeds_ten_rotations_and_a_welch_test),
+        cmocka_unit_test(campaign_objects_take_notes),
         cmocka_unit_test(robust_verification_runs_are_oa_studies_at_the_point),
         cmocka_unit_test(child_names_are_cut_at_a_character_boundary),
         cmocka_unit_test(automatic_array_choice_and_rotation),
