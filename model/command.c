@@ -125,3 +125,15 @@ int model_run_int(const cJSON *run, const char *key, long lo, long hi, long def,
     *out = (long)v->valuedouble;
     return TS_OK;
 }
+
+int model_run_bool(const cJSON *run, const char *key, int *out, char *err, size_t errlen)
+{
+    const cJSON *v = cJSON_GetObjectItemCaseSensitive(run, key);
+    *out = 0;
+    if (!v)
+        return TS_OK;
+    if (!cJSON_IsBool(v))
+        return ts_err(err, errlen, TS_EINVAL, "run.%s takes true or false", key);
+    *out = cJSON_IsTrue(v);
+    return TS_OK;
+}

@@ -33,4 +33,8 @@ void model_command_free(model_command *c);
 int model_run_int(const cJSON *run, const char *key, long lo, long hi, long def, long *out,
                   char *err, size_t errlen);
 
+/* A true/false field of run, 0 (false) when absent; anything but a JSON
+ * boolean is TS_EINVAL ("run.KEY takes true or false"). */
+int model_run_bool(const cJSON *run, const char *key, int *out, char *err, size_t errlen);
+
 #endif

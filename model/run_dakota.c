@@ -104,18 +104,6 @@ static void s_free_conf(void *conf)
     free(c);
 }
 
-static int s_bool(const cJSON *run, const char *key, int *out, char *err, size_t errlen)
-{
-    const cJSON *v = cJSON_GetObjectItemCaseSensitive(run, key);
-    *out = 0;
-    if (!v)
-        return TS_OK;
-    if (!cJSON_IsBool(v))
-        return ts_err(err, errlen, TS_EINVAL, "run.%s takes true or false", key);
-    *out = cJSON_IsTrue(v);
-    return TS_OK;
-}
-
 static int s_parse(const cJSON *run, model_t *m, model_source *src, char *err, size_t errlen)
 {
     s_conf *c = calloc(1, sizeof *c);
@@ -128,6 +116,10 @@ static int s_parse(const cJSON *run, model_t *m, model_source *src, char *err, s
         size_t k = 0;
         while (k < sizeof s_fields / sizeof s_fields[0] && strcmp(f->string, s_fields[k]) != 0)
             k++;
+        if (k == sizeof s_fields / sizeof s_fields[0] && strcmp(f->string, "numbered") == 0)
+            return ts_err(err, errlen, TS_EINVAL,
+                          "run.numbered is a setting of protocol lines only (dakota answers each "
+                          "row in its own results file, nothing to number): remove it");
         if (k == sizeof s_fields / sizeof s_fields[0])
             return ts_err(err, errlen, TS_EINVAL,
                           "run: unknown field '%s' for protocol dakota (known: protocol, command, "
@@ -139,8 +131,8 @@ static int s_parse(const cJSON *run, model_t *m, model_source *src, char *err, s
         (rc = model_run_int(run, "timeout_ms", 1, 7L * 24 * 3600 * 1000, DEFAULT_TIMEOUT_MS,
                             &c->timeout_ms, err, errlen)) ||
         (rc = model_run_int(run, "digits", 16, 17, 17, &c->digits, err, errlen)) ||
-        (rc = s_bool(run, "labeled", &c->labeled, err, errlen)) ||
-        (rc = s_bool(run, "keep_workdirs", &c->keep, err, errlen)))
+        (rc = model_run_bool(run, "labeled", &c->labeled, err, errlen)) ||
+        (rc = model_run_bool(run, "keep_workdirs", &c->keep, err, errlen)))
         return rc;
     c->format = DAKOTA_STANDARD;
     if ((v = cJSON_GetObjectItemCaseSensitive(run, "parameters_format"))) {

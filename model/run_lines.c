@@ -18,7 +18,15 @@
  * that exits, writes a line longer than LINE_MAX_BYTES or says nothing for
  * timeout_ms while rows wait fails the row it was answering, is killed
  * and started again for the rest (model_runner_fly). Output that answers
- * no row (written before the batch) restarts it before the batch. */
+ * no row (written before the batch) restarts it before the batch.
+ *
+ * With "numbered": true each row line starts with a tag and a space, and
+ * each answer must start with its row's tag and a space: an answer with
+ * another tag, or none (a stray number), fails its row and restarts the
+ * program like any line that is not an answer, so that no row takes
+ * another's answer. The tag is a counter of the rows this program was
+ * given, 1 for its first: the runner does not know the study's row
+ * numbers, and a restarted program counts from 1 again. */
 #include "model/runner.h"
 
 #include "base/err.h"
@@ -44,6 +52,7 @@
 typedef struct {
     model_command cmd;
     long timeout_ms;
+    int numbered;           /* rows and answers carry a tag */
 } s_conf;
 
 typedef struct {
@@ -55,6 +64,7 @@ typedef struct {
     size_t wcap;
     char *rbuf;             /* answer bytes not yet a whole line */
     size_t rlen, rcap;
+    unsigned long long tag; /* numbered: the next row's tag (from 1) */
 } s_state;
 
 static int s_parse(const cJSON *run, model_t *m, model_source *src, char *err, size_t errlen)
@@ -67,12 +77,13 @@ static int s_parse(const cJSON *run, model_t *m, model_source *src, char *err, s
     src->conf = c;
     for (const cJSON *f = run->child; f; f = f->next)
         if (strcmp(f->string, "protocol") != 0 && strcmp(f->string, "command") != 0 &&
-            strcmp(f->string, "timeout_ms") != 0)
+            strcmp(f->string, "timeout_ms") != 0 && strcmp(f->string, "numbered") != 0)
             return ts_err(err, errlen, TS_EINVAL,
                           "run: unknown field '%s' for protocol lines (known: protocol, command, "
-                          "timeout_ms)", f->string);
+                          "timeout_ms, numbered)", f->string);
     if ((rc = model_run_int(run, "timeout_ms", 1, 24L * 3600 * 1000, DEFAULT_TIMEOUT_MS,
-                            &c->timeout_ms, err, errlen)))
+                            &c->timeout_ms, err, errlen)) ||
+        (rc = model_run_bool(run, "numbered", &c->numbered, err, errlen)))
         return rc;
     return model_command_parse(run, src, &c->cmd, err, errlen);
 }
@@ -151,6 +162,7 @@ static int s_open(const model_t *m, void **state, char *err, size_t errlen)
     s->m = m;
     s->c = c;
     s->to_fd = s->from_fd = -1;
+    s->tag = 1;
     if (pipe2(in, O_CLOEXEC) != 0) {
         free(s);
         return ts_err(err, errlen, TS_EIO, "cannot make a pipe for model %s: %s", m->name,
@@ -206,10 +218,11 @@ static int s_open(const model_t *m, void **state, char *err, size_t errlen)
     return TS_OK;
 }
 
-/* The batch's input text into s->wbuf; its length. */
+/* The batch's input text into s->wbuf (numbered: each line tagged from
+ * s->tag on); its length. */
 static size_t s_format(s_state *s, size_t n, const double *in)
 {
-    size_t np = s->m->nparams, need = n * np * 26 + n + 1, len = 0;
+    size_t np = s->m->nparams, need = n * np * 26 + n * (s->c->numbered ? 22 : 1) + 1, len = 0;
     if (need > s->wcap) {
         char *b = realloc(s->wbuf, need);
         if (!b)
@@ -218,6 +231,8 @@ static size_t s_format(s_state *s, size_t n, const double *in)
         s->wcap = need;
     }
     for (size_t i = 0; i < n; i++) {
+        if (s->c->numbered)
+            len += (size_t)snprintf(s->wbuf + len, need - len, "%llu ", s->tag + i);
         for (size_t j = 0; j < np; j++)
             len += (size_t)snprintf(s->wbuf + len, need - len, j ? " %.17g" : "%.17g",
                                     in[i * np + j]);
@@ -227,6 +242,25 @@ static size_t s_format(s_state *s, size_t n, const double *in)
 }
 
 #define ROWFAIL(...) snprintf(reason, MODEL_REASON_MAX, __VA_ARGS__)
+
+/* Numbered: the answer line after its tag, which must be tag and a space
+ * (or tab); NULL when it is not (a stray line, a number, another row's
+ * tag), the row's reason quoting the line and what was expected. */
+static char *s_untag(char *line, unsigned long long tag, char *reason)
+{
+    char want[24], *p = line;
+    size_t l = strlen(line), wl;
+    while (l && (line[l - 1] == '\r' || line[l - 1] == ' ' || line[l - 1] == '\t'))
+        line[--l] = '\0';
+    while (*p == ' ' || *p == '\t')
+        p++;
+    wl = (size_t)snprintf(want, sizeof want, "%llu", tag);
+    if (strncmp(p, want, wl) == 0 && (p[wl] == ' ' || p[wl] == '\t'))
+        return p + wl + 1;
+    ROWFAIL("the program's answer '%.80s' does not start with this row's tag %s and a space "
+            "(numbered: answer '%s ' then the outputs)", p, want, want);
+    return NULL;
+}
 
 /* One answer line (NUL-terminated, no newline) for a row. Returns 0 for
  * an answer (outputs and a status, or "error TEXT"), 1 for a line that is
@@ -309,6 +343,9 @@ static int s_fly(void *state, size_t n, const double *in, double *out, int *stat
         status[0] = MODEL_FAILED;
         return TS_EMODEL;
     }
+    /* the tags of this batch's rows are never given again to this program */
+    unsigned long long base = s->tag;
+    s->tag += n;
     while (answered < n) {
         struct pollfd pf[2] = { { s->from_fd, POLLIN, 0 }, { s->to_fd, POLLOUT, 0 } };
         int nf = woff < wlen && s->to_fd >= 0 ? 2 : 1;
@@ -380,12 +417,16 @@ static int s_fly(void *state, size_t n, const double *in, double *out, int *stat
             char *nl;
             while (answered < n &&
                    (nl = memchr(s->rbuf + start, '\n', s->rlen - start)) != NULL) {
+                char *line = s->rbuf + start;
                 *nl = '\0';
-                if (s_answer(m, s->rbuf + start, out + answered * no, status + answered,
-                             reason + answered * MODEL_REASON_MAX)) {
+                if (s->c->numbered)
+                    line = s_untag(line, base + answered, reason + answered * MODEL_REASON_MAX);
+                if (!line || s_answer(m, line, out + answered * no, status + answered,
+                                      reason + answered * MODEL_REASON_MAX)) {
                     /* a line that is not an answer (a banner, a debug
                      * print) would put the answers after it out of step
-                     * with their rows: the rest go to a fresh program */
+                     * with their rows (numbered: so would an answer with
+                     * the wrong tag): the rest go to a fresh program */
                     char *r = reason + answered * MODEL_REASON_MAX;
                     size_t rl = strlen(r);
                     snprintf(r + rl, MODEL_REASON_MAX - rl, "; restarted");

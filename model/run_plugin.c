@@ -74,11 +74,16 @@ static int s_parse(const cJSON *run, model_t *m, model_source *src, char *err, s
     const cJSON *lib = cJSON_GetObjectItemCaseSensitive(run, "library");
     char path[PATH_MAX];
     struct stat st;
-    for (const cJSON *c = run->child; c; c = c->next)
-        if (strcmp(c->string, "protocol") != 0 && strcmp(c->string, "library") != 0)
+    for (const cJSON *c = run->child; c; c = c->next) {
+        if (strcmp(c->string, "numbered") == 0)
+            return ts_err(err, errlen, TS_EINVAL,
+                          "run.numbered is a setting of protocol lines only (a plug-in is flown "
+                          "in process, nothing to number): remove it");
+        else if (strcmp(c->string, "protocol") != 0 && strcmp(c->string, "library") != 0)
             return ts_err(err, errlen, TS_EINVAL,
                           "run: unknown field '%s' for protocol plugin (known: protocol, library)",
                           c->string);
+    }
     if (!cJSON_IsString(lib) || !lib->valuestring[0])
         return ts_err(err, errlen, TS_EINVAL,
                       "run.library is missing: add \"library\": \"libNAME.so\" (the shared object, "

@@ -4,7 +4,9 @@
  * protocol through model_runner (model/runner.h, model/run_lines.c) with
  * small Python programs: answers row for row, failed rows with reasons, a
  * program that dies, hangs or writes the wrong fields is restarted and
- * the rest of the batch is flown. */
+ * the rest of the batch is flown; with "numbered", rows and answers
+ * carry tags and a stray number or a wrong tag fails its row instead of
+ * shifting the answers after it. */
 #include <setjmp.h>
 #include <stdarg.h>
 #include <stddef.h>
@@ -373,6 +375,149 @@ static void lines_program_that_dies_is_restarted_for_the_rest(void **state)
     model_runner_free(r);
 }
 
+/* A lines model "NAME" (inputs a, b; output s) whose program answers
+ * a + b for each row, tagged when numbered (it checks that the tag is
+ * its own count of rows, from 1, and answers an error if not); on the
+ * row with round(10 a) == 3 it first prints a stray number, on the one
+ * with 5 it tags its answer as the next row's, on 6 it answers an
+ * error. */
+static void s_numbered(const char *name, const char *run_extra)
+{
+    char text[2048], file[128];
+    snprintf(text, sizeof text,
+             "{ \"name\": \"%s\", \"inputs\": [{\"name\": \"a\", \"default\": 0},"
+             " {\"name\": \"b\", \"default\": 0}], \"outputs\": [{\"name\": \"s\"}],"
+             " \"run\": {\"protocol\": \"lines\", \"command\": [\"python3\", \"%s.py\"]%s} }",
+             name, name, run_extra);
+    snprintf(file, sizeof file, "%s.json", name);
+    s_write(file, text);
+    snprintf(text, sizeof text,
+             "import sys\n"
+             "for n, line in enumerate(sys.stdin, 1):\n"
+             "    f = line.split()\n"
+             "    tag = f.pop(0) if len(f) == 3 else None\n"
+             "    a, b = map(float, f)\n"
+             "    k = round(a * 10)\n"
+             "    pre = '' if tag is None else tag + ' '\n"
+             "    if tag is not None and tag != str(n):\n"
+             "        out = pre + 'error tag %%s on the program\\'s row %%d' %% (tag, n)\n"
+             "    elif k == 3:\n"
+             "        out = '12345\\n' + pre + repr(a + b)\n"
+             "    elif k == 5 and tag is not None:\n"
+             "        out = '%%d %%r' %% (n + 1, a + b)\n"
+             "    elif k == 6:\n"
+             "        out = pre + 'error too wet'\n"
+             "    else:\n"
+             "        out = pre + repr(a + b)\n"
+             "    sys.stdout.write(out + '\\n')\n"
+             "    sys.stdout.flush()\n");
+    snprintf(file, sizeof file, "%s.py", name);
+    s_write(file, text);
+}
+
+static void lines_numbered_answers_must_carry_their_rows_tag(void **state)
+{
+    (void)state;
+    char err[TS_ERRLEN];
+    s_numbered("num", ", \"numbered\": true");
+    assert_int_equal(model_registry_load(s_dir, err, sizeof err), TS_OK);
+    assert_int_equal(model_registry_nproblems(), 0);
+    const model_t *m = model_find("num");
+    assert_non_null(m);
+    double in[2 * N], out[N];
+    int st[N];
+    char reason[N * MODEL_REASON_MAX];
+    for (int i = 0; i < N; i++) {
+        in[2 * i] = 0.1 * (i + 1);
+        in[2 * i + 1] = 1.0 / 3.0;
+    }
+    model_runner *r = model_runner_new(m);
+    model_runner_fly(r, N, in, out, st, reason, NULL);
+    /* row 2 (tag 3): the stray number is not its answer; restarted */
+    assert_int_equal(st[2], MODEL_FAILED);
+    assert_true(isnan(out[2]));
+    assert_string_equal(reason + 2 * MODEL_REASON_MAX,
+                        "the program's answer '12345' does not start with this row's tag 3 and a "
+                        "space (numbered: answer '3 ' then the outputs); restarted");
+    /* row 4 is the fresh program's second row (tag 2) but answers tag 3 */
+    assert_int_equal(st[4], MODEL_FAILED);
+    assert_non_null(strstr(reason + 4 * MODEL_REASON_MAX,
+                           "answer '3 0.8333333333333333' does not start with this row's tag 2 "
+                           "and a space"));
+    assert_non_null(strstr(reason + 4 * MODEL_REASON_MAX, "; restarted"));
+    /* row 5: a tagged error fails only that row, the program goes on */
+    assert_int_equal(st[5], MODEL_FAILED);
+    assert_string_equal(reason + 5 * MODEL_REASON_MAX, "too wet");
+    /* every other row is its own answer, exactly */
+    for (int i = 0; i < N; i++) {
+        if (i == 2 || i == 4 || i == 5)
+            continue;
+        assert_int_equal(st[i], 0);
+        assert_true(out[i] == in[2 * i] + in[2 * i + 1]);
+    }
+    assert_int_equal(model_runner_starts(r), 3);
+    /* the next batch goes to the same program, its tags counting on (the
+     * program answers an error for a tag that is not its count) */
+    in[0] = in[2] = 0.1;
+    model_runner_fly(r, 2, in, out, st, reason, NULL);
+    assert_true(st[0] == 0 && st[1] == 0);
+    assert_true(out[0] == 0.1 + 1.0 / 3.0 && out[1] == out[0]);
+    assert_int_equal(model_runner_starts(r), 3);
+    model_runner_free(r);
+}
+
+static void lines_unnumbered_rows_are_untagged_and_a_stray_number_shifts(void **state)
+{
+    (void)state;
+    char err[TS_ERRLEN];
+    /* "numbered": false is the default: no tags (the program would see
+     * three fields), and the stray number is taken as row 2's answer and
+     * row 2's as row 3's - what numbered exists to prevent */
+    s_numbered("plain", ", \"numbered\": false");
+    assert_int_equal(model_registry_load(s_dir, err, sizeof err), TS_OK);
+    const model_t *m = model_find("plain");
+    assert_non_null(m);
+    double in[8], out[4];
+    int st[4];
+    char reason[4 * MODEL_REASON_MAX];
+    for (int i = 0; i < 4; i++) {
+        in[2 * i] = 0.1 * (i + 1);
+        in[2 * i + 1] = 0;
+    }
+    model_runner *r = model_runner_new(m);
+    model_runner_fly(r, 4, in, out, st, reason, NULL);
+    assert_true(st[0] == 0 && out[0] == 0.1 && st[1] == 0 && out[1] == 0.2);
+    assert_true(st[2] == 0 && out[2] == 12345);
+    assert_true(st[3] == 0 && out[3] == in[4]);
+    model_runner_free(r);
+}
+
+static void numbered_is_a_boolean_of_protocol_lines_only(void **state)
+{
+    (void)state;
+    char err[TS_ERRLEN];
+    s_numbered("yes", ", \"numbered\": \"yes\"");
+    s_numbered("one", ", \"numbered\": 1");
+    s_numbered("on", ", \"numbered\": true");
+    s_write("plug.json", "{ \"name\": \"plug\", \"inputs\": [{\"name\": \"x\", \"default\": 0}],"
+                         " \"outputs\": [{\"name\": \"y\"}], \"run\": {\"protocol\": \"plugin\","
+                         " \"library\": \"libplug.so\", \"numbered\": true} }");
+    s_write("dak.json", "{ \"name\": \"dak\", \"inputs\": [{\"name\": \"x\", \"default\": 0}],"
+                        " \"outputs\": [{\"name\": \"y\"}], \"run\": {\"protocol\": \"dakota\","
+                        " \"command\": [\"awk\", \"1\"], \"numbered\": false} }");
+    assert_int_equal(model_registry_load(s_dir, err, sizeof err), TS_OK);
+    assert_true(s_problem_has("/yes.json: ", "run.numbered takes true or false"));
+    assert_true(s_problem_has("/one.json: ", "run.numbered takes true or false"));
+    assert_true(s_problem_has("/plug.json: ", "run.numbered is a setting of protocol lines only"));
+    assert_true(s_problem_has("/dak.json: ", "run.numbered is a setting of protocol lines only"));
+    assert_int_equal(model_registry_nproblems(), 4);
+    assert_null(model_find("yes"));
+    /* accepted, and written back with the manifest */
+    cJSON *j = model_manifest_json(model_find("on"));
+    assert_true(cJSON_IsTrue(cJSON_GetObjectItem(cJSON_GetObjectItem(j, "run"), "numbered")));
+    cJSON_Delete(j);
+}
+
 static int s_ticks;
 static void s_count_tick(void *arg)
 {
@@ -422,6 +567,9 @@ int main(void)
         cmocka_unit_test_setup_teardown(lines_rows_come_back_row_for_row, s_setup, s_teardown),
         cmocka_unit_test_setup_teardown(lines_program_that_dies_is_restarted_for_the_rest, s_setup, s_teardown),
         cmocka_unit_test_setup_teardown(lines_program_that_hangs_times_out, s_setup, s_teardown),
+        cmocka_unit_test_setup_teardown(lines_numbered_answers_must_carry_their_rows_tag, s_setup, s_teardown),
+        cmocka_unit_test_setup_teardown(lines_unnumbered_rows_are_untagged_and_a_stray_number_shifts, s_setup, s_teardown),
+        cmocka_unit_test_setup_teardown(numbered_is_a_boolean_of_protocol_lines_only, s_setup, s_teardown),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
