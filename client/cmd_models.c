@@ -23,8 +23,9 @@ static void s_usage(FILE *f)
             "else %s), with its protocol, inputs, outputs and\n"
             "where it came from. A manifest with a problem is left out and the problem\n"
             "printed (exit 2). 'show NAME' prints one model: its inputs with units,\n"
-            "defaults and bounds, outputs, statuses, origin and digest; with --json,\n"
-            "its manifest (a built-in model's too). See docs/MODELS.md.\n",
+            "defaults and bounds, outputs, statuses, origin, digest and its run\n"
+            "settings (the manifest's \"run\" as given); with --json, its manifest\n"
+            "(a built-in model's too). See docs/MODELS.md.\n",
             TSIMOA_MODEL_DIR);
 }
 
