@@ -7,7 +7,11 @@
 # invalid_output, the stray line restarts the program so that no later row
 # takes a shifted answer), every other row is exactly what the program
 # computes, nothing is lost,
-# and the same worker goes on to fly the next study. Manifests with a
+# and the same worker goes on to fly the next study. A program that prints
+# a stray number (a debug print of a value) before some answers: with
+# "numbered": true each of those rows fails with the line and the tag it
+# wanted, no row is stored wrong; without it (the default) the stray
+# number is stored as the row's answer, as docs/MODELS.md warns. Manifests with a
 # syntax error, a duplicate name, a missing command, and a plug-in built
 # for another ABI: each is left out with a message naming the file and the
 # fix, and one whose table disagrees with its manifest (tsimoa models exits 2; the broker and the worker log it and serve
@@ -57,6 +61,34 @@ for line in sys.stdin:
     sys.stdout.write(out + "\n")
     sys.stdout.flush()
 EOF2
+# one program, two models: numbered (tags on rows and answers) and not
+cat >"$BAD/stray.py" <<'EOF2'
+import math, sys
+
+def y(x):
+    return x * x + 1
+
+for n, line in enumerate(sys.stdin, 1):
+    f = line.split()
+    tag = f.pop(0) if len(f) == 2 else None
+    if tag is not None and tag != str(n):     # the tags count this program's rows
+        out = "%s error tag %s on this program's row %d" % (tag, tag, n)
+    else:
+        x = float(f[0])
+        out = ("" if tag is None else tag + " ") + repr(y(x))
+        if math.floor(x) % 10 == 9:
+            out = repr(x) + "\n" + out        # a debug print of x, then the answer
+    sys.stdout.write(out + "\n")
+    sys.stdout.flush()
+EOF2
+for m in straynum:true strayold:false; do
+    cat >"$BAD/${m%:*}.json" <<EOF2
+{ "name": "${m%:*}", "inputs": [ { "name": "x", "default": 50, "min": 0, "max": 100 } ],
+  "outputs": [ { "name": "y" } ],
+  "run": { "protocol": "lines", "command": ["python3", "stray.py"], "numbered": ${m#*:} } }
+EOF2
+done
+sed -i 's/, "numbered": false//' "$BAD/strayold.json"   # the default: as every manifest before
 printf '{ "name": "syntax",\n  "inputs": [ {"name": "x", "default": 0} ]\n  "outputs": [] }\n' >"$BAD/syntax.json"
 cat >"$BAD/nocmd.json" <<'EOF2'
 { "name": "nocmd", "inputs": [ { "name": "x", "default": 0 } ], "outputs": [ { "name": "y" } ],
@@ -102,6 +134,8 @@ t_check "a plug-in of another ABI: the file and the fix" \
     grep -q "left out: $BAD/abi.json: run.library: $BAD/abi.so was built for model ABI 999, this tsimoa has ABI 1: rebuild it" "$T_DIR/models.err"
 t_check "a plug-in whose table is not its manifest: what differs and the fix" \
     grep -q "left out: $BAD/mism.json: $BAD/mism.so has 1 inputs, the manifest 2: make the manifest and the library's table agree" "$T_DIR/models.err"
+t_check "models show prints the numbered setting with the run" \
+    sh -c "'$TSIMOA_BIN/tsimoa' --model-path '$BAD' models show straynum 2>/dev/null | grep -q '^run: .*\"numbered\":true'"
 for m in syntax nocmd abi mism; do
     grep -q "^$m " "$T_DIR/models.txt" && t_diag "$m listed"
 done
@@ -159,6 +193,49 @@ for r in rows:
         count["ok"] += 1
 print("# rows: %s" % count)
 assert count["hang"] == 1 and min(count.values()) > 0, count
+PYEOF
+for m in straynum strayold; do
+    cat >"$T_DIR/$m.json" <<EOF2
+{ "name": "$m-mc", "kind": "mc", "model": "$m",
+  "factors": [ { "name": "x", "dist": "uniform", "lo": 0, "hi": 100 } ],
+  "design": { "samples": 100, "seed": 5 }, "responses": [ "y" ] }
+EOF2
+    sid=$(t_submit "$T_DIR/$m.json")
+    t_need "$sid" "the $m study is accepted"
+    t_wait "$sid"
+    t_client results "$sid" --csv >"$T_DIR/$m.csv"
+done
+t_check "numbered: each row with a stray number before its answer fails, quoting it and the tag it wanted; none is stored wrong" \
+    $PY - "$T_DIR/straynum.csv" <<'PYEOF'
+import csv, math, re, sys
+rows = list(csv.DictReader(open(sys.argv[1])))
+assert len(rows) == 100 and len({r["row"] for r in rows}) == 100, len(rows)
+count = {"stray": 0, "ok": 0}
+for r in rows:
+    x = float(r["in.x"])
+    if math.floor(x) % 10 == 9:
+        assert r["status"] == "failed" and r["y"] == "" and re.fullmatch(
+            r"the program's answer '%s' does not start with this row's tag (\d+) and a space "
+            r"\(numbered: answer '\1 ' then the outputs\); restarted" % re.escape(repr(x)),
+            r["reason"]), r
+        count["stray"] += 1
+    else:
+        assert r["status"] == "ok" and float(r["y"]) == x * x + 1, r
+        count["ok"] += 1
+print("# rows: %s" % count)
+assert min(count.values()) > 0, count
+PYEOF
+t_check "not numbered: rows with a stray number (and the rest of their batch) are stored ok with a wrong answer (the old behaviour)" \
+    $PY - "$T_DIR/strayold.csv" <<'PYEOF'
+import csv, math, sys
+rows = list(csv.DictReader(open(sys.argv[1])))
+assert len(rows) == 100 and all(r["status"] == "ok" for r in rows), rows
+# a row takes the line before its answer: the stray number or an earlier
+# row's answer, never its own
+stray = [r for r in rows if math.floor(float(r["in.x"])) % 10 == 9]
+wrong = [r for r in rows if float(r["y"]) != float(r["in.x"]) ** 2 + 1]
+print("# %d rows with a stray number, %d rows stored with a wrong answer" % (len(stray), len(wrong)))
+assert stray and all(r in wrong for r in stray), stray
 PYEOF
 id2=$(t_submit "$ROOT/conf/studies/borehole_mc.json")
 t_need "$id2" "a second study is accepted"
