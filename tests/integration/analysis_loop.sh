@@ -10,7 +10,9 @@
 #     waits until a file exists, which the test creates once its polling is
 #     over; nothing depends on how fast the analysis is or how it reads):
 #     status polled every 20 ms for 4 s meanwhile, every answer within 100
-#     ms and none lost, the study still analysing when the polling ends, no
+#     ms of an idle broker's answer to a request sent with it (the machine's
+#     own stalls are not the broker's) and none lost, the study still
+#     analysing when the polling ends, no
 #     worker reconnects and none is dropped; its tables equal the readback
 #     ones.
 #  3. a broker stopped while it analyses (held the same way, never let go):
@@ -79,6 +81,12 @@ r_stop "$R_BROKER_PID"
 # check that the study was still analysing
 spec "$R_DIR/big.json" big "$big" 32 ', "analysis": {"sensitivity_rows": "all"}'
 go=$R_DIR/big.go
+# an idle broker beside it, asked at the same moments: a reply slower than
+# 100 ms is the busy broker's only when it took 100 ms more than the idle
+# one's (what the machine does to both, e.g. every core taken by other
+# work, is not the broker's loop)
+r_must "an idle control broker starts" r_start_broker idle
+ctl=$R_CLIENTS ctl_pid=$R_BROKER_PID
 r_must "broker starts (analysis held until $go exists)" r_start_broker two --set "analysis_hold=$go"
 r_start_workers big 2
 wait_workers 2 || r_fail "two workers connect"
@@ -92,14 +100,16 @@ while ! r_message "$idb" | grep -q analysing && [ $i -lt 6000 ]; do
 done
 r_check "the large study is being analysed ($(r_message "$idb"))" ev 'r_message "$idb" | grep -q analysing'
 "$load" --endpoint "$R_CLIENTS" --study "$idb" --clients 1 --hz 50 --seconds 4 --slow-ms 100 \
-    >"$R_DIR/load.out" 2>&1
+    --control "$ctl" >"$R_DIR/load.out" 2>&1
 still=$(r_message "$idb")
 : >"$go"
 sed 's/^/# /' "$R_DIR/load.out"
 replies=$(sed -n 's/.* replies \([0-9]*\) .*/\1/p' "$R_DIR/load.out")
 slow=$(sed -n 's/^statusload slow \([0-9]*\).*/\1/p' "$R_DIR/load.out")
+beyond=$(sed -n 's/^statusload slow_beyond_control \([0-9]*\).*/\1/p' "$R_DIR/load.out")
 r_check "status answered ${replies:-0} times in 4 s while analysing" ev '[ "${replies:-0}" -ge 100 ]'
-r_check "no status answer slower than 100 ms, none lost (${slow:-?})" ev '[ "${slow:-1}" = 0 ]'
+r_check "no status answer 100 ms slower than the idle broker's, none lost (${beyond:-?}; ${slow:-?} over 100 ms)" \
+    ev '[ "${beyond:-1}" = 0 ]'
 r_check "the analysis was still running when the polling ended ($still)" ev 'echo "$still" | grep -q analysing'
 r_check "the large study is done" ev '[ "$(r_wait "$idb" 600)" = done ]'
 tables "$idb" "$R_DIR/tb"
@@ -110,6 +120,7 @@ r_check "the broker logged how long the tables took, and that they were held" \
 grep -h "tables ready" "$R_DIR/two-broker.log" | sed 's/^/# /'
 r_stop "$R_WORKER_PID"
 r_stop "$R_BROKER_PID"
+r_stop "$ctl_pid"
 # the same store without the hold: the rows read back give the same tables
 r_must "broker restarts on the store" r_start_broker two
 R_TIMEOUT=600000 r_client analyze-study "$idb" >/dev/null 2>&1
