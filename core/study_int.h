@@ -96,10 +96,6 @@ int study_rows_qmc_init(study_t *s, char *err, size_t errlen);
 int study_json_keys(const cJSON *obj, const char *path, const char *const *keys, char *err,
                     size_t errlen);
 int study_json_dupkeys(const cJSON *node, const char *path, char *err, size_t errlen);
-/* Refuse a NUL character anywhere in the spec's text: a raw 0 byte, or a
- * \u0000 escape in a string or key (cJSON keeps C strings, so it would cut
- * the string there without a word). Names the string by its JSON path. */
-int study_json_nul(const char *text, size_t len, char *err, size_t errlen);
 int study_json_number(const cJSON *obj, const char *key, const char *path, int required,
                       double *v, int *present, char *err, size_t errlen);
 int study_json_string(const cJSON *obj, const char *key, const char *path, int required,

@@ -443,7 +443,7 @@ static void nul_characters_are_refused_naming_the_string(void **state)
         assert_non_null(strstr(err, "name holds a raw 0 byte (a NUL character, byte 11)"));
         assert_null(s);
         assert_int_equal(study_parse(gap, sizeof gap - 1, NULL, &s, err, sizeof err), TS_EINVAL);
-        assert_non_null(strstr(err, "the spec holds a NUL byte (byte 15)"));
+        assert_non_null(strstr(err, "the JSON text holds a NUL byte (byte 15)"));
         assert_null(s);
     }
     {
