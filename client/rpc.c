@@ -146,6 +146,13 @@ rpc_t *rpc_new(const char *endpoint, int timeout_ms, char *err, size_t errlen)
                endpoint ? endpoint : "");
         return NULL;
     }
+    /* libzmq connects to tcp://[::1:5555 without a word, and never
+     * reaches it */
+    const char *bad = curve_endpoint_host_problem(endpoint);
+    if (bad) {
+        ts_err(err, errlen, TS_EINVAL, "cannot use broker endpoint '%s': %s", endpoint, bad);
+        return NULL;
+    }
     r = calloc(1, sizeof *r);
     if (!r) {
         ts_err(err, errlen, TS_ENOMEM, "out of memory");

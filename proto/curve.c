@@ -141,3 +141,37 @@ int curve_endpoint_port_ok(const char *ep)
         v = v * 10 + (unsigned long)(port[i] - '0');
     return v >= 1 && v <= 65535;
 }
+
+const char *curve_endpoint_host_problem(const char *ep)
+{
+    const char *host, *port, *close;
+
+    if (!ep || strncmp(ep, "tcp://", 6) != 0)
+        return NULL;
+    host = ep + 6;
+    if (strchr(host, ';'))
+        host = strchr(host, ';') + 1;
+    port = strrchr(host, ':');
+    if (*host == '[') {
+        close = strchr(host, ']');
+        if (!close)
+            return "the IPv6 address has no closing ']' (write an IPv6 address in brackets, e.g. "
+                   "tcp://[::1]:5556)";
+        if (close == host + 1)
+            return "the brackets hold no address (write an IPv6 address in them, e.g. "
+                   "tcp://[::1]:5556)";
+        if (!close[1])
+            return "no ':PORT' after the IPv6 address (e.g. tcp://[::1]:5556)";
+        if (port != close + 1)
+            return "the IPv6 address's ']' must stand directly before ':PORT' (e.g. "
+                   "tcp://[::1]:5556)";
+        return NULL;
+    }
+    if (host == port || !*host)
+        return "no host before ':PORT' (give an address or a host name, e.g. "
+               "tcp://127.0.0.1:5556, or an IPv6 address in brackets, tcp://[::1]:5556)";
+    if (strpbrk(host, "[]"))
+        return "a '[' or ']' outside the brackets of an IPv6 address (write an IPv6 address in "
+               "brackets, e.g. tcp://[::1]:5556)";
+    return NULL;
+}

@@ -1,5 +1,6 @@
 /* curve.h - configure CurveZMQ security on a ZeroMQ socket (RFC 26), and
- * tell loopback endpoints from the rest and tcp ports that do not fit.
+ * tell loopback endpoints from the rest and tcp hosts and ports that do
+ * not fit.
  *
  * Server side (the broker's ROUTER sockets): curve_setup_server() before
  * zmq_bind(), and a ZAP handler (server/zap.h) bound BEFORE that bind: a
@@ -48,5 +49,16 @@ int curve_endpoint_is_loopback(const char *endpoint);
  * one: :99999 would be :34463 without a word); 1 otherwise, and for every
  * other transport. */
 int curve_endpoint_port_ok(const char *endpoint);
+
+/* NULL if a tcp:// endpoint's host is well formed (and for every other
+ * transport); otherwise what is wrong with it and how to write it, e.g.
+ * "the IPv6 address has no closing ']' (write an IPv6 address in
+ * brackets, e.g. tcp://[::1]:5556)". Refused: a host that starts with '['
+ * without its ']' directly before the last ':' (the ':PORT'), an empty
+ * host ("tcp://:5556", "tcp://[]:5556"), and a '[' or ']' in a host not in
+ * brackets. libzmq connects to such an endpoint without an error and then
+ * never reaches anything; its bind says "No such device". Only the part
+ * after a "SOURCE;" prefix is judged. */
+const char *curve_endpoint_host_problem(const char *endpoint);
 
 #endif

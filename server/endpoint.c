@@ -87,8 +87,12 @@ int endpoint_bind(void *sock, const char *ep, const char *what, char *bound, siz
         s_last(sock, ep, bound, blen);
         return TS_OK;
     }
-    const char *h = ep + 6, *colon;
+    const char *h = ep + 6, *colon, *bad = curve_endpoint_host_problem(ep);
     size_t hl;
+    if (bad)
+        return ts_err(err, errlen, TS_EINVAL,
+                      "cannot bind the %s socket to %s: %s; choose another endpoint with --%s",
+                      what, ep, bad, what);
     if (*h == '[') {
         const char *close = strchr(h, ']');
         if (!close || close[1] != ':')

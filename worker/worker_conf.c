@@ -88,6 +88,11 @@ int worker_conf_set(worker_conf *c, const char *key, const char *value,
             return ts_err(err, errlen, TS_EINVAL,
                           "broker takes a ZeroMQ endpoint such as tcp://127.0.0.1:5556 (got '%s')",
                           value);
+        /* libzmq connects to tcp://[::1:5556 without a word, and never
+         * reaches it */
+        const char *bad = curve_endpoint_host_problem(value);
+        if (bad)
+            return ts_err(err, errlen, TS_EINVAL, "broker: cannot use '%s': %s", value, bad);
         /* libzmq keeps a port's low 16 bits: :99999 would reach :34463 */
         if (!curve_endpoint_port_ok(value)) {
             const char *port = strrchr(value + 6, ':');

@@ -34,6 +34,14 @@ t_check "... naming the file and the field ($(cat "$T_DIR/err"))" grep -q "neg.j
 rc=$?
 t_check "a port past 65535 exits 2 (got $rc), not a ping of its low 16 bits (:34463)" [ $rc -eq 2 ]
 t_check "... naming the endpoint and the range" grep -q "tcp://127.0.0.1:99999.*1 to 65535" "$T_DIR/err"
+# an IPv6 address without its ']': libzmq would take it, and the ping would
+# time out as if no broker ran there
+"$TSIMOA_BIN/tsimoa" --broker 'tcp://[::1:5555' --timeout 300 ping 2>"$T_DIR/err"
+rc=$?
+t_check "tcp://[::1:5555 exits 2 (got $rc), not a timeout" [ $rc -eq 2 ]
+t_check "... naming the endpoint and the fix ($(cat "$T_DIR/err"))" \
+    sh -c "grep -qF \"'tcp://[::1:5555': the IPv6 address has no closing ']'\" '$T_DIR/err' &&
+           grep -qF 'tcp://[::1]:5556' '$T_DIR/err'"
 "$TSIMOA_BIN/tsimoa" --broker "$nobody" status x7 2>"$T_DIR/err"
 rc=$?
 t_check "a malformed id exits 2 (got $rc)" [ $rc -eq 2 ]

@@ -60,6 +60,22 @@ t_check "an endpoint without a port: exit 1 (got $rc), saying so" \
 broker_fails bigport --clients 'tcp://127.0.0.1:99999' --workers 'tcp://127.0.0.1:*'
 t_check "a port past 65535: exit 1 (got $rc), naming the port and the range" \
     sh -c "[ $rc -eq 1 ] && grep -q \"port '99999' is not a number from 1 to 65535\" '$T_DIR/bigport.err'"
+# an IPv6 address without its ']', or no host: named, with the fix (libzmq
+# said only "No such device")
+broker_fails v6open --clients 'tcp://[::1:*' --workers 'tcp://127.0.0.1:*'
+t_check "tcp://[::1:* (no ']'): exit 1 (got $rc), naming the endpoint and the fix" \
+    sh -c "[ $rc -eq 1 ] && grep -qF \"to tcp://[::1:*: the IPv6 address has no closing ']'\" '$T_DIR/v6open.err' &&
+           grep -qF 'tcp://[::1]:5556' '$T_DIR/v6open.err'"
+broker_fails v6empty --clients 'tcp://127.0.0.1:*' --workers 'tcp://[]:*'
+t_check "tcp://[]:*: exit 1 (got $rc), saying the brackets are empty" \
+    sh -c "[ $rc -eq 1 ] && grep -q 'the brackets hold no address' '$T_DIR/v6empty.err'"
+broker_fails nohost --clients 'tcp://:*' --workers 'tcp://127.0.0.1:*'
+t_check "tcp://:* (no host): exit 1 (got $rc), saying so" \
+    sh -c "[ $rc -eq 1 ] && grep -q \"no host before ':PORT'\" '$T_DIR/nohost.err'"
+# the wildcard host still binds
+t_start_broker star --workers 'tcp://*:*'
+t_check "a broker binds tcp://*:* (on $T_WORKERS)" [ -n "$T_WORKERS" ]
+t_stop "$T_BROKER_PID"
 
 # reachable from other hosts: the warning says whether CURVE is on
 t_start_broker open --clients 'tcp://127.0.0.1:*' --workers 'tcp://0.0.0.0:*'

@@ -250,6 +250,53 @@ static void tcp_ports_past_16_bits_should_be_refused(void **state)
     assert_false(curve_endpoint_port_ok("tcp://127.0.0.1"));
 }
 
+/* libzmq connects to a malformed tcp host without an error and never
+ * reaches it: the host is judged before any socket sees it */
+static void tcp_hosts_libzmq_cannot_reach_should_be_refused(void **state)
+{
+    const char *p;
+    (void)state;
+    assert_null(curve_endpoint_host_problem("tcp://127.0.0.1:5556"));
+    assert_null(curve_endpoint_host_problem("tcp://[::1]:5556"));
+    assert_null(curve_endpoint_host_problem("tcp://[::1]:*"));
+    assert_null(curve_endpoint_host_problem("tcp://[fe80::1%lo]:5556"));
+    assert_null(curve_endpoint_host_problem("tcp://*:5556"));
+    assert_null(curve_endpoint_host_problem("tcp://host.example:5556"));
+    assert_null(curve_endpoint_host_problem("tcp://localhost:*"));
+    assert_null(curve_endpoint_host_problem("tcp://eth0;10.0.0.1:5556"));
+    assert_null(curve_endpoint_host_problem("tcp://eth0;[::1]:5556"));
+    assert_null(curve_endpoint_host_problem("tcp://127.0.0.1")); /* the port check's */
+    assert_null(curve_endpoint_host_problem("ipc:///tmp/[x"));
+    assert_null(curve_endpoint_host_problem("inproc://x]"));
+    assert_null(curve_endpoint_host_problem(NULL));
+
+    p = curve_endpoint_host_problem("tcp://[::1:5556");
+    assert_non_null(p);
+    assert_non_null(strstr(p, "no closing ']'"));
+    assert_non_null(strstr(p, "tcp://[::1]:5556"));
+    p = curve_endpoint_host_problem("tcp://eth0;[::1:5556");
+    assert_non_null(p);
+    assert_non_null(strstr(p, "no closing ']'"));
+    p = curve_endpoint_host_problem("tcp://[]:5556");
+    assert_non_null(p);
+    assert_non_null(strstr(p, "the brackets hold no address"));
+    p = curve_endpoint_host_problem("tcp://:5556");
+    assert_non_null(p);
+    assert_non_null(strstr(p, "no host before ':PORT'"));
+    assert_non_null(curve_endpoint_host_problem("tcp://"));
+    p = curve_endpoint_host_problem("tcp://[::1]");
+    assert_non_null(p);
+    assert_non_null(strstr(p, "no ':PORT' after the IPv6 address"));
+    p = curve_endpoint_host_problem("tcp://[::1]5556");
+    assert_non_null(p);
+    assert_non_null(strstr(p, "must stand directly before ':PORT'"));
+    assert_non_null(curve_endpoint_host_problem("tcp://[::1]:55:56"));
+    p = curve_endpoint_host_problem("tcp://::1]:5556");
+    assert_non_null(p);
+    assert_non_null(strstr(p, "outside the brackets"));
+    assert_non_null(curve_endpoint_host_problem("tcp://a[b:5556"));
+}
+
 static void client_files_should_need_both_or_neither(void **state)
 {
     char err[TS_ERRLEN], kp_path[4096], pp_path[4096];
@@ -284,6 +331,7 @@ int main(void)
         cmocka_unit_test(allow_load_should_refuse_a_list_group_or_others_can_write),
         cmocka_unit_test(loopback_should_be_told_from_other_endpoints),
         cmocka_unit_test(tcp_ports_past_16_bits_should_be_refused),
+        cmocka_unit_test(tcp_hosts_libzmq_cannot_reach_should_be_refused),
         cmocka_unit_test(client_files_should_need_both_or_neither),
     };
     return cmocka_run_group_tests(tests, s_setup, s_teardown);

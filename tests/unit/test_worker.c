@@ -432,6 +432,18 @@ static void conf_should_read_keys_and_name_bad_ones(void **state)
     assert_int_equal(worker_conf_set(&c, "broker", "tcp://127.0.0.1:99999", err, sizeof err), TS_EINVAL);
     assert_non_null(strstr(err, "port '99999' is not a number from 1 to 65535"));
     assert_int_equal(worker_conf_set(&c, "broker", "tcp://[::1]:5556", err, sizeof err), TS_OK);
+    /* an IPv6 address without its ']': libzmq would take it and never
+     * connect */
+    assert_int_equal(worker_conf_set(&c, "broker", "tcp://[::1:5556", err, sizeof err), TS_EINVAL);
+    assert_non_null(strstr(err, "broker: cannot use 'tcp://[::1:5556': the IPv6 address has no "
+                                "closing ']'"));
+    assert_non_null(strstr(err, "tcp://[::1]:5556"));
+    assert_int_equal(worker_conf_set(&c, "broker", "tcp://[]:5556", err, sizeof err), TS_EINVAL);
+    assert_int_equal(worker_conf_set(&c, "broker", "tcp://:5556", err, sizeof err), TS_EINVAL);
+    assert_non_null(strstr(err, "no host"));
+    assert_int_equal(worker_conf_set(&c, "broker", "tcp://host.example:5556", err, sizeof err),
+                     TS_OK);
+    assert_int_equal(worker_conf_set(&c, "broker", "ipc:///tmp/tsimoa-w", err, sizeof err), TS_OK);
     assert_int_equal(worker_conf_set(&c, "broker", "tcp://localhost:*", err, sizeof err), TS_OK);
     c.reconnect_min_ms = 5000;
     c.reconnect_max_ms = 1000;
