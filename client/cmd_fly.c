@@ -53,7 +53,9 @@ static void s_help(const model_t *m)
            "\n"
            "Fly one row of a model locally and print its outputs. The defaults are\n"
            "the report's nominal flight (Table 3.6). A flight that skips out or times\n"
-           "out is reported with its status (exit 0); bad input exits 2.\n"
+           "out is reported with its status (exit 0); a flight the model fails, or one\n"
+           "with an output it cannot produce (" MODEL_INVALID_OUTPUT "), exits 1; bad input\n"
+           "exits 2.\n"
            "\n"
            "options:\n"
            "  --model NAME        the model (default %s; models:", model_default()->name);
@@ -303,6 +305,14 @@ int cmd_fly(int argc, char **argv, const cli_global *g)
         model_runner_free(r);
         if (status == MODEL_FAILED) {
             fprintf(stderr, "tsimoa fly: model %s failed: %s\n", m->name, reason);
+            rc = TS_EXIT_FAIL;
+            goto done;
+        }
+        /* the verdict a study would record: a normal flight with an output
+         * the model cannot produce (infinite, NaN, outside its range) */
+        if (status == 0 && model_outputs_invalid(m, out, 0, reason, sizeof reason)) {
+            fprintf(stderr, "tsimoa fly: model %s failed (" MODEL_INVALID_OUTPUT "): %s\n",
+                    m->name, reason);
             rc = TS_EXIT_FAIL;
             goto done;
         }

@@ -147,6 +147,18 @@ int model_output_invalid(const model_t *m, size_t j, double v, char *why, size_t
     return 0;
 }
 
+int model_outputs_invalid(const model_t *m, const double *out, int infinite_only, char *why,
+                          size_t len)
+{
+    for (size_t j = 0; j < m->noutputs; j++)
+        if (isinf(out[j]))
+            return model_output_invalid(m, j, out[j], why, len);
+    for (size_t j = 0; !infinite_only && j < m->noutputs; j++)
+        if (model_output_invalid(m, j, out[j], why, len))
+            return 1;
+    return 0;
+}
+
 void model_run_batch(const model_t *m, size_t n, const double *in,
                      double *out, int *status)
 {

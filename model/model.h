@@ -124,6 +124,21 @@ size_t model_check_rows(const model_t *m, size_t n, const double *in, unsigned c
  * (may be NULL) naming the output, the value and the range. */
 int model_output_invalid(const model_t *m, size_t j, double v, char *why, size_t len);
 
+/* The status of a row the model says flew normally with an output it
+ * cannot produce (model_outputs_invalid). */
+#define MODEL_INVALID_OUTPUT "invalid_output"
+
+/* The verdict on the outputs out[m->noutputs] of one row the model says
+ * flew normally, as a study records it: 0 if every one is possible; 1 if
+ * not (the row is failed as MODEL_INVALID_OUTPUT), with why (may be NULL)
+ * naming the output, as model_output_invalid does. The first infinite
+ * output is named before any other fault: a result cannot carry an
+ * infinity (PROTOCOL.md), so a worker judges those before it sends the
+ * row (infinite_only 1) and the broker the rest (NaN, out of range).
+ * infinite_only 0: the whole verdict, for a row flown in this process. */
+int model_outputs_invalid(const model_t *m, const double *out, int infinite_only, char *why,
+                          size_t len);
+
 /* Fly n rows in this process through run_batch, or run() in a loop. A
  * model without run() (flown by an external program: model/runner.h)
  * gets every row MODEL_FAILED. */

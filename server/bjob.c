@@ -173,7 +173,7 @@ static void s_record_checked(broker_t *b, bstudy *s, const proto_rows *r)
         bstudy_fail(b, s, "out of memory recording a result");
         return;
     }
-    static char invalid[] = "invalid_output";
+    static char invalid[] = MODEL_INVALID_OUTPUT;
     size_t t = 0;
     for (size_t i = 0; i < r->n; i++) {
         st[i] = r->status ? r->status[i] : NULL;

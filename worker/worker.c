@@ -370,14 +370,12 @@ static int s_row_status(const s_worker *w, proto_rows *res, size_t i, const mode
     int s = w->status[v];
     double *o = res->out + i * m->noutputs;
     char why[PROTO_MAX_REASON] = "";
+    int invalid = s == 0 && model_outputs_invalid(m, o, 1, why, sizeof why);
     for (size_t j = 0; j < m->noutputs; j++)
-        if (isinf(o[j])) {
-            if (s == 0 && !why[0])
-                model_output_invalid(m, j, o[j], why, sizeof why);
+        if (isinf(o[j]))
             o[j] = NAN;
-        }
-    if (why[0])
-        return proto_rows_set_failure(res, i, "invalid_output", why);
+    if (invalid)
+        return proto_rows_set_failure(res, i, MODEL_INVALID_OUTPUT, why);
     if (s == MODEL_FAILED)
         return proto_rows_set_failure(res, i, "failed", w->reason + v * MODEL_REASON_MAX);
     return s > 0 ? s_set_status(res, i, m, s) : TS_OK;

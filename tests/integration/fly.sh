@@ -88,6 +88,30 @@ check "tsimoa --json fly --set=mass=1660 flies the heavier vehicle (shorter, far
 "$tsimoa" fly --model sumsq6 --set x1=1 --set x2=2 --set x6=-3 --json >"$tmp/sq.json"
 check "--model sumsq6 flies F = 1 + 4 + 9" jq_true "$tmp/sq.json" '.f == 14 and .status == "ok" and .model == "sumsq6"'
 
+# A normal flight with an output the model cannot produce fails as a study
+# would record it (invalid_output, the same reason), exit 1: an infinity
+# (sumsq6 at x1 = 1e200) and a value outside a manifest's declared range.
+"$tsimoa" fly --model sumsq6 --set x1=1e200 --json >"$tmp/out" 2>"$tmp/err"
+rc=$?
+check "an infinite output: exit 1 and nothing on stdout (got $rc, $(cat "$tmp/out"))" \
+    sh -c "[ $rc -eq 1 ] && [ ! -s '$tmp/out' ]"
+check "... failed as invalid_output, naming the output ($(cat "$tmp/err"))" \
+    grep -qx "tsimoa fly: model sumsq6 failed (invalid_output): output f is inf although the model reported a normal flight" "$tmp/err"
+mkdir "$tmp/models"
+cat >"$tmp/models/unit.json" <<'EOF'
+{ "name": "unit", "inputs": [{"name": "x", "default": 0.5}],
+  "outputs": [{"name": "y", "unit": "m", "range": [0, 1]}],
+  "run": {"protocol": "lines", "command": ["sh", "-c", "while read x; do echo $x; done"],
+          "timeout_ms": 30000} }
+EOF
+"$tsimoa" --model-path "$tmp/models" fly --model unit --set x=2 >"$tmp/out" 2>"$tmp/err"
+rc=$?
+check "an output outside its declared range: exit 1, invalid_output with the range ($(cat "$tmp/err"))" \
+    sh -c "[ $rc -eq 1 ] && [ ! -s '$tmp/out' ] && grep -q 'failed (invalid_output): output y is 2, outside the range \[0, 1\] m the model declares' '$tmp/err'"
+"$tsimoa" --model-path "$tmp/models" fly --model unit --json >"$tmp/out" 2>"$tmp/err"
+rc=$?
+check "... and one inside it flies (exit $rc)" sh -c "[ $rc -eq 0 ] && jq -e '.y == 0.5 and .status == \"ok\"' '$tmp/out' >/dev/null"
+
 # --help lists every input with unit and default.
 "$tsimoa" fly --help >"$tmp/help"
 rc=$?

@@ -169,6 +169,22 @@ static void output_ranges_are_read_checked_and_written_back(void **state)
     assert_non_null(strstr(why, "output q is nan although the model reported a normal flight"));
     /* no range: any finite value */
     assert_int_equal(model_output_invalid(m, 1, -1e300, why, sizeof why), 0);
+    /* a whole row: an infinity is named first (the worker's part), then
+     * the first other fault (the broker's) */
+    double row[2] = { 1.5, INFINITY };
+    assert_int_equal(model_outputs_invalid(m, row, 0, why, sizeof why), 1);
+    assert_string_equal(why, "output q is inf although the model reported a normal flight");
+    assert_int_equal(model_outputs_invalid(m, row, 1, why, sizeof why), 1);
+    assert_string_equal(why, "output q is inf although the model reported a normal flight");
+    row[1] = NAN;
+    assert_int_equal(model_outputs_invalid(m, row, 0, why, sizeof why), 1);
+    assert_non_null(strstr(why, "output p is 1.5, outside the range [0, 1] m"));
+    assert_int_equal(model_outputs_invalid(m, row, 1, NULL, 0), 0);
+    row[0] = 0.5;
+    assert_int_equal(model_outputs_invalid(m, row, 0, why, sizeof why), 1);
+    assert_string_equal(why, "output q is nan although the model reported a normal flight");
+    row[1] = -1e300;
+    assert_int_equal(model_outputs_invalid(m, row, 0, why, sizeof why), 0);
     /* written back with the manifest */
     cJSON *j = model_manifest_json(m);
     cJSON *r = cJSON_GetObjectItem(cJSON_GetArrayItem(cJSON_GetObjectItem(j, "outputs"), 0), "range");
