@@ -98,11 +98,22 @@ static int s_cmp(const void *a, const void *b)
 }
 
 /* Add one manifest: a model of a name already loaded is the same model
- * (same digest: skipped) or a problem. */
+ * (same digest: skipped) or a problem; so is a NAME.json that is not a
+ * regular file. */
 static int s_add(const char *file)
 {
     char msg[TS_ERRLEN];
     model_t *m = NULL;
+    struct stat st;
+    /* a directory reads as "read error", a FIFO blocks the load for good:
+     * only a regular file (or a link to one) is read */
+    if (stat(file, &st) == 0 && !S_ISREG(st.st_mode)) {
+        snprintf(msg, sizeof msg, "%s: %s, not a manifest: remove or rename it (every NAME.json "
+                 "in a model path directory must be a file holding a manifest)", file,
+                 S_ISDIR(st.st_mode) ? "a directory" : "not a regular file (a FIFO, socket or "
+                 "device)");
+        return s_problem(msg);
+    }
     int rc = manifest_read(file, &m, msg, sizeof msg);
     if (rc == TS_ENOMEM)
         return rc;

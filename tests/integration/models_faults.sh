@@ -8,8 +8,9 @@
 # takes a shifted answer), every other row is exactly what the program
 # computes, nothing is lost,
 # and the same worker goes on to fly the next study. Manifests with a
-# syntax error, a duplicate name, a missing command, and a plug-in built
-# for another ABI: each is left out with a message naming the file and the
+# syntax error, a duplicate name, a missing command, a plug-in built for
+# another ABI, and a directory named like a manifest: each is left out
+# with a message naming the file and the
 # fix, and one whose table disagrees with its manifest (tsimoa models exits 2; the broker and the worker log it and serve
 # the other models).
 . "$(dirname "$0")/worker_lib.inc"
@@ -85,6 +86,8 @@ EOF2
 # a second, different model named ishigami after the shipped one
 sed 's/"timeout_ms": 30000/"timeout_ms": 20000/' "$ROOT/conf/models/ishigami.json" >"$DUP/ishigami.json"
 cp "$ROOT/conf/models/ishigami.py" "$DUP/"
+# a directory where a manifest would be
+mkdir "$BAD/adir.json"
 MP="$ROOT/conf/models:$BAD:$DUP"
 
 "$TSIMOA_BIN/tsimoa" --model-path "$MP" models >"$T_DIR/models.txt" 2>"$T_DIR/models.err"
@@ -102,6 +105,9 @@ t_check "a plug-in of another ABI: the file and the fix" \
     grep -q "left out: $BAD/abi.json: run.library: $BAD/abi.so was built for model ABI 999, this tsimoa has ABI 1: rebuild it" "$T_DIR/models.err"
 t_check "a plug-in whose table is not its manifest: what differs and the fix" \
     grep -q "left out: $BAD/mism.json: $BAD/mism.so has 1 inputs, the manifest 2: make the manifest and the library's table agree" "$T_DIR/models.err"
+t_check "a directory named NAME.json: said so, with the fix (not 'read error')" \
+    sh -c "grep -q \"left out: $BAD/adir.json: a directory, not a manifest: remove or rename it\" '$T_DIR/models.err' &&
+           ! grep -q 'read error' '$T_DIR/models.err'"
 for m in syntax nocmd abi mism; do
     grep -q "^$m " "$T_DIR/models.txt" && t_diag "$m listed"
 done
@@ -110,7 +116,7 @@ t_check "none of the bad ones is listed" sh -c "! grep -q '^\(syntax\|nocmd\|abi
 t_start_broker f --model-path "$MP" --set job_timeout_ms=600000 || { t_fail "the broker starts"; t_done; exit 1; }
 t_ok "the broker starts despite the bad manifests"
 t_check "the broker logs each manifest it left out" \
-    sh -c "[ \$(grep -c 'model left out: ' '$T_DIR/f-broker.log') -eq 5 ]"
+    sh -c "[ \$(grep -c 'model left out: ' '$T_DIR/f-broker.log') -eq 6 ]"
 t_start_workers w 1 --model-path "$MP"
 W=$T_WORKER_PID
 cat >"$T_DIR/flaky_mc.json" <<'EOF2'
@@ -166,7 +172,7 @@ t_wait "$id2"
 t_check "the same worker flies the next study: done, no row failed" \
     sh -c "[ '$(t_state "$id2")' = done ] && [ '$(t_field "$id2" rows_failed)' = 0 ]"
 t_check "the worker logs the manifests it left out" \
-    sh -c "[ \$(grep -c 'warning: model left out: ' '$T_DIR/w-worker.log') -eq 5 ]"
+    sh -c "[ \$(grep -c 'warning: model left out: ' '$T_DIR/w-worker.log') -eq 6 ]"
 t_check "no worker child died" sh -c "! grep -qi 'restart' '$T_DIR/w-worker.log'"
 t_stop "$W"
 t_check "the worker host stops with status 0" [ $? -eq 0 ]

@@ -118,11 +118,23 @@ static void bad_manifests_are_left_out_with_the_file_and_the_fix(void **state)
                            " \"outputs\": [{\"name\": \"y\"}, {\"name\": \"status\"}], \"run\": "
                            "{\"protocol\": \"lines\", \"command\": [\"awk\", \"1\"]} }");
     s_lines("good", "{\"name\": \"s\"}", "repr(a + b)", "");
+    char path[512];
+    snprintf(path, sizeof path, "%s/adir.json", s_dir);
+    assert_int_equal(mkdir(path, 0700), 0);
+    snprintf(path, sizeof path, "%s/afifo.json", s_dir);
+    assert_int_equal(mkfifo(path, 0600), 0);
     assert_int_equal(model_registry_load(s_dir, err, sizeof err), TS_OK);
     assert_non_null(model_find("good"));
     assert_null(model_find("syntax"));
     assert_true(s_problem_has("syntax.json:2:", "JSON syntax error"));
     assert_true(s_problem_has("misnamed.json", "rename the file to other.json"));
+    /* a directory or a FIFO named NAME.json: left out, named as such (a
+     * directory read as "read error", a FIFO blocked the load for good) */
+    assert_true(s_problem_has("/adir.json: a directory, not a manifest: remove or rename it",
+                              "must be a file"));
+    assert_false(s_problem_has("adir.json", "read error"));
+    assert_true(s_problem_has("/afifo.json: not a regular file (a FIFO, socket or device), "
+                              "not a manifest: remove or rename it", NULL));
     assert_true(s_problem_has("lifesat.json", "duplicate model name 'lifesat': built-in"));
     assert_true(s_problem_has("proto.json", "unknown protocol 'telepathy' (known: lines, plugin"));
     assert_true(s_problem_has("nocmd.json", "missing.py does not exist"));
@@ -132,7 +144,7 @@ static void bad_manifests_are_left_out_with_the_file_and_the_fix(void **state)
     assert_true(s_problem_has("nolib.json", "libnone.so does not exist: build the library"));
     assert_true(s_problem_has("column.json", "outputs[1]: output name 'status' is taken by a "
                                              "column of every study's results"));
-    assert_int_equal(model_registry_nproblems(), 10);
+    assert_int_equal(model_registry_nproblems(), 12);
     /* the built-ins are still there, first */
     assert_string_equal(model_at(0)->name, "lifesat");
     assert_int_equal(model_count(), 4); /* three built-ins and good */
