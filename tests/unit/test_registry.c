@@ -120,11 +120,23 @@ static void bad_manifests_are_left_out_with_the_file_and_the_fix(void **state)
                            " \"outputs\": [{\"name\": \"y\"}, {\"name\": \"status\"}], \"run\": "
                            "{\"protocol\": \"lines\", \"command\": [\"awk\", \"1\"]} }");
     s_lines("good", "{\"name\": \"s\"}", "repr(a + b)", "");
+    char path[512];
+    snprintf(path, sizeof path, "%s/adir.json", s_dir);
+    assert_int_equal(mkdir(path, 0700), 0);
+    snprintf(path, sizeof path, "%s/afifo.json", s_dir);
+    assert_int_equal(mkfifo(path, 0600), 0);
     assert_int_equal(model_registry_load(s_dir, err, sizeof err), TS_OK);
     assert_non_null(model_find("good"));
     assert_null(model_find("syntax"));
     assert_true(s_problem_has("syntax.json:2:", "JSON syntax error"));
     assert_true(s_problem_has("misnamed.json", "rename the file to other.json"));
+    /* a directory or a FIFO named NAME.json: left out, named as such (a
+     * directory read as "read error", a FIFO blocked the load for good) */
+    assert_true(s_problem_has("/adir.json: a directory, not a manifest: remove or rename it",
+                              "must be a file"));
+    assert_false(s_problem_has("adir.json", "read error"));
+    assert_true(s_problem_has("/afifo.json: not a regular file (a FIFO, socket or device), "
+                              "not a manifest: remove or rename it", NULL));
     assert_true(s_problem_has("lifesat.json", "duplicate model name 'lifesat': built-in"));
     assert_true(s_problem_has("proto.json", "unknown protocol 'telepathy' (known: lines, plugin"));
     assert_true(s_problem_has("nocmd.json", "missing.py does not exist"));
@@ -134,7 +146,7 @@ static void bad_manifests_are_left_out_with_the_file_and_the_fix(void **state)
     assert_true(s_problem_has("nolib.json", "libnone.so does not exist: build the library"));
     assert_true(s_problem_has("column.json", "outputs[1]: output name 'status' is taken by a "
                                              "column of every study's results"));
-    assert_int_equal(model_registry_nproblems(), 10);
+    assert_int_equal(model_registry_nproblems(), 12);
     /* the built-ins are still there, first */
     assert_string_equal(model_at(0)->name, "lifesat");
     assert_int_equal(model_count(), 4); /* three built-ins and good */
@@ -171,6 +183,22 @@ static void output_ranges_are_read_checked_and_written_back(void **state)
     assert_non_null(strstr(why, "output q is nan although the model reported a normal flight"));
     /* no range: any finite value */
     assert_int_equal(model_output_invalid(m, 1, -1e300, why, sizeof why), 0);
+    /* a whole row: an infinity is named first (the worker's part), then
+     * the first other fault (the broker's) */
+    double row[2] = { 1.5, INFINITY };
+    assert_int_equal(model_outputs_invalid(m, row, 0, why, sizeof why), 1);
+    assert_string_equal(why, "output q is inf although the model reported a normal flight");
+    assert_int_equal(model_outputs_invalid(m, row, 1, why, sizeof why), 1);
+    assert_string_equal(why, "output q is inf although the model reported a normal flight");
+    row[1] = NAN;
+    assert_int_equal(model_outputs_invalid(m, row, 0, why, sizeof why), 1);
+    assert_non_null(strstr(why, "output p is 1.5, outside the range [0, 1] m"));
+    assert_int_equal(model_outputs_invalid(m, row, 1, NULL, 0), 0);
+    row[0] = 0.5;
+    assert_int_equal(model_outputs_invalid(m, row, 0, why, sizeof why), 1);
+    assert_string_equal(why, "output q is nan although the model reported a normal flight");
+    row[1] = -1e300;
+    assert_int_equal(model_outputs_invalid(m, row, 0, why, sizeof why), 0);
     /* written back with the manifest */
     cJSON *j = model_manifest_json(m);
     cJSON *r = cJSON_GetObjectItem(cJSON_GetArrayItem(cJSON_GetObjectItem(j, "outputs"), 0), "range");
