@@ -2,6 +2,7 @@
 #include "model/manifest.h"
 
 #include "base/err.h"
+#include "base/jsontext.h"
 #include "model/runner.h"
 
 #include <ctype.h>
@@ -465,6 +466,11 @@ int manifest_read(const char *path, model_t **out, char *err, size_t errlen)
                     near, k ? "'" : "");
         free(text);
         return rc;
+    }
+    if (json_text_nul(text, len, msg, sizeof msg) != TS_OK) {
+        cJSON_Delete(root);
+        free(text);
+        return ts_err(err, errlen, TS_EINVAL, "%s: %s", path, msg);
     }
 
     s_model *sm = calloc(1, sizeof *sm);

@@ -119,6 +119,10 @@ static void bad_manifests_are_left_out_with_the_file_and_the_fix(void **state)
     s_write("column.json", "{ \"name\": \"column\", \"inputs\": [{\"name\": \"x\", \"default\": 0}],"
                            " \"outputs\": [{\"name\": \"y\"}, {\"name\": \"status\"}], \"run\": "
                            "{\"protocol\": \"lines\", \"command\": [\"awk\", \"1\"]} }");
+    /* a \u0000 in a name would cut it there ("y\u0000z" read as "y") */
+    s_write("nul.json", "{ \"name\": \"nul\", \"inputs\": [{\"name\": \"x\", \"default\": 0}],"
+                        " \"outputs\": [{\"name\": \"y\\u0000z\"}], \"run\": {\"protocol\": \"lines\","
+                        " \"command\": [\"awk\", \"1\"]} }");
     s_lines("good", "{\"name\": \"s\"}", "repr(a + b)", "");
     char path[512];
     snprintf(path, sizeof path, "%s/adir.json", s_dir);
@@ -130,6 +134,9 @@ static void bad_manifests_are_left_out_with_the_file_and_the_fix(void **state)
     assert_null(model_find("syntax"));
     assert_true(s_problem_has("syntax.json:2:", "JSON syntax error"));
     assert_true(s_problem_has("misnamed.json", "rename the file to other.json"));
+    assert_null(model_find("nul"));
+    assert_true(s_problem_has("nul.json: outputs[0].name holds \\u0000 (a NUL character, byte",
+                              "remove it"));
     /* a directory or a FIFO named NAME.json: left out, named as such (a
      * directory read as "read error", a FIFO blocked the load for good) */
     assert_true(s_problem_has("/adir.json: a directory, not a manifest: remove or rename it",
@@ -146,7 +153,7 @@ static void bad_manifests_are_left_out_with_the_file_and_the_fix(void **state)
     assert_true(s_problem_has("nolib.json", "libnone.so does not exist: build the library"));
     assert_true(s_problem_has("column.json", "outputs[1]: output name 'status' is taken by a "
                                              "column of every study's results"));
-    assert_int_equal(model_registry_nproblems(), 12);
+    assert_int_equal(model_registry_nproblems(), 13);
     /* the built-ins are still there, first */
     assert_string_equal(model_at(0)->name, "lifesat");
     assert_int_equal(model_count(), 4); /* three built-ins and good */
