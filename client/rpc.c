@@ -1,6 +1,7 @@
 /* rpc.c - see rpc.h. */
 #include "client/rpc.h"
 #include "proto/curve.h"
+#include "proto/epcheck.h"
 
 #include "client/commands.h"
 #include "base/err.h"
@@ -148,7 +149,7 @@ rpc_t *rpc_new(const char *endpoint, int timeout_ms, char *err, size_t errlen)
     }
     /* libzmq connects to tcp://[::1:5555 without a word, and never
      * reaches it */
-    const char *bad = curve_endpoint_host_problem(endpoint);
+    const char *bad = epcheck_host_problem(endpoint);
     if (bad) {
         ts_err(err, errlen, TS_EINVAL, "cannot use broker endpoint '%s': %s", endpoint, bad);
         return NULL;
@@ -199,7 +200,7 @@ rpc_t *rpc_new(const char *endpoint, int timeout_ms, char *err, size_t errlen)
             }
         }
     }
-    if (!curve_endpoint_port_ok(endpoint)) {
+    if (!epcheck_port_ok(endpoint)) {
         ts_err(err, errlen, TS_EINVAL,
                "cannot use broker endpoint '%s': its port is not a number from 1 to 65535 (use "
                "tcp://HOST:PORT, e.g. tcp://127.0.0.1:5555)",

@@ -1,6 +1,6 @@
-/* curve.h - configure CurveZMQ security on a ZeroMQ socket (RFC 26), and
- * tell loopback endpoints from the rest and tcp hosts and ports that do
- * not fit.
+/* curve.h - configure CurveZMQ security on a ZeroMQ socket (RFC 26).
+ * (Whether an endpoint is loopback, and tcp hosts and ports that do not
+ * fit, are told by proto/epcheck.h.)
  *
  * Server side (the broker's ROUTER sockets): curve_setup_server() before
  * zmq_bind(), and a ZAP handler (server/zap.h) bound BEFORE that bind: a
@@ -38,27 +38,5 @@ int curve_setup_client(void *sock, const keys_pair *own, const char *server_publ
  * before any socket exists). */
 int curve_setup_client_files(void *sock, const char *secret_path, const char *broker_pub_path,
                              char *err, size_t errlen);
-
-/* 1 if the endpoint can only be reached from this host (ipc://, inproc://,
- * tcp:// on 127.0.0.0/8, ::1 or localhost), 0 otherwise (a wildcard such as tcp:// then "*:5555",
- * tcp://0.0.0.0:..., an interface name or another address). */
-int curve_endpoint_is_loopback(const char *endpoint);
-
-/* 0 if a tcp:// endpoint's port (after its last ':') is neither '*' nor a
- * number from 1 to 65535 (libzmq keeps only the low 16 bits of a larger
- * one: :99999 would be :34463 without a word); 1 otherwise, and for every
- * other transport. */
-int curve_endpoint_port_ok(const char *endpoint);
-
-/* NULL if a tcp:// endpoint's host is well formed (and for every other
- * transport); otherwise what is wrong with it and how to write it, e.g.
- * "the IPv6 address has no closing ']' (write an IPv6 address in
- * brackets, e.g. tcp://[::1]:5556)". Refused: a host that starts with '['
- * without its ']' directly before the last ':' (the ':PORT'), an empty
- * host ("tcp://:5556", "tcp://[]:5556"), and a '[' or ']' in a host not in
- * brackets. libzmq connects to such an endpoint without an error and then
- * never reaches anything; its bind says "No such device". Only the part
- * after a "SOURCE;" prefix is judged. */
-const char *curve_endpoint_host_problem(const char *endpoint);
 
 #endif

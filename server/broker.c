@@ -56,6 +56,7 @@
 #include "server/endpoint.h"
 #include "server/slog.h"
 #include "proto/curve.h"
+#include "proto/epcheck.h"
 
 #include <errno.h>
 #include <fcntl.h>
@@ -111,16 +112,6 @@ const char *broker_workers_endpoint(const broker_t *b)
 
 #define S_STR(x) #x
 #define S_XSTR(x) S_STR(x)
-
-static int s_loopback(const char *ep)
-{
-    if (strncmp(ep, "ipc://", 6) == 0 || strncmp(ep, "inproc://", 9) == 0)
-        return 1;
-    const char *h = strstr(ep, "://");
-    h = h ? h + 3 : ep;
-    return strncmp(h, "127.", 4) == 0 || strncmp(h, "localhost:", 10) == 0 ||
-           strncmp(h, "[::1]:", 6) == 0 || strncmp(h, "lo:", 3) == 0;
-}
 
 static void s_zap_log(void *arg, int accepted, const char *msg)
 {
@@ -181,7 +172,7 @@ static void *s_router(broker_t *b, int which, const char *ep, char *bound, size_
         return NULL;
     }
     bconn_set_endpoint(b->conns, which, bound);
-    if (!s_loopback(bound))
+    if (!epcheck_is_loopback(bound))
         slog(SLOG_WARN, "%s endpoint %s is reachable from other hosts (configured so); %s", what,
              bound,
              b->zap ? "CURVE is on: only keys on its allow-list get in"

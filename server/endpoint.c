@@ -2,7 +2,7 @@
 #include "server/endpoint.h"
 
 #include "base/err.h"
-#include "proto/curve.h"
+#include "proto/epcheck.h"
 #include "server/slog.h"
 
 #include <arpa/inet.h>
@@ -87,7 +87,7 @@ int endpoint_bind(void *sock, const char *ep, const char *what, char *bound, siz
         s_last(sock, ep, bound, blen);
         return TS_OK;
     }
-    const char *h = ep + 6, *colon, *bad = curve_endpoint_host_problem(ep);
+    const char *h = ep + 6, *colon, *bad = epcheck_host_problem(ep);
     size_t hl;
     if (bad)
         return ts_err(err, errlen, TS_EINVAL,
@@ -115,7 +115,7 @@ int endpoint_bind(void *sock, const char *ep, const char *what, char *bound, siz
     snprintf(port, sizeof port, "%s", colon + 1);
     /* libzmq keeps only the low 16 bits of a larger number: :99999 would
      * bind :34463 without a word */
-    if (!curve_endpoint_port_ok(ep))
+    if (!epcheck_port_ok(ep))
         return ts_err(err, errlen, TS_EINVAL,
                       "cannot bind the %s socket to %s: port '%s' is not a number from 1 to 65535 "
                       "(or '*', which picks a free one; choose another endpoint with --%s)",

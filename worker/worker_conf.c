@@ -3,7 +3,7 @@
 
 #include "base/conffile.h"
 #include "base/err.h"
-#include "proto/curve.h"
+#include "proto/epcheck.h"
 #include "proto/proto.h"
 
 #include <ctype.h>
@@ -90,11 +90,11 @@ int worker_conf_set(worker_conf *c, const char *key, const char *value,
                           value);
         /* libzmq connects to tcp://[::1:5556 without a word, and never
          * reaches it */
-        const char *bad = curve_endpoint_host_problem(value);
+        const char *bad = epcheck_host_problem(value);
         if (bad)
             return ts_err(err, errlen, TS_EINVAL, "broker: cannot use '%s': %s", value, bad);
         /* libzmq keeps a port's low 16 bits: :99999 would reach :34463 */
-        if (!curve_endpoint_port_ok(value)) {
+        if (!epcheck_port_ok(value)) {
             const char *port = strrchr(value + 6, ':');
             return ts_err(err, errlen, TS_EINVAL,
                           "broker: port '%s' is not a number from 1 to 65535 (got '%s'; e.g. "

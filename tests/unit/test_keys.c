@@ -1,5 +1,5 @@
-/* test_keys.c - key files, allow-lists and loopback endpoints (proto/keys.h,
- * proto/curve.h). */
+/* test_keys.c - key files, allow-lists and CURVE key files of a client
+ * (proto/keys.h, proto/curve.h). */
 #include "proto/curve.h"
 #include "base/err.h"
 #include "proto/keys.h"
@@ -212,91 +212,6 @@ static void allow_load_should_refuse_a_list_group_or_others_can_write(void **sta
     keys_allow_destroy(&al);
 }
 
-static void loopback_should_be_told_from_other_endpoints(void **state)
-{
-    (void)state;
-    assert_true(curve_endpoint_is_loopback("tcp://127.0.0.1:5555"));
-    assert_true(curve_endpoint_is_loopback("tcp://127.0.0.1:*"));
-    assert_true(curve_endpoint_is_loopback("tcp://localhost:5556"));
-    assert_true(curve_endpoint_is_loopback("tcp://[::1]:5556"));
-    assert_true(curve_endpoint_is_loopback("ipc:///tmp/x"));
-    assert_true(curve_endpoint_is_loopback("inproc://x"));
-    assert_false(curve_endpoint_is_loopback("tcp://*:5555"));
-    assert_false(curve_endpoint_is_loopback("tcp://0.0.0.0:5555"));
-    assert_false(curve_endpoint_is_loopback("tcp://10.0.0.1:5555"));
-    assert_false(curve_endpoint_is_loopback("tcp://eth0:5555"));
-    assert_false(curve_endpoint_is_loopback("tcp://127.0.0.1.example.com:5555"));
-    assert_false(curve_endpoint_is_loopback("tcp://[::]:5555"));
-    assert_false(curve_endpoint_is_loopback(NULL));
-}
-
-static void tcp_ports_past_16_bits_should_be_refused(void **state)
-{
-    (void)state;
-    assert_true(curve_endpoint_port_ok("tcp://127.0.0.1:5555"));
-    assert_true(curve_endpoint_port_ok("tcp://127.0.0.1:1"));
-    assert_true(curve_endpoint_port_ok("tcp://127.0.0.1:65535"));
-    assert_true(curve_endpoint_port_ok("tcp://127.0.0.1:*"));
-    assert_true(curve_endpoint_port_ok("tcp://[::1]:5556"));
-    assert_true(curve_endpoint_port_ok("tcp://eth0;10.0.0.1:5556"));
-    assert_true(curve_endpoint_port_ok("ipc:///tmp/x:99999"));
-    assert_false(curve_endpoint_port_ok("tcp://127.0.0.1:65536"));
-    assert_false(curve_endpoint_port_ok("tcp://127.0.0.1:99999"));
-    assert_false(curve_endpoint_port_ok("tcp://127.0.0.1:0"));
-    assert_false(curve_endpoint_port_ok("tcp://127.0.0.1:"));
-    assert_false(curve_endpoint_port_ok("tcp://127.0.0.1:55x"));
-    assert_false(curve_endpoint_port_ok("tcp://127.0.0.1:-1"));
-    assert_false(curve_endpoint_port_ok("tcp://127.0.0.1:000005555"));
-    assert_false(curve_endpoint_port_ok("tcp://127.0.0.1"));
-}
-
-/* libzmq connects to a malformed tcp host without an error and never
- * reaches it: the host is judged before any socket sees it */
-static void tcp_hosts_libzmq_cannot_reach_should_be_refused(void **state)
-{
-    const char *p;
-    (void)state;
-    assert_null(curve_endpoint_host_problem("tcp://127.0.0.1:5556"));
-    assert_null(curve_endpoint_host_problem("tcp://[::1]:5556"));
-    assert_null(curve_endpoint_host_problem("tcp://[::1]:*"));
-    assert_null(curve_endpoint_host_problem("tcp://[fe80::1%lo]:5556"));
-    assert_null(curve_endpoint_host_problem("tcp://*:5556"));
-    assert_null(curve_endpoint_host_problem("tcp://host.example:5556"));
-    assert_null(curve_endpoint_host_problem("tcp://localhost:*"));
-    assert_null(curve_endpoint_host_problem("tcp://eth0;10.0.0.1:5556"));
-    assert_null(curve_endpoint_host_problem("tcp://eth0;[::1]:5556"));
-    assert_null(curve_endpoint_host_problem("tcp://127.0.0.1")); /* the port check's */
-    assert_null(curve_endpoint_host_problem("ipc:///tmp/[x"));
-    assert_null(curve_endpoint_host_problem("inproc://x]"));
-    assert_null(curve_endpoint_host_problem(NULL));
-
-    p = curve_endpoint_host_problem("tcp://[::1:5556");
-    assert_non_null(p);
-    assert_non_null(strstr(p, "no closing ']'"));
-    assert_non_null(strstr(p, "tcp://[::1]:5556"));
-    p = curve_endpoint_host_problem("tcp://eth0;[::1:5556");
-    assert_non_null(p);
-    assert_non_null(strstr(p, "no closing ']'"));
-    p = curve_endpoint_host_problem("tcp://[]:5556");
-    assert_non_null(p);
-    assert_non_null(strstr(p, "the brackets hold no address"));
-    p = curve_endpoint_host_problem("tcp://:5556");
-    assert_non_null(p);
-    assert_non_null(strstr(p, "no host before ':PORT'"));
-    assert_non_null(curve_endpoint_host_problem("tcp://"));
-    p = curve_endpoint_host_problem("tcp://[::1]");
-    assert_non_null(p);
-    assert_non_null(strstr(p, "no ':PORT' after the IPv6 address"));
-    p = curve_endpoint_host_problem("tcp://[::1]5556");
-    assert_non_null(p);
-    assert_non_null(strstr(p, "must stand directly before ':PORT'"));
-    assert_non_null(curve_endpoint_host_problem("tcp://[::1]:55:56"));
-    p = curve_endpoint_host_problem("tcp://::1]:5556");
-    assert_non_null(p);
-    assert_non_null(strstr(p, "outside the brackets"));
-    assert_non_null(curve_endpoint_host_problem("tcp://a[b:5556"));
-}
-
 static void client_files_should_need_both_or_neither(void **state)
 {
     char err[TS_ERRLEN], kp_path[4096], pp_path[4096];
@@ -329,9 +244,6 @@ int main(void)
         cmocka_unit_test(allow_list_should_hold_exactly_its_keys),
         cmocka_unit_test(allow_load_should_read_concatenated_pub_files),
         cmocka_unit_test(allow_load_should_refuse_a_list_group_or_others_can_write),
-        cmocka_unit_test(loopback_should_be_told_from_other_endpoints),
-        cmocka_unit_test(tcp_ports_past_16_bits_should_be_refused),
-        cmocka_unit_test(tcp_hosts_libzmq_cannot_reach_should_be_refused),
         cmocka_unit_test(client_files_should_need_both_or_neither),
     };
     return cmocka_run_group_tests(tests, s_setup, s_teardown);
