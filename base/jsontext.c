@@ -24,7 +24,24 @@ static void s_elem(char *path, size_t cap, const s_frame *f)
         path[l] = '\0';
 }
 
-int json_text_nul(const char *text, size_t len, char *err, size_t errlen)
+/* The length of the UTF-8 sequence at p (avail bytes there), 0 when it is
+ * not one: a stray continuation byte, a sequence cut short, an overlong
+ * form, a surrogate (U+D800..U+DFFF) or past U+10FFFF (RFC 3629). */
+static size_t s_utf8_len(const unsigned char *p, size_t avail)
+{
+    size_t n = p[0] >= 0xf0 ? 4 : p[0] >= 0xe0 ? 3 : p[0] >= 0xc0 ? 2 : 0;
+    if (n == 0 || p[0] >= 0xf5 || p[0] == 0xc0 || p[0] == 0xc1 || avail < n)
+        return 0;
+    for (size_t k = 1; k < n; k++)
+        if ((p[k] & 0xc0) != 0x80)
+            return 0;
+    if ((p[0] == 0xe0 && p[1] < 0xa0) || (p[0] == 0xed && p[1] >= 0xa0) ||
+        (p[0] == 0xf0 && p[1] < 0x90) || (p[0] == 0xf4 && p[1] >= 0x90))
+        return 0;
+    return n;
+}
+
+int json_text_check(const char *text, size_t len, char *err, size_t errlen)
 {
     s_frame st[JSON_TEXT_MAX_DEPTH + 1];
     char path[256] = "";
@@ -66,11 +83,17 @@ int json_text_nul(const char *text, size_t len, char *err, size_t errlen)
             want_key = 0;
             i++;
         } else if (c == '"') {
-            size_t b = ++i, nul = (size_t)-1;
+            size_t b = ++i, nul = (size_t)-1, bad = (size_t)-1;
             for (; i < len && text[i] != '"'; i++) {
                 if (text[i] == '\0' && nul == (size_t)-1)
                     nul = i;
-                else if (text[i] == '\\' && i + 1 < len) {
+                else if ((unsigned char)text[i] >= 0x80) {
+                    size_t k = s_utf8_len((const unsigned char *)text + i, len - i);
+                    if (k)
+                        i += k - 1;
+                    else if (bad == (size_t)-1)
+                        bad = i;
+                } else if (text[i] == '\\' && i + 1 < len) {
                     /* \u0000 is a NUL; in \\u0000 the backslash is escaped */
                     if (text[i + 1] == 'u' && i + 5 < len && memcmp(text + i + 2, "0000", 4) == 0 &&
                         nul == (size_t)-1)
@@ -95,6 +118,19 @@ int json_text_nul(const char *text, size_t len, char *err, size_t errlen)
                 return ts_err(err, errlen, TS_EINVAL,
                               "%s holds %s (a NUL character, byte %zu), which tsimoa cannot "
                               "keep; remove it", *path ? path : "a string", what, nul);
+            }
+            if (bad != (size_t)-1) {
+                unsigned byte = (unsigned char)text[bad];
+                if (want_key && top) {
+                    size_t l = top->plen < sizeof path ? top->plen : sizeof path - 1;
+                    path[l] = '\0';
+                    return ts_err(err, errlen, TS_EINVAL,
+                                  "a key of %s is not UTF-8 text (byte 0x%02x at byte %zu): save "
+                                  "the file as UTF-8", l ? path : "the top level", byte, bad);
+                }
+                return ts_err(err, errlen, TS_EINVAL,
+                              "%s is not UTF-8 text (byte 0x%02x at byte %zu): save the file as "
+                              "UTF-8", *path ? path : "a string", byte, bad);
             }
             i++;
         } else {

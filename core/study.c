@@ -438,7 +438,7 @@ int study_parse(const char *json, size_t len, const study_limits *lim, study_t *
         study_destroy(&s);
         return EINV("the spec has trailing bytes after the JSON object (at byte %zu)", off);
     }
-    rc = json_text_nul(s->text, len, err, errlen);
+    rc = json_text_check(s->text, len, err, errlen);
     if (rc == TS_OK)
         rc = study_json_dupkeys(s->root, "", err, errlen);
     if (rc == TS_OK)

@@ -467,7 +467,7 @@ int manifest_read(const char *path, model_t **out, char *err, size_t errlen)
         free(text);
         return rc;
     }
-    if (json_text_nul(text, len, msg, sizeof msg) != TS_OK) {
+    if (json_text_check(text, len, msg, sizeof msg) != TS_OK) {
         cJSON_Delete(root);
         free(text);
         return ts_err(err, errlen, TS_EINVAL, "%s: %s", path, msg);

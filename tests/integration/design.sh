@@ -60,6 +60,12 @@ check "design --study refuses a \\u0000 in the name, naming the field" '[ $rc -e
 printf '{"name":"ab\\\\u0000cd","kind":"single"}' >"$tmp/bs.json"
 "$bin/tsimoa" design --study "$tmp/bs.json" >/dev/null 2>"$tmp/err"; rc=$?
 check "design --study keeps an escaped backslash before u0000 as text" '[ $rc -eq 0 ]'
+printf '{"name":"d","kind":"single","description":"caf\351"}' >"$tmp/latin1.json"
+"$bin/tsimoa" design --study "$tmp/latin1.json" 2>"$tmp/err"; rc=$?
+check "design --study refuses a spec saved as Latin-1, naming the field and the byte" '[ $rc -eq 2 ] && grep -q "description is not UTF-8 text (byte 0xe9 at byte 46): save the file as UTF-8" "$tmp/err"'
+printf '{"name":"d\303\251","kind":"single","description":"caf\303\251"}' >"$tmp/utf8.json"
+"$bin/tsimoa" design --study "$tmp/utf8.json" >/dev/null 2>"$tmp/err"; rc=$?
+check "design --study takes UTF-8 text" '[ $rc -eq 0 ]'
 printf '{"name":"d","kind":"single","description":{"text":"x"}}' >"$tmp/desc.json"
 "$bin/tsimoa" design --study "$tmp/desc.json" 2>"$tmp/err"; rc=$?
 check "design --study refuses a description that is not a string" '[ $rc -eq 2 ] && grep -q "description must be a string (free text about the study.*not an object" "$tmp/err"'
