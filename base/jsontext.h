@@ -14,7 +14,7 @@
  *    (an escaped backslash before u0000, "\\u0000", is text, not a NUL);
  *  - a string or key that is not UTF-8 (RFC 8259 asks for UTF-8, and
  *    cJSON passes any byte through, so a file saved as Latin-1 would go
- *    into every JSON answer that quotes it, which strict readers refuse):
+ *    into every JSON answer that quotes it, which is then not valid JSON):
  *      "description is not UTF-8 text (byte 0xe9 at byte 57): save the
  *       file as UTF-8"
  * TS_OK or TS_EINVAL with the message in err. */
