@@ -126,6 +126,10 @@ int csv_parse(const char *text, size_t len, csv_t **out, char *err, size_t errle
     c->buf[len] = '\0';
     p = c->buf;
     end = c->buf + len;
+    /* a UTF-8 byte order mark (a spreadsheet's "CSV UTF-8" export) is not
+     * part of the first column's name */
+    if (len >= 3 && memcmp(p, "\xef\xbb\xbf", 3) == 0)
+        p += 3;
     while (p < end) {
         char *q = p;
         size_t thisline = line;

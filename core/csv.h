@@ -1,7 +1,8 @@
 /* csv.h - a small CSV reader for experiment results: a header line of
  * column names, then one record per line; fields separated by commas,
  * optionally double-quoted ("" inside quotes is a quote); blank lines and
- * lines starting with '#' are skipped; surrounding spaces are trimmed.
+ * lines starting with '#' are skipped; surrounding spaces are trimmed;
+ * a leading UTF-8 byte order mark and CRLF line ends are taken.
  * Parses a buffer the caller has read (no I/O here); every conversion
  * error names the file line and the column. */
 #ifndef TS_CSV_H

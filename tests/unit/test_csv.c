@@ -37,6 +37,21 @@ static void parses_header_rows_quotes_and_comments(void **state)
     assert_null(c);
 }
 
+/* A spreadsheet's "CSV UTF-8" export starts with a byte order mark: it is
+ * not part of the first column's name */
+static void a_utf8_byte_order_mark_is_skipped(void **state)
+{
+    const char *t = "\xef\xbb\xbf" "a,b,y\r\n1,2,3.5\r\n";
+    csv_t *c = NULL;
+    char err[TS_ERRLEN];
+    (void)state;
+    assert_int_equal(csv_parse(t, strlen(t), &c, err, sizeof err), TS_OK);
+    assert_string_equal(csv_header(c, 0), "a");
+    assert_int_equal(csv_find(c, "a"), 0);
+    assert_int_equal(csv_line(c, 0), 2);
+    csv_destroy(&c);
+}
+
 static void s_bad_parse(const char *t, const char *msg)
 {
     csv_t *c = NULL;
@@ -105,6 +120,7 @@ int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(parses_header_rows_quotes_and_comments),
+        cmocka_unit_test(a_utf8_byte_order_mark_is_skipped),
         cmocka_unit_test(refusals_name_line_and_column),
         cmocka_unit_test(random_bytes_never_crash_the_reader),
     };
