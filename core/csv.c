@@ -149,6 +149,16 @@ int csv_parse(const char *text, size_t len, csv_t **out, char *err, size_t errle
             goto fail;
         line++;
         if (c->ncols == 0) {
+            /* a spreadsheet in a locale with decimal commas writes ';' */
+            const char *sep = nf == 1 ? strpbrk(fields[0], ";\t") : NULL;
+            if (sep) {
+                rc = ts_err(err, errlen, TS_EINVAL,
+                            "line %zu: the header is one column '%.60s': fields are separated by "
+                            "commas here, and this file separates them with %s (save it as CSV "
+                            "with commas, and '.' as the decimal point)", thisline, fields[0],
+                            *sep == ';' ? "';'" : "tabs");
+                goto fail;
+            }
             c->ncols = nf;
             for (size_t i = 0; i < nf; i++) {
                 if (!*fields[i]) {

@@ -83,6 +83,9 @@ static void refusals_name_line_and_column(void **state)
     s_bad_parse("a,a\n1,2\n", "'a' appears twice");
     s_bad_parse("a,,c\n", "header column 2 has no name");
     s_bad_parse("a,b\n1,\"2\n", "line 2: a quoted field is not closed");
+    s_bad_parse("a;b;y\n1;1;3,2\n", "line 1: the header is one column 'a;b;y': fields are "
+                "separated by commas here, and this file separates them with ';'");
+    s_bad_parse("# tabs\na\tb\n1\t2\n", "line 2: the header is one column 'a\tb'");
     s_bad_value("a,y\n1,2\n2,abc\n", "line 3, column 'y': 'abc' is not a number");
     s_bad_value("a,y\n1,2\n2,inf\n", "line 3, column 'y': 'inf' is not a finite number");
     s_bad_value("a,y\n1,nan\n", "line 2, column 'y': 'nan' is not a finite number");
