@@ -246,7 +246,8 @@ int cmd_fly(int argc, char **argv, const cli_global *g)
                     fprintf(stderr, "tsimoa fly: unknown model '%s'; models:", val);
                     for (size_t k = 0; k < model_count(); k++)
                         fprintf(stderr, " %s", model_at(k)->name);
-                    fprintf(stderr, "\n");
+                    fprintf(stderr, " (a plug-in model's NAME.json is found on the model path: "
+                                    "--model-path DIR or $TSIMOA_MODEL_PATH, docs/MODELS.md)\n");
                     return TS_EXIT_USAGE;
                 }
             } else if (nsets >= MAX_SETS) {

@@ -139,7 +139,7 @@ refuse "both spherical and Cartesian state" "give the initial state either spher
 refuse "an incomplete Cartesian state" "needs all six of pos_x, pos_y, pos_z, vel_x, vel_y, vel_z (got 2 of them)" \
     --set pos_x=1e7 --set vel_z=-7000
 refuse "an unknown integrator" "integrator must be one of paper, rk4 (got 'euler')" --integrator euler
-refuse "an unknown model" "unknown model 'lifesat2'; models: lifesat sumsq6" --model lifesat2
+refuse "an unknown model, with where plug-in models are found" "unknown model 'lifesat2'; models: lifesat sumsq6 lifesat_edl (a plug-in model's NAME.json is found on the model path" --model lifesat2
 refuse "an input of another model" "unknown input 'x1' for model lifesat" --set x1=1
 refuse "an unknown option" "unknown argument '--fast'" --fast
 refuse "an option without its value" "--dt needs a value" --dt
