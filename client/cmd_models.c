@@ -78,10 +78,13 @@ static int s_print_json(cJSON *j)
 static int s_list(int json)
 {
     if (json) {
-        cJSON *j = cJSON_CreateObject(), *a, *p;
+        cJSON *j = cJSON_CreateObject(), *a, *p, *mi;
         int ok = j && cJSON_AddStringToObject(j, "model_path", model_registry_path()) &&
+                 (mi = cJSON_AddArrayToObject(j, "missing")) &&
                  (a = cJSON_AddArrayToObject(j, "models")) &&
                  (p = cJSON_AddArrayToObject(j, "problems"));
+        for (size_t i = 0; ok && i < model_registry_nmissing(); i++)
+            ok = cJSON_AddItemToArray(mi, cJSON_CreateString(model_registry_missing(i)));
         for (size_t i = 0; ok && i < model_count(); i++) {
             cJSON *e = s_entry(model_at(i));
             ok = e && cJSON_AddItemToArray(a, e);
@@ -96,6 +99,8 @@ static int s_list(int json)
         return rc != TS_EXIT_OK ? rc : model_registry_nproblems() ? TS_EXIT_USAGE : TS_EXIT_OK;
     }
     printf("model path: %s\n", *model_registry_path() ? model_registry_path() : "(none)");
+    for (size_t i = 0; i < model_registry_nmissing(); i++)
+        printf("  %s does not exist (skipped)\n", model_registry_missing(i));
     for (size_t i = 0; i < model_count(); i++) {
         const model_t *m = model_at(i);
         printf("\n%s (%s) %s\n", m->name, model_protocol_name(m), model_origin(m));

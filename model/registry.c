@@ -27,6 +27,8 @@ static struct {
     size_t next;
     char **problems;
     size_t nproblems;
+    char **missing;       /* directories on the path that do not exist */
+    size_t nmissing;
     char *path;
     char builtin_digest[NBUILTIN][MODEL_DIGEST_HEX];
 } s_reg;
@@ -67,6 +69,8 @@ const char *model_path_choose(const char *cli, const char *conf)
 size_t model_registry_nproblems(void) { return s_reg.nproblems; }
 const char *model_registry_problem(size_t i) { return i < s_reg.nproblems ? s_reg.problems[i] : NULL; }
 const char *model_registry_path(void) { return s_reg.path ? s_reg.path : ""; }
+size_t model_registry_nmissing(void) { return s_reg.nmissing; }
+const char *model_registry_missing(size_t i) { return i < s_reg.nmissing ? s_reg.missing[i] : NULL; }
 
 void model_registry_free(void)
 {
@@ -74,10 +78,29 @@ void model_registry_free(void)
         manifest_free(s_reg.ext[i]);
     for (size_t i = 0; i < s_reg.nproblems; i++)
         free(s_reg.problems[i]);
+    for (size_t i = 0; i < s_reg.nmissing; i++)
+        free(s_reg.missing[i]);
     free(s_reg.ext);
     free(s_reg.problems);
+    free(s_reg.missing);
     free(s_reg.path);
     memset(&s_reg, 0, sizeof s_reg);
+}
+
+/* A directory of the path that does not exist, kept to be named (not the
+ * installed one, which need not exist). */
+static int s_missing(const char *dir)
+{
+    char **p;
+    if (strcmp(dir, TSIMOA_MODEL_DIR) == 0)
+        return TS_OK;
+    if (!(p = realloc(s_reg.missing, (s_reg.nmissing + 1) * sizeof *p)))
+        return TS_ENOMEM;
+    s_reg.missing = p;
+    if (!(p[s_reg.nmissing] = strdup(dir)))
+        return TS_ENOMEM;
+    s_reg.nmissing++;
+    return TS_OK;
 }
 
 static int s_problem(const char *msg)
@@ -143,13 +166,14 @@ static int s_add(const char *file)
 }
 
 /* Every NAME.json in dir, in name order. A directory that does not exist
- * is skipped (the default one need not). */
+ * is skipped (the default one need not), and named by
+ * model_registry_missing. */
 static int s_scan(const char *dir)
 {
     char msg[TS_ERRLEN];
     struct stat st;
     if (stat(dir, &st) != 0)
-        return TS_OK;
+        return errno == ENOENT || errno == ENOTDIR ? s_missing(dir) : TS_OK;
     if (!S_ISDIR(st.st_mode)) {
         snprintf(msg, sizeof msg, "%s: on the model path but not a directory: the path lists "
                  "directories (DIR[:DIR...]) holding NAME.json manifests", dir);

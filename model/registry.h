@@ -79,6 +79,12 @@ const char *model_registry_problem(size_t i);
 /* The path the last load searched, as given ("" for none). */
 const char *model_registry_path(void);
 
+/* The directories of that path that do not exist (skipped; a typo in
+ * --model-path is then named by `tsimoa models` and the programs' start-up
+ * lines), in path order; the installed TSIMOA_MODEL_DIR is never listed. */
+size_t model_registry_nmissing(void);
+const char *model_registry_missing(size_t i);
+
 /* 64 lower-case hex digits of the model's digest. */
 const char *model_digest(const model_t *m);
 

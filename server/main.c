@@ -151,6 +151,8 @@ int main(int argc, char **argv)
         slog(SLOG_ERROR, "%s", err);
         return 1;
     }
+    for (size_t i = 0; i < model_registry_nmissing(); i++)
+        slog(SLOG_WARN, "the model path's %s does not exist (skipped)", model_registry_missing(i));
     for (size_t i = 0; i < model_registry_nproblems(); i++)
         slog(SLOG_WARN, "model left out: %s", model_registry_problem(i));
     /* every connection is a descriptor: take all the system allows (the

@@ -143,6 +143,9 @@ int main(int argc, char **argv)
         fprintf(stderr, "tsimoa-worker: %s\n", err);
         return 1;
     }
+    for (size_t i = 0; i < model_registry_nmissing(); i++)
+        fprintf(stderr, "tsimoa-worker: warning: the model path's %s does not exist (skipped)\n",
+                model_registry_missing(i));
     for (size_t i = 0; i < model_registry_nproblems(); i++)
         fprintf(stderr, "tsimoa-worker: warning: model left out: %s\n", model_registry_problem(i));
     if (conf.log_level >= 2) {

@@ -47,6 +47,10 @@ t_check "models show documents a built-in model (inputs, units, defaults)" \
 rc=$?
 t_check "models show of an unknown model exits 2 and lists the models" \
     sh -c "[ $rc -eq 2 ] && grep -q 'no model .nosuch. here (models: lifesat' '$T_DIR/nosuch.err'"
+"$TSIMOA_BIN/tsimoa" --model-path "$T_DIR/modles:$MODELS" models >"$T_DIR/typo.txt" 2>&1
+rc=$?
+t_check "models names a directory of the path that does not exist (a typo), exit 0" \
+    sh -c "[ $rc -eq 0 ] && grep -q '^  $T_DIR/modles does not exist (skipped)' '$T_DIR/typo.txt' && grep -q '^ishigami ' '$T_DIR/typo.txt'"
 TSIMOA_MODEL_PATH="$MODELS" "$TSIMOA_BIN/tsimoa" fly --model ishigami --set x1=1 --set x2=2 --set x3=3 --json \
     >"$T_DIR/fly.json"
 t_check "fly flies a lines model found through \$TSIMOA_MODEL_PATH" \

@@ -299,6 +299,17 @@ static void model_path_precedence(void **state)
     assert_string_equal(model_path_choose(NULL, "/conf"), "/conf");
     assert_string_equal(model_path_choose("/cli", "/conf"), "/cli");
     unsetenv("TSIMOA_MODEL_PATH");
+    /* a directory that does not exist is skipped, and named (a typo in
+     * --model-path); the installed one, which need not exist, is not */
+    char err[TS_ERRLEN], path[1024];
+    snprintf(path, sizeof path, "/nonexistent-tsimoa-a:%s::/nonexistent-tsimoa-b/", s_dir);
+    assert_int_equal(model_registry_load(path, err, sizeof err), TS_OK);
+    assert_int_equal(model_registry_nmissing(), 2);
+    assert_string_equal(model_registry_missing(0), "/nonexistent-tsimoa-a");
+    assert_string_equal(model_registry_missing(1), "/nonexistent-tsimoa-b");
+    assert_null(model_registry_missing(2));
+    model_registry_free();
+    assert_int_equal(model_registry_nmissing(), 0);
 }
 
 static void check_applies_bounds(void **state)
