@@ -385,7 +385,7 @@ static int s_csv_row(s_writer *c, const proto_rows *r, size_t i)
     c->line[o++] = '\n';
     if (fwrite(c->line, 1, o, c->f) != o) {
         perror("tsimoa results: writing the CSV");
-        return TS_EXIT_FAIL;
+        return TS_EXIT_USAGE; /* the output cannot be written */
     }
     return TS_EXIT_OK;
 }
@@ -512,7 +512,7 @@ static int s_json_row(s_writer *c, const proto_rows *r, size_t i)
     c->line[o++] = '}';
     if (fwrite(c->line, 1, o, c->f) != o) {
         perror("tsimoa results: writing the JSON");
-        return TS_EXIT_FAIL;
+        return TS_EXIT_USAGE; /* the output cannot be written */
     }
     return TS_EXIT_OK;
 }

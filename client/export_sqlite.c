@@ -46,7 +46,7 @@ typedef struct {
 static int s_fail(s_sql_ctx *c, const char *what)
 {
     fprintf(stderr, "tsimoa export: %s: %s\n", what, sqlite3_errmsg(c->db));
-    return TS_EXIT_FAIL;
+    return TS_EXIT_USAGE; /* the output file cannot be written */
 }
 
 /* an SQL identifier in double quotes (a quote inside doubled) */
@@ -289,7 +289,7 @@ int export_sqlite(rpc_t *r, uint64_t study, const export_opts *o, const char *pa
     rc = s_tree(db, r, study, o, 0);
     if (rc == TS_EXIT_OK && sqlite3_exec(db, "COMMIT", NULL, NULL, NULL) != SQLITE_OK) {
         fprintf(stderr, "tsimoa export: writing %s: %s\n", path, sqlite3_errmsg(db));
-        rc = TS_EXIT_FAIL;
+        rc = TS_EXIT_USAGE;
     }
     if (rc != TS_EXIT_OK)
         sqlite3_exec(db, "ROLLBACK", NULL, NULL, NULL);

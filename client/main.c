@@ -5,6 +5,7 @@
 #include "base/err.h"
 #include "model/registry.h"
 
+#include <errno.h>
 #include <gsl/gsl_errno.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -137,9 +138,17 @@ int main(int argc, char **argv)
             }
             rc = s_commands[c].fn(argc - i, argv + i, &g);
             model_registry_free();
-            if (fclose(stdout) != 0) {
-                perror("tsimoa: writing output");
-                return TS_EXIT_FAIL;
+            /* a write that failed earlier (a full disk) leaves fclose
+             * nothing to flush: the stream's error flag says it */
+            int werr = ferror(stdout), cerr = fclose(stdout) != 0 ? errno : 0;
+            if (werr || cerr) {
+                if (rc != TS_EXIT_OK && rc != TS_EXIT_FAIL)
+                    return rc; /* the command said what went wrong */
+                if (cerr)
+                    fprintf(stderr, "tsimoa: writing the output: %s\n", strerror(cerr));
+                else
+                    fprintf(stderr, "tsimoa: writing the output failed (a full disk?)\n");
+                return TS_EXIT_USAGE;
             }
             return rc;
         }

@@ -25,6 +25,18 @@ t_client list >"$T_DIR/out"
 t_check "list shows the study" grep -q "it-cmd-l27" "$T_DIR/out"
 t_client results "$id" >"$T_DIR/out"
 t_check "results exits 0 with the state line" grep -q "study $id it-cmd-l27: done" "$T_DIR/out"
+if [ -w /dev/full ]; then
+    # a full disk: the output is not written, and the exit status says so
+    t_client results "$id" >/dev/full 2>"$T_DIR/err"; rc=$?
+    t_check "results to a full disk exits 2 and says so (got $rc)" \
+        sh -c "[ $rc -eq 2 ] && grep -q 'writing the output' '$T_DIR/err'"
+    t_client results "$id" --csv >/dev/full 2>"$T_DIR/err"; rc=$?
+    t_check "results --csv to a full disk exits 2 (got $rc)" \
+        sh -c "[ $rc -eq 2 ] && grep -q 'writing the CSV: No space left on device' '$T_DIR/err'"
+    t_client export "$id" --sqlite /dev/full 2>"$T_DIR/err"; rc=$?
+    t_check "export --sqlite to a full disk exits 2 (got $rc)" \
+        sh -c "[ $rc -eq 2 ] && grep -q 'disk is full' '$T_DIR/err'"
+fi
 t_client results "$id" --rows >"$T_DIR/out"
 t_check "results --rows lists 27 rows" [ "$(grep -c '^ *[0-9]\+  ok ' "$T_DIR/out")" -eq 27 ]
 t_client results "$id" --csv >"$T_DIR/csv"
