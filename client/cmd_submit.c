@@ -97,7 +97,8 @@ static char *s_slurp(const char *path, size_t max, size_t *len, char *err, size_
         }
         if (got == 0) {
             if (ferror(f)) {
-                ts_err(err, errlen, TS_EIO, "reading %s failed", path);
+                ts_err(err, errlen, TS_EIO, "reading %s failed: %s%s", path, strerror(errno),
+                       errno == EISDIR ? " (give the study's JSON file)" : "");
                 free(buf);
                 buf = NULL;
             }

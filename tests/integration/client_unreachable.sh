@@ -50,6 +50,10 @@ echo '{"name": ' >"$T_DIR/bad.json"
 rc=$?
 t_check "a malformed study file exits 2 before any network (got $rc)" [ $rc -eq 2 ]
 t_check "the message says where" grep -q "line" "$T_DIR/err"
+"$TSIMOA_BIN/tsimoa" --broker "$nobody" submit "$T_DIR" 2>"$T_DIR/err"
+rc=$?
+t_check "a directory given as the study file exits 2, saying so (got $rc)" \
+    sh -c "[ $rc -eq 2 ] && grep -q 'Is a directory (give the study.s JSON file)' '$T_DIR/err'"
 "$TSIMOA_BIN/tsimoa" --broker "$nobody" plot 1 --footprint 2>"$T_DIR/err"
 rc=$?
 t_check "plot without -o exits 2 (got $rc)" [ $rc -eq 2 ]
