@@ -87,32 +87,31 @@ void model_registry_free(void)
     memset(&s_reg, 0, sizeof s_reg);
 }
 
+/* A copy of text appended to the list *v of *n strings. */
+static int s_push(char ***v, size_t *n, const char *text)
+{
+    char **p = realloc(*v, (*n + 1) * sizeof *p);
+    if (!p)
+        return TS_ENOMEM;
+    *v = p;
+    if (!(p[*n] = strdup(text)))
+        return TS_ENOMEM;
+    (*n)++;
+    return TS_OK;
+}
+
 /* A directory of the path that does not exist, kept to be named (not the
  * installed one, which need not exist). */
 static int s_missing(const char *dir)
 {
-    char **p;
     if (strcmp(dir, TSIMOA_MODEL_DIR) == 0)
         return TS_OK;
-    if (!(p = realloc(s_reg.missing, (s_reg.nmissing + 1) * sizeof *p)))
-        return TS_ENOMEM;
-    s_reg.missing = p;
-    if (!(p[s_reg.nmissing] = strdup(dir)))
-        return TS_ENOMEM;
-    s_reg.nmissing++;
-    return TS_OK;
+    return s_push(&s_reg.missing, &s_reg.nmissing, dir);
 }
 
 static int s_problem(const char *msg)
 {
-    char **p = realloc(s_reg.problems, (s_reg.nproblems + 1) * sizeof *p);
-    if (!p)
-        return TS_ENOMEM;
-    s_reg.problems = p;
-    if (!(p[s_reg.nproblems] = strdup(msg)))
-        return TS_ENOMEM;
-    s_reg.nproblems++;
-    return TS_OK;
+    return s_push(&s_reg.problems, &s_reg.nproblems, msg);
 }
 
 static int s_cmp(const void *a, const void *b)
