@@ -119,7 +119,9 @@ int bstudy_record_block(broker_t *b, bstudy *s, const uint64_t *rows, size_t n,
             slog(SLOG_ERROR, "%s", err);
             store_rollback(b->store);
             bstudy_batch_lost(b, err);
-            bstudy_fail(b, s, "%s", err);
+            /* failed there already when it had rows in the batch; else
+             * here, with the same reason */
+            bstudy_fail(b, s, BSTUDY_STORE_LOST "%s", err);
             return rc;
         }
         int *sti = s->racc && status ? s_status_buf(s, k - i) : NULL;

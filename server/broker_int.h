@@ -240,7 +240,9 @@ void bstudy_commit(broker_t *b);
 /* The same, returning TS_OK or the store's error (in err). */
 int bstudy_commit_err(broker_t *b, char *err, size_t errlen);
 /* The open batch was rolled back (a failed commit or write): every study
- * that had rows in it no longer counts them and fails with err. */
+ * that had rows in it no longer counts them and fails with err, after
+ * BSTUDY_STORE_LOST (the study whose write failed gets the same words). */
+#define BSTUDY_STORE_LOST "the store failed while recording its results: "
 void bstudy_batch_lost(broker_t *b, const char *err);
 /* Tables of a finished study as cJSON (new; NULL if none). */
 cJSON *bstudy_tables(broker_t *b, const bstudy *s);

@@ -461,7 +461,7 @@ void bstudy_batch_lost(broker_t *b, const char *err)
                                                                           : s->rec.rows_failed;
         s->uncommitted = s->uncommitted_failed = 0;
         s->dirty = 1;
-        bstudy_fail(b, s, "the store failed while recording its results: %s", err);
+        bstudy_fail(b, s, BSTUDY_STORE_LOST "%s", err);
     }
 }
 

@@ -43,7 +43,8 @@ sb=$(r_wait "$b" 600)
 rm -f "$FAILIO_FLAG"
 r_diag "study $a: $sa ($(r_message "$a")); study $b: $sb ($(r_message "$b"))"
 r_check "broker alive" kill -0 "$R_BROKER_PID"
-r_check "study $b, whose file failed, is failed" [ "$sb" = failed ]
+r_check "study $b, whose file failed, is failed with the store's reason" \
+    sh -c "[ '$sb' = failed ] && echo '$(r_message "$b")' | grep -q 'the store failed while recording its results: .*failed'"
 r_check "study $a, whose rows the rollback took, is failed with the store's reason" \
     sh -c "[ '$sa' = failed ] && echo '$(r_message "$a")' | grep -q 'the store failed while recording its results'"
 for id in $a $b; do
