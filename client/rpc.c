@@ -64,14 +64,18 @@ static int s_unanswered(rpc_t *r, const char *what, char *err, size_t errlen)
                       "check --broker: the broker logs its clients endpoint at start and writes "
                       "it to its endpoints file",
                       r->endpoint, r->timeout_ms);
-    /* connected and closed again and again: a broker at its connection cap */
+    /* connected and closed again and again: a broker at its connection
+     * cap, or a program that is not a broker and hangs up (the two look
+     * the same from here: neither completes the handshake) */
     if (r->ev.disconnected >= 2 && r->ev.connected >= 2 && !r->ev.failed_proto &&
         !(r->curve && r->ev.failed_other))
         return ts_err(err, errlen, TS_EIO,
-                      "the broker at %s took the connection and closed it again, %d times, "
-                      "without answering within %d ms: its endpoint may be full (the broker "
-                      "logs \"endpoint ... is full\"; see max_client_connections); on the "
-                      "broker's host its admin endpoint (ipc://STORE.admin) still answers",
+                      "the peer at %s took the connection and closed it again, %d times, "
+                      "without answering within %d ms: if it is a tsimoa broker, its endpoint "
+                      "may be full (the broker logs \"endpoint ... is full\"; see "
+                      "max_client_connections), and on the broker's host its admin endpoint "
+                      "(ipc://STORE.admin) still answers; otherwise it is not a tsimoa broker: "
+                      "check --broker",
                       r->endpoint, r->ev.disconnected, r->timeout_ms);
     if (r->curve && (r->ev.failed_proto || r->ev.failed_other))
         return ts_err(err, errlen, TS_EIO,

@@ -88,6 +88,33 @@ rc=$?
 t_diag "a plain TCP listener: exit $rc: $(cat "$T_DIR/err")"
 t_check "a peer that is not a ZeroMQ broker: exit 3, named as not a tsimoa broker" \
     sh -c "[ $rc -eq 3 ] && grep -q 'no ZeroMQ handshake completed.*not a tsimoa broker.*--broker' '$T_DIR/err'"
+# a listener that takes each connection and hangs up at once (as a
+# program that answers with an error line and closes): it looks as a full
+# broker does, and the message names both
+python3 -c '
+import os, socket, sys
+s = socket.socket()
+s.bind(("127.0.0.1", 0))
+s.listen(16)
+open(sys.argv[1] + ".tmp", "w").write(str(s.getsockname()[1]))
+os.rename(sys.argv[1] + ".tmp", sys.argv[1])
+while True:
+    c = s.accept()[0]
+    try:
+        c.sendall(b"HTTP/1.1 400 Bad Request\r\n\r\n")
+    except OSError:
+        pass
+    c.close()
+' "$T_DIR/hangup.port" &
+T_PIDS="$T_PIDS $!"
+_w=0
+while [ ! -s "$T_DIR/hangup.port" ] && [ $_w -lt 600 ]; do sleep 0.05; _w=$((_w + 1)); done
+"$TSIMOA_BIN/tsimoa" --broker "tcp://127.0.0.1:$(cat "$T_DIR/hangup.port")" --timeout 1000 ping \
+    >"$T_DIR/out" 2>"$T_DIR/err"
+rc=$?
+t_diag "a listener that hangs up: exit $rc: $(cat "$T_DIR/err")"
+t_check "a peer that hangs up: exit 3, named as a full broker or not a tsimoa broker" \
+    sh -c "[ $rc -eq 3 ] && grep -q 'closed it again.*may be full.*otherwise it is not a tsimoa broker: check --broker' '$T_DIR/err'"
 "$TSIMOA_BIN/tsimoa" status --help >"$T_DIR/out"
 rc=$?
 t_check "status --help exits 0 on stdout" [ $rc -eq 0 -a -s "$T_DIR/out" ]
