@@ -515,6 +515,14 @@ static int s_fly(void *state, size_t n, const double *in, double *out, int *stat
             int ws = 0;
             if (j->pid <= 0)
                 continue;
+            /* ended? (not reaped yet, so its process group's number
+             * cannot go to another process): what it left running in its
+             * group - `cmd &` in a driver script - ends with its row */
+            siginfo_t si;
+            si.si_pid = 0;
+            if (waitid(P_PID, (id_t)j->pid, &si, WEXITED | WNOHANG | WNOWAIT) == 0 &&
+                si.si_pid == j->pid)
+                kill(-j->pid, SIGKILL);
             pid_t r = waitpid(j->pid, &ws, WNOHANG);
             if (r == 0 && now >= j->deadline) {
                 kill(-j->pid, SIGKILL);

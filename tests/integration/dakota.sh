@@ -47,6 +47,26 @@ cat >"$T_DIR/flaky-study.json" <<'EOF'
   "design": { "array": "L9" } }
 EOF
 
+# a driver that leaves a process running in the background (`cmd &`):
+# it must end with its row, not outlive it
+cat >"$T_DIR/models/bg.sh" <<'EOF'
+#!/bin/sh
+sleep 300 &
+echo $! >>"$TSIMOA_MODEL_DIR/bg.pids"
+echo "1 y" >"$2"
+EOF
+chmod +x "$T_DIR/models/bg.sh"
+cat >"$T_DIR/models/bg.json" <<EOF
+{ "name": "bg", "help": "a driver that leaves a background process",
+  "inputs": [ { "name": "x", "default": 0 } ], "outputs": [ { "name": "y" } ],
+  "run": { "protocol": "dakota", "command": ["./bg.sh"], "workdir": "$T_DIR/work",
+           "concurrency": 2 } }
+EOF
+cat >"$T_DIR/bg-study.json" <<'EOF'
+{ "name": "it-bg", "kind": "oa", "model": "bg",
+  "factors": [ { "name": "x", "levels": [0, 1, 2] } ], "design": { "array": "L9" } }
+EOF
+
 MP="$PWD/conf/models:$T_DIR/models"
 t_start_broker dk --model-path "$MP" || { t_fail "the broker starts with --model-path"; t_done; exit 1; }
 t_ok "the broker starts with --model-path conf/models and a test directory"
@@ -136,6 +156,27 @@ t_check "the same workers then fly the next study to done" [ "$(t_state "$id3")"
 t_rows_sorted "$id" "$T_DIR/r1"
 t_rows_sorted "$id3" "$T_DIR/r3"
 t_check "and give the same rows to the last digit" t_same "$T_DIR/r1" "$T_DIR/r3"
+
+# 4. what a driver leaves running in its process group ends with its row
+id4=$(t_submit "$T_DIR/bg-study.json")
+t_need "$id4" "the background-process study is accepted"
+t_wait "$id4"
+t_check "the study of a driver that leaves a background process is done" \
+    [ "$(t_state "$id4")" = done ]
+# gone, or a zombie waiting for init to reap it (killed either way)
+s_alive() {
+    for p in $(cat "$T_DIR/models/bg.pids" 2>/dev/null); do
+        [ -e "/proc/$p" ] && ! grep -q '^[0-9]* (.*) Z' "/proc/$p/stat" 2>/dev/null && echo "$p"
+    done
+}
+i=0
+while [ -n "$(s_alive)" ] && [ $i -lt 100 ]; do sleep 0.05; i=$((i + 1)); done
+left=$(s_alive | wc -l)
+t_check "nine drivers left a background process each ($(wc -l <"$T_DIR/models/bg.pids"))" \
+    [ "$(wc -l <"$T_DIR/models/bg.pids")" -eq 9 ]
+t_check "none of them outlives its row ($left still running)" [ "$left" -eq 0 ]
+for p in $(s_alive); do kill "$p" 2>/dev/null; done
+
 t_stop "$T_WORKER_PID"
 t_check "the worker host stops with status 0" [ $? -eq 0 ]
 t_done
