@@ -5,7 +5,11 @@
  * their own mean (what the double ybar could not hold); level
  * effects e_fl = mean of d over level l; SS_f = sum_l n_l e_fl^2; residuals
  * r_i = d_i - sum_f e_f,level(i), SS_e = sum r_i^2; then pooling and the
- * F, SS' and P columns. */
+ * F, SS' and P columns. Every sum over the runs (the mean, the
+ * corrections, the level sums, SS_T and SS_e) is added with Neumaier's
+ * compensation: a plain sum of 18 009 squares (NIST StRD SmLs03) loses
+ * its last three digits, a compensated one keeps the error to that of the
+ * terms themselves. */
 #include "num/anova.h"
 #include "base/err.h"
 
@@ -22,6 +26,25 @@ typedef struct {
     const int *level;
     int owner;
 } s_col;
+
+/* a compensated sum (Neumaier's variant of Kahan's): s + c is the sum of
+ * the terms added with about one rounding of error, not one per term (so
+ * for any count of terms of one sign, such as squares) */
+typedef struct {
+    double s, c;
+} s_ksum;
+
+static void s_kadd(s_ksum *k, double v)
+{
+    double t = k->s + v;
+    k->c += fabs(k->s) >= fabs(v) ? (k->s - t) + v : (v - t) + k->s;
+    k->s = t;
+}
+
+static double s_kval(const s_ksum *k)
+{
+    return k->s + k->c;
+}
 
 static size_t s_columns(const anova_factor *f, size_t nf, s_col *c)
 {
@@ -212,22 +235,26 @@ int anova_compute(const double *y, size_t n, const anova_factor *f, size_t nf,
      * which would leave that offset in every deviation and n offset^2 in
      * SS_T and each factor's SS; the deviations' own mean (corr) is that
      * offset, and is taken out of them. */
+    s_ksum ks = { 0, 0 };
     for (size_t i = 0; i < n; i++)
-        mean += y[i];
-    mean /= (double)n;
+        s_kadd(&ks, y[i]);
+    mean = s_kval(&ks) / (double)n;
+    ks = (s_ksum){ 0, 0 };
     for (size_t i = 0; i < n; i++)
-        corr += y[i] - mean;
-    mean += corr / (double)n;
-    corr = 0;
+        s_kadd(&ks, y[i] - mean);
+    mean += s_kval(&ks) / (double)n;
+    ks = (s_ksum){ 0, 0 };
     for (size_t i = 0; i < n; i++) {
         d[i] = y[i] - mean;
-        corr += d[i];
+        s_kadd(&ks, d[i]);
     }
-    corr /= (double)n;
+    corr = s_kval(&ks) / (double)n;
+    ks = (s_ksum){ 0, 0 };
     for (size_t i = 0; i < n; i++) {
         d[i] -= corr;
-        sst += d[i] * d[i];
+        s_kadd(&ks, d[i] * d[i]);
     }
+    sst = s_kval(&ks);
     stats_acc_init(&acc);
     stats_acc_add_array(&acc, y, n);
     stats_acc_summary(&acc, &r->data);
@@ -240,22 +267,24 @@ int anova_compute(const double *y, size_t n, const anova_factor *f, size_t nf,
     r->nfactors = nf;
     for (size_t c = 0; c < nc; c++) {
         anova_row *row = &r->rows[col[c].owner];
-        double sumd[ANOVA_MAXLEVELS] = { 0 }, ss = 0;
+        double sumd[ANOVA_MAXLEVELS], ss;
+        s_ksum ksd[ANOVA_MAXLEVELS] = { { 0, 0 } }, kss = { 0, 0 };
         size_t cnt[ANOVA_MAXLEVELS] = { 0 };
         int first = c < nf;
         for (size_t i = 0; i < n; i++) {
-            sumd[col[c].level[i] - 1] += d[i];
+            s_kadd(&ksd[col[c].level[i] - 1], d[i]);
             cnt[col[c].level[i] - 1]++;
         }
         for (int l = 0; l < nlev[c]; l++) {
-            double e = sumd[l] / (double)cnt[l];
+            double e = s_kval(&ksd[l]) / (double)cnt[l];
             if (first) {
                 row->level_mean[l] = mean + (corr + e);
                 row->level_n[l] = cnt[l];
             }
-            ss += (double)cnt[l] * e * e;
+            s_kadd(&kss, (double)cnt[l] * e * e);
             sumd[l] = e;
         }
+        ss = s_kval(&kss);
         if (first) {
             snprintf(row->name, sizeof row->name, "%s", col[c].name);
             row->nlevels = nlev[c];
@@ -271,8 +300,10 @@ int anova_compute(const double *y, size_t n, const anova_factor *f, size_t nf,
     }
     for (size_t a = 0; a < nf; a++)
         r->rows[a].v = r->rows[a].ss / r->rows[a].dof;
+    ks = (s_ksum){ 0, 0 };
     for (size_t i = 0; i < n; i++)
-        sse += d[i] * d[i];
+        s_kadd(&ks, d[i] * d[i]);
+    sse = s_kval(&ks);
     r->t_dof = (int)n - 1;
     r->t_ss = sst;
     r->unpooled_e_dof = r->e_dof = (int)n - 1 - dof;

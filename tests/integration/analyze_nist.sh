@@ -54,15 +54,15 @@ smls "1." >"$tmp/smls03.csv"
 smls "1000000000001." >"$tmp/smls09.csv"
 "$B" analyze "$tmp/smls03.csv" --factor g=g --response y --json >"$tmp/s3" 2>&1
 check "SmLs03: between SS 160.08, MS 20.01 on 8 dof" \
-    'near "$(jv "$tmp/s3" ss "\"factors\"")" 160.08 1e-13 && near "$(jv "$tmp/s3" v "\"factors\"")" 20.01 1e-13 && [ "$(jv "$tmp/s3" dof "\"factors\"")" = 8 ]'
+    'near "$(jv "$tmp/s3" ss "\"factors\"")" 160.08 1e-15 && near "$(jv "$tmp/s3" v "\"factors\"")" 20.01 1e-15 && [ "$(jv "$tmp/s3" dof "\"factors\"")" = 8 ]'
 check "SmLs03: within SS 180, MS 0.01 on 18000 dof" \
-    'near "$(jv "$tmp/s3" ss "\"error\"")" 180 2e-13 && near "$(jv "$tmp/s3" v "\"error\"")" 0.01 2e-13 && [ "$(jv "$tmp/s3" dof "\"error\"")" = 18000 ]'
-check "SmLs03: F 2001" 'near "$(jv "$tmp/s3" f "\"factors\"")" 2001 2e-13'
+    'near "$(jv "$tmp/s3" ss "\"error\"")" 180 1e-15 && near "$(jv "$tmp/s3" v "\"error\"")" 0.01 1e-15 && [ "$(jv "$tmp/s3" dof "\"error\"")" = 18000 ]'
+check "SmLs03: F 2001" 'near "$(jv "$tmp/s3" f "\"factors\"")" 2001 1e-15'
 "$B" analyze "$tmp/smls09.csv" --factor g=g --response y --json >"$tmp/s9" 2>&1
 check "SmLs09: between SS the parsed data's exact 160.099494435725 (certified 160.08 to 3.9 digits)" \
-    'near "$(jv "$tmp/s9" ss "\"factors\"")" 160.09949443572512 1e-14 && near "$(jv "$tmp/s9" ss "\"factors\"")" 160.08 2e-4'
+    'near "$(jv "$tmp/s9" ss "\"factors\"")" 160.09949443572512 1e-15 && near "$(jv "$tmp/s9" ss "\"factors\"")" 160.08 2e-4'
 check "SmLs09: within SS 180.009782329 (certified 180 to 4.3 digits), F 2001.13" \
-    'near "$(jv "$tmp/s9" ss "\"error\"")" 180.00978232919425 1e-12 && near "$(jv "$tmp/s9" f "\"factors\"")" 2001.1349262209505 1e-12'
+    'near "$(jv "$tmp/s9" ss "\"error\"")" 180.00978232919425 1e-15 && near "$(jv "$tmp/s9" f "\"factors\"")" 2001.1349262209505 1e-12'
 
 # percentiles: linear interpolation at (n - 1) p (Hyndman and Fan's type 7)
 printf 'y\n1\n2\n' >"$tmp/p2.csv"

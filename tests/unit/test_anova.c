@@ -442,16 +442,16 @@ static double *s_smls(double offset, int reps, int *lev, size_t *n)
     return y;
 }
 
-/* Correct digits against the certified values: SmLs01-03 at least 12.9
- * (SSW of SmLs03, 18 009 squares), SmLs04-06 9.9 and SmLs07-09 3.9. The
+/* Correct digits against the certified values: SmLs01-03 at least 15
+ * (the sums are compensated: a plain sum of SmLs03's 18 009 squares kept
+ * 12.9 digits of the within SS), SmLs04-06 9.9 and SmLs07-09 3.9. The
  * last two are the data's limit, not the computation's: 1000000.4 and
  * 1000000000000.4 are not binary fractions, and the parsed values' own
  * exact ANOVA (rational arithmetic on the doubles, below) is just as far
- * from the certified one; tsimoa meets those exact values to 1e-12
- * (between SS to 1e-14). */
+ * from the certified one; tsimoa meets those exact values to 1e-15. */
 static void nist_smls_certified_values(void **state)
 {
-    static const double offs[3] = { 0, 1e6, 1e12 }, tol[3] = { 2e-13, 2e-10, 2e-4 };
+    static const double offs[3] = { 0, 1e6, 1e12 }, tol[3] = { 1e-15, 2e-10, 2e-4 };
     static const int reps[3] = { 10, 100, 1000 };
     static const double ssb[3] = { 1.68, 16.08, 160.08 }, ssw[3] = { 1.8, 18, 180 },
                         fc[3] = { 21, 201, 2001 };
@@ -481,8 +481,8 @@ static void nist_smls_certified_values(void **state)
             REL(r->rows[0].ss / r->t_ss, ssb[s] / (ssb[s] + ssw[s]), tol[o]);
             REL(sqrt(r->e_v), 0.1, tol[o]);
             if (o > 0) {
-                REL(r->rows[0].ss, xb[o - 1][s], 1e-14);
-                REL(r->e_ss, xw[o - 1][s], 1e-12);
+                REL(r->rows[0].ss, xb[o - 1][s], 1e-15);
+                REL(r->e_ss, xw[o - 1][s], 1e-15);
             }
             anova_destroy(&r);
             free(y);
