@@ -107,8 +107,8 @@ static void s_stats(const cJSON *j, FILE *o, const char *indent)
     fprintf(o, "%sSum of squares:         %14s\n", indent, s_f(b1, sizeof b1, "%.4f", s_d(j, "sumsq")));
     fprintf(o, "%sMinimum, maximum:       %14s %s\n", indent, s_f(b1, sizeof b1, "%.4f", s_d(j, "min")),
             s_f(b2, sizeof b2, "%.4f", s_d(j, "max")));
-    fprintf(o, "%sStd. error of mean:     %14s\n", indent, s_f(b1, sizeof b1, "%.4g", s_d(j, "se_mean")));
-    fprintf(o, "%sStd. error of st.dev.:  %14s\n", indent, s_f(b1, sizeof b1, "%.4g", s_d(j, "se_sd")));
+    fprintf(o, "%sStd. error of mean:     %14s\n", indent, s_f(b1, sizeof b1, "%.4f", s_d(j, "se_mean")));
+    fprintf(o, "%sStd. error of st.dev.:  %14s\n", indent, s_f(b1, sizeof b1, "%.4f", s_d(j, "se_sd")));
     cJSON_ArrayForEach(e, iv) {
         fprintf(o, "%sInterval mean +- %.0f*st.dev.: (%s, %s)\n", indent, s_d(e, "k"),
                 s_f(b1, sizeof b1, "%.4f", s_d(e, "lo")), s_f(b2, sizeof b2, "%.4f", s_d(e, "hi")));

@@ -63,6 +63,26 @@ static void a_report_from_the_wire_renders_with_nulls_as_dashes(void **state)
     cJSON_Delete(j);
 }
 
+/* every line of the description of data in four decimals, the standard
+ * errors too (they printed 0.5 and 0.25 among 2.0000 and 1.0000) */
+static void the_standard_errors_print_in_four_decimals_like_the_other_lines(void **state)
+{
+    const char *wire = "{\"kind\":\"stats\",\"name\":\"y\",\"n\":9,\"mean\":2,\"sd\":1.5,\"var\":2.25,"
+                       "\"min\":0,\"max\":4,\"sum\":18,\"sumsq\":54,\"ss\":18,\"se_mean\":0.25,"
+                       "\"se_sd\":0.5}";
+    cJSON *j = cJSON_Parse(wire);
+    char *t;
+    (void)state;
+    assert_non_null(j);
+    t = tables_render_string(j);
+    assert_non_null(t);
+    assert_non_null(strstr(t, "Mean:                           2.0000\n"));
+    assert_non_null(strstr(t, "Std. error of mean:             0.2500\n"));
+    assert_non_null(strstr(t, "Std. error of st.dev.:          0.5000\n"));
+    free(t);
+    cJSON_Delete(j);
+}
+
 static void footprint_json_renders(void **state)
 {
     stats_foot f;
@@ -89,6 +109,7 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(unknown_kind_is_refused_and_writes_nothing),
         cmocka_unit_test(a_report_from_the_wire_renders_with_nulls_as_dashes),
+        cmocka_unit_test(the_standard_errors_print_in_four_decimals_like_the_other_lines),
         cmocka_unit_test(footprint_json_renders),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
