@@ -61,6 +61,16 @@ int epcheck_port_ok(const char *ep)
     return v >= 1 && v <= 65535;
 }
 
+/* 1 if host[0..n) reads as an IPv6 address: a ':' and otherwise only hex
+ * digits, ':' and '.' (an IPv4 tail), then an optional %ZONE. An
+ * interface alias such as eth0:1 has other letters and is left alone. */
+static int s_ipv6_bare(const char *host, size_t n)
+{
+    const char *zone = memchr(host, '%', n);
+    size_t m = zone ? (size_t)(zone - host) : n;
+    return m > 0 && memchr(host, ':', m) && strspn(host, "0123456789abcdefABCDEF:.") >= m;
+}
+
 const char *epcheck_host_problem(const char *ep)
 {
     const char *host, *port, *close;
@@ -92,5 +102,8 @@ const char *epcheck_host_problem(const char *ep)
     if (strpbrk(host, "[]"))
         return "a '[' or ']' outside the brackets of an IPv6 address (write an IPv6 address in "
                "brackets, e.g. tcp://[::1]:5556)";
+    if (s_ipv6_bare(host, port ? (size_t)(port - host) : strlen(host)))
+        return "an IPv6 address not in brackets (which ':' starts the port is a guess: write the "
+               "address in brackets, e.g. tcp://[::1]:5556)";
     return NULL;
 }

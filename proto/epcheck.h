@@ -22,9 +22,11 @@ int epcheck_port_ok(const char *endpoint);
  * "the IPv6 address has no closing ']' (write an IPv6 address in
  * brackets, e.g. tcp://[::1]:5556)". Refused: a host that starts with '['
  * without its ']' directly before the last ':' (the ':PORT'), an empty
- * host ("tcp://:5556", "tcp://[]:5556"), and a '[' or ']' in a host not in
- * brackets. libzmq connects to such an endpoint without an error and then
- * never reaches anything; its bind says "No such device". Only the part
+ * host ("tcp://:5556", "tcp://[]:5556"), a '[' or ']' in a host not in
+ * brackets, and an IPv6 address not in brackets ("tcp://::1:5556": hex
+ * digits, ':' and '.'; which ':' starts the port is a guess). libzmq
+ * connects to such an endpoint without an error and then never reaches
+ * anything; its bind says "No such device". Only the part
  * after a "SOURCE;" prefix is judged. */
 const char *epcheck_host_problem(const char *endpoint);
 

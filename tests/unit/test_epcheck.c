@@ -97,12 +97,35 @@ static void tcp_hosts_libzmq_cannot_reach_should_be_refused(void **state)
     assert_non_null(epcheck_host_problem("tcp://a[b:5556"));
 }
 
+/* An IPv6 address needs its brackets: in tcp://::1:5556 or
+ * tcp://fe80::1:5556 the ':' before the port is one of the address's as
+ * far as anything can tell. An interface alias (eth0:1) is not an address. */
+static void an_ipv6_address_without_brackets_should_be_refused(void **state)
+{
+    static const char *const bare[] = { "tcp://::1:5556",          "tcp://fe80::1:5556",
+                                        "tcp://2001:DB8::5:*",     "tcp://::ffff:127.0.0.1:5556",
+                                        "tcp://fe80::1%lo:5556",   "tcp://eth0;::1:5556",
+                                        "tcp://::1",               NULL };
+    (void)state;
+    for (int i = 0; bare[i]; i++) {
+        const char *p = epcheck_host_problem(bare[i]);
+        assert_non_null(p);
+        assert_non_null(strstr(p, "an IPv6 address not in brackets"));
+        assert_non_null(strstr(p, "tcp://[::1]:5556"));
+    }
+    assert_null(epcheck_host_problem("tcp://[::ffff:127.0.0.1]:5556"));
+    assert_null(epcheck_host_problem("tcp://eth0:1:5556"));
+    assert_null(epcheck_host_problem("tcp://beef:5556"));
+    assert_null(epcheck_host_problem("tcp://10.0.0.1:5556"));
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(loopback_should_be_told_from_other_endpoints),
         cmocka_unit_test(tcp_ports_past_16_bits_should_be_refused),
         cmocka_unit_test(tcp_hosts_libzmq_cannot_reach_should_be_refused),
+        cmocka_unit_test(an_ipv6_address_without_brackets_should_be_refused),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
