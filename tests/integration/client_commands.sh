@@ -68,6 +68,23 @@ t_check "... and prints its state" grep -q "study $big it-cmd-cancel: cancelled"
 t_client status "$id" >/dev/null
 rc=$?
 t_check "status of a done study exits 0 (got $rc)" [ $rc -eq 0 ]
+# nothing to cancel: a done study stays done and says so (exit 1); one
+# already cancelled is cancelled, as asked (exit 0)
+t_client cancel "$id" >"$T_DIR/out" 2>"$T_DIR/err"
+rc=$?
+t_check "cancel of a done study exits 1 (got $rc)" [ $rc -eq 1 ]
+t_check "... prints its state" grep -q "study $id it-cmd-l27: done" "$T_DIR/out"
+t_check "... and says there was nothing to cancel" \
+    grep -q "study $id had already ended (done): nothing to cancel" "$T_DIR/err"
+t_check "... and the study is still done" [ "$(t_state "$id")" = done ]
+t_client --json cancel "$id" >"$T_DIR/out" 2>/dev/null
+rc=$?
+t_check "cancel --json of a done study exits 1 too (got $rc)" \
+    sh -c "[ $rc -eq 1 ] && grep -q '\"state\":[[:space:]]*\"done\"' '$T_DIR/out'"
+t_client cancel "$big" >"$T_DIR/out" 2>"$T_DIR/err"
+rc=$?
+t_check "cancel of a cancelled study exits 0 (got $rc), quietly" \
+    sh -c "[ $rc -eq 0 ] && [ ! -s '$T_DIR/err' ] && grep -q cancelled '$T_DIR/out'"
 
 t_client status 987654 2>"$T_DIR/err"
 rc=$?
