@@ -12,6 +12,7 @@
  * terms themselves. */
 #include "num/anova.h"
 #include "base/err.h"
+#include "num/ksum.h"
 
 #include <math.h>
 #include <stdio.h>
@@ -26,25 +27,6 @@ typedef struct {
     const int *level;
     int owner;
 } s_col;
-
-/* a compensated sum (Neumaier's variant of Kahan's): s + c is the sum of
- * the terms added with about one rounding of error, not one per term (so
- * for any count of terms of one sign, such as squares) */
-typedef struct {
-    double s, c;
-} s_ksum;
-
-static void s_kadd(s_ksum *k, double v)
-{
-    double t = k->s + v;
-    k->c += fabs(k->s) >= fabs(v) ? (k->s - t) + v : (v - t) + k->s;
-    k->s = t;
-}
-
-static double s_kval(const s_ksum *k)
-{
-    return k->s + k->c;
-}
 
 static size_t s_columns(const anova_factor *f, size_t nf, s_col *c)
 {
@@ -235,26 +217,26 @@ int anova_compute(const double *y, size_t n, const anova_factor *f, size_t nf,
      * which would leave that offset in every deviation and n offset^2 in
      * SS_T and each factor's SS; the deviations' own mean (corr) is that
      * offset, and is taken out of them. */
-    s_ksum ks = { 0, 0 };
+    ksum ks = { 0, 0 };
     for (size_t i = 0; i < n; i++)
-        s_kadd(&ks, y[i]);
-    mean = s_kval(&ks) / (double)n;
-    ks = (s_ksum){ 0, 0 };
+        ksum_add(&ks, y[i]);
+    mean = ksum_value(&ks) / (double)n;
+    ks = (ksum){ 0, 0 };
     for (size_t i = 0; i < n; i++)
-        s_kadd(&ks, y[i] - mean);
-    mean += s_kval(&ks) / (double)n;
-    ks = (s_ksum){ 0, 0 };
+        ksum_add(&ks, y[i] - mean);
+    mean += ksum_value(&ks) / (double)n;
+    ks = (ksum){ 0, 0 };
     for (size_t i = 0; i < n; i++) {
         d[i] = y[i] - mean;
-        s_kadd(&ks, d[i]);
+        ksum_add(&ks, d[i]);
     }
-    corr = s_kval(&ks) / (double)n;
-    ks = (s_ksum){ 0, 0 };
+    corr = ksum_value(&ks) / (double)n;
+    ks = (ksum){ 0, 0 };
     for (size_t i = 0; i < n; i++) {
         d[i] -= corr;
-        s_kadd(&ks, d[i] * d[i]);
+        ksum_add(&ks, d[i] * d[i]);
     }
-    sst = s_kval(&ks);
+    sst = ksum_value(&ks);
     stats_acc_init(&acc);
     stats_acc_add_array(&acc, y, n);
     stats_acc_summary(&acc, &r->data);
@@ -268,23 +250,23 @@ int anova_compute(const double *y, size_t n, const anova_factor *f, size_t nf,
     for (size_t c = 0; c < nc; c++) {
         anova_row *row = &r->rows[col[c].owner];
         double sumd[ANOVA_MAXLEVELS], ss;
-        s_ksum ksd[ANOVA_MAXLEVELS] = { { 0, 0 } }, kss = { 0, 0 };
+        ksum ksd[ANOVA_MAXLEVELS] = { { 0, 0 } }, kss = { 0, 0 };
         size_t cnt[ANOVA_MAXLEVELS] = { 0 };
         int first = c < nf;
         for (size_t i = 0; i < n; i++) {
-            s_kadd(&ksd[col[c].level[i] - 1], d[i]);
+            ksum_add(&ksd[col[c].level[i] - 1], d[i]);
             cnt[col[c].level[i] - 1]++;
         }
         for (int l = 0; l < nlev[c]; l++) {
-            double e = s_kval(&ksd[l]) / (double)cnt[l];
+            double e = ksum_value(&ksd[l]) / (double)cnt[l];
             if (first) {
                 row->level_mean[l] = mean + (corr + e);
                 row->level_n[l] = cnt[l];
             }
-            s_kadd(&kss, (double)cnt[l] * e * e);
+            ksum_add(&kss, (double)cnt[l] * e * e);
             sumd[l] = e;
         }
-        ss = s_kval(&kss);
+        ss = ksum_value(&kss);
         if (first) {
             snprintf(row->name, sizeof row->name, "%s", col[c].name);
             row->nlevels = nlev[c];
@@ -300,10 +282,10 @@ int anova_compute(const double *y, size_t n, const anova_factor *f, size_t nf,
     }
     for (size_t a = 0; a < nf; a++)
         r->rows[a].v = r->rows[a].ss / r->rows[a].dof;
-    ks = (s_ksum){ 0, 0 };
+    ks = (ksum){ 0, 0 };
     for (size_t i = 0; i < n; i++)
-        s_kadd(&ks, d[i] * d[i]);
-    sse = s_kval(&ks);
+        ksum_add(&ks, d[i] * d[i]);
+    sse = ksum_value(&ks);
     r->t_dof = (int)n - 1;
     r->t_ss = sst;
     r->unpooled_e_dof = r->e_dof = (int)n - 1 - dof;
