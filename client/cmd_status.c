@@ -18,7 +18,8 @@ static void s_usage(FILE *f)
                "lines with --json) and exits 0 if it is done, 1 if it failed or was\n"
                "cancelled. Without --watch: exit 0 while the study is queued, running or\n"
                "done, 1 if it failed or was cancelled (the state is printed either way).\n"
-               "An id the broker has never seen: 'unknown', exit 1.\n");
+               "An id the broker has never seen: 'the broker has no study ID' on stderr\n"
+               "(with --json and without --watch, also {\"id\", \"state\": \"unknown\"}), exit 1.\n");
 }
 
 int cmd_status(int argc, char **argv, const cli_global *g)
