@@ -201,7 +201,7 @@ int broker_conf_load(broker_conf *c, const char *path, char *err, size_t errlen)
         }
         *eq = '\0';
         char *k = s_trim(s), *v = s_trim(eq + 1);
-        char e2[TS_ERRLEN];
+        char e2[BROKER_CONF_ERRLEN];
         int first = conffile_seen(&seen, k, no);
         if (first) {
             rc = ts_err(err, errlen, TS_EINVAL,

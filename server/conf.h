@@ -58,6 +58,11 @@ typedef struct {
  * endpoint beside the store. Can't fail. */
 void broker_conf_defaults(broker_conf *c);
 
+/* Room for any message of broker_conf_set and broker_conf_load: the
+ * unknown-key message lists every key (over 500 bytes), after the file
+ * and line of a configuration file. */
+#define BROKER_CONF_ERRLEN 1024
+
 /* Set one key. TS_EINVAL (bad value) or TS_ENOTFOUND (unknown key, the
  * message lists the known ones). */
 int broker_conf_set(broker_conf *c, const char *key, const char *value,

@@ -57,7 +57,7 @@ int main(int argc, char **argv)
 {
     broker_conf c;
     broker_conf_defaults(&c);
-    char err[TS_ERRLEN];
+    char err[BROKER_CONF_ERRLEN];
     /* the config file first, then the overrides, whatever their order */
     for (int i = 1; i < argc; i++) {
         if (strcmp(argv[i], "--help") == 0 || strcmp(argv[i], "-h") == 0) {

@@ -75,12 +75,57 @@ static void a_file_should_be_read_with_line_numbers_in_errors(void **state)
     assert_int_equal(broker_conf_load(&c, path, err, sizeof err), TS_EIO);
 }
 
+/* The message for an unknown key lists every key, whole: the list must fit
+ * in the buffer the broker's main gives it (BROKER_CONF_ERRLEN), from the
+ * command line and from a file, and every key it names must be one
+ * broker_conf_set takes. */
+static void an_unknown_key_should_list_every_key_whole(void **state)
+{
+    (void)state;
+    broker_conf c;
+    broker_conf_defaults(&c);
+    char err[BROKER_CONF_ERRLEN];
+    assert_int_equal(broker_conf_set(&c, "colour", "red", err, sizeof err), TS_ENOTFOUND);
+    size_t n = strlen(err);
+    assert_true(n > 0 && n < sizeof err - 1);
+    assert_int_equal(err[n - 1], ')'); /* not cut off */
+    char *list = strstr(err, "(known: ");
+    assert_non_null(list);
+    list += strlen("(known: ");
+    err[n - 1] = '\0';
+    int keys = 0;
+    char *save = NULL;
+    for (char *k = strtok_r(list, ", ", &save); k; k = strtok_r(NULL, ", ", &save)) {
+        broker_conf t;
+        broker_conf_defaults(&t);
+        char e2[BROKER_CONF_ERRLEN];
+        /* a key it knows may refuse this value, but not as unknown */
+        assert_int_not_equal(broker_conf_set(&t, k, "1", e2, sizeof e2), TS_ENOTFOUND);
+        keys++;
+    }
+    assert_true(keys >= 35); /* every key of conf/broker.conf */
+    /* the same message from a file, with the file and line in front */
+    char path[64];
+    snprintf(path, sizeof path, "/tmp/tsimoa-test-conf-key-%d", (int)getpid());
+    FILE *f = fopen(path, "w");
+    assert_non_null(f);
+    fputs("colour = red\n", f);
+    fclose(f);
+    assert_int_equal(broker_conf_load(&c, path, err, sizeof err), TS_ENOTFOUND);
+    unlink(path);
+    n = strlen(err);
+    assert_non_null(strstr(err, ":1: unknown key"));
+    assert_non_null(strstr(err, "status_delay_us)"));
+    assert_int_equal(err[n - 1], ')');
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(defaults_should_be_loopback_and_documented_limits),
         cmocka_unit_test(bad_values_should_name_the_key),
         cmocka_unit_test(a_file_should_be_read_with_line_numbers_in_errors),
+        cmocka_unit_test(an_unknown_key_should_list_every_key_whole),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
