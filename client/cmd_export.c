@@ -10,8 +10,8 @@
 
 static void s_usage(FILE *f)
 {
-    fprintf(f, "usage: tsimoa [--broker ENDPOINT] export ID --sqlite FILE [--columns NAME,...]\n"
-               "                                      [--varying]\n"
+    fprintf(f, "usage: tsimoa [--broker ENDPOINT] export ID --sqlite FILE\n"
+               "                                      [--columns NAME,...|--varying]\n"
                "\n"
                "Writes the study's rows into the SQLite file FILE (created if missing):\n"
                "a table study_ID with row (INTEGER PRIMARY KEY), status, reason, a REAL\n"

@@ -26,8 +26,8 @@
 
 static void s_usage(FILE *f)
 {
-    fprintf(f, "usage: tsimoa [--broker ENDPOINT] results ID [--rows] [--csv] [--json]\n"
-               "                                       [--columns NAME,...] [--varying]\n"
+    fprintf(f, "usage: tsimoa [--broker ENDPOINT] results ID [--rows] [--csv|--json]\n"
+               "                                       [--columns NAME,...|--varying]\n"
                "\n"
                "Prints the study's state and the tables the broker computed when it\n"
                "finished: statistics, footprint and landing-area reliability, ANOVA, SN\n"
