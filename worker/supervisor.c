@@ -106,6 +106,7 @@ int supervisor_run(const supervisor_opts *o, supervisor_child_fn fn, void *arg,
     s_slot *slots;
     int n = o->children;
     int stopping = 0, killed = 0, running = 0, failures = 0, config_error = 0;
+    int hurried = 0; /* a second stop signal came: kill now */
     double deadline = 0;
 
     if (n < 1)
@@ -155,7 +156,9 @@ int supervisor_run(const supervisor_opts *o, supervisor_child_fn fn, void *arg,
             if (running == 0)
                 break;
             if (!killed && now >= deadline) {
-                s_log(o, 1, "children still running after %d s: killing them", o->stop_timeout_s);
+                if (!hurried) /* a second signal said so already */
+                    s_log(o, 1, "children still running after %d s: killing them",
+                          o->stop_timeout_s);
                 for (int i = 0; i < n; i++)
                     if (slots[i].pid)
                         kill(slots[i].pid, SIGKILL);
@@ -227,6 +230,7 @@ int supervisor_run(const supervisor_opts *o, supervisor_child_fn fn, void *arg,
                     kill(slots[i].pid, SIGTERM);
         } else if (!killed) {
             s_log(o, 1, "second %s: killing the children now", strsignal(sig));
+            hurried = 1;
             deadline = 0;
         }
     }
