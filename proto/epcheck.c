@@ -85,25 +85,25 @@ const char *epcheck_host_problem(const char *ep)
         close = strchr(host, ']');
         if (!close)
             return "the IPv6 address has no closing ']' (write an IPv6 address in brackets, e.g. "
-                   "tcp://[::1]:5556)";
+                   "tcp://[::1]:PORT)";
         if (close == host + 1)
             return "the brackets hold no address (write an IPv6 address in them, e.g. "
-                   "tcp://[::1]:5556)";
+                   "tcp://[::1]:PORT)";
         if (!close[1])
-            return "no ':PORT' after the IPv6 address (e.g. tcp://[::1]:5556)";
+            return "no ':PORT' after the IPv6 address (e.g. tcp://[::1]:PORT)";
         if (port != close + 1)
             return "the IPv6 address's ']' must stand directly before ':PORT' (e.g. "
-                   "tcp://[::1]:5556)";
+                   "tcp://[::1]:PORT)";
         return NULL;
     }
     if (host == port || !*host)
         return "no host before ':PORT' (give an address or a host name, e.g. "
-               "tcp://127.0.0.1:5556, or an IPv6 address in brackets, tcp://[::1]:5556)";
+               "tcp://127.0.0.1:PORT, or an IPv6 address in brackets, tcp://[::1]:PORT)";
     if (strpbrk(host, "[]"))
         return "a '[' or ']' outside the brackets of an IPv6 address (write an IPv6 address in "
-               "brackets, e.g. tcp://[::1]:5556)";
+               "brackets, e.g. tcp://[::1]:PORT)";
     if (s_ipv6_bare(host, port ? (size_t)(port - host) : strlen(host)))
         return "an IPv6 address not in brackets (which ':' starts the port is a guess: write the "
-               "address in brackets, e.g. tcp://[::1]:5556)";
+               "address in brackets, e.g. tcp://[::1]:PORT)";
     return NULL;
 }

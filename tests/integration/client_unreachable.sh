@@ -41,13 +41,13 @@ rc=$?
 t_check "tcp://[::1:5555 exits 2 (got $rc), not a timeout" [ $rc -eq 2 ]
 t_check "... naming the endpoint and the fix ($(cat "$T_DIR/err"))" \
     sh -c "grep -qF \"'tcp://[::1:5555': the IPv6 address has no closing ']'\" '$T_DIR/err' &&
-           grep -qF 'tcp://[::1]:5556' '$T_DIR/err'"
+           grep -qF 'tcp://[::1]:PORT' '$T_DIR/err'"
 "$TSIMOA_BIN/tsimoa" --broker 'tcp://::1:5555' --timeout 300 ping 2>"$T_DIR/err"
 rc=$?
 t_check "tcp://::1:5555 (no brackets) exits 2 (got $rc), not a timeout" [ $rc -eq 2 ]
 t_check "... naming the endpoint and the fix ($(cat "$T_DIR/err"))" \
     sh -c "grep -qF \"'tcp://::1:5555': an IPv6 address not in brackets\" '$T_DIR/err' &&
-           grep -qF 'tcp://[::1]:5556' '$T_DIR/err'"
+           grep -qF 'tcp://[::1]:PORT' '$T_DIR/err'"
 "$TSIMOA_BIN/tsimoa" --broker "$nobody" status x7 2>"$T_DIR/err"
 rc=$?
 t_check "a malformed id exits 2 (got $rc)" [ $rc -eq 2 ]

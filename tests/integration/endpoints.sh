@@ -65,11 +65,11 @@ t_check "a port past 65535: exit 1 (got $rc), naming the port and the range" \
 broker_fails v6open --clients 'tcp://[::1:*' --workers 'tcp://127.0.0.1:*'
 t_check "tcp://[::1:* (no ']'): exit 1 (got $rc), naming the endpoint and the fix" \
     sh -c "[ $rc -eq 1 ] && grep -qF \"to tcp://[::1:*: the IPv6 address has no closing ']'\" '$T_DIR/v6open.err' &&
-           grep -qF 'tcp://[::1]:5556' '$T_DIR/v6open.err'"
+           grep -qF 'tcp://[::1]:PORT' '$T_DIR/v6open.err'"
 broker_fails v6bare --clients 'tcp://::1:*' --workers 'tcp://127.0.0.1:*'
 t_check "tcp://::1:* (no brackets): exit 1 (got $rc), naming the endpoint and the fix" \
     sh -c "[ $rc -eq 1 ] && grep -qF 'to tcp://::1:*: an IPv6 address not in brackets' '$T_DIR/v6bare.err' &&
-           grep -qF 'tcp://[::1]:5556' '$T_DIR/v6bare.err'"
+           grep -qF 'tcp://[::1]:PORT' '$T_DIR/v6bare.err'"
 broker_fails v6empty --clients 'tcp://127.0.0.1:*' --workers 'tcp://[]:*'
 t_check "tcp://[]:*: exit 1 (got $rc), saying the brackets are empty" \
     sh -c "[ $rc -eq 1 ] && grep -q 'the brackets hold no address' '$T_DIR/v6empty.err'"

@@ -73,7 +73,7 @@ static void tcp_hosts_libzmq_cannot_reach_should_be_refused(void **state)
     p = epcheck_host_problem("tcp://[::1:5556");
     assert_non_null(p);
     assert_non_null(strstr(p, "no closing ']'"));
-    assert_non_null(strstr(p, "tcp://[::1]:5556"));
+    assert_non_null(strstr(p, "tcp://[::1]:PORT"));
     p = epcheck_host_problem("tcp://eth0;[::1:5556");
     assert_non_null(p);
     assert_non_null(strstr(p, "no closing ']'"));
@@ -111,7 +111,7 @@ static void an_ipv6_address_without_brackets_should_be_refused(void **state)
         const char *p = epcheck_host_problem(bare[i]);
         assert_non_null(p);
         assert_non_null(strstr(p, "an IPv6 address not in brackets"));
-        assert_non_null(strstr(p, "tcp://[::1]:5556"));
+        assert_non_null(strstr(p, "tcp://[::1]:PORT"));
     }
     assert_null(epcheck_host_problem("tcp://[::ffff:127.0.0.1]:5556"));
     assert_null(epcheck_host_problem("tcp://eth0:1:5556"));
