@@ -295,7 +295,7 @@ static int s_export(rpc_t *r, uint64_t study, const export_opts *o, FILE *f, con
         fmt->finish(&w);
     if (fflush(f) != 0 && rc == TS_EXIT_OK) {
         fprintf(stderr, "tsimoa results: writing the %s: %s\n", fmt->what, strerror(errno));
-        rc = TS_EXIT_FAIL;
+        rc = TS_EXIT_USAGE; /* the output cannot be written, as a row's write */
     }
     if (rc == TS_EXIT_OK && (w.state == PROTO_FAILED || w.state == PROTO_CANCELLED_STATE))
         rc = TS_EXIT_FAIL; /* as `results`: the rows it stored, and the answer is no */

@@ -31,8 +31,13 @@ if [ -w /dev/full ]; then
     t_check "results to a full disk exits 2 and says so (got $rc)" \
         sh -c "[ $rc -eq 2 ] && grep -q 'writing the output' '$T_DIR/err'"
     t_client results "$id" --csv >/dev/full 2>"$T_DIR/err"; rc=$?
-    t_check "results --csv to a full disk exits 2 (got $rc)" \
-        sh -c "[ $rc -eq 2 ] && grep -q 'writing the CSV: No space left on device' '$T_DIR/err'"
+    t_check "results --csv to a full disk exits 2, saying so once (got $rc: $(cat "$T_DIR/err"))" \
+        sh -c "[ $rc -eq 2 ] && grep -q 'writing the CSV: No space left on device' '$T_DIR/err' &&
+               [ \$(wc -l <'$T_DIR/err') -eq 1 ]"
+    t_client results "$id" --rows --json >/dev/full 2>"$T_DIR/err"; rc=$?
+    t_check "results --rows --json to a full disk exits 2, saying so once (got $rc: $(cat "$T_DIR/err"))" \
+        sh -c "[ $rc -eq 2 ] && grep -q 'writing the JSON: No space left on device' '$T_DIR/err' &&
+               [ \$(wc -l <'$T_DIR/err') -eq 1 ]"
     t_client export "$id" --sqlite /dev/full 2>"$T_DIR/err"; rc=$?
     t_check "export --sqlite to a full disk exits 2 (got $rc)" \
         sh -c "[ $rc -eq 2 ] && grep -q 'disk is full' '$T_DIR/err'"
