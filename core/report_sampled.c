@@ -10,7 +10,9 @@
  * qmc study's are the start of its low-discrepancy sequence, itself such a
  * sequence. Those rows are read once, in row order, into one column per
  * factor and per response (nothing else of the outputs is kept): 8 bytes
- * a value plus 24 bytes a row of rank scratch. The inputs are made again
+ * a value, plus 12 bytes a row of scratch while the ranks are made
+ * (num/corrsens.h; the input correlations' Spearman coefficients take 16
+ * a row before, gsl_stats_spearman's). The inputs are made again
  * from the spec (study_rows: a row is a pure function of the spec and its
  * number). The report's pass over every row for the percentiles
  * (report_acc_percentiles) hands its rows to report_sampled_tap, which

@@ -26,21 +26,25 @@
  * 1560 kg +- 5 % shares its sign, exponent and leading mantissa bits),
  * three passes of 11, 11 and 10 bits, their histograms counted as the
  * words are written (each key made once),
- * passes where every row has the same digit skipped. Rows whose keys agree
- * on those bits (close neighbours, or ties) are then put in order by the
- * key's remaining bits, run by run: an insertion sort for short runs,
- * qsort for longer ones, the same radix sort for the longest, none for a
- * run of one value (a tie). When no key of the column has bits past the
- * 32 sorted on (small integers, short binary fractions: discrete levels),
- * every run is a tie, ranked without reading its values again. 16 bytes
- * of scratch a row. */
+ * passes where every row has the same digit skipped. The key's remaining
+ * 32 bits are kept a row beside them. The words go to and fro between
+ * the scratch and the ranks' own column: its values are not read again
+ * once their keys are made (ranked in place, a value is read before its
+ * word is written over it), and the ranks are written last. Rows whose
+ * keys agree on the 32 bits sorted on (close neighbours, or ties) are
+ * then put in order by the remaining bits, run by run, in place: an
+ * insertion sort for short runs, qsort for longer ones, none for a run of
+ * one value (a tie). When no key of the column has bits past the 32
+ * sorted on (small integers, short binary fractions: discrete levels),
+ * every run is a tie, ranked without those bits. 12 bytes of scratch a
+ * row (8 for the words, 4 for the remaining bits: two blocks). */
 #define RADIX 2048
 #define SHORT_RUN 24
-#define LONG_RUN 4096
 
 struct corrsens_scratch {
     size_t cap;
-    uint64_t *a, *b;
+    uint64_t *a;
+    uint32_t *low;          /* a row's key bits past those sorted on */
     uint32_t cnt[3][RADIX]; /* n < 2^32 */
 };
 
@@ -49,24 +53,24 @@ static void s_scratch_free(struct corrsens_scratch *w)
     if (!w)
         return;
     bigbuf_free(w->a);
+    bigbuf_free(w->low);
     free(w);
 }
 
-/* The two buffers in one block, in huge pages once it passes 1 MB
- * (bigbuf_alloc: two page faults for 200 000 rows, not one a 4 KB page,
- * which on a virtual machine cost the section more than its sort). */
+/* In huge pages once a block passes 1 MB (bigbuf_alloc: one page fault
+ * for 200 000 rows' words, not one a 4 KB page, which on a virtual
+ * machine cost the section more than its sort). */
 static struct corrsens_scratch *s_scratch_new(size_t n)
 {
     struct corrsens_scratch *w = calloc(1, sizeof *w);
-    size_t c = n ? n : 1, bytes = 2 * c * sizeof *w->a;
+    size_t c = n ? n : 1;
     if (!w)
         return NULL;
     w->cap = n;
-    if (!(w->a = bigbuf_alloc(bytes))) {
-        free(w);
+    if (!(w->a = bigbuf_alloc(c * sizeof *w->a)) || !(w->low = bigbuf_alloc(c * sizeof *w->low))) {
+        s_scratch_free(w);
         return NULL;
     }
-    w->b = w->a + c;
     return w;
 }
 
@@ -75,8 +79,6 @@ static inline uint64_t s_key(double v)
     return select_key(v == 0.0 ? 0.0 : v);
 }
 
-/* Stable sort of a[0..n) by the high 32 bits (b: scratch of n); returns
- * the buffer that holds the order. */
 static inline void s_count(uint32_t (*cnt)[RADIX], uint64_t v)
 {
     cnt[0][(v >> 32) & (RADIX - 1)]++;
@@ -84,15 +86,12 @@ static inline void s_count(uint32_t (*cnt)[RADIX], uint64_t v)
     cnt[2][v >> 54]++;
 }
 
-/* counted: cnt already holds the digits' histograms (s_count of each) */
-static uint64_t *s_sort_hi(uint64_t *a, uint64_t *b, size_t n, uint32_t (*cnt)[RADIX], int counted)
+/* Stable sort of a[0..n) by the high 32 bits (b: scratch of n; cnt: the
+ * digits' histograms, s_count of each word); returns the buffer that
+ * holds the order. */
+static uint64_t *s_sort_hi(uint64_t *a, uint64_t *b, size_t n, uint32_t (*cnt)[RADIX])
 {
     static const unsigned sh[3] = { 32, 43, 54 };
-    if (!counted) {
-        memset(cnt, 0, 3 * sizeof *cnt);
-        for (size_t i = 0; i < n; i++)
-            s_count(cnt, a[i]);
-    }
     for (unsigned p = 0; p < 3 && n; p++) {
         uint32_t *c = cnt[p];
         if (c[(a[0] >> sh[p]) & (RADIX - 1)] == n)
@@ -111,23 +110,22 @@ static uint64_t *s_sort_hi(uint64_t *a, uint64_t *b, size_t n, uint32_t (*cnt)[R
     return a;
 }
 
-/* Midranks of x[i * stride], i < n (n <= w->cap, n < 2^32), into r[i]; r
- * may be x itself when stride is 1 (a value is read before its rank is
- * written, and never after). */
 static int s_cmp_u64(const void *a, const void *b)
 {
     uint64_t u = *(const uint64_t *)a, v = *(const uint64_t *)b;
     return (u > v) - (u < v);
 }
 
+/* Midranks of x[i * stride], i < n (n <= w->cap, n < 2^32), into r[i]; r
+ * may be x itself when stride is 1. */
 static void s_ranks(const double *x, size_t stride, size_t n, double *r, struct corrsens_scratch *w)
 {
-    uint64_t *a = w->a, *b = w->b, *p, *q, lo = UINT64_MAX, hi = 0, low = 0;
+    uint64_t *rw = (uint64_t *)(void *)r, *p, lo = UINT64_MAX, hi = 0, low = 0;
     unsigned c = 0;
     /* the bits every key shares lead; the 32 after them are sorted on */
     for (size_t i = 0; i < n; i++) {
         uint64_t k = s_key(x[i * stride]);
-        a[i] = k;
+        rw[i] = k;
         lo = k < lo ? k : lo;
         hi = k > hi ? k : hi;
     }
@@ -136,13 +134,18 @@ static void s_ranks(const double *x, size_t stride, size_t n, double *r, struct 
             c++;
     memset(w->cnt, 0, sizeof w->cnt);
     for (size_t i = 0; i < n; i++) {
-        uint64_t k = a[i] << c;
+        uint64_t k = rw[i] << c;
+        w->low[i] = (uint32_t)k;
         low |= k << 31 << 1; /* the bits not sorted on */
-        a[i] = ((k >> 32) << 32) | (uint64_t)i;
-        s_count(w->cnt, a[i]);
+        rw[i] = ((k >> 32) << 32) | (uint64_t)i;
+        s_count(w->cnt, rw[i]);
     }
-    p = s_sort_hi(a, b, n, w->cnt, 1);
-    q = p == a ? b : a; /* free now */
+    /* three passes end in the scratch; the words are moved there when
+     * fewer did (r takes the ranks) */
+    if ((p = s_sort_hi(rw, w->a, n, w->cnt)) == rw) {
+        memcpy(w->a, rw, n * sizeof *w->a);
+        p = w->a;
+    }
     for (size_t s = 0; s < n;) {
         size_t e = s + 1;
         while (e < n && (p[e] >> 32) == (p[s] >> 32))
@@ -159,13 +162,13 @@ static void s_ranks(const double *x, size_t stride, size_t n, double *r, struct 
             s = e;
             continue;
         }
-        /* the run s..e by the key's bits after those, into q[s..e) as
-         * (those bits, row) */
-        uint64_t *o = q + s, same = 1;
+        /* the run s..e by the key's bits after those, in place as (those
+         * bits, row) */
+        uint64_t *o = p + s, same = 1;
         size_t L = e - s;
         for (size_t t = 0; t < L; t++) {
-            uint64_t row = p[s + t] & 0xffffffffu;
-            o[t] = ((s_key(x[row * stride]) << c) << 32) | row;
+            uint64_t row = o[t] & 0xffffffffu;
+            o[t] = ((uint64_t)w->low[row] << 32) | row;
             same &= (o[t] >> 32) == (o[0] >> 32);
         }
         if (same) { /* one value: a tie, in any order */
@@ -177,10 +180,8 @@ static void s_ranks(const double *x, size_t stride, size_t n, double *r, struct 
                     o[u] = o[u - 1];
                 o[u] = v;
             }
-        } else if (L <= LONG_RUN) {
-            qsort(o, L, sizeof *o, s_cmp_u64);
         } else {
-            o = s_sort_hi(o, p + s, L, w->cnt, 0);
+            qsort(o, L, sizeof *o, s_cmp_u64);
         }
         for (size_t i = 0; i < L;) {
             size_t j = i;

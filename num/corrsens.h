@@ -44,7 +44,7 @@ int corrsens_compute(const double *x, const double *y, size_t n, size_t k, corrs
  * NULL). Returns TS_EINVAL (err) when no response can have any (n < 3 or
  * n >= 2^32, k < 1, a factor not finite or constant), TS_ENOMEM. Values
  * as corrsens_compute gives for each response alone, to rounding (the
- * same sums, in the same order). Scratch: 16 bytes a row (one block, in
+ * same sums, in the same order). Scratch: 12 bytes a row (two blocks, in
  * huge pages from 1 MB: base/bigbuf.h) and m^2 + 256 m doubles. */
 int corrsens_compute_cols(double *const *col, size_t n, size_t k, size_t ny, corrsens **out,
                           char *why, size_t whylen, char *err, size_t errlen);
