@@ -33,13 +33,16 @@
  * word is written over it), and the ranks are written last. Rows whose
  * keys agree on the 32 bits sorted on (close neighbours, or ties) are
  * then put in order by the remaining bits, run by run, in place: an
- * insertion sort for short runs, qsort for longer ones, none for a run of
- * one value (a tie). When no key of the column has bits past the 32
+ * insertion sort for short runs, qsort for longer ones, the same radix
+ * sort for the longest (through a buffer of the run's size, allocated
+ * then: a cluster of rows that close is rare), none for a run of one
+ * value (a tie). When no key of the column has bits past the 32
  * sorted on (small integers, short binary fractions: discrete levels),
  * every run is a tie, ranked without those bits. 12 bytes of scratch a
  * row (8 for the words, 4 for the remaining bits: two blocks). */
 #define RADIX 2048
 #define SHORT_RUN 24
+#define LONG_RUN 4096
 
 struct corrsens_scratch {
     size_t cap;
@@ -164,7 +167,7 @@ static void s_ranks(const double *x, size_t stride, size_t n, double *r, struct 
         }
         /* the run s..e by the key's bits after those, in place as (those
          * bits, row) */
-        uint64_t *o = p + s, same = 1;
+        uint64_t *o = p + s, *tmp, same = 1;
         size_t L = e - s;
         for (size_t t = 0; t < L; t++) {
             uint64_t row = o[t] & 0xffffffffu;
@@ -180,8 +183,16 @@ static void s_ranks(const double *x, size_t stride, size_t n, double *r, struct 
                     o[u] = o[u - 1];
                 o[u] = v;
             }
-        } else {
+        } else if (L <= LONG_RUN || !(tmp = bigbuf_alloc(L * sizeof *tmp))) {
             qsort(o, L, sizeof *o, s_cmp_u64);
+        } else { /* the radix sort again, through a buffer of its own */
+            memset(w->cnt, 0, sizeof w->cnt);
+            for (size_t t = 0; t < L; t++)
+                s_count(w->cnt, o[t]);
+            uint64_t *q = s_sort_hi(o, tmp, L, w->cnt);
+            if (q != o)
+                memcpy(o, q, L * sizeof *o);
+            bigbuf_free(tmp);
         }
         for (size_t i = 0; i < L;) {
             size_t j = i;

@@ -511,7 +511,7 @@ static double s_gauss(void)
     return sqrt(-2.0 * log(1.0 - s_unif())) * cos(6.283185307179586 * s_unif());
 }
 
-enum { K_NORMAL, K_UNIFORM, K_LEVELS, K_TIES, K_ZEROS, K_HUGE, K_TINY, K_WIDE, K_LOGN, K_NARROW, NKIND };
+enum { K_NORMAL, K_UNIFORM, K_LEVELS, K_TIES, K_ZEROS, K_HUGE, K_TINY, K_WIDE, K_LOGN, K_NARROW, K_CLUSTER, NKIND };
 
 /* a value of a column of kind kind (row i) */
 static double s_value(int kind, size_t i)
@@ -526,6 +526,9 @@ static double s_value(int kind, size_t i)
     case K_TINY: return 1e-310 * s_gauss(); /* subnormal */
     case K_WIDE: return ldexp(s_gauss(), (int)(200 * s_unif()) - 100);
     case K_LOGN: return exp(3 * s_gauss());
+    /* one far value, the rest within 1e-7: the others agree on the 32
+     * bits sorted on, one run of n - 1 rows (past 4096 at n = 4099) */
+    case K_CLUSTER: return i == 0 ? 1e6 : 1.0 + 1e-7 * s_unif();
     default: return 1560 * (1 + 0.05 * (2 * s_unif() - 1)); /* K_NARROW: shares leading bits */
     }
 }
