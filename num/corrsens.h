@@ -45,7 +45,9 @@ int corrsens_compute(const double *x, const double *y, size_t n, size_t k, corrs
  * n >= 2^32, k < 1, a factor not finite or constant), TS_ENOMEM. Values
  * as corrsens_compute gives for each response alone, to rounding (the
  * same sums, in the same order). Scratch: 12 bytes a row (two blocks, in
- * huge pages from 1 MB: base/bigbuf.h) and m^2 + 256 m doubles. */
+ * huge pages from 1 MB: base/bigbuf.h; 8 bytes a row more for a column
+ * with a run of over 4096 rows sharing the 32 bits sorted on, while that
+ * run is sorted) and m^2 + 256 m doubles. */
 int corrsens_compute_cols(double *const *col, size_t n, size_t k, size_t ny, corrsens **out,
                           char *why, size_t whylen, char *err, size_t errlen);
 void corrsens_destroy(corrsens **c);
