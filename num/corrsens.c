@@ -3,6 +3,7 @@
 
 #include "base/bigbuf.h"
 #include "base/err.h"
+#include "num/ksum.h"
 #include "num/select.h"
 
 #include <gsl/gsl_errno.h>
@@ -223,16 +224,6 @@ int corrsens_ranks(const double *x, size_t stride, size_t n, double *r)
  * Spearman's rho, gsl_stats_correlation's running means about 1e-16). */
 #define BLOCK 256
 
-typedef struct {
-    double s, c;
-} s_ksum;
-
-static void s_kadd(s_ksum *k, double v)
-{
-    double t = k->s + v;
-    k->c += fabs(k->s) >= fabs(v) ? (k->s - t) + v : (v - t) + k->s;
-    k->s = t;
-}
 
 /* Four dot products over L rows, u[p] . v[p] for p < 4, each in four
  * running sums (rows t = 0, 1, 2, 3 mod 4, the rows past the last multiple
@@ -298,7 +289,7 @@ static void s_dot4(const double *const *u, const double *const *v, size_t L, dou
  * with compensation; a constant column's mean is its value. */
 static double s_mean(const double *c, size_t n)
 {
-    s_ksum t = { 0, 0 };
+    ksum t = { 0, 0 };
     size_t i = 0, r = 1;
     for (; i + 4 * BLOCK <= n; i += 4 * BLOCK) {
         double b0 = 0, b1 = 0, b2 = 0, b3 = 0;
@@ -308,21 +299,22 @@ static double s_mean(const double *c, size_t n)
             b2 += c[i + 2 * BLOCK + q];
             b3 += c[i + 3 * BLOCK + q];
         }
-        s_kadd(&t, b0);
-        s_kadd(&t, b1);
-        s_kadd(&t, b2);
-        s_kadd(&t, b3);
+        ksum_add(&t, b0);
+        ksum_add(&t, b1);
+        ksum_add(&t, b2);
+        ksum_add(&t, b3);
     }
     for (; i < n; i += BLOCK) {
         size_t e = n - i < BLOCK ? n : i + BLOCK;
         double b = 0;
         for (size_t q = i; q < e; q++)
             b += c[q];
-        s_kadd(&t, b);
+        ksum_add(&t, b);
     }
     while (r < n && c[r] == c[0])
         r++;
-    return n && r == n ? c[0] /* a constant column: its sums are exactly 0 */ : (t.s + t.c) / (double)n;
+    return n && r == n ? c[0] /* a constant column: its sums are exactly 0 */
+                       : ksum_value(&t) / (double)n;
 }
 
 /* The correlation matrix C[m^2] of the columns col[0..m) of n rows: two
@@ -338,7 +330,7 @@ static int s_corr(double *const *col, size_t n, size_t m, size_t k, double *C, s
 {
     size_t np = 0, *pa = malloc(m * m * sizeof *pa);
     double *mean = calloc(m, sizeof *mean), *B = calloc(m * m, sizeof *B), *D = malloc(m * BLOCK * sizeof *D);
-    s_ksum *S = calloc(m * m, sizeof *S);
+    ksum *S = calloc(m * m, sizeof *S);
     if (!mean || !B || !D || !S || !pa) {
         free(mean);
         free(B);
@@ -369,12 +361,12 @@ static int s_corr(double *const *col, size_t n, size_t m, size_t k, double *C, s
             }
             s_dot4(u, v, L, d);
             for (size_t p = 0; p < 4 && q + p < np; p++)
-                s_kadd(&S[pa[q + p]], d[p]);
+                ksum_add(&S[pa[q + p]], d[p]);
         }
     }
     for (size_t a = 0; a < m; a++)
         for (size_t b = 0; b <= a; b++)
-            B[a * m + b] = S[a * m + b].s + S[a * m + b].c;
+            B[a * m + b] = ksum_value(&S[a * m + b]);
     for (size_t a = 0; a < m; a++)
         zero[a] = B[a * m + a] == 0.0;
     for (size_t a = 0; a < m; a++)
