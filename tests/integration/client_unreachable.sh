@@ -74,20 +74,7 @@ t_check "--timeout without its value exits 2 and says so (rc $rc)" \
 # something that is not a tsimoa broker listens there: a plain TCP listener
 # that takes connections and never speaks (as a web server waiting for a
 # request line does): named as such, not as a broker that did not answer
-python3 -c '
-import socket, sys
-s = socket.socket()
-s.bind(("127.0.0.1", 0))
-s.listen(16)
-open(sys.argv[1] + ".tmp", "w").write(str(s.getsockname()[1]))
-__import__("os").rename(sys.argv[1] + ".tmp", sys.argv[1])
-held = []
-while True:
-    held.append(s.accept()[0])
-' "$T_DIR/plain.port" &
-T_PIDS="$T_PIDS $!"
-_w=0
-while [ ! -s "$T_DIR/plain.port" ] && [ $_w -lt 600 ]; do sleep 0.05; _w=$((_w + 1)); done
+t_listen plain hold
 "$TSIMOA_BIN/tsimoa" --broker "tcp://127.0.0.1:$(cat "$T_DIR/plain.port")" --timeout 500 ping \
     >"$T_DIR/out" 2>"$T_DIR/err"
 rc=$?
@@ -97,24 +84,7 @@ t_check "a peer that is not a ZeroMQ broker: exit 3, named as not a tsimoa broke
 # a listener that takes each connection and hangs up at once (as a
 # program that answers with an error line and closes): it looks as a full
 # broker does, and the message names both
-python3 -c '
-import os, socket, sys
-s = socket.socket()
-s.bind(("127.0.0.1", 0))
-s.listen(16)
-open(sys.argv[1] + ".tmp", "w").write(str(s.getsockname()[1]))
-os.rename(sys.argv[1] + ".tmp", sys.argv[1])
-while True:
-    c = s.accept()[0]
-    try:
-        c.sendall(b"HTTP/1.1 400 Bad Request\r\n\r\n")
-    except OSError:
-        pass
-    c.close()
-' "$T_DIR/hangup.port" &
-T_PIDS="$T_PIDS $!"
-_w=0
-while [ ! -s "$T_DIR/hangup.port" ] && [ $_w -lt 600 ]; do sleep 0.05; _w=$((_w + 1)); done
+t_listen hangup answer
 "$TSIMOA_BIN/tsimoa" --broker "tcp://127.0.0.1:$(cat "$T_DIR/hangup.port")" --timeout 1000 ping \
     >"$T_DIR/out" 2>"$T_DIR/err"
 rc=$?

@@ -116,6 +116,37 @@ t_wait_children() {
     [ "$(t_children "$1" | wc -l)" -eq "$2" ]
 }
 
+# t_listen NAME MODE: a plain TCP listener (python3) on a free loopback
+# port, for a peer that is not a tsimoa broker: it holds every connection
+# and never speaks (MODE hold, as a web server waiting for its request line
+# does), closes it at once (close), or writes an error line and closes it
+# (answer); its port in T_DIR/NAME.port, its pid in T_PIDS
+t_listen() {
+    python3 -c '
+import os, socket, sys
+s = socket.socket()
+s.bind(("127.0.0.1", 0))
+s.listen(16)
+open(sys.argv[1] + ".tmp", "w").write(str(s.getsockname()[1]))
+os.rename(sys.argv[1] + ".tmp", sys.argv[1])
+held = []
+while True:
+    c = s.accept()[0]
+    if sys.argv[2] == "hold":
+        held.append(c)
+        continue
+    if sys.argv[2] == "answer":
+        try:
+            c.sendall(b"HTTP/1.1 400 Bad Request\r\n\r\n")
+        except OSError:
+            pass
+    c.close()
+' "$T_DIR/$1.port" "$2" &
+    T_PIDS="$T_PIDS $!"
+    _w=0
+    while [ ! -s "$T_DIR/$1.port" ] && [ $_w -lt 600 ]; do sleep 0.05; _w=$((_w + 1)); done
+}
+
 # t_spec_mc FILE NAME SAMPLES SEED [DT]: a LifeSat Monte Carlo study of the
 # Table 4.7 dispersions (Sec. 4.3); DT < 1 makes each flight slower.
 t_spec_mc() {

@@ -16,31 +16,6 @@ t_wait_line() {
     grep -q "$2" "$1" 2>/dev/null
 }
 
-# t_listen NAME MODE: a plain TCP listener on a free loopback port that
-# holds every connection and never speaks (MODE hold, as a web server
-# waiting for its request line does) or closes it at once (MODE close);
-# its port in T_DIR/NAME.port
-t_listen() {
-    python3 -c '
-import os, socket, sys
-s = socket.socket()
-s.bind(("127.0.0.1", 0))
-s.listen(16)
-open(sys.argv[1] + ".tmp", "w").write(str(s.getsockname()[1]))
-os.rename(sys.argv[1] + ".tmp", sys.argv[1])
-held = []
-while True:
-    c = s.accept()[0]
-    if sys.argv[2] == "close":
-        c.close()
-    else:
-        held.append(c)
-' "$T_DIR/$1.port" "$2" &
-    T_PIDS="$T_PIDS $!"
-    _w=0
-    while [ ! -s "$T_DIR/$1.port" ] && [ $_w -lt 600 ]; do sleep 0.05; _w=$((_w + 1)); done
-}
-
 t_listen plain hold
 plain="tcp://127.0.0.1:$(cat "$T_DIR/plain.port")"
 t_check "the plain listener is up ($plain)" [ -s "$T_DIR/plain.port" ]
