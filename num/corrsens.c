@@ -224,7 +224,6 @@ int corrsens_ranks(const double *x, size_t stride, size_t n, double *r)
  * Spearman's rho, gsl_stats_correlation's running means about 1e-16). */
 #define BLOCK 256
 
-
 /* Four dot products over L rows, u[p] . v[p] for p < 4, each in four
  * running sums (rows t = 0, 1, 2, 3 mod 4, the rows past the last multiple
  * of 4 into the first), added as (s0 + s1) + (s2 + s3): the sums of one
