@@ -37,6 +37,7 @@
 #include "worker/worker_log.h"
 
 #include <errno.h>
+#include <limits.h>
 #include <math.h>
 #include <signal.h>
 #include <stdint.h>
@@ -263,7 +264,8 @@ static int s_open(s_worker *w)
 {
     int hwm = 1000;
     int64_t maxmsg = (int64_t)w->limits.max_msg;
-    int sndtimeo = w->interval_ms * w->liveness;
+    int64_t lost_ms = (int64_t)w->interval_ms * w->liveness;
+    int sndtimeo = lost_ms > INT_MAX ? INT_MAX : (int)lost_ms;
     int linger = 0;
 
     w->sock = zmq_socket(w->ctx, ZMQ_DEALER);
@@ -609,9 +611,13 @@ static int s_drain(s_worker *w)
             s_handle_job(w, &m);
             break;
         case PROTO_HEARTBEAT:
-            if (m.interval_ms >= 100 && m.interval_ms <= 60000)
+            /* the broker judges this worker by its own interval and
+             * liveness: adopt any it may be configured with (heartbeat_ms
+             * 10..3600000, liveness 1..1000; the decoder bounds both), or
+             * a broker set outside the worker's own ranges drops it */
+            if (m.interval_ms >= 1)
                 w->interval_ms = (int)m.interval_ms;
-            if (m.liveness >= 1 && m.liveness <= 100)
+            if (m.liveness >= 1)
                 w->liveness = (int)m.liveness;
             break;
         case PROTO_DISCONNECT:
