@@ -437,7 +437,7 @@ static void conf_should_read_keys_and_name_bad_ones(void **state)
     assert_int_equal(worker_conf_set(&c, "broker", "tcp://[::1:5556", err, sizeof err), TS_EINVAL);
     assert_non_null(strstr(err, "broker: cannot use 'tcp://[::1:5556': the IPv6 address has no "
                                 "closing ']'"));
-    assert_non_null(strstr(err, "tcp://[::1]:5556"));
+    assert_non_null(strstr(err, "tcp://[::1]:PORT"));
     assert_int_equal(worker_conf_set(&c, "broker", "tcp://[]:5556", err, sizeof err), TS_EINVAL);
     assert_int_equal(worker_conf_set(&c, "broker", "tcp://:5556", err, sizeof err), TS_EINVAL);
     assert_non_null(strstr(err, "no host"));
