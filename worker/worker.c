@@ -224,6 +224,23 @@ static int s_send_simple(s_worker *w, proto_type t, const char *message)
 /* ready: every model of the registry with its digest, so the broker sends
  * only jobs of the same version of a model, and the row generator's build,
  * so it sends jobs only if this worker generates the rows it would. */
+/* The most rows this worker takes in one job: its max_rows, else what its
+ * decoder takes by default (PROTO_DEF_ROWS_PER_MSG), and no more than a
+ * result of its widest model can carry (PROTO_MAX_CELLS values). It is the
+ * decoder's limit and is announced in ready, so the broker, whatever its
+ * max_rows_per_job, never sends a job this worker would refuse or could not
+ * answer. */
+static size_t s_job_rows(const worker_conf *c)
+{
+    size_t n = c->max_rows > 0 ? (size_t)c->max_rows : PROTO_DEF_ROWS_PER_MSG;
+    for (size_t i = 0; i < model_count() && i < PROTO_MAX_MODELS; i++) {
+        size_t no = model_at(i)->noutputs;
+        if (no > 0 && n > PROTO_MAX_CELLS / no)
+            n = PROTO_MAX_CELLS / no;
+    }
+    return n > 0 ? n : 1;
+}
+
 static int s_send_ready(s_worker *w)
 {
     proto_msg m;
@@ -232,7 +249,7 @@ static int s_send_ready(s_worker *w)
 
     proto_msg_init(&m, PROTO_READY);
     m.capacity = (uint32_t)w->c->capacity;
-    m.max_rows = (uint32_t)w->c->max_rows;
+    m.max_rows = (uint32_t)w->limits.max_rows;
     snprintf(m.generator, sizeof m.generator, "%s", study_generator());
     for (size_t i = 0; i < nm; i++) {
         snprintf(models[i].name, sizeof models[i].name, "%s", model_at(i)->name);
@@ -660,6 +677,7 @@ int worker_child_run(const worker_conf *c, int slot)
     w.interval_ms = c->heartbeat_ms;
     w.liveness = c->liveness;
     proto_limits_default(&w.limits);
+    w.limits.max_rows = s_job_rows(c);
     w.limits.max_msg = (size_t)c->max_msg_bytes < PROTO_MAX_MSG_BYTES ? (size_t)c->max_msg_bytes
                                                                        : PROTO_MAX_MSG_BYTES;
     memset(&sa, 0, sizeof sa);

@@ -32,6 +32,8 @@
 #include <zmq.h>
 
 /* Receive one message on the ROUTER (identity + body) within 5 s. */
+static const proto_limits *s_lim; /* the stand-in broker's limits (NULL: defaults) */
+
 static int s_recv(void *router, zmq_msg_t *id, proto_msg *m)
 {
     zmq_pollitem_t it = { router, 0, ZMQ_POLLIN, 0 };
@@ -51,7 +53,7 @@ static int s_recv(void *router, zmq_msg_t *id, proto_msg *m)
     }
     char err[TS_ERRLEN];
     int rc = proto_decode_msg(zmq_msg_data(&body), zmq_msg_size(&body), zmq_msg_data(&data),
-                              zmq_msg_size(&data), nd, PROTO_FROM_WORKER, NULL, m, err, sizeof err);
+                              zmq_msg_size(&data), nd, PROTO_FROM_WORKER, s_lim, m, err, sizeof err);
     if (rc != TS_OK)
         fprintf(stderr, "decode: %s\n", err);
     zmq_msg_close(&body);
@@ -303,6 +305,10 @@ static void worker_should_reconnect_with_a_new_ready_after_a_disconnect(void **s
     proto_msg m;
     assert_int_equal(s_recv_skip_hb(router, &id, &m), 0);
     assert_int_equal(m.type, PROTO_READY);
+    /* max_rows 0 in the configuration: the ready still names the most rows
+     * the worker takes (its decoder's default), so a broker whose
+     * max_rows_per_job is larger never sends a job it would drop */
+    assert_int_equal(m.max_rows, PROTO_DEF_ROWS_PER_MSG);
     proto_msg_clear(&m);
     proto_msg d;
     proto_msg_init(&d, PROTO_DISCONNECT);
@@ -312,6 +318,73 @@ static void worker_should_reconnect_with_a_new_ready_after_a_disconnect(void **s
     assert_int_equal(m.type, PROTO_READY);
     proto_msg_clear(&m);
     zmq_msg_close(&id);
+    kill(pid, SIGTERM);
+    int status;
+    assert_int_equal(waitpid(pid, &status, 0), pid);
+    assert_true(WIFEXITED(status) && WEXITSTATUS(status) == 0);
+    zmq_close(router);
+    zmq_ctx_term(ctx);
+}
+
+/* A worker configured with max_rows above the protocol's default row limit
+ * (100 000) announces it and flies a job that big: the broker may send up
+ * to max_rows_per_job (at most 10^7) rows a job. */
+static void worker_should_take_the_jobs_its_max_rows_announces(void **state)
+{
+    (void)state;
+    enum { N = 150000 };
+    for (size_t i = 0; i < model_count(); i++)
+        assert_true((size_t)N * model_at(i)->noutputs <= PROTO_MAX_CELLS);
+    char ep[128];
+    snprintf(ep, sizeof ep, "ipc://%s/tsimoa-test-worker4-%d", getenv("TMPDIR") ? getenv("TMPDIR") : "/tmp",
+             (int)getpid());
+    worker_conf c;
+    worker_conf_defaults(&c);
+    snprintf(c.broker, sizeof c.broker, "%s", ep);
+    c.log_level = 1;
+    c.max_rows = N;
+    c.reconnect_min_ms = 50;
+    pid_t pid = fork();
+    assert_true(pid >= 0);
+    if (pid == 0)
+        _exit(worker_child_run(&c, 0));
+    void *ctx = zmq_ctx_new();
+    void *router = zmq_socket(ctx, ZMQ_ROUTER);
+    assert_int_equal(zmq_bind(router, ep), 0);
+    proto_limits lim;
+    proto_limits_default(&lim);
+    lim.max_rows = N;
+    s_lim = &lim;
+    zmq_msg_t id;
+    proto_msg m;
+    assert_int_equal(s_recv_skip_hb(router, &id, &m), 0);
+    assert_int_equal(m.type, PROTO_READY);
+    assert_int_equal(m.max_rows, N);
+    proto_msg_clear(&m);
+
+    const char *spec = "{\"name\":\"t\",\"kind\":\"mc\",\"model\":\"sumsq6\",\"factors\":"
+                       "[{\"name\":\"x1\",\"dist\":\"normal\",\"sigma\":1}],"
+                       "\"design\":{\"samples\":150000,\"seed\":1}}";
+    proto_msg job;
+    proto_msg_init(&job, PROTO_JOB);
+    job.study = 9;
+    job.job = 90;
+    job.spec_text = strdup(spec);
+    proto_spec_digest(spec, strlen(spec), job.digest);
+    assert_int_equal(proto_rows_alloc(&job.rows, N, 0, 0, 0), TS_OK);
+    for (size_t i = 0; i < N; i++)
+        job.rows.row[i] = i;
+    s_send(router, &id, &job);
+    zmq_msg_close(&id);
+    proto_msg_clear(&job);
+    assert_int_equal(s_recv_skip_hb(router, &id, &m), 0);
+    assert_int_equal(m.type, PROTO_RESULT);
+    assert_true(m.job == 90 && m.study == 9);
+    assert_int_equal(m.rows.n, N);
+    assert_int_equal(m.rows.row[N - 1], N - 1);
+    proto_msg_clear(&m);
+    zmq_msg_close(&id);
+    s_lim = NULL;
     kill(pid, SIGTERM);
     int status;
     assert_int_equal(waitpid(pid, &status, 0), pid);
@@ -459,6 +532,7 @@ int main(void)
         cmocka_unit_test(worker_should_fly_a_job_like_the_model_and_stop_on_sigterm),
         cmocka_unit_test(worker_should_reconnect_with_a_new_ready_after_a_disconnect),
         cmocka_unit_test(worker_should_throttle_rows_and_heartbeat_meanwhile),
+        cmocka_unit_test(worker_should_take_the_jobs_its_max_rows_announces),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
