@@ -37,6 +37,7 @@
 #include "worker/worker_log.h"
 
 #include <errno.h>
+#include <limits.h>
 #include <math.h>
 #include <signal.h>
 #include <stdint.h>
@@ -223,6 +224,23 @@ static int s_send_simple(s_worker *w, proto_type t, const char *message)
 /* ready: every model of the registry with its digest, so the broker sends
  * only jobs of the same version of a model, and the row generator's build,
  * so it sends jobs only if this worker generates the rows it would. */
+/* The most rows this worker takes in one job: its max_rows, else what its
+ * decoder takes by default (PROTO_DEF_ROWS_PER_MSG), and no more than a
+ * result of its widest model can carry (PROTO_MAX_CELLS values). It is the
+ * decoder's limit and is announced in ready, so the broker, whatever its
+ * max_rows_per_job, never sends a job this worker would refuse or could not
+ * answer. */
+static size_t s_job_rows(const worker_conf *c)
+{
+    size_t n = c->max_rows > 0 ? (size_t)c->max_rows : PROTO_DEF_ROWS_PER_MSG;
+    for (size_t i = 0; i < model_count() && i < PROTO_MAX_MODELS; i++) {
+        size_t no = model_at(i)->noutputs;
+        if (no > 0 && n > PROTO_MAX_CELLS / no)
+            n = PROTO_MAX_CELLS / no;
+    }
+    return n > 0 ? n : 1;
+}
+
 static int s_send_ready(s_worker *w)
 {
     proto_msg m;
@@ -231,7 +249,7 @@ static int s_send_ready(s_worker *w)
 
     proto_msg_init(&m, PROTO_READY);
     m.capacity = (uint32_t)w->c->capacity;
-    m.max_rows = (uint32_t)w->c->max_rows;
+    m.max_rows = (uint32_t)w->limits.max_rows;
     snprintf(m.generator, sizeof m.generator, "%s", study_generator());
     for (size_t i = 0; i < nm; i++) {
         snprintf(models[i].name, sizeof models[i].name, "%s", model_at(i)->name);
@@ -263,7 +281,8 @@ static int s_open(s_worker *w)
 {
     int hwm = 1000;
     int64_t maxmsg = (int64_t)w->limits.max_msg;
-    int sndtimeo = w->interval_ms * w->liveness;
+    int64_t lost_ms = (int64_t)w->interval_ms * w->liveness;
+    int sndtimeo = lost_ms > INT_MAX ? INT_MAX : (int)lost_ms;
     int linger = 0;
 
     w->sock = zmq_socket(w->ctx, ZMQ_DEALER);
@@ -609,9 +628,13 @@ static int s_drain(s_worker *w)
             s_handle_job(w, &m);
             break;
         case PROTO_HEARTBEAT:
-            if (m.interval_ms >= 100 && m.interval_ms <= 60000)
+            /* the broker judges this worker by its own interval and
+             * liveness: adopt any it may be configured with (heartbeat_ms
+             * 10..3600000, liveness 1..1000; the decoder bounds both), or
+             * a broker set outside the worker's own ranges drops it */
+            if (m.interval_ms >= 1)
                 w->interval_ms = (int)m.interval_ms;
-            if (m.liveness >= 1 && m.liveness <= 100)
+            if (m.liveness >= 1)
                 w->liveness = (int)m.liveness;
             break;
         case PROTO_DISCONNECT:
@@ -654,6 +677,7 @@ int worker_child_run(const worker_conf *c, int slot)
     w.interval_ms = c->heartbeat_ms;
     w.liveness = c->liveness;
     proto_limits_default(&w.limits);
+    w.limits.max_rows = s_job_rows(c);
     w.limits.max_msg = (size_t)c->max_msg_bytes < PROTO_MAX_MSG_BYTES ? (size_t)c->max_msg_bytes
                                                                        : PROTO_MAX_MSG_BYTES;
     memset(&sa, 0, sizeof sa);
