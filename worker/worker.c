@@ -221,9 +221,6 @@ static int s_send_simple(s_worker *w, proto_type t, const char *message)
     return rc;
 }
 
-/* ready: every model of the registry with its digest, so the broker sends
- * only jobs of the same version of a model, and the row generator's build,
- * so it sends jobs only if this worker generates the rows it would. */
 /* The most rows this worker takes in one job: its max_rows, else what its
  * decoder takes by default (PROTO_DEF_ROWS_PER_MSG), and no more than a
  * result of its widest model can carry (PROTO_MAX_CELLS values). It is the
@@ -241,6 +238,10 @@ static size_t s_job_rows(const worker_conf *c)
     return n > 0 ? n : 1;
 }
 
+/* ready: every model of the registry with its digest, so the broker sends
+ * only jobs of the same version of a model, and the row generator's build,
+ * so it sends jobs only if this worker generates the rows it would; and
+ * the most rows it takes in a job (s_job_rows). */
 static int s_send_ready(s_worker *w)
 {
     proto_msg m;
