@@ -7,6 +7,8 @@
 #include "base/err.h"
 #include "num/sample.h"
 
+#include <errno.h>
+#include <limits.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -63,9 +65,11 @@ int cmd_samples(int argc, char **argv, const cli_global *g)
             const char *v = argv[++i];
             if (strcmp(a, "--samples") == 0) {
                 char *end;
+                errno = 0;
                 n = strtoll(v, &end, 10);
-                if (*end || end == v || n < 1) {
-                    fprintf(stderr, "tsimoa samples: --samples takes a whole number >= 1 (got '%s')\n", v);
+                if (*end || end == v || n < 1 || errno == ERANGE) {
+                    fprintf(stderr, "tsimoa samples: --samples takes a whole number from 1 to %lld "
+                                    "(got '%s')\n", LLONG_MAX, v);
                     return TS_EXIT_USAGE;
                 }
             } else if (s_prob(a, v, strcmp(a, "--confidence") == 0 ? &C : &R)) {
@@ -92,8 +96,8 @@ int cmd_samples(int argc, char **argv, const cli_global *g)
             printf("{\"samples\":%llu,\"confidence\":%s,\"reliability\":%s,\"exact\":%.6f}\n",
                    (unsigned long long)m, s_num(C, cb), s_num(R, rb), log1p(-C) / log(R));
         else
-            printf("%llu samples: n = ceil(ln(1 - %g) / ln(%g)) = ceil(%.4f)\n",
-                   (unsigned long long)m, C, R, log1p(-C) / log(R));
+            printf("%llu samples: n = ceil(ln(1 - %s) / ln(%s)) = ceil(%.4f)\n",
+                   (unsigned long long)m, s_num(C, cb), s_num(R, rb), log1p(-C) / log(R));
     } else if (isnan(C)) {
         if (sample_confidence((uint64_t)n, R, &C, err, sizeof err)) {
             fprintf(stderr, "tsimoa samples: %s\n", err);
@@ -103,7 +107,7 @@ int cmd_samples(int argc, char **argv, const cli_global *g)
             printf("{\"samples\":%lld,\"confidence\":%s,\"reliability\":%s}\n", n, s_num(C, cb),
                    s_num(R, rb));
         else
-            printf("confidence %.6f: C = 1 - %g^%lld\n", C, R, n);
+            printf("confidence %.6f: C = 1 - %s^%lld\n", C, s_num(R, rb), n);
     } else {
         if (sample_reliability((uint64_t)n, C, &R, err, sizeof err)) {
             fprintf(stderr, "tsimoa samples: %s\n", err);
@@ -113,7 +117,7 @@ int cmd_samples(int argc, char **argv, const cli_global *g)
             printf("{\"samples\":%lld,\"confidence\":%s,\"reliability\":%s}\n", n, s_num(C, cb),
                    s_num(R, rb));
         else
-            printf("reliability %.6f: R = (1 - %g)^(1/%lld)\n", R, C, n);
+            printf("reliability %.6f: R = (1 - %s)^(1/%lld)\n", R, s_num(C, cb), n);
     }
     return TS_EXIT_OK;
 }

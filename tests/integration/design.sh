@@ -24,6 +24,12 @@ check "samples --samples 1109 --confidence 0.95 gives reliability 0.997302" 'ech
 check "samples refuses a confidence of 1.5 with status 2" '[ $rc -eq 2 ] && grep -q "strictly between 0 and 1" "$tmp/err"'
 "$bin/tsimoa" samples --confidence 0.9 2>"$tmp/err"; rc=$?
 check "samples with one value says to give two" '[ $rc -eq 2 ] && grep -q "give two of" "$tmp/err"'
+"$bin/tsimoa" samples --samples 18446744073709551616 --confidence 0.9 >"$tmp/out" 2>"$tmp/err"; rc=$?
+check "samples refuses a --samples past the largest it can count, status 2 (got $rc: $(cat "$tmp/out" "$tmp/err"))" \
+    '[ $rc -eq 2 ] && [ ! -s "$tmp/out" ] && grep -q "samples takes a whole number from 1 to" "$tmp/err"'
+out=$("$bin/tsimoa" samples --confidence 0.999999999999 --reliability 0.999999999999)
+check "samples shows C and R as given in its formula ($out)" \
+    'echo "$out" | grep -q "ln(1 - 0.999999999999) / ln(0.999999999999)"'
 "$bin/tsimoa" samples --help >"$tmp/out"; rc=$?
 check "samples --help to stdout, status 0" '[ $rc -eq 0 ] && grep -q "usage: tsimoa samples" "$tmp/out"'
 
