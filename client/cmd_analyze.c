@@ -105,6 +105,8 @@ static int s_split_add(const char *list, char **out, int *n, int max, const char
         if (!out[*n])
             return ts_err(err, errlen, TS_ENOMEM, "out of memory");
         (*n)++;
+        if (q && !q[1]) /* "a," ends on an empty name, as ",a" starts on one */
+            return ts_err(err, errlen, TS_EINVAL, "%s '%s' has an empty name", what, list);
         p = q ? q + 1 : p + len;
     }
     return TS_OK;
@@ -389,6 +391,14 @@ int cmd_analyze(int argc, char **argv, const cli_global *g)
                          file, resp[r], cols);
                 goto out;
             }
+            for (int k = 0; k < r; k++)
+                if (rcol[k] == rcol[r]) {
+                    snprintf(err, sizeof err,
+                             "response column '%s' is given twice (as '%s' and '%s'); name each "
+                             "outer-array column once", csv_header(c, (size_t)rcol[r]), resp[k],
+                             resp[r]);
+                    goto out;
+                }
             if (csv_column_double(c, (size_t)rcol[r], y + (size_t)r * n, sub, sizeof sub)) {
                 snprintf(err, sizeof err, "%s: %s", file, sub);
                 goto out;
@@ -410,6 +420,13 @@ int cmd_analyze(int argc, char **argv, const cli_global *g)
                          fname[f], fcol[f], file);
                 goto out;
             }
+            for (int k = 0; k < f; k++)
+                if (csv_find(c, fcol[k]) == col) {
+                    snprintf(err, sizeof err,
+                             "factors '%s' and '%s' are both on column '%s' of %s; give each its "
+                             "own column", fname[k], fname[f], fcol[f], file);
+                    goto out;
+                }
             for (int r = 0; r < nresp; r++)
                 if (col == rcol[r]) {
                     snprintf(err, sizeof err, "factor '%s' is mapped to the response column '%s'",

@@ -87,6 +87,12 @@ refuse "--compare with one file" "--compare takes two files" --compare conf/exam
 printf 'sigma\n0.5\n' >"$tmp/one.csv"
 refuse "--compare with a one-value sample, naming the files" "sample B needs at least 2 values (got 1) (A: conf/examples/table46_mc.csv, B: $tmp/one.csv)" --compare conf/examples/table46_mc.csv "$tmp/one.csv" --response sigma
 refuse "a factor given twice with --design" "factor 'A' is given twice (--factor A=1 and --factor A=2)" $T --design L8 --factor A=1 --factor A=2 --response y
+refuse "two factors on one CSV column" "factors 'A' and 'Z' are both on column 'A' of $T; give each its own column" $T --factor A=A --factor Z=A --response y
+refuse "two factors on one CSV column, by name and number" "factors 'A' and 'Z' are both on column '2' of $T" $T --factor A=A --factor Z=2 --response y
+refuse "a response column given twice" "response column 'y1' is given twice (as 'y1' and 'y1')" "$tmp/rob.csv" --factor A=A --factor B=B --response y1,y2 --response y1
+refuse "a response column given twice, by name and number" "response column 'y2' is given twice (as 'y2' and '4')" "$tmp/rob.csv" --factor A=A --factor B=B --response y1,y2,4
+refuse "a trailing comma in --response" "response columns 'y1,' has an empty name" "$tmp/rob.csv" --factor A=A --response y1,
+refuse "a trailing comma in --pool" "pooled factors 'A,' has an empty name" $T --factor A=A --response y --pool A,
 refuse "a directory for the CSV" "is a directory: give the CSV file" "$tmp" --factor A=A --response y
 
 # --design: COLUMN is the array column and the CSV is checked against the array
