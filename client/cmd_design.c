@@ -10,6 +10,7 @@
 
 #include <cjson/cJSON.h>
 #include <errno.h>
+#include <limits.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -350,7 +351,7 @@ static int s_study(const char *path, int fmt, unsigned long long first, long lon
 
 int cmd_design(int argc, char **argv, const cli_global *g)
 {
-    int fmt = g->json ? FMT_JSON : FMT_TEXT, list = 0;
+    int fmt = g->json ? FMT_JSON : FMT_TEXT, list = 0, csv = 0, json = 0;
     const char *name = NULL, *study = NULL;
     unsigned long long first = 0;
     long long count = -1;
@@ -364,15 +365,20 @@ int cmd_design(int argc, char **argv, const cli_global *g)
             list = 1;
         } else if (strcmp(a, "--csv") == 0) {
             fmt = FMT_CSV;
+            csv = 1;
         } else if (strcmp(a, "--json") == 0) {
             fmt = FMT_JSON;
+            json = 1;
         } else if (strcmp(a, "--study") == 0 && i + 1 < argc) {
             study = argv[++i];
         } else if ((strcmp(a, "--first") == 0 || strcmp(a, "--count") == 0) && i + 1 < argc) {
             char *end;
-            long long v = strtoll(argv[++i], &end, 10);
-            if (*end || end == argv[i] || v < 0) {
-                fprintf(stderr, "tsimoa design: %s takes a whole number >= 0 (got '%s')\n", a, argv[i]);
+            long long v;
+            errno = 0;
+            v = strtoll(argv[++i], &end, 10);
+            if (*end || end == argv[i] || v < 0 || errno == ERANGE) {
+                fprintf(stderr, "tsimoa design: %s takes a whole number from 0 to %lld (got '%s')\n",
+                        a, LLONG_MAX, argv[i]);
                 return TS_EXIT_USAGE;
             }
             if (a[2] == 'f')
@@ -388,6 +394,10 @@ int cmd_design(int argc, char **argv, const cli_global *g)
             fprintf(stderr, "tsimoa design: one array name only (got '%s' and '%s')\n", name, a);
             return TS_EXIT_USAGE;
         }
+    }
+    if (csv && json) {
+        fprintf(stderr, "tsimoa design: --csv or --json, not both\n");
+        return TS_EXIT_USAGE;
     }
     if (list + !!name + !!study != 1) {
         fprintf(stderr, "tsimoa design: give one of --list, an array NAME (e.g. L27) or --study FILE "

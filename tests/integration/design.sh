@@ -33,6 +33,15 @@ check "samples shows C and R as given in its formula ($out)" \
 "$bin/tsimoa" samples --help >"$tmp/out"; rc=$?
 check "samples --help to stdout, status 0" '[ $rc -eq 0 ] && grep -q "usage: tsimoa samples" "$tmp/out"'
 
+"$bin/tsimoa" design L8 --csv --json >"$tmp/out" 2>"$tmp/err"; rc=$?
+check "design refuses --csv with --json, status 2 (got $rc: $(cat "$tmp/err"))" \
+    '[ $rc -eq 2 ] && [ ! -s "$tmp/out" ] && grep -q "design: --csv or --json, not both" "$tmp/err"'
+"$bin/tsimoa" design --study conf/studies/sec41_oa1.json --first 18446744073709551616 >"$tmp/out" 2>"$tmp/err"; rc=$?
+check "design --first past what it can count names the number given, status 2 ($(cat "$tmp/err"))" \
+    '[ $rc -eq 2 ] && grep -q "first takes a whole number from 0 to 9223372036854775807 (got .18446744073709551616.)" "$tmp/err"'
+"$bin/tsimoa" design --study conf/studies/sec41_oa1.json --count 99999999999999999999 >"$tmp/out" 2>"$tmp/err"; rc=$?
+check "design --count past what it can count is refused, status 2 ($(cat "$tmp/err"))" \
+    '[ $rc -eq 2 ] && [ ! -s "$tmp/out" ] && grep -q "count takes a whole number from 0 to" "$tmp/err"'
 "$bin/tsimoa" design --list >"$tmp/list"; rc=$?
 check "design --list lists 18 arrays" '[ $rc -eq 0 ] && [ $(grep -c "^L" "$tmp/list") -eq 18 ]'
 check "design --list shows L36(2^3 3^13)" 'grep -q "L36(2^3 3^13)" "$tmp/list"'
