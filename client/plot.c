@@ -26,15 +26,19 @@ const char *plot_gnuplot(void)
 
 void plot_quote(plot_t *p, const char *s)
 {
-    fputc('\'', p->f);
+    /* double quotes: a single-quoted string that starts with '' (a text
+     * starting with a quote) is an empty string to gnuplot's scanner */
+    fputc('"', p->f);
     for (; *s; s++) {
-        if (*s == '\'')
-            fputc('\'', p->f);
-        if (*s == '\n')
+        if (*s == '"' || *s == '\\')
+            fputc('\\', p->f);
+        if (*s == '\n') {
+            fputs("\\n", p->f);
             continue;
+        }
         fputc(*s, p->f);
     }
-    fputc('\'', p->f);
+    fputc('"', p->f);
 }
 
 static const char *s_ext(const char *path)

@@ -26,7 +26,8 @@ plot_t *plot_new(const char *path, int width, int height, char *err, size_t errl
 /* The script being written (after the terminal and output lines). */
 FILE *plot_script(plot_t *p);
 
-/* Write s as a gnuplot single-quoted string literal ('' for a quote). */
+/* Write s as a gnuplot double-quoted string literal (a backslash before a
+ * double quote or a backslash, \n for a newline): gnuplot reads s as given. */
 void plot_quote(plot_t *p, const char *s);
 
 /* Open and close an inline data block "$name << EOD" ... "EOD"; write rows

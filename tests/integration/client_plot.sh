@@ -157,4 +157,12 @@ TSIMOA_GNUPLOT=$T_DIR/no-gnuplot t_client plot "$id" --footprint -o "$T_DIR/x.pn
 rc=$?
 t_check "no gnuplot exits 2 and names the fix (rc $rc)" \
     sh -c "[ $rc -eq 2 ] && grep -q 'apt-get install gnuplot-nox' '$T_DIR/err'"
+# a title and a file name that start with a quote or hold a backslash or a
+# double quote reach gnuplot as given (a leading '' ended gnuplot's string)
+t_client plot "$id" --histogram latitude --title "'dry' run \\ \"L27\"" -o "$T_DIR/'q.svg" >/dev/null 2>"$T_DIR/err"
+rc=$?
+t_check "a title and a FILE starting with a quote are drawn (rc $rc: $(cat "$T_DIR/err"))" \
+    sh -c "[ $rc -eq 0 ] && grep -q '<svg' \"$T_DIR/'q.svg\""
+t_check "... with the title's text as given" \
+    grep -qF "<text>'dry' run \\ \"L27\"" "$T_DIR/'q.svg"
 t_done
