@@ -314,6 +314,7 @@ int keys_write_pair(const keys_pair *kp, const char *dir, const char *name, int 
                     char *key_path, char *pub_path, size_t pathlen, char *err, size_t errlen)
 {
     char kpath[4096], ppath[4096], text[512];
+    struct stat st;
     int rc;
 
     if (!s_name_ok(name))
@@ -325,7 +326,8 @@ int keys_write_pair(const keys_pair *kp, const char *dir, const char *name, int 
     if (snprintf(kpath, sizeof kpath, "%s/%s.key", dir, name) >= (int)sizeof kpath ||
         snprintf(ppath, sizeof ppath, "%s/%s.pub", dir, name) >= (int)sizeof ppath)
         return ts_err(err, errlen, TS_EINVAL, "directory name too long: %s", dir);
-    if (!force && (access(kpath, F_OK) == 0 || access(ppath, F_OK) == 0))
+    /* lstat: a dangling symbolic link is there too (link() would fail on it) */
+    if (!force && (lstat(kpath, &st) == 0 || lstat(ppath, &st) == 0))
         return ts_err(err, errlen, TS_EINVAL,
                       "%s or %s exists; choose another name or give --force to replace them",
                       kpath, ppath);

@@ -74,6 +74,26 @@ static void keygen_should_write_secret_0600_and_public_0644(void **state)
                      TS_EINVAL);
 }
 
+/* a NAME.pub already there as a dangling symbolic link: refused up front,
+ * and no NAME.key is left behind without its .pub */
+static void keygen_should_leave_no_half_pair(void **state)
+{
+    char err[TS_ERRLEN], kpath[512], ppath[512];
+    keys_pair kp;
+    struct stat st;
+    (void)state;
+
+    assert_int_equal(keys_make_pair(&kp, err, sizeof err), 0);
+    snprintf(kpath, sizeof kpath, "%s/half.key", s_dir);
+    snprintf(ppath, sizeof ppath, "%s/half.pub", s_dir);
+    assert_int_equal(symlink("nowhere.pub", ppath), 0);
+    assert_int_equal(keys_write_pair(&kp, s_dir, "half", 0, NULL, NULL, 0, err, sizeof err),
+                     TS_EINVAL);
+    assert_non_null(strstr(err, "--force"));
+    assert_int_equal(lstat(kpath, &st), -1);
+    assert_int_equal(unlink(ppath), 0);
+}
+
 static void secret_load_should_refuse_group_or_world_readable_files(void **state)
 {
     char err[TS_ERRLEN], path[512];
@@ -239,6 +259,7 @@ int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(keygen_should_write_secret_0600_and_public_0644),
+        cmocka_unit_test(keygen_should_leave_no_half_pair),
         cmocka_unit_test(secret_load_should_refuse_group_or_world_readable_files),
         cmocka_unit_test(parse_should_reject_mismatched_and_malformed_keys),
         cmocka_unit_test(allow_list_should_hold_exactly_its_keys),
