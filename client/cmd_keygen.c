@@ -36,8 +36,17 @@ int cmd_keygen(int argc, char **argv, const cli_global *g)
         if (strcmp(argv[i], "--help") == 0 || strcmp(argv[i], "-h") == 0) {
             s_usage(stdout);
             return TS_EXIT_OK;
-        } else if (strcmp(argv[i], "--dir") == 0 && i + 1 < argc) {
+        } else if (strcmp(argv[i], "--dir") == 0) {
+            if (i + 1 >= argc) {
+                fprintf(stderr, "tsimoa keygen: --dir needs a value (e.g. --dir /etc/tsimoa)\n");
+                return TS_EXIT_USAGE;
+            }
             dir = argv[++i];
+            if (!*dir) { /* "--dir $UNSET": not the current directory unasked */
+                fprintf(stderr, "tsimoa keygen: --dir needs a directory (got an empty one; "
+                                "leave --dir out for the current directory)\n");
+                return TS_EXIT_USAGE;
+            }
         } else if (strcmp(argv[i], "--force") == 0) {
             force = 1;
         } else if (argv[i][0] == '-') {

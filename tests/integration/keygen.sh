@@ -33,6 +33,12 @@ check "a name with a path is refused (exit 2)" [ $? -eq 2 ]
 st=$?
 check "a directory that does not exist: exit 2, naming it and mkdir" \
     sh -c "[ $st -eq 2 ] && grep -qF -- '$d/none' '$d/err' && grep -q 'mkdir -m 700' '$d/err'"
+(cd "$d" && "$tg" keygen --dir "" w3 >/dev/null 2>"$d/err"); st=$?
+check "an empty --dir (an unset variable) is refused, exit 2, nothing written ($(cat "$d/err"))" \
+    sh -c "[ $st -eq 2 ] && [ ! -e '$d/w3.key' ] && grep -q -- '--dir needs a directory' '$d/err'"
+"$tg" keygen w4 --dir >/dev/null 2>"$d/err"; st=$?
+check "--dir without its value says so, exit 2 ($(cat "$d/err"))" \
+    sh -c "[ $st -eq 2 ] && grep -q -- '--dir needs a value' '$d/err'"
 "$tg" keygen >/dev/null 2>&1
 check "no name: exit 2" [ $? -eq 2 ]
 check "--help exits 0 on stdout" sh -c "'$tg' keygen --help | grep -q usage"
