@@ -207,6 +207,7 @@ int cmd_analyze(int argc, char **argv, const cli_global *g)
     char *fname[MAXF] = { 0 }, *fcol[MAXF] = { 0 }, *resp[MAXR] = { 0 }, *pool[MAXF] = { 0 };
     int nfac = 0, nresp = 0, npool = 0, auto_pool = 0, json = g ? g->json : 0, nsn = 0;
     double alpha = ANOVA_DEFAULT_ALPHA, target = NAN;
+    const char *not_cmp = NULL; /* the first option --compare does not take */
     sn_spec sn[MAXSN];
     const char *pred[MAXPRED];
     int npred = 0;
@@ -230,6 +231,7 @@ int cmd_analyze(int argc, char **argv, const cli_global *g)
             json = 1;
         } else if (strcmp(a, "--auto-pool") == 0) {
             auto_pool = 1;
+            not_cmp = not_cmp ? not_cmp : a;
         } else if (strcmp(a, "--compare") == 0) {
             if (i + 2 >= argc || strncmp(argv[i + 1], "--", 2) == 0 ||
                 strncmp(argv[i + 2], "--", 2) == 0) {
@@ -245,8 +247,10 @@ int cmd_analyze(int argc, char **argv, const cli_global *g)
             snprintf(err, sizeof err, "%s needs a value (try 'tsimoa analyze --help')", a);
             goto out;
         } else if (strcmp(a, "--design") == 0) {
+            not_cmp = not_cmp ? not_cmp : a;
             design = argv[++i];
         } else if (strcmp(a, "--factor") == 0) {
+            not_cmp = not_cmp ? not_cmp : a;
             const char *eq = strchr(v, '=');
             if (!eq || eq == v || !eq[1]) {
                 snprintf(err, sizeof err, "--factor takes NAME=COLUMN (e.g. --factor mass=2), got '%s'", v);
@@ -265,10 +269,12 @@ int cmd_analyze(int argc, char **argv, const cli_global *g)
                 goto out;
             i++;
         } else if (strcmp(a, "--pool") == 0) {
+            not_cmp = not_cmp ? not_cmp : a;
             if (s_split_add(v, pool, &npool, MAXF, "pooled factors", err, sizeof err))
                 goto out;
             i++;
         } else if (strcmp(a, "--alpha") == 0) {
+            not_cmp = not_cmp ? not_cmp : a;
             char *end;
             alpha = strtod(v, &end);
             if (*end || !(alpha > 0 && alpha < 1)) {
@@ -277,6 +283,7 @@ int cmd_analyze(int argc, char **argv, const cli_global *g)
             }
             i++;
         } else if (strcmp(a, "--target") == 0) {
+            not_cmp = not_cmp ? not_cmp : a;
             char *end;
             target = strtod(v, &end);
             if (*end || !isfinite(target)) {
@@ -285,6 +292,7 @@ int cmd_analyze(int argc, char **argv, const cli_global *g)
             }
             i++;
         } else if (strcmp(a, "--predict") == 0) {
+            not_cmp = not_cmp ? not_cmp : a;
             if (npred >= MAXPRED) {
                 snprintf(err, sizeof err, "at most %d --predict", MAXPRED);
                 goto out;
@@ -292,6 +300,7 @@ int cmd_analyze(int argc, char **argv, const cli_global *g)
             pred[npred++] = v;
             i++;
         } else if (strcmp(a, "--sn") == 0) {
+            not_cmp = not_cmp ? not_cmp : a;
             if (nsn >= MAXSN) {
                 snprintf(err, sizeof err, "at most %d --sn", MAXSN);
                 goto out;
@@ -315,8 +324,9 @@ int cmd_analyze(int argc, char **argv, const cli_global *g)
         goto out;
     }
     if (cmp_a) {
-        if (file || nfac) {
-            snprintf(err, sizeof err, "--compare takes only the two files and --response");
+        if (file || not_cmp) {
+            snprintf(err, sizeof err, "--compare takes only the two files and --response (and "
+                     "--json); drop %s%s%s", file ? "'" : "", file ? file : not_cmp, file ? "'" : "");
             goto out;
         }
         if (nresp != 1) {

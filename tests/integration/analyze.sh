@@ -93,6 +93,12 @@ refuse "a response column given twice" "response column 'y1' is given twice (as 
 refuse "a response column given twice, by name and number" "response column 'y2' is given twice (as 'y2' and '4')" "$tmp/rob.csv" --factor A=A --factor B=B --response y1,y2,4
 refuse "a trailing comma in --response" "response columns 'y1,' has an empty name" "$tmp/rob.csv" --factor A=A --response y1,
 refuse "a trailing comma in --pool" "pooled factors 'A,' has an empty name" $T --factor A=A --response y --pool A,
+M=conf/examples/table46_mc.csv
+refuse "--compare with --design (ignored before)" "--compare takes only the two files and --response (and --json); drop --design" --compare $M $M --response sigma --design L8
+refuse "--compare with --alpha (the test is at 5 %)" "drop --alpha" --compare $M $M --response sigma --alpha 0.1
+refuse "--compare with --sn" "drop --sn" --compare $M $M --response sigma --sn ltb
+refuse "--compare with --auto-pool" "drop --auto-pool" --compare $M $M --response sigma --auto-pool
+refuse "--compare with a third file" "drop '$T'" $T --compare $M $M --response sigma
 refuse "a directory for the CSV" "is a directory: give the CSV file" "$tmp" --factor A=A --response y
 
 # --design: COLUMN is the array column and the CSV is checked against the array
