@@ -208,6 +208,7 @@ int cmd_analyze(int argc, char **argv, const cli_global *g)
     int nfac = 0, nresp = 0, npool = 0, auto_pool = 0, json = g ? g->json : 0, nsn = 0;
     double alpha = ANOVA_DEFAULT_ALPHA, target = NAN;
     const char *not_cmp = NULL; /* the first option --compare does not take */
+    int alpha_given = 0;
     sn_spec sn[MAXSN];
     const char *pred[MAXPRED];
     int npred = 0;
@@ -277,6 +278,7 @@ int cmd_analyze(int argc, char **argv, const cli_global *g)
             not_cmp = not_cmp ? not_cmp : a;
             char *end;
             alpha = strtod(v, &end);
+            alpha_given = 1;
             if (*end || !(alpha > 0 && alpha < 1)) {
                 snprintf(err, sizeof err, "--alpha takes a significance level in (0, 1), e.g. 0.05 (got '%s')", v);
                 goto out;
@@ -351,6 +353,11 @@ int cmd_analyze(int argc, char **argv, const cli_global *g)
             }
     if (npool && auto_pool) {
         snprintf(err, sizeof err, "give either --pool NAME,... or --auto-pool, not both");
+        goto out;
+    }
+    if ((alpha_given || design) && nfac == 0) {
+        snprintf(err, sizeof err, "%s goes with the factors of an ANOVA: give them with "
+                                  "--factor NAME=COLUMN", design ? "--design" : "--alpha");
         goto out;
     }
     if (auto_pool && nfac == 0) {

@@ -83,6 +83,8 @@ refuse "several responses without factors" "needs the control factors" "$tmp/rob
 refuse "--predict with one response column" "--predict is for a robust-design analysis" $T --factor A=A --factor B=B --factor C=C --response y --predict 1,1,1
 refuse "--target with one response column" "--target is for a robust-design analysis" $T --factor A=A --response y --target 5
 refuse "--auto-pool without factors" "--auto-pool pools the factors of an ANOVA" $T --response y --auto-pool
+refuse "--alpha without factors (ignored before)" "--alpha goes with the factors of an ANOVA: give them with --factor NAME=COLUMN" $T --response y --alpha 0.1
+refuse "--design without factors (ignored before)" "--design goes with the factors of an ANOVA" $T --design L8 --response y
 refuse "--compare with one file" "--compare takes two files" --compare conf/examples/table46_mc.csv --response sigma
 printf 'sigma\n0.5\n' >"$tmp/one.csv"
 refuse "--compare with a one-value sample, naming the files" "sample B needs at least 2 values (got 1) (A: conf/examples/table46_mc.csv, B: $tmp/one.csv)" --compare conf/examples/table46_mc.csv "$tmp/one.csv" --response sigma
