@@ -1,6 +1,7 @@
 /* main.c - `tsimoa`: the client of the experiment server and the local
  * commands (fly, design, samples, analyze). Dispatches to client/cmd_*.c. */
 #include "client/commands.h"
+#include "client/rpc.h"
 
 #include "base/err.h"
 #include "model/registry.h"
@@ -68,7 +69,8 @@ static void s_usage(FILE *f)
 
 int main(int argc, char **argv)
 {
-    cli_global g = { .broker = getenv("TSIMOA_BROKER"), .timeout_ms = 5000, .json = 0 };
+    cli_global g = { .broker = getenv("TSIMOA_BROKER"), .timeout_ms = RPC_DEFAULT_TIMEOUT_MS,
+                     .json = 0 };
     int i = 1;
     int rc;
 

@@ -57,13 +57,20 @@ static int s_unanswered(rpc_t *r, const char *what, char *err, size_t errlen)
      * line, another program), or a broker process that is stopped: the
      * kernel took the connection, nobody greeted */
     if (!r->curve && r->ev.connected && !r->ev.handshakes && !r->ev.disconnected && !r->ev.failed_proto &&
-        !r->ev.failed_other)
+        !r->ev.failed_other) {
+        /* a short --timeout can end before a far broker's greeting */
+        char short_hint[96] = "";
+        if (r->timeout_ms < RPC_DEFAULT_TIMEOUT_MS)
+            snprintf(short_hint, sizeof short_hint,
+                     ", or --timeout %d is too short for it (the default is %d)", r->timeout_ms,
+                     RPC_DEFAULT_TIMEOUT_MS);
         return ts_err(err, errlen, TS_EIO,
                       "the peer at %s took the connection but no ZeroMQ handshake completed "
-                      "within %d ms: it is not a tsimoa broker, or the broker is stopped or hung; "
+                      "within %d ms: it is not a tsimoa broker, or the broker is stopped or hung%s; "
                       "check --broker: the broker logs its clients endpoint at start and writes "
                       "it to its endpoints file",
-                      r->endpoint, r->timeout_ms);
+                      r->endpoint, r->timeout_ms, short_hint);
+    }
     /* connected and closed again and again: a broker at its connection
      * cap, or a program that is not a broker and hangs up (the two look
      * the same from here: neither completes the handshake) */

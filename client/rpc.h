@@ -15,6 +15,9 @@
 
 typedef struct rpc rpc_t;
 
+/* How long the client waits for the broker unless --timeout says (ms). */
+#define RPC_DEFAULT_TIMEOUT_MS 5000
+
 /* Connect to the broker's client endpoint (nothing is sent yet, so this
  * succeeds whether or not a broker is there). NULL with a message if the
  * endpoint is malformed or ZeroMQ fails. */

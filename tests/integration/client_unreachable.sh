@@ -94,6 +94,12 @@ rc=$?
 t_diag "a plain TCP listener: exit $rc: $(cat "$T_DIR/err")"
 t_check "a peer that is not a ZeroMQ broker: exit 3, named as not a tsimoa broker" \
     sh -c "[ $rc -eq 3 ] && grep -q 'no ZeroMQ handshake completed.*not a tsimoa broker.*--broker' '$T_DIR/err'"
+t_check "... and, with a --timeout under the default, that it may be too short" \
+    grep -q 'or --timeout 500 is too short for it (the default is 5000)' "$T_DIR/err"
+"$TSIMOA_BIN/tsimoa" --broker "tcp://127.0.0.1:$(cat "$T_DIR/plain.port")" --timeout 6000 ping \
+    >"$T_DIR/out" 2>"$T_DIR/err"
+t_check "... which a --timeout over the default does not say ($(cat "$T_DIR/err"))" \
+    sh -c "grep -q 'no ZeroMQ handshake completed' '$T_DIR/err' && ! grep -q 'too short' '$T_DIR/err'"
 # a listener that takes each connection and hangs up at once (as a
 # program that answers with an error line and closes): it looks as a full
 # broker does, and the message names both
