@@ -67,6 +67,25 @@ static void s_usage(FILE *f)
             "did not answer, 4 the broker answered with an error.\n");
 }
 
+/* Close stdout after rc's output: a write that failed (a full disk) is
+ * exit 2 unless the command already said what went wrong. A write that
+ * failed earlier leaves fclose nothing to flush: the stream's error flag
+ * says it. */
+static int s_finish(int rc)
+{
+    int werr = ferror(stdout), cerr = fclose(stdout) != 0 ? errno : 0;
+    if (werr || cerr) {
+        if (rc != TS_EXIT_OK && rc != TS_EXIT_FAIL)
+            return rc; /* the command said what went wrong */
+        if (cerr)
+            fprintf(stderr, "tsimoa: writing the output: %s\n", strerror(cerr));
+        else
+            fprintf(stderr, "tsimoa: writing the output failed (a full disk?)\n");
+        return TS_EXIT_USAGE;
+    }
+    return rc;
+}
+
 int main(int argc, char **argv)
 {
     cli_global g = { .broker = getenv("TSIMOA_BROKER"), .timeout_ms = RPC_DEFAULT_TIMEOUT_MS,
@@ -96,10 +115,10 @@ int main(int argc, char **argv)
     for (; i < argc && argv[i][0] == '-'; i++) {
         if (strcmp(argv[i], "--help") == 0 || strcmp(argv[i], "-h") == 0) {
             s_usage(stdout);
-            return TS_EXIT_OK;
+            return s_finish(TS_EXIT_OK);
         } else if (strcmp(argv[i], "--version") == 0) {
             printf("tsimoa %s\n", TSIMOA_VERSION);
-            return TS_EXIT_OK;
+            return s_finish(TS_EXIT_OK);
         } else if (strcmp(argv[i], "--broker") == 0 && i + 1 < argc) {
             g.broker = argv[++i];
         } else if (strcmp(argv[i], "--timeout") == 0 && i + 1 < argc) {
@@ -140,19 +159,7 @@ int main(int argc, char **argv)
             }
             rc = s_commands[c].fn(argc - i, argv + i, &g);
             model_registry_free();
-            /* a write that failed earlier (a full disk) leaves fclose
-             * nothing to flush: the stream's error flag says it */
-            int werr = ferror(stdout), cerr = fclose(stdout) != 0 ? errno : 0;
-            if (werr || cerr) {
-                if (rc != TS_EXIT_OK && rc != TS_EXIT_FAIL)
-                    return rc; /* the command said what went wrong */
-                if (cerr)
-                    fprintf(stderr, "tsimoa: writing the output: %s\n", strerror(cerr));
-                else
-                    fprintf(stderr, "tsimoa: writing the output failed (a full disk?)\n");
-                return TS_EXIT_USAGE;
-            }
-            return rc;
+            return s_finish(rc);
         }
     }
     fprintf(stderr, "tsimoa: unknown command '%s' (try 'tsimoa --help' for the list)\n", argv[i]);

@@ -38,6 +38,11 @@ if [ -w /dev/full ]; then
     t_check "results --rows --json to a full disk exits 2, saying so once (got $rc: $(cat "$T_DIR/err"))" \
         sh -c "[ $rc -eq 2 ] && grep -q 'writing the JSON: No space left on device' '$T_DIR/err' &&
                [ \$(wc -l <'$T_DIR/err') -eq 1 ]"
+    for a in --help --version; do
+        "$TSIMOA_BIN/tsimoa" $a >/dev/full 2>"$T_DIR/err"; rc=$?
+        t_check "tsimoa $a to a full disk exits 2 and says so (got $rc)" \
+            sh -c "[ $rc -eq 2 ] && grep -q 'writing the output' '$T_DIR/err'"
+    done
     t_client export "$id" --sqlite /dev/full 2>"$T_DIR/err"; rc=$?
     t_check "export --sqlite to a full disk exits 2 (got $rc)" \
         sh -c "[ $rc -eq 2 ] && grep -q 'disk is full' '$T_DIR/err'"
