@@ -261,6 +261,10 @@ int csv_column_double(const csv_t *c, size_t col, double *out, char *err, size_t
         if (*end || end == s)
             return ts_err(err, errlen, TS_EINVAL, "line %zu, column '%s': '%s' is not a number",
                           csv_line(c, r), csv_header(c, col), s);
+        if (strpbrk(s, "xX")) /* strtod's C hexadecimal: 0x10 would be 16 */
+            return ts_err(err, errlen, TS_EINVAL,
+                          "line %zu, column '%s': '%s' is not a decimal number (write 16, "
+                          "not 0x10)", csv_line(c, r), csv_header(c, col), s);
         if (!isfinite(v))
             return ts_err(err, errlen, TS_EINVAL,
                           "line %zu, column '%s': '%s' is not a finite number", csv_line(c, r),

@@ -90,6 +90,9 @@ static void refusals_name_line_and_column(void **state)
     s_bad_value("a,y\n1,2\n2,inf\n", "line 3, column 'y': 'inf' is not a finite number");
     s_bad_value("a,y\n1,nan\n", "line 2, column 'y': 'nan' is not a finite number");
     s_bad_value("a,y\n1,\n", "line 2, column 'y': the cell is empty");
+    /* strtod reads C's hexadecimal numbers; a CSV's numbers are decimal */
+    s_bad_value("a,y\n1,0x10\n", "line 2, column 'y': '0x10' is not a decimal number");
+    s_bad_value("a,y\n1,-0X1p3\n", "line 2, column 'y': '-0X1p3' is not a decimal number");
 }
 
 static void random_bytes_never_crash_the_reader(void **state)
