@@ -105,6 +105,8 @@ static int s_split_add(const char *list, char **out, int *n, int max, const char
         if (!out[*n])
             return ts_err(err, errlen, TS_ENOMEM, "out of memory");
         (*n)++;
+        if (q && !q[1]) /* "a," ends on an empty name, as ",a" starts on one */
+            return ts_err(err, errlen, TS_EINVAL, "%s '%s' has an empty name", what, list);
         p = q ? q + 1 : p + len;
     }
     return TS_OK;
@@ -205,6 +207,8 @@ int cmd_analyze(int argc, char **argv, const cli_global *g)
     char *fname[MAXF] = { 0 }, *fcol[MAXF] = { 0 }, *resp[MAXR] = { 0 }, *pool[MAXF] = { 0 };
     int nfac = 0, nresp = 0, npool = 0, auto_pool = 0, json = g ? g->json : 0, nsn = 0;
     double alpha = ANOVA_DEFAULT_ALPHA, target = NAN;
+    const char *not_cmp = NULL; /* the first option --compare does not take */
+    int alpha_given = 0;
     sn_spec sn[MAXSN];
     const char *pred[MAXPRED];
     int npred = 0;
@@ -228,6 +232,7 @@ int cmd_analyze(int argc, char **argv, const cli_global *g)
             json = 1;
         } else if (strcmp(a, "--auto-pool") == 0) {
             auto_pool = 1;
+            not_cmp = not_cmp ? not_cmp : a;
         } else if (strcmp(a, "--compare") == 0) {
             if (i + 2 >= argc || strncmp(argv[i + 1], "--", 2) == 0 ||
                 strncmp(argv[i + 2], "--", 2) == 0) {
@@ -243,8 +248,10 @@ int cmd_analyze(int argc, char **argv, const cli_global *g)
             snprintf(err, sizeof err, "%s needs a value (try 'tsimoa analyze --help')", a);
             goto out;
         } else if (strcmp(a, "--design") == 0) {
+            not_cmp = not_cmp ? not_cmp : a;
             design = argv[++i];
         } else if (strcmp(a, "--factor") == 0) {
+            not_cmp = not_cmp ? not_cmp : a;
             const char *eq = strchr(v, '=');
             if (!eq || eq == v || !eq[1]) {
                 snprintf(err, sizeof err, "--factor takes NAME=COLUMN (e.g. --factor mass=2), got '%s'", v);
@@ -263,18 +270,22 @@ int cmd_analyze(int argc, char **argv, const cli_global *g)
                 goto out;
             i++;
         } else if (strcmp(a, "--pool") == 0) {
+            not_cmp = not_cmp ? not_cmp : a;
             if (s_split_add(v, pool, &npool, MAXF, "pooled factors", err, sizeof err))
                 goto out;
             i++;
         } else if (strcmp(a, "--alpha") == 0) {
+            not_cmp = not_cmp ? not_cmp : a;
             char *end;
             alpha = strtod(v, &end);
+            alpha_given = 1;
             if (*end || !(alpha > 0 && alpha < 1)) {
                 snprintf(err, sizeof err, "--alpha takes a significance level in (0, 1), e.g. 0.05 (got '%s')", v);
                 goto out;
             }
             i++;
         } else if (strcmp(a, "--target") == 0) {
+            not_cmp = not_cmp ? not_cmp : a;
             char *end;
             target = strtod(v, &end);
             if (*end || !isfinite(target)) {
@@ -283,6 +294,7 @@ int cmd_analyze(int argc, char **argv, const cli_global *g)
             }
             i++;
         } else if (strcmp(a, "--predict") == 0) {
+            not_cmp = not_cmp ? not_cmp : a;
             if (npred >= MAXPRED) {
                 snprintf(err, sizeof err, "at most %d --predict", MAXPRED);
                 goto out;
@@ -290,6 +302,7 @@ int cmd_analyze(int argc, char **argv, const cli_global *g)
             pred[npred++] = v;
             i++;
         } else if (strcmp(a, "--sn") == 0) {
+            not_cmp = not_cmp ? not_cmp : a;
             if (nsn >= MAXSN) {
                 snprintf(err, sizeof err, "at most %d --sn", MAXSN);
                 goto out;
@@ -313,8 +326,9 @@ int cmd_analyze(int argc, char **argv, const cli_global *g)
         goto out;
     }
     if (cmp_a) {
-        if (file || nfac) {
-            snprintf(err, sizeof err, "--compare takes only the two files and --response");
+        if (file || not_cmp) {
+            snprintf(err, sizeof err, "--compare takes only the two files and --response (and "
+                     "--json); drop %s%s%s", file ? "'" : "", file ? file : not_cmp, file ? "'" : "");
             goto out;
         }
         if (nresp != 1) {
@@ -339,6 +353,11 @@ int cmd_analyze(int argc, char **argv, const cli_global *g)
             }
     if (npool && auto_pool) {
         snprintf(err, sizeof err, "give either --pool NAME,... or --auto-pool, not both");
+        goto out;
+    }
+    if ((alpha_given || design) && nfac == 0) {
+        snprintf(err, sizeof err, "%s goes with the factors of an ANOVA: give them with "
+                                  "--factor NAME=COLUMN", design ? "--design" : "--alpha");
         goto out;
     }
     if (auto_pool && nfac == 0) {
@@ -389,6 +408,14 @@ int cmd_analyze(int argc, char **argv, const cli_global *g)
                          file, resp[r], cols);
                 goto out;
             }
+            for (int k = 0; k < r; k++)
+                if (rcol[k] == rcol[r]) {
+                    snprintf(err, sizeof err,
+                             "response column '%s' is given twice (as '%s' and '%s'); name each "
+                             "outer-array column once", csv_header(c, (size_t)rcol[r]), resp[k],
+                             resp[r]);
+                    goto out;
+                }
             if (csv_column_double(c, (size_t)rcol[r], y + (size_t)r * n, sub, sizeof sub)) {
                 snprintf(err, sizeof err, "%s: %s", file, sub);
                 goto out;
@@ -410,6 +437,13 @@ int cmd_analyze(int argc, char **argv, const cli_global *g)
                          fname[f], fcol[f], file);
                 goto out;
             }
+            for (int k = 0; k < f; k++)
+                if (csv_find(c, fcol[k]) == col) {
+                    snprintf(err, sizeof err,
+                             "factors '%s' and '%s' are both on column '%s' of %s; give each its "
+                             "own column", fname[k], fname[f], fcol[f], file);
+                    goto out;
+                }
             for (int r = 0; r < nresp; r++)
                 if (col == rcol[r]) {
                     snprintf(err, sizeof err, "factor '%s' is mapped to the response column '%s'",

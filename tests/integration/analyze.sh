@@ -83,10 +83,24 @@ refuse "several responses without factors" "needs the control factors" "$tmp/rob
 refuse "--predict with one response column" "--predict is for a robust-design analysis" $T --factor A=A --factor B=B --factor C=C --response y --predict 1,1,1
 refuse "--target with one response column" "--target is for a robust-design analysis" $T --factor A=A --response y --target 5
 refuse "--auto-pool without factors" "--auto-pool pools the factors of an ANOVA" $T --response y --auto-pool
+refuse "--alpha without factors (ignored before)" "--alpha goes with the factors of an ANOVA: give them with --factor NAME=COLUMN" $T --response y --alpha 0.1
+refuse "--design without factors (ignored before)" "--design goes with the factors of an ANOVA" $T --design L8 --response y
 refuse "--compare with one file" "--compare takes two files" --compare conf/examples/table46_mc.csv --response sigma
 printf 'sigma\n0.5\n' >"$tmp/one.csv"
 refuse "--compare with a one-value sample, naming the files" "sample B needs at least 2 values (got 1) (A: conf/examples/table46_mc.csv, B: $tmp/one.csv)" --compare conf/examples/table46_mc.csv "$tmp/one.csv" --response sigma
 refuse "a factor given twice with --design" "factor 'A' is given twice (--factor A=1 and --factor A=2)" $T --design L8 --factor A=1 --factor A=2 --response y
+refuse "two factors on one CSV column" "factors 'A' and 'Z' are both on column 'A' of $T; give each its own column" $T --factor A=A --factor Z=A --response y
+refuse "two factors on one CSV column, by name and number" "factors 'A' and 'Z' are both on column '2' of $T" $T --factor A=A --factor Z=2 --response y
+refuse "a response column given twice" "response column 'y1' is given twice (as 'y1' and 'y1')" "$tmp/rob.csv" --factor A=A --factor B=B --response y1,y2 --response y1
+refuse "a response column given twice, by name and number" "response column 'y2' is given twice (as 'y2' and '4')" "$tmp/rob.csv" --factor A=A --factor B=B --response y1,y2,4
+refuse "a trailing comma in --response" "response columns 'y1,' has an empty name" "$tmp/rob.csv" --factor A=A --response y1,
+refuse "a trailing comma in --pool" "pooled factors 'A,' has an empty name" $T --factor A=A --response y --pool A,
+M=conf/examples/table46_mc.csv
+refuse "--compare with --design (ignored before)" "--compare takes only the two files and --response (and --json); drop --design" --compare $M $M --response sigma --design L8
+refuse "--compare with --alpha (the test is at 5 %)" "drop --alpha" --compare $M $M --response sigma --alpha 0.1
+refuse "--compare with --sn" "drop --sn" --compare $M $M --response sigma --sn ltb
+refuse "--compare with --auto-pool" "drop --auto-pool" --compare $M $M --response sigma --auto-pool
+refuse "--compare with a third file" "drop '$T'" $T --compare $M $M --response sigma
 refuse "a directory for the CSV" "is a directory: give the CSV file" "$tmp" --factor A=A --response y
 
 # --design: COLUMN is the array column and the CSV is checked against the array
