@@ -428,6 +428,8 @@ static int s_check(const double *in, char *err, size_t errlen)
     RANGE(EDL_MAX_TIME, in[EDL_MAX_TIME] > 0, "> 0 s");
     RANGE(EDL_DT, in[EDL_MAX_TIME] / in[EDL_DT] <= 1e8,
           "at least max_time / 1e8 (at most 1e8 steps per flight)");
+    RANGE(EDL_DT, in[EDL_DT] <= in[EDL_MAX_TIME],
+          "at most max_time (one step no longer than the whole flight allowed)");
     CHOICE(EDL_ATMOSPHERE, 2);
     CHOICE(EDL_CHUTES, 2);
     CHOICE(EDL_WINDS, 3);

@@ -340,6 +340,8 @@ static int s_check(const double *in, char *err, size_t errlen)
     RANGE(FL_MAX_TIME, in[FL_MAX_TIME] > 0, "> 0 s");
     RANGE(FL_DT, in[FL_MAX_TIME] / in[FL_DT] <= 1e8,
           "at least max_time / 1e8 (at most 1e8 steps per flight)");
+    RANGE(FL_DT, in[FL_DT] <= in[FL_MAX_TIME],
+          "at most max_time (one step no longer than the whole flight allowed)");
 #undef RANGE
     return TS_OK;
 }

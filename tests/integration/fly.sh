@@ -151,6 +151,7 @@ refuse "|latitude| > 90" "latitude must be within -90..90 deg (got 95)" --set la
 refuse "latitude < -90" "latitude must be within -90..90 deg (got -90.5)" --set latitude=-90.5
 refuse "dt <= 0" "dt must be > 0 s (got 0)" --dt 0
 refuse "a negative dt through --set" "dt must be > 0 s (got -1)" --set dt=-1
+refuse "a dt past max_time (one step longer than the flight allowed)" "dt must be at most max_time (one step no longer than the whole flight allowed) (got 1e+308)" --dt 1e308
 refuse "both spherical and Cartesian state" "give the initial state either spherically" \
     --set latitude=40 --set pos_x=1e7 --set pos_y=0 --set pos_z=0 --set vel_x=0 --set vel_y=0 --set vel_z=-7000
 refuse "an incomplete Cartesian state" "needs all six of pos_x, pos_y, pos_z, vel_x, vel_y, vel_z (got 2 of them)" \

@@ -313,6 +313,7 @@ static void check_refuses_meaningless_inputs(void **state)
     s_refused(FL_LATITUDE, -91.0, "latitude must be within -90..90 deg");
     s_refused(FL_DT, 0.0, "dt must be > 0 s (got 0)");
     s_refused(FL_DT, -1.0, "dt must be > 0 s");
+    s_refused(FL_DT, 3000.5, "dt must be at most max_time (one step no longer than");
     s_refused(FL_MASS, INFINITY, "mass must be a finite number");
     s_refused(FL_VELOCITY, NAN, "velocity must be a finite number");
     s_refused(FL_POS_X, 1e7, "needs all six of pos_x, pos_y, pos_z, vel_x, vel_y, vel_z (got 1");
