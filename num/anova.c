@@ -14,6 +14,7 @@
 #include "base/err.h"
 #include "num/ksum.h"
 
+#include <float.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -286,6 +287,25 @@ int anova_compute(const double *y, size_t n, const anova_factor *f, size_t nf,
     for (size_t i = 0; i < n; i++)
         ksum_add(&ks, d[i] * d[i]);
     sse = ksum_value(&ks);
+    /* Rounding floor: a response that is constant but for its last bits
+     * (the sigmas of inner rows that see the same noise, each rounded on
+     * its own) leaves sums of squares of order n (eps max|y|)^2 that are
+     * not variation; taken as they are, they would print F = 1,
+     * confidence 50 % and shares of 1e-32. Below the floor SS_T is 0
+     * (the response is constant) and so is SS_e (the error is 0). */
+    double maxabs = 0, floor_ss;
+    for (size_t i = 0; i < n; i++)
+        if (fabs(y[i]) > maxabs)
+            maxabs = fabs(y[i]);
+    floor_ss = (double)n * (8 * DBL_EPSILON * maxabs) * (8 * DBL_EPSILON * maxabs);
+    if (sst <= floor_ss) {
+        sst = 0;
+        r->data.ss = 0;
+        for (size_t a = 0; a < nf; a++)
+            r->rows[a].ss = r->rows[a].v = 0;
+    }
+    if (sst == 0 || sse <= floor_ss)
+        sse = 0;
     r->t_dof = (int)n - 1;
     r->t_ss = sst;
     r->unpooled_e_dof = r->e_dof = (int)n - 1 - dof;

@@ -1,7 +1,8 @@
 /* test_anova.c - ANOVA against Table 2.5/2.6, an independent long-double
  * computation on random data (with and without an offset of 1e6), NIST
  * StRD SmLs01-09 with their certified values, pooling, zero error dof, a
- * constant response and every refusal. */
+ * constant response (also one constant but for rounding, and an error
+ * that is only rounding) and every refusal. */
 #include <stdarg.h>
 #include <stddef.h>
 #include <setjmp.h>
@@ -523,6 +524,57 @@ static void an_unrepresentable_mean_leaves_no_offset_in_the_sums(void **state)
     anova_destroy(&r);
 }
 
+static void a_response_constant_but_for_rounding_is_constant(void **state)
+{
+    /* the sigmas of four inner rows that see the same noise, each
+     * rounded on its own: equal but for their last bits. Their SS of
+     * 1e-32 is no variation: the table must say the response is
+     * constant, not print F = 1 and confidence 50 % */
+    static const int a[4] = { 1, 1, 2, 2 }, b[4] = { 1, 2, 1, 2 };
+    const double s = 0.6708203932499369;
+    const double y[4] = { s, nextafter(s, 1), nextafter(s, 0), s };
+    anova_factor f[2] = { { "A", a, NULL, 0 }, { "B", b, NULL, 0 } };
+    anova_result *r = NULL;
+    cJSON *j;
+    char *t;
+    (void)state;
+    assert_int_equal(anova_compute(y, 4, f, 2, NULL, &r, NULL, 0), TS_OK);
+    assert_true(r->t_ss == 0);
+    assert_true(r->e_ss == 0);
+    assert_true(r->rows[0].ss == 0 && r->rows[1].ss == 0);
+    assert_false(r->rows[0].f_avail);
+    assert_false(r->rows[1].f_avail);
+    j = anova_json(r, "sd");
+    t = tables_render_string(j);
+    assert_non_null(t);
+    assert_null(strstr(t, "50.00%"));
+    assert_null(strstr(t, "e-3"));
+    assert_non_null(strstr(t, "the response is constant (its total SS is 0)"));
+    free(t);
+    cJSON_Delete(j);
+    anova_destroy(&r);
+}
+
+static void an_error_that_is_rounding_is_zero(void **state)
+{
+    /* an exactly additive response, one value off by one ulp: SS_e of
+     * 1e-32 would give F = 1e32 and confidence 100 %; it is 0, so F and
+     * confidence are unavailable and the shares are those of the factors */
+    static const int a[4] = { 1, 1, 2, 2 }, b[4] = { 1, 2, 1, 2 };
+    const double y[4] = { 1, 3, 2, nextafter(4, 5) };
+    anova_factor f[2] = { { "A", a, NULL, 0 }, { "B", b, NULL, 0 } };
+    anova_result *r = NULL;
+    (void)state;
+    assert_int_equal(anova_compute(y, 4, f, 2, NULL, &r, NULL, 0), TS_OK);
+    assert_true(r->e_ss == 0);
+    assert_false(r->rows[0].f_avail);
+    assert_false(r->rows[1].f_avail);
+    REL(r->rows[0].ss, 1.0, 1e-14);
+    REL(r->rows[1].ss, 4.0, 1e-14);
+    REL(r->rows[1].pct, 80.0, 1e-12);
+    anova_destroy(&r);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -540,6 +592,8 @@ int main(void)
         cmocka_unit_test(confidence_is_the_f_probability_the_tables_print),
         cmocka_unit_test(nist_smls_certified_values),
         cmocka_unit_test(an_unrepresentable_mean_leaves_no_offset_in_the_sums),
+        cmocka_unit_test(a_response_constant_but_for_rounding_is_constant),
+        cmocka_unit_test(an_error_that_is_rounding_is_zero),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
