@@ -191,9 +191,9 @@ int optview_points(FILE *out, const cJSON *answer)
     cJSON_ArrayForEach(it, fs) fprintf(out, " %12s", s_strof(it, "name"));
     cJSON_ArrayForEach(it, rs) fprintf(out, " %14s", cJSON_IsString(it) ? it->valuestring : "?");
     fputc('\n', out);
-    int i = 0, missing = 0;
+    int i = 0, missing = 0, unbounded = 0;
     cJSON_ArrayForEach(it, s_get(a, "points")) {
-        int miss = 0;
+        int miss = 0, unb = 0;
         fprintf(out, "%6d", ++i);
         for (int j = 0; j < nf; j++) fprintf(out, " %12.4f", s_at(s_get(it, "x"), j));
         for (int k = 0; k < nr; k++) {
@@ -201,13 +201,22 @@ int optview_points(FILE *out, const cJSON *answer)
             if (isfinite(v))
                 fprintf(out, " %14.5f", v);
             else {
+                const cJSON *w = cJSON_GetArrayItem(s_get(it, "why"), k);
                 fprintf(out, " %14s", "-");
-                miss = 1;
+                if (cJSON_IsString(w) && strstr(w->valuestring, "unbounded"))
+                    unb = 1;
+                else
+                    miss = 1;
             }
         }
         fputc('\n', out);
         missing += miss;
+        unbounded += unb;
     }
+    if (unbounded)
+        fprintf(out, "Note: %d of %d points have an unbounded SN ratio (\"-\"): every value of the "
+                     "output was on the target (the mean squared deviation is 0).\n",
+                unbounded, i);
     if (missing)
         fprintf(out, "Note: %d of %d points lack a response (\"-\"): the rows of their L27 child "
                      "studies failed (tsimoa results ID --rows of a child gives the reasons).\n",

@@ -149,6 +149,22 @@ cJSON *optjson_explore(const optspec_t *s, size_t n, const double *x, const doub
         if (!q || !cJSON_AddItemToArray(pts, q)) { cJSON_Delete(q); break; }
         cJSON_AddItemToObject(q, "x", s_nums(x + i * nv, nv));
         cJSON_AddItemToObject(q, "r", s_nums(r + i * nr, nr));
+        /* why a response is null: an infinite one is an SN ratio whose
+         * outputs were all on the target, a NaN one has failed rows */
+        cJSON *why = NULL;
+        for (size_t k = 0; k < nr; k++)
+            if (!isfinite(r[i * nr + k])) {
+                why = cJSON_AddArrayToObject(q, "why");
+                break;
+            }
+        for (size_t k = 0; why && k < nr; k++) {
+            double v = r[i * nr + k];
+            cJSON_AddItemToArray(why, isfinite(v) ? cJSON_CreateNull()
+                                 : isinf(v) ? cJSON_CreateString("the SN ratio is unbounded: every "
+                                                                 "value is on the target")
+                                            : cJSON_CreateString("rows of the point's L27 child "
+                                                                 "study failed"));
+        }
     }
     if (!cJSON_AddTrueToObject(e, "complete")) {
         cJSON_Delete(t);

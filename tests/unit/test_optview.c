@@ -139,6 +139,26 @@ static void contour_body_should_hold_the_grid_in_scan_lines(void **state)
     fclose(f);
     free(text);
     cJSON_Delete(t);
+    /* a point whose outputs were all on an SN target has an unbounded SN
+     * (infinite): "-" with that reason, not "its rows failed"; a failed
+     * point keeps its own note */
+    for (size_t k = 0; k < n * m; k++)
+        r[k] = 1;
+    r[0] = INFINITY;
+    r[m] = NAN;
+    t = optjson_explore(s, n, x, r, "fig53");
+    f = open_memstream(&text, &len);
+    assert_int_equal(optview_render(f, t), 0);
+    fclose(f);
+    assert_null(strstr(text, "inf"));
+    assert_non_null(strstr(text, "Note: 1 of 200 points have an unbounded SN ratio"));
+    assert_non_null(strstr(text, "Note: 1 of 200 points lack a response"));
+    free(text);
+    char *js = cJSON_PrintUnformatted(t);
+    assert_non_null(strstr(js, "\"why\":[\"the SN ratio is unbounded: every value is on the target\""));
+    assert_non_null(strstr(js, "\"why\":[\"rows of the point's L27 child study failed\""));
+    free(js);
+    cJSON_Delete(t);
     free(x);
     free(r);
     optspec_destroy(&s);
