@@ -175,6 +175,34 @@ static int s_history(broker_t *b, bstudy *p, const optspec_t *o, bstudy **kids, 
 
 /* ---- optimize ------------------------------------------------------- */
 
+/* Why the starting point xs cannot be evaluated: its first response that
+ * is not finite, named, with the cause (an infinite one is an SN ratio
+ * whose outputs were all on the target; a NaN one has failed rows). */
+static int s_start_failed(const optspec_t *o, const cdsp_problem *pr, size_t n, const double *x,
+                          const double *r, const double *xs, char *err, size_t errlen)
+{
+    for (size_t i = 0; i < n; i++) {
+        if (memcmp(x + i * pr->nvars, xs, pr->nvars * sizeof *x) != 0)
+            continue;
+        for (size_t k = 0; k < pr->nresp; k++) {
+            double v = r[i * pr->nresp + k];
+            if (isinf(v))
+                return ts_err(err, errlen, TS_EMODEL,
+                              "the starting point's response '%s' is infinite: an SN ratio is "
+                              "unbounded when every value of its output is on the target; give "
+                              "the goal another response (mean or sigma) or another target",
+                              optspec_response_name(o, k));
+            if (isnan(v))
+                return ts_err(err, errlen, TS_EMODEL,
+                              "the starting point's response '%s' has no value: rows of its L27 "
+                              "child study failed ('tsimoa results CHILD --rows' gives the "
+                              "reasons)",
+                              optspec_response_name(o, k));
+        }
+    }
+    return ts_err(err, errlen, TS_EMODEL, "the starting point has responses that are not finite");
+}
+
 static int s_opt_step(broker_t *b, bstudy *p, bstudy *child, char *err, size_t errlen)
 {
     (void)child;
@@ -210,7 +238,7 @@ static int s_opt_step(broker_t *b, bstudy *p, bstudy *child, char *err, size_t e
         goto done;
     }
     if (res->reason == CDSP_FAILED) {
-        rc = ts_err(err, errlen, TS_EMODEL, "the starting point has responses that are not finite");
+        rc = s_start_failed(o, pr, n, x, r, res->x, err, errlen);
         goto done;
     }
     cJSON *t = optjson_cdsp(o, res, p->rec.name);

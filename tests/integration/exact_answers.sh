@@ -10,7 +10,11 @@
 #   (exact for a linear model, to round-off);
 # - goal programming, 0 <= x1, x2 <= 10, goals f = 12 and g = 10 (scaled by
 #   their targets): f first gives x = (10, 2), g = 8, d-(g) = 0.2; g first
-#   gives x = (10, 0), f = 10, d-(f) = 1/6.
+#   gives x = (10, 0), f = 10, d-(f) = 1/6;
+# - an SN ratio of f, which the noise x3 does not move, with f on the
+#   target: unbounded. An exploration shows it "-" with that reason (not
+#   "its rows failed"); an optimisation starting there fails naming the
+#   response and the cause.
 . "$(dirname "$0")/worker_lib.inc"
 
 PY=python3
@@ -56,6 +60,23 @@ for order in fg gf; do
   "priorities": $P }
 EOF
 done
+
+cat >"$T_DIR/explore_sn.json" <<'EOF'
+{ "kind": "explore", "name": "it-exact-explore-sn", "model": "lin3", "nominal": { "x2": 0, "x3": 0 },
+  "noise": [ { "name": "x3", "dist": "normal", "sigma": 0.1, "column": 1 } ],
+  "factors": [ { "name": "x1", "lo": 5, "hi": 6, "count": 2 } ],
+  "responses": [ { "name": "snf", "output": "f", "stat": "sn", "target": 5 },
+                 { "name": "my", "output": "y", "stat": "mean" } ] }
+EOF
+cat >"$T_DIR/opt_sn.json" <<'EOF'
+{ "kind": "optimize", "name": "it-exact-gp-sn", "model": "lin3", "nominal": { "x3": 0 },
+  "noise": [ { "name": "x3", "dist": "normal", "sigma": 0.1, "column": 1 } ],
+  "responses": [ { "name": "snf", "output": "f", "stat": "sn", "target": 10 } ],
+  "variables": [ { "name": "x1", "lo": 0, "hi": 10, "start": 5 },
+                 { "name": "x2", "lo": 0, "hi": 10, "start": 5 } ],
+  "goals": [ { "name": "gsn", "response": "snf", "target": 30 } ],
+  "priorities": [ "gsn" ] }
+EOF
 
 t_start_broker ex --model-path "$M" || { t_fail "the broker starts"; t_done; exit 1; }
 t_start_workers w 2 --model-path "$M"
@@ -104,4 +125,27 @@ t_check "goal programming, f first: x = (10, 2), d- = (0, 0.2), z = (0, 0.2)" \
 t_check "goal programming, g first: x = (10, 0), d- = (1/6, 0), z = (0, 1/6)" \
     $PY "$T_DIR/gp.py" "$T_DIR/opt_gf.out.json" \
     '{"x": [10, 0], "d_minus": [0.16666666666666666, 0], "d_plus": [0, 0], "z": [0, 0.16666666666666666]}'
+
+id=$(t_submit "$T_DIR/explore_sn.json")
+t_need "$id" "the exploration with an SN response is accepted"
+t_wait "$id"
+t_client results "$id" >"$T_DIR/explore_sn.txt"
+t_client results "$id" --json >"$T_DIR/explore_sn.out.json"
+t_check "explore: the unbounded SN is '-' with its reason, not 'rows failed'" \
+    sh -c "grep -q 'Note: 1 of 2 points have an unbounded SN ratio' '$T_DIR/explore_sn.txt' &&
+           ! grep -q 'lack a response' '$T_DIR/explore_sn.txt' && ! grep -q inf '$T_DIR/explore_sn.txt'"
+t_check "explore: the JSON gives null and the reason in why" $PY - "$T_DIR/explore_sn.out.json" <<'PYEOF'
+import json, sys
+e = [s for s in json.load(open(sys.argv[1]))["tables"]["items"] if s.get("kind") == "explore"][0]
+p1, p2 = e["points"]
+assert p1["r"][0] is None and p1["why"][0].startswith("the SN ratio is unbounded"), p1
+assert abs(p1["r"][1] - 5) < 1e-12 and p1["why"][1] is None, p1
+assert p2["r"][0] is not None and "why" not in p2, p2
+PYEOF
+id=$(t_submit "$T_DIR/opt_sn.json")
+t_need "$id" "the optimisation of an unbounded SN is accepted"
+t_wait "$id"
+t_client status "$id" >"$T_DIR/opt_sn.status" 2>&1
+t_check "optimize: it fails naming the infinite response and why" \
+    sh -c "[ '$(t_state "$id")' = failed ] && grep -q \"response 'snf' is infinite: an SN ratio is unbounded\" '$T_DIR/opt_sn.status'"
 t_done
