@@ -32,13 +32,18 @@ static int s_b(const cJSON *o, const char *k)
     return cJSON_IsTrue(s_get(o, k));
 }
 
-/* v with printf format fmt into buf, "-" if v is not finite. */
+/* v with printf format fmt into buf, "-" if v is not finite. A value
+ * whose fixed form does not fit (1e308 in %.4f is 314 characters; cut to
+ * the buffer it would read as another number) is given as %.6g. */
 static const char *s_f(char *buf, size_t len, const char *fmt, double v)
 {
     if (!isfinite(v))
         snprintf(buf, len, "-");
-    else
-        snprintf(buf, len, fmt, v);
+    else {
+        int w = snprintf(buf, len, fmt, v);
+        if (w < 0 || (size_t)w >= len)
+            snprintf(buf, len, "%.6g", v);
+    }
     return buf;
 }
 

@@ -49,9 +49,11 @@ static void s_weighted(const cJSON *j, FILE *o)
 /* v as %.4f, "-" when null */
 static const char *s_f4(char *b, size_t n, double v)
 {
-    if (isfinite(v))
-        snprintf(b, n, "%.4f", v);
-    else
+    if (isfinite(v)) {
+        int w = snprintf(b, n, "%.4f", v);
+        if (w < 0 || (size_t)w >= n) /* too long to fit: cut, it would read as another number */
+            snprintf(b, n, "%.6g", v);
+    } else
         snprintf(b, n, "-");
     return b;
 }

@@ -1,6 +1,7 @@
 /* test_tables.c - the text renderer works from JSON alone: unknown kinds
  * are refused, nulls print as "-", reports nest sections and notes, and
- * every kind the library produces renders. */
+ * every kind the library produces renders; a value too long for its
+ * fixed form prints in %g form, never cut. */
 #include <stdarg.h>
 #include <stddef.h>
 #include <setjmp.h>
@@ -83,6 +84,27 @@ static void the_standard_errors_print_in_four_decimals_like_the_other_lines(void
     cJSON_Delete(j);
 }
 
+static void a_value_too_long_for_four_decimals_prints_in_g_form(void **state)
+{
+    /* 1e308 in %.4f is 314 characters: cut to the column's buffer it read
+     * as -100000000000000001097906362944 (1e29, a number it is not) */
+    const char *wire = "{\"kind\":\"stats\",\"name\":\"y\",\"n\":3,\"mean\":null,\"sd\":null,"
+                       "\"var\":null,\"min\":-1e308,\"max\":1e308,\"sum\":null,\"sumsq\":null,"
+                       "\"ss\":null,\"se_mean\":null,\"se_sd\":null,"
+                       "\"percentiles\":[{\"p\":50,\"value\":-9.9e307}]}";
+    cJSON *j = cJSON_Parse(wire);
+    char *t;
+    (void)state;
+    assert_non_null(j);
+    t = tables_render_string(j);
+    assert_non_null(t);
+    assert_non_null(strstr(t, "Minimum, maximum:              -1e+308 1e+308\n"));
+    assert_non_null(strstr(t, "50% -9.9e+307"));
+    assert_null(strstr(t, "00000000"));
+    free(t);
+    cJSON_Delete(j);
+}
+
 static void footprint_json_renders(void **state)
 {
     stats_foot f;
@@ -110,6 +132,7 @@ int main(void)
         cmocka_unit_test(unknown_kind_is_refused_and_writes_nothing),
         cmocka_unit_test(a_report_from_the_wire_renders_with_nulls_as_dashes),
         cmocka_unit_test(the_standard_errors_print_in_four_decimals_like_the_other_lines),
+        cmocka_unit_test(a_value_too_long_for_four_decimals_prints_in_g_form),
         cmocka_unit_test(footprint_json_renders),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
