@@ -126,6 +126,8 @@ static void s_stats(const cJSON *j, FILE *o, const char *indent)
     }
     if (s_d(j, "nonfinite") > 0)
         fprintf(o, "%s(%.0f non-finite values were left out)\n", indent, s_d(j, "nonfinite"));
+    if (s_get(j, "why"))
+        fprintf(o, "%s  unavailable: %s\n", indent, s_s(j, "why", ""));
 }
 
 /* --- anova (Table 4.9) -------------------------------------------------- */

@@ -186,6 +186,16 @@ cJSON *stats_summary_json(const char *name, const stats_summary *s, const double
     }
     if (s->nonfinite)
         cJSON_AddNumberToObject(o, "nonfinite", (double)s->nonfinite);
+    /* the values are finite, so a figure that is not is an overflow */
+    if (s->n > 0 && (!isfinite(s->mean) || !isfinite(s->sum) || !isfinite(s->sumsq) ||
+                     !isfinite(s->ss) || (s->n >= 2 && !isfinite(s->var)))) {
+        char why[200];
+        snprintf(why, sizeof why,
+                 "values up to %.4g overflow a double in the sums: the mean, variance and sums "
+                 "are unavailable; give the response in other units (scaled down)",
+                 fmax(fabs(s->min), fabs(s->max)));
+        cJSON_AddStringToObject(o, "why", why);
+    }
     if (pct) {
         cJSON *pa = cJSON_AddArrayToObject(o, "percentiles");
         for (int j = 0; j < STATS_NPCT && pa; j++) {

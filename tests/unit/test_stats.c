@@ -1,6 +1,7 @@
 /* test_stats.c - Welford accumulators (NIST StRD NumAcc1-4, an offset of
  * 2^40), merging, percentiles, the report's biased variance, footprint
- * and Clopper-Pearson reliability. */
+ * and Clopper-Pearson reliability; an overflowing sum says why its
+ * figures are null. */
 #include <stdarg.h>
 #include <stddef.h>
 #include <setjmp.h>
@@ -360,6 +361,42 @@ static void nist_numacc_certified_values(void **state)
     }
 }
 
+static void an_overflowing_sum_says_why_its_figures_are_null(void **state)
+{
+    /* finite values near the largest double overflow the accumulators:
+     * the mean and variance are null, and the section says why (without
+     * a reason a "-" mean of three finite values reads as a fault) */
+    const double big[3] = { 1e308, -1e308, 1e308 }, ok[3] = { 1, 2, 3 };
+    stats_acc a;
+    stats_summary s;
+    cJSON *j;
+    char *t;
+    (void)state;
+    stats_acc_init(&a);
+    stats_acc_add_array(&a, big, 3);
+    stats_acc_summary(&a, &s);
+    j = stats_summary_json("y", &s, NULL);
+    assert_true(cJSON_IsNull(cJSON_GetObjectItem(j, "mean")));
+    assert_non_null(cJSON_GetObjectItem(j, "why"));
+    assert_non_null(strstr(cJSON_GetObjectItem(j, "why")->valuestring, "overflow"));
+    t = tables_render_string(j);
+    assert_non_null(strstr(t, "unavailable: values up to 1e+308 overflow a double in the sums"));
+    free(t);
+    cJSON_Delete(j);
+    stats_acc_init(&a);
+    stats_acc_add_array(&a, ok, 3);
+    stats_acc_summary(&a, &s);
+    j = stats_summary_json("y", &s, NULL);
+    assert_null(cJSON_GetObjectItem(j, "why"));
+    cJSON_Delete(j);
+    stats_acc_init(&a);
+    stats_acc_add_array(&a, ok, 1);
+    stats_acc_summary(&a, &s);
+    j = stats_summary_json("y", &s, NULL); /* n = 1: no variance, but no overflow either */
+    assert_null(cJSON_GetObjectItem(j, "why"));
+    cJSON_Delete(j);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -373,6 +410,7 @@ int main(void)
         cmocka_unit_test(reliability_of_1109_clean_landings),
         cmocka_unit_test(footprint_in_km_with_ellipse),
         cmocka_unit_test(footprint_bits_equal_the_per_point_formula),
+        cmocka_unit_test(an_overflowing_sum_says_why_its_figures_are_null),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
