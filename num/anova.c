@@ -287,6 +287,19 @@ int anova_compute(const double *y, size_t n, const anova_factor *f, size_t nf,
     for (size_t i = 0; i < n; i++)
         ksum_add(&ks, d[i] * d[i]);
     sse = ksum_value(&ks);
+    int overflow = !isfinite(sst) || !isfinite(sse);
+    for (size_t a = 0; a < nf; a++)
+        overflow |= !isfinite(r->rows[a].ss) || !isfinite(r->rows[a].level_mean[0]);
+    if (overflow) {
+        double big = 0;
+        for (size_t i = 0; i < n; i++)
+            big = fmax(big, fabs(y[i]));
+        rc = ts_err(err, errlen, TS_EINVAL,
+                    "the sums of squares overflow a double (values up to %.4g): give the "
+                    "response in other units (scaled down)",
+                    big);
+        goto fail;
+    }
     /* Rounding floor: a response that is constant but for its last bits
      * (the sigmas of inner rows that see the same noise, each rounded on
      * its own) leaves sums of squares of order n (eps max|y|)^2 that are

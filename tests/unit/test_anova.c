@@ -2,7 +2,7 @@
  * computation on random data (with and without an offset of 1e6), NIST
  * StRD SmLs01-09 with their certified values, pooling, zero error dof, a
  * constant response (also one constant but for rounding, and an error
- * that is only rounding) and every refusal. */
+ * that is only rounding) and every refusal, sums that overflow among them. */
 #include <stdarg.h>
 #include <stddef.h>
 #include <setjmp.h>
@@ -575,6 +575,23 @@ static void an_error_that_is_rounding_is_zero(void **state)
     anova_destroy(&r);
 }
 
+static void sums_of_squares_that_overflow_are_refused(void **state)
+{
+    /* values near the largest double: SS_T is inf; the table printed "-"
+     * for every SS beside P 0.00 % and 100.00 % and "the error variance
+     * is 0"; it is refused, naming the cause and the fix */
+    static const int a[4] = { 1, 1, 2, 2 };
+    const double y[4] = { 1e308, 1e308, -1e308, -1e308 };
+    anova_factor f = { "A", a, NULL, 0 };
+    anova_result *r = NULL;
+    char err[TS_ERRLEN];
+    (void)state;
+    assert_int_equal(anova_compute(y, 4, &f, 1, NULL, &r, err, sizeof err), TS_EINVAL);
+    assert_null(r);
+    assert_non_null(strstr(err, "the sums of squares overflow a double (values up to 1e+308)"));
+    assert_non_null(strstr(err, "other units"));
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -594,6 +611,7 @@ int main(void)
         cmocka_unit_test(an_unrepresentable_mean_leaves_no_offset_in_the_sums),
         cmocka_unit_test(a_response_constant_but_for_rounding_is_constant),
         cmocka_unit_test(an_error_that_is_rounding_is_zero),
+        cmocka_unit_test(sums_of_squares_that_overflow_are_refused),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
