@@ -59,7 +59,20 @@ static int s_table(robust_result *r, const robust_input *in, const anova_factor 
         return ts_err(err, errlen, TS_ENOMEM, "out of memory in the response tables");
     for (size_t i = 0; i < r->nrows; i++) {
         if (!isfinite(v[i])) {
+            /* an SN ratio is unbounded (a sigma of 0, every value on the
+             * target) or overflows; a mean or sigma can only overflow */
+            int sn = strcmp(t->name, "mean") != 0 && strcmp(t->name, "sd") != 0;
             t->available = 0;
+            if (sn)
+                snprintf(t->why, sizeof t->why,
+                         "%s is unbounded in inner row %zu (a sigma of 0 or all values on "
+                         "target), or its values overflow a double there",
+                         t->name, i + 1);
+            else
+                snprintf(t->why, sizeof t->why,
+                         "%s of inner row %zu overflows a double (its values are too large): give "
+                         "the response in other units (scaled down)",
+                         t->name, i + 1);
             return TS_OK;
         }
     }
@@ -192,10 +205,15 @@ int robust_compute(const robust_input *in, robust_result **out, char *err, size_
             r->level[i * nf + a] = in->factors[a].level[i];
     }
 
-    /* the design check, with the row means */
+    /* the design check, on a response of zeros: the data's own troubles
+     * (means that overflow) belong to each characteristic's table, which
+     * says why it is unavailable, not to the whole analysis */
     {
         anova_result *probe = NULL;
-        rc = anova_compute(r->mean, nr, afac, nf + in->ninter, &in->anova, &probe, err, errlen);
+        double *zero = calloc(nr, sizeof *zero);
+        rc = zero ? anova_compute(zero, nr, afac, nf + in->ninter, &in->anova, &probe, err, errlen)
+                  : ts_err(err, errlen, TS_ENOMEM, "out of memory");
+        free(zero);
         anova_destroy(&probe);
         if (rc)
             goto fail;

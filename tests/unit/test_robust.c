@@ -337,6 +337,30 @@ static void row_sigma_ignores_an_offset_of_1e12(void **state)
     CLOSE(sn, -10 * log10(7.0 / 192), 1e-13);
 }
 
+/* values too large for a double: row 2's sigma (1e200 apart) and the
+ * means' sums of squares overflow. The analysis stands (it was refused
+ * whole once the means' ANOVA refused an overflow), and each table says
+ * which overflow, not "sd is unbounded in some inner row". */
+static void overflowing_rows_say_so_in_their_tables(void **state)
+{
+    static const int a[4] = { 1, 1, 2, 2 };
+    static const double y0[2] = { 1e200, 1e200 }, y1[2] = { 1e200, 2e200 }, y2[2] = { 1, 2 },
+                        y3[2] = { 1, 3 };
+    const double *rows[4] = { y0, y1, y2, y3 };
+    size_t ny[4] = { 2, 2, 2, 2 };
+    anova_factor f[1] = { { "P", a, NULL, 0 } };
+    robust_input in = { 4, 1, f, rows, ny, 0, NULL, NAN, { NULL, 0, 0 }, 0, NULL, NULL, NULL, NULL, NULL };
+    robust_result *r = NULL;
+    char err[TS_ERRLEN];
+    (void)state;
+    assert_int_equal(robust_compute(&in, &r, err, sizeof err), TS_OK);
+    assert_false(r->tables[0].available);
+    assert_non_null(strstr(r->tables[0].why, "overflow a double"));
+    assert_false(r->tables[1].available);
+    assert_non_null(strstr(r->tables[1].why, "sd of inner row 2 overflows a double"));
+    robust_destroy(&r);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -348,6 +372,7 @@ int main(void)
         cmocka_unit_test(json_and_text_tables),
         cmocka_unit_test(ties_in_delta_rank_in_factor_order),
         cmocka_unit_test(robust_refusals),
+        cmocka_unit_test(overflowing_rows_say_so_in_their_tables),
         cmocka_unit_test(prediction_interval_and_negative_sigma),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
