@@ -70,7 +70,12 @@ const char *sn_label(const sn_spec *s, char *buf, size_t len)
 
 static int s_db(double msd, const char *what, double *out, char *err, size_t errlen)
 {
-    if (!(msd > 0) || !isfinite(msd))
+    if (isnan(msd) || isinf(msd))
+        return ts_err(err, errlen, TS_EINVAL,
+                      "the SN ratio overflows: %s exceeds the largest double; give the response "
+                      "in other units (scaled down)",
+                      what);
+    if (!(msd > 0))
         return ts_err(err, errlen, TS_EINVAL,
                       "the SN ratio is unbounded: %s is %g", what, msd);
     /* An MSD of exactly 1 is 0 dB, not -0 dB (-10 * +0 is -0, printed "-0.0000"). */
@@ -112,6 +117,10 @@ int sn_compute(const sn_spec *s, const double *y, size_t n, double *out,
         if (mean == 0)
             return ts_err(err, errlen, TS_EINVAL,
                           "the SN ratio is unbounded: the mean is 0 (use ntb1 or ntb:TARGET)");
+        if (!isfinite(mean * mean / var) || !(mean * mean / var > 0))
+            return ts_err(err, errlen, TS_EINVAL,
+                          "the SN ratio overflows: mean^2/variance is outside the range of a "
+                          "double; give the response in other units");
         *out = 10.0 * log10(mean * mean / var);
         return TS_OK;
     case SN_STB:

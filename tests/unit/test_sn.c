@@ -107,6 +107,28 @@ static void ntb_variance_ignores_an_offset_of_1e12(void **state)
     CLOSE(v, 10 * log10((big + 7.0 / 24) * (big + 7.0 / 24) / (7.0 / 192)), 1e-13);
 }
 
+/* values too large (or a ratio too large) for a double: the SN ratio
+ * overflows, which is not "unbounded: the variance is inf"; ntb2 of
+ * 1e200 +- 1e-100 returned +inf as a value */
+static void sn_that_overflows_says_so(void **state)
+{
+    sn_spec s;
+    double v = 0;
+    const double big[3] = { 1e308, -1e308, 1e308 }, sharp[2] = { 1e200, nextafter(1e200, 2e200) };
+    char err[TS_ERRLEN];
+    (void)state;
+    sn_parse("ntb1", &s, err, sizeof err);
+    assert_int_equal(sn_compute(&s, big, 3, &v, err, sizeof err), TS_EINVAL);
+    assert_non_null(strstr(err, "the SN ratio overflows: the variance exceeds the largest double"));
+    assert_null(strstr(err, "inf"));
+    sn_parse("stb", &s, err, sizeof err);
+    assert_int_equal(sn_compute(&s, big, 3, &v, err, sizeof err), TS_EINVAL);
+    assert_non_null(strstr(err, "overflows: the mean square exceeds"));
+    sn_parse("ntb2", &s, err, sizeof err);
+    assert_int_equal(sn_compute(&s, sharp, 2, &v, err, sizeof err), TS_EINVAL);
+    assert_non_null(strstr(err, "the SN ratio overflows: mean^2/variance"));
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -115,6 +137,7 @@ int main(void)
         cmocka_unit_test(sn_of_unit_msd_is_plus_zero),
         cmocka_unit_test(sn_refusals),
         cmocka_unit_test(ntb_variance_ignores_an_offset_of_1e12),
+        cmocka_unit_test(sn_that_overflows_says_so),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
