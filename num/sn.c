@@ -117,12 +117,19 @@ int sn_compute(const sn_spec *s, const double *y, size_t n, double *out,
         if (mean == 0)
             return ts_err(err, errlen, TS_EINVAL,
                           "the SN ratio is unbounded: the mean is 0 (use ntb1 or ntb:TARGET)");
-        if (!isfinite(mean * mean / var) || !(mean * mean / var > 0))
-            return ts_err(err, errlen, TS_EINVAL,
-                          "the SN ratio overflows: mean^2/variance is outside the range of a "
-                          "double; give the response in other units");
-        *out = 10.0 * log10(mean * mean / var);
-        return TS_OK;
+        if (isfinite(mean * mean / var) && mean * mean / var > 0) {
+            *out = 10.0 * log10(mean * mean / var);
+            return TS_OK;
+        }
+        /* mean^2 or the ratio past a double's range (a mean of 1e160,
+         * a sd of 1e150): its logarithm is not */
+        if (isfinite(mean) && isfinite(var)) {
+            *out = 20.0 * log10(fabs(mean)) - 10.0 * log10(var);
+            return TS_OK;
+        }
+        return ts_err(err, errlen, TS_EINVAL,
+                      "the SN ratio overflows: the %s exceeds the largest double; give the "
+                      "response in other units (scaled down)", isfinite(mean) ? "variance" : "mean");
     case SN_STB:
         for (size_t i = 0; i < n; i++)
             acc += y[i] * y[i];

@@ -126,7 +126,12 @@ static void sn_that_overflows_says_so(void **state)
     assert_non_null(strstr(err, "overflows: the mean square exceeds"));
     sn_parse("ntb2", &s, err, sizeof err);
     assert_int_equal(sn_compute(&s, sharp, 2, &v, err, sizeof err), TS_EINVAL);
-    assert_non_null(strstr(err, "the SN ratio overflows: mean^2/variance"));
+    assert_non_null(strstr(err, "the SN ratio overflows: the variance exceeds"));
+    /* mean^2 past a double, the ratio not: 2^520 +- 2^500 (exact), mean
+     * 2^520, variance 2 (2^500)^2 = 2^1001: 10 log10(2^1040 / 2^1001) */
+    const double wide[2] = { ldexp(1, 520) - ldexp(1, 500), ldexp(1, 520) + ldexp(1, 500) };
+    assert_int_equal(sn_compute(&s, wide, 2, &v, err, sizeof err), TS_OK);
+    CLOSE(v, 390 * log10(2.0), 1e-12);
 }
 
 int main(void)
