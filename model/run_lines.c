@@ -106,9 +106,13 @@ static int64_t s_ms(void)
     return (int64_t)ts.tv_sec * 1000 + ts.tv_nsec / 1000000;
 }
 
-/* Kill the program (its process group) and reap it; its exit as text.
- * grace_ms: how long a program that closed its output may take to exit
- * on its own before it is killed. */
+/* Kill the program (its process group) and reap it; its exit as text
+ * ("killed" when it had to be). grace_ms: how long a program that closed
+ * its output may take to exit on its own before it is killed. Its process
+ * group is killed even when it exited: a child it started in the
+ * background ("cmd &") would live on, and could hold the pipes. The
+ * leader is reaped only after that (waitid WNOWAIT), so that its pid,
+ * the group's id, cannot have been given to another process. */
 static void s_stop(s_state *s, char *how, size_t len, int grace_ms)
 {
     int st = 0;
@@ -120,19 +124,30 @@ static void s_stop(s_state *s, char *how, size_t len, int grace_ms)
     if (how && len)
         how[0] = '\0';
     if (s->pid > 0) {
-        pid_t r = waitpid(s->pid, &st, WNOHANG);
-        for (int waited = 0; r == 0 && waited < grace_ms; waited += 10) {
+        int gone = 0;
+        for (int waited = 0;; waited += 10) {
+            siginfo_t si;
+            si.si_pid = 0;
+            if (waitid(P_PID, (id_t)s->pid, &si, WEXITED | WNOHANG | WNOWAIT) != 0) {
+                s->pid = 0; /* not ours to reap (cannot happen): its id may be another's */
+                return;
+            }
+            if (si.si_pid == s->pid) {
+                gone = 1;
+                break;
+            }
+            if (waited >= grace_ms)
+                break;
             struct timespec ts = { 0, 10 * 1000000L };
             nanosleep(&ts, NULL);
-            r = waitpid(s->pid, &st, WNOHANG);
         }
-        if (r == 0) {
-            kill(-s->pid, SIGKILL);
+        kill(-s->pid, SIGKILL);
+        if (!gone)
             kill(s->pid, SIGKILL);
-            r = waitpid(s->pid, &st, 0);
-            if (how)
-                snprintf(how, len, "killed");
-        } else if (how && r == s->pid) {
+        pid_t r = waitpid(s->pid, &st, 0);
+        if (how && !gone)
+            snprintf(how, len, "killed");
+        else if (how && r == s->pid) {
             if (WIFEXITED(st))
                 snprintf(how, len, "exited with status %d", WEXITSTATUS(st));
             else if (WIFSIGNALED(st))
@@ -432,10 +447,19 @@ static int s_fly(void *state, size_t n, const double *in, double *out, int *stat
             }
             ssize_t got = read(s->from_fd, s->rbuf + s->rlen, s->rcap - s->rlen);
             if (got == 0 || (got < 0 && errno != EAGAIN && errno != EINTR)) {
-                s_stop(s, how, sizeof how, EXIT_GRACE_MS);
-                snprintf(reason + answered * MODEL_REASON_MAX, MODEL_REASON_MAX,
-                         "model %s: the program %s before answering this row: restarted", m->name,
-                         how[0] ? how : "closed its output");
+                /* it may take up to its timeout_ms to exit, not longer */
+                int grace = s->c->timeout_ms < EXIT_GRACE_MS ? (int)s->c->timeout_ms
+                                                             : EXIT_GRACE_MS;
+                s_stop(s, how, sizeof how, grace);
+                if (strcmp(how, "killed") == 0)
+                    snprintf(reason + answered * MODEL_REASON_MAX, MODEL_REASON_MAX,
+                             "model %s: the program closed its output before answering this row "
+                             "but did not exit within %d ms: killed and restarted (write the "
+                             "answers to standard output and keep it open)", m->name, grace);
+                else
+                    snprintf(reason + answered * MODEL_REASON_MAX, MODEL_REASON_MAX,
+                             "model %s: the program %s before answering this row: restarted",
+                             m->name, how[0] ? how : "closed its output");
                 goto fail_row;
             }
             if (got < 0)

@@ -19,10 +19,12 @@
 #include "model/runner.h"
 
 #include <math.h>
+#include <signal.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
+#include <time.h>
 #include <unistd.h>
 
 static char s_dir[256];
@@ -620,6 +622,108 @@ static void lines_program_that_hangs_times_out(void **state)
     model_runner_free(r);
 }
 
+static int64_t s_now_ms(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (int64_t)ts.tv_sec * 1000 + ts.tv_nsec / 1000000;
+}
+
+static void lines_program_that_closes_its_output_is_killed_within_its_timeout(void **state)
+{
+    (void)state;
+    char err[TS_ERRLEN];
+    /* a == 1: the program closes its stdout and goes on running (by
+     * construction): the row fails within timeout_ms (300), not after a
+     * fixed 10 s grace, and the reason says what happened */
+    s_write("shut.json", "{ \"name\": \"shut\", \"inputs\": [{\"name\": \"a\", \"default\": 0},"
+                         " {\"name\": \"b\", \"default\": 0}], \"outputs\": [{\"name\": \"s\"}],"
+                         " \"run\": {\"protocol\": \"lines\", \"command\": [\"sh\", \"shut.sh\"],"
+                         " \"timeout_ms\": 300} }");
+    s_write("shut.sh", "while read a b; do\n  if [ \"$a\" = 1 ]; then exec 1>&-; sleep 3600; fi\n"
+                       "  echo \"$a\"\ndone\n");
+    assert_int_equal(model_registry_load(s_dir, err, sizeof err), TS_OK);
+    const model_t *m = model_find("shut");
+    assert_non_null(m);
+    double in[6] = { 0, 0, 1, 0, 2, 0 }, out[3];
+    int st[3];
+    char reason[3 * MODEL_REASON_MAX];
+    model_runner *r = model_runner_new(m);
+    int64_t t0 = s_now_ms();
+    model_runner_fly(r, 3, in, out, st, reason, NULL);
+    int64_t took = s_now_ms() - t0;
+    assert_int_equal(st[0], 0);
+    assert_int_equal(st[1], MODEL_FAILED);
+    if (!strstr(reason + MODEL_REASON_MAX, "closed its output before answering this row but did "
+                                           "not exit within 300 ms: killed and restarted"))
+        fail_msg("reason: %s", reason + MODEL_REASON_MAX);
+    assert_int_equal(st[2], 0);
+    assert_true(out[2] == 2.0);
+    if (took > 5000)
+        fail_msg("the batch took %lld ms, timeout_ms is 300", (long long)took);
+    model_runner_free(r);
+}
+
+/* Whether process pid runs (not gone, not a zombie). */
+static int s_alive(long pid)
+{
+    char path[64], buf[512];
+    snprintf(path, sizeof path, "/proc/%ld/stat", pid);
+    FILE *f = fopen(path, "r");
+    if (!f)
+        return 0;
+    size_t n = fread(buf, 1, sizeof buf - 1, f);
+    fclose(f);
+    buf[n] = '\0';
+    const char *p = strrchr(buf, ')');
+    return p && p[1] == ' ' && p[2] != 'Z' && p[2] != 'X';
+}
+
+static void lines_program_that_leaves_a_child_leaves_no_process(void **state)
+{
+    (void)state;
+    char err[TS_ERRLEN], path[512];
+    /* a == 1: the program starts a background child that keeps its
+     * stdout, writes the child's pid, and exits: the row fails at the
+     * timeout and the child is killed with it, not left running */
+    s_write("orphan.json", "{ \"name\": \"orphan\", \"inputs\": [{\"name\": \"a\", \"default\": 0},"
+                           " {\"name\": \"b\", \"default\": 0}], \"outputs\": [{\"name\": \"s\"}],"
+                           " \"run\": {\"protocol\": \"lines\", \"command\": [\"sh\", \"orphan.sh\"],"
+                           " \"timeout_ms\": 300} }");
+    s_write("orphan.sh", "while read a b; do\n  if [ \"$a\" = 1 ]; then sleep 3600 & echo $! > child.pid;"
+                         " exit 0; fi\n  echo \"$a\"\ndone\n");
+    assert_int_equal(model_registry_load(s_dir, err, sizeof err), TS_OK);
+    const model_t *m = model_find("orphan");
+    assert_non_null(m);
+    double in[6] = { 0, 0, 1, 0, 2, 0 }, out[3];
+    int st[3];
+    char reason[3 * MODEL_REASON_MAX];
+    model_runner *r = model_runner_new(m);
+    model_runner_fly(r, 3, in, out, st, reason, NULL);
+    assert_int_equal(st[0], 0);
+    assert_int_equal(st[1], MODEL_FAILED);
+    assert_non_null(strstr(reason + MODEL_REASON_MAX, "no answer for 300 ms"));
+    assert_int_equal(st[2], 0);
+    assert_true(out[2] == 2.0);
+    model_runner_free(r);
+    long child = 0;
+    snprintf(path, sizeof path, "%s/child.pid", s_dir);
+    FILE *f = fopen(path, "r");
+    assert_non_null(f);
+    assert_int_equal(fscanf(f, "%ld", &child), 1);
+    fclose(f);
+    /* SIGKILL was sent before model_runner_fly returned; its delivery
+     * takes a moment */
+    for (int i = 0; i < 500 && s_alive(child); i++) {
+        struct timespec ts = { 0, 10 * 1000000L };
+        nanosleep(&ts, NULL);
+    }
+    if (s_alive(child)) {
+        kill((pid_t)child, SIGKILL);
+        fail_msg("the model's background child %ld was left running", child);
+    }
+}
+
 static void lines_answer_without_a_newline_is_named_at_the_timeout(void **state)
 {
     (void)state;
@@ -724,6 +828,8 @@ int main(void)
         cmocka_unit_test_setup_teardown(lines_rows_come_back_row_for_row, s_setup, s_teardown),
         cmocka_unit_test_setup_teardown(lines_program_that_dies_is_restarted_for_the_rest, s_setup, s_teardown),
         cmocka_unit_test_setup_teardown(lines_program_that_hangs_times_out, s_setup, s_teardown),
+        cmocka_unit_test_setup_teardown(lines_program_that_closes_its_output_is_killed_within_its_timeout, s_setup, s_teardown),
+        cmocka_unit_test_setup_teardown(lines_program_that_leaves_a_child_leaves_no_process, s_setup, s_teardown),
         cmocka_unit_test_setup_teardown(lines_answer_without_a_newline_is_named_at_the_timeout, s_setup, s_teardown),
         cmocka_unit_test_setup_teardown(lines_answer_longer_than_the_limit_fails_its_row, s_setup, s_teardown),
         cmocka_unit_test_setup_teardown(lines_rows_are_written_in_shortest_round_trip_decimals, s_setup, s_teardown),
