@@ -365,7 +365,8 @@ int dakota_results_read(const char *path, const char *name, size_t nfns,
     const char *full = path;
     if (name)
         path = name; /* for the messages; full is opened */
-    int fd = open(full, O_RDONLY | O_CLOEXEC);
+    /* O_NONBLOCK: a FIFO nobody writes would block the open for ever */
+    int fd = open(full, O_RDONLY | O_CLOEXEC | O_NONBLOCK | O_NOCTTY);
     if (fd < 0) {
         if (errno == ENOENT)
             return ts_err(err, errlen, TS_ENOTFOUND,
@@ -373,8 +374,21 @@ int dakota_results_read(const char *path, const char *name, size_t nfns,
         return ts_err(err, errlen, TS_EIO, "cannot open %s: %s", path, strerror(errno));
     }
     struct stat st;
-    if (fstat(fd, &st) != 0)
-        memset(&st, 0, sizeof st);
+    if (fstat(fd, &st) != 0) {
+        int e = errno;
+        close(fd);
+        return ts_err(err, errlen, TS_EIO, "cannot read %s: %s", path, strerror(e));
+    }
+    if (!S_ISREG(st.st_mode)) {
+        /* a FIFO or device could be read for ever, a directory not at all */
+        const char *what = S_ISDIR(st.st_mode) ? "a directory" : S_ISFIFO(st.st_mode) ? "a FIFO"
+                           : S_ISSOCK(st.st_mode) ? "a socket" : "a device";
+        close(fd);
+        return ts_err(err, errlen, TS_EINVAL,
+                      "%s is %s, not a file: the driver must write its results to a regular "
+                      "file of that name", path, what);
+    }
+    fcntl(fd, F_SETFL, fcntl(fd, F_GETFL) & ~O_NONBLOCK);
     if (st.st_size > (off_t)DAKOTA_RESULTS_MAX) {
         close(fd);
         return ts_err(err, errlen, TS_ELIMIT,

@@ -335,6 +335,39 @@ static void files_are_written_and_read(void **state)
     rmdir(dir);
 }
 
+static void a_results_file_that_is_not_a_file_is_refused_at_once(void **state)
+{
+    (void)state;
+    char dir[] = "/tmp/test_dakota_io.XXXXXX", path[128], err[TS_ERRLEN];
+    double y[1];
+    assert_non_null(mkdtemp(dir));
+    snprintf(path, sizeof path, "%s/results.out", dir);
+    /* a FIFO nobody writes: opening it to read would wait for ever (the
+     * alarm turns such a hang into a failure of this test) */
+    assert_int_equal(mkfifo(path, 0644), 0);
+    alarm(20);
+    assert_int_equal(dakota_results_read(path, "results.out", 1, s_objfn, 0, y, err, sizeof err),
+                     TS_EINVAL);
+    alarm(0);
+    if (!strstr(err, "results.out is a FIFO, not a file"))
+        fail_msg("err: %s", err);
+    unlink(path);
+    assert_int_equal(mkdir(path, 0755), 0);
+    assert_int_equal(dakota_results_read(path, "results.out", 1, s_objfn, 0, y, err, sizeof err),
+                     TS_EINVAL);
+    if (!strstr(err, "results.out is a directory, not a file"))
+        fail_msg("err: %s", err);
+    rmdir(path);
+    /* a device (a link to /dev/zero) is refused before it is read */
+    assert_int_equal(symlink("/dev/zero", path), 0);
+    assert_int_equal(dakota_results_read(path, "results.out", 1, s_objfn, 0, y, err, sizeof err),
+                     TS_EINVAL);
+    if (!strstr(err, "results.out is a device, not a file"))
+        fail_msg("err: %s", err);
+    unlink(path);
+    rmdir(dir);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -347,6 +380,7 @@ int main(void)
         cmocka_unit_test(fail_anywhere_marks_a_failed_evaluation),
         cmocka_unit_test(wrong_counts_and_garbage_name_the_file_and_line),
         cmocka_unit_test(files_are_written_and_read),
+        cmocka_unit_test(a_results_file_that_is_not_a_file_is_refused_at_once),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
