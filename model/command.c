@@ -12,6 +12,33 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+void model_command_exec_failed(const char *prefix, const model_command *c, int e)
+{
+    char line[128] = "";
+    FILE *f = e == ENOENT || e == ENOEXEC ? fopen(c->exe, "r") : NULL;
+    if (f) {
+        if (!fgets(line, sizeof line, f))
+            line[0] = '\0';
+        fclose(f);
+        line[strcspn(line, "\r\n")] = '\0';
+    }
+    if (f && e == ENOENT && strncmp(line, "#!", 2) == 0) {
+        char *ip = line + 2;
+        ip += strspn(ip, " \t");
+        ip[strcspn(ip, " \t")] = '\0';
+        fprintf(stderr, "%s: cannot run %s: no interpreter %s (its #! line): fix the #! line\n",
+                prefix, c->exe, ip);
+    }
+    else if (f && e == ENOENT)
+        fprintf(stderr, "%s: cannot run %s: a library or loader it needs does not exist "
+                "(ldd %s lists them)\n", prefix, c->exe, c->exe);
+    else if (f && e == ENOEXEC)
+        fprintf(stderr, "%s: cannot run %s: neither a program nor a script: start a script "
+                "with a #! line (#!/bin/sh) or run it through its interpreter\n", prefix, c->exe);
+    else
+        fprintf(stderr, "%s: cannot run %s: %s\n", prefix, c->exe, strerror(e));
+}
+
 void model_command_free(model_command *c)
 {
     for (size_t i = 0; c->argv && i < c->argc; i++)

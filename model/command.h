@@ -29,6 +29,13 @@ int model_command_parse(const cJSON *run, model_source *src, model_command *c, c
 
 void model_command_free(model_command *c);
 
+/* After execv(c->exe) failed with errno e (in the started child): why, on
+ * standard error, as "PREFIX: cannot run EXE: CAUSE: FIX". A script
+ * whose #! interpreter does not exist fails with ENOENT although the
+ * script exists: that is named, with the #! line, and so is a file that
+ * is neither a program nor a script (ENOEXEC). */
+void model_command_exec_failed(const char *prefix, const model_command *c, int e);
+
 /* A whole number field of run in [lo, hi], def when absent. */
 int model_run_int(const cJSON *run, const char *key, long lo, long hi, long def, long *out,
                   char *err, size_t errlen);

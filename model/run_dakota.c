@@ -412,7 +412,7 @@ static int s_start(s_state *s, s_job *j, size_t i, const double *in, double *out
         }
         setenv("TSIMOA_MODEL_DIR", m->src->dir, 1);
         execv(c->cmd.exe, s->argv);
-        fprintf(stderr, "tsimoa-worker: cannot run %s: %s\n", c->cmd.exe, strerror(errno));
+        model_command_exec_failed("tsimoa-worker", &c->cmd, errno);
         _exit(127);
     }
     close(logfd);

@@ -221,8 +221,9 @@ static int s_open(const model_t *m, void **state, char *err, size_t errlen)
             _exit(126);
         }
         execv(c->cmd.exe, c->cmd.argv);
-        fprintf(stderr, "tsimoa-worker: model %s: cannot run %s: %s\n", m->name, c->cmd.exe,
-                strerror(errno));
+        char who[128];
+        snprintf(who, sizeof who, "tsimoa-worker: model %s", m->name);
+        model_command_exec_failed(who, &c->cmd, errno);
         _exit(127);
     }
     close(in[0]);
@@ -458,8 +459,11 @@ static int s_fly(void *state, size_t n, const double *in, double *out, int *stat
                              "answers to standard output and keep it open)", m->name, grace);
                 else
                     snprintf(reason + answered * MODEL_REASON_MAX, MODEL_REASON_MAX,
-                             "model %s: the program %s before answering this row: restarted",
-                             m->name, how[0] ? how : "closed its output");
+                             "model %s: the program %s before answering this row%s: restarted",
+                             m->name, how[0] ? how : "closed its output",
+                             strcmp(how, "exited with status 127") == 0
+                                 ? " (could not run it? the worker's log, its standard error, "
+                                   "says why)" : "");
                 goto fail_row;
             }
             if (got < 0)

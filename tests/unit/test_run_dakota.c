@@ -319,6 +319,35 @@ static void unusable_workdirs_are_named(void **state)
     }
 }
 
+static void a_script_with_a_bad_interpreter_is_named(void **state)
+{
+    (void)state;
+    /* the script exists and is executable; its #! interpreter does not:
+     * the reason names the #! line, not "No such file or directory" */
+    s_write("bang.sh", "#!/no/such/sh -e\necho 1 > \"$2\"\n", 1);
+    s_write("odd.sh", "just text, no #! line\n", 1);
+    for (int k = 0; k < 2; k++) {
+        model_t *m = s_model(k ? "odd" : "bang", k ?
+            "{\"name\": \"odd\", \"inputs\": [{\"name\": \"x\", \"default\": 0}],"
+            " \"outputs\": [{\"name\": \"y\"}],"
+            " \"run\": {\"protocol\": \"dakota\", \"command\": [\"./odd.sh\"], \"workdir\": \"work\"}}" :
+            "{\"name\": \"bang\", \"inputs\": [{\"name\": \"x\", \"default\": 0}],"
+            " \"outputs\": [{\"name\": \"y\"}],"
+            " \"run\": {\"protocol\": \"dakota\", \"command\": [\"./bang.sh\"], \"workdir\": \"work\"}}");
+        double in[1] = { 0 }, out[1];
+        int status[1];
+        char reason[MODEL_REASON_MAX];
+        model_runner *r = model_runner_new(m);
+        model_runner_fly(r, 1, in, out, status, reason, NULL);
+        assert_int_equal(status[0], MODEL_FAILED);
+        const char *want = k ? "neither a program nor a script" : "no interpreter /no/such/sh (its #! line)";
+        if (!strstr(reason, want))
+            fail_msg("reason: %s", reason);
+        model_runner_free(r);
+        manifest_free(m);
+    }
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -328,6 +357,7 @@ int main(void)
         cmocka_unit_test(aprepro_and_kept_directories_on_request),
         cmocka_unit_test(bad_settings_name_the_field),
         cmocka_unit_test(unusable_workdirs_are_named),
+        cmocka_unit_test(a_script_with_a_bad_interpreter_is_named),
     };
     return cmocka_run_group_tests(tests, setup, teardown);
 }
