@@ -263,6 +263,7 @@ static size_t s_format(s_state *s, size_t n, const double *in)
 }
 
 #define ROWFAIL(...) snprintf(reason, MODEL_REASON_MAX, __VA_ARGS__)
+#define ROWFAIL_AT(i, ...) snprintf(reason + (i) * MODEL_REASON_MAX, MODEL_REASON_MAX, __VA_ARGS__)
 
 /* Numbered: the answer line after its tag, which must be tag and a space
  * (or tab); NULL when it is not (a stray line, a number, another row's
@@ -483,8 +484,15 @@ static int s_fly(void *state, size_t n, const double *in, double *out, int *stat
                     s_too_long(m, reason + answered * MODEL_REASON_MAX);
                     goto fail_row;
                 }
-                if (s->c->numbered)
+                if (memchr(line, '\0', (size_t)(nl - line))) {
+                    /* text after a NUL would be cut off unseen: not an answer */
+                    ROWFAIL_AT(answered, "the program's answer holds a NUL byte (at byte %zu of "
+                               "%zu): an answer is text, numbers then optionally a status",
+                               strlen(line) + 1, (size_t)(nl - line));
+                    line = NULL;
+                } else if (s->c->numbered) {
                     line = s_untag(line, base + answered, reason + answered * MODEL_REASON_MAX);
+                }
                 if (!line || s_answer(m, line, out + answered * no, status + answered,
                                       reason + answered * MODEL_REASON_MAX)) {
                     /* a line that is not an answer (a banner, a debug

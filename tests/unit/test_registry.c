@@ -724,6 +724,35 @@ static void lines_program_that_leaves_a_child_leaves_no_process(void **state)
     }
 }
 
+static void lines_answer_with_a_nul_byte_fails_its_row(void **state)
+{
+    (void)state;
+    char err[TS_ERRLEN];
+    /* a == 1: '3', a NUL, then junk: not taken for the answer 3 */
+    s_write("nul.json", "{ \"name\": \"nul\", \"inputs\": [{\"name\": \"a\", \"default\": 0},"
+                        " {\"name\": \"b\", \"default\": 0}], \"outputs\": [{\"name\": \"s\"}],"
+                        " \"run\": {\"protocol\": \"lines\", \"command\": [\"sh\", \"nul.sh\"],"
+                        " \"timeout_ms\": 5000} }");
+    s_write("nul.sh", "while read a b; do\n  if [ \"$a\" = 1 ]; then printf '3\\000junk\\n';"
+                      " else echo \"$a\"; fi\ndone\n");
+    assert_int_equal(model_registry_load(s_dir, err, sizeof err), TS_OK);
+    const model_t *m = model_find("nul");
+    assert_non_null(m);
+    double in[6] = { 0, 0, 1, 0, 2, 0 }, out[3];
+    int st[3];
+    char reason[3 * MODEL_REASON_MAX];
+    model_runner *r = model_runner_new(m);
+    model_runner_fly(r, 3, in, out, st, reason, NULL);
+    assert_int_equal(st[0], 0);
+    assert_int_equal(st[1], MODEL_FAILED);
+    assert_true(isnan(out[1]));
+    if (!strstr(reason + MODEL_REASON_MAX, "holds a NUL byte (at byte 2 of 6)"))
+        fail_msg("reason: %s", reason + MODEL_REASON_MAX);
+    assert_int_equal(st[2], 0);
+    assert_true(out[2] == 2.0);
+    model_runner_free(r);
+}
+
 static void lines_answer_without_a_newline_is_named_at_the_timeout(void **state)
 {
     (void)state;
@@ -830,6 +859,7 @@ int main(void)
         cmocka_unit_test_setup_teardown(lines_program_that_hangs_times_out, s_setup, s_teardown),
         cmocka_unit_test_setup_teardown(lines_program_that_closes_its_output_is_killed_within_its_timeout, s_setup, s_teardown),
         cmocka_unit_test_setup_teardown(lines_program_that_leaves_a_child_leaves_no_process, s_setup, s_teardown),
+        cmocka_unit_test_setup_teardown(lines_answer_with_a_nul_byte_fails_its_row, s_setup, s_teardown),
         cmocka_unit_test_setup_teardown(lines_answer_without_a_newline_is_named_at_the_timeout, s_setup, s_teardown),
         cmocka_unit_test_setup_teardown(lines_answer_longer_than_the_limit_fails_its_row, s_setup, s_teardown),
         cmocka_unit_test_setup_teardown(lines_rows_are_written_in_shortest_round_trip_decimals, s_setup, s_teardown),
