@@ -140,7 +140,7 @@ t_check "the optimisation whose flights time out fails" [ "$(t_state "$oid")" = 
 t_client plot "$oid" --convergence -o "$T_DIR/x.png" 2>"$T_DIR/err"
 rc=$?
 t_check "its convergence plot exits 2 naming the state and the broker's reason (rc $rc: $(cat "$T_DIR/err"))" \
-    sh -c "[ $rc -eq 2 ] && grep -q 'is failed and has no tables to draw (the starting point has responses that are not finite)' '$T_DIR/err'"
+    sh -c "[ $rc -eq 2 ] && grep -q 'is failed and has no tables to draw (the starting point.s response .sn_latitude. has no value: rows of its L27 child study failed' '$T_DIR/err'"
 t_client plot "$id" --footprint -o 2>"$T_DIR/err"
 rc=$?
 t_check "-o without its file exits 2 and says so (rc $rc: $(cat "$T_DIR/err"))" \
