@@ -4,6 +4,7 @@
 #include "base/err.h"
 
 #include <errno.h>
+#include <fcntl.h>
 #include <limits.h>
 #include <math.h>
 #include <stdio.h>
@@ -14,12 +15,14 @@
 
 void model_command_exec_failed(const char *prefix, const model_command *c, int e)
 {
+    /* in a child forked from a process with threads (ZeroMQ's): open and
+     * read, not stdio's fopen, which may take a lock another thread held */
     char line[128] = "";
-    FILE *f = e == ENOENT || e == ENOEXEC ? fopen(c->exe, "r") : NULL;
+    int fd = e == ENOENT || e == ENOEXEC ? open(c->exe, O_RDONLY | O_CLOEXEC) : -1, f = fd >= 0;
     if (f) {
-        if (!fgets(line, sizeof line, f))
-            line[0] = '\0';
-        fclose(f);
+        ssize_t k = read(fd, line, sizeof line - 1);
+        line[k > 0 ? k : 0] = '\0';
+        close(fd);
         line[strcspn(line, "\r\n")] = '\0';
     }
     if (f && e == ENOENT && strncmp(line, "#!", 2) == 0) {
