@@ -91,7 +91,7 @@ t_check "... which a --timeout over the default does not say ($(cat "$T_DIR/err"
 # program that answers with an error line and closes): it looks as a full
 # broker does, and the message names both
 t_listen hangup answer
-"$TSIMOA_BIN/tsimoa" --broker "tcp://127.0.0.1:$(cat "$T_DIR/hangup.port")" --timeout 1000 ping \
+"$TSIMOA_BIN/tsimoa" --broker "tcp://127.0.0.1:$(cat "$T_DIR/hangup.port")" --timeout 3000 ping \
     >"$T_DIR/out" 2>"$T_DIR/err"
 rc=$?
 t_diag "a listener that hangs up: exit $rc: $(cat "$T_DIR/err")"

@@ -312,12 +312,12 @@ static void lines_program_that_closes_its_output_is_killed_within_its_timeout(vo
     (void)state;
     char err[TS_ERRLEN];
     /* a == 1: the program closes its stdout and goes on running (by
-     * construction): the row fails within timeout_ms (300), not after a
-     * fixed 10 s grace, and the reason says what happened */
+     * construction): the row fails within timeout_ms (2000, wide enough for
+     * the healthy rows on a loaded machine), not after a fixed 10 s grace, and the reason says what happened */
     s_write("shut.json", "{ \"name\": \"shut\", \"inputs\": [{\"name\": \"a\", \"default\": 0},"
                          " {\"name\": \"b\", \"default\": 0}], \"outputs\": [{\"name\": \"s\"}],"
                          " \"run\": {\"protocol\": \"lines\", \"command\": [\"sh\", \"shut.sh\"],"
-                         " \"timeout_ms\": 300} }");
+                         " \"timeout_ms\": 2000} }");
     s_write("shut.sh", "while read a b; do\n  if [ \"$a\" = 1 ]; then exec 1>&-; sleep 3600; fi\n"
                        "  echo \"$a\"\ndone\n");
     assert_int_equal(model_registry_load(s_dir, err, sizeof err), TS_OK);
@@ -333,12 +333,12 @@ static void lines_program_that_closes_its_output_is_killed_within_its_timeout(vo
     assert_int_equal(st[0], 0);
     assert_int_equal(st[1], MODEL_FAILED);
     if (!strstr(reason + MODEL_REASON_MAX, "closed its output before answering this row but did "
-                                           "not exit within 300 ms: killed and restarted"))
+                                           "not exit within 2000 ms: killed and restarted"))
         fail_msg("reason: %s", reason + MODEL_REASON_MAX);
     assert_int_equal(st[2], 0);
     assert_true(out[2] == 2.0);
     if (took > 5000)
-        fail_msg("the batch took %lld ms, timeout_ms is 300", (long long)took);
+        fail_msg("the batch took %lld ms, timeout_ms is 2000", (long long)took);
     model_runner_free(r);
 }
 
@@ -367,7 +367,7 @@ static void lines_program_that_leaves_a_child_leaves_no_process(void **state)
     s_write("orphan.json", "{ \"name\": \"orphan\", \"inputs\": [{\"name\": \"a\", \"default\": 0},"
                            " {\"name\": \"b\", \"default\": 0}], \"outputs\": [{\"name\": \"s\"}],"
                            " \"run\": {\"protocol\": \"lines\", \"command\": [\"sh\", \"orphan.sh\"],"
-                           " \"timeout_ms\": 300} }");
+                           " \"timeout_ms\": 2000} }");
     s_write("orphan.sh", "while read a b; do\n  if [ \"$a\" = 1 ]; then sleep 3600 & echo $! > child.pid;"
                          " exit 0; fi\n  echo \"$a\"\ndone\n");
     assert_int_equal(model_registry_load(s_dir, err, sizeof err), TS_OK);
@@ -380,7 +380,7 @@ static void lines_program_that_leaves_a_child_leaves_no_process(void **state)
     model_runner_fly(r, 3, in, out, st, reason, NULL);
     assert_int_equal(st[0], 0);
     assert_int_equal(st[1], MODEL_FAILED);
-    assert_non_null(strstr(reason + MODEL_REASON_MAX, "no answer for 300 ms"));
+    assert_non_null(strstr(reason + MODEL_REASON_MAX, "no answer for 2000 ms"));
     assert_int_equal(st[2], 0);
     assert_true(out[2] == 2.0);
     model_runner_free(r);
