@@ -30,6 +30,8 @@ void bjob_unlink(broker_t *b, bjob *j)
         }
     if (j->w && j->w->njobs)
         j->w->njobs--;
+    if (j->w && j->alone)
+        j->w->alone = 0;
     if (j->study->inflight >= j->n)
         j->study->inflight -= j->n;
     else
@@ -48,8 +50,13 @@ void bjob_free(bjob *j)
  * Isolation: a worker killed from outside loses whole jobs, so losing a
  * job of many rows says nothing about any one row. Such rows come back one
  * isolation level up and fly in smaller jobs (64, 16, 4, then 1 row:
- * broker_int.h ATTEMPT_*); only a row lost while flying alone is charged,
- * and only a row lost alone max_attempts times is recorded as failed
+ * broker_int.h ATTEMPT_*; a row of a lost one-row job goes to the last
+ * level at once). Only a row lost while flying alone (bjob.alone: the
+ * worker held no other job) is charged: a worker holds more than one job
+ * at a time and flies them in turn, so when it dies holding two, either
+ * could have been flying - or neither, as the result of the first may
+ * have died with it, unsent - and the row waiting behind a crash says
+ * nothing. Only a row lost alone max_attempts times is recorded as failed
  * ("lost"): a row that kills its worker every time is found in a few
  * rounds, a worker killed from outside costs no row its result. */
 void bjob_requeue(broker_t *b, bjob *j, int charge, const char *why)
@@ -57,15 +64,19 @@ void bjob_requeue(broker_t *b, bjob *j, int charge, const char *why)
     bjob_unlink(b, j);
     if (j->w)
         bwork_remember(j->w->recent, &j->w->nrecent, j->id);
+    int charged = j->n == 1 && j->alone && charge;
     size_t back = 0;
     for (size_t i = 0; i < j->n; i++) {
         uint32_t lv = ATTEMPT_LEVEL(j->attempts[i]), ch = ATTEMPT_CHARGED(j->attempts[i]);
-        uint32_t a = ATTEMPT_MAKE(lv < 4 ? lv + 1 : 4, j->n == 1 && charge ? ch + 1 : ch);
+        uint32_t a = ATTEMPT_MAKE(lv < 4 && j->n > 1 ? lv + 1 : 4, charged ? ch + 1 : ch);
         bstudy_requeue(b, j->study, j->rows[i], a);
         back++;
     }
     slog(SLOG_WARN, "job %" PRIu64 " (study %" PRIu64 ", %zu rows) re-queued%s: %s", j->id,
-         j->study->rec.id, back, j->n == 1 && !charge ? " uncharged" : "", why);
+         j->study->rec.id, back,
+         j->n > 1 || charged ? ""
+         : charge ? " uncharged (not flown alone: it flies again as its worker's only job)"
+                  : " uncharged", why);
     bstudy_check_done(b, j->study);
     bjob_free(j);
 }
@@ -387,7 +398,9 @@ static bstudy *s_pick(broker_t *b, const bworker *w)
     if (!s)
         return NULL;
     do {
-        if (bstudy_has_work(s) && s->plan && s->model && s_serves(w, s)) {
+        /* a row that flies alone goes only to a worker with no job */
+        if (bstudy_has_work(s) && s->plan && s->model && s_serves(w, s) &&
+            !(w->njobs > 0 && bstudy_next_alone(s))) {
             b->rr = s;
             return s;
         }
@@ -446,6 +459,7 @@ static int s_dispatch_one(broker_t *b, bworker *w)
         bjob_free(j);
         return 0;
     }
+    j->alone = j->n == 1 && w->njobs == 0 && ATTEMPT_LEVEL(j->attempts[0]) >= 4;
     proto_msg m;
     proto_msg_init(&m, PROTO_JOB);
     char err[TS_ERRLEN];
@@ -480,6 +494,7 @@ static int s_dispatch_one(broker_t *b, bworker *w)
     j->next = b->jobs;
     b->jobs = j;
     w->njobs++;
+    w->alone = j->alone;
     if (s->rec.state == PROTO_QUEUED) {
         /* transition queued -> running */
         s->rec.state = PROTO_RUNNING;
@@ -492,6 +507,8 @@ static int s_dispatch_one(broker_t *b, bworker *w)
     }
     if (bwork_send(b->workers, w->id, w->idlen, 0, buf, len, 1) < 0) {
         int e = errno;
+        /* it never left: no evidence against its row */
+        j->alone = w->alone = 0;
         bwork_remove(b, w, e == EHOSTUNREACH ? "gone (job could not be sent)"
                                                 : "not accepting jobs (send failed)");
         return -1;
@@ -518,7 +535,7 @@ void bwork_dispatch(broker_t *b)
             /* a worker whose last job timed out with no result accepted
              * since gets nothing more while it still holds a job: that
              * job's answer (or its timeout, then the quarantine) decides */
-            if (w->njobs >= w->capacity || (!waive && w->quarantine_until > now) ||
+            if (w->njobs >= w->capacity || w->alone || (!waive && w->quarantine_until > now) ||
                 (!waive && w->timeouts > 0 && w->njobs > 0))
                 continue;
             int r = s_dispatch_one(b, w);

@@ -26,6 +26,14 @@ static int s_cmp_row(const void *a, const void *b)
     return *x < *y ? -1 : *x > *y;
 }
 
+int bstudy_next_alone(const bstudy *s)
+{
+    for (size_t i = s->nrq; i > 0; i--)
+        if (!BSTUDY_BIT(s, s->rq[i - 1].row))
+            return ATTEMPT_LEVEL(s->rq[i - 1].attempts) >= 4;
+    return 0;
+}
+
 size_t bstudy_take(bstudy *s, size_t max, uint64_t *rows, uint32_t *attempts)
 {
     size_t k = 0;

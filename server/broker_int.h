@@ -58,6 +58,10 @@ typedef struct bjob {
     uint32_t *attempts;       /* per row: times lost before */
     double sent, deadline;    /* monotonic s */
     int with_spec;            /* the job carried its study's spec text */
+    int alone;                /* one row, sent to a worker that held no other
+                                 job and gets none while it holds this one:
+                                 only such a job's loss is evidence against
+                                 its row (bjob_requeue) */
     struct bjob *next;
 } bjob;
 
@@ -80,6 +84,7 @@ typedef struct bworker {
     bauth_conn conn;          /* its connection, to cut it off */
     uint32_t capacity, max_rows;
     size_t njobs;
+    int alone;                /* it holds an alone job (bjob.alone) */
     double last_seen, last_sent;
     double rate;              /* rows/s estimate, 0 = unknown */
     double busy_until;        /* when its queued work should end (for rate) */
@@ -205,6 +210,9 @@ int bstudy_submit(broker_t *b, const char *spec, size_t len, uint64_t parent,
 int bstudy_load_all(broker_t *b, char *err, size_t errlen);
 int bstudy_active(const bstudy *s);     /* queued or running */
 int bstudy_has_work(const bstudy *s);   /* rows left to hand out */
+/* Is the next row bstudy_take hands out one that flies alone (a row of a
+ * lost job at the last isolation level, ATTEMPT_*)? */
+int bstudy_next_alone(const bstudy *s);
 /* Take up to max rows to fly (re-queued first); rows[] increasing. */
 size_t bstudy_take(bstudy *s, size_t max, uint64_t *rows, uint32_t *attempts);
 /* Record the outcomes of rows[n] (increasing; out n x nout; status and
@@ -219,8 +227,9 @@ int bstudy_record(broker_t *b, bstudy *s, uint64_t row, const char *status,
                   const char *reason, const double *out);
 /* A row's attempts word: the low byte is its isolation level (0 fresh; a
  * row of a lost job comes back one level up, and rows of level L fly in
- * jobs of at most ATTEMPT_JOB_ROWS(L) rows: 64, 16, 4, then 1), the rest
- * counts the times it was lost while flying alone. */
+ * jobs of at most ATTEMPT_JOB_ROWS(L) rows: 64, 16, 4, then 1; a row of a
+ * lost one-row job goes to the last level at once), the rest counts the
+ * times it was lost while flying alone (bjob.alone). */
 #define ATTEMPT_LEVEL(a) ((a) & 0xffu)
 #define ATTEMPT_CHARGED(a) ((a) >> 8)
 #define ATTEMPT_MAKE(level, charged) (((uint32_t)(charged) << 8) | ((level) & 0xffu))
