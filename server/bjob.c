@@ -398,9 +398,12 @@ static bstudy *s_pick(broker_t *b, const bworker *w)
     if (!s)
         return NULL;
     do {
-        /* a row that flies alone goes only to a worker with no job */
-        if (bstudy_has_work(s) && s->plan && s->model && s_serves(w, s) &&
-            !(w->njobs > 0 && bstudy_next_alone(s))) {
+        if (bstudy_has_work(s) && s->plan && s->model && s_serves(w, s)) {
+            /* a row that flies alone goes only to a worker with no job:
+             * a busy one gets nothing, so it drains and takes it at its
+             * turn (skipping to other studies could starve it) */
+            if (w->njobs > 0 && bstudy_next_alone(s))
+                return NULL;
             b->rr = s;
             return s;
         }

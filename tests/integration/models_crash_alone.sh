@@ -18,23 +18,27 @@ mkdir -p "$T_DIR/models"
 cat >"$T_DIR/models/killer.c" <<'EOF'
 #include <tsimoa/model.h>
 #include <signal.h>
+#include <time.h>
 #include <unistd.h>
-static const tsimoa_input s_in[] = { { "x", "", "", 0.5, 0, 1 } };
+static const tsimoa_input s_in[] = { { "x", "", "", 0.5, 0, 1 }, { "ms", "", "", 0, 0, 100 } };
 static const tsimoa_output s_out[] = { { "y", "", "" } };
 static int s_run(const double *in, double *out)
 {
     if ((int)(in[0] * 1000) % 8 == 0)
         kill(getpid(), SIGKILL); /* this row kills the worker child, every time */
+    struct timespec ts = { 0, (long)(in[1] * 1e6) }; /* a slow row: ms milliseconds */
+    nanosleep(&ts, NULL);
     out[0] = 2 * in[0];
     return 0;
 }
 const tsimoa_model tsimoa_model_table = { .abi = TSIMOA_MODEL_ABI, .name = "killer",
-    .ninputs = 1, .inputs = s_in, .noutputs = 1, .outputs = s_out, .run = s_run };
+    .ninputs = 2, .inputs = s_in, .noutputs = 1, .outputs = s_out, .run = s_run };
 EOF
 cc -O2 -fPIC -shared -Iinclude "$T_DIR/models/killer.c" -o "$T_DIR/models/killer.so" ||
     { t_fail "the plug-in builds"; t_done; exit 1; }
 cat >"$T_DIR/models/killer.json" <<'EOF'
-{ "name": "killer", "inputs": [ { "name": "x", "default": 0.5, "min": 0, "max": 1 } ],
+{ "name": "killer", "inputs": [ { "name": "x", "default": 0.5, "min": 0, "max": 1 },
+                                { "name": "ms", "default": 0, "min": 0, "max": 100 } ],
   "outputs": [ { "name": "y" } ], "run": { "protocol": "plugin", "library": "killer.so" } }
 EOF
 cat >"$T_DIR/study.json" <<'EOF'
@@ -42,10 +46,20 @@ cat >"$T_DIR/study.json" <<'EOF'
   "factors": [ { "name": "x", "dist": "uniform", "tolerance": 0.5 } ],
   "design": { "samples": 60, "seed": 3 } }
 EOF
+# a slow study of rows that never kill (x in 0.2996..0.3004: 299 and 300
+# are not multiples of 8), 40 000 rows of 2 ms: 80 s, far longer than the
+# killer study; submitted first, it keeps the worker busy throughout
+cat >"$T_DIR/slow.json" <<'EOF'
+{ "name": "it-slow", "kind": "mc", "model": "killer", "nominal": { "x": 0.3, "ms": 2 },
+  "factors": [ { "name": "x", "dist": "uniform", "tolerance": 0.0004 } ],
+  "design": { "samples": 40000, "seed": 5 } }
+EOF
 t_start_broker kb --model-path "$T_DIR/models" --set max_attempts=1 ||
     { t_fail "the broker starts"; t_done; exit 1; }
 t_ok "the broker starts"
 t_start_workers kb 1 --model-path "$T_DIR/models"
+slow=$(t_submit "$T_DIR/slow.json")
+t_need "$slow" "the slow study is accepted"
 id=$(t_submit "$T_DIR/study.json")
 t_need "$id" "the study is accepted"
 t_wait "$id"
@@ -66,4 +80,12 @@ t_check "some rows kill the worker ($nk)" [ "$nk" -gt 0 ]
 t_check "each row that kills its worker is recorded lost ($nklost of $nk)" [ "$nklost" = "$nk" ]
 t_check "no other row fails ($nbad do)" [ "$nbad" = 0 ]
 t_check "every other row is what the plug-in computes ($nwrong differ)" [ "$nwrong" = 0 ]
+# a row that must fly alone waits for a worker to drain, not for the
+# other studies to end: the killer study ends while the slow one runs
+t_check "the slow study still runs (it is $(t_state "$slow"))" [ "$(t_state "$slow")" = running ]
+t_client --json status "$slow" >"$T_DIR/slow.status"
+t_check "no row of the slow study failed beside the crashes" \
+    grep -q '"rows_failed":[[:space:]]*0[,}]' "$T_DIR/slow.status"
+t_client cancel "$slow" >/dev/null
+t_check "the slow study is cancelled" [ "$(t_state "$slow")" = cancelled ]
 t_done
