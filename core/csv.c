@@ -26,6 +26,17 @@ void csv_destroy(csv_t **cp)
     *cp = NULL;
 }
 
+/* The length of the line end at p: 2 for CRLF, 1 for a lone CR (old Mac
+ * files) or LF, 0 if p is not at one. */
+static size_t s_eol(const char *p, const char *end)
+{
+    if (p >= end)
+        return 0;
+    if (*p == '\r')
+        return p + 1 < end && p[1] == '\n' ? 2 : 1;
+    return *p == '\n';
+}
+
 static char *s_trim(char *s, char *e)
 {
     while (s < e && (*s == ' ' || *s == '\t'))
@@ -68,17 +79,18 @@ static int s_record(char **pp, char *end, char ***fields, size_t *nf, size_t *ca
                     p++;
                     break;
                 }
-                if (*p == '\n')
+                /* a line end inside the quotes is part of the field */
+                if (*p == '\n' || (*p == '\r' && s_eol(p, end) == 1))
                     (*line)++;
                 *w++ = *p++;
             }
-            while (p < end && (*p == ' ' || *p == '\t' || *p == '\r'))
+            while (p < end && (*p == ' ' || *p == '\t'))
                 p++;
-            if (p < end && *p != ',' && *p != '\n')
+            if (p < end && *p != ',' && !s_eol(p, end))
                 return ts_err(err, errlen, TS_EINVAL,
                               "line %zu: text after a closing quote", startline);
         } else {
-            while (p < end && *p != ',' && *p != '\n')
+            while (p < end && *p != ',' && !s_eol(p, end))
                 p++;
             w = p;
         }
@@ -91,7 +103,7 @@ static int s_record(char **pp, char *end, char ***fields, size_t *nf, size_t *ca
             *cap = nc;
         }
         {
-            char sep = p < end ? *p : '\n';
+            size_t eol = s_eol(p, end);
             char *cell;
             if (quoted) {
                 *w = '\0';
@@ -100,12 +112,11 @@ static int s_record(char **pp, char *end, char ***fields, size_t *nf, size_t *ca
                 cell = s_trim(fs, w);
             }
             (*fields)[(*nf)++] = cell;
-            if (p < end)
-                p++;
-            if (sep == '\n' || p >= end) {
-                *pp = p;
+            if (eol || p >= end) {
+                *pp = p + eol;
                 return TS_OK;
             }
+            p++; /* the comma */
         }
     }
 }
@@ -133,14 +144,14 @@ int csv_parse(const char *text, size_t len, csv_t **out, char *err, size_t errle
     while (p < end) {
         char *q = p;
         size_t thisline = line;
-        while (q < end && (*q == ' ' || *q == '\t' || *q == '\r'))
+        while (q < end && (*q == ' ' || *q == '\t'))
             q++;
         if (q >= end)
             break;
-        if (*q == '\n' || *q == '#') {
-            while (q < end && *q != '\n')
+        if (s_eol(q, end) || *q == '#') {
+            while (q < end && !s_eol(q, end))
                 q++;
-            p = q < end ? q + 1 : q;
+            p = q + s_eol(q, end);
             line++;
             continue;
         }

@@ -2,7 +2,8 @@
  * column names, then one record per line; fields separated by commas,
  * optionally double-quoted ("" inside quotes is a quote); blank lines and
  * lines starting with '#' are skipped; surrounding spaces are trimmed;
- * a leading UTF-8 byte order mark and CRLF line ends are taken.
+ * a leading UTF-8 byte order mark is skipped; LF, CRLF and lone CR (old
+ * Mac) line ends read alike, and one inside quotes is part of the field.
  * Parses a buffer the caller has read (no I/O here); every conversion
  * error names the file line and the column. */
 #ifndef TS_CSV_H

@@ -22,6 +22,16 @@ for pat in '^A: .* 1 .* 6\.125 .* 6\.125 .* 1\.485 .* 2\.000 .* 4\.56%' \
     check "table 2.6 row /$pat/" 'grep -Eq "$pat" "$tmp/out"'
 done
 
+# the same file with old Mac (lone CR) and Windows (CRLF) line ends: the
+# same table
+for e in cr crlf; do
+    if [ $e = cr ]; then tr '\n' '\r' <$T >"$tmp/t_$e.csv"; else sed 's/$/\r/' $T >"$tmp/t_$e.csv"; fi
+    "$B" analyze "$tmp/t_$e.csv" --factor A=A --factor B=B --factor C=C --response y >"$tmp/out_$e" 2>&1
+    rc=$?
+    check "$e line ends: exit 0 and the same table 2.6 (exit $rc: $(head -n 1 "$tmp/out_$e"))" \
+        '[ $rc -eq 0 ] && [ "$(sed "s#$tmp/t_$e.csv#F#" "$tmp/out_$e")" = "$(sed "s#$T#F#" "$tmp/out")" ]'
+done
+
 "$B" analyze $T --factor A=A --factor B=B --factor C=C --response y --json >"$tmp/json" 2>&1
 check "--json prints the report object" 'grep -q "\"kind\":[[:space:]]*\"anova\"" "$tmp/json" && grep -q "\"ss\":[[:space:]]*21.125" "$tmp/json"'
 "$B" --json analyze $T --factor A=A --response y >"$tmp/json2" 2>&1

@@ -52,6 +52,37 @@ static void a_utf8_byte_order_mark_is_skipped(void **state)
     csv_destroy(&c);
 }
 
+/* Old Mac files end their lines with a lone CR; CR, CRLF and LF read
+ * alike, in one file too; a line end inside quotes stays in the field and
+ * still counts as a file line */
+static void cr_crlf_and_lf_line_ends_read_alike(void **state)
+{
+    const char *t = "a,b,y\r1,2,3.5\r# note\r\r2,\"two\rlines\",4\r\n3,\"x\",5 \r4,1,6\n5,1,7\r";
+    csv_t *c = NULL;
+    double y[5];
+    char err[TS_ERRLEN];
+    (void)state;
+    assert_int_equal(csv_parse(t, strlen(t), &c, err, sizeof err), TS_OK);
+    assert_int_equal(csv_ncols(c), 3);
+    assert_int_equal(csv_nrows(c), 5);
+    assert_string_equal(csv_header(c, 2), "y");
+    assert_int_equal(csv_column_double(c, 2, y, err, sizeof err), TS_OK);
+    assert_true(y[0] == 3.5 && y[1] == 4 && y[2] == 5 && y[3] == 6 && y[4] == 7);
+    assert_string_equal(csv_cell(c, 1, 1), "two\rlines");
+    assert_string_equal(csv_cell(c, 2, 1), "x");
+    assert_int_equal(csv_line(c, 0), 2);
+    assert_int_equal(csv_line(c, 1), 5);
+    assert_int_equal(csv_line(c, 2), 7);
+    assert_int_equal(csv_line(c, 4), 9);
+    csv_destroy(&c);
+    /* a CR-ended file's errors name its lines */
+    t = "a,y\r1,2\r2,x\r";
+    assert_int_equal(csv_parse(t, strlen(t), &c, err, sizeof err), TS_OK);
+    assert_int_equal(csv_column_double(c, 1, y, err, sizeof err), TS_EINVAL);
+    assert_non_null(strstr(err, "line 3, column 'y': 'x' is not a number"));
+    csv_destroy(&c);
+}
+
 static void s_bad_parse(const char *t, const char *msg)
 {
     csv_t *c = NULL;
@@ -127,6 +158,7 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(parses_header_rows_quotes_and_comments),
         cmocka_unit_test(a_utf8_byte_order_mark_is_skipped),
+        cmocka_unit_test(cr_crlf_and_lf_line_ends_read_alike),
         cmocka_unit_test(refusals_name_line_and_column),
         cmocka_unit_test(random_bytes_never_crash_the_reader),
     };
