@@ -21,6 +21,8 @@ static void s_usage(FILE *f)
                "in the table studies (state, counts, the analysis tables as JSON). A\n"
                "composite study's children are written too, a table each. Exporting a\n"
                "study again replaces its table; a failed export leaves FILE as it was.\n"
+               "FILE '-' is refused: SQLite cannot write to standard output (./- names a\n"
+               "file called '-').\n"
                "  --columns NAME,...  only these columns (as in 'results --csv'; row is\n"
                "          always kept: it indexes the table)\n"
                "  --varying  only the inputs that vary between rows\n"
@@ -82,6 +84,14 @@ int cmd_export(int argc, char **argv, const cli_global *g)
     }
     if (eo.columns && eo.varying) {
         fprintf(stderr, "tsimoa export: --columns or --varying, not both\n");
+        return TS_EXIT_USAGE;
+    }
+    /* SQLite opens a file by name: "-" would become a file named "-" */
+    if (strcmp(path, "-") == 0) {
+        fprintf(stderr, "tsimoa export: --sqlite -: SQLite cannot write a database to standard "
+                        "output; give a file name (--sqlite study_%s.db), or ./- if a file named "
+                        "'-' is meant\n",
+                *idtext && strspn(idtext, "0123456789") == strlen(idtext) ? idtext : "ID");
         return TS_EXIT_USAGE;
     }
     int rc = rpc_parse_id("export", idtext, &id);

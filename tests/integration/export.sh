@@ -138,6 +138,19 @@ t_client export "$id" --sqlite "$T_DIR/no/such/dir/x.db" 2>"$T_DIR/err"
 rc=$?
 t_check "export to a path that cannot be opened exits 2 with the path (exit $rc)" \
     sh -c "[ $rc -eq 2 ] && grep -q 'no/such/dir/x.db' '$T_DIR/err'"
+# '-' is not standard output for SQLite: refused before any file is made;
+# ./- is a file named '-'
+(cd "$T_DIR" && t_client export "$id" --sqlite - >"$T_DIR/dash.out" 2>"$T_DIR/err")
+rc=$?
+t_diag "export --sqlite -: exit $rc: $(head -n 1 "$T_DIR/err")"
+t_check "export --sqlite - is refused (exit $rc), naming standard output, a file name and ./-" \
+    sh -c "[ $rc -eq 2 ] && grep -q 'cannot write a database to standard output' '$T_DIR/err' &&
+           grep -q -- '--sqlite study_$id.db' '$T_DIR/err' && grep -q '\./-' '$T_DIR/err'"
+t_check "... and writes nothing: no file '-', nothing on stdout" \
+    sh -c "[ ! -e '$T_DIR/-' ] && [ ! -s '$T_DIR/dash.out' ]"
+(cd "$T_DIR" && t_client export "$id" --sqlite ./-)
+t_check "export --sqlite ./- writes the file named '-'" \
+    [ "$(sqlite3 "$T_DIR/-" "SELECT count(*) FROM study_$id")" = "$n" ]
 t_client export 987654 --sqlite "$T_DIR/unknown.db" 2>"$T_DIR/err"
 t_check "export of an unknown study exits 1" [ $? -eq 1 ]
 t_check "and leaves no file where there was none" [ ! -e "$T_DIR/unknown.db" ]
