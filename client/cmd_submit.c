@@ -14,9 +14,13 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
-#define SPEC_MAX_BYTES (PROTO_DEF_MSG_BYTES)
+/* A spec travels in one message: a broker takes at most its max_msg_bytes
+ * (16 MiB unless broker.conf raises it), and no broker more than 64 MiB.
+ * Here the ceiling; the broker enforces its own. */
+#define SPEC_MAX_BYTES (PROTO_MAX_MSG_BYTES)
 
 static void s_usage(FILE *f)
 {
@@ -28,7 +32,9 @@ static void s_usage(FILE *f)
                "The file is checked here first, as the broker would check it: a bad spec\n"
                "exits 2 with the field and the fix, before any network. (A model this\n"
                "host does not have is left to the broker to judge.) Limits the broker\n"
-               "sets (max_rows_per_study, ...) are its to enforce: exit 4.\n");
+               "sets (max_rows_per_study, ...) are its to enforce: exit 4. A spec is\n"
+               "sent as one message: at most the broker's max_msg_bytes (16 MiB unless\n"
+               "its broker.conf raises it, 64 MiB at most); a larger study is split.\n");
 }
 
 /* Does every "model" named anywhere in the spec exist here (the lookup
@@ -90,7 +96,14 @@ static char *s_slurp(const char *path, size_t max, size_t *len, char *err, size_
         size_t got = fread(buf + n, 1, cap - n - 1, f);
         n += got;
         if (n > max) {
-            ts_err(err, errlen, TS_ELIMIT, "%s is larger than %zu bytes", path, max);
+            struct stat st;
+            char size[64] = "";
+            if (f != stdin && fstat(fileno(f), &st) == 0 && S_ISREG(st.st_mode))
+                snprintf(size, sizeof size, "%lld bytes, ", (long long)st.st_size);
+            ts_err(err, errlen, TS_ELIMIT,
+                   "%s is %smore than %zu bytes (%zu MiB), the largest message a broker takes "
+                   "(its max_msg_bytes cannot go higher): split the study into smaller studies",
+                   path, size, max, max >> 20);
             free(buf);
             buf = NULL;
             break;
@@ -112,6 +125,32 @@ static char *s_slurp(const char *path, size_t max, size_t *len, char *err, size_
         *len = n;
     }
     return buf;
+}
+
+/* After a refused or unanswered submit: the fix when the spec's size is
+ * the likely cause. The broker answers a message over its max_msg_bytes
+ * (or a spec over it) with a limit error, and drops one over twice that
+ * unread: then no answer comes. */
+static void s_size_hint(int rc, const proto_msg *rep, const char *path, size_t len)
+{
+    if (strcmp(path, "-") == 0)
+        path = "the spec on stdin";
+    int refused = rc == TS_EXIT_REMOTE && rep->type == PROTO_ERROR &&
+                  strcmp(rep->code, "limit") == 0 && strstr(rep->message, " bytes") &&
+                  (strstr(rep->message, "message of") || strstr(rep->message, "spec is"));
+    int dropped = rc == TS_EXIT_UNREACHABLE && len > PROTO_DEF_MSG_BYTES;
+    if (refused)
+        fprintf(stderr, "tsimoa submit: %s is %zu bytes, more than the broker's max_msg_bytes "
+                        "allows: raise max_msg_bytes in its broker.conf (default %u MiB, at most "
+                        "%u MiB) and restart it, or split the study into smaller studies\n",
+                path, len, PROTO_DEF_MSG_BYTES >> 20, PROTO_MAX_MSG_BYTES >> 20);
+    else if (dropped)
+        fprintf(stderr, "tsimoa submit: %s is %zu bytes, more than the default max_msg_bytes "
+                        "(%u MiB): a broker drops a message over twice its max_msg_bytes "
+                        "without an answer; if that is why, raise max_msg_bytes in its "
+                        "broker.conf (at most %u MiB) and restart it, or split the study into "
+                        "smaller studies\n",
+                path, len, PROTO_DEF_MSG_BYTES >> 20, PROTO_MAX_MSG_BYTES >> 20);
 }
 
 int cmd_submit(int argc, char **argv, const cli_global *g)
@@ -183,6 +222,7 @@ int cmd_submit(int argc, char **argv, const cli_global *g)
     req.spec = spec; /* owned by req now */
     int rc = rpc_request(r, &req, PROTO_SUBMITTED, &rep);
     proto_msg_clear(&req);
+    s_size_hint(rc, &rep, path, len);
     if (rc == TS_EXIT_OK) {
         uint64_t id = rep.study;
         char ids[21];

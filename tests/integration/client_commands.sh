@@ -115,4 +115,31 @@ t_client submit "$T_DIR/huge.json" 2>"$T_DIR/err"
 rc=$?
 t_check "a study the broker refuses exits 4 (got $rc)" [ $rc -eq 4 ]
 t_check "... with the broker's message" grep -q "refused the submit request.*max_rows_per_study" "$T_DIR/err"
+# a spec is one message: over 64 MiB no broker takes it, refused here; one
+# of 17 MB is this broker's to judge (max_msg_bytes, 16 MiB by default):
+# both name the size, the limit and the fix
+t_spec_mc "$T_DIR/small.json" it-cmd-pad 10 1
+s_pad() { { printf '{"description":"'; head -c "$1" /dev/zero | tr '\0' x; printf '",'
+            tail -c +2 "$T_DIR/small.json"; } >"$2"; }
+s_pad 67200000 "$T_DIR/pad65.json"
+sz=$(wc -c <"$T_DIR/pad65.json")
+t_client submit "$T_DIR/pad65.json" 2>"$T_DIR/err"
+rc=$?
+t_diag "a $sz-byte spec: exit $rc: $(head -n 1 "$T_DIR/err")"
+t_check "a spec over 64 MiB is refused by the client (exit $rc), naming its size, 64 MiB and the fix" \
+    sh -c "[ $rc -eq 2 ] && grep -q 'pad65.json is $sz bytes, more than 67108864 bytes (64 MiB)' '$T_DIR/err' &&
+           grep -q 'max_msg_bytes' '$T_DIR/err' && grep -q 'split the study' '$T_DIR/err'"
+s_pad 17000000 "$T_DIR/pad17.json"
+sz=$(wc -c <"$T_DIR/pad17.json")
+t_client submit "$T_DIR/pad17.json" 2>"$T_DIR/err"
+rc=$?
+t_diag "a $sz-byte spec: exit $rc: $(tail -n 1 "$T_DIR/err")"
+t_check "a 17 MB spec is sent and refused by the broker's max_msg_bytes (exit $rc)" \
+    sh -c "[ $rc -eq 4 ] && grep -q 'refused the submit request.*exceeds the limit' '$T_DIR/err'"
+t_check "... then the size and the fix: raise max_msg_bytes (at most 64 MiB) or split the study" \
+    grep -q "pad17.json is $sz bytes, more than the broker's max_msg_bytes allows: raise max_msg_bytes in its broker.conf (default 16 MiB, at most 64 MiB) and restart it, or split the study" "$T_DIR/err"
+rm -f "$T_DIR/pad65.json" "$T_DIR/pad17.json"
+t_client ping >"$T_DIR/ping" 2>&1
+rc=$?
+t_check "the broker keeps serving (ping: exit $rc)" [ $rc -eq 0 ]
 t_done

@@ -14,13 +14,25 @@ r_diag "5000 rows over max_rows_per_study=1000: exit $rc: $(head -n 1 "$R_DIR/bi
 r_check "a study over max_rows_per_study is refused by the broker (exit 4)" [ $rc -eq 4 ]
 r_check "... with a message naming the limit" grep -qi "max_rows_per_study\|rows" "$R_DIR/big.out"
 # a spec larger than max_msg_bytes: padded description
-{ printf '{"name":"pad","description":"'; head -c 100000 /dev/zero | tr '\0' x; printf '",'
+{ printf '{"description":"'; head -c 100000 /dev/zero | tr '\0' x; printf '",'
   tail -c +2 "$R_DIR/big.json" | sed 's/"samples": 5000/"samples": 10/'; } >"$R_DIR/pad.json"
 r_client submit "$R_DIR/pad.json" >"$R_DIR/pad.out" 2>&1
 rc=$?
 r_diag "a 100 kB spec over max_msg_bytes=65536: exit $rc: $(head -n 1 "$R_DIR/pad.out")"
-r_check "a message over max_msg_bytes gets an error or is refused by the client, not a hang (exit $rc)" \
-    sh -c "[ $rc -eq 4 ] || [ $rc -eq 2 ]"
+r_check "a message over max_msg_bytes gets the broker's error, not a hang (exit $rc)" [ $rc -eq 4 ]
+r_check "... and the fix: raise max_msg_bytes or split the study" \
+    grep -q "pad.json is [0-9]* bytes, more than the broker's max_msg_bytes allows: raise max_msg_bytes in its broker.conf" "$R_DIR/pad.out"
+# over 16 MiB and over twice max_msg_bytes: the broker drops it unread, no
+# answer comes; the client names the likely cause and the fix
+{ printf '{"description":"'; head -c 17000000 /dev/zero | tr '\0' x; printf '",'
+  tail -c +2 "$R_DIR/big.json" | sed 's/"samples": 5000/"samples": 10/'; } >"$R_DIR/pad17.json"
+R_TIMEOUT=2000 r_client submit "$R_DIR/pad17.json" >"$R_DIR/pad17.out" 2>&1
+rc=$?
+rm -f "$R_DIR/pad17.json"
+r_diag "a 17 MB spec over twice max_msg_bytes=65536: exit $rc: $(tail -n 1 "$R_DIR/pad17.out")"
+r_check "a 17 MB spec the broker drops: no answer (exit $rc), with the size and the fix" \
+    sh -c "[ $rc -eq 3 ] && grep -q 'pad17.json is [0-9]* bytes, more than the default max_msg_bytes (16 MiB): a broker drops a message over twice its max_msg_bytes without an answer' '$R_DIR/pad17.out' &&
+           grep -q 'raise max_msg_bytes' '$R_DIR/pad17.out'"
 # no workers: studies stay queued; the third is over max_studies_queued=2
 r_spec "$R_DIR/q.json" q 10 2 1
 a=$(r_submit "$R_DIR/q.json"); b=$(r_submit "$R_DIR/q.json")
