@@ -4,6 +4,7 @@
 #include "num/anova.h"
 #include "base/err.h"
 
+#include <ctype.h>
 #include <errno.h>
 #include <math.h>
 #include <stdio.h>
@@ -237,7 +238,8 @@ int analyze_design(const char *design, const csv_t *c, const char *file, int nfa
         char *end;
         long k = strtol(fcol[f], &end, 10);
         int named, nl;
-        if (*end || end == fcol[f] || k < 1 || k > a->ncols) {
+        if (*end || end == fcol[f] || isspace((unsigned char)fcol[f][0]) || k < 1 ||
+            k > a->ncols) {
             rc = ts_err(err, errlen, TS_EINVAL,
                         "factor '%s' is mapped to column '%s', but %s has columns 1..%d (with "
                         "--design, COLUMN is the array's column number)",

@@ -5,7 +5,14 @@
 #include "client/rpc_watch.h"
 #include "base/err.h"
 
+#include <ctype.h>
 #include <string.h>
+
+int cli_spaced(const char *text)
+{
+    size_t n = text ? strlen(text) : 0;
+    return n && (isspace((unsigned char)text[0]) || isspace((unsigned char)text[n - 1]));
+}
 
 int cli_args(int argc, char **argv, const char *cmd, void (*usage)(FILE *),
              const char *const *flags, int *set, const char **id)

@@ -5,6 +5,7 @@
  * (num/anova.c, stats.c, sn.c, robust.c, welch.c); the text is
  * core/tables.c's rendering of the same JSON that --json prints. */
 #include "client/analyze_input.h"
+#include "client/cli_args.h"
 #include "client/commands.h"
 #include "num/anova.h"
 #include "core/csv.h"
@@ -15,6 +16,7 @@
 #include "core/tables.h"
 #include "num/welch.h"
 
+#include <ctype.h>
 #include <errno.h>
 #include <math.h>
 #include <stdio.h>
@@ -76,7 +78,8 @@ static int s_parse_levels(const char *text, int nfac, int *lv, char *err, size_t
     while (*p) {
         char *end;
         long v = strtol(p, &end, 10);
-        if (end == p || (*end && *end != ',') || v < 1 || v > ANOVA_MAXLEVELS)
+        if (end == p || isspace((unsigned char)*p) || (*end && *end != ',') || v < 1 ||
+            v > ANOVA_MAXLEVELS)
             return ts_err(err, errlen, TS_EINVAL,
                           "'%s' must list one level code (1, 2, ...) per factor, e.g. 3,1,3", text);
         if (k >= nfac)
@@ -279,7 +282,7 @@ int cmd_analyze(int argc, char **argv, const cli_global *g)
             char *end;
             alpha = strtod(v, &end);
             alpha_given = 1;
-            if (*end || !(alpha > 0 && alpha < 1)) {
+            if (*end || cli_spaced(v) || !(alpha > 0 && alpha < 1)) {
                 snprintf(err, sizeof err, "--alpha takes a significance level in (0, 1), e.g. 0.05 (got '%s')", v);
                 goto out;
             }
@@ -288,7 +291,7 @@ int cmd_analyze(int argc, char **argv, const cli_global *g)
             not_cmp = not_cmp ? not_cmp : a;
             char *end;
             target = strtod(v, &end);
-            if (*end || !isfinite(target)) {
+            if (*end || end == v || cli_spaced(v) || !isfinite(target)) {
                 snprintf(err, sizeof err, "--target takes a finite number (got '%s')", v);
                 goto out;
             }

@@ -1,6 +1,7 @@
 /* cmd_design.c - `tsimoa design`: list the orthogonal-array catalogue,
  * print one array, or print the rows a study file would fly (num/oa.h,
  * core/study.h). */
+#include "client/cli_args.h"
 #include "client/commands.h"
 
 #include "base/dtoa.h"
@@ -376,7 +377,7 @@ int cmd_design(int argc, char **argv, const cli_global *g)
             long long v;
             errno = 0;
             v = strtoll(argv[++i], &end, 10);
-            if (*end || end == argv[i] || v < 0 || errno == ERANGE) {
+            if (*end || end == argv[i] || cli_spaced(argv[i]) || v < 0 || errno == ERANGE) {
                 fprintf(stderr, "tsimoa design: %s takes a whole number from 0 to %lld (got '%s')\n",
                         a, LLONG_MAX, argv[i]);
                 return TS_EXIT_USAGE;

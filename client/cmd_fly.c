@@ -8,6 +8,7 @@
  * here is which inputs form the spherical and the Cartesian initial state,
  * so that giving both is refused (the model cannot tell a default from a
  * value the user set). */
+#include "client/cli_args.h"
 #include "client/commands.h"
 
 #include "base/err.h"
@@ -125,6 +126,10 @@ static int s_apply(const model_t *m, const char *arg, double *in, char *set)
                 name, m->name, names);
         return TS_EXIT_USAGE;
     }
+    /* ' 1560' is refused as a study id ' 1' is (strtod would skip the space) */
+    if (m->params[p].kind != MODEL_CHOICE && cli_spaced(eq + 1))
+        return s_usage_error("%s takes a number%s%s (got '%s')", name,
+                             m->params[p].unit[0] ? " in " : "", m->params[p].unit, eq + 1);
     if (model_parse_value(m, p, eq + 1, &in[p], err, sizeof err) != TS_OK)
         return s_usage_error("%s", err);
     set[p] = 1;

@@ -6,6 +6,7 @@
  * Each kind is one entry of s_kinds: a flag, whether it takes an argument,
  * and a function from the study's rows to a figure. More kinds (contour,
  * convergence) are added there. */
+#include "client/cli_args.h"
 #include "client/commands.h"
 #include "client/optview.h"
 #include "client/plot.h"
@@ -590,7 +591,7 @@ int cmd_plot(int argc, char **argv, const cli_global *g)
             else {
                 char *end;
                 long b = strtol(v, &end, 10);
-                if (*end || b < 1 || b > 1000) {
+                if (*end || end == v || cli_spaced(v) || b < 1 || b > 1000) {
                     fprintf(stderr, "tsimoa plot: --bins takes 1 to 1000 (got '%s')\n", v);
                     return TS_EXIT_USAGE;
                 }

@@ -1,6 +1,7 @@
 /* cmd_samples.c - `tsimoa samples`: the success-run sample size
  * n = ceil(ln(1 - C) / ln R) (the report's 1109 for C = 0.95,
  * R = 0.9973) and its inverses; see num/sample.h. */
+#include "client/cli_args.h"
 #include "client/commands.h"
 
 #include "base/dtoa.h"
@@ -31,7 +32,7 @@ static int s_prob(const char *opt, const char *v, double *out)
 {
     char *end;
     *out = strtod(v, &end);
-    if (*end || end == v || !isfinite(*out) || *out <= 0 || *out >= 1) {
+    if (*end || end == v || cli_spaced(v) || !isfinite(*out) || *out <= 0 || *out >= 1) {
         fprintf(stderr, "tsimoa samples: %s takes a probability strictly between 0 and 1, "
                         "e.g. 0.95 (got '%s')\n", opt, v);
         return -1;
@@ -67,7 +68,7 @@ int cmd_samples(int argc, char **argv, const cli_global *g)
                 char *end;
                 errno = 0;
                 n = strtoll(v, &end, 10);
-                if (*end || end == v || n < 1 || errno == ERANGE) {
+                if (*end || end == v || cli_spaced(v) || n < 1 || errno == ERANGE) {
                     fprintf(stderr, "tsimoa samples: --samples takes a whole number from 1 to %lld "
                                     "(got '%s')\n", LLONG_MAX, v);
                     return TS_EXIT_USAGE;

@@ -1,5 +1,6 @@
 /* main.c - `tsimoa`: the client of the experiment server and the local
  * commands (fly, design, samples, analyze). Dispatches to client/cmd_*.c. */
+#include "client/cli_args.h"
 #include "client/commands.h"
 #include "client/rpc.h"
 
@@ -124,7 +125,7 @@ int main(int argc, char **argv)
         } else if (strcmp(argv[i], "--timeout") == 0 && i + 1 < argc) {
             char *end;
             long ms = strtol(argv[++i], &end, 10);
-            if (*end || ms <= 0 || ms > 3600000) {
+            if (*end || end == argv[i] || cli_spaced(argv[i]) || ms <= 0 || ms > 3600000) {
                 fprintf(stderr, "tsimoa: --timeout takes milliseconds, 1 to 3600000 (got '%s')\n",
                         argv[i]);
                 return TS_EXIT_USAGE;

@@ -4,6 +4,7 @@
 #include "base/err.h"
 #include "num/stats.h"
 
+#include <ctype.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -36,7 +37,7 @@ int sn_parse(const char *text, sn_spec *out, char *err, size_t errlen)
                           "SN type '%s' needs a target: ntb:TARGET (e.g. ntb:33.7)", text);
         out->type = SN_NTB;
         out->target = strtod(colon + 1, &end);
-        if (*end || !isfinite(out->target))
+        if (*end || isspace((unsigned char)colon[1]) || !isfinite(out->target))
             return ts_err(err, errlen, TS_EINVAL,
                           "SN target '%s' is not a finite number (e.g. ntb:33.7)", colon + 1);
         return TS_OK;

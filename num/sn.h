@@ -25,7 +25,7 @@ typedef struct {
 
 /* Parse "ntb:33.7" (also "target:33.7"), "ntb1", "ntb2", "stb" (also
  * "smaller"), "ltb" (also "larger"). TS_EINVAL with the list of valid
- * forms otherwise. */
+ * forms otherwise, and for a target with space around it ("ntb: 33.7"). */
 int sn_parse(const char *text, sn_spec *out, char *err, size_t errlen);
 
 /* A short label: "SN(ntb 33.7)", "SN(ntb1)", ... into buf. */
