@@ -74,6 +74,12 @@ static void sn_refusals(void **state)
     assert_non_null(strstr(err, "needs a target"));
     assert_int_equal(sn_parse("ntb:abc", &s, err, sizeof err), TS_EINVAL);
     assert_non_null(strstr(err, "not a finite number"));
+    /* the target is the number alone, as every numeric option's value */
+    assert_int_equal(sn_parse("ntb: 33.7", &s, err, sizeof err), TS_EINVAL);
+    assert_non_null(strstr(err, "SN target ' 33.7' is not a finite number"));
+    assert_int_equal(sn_parse("ntb:33.7 ", &s, err, sizeof err), TS_EINVAL);
+    assert_int_equal(sn_parse("ntb:33.7", &s, err, sizeof err), TS_OK);
+    assert_true(s.type == SN_NTB && s.target == 33.7);
     assert_int_equal(sn_parse("stb:3", &s, err, sizeof err), TS_EINVAL);
     assert_non_null(strstr(err, "only the ntb"));
     assert_int_equal(sn_parse("best", &s, err, sizeof err), TS_EINVAL);
