@@ -60,13 +60,14 @@ static int s_table(robust_result *r, const robust_input *in, const anova_factor 
     for (size_t i = 0; i < r->nrows; i++) {
         if (!isfinite(v[i])) {
             /* an SN ratio is unbounded (a sigma of 0, every value on the
-             * target) or overflows; a mean or sigma can only overflow */
+             * target), overflows or underflows; a mean or sigma can only
+             * overflow */
             int sn = strcmp(t->name, "mean") != 0 && strcmp(t->name, "sd") != 0;
             t->available = 0;
             if (sn)
                 snprintf(t->why, sizeof t->why,
                          "%s is unbounded in inner row %zu (a sigma of 0 or all values on "
-                         "target), or its values overflow a double there",
+                         "target), or its values overflow or underflow a double there",
                          t->name, i + 1);
             else
                 snprintf(t->why, sizeof t->why,

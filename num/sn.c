@@ -68,19 +68,38 @@ const char *sn_label(const sn_spec *s, char *buf, size_t len)
     return buf;
 }
 
-static int s_db(double msd, const char *what, double *out, char *err, size_t errlen)
+/* -10 log10(msd). exact says whether msd can be 0 only because every
+ * term is 0 (the ratio is then unbounded); when a term is not 0, an msd of
+ * 0 is an underflow (the terms' squares are below the smallest double),
+ * and scale says which way to rescale the response. */
+static int s_db(double msd, const char *what, int exact, const char *scale, double *out,
+                char *err, size_t errlen)
 {
     if (isnan(msd) || isinf(msd))
         return ts_err(err, errlen, TS_EINVAL,
                       "the SN ratio overflows: %s exceeds the largest double; give the response "
                       "in other units (scaled down)",
                       what);
+    if (!(msd > 0) && !exact)
+        return ts_err(err, errlen, TS_EINVAL,
+                      "the SN ratio underflows: %s is below the smallest double (it is not 0, "
+                      "but its terms round to 0); give the response in other units (scaled %s)",
+                      what, scale);
     if (!(msd > 0))
         return ts_err(err, errlen, TS_EINVAL,
                       "the SN ratio is unbounded: %s is %g", what, msd);
     /* An MSD of exactly 1 is 0 dB, not -0 dB (-10 * +0 is -0, printed "-0.0000"). */
     *out = msd == 1.0 ? 0.0 : -10.0 * log10(msd);
     return TS_OK;
+}
+
+/* Is every value of y[n] equal to c? */
+static int s_all(const double *y, size_t n, double c)
+{
+    for (size_t i = 0; i < n; i++)
+        if (y[i] != c)
+            return 0;
+    return 1;
 }
 
 int sn_compute(const sn_spec *s, const double *y, size_t n, double *out,
@@ -104,13 +123,18 @@ int sn_compute(const sn_spec *s, const double *y, size_t n, double *out,
     case SN_NTB:
         for (size_t i = 0; i < n; i++)
             acc += (y[i] - s->target) * (y[i] - s->target);
-        return s_db(acc / (double)n, "the mean squared deviation from the target", out, err,
-                    errlen);
+        return s_db(acc / (double)n, "the mean squared deviation from the target",
+                    s_all(y, n, s->target), "up", out, err, errlen);
     case SN_NTB1:
     case SN_NTB2:
         stats_mean_var(y, n, 0, &mean, &var);
         if (s->type == SN_NTB1)
-            return s_db(var, "the variance", out, err, errlen);
+            return s_db(var, "the variance", s_all(y, n, y[0]), "up", out, err, errlen);
+        if (!(var > 0) && !s_all(y, n, y[0]))
+            return ts_err(err, errlen, TS_EINVAL,
+                          "the SN ratio underflows: the variance is below the smallest double "
+                          "(the values differ, but their deviations' squares round to 0); give "
+                          "the response in other units (scaled up)");
         if (!(var > 0))
             return ts_err(err, errlen, TS_EINVAL,
                           "the SN ratio is unbounded: the variance is 0");
@@ -133,7 +157,7 @@ int sn_compute(const sn_spec *s, const double *y, size_t n, double *out,
     case SN_STB:
         for (size_t i = 0; i < n; i++)
             acc += y[i] * y[i];
-        return s_db(acc / (double)n, "the mean square", out, err, errlen);
+        return s_db(acc / (double)n, "the mean square", s_all(y, n, 0), "up", out, err, errlen);
     case SN_LTB:
         for (size_t i = 0; i < n; i++) {
             if (y[i] == 0)
@@ -141,7 +165,9 @@ int sn_compute(const sn_spec *s, const double *y, size_t n, double *out,
                               "larger-the-better SN is unbounded: value %zu is 0", i + 1);
             acc += 1.0 / (y[i] * y[i]);
         }
-        return s_db(acc / (double)n, "the mean of 1/y^2", out, err, errlen);
+        /* no value is 0: a mean of 1/y^2 of 0 is always an underflow
+         * (values past about 1.3e154, whose squares overflow) */
+        return s_db(acc / (double)n, "the mean of 1/y^2", 0, "down", out, err, errlen);
     }
     return ts_err(err, errlen, TS_EINVAL, "unknown SN type %d", (int)s->type);
 }

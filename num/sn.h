@@ -34,7 +34,11 @@ const char *sn_label(const sn_spec *s, char *buf, size_t len);
 const char *sn_type_name(sn_type t);
 
 /* SN of y[0..n) into *out. TS_EINVAL if n is too small (NTB1, NTB2 need
- * 2 values), a value is not finite, or the ratio is unbounded. */
+ * 2 values), a value is not finite, the ratio is unbounded (its mean
+ * square is 0: every value on the target, all values equal, all 0, or a
+ * value 0 for ltb), or it overflows or underflows (the mean square past a
+ * double's range, though the exact one is not 0: ltb of values past about
+ * 1.3e154, whose 1/y^2 round to 0, is an underflow, not unbounded). */
 int sn_compute(const sn_spec *s, const double *y, size_t n, double *out,
                char *err, size_t errlen);
 

@@ -134,6 +134,42 @@ static void sn_that_overflows_says_so(void **state)
     CLOSE(v, 390 * log10(2.0), 1e-12);
 }
 
+/* ltb of values so large that every 1/y^2 rounds to 0: the mean of
+ * 1/y^2 is not 0, it underflows (it was called "unbounded", the word for
+ * a value of 0); stb and ntb1 of values whose squares round to 0 alike.
+ * Values that are all 0 (stb) or all equal (ntb1) stay unbounded. */
+static void sn_that_underflows_says_so(void **state)
+{
+    sn_spec s;
+    double v = 0;
+    const double huge[2] = { 1e200, -1e300 }, tiny[2] = { 1e-170, 2e-170 }, zero[2] = { 0, 0 };
+    const double same[2] = { 1e-170, 1e-170 };
+    char err[TS_ERRLEN];
+    (void)state;
+    sn_parse("ltb", &s, err, sizeof err);
+    assert_int_equal(sn_compute(&s, huge, 2, &v, err, sizeof err), TS_EINVAL);
+    assert_non_null(strstr(err, "the SN ratio underflows: the mean of 1/y^2 is below the smallest "
+                                "double"));
+    assert_non_null(strstr(err, "(scaled down)"));
+    assert_null(strstr(err, "unbounded"));
+    sn_parse("stb", &s, err, sizeof err);
+    assert_int_equal(sn_compute(&s, tiny, 2, &v, err, sizeof err), TS_EINVAL);
+    assert_non_null(strstr(err, "the SN ratio underflows: the mean square is below"));
+    assert_non_null(strstr(err, "(scaled up)"));
+    assert_int_equal(sn_compute(&s, zero, 2, &v, err, sizeof err), TS_EINVAL);
+    assert_non_null(strstr(err, "the SN ratio is unbounded: the mean square is 0"));
+    sn_parse("ntb1", &s, err, sizeof err);
+    assert_int_equal(sn_compute(&s, tiny, 2, &v, err, sizeof err), TS_EINVAL);
+    assert_non_null(strstr(err, "the SN ratio underflows: the variance is below"));
+    assert_int_equal(sn_compute(&s, same, 2, &v, err, sizeof err), TS_EINVAL);
+    assert_non_null(strstr(err, "the SN ratio is unbounded: the variance is 0"));
+    sn_parse("ntb2", &s, err, sizeof err);
+    assert_int_equal(sn_compute(&s, tiny, 2, &v, err, sizeof err), TS_EINVAL);
+    assert_non_null(strstr(err, "the SN ratio underflows: the variance is below"));
+    assert_int_equal(sn_compute(&s, same, 2, &v, err, sizeof err), TS_EINVAL);
+    assert_non_null(strstr(err, "the SN ratio is unbounded: the variance is 0"));
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -143,6 +179,7 @@ int main(void)
         cmocka_unit_test(sn_refusals),
         cmocka_unit_test(ntb_variance_ignores_an_offset_of_1e12),
         cmocka_unit_test(sn_that_overflows_says_so),
+        cmocka_unit_test(sn_that_underflows_says_so),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
