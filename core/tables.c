@@ -292,14 +292,17 @@ static void s_robust(const cJSON *j, FILE *o)
         fprintf(o, "\n%-7s", "Rank");
         cJSON_ArrayForEach(f, tf)
             fprintf(o, " %12.0f", s_d(f, "rank"));
+        /* a factor whose levels all have the same mean has no best level */
         fprintf(o, "\n%-7s", "Best");
         cJSON_ArrayForEach(f, tf)
-            fprintf(o, " %12s", s_f(b, sizeof b, "%.0f", s_d(f, "best")));
+            fprintf(o, " %12s", s_b(f, "tie") ? "tie" : s_f(b, sizeof b, "%.0f", s_d(f, "best")));
         fputc('\n', o);
         if (cJSON_IsNumber(s_get(x, "predicted_at_recommended"))) {
             fprintf(o, "Recommended levels:");
             cJSON_ArrayForEach(f, tf)
-                fprintf(o, " %s%s", s_s(f, "name", "?"), s_f(b, sizeof b, "%.0f", s_d(f, "best")));
+                fprintf(o, " %s%s", s_s(f, "name", "?"),
+                        s_b(f, "tie") ? "(any: the levels tie)"
+                                      : s_f(b, sizeof b, "%.0f", s_d(f, "best")));
             fprintf(o, "; additive-model prediction there: %.4f",
                     s_d(x, "predicted_at_recommended"));
             if (s_get(x, "ci"))

@@ -101,6 +101,11 @@ static int s_table(robust_result *r, const robust_input *in, const anova_factor 
         }
         t->delta[a] = hi - lo;
         t->best[a] = 0;
+        /* every level's mean the same: no level is better than another */
+        if (hi == lo && t->goal != 2) {
+            t->best[a] = ROBUST_TIE;
+            continue;
+        }
         for (int l = 0; l < w->nlevels; l++) {
             double m = w->level_mean[l];
             if (t->goal == 1 && m == hi && !t->best[a])
@@ -388,12 +393,15 @@ cJSON *robust_json(const robust_result *r, const char *response)
                 cJSON_AddItemToArray(lm, cJSON_CreateNumber(t->level_mean[a * ANOVA_MAXLEVELS + (size_t)l]));
             cJSON_AddNumberToObject(fj, "delta", t->delta[a]);
             cJSON_AddNumberToObject(fj, "rank", t->rank[a]);
-            if (t->best[a])
+            if (t->best[a] > 0)
                 cJSON_AddNumberToObject(fj, "best", t->best[a]);
             else
                 cJSON_AddNullToObject(fj, "best");
+            if (t->best[a] == ROBUST_TIE)
+                cJSON_AddTrueToObject(fj, "tie");
             cJSON_AddItemToArray(tf, fj);
-            cJSON_AddItemToArray(best, t->best[a] ? cJSON_CreateNumber(t->best[a]) : cJSON_CreateNull());
+            cJSON_AddItemToArray(best, t->best[a] > 0 ? cJSON_CreateNumber(t->best[a])
+                                                      : cJSON_CreateNull());
         }
         cJSON_AddItemToObject(j, "recommended", best);
         if (t->goal != 2) {
@@ -401,7 +409,7 @@ cJSON *robust_json(const robust_result *r, const char *response)
             double p;
             if (lv) {
                 for (size_t a = 0; a < nf; a++)
-                    lv[a] = t->best[a] ? t->best[a] : 1;
+                    lv[a] = t->best[a] > 0 ? t->best[a] : 1; /* a tie: any level */
                 if (robust_predict(r, c, lv, &p, NULL, 0) == TS_OK) {
                     cJSON_AddNumberToObject(j, "predicted_at_recommended", p);
                     s_ci_json(j, r, c, lv);

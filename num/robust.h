@@ -40,6 +40,8 @@ typedef struct {
     const double *row_sn;         /* nrows x nsn */
 } robust_input;
 
+#define ROBUST_TIE (-1)
+
 /* One response table: a characteristic's level means per factor. */
 typedef struct {
     char name[64];               /* "mean", "sd", "SN(ntb 33.7)" */
@@ -49,7 +51,9 @@ typedef struct {
     int *nlevels;                /* nfactors */
     double *delta;               /* nfactors */
     int *rank;                   /* nfactors, 1 = largest delta */
-    int *best;                   /* nfactors, recommended level 1..k, 0 if none */
+    int *best;                   /* nfactors, recommended level 1..k, 0 if none
+                                  * (no goal), ROBUST_TIE if every level's mean
+                                  * is the same (no level is better) */
     anova_result *anova;         /* NULL if it could not be computed (see anova_err) */
     char anova_err[256];
     int available;               /* 0 if some row's value is unavailable (then no table) */

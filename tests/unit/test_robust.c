@@ -361,6 +361,71 @@ static void overflowing_rows_say_so_in_their_tables(void **state)
     robust_destroy(&r);
 }
 
+/* Rows whose mean is 10 A + B exactly (integers) and whose three values
+ * are mean - 1, mean, mean + 1: in the L9, C's three levels each hold
+ * every level of A and of B once, so C's level means are all 22; sigma is
+ * 1 in every row, so no factor moves it; the mean is additive, so its
+ * ANOVA's error is 0. */
+static robust_result *s_additive(void)
+{
+    static double y[9][3];
+    static const double *rows[9];
+    static size_t ny[9];
+    static anova_factor f[3] = { { "A", A, NULL, 0 }, { "B", B, NULL, 0 }, { "C", C, NULL, 0 } };
+    robust_input in;
+    robust_result *r = NULL;
+    char err[TS_ERRLEN];
+
+    for (int i = 0; i < 9; i++) {
+        double m = 10.0 * A[i] + B[i];
+        y[i][0] = m - 1;
+        y[i][1] = m;
+        y[i][2] = m + 1;
+        rows[i] = y[i];
+        ny[i] = 3;
+    }
+    memset(&in, 0, sizeof in);
+    in.nrows = 9;
+    in.nfactors = 3;
+    in.factors = f;
+    in.y = rows;
+    in.ny = ny;
+    in.target = 25;
+    assert_int_equal(robust_compute(&in, &r, err, sizeof err), TS_OK);
+    return r;
+}
+
+/* A factor whose levels all have the same mean has no best level: the
+ * table says the levels tie (it named level 1 "Best"). */
+static void tied_levels_have_no_best_level(void **state)
+{
+    robust_result *r = s_additive();
+    const robust_table *m = &r->tables[0];
+    (void)state;
+    assert_true(m->available);
+    for (int l = 0; l < 3; l++)
+        assert_true(m->level_mean[2 * ANOVA_MAXLEVELS + l] == 22.0);
+    assert_int_equal(m->best[0], 2); /* level means closest to 25: A2 (22), B3 (23) */
+    assert_int_equal(m->best[1], 3);
+    assert_int_equal(m->best[2], ROBUST_TIE);
+    /* sigma is 1 in every row: every factor ties */
+    assert_true(r->tables[1].best[0] == ROBUST_TIE && r->tables[1].best[1] == ROBUST_TIE);
+    cJSON *j = robust_json(r, "y");
+    const cJSON *t0 = cJSON_GetArrayItem(cJSON_GetObjectItem(j, "tables"), 0);
+    const cJSON *fc = cJSON_GetArrayItem(cJSON_GetObjectItem(t0, "factors"), 2);
+    assert_true(cJSON_IsNull(cJSON_GetObjectItem(fc, "best")));
+    assert_true(cJSON_IsTrue(cJSON_GetObjectItem(fc, "tie")));
+    assert_true(cJSON_IsNull(cJSON_GetArrayItem(cJSON_GetObjectItem(t0, "recommended"), 2)));
+    char *text = tables_render_string(j);
+    assert_non_null(text);
+    assert_non_null(strstr(text, "Best               2            3          tie\n"));
+    assert_non_null(strstr(text, "Best             tie          tie          tie\n"));
+    assert_non_null(strstr(text, "Recommended levels: A2 B3 C(any: the levels tie);"));
+    free(text);
+    cJSON_Delete(j);
+    robust_destroy(&r);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -374,6 +439,7 @@ int main(void)
         cmocka_unit_test(robust_refusals),
         cmocka_unit_test(overflowing_rows_say_so_in_their_tables),
         cmocka_unit_test(prediction_interval_and_negative_sigma),
+        cmocka_unit_test(tied_levels_have_no_best_level),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
