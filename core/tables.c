@@ -308,6 +308,8 @@ static void s_robust(const cJSON *j, FILE *o)
             if (s_get(x, "ci"))
                 fprintf(o, " +- %.4f (%.0f %% confidence)", s_d(s_get(x, "ci"), "half_width"),
                         100 * s_d(s_get(x, "ci"), "confidence"));
+            else if (s_get(x, "ci_why"))
+                fprintf(o, "; %s", s_s(x, "ci_why", ""));
             fputc('\n', o);
         }
         cJSON_ArrayForEach(f, s_get(x, "warnings"))
@@ -332,9 +334,13 @@ static void s_robust(const cJSON *j, FILE *o)
             fprintf(o, " %s %s", v->string, s_f(b, sizeof b, "%.4f", cJSON_IsNumber(v) ? v->valuedouble : NAN));
             if (ci)
                 fprintf(o, " +- %s", s_f(h, sizeof h, "%.4f", s_d(ci, "half_width")));
+            else if (s_get(s_get(x, "ci_why"), v->string))
+                fprintf(o, " (no interval)");
             fputc(';', o);
         }
         fputc('\n', o);
+        cJSON_ArrayForEach(v, s_get(x, "ci_why"))
+            fprintf(o, "  (%s: %s)\n", v->string, cJSON_IsString(v) ? v->valuestring : "?");
         if (s_get(s_get(x, "ci"), "mean"))
             fprintf(o, "  (+- the %.0f %% confidence interval of each prediction)\n",
                     100 * s_d(s_get(s_get(x, "ci"), "mean"), "confidence"));

@@ -297,9 +297,17 @@ int robust_predict_ci(const robust_result *r, size_t c, const int *levels, doubl
     if (rc)
         return rc;
     t = &r->tables[c];
-    if (!t->anova || t->anova->e_dof <= 0 || !isfinite(t->anova->e_v))
-        return ts_err(err, errlen, TS_EINVAL, "the ANOVA of %s has no error degrees of freedom "
-                      "for an interval (pool factors)", t->name);
+    if (!t->anova)
+        return ts_err(err, errlen, TS_EINVAL, "the interval cannot be estimated: the ANOVA of %s "
+                      "is unavailable (%s)", t->name, t->anova_err);
+    if (t->anova->e_dof <= 0 || !isfinite(t->anova->e_v))
+        return ts_err(err, errlen, TS_EINVAL, "the interval cannot be estimated: the ANOVA of %s "
+                      "has no error degrees of freedom (pool factors)", t->name);
+    /* an interval of width 0 would claim a certainty the data do not give */
+    if (!(t->anova->e_v > 0))
+        return ts_err(err, errlen, TS_EINVAL, "the interval cannot be estimated: the error "
+                      "variance of the ANOVA of %s is 0 (the factors' main effects fit every "
+                      "inner row exactly)", t->name);
     for (size_t a = 0; a < r->nfactors; a++)
         dof += t->nlevels[a] - 1;
     neff = (double)r->nrows / (1.0 + dof);
@@ -324,13 +332,17 @@ static void s_sd_warning(cJSON *o, const robust_result *r, size_t c, double p)
     cJSON_AddItemToArray(w, cJSON_CreateString(msg));
 }
 
+/* "ci": {half_width, confidence}, or "ci_why" saying why there is none */
 static void s_ci_json(cJSON *o, const robust_result *r, size_t c, const int *lv)
 {
     double p, h, cf;
-    if (robust_predict_ci(r, c, lv, &p, &h, &cf, NULL, 0) == TS_OK) {
+    char why[512];
+    if (robust_predict_ci(r, c, lv, &p, &h, &cf, why, sizeof why) == TS_OK) {
         cJSON *ci = cJSON_AddObjectToObject(o, "ci");
         cJSON_AddNumberToObject(ci, "half_width", h);
         cJSON_AddNumberToObject(ci, "confidence", cf);
+    } else {
+        cJSON_AddStringToObject(o, "ci_why", why);
     }
 }
 
@@ -444,16 +456,19 @@ cJSON *robust_prediction_json(const robust_result *r, const int *levels, char *e
     for (size_t a = 0; a < r->nfactors; a++)
         cJSON_AddItemToArray(lv, cJSON_CreateNumber(levels[a]));
     vals = cJSON_AddObjectToObject(o, "values");
-    cJSON *cis = cJSON_AddObjectToObject(o, "ci");
+    cJSON *cis = cJSON_AddObjectToObject(o, "ci"), *whys = NULL;
     for (size_t c = 0; c < r->nchar; c++) {
         double p, h, cf;
+        char why[512];
         if (robust_predict(r, c, levels, &p, NULL, 0) == TS_OK) {
             cJSON_AddNumberToObject(vals, r->tables[c].name, p);
             s_sd_warning(o, r, c, p);
-            if (cis && robust_predict_ci(r, c, levels, &p, &h, &cf, NULL, 0) == TS_OK) {
+            if (cis && robust_predict_ci(r, c, levels, &p, &h, &cf, why, sizeof why) == TS_OK) {
                 cJSON *ci = cJSON_AddObjectToObject(cis, r->tables[c].name);
                 cJSON_AddNumberToObject(ci, "half_width", h);
                 cJSON_AddNumberToObject(ci, "confidence", cf);
+            } else if (cis && (whys || (whys = cJSON_AddObjectToObject(o, "ci_why")))) {
+                cJSON_AddStringToObject(whys, r->tables[c].name, why);
             }
         } else {
             cJSON_AddNullToObject(vals, r->tables[c].name);

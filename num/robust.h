@@ -99,15 +99,19 @@ int robust_predict(const robust_result *r, size_t c, const int *levels, double *
  *   sqrt(F(1 - alpha; 1, f_e) * V_e / n_eff),  n_eff = N / (1 + sum of
  * the factors' dof), N the inner rows, V_e and f_e the error of that
  * characteristic's ANOVA (after pooling), alpha its level. *pred is
- * robust_predict's value. TS_EINVAL as robust_predict, or when the ANOVA
- * has no error degrees of freedom (then *half is NaN). */
+ * robust_predict's value. TS_EINVAL as robust_predict, or when the
+ * interval cannot be estimated (then *half is NaN, and err says which):
+ * the ANOVA is unavailable, has no error degrees of freedom, or has an
+ * error variance of 0 (a zero-width interval would claim a certainty the
+ * data do not give). */
 int robust_predict_ci(const robust_result *r, size_t c, const int *levels, double *pred,
                       double *half, double *conf, char *err, size_t errlen);
 
 /* The additive prediction of every characteristic at levels[nfactors]
  * (1-based): {"levels": [...], "values": {"mean": .., "sd": .., "SN(..)": ..}}
  * (null for an unavailable characteristic), with "ci": {"half_width",
- * "confidence"} per characteristic where the interval exists and
+ * "confidence"} per characteristic where the interval exists, "ci_why":
+ * {name: why} where it cannot be estimated (robust_predict_ci), and
  * "warnings" when a predicted sd is negative (the additive model does not
  * hold for sigma there). NULL, with a message, for a
  * level out of range. Attach it to robust_json's "predictions" array

@@ -426,6 +426,61 @@ static void tied_levels_have_no_best_level(void **state)
     robust_destroy(&r);
 }
 
+/* The mean of s_additive's rows is additive, so its ANOVA's error
+ * variance is 0 (on 2 degrees of freedom): the prediction's interval
+ * cannot be estimated and the tables say why (they printed "+- 0.0000");
+ * an L4 saturated by its factors has no error degrees of freedom, said as
+ * such. */
+static void interval_of_a_zero_error_variance_cannot_be_estimated(void **state)
+{
+    robust_result *r = s_additive();
+    int lv[3] = { 2, 3, 1 };
+    double p, h, cf;
+    char err[TS_ERRLEN];
+    (void)state;
+    assert_int_equal(r->tables[0].anova->e_dof, 2);
+    assert_true(r->tables[0].anova->e_v == 0);
+    assert_int_equal(robust_predict_ci(r, 0, lv, &p, &h, &cf, err, sizeof err), TS_EINVAL);
+    assert_true(p == 23 && isnan(h));
+    assert_non_null(strstr(err, "the interval cannot be estimated: the error variance of the "
+                                "ANOVA of mean is 0"));
+    cJSON *j = robust_json(r, "y");
+    robust_json_add_prediction(j, robust_prediction_json(r, lv, NULL, 0));
+    const cJSON *t0 = cJSON_GetArrayItem(cJSON_GetObjectItem(j, "tables"), 0);
+    assert_null(cJSON_GetObjectItem(t0, "ci"));
+    assert_non_null(strstr(cJSON_GetObjectItem(t0, "ci_why")->valuestring, "error variance"));
+    char *text = tables_render_string(j);
+    assert_non_null(text);
+    assert_null(strstr(text, "+- 0.0000"));
+    assert_non_null(strstr(text, "additive-model prediction there: 23.0000; the interval cannot be "
+                                 "estimated: the error variance of the ANOVA of mean is 0"));
+    assert_non_null(strstr(text, "Additive-model prediction at A2 B3 C1: mean 23.0000 (no interval);"));
+    assert_non_null(strstr(text, "  (mean: the interval cannot be estimated: the error variance"));
+    free(text);
+    cJSON_Delete(j);
+    robust_destroy(&r);
+
+    /* three two-level factors on an L4: no error degrees of freedom */
+    static const int a[4] = { 1, 1, 2, 2 }, b[4] = { 1, 2, 1, 2 }, c[4] = { 1, 2, 2, 1 };
+    double y0[2] = { 1, 2 }, y1[2] = { 3, 5 }, y2[2] = { 4, 7 }, y3[2] = { 9, 13 };
+    const double *rows[4] = { y0, y1, y2, y3 };
+    size_t ny[4] = { 2, 2, 2, 2 };
+    anova_factor f[3] = { { "P", a, NULL, 0 }, { "Q", b, NULL, 0 }, { "R", c, NULL, 0 } };
+    robust_input in = { 4, 3, f, rows, ny, 0, NULL, NAN, { NULL, 0, 0 }, 0, NULL, NULL, NULL, NULL, NULL };
+    int ones[3] = { 1, 1, 1 };
+    assert_int_equal(robust_compute(&in, &r, NULL, 0), TS_OK);
+    assert_int_equal(robust_predict_ci(r, 1, ones, &p, &h, &cf, err, sizeof err), TS_EINVAL);
+    assert_non_null(strstr(err, "the interval cannot be estimated: the ANOVA of sd has no error "
+                                "degrees of freedom (pool factors)"));
+    j = robust_json(r, "y");
+    text = tables_render_string(j);
+    assert_non_null(strstr(text, "; the interval cannot be estimated: the ANOVA of sd has no error "
+                                 "degrees of freedom"));
+    free(text);
+    cJSON_Delete(j);
+    robust_destroy(&r);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -440,6 +495,7 @@ int main(void)
         cmocka_unit_test(overflowing_rows_say_so_in_their_tables),
         cmocka_unit_test(prediction_interval_and_negative_sigma),
         cmocka_unit_test(tied_levels_have_no_best_level),
+        cmocka_unit_test(interval_of_a_zero_error_variance_cannot_be_estimated),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
