@@ -531,6 +531,11 @@ static void s_sobol(const cJSON *j, FILE *o)
     fprintf(o, "Sobol indices of %s (N = %.0f, V = %.6g; %s; %.0f %% bootstrap intervals over %.0f resamples)\n",
             s_s(j, "response", "the response"), s_d(j, "n"), s_d(j, "var"),
             s_s(j, "estimators", ""), 100 * s_d(j, "conf"), s_d(j, "nboot"));
+    if (s_d(j, "nboot_zero") > 0)
+        fprintf(o, "  %.0f of %.0f resamples had zero variance and were left out of the "
+                "intervals\n", s_d(j, "nboot_zero"), s_d(j, "nboot"));
+    if (s_get(j, "boot_why"))
+        fprintf(o, "  %s\n", s_s(j, "boot_why", ""));
     fprintf(o, "  %-24s %9s %21s %9s %21s\n", "Factor", "S1", "interval", "ST", "interval");
     cJSON_ArrayForEach(f, s_get(j, "factors")) {
         fprintf(o, "  %-24.24s %9s [%9s, %9s] %9s [%9s, %9s]\n", s_s(f, "name", "?"),

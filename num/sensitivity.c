@@ -189,6 +189,10 @@ int sens_sobol_compute(const double *yA, const double *yB, const double *yAB, si
                 for (size_t j = 0; j < n; j++)
                     idx[j] = (size_t)gsl_rng_uniform_int(g, n);
                 s_sobol_est(yA, yB, yAB, n, k, idx, t1, tt, &v);
+                /* indices of a resample without variance are NaN: left
+                 * out of the percentiles, and counted */
+                if (!(v > 0))
+                    s->nboot_zero++;
                 for (size_t i = 0; i < k; i++) {
                     b1[i * nboot + b] = t1[i];
                     bt[i * nboot + b] = tt[i];
@@ -246,6 +250,15 @@ cJSON *sens_sobol_json(const sens_sobol *s, const char *const *names, const char
     cJSON_AddNumberToObject(o, "var", s->var);
     cJSON_AddNumberToObject(o, "conf", s->conf);
     cJSON_AddNumberToObject(o, "nboot", (double)s->nboot);
+    if (s->nboot_zero)
+        cJSON_AddNumberToObject(o, "nboot_zero", (double)s->nboot_zero);
+    if (s->nboot >= 2 && s->nboot - s->nboot_zero < 2) {
+        char why[200];
+        snprintf(why, sizeof why, "the intervals cannot be estimated: %s of the %zu resamples had "
+                 "zero variance (at least 2 with a variance are needed); use more rows",
+                 s->nboot_zero == s->nboot ? "all" : "all but one", s->nboot);
+        cJSON_AddStringToObject(o, "boot_why", why);
+    }
     cJSON_AddStringToObject(o, "estimators", "first order: Saltelli 2010 (b), centred; total: Jansen 1999 (f)");
     fa = cJSON_AddArrayToObject(o, "factors");
     for (size_t i = 0; i < s->k; i++) {

@@ -39,6 +39,7 @@ typedef struct {
     double *st_lo, *st_hi;
     double conf;              /* 0.95 */
     size_t nboot;
+    size_t nboot_zero;        /* resamples whose variance was 0 (left out) */
 } sens_sobol;
 
 /* yA[n], yB[n], yAB[i*n + j] (k blocks of n). nboot bootstrap samples

@@ -216,11 +216,72 @@ static void table48_one_at_a_time_shares(void **state)
     assert_non_null(strstr(err, "'drag'"));
 }
 
+/* Resamples of seed's generator drawn as sens_sobol_compute draws them
+ * (n = 2 rows each): how many of nboot pick row 0 twice. */
+static size_t s_both_row0(unsigned long seed, size_t nboot)
+{
+    gsl_rng *g = gsl_rng_alloc(gsl_rng_mt19937);
+    size_t zero = 0;
+    gsl_rng_set(g, seed);
+    for (size_t b = 0; b < nboot; b++) {
+        unsigned long i = gsl_rng_uniform_int(g, 2), j = gsl_rng_uniform_int(g, 2);
+        zero += i == 0 && j == 0;
+    }
+    gsl_rng_free(g);
+    return zero;
+}
+
+/* Two base rows, yA = (0, 0), yB = (0, 1): a resample that draws row 0
+ * twice has no variance, and its indices are left out of the intervals.
+ * The table and the JSON count them (they were dropped unsaid), and when
+ * fewer than 2 resamples are left, say the intervals cannot be estimated. */
+static void sobol_resamples_without_variance_are_counted(void **state)
+{
+    const double yA[2] = { 0, 0 }, yB[2] = { 0, 1 }, yAB[2] = { 0, 1 };
+    const char *names[1] = { "x" };
+    sens_sobol *s = NULL;
+    char err[TS_ERRLEN], want[160];
+    (void)state;
+    size_t zero = s_both_row0(5, 200);
+    assert_true(zero > 0 && zero < 199);
+    assert_int_equal(sens_sobol_compute(yA, yB, yAB, 2, 1, 200, 5, 0.95, &s, err, sizeof err), TS_OK);
+    assert_int_equal(s->nboot_zero, zero);
+    assert_true(isfinite(s->s1_lo[0]) && isfinite(s->st_hi[0]));
+    cJSON *j = sens_sobol_json(s, names, "y");
+    assert_int_equal((size_t)cJSON_GetObjectItem(j, "nboot_zero")->valuedouble, zero);
+    assert_null(cJSON_GetObjectItem(j, "boot_why"));
+    char *t = tables_render_string(j);
+    snprintf(want, sizeof want, "\n  %zu of 200 resamples had zero variance and were left out of "
+             "the intervals\n", zero);
+    assert_non_null(strstr(t, want));
+    free(t);
+    cJSON_Delete(j);
+    sens_sobol_destroy(&s);
+
+    /* a seed whose 3 resamples all draw row 0 twice */
+    unsigned long seed = 1;
+    while (s_both_row0(seed, 3) != 3)
+        seed++;
+    assert_int_equal(sens_sobol_compute(yA, yB, yAB, 2, 1, 3, seed, 0.95, &s, err, sizeof err), TS_OK);
+    assert_int_equal(s->nboot_zero, 3);
+    assert_true(isnan(s->s1_lo[0]) && isnan(s->st_hi[0]));
+    j = sens_sobol_json(s, names, "y");
+    t = tables_render_string(j);
+    assert_non_null(strstr(t, "  3 of 3 resamples had zero variance and were left out"));
+    assert_non_null(strstr(t, "  the intervals cannot be estimated: all of the 3 resamples had "
+                              "zero variance"));
+    assert_non_null(strstr(cJSON_GetObjectItem(j, "boot_why")->valuestring, "cannot be estimated"));
+    free(t);
+    cJSON_Delete(j);
+    sens_sobol_destroy(&s);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(sobol_indices_of_ishigami),
         cmocka_unit_test(sobol_indices_do_not_depend_on_an_offset),
+        cmocka_unit_test(sobol_resamples_without_variance_are_counted),
         cmocka_unit_test(taylor_variance_linear_and_at_a_minimum),
         cmocka_unit_test(table48_one_at_a_time_shares),
     };
