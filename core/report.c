@@ -27,11 +27,18 @@ void report_int_counts(cJSON *rep, const model_t *m, const report_part *acc, uin
 
     cJSON_AddNumberToObject(counts, "rows", (double)nrows);
     cJSON_AddNumberToObject(counts, "with_result", (double)acc->n);
+    /* rows that failed have no result: counted apart, not as a status */
+    if (acc->status_n[m->nstatuses])
+        cJSON_AddNumberToObject(counts, "failed", (double)acc->status_n[m->nstatuses]);
     st = cJSON_AddObjectToObject(counts, "statuses");
     for (size_t k = 0; k < m->nstatuses; k++)
         cJSON_AddNumberToObject(st, m->statuses[k], (double)acc->status_n[k]);
-    if (acc->status_n[m->nstatuses])
-        cJSON_AddNumberToObject(st, "unknown", (double)acc->status_n[m->nstatuses]);
+}
+
+void report_int_failed(cJSON *stats, const report_part *acc, size_t i)
+{
+    if (stats && acc->failed_nv[i])
+        cJSON_AddNumberToObject(stats, "failed", (double)acc->failed_nv[i]);
 }
 
 /* --- helpers -------------------------------------------------------------- */
@@ -185,9 +192,13 @@ int report_build(const study_t *s, report_acc *acc_in, report_rows_fn rows, void
     }
 
     report_int_counts(rep, m, tot, nrows);
-    if (tot->n < nrows)
-        report_int_note(rep, "%llu of %llu rows have no result", (unsigned long long)(nrows - tot->n),
-               (unsigned long long)nrows);
+    uint64_t failed = tot->status_n[m->nstatuses];
+    if (tot->n + failed < nrows)
+        report_int_note(rep, "%llu of %llu rows have no result",
+                        (unsigned long long)(nrows - tot->n - failed), (unsigned long long)nrows);
+    if (failed)
+        report_int_note(rep, "%llu of %llu rows failed ('tsimoa results' gives each one's reason)",
+                        (unsigned long long)failed, (unsigned long long)nrows);
 
     /* statistics per response, percentiles by exact selection */
     pct = calloc(lay.nresp * STATS_NPCT + 1, sizeof *pct);
@@ -209,8 +220,10 @@ int report_build(const study_t *s, report_acc *acc_in, report_rows_fn rows, void
     for (size_t i = 0; i < lay.nresp; i++) {
         stats_summary sum;
         stats_acc_summary(&tot->acc[i], &sum);
-        cJSON_AddItemToArray(sec, stats_summary_json(study_response(s, i), &sum,
-                                                     have[i] && sum.n > 0 ? pct + i * STATS_NPCT : NULL));
+        cJSON *sj = stats_summary_json(study_response(s, i), &sum,
+                                       have[i] && sum.n > 0 ? pct + i * STATS_NPCT : NULL);
+        report_int_failed(sj, tot, i);
+        cJSON_AddItemToArray(sec, sj);
     }
 
     if (sampled && lay.foot) {

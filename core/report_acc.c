@@ -34,12 +34,13 @@
 static report_part *s_part_new(const report_acc *a)
 {
     size_t nst = a->m->nstatuses + 1;
-    report_part *p = calloc(1, sizeof *p + nst * sizeof *p->status_n +
+    report_part *p = calloc(1, sizeof *p + (nst + a->nresp + 1) * sizeof *p->status_n +
                                    (a->nresp + 1) * sizeof *p->acc);
     if (!p)
         return NULL;
     p->status_n = (uint64_t *)(p + 1);
-    p->acc = (stats_acc *)(p->status_n + nst);
+    p->failed_nv = p->status_n + nst;
+    p->acc = (stats_acc *)(p->failed_nv + a->nresp + 1);
     for (size_t i = 0; i < a->nresp; i++)
         stats_acc_init(&p->acc[i]);
     stats_foot_init(&p->fp, a->foot ? a->tlat : 0, a->foot ? a->tlon : 0);
@@ -50,13 +51,21 @@ static report_part *s_part_new(const report_acc *a)
 static inline void s_part_add(const report_acc *a, report_part *p, const double *out,
                               int status)
 {
-    size_t st = (status >= 0 && (size_t)status < a->m->nstatuses) ? (size_t)status
-                                                                    : a->m->nstatuses;
-    p->n++;
+    int has = report_int_has_result(status, a->m->nstatuses);
+    size_t st = has ? (size_t)status : a->m->nstatuses;
+    p->n += (uint64_t)has;
     p->status_n[st]++;
+    /* a failed row's value that is not finite is its failure, not a
+     * non-finite value of a result: counted apart (stats_acc_add would
+     * only have counted it too) */
     for (size_t i = 0; i < a->nresp; i++)
-        if (a->ridx[i] >= 0)
-            stats_acc_add(&p->acc[i], out[a->ridx[i]]);
+        if (a->ridx[i] >= 0) {
+            double v = out[a->ridx[i]];
+            if (!has && !isfinite(v))
+                p->failed_nv[i]++;
+            else
+                stats_acc_add(&p->acc[i], v);
+        }
     if (a->foot)
         stats_foot_add(&p->fp, out[a->lat], out[a->lon]);
     report_req_add(&p->req, out, status);
@@ -67,6 +76,8 @@ static void s_part_merge(const report_acc *a, report_part *p, const report_part 
     p->n += q->n;
     for (size_t k = 0; k <= a->m->nstatuses; k++)
         p->status_n[k] += q->status_n[k];
+    for (size_t i = 0; i < a->nresp; i++)
+        p->failed_nv[i] += q->failed_nv[i];
     for (size_t i = 0; i < a->nresp; i++)
         stats_acc_merge(&p->acc[i], &q->acc[i]);
     report_req_merge(&p->req, &q->req);
@@ -506,7 +517,9 @@ cJSON *report_acc_json(const report_acc *a)
     for (size_t i = 0; i < a->nresp; i++) {
         stats_summary sum;
         stats_acc_summary(&p->acc[i], &sum);
-        cJSON_AddItemToArray(sec, stats_summary_json(study_response(a->s, i), &sum, NULL));
+        cJSON *sj = stats_summary_json(study_response(a->s, i), &sum, NULL);
+        report_int_failed(sj, p, i);
+        cJSON_AddItemToArray(sec, sj);
     }
     if (a->foot && stats_foot_summarize(&p->fp, &fs, NULL, 0) == TS_OK)
         cJSON_AddItemToArray(sec, stats_foot_json(&p->fp, &fs));

@@ -311,7 +311,7 @@ static const char *s_status_name(const model_t *m, int st)
         return "no result";
     if ((size_t)st < m->nstatuses)
         return m->statuses[st];
-    return "unknown status";
+    return "the row failed";
 }
 
 static void s_pool_flags(const study_analysis *an, const study_factor *f, size_t nf,

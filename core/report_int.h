@@ -6,6 +6,17 @@
 #include "core/report.h"
 #include "num/stats.h"
 
+/* Has a row of status index st a result? A status the model names does
+ * (0 = normal, 1.. the model's other outcomes); a row that failed (a
+ * stored status the model does not name, e.g. "failed", "lost",
+ * "invalid_input", "invalid_output": index nstatuses) or has no result
+ * (< 0) does not. A failed row's finite outputs (a row failed as
+ * invalid_output keeps its other outputs) still enter the statistics. */
+static inline int report_int_has_result(int st, size_t nstatuses)
+{
+    return st >= 0 && (size_t)st < nstatuses;
+}
+
 /* report_req.c: the study's requirements while rows arrive: rows meeting
  * every bound, rows meeting each bound, and the miss from each target
  * (signed and absolute). A plain struct so report_acc embeds it. */
@@ -29,8 +40,9 @@ void report_req_sections(const report_req *q, const model_t *m, cJSON *sec, cJSO
 /* report_acc.c: the accumulators of a span of rows, added in row order
  * (one allocation: the arrays follow the struct). */
 typedef struct {
-    uint64_t n;            /* rows with a result */
-    uint64_t *status_n;    /* nstatuses + 1 (the last: out-of-range status) */
+    uint64_t n;            /* rows with a result (report_int_has_result) */
+    uint64_t *status_n;    /* nstatuses + 1 (the last: rows that failed) */
+    uint64_t *failed_nv;   /* per response: failed rows without a finite value */
     stats_acc *acc;        /* per response */
     stats_foot fp;         /* LifeSat: landing footprint about the target */
     report_req req;        /* requirements (the landing area by default) and targets */
@@ -68,8 +80,12 @@ int report_acc_percentiles(report_acc *a, report_rows_fn rows, void *ctx, report
                            void *tctx, const double *p, size_t np, double *out, int *have,
                            char *err, size_t errlen);
 
-/* The "counts" object of a report from a part. */
+/* The "counts" object of a report from a part: rows, with_result,
+ * failed (when some failed) and the rows of each model status. */
 void report_int_counts(cJSON *rep, const model_t *m, const report_part *acc, uint64_t nrows);
+/* Response i's failed rows without a finite value (left out of its
+ * statistics) as stats section stats's "failed", when there are some. */
+void report_int_failed(cJSON *stats, const report_part *acc, size_t i);
 /* A new report object: kind, study, study_kind, model, title, sections. */
 cJSON *report_int_new(const study_t *s);
 /* Append a formatted note to rep's "notes". */

@@ -124,6 +124,9 @@ static void s_stats(const cJSON *j, FILE *o, const char *indent)
             fprintf(o, "  %g%% %s", s_d(e, "p"), s_f(b1, sizeof b1, "%.4f", s_d(e, "value")));
         fputc('\n', o);
     }
+    if (s_d(j, "failed") > 0)
+        fprintf(o, "%s(%.0f failed rows have no value and were left out)\n", indent,
+                s_d(j, "failed"));
     if (s_d(j, "nonfinite") > 0)
         fprintf(o, "%s(%.0f non-finite values were left out)\n", indent, s_d(j, "nonfinite"));
     if (s_get(j, "why"))
@@ -611,6 +614,8 @@ static int s_render(const cJSON *j, FILE *o, int depth)
             const cJSON *st;
             fprintf(o, "Rows: %.0f, with a result: %.0f", s_d(counts, "rows"),
                     s_d(counts, "with_result"));
+            if (s_d(counts, "failed") > 0)
+                fprintf(o, ", failed: %.0f", s_d(counts, "failed"));
             cJSON_ArrayForEach(st, s_get(counts, "statuses"))
                 if (cJSON_IsNumber(st))
                     fprintf(o, "; %s %.0f", st->string, st->valuedouble);

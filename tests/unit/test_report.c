@@ -21,6 +21,7 @@
 typedef struct {
     const study_t *s;
     int fail_at;     /* row that has no result, or -1 */
+    int fail_st;     /* its status: 0 for -1 (no result), else this index */
 } fly_ctx;
 
 /* The row source: fly the rows in-process. */
@@ -38,7 +39,7 @@ static int s_fly(void *vctx, uint64_t first, size_t n, double *out, int *status)
     for (size_t k = 0; k < n; k++) {
         status[k] = m->run(in + k * m->nparams, out + k * m->noutputs);
         if (c->fail_at >= 0 && first + k == (uint64_t)c->fail_at) {
-            status[k] = -1;
+            status[k] = c->fail_st ? c->fail_st : -1;
             for (size_t j = 0; j < m->noutputs; j++)
                 out[k * m->noutputs + j] = NAN;
         }
@@ -75,7 +76,7 @@ static void oa_report_has_stats_and_the_anova_of_the_rows(void **state)
 {
     study_t *s = s_parse("{\"name\":\"fx-oa\",\"kind\":\"oa\",\"model\":\"sumsq6\",\"factors\":" X6
                          ",\"design\":{\"array\":\"L27\"},\"responses\":[\"f\"]}");
-    fly_ctx c = { s, -1 };
+    fly_ctx c = { s, -1, 0 };
     cJSON *rep = NULL;
     const cJSON *st, *an;
     char err[TS_ERRLEN], *text;
@@ -99,9 +100,19 @@ static void oa_report_has_stats_and_the_anova_of_the_rows(void **state)
     assert_int_equal(report_build(s, NULL, s_fly, &c, &rep, err, sizeof err), TS_OK);
     assert_null(s_section(rep, "anova", 0));
     text = cJSON_PrintUnformatted(cJSON_GetObjectItem(rep, "notes"));
-    assert_non_null(strstr(text, "row 4 has no value"));
+    assert_non_null(strstr(text, "row 4 has no value (no result)"));
     free(text);
     cJSON_Delete(rep);
+    /* a row the model failed (a status it does not name) says so, not
+     * "unknown status" */
+    c.fail_st = (int)study_model(s)->nstatuses;
+    assert_int_equal(report_build(s, NULL, s_fly, &c, &rep, err, sizeof err), TS_OK);
+    text = cJSON_PrintUnformatted(cJSON_GetObjectItem(rep, "notes"));
+    assert_non_null(strstr(text, "row 4 has no value (the row failed)"));
+    free(text);
+    assert_int_equal(cJSON_GetObjectItem(cJSON_GetObjectItem(rep, "counts"), "failed")->valueint, 1);
+    cJSON_Delete(rep);
+    c.fail_st = 0;
     /* design kinds need rows */
     assert_int_equal(report_build(s, NULL, NULL, NULL, &rep, err, sizeof err), TS_EINVAL);
     assert_non_null(strstr(err, "needs its result rows"));
@@ -114,7 +125,7 @@ static void streaming_accumulators_equal_the_rows(void **state)
                          "\"nominal\":{\"latitude\":44.2,\"velocity\":9946.5,\"flight_path\":-5.88},"
                          "\"factors\":[{\"name\":\"density\",\"dist\":\"normal\",\"three_sigma_pct\":30}],"
                          "\"design\":{\"samples\":60,\"seed\":3},\"responses\":[\"latitude\",\"longitude\"]}");
-    fly_ctx c = { s, -1 };
+    fly_ctx c = { s, -1, 0 };
     const model_t *m = study_model(s);
     report_acc *a = report_acc_new(s, NULL, 0), *b = report_acc_new(s, NULL, 0);
     double *out = malloc(60 * m->noutputs * sizeof *out);
@@ -166,7 +177,7 @@ static void taylor_report_shows_the_failure_at_a_minimum(void **state)
 {
     study_t *s = s_parse("{\"name\":\"fx-taylor\",\"kind\":\"taylor\",\"model\":\"sumsq6\",\"factors\":" X6
                          ",\"design\":{\"step\":1.0},\"responses\":[\"f\"]}");
-    fly_ctx c = { s, -1 };
+    fly_ctx c = { s, -1, 0 };
     cJSON *rep = NULL;
     const cJSON *t;
     (void)state;
@@ -191,7 +202,7 @@ static void sobol_report_of_the_sum_of_squares(void **state)
 {
     study_t *s = s_parse("{\"name\":\"fx-sobol\",\"kind\":\"sobol\",\"model\":\"sumsq6\",\"factors\":" X6
                          ",\"design\":{\"samples\":2000,\"seed\":2},\"responses\":[\"f\"]}");
-    fly_ctx c = { s, -1 };
+    fly_ctx c = { s, -1, 0 };
     cJSON *rep = NULL;
     const cJSON *so, *f;
     char err[TS_ERRLEN];
@@ -218,7 +229,7 @@ static void robust_report_has_the_response_tables(void **state)
         "\"design\":{\"array\":\"L9\"},\"responses\":[\"f\"],"
         "\"analysis\":{\"sn\":[{\"type\":\"nominal\",\"target\":3,\"response\":\"f\"},"
         "{\"type\":\"smaller\",\"response\":\"f\"}]}}");
-    fly_ctx c = { s, -1 };
+    fly_ctx c = { s, -1, 0 };
     cJSON *rep = NULL;
     const cJSON *rb, *t;
     char err[TS_ERRLEN], *text;
@@ -438,7 +449,7 @@ static void sec43_study_reproduces_table49_shares(void **state)
     static const char *names[7] = { "density", "mass", "drag", "velocity", "flight_path", "altitude", "latitude" };
     static const double pct[7] = { 49.14, 9.00, 1.31, 24.80, 3.82, 4.10, 4.80 };
     study_t *s = s_load("conf/studies/sec43_anova.json");
-    fly_ctx c = { s, -1 };
+    fly_ctx c = { s, -1, 0 };
     cJSON *rep = NULL;
     const cJSON *an, *f;
     char err[TS_ERRLEN];
@@ -473,7 +484,7 @@ static void sec43_sobol_indices_rank_like_table49(void **state)
      * longitude. Before the first-order sum was centred, the density's S1
      * was -17.5 here. */
     study_t *s = s_load("conf/studies/sec43_sobol.json");
-    fly_ctx c = { s, -1 };
+    fly_ctx c = { s, -1, 0 };
     cJSON *rep = NULL;
     const cJSON *so, *f;
     double s1[16] = { 0 }, sum = 0;
@@ -524,7 +535,7 @@ static void sec44_study_reproduces_tables_412_413(void **state)
     static const double sn3[9] = { 9.07, 6.94, 5.04, 5.98, 4.32, 9.73, 3.55, 11.33, 12.49 };
     static const double lm1[3][3] = { { 12.39, 9.38, 7.27 }, { 11.70, 9.78, 7.57 }, { 6.74, 11.05, 11.26 } };
     study_t *s = s_load("conf/studies/sec44_robust.json");
-    fly_ctx c = { s, -1 };
+    fly_ctx c = { s, -1, 0 };
     cJSON *rep = NULL;
     const cJSON *rb, *row, *t, *f;
     char err[TS_ERRLEN];

@@ -20,6 +20,7 @@
 
 #include "base/err.h"
 #include "core/report.h"
+#include "core/tables.h"
 #include "num/robust.h"
 #include "num/select.h"
 #include "num/stats.h"
@@ -540,9 +541,75 @@ static void incomplete_blocks_give_the_bits_of_the_rows_read_back(void **state)
     free(st);
 }
 
+/* Rows the model failed (a status it does not name: "failed", "lost",
+ * "invalid_input", "invalid_output"; here index nstatuses) are counted as
+ * failed, not as rows with a result under a status "unknown", and a
+ * failed row's NaN output is not called a non-finite value that was left
+ * out: the stats block says failed rows had no value. A failed row's
+ * finite output stays in the statistics (as before); a NaN output of a
+ * row with a result is still a non-finite value. */
+static void failed_rows_are_counted_as_failed(void **state)
+{
+    (void)state;
+    char spec[1024];
+    snprintf(spec, sizeof spec, MC, 100);
+    study_t *s = s_parse(spec);
+    const model_t *m = study_model(s);
+    double *out;
+    int *st;
+    s_fly_all(s, &out, &st);
+    int failed = (int)m->nstatuses;
+    for (size_t j = 0; j < m->noutputs; j++)
+        out[3 * m->noutputs + j] = out[4 * m->noutputs + j] = out[6 * m->noutputs + j] = NAN;
+    st[3] = st[4] = st[5] = failed; /* row 5 failed with its outputs */
+    mem_rows mr = {out, st, m->noutputs, 100};
+    cJSON *back = s_report(s, NULL, &mr);
+    report_acc *a = report_acc_new(s, NULL, 0);
+    assert_int_equal(report_acc_add_rows(a, 0, 100, out, m->noutputs, st), TS_OK);
+    cJSON *live = report_acc_json(a);
+    cJSON *t1 = s_report(s, a, &mr);
+    report_acc_destroy(&a);
+    assert_true(s_same(t1, back));
+
+    const cJSON *c = cJSON_GetObjectItem(back, "counts");
+    assert_int_equal(cJSON_GetObjectItem(c, "rows")->valueint, 100);
+    assert_int_equal(cJSON_GetObjectItem(c, "with_result")->valueint, 97);
+    assert_int_equal(cJSON_GetObjectItem(c, "failed")->valueint, 3);
+    const cJSON *sts = cJSON_GetObjectItem(c, "statuses");
+    assert_null(cJSON_GetObjectItem(sts, "unknown"));
+    assert_int_equal(cJSON_GetObjectItem(sts, m->statuses[0])->valueint, 97);
+    const cJSON *sec = cJSON_GetArrayItem(cJSON_GetObjectItem(back, "sections"), 0);
+    assert_string_equal(cJSON_GetObjectItem(sec, "kind")->valuestring, "stats");
+    assert_int_equal(cJSON_GetObjectItem(sec, "n")->valueint, 97);
+    assert_int_equal(cJSON_GetObjectItem(sec, "failed")->valueint, 2);
+    assert_int_equal(cJSON_GetObjectItem(sec, "nonfinite")->valueint, 1);
+    /* the running report while rows arrive says the same */
+    assert_int_equal(cJSON_GetObjectItem(cJSON_GetObjectItem(live, "counts"), "failed")->valueint, 3);
+    sec = cJSON_GetArrayItem(cJSON_GetObjectItem(live, "sections"), 0);
+    assert_int_equal(cJSON_GetObjectItem(sec, "failed")->valueint, 2);
+
+    char *text = tables_render_string(back), want[128];
+    assert_non_null(text);
+    snprintf(want, sizeof want, "Rows: 100, with a result: 97, failed: 3; %s 97\n", m->statuses[0]);
+    assert_non_null(strstr(text, want));
+    assert_null(strstr(text, "unknown"));
+    assert_non_null(strstr(text, "(2 failed rows have no value and were left out)\n"));
+    assert_non_null(strstr(text, "(1 non-finite values were left out)\n"));
+    assert_non_null(strstr(text, "Note: 3 of 100 rows failed ('tsimoa results' gives each one's reason)"));
+    assert_null(strstr(text, "have no result"));
+    free(text);
+    cJSON_Delete(live);
+    cJSON_Delete(t1);
+    cJSON_Delete(back);
+    free(out);
+    free(st);
+    study_destroy(&s);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
+        cmocka_unit_test(failed_rows_are_counted_as_failed),
         cmocka_unit_test(any_order_gives_the_same_bits_as_the_rows_read_back),
         cmocka_unit_test(incomplete_blocks_give_the_bits_of_the_rows_read_back),
         cmocka_unit_test(percentiles_are_exact_order_statistics),
