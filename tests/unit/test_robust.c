@@ -359,6 +359,16 @@ static void overflowing_rows_say_so_in_their_tables(void **state)
     assert_false(r->tables[1].available);
     assert_non_null(strstr(r->tables[1].why, "sd of inner row 2 overflows a double"));
     robust_destroy(&r);
+    /* larger-the-better of row 1's 1e200: every 1/y^2 rounds to 0, an
+     * underflow, which the table names beside the unbounded cases */
+    sn_spec ltb = { SN_LTB, NAN };
+    in.nsn = 1;
+    in.sn = &ltb;
+    assert_int_equal(robust_compute(&in, &r, err, sizeof err), TS_OK);
+    assert_false(r->tables[2].available);
+    assert_non_null(strstr(r->tables[2].why, "SN(ltb) is unbounded in inner row 1"));
+    assert_non_null(strstr(r->tables[2].why, "or its values overflow or underflow a double there"));
+    robust_destroy(&r);
 }
 
 /* Rows whose mean is 10 A + B exactly (integers) and whose three values
