@@ -124,6 +124,9 @@ static void s_stats(const cJSON *j, FILE *o, const char *indent)
             fprintf(o, "  %g%% %s", s_d(e, "p"), s_f(b1, sizeof b1, "%.4f", s_d(e, "value")));
         fputc('\n', o);
     }
+    if (s_d(j, "failed") > 0)
+        fprintf(o, "%s(%.0f failed rows have no value and were left out)\n", indent,
+                s_d(j, "failed"));
     if (s_d(j, "nonfinite") > 0)
         fprintf(o, "%s(%.0f non-finite values were left out)\n", indent, s_d(j, "nonfinite"));
     if (s_get(j, "why"))
@@ -292,19 +295,24 @@ static void s_robust(const cJSON *j, FILE *o)
         fprintf(o, "\n%-7s", "Rank");
         cJSON_ArrayForEach(f, tf)
             fprintf(o, " %12.0f", s_d(f, "rank"));
+        /* a factor whose levels all have the same mean has no best level */
         fprintf(o, "\n%-7s", "Best");
         cJSON_ArrayForEach(f, tf)
-            fprintf(o, " %12s", s_f(b, sizeof b, "%.0f", s_d(f, "best")));
+            fprintf(o, " %12s", s_b(f, "tie") ? "tie" : s_f(b, sizeof b, "%.0f", s_d(f, "best")));
         fputc('\n', o);
         if (cJSON_IsNumber(s_get(x, "predicted_at_recommended"))) {
             fprintf(o, "Recommended levels:");
             cJSON_ArrayForEach(f, tf)
-                fprintf(o, " %s%s", s_s(f, "name", "?"), s_f(b, sizeof b, "%.0f", s_d(f, "best")));
+                fprintf(o, " %s%s", s_s(f, "name", "?"),
+                        s_b(f, "tie") ? "(any: the levels tie)"
+                                      : s_f(b, sizeof b, "%.0f", s_d(f, "best")));
             fprintf(o, "; additive-model prediction there: %.4f",
                     s_d(x, "predicted_at_recommended"));
             if (s_get(x, "ci"))
                 fprintf(o, " +- %.4f (%.0f %% confidence)", s_d(s_get(x, "ci"), "half_width"),
                         100 * s_d(s_get(x, "ci"), "confidence"));
+            else if (s_get(x, "ci_why"))
+                fprintf(o, "; %s", s_s(x, "ci_why", ""));
             fputc('\n', o);
         }
         cJSON_ArrayForEach(f, s_get(x, "warnings"))
@@ -329,9 +337,13 @@ static void s_robust(const cJSON *j, FILE *o)
             fprintf(o, " %s %s", v->string, s_f(b, sizeof b, "%.4f", cJSON_IsNumber(v) ? v->valuedouble : NAN));
             if (ci)
                 fprintf(o, " +- %s", s_f(h, sizeof h, "%.4f", s_d(ci, "half_width")));
+            else if (s_get(s_get(x, "ci_why"), v->string))
+                fprintf(o, " (no interval)");
             fputc(';', o);
         }
         fputc('\n', o);
+        cJSON_ArrayForEach(v, s_get(x, "ci_why"))
+            fprintf(o, "  (%s: %s)\n", v->string, cJSON_IsString(v) ? v->valuestring : "?");
         if (s_get(s_get(x, "ci"), "mean"))
             fprintf(o, "  (+- the %.0f %% confidence interval of each prediction)\n",
                     100 * s_d(s_get(s_get(x, "ci"), "mean"), "confidence"));
@@ -522,6 +534,11 @@ static void s_sobol(const cJSON *j, FILE *o)
     fprintf(o, "Sobol indices of %s (N = %.0f, V = %.6g; %s; %.0f %% bootstrap intervals over %.0f resamples)\n",
             s_s(j, "response", "the response"), s_d(j, "n"), s_d(j, "var"),
             s_s(j, "estimators", ""), 100 * s_d(j, "conf"), s_d(j, "nboot"));
+    if (s_d(j, "nboot_zero") > 0)
+        fprintf(o, "  %.0f of %.0f resamples had zero variance and were left out of the "
+                "intervals\n", s_d(j, "nboot_zero"), s_d(j, "nboot"));
+    if (s_get(j, "boot_why"))
+        fprintf(o, "  %s\n", s_s(j, "boot_why", ""));
     fprintf(o, "  %-24s %9s %21s %9s %21s\n", "Factor", "S1", "interval", "ST", "interval");
     cJSON_ArrayForEach(f, s_get(j, "factors")) {
         fprintf(o, "  %-24.24s %9s [%9s, %9s] %9s [%9s, %9s]\n", s_s(f, "name", "?"),
@@ -597,6 +614,8 @@ static int s_render(const cJSON *j, FILE *o, int depth)
             const cJSON *st;
             fprintf(o, "Rows: %.0f, with a result: %.0f", s_d(counts, "rows"),
                     s_d(counts, "with_result"));
+            if (s_d(counts, "failed") > 0)
+                fprintf(o, ", failed: %.0f", s_d(counts, "failed"));
             cJSON_ArrayForEach(st, s_get(counts, "statuses"))
                 if (cJSON_IsNumber(st))
                     fprintf(o, "; %s %.0f", st->string, st->valuedouble);

@@ -359,6 +359,136 @@ static void overflowing_rows_say_so_in_their_tables(void **state)
     assert_false(r->tables[1].available);
     assert_non_null(strstr(r->tables[1].why, "sd of inner row 2 overflows a double"));
     robust_destroy(&r);
+    /* larger-the-better of row 1's 1e200: every 1/y^2 rounds to 0, an
+     * underflow, which the table names beside the unbounded cases */
+    sn_spec ltb = { SN_LTB, NAN };
+    in.nsn = 1;
+    in.sn = &ltb;
+    assert_int_equal(robust_compute(&in, &r, err, sizeof err), TS_OK);
+    assert_false(r->tables[2].available);
+    assert_non_null(strstr(r->tables[2].why, "SN(ltb) is unbounded in inner row 1"));
+    assert_non_null(strstr(r->tables[2].why, "or its values overflow or underflow a double there"));
+    robust_destroy(&r);
+}
+
+/* Rows whose mean is 10 A + B exactly (integers) and whose three values
+ * are mean - 1, mean, mean + 1: in the L9, C's three levels each hold
+ * every level of A and of B once, so C's level means are all 22; sigma is
+ * 1 in every row, so no factor moves it; the mean is additive, so its
+ * ANOVA's error is 0. */
+static robust_result *s_additive(void)
+{
+    static double y[9][3];
+    static const double *rows[9];
+    static size_t ny[9];
+    static anova_factor f[3] = { { "A", A, NULL, 0 }, { "B", B, NULL, 0 }, { "C", C, NULL, 0 } };
+    robust_input in;
+    robust_result *r = NULL;
+    char err[TS_ERRLEN];
+
+    for (int i = 0; i < 9; i++) {
+        double m = 10.0 * A[i] + B[i];
+        y[i][0] = m - 1;
+        y[i][1] = m;
+        y[i][2] = m + 1;
+        rows[i] = y[i];
+        ny[i] = 3;
+    }
+    memset(&in, 0, sizeof in);
+    in.nrows = 9;
+    in.nfactors = 3;
+    in.factors = f;
+    in.y = rows;
+    in.ny = ny;
+    in.target = 25;
+    assert_int_equal(robust_compute(&in, &r, err, sizeof err), TS_OK);
+    return r;
+}
+
+/* A factor whose levels all have the same mean has no best level: the
+ * table says the levels tie (it named level 1 "Best"). */
+static void tied_levels_have_no_best_level(void **state)
+{
+    robust_result *r = s_additive();
+    const robust_table *m = &r->tables[0];
+    (void)state;
+    assert_true(m->available);
+    for (int l = 0; l < 3; l++)
+        assert_true(m->level_mean[2 * ANOVA_MAXLEVELS + l] == 22.0);
+    assert_int_equal(m->best[0], 2); /* level means closest to 25: A2 (22), B3 (23) */
+    assert_int_equal(m->best[1], 3);
+    assert_int_equal(m->best[2], ROBUST_TIE);
+    /* sigma is 1 in every row: every factor ties */
+    assert_true(r->tables[1].best[0] == ROBUST_TIE && r->tables[1].best[1] == ROBUST_TIE);
+    cJSON *j = robust_json(r, "y");
+    const cJSON *t0 = cJSON_GetArrayItem(cJSON_GetObjectItem(j, "tables"), 0);
+    const cJSON *fc = cJSON_GetArrayItem(cJSON_GetObjectItem(t0, "factors"), 2);
+    assert_true(cJSON_IsNull(cJSON_GetObjectItem(fc, "best")));
+    assert_true(cJSON_IsTrue(cJSON_GetObjectItem(fc, "tie")));
+    assert_true(cJSON_IsNull(cJSON_GetArrayItem(cJSON_GetObjectItem(t0, "recommended"), 2)));
+    char *text = tables_render_string(j);
+    assert_non_null(text);
+    assert_non_null(strstr(text, "Best               2            3          tie\n"));
+    assert_non_null(strstr(text, "Best             tie          tie          tie\n"));
+    assert_non_null(strstr(text, "Recommended levels: A2 B3 C(any: the levels tie);"));
+    free(text);
+    cJSON_Delete(j);
+    robust_destroy(&r);
+}
+
+/* The mean of s_additive's rows is additive, so its ANOVA's error
+ * variance is 0 (on 2 degrees of freedom): the prediction's interval
+ * cannot be estimated and the tables say why (they printed "+- 0.0000");
+ * an L4 saturated by its factors has no error degrees of freedom, said as
+ * such. */
+static void interval_of_a_zero_error_variance_cannot_be_estimated(void **state)
+{
+    robust_result *r = s_additive();
+    int lv[3] = { 2, 3, 1 };
+    double p, h, cf;
+    char err[TS_ERRLEN];
+    (void)state;
+    assert_int_equal(r->tables[0].anova->e_dof, 2);
+    assert_true(r->tables[0].anova->e_v == 0);
+    assert_int_equal(robust_predict_ci(r, 0, lv, &p, &h, &cf, err, sizeof err), TS_EINVAL);
+    assert_true(p == 23 && isnan(h));
+    assert_non_null(strstr(err, "the interval cannot be estimated: the error variance of the "
+                                "ANOVA of mean is 0"));
+    cJSON *j = robust_json(r, "y");
+    robust_json_add_prediction(j, robust_prediction_json(r, lv, NULL, 0));
+    const cJSON *t0 = cJSON_GetArrayItem(cJSON_GetObjectItem(j, "tables"), 0);
+    assert_null(cJSON_GetObjectItem(t0, "ci"));
+    assert_non_null(strstr(cJSON_GetObjectItem(t0, "ci_why")->valuestring, "error variance"));
+    char *text = tables_render_string(j);
+    assert_non_null(text);
+    assert_null(strstr(text, "+- 0.0000"));
+    assert_non_null(strstr(text, "additive-model prediction there: 23.0000; the interval cannot be "
+                                 "estimated: the error variance of the ANOVA of mean is 0"));
+    assert_non_null(strstr(text, "Additive-model prediction at A2 B3 C1: mean 23.0000 (no interval);"));
+    assert_non_null(strstr(text, "  (mean: the interval cannot be estimated: the error variance"));
+    free(text);
+    cJSON_Delete(j);
+    robust_destroy(&r);
+
+    /* three two-level factors on an L4: no error degrees of freedom */
+    static const int a[4] = { 1, 1, 2, 2 }, b[4] = { 1, 2, 1, 2 }, c[4] = { 1, 2, 2, 1 };
+    double y0[2] = { 1, 2 }, y1[2] = { 3, 5 }, y2[2] = { 4, 7 }, y3[2] = { 9, 13 };
+    const double *rows[4] = { y0, y1, y2, y3 };
+    size_t ny[4] = { 2, 2, 2, 2 };
+    anova_factor f[3] = { { "P", a, NULL, 0 }, { "Q", b, NULL, 0 }, { "R", c, NULL, 0 } };
+    robust_input in = { 4, 3, f, rows, ny, 0, NULL, NAN, { NULL, 0, 0 }, 0, NULL, NULL, NULL, NULL, NULL };
+    int ones[3] = { 1, 1, 1 };
+    assert_int_equal(robust_compute(&in, &r, NULL, 0), TS_OK);
+    assert_int_equal(robust_predict_ci(r, 1, ones, &p, &h, &cf, err, sizeof err), TS_EINVAL);
+    assert_non_null(strstr(err, "the interval cannot be estimated: the ANOVA of sd has no error "
+                                "degrees of freedom (pool factors)"));
+    j = robust_json(r, "y");
+    text = tables_render_string(j);
+    assert_non_null(strstr(text, "; the interval cannot be estimated: the ANOVA of sd has no error "
+                                 "degrees of freedom"));
+    free(text);
+    cJSON_Delete(j);
+    robust_destroy(&r);
 }
 
 int main(void)
@@ -374,6 +504,8 @@ int main(void)
         cmocka_unit_test(robust_refusals),
         cmocka_unit_test(overflowing_rows_say_so_in_their_tables),
         cmocka_unit_test(prediction_interval_and_negative_sigma),
+        cmocka_unit_test(tied_levels_have_no_best_level),
+        cmocka_unit_test(interval_of_a_zero_error_variance_cannot_be_estimated),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
