@@ -4,38 +4,50 @@
 #include "base/err.h"
 
 #include <errno.h>
+#include <fcntl.h>
 #include <string.h>
 #include <sys/stat.h>
+#include <unistd.h>
 
 int conffile_open(const char *path, FILE **out, char *err, size_t errlen)
 {
     *out = NULL;
-    FILE *f = fopen(path, "r");
-    if (!f)
+    /* without blocking: opening a FIFO for reading waits for a writer,
+     * for ever if none comes; it is refused below instead */
+    int fd = open(path, O_RDONLY | O_NONBLOCK | O_CLOEXEC);
+    if (fd < 0)
         return ts_err(err, errlen, TS_EIO, "cannot read %s: %s (give --config FILE)", path,
                       strerror(errno));
     struct stat st;
-    if (fstat(fileno(f), &st) != 0) {
+    if (fstat(fd, &st) != 0) {
         int e = errno;
-        fclose(f);
+        close(fd);
         return ts_err(err, errlen, TS_EIO, "cannot read %s: %s", path, strerror(e));
     }
     if (S_ISDIR(st.st_mode)) {
-        fclose(f);
+        close(fd);
         return ts_err(err, errlen, TS_EINVAL,
                       "%s is a directory: --config takes the configuration file itself", path);
     }
     if (!S_ISREG(st.st_mode)) {
-        fclose(f);
-        return ts_err(err, errlen, TS_EINVAL, "%s is not a regular file: --config takes the "
-                      "configuration file itself", path);
+        close(fd);
+        return ts_err(err, errlen, TS_EINVAL, "%s is not a regular file (%s): --config takes "
+                      "the configuration file itself", path,
+                      S_ISFIFO(st.st_mode) ? "a FIFO" : S_ISSOCK(st.st_mode) ? "a socket"
+                      : S_ISCHR(st.st_mode) || S_ISBLK(st.st_mode) ? "a device" : "not a file");
     }
     if (st.st_mode & (S_IWGRP | S_IWOTH)) {
-        fclose(f);
+        close(fd);
         return ts_err(err, errlen, TS_EINVAL,
                       "refusing %s: group or others may change it (mode %04o), and whoever "
                       "writes it controls this program's keys and endpoints; run 'chmod go-w %s'",
                       path, (unsigned)(st.st_mode & 07777), path);
+    }
+    FILE *f;
+    if (fcntl(fd, F_SETFL, 0) != 0 || !(f = fdopen(fd, "r"))) {
+        int e = errno;
+        close(fd);
+        return ts_err(err, errlen, TS_EIO, "cannot read %s: %s", path, strerror(e));
     }
     *out = f;
     return TS_OK;

@@ -4,9 +4,9 @@
 # the group with store_group), an older world-readable store is tightened;
 # a store on a directory the broker cannot write says so; a study whose
 # stored tables cannot be read says so and exits non-zero (its rows are
-# still served); a configuration that is a directory, that group or others
-# may change, or that gives a key twice is refused by the broker and the
-# worker with exit 2.
+# still served); a configuration that is a directory or a FIFO (at once,
+# not waiting for a writer), that group or others may change, or that
+# gives a key twice is refused by the broker and the worker with exit 2.
 . "$(dirname "$0")/worker_lib.inc"
 umask 022
 mode() { stat -c %a "$1" 2>/dev/null; }
@@ -84,6 +84,12 @@ for prog in tsimoa-broker tsimoa-worker; do
     rc=$?
     t_check "$prog --config DIR: exit 2 (got $rc), saying it is a directory" \
         sh -c "[ $rc -eq 2 ] && grep -q 'is a directory' '$T_DIR/err'"
+    rm -f "$T_DIR/conf.fifo"
+    mkfifo -m 600 "$T_DIR/conf.fifo"
+    timeout 20 "$TSIMOA_BIN/$prog" --config "$T_DIR/conf.fifo" >"$T_DIR/out" 2>"$T_DIR/err"
+    rc=$?
+    t_check "$prog --config FIFO: exit 2 at once, not waiting for a writer (got $rc: $(cat "$T_DIR/err"))" \
+        sh -c "[ $rc -eq 2 ] && grep -q 'conf.fifo is not a regular file (a FIFO)' '$T_DIR/err'"
     printf 'log_level = info\n' >"$T_DIR/gw.conf"
     chmod 664 "$T_DIR/gw.conf"
     "$TSIMOA_BIN/$prog" --config "$T_DIR/gw.conf" >"$T_DIR/out" 2>"$T_DIR/err"

@@ -9,6 +9,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include "base/err.h"
@@ -119,6 +120,28 @@ static void an_unknown_key_should_list_every_key_whole(void **state)
     assert_int_equal(err[n - 1], ')');
 }
 
+/* A configuration that is a FIFO is refused at once, saying what it is:
+ * opening it for reading waited for a writer, for ever (the alarm fails
+ * the test instead of hanging it). */
+static void a_fifo_should_be_refused_without_waiting(void **state)
+{
+    (void)state;
+    char path[64];
+    snprintf(path, sizeof path, "/tmp/tsimoa-test-conf-fifo-%d", (int)getpid());
+    unlink(path);
+    assert_int_equal(mkfifo(path, 0600), 0);
+    broker_conf c;
+    broker_conf_defaults(&c);
+    char err[BROKER_CONF_ERRLEN];
+    alarm(10);
+    int rc = broker_conf_load(&c, path, err, sizeof err);
+    alarm(0);
+    unlink(path);
+    assert_int_equal(rc, TS_EINVAL);
+    assert_non_null(strstr(err, "is not a regular file (a FIFO)"));
+    assert_non_null(strstr(err, "--config takes the configuration file itself"));
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -126,6 +149,7 @@ int main(void)
         cmocka_unit_test(bad_values_should_name_the_key),
         cmocka_unit_test(a_file_should_be_read_with_line_numbers_in_errors),
         cmocka_unit_test(an_unknown_key_should_list_every_key_whole),
+        cmocka_unit_test(a_fifo_should_be_refused_without_waiting),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
