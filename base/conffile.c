@@ -53,6 +53,28 @@ int conffile_open(const char *path, FILE **out, char *err, size_t errlen)
     return TS_OK;
 }
 
+int conffile_line(FILE *f, const char *path, char *line, int *no, char *err, size_t errlen)
+{
+    size_t n = 0;
+    int c;
+    while ((c = getc(f)) != EOF && c != '\n') {
+        if (n == CONFFILE_LINE_MAX)
+            return ts_err(err, errlen, TS_EINVAL,
+                          "%s:%d: line longer than %d bytes (the longest value, a model_path, "
+                          "takes 4095): shorten it", path, *no + 1, CONFFILE_LINE_MAX);
+        line[n++] = (char)c;
+    }
+    line[n] = '\0';
+    if (c == EOF) {
+        if (ferror(f))
+            return ts_err(err, errlen, TS_EIO, "reading %s failed: %s", path, strerror(errno));
+        if (n == 0)
+            return 0;
+    }
+    ++*no;
+    return 1;
+}
+
 int conffile_seen(conffile_keys *k, const char *key, int line)
 {
     if (strlen(key) >= sizeof k->key[0])

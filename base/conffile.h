@@ -1,8 +1,9 @@
 /* conffile.h - what the broker's and the worker's `key = value`
  * configuration files have in common: opening one with care (a directory
  * or a file that group or others may change is refused: whoever can write
- * it controls the program's keys and endpoints) and catching a key given
- * twice (the second would silently win). */
+ * it controls the program's keys and endpoints), reading it line by line
+ * (a line too long for the buffer is refused, not cut in two) and
+ * catching a key given twice (the second would silently win). */
 #ifndef TS_CONFFILE_H
 #define TS_CONFFILE_H
 
@@ -15,6 +16,18 @@
  * a directory, anything but a regular file, and a file group or others
  * may write ("chmod go-w FILE"); TS_EIO if it cannot be opened. */
 int conffile_open(const char *path, FILE **out, char *err, size_t errlen);
+
+/* The longest line a configuration file may hold, its newline aside:
+ * room for the longest value (a model_path of 4095 bytes) with its key. */
+#define CONFFILE_LINE_MAX 8192
+
+/* Read the next line of f (path names it in messages) into line, of at
+ * least CONFFILE_LINE_MAX + 1 bytes, without its newline; *no counts the
+ * lines read. 1: a line; 0: the end of the file (a last line without a
+ * newline is a line); TS_EINVAL: a line longer than CONFFILE_LINE_MAX,
+ * "PATH:N: ..." (its rest would otherwise be read as a line of its own);
+ * TS_EIO: reading failed. */
+int conffile_line(FILE *f, const char *path, char *line, int *no, char *err, size_t errlen);
 
 /* The keys of one file so far. Zero it before the first line. */
 typedef struct {

@@ -184,10 +184,13 @@ int broker_conf_load(broker_conf *c, const char *path, char *err, size_t errlen)
         return rc;
     static conffile_keys seen; /* large; one load at a time */
     memset(&seen, 0, sizeof seen);
-    char line[2048];
-    int no = 0;
-    while (rc == TS_OK && fgets(line, sizeof line, f)) {
-        no++;
+    static char line[CONFFILE_LINE_MAX + 1];
+    int no = 0, got;
+    while (rc == TS_OK && (got = conffile_line(f, path, line, &no, err, errlen)) != 0) {
+        if (got < 0) {
+            rc = got;
+            break;
+        }
         char *hash = strchr(line, '#');
         if (hash)
             *hash = '\0';

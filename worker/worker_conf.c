@@ -162,21 +162,18 @@ static char *s_trim(char *s)
 int worker_conf_load(worker_conf *c, const char *path, char *err, size_t errlen)
 {
     FILE *f;
-    char line[1024];
+    static char line[CONFFILE_LINE_MAX + 1]; /* one load at a time */
     char msg[TS_ERRLEN];
-    int lineno = 0;
+    int lineno = 0, got;
     int rc = conffile_open(path, &f, err, errlen);
     static conffile_keys seen; /* large; one load at a time */
 
     if (rc != TS_OK)
         return rc;
     memset(&seen, 0, sizeof seen);
-    while (fgets(line, sizeof line, f)) {
-        lineno++;
-        size_t len = strlen(line);
-        if (len == sizeof line - 1 && line[len - 1] != '\n') {
-            rc = ts_err(err, errlen, TS_EINVAL, "%s:%d: line longer than %zu characters", path,
-                        lineno, sizeof line - 2);
+    while ((got = conffile_line(f, path, line, &lineno, err, errlen)) != 0) {
+        if (got < 0) {
+            rc = got;
             break;
         }
         char *hash = strchr(line, '#');
@@ -206,8 +203,6 @@ int worker_conf_load(worker_conf *c, const char *path, char *err, size_t errlen)
             break;
         }
     }
-    if (rc == TS_OK && ferror(f))
-        rc = ts_err(err, errlen, TS_EIO, "reading %s failed", path);
     fclose(f);
     return rc;
 }

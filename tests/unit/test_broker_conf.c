@@ -142,6 +142,55 @@ static void a_fifo_should_be_refused_without_waiting(void **state)
     assert_non_null(strstr(err, "--config takes the configuration file itself"));
 }
 
+/* Write n bytes to a fresh configuration file; its path in path. */
+static void s_write(char *path, size_t len, const char *bytes, size_t n)
+{
+    snprintf(path, len, "/tmp/tsimoa-test-conf-bytes-%d", (int)getpid());
+    FILE *f = fopen(path, "w");
+    assert_non_null(f);
+    assert_int_equal(fwrite(bytes, 1, n, f), n);
+    assert_int_equal(fclose(f), 0);
+}
+
+/* A line longer than the reader's buffer was cut in two and its rest read
+ * as a line of its own: a long comment ending in 'liveness = 7' set
+ * liveness, and a long model_path was cut and its rest refused as the
+ * next line. A line may be CONFFILE_LINE_MAX bytes; a longer one is
+ * refused, naming its line. */
+static void a_long_line_should_be_read_whole_or_refused(void **state)
+{
+    (void)state;
+    static char text[20000];
+    char path[64], err[BROKER_CONF_ERRLEN];
+    broker_conf c;
+    size_t n = (size_t)snprintf(text, sizeof text, "# %2045s liveness = 7\nhwm = 20\n", "");
+    memset(text + 2, 'a', 2045); /* the old buffer: 2047 bytes and the rest */
+    s_write(path, sizeof path, text, n);
+    broker_conf_defaults(&c);
+    assert_int_equal(broker_conf_load(&c, path, err, sizeof err), TS_OK);
+    assert_int_equal(c.liveness, 3); /* all of it a comment */
+    assert_int_equal(c.hwm, 20);
+    /* the longest model_path, 4095 bytes, from a file */
+    n = (size_t)snprintf(text, sizeof text, "model_path = /%4094s\n", "");
+    memset(text + 14, 'm', 4094);
+    s_write(path, sizeof path, text, n);
+    broker_conf_defaults(&c);
+    assert_int_equal(broker_conf_load(&c, path, err, sizeof err), TS_OK);
+    assert_int_equal(strlen(c.model_path), 4095);
+    /* past CONFFILE_LINE_MAX: refused with its line */
+    n = (size_t)snprintf(text, sizeof text, "hwm = 20\n# %9000s\n", "");
+    s_write(path, sizeof path, text, n);
+    assert_int_equal(broker_conf_load(&c, path, err, sizeof err), TS_EINVAL);
+    assert_non_null(strstr(err, ":2: line longer than 8192 bytes"));
+    /* a last line without its newline is a line; CRLF lines are read */
+    s_write(path, sizeof path, "hwm = 30\r\nliveness = 4", 23);
+    broker_conf_defaults(&c);
+    assert_int_equal(broker_conf_load(&c, path, err, sizeof err), TS_OK);
+    assert_int_equal(c.hwm, 30);
+    assert_int_equal(c.liveness, 4);
+    unlink(path);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -150,6 +199,7 @@ int main(void)
         cmocka_unit_test(a_file_should_be_read_with_line_numbers_in_errors),
         cmocka_unit_test(an_unknown_key_should_list_every_key_whole),
         cmocka_unit_test(a_fifo_should_be_refused_without_waiting),
+        cmocka_unit_test(a_long_line_should_be_read_whole_or_refused),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

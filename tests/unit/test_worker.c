@@ -525,10 +525,41 @@ static void conf_should_read_keys_and_name_bad_ones(void **state)
     assert_int_equal(worker_conf_load(&c, path, err, sizeof err), TS_EIO);
 }
 
+/* The longest model_path (4095 bytes) can be given in the file (lines of
+ * 1022 bytes were the most); a line past CONFFILE_LINE_MAX is refused
+ * with its line, and a last line without a newline is read. */
+static void conf_should_take_long_lines_and_refuse_longer(void **state)
+{
+    (void)state;
+    static char text[20000];
+    char path[256], err[TS_ERRLEN];
+    worker_conf c;
+    snprintf(path, sizeof path, "%s/tsimoa-test-wconf-long-%d",
+             getenv("TMPDIR") ? getenv("TMPDIR") : "/tmp", (int)getpid());
+    int n = snprintf(text, sizeof text, "children = 2\nmodel_path = /%4094s", "");
+    memset(text + 27, 'm', 4094);
+    FILE *f = fopen(path, "w");
+    assert_non_null(f);
+    assert_int_equal(fwrite(text, 1, (size_t)n, f), (size_t)n);
+    fclose(f);
+    worker_conf_defaults(&c);
+    assert_int_equal(worker_conf_load(&c, path, err, sizeof err), TS_OK);
+    assert_int_equal(c.children, 2);
+    assert_int_equal(strlen(c.model_path), 4095);
+    assert_int_equal(c.model_path[4094], 'm');
+    f = fopen(path, "w");
+    fprintf(f, "children = 2\n# %9000s\n", "");
+    fclose(f);
+    assert_int_equal(worker_conf_load(&c, path, err, sizeof err), TS_EINVAL);
+    assert_non_null(strstr(err, ":2: line longer than 8192 bytes"));
+    unlink(path);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(conf_should_read_keys_and_name_bad_ones),
+        cmocka_unit_test(conf_should_take_long_lines_and_refuse_longer),
         cmocka_unit_test(worker_should_fly_a_job_like_the_model_and_stop_on_sigterm),
         cmocka_unit_test(worker_should_reconnect_with_a_new_ready_after_a_disconnect),
         cmocka_unit_test(worker_should_throttle_rows_and_heartbeat_meanwhile),
