@@ -62,6 +62,11 @@ int conffile_line(FILE *f, const char *path, char *line, int *no, char *err, siz
             return ts_err(err, errlen, TS_EINVAL,
                           "%s:%d: line longer than %d bytes (the longest value, a model_path, "
                           "takes 4095): shorten it", path, *no + 1, CONFFILE_LINE_MAX);
+        if (c == '\0')
+            return ts_err(err, errlen, TS_EINVAL,
+                          "%s:%d: holds a NUL byte (at byte %zu of the line): a configuration "
+                          "file is text, and the rest of the line would be lost; remove it",
+                          path, *no + 1, n + 1);
         line[n++] = (char)c;
     }
     line[n] = '\0';

@@ -24,9 +24,10 @@ int conffile_open(const char *path, FILE **out, char *err, size_t errlen);
 /* Read the next line of f (path names it in messages) into line, of at
  * least CONFFILE_LINE_MAX + 1 bytes, without its newline; *no counts the
  * lines read. 1: a line; 0: the end of the file (a last line without a
- * newline is a line); TS_EINVAL: a line longer than CONFFILE_LINE_MAX,
- * "PATH:N: ..." (its rest would otherwise be read as a line of its own);
- * TS_EIO: reading failed. */
+ * newline is a line); TS_EINVAL: a line longer than CONFFILE_LINE_MAX
+ * (its rest would otherwise be read as a line of its own) or one holding
+ * a NUL byte (the string would end there), "PATH:N: ..."; TS_EIO: reading
+ * failed. */
 int conffile_line(FILE *f, const char *path, char *line, int *no, char *err, size_t errlen);
 
 /* The keys of one file so far. Zero it before the first line. */

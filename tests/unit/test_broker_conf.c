@@ -183,12 +183,27 @@ static void a_long_line_should_be_read_whole_or_refused(void **state)
     assert_int_equal(broker_conf_load(&c, path, err, sizeof err), TS_EINVAL);
     assert_non_null(strstr(err, ":2: line longer than 8192 bytes"));
     /* a last line without its newline is a line; CRLF lines are read */
-    s_write(path, sizeof path, "hwm = 30\r\nliveness = 4", 23);
+    s_write(path, sizeof path, "hwm = 30\r\nliveness = 4", 22);
     broker_conf_defaults(&c);
     assert_int_equal(broker_conf_load(&c, path, err, sizeof err), TS_OK);
     assert_int_equal(c.hwm, 30);
     assert_int_equal(c.liveness, 4);
     unlink(path);
+}
+
+/* A NUL byte ended the line's string there: 'hwm = 20<NUL>00' set hwm to
+ * 20, the rest unseen. It is refused, naming the line and the byte. */
+static void a_nul_byte_should_be_refused(void **state)
+{
+    (void)state;
+    char path[64], err[BROKER_CONF_ERRLEN];
+    broker_conf c;
+    broker_conf_defaults(&c);
+    s_write(path, sizeof path, "liveness = 4\nhwm = 20\00000\n", 25);
+    assert_int_equal(broker_conf_load(&c, path, err, sizeof err), TS_EINVAL);
+    unlink(path);
+    assert_non_null(strstr(err, ":2: holds a NUL byte (at byte 9 of the line)"));
+    assert_int_equal(c.hwm, 1000);
 }
 
 int main(void)
@@ -200,6 +215,7 @@ int main(void)
         cmocka_unit_test(an_unknown_key_should_list_every_key_whole),
         cmocka_unit_test(a_fifo_should_be_refused_without_waiting),
         cmocka_unit_test(a_long_line_should_be_read_whole_or_refused),
+        cmocka_unit_test(a_nul_byte_should_be_refused),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -552,6 +552,14 @@ static void conf_should_take_long_lines_and_refuse_longer(void **state)
     fclose(f);
     assert_int_equal(worker_conf_load(&c, path, err, sizeof err), TS_EINVAL);
     assert_non_null(strstr(err, ":2: line longer than 8192 bytes"));
+    /* a NUL byte ended the value there: 'children = 3<NUL>2' took 3 */
+    f = fopen(path, "w");
+    assert_int_equal(fwrite("children = 3\0002\n", 1, 15, f), 15);
+    fclose(f);
+    worker_conf_defaults(&c);
+    assert_int_equal(worker_conf_load(&c, path, err, sizeof err), TS_EINVAL);
+    assert_non_null(strstr(err, ":1: holds a NUL byte (at byte 13 of the line)"));
+    assert_int_equal(c.children, 1);
     unlink(path);
 }
 
