@@ -81,8 +81,10 @@ int store_lock(const char *path, char *err, size_t errlen);
  * (else a message that says so), and the store file is created, or an
  * existing one and its -wal, -shm and .lock files set, to mode 0600; 0640
  * and that group when group (a name or a gid) is given. SQLite gives
- * the -wal and -shm files it creates the store's mode. TS_EIO / TS_EINVAL
- * with a message naming the file. */
+ * the -wal and -shm files it creates the store's mode. A store, -wal,
+ * -shm or .lock that exists but is not a regular file (a directory, a
+ * FIFO, a device) is refused (TS_EINVAL) before anything is touched.
+ * TS_EIO / TS_EINVAL with a message naming the file. */
 int store_prepare(const char *path, const char *group, char *err, size_t errlen);
 /* The same mode and group for another file of the broker's (the endpoints
  * file); a missing file is left alone. */

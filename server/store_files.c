@@ -158,8 +158,34 @@ int store_set_mode(const char *path, const char *group, char *err, size_t errlen
     return TS_OK;
 }
 
+/* What a file that is not a regular one is, for a message. */
+static const char *s_kind(mode_t m)
+{
+    return S_ISDIR(m) ? "a directory" : S_ISFIFO(m) ? "a FIFO" : S_ISSOCK(m) ? "a socket"
+         : S_ISCHR(m) || S_ISBLK(m) ? "a device" : "not a regular file";
+}
+
 int store_prepare(const char *path, const char *group, char *err, size_t errlen)
 {
+    /* before anything is created or has its mode set: --db /dev/null
+     * made root's broker set the device to 0600 and create
+     * /dev/null.lock beside it */
+    struct stat st;
+    if (stat(path, &st) == 0 && !S_ISREG(st.st_mode))
+        return ts_err(err, errlen, TS_EINVAL,
+                      "the store %s is %s: --db takes the store's file (an SQLite file, "
+                      "created if missing), e.g. --db %s%stsimoa.db", path, s_kind(st.st_mode),
+                      S_ISDIR(st.st_mode) ? path : "/var/lib/tsimoa/",
+                      S_ISDIR(st.st_mode) && path[strlen(path) - 1] != '/' ? "/" : "");
+    char side[4096 + 8];
+    for (int i = 0; i < 3; i++) {
+        snprintf(side, sizeof side, "%s%s", path, i == 0 ? "-wal" : i == 1 ? "-shm" : ".lock");
+        if (stat(side, &st) == 0 && !S_ISREG(st.st_mode))
+            return ts_err(err, errlen, TS_EINVAL,
+                          "%s, beside the store, is %s: the broker keeps the store's %s file "
+                          "there; remove it or give another --db", side, s_kind(st.st_mode),
+                          i == 0 ? "write-ahead log" : i == 1 ? "shared-memory" : "lock");
+    }
     gid_t gid;
     int grc = s_gid(group, &gid, err, errlen);
     if (grc)
@@ -189,7 +215,6 @@ int store_prepare(const char *path, const char *group, char *err, size_t errlen)
     if (access(path, F_OK) == 0 && access(path, R_OK | W_OK) != 0)
         return ts_err(err, errlen, TS_EIO, "the store %s is not writable: %s (check its owner "
                       "and mode, or give another --db)", path, strerror(errno));
-    char side[4096 + 8];
     if (s_file_mode(path, mode, gid, 1) != 0)
         return ts_err(err, errlen, TS_EIO, "cannot create the store %s with mode %04o: %s", path,
                       (unsigned)mode, strerror(errno));

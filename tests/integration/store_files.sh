@@ -2,7 +2,8 @@
 # store_files.sh - the broker's files and configuration: the store and its
 # -wal and -shm files, and the endpoints file, are created 0600 (0640 and
 # the group with store_group), an older world-readable store is tightened;
-# a store on a directory the broker cannot write says so; a study whose
+# a store on a directory the broker cannot write says so, a store that is
+# a FIFO or a directory is refused untouched; a study whose
 # stored tables cannot be read says so and exits non-zero (its rows are
 # still served); a configuration that is a directory or a FIFO (at once,
 # not waiting for a writer), that group or others may change, or that
@@ -76,6 +77,20 @@ else
     t_ok "read-only store directory # SKIP mount namespaces not permitted here"
     t_ok "read-only store directory message # SKIP"
 fi
+
+# a --db that is not a file: refused, and left as it was (the broker used
+# to set its mode to 0600: --db /dev/null as root broke /dev/null)
+mkfifo -m 644 "$T_DIR/db.fifo"
+mkdir -p "$T_DIR/db.dir"
+for db in db.fifo db.dir; do
+    timeout 20 "$TSIMOA_BIN/tsimoa-broker" --db "$T_DIR/$db" --clients 'tcp://127.0.0.1:*' \
+        --workers 'tcp://127.0.0.1:*' >"$T_DIR/err" 2>&1
+    rc=$?
+    t_check "--db $db: exit 1 (got $rc), naming what it is ($(tail -n 1 "$T_DIR/err" | cut -c 1-120))" \
+        sh -c "[ $rc -eq 1 ] && grep -q \"the store $T_DIR/$db is a .*: --db takes the store's file\" '$T_DIR/err'"
+done
+t_check "... the FIFO keeps its mode 0644 (got $(mode "$T_DIR/db.fifo")) and gets no lock file beside it" \
+    sh -c "[ $(mode "$T_DIR/db.fifo") = 644 ] && [ ! -e '$T_DIR/db.fifo.lock' ]"
 
 # configuration files, broker and worker alike
 mkdir -p "$T_DIR/confdir"

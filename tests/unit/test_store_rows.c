@@ -240,6 +240,42 @@ static void the_files_should_take_the_stores_mode(void **state)
     assert_int_equal(sb.st_gid, getgid());
 }
 
+/* A store path that is a FIFO, a directory or a device was opened and
+ * given the store's mode (--db /dev/null set the device to 0600 as root)
+ * and a lock file made beside it: it is refused first, naming what it
+ * is, its mode and its directory left alone; so is a -wal, -shm or .lock
+ * beside the store that is not a file. */
+static void a_store_that_is_not_a_file_should_be_refused_untouched(void **state)
+{
+    (void)state;
+    char err[TS_ERRLEN] = "", p[320], lock[330];
+    struct stat sb;
+    snprintf(p, sizeof p, "%s.fifo", s_path);
+    snprintf(lock, sizeof lock, "%s.lock", p);
+    assert_int_equal(mkfifo(p, 0600), 0);
+    assert_int_equal(chmod(p, 0644), 0);
+    assert_int_equal(store_prepare(p, NULL, err, sizeof err), TS_EINVAL);
+    assert_non_null(strstr(err, "is a FIFO: --db takes the store's file"));
+    assert_int_equal(stat(p, &sb), 0);
+    assert_int_equal(sb.st_mode & 0777, 0644);
+    assert_int_not_equal(access(lock, F_OK), 0);
+    unlink(p);
+    snprintf(p, sizeof p, "%s.dir", s_path);
+    assert_int_equal(mkdir(p, 0755), 0);
+    assert_int_equal(store_prepare(p, NULL, err, sizeof err), TS_EINVAL);
+    assert_non_null(strstr(err, "is a directory: --db takes the store's file"));
+    assert_non_null(strstr(err, "e.g. --db "));
+    assert_non_null(strstr(err, ".dir/tsimoa.db"));
+    assert_int_equal(stat(p, &sb), 0);
+    assert_int_equal(sb.st_mode & 0777, 0755);
+    rmdir(p);
+    snprintf(p, sizeof p, "%s-wal", s_path);
+    assert_int_equal(mkfifo(p, 0644), 0);
+    assert_int_equal(store_prepare(s_path, NULL, err, sizeof err), TS_EINVAL);
+    assert_non_null(strstr(err, "-wal, beside the store, is a FIFO"));
+    unlink(p);
+}
+
 /* The chunk check: the same bytes give the same sum; any one flipped bit,
  * a zeroed tail, two words swapped or a shorter length change it. */
 static void the_check_should_see_every_changed_word(void **state)
@@ -436,6 +472,8 @@ int main(void)
         cmocka_unit_test_setup_teardown(unindexed_bytes_should_be_cut_off, s_setup, s_teardown),
         cmocka_unit_test_setup_teardown(a_reader_thread_should_read_the_files, s_setup,
                                         s_teardown),
+        cmocka_unit_test_setup_teardown(a_store_that_is_not_a_file_should_be_refused_untouched,
+                                        s_setup, s_teardown),
         cmocka_unit_test_setup_teardown(the_files_should_take_the_stores_mode, s_setup,
                                         s_teardown),
         cmocka_unit_test_setup_teardown(a_closed_store_should_mark_its_files_synced, s_setup,
