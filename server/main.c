@@ -9,6 +9,7 @@
 #include <malloc.h>
 #include <signal.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 #include <sys/resource.h>
 
@@ -107,18 +108,21 @@ int main(int argc, char **argv)
         }
         if (done)
             continue;
-        if (strcmp(argv[i], "--set") == 0 && i + 1 < argc) {
-            char kv[1024];
-            snprintf(kv, sizeof kv, "%s", argv[++i]);
-            char *eq = strchr(kv, '=');
+        if (strcmp(argv[i], "--set") == 0) {
+            const char *eq = i + 1 < argc ? strchr(argv[i + 1], '=') : NULL;
             if (!eq) {
                 fprintf(stderr, "tsimoa-broker: --set takes KEY=VALUE (e.g. --set "
                                 "heartbeat_ms=500)\n");
                 return 2;
             }
-            *eq = '\0';
-            if (broker_conf_set(&c, kv, eq + 1, err, sizeof err)) {
-                fprintf(stderr, "tsimoa-broker: --set: %s\n", err);
+            /* the value as given, however long (a copy cut it at 1023
+             * bytes without a word) */
+            const char *kv = argv[++i];
+            char *key = strndup(kv, (size_t)(eq - kv));
+            int rc = key ? broker_conf_set(&c, key, eq + 1, err, sizeof err) : TS_ENOMEM;
+            free(key);
+            if (rc) {
+                fprintf(stderr, "tsimoa-broker: --set: %s\n", rc == TS_ENOMEM ? "out of memory" : err);
                 return 2;
             }
             continue;

@@ -99,16 +99,18 @@ int main(int argc, char **argv)
             }
             model_path = argv[++i];
         } else if (strcmp(a, "--set") == 0) {
-            char kv[512];
-            char *eq;
-            if (i + 1 >= argc || strlen(argv[i + 1]) >= sizeof kv ||
-                !(eq = strchr(strcpy(kv, argv[i + 1]), '='))) {
+            /* the value as given, however long (one of 512 bytes or more
+             * was refused as not KEY=VALUE) */
+            const char *eq = i + 1 < argc ? strchr(argv[i + 1], '=') : NULL;
+            if (!eq) {
                 fprintf(stderr, "tsimoa-worker: --set takes KEY=VALUE (e.g. --set liveness=3)\n");
                 return 2;
             }
-            i++;
-            *eq = '\0';
-            rc = worker_conf_set(&conf, kv, eq + 1, err, sizeof err);
+            const char *kv = argv[++i];
+            char *key = strndup(kv, (size_t)(eq - kv));
+            rc = key ? worker_conf_set(&conf, key, eq + 1, err, sizeof err)
+                     : ts_err(err, sizeof err, TS_ENOMEM, "out of memory");
+            free(key);
         } else if (strcmp(a, "-v") == 0) {
             verbose++;
         } else if (strcmp(a, "-q") == 0) {
