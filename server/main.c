@@ -60,6 +60,7 @@ int main(int argc, char **argv)
     broker_conf_defaults(&c);
     char err[BROKER_CONF_ERRLEN];
     /* the config file first, then the overrides, whatever their order */
+    const char *config = NULL;
     for (int i = 1; i < argc; i++) {
         if (strcmp(argv[i], "--help") == 0 || strcmp(argv[i], "-h") == 0) {
             s_usage(stdout);
@@ -75,7 +76,15 @@ int main(int argc, char **argv)
                                 "conf/broker.conf)\n");
                 return 2;
             }
-            if (broker_conf_load(&c, argv[++i], err, sizeof err)) {
+            if (config) {
+                /* one file: a second would silently override the first's keys */
+                fprintf(stderr, "tsimoa-broker: --config is given twice (%s, then %s): give "
+                                "one file (put the keys of both in it), and --set KEY=VALUE "
+                                "for what differs\n", config, argv[i + 1]);
+                return 2;
+            }
+            config = argv[++i];
+            if (broker_conf_load(&c, config, err, sizeof err)) {
                 fprintf(stderr, "tsimoa-broker: %s\n", err);
                 return 2;
             }

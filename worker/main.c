@@ -73,6 +73,13 @@ int main(int argc, char **argv)
                 fprintf(stderr, "tsimoa-worker: --config takes a file (e.g. --config conf/worker.conf)\n");
                 return 2;
             }
+            if (config) {
+                /* one file: the second was read and the first silently ignored */
+                fprintf(stderr, "tsimoa-worker: --config is given twice (%s, then %s): give "
+                                "one file (put the keys of both in it), and --set KEY=VALUE "
+                                "for what differs\n", config, argv[i + 1]);
+                return 2;
+            }
             config = argv[++i];
         }
     }

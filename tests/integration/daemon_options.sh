@@ -1,9 +1,10 @@
 #!/bin/sh
 # daemon_options.sh - the command lines of tsimoa-broker and tsimoa-worker:
-# an option without its value, a --set too long or without '=', and an
-# option that must come once given twice are refused with exit 2 and a
-# message naming the option and the fix, before any socket, store or
-# child. Nothing here keeps running: each program exits at its arguments.
+# an option without its value, a --set without '=' or as the last
+# argument, and --config given twice are refused; a long --set value is
+# taken whole. Refusals are with exit 2 and a message naming the option
+# and the fix, before any socket, store or child. Nothing here keeps
+# running: each program exits at its arguments.
 . "$(dirname "$0")/worker_lib.inc"
 
 # run PROG ARGS...: rc and $T_DIR/err (timeout: a program that starts
@@ -36,5 +37,16 @@ t_check "tsimoa-broker --set model_path= of 1116 bytes: taken whole (exit $rc; t
     grep -q "$long/end does not exist" "$T_DIR/err"
 refuse "tsimoa-worker --set model_path= of 1116 bytes: taken whole (the next --set is the one refused)" \
     "unknown key 'colour'" tsimoa-worker --set "model_path=/nonexistent/$long/end" --set colour=red
+
+# --config twice: one file only (the worker read the second and ignored
+# the first, the broker let the second override the first's keys)
+printf 'heartbeat_ms = 500\n' >"$T_DIR/a.conf"
+printf 'heartbeat_ms = 700\n' >"$T_DIR/b.conf"
+chmod 600 "$T_DIR/a.conf" "$T_DIR/b.conf"
+for prog in tsimoa-broker tsimoa-worker; do
+    refuse "$prog --config given twice" \
+        "--config is given twice ($T_DIR/a.conf, then $T_DIR/b.conf): give one file" \
+        $prog --config "$T_DIR/a.conf" --config "$T_DIR/b.conf" --set liveness=0
+done
 
 t_done
