@@ -231,9 +231,14 @@ int broker_conf_check(const broker_conf *c, char *err, size_t errlen)
         return ts_err(err, errlen, TS_EINVAL,
                       "first_rows_per_job (%zu) must lie in min_rows_per_job..max_rows_per_job",
                       c->first_rows_per_job);
-    if (!strstr(c->clients, "://") || !strstr(c->workers, "://"))
-        return ts_err(err, errlen, TS_EINVAL,
-                      "clients and workers must be ZeroMQ endpoints such as tcp://127.0.0.1:5555");
+    for (int i = 0; i < 2; i++) {
+        const char *ep = i ? c->workers : c->clients;
+        if (!strstr(ep, "://"))
+            return ts_err(err, errlen, TS_EINVAL,
+                          "%s (--%s) must be a ZeroMQ endpoint such as tcp://127.0.0.1:%s, "
+                          "tcp://127.0.0.1:* or ipc://PATH (got \"%s\")", i ? "workers" : "clients",
+                          i ? "workers" : "clients", i ? "5556" : "5555", ep);
+    }
     size_t n = strlen(c->clients);
     int wildcard = strchr(c->clients, '*') || (n >= 2 && strcmp(c->clients + n - 2, ":0") == 0);
     if (strcmp(c->clients, c->workers) == 0 && !wildcard)

@@ -51,6 +51,17 @@ static void bad_values_should_name_the_key(void **state)
     broker_conf_set(&c, "clients", "tcp://127.0.0.1:*", NULL, 0);
     broker_conf_set(&c, "workers", "tcp://127.0.0.1:*", NULL, 0);
     assert_int_equal(broker_conf_check(&c, err, sizeof err), 0); /* two free ports */
+    /* an endpoint that is not one: the message names which and what it got
+     * (it said 'clients and workers must be ZeroMQ endpoints') */
+    broker_conf_set(&c, "workers", "", NULL, 0);
+    assert_int_equal(broker_conf_check(&c, err, sizeof err), TS_EINVAL);
+    assert_non_null(strstr(err, "workers (--workers) must be a ZeroMQ endpoint such as "
+                                "tcp://127.0.0.1:5556"));
+    assert_non_null(strstr(err, "(got \"\")"));
+    broker_conf_set(&c, "clients", "127.0.0.1:5555", NULL, 0);
+    assert_int_equal(broker_conf_check(&c, err, sizeof err), TS_EINVAL);
+    assert_non_null(strstr(err, "clients (--clients) must be"));
+    assert_non_null(strstr(err, "(got \"127.0.0.1:5555\")"));
 }
 
 static void a_file_should_be_read_with_line_numbers_in_errors(void **state)
