@@ -90,6 +90,8 @@ int main(int argc, char **argv)
     for (int i = 1; i < argc; i++) {
         const char *a = argv[i];
         int rc = TS_OK;
+        /* a refused value's message starts with its option (it named
+         * only the key: 'children takes ...' for -n 0) */
         if (strcmp(a, "--config") == 0) {
             i++;
         } else if (strcmp(a, "--broker") == 0 || strcmp(a, "-n") == 0) {
@@ -127,7 +129,7 @@ int main(int argc, char **argv)
             return 2;
         }
         if (rc != TS_OK) {
-            fprintf(stderr, "tsimoa-worker: %s\n", err);
+            fprintf(stderr, "tsimoa-worker: %s: %s\n", a, err);
             return 2;
         }
     }

@@ -38,6 +38,19 @@ t_check "tsimoa-broker --set model_path= of 1116 bytes: taken whole (exit $rc; t
 refuse "tsimoa-worker --set model_path= of 1116 bytes: taken whole (the next --set is the one refused)" \
     "unknown key 'colour'" tsimoa-worker --set "model_path=/nonexistent/$long/end" --set colour=red
 
+# a value refused on the command line: the message starts with the
+# option (the worker named only the key: 'children takes ...' for -n 0)
+refuse "tsimoa-worker -n 0" "tsimoa-worker: -n: children takes a whole number from 1 to 256 (got '0')" \
+    tsimoa-worker -n 0
+refuse "tsimoa-worker --broker 127.0.0.1:5556" "tsimoa-worker: --broker: broker takes a ZeroMQ endpoint" \
+    tsimoa-worker --broker 127.0.0.1:5556
+refuse "tsimoa-worker --set liveness=0" "tsimoa-worker: --set: liveness takes a whole number from 1 to 100" \
+    tsimoa-worker --set liveness=0
+refuse "tsimoa-broker --set liveness=0" "tsimoa-broker: --set: liveness takes an integer in 1..1000" \
+    tsimoa-broker --set liveness=0
+refuse "tsimoa-broker --clients ''" "tsimoa-broker: clients (--clients) must be a ZeroMQ endpoint" \
+    tsimoa-broker --clients ''
+
 # --config twice: one file only (the worker read the second and ignored
 # the first, the broker let the second override the first's keys)
 printf 'heartbeat_ms = 500\n' >"$T_DIR/a.conf"
