@@ -80,6 +80,15 @@ int conffile_line(FILE *f, const char *path, char *line, int *no, char *err, siz
     return 1;
 }
 
+void conffile_cut_comment(char *line)
+{
+    for (char *p = line; *p; p++)
+        if (*p == '#' && (p == line || p[-1] == ' ' || p[-1] == '\t')) {
+            *p = '\0';
+            return;
+        }
+}
+
 int conffile_seen(conffile_keys *k, const char *key, int line)
 {
     if (strlen(key) >= sizeof k->key[0])

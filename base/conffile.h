@@ -2,7 +2,8 @@
  * configuration files have in common: opening one with care (a directory
  * or a file that group or others may change is refused: whoever can write
  * it controls the program's keys and endpoints), reading it line by line
- * (a line too long for the buffer is refused, not cut in two) and
+ * (a line too long for the buffer is refused, not cut in two), where its
+ * comments start and
  * catching a key given twice (the second would silently win). */
 #ifndef TS_CONFFILE_H
 #define TS_CONFFILE_H
@@ -29,6 +30,11 @@ int conffile_open(const char *path, FILE **out, char *err, size_t errlen);
  * a NUL byte (the string would end there), "PATH:N: ..."; TS_EIO: reading
  * failed. */
 int conffile_line(FILE *f, const char *path, char *line, int *no, char *err, size_t errlen);
+
+/* Cut line at its comment: a '#' at the start of the line or after a
+ * space or tab. A '#' inside a word is part of the value (a path such as
+ * /srv/run#2/tsimoa.db was cut to /srv/run without a word). */
+void conffile_cut_comment(char *line);
 
 /* The keys of one file so far. Zero it before the first line. */
 typedef struct {

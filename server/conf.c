@@ -191,9 +191,7 @@ int broker_conf_load(broker_conf *c, const char *path, char *err, size_t errlen)
             rc = got;
             break;
         }
-        char *hash = strchr(line, '#');
-        if (hash)
-            *hash = '\0';
+        conffile_cut_comment(line);
         char *s = s_trim(line);
         if (!*s)
             continue;

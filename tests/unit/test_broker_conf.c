@@ -202,6 +202,24 @@ static void a_long_line_should_be_read_whole_or_refused(void **state)
     unlink(path);
 }
 
+/* A comment starts at a '#' at the start of a line or after a blank; a
+ * '#' inside a value is kept (db = /tmp/run#2/x.db was cut to /tmp/run). */
+static void a_hash_inside_a_value_should_be_kept(void **state)
+{
+    (void)state;
+    char path[64], err[BROKER_CONF_ERRLEN];
+    broker_conf c;
+    broker_conf_defaults(&c);
+    const char *text = "#comment\ndb = /tmp/run#2/x.db   # the store\nhwm = 20\t# tab\n"
+                       "  # indented comment\nliveness = 4#\n";
+    s_write(path, sizeof path, text, strlen(text));
+    assert_int_equal(broker_conf_load(&c, path, err, sizeof err), TS_EINVAL);
+    assert_non_null(strstr(err, ":5: liveness takes an integer in 1..1000 (got \"4#\")"));
+    assert_string_equal(c.db, "/tmp/run#2/x.db");
+    assert_int_equal(c.hwm, 20);
+    unlink(path);
+}
+
 /* A NUL byte ended the line's string there: 'hwm = 20<NUL>00' set hwm to
  * 20, the rest unseen. It is refused, naming the line and the byte. */
 static void a_nul_byte_should_be_refused(void **state)
@@ -227,6 +245,7 @@ int main(void)
         cmocka_unit_test(a_fifo_should_be_refused_without_waiting),
         cmocka_unit_test(a_long_line_should_be_read_whole_or_refused),
         cmocka_unit_test(a_nul_byte_should_be_refused),
+        cmocka_unit_test(a_hash_inside_a_value_should_be_kept),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -560,6 +560,12 @@ static void conf_should_take_long_lines_and_refuse_longer(void **state)
     assert_int_equal(worker_conf_load(&c, path, err, sizeof err), TS_EINVAL);
     assert_non_null(strstr(err, ":1: holds a NUL byte (at byte 13 of the line)"));
     assert_int_equal(c.children, 1);
+    /* a '#' inside a value is kept, one after a blank starts a comment */
+    f = fopen(path, "w");
+    fprintf(f, "model_path = /opt/run#2/models # the models\n");
+    fclose(f);
+    assert_int_equal(worker_conf_load(&c, path, err, sizeof err), TS_OK);
+    assert_string_equal(c.model_path, "/opt/run#2/models");
     unlink(path);
 }
 
