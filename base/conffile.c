@@ -16,8 +16,9 @@ int conffile_open(const char *path, FILE **out, char *err, size_t errlen)
      * for ever if none comes; it is refused below instead */
     int fd = open(path, O_RDONLY | O_NONBLOCK | O_CLOEXEC);
     if (fd < 0)
-        return ts_err(err, errlen, TS_EIO, "cannot read %s: %s (give --config FILE)", path,
-                      strerror(errno));
+        return ts_err(err, errlen, TS_EIO, "cannot read the configuration %s: %s (check the "
+                      "file --config names%s)", path, strerror(errno),
+                      errno == EACCES ? ", and that this user may read it" : "");
     struct stat st;
     if (fstat(fd, &st) != 0) {
         int e = errno;

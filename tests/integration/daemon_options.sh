@@ -1,7 +1,8 @@
 #!/bin/sh
 # daemon_options.sh - the command lines of tsimoa-broker and tsimoa-worker:
 # an option without its value, a --set without '=' or as the last
-# argument, and --config given twice are refused; a long --set value is
+# argument, --config given twice or naming a file that is missing or
+# unreadable, and a value refused are refused; a long --set value is
 # taken whole. Refusals are with exit 2 and a message naming the option
 # and the fix, before any socket, store or child. Nothing here keeps
 # running: each program exits at its arguments.
@@ -50,6 +51,27 @@ refuse "tsimoa-broker --set liveness=0" "tsimoa-broker: --set: liveness takes an
     tsimoa-broker --set liveness=0
 refuse "tsimoa-broker --clients ''" "tsimoa-broker: clients (--clients) must be a ZeroMQ endpoint" \
     tsimoa-broker --clients ''
+
+# a configuration that is missing, or that this user may not read: the
+# message names the file and what to check (it said 'give --config FILE'
+# to one who had)
+for prog in tsimoa-broker tsimoa-worker; do
+    refuse "$prog --config of a missing file" \
+        "cannot read the configuration $T_DIR/none.conf: No such file or directory (check the file --config names)" \
+        $prog --config "$T_DIR/none.conf"
+done
+printf 'hwm = 20\n' >"$T_DIR/root.conf"
+chmod 600 "$T_DIR/root.conf"
+chmod 755 "$T_DIR"
+if [ "$(id -u)" = 0 ] && command -v setpriv >/dev/null 2>&1; then
+    setpriv --reuid=65534 --regid=65534 --clear-groups "$TSIMOA_BIN/tsimoa-worker" \
+        --config "$T_DIR/root.conf" >"$T_DIR/out" 2>"$T_DIR/err"
+    rc=$?
+    t_check "a configuration this user may not read: exit 2 (got $rc), saying so ($(cat "$T_DIR/err"))" \
+        sh -c "[ $rc -eq 2 ] && grep -q 'Permission denied (check the file --config names, and that this user may read it)' '$T_DIR/err'"
+else
+    t_ok "a configuration this user may not read # SKIP needs root and setpriv to be another user"
+fi
 
 # --config twice: one file only (the worker read the second and ignored
 # the first, the broker let the second override the first's keys)
