@@ -46,6 +46,35 @@ static void s_usage(FILE *f)
             "SIGHUP reloads the CURVE allow-lists; peers whose key was removed are cut off.\n");
 }
 
+/* Whether a is one of this program's options: as the value of another it
+ * was almost surely a value forgotten ('--db --clients tcp://...' took
+ * '--clients' as the store, then refused its endpoint as an argument). */
+static int s_is_option(const char *a)
+{
+    static const char *const opts[] = {"--config", "--clients", "--workers", "--admin",
+                                       "--db", "--endpoints-file", "--log-level",
+                                       "--model-path", "--set", "--help", "-h", "--version"};
+    for (size_t i = 0; i < sizeof opts / sizeof opts[0]; i++)
+        if (strcmp(a, opts[i]) == 0)
+            return 1;
+    return 0;
+}
+
+/* Print that option argv[i] has no value it takes (none left, the next
+ * is an option, or, for --set, it has no '='); 2. */
+static int s_no_value(char **argv, int argc, int i, const char *what)
+{
+    if (i + 1 < argc && s_is_option(argv[i + 1]))
+        fprintf(stderr, "tsimoa-broker: %s takes %s, but the next argument is the option %s "
+                        "(give the value after %s; see --help)\n", argv[i], what, argv[i + 1],
+                argv[i]);
+    else if (i + 1 < argc)
+        fprintf(stderr, "tsimoa-broker: %s takes %s (got '%s')\n", argv[i], what, argv[i + 1]);
+    else
+        fprintf(stderr, "tsimoa-broker: %s takes %s (see --help)\n", argv[i], what);
+    return 2;
+}
+
 static void s_on_signal(int sig)
 {
     if (sig == SIGHUP)
@@ -71,11 +100,8 @@ int main(int argc, char **argv)
             return 0;
         }
         if (strcmp(argv[i], "--config") == 0) {
-            if (i + 1 >= argc) {
-                fprintf(stderr, "tsimoa-broker: --config takes a file (e.g. --config "
-                                "conf/broker.conf)\n");
-                return 2;
-            }
+            if (i + 1 >= argc || s_is_option(argv[i + 1]))
+                return s_no_value(argv, argc, i, "a file (e.g. --config conf/broker.conf)");
             if (config) {
                 /* one file: a second would silently override the first's keys */
                 fprintf(stderr, "tsimoa-broker: --config is given twice (%s, then %s): give "
@@ -105,10 +131,8 @@ int main(int argc, char **argv)
         for (size_t k = 0; k < sizeof map / sizeof map[0] && !done; k++) {
             if (strcmp(argv[i], map[k].flag) != 0)
                 continue;
-            if (i + 1 >= argc) {
-                fprintf(stderr, "tsimoa-broker: %s takes a value (see --help)\n", argv[i]);
-                return 2;
-            }
+            if (i + 1 >= argc || s_is_option(argv[i + 1]))
+                return s_no_value(argv, argc, i, "a value");
             if (broker_conf_set(&c, map[k].key, argv[++i], err, sizeof err)) {
                 fprintf(stderr, "tsimoa-broker: %s: %s\n", map[k].flag, err);
                 return 2;
@@ -119,11 +143,8 @@ int main(int argc, char **argv)
             continue;
         if (strcmp(argv[i], "--set") == 0) {
             const char *eq = i + 1 < argc ? strchr(argv[i + 1], '=') : NULL;
-            if (!eq) {
-                fprintf(stderr, "tsimoa-broker: --set takes KEY=VALUE (e.g. --set "
-                                "heartbeat_ms=500)\n");
-                return 2;
-            }
+            if (!eq)
+                return s_no_value(argv, argc, i, "KEY=VALUE (e.g. --set heartbeat_ms=500)");
             /* the value as given, however long (a copy cut it at 1023
              * bytes without a word) */
             const char *kv = argv[++i];

@@ -43,6 +43,34 @@ static void s_usage(FILE *f)
             "curve_secret_key, curve_broker_key, model_path. See tsimoa-worker(8).\n");
 }
 
+/* Whether a is one of this program's options: as the value of another it
+ * was almost surely a value forgotten ('-n --broker tcp://...' said
+ * 'children takes a whole number ... (got '--broker')'). */
+static int s_is_option(const char *a)
+{
+    static const char *const opts[] = {"--broker", "-n", "--config", "--model-path", "--set",
+                                       "-v", "-q", "--help", "-h", "--version"};
+    for (size_t i = 0; i < sizeof opts / sizeof opts[0]; i++)
+        if (strcmp(a, opts[i]) == 0)
+            return 1;
+    return 0;
+}
+
+/* Print that option argv[i] has no value it takes (none left, the next
+ * is an option, or, for --set, it has no '='); 2. */
+static int s_no_value(char **argv, int argc, int i, const char *what)
+{
+    if (i + 1 < argc && s_is_option(argv[i + 1]))
+        fprintf(stderr, "tsimoa-worker: %s takes %s, but the next argument is the option %s "
+                        "(give the value after %s; try --help)\n", argv[i], what, argv[i + 1],
+                argv[i]);
+    else if (i + 1 < argc)
+        fprintf(stderr, "tsimoa-worker: %s takes %s (got '%s')\n", argv[i], what, argv[i + 1]);
+    else
+        fprintf(stderr, "tsimoa-worker: %s takes %s (try --help)\n", argv[i], what);
+    return 2;
+}
+
 int main(int argc, char **argv)
 {
     worker_conf conf;
@@ -69,10 +97,8 @@ int main(int argc, char **argv)
             return 0;
         }
         if (strcmp(argv[i], "--config") == 0) {
-            if (i + 1 >= argc) {
-                fprintf(stderr, "tsimoa-worker: --config takes a file (e.g. --config conf/worker.conf)\n");
-                return 2;
-            }
+            if (i + 1 >= argc || s_is_option(argv[i + 1]))
+                return s_no_value(argv, argc, i, "a file (e.g. --config conf/worker.conf)");
             if (config) {
                 /* one file: the second was read and the first silently ignored */
                 fprintf(stderr, "tsimoa-worker: --config is given twice (%s, then %s): give "
@@ -95,26 +121,20 @@ int main(int argc, char **argv)
         if (strcmp(a, "--config") == 0) {
             i++;
         } else if (strcmp(a, "--broker") == 0 || strcmp(a, "-n") == 0) {
-            if (i + 1 >= argc) {
-                fprintf(stderr, "tsimoa-worker: %s takes a value (try --help)\n", a);
-                return 2;
-            }
+            if (i + 1 >= argc || s_is_option(argv[i + 1]))
+                return s_no_value(argv, argc, i, "a value");
             rc = worker_conf_set(&conf, a[1] == 'n' ? "children" : "broker", argv[++i], err,
                                  sizeof err);
         } else if (strcmp(a, "--model-path") == 0) {
-            if (i + 1 >= argc) {
-                fprintf(stderr, "tsimoa-worker: --model-path takes DIR[:DIR...] (e.g. --model-path conf/models)\n");
-                return 2;
-            }
+            if (i + 1 >= argc || s_is_option(argv[i + 1]))
+                return s_no_value(argv, argc, i, "DIR[:DIR...] (e.g. --model-path conf/models)");
             model_path = argv[++i];
         } else if (strcmp(a, "--set") == 0) {
             /* the value as given, however long (one of 512 bytes or more
              * was refused as not KEY=VALUE) */
             const char *eq = i + 1 < argc ? strchr(argv[i + 1], '=') : NULL;
-            if (!eq) {
-                fprintf(stderr, "tsimoa-worker: --set takes KEY=VALUE (e.g. --set liveness=3)\n");
-                return 2;
-            }
+            if (!eq)
+                return s_no_value(argv, argc, i, "KEY=VALUE (e.g. --set liveness=3)");
             const char *kv = argv[++i];
             char *key = strndup(kv, (size_t)(eq - kv));
             rc = key ? worker_conf_set(&conf, key, eq + 1, err, sizeof err)

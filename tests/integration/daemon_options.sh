@@ -1,10 +1,10 @@
 #!/bin/sh
 # daemon_options.sh - the command lines of tsimoa-broker and tsimoa-worker:
-# an option without its value, a --set without '=' or as the last
-# argument, --config given twice or naming a file that is missing or
-# unreadable, and a value refused are refused; a long --set value is
-# taken whole. Refusals are with exit 2 and a message naming the option
-# and the fix, before any socket, store or child. Nothing here keeps
+# an option without its value (at the end, or before another option), a
+# --set without '=', a refused value, and --config given twice or naming
+# a file that is missing or unreadable each stop the program with exit 2
+# and a message naming the option and the fix, before any socket, store
+# or child; a long --set value is taken whole. Nothing here keeps
 # running: each program exits at its arguments.
 . "$(dirname "$0")/worker_lib.inc"
 
@@ -27,6 +27,23 @@ refuse() {
 # 'unknown argument "--set"')
 refuse "tsimoa-broker --set at the end" "--set takes KEY=VALUE" tsimoa-broker --set
 refuse "tsimoa-worker --set at the end" "--set takes KEY=VALUE" tsimoa-worker --set
+
+# an option whose value is forgotten before another option: named as
+# such (the broker took '--clients' as the store and refused the endpoint
+# as an unknown argument; the worker's -n said it got '--broker')
+refuse "tsimoa-broker --db --clients ..." \
+    "--db takes a value, but the next argument is the option --clients (give the value after --db" \
+    tsimoa-broker --db --clients 'tcp://127.0.0.1:*'
+refuse "tsimoa-broker --config --db ..." \
+    "--config takes a file (e.g. --config conf/broker.conf), but the next argument is the option --db" \
+    tsimoa-broker --config --db "$T_DIR/x.db"
+refuse "tsimoa-worker -n --broker ..." \
+    "-n takes a value, but the next argument is the option --broker (give the value after -n" \
+    tsimoa-worker -n --broker tcp://127.0.0.1:5556
+refuse "tsimoa-worker --set -n 2" "--set takes KEY=VALUE (e.g. --set liveness=3), but the next argument is the option -n" \
+    tsimoa-worker --set -n 2
+refuse "tsimoa-broker --set without '='" "--set takes KEY=VALUE (e.g. --set heartbeat_ms=500) (got 'hwm')" \
+    tsimoa-broker --set hwm
 
 # a long --set value is taken whole: the broker cut it at 1023 bytes
 # without a word (the model path it warns about shows it), the worker
