@@ -198,20 +198,31 @@ static int s_write_endpoints(broker_t *b, char *err, size_t errlen)
     int fd = open(tmp, O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0600);
     FILE *f = fd >= 0 ? fdopen(fd, "w") : NULL;
     if (!f) {
+        int e = errno;
         if (fd >= 0)
             close(fd);
-        return ts_err(err, errlen, TS_EIO, "cannot write %s: %s", tmp, strerror(errno));
+        return ts_err(err, errlen, TS_EIO, "cannot write the endpoints file %s (--endpoints-file): "
+                      "%s creating %s%s", path, strerror(e), tmp,
+                      e == ENOENT ? " (its directory must exist)" : "");
     }
     fprintf(f, "clients=%s\nworkers=%s\n", b->clients_ep, b->workers_ep);
     if (b->admin)
         fprintf(f, "admin=%s\n", b->admin_ep);
+    int rc = TS_OK;
     if (fclose(f) != 0)
-        return ts_err(err, errlen, TS_EIO, "cannot write %s: %s", tmp, strerror(errno));
-    if (store_set_mode(tmp, b->conf.store_group, err, errlen))
-        return TS_EIO;
-    if (rename(tmp, path) != 0)
-        return ts_err(err, errlen, TS_EIO, "cannot write %s: %s", path, strerror(errno));
-    return TS_OK;
+        rc = ts_err(err, errlen, TS_EIO, "cannot write the endpoints file %s (--endpoints-file): "
+                    "%s writing %s", path, strerror(errno), tmp);
+    else if (store_set_mode(tmp, b->conf.store_group, err, errlen))
+        rc = TS_EIO;
+    else if (rename(tmp, path) != 0) {
+        int e = errno;
+        rc = ts_err(err, errlen, TS_EIO, "cannot write the endpoints file %s (--endpoints-file): "
+                    "%s%s", path, strerror(e),
+                    e == EISDIR ? " (it names a directory: give a file in it)" : "");
+    }
+    if (rc)
+        unlink(tmp); /* none left behind */
+    return rc;
 }
 
 broker_t *broker_new(const broker_conf *conf, char *err, size_t errlen)

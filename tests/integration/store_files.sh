@@ -3,7 +3,8 @@
 # -wal and -shm files, and the endpoints file, are created 0600 (0640 and
 # the group with store_group), an older world-readable store is tightened;
 # a store on a directory the broker cannot write says so, a store that is
-# a FIFO or a directory is refused untouched; a study whose
+# a FIFO or a directory is refused untouched, an endpoints file that is a
+# directory is refused naming the option; a study whose
 # stored tables cannot be read says so and exits non-zero (its rows are
 # still served); a configuration that is a directory or a FIFO (at once,
 # not waiting for a writer), that group or others may change, or that
@@ -91,6 +92,17 @@ for db in db.fifo db.dir; do
 done
 t_check "... the FIFO keeps its mode 0644 (got $(mode "$T_DIR/db.fifo")) and gets no lock file beside it" \
     sh -c "[ $(mode "$T_DIR/db.fifo") = 644 ] && [ ! -e '$T_DIR/db.fifo.lock' ]"
+
+# an endpoints file that names a directory: the message names the option,
+# and no ENDPOINTS.tmp is left behind (it was, and the message named only
+# the path)
+mkdir -p "$T_DIR/ep.dir"
+timeout 20 "$TSIMOA_BIN/tsimoa-broker" --db "$T_DIR/ep.db" --clients 'tcp://127.0.0.1:*' \
+    --workers 'tcp://127.0.0.1:*' --endpoints-file "$T_DIR/ep.dir" >"$T_DIR/err" 2>&1
+rc=$?
+t_check "--endpoints-file DIR: exit 1 (got $rc), naming the option ($(tail -n 1 "$T_DIR/err" | cut -c 1-150))" \
+    sh -c "[ $rc -eq 1 ] && grep -q 'cannot write the endpoints file $T_DIR/ep.dir (--endpoints-file): Is a directory' '$T_DIR/err'"
+t_check "... leaving no ep.dir.tmp" [ ! -e "$T_DIR/ep.dir.tmp" ]
 
 # configuration files, broker and worker alike
 mkdir -p "$T_DIR/confdir"
