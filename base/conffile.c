@@ -50,6 +50,12 @@ int conffile_open(const char *path, FILE **out, char *err, size_t errlen)
         close(fd);
         return ts_err(err, errlen, TS_EIO, "cannot read %s: %s", path, strerror(e));
     }
+    /* a UTF-8 byte-order mark (some editors write one) is no part of the
+     * first key: it made 'unknown key "heartbeat_ms"' with the mark
+     * invisible in the message */
+    unsigned char bom[3];
+    if (fread(bom, 1, 3, f) != 3 || bom[0] != 0xEF || bom[1] != 0xBB || bom[2] != 0xBF)
+        rewind(f);
     *out = f;
     return TS_OK;
 }

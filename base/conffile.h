@@ -15,7 +15,8 @@
 
 /* Open path for reading. Refuses (TS_EINVAL, with the fix in the message)
  * a directory, anything but a regular file, and a file group or others
- * may write ("chmod go-w FILE"); TS_EIO if it cannot be opened. */
+ * may write ("chmod go-w FILE"); TS_EIO if it cannot be opened. A UTF-8
+ * byte-order mark at its start is skipped. */
 int conffile_open(const char *path, FILE **out, char *err, size_t errlen);
 
 /* The longest line a configuration file may hold, its newline aside:

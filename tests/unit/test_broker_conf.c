@@ -220,6 +220,23 @@ static void a_hash_inside_a_value_should_be_kept(void **state)
     unlink(path);
 }
 
+/* A UTF-8 byte-order mark at the start is skipped: it was read as part of
+ * the first key ('unknown key "heartbeat_ms"', the mark invisible). */
+static void a_byte_order_mark_should_be_skipped(void **state)
+{
+    (void)state;
+    char path[64], err[BROKER_CONF_ERRLEN];
+    broker_conf c;
+    broker_conf_defaults(&c);
+    s_write(path, sizeof path, "\xef\xbb\xbfhwm = 20\n", 12);
+    assert_int_equal(broker_conf_load(&c, path, err, sizeof err), TS_OK);
+    assert_int_equal(c.hwm, 20);
+    s_write(path, sizeof path, "hw", 2); /* shorter than a mark: read as it is */
+    assert_int_equal(broker_conf_load(&c, path, err, sizeof err), TS_EINVAL);
+    assert_non_null(strstr(err, ":1: expected key = value"));
+    unlink(path);
+}
+
 /* A NUL byte ended the line's string there: 'hwm = 20<NUL>00' set hwm to
  * 20, the rest unseen. It is refused, naming the line and the byte. */
 static void a_nul_byte_should_be_refused(void **state)
@@ -246,6 +263,7 @@ int main(void)
         cmocka_unit_test(a_long_line_should_be_read_whole_or_refused),
         cmocka_unit_test(a_nul_byte_should_be_refused),
         cmocka_unit_test(a_hash_inside_a_value_should_be_kept),
+        cmocka_unit_test(a_byte_order_mark_should_be_skipped),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
