@@ -5,6 +5,7 @@
 #include "server/conf.h"
 #include "server/slog.h"
 
+#include <errno.h>
 #include <gsl/gsl_errno.h>
 #include <malloc.h>
 #include <signal.h>
@@ -44,6 +45,20 @@ static void s_usage(FILE *f)
             "SIGTERM or SIGINT stops it cleanly: results committed, workers told to\n"
             "disconnect. Unfinished studies resume at the next start on the same store.\n"
             "SIGHUP reloads the CURVE allow-lists; peers whose key was removed are cut off.\n");
+}
+
+/* The exit status of --help or --version: 0 once their text is written,
+ * 2 if it could not be (a full disk: it exited 0 with nothing written). */
+static int s_printed(void)
+{
+    int werr = ferror(stdout), cerr = fclose(stdout) != 0 ? errno : 0;
+    if (!werr && !cerr)
+        return 0;
+    if (cerr)
+        fprintf(stderr, "tsimoa-broker: writing the output: %s\n", strerror(cerr));
+    else
+        fprintf(stderr, "tsimoa-broker: writing the output failed (a full disk?)\n");
+    return 2;
 }
 
 /* Whether a is one of this program's options: as the value of another it
@@ -93,11 +108,11 @@ int main(int argc, char **argv)
     for (int i = 1; i < argc; i++) {
         if (strcmp(argv[i], "--help") == 0 || strcmp(argv[i], "-h") == 0) {
             s_usage(stdout);
-            return 0;
+            return s_printed();
         }
         if (strcmp(argv[i], "--version") == 0) {
             printf("tsimoa-broker %s\n", TSIMOA_VERSION);
-            return 0;
+            return s_printed();
         }
         if (strcmp(argv[i], "--config") == 0) {
             if (i + 1 >= argc || s_is_option(argv[i + 1]))

@@ -11,6 +11,7 @@
 #include "worker/worker.h"
 #include "worker/worker_conf.h"
 
+#include <errno.h>
 #include <gsl/gsl_errno.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -41,6 +42,20 @@ static void s_usage(FILE *f)
             "reconnect_min_ms, reconnect_max_ms, restart_max, restart_window_s,\n"
             "stop_timeout_s, nice, row_delay_us, max_msg_bytes, log_level,\n"
             "curve_secret_key, curve_broker_key, model_path. See tsimoa-worker(8).\n");
+}
+
+/* The exit status of --help or --version: 0 once their text is written,
+ * 2 if it could not be (a full disk: it exited 0 with nothing written). */
+static int s_printed(void)
+{
+    int werr = ferror(stdout), cerr = fclose(stdout) != 0 ? errno : 0;
+    if (!werr && !cerr)
+        return 0;
+    if (cerr)
+        fprintf(stderr, "tsimoa-worker: writing the output: %s\n", strerror(cerr));
+    else
+        fprintf(stderr, "tsimoa-worker: writing the output failed (a full disk?)\n");
+    return 2;
 }
 
 /* Whether a is one of this program's options: as the value of another it
@@ -90,11 +105,11 @@ int main(int argc, char **argv)
     for (int i = 1; i < argc; i++) {
         if (strcmp(argv[i], "--help") == 0 || strcmp(argv[i], "-h") == 0) {
             s_usage(stdout);
-            return 0;
+            return s_printed();
         }
         if (strcmp(argv[i], "--version") == 0) {
             printf("tsimoa-worker %s\n", TSIMOA_VERSION);
-            return 0;
+            return s_printed();
         }
         if (strcmp(argv[i], "--config") == 0) {
             if (i + 1 >= argc || s_is_option(argv[i + 1]))

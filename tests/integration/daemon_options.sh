@@ -45,6 +45,25 @@ refuse "tsimoa-worker --set -n 2" "--set takes KEY=VALUE (e.g. --set liveness=3)
 refuse "tsimoa-broker --set without '='" "--set takes KEY=VALUE (e.g. --set heartbeat_ms=500) (got 'hwm')" \
     tsimoa-broker --set hwm
 
+# --help and --version to a full disk: exit 2 and say so (they exited 0
+# with nothing written)
+if [ -w /dev/full ]; then
+    for prog in tsimoa-broker tsimoa-worker; do
+        for opt in --help --version; do
+            "$TSIMOA_BIN/$prog" $opt >/dev/full 2>"$T_DIR/err"
+            rc=$?
+            t_check "$prog $opt to a full disk: exit 2 (got $rc), saying so ($(cat "$T_DIR/err"))" \
+                sh -c "[ $rc -eq 2 ] && grep -q '$prog: writing the output' '$T_DIR/err'"
+        done
+        "$TSIMOA_BIN/$prog" --help >"$T_DIR/out" 2>"$T_DIR/err"
+        rc=$?
+        t_check "$prog --help to a file: exit 0 (got $rc) with its usage" \
+            sh -c "[ $rc -eq 0 ] && grep -q '^usage: $prog' '$T_DIR/out'"
+    done
+else
+    t_ok "--help and --version to a full disk # SKIP no writable /dev/full"
+fi
+
 # a long --set value is taken whole: the broker cut it at 1023 bytes
 # without a word (the model path it warns about shows it), the worker
 # refused one of 512 bytes or more as not KEY=VALUE
