@@ -77,6 +77,9 @@ int broker_conf_set(broker_conf *c, const char *key, const char *v, char *err,
 {
     long long x = 0;
     int rc;
+    if (!*key) /* it said 'unknown key ""' */
+        return ts_err(err, errlen, TS_EINVAL, "no key before '=' (got \"=%s\"; give KEY = VALUE, "
+                      "e.g. heartbeat_ms = 500)", v);
     if (strcmp(key, "clients") == 0)
         return s_str(c->clients, key, v, err, errlen);
     if (strcmp(key, "workers") == 0)

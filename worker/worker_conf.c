@@ -83,6 +83,9 @@ int worker_conf_set(worker_conf *c, const char *key, const char *value,
     long v;
     int rc;
 
+    if (!*key) /* it said "unknown key ''" */
+        return ts_err(err, errlen, TS_EINVAL, "no key before '=' (got '=%s'; give KEY = VALUE, "
+                      "e.g. liveness = 3)", value);
     if (strcmp(key, "broker") == 0) {
         if (!*value || strlen(value) >= sizeof c->broker || !strstr(value, "://"))
             return ts_err(err, errlen, TS_EINVAL,

@@ -217,6 +217,10 @@ static void a_hash_inside_a_value_should_be_kept(void **state)
     assert_non_null(strstr(err, ":5: liveness takes an integer in 1..1000 (got \"4#\")"));
     assert_string_equal(c.db, "/tmp/run#2/x.db");
     assert_int_equal(c.hwm, 20);
+    /* no key before '=': said so, not 'unknown key ""' */
+    s_write(path, sizeof path, "hwm = 20\n = 5\n", 14);
+    assert_int_equal(broker_conf_load(&c, path, err, sizeof err), TS_EINVAL);
+    assert_non_null(strstr(err, ":2: no key before '=' (got \"=5\"; give KEY = VALUE"));
     unlink(path);
 }
 

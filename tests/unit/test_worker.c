@@ -566,6 +566,9 @@ static void conf_should_take_long_lines_and_refuse_longer(void **state)
     fclose(f);
     assert_int_equal(worker_conf_load(&c, path, err, sizeof err), TS_OK);
     assert_string_equal(c.model_path, "/opt/run#2/models");
+    /* no key before '=': said so, not "unknown key ''" */
+    assert_int_equal(worker_conf_set(&c, "", "3", err, sizeof err), TS_EINVAL);
+    assert_non_null(strstr(err, "no key before '=' (got '=3'; give KEY = VALUE"));
     unlink(path);
 }
 
