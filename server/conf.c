@@ -77,6 +77,9 @@ int broker_conf_set(broker_conf *c, const char *key, const char *v, char *err,
 {
     long long x = 0;
     int rc;
+    if (!*key) /* it said 'unknown key ""' */
+        return ts_err(err, errlen, TS_EINVAL, "no key before '=' (got \"=%s\"; give KEY = VALUE, "
+                      "e.g. heartbeat_ms = 500)", v);
     if (strcmp(key, "clients") == 0)
         return s_str(c->clients, key, v, err, errlen);
     if (strcmp(key, "workers") == 0)
@@ -184,13 +187,14 @@ int broker_conf_load(broker_conf *c, const char *path, char *err, size_t errlen)
         return rc;
     static conffile_keys seen; /* large; one load at a time */
     memset(&seen, 0, sizeof seen);
-    char line[2048];
-    int no = 0;
-    while (rc == TS_OK && fgets(line, sizeof line, f)) {
-        no++;
-        char *hash = strchr(line, '#');
-        if (hash)
-            *hash = '\0';
+    static char line[CONFFILE_LINE_MAX + 1];
+    int no = 0, got;
+    while (rc == TS_OK && (got = conffile_line(f, path, line, &no, err, errlen)) != 0) {
+        if (got < 0) {
+            rc = got;
+            break;
+        }
+        conffile_cut_comment(line);
         char *s = s_trim(line);
         if (!*s)
             continue;
@@ -228,9 +232,14 @@ int broker_conf_check(const broker_conf *c, char *err, size_t errlen)
         return ts_err(err, errlen, TS_EINVAL,
                       "first_rows_per_job (%zu) must lie in min_rows_per_job..max_rows_per_job",
                       c->first_rows_per_job);
-    if (!strstr(c->clients, "://") || !strstr(c->workers, "://"))
-        return ts_err(err, errlen, TS_EINVAL,
-                      "clients and workers must be ZeroMQ endpoints such as tcp://127.0.0.1:5555");
+    for (int i = 0; i < 2; i++) {
+        const char *ep = i ? c->workers : c->clients;
+        if (!strstr(ep, "://"))
+            return ts_err(err, errlen, TS_EINVAL,
+                          "%s (--%s) must be a ZeroMQ endpoint such as tcp://127.0.0.1:%s, "
+                          "tcp://127.0.0.1:* or ipc://PATH (got \"%s\")", i ? "workers" : "clients",
+                          i ? "workers" : "clients", i ? "5556" : "5555", ep);
+    }
     size_t n = strlen(c->clients);
     int wildcard = strchr(c->clients, '*') || (n >= 2 && strcmp(c->clients + n - 2, ":0") == 0);
     if (strcmp(c->clients, c->workers) == 0 && !wildcard)

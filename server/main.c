@@ -5,10 +5,12 @@
 #include "server/conf.h"
 #include "server/slog.h"
 
+#include <errno.h>
 #include <gsl/gsl_errno.h>
 #include <malloc.h>
 #include <signal.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 #include <sys/resource.h>
 
@@ -45,6 +47,49 @@ static void s_usage(FILE *f)
             "SIGHUP reloads the CURVE allow-lists; peers whose key was removed are cut off.\n");
 }
 
+/* The exit status of --help or --version: 0 once their text is written,
+ * 2 if it could not be (a full disk: it exited 0 with nothing written). */
+static int s_printed(void)
+{
+    int werr = ferror(stdout), cerr = fclose(stdout) != 0 ? errno : 0;
+    if (!werr && !cerr)
+        return 0;
+    if (cerr)
+        fprintf(stderr, "tsimoa-broker: writing the output: %s\n", strerror(cerr));
+    else
+        fprintf(stderr, "tsimoa-broker: writing the output failed (a full disk?)\n");
+    return 2;
+}
+
+/* Whether a is one of this program's options: as the value of another it
+ * was almost surely a value forgotten ('--db --clients tcp://...' took
+ * '--clients' as the store, then refused its endpoint as an argument). */
+static int s_is_option(const char *a)
+{
+    static const char *const opts[] = {"--config", "--clients", "--workers", "--admin",
+                                       "--db", "--endpoints-file", "--log-level",
+                                       "--model-path", "--set", "--help", "-h", "--version"};
+    for (size_t i = 0; i < sizeof opts / sizeof opts[0]; i++)
+        if (strcmp(a, opts[i]) == 0)
+            return 1;
+    return 0;
+}
+
+/* Print that option argv[i] has no value it takes (none left, the next
+ * is an option, or, for --set, it has no '='); 2. */
+static int s_no_value(char **argv, int argc, int i, const char *what)
+{
+    if (i + 1 < argc && s_is_option(argv[i + 1]))
+        fprintf(stderr, "tsimoa-broker: %s takes %s, but the next argument is the option %s "
+                        "(give the value after %s; see --help)\n", argv[i], what, argv[i + 1],
+                argv[i]);
+    else if (i + 1 < argc)
+        fprintf(stderr, "tsimoa-broker: %s takes %s (got '%s')\n", argv[i], what, argv[i + 1]);
+    else
+        fprintf(stderr, "tsimoa-broker: %s takes %s (see --help)\n", argv[i], what);
+    return 2;
+}
+
 static void s_on_signal(int sig)
 {
     if (sig == SIGHUP)
@@ -59,22 +104,28 @@ int main(int argc, char **argv)
     broker_conf_defaults(&c);
     char err[BROKER_CONF_ERRLEN];
     /* the config file first, then the overrides, whatever their order */
+    const char *config = NULL;
     for (int i = 1; i < argc; i++) {
         if (strcmp(argv[i], "--help") == 0 || strcmp(argv[i], "-h") == 0) {
             s_usage(stdout);
-            return 0;
+            return s_printed();
         }
         if (strcmp(argv[i], "--version") == 0) {
             printf("tsimoa-broker %s\n", TSIMOA_VERSION);
-            return 0;
+            return s_printed();
         }
         if (strcmp(argv[i], "--config") == 0) {
-            if (i + 1 >= argc) {
-                fprintf(stderr, "tsimoa-broker: --config takes a file (e.g. --config "
-                                "conf/broker.conf)\n");
+            if (i + 1 >= argc || s_is_option(argv[i + 1]))
+                return s_no_value(argv, argc, i, "a file (e.g. --config conf/broker.conf)");
+            if (config) {
+                /* one file: a second would silently override the first's keys */
+                fprintf(stderr, "tsimoa-broker: --config is given twice (%s, then %s): give "
+                                "one file (put the keys of both in it), and --set KEY=VALUE "
+                                "for what differs\n", config, argv[i + 1]);
                 return 2;
             }
-            if (broker_conf_load(&c, argv[++i], err, sizeof err)) {
+            config = argv[++i];
+            if (broker_conf_load(&c, config, err, sizeof err)) {
                 fprintf(stderr, "tsimoa-broker: %s\n", err);
                 return 2;
             }
@@ -95,10 +146,8 @@ int main(int argc, char **argv)
         for (size_t k = 0; k < sizeof map / sizeof map[0] && !done; k++) {
             if (strcmp(argv[i], map[k].flag) != 0)
                 continue;
-            if (i + 1 >= argc) {
-                fprintf(stderr, "tsimoa-broker: %s takes a value (see --help)\n", argv[i]);
-                return 2;
-            }
+            if (i + 1 >= argc || s_is_option(argv[i + 1]))
+                return s_no_value(argv, argc, i, "a value");
             if (broker_conf_set(&c, map[k].key, argv[++i], err, sizeof err)) {
                 fprintf(stderr, "tsimoa-broker: %s: %s\n", map[k].flag, err);
                 return 2;
@@ -107,18 +156,18 @@ int main(int argc, char **argv)
         }
         if (done)
             continue;
-        if (strcmp(argv[i], "--set") == 0 && i + 1 < argc) {
-            char kv[1024];
-            snprintf(kv, sizeof kv, "%s", argv[++i]);
-            char *eq = strchr(kv, '=');
-            if (!eq) {
-                fprintf(stderr, "tsimoa-broker: --set takes KEY=VALUE (e.g. --set "
-                                "heartbeat_ms=500)\n");
-                return 2;
-            }
-            *eq = '\0';
-            if (broker_conf_set(&c, kv, eq + 1, err, sizeof err)) {
-                fprintf(stderr, "tsimoa-broker: --set: %s\n", err);
+        if (strcmp(argv[i], "--set") == 0) {
+            const char *eq = i + 1 < argc ? strchr(argv[i + 1], '=') : NULL;
+            if (!eq)
+                return s_no_value(argv, argc, i, "KEY=VALUE (e.g. --set heartbeat_ms=500)");
+            /* the value as given, however long (a copy cut it at 1023
+             * bytes without a word) */
+            const char *kv = argv[++i];
+            char *key = strndup(kv, (size_t)(eq - kv));
+            int rc = key ? broker_conf_set(&c, key, eq + 1, err, sizeof err) : TS_ENOMEM;
+            free(key);
+            if (rc) {
+                fprintf(stderr, "tsimoa-broker: --set: %s\n", rc == TS_ENOMEM ? "out of memory" : err);
                 return 2;
             }
             continue;

@@ -11,6 +11,7 @@
 #include "worker/worker.h"
 #include "worker/worker_conf.h"
 
+#include <errno.h>
 #include <gsl/gsl_errno.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -43,6 +44,48 @@ static void s_usage(FILE *f)
             "curve_secret_key, curve_broker_key, model_path. See tsimoa-worker(8).\n");
 }
 
+/* The exit status of --help or --version: 0 once their text is written,
+ * 2 if it could not be (a full disk: it exited 0 with nothing written). */
+static int s_printed(void)
+{
+    int werr = ferror(stdout), cerr = fclose(stdout) != 0 ? errno : 0;
+    if (!werr && !cerr)
+        return 0;
+    if (cerr)
+        fprintf(stderr, "tsimoa-worker: writing the output: %s\n", strerror(cerr));
+    else
+        fprintf(stderr, "tsimoa-worker: writing the output failed (a full disk?)\n");
+    return 2;
+}
+
+/* Whether a is one of this program's options: as the value of another it
+ * was almost surely a value forgotten ('-n --broker tcp://...' said
+ * 'children takes a whole number ... (got '--broker')'). */
+static int s_is_option(const char *a)
+{
+    static const char *const opts[] = {"--broker", "-n", "--config", "--model-path", "--set",
+                                       "-v", "-q", "--help", "-h", "--version"};
+    for (size_t i = 0; i < sizeof opts / sizeof opts[0]; i++)
+        if (strcmp(a, opts[i]) == 0)
+            return 1;
+    return 0;
+}
+
+/* Print that option argv[i] has no value it takes (none left, the next
+ * is an option, or, for --set, it has no '='); 2. */
+static int s_no_value(char **argv, int argc, int i, const char *what)
+{
+    if (i + 1 < argc && s_is_option(argv[i + 1]))
+        fprintf(stderr, "tsimoa-worker: %s takes %s, but the next argument is the option %s "
+                        "(give the value after %s; try --help)\n", argv[i], what, argv[i + 1],
+                argv[i]);
+    else if (i + 1 < argc)
+        fprintf(stderr, "tsimoa-worker: %s takes %s (got '%s')\n", argv[i], what, argv[i + 1]);
+    else
+        fprintf(stderr, "tsimoa-worker: %s takes %s (try --help)\n", argv[i], what);
+    return 2;
+}
+
 int main(int argc, char **argv)
 {
     worker_conf conf;
@@ -62,15 +105,20 @@ int main(int argc, char **argv)
     for (int i = 1; i < argc; i++) {
         if (strcmp(argv[i], "--help") == 0 || strcmp(argv[i], "-h") == 0) {
             s_usage(stdout);
-            return 0;
+            return s_printed();
         }
         if (strcmp(argv[i], "--version") == 0) {
             printf("tsimoa-worker %s\n", TSIMOA_VERSION);
-            return 0;
+            return s_printed();
         }
         if (strcmp(argv[i], "--config") == 0) {
-            if (i + 1 >= argc) {
-                fprintf(stderr, "tsimoa-worker: --config takes a file (e.g. --config conf/worker.conf)\n");
+            if (i + 1 >= argc || s_is_option(argv[i + 1]))
+                return s_no_value(argv, argc, i, "a file (e.g. --config conf/worker.conf)");
+            if (config) {
+                /* one file: the second was read and the first silently ignored */
+                fprintf(stderr, "tsimoa-worker: --config is given twice (%s, then %s): give "
+                                "one file (put the keys of both in it), and --set KEY=VALUE "
+                                "for what differs\n", config, argv[i + 1]);
                 return 2;
             }
             config = argv[++i];
@@ -83,32 +131,30 @@ int main(int argc, char **argv)
     for (int i = 1; i < argc; i++) {
         const char *a = argv[i];
         int rc = TS_OK;
+        /* a refused value's message starts with its option (it named
+         * only the key: 'children takes ...' for -n 0) */
         if (strcmp(a, "--config") == 0) {
             i++;
         } else if (strcmp(a, "--broker") == 0 || strcmp(a, "-n") == 0) {
-            if (i + 1 >= argc) {
-                fprintf(stderr, "tsimoa-worker: %s takes a value (try --help)\n", a);
-                return 2;
-            }
+            if (i + 1 >= argc || s_is_option(argv[i + 1]))
+                return s_no_value(argv, argc, i, "a value");
             rc = worker_conf_set(&conf, a[1] == 'n' ? "children" : "broker", argv[++i], err,
                                  sizeof err);
         } else if (strcmp(a, "--model-path") == 0) {
-            if (i + 1 >= argc) {
-                fprintf(stderr, "tsimoa-worker: --model-path takes DIR[:DIR...] (e.g. --model-path conf/models)\n");
-                return 2;
-            }
+            if (i + 1 >= argc || s_is_option(argv[i + 1]))
+                return s_no_value(argv, argc, i, "DIR[:DIR...] (e.g. --model-path conf/models)");
             model_path = argv[++i];
         } else if (strcmp(a, "--set") == 0) {
-            char kv[512];
-            char *eq;
-            if (i + 1 >= argc || strlen(argv[i + 1]) >= sizeof kv ||
-                !(eq = strchr(strcpy(kv, argv[i + 1]), '='))) {
-                fprintf(stderr, "tsimoa-worker: --set takes KEY=VALUE (e.g. --set liveness=3)\n");
-                return 2;
-            }
-            i++;
-            *eq = '\0';
-            rc = worker_conf_set(&conf, kv, eq + 1, err, sizeof err);
+            /* the value as given, however long (one of 512 bytes or more
+             * was refused as not KEY=VALUE) */
+            const char *eq = i + 1 < argc ? strchr(argv[i + 1], '=') : NULL;
+            if (!eq)
+                return s_no_value(argv, argc, i, "KEY=VALUE (e.g. --set liveness=3)");
+            const char *kv = argv[++i];
+            char *key = strndup(kv, (size_t)(eq - kv));
+            rc = key ? worker_conf_set(&conf, key, eq + 1, err, sizeof err)
+                     : ts_err(err, sizeof err, TS_ENOMEM, "out of memory");
+            free(key);
         } else if (strcmp(a, "-v") == 0) {
             verbose++;
         } else if (strcmp(a, "-q") == 0) {
@@ -118,7 +164,7 @@ int main(int argc, char **argv)
             return 2;
         }
         if (rc != TS_OK) {
-            fprintf(stderr, "tsimoa-worker: %s\n", err);
+            fprintf(stderr, "tsimoa-worker: %s: %s\n", a, err);
             return 2;
         }
     }

@@ -2,11 +2,13 @@
 # store_files.sh - the broker's files and configuration: the store and its
 # -wal and -shm files, and the endpoints file, are created 0600 (0640 and
 # the group with store_group), an older world-readable store is tightened;
-# a store on a directory the broker cannot write says so; a study whose
+# a store on a directory the broker cannot write says so, a store that is
+# a FIFO or a directory is refused untouched, an endpoints file that is a
+# directory is refused naming the option; a study whose
 # stored tables cannot be read says so and exits non-zero (its rows are
-# still served); a configuration that is a directory, that group or others
-# may change, or that gives a key twice is refused by the broker and the
-# worker with exit 2.
+# still served); a configuration that is a directory or a FIFO (at once,
+# not waiting for a writer), that group or others may change, or that
+# gives a key twice is refused by the broker and the worker with exit 2.
 . "$(dirname "$0")/worker_lib.inc"
 umask 022
 mode() { stat -c %a "$1" 2>/dev/null; }
@@ -77,6 +79,31 @@ else
     t_ok "read-only store directory message # SKIP"
 fi
 
+# a --db that is not a file: refused, and left as it was (the broker used
+# to set its mode to 0600: --db /dev/null as root broke /dev/null)
+mkfifo -m 644 "$T_DIR/db.fifo"
+mkdir -p "$T_DIR/db.dir"
+for db in db.fifo db.dir; do
+    timeout 20 "$TSIMOA_BIN/tsimoa-broker" --db "$T_DIR/$db" --clients 'tcp://127.0.0.1:*' \
+        --workers 'tcp://127.0.0.1:*' >"$T_DIR/err" 2>&1
+    rc=$?
+    t_check "--db $db: exit 1 (got $rc), naming what it is ($(tail -n 1 "$T_DIR/err" | cut -c 1-120))" \
+        sh -c "[ $rc -eq 1 ] && grep -q \"the store $T_DIR/$db is a .*: --db takes the store's file\" '$T_DIR/err'"
+done
+t_check "... the FIFO keeps its mode 0644 (got $(mode "$T_DIR/db.fifo")) and gets no lock file beside it" \
+    sh -c "[ $(mode "$T_DIR/db.fifo") = 644 ] && [ ! -e '$T_DIR/db.fifo.lock' ]"
+
+# an endpoints file that names a directory: the message names the option,
+# and no ENDPOINTS.tmp is left behind (it was, and the message named only
+# the path)
+mkdir -p "$T_DIR/ep.dir"
+timeout 20 "$TSIMOA_BIN/tsimoa-broker" --db "$T_DIR/ep.db" --clients 'tcp://127.0.0.1:*' \
+    --workers 'tcp://127.0.0.1:*' --endpoints-file "$T_DIR/ep.dir" >"$T_DIR/err" 2>&1
+rc=$?
+t_check "--endpoints-file DIR: exit 1 (got $rc), naming the option ($(tail -n 1 "$T_DIR/err" | cut -c 1-150))" \
+    sh -c "[ $rc -eq 1 ] && grep -q 'cannot write the endpoints file $T_DIR/ep.dir (--endpoints-file): Is a directory' '$T_DIR/err'"
+t_check "... leaving no ep.dir.tmp" [ ! -e "$T_DIR/ep.dir.tmp" ]
+
 # configuration files, broker and worker alike
 mkdir -p "$T_DIR/confdir"
 for prog in tsimoa-broker tsimoa-worker; do
@@ -84,6 +111,12 @@ for prog in tsimoa-broker tsimoa-worker; do
     rc=$?
     t_check "$prog --config DIR: exit 2 (got $rc), saying it is a directory" \
         sh -c "[ $rc -eq 2 ] && grep -q 'is a directory' '$T_DIR/err'"
+    rm -f "$T_DIR/conf.fifo"
+    mkfifo -m 600 "$T_DIR/conf.fifo"
+    timeout 20 "$TSIMOA_BIN/$prog" --config "$T_DIR/conf.fifo" >"$T_DIR/out" 2>"$T_DIR/err"
+    rc=$?
+    t_check "$prog --config FIFO: exit 2 at once, not waiting for a writer (got $rc: $(cat "$T_DIR/err"))" \
+        sh -c "[ $rc -eq 2 ] && grep -q 'conf.fifo is not a regular file (a FIFO)' '$T_DIR/err'"
     printf 'log_level = info\n' >"$T_DIR/gw.conf"
     chmod 664 "$T_DIR/gw.conf"
     "$TSIMOA_BIN/$prog" --config "$T_DIR/gw.conf" >"$T_DIR/out" 2>"$T_DIR/err"
