@@ -6,6 +6,7 @@
 #include "proto/proto.h"
 #include "server/slog.h"
 
+#include <ctype.h>
 #include <errno.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -46,7 +47,9 @@ static int s_int(const char *key, const char *v, long long lo, long long hi, lon
     char *end;
     errno = 0;
     long long x = strtoll(v, &end, 10);
-    if (errno || end == v || *end || x < lo || x > hi)
+    /* strtoll skips leading blanks but stops at trailing ones: neither is
+     * taken (a file's values are trimmed before they get here) */
+    if (errno || end == v || *end || isspace((unsigned char)*v) || x < lo || x > hi)
         return ts_err(err, errlen, TS_EINVAL,
                       "%s takes an integer in %lld..%lld (got \"%s\")", key, lo, hi, v);
     *out = x;

@@ -46,7 +46,9 @@ static int s_int(const char *key, const char *value, long lo, long hi, long *out
     char *end;
     errno = 0;
     long v = strtol(value, &end, 10);
-    if (end == value || *end || errno || v < lo || v > hi)
+    /* strtol skips leading blanks but stops at trailing ones: neither is
+     * taken (a file's values are trimmed before they get here) */
+    if (end == value || *end || errno || isspace((unsigned char)*value) || v < lo || v > hi)
         return ts_err(err, errlen, TS_EINVAL, "%s takes a whole number from %ld to %ld (got '%s')",
                       key, lo, hi, value);
     *out = v;

@@ -37,6 +37,10 @@ static void bad_values_should_name_the_key(void **state)
     assert_int_equal(broker_conf_set(&c, "liveness", "0", err, sizeof err), TS_EINVAL);
     assert_non_null(strstr(err, "liveness"));
     assert_int_equal(broker_conf_set(&c, "heartbeat_ms", "12x", err, sizeof err), TS_EINVAL);
+    /* a blank on either side (--set "hwm= 20") is refused alike */
+    assert_int_equal(broker_conf_set(&c, "hwm", " 20", err, sizeof err), TS_EINVAL);
+    assert_non_null(strstr(err, "hwm takes an integer"));
+    assert_int_equal(broker_conf_set(&c, "hwm", "20 ", err, sizeof err), TS_EINVAL);
     assert_int_equal(broker_conf_set(&c, "max_msg_bytes", "999999999999", err, sizeof err),
                      TS_EINVAL);
     assert_int_equal(broker_conf_set(&c, "log_level", "loud", err, sizeof err), TS_EINVAL);

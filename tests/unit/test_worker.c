@@ -497,6 +497,10 @@ static void conf_should_read_keys_and_name_bad_ones(void **state)
     assert_int_equal(c.row_delay_us, 1500);
     assert_int_equal(worker_conf_set(&c, "row_delay_us", "-1", err, sizeof err), TS_EINVAL);
     assert_non_null(strstr(err, "row_delay_us"));
+    /* a blank on either side (-n " 5") is refused alike */
+    assert_int_equal(worker_conf_set(&c, "children", " 5", err, sizeof err), TS_EINVAL);
+    assert_non_null(strstr(err, "children takes a whole number"));
+    assert_int_equal(worker_conf_set(&c, "children", "5 ", err, sizeof err), TS_EINVAL);
     /* past the protocol's 64 MiB: refused, not cut to it */
     assert_int_equal(worker_conf_set(&c, "max_msg_bytes", "67108864", err, sizeof err), TS_OK);
     assert_int_equal(worker_conf_set(&c, "max_msg_bytes", "67108865", err, sizeof err), TS_EINVAL);
