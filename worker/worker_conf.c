@@ -97,13 +97,14 @@ int worker_conf_set(worker_conf *c, const char *key, const char *value,
          * reaches it */
         const char *bad = epcheck_host_problem(value);
         if (bad)
-            return ts_err(err, errlen, TS_EINVAL, "broker: cannot use '%s': %s", value, bad);
+            return ts_err(err, errlen, TS_EINVAL, "broker takes an endpoint it can reach (got '%s': %s)", value, bad);
         /* libzmq keeps a port's low 16 bits: :99999 would reach :34463 */
         if (!epcheck_port_ok(value)) {
             const char *port = strrchr(value + 6, ':');
             return ts_err(err, errlen, TS_EINVAL,
-                          "broker: port '%s' is not a number from 1 to 65535 (got '%s'; e.g. "
-                          "tcp://127.0.0.1:5556)", port ? port + 1 : "", value);
+                          "broker takes an endpoint whose port is a number from 1 to 65535 "
+                          "(got '%s': port '%s' is not; e.g. tcp://127.0.0.1:5556)", value,
+                          port ? port + 1 : "");
         }
         snprintf(c->broker, sizeof c->broker, "%s", value);
         return TS_OK;

@@ -108,7 +108,7 @@ t_check "... naming the file" grep -q "bad.key" "$T_DIR/err"
 timeout 120 "$TSIMOA_BIN/tsimoa-worker" -n 2 --broker tcp://127.0.0.1:noport >"$T_DIR/out" 2>"$T_DIR/err"
 rc=$?
 t_check "a tcp port that is not a number: exit 2 before any child (got $rc)" \
-    sh -c "[ $rc -eq 2 ] && grep -q \"port 'noport' is not a number\" '$T_DIR/err' && ! grep -q supervising '$T_DIR/err'"
+    sh -c "[ $rc -eq 2 ] && grep -q \"port 'noport' is not;\" '$T_DIR/err' && ! grep -q supervising '$T_DIR/err'"
 # an IPv6 address without its ']': libzmq would take it and never connect
 # (the children would wait for the broker forever), on the command line or
 # in worker.conf
@@ -117,13 +117,13 @@ rc=$?
 t_check "--broker tcp://[::1:5556: exit 2 before any child (got $rc)" \
     sh -c "[ $rc -eq 2 ] && ! grep -q supervising '$T_DIR/err'"
 t_check "... naming the endpoint and the fix ($(head -c 200 "$T_DIR/err"))" \
-    sh -c "grep -qF \"cannot use 'tcp://[::1:5556': the IPv6 address has no closing ']'\" '$T_DIR/err' &&
+    sh -c "grep -qF \"(got 'tcp://[::1:5556': the IPv6 address has no closing ']'\" '$T_DIR/err' &&
            grep -qF 'tcp://[::1]:PORT' '$T_DIR/err'"
 timeout 20 "$TSIMOA_BIN/tsimoa-worker" -n 2 --broker 'tcp://::1:5556' >"$T_DIR/out" 2>"$T_DIR/err"
 rc=$?
 t_check "--broker tcp://::1:5556 (no brackets): exit 2 before any child (got $rc)" \
     sh -c "[ $rc -eq 2 ] && ! grep -q supervising '$T_DIR/err' &&
-           grep -qF \"cannot use 'tcp://::1:5556': an IPv6 address not in brackets\" '$T_DIR/err' &&
+           grep -qF \"(got 'tcp://::1:5556': an IPv6 address not in brackets\" '$T_DIR/err' &&
            grep -qF 'tcp://[::1]:PORT' '$T_DIR/err'"
 printf 'broker = tcp://[]:5556\n' >"$T_DIR/v6.conf"
 timeout 20 "$TSIMOA_BIN/tsimoa-worker" -n 2 --config "$T_DIR/v6.conf" >"$T_DIR/out" 2>"$T_DIR/err"

@@ -507,12 +507,14 @@ static void conf_should_read_keys_and_name_bad_ones(void **state)
     assert_non_null(strstr(err, "max_msg_bytes"));
     /* a port past 65535 would reach its low 16 bits */
     assert_int_equal(worker_conf_set(&c, "broker", "tcp://127.0.0.1:99999", err, sizeof err), TS_EINVAL);
-    assert_non_null(strstr(err, "port '99999' is not a number from 1 to 65535"));
+    assert_non_null(strstr(err, "broker takes an endpoint whose port is a number from 1 to 65535 (got "
+                                "'tcp://127.0.0.1:99999': port '99999' is not"));
     assert_int_equal(worker_conf_set(&c, "broker", "tcp://[::1]:5556", err, sizeof err), TS_OK);
     /* an IPv6 address without its ']': libzmq would take it and never
      * connect */
     assert_int_equal(worker_conf_set(&c, "broker", "tcp://[::1:5556", err, sizeof err), TS_EINVAL);
-    assert_non_null(strstr(err, "broker: cannot use 'tcp://[::1:5556': the IPv6 address has no "
+    assert_non_null(strstr(err, "broker takes an endpoint it can reach (got 'tcp://[::1:5556': the IPv6 "
+                                "address has no "
                                 "closing ']'"));
     assert_non_null(strstr(err, "tcp://[::1]:PORT"));
     assert_int_equal(worker_conf_set(&c, "broker", "tcp://[]:5556", err, sizeof err), TS_EINVAL);
