@@ -4,10 +4,10 @@
 #include "client/commands.h"
 #include "client/rpc.h"
 
+#include "base/cliopt.h"
 #include "base/err.h"
 #include "model/registry.h"
 
-#include <errno.h>
 #include <gsl/gsl_errno.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -74,16 +74,10 @@ static void s_usage(FILE *f)
  * says it. */
 static int s_finish(int rc)
 {
-    int werr = ferror(stdout), cerr = fclose(stdout) != 0 ? errno : 0;
-    if (werr || cerr) {
-        if (rc != TS_EXIT_OK && rc != TS_EXIT_FAIL)
-            return rc; /* the command said what went wrong */
-        if (cerr)
-            fprintf(stderr, "tsimoa: writing the output: %s\n", strerror(cerr));
-        else
-            fprintf(stderr, "tsimoa: writing the output failed (a full disk?)\n");
-        return TS_EXIT_USAGE;
-    }
+    /* the command said what went wrong already unless rc is 0 or 1 */
+    int said = rc != TS_EXIT_OK && rc != TS_EXIT_FAIL;
+    if (cliopt_close_stdout("tsimoa", !said) != 0)
+        return said ? rc : TS_EXIT_USAGE;
     return rc;
 }
 

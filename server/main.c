@@ -2,10 +2,10 @@
 #include "base/err.h"
 #include "model/registry.h"
 #include "server/broker.h"
+#include "base/cliopt.h"
 #include "server/conf.h"
 #include "server/slog.h"
 
-#include <errno.h>
 #include <gsl/gsl_errno.h>
 #include <malloc.h>
 #include <signal.h>
@@ -47,47 +47,28 @@ static void s_usage(FILE *f)
             "SIGHUP reloads the CURVE allow-lists; peers whose key was removed are cut off.\n");
 }
 
+/* Its options: one of them as the value of another was almost surely a
+ * value forgotten (base/cliopt.h). */
+static const char *const s_opts[] = {"--config", "--clients", "--workers", "--admin",
+                                   "--db", "--endpoints-file", "--log-level",
+                                   "--model-path", "--set", "--help", "-h", "--version", NULL};
+
 /* The exit status of --help or --version: 0 once their text is written,
  * 2 if it could not be (a full disk: it exited 0 with nothing written). */
 static int s_printed(void)
 {
-    int werr = ferror(stdout), cerr = fclose(stdout) != 0 ? errno : 0;
-    if (!werr && !cerr)
-        return 0;
-    if (cerr)
-        fprintf(stderr, "tsimoa-broker: writing the output: %s\n", strerror(cerr));
-    else
-        fprintf(stderr, "tsimoa-broker: writing the output failed (a full disk?)\n");
-    return 2;
+    return cliopt_close_stdout("tsimoa-broker", 1) ? 2 : 0;
 }
 
-/* Whether a is one of this program's options: as the value of another it
- * was almost surely a value forgotten ('--db --clients tcp://...' took
- * '--clients' as the store, then refused its endpoint as an argument). */
 static int s_is_option(const char *a)
 {
-    static const char *const opts[] = {"--config", "--clients", "--workers", "--admin",
-                                       "--db", "--endpoints-file", "--log-level",
-                                       "--model-path", "--set", "--help", "-h", "--version"};
-    for (size_t i = 0; i < sizeof opts / sizeof opts[0]; i++)
-        if (strcmp(a, opts[i]) == 0)
-            return 1;
-    return 0;
+    return cliopt_is(a, s_opts);
 }
 
-/* Print that option argv[i] has no value it takes (none left, the next
- * is an option, or, for --set, it has no '='); 2. */
+/* Print that option argv[i] has no value it takes; 2. */
 static int s_no_value(char **argv, int argc, int i, const char *what)
 {
-    if (i + 1 < argc && s_is_option(argv[i + 1]))
-        fprintf(stderr, "tsimoa-broker: %s takes %s, but the next argument is the option %s "
-                        "(give the value after %s; see --help)\n", argv[i], what, argv[i + 1],
-                argv[i]);
-    else if (i + 1 < argc)
-        fprintf(stderr, "tsimoa-broker: %s takes %s (got '%s')\n", argv[i], what, argv[i + 1]);
-    else
-        fprintf(stderr, "tsimoa-broker: %s takes %s (see --help)\n", argv[i], what);
-    return 2;
+    return cliopt_no_value("tsimoa-broker", argv, argc, i, what, s_opts);
 }
 
 static void s_on_signal(int sig)

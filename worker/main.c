@@ -2,6 +2,7 @@
  * forks N children (before any ZeroMQ context exists) that take jobs from
  * the broker, fly their rows and send the results back; the parent
  * supervises them (worker/supervisor.h, worker/worker.h). */
+#include "base/cliopt.h"
 #include "base/err.h"
 #include "proto/curve.h"
 #include "proto/proto.h"
@@ -11,7 +12,6 @@
 #include "worker/worker.h"
 #include "worker/worker_conf.h"
 
-#include <errno.h>
 #include <gsl/gsl_errno.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -44,46 +44,27 @@ static void s_usage(FILE *f)
             "curve_secret_key, curve_broker_key, model_path. See tsimoa-worker(8).\n");
 }
 
+/* Its options: one of them as the value of another was almost surely a
+ * value forgotten (base/cliopt.h). */
+static const char *const s_opts[] = {"--broker", "-n", "--config", "--model-path", "--set",
+                                   "-v", "-q", "--help", "-h", "--version", NULL};
+
 /* The exit status of --help or --version: 0 once their text is written,
  * 2 if it could not be (a full disk: it exited 0 with nothing written). */
 static int s_printed(void)
 {
-    int werr = ferror(stdout), cerr = fclose(stdout) != 0 ? errno : 0;
-    if (!werr && !cerr)
-        return 0;
-    if (cerr)
-        fprintf(stderr, "tsimoa-worker: writing the output: %s\n", strerror(cerr));
-    else
-        fprintf(stderr, "tsimoa-worker: writing the output failed (a full disk?)\n");
-    return 2;
+    return cliopt_close_stdout("tsimoa-worker", 1) ? 2 : 0;
 }
 
-/* Whether a is one of this program's options: as the value of another it
- * was almost surely a value forgotten ('-n --broker tcp://...' said
- * 'children takes a whole number ... (got '--broker')'). */
 static int s_is_option(const char *a)
 {
-    static const char *const opts[] = {"--broker", "-n", "--config", "--model-path", "--set",
-                                       "-v", "-q", "--help", "-h", "--version"};
-    for (size_t i = 0; i < sizeof opts / sizeof opts[0]; i++)
-        if (strcmp(a, opts[i]) == 0)
-            return 1;
-    return 0;
+    return cliopt_is(a, s_opts);
 }
 
-/* Print that option argv[i] has no value it takes (none left, the next
- * is an option, or, for --set, it has no '='); 2. */
+/* Print that option argv[i] has no value it takes; 2. */
 static int s_no_value(char **argv, int argc, int i, const char *what)
 {
-    if (i + 1 < argc && s_is_option(argv[i + 1]))
-        fprintf(stderr, "tsimoa-worker: %s takes %s, but the next argument is the option %s "
-                        "(give the value after %s; try --help)\n", argv[i], what, argv[i + 1],
-                argv[i]);
-    else if (i + 1 < argc)
-        fprintf(stderr, "tsimoa-worker: %s takes %s (got '%s')\n", argv[i], what, argv[i + 1]);
-    else
-        fprintf(stderr, "tsimoa-worker: %s takes %s (try --help)\n", argv[i], what);
-    return 2;
+    return cliopt_no_value("tsimoa-worker", argv, argc, i, what, s_opts);
 }
 
 int main(int argc, char **argv)
