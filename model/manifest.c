@@ -354,10 +354,22 @@ static int s_statuses(s_model *sm, const cJSON *a, char *err, size_t errlen)
     for (const cJSON *e = a ? a->child : NULL; e; e = e->next, i++) {
         if (!cJSON_IsString(e) || !manifest_name_ok(e->valuestring, 0))
             return BAD("statuses[%zu] must be a name of letters, digits or '_'", i);
+        /* the names tsimoa itself stores for a row that failed ("lost": its
+         * worker died on it; invalid_output: an output out of its range):
+         * a model outcome of that name would count such rows as flown */
         if (strcmp(e->valuestring, "failed") == 0 || strcmp(e->valuestring, "error") == 0 ||
-            strcmp(e->valuestring, "invalid_input") == 0)
-            return BAD("statuses[%zu]: '%s' is reserved for rows that fail: use another name",
-                       i, e->valuestring);
+            strcmp(e->valuestring, "invalid_input") == 0 ||
+            strcmp(e->valuestring, "invalid_output") == 0 || strcmp(e->valuestring, "lost") == 0)
+            return BAD("statuses[%zu]: '%s' is reserved for rows that fail (failed, error, "
+                       "invalid_input, invalid_output, lost): use another name", i,
+                       e->valuestring);
+        /* results, exports and plots write "ok" for a row of the normal
+         * outcome (statuses[0], whatever its name): "ok" as another outcome
+         * would be one word for two outcomes */
+        if (i > 0 && strcmp(e->valuestring, "ok") == 0)
+            return BAD("statuses[%zu]: 'ok' is what results and exports write for the normal "
+                       "outcome (statuses[0], '%s'): name this outcome otherwise, or put "
+                       "\"ok\" first", i, sm->statuses[0]);
         for (size_t k = 0; k < i; k++)
             if (strcmp(sm->statuses[k], e->valuestring) == 0)
                 return BAD("statuses[%zu]: '%s' is given twice", i, e->valuestring);

@@ -64,6 +64,22 @@ static void bad_manifests_are_left_out_with_the_file_and_the_fix(void **state)
     s_write("rowcase.json", "{ \"name\": \"rowcase\", \"inputs\": [{\"name\": \"x\", \"default\": 0}],"
                             " \"outputs\": [{\"name\": \"Row\"}], \"run\": "
                             "{\"protocol\": \"lines\", \"command\": [\"awk\", \"1\"]} }");
+    /* statuses tsimoa stores for failed rows ("lost", "invalid_output"),
+     * and "ok" - what exports write for the normal outcome - as another
+     * outcome: a failed row would be counted as flown, two outcomes would
+     * print as one */
+    s_write("stlost.json", "{ \"name\": \"stlost\", \"inputs\": [{\"name\": \"x\", \"default\": 0}],"
+                           " \"outputs\": [{\"name\": \"y\"}], \"statuses\": [\"good\", \"lost\"],"
+                           " \"run\": {\"protocol\": \"lines\", \"command\": [\"awk\", \"1\"]} }");
+    s_write("stinv.json", "{ \"name\": \"stinv\", \"inputs\": [{\"name\": \"x\", \"default\": 0}],"
+                          " \"outputs\": [{\"name\": \"y\"}], \"statuses\": [\"ok\", \"invalid_output\"],"
+                          " \"run\": {\"protocol\": \"lines\", \"command\": [\"awk\", \"1\"]} }");
+    s_write("stok.json", "{ \"name\": \"stok\", \"inputs\": [{\"name\": \"x\", \"default\": 0}],"
+                         " \"outputs\": [{\"name\": \"y\"}], \"statuses\": [\"landed\", \"ok\"],"
+                         " \"run\": {\"protocol\": \"lines\", \"command\": [\"awk\", \"1\"]} }");
+    s_write("stokfirst.json", "{ \"name\": \"stokfirst\", \"inputs\": [{\"name\": \"x\", \"default\": 0}],"
+                              " \"outputs\": [{\"name\": \"y\"}], \"statuses\": [\"ok\", \"OK_2\"],"
+                              " \"run\": {\"protocol\": \"lines\", \"command\": [\"awk\", \"1\"]} }");
     /* a \u0000 in a name would cut it there ("y\u0000z" read as "y") */
     s_write("nul.json", "{ \"name\": \"nul\", \"inputs\": [{\"name\": \"x\", \"default\": 0}],"
                         " \"outputs\": [{\"name\": \"y\\u0000z\"}], \"run\": {\"protocol\": \"lines\","
@@ -88,6 +104,17 @@ static void bad_manifests_are_left_out_with_the_file_and_the_fix(void **state)
     assert_null(model_find("rowcase"));
     assert_true(s_problem_has("rowcase.json: outputs[0]: output name 'Row' is taken by a column",
                               "rename the output"));
+    assert_null(model_find("stlost"));
+    assert_true(s_problem_has("stlost.json: statuses[1]: 'lost' is reserved for rows that fail",
+                              "use another name"));
+    assert_null(model_find("stinv"));
+    assert_true(s_problem_has("stinv.json: statuses[1]: 'invalid_output' is reserved",
+                              "use another name"));
+    assert_null(model_find("stok"));
+    assert_true(s_problem_has("stok.json: statuses[1]: 'ok' is what results and exports write "
+                              "for the normal outcome (statuses[0], 'landed')",
+                              "put \"ok\" first"));
+    assert_non_null(model_find("stokfirst"));
     assert_null(model_find("nul"));
     assert_true(s_problem_has("nul.json: outputs[0].name holds \\u0000 (a NUL character, byte",
                               "remove it"));
@@ -107,10 +134,10 @@ static void bad_manifests_are_left_out_with_the_file_and_the_fix(void **state)
     assert_true(s_problem_has("nolib.json", "libnone.so does not exist: build the library"));
     assert_true(s_problem_has("column.json", "outputs[1]: output name 'status' is taken by a "
                                              "column of every study's results"));
-    assert_int_equal(model_registry_nproblems(), 16);
+    assert_int_equal(model_registry_nproblems(), 19);
     /* the built-ins are still there, first */
     assert_string_equal(model_at(0)->name, "lifesat");
-    assert_int_equal(model_count(), 4); /* three built-ins and good */
+    assert_int_equal(model_count(), 5); /* three built-ins, good and stokfirst */
 }
 
 static void output_ranges_are_read_checked_and_written_back(void **state)
