@@ -77,17 +77,56 @@ static void s_fly_local(const model_t *m, size_t n, const double *in, double *ou
     }
 }
 
-/* Reasons travel in JSON and logs: printable ASCII only. */
+/* Bytes of the printable UTF-8 character at p when it is not ASCII (RFC
+ * 3629: no overlong form, no surrogate, at most U+10FFFF; not a C1
+ * control U+0080..U+009F), else 0. Stops at the NUL ending p. */
+static size_t s_utf8_char(const unsigned char *p)
+{
+    unsigned lo = 0x80, hi = 0xbf;
+    size_t n;
+    if (p[0] >= 0xc2 && p[0] <= 0xdf) {
+        n = 2;
+        if (p[0] == 0xc2)
+            lo = 0xa0;
+    } else if (p[0] >= 0xe0 && p[0] <= 0xef) {
+        n = 3;
+        lo = p[0] == 0xe0 ? 0xa0 : lo;
+        hi = p[0] == 0xed ? 0x9f : hi;
+    } else if (p[0] >= 0xf0 && p[0] <= 0xf4) {
+        n = 4;
+        lo = p[0] == 0xf0 ? 0x90 : lo;
+        hi = p[0] == 0xf4 ? 0x8f : hi;
+    } else
+        return 0;
+    if (p[1] < lo || p[1] > hi)
+        return 0;
+    for (size_t k = 2; k < n; k++)
+        if (p[k] < 0x80 || p[k] > 0xbf)
+            return 0;
+    return n;
+}
+
+/* Reasons travel in JSON, CSV, SQLite and logs: printable UTF-8 text. A
+ * control character (a tab, a carriage return) or a byte that is not
+ * part of a UTF-8 character (Latin-1 text, a character cut at the end
+ * of the room) becomes '?'; UTF-8 text is kept as it is. */
 static void s_clean(size_t n, const int *status, char *reason)
 {
     for (size_t i = 0; i < n; i++) {
         if (status[i] != MODEL_FAILED)
             continue;
-        char *p = reason + i * MODEL_REASON_MAX;
+        unsigned char *p = (unsigned char *)reason + i * MODEL_REASON_MAX;
         p[MODEL_REASON_MAX - 1] = '\0';
-        for (; *p; p++)
-            if ((unsigned char)*p < 0x20 || (unsigned char)*p >= 0x7f)
+        while (*p) {
+            size_t l = *p >= 0x80 ? s_utf8_char(p) : 0;
+            if (l) {
+                p += l;
+                continue;
+            }
+            if (*p < 0x20 || *p >= 0x7f)
                 *p = '?';
+            p++;
+        }
     }
 }
 

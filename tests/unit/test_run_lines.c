@@ -431,6 +431,62 @@ static void lines_answer_with_a_nul_byte_fails_its_row(void **state)
     model_runner_free(r);
 }
 
+/* A failure reason is kept as the UTF-8 text the model wrote (results,
+ * exports and plots carry it); what is not printable UTF-8 - a control
+ * character, a Latin-1 byte, an overlong form, a surrogate, a character
+ * cut by the reason's room - becomes '?', so every reason is valid
+ * UTF-8 for JSON, CSV and SQLite. */
+static void lines_reasons_keep_utf8_and_mark_what_is_not(void **state)
+{
+    (void)state;
+    char err[TS_ERRLEN];
+    s_write("utf.json", "{ \"name\": \"utf\", \"inputs\": [{\"name\": \"a\", \"default\": 0},"
+                        " {\"name\": \"b\", \"default\": 0}], \"outputs\": [{\"name\": \"s\"}],"
+                        " \"run\": {\"protocol\": \"lines\", \"command\": [\"sh\", \"utf.sh\"],"
+                        " \"timeout_ms\": 5000} }");
+    s_write("utf.sh",
+            "long=''; i=0\n"
+            "while [ $i -lt 300 ]; do long=\"$long\\303\\251\"; i=$((i + 1)); done\n"
+            "while read a b; do\n"
+            "  case $a in\n"
+            "  0) printf 'error caf\\303\\251, \"x\" \\342\\234\\223 \\360\\237\\232\\200\\n' ;;\n"
+            "  1) printf 'error tab\\there\\rcr\\n' ;;\n"
+            "  2) printf 'error latin1 \\351t\\351\\n' ;;\n"
+            "  3) printf 'error over\\300\\251long sur\\355\\240\\200gate\\n' ;;\n"
+            "  4) printf \"error $long\\n\" ;;\n"
+            "  5) printf 'error c1\\302\\205nel\\n' ;;\n"
+            "  *) echo \"$a\" ;;\n"
+            "  esac\n"
+            "done\n");
+    assert_int_equal(model_registry_load(s_dir, err, sizeof err), TS_OK);
+    const model_t *m = model_find("utf");
+    assert_non_null(m);
+    double in[14] = { 0, 0, 1, 0, 2, 0, 3, 0, 4, 0, 5, 0, 6, 0 }, out[7];
+    int st[7];
+    char reason[7 * MODEL_REASON_MAX];
+    model_runner *r = model_runner_new(m);
+    model_runner_fly(r, 7, in, out, st, reason, NULL);
+    for (int i = 0; i < 6; i++)
+        assert_int_equal(st[i], MODEL_FAILED);
+    assert_string_equal(reason, "caf\303\251, \"x\" \342\234\223 \360\237\232\200");
+    assert_string_equal(reason + MODEL_REASON_MAX, "tab?here?cr");
+    assert_string_equal(reason + 2 * MODEL_REASON_MAX, "latin1 ?t?");
+    assert_string_equal(reason + 3 * MODEL_REASON_MAX, "over??long sur???gate");
+    char want[MODEL_REASON_MAX];
+    size_t n = 0;
+    while (n + 2 < MODEL_REASON_MAX - 1) { /* whole characters, then the cut one */
+        want[n++] = '\303';
+        want[n++] = '\251';
+    }
+    want[n++] = '?';
+    want[n] = '\0';
+    assert_string_equal(reason + 4 * MODEL_REASON_MAX, want);
+    assert_string_equal(reason + 5 * MODEL_REASON_MAX, "c1??nel");
+    assert_int_equal(st[6], 0);
+    assert_true(out[6] == 6.0);
+    model_runner_free(r);
+}
+
 static void lines_answer_without_a_newline_is_named_at_the_timeout(void **state)
 {
     (void)state;
@@ -531,6 +587,8 @@ int main(void)
         cmocka_unit_test_setup_teardown(lines_program_that_hangs_times_out, s_setup, s_teardown),
         cmocka_unit_test_setup_teardown(lines_program_that_closes_its_output_is_killed_within_its_timeout, s_setup, s_teardown),
         cmocka_unit_test_setup_teardown(lines_program_that_leaves_a_child_leaves_no_process, s_setup, s_teardown),
+        cmocka_unit_test_setup_teardown(lines_reasons_keep_utf8_and_mark_what_is_not, s_setup,
+                                        s_teardown),
         cmocka_unit_test_setup_teardown(lines_answer_with_a_nul_byte_fails_its_row, s_setup, s_teardown),
         cmocka_unit_test_setup_teardown(lines_answer_without_a_newline_is_named_at_the_timeout, s_setup, s_teardown),
         cmocka_unit_test_setup_teardown(lines_answer_longer_than_the_limit_fails_its_row, s_setup, s_teardown),
