@@ -304,8 +304,8 @@ static void s_last_line(const char *dir, char *buf, size_t len)
     p = p ? p + 1 : tail;
     size_t used = 0;
     s_append(buf, &used, len, p, SIZE_MAX);
-    for (p = buf; *p; p++)
-        if ((unsigned char)*p < 0x20 || (unsigned char)*p >= 0x7f)
+    for (p = buf; *p; p++) /* UTF-8 is kept: the runner marks what is not */
+        if ((unsigned char)*p < 0x20 || (unsigned char)*p == 0x7f)
             *p = '?';
 }
 

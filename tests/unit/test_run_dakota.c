@@ -129,7 +129,7 @@ static const char s_misbehave[] =
     "1) echo FAIL > \"$2\" ;;\n"
     "2) echo 'no results today' ;;\n"
     "3) echo 'Segmentation fault' > \"$2\" ;;\n"
-    "4) echo 'bad input deck' >&2; exit 3 ;;\n"
+    "4) echo 'bad input deck \342\234\223 caf\303\251' >&2; exit 3 ;;\n"
     "5) exec sleep 3600 ;;\n"
     "6) kill -9 $$ ;;\n"
     "7) printf '1\\n2\\n' > \"$2\" ;;\n"
@@ -151,7 +151,7 @@ static void each_misbehaviour_fails_its_row_alone(void **state)
                            "the driver wrote no results file; it said: no results today",
                            "results.out line 1: 'Segmentation' is not a number",
                            NULL,
-                           "exited with status 3; it said: bad input deck",
+                           "exited with status 3; it said: bad input deck \342\234\223 caf\303\251",
                            "ran past timeout_ms (5000 ms): killed",
                            "was killed by signal 9",
                            "results.out line 2: unexpected '2' after the 1 value expected",
