@@ -45,12 +45,16 @@ static int s_out_column(const proto_rows *r, const char *name, char *err, size_t
     return -1;
 }
 
-/* Column j of the outputs, NaN for failed rows, in a new array. */
+/* Column j of the outputs, NaN for failed rows, in a new array. A row of
+ * one of the model's other outcomes (LifeSat's skipped_out) has a result,
+ * as in the report's statistics, and is drawn. */
 static double *s_column(const proto_rows *r, int j)
 {
     double *x = malloc((r->n ? r->n : 1) * sizeof *x);
     for (size_t i = 0; x && i < r->n; i++)
-        x[i] = (r->status && r->status[i]) ? NAN : r->out[i * r->nout + (size_t)j];
+        x[i] = (r->status && r->status[i] && model_status_is_failure(r->status[i]))
+                   ? NAN
+                   : r->out[i * r->nout + (size_t)j];
     return x;
 }
 
@@ -519,7 +523,9 @@ static void s_usage(FILE *f)
                "  peak_dynamic_pressure. Main effects show an oa study's factors in the\n"
                "  study's order with each level's code and value, a robust study's mean,\n"
                "  sigma and SN ratios over its control factors (a panel each), any other\n"
-               "  study's inputs with 2 to %d distinct values. Failed rows are left out.\n"
+               "  study's inputs with 2 to %d distinct values. Failed rows (failed, lost,\n"
+               "  invalid_input, invalid_output) are left out; rows of the model's other\n"
+               "  outcomes (lifesat's skipped_out) are drawn, as the report counts them.\n"
                "  The footprint and scatter plots draw the study's own requirements\n"
                "  (\"requirements\") and targets (\"target\") from its report; a lifesat\n"
                "  study without them shows the report's impact area and target.\n",

@@ -357,9 +357,7 @@ static int s_statuses(s_model *sm, const cJSON *a, char *err, size_t errlen)
         /* the names tsimoa itself stores for a row that failed ("lost": its
          * worker died on it; invalid_output: an output out of its range):
          * a model outcome of that name would count such rows as flown */
-        if (strcmp(e->valuestring, "failed") == 0 || strcmp(e->valuestring, "error") == 0 ||
-            strcmp(e->valuestring, "invalid_input") == 0 ||
-            strcmp(e->valuestring, "invalid_output") == 0 || strcmp(e->valuestring, "lost") == 0)
+        if (model_status_is_failure(e->valuestring))
             return BAD("statuses[%zu]: '%s' is reserved for rows that fail (failed, error, "
                        "invalid_input, invalid_output, lost): use another name", i,
                        e->valuestring);

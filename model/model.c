@@ -33,6 +33,16 @@ int model_status_index(const model_t *m, const char *name)
     return -1;
 }
 
+int model_status_is_failure(const char *name)
+{
+    static const char *const fail[] = { "failed", "error", "invalid_input", MODEL_INVALID_OUTPUT,
+                                        "lost" };
+    for (size_t i = 0; name && i < sizeof fail / sizeof *fail; i++)
+        if (strcmp(name, fail[i]) == 0)
+            return 1;
+    return 0;
+}
+
 void model_defaults(const model_t *m, double *in)
 {
     for (size_t i = 0; i < m->nparams; i++)

@@ -89,6 +89,12 @@ const model_t *model_at(size_t i);
 int model_param_index(const model_t *m, const char *name);
 int model_output_index(const model_t *m, const char *name);
 int model_status_index(const model_t *m, const char *name);
+/* Is name one of the statuses tsimoa itself stores for a row that failed
+ * ("failed", "error", "invalid_input", "invalid_output", "lost")? No
+ * model may name an outcome so (manifests are refused), so such a row
+ * has no result, whatever its model; any other status is a model's
+ * outcome, a row with a result. */
+int model_status_is_failure(const char *name);
 
 /* Fill in[nparams] with the defaults. */
 void model_defaults(const model_t *m, double *in);
