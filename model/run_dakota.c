@@ -34,6 +34,7 @@
 #include "model/command.h"
 #include "model/dakota_io.h"
 
+#include <ctype.h>
 #include <errno.h>
 #include <fcntl.h>
 #include <ftw.h>
@@ -45,6 +46,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <strings.h>
 #include <sys/pidfd.h>
 #include <sys/prctl.h>
 #include <sys/stat.h>
@@ -102,6 +104,18 @@ static void s_free_conf(void *conf)
         free(c->comps[i]);
     free(c->comps);
     free(c);
+}
+
+
+/* Would results.out's reader take the word s for a value or a failure,
+ * not a label? A digit first, a whole number (nan, inf too), "fail". */
+static int s_not_a_label(const char *s)
+{
+    char *end;
+    if (isdigit((unsigned char)s[0]) || strcasecmp(s, "fail") == 0)
+        return 1;
+    strtod(s, &end);
+    return end != s && *end == '\0';
 }
 
 static int s_parse(const cJSON *run, model_t *m, model_source *src, char *err, size_t errlen)
@@ -179,6 +193,15 @@ static int s_parse(const cJSON *run, model_t *m, model_source *src, char *err, s
             return ts_err(err, errlen, TS_EINVAL,
                           "%s '%s' cannot be a Dakota descriptor: use a name without blanks",
                           i < m->nparams ? "input" : "output", name ? name : "");
+        /* results.out's reader takes a word that starts like a number (or
+         * reads as one: nan, inf) for a value, and "fail" for a failed
+         * evaluation: an output of such a name could not be its label */
+        if (i >= m->nparams && s_not_a_label(name))
+            return ts_err(err, errlen, TS_EINVAL,
+                          "output '%s' cannot be a label in results.out: a word there that "
+                          "starts with a digit or reads as a number (nan, inf) is a value, "
+                          "and 'fail' a failed evaluation: rename the output (e.g. y_%s)",
+                          name, name);
     }
     return model_command_parse(run, src, &c->cmd, err, errlen);
 }

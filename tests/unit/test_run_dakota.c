@@ -287,6 +287,47 @@ static void bad_settings_name_the_field(void **state)
     }
 }
 
+/* Outputs are labels in results.out, and its reader takes a word that
+ * starts with a digit or reads as a number for a value, "fail" for a
+ * failed evaluation: such output names are refused when the manifest is
+ * read, naming the output and the fix; a name that merely holds digits
+ * or "fail" later is taken. */
+static void outputs_that_cannot_be_labels_are_refused(void **state)
+{
+    (void)state;
+    static const char *const bad[] = { "1e5", "0", "123abc", "inf", "NaN", "Infinity", "FAIL" };
+    static const char *const good[] = { "y_1e5", "x0", "failure", "fail_rate", "info" };
+    s_write("ok.sh", "#!/bin/sh\necho 1 > \"$2\"\n", 1);
+    for (size_t i = 0; i < sizeof bad / sizeof bad[0] + sizeof good / sizeof good[0]; i++) {
+        int isbad = i < sizeof bad / sizeof bad[0];
+        const char *nm = isbad ? bad[i] : good[i - sizeof bad / sizeof bad[0]];
+        char json[512], path[256], err[TS_ERRLEN] = "", want[200];
+        model_t *m = NULL;
+        snprintf(json, sizeof json,
+                 "{\"name\": \"lab\", \"inputs\": [{\"name\": \"1e5\", \"default\": 0}],"
+                 " \"outputs\": [{\"name\": \"%s\"}], \"run\": {\"protocol\": \"dakota\","
+                 " \"command\": [\"./ok.sh\"], \"labeled\": true}}", nm);
+        s_write("lab.json", json, 0);
+        snprintf(path, sizeof path, "%s/lab.json", s_dir);
+        int rc = manifest_read(path, &m, err, sizeof err);
+        if (!isbad) {
+            if (rc != TS_OK)
+                fprintf(stderr, "# %s: %s\n", nm, err);
+            assert_int_equal(rc, TS_OK);
+            assert_non_null(m);
+            manifest_free(m);
+            continue;
+        }
+        snprintf(want, sizeof want, "output '%s' cannot be a label in results.out", nm);
+        if (!strstr(err, want) || !strstr(err, "rename the output"))
+            fprintf(stderr, "# %s\n", err);
+        assert_int_equal(rc, TS_EINVAL);
+        assert_non_null(strstr(err, want));
+        assert_non_null(strstr(err, "rename the output"));
+        assert_null(m);
+    }
+}
+
 /* A work directory that cannot be made or is not a directory: every row
  * fails with a reason naming it. */
 static void unusable_workdirs_are_named(void **state)
@@ -356,6 +397,7 @@ int main(void)
         cmocka_unit_test(rows_run_up_to_the_concurrency_at_once),
         cmocka_unit_test(aprepro_and_kept_directories_on_request),
         cmocka_unit_test(bad_settings_name_the_field),
+        cmocka_unit_test(outputs_that_cannot_be_labels_are_refused),
         cmocka_unit_test(unusable_workdirs_are_named),
         cmocka_unit_test(a_script_with_a_bad_interpreter_is_named),
     };
