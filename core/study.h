@@ -273,6 +273,16 @@ uint64_t study_nrows(const study_t *s);
  * TS_EINVAL if the range passes study_nrows. No allocation per row. */
 int study_rows(const study_t *s, uint64_t first, size_t n, double *in,
                char *err, size_t errlen);
+/* Kinds with a quasi-random cursor (qmc, sobol with quasi-random points)
+ * step the sequence one point at a time from the last row generated (or
+ * from 0, going back) to the first row asked for: a row far ahead costs
+ * as many steps as it is far (10^9 rows ahead are seconds; 2^53 are
+ * years). study_rows_advance steps the cursor towards the point row needs
+ * by at most max_steps points and returns how many steps are still left
+ * (0: study_rows(s, row, ...) steps no more); a caller that must stay
+ * responsive (a worker's heartbeats) calls it in a loop with its own work
+ * in between. 0 at once for other kinds and for a row past study_nrows. */
+uint64_t study_rows_advance(const study_t *s, uint64_t row, uint64_t max_steps);
 /* OA and robust kinds: the 0-based level of every factor of the design in
  * this row (levels[nfactors] of study_get_design(); for robust the outer
  * design's factors). TS_EINVAL for other kinds or a bad row. */

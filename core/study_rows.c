@@ -78,6 +78,24 @@ static void s_qmc_point(const study_t *s, uint64_t j, double *u)
     }
 }
 
+uint64_t study_rows_advance(const study_t *s, uint64_t row, uint64_t max_steps)
+{
+    s_cursor *c = s->cur;
+    double u[2 * STUDY_MAX_FACTORS];
+    if (!c || row >= s->nrows)
+        return 0;
+    uint64_t j = s->kind == STUDY_SOBOL ? row % s->design.d.samples : row;
+    if (j < c->next) {
+        gsl_qrng_init(c->q);
+        c->next = 0;
+    }
+    for (uint64_t k = 0; k < max_steps && c->next < j; k++) {
+        gsl_qrng_get(c->q, u);
+        c->next++;
+    }
+    return j - c->next;
+}
+
 /* factor x at the (correlated) normal score w */
 static double s_from_score(const study_factor *x, double w)
 {

@@ -142,10 +142,23 @@ int wjob_rows_ok(const study_t *st, const uint64_t *rows, size_t n, char *err, s
 int wjob_inputs(const study_t *st, const uint64_t *rows, size_t n, double *in, char *err,
                 size_t errlen)
 {
+    return wjob_inputs_ticked(st, rows, n, in, NULL, NULL, err, errlen);
+}
+
+int wjob_inputs_ticked(const study_t *st, const uint64_t *rows, size_t n, double *in,
+                       wjob_tick tick, void *arg, char *err, size_t errlen)
+{
     size_t np = study_model(st)->nparams;
     uint64_t nr = study_nrows(st);
     for (size_t i = 0, k; i < n; i = k) {
         int rc = s_run(rows, n, i, nr, &k, err, errlen);
+        /* a run far ahead of a quasi-random cursor: step to it in slices,
+         * with the caller's heartbeat between them */
+        while (!rc && tick && study_rows_advance(st, rows[i], WJOB_ADVANCE_STEP) > 0)
+            if (tick(arg))
+                return ts_err(err, errlen, TS_ELIMIT,
+                              "given up while stepping the quasi-random sequence to row %" PRIu64,
+                              rows[i]);
         if (!rc)
             rc = study_rows(st, rows[i], k - i, in + i * np, err, errlen);
         if (rc)

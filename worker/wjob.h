@@ -45,4 +45,16 @@ int wjob_rows_ok(const study_t *st, const uint64_t *rows, size_t n, char *err, s
 int wjob_inputs(const study_t *st, const uint64_t *rows, size_t n, double *in, char *err,
                 size_t errlen);
 
+/* Called by wjob_inputs_ticked every WJOB_ADVANCE_STEP points while a
+ * quasi-random sequence is stepped to a job's rows (study_rows_advance: a
+ * row 10^9 points ahead is seconds of work, 2^53 points years): the
+ * worker's heartbeat. Returns nonzero to give the job up (a stop signal). */
+typedef int (*wjob_tick)(void *arg);
+#define WJOB_ADVANCE_STEP ((uint64_t)1 << 16)
+
+/* wjob_inputs with tick(arg) called between steps of the sequence (tick
+ * may be NULL). TS_ELIMIT with a message if tick asked to give up. */
+int wjob_inputs_ticked(const study_t *st, const uint64_t *rows, size_t n, double *in,
+                       wjob_tick tick, void *arg, char *err, size_t errlen);
+
 #endif

@@ -9,7 +9,9 @@
  *   broker is handled like a lost broker (reconnect), since a broker that
  *   stops cleanly will usually come back.
  *   SIGTERM / SIGINT: stop taking jobs; a job in hand is finished and its
- *   result sent; then disconnect and exit 0.
+ *   result sent (but one still stepping a quasi-random sequence to far
+ *   rows is given up: the steps left may be years); then disconnect and
+ *   exit 0.
  *
  * A job names its study's spec by digest and its rows by number (protocol
  * version 3): the spec comes with the first job of that digest and is kept
@@ -126,6 +128,15 @@ static void s_throttle(s_worker *w, size_t rows)
 }
 
 static void s_tick(void *arg) { s_heartbeat_if_due(arg); }
+
+/* Between steps of a quasi-random sequence to a job's far rows
+ * (wjob_inputs_ticked): a heartbeat when due; give the job up on a stop
+ * signal, since the steps left may be years of work. */
+static int s_advance_tick(void *arg)
+{
+    s_heartbeat_if_due(arg);
+    return s_stop != 0;
+}
 
 static model_runner *s_runner(s_worker *w, const model_t *m)
 {
@@ -420,7 +431,9 @@ static int s_row_status(const s_worker *w, proto_rows *res, size_t i, const mode
  * check() and the generated block is flown as it is, straight into the
  * result's output block; otherwise the valid rows are compacted into the
  * worker's buffers and scattered back. Returns TS_OK, TS_EINVAL (the rows
- * cannot be generated: err says why) or TS_ENOMEM. */
+ * cannot be generated: err says why), TS_ELIMIT (a stop signal came while
+ * a quasi-random sequence was stepped to far rows, with heartbeats between
+ * the steps) or TS_ENOMEM. */
 static int s_fly_chunk(s_worker *w, const study_t *st, model_runner *r, const proto_msg *job,
                        size_t k, size_t c, const model_tick *tick, proto_rows *res, char *err,
                        size_t errlen)
@@ -428,8 +441,9 @@ static int s_fly_chunk(s_worker *w, const study_t *st, model_runner *r, const pr
     const model_t *m = study_model(st);
     size_t np = m->nparams, no = m->noutputs, nvalid = 0;
     double *out = res->out + k * no;
-    if (wjob_inputs(st, job->rows.row + k, c, w->gen, err, errlen) != TS_OK)
-        return TS_EINVAL;
+    int rc = wjob_inputs_ticked(st, job->rows.row + k, c, w->gen, s_advance_tick, w, err, errlen);
+    if (rc != TS_OK)
+        return rc == TS_ELIMIT ? TS_ELIMIT : TS_EINVAL;
     nvalid = model_check_rows(m, c, w->gen, w->bad);
     if (nvalid == c) {
         model_runner_fly(r, c, w->gen, out, w->status, w->reason, tick);
@@ -476,7 +490,8 @@ static int s_fly_chunk(s_worker *w, const study_t *st, model_runner *r, const pr
  * heartbeat between chunks and the runner's tick while an external model
  * works, so that a slow model or a loaded machine does not starve the
  * heartbeats. Returns TS_OK, TS_EINVAL (the job cannot be flown here:
- * res->code and res->message say why, for a reject) or TS_ENOMEM. */
+ * res->code and res->message say why, for a reject), TS_ELIMIT (given up
+ * on a stop signal: res->message says where) or TS_ENOMEM. */
 static int s_fly(s_worker *w, const proto_msg *job, proto_msg *res)
 {
     const proto_rows *jr = &job->rows;
@@ -522,6 +537,8 @@ static int s_fly(s_worker *w, const proto_msg *job, proto_msg *res)
         int rc = s_fly_chunk(w, st, r, job, k, c, &tick, &res->rows, err, sizeof err);
         if (rc == TS_EINVAL)
             goto bad_rows;
+        if (rc == TS_ELIMIT)
+            snprintf(res->message, sizeof res->message, "%s", err);
         if (rc != TS_OK)
             return rc;
         double dt = s_sec() - t0;
@@ -562,6 +579,11 @@ static void s_handle_job(s_worker *w, const proto_msg *job)
             rej.message);
         s_send(w, &rej);
         proto_msg_clear(&rej);
+    } else if (rc == TS_ELIMIT) {
+        /* a stop signal while the rows were still far: the broker re-queues
+         * the job when it hears this worker's disconnect */
+        LOG(w, WLOG_WARN, "job %llu given up on the stop signal: %s", (unsigned long long)job->job,
+            res.message);
     } else if (rc != TS_OK) {
         /* could not even build the result: send nothing; the lease runs
          * out and the broker re-queues the rows */

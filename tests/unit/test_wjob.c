@@ -12,8 +12,9 @@
  * it was sent through the wire - jobs encoded and decoded, rows in
  * scattered order and broken runs, the spec sent only with the first job.
  * Also: a spec the worker cannot parse, an unknown digest, a composite
- * spec and rows past the study are refused with the reason, and the cache
- * keeps the last PROTO_SPEC_CACHE specs. */
+ * spec and rows past the study are refused with the reason, the cache
+ * keeps the last PROTO_SPEC_CACHE specs, and rows far ahead of a
+ * quasi-random cursor are reached in slices with a tick between them. */
 #include <setjmp.h>
 #include <stdarg.h>
 #include <stddef.h>
@@ -337,11 +338,89 @@ static void jobs_a_worker_cannot_fly_should_be_refused_with_the_reason(void **st
     assert_null(c);
 }
 
+static int s_ticks, s_give_up_after;
+static int s_count_tick(void *arg)
+{
+    (void)arg;
+    return ++s_ticks >= s_give_up_after;
+}
+
+/* Rows far ahead of a quasi-random cursor (qmc; sobol with quasi-random
+ * points): the worker steps the sequence in slices of WJOB_ADVANCE_STEP
+ * points with its heartbeat (the tick) between them, the rows it then
+ * generates are bit for bit those of a plain study_rows, and a tick that
+ * asks to stop gives the job up (TS_ELIMIT) instead of stepping on. */
+static void far_rows_of_a_quasi_random_study_should_be_reached_in_ticked_slices(void **state)
+{
+    (void)state;
+    static const char *const specs[] = {
+        "{\"name\":\"q\",\"kind\":\"qmc\",\"model\":\"sumsq6\",\"factors\":[{\"name\":"
+        "\"x1\",\"dist\":\"normal\",\"sigma\":1},{\"name\":\"x2\",\"dist\":\"uniform\","
+        "\"tolerance\":1}],\"design\":{\"samples\":1000000,\"points\":\"sobol\"}}",
+        "{\"name\":\"s\",\"kind\":\"sobol\",\"model\":\"sumsq6\",\"factors\":[{\"name\":"
+        "\"x1\",\"dist\":\"normal\",\"sigma\":1}],\"design\":{\"samples\":1000000,"
+        "\"points\":\"halton\"}}",
+    };
+    char err[TS_ERRLEN];
+    for (size_t k = 0; k < sizeof specs / sizeof *specs; k++) {
+        study_t *a = NULL, *b = NULL;
+        assert_int_equal(study_parse(specs[k], strlen(specs[k]), NULL, &a, err, sizeof err), 0);
+        assert_int_equal(study_parse(specs[k], strlen(specs[k]), NULL, &b, err, sizeof err), 0);
+        size_t np = study_model(a)->nparams;
+        /* sobol: row 1300000 is base point 300000 of block 1 */
+        uint64_t rows[3] = { k ? 1300000 : 300000, k ? 1300001 : 300001, 0 };
+        double *x = calloc(3 * np, sizeof *x), *y = calloc(3 * np, sizeof *y);
+        assert_non_null(x);
+        assert_non_null(y);
+        s_ticks = 0;
+        s_give_up_after = 1000;
+        assert_int_equal(wjob_inputs_ticked(a, rows, 2, x, s_count_tick, NULL, err, sizeof err), 0);
+        /* 300000 points in slices of 65536: four ticks before the last slice */
+        assert_int_equal(s_ticks, (int)(300000 / WJOB_ADVANCE_STEP));
+        assert_int_equal(study_rows(b, rows[0], 2, y, err, sizeof err), 0);
+        assert_memory_equal(x, y, 2 * np * sizeof *x);
+        /* going back restarts the sequence: row 0 is near, no tick */
+        s_ticks = 0;
+        assert_int_equal(wjob_inputs_ticked(a, rows + 2, 1, x, s_count_tick, NULL, err, sizeof err), 0);
+        assert_int_equal(s_ticks, 0);
+        assert_int_equal(study_rows(b, 0, 1, y, err, sizeof err), 0);
+        assert_memory_equal(x, y, np * sizeof *x);
+        /* a stop during the steps gives the job up */
+        s_ticks = 0;
+        s_give_up_after = 2;
+        assert_int_equal(wjob_inputs_ticked(a, rows, 2, x, s_count_tick, NULL, err, sizeof err),
+                         TS_ELIMIT);
+        assert_int_equal(s_ticks, 2);
+        assert_non_null(strstr(err, "given up while stepping the quasi-random sequence"));
+        free(x);
+        free(y);
+        study_destroy(&a);
+        study_destroy(&b);
+    }
+    /* a kind without a cursor never ticks */
+    const char *mc = "{\"name\":\"m\",\"kind\":\"mc\",\"model\":\"sumsq6\",\"factors\":[{"
+                     "\"name\":\"x1\",\"dist\":\"normal\",\"sigma\":1}],\"design\":{\"samples\":"
+                     "9007199254740991}}";
+    study_t *m = NULL;
+    study_limits lim;
+    study_limits_default(&lim);
+    lim.max_rows = PROTO_MAX_ROW; /* as a worker parses */
+    assert_int_equal(study_parse(mc, strlen(mc), &lim, &m, err, sizeof err), 0);
+    uint64_t far = 9007199254740990;
+    double in[6];
+    s_ticks = 0;
+    assert_int_equal(wjob_inputs_ticked(m, &far, 1, in, s_count_tick, NULL, err, sizeof err), 0);
+    assert_int_equal(s_ticks, 0);
+    assert_int_equal(study_rows_advance(m, far, 1), 0);
+    study_destroy(&m);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(workers_should_regenerate_the_brokers_rows_for_every_kind_and_model),
         cmocka_unit_test(jobs_a_worker_cannot_fly_should_be_refused_with_the_reason),
+        cmocka_unit_test(far_rows_of_a_quasi_random_study_should_be_reached_in_ticked_slices),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
