@@ -3,10 +3,13 @@
 
 #include "base/err.h"
 
+#include <errno.h>
 #include <inttypes.h>
+#include <pthread.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <time.h>
 
 typedef struct {
     char digest[PROTO_DIGEST_HEX + 1];
@@ -67,22 +70,77 @@ static s_entry *s_slot(wspecs *c, const char *digest)
     return x;
 }
 
+/* One spec parsed on a thread of its own (s_parse_ticked). */
+typedef struct {
+    const char *text;
+    size_t len;
+    study_limits lim;
+    study_t *st;
+    int rc;
+    char err[TS_ERRLEN];
+} s_parse;
+
+static void *s_parse_main(void *arg)
+{
+    s_parse *p = arg;
+    p->rc = study_parse(p->text, p->len, &p->lim, &p->st, p->err, sizeof p->err);
+    return NULL;
+}
+
+/* study_parse, with tick(arg) every WJOB_PARSE_TICK_MS while it runs: a
+ * spec can take seconds to parse (a correlated Latin hypercube's
+ * Iman-Conover table of 10^7 strata: 12 s), and a worker must heartbeat
+ * meanwhile. The parse runs on a thread of its own (the caller's thread
+ * keeps the socket); without a tick, or if no thread can be made, here. */
+static int s_parse_ticked(s_parse *p, wjob_tick tick, void *arg)
+{
+    pthread_t th;
+    if (!tick || pthread_create(&th, NULL, s_parse_main, p) != 0) {
+        s_parse_main(p);
+        return p->rc;
+    }
+    for (;;) {
+        struct timespec until;
+        clock_gettime(CLOCK_REALTIME, &until);
+        until.tv_nsec += WJOB_PARSE_TICK_MS * 1000000L;
+        until.tv_sec += until.tv_nsec / 1000000000L;
+        until.tv_nsec %= 1000000000L;
+        int e = pthread_timedjoin_np(th, NULL, &until);
+        if (e == 0)
+            return p->rc;
+        if (e != ETIMEDOUT && e != EINTR) {
+            pthread_join(th, NULL);
+            return p->rc;
+        }
+        tick(arg); /* a parse is bounded (the spec's limits): not given up */
+    }
+}
+
 int wspecs_get(wspecs *c, const proto_msg *job, study_t **out, char *code, size_t codelen,
                char *msg, size_t msglen)
+{
+    return wspecs_get_ticked(c, job, NULL, NULL, out, code, codelen, msg, msglen);
+}
+
+int wspecs_get_ticked(wspecs *c, const proto_msg *job, wjob_tick tick, void *arg, study_t **out,
+                      char *code, size_t codelen, char *msg, size_t msglen)
 {
     *out = NULL;
     s_entry *x;
     if (job->spec_text) {
-        study_limits lim;
-        study_limits_default(&lim);
+        s_parse p;
+        memset(&p, 0, sizeof p);
+        p.text = job->spec_text;
+        p.len = job->spec_len;
+        study_limits_default(&p.lim);
         /* the broker's limits were checked where the study was submitted;
          * a worker refuses only what it cannot generate */
-        lim.max_rows = PROTO_MAX_ROW;
-        lim.max_spec_bytes = PROTO_MAX_MSG_BYTES;
-        lim.max_children = (size_t)1 << 20;
-        study_t *st = NULL;
-        char err[TS_ERRLEN];
-        if (study_parse(job->spec_text, job->spec_len, &lim, &st, err, sizeof err) != TS_OK) {
+        p.lim.max_rows = PROTO_MAX_ROW;
+        p.lim.max_spec_bytes = PROTO_MAX_MSG_BYTES;
+        p.lim.max_children = (size_t)1 << 20;
+        study_t *st;
+        const char *err = p.err;
+        if (s_parse_ticked(&p, tick, arg) != TS_OK) {
             snprintf(code, codelen, "bad_spec");
             snprintf(msg, msglen,
                      "the spec of study %" PRIu64 " does not parse on this worker: %.380s "
@@ -90,6 +148,7 @@ int wspecs_get(wspecs *c, const proto_msg *job, study_t **out, char *code, size_
                      job->study, err);
             return TS_EINVAL;
         }
+        st = p.st;
         x = s_slot(c, job->digest);
         study_destroy(&x->st);
         x->st = st;

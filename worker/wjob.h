@@ -3,7 +3,9 @@
  * PROTO_SPEC_CACHE, the least recently used dropped first), and a job's
  * inputs generated from its spec with the broker's own code
  * (core/study.h study_rows): the rows a version-2 broker would have sent,
- * bit for bit. */
+ * bit for bit. The slow parts - a spec that takes seconds to parse, a
+ * quasi-random sequence stepped to far rows - call the worker's tick (its
+ * heartbeat) as they go. */
 #ifndef TS_WJOB_H
 #define TS_WJOB_H
 
@@ -56,5 +58,13 @@ typedef int (*wjob_tick)(void *arg);
  * may be NULL). TS_ELIMIT with a message if tick asked to give up. */
 int wjob_inputs_ticked(const study_t *st, const uint64_t *rows, size_t n, double *in,
                        wjob_tick tick, void *arg, char *err, size_t errlen);
+
+/* wspecs_get with tick(arg) every WJOB_PARSE_TICK_MS while the spec the
+ * job carries is parsed (on a thread of its own: a correlated Latin
+ * hypercube's spec takes seconds); tick's answer is ignored, a parse is
+ * bounded. tick may be NULL. */
+#define WJOB_PARSE_TICK_MS 50
+int wspecs_get_ticked(wspecs *c, const proto_msg *job, wjob_tick tick, void *arg, study_t **out,
+                      char *code, size_t codelen, char *msg, size_t msglen);
 
 #endif

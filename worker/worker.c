@@ -503,8 +503,8 @@ static int s_fly(s_worker *w, const proto_msg *job, proto_msg *res)
     res->job = job->job;
     if (!w->specs && !(w->specs = wspecs_new()))
         return TS_ENOMEM;
-    if (wspecs_get(w->specs, job, &st, res->code, sizeof res->code, res->message,
-                   sizeof res->message) != TS_OK)
+    if (wspecs_get_ticked(w->specs, job, s_advance_tick, w, &st, res->code, sizeof res->code,
+                          res->message, sizeof res->message) != TS_OK)
         return TS_EINVAL;
     const model_t *m = study_model(st);
     no = m->noutputs;

@@ -9,7 +9,9 @@
 # problem, and the worker still flies a sane job afterwards. Then a job of
 # a quasi-random study (kind qmc) 2^53 rows long for its last rows, which
 # the worker reaches only by stepping the sequence: it keeps heartbeating
-# while it steps and gives the job up on SIGTERM, exiting 0.
+# while it steps and gives the job up on SIGTERM, exiting 0. Before that a
+# correlated Latin hypercube whose spec takes seconds to parse: the worker
+# heartbeats while it parses.
 . "$(dirname "$0")/worker_lib.inc"
 FB=${TSIMOA_TOOLS:-$(cd "$TSIMOA_BIN/.." && pwd)/tests/tools}/fakebroker
 if [ ! -x "$FB" ]; then echo "1..0 # SKIP tests/tools/fakebroker not built"; exit 0; fi
@@ -29,6 +31,8 @@ F='"factors":[{"name":"x1","dist":"normal","sigma":0.1}]'
 GOOD='{"name":"h","kind":"mc","model":"sumsq6",'$F',"design":{"samples":100,"seed":1}}'
 NOMODEL='{"name":"h","kind":"mc","model":"nosuchmodel",'$F',"design":{"samples":100}}'
 QMC='{"name":"q","kind":"qmc","model":"sumsq6",'$F',"design":{"samples":9007199254740991,"points":"sobol"}}'
+# 2 x 2 000 000 Iman-Conover strata: seconds to parse
+CORR='{"name":"c","kind":"lhs","model":"sumsq6","factors":[{"name":"x1","dist":"normal","sigma":0.1},{"name":"x2","dist":"normal","sigma":0.1}],"correlations":[{"a":"x1","b":"x2","r":0.5}],"design":{"samples":2000000,"seed":1}}'
 R10='{"n":10,"ranges":[[0,10]]}'
 {
     echo R
@@ -58,6 +62,11 @@ R10='{"n":10,"ranges":[[0,10]]}'
     echo "S $(job 13 "$GOOD" "$R10")"
     echo "U result"
     echo 'S {"v":4,"type":"heartbeat","interval_ms":200,"liveness":1000}'
+    echo "# correlated lhs job sent"
+    echo "S $(job 15 "$CORR" '{"n":1,"ranges":[[0,1]]}' with-spec)"
+    echo "N heartbeat"; echo "N heartbeat"
+    echo "# heartbeats while parsing"
+    echo "U result"
     echo "# qmc job sent"
     echo "S $(job 14 "$QMC" '{"n":2,"ranges":[[9007199254740989,2]]}' with-spec)"
     echo "U heartbeat"; echo "U heartbeat"; echo "U heartbeat"; echo "U heartbeat"; echo "U heartbeat"
@@ -93,6 +102,9 @@ for why in 'rows.ranges must be increasing and disjoint' 'rows.n = 1000000000 ex
     t_check "logged: $why" grep -qF "$why" "$L"
 done
 t_check "the worker still flies a sane job after all that" grep -q '"type":"result","job":"13"' "$T_DIR/fb.out"
+t_check "it heartbeats while parsing a spec that takes seconds (a correlated LHS)" \
+    grep -q '^# heartbeats while parsing' "$T_DIR/fb.out"
+t_check "and then flies its job" grep -q '"type":"result","job":"15"' "$T_DIR/fb.out"
 t_check "it heartbeats while stepping a quasi-random sequence to far rows" \
     grep -q '^# heartbeats while stepping' "$T_DIR/fb.out"
 t_stop "$W_PID"

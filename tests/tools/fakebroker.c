@@ -14,12 +14,14 @@
  *              or E ends or continues the message)
  *   E          send an empty frame (ending the message)
  *   U TYPE     wait up to 60 s for a message of that type ("type":"TYPE")
+ *   N TYPE     the next message (within 60 s) must be of that type
  *   W MS       print what comes for MS milliseconds
  *   # TEXT     print the line
  *
  * Every message received is printed as "<< HEADER" (at most 400 bytes of
  * it) and "<< data N bytes" for each frame after the header. Exit 0 at the
- * end of the script; 1 (saying which) when R or U timed out. */
+ * end of the script; 1 (saying which) when R or U timed out or N saw another
+ * message. */
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -125,6 +127,13 @@ int main(int argc, char **argv)
             rc = s_await(sock, "ready");
         } else if (c == 'U') {
             rc = s_await(sock, t);
+        } else if (c == 'N') {
+            char want[80];
+            snprintf(want, sizeof want, "\"type\":\"%.60s\"", t);
+            if (!s_recv(sock, WAIT_MS, want)) {
+                printf("== the next message was not a %s\n", t);
+                rc = 1;
+            }
         } else if (c == 'W') {
             for (long long end = s_ms() + atoll(t); s_ms() < end;)
                 s_recv(sock, end - s_ms(), NULL);

@@ -14,7 +14,8 @@
  * Also: a spec the worker cannot parse, an unknown digest, a composite
  * spec and rows past the study are refused with the reason, the cache
  * keeps the last PROTO_SPEC_CACHE specs, and rows far ahead of a
- * quasi-random cursor are reached in slices with a tick between them. */
+ * quasi-random cursor are reached in slices with a tick between them; a
+ * spec parsed on the worker's parse thread equals one parsed in place. */
 #include <setjmp.h>
 #include <stdarg.h>
 #include <stddef.h>
@@ -415,12 +416,57 @@ static void far_rows_of_a_quasi_random_study_should_be_reached_in_ticked_slices(
     study_destroy(&m);
 }
 
+/* A spec parsed on the worker's parse thread (wspecs_get_ticked, the
+ * tick its heartbeat) is the spec parsed in place: the same rows bit for
+ * bit, the same refusal of a spec that does not parse. */
+static void specs_parsed_on_a_thread_should_equal_those_parsed_in_place(void **state)
+{
+    (void)state;
+    const char *spec = "{\"name\":\"c\",\"kind\":\"lhs\",\"model\":\"sumsq6\",\"factors\":[{"
+                       "\"name\":\"x1\",\"dist\":\"normal\",\"sigma\":1},{\"name\":\"x2\","
+                       "\"dist\":\"uniform\",\"tolerance\":1}],\"correlations\":[{\"a\":\"x1\","
+                       "\"b\":\"x2\",\"r\":0.5}],\"design\":{\"samples\":20000,\"seed\":3}}";
+    const char *bad = "{\"name\":\"c\",\"kind\":\"lhs\"";
+    char d[PROTO_DIGEST_HEX + 1], code[32], msg[PROTO_MAX_REASON], code2[32], msg2[PROTO_MAX_REASON];
+    char err[TS_ERRLEN];
+    wspecs *a = wspecs_new(), *b = wspecs_new();
+    study_t *sa, *sb;
+    proto_msg job;
+    uint64_t rows[4] = { 0, 1, 9999, 19999 };
+    double x[4 * 6], y[4 * 6];
+    assert_non_null(a);
+    assert_non_null(b);
+    proto_spec_digest(spec, strlen(spec), d);
+    s_wire_job(spec, d, 1, 1, rows, 4, &job);
+    s_ticks = 0;
+    s_give_up_after = 1 << 30;
+    assert_int_equal(wspecs_get_ticked(a, &job, s_count_tick, NULL, &sa, code, sizeof code, msg,
+                                       sizeof msg), 0);
+    assert_int_equal(wspecs_get(b, &job, &sb, code, sizeof code, msg, sizeof msg), 0);
+    proto_msg_clear(&job);
+    assert_int_equal(wjob_inputs(sa, rows, 4, x, err, sizeof err), 0);
+    assert_int_equal(wjob_inputs(sb, rows, 4, y, err, sizeof err), 0);
+    assert_memory_equal(x, y, 4 * study_model(sa)->nparams * sizeof *x);
+    proto_spec_digest(bad, strlen(bad), d);
+    s_wire_job(bad, d, 1, 2, rows, 1, &job);
+    assert_int_equal(wspecs_get_ticked(a, &job, s_count_tick, NULL, &sa, code, sizeof code, msg,
+                                       sizeof msg), TS_EINVAL);
+    assert_int_equal(wspecs_get(b, &job, &sb, code2, sizeof code2, msg2, sizeof msg2), TS_EINVAL);
+    proto_msg_clear(&job);
+    assert_string_equal(code, "bad_spec");
+    assert_string_equal(code2, "bad_spec");
+    assert_string_equal(msg, msg2);
+    wspecs_free(&a);
+    wspecs_free(&b);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(workers_should_regenerate_the_brokers_rows_for_every_kind_and_model),
         cmocka_unit_test(jobs_a_worker_cannot_fly_should_be_refused_with_the_reason),
         cmocka_unit_test(far_rows_of_a_quasi_random_study_should_be_reached_in_ticked_slices),
+        cmocka_unit_test(specs_parsed_on_a_thread_should_equal_those_parsed_in_place),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
