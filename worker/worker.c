@@ -75,6 +75,7 @@ typedef struct {
     int64_t last_recv;     /* ms: last message from the broker */
     int64_t last_send;     /* ms: last message to the broker */
     int heard;             /* a message came on this connection */
+    unsigned long long dropped; /* messages dropped on it (worker_log_drop) */
     /* one chunk's buffers (CHUNK_MAX rows), kept between jobs */
     size_t cap_rows, cap_in, cap_out, cap_gen;
     double *gen;           /* c x nparams: the chunk's rows as generated */
@@ -92,6 +93,7 @@ typedef struct {
 } s_worker;
 
 #define LOG(w, level, ...) worker_log((w)->c->log_level, (level), __VA_ARGS__)
+#define DROPPED(w, ...) worker_log_drop((w)->c->log_level, &(w)->dropped, __VA_ARGS__)
 
 static int64_t s_ms(void)
 {
@@ -333,6 +335,7 @@ static int s_open(s_worker *w)
     }
     w->last_recv = w->last_send = s_ms();
     w->heard = 0;
+    w->dropped = 0;
     return 0;
 }
 
@@ -621,7 +624,7 @@ static int s_drain(s_worker *w)
                 more = zmq_msg_more(&frame);
             }
             zmq_msg_close(&frame);
-            LOG(w, WLOG_WARN, "dropped a message of more than one frame from the broker");
+            DROPPED(w, "dropped a message of more than one frame from the broker");
             continue;
         }
         w->last_recv = s_ms();
@@ -640,7 +643,7 @@ static int s_drain(s_worker *w)
                     err);
                 return 1;
             }
-            LOG(w, WLOG_WARN, "dropped a malformed message from the broker: %s", err);
+            DROPPED(w, "dropped a malformed message from the broker: %s", err);
             continue;
         }
         int quit = 0;
@@ -665,7 +668,7 @@ static int s_drain(s_worker *w)
             quit = 1;
             break;
         default:
-            LOG(w, WLOG_WARN, "ignored a '%s' message from the broker", proto_type_name(m.type));
+            DROPPED(w, "ignored a '%s' message from the broker", proto_type_name(m.type));
             break;
         }
         proto_msg_clear(&m);

@@ -19,3 +19,23 @@ void worker_log(int max, int level, const char *fmt, ...)
     /* one write per line so children's lines do not interleave */
     fprintf(stderr, "tsimoa-worker[%d] %s: %s\n", (int)getpid(), names[level], buf);
 }
+
+void worker_log_drop(int max, unsigned long long *count, const char *fmt, ...)
+{
+    char buf[700];
+    va_list ap;
+    unsigned long long n = ++*count;
+
+    if (n > WORKER_LOG_DROP_FULL && n % WORKER_LOG_DROP_EVERY != 0)
+        return;
+    va_start(ap, fmt);
+    vsnprintf(buf, sizeof buf, fmt, ap);
+    va_end(ap);
+    if (n == WORKER_LOG_DROP_FULL)
+        worker_log(max, WLOG_WARN, "%s (%d messages dropped on this connection: from now on one "
+                   "line in %d)", buf, WORKER_LOG_DROP_FULL, WORKER_LOG_DROP_EVERY);
+    else if (n > WORKER_LOG_DROP_FULL)
+        worker_log(max, WLOG_WARN, "%s (%llu messages dropped on this connection)", buf, n);
+    else
+        worker_log(max, WLOG_WARN, "%s", buf);
+}

@@ -6,7 +6,8 @@
 # (overlapping or decreasing ranges, 0 or 10^9 rows, a spec that does not
 # match its digest, study 0, unknown types, extra frames, an empty frame,
 # garbage, a 1 MB disconnect reason) are dropped with a log line naming the
-# problem, and the worker still flies a sane job afterwards. Then a job of
+# problem, and the worker still flies a sane job afterwards; 3000 garbage
+# frames more are logged one in 1000 past the first 20. Then a job of
 # a quasi-random study (kind qmc) 2^53 rows long for its last rows, which
 # the worker reaches only by stepping the sequence: it keeps heartbeating
 # while it steps and gives the job up on SIGTERM, exiting 0. Before that a
@@ -61,6 +62,9 @@ R10='{"n":10,"ranges":[[0,10]]}'
     echo "S {\"v\":4,\"type\":\"disconnect\",\"message\":\"$(head -c 1048576 /dev/zero | tr '\0' x)\"}"
     echo "S $(job 13 "$GOOD" "$R10")"
     echo "U result"
+    i=0; while [ $i -lt 3000 ]; do echo 'S garbage'; i=$((i + 1)); done
+    echo "S $(job 16 "$GOOD" "$R10")"
+    echo "U result"
     echo 'S {"v":4,"type":"heartbeat","interval_ms":200,"liveness":1000}'
     echo "# correlated lhs job sent"
     echo "S $(job 15 "$CORR" '{"n":1,"ranges":[[0,1]]}' with-spec)"
@@ -102,6 +106,11 @@ for why in 'rows.ranges must be increasing and disjoint' 'rows.n = 1000000000 ex
     t_check "logged: $why" grep -qF "$why" "$L"
 done
 t_check "the worker still flies a sane job after all that" grep -q '"type":"result","job":"13"' "$T_DIR/fb.out"
+ndrop=$(grep -c 'dropped a\|ignored a' "$L")
+t_check "3000 garbage frames more: the log thins out ($ndrop lines of drops)" [ "$ndrop" -le 30 ]
+t_check "saying so" grep -q '(20 messages dropped on this connection: from now on one line in 1000)' "$L"
+t_check "with the count" grep -q 'message is not valid JSON.*(3000 messages dropped on this connection)' "$L"
+t_check "and flies the next sane job" grep -q '"type":"result","job":"16"' "$T_DIR/fb.out"
 t_check "it heartbeats while parsing a spec that takes seconds (a correlated LHS)" \
     grep -q '^# heartbeats while parsing' "$T_DIR/fb.out"
 t_check "and then flies its job" grep -q '"type":"result","job":"15"' "$T_DIR/fb.out"
