@@ -3,7 +3,9 @@
  * PROTO_SPEC_CACHE, the least recently used dropped first), and a job's
  * inputs generated from its spec with the broker's own code
  * (core/study.h study_rows): the rows a version-2 broker would have sent,
- * bit for bit. */
+ * bit for bit. The slow parts - a spec that takes seconds to parse, a
+ * quasi-random sequence stepped to far rows - call the worker's tick (its
+ * heartbeat) as they go. */
 #ifndef TS_WJOB_H
 #define TS_WJOB_H
 
@@ -44,5 +46,25 @@ int wjob_rows_ok(const study_t *st, const uint64_t *rows, size_t n, char *err, s
  * rows. TS_EINVAL with a message if a row is past the study's rows. */
 int wjob_inputs(const study_t *st, const uint64_t *rows, size_t n, double *in, char *err,
                 size_t errlen);
+
+/* Called by wjob_inputs_ticked every WJOB_ADVANCE_STEP points while a
+ * quasi-random sequence is stepped to a job's rows (study_rows_advance: a
+ * row 10^9 points ahead is seconds of work, 2^53 points years): the
+ * worker's heartbeat. Returns nonzero to give the job up (a stop signal). */
+typedef int (*wjob_tick)(void *arg);
+#define WJOB_ADVANCE_STEP ((uint64_t)1 << 16)
+
+/* wjob_inputs with tick(arg) called between steps of the sequence (tick
+ * may be NULL). TS_ELIMIT with a message if tick asked to give up. */
+int wjob_inputs_ticked(const study_t *st, const uint64_t *rows, size_t n, double *in,
+                       wjob_tick tick, void *arg, char *err, size_t errlen);
+
+/* wspecs_get with tick(arg) every WJOB_PARSE_TICK_MS while the spec the
+ * job carries is parsed (on a thread of its own: a correlated Latin
+ * hypercube's spec takes seconds); tick's answer is ignored, a parse is
+ * bounded. tick may be NULL. */
+#define WJOB_PARSE_TICK_MS 50
+int wspecs_get_ticked(wspecs *c, const proto_msg *job, wjob_tick tick, void *arg, study_t **out,
+                      char *code, size_t codelen, char *msg, size_t msglen);
 
 #endif
