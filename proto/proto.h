@@ -192,7 +192,8 @@ typedef struct {
     proto_study *studies;
 
     char code[32];          /* error: "invalid", "limit", "io", "internal";
-                               reject: "unknown_spec", "bad_spec", "bad_rows" */
+                               reject: "unknown_spec", "bad_spec", "bad_rows",
+                               "stopping" */
     char message[PROTO_MAX_REASON]; /* error, disconnect, reject: what happened */
 
     char version[32];       /* pong: broker's program version */

@@ -570,23 +570,21 @@ static void s_handle_job(s_worker *w, const proto_msg *job)
 
     proto_msg_init(&res, PROTO_RESULT);
     int rc = s_fly(w, job, &res);
-    if (rc == TS_EINVAL) {
-        /* this job cannot be flown here: say so, the broker re-queues it */
+    if (rc == TS_EINVAL || rc == TS_ELIMIT) {
+        /* this job cannot be flown here, or no longer (a stop signal while
+         * its rows were still far): say so; the broker re-queues it, its
+         * rows not blamed */
         proto_msg rej;
         proto_msg_init(&rej, PROTO_REJECT);
         rej.job = job->job;
         rej.study = job->study;
-        snprintf(rej.code, sizeof rej.code, "%s", res.code);
+        snprintf(rej.code, sizeof rej.code, "%s", rc == TS_ELIMIT ? "stopping" : res.code);
         snprintf(rej.message, sizeof rej.message, "%s", res.message);
-        LOG(w, WLOG_WARN, "job %llu rejected (%s): %s", (unsigned long long)job->job, rej.code,
-            rej.message);
+        LOG(w, WLOG_WARN, rc == TS_ELIMIT ? "job %llu given up on the stop signal (%s): %s"
+                                          : "job %llu rejected (%s): %s",
+            (unsigned long long)job->job, rej.code, rej.message);
         s_send(w, &rej);
         proto_msg_clear(&rej);
-    } else if (rc == TS_ELIMIT) {
-        /* a stop signal while the rows were still far: the broker re-queues
-         * the job when it hears this worker's disconnect */
-        LOG(w, WLOG_WARN, "job %llu given up on the stop signal: %s", (unsigned long long)job->job,
-            res.message);
     } else if (rc != TS_OK) {
         /* could not even build the result: send nothing; the lease runs
          * out and the broker re-queues the rows */

@@ -75,6 +75,7 @@ R10='{"n":10,"ranges":[[0,10]]}'
     echo "S $(job 14 "$QMC" '{"n":2,"ranges":[[9007199254740989,2]]}' with-spec)"
     echo "U heartbeat"; echo "U heartbeat"; echo "U heartbeat"; echo "U heartbeat"; echo "U heartbeat"
     echo "# heartbeats while stepping"
+    echo "U reject"
 } >"$T_DIR/script"
 
 "$FB" --endpoint 'tcp://127.0.0.1:*' --endpoint-file "$T_DIR/ep" --script "$T_DIR/script" \
@@ -85,6 +86,13 @@ i=0; while [ ! -s "$T_DIR/ep" ] && [ $i -lt 600 ]; do sleep 0.1; i=$((i + 1)); d
 "$TSIMOA_BIN/tsimoa-worker" --broker "$(cat "$T_DIR/ep")" -n 1 >"$T_DIR/w-worker.log" 2>&1 &
 W_PID=$!
 T_PIDS="$T_PIDS $W_PID"
+# the worker is stopped while it steps (the script said so), and must
+# give the job back
+i=0; while ! grep -q '^# heartbeats while stepping' "$T_DIR/fb.out" 2>/dev/null && [ $i -lt 1200 ]; do
+    sleep 0.1; i=$((i + 1))
+done
+t_stop "$W_PID"
+wrc=$?
 wait "$FB_PID"
 fbrc=$?
 sed 's/^/# fakebroker: /' "$T_DIR/fb.out" | cut -c1-200
@@ -116,9 +124,9 @@ t_check "it heartbeats while parsing a spec that takes seconds (a correlated LHS
 t_check "and then flies its job" grep -q '"type":"result","job":"15"' "$T_DIR/fb.out"
 t_check "it heartbeats while stepping a quasi-random sequence to far rows" \
     grep -q '^# heartbeats while stepping' "$T_DIR/fb.out"
-t_stop "$W_PID"
-wrc=$?
 t_check "SIGTERM while stepping: the worker exits 0 (rc $wrc)" [ "$wrc" -eq 0 ]
 t_check "it logs the job given up" grep -q 'job 14 given up on the stop signal' "$L"
+t_check "and gives it back: reject stopping (the rows not to blame)" \
+    grep -q '"type":"reject","job":"14".*"code":"stopping"' "$T_DIR/fb.out"
 t_check "no sanitizer report" sh -c "! grep -q 'runtime error\|AddressSanitizer\|LeakSanitizer' '$L'"
 t_done
