@@ -47,12 +47,12 @@ cat >"$T_DIR/study.json" <<'EOF'
   "design": { "samples": 60, "seed": 3 } }
 EOF
 # a slow study of rows that never kill (x in 0.2996..0.3004: 299 and 300
-# are not multiples of 8), 40 000 rows of 2 ms: 80 s, far longer than the
+# are not multiples of 8), 100 000 rows of 2 ms: 200 s, far longer than the
 # killer study; submitted first, it keeps the worker busy throughout
 cat >"$T_DIR/slow.json" <<'EOF'
 { "name": "it-slow", "kind": "mc", "model": "killer", "nominal": { "x": 0.3, "ms": 2 },
   "factors": [ { "name": "x", "dist": "uniform", "tolerance": 0.0004 } ],
-  "design": { "samples": 40000, "seed": 5 } }
+  "design": { "samples": 100000, "seed": 5 } }
 EOF
 t_start_broker kb --model-path "$T_DIR/models" --set max_attempts=1 ||
     { t_fail "the broker starts"; t_done; exit 1; }
