@@ -152,6 +152,7 @@ struct broker {
     uint64_t next_job;
     size_t nworkers;
     double last_commit, last_hb, last_sweep;
+    double last_wtick;        /* when bwork_tick last looked at the workers */
     double *inbuf;            /* scratch for rows' inputs */
     size_t inbuf_cap;
     uint64_t rows_recorded;   /* this session, for the log */

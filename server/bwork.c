@@ -381,6 +381,20 @@ void bwork_tick(broker_t *b)
     double now = broker_now();
     double hb = b->conf.heartbeat_ms / 1000.0;
     double dead = hb * b->conf.liveness;
+    /* the loop turns at least every quarter heartbeat: a longer gap is
+     * time the broker did not listen (the process or the machine stopped,
+     * a step that held the loop), and a worker's silence then is no sign
+     * of its death; that time is not counted against it */
+    double gap = b->last_wtick > 0 ? now - b->last_wtick : 0, away = gap - hb / 4;
+    b->last_wtick = now;
+    if (gap > hb / 2) {
+        if (gap > hb && gap >= 1)
+            slog(SLOG_WARN, "the broker did not look at its workers for %.1f s (the process or "
+                 "the machine was stopped or starved): their silence meanwhile is not held "
+                 "against them", gap);
+        for (bworker *w = b->workers_list; w; w = w->next)
+            w->last_seen = w->last_seen + away < now ? w->last_seen + away : now;
+    }
     for (bworker *w = b->workers_list, *n; w; w = n) {
         n = w->next;
         if (now - w->last_seen > dead) {
