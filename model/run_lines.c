@@ -112,8 +112,9 @@ static int64_t s_ms(void)
  * group is killed even when it exited: a child it started in the
  * background ("cmd &") would live on, and could hold the pipes. The
  * leader is reaped only after that (waitid WNOWAIT), so that its pid,
- * the group's id, cannot have been given to another process. */
-static void s_stop(s_state *s, char *how, size_t len, int grace_ms)
+ * the group's id, cannot have been given to another process. tick (or
+ * NULL) is called every 250 ms of the grace: a worker's heartbeat. */
+static void s_stop(s_state *s, char *how, size_t len, int grace_ms, const model_tick *tick)
 {
     int st = 0;
     if (s->to_fd >= 0)
@@ -140,6 +141,9 @@ static void s_stop(s_state *s, char *how, size_t len, int grace_ms)
                 break;
             struct timespec ts = { 0, 10 * 1000000L };
             nanosleep(&ts, NULL);
+            /* the grace can be seconds: the caller's heartbeat goes on */
+            if (tick && tick->fn && waited % 250 == 240)
+                tick->fn(tick->arg);
         }
         kill(-s->pid, SIGKILL);
         if (!gone)
@@ -163,7 +167,7 @@ static void s_close(void *state)
     s_state *s = state;
     if (!s)
         return;
-    s_stop(s, NULL, 0, 0);
+    s_stop(s, NULL, 0, 0, NULL);
     free(s->wbuf);
     free(s->rbuf);
     free(s);
@@ -415,7 +419,7 @@ static int s_fly(void *state, size_t n, const double *in, double *out, int *stat
         now = s_ms();
         if (r <= 0) {
             if (now - last >= s->c->timeout_ms) {
-                s_stop(s, NULL, 0, 0);
+                s_stop(s, NULL, 0, 0, NULL);
                 if (s->rlen) /* an answer without its newline (print, not write) */
                     s_unended(s, reason + answered * MODEL_REASON_MAX);
                 else
@@ -452,7 +456,7 @@ static int s_fly(void *state, size_t n, const double *in, double *out, int *stat
                 /* it may take up to its timeout_ms to exit, not longer */
                 int grace = s->c->timeout_ms < EXIT_GRACE_MS ? (int)s->c->timeout_ms
                                                              : EXIT_GRACE_MS;
-                s_stop(s, how, sizeof how, grace);
+                s_stop(s, how, sizeof how, grace, tick);
                 if (strcmp(how, "killed") == 0)
                     snprintf(reason + answered * MODEL_REASON_MAX, MODEL_REASON_MAX,
                              "model %s: the program closed its output before answering this row "
@@ -480,7 +484,7 @@ static int s_fly(void *state, size_t n, const double *in, double *out, int *stat
                 *nl = '\0';
                 if ((size_t)(nl - line) > LINE_MAX_BYTES) {
                     /* the limit holds however the line was read */
-                    s_stop(s, NULL, 0, 0);
+                    s_stop(s, NULL, 0, 0, NULL);
                     s_too_long(m, reason + answered * MODEL_REASON_MAX);
                     goto fail_row;
                 }
@@ -502,7 +506,7 @@ static int s_fly(void *state, size_t n, const double *in, double *out, int *stat
                     char *r = reason + answered * MODEL_REASON_MAX;
                     size_t rl = strlen(r);
                     snprintf(r + rl, MODEL_REASON_MAX - rl, "; restarted");
-                    s_stop(s, NULL, 0, 0);
+                    s_stop(s, NULL, 0, 0, NULL);
                     goto fail_row;
                 }
                 answered++;
@@ -511,7 +515,7 @@ static int s_fly(void *state, size_t n, const double *in, double *out, int *stat
             memmove(s->rbuf, s->rbuf + start, s->rlen - start);
             s->rlen -= start;
             if (s->rlen > LINE_MAX_BYTES) {
-                s_stop(s, NULL, 0, 0);
+                s_stop(s, NULL, 0, 0, NULL);
                 s_too_long(m, reason + answered * MODEL_REASON_MAX);
                 goto fail_row;
             }
@@ -521,7 +525,7 @@ static int s_fly(void *state, size_t n, const double *in, double *out, int *stat
     return TS_OK;
 
 broken:
-    s_stop(s, NULL, 0, 0);
+    s_stop(s, NULL, 0, 0, NULL);
     snprintf(reason + answered * MODEL_REASON_MAX, MODEL_REASON_MAX, "%s", why);
 fail_row:
     s->rlen = 0;

@@ -156,6 +156,13 @@ static void s_fly(model_runner *r, size_t n, const double *in, double *out, int 
      * fails (a program that cannot start or dies on every row) */
     int fruitless = 0;
     while (k < n) {
+        /* the caller's tick (a worker's heartbeat, sent when due) before
+         * every start of the protocol's fly: a program restarted again and
+         * again (a row that kills it, a stray line) makes many short flies,
+         * none long enough for its own timer to tick, and a worker fell
+         * silent for the whole batch (seconds) */
+        if (tick && tick->fn)
+            tick->fn(tick->arg);
         if (!r->open) {
             char err[TS_ERRLEN];
             if (fruitless > MODEL_RESTARTS_PER_BATCH) {

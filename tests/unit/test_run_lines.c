@@ -300,6 +300,42 @@ static void lines_program_that_hangs_times_out(void **state)
     model_runner_free(r);
 }
 
+/* A program that answers one row and exits: a start every other row,
+ * each fly short. The tick (a worker's heartbeat) must come at every
+ * start, not only after every_ms within one fly: a batch of restarts
+ * lasting seconds ticked never, and a broker dropped the worker as silent.
+ * every_ms is huge, so only the starts can tick: no timing involved. */
+static void lines_program_restarted_on_every_row_still_ticks(void **state)
+{
+    (void)state;
+    char err[TS_ERRLEN];
+    s_write("once.json", "{ \"name\": \"once\", \"inputs\": [{\"name\": \"a\", \"default\": 0},"
+                         " {\"name\": \"b\", \"default\": 0}], \"outputs\": [{\"name\": \"s\"}],"
+                         " \"run\": {\"protocol\": \"lines\", \"command\": [\"sh\", \"once.sh\"]} }");
+    s_write("once.sh", "read a b\necho \"$a\"\n");
+    assert_int_equal(model_registry_load(s_dir, err, sizeof err), TS_OK);
+    const model_t *m = model_find("once");
+    assert_non_null(m);
+    double in[2 * 8] = { 0 }, out[8];
+    int st[8];
+    char reason[8 * MODEL_REASON_MAX];
+    for (int i = 0; i < 8; i++)
+        in[2 * i] = i;
+    s_ticks = 0;
+    model_tick tick = { s_count_tick, NULL, 1000000 };
+    model_runner *r = model_runner_new(m);
+    model_runner_fly(r, 8, in, out, st, reason, &tick);
+    /* the row after each answer finds the program gone and fails (it
+     * died on that row); every other row is answered */
+    for (int i = 0; i < 8; i++)
+        assert_true(i % 2 ? st[i] == MODEL_FAILED : st[i] == 0 && out[i] == (double)i);
+    int starts = (int)model_runner_starts(r);
+    assert_true(starts >= 4);
+    if (s_ticks < starts)
+        fail_msg("%d ticks for %d starts", s_ticks, starts);
+    model_runner_free(r);
+}
+
 static int64_t s_now_ms(void)
 {
     struct timespec ts;
@@ -584,6 +620,8 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test_setup_teardown(lines_rows_come_back_row_for_row, s_setup, s_teardown),
         cmocka_unit_test_setup_teardown(lines_program_that_dies_is_restarted_for_the_rest, s_setup, s_teardown),
+        cmocka_unit_test_setup_teardown(lines_program_restarted_on_every_row_still_ticks, s_setup,
+                                        s_teardown),
         cmocka_unit_test_setup_teardown(lines_program_that_hangs_times_out, s_setup, s_teardown),
         cmocka_unit_test_setup_teardown(lines_program_that_closes_its_output_is_killed_within_its_timeout, s_setup, s_teardown),
         cmocka_unit_test_setup_teardown(lines_program_that_leaves_a_child_leaves_no_process, s_setup, s_teardown),
