@@ -35,6 +35,7 @@
 #include "model/registry.h"
 #include "model/runner.h"
 #include "worker/wjob.h"
+#include "worker/wsend.h"
 #include "worker/wpeer.h"
 #include "worker/worker_log.h"
 
@@ -155,130 +156,28 @@ static model_runner *s_runner(s_worker *w, const model_t *m)
     return r;
 }
 
-static void s_free_frame(void *data, void *hint)
+/* The sending (worker/wsend.h), with the time of the last message sent
+ * kept for the heartbeats. */
+static int s_sent(s_worker *w, int rc)
 {
-    (void)hint;
-    free(data);
+    if (rc == 0)
+        w->last_send = s_ms();
+    return rc;
 }
 
-/* Send an encoded message: its header (buf, len; freed here) and, when
- * data is not NULL, a data frame handed to ZeroMQ as it is (not copied;
- * freed by ZeroMQ once sent). 0 or -1 (the broker is not taking
- * messages). */
-static int s_send_frames(s_worker *w, proto_type type, char *buf, size_t len, void *data,
-                         size_t dlen)
-{
-    int more = data != NULL;
-    zmq_msg_t frame;
-    if (more && zmq_msg_init_data(&frame, data, dlen, s_free_frame, NULL) != 0) {
-        free(buf);
-        free(data);
-        return -1;
-    }
-    for (int part = 0; part < 1 + more;) {
-        if ((part ? zmq_msg_send(&frame, w->sock, 0)
-                  : zmq_send(w->sock, buf, len, more ? ZMQ_SNDMORE : 0)) >= 0) {
-            part++;
-            continue;
-        }
-        if (errno == EINTR)
-            continue;
-        LOG(w, WLOG_WARN, "sending %s failed: %s", proto_type_name(type), zmq_strerror(errno));
-        free(buf);
-        if (more)
-            zmq_msg_close(&frame); /* frees data */
-        return -1;
-    }
-    free(buf); /* the data frame is ZeroMQ's now */
-    w->last_send = s_ms();
-    return 0;
-}
-
-/* Send one message without a data frame. */
 static int s_send(s_worker *w, const proto_msg *m)
 {
-    char *buf = NULL;
-    size_t len = 0;
-    char err[TS_ERRLEN];
-    if (proto_encode(m, &buf, &len, err, sizeof err) != TS_OK) {
-        LOG(w, WLOG_ERROR, "cannot encode %s: %s", proto_type_name(m->type), err);
-        return -1;
-    }
-    return s_send_frames(w, m->type, buf, len, NULL, 0);
+    return s_sent(w, wsend_msg(w->sock, w->c->log_level, m));
 }
 
-/* Send a result: its outputs block (made by proto_result_out_alloc) is
- * the data frame, encoded in place and handed to ZeroMQ. */
 static int s_send_result(s_worker *w, proto_msg *res)
 {
-    char *buf = NULL;
-    size_t len = 0, dlen = 0;
-    char err[TS_ERRLEN];
-    if (proto_encode_result_inplace(res, &buf, &len, &dlen, err, sizeof err) != TS_OK) {
-        LOG(w, WLOG_ERROR, "cannot encode %s: %s", proto_type_name(res->type), err);
-        return -1;
-    }
-    void *data = res->rows.out;
-    res->rows.out = NULL;
-    return s_send_frames(w, res->type, buf, len, data, dlen);
+    return s_sent(w, wsend_result(w->sock, w->c->log_level, res));
 }
 
 static int s_send_simple(s_worker *w, proto_type t, const char *message)
 {
-    proto_msg m;
-    proto_msg_init(&m, t);
-    if (message)
-        snprintf(m.message, sizeof m.message, "%s", message);
-    int rc = s_send(w, &m);
-    proto_msg_clear(&m);
-    return rc;
-}
-
-/* The most rows this worker takes in one job: its max_rows, else what its
- * decoder takes by default (PROTO_DEF_ROWS_PER_MSG), and no more than a
- * result of its widest model can carry (PROTO_MAX_CELLS values). It is the
- * decoder's limit and is announced in ready, so the broker, whatever its
- * max_rows_per_job, never sends a job this worker would refuse or could not
- * answer. */
-static size_t s_job_rows(const worker_conf *c)
-{
-    size_t n = c->max_rows > 0 ? (size_t)c->max_rows : PROTO_DEF_ROWS_PER_MSG;
-    for (size_t i = 0; i < model_count() && i < PROTO_MAX_MODELS; i++) {
-        size_t no = model_at(i)->noutputs;
-        if (no > 0 && n > PROTO_MAX_CELLS / no)
-            n = PROTO_MAX_CELLS / no;
-    }
-    return n > 0 ? n : 1;
-}
-
-/* ready: every model of the registry with its digest, so the broker sends
- * only jobs of the same version of a model, and the row generator's build,
- * so it sends jobs only if this worker generates the rows it would; and
- * the most rows it takes in a job (s_job_rows). */
-static int s_send_ready(s_worker *w)
-{
-    proto_msg m;
-    proto_model models[PROTO_MAX_MODELS];
-    size_t nm = model_count() < PROTO_MAX_MODELS ? model_count() : PROTO_MAX_MODELS;
-
-    proto_msg_init(&m, PROTO_READY);
-    m.capacity = (uint32_t)w->c->capacity;
-    m.max_rows = (uint32_t)w->limits.max_rows;
-    snprintf(m.generator, sizeof m.generator, "%s", study_generator());
-    for (size_t i = 0; i < nm; i++) {
-        snprintf(models[i].name, sizeof models[i].name, "%s", model_at(i)->name);
-        snprintf(models[i].digest, sizeof models[i].digest, "%s", model_digest(model_at(i)));
-    }
-    if (model_count() > nm)
-        LOG(w, WLOG_WARN, "announcing %zu of %zu models (the protocol's limit)", nm,
-            model_count());
-    m.nmodels = nm;
-    m.models = models;
-    int rc = s_send(w, &m);
-    m.models = NULL; /* not ours to free */
-    m.nmodels = 0;
-    proto_msg_clear(&m);
-    return rc;
+    return s_sent(w, wsend_simple(w->sock, w->c->log_level, t, message));
 }
 
 static void s_close(s_worker *w, int linger_ms)
@@ -701,7 +600,7 @@ int worker_child_run(const worker_conf *c, int slot)
     w.interval_ms = c->heartbeat_ms;
     w.liveness = c->liveness;
     proto_limits_default(&w.limits);
-    w.limits.max_rows = s_job_rows(c);
+    w.limits.max_rows = wsend_job_rows(c);
     w.limits.max_msg = (size_t)c->max_msg_bytes < PROTO_MAX_MSG_BYTES ? (size_t)c->max_msg_bytes
                                                                        : PROTO_MAX_MSG_BYTES;
     memset(&sa, 0, sizeof sa);
@@ -724,7 +623,7 @@ int worker_child_run(const worker_conf *c, int slot)
             zmq_ctx_term(w.ctx);
             return orc == SUPERVISOR_EXIT_CONFIG ? SUPERVISOR_EXIT_CONFIG : 1;
         }
-        s_send_ready(&w);
+        s_sent(&w, wsend_ready(w.sock, c->log_level, c->capacity, w.limits.max_rows));
         int lost = 0;
         while (!s_stop) {
             int64_t now = s_ms();
