@@ -35,6 +35,7 @@
 #include "model/registry.h"
 #include "model/runner.h"
 #include "worker/wjob.h"
+#include "worker/wlisten.h"
 #include "worker/wsend.h"
 #include "worker/wpeer.h"
 #include "worker/worker_log.h"
@@ -73,7 +74,7 @@ typedef struct {
     proto_limits limits;
     int interval_ms;
     int liveness;
-    int64_t last_recv;     /* ms: last message from the broker */
+    wlisten listen;        /* the broker's silence, counted while listening */
     int64_t last_send;     /* ms: last message to the broker */
     int heard;             /* a message came on this connection */
     unsigned long long dropped; /* messages dropped on it (worker_log_drop) */
@@ -232,7 +233,8 @@ static int s_open(s_worker *w)
         return (e == EINVAL || e == EPROTONOSUPPORT || e == ENOCOMPATPROTO) ? SUPERVISOR_EXIT_CONFIG
                                                                              : -1;
     }
-    w->last_recv = w->last_send = s_ms();
+    w->last_send = s_ms();
+    wlisten_reset(&w->listen, w->last_send);
     w->heard = 0;
     w->dropped = 0;
     return 0;
@@ -276,6 +278,16 @@ static int s_reserve(s_worker *w, size_t n, size_t nin, size_t nout)
     return TS_OK;
 }
 
+/* A look at the socket (worker/wlisten.h): a gap since the last one is
+ * time this child did not listen, not held against the broker. */
+static void s_look(s_worker *w)
+{
+    int64_t gap = wlisten_look(&w->listen, s_ms(), w->interval_ms);
+    if (wlisten_gap_worth_logging(gap, w->interval_ms))
+        LOG(w, WLOG_WARN, "did not look at the broker for %.1f s (the process or the machine "
+            "was stopped or starved): its silence meanwhile is not held against it", gap / 1e3);
+}
+
 /* While a job is being flown (called between chunks, throttle slices and
  * from an external model's tick): a heartbeat once half an interval has
  * passed since the last message, so that even with the tick's own period
@@ -284,6 +296,7 @@ static int s_reserve(s_worker *w, size_t n, size_t nin, size_t nout)
  * ours (worker.conf, 2500 ms) may be longer than the broker's. */
 static void s_heartbeat_if_due(s_worker *w)
 {
+    s_look(w);
     if (s_ms() - w->last_send >= w->interval_ms / 2)
         s_send_simple(w, PROTO_HEARTBEAT, NULL);
 }
@@ -524,7 +537,7 @@ static int s_drain(s_worker *w)
             DROPPED(w, "dropped a message of more than one frame from the broker");
             continue;
         }
-        w->last_recv = s_ms();
+        wlisten_heard(&w->listen, s_ms());
         w->heard = 1;
         proto_msg m;
         char err[TS_ERRLEN];
@@ -628,7 +641,9 @@ int worker_child_run(const worker_conf *c, int slot)
         while (!s_stop) {
             int64_t now = s_ms();
             int64_t next_hb = w.last_send + w.interval_ms;
-            long timeout = (long)(next_hb - now);
+            long timeout = (long)(next_hb - now), quarter = w.interval_ms / 4;
+            if (timeout > quarter) /* look at least every quarter interval (wlisten.h) */
+                timeout = quarter;
             if (timeout < 0)
                 timeout = 0;
             zmq_pollitem_t item = { w.sock, 0, ZMQ_POLLIN, 0 };
@@ -646,12 +661,13 @@ int worker_child_run(const worker_conf *c, int slot)
                 backoff = c->reconnect_min_ms;
             }
             wpeer_drain(&w.peer);
+            s_look(&w);
             now = s_ms();
-            if (now - w.last_recv > (int64_t)w.interval_ms * w.liveness) {
+            if (wlisten_silence(&w.listen, now) > (int64_t)w.interval_ms * w.liveness) {
                 char why[768];
                 wpeer_explain(&w.peer, c->broker, c->curve_secret_key[0] != '\0', why, sizeof why);
                 LOG(&w, WLOG_WARN, "no word from the broker at %s for %lld ms: %s%sreconnecting in %d ms",
-                    c->broker, (long long)(now - w.last_recv), why, why[0] ? "; " : "", backoff);
+                    c->broker, (long long)wlisten_silence(&w.listen, now), why, why[0] ? "; " : "", backoff);
                 lost = 1;
                 break;
             }
