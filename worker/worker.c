@@ -191,9 +191,18 @@ static void s_close(s_worker *w, int linger_ms)
     w->sock = NULL;
 }
 
+/* The most messages a child's socket takes in before it leaves the rest
+ * in the broker's queue (ZMQ_RCVHWM): the jobs it holds at once
+ * (capacity; the broker sends no more before a result or reject), and
+ * this many more for the heartbeats that come while it flies and a
+ * disconnect. Each message may be max_msg_bytes long, so this bounds what
+ * a broker, broken or hostile, can make the child hold (RELIABILITY.md);
+ * libzmq has no bound in bytes. */
+#define RCVHWM_SLACK 8
+
 static int s_open(s_worker *w)
 {
-    int hwm = 1000;
+    int hwm = 1000, rcvhwm = w->c->capacity + RCVHWM_SLACK;
     int64_t maxmsg = (int64_t)w->limits.max_msg;
     int64_t lost_ms = (int64_t)w->interval_ms * w->liveness;
     int sndtimeo = lost_ms > INT_MAX ? INT_MAX : (int)lost_ms;
@@ -206,7 +215,7 @@ static int s_open(s_worker *w)
     }
     zmq_setsockopt(w->sock, ZMQ_MAXMSGSIZE, &maxmsg, sizeof maxmsg);
     zmq_setsockopt(w->sock, ZMQ_SNDHWM, &hwm, sizeof hwm);
-    zmq_setsockopt(w->sock, ZMQ_RCVHWM, &hwm, sizeof hwm);
+    zmq_setsockopt(w->sock, ZMQ_RCVHWM, &rcvhwm, sizeof rcvhwm);
     zmq_setsockopt(w->sock, ZMQ_SNDTIMEO, &sndtimeo, sizeof sndtimeo);
     zmq_setsockopt(w->sock, ZMQ_LINGER, &linger, sizeof linger);
     if (strstr(w->c->broker, "://[")) { /* an IPv6 address: tcp://[::1]:5556 */

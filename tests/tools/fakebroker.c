@@ -3,7 +3,7 @@
  * bound to an endpoint that sends what a script says, whatever the worker
  * asked for, and prints every message that comes back.
  *
- *   fakebroker --endpoint EP --endpoint-file FILE --script FILE
+ *   fakebroker --endpoint EP --endpoint-file FILE --script FILE [--sndhwm N]
  *
  * EP may be tcp://127.0.0.1:* (the bound endpoint is written to FILE). The
  * script is read line by line:
@@ -16,16 +16,24 @@
  *   U TYPE     wait up to 60 s for a message of that type ("type":"TYPE")
  *   N TYPE     the next message (within 60 s) must be of that type
  *   W MS       print what comes for MS milliseconds
+ *   P PATH     wait up to 60 s for the file PATH to exist (the test's go)
+ *   F N BYTES  flood: send N one-frame messages of BYTES bytes of garbage,
+ *              each as soon as the worker takes it, and stop when it has
+ *              taken none for 2 s; print "== flooded K of N" (K sent)
  *   # TEXT     print the line
  *
  * Every message received is printed as "<< HEADER" (at most 400 bytes of
- * it) and "<< data N bytes" for each frame after the header. Exit 0 at the
+ * it) and "<< data N bytes" for each frame after the header. --sndhwm
+ * sets the ROUTER's ZMQ_SNDHWM (messages queued here for the worker; the
+ * libzmq default, 1000, without it). Exit 0 at the
  * end of the script; 1 (saying which) when R or U timed out or N saw another
  * message. */
+#include <errno.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
+#include <unistd.h>
 #include <zmq.h>
 
 #define WAIT_MS 60000
@@ -87,13 +95,41 @@ static int s_await(void *sock, const char *type)
     return 1;
 }
 
+/* F N BYTES: see the top. */
+static void s_flood(void *sock, long n, long bytes)
+{
+    size_t len = bytes > 0 ? (size_t)bytes : 1;
+    char *buf = malloc(len);
+    long k = 0;
+    if (!buf) {
+        printf("== flood: out of memory\n");
+        return;
+    }
+    memset(buf, 'x', len);
+    for (long long last = s_ms(); k < n && s_ms() - last < 2000;) {
+        if (zmq_send(sock, s_id, s_idlen, ZMQ_SNDMORE | ZMQ_DONTWAIT) < 0) {
+            if (zmq_errno() != EAGAIN)
+                break;
+            usleep(10000); /* the worker takes no more now */
+            continue;
+        }
+        zmq_send(sock, buf, len, 0); /* the body follows its identity frame */
+        k++;
+        last = s_ms();
+    }
+    free(buf);
+    printf("== flooded %ld of %ld\n", k, n);
+}
+
 int main(int argc, char **argv)
 {
     const char *ep = NULL, *epfile = NULL, *script = NULL;
+    int sndhwm = -1;
     for (int i = 1; i + 1 < argc; i += 2) {
         if (!strcmp(argv[i], "--endpoint")) ep = argv[i + 1];
         else if (!strcmp(argv[i], "--endpoint-file")) epfile = argv[i + 1];
         else if (!strcmp(argv[i], "--script")) script = argv[i + 1];
+        else if (!strcmp(argv[i], "--sndhwm")) sndhwm = atoi(argv[i + 1]);
     }
     FILE *f = script ? fopen(script, "r") : NULL;
     if (!ep || !epfile || !f) {
@@ -103,6 +139,8 @@ int main(int argc, char **argv)
     void *ctx = zmq_ctx_new(), *sock = zmq_socket(ctx, ZMQ_ROUTER);
     int one = 1, rc = 0, inmsg = 0;
     zmq_setsockopt(sock, ZMQ_ROUTER_MANDATORY, &one, sizeof one);
+    if (sndhwm >= 0)
+        zmq_setsockopt(sock, ZMQ_SNDHWM, &sndhwm, sizeof sndhwm);
     char bound[256];
     size_t bl = sizeof bound;
     FILE *ef;
@@ -137,6 +175,18 @@ int main(int argc, char **argv)
         } else if (c == 'W') {
             for (long long end = s_ms() + atoll(t); s_ms() < end;)
                 s_recv(sock, end - s_ms(), NULL);
+        } else if (c == 'P') {
+            long long end = s_ms() + WAIT_MS;
+            while (access(t, F_OK) != 0 && s_ms() < end)
+                usleep(10000);
+            if (access(t, F_OK) != 0) {
+                printf("== timed out waiting for %s\n", t);
+                rc = 1;
+            }
+        } else if (c == 'F') {
+            long fn = 0, fb = 0;
+            sscanf(t, "%ld %ld", &fn, &fb);
+            s_flood(sock, fn, fb);
         } else if (c == 'S' || c == 'M' || c == 'E') {
             if (!inmsg && zmq_send(sock, s_id, s_idlen, ZMQ_SNDMORE) < 0)
                 printf("== sending failed: %s\n", zmq_strerror(zmq_errno()));
