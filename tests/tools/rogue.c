@@ -62,6 +62,7 @@
 #include "model/registry.h"
 #include "proto/proto.h"
 #include "worker/wjob.h"
+#include "tests/tools/lib/peer.h"
 
 #include <errno.h>
 #include <inttypes.h>
@@ -75,87 +76,6 @@
 
 static const char *s_key, *s_bkey;
 static int s_no_models; /* bystander: ready announces no model */
-
-static double s_now(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec + ts.tv_nsec * 1e-9;
-}
-
-static void *s_dealer(void *ctx, const char *ep)
-{
-    void *s = zmq_socket(ctx, ZMQ_DEALER);
-    int linger = 0;
-    char err[TS_ERRLEN];
-    zmq_setsockopt(s, ZMQ_LINGER, &linger, sizeof linger);
-    if (curve_setup_client_files(s, s_key, s_bkey, err, sizeof err)) {
-        fprintf(stderr, "rogue: %s\n", err);
-        exit(2);
-    }
-    if (zmq_connect(s, ep) != 0) {
-        fprintf(stderr, "rogue: cannot connect to %s: %s\n", ep, zmq_strerror(errno));
-        exit(2);
-    }
-    return s;
-}
-
-/* Send m; a result as its header and data frame, the data frame resized
- * by dsize bytes (0: as encoded), ndata data frames (1 normally). */
-static int s_send_as(void *s, const proto_msg *m, long dsize, int ndata)
-{
-    char *buf;
-    void *data = NULL;
-    size_t len, dlen = 0;
-    char err[TS_ERRLEN];
-    if (proto_encode_msg(m, &buf, &len, &data, &dlen, err, sizeof err)) {
-        fprintf(stderr, "rogue: encoding: %s\n", err);
-        exit(2);
-    }
-    if (!data)
-        ndata = 0;
-    int rc = zmq_send(s, buf, len, ndata ? ZMQ_SNDMORE : 0);
-    size_t dl = (size_t)((long)dlen + dsize);
-    unsigned char *d2 = calloc(dl + 1, 1);
-    if (d2 && data)
-        memcpy(d2, data, dl < dlen ? dl : dlen);
-    for (int k = 0; rc >= 0 && k < ndata; k++)
-        rc = zmq_send(s, d2, dl, k + 1 < ndata ? ZMQ_SNDMORE : 0);
-    free(d2);
-    free(buf);
-    free(data);
-    return rc < 0 ? -1 : 0;
-}
-
-static int s_send(void *s, const proto_msg *m)
-{
-    return s_send_as(s, m, 0, 1);
-}
-
-/* Receive one message within ms; 1 got it, 0 none. */
-static int s_recv(void *s, long ms, proto_msg *m)
-{
-    zmq_pollitem_t it = {s, 0, ZMQ_POLLIN, 0};
-    proto_msg_init(m, PROTO_NONE);
-    if (zmq_poll(&it, 1, ms) <= 0)
-        return 0;
-    zmq_msg_t f;
-    zmq_msg_init(&f);
-    if (zmq_msg_recv(&f, s, 0) < 0) {
-        zmq_msg_close(&f);
-        return 0;
-    }
-    char err[TS_ERRLEN];
-    int rc = proto_decode(zmq_msg_data(&f), zmq_msg_size(&f), PROTO_FROM_BROKER, NULL, m, err,
-                          sizeof err);
-    zmq_msg_close(&f);
-    if (rc) {
-        proto_msg_clear(m);
-        fprintf(stderr, "rogue: undecodable message from the broker: %s\n", err);
-        return 0;
-    }
-    return 1;
-}
 
 /* ready, announcing every built-in model with its digest as a genuine
  * worker does (protocol version 2: a worker announcing no models gets no
@@ -177,7 +97,7 @@ static void s_ready(void *s, uint32_t capacity)
     m.nmodels = nm;
     m.models = models;
     snprintf(m.generator, sizeof m.generator, "%s", study_generator());
-    s_send(s, &m);
+    peer_send(s, &m);
     m.models = NULL; /* not ours to free */
     m.nmodels = 0;
     proto_msg_clear(&m);
@@ -187,7 +107,7 @@ static void s_simple(void *s, proto_type t)
 {
     proto_msg m;
     proto_msg_init(&m, t);
-    s_send(s, &m);
+    peer_send(s, &m);
     proto_msg_clear(&m);
 }
 
@@ -217,7 +137,7 @@ static void s_result_as(void *s, uint64_t job, uint64_t study, const model_t *md
             proto_rows_set_failure(&m.rows, i, sn, reason);
         }
     }
-    s_send_as(s, &m, dsize, ndata);
+    peer_send_as(s, &m, dsize, ndata);
     proto_msg_clear(&m);
 }
 
@@ -261,13 +181,13 @@ static void s_reject(void *s, const proto_msg *job, uint64_t jobid, const char *
     m.study = job->study;
     snprintf(m.code, sizeof m.code, "%s", code);
     snprintf(m.message, sizeof m.message, "%s", why);
-    s_send(s, &m);
+    peer_send(s, &m);
     proto_msg_clear(&m);
 }
 
 static int s_forge(void *ctx, const char *ep, uint64_t study, size_t rows, int repeat)
 {
-    void *s = s_dealer(ctx, ep);
+    void *s = peer_dealer(ctx, ep, s_key, s_bkey);
     const model_t *md = model_find("lifesat");
     uint64_t *r = malloc(rows * sizeof *r);
     for (size_t i = 0; i < rows; i++)
@@ -276,9 +196,9 @@ static int s_forge(void *ctx, const char *ep, uint64_t study, size_t rows, int r
         s_result(s, 1, study, md, r, rows, NULL, NULL);
     free(r);
     proto_msg m;
-    double until = s_now() + 1.5;
-    while (s_now() < until)
-        if (s_recv(s, 100, &m)) {
+    double until = peer_now() + 1.5;
+    while (peer_now() < until)
+        if (peer_recv(s, 100, &m)) {
             if (m.type == PROTO_DISCONNECT)
                 printf("disconnect: %s\n", m.message);
             else
@@ -309,15 +229,15 @@ static int s_serve(void *s, uint32_t ready, double hb, double seconds, int from_
                    bye_rule bye, job_fn on_job, void *ud)
 {
     s_ready(s, ready);
-    double last_job = s_now(), last_hb = s_now();
+    double last_job = peer_now(), last_hb = peer_now();
     int jobs = 0;
-    while (s_now() - last_job < seconds) {
+    while (peer_now() - last_job < seconds) {
         proto_msg m;
-        if (s_now() - last_hb > hb) {
+        if (peer_now() - last_hb > hb) {
             s_simple(s, PROTO_HEARTBEAT);
-            last_hb = s_now();
+            last_hb = peer_now();
         }
-        if (!s_recv(s, 100, &m))
+        if (!peer_recv(s, 100, &m))
             continue;
         int stop = 0;
         if (m.type == PROTO_DISCONNECT && bye != BYE_IGNORE) {
@@ -330,7 +250,7 @@ static int s_serve(void *s, uint32_t ready, double hb, double seconds, int from_
         } else if (m.type == PROTO_JOB) {
             jobs++;
             if (!from_start)
-                last_job = s_now();
+                last_job = peer_now();
             if (on_job)
                 on_job(ud, s, &m);
         }
@@ -452,7 +372,7 @@ static void s_liar_job(void *ud, void *s, proto_msg *m)
 
 static int s_worker(void *ctx, const char *ep, double seconds, int lies)
 {
-    void *s = s_dealer(ctx, ep);
+    void *s = peer_dealer(ctx, ep, s_key, s_bkey);
     liar l = {lies, 1};
     return s_goodbye(s, s_serve(s, 1, 0.5, seconds, 0, BYE_STOP, s_liar_job, &l));
 }
@@ -523,7 +443,7 @@ static void s_frames_job(void *ud, void *s, proto_msg *m)
 
 static int s_frames(void *ctx, const char *ep, double seconds)
 {
-    void *s = s_dealer(ctx, ep);
+    void *s = peer_dealer(ctx, ep, s_key, s_bkey);
     framer f = {0, 0};
     return s_goodbye(s, s_serve(s, 1, 0.3, seconds, 0, BYE_READY, s_frames_job, &f));
 }
@@ -537,7 +457,7 @@ static void s_reject_job(void *ud, void *s, proto_msg *m)
 
 static int s_rejecter(void *ctx, const char *ep, double seconds)
 {
-    void *s = s_dealer(ctx, ep);
+    void *s = peer_dealer(ctx, ep, s_key, s_bkey);
     return s_goodbye(s, s_serve(s, 1, 0.3, seconds, 0, BYE_IGNORE, s_reject_job, NULL));
 }
 
@@ -552,7 +472,7 @@ static void s_mute_job(void *ud, void *s, proto_msg *m)
 
 static int s_mute(void *ctx, const char *ep, double seconds)
 {
-    void *s = s_dealer(ctx, ep);
+    void *s = peer_dealer(ctx, ep, s_key, s_bkey);
     int jobs = s_serve(s, 2, 0.3, seconds, 1, BYE_QUIET, s_mute_job, NULL);
     printf("jobs %d\n", jobs);
     fflush(stdout);
@@ -563,7 +483,7 @@ static int s_mute(void *ctx, const char *ep, double seconds)
 /* bystander: see the header. */
 static int s_bystander(void *ctx, const char *ep, double seconds)
 {
-    void *s = s_dealer(ctx, ep);
+    void *s = peer_dealer(ctx, ep, s_key, s_bkey);
     s_no_models = 1;
     int jobs = s_serve(s, 1, 0.3, seconds, 1, BYE_QUIET, NULL, NULL);
     printf("jobs %d\n", jobs);
@@ -589,7 +509,7 @@ static int s_hoard(void *ctx, const char *ep, uint64_t study, int requests, doub
     m.study = study;
     m.want_rows = 1;
     for (int i = 0; i < requests; i++)
-        s_send(s, &m);
+        peer_send(s, &m);
     proto_msg_clear(&m);
     printf("sent %d requests\n", requests);
     fflush(stdout);
@@ -652,8 +572,8 @@ static int s_pages(void *ctx, const char *ep, const char *out, double seconds)
     fprintf(f, "%s\n", last);
     if (f != stdout)
         fclose(f);
-    double until = s_now() + seconds;
-    while (s_now() < until) {
+    double until = peer_now() + seconds;
+    while (peer_now() < until) {
         zmq_pollitem_t it = {s, 0, ZMQ_POLLIN, 0};
         if (zmq_poll(&it, 1, 100) <= 0)
             continue;
@@ -720,7 +640,7 @@ static int s_pages(void *ctx, const char *ep, const char *out, double seconds)
             free(hdr);
             free(data);
             proto_msg_clear(&r);
-            until = s_now() + seconds;
+            until = peer_now() + seconds;
         }
         proto_msg_clear(&q);
         zmq_msg_close(&id);
