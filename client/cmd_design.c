@@ -29,7 +29,7 @@ static void s_help(FILE *f)
             "--list      every orthogonal array: name, runs, columns and their levels\n"
             "NAME        print that array (levels 1-based, as in the report), e.g. L27\n"
             "--study F   print the rows the study file F would produce (docs/STUDY.md):\n"
-            "            text shows the dispersed inputs, --csv and --json every input\n"
+            "            text shows the varied inputs, --csv and --json every input\n"
             "--first N, --count N   only rows N .. N+count-1 (0-based)\n");
 }
 
@@ -242,6 +242,27 @@ static int s_campaign(const study_t *s, int fmt)
     return TS_EXIT_OK;
 }
 
+/* The inputs the text view of a study's rows shows, as model parameter
+ * indices: a robust study's control factors that are not also noise
+ * factors (they change from one inner row to the next), then the factors
+ * of the (outer) design. Returns how many. */
+static size_t s_text_columns(const study_t *s, size_t *cols)
+{
+    const study_design *d = study_get_design(s), *in = study_get_inner(s);
+    size_t n = 0;
+    if (in)
+        for (size_t f = 0; f < in->nfactors; f++) {
+            int noise = 0;
+            for (size_t g = 0; g < d->nfactors; g++)
+                noise |= d->factors[g].param == in->factors[f].param;
+            if (!noise)
+                cols[n++] = (size_t)in->factors[f].param;
+        }
+    for (size_t f = 0; f < d->nfactors; f++)
+        cols[n++] = (size_t)d->factors[f].param;
+    return n;
+}
+
 static int s_study(const char *path, int fmt, unsigned long long first, long long count)
 {
     size_t len = 0;
@@ -249,8 +270,8 @@ static int s_study(const char *path, int fmt, unsigned long long first, long lon
     char err[TS_ERRLEN];
     study_t *s = NULL;
     const model_t *m;
-    const study_design *d;
     double *row;
+    size_t *cols = NULL, ncols = 0;
     uint64_t n, end;
     int rc = TS_EXIT_OK;
 
@@ -268,7 +289,6 @@ static int s_study(const char *path, int fmt, unsigned long long first, long lon
         return rc;
     }
     m = study_model(s);
-    d = study_get_design(s);
     n = study_nrows(s);
     if (first >= n && (first > 0 || n == 0)) {
         fprintf(stderr,
@@ -280,7 +300,12 @@ static int s_study(const char *path, int fmt, unsigned long long first, long lon
     }
     end = (count < 0 || (uint64_t)count > n - first) ? n : first + (uint64_t)count;
     row = malloc(sizeof(double) * m->nparams);
-    if (!row) {
+    cols = malloc(sizeof(size_t) * (m->nparams ? m->nparams : 1));
+    if (row && cols)
+        ncols = s_text_columns(s, cols);
+    if (!row || !cols) {
+        free(row);
+        free(cols);
         study_destroy(&s);
         return TS_EXIT_FAIL;
     }
@@ -293,8 +318,8 @@ static int s_study(const char *path, int fmt, unsigned long long first, long lon
         printf("\n%8s", "row");
         if (in)
             printf(" %5s %5s", "inner", "outer");
-        for (size_t f = 0; f < d->nfactors; f++)
-            printf(" %14s", d->factors[f].name);
+        for (size_t c = 0; c < ncols; c++)
+            printf(" %14s", m->params[cols[c]].name);
         printf("\n");
     } else if (fmt == FMT_CSV) {
         printf("row");
@@ -320,8 +345,8 @@ static int s_study(const char *path, int fmt, unsigned long long first, long lon
             if (in)
                 printf(" %5llu %5llu", (unsigned long long)(i / study_n_outer(s) + 1),
                        (unsigned long long)(i % study_n_outer(s) + 1));
-            for (size_t f = 0; f < d->nfactors; f++)
-                printf(" %14.8g", row[d->factors[f].param]);
+            for (size_t c = 0; c < ncols; c++)
+                printf(" %14.8g", row[cols[c]]);
             printf("\n");
         } else if (fmt == FMT_CSV) {
             printf("%llu", (unsigned long long)i);
@@ -346,6 +371,7 @@ static int s_study(const char *path, int fmt, unsigned long long first, long lon
     if (fmt == FMT_JSON)
         printf("]}\n");
     free(row);
+    free(cols);
     study_destroy(&s);
     return rc;
 }

@@ -93,4 +93,17 @@ printf '{"name":"exact","kind":"oa","model":"sumsq6","design":{"array":"L9"},"fa
 check "design --csv prints every input exactly (shortest round-trip)" 'sed -n 2,4p "$tmp/out" | cut -d, -f2 | tr "\n" " " | grep -qx "0.1 0.30000000000000004 1e-320 "'
 "$bin/tsimoa" design --study "$tmp/none.json" 2>"$tmp/err"; rc=$?
 check "design --study of a missing file, status 2" '[ $rc -eq 2 ] && grep -q "cannot open" "$tmp/err"'
+# A robust study's text rows show a control factor that is not also a
+# noise factor (x2 here): it changes from one inner row to the next.
+cat >"$tmp/robust.json" <<'JSONEOF'
+{ "name": "inner-only", "kind": "robust", "model": "sumsq6",
+  "inner": { "array": "L9", "columns": [1, 2], "factors": [
+      { "name": "x1", "levels": [-1, 0, 1] }, { "name": "x2", "levels": [0.5, 1, 1.5] } ] },
+  "factors": [ { "name": "x3", "dist": "uniform", "tolerance": 0.5 },
+               { "name": "x1", "dist": "normal", "sigma": 0.1 } ],
+  "design": { "array": "L9" } }
+JSONEOF
+"$bin/tsimoa" design --study "$tmp/robust.json" --first 9 --count 1 >"$tmp/out" 2>"$tmp/err"; rc=$?
+check "design --study of a robust study shows its inner-only control factor ($(tail -2 "$tmp/out" | tr -s " " | tr "\n" "|"))" \
+    '[ $rc -eq 0 ] && tail -2 "$tmp/out" | tr -s " " | tr "\n" "|" | grep -qx " row inner outer x2 x3 x1| 9 2 1 1 -0.5 -1.1224745|"'
 echo "1..$n"
