@@ -27,6 +27,15 @@ static const char *s_s(const cJSON *o, const char *k, const char *def)
     return cJSON_IsString(v) && v->valuestring ? v->valuestring : def;
 }
 
+/* What goes between a factor's name and a level number in "A2 B3"
+ * (Taguchi's notation): nothing, or "=" after a name that ends in a
+ * digit, so that level 3 of x1 reads x1=3, not x13. */
+static const char *s_level_sep(const char *name)
+{
+    size_t l = strlen(name);
+    return l && name[l - 1] >= '0' && name[l - 1] <= '9' ? "=" : "";
+}
+
 static int s_b(const cJSON *o, const char *k)
 {
     return cJSON_IsTrue(s_get(o, k));
@@ -302,10 +311,14 @@ static void s_robust(const cJSON *j, FILE *o)
         fputc('\n', o);
         if (cJSON_IsNumber(s_get(x, "predicted_at_recommended"))) {
             fprintf(o, "Recommended levels:");
-            cJSON_ArrayForEach(f, tf)
-                fprintf(o, " %s%s", s_s(f, "name", "?"),
-                        s_b(f, "tie") ? "(any: the levels tie)"
-                                      : s_f(b, sizeof b, "%.0f", s_d(f, "best")));
+            cJSON_ArrayForEach(f, tf) {
+                const char *name = s_s(f, "name", "?");
+                if (s_b(f, "tie"))
+                    fprintf(o, " %s(any: the levels tie)", name);
+                else
+                    fprintf(o, " %s%s%s", name, s_level_sep(name),
+                            s_f(b, sizeof b, "%.0f", s_d(f, "best")));
+            }
             fprintf(o, "; additive-model prediction there: %.4f",
                     s_d(x, "predicted_at_recommended"));
             if (s_get(x, "ci"))
@@ -328,7 +341,8 @@ static void s_robust(const cJSON *j, FILE *o)
         fprintf(o, "\nAdditive-model prediction at");
         cJSON_ArrayForEach(v, lv) {
             const cJSON *fn = cJSON_GetArrayItem(fac, k++);
-            fprintf(o, " %s%.0f", cJSON_IsString(fn) ? fn->valuestring : "?", v->valuedouble);
+            const char *name = cJSON_IsString(fn) ? fn->valuestring : "?";
+            fprintf(o, " %s%s%.0f", name, s_level_sep(name), v->valuedouble);
         }
         fputc(':', o);
         cJSON_ArrayForEach(v, s_get(x, "values")) {

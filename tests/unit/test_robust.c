@@ -376,7 +376,7 @@ static void overflowing_rows_say_so_in_their_tables(void **state)
  * every level of A and of B once, so C's level means are all 22; sigma is
  * 1 in every row, so no factor moves it; the mean is additive, so its
  * ANOVA's error is 0. */
-static robust_result *s_additive(void)
+static robust_result *s_additive_named(const char *a, const char *b, const char *c)
 {
     static double y[9][3];
     static const double *rows[9];
@@ -386,6 +386,9 @@ static robust_result *s_additive(void)
     robust_result *r = NULL;
     char err[TS_ERRLEN];
 
+    f[0].name = a;
+    f[1].name = b;
+    f[2].name = c;
     for (int i = 0; i < 9; i++) {
         double m = 10.0 * A[i] + B[i];
         y[i][0] = m - 1;
@@ -403,6 +406,30 @@ static robust_result *s_additive(void)
     in.target = 25;
     assert_int_equal(robust_compute(&in, &r, err, sizeof err), TS_OK);
     return r;
+}
+
+static robust_result *s_additive(void)
+{
+    return s_additive_named("A", "B", "C");
+}
+
+/* Taguchi's "A2 B3" names level 2 of A; of factors named x1 and x2 it
+ * would read "x12 x23", factors x12 and x23: a name that ends in a digit
+ * takes an "=" before its level. */
+static void levels_of_a_name_ending_in_a_digit_are_set_apart(void **state)
+{
+    robust_result *r = s_additive_named("x1", "x2", "x3");
+    int lv[3] = { 2, 3, 1 };
+    (void)state;
+    cJSON *j = robust_json(r, "y");
+    robust_json_add_prediction(j, robust_prediction_json(r, lv, NULL, 0));
+    char *text = tables_render_string(j);
+    assert_non_null(text);
+    assert_non_null(strstr(text, "Recommended levels: x1=2 x2=3 x3(any: the levels tie);"));
+    assert_non_null(strstr(text, "Additive-model prediction at x1=2 x2=3 x3=1: mean 23.0000"));
+    free(text);
+    cJSON_Delete(j);
+    robust_destroy(&r);
 }
 
 /* A factor whose levels all have the same mean has no best level: the
@@ -505,6 +532,7 @@ int main(void)
         cmocka_unit_test(overflowing_rows_say_so_in_their_tables),
         cmocka_unit_test(prediction_interval_and_negative_sigma),
         cmocka_unit_test(tied_levels_have_no_best_level),
+        cmocka_unit_test(levels_of_a_name_ending_in_a_digit_are_set_apart),
         cmocka_unit_test(interval_of_a_zero_error_variance_cannot_be_estimated),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
