@@ -126,12 +126,18 @@ static int s_footprint(const proto_msg *res, const char *arg, const char *arg2, 
     (void)arg2;
     (void)bins;
     const proto_rows *r = &res->rows;
-    int jl = s_out_column(r, "latitude", err, errlen);
-    if (jl < 0)
+    int jl = s_out_column(r, "latitude", err, errlen), jo = -1;
+    if (jl >= 0)
+        jo = s_out_column(r, "longitude", err, errlen);
+    if (jl < 0 || jo < 0) {
+        /* a model that does not land (any model of the model path) */
+        size_t l = strlen(err);
+        if (r->nout && l < errlen)
+            snprintf(err + l, errlen - l, ": --footprint draws the outputs latitude and longitude "
+                     "of a landing model (lifesat, lifesat_edl); for two outputs of this one use "
+                     "--scatter X Y");
         return TS_EINVAL;
-    int jo = s_out_column(r, "longitude", err, errlen);
-    if (jo < 0)
-        return TS_EINVAL;
+    }
     double *lat = s_column(r, jl), *lon = s_column(r, jo);
     plot_area a;
     plot_bounds b;

@@ -157,6 +157,17 @@ TSIMOA_GNUPLOT=$T_DIR/no-gnuplot t_client plot "$id" --footprint -o "$T_DIR/x.pn
 rc=$?
 t_check "no gnuplot exits 2 and names the fix (rc $rc)" \
     sh -c "[ $rc -eq 2 ] && grep -q 'apt-get install gnuplot-nox' '$T_DIR/err'"
+# a footprint of a model that does not land names the plot that fits
+cat >"$T_DIR/s6.json" <<'JSONEOF'
+{ "name": "it-plot-sumsq6", "kind": "mc", "model": "sumsq6",
+  "factors": [ { "name": "x1", "dist": "uniform", "lo": -1, "hi": 1 } ], "design": { "samples": 20 } }
+JSONEOF
+s6=$(t_submit "$T_DIR/s6.json")
+t_wait "$s6"
+t_client plot "$s6" --footprint -o "$T_DIR/s6.png" 2>"$T_DIR/err"
+rc=$?
+t_check "--footprint of a model without latitude and longitude exits 2 and names --scatter (rc $rc: $(cat "$T_DIR/err"))" \
+    sh -c "[ $rc -eq 2 ] && grep -q \"no output 'latitude' (it has: f): --footprint draws the outputs latitude and longitude of a landing model .*use --scatter X Y\" '$T_DIR/err'"
 # a title and a file name that start with a quote or hold a backslash or a
 # double quote reach gnuplot as given (a leading '' ended gnuplot's string)
 t_client plot "$id" --histogram latitude --title "'dry' run \\ \"L27\"" -o "$T_DIR/'q.svg" >/dev/null 2>"$T_DIR/err"
