@@ -75,6 +75,41 @@ t_check "fly flies a lines model found through \$TSIMOA_MODEL_PATH" \
     $PY -c "import json,sys,math; sys.path.insert(0,'$MODELS'); import ishigami; \
 y=json.load(open('$T_DIR/fly.json'))['y']; assert abs(y - ishigami.ishigami(1.0,2.0,3.0)) < 1e-12, y"
 
+# --- docs/MODELS.md's own examples, copied from the page ----------------------
+# doc_block FILE LINE1 [LINE2]: the indented code block of FILE whose first
+# line is LINE1 (and second LINE2), without its indentation
+doc_block() {
+    awk -v a="    $2" -v b="${3+    $3}" '
+        on && $0 != "" && substr($0, 1, 4) != "    " { exit }
+        on { print substr($0, 5); next }
+        b == "" && $0 == a { on = 1; print substr($0, 5); next }
+        b != "" && prev == a && $0 == b { on = 1; print substr(prev, 5); print substr($0, 5) }
+        { prev = $0 }' "$1"
+}
+DOC="$ROOT/docs/MODELS.md"
+D="$T_DIR/doc"
+mkdir -p "$D/lines" "$D/mine" "$D/dakota"
+doc_block "$DOC" '{' '  "name": "ishigami",' >"$D/lines/ishigami.json"
+doc_block "$DOC" 'import math, os, sys' >"$D/lines/ishigami.py"
+"$TSIMOA_BIN/tsimoa" --model-path "$D/lines" fly --model ishigami --set x1=1 --set x2=2 --set x3=3 \
+    >"$D/lines.out" 2>&1
+t_check "MODELS.md: the manifest and the Python program fly as the page shows ($(tr -s ' \n' ' ' <"$D/lines.out"))" \
+    sh -c "tr -s ' \n' ' ' <'$D/lines.out' | grep -qx 'ishigami: ok y 13.445139 '"
+doc_block "$DOC" '#include <tsimoa/model.h>' >"$D/mine/mine.c"
+doc_block "$DOC" '{' '  "name": "mine",' >"$D/mine/mine.json"
+cc -O2 -fPIC -shared -I"$ROOT/include" "$D/mine/mine.c" -o "$D/mine/libmine.so" -lm 2>"$D/cc.err"
+t_check "MODELS.md: the plug-in builds with the page's command and the source tree's include/ ($(cat "$D/cc.err"))" [ -f "$D/mine/libmine.so" ]
+"$TSIMOA_BIN/tsimoa" --model-path "$D/mine" fly --model mine --set x=3 >"$D/mine.out" 2>&1
+t_check "MODELS.md: the plug-in and its manifest fly as the page says ($(tr -s ' \n' ' ' <"$D/mine.out"))" \
+    sh -c "tr -s ' \n' ' ' <'$D/mine.out' | grep -qx 'mine: ok y 18.000000 m '"
+doc_block "$DOC" '{' '  "name": "text_book",' >"$D/dakota/text_book.json"
+doc_block "$DOC" '#!/bin/sh' >"$D/dakota/text_book.sh"
+chmod +x "$D/dakota/text_book.sh"
+"$TSIMOA_BIN/tsimoa" --model-path "$D/dakota" fly --model text_book --set x1=0.5 --set x2=-1.25 \
+    >"$D/dakota.out" 2>&1
+t_check "MODELS.md: the Dakota manifest and driver give the page's results file ($(tr -s ' \n' ' ' <"$D/dakota.out"))" \
+    sh -c "tr -s ' \n' ' ' <'$D/dakota.out' | grep -qx 'text_book: ok f 25.691406 c1 0.875000 c2 1.312500 '"
+
 # --- through the broker and two workers -------------------------------------
 t_start_broker ex --model-path "$MODELS" || { t_fail "the broker starts"; t_done; exit 1; }
 t_ok "the broker starts with the model path"
