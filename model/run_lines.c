@@ -326,6 +326,9 @@ static int s_answer(const model_t *m, char *line, double *out, int *status, char
     if (tok && k < no) {
         ROWFAIL("the program's answer '%.80s' has '%.32s' for output %s: answer %zu numbers "
                 "(nan allowed), then optionally a status", copy, tok, m->outputs[k].name, no);
+        size_t rl = strlen(reason); /* the usual cause, and its fix */
+        snprintf(reason + rl, MODEL_REASON_MAX - rl, "; write a banner or debug print to "
+                 "standard error");
     } else if (k < no || k > no + 1) {
         ROWFAIL("the program answered %zu field%s ('%.80s'), model %s has %zu output%s (then "
                 "optionally a status)", k, k == 1 ? "" : "s", copy, m->name, no,

@@ -66,6 +66,10 @@ static void lines_rows_come_back_row_for_row(void **state)
     assert_true(isnan(out[9]));
     assert_int_equal(st[5], MODEL_FAILED);
     assert_non_null(strstr(reason + 5 * MODEL_REASON_MAX, "'banana' for output d"));
+    /* the usual cause, a banner or a debug print on standard output, and its fix */
+    assert_non_null(strstr(reason + 5 * MODEL_REASON_MAX, "then optionally a status; write a "
+                                                          "banner or debug print to standard "
+                                                          "error; restarted"));
     assert_int_equal(st[6], MODEL_FAILED);
     assert_non_null(strstr(reason + 6 * MODEL_REASON_MAX, "answered 4 fields"));
     assert_non_null(strstr(reason + 6 * MODEL_REASON_MAX, "; restarted"));
