@@ -25,6 +25,17 @@ static int s_same(double a, double b)
     return a == b || (isnan(a) && isnan(b));
 }
 
+/* Bounds as a message gives them: min = max = 0 is none (the table's
+ * "0, 0", a manifest without min and max). */
+static const char *s_bounds(char *buf, size_t len, double min, double max)
+{
+    if (min == 0 && max == 0)
+        snprintf(buf, len, "no bounds");
+    else
+        snprintf(buf, len, "bounds [%.17g, %.17g]", min, max);
+    return buf;
+}
+
 /* The table must describe the manifest's model. */
 static int s_match(const tsimoa_model *t, const model_t *m, const char *lib, char *err,
                    size_t errlen)
@@ -42,10 +53,12 @@ static int s_match(const tsimoa_model *t, const model_t *m, const char *lib, cha
         if (!a->name || strcmp(a->name, b->name) != 0)
             return MISMATCH("%s: input %zu is '%s', in the manifest '%s': %s", lib, i + 1,
                             a->name ? a->name : "?", b->name, fix);
-        if (!s_same(a->def, b->def) || !s_same(a->min, b->min) || !s_same(a->max, b->max))
-            return MISMATCH("%s: input %s has default %.17g, bounds [%.17g, %.17g]; the manifest "
-                            "%.17g, [%.17g, %.17g]: %s", lib, b->name, a->def, a->min, a->max,
-                            b->def, b->min, b->max, fix);
+        if (!s_same(a->def, b->def) || !s_same(a->min, b->min) || !s_same(a->max, b->max)) {
+            char ta[64], tb[64];
+            return MISMATCH("%s: input %s has default %.17g, %s; the manifest %.17g, %s: %s", lib,
+                            b->name, a->def, s_bounds(ta, sizeof ta, a->min, a->max), b->def,
+                            s_bounds(tb, sizeof tb, b->min, b->max), fix);
+        }
     }
     if (t->noutputs != m->noutputs || !t->outputs)
         return MISMATCH("%s has %zu outputs, the manifest %zu: %s", lib, t->noutputs, m->noutputs,

@@ -102,6 +102,13 @@ t_check "MODELS.md: the plug-in builds with the page's command and the source tr
 "$TSIMOA_BIN/tsimoa" --model-path "$D/mine" fly --model mine --set x=3 >"$D/mine.out" 2>&1
 t_check "MODELS.md: the plug-in and its manifest fly as the page says ($(tr -s ' \n' ' ' <"$D/mine.out"))" \
     sh -c "tr -s ' \n' ' ' <'$D/mine.out' | grep -qx 'mine: ok y 18.000000 m '"
+# a manifest that does not agree with the table: what differs, in words
+mkdir -p "$D/mism"
+cp "$D/mine/libmine.so" "$D/mism/"
+sed 's/"default": 2.0 }/"default": 3.0 }/' "$D/mine/mine.json" >"$D/mism/mine.json"
+"$TSIMOA_BIN/tsimoa" --model-path "$D/mism" models >/dev/null 2>"$D/mism.err"
+t_check "a plug-in whose default differs from its manifest's: said so, 'no bounds' for none ($(cat "$D/mism.err"))" \
+    grep -q "libmine.so: input k has default 2, no bounds; the manifest 3, no bounds: make the manifest and the library's table agree" "$D/mism.err"
 doc_block "$DOC" '{' '  "name": "text_book",' >"$D/dakota/text_book.json"
 doc_block "$DOC" '#!/bin/sh' >"$D/dakota/text_book.sh"
 chmod +x "$D/dakota/text_book.sh"
