@@ -110,7 +110,8 @@ int study_parse_law(const cJSON *f, const char *path, int type, double mean, int
             return EINV("%s: a lognormal needs mu and sigma (of log x), or sd or sd_pct (the "
                         "mean defaults to the nominal value)", path);
         if (!(mean > 0) || !isfinite(mean))
-            return EINV("%s.mean: a lognormal's mean must be > 0 (got %g)", path, mean);
+            return EINV("%s.mean: a lognormal's mean must be > 0 (got %g%s)", path, mean,
+                        have_mean ? "" : ", the input's nominal value: give the factor a mean");
         if (m) {
             if (!(pct > 0))
                 return EINV("%s.sd_pct must be a finite number > 0 (got %g)", path, pct);

@@ -173,6 +173,9 @@ static const s_bad s_bads[] = {
       TS_EINVAL, "factors[0]: a lognormal takes either mu and sigma (of log x) or mean and sd" },
     { MC_HEAD "\"factors\":[{\"name\":\"mass\",\"dist\":\"lognormal\"}],\"design\":{\"samples\":10}}",
       TS_EINVAL, "factors[0]: a lognormal needs mu and sigma (of log x), or sd or sd_pct" },
+    /* a mean taken from the nominal value says so, and how to give one */
+    { MC_HEAD "\"factors\":[{\"name\":\"longitude\",\"dist\":\"lognormal\",\"sd\":1}],\"design\":{\"samples\":10}}",
+      TS_EINVAL, "factors[0].mean: a lognormal's mean must be > 0 (got -106.65, the input's nominal value: give the factor a mean)" },
     { MC_HEAD "\"factors\":[{\"name\":\"mass\",\"dist\":\"triangular\",\"lo\":1500,\"mode\":1700,\"hi\":1600}],\"design\":{\"samples\":10}}",
       TS_EINVAL, "factors[0] (dist triangular): triangular needs lo < hi and lo <= mode <= hi (got lo 1500, mode 1700, hi 1600)" },
     { MC_HEAD "\"factors\":[{\"name\":\"mass\",\"dist\":\"gamma\",\"shape\":2,\"sigma\":3}],\"design\":{\"samples\":10}}",
