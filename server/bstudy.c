@@ -378,11 +378,13 @@ static void s_waiting(broker_t *b, const bstudy *s, char *buf, size_t len)
     if (other)
         snprintf(buf, len,
                  "waiting for a worker with model '%s' (digest %s); %zu connected worker%s %s "
-                 "another version of it (digest %s)",
+                 "another version of it (digest %s): give the worker hosts the broker's files "
+                 "of the model and restart them",
                  s->model->name, d, other, other == 1 ? "" : "s", other == 1 ? "has" : "have",
                  od ? od : "?");
     else
-        snprintf(buf, len, "waiting for a worker with model '%s' (digest %s)", s->model->name, d);
+        snprintf(buf, len, "waiting for a worker with model '%s' (digest %s): start a worker "
+                 "host whose --model-path holds %s.json", s->model->name, d, s->model->name);
 }
 
 void bstudy_info(broker_t *b, const bstudy *s, proto_study *in)

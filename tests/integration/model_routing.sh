@@ -62,6 +62,8 @@ t_check "but none of the twice study's rows" [ "$(t_field "$tw" rows_done)" = 0 
 t_client status "$tw" >"$T_DIR/st"
 digest=$(sed -n "s/.*waiting for a worker with model 'twice' (digest \([0-9a-f]*\)).*/\1/p" "$T_DIR/st")
 t_check "its status says why it waits, with the model's digest (${digest:-none})" [ ${#digest} -eq 64 ]
+t_check "... and what would end the wait" \
+    grep -q "(digest $digest): start a worker host whose --model-path holds twice.json" "$T_DIR/st"
 
 # worker C: another version of the model
 t_start_workers c 1 -v --model-path "$T_DIR/m2"
@@ -74,7 +76,7 @@ t_check "the broker refuses worker C for the model (logged)" \
     grep -q "refused for model 'twice': its digest" "$T_DIR/mr-broker.log"
 t_client status "$tw" >"$T_DIR/st"
 t_check "the status names the other version" \
-    grep -q "1 connected worker has another version of it" "$T_DIR/st"
+    grep -q "1 connected worker has another version of it (digest [0-9a-f]*): give the worker hosts the broker's files of the model and restart them" "$T_DIR/st"
 t_check "worker C got none of its rows" [ "$(t_field "$tw" rows_done)" = 0 ]
 
 # worker B: the broker's version
