@@ -207,6 +207,18 @@ int plot_footprint_density(const char *path, const char *title, const double *la
                    "ey(t) = %.17g + %.17g * cos(t) * %.17g + %.17g * sin(t) * %.17g\n",
                 mx, ra, cos(th), rb, sin(th), my, ra, sin(th), rb, cos(th));
     }
+    {
+        /* the view holds the landings, the impact area and the target (gnuplot's
+         * autoscale sees only the points: a study whose longitude does not
+         * disperse was drawn over the 1e-14 deg of its rounding, the area out
+         * of sight), with a margin of 5 % of each side */
+        double vx0 = fmin(fmin(x0, lon_min), target_lon), vx1 = fmax(fmax(x1, lon_max), target_lon);
+        double vy0 = fmin(fmin(y0, lat_min), target_lat), vy1 = fmax(fmax(y1, lat_max), target_lat);
+        double px = 0.05 * (vx1 - vx0), py = 0.05 * (vy1 - vy0);
+        if (isfinite(px) && isfinite(py) && px > 0 && py > 0)
+            fprintf(f, "set xrange [%.17g:%.17g]\nset yrange [%.17g:%.17g]\n", vx0 - px, vx1 + px,
+                    vy0 - py, vy1 + py);
+    }
     snprintf(t, sizeof t, "%s: %zu landings, %.2f %% inside the impact area", title, m,
              100.0 * (double)inside / (double)m);
     fprintf(f, "set title ");

@@ -157,6 +157,21 @@ TSIMOA_GNUPLOT=$T_DIR/no-gnuplot t_client plot "$id" --footprint -o "$T_DIR/x.pn
 rc=$?
 t_check "no gnuplot exits 2 and names the fix (rc $rc)" \
     sh -c "[ $rc -eq 2 ] && grep -q 'apt-get install gnuplot-nox' '$T_DIR/err'"
+# the footprint's view holds the impact area: with only the mass dispersed
+# every landing has the nominal longitude (to rounding), and the view was
+# gnuplot's autoscale of the points alone, 1e-14 deg wide, the area outside it
+cat >"$T_DIR/narrow.json" <<'JSONEOF'
+{ "name": "it-plot-narrow", "kind": "mc", "model": "lifesat",
+  "factors": [ { "name": "mass", "dist": "uniform", "tolerance_pct": 5 } ], "design": { "samples": 20 } }
+JSONEOF
+nid=$(t_submit "$T_DIR/narrow.json")
+t_wait "$nid"
+printf '#!/bin/sh\ncp "$1" "%s/narrow.gp"\nexec gnuplot "$1"\n' "$T_DIR" >"$T_DIR/gp-copy"
+chmod +x "$T_DIR/gp-copy"
+TSIMOA_GNUPLOT=$T_DIR/gp-copy t_client plot "$nid" --footprint -o "$T_DIR/narrow.png" >/dev/null 2>&1
+t_check "a footprint of one longitude is drawn over the impact area and 5 % round it ($(grep range "$T_DIR/narrow.gp" | tr '\n' ' '))" \
+    grep -q '^set xrange \[-106.707[0-9]*:-106.542[0-9]*\]' "$T_DIR/narrow.gp"
+t_check "... as a PNG" png_ok "$T_DIR/narrow.png"
 # a footprint of a model that does not land names the plot that fits
 cat >"$T_DIR/s6.json" <<'JSONEOF'
 { "name": "it-plot-sumsq6", "kind": "mc", "model": "sumsq6",
