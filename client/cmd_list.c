@@ -4,6 +4,7 @@
 #include "base/err.h"
 
 #include <stdio.h>
+#include <string.h>
 
 static void s_usage(FILE *f)
 {
@@ -33,16 +34,24 @@ int cmd_list(int argc, char **argv, const cli_global *g)
             cJSON_AddItemToArray(a, rpc_json_study(&rep.studies[i]));
         rc = rpc_json_print(a);
     } else if (rc == TS_EXIT_OK) {
-        printf("%6s  %-9s  %17s  %6s  %-7s  %-7s  %s\n", "id", "state", "rows done/total",
-               "failed", "kind", "model", "name");
+        /* the kind and model columns as wide as their longest entry
+         * (campaign, lifesat_edl, a model of the model path) */
+        int wk = 7, wm = 7;
+        for (size_t i = 0; i < rep.nstudies; i++) {
+            int lk = (int)strlen(rep.studies[i].kind), lm = (int)strlen(rep.studies[i].model);
+            wk = lk > wk ? lk : wk;
+            wm = lm > wm ? lm : wm;
+        }
+        printf("%6s  %-9s  %17s  %6s  %-*s  %-*s  %s\n", "id", "state", "rows done/total",
+               "failed", wk, "kind", wm, "model", "name");
         for (size_t i = 0; i < rep.nstudies; i++) {
             const proto_study *s = &rep.studies[i];
             char rows[48];
             snprintf(rows, sizeof rows, "%llu/%llu", (unsigned long long)s->rows_done,
                      (unsigned long long)s->rows_total);
-            printf("%6llu  %-9s  %17s  %6llu  %-7s  %-7s  %s\n", (unsigned long long)s->id,
-                   proto_state_name(s->state), rows, (unsigned long long)s->rows_failed, s->kind,
-                   s->model, s->name);
+            printf("%6llu  %-9s  %17s  %6llu  %-*s  %-*s  %s\n", (unsigned long long)s->id,
+                   proto_state_name(s->state), rows, (unsigned long long)s->rows_failed, wk,
+                   s->kind, wm, s->model, s->name);
         }
         if (rep.nstudies == 0)
             printf("(no studies yet: tsimoa submit conf/studies/FILE.json)\n");

@@ -23,6 +23,14 @@ t_client status "$id" >"$T_DIR/out"
 t_check "status shows done 27/27" grep -q "done 27/27 rows (0 failed)" "$T_DIR/out"
 t_client list >"$T_DIR/out"
 t_check "list shows the study" grep -q "it-cmd-l27" "$T_DIR/out"
+# a model name longer than the column (lifesat_edl) widens it: the names
+# stay in one column under "name"
+printf '{ "name": "it-cmd-edl", "kind": "single", "model": "lifesat_edl" }\n' >"$T_DIR/edl.json"
+t_client submit "$T_DIR/edl.json" >/dev/null 2>&1
+t_client list >"$T_DIR/out"
+t_check "list keeps its columns with a long model name ($(tr '\n' '|' <"$T_DIR/out"))" \
+    awk 'NR == 1 { c = index($0, " name") + 1 } /it-cmd-/ { n++; if (index($0, "it-cmd-") != c) bad = 1 }
+         END { exit !(c > 1 && n == 2 && !bad) }' "$T_DIR/out"
 t_client results "$id" >"$T_DIR/out"
 t_check "results exits 0 with the state line" grep -q "study $id it-cmd-l27: done" "$T_DIR/out"
 if [ -w /dev/full ]; then
