@@ -382,6 +382,9 @@ static void s_waiting(broker_t *b, const bstudy *s, char *buf, size_t len)
                  "of the model and restart them",
                  s->model->name, d, other, other == 1 ? "" : "s", other == 1 ? "has" : "have",
                  od ? od : "?");
+    else if (!s->model->src) /* built in: every tsimoa-worker of this version has it */
+        snprintf(buf, len, "waiting for a worker with model '%s' (digest %s): start a worker "
+                 "host (tsimoa-worker --broker ...)", s->model->name, d);
     else
         snprintf(buf, len, "waiting for a worker with model '%s' (digest %s): start a worker "
                  "host whose --model-path holds %s.json", s->model->name, d, s->model->name);

@@ -7,7 +7,8 @@
 # status; a worker with another version of the model (the same manifest
 # with another help text: another digest) is refused for it and gets none
 # of its jobs either; a worker with the broker's version joins and the
-# study finishes, every row exactly x1 + 2 x2. A study whose spec breaks
+# study finishes, every row exactly x1 + 2 x2. A study of a built-in model
+# with no worker at all says to start one. A study whose spec breaks
 # the manifest's bounds is refused at submit, before any worker sees it.
 . "$(dirname "$0")/worker_lib.inc"
 
@@ -48,6 +49,13 @@ SPEC
 t_client submit "$T_DIR/bad.json" >/dev/null 2>"$T_DIR/err"
 t_check "a factor beyond the manifest's bounds is refused at submit" \
     grep -q "factors\[0\]: x1 uniform on -29 .. 31 leaves the input.s bounds -10 .. 10 (model twice" "$T_DIR/err"
+
+# no worker yet: a study of a built-in model waits for any worker host
+t_spec_mc "$T_DIR/ls0.json" it-route-ls0 20 3
+ls0=$(t_submit "$T_DIR/ls0.json")
+t_client status "$ls0" >"$T_DIR/st0"
+t_check "a built-in model's study with no worker says to start a worker host" \
+    grep -q "waiting for a worker with model 'lifesat' (digest [0-9a-f]*): start a worker host (tsimoa-worker --broker" "$T_DIR/st0"
 
 # worker A: the built-in models only
 t_start_workers a 1 --model-path "$T_DIR/none"
