@@ -15,7 +15,9 @@
  *     (below) whose bytes do not match their check, are dropped with their
  *     failures and the study's counts recounted, so their rows are flown
  *     again; bytes past the last indexed chunk (a batch that never
- *     committed) are cut off;
+ *     committed) are cut off; a directory of files that is missing or
+ *     cannot be read while chunks name it is no power cut's: the store is
+ *     refused, nothing changed;
  *   - every chunk's bytes carry a 64-bit check (s_sum); a chunk whose bytes
  *     do not match is reported as damage naming its rows when it is read,
  *     never handed on;
@@ -573,12 +575,59 @@ static int s_check_one(store_t *s, uint64_t study, long long size, uint64_t *dro
     return TS_OK;
 }
 
+/* the chunks whose bytes are in the result files, and their studies */
+static int s_file_chunks(store_t *s, long long *chunks, long long *studies, char *err,
+                         size_t errlen)
+{
+    sqlite3_stmt *q = NULL;
+    int rc = sqlite3_prepare_v2(s->db, "SELECT count(*), count(DISTINCT study) FROM results "
+                                "WHERE off IS NOT NULL", -1, &q, NULL);
+    if (rc == SQLITE_OK && (rc = sqlite3_step(q)) == SQLITE_ROW) {
+        *chunks = sqlite3_column_int64(q, 0);
+        *studies = sqlite3_column_int64(q, 1);
+        rc = SQLITE_OK;
+    }
+    sqlite3_finalize(q);
+    if (rc != SQLITE_OK)
+        return ts_err(err, errlen, TS_EIO, "store: reading the results index failed: %s",
+                      sqlite3_errmsg(s->db));
+    return TS_OK;
+}
+
+/* The directory of the result files cannot be read (errno says why): a
+ * store whose chunks are in it is refused, nothing changed. A store
+ * copied without it (or a directory lost) is not a power cut: dropping
+ * the chunks would throw away their index, which the files, restored,
+ * would need. */
+static int s_no_dir(store_t *s, int why, char *err, size_t errlen)
+{
+    long long chunks = 0, studies = 0;
+    if (s_file_chunks(s, &chunks, &studies, err, errlen))
+        return TS_EIO;
+    if (chunks == 0)
+        return TS_OK; /* made when first written */
+    if (why == ENOENT)
+        return ts_err(err, errlen, TS_EIO,
+                      "store: the directory of its result files, %s, is missing, and the store "
+                      "names %lld chunks of %lld studies in it: restore it beside the store (a "
+                      "copy of the store is the file, its -wal file and that directory, taken "
+                      "together); to give those rows up and fly them again instead, create it "
+                      "empty (mkdir -m 700 %s); nothing was changed", s->rows_dir, chunks,
+                      studies, s->rows_dir);
+    return ts_err(err, errlen, TS_EIO,
+                  "store: cannot read the directory of its result files, %s: %s (the store "
+                  "names %lld chunks of %lld studies in it): make it a directory the broker can "
+                  "read; nothing was changed", s->rows_dir, strerror(why), chunks, studies);
+}
+
 int store_rows_check(store_t *s, uint64_t *dropped, char *err, size_t errlen)
 {
     *dropped = 0;
     int rc = TS_OK, marked = 0;
     /* the files there are */
     DIR *d = opendir(s->rows_dir);
+    if (!d && s_no_dir(s, errno, err, errlen))
+        return TS_EIO;
     uint64_t *seen = NULL;
     size_t nseen = 0, cap = 0;
     if (d) {

@@ -461,6 +461,41 @@ static void a_mark_past_the_index_should_be_lowered(void **state)
     assert_int_equal(s_mark_get(id), 4 * 1600);
 }
 
+/* a store copied without its result files' directory (or the directory
+ * lost) is no power cut: refused naming the directory and the fix, its
+ * index kept; the directory back, every row is there. An empty directory,
+ * made on purpose, gives the rows up: they are dropped and flown again. */
+static void a_missing_rows_directory_should_be_refused_keeping_the_index(void **state)
+{
+    (void)state;
+    uint64_t id = s_make();
+    char dir[300], away[310], err[TS_ERRLEN] = "";
+    snprintf(dir, sizeof dir, "%s.rows", s_path);
+    snprintf(away, sizeof away, "%s.away", dir);
+    assert_int_equal(rename(dir, away), 0);
+    assert_null(store_open(s_path, err, sizeof err));
+    assert_non_null(strstr(err, dir));
+    assert_non_null(strstr(err, "is missing"));
+    assert_non_null(strstr(err, "restore it"));
+    assert_int_equal(rename(away, dir), 0);
+    s_expect(id, 400, 1, 2, 0);
+    /* a file where the directory should be: refused too */
+    assert_int_equal(rename(dir, away), 0);
+    FILE *f = fopen(dir, "w");
+    assert_non_null(f);
+    fclose(f);
+    assert_null(store_open(s_path, err, sizeof err));
+    assert_non_null(strstr(err, "cannot read the directory"));
+    assert_int_equal(unlink(dir), 0);
+    assert_int_equal(rename(away, dir), 0);
+    s_expect(id, 400, 1, 2, 0);
+    /* emptied on purpose: the rows are given up */
+    char cmd[700];
+    snprintf(cmd, sizeof cmd, "rm -rf '%s' && mkdir -m 700 '%s'", dir, dir);
+    assert_int_equal(system(cmd), 0);
+    s_expect(id, 0, 0, 1, 4);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -488,6 +523,8 @@ int main(void)
                                         s_setup, s_teardown),
         cmocka_unit_test_setup_teardown(a_mark_past_the_index_should_be_lowered, s_setup,
                                         s_teardown),
+        cmocka_unit_test_setup_teardown(
+            a_missing_rows_directory_should_be_refused_keeping_the_index, s_setup, s_teardown),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
