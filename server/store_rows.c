@@ -17,7 +17,8 @@
  *     again; bytes past the last indexed chunk (a batch that never
  *     committed) are cut off; a directory of files that is missing or
  *     cannot be read while chunks name it is no power cut's: the store is
- *     refused, nothing changed;
+ *     refused, nothing changed; so is a store that never held a study
+ *     with result files beside it (its database file emptied or lost);
  *   - every chunk's bytes carry a 64-bit check (s_sum); a chunk whose bytes
  *     do not match is reported as damage naming its rows when it is read,
  *     never handed on;
@@ -620,6 +621,31 @@ static int s_no_dir(store_t *s, int why, char *err, size_t errlen)
                   "read; nothing was changed", s->rows_dir, strerror(why), chunks, studies);
 }
 
+/* A result file (p) beside a store that never had a study: the store that
+ * wrote it is not this one (an emptied or lost database file, a log
+ * deleted that held everything): refused, the files left as they are.
+ * Cutting them back to their index, none, and removing them as no
+ * study's would destroy every row they hold. */
+static int s_foreign_files(store_t *s, const char *p, char *err, size_t errlen)
+{
+    sqlite3_stmt *q = NULL;
+    long long used = 1;
+    if (sqlite3_prepare_v2(s->db, "SELECT (SELECT count(*) FROM sqlite_sequence WHERE "
+                           "name='studies') + (SELECT count(*) FROM studies) + (SELECT "
+                           "count(*) FROM results)", -1, &q, NULL) == SQLITE_OK &&
+        sqlite3_step(q) == SQLITE_ROW)
+        used = sqlite3_column_int64(q, 0);
+    sqlite3_finalize(q);
+    if (used)
+        return TS_OK;
+    return ts_err(err, errlen, TS_EIO,
+                  "store: the store has never held a study, but %s holds result files (%s): "
+                  "they are another store's, whose database file is missing, empty or lost "
+                  "its log: restore that file (with its -wal file) from a backup, or move %s "
+                  "aside to start a new store here; the result files were left as they are",
+                  s->rows_dir, p, s->rows_dir);
+}
+
 int store_rows_check(store_t *s, uint64_t *dropped, char *err, size_t errlen)
 {
     *dropped = 0;
@@ -653,6 +679,8 @@ int store_rows_check(store_t *s, uint64_t *dropped, char *err, size_t errlen)
                 continue;
             if (stat(p, &st) != 0 || !S_ISREG(st.st_mode))
                 continue;
+            if (nseen == 0 && (rc = s_foreign_files(s, p, err, errlen)))
+                break;
             if ((rc = s_push(&seen, &nseen, &cap, id, err, errlen)))
                 break;
             rc = s_check_one(s, id, (long long)st.st_size, dropped, &marked, err, errlen);

@@ -496,6 +496,29 @@ static void a_missing_rows_directory_should_be_refused_keeping_the_index(void **
     s_expect(id, 0, 0, 1, 4);
 }
 
+/* result files beside a store that never held a study (its database
+ * file emptied, or lost with its log): refused, the files untouched (they
+ * were cut to nothing and removed as no study's) */
+static void result_files_beside_an_empty_store_should_be_left_alone(void **state)
+{
+    (void)state;
+    uint64_t id = s_make();
+    char p[320], err[TS_ERRLEN] = "";
+    s_rows_path(p, sizeof p, id);
+    assert_int_equal(truncate(s_path, 0), 0);
+    char wal[300];
+    snprintf(wal, sizeof wal, "%s-wal", s_path);
+    unlink(wal);
+    for (int i = 0; i < 2; i++) {
+        assert_null(store_open(s_path, err, sizeof err));
+        assert_non_null(strstr(err, "never held a study"));
+        assert_non_null(strstr(err, p));
+        struct stat sb;
+        assert_int_equal(stat(p, &sb), 0);
+        assert_int_equal(sb.st_size, 4 * 1600);
+    }
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -525,6 +548,8 @@ int main(void)
                                         s_teardown),
         cmocka_unit_test_setup_teardown(
             a_missing_rows_directory_should_be_refused_keeping_the_index, s_setup, s_teardown),
+        cmocka_unit_test_setup_teardown(result_files_beside_an_empty_store_should_be_left_alone,
+                                        s_setup, s_teardown),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
