@@ -159,6 +159,50 @@ static int s_schema_of(store_t *s, const char *path, char *err, size_t errlen)
     return v < 0 ? -1 : v;
 }
 
+/* Before anything is written to it: a database of another program (tables
+ * but no tsimoa schema) or of a newer schema is refused untouched (its
+ * journal mode and tables were changed before the schema was read). */
+static int s_refuse_foreign(store_t *s, const char *path, char *err, size_t errlen)
+{
+    sqlite3_stmt *q = NULL;
+    int rc = sqlite3_prepare_v2(s->db, "SELECT name FROM sqlite_master WHERE type='table' AND "
+                                "name NOT IN ('meta','studies','failures','analyses','results') "
+                                "AND name NOT LIKE 'sqlite%' ORDER BY name", -1, &q, NULL);
+    char names[160] = "";
+    int n = 0, meta = 0;
+    if (rc == SQLITE_OK)
+        while ((rc = sqlite3_step(q)) == SQLITE_ROW) {
+            size_t l = strlen(names);
+            if (n++ < 3)
+                snprintf(names + l, sizeof names - l, "%s%.40s", l ? ", " : "",
+                         (const char *)sqlite3_column_text(q, 0));
+        }
+    sqlite3_finalize(q);
+    q = NULL;
+    if (rc == SQLITE_DONE)
+        rc = sqlite3_prepare_v2(s->db, "SELECT count(*) FROM sqlite_master WHERE type='table' "
+                                "AND name='meta'", -1, &q, NULL);
+    if (rc == SQLITE_OK && (rc = sqlite3_step(q)) == SQLITE_ROW) {
+        meta = sqlite3_column_int(q, 0) > 0;
+        rc = SQLITE_OK;
+    }
+    sqlite3_finalize(q);
+    if (rc != SQLITE_OK) {
+        s_open_err(path, rc, sqlite3_errmsg(s->db), err, errlen);
+        return TS_EIO;
+    }
+    int v = meta ? s_schema_of(s, path, err, errlen) : 0;
+    if (v < 0)
+        return TS_EIO;
+    if (v == 0 && n > 0)
+        return ts_err(err, errlen, TS_EIO,
+                      "%s is an SQLite database of another program, not a tsimoa store (it "
+                      "holds the table%s %s%s): give --db the path of a tsimoa store or of a "
+                      "new file; it was left untouched", path, n > 1 ? "s" : "", names,
+                      n > 3 ? ", ..." : "");
+    return TS_OK;
+}
+
 /* schema 1 -> 2: results becomes a rowid table; 2 -> 3: the columns of
  * chunks whose bytes are in the study's file (see the top of the file) */
 static int s_upgrade(store_t *s, const char *path, int from, char *err, size_t errlen)
@@ -250,6 +294,8 @@ store_t *store_open(const char *path, char *err, size_t errlen)
     store_t *s = s_connect(path, SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE, err, errlen);
     if (!s)
         return NULL;
+    if (s_refuse_foreign(s, path, err, errlen))
+        goto fail;
     char *msg = NULL;
     int rc = sqlite3_exec(s->db,
                       /* page_size and auto_vacuum only take on a new file:

@@ -331,6 +331,77 @@ static void a_foreign_file_should_be_refused(void **state)
     assert_true(strlen(err) > 0);
 }
 
+/* the bytes of the file at p (malloc'd, *len long) */
+static char *s_slurp(const char *p, long *len)
+{
+    FILE *f = fopen(p, "rb");
+    assert_non_null(f);
+    fseek(f, 0, SEEK_END);
+    *len = ftell(f);
+    rewind(f);
+    char *b = malloc((size_t)*len + 1);
+    assert_non_null(b);
+    assert_int_equal(fread(b, 1, (size_t)*len, f), (size_t)*len);
+    fclose(f);
+    return b;
+}
+
+/* sql run on the database at s_path with SQLite alone */
+static void s_sql(const char *sql)
+{
+    sqlite3 *db = NULL;
+    assert_int_equal(sqlite3_open(s_path, &db), SQLITE_OK);
+    assert_int_equal(sqlite3_exec(db, sql, NULL, NULL, NULL), SQLITE_OK);
+    sqlite3_close(db);
+}
+
+/* an SQLite database of another program is refused naming it, and left
+ * byte for byte as it was: no tables added, its journal mode kept (it
+ * used to be taken for a new store and written into) */
+static void another_programs_database_should_be_refused_untouched(void **state)
+{
+    (void)state;
+    s_sql("CREATE TABLE moz_places(id INTEGER PRIMARY KEY, url TEXT);"
+          "CREATE TABLE meta(key TEXT, value TEXT);"
+          "INSERT INTO moz_places VALUES(1, 'http://example.org/');");
+    long n0 = 0, n1 = 0;
+    char *before = s_slurp(s_path, &n0), err[TS_ERRLEN] = "";
+    assert_null(store_open(s_path, err, sizeof err));
+    assert_non_null(strstr(err, s_path));
+    assert_non_null(strstr(err, "another program"));
+    assert_non_null(strstr(err, "moz_places"));
+    char *after = s_slurp(s_path, &n1);
+    assert_int_equal(n0, n1);
+    assert_memory_equal(before, after, (size_t)n0);
+    char wal[300];
+    snprintf(wal, sizeof wal, "%s-wal", s_path);
+    assert_int_not_equal(access(wal, F_OK), 0);
+    free(before);
+    free(after);
+}
+
+/* a store of a newer schema is refused before anything is written: a
+ * table it no longer has is not made again */
+static void a_newer_schema_should_be_refused_untouched(void **state)
+{
+    (void)state;
+    char err[TS_ERRLEN] = "";
+    store_t *s = store_open(s_path, err, sizeof err);
+    assert_non_null(s);
+    s_add(s, "a", 10);
+    store_close(&s);
+    s_sql("UPDATE meta SET value='4' WHERE key='schema'; DROP TABLE failures;");
+    long n0 = 0, n1 = 0;
+    char *before = s_slurp(s_path, &n0);
+    assert_null(store_open(s_path, err, sizeof err));
+    assert_non_null(strstr(err, "has store schema 4"));
+    char *after = s_slurp(s_path, &n1);
+    assert_int_equal(n0, n1);
+    assert_memory_equal(before, after, (size_t)n0);
+    free(before);
+    free(after);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -347,6 +418,10 @@ int main(void)
         cmocka_unit_test_setup_teardown(a_failed_rows_write_should_roll_the_batch_back, s_setup,
                                         s_teardown),
         cmocka_unit_test_setup_teardown(a_foreign_file_should_be_refused, s_setup, s_teardown),
+        cmocka_unit_test_setup_teardown(another_programs_database_should_be_refused_untouched,
+                                        s_setup, s_teardown),
+        cmocka_unit_test_setup_teardown(a_newer_schema_should_be_refused_untouched, s_setup,
+                                        s_teardown),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
