@@ -176,6 +176,11 @@ int main(int argc, char **argv)
     sigaction(SIGINT, &sa, NULL);
     sigaction(SIGHUP, &sa, NULL);
     signal(SIGPIPE, SIG_IGN);
+    /* a file size limit (ulimit -f, RLIMIT_FSIZE) reached by the store: a
+     * write that fails with EFBIG, its batch rolled back and the study
+     * failed with the reason, as on a full disk (SIGXFSZ killed the broker
+     * without a word) */
+    signal(SIGXFSZ, SIG_IGN);
     /* the models of the model path, before any study is read */
     if (model_registry_load(model_path_choose(NULL, c.model_path), err, sizeof err) != TS_OK) {
         slog(SLOG_ERROR, "%s", err);

@@ -43,10 +43,12 @@
 
 #include "base/err.h"
 
+#include <errno.h>
 #include <sqlite3.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/resource.h>
 #include <sys/stat.h>
 #include <time.h>
 
@@ -98,12 +100,26 @@ static int s_step(store_t *s, const char *op, sqlite3_stmt *st)
     return sqlite3_step(st);
 }
 
+/* a failed write that the broker's file size limit may explain: EFBIG, or
+ * an I/O error (SQLite's own write of its log reports no errno after its
+ * rollback) under a finite RLIMIT_FSIZE */
+static int s_fsize_hit(store_t *s, int rc)
+{
+    if (s->db && sqlite3_system_errno(s->db) == EFBIG)
+        return 1;
+    struct rlimit rl;
+    return (rc & 0xff) == SQLITE_IOERR && getrlimit(RLIMIT_FSIZE, &rl) == 0 &&
+           rl.rlim_cur != RLIM_INFINITY;
+}
+
 static int s_dberr(store_t *s, int rc, const char *what, char *err, size_t errlen)
 {
     const char *m = (s->db && sqlite3_errcode(s->db) == rc) ? sqlite3_errmsg(s->db)
                                                            : sqlite3_errstr(rc);
     if ((rc & 0xff) == SQLITE_FULL)
         return ts_err(err, errlen, TS_EIO, "store: %s failed: %s (%s)", what, m, STORE_FULL_FIX);
+    if (s_fsize_hit(s, rc))
+        return ts_err(err, errlen, TS_EIO, "store: %s failed: %s (%s)", what, m, STORE_FSIZE_FIX);
     return ts_err(err, errlen, TS_EIO, "store: %s failed: %s", what, m);
 }
 
@@ -124,9 +140,13 @@ void store_set_fault(store_t *s, store_fault_fn fn, void *ud)
 
 /* A store that cannot be set up at open: a full disk says so and the fix
  * (it is no damaged or foreign file) */
-static void s_open_err(const char *path, int rc, const char *msg, char *err, size_t errlen)
+static void s_open_err(store_t *s, const char *path, int rc, const char *msg, char *err,
+                       size_t errlen)
 {
-    if ((rc & 0xff) == SQLITE_FULL)
+    if (s_fsize_hit(s, rc))
+        ts_err(err, errlen, TS_EIO, "cannot set up the store %s: %s (%s)", path,
+               msg ? msg : sqlite3_errstr(rc), STORE_FSIZE_FIX);
+    else if ((rc & 0xff) == SQLITE_FULL)
         ts_err(err, errlen, TS_EIO, "cannot set up the store %s: %s (the file system of the "
                "store is full: free space there, then start the broker again)", path,
                msg ? msg : sqlite3_errstr(rc));
@@ -140,10 +160,10 @@ static int s_schema_of(store_t *s, const char *path, char *err, size_t errlen)
 {
     sqlite3_stmt *q = NULL;
     int v = 0;
-    if (sqlite3_prepare_v2(s->db, "SELECT value FROM meta WHERE key='schema'", -1, &q, NULL) !=
-        SQLITE_OK) {
-        ts_err(err, errlen, TS_EIO, "%s is not a usable tsimoa store: %s", path,
-               sqlite3_errmsg(s->db));
+    int rc = sqlite3_prepare_v2(s->db, "SELECT value FROM meta WHERE key='schema'", -1, &q,
+                                NULL);
+    if (rc != SQLITE_OK) {
+        s_open_err(s, path, rc, sqlite3_errmsg(s->db), err, errlen);
         return -1;
     }
     if (sqlite3_step(q) == SQLITE_ROW) {
@@ -188,7 +208,7 @@ static int s_refuse_foreign(store_t *s, const char *path, char *err, size_t errl
     }
     sqlite3_finalize(q);
     if (rc != SQLITE_OK) {
-        s_open_err(path, rc, sqlite3_errmsg(s->db), err, errlen);
+        s_open_err(s, path, rc, sqlite3_errmsg(s->db), err, errlen);
         return TS_EIO;
     }
     int v = meta ? s_schema_of(s, path, err, errlen) : 0;
@@ -314,7 +334,7 @@ store_t *store_open(const char *path, char *err, size_t errlen)
     if (rc == SQLITE_OK)
         rc = sqlite3_exec(s->db, s_tables, NULL, NULL, &msg);
     if (rc != SQLITE_OK) {
-        s_open_err(path, rc, msg, err, errlen);
+        s_open_err(s, path, rc, msg, err, errlen);
         sqlite3_free(msg);
         goto fail;
     }
@@ -327,7 +347,7 @@ store_t *store_open(const char *path, char *err, size_t errlen)
                           "INSERT OR IGNORE INTO meta VALUES('schema', '3');",
                           NULL, NULL, &msg);
     if (rc != SQLITE_OK) {
-        s_open_err(path, rc, msg, err, errlen);
+        s_open_err(s, path, rc, msg, err, errlen);
         sqlite3_free(msg);
         goto fail;
     }
@@ -386,8 +406,8 @@ store_t *store_open_reader(const char *path, char *err, size_t errlen)
                       NULL, NULL, NULL);
     if (rc != SQLITE_OK || s_schema_of(s, path, err, errlen) <= 0) {
         if (rc != SQLITE_OK || !err || !*err)
-            ts_err(err, errlen, TS_EIO, "%s is not a usable tsimoa store: %s", path,
-                   sqlite3_errmsg(s->db));
+            s_open_err(s, path, rc != SQLITE_OK ? rc : sqlite3_errcode(s->db),
+                       sqlite3_errmsg(s->db), err, errlen);
         goto fail;
     }
     return s;

@@ -74,6 +74,11 @@ void store_int_pending(store_t *s, size_t n);
 #define STORE_FULL_FIX                                                                        \
     "the file system of the store is full: free space there, then submit the study again; "   \
     "what is stored is kept"
+/* ... and about a file that reached the broker's file size limit (EFBIG) */
+#define STORE_FSIZE_FIX                                                                       \
+    "the broker runs with a file size limit (RLIMIT_FSIZE: ulimit -f, LimitFSIZE= in a "      \
+    "systemd unit), and a write past it fails: raise it, restart the broker and submit a "    \
+    "failed study again; what is stored is kept"
 int store_int_dberr(store_t *s, int rc, const char *what, char *err, size_t errlen);
 /* the seam, then sqlite3_step */
 int store_int_step(store_t *s, const char *op, sqlite3_stmt *st);

@@ -219,10 +219,11 @@ int store_rows_write(store_t *s, uint64_t study, const void *buf, size_t bytes, 
             continue;
         if (w <= 0) {
             int full = w < 0 && (errno == ENOSPC || errno == EDQUOT);
+            int big = w < 0 && errno == EFBIG;
             return ts_err(err, errlen, TS_EIO, "store: writing results to %s failed: %s (the "
                           "batch is rolled back%s%s)", p,
-                          w < 0 ? strerror(errno) : "nothing written", full ? "; " : "",
-                          full ? STORE_FULL_FIX : "");
+                          w < 0 ? strerror(errno) : "nothing written", full || big ? "; " : "",
+                          full ? STORE_FULL_FIX : big ? STORE_FSIZE_FIX : "");
         }
         done += (size_t)w;
     }
