@@ -96,6 +96,7 @@ typedef struct {
     size_t ccap;              /* rows cout and cstatus hold */
     uint64_t read;            /* rows asked for so far */
     int rc;
+    char why[512];            /* the store's reason a read failed */
 } s_rows_ctx;
 
 static int s_stopping(banalysis *a)
@@ -223,7 +224,8 @@ static int s_rows(void *ctx, uint64_t first, size_t n, double *out, int *status)
         return 0;
     c->cn = 0;
     c->rc = 0;
-    long long got = store_scan_results(c->a->reader, c->j->study, from, s_chunk, c, NULL, 0);
+    long long got = store_scan_results(c->a->reader, c->j->study, from, s_chunk, c, c->why,
+                                       sizeof c->why);
     if (got < 0)
         return (int)got;
     s_gap(c, end);
@@ -259,6 +261,8 @@ static void s_run(banalysis *a, ajob *j)
     c.nout = j->model->noutputs;
     cJSON *t = NULL;
     j->rc = report_build(plan_study(j->plan), j->acc, s_rows, &c, &t, j->err, sizeof j->err);
+    if (j->rc != TS_OK && c.why[0]) /* which rows, which file, why: not just "failed" */
+        ts_err(j->err, sizeof j->err, j->rc, "%s", c.why);
     j->rows_read = c.read;
     free(c.cout);
     free(c.cstatus);

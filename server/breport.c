@@ -35,6 +35,7 @@ typedef struct {
     uint64_t first, n;
     uint64_t gap_lo, gap_hi;  /* rows known to have no result: [lo, hi) */
     uint64_t read;            /* rows asked for */
+    char why[512];            /* the store's reason a read failed */
 } s_rows_ctx;
 
 static int s_fail_row(void *ud, uint64_t row, const char *status, const char *reason,
@@ -69,10 +70,11 @@ static int s_rows_fn(void *ctx, uint64_t first, size_t n, double *out, int *stat
             free(c->cout);
             c->cout = NULL;
             int rc = store_chunk_at(c->b->store, c->s->rec.id, row, &c->cfirst, &c->cn,
-                                    &c->cnout, &c->cout, NULL, 0);
+                                    &c->cnout, &c->cout, c->why, sizeof c->why);
             if (rc == TS_ENOTFOUND || (rc == 0 && row >= c->cfirst + c->cn)) {
                 /* no result for this row, nor for any before the next chunk
                  * (a cancelled study's rows are sparse: one look-up a gap) */
+                c->why[0] = '\0';
                 uint64_t next = UINT64_MAX;
                 if (store_chunk_next(c->b->store, c->s->rec.id, row, &next, NULL, 0) < 0)
                     next = row + 1;
@@ -94,7 +96,7 @@ static int s_rows_fn(void *ctx, uint64_t first, size_t n, double *out, int *stat
         c->first = first;
         c->n = n;
         long long got = store_results_scan(c->b->store, c->s->rec.id, first, n, s_fail_row, c,
-                                           NULL, 0);
+                                           c->why, sizeof c->why);
         if (got < 0)
             return (int)got;
     }
@@ -129,6 +131,8 @@ int bstudy_report(broker_t *b, bstudy *s, cJSON **out, char *err, size_t errlen)
     s->racc = NULL;
     double t0 = broker_now();
     int rc = report_build(plan_study(s->plan), acc, s_rows_fn, &c, out, err, errlen);
+    if (rc != TS_OK && c.why[0]) /* which rows, which file, why: not just "failed" */
+        ts_err(err, errlen, rc, "%s", c.why);
     report_acc_destroy(&acc);
     if (rc == TS_OK)
         slog(SLOG_INFO, "study %" PRIu64 " \"%s\": tables built on the loop in %.3f s (%" PRIu64

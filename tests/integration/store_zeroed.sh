@@ -8,7 +8,8 @@
 # the mark, drops the two whose bytes do not match their check, flies
 # their rows again, and the study ends done with every row identical bit
 # for bit to before. Zeros below the mark are not a power cut's: they are
-# refused when read, naming the rows, never handed on as numbers.
+# refused when read (results, analyze-study), naming the rows and the
+# file, never handed on as numbers.
 . "$(dirname "$0")/worker_lib.inc"
 
 spec="$T_DIR/mc.json"
@@ -75,4 +76,8 @@ t_client results "$id" --csv >"$T_DIR/bad.csv" 2>"$T_DIR/bad.err"; rc=$?
 t_check "reading its rows fails (exit $rc)" test "$rc" -ne 0
 t_check "naming the damaged rows ($(head -c 300 "$T_DIR/bad.err"))" \
     grep -q "rows $3..$(($3 + $4 - 1)) of study $id are damaged" "$T_DIR/bad.err"
+t_client analyze-study "$id" >"$T_DIR/an.out" 2>&1; rc=$?
+t_check "analyze-study fails too (exit $rc)" test "$rc" -ne 0
+t_check "naming the damaged rows and the file, not only that a read failed ($(head -c 300 "$T_DIR/an.out"))" \
+    grep -q "rows $3..$(($3 + $4 - 1)) of study $id are damaged: their bytes in $T_DIR/z.db.rows/$id" "$T_DIR/an.out"
 t_done
