@@ -331,8 +331,11 @@ int store_rows_read(store_t *s, uint64_t study, uint64_t first, uint64_t n, uint
     }
     if (store_rows_sum(buf, (size_t)bytes) != sum)
         return ts_err(err, errlen, TS_EIO, "store: rows %" PRIu64 "..%" PRIu64 " of study %"
-                      PRIu64 " are damaged: their bytes in %s do not match their check", first,
-                      first + n - 1, study, p);
+                      PRIu64 " are damaged: their bytes in %s do not match their check (a "
+                      "changed file or a failing disk): restore the store and its result files "
+                      "from a backup, or, to fly these rows and those stored after them again, "
+                      "stop the broker, truncate -s %" PRIu64 " that file and start it", first,
+                      first + n - 1, study, p, off);
     return TS_OK;
 }
 

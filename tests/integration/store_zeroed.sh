@@ -9,7 +9,8 @@
 # their rows again, and the study ends done with every row identical bit
 # for bit to before. Zeros below the mark are not a power cut's: they are
 # refused when read (results, analyze-study), naming the rows and the
-# file, never handed on as numbers.
+# file, never handed on as numbers, and the fix, which, followed (the file
+# cut back to the damaged chunk), has those rows flown again.
 . "$(dirname "$0")/worker_lib.inc"
 
 spec="$T_DIR/mc.json"
@@ -80,4 +81,15 @@ t_client analyze-study "$id" >"$T_DIR/an.out" 2>&1; rc=$?
 t_check "analyze-study fails too (exit $rc)" test "$rc" -ne 0
 t_check "naming the damaged rows and the file, not only that a read failed ($(head -c 300 "$T_DIR/an.out"))" \
     grep -q "rows $3..$(($3 + $4 - 1)) of study $id are damaged: their bytes in $T_DIR/z.db.rows/$id" "$T_DIR/an.out"
+t_check "and the fix: cut the file back to the damaged chunk" \
+    grep -q "stop the broker, truncate -s $1 that file and start it" "$T_DIR/bad.err"
+# the fix followed: the rows from the damaged chunk on are flown again
+t_stop "$T_BROKER_PID"
+truncate -s "$1" "$T_DIR/z.db.rows/$id"
+t_start_broker z --clients "$cl" --workers "$wk"
+t_need "$T_CLIENTS" "the broker restarts on the file cut back"
+t_check "the study completes once more" t_wait "$id"
+t_check "it is done" test "$(t_state "$id")" = done
+t_client results "$id" --csv >"$T_DIR/fixed.csv"
+t_check "its rows equal the rows before any damage, bit for bit" t_same "$T_DIR/before.csv" "$T_DIR/fixed.csv"
 t_done
