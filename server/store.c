@@ -120,6 +120,9 @@ static int s_dberr(store_t *s, int rc, const char *what, char *err, size_t errle
         return ts_err(err, errlen, TS_EIO, "store: %s failed: %s (%s)", what, m, STORE_FULL_FIX);
     if (s_fsize_hit(s, rc))
         return ts_err(err, errlen, TS_EIO, "store: %s failed: %s (%s)", what, m, STORE_FSIZE_FIX);
+    if ((rc & 0xff) == SQLITE_CORRUPT || (rc & 0xff) == SQLITE_NOTADB)
+        return ts_err(err, errlen, TS_EIO, "store: %s failed: %s (%s: %s)", what, m,
+                      s->db ? sqlite3_db_filename(s->db, "main") : "?", STORE_CORRUPT_FIX);
     return ts_err(err, errlen, TS_EIO, "store: %s failed: %s", what, m);
 }
 
@@ -146,6 +149,9 @@ static void s_open_err(store_t *s, const char *path, int rc, const char *msg, ch
     if (s_fsize_hit(s, rc))
         ts_err(err, errlen, TS_EIO, "cannot set up the store %s: %s (%s)", path,
                msg ? msg : sqlite3_errstr(rc), STORE_FSIZE_FIX);
+    else if ((rc & 0xff) == SQLITE_CORRUPT || (rc & 0xff) == SQLITE_NOTADB)
+        ts_err(err, errlen, TS_EIO, "%s is not a usable tsimoa store: %s (%s; or give --db "
+               "another path)", path, msg ? msg : sqlite3_errstr(rc), STORE_CORRUPT_FIX);
     else if ((rc & 0xff) == SQLITE_FULL)
         ts_err(err, errlen, TS_EIO, "cannot set up the store %s: %s (the file system of the "
                "store is full: free space there, then start the broker again)", path,

@@ -74,6 +74,10 @@ void store_int_pending(store_t *s, size_t n);
 #define STORE_FULL_FIX                                                                        \
     "the file system of the store is full: free space there, then submit the study again; "   \
     "what is stored is kept"
+/* ... and about a damaged database file (SQLITE_CORRUPT, SQLITE_NOTADB) */
+#define STORE_CORRUPT_FIX                                                                     \
+    "the store's database file is damaged: stop the broker, keep a copy of it, and restore "  \
+    "it and its -wal file from a backup (sqlite3 FILE .recover may save what is left)"
 /* ... and about a file that reached the broker's file size limit (EFBIG) */
 #define STORE_FSIZE_FIX                                                                       \
     "the broker runs with a file size limit (RLIMIT_FSIZE: ulimit -f, LimitFSIZE= in a "      \

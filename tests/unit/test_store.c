@@ -328,7 +328,30 @@ static void a_foreign_file_should_be_refused(void **state)
     fclose(f);
     char err[TS_ERRLEN] = "";
     assert_null(store_open(s_path, err, sizeof err));
-    assert_true(strlen(err) > 0);
+    assert_non_null(strstr(err, "not a database"));
+    assert_non_null(strstr(err, "give --db another path"));
+}
+
+/* a store cut short (a copy that stopped half-way) is refused naming the
+ * file, the damage and the fix, and left as it was */
+static void a_truncated_store_should_be_refused_with_the_fix(void **state)
+{
+    (void)state;
+    char err[TS_ERRLEN] = "";
+    store_t *s = store_open(s_path, err, sizeof err);
+    assert_non_null(s);
+    s_add(s, "a", 10);
+    store_close(&s);
+    assert_int_equal(truncate(s_path, 4096), 0);
+    assert_null(store_open(s_path, err, sizeof err));
+    assert_non_null(strstr(err, s_path));
+    assert_non_null(strstr(err, "malformed"));
+    assert_non_null(strstr(err, "restore it and its -wal file from a backup"));
+    FILE *f = fopen(s_path, "rb");
+    assert_non_null(f);
+    fseek(f, 0, SEEK_END);
+    assert_int_equal(ftell(f), 4096);
+    fclose(f);
 }
 
 /* the bytes of the file at p (malloc'd, *len long) */
@@ -422,6 +445,8 @@ int main(void)
                                         s_setup, s_teardown),
         cmocka_unit_test_setup_teardown(a_newer_schema_should_be_refused_untouched, s_setup,
                                         s_teardown),
+        cmocka_unit_test_setup_teardown(a_truncated_store_should_be_refused_with_the_fix,
+                                        s_setup, s_teardown),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
