@@ -209,10 +209,16 @@ void bmaint_resume(broker_t *b)
         slog(SLOG_INFO, "store: %" PRIu64 " result chunks (%.2f MB) written after their files "
              "were last synced were read back and checked", st.chunks_read_back,
              (double)st.bytes_read_back / 1e6);
-    if (st.rows_dropped)
+    if (st.rows_dropped > st.rows_dropped_synced)
         slog(SLOG_WARN, "store: %" PRIu64 " result chunks whose bytes were missing from their "
              "files or did not match their check (the machine stopped before they reached "
-             "the disk) were dropped; their rows are flown again", st.rows_dropped);
+             "the disk) were dropped; their rows are flown again",
+             st.rows_dropped - st.rows_dropped_synced);
+    if (st.rows_dropped_synced)
+        slog(SLOG_WARN, "store: %" PRIu64 " result chunks were dropped whose bytes had reached "
+             "the disk (below their file's synced mark, DB.rows/ID.synced) but are gone from "
+             "it: no power cut's doing, the file was cut short or removed, or the disk is "
+             "failing (check it); their rows are flown again", st.rows_dropped_synced);
     if (store_orphans(b->store, ids, 64, &n, err, sizeof err)) {
         slog(SLOG_WARN, "%s", err);
         return;

@@ -246,6 +246,8 @@ typedef struct {
     int schema;             /* the schema it has now */
     uint64_t rows_dropped;  /* index rows dropped at open: their bytes were missing, or
                              * past the file's synced mark and not matching their check */
+    uint64_t rows_dropped_synced; /* of those, chunks whose bytes were below their file's
+                             * synced mark: they had reached the disk (no power cut's) */
     uint64_t chunks_read_back, bytes_read_back; /* at open: the chunks past their files'
                              * synced marks, read back and checked (store_rows.c) */
 } store_stats;

@@ -536,6 +536,20 @@ static int s_check_one(store_t *s, uint64_t study, long long size, uint64_t *dro
                       sqlite3_errmsg(s->db));
     long long have = size < 0 ? 0 : size;
     if (end > have) {
+        /* the chunks the file's mark vouches for: cut off by something else */
+        uint64_t m0 = size < 0 ? 0 : s_mark_read(s->rows_dir, study);
+        sqlite3_stmt *q = NULL;
+        if (m0 > (uint64_t)have &&
+            sqlite3_prepare_v2(s->db, "SELECT count(*) FROM results WHERE study=? AND off IS "
+                               "NOT NULL AND off + bytes > ? AND off + bytes <= ?", -1, &q,
+                               NULL) == SQLITE_OK) {
+            sqlite3_bind_int64(q, 1, (sqlite3_int64)study);
+            sqlite3_bind_int64(q, 2, have);
+            sqlite3_bind_int64(q, 3, (sqlite3_int64)m0);
+            if (sqlite3_step(q) == SQLITE_ROW)
+                s->st.rows_dropped_synced += (uint64_t)sqlite3_column_int64(q, 0);
+        }
+        sqlite3_finalize(q);
         int rc = s_drop_short(s, study, (uint64_t)have, dropped, err, errlen);
         if (rc)
             return rc;

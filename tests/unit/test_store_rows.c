@@ -461,6 +461,37 @@ static void a_mark_past_the_index_should_be_lowered(void **state)
     assert_int_equal(s_mark_get(id), 4 * 1600);
 }
 
+/* chunks cut off below the file's synced mark had reached the disk: they
+ * are dropped (their bytes are gone) but counted apart, so the broker
+ * does not blame a power cut; past the mark they are a power cut's */
+static void chunks_cut_below_the_mark_should_be_counted_apart(void **state)
+{
+    (void)state;
+    uint64_t id = s_make();
+    char p[320], err[TS_ERRLEN] = "";
+    s_rows_path(p, sizeof p, id);
+    assert_int_equal(s_mark_get(id), 4 * 1600);
+    assert_int_equal(truncate(p, 2 * 1600 + 800), 0);
+    store_t *s = store_open(s_path, err, sizeof err);
+    assert_non_null(s);
+    store_stats st;
+    store_get_stats(s, &st);
+    assert_int_equal(st.rows_dropped, 2);
+    assert_int_equal(st.rows_dropped_synced, 2);
+    store_close(&s);
+    /* another study's file cut past its mark (set back, as a power cut
+     * leaves it): a power cut's, nothing counted apart */
+    uint64_t id2 = s_make();
+    s_rows_path(p, sizeof p, id2);
+    s_mark_set(id2, "3200\n");
+    assert_int_equal(truncate(p, 2 * 1600 + 800), 0);
+    assert_non_null(s = store_open(s_path, err, sizeof err));
+    store_get_stats(s, &st);
+    assert_int_equal(st.rows_dropped, 2);
+    assert_int_equal(st.rows_dropped_synced, 0);
+    store_close(&s);
+}
+
 /* a store copied without its result files' directory (or the directory
  * lost) is no power cut: refused naming the directory and the fix, its
  * index kept; the directory back, every row is there. An empty directory,
@@ -546,6 +577,8 @@ int main(void)
                                         s_setup, s_teardown),
         cmocka_unit_test_setup_teardown(a_mark_past_the_index_should_be_lowered, s_setup,
                                         s_teardown),
+        cmocka_unit_test_setup_teardown(chunks_cut_below_the_mark_should_be_counted_apart,
+                                        s_setup, s_teardown),
         cmocka_unit_test_setup_teardown(
             a_missing_rows_directory_should_be_refused_keeping_the_index, s_setup, s_teardown),
         cmocka_unit_test_setup_teardown(result_files_beside_an_empty_store_should_be_left_alone,
