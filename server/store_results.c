@@ -354,6 +354,29 @@ typedef struct {
  * earlier chunk holds, or past the study's end, with the rows to keep:
  * those no other chunk holds (after the sound rows before it, before the
  * next chunk's first row, within the study) */
+/* whether study's chunk at first is malformed: its rows and outputs do
+ * not fill its bytes (a damaged index line, whose span is not to be
+ * believed: it must not take rows from the sound chunk it reaches into) */
+static int s_malformed(sqlite3 *db, uint64_t study, uint64_t first)
+{
+    sqlite3_stmt *q = NULL;
+    int bad = 0;
+    if (sqlite3_prepare_v2(db, "SELECT n, nout, CASE WHEN off IS NULL THEN length(out) ELSE "
+                           "bytes END FROM results WHERE study=? AND first=?", -1, &q,
+                           NULL) == SQLITE_OK) {
+        sqlite3_bind_int64(q, 1, (sqlite3_int64)study);
+        sqlite3_bind_int64(q, 2, (sqlite3_int64)first);
+        if (sqlite3_step(q) == SQLITE_ROW) {
+            sqlite3_int64 n = sqlite3_column_int64(q, 0), k = sqlite3_column_int64(q, 1);
+            sqlite3_int64 b = sqlite3_column_int64(q, 2);
+            bad = n <= 0 || k <= 0 || k > STORE_MAX_OUTPUTS || n > INT64_MAX / 8 / k ||
+                  b != n * k * 8;
+        }
+    }
+    sqlite3_finalize(q);
+    return bad;
+}
+
 static int s_find_bad(store_t *s, s_chunk **out, size_t *nout, char *err, size_t errlen)
 {
     sqlite3 *db = store_int_db(s);
@@ -368,6 +391,7 @@ static int s_find_bad(store_t *s, s_chunk **out, size_t *nout, char *err, size_t
     s_chunk *bad = NULL, c, prev;
     size_t nbad = 0, cap = 0;
     uint64_t end = 0; /* the end of the sound rows before prev in its study */
+    uint64_t efirst = 0; /* the first row of the chunk that ends there */
     int r, rc = TS_OK, have = 0;
     do {
         r = sqlite3_step(q);
@@ -383,15 +407,24 @@ static int s_find_bad(store_t *s, s_chunk **out, size_t *nout, char *err, size_t
         /* judge prev, now that the chunk after it is known */
         if (have) {
             int next_here = more && c.study == prev.study;
-            if (prev.first >= end && prev.first + prev.n <= prev.total) {
+            int sound = prev.first >= end && prev.first + prev.n <= prev.total;
+            /* the chunk it reaches into is itself damaged: keep prev whole
+             * (the damaged one is refused when read, naming it) */
+            if (!sound && prev.first < end && prev.first + prev.n <= prev.total &&
+                s_malformed(db, prev.study, efirst))
+                sound = 1;
+            if (sound) {
                 end = prev.first + prev.n;
+                efirst = prev.first;
             } else {
                 prev.lo = end > prev.first ? end : prev.first;
                 prev.hi = prev.first + prev.n < prev.total ? prev.first + prev.n : prev.total;
                 if (next_here && c.first < prev.hi)
                     prev.hi = c.first;
-                if (prev.hi > prev.lo)
+                if (prev.hi > prev.lo) {
                     end = prev.hi;
+                    efirst = prev.first;
+                }
                 if (nbad == cap) {
                     cap = cap ? cap * 2 : 16;
                     s_chunk *nb = realloc(bad, cap * sizeof *nb);

@@ -492,6 +492,40 @@ static void chunks_cut_below_the_mark_should_be_counted_apart(void **state)
     store_close(&s);
 }
 
+/* a damaged index line whose span reaches into the next chunk (its n
+ * changed) is no overlap of two brokers: the sound chunk it reaches into
+ * keeps every row (the repair used to trim it in favour of the damaged
+ * one), and the damaged one is refused when read, naming it */
+static void a_damaged_span_should_not_take_rows_from_a_sound_chunk(void **state)
+{
+    (void)state;
+    uint64_t id = s_make();
+    sqlite3 *db = NULL;
+    assert_int_equal(sqlite3_open(s_path, &db), SQLITE_OK);
+    assert_int_equal(sqlite3_exec(db, "UPDATE results SET n = 150 WHERE first = 100", NULL,
+                                  NULL, NULL), SQLITE_OK);
+    sqlite3_close(db);
+    char err[TS_ERRLEN] = "";
+    store_t *s = store_open(s_path, err, sizeof err);
+    assert_non_null(s);
+    uint64_t dropped = 99;
+    assert_int_equal(store_repair_overlaps(s, &dropped, err, sizeof err), 0);
+    assert_int_equal(dropped, 0);
+    assert_true(store_scan_results(s, id, 0, NULL, NULL, err, sizeof err) < 0);
+    assert_non_null(strstr(err, "the chunk at row 100 of study"));
+    assert_non_null(strstr(err, "is damaged"));
+    store_close(&s);
+    assert_int_equal(sqlite3_open(s_path, &db), SQLITE_OK);
+    sqlite3_stmt *q = NULL;
+    assert_int_equal(sqlite3_prepare_v2(db, "SELECT group_concat(first || ':' || n, ' ') FROM "
+                                        "(SELECT first, n FROM results ORDER BY first)", -1, &q,
+                                        NULL), SQLITE_OK);
+    assert_int_equal(sqlite3_step(q), SQLITE_ROW);
+    assert_string_equal((const char *)sqlite3_column_text(q, 0), "0:100 100:150 200:100 300:100");
+    sqlite3_finalize(q);
+    sqlite3_close(db);
+}
+
 /* a store copied without its result files' directory (or the directory
  * lost) is no power cut: refused naming the directory and the fix, its
  * index kept; the directory back, every row is there. An empty directory,
@@ -579,6 +613,8 @@ int main(void)
                                         s_teardown),
         cmocka_unit_test_setup_teardown(chunks_cut_below_the_mark_should_be_counted_apart,
                                         s_setup, s_teardown),
+        cmocka_unit_test_setup_teardown(
+            a_damaged_span_should_not_take_rows_from_a_sound_chunk, s_setup, s_teardown),
         cmocka_unit_test_setup_teardown(
             a_missing_rows_directory_should_be_refused_keeping_the_index, s_setup, s_teardown),
         cmocka_unit_test_setup_teardown(result_files_beside_an_empty_store_should_be_left_alone,
