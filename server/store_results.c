@@ -180,7 +180,9 @@ long long store_scan_results(store_t *s, uint64_t study, uint64_t from, store_ch
             bytes != n * nout * sizeof(double)) {
             rc = ts_err(err, errlen, TS_EIO,
                         "store: the chunk at row %llu of study %llu is damaged (%llu rows of "
-                        "%llu outputs in %zu bytes)", (unsigned long long)first,
+                        "%llu outputs in %zu bytes: its line in the store's results table was "
+                        "changed): restore the store from a backup, or delete the study and "
+                        "submit it again", (unsigned long long)first,
                         (unsigned long long)study, (unsigned long long)n,
                         (unsigned long long)nout, bytes);
             break;

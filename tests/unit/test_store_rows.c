@@ -514,6 +514,7 @@ static void a_damaged_span_should_not_take_rows_from_a_sound_chunk(void **state)
     assert_true(store_scan_results(s, id, 0, NULL, NULL, err, sizeof err) < 0);
     assert_non_null(strstr(err, "the chunk at row 100 of study"));
     assert_non_null(strstr(err, "is damaged"));
+    assert_non_null(strstr(err, "restore the store from a backup, or delete the study"));
     store_close(&s);
     assert_int_equal(sqlite3_open(s_path, &db), SQLITE_OK);
     sqlite3_stmt *q = NULL;
