@@ -43,10 +43,12 @@
 
 #include "base/err.h"
 
+#include <errno.h>
 #include <sqlite3.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/resource.h>
 #include <sys/stat.h>
 #include <time.h>
 
@@ -98,12 +100,29 @@ static int s_step(store_t *s, const char *op, sqlite3_stmt *st)
     return sqlite3_step(st);
 }
 
+/* a failed write that the broker's file size limit may explain: EFBIG, or
+ * an I/O error (SQLite's own write of its log reports no errno after its
+ * rollback) under a finite RLIMIT_FSIZE */
+static int s_fsize_hit(store_t *s, int rc)
+{
+    if (s->db && sqlite3_system_errno(s->db) == EFBIG)
+        return 1;
+    struct rlimit rl;
+    return (rc & 0xff) == SQLITE_IOERR && getrlimit(RLIMIT_FSIZE, &rl) == 0 &&
+           rl.rlim_cur != RLIM_INFINITY;
+}
+
 static int s_dberr(store_t *s, int rc, const char *what, char *err, size_t errlen)
 {
     const char *m = (s->db && sqlite3_errcode(s->db) == rc) ? sqlite3_errmsg(s->db)
                                                            : sqlite3_errstr(rc);
     if ((rc & 0xff) == SQLITE_FULL)
         return ts_err(err, errlen, TS_EIO, "store: %s failed: %s (%s)", what, m, STORE_FULL_FIX);
+    if (s_fsize_hit(s, rc))
+        return ts_err(err, errlen, TS_EIO, "store: %s failed: %s (%s)", what, m, STORE_FSIZE_FIX);
+    if ((rc & 0xff) == SQLITE_CORRUPT || (rc & 0xff) == SQLITE_NOTADB)
+        return ts_err(err, errlen, TS_EIO, "store: %s failed: %s (%s: %s)", what, m,
+                      s->db ? sqlite3_db_filename(s->db, "main") : "?", STORE_CORRUPT_FIX);
     return ts_err(err, errlen, TS_EIO, "store: %s failed: %s", what, m);
 }
 
@@ -124,9 +143,16 @@ void store_set_fault(store_t *s, store_fault_fn fn, void *ud)
 
 /* A store that cannot be set up at open: a full disk says so and the fix
  * (it is no damaged or foreign file) */
-static void s_open_err(const char *path, int rc, const char *msg, char *err, size_t errlen)
+static void s_open_err(store_t *s, const char *path, int rc, const char *msg, char *err,
+                       size_t errlen)
 {
-    if ((rc & 0xff) == SQLITE_FULL)
+    if (s_fsize_hit(s, rc))
+        ts_err(err, errlen, TS_EIO, "cannot set up the store %s: %s (%s)", path,
+               msg ? msg : sqlite3_errstr(rc), STORE_FSIZE_FIX);
+    else if ((rc & 0xff) == SQLITE_CORRUPT || (rc & 0xff) == SQLITE_NOTADB)
+        ts_err(err, errlen, TS_EIO, "%s is not a usable tsimoa store: %s (%s; or give --db "
+               "another path)", path, msg ? msg : sqlite3_errstr(rc), STORE_CORRUPT_FIX);
+    else if ((rc & 0xff) == SQLITE_FULL)
         ts_err(err, errlen, TS_EIO, "cannot set up the store %s: %s (the file system of the "
                "store is full: free space there, then start the broker again)", path,
                msg ? msg : sqlite3_errstr(rc));
@@ -140,10 +166,10 @@ static int s_schema_of(store_t *s, const char *path, char *err, size_t errlen)
 {
     sqlite3_stmt *q = NULL;
     int v = 0;
-    if (sqlite3_prepare_v2(s->db, "SELECT value FROM meta WHERE key='schema'", -1, &q, NULL) !=
-        SQLITE_OK) {
-        ts_err(err, errlen, TS_EIO, "%s is not a usable tsimoa store: %s", path,
-               sqlite3_errmsg(s->db));
+    int rc = sqlite3_prepare_v2(s->db, "SELECT value FROM meta WHERE key='schema'", -1, &q,
+                                NULL);
+    if (rc != SQLITE_OK) {
+        s_open_err(s, path, rc, sqlite3_errmsg(s->db), err, errlen);
         return -1;
     }
     if (sqlite3_step(q) == SQLITE_ROW) {
@@ -157,6 +183,50 @@ static int s_schema_of(store_t *s, const char *path, char *err, size_t errlen)
     }
     sqlite3_finalize(q);
     return v < 0 ? -1 : v;
+}
+
+/* Before anything is written to it: a database of another program (tables
+ * but no tsimoa schema) or of a newer schema is refused untouched (its
+ * journal mode and tables were changed before the schema was read). */
+static int s_refuse_foreign(store_t *s, const char *path, char *err, size_t errlen)
+{
+    sqlite3_stmt *q = NULL;
+    int rc = sqlite3_prepare_v2(s->db, "SELECT name FROM sqlite_master WHERE type='table' AND "
+                                "name NOT IN ('meta','studies','failures','analyses','results') "
+                                "AND name NOT LIKE 'sqlite%' ORDER BY name", -1, &q, NULL);
+    char names[160] = "";
+    int n = 0, meta = 0;
+    if (rc == SQLITE_OK)
+        while ((rc = sqlite3_step(q)) == SQLITE_ROW) {
+            size_t l = strlen(names);
+            if (n++ < 3)
+                snprintf(names + l, sizeof names - l, "%s%.40s", l ? ", " : "",
+                         (const char *)sqlite3_column_text(q, 0));
+        }
+    sqlite3_finalize(q);
+    q = NULL;
+    if (rc == SQLITE_DONE)
+        rc = sqlite3_prepare_v2(s->db, "SELECT count(*) FROM sqlite_master WHERE type='table' "
+                                "AND name='meta'", -1, &q, NULL);
+    if (rc == SQLITE_OK && (rc = sqlite3_step(q)) == SQLITE_ROW) {
+        meta = sqlite3_column_int(q, 0) > 0;
+        rc = SQLITE_OK;
+    }
+    sqlite3_finalize(q);
+    if (rc != SQLITE_OK) {
+        s_open_err(s, path, rc, sqlite3_errmsg(s->db), err, errlen);
+        return TS_EIO;
+    }
+    int v = meta ? s_schema_of(s, path, err, errlen) : 0;
+    if (v < 0)
+        return TS_EIO;
+    if (v == 0 && n > 0)
+        return ts_err(err, errlen, TS_EIO,
+                      "%s is an SQLite database of another program, not a tsimoa store (it "
+                      "holds the table%s %s%s): give --db the path of a tsimoa store or of a "
+                      "new file; it was left untouched", path, n > 1 ? "s" : "", names,
+                      n > 3 ? ", ..." : "");
+    return TS_OK;
 }
 
 /* schema 1 -> 2: results becomes a rowid table; 2 -> 3: the columns of
@@ -250,6 +320,8 @@ store_t *store_open(const char *path, char *err, size_t errlen)
     store_t *s = s_connect(path, SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE, err, errlen);
     if (!s)
         return NULL;
+    if (s_refuse_foreign(s, path, err, errlen))
+        goto fail;
     char *msg = NULL;
     int rc = sqlite3_exec(s->db,
                       /* page_size and auto_vacuum only take on a new file:
@@ -268,7 +340,7 @@ store_t *store_open(const char *path, char *err, size_t errlen)
     if (rc == SQLITE_OK)
         rc = sqlite3_exec(s->db, s_tables, NULL, NULL, &msg);
     if (rc != SQLITE_OK) {
-        s_open_err(path, rc, msg, err, errlen);
+        s_open_err(s, path, rc, msg, err, errlen);
         sqlite3_free(msg);
         goto fail;
     }
@@ -281,7 +353,7 @@ store_t *store_open(const char *path, char *err, size_t errlen)
                           "INSERT OR IGNORE INTO meta VALUES('schema', '3');",
                           NULL, NULL, &msg);
     if (rc != SQLITE_OK) {
-        s_open_err(path, rc, msg, err, errlen);
+        s_open_err(s, path, rc, msg, err, errlen);
         sqlite3_free(msg);
         goto fail;
     }
@@ -340,8 +412,8 @@ store_t *store_open_reader(const char *path, char *err, size_t errlen)
                       NULL, NULL, NULL);
     if (rc != SQLITE_OK || s_schema_of(s, path, err, errlen) <= 0) {
         if (rc != SQLITE_OK || !err || !*err)
-            ts_err(err, errlen, TS_EIO, "%s is not a usable tsimoa store: %s", path,
-                   sqlite3_errmsg(s->db));
+            s_open_err(s, path, rc != SQLITE_OK ? rc : sqlite3_errcode(s->db),
+                       sqlite3_errmsg(s->db), err, errlen);
         goto fail;
     }
     return s;

@@ -15,7 +15,10 @@
  *     (below) whose bytes do not match their check, are dropped with their
  *     failures and the study's counts recounted, so their rows are flown
  *     again; bytes past the last indexed chunk (a batch that never
- *     committed) are cut off;
+ *     committed) are cut off; a directory of files that is missing or
+ *     cannot be read while chunks name it is no power cut's: the store is
+ *     refused, nothing changed; so is a store that never held a study
+ *     with result files beside it (its database file emptied or lost);
  *   - every chunk's bytes carry a 64-bit check (s_sum); a chunk whose bytes
  *     do not match is reported as damage naming its rows when it is read,
  *     never handed on;
@@ -216,10 +219,11 @@ int store_rows_write(store_t *s, uint64_t study, const void *buf, size_t bytes, 
             continue;
         if (w <= 0) {
             int full = w < 0 && (errno == ENOSPC || errno == EDQUOT);
+            int big = w < 0 && errno == EFBIG;
             return ts_err(err, errlen, TS_EIO, "store: writing results to %s failed: %s (the "
                           "batch is rolled back%s%s)", p,
-                          w < 0 ? strerror(errno) : "nothing written", full ? "; " : "",
-                          full ? STORE_FULL_FIX : "");
+                          w < 0 ? strerror(errno) : "nothing written", full || big ? "; " : "",
+                          full ? STORE_FULL_FIX : big ? STORE_FSIZE_FIX : "");
         }
         done += (size_t)w;
     }
@@ -327,8 +331,11 @@ int store_rows_read(store_t *s, uint64_t study, uint64_t first, uint64_t n, uint
     }
     if (store_rows_sum(buf, (size_t)bytes) != sum)
         return ts_err(err, errlen, TS_EIO, "store: rows %" PRIu64 "..%" PRIu64 " of study %"
-                      PRIu64 " are damaged: their bytes in %s do not match their check", first,
-                      first + n - 1, study, p);
+                      PRIu64 " are damaged: their bytes in %s do not match their check (a "
+                      "changed file or a failing disk): restore the store and its result files "
+                      "from a backup, or, to fly these rows and those stored after them again, "
+                      "stop the broker, truncate -s %" PRIu64 " that file and start it", first,
+                      first + n - 1, study, p, off);
     return TS_OK;
 }
 
@@ -529,6 +536,20 @@ static int s_check_one(store_t *s, uint64_t study, long long size, uint64_t *dro
                       sqlite3_errmsg(s->db));
     long long have = size < 0 ? 0 : size;
     if (end > have) {
+        /* the chunks the file's mark vouches for: cut off by something else */
+        uint64_t m0 = size < 0 ? 0 : s_mark_read(s->rows_dir, study);
+        sqlite3_stmt *q = NULL;
+        if (m0 > (uint64_t)have &&
+            sqlite3_prepare_v2(s->db, "SELECT count(*) FROM results WHERE study=? AND off IS "
+                               "NOT NULL AND off + bytes > ? AND off + bytes <= ?", -1, &q,
+                               NULL) == SQLITE_OK) {
+            sqlite3_bind_int64(q, 1, (sqlite3_int64)study);
+            sqlite3_bind_int64(q, 2, have);
+            sqlite3_bind_int64(q, 3, (sqlite3_int64)m0);
+            if (sqlite3_step(q) == SQLITE_ROW)
+                s->st.rows_dropped_synced += (uint64_t)sqlite3_column_int64(q, 0);
+        }
+        sqlite3_finalize(q);
         int rc = s_drop_short(s, study, (uint64_t)have, dropped, err, errlen);
         if (rc)
             return rc;
@@ -573,12 +594,84 @@ static int s_check_one(store_t *s, uint64_t study, long long size, uint64_t *dro
     return TS_OK;
 }
 
+/* the chunks whose bytes are in the result files, and their studies */
+static int s_file_chunks(store_t *s, long long *chunks, long long *studies, char *err,
+                         size_t errlen)
+{
+    sqlite3_stmt *q = NULL;
+    int rc = sqlite3_prepare_v2(s->db, "SELECT count(*), count(DISTINCT study) FROM results "
+                                "WHERE off IS NOT NULL", -1, &q, NULL);
+    if (rc == SQLITE_OK && (rc = sqlite3_step(q)) == SQLITE_ROW) {
+        *chunks = sqlite3_column_int64(q, 0);
+        *studies = sqlite3_column_int64(q, 1);
+        rc = SQLITE_OK;
+    }
+    sqlite3_finalize(q);
+    if (rc != SQLITE_OK)
+        return ts_err(err, errlen, TS_EIO, "store: reading the results index failed: %s",
+                      sqlite3_errmsg(s->db));
+    return TS_OK;
+}
+
+/* The directory of the result files cannot be read (errno says why): a
+ * store whose chunks are in it is refused, nothing changed. A store
+ * copied without it (or a directory lost) is not a power cut: dropping
+ * the chunks would throw away their index, which the files, restored,
+ * would need. */
+static int s_no_dir(store_t *s, int why, char *err, size_t errlen)
+{
+    long long chunks = 0, studies = 0;
+    if (s_file_chunks(s, &chunks, &studies, err, errlen))
+        return TS_EIO;
+    if (chunks == 0)
+        return TS_OK; /* made when first written */
+    if (why == ENOENT)
+        return ts_err(err, errlen, TS_EIO,
+                      "store: the directory of its result files, %s, is missing, and the store "
+                      "names %lld chunks of %lld studies in it: restore it beside the store (a "
+                      "copy of the store is the file, its -wal file and that directory, taken "
+                      "together); to give those rows up and fly them again instead, create it "
+                      "empty (mkdir -m 700 %s); nothing was changed", s->rows_dir, chunks,
+                      studies, s->rows_dir);
+    return ts_err(err, errlen, TS_EIO,
+                  "store: cannot read the directory of its result files, %s: %s (the store "
+                  "names %lld chunks of %lld studies in it): make it a directory the broker can "
+                  "read; nothing was changed", s->rows_dir, strerror(why), chunks, studies);
+}
+
+/* A result file (p) beside a store that never had a study: the store that
+ * wrote it is not this one (an emptied or lost database file, a log
+ * deleted that held everything): refused, the files left as they are.
+ * Cutting them back to their index, none, and removing them as no
+ * study's would destroy every row they hold. */
+static int s_foreign_files(store_t *s, const char *p, char *err, size_t errlen)
+{
+    sqlite3_stmt *q = NULL;
+    long long used = 1;
+    if (sqlite3_prepare_v2(s->db, "SELECT (SELECT count(*) FROM sqlite_sequence WHERE "
+                           "name='studies') + (SELECT count(*) FROM studies) + (SELECT "
+                           "count(*) FROM results)", -1, &q, NULL) == SQLITE_OK &&
+        sqlite3_step(q) == SQLITE_ROW)
+        used = sqlite3_column_int64(q, 0);
+    sqlite3_finalize(q);
+    if (used)
+        return TS_OK;
+    return ts_err(err, errlen, TS_EIO,
+                  "store: the store has never held a study, but %s holds result files (%s): "
+                  "they are another store's, whose database file is missing, empty or lost "
+                  "its log: restore that file (with its -wal file) from a backup, or move %s "
+                  "aside to start a new store here; the result files were left as they are",
+                  s->rows_dir, p, s->rows_dir);
+}
+
 int store_rows_check(store_t *s, uint64_t *dropped, char *err, size_t errlen)
 {
     *dropped = 0;
     int rc = TS_OK, marked = 0;
     /* the files there are */
     DIR *d = opendir(s->rows_dir);
+    if (!d && s_no_dir(s, errno, err, errlen))
+        return TS_EIO;
     uint64_t *seen = NULL;
     size_t nseen = 0, cap = 0;
     if (d) {
@@ -604,6 +697,8 @@ int store_rows_check(store_t *s, uint64_t *dropped, char *err, size_t errlen)
                 continue;
             if (stat(p, &st) != 0 || !S_ISREG(st.st_mode))
                 continue;
+            if (nseen == 0 && (rc = s_foreign_files(s, p, err, errlen)))
+                break;
             if ((rc = s_push(&seen, &nseen, &cap, id, err, errlen)))
                 break;
             rc = s_check_one(s, id, (long long)st.st_size, dropped, &marked, err, errlen);

@@ -461,6 +461,130 @@ static void a_mark_past_the_index_should_be_lowered(void **state)
     assert_int_equal(s_mark_get(id), 4 * 1600);
 }
 
+/* chunks cut off below the file's synced mark had reached the disk: they
+ * are dropped (their bytes are gone) but counted apart, so the broker
+ * does not blame a power cut; past the mark they are a power cut's */
+static void chunks_cut_below_the_mark_should_be_counted_apart(void **state)
+{
+    (void)state;
+    uint64_t id = s_make();
+    char p[320], err[TS_ERRLEN] = "";
+    s_rows_path(p, sizeof p, id);
+    assert_int_equal(s_mark_get(id), 4 * 1600);
+    assert_int_equal(truncate(p, 2 * 1600 + 800), 0);
+    store_t *s = store_open(s_path, err, sizeof err);
+    assert_non_null(s);
+    store_stats st;
+    store_get_stats(s, &st);
+    assert_int_equal(st.rows_dropped, 2);
+    assert_int_equal(st.rows_dropped_synced, 2);
+    store_close(&s);
+    /* another study's file cut past its mark (set back, as a power cut
+     * leaves it): a power cut's, nothing counted apart */
+    uint64_t id2 = s_make();
+    s_rows_path(p, sizeof p, id2);
+    s_mark_set(id2, "3200\n");
+    assert_int_equal(truncate(p, 2 * 1600 + 800), 0);
+    assert_non_null(s = store_open(s_path, err, sizeof err));
+    store_get_stats(s, &st);
+    assert_int_equal(st.rows_dropped, 2);
+    assert_int_equal(st.rows_dropped_synced, 0);
+    store_close(&s);
+}
+
+/* a damaged index line whose span reaches into the next chunk (its n
+ * changed) is no overlap of two brokers: the sound chunk it reaches into
+ * keeps every row (the repair used to trim it in favour of the damaged
+ * one), and the damaged one is refused when read, naming it */
+static void a_damaged_span_should_not_take_rows_from_a_sound_chunk(void **state)
+{
+    (void)state;
+    uint64_t id = s_make();
+    sqlite3 *db = NULL;
+    assert_int_equal(sqlite3_open(s_path, &db), SQLITE_OK);
+    assert_int_equal(sqlite3_exec(db, "UPDATE results SET n = 150 WHERE first = 100", NULL,
+                                  NULL, NULL), SQLITE_OK);
+    sqlite3_close(db);
+    char err[TS_ERRLEN] = "";
+    store_t *s = store_open(s_path, err, sizeof err);
+    assert_non_null(s);
+    uint64_t dropped = 99;
+    assert_int_equal(store_repair_overlaps(s, &dropped, err, sizeof err), 0);
+    assert_int_equal(dropped, 0);
+    assert_true(store_scan_results(s, id, 0, NULL, NULL, err, sizeof err) < 0);
+    assert_non_null(strstr(err, "the chunk at row 100 of study"));
+    assert_non_null(strstr(err, "is damaged"));
+    assert_non_null(strstr(err, "restore the store from a backup, or delete the study"));
+    store_close(&s);
+    assert_int_equal(sqlite3_open(s_path, &db), SQLITE_OK);
+    sqlite3_stmt *q = NULL;
+    assert_int_equal(sqlite3_prepare_v2(db, "SELECT group_concat(first || ':' || n, ' ') FROM "
+                                        "(SELECT first, n FROM results ORDER BY first)", -1, &q,
+                                        NULL), SQLITE_OK);
+    assert_int_equal(sqlite3_step(q), SQLITE_ROW);
+    assert_string_equal((const char *)sqlite3_column_text(q, 0), "0:100 100:150 200:100 300:100");
+    sqlite3_finalize(q);
+    sqlite3_close(db);
+}
+
+/* a store copied without its result files' directory (or the directory
+ * lost) is no power cut: refused naming the directory and the fix, its
+ * index kept; the directory back, every row is there. An empty directory,
+ * made on purpose, gives the rows up: they are dropped and flown again. */
+static void a_missing_rows_directory_should_be_refused_keeping_the_index(void **state)
+{
+    (void)state;
+    uint64_t id = s_make();
+    char dir[300], away[310], err[TS_ERRLEN] = "";
+    snprintf(dir, sizeof dir, "%s.rows", s_path);
+    snprintf(away, sizeof away, "%s.away", dir);
+    assert_int_equal(rename(dir, away), 0);
+    assert_null(store_open(s_path, err, sizeof err));
+    assert_non_null(strstr(err, dir));
+    assert_non_null(strstr(err, "is missing"));
+    assert_non_null(strstr(err, "restore it"));
+    assert_int_equal(rename(away, dir), 0);
+    s_expect(id, 400, 1, 2, 0);
+    /* a file where the directory should be: refused too */
+    assert_int_equal(rename(dir, away), 0);
+    FILE *f = fopen(dir, "w");
+    assert_non_null(f);
+    fclose(f);
+    assert_null(store_open(s_path, err, sizeof err));
+    assert_non_null(strstr(err, "cannot read the directory"));
+    assert_int_equal(unlink(dir), 0);
+    assert_int_equal(rename(away, dir), 0);
+    s_expect(id, 400, 1, 2, 0);
+    /* emptied on purpose: the rows are given up */
+    char cmd[700];
+    snprintf(cmd, sizeof cmd, "rm -rf '%s' && mkdir -m 700 '%s'", dir, dir);
+    assert_int_equal(system(cmd), 0);
+    s_expect(id, 0, 0, 1, 4);
+}
+
+/* result files beside a store that never held a study (its database
+ * file emptied, or lost with its log): refused, the files untouched (they
+ * were cut to nothing and removed as no study's) */
+static void result_files_beside_an_empty_store_should_be_left_alone(void **state)
+{
+    (void)state;
+    uint64_t id = s_make();
+    char p[320], err[TS_ERRLEN] = "";
+    s_rows_path(p, sizeof p, id);
+    assert_int_equal(truncate(s_path, 0), 0);
+    char wal[300];
+    snprintf(wal, sizeof wal, "%s-wal", s_path);
+    unlink(wal);
+    for (int i = 0; i < 2; i++) {
+        assert_null(store_open(s_path, err, sizeof err));
+        assert_non_null(strstr(err, "never held a study"));
+        assert_non_null(strstr(err, p));
+        struct stat sb;
+        assert_int_equal(stat(p, &sb), 0);
+        assert_int_equal(sb.st_size, 4 * 1600);
+    }
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -488,6 +612,14 @@ int main(void)
                                         s_setup, s_teardown),
         cmocka_unit_test_setup_teardown(a_mark_past_the_index_should_be_lowered, s_setup,
                                         s_teardown),
+        cmocka_unit_test_setup_teardown(chunks_cut_below_the_mark_should_be_counted_apart,
+                                        s_setup, s_teardown),
+        cmocka_unit_test_setup_teardown(
+            a_damaged_span_should_not_take_rows_from_a_sound_chunk, s_setup, s_teardown),
+        cmocka_unit_test_setup_teardown(
+            a_missing_rows_directory_should_be_refused_keeping_the_index, s_setup, s_teardown),
+        cmocka_unit_test_setup_teardown(result_files_beside_an_empty_store_should_be_left_alone,
+                                        s_setup, s_teardown),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
