@@ -11,7 +11,7 @@
  * the count below it; one pass over the rows gathers that bucket's values
  * (at most RACC_CAP; a fuller bucket is split by a finer histogram over
  * another pass) and a sort of those gives the rank's value. The
- * interpolation is GSL's gsl_stats_quantile_from_sorted_data (Hyndman-Fan
+ * interpolation is stats_quantile7's (num/stats.h; Hyndman-Fan
  * type 7), so the percentiles are select_percentiles' (num/select.h)
  * over all the values, bit for bit. */
 #include "core/report.h"
@@ -233,14 +233,14 @@ int report_acc_percentiles(report_acc *a, report_rows_fn rows, void *ctx, report
         rc = ts_err(err, errlen, TS_ENOMEM, "out of memory for the percentiles");
         goto out;
     }
-    /* the ranks GSL's quantile reads: lhs and lhs + 1 of each fraction */
+    /* the ranks stats_quantile7 reads: lhs and lhs + 1 of each fraction */
     for (size_t i = 0; i < a->nresp && rc == TS_OK; i++) {
         const rhist *h = &a->hist[i];
         if (a->ridx[i] < 0 || h->n == 0)
             continue;
         for (size_t j = 0; j < np && rc == TS_OK; j++) {
-            const double index = p[j] * (double)(h->n - 1);
-            uint64_t lhs = (uint64_t)(size_t)(int)index; /* as GSL */
+            double delta;
+            uint64_t lhs = stats_rank7(p[j], (size_t)h->n, &delta); /* as stats_quantile7 */
             for (uint64_t r = lhs; r <= lhs + 1 && r < h->n && rc == TS_OK; r++) {
                 uint64_t below;
                 size_t b = s_bucket(h->count, r, &below);
@@ -281,21 +281,20 @@ int report_acc_percentiles(report_acc *a, report_rows_fn rows, void *ctx, report
         rc = ts_err(err, errlen, rc, "reading the result rows for the percentiles failed");
     if (rc)
         goto out;
-    /* gsl_stats_quantile_from_sorted_data's interpolation, rank by rank */
+    /* stats_quantile7's interpolation, rank by rank */
     nslot = 0;
     for (size_t i = 0; i < a->nresp; i++) {
         const rhist *h = &a->hist[i];
         if (a->ridx[i] < 0 || h->n == 0)
             continue;
         for (size_t j = 0; j < np; j++) {
-            const double index = p[j] * (double)(h->n - 1);
-            const size_t lhs = (size_t)(int)index;
-            const double delta = index - (double)lhs;
+            double delta;
+            const size_t lhs = stats_rank7(p[j], (size_t)h->n, &delta);
             double lo = slotv[nslot++];
             if (lhs == h->n - 1)
                 out[i * np + j] = lo;
             else
-                out[i * np + j] = (1 - delta) * lo + delta * slotv[nslot++];
+                out[i * np + j] = stats_between(lo, slotv[nslot++], delta);
         }
         have[i] = 1;
     }

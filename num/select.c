@@ -4,7 +4,7 @@
 #include "base/err.h"
 
 #include <gsl/gsl_sort.h>
-#include <gsl/gsl_statistics_double.h>
+#include "num/stats.h"
 #include <math.h>
 
 #define SELECT_MAX_P 32 /* fractions handled by selection; more are sorted */
@@ -60,11 +60,11 @@ static void s_select(double *x, size_t lo, size_t hi, size_t k)
     }
 }
 
-/* The rank GSL's quantile reads first for fraction f over n values. */
+/* The rank stats_quantile7 reads first for fraction f over n values. */
 static size_t s_lhs(double f, size_t n)
 {
-    const double index = f * (double)(n - 1);
-    return (size_t)(int)index; /* as gsl_stats_quantile_from_sorted_data */
+    double delta;
+    return stats_rank7(f, n, &delta); /* as stats_quantile7 */
 }
 
 int select_percentiles(double *x, size_t n, const double *p, size_t np, double *out,
@@ -84,7 +84,7 @@ int select_percentiles(double *x, size_t n, const double *p, size_t np, double *
     if (np > SELECT_MAX_P) {
         gsl_sort(x, 1, n); /* many fractions: sorting is as good */
     } else {
-        /* the ranks GSL's quantile reads: lhs and lhs + 1 of each fraction */
+        /* the ranks stats_quantile7 reads: lhs and lhs + 1 of each fraction */
         for (size_t j = 0; j < np; j++) {
             size_t l = s_lhs(p[j], n);
             rank[nr++] = l;
@@ -106,6 +106,6 @@ int select_percentiles(double *x, size_t n, const double *p, size_t np, double *
             }
     }
     for (size_t j = 0; j < np; j++)
-        out[j] = gsl_stats_quantile_from_sorted_data(x, 1, n, p[j]);
+        out[j] = stats_quantile7(x, n, p[j]);
     return TS_OK;
 }

@@ -7,7 +7,7 @@
  * around each percentile are needed: select_percentiles() moves them into
  * place with quickselect (median-of-three pivots, falling back to a full
  * sort of the remaining range if partitioning degenerates) and then calls
- * GSL's gsl_stats_quantile_from_sorted_data on the partially ordered array,
+ * stats_quantile7 (num/stats.h) on the partially ordered array,
  * which reads only those two positions. The result is therefore exactly
  * what gsl_sort + stats_percentiles_sorted (num/stats.h) give, bit for
  * bit, for any finite data; the one freedom either method has is which of

@@ -205,8 +205,8 @@ int sens_sobol_compute(const double *yA, const double *yB, const double *yAB, si
                         col[m++] = b1[i * nboot + b];
                 if (m >= 2) {
                     gsl_sort(col, 1, m);
-                    s->s1_lo[i] = gsl_stats_quantile_from_sorted_data(col, 1, m, lo);
-                    s->s1_hi[i] = gsl_stats_quantile_from_sorted_data(col, 1, m, hi);
+                    s->s1_lo[i] = stats_quantile7(col, m, lo);
+                    s->s1_hi[i] = stats_quantile7(col, m, hi);
                 }
                 m = 0;
                 for (size_t b = 0; b < nboot; b++)
@@ -214,8 +214,8 @@ int sens_sobol_compute(const double *yA, const double *yB, const double *yAB, si
                         col[m++] = bt[i * nboot + b];
                 if (m >= 2) {
                     gsl_sort(col, 1, m);
-                    s->st_lo[i] = gsl_stats_quantile_from_sorted_data(col, 1, m, lo);
-                    s->st_hi[i] = gsl_stats_quantile_from_sorted_data(col, 1, m, hi);
+                    s->st_lo[i] = stats_quantile7(col, m, lo);
+                    s->st_hi[i] = stats_quantile7(col, m, hi);
                 }
             }
         }

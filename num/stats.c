@@ -128,7 +128,7 @@ int stats_percentiles_sorted(const double *sorted, size_t n, const double *p,
         if (!(p[j] >= 0 && p[j] <= 1))
             return ts_err(err, errlen, TS_EINVAL,
                           "a percentile fraction must be in [0, 1] (got %g)", p[j]);
-        out[j] = gsl_stats_quantile_from_sorted_data(sorted, 1, n, p[j]);
+        out[j] = stats_quantile7(sorted, n, p[j]);
     }
     return TS_OK;
 }

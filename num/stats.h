@@ -100,9 +100,46 @@ void stats_mean_var(const double *x, size_t n, double origin, double *mean, doub
 #define STATS_NPCT 5
 extern const double stats_pct_levels[STATS_NPCT]; /* 0.135 2.5 50 97.5 99.865 */
 
+/* Hyndman-Fan type 7 between the order statistics lo <= hi around a
+ * fraction, delta of the way from lo (GSL's (1 - delta) lo + delta hi),
+ * kept in [lo, hi]: rounded, that sum can miss both - tied values 3, 3, 3
+ * gave a 2.5 % point of 2.9999999999999996, below the minimum. */
+static inline double stats_between(double lo, double hi, double delta)
+{
+    double v;
+
+    if (lo == hi)
+        return lo;
+    v = (1 - delta) * lo + delta * hi;
+    return v < lo ? lo : v > hi ? hi : v;
+}
+
+/* The type 7 quantile at fraction f of sorted[0..n) (n >= 1), reading only
+ * its ranks floor(f (n - 1)) and the next: GSL's
+ * gsl_stats_quantile_from_sorted_data, through stats_between, and with the
+ * rank a size_t (GSL converts it to int first, which is undefined past
+ * 2^31 values). */
+static inline size_t stats_rank7(double f, size_t n, double *delta)
+{
+    const double index = f * (double)(n - 1);
+    const size_t lhs = (size_t)index;
+
+    *delta = index - (double)lhs;
+    return lhs;
+}
+
+static inline double stats_quantile7(const double *sorted, size_t n, double f)
+{
+    double delta;
+    size_t lhs = stats_rank7(f, n, &delta);
+
+    return lhs >= n - 1 ? sorted[n - 1] : stats_between(sorted[lhs], sorted[lhs + 1], delta);
+}
+
 /* Percentiles of sorted[0..n) (ascending, finite) at the fractions
  * p[0..np) in [0, 1] into out[np], by linear interpolation between order
- * statistics (GSL's gsl_stats_quantile_from_sorted_data, Hyndman-Fan type 7).
+ * statistics (stats_quantile7: Hyndman-Fan type 7, as GSL's
+ * gsl_stats_quantile_from_sorted_data but never outside its two values).
  * TS_EINVAL if n == 0 or a fraction is outside [0, 1] or the data are not
  * sorted. */
 int stats_percentiles_sorted(const double *sorted, size_t n, const double *p,

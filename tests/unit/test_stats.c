@@ -1,5 +1,5 @@
 /* test_stats.c - Welford accumulators (NIST StRD NumAcc1-4, an offset of
- * 2^40), merging, percentiles, the report's biased variance, footprint
+ * 2^40), merging, percentiles (tied values give their value), the report's biased variance, footprint
  * and Clopper-Pearson reliability; an overflowing sum says why its
  * figures are null. */
 #include <stdarg.h>
@@ -17,6 +17,7 @@
 
 #include "base/err.h"
 #include "num/stats.h"
+#include "num/select.h"
 #include "core/tables.h"
 
 #define CLOSE(a, b, tol) assert_true(fabs((a) - (b)) <= (tol))
@@ -397,6 +398,32 @@ static void an_overflowing_sum_says_why_its_figures_are_null(void **state)
     cJSON_Delete(j);
 }
 
+/* Tied values: every percentile is their value, through the sort, the
+ * selection and the bootstrap's interpolation. GSL's (1 - d) v + d v
+ * rounds off v (3, 3, 3 at 2.5 %: 2.9999999999999996, below the minimum). */
+static void tied_values_give_their_value_at_every_percentile(void **state)
+{
+    const double vals[] = { 3, 7, 0.1, 1e15 + 1, 5, -2.5 };
+    double p[STATS_NPCT], out[STATS_NPCT], x[64];
+    char err[TS_ERRLEN];
+    (void)state;
+    for (int j = 0; j < STATS_NPCT; j++)
+        p[j] = stats_pct_levels[j] / 100;
+    for (size_t v = 0; v < sizeof vals / sizeof vals[0]; v++)
+        for (size_t n = 1; n <= 64; n++) {
+            for (size_t i = 0; i < n; i++)
+                x[i] = vals[v];
+            assert_int_equal(stats_percentiles(x, n, p, STATS_NPCT, out, err, sizeof err), TS_OK);
+            for (int j = 0; j < STATS_NPCT; j++)
+                assert_true(out[j] == vals[v]);
+            for (size_t i = 0; i < n; i++)
+                x[i] = vals[v];
+            assert_int_equal(select_percentiles(x, n, p, STATS_NPCT, out, err, sizeof err), TS_OK);
+            for (int j = 0; j < STATS_NPCT; j++)
+                assert_true(out[j] == vals[v]);
+        }
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -406,6 +433,7 @@ int main(void)
         cmocka_unit_test(nist_numacc_certified_values),
         cmocka_unit_test(report_running_variance_is_biased_low),
         cmocka_unit_test(percentiles_from_sorted_data),
+        cmocka_unit_test(tied_values_give_their_value_at_every_percentile),
         cmocka_unit_test(clopper_pearson_known_values),
         cmocka_unit_test(reliability_of_1109_clean_landings),
         cmocka_unit_test(footprint_in_km_with_ellipse),
