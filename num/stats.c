@@ -69,6 +69,14 @@ void stats_acc_summary(const stats_acc *a, stats_summary *s)
     } else {
         s->var = s->sd = s->se_mean = s->se_sd = NAN;
     }
+    if (a->n >= 2 && a->max > a->min && a->m2 < STATS_SQ_MIN) {
+        s->underflow = 1;
+        s->var = s->sd = s->se_mean = s->se_sd = s->ss = NAN;
+    }
+    if (a->n > 0 && (a->min != 0 || a->max != 0) && s->sumsq < STATS_SQ_MIN) {
+        s->underflow = 1;
+        s->sumsq = NAN;
+    }
     for (int k = 0; k < 3; k++) {
         s->lo[k] = s->mean - (k + 1) * s->sd;
         s->hi[k] = s->mean + (k + 1) * s->sd;
@@ -186,8 +194,19 @@ cJSON *stats_summary_json(const char *name, const stats_summary *s, const double
     }
     if (s->nonfinite)
         cJSON_AddNumberToObject(o, "nonfinite", (double)s->nonfinite);
+    if (s->underflow) {
+        char why[240];
+        snprintf(why, sizeof why,
+                 "values up to %.4g (spread %.4g) are too small for a double in the sums of "
+                 "squares: their squares underflow, so %s unavailable; give the response in "
+                 "other units (scaled up)",
+                 fmax(fabs(s->min), fabs(s->max)), s->max - s->min,
+                 isfinite(s->var) || s->n < 2 ? "the sum of squares is"
+                                              : "the variance, sd, ssTot and sums of squares are");
+        cJSON_AddStringToObject(o, "why", why);
+    }
     /* the values are finite, so a figure that is not is an overflow */
-    if (s->n > 0 && (!isfinite(s->mean) || !isfinite(s->sum) || !isfinite(s->sumsq) ||
+    else if (s->n > 0 && (!isfinite(s->mean) || !isfinite(s->sum) || !isfinite(s->sumsq) ||
                      !isfinite(s->ss) || (s->n >= 2 && !isfinite(s->var)))) {
         char why[200];
         snprintf(why, sizeof why,

@@ -67,7 +67,11 @@ void stats_acc_add_array(stats_acc *a, const double *x, size_t n);
 /* a += b (the statistics of the union of both streams). Can't fail. */
 void stats_acc_merge(stats_acc *a, const stats_acc *b);
 
-/* The summary the tables print. Fields that need n >= 2 are NaN below. */
+/* The summary the tables print. Fields that need n >= 2 are NaN below.
+ * Values that differ but whose squared deviations sum below STATS_SQ_MIN
+ * (a spread below about 1e-146) have no var, sd, ss, standard errors or
+ * intervals (NaN, underflow set; the JSON says why), and sumsq is NaN
+ * when the values are not all 0 and their squares sum below it. */
 typedef struct {
     size_t n;
     double mean, sd, var;     /* var and sd with n - 1 */
@@ -78,7 +82,15 @@ typedef struct {
     double se_mean;           /* sd / sqrt(n) */
     double se_sd;             /* sd / sqrt(2 (n - 1)), the normal-theory standard error of sigma */
     size_t nonfinite;
+    int underflow;            /* the squares underflow: var, sd, ss (and sumsq) are NaN */
 } stats_summary;
+
+/* The smallest sum of squared deviations (or of squares) kept: below it
+ * the squares of the values' deviations (of the values) are subnormal or
+ * 0, and the sum lost digits or all of them (1e-200 and 2e-200 gave sd 0,
+ * 1e-160 .. 3e-160 an sd off in its fifth digit). At or above it the
+ * squares that rounded below DBL_MIN cost at most n 2^-107 of it. */
+#define STATS_SQ_MIN 0x1p-968
 
 void stats_acc_summary(const stats_acc *a, stats_summary *s);
 

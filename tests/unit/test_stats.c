@@ -1,7 +1,7 @@
 /* test_stats.c - Welford accumulators (NIST StRD NumAcc1-4, an offset of
  * 2^40), merging, percentiles (tied values give their value), the report's biased variance, footprint
- * and Clopper-Pearson reliability; an overflowing sum says why its
- * figures are null. */
+ * and Clopper-Pearson reliability; an overflowing sum, or squares that
+ * underflow, say why their figures are null. */
 #include <stdarg.h>
 #include <stddef.h>
 #include <setjmp.h>
@@ -424,6 +424,55 @@ static void tied_values_give_their_value_at_every_percentile(void **state)
         }
 }
 
+/* Values whose squared deviations underflow: the sd of 1e-200, 2e-200
+ * was 0 and that of 1e-160 .. 3e-160 9.99994e-161; they now have none,
+ * and the section says why. Down to 1e-140 the sd keeps its digits. */
+static void an_underflowing_spread_says_why_it_has_no_sd(void **state)
+{
+    const double t2[2] = { 1e-200, 2e-200 }, t3[3] = { 1e-160, 2e-160, 3e-160 };
+    const double k3[3] = { 1e-140, 2e-140, 3e-140 }, c3[3] = { 1e-200, 1e-200, 1e-200 };
+    const double *sets[2] = { t2, t3 };
+    const size_t ns[2] = { 2, 3 };
+    stats_acc a;
+    stats_summary s;
+    cJSON *j;
+    char *t;
+    (void)state;
+    for (int q = 0; q < 2; q++) {
+        stats_acc_init(&a);
+        stats_acc_add_array(&a, sets[q], ns[q]);
+        stats_acc_summary(&a, &s);
+        assert_false(s.sd >= 0); /* NaN: neither 0 nor a wrong value */
+        assert_false(s.var >= 0);
+        assert_false(s.se_mean >= 0);
+        REL(s.mean, q ? 2e-160 : 1.5e-200, 1e-15);
+        j = stats_summary_json("y", &s, NULL);
+        assert_true(cJSON_IsNull(cJSON_GetObjectItem(j, "sd")));
+        assert_non_null(cJSON_GetObjectItem(j, "why"));
+        assert_non_null(strstr(cJSON_GetObjectItem(j, "why")->valuestring, "underflow"));
+        t = tables_render_string(j);
+        assert_non_null(strstr(t, "unavailable: values up to"));
+        assert_non_null(strstr(t, "scaled up"));
+        free(t);
+        cJSON_Delete(j);
+    }
+    stats_acc_init(&a);
+    stats_acc_add_array(&a, k3, 3);
+    stats_acc_summary(&a, &s);
+    REL(s.sd, 1e-140, 1e-14);
+    j = stats_summary_json("y", &s, NULL);
+    assert_null(cJSON_GetObjectItem(j, "why"));
+    cJSON_Delete(j);
+    stats_acc_init(&a); /* equal values: sd 0 is right; only their sum of squares underflows */
+    stats_acc_add_array(&a, c3, 3);
+    stats_acc_summary(&a, &s);
+    assert_true(s.sd == 0);
+    j = stats_summary_json("y", &s, NULL);
+    assert_true(cJSON_IsNull(cJSON_GetObjectItem(j, "sumsq")));
+    assert_non_null(strstr(cJSON_GetObjectItem(j, "why")->valuestring, "the sum of squares is unavailable"));
+    cJSON_Delete(j);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -439,6 +488,7 @@ int main(void)
         cmocka_unit_test(footprint_in_km_with_ellipse),
         cmocka_unit_test(footprint_bits_equal_the_per_point_formula),
         cmocka_unit_test(an_overflowing_sum_says_why_its_figures_are_null),
+        cmocka_unit_test(an_underflowing_spread_says_why_it_has_no_sd),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
