@@ -316,6 +316,42 @@ static double s_mean(const double *c, size_t n)
                        : ksum_value(&t) / (double)n;
 }
 
+/* Deviations from a column's mean past 2^200 or below 2^-200 are scaled
+ * by a power of 2 (exact) before their products are summed, so the sums
+ * of squares and their products cannot overflow or underflow: a response
+ * of 1e153 x over 1000 rows had B_yy B_xx = inf and Pearson r NaN, one of
+ * 1e-200 x B_yy = 0 and "the response is constant". A column within
+ * those bounds is not scaled (its figures are the same bits as ever). */
+#define CS_BIG 0x1p200
+#define CS_SMALL 0x1p-200
+
+typedef struct {
+    double pre, mean, post; /* D = (x pre - mean) post */
+} cscale;
+
+static cscale s_scale(const double *c, size_t n, double mean)
+{
+    cscale z = { 1.0, mean, 1.0 };
+    double md = 0;
+    for (size_t i = 0; i < n; i++)
+        md = fmax(md, fabs(c[i] - mean));
+    if (isfinite(mean) && md <= CS_BIG && (md >= CS_SMALL || md == 0))
+        return z;
+    if (!isfinite(mean) || !isfinite(md)) { /* the sums overflow: about x 2^-64 */
+        ksum t = { 0, 0 };
+        for (size_t i = 0; i < n; i++)
+            ksum_add(&t, c[i] * 0x1p-64);
+        z.pre = 0x1p-64;
+        z.mean = ksum_value(&t) / (double)n;
+        md = 0;
+        for (size_t i = 0; i < n; i++)
+            md = fmax(md, fabs(c[i] * z.pre - z.mean));
+    }
+    if (md > 0 && isfinite(md))
+        z.post = ldexp(1.0, -ilogb(md));
+    return z;
+}
+
 /* The correlation matrix C[m^2] of the columns col[0..m) of n rows: two
  * passes over the rows (the means, then, a block of rows at a time, the
  * centred block in a scratch and every pair's dot product over it, four
@@ -328,9 +364,11 @@ static double s_mean(const double *c, size_t n)
 static int s_corr(double *const *col, size_t n, size_t m, size_t k, double *C, size_t *zero)
 {
     size_t np = 0, *pa = malloc(m * m * sizeof *pa);
+    cscale *sc = malloc(m * sizeof *sc);
     double *mean = calloc(m, sizeof *mean), *B = calloc(m * m, sizeof *B), *D = malloc(m * BLOCK * sizeof *D);
     ksum *S = calloc(m * m, sizeof *S);
-    if (!mean || !B || !D || !S || !pa) {
+    if (!mean || !B || !D || !S || !pa || !sc) {
+        free(sc);
         free(mean);
         free(B);
         free(D);
@@ -338,8 +376,10 @@ static int s_corr(double *const *col, size_t n, size_t m, size_t k, double *C, s
         free(pa);
         return TS_ENOMEM;
     }
-    for (size_t a = 0; a < m; a++)
+    for (size_t a = 0; a < m; a++) {
         mean[a] = s_mean(col[a], n);
+        sc[a] = s_scale(col[a], n, mean[a]);
+    }
     /* the pairs computed, a * m + b with b <= a */
     for (size_t a = 0; a < m; a++)
         for (size_t b = 0; b <= a; b++)
@@ -348,8 +388,12 @@ static int s_corr(double *const *col, size_t n, size_t m, size_t k, double *C, s
     for (size_t i = 0; i < n; i += BLOCK) {
         size_t L = n - i < BLOCK ? n - i : BLOCK;
         for (size_t a = 0; a < m; a++)
-            for (size_t t = 0; t < L; t++)
-                D[a * BLOCK + t] = col[a][i + t] - mean[a];
+            if (sc[a].pre == 1.0 && sc[a].post == 1.0)
+                for (size_t t = 0; t < L; t++)
+                    D[a * BLOCK + t] = col[a][i + t] - mean[a];
+            else
+                for (size_t t = 0; t < L; t++)
+                    D[a * BLOCK + t] = (col[a][i + t] * sc[a].pre - sc[a].mean) * sc[a].post;
         for (size_t q = 0; q < np; q += 4) {
             const double *u[4], *v[4];
             double d[4];
@@ -373,6 +417,7 @@ static int s_corr(double *const *col, size_t n, size_t m, size_t k, double *C, s
             C[a * m + b] = C[b * m + a] = a >= k && b >= k && a != b ? NAN
                                           : a == b ? 1.0
                                                    : B[a * m + b] / sqrt(B[a * m + a] * B[b * m + b]);
+    free(sc);
     free(mean);
     free(B);
     free(D);

@@ -319,6 +319,41 @@ static void many_responses_at_once(void **state)
     free(y);
 }
 
+/* Responses at the ends of a double's range: x 1e153 (the sums of squares
+ * multiplied past 1e308: Pearson r was NaN), x 1e-200 (the squares
+ * underflowed: "the response is constant") and values near +-1e308 (the
+ * sums overflow). Exact r from the rows' doubles in rational arithmetic. */
+static void extreme_magnitudes_keep_their_correlations(void **state)
+{
+    enum { N = 1000 };
+    double *x = malloc(N * sizeof *x), *y[4];
+    corrsens *out[4];
+    char why[4 * 128], err[TS_ERRLEN];
+    (void)state;
+    for (int k = 0; k < 4; k++)
+        y[k] = malloc(N * sizeof *y[k]);
+    for (size_t i = 0; i < N; i++) {
+        x[i] = (double)(i % 37) / 37.0;
+        y[0][i] = 1e153 * x[i] + 1e152 * (double)((i * 7) % 11);
+        y[1][i] = 1e-200 * x[i];
+        y[2][i] = (i % 2 ? 1.7e308 : -1.7e308) * (0.5 + 0.5 * x[i]);
+        y[3][i] = 3 * x[i] + 0.1;
+    }
+    double *cols[5] = { x, y[0], y[1], y[2], y[3] };
+    assert_int_equal(corrsens_compute_cols(cols, N, 1, 4, out, why, 128, err, sizeof err), TS_OK);
+    for (int k = 0; k < 4; k++)
+        assert_non_null(out[k]);
+    assert_near(out[0]->pearson[0], 0.67450024398981227, 1e-14);
+    assert_near(out[1]->pearson[0], 1.0, 1e-15);
+    assert_near(out[3]->pearson[0], 1.0, 1e-15);
+    assert_near(out[2]->pearson[0], -0.0016845173845668207, 1e-16);
+    for (int k = 0; k < 4; k++)
+        corrsens_destroy(&out[k]);
+    free(x);
+    for (int k = 0; k < 4; k++)
+        free(y[k]);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -329,6 +364,7 @@ int main(void)
         cmocka_unit_test(radix_ranks_equal_a_sort),
         cmocka_unit_test(rank_figures_are_exact_at_many_rows),
         cmocka_unit_test(many_responses_at_once),
+        cmocka_unit_test(extreme_magnitudes_keep_their_correlations),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
