@@ -320,33 +320,52 @@ static double s_mean(const double *c, size_t n)
  * by a power of 2 (exact) before their products are summed, so the sums
  * of squares and their products cannot overflow or underflow: a response
  * of 1e153 x over 1000 rows had B_yy B_xx = inf and Pearson r NaN, one of
- * 1e-200 x B_yy = 0 and "the response is constant". A column within
- * those bounds is not scaled (its figures are the same bits as ever). */
+ * 1e-200 x B_yy = 0 and "the response is constant". The deviations are
+ * also less their own mean, cor, when it matters (as the ANOVA's): the
+ * mean of values 1e15 + 0.1 x, summed in blocks of 256, was off by units
+ * where the spread is 0.1, which added n cor^2 to B_yy and made r 0.666
+ * where it is 0.827. A column within those bounds whose cor moves its
+ * B by less than 2^-60 is not touched (its figures are the same bits as
+ * ever). */
 #define CS_BIG 0x1p200
 #define CS_SMALL 0x1p-200
 
 typedef struct {
-    double pre, mean, post; /* D = (x pre - mean) post */
+    double pre, mean, cor, post; /* D = ((x pre - mean) - cor) post */
 } cscale;
 
 static cscale s_scale(const double *c, size_t n, double mean)
 {
-    cscale z = { 1.0, mean, 1.0 };
+    cscale z = { 1.0, mean, 0.0, 1.0 };
     double md = 0;
-    for (size_t i = 0; i < n; i++)
-        md = fmax(md, fabs(c[i] - mean));
-    if (isfinite(mean) && md <= CS_BIG && (md >= CS_SMALL || md == 0))
-        return z;
-    if (!isfinite(mean) || !isfinite(md)) { /* the sums overflow: about x 2^-64 */
-        ksum t = { 0, 0 };
-        for (size_t i = 0; i < n; i++)
-            ksum_add(&t, c[i] * 0x1p-64);
-        z.pre = 0x1p-64;
-        z.mean = ksum_value(&t) / (double)n;
-        md = 0;
-        for (size_t i = 0; i < n; i++)
-            md = fmax(md, fabs(c[i] * z.pre - z.mean));
+    ksum t = { 0, 0 }, q = { 0, 0 };
+    for (size_t i = 0; i < n; i++) {
+        double d = c[i] - mean;
+        md = fmax(md, fabs(d));
+        ksum_add(&t, d);
+        ksum_add(&q, d * d);
     }
+    if (isfinite(mean) && md <= CS_BIG && (md >= CS_SMALL || md == 0)) {
+        double cor = ksum_value(&t) / (double)n;
+        if ((double)n * cor * cor > ksum_value(&q) * 0x1p-60)
+            z.cor = cor;
+        return z;
+    }
+    if (!isfinite(mean) || !isfinite(md)) { /* the sums overflow: about x 2^-64 */
+        ksum u = { 0, 0 };
+        for (size_t i = 0; i < n; i++)
+            ksum_add(&u, c[i] * 0x1p-64);
+        z.pre = 0x1p-64;
+        z.mean = ksum_value(&u) / (double)n;
+    }
+    t.s = t.c = 0;
+    md = 0;
+    for (size_t i = 0; i < n; i++) {
+        double d = c[i] * z.pre - z.mean;
+        md = fmax(md, fabs(d));
+        ksum_add(&t, d);
+    }
+    z.cor = ksum_value(&t) / (double)n;
     if (md > 0 && isfinite(md))
         z.post = ldexp(1.0, -ilogb(md));
     return z;
@@ -388,12 +407,12 @@ static int s_corr(double *const *col, size_t n, size_t m, size_t k, double *C, s
     for (size_t i = 0; i < n; i += BLOCK) {
         size_t L = n - i < BLOCK ? n - i : BLOCK;
         for (size_t a = 0; a < m; a++)
-            if (sc[a].pre == 1.0 && sc[a].post == 1.0)
+            if (sc[a].pre == 1.0 && sc[a].cor == 0.0 && sc[a].post == 1.0)
                 for (size_t t = 0; t < L; t++)
                     D[a * BLOCK + t] = col[a][i + t] - mean[a];
             else
                 for (size_t t = 0; t < L; t++)
-                    D[a * BLOCK + t] = (col[a][i + t] * sc[a].pre - sc[a].mean) * sc[a].post;
+                    D[a * BLOCK + t] = ((col[a][i + t] * sc[a].pre - sc[a].mean) - sc[a].cor) * sc[a].post;
         for (size_t q = 0; q < np; q += 4) {
             const double *u[4], *v[4];
             double d[4];

@@ -354,6 +354,40 @@ static void extreme_magnitudes_keep_their_correlations(void **state)
         free(y[k]);
 }
 
+/* A large offset and a small spread: 1e15 + 0.1 x (the values are
+ * multiples of 1/8). The block sums of the mean lost units where the
+ * spread is 0.1, and the deviations about that mean gave r 0.666; exact
+ * (rational arithmetic on the rows' doubles) 0.82701228282880688, and
+ * 0.81015245340187738 against the factor 1e15 + x. */
+static void an_offset_of_1e15_costs_no_digits_of_r(void **state)
+{
+    enum { N = 1000 };
+    double *x = malloc(N * sizeof *x), *y = malloc(N * sizeof *y), *z = malloc(N * sizeof *z);
+    corrsens *out[1];
+    char why[128], err[TS_ERRLEN];
+    (void)state;
+    for (size_t i = 0; i < N; i++) {
+        x[i] = (double)(i % 37) / 37.0;
+        y[i] = 1e15 + x[i] * 1e-1;
+        z[i] = 1e15 + x[i]; /* the factor with an offset too */
+    }
+    double *cols[2] = { x, y };
+    assert_int_equal(corrsens_compute_cols(cols, N, 1, 1, out, why, 128, err, sizeof err), TS_OK);
+    assert_near(out[0]->pearson[0], 0.82701228282880688, 1e-14);
+    corrsens_destroy(&out[0]);
+    for (size_t i = 0; i < N; i++) { /* the call ranked its columns in place */
+        x[i] = (double)(i % 37) / 37.0;
+        y[i] = 1e15 + x[i] * 1e-1;
+    }
+    double *cols2[2] = { z, y };
+    assert_int_equal(corrsens_compute_cols(cols2, N, 1, 1, out, why, 128, err, sizeof err), TS_OK);
+    assert_near(out[0]->pearson[0], 0.81015245340187738, 1e-14);
+    corrsens_destroy(&out[0]);
+    free(x);
+    free(y);
+    free(z);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -365,6 +399,7 @@ int main(void)
         cmocka_unit_test(rank_figures_are_exact_at_many_rows),
         cmocka_unit_test(many_responses_at_once),
         cmocka_unit_test(extreme_magnitudes_keep_their_correlations),
+        cmocka_unit_test(an_offset_of_1e15_costs_no_digits_of_r),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -7,7 +7,10 @@
  * gsl_sort_index. The figures, the reasons and the ranked columns are
  * compared with memcmp. The reference's partials gained, as the code did,
  * the fallback for a response that is an exact function of the factors
- * (s_partials_exact, the same code). */
+ * (s_partials_exact, the same code), and its correlations the scaling of
+ * columns past 2^200 or below 2^-200 and the correction of a mean the
+ * deviations do not sum to 0 about (s_scale, the same code; the figures
+ * it changes are checked against exact values in test_corrsens). */
 #include <setjmp.h>
 #include <stdarg.h>
 #include <stddef.h>
@@ -187,6 +190,52 @@ static void s_kadd(s_ksum *k, double v)
     k->s = t;
 }
 
+/* the scaling and centring correction of the code's columns (s_scale,
+ * the same code) */
+#define CS_BIG 0x1p200
+#define CS_SMALL 0x1p-200
+
+typedef struct {
+    double pre, mean, cor, post; /* D = ((x pre - mean) - cor) post */
+} cscale;
+
+static cscale s_scale(const double *c, size_t n, double mean)
+{
+    cscale z = { 1.0, mean, 0.0, 1.0 };
+    double md = 0;
+    s_ksum t = { 0, 0 }, q = { 0, 0 };
+    for (size_t i = 0; i < n; i++) {
+        double d = c[i] - mean;
+        md = fmax(md, fabs(d));
+        s_kadd(&t, d);
+        s_kadd(&q, d * d);
+    }
+    if (isfinite(mean) && md <= CS_BIG && (md >= CS_SMALL || md == 0)) {
+        double cor = (t.s + t.c) / (double)n;
+        if ((double)n * cor * cor > (q.s + q.c) * 0x1p-60)
+            z.cor = cor;
+        return z;
+    }
+    if (!isfinite(mean) || !isfinite(md)) { /* the sums overflow: about x 2^-64 */
+        s_ksum u = { 0, 0 };
+        for (size_t i = 0; i < n; i++)
+            s_kadd(&u, c[i] * 0x1p-64);
+        z.pre = 0x1p-64;
+        z.mean = (u.s + u.c) / (double)n;
+    }
+    t.s = t.c = 0;
+    md = 0;
+    for (size_t i = 0; i < n; i++) {
+        double d = c[i] * z.pre - z.mean;
+        md = fmax(md, fabs(d));
+        s_kadd(&t, d);
+    }
+    z.cor = (t.s + t.c) / (double)n;
+    if (md > 0 && isfinite(md))
+        z.post = ldexp(1.0, -ilogb(md));
+    return z;
+}
+
 /* The correlation matrix C[m^2] of the columns col[0..m) of n rows: two
  * passes over the rows (the means, then, a block of rows at a time, the
  * centred block in a scratch and every pair's dot product over it, four
@@ -198,7 +247,9 @@ static int s_corr(double *const *col, size_t n, size_t m, size_t k, double *C, s
 {
     double *mean = calloc(m, sizeof *mean), *B = calloc(m * m, sizeof *B), *D = malloc(m * BLOCK * sizeof *D);
     s_ksum *S = calloc(m * m, sizeof *S);
-    if (!mean || !B || !D || !S) {
+    cscale *sc = malloc(m * sizeof *sc);
+    if (!mean || !B || !D || !S || !sc) {
+        free(sc);
         free(mean);
         free(B);
         free(D);
@@ -221,12 +272,13 @@ static int s_corr(double *const *col, size_t n, size_t m, size_t k, double *C, s
             r++;
         if (n && r == n)
             mean[a] = c[0]; /* a constant column: its sums are exactly 0 */
+        sc[a] = s_scale(c, n, mean[a]);
     }
     for (size_t i = 0; i < n; i += BLOCK) {
         size_t L = n - i < BLOCK ? n - i : BLOCK;
         for (size_t a = 0; a < m; a++)
             for (size_t t = 0; t < L; t++)
-                D[a * BLOCK + t] = col[a][i + t] - mean[a];
+                D[a * BLOCK + t] = ((col[a][i + t] * sc[a].pre - sc[a].mean) - sc[a].cor) * sc[a].post;
         for (size_t a = 0; a < m; a++)
             for (size_t b = 0; b <= a; b++) {
                 const double *u = D + a * BLOCK, *v = D + b * BLOCK;
@@ -255,6 +307,7 @@ static int s_corr(double *const *col, size_t n, size_t m, size_t k, double *C, s
             C[a * m + b] = C[b * m + a] = a >= k && b >= k && a != b ? NAN
                                           : a == b ? 1.0
                                                    : B[a * m + b] / sqrt(B[a * m + a] * B[b * m + b]);
+    free(sc);
     free(mean);
     free(B);
     free(D);
