@@ -371,6 +371,14 @@ static cscale s_scale(const double *c, size_t n, double mean)
     return z;
 }
 
+/* A correlation rounded past +-1 (B_ab^2 = B_aa B_bb to the last bits: a
+ * response linear in its factor gave r = 1.0000000000000002) is +-1; NaN
+ * stays NaN. */
+static double s_unit(double r)
+{
+    return r > 1 ? 1 : r < -1 ? -1 : r;
+}
+
 /* The correlation matrix C[m^2] of the columns col[0..m) of n rows: two
  * passes over the rows (the means, then, a block of rows at a time, the
  * centred block in a scratch and every pair's dot product over it, four
@@ -435,7 +443,7 @@ static int s_corr(double *const *col, size_t n, size_t m, size_t k, double *C, s
         for (size_t b = 0; b <= a; b++)
             C[a * m + b] = C[b * m + a] = a >= k && b >= k && a != b ? NAN
                                           : a == b ? 1.0
-                                                   : B[a * m + b] / sqrt(B[a * m + a] * B[b * m + b]);
+                                                   : s_unit(B[a * m + b] / sqrt(B[a * m + a] * B[b * m + b]));
     free(sc);
     free(mean);
     free(B);
@@ -566,8 +574,11 @@ out:
 static int s_partials(const double *C, size_t ld, size_t y, size_t k, double *partial, double *src,
                       double *r2)
 {
-    return s_partials_full(C, ld, y, k, partial, src, r2) ||
-           s_partials_exact(C, ld, y, k, partial, src, r2);
+    int ok = s_partials_full(C, ld, y, k, partial, src, r2) ||
+             s_partials_exact(C, ld, y, k, partial, src, r2);
+    if (ok) /* a fit's R^2 rounded past 1 (or below 0) */
+        *r2 = *r2 > 1 ? 1 : *r2 < 0 ? 0 : *r2;
+    return ok;
 }
 
 static corrsens *s_new(size_t n, size_t k)

@@ -388,6 +388,42 @@ static void an_offset_of_1e15_costs_no_digits_of_r(void **state)
     free(z);
 }
 
+/* Responses linear in a factor (and in a second one every third case):
+ * r^2 B_xx B_yy = B_xy^2 to the last bits, and r or R^2 rounded past 1
+ * (54 correlations of 1.0000000000000002 in magnitude, 90 R^2 above 1 in
+ * these 291 cases). Every figure stays in its range. */
+static void correlations_and_fits_stay_within_1(void **state)
+{
+    enum { N = 500 };
+    double *x = malloc(N * sizeof *x), *x2 = malloc(N * sizeof *x2), *y = malloc(N * sizeof *y);
+    corrsens *out[1];
+    char why[128], err[TS_ERRLEN];
+    (void)state;
+    for (int t = 1; t < 300; t++) {
+        if (t % 37 == 0)
+            continue; /* x constant */
+        for (size_t i = 0; i < N; i++) {
+            x[i] = (double)((i * (size_t)t) % 37) / 37.0 + t;
+            x2[i] = (double)((i * 13 + (size_t)t) % 23);
+            y[i] = (t * 0.37) * x[i] + 0.1 * t + (t % 3 == 0 ? 0.5 * x2[i] : 0);
+        }
+        double *cols[3] = { x, x2, y };
+        assert_int_equal(corrsens_compute_cols(cols, N, 2, 1, out, why, 128, err, sizeof err), TS_OK);
+        assert_non_null(out[0]);
+        for (int j = 0; j < 2; j++) {
+            assert_true(fabs(out[0]->pearson[j]) <= 1);
+            assert_true(fabs(out[0]->spearman[j]) <= 1);
+            assert_true(!(fabs(out[0]->partial[j]) > 1));
+        }
+        assert_true(out[0]->r2 >= 0 && out[0]->r2 <= 1);
+        assert_true(out[0]->r2_rank >= 0 && out[0]->r2_rank <= 1);
+        corrsens_destroy(&out[0]);
+    }
+    free(x);
+    free(x2);
+    free(y);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -400,6 +436,7 @@ int main(void)
         cmocka_unit_test(many_responses_at_once),
         cmocka_unit_test(extreme_magnitudes_keep_their_correlations),
         cmocka_unit_test(an_offset_of_1e15_costs_no_digits_of_r),
+        cmocka_unit_test(correlations_and_fits_stay_within_1),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

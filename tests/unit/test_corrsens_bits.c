@@ -10,7 +10,8 @@
  * (s_partials_exact, the same code), and its correlations the scaling of
  * columns past 2^200 or below 2^-200 and the correction of a mean the
  * deviations do not sum to 0 about (s_scale, the same code; the figures
- * it changes are checked against exact values in test_corrsens). */
+ * it changes are checked against exact values in test_corrsens), and
+ * its clamp of a correlation rounded past +-1 (s_unit). */
 #include <setjmp.h>
 #include <stdarg.h>
 #include <stddef.h>
@@ -191,7 +192,12 @@ static void s_kadd(s_ksum *k, double v)
 }
 
 /* the scaling and centring correction of the code's columns (s_scale,
- * the same code) */
+ * the same code), and its correlations kept in [-1, 1] (s_unit) */
+static double s_unit(double r)
+{
+    return r > 1 ? 1 : r < -1 ? -1 : r;
+}
+
 #define CS_BIG 0x1p200
 #define CS_SMALL 0x1p-200
 
@@ -306,7 +312,7 @@ static int s_corr(double *const *col, size_t n, size_t m, size_t k, double *C, s
         for (size_t b = 0; b <= a; b++)
             C[a * m + b] = C[b * m + a] = a >= k && b >= k && a != b ? NAN
                                           : a == b ? 1.0
-                                                   : B[a * m + b] / sqrt(B[a * m + a] * B[b * m + b]);
+                                                   : s_unit(B[a * m + b] / sqrt(B[a * m + a] * B[b * m + b]));
     free(sc);
     free(mean);
     free(B);
@@ -431,8 +437,11 @@ out:
 static int s_partials(const double *C, size_t ld, size_t y, size_t k, double *partial, double *src,
                       double *r2)
 {
-    return s_partials_full(C, ld, y, k, partial, src, r2) ||
-           s_partials_exact(C, ld, y, k, partial, src, r2);
+    int ok = s_partials_full(C, ld, y, k, partial, src, r2) ||
+             s_partials_exact(C, ld, y, k, partial, src, r2);
+    if (ok) /* a fit's R^2 rounded past 1 (or below 0) */
+        *r2 = *r2 > 1 ? 1 : *r2 < 0 ? 0 : *r2;
+    return ok;
 }
 
 
