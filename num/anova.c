@@ -311,6 +311,18 @@ int anova_compute(const double *y, size_t n, const anova_factor *f, size_t nf,
         if (fabs(y[i]) > maxabs)
             maxabs = fabs(y[i]);
     floor_ss = (double)n * (8 * DBL_EPSILON * maxabs) * (8 * DBL_EPSILON * maxabs);
+    /* Values that differ but whose squared deviations are subnormal or 0
+     * (a spread below about 1e-146): the sums lost digits or all of them
+     * (1e-200 times Table 2.5's y was "constant", 1e-160 times it gave F
+     * 5.451 for 5.452). Refused as an overflow is, with the fix. */
+    if (r->data.max > r->data.min &&
+        (sst < STATS_SQ_MIN || (sse > floor_ss && sse < STATS_SQ_MIN))) {
+        rc = ts_err(err, errlen, TS_EINVAL,
+                    "the sums of squares underflow a double (values up to %.4g, spread %.4g): "
+                    "give the response in other units (scaled up)",
+                    maxabs, r->data.max - r->data.min);
+        goto fail;
+    }
     if (sst <= floor_ss) {
         sst = 0;
         r->data.ss = 0;

@@ -592,6 +592,39 @@ static void sums_of_squares_that_overflow_are_refused(void **state)
     assert_non_null(strstr(err, "other units"));
 }
 
+/* Table 2.5's y times 1e-200 and 1e-160: the squared deviations underflow
+ * (to 0: "the response is constant"; to subnormals: F 5.451 for 5.452).
+ * Refused with the reason and the fix; times 1e-140 the table is Table
+ * 2.6's (F of B 5.4516...). */
+static void an_underflowing_response_is_refused_with_the_fix(void **state)
+{
+    static const int a[8] = { 1, 1, 1, 1, 2, 2, 2, 2 }, b[8] = { 1, 1, 2, 2, 1, 1, 2, 2 },
+                     c[8] = { 1, 2, 1, 2, 1, 2, 1, 2 };
+    static const double y0[8] = { 7, 4, 8, 10, 3, 5, 9, 5 };
+    const double scale[3] = { 1e-200, 1e-160, 1e-140 };
+    anova_factor f[3] = { { "A", a, NULL, 0 }, { "B", b, NULL, 0 }, { "C", c, NULL, 0 } };
+    char err[TS_ERRLEN];
+    (void)state;
+    for (int q = 0; q < 3; q++) {
+        double y[8];
+        anova_result *r = NULL;
+        for (int i = 0; i < 8; i++)
+            y[i] = y0[i] * scale[q];
+        int rc = anova_compute(y, 8, f, 3, NULL, &r, err, sizeof err);
+        if (q < 2) {
+            assert_int_equal(rc, TS_EINVAL);
+            assert_non_null(strstr(err, "underflow"));
+            assert_non_null(strstr(err, "scaled up"));
+            assert_null(r);
+        } else {
+            assert_int_equal(rc, TS_OK);
+            /* SS_B = 21.125, V_e = 15.5 / 4 */
+            assert_true(fabs(r->rows[1].f - 21.125 / (15.5 / 4)) <= 1e-12 * (21.125 / 3.875));
+            anova_destroy(&r);
+        }
+    }
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -610,6 +643,7 @@ int main(void)
         cmocka_unit_test(nist_smls_certified_values),
         cmocka_unit_test(an_unrepresentable_mean_leaves_no_offset_in_the_sums),
         cmocka_unit_test(a_response_constant_but_for_rounding_is_constant),
+        cmocka_unit_test(an_underflowing_response_is_refused_with_the_fix),
         cmocka_unit_test(an_error_that_is_rounding_is_zero),
         cmocka_unit_test(sums_of_squares_that_overflow_are_refused),
     };
