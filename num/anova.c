@@ -323,6 +323,8 @@ int anova_compute(const double *y, size_t n, const anova_factor *f, size_t nf,
                     maxabs, r->data.max - r->data.min);
         goto fail;
     }
+    r->t_floored = sst > 0 && sst <= floor_ss;
+    r->e_floored = !r->t_floored && sse > 0 && sse <= floor_ss;
     if (sst <= floor_ss) {
         sst = 0;
         r->data.ss = 0;
@@ -457,13 +459,34 @@ cJSON *anova_json(const anova_result *r, const char *response)
     cJSON_AddNumberToObject(t, "dof", r->t_dof);
     cJSON_AddNumberToObject(t, "ss", r->t_ss);
     notes = cJSON_AddArrayToObject(o, "notes");
-    if (any_unavail)
-        cJSON_AddItemToArray(notes, cJSON_CreateString(
-            r->e_dof <= 0 ? "no degrees of freedom are left for the error: F and confidence are "
-                            "unavailable; pool factors (--pool or --auto-pool) to estimate the error"
-                          : r->t_ss == 0 ? "the response is constant (its total SS is 0): F, "
-                                           "confidence and the shares P are unavailable"
-                                         : "the error variance is 0: F and confidence are unavailable"));
+    if (any_unavail) {
+        char fl[400];
+        const double big = fmax(fabs(r->data.min), fabs(r->data.max));
+        /* a spread within rounding of the values' size: the values are not
+         * equal, so say what was taken as 0, and how to see it if real */
+        if (r->e_dof > 0 && r->t_ss == 0 && r->t_floored)
+            snprintf(fl, sizeof fl,
+                     "the response is constant (its total SS is 0) to within rounding: its values "
+                     "differ by at most %.4g, which rounding alone leaves in values of %.4g: F, "
+                     "confidence and the shares P are unavailable; if that spread is real, "
+                     "subtract the offset (analyse y - %.6g) to see it",
+                     r->data.max - r->data.min, big, r->mean);
+        else if (r->e_dof > 0 && r->e_floored && r->e_ss == 0)
+            snprintf(fl, sizeof fl,
+                     "the error variance is 0 to within rounding: the additive model's residuals "
+                     "are of the size rounding alone leaves in values of %.4g: F and confidence "
+                     "are unavailable; if they are real, subtract the offset (analyse y - %.6g) "
+                     "to see them",
+                     big, r->mean);
+        else
+            snprintf(fl, sizeof fl, "%s",
+                     r->e_dof <= 0 ? "no degrees of freedom are left for the error: F and confidence are "
+                                     "unavailable; pool factors (--pool or --auto-pool) to estimate the error"
+                     : r->t_ss == 0 ? "the response is constant (its total SS is 0): F, "
+                                      "confidence and the shares P are unavailable"
+                                    : "the error variance is 0: F and confidence are unavailable");
+        cJSON_AddItemToArray(notes, cJSON_CreateString(fl));
+    }
     if (any_zero)
         cJSON_AddItemToArray(notes, cJSON_CreateString(
             "a factor whose pure sum of squares SS - f Ve would be negative is shown with 0 %"));

@@ -85,6 +85,9 @@ typedef struct {
     double t_ss;
     int unpooled_e_dof;         /* before pooling */
     double unpooled_e_ss;
+    /* SS_T (t) or SS_e (e) was not 0 but within the rounding floor
+     * n (8 eps max|y|)^2 and was taken as 0: the notes say so */
+    int t_floored, e_floored;
 } anova_result;
 
 /* Analyse y[0..n) with the factors f[0..nf). Refused (TS_EINVAL, with a

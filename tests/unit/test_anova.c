@@ -625,6 +625,48 @@ static void an_underflowing_response_is_refused_with_the_fix(void **state)
     }
 }
 
+/* 1e15 + Table 2.5's y / 8 (exact doubles, 0.375 .. 1.25 above 1e15): its
+ * SS of 0.69 is within the rounding floor of values of 1e15, so the table
+ * has no F, but its data block shows sd 0.31: "the response is constant"
+ * alone was a wrong reason. The note says the spread is within rounding
+ * and how to see it. Likewise an error SS taken as 0. */
+static void a_spread_within_rounding_says_so_and_the_fix(void **state)
+{
+    static const int a[8] = { 1, 1, 1, 1, 2, 2, 2, 2 }, b[8] = { 1, 1, 2, 2, 1, 1, 2, 2 },
+                     c[8] = { 1, 2, 1, 2, 1, 2, 1, 2 };
+    static const double y0[8] = { 7, 4, 8, 10, 3, 5, 9, 5 };
+    anova_factor f[3] = { { "A", a, NULL, 0 }, { "B", b, NULL, 0 }, { "C", c, NULL, 0 } };
+    anova_result *r = NULL;
+    double y[8];
+    char *t;
+    cJSON *j;
+    (void)state;
+    for (int i = 0; i < 8; i++)
+        y[i] = 1e15 + y0[i] / 8;
+    assert_int_equal(anova_compute(y, 8, f, 3, NULL, &r, NULL, 0), TS_OK);
+    assert_true(r->t_ss == 0);
+    j = anova_json(r, "y");
+    t = tables_render_string(j);
+    assert_non_null(strstr(t, "the response is constant (its total SS is 0) to within rounding: its "
+                              "values differ by at most 0.875"));
+    assert_non_null(strstr(t, "subtract the offset (analyse y - 1e+15)"));
+    free(t);
+    cJSON_Delete(j);
+    anova_destroy(&r);
+    /* A moves y by 8, the residuals are +-0.125 (1 unit in the last place) */
+    for (int i = 0; i < 8; i++)
+        y[i] = 1e15 + 8 * a[i] + ((i * 3) % 4 < 2 ? 0.125 : -0.125);
+    assert_int_equal(anova_compute(y, 8, f, 3, NULL, &r, NULL, 0), TS_OK);
+    assert_true(r->t_ss > 0);
+    assert_true(r->e_ss == 0);
+    j = anova_json(r, "y");
+    t = tables_render_string(j);
+    assert_non_null(strstr(t, "the error variance is 0 to within rounding"));
+    free(t);
+    cJSON_Delete(j);
+    anova_destroy(&r);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -644,6 +686,7 @@ int main(void)
         cmocka_unit_test(an_unrepresentable_mean_leaves_no_offset_in_the_sums),
         cmocka_unit_test(a_response_constant_but_for_rounding_is_constant),
         cmocka_unit_test(an_underflowing_response_is_refused_with_the_fix),
+        cmocka_unit_test(a_spread_within_rounding_says_so_and_the_fix),
         cmocka_unit_test(an_error_that_is_rounding_is_zero),
         cmocka_unit_test(sums_of_squares_that_overflow_are_refused),
     };
