@@ -60,14 +60,20 @@ static int s_table(robust_result *r, const robust_input *in, const anova_factor 
     for (size_t i = 0; i < r->nrows; i++) {
         if (!isfinite(v[i])) {
             /* an SN ratio is unbounded (a sigma of 0, every value on the
-             * target), overflows or underflows; a mean or sigma can only
-             * overflow */
+             * target), overflows or underflows; a mean can only overflow,
+             * a sigma overflow (inf) or underflow (NaN: the values differ
+             * but their squared deviations round below STATS_SQ_MIN) */
             int sn = strcmp(t->name, "mean") != 0 && strcmp(t->name, "sd") != 0;
             t->available = 0;
             if (sn)
                 snprintf(t->why, sizeof t->why,
                          "%s is unbounded in inner row %zu (a sigma of 0 or all values on "
                          "target), or its values overflow or underflow a double there",
+                         t->name, i + 1);
+            else if (isnan(v[i]))
+                snprintf(t->why, sizeof t->why,
+                         "%s of inner row %zu underflows a double (its values' deviations are "
+                         "too small to square): give the response in other units (scaled up)",
                          t->name, i + 1);
             else
                 snprintf(t->why, sizeof t->why,

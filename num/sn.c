@@ -129,6 +129,8 @@ int sn_compute(const sn_spec *s, const double *y, size_t n, double *out,
     case SN_NTB1:
     case SN_NTB2:
         stats_mean_var(y, n, 0, &mean, &var);
+        if (isnan(var)) /* stats_mean_var: the squared deviations underflow */
+            var = 0;
         if (s->type == SN_NTB1)
             return s_db(var, "the variance", s_all(y, n, y[0]), "up", out, err, errlen);
         if (!(var > 0) && !s_all(y, n, y[0]))

@@ -118,8 +118,15 @@ void stats_mean_var(const double *x, size_t n, double origin, double *mean, doub
     }
     if (mean)
         *mean = n ? m + c : NAN;
-    if (var)
+    if (var) {
         *var = n >= 2 ? ss / (double)(n - 1) : NAN;
+        if (n >= 2 && ss < STATS_SQ_MIN) /* underflow, unless the values are equal */
+            for (size_t i = 1; i < n; i++)
+                if (x[i] != x[0]) {
+                    *var = NAN;
+                    break;
+                }
+    }
 }
 
 int stats_percentiles_sorted(const double *sorted, size_t n, const double *p,

@@ -105,7 +105,9 @@ double stats_report_biased_var(const double *x, size_t n);
  * sum). *mean is the mean of x - origin (origin 0: the mean; a value of
  * the data: a mean that keeps the digits below the data's offset, so the
  * difference of two samples' means about one origin is exact where that
- * of their rounded means is not). Either output may be NULL. */
+ * of their rounded means is not). Either output may be NULL. The variance
+ * is NaN when the values differ but their squared deviations sum below
+ * STATS_SQ_MIN (they underflow: 0 or a few digits, where the sd is not 0). */
 void stats_mean_var(const double *x, size_t n, double origin, double *mean, double *var);
 
 /* The percentiles the tables print, in per cent. */

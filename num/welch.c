@@ -25,6 +25,11 @@ static int s_meanvar(const double *x, size_t n, const char *which, double origin
             return ts_err(err, errlen, TS_EINVAL, "sample %s: value %zu is not finite", which,
                           i + 1);
     stats_mean_var(x, n, origin, m, v);
+    if (isnan(*v))
+        return ts_err(err, errlen, TS_EINVAL,
+                      "sample %s: its values' deviations are too small to square in a double "
+                      "(they underflow): give the response in other units (scaled up)",
+                      which);
     return TS_OK;
 }
 

@@ -491,6 +491,38 @@ static void interval_of_a_zero_error_variance_cannot_be_estimated(void **state)
     robust_destroy(&r);
 }
 
+/* Rows whose deviations are too small to square: the sigma of 1e-200,
+ * 2e-200, 3e-200 was 0 (the sd table then said all levels tie at 0) and
+ * that of 1e-160 .. 3e-160 9.99994e-161. It has none, and the sd table
+ * says it underflows and to scale the response up. */
+static void underflowing_rows_say_so_in_their_tables(void **state)
+{
+    static const int a[4] = { 1, 1, 2, 2 };
+    static const double t0[3] = { 1e-200, 2e-200, 3e-200 }, t1[3] = { 1e-160, 2e-160, 3e-160 },
+                        y2[3] = { 1, 2, 3 }, y3[3] = { 1, 3, 5 };
+    const double *rows[4] = { t0, t1, y2, y3 };
+    size_t ny[4] = { 3, 3, 3, 3 };
+    anova_factor f[1] = { { "P", a, NULL, 0 } };
+    robust_input in = { 4, 1, f, rows, ny, 0, NULL, NAN, { NULL, 0, 0 }, 0, NULL, NULL, NULL, NULL, NULL };
+    robust_result *r = NULL;
+    double m, sd, sn;
+    sn_spec s1 = { .type = SN_NTB1 };
+    char err[TS_ERRLEN];
+    (void)state;
+    robust_row(t0, 3, &s1, 1, &m, &sd, &sn);
+    assert_false(sd >= 0);
+    assert_false(isfinite(sn));
+    robust_row(t1, 3, &s1, 1, &m, &sd, &sn);
+    assert_false(sd >= 0);
+    robust_row(y2, 3, &s1, 1, &m, &sd, &sn);
+    CLOSE(sd, 1, 1e-15);
+    assert_int_equal(robust_compute(&in, &r, err, sizeof err), TS_OK);
+    assert_false(r->tables[1].available);
+    assert_non_null(strstr(r->tables[1].why, "sd of inner row 1 underflows a double"));
+    assert_non_null(strstr(r->tables[1].why, "scaled up"));
+    robust_destroy(&r);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -506,6 +538,7 @@ int main(void)
         cmocka_unit_test(prediction_interval_and_negative_sigma),
         cmocka_unit_test(tied_levels_have_no_best_level),
         cmocka_unit_test(interval_of_a_zero_error_variance_cannot_be_estimated),
+        cmocka_unit_test(underflowing_rows_say_so_in_their_tables),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

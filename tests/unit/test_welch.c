@@ -127,6 +127,21 @@ static void an_offset_of_1e12_costs_no_digits_of_t(void **state)
     assert_true(fabs(r.mean_b - (big + 11.0 / 24)) <= 1.2e-4);
 }
 
+/* Samples whose deviations are too small to square: their variances were
+ * 0, and "both samples have zero variance" the reason; it is the
+ * underflow, with the fix. */
+static void an_underflowing_sample_says_so(void **state)
+{
+    const double a[3] = { 1e-200, 2e-200, 3e-200 }, b[3] = { 1e-200, 3e-200, 5e-200 };
+    welch_result r;
+    char err[TS_ERRLEN];
+    (void)state;
+    assert_int_equal(welch_test(a, 3, b, 3, &r, err, sizeof err), TS_EINVAL);
+    assert_non_null(strstr(err, "sample A"));
+    assert_non_null(strstr(err, "underflow"));
+    assert_non_null(strstr(err, "scaled up"));
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -137,6 +152,7 @@ int main(void)
         cmocka_unit_test(not_significant_sentence),
         cmocka_unit_test(a_tiny_p_is_not_printed_as_zero),
         cmocka_unit_test(welch_refusals),
+        cmocka_unit_test(an_underflowing_sample_says_so),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
