@@ -215,11 +215,28 @@ cJSON *stats_summary_json(const char *name, const stats_summary *s, const double
     /* the values are finite, so a figure that is not is an overflow */
     else if (s->n > 0 && (!isfinite(s->mean) || !isfinite(s->sum) || !isfinite(s->sumsq) ||
                      !isfinite(s->ss) || (s->n >= 2 && !isfinite(s->var)))) {
-        char why[200];
+        /* name only the figures that are null: the mean of values of
+         * 1e200 is there when their sum of squares is not */
+        const char *part[5];
+        int np = 0;
+        char list[120] = "", why[240];
+        if (!isfinite(s->mean))
+            part[np++] = "the mean";
+        if (s->n >= 2 && !isfinite(s->var))
+            part[np++] = "the variance (and sd)";
+        if (!isfinite(s->ss))
+            part[np++] = "ssTot";
+        if (!isfinite(s->sum))
+            part[np++] = "the sum";
+        if (!isfinite(s->sumsq))
+            part[np++] = "the sum of squares";
+        for (int k = 0; k < np; k++)
+            snprintf(list + strlen(list), sizeof list - strlen(list), "%s%s",
+                     k == 0 ? "" : k == np - 1 ? " and " : ", ", part[k]);
         snprintf(why, sizeof why,
-                 "values up to %.4g overflow a double in the sums: the mean, variance and sums "
-                 "are unavailable; give the response in other units (scaled down)",
-                 fmax(fabs(s->min), fabs(s->max)));
+                 "values up to %.4g overflow a double in the sums: %s %s unavailable; give the "
+                 "response in other units (scaled down)",
+                 fmax(fabs(s->min), fabs(s->max)), list, np > 1 ? "are" : "is");
         cJSON_AddStringToObject(o, "why", why);
     }
     if (pct) {

@@ -473,6 +473,30 @@ static void an_underflowing_spread_says_why_it_has_no_sd(void **state)
     cJSON_Delete(j);
 }
 
+/* 1e160, 2e160, 3e160: the mean (2e160) and the sum are there, the
+ * squares overflow. The reason named "the mean, variance and sums" beside
+ * a printed mean; it names what is null. */
+static void an_overflow_names_only_the_null_figures(void **state)
+{
+    const double y[3] = { 1e160, 2e160, 3e160 };
+    stats_acc a;
+    stats_summary s;
+    cJSON *j;
+    const char *w;
+    (void)state;
+    stats_acc_init(&a);
+    stats_acc_add_array(&a, y, 3);
+    stats_acc_summary(&a, &s);
+    REL(s.mean, 2e160, 1e-15);
+    j = stats_summary_json("y", &s, NULL);
+    assert_false(cJSON_IsNull(cJSON_GetObjectItem(j, "mean")));
+    assert_false(cJSON_IsNull(cJSON_GetObjectItem(j, "sum")));
+    w = cJSON_GetObjectItem(j, "why")->valuestring;
+    assert_null(strstr(w, "the mean"));
+    assert_non_null(strstr(w, "the variance (and sd), ssTot and the sum of squares are unavailable"));
+    cJSON_Delete(j);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -489,6 +513,7 @@ int main(void)
         cmocka_unit_test(footprint_bits_equal_the_per_point_formula),
         cmocka_unit_test(an_overflowing_sum_says_why_its_figures_are_null),
         cmocka_unit_test(an_underflowing_spread_says_why_it_has_no_sd),
+        cmocka_unit_test(an_overflow_names_only_the_null_figures),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
