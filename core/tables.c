@@ -421,28 +421,37 @@ static void s_repeats(const cJSON *j, FILE *o)
 static void s_footprint(const cJSON *j, FILE *o)
 {
     const cJSON *e = s_get(j, "ellipse_3sigma"), *cv = s_get(j, "cov_km2");
-    char b[32];
+    char b[4][32];
 
     fprintf(o, "Landing footprint (%.0f points; km east and north of the target %.4f, %.4f deg)\n",
             s_d(j, "n"), s_d(j, "target_lat"), s_d(j, "target_lon"));
-    fprintf(o, "  mean east %.3f km, north %.3f km\n", s_d(j, "mean_east_km"), s_d(j, "mean_north_km"));
-    fprintf(o, "  sd east %.3f km, north %.3f km, correlation %s\n", s_d(j, "sd_east_km"),
-            s_d(j, "sd_north_km"), s_f(b, sizeof b, "%.4f", s_d(j, "corr")));
+    fprintf(o, "  mean east %s km, north %s km\n", s_f(b[0], sizeof b[0], "%.3f", s_d(j, "mean_east_km")),
+            s_f(b[1], sizeof b[1], "%.3f", s_d(j, "mean_north_km")));
+    fprintf(o, "  sd east %s km, north %s km, correlation %s\n",
+            s_f(b[0], sizeof b[0], "%.3f", s_d(j, "sd_east_km")),
+            s_f(b[1], sizeof b[1], "%.3f", s_d(j, "sd_north_km")),
+            s_f(b[2], sizeof b[2], "%.4f", s_d(j, "corr")));
     if (cJSON_GetArraySize(cv) == 2) {
         const cJSON *r0 = cJSON_GetArrayItem(cv, 0), *r1 = cJSON_GetArrayItem(cv, 1);
-        fprintf(o, "  covariance (km^2): [%.5g %.5g; %.5g %.5g]\n",
-                cJSON_GetArrayItem(r0, 0)->valuedouble, cJSON_GetArrayItem(r0, 1)->valuedouble,
-                cJSON_GetArrayItem(r1, 0)->valuedouble, cJSON_GetArrayItem(r1, 1)->valuedouble);
+        const cJSON *c[4] = { cJSON_GetArrayItem(r0, 0), cJSON_GetArrayItem(r0, 1),
+                              cJSON_GetArrayItem(r1, 0), cJSON_GetArrayItem(r1, 1) };
+        for (int k = 0; k < 4; k++) /* null (not finite) is "-", not 0 */
+            s_f(b[k], sizeof b[k], "%.5g", cJSON_IsNumber(c[k]) ? c[k]->valuedouble : NAN);
+        fprintf(o, "  covariance (km^2): [%s %s; %s %s]\n", b[0], b[1], b[2], b[3]);
     }
     if (e)
-        fprintf(o, "  3-sigma ellipse: semi-axes %.3f x %.3f km, major axis %.1f deg from east "
+        fprintf(o, "  3-sigma ellipse: semi-axes %s x %s km, major axis %s deg from east "
                    "(holds %.2f %% of a bivariate normal)\n",
-                s_d(e, "a_km"), s_d(e, "b_km"), s_d(e, "angle_deg"), 100 * s_d(e, "coverage"));
+                s_f(b[0], sizeof b[0], "%.3f", s_d(e, "a_km")), s_f(b[1], sizeof b[1], "%.3f", s_d(e, "b_km")),
+                s_f(b[2], sizeof b[2], "%.1f", s_d(e, "angle_deg")), 100 * s_d(e, "coverage"));
     if (s_get(j, "miss")) {
         const cJSON *m = s_get(j, "miss");
-        fprintf(o, "  miss distance: mean %.3f km, sd %.3f km, min %.3f, max %.3f\n", s_d(m, "mean"),
-                s_d(m, "sd"), s_d(m, "min"), s_d(m, "max"));
+        fprintf(o, "  miss distance: mean %s km, sd %s km, min %s, max %s\n",
+                s_f(b[0], sizeof b[0], "%.3f", s_d(m, "mean")), s_f(b[1], sizeof b[1], "%.3f", s_d(m, "sd")),
+                s_f(b[2], sizeof b[2], "%.3f", s_d(m, "min")), s_f(b[3], sizeof b[3], "%.3f", s_d(m, "max")));
     }
+    if (s_get(j, "why"))
+        fprintf(o, "  unavailable: %s\n", s_s(j, "why", ""));
 }
 
 /* One bound "lo <= name <= hi" (a side may be open). */

@@ -338,6 +338,8 @@ int stats_foot_summarize(const stats_foot *f, stats_foot_summary *s, char *err, 
     s->ell_b_km = 3.0 * sqrt(l2);
     s->ell_angle_deg = 0.5 * atan2(2.0 * b, a - c) * 180.0 / M_PI;
     s->ell_coverage = 1.0 - exp(-4.5);
+    if (!isfinite(a) || !isfinite(b) || !isfinite(c)) /* overflow: no ellipse either */
+        s->ell_a_km = s->ell_b_km = s->ell_angle_deg = NAN;
     stats_acc_summary(&f->miss, &s->miss);
     return TS_OK;
 }
@@ -370,6 +372,16 @@ cJSON *stats_foot_json(const stats_foot *f, const stats_foot_summary *s)
         s_add(e, "b_km", s->ell_b_km);
         s_add(e, "angle_deg", s->ell_angle_deg);
         s_add(e, "coverage", s->ell_coverage);
+    }
+    if (!isfinite(s->mean_east_km) || !isfinite(s->mean_north_km) || !isfinite(s->cov[0][0]) ||
+        !isfinite(s->cov[0][1]) || !isfinite(s->cov[1][1])) {
+        char why[240];
+        snprintf(why, sizeof why,
+                 "landing points up to %.4g km from the target overflow a double in the footprint's "
+                 "sums: the figures shown - are unavailable; a latitude or longitude that far off "
+                 "is no landing point (check that the model's outputs are degrees)",
+                 s->miss.max);
+        cJSON_AddStringToObject(o, "why", why);
     }
     m = stats_summary_json("miss_km", &s->miss, NULL);
     if (m)

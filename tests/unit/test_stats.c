@@ -497,6 +497,34 @@ static void an_overflow_names_only_the_null_figures(void **state)
     cJSON_Delete(j);
 }
 
+/* Landing points absurdly far off (a latitude of 33.6 +- 1e300 degrees):
+ * the footprint's sums overflow. Its table printed "sd east nan km",
+ * a covariance of [0 0; 0 0] (null read as 0) and an ellipse of
+ * "nan x 0.000 km"; now "-" throughout and the reason. */
+static void an_overflowing_footprint_says_why(void **state)
+{
+    const double la[3] = { 33.6 + 1e300, 33.6 - 1e300, 33.7 }, lo[3] = { -106.6, 1e300, -106.5 };
+    stats_foot f;
+    stats_foot_summary s;
+    char err[TS_ERRLEN], *t;
+    cJSON *j;
+    (void)state;
+    stats_foot_init(&f, 33.6, -106.6);
+    for (int i = 0; i < 3; i++)
+        stats_foot_add(&f, la[i], lo[i]);
+    assert_int_equal(stats_foot_summarize(&f, &s, err, sizeof err), TS_OK);
+    j = stats_foot_json(&f, &s);
+    assert_non_null(cJSON_GetObjectItem(j, "why"));
+    assert_true(cJSON_IsNull(cJSON_GetObjectItem(cJSON_GetObjectItem(j, "ellipse_3sigma"), "b_km")));
+    t = tables_render_string(j);
+    assert_null(strstr(t, "nan"));
+    assert_null(strstr(t, "[0 0; 0 0]"));
+    assert_non_null(strstr(t, "covariance (km^2): [- -; - -]"));
+    assert_non_null(strstr(t, "unavailable: landing points up to"));
+    free(t);
+    cJSON_Delete(j);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -514,6 +542,7 @@ int main(void)
         cmocka_unit_test(an_overflowing_sum_says_why_its_figures_are_null),
         cmocka_unit_test(an_underflowing_spread_says_why_it_has_no_sd),
         cmocka_unit_test(an_overflow_names_only_the_null_figures),
+        cmocka_unit_test(an_overflowing_footprint_says_why),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
