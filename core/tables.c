@@ -563,14 +563,20 @@ static void s_taylor(const cJSON *j, FILE *o)
     const cJSON *f;
     char a[32];
 
-    fprintf(o, "First-order Taylor variance of %s (Eq. 2.9): nominal %.6g, variance %.6g, sigma %.6g\n",
-            s_s(j, "response", "the response"), s_d(j, "y0"), s_d(j, "var"), s_d(j, "sd"));
+    char b[32], c[32];
+
+    fprintf(o, "First-order Taylor variance of %s (Eq. 2.9): nominal %s, variance %s, sigma %s\n",
+            s_s(j, "response", "the response"), s_f(a, sizeof a, "%.6g", s_d(j, "y0")),
+            s_f(b, sizeof b, "%.6g", s_d(j, "var")), s_f(c, sizeof c, "%.6g", s_d(j, "sd")));
     fprintf(o, "  %-24s %14s %14s %9s\n", "Factor", "dF/dx", "(dF/dx s)^2", "share");
     cJSON_ArrayForEach(f, s_get(j, "factors"))
-        fprintf(o, "  %-24.24s %14.6g %14.6g %9s\n", s_s(f, "name", "?"), s_d(f, "deriv"),
-                s_d(f, "contrib"), s_f(a, sizeof a, "%.2f%%", s_d(f, "pct")));
+        fprintf(o, "  %-24.24s %14s %14s %9s\n", s_s(f, "name", "?"),
+                s_f(b, sizeof b, "%.6g", s_d(f, "deriv")), s_f(c, sizeof c, "%.6g", s_d(f, "contrib")),
+                s_f(a, sizeof a, "%.2f%%", s_d(f, "pct")));
     if (s_get(j, "note"))
         fprintf(o, "  Note: %s.\n", s_s(j, "note", ""));
+    if (s_get(j, "why"))
+        fprintf(o, "  unavailable: %s\n", s_s(j, "why", ""));
 }
 
 static void s_sn(const cJSON *j, FILE *o)

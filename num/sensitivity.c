@@ -2,6 +2,7 @@
 #include "num/sensitivity.h"
 #include "base/err.h"
 
+#include <float.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -326,7 +327,10 @@ int sens_taylor_compute(double y0, const double *yp, const double *ym, const dou
         t->deriv[i] = (yp[i] - ym[i]) / (2.0 * h[i]);
         t->contrib[i] = t->deriv[i] * t->deriv[i] * sigma[i] * sigma[i];
         t->var += t->contrib[i];
+        if (t->deriv[i] != 0 && sigma[i] != 0 && t->contrib[i] < DBL_MIN)
+            t->underflow = 1;
     }
+    t->overflow = !isfinite(t->var);
     for (size_t i = 0; i < k; i++)
         t->pct[i] = t->var > 0 ? 100.0 * t->contrib[i] / t->var : NAN;
     t->sd = sqrt(t->var);
@@ -344,18 +348,30 @@ cJSON *sens_taylor_json(const sens_taylor *t, const char *const *names, const ch
     if (response)
         cJSON_AddStringToObject(o, "response", response);
     cJSON_AddNumberToObject(o, "y0", t->y0);
-    cJSON_AddNumberToObject(o, "var", t->var);
-    cJSON_AddNumberToObject(o, "sd", t->sd);
+    if (t->overflow || t->underflow) { /* var and sd are null (or lost digits) */
+        cJSON_AddNullToObject(o, "var");
+        cJSON_AddNullToObject(o, "sd");
+    } else {
+        cJSON_AddNumberToObject(o, "var", t->var);
+        cJSON_AddNumberToObject(o, "sd", t->sd);
+    }
     fa = cJSON_AddArrayToObject(o, "factors");
     for (size_t i = 0; i < t->k; i++) {
         cJSON *j = cJSON_CreateObject();
         cJSON_AddStringToObject(j, "name", names ? names[i] : "?");
         cJSON_AddNumberToObject(j, "deriv", t->deriv[i]);
-        cJSON_AddNumberToObject(j, "contrib", t->contrib[i]);
-        cJSON_AddItemToObject(j, "pct", s_num(t->pct[i]));
+        cJSON_AddItemToObject(j, "contrib", s_num(t->underflow ? NAN : t->contrib[i]));
+        cJSON_AddItemToObject(j, "pct", s_num(t->overflow || t->underflow ? NAN : t->pct[i]));
         cJSON_AddItemToArray(fa, j);
     }
-    if (!(t->var > 0))
+    if (t->overflow || t->underflow) {
+        char why[240];
+        snprintf(why, sizeof why,
+                 "the terms (dF/dx s)^2 %s a double: the variance, sigma and shares are "
+                 "unavailable; give the response in other units (scaled %s)",
+                 t->overflow ? "overflow" : "underflow", t->overflow ? "down" : "up");
+        cJSON_AddStringToObject(o, "why", why);
+    } else if (!(t->var > 0))
         cJSON_AddStringToObject(o, "note",
                                 "every first derivative is 0 at the nominal point: the first-order "
                                 "Taylor estimate of the variance is 0 (Sec. 2.2.3 shows this for "

@@ -57,6 +57,10 @@ typedef struct {
     size_t k;
     double y0, var, sd;
     double *deriv, *contrib, *pct; /* k */
+    /* a term (dF/dx s)^2 overflows (var inf), or one whose dF/dx and s
+     * are not 0 underflows below DBL_MIN: the JSON says so (why), not
+     * "every derivative is 0" */
+    int overflow, underflow;
 } sens_taylor;
 
 int sens_taylor_compute(double y0, const double *yp, const double *ym, const double *h,

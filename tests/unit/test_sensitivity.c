@@ -276,6 +276,35 @@ static void sobol_resamples_without_variance_are_counted(void **state)
     sens_sobol_destroy(&s);
 }
 
+/* Taylor terms (dF/dx s)^2 past a double's range: derivatives of 1e200
+ * printed "variance nan, sigma nan" and a term "nan"; derivatives of
+ * 1e-200 (whose squares are 0) gave variance 0 and "every first
+ * derivative is 0" beside derivatives of 1e-200. Both say which, and
+ * the fix; nothing prints nan. */
+static void taylor_terms_past_a_double_say_so(void **state)
+{
+    const double h[2] = { 0.01, 0.01 }, sigma[2] = { 0.3, 0.5 };
+    const double scale[2] = { 1e200, 1e-200 };
+    (void)state;
+    for (int q = 0; q < 2; q++) {
+        double yp[2] = { 1.01 * scale[q], 2.02 * scale[q] }, ym[2] = { 0.99 * scale[q], 1.98 * scale[q] };
+        sens_taylor *t = NULL;
+        const char *names[2] = { "x1", "x2" };
+        assert_int_equal(sens_taylor_compute(1.5 * scale[q], yp, ym, h, sigma, 2, &t, NULL, 0), TS_OK);
+        cJSON *j = sens_taylor_json(t, names, "y");
+        char *txt = tables_render_string(j);
+        assert_non_null(txt);
+        assert_null(strstr(txt, "nan"));
+        assert_null(strstr(txt, "every first derivative is 0"));
+        assert_non_null(strstr(txt, q ? "underflow a double" : "overflow a double"));
+        assert_non_null(strstr(txt, q ? "(scaled up)" : "(scaled down)"));
+        assert_true(cJSON_IsNull(cJSON_GetObjectItem(j, "var")));
+        free(txt);
+        cJSON_Delete(j);
+        sens_taylor_destroy(&t);
+    }
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -283,6 +312,7 @@ int main(void)
         cmocka_unit_test(sobol_indices_do_not_depend_on_an_offset),
         cmocka_unit_test(sobol_resamples_without_variance_are_counted),
         cmocka_unit_test(taylor_variance_linear_and_at_a_minimum),
+        cmocka_unit_test(taylor_terms_past_a_double_say_so),
         cmocka_unit_test(table48_one_at_a_time_shares),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
