@@ -311,6 +311,20 @@ int anova_compute(const double *y, size_t n, const anova_factor *f, size_t nf,
         if (fabs(y[i]) > maxabs)
             maxabs = fabs(y[i]);
     floor_ss = (double)n * (8 * DBL_EPSILON * maxabs) * (8 * DBL_EPSILON * maxabs);
+    /* Values that differ but whose squared deviations are subnormal or 0
+     * (a spread below about 1e-146): the sums lost digits or all of them
+     * (1e-200 times Table 2.5's y was "constant", 1e-160 times it gave F
+     * 5.451 for 5.452). Refused as an overflow is, with the fix. */
+    if (r->data.max > r->data.min &&
+        (sst < STATS_SQ_MIN || (sse > floor_ss && sse < STATS_SQ_MIN))) {
+        rc = ts_err(err, errlen, TS_EINVAL,
+                    "the sums of squares underflow a double (values up to %.4g, spread %.4g): "
+                    "give the response in other units (scaled up)",
+                    maxabs, r->data.max - r->data.min);
+        goto fail;
+    }
+    r->t_floored = sst > 0 && sst <= floor_ss;
+    r->e_floored = !r->t_floored && sse > 0 && sse <= floor_ss;
     if (sst <= floor_ss) {
         sst = 0;
         r->data.ss = 0;
@@ -445,13 +459,34 @@ cJSON *anova_json(const anova_result *r, const char *response)
     cJSON_AddNumberToObject(t, "dof", r->t_dof);
     cJSON_AddNumberToObject(t, "ss", r->t_ss);
     notes = cJSON_AddArrayToObject(o, "notes");
-    if (any_unavail)
-        cJSON_AddItemToArray(notes, cJSON_CreateString(
-            r->e_dof <= 0 ? "no degrees of freedom are left for the error: F and confidence are "
-                            "unavailable; pool factors (--pool or --auto-pool) to estimate the error"
-                          : r->t_ss == 0 ? "the response is constant (its total SS is 0): F, "
-                                           "confidence and the shares P are unavailable"
-                                         : "the error variance is 0: F and confidence are unavailable"));
+    if (any_unavail) {
+        char fl[400];
+        const double big = fmax(fabs(r->data.min), fabs(r->data.max));
+        /* a spread within rounding of the values' size: the values are not
+         * equal, so say what was taken as 0, and how to see it if real */
+        if (r->e_dof > 0 && r->t_ss == 0 && r->t_floored)
+            snprintf(fl, sizeof fl,
+                     "the response is constant (its total SS is 0) to within rounding: its values "
+                     "differ by at most %.4g, which rounding alone leaves in values of %.4g: F, "
+                     "confidence and the shares P are unavailable; if that spread is real, "
+                     "subtract the offset (analyse y - %.6g) to see it",
+                     r->data.max - r->data.min, big, r->mean);
+        else if (r->e_dof > 0 && r->e_floored && r->e_ss == 0)
+            snprintf(fl, sizeof fl,
+                     "the error variance is 0 to within rounding: the additive model's residuals "
+                     "are of the size rounding alone leaves in values of %.4g: F and confidence "
+                     "are unavailable; if they are real, subtract the offset (analyse y - %.6g) "
+                     "to see them",
+                     big, r->mean);
+        else
+            snprintf(fl, sizeof fl, "%s",
+                     r->e_dof <= 0 ? "no degrees of freedom are left for the error: F and confidence are "
+                                     "unavailable; pool factors (--pool or --auto-pool) to estimate the error"
+                     : r->t_ss == 0 ? "the response is constant (its total SS is 0): F, "
+                                      "confidence and the shares P are unavailable"
+                                    : "the error variance is 0: F and confidence are unavailable");
+        cJSON_AddItemToArray(notes, cJSON_CreateString(fl));
+    }
     if (any_zero)
         cJSON_AddItemToArray(notes, cJSON_CreateString(
             "a factor whose pure sum of squares SS - f Ve would be negative is shown with 0 %"));

@@ -316,6 +316,69 @@ static double s_mean(const double *c, size_t n)
                        : ksum_value(&t) / (double)n;
 }
 
+/* Deviations from a column's mean past 2^200 or below 2^-200 are scaled
+ * by a power of 2 (exact) before their products are summed, so the sums
+ * of squares and their products cannot overflow or underflow: a response
+ * of 1e153 x over 1000 rows had B_yy B_xx = inf and Pearson r NaN, one of
+ * 1e-200 x B_yy = 0 and "the response is constant". The deviations are
+ * also less their own mean, cor, when it matters (as the ANOVA's): the
+ * mean of values 1e15 + 0.1 x, summed in blocks of 256, was off by units
+ * where the spread is 0.1, which added n cor^2 to B_yy and made r 0.666
+ * where it is 0.827. A column within those bounds whose cor moves its
+ * B by less than 2^-60 is not touched (its figures are the same bits as
+ * ever). */
+#define CS_BIG 0x1p200
+#define CS_SMALL 0x1p-200
+
+typedef struct {
+    double pre, mean, cor, post; /* D = ((x pre - mean) - cor) post */
+} cscale;
+
+static cscale s_scale(const double *c, size_t n, double mean)
+{
+    cscale z = { 1.0, mean, 0.0, 1.0 };
+    double md = 0;
+    ksum t = { 0, 0 }, q = { 0, 0 };
+    for (size_t i = 0; i < n; i++) {
+        double d = c[i] - mean;
+        md = fmax(md, fabs(d));
+        ksum_add(&t, d);
+        ksum_add(&q, d * d);
+    }
+    if (isfinite(mean) && md <= CS_BIG && (md >= CS_SMALL || md == 0)) {
+        double cor = ksum_value(&t) / (double)n;
+        if ((double)n * cor * cor > ksum_value(&q) * 0x1p-60)
+            z.cor = cor;
+        return z;
+    }
+    if (!isfinite(mean) || !isfinite(md)) { /* the sums overflow: about x 2^-64 */
+        ksum u = { 0, 0 };
+        for (size_t i = 0; i < n; i++)
+            ksum_add(&u, c[i] * 0x1p-64);
+        z.pre = 0x1p-64;
+        z.mean = ksum_value(&u) / (double)n;
+    }
+    t.s = t.c = 0;
+    md = 0;
+    for (size_t i = 0; i < n; i++) {
+        double d = c[i] * z.pre - z.mean;
+        md = fmax(md, fabs(d));
+        ksum_add(&t, d);
+    }
+    z.cor = ksum_value(&t) / (double)n;
+    if (md > 0 && isfinite(md))
+        z.post = ldexp(1.0, -ilogb(md));
+    return z;
+}
+
+/* A correlation rounded past +-1 (B_ab^2 = B_aa B_bb to the last bits: a
+ * response linear in its factor gave r = 1.0000000000000002) is +-1; NaN
+ * stays NaN. */
+static double s_unit(double r)
+{
+    return r > 1 ? 1 : r < -1 ? -1 : r;
+}
+
 /* The correlation matrix C[m^2] of the columns col[0..m) of n rows: two
  * passes over the rows (the means, then, a block of rows at a time, the
  * centred block in a scratch and every pair's dot product over it, four
@@ -328,9 +391,11 @@ static double s_mean(const double *c, size_t n)
 static int s_corr(double *const *col, size_t n, size_t m, size_t k, double *C, size_t *zero)
 {
     size_t np = 0, *pa = malloc(m * m * sizeof *pa);
+    cscale *sc = malloc(m * sizeof *sc);
     double *mean = calloc(m, sizeof *mean), *B = calloc(m * m, sizeof *B), *D = malloc(m * BLOCK * sizeof *D);
     ksum *S = calloc(m * m, sizeof *S);
-    if (!mean || !B || !D || !S || !pa) {
+    if (!mean || !B || !D || !S || !pa || !sc) {
+        free(sc);
         free(mean);
         free(B);
         free(D);
@@ -338,8 +403,10 @@ static int s_corr(double *const *col, size_t n, size_t m, size_t k, double *C, s
         free(pa);
         return TS_ENOMEM;
     }
-    for (size_t a = 0; a < m; a++)
+    for (size_t a = 0; a < m; a++) {
         mean[a] = s_mean(col[a], n);
+        sc[a] = s_scale(col[a], n, mean[a]);
+    }
     /* the pairs computed, a * m + b with b <= a */
     for (size_t a = 0; a < m; a++)
         for (size_t b = 0; b <= a; b++)
@@ -348,8 +415,12 @@ static int s_corr(double *const *col, size_t n, size_t m, size_t k, double *C, s
     for (size_t i = 0; i < n; i += BLOCK) {
         size_t L = n - i < BLOCK ? n - i : BLOCK;
         for (size_t a = 0; a < m; a++)
-            for (size_t t = 0; t < L; t++)
-                D[a * BLOCK + t] = col[a][i + t] - mean[a];
+            if (sc[a].pre == 1.0 && sc[a].cor == 0.0 && sc[a].post == 1.0)
+                for (size_t t = 0; t < L; t++)
+                    D[a * BLOCK + t] = col[a][i + t] - mean[a];
+            else
+                for (size_t t = 0; t < L; t++)
+                    D[a * BLOCK + t] = ((col[a][i + t] * sc[a].pre - sc[a].mean) - sc[a].cor) * sc[a].post;
         for (size_t q = 0; q < np; q += 4) {
             const double *u[4], *v[4];
             double d[4];
@@ -372,7 +443,8 @@ static int s_corr(double *const *col, size_t n, size_t m, size_t k, double *C, s
         for (size_t b = 0; b <= a; b++)
             C[a * m + b] = C[b * m + a] = a >= k && b >= k && a != b ? NAN
                                           : a == b ? 1.0
-                                                   : B[a * m + b] / sqrt(B[a * m + a] * B[b * m + b]);
+                                                   : s_unit(B[a * m + b] / sqrt(B[a * m + a] * B[b * m + b]));
+    free(sc);
     free(mean);
     free(B);
     free(D);
@@ -502,8 +574,11 @@ out:
 static int s_partials(const double *C, size_t ld, size_t y, size_t k, double *partial, double *src,
                       double *r2)
 {
-    return s_partials_full(C, ld, y, k, partial, src, r2) ||
-           s_partials_exact(C, ld, y, k, partial, src, r2);
+    int ok = s_partials_full(C, ld, y, k, partial, src, r2) ||
+             s_partials_exact(C, ld, y, k, partial, src, r2);
+    if (ok) /* a fit's R^2 rounded past 1 (or below 0) */
+        *r2 = *r2 > 1 ? 1 : *r2 < 0 ? 0 : *r2;
+    return ok;
 }
 
 static corrsens *s_new(size_t n, size_t k)

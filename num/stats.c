@@ -69,6 +69,14 @@ void stats_acc_summary(const stats_acc *a, stats_summary *s)
     } else {
         s->var = s->sd = s->se_mean = s->se_sd = NAN;
     }
+    if (a->n >= 2 && a->max > a->min && a->m2 < STATS_SQ_MIN) {
+        s->underflow = 1;
+        s->var = s->sd = s->se_mean = s->se_sd = s->ss = NAN;
+    }
+    if (a->n > 0 && (a->min != 0 || a->max != 0) && s->sumsq < STATS_SQ_MIN) {
+        s->underflow = 1;
+        s->sumsq = NAN;
+    }
     for (int k = 0; k < 3; k++) {
         s->lo[k] = s->mean - (k + 1) * s->sd;
         s->hi[k] = s->mean + (k + 1) * s->sd;
@@ -110,8 +118,15 @@ void stats_mean_var(const double *x, size_t n, double origin, double *mean, doub
     }
     if (mean)
         *mean = n ? m + c : NAN;
-    if (var)
+    if (var) {
         *var = n >= 2 ? ss / (double)(n - 1) : NAN;
+        if (n >= 2 && ss < STATS_SQ_MIN) /* underflow, unless the values are equal */
+            for (size_t i = 1; i < n; i++)
+                if (x[i] != x[0]) {
+                    *var = NAN;
+                    break;
+                }
+    }
 }
 
 int stats_percentiles_sorted(const double *sorted, size_t n, const double *p,
@@ -128,7 +143,7 @@ int stats_percentiles_sorted(const double *sorted, size_t n, const double *p,
         if (!(p[j] >= 0 && p[j] <= 1))
             return ts_err(err, errlen, TS_EINVAL,
                           "a percentile fraction must be in [0, 1] (got %g)", p[j]);
-        out[j] = gsl_stats_quantile_from_sorted_data(sorted, 1, n, p[j]);
+        out[j] = stats_quantile7(sorted, n, p[j]);
     }
     return TS_OK;
 }
@@ -186,14 +201,42 @@ cJSON *stats_summary_json(const char *name, const stats_summary *s, const double
     }
     if (s->nonfinite)
         cJSON_AddNumberToObject(o, "nonfinite", (double)s->nonfinite);
-    /* the values are finite, so a figure that is not is an overflow */
-    if (s->n > 0 && (!isfinite(s->mean) || !isfinite(s->sum) || !isfinite(s->sumsq) ||
-                     !isfinite(s->ss) || (s->n >= 2 && !isfinite(s->var)))) {
-        char why[200];
+    if (s->underflow) {
+        char why[240];
         snprintf(why, sizeof why,
-                 "values up to %.4g overflow a double in the sums: the mean, variance and sums "
-                 "are unavailable; give the response in other units (scaled down)",
-                 fmax(fabs(s->min), fabs(s->max)));
+                 "values up to %.4g (spread %.4g) are too small for a double in the sums of "
+                 "squares: their squares underflow, so %s unavailable; give the response in "
+                 "other units (scaled up)",
+                 fmax(fabs(s->min), fabs(s->max)), s->max - s->min,
+                 isfinite(s->var) || s->n < 2 ? "the sum of squares is"
+                                              : "the variance, sd, ssTot and sums of squares are");
+        cJSON_AddStringToObject(o, "why", why);
+    }
+    /* the values are finite, so a figure that is not is an overflow */
+    else if (s->n > 0 && (!isfinite(s->mean) || !isfinite(s->sum) || !isfinite(s->sumsq) ||
+                     !isfinite(s->ss) || (s->n >= 2 && !isfinite(s->var)))) {
+        /* name only the figures that are null: the mean of values of
+         * 1e200 is there when their sum of squares is not */
+        const char *part[5];
+        int np = 0;
+        char list[120] = "", why[240];
+        if (!isfinite(s->mean))
+            part[np++] = "the mean";
+        if (s->n >= 2 && !isfinite(s->var))
+            part[np++] = "the variance (and sd)";
+        if (!isfinite(s->ss))
+            part[np++] = "ssTot";
+        if (!isfinite(s->sum))
+            part[np++] = "the sum";
+        if (!isfinite(s->sumsq))
+            part[np++] = "the sum of squares";
+        for (int k = 0; k < np; k++)
+            snprintf(list + strlen(list), sizeof list - strlen(list), "%s%s",
+                     k == 0 ? "" : k == np - 1 ? " and " : ", ", part[k]);
+        snprintf(why, sizeof why,
+                 "values up to %.4g overflow a double in the sums: %s %s unavailable; give the "
+                 "response in other units (scaled down)",
+                 fmax(fabs(s->min), fabs(s->max)), list, np > 1 ? "are" : "is");
         cJSON_AddStringToObject(o, "why", why);
     }
     if (pct) {
@@ -295,6 +338,8 @@ int stats_foot_summarize(const stats_foot *f, stats_foot_summary *s, char *err, 
     s->ell_b_km = 3.0 * sqrt(l2);
     s->ell_angle_deg = 0.5 * atan2(2.0 * b, a - c) * 180.0 / M_PI;
     s->ell_coverage = 1.0 - exp(-4.5);
+    if (!isfinite(a) || !isfinite(b) || !isfinite(c)) /* overflow: no ellipse either */
+        s->ell_a_km = s->ell_b_km = s->ell_angle_deg = NAN;
     stats_acc_summary(&f->miss, &s->miss);
     return TS_OK;
 }
@@ -327,6 +372,16 @@ cJSON *stats_foot_json(const stats_foot *f, const stats_foot_summary *s)
         s_add(e, "b_km", s->ell_b_km);
         s_add(e, "angle_deg", s->ell_angle_deg);
         s_add(e, "coverage", s->ell_coverage);
+    }
+    if (!isfinite(s->mean_east_km) || !isfinite(s->mean_north_km) || !isfinite(s->cov[0][0]) ||
+        !isfinite(s->cov[0][1]) || !isfinite(s->cov[1][1])) {
+        char why[240];
+        snprintf(why, sizeof why,
+                 "landing points up to %.4g km from the target overflow a double in the footprint's "
+                 "sums: the figures shown - are unavailable; a latitude or longitude that far off "
+                 "is no landing point (check that the model's outputs are degrees)",
+                 s->miss.max);
+        cJSON_AddStringToObject(o, "why", why);
     }
     m = stats_summary_json("miss_km", &s->miss, NULL);
     if (m)

@@ -67,7 +67,11 @@ void stats_acc_add_array(stats_acc *a, const double *x, size_t n);
 /* a += b (the statistics of the union of both streams). Can't fail. */
 void stats_acc_merge(stats_acc *a, const stats_acc *b);
 
-/* The summary the tables print. Fields that need n >= 2 are NaN below. */
+/* The summary the tables print. Fields that need n >= 2 are NaN below.
+ * Values that differ but whose squared deviations sum below STATS_SQ_MIN
+ * (a spread below about 1e-146) have no var, sd, ss, standard errors or
+ * intervals (NaN, underflow set; the JSON says why), and sumsq is NaN
+ * when the values are not all 0 and their squares sum below it. */
 typedef struct {
     size_t n;
     double mean, sd, var;     /* var and sd with n - 1 */
@@ -78,7 +82,15 @@ typedef struct {
     double se_mean;           /* sd / sqrt(n) */
     double se_sd;             /* sd / sqrt(2 (n - 1)), the normal-theory standard error of sigma */
     size_t nonfinite;
+    int underflow;            /* the squares underflow: var, sd, ss (and sumsq) are NaN */
 } stats_summary;
+
+/* The smallest sum of squared deviations (or of squares) kept: below it
+ * the squares of the values' deviations (of the values) are subnormal or
+ * 0, and the sum lost digits or all of them (1e-200 and 2e-200 gave sd 0,
+ * 1e-160 .. 3e-160 an sd off in its fifth digit). At or above it the
+ * squares that rounded below DBL_MIN cost at most n 2^-107 of it. */
+#define STATS_SQ_MIN 0x1p-968
 
 void stats_acc_summary(const stats_acc *a, stats_summary *s);
 
@@ -93,16 +105,55 @@ double stats_report_biased_var(const double *x, size_t n);
  * sum). *mean is the mean of x - origin (origin 0: the mean; a value of
  * the data: a mean that keeps the digits below the data's offset, so the
  * difference of two samples' means about one origin is exact where that
- * of their rounded means is not). Either output may be NULL. */
+ * of their rounded means is not). Either output may be NULL. The variance
+ * is NaN when the values differ but their squared deviations sum below
+ * STATS_SQ_MIN (they underflow: 0 or a few digits, where the sd is not 0). */
 void stats_mean_var(const double *x, size_t n, double origin, double *mean, double *var);
 
 /* The percentiles the tables print, in per cent. */
 #define STATS_NPCT 5
 extern const double stats_pct_levels[STATS_NPCT]; /* 0.135 2.5 50 97.5 99.865 */
 
+/* Hyndman-Fan type 7 between the order statistics lo <= hi around a
+ * fraction, delta of the way from lo (GSL's (1 - delta) lo + delta hi),
+ * kept in [lo, hi]: rounded, that sum can miss both - tied values 3, 3, 3
+ * gave a 2.5 % point of 2.9999999999999996, below the minimum. */
+static inline double stats_between(double lo, double hi, double delta)
+{
+    double v;
+
+    if (lo == hi)
+        return lo;
+    v = (1 - delta) * lo + delta * hi;
+    return v < lo ? lo : v > hi ? hi : v;
+}
+
+/* The type 7 quantile at fraction f of sorted[0..n) (n >= 1), reading only
+ * its ranks floor(f (n - 1)) and the next: GSL's
+ * gsl_stats_quantile_from_sorted_data, through stats_between, and with the
+ * rank a size_t (GSL converts it to int first, which is undefined past
+ * 2^31 values). */
+static inline size_t stats_rank7(double f, size_t n, double *delta)
+{
+    const double index = f * (double)(n - 1);
+    const size_t lhs = (size_t)index;
+
+    *delta = index - (double)lhs;
+    return lhs;
+}
+
+static inline double stats_quantile7(const double *sorted, size_t n, double f)
+{
+    double delta;
+    size_t lhs = stats_rank7(f, n, &delta);
+
+    return lhs >= n - 1 ? sorted[n - 1] : stats_between(sorted[lhs], sorted[lhs + 1], delta);
+}
+
 /* Percentiles of sorted[0..n) (ascending, finite) at the fractions
  * p[0..np) in [0, 1] into out[np], by linear interpolation between order
- * statistics (GSL's gsl_stats_quantile_from_sorted_data, Hyndman-Fan type 7).
+ * statistics (stats_quantile7: Hyndman-Fan type 7, as GSL's
+ * gsl_stats_quantile_from_sorted_data but never outside its two values).
  * TS_EINVAL if n == 0 or a fraction is outside [0, 1] or the data are not
  * sorted. */
 int stats_percentiles_sorted(const double *sorted, size_t n, const double *p,

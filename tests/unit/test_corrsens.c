@@ -319,6 +319,111 @@ static void many_responses_at_once(void **state)
     free(y);
 }
 
+/* Responses at the ends of a double's range: x 1e153 (the sums of squares
+ * multiplied past 1e308: Pearson r was NaN), x 1e-200 (the squares
+ * underflowed: "the response is constant") and values near +-1e308 (the
+ * sums overflow). Exact r from the rows' doubles in rational arithmetic. */
+static void extreme_magnitudes_keep_their_correlations(void **state)
+{
+    enum { N = 1000 };
+    double *x = malloc(N * sizeof *x), *y[4];
+    corrsens *out[4];
+    char why[4 * 128], err[TS_ERRLEN];
+    (void)state;
+    for (int k = 0; k < 4; k++)
+        y[k] = malloc(N * sizeof *y[k]);
+    for (size_t i = 0; i < N; i++) {
+        x[i] = (double)(i % 37) / 37.0;
+        y[0][i] = 1e153 * x[i] + 1e152 * (double)((i * 7) % 11);
+        y[1][i] = 1e-200 * x[i];
+        y[2][i] = (i % 2 ? 1.7e308 : -1.7e308) * (0.5 + 0.5 * x[i]);
+        y[3][i] = 3 * x[i] + 0.1;
+    }
+    double *cols[5] = { x, y[0], y[1], y[2], y[3] };
+    assert_int_equal(corrsens_compute_cols(cols, N, 1, 4, out, why, 128, err, sizeof err), TS_OK);
+    for (int k = 0; k < 4; k++)
+        assert_non_null(out[k]);
+    assert_near(out[0]->pearson[0], 0.67450024398981227, 1e-14);
+    assert_near(out[1]->pearson[0], 1.0, 1e-15);
+    assert_near(out[3]->pearson[0], 1.0, 1e-15);
+    assert_near(out[2]->pearson[0], -0.0016845173845668207, 1e-16);
+    for (int k = 0; k < 4; k++)
+        corrsens_destroy(&out[k]);
+    free(x);
+    for (int k = 0; k < 4; k++)
+        free(y[k]);
+}
+
+/* A large offset and a small spread: 1e15 + 0.1 x (the values are
+ * multiples of 1/8). The block sums of the mean lost units where the
+ * spread is 0.1, and the deviations about that mean gave r 0.666; exact
+ * (rational arithmetic on the rows' doubles) 0.82701228282880688, and
+ * 0.81015245340187738 against the factor 1e15 + x. */
+static void an_offset_of_1e15_costs_no_digits_of_r(void **state)
+{
+    enum { N = 1000 };
+    double *x = malloc(N * sizeof *x), *y = malloc(N * sizeof *y), *z = malloc(N * sizeof *z);
+    corrsens *out[1];
+    char why[128], err[TS_ERRLEN];
+    (void)state;
+    for (size_t i = 0; i < N; i++) {
+        x[i] = (double)(i % 37) / 37.0;
+        y[i] = 1e15 + x[i] * 1e-1;
+        z[i] = 1e15 + x[i]; /* the factor with an offset too */
+    }
+    double *cols[2] = { x, y };
+    assert_int_equal(corrsens_compute_cols(cols, N, 1, 1, out, why, 128, err, sizeof err), TS_OK);
+    assert_near(out[0]->pearson[0], 0.82701228282880688, 1e-14);
+    corrsens_destroy(&out[0]);
+    for (size_t i = 0; i < N; i++) { /* the call ranked its columns in place */
+        x[i] = (double)(i % 37) / 37.0;
+        y[i] = 1e15 + x[i] * 1e-1;
+    }
+    double *cols2[2] = { z, y };
+    assert_int_equal(corrsens_compute_cols(cols2, N, 1, 1, out, why, 128, err, sizeof err), TS_OK);
+    assert_near(out[0]->pearson[0], 0.81015245340187738, 1e-14);
+    corrsens_destroy(&out[0]);
+    free(x);
+    free(y);
+    free(z);
+}
+
+/* Responses linear in a factor (and in a second one every third case):
+ * r^2 B_xx B_yy = B_xy^2 to the last bits, and r or R^2 rounded past 1
+ * (54 correlations of 1.0000000000000002 in magnitude, 90 R^2 above 1 in
+ * these 291 cases). Every figure stays in its range. */
+static void correlations_and_fits_stay_within_1(void **state)
+{
+    enum { N = 500 };
+    double *x = malloc(N * sizeof *x), *x2 = malloc(N * sizeof *x2), *y = malloc(N * sizeof *y);
+    corrsens *out[1];
+    char why[128], err[TS_ERRLEN];
+    (void)state;
+    for (int t = 1; t < 300; t++) {
+        if (t % 37 == 0)
+            continue; /* x constant */
+        for (size_t i = 0; i < N; i++) {
+            x[i] = (double)((i * (size_t)t) % 37) / 37.0 + t;
+            x2[i] = (double)((i * 13 + (size_t)t) % 23);
+            y[i] = (t * 0.37) * x[i] + 0.1 * t + (t % 3 == 0 ? 0.5 * x2[i] : 0);
+        }
+        double *cols[3] = { x, x2, y };
+        assert_int_equal(corrsens_compute_cols(cols, N, 2, 1, out, why, 128, err, sizeof err), TS_OK);
+        assert_non_null(out[0]);
+        for (int j = 0; j < 2; j++) {
+            assert_true(fabs(out[0]->pearson[j]) <= 1);
+            assert_true(fabs(out[0]->spearman[j]) <= 1);
+            assert_true(!(fabs(out[0]->partial[j]) > 1));
+        }
+        assert_true(out[0]->r2 >= 0 && out[0]->r2 <= 1);
+        assert_true(out[0]->r2_rank >= 0 && out[0]->r2_rank <= 1);
+        corrsens_destroy(&out[0]);
+    }
+    free(x);
+    free(x2);
+    free(y);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -329,6 +434,9 @@ int main(void)
         cmocka_unit_test(radix_ranks_equal_a_sort),
         cmocka_unit_test(rank_figures_are_exact_at_many_rows),
         cmocka_unit_test(many_responses_at_once),
+        cmocka_unit_test(extreme_magnitudes_keep_their_correlations),
+        cmocka_unit_test(an_offset_of_1e15_costs_no_digits_of_r),
+        cmocka_unit_test(correlations_and_fits_stay_within_1),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

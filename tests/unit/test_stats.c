@@ -1,7 +1,7 @@
 /* test_stats.c - Welford accumulators (NIST StRD NumAcc1-4, an offset of
- * 2^40), merging, percentiles, the report's biased variance, footprint
- * and Clopper-Pearson reliability; an overflowing sum says why its
- * figures are null. */
+ * 2^40), merging, percentiles (tied values give their value), the report's biased variance, footprint
+ * and Clopper-Pearson reliability; an overflowing sum, or squares that
+ * underflow, say why their figures are null. */
 #include <stdarg.h>
 #include <stddef.h>
 #include <setjmp.h>
@@ -17,6 +17,7 @@
 
 #include "base/err.h"
 #include "num/stats.h"
+#include "num/select.h"
 #include "core/tables.h"
 
 #define CLOSE(a, b, tol) assert_true(fabs((a) - (b)) <= (tol))
@@ -397,6 +398,133 @@ static void an_overflowing_sum_says_why_its_figures_are_null(void **state)
     cJSON_Delete(j);
 }
 
+/* Tied values: every percentile is their value, through the sort, the
+ * selection and the bootstrap's interpolation. GSL's (1 - d) v + d v
+ * rounds off v (3, 3, 3 at 2.5 %: 2.9999999999999996, below the minimum). */
+static void tied_values_give_their_value_at_every_percentile(void **state)
+{
+    const double vals[] = { 3, 7, 0.1, 1e15 + 1, 5, -2.5 };
+    double p[STATS_NPCT], out[STATS_NPCT], x[64];
+    char err[TS_ERRLEN];
+    (void)state;
+    for (int j = 0; j < STATS_NPCT; j++)
+        p[j] = stats_pct_levels[j] / 100;
+    for (size_t v = 0; v < sizeof vals / sizeof vals[0]; v++)
+        for (size_t n = 1; n <= 64; n++) {
+            for (size_t i = 0; i < n; i++)
+                x[i] = vals[v];
+            assert_int_equal(stats_percentiles(x, n, p, STATS_NPCT, out, err, sizeof err), TS_OK);
+            for (int j = 0; j < STATS_NPCT; j++)
+                assert_true(out[j] == vals[v]);
+            for (size_t i = 0; i < n; i++)
+                x[i] = vals[v];
+            assert_int_equal(select_percentiles(x, n, p, STATS_NPCT, out, err, sizeof err), TS_OK);
+            for (int j = 0; j < STATS_NPCT; j++)
+                assert_true(out[j] == vals[v]);
+        }
+}
+
+/* Values whose squared deviations underflow: the sd of 1e-200, 2e-200
+ * was 0 and that of 1e-160 .. 3e-160 9.99994e-161; they now have none,
+ * and the section says why. Down to 1e-140 the sd keeps its digits. */
+static void an_underflowing_spread_says_why_it_has_no_sd(void **state)
+{
+    const double t2[2] = { 1e-200, 2e-200 }, t3[3] = { 1e-160, 2e-160, 3e-160 };
+    const double k3[3] = { 1e-140, 2e-140, 3e-140 }, c3[3] = { 1e-200, 1e-200, 1e-200 };
+    const double *sets[2] = { t2, t3 };
+    const size_t ns[2] = { 2, 3 };
+    stats_acc a;
+    stats_summary s;
+    cJSON *j;
+    char *t;
+    (void)state;
+    for (int q = 0; q < 2; q++) {
+        stats_acc_init(&a);
+        stats_acc_add_array(&a, sets[q], ns[q]);
+        stats_acc_summary(&a, &s);
+        assert_false(s.sd >= 0); /* NaN: neither 0 nor a wrong value */
+        assert_false(s.var >= 0);
+        assert_false(s.se_mean >= 0);
+        REL(s.mean, q ? 2e-160 : 1.5e-200, 1e-15);
+        j = stats_summary_json("y", &s, NULL);
+        assert_true(cJSON_IsNull(cJSON_GetObjectItem(j, "sd")));
+        assert_non_null(cJSON_GetObjectItem(j, "why"));
+        assert_non_null(strstr(cJSON_GetObjectItem(j, "why")->valuestring, "underflow"));
+        t = tables_render_string(j);
+        assert_non_null(strstr(t, "unavailable: values up to"));
+        assert_non_null(strstr(t, "scaled up"));
+        free(t);
+        cJSON_Delete(j);
+    }
+    stats_acc_init(&a);
+    stats_acc_add_array(&a, k3, 3);
+    stats_acc_summary(&a, &s);
+    REL(s.sd, 1e-140, 1e-14);
+    j = stats_summary_json("y", &s, NULL);
+    assert_null(cJSON_GetObjectItem(j, "why"));
+    cJSON_Delete(j);
+    stats_acc_init(&a); /* equal values: sd 0 is right; only their sum of squares underflows */
+    stats_acc_add_array(&a, c3, 3);
+    stats_acc_summary(&a, &s);
+    assert_true(s.sd == 0);
+    j = stats_summary_json("y", &s, NULL);
+    assert_true(cJSON_IsNull(cJSON_GetObjectItem(j, "sumsq")));
+    assert_non_null(strstr(cJSON_GetObjectItem(j, "why")->valuestring, "the sum of squares is unavailable"));
+    cJSON_Delete(j);
+}
+
+/* 1e160, 2e160, 3e160: the mean (2e160) and the sum are there, the
+ * squares overflow. The reason named "the mean, variance and sums" beside
+ * a printed mean; it names what is null. */
+static void an_overflow_names_only_the_null_figures(void **state)
+{
+    const double y[3] = { 1e160, 2e160, 3e160 };
+    stats_acc a;
+    stats_summary s;
+    cJSON *j;
+    const char *w;
+    (void)state;
+    stats_acc_init(&a);
+    stats_acc_add_array(&a, y, 3);
+    stats_acc_summary(&a, &s);
+    REL(s.mean, 2e160, 1e-15);
+    j = stats_summary_json("y", &s, NULL);
+    assert_false(cJSON_IsNull(cJSON_GetObjectItem(j, "mean")));
+    assert_false(cJSON_IsNull(cJSON_GetObjectItem(j, "sum")));
+    w = cJSON_GetObjectItem(j, "why")->valuestring;
+    assert_null(strstr(w, "the mean"));
+    assert_non_null(strstr(w, "the variance (and sd), ssTot and the sum of squares are unavailable"));
+    cJSON_Delete(j);
+}
+
+/* Landing points absurdly far off (a latitude of 33.6 +- 1e300 degrees):
+ * the footprint's sums overflow. Its table printed "sd east nan km",
+ * a covariance of [0 0; 0 0] (null read as 0) and an ellipse of
+ * "nan x 0.000 km"; now "-" throughout and the reason. */
+static void an_overflowing_footprint_says_why(void **state)
+{
+    const double la[3] = { 33.6 + 1e300, 33.6 - 1e300, 33.7 }, lo[3] = { -106.6, 1e300, -106.5 };
+    stats_foot f;
+    stats_foot_summary s;
+    char err[TS_ERRLEN], *t;
+    cJSON *j;
+    (void)state;
+    stats_foot_init(&f, 33.6, -106.6);
+    for (int i = 0; i < 3; i++)
+        stats_foot_add(&f, la[i], lo[i]);
+    assert_int_equal(stats_foot_summarize(&f, &s, err, sizeof err), TS_OK);
+    j = stats_foot_json(&f, &s);
+    assert_non_null(cJSON_GetObjectItem(j, "why"));
+    assert_true(cJSON_IsNull(cJSON_GetObjectItem(cJSON_GetObjectItem(j, "ellipse_3sigma"), "b_km")));
+    t = tables_render_string(j);
+    assert_null(strstr(t, "nan"));
+    assert_null(strstr(t, "[0 0; 0 0]"));
+    assert_non_null(strstr(t, "covariance (km^2): [- -; - -]"));
+    assert_non_null(strstr(t, "unavailable: landing points up to"));
+    free(t);
+    cJSON_Delete(j);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -406,11 +534,15 @@ int main(void)
         cmocka_unit_test(nist_numacc_certified_values),
         cmocka_unit_test(report_running_variance_is_biased_low),
         cmocka_unit_test(percentiles_from_sorted_data),
+        cmocka_unit_test(tied_values_give_their_value_at_every_percentile),
         cmocka_unit_test(clopper_pearson_known_values),
         cmocka_unit_test(reliability_of_1109_clean_landings),
         cmocka_unit_test(footprint_in_km_with_ellipse),
         cmocka_unit_test(footprint_bits_equal_the_per_point_formula),
         cmocka_unit_test(an_overflowing_sum_says_why_its_figures_are_null),
+        cmocka_unit_test(an_underflowing_spread_says_why_it_has_no_sd),
+        cmocka_unit_test(an_overflow_names_only_the_null_figures),
+        cmocka_unit_test(an_overflowing_footprint_says_why),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
