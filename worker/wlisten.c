@@ -23,6 +23,11 @@ int64_t wlisten_look(wlisten *l, int64_t now, int interval_ms)
     return gap;
 }
 
+void wlisten_send_failed(wlisten *l, int64_t now)
+{
+    l->last_look = now;
+}
+
 int64_t wlisten_silence(const wlisten *l, int64_t now)
 {
     return now - l->last_recv;

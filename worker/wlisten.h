@@ -34,6 +34,12 @@ void wlisten_heard(wlisten *l, int64_t now);
  * (as above) and returned (ms); else 0. */
 int64_t wlisten_look(wlisten *l, int64_t now, int interval_ms);
 
+/* A send that failed at now: it waited (up to the socket's send timeout)
+ * for a broker that took no message (no connection to it, or one its
+ * handshake refused). That wait was listening, not a gap: it is held
+ * against the broker, never credited as time the child was stopped. */
+void wlisten_send_failed(wlisten *l, int64_t now);
+
 /* The broker's silence at now (ms): what is held against it. */
 int64_t wlisten_silence(const wlisten *l, int64_t now);
 

@@ -158,11 +158,14 @@ static model_runner *s_runner(s_worker *w, const model_t *m)
 }
 
 /* The sending (worker/wsend.h), with the time of the last message sent
- * kept for the heartbeats. */
+ * kept for the heartbeats. A send that failed waited for the broker (its
+ * send timeout) and is held against it (worker/wlisten.h). */
 static int s_sent(s_worker *w, int rc)
 {
     if (rc == 0)
         w->last_send = s_ms();
+    else
+        wlisten_send_failed(&w->listen, s_ms());
     return rc;
 }
 

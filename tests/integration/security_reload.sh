@@ -5,7 +5,8 @@
 # jobs at once (a worker that holds jobs and never answers them: the study
 # completes on the others long before the job timeout) and its
 # reconnection is refused; a client whose key was removed gets no answer
-# any more; an allow-list writable by group or others is refused, at a
+# any more; a real worker whose key was removed says the broker refused
+# its key, naming the fix, and reconnects; an allow-list writable by group or others is refused, at a
 # reload (the previous lists stay in force) and at start.
 . tests/integration/reliability_lib.inc
 r_need_server
@@ -79,6 +80,22 @@ got=0
 for n in 1 2 3; do r_quiet as c2 ping && got=$((got + 1)); done
 r_check "the removed client gets no answer ($got of 3)" [ "$got" -eq 0 ]
 r_check "an allowed client still does" r_quiet as c1 ping
+
+# the honest worker's key removed in turn: its connection is cut, its
+# reconnection refused, and the worker says so, naming the fix; the time
+# its heartbeat waited on a broker that took no message is no "process
+# stopped or starved" (it used to say that and never reconnect)
+w1key=$(sed -n 's/^public-key *= *//p' "$k/w1.pub")
+: >"$k/workers.allow"
+kill -HUP "$R_BROKER_PID"
+wlog=$R_DIR/w1-worker.log
+i=0
+until grep -q "no word from the broker" "$wlog" || [ $i -ge 300 ]; do sleep 0.1; i=$((i + 1)); done
+r_check "the broker cuts the worker off" grep -F -q "its key was removed from the allow-list" "$log"
+r_check "the worker whose key was removed says the broker refused it, and the fix ($(grep -m1 'no word' "$wlog"))" \
+    sh -c "grep -m1 'no word from the broker' '$wlog' | grep -q 'refused this worker.s CURVE key (ZAP status 400): put this host.s public key .* on the broker.s curve_allow_workers list'"
+r_check "and does not blame its own process or machine" sh -c "! grep -q 'did not look at the broker' '$wlog'"
+r_check "its reconnection is refused by ZAP" grep -F -q -- "key $w1key): public key not on the allow-list" "$log"
 
 chmod 664 "$k/workers.allow"
 kill -HUP "$R_BROKER_PID"
