@@ -11,6 +11,7 @@
 
 #include <errno.h>
 #include <fcntl.h>
+#include <pwd.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -179,6 +180,28 @@ int keys_parse(const char *text, size_t len, keys_pair *kp, char *err, size_t er
     return TS_OK;
 }
 
+/* The error of an open(path) that failed with errno e; a file this
+ * process may not read (a key made by root for a service that runs as
+ * its own user) names the user and the fix. */
+static int s_open_failed(const char *path, int secret, int e, char *err, size_t errlen)
+{
+    if (e != EACCES)
+        return ts_err(err, errlen, e == ENOENT ? TS_ENOTFOUND : TS_EIO, "cannot open %s: %s",
+                      path, strerror(e));
+    uid_t uid = geteuid();
+    const struct passwd *pw = getpwuid(uid);
+    char who[64];
+    if (pw && pw->pw_name)
+        snprintf(who, sizeof who, "%s", pw->pw_name);
+    else
+        snprintf(who, sizeof who, "%ld", (long)uid);
+    return ts_err(err, errlen, TS_EIO,
+                  "cannot open %s: %s (this program runs as user %s (uid %ld), who may not read "
+                  "it: give it to that user, 'chown %s %s'%s)",
+                  path, strerror(e), who, (long)uid, who, path,
+                  secret ? ", keeping it mode 0600" : ", or make it readable, 'chmod 644' it");
+}
+
 static int s_load(const char *path, int secret, keys_pair *kp, char *err, size_t errlen)
 {
     char msg[TS_ERRLEN];
@@ -192,8 +215,7 @@ static int s_load(const char *path, int secret, keys_pair *kp, char *err, size_t
         return ts_err(err, errlen, TS_EINVAL, "no key file given");
     fd = open(path, O_RDONLY | O_CLOEXEC | O_NOCTTY);
     if (fd < 0)
-        return ts_err(err, errlen, errno == ENOENT ? TS_ENOTFOUND : TS_EIO, "cannot open %s: %s",
-                      path, strerror(errno));
+        return s_open_failed(path, secret, errno, err, errlen);
     if (fstat(fd, &st) != 0 || !S_ISREG(st.st_mode)) {
         close(fd);
         return ts_err(err, errlen, TS_EINVAL, "%s is not a regular file", path);
@@ -441,8 +463,7 @@ int keys_allow_load(const char *path, keys_allow **out, char *err, size_t errlen
         return ts_err(err, errlen, TS_EINVAL, "no allow-list file given");
     fd = open(path, O_RDONLY | O_CLOEXEC | O_NOCTTY);
     if (fd < 0)
-        return ts_err(err, errlen, errno == ENOENT ? TS_ENOTFOUND : TS_EIO, "cannot open %s: %s",
-                      path, strerror(errno));
+        return s_open_failed(path, 0, errno, err, errlen);
     /* whoever can write an allow-list can let their own key in */
     struct stat st;
     if (fstat(fd, &st) != 0 || !S_ISREG(st.st_mode)) {

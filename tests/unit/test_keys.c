@@ -14,6 +14,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
+#include <sys/wait.h>
 #include <unistd.h>
 #include <zmq.h>
 
@@ -115,6 +116,61 @@ static void secret_load_should_refuse_group_or_world_readable_files(void **state
     assert_string_equal(back.public_key, kp.public_key);
     assert_int_equal(keys_load_secret("/nonexistent/x.key", &back, err, sizeof err), TS_ENOTFOUND);
     assert_int_equal(keys_load_secret(s_dir, &back, err, sizeof err), TS_EINVAL); /* a directory */
+}
+
+/* A key file this process may not read (made by root for a service that
+ * runs as its own user): the message names the user and the chown. As
+ * root the load runs in a child that has become nobody (uid 65534), which
+ * may not read root's 0600 file; as another user the file is mode 0. */
+static void load_should_name_the_user_who_may_not_read_the_file(void **state)
+{
+    char err[TS_ERRLEN], path[512], pub[KEYS_Z85_SIZE];
+    keys_pair kp, back;
+    keys_allow *al = NULL;
+    (void)state;
+
+    assert_int_equal(keys_make_pair(&kp, err, sizeof err), 0);
+    assert_int_equal(keys_write_pair(&kp, s_dir, "svc", 0, path, NULL, sizeof path, err, sizeof err), 0);
+    char allow[600];
+    snprintf(allow, sizeof allow, "%s/svc.allow", s_dir);
+    s_write(allow, "# none\n", 0600);
+    assert_int_equal(chmod(s_dir, 0755), 0);
+    if (geteuid() != 0) {
+        assert_int_equal(chmod(path, 0), 0);
+        assert_int_equal(chmod(allow, 0), 0);
+    }
+    pid_t pid = fork();
+    assert_true(pid >= 0);
+    if (pid == 0) {
+        if (geteuid() == 0 && (setgid(65534) != 0 || setuid(65534) != 0))
+            _exit(10);
+        char want[600];
+        snprintf(want, sizeof want, " %s', keeping it mode 0600", path);
+        int rc = keys_load_secret(path, &back, err, sizeof err);
+        int named = strstr(err, "Permission denied (this program runs as user ") != NULL &&
+                    strstr(err, "who may not read it: give it to that user, 'chown ") != NULL &&
+                    strstr(err, want) != NULL;
+        if (rc != TS_EIO || !named) {
+            fprintf(stderr, "secret: %s\n", err);
+            _exit(11);
+        }
+        if (keys_load_public(path, pub, err, sizeof err) != TS_EIO ||
+            !strstr(err, "who may not read it") || !strstr(err, "chmod 644")) {
+            fprintf(stderr, "public: %s\n", err);
+            _exit(12);
+        }
+        if (keys_allow_load(allow, &al, err, sizeof err) != TS_EIO ||
+            !strstr(err, "who may not read it") || !strstr(err, "'chown ")) {
+            fprintf(stderr, "allow: %s\n", err);
+            _exit(13);
+        }
+        _exit(0);
+    }
+    int st = 0;
+    assert_int_equal(waitpid(pid, &st, 0), pid);
+    assert_true(WIFEXITED(st));
+    assert_int_equal(WEXITSTATUS(st), 0);
+    assert_int_equal(chmod(path, 0600), 0);
 }
 
 static void parse_should_reject_mismatched_and_malformed_keys(void **state)
@@ -261,6 +317,7 @@ int main(void)
         cmocka_unit_test(keygen_should_write_secret_0600_and_public_0644),
         cmocka_unit_test(keygen_should_leave_no_half_pair),
         cmocka_unit_test(secret_load_should_refuse_group_or_world_readable_files),
+        cmocka_unit_test(load_should_name_the_user_who_may_not_read_the_file),
         cmocka_unit_test(parse_should_reject_mismatched_and_malformed_keys),
         cmocka_unit_test(allow_list_should_hold_exactly_its_keys),
         cmocka_unit_test(allow_load_should_read_concatenated_pub_files),
