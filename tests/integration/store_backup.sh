@@ -30,20 +30,22 @@ while [ "$(stored)" -lt 300 ] && [ $_i -lt 3000 ]; do sleep 0.1; _i=$((_i + 1));
 t_check "some rows are stored ($(stored) of $total)" test "$(stored)" -ge 300
 
 # the commands of docs/SERVER.md, taken from the page as written: the
-# backup's three lines (after the line setting DB and BK) and the
+# backup's four lines (after the line setting DB and BK) and the
 # restore's copy
 page=$(dirname "$0")/../../docs/SERVER.md
-bk_cmds=$(sed -n '/^    DB=.* BK=/,/^$/p' "$page" | sed -n 's/^    \(sqlite3\|cp\|rm\) /\1 /p')
+bk_cmds=$(sed -n '/^    DB=.* BK=/,/^$/p' "$page" | sed -n 's/^    \(umask\|sqlite3\|cp\|rm\) /\1 /p')
 rs_cmds=$(sed -n 's/^    \(cp -a "$BK" "$DB" .*\)/\1/p' "$page")
-t_check "docs/SERVER.md gives the backup's three commands" test "$(printf '%s\n' "$bk_cmds" | wc -l)" -eq 3
+t_check "docs/SERVER.md gives the backup's four commands" test "$(printf '%s\n' "$bk_cmds" | wc -l)" -eq 4
 t_check "and the restore's copy" test -n "$rs_cmds"
 t_diag "backup: $(printf '%s; ' "$bk_cmds")restore: $rs_cmds"
-backup() { DB=$1 BK=$2 sh -ec "$bk_cmds"; }   # DB BK
+backup() { DB=$1 BK=$2 sh -ec "umask 022; $bk_cmds"; }   # DB BK
 restore() { DB=$T_DIR/$2.db BK=$1 sh -ec "$rs_cmds"; }   # BK NAME: T_DIR/NAME.db
 mkdir "$T_DIR/bk1" "$T_DIR/bk2" "$T_DIR/bk3"
 t_check "a backup is taken while the study is flown" backup "$db" "$T_DIR/bk1/tsimoa.db"
 b1=$(sqlite3 "$T_DIR/bk1/tsimoa.db" "select coalesce(sum(n), 0) from results where study=$id")
 t_check "the live backup holds part of the study ($b1 of $total rows)" test "$b1" -lt "$total"
+t_check "the copy of the database is as private as the store (0600, under umask 022)" \
+    test "$(stat -c %a "$T_DIR/bk1/tsimoa.db")" = 600
 t_check "the backup passes SQLite's integrity check" \
     test "$(sqlite3 "$T_DIR/bk1/tsimoa.db" 'PRAGMA integrity_check')" = ok
 
