@@ -33,7 +33,10 @@ int wpeer_explain(wpeer *p, const char *ep, int curve, char *buf, size_t len)
     if (!p->mon)
         return 0;
     wpeer_drain(p);
-    if (p->n.handshakes) /* a ZeroMQ peer that is there and silent */
+    /* a ZeroMQ peer that is there and silent; but a refusal after a
+     * handshake (the key taken off the broker's allow-list meanwhile, the
+     * connection cut and the reconnection refused) is the news */
+    if (p->n.handshakes && !p->n.failed_auth)
         return 0;
     if (p->n.failed_auth)
         snprintf(buf, len,
