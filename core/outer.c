@@ -129,26 +129,39 @@ int outer_rows(const outer_spec *s, const double *x, double *rows, char *err, si
     return TS_OK;
 }
 
-double outer_stat_of(outer_stat st, const double *y, size_t n, double target)
+/* The power of 2 that brings the largest magnitude m of a point's values
+ * (and target) near 1 when its squares, sums or differences would leave a
+ * double's range (m past 2^400 or below 2^-400), else 0: scaling by it is
+ * exact, so a sigma of 1e-200 values, the mean of values near 1e308 or
+ * an SN ratio of 1e200 deviations keeps its digits where the squares
+ * underflow or the sums overflow, and values inside that range keep their
+ * bits. (The minimum and the maximum are never scaled.) */
+static int s_scale_exp(double m)
 {
-    if (n == 0) return NAN;
+    int e = 0;
+    if (m > 0x1p400 || (m > 0 && m < 0x1p-400))
+        frexp(m, &e);
+    return e;
+}
+
+static double s_stat(outer_stat st, const double *y, size_t n, double target, int e)
+{
     double sum = 0, lo = INFINITY, hi = -INFINITY;
     for (size_t i = 0; i < n; i++) {
-        if (isnan(y[i])) return NAN;
         sum += y[i];
         if (y[i] < lo) lo = y[i];
         if (y[i] > hi) hi = y[i];
     }
     double mean = sum / (double)n;
     switch (st) {
-    case OUTER_MEAN: return mean;
-    case OUTER_MIN: return lo;
-    case OUTER_MAX: return hi;
+    case OUTER_MEAN: return ldexp(mean, e);
+    case OUTER_MIN: return ldexp(lo, e);
+    case OUTER_MAX: return ldexp(hi, e);
     case OUTER_SIGMA: {
         if (n < 2) return NAN;
         double var;
         stats_mean_var(y, n, 0, NULL, &var); /* the deviations less their own mean */
-        return sqrt(var);
+        return ldexp(sqrt(var), e);
     }
     case OUTER_SIGMA_PAPER: {
         /* Appendix A: VAR = (VAR (n-2) + (x - MEAN_n)^2) / (n-1), with the
@@ -159,16 +172,36 @@ double outer_stat_of(outer_stat st, const double *y, size_t n, double target)
             m += (y[k - 1] - m) / (double)k;
             var = (var * (double)(k - 2) + (y[k - 1] - m) * (y[k - 1] - m)) / (double)(k - 1);
         }
-        return sqrt(var);
+        return ldexp(sqrt(var), e);
     }
     case OUTER_SN: {
         double msd = 0;
         for (size_t i = 0; i < n; i++) msd += (y[i] - target) * (y[i] - target);
         msd /= (double)n;
-        return msd > 0 ? -10.0 * log10(msd) : INFINITY;
+        if (!(msd > 0)) return INFINITY;
+        double sn = -10.0 * log10(msd);
+        return e ? sn - 20.0 * e * log10(2.0) : sn; /* msd = msd' 2^(2e) */
     }
     }
     return NAN;
+}
+
+double outer_stat_of(outer_stat st, const double *y, size_t n, double target)
+{
+    if (n == 0) return NAN;
+    double m = st == OUTER_SN ? fabs(target) : 0;
+    for (size_t i = 0; i < n; i++) {
+        if (isnan(y[i])) return NAN;
+        if (fabs(y[i]) > m) m = fabs(y[i]);
+    }
+    int e = st == OUTER_MIN || st == OUTER_MAX || !isfinite(m) ? 0 : s_scale_exp(m);
+    if (e == 0) return s_stat(st, y, n, target, 0);
+    double *z = malloc(n * sizeof *z);
+    if (!z) return NAN;
+    for (size_t i = 0; i < n; i++) z[i] = ldexp(y[i], -e);
+    double v = s_stat(st, z, n, ldexp(target, -e), e);
+    free(z);
+    return v;
 }
 
 static const char *const s_stat_names[] = { "mean", "sigma", "sigma_paper", "sn", "min", "max" };

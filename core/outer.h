@@ -84,7 +84,10 @@ int outer_eval(const outer_spec *s, const double *x, double *resp,
 int outer_reduce(const outer_spec *s, size_t nrows, const double *out, const int *status,
                  double *resp, char *err, size_t errlen);
 
-/* Reduce n values to a statistic (target for OUTER_SN). NaN if any is. */
+/* Reduce n values to a statistic (target for OUTER_SN). NaN if any is;
+ * +inf for an SN ratio with every value on the target. Values whose
+ * squares or sums leave a double's range are scaled by a power of 2 first,
+ * so the mean, sigmas and SN ratio keep their digits at any magnitude. */
 double outer_stat_of(outer_stat st, const double *y, size_t n, double target);
 
 /* Name of a statistic ("mean", "sigma", "sigma_paper", "sn", "min",

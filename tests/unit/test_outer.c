@@ -166,6 +166,43 @@ static void a_silent_check_should_be_named(void **state)
     assert_string_equal(err, "model lifesat's check refused outer row 1 (it gave no message)");
 }
 
+/* Values whose squares underflow (1e-200 .. 2.7e-199) or whose sums and
+ * squared deviations overflow (near 1e308, 1e300 off the target): sigma
+ * was NaN (the point's table then blamed failed child rows, none failed),
+ * the mean of 27 values of 1e308 was inf and the SN ratios were printed as
+ * "unbounded: every value is on the target". The references are exact
+ * (python3 fractions and 50-digit decimals on these doubles). */
+static void s_rel(double got, double want, double tol)
+{
+    if (!(fabs(got - want) <= tol * fabs(want)))
+        fail_msg("got %.17g, want %.17g", got, want);
+}
+
+static void extreme_values_keep_their_statistics(void **state)
+{
+    (void)state;
+    double tiny[27], big[27], b3[27];
+    for (int i = 0; i < 27; i++) {
+        tiny[i] = 1e-200 * (i + 1);
+        big[i] = 1e308 - i * 1e306;
+        b3[i] = -1e300 * (i % 3);
+    }
+    s_rel(outer_stat_of(OUTER_SIGMA, tiny, 27, 0), 7.937253933193772e-200, 1e-14);
+    s_rel(outer_stat_of(OUTER_SIGMA, big, 27, 0), 7.937253933193772e+306, 1e-14);
+    s_rel(outer_stat_of(OUTER_SIGMA_PAPER, tiny, 27, 0), 7.72172260574025e-200, 1e-13);
+    s_rel(outer_stat_of(OUTER_SIGMA_PAPER, big, 27, 0), 7.72172260574025e+306, 1e-13);
+    s_rel(outer_stat_of(OUTER_MEAN, big, 27, 0), 8.7e+307, 1e-15);
+    s_rel(outer_stat_of(OUTER_SN, tiny, 27, 0), 3975.9063052954716, 1e-14);
+    s_rel(outer_stat_of(OUTER_SN, b3, 27, 1e300), -6006.690067809585, 1e-14);
+    /* the minimum and maximum are the values themselves, scaled or not */
+    double mix[2] = { 1e308, 1e-310 };
+    assert_true(outer_stat_of(OUTER_MIN, mix, 2, 0) == 1e-310);
+    assert_true(outer_stat_of(OUTER_MAX, mix, 2, 0) == 1e308);
+    /* every value on the target is still unbounded, at any magnitude */
+    double on[3] = { 1e-300, 1e-300, 1e-300 };
+    assert_true(isinf(outer_stat_of(OUTER_SN, on, 3, 1e-300)));
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -176,6 +213,7 @@ int main(void)
         cmocka_unit_test(control_factors_should_keep_their_percent_dispersion),
         cmocka_unit_test(bad_specs_should_name_the_problem),
         cmocka_unit_test(a_silent_check_should_be_named),
+        cmocka_unit_test(extreme_values_keep_their_statistics),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
