@@ -5,6 +5,7 @@
 #include "num/stats.h"
 
 #include <ctype.h>
+#include <float.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -69,12 +70,35 @@ const char *sn_label(const sn_spec *s, char *buf, size_t len)
     return buf;
 }
 
+/* -10 log10 of a mean square that is subnormal (0 < msd < DBL_MIN, so it
+ * keeps only a few digits): of (y - t)^2, or of 1/y^2 when inv, over
+ * terms scaled by a power of 2 (exact) so their mean is near 1. */
+static double s_db_scaled(const double *y, size_t n, double t, int inv)
+{
+    double m = inv ? INFINITY : 0;
+    for (size_t i = 0; i < n; i++) {
+        double a = fabs(y[i] - t);
+        m = inv ? fmin(m, a) : fmax(m, a);
+    }
+    int k;
+    frexp(m, &k);
+    double acc = 0;
+    for (size_t i = 0; i < n; i++) {
+        double z = ldexp(y[i] - t, -k);
+        acc += inv ? 1.0 / (z * z) : z * z;
+    }
+    /* msd = acc/n 2^(2k) for squares, acc/n 2^(-2k) for inverse squares */
+    return -10.0 * log10(acc / (double)n) + (inv ? 20.0 : -20.0) * k * log10(2.0);
+}
+
 /* -10 log10(msd). exact says whether msd can be 0 only because every
  * term is 0 (the ratio is then unbounded); when a term is not 0, an msd of
  * 0 is an underflow (the terms' squares are below the smallest double),
- * and scale says which way to rescale the response. */
-static int s_db(double msd, const char *what, int exact, const char *scale, double *out,
-                char *err, size_t errlen)
+ * and scale says which way to rescale the response. A subnormal msd is
+ * taken again from the terms y[n] (of (y - t)^2, or of 1/y^2 when inv)
+ * scaled, so it keeps its digits. */
+static int s_db(double msd, const char *what, int exact, const char *scale, const double *y,
+                size_t n, double t, int inv, double *out, char *err, size_t errlen)
 {
     if (isnan(msd) || isinf(msd))
         return ts_err(err, errlen, TS_EINVAL,
@@ -89,6 +113,10 @@ static int s_db(double msd, const char *what, int exact, const char *scale, doub
     if (!(msd > 0))
         return ts_err(err, errlen, TS_EINVAL,
                       "the SN ratio is unbounded: %s is %g", what, msd);
+    if (msd < DBL_MIN && y) {
+        *out = s_db_scaled(y, n, t, inv);
+        return TS_OK;
+    }
     /* An MSD of exactly 1 is 0 dB, not -0 dB (-10 * +0 is -0, printed "-0.0000"). */
     *out = msd == 1.0 ? 0.0 : -10.0 * log10(msd);
     return TS_OK;
@@ -125,14 +153,15 @@ int sn_compute(const sn_spec *s, const double *y, size_t n, double *out,
         for (size_t i = 0; i < n; i++)
             acc += (y[i] - s->target) * (y[i] - s->target);
         return s_db(acc / (double)n, "the mean squared deviation from the target",
-                    s_all(y, n, s->target), "up", out, err, errlen);
+                    s_all(y, n, s->target), "up", y, n, s->target, 0, out, err, errlen);
     case SN_NTB1:
     case SN_NTB2:
         stats_mean_var(y, n, 0, &mean, &var);
         if (isnan(var)) /* stats_mean_var: the squared deviations underflow */
             var = 0;
         if (s->type == SN_NTB1)
-            return s_db(var, "the variance", s_all(y, n, y[0]), "up", out, err, errlen);
+            return s_db(var, "the variance", s_all(y, n, y[0]), "up", NULL, 0, 0, 0, out, err,
+                        errlen); /* var is 0 or normal (stats_mean_var) */
         if (!(var > 0) && !s_all(y, n, y[0]))
             return ts_err(err, errlen, TS_EINVAL,
                           "the SN ratio underflows: the variance is below the smallest double "
@@ -160,7 +189,8 @@ int sn_compute(const sn_spec *s, const double *y, size_t n, double *out,
     case SN_STB:
         for (size_t i = 0; i < n; i++)
             acc += y[i] * y[i];
-        return s_db(acc / (double)n, "the mean square", s_all(y, n, 0), "up", out, err, errlen);
+        return s_db(acc / (double)n, "the mean square", s_all(y, n, 0), "up", y, n, 0, 0, out, err,
+                    errlen);
     case SN_LTB:
         for (size_t i = 0; i < n; i++) {
             if (y[i] == 0)
@@ -170,7 +200,7 @@ int sn_compute(const sn_spec *s, const double *y, size_t n, double *out,
         }
         /* no value is 0: a mean of 1/y^2 of 0 is always an underflow
          * (values past about 1.3e154, whose squares overflow) */
-        return s_db(acc / (double)n, "the mean of 1/y^2", 0, "down", out, err, errlen);
+        return s_db(acc / (double)n, "the mean of 1/y^2", 0, "down", y, n, 0, 1, out, err, errlen);
     }
     return ts_err(err, errlen, TS_EINVAL, "unknown SN type %d", (int)s->type);
 }

@@ -176,6 +176,33 @@ static void sn_that_underflows_says_so(void **state)
     assert_non_null(strstr(err, "the SN ratio is unbounded: the variance is 0"));
 }
 
+/* Mean squares that do not round to 0 but fall below the smallest normal
+ * double keep only a few digits: ntb:0 and stb of 1e-160, 2e-160 (msd
+ * 2.5e-320) gave 3196.02064826276 (exact 3196.0205999132796). They keep
+ * their digits now; ltb of values near 1.3e154 (1/y^2 just below DBL_MIN)
+ * too. References: python3 fractions and 30-digit decimals on these
+ * doubles. */
+static void subnormal_squares_keep_their_digits(void **state)
+{
+    sn_spec s;
+    double v = 0;
+    const double a[2] = { 1e-160, 2e-160 }, c[2] = { 1.3e154, 1.2e154 };
+    char err[TS_ERRLEN];
+    (void)state;
+    sn_parse("ntb:0", &s, err, sizeof err);
+    assert_int_equal(sn_compute(&s, a, 2, &v, err, sizeof err), TS_OK);
+    CLOSE(v, 3196.0205999132796, 1e-11);
+    sn_parse("stb", &s, err, sizeof err);
+    assert_int_equal(sn_compute(&s, a, 2, &v, err, sizeof err), TS_OK);
+    CLOSE(v, 3196.0205999132796, 1e-11);
+    sn_parse("ntb:1e-160", &s, err, sizeof err);
+    assert_int_equal(sn_compute(&s, a, 2, &v, err, sizeof err), TS_OK);
+    CLOSE(v, 3203.0102999566398, 1e-11);
+    sn_parse("ltb", &s, err, sizeof err);
+    assert_int_equal(sn_compute(&s, c, 2, &v, err, sizeof err), TS_OK);
+    CLOSE(v, 3081.9173485482646, 1e-11);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -186,6 +213,7 @@ int main(void)
         cmocka_unit_test(ntb_variance_ignores_an_offset_of_1e12),
         cmocka_unit_test(sn_that_overflows_says_so),
         cmocka_unit_test(sn_that_underflows_says_so),
+        cmocka_unit_test(subnormal_squares_keep_their_digits),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
