@@ -8,6 +8,7 @@
 #include "base/err.h"
 
 #include <math.h>
+#include <stdio.h>
 #include <string.h>
 
 void report_req_init(report_req *q, const study_requirements *r)
@@ -151,6 +152,31 @@ static void s_miss(const report_req *q, cJSON *sec)
         cJSON_AddItemToObject(t, "rms", s_num(d.n ? sqrt(d.sumsq / (double)d.n) : NAN));
         cJSON_AddItemToObject(t, "mean_abs", s_num(a.mean));
         cJSON_AddItemToObject(t, "max_abs", s_num(a.max));
+        /* a miss past a double (a row's y - target overflows) is not in
+         * the figures; squares of misses that underflow leave sd and rms
+         * null: say which, and the fix, rather than a bare "-" */
+        char why[320];
+        if (d.nonfinite > 0)
+            snprintf(why, sizeof why,
+                     "the miss (%s - target) of %.0f of %.0f rows overflows a double, so they "
+                     "are left out of every figure here; give the output and its target in "
+                     "other units (scaled down)",
+                     r->target[k].output, (double)d.nonfinite, (double)(d.n + d.nonfinite));
+        else if (d.underflow)
+            snprintf(why, sizeof why,
+                     "misses up to %.4g are too small for a double in the sums of squares: "
+                     "their squares underflow, so %s unavailable; give the output and its "
+                     "target in other units (scaled up)",
+                     a.max, isfinite(d.sd) || d.n < 2 ? "the RMS is" : "the sd and the RMS are");
+        else if (d.n > 0 && ((!isfinite(d.sd) && d.n >= 2) || !isfinite(d.sumsq)))
+            snprintf(why, sizeof why,
+                     "misses up to %.4g overflow a double in the sums of squares, so %s "
+                     "unavailable; give the output and its target in other units (scaled down)",
+                     a.max, isfinite(d.sd) || d.n < 2 ? "the RMS is" : "the sd and the RMS are");
+        else
+            why[0] = '\0';
+        if (why[0])
+            cJSON_AddStringToObject(t, "why", why);
         cJSON_AddItemToArray(arr, t);
     }
     cJSON_AddItemToArray(sec, o);

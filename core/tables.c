@@ -531,6 +531,9 @@ static void s_miss(const cJSON *j, FILE *o)
                 s_f(b[2], sizeof b[2], "%.6g", s_d(t, "rms")),
                 s_f(b[3], sizeof b[3], "%.6g", s_d(t, "mean_abs")),
                 s_f(b[4], sizeof b[4], "%.6g", s_d(t, "max_abs")));
+    cJSON_ArrayForEach(t, s_get(j, "targets"))
+        if (s_get(t, "why"))
+            fprintf(o, "  %s: %s\n", s_s(t, "output", "?"), s_s(t, "why", ""));
 }
 
 static void s_oat(const cJSON *j, FILE *o)

@@ -331,12 +331,68 @@ static void bad_requirements_are_refused_with_their_field(void **state)
     study_destroy(&s);
 }
 
+/* The sumsq6 study's f replaced by chosen extremes: f = 1e308 in every
+ * third row against a target of -1e308 makes those rows' miss overflow
+ * (they were left out of the bias and n without a word), and f of 1e-200
+ * .. 3e-200 against 0 has misses whose squares underflow (sd and RMS
+ * were a bare "-"). Each now says why and the fix, in the JSON and the
+ * table. */
+static int s_extreme;
+
+static int s_fly_ext(void *vctx, uint64_t first, size_t n, double *out, int *status)
+{
+    fly_ctx *c = vctx;
+    int rc = s_fly(vctx, first, n, out, status);
+    size_t no = study_model(c->s)->noutputs;
+    for (size_t k = 0; rc == 0 && k < n; k++)
+        out[k * no] = s_extreme ? ((first + k) % 3 == 0 ? 1e308 : 0.5)
+                                : 1e-200 * (double)((first + k) % 3 + 1);
+    return rc;
+}
+
+static void misses_past_a_double_say_why(void **state)
+{
+    (void)state;
+    char err[TS_ERRLEN];
+    for (s_extreme = 1; s_extreme >= 0; s_extreme--) {
+        study_t *s = s_extreme ? s_parse(SUMSQ_MC(",\"target\":{\"f\":-1e308}"))
+                               : s_parse(SUMSQ_MC(",\"target\":{\"f\":0}"));
+        fly_ctx c = { s };
+        cJSON *rep = NULL;
+        assert_int_equal(report_build(s, NULL, s_fly_ext, &c, &rep, err, sizeof err), TS_OK);
+        const cJSON *t0 = cJSON_GetArrayItem(cJSON_GetObjectItem(s_section(rep, "miss"), "targets"), 0);
+        const cJSON *why = cJSON_GetObjectItem(t0, "why");
+        assert_true(cJSON_IsString(why));
+        char *text = tables_render_string(rep);
+        if (s_extreme) {
+            assert_near(s_num(t0, "n"), 1333, 0);
+            assert_string_equal(why->valuestring,
+                                "the miss (f - target) of 667 of 2000 rows overflows a double, so "
+                                "they are left out of every figure here; give the output and its "
+                                "target in other units (scaled down)");
+        } else {
+            assert_true(cJSON_IsNull(cJSON_GetObjectItem(t0, "rms")));
+            assert_near(s_num(t0, "bias"), 1.9995e-200, 1e-214); /* 3999e-200 / 2000 */
+            assert_string_equal(why->valuestring,
+                                "misses up to 3e-200 are too small for a double in the sums of "
+                                "squares: their squares underflow, so the sd and the RMS are "
+                                "unavailable; give the output and its target in other units "
+                                "(scaled up)");
+        }
+        assert_non_null(strstr(text, why->valuestring));
+        free(text);
+        cJSON_Delete(rep);
+        study_destroy(&s);
+    }
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(a_sumsq6_study_reports_its_requirements_and_targets),
         cmocka_unit_test(lifesat_defaults_and_a_moved_box),
         cmocka_unit_test(bad_requirements_are_refused_with_their_field),
+        cmocka_unit_test(misses_past_a_double_say_why),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
