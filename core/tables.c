@@ -557,9 +557,11 @@ static void s_sobol(const cJSON *j, FILE *o)
     const cJSON *f;
     char a[32], b[32], c[32], d[32], e[32], g[32];
 
-    fprintf(o, "Sobol indices of %s (N = %.0f, V = %.6g; %s; %.0f %% bootstrap intervals over %.0f resamples)\n",
-            s_s(j, "response", "the response"), s_d(j, "n"), s_d(j, "var"),
+    fprintf(o, "Sobol indices of %s (N = %.0f, V = %s; %s; %.0f %% bootstrap intervals over %.0f resamples)\n",
+            s_s(j, "response", "the response"), s_d(j, "n"), s_f(a, sizeof a, "%.6g", s_d(j, "var")),
             s_s(j, "estimators", ""), 100 * s_d(j, "conf"), s_d(j, "nboot"));
+    if (s_get(j, "var_why"))
+        fprintf(o, "  %s\n", s_s(j, "var_why", ""));
     if (s_d(j, "nboot_zero") > 0)
         fprintf(o, "  %.0f of %.0f resamples had zero variance and were left out of the "
                 "intervals\n", s_d(j, "nboot_zero"), s_d(j, "nboot"));

@@ -150,9 +150,37 @@ int sens_sobol_compute(const double *yA, const double *yB, const double *yAB, si
             return ts_err(err, errlen, TS_EINVAL,
                           "Sobol mixed row %zu of factor %zu: the response is not finite",
                           j % n + 1, j / n + 1);
+    /* The indices are ratios of sums of squares: responses past 2^400 or
+     * below 2^-400 (whose squares overflow or underflow, V inf or 0) are
+     * scaled by a power of 2 first, which is exact and leaves the indices
+     * as they are; other responses keep their bits. */
+    double ymax = 0, *zc = NULL;
+    for (size_t j = 0; j < n; j++)
+        ymax = fmax(ymax, fmax(fabs(yA[j]), fabs(yB[j])));
+    for (size_t j = 0; j < n * k; j++)
+        ymax = fmax(ymax, fabs(yAB[j]));
+    int e = 0;
+    if (ymax > 0x1p400 || (ymax > 0 && ymax < 0x1p-400)) {
+        frexp(ymax, &e);
+        zc = malloc((n * (k + 2)) * sizeof *zc);
+        if (!zc)
+            return ts_err(err, errlen, TS_ENOMEM, "out of memory");
+        for (size_t j = 0; j < n; j++) {
+            zc[j] = ldexp(yA[j], -e);
+            zc[n + j] = ldexp(yB[j], -e);
+        }
+        for (size_t j = 0; j < n * k; j++)
+            zc[2 * n + j] = ldexp(yAB[j], -e);
+        yA = zc;
+        yB = zc + n;
+        yAB = zc + 2 * n;
+    }
     s = calloc(1, sizeof *s);
-    if (!s)
+    if (!s) {
+        free(zc);
         return ts_err(err, errlen, TS_ENOMEM, "out of memory");
+    }
+    s->ymax = ymax;
     s->n = n;
     s->k = k;
     s->conf = conf;
@@ -165,13 +193,20 @@ int sens_sobol_compute(const double *yA, const double *yB, const double *yAB, si
     s->st_hi = calloc(k, sizeof *s->st_hi);
     if (!s->s1 || !s->st || !s->s1_lo || !s->s1_hi || !s->st_lo || !s->st_hi) {
         sens_sobol_destroy(&s);
+        free(zc);
         return ts_err(err, errlen, TS_ENOMEM, "out of memory");
     }
     s_sobol_est(yA, yB, yAB, n, k, NULL, s->s1, s->st, &s->var);
     if (!(s->var > 0)) {
         sens_sobol_destroy(&s);
+        free(zc);
         return ts_err(err, errlen, TS_EINVAL,
                       "the response does not vary over the Sobol rows (V = 0): no indices");
+    }
+    if (e) { /* V of the response itself; NaN past a double (its why says so) */
+        s->var = ldexp(s->var, 2 * e);
+        if (!isfinite(s->var) || s->var < DBL_MIN)
+            s->var = NAN;
     }
     for (size_t i = 0; i < k; i++)
         s->s1_lo[i] = s->s1_hi[i] = s->st_lo[i] = s->st_hi[i] = NAN;
@@ -229,6 +264,7 @@ int sens_sobol_compute(const double *yA, const double *yB, const double *yAB, si
         free(tt);
         free(col);
     }
+    free(zc);
     if (rc) {
         sens_sobol_destroy(&s);
         return rc;
@@ -248,7 +284,16 @@ cJSON *sens_sobol_json(const sens_sobol *s, const char *const *names, const char
     if (response)
         cJSON_AddStringToObject(o, "response", response);
     cJSON_AddNumberToObject(o, "n", (double)s->n);
-    cJSON_AddNumberToObject(o, "var", s->var);
+    cJSON_AddItemToObject(o, "var", s_num(s->var));
+    if (!isfinite(s->var)) {
+        char why[240];
+        snprintf(why, sizeof why,
+                 "V is past a double's range (responses up to %.4g: their squares %s); the "
+                 "indices are right (taken on the response scaled by a power of 2); give the "
+                 "response in other units (scaled %s) to see V",
+                 s->ymax, s->ymax > 1 ? "overflow" : "underflow", s->ymax > 1 ? "down" : "up");
+        cJSON_AddStringToObject(o, "var_why", why);
+    }
     cJSON_AddNumberToObject(o, "conf", s->conf);
     cJSON_AddNumberToObject(o, "nboot", (double)s->nboot);
     if (s->nboot_zero)

@@ -33,7 +33,8 @@ cJSON *sens_oat_json(const char *const *names, const stats_acc *per_factor, size
 
 typedef struct {
     size_t n, k;
-    double var;               /* V */
+    double var;               /* V; NaN when past a double (the indices are still right) */
+    double ymax;              /* the largest |response| */
     double *s1, *st;          /* k */
     double *s1_lo, *s1_hi;    /* bootstrap CI, k */
     double *st_lo, *st_hi;

@@ -305,6 +305,78 @@ static void taylor_terms_past_a_double_say_so(void **state)
     }
 }
 
+/* Sobol indices are ratios of sums of squares, so a response in other
+ * units has the same indices: Ishigami times 2^-700 (values to 3.6e-210,
+ * squares that underflow) was refused with "the response does not vary
+ * (V = 0)", times 2^700 (squares that overflow) gave V = inf and every
+ * index 0. Scaled by a power of 2 (exact), both give the unscaled
+ * indices and intervals bit for bit; V, past a double, is null and says
+ * why. */
+static void sobol_indices_at_any_magnitude(void **state)
+{
+    enum { N = 500, K = 3 };
+    double *a = malloc(N * K * sizeof *a), *b = malloc(N * K * sizeof *b);
+    double *y[3][3];
+    const char *names[K] = { "x1", "x2", "x3" };
+    gsl_rng *g = gsl_rng_alloc(gsl_rng_mt19937);
+    sens_sobol *s[3] = { NULL, NULL, NULL };
+    char err[TS_ERRLEN];
+    (void)state;
+    gsl_rng_set(g, 31);
+    for (int i = 0; i < N * K; i++) {
+        a[i] = -M_PI + 2 * M_PI * gsl_rng_uniform(g);
+        b[i] = -M_PI + 2 * M_PI * gsl_rng_uniform(g);
+    }
+    for (int v = 0; v < 3; v++) {
+        int e = v == 0 ? 0 : v == 1 ? -700 : 700;
+        y[v][0] = malloc(N * sizeof(double));
+        y[v][1] = malloc(N * sizeof(double));
+        y[v][2] = malloc(N * K * sizeof(double));
+        for (int r = 0; r < N; r++) {
+            y[v][0][r] = ldexp(s_ishigami(a + r * K), e);
+            y[v][1][r] = ldexp(s_ishigami(b + r * K), e);
+            for (int i = 0; i < K; i++) {
+                double x[K];
+                memcpy(x, a + r * K, sizeof x);
+                x[i] = b[r * K + i];
+                y[v][2][i * N + r] = ldexp(s_ishigami(x), e);
+            }
+        }
+        int rc = sens_sobol_compute(y[v][0], y[v][1], y[v][2], N, K, 100, 5, 0.95, &s[v], err,
+                                    sizeof err);
+        if (rc)
+            fail_msg("scale 2^%d: %s", e, err);
+    }
+    for (int v = 1; v < 3; v++) {
+        for (int i = 0; i < K; i++) {
+            assert_true(s[v]->s1[i] == s[0]->s1[i] && s[v]->st[i] == s[0]->st[i]);
+            assert_true(s[v]->s1_lo[i] == s[0]->s1_lo[i] && s[v]->s1_hi[i] == s[0]->s1_hi[i]);
+            assert_true(s[v]->st_lo[i] == s[0]->st_lo[i] && s[v]->st_hi[i] == s[0]->st_hi[i]);
+        }
+        assert_true(isnan(s[v]->var));
+        cJSON *j = sens_sobol_json(s[v], names, "y");
+        const cJSON *why = cJSON_GetObjectItem(j, "var_why");
+        assert_true(cJSON_IsString(why));
+        assert_non_null(strstr(why->valuestring, v == 1 ? "their squares underflow" : "their squares overflow"));
+        assert_non_null(strstr(why->valuestring, v == 1 ? "(scaled up)" : "(scaled down)"));
+        assert_true(cJSON_IsNull(cJSON_GetObjectItem(j, "var")));
+        char *t = tables_render_string(j);
+        assert_non_null(strstr(t, "V = -;"));
+        assert_non_null(strstr(t, why->valuestring));
+        free(t);
+        cJSON_Delete(j);
+    }
+    assert_true(s[0]->var > 0 && isfinite(s[0]->var));
+    for (int v = 0; v < 3; v++) {
+        sens_sobol_destroy(&s[v]);
+        for (int k = 0; k < 3; k++)
+            free(y[v][k]);
+    }
+    gsl_rng_free(g);
+    free(a);
+    free(b);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -313,6 +385,7 @@ int main(void)
         cmocka_unit_test(sobol_resamples_without_variance_are_counted),
         cmocka_unit_test(taylor_variance_linear_and_at_a_minimum),
         cmocka_unit_test(taylor_terms_past_a_double_say_so),
+        cmocka_unit_test(sobol_indices_at_any_magnitude),
         cmocka_unit_test(table48_one_at_a_time_shares),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
