@@ -35,6 +35,29 @@ cJSON *sens_oat_json(const char *const *names, const stats_acc *per_factor, size
         }
         sum += per_factor[i].m2;
     }
+    for (size_t i = 0; i < nf; i++)
+        if (!isfinite(per_factor[i].m2) || !isfinite(sum)) {
+            if (isfinite(per_factor[i].m2))
+                ts_err(err, errlen, TS_EINVAL,
+                       "the sum of the one-at-a-time SS_T overflows a double: no shares; give "
+                       "the response in other units (scaled down)");
+            else
+                ts_err(err, errlen, TS_EINVAL,
+                       "the one-at-a-time SS_T of factor '%s' overflows a double (values up to "
+                       "%.4g): no shares; give the response in other units (scaled down)",
+                       names[i], fmax(fabs(per_factor[i].min), fabs(per_factor[i].max)));
+            return NULL;
+        }
+    if (sum < STATS_SQ_MIN)
+        for (size_t i = 0; i < nf; i++)
+            if (per_factor[i].max > per_factor[i].min) {
+                ts_err(err, errlen, TS_EINVAL,
+                       "the one-at-a-time SS_T underflow a double (factor '%s' has values up to "
+                       "%.4g that differ, but their squared deviations sum to %g): no shares; "
+                       "give the response in other units (scaled up)",
+                       names[i], fmax(fabs(per_factor[i].min), fabs(per_factor[i].max)), sum);
+                return NULL;
+            }
     if (!(sum > 0)) {
         ts_err(err, errlen, TS_EINVAL, "every one-at-a-time run has SS_T = 0: no shares");
         return NULL;

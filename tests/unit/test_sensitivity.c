@@ -214,6 +214,24 @@ static void table48_one_at_a_time_shares(void **state)
     acc[3].n = 1;
     assert_null(sens_oat_json(names, acc, 8, &all, "latitude", err, sizeof err));
     assert_non_null(strstr(err, "'drag'"));
+    /* responses of 1e-200 .. 3e-200 per run, whose squared deviations
+     * underflow, were refused as "every run has SS_T = 0"; of 1e200 ..
+     * 3e200, whose SS_T overflow, printed shares of nan % */
+    for (int v = 0; v < 2; v++) {
+        for (int i = 0; i < 8; i++) {
+            stats_acc_init(&acc[i]);
+            for (int r = 0; r < 1000; r++)
+                stats_acc_add(&acc[i], (v ? 1e200 : 1e-200) * (1 + (r + i) % 3));
+        }
+        assert_null(sens_oat_json(names, acc, 8, &all, "latitude", err, sizeof err));
+        assert_string_equal(err, v ? "the one-at-a-time SS_T of factor 'velocity' overflows a double "
+                                     "(values up to 3e+200): no shares; give the response in other "
+                                     "units (scaled down)"
+                                   : "the one-at-a-time SS_T underflow a double (factor 'velocity' has "
+                                     "values up to 3e-200 that differ, but their squared deviations "
+                                     "sum to 0): no shares; give the response in other units "
+                                     "(scaled up)");
+    }
 }
 
 /* Resamples of seed's generator drawn as sens_sobol_compute draws them
