@@ -34,11 +34,19 @@ static double s_at(const cJSON *arr, int i)
     return cJSON_IsNumber(v) ? v->valuedouble : NAN;
 }
 
+/* The format for a response's value: fixed (fmt) where it keeps its
+ * digits, else %.6g - a sigma of 8e-202 printed as 0.00000, a mean of
+ * 1e300 as 300 digits (cut to 63 in a cell). */
+static const char *s_rfmt(double v, const char *fmt)
+{
+    return fabs(v) >= 1e9 || (v != 0 && fabs(v) < 1e-3) ? "%.6g" : fmt;
+}
+
 static void s_cell(FILE *out, double v, const char *fmt, int flag)
 {
     char cell[64];
     if (isnan(v)) snprintf(cell, sizeof cell, "-");
-    else snprintf(cell, sizeof cell, fmt, v);
+    else snprintf(cell, sizeof cell, fabs(v) >= 1e9 ? "%.6g" : fmt, v);
     if (flag) strncat(cell, "*", sizeof cell - strlen(cell) - 1);
     fprintf(out, " %*s", S_COLW, cell);
 }
@@ -87,7 +95,10 @@ int optview_table(FILE *out, size_t n, const cJSON *const *answers, const char *
     cJSON_ArrayForEach(it, s_get(a[0], "responses")) {
         const char *nm = s_strof(it, "name");
         fprintf(out, "%-26s", nm);
-        for (size_t i = 0; i < n; i++) s_cell(out, s_named(a[i], "responses", nm, "value"), "%.4f", 0);
+        for (size_t i = 0; i < n; i++) {
+            double v = s_named(a[i], "responses", nm, "value");
+            s_cell(out, v, s_rfmt(v, "%.4f"), 0);
+        }
         fputc('\n', out);
     }
     cJSON_ArrayForEach(it, s_get(a[0], "goals")) {
@@ -198,8 +209,11 @@ int optview_points(FILE *out, const cJSON *answer)
         for (int j = 0; j < nf; j++) fprintf(out, " %12.4f", s_at(s_get(it, "x"), j));
         for (int k = 0; k < nr; k++) {
             double v = s_at(s_get(it, "r"), k);
-            if (isfinite(v))
-                fprintf(out, " %14.5f", v);
+            if (isfinite(v)) {
+                char c[32];
+                snprintf(c, sizeof c, s_rfmt(v, "%.5f"), v);
+                fprintf(out, " %14s", c);
+            }
             else {
                 const cJSON *w = cJSON_GetArrayItem(s_get(it, "why"), k);
                 fprintf(out, " %14s", "-");

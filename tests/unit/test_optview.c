@@ -159,6 +159,20 @@ static void contour_body_should_hold_the_grid_in_scan_lines(void **state)
     assert_non_null(strstr(js, "\"why\":[\"rows of the point's L27 child study failed\""));
     free(js);
     cJSON_Delete(t);
+    /* responses far from 1 keep their digits: a sigma of 1.01905e-201
+     * printed as 0.00000 and a mean of 1e300 as its 301 digits */
+    for (size_t k = 0; k < n * m; k++)
+        r[k] = 1;
+    r[0] = 1.0190493307301363e-201;
+    r[1] = 1e300;
+    t = optjson_explore(s, n, x, r, "fig53");
+    f = open_memstream(&text, &len);
+    assert_int_equal(optview_render(f, t), 0);
+    fclose(f);
+    if (!strstr(text, "   1.01905e-201         1e+300 ")) fail_msg("%.300s", text);
+    assert_non_null(strstr(text, "        1.00000 ")); /* others as before */
+    free(text);
+    cJSON_Delete(t);
     free(x);
     free(r);
     optspec_destroy(&s);
