@@ -117,6 +117,11 @@ static int s_gid(const char *group, gid_t *out, char *err, size_t errlen)
     return TS_OK;
 }
 
+/* what to do when the store's files cannot be given their mode (a
+ * read-only mount, another owner) */
+#define MODE_FIX " (the broker sets the mode of the store's files and writes them: run it as " \
+                 "their owner, on a file system mounted read-write, or give another --db)"
+
 /* the result files' directory PATH.rows (if there is one: the store makes
  * it with the first results) and its files: the store's mode and group,
  * the directory searchable by whom may read */
@@ -130,7 +135,7 @@ static int s_rows_mode(const char *path, mode_t mode, gid_t gid, char *err, size
     mode_t dmode = mode | 0100 | ((mode & 040) ? 010 : 0);
     int rc = TS_OK;
     if ((gid != (gid_t)-1 && chown(dir, (uid_t)-1, gid) != 0) || chmod(dir, dmode) != 0)
-        rc = ts_err(err, errlen, TS_EIO, "cannot set the mode of %s to %04o: %s", dir,
+        rc = ts_err(err, errlen, TS_EIO, "cannot set the mode of %s to %04o: %s" MODE_FIX, dir,
                     (unsigned)dmode, strerror(errno));
     struct dirent *e;
     while (rc == TS_OK && (e = readdir(d))) {
@@ -138,7 +143,7 @@ static int s_rows_mode(const char *path, mode_t mode, gid_t gid, char *err, size
             continue;
         snprintf(f, sizeof f, "%s/%s", dir, e->d_name);
         if (s_file_mode(f, mode, gid, 0) != 0)
-            rc = ts_err(err, errlen, TS_EIO, "cannot set the mode of %s to %04o: %s", f,
+            rc = ts_err(err, errlen, TS_EIO, "cannot set the mode of %s to %04o: %s" MODE_FIX, f,
                         (unsigned)mode, strerror(errno));
     }
     closedir(d);
@@ -153,7 +158,7 @@ int store_set_mode(const char *path, const char *group, char *err, size_t errlen
         return rc;
     mode_t mode = gid != (gid_t)-1 ? 0640 : 0600;
     if (s_file_mode(path, mode, gid, 0) != 0)
-        return ts_err(err, errlen, TS_EIO, "cannot set the mode of %s to %04o: %s", path,
+        return ts_err(err, errlen, TS_EIO, "cannot set the mode of %s to %04o: %s" MODE_FIX, path,
                       (unsigned)mode, strerror(errno));
     return TS_OK;
 }
@@ -223,7 +228,7 @@ int store_prepare(const char *path, const char *group, char *err, size_t errlen)
     for (int i = 0; i < 3; i++) {
         snprintf(side, sizeof side, "%s%s", path, i == 0 ? "-wal" : i == 1 ? "-shm" : ".lock");
         if (s_file_mode(side, mode, gid, 0) != 0)
-            return ts_err(err, errlen, TS_EIO, "cannot set the mode of %s to %04o: %s", side,
+            return ts_err(err, errlen, TS_EIO, "cannot set the mode of %s to %04o: %s" MODE_FIX, side,
                           (unsigned)mode, strerror(errno));
     }
     return s_rows_mode(path, mode, gid, err, errlen);

@@ -2,7 +2,8 @@
 # store_files.sh - the broker's files and configuration: the store and its
 # -wal and -shm files, and the endpoints file, are created 0600 (0640 and
 # the group with store_group), an older world-readable store is tightened;
-# a store on a directory the broker cannot write says so, a store that is
+# a store on a directory the broker cannot write says so, and result files
+# on a read-only mount say so and the fix, a store that is
 # a FIFO or a directory is refused untouched, an endpoints file that is a
 # directory is refused naming the option; a study whose
 # stored tables cannot be read says so and exits non-zero (its rows are
@@ -74,9 +75,21 @@ if unshare -m sh -c "mount -t tmpfs -o size=1m tmpfs '$ro' && mount -o remount,r
     t_check "... saying the directory is not writable ($(tail -n 1 "$T_DIR/ro.err" | cut -c 1-140))" \
         sh -c "grep -q \"store's directory $ro is not writable\" '$T_DIR/ro.err' &&
                ! grep -q 'not a usable tsimoa store' '$T_DIR/ro.err'"
+    # the store's directory writable, its result files' directory not
+    mkdir -p "$T_DIR/rw/t.db.rows"
+    unshare -m sh -c "mount --bind '$T_DIR/rw/t.db.rows' '$T_DIR/rw/t.db.rows' &&
+        mount -o remount,bind,ro '$T_DIR/rw/t.db.rows' &&
+        exec timeout 60 '$TSIMOA_BIN/tsimoa-broker' --db '$T_DIR/rw/t.db' --clients 'tcp://127.0.0.1:*' \
+        --workers 'tcp://127.0.0.1:*'" >"$T_DIR/rorows.err" 2>&1
+    rc=$?
+    t_check "result files on a read-only mount: exit 1 (got $rc)" [ $rc -eq 1 ]
+    t_check "... naming the directory and the fix ($(tail -n 1 "$T_DIR/rorows.err" | cut -c 1-160))" \
+        grep -q "cannot set the mode of $T_DIR/rw/t.db.rows to 0700: Read-only file system (the broker sets the mode of the store's files and writes them: run it as their owner, on a file system mounted read-write, or give another --db)" "$T_DIR/rorows.err"
 else
     t_ok "read-only store directory # SKIP mount namespaces not permitted here"
     t_ok "read-only store directory message # SKIP"
+    t_ok "result files on a read-only mount # SKIP mount namespaces not permitted here"
+    t_ok "result files on a read-only mount message # SKIP"
 fi
 
 # a --db that is not a file: refused, and left as it was (the broker used
