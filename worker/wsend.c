@@ -41,8 +41,16 @@ static int s_send_frames(void *sock, int log_level, proto_type type, char *buf, 
         }
         if (errno == EINTR)
             continue;
-        worker_log(log_level, WLOG_WARN, "sending %s failed: %s", proto_type_name(type),
-                   zmq_strerror(errno));
+        if (errno == EAGAIN) { /* its send timeout: no connection took it */
+            int ms = 0;
+            size_t ml = sizeof ms;
+            zmq_getsockopt(sock, ZMQ_SNDTIMEO, &ms, &ml);
+            worker_log(log_level, WLOG_WARN, "sending %s failed: no connection to the broker "
+                       "took it within %d ms (the broker is down or unreachable, or refused "
+                       "this worker's connection)", proto_type_name(type), ms);
+        } else
+            worker_log(log_level, WLOG_WARN, "sending %s failed: %s", proto_type_name(type),
+                       zmq_strerror(errno));
         free(buf);
         if (more)
             zmq_msg_close(&frame); /* frees data */
