@@ -162,9 +162,9 @@ static void s_summary(const study_t *s)
 {
     const study_design *d = study_get_design(s);
     const study_design *in = study_get_inner(s);
-    printf("study %s: kind %s, model %s, %llu rows\n", study_name(s),
+    printf("study %s: kind %s, model %s, %llu row%s\n", study_name(s),
            study_kind_name(study_get_kind(s)), study_model(s)->name,
-           (unsigned long long)study_nrows(s));
+           (unsigned long long)study_nrows(s), study_nrows(s) == 1 ? "" : "s");
     for (int pass = 0; pass < 2; pass++) {
         const study_design *x = pass ? d : in;
         if (!x)
@@ -223,8 +223,9 @@ static int s_campaign(const study_t *s, int fmt)
             printf("%s{\"group\":\"%s\",\"rows\":%llu,\"spec\":%s}", i ? "," : "",
                    study_child_group(s, i), (unsigned long long)study_nrows(ch), txt);
         else
-            printf("  %-4s %-28s kind %-6s %8llu rows\n", study_child_group(s, i), study_name(ch),
-                   study_kind_name(study_get_kind(ch)), (unsigned long long)study_nrows(ch));
+            printf("  %-4s %-28s kind %-6s %8llu row%s\n", study_child_group(s, i), study_name(ch),
+                   study_kind_name(study_get_kind(ch)), (unsigned long long)study_nrows(ch),
+                   study_nrows(ch) == 1 ? "" : "s");
         study_destroy(&ch);
         free(txt);
     }

@@ -106,4 +106,7 @@ JSONEOF
 "$bin/tsimoa" design --study "$tmp/robust.json" --first 9 --count 1 >"$tmp/out" 2>"$tmp/err"; rc=$?
 check "design --study of a robust study shows its inner-only control factor ($(tail -2 "$tmp/out" | tr -s " " | tr "\n" "|"))" \
     '[ $rc -eq 0 ] && tail -2 "$tmp/out" | tr -s " " | tr "\n" "|" | grep -qx " row inner outer x2 x3 x1| 9 2 1 1 -0.5 -1.1224745|"'
+out=$("$bin/tsimoa" design --study conf/studies/nominal.json | head -1)
+check "design --study of a one-row study says 1 row ($out)" \
+    'echo "$out" | grep -q "kind single, model lifesat, 1 row$"'
 echo "1..$n"
