@@ -328,7 +328,10 @@ int plot_scatter(const char *path, const char *title, const char *xlabel, const 
     const char *names[2] = { xlabel, ylabel };
     const double lo[2] = { b->xmin, b->ymin }, hi[2] = { b->xmax, b->ymax };
     const double tv[2] = { b->tx, b->ty };
-    for (int k = 0; k < 2; k++) {
+    /* --scatter y y: both axes are the one output, so its bound and target
+     * are named once */
+    const int naxes = strcmp(xlabel, ylabel) == 0 ? 1 : 2;
+    for (int k = 0; k < naxes; k++) {
         if (!isfinite(lo[k]) && !isfinite(hi[k]))
             continue;
         len += (size_t)snprintf(box + len, sizeof box - len, "%s", len ? ", " : "requirements: ");
@@ -345,7 +348,7 @@ int plot_scatter(const char *path, const char *title, const char *xlabel, const 
             break;
     }
     len = 0;
-    for (int k = 0; k < 2; k++)
+    for (int k = 0; k < naxes; k++)
         if (isfinite(tv[k]) && len < sizeof tgt)
             len += (size_t)snprintf(tgt + len, sizeof tgt - len, "%s%s = %.6g",
                                     len ? ", " : "target: ", names[k], tv[k]);

@@ -309,6 +309,40 @@ static void plot_should_report_a_missing_gnuplot(void **state)
     assert_non_null(strstr(err, "gnuplot"));
 }
 
+/* --scatter y y: both axes are the one output, so the legend names its
+ * requirement and target once, not "2 <= y <= 7.5, 2 <= y <= 7.5". The
+ * script gnuplot is given is copied out by a wrapper. */
+static void scatter_of_an_output_against_itself_names_its_bound_once(void **state)
+{
+    (void)state;
+    char err[TS_ERRLEN], path[300], wrap[300], gp[300];
+    double x[3] = { 1, 4, 8 };
+    snprintf(path, sizeof path, "%s/yy.png", s_dir);
+    snprintf(wrap, sizeof wrap, "%s/gp-copy", s_dir);
+    snprintf(gp, sizeof gp, "%s/yy.gp", s_dir);
+    FILE *w = fopen(wrap, "w");
+    assert_non_null(w);
+    fprintf(w, "#!/bin/sh\nfor a; do last=$a; done\n[ -f \"$last\" ] && cp \"$last\" '%s'\n"
+               "exec gnuplot \"$@\"\n", gp);
+    fclose(w);
+    assert_int_equal(chmod(wrap, 0755), 0);
+    plot_bounds b = { 2, 7.5, 2, 7.5, 5, 5 };
+    setenv("TSIMOA_GNUPLOT", wrap, 1);
+    int rc = plot_scatter(path, "t", "y", "y", x, x, 3, &b, err, sizeof err);
+    unsetenv("TSIMOA_GNUPLOT");
+    assert_int_equal(rc, TS_OK);
+    FILE *f = fopen(gp, "r");
+    assert_non_null(f);
+    char text[8192];
+    size_t got = fread(text, 1, sizeof text - 1, f);
+    fclose(f);
+    text[got] = 0;
+    assert_non_null(strstr(text, "requirements: 2 <= y <= 7.5"));
+    assert_null(strstr(text, "7.5, 2 <= y"));
+    assert_non_null(strstr(text, "target: y = 5"));
+    assert_null(strstr(text, "y = 5, y = 5"));
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -320,6 +354,7 @@ int main(void)
         cmocka_unit_test(design_factors_come_in_study_order_with_codes),
         cmocka_unit_test(plot_should_refuse_unknown_formats_and_empty_data),
         cmocka_unit_test(plot_should_report_a_missing_gnuplot),
+        cmocka_unit_test(scatter_of_an_output_against_itself_names_its_bound_once),
     };
     return cmocka_run_group_tests(tests, s_setup, s_teardown);
 }
