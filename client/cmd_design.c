@@ -7,6 +7,7 @@
 #include "base/dtoa.h"
 #include "base/err.h"
 #include "num/oa.h"
+#include "core/optspec.h"
 #include "core/study.h"
 
 #include <cjson/cJSON.h>
@@ -264,6 +265,60 @@ static size_t s_text_columns(const study_t *s, size_t *cols)
     return n;
 }
 
+/* explore and optimize have no rows of their own: each design point flies
+ * as an L27 oa study (a child). Say so, and show the points: explore's
+ * whole plan, optimize's variables and start (its later points come from
+ * the solve). */
+static int s_points(const study_t *s, const char *text, size_t len, int fmt)
+{
+    char err[TS_ERRLEN];
+    optspec_t *o = NULL;
+    if (fmt != FMT_TEXT) {
+        fprintf(stderr,
+                "tsimoa design: study %s (kind %s) has no rows of its own: --csv and --json print "
+                "rows; leave them out to see its points\n",
+                study_name(s), study_kind_name(study_get_kind(s)));
+        return TS_EXIT_USAGE;
+    }
+    if (optspec_parse(text, len, &o, err, sizeof err)) {
+        fprintf(stderr, "tsimoa design: %s\n", err);
+        return TS_EXIT_USAGE;
+    }
+    printf("study %s: kind %s, model %s, no rows of its own: each design point flies as an "
+           "L27 oa study of 27 rows (a child study)\n",
+           study_name(s), study_kind_name(study_get_kind(s)), study_model(s)->name);
+    if (optspec_kind_of(o) == OPTSPEC_EXPLORE) {
+        const explore_plan *p = optspec_explore(o);
+        size_t n = explore_count(p);
+        double *x = malloc(sizeof(double) * (p->nfactors ? p->nfactors : 1));
+        if (!x) {
+            optspec_destroy(&o);
+            return TS_EXIT_FAIL;
+        }
+        printf("%zu point%s (%zu rows)\n\n   point", n, n == 1 ? "" : "s", n * 27);
+        for (size_t f = 0; f < p->nfactors; f++)
+            printf(" %14s", p->factors[f].name);
+        putchar('\n');
+        for (size_t i = 0; i < n; i++) {
+            explore_point(p, i, x);
+            printf("%8zu", i + 1);
+            for (size_t f = 0; f < p->nfactors; f++)
+                printf(" %14.8g", x[f]);
+            putchar('\n');
+        }
+        free(x);
+    } else {
+        const cdsp_problem *c = optspec_cdsp(o);
+        printf("the points follow the solve from the start, n + 1 a batch (2n + 1 with central differences)\n\n");
+        printf("%-14s %14s %14s %14s\n", "variable", "lo", "hi", "start");
+        for (size_t v = 0; v < c->nvars; v++)
+            printf("%-14s %14.8g %14.8g %14.8g\n", c->vars[v].name, c->vars[v].lo, c->vars[v].hi,
+                   c->vars[v].start);
+    }
+    optspec_destroy(&o);
+    return TS_EXIT_OK;
+}
+
 static int s_study(const char *path, int fmt, unsigned long long first, long long count)
 {
     size_t len = 0;
@@ -282,6 +337,12 @@ static int s_study(const char *path, int fmt, unsigned long long first, long lon
         fprintf(stderr, "tsimoa design: %s: %s\n", path, err);
         free(text);
         return TS_EXIT_USAGE;
+    }
+    if (study_get_kind(s) == STUDY_EXPLORE || study_get_kind(s) == STUDY_OPTIMIZE) {
+        rc = s_points(s, text, len, fmt);
+        free(text);
+        study_destroy(&s);
+        return rc;
     }
     free(text);
     if (study_get_kind(s) == STUDY_CAMPAIGN) {

@@ -109,4 +109,15 @@ check "design --study of a robust study shows its inner-only control factor ($(t
 out=$("$bin/tsimoa" design --study conf/studies/nominal.json | head -1)
 check "design --study of a one-row study says 1 row ($out)" \
     'echo "$out" | grep -q "kind single, model lifesat, 1 row$"'
+# explore and optimize have no rows of their own: design --study says so
+# and shows the points, not "--first 0 is past the study's last row"
+"$bin/tsimoa" design --study conf/studies/explore-velocity-flightpath.json >"$tmp/out" 2>"$tmp/err"; rc=$?
+check "design --study of an explore study shows its 200 points ($(head -2 "$tmp/out" | tr "\n" "|") $(cat "$tmp/err"))" \
+    '[ $rc -eq 0 ] && grep -q "kind explore, model lifesat, no rows of its own: each design point flies as an L27 oa study" "$tmp/out" && grep -q "^200 points (5400 rows)" "$tmp/out" && tail -1 "$tmp/out" | tr -s " " | grep -qx " 200 10200 -5.5"'
+"$bin/tsimoa" design --study conf/studies/cdsp-scenario1-start1.json >"$tmp/out" 2>"$tmp/err"; rc=$?
+check "design --study of an optimize study shows its variables and start ($(cat "$tmp/err"))" \
+    '[ $rc -eq 0 ] && grep -q "kind optimize, model lifesat, no rows of its own" "$tmp/out" && tail -3 "$tmp/out" | tr -s " " | tr "\n" "|" | grep -qx "velocity 9800 10200 9950|mass 1400 1800 1750|flight_path -6.2 -5.5 -5.9|"'
+"$bin/tsimoa" design --study conf/studies/cdsp-scenario1-start1.json --csv >"$tmp/out" 2>"$tmp/err"; rc=$?
+check "design --study --csv of an optimize study says it has no rows, status 2 ($(cat "$tmp/err"))" \
+    '[ $rc -eq 2 ] && [ ! -s "$tmp/out" ] && grep -q "has no rows of its own: --csv and --json print rows; leave them out to see its points" "$tmp/err"'
 echo "1..$n"
