@@ -400,6 +400,9 @@ static void s_repeats(const cJSON *j, FILE *o)
         const cJSON *sum = cJSON_GetArrayItem(s_get(j, "summary"), ri);
         const char *name = cJSON_IsString(r) ? r->valuestring : "?";
         int w = (int)strlen("Standard error (sd of runs)");
+        /* the columns are as wide as the response's name: a name past 16
+         * characters (peak_dynamic_pressure) is not cut */
+        int cw = (int)strlen(name) > 16 ? (int)strlen(name) : 16;
         cJSON_ArrayForEach(c, s_get(j, "children")) {
             int l = (int)strlen(s_s(c, "name", ""));
             if (l > w)
@@ -407,24 +410,27 @@ static void s_repeats(const cJSON *j, FILE *o)
         }
         if (ri > 0)
             fputc('\n', o);
-        fprintf(o, "  %-*s %8s %16s %16s\n", w, "run", "n", "mean", "sigma");
-        fprintf(o, "  %-*s %8s %16.16s %16.16s\n", w, "", "", name, name);
+        fprintf(o, "  %-*s %8s %*s %*s\n", w, "run", "n", cw, "mean", cw, "sigma");
+        fprintf(o, "  %-*s %8s %*s %*s\n", w, "", "", cw, name, cw, name);
         cJSON_ArrayForEach(c, s_get(j, "children")) {
             const cJSON *v = cJSON_GetArrayItem(s_get(c, "values"), ri);
-            fprintf(o, "  %-*s %8s %16s %16s\n", w, s_s(c, "name", "?"),
-                    s_f(a, sizeof a, "%.0f", s_d(v, "n")), s_f(b, sizeof b, "%.6g", s_d(v, "mean")),
+            fprintf(o, "  %-*s %8s %*s %*s\n", w, s_s(c, "name", "?"),
+                    s_f(a, sizeof a, "%.0f", s_d(v, "n")), cw,
+                    s_f(b, sizeof b, "%.6g", s_d(v, "mean")), cw,
                     s_f(d, sizeof d, "%.6g", s_d(v, "sd")));
         }
         sm = s_get(sum, "mean");
         {
             const cJSON *ss = s_get(sum, "sd");
-            fprintf(o, "  %-*s %8s %16s %16s\n", w, "Average", "",
-                    s_f(b, sizeof b, "%.6g", s_d(sm, "average")),
+            fprintf(o, "  %-*s %8s %*s %*s\n", w, "Average", "", cw,
+                    s_f(b, sizeof b, "%.6g", s_d(sm, "average")), cw,
                     s_f(d, sizeof d, "%.6g", s_d(ss, "average")));
-            fprintf(o, "  %-*s %8s %16s %16s\n", w, "Standard error (sd of runs)", "",
-                    s_f(b, sizeof b, "%.4g", s_d(sm, "sd")), s_f(d, sizeof d, "%.4g", s_d(ss, "sd")));
-            fprintf(o, "  %-*s %8s %16s %16s\n", w, "Std. error of the average", "",
-                    s_f(b, sizeof b, "%.4g", s_d(sm, "se")), s_f(d, sizeof d, "%.4g", s_d(ss, "se")));
+            fprintf(o, "  %-*s %8s %*s %*s\n", w, "Standard error (sd of runs)", "", cw,
+                    s_f(b, sizeof b, "%.4g", s_d(sm, "sd")), cw,
+                    s_f(d, sizeof d, "%.4g", s_d(ss, "sd")));
+            fprintf(o, "  %-*s %8s %*s %*s\n", w, "Std. error of the average", "", cw,
+                    s_f(b, sizeof b, "%.4g", s_d(sm, "se")), cw,
+                    s_f(d, sizeof d, "%.4g", s_d(ss, "se")));
         }
         ri++;
     }

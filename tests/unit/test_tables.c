@@ -126,6 +126,29 @@ static void footprint_json_renders(void **state)
     cJSON_Delete(j);
 }
 
+/* A campaign's runs: a response name past 16 characters heads its columns
+ * whole (peak_dynamic_pressure, not "peak_dynamic_pre"), the columns as
+ * wide as the name. */
+static void a_campaign_response_name_is_not_cut(void **state)
+{
+    (void)state;
+    cJSON *j = cJSON_Parse(
+        "{\"kind\":\"repeats\",\"group\":\"mc\",\"count\":1,"
+        "\"responses\":[\"peak_dynamic_pressure\"],"
+        "\"children\":[{\"name\":\"mc-seed1\",\"values\":[{\"n\":1000,\"mean\":100660,"
+        "\"sd\":7900.15}]}],"
+        "\"summary\":[{\"mean\":{\"average\":100660,\"sd\":0,\"se\":0},"
+        "\"sd\":{\"average\":7900.15,\"sd\":0,\"se\":0}}]}");
+    assert_non_null(j);
+    char *t = tables_render_string(j);
+    assert_non_null(t);
+    assert_non_null(strstr(t, " peak_dynamic_pressure peak_dynamic_pressure\n"));
+    assert_non_null(strstr(t, "                  mean                 sigma\n"));
+    assert_non_null(strstr(t, " 1000                100660               7900.15\n"));
+    free(t);
+    cJSON_Delete(j);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -134,6 +157,7 @@ int main(void)
         cmocka_unit_test(the_standard_errors_print_in_four_decimals_like_the_other_lines),
         cmocka_unit_test(a_value_too_long_for_four_decimals_prints_in_g_form),
         cmocka_unit_test(footprint_json_renders),
+        cmocka_unit_test(a_campaign_response_name_is_not_cut),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
