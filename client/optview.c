@@ -354,11 +354,13 @@ int optview_convergence_gnuplot(FILE *script, size_t n, const cJSON *const *answ
     }
     const cJSON *vars = s_get(a[0], "variables");
     int nv = cJSON_GetArraySize(vars);
+    double last = 0;
     for (size_t i = 0; i < n; i++) {
         fprintf(script, "$run%zu << EOD\n", i);
         const cJSON *h;
         cJSON_ArrayForEach(h, s_get(a[i], "history")) {
             if (!cJSON_IsTrue(s_get(h, "accepted"))) continue;
+            if (s_numof(h, "iter") > last) last = s_numof(h, "iter");
             fprintf(script, "%.0f", s_numof(h, "iter"));
             for (int l = 0; l < L; l++) {
                 double z = s_at(s_get(h, "z"), l);
@@ -373,6 +375,9 @@ int optview_convergence_gnuplot(FILE *script, size_t n, const cJSON *const *answ
     int panels = L + nv, cols = panels > 4 ? 3 : 2, rows = (panels + cols - 1) / cols;
     fprintf(script, "set termoption noenhanced\nset multiplot layout %d,%d title 'Convergence'\n", rows, cols);
     fprintf(script, "set xlabel 'iteration'\nset key top right font ',8'\nset grid\n");
+    /* iterations are whole: a short solve's axis (0..3) would be
+     * autoscaled in halves, 0.5 and 1.5 being no iteration */
+    if (last <= 10) fprintf(script, "set xtics 1\n");
     for (int c = 0; c < panels; c++) {
         if (c < L) fprintf(script, "set title 'deviation function, priority %d'\nset yrange [*:*]\n", c + 1);
         else {

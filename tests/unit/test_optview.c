@@ -269,6 +269,8 @@ static void convergence_body_should_have_a_panel_per_level_and_variable(void **s
     assert_int_equal(s_count(text, "\nplot "), 6);        /* 3 levels + 3 variables */
     assert_non_null(strstr(text, "$run1 << EOD"));
     assert_non_null(strstr(text, "'start 2'"));
+    /* a few iterations: a tic per iteration, not autoscaled halves */
+    assert_non_null(strstr(text, "\nset xtics 1\n"));
     free(text);
     {
         /* drawn for real, as tsimoa plot --convergence does: 1200 x 800 */
