@@ -43,6 +43,23 @@ static void s_cell(FILE *out, double v, const char *fmt, int flag)
     fprintf(out, " %*s", S_COLW, cell);
 }
 
+/* A design variable's format: one decimal past 100, else three, and at
+ * least as many as show 1 % of its range (a model's variable on 0..0.001
+ * is not printed 0.000). */
+static const char *s_var_format(const cJSON *v)
+{
+    static const char *const fmt[] = { "%.0f", "%.1f", "%.2f", "%.3f", "%.4f", "%.5f", "%.6f",
+                                       "%.7f", "%.8f", "%.9f", "%.10f", "%.11f", "%.12f" };
+    double hi = s_numof(v, "hi"), range = hi - s_numof(v, "lo");
+    int d = fabs(hi) >= 100 ? 1 : 3;
+    if (isfinite(range) && range > 0) {
+        double need = ceil(-log10(0.01 * range));
+        if (need > d)
+            d = need > 12 ? 12 : (int)need;
+    }
+    return fmt[d];
+}
+
 /* Row `name` of array `key` (objects with "name"), field `field`. */
 static double s_named(const cJSON *ans, const char *key, const char *name, const char *field)
 {
@@ -81,7 +98,7 @@ int optview_table(FILE *out, size_t n, const cJSON *const *answers, const char *
         const char *nm = s_strof(it, "name");
         fprintf(out, "%-26s", nm);
         for (size_t i = 0; i < n; i++)
-            s_cell(out, s_named(a[i], "variables", nm, "value"), fabs(s_numof(it, "hi")) >= 100 ? "%.1f" : "%.3f", 0);
+            s_cell(out, s_named(a[i], "variables", nm, "value"), s_var_format(it), 0);
         fputc('\n', out);
     }
     cJSON_ArrayForEach(it, s_get(a[0], "responses")) {

@@ -70,6 +70,26 @@ static void table_should_show_goals_constraints_and_the_violation(void **state)
     assert_non_null(strstr(text, "* constraint violated"));
     assert_non_null(strstr(text, "goals at priority 1"));
     free(text);
+    {
+        /* a variable on a small range keeps its digits: mass on 0..0.001
+         * at 0.00042 is 0.00042, not 0.000 */
+        cJSON *v;
+        cJSON_ArrayForEach(v, cJSON_GetObjectItem((cJSON *)optjson_item(a[0], "cdsp"), "variables"))
+            if (strcmp(cJSON_GetObjectItem(v, "name")->valuestring, "mass") == 0) {
+                cJSON_SetNumberValue(cJSON_GetObjectItem(v, "lo"), 0);
+                cJSON_SetNumberValue(cJSON_GetObjectItem(v, "hi"), 0.001);
+                cJSON_SetNumberValue(cJSON_GetObjectItem(v, "value"), 0.00042);
+            }
+        f = open_memstream(&text, &len);
+        assert_int_equal(optview_table(f, 1, (const cJSON *const *)a, lab), 0);
+        fclose(f);
+        assert_non_null(strstr(text, " 0.00042\n"));
+        assert_non_null(strstr(text, " -5.875\n"));        /* flight_path as before */
+        assert_non_null(strstr(text, " 9800.0\n"));        /* velocity as before */
+        free(text);
+        cJSON_Delete(a[0]);
+        a[0] = s_answer("conf/studies/cdsp-scenario1-start1.json");
+    }
     f = open_memstream(&text, &len);
     assert_int_equal(optview_render(f, a[0]), 0);
     fclose(f);
