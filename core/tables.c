@@ -345,15 +345,18 @@ static void s_robust(const cJSON *j, FILE *o)
             fprintf(o, " %s%s%.0f", name, s_level_sep(name), v->valuedouble);
         }
         fputc(':', o);
+        int sep = 0;
         cJSON_ArrayForEach(v, s_get(x, "values")) {
             const cJSON *ci = s_get(s_get(x, "ci"), v->string);
             char h[32];
+            /* "; " between the characteristics, none after the last */
+            if (sep++)
+                fputc(';', o);
             fprintf(o, " %s %s", v->string, s_f(b, sizeof b, "%.4f", cJSON_IsNumber(v) ? v->valuedouble : NAN));
             if (ci)
                 fprintf(o, " +- %s", s_f(h, sizeof h, "%.4f", s_d(ci, "half_width")));
             else if (s_get(s_get(x, "ci_why"), v->string))
                 fprintf(o, " (no interval)");
-            fputc(';', o);
         }
         fputc('\n', o);
         cJSON_ArrayForEach(v, s_get(x, "ci_why"))

@@ -492,6 +492,13 @@ static void interval_of_a_zero_error_variance_cannot_be_estimated(void **state)
     assert_non_null(strstr(text, "additive-model prediction there: 23.0000; the interval cannot be "
                                  "estimated: the error variance of the ANOVA of mean is 0"));
     assert_non_null(strstr(text, "Additive-model prediction at A2 B3 C1: mean 23.0000 (no interval);"));
+    {
+        /* "; " between the characteristics, none after the last */
+        const char *pl = strstr(text, "Additive-model prediction at A2 B3 C1:");
+        const char *nl = strchr(pl, '\n');
+        assert_non_null(nl);
+        assert_true(nl[-1] != ';' && nl[-1] != ' ');
+    }
     assert_non_null(strstr(text, "  (mean: the interval cannot be estimated: the error variance"));
     free(text);
     cJSON_Delete(j);
