@@ -41,12 +41,21 @@ void rpc_format_state(const proto_study *s, char *buf, size_t len)
     char el[32], eta[32];
     s_duration(s->elapsed, el, sizeof el);
     s_duration(s->eta, eta, sizeof eta);
-    int n = snprintf(buf, len,
+    /* A parent study (optimize, explore, campaign, ...) has no rows of its
+     * own: its rows are its children's, so it shows no row count, rate or
+     * ETA of its own, only its state, elapsed time and child studies. */
+    int parent = s->children > 0 && s->rows_total == 0 && s->rows_done == 0;
+    int n;
+    if (parent)
+        n = snprintf(buf, len, "study %llu %s: %s, %s elapsed", (unsigned long long)s->id,
+                     s->name, proto_state_name(s->state), el);
+    else
+        n = snprintf(buf, len,
                      "study %llu %s: %s %llu/%llu rows (%llu failed), %.0f rows/s, %s elapsed",
                      (unsigned long long)s->id, s->name, proto_state_name(s->state),
                      (unsigned long long)s->rows_done, (unsigned long long)s->rows_total,
                      (unsigned long long)s->rows_failed, s->rate, el);
-    if (n > 0 && (size_t)n < len && s->state == PROTO_RUNNING)
+    if (n > 0 && (size_t)n < len && s->state == PROTO_RUNNING && !parent)
         n += snprintf(buf + n, len - (size_t)n, ", ETA %s", eta);
     if (n > 0 && (size_t)n < len && s->children)
         n += snprintf(buf + n, len - (size_t)n, ", %llu child stud%s",

@@ -15,7 +15,9 @@
 int rpc_watch(rpc_t *r, uint64_t study, int json, proto_study *final);
 
 /* One study's state as a line: "study 3 sec41-mc: running 512/1000 rows
- * (0 failed), 41234 rows/s, 0.0 s elapsed, ETA 0.0 s". */
+ * (0 failed), 41234 rows/s, 0.0 s elapsed, ETA 0.0 s". A parent study
+ * (child studies, no rows of its own) shows no rows, rate or ETA:
+ * "study 1 opt: done, 0.3 s elapsed, 16 child studies". */
 void rpc_format_state(const proto_study *s, char *buf, size_t len);
 
 #endif
