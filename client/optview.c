@@ -204,7 +204,12 @@ int optview_history(FILE *out, const cJSON *answer)
         fprintf(out, "%5.0f %4s", s_numof(it, "iter"), cJSON_IsTrue(s_get(it, "accepted")) ? "yes" : "no");
         for (int j = 0; j < nv; j++) fprintf(out, " %12.4f", s_at(s_get(it, "x"), j));
         for (int l = 0; l < L; l++) fprintf(out, " %11.6f", s_at(s_get(it, "z"), l));
-        fprintf(out, " %10.3g %8.4g\n", s_numof(it, "violation"), s_numof(it, "delta"));
+        /* box: the largest trust box (fraction of a range) that found this
+         * trial; the start point was found with none, and shows "-" */
+        double box = s_numof(it, "delta");
+        fprintf(out, " %10.3g", s_numof(it, "violation"));
+        if (isfinite(box) && box > 0) fprintf(out, " %8.4g\n", box);
+        else fprintf(out, " %8s\n", "-");
     }
     return TS_OK;
 }

@@ -95,6 +95,14 @@ static void table_should_show_goals_constraints_and_the_violation(void **state)
     fclose(f);
     assert_non_null(strstr(text, "Iteration history"));
     assert_int_equal(s_count(text, " yes "), 4);          /* start + 3 accepted */
+    /* the start point was found with no trust box: its box is "-", not 0 */
+    {
+        const char *h = strstr(text, "violation      box\n");
+        assert_non_null(h);
+        const char *row0 = strchr(h, '\n') + 1, *end = strchr(row0, '\n');
+        assert_non_null(end);
+        assert_memory_equal(end - 10, "0        -", 10);
+    }
     free(text);
     /* A monitored constraint is labelled so. */
     f = open_memstream(&text, &len);
