@@ -10,7 +10,8 @@
  *   bench_cdsp --contour SPEC RESPONSE XFACTOR YFACTOR OUT.png
  *   bench_cdsp --convergence OUT.png SPEC...
  *
- * Specs are read from conf/studies/ (run from the repository root). */
+ * --contour and --convergence print "wrote OUT.png" once the file is
+ * written. Specs are read from conf/studies/ (run from the repository root). */
 #include "bench/bench_util.h"
 #include "client/optview.h"
 #include "base/err.h"
@@ -81,7 +82,9 @@ static int s_gnuplot(const char *out, const char *body_path)
         size = ftell(f);
         fclose(f);
     }
-    return rc == 0 && size > 0 ? 0 : 1;
+    if (rc != 0 || size <= 0) return 1;
+    printf("wrote %s\n", out);
+    return 0;
 }
 
 static int s_figures(void)
