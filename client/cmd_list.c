@@ -10,8 +10,9 @@ static void s_usage(FILE *f)
 {
     fprintf(f, "usage: tsimoa [--broker ENDPOINT] list [--json]\n"
                "\n"
-               "Lists the studies in the broker's store: id, state, rows done/total,\n"
-               "failed rows, kind, model and name.\n");
+               "Lists the studies in the broker's store: id, state, rows done/total\n"
+               "(a parent study: its number of child studies), failed rows, kind,\n"
+               "model and name.\n");
 }
 
 int cmd_list(int argc, char **argv, const cli_global *g)
@@ -47,8 +48,13 @@ int cmd_list(int argc, char **argv, const cli_global *g)
         for (size_t i = 0; i < rep.nstudies; i++) {
             const proto_study *s = &rep.studies[i];
             char rows[48];
-            snprintf(rows, sizeof rows, "%llu/%llu", (unsigned long long)s->rows_done,
-                     (unsigned long long)s->rows_total);
+            /* a parent study's rows are its children's: say how many */
+            if (s->children > 0 && s->rows_total == 0 && s->rows_done == 0)
+                snprintf(rows, sizeof rows, "%llu child%s", (unsigned long long)s->children,
+                         s->children == 1 ? "" : "ren");
+            else
+                snprintf(rows, sizeof rows, "%llu/%llu", (unsigned long long)s->rows_done,
+                         (unsigned long long)s->rows_total);
             printf("%6llu  %-9s  %17s  %6llu  %-*s  %-*s  %s\n", (unsigned long long)s->id,
                    proto_state_name(s->state), rows, (unsigned long long)s->rows_failed, wk,
                    s->kind, wm, s->model, s->name);
