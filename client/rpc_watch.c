@@ -64,31 +64,46 @@ void rpc_format_state(const proto_study *s, char *buf, size_t len)
         snprintf(buf + n, len - (size_t)n, " (%s)", s->message);
 }
 
-static void s_bar(const proto_study *s)
+void rpc_format_bar(const proto_study *s, char *buf, size_t len)
 {
     char eta[32], name[24];
     int ended = s->state == PROTO_DONE || s->state == PROTO_FAILED ||
                 s->state == PROTO_CANCELLED_STATE;
+    int parent = s->children > 0 && s->rows_total == 0 && s->rows_done == 0;
     double frac = s->rows_total ? (double)s->rows_done / (double)s->rows_total : (ended ? 1 : 0);
+    if (frac > 1)
+        frac = 1;
     int fill = (int)(frac * BAR_WIDTH + 0.5);
     char bar[BAR_WIDTH + 1];
 
-    if (frac > 1)
-        frac = 1;
     if (fill > BAR_WIDTH)
         fill = BAR_WIDTH;
     for (int i = 0; i < BAR_WIDTH; i++)
         bar[i] = i < fill ? '#' : '-';
     bar[BAR_WIDTH] = '\0';
     snprintf(name, sizeof name, "%.23s", s->name);
+    if (parent) { /* its rows are its children's: no count, rate or ETA of its own */
+        s_duration(s->elapsed, eta, sizeof eta);
+        snprintf(buf, len, "%-4llu %-23s [%s] %llu child stud%s  %s, %s elapsed",
+                 (unsigned long long)s->id, name, bar, (unsigned long long)s->children,
+                 s->children == 1 ? "y" : "ies", proto_state_name(s->state), eta);
+        return;
+    }
     if (s->state == PROTO_RUNNING || s->state == PROTO_QUEUED)
         s_duration(s->eta, eta, sizeof eta);
     else
         snprintf(eta, sizeof eta, "%s", proto_state_name(s->state));
-    printf("\r%-4llu %-23s [%s] %llu/%llu %3.0f%% %8.0f rows/s  %s%s \033[K",
-           (unsigned long long)s->id, name, bar, (unsigned long long)s->rows_done,
-           (unsigned long long)s->rows_total, frac * 100, s->rate,
-           (s->state == PROTO_RUNNING || s->state == PROTO_QUEUED) ? "ETA " : "", eta);
+    snprintf(buf, len, "%-4llu %-23s [%s] %llu/%llu %3.0f%% %8.0f rows/s  %s%s",
+             (unsigned long long)s->id, name, bar, (unsigned long long)s->rows_done,
+             (unsigned long long)s->rows_total, frac * 100, s->rate,
+             (s->state == PROTO_RUNNING || s->state == PROTO_QUEUED) ? "ETA " : "", eta);
+}
+
+static void s_bar(const proto_study *s)
+{
+    char line[256];
+    rpc_format_bar(s, line, sizeof line);
+    printf("\r%s \033[K", line);
     fflush(stdout);
 }
 

@@ -20,4 +20,10 @@ int rpc_watch(rpc_t *r, uint64_t study, int json, proto_study *final);
  * "study 1 opt: done, 0.3 s elapsed, 16 child studies". */
 void rpc_format_state(const proto_study *s, char *buf, size_t len);
 
+/* The progress bar a terminal shows (without its carriage return):
+ * "3    sec41-mc                [############------------] 512/1000  51%
+ * 41234 rows/s  ETA 0.0 s"; a parent study's shows its child studies,
+ * state and elapsed time instead of rows, rate and ETA. */
+void rpc_format_bar(const proto_study *s, char *buf, size_t len);
+
 #endif
