@@ -169,6 +169,12 @@ int optview_table(FILE *out, size_t n, const cJSON *const *answers, const char *
     }
     fputc('\n', out);
     if (any) fprintf(out, "* constraint violated (beyond the tolerance)\n");
+    for (size_t i = 0; i < n; i++) {
+        const cJSON *w = s_get(a[i], "warning");
+        if (cJSON_IsString(w))
+            fprintf(out, "Warning%s%s%s: %s.\n", n > 1 && labels ? " (" : "", n > 1 && labels ? labels[i] : "",
+                    n > 1 && labels ? ")" : "", w->valuestring);
+    }
     free(a);
     return TS_OK;
 }

@@ -24,6 +24,7 @@ typedef struct {
     size_t cap_trials;
     size_t cap_need;
     unsigned char *used;  /* history rows the method has used */
+    double d0[CDSP_MAX_RESP];  /* per goal: d- + d+ at the start */
 } s_ctx;
 
 static cdsp_options s_options(const cdsp_options *in)
@@ -461,6 +462,7 @@ static int s_replay(s_ctx *c, char *err, size_t errlen)
         res->reason = CDSP_FAILED;
         return TS_OK;
     }
+    for (size_t g = 0; g < p->ngoals; g++) c->d0[g] = res->dm[g] + res->dp[g];
     if ((rc = s_trial(c, 0, 1, xk, Mk, 0))) return rc;
     double delta[CDSP_MAX_VARS];
     for (size_t j = 0; j < n; j++) delta[j] = c->o.delta0;
@@ -575,6 +577,20 @@ static int s_replay(s_ctx *c, char *err, size_t errlen)
     }
 }
 
+/* Flag the goals of the levels whose start deviation was too small for
+ * the merit comparison to see (cdsp_result.unresolved). */
+static void s_unresolved(s_ctx *c)
+{
+    const cdsp_problem *p = c->p;
+    cdsp_result *res = c->res;
+    for (size_t l = 0; l < p->nlevels; l++)
+        for (size_t t = 0; t < p->levels[l].nterms; t++) {
+            size_t g = p->levels[l].terms[t].goal;
+            double d0 = c->d0[g], d1 = res->dm[g] + res->dp[g];
+            if (d0 > 0 && d0 <= c->o.ftol && !(d1 < d0)) res->unresolved[g] = 1;
+        }
+}
+
 int cdsp_step(const cdsp_problem *p, const cdsp_history *h, cdsp_result **out, char *err, size_t errlen)
 {
     *out = NULL;
@@ -591,11 +607,12 @@ int cdsp_step(const cdsp_problem *p, const cdsp_history *h, cdsp_result **out, c
         free(used);
         return ts_err(err, errlen, TS_ENOMEM, "out of memory for the compromise DSP");
     }
-    s_ctx c = { p, s_options(&p->opt), h, res, 0, 0, used };
+    s_ctx c = { p, s_options(&p->opt), h, res, 0, 0, used, { 0 } };
     res->reason = CDSP_RUNNING;
     rc = s_replay(&c, err, errlen);
     if (rc == TS_ENOMEM) ts_err(err, errlen, rc, "out of memory for the compromise DSP");
     if (res->nneed) res->reason = CDSP_RUNNING;
+    if (!rc && res->reason != CDSP_RUNNING && res->reason != CDSP_FAILED) s_unresolved(&c);
     for (size_t i = 0; i < h->n; i++) res->evaluations += used[i];
     free(used);
     if (rc) {

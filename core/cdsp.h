@@ -151,6 +151,12 @@ typedef struct {
     double dm[CDSP_MAX_RESP], dp[CDSP_MAX_RESP];  /* per goal */
     double con[CDSP_MAX_RESP];                    /* r/scale per constraint */
     int violated[CDSP_MAX_RESP];                  /* per constraint */
+    /* Per goal: 1 when the goal counts in a level and its deviation at the
+     * start, d- + d+ in scaled units, was above 0 but at most ftol (below
+     * the resolution of the merit comparison, so no step could be seen to
+     * improve it) and the run did not reduce it. The fix is a scale of
+     * about the response's size. */
+    int unresolved[CDSP_MAX_RESP];
     double violation;     /* sum over enforced constraints */
     int iterations;       /* accepted */
     size_t evaluations;   /* distinct points used */

@@ -2,6 +2,7 @@
 #include "core/optjson.h"
 
 #include <math.h>
+#include <stdio.h>
 #include <string.h>
 
 static void s_num(cJSON *o, const char *key, double x)
@@ -31,6 +32,27 @@ static cJSON *s_report(const char *title, const char *source, cJSON **items)
         return NULL;
     }
     return t;
+}
+
+/* "warning": the goals whose deviations were below the optimizer's
+ * resolution (cdsp_result.unresolved), each with the scale to give. */
+static void s_warning(cJSON *c, const cdsp_problem *pr, const cdsp_result *res)
+{
+    char w[1024] = "";
+    size_t len = 0;
+    for (size_t g = 0; g < pr->ngoals && len < sizeof w; g++) {
+        if (!res->unresolved[g]) continue;
+        double r = fabs(res->r[pr->goals[g].resp]);
+        int k = snprintf(w + len, sizeof w - len,
+                         "%sgoal %s: its deviation (%.3g, scaled) is below the optimizer's resolution "
+                         "(ftol), so no step could be seen to improve it and it was not optimized; "
+                         "give the goal a scale of about the response's size (%.3g)",
+                         len ? ". " : "", pr->goals[g].name ? pr->goals[g].name : "?",
+                         res->dm[g] + res->dp[g], r > 0 ? r : 1.0);
+        if (k < 0) break;
+        len += (size_t)k;
+    }
+    if (w[0]) cJSON_AddStringToObject(c, "warning", w);
 }
 
 /* A cJSON_Add* that runs out of memory leaves its field out; the item's
@@ -80,7 +102,9 @@ cJSON *optjson_cdsp(const optspec_t *s, const cdsp_result *res, const char *titl
         s_num(v, "achievement", res->r[q->resp] / sc);
         s_num(v, "d_minus", res->dm[g]);
         s_num(v, "d_plus", res->dp[g]);
+        if (res->unresolved[g]) cJSON_AddTrueToObject(v, "unresolved");
     }
+    s_warning(c, pr, res);
     cJSON *cs = cJSON_AddArrayToObject(c, "constraints");
     for (size_t k = 0; cs && k < pr->ncons; k++) {
         cJSON *v = cJSON_CreateObject();

@@ -5,7 +5,8 @@
  *   {"kind": "report", "title": T, "source": S, "items": [ITEM]}
  *   cdsp ITEM: {"kind": "cdsp", "stopped", "iterations", "evaluations",
  *     "variables": [{name, value, lo, hi, start}], "responses": [{name, value}],
- *     "goals": [{name, target, scale, achievement, d_minus, d_plus}],
+ *     "goals": [{name, target, scale, achievement, d_minus, d_plus, [unresolved]}],
+ *     ["warning": the unresolved goals (cdsp.h) and the scale each needs],
  *     "constraints": [{name, value, min, max, enforced, violated}],
  *     "levels": [[goal names]], "z": [...],
  *     "history": [{iter, accepted, x: [...], z: [...], violation, delta}]}

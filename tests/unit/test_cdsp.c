@@ -1,5 +1,5 @@
 /* test_cdsp.c - the compromise DSP solver on analytic functions: optimum,
- * lexicographic priorities, enforced and monitored constraints, and the
+ * lexicographic priorities, a goal too small to resolve flagged, enforced and monitored constraints, and the
  * resumable step function (same history, same step; restart mid-way). */
 #include <stdarg.h>
 #include <stddef.h>
@@ -46,6 +46,47 @@ static void quadratic_bowl_should_reach_its_minimum(void **state)
     assert_true(r->ntrials >= 2 && r->trials[0].accepted);
     cdsp_result_destroy(&r);
     assert_null(r);
+}
+
+/* The bowl times 1e-300 (target 0, so the default scale 1): its
+ * deviations are far below ftol, so nothing can be seen to improve and the
+ * run ends at the start. The result must flag the goal (the fix: a scale
+ * of about the response's size); with that scale it reaches the minimum
+ * and flags nothing. */
+static int s_eval_tiny(void *ctx, const double *x, double *r, char *err, size_t errlen)
+{
+    int rc = s_eval(ctx, x, r, err, errlen);
+    r[0] *= 1e-300;
+    return rc;
+}
+
+static void tiny_goal_should_be_flagged_unresolved(void **state)
+{
+    (void)state;
+    cdsp_goal g[1] = { { "tiny", 0, 0, 0 } };
+    cdsp_term t = { 0, CDSP_DPLUS, 1 };
+    cdsp_level L = { 1, &t };
+    cdsp_problem p = { 2, s_vars, 4, 1, g, 0, NULL, 1, &L, { 0, 0, 0, 0, 0, 1, 0 } };
+    cdsp_result *r;
+    assert_int_equal(cdsp_solve(&p, s_eval_tiny, NULL, &r, NULL, 0), 0);
+    assert_int_equal(r->iterations, 0);
+    assert_true(r->x[0] == -2.5 && r->x[1] == 2.7);
+    assert_int_equal(r->unresolved[0], 1);
+    cdsp_result_destroy(&r);
+
+    g[0].scale = 1e-300;
+    assert_int_equal(cdsp_solve(&p, s_eval_tiny, NULL, &r, NULL, 0), 0);
+    assert_true(fabs(r->x[0] - 1) < 2e-3 && fabs(r->x[1] - 2) < 2e-3);
+    assert_int_equal(r->unresolved[0], 0);
+    cdsp_result_destroy(&r);
+
+    /* an ordinary run flags nothing */
+    p.goals = s_goals;
+    p.ngoals = 3;
+    assert_int_equal(cdsp_solve(&p, s_eval, NULL, &r, NULL, 0), 0);
+    assert_true(r->iterations > 0);
+    for (size_t k = 0; k < 3; k++) assert_int_equal(r->unresolved[k], 0);
+    cdsp_result_destroy(&r);
 }
 
 /* x + y = 3 first, then x^2 + y^2 -> 0: (1.5, 1.5), z = (0, 4.5).
@@ -207,6 +248,7 @@ int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(quadratic_bowl_should_reach_its_minimum),
+        cmocka_unit_test(tiny_goal_should_be_flagged_unresolved),
         cmocka_unit_test(priorities_should_be_lexicographic),
         cmocka_unit_test(enforced_constraint_should_hold_and_monitored_be_flagged),
         cmocka_unit_test(first_step_should_ask_for_base_and_difference_points),

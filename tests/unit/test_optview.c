@@ -1,6 +1,6 @@
 /* test_optview.c - the JSON form of answers (core/optjson.h) and how it is
  * shown (client/optview.h): the Table 5.3 layout with the scenario 3
- * violation flagged, the history, contour and convergence script bodies,
+ * violation flagged, an unresolved goal named with its fix, the history, contour and convergence script bodies,
  * and refusals. */
 #include <stdarg.h>
 #include <stddef.h>
@@ -69,6 +69,7 @@ static void table_should_show_goals_constraints_and_the_violation(void **state)
     assert_non_null(strstr(text, "1.0854*"));            /* 151.96 / 140 */
     assert_non_null(strstr(text, "* constraint violated"));
     assert_non_null(strstr(text, "goals at priority 1"));
+    assert_null(strstr(text, "Warning"));                 /* ordinary runs */
     free(text);
     f = open_memstream(&text, &len);
     assert_int_equal(optview_render(f, a[0]), 0);
@@ -85,6 +86,34 @@ static void table_should_show_goals_constraints_and_the_violation(void **state)
     free(text);
     cJSON_Delete(a[0]);
     cJSON_Delete(a[1]);
+}
+
+/* A goal the solver flagged unresolved (cdsp.h; test_cdsp makes one) is
+ * named in the tables with the fix, a scale of about the response. */
+static void unresolved_goal_should_be_named_with_the_fix(void **state)
+{
+    (void)state;
+    optspec_t *s = s_load("conf/studies/cdsp-scenario1-start1.json");
+    const cdsp_problem *p = optspec_cdsp(s);
+    cdsp_result *r;
+    assert_int_equal(cdsp_solve(p, optspec_eval, s, &r, NULL, 0), 0);
+    r->unresolved[0] = 1;
+    cJSON *t = optjson_cdsp(s, r, optspec_name(s));
+    assert_non_null(t);
+    const cJSON *a[1] = { t };
+    char *text, want[256];
+    size_t len;
+    FILE *f = open_memstream(&text, &len);
+    assert_int_equal(optview_table(f, 1, a, NULL), 0);
+    fclose(f);
+    snprintf(want, sizeof want, "Warning: goal %s: its deviation", p->goals[0].name);
+    assert_non_null(strstr(text, want));
+    assert_non_null(strstr(text, "give the goal a scale of about the response's size"));
+    assert_int_equal(s_count(text, "Warning"), 1);
+    free(text);
+    cJSON_Delete(t);
+    cdsp_result_destroy(&r);
+    optspec_destroy(&s);
 }
 
 static void contour_body_should_hold_the_grid_in_scan_lines(void **state)
@@ -319,6 +348,7 @@ int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(table_should_show_goals_constraints_and_the_violation),
+        cmocka_unit_test(unresolved_goal_should_be_named_with_the_fix),
         cmocka_unit_test(contour_body_should_hold_the_grid_in_scan_lines),
         cmocka_unit_test(contour_plot_should_label_its_levels),
         cmocka_unit_test(convergence_body_should_have_a_panel_per_level_and_variable),
