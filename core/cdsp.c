@@ -24,7 +24,7 @@ typedef struct {
     size_t cap_trials;
     size_t cap_need;
     unsigned char *used;  /* history rows the method has used */
-    double d0[CDSP_MAX_RESP];  /* per goal: d- + d+ at the start */
+    double r0[CDSP_MAX_RESP];  /* the responses at the start */
 } s_ctx;
 
 static cdsp_options s_options(const cdsp_options *in)
@@ -462,7 +462,7 @@ static int s_replay(s_ctx *c, char *err, size_t errlen)
         res->reason = CDSP_FAILED;
         return TS_OK;
     }
-    for (size_t g = 0; g < p->ngoals; g++) c->d0[g] = res->dm[g] + res->dp[g];
+    memcpy(c->r0, res->r, p->nresp * sizeof *res->r);
     if ((rc = s_trial(c, 0, 1, xk, Mk, 0))) return rc;
     double delta[CDSP_MAX_VARS];
     for (size_t j = 0; j < n; j++) delta[j] = c->o.delta0;
@@ -577,17 +577,41 @@ static int s_replay(s_ctx *c, char *err, size_t errlen)
     }
 }
 
-/* Flag the goals of the levels whose start deviation was too small for
- * the merit comparison to see (cdsp_result.unresolved). */
+/* A term's deviation of goal g at responses r: the side(s) it counts, in
+ * scaled units (s_merit's). */
+static double s_counted(const cdsp_problem *p, const cdsp_term *tm, const double *r)
+{
+    const cdsp_goal *g = &p->goals[tm->goal];
+    double d = (g->target - r[g->resp]) / s_gscale(g);
+    return ((tm->which & CDSP_DMINUS) && d > 0 ? d : 0) + ((tm->which & CDSP_DPLUS) && d < 0 ? -d : 0);
+}
+
+/* Flag the goals too small for the merit comparison to see
+ * (cdsp_result.unresolved): a term whose counted deviation at the start
+ * was above 0 but at most ftol, was not reduced, and moved by no more
+ * than ftol over every point the run evaluated (so no step could be seen
+ * to change it: a goal met at the start, or one near its optimum that
+ * varies visibly around it, is not flagged). */
 static void s_unresolved(s_ctx *c)
 {
     const cdsp_problem *p = c->p;
     cdsp_result *res = c->res;
+    const cdsp_history *h = c->h;
     for (size_t l = 0; l < p->nlevels; l++)
         for (size_t t = 0; t < p->levels[l].nterms; t++) {
-            size_t g = p->levels[l].terms[t].goal;
-            double d0 = c->d0[g], d1 = res->dm[g] + res->dp[g];
-            if (d0 > 0 && d0 <= c->o.ftol && !(d1 < d0)) res->unresolved[g] = 1;
+            const cdsp_term *tm = &p->levels[l].terms[t];
+            double d0 = s_counted(p, tm, c->r0), d1 = s_counted(p, tm, res->r);
+            if (!(d0 > 0 && d0 <= c->o.ftol && !(d1 < d0))) continue;
+            double lo = d0, hi = d0;
+            for (size_t i = 0; i < h->n; i++) {
+                if (!c->used[i]) continue;
+                const double *r = h->r + i * p->nresp;
+                double d = s_counted(p, tm, r);
+                if (!isfinite(d)) continue;
+                lo = fmin(lo, d);
+                hi = fmax(hi, d);
+            }
+            if (hi - lo <= c->o.ftol) res->unresolved[tm->goal] = 1;
         }
 }
 

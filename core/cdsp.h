@@ -151,11 +151,12 @@ typedef struct {
     double dm[CDSP_MAX_RESP], dp[CDSP_MAX_RESP];  /* per goal */
     double con[CDSP_MAX_RESP];                    /* r/scale per constraint */
     int violated[CDSP_MAX_RESP];                  /* per constraint */
-    /* Per goal: 1 when the goal counts in a level and its deviation at the
-     * start, d- + d+ in scaled units, was above 0 but at most ftol (below
-     * the resolution of the merit comparison, so no step could be seen to
-     * improve it) and the run did not reduce it. The fix is a scale of
-     * about the response's size. */
+    /* Per goal: 1 when a level counts it and its counted deviation (the
+     * side or sides the level counts, in scaled units) was above 0 but at
+     * most ftol at the start (below the resolution of the merit
+     * comparison, so no step could be seen to improve it), the run did not
+     * reduce it, and it moved by no more than ftol over every point
+     * evaluated. The fix is a scale of about the response's size. */
     int unresolved[CDSP_MAX_RESP];
     double violation;     /* sum over enforced constraints */
     int iterations;       /* accepted */

@@ -80,6 +80,29 @@ static void tiny_goal_should_be_flagged_unresolved(void **state)
     assert_int_equal(r->unresolved[0], 0);
     cdsp_result_destroy(&r);
 
+    /* a goal at its optimum at the start (bowl 9e-14 there) varies
+     * visibly around it: not flagged */
+    const cdsp_var at_min[2] = { { "x", -3, 3, 1, 0 }, { "y", -3, 3, 2.0000003, 0 } };
+    p.vars = at_min;
+    p.goals = s_goals;
+    p.ngoals = 3;
+    assert_int_equal(cdsp_solve(&p, s_eval, NULL, &r, NULL, 0), 0);
+    assert_int_equal(r->unresolved[0], 0);
+    cdsp_result_destroy(&r);
+
+    /* a goal met at the start on the side its level counts (x + y just
+     * below 3, only d+ counted): not flagged */
+    const cdsp_var below[2] = { { "x", -3, 3, 1, 0 }, { "y", -3, 3, 1.9999999, 0 } };
+    cdsp_term tl = { 1, CDSP_DPLUS, 1 };
+    cdsp_level Ll = { 1, &tl };
+    p.vars = below;
+    p.levels = &Ll;
+    assert_int_equal(cdsp_solve(&p, s_eval, NULL, &r, NULL, 0), 0);
+    assert_int_equal(r->unresolved[1], 0);
+    cdsp_result_destroy(&r);
+    p.vars = s_vars;
+    p.levels = &L;
+
     /* an ordinary run flags nothing */
     p.goals = s_goals;
     p.ngoals = 3;
