@@ -104,6 +104,13 @@ void stats_mean_var(const double *x, size_t n, double origin, double *mean, doub
 
     for (size_t i = 0; i < n; i++)
         m += x[i] - origin;
+    if (isinf(m)) { /* finite values whose sum overflows: no mean, no variance */
+        if (mean)
+            *mean = m;
+        if (var)
+            *var = n >= 2 ? INFINITY : NAN;
+        return;
+    }
     m /= (double)n;
     for (size_t i = 0; i < n; i++)
         c += (x[i] - origin) - m;

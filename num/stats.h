@@ -107,7 +107,9 @@ double stats_report_biased_var(const double *x, size_t n);
  * difference of two samples' means about one origin is exact where that
  * of their rounded means is not). Either output may be NULL. The variance
  * is NaN when the values differ but their squared deviations sum below
- * STATS_SQ_MIN (they underflow: 0 or a few digits, where the sd is not 0). */
+ * STATS_SQ_MIN (they underflow: 0 or a few digits, where the sd is not 0),
+ * and +inf when their sum or their squares overflow (the mean is then +-inf
+ * if the sum overflowed). */
 void stats_mean_var(const double *x, size_t n, double origin, double *mean, double *var);
 
 /* The percentiles the tables print, in per cent. */
@@ -122,8 +124,8 @@ static inline double stats_between(double lo, double hi, double delta)
 {
     double v;
 
-    if (lo == hi)
-        return lo;
+    if (lo == hi) /* -0 and +0 alike, whichever sorted first: +0 as GSL's */
+        return lo == 0 ? lo + hi : lo;
     v = (1 - delta) * lo + delta * hi;
     return v < lo ? lo : v > hi ? hi : v;
 }

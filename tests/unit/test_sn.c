@@ -133,6 +133,13 @@ static void sn_that_overflows_says_so(void **state)
     sn_parse("ntb2", &s, err, sizeof err);
     assert_int_equal(sn_compute(&s, sharp, 2, &v, err, sizeof err), TS_EINVAL);
     assert_non_null(strstr(err, "the SN ratio overflows: the variance exceeds"));
+    /* a sum past a double is an overflow too, not an underflow */
+    const double huge[2] = { 1e308, 1.5e308 };
+    sn_parse("ntb1", &s, err, sizeof err);
+    assert_int_equal(sn_compute(&s, huge, 2, &v, err, sizeof err), TS_EINVAL);
+    assert_non_null(strstr(err, "overflows"));
+    assert_null(strstr(err, "underflow"));
+    sn_parse("ntb2", &s, err, sizeof err);
     /* mean^2 past a double, the ratio not: 2^520 +- 2^500 (exact), mean
      * 2^520, variance 2 (2^500)^2 = 2^1001: 10 log10(2^1040 / 2^1001) */
     const double wide[2] = { ldexp(1, 520) - ldexp(1, 500), ldexp(1, 520) + ldexp(1, 500) };

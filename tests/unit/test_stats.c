@@ -525,6 +525,29 @@ static void an_overflowing_footprint_says_why(void **state)
     cJSON_Delete(j);
 }
 
+/* The sum of finite values that overflows gives a mean of +-inf and a
+ * variance of +inf (an overflow), not NaN (the mark of an underflow);
+ * a percentile between -0 and +0 is +0 whichever sorted first. */
+static void an_overflowing_sum_is_an_overflow_and_zeros_have_one_sign(void **state)
+{
+    const double big[2] = { 1e308, 1.5e308 }, wide[2] = { -1e200, 1e200 };
+    double m = 0, v = 0, p = 0.2, out = 1;
+    char err[TS_ERRLEN];
+    (void)state;
+    stats_mean_var(big, 2, 0, &m, &v);
+    assert_true(isinf(m) && m > 0 && isinf(v) && v > 0);
+    stats_mean_var(wide, 2, 0, &m, &v);
+    assert_true(m == 0 && isinf(v) && v > 0);
+    double a[4] = { -0.0, 0.0, 5, 7 }, b[4] = { 0.0, -0.0, 5, 7 };
+    assert_int_equal(select_percentiles(a, 4, &p, 1, &out, err, sizeof err), TS_OK);
+    assert_true(out == 0 && !signbit(out));
+    assert_int_equal(select_percentiles(b, 4, &p, 1, &out, err, sizeof err), TS_OK);
+    assert_true(out == 0 && !signbit(out));
+    double c[4] = { 0.0, -0.0, 5, 7 };
+    assert_int_equal(stats_percentiles(c, 4, &p, 1, &out, err, sizeof err), TS_OK);
+    assert_true(out == 0 && !signbit(out));
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -535,6 +558,7 @@ int main(void)
         cmocka_unit_test(report_running_variance_is_biased_low),
         cmocka_unit_test(percentiles_from_sorted_data),
         cmocka_unit_test(tied_values_give_their_value_at_every_percentile),
+        cmocka_unit_test(an_overflowing_sum_is_an_overflow_and_zeros_have_one_sign),
         cmocka_unit_test(clopper_pearson_known_values),
         cmocka_unit_test(reliability_of_1109_clean_landings),
         cmocka_unit_test(footprint_in_km_with_ellipse),
