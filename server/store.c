@@ -100,16 +100,22 @@ static int s_step(store_t *s, const char *op, sqlite3_stmt *st)
     return sqlite3_step(st);
 }
 
-/* a failed write that the broker's file size limit may explain: EFBIG, or
- * an I/O error (SQLite's own write of its log reports no errno after its
- * rollback) under a finite RLIMIT_FSIZE */
+/* an I/O error the file size limit explains: EFBIG, or (SQLite's write of
+ * its log leaves no errno) a finite RLIMIT_FSIZE that the database or its
+ * log has reached to within a MiB; no other I/O error is blamed on it */
 static int s_fsize_hit(store_t *s, int rc)
 {
-    if (s->db && sqlite3_system_errno(s->db) == EFBIG)
-        return 1;
     struct rlimit rl;
-    return (rc & 0xff) == SQLITE_IOERR && getrlimit(RLIMIT_FSIZE, &rl) == 0 &&
-           rl.rlim_cur != RLIM_INFINITY;
+    if ((rc & 0xff) != SQLITE_IOERR || (s->db && sqlite3_system_errno(s->db) == EFBIG))
+        return (rc & 0xff) == SQLITE_IOERR;
+    if (getrlimit(RLIMIT_FSIZE, &rl) != 0 || rl.rlim_cur == RLIM_INFINITY)
+        return 0;
+    const char *db = s->db ? sqlite3_db_filename(s->db, "main") : NULL;
+    char wal[4200];
+    struct stat a, b;
+    snprintf(wal, sizeof wal, "%s-wal", db ? db : "");
+    return !db || !*db || (stat(db, &a) == 0 && (rlim_t)a.st_size + (1u << 20) >= rl.rlim_cur) ||
+           (stat(wal, &b) == 0 && (rlim_t)b.st_size + (1u << 20) >= rl.rlim_cur);
 }
 
 static int s_dberr(store_t *s, int rc, const char *what, char *err, size_t errlen)

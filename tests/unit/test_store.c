@@ -13,6 +13,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/resource.h>
 #include <unistd.h>
 
 #include "base/err.h"
@@ -170,6 +171,21 @@ static void injected_io_errors_should_be_reported(void **state)
     assert_int_equal(store_result_put(s, id, 1, NULL, NULL, o, 2, err, sizeof err), 1);
     assert_int_equal(store_commit(s, err, sizeof err), TS_EIO);
     store_set_fault(s, NULL, NULL);
+    /* under a file size limit far above the store's files, an I/O error
+     * is not blamed on the limit */
+    struct rlimit rl0, rl;
+    assert_int_equal(getrlimit(RLIMIT_FSIZE, &rl0), 0);
+    rl = rl0;
+    rl.rlim_cur = (rlim_t)1 << 34; /* 16 GiB */
+    if (rl0.rlim_max == RLIM_INFINITY || rl0.rlim_max >= rl.rlim_cur) {
+        assert_int_equal(setrlimit(RLIMIT_FSIZE, &rl), 0);
+        store_set_fault(s, s_fault, &p);
+        assert_int_equal(store_result_put(s, id, 1, NULL, NULL, o, 2, err, sizeof err), 1);
+        assert_int_equal(store_commit(s, err, sizeof err), TS_EIO);
+        store_set_fault(s, NULL, NULL);
+        assert_int_equal(setrlimit(RLIMIT_FSIZE, &rl0), 0);
+        assert_null(strstr(err, "file size limit"));
+    }
     /* the failed batch was rolled back: row 1 is not there, the store works */
     uint64_t done = 9, failed = 9;
     assert_int_equal(store_results_count(s, id, &done, &failed, err, sizeof err), 0);
