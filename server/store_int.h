@@ -76,8 +76,9 @@ void store_int_pending(store_t *s, size_t n);
     "what is stored is kept"
 /* ... and about a damaged database file (SQLITE_CORRUPT, SQLITE_NOTADB) */
 #define STORE_CORRUPT_FIX                                                                     \
-    "the store's database file is damaged: stop the broker, keep a copy of it, and restore "  \
-    "it and its -wal file from a backup (sqlite3 FILE .recover may save what is left)"
+    "the store's database file is damaged: stop the broker, move the file and its -wal and "  \
+    "-shm files aside, and restore the store from a backup (SERVER.md: Backing up and "     \
+    "restoring the store; sqlite3 FILE .recover may save what is left)"
 /* ... and about a file that reached the broker's file size limit (EFBIG) */
 #define STORE_FSIZE_FIX                                                                       \
     "the broker runs with a file size limit (RLIMIT_FSIZE: ulimit -f, LimitFSIZE= in a "      \

@@ -5,8 +5,8 @@
 # one of the finished study; each restored into a fresh directory, a
 # broker started on it; the partial ones fly the rows they lack and every
 # restore ends with `results ID --csv` identical bit for bit to the
-# original store's. The database backed up alone (without PATH.rows), as
-# a plain copy without its -wal, is shown to be no backup: refused.
+# original store's. The database restored alone (without its PATH.rows)
+# is refused.
 . "$(dirname "$0")/worker_lib.inc"
 
 spec="$T_DIR/mc.json"
@@ -34,7 +34,7 @@ t_check "some rows are stored ($(stored) of $total)" test "$(stored)" -ge 300
 # restore's copy
 page=$(dirname "$0")/../../docs/SERVER.md
 bk_cmds=$(sed -n '/^    DB=.* BK=/,/^$/p' "$page" | sed -n 's/^    \(umask\|sqlite3\|cp\|rm\) /\1 /p')
-rs_cmds=$(sed -n 's/^    \(cp -a "$BK" "$DB" .*\)/\1/p' "$page")
+rs_cmds=$(sed -n 's/^    \(test ! -e "$DB" .*cp -a "$BK" "$DB" .*\)/\1/p' "$page")
 t_check "docs/SERVER.md gives the backup's four commands" test "$(printf '%s\n' "$bk_cmds" | wc -l)" -eq 4
 t_check "and the restore's copy" test -n "$rs_cmds"
 t_diag "backup: $(printf '%s; ' "$bk_cmds")restore: $rs_cmds"
@@ -91,7 +91,7 @@ done
 # the database alone is no backup: refused at start, naming the directory
 mkdir "$T_DIR/alone"
 sqlite3 "$db" "VACUUM INTO '$T_DIR/alone/tsimoa.db'"
-"$TSIMOA_BIN/tsimoa-broker" --clients 'tcp://127.0.0.1:*' --workers 'tcp://127.0.0.1:*' \
+timeout 60 "$TSIMOA_BIN/tsimoa-broker" --clients 'tcp://127.0.0.1:*' --workers 'tcp://127.0.0.1:*' \
     --db "$T_DIR/alone/tsimoa.db" >"$T_DIR/alone.log" 2>&1; rc=$?
 t_check "a database restored without its PATH.rows is refused (exit $rc)" test "$rc" -ne 0
 t_check "naming the missing directory ($(head -c 200 "$T_DIR/alone.log"))" \

@@ -362,7 +362,7 @@ static void a_truncated_store_should_be_refused_with_the_fix(void **state)
     assert_null(store_open(s_path, err, sizeof err));
     assert_non_null(strstr(err, s_path));
     assert_non_null(strstr(err, "malformed"));
-    assert_non_null(strstr(err, "restore it and its -wal file from a backup"));
+    assert_non_null(strstr(err, "move the file and its -wal and -shm files aside, and restore the store from a backup"));
     FILE *f = fopen(s_path, "rb");
     assert_non_null(f);
     fseek(f, 0, SEEK_END);
