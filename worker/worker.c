@@ -195,12 +195,14 @@ static void s_close(s_worker *w, int linger_ms)
 }
 
 /* The most messages a child's socket takes in before it leaves the rest
- * in the broker's queue (ZMQ_RCVHWM): the jobs it holds at once
- * (capacity; the broker sends no more before a result or reject), and
- * this many more for the heartbeats that come while it flies and a
- * disconnect. Each message may be max_msg_bytes long, so this bounds what
- * a broker, broken or hostile, can make the child hold (RELIABILITY.md);
- * libzmq has no bound in bytes. */
+ * to the kernel's socket buffers and the broker's queue (ZMQ_RCVHWM): the
+ * jobs it holds (capacity; a job sent after a lease ran out may come
+ * while the old one flies), and this many more for heartbeats and a
+ * disconnect (the child reads its socket between jobs, so a long job's
+ * heartbeats wait there; small, they fill the broker's queue, hwm, only
+ * after thousands of intervals in one job). Each message may be
+ * max_msg_bytes long, so this bounds what a broker, broken or hostile, can
+ * make the child hold (RELIABILITY.md); libzmq has no bound in bytes. */
 #define RCVHWM_SLACK 8
 
 static int s_open(s_worker *w)
