@@ -11,7 +11,7 @@ static void s_usage(FILE *f)
     fprintf(f, "usage: tsimoa [--broker ENDPOINT] list [--json]\n"
                "\n"
                "Lists the studies in the broker's store: id, state, rows done/total\n"
-               "(a parent study: its number of child studies), failed rows, kind,\n"
+               "(a parent study: children=N, its child studies), failed rows, kind,\n"
                "model and name.\n");
 }
 
@@ -48,10 +48,10 @@ int cmd_list(int argc, char **argv, const cli_global *g)
         for (size_t i = 0; i < rep.nstudies; i++) {
             const proto_study *s = &rep.studies[i];
             char rows[48];
-            /* a parent study's rows are its children's: say how many */
+            /* a parent study's rows are its children's: say how many, in
+             * one word, so the columns after it stay where they are */
             if (s->children > 0 && s->rows_total == 0 && s->rows_done == 0)
-                snprintf(rows, sizeof rows, "%llu child%s", (unsigned long long)s->children,
-                         s->children == 1 ? "" : "ren");
+                snprintf(rows, sizeof rows, "children=%llu", (unsigned long long)s->children);
             else
                 snprintf(rows, sizeof rows, "%llu/%llu", (unsigned long long)s->rows_done,
                          (unsigned long long)s->rows_total);

@@ -39,7 +39,7 @@ t_check "results' status line shows the parent's child studies, not 0/0 rows" \
     grep -Eq "^study $id cdsp-scenario1-start1: done, [0-9.]+ s elapsed, [0-9]+ child studies$" "$T_DIR/r1.txt"
 t_client list >"$T_DIR/list.txt"
 t_check "list shows the parent's child studies in its rows column" \
-    grep -Eq "^ +$id  done +[0-9]+ children +0  optimize .* cdsp-scenario1-start1$" "$T_DIR/list.txt"
+    grep -Eq "^ +$id  done +children=[0-9]+ +0  optimize .* cdsp-scenario1-start1$" "$T_DIR/list.txt"
 t_check "the answer took 16 L27 children" [ "$(jq '[.. | objects | select(.kind? == "cdsp") | .evaluations][0]' "$T_DIR/r1.json")" = 16 ]
 t_client plot "$id" --convergence -o "$T_DIR/conv.png" >/dev/null 2>"$T_DIR/plot.err"
 t_check "plot --convergence writes a PNG" [ -s "$T_DIR/conv.png" ]
