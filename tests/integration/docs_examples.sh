@@ -4,7 +4,8 @@
 # needs no broker (analyze, design, samples, fly, models) is run from the
 # repository root (bin/tsimoa as build's tsimoa), and every line the page
 # shows after it must be a line of what it prints (a line holding "..." is
-# an abbreviation and is not compared). A file the page gives just before
+# an abbreviation and is not compared), and it must exit 0 unless the page
+# shows an error it prints. A file the page gives just before
 # its command, in a code block after text ending "a `NAME` of", is written
 # as NAME first. A failure names the page, the line and what is missing.
 # Run from the repository root with TSIMOA_BIN set.
@@ -77,8 +78,15 @@ for page in pages:
             for a in cwd_files:
                 got = [l.replace(os.path.join(tmp, a), a) for l in got]
             missing = [l for l in want if l.strip() and "..." not in l and l.rstrip() not in got]
-            report(not missing, "%s:%d: %s%s" % (page, line, cmd,
-                   "" if not missing else " prints no line %r (it printed %r)" %
-                   (missing[0], "\n".join(got[:6]))))
+            # a command exits 0 unless the page shows the error it prints
+            errs = [l.rstrip() for l in r.stderr.split("\n") if l.strip()]
+            for a in cwd_files:
+                errs = [l.replace(os.path.join(tmp, a), a) for l in errs]
+            shown = any(l.rstrip() in errs for l in want if l.strip())
+            failed = r.returncode != 0 and not shown
+            report(not missing and not failed, "%s:%d: %s%s" % (page, line, cmd,
+                   " prints no line %r (it printed %r)" % (missing[0], "\n".join(got[:6]))
+                   if missing else " exits %d, and the page shows no error (it printed %r)" %
+                   (r.returncode, "\n".join(got[:6])) if failed else ""))
 print("1..%d" % n)
 PYEOF
