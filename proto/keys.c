@@ -182,7 +182,9 @@ int keys_parse(const char *text, size_t len, keys_pair *kp, char *err, size_t er
 
 /* The error of an open(path) that failed with errno e; a file this
  * process may not read (a key made by root for a service that runs as
- * its own user) names the user and the fix. */
+ * its own user) names the user and the fix: give the file to that user,
+ * or, when it is already the user's, its mode; or the directories on the
+ * way, when one of them may not be searched. */
 static int s_open_failed(const char *path, int secret, int e, char *err, size_t errlen)
 {
     if (e != EACCES)
@@ -191,10 +193,23 @@ static int s_open_failed(const char *path, int secret, int e, char *err, size_t 
     uid_t uid = geteuid();
     const struct passwd *pw = getpwuid(uid);
     char who[64];
+    struct stat st;
     if (pw && pw->pw_name)
         snprintf(who, sizeof who, "%s", pw->pw_name);
     else
         snprintf(who, sizeof who, "%ld", (long)uid);
+    if (stat(path, &st) != 0)
+        return ts_err(err, errlen, TS_EIO,
+                      "cannot open %s: %s (this program runs as user %s (uid %ld), who may not "
+                      "search a directory on the way to it: let that user search the "
+                      "directories above it, or move the file)", path, strerror(e), who,
+                      (long)uid);
+    if (st.st_uid == uid)
+        return ts_err(err, errlen, TS_EIO,
+                      "cannot open %s: %s (this program runs as user %s (uid %ld), whose file "
+                      "it is, but its mode %04o does not let it read it: 'chmod %s %s')", path,
+                      strerror(e), who, (long)uid, (unsigned)(st.st_mode & 07777),
+                      secret ? "600" : "644", path);
     return ts_err(err, errlen, TS_EIO,
                   "cannot open %s: %s (this program runs as user %s (uid %ld), who may not read "
                   "it: give it to that user, 'chown %s %s'%s)",

@@ -119,50 +119,68 @@ static void secret_load_should_refuse_group_or_world_readable_files(void **state
 }
 
 /* A key file this process may not read (made by root for a service that
- * runs as its own user): the message names the user and the chown. As
- * root the load runs in a child that has become nobody (uid 65534), which
- * may not read root's 0600 file; as another user the file is mode 0. */
+ * runs as its own user): the message names the user and the fix. As root
+ * the load runs in a child that has become nobody (uid 65534), which may
+ * not read root's 0600 file: give it to that user (chown); as another user
+ * the file is its own, mode 0: its mode (chmod). A directory on the way
+ * that may not be searched is named as such. */
 static void load_should_name_the_user_who_may_not_read_the_file(void **state)
 {
-    char err[TS_ERRLEN], path[512], pub[KEYS_Z85_SIZE];
+    char err[TS_ERRLEN], path[512], pub[KEYS_Z85_SIZE], hid[600], hidden[700];
     keys_pair kp, back;
     keys_allow *al = NULL;
     (void)state;
 
+    int root = geteuid() == 0;
     assert_int_equal(keys_make_pair(&kp, err, sizeof err), 0);
     assert_int_equal(keys_write_pair(&kp, s_dir, "svc", 0, path, NULL, sizeof path, err, sizeof err), 0);
     char allow[600];
     snprintf(allow, sizeof allow, "%s/svc.allow", s_dir);
     s_write(allow, "# none\n", 0600);
     assert_int_equal(chmod(s_dir, 0755), 0);
-    if (geteuid() != 0) {
+    snprintf(hid, sizeof hid, "%s/hid", s_dir);
+    assert_int_equal(mkdir(hid, 0700), 0);
+    snprintf(hidden, sizeof hidden, "%s/k.key", hid);
+    s_write(hidden, "x\n", 0600);
+    if (!root) {
         assert_int_equal(chmod(path, 0), 0);
         assert_int_equal(chmod(allow, 0), 0);
+        assert_int_equal(chmod(hid, 0), 0);
     }
     pid_t pid = fork();
     assert_true(pid >= 0);
     if (pid == 0) {
-        if (geteuid() == 0 && (setgid(65534) != 0 || setuid(65534) != 0))
+        if (root && (setgid(65534) != 0 || setuid(65534) != 0))
             _exit(10);
         char want[600];
-        snprintf(want, sizeof want, " %s', keeping it mode 0600", path);
+        if (root)
+            snprintf(want, sizeof want, "who may not read it: give it to that user, 'chown "
+                     "nobody %s', keeping it mode 0600", path);
+        else
+            snprintf(want, sizeof want, "whose file it is, but its mode 0000 does not let it "
+                     "read it: 'chmod 600 %s'", path);
         int rc = keys_load_secret(path, &back, err, sizeof err);
-        int named = strstr(err, "Permission denied (this program runs as user ") != NULL &&
-                    strstr(err, "who may not read it: give it to that user, 'chown ") != NULL &&
-                    strstr(err, want) != NULL;
-        if (rc != TS_EIO || !named) {
+        if (rc != TS_EIO || !strstr(err, "Permission denied (this program runs as user ") ||
+            !strstr(err, want)) {
             fprintf(stderr, "secret: %s\n", err);
             _exit(11);
         }
         if (keys_load_public(path, pub, err, sizeof err) != TS_EIO ||
-            !strstr(err, "who may not read it") || !strstr(err, "chmod 644")) {
+            !strstr(err, root ? "who may not read it" : "whose file it is") ||
+            !strstr(err, root ? "chmod 644' it" : "'chmod 644 ")) {
             fprintf(stderr, "public: %s\n", err);
             _exit(12);
         }
         if (keys_allow_load(allow, &al, err, sizeof err) != TS_EIO ||
-            !strstr(err, "who may not read it") || !strstr(err, "'chown ")) {
+            !strstr(err, root ? "'chown " : "'chmod 644 ")) {
             fprintf(stderr, "allow: %s\n", err);
             _exit(13);
+        }
+        if (keys_load_secret(hidden, &back, err, sizeof err) != TS_EIO ||
+            !strstr(err, "who may not search a directory on the way to it") ||
+            strstr(err, "chown")) {
+            fprintf(stderr, "hidden: %s\n", err);
+            _exit(14);
         }
         _exit(0);
     }
@@ -171,6 +189,10 @@ static void load_should_name_the_user_who_may_not_read_the_file(void **state)
     assert_true(WIFEXITED(st));
     assert_int_equal(WEXITSTATUS(st), 0);
     assert_int_equal(chmod(path, 0600), 0);
+    assert_int_equal(chmod(allow, 0600), 0);
+    assert_int_equal(chmod(hid, 0700), 0);
+    assert_int_equal(unlink(hidden), 0);
+    assert_int_equal(rmdir(hid), 0);
 }
 
 static void parse_should_reject_mismatched_and_malformed_keys(void **state)
