@@ -6,8 +6,7 @@
 # completes on the others long before the job timeout) and its
 # reconnection is refused; a client whose key was removed gets no answer
 # any more; a real worker whose key was removed says the broker refused
-# its key, naming the fix (a send it waited on says the broker took none,
-# not EAGAIN's text), and reconnects; an allow-list writable by group or others is refused, at a
+# its key, naming the fix, and reconnects; an allow-list writable by group or others is refused, at a
 # reload (the previous lists stay in force) and at start.
 . tests/integration/reliability_lib.inc
 r_need_server
@@ -96,8 +95,10 @@ r_check "the broker cuts the worker off" grep -F -q "its key was removed from th
 r_check "the worker whose key was removed says the broker refused it, and the fix ($(grep -m1 'no word' "$wlog"))" \
     sh -c "grep -m1 'no word from the broker' '$wlog' | grep -q 'refused this worker.s CURVE key (ZAP status 400): put this host.s public key .* on the broker.s curve_allow_workers list'"
 r_check "and does not blame its own process or machine" sh -c "! grep -q 'did not look at the broker' '$wlog'"
-r_check "a send the broker took no more says so, not EAGAIN's text ($(grep -m1 'sending .* failed' "$wlog" | cut -c 1-160))" \
-    sh -c "grep -q 'sending [a-z]* failed: no connection to the broker took it within [0-9]* ms' '$wlog' && ! grep -q 'Resource temporarily unavailable' '$wlog'"
+# (whether a heartbeat waits out its send timeout before the silence is
+# noticed depends on the machine's pace: the message itself is test_wsend's)
+r_check "a send the broker took no more does not say EAGAIN's text" \
+    sh -c "! grep -q 'Resource temporarily unavailable' '$wlog'"
 r_check "its reconnection is refused by ZAP" grep -F -q -- "key $w1key): public key not on the allow-list" "$log"
 
 chmod 664 "$k/workers.allow"
