@@ -11,19 +11,7 @@
 # 300, 300 MB, and its VmHWM grew by as much), its peak memory grows by
 # less than 40 MB, and it answers the job and a sane job after the flood.
 . "$(dirname "$0")/worker_lib.inc"
-FB=${TSIMOA_TOOLS:-$(cd "$TSIMOA_BIN/.." && pwd)/tests/tools}/fakebroker
-if [ ! -x "$FB" ]; then echo "1..0 # SKIP tests/tools/fakebroker not built"; exit 0; fi
-
-sha() { printf '%s' "$1" | sha256sum | cut -d' ' -f1; }
-job() {
-    if [ "${4:-}" = with-spec ]; then
-        jq -cn --arg id "$1" --arg s "$2" --arg d "$(sha "$2")" --argjson r "$3" \
-            '{v:4,type:"job",job:$id,study:"1",digest:$d,spec:$s,rows:$r}'
-    else
-        jq -cn --arg id "$1" --arg d "$(sha "$2")" --argjson r "$3" \
-            '{v:4,type:"job",job:$id,study:"1",digest:$d,rows:$r}'
-    fi
-}
+. "$(dirname "$0")/fakebroker_lib.inc"
 GOOD='{"name":"h","kind":"mc","model":"sumsq6","factors":[{"name":"x1","dist":"normal","sigma":0.1}],"design":{"samples":100,"seed":1}}'
 {
     echo R

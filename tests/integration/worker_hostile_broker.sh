@@ -14,20 +14,7 @@
 # correlated Latin hypercube whose spec takes seconds to parse: the worker
 # heartbeats while it parses.
 . "$(dirname "$0")/worker_lib.inc"
-FB=${TSIMOA_TOOLS:-$(cd "$TSIMOA_BIN/.." && pwd)/tests/tools}/fakebroker
-if [ ! -x "$FB" ]; then echo "1..0 # SKIP tests/tools/fakebroker not built"; exit 0; fi
-
-sha() { printf '%s' "$1" | sha256sum | cut -d' ' -f1; }
-# job ID SPEC ROWS [with-spec]: a job header for rows ROWS ({"n":..,"ranges":..})
-job() {
-    if [ "${4:-}" = with-spec ]; then
-        jq -cn --arg id "$1" --arg s "$2" --arg d "$(sha "$2")" --argjson r "$3" \
-            '{v:4,type:"job",job:$id,study:"1",digest:$d,spec:$s,rows:$r}'
-    else
-        jq -cn --arg id "$1" --arg d "$(sha "$2")" --argjson r "$3" \
-            '{v:4,type:"job",job:$id,study:"1",digest:$d,rows:$r}'
-    fi
-}
+. "$(dirname "$0")/fakebroker_lib.inc"
 F='"factors":[{"name":"x1","dist":"normal","sigma":0.1}]'
 GOOD='{"name":"h","kind":"mc","model":"sumsq6",'$F',"design":{"samples":100,"seed":1}}'
 NOMODEL='{"name":"h","kind":"mc","model":"nosuchmodel",'$F',"design":{"samples":100}}'
