@@ -194,6 +194,13 @@ static int s_lookup(s_ctx *c, const double *x, long *rows, int *rc)
     return missing;
 }
 
+/* A goal's signed deviation at responses r, in scaled units: target - r
+ * (d- where positive, d+ where negative). */
+static double s_dev(const cdsp_goal *g, const double *r)
+{
+    return (g->target - r[g->resp]) / s_gscale(g);
+}
+
 /* True merit at responses r: M[0] = violation, M[1..L] = z. Also fills
  * the per-goal deviations and constraint values when out is set. */
 static int s_merit(const cdsp_problem *p, double ctol, const double *r, double *M, cdsp_result *out)
@@ -213,8 +220,7 @@ static int s_merit(const cdsp_problem *p, double ctol, const double *r, double *
         }
     }
     for (size_t g = 0; g < p->ngoals; g++) {
-        double s = s_gscale(&p->goals[g]);
-        double d = (p->goals[g].target - r[p->goals[g].resp]) / s;
+        double d = s_dev(&p->goals[g], r);
         dm[g] = d > 0 ? d : 0;
         dp[g] = d < 0 ? -d : 0;
     }
@@ -581,8 +587,7 @@ static int s_replay(s_ctx *c, char *err, size_t errlen)
  * scaled units (s_merit's). */
 static double s_counted(const cdsp_problem *p, const cdsp_term *tm, const double *r)
 {
-    const cdsp_goal *g = &p->goals[tm->goal];
-    double d = (g->target - r[g->resp]) / s_gscale(g);
+    double d = s_dev(&p->goals[tm->goal], r);
     return ((tm->which & CDSP_DMINUS) && d > 0 ? d : 0) + ((tm->which & CDSP_DPLUS) && d < 0 ? -d : 0);
 }
 
