@@ -129,21 +129,6 @@ int outer_rows(const outer_spec *s, const double *x, double *rows, char *err, si
     return TS_OK;
 }
 
-/* The power of 2 that brings the largest magnitude m of a point's values
- * (and target) near 1 when its squares, sums or differences would leave a
- * double's range (m past 2^400 or below 2^-400), else 0: scaling by it is
- * exact, so a sigma of 1e-200 values, the mean of values near 1e308 or
- * an SN ratio of 1e200 deviations keeps its digits where the squares
- * underflow or the sums overflow, and values inside that range keep their
- * bits. (The minimum and the maximum are never scaled.) */
-static int s_scale_exp(double m)
-{
-    int e = 0;
-    if (m > 0x1p400 || (m > 0 && m < 0x1p-400))
-        frexp(m, &e);
-    return e;
-}
-
 static double s_stat(outer_stat st, const double *y, size_t n, double target, int e)
 {
     double sum = 0, lo = INFINITY, hi = -INFINITY;
@@ -194,7 +179,7 @@ double outer_stat_of(outer_stat st, const double *y, size_t n, double target)
         if (isnan(y[i])) return NAN;
         if (fabs(y[i]) > m) m = fabs(y[i]);
     }
-    int e = st == OUTER_MIN || st == OUTER_MAX || !isfinite(m) ? 0 : s_scale_exp(m);
+    int e = st == OUTER_MIN || st == OUTER_MAX || !isfinite(m) ? 0 : stats_scale_exp(m);
     if (e == 0) return s_stat(st, y, n, target, 0);
     double *z = malloc(n * sizeof *z);
     if (!z) return NAN;

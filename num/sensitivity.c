@@ -182,9 +182,8 @@ int sens_sobol_compute(const double *yA, const double *yB, const double *yAB, si
         ymax = fmax(ymax, fmax(fabs(yA[j]), fabs(yB[j])));
     for (size_t j = 0; j < n * k; j++)
         ymax = fmax(ymax, fabs(yAB[j]));
-    int e = 0;
-    if (ymax > 0x1p400 || (ymax > 0 && ymax < 0x1p-400)) {
-        frexp(ymax, &e);
+    int e = stats_scale_exp(ymax);
+    if (e) {
         zc = malloc((n * (k + 2)) * sizeof *zc);
         if (!zc)
             return ts_err(err, errlen, TS_ENOMEM, "out of memory");

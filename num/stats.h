@@ -130,6 +130,20 @@ static inline double stats_between(double lo, double hi, double delta)
     return v < lo ? lo : v > hi ? hi : v;
 }
 
+/* The power of 2 that brings the largest magnitude m of some values near
+ * 1 when their squares, sums or differences would leave a double's range
+ * (m past 2^400 or below 2^-400), else 0: scaling by it (ldexp(x, -e)) is
+ * exact, so a sigma of 1e-200 values, the mean of values near 1e308 or a
+ * Sobol variance of 1e200 responses keeps its digits, and values inside
+ * that range keep their bits. */
+static inline int stats_scale_exp(double m)
+{
+    int e = 0;
+    if (m > 0x1p400 || (m > 0 && m < 0x1p-400))
+        frexp(m, &e);
+    return e;
+}
+
 /* The type 7 quantile at fraction f of sorted[0..n) (n >= 1), reading only
  * its ranks floor(f (n - 1)) and the next: GSL's
  * gsl_stats_quantile_from_sorted_data, through stats_between, and with the
